@@ -1,0 +1,3 @@
+add_subdirectory(fuzz)
+add_subdirectory(bench)
+add_subdirectory(net)
