@@ -1,0 +1,351 @@
+#include "protocol/fdp_receiver.h"
+
+#include <algorithm>
+
+namespace glcave::fdp {
+
+Receiver::Receiver(ReceiverConfig config) : cfg_(std::move(config)), rng_(cfg_.seed) {}
+
+Header Receiver::header(Type t, uint32_t dest) {
+  Header h;
+  h.type = t;
+  h.session = session_;
+  h.source = cfg_.node_id;
+  h.packet = ++packet_;
+  h.dest = dest;
+  return h;
+}
+
+void Receiver::event(Event::Kind k, std::string text) {
+  events_.push_back(Event{k, cfg_.name, std::move(text), {}, 0});
+}
+
+void Receiver::onDatagram(std::span<const uint8_t> bytes, Micros now) {
+  ParseError err;
+  auto d = parse(bytes, key(), &err);
+  if (!d) {
+    ++stats_.rejected;
+    if (err == ParseError::kBadMac || err == ParseError::kAuthMissing ||
+        err == ParseError::kAuthUnexpected)
+      ++stats_.rejected_auth;
+    return;
+  }
+  const Header& h = d->header;
+  if (h.source == cfg_.node_id) return;  // our own datagram looped back
+
+  if (state_ == State::kJoining) {
+    if (h.type == Type::kWelcome && h.dest == cfg_.node_id) onWelcome(*d, now);
+    return;  // nothing else counts before we belong to a session
+  }
+  if (h.session != session_) {
+    ++stats_.foreign;
+    return;
+  }
+  if (h.source == sender_id_) {
+    if (key() && !sender_replay_.accept(h.packet)) {
+      ++stats_.replays;
+      return;
+    }
+    last_heard_ = now;
+    if (sender_lost_) {
+      sender_lost_ = false;
+      event(Event::Kind::kSenderBack, "fdp: sender heard again");
+    }
+  }
+  switch (h.type) {
+    case Type::kData:
+      if (h.source == sender_id_) onData(*d, now);
+      return;
+    case Type::kHeartbeat: {
+      if (h.source != sender_id_) return;
+      const auto& hb = d->heartbeat;
+      if (seqLess(expected_, hb.oldest)) {
+        // The sender retired data we never got: it gave up on us. Report, and join
+        // again (from a fresh message boundary).
+        ++stats_.lost_messages;
+        event(Event::Kind::kDataLost, "fdp: seqs " + std::to_string(expected_) + ".." +
+                                          std::to_string(hb.oldest - 1) +
+                                          " can no longer be repaired; rejoining");
+        state_ = State::kJoining;
+        last_join_ = INT64_MIN / 2;
+        return;
+      }
+      uint32_t end = seqLess(limit_, hb.next_seq) ? limit_ : hb.next_seq;
+      if (seqLess(highest_, end)) markMissingUpTo(end, now);
+      if (h.flags & kFlagAckRequest) ack_due_ = true;
+      return;
+    }
+    case Type::kNack:
+      // Another receiver asked for these: the repair is multicast, so wait for it
+      // rather than asking again.
+      for (const auto& r : d->nack.ranges) {
+        for (uint32_t k = 0; k < r.count; ++k) {
+          uint32_t seq = r.first + k;
+          if (!seqLess(seq, expected_) && seqLess(seq, highest_)) {
+            Slot& s = at(seq);
+            if (!s.present && s.nack_due < now + cfg_.nack_retry) {
+              s.nack_due = now + cfg_.nack_retry;
+              ++stats_.nacks_suppressed;
+            }
+          }
+        }
+      }
+      return;
+    case Type::kOob:
+      events_.push_back(Event{Event::Kind::kOob, "", "",
+                              std::vector<uint8_t>(d->oob.payload.begin(), d->oob.payload.end()),
+                              h.source});
+      return;
+    default:
+      return;
+  }
+}
+
+void Receiver::onWelcome(const Datagram& d, Micros now) {
+  const auto& w = d.welcome;
+  session_ = d.header.session;
+  sender_id_ = d.header.source;
+  sender_replay_ = ReplayWindow();
+  if (key()) sender_replay_.startAt(d.header.packet);
+  datagram_size_ = w.datagram_size;
+  payload_size_ = dataPayloadSize(datagram_size_, key());
+  max_message_ = w.max_message;
+  window_ = std::max<size_t>(4, cfg_.window_bytes / datagram_size_);
+  // A power-of-two ring keeps consecutive sequence numbers in consecutive slots across
+  // the 2^32 wrap.
+  size_t ring = 4;
+  while (ring < window_) ring *= 2;
+  ring_.assign(ring, Slot{});
+  held_ = 0;
+  expected_ = highest_ = w.start_seq;
+  limit_ = expected_;
+  computeLimit();  // messages still waiting to be popped (after a rejoin) use credit
+  acked_limit_ = 0;
+  assembling_ = false;
+  next_nack_ = INT64_MAX;
+  last_heard_ = now;
+  state_ = State::kActive;
+  ack_now_ = true;
+  event(Event::Kind::kWelcomed, "fdp: '" + cfg_.name + "' welcomed into session " +
+                                    std::to_string(session_) + " at seq " +
+                                    std::to_string(expected_));
+}
+
+void Receiver::markMissingUpTo(uint32_t end, Micros now) {
+  std::uniform_int_distribution<Micros> backoff(
+      cfg_.nack_delay, cfg_.nack_delay + std::max<Micros>(0, cfg_.nack_backoff - 1));
+  for (uint32_t s = highest_; seqLess(s, end); ++s) {
+    Slot& slot = at(s);
+    if (!slot.present) {
+      slot.nack_due = now + backoff(rng_);
+      next_nack_ = std::min(next_nack_, slot.nack_due);
+    }
+  }
+  highest_ = end;
+}
+
+void Receiver::onData(const Datagram& d, Micros now) {
+  const DataBody& b = d.data;
+  if (seqLess(b.seq, expected_)) {
+    ++stats_.duplicates;
+    return;
+  }
+  if (!seqLess(b.seq, limit_)) {
+    ++stats_.overflow;  // the sender broke our window: must never happen
+    return;
+  }
+  if (b.payload.size() > payload_size_ ||
+      (b.frag_index + 1 < b.frag_count && b.payload.size() != payload_size_)) {
+    event(Event::Kind::kProtocolError, "fdp: DATA seq " + std::to_string(b.seq) +
+                                           " has a payload of " + std::to_string(b.payload.size()) +
+                                           " bytes");
+    return;
+  }
+  Slot& s = at(b.seq);
+  if (s.present) {
+    ++stats_.duplicates;
+    return;
+  }
+  ++stats_.datagrams;
+  ++unacked_;
+  if (!seqLess(b.seq, highest_)) markMissingUpTo(b.seq + 1, now);
+  if (b.seq == expected_) {
+    // The common case: in order. Consume straight from the datagram.
+    consume(b.msg_id, b.frag_index, b.frag_count, b.payload);
+    s.nack_due = 0;
+    ++expected_;
+    deliverInOrder();
+    return;
+  }
+  s.present = true;
+  s.msg_id = b.msg_id;
+  s.frag_index = b.frag_index;
+  s.frag_count = b.frag_count;
+  s.payload.assign(b.payload.begin(), b.payload.end());
+  ++held_;
+  stats_.max_held = std::max(stats_.max_held, held_);
+}
+
+void Receiver::deliverInOrder() {
+  while (true) {
+    Slot& s = at(expected_);
+    if (!s.present) break;
+    consume(s.msg_id, s.frag_index, s.frag_count, s.payload);
+    s.present = false;
+    s.nack_due = 0;
+    --held_;
+    ++expected_;
+  }
+}
+
+void Receiver::consume(uint32_t msg_id, uint32_t index, uint32_t count,
+                       std::span<const uint8_t> payload) {
+  if (assembling_ && (msg_id != asm_id_ || index != asm_next_ || count != asm_count_)) {
+    event(Event::Kind::kProtocolError, "fdp: message " + std::to_string(asm_id_) +
+                                           " broken off at fragment " + std::to_string(asm_next_) +
+                                           " of " + std::to_string(asm_count_));
+    assembling_ = false;
+  }
+  if (!assembling_) {
+    if (index != 0) {
+      event(Event::Kind::kProtocolError, "fdp: fragment " + std::to_string(index) + " of message " +
+                                             std::to_string(msg_id) + " without its start");
+      return;
+    }
+    if (static_cast<uint64_t>(count - 1) * payload_size_ >= max_message_ + (count == 1)) {
+      event(Event::Kind::kProtocolError, "fdp: message " + std::to_string(msg_id) + " of " +
+                                             std::to_string(count) +
+                                             " fragments exceeds max_message");
+      return;
+    }
+    assembling_ = true;
+    asm_id_ = msg_id;
+    asm_next_ = 0;
+    asm_count_ = count;
+    asm_buf_.clear();
+    asm_buf_.reserve(static_cast<size_t>(count) * payload_size_);
+  }
+  asm_buf_.insert(asm_buf_.end(), payload.begin(), payload.end());
+  if (++asm_next_ == asm_count_) {
+    assembling_ = false;
+    delivered_bytes_ += asm_buf_.size();
+    ++stats_.messages;
+    stats_.bytes += asm_buf_.size();
+    delivered_.push_back(std::move(asm_buf_));
+    asm_buf_ = {};
+  }
+}
+
+std::optional<std::vector<uint8_t>> Receiver::pop() {
+  if (delivered_.empty()) return std::nullopt;
+  std::vector<uint8_t> m = std::move(delivered_.front());
+  delivered_.pop_front();
+  delivered_bytes_ -= m.size();
+  return m;
+}
+
+uint32_t Receiver::computeLimit() {
+  // The window is the ring's span less what popped-late messages occupy; the advertised
+  // limit never moves back (the sender may already be using it).
+  size_t pending = (delivered_bytes_ + payload_size_ - 1) / payload_size_;
+  size_t credit = window_ > pending ? window_ - pending : 0;
+  uint32_t want = expected_ + static_cast<uint32_t>(credit);
+  if (seqLess(limit_, want)) limit_ = want;
+  return limit_;
+}
+
+void Receiver::sendAck(Micros now, const Emit& emit) {
+  std::vector<uint8_t> buf;
+  encodeAck(header(Type::kAck, sender_id_), AckBody{expected_, limit_}, key(), buf);
+  emit(Route::kSender, buf);
+  ++stats_.acks_sent;
+  last_ack_ = now;
+  unacked_ = 0;
+  ack_due_ = ack_now_ = false;
+  acked_limit_ = limit_;
+}
+
+void Receiver::sendNacks(Micros now, const Emit& emit) {
+  next_nack_ = INT64_MAX;
+  NackBody nack;
+  std::vector<uint8_t> buf;
+  auto flush = [&] {
+    if (nack.ranges.empty()) return;
+    buf.clear();
+    encodeNack(header(Type::kNack), nack, key(), buf);
+    emit(Route::kGroup, buf);
+    ++stats_.nacks_sent;
+    nack.ranges.clear();
+  };
+  for (uint32_t s = expected_; seqLess(s, highest_); ++s) {
+    Slot& slot = at(s);
+    if (slot.present) continue;
+    if (slot.nack_due > now) {
+      next_nack_ = std::min(next_nack_, slot.nack_due);
+      continue;
+    }
+    slot.nack_due = now + cfg_.nack_retry;
+    next_nack_ = std::min(next_nack_, slot.nack_due);
+    ++stats_.nacked_seqs;
+    if (!nack.ranges.empty()) {
+      SeqRange& last = nack.ranges.back();
+      if (last.first + last.count == s && last.count < UINT16_MAX) {
+        ++last.count;
+        continue;
+      }
+    }
+    if (nack.ranges.size() == kMaxNackRanges) flush();
+    nack.ranges.push_back(SeqRange{s, 1});
+  }
+  flush();
+}
+
+void Receiver::poll(Micros now, const Emit& emit) {
+  if (state_ == State::kJoining) {
+    if (now - last_join_ >= cfg_.join_interval) {
+      std::vector<uint8_t> buf;
+      encodeJoin(header(Type::kJoin), JoinBody{static_cast<uint32_t>(cfg_.window_bytes), cfg_.name},
+                 key(), buf);
+      emit(Route::kGroup, buf);
+      last_join_ = now;
+    }
+    return;
+  }
+  if (!sender_lost_ && now - last_heard_ > cfg_.sender_timeout) {
+    sender_lost_ = true;
+    event(Event::Kind::kSenderLost, "fdp: nothing heard from the sender for " +
+                                        std::to_string((now - last_heard_) / 1000) + " ms");
+  }
+  computeLimit();
+  uint32_t window = static_cast<uint32_t>(window_);
+  bool ack = ack_now_ || unacked_ >= std::max<uint32_t>(1, window / 8) ||
+             seqDiff(limit_, acked_limit_) >= static_cast<int32_t>(window / 4) ||
+             now - last_ack_ >= cfg_.keepalive ||
+             ((unacked_ > 0 || ack_due_) && now - last_ack_ >= cfg_.ack_interval);
+  if (ack) sendAck(now, emit);
+  if (now >= next_nack_) sendNacks(now, emit);
+}
+
+Micros Receiver::nextDeadline(Micros now) const {
+  if (state_ == State::kJoining) return std::max(now, last_join_ + cfg_.join_interval);
+  Micros t = std::min(last_ack_ + cfg_.keepalive, next_nack_);
+  if (unacked_ > 0 || ack_due_) t = std::min(t, last_ack_ + cfg_.ack_interval);
+  if (ack_now_) t = now;
+  if (!sender_lost_) t = std::min(t, last_heard_ + cfg_.sender_timeout + 1);
+  return std::max(t, now);
+}
+
+void Receiver::sendOob(std::span<const uint8_t> payload, const Emit& emit) {
+  std::vector<uint8_t> buf;
+  encodeOob(header(Type::kOob), OobBody{payload}, key(), buf);
+  emit(Route::kGroup, buf);
+}
+
+void Receiver::leave(std::string_view reason, const Emit& emit) {
+  if (state_ != State::kActive) return;
+  std::vector<uint8_t> buf;
+  encodeLeave(header(Type::kLeave, sender_id_), LeaveBody{std::string(reason)}, key(), buf);
+  emit(Route::kSender, buf);
+}
+
+}  // namespace glcave::fdp

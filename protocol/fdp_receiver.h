@@ -1,0 +1,137 @@
+// FDP receiver: joins a session, buffers datagrams within the credit window it advertises,
+// delivers messages in order exactly once, NACKs gaps with random back-off (and stays quiet
+// when another receiver already asked), acknowledges with its remaining credit.
+// Socket-free and clock-free. Spec: docs/protocol.md, "Receiver".
+#pragma once
+
+#include <deque>
+#include <optional>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "protocol/fdp_types.h"
+#include "protocol/wire.h"
+
+namespace glcave::fdp {
+
+struct ReceiverConfig {
+  std::string name = "receiver";
+  uint32_t node_id = 2;            // random per process (the endpoint picks it)
+  size_t window_bytes = 8u << 20;  // buffer for out-of-order and undelivered data
+  std::optional<Key> key;
+  Micros join_interval = 50'000;  // JOIN repeated until WELCOME
+  Micros ack_interval = 2'000;    // ACK at most this long after new data
+  Micros keepalive = 200'000;     // ACK at least this often (liveness)
+  Micros nack_delay = 1'000;      // a gap younger than this may be mere reordering
+  Micros nack_backoff = 2'000;    // first NACK at nack_delay + a random [0, this)
+  Micros nack_retry = 10'000;     // NACK again for a still-missing seq after this
+  Micros sender_timeout = 2'000'000;
+  uint64_t seed = 1;  // back-off randomness
+};
+
+struct ReceiverStats {
+  uint64_t datagrams = 0;   // accepted DATA datagrams (first copies)
+  uint64_t duplicates = 0;  // DATA already held or delivered
+  uint64_t overflow = 0;    // DATA beyond the advertised window (must stay 0)
+  uint64_t messages = 0;    // messages delivered
+  uint64_t bytes = 0;       // message bytes delivered
+  uint64_t nacks_sent = 0;
+  uint64_t nacked_seqs = 0;
+  uint64_t nacks_suppressed = 0;  // seqs not NACKed because another receiver did
+  uint64_t acks_sent = 0;
+  uint64_t rejected = 0;       // failed parse: bad magic/version/length/CRC/MAC/body
+  uint64_t rejected_auth = 0;  // of which MAC failures or missing authentication
+  uint64_t replays = 0;        // authentic but already-seen packet numbers
+  uint64_t foreign = 0;        // other sessions' datagrams
+  uint64_t lost_messages = 0;  // gaps the sender could no longer repair (must stay 0)
+  size_t max_held = 0;         // most datagrams buffered at once
+};
+
+class Receiver {
+ public:
+  explicit Receiver(ReceiverConfig config);
+
+  void onDatagram(std::span<const uint8_t> bytes, Micros now);
+  // Emits JOINs, ACKs and NACKs that are due.
+  void poll(Micros now, const Emit& emit);
+  Micros nextDeadline(Micros now) const;
+
+  // The next complete message in order, if any. Popping frees credit.
+  std::optional<std::vector<uint8_t>> pop();
+  size_t pendingMessages() const { return delivered_.size(); }
+
+  // Sends an out-of-band datagram (swap barrier Ready) to the group.
+  void sendOob(std::span<const uint8_t> payload, const Emit& emit);
+  // Says goodbye to the sender.
+  void leave(std::string_view reason, const Emit& emit);
+
+  std::vector<Event> takeEvents() { return std::exchange(events_, {}); }
+  bool welcomed() const { return state_ != State::kJoining; }
+  uint32_t session() const { return session_; }
+  const ReceiverStats& stats() const { return stats_; }
+  const ReceiverConfig& config() const { return cfg_; }
+  // The window in datagrams, once welcomed.
+  size_t windowDatagrams() const { return window_; }
+
+ private:
+  enum class State { kJoining, kActive };
+  struct Slot {
+    bool present = false;
+    uint32_t msg_id = 0, frag_index = 0, frag_count = 0;
+    Micros nack_due = 0;  // when missing: next time to NACK it
+    std::vector<uint8_t> payload;
+  };
+
+  const Key* key() const { return cfg_.key ? &*cfg_.key : nullptr; }
+  Header header(Type t, uint32_t dest = 0);
+  Slot& at(uint32_t seq) { return ring_[seq & (ring_.size() - 1)]; }
+  void onWelcome(const Datagram& d, Micros now);
+  void onData(const Datagram& d, Micros now);
+  void markMissingUpTo(uint32_t end, Micros now);
+  void deliverInOrder();
+  void consume(uint32_t msg_id, uint32_t index, uint32_t count, std::span<const uint8_t> payload);
+  uint32_t computeLimit();
+  void sendAck(Micros now, const Emit& emit);
+  void sendNacks(Micros now, const Emit& emit);
+  void event(Event::Kind k, std::string text);
+
+  ReceiverConfig cfg_;
+  State state_ = State::kJoining;
+  std::mt19937_64 rng_;
+  uint64_t packet_ = 0;
+  uint32_t session_ = 0;
+  uint32_t sender_id_ = 0;
+  ReplayWindow sender_replay_;
+  size_t datagram_size_ = 0;
+  size_t payload_size_ = 0;
+  size_t max_message_ = 0;
+
+  uint32_t expected_ = 0;   // next seq to deliver
+  uint32_t highest_ = 0;    // one past the highest seq known to exist
+  uint32_t limit_ = 0;      // advertised: seqs before this are accepted
+  size_t window_ = 0;       // credit window in datagrams
+  std::vector<Slot> ring_;  // power of two >= window_
+  size_t held_ = 0;         // present slots in the ring
+  Micros next_nack_ = INT64_MAX;
+
+  // Message being assembled, and complete messages not yet popped.
+  bool assembling_ = false;
+  uint32_t asm_id_ = 0, asm_next_ = 0, asm_count_ = 0;
+  std::vector<uint8_t> asm_buf_;
+  std::deque<std::vector<uint8_t>> delivered_;
+  size_t delivered_bytes_ = 0;
+
+  Micros last_join_ = INT64_MIN / 2;
+  Micros last_ack_ = INT64_MIN / 2;
+  Micros last_heard_ = 0;
+  bool ack_due_ = false;
+  bool ack_now_ = false;
+  uint32_t unacked_ = 0;  // datagrams since the last ACK
+  uint32_t acked_limit_ = 0;
+  bool sender_lost_ = false;
+  std::vector<Event> events_;
+  ReceiverStats stats_;
+};
+
+}  // namespace glcave::fdp

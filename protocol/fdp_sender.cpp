@@ -1,0 +1,359 @@
+#include "protocol/fdp_sender.h"
+
+#include <algorithm>
+
+namespace glcave::fdp {
+
+Sender::Sender(SenderConfig config)
+    : cfg_(std::move(config)),
+      payload_size_(dataPayloadSize(cfg_.datagram_size, cfg_.key ? &*cfg_.key : nullptr)),
+      base_seq_(cfg_.initial_seq),
+      next_unsent_(cfg_.initial_seq),
+      next_seq_(cfg_.initial_seq) {}
+
+Header Sender::header(Type t, uint32_t dest) {
+  Header h;
+  h.type = t;
+  h.session = cfg_.session;
+  h.source = cfg_.node_id;
+  h.packet = ++packet_;
+  h.dest = dest;
+  return h;
+}
+
+void Sender::event(Event::Kind k, std::string name, std::string text) {
+  events_.push_back(Event{k, std::move(name), std::move(text), {}, 0});
+}
+
+bool Sender::queue(std::span<const uint8_t> message, std::string* error) {
+  if (message.size() > cfg_.max_message) {
+    if (error)
+      *error = "fdp: message of " + std::to_string(message.size()) + " bytes exceeds max_message " +
+               std::to_string(cfg_.max_message);
+    return false;
+  }
+  size_t count = std::max<size_t>(1, (message.size() + payload_size_ - 1) / payload_size_);
+  uint32_t id = msg_id_++;
+  for (size_t i = 0; i < count; ++i) {
+    size_t off = i * payload_size_;
+    size_t len = std::min(payload_size_, message.size() - std::min(off, message.size()));
+    DataBody b;
+    b.seq = next_seq_++;
+    b.msg_id = id;
+    b.frag_index = static_cast<uint32_t>(i);
+    b.frag_count = static_cast<uint32_t>(count);
+    b.payload = message.subspan(std::min(off, message.size()), len);
+    Slot s;
+    s.bytes.reserve(kHeaderSize + kDataBodySize + len + trailerSize(key()));
+    encodeData(header(Type::kData), b, key(), s.bytes);
+    unsent_bytes_ += len;
+    slots_.push_back(std::move(s));
+  }
+  ++stats_.messages_queued;
+  return true;
+}
+
+Sender::Slot* Sender::slot(uint32_t seq) {
+  int32_t i = seqDiff(seq, base_seq_);
+  if (i < 0 || static_cast<size_t>(i) >= slots_.size()) return nullptr;
+  return &slots_[static_cast<size_t>(i)];
+}
+
+size_t Sender::liveMembers() const {
+  return static_cast<size_t>(
+      std::count_if(members_.begin(), members_.end(), [](auto& m) { return m.second.alive; }));
+}
+
+size_t Sender::readyMembers() const {
+  return static_cast<size_t>(std::count_if(members_.begin(), members_.end(), [](auto& m) {
+    return m.second.alive && m.second.granted;
+  }));
+}
+
+std::vector<std::string> Sender::liveMemberNames() const {
+  std::vector<std::string> names;
+  for (auto& [id, m] : members_)
+    if (m.alive) names.push_back(m.name);
+  return names;
+}
+
+bool Sender::haveMembers(const std::vector<std::string>& names) const {
+  for (const auto& n : names) {
+    bool found = std::any_of(members_.begin(), members_.end(), [&](auto& m) {
+      return m.second.alive && m.second.granted && m.second.name == n;
+    });
+    if (!found) return false;
+  }
+  return true;
+}
+
+uint32_t Sender::windowLimit() const {
+  bool any = false;
+  uint32_t limit = 0;
+  for (auto& [id, m] : members_) {
+    if (!m.alive || !m.granted) continue;
+    if (!any || seqLess(m.limit, limit)) limit = m.limit;
+    any = true;
+  }
+  // With nobody listening the stream is not held back: a late joiner starts at the
+  // sequence number current when it joins, so the sender never rewinds for it.
+  return any ? limit : next_seq_;
+}
+
+void Sender::retire(Micros now) {
+  uint32_t acked = next_unsent_;  // nothing unsent may be retired
+  for (auto& [id, m] : members_) {
+    // A member that has not granted credit yet keeps its data for repair only for a
+    // grace period, so a receiver that never grants cannot grow the buffer forever.
+    bool holds = m.granted || now - m.joined_at < cfg_.dead_timeout;
+    if (m.alive && holds && seqLess(m.next_expected, acked)) acked = m.next_expected;
+  }
+  while (!slots_.empty() && seqLess(base_seq_, acked)) {
+    slots_.pop_front();
+    repairs_.erase(base_seq_);
+    ++base_seq_;
+  }
+}
+
+void Sender::checkMembers(Micros now) {
+  for (auto& [id, m] : members_) {
+    if (!m.alive) continue;
+    std::string why;
+    if (now - m.last_heard > cfg_.dead_timeout) {
+      why = "silent for " + std::to_string((now - m.last_heard) / 1000) + " ms";
+    } else if (m.granted &&
+               (seqLess(m.next_expected, next_unsent_) ||
+                (seqLess(next_unsent_, next_seq_) && !seqLess(next_unsent_, m.limit))) &&
+               now - m.last_progress > cfg_.stall_timeout) {
+      // It answers but neither takes the data sent nor opens its window for more.
+      why = "no progress for " + std::to_string((now - m.last_progress) / 1000) +
+            " ms (it acknowledges but does not consume)";
+    }
+    if (!why.empty()) {
+      m.alive = false;
+      event(Event::Kind::kMemberDead, m.name,
+            "fdp: receiver '" + m.name + "' declared dead: " + why);
+    }
+  }
+}
+
+void Sender::onJoin(const Datagram& d, Micros now) {
+  uint32_t id = d.header.source;
+  auto it = members_.find(id);
+  if (it == members_.end() || !it->second.alive) {
+    // A new receiver, or a dead one back under the same id: it starts at the next
+    // message boundary. A live member of the same name with another id is a restarted
+    // process; the old entry is dead.
+    for (auto& [oid, m] : members_) {
+      if (oid != id && m.alive && m.name == d.join.name) {
+        m.alive = false;
+        event(Event::Kind::kMemberDead, m.name,
+              "fdp: receiver '" + m.name + "' replaced by a new instance");
+      }
+    }
+    Member m;
+    m.name = d.join.name;
+    m.start_seq = next_seq_;
+    m.next_expected = next_seq_;
+    // It holds back the stream only once an ACK grants credit. Until then data goes on
+    // at the others' pace and is kept for repair (a receiver whose WELCOME was overtaken
+    // by data NACKs it), and a receiver that rejoins with a full buffer cannot stall
+    // everyone again.
+    m.limit = next_seq_;
+    m.last_heard = now;
+    m.last_progress = now;
+    m.joined_at = now;
+    if (it != members_.end()) m.replay = it->second.replay;
+    members_[id] = std::move(m);
+    event(Event::Kind::kMemberJoined, d.join.name,
+          "fdp: receiver '" + d.join.name + "' joined at seq " + std::to_string(next_seq_));
+  }
+  members_[id].last_heard = now;
+  welcome_queue_.push_back(id);  // every JOIN is answered (the WELCOME may have been lost)
+}
+
+void Sender::onNack(const Datagram& d, Micros now) {
+  ++stats_.nacks_received;
+  for (const auto& r : d.nack.ranges) {
+    for (uint32_t k = 0; k < r.count; ++k) {
+      uint32_t seq = r.first + k;
+      Slot* s = slot(seq);
+      if (!s || !s->sent) continue;  // already retired, or never sent (not a loss)
+      ++stats_.nacked_seqs;
+      if (now - s->last_sent < cfg_.repair_holdoff) {
+        ++stats_.repairs_suppressed;
+        continue;
+      }
+      repairs_.insert(seq);
+    }
+  }
+}
+
+void Sender::onDatagram(std::span<const uint8_t> bytes, Micros now) {
+  ParseError err;
+  auto d = parse(bytes, key(), &err);
+  if (!d) {
+    ++stats_.rejected;
+    if (err == ParseError::kBadMac || err == ParseError::kAuthMissing ||
+        err == ParseError::kAuthUnexpected)
+      ++stats_.rejected_auth;
+    return;
+  }
+  const Header& h = d->header;
+  if (h.source == cfg_.node_id) return;  // our own multicast looped back
+  bool join = h.type == Type::kJoin;
+  if (!join && h.session != cfg_.session) {
+    ++stats_.foreign;
+    return;
+  }
+  auto it = members_.find(h.source);
+  if (key()) {
+    // Anti-replay per source; a JOIN from an unknown source starts its window.
+    if (it != members_.end() && !it->second.replay.accept(h.packet)) {
+      ++stats_.replays;
+      return;
+    }
+  }
+  switch (h.type) {
+    case Type::kJoin:
+      onJoin(*d, now);
+      if (key() && it == members_.end()) members_[h.source].replay.accept(h.packet);
+      return;
+    case Type::kAck: {
+      if (it == members_.end() || !it->second.alive || h.dest != cfg_.node_id) return;
+      Member& m = it->second;
+      m.last_heard = now;
+      if (seqLess(m.next_expected, d->ack.next_expected) &&
+          seqLessEq(d->ack.next_expected, next_unsent_)) {
+        m.next_expected = d->ack.next_expected;
+        m.last_progress = now;
+      }
+      if (seqLess(m.limit, d->ack.limit)) {
+        m.limit = d->ack.limit;
+        m.last_progress = now;
+        m.granted = true;
+      }
+      return;
+    }
+    case Type::kNack:
+      if (it != members_.end()) it->second.last_heard = now;
+      onNack(*d, now);
+      return;
+    case Type::kLeave:
+      if (it != members_.end() && it->second.alive) {
+        it->second.alive = false;
+        event(Event::Kind::kMemberLeft, it->second.name,
+              "fdp: receiver '" + it->second.name + "' left: " + d->leave.reason);
+      }
+      return;
+    case Type::kOob: {
+      if (it != members_.end()) it->second.last_heard = now;
+      Event e{Event::Kind::kOob, it != members_.end() ? it->second.name : "", "",
+              std::vector<uint8_t>(d->oob.payload.begin(), d->oob.payload.end()), h.source};
+      events_.push_back(std::move(e));
+      return;
+    }
+    default:
+      return;  // DATA, HEARTBEAT, WELCOME come from senders: another master on the group
+  }
+}
+
+void Sender::sendOob(std::span<const uint8_t> payload, const Emit& emit) {
+  std::vector<uint8_t> out;
+  encodeOob(header(Type::kOob), OobBody{payload}, key(), out);
+  emit(Route::kGroup, out);
+}
+
+void Sender::poll(Micros now, const Emit& emit) {
+  checkMembers(now);
+  retire(now);
+  std::vector<uint8_t> buf;
+
+  // Welcomes (JOIN answered; repeated for every JOIN until the member ACKs).
+  for (uint32_t id : welcome_queue_) {
+    auto it = members_.find(id);
+    if (it == members_.end() || !it->second.alive) continue;
+    buf.clear();
+    WelcomeBody w{it->second.start_seq, static_cast<uint32_t>(cfg_.datagram_size),
+                  static_cast<uint32_t>(cfg_.max_message), it->second.name};
+    encodeWelcome(header(Type::kWelcome, id), w, key(), buf);
+    emit(Route::kGroup, buf);
+  }
+  welcome_queue_.clear();
+
+  // Repairs first: they unblock receivers that hold the window.
+  for (uint32_t seq : repairs_) {
+    Slot* s = slot(seq);
+    if (!s) continue;
+    restamp(s->bytes, ++packet_, kFlagRetransmit, key());
+    s->last_sent = now;
+    ++stats_.retransmits;
+    emit(Route::kGroup, s->bytes);
+  }
+  repairs_.clear();
+
+  // New data, within the slowest live receiver's window and the rate limit.
+  if (cfg_.rate_limit > 0) {
+    rate_tokens_ =
+        std::min<double>(rate_tokens_ + cfg_.rate_limit * double(now - rate_credit_time_) / 1e6,
+                         double(cfg_.max_burst * cfg_.datagram_size));
+    rate_credit_time_ = now;
+  }
+  uint32_t limit = windowLimit();
+  size_t burst = 0;
+  while (seqLess(next_unsent_, next_seq_) && burst < cfg_.max_burst) {
+    if (!seqLess(next_unsent_, limit)) {
+      ++stats_.window_stalls;
+      break;
+    }
+    Slot* s = slot(next_unsent_);
+    if (cfg_.rate_limit > 0) {
+      if (rate_tokens_ < double(s->bytes.size())) break;
+      rate_tokens_ -= double(s->bytes.size());
+    }
+    // The packet number was stamped when the message was cut; restamp so the numbers on
+    // the wire stay increasing even when repairs were sent in between.
+    restamp(s->bytes, ++packet_, 0, key());
+    s->sent = true;
+    s->last_sent = now;
+    size_t payload = s->bytes.size() - kHeaderSize - kDataBodySize - trailerSize(key());
+    unsent_bytes_ -= payload;
+    stats_.bytes_sent += payload;
+    ++stats_.datagrams_sent;
+    emit(Route::kGroup, s->bytes);
+    ++next_unsent_;
+    ++burst;
+  }
+  if (liveMembers() == 0) retire(now);
+
+  // Heartbeat: liveness, the tail position (so a receiver sees a lost last datagram),
+  // and a request for ACKs while anything is outstanding.
+  bool busy = !slots_.empty();
+  Micros period = busy ? cfg_.heartbeat_busy : cfg_.heartbeat_idle;
+  if (now - last_heartbeat_ >= period) {
+    buf.clear();
+    Header h = header(Type::kHeartbeat);
+    if (busy) h.flags |= kFlagAckRequest;
+    encodeHeartbeat(h, HeartbeatBody{next_unsent_, base_seq_}, key(), buf);
+    emit(Route::kGroup, buf);
+    last_heartbeat_ = now;
+    ++stats_.heartbeats;
+  }
+}
+
+Micros Sender::nextDeadline(Micros now) const {
+  Micros period = slots_.empty() ? cfg_.heartbeat_idle : cfg_.heartbeat_busy;
+  Micros t = last_heartbeat_ + period;
+  if (!welcome_queue_.empty() || !repairs_.empty()) t = now;
+  if (seqLess(next_unsent_, next_seq_) && seqLess(next_unsent_, windowLimit())) {
+    if (cfg_.rate_limit > 0)
+      t = std::min(t, now + 1000);
+    else
+      t = now;
+  }
+  for (auto& [id, m] : members_)
+    if (m.alive) t = std::min(t, m.last_heard + cfg_.dead_timeout + 1);
+  return std::max(t, now);
+}
+
+}  // namespace glcave::fdp

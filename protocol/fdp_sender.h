@@ -1,0 +1,136 @@
+// FDP sender: cuts messages into sequenced datagrams, sends them no faster than the slowest
+// live receiver's credit window allows, repairs NACKed losses from a retransmit buffer,
+// tracks membership. Socket-free and clock-free: feed it datagrams and the time, it emits
+// datagrams and events. Spec: docs/protocol.md, "Sender".
+#pragma once
+
+#include <deque>
+#include <map>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "protocol/fdp_types.h"
+#include "protocol/wire.h"
+
+namespace glcave::fdp {
+
+struct SenderConfig {
+  uint32_t session = 1;      // random per master run (the endpoint picks it)
+  uint32_t node_id = 1;      // this sender's source id
+  uint32_t initial_seq = 0;  // first sequence number (random in production; tests pick wraps)
+  size_t datagram_size = kDefaultDatagramSize;
+  size_t max_message = 64u << 20;
+  std::optional<Key> key;           // set: every datagram carries a MAC, and only MAC'd ones count
+  Micros heartbeat_idle = 100'000;  // heartbeat period when everything is acknowledged
+  Micros heartbeat_busy = 5'000;    // ... when data is unacknowledged or the window is shut
+  Micros dead_timeout = 2'000'000;  // a receiver silent this long is dead
+  Micros stall_timeout = 10'000'000;  // a receiver making no progress this long is dead
+  Micros repair_holdoff = 1'000;      // NACKs for a seq repaired this recently are ignored
+  double rate_limit = 0;              // bytes per second, 0 = window-limited only
+  size_t max_burst = 256;             // most new datagrams one poll() emits
+};
+
+struct SenderStats {
+  uint64_t messages_queued = 0;
+  uint64_t datagrams_sent = 0;  // first transmissions
+  uint64_t bytes_sent = 0;      // payload bytes, first transmissions
+  uint64_t retransmits = 0;
+  uint64_t nacks_received = 0;
+  uint64_t nacked_seqs = 0;         // sequence numbers asked for
+  uint64_t repairs_suppressed = 0;  // asked for again within the holdoff
+  uint64_t window_stalls = 0;       // polls that had data but no credit
+  uint64_t rejected = 0;            // datagrams that failed parse (CRC, MAC, malformed)
+  uint64_t rejected_auth = 0;       // of which MAC failures or missing auth
+  uint64_t replays = 0;             // authentic datagrams with a packet number seen before
+  uint64_t foreign = 0;             // datagrams of another session
+  uint64_t heartbeats = 0;
+};
+
+class Sender {
+ public:
+  explicit Sender(SenderConfig config);
+
+  // Queues a message (cut into datagrams now, sent by poll()). False with *error if it is
+  // larger than max_message.
+  bool queue(std::span<const uint8_t> message, std::string* error = nullptr);
+
+  // Handles one datagram received from the network (ACK, NACK, JOIN, LEAVE, OOB).
+  void onDatagram(std::span<const uint8_t> bytes, Micros now);
+
+  // Emits whatever is due at `now`: new data within the window, repairs, heartbeats,
+  // welcomes; declares silent members dead.
+  void poll(Micros now, const Emit& emit);
+
+  // Emits an out-of-band datagram to the group (e.g. a swap barrier Ready).
+  void sendOob(std::span<const uint8_t> payload, const Emit& emit);
+
+  // The latest time at which poll() must be called again (if nothing arrives before).
+  Micros nextDeadline(Micros now) const;
+
+  std::vector<Event> takeEvents() { return std::exchange(events_, {}); }
+
+  // Bytes queued but not yet sent (the endpoint blocks its caller above a limit).
+  size_t unsentBytes() const { return unsent_bytes_; }
+  // True when every queued datagram was sent and acknowledged by every live member.
+  bool idle() const { return slots_.empty(); }
+  size_t liveMembers() const;
+  // Live members that have granted credit (they hold the window).
+  size_t readyMembers() const;
+  std::vector<std::string> liveMemberNames() const;
+  // True once each name in `names` is a ready member.
+  bool haveMembers(const std::vector<std::string>& names) const;
+  const SenderStats& stats() const { return stats_; }
+  const SenderConfig& config() const { return cfg_; }
+  size_t payloadSize() const { return payload_size_; }
+
+ private:
+  struct Slot {
+    std::vector<uint8_t> bytes;  // the sealed datagram
+    Micros last_sent = 0;
+    bool sent = false;
+  };
+  struct Member {
+    std::string name;
+    uint32_t start_seq = 0;
+    uint32_t next_expected = 0;
+    uint32_t limit = 0;
+    Micros last_heard = 0;
+    Micros last_progress = 0;
+    Micros joined_at = 0;
+    bool alive = true;
+    bool granted = false;  // has granted credit: it now holds the window
+    ReplayWindow replay;
+  };
+
+  const Key* key() const { return cfg_.key ? &*cfg_.key : nullptr; }
+  Header header(Type t, uint32_t dest = 0);
+  uint32_t windowLimit() const;  // first seq no live member has room for
+  void retire(Micros now);       // drops slots every live member has acknowledged
+  void checkMembers(Micros now);
+  void onJoin(const Datagram& d, Micros now);
+  void onNack(const Datagram& d, Micros now);
+  Slot* slot(uint32_t seq);
+  void event(Event::Kind k, std::string name, std::string text);
+
+  SenderConfig cfg_;
+  size_t payload_size_;
+  uint64_t packet_ = 0;
+  uint32_t msg_id_ = 0;
+  uint32_t base_seq_;     // seq of slots_.front()
+  uint32_t next_unsent_;  // first seq not sent yet
+  uint32_t next_seq_;     // next seq to assign
+  std::deque<Slot> slots_;
+  size_t unsent_bytes_ = 0;
+  std::map<uint32_t, Member> members_;  // by node id
+  std::set<uint32_t> repairs_;          // seqs NACKed and not yet resent
+  std::vector<uint32_t> welcome_queue_;
+  Micros last_heartbeat_ = -1'000'000'000;
+  Micros rate_credit_time_ = 0;
+  double rate_tokens_ = 0;
+  std::vector<Event> events_;
+  SenderStats stats_;
+};
+
+}  // namespace glcave::fdp

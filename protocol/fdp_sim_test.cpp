@@ -1,0 +1,439 @@
+// FDP state machines on a seeded simulated network: every message arrives once, in order,
+// byte-identical, under loss, reordering, duplication, corruption and delay; the credit
+// window is never exceeded; bad and foreign datagrams are rejected and counted.
+#include "protocol/fdp_sim.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+
+namespace glcave::fdp {
+namespace {
+
+struct Scenario {
+  uint64_t seed = 1;
+  LinkModel link;
+  size_t receivers = 4;
+  size_t messages = 300;
+  size_t max_size = 20000;
+  size_t datagram_size = 1400;
+  size_t window_bytes = 256 << 10;
+  uint32_t initial_seq = 1000;
+  std::optional<Key> key;
+  // Receiver r pops at most one message every slow_pop[r] µs (0 = as fast as it can).
+  std::vector<Micros> slow_pop;
+  Micros limit = 120'000'000;
+};
+
+struct Outcome {
+  bool finished = false;
+  std::vector<size_t> got;  // messages delivered per receiver
+  std::vector<std::string> errors;
+};
+
+// Runs a full transfer and checks every delivered message against the sent one.
+Outcome transfer(SimNet& net, const Scenario& s) {
+  Outcome out;
+  out.got.assign(s.receivers, 0);
+  size_t queued = 0;
+  std::vector<Micros> last_pop(s.receivers, 0);
+  auto done = [&] {
+    for (size_t r = 0; r < s.receivers; ++r)
+      if (out.got[r] < s.messages) return false;
+    return true;
+  };
+  auto step = [&](Micros now) {
+    Sender& tx = net.sender();
+    bool ready = tx.readyMembers() == s.receivers;
+    while (ready && queued < s.messages && tx.unsentBytes() < 2 * s.window_bytes) {
+      auto m = testMessage(s.seed, queued, s.max_size);
+      EXPECT_TRUE(tx.queue(m));
+      ++queued;
+    }
+    for (size_t r = 0; r < s.receivers; ++r) {
+      Receiver& rx = *net.receivers()[r];
+      Micros gap = r < s.slow_pop.size() ? s.slow_pop[r] : 0;
+      while (gap == 0 || now - last_pop[r] >= gap) {
+        auto m = rx.pop();
+        if (!m) break;
+        last_pop[r] = now;
+        auto want = testMessage(s.seed, out.got[r], s.max_size);
+        if (*m != want && out.errors.size() < 5)
+          out.errors.push_back("receiver " + std::to_string(r) + " message " +
+                               std::to_string(out.got[r]) + " differs");
+        ++out.got[r];
+      }
+      for (auto& e : rx.takeEvents())
+        if (e.kind == Event::Kind::kProtocolError || e.kind == Event::Kind::kDataLost)
+          out.errors.push_back(e.text);
+    }
+    for (auto& e : tx.takeEvents())
+      if (e.kind == Event::Kind::kMemberDead) out.errors.push_back(e.text);
+  };
+  out.finished = net.run(s.limit, done, step);
+  return out;
+}
+
+SimNet makeNet(const Scenario& s) {
+  SimNet net(s.seed, s.link);
+  SenderConfig sc;
+  sc.session = 0x5e551011;
+  sc.node_id = 1;
+  sc.initial_seq = s.initial_seq;
+  sc.datagram_size = s.datagram_size;
+  sc.key = s.key;
+  net.addSender(sc);
+  for (size_t r = 0; r < s.receivers; ++r) {
+    ReceiverConfig rc;
+    rc.name = "wall" + std::to_string(r);
+    rc.node_id = 100 + static_cast<uint32_t>(r);
+    rc.window_bytes = s.window_bytes;
+    rc.key = s.key;
+    rc.seed = s.seed * 31 + r;
+    net.addReceiver(rc);
+  }
+  return net;
+}
+
+void expectClean(SimNet& net, const Scenario& s, const Outcome& o) {
+  EXPECT_TRUE(o.finished) << "timed out at " << net.now() << " µs";
+  for (size_t r = 0; r < s.receivers; ++r) EXPECT_EQ(o.got[r], s.messages) << "receiver " << r;
+  for (auto& e : o.errors) ADD_FAILURE() << e;
+  for (auto& rx : net.receivers()) {
+    const auto& st = rx->stats();
+    EXPECT_EQ(st.overflow, 0u) << "window exceeded at " << rx->config().name;
+    EXPECT_EQ(st.lost_messages, 0u);
+    EXPECT_LE(st.max_held, rx->windowDatagrams());
+  }
+}
+
+class LossyNetwork : public ::testing::TestWithParam<double> {};
+
+TEST_P(LossyNetwork, EveryMessageOnceInOrderByteIdentical) {
+  Scenario s;
+  s.seed = 7 + static_cast<uint64_t>(GetParam() * 1000);
+  s.link = LinkModel{GetParam(), 0.02, 0.0, 200, 400};
+  SimNet net = makeNet(s);
+  Outcome o = transfer(net, s);
+  expectClean(net, s, o);
+  const auto& tx = net.sender().stats();
+  std::printf("loss %.0f%%: %llu datagrams, %llu retransmits, %llu NACKs, %.1f ms simulated\n",
+              GetParam() * 100, (unsigned long long)tx.datagrams_sent,
+              (unsigned long long)tx.retransmits, (unsigned long long)tx.nacks_received,
+              double(net.now()) / 1000);
+  if (GetParam() == 0) {
+    EXPECT_EQ(tx.retransmits, 0u);  // reordering within the NACK delay is not a loss
+  } else if (GetParam() >= 0.05) {
+    EXPECT_GT(tx.retransmits, 0u);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Loss, LossyNetwork, ::testing::Values(0.0, 0.01, 0.05, 0.10, 0.20));
+
+TEST(Fdp, CorruptedDatagramsAreRejectedAndCounted) {
+  Scenario s;
+  s.link = LinkModel{0.01, 0.01, 0.03, 150, 300};
+  SimNet net = makeNet(s);
+  Outcome o = transfer(net, s);
+  expectClean(net, s, o);
+  uint64_t rejected = net.sender().stats().rejected;
+  for (auto& rx : net.receivers()) rejected += rx->stats().rejected;
+  EXPECT_GT(rejected, 0u);
+}
+
+TEST(Fdp, SequenceNumbersWrapAround) {
+  Scenario s;
+  s.initial_seq = 0xFFFFFF00u;  // wraps within the first few messages
+  s.link = LinkModel{0.05, 0.0, 0.0, 100, 300};
+  SimNet net = makeNet(s);
+  Outcome o = transfer(net, s);
+  expectClean(net, s, o);
+}
+
+TEST(Fdp, LargeMessagesAndJumboDatagrams) {
+  Scenario s;
+  s.messages = 20;
+  s.max_size = 3 << 20;  // larger than the window: the window is over datagrams in flight
+  s.datagram_size = 8972;
+  s.window_bytes = 1 << 20;
+  s.link = LinkModel{0.02, 0.0, 0.0, 100, 200};
+  SimNet net = makeNet(s);
+  Outcome o = transfer(net, s);
+  expectClean(net, s, o);
+}
+
+TEST(Fdp, SlowReceiverSlowsTheSenderWithoutOverflow) {
+  Scenario s;
+  s.messages = 200;
+  s.max_size = 8000;
+  s.window_bytes = 64 << 10;
+  s.slow_pop = {0, 0, 0, 5000};  // receiver 3 takes one message every 5 ms
+  SimNet net = makeNet(s);
+  Outcome o = transfer(net, s);
+  expectClean(net, s, o);
+  // The fast receivers cannot have run more than a window ahead of the slow one's pace:
+  // the whole transfer takes at least the slow consumer's time.
+  EXPECT_GE(net.now(), Micros(199) * 5000);
+  EXPECT_GT(net.sender().stats().window_stalls, 0u);
+}
+
+TEST(Fdp, DeadReceiverIsDeclaredAndNoLongerHoldsTheWindow) {
+  Scenario s;
+  s.messages = 400;
+  SimNet net = makeNet(s);
+  std::vector<size_t> got(s.receivers, 0);
+  size_t queued = 0;
+  std::vector<std::string> dead;
+  auto done = [&] { return got[0] == s.messages && got[1] == s.messages && got[2] == s.messages; };
+  // (receiver 3's messages are popped while it lives, so only the crash can stop it)
+  bool killed = false;
+  auto step = [&](Micros) {
+    Sender& tx = net.sender();
+    if (queued >= 50 && !killed) {
+      net.setAlive(3, false);  // receiver 3 crashes
+      killed = true;
+    }
+    while (tx.liveMembers() >= 3 && queued < s.messages && tx.unsentBytes() < 100000) {
+      tx.queue(testMessage(s.seed, queued, s.max_size));
+      ++queued;
+    }
+    for (size_t r = 0; r < 4; ++r)
+      while (auto m = net.receivers()[r]->pop()) {
+        EXPECT_EQ(*m, testMessage(s.seed, got[r], s.max_size));
+        ++got[r];
+      }
+    for (auto& e : tx.takeEvents())
+      if (e.kind == Event::Kind::kMemberDead) dead.push_back(e.name);
+  };
+  ASSERT_TRUE(net.run(60'000'000, done, step))
+      << "got " << got[0] << " " << got[1] << " " << got[2] << " queued " << queued << " dead "
+      << dead.size() << " live " << net.sender().liveMembers();
+  ASSERT_EQ(dead.size(), 1u);
+  EXPECT_EQ(dead[0], "wall3");
+  EXPECT_EQ(net.sender().liveMembers(), 3u);
+  // Declared after the 2 s silence timeout, not before, and not much after.
+  EXPECT_GE(net.now(), 2'000'000);
+  EXPECT_LT(net.now(), 10'000'000);
+}
+
+TEST(Fdp, ForeignSessionDatagramsAreIgnored) {
+  Scenario s;
+  s.messages = 100;
+  SimNet net = makeNet(s);
+  // Another master on the same group: valid datagrams of session 999.
+  for (uint32_t i = 0; i < 50; ++i) {
+    std::vector<uint8_t> b;
+    Header h;
+    h.session = 999;
+    h.source = 55;
+    h.packet = i + 1;
+    std::vector<uint8_t> junk(100, static_cast<uint8_t>(i));
+    encodeData(h, DataBody{1000 + i, 0, 0, 1, junk}, nullptr, b);
+    net.injectToReceivers(b);
+  }
+  Outcome first = transfer(net, s);  // the forged ones arrive before the join finishes
+  expectClean(net, s, first);
+  // After joining, more foreign datagrams are counted and ignored.
+  for (uint32_t i = 0; i < 20; ++i) {
+    std::vector<uint8_t> b;
+    Header h;
+    h.session = 999;
+    h.source = 55;
+    h.packet = 100 + i;
+    encodeHeartbeat(h, HeartbeatBody{5000, 0}, nullptr, b);
+    net.injectToReceivers(b);
+  }
+  net.run(
+      net.now() + 10'000, [] { return false; }, [](Micros) {});
+  for (auto& rx : net.receivers()) {
+    EXPECT_EQ(rx->stats().foreign, 20u);
+    EXPECT_EQ(rx->stats().lost_messages, 0u);
+  }
+}
+
+TEST(Fdp, AuthenticationRejectsForgeriesAndReplays) {
+  Scenario s;
+  Key key{};
+  for (size_t i = 0; i < key.size(); ++i) key[i] = static_cast<uint8_t>(0xC0 + i);
+  s.key = key;
+  s.messages = 150;
+  // Lossless, so each captured datagram reached every receiver once before its replay.
+  s.link = LinkModel{0.0, 0.0, 0.0, 100, 200};
+  SimNet net = makeNet(s);
+  net.setCapture(true);
+  Outcome o = transfer(net, s);
+  expectClean(net, s, o);
+
+  // Forger: knows the session and the sender's id (it watched the wire) but not the key.
+  Key wrong = key;
+  wrong[3] ^= 0xFF;
+  const auto captured = net.senderCapture();
+  size_t forged = 0;
+  for (uint32_t i = 0; i < 200; ++i) {
+    std::vector<uint8_t> b;
+    Header h;
+    h.session = 0x5e551011;
+    h.source = 1;
+    h.packet = 1'000'000 + i;
+    std::vector<uint8_t> junk(64, 0xEE);
+    encodeData(h, DataBody{5000 + i, 9999, 0, 1, junk}, &wrong, b);
+    net.injectToReceivers(b);
+    ++forged;
+    // Unauthenticated datagrams of the right shape.
+    b.clear();
+    encodeData(h, DataBody{5000 + i, 9999, 0, 1, junk}, nullptr, b);
+    net.injectToReceivers(b);
+    ++forged;
+  }
+  // Replayer: re-sends every captured authentic datagram.
+  std::vector<uint64_t> replays_before;
+  for (auto& rx : net.receivers()) replays_before.push_back(rx->stats().replays);
+  for (const auto& c : captured) net.injectToReceivers(c);
+  net.run(
+      net.now() + 100'000, [] { return false; }, [](Micros) {});
+
+  for (size_t r = 0; r < net.receivers().size(); ++r) {
+    auto& rx = net.receivers()[r];
+    const auto& st = rx->stats();
+    EXPECT_EQ(st.rejected_auth, forged) << rx->config().name;
+    EXPECT_EQ(st.replays - replays_before[r], captured.size()) << rx->config().name;
+    EXPECT_EQ(st.messages, s.messages) << "a forged or replayed message was delivered";
+    EXPECT_FALSE(rx->pop()) << "a forged or replayed message was delivered";
+  }
+}
+
+TEST(Fdp, LateJoinerStartsAtAMessageBoundaryWithoutRewind) {
+  Scenario s;
+  s.receivers = 2;
+  SimNet net = makeNet(s);
+  net.setAlive(1, false);  // receiver 1 is not up yet
+  size_t queued = 0;
+  std::vector<std::vector<uint8_t>> got1;
+  size_t got0 = 0;
+  bool joined = false;
+  auto done = [&] { return queued == 200 && got0 == 200 && net.sender().idle(); };
+  auto step = [&](Micros) {
+    Sender& tx = net.sender();
+    if (queued == 100 && !joined) {
+      net.setAlive(1, true);
+      joined = true;
+    }
+    bool wait = joined && tx.liveMembers() < 2;
+    while (!wait && tx.liveMembers() >= 1 && queued < 200 && tx.unsentBytes() < 50000) {
+      tx.queue(testMessage(s.seed, queued, s.max_size));
+      ++queued;
+      if (queued == 100) break;
+    }
+    while (auto m = net.receivers()[0]->pop()) {
+      EXPECT_EQ(*m, testMessage(s.seed, got0, s.max_size));
+      ++got0;
+    }
+    while (auto m = net.receivers()[1]->pop()) got1.push_back(*m);
+  };
+  ASSERT_TRUE(net.run(30'000'000, done, step));
+  EXPECT_EQ(got0, 200u);
+  // The late joiner has exactly the messages queued after it was welcomed, whole.
+  ASSERT_FALSE(got1.empty());
+  size_t first = 200 - got1.size();
+  EXPECT_GE(first, 100u);
+  for (size_t i = 0; i < got1.size(); ++i)
+    EXPECT_EQ(got1[i], testMessage(s.seed, first + i, s.max_size)) << i;
+}
+
+TEST(Fdp, OversizeMessageIsRefusedWithAReason) {
+  SenderConfig c;
+  c.max_message = 1000;
+  Sender tx(c);
+  std::string err;
+  std::vector<uint8_t> big(1001);
+  EXPECT_FALSE(tx.queue(big, &err));
+  EXPECT_NE(err.find("max_message"), std::string::npos) << err;
+  EXPECT_TRUE(tx.queue(std::vector<uint8_t>(1000)));
+}
+
+TEST(Fdp, NackSuppressionLimitsDuplicateRepairs) {
+  // Eight receivers losing the same datagrams (loss on the shared sender link is modelled
+  // per receiver here, so losses differ; suppression still caps repeats).
+  Scenario s;
+  s.receivers = 8;
+  s.messages = 200;
+  s.link = LinkModel{0.05, 0.0, 0.0, 300, 100};
+  SimNet net = makeNet(s);
+  Outcome o = transfer(net, s);
+  expectClean(net, s, o);
+  const auto& tx = net.sender().stats();
+  uint64_t suppressed = 0;
+  for (auto& rx : net.receivers()) suppressed += rx->stats().nacks_suppressed;
+  EXPECT_GT(suppressed + tx.repairs_suppressed, 0u);
+  // Repairs stay within a small multiple of the datagrams actually lost somewhere.
+  EXPECT_LT(tx.retransmits, tx.datagrams_sent);
+}
+
+}  // namespace
+}  // namespace glcave::fdp
+
+namespace glcave::fdp {
+namespace {
+
+TEST(Fdp, ReceiverThatNeverConsumesIsDeclaredStalled) {
+  Scenario s;
+  s.receivers = 2;
+  s.messages = 300;
+  s.window_bytes = 32 << 10;
+  SimNet net = makeNet(s);
+  SenderConfig sc = net.sender().config();
+  sc.stall_timeout = 3'000'000;
+  net.addSender(sc);
+  size_t queued = 0, got = 0;
+  std::vector<std::string> dead;
+  auto done = [&] { return got == s.messages; };
+  auto step = [&](Micros) {
+    Sender& tx = net.sender();
+    while (tx.liveMembers() >= 1 && queued < s.messages && tx.unsentBytes() < 50000) {
+      tx.queue(testMessage(s.seed, queued, s.max_size));
+      ++queued;
+    }
+    while (auto m = net.receivers()[0]->pop()) ++got;  // receiver 1 never pops
+    for (auto& e : tx.takeEvents())
+      if (e.kind == Event::Kind::kMemberDead) dead.push_back(e.text);
+  };
+  ASSERT_TRUE(net.run(60'000'000, done, step))
+      << "got " << got << " queued " << queued << " dead " << dead.size() << " live "
+      << net.sender().liveMembers() << " pending " << net.receivers()[1]->pendingMessages() << " "
+      << (dead.size() > 1 ? dead[1] : "");
+  ASSERT_EQ(dead.size(), 1u);
+  EXPECT_NE(dead[0].find("wall1"), std::string::npos) << dead[0];
+  EXPECT_NE(dead[0].find("no progress"), std::string::npos) << dead[0];
+  EXPECT_GE(net.now(), 3'000'000);
+  EXPECT_LT(net.now(), 8'000'000);  // once declared, it no longer holds the others
+}
+
+}  // namespace
+}  // namespace glcave::fdp
+
+namespace glcave::fdp {
+namespace {
+
+// Many seeds with every fault at once: loss, duplication, corruption, heavy reordering.
+TEST(Fdp, SeedSweepWithAllFaults) {
+  for (uint64_t seed = 100; seed < 130; ++seed) {
+    Scenario s;
+    s.seed = seed;
+    s.messages = 120;
+    s.link = LinkModel{0.02 + double(seed % 5) * 0.04, 0.05, 0.01, 100, 2000};
+    s.initial_seq = static_cast<uint32_t>(0xFFFFFFFFull - seed * 37);
+    s.receivers = 1 + seed % 5;
+    if (seed % 3 == 0) {
+      Key k{};
+      k[0] = static_cast<uint8_t>(seed);
+      s.key = k;
+    }
+    SimNet net = makeNet(s);
+    Outcome o = transfer(net, s);
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    expectClean(net, s, o);
+  }
+}
+
+}  // namespace
+}  // namespace glcave::fdp

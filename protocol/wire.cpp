@@ -1,0 +1,369 @@
+#include "protocol/wire.h"
+
+#include <sodium.h>
+
+#include <cstring>
+
+#include "protocol/bytes.h"
+
+#if defined(__x86_64__)
+#include <nmmintrin.h>
+#endif
+
+namespace glcave::fdp {
+namespace {
+
+// Byte offsets of the common header (docs/protocol.md, "Datagram header").
+constexpr size_t kOffFlags = 6;
+constexpr size_t kOffPacket = 16;
+constexpr size_t kOffBodyLen = 28;
+
+// ---- CRC32C -------------------------------------------------------------------------
+
+struct CrcTables {
+  uint32_t t[8][256];
+  CrcTables() {
+    for (uint32_t i = 0; i < 256; ++i) {
+      uint32_t c = i;
+      for (int k = 0; k < 8; ++k) c = (c >> 1) ^ (0x82F63B78u & (0u - (c & 1u)));
+      t[0][i] = c;
+    }
+    for (uint32_t i = 0; i < 256; ++i)
+      for (int s = 1; s < 8; ++s) t[s][i] = (t[s - 1][i] >> 8) ^ t[0][t[s - 1][i] & 0xFF];
+  }
+};
+
+uint32_t crc32cSoftware(const uint8_t* p, size_t n, uint32_t crc) {
+  static const CrcTables tables;
+  const auto& t = tables.t;
+  while (n >= 8) {  // slicing-by-8
+    uint32_t lo, hi;
+    std::memcpy(&lo, p, 4);
+    std::memcpy(&hi, p + 4, 4);
+    lo ^= crc;
+    crc = t[7][lo & 0xFF] ^ t[6][(lo >> 8) & 0xFF] ^ t[5][(lo >> 16) & 0xFF] ^ t[4][lo >> 24] ^
+          t[3][hi & 0xFF] ^ t[2][(hi >> 8) & 0xFF] ^ t[1][(hi >> 16) & 0xFF] ^ t[0][hi >> 24];
+    p += 8;
+    n -= 8;
+  }
+  while (n--) crc = (crc >> 8) ^ t[0][(crc ^ *p++) & 0xFF];
+  return crc;
+}
+
+#if defined(__x86_64__)
+__attribute__((target("sse4.2"))) uint32_t crc32cHardware(const uint8_t* p, size_t n,
+                                                          uint32_t crc) {
+  uint64_t c = crc;
+  while (n >= 8) {
+    uint64_t v;
+    std::memcpy(&v, p, 8);
+    c = _mm_crc32_u64(c, v);
+    p += 8;
+    n -= 8;
+  }
+  uint32_t c32 = static_cast<uint32_t>(c);
+  while (n--) c32 = _mm_crc32_u8(c32, *p++);
+  return c32;
+}
+bool haveSse42() {
+  static const bool have = __builtin_cpu_supports("sse4.2");
+  return have;
+}
+#endif
+
+// ---- sealing ------------------------------------------------------------------------
+
+void mac(std::span<const uint8_t> covered, const Key& key, uint8_t* out) {
+  [[maybe_unused]] static const int sodium_ready = sodium_init();
+  crypto_generichash(out, kMacSize, covered.data(), covered.size(), key.data(), key.size());
+}
+
+size_t beginDatagram(const Header& h, const Key* key, std::vector<uint8_t>& out) {
+  size_t start = out.size();
+  ByteWriter w(out);
+  w.u32(kMagic);
+  w.u8(kVersion);
+  w.u8(static_cast<uint8_t>(h.type));
+  w.u16(static_cast<uint16_t>((h.flags & ~kFlagAuth) | (key ? kFlagAuth : 0)));
+  w.u32(h.session);
+  w.u32(h.source);
+  w.u64(h.packet);
+  w.u32(h.dest);
+  w.u16(0);  // body length, patched by seal()
+  w.u16(0);  // reserved
+  return start;
+}
+
+// Patches the body length and appends the trailer over [start, end).
+void seal(size_t start, const Key* key, std::vector<uint8_t>& out) {
+  size_t body = out.size() - start - kHeaderSize;
+  ByteWriter(out).patchU16(start + kOffBodyLen, static_cast<uint16_t>(body));
+  std::span<const uint8_t> covered(out.data() + start, out.size() - start);
+  if (key) {
+    uint8_t tag[kMacSize];
+    mac(covered, *key, tag);
+    out.insert(out.end(), tag, tag + kMacSize);
+  } else {
+    uint32_t c = crc32c(covered);
+    ByteWriter(out).u32(c);
+  }
+}
+
+bool parseBody(Datagram& d, ByteReader& r) {
+  switch (d.header.type) {
+    case Type::kData:
+      d.data.seq = r.u32();
+      d.data.msg_id = r.u32();
+      d.data.frag_index = r.u32();
+      d.data.frag_count = r.u32();
+      d.data.payload = r.rest();
+      return r.ok() && d.data.frag_count > 0 && d.data.frag_index < d.data.frag_count;
+    case Type::kAck:
+      d.ack.next_expected = r.u32();
+      d.ack.limit = r.u32();
+      return r.ok() && seqLessEq(d.ack.next_expected, d.ack.limit);
+    case Type::kNack: {
+      uint16_t n = r.u16();
+      if (!r.ok() || n == 0 || n > kMaxNackRanges) return false;
+      d.nack.ranges.resize(n);
+      for (auto& range : d.nack.ranges) {
+        range.first = r.u32();
+        range.count = r.u16();
+        if (r.ok() && range.count == 0) return false;
+      }
+      return r.ok();
+    }
+    case Type::kHeartbeat:
+      d.heartbeat.next_seq = r.u32();
+      d.heartbeat.oldest = r.u32();
+      return r.ok() && seqLessEq(d.heartbeat.oldest, d.heartbeat.next_seq);
+    case Type::kJoin:
+      d.join.window_bytes = r.u32();
+      d.join.name = r.str16();
+      return r.ok();
+    case Type::kWelcome:
+      d.welcome.start_seq = r.u32();
+      d.welcome.datagram_size = r.u32();
+      d.welcome.max_message = r.u32();
+      d.welcome.name = r.str16();
+      return r.ok() && d.welcome.datagram_size >= kMinDatagramSize &&
+             d.welcome.datagram_size <= kMaxDatagramSize;
+    case Type::kLeave:
+      d.leave.reason = r.str16();
+      return r.ok();
+    case Type::kOob:
+      d.oob.payload = r.rest();
+      return r.ok();
+  }
+  return false;
+}
+
+}  // namespace
+
+const char* parseErrorName(ParseError e) {
+  switch (e) {
+    case ParseError::kNone:
+      return "none";
+    case ParseError::kTooShort:
+      return "too short";
+    case ParseError::kBadMagic:
+      return "bad magic";
+    case ParseError::kBadVersion:
+      return "unsupported version";
+    case ParseError::kBadType:
+      return "unknown type";
+    case ParseError::kBadLength:
+      return "length mismatch";
+    case ParseError::kBadCrc:
+      return "CRC mismatch";
+    case ParseError::kBadMac:
+      return "MAC mismatch";
+    case ParseError::kAuthMissing:
+      return "unauthenticated datagram while a key is set";
+    case ParseError::kAuthUnexpected:
+      return "authenticated datagram while no key is set";
+    case ParseError::kBadBody:
+      return "malformed body";
+  }
+  return "?";
+}
+
+uint32_t crc32c(std::span<const uint8_t> bytes, uint32_t crc) {
+  crc = ~crc;
+#if defined(__x86_64__)
+  if (haveSse42()) return ~crc32cHardware(bytes.data(), bytes.size(), crc);
+#endif
+  return ~crc32cSoftware(bytes.data(), bytes.size(), crc);
+}
+
+std::optional<Datagram> parse(std::span<const uint8_t> bytes, const Key* key, ParseError* error,
+                              size_t* offset) {
+  auto fail = [&](ParseError e, size_t at) -> std::optional<Datagram> {
+    if (error) *error = e;
+    if (offset) *offset = at;
+    return std::nullopt;
+  };
+  if (bytes.size() < kHeaderSize + kCrcSize) return fail(ParseError::kTooShort, bytes.size());
+  ByteReader r(bytes);
+  if (r.u32() != kMagic) return fail(ParseError::kBadMagic, 0);
+  if (r.u8() != kVersion) return fail(ParseError::kBadVersion, 4);
+  uint8_t type = r.u8();
+  if (type < static_cast<uint8_t>(Type::kData) || type > static_cast<uint8_t>(Type::kOob))
+    return fail(ParseError::kBadType, 5);
+  Datagram d;
+  d.header.type = static_cast<Type>(type);
+  d.header.flags = r.u16();
+  d.header.session = r.u32();
+  d.header.source = r.u32();
+  d.header.packet = r.u64();
+  d.header.dest = r.u32();
+  uint16_t body_len = r.u16();
+  r.u16();  // reserved
+
+  bool authed = d.header.flags & kFlagAuth;
+  if (key && !authed) return fail(ParseError::kAuthMissing, kOffFlags);
+  if (!key && authed) return fail(ParseError::kAuthUnexpected, kOffFlags);
+  size_t trailer = trailerSize(key);
+  if (bytes.size() != kHeaderSize + body_len + trailer) return fail(ParseError::kBadLength, 28);
+
+  std::span<const uint8_t> covered = bytes.first(kHeaderSize + body_len);
+  const uint8_t* tag = bytes.data() + covered.size();
+  if (key) {
+    uint8_t want[kMacSize];
+    mac(covered, *key, want);
+    if (sodium_memcmp(want, tag, kMacSize) != 0) return fail(ParseError::kBadMac, covered.size());
+  } else {
+    uint32_t got = static_cast<uint32_t>(tag[0]) | static_cast<uint32_t>(tag[1]) << 8 |
+                   static_cast<uint32_t>(tag[2]) << 16 | static_cast<uint32_t>(tag[3]) << 24;
+    if (crc32c(covered) != got) return fail(ParseError::kBadCrc, covered.size());
+  }
+
+  ByteReader body(bytes.subspan(kHeaderSize, body_len));
+  if (!parseBody(d, body) || body.remaining() != 0)
+    return fail(ParseError::kBadBody, kHeaderSize + (body.ok() ? body.pos() : body.failedAt()));
+  return d;
+}
+
+void encodeData(Header h, const DataBody& b, const Key* key, std::vector<uint8_t>& out) {
+  h.type = Type::kData;
+  size_t s = beginDatagram(h, key, out);
+  ByteWriter w(out);
+  w.u32(b.seq);
+  w.u32(b.msg_id);
+  w.u32(b.frag_index);
+  w.u32(b.frag_count);
+  w.bytes(b.payload);
+  seal(s, key, out);
+}
+
+void encodeAck(Header h, const AckBody& b, const Key* key, std::vector<uint8_t>& out) {
+  h.type = Type::kAck;
+  size_t s = beginDatagram(h, key, out);
+  ByteWriter w(out);
+  w.u32(b.next_expected);
+  w.u32(b.limit);
+  seal(s, key, out);
+}
+
+void encodeNack(Header h, const NackBody& b, const Key* key, std::vector<uint8_t>& out) {
+  h.type = Type::kNack;
+  size_t s = beginDatagram(h, key, out);
+  ByteWriter w(out);
+  w.u16(static_cast<uint16_t>(b.ranges.size()));
+  for (const auto& r : b.ranges) {
+    w.u32(r.first);
+    w.u16(r.count);
+  }
+  seal(s, key, out);
+}
+
+void encodeHeartbeat(Header h, const HeartbeatBody& b, const Key* key, std::vector<uint8_t>& out) {
+  h.type = Type::kHeartbeat;
+  size_t s = beginDatagram(h, key, out);
+  ByteWriter w(out);
+  w.u32(b.next_seq);
+  w.u32(b.oldest);
+  seal(s, key, out);
+}
+
+void encodeJoin(Header h, const JoinBody& b, const Key* key, std::vector<uint8_t>& out) {
+  h.type = Type::kJoin;
+  size_t s = beginDatagram(h, key, out);
+  ByteWriter w(out);
+  w.u32(b.window_bytes);
+  w.str16(b.name);
+  seal(s, key, out);
+}
+
+void encodeWelcome(Header h, const WelcomeBody& b, const Key* key, std::vector<uint8_t>& out) {
+  h.type = Type::kWelcome;
+  size_t s = beginDatagram(h, key, out);
+  ByteWriter w(out);
+  w.u32(b.start_seq);
+  w.u32(b.datagram_size);
+  w.u32(b.max_message);
+  w.str16(b.name);
+  seal(s, key, out);
+}
+
+void encodeLeave(Header h, const LeaveBody& b, const Key* key, std::vector<uint8_t>& out) {
+  h.type = Type::kLeave;
+  size_t s = beginDatagram(h, key, out);
+  ByteWriter(out).str16(b.reason);
+  seal(s, key, out);
+}
+
+void encodeOob(Header h, const OobBody& b, const Key* key, std::vector<uint8_t>& out) {
+  h.type = Type::kOob;
+  size_t s = beginDatagram(h, key, out);
+  ByteWriter(out).bytes(b.payload);
+  seal(s, key, out);
+}
+
+void restamp(std::span<uint8_t> dg, uint64_t packet, uint16_t add_flags, const Key* key) {
+  for (int i = 0; i < 8; ++i) dg[kOffPacket + i] = static_cast<uint8_t>(packet >> (8 * i));
+  uint16_t flags = static_cast<uint16_t>(dg[kOffFlags] | dg[kOffFlags + 1] << 8);
+  flags = static_cast<uint16_t>(flags | add_flags);
+  dg[kOffFlags] = static_cast<uint8_t>(flags);
+  dg[kOffFlags + 1] = static_cast<uint8_t>(flags >> 8);
+  size_t trailer = trailerSize(key);
+  auto covered = dg.first(dg.size() - trailer);
+  uint8_t* tag = dg.data() + covered.size();
+  if (key) {
+    mac(covered, *key, tag);
+  } else {
+    uint32_t c = crc32c(covered);
+    for (int i = 0; i < 4; ++i) tag[i] = static_cast<uint8_t>(c >> (8 * i));
+  }
+}
+
+void ReplayWindow::startAt(uint64_t packet) {
+  highest_ = packet;
+  any_ = true;
+  seen_.fill(~0ull);
+}
+
+bool ReplayWindow::accept(uint64_t packet) {
+  if (!any_ || packet > highest_) {
+    uint64_t shift = any_ ? packet - highest_ : kBits;
+    if (shift >= kBits) {
+      seen_.fill(0);
+    } else {
+      // Clear the bits of the numbers the window slides over.
+      for (uint64_t p = highest_ + 1; p <= packet; ++p)
+        seen_[(p % kBits) / 64] &= ~(1ull << (p % 64));
+    }
+    highest_ = packet;
+    any_ = true;
+    seen_[(packet % kBits) / 64] |= 1ull << (packet % 64);
+    return true;
+  }
+  if (highest_ - packet >= kBits) return false;  // too old to tell: treat as a replay
+  uint64_t& word = seen_[(packet % kBits) / 64];
+  uint64_t bit = 1ull << (packet % 64);
+  if (word & bit) return false;
+  word |= bit;
+  return true;
+}
+
+}  // namespace glcave::fdp

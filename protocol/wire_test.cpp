@@ -1,0 +1,198 @@
+#include "protocol/wire.h"
+
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+namespace glcave::fdp {
+namespace {
+
+std::span<const uint8_t> bytesOf(const char* s) {
+  return {reinterpret_cast<const uint8_t*>(s), std::strlen(s)};
+}
+
+TEST(Crc32c, KnownVectors) {
+  // RFC 3720 B.4 check value and an all-zero block.
+  EXPECT_EQ(crc32c(bytesOf("123456789")), 0xE3069283u);
+  std::vector<uint8_t> zeros(32, 0);
+  EXPECT_EQ(crc32c(zeros), 0x8A9136AAu);
+  // Incremental computation equals one pass.
+  auto all = bytesOf("The quick brown fox jumps over the lazy dog");
+  EXPECT_EQ(crc32c(all.subspan(10), crc32c(all.first(10))), crc32c(all));
+}
+
+Header hdr(Type t) {
+  Header h;
+  h.type = t;
+  h.session = 0xA1B2C3D4;
+  h.source = 77;
+  h.packet = 0x0102030405060708ull;
+  h.dest = 9;
+  return h;
+}
+
+TEST(Wire, DataRoundTripAndLayout) {
+  std::vector<uint8_t> payload{1, 2, 3, 4, 5};
+  std::vector<uint8_t> out;
+  encodeData(hdr(Type::kData), DataBody{0xFFFFFFFF, 42, 3, 7, payload}, nullptr, out);
+  ASSERT_EQ(out.size(), kHeaderSize + kDataBodySize + payload.size() + kCrcSize);
+  // Spot-check the byte diagram of docs/protocol.md.
+  EXPECT_EQ(out[0], 'F');
+  EXPECT_EQ(out[3], '1');
+  EXPECT_EQ(out[4], kVersion);
+  EXPECT_EQ(out[5], static_cast<uint8_t>(Type::kData));
+  EXPECT_EQ(out[8], 0xD4);                             // session, little-endian
+  EXPECT_EQ(out[16], 0x08);                            // packet number, little-endian
+  EXPECT_EQ(out[28], kDataBodySize + payload.size());  // body length
+  ParseError e{};
+  auto d = parse(out, nullptr, &e);
+  ASSERT_TRUE(d) << parseErrorName(e);
+  EXPECT_EQ(d->header.session, 0xA1B2C3D4u);
+  EXPECT_EQ(d->header.source, 77u);
+  EXPECT_EQ(d->header.packet, 0x0102030405060708ull);
+  EXPECT_EQ(d->header.dest, 9u);
+  EXPECT_EQ(d->data.seq, 0xFFFFFFFFu);
+  EXPECT_EQ(d->data.msg_id, 42u);
+  EXPECT_EQ(d->data.frag_index, 3u);
+  EXPECT_EQ(d->data.frag_count, 7u);
+  EXPECT_EQ(std::vector<uint8_t>(d->data.payload.begin(), d->data.payload.end()), payload);
+}
+
+TEST(Wire, EveryTypeRoundTrips) {
+  std::vector<uint8_t> out;
+  encodeAck(hdr(Type::kAck), AckBody{10, 20}, nullptr, out);
+  auto a = parse(out, nullptr, nullptr);
+  ASSERT_TRUE(a);
+  EXPECT_EQ(a->ack.next_expected, 10u);
+  EXPECT_EQ(a->ack.limit, 20u);
+
+  out.clear();
+  encodeNack(hdr(Type::kNack), NackBody{{{5, 3}, {100, 1}}}, nullptr, out);
+  auto n = parse(out, nullptr, nullptr);
+  ASSERT_TRUE(n);
+  ASSERT_EQ(n->nack.ranges.size(), 2u);
+  EXPECT_EQ(n->nack.ranges[1].first, 100u);
+
+  out.clear();
+  encodeHeartbeat(hdr(Type::kHeartbeat), HeartbeatBody{50, 40}, nullptr, out);
+  auto hb = parse(out, nullptr, nullptr);
+  ASSERT_TRUE(hb);
+  EXPECT_EQ(hb->heartbeat.next_seq, 50u);
+
+  out.clear();
+  encodeJoin(hdr(Type::kJoin), JoinBody{1 << 20, "front"}, nullptr, out);
+  auto j = parse(out, nullptr, nullptr);
+  ASSERT_TRUE(j);
+  EXPECT_EQ(j->join.name, "front");
+  EXPECT_EQ(j->join.window_bytes, 1u << 20);
+
+  out.clear();
+  encodeWelcome(hdr(Type::kWelcome), WelcomeBody{7, 1400, 1 << 26, "front"}, nullptr, out);
+  auto w = parse(out, nullptr, nullptr);
+  ASSERT_TRUE(w);
+  EXPECT_EQ(w->welcome.start_seq, 7u);
+  EXPECT_EQ(w->welcome.datagram_size, 1400u);
+
+  out.clear();
+  encodeLeave(hdr(Type::kLeave), LeaveBody{"bye"}, nullptr, out);
+  auto l = parse(out, nullptr, nullptr);
+  ASSERT_TRUE(l);
+  EXPECT_EQ(l->leave.reason, "bye");
+}
+
+TEST(Wire, RejectsMalformed) {
+  std::vector<uint8_t> good;
+  encodeAck(hdr(Type::kAck), AckBody{1, 2}, nullptr, good);
+  ParseError e{};
+  auto expect = [&](std::vector<uint8_t> b, ParseError want) {
+    EXPECT_FALSE(parse(b, nullptr, &e));
+    EXPECT_EQ(e, want) << parseErrorName(e);
+  };
+  expect({}, ParseError::kTooShort);
+  expect(std::vector<uint8_t>(good.begin(), good.end() - 1), ParseError::kBadLength);
+  auto b = good;
+  b[0] ^= 1;
+  expect(b, ParseError::kBadMagic);
+  b = good;
+  b[4] = 2;
+  expect(b, ParseError::kBadVersion);
+  b = good;
+  b[5] = 99;
+  expect(b, ParseError::kBadType);
+  b = good;
+  b[33] ^= 0x40;  // a body byte: the CRC catches it
+  expect(b, ParseError::kBadCrc);
+  // A NACK with zero ranges is malformed even with a good CRC.
+  std::vector<uint8_t> n;
+  encodeNack(hdr(Type::kNack), NackBody{}, nullptr, n);
+  expect(n, ParseError::kBadBody);
+  // A fragment index past the count.
+  std::vector<uint8_t> d;
+  encodeData(hdr(Type::kData), DataBody{1, 1, 5, 5, {}}, nullptr, d);
+  expect(d, ParseError::kBadBody);
+}
+
+TEST(Wire, AuthenticatedDatagrams) {
+  Key key{};
+  for (size_t i = 0; i < key.size(); ++i) key[i] = static_cast<uint8_t>(i * 7 + 1);
+  Key other = key;
+  other[0] ^= 1;
+  std::vector<uint8_t> out;
+  encodeHeartbeat(hdr(Type::kHeartbeat), HeartbeatBody{3, 1}, &key, out);
+  ASSERT_EQ(out.size(), kHeaderSize + 8 + kMacSize);
+  ParseError e{};
+  EXPECT_TRUE(parse(out, &key, &e));
+  EXPECT_FALSE(parse(out, &other, &e));
+  EXPECT_EQ(e, ParseError::kBadMac);
+  EXPECT_FALSE(parse(out, nullptr, &e));
+  EXPECT_EQ(e, ParseError::kAuthUnexpected);
+  std::vector<uint8_t> plain;
+  encodeHeartbeat(hdr(Type::kHeartbeat), HeartbeatBody{3, 1}, nullptr, plain);
+  EXPECT_FALSE(parse(plain, &key, &e));
+  EXPECT_EQ(e, ParseError::kAuthMissing);
+  // Altering any byte, header included, breaks the MAC.
+  for (size_t i = 6; i < out.size(); i += 5) {
+    auto b = out;
+    b[i] ^= 0x10;
+    EXPECT_FALSE(parse(b, &key, &e)) << "byte " << i;
+  }
+}
+
+TEST(Wire, RestampChangesPacketKeepsPayload) {
+  Key key{};
+  key[5] = 9;
+  std::vector<uint8_t> payload(100, 0xAB);
+  for (const Key* k : std::vector<const Key*>{nullptr, &key}) {
+    std::vector<uint8_t> out;
+    encodeData(hdr(Type::kData), DataBody{5, 1, 0, 1, payload}, k, out);
+    restamp(out, 999, kFlagRetransmit, k);
+    auto d = parse(out, k, nullptr);
+    ASSERT_TRUE(d);
+    EXPECT_EQ(d->header.packet, 999u);
+    EXPECT_TRUE(d->header.flags & kFlagRetransmit);
+    EXPECT_EQ(d->data.payload.size(), 100u);
+  }
+}
+
+TEST(SerialNumbers, WrapAround) {
+  EXPECT_TRUE(seqLess(0xFFFFFFFFu, 0u));
+  EXPECT_TRUE(seqLess(0xFFFFFF00u, 5u));
+  EXPECT_FALSE(seqLess(5u, 0xFFFFFF00u));
+  EXPECT_EQ(seqDiff(3u, 0xFFFFFFFEu), 5);
+}
+
+TEST(ReplayWindow, AcceptsOnceRejectsOld) {
+  ReplayWindow w;
+  EXPECT_TRUE(w.accept(10));
+  EXPECT_FALSE(w.accept(10));
+  EXPECT_TRUE(w.accept(8));  // late but new
+  EXPECT_FALSE(w.accept(8));
+  EXPECT_TRUE(w.accept(2000));
+  EXPECT_FALSE(w.accept(10));   // now too old to tell
+  EXPECT_TRUE(w.accept(1999));  // within the window
+  EXPECT_TRUE(w.accept(1000000));
+  EXPECT_FALSE(w.accept(1000000));
+}
+
+}  // namespace
+}  // namespace glcave::fdp
