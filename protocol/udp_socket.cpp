@@ -1,0 +1,375 @@
+#include "protocol/udp_socket.h"
+
+#include <arpa/inet.h>
+#include <fcntl.h>
+#include <poll.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstring>
+
+namespace glcave {
+
+// ---- Endpoint ----------------------------------------------------------------------------
+
+std::string Endpoint::str() const {
+  return formatIpv4(ntohl(addr_be)) + ":" + std::to_string(port);
+}
+
+std::optional<Endpoint> Endpoint::parse(std::string_view text) {
+  auto hp = parseHostPort(text);
+  if (!hp) return std::nullopt;
+  return fromHost(hp->addr_host, hp->port);
+}
+
+Endpoint Endpoint::fromHost(uint32_t addr_host, uint16_t p) {
+  return Endpoint{htonl(addr_host), p};
+}
+
+sockaddr_in Endpoint::toSockaddr() const {
+  sockaddr_in sa{};
+  sa.sin_family = AF_INET;
+  sa.sin_addr.s_addr = addr_be;
+  sa.sin_port = htons(port);
+  return sa;
+}
+
+Endpoint Endpoint::fromSockaddr(const sockaddr_in& sa) {
+  return Endpoint{sa.sin_addr.s_addr, ntohs(sa.sin_port)};
+}
+
+// ---- RecvBatch ---------------------------------------------------------------------------
+
+RecvBatch::RecvBatch(size_t capacity)
+    : capacity_(std::max<size_t>(capacity, 1)),
+      storage_(capacity_ * fdp::kMaxDatagramSize),
+      lengths_(capacity_),
+      sources_(capacity_),
+      truncated_(capacity_),
+      msgs_(capacity_),
+      iovs_(capacity_),
+      addrs_(capacity_) {
+  for (size_t i = 0; i < capacity_; ++i) {
+    iovs_[i].iov_base = storage_.data() + i * fdp::kMaxDatagramSize;
+    iovs_[i].iov_len = fdp::kMaxDatagramSize;
+    msgs_[i].msg_hdr.msg_iov = &iovs_[i];
+    msgs_[i].msg_hdr.msg_iovlen = 1;
+    msgs_[i].msg_hdr.msg_name = &addrs_[i];
+  }
+}
+
+// ---- UdpSocket ---------------------------------------------------------------------------
+
+namespace {
+
+std::string errnoText(int e) {
+  return std::strerror(e);
+}
+
+bool fail(std::string* err, const std::string& what, int e) {
+  if (err) *err = "udp: " + what + ": " + errnoText(e);
+  return false;
+}
+
+template <typename T>
+bool setOpt(int fd, int level, int name, const T& value) {
+  return ::setsockopt(fd, level, name, &value, sizeof(value)) == 0;
+}
+
+int getIntOpt(int fd, int level, int name) {
+  int v = 0;
+  socklen_t len = sizeof(v);
+  if (::getsockopt(fd, level, name, &v, &len) != 0) return -1;
+  return v;
+}
+
+// SO_*BUFFORCE passes net.core.[rw]mem_max with CAP_NET_ADMIN; without it fall back to the
+// capped SO_*BUF.
+void setBuffer(int fd, int force_name, int name, size_t bytes) {
+  int v = static_cast<int>(std::min(bytes, kMaxSocketBuffer));
+  if (!setOpt(fd, SOL_SOCKET, force_name, v)) setOpt(fd, SOL_SOCKET, name, v);
+}
+
+int makeSocket(SocketBuffers buffers, std::string* err) {
+  int fd = ::socket(AF_INET, SOCK_DGRAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
+  if (fd < 0) {
+    fail(err, "socket", errno);
+    return -1;
+  }
+  setBuffer(fd, SO_RCVBUFFORCE, SO_RCVBUF, buffers.recv);
+  setBuffer(fd, SO_SNDBUFFORCE, SO_SNDBUF, buffers.send);
+  return fd;
+}
+
+bool bindTo(int fd, const Endpoint& local, std::string* err) {
+  sockaddr_in sa = local.toSockaddr();
+  if (::bind(fd, reinterpret_cast<const sockaddr*>(&sa), sizeof(sa)) != 0) {
+    return fail(err, "bind " + local.str(), errno);
+  }
+  return true;
+}
+
+bool setShared(int fd, std::string* err) {
+  int one = 1;
+  if (!setOpt(fd, SOL_SOCKET, SO_REUSEADDR, one)) return fail(err, "SO_REUSEADDR", errno);
+  if (!setOpt(fd, SOL_SOCKET, SO_REUSEPORT, one)) return fail(err, "SO_REUSEPORT", errno);
+  return true;
+}
+
+// Multicast sending options: outgoing interface, hop limit, local loopback.
+bool setMulticastSend(int fd, const NetConfig& c, uint32_t ifa_be, std::string* err) {
+  in_addr ifa{};
+  ifa.s_addr = ifa_be;
+  if (!setOpt(fd, IPPROTO_IP, IP_MULTICAST_IF, ifa)) {
+    return fail(err, "IP_MULTICAST_IF " + c.interface_addr, errno);
+  }
+  int ttl = c.ttl;
+  if (!setOpt(fd, IPPROTO_IP, IP_MULTICAST_TTL, ttl)) return fail(err, "IP_MULTICAST_TTL", errno);
+  int loop = c.loopback ? 1 : 0;
+  if (!setOpt(fd, IPPROTO_IP, IP_MULTICAST_LOOP, loop)) {
+    return fail(err, "IP_MULTICAST_LOOP", errno);
+  }
+  return true;
+}
+
+std::vector<Endpoint> destinationsOf(const NetConfig& c) {
+  std::vector<Endpoint> out;
+  if (c.mode == NetConfig::Mode::kUnicast) {
+    for (const auto& p : c.unicast_peers) out.push_back(*Endpoint::parse(p));
+  } else {
+    out.push_back(Endpoint::fromHost(*parseIpv4(c.group), c.port));
+  }
+  return out;
+}
+
+bool validated(const NetConfig& in, NetConfig& out, std::string* err) {
+  out = in;
+  std::string e = validateNetConfig(out);
+  if (!e.empty()) {
+    if (err) *err = e;
+    return false;
+  }
+  return true;
+}
+
+bool pollFor(int fd, short events, int timeout_ms) {
+  pollfd p{fd, events, 0};
+  for (;;) {
+    int r = ::poll(&p, 1, timeout_ms);
+    if (r < 0 && errno == EINTR) continue;
+    return r > 0 && (p.revents & events) != 0;
+  }
+}
+
+}  // namespace
+
+UdpSocket::~UdpSocket() {
+  close();
+}
+
+UdpSocket::UdpSocket(UdpSocket&& other) noexcept
+    : fd_(other.fd_), destinations_(std::move(other.destinations_)), stats_(other.stats_) {
+  other.fd_ = -1;
+}
+
+UdpSocket& UdpSocket::operator=(UdpSocket&& other) noexcept {
+  if (this != &other) {
+    close();
+    fd_ = other.fd_;
+    other.fd_ = -1;
+    destinations_ = std::move(other.destinations_);
+    stats_ = other.stats_;
+  }
+  return *this;
+}
+
+void UdpSocket::close() {
+  if (fd_ >= 0) ::close(fd_);
+  fd_ = -1;
+}
+
+std::optional<UdpSocket> UdpSocket::openBound(const Endpoint& local, std::string* err,
+                                              SocketBuffers buffers) {
+  int fd = makeSocket(buffers, err);
+  if (fd < 0) return std::nullopt;
+  UdpSocket s(fd);
+  if (!bindTo(fd, local, err)) return std::nullopt;
+  return s;
+}
+
+std::optional<UdpSocket> UdpSocket::openGroupReceiver(const NetConfig& config, std::string* err) {
+  NetConfig c;
+  if (!validated(config, c, err)) return std::nullopt;
+  int fd = makeSocket({c.recv_buffer, c.send_buffer}, err);
+  if (fd < 0) return std::nullopt;
+  UdpSocket s(fd);
+  s.destinations_ = destinationsOf(c);
+  uint32_t ifa_be = htonl(*parseIpv4(c.interface_addr));
+  switch (c.mode) {
+    case NetConfig::Mode::kMulticast: {
+      if (!setShared(fd, err)) return std::nullopt;
+      if (!bindTo(fd, Endpoint::fromHost(INADDR_ANY, c.port), err)) return std::nullopt;
+      int zero = 0;
+      // Without this Linux hands the socket every group any socket of the host joined.
+      setOpt(fd, IPPROTO_IP, IP_MULTICAST_ALL, zero);
+      ip_mreq mreq{};
+      mreq.imr_multiaddr.s_addr = s.destinations_[0].addr_be;
+      mreq.imr_interface.s_addr = ifa_be;
+      if (!setOpt(fd, IPPROTO_IP, IP_ADD_MEMBERSHIP, mreq)) {
+        fail(err, "join " + c.group + " on " + c.interface_addr, errno);
+        return std::nullopt;
+      }
+      if (!setMulticastSend(fd, c, ifa_be, err)) return std::nullopt;
+      break;
+    }
+    case NetConfig::Mode::kBroadcast: {
+      if (!setShared(fd, err)) return std::nullopt;
+      int one = 1;
+      if (!setOpt(fd, SOL_SOCKET, SO_BROADCAST, one)) {
+        fail(err, "SO_BROADCAST", errno);
+        return std::nullopt;
+      }
+      if (!bindTo(fd, Endpoint::fromHost(INADDR_ANY, c.port), err)) return std::nullopt;
+      break;
+    }
+    case NetConfig::Mode::kUnicast:
+      if (!bindTo(fd, Endpoint{ifa_be, c.port}, err)) return std::nullopt;
+      break;
+  }
+  return s;
+}
+
+std::optional<UdpSocket> UdpSocket::openSender(const NetConfig& config, std::string* err) {
+  NetConfig c;
+  if (!validated(config, c, err)) return std::nullopt;
+  int fd = makeSocket({c.recv_buffer, c.send_buffer}, err);
+  if (fd < 0) return std::nullopt;
+  UdpSocket s(fd);
+  s.destinations_ = destinationsOf(c);
+  uint32_t ifa_be = htonl(*parseIpv4(c.interface_addr));
+  if (c.mode == NetConfig::Mode::kMulticast && !setMulticastSend(fd, c, ifa_be, err)) {
+    return std::nullopt;
+  }
+  if (c.mode == NetConfig::Mode::kBroadcast) {
+    int one = 1;
+    if (!setOpt(fd, SOL_SOCKET, SO_BROADCAST, one)) {
+      fail(err, "SO_BROADCAST", errno);
+      return std::nullopt;
+    }
+  }
+  if (!bindTo(fd, Endpoint{ifa_be, 0}, err)) return std::nullopt;
+  return s;
+}
+
+Endpoint UdpSocket::localEndpoint() const {
+  sockaddr_in sa{};
+  socklen_t len = sizeof(sa);
+  if (fd_ < 0 || ::getsockname(fd_, reinterpret_cast<sockaddr*>(&sa), &len) != 0) return {};
+  return Endpoint::fromSockaddr(sa);
+}
+
+void UdpSocket::countSendError(int e) {
+  ++stats_.send_errors;
+  stats_.last_send_errno = e;
+  if (e == EAGAIN || e == EWOULDBLOCK) ++stats_.send_eagain;
+  if (e == ENOBUFS) ++stats_.send_enobufs;
+  if (e == EPERM) ++stats_.send_eperm;
+}
+
+bool UdpSocket::sendTo(const Endpoint& to, std::span<const uint8_t> datagram) {
+  sockaddr_in sa = to.toSockaddr();
+  for (;;) {
+    ssize_t r = ::sendto(fd_, datagram.data(), datagram.size(), MSG_NOSIGNAL,
+                         reinterpret_cast<const sockaddr*>(&sa), sizeof(sa));
+    if (r >= 0) {
+      ++stats_.datagrams_sent;
+      stats_.bytes_sent += static_cast<uint64_t>(r);
+      return true;
+    }
+    if (errno == EINTR) continue;
+    countSendError(errno);
+    return false;
+  }
+}
+
+size_t UdpSocket::sendBatch(const Endpoint& to,
+                            std::span<const std::span<const uint8_t>> datagrams) {
+  constexpr size_t kChunk = 64;
+  sockaddr_in sa = to.toSockaddr();
+  mmsghdr msgs[kChunk];
+  iovec iovs[kChunk];
+  size_t done = 0;
+  while (done < datagrams.size()) {
+    size_t n = std::min(kChunk, datagrams.size() - done);
+    for (size_t i = 0; i < n; ++i) {
+      auto d = datagrams[done + i];
+      iovs[i].iov_base = const_cast<uint8_t*>(d.data());
+      iovs[i].iov_len = d.size();
+      msgs[i] = mmsghdr{};
+      msgs[i].msg_hdr.msg_name = &sa;
+      msgs[i].msg_hdr.msg_namelen = sizeof(sa);
+      msgs[i].msg_hdr.msg_iov = &iovs[i];
+      msgs[i].msg_hdr.msg_iovlen = 1;
+    }
+    int r = ::sendmmsg(fd_, msgs, static_cast<unsigned>(n), MSG_NOSIGNAL);
+    if (r < 0) {
+      if (errno == EINTR) continue;
+      countSendError(errno);
+      break;
+    }
+    for (int i = 0; i < r; ++i) stats_.bytes_sent += msgs[i].msg_len;
+    stats_.datagrams_sent += static_cast<uint64_t>(r);
+    done += static_cast<size_t>(r);
+  }
+  return done;
+}
+
+size_t UdpSocket::receiveBatch(RecvBatch& b) {
+  b.count_ = 0;
+  for (size_t i = 0; i < b.capacity_; ++i) {
+    b.msgs_[i].msg_hdr.msg_namelen = sizeof(sockaddr_in);
+    b.msgs_[i].msg_hdr.msg_flags = 0;
+    b.msgs_[i].msg_len = 0;
+  }
+  int r;
+  do {
+    r = ::recvmmsg(fd_, b.msgs_.data(), static_cast<unsigned>(b.capacity_), MSG_DONTWAIT, nullptr);
+  } while (r < 0 && errno == EINTR);
+  if (r < 0) {
+    if (errno != EAGAIN && errno != EWOULDBLOCK) {
+      ++stats_.recv_errors;
+      stats_.last_recv_errno = errno;
+    }
+    return 0;
+  }
+  b.count_ = static_cast<size_t>(r);
+  for (size_t i = 0; i < b.count_; ++i) {
+    b.lengths_[i] = std::min<size_t>(b.msgs_[i].msg_len, fdp::kMaxDatagramSize);
+    b.truncated_[i] = (b.msgs_[i].msg_hdr.msg_flags & MSG_TRUNC) != 0;
+    b.sources_[i] = Endpoint::fromSockaddr(b.addrs_[i]);
+    if (b.truncated_[i]) ++stats_.recv_truncated;
+    stats_.bytes_received += b.lengths_[i];
+  }
+  stats_.datagrams_received += b.count_;
+  return b.count_;
+}
+
+bool UdpSocket::waitReadable(int timeout_ms) const {
+  return pollFor(fd_, POLLIN, timeout_ms);
+}
+bool UdpSocket::waitWritable(int timeout_ms) const {
+  return pollFor(fd_, POLLOUT, timeout_ms);
+}
+
+size_t UdpSocket::recvBufferBytes() const {
+  int v = getIntOpt(fd_, SOL_SOCKET, SO_RCVBUF);
+  return v < 0 ? 0 : static_cast<size_t>(v);
+}
+
+size_t UdpSocket::sendBufferBytes() const {
+  int v = getIntOpt(fd_, SOL_SOCKET, SO_SNDBUF);
+  return v < 0 ? 0 : static_cast<size_t>(v);
+}
+
+}  // namespace glcave

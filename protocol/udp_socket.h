@@ -1,0 +1,146 @@
+// The thin UDP socket layer (IPv4, Linux) under FDP: group receivers and senders built from
+// a NetConfig, batch receive (recvmmsg) and batch send (sendmmsg), poll-based waiting.
+// Sockets are non-blocking; send errors are counted and retained, never thrown.
+#pragma once
+
+#include <netinet/in.h>
+#include <sys/socket.h>
+
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "protocol/net_config.h"
+
+namespace glcave {
+
+// An IPv4 address and port.
+struct Endpoint {
+  uint32_t addr_be = 0;     // network byte order, as in sockaddr_in
+  uint16_t port = 0;        // host byte order
+  std::string str() const;  // "a.b.c.d:port"
+  // Parses "a.b.c.d:port" (strict dotted quad, port 0..65535).
+  static std::optional<Endpoint> parse(std::string_view text);
+  static Endpoint fromHost(uint32_t addr_host, uint16_t port);
+  sockaddr_in toSockaddr() const;
+  static Endpoint fromSockaddr(const sockaddr_in& sa);
+  friend bool operator==(const Endpoint&, const Endpoint&) = default;
+};
+
+// Preallocated buffers for UdpSocket::receiveBatch: `capacity` datagrams of up to
+// fdp::kMaxDatagramSize bytes each, with their source endpoints.
+class RecvBatch {
+ public:
+  explicit RecvBatch(size_t capacity = 64);
+  RecvBatch(const RecvBatch&) = delete;  // the message headers point into the buffers
+  RecvBatch& operator=(const RecvBatch&) = delete;
+  RecvBatch(RecvBatch&&) = default;
+  RecvBatch& operator=(RecvBatch&&) = default;
+  size_t capacity() const { return capacity_; }
+  size_t size() const { return count_; }  // datagrams filled by the last receiveBatch
+  std::span<const uint8_t> data(size_t i) const {
+    return {storage_.data() + i * fdp::kMaxDatagramSize, lengths_[i]};
+  }
+  const Endpoint& source(size_t i) const { return sources_[i]; }
+  bool truncated(size_t i) const { return truncated_[i]; }  // larger than the buffer
+
+ private:
+  friend class UdpSocket;
+  size_t capacity_;
+  size_t count_ = 0;
+  std::vector<uint8_t> storage_;
+  std::vector<size_t> lengths_;
+  std::vector<Endpoint> sources_;
+  std::vector<bool> truncated_;
+  std::vector<mmsghdr> msgs_;
+  std::vector<iovec> iovs_;
+  std::vector<sockaddr_in> addrs_;
+};
+
+// Counters kept by a socket. Send errors of kinds the sender should ride out (a full socket
+// buffer, a full device queue, a firewall drop) have their own counters.
+struct SocketStats {
+  uint64_t datagrams_sent = 0;
+  uint64_t bytes_sent = 0;
+  uint64_t datagrams_received = 0;
+  uint64_t bytes_received = 0;
+  uint64_t send_errors = 0;   // every failed send, including the three below
+  uint64_t send_eagain = 0;   // EAGAIN/EWOULDBLOCK: send buffer full
+  uint64_t send_enobufs = 0;  // ENOBUFS: device queue full
+  uint64_t send_eperm = 0;    // EPERM: dropped by a firewall rule
+  uint64_t recv_errors = 0;
+  uint64_t recv_truncated = 0;
+  int last_send_errno = 0;
+  int last_recv_errno = 0;
+};
+
+// Requested kernel socket buffer sizes (the kernel reports twice the request).
+struct SocketBuffers {
+  size_t recv = size_t{8} << 20;
+  size_t send = size_t{4} << 20;
+};
+
+// Move-only owner of one IPv4 UDP socket.
+class UdpSocket {
+ public:
+  UdpSocket() = default;
+  ~UdpSocket();
+  UdpSocket(UdpSocket&& other) noexcept;
+  UdpSocket& operator=(UdpSocket&& other) noexcept;
+  UdpSocket(const UdpSocket&) = delete;
+  UdpSocket& operator=(const UdpSocket&) = delete;
+
+  // Receives what the group carries. Multicast: binds 0.0.0.0:port with SO_REUSEADDR +
+  // SO_REUSEPORT (several receivers on one host share the group), joins the group on the
+  // interface (IP_ADD_MEMBERSHIP), takes only joined groups (IP_MULTICAST_ALL off) and can
+  // send to the group itself (IP_MULTICAST_IF/TTL/LOOP). Broadcast: binds 0.0.0.0:port with
+  // the same sharing options and SO_BROADCAST. Unicast: binds interface:port, unshared.
+  // The config is validated first; on failure returns nullopt and sets *err to one line.
+  static std::optional<UdpSocket> openGroupReceiver(const NetConfig& config, std::string* err);
+  // Sends to the group: bound to interface:0 (ephemeral), IP_MULTICAST_IF, IP_MULTICAST_TTL,
+  // IP_MULTICAST_LOOP for multicast, SO_BROADCAST for broadcast.
+  static std::optional<UdpSocket> openSender(const NetConfig& config, std::string* err);
+  // A plain socket bound to `local` (port 0: ephemeral).
+  static std::optional<UdpSocket> openBound(const Endpoint& local, std::string* err,
+                                            SocketBuffers buffers = {});
+
+  bool valid() const { return fd_ >= 0; }
+  int fd() const { return fd_; }
+  Endpoint localEndpoint() const;
+  // Where datagrams for everyone go: the group (multicast, broadcast) or the first peer.
+  Endpoint groupEndpoint() const { return destinations_.empty() ? Endpoint{} : destinations_[0]; }
+  // Every destination: {group} in multicast/broadcast mode, the peers in unicast mode.
+  const std::vector<Endpoint>& destinations() const { return destinations_; }
+
+  // One datagram; false on error (counted in stats(), errno in last_send_errno).
+  bool sendTo(const Endpoint& to, std::span<const uint8_t> datagram);
+  // Several datagrams to one destination with sendmmsg; returns how many went out (stops
+  // at the first error, which is counted).
+  size_t sendBatch(const Endpoint& to, std::span<const std::span<const uint8_t>> datagrams);
+  // Non-blocking: fills `batch` with up to its capacity of waiting datagrams; returns how
+  // many (0 when none are waiting or on error, which is counted).
+  size_t receiveBatch(RecvBatch& batch);
+  // poll(2) for input / output room; false on timeout or error. timeout_ms < 0 waits forever.
+  bool waitReadable(int timeout_ms) const;
+  bool waitWritable(int timeout_ms) const;
+
+  // Actual kernel buffer sizes (getsockopt after the request; Linux doubles the request).
+  size_t recvBufferBytes() const;
+  size_t sendBufferBytes() const;
+  const SocketStats& stats() const { return stats_; }
+
+ private:
+  explicit UdpSocket(int fd) : fd_(fd) {}
+  void close();
+  void countSendError(int e);
+
+  int fd_ = -1;
+  std::vector<Endpoint> destinations_;
+  SocketStats stats_;
+};
+
+}  // namespace glcave

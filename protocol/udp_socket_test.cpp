@@ -1,0 +1,320 @@
+// Real sockets on loopback only (127.0.0.1, multicast groups on lo). Ports are taken from
+// the kernel's ephemeral range and groups are derived from the process id, so parallel test
+// runs on one host do not hear each other.
+#include "protocol/udp_socket.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <fstream>
+#include <string>
+
+namespace glcave {
+namespace {
+
+std::span<const uint8_t> bytesOf(const std::string& s) {
+  return {reinterpret_cast<const uint8_t*>(s.data()), s.size()};
+}
+
+std::string textOf(std::span<const uint8_t> b) {
+  return std::string(b.begin(), b.end());
+}
+
+// A port nobody on the host holds right now.
+uint16_t freePort() {
+  std::string err;
+  auto s = UdpSocket::openBound(Endpoint::fromHost(0, 0), &err);
+  EXPECT_TRUE(s.has_value()) << err;
+  return s ? s->localEndpoint().port : 0;
+}
+
+std::string testGroup(int salt) {
+  unsigned pid = static_cast<unsigned>(::getpid());
+  return "239.255." + std::to_string(100 + (pid % 100)) + "." +
+         std::to_string(1 + ((pid / 100 + static_cast<unsigned>(salt)) % 250));
+}
+
+NetConfig multicastConfig(int salt) {
+  NetConfig c;
+  c.group = testGroup(salt);
+  c.port = freePort();
+  c.interface_addr = "127.0.0.1";
+  return c;
+}
+
+// Linux lets lo carry multicast when IP_MULTICAST_IF names 127.0.0.1 even without the
+// MULTICAST flag on some kernels; where it does not, `ip link set lo multicast on` is needed.
+bool loHasMulticastFlag() {
+  std::ifstream f("/sys/class/net/lo/flags");
+  unsigned long flags = 0;
+  f >> std::hex >> flags;
+  return (flags & 0x1000) != 0;  // IFF_MULTICAST
+}
+
+// Waits up to timeout for one datagram; empty optional when none came.
+std::optional<std::pair<std::string, Endpoint>> receiveOne(UdpSocket& s, int timeout_ms = 1000) {
+  RecvBatch b(4);
+  if (!s.waitReadable(timeout_ms)) return std::nullopt;
+  if (s.receiveBatch(b) == 0) return std::nullopt;
+  return std::make_pair(textOf(b.data(0)), b.source(0));
+}
+
+TEST(Endpoint, ParseAndFormat) {
+  auto e = Endpoint::parse("127.0.0.1:42999");
+  ASSERT_TRUE(e.has_value());
+  EXPECT_EQ(e->port, 42999);
+  EXPECT_EQ(e->addr_be, Endpoint::fromHost(0x7F000001u, 0).addr_be);
+  EXPECT_EQ(e->str(), "127.0.0.1:42999");
+  EXPECT_EQ(Endpoint::fromSockaddr(e->toSockaddr()), *e);
+  EXPECT_FALSE(Endpoint::parse("127.0.0.1").has_value());
+  EXPECT_FALSE(Endpoint::parse("localhost:80").has_value());
+  EXPECT_FALSE(Endpoint::parse("1.2.3.4:99999").has_value());
+}
+
+TEST(UdpSocket, TwoGroupReceiversBothGetMulticast) {
+  NetConfig c = multicastConfig(1);
+  std::string err;
+  auto r1 = UdpSocket::openGroupReceiver(c, &err);
+  ASSERT_TRUE(r1.has_value()) << err;
+  auto r2 = UdpSocket::openGroupReceiver(c, &err);
+  ASSERT_TRUE(r2.has_value()) << err;
+  auto tx = UdpSocket::openSender(c, &err);
+  ASSERT_TRUE(tx.has_value()) << err;
+  EXPECT_EQ(tx->groupEndpoint().str(), c.group + ":" + std::to_string(c.port));
+  EXPECT_EQ(tx->localEndpoint().str().rfind("127.0.0.1:", 0), 0u);
+
+  ASSERT_TRUE(tx->sendTo(tx->groupEndpoint(), bytesOf("frame 1"))) << tx->stats().last_send_errno;
+  auto got1 = receiveOne(*r1);
+  auto got2 = receiveOne(*r2);
+  if ((!got1 || !got2) && !loHasMulticastFlag()) {
+    GTEST_SKIP() << "multicast on lo did not arrive and lo lacks the MULTICAST flag: run "
+                    "`ip link set lo multicast on` (as root) before the tests";
+  }
+  ASSERT_TRUE(got1.has_value());
+  ASSERT_TRUE(got2.has_value());
+  EXPECT_EQ(got1->first, "frame 1");
+  EXPECT_EQ(got2->first, "frame 1");
+  EXPECT_EQ(got1->second, tx->localEndpoint());
+  EXPECT_EQ(tx->stats().datagrams_sent, 1u);
+  EXPECT_EQ(r1->stats().datagrams_received, 1u);
+
+  // A receiver can talk to the group too (NACKs, JOIN): the other receiver hears it.
+  ASSERT_TRUE(r1->sendTo(r1->groupEndpoint(), bytesOf("nack")));
+  auto nack = receiveOne(*r2);
+  ASSERT_TRUE(nack.has_value());
+  EXPECT_EQ(nack->first, "nack");
+}
+
+TEST(UdpSocket, OtherGroupOnSamePortIsNotDelivered) {
+  NetConfig a = multicastConfig(2);
+  NetConfig b = a;
+  b.group = testGroup(3);
+  ASSERT_NE(a.group, b.group);
+  std::string err;
+  auto ra = UdpSocket::openGroupReceiver(a, &err);
+  ASSERT_TRUE(ra.has_value()) << err;
+  auto rb = UdpSocket::openGroupReceiver(b, &err);
+  ASSERT_TRUE(rb.has_value()) << err;
+  auto tx = UdpSocket::openSender(b, &err);
+  ASSERT_TRUE(tx.has_value()) << err;
+  ASSERT_TRUE(tx->sendTo(tx->groupEndpoint(), bytesOf("for b")));
+  auto got = receiveOne(*rb);
+  if (!got && !loHasMulticastFlag()) GTEST_SKIP() << "lo carries no multicast";
+  ASSERT_TRUE(got.has_value());
+  EXPECT_FALSE(receiveOne(*ra, 100).has_value());
+}
+
+TEST(UdpSocket, BroadcastOnLoopback) {
+  NetConfig c;
+  c.mode = NetConfig::Mode::kBroadcast;
+  c.group = "127.255.255.255";
+  c.port = freePort();
+  std::string err;
+  auto r1 = UdpSocket::openGroupReceiver(c, &err);
+  ASSERT_TRUE(r1.has_value()) << err;
+  auto r2 = UdpSocket::openGroupReceiver(c, &err);
+  ASSERT_TRUE(r2.has_value()) << err;
+  auto tx = UdpSocket::openSender(c, &err);
+  ASSERT_TRUE(tx.has_value()) << err;
+  ASSERT_TRUE(tx->sendTo(tx->groupEndpoint(), bytesOf("bcast"))) << tx->stats().last_send_errno;
+  auto g1 = receiveOne(*r1);
+  auto g2 = receiveOne(*r2);
+  ASSERT_TRUE(g1.has_value());
+  ASSERT_TRUE(g2.has_value());
+  EXPECT_EQ(g1->first, "bcast");
+  EXPECT_EQ(g2->first, "bcast");
+}
+
+TEST(UdpSocket, UnicastRoundTrip) {
+  std::string err;
+  auto a = UdpSocket::openBound(*Endpoint::parse("127.0.0.1:0"), &err);
+  ASSERT_TRUE(a.has_value()) << err;
+  auto b = UdpSocket::openBound(*Endpoint::parse("127.0.0.1:0"), &err);
+  ASSERT_TRUE(b.has_value()) << err;
+  ASSERT_NE(a->localEndpoint().port, 0);
+  ASSERT_TRUE(a->sendTo(b->localEndpoint(), bytesOf("ping")));
+  auto got = receiveOne(*b);
+  ASSERT_TRUE(got.has_value());
+  EXPECT_EQ(got->first, "ping");
+  EXPECT_EQ(got->second, a->localEndpoint());
+  ASSERT_TRUE(b->sendTo(got->second, bytesOf("pong")));
+  auto back = receiveOne(*a);
+  ASSERT_TRUE(back.has_value());
+  EXPECT_EQ(back->first, "pong");
+}
+
+TEST(UdpSocket, UnicastModeSendsToPeers) {
+  NetConfig c;
+  c.mode = NetConfig::Mode::kUnicast;
+  c.port = freePort();
+  c.unicast_peers = {"127.0.0.1:" + std::to_string(c.port)};
+  std::string err;
+  auto rx = UdpSocket::openGroupReceiver(c, &err);
+  ASSERT_TRUE(rx.has_value()) << err;
+  EXPECT_EQ(rx->localEndpoint().str(), c.unicast_peers[0]);
+  auto tx = UdpSocket::openSender(c, &err);
+  ASSERT_TRUE(tx.has_value()) << err;
+  ASSERT_EQ(tx->destinations().size(), 1u);
+  EXPECT_EQ(tx->destinations()[0], rx->localEndpoint());
+  ASSERT_TRUE(tx->sendTo(tx->destinations()[0], bytesOf("direct")));
+  auto got = receiveOne(*rx);
+  ASSERT_TRUE(got.has_value());
+  EXPECT_EQ(got->first, "direct");
+
+  // A unicast receiver owns its port: a second one fails with a clear line.
+  auto again = UdpSocket::openGroupReceiver(c, &err);
+  EXPECT_FALSE(again.has_value());
+  EXPECT_EQ(err, "udp: bind " + c.unicast_peers[0] + ": " + std::strerror(EADDRINUSE));
+}
+
+TEST(UdpSocket, BatchOfHundred) {
+  std::string err;
+  auto tx = UdpSocket::openBound(*Endpoint::parse("127.0.0.1:0"), &err);
+  ASSERT_TRUE(tx.has_value()) << err;
+  auto rx = UdpSocket::openBound(*Endpoint::parse("127.0.0.1:0"), &err);
+  ASSERT_TRUE(rx.has_value()) << err;
+  std::vector<std::vector<uint8_t>> payloads;
+  std::vector<std::span<const uint8_t>> views;
+  for (int i = 0; i < 100; ++i) {
+    std::vector<uint8_t> p(static_cast<size_t>(1 + i * 13), static_cast<uint8_t>(i));
+    payloads.push_back(std::move(p));
+  }
+  for (const auto& p : payloads) views.emplace_back(p);
+  ASSERT_EQ(tx->sendBatch(rx->localEndpoint(), views), 100u) << tx->stats().last_send_errno;
+  EXPECT_EQ(tx->stats().datagrams_sent, 100u);
+
+  RecvBatch batch(32);
+  size_t next = 0;
+  int calls = 0;
+  while (next < 100 && rx->waitReadable(1000)) {
+    size_t n = rx->receiveBatch(batch);
+    ++calls;
+    ASSERT_LE(n, 32u);
+    for (size_t i = 0; i < n; ++i, ++next) {
+      ASSERT_EQ(batch.data(i).size(), payloads[next].size()) << next;
+      EXPECT_EQ(batch.data(i)[0], static_cast<uint8_t>(next));
+      EXPECT_FALSE(batch.truncated(i));
+      EXPECT_EQ(batch.source(i), tx->localEndpoint());
+    }
+  }
+  EXPECT_EQ(next, 100u);
+  EXPECT_LE(calls, 10);                    // batched, not one call per datagram
+  EXPECT_EQ(rx->receiveBatch(batch), 0u);  // nothing left; non-blocking
+  EXPECT_EQ(rx->stats().recv_errors, 0u);
+}
+
+TEST(UdpSocket, SizesUpToLargestUdpPayload) {
+  std::string err;
+  auto tx = UdpSocket::openBound(*Endpoint::parse("127.0.0.1:0"), &err);
+  ASSERT_TRUE(tx.has_value()) << err;
+  auto rx = UdpSocket::openBound(*Endpoint::parse("127.0.0.1:0"), &err);
+  ASSERT_TRUE(rx.has_value()) << err;
+  RecvBatch batch(2);
+  for (size_t size : {size_t{0}, size_t{1}, size_t{1400}, size_t{9000}, fdp::kMaxDatagramSize}) {
+    std::vector<uint8_t> p(size);
+    for (size_t i = 0; i < size; ++i) p[i] = static_cast<uint8_t>(i * 7);
+    ASSERT_TRUE(tx->sendTo(rx->localEndpoint(), p)) << size;
+    ASSERT_TRUE(rx->waitReadable(1000)) << size;
+    ASSERT_EQ(rx->receiveBatch(batch), 1u) << size;
+    ASSERT_EQ(batch.data(0).size(), size);
+    EXPECT_TRUE(std::equal(p.begin(), p.end(), batch.data(0).begin())) << size;
+  }
+  std::vector<uint8_t> too_big(fdp::kMaxDatagramSize + 1);
+  EXPECT_FALSE(tx->sendTo(rx->localEndpoint(), too_big));
+  EXPECT_EQ(tx->stats().send_errors, 1u);
+  EXPECT_EQ(tx->stats().last_send_errno, EMSGSIZE);
+  std::vector<std::span<const uint8_t>> views{too_big};
+  EXPECT_EQ(tx->sendBatch(rx->localEndpoint(), views), 0u);
+  EXPECT_EQ(tx->stats().send_errors, 2u);
+}
+
+TEST(UdpSocket, BadConfigIsRefusedWithTheValidationLine) {
+  NetConfig c;
+  c.group = "10.1.2.3";
+  std::string err;
+  EXPECT_FALSE(UdpSocket::openGroupReceiver(c, &err).has_value());
+  EXPECT_EQ(err, "net.group: 10.1.2.3 is not an IPv4 multicast address (224.0.0.0/4)");
+  err.clear();
+  EXPECT_FALSE(UdpSocket::openSender(c, &err).has_value());
+  EXPECT_EQ(err, "net.group: 10.1.2.3 is not an IPv4 multicast address (224.0.0.0/4)");
+  c = NetConfig{};
+  c.mode = NetConfig::Mode::kUnicast;
+  EXPECT_FALSE(UdpSocket::openSender(c, &err).has_value());
+  EXPECT_NE(err.find("net.peers"), std::string::npos);
+}
+
+TEST(UdpSocket, BuffersAreLarge) {
+  NetConfig c = multicastConfig(4);
+  std::string err;
+  auto rx = UdpSocket::openGroupReceiver(c, &err);
+  ASSERT_TRUE(rx.has_value()) << err;
+  // The kernel doubles the request; with CAP_NET_ADMIN the FORCE variants pass rmem_max.
+  size_t got_recv = rx->recvBufferBytes();
+  size_t got_send = rx->sendBufferBytes();
+  RecordProperty("recv_buffer_bytes", std::to_string(got_recv));
+  RecordProperty("send_buffer_bytes", std::to_string(got_send));
+  EXPECT_GT(got_recv, 0u);
+  EXPECT_GT(got_send, 0u);
+  if (::geteuid() == 0) {
+    EXPECT_GE(got_recv, c.recv_buffer);
+    EXPECT_GE(got_send, c.send_buffer);
+  }
+  c.recv_buffer = 64 << 10;
+  c.port = freePort();
+  auto small = UdpSocket::openGroupReceiver(c, &err);
+  ASSERT_TRUE(small.has_value()) << err;
+  EXPECT_LT(small->recvBufferBytes(), got_recv);
+}
+
+TEST(UdpSocket, MoveOnly) {
+  std::string err;
+  auto a = UdpSocket::openBound(*Endpoint::parse("127.0.0.1:0"), &err);
+  ASSERT_TRUE(a.has_value()) << err;
+  int fd = a->fd();
+  UdpSocket b = std::move(*a);
+  EXPECT_FALSE(a->valid());
+  EXPECT_EQ(b.fd(), fd);
+  UdpSocket c;
+  c = std::move(b);
+  EXPECT_EQ(c.fd(), fd);
+  EXPECT_FALSE(b.valid());
+  static_assert(!std::is_copy_constructible_v<UdpSocket>);
+  static_assert(std::is_nothrow_move_constructible_v<UdpSocket>);
+}
+
+TEST(UdpSocket, NothingWaitingReturnsZero) {
+  std::string err;
+  auto a = UdpSocket::openBound(*Endpoint::parse("127.0.0.1:0"), &err);
+  ASSERT_TRUE(a.has_value()) << err;
+  RecvBatch b(8);
+  EXPECT_FALSE(a->waitReadable(10));
+  EXPECT_EQ(a->receiveBatch(b), 0u);
+  EXPECT_EQ(b.size(), 0u);
+  EXPECT_EQ(a->stats().recv_errors, 0u);
+  EXPECT_TRUE(a->waitWritable(10));
+}
+
+}  // namespace
+}  // namespace glcave
