@@ -21,6 +21,7 @@ void Receiver::event(Event::Kind k, std::string text) {
 }
 
 void Receiver::onDatagram(std::span<const uint8_t> bytes, Micros now) {
+  last_from_sender_ = false;
   ParseError err;
   auto d = parse(bytes, key(), &err);
   if (!d) {
@@ -34,7 +35,10 @@ void Receiver::onDatagram(std::span<const uint8_t> bytes, Micros now) {
   if (h.source == cfg_.node_id) return;  // our own datagram looped back
 
   if (state_ == State::kJoining) {
-    if (h.type == Type::kWelcome && h.dest == cfg_.node_id) onWelcome(*d, now);
+    if (h.type == Type::kWelcome && h.dest == cfg_.node_id) {
+      onWelcome(*d, now);
+      last_from_sender_ = true;
+    }
     return;  // nothing else counts before we belong to a session
   }
   if (h.session != session_) {
@@ -47,6 +51,7 @@ void Receiver::onDatagram(std::span<const uint8_t> bytes, Micros now) {
       return;
     }
     last_heard_ = now;
+    last_from_sender_ = true;
     if (sender_lost_) {
       sender_lost_ = false;
       event(Event::Kind::kSenderBack, "fdp: sender heard again");

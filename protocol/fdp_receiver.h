@@ -68,6 +68,9 @@ class Receiver {
 
   std::vector<Event> takeEvents() { return std::exchange(events_, {}); }
   bool welcomed() const { return state_ != State::kJoining; }
+  // True if the datagram just handled came from this session's sender (the endpoint
+  // learns the sender's address from it).
+  bool lastFromSender() const { return last_from_sender_; }
   uint32_t session() const { return session_; }
   const ReceiverStats& stats() const { return stats_; }
   const ReceiverConfig& config() const { return cfg_; }
@@ -130,6 +133,7 @@ class Receiver {
   uint32_t unacked_ = 0;  // datagrams since the last ACK
   uint32_t acked_limit_ = 0;
   bool sender_lost_ = false;
+  bool last_from_sender_ = false;
   std::vector<Event> events_;
   ReceiverStats stats_;
 };

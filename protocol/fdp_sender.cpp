@@ -190,6 +190,12 @@ void Sender::onNack(const Datagram& d, Micros now) {
 }
 
 void Sender::onDatagram(std::span<const uint8_t> bytes, Micros now) {
+  // Our own multicast looped back to the group listener: skip it before the CRC/MAC.
+  if (bytes.size() >= kHeaderSize && bytes[12] == static_cast<uint8_t>(cfg_.node_id) &&
+      bytes[13] == static_cast<uint8_t>(cfg_.node_id >> 8) &&
+      bytes[14] == static_cast<uint8_t>(cfg_.node_id >> 16) &&
+      bytes[15] == static_cast<uint8_t>(cfg_.node_id >> 24))
+    return;
   ParseError err;
   auto d = parse(bytes, key(), &err);
   if (!d) {

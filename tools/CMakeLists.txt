@@ -1,1 +1,3 @@
-# Command-line tools (one source file per tool).
+# Command-line tools.
+add_executable(glcave-fdp glcave_fdp.cpp)
+target_link_libraries(glcave-fdp PRIVATE glcave_common glcave_protocol PkgConfig::SODIUM)

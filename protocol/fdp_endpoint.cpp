@@ -1,0 +1,299 @@
+#include "protocol/fdp_endpoint.h"
+
+#include <poll.h>
+#include <sodium.h>
+#include <sys/eventfd.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstring>
+
+namespace glcave::fdp {
+
+Micros monotonicMicros() {
+  return std::chrono::duration_cast<std::chrono::microseconds>(
+             std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
+uint32_t randomId() {
+  [[maybe_unused]] static const int ready = sodium_init();
+  uint32_t id = 0;
+  while (id == 0) id = randombytes_random();
+  return id;
+}
+
+std::optional<Key> keyOf(const NetConfig& net) {
+  if (net.key.size() != kKeySize) return std::nullopt;
+  Key k;
+  std::copy(net.key.begin(), net.key.end(), k.begin());
+  return k;
+}
+
+// ---- EndpointBase ---------------------------------------------------------------------
+
+EndpointBase::~EndpointBase() {
+  if (wake_fd_ >= 0) ::close(wake_fd_);
+}
+
+bool EndpointBase::startIo(std::string* err) {
+  wake_fd_ = eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC);
+  if (wake_fd_ < 0) {
+    if (err) *err = std::string("fdp: eventfd: ") + std::strerror(errno);
+    return false;
+  }
+  io_ = std::thread([this] { ioLoop(); });
+  return true;
+}
+
+void EndpointBase::stopIo() {
+  if (!io_.joinable()) return;
+  stop_ = true;
+  wake();
+  io_.join();
+}
+
+void EndpointBase::wake() {
+  uint64_t one = 1;
+  [[maybe_unused]] ssize_t n = ::write(wake_fd_, &one, sizeof one);
+}
+
+void EndpointBase::sendRoute(Route route, std::span<const uint8_t> bytes) {
+  if (route == Route::kSender) {
+    if (sender_addr_) data_.sendTo(*sender_addr_, bytes);
+    return;
+  }
+  for (const Endpoint& to : data_.destinations()) {
+    // A full send buffer is back-pressure, not loss: wait for room (briefly) and retry.
+    for (int attempt = 0; attempt < 50; ++attempt) {
+      if (data_.sendTo(to, bytes)) break;
+      int e = data_.stats().last_send_errno;
+      if (e != EAGAIN && e != EWOULDBLOCK && e != ENOBUFS) break;  // counted; FDP repairs it
+      data_.waitWritable(2);
+    }
+  }
+}
+
+std::vector<Event> EndpointBase::takeEvents() {
+  std::lock_guard lock(mu_);
+  std::vector<Event> out(std::make_move_iterator(events_.begin()),
+                         std::make_move_iterator(events_.end()));
+  events_.clear();
+  return out;
+}
+
+std::vector<Event> EndpointBase::waitEvents(int timeout_ms) {
+  std::unique_lock lock(mu_);
+  cv_.wait_for(lock, std::chrono::milliseconds(timeout_ms), [&] { return !events_.empty(); });
+  std::vector<Event> out(std::make_move_iterator(events_.begin()),
+                         std::make_move_iterator(events_.end()));
+  events_.clear();
+  return out;
+}
+
+EndpointStats EndpointBase::stats() {
+  std::lock_guard lock(mu_);
+  EndpointStats s;
+  fillStats(s);
+  s.socket = data_.stats();
+  if (listen_) s.control = listen_->stats();
+  return s;
+}
+
+void EndpointBase::ioLoop() {
+  RecvBatch batch(64);
+  while (!stop_) {
+    Micros wait_us;
+    {
+      std::lock_guard lock(mu_);
+      Micros now = monotonicMicros();
+      pollCore(now);
+      for (auto& e : coreEvents()) events_.push_back(std::move(e));
+      wait_us = deadline(now) - now;
+    }
+    cv_.notify_all();
+
+    pollfd fds[3];
+    int n = 0;
+    fds[n++] = {data_.fd(), POLLIN, 0};
+    fds[n++] = {wake_fd_, POLLIN, 0};
+    if (listen_) fds[n++] = {listen_->fd(), POLLIN, 0};
+    timespec ts{static_cast<time_t>(wait_us / 1'000'000),
+                static_cast<long>((wait_us % 1'000'000) * 1000)};
+    if (wait_us > 0 && ppoll(fds, static_cast<nfds_t>(n), &ts, nullptr) <= 0) continue;
+    if (fds[1].revents & POLLIN) {
+      uint64_t v;
+      [[maybe_unused]] ssize_t r = ::read(wake_fd_, &v, sizeof v);
+    }
+    // Drain every socket, a batch at a time, handing datagrams to the state machine.
+    for (int i = 0; i < n; ++i) {
+      if (i == 1) continue;
+      UdpSocket& sock = (i == 0) ? data_ : *listen_;
+      for (int rounds = 0; rounds < 64; ++rounds) {
+        size_t got = sock.receiveBatch(batch);
+        if (got == 0) break;
+        std::lock_guard lock(mu_);
+        Micros now = monotonicMicros();
+        for (size_t k = 0; k < got; ++k)
+          if (!batch.truncated(k)) onDatagram(batch.data(k), batch.source(k), now);
+        pollCore(now);  // ACKs and repairs go out while the batch is fresh
+      }
+    }
+  }
+}
+
+// ---- FdpSender ------------------------------------------------------------------------
+
+std::unique_ptr<FdpSender> FdpSender::open(const NetConfig& net_in, SenderConfig base,
+                                           std::string* err) {
+  NetConfig net = net_in;
+  if (std::string e = validateNetConfig(net); !e.empty()) {
+    if (err) *err = e;
+    return nullptr;
+  }
+  std::unique_ptr<FdpSender> s(new FdpSender());
+  auto tx = UdpSocket::openSender(net, err);
+  if (!tx) return nullptr;
+  s->data_ = std::move(*tx);
+  if (net.mode == NetConfig::Mode::kUnicast) {
+    auto ip = parseIpv4(net.interface_addr);
+    auto rx = UdpSocket::openBound(Endpoint::fromHost(ip ? *ip : 0, net.port), err,
+                                   SocketBuffers{net.recv_buffer, net.send_buffer});
+    if (!rx) return nullptr;
+    s->listen_ = std::move(*rx);
+  } else {
+    auto rx = UdpSocket::openGroupReceiver(net, err);
+    if (!rx) return nullptr;
+    s->listen_ = std::move(*rx);
+  }
+  base.session = randomId();
+  base.node_id = randomId();
+  base.initial_seq = randomId();
+  base.datagram_size = net.datagram_size;
+  base.max_message = net.max_message;
+  base.key = keyOf(net);
+  s->session_ = base.session;
+  s->core_ = std::make_unique<Sender>(base);
+  if (!s->startIo(err)) return nullptr;
+  return s;
+}
+
+FdpSender::~FdpSender() { stopIo(); }
+
+void FdpSender::pollCore(Micros now) {
+  core_->poll(now, [this](Route r, std::span<const uint8_t> b) { sendRoute(r, b); });
+}
+
+Micros FdpSender::deadline(Micros now) { return core_->nextDeadline(now); }
+
+void FdpSender::onDatagram(std::span<const uint8_t> bytes, const Endpoint&, Micros now) {
+  core_->onDatagram(bytes, now);
+}
+
+void FdpSender::fillStats(EndpointStats& s) { s.sender = core_->stats(); }
+
+bool FdpSender::send(std::span<const uint8_t> message, int timeout_ms, std::string* err) {
+  std::unique_lock lock(mu_);
+  auto room = [&] { return core_->unsentBytes() <= max_unsent_; };
+  if (timeout_ms < 0) {
+    cv_.wait(lock, room);
+  } else if (!cv_.wait_for(lock, std::chrono::milliseconds(timeout_ms), room)) {
+    if (err)
+      *err = "fdp: send timed out after " + std::to_string(timeout_ms) +
+             " ms: the receivers' windows stayed shut";
+    return false;
+  }
+  if (!core_->queue(message, err)) return false;
+  lock.unlock();
+  wake();
+  return true;
+}
+
+bool FdpSender::flush(int timeout_ms) {
+  std::unique_lock lock(mu_);
+  return cv_.wait_for(lock, std::chrono::milliseconds(timeout_ms), [&] { return core_->idle(); });
+}
+
+bool FdpSender::waitForMembers(const std::vector<std::string>& names, int timeout_ms) {
+  std::unique_lock lock(mu_);
+  return cv_.wait_for(lock, std::chrono::milliseconds(timeout_ms),
+                      [&] { return core_->haveMembers(names); });
+}
+
+void FdpSender::sendOob(std::span<const uint8_t> payload) {
+  std::lock_guard lock(mu_);
+  core_->sendOob(payload, [this](Route r, std::span<const uint8_t> b) { sendRoute(r, b); });
+}
+
+std::vector<std::string> FdpSender::members() {
+  std::lock_guard lock(mu_);
+  return core_->liveMemberNames();
+}
+
+// ---- FdpReceiver ----------------------------------------------------------------------
+
+std::unique_ptr<FdpReceiver> FdpReceiver::open(const NetConfig& net_in, ReceiverConfig base,
+                                               std::string* err) {
+  NetConfig net = net_in;
+  if (std::string e = validateNetConfig(net); !e.empty()) {
+    if (err) *err = e;
+    return nullptr;
+  }
+  std::unique_ptr<FdpReceiver> r(new FdpReceiver());
+  auto sock = UdpSocket::openGroupReceiver(net, err);
+  if (!sock) return nullptr;
+  r->data_ = std::move(*sock);
+  base.node_id = randomId();
+  base.seed = randomId();
+  base.key = keyOf(net);
+  r->core_ = std::make_unique<Receiver>(base);
+  if (!r->startIo(err)) return nullptr;
+  return r;
+}
+
+FdpReceiver::~FdpReceiver() { stopIo(); }
+
+void FdpReceiver::pollCore(Micros now) {
+  core_->poll(now, [this](Route r, std::span<const uint8_t> b) { sendRoute(r, b); });
+}
+
+Micros FdpReceiver::deadline(Micros now) { return core_->nextDeadline(now); }
+
+void FdpReceiver::onDatagram(std::span<const uint8_t> bytes, const Endpoint& from, Micros now) {
+  core_->onDatagram(bytes, now);
+  if (core_->lastFromSender()) sender_addr_ = from;
+  if (core_->pendingMessages() > 0) cv_.notify_all();
+}
+
+void FdpReceiver::fillStats(EndpointStats& s) { s.receiver = core_->stats(); }
+
+std::optional<std::vector<uint8_t>> FdpReceiver::receive(int timeout_ms) {
+  std::unique_lock lock(mu_);
+  auto ready = [&] { return core_->pendingMessages() > 0; };
+  if (timeout_ms < 0)
+    cv_.wait(lock, ready);
+  else if (!cv_.wait_for(lock, std::chrono::milliseconds(timeout_ms), ready))
+    return std::nullopt;
+  auto m = core_->pop();
+  lock.unlock();
+  wake();  // credit may have reopened: let the I/O thread ACK it
+  return m;
+}
+
+void FdpReceiver::sendOob(std::span<const uint8_t> payload) {
+  std::lock_guard lock(mu_);
+  core_->sendOob(payload, [this](Route r, std::span<const uint8_t> b) { sendRoute(r, b); });
+}
+
+void FdpReceiver::leave(std::string_view reason) {
+  std::lock_guard lock(mu_);
+  core_->leave(reason, [this](Route r, std::span<const uint8_t> b) { sendRoute(r, b); });
+}
+
+bool FdpReceiver::welcomed() {
+  std::lock_guard lock(mu_);
+  return core_->welcomed();
+}
+
+}  // namespace glcave::fdp

@@ -1,0 +1,134 @@
+// FDP on real UDP sockets: a background I/O thread drives the sender or receiver state
+// machine with the monotonic clock, while the caller sends or receives whole messages.
+// The state machines hold all protocol logic (fdp_sender.h, fdp_receiver.h); this file
+// only moves bytes and time between them and the sockets.
+#pragma once
+
+#include <atomic>
+#include <condition_variable>
+#include <deque>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "protocol/fdp_receiver.h"
+#include "protocol/fdp_sender.h"
+#include "protocol/net_config.h"
+#include "protocol/udp_socket.h"
+
+namespace glcave::fdp {
+
+Micros monotonicMicros();
+// A random non-zero 32-bit id (session ids, node ids), from libsodium's generator.
+uint32_t randomId();
+// The key of a validated NetConfig, if it has one.
+std::optional<Key> keyOf(const NetConfig& net);
+
+struct EndpointStats {
+  SenderStats sender;
+  ReceiverStats receiver;
+  SocketStats socket;   // data socket
+  SocketStats control;  // second socket of a sender (group listener), if any
+};
+
+// Runs `poll` of one state machine on an I/O thread (shared by both endpoints).
+class EndpointBase {
+ public:
+  virtual ~EndpointBase();
+  // Events reported since the last call (joins, deaths, losses, OOB payloads).
+  std::vector<Event> takeEvents();
+  // Waits until an event arrives or the timeout passes; returns what arrived.
+  std::vector<Event> waitEvents(int timeout_ms);
+  EndpointStats stats();
+
+ protected:
+  EndpointBase() = default;
+  bool startIo(std::string* err);
+  void stopIo();
+  void wake();
+  // Implemented by each endpoint, called with mu_ held.
+  virtual void pollCore(Micros now) = 0;
+  virtual Micros deadline(Micros now) = 0;
+  virtual void onDatagram(std::span<const uint8_t> bytes, const Endpoint& from, Micros now) = 0;
+  virtual std::vector<Event> coreEvents() = 0;
+  virtual void fillStats(EndpointStats& s) = 0;
+
+  void sendRoute(Route route, std::span<const uint8_t> bytes);
+
+  std::mutex mu_;
+  std::condition_variable cv_;
+  UdpSocket data_;               // sends to the group; receives unicast replies
+  std::optional<UdpSocket> listen_;  // sender only: hears JOIN/NACK/OOB on the group
+  std::optional<Endpoint> sender_addr_;  // receiver only: where kSender datagrams go
+  std::deque<Event> events_;
+
+ private:
+  void ioLoop();
+  std::thread io_;
+  std::atomic<bool> stop_{false};
+  int wake_fd_ = -1;
+};
+
+class FdpSender : public EndpointBase {
+ public:
+  // Opens the sockets and starts the I/O thread. `base` supplies the protocol settings;
+  // session and node ids are drawn at random, datagram size, max message and key come
+  // from `net`.
+  static std::unique_ptr<FdpSender> open(const NetConfig& net, SenderConfig base,
+                                         std::string* err);
+  ~FdpSender() override;
+
+  // Queues a message; blocks while more than `max_unsent` bytes wait to be sent (the
+  // receivers' windows hold the sender back). False with *err on a time-out or a message
+  // that is too large. timeout_ms < 0 waits forever.
+  bool send(std::span<const uint8_t> message, int timeout_ms = -1, std::string* err = nullptr);
+  // Waits until every queued message is acknowledged by every live member.
+  bool flush(int timeout_ms);
+  // Waits until each named receiver has joined and granted credit.
+  bool waitForMembers(const std::vector<std::string>& names, int timeout_ms);
+  void sendOob(std::span<const uint8_t> payload);
+  std::vector<std::string> members();
+  uint32_t session() const { return session_; }
+  void setMaxUnsent(size_t bytes) { max_unsent_ = bytes; }
+
+ private:
+  FdpSender() = default;
+  void pollCore(Micros now) override;
+  Micros deadline(Micros now) override;
+  void onDatagram(std::span<const uint8_t> bytes, const Endpoint& from, Micros now) override;
+  std::vector<Event> coreEvents() override { return core_->takeEvents(); }
+  void fillStats(EndpointStats& s) override;
+
+  std::unique_ptr<Sender> core_;
+  uint32_t session_ = 0;
+  size_t max_unsent_ = 4u << 20;
+};
+
+class FdpReceiver : public EndpointBase {
+ public:
+  static std::unique_ptr<FdpReceiver> open(const NetConfig& net, ReceiverConfig base,
+                                           std::string* err);
+  ~FdpReceiver() override;
+
+  // The next message in order; nullopt after timeout_ms (< 0: forever).
+  std::optional<std::vector<uint8_t>> receive(int timeout_ms);
+  void sendOob(std::span<const uint8_t> payload);
+  // Says goodbye to the sender (it stops waiting for this receiver at once).
+  void leave(std::string_view reason);
+  bool welcomed();
+
+ private:
+  FdpReceiver() = default;
+  void pollCore(Micros now) override;
+  Micros deadline(Micros now) override;
+  void onDatagram(std::span<const uint8_t> bytes, const Endpoint& from, Micros now) override;
+  std::vector<Event> coreEvents() override { return core_->takeEvents(); }
+  void fillStats(EndpointStats& s) override;
+
+  std::unique_ptr<Receiver> core_;
+};
+
+}  // namespace glcave::fdp
