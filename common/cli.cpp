@@ -44,13 +44,18 @@ uint64_t Args::size(const std::string& name, uint64_t def) {
   uint64_t mult = 1;
   if (end && *end) {
     std::string suffix = end;
-    if (suffix == "k" || suffix == "K") mult = 1ull << 10;
-    else if (suffix == "M") mult = 1ull << 20;
-    else if (suffix == "G") mult = 1ull << 30;
-    else mult = 0;
+    if (suffix == "k" || suffix == "K")
+      mult = 1ull << 10;
+    else if (suffix == "M")
+      mult = 1ull << 20;
+    else if (suffix == "G")
+      mult = 1ull << 30;
+    else
+      mult = 0;
   }
   if (end == v.c_str() || mult == 0 || v[0] == '-') {
-    if (error_.empty()) error_ = "option --" + name + ": '" + v + "' is not a size (e.g. 1400, 64k, 16M, 1G)";
+    if (error_.empty())
+      error_ = "option --" + name + ": '" + v + "' is not a size (e.g. 1400, 64k, 16M, 1G)";
     return def;
   }
   return n * mult;
@@ -81,8 +86,8 @@ std::vector<std::string> Args::list(const std::string& name) const {
   return out;
 }
 
-const std::set<std::string> kNetOptions = {"config", "mode",          "group",       "port",
-                                           "interface", "ttl",       "peers",       "datagram-size",
+const std::set<std::string> kNetOptions = {"config",      "mode", "group", "port",
+                                           "interface",   "ttl",  "peers", "datagram-size",
                                            "max-message", "key"};
 
 std::optional<NetConfig> netConfigFromArgs(Args& args, std::string* error) {

@@ -179,19 +179,25 @@ std::unique_ptr<FdpSender> FdpSender::open(const NetConfig& net_in, SenderConfig
   return s;
 }
 
-FdpSender::~FdpSender() { stopIo(); }
+FdpSender::~FdpSender() {
+  stopIo();
+}
 
 void FdpSender::pollCore(Micros now) {
   core_->poll(now, [this](Route r, std::span<const uint8_t> b) { sendRoute(r, b); });
 }
 
-Micros FdpSender::deadline(Micros now) { return core_->nextDeadline(now); }
+Micros FdpSender::deadline(Micros now) {
+  return core_->nextDeadline(now);
+}
 
 void FdpSender::onDatagram(std::span<const uint8_t> bytes, const Endpoint&, Micros now) {
   core_->onDatagram(bytes, now);
 }
 
-void FdpSender::fillStats(EndpointStats& s) { s.sender = core_->stats(); }
+void FdpSender::fillStats(EndpointStats& s) {
+  s.sender = core_->stats();
+}
 
 bool FdpSender::send(std::span<const uint8_t> message, int timeout_ms, std::string* err) {
   std::unique_lock lock(mu_);
@@ -252,13 +258,17 @@ std::unique_ptr<FdpReceiver> FdpReceiver::open(const NetConfig& net_in, Receiver
   return r;
 }
 
-FdpReceiver::~FdpReceiver() { stopIo(); }
+FdpReceiver::~FdpReceiver() {
+  stopIo();
+}
 
 void FdpReceiver::pollCore(Micros now) {
   core_->poll(now, [this](Route r, std::span<const uint8_t> b) { sendRoute(r, b); });
 }
 
-Micros FdpReceiver::deadline(Micros now) { return core_->nextDeadline(now); }
+Micros FdpReceiver::deadline(Micros now) {
+  return core_->nextDeadline(now);
+}
 
 void FdpReceiver::onDatagram(std::span<const uint8_t> bytes, const Endpoint& from, Micros now) {
   core_->onDatagram(bytes, now);
@@ -266,7 +276,9 @@ void FdpReceiver::onDatagram(std::span<const uint8_t> bytes, const Endpoint& fro
   if (core_->pendingMessages() > 0) cv_.notify_all();
 }
 
-void FdpReceiver::fillStats(EndpointStats& s) { s.receiver = core_->stats(); }
+void FdpReceiver::fillStats(EndpointStats& s) {
+  s.receiver = core_->stats();
+}
 
 std::optional<std::vector<uint8_t>> FdpReceiver::receive(int timeout_ms) {
   std::unique_lock lock(mu_);

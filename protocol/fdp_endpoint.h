@@ -60,8 +60,8 @@ class EndpointBase {
 
   std::mutex mu_;
   std::condition_variable cv_;
-  UdpSocket data_;               // sends to the group; receives unicast replies
-  std::optional<UdpSocket> listen_;  // sender only: hears JOIN/NACK/OOB on the group
+  UdpSocket data_;                       // sends to the group; receives unicast replies
+  std::optional<UdpSocket> listen_;      // sender only: hears JOIN/NACK/OOB on the group
   std::optional<Endpoint> sender_addr_;  // receiver only: where kSender datagrams go
   std::deque<Event> events_;
 
@@ -77,8 +77,7 @@ class FdpSender : public EndpointBase {
   // Opens the sockets and starts the I/O thread. `base` supplies the protocol settings;
   // session and node ids are drawn at random, datagram size, max message and key come
   // from `net`.
-  static std::unique_ptr<FdpSender> open(const NetConfig& net, SenderConfig base,
-                                         std::string* err);
+  static std::unique_ptr<FdpSender> open(const NetConfig& net, SenderConfig base, std::string* err);
   ~FdpSender() override;
 
   // Queues a message; blocks while more than `max_unsent` bytes wait to be sent (the

@@ -41,6 +41,7 @@ void Receiver::onDatagram(std::span<const uint8_t> bytes, Micros now) {
     }
     return;  // nothing else counts before we belong to a session
   }
+  if (h.type == Type::kJoin) return;  // another receiver joining (it has no session yet)
   if (h.session != session_) {
     ++stats_.foreign;
     return;

@@ -45,7 +45,9 @@ bool Sender::queue(std::span<const uint8_t> message, std::string* error) {
     b.payload = message.subspan(std::min(off, message.size()), len);
     Slot s;
     s.bytes.reserve(kHeaderSize + kDataBodySize + len + trailerSize(key()));
-    encodeData(header(Type::kData), b, key(), s.bytes);
+    Header h = header(Type::kData);
+    --packet_;  // the packet number is stamped, and the trailer computed, when it is sent
+    encodeData(h, b, key(), s.bytes, /*compute_trailer=*/false);
     unsent_bytes_ += len;
     slots_.push_back(std::move(s));
   }

@@ -95,9 +95,13 @@ size_t beginDatagram(const Header& h, const Key* key, std::vector<uint8_t>& out)
 }
 
 // Patches the body length and appends the trailer over [start, end).
-void seal(size_t start, const Key* key, std::vector<uint8_t>& out) {
+void seal(size_t start, const Key* key, std::vector<uint8_t>& out, bool compute = true) {
   size_t body = out.size() - start - kHeaderSize;
   ByteWriter(out).patchU16(start + kOffBodyLen, static_cast<uint16_t>(body));
+  if (!compute) {
+    out.resize(out.size() + trailerSize(key), 0);
+    return;
+  }
   std::span<const uint8_t> covered(out.data() + start, out.size() - start);
   if (key) {
     uint8_t tag[kMacSize];
@@ -244,7 +248,8 @@ std::optional<Datagram> parse(std::span<const uint8_t> bytes, const Key* key, Pa
   return d;
 }
 
-void encodeData(Header h, const DataBody& b, const Key* key, std::vector<uint8_t>& out) {
+void encodeData(Header h, const DataBody& b, const Key* key, std::vector<uint8_t>& out,
+                bool compute_trailer) {
   h.type = Type::kData;
   size_t s = beginDatagram(h, key, out);
   ByteWriter w(out);
@@ -253,7 +258,7 @@ void encodeData(Header h, const DataBody& b, const Key* key, std::vector<uint8_t
   w.u32(b.frag_index);
   w.u32(b.frag_count);
   w.bytes(b.payload);
-  seal(s, key, out);
+  seal(s, key, out, compute_trailer);
 }
 
 void encodeAck(Header h, const AckBody& b, const Key* key, std::vector<uint8_t>& out) {

@@ -146,7 +146,10 @@ inline size_t dataPayloadSize(size_t datagram_size, const Key* key) {
 
 // Encoding. Each function appends one sealed datagram (header + body + trailer) to out.
 // header.flags' kFlagAuth bit is set from key.
-void encodeData(Header h, const DataBody& b, const Key* key, std::vector<uint8_t>& out);
+// With compute_trailer false the trailer is left zero, for a datagram that restamp() will
+// seal before it is sent (saves computing the CRC or MAC twice).
+void encodeData(Header h, const DataBody& b, const Key* key, std::vector<uint8_t>& out,
+                bool compute_trailer = true);
 void encodeAck(Header h, const AckBody& b, const Key* key, std::vector<uint8_t>& out);
 void encodeNack(Header h, const NackBody& b, const Key* key, std::vector<uint8_t>& out);
 void encodeHeartbeat(Header h, const HeartbeatBody& b, const Key* key, std::vector<uint8_t>& out);

@@ -6,7 +6,9 @@
 // receiver hashes what it got and compares. Both print one "key=value" summary line.
 #include <sodium.h>
 
+#include <unistd.h>
 #include <cstdio>
+
 #include <cstring>
 #include <random>
 
@@ -25,6 +27,9 @@ int usage() {
                "usage: glcave-fdp send [net options] --expect NAME,... [--bytes N] [--max-size N]"
                " [--seed N] [--join-timeout-ms N]\n"
                "       glcave-fdp recv [net options] --name NAME [--timeout-ms N]\n"
+               "       glcave-fdp forge [net options] [--count N] [--delay-ms N]  (attacker "
+               "without the key)\n"
+               "       glcave-fdp replay [net options] [--count N]  (re-sends captured datagrams)\n"
                "net options: --config FILE | --mode M --group G --port P --interface ADDR --ttl N"
                " --peers H:P,... --datagram-size N --max-message N --key HEX64\n");
   return 2;
@@ -44,12 +49,18 @@ void fill(std::vector<uint8_t>& m, size_t from, uint64_t seed) {
 // Message sizes: a mix from 1 byte to max_size, weighted towards small and towards huge.
 size_t messageSize(std::mt19937_64& g, size_t max_size) {
   switch (g() % 6) {
-    case 0: return 1 + g() % 16;
-    case 1: return 1 + g() % 1500;
-    case 2: return 1 + g() % 65536;
-    case 3: return 1 + g() % (1 << 20);
-    case 4: return 1 + g() % max_size;
-    default: return max_size;
+    case 0:
+      return 1 + g() % 16;
+    case 1:
+      return 1 + g() % 1500;
+    case 2:
+      return 1 + g() % 65536;
+    case 3:
+      return 1 + g() % (1 << 20);
+    case 4:
+      return 1 + g() % max_size;
+    default:
+      return max_size;
   }
 }
 
@@ -94,7 +105,8 @@ int runSend(Args& args, const NetConfig& net) {
     printEvents(*tx);
     std::string have;
     for (auto& m : tx->members()) have += (have.empty() ? "" : ",") + m;
-    std::fprintf(stderr, "glcave-fdp send: not every expected receiver joined within %d ms (have: %s)\n",
+    std::fprintf(stderr,
+                 "glcave-fdp send: not every expected receiver joined within %d ms (have: %s)\n",
                  join_ms, have.empty() ? "none" : have.c_str());
     return 1;
   }
@@ -170,12 +182,14 @@ int runRecv(Args& args, const NetConfig& net) {
       bool ok = r.ok() && want == got && want_count == count && order_errors == 0;
       std::printf(
           "recv name=%s messages=%llu bytes=%llu seconds=%.3f goodput_MBps=%.1f "
-          "duplicates=%llu nacks=%llu overflow=%llu rejected=%llu lost=%llu match=%d hash=%s\n",
+          "duplicates=%llu nacks=%llu overflow=%llu rejected=%llu rejected_auth=%llu "
+          "replays=%llu foreign=%llu lost=%llu match=%d hash=%s\n",
           name.c_str(), (unsigned long long)count, (unsigned long long)bytes, secs,
           double(bytes) / 1e6 / std::max(secs, 1e-9), (unsigned long long)st.receiver.duplicates,
           (unsigned long long)st.receiver.nacks_sent, (unsigned long long)st.receiver.overflow,
-          (unsigned long long)st.receiver.rejected, (unsigned long long)st.receiver.lost_messages,
-          ok ? 1 : 0, got.c_str());
+          (unsigned long long)st.receiver.rejected, (unsigned long long)st.receiver.rejected_auth,
+          (unsigned long long)st.receiver.replays, (unsigned long long)st.receiver.foreign,
+          (unsigned long long)st.receiver.lost_messages, ok ? 1 : 0, got.c_str());
       rx->leave("end of stream");
       return ok ? 0 : 1;
     }
@@ -186,6 +200,90 @@ int runRecv(Args& args, const NetConfig& net) {
   }
 }
 
+// Waits for the first DATA datagram of a session on the group and returns its header (the
+// session and sender ids are on the wire in the clear; only the MAC is secret).
+std::optional<fdp::Header> sniffSession(UdpSocket& sock, int timeout_ms) {
+  RecvBatch batch(16);
+  fdp::Micros until = fdp::monotonicMicros() + fdp::Micros(timeout_ms) * 1000;
+  while (fdp::monotonicMicros() < until) {
+    if (!sock.waitReadable(50)) continue;
+    size_t n = sock.receiveBatch(batch);
+    for (size_t i = 0; i < n; ++i) {
+      ByteReader r(batch.data(i));
+      if (r.u32() != fdp::kMagic || r.u8() != fdp::kVersion) continue;
+      if (static_cast<fdp::Type>(r.u8()) != fdp::Type::kData) continue;
+      fdp::Header h;
+      h.flags = r.u16();
+      h.session = r.u32();
+      h.source = r.u32();
+      h.packet = r.u64();
+      if (r.ok()) return h;
+    }
+  }
+  return std::nullopt;
+}
+
+// A forger without the key: injects DATA datagrams for the live session, half with a MAC
+// under a wrong key, half without authentication.
+int runForge(Args& args, const NetConfig& net) {
+  uint64_t count = args.size("count", 1000);
+  uint64_t delay_ms = args.size("delay-ms", 0);
+  if (!args.ok()) return std::fprintf(stderr, "glcave-fdp forge: %s\n", args.error().c_str()), 2;
+  std::string err;
+  auto sock = UdpSocket::openGroupReceiver(net, &err);
+  if (!sock) return std::fprintf(stderr, "glcave-fdp forge: %s\n", err.c_str()), 1;
+  auto h = sniffSession(*sock, 20000);
+  if (!h) return std::fprintf(stderr, "glcave-fdp forge: no session seen on the group\n"), 1;
+  usleep(static_cast<useconds_t>(delay_ms * 1000));
+  fdp::Key wrong{};
+  randombytes_buf(wrong.data(), wrong.size());
+  std::vector<uint8_t> payload(1000, 0x5A);
+  uint64_t sent = 0;
+  for (uint64_t i = 0; i < count; ++i) {
+    fdp::Header f = *h;
+    f.packet = h->packet + 1000 + i;  // plausible, fresh packet numbers
+    fdp::DataBody b{static_cast<uint32_t>(i), 0x7fff0000u + static_cast<uint32_t>(i), 0, 1,
+                    payload};
+    std::vector<uint8_t> dg;
+    fdp::encodeData(f, b, (i % 2) ? &wrong : nullptr, dg);
+    if (sock->sendTo(sock->groupEndpoint(), dg)) ++sent;
+    if (i % 64 == 63) usleep(1000);  // do not overflow the receivers' socket buffers
+  }
+  std::printf("forge session=%u sent=%llu\n", h->session, (unsigned long long)sent);
+  return 0;
+}
+
+// A replayer: captures authentic datagrams of the live session and sends them again.
+int runReplay(Args& args, const NetConfig& net) {
+  uint64_t capture = args.size("count", 500);
+  if (!args.ok()) return std::fprintf(stderr, "glcave-fdp replay: %s\n", args.error().c_str()), 2;
+  std::string err;
+  auto sock = UdpSocket::openGroupReceiver(net, &err);
+  if (!sock) return std::fprintf(stderr, "glcave-fdp replay: %s\n", err.c_str()), 1;
+  auto h = sniffSession(*sock, 20000);
+  if (!h) return std::fprintf(stderr, "glcave-fdp replay: no session seen on the group\n"), 1;
+  std::vector<std::vector<uint8_t>> got;
+  RecvBatch batch(64);
+  while (got.size() < capture) {
+    if (!sock->waitReadable(2000)) break;
+    size_t n = sock->receiveBatch(batch);
+    for (size_t i = 0; i < n && got.size() < capture; ++i) {
+      auto d = batch.data(i);
+      // Only the sender's datagrams (DATA, HEARTBEAT): every receiver has each of those.
+      if (d.size() < fdp::kHeaderSize || (d[5] != 1 && d[5] != 4)) continue;
+      if (std::memcmp(d.data() + 12, &h->source, 4) != 0) continue;
+      got.emplace_back(d.begin(), d.end());
+    }
+  }
+  uint64_t sent = 0;
+  for (size_t i = 0; i < got.size(); ++i) {
+    if (sock->sendTo(sock->groupEndpoint(), got[i])) ++sent;
+    if (i % 16 == 15) usleep(1000);
+  }
+  std::printf("replay captured=%zu sent=%llu\n", got.size(), (unsigned long long)sent);
+  return got.size() == capture ? 0 : 1;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -194,7 +292,7 @@ int main(int argc, char** argv) {
   if (cmd == "--help" || cmd == "-h") return usage(), 0;
   std::set<std::string> valued = kNetOptions;
   for (const char* o : {"expect", "bytes", "max-size", "seed", "join-timeout-ms", "name",
-                        "timeout-ms"})
+                        "timeout-ms", "count", "delay-ms"})
     valued.insert(o);
   Args args(argc, argv, 2, valued, {});
   if (!args.ok()) return std::fprintf(stderr, "glcave-fdp: %s\n", args.error().c_str()), 2;
@@ -203,6 +301,8 @@ int main(int argc, char** argv) {
   if (!net) return std::fprintf(stderr, "glcave-fdp: %s\n", err.c_str()), 2;
   if (cmd == "send") return runSend(args, *net);
   if (cmd == "recv") return runRecv(args, *net);
+  if (cmd == "forge") return runForge(args, *net);
+  if (cmd == "replay") return runReplay(args, *net);
   std::fprintf(stderr, "glcave-fdp: unknown command '%s'\n", cmd.c_str());
   return usage();
 }

@@ -1,1 +1,5 @@
-# see tests/README.md
+# Real-socket tests (tier "net"): processes on loopback multicast.
+add_test(NAME net.loopback_1GB COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/loopback_test.sh $<TARGET_FILE:glcave-fdp>)
+set_tests_properties(net.loopback_1GB PROPERTIES LABELS "net" TIMEOUT 180 RUN_SERIAL TRUE)
+add_test(NAME net.auth_forge_replay COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/auth_test.sh $<TARGET_FILE:glcave-fdp>)
+set_tests_properties(net.auth_forge_replay PROPERTIES LABELS "net" TIMEOUT 180 RUN_SERIAL TRUE)
