@@ -3,3 +3,5 @@ add_test(NAME net.loopback_1GB COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/loopback_test
 set_tests_properties(net.loopback_1GB PROPERTIES LABELS "net" TIMEOUT 180 RUN_SERIAL TRUE)
 add_test(NAME net.auth_forge_replay COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/auth_test.sh $<TARGET_FILE:glcave-fdp>)
 set_tests_properties(net.auth_forge_replay PROPERTIES LABELS "net" TIMEOUT 180 RUN_SERIAL TRUE)
+add_test(NAME net.bad_config COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bad_config_test.sh $<TARGET_FILE:glcave-fdp>)
+set_tests_properties(net.bad_config PROPERTIES LABELS "net" TIMEOUT 60)
