@@ -24,7 +24,7 @@ for f in build-fuzz/tests/fuzz/fuzz_*; do
   name=$(basename "$f")
   corpus=tests/fuzz/corpus/${name#fuzz_}
   work=$(mktemp -d)
-  if "$f" -max_total_time="$fuzz_seconds" -print_final_stats=0 "$work" "$corpus" >"$work/log" 2>&1; then
+  if "$f" -max_total_time="$fuzz_seconds" -print_final_stats=1 "$work" "$corpus" >"$work/log" 2>&1; then
     echo "$name: ok ($(grep -o 'stat::number_of_executed_units: [0-9]*' "$work/log" | awk '{print $2}') runs)"
   else
     echo "$name: FAILED"; tail -40 "$work/log"; status=1
