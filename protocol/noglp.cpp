@@ -1,0 +1,546 @@
+#include "protocol/noglp.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "protocol/bytes.h"
+
+namespace glcave::noglp {
+namespace {
+
+void setError(std::string* error, std::string text) {
+  if (error) *error = std::move(text);
+}
+
+std::string_view clipString(const std::string& s) {
+  return std::string_view(s).substr(0, kMaxStringBytes);
+}
+
+// ---- encoding ----
+
+void writeHeader(ByteWriter& w, MessageType type) {
+  w.u32(kMagic);
+  w.u8(kVersion);
+  w.u8(static_cast<uint8_t>(type));
+  w.u16(0);  // reserved
+}
+
+void writeCmdBatchHeader(ByteWriter& w, uint64_t frame, uint32_t index, Codec codec,
+                         uint32_t raw_length) {
+  writeHeader(w, MessageType::kCmdBatch);
+  w.u64(frame);
+  w.u32(index);
+  w.u8(static_cast<uint8_t>(codec));
+  w.u32(raw_length);
+}
+
+struct Encoder {
+  ByteWriter& w;
+  void operator()(const Hello& m) {
+    writeHeader(w, MessageType::kHello);
+    w.u32(m.protocol_version);
+    w.str16(clipString(m.codec));
+    w.u32(m.max_batch_bytes);
+    w.u32(m.flags);
+    w.str16(clipString(m.master_name));
+  }
+  void operator()(const FrameBegin& m) {
+    writeHeader(w, MessageType::kFrameBegin);
+    w.u64(m.frame);
+    w.i64(m.master_time_us);
+    for (float v : m.head.position) w.f32(v);
+    for (float v : m.head.orientation) w.f32(v);
+    w.u8(m.camera ? 1 : 0);
+    if (m.camera) {
+      for (float v : m.camera->view) w.f32(v);
+      for (float v : m.camera->projection) w.f32(v);
+    }
+  }
+  void operator()(const CmdBatch& m) {
+    writeCmdBatchHeader(w, m.frame, m.batch_index, m.codec, m.raw_length);
+    w.bytes(m.payload);
+  }
+  void operator()(const FrameEnd& m) {
+    writeHeader(w, MessageType::kFrameEnd);
+    w.u64(m.frame);
+    w.u32(m.batch_count);
+    w.u32(m.command_count);
+    w.u64(m.raw_bytes);
+  }
+  void operator()(const Ready& m) {
+    writeHeader(w, MessageType::kReady);
+    w.str16(clipString(m.node));
+    w.u64(m.frame);
+  }
+  void operator()(const Bye& m) {
+    writeHeader(w, MessageType::kBye);
+    w.str16(clipString(m.reason));
+  }
+};
+
+// ---- decoding ----
+
+// Reads named fields; remembers the first field that failed and why.
+class FieldReader {
+ public:
+  FieldReader(std::span<const uint8_t> in, std::string_view type) : r_(in), type_(type) {}
+
+  bool u8(uint8_t& v, const char* field) { return (v = r_.u8(), check(field)); }
+  bool u32(uint32_t& v, const char* field) { return (v = r_.u32(), check(field)); }
+  bool u64(uint64_t& v, const char* field) { return (v = r_.u64(), check(field)); }
+  bool i64(int64_t& v, const char* field) { return (v = r_.i64(), check(field)); }
+  bool str16(std::string& v, const char* field) { return (v = r_.str16(), check(field)); }
+  template <size_t N>
+  bool floats(std::array<float, N>& v, const char* field) {
+    for (float& f : v) {
+      const size_t at = r_.pos();
+      f = r_.f32();
+      if (!check(field)) return false;
+      if (!std::isfinite(f)) return invalid(at, field, "non-finite value");
+    }
+    return true;
+  }
+  bool invalid(size_t at, const char* field, const std::string& what) {
+    message_ = "noglp: " + std::string(type_) + ": " + what + " at offset " + std::to_string(at) +
+               " (field " + field + ")";
+    return false;
+  }
+  bool end() {
+    if (r_.remaining() == 0) return true;
+    message_ = "noglp: " + std::string(type_) + ": " + std::to_string(r_.remaining()) +
+               " unexpected bytes after the message at offset " + std::to_string(r_.pos());
+    return false;
+  }
+  ByteReader& reader() { return r_; }
+  const std::string& message() const { return message_; }
+
+ private:
+  bool check(const char* field) {
+    if (r_.ok()) return true;
+    if (message_.empty()) {
+      message_ = "noglp: " + std::string(type_) + ": truncated at offset " +
+                 std::to_string(r_.failedAt()) + " (field " + field + ")";
+    }
+    return false;
+  }
+  ByteReader r_;
+  std::string_view type_;
+  std::string message_;
+};
+
+bool decodeBody(FieldReader& f, Hello& m) {
+  return f.u32(m.protocol_version, "protocol_version") && f.str16(m.codec, "codec") &&
+         f.u32(m.max_batch_bytes, "max_batch_bytes") && f.u32(m.flags, "flags") &&
+         f.str16(m.master_name, "master_name");
+}
+
+bool decodeBody(FieldReader& f, FrameBegin& m) {
+  uint8_t has_camera = 0;
+  if (!(f.u64(m.frame, "frame") && f.i64(m.master_time_us, "master_time_us") &&
+        f.floats(m.head.position, "head.position") &&
+        f.floats(m.head.orientation, "head.orientation"))) {
+    return false;
+  }
+  const size_t at = f.reader().pos();
+  if (!f.u8(has_camera, "has_camera")) return false;
+  if (has_camera > 1) {
+    return f.invalid(at, "has_camera", "value " + std::to_string(has_camera) + " is not 0 or 1");
+  }
+  if (has_camera) {
+    AppCamera cam;
+    if (!(f.floats(cam.view, "camera.view") && f.floats(cam.projection, "camera.projection"))) {
+      return false;
+    }
+    m.camera = cam;
+  }
+  return true;
+}
+
+bool decodeBody(FieldReader& f, CmdBatch& m) {
+  uint8_t codec = 0;
+  if (!(f.u64(m.frame, "frame") && f.u32(m.batch_index, "batch_index"))) return false;
+  const size_t at = f.reader().pos();
+  if (!f.u8(codec, "codec")) return false;
+  if (!isKnownCodec(codec)) {
+    return f.invalid(at, "codec", "unknown codec id " + std::to_string(codec));
+  }
+  m.codec = static_cast<Codec>(codec);
+  if (!f.u32(m.raw_length, "raw_length")) return false;
+  const auto rest = f.reader().rest();
+  m.payload.assign(rest.begin(), rest.end());
+  return true;
+}
+
+bool decodeBody(FieldReader& f, FrameEnd& m) {
+  return f.u64(m.frame, "frame") && f.u32(m.batch_count, "batch_count") &&
+         f.u32(m.command_count, "command_count") && f.u64(m.raw_bytes, "raw_bytes");
+}
+
+bool decodeBody(FieldReader& f, Ready& m) {
+  return f.str16(m.node, "node") && f.u64(m.frame, "frame");
+}
+
+bool decodeBody(FieldReader& f, Bye& m) {
+  return f.str16(m.reason, "reason");
+}
+
+template <class T>
+std::optional<Message> decodeAs(FieldReader& f, std::string* error) {
+  T m;
+  if (!decodeBody(f, m) || !f.end()) {
+    setError(error, f.message());
+    return std::nullopt;
+  }
+  return Message(std::move(m));
+}
+
+}  // namespace
+
+std::string_view typeName(MessageType type) {
+  switch (type) {
+    case MessageType::kHello:
+      return "Hello";
+    case MessageType::kFrameBegin:
+      return "FrameBegin";
+    case MessageType::kCmdBatch:
+      return "CmdBatch";
+    case MessageType::kFrameEnd:
+      return "FrameEnd";
+    case MessageType::kReady:
+      return "Ready";
+    case MessageType::kBye:
+      return "Bye";
+  }
+  return "unknown";
+}
+
+MessageType typeOf(const Message& message) {
+  return static_cast<MessageType>(message.index() + 1);
+}
+
+void encodeTo(const Message& message, std::vector<uint8_t>& out) {
+  ByteWriter w(out);
+  std::visit(Encoder{w}, message);
+}
+
+std::vector<uint8_t> encode(const Message& message) {
+  std::vector<uint8_t> out;
+  encodeTo(message, out);
+  return out;
+}
+
+std::optional<Message> decode(std::span<const uint8_t> bytes, std::string* error) {
+  FieldReader f(bytes, "message");
+  uint32_t magic = 0;
+  uint8_t version = 0, type = 0;
+  uint16_t reserved = 0;
+  if (!f.u32(magic, "magic")) {
+    setError(error, f.message());
+    return std::nullopt;
+  }
+  if (magic != kMagic) {
+    char hex[16];
+    std::snprintf(hex, sizeof hex, "0x%08x", magic);
+    setError(error, std::string("noglp: bad magic ") + hex +
+                        " at offset 0 (expected \"NGL1\", 0x314c474e)");
+    return std::nullopt;
+  }
+  if (!f.u8(version, "version") || !f.u8(type, "type")) {
+    setError(error, f.message());
+    return std::nullopt;
+  }
+  if (version != kVersion) {
+    setError(error, "noglp: unsupported version " + std::to_string(version) +
+                        " at offset 4 (this build speaks version 1)");
+    return std::nullopt;
+  }
+  reserved = f.reader().u16();  // reserved: written as 0, ignored when read
+  (void)reserved;
+  if (!f.reader().ok()) {
+    setError(error, "noglp: message: truncated at offset 6 (field reserved)");
+    return std::nullopt;
+  }
+  FieldReader body(bytes, typeName(static_cast<MessageType>(type)));
+  body.reader().bytes(kHeaderSize);
+  switch (static_cast<MessageType>(type)) {
+    case MessageType::kHello:
+      return decodeAs<Hello>(body, error);
+    case MessageType::kFrameBegin:
+      return decodeAs<FrameBegin>(body, error);
+    case MessageType::kCmdBatch:
+      return decodeAs<CmdBatch>(body, error);
+    case MessageType::kFrameEnd:
+      return decodeAs<FrameEnd>(body, error);
+    case MessageType::kReady:
+      return decodeAs<Ready>(body, error);
+    case MessageType::kBye:
+      return decodeAs<Bye>(body, error);
+  }
+  setError(error, "noglp: unknown message type " + std::to_string(type) + " at offset 5");
+  return std::nullopt;
+}
+
+// ---- FrameWriter ----
+
+FrameWriter::FrameWriter(CodecSpec codec, Sink sink, Options options)
+    : codec_(codec),
+      sink_(std::move(sink)),
+      threshold_(std::clamp<size_t>(options.batch_threshold, 1, kHardMaxBatchBytes)) {}
+
+Hello FrameWriter::hello(std::string master_name, uint32_t flags) const {
+  Hello h;
+  h.codec = codecName(codec_);
+  h.max_batch_bytes = static_cast<uint32_t>(threshold_);
+  h.flags = flags;
+  h.master_name = std::move(master_name);
+  return h;
+}
+
+void FrameWriter::writeHello(std::string master_name, uint32_t flags) {
+  sink_(encode(hello(std::move(master_name), flags)));
+}
+
+void FrameWriter::writeBye(std::string reason) {
+  sink_(encode(Bye{std::move(reason)}));
+}
+
+bool FrameWriter::beginFrame(const FrameBegin& begin) {
+  if (in_frame_ || (any_frame_ && begin.frame <= frame_)) return false;
+  in_frame_ = true;
+  any_frame_ = true;
+  frame_ = begin.frame;
+  batch_index_ = 0;
+  commands_ = 0;
+  frame_raw_bytes_ = 0;
+  raw_.clear();
+  sink_(encode(begin));
+  return true;
+}
+
+bool FrameWriter::append(std::span<const uint8_t> bytes, uint32_t commands) {
+  if (!in_frame_) return false;
+  commands_ += commands;
+  if (!raw_.empty() && raw_.size() + bytes.size() > threshold_) {
+    cutBatch(raw_);
+    raw_.clear();
+  }
+  // Whole threshold-sized pieces of a big append go out straight from the caller's bytes.
+  while (bytes.size() >= threshold_) {
+    cutBatch(bytes.first(threshold_));
+    bytes = bytes.subspan(threshold_);
+  }
+  raw_.insert(raw_.end(), bytes.begin(), bytes.end());
+  return true;
+}
+
+bool FrameWriter::endFrame() {
+  if (!in_frame_) return false;
+  if (!raw_.empty()) {
+    cutBatch(raw_);
+    raw_.clear();
+  }
+  FrameEnd end{frame_, batch_index_, commands_, frame_raw_bytes_};
+  sink_(encode(end));
+  in_frame_ = false;
+  ++stats_.frames;
+  return true;
+}
+
+void FrameWriter::cutBatch(std::span<const uint8_t> raw) {
+  std::vector<uint8_t> msg;
+  msg.reserve(kHeaderSize + 17 + raw.size() / 2);
+  ByteWriter w(msg);
+  writeCmdBatchHeader(w, frame_, batch_index_, codec_.codec, static_cast<uint32_t>(raw.size()));
+  const size_t header = msg.size();
+  compress(codec_, raw, msg);
+  ++batch_index_;
+  frame_raw_bytes_ += raw.size();
+  ++stats_.batches;
+  stats_.raw_bytes += raw.size();
+  stats_.payload_bytes += msg.size() - header;
+  sink_(std::move(msg));
+}
+
+// ---- FrameReader ----
+
+FrameReader::FrameReader(FrameSink on_frame, Options options)
+    : on_frame_(std::move(on_frame)), options_(options) {}
+
+uint32_t FrameReader::maxBatchBytes() const {
+  return hello_ ? std::min(hello_->max_batch_bytes, kHardMaxBatchBytes) : kHardMaxBatchBytes;
+}
+
+bool FrameReader::fail(std::string what, std::string* error) {
+  ++stats_.errors;
+  setError(error, std::move(what));
+  return false;
+}
+
+void FrameReader::discardFrame() {
+  if (!in_frame_) return;
+  in_frame_ = false;
+  discarding_ = frame_.begin.frame;
+  ++stats_.frames_discarded;
+  frame_.commands.clear();
+}
+
+bool FrameReader::failFrame(std::string what, std::string* error) {
+  const uint64_t f = frame_.begin.frame;
+  discardFrame();
+  return fail("noglp: frame " + std::to_string(f) + ": " + what +
+                  "; frame discarded, waiting for the next FrameBegin",
+              error);
+}
+
+bool FrameReader::feed(std::span<const uint8_t> message, std::string* error) {
+  ++stats_.messages;
+  auto decoded = decode(message, &scratch_error_);
+  if (!decoded) {
+    if (in_frame_) return failFrame(scratch_error_, error);
+    return fail(scratch_error_, error);
+  }
+  switch (typeOf(*decoded)) {
+    case MessageType::kHello:
+      return onHelloMsg(std::get<Hello>(*decoded), error);
+    case MessageType::kFrameBegin:
+      return onFrameBegin(std::move(std::get<FrameBegin>(*decoded)), error);
+    case MessageType::kCmdBatch:
+      return onCmdBatch(std::get<CmdBatch>(*decoded), error);
+    case MessageType::kFrameEnd:
+      return onFrameEnd(std::get<FrameEnd>(*decoded), error);
+    case MessageType::kReady:
+      ++stats_.ignored;
+      return true;
+    case MessageType::kBye: {
+      const bool ok = in_frame_ ? failFrame("Bye before FrameEnd", error) : true;
+      if (on_bye_) on_bye_(std::get<Bye>(*decoded));
+      return ok;
+    }
+  }
+  return fail("noglp: unexpected message type", error);
+}
+
+bool FrameReader::onHelloMsg(const Hello& h, std::string* error) {
+  std::string why;
+  if (h.protocol_version != kProtocolVersion) {
+    why = "protocol version " + std::to_string(h.protocol_version) + " (this build speaks " +
+          std::to_string(kProtocolVersion) + ")";
+  } else if (!parseCodecSpec(h.codec, nullptr)) {
+    why = "unknown codec \"" + h.codec + "\"";
+  } else if (h.max_batch_bytes == 0 || h.max_batch_bytes > kHardMaxBatchBytes) {
+    why = "max batch " + std::to_string(h.max_batch_bytes) + " bytes is not in 1.." +
+          std::to_string(kHardMaxBatchBytes);
+  }
+  bool ok = true;
+  if (in_frame_) {
+    failFrame("Hello before FrameEnd", error);
+    ok = false;
+  }
+  if (!why.empty()) {
+    return fail("noglp: Hello from \"" + h.master_name + "\" rejected: " + why, error);
+  }
+  // A new session: frame numbers start afresh.
+  hello_ = h;
+  last_frame_.reset();
+  discarding_.reset();
+  if (on_hello_) on_hello_(h);
+  return ok;
+}
+
+bool FrameReader::onFrameBegin(FrameBegin&& b, std::string* error) {
+  bool ok = true;
+  if (in_frame_) {
+    // Report the open frame, then resynchronise at this FrameBegin.
+    failFrame("FrameBegin of frame " + std::to_string(b.frame) + " before FrameEnd", error);
+    ok = false;
+  }
+  discarding_.reset();
+  if (last_frame_ && b.frame <= *last_frame_) {
+    discarding_ = b.frame;
+    ++stats_.frames_discarded;
+    return fail("noglp: frame " + std::to_string(b.frame) +
+                    ": frame number not greater than the previous frame " +
+                    std::to_string(*last_frame_) +
+                    "; frame discarded, waiting for the next FrameBegin",
+                error);
+  }
+  last_frame_ = b.frame;
+  in_frame_ = true;
+  frame_.begin = std::move(b);
+  frame_.commands.clear();
+  frame_.batch_count = frame_.command_count = 0;
+  frame_.raw_bytes = 0;
+  next_batch_ = 0;
+  return ok;
+}
+
+bool FrameReader::onCmdBatch(const CmdBatch& b, std::string* error) {
+  if (!in_frame_) {
+    if (discarding_ && *discarding_ == b.frame) {
+      ++stats_.skipped;
+      return true;
+    }
+    return fail("noglp: frame " + std::to_string(b.frame) + ": CmdBatch " +
+                    std::to_string(b.batch_index) + " outside a frame (no FrameBegin); ignored",
+                error);
+  }
+  const std::string at = "CmdBatch " + std::to_string(b.batch_index);
+  if (b.frame != frame_.begin.frame) {
+    return failFrame(at + " belongs to frame " + std::to_string(b.frame), error);
+  }
+  if (b.batch_index != next_batch_) {
+    return failFrame(at + " out of order, expected batch " + std::to_string(next_batch_), error);
+  }
+  if (b.raw_length > maxBatchBytes()) {
+    return failFrame(at + " raw length " + std::to_string(b.raw_length) +
+                         " exceeds the max batch of " + std::to_string(maxBatchBytes()) + " bytes",
+                     error);
+  }
+  if (frame_.commands.size() + b.raw_length > options_.max_frame_bytes) {
+    return failFrame(at + " takes the frame past its limit of " +
+                         std::to_string(options_.max_frame_bytes) + " raw bytes",
+                     error);
+  }
+  if (!decompress(b.codec, b.payload, b.raw_length, frame_.commands, &scratch_error_)) {
+    return failFrame(at + ": " + scratch_error_, error);
+  }
+  ++next_batch_;
+  return true;
+}
+
+bool FrameReader::onFrameEnd(const FrameEnd& e, std::string* error) {
+  if (!in_frame_) {
+    if (discarding_ && *discarding_ == e.frame) {
+      ++stats_.skipped;
+      discarding_.reset();
+      return true;
+    }
+    return fail("noglp: frame " + std::to_string(e.frame) +
+                    ": FrameEnd outside a frame (no FrameBegin); ignored",
+                error);
+  }
+  if (e.frame != frame_.begin.frame) {
+    return failFrame("FrameEnd belongs to frame " + std::to_string(e.frame), error);
+  }
+  if (e.batch_count != next_batch_) {
+    return failFrame("FrameEnd says " + std::to_string(e.batch_count) + " batches, " +
+                         std::to_string(next_batch_) + " arrived",
+                     error);
+  }
+  if (e.raw_bytes != frame_.commands.size()) {
+    return failFrame("FrameEnd says " + std::to_string(e.raw_bytes) + " raw bytes, batches held " +
+                         std::to_string(frame_.commands.size()),
+                     error);
+  }
+  in_frame_ = false;
+  frame_.batch_count = e.batch_count;
+  frame_.command_count = e.command_count;
+  frame_.raw_bytes = e.raw_bytes;
+  ++stats_.frames;
+  if (on_frame_) on_frame_(std::move(frame_));
+  frame_.commands.clear();
+  return true;
+}
+
+}  // namespace glcave::noglp

@@ -1,0 +1,240 @@
+// NOGLP: the messages that carry GL command frames from the master to the walls, each one
+// FDP message (FDP gives ordered, exactly-once delivery of byte messages). The one definition
+// of every field; byte diagrams and rules: docs/noglp.md. All fields little-endian.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <variant>
+#include <vector>
+
+#include "protocol/codec.h"
+
+namespace glcave::noglp {
+
+inline constexpr uint32_t kMagic = 0x314C474E;   // "NGL1" in little-endian byte order
+inline constexpr uint8_t kVersion = 1;           // message header version
+inline constexpr uint32_t kProtocolVersion = 1;  // session protocol version in Hello
+inline constexpr size_t kHeaderSize = 8;         // magic, version, type, reserved
+// No CmdBatch may carry more raw bytes than this, whatever Hello says.
+inline constexpr uint32_t kHardMaxBatchBytes = 64u << 20;
+inline constexpr size_t kDefaultBatchThreshold = size_t{1} << 20;
+// Strings (str16) are cut to this many bytes when encoded.
+inline constexpr size_t kMaxStringBytes = 65535;
+
+enum class MessageType : uint8_t {
+  kHello = 1,
+  kFrameBegin = 2,
+  kCmdBatch = 3,
+  kFrameEnd = 4,
+  kReady = 5,
+  kBye = 6,
+};
+
+// "Hello", "FrameBegin", ...; "unknown" for other values.
+std::string_view typeName(MessageType type);
+
+// Session configuration, sent by the master first (and again to late joiners).
+struct Hello {
+  uint32_t protocol_version = kProtocolVersion;
+  std::string codec;  // codecName() of the session CodecSpec, e.g. "zstd:3"
+  uint32_t max_batch_bytes = static_cast<uint32_t>(kDefaultBatchThreshold);
+  uint32_t flags = 0;  // no flags are defined yet; senders write 0
+  std::string master_name;
+  friend bool operator==(const Hello&, const Hello&) = default;
+};
+
+struct HeadPose {
+  std::array<float, 3> position{0, 0, 0};        // metres, tracker space
+  std::array<float, 4> orientation{0, 0, 0, 1};  // unit quaternion x, y, z, w
+  friend bool operator==(const HeadPose&, const HeadPose&) = default;
+};
+
+// The application's own camera, where the shim could capture it.
+struct AppCamera {
+  std::array<float, 16> view{};        // column-major
+  std::array<float, 16> projection{};  // column-major
+  friend bool operator==(const AppCamera&, const AppCamera&) = default;
+};
+
+struct FrameBegin {
+  uint64_t frame = 0;
+  int64_t master_time_us = 0;
+  HeadPose head;
+  std::optional<AppCamera> camera;
+  friend bool operator==(const FrameBegin&, const FrameBegin&) = default;
+};
+
+struct CmdBatch {
+  uint64_t frame = 0;
+  uint32_t batch_index = 0;  // 0, 1, 2, ... within the frame
+  Codec codec = Codec::kNone;
+  uint32_t raw_length = 0;       // bytes after decompression
+  std::vector<uint8_t> payload;  // compressed bytes
+  friend bool operator==(const CmdBatch&, const CmdBatch&) = default;
+};
+
+struct FrameEnd {
+  uint64_t frame = 0;
+  uint32_t batch_count = 0;
+  uint32_t command_count = 0;
+  uint64_t raw_bytes = 0;  // sum of the batches' raw lengths
+  friend bool operator==(const FrameEnd&, const FrameEnd&) = default;
+};
+
+// Swap barrier: "node has arrived at `frame`" (sent unreliably, see swap_barrier.h).
+struct Ready {
+  std::string node;
+  uint64_t frame = 0;
+  friend bool operator==(const Ready&, const Ready&) = default;
+};
+
+struct Bye {
+  std::string reason;
+  friend bool operator==(const Bye&, const Bye&) = default;
+};
+
+using Message = std::variant<Hello, FrameBegin, CmdBatch, FrameEnd, Ready, Bye>;
+
+MessageType typeOf(const Message& message);
+
+// Encodes one message (header + body).
+std::vector<uint8_t> encode(const Message& message);
+// Appends the encoding of `message` to `out`.
+void encodeTo(const Message& message, std::vector<uint8_t>& out);
+
+// Decodes one message. Checks every length, the magic, the version, the type, has_camera
+// (0 or 1), the codec id, that floats are finite and that no bytes are left over. On failure
+// returns nullopt and sets *error (if given) to one line naming the message type, the field
+// and the byte offset, e.g. "noglp: FrameBegin: truncated at offset 40 (field
+// head.orientation)".
+std::optional<Message> decode(std::span<const uint8_t> bytes, std::string* error);
+
+// Master side: cuts a frame's command bytes into compressed CmdBatch messages as they are
+// recorded, so a huge upload streams while the frame is still being recorded.
+class FrameWriter {
+ public:
+  using Sink = std::function<void(std::vector<uint8_t>&&)>;
+  struct Options {
+    // A batch carries at most this many raw bytes (clamped to 1..kHardMaxBatchBytes); it is
+    // also the max batch announced in Hello.
+    size_t batch_threshold = kDefaultBatchThreshold;
+  };
+  struct Stats {
+    uint64_t frames = 0;
+    uint64_t batches = 0;
+    uint64_t raw_bytes = 0;
+    uint64_t payload_bytes = 0;  // compressed CmdBatch payloads
+  };
+
+  FrameWriter(CodecSpec codec, Sink sink) : FrameWriter(codec, std::move(sink), Options{}) {}
+  FrameWriter(CodecSpec codec, Sink sink, Options options);
+
+  // The session's Hello (codec name, max batch = threshold).
+  Hello hello(std::string master_name, uint32_t flags = 0) const;
+  void writeHello(std::string master_name, uint32_t flags = 0);
+  void writeBye(std::string reason);
+
+  // Starts a frame and emits FrameBegin. False (nothing emitted) when a frame is open or the
+  // frame number is not greater than the previous frame's.
+  bool beginFrame(const FrameBegin& begin);
+  // Adds the bytes of `commands` recorded commands. A batch is cut before it would pass the
+  // threshold, so batches end between appends; one append larger than the threshold is
+  // split into threshold-sized batches. False outside a frame.
+  bool append(std::span<const uint8_t> bytes, uint32_t commands);
+  // Emits the last batch (if any bytes are pending) and FrameEnd. False outside a frame.
+  bool endFrame();
+
+  bool inFrame() const { return in_frame_; }
+  size_t batchThreshold() const { return threshold_; }
+  const Stats& stats() const { return stats_; }
+
+ private:
+  void cutBatch(std::span<const uint8_t> raw);
+
+  CodecSpec codec_;
+  Sink sink_;
+  size_t threshold_;
+  bool in_frame_ = false;
+  bool any_frame_ = false;
+  uint64_t frame_ = 0;
+  uint32_t batch_index_ = 0;
+  uint32_t commands_ = 0;
+  uint64_t frame_raw_bytes_ = 0;
+  std::vector<uint8_t> raw_;
+  Stats stats_;
+};
+
+// Slave side: checks the message sequence Hello? (FrameBegin CmdBatch* FrameEnd)*,
+// decompresses, and hands out each complete frame at its FrameEnd. A violation discards the
+// frame in progress, reports one line, and the reader resynchronises at the next FrameBegin.
+class FrameReader {
+ public:
+  struct Frame {
+    FrameBegin begin;
+    std::vector<uint8_t> commands;  // the batches' raw bytes, concatenated
+    uint32_t batch_count = 0;
+    uint32_t command_count = 0;  // as FrameEnd says (batches do not carry counts)
+    uint64_t raw_bytes = 0;
+  };
+  using FrameSink = std::function<void(Frame&&)>;
+  struct Options {
+    // A frame whose raw bytes pass this is discarded (bounds memory on bad input).
+    uint64_t max_frame_bytes = uint64_t{1} << 30;
+  };
+  struct Stats {
+    uint64_t messages = 0;
+    uint64_t frames = 0;            // delivered
+    uint64_t frames_discarded = 0;  // by a violation
+    uint64_t errors = 0;            // violations reported
+    uint64_t skipped = 0;           // messages of a discarded frame, dropped silently
+    uint64_t ignored = 0;           // Ready messages (they belong to the barrier)
+  };
+
+  explicit FrameReader(FrameSink on_frame) : FrameReader(std::move(on_frame), Options{}) {}
+  FrameReader(FrameSink on_frame, Options options);
+
+  void onHello(std::function<void(const Hello&)> f) { on_hello_ = std::move(f); }
+  void onBye(std::function<void(const Bye&)> f) { on_bye_ = std::move(f); }
+
+  // Feeds one FDP message. Returns false on a violation and sets *error (if given) to one
+  // line naming the frame and what was wrong.
+  bool feed(std::span<const uint8_t> message, std::string* error);
+
+  // The accepted Hello of this session, if any.
+  const std::optional<Hello>& hello() const { return hello_; }
+  bool inFrame() const { return in_frame_; }
+  // Batches may carry at most this many raw bytes now.
+  uint32_t maxBatchBytes() const;
+  const Stats& stats() const { return stats_; }
+
+ private:
+  bool fail(std::string what, std::string* error);
+  bool failFrame(std::string what, std::string* error);
+  void discardFrame();
+  bool onHelloMsg(const Hello& h, std::string* error);
+  bool onFrameBegin(FrameBegin&& b, std::string* error);
+  bool onCmdBatch(const CmdBatch& b, std::string* error);
+  bool onFrameEnd(const FrameEnd& e, std::string* error);
+
+  FrameSink on_frame_;
+  std::function<void(const Hello&)> on_hello_;
+  std::function<void(const Bye&)> on_bye_;
+  Options options_;
+  std::optional<Hello> hello_;
+  bool in_frame_ = false;
+  std::optional<uint64_t> last_frame_;  // the last FrameBegin's frame number
+  std::optional<uint64_t> discarding_;  // skip this frame's batches/FrameEnd silently
+  Frame frame_;
+  uint32_t next_batch_ = 0;
+  std::string scratch_error_;
+  Stats stats_;
+};
+
+}  // namespace glcave::noglp
