@@ -190,5 +190,402 @@ TEST(Noglp, RandomBytesNeverCrash) {
   }
 }
 
+// ---- FrameWriter / FrameReader ----
+
+struct Wire {
+  std::vector<Bytes> messages;
+  FrameWriter::Sink sink() {
+    return [this](Bytes&& m) { messages.push_back(std::move(m)); };
+  }
+  std::vector<Message> decoded() const {
+    std::vector<Message> out;
+    for (const Bytes& b : messages) {
+      std::string error;
+      auto m = decode(b, &error);
+      EXPECT_TRUE(m.has_value()) << error;
+      if (m) out.push_back(std::move(*m));
+    }
+    return out;
+  }
+};
+
+Bytes commandBytes(size_t n, uint32_t seed) {
+  std::mt19937 rng(seed);
+  Bytes b(n);
+  uint8_t v = 0;
+  for (auto& x : b) x = (rng() % 4 == 0) ? static_cast<uint8_t>(rng()) : v++;
+  return b;
+}
+
+struct Collected {
+  std::vector<FrameReader::Frame> frames;
+  std::vector<std::string> errors;
+  FrameReader reader{[this](FrameReader::Frame&& f) { frames.push_back(std::move(f)); }};
+  void feed(const Bytes& b) {
+    std::string error;
+    if (!reader.feed(b, &error)) {
+      EXPECT_FALSE(error.empty());
+      EXPECT_EQ(error.find('\n'), std::string::npos);
+      errors.push_back(error);
+    }
+  }
+  void feedAll(const std::vector<Bytes>& all) {
+    for (const Bytes& b : all) feed(b);
+  }
+};
+
+TEST(FrameWriter, SmallFrameIsOneBatch) {
+  Wire wire;
+  FrameWriter w({Codec::kZstd, 3}, wire.sink());
+  w.writeHello("master");
+  ASSERT_TRUE(w.beginFrame(sampleBegin(1, true)));
+  const Bytes cmd = commandBytes(100, 1);
+  for (int i = 0; i < 10; ++i) ASSERT_TRUE(w.append(cmd, 2));
+  ASSERT_TRUE(w.endFrame());
+  const auto msgs = wire.decoded();
+  ASSERT_EQ(msgs.size(), 4u);
+  const auto& hello = std::get<Hello>(msgs[0]);
+  EXPECT_EQ(hello.codec, "zstd:3");
+  EXPECT_EQ(hello.max_batch_bytes, kDefaultBatchThreshold);
+  EXPECT_EQ(hello.master_name, "master");
+  EXPECT_EQ(std::get<FrameBegin>(msgs[1]), sampleBegin(1, true));
+  const auto& batch = std::get<CmdBatch>(msgs[2]);
+  EXPECT_EQ(batch.frame, 1u);
+  EXPECT_EQ(batch.batch_index, 0u);
+  EXPECT_EQ(batch.codec, Codec::kZstd);
+  EXPECT_EQ(batch.raw_length, 1000u);
+  EXPECT_EQ(std::get<FrameEnd>(msgs[3]), (FrameEnd{1, 1, 20, 1000}));
+}
+
+TEST(FrameWriter, EmptyFrameHasNoBatches) {
+  Wire wire;
+  FrameWriter w({Codec::kLz4, 0}, wire.sink());
+  ASSERT_TRUE(w.beginFrame(sampleBegin(5, false)));
+  ASSERT_TRUE(w.endFrame());
+  const auto msgs = wire.decoded();
+  ASSERT_EQ(msgs.size(), 2u);
+  EXPECT_EQ(std::get<FrameEnd>(msgs[1]), (FrameEnd{5, 0, 0, 0}));
+}
+
+TEST(FrameWriter, CutsBatchesAtTheThresholdWhileRecording) {
+  Wire wire;
+  FrameWriter w({Codec::kLz4, 0}, wire.sink(), {.batch_threshold = 1000});
+  ASSERT_TRUE(w.beginFrame(sampleBegin(1, false)));
+  const Bytes cmd = commandBytes(300, 2);
+  ASSERT_TRUE(w.append(cmd, 1));
+  ASSERT_TRUE(w.append(cmd, 1));
+  ASSERT_TRUE(w.append(cmd, 1));
+  EXPECT_EQ(wire.messages.size(), 1u);  // 900 bytes pending
+  ASSERT_TRUE(w.append(cmd, 1));        // would pass 1000: the 900 go out first
+  EXPECT_EQ(wire.messages.size(), 2u);
+  const Bytes upload = commandBytes(3500, 3);
+  ASSERT_TRUE(w.append(upload, 1));  // 300 pending + 3500: cut 300, then 3 x 1000, keep 500
+  EXPECT_EQ(wire.messages.size(), 6u);
+  ASSERT_TRUE(w.endFrame());
+  const auto msgs = wire.decoded();
+  ASSERT_EQ(msgs.size(), 8u);
+  std::vector<uint32_t> sizes;
+  for (size_t i = 1; i + 1 < msgs.size(); ++i) {
+    const auto& b = std::get<CmdBatch>(msgs[i]);
+    EXPECT_EQ(b.batch_index, i - 1);
+    sizes.push_back(b.raw_length);
+  }
+  EXPECT_EQ(sizes, (std::vector<uint32_t>{900, 300, 1000, 1000, 1000, 500}));
+  EXPECT_EQ(std::get<FrameEnd>(msgs.back()), (FrameEnd{1, 6, 5, 4700}));
+  EXPECT_EQ(w.stats().batches, 6u);
+  EXPECT_EQ(w.stats().raw_bytes, 4700u);
+}
+
+TEST(FrameWriter, MisuseIsRefused) {
+  Wire wire;
+  FrameWriter w({Codec::kNone, 0}, wire.sink());
+  EXPECT_FALSE(w.append(Bytes{1}, 1));
+  EXPECT_FALSE(w.endFrame());
+  ASSERT_TRUE(w.beginFrame(sampleBegin(3, false)));
+  EXPECT_FALSE(w.beginFrame(sampleBegin(4, false)));  // frame already open
+  ASSERT_TRUE(w.endFrame());
+  EXPECT_FALSE(w.beginFrame(sampleBegin(3, false)));  // not increasing
+  EXPECT_FALSE(w.beginFrame(sampleBegin(2, false)));
+  EXPECT_TRUE(w.beginFrame(sampleBegin(4, false)));
+  EXPECT_EQ(wire.messages.size(), 3u);
+}
+
+TEST(FrameWriter, ThresholdIsClamped) {
+  Wire wire;
+  EXPECT_EQ(FrameWriter({Codec::kNone, 0}, wire.sink(), {.batch_threshold = 0}).batchThreshold(),
+            1u);
+  EXPECT_EQ(FrameWriter({Codec::kNone, 0}, wire.sink(), {.batch_threshold = size_t{1} << 40})
+                .batchThreshold(),
+            kHardMaxBatchBytes);
+}
+
+TEST(FrameReader, WriterToReaderAllCodecs) {
+  for (const char* name : {"none", "lz4", "zlib:1", "zlib:9", "zstd:1", "zstd:19"}) {
+    SCOPED_TRACE(name);
+    Wire wire;
+    FrameWriter w(*parseCodecSpec(name, nullptr), wire.sink(), {.batch_threshold = 4096});
+    w.writeHello("m");
+    std::vector<Bytes> expected;
+    for (uint64_t f = 1; f <= 4; ++f) {
+      ASSERT_TRUE(w.beginFrame(sampleBegin(f * 10, f % 2 == 0)));
+      Bytes all;
+      for (int i = 0; i < 20; ++i) {
+        const Bytes cmd =
+            commandBytes(static_cast<size_t>(i) * i * 13 % 3000, uint32_t(f * 100 + i));
+        w.append(cmd, 1);
+        all.insert(all.end(), cmd.begin(), cmd.end());
+      }
+      ASSERT_TRUE(w.endFrame());
+      expected.push_back(all);
+    }
+    Collected c;
+    c.feedAll(wire.messages);
+    EXPECT_TRUE(c.errors.empty()) << c.errors.front();
+    ASSERT_EQ(c.frames.size(), 4u);
+    for (size_t i = 0; i < 4; ++i) {
+      EXPECT_EQ(c.frames[i].begin, sampleBegin((i + 1) * 10, (i + 1) % 2 == 0));
+      EXPECT_EQ(c.frames[i].commands, expected[i]);
+      EXPECT_EQ(c.frames[i].command_count, 20u);
+      EXPECT_EQ(c.frames[i].raw_bytes, expected[i].size());
+      EXPECT_GT(c.frames[i].batch_count, 1u);
+    }
+    ASSERT_TRUE(c.reader.hello().has_value());
+    EXPECT_EQ(c.reader.hello()->codec, name);
+    EXPECT_EQ(c.reader.maxBatchBytes(), 4096u);
+  }
+}
+
+// Builds a stream by hand so violations can be injected.
+struct Stream {
+  std::vector<Bytes> m;
+  Stream& hello(uint32_t max_batch = 1 << 20) {
+    m.push_back(encode(Hello{kProtocolVersion, "lz4", max_batch, 0, "m"}));
+    return *this;
+  }
+  Stream& begin(uint64_t f) {
+    m.push_back(encode(sampleBegin(f, false)));
+    return *this;
+  }
+  Stream& batch(uint64_t f, uint32_t index, const Bytes& raw, Codec codec = Codec::kLz4) {
+    CmdBatch b{f, index, codec, static_cast<uint32_t>(raw.size()), {}};
+    compress({codec, 0}, raw, b.payload);
+    m.push_back(encode(b));
+    return *this;
+  }
+  Stream& raw(CmdBatch b) {
+    m.push_back(encode(b));
+    return *this;
+  }
+  Stream& end(uint64_t f, uint32_t batches, uint64_t raw_bytes, uint32_t commands = 1) {
+    m.push_back(encode(FrameEnd{f, batches, commands, raw_bytes}));
+    return *this;
+  }
+  // A good frame of two 10-byte batches.
+  Stream& good(uint64_t f) {
+    return begin(f).batch(f, 0, Bytes(10, 1)).batch(f, 1, Bytes(10, 2)).end(f, 2, 20);
+  }
+};
+
+// Feeds `s`; expects exactly the frames `delivered` and one error containing `what`.
+void expectViolation(const Stream& s, const std::vector<uint64_t>& delivered,
+                     const std::string& what) {
+  Collected c;
+  c.feedAll(s.m);
+  std::vector<uint64_t> got;
+  for (const auto& f : c.frames) got.push_back(f.begin.frame);
+  EXPECT_EQ(got, delivered) << what;
+  ASSERT_EQ(c.errors.size(), 1u) << what << (c.errors.empty() ? "" : ": " + c.errors[0]);
+  EXPECT_NE(c.errors[0].find(what), std::string::npos) << c.errors[0];
+  EXPECT_FALSE(c.reader.inFrame());
+}
+
+TEST(FrameReader, HelloIsOptional) {
+  Collected c;
+  c.feedAll(Stream().good(1).good(2).m);
+  EXPECT_TRUE(c.errors.empty());
+  EXPECT_EQ(c.frames.size(), 2u);
+  EXPECT_EQ(c.reader.maxBatchBytes(), kHardMaxBatchBytes);
+}
+
+TEST(FrameReader, FrameNumbersMustIncrease) {
+  expectViolation(Stream().good(5).good(5).good(6), {5, 6},
+                  "noglp: frame 5: frame number not greater than the previous frame 5");
+  expectViolation(Stream().good(5).good(3).good(7), {5, 7}, "previous frame 5");
+}
+
+TEST(FrameReader, BatchIndicesMustBeConsecutive) {
+  expectViolation(Stream()
+                      .good(1)
+                      .begin(2)
+                      .batch(2, 0, Bytes(5, 0))
+                      .batch(2, 2, Bytes(5, 0))
+                      .end(2, 3, 15)
+                      .good(3),
+                  {1, 3},
+                  "noglp: frame 2: CmdBatch 2 out of order, expected batch 1; frame discarded");
+  expectViolation(Stream().begin(1).batch(1, 1, Bytes(5, 0)).end(1, 1, 5).good(2), {2},
+                  "CmdBatch 1 out of order, expected batch 0");
+}
+
+TEST(FrameReader, BatchOfAnotherFrame) {
+  expectViolation(Stream().begin(1).batch(9, 0, Bytes(5, 0)).end(1, 1, 5).good(2), {2},
+                  "noglp: frame 1: CmdBatch 0 belongs to frame 9");
+}
+
+TEST(FrameReader, RawLengthLimits) {
+  expectViolation(Stream().hello(64).begin(1).batch(1, 0, Bytes(65, 0)).end(1, 1, 65).good(2), {2},
+                  "CmdBatch 0 raw length 65 exceeds the max batch of 64 bytes");
+  // Without a Hello the hard cap applies (the payload is never decompressed).
+  expectViolation(Stream()
+                      .begin(1)
+                      .raw(CmdBatch{1, 0, Codec::kZstd, kHardMaxBatchBytes + 1, Bytes{1}})
+                      .end(1, 1, 5)
+                      .good(2),
+                  {2}, "exceeds the max batch of 67108864 bytes");
+}
+
+TEST(FrameReader, FrameSizeLimit) {
+  Collected c;
+  c.reader = FrameReader([&](FrameReader::Frame&& f) { c.frames.push_back(std::move(f)); },
+                         {.max_frame_bytes = 15});
+  c.feedAll(Stream().good(1).good(2).m);  // 20 bytes each
+  EXPECT_TRUE(c.frames.empty());
+  ASSERT_EQ(c.errors.size(), 2u);
+  EXPECT_NE(c.errors[0].find("past its limit of 15 raw bytes"), std::string::npos);
+}
+
+TEST(FrameReader, CorruptBatchPayload) {
+  CmdBatch bad{1, 0, Codec::kZstd, 10, Bytes{1, 2, 3, 4, 5, 6, 7, 8, 9}};
+  expectViolation(Stream().begin(1).raw(bad).end(1, 1, 10).good(2), {2},
+                  "noglp: frame 1: CmdBatch 0: zstd: corrupt");
+  CmdBatch wrong_len{1, 0, Codec::kNone, 10, Bytes(9, 0)};
+  expectViolation(Stream().begin(1).raw(wrong_len).end(1, 1, 10).good(2), {2},
+                  "none: payload is 9 bytes, raw length says 10");
+}
+
+TEST(FrameReader, FrameEndMustMatch) {
+  expectViolation(Stream().begin(1).batch(1, 0, Bytes(5, 0)).end(2, 1, 5).good(3), {3},
+                  "noglp: frame 1: FrameEnd belongs to frame 2");
+  expectViolation(Stream().begin(1).batch(1, 0, Bytes(5, 0)).end(1, 2, 5).good(3), {3},
+                  "FrameEnd says 2 batches, 1 arrived");
+  expectViolation(Stream().begin(1).batch(1, 0, Bytes(5, 0)).end(1, 1, 6).good(3), {3},
+                  "FrameEnd says 6 raw bytes, batches held 5");
+}
+
+TEST(FrameReader, MissingFrameEndResyncsAtNextFrameBegin) {
+  // Frame 2 is reported, frame 3 (whose FrameBegin revealed the problem) is kept.
+  expectViolation(Stream().good(1).begin(2).batch(2, 0, Bytes(5, 0)).good(3), {1, 3},
+                  "noglp: frame 2: FrameBegin of frame 3 before FrameEnd");
+}
+
+TEST(FrameReader, MessagesOutsideAFrame) {
+  expectViolation(Stream().good(1).batch(1, 0, Bytes(5, 0)).good(2), {1, 2},
+                  "noglp: frame 1: CmdBatch 0 outside a frame");
+  expectViolation(Stream().end(7, 0, 0).good(8), {8}, "noglp: frame 7: FrameEnd outside a frame");
+}
+
+TEST(FrameReader, RestOfADiscardedFrameIsSkippedQuietly) {
+  Stream s;
+  s.begin(1).batch(1, 1, Bytes(5, 0)).batch(1, 2, Bytes(5, 0)).batch(1, 3, Bytes(5, 0));
+  s.end(1, 4, 20).good(2);
+  Collected c;
+  c.feedAll(s.m);
+  EXPECT_EQ(c.errors.size(), 1u);
+  EXPECT_EQ(c.frames.size(), 1u);
+  EXPECT_EQ(c.reader.stats().skipped, 3u);
+  EXPECT_EQ(c.reader.stats().frames_discarded, 1u);
+}
+
+TEST(FrameReader, UndecodableMessageDiscardsTheFrame) {
+  Stream s;
+  s.begin(1).batch(1, 0, Bytes(5, 0));
+  Bytes junk = encode(FrameEnd{1, 1, 1, 5});
+  junk.pop_back();
+  s.m.push_back(junk);
+  s.good(2);
+  expectViolation(s, {2}, "noglp: frame 1: noglp: FrameEnd: truncated at offset 24");
+}
+
+TEST(FrameReader, HelloRules) {
+  Stream bad_version;
+  bad_version.m.push_back(encode(Hello{2, "lz4", 100, 0, "m"}));
+  bad_version.good(1);
+  expectViolation(bad_version, {1}, "Hello from \"m\" rejected: protocol version 2");
+
+  Stream bad_codec;
+  bad_codec.m.push_back(encode(Hello{1, "brotli", 100, 0, "m"}));
+  expectViolation(bad_codec, {}, "unknown codec \"brotli\"");
+
+  Stream bad_max;
+  bad_max.m.push_back(encode(Hello{1, "lz4", 0, 0, "m"}));
+  expectViolation(bad_max, {}, "max batch 0 bytes");
+
+  // Hello inside a frame: the frame is discarded, the new session starts (numbers restart).
+  expectViolation(Stream().good(10).begin(11).hello().good(1), {10, 1},
+                  "noglp: frame 11: Hello before FrameEnd");
+}
+
+TEST(FrameReader, ByeAndReady) {
+  Collected c;
+  int byes = 0;
+  c.reader.onBye([&](const Bye& b) {
+    EXPECT_EQ(b.reason, "done");
+    ++byes;
+  });
+  Stream s;
+  s.good(1);
+  s.m.push_back(encode(Ready{"n", 1}));
+  s.m.push_back(encode(Bye{"done"}));
+  c.feedAll(s.m);
+  EXPECT_TRUE(c.errors.empty());
+  EXPECT_EQ(byes, 1);
+  EXPECT_EQ(c.reader.stats().ignored, 1u);
+
+  Stream early;
+  early.begin(1);
+  early.m.push_back(encode(Bye{"crash"}));
+  expectViolation(early, {}, "noglp: frame 1: Bye before FrameEnd");
+}
+
+TEST(FrameReader, RandomStreamsNeverCrashAndRecover) {
+  // Take a valid stream, damage it at random, then append good frames: the reader must
+  // deliver the good tail.
+  std::mt19937 rng(21);
+  for (int trial = 0; trial < 300; ++trial) {
+    Wire wire;
+    FrameWriter w({Codec::kLz4, 0}, wire.sink(), {.batch_threshold = 256});
+    for (uint64_t f = 1; f <= 5; ++f) {
+      w.beginFrame(sampleBegin(f, false));
+      w.append(commandBytes(rng() % 2000, static_cast<uint32_t>(rng())), 3);
+      w.endFrame();
+    }
+    auto msgs = wire.messages;
+    for (int k = 0; k < 3; ++k) {
+      const size_t i = rng() % msgs.size();
+      switch (rng() % 4) {
+        case 0:
+          msgs.erase(msgs.begin() + static_cast<long>(i));
+          break;
+        case 1:
+          msgs.insert(msgs.begin() + static_cast<long>(i), msgs[rng() % msgs.size()]);
+          break;
+        case 2:
+          if (!msgs[i].empty()) msgs[i][rng() % msgs[i].size()] ^= 0x5a;
+          break;
+        default:
+          msgs[i].resize(rng() % (msgs[i].size() + 1));
+          break;
+      }
+    }
+    Collected c;
+    c.feedAll(msgs);
+    const size_t before = c.frames.size();
+    const uint64_t top = std::numeric_limits<uint64_t>::max();
+    c.feedAll(Stream().good(top - 1).good(top).m);
+    ASSERT_EQ(c.frames.size(), before + 2) << "trial " << trial;
+    EXPECT_EQ(c.frames.back().commands.size(), 20u);
+  }
+}
+
 }  // namespace
 }  // namespace glcave::noglp
