@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <charconv>
 #include <climits>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
@@ -249,6 +250,36 @@ bool decompressZstd(std::span<const uint8_t> in, uint8_t* dst, size_t raw_len, s
   return true;
 }
 
+// Rejects raw lengths the compressed bytes cannot produce: LZ4 and deflate expand at most
+// about 255 and 1032 times; a single zstd frame states its content size.
+bool plausible(Codec codec, std::span<const uint8_t> in, size_t raw_len, std::string* error) {
+  const std::string name(codecIdName(codec));
+  size_t limit = SIZE_MAX;
+  if (codec == Codec::kLz4) limit = in.size() * 255 + 64;
+  if (codec == Codec::kZlib) limit = in.size() * 1032 + 64;
+  if (raw_len > limit) {
+    setError(error, name + ": raw length " + std::to_string(raw_len) + " is impossible for " +
+                        std::to_string(in.size()) + " bytes of " + name + " data");
+    return false;
+  }
+  if (codec != Codec::kZstd) return true;
+  const size_t frame_size = ZSTD_findFrameCompressedSize(in.data(), in.size());
+  if (ZSTD_isError(frame_size)) {
+    setError(error, std::string("zstd: corrupt or truncated data (") +
+                        ZSTD_getErrorName(frame_size) + "), " + std::to_string(in.size()) +
+                        " input bytes");
+    return false;
+  }
+  const unsigned long long content = ZSTD_getFrameContentSize(in.data(), in.size());
+  if (content == ZSTD_CONTENTSIZE_UNKNOWN || content == ZSTD_CONTENTSIZE_ERROR) return true;
+  if (content > raw_len || (frame_size == in.size() && content != raw_len)) {
+    setError(error, "zstd: frame holds " + std::to_string(content) + " bytes, raw length says " +
+                        std::to_string(raw_len));
+    return false;
+  }
+  return true;
+}
+
 }  // namespace
 
 bool isKnownCodec(uint8_t id) {
@@ -360,6 +391,8 @@ bool decompress(Codec codec, std::span<const uint8_t> in, size_t raw_len, std::v
                         std::to_string(raw_len));
     return false;
   }
+  // Cheap checks first, so that a bad raw length costs no allocation.
+  if (!plausible(codec, in, raw_len, error)) return false;
   const size_t base = out.size();
   out.resize(base + raw_len);
   // Codecs get a valid pointer even for raw_len 0.

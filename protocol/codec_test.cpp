@@ -187,6 +187,23 @@ TEST(Codec, WrongRawLengthFails) {
   }
 }
 
+TEST(Codec, ImpossibleRawLengthFailsWithoutDecoding) {
+  for (Codec codec : {Codec::kLz4, Codec::kZlib}) {
+    std::vector<uint8_t> packed;
+    compress({codec, 0}, std::vector<uint8_t>(1000, 0), packed);
+    std::vector<uint8_t> out;
+    std::string error;
+    EXPECT_FALSE(decompress(codec, packed, size_t{1} << 30, out, &error));
+    EXPECT_NE(error.find("is impossible for"), std::string::npos) << error;
+  }
+  std::vector<uint8_t> packed;
+  compress({Codec::kZstd, 3}, std::vector<uint8_t>(1000, 0), packed);
+  std::vector<uint8_t> out;
+  std::string error;
+  EXPECT_FALSE(decompress(Codec::kZstd, packed, size_t{1} << 30, out, &error));
+  EXPECT_EQ(error, "zstd: frame holds 1000 bytes, raw length says 1073741824");
+}
+
 TEST(Codec, TrailingBytesFail) {
   const auto raw = structuredBytes(5000);
   for (CodecSpec spec : {CodecSpec{Codec::kZlib, 6}, CodecSpec{Codec::kZstd, 3}}) {

@@ -1,1 +1,16 @@
-# see tests/README.md
+# libFuzzer targets (see tests/README.md): with GLCAVE_FUZZ=ON (clang), every fuzz_*.cpp here
+# builds into an executable of the same name. Seed corpora: corpus/<target without fuzz_>/.
+# Run one for 30 s: build-fuzz/tests/fuzz/fuzz_noglp -max_total_time=30 tests/fuzz/corpus/noglp
+if(GLCAVE_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "GLCAVE_FUZZ needs clang: -DCMAKE_C_COMPILER=clang-14 "
+                        "-DCMAKE_CXX_COMPILER=clang++-14")
+  endif()
+  file(GLOB _fuzzers CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_*.cpp)
+  foreach(_src ${_fuzzers})
+    get_filename_component(_name ${_src} NAME_WE)
+    add_executable(${_name} ${_src})
+    target_link_libraries(${_name} PRIVATE glcave_protocol)
+    target_link_options(${_name} PRIVATE -fsanitize=fuzzer)
+  endforeach()
+endif()

@@ -1,0 +1,127 @@
+// libFuzzer target for NOGLP: decode() on the whole input, then the input split into
+// messages (u16 little-endian length + bytes, repeated) fed to a FrameReader and a
+// SwapBarrier. Seed corpus: tests/fuzz/corpus/noglp/ (written by this file built with
+// -DGLCAVE_WRITE_CORPUS, see main() at the end).
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "protocol/bytes.h"
+#include "protocol/noglp.h"
+#include "protocol/swap_barrier.h"
+
+using namespace glcave;
+using namespace glcave::noglp;
+
+namespace {
+
+// A message that decodes must encode back to the same bytes (reserved bytes aside).
+void checkRoundTrip(std::span<const uint8_t> in, const Message& m) {
+  std::vector<uint8_t> again = encode(m);
+  std::vector<uint8_t> expect(in.begin(), in.end());
+  if (expect.size() >= kHeaderSize) expect[6] = expect[7] = 0;
+  if (again != expect) {
+    std::fprintf(stderr, "fuzz_noglp: re-encoding a decoded %s differs from its input\n",
+                 std::string(typeName(typeOf(m))).c_str());
+    std::abort();
+  }
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  const std::span<const uint8_t> input(data, size);
+  std::string error;
+  if (auto m = decode(input, &error)) {
+    checkRoundTrip(input, *m);
+  } else if (error.empty()) {
+    std::abort();  // a failure must say why
+  }
+
+  FrameReader::Options options;
+  options.max_frame_bytes = 1 << 24;
+  uint64_t delivered_bytes = 0;
+  FrameReader reader([&](FrameReader::Frame&& f) { delivered_bytes += f.commands.size(); },
+                     options);
+  SwapBarrier barrier("self", {"self", "a", "b"});
+  std::vector<std::vector<uint8_t>> out;
+  ByteReader r(input);
+  int64_t now = 0;
+  for (int i = 0; i < 256 && r.remaining() >= 2; ++i) {
+    const uint16_t n = r.u16();
+    const auto msg = r.bytes(std::min<size_t>(n, r.remaining()));
+    if (!reader.feed(msg, &error) && error.empty()) std::abort();
+    barrier.onReady(msg, now, &error);
+    if (i == 0) barrier.arrive(1, now);
+    now += 1000;
+    out.clear();
+    barrier.poll(now, out);
+  }
+  (void)delivered_bytes;
+  return 0;
+}
+
+#ifdef GLCAVE_WRITE_CORPUS
+// Writes the seed corpus: c++ -std=c++20 -I. -DGLCAVE_WRITE_CORPUS tests/fuzz/fuzz_noglp.cpp
+// protocol/{noglp,codec,swap_barrier}.cpp -lz -llz4 -lzstd && ./a.out tests/fuzz/corpus/noglp
+int main(int argc, char** argv) {
+  if (argc != 2) {
+    std::fprintf(stderr, "usage: %s DIR\n", argv[0]);
+    return 2;
+  }
+  const std::string dir = argv[1];
+  auto write = [&](const std::string& name, const std::vector<uint8_t>& bytes) {
+    const std::string path = dir + "/" + name;
+    FILE* f = std::fopen(path.c_str(), "wb");
+    if (!f || std::fwrite(bytes.data(), 1, bytes.size(), f) != bytes.size()) {
+      std::fprintf(stderr, "cannot write %s\n", path.c_str());
+      std::exit(1);
+    }
+    std::fclose(f);
+  };
+  FrameBegin begin;
+  begin.frame = 7;
+  begin.master_time_us = 123456789;
+  begin.head.position = {0.0f, 1.7f, 0.2f};
+  write("hello", encode(Hello{kProtocolVersion, "zstd:3", 1 << 20, 0, "master"}));
+  write("frame_begin", encode(begin));
+  AppCamera cam;
+  for (int i = 0; i < 16; ++i) cam.view[i] = cam.projection[i] = (i % 5 == 0) ? 1.0f : 0.0f;
+  begin.camera = cam;
+  write("frame_begin_camera", encode(begin));
+  write("frame_end", encode(FrameEnd{7, 2, 30, 4000}));
+  write("ready", encode(Ready{"wall-front", 7}));
+  write("bye", encode(Bye{"done"}));
+
+  // Whole frames for every codec, as the split stream the fuzzer feeds to FrameReader.
+  std::vector<uint8_t> commands;
+  for (int i = 0; i < 600; ++i) commands.push_back(static_cast<uint8_t>(i * 7 % 13));
+  for (const char* codec : {"none", "lz4", "zlib:6", "zstd:3"}) {
+    std::vector<std::vector<uint8_t>> msgs;
+    FrameWriter w(*parseCodecSpec(codec, nullptr),
+                  [&](std::vector<uint8_t>&& m) { msgs.push_back(std::move(m)); },
+                  {.batch_threshold = 256});
+    w.writeHello("master");
+    for (uint64_t f = 1; f <= 2; ++f) {
+      begin.frame = f;
+      w.beginFrame(begin);
+      w.append(commands, 12);
+      w.endFrame();
+    }
+    std::vector<uint8_t> stream;
+    ByteWriter bw(stream);
+    for (const auto& m : msgs) {
+      bw.u16(static_cast<uint16_t>(m.size()));
+      bw.bytes(m);
+    }
+    std::string name = std::string("stream_") + codec;
+    for (char& c : name) c = (c == ':') ? '_' : c;
+    write(name, stream);
+    if (std::string(codec) == "lz4") write("cmd_batch_lz4", msgs[2]);
+  }
+  return 0;
+}
+#endif
