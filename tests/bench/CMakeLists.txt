@@ -1,1 +1,17 @@
-# see tests/README.md
+# Benchmarks (see tests/README.md): never CTest tests; they print numbers for docs.
+add_executable(bench_codec codec_bench.cpp)
+target_link_libraries(bench_codec PRIVATE glcave_protocol)
+# LZO1X-1 (the XVR Network Renderer's codec) only as a point of comparison.
+pkg_check_modules(LZO2 IMPORTED_TARGET lzo2)
+if(LZO2_FOUND)
+  target_link_libraries(bench_codec PRIVATE PkgConfig::LZO2)
+  target_compile_definitions(bench_codec PRIVATE GLCAVE_HAVE_LZO)
+else()
+  find_library(LZO2_LIBRARY lzo2)
+  if(LZO2_LIBRARY)
+    target_link_libraries(bench_codec PRIVATE ${LZO2_LIBRARY})
+    target_compile_definitions(bench_codec PRIVATE GLCAVE_HAVE_LZO)
+  else()
+    message(STATUS "bench_codec: liblzo2 not found, LZO1X-1 left out of the comparison")
+  endif()
+endif()
