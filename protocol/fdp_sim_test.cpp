@@ -257,8 +257,9 @@ TEST(Fdp, AuthenticationRejectsForgeriesAndReplays) {
   for (size_t i = 0; i < key.size(); ++i) key[i] = static_cast<uint8_t>(0xC0 + i);
   s.key = key;
   s.messages = 150;
-  // Lossless, so each captured datagram reached every receiver once before its replay.
-  s.link = LinkModel{0.0, 0.0, 0.0, 100, 200};
+  // Lossless and in order, so each captured datagram reached every receiver once, after its
+  // WELCOME, before its replay (a datagram overtaking the WELCOME is ignored unrecorded).
+  s.link = LinkModel{0.0, 0.0, 0.0, 100, 0};
   SimNet net = makeNet(s);
   net.setCapture(true);
   Outcome o = transfer(net, s);
