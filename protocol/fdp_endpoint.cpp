@@ -232,6 +232,16 @@ void FdpSender::sendOob(std::span<const uint8_t> payload) {
   core_->sendOob(payload, [this](Route r, std::span<const uint8_t> b) { sendRoute(r, b); });
 }
 
+bool FdpSender::dropMember(const std::string& name, const std::string& reason) {
+  bool dropped;
+  {
+    std::lock_guard lock(mu_);
+    dropped = core_->dropMember(name, reason);
+  }
+  wake();  // the window may have opened
+  return dropped;
+}
+
 std::vector<std::string> FdpSender::members() {
   std::lock_guard lock(mu_);
   return core_->liveMemberNames();

@@ -266,6 +266,17 @@ void Sender::onDatagram(std::span<const uint8_t> bytes, Micros now) {
   }
 }
 
+bool Sender::dropMember(const std::string& name, const std::string& reason) {
+  bool found = false;
+  for (auto& [id, m] : members_) {
+    if (!m.alive || m.name != name) continue;
+    m.alive = false;
+    found = true;
+    event(Event::Kind::kMemberDead, m.name, "fdp: receiver '" + m.name + "' dropped: " + reason);
+  }
+  return found;
+}
+
 void Sender::sendOob(std::span<const uint8_t> payload, const Emit& emit) {
   std::vector<uint8_t> out;
   encodeOob(header(Type::kOob), OobBody{payload}, key(), out);

@@ -63,6 +63,10 @@ class Sender {
   // welcomes; declares silent members dead.
   void poll(Micros now, const Emit& emit);
 
+  // Stops waiting for the named receiver (e.g. the swap barrier gave up on it): it is
+  // declared dead with `reason`. False if no live member has that name.
+  bool dropMember(const std::string& name, const std::string& reason);
+
   // Emits an out-of-band datagram to the group (e.g. a swap barrier Ready).
   void sendOob(std::span<const uint8_t> payload, const Emit& emit);
 

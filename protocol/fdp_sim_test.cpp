@@ -438,3 +438,47 @@ TEST(Fdp, SeedSweepWithAllFaults) {
 
 }  // namespace
 }  // namespace glcave::fdp
+
+namespace glcave::fdp {
+namespace {
+
+TEST(Fdp, DroppedMemberNoLongerHoldsTheWindow) {
+  Scenario s;
+  s.receivers = 2;
+  s.messages = 100;
+  s.window_bytes = 16 << 10;
+  SimNet net = makeNet(s);
+  size_t queued = 0, got = 0;
+  bool dropped = false;
+  auto done = [&] { return got == s.messages; };
+  auto step = [&](Micros now) {
+    Sender& tx = net.sender();
+    if (!dropped && queued >= 10) {
+      net.setAlive(1, false);
+      if (now > 100'000) {  // long before the 2 s dead timeout
+        EXPECT_TRUE(tx.dropMember("wall1", "swap barrier timeout"));
+        EXPECT_FALSE(tx.dropMember("nobody", "test"));
+        dropped = true;
+      }
+    }
+    while (tx.readyMembers() >= 1 && queued < s.messages && tx.unsentBytes() < 20000) {
+      tx.queue(testMessage(s.seed, queued, s.max_size));
+      ++queued;
+    }
+    while (auto m = net.receivers()[0]->pop()) ++got;
+    while (net.receivers()[1]->pop()) {
+    }
+  };
+  ASSERT_TRUE(net.run(10'000'000, done, step))
+      << "got " << got << " queued " << queued << " dropped " << dropped << " ready "
+      << net.sender().readyMembers() << " live " << net.sender().liveMembers();
+  EXPECT_LT(net.now(), 2'000'000);
+  auto events = net.sender().takeEvents();
+  bool reported = false;
+  for (auto& e : events)
+    if (e.kind == Event::Kind::kMemberDead && e.name == "wall1") reported = true;
+  EXPECT_TRUE(reported);
+}
+
+}  // namespace
+}  // namespace glcave::fdp
