@@ -25,7 +25,7 @@ struct ReceiverConfig {
   Micros keepalive = 200'000;     // ACK at least this often (liveness)
   Micros nack_delay = 1'000;      // a gap younger than this may be mere reordering
   Micros nack_backoff = 2'000;    // first NACK at nack_delay + a random [0, this)
-  Micros nack_retry = 10'000;     // NACK again for a still-missing seq after this
+  Micros nack_retry = 25'000;     // NACK again for a still-missing seq after this
   Micros sender_timeout = 2'000'000;
   uint64_t seed = 1;  // back-off randomness
 };

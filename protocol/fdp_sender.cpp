@@ -121,12 +121,13 @@ void Sender::checkMembers(Micros now) {
   for (auto& [id, m] : members_) {
     if (!m.alive) continue;
     std::string why;
+    // Behind: data sent that it has not acknowledged, or data waiting for its window.
+    bool behind = seqLess(m.next_expected, next_unsent_) ||
+                  (seqLess(next_unsent_, next_seq_) && !seqLess(next_unsent_, m.limit));
+    if (!behind) m.last_progress = now;  // a stall is counted only while it holds us up
     if (now - m.last_heard > cfg_.dead_timeout) {
       why = "silent for " + std::to_string((now - m.last_heard) / 1000) + " ms";
-    } else if (m.granted &&
-               (seqLess(m.next_expected, next_unsent_) ||
-                (seqLess(next_unsent_, next_seq_) && !seqLess(next_unsent_, m.limit))) &&
-               now - m.last_progress > cfg_.stall_timeout) {
+    } else if (m.granted && behind && now - m.last_progress > cfg_.stall_timeout) {
       // It answers but neither takes the data sent nor opens its window for more.
       why = "no progress for " + std::to_string((now - m.last_progress) / 1000) +
             " ms (it acknowledges but does not consume)";
@@ -182,7 +183,7 @@ void Sender::onNack(const Datagram& d, Micros now) {
       Slot* s = slot(seq);
       if (!s || !s->sent) continue;  // already retired, or never sent (not a loss)
       ++stats_.nacked_seqs;
-      if (now - s->last_sent < cfg_.repair_holdoff) {
+      if (now - s->last_repair < cfg_.repair_holdoff) {
         ++stats_.repairs_suppressed;
         continue;
       }
@@ -305,7 +306,7 @@ void Sender::poll(Micros now, const Emit& emit) {
     Slot* s = slot(seq);
     if (!s) continue;
     restamp(s->bytes, ++packet_, kFlagRetransmit, key());
-    s->last_sent = now;
+    s->last_repair = now;
     ++stats_.retransmits;
     emit(Route::kGroup, s->bytes);
   }
@@ -334,7 +335,6 @@ void Sender::poll(Micros now, const Emit& emit) {
     // the wire stay increasing even when repairs were sent in between.
     restamp(s->bytes, ++packet_, 0, key());
     s->sent = true;
-    s->last_sent = now;
     size_t payload = s->bytes.size() - kHeaderSize - kDataBodySize - trailerSize(key());
     unsent_bytes_ -= payload;
     stats_.bytes_sent += payload;

@@ -27,7 +27,7 @@ struct SenderConfig {
   Micros heartbeat_busy = 5'000;    // ... when data is unacknowledged or the window is shut
   Micros dead_timeout = 2'000'000;  // a receiver silent this long is dead
   Micros stall_timeout = 10'000'000;  // a receiver making no progress this long is dead
-  Micros repair_holdoff = 1'000;      // NACKs for a seq repaired this recently are ignored
+  Micros repair_holdoff = 5'000;      // NACKs for a seq repaired this recently are ignored
   double rate_limit = 0;              // bytes per second, 0 = window-limited only
   size_t max_burst = 256;             // most new datagrams one poll() emits
 };
@@ -91,8 +91,8 @@ class Sender {
 
  private:
   struct Slot {
-    std::vector<uint8_t> bytes;  // the sealed datagram
-    Micros last_sent = 0;
+    std::vector<uint8_t> bytes;          // the sealed datagram
+    Micros last_repair = INT64_MIN / 2;  // when it was last retransmitted
     bool sent = false;
   };
   struct Member {

@@ -1,6 +1,6 @@
 # Benchmarks (see tests/README.md): never CTest tests; they print numbers for docs.
 add_executable(bench_codec codec_bench.cpp)
-target_link_libraries(bench_codec PRIVATE glcave_protocol)
+target_link_libraries(bench_codec PRIVATE glcave_common glcave_protocol)
 # LZO1X-1 (the XVR Network Renderer's codec) only as a point of comparison.
 pkg_check_modules(LZO2 IMPORTED_TARGET lzo2)
 if(LZO2_FOUND)
