@@ -1,0 +1,276 @@
+// Shared pieces of the transport benchmarks (tcp_bench, norm_bench, fdp_bench): the payload
+// every sender generates (the same mix glcave-fdp sends: deterministic filler, mixed sizes,
+// a BLAKE2b hash over the stream), command-line flags, clocks, CPU time and percentiles.
+// Benchmarks only: nothing here is part of the product.
+#pragma once
+
+#include <sodium.h>
+#include <sys/resource.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <map>
+#include <random>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace bench {
+
+constexpr uint64_t kEndIndex = ~0ull;
+
+inline int64_t nowMicros() {
+  // steady_clock is CLOCK_MONOTONIC on Linux: one clock for every network namespace of the
+  // host, so a sender's timestamp can be compared with a receiver's.
+  return std::chrono::duration_cast<std::chrono::microseconds>(
+             std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
+// User + system CPU seconds of this process so far.
+inline double cpuSeconds() {
+  rusage ru{};
+  getrusage(RUSAGE_SELF, &ru);
+  auto sec = [](const timeval& t) { return double(t.tv_sec) + double(t.tv_usec) / 1e6; };
+  return sec(ru.ru_utime) + sec(ru.ru_stime);
+}
+
+// "--name value" flags; sizes accept K, M, G suffixes (powers of two).
+class Flags {
+ public:
+  Flags(int argc, char** argv, int first) {
+    for (int i = first; i + 1 < argc; i += 2) {
+      if (std::strncmp(argv[i], "--", 2) != 0)
+        bad("expected --flag, got '" + std::string(argv[i]) + "'");
+      values_[argv[i] + 2] = argv[i + 1];
+    }
+    if ((argc - first) % 2 != 0) bad(std::string("flag ") + argv[argc - 1] + " needs a value");
+  }
+  std::string str(const std::string& k, const std::string& def) const {
+    auto it = values_.find(k);
+    return it == values_.end() ? def : it->second;
+  }
+  uint64_t size(const std::string& k, uint64_t def) const {
+    auto it = values_.find(k);
+    if (it == values_.end()) return def;
+    char* end = nullptr;
+    uint64_t v = std::strtoull(it->second.c_str(), &end, 10);
+    switch (*end) {
+      case 'K':
+        v <<= 10;
+        break;
+      case 'M':
+        v <<= 20;
+        break;
+      case 'G':
+        v <<= 30;
+        break;
+      case '\0':
+        break;
+      default:
+        bad("--" + k + ": '" + it->second + "' is not a size");
+    }
+    return v;
+  }
+  double real(const std::string& k, double def) const {
+    auto it = values_.find(k);
+    return it == values_.end() ? def : std::strtod(it->second.c_str(), nullptr);
+  }
+  [[noreturn]] static void bad(const std::string& what) {
+    std::fprintf(stderr, "bench: %s\n", what.c_str());
+    std::exit(2);
+  }
+
+ private:
+  std::map<std::string, std::string> values_;
+};
+
+// xorshift64* filler, cheap next to sending.
+inline void fill(std::vector<uint8_t>& m, size_t from, uint64_t seed) {
+  uint64_t x = seed | 1;
+  for (size_t k = from; k < m.size(); k += 8) {
+    x ^= x >> 12, x ^= x << 25, x ^= x >> 27;
+    uint64_t v = x * 0x2545F4914F6CDD1Dull;
+    std::memcpy(m.data() + k, &v, std::min<size_t>(8, m.size() - k));
+  }
+}
+
+// Mixed message sizes, 1 byte .. max_size, weighted towards small and towards huge.
+inline size_t messageSize(std::mt19937_64& g, size_t max_size) {
+  switch (g() % 6) {
+    case 0:
+      return 1 + g() % 16;
+    case 1:
+      return 1 + g() % 1500;
+    case 2:
+      return 1 + g() % 65536;
+    case 3:
+      return 1 + g() % (1 << 20);
+    case 4:
+      return 1 + g() % max_size;
+    default:
+      return max_size;
+  }
+}
+
+inline void putU64(uint8_t* p, uint64_t v) {
+  for (int i = 0; i < 8; ++i) p[i] = static_cast<uint8_t>(v >> (8 * i));
+}
+inline uint64_t getU64(const uint8_t* p) {
+  uint64_t v = 0;
+  for (int i = 0; i < 8; ++i) v |= uint64_t(p[i]) << (8 * i);
+  return v;
+}
+
+struct Hash {
+  crypto_generichash_state st;
+  Hash() { crypto_generichash_init(&st, nullptr, 0, 32); }
+  void add(std::span<const uint8_t> b) {
+    uint8_t len[8];
+    putU64(len, b.size());
+    crypto_generichash_update(&st, len, 8);
+    crypto_generichash_update(&st, b.data(), b.size());
+  }
+  std::string hex() {
+    uint8_t out[32];
+    crypto_generichash_final(&st, out, 32);
+    char buf[65];
+    sodium_bin2hex(buf, sizeof buf, out, 32);
+    return buf;
+  }
+};
+
+// The bulk stream: message k is [u64 k][filler], then an end message [u64 ~0][u64 count]
+// [64 hex chars of the hash].
+class BulkSource {
+ public:
+  BulkSource(uint64_t total, size_t max_size, uint64_t seed)
+      : total_(total), max_size_(max_size), seed_(seed), sizes_(seed) {}
+  // The next message, or false when the end message was already returned.
+  bool next(std::vector<uint8_t>& m) {
+    if (done_) return false;
+    if (sent_ >= total_) {
+      std::string digest = hash_.hex();
+      m.assign(16 + digest.size(), 0);
+      putU64(m.data(), kEndIndex);
+      putU64(m.data() + 8, count_);
+      std::memcpy(m.data() + 16, digest.data(), digest.size());
+      digest_ = digest;
+      done_ = true;
+      return true;
+    }
+    size_t size = std::min<uint64_t>(messageSize(sizes_, max_size_), total_ - sent_);
+    m.resize(8 + size);
+    putU64(m.data(), count_);
+    fill(m, 8, seed_ * 1000003 + count_);
+    hash_.add(m);
+    sent_ += size;
+    ++count_;
+    return true;
+  }
+  uint64_t payloadBytes() const { return sent_; }
+  uint64_t messages() const { return count_; }
+  const std::string& digest() const { return digest_; }
+
+ private:
+  uint64_t total_;
+  size_t max_size_;
+  uint64_t seed_;
+  std::mt19937_64 sizes_;
+  Hash hash_;
+  uint64_t sent_ = 0, count_ = 0;
+  bool done_ = false;
+  std::string digest_;
+};
+
+// Checks a bulk stream message by message.
+class BulkSink {
+ public:
+  // Returns true when the end message arrived.
+  bool add(std::span<const uint8_t> m) {
+    if (m.size() < 8) return ++errors_, false;
+    uint64_t index = getU64(m.data());
+    if (index == kEndIndex) {
+      if (m.size() != 16 + 64) ++errors_;
+      want_count_ = m.size() >= 16 ? getU64(m.data() + 8) : 0;
+      if (m.size() >= 80) want_.assign(reinterpret_cast<const char*>(m.data() + 16), 64);
+      got_ = hash_.hex();
+      return true;
+    }
+    if (index != count_) ++errors_;
+    hash_.add(m);
+    bytes_ += m.size() - 8;
+    ++count_;
+    return false;
+  }
+  bool match() const { return errors_ == 0 && want_count_ == count_ && want_ == got_; }
+  uint64_t bytes() const { return bytes_; }
+  uint64_t messages() const { return count_; }
+  const std::string& hash() const { return got_; }
+
+ private:
+  Hash hash_;
+  uint64_t count_ = 0, bytes_ = 0, errors_ = 0, want_count_ = 0;
+  std::string want_, got_;
+};
+
+// Latency stream: message k is [u64 k][u64 send time, steady µs][filler]; end as above
+// without a hash (index ~0, count).
+inline void latencyMessage(std::vector<uint8_t>& m, size_t size, uint64_t index) {
+  m.assign(std::max<size_t>(size, 16), 0);
+  putU64(m.data(), index);
+  putU64(m.data() + 8, static_cast<uint64_t>(nowMicros()));
+}
+
+class LatencySink {
+ public:
+  // Returns true at the end message.
+  bool add(std::span<const uint8_t> m) {
+    int64_t now = nowMicros();
+    if (m.size() < 16) return ++errors_, false;
+    uint64_t index = getU64(m.data());
+    if (index == kEndIndex) {
+      want_count_ = getU64(m.data() + 8);
+      return true;
+    }
+    if (index != count_) ++errors_;
+    ++count_;
+    samples_.push_back(now - static_cast<int64_t>(getU64(m.data() + 8)));
+    return false;
+  }
+  bool complete() const { return errors_ == 0 && want_count_ == count_; }
+  uint64_t messages() const { return count_; }
+  // Percentile p (0..100) in microseconds.
+  int64_t percentile(double p) {
+    if (samples_.empty()) return -1;
+    std::sort(samples_.begin(), samples_.end());
+    size_t k = static_cast<size_t>(p / 100.0 * double(samples_.size() - 1) + 0.5);
+    return samples_[std::min(k, samples_.size() - 1)];
+  }
+  void print(const char* who, const std::string& name) {
+    std::printf(
+        "%s name=%s messages=%llu complete=%d p50_us=%lld p90_us=%lld p99_us=%lld max_us=%lld\n",
+        who, name.c_str(), (unsigned long long)count_, complete() ? 1 : 0,
+        (long long)percentile(50), (long long)percentile(90), (long long)percentile(99),
+        (long long)percentile(100));
+  }
+
+ private:
+  std::vector<int64_t> samples_;
+  uint64_t count_ = 0, errors_ = 0, want_count_ = ~0ull;
+};
+
+// Sleeps until steady time `t_us`.
+inline void sleepUntil(int64_t t_us) {
+  int64_t d = t_us - nowMicros();
+  if (d > 0) {
+    timespec ts{static_cast<time_t>(d / 1000000), static_cast<long>(d % 1000000) * 1000};
+    nanosleep(&ts, nullptr);
+  }
+}
+
+}  // namespace bench
