@@ -4,7 +4,25 @@
 
 namespace glcave::fdp {
 
-Receiver::Receiver(ReceiverConfig config) : cfg_(std::move(config)), rng_(cfg_.seed) {}
+Receiver::Receiver(ReceiverConfig config)
+    : cfg_(std::move(config)), rng_(cfg_.seed), repair_timeout_(cfg_.nack_retry) {
+  stats_.repair_timeout = repair_timeout_;
+}
+
+void Receiver::sampleRepair(Slot& s, Micros now) {
+  if (!s.nacked || s.renacked) return;  // Karn: a repeated request gives no clean sample
+  Micros rtt = now - s.nacked_at;
+  if (srtt_ == 0) {
+    srtt_ = rtt;
+    rttvar_ = rtt / 2;
+  } else {
+    Micros err = rtt > srtt_ ? rtt - srtt_ : srtt_ - rtt;
+    rttvar_ = (3 * rttvar_ + err) / 4;
+    srtt_ = (7 * srtt_ + rtt) / 8;
+  }
+  repair_timeout_ = std::clamp(srtt_ + 4 * rttvar_, cfg_.nack_retry_min, cfg_.nack_retry_max);
+  stats_.repair_timeout = repair_timeout_;
+}
 
 Header Receiver::header(Type t, uint32_t dest) {
   Header h;
@@ -89,8 +107,8 @@ void Receiver::onDatagram(std::span<const uint8_t> bytes, Micros now) {
           uint32_t seq = r.first + k;
           if (!seqLess(seq, expected_) && seqLess(seq, highest_)) {
             Slot& s = at(seq);
-            if (!s.present && s.nack_due < now + cfg_.nack_retry) {
-              s.nack_due = now + cfg_.nack_retry;
+            if (!s.present && s.nack_due < now + repair_timeout_) {
+              s.nack_due = now + repair_timeout_;
               ++stats_.nacks_suppressed;
             }
           }
@@ -174,11 +192,13 @@ void Receiver::onData(const Datagram& d, Micros now) {
   }
   ++stats_.datagrams;
   ++unacked_;
+  sampleRepair(s, now);
   if (!seqLess(b.seq, highest_)) markMissingUpTo(b.seq + 1, now);
   if (b.seq == expected_) {
     // The common case: in order. Consume straight from the datagram.
     consume(b.msg_id, b.frag_index, b.frag_count, b.payload);
     s.nack_due = 0;
+    s.nacked = s.renacked = false;
     ++expected_;
     deliverInOrder();
     return;
@@ -198,6 +218,7 @@ void Receiver::deliverInOrder() {
     if (!s.present) break;
     consume(s.msg_id, s.frag_index, s.frag_count, s.payload);
     s.present = false;
+    s.nacked = s.renacked = false;
     s.nack_due = 0;
     --held_;
     ++expected_;
@@ -290,9 +311,15 @@ void Receiver::sendNacks(Micros now, const Emit& emit) {
       next_nack_ = std::min(next_nack_, slot.nack_due);
       continue;
     }
-    slot.nack_due = now + cfg_.nack_retry;
+    slot.nack_due = now + repair_timeout_;
     next_nack_ = std::min(next_nack_, slot.nack_due);
     ++stats_.nacked_seqs;
+    if (slot.nacked) {
+      ++stats_.renacked_seqs;
+      slot.renacked = true;
+    }
+    slot.nacked = true;
+    slot.nacked_at = now;
     if (!nack.ranges.empty()) {
       SeqRange& last = nack.ranges.back();
       if (last.first + last.count == s && last.count < UINT16_MAX) {

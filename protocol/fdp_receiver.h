@@ -25,7 +25,12 @@ struct ReceiverConfig {
   Micros keepalive = 200'000;     // ACK at least this often (liveness)
   Micros nack_delay = 1'000;      // a gap younger than this may be mere reordering
   Micros nack_backoff = 2'000;    // first NACK at nack_delay + a random [0, this)
-  Micros nack_retry = 25'000;     // NACK again for a still-missing seq after this
+  // NACK again for a still-missing seq after the repair timeout: srtt + 4 rttvar of the
+  // measured NACK-to-repair time (RFC 6298 style, Karn's rule), kept within these bounds,
+  // starting from nack_retry.
+  Micros nack_retry = 30'000;
+  Micros nack_retry_min = 30'000;
+  Micros nack_retry_max = 500'000;
   Micros sender_timeout = 2'000'000;
   uint64_t seed = 1;  // back-off randomness
 };
@@ -38,6 +43,8 @@ struct ReceiverStats {
   uint64_t bytes = 0;       // message bytes delivered
   uint64_t nacks_sent = 0;
   uint64_t nacked_seqs = 0;
+  uint64_t renacked_seqs = 0;     // of which asked for again (the repair did not come in time)
+  Micros repair_timeout = 0;      // current NACK retry timeout (adaptive)
   uint64_t nacks_suppressed = 0;  // seqs not NACKed because another receiver did
   uint64_t acks_sent = 0;
   uint64_t rejected = 0;       // failed parse: bad magic/version/length/CRC/MAC/body
@@ -82,7 +89,10 @@ class Receiver {
   struct Slot {
     bool present = false;
     uint32_t msg_id = 0, frag_index = 0, frag_count = 0;
-    Micros nack_due = 0;  // when missing: next time to NACK it
+    Micros nack_due = 0;    // when missing: next time to NACK it
+    bool nacked = false;    // asked for at least once
+    bool renacked = false;  // asked for more than once (no RTT sample then)
+    Micros nacked_at = 0;
     std::vector<uint8_t> payload;
   };
 
@@ -92,6 +102,7 @@ class Receiver {
   void onWelcome(const Datagram& d, Micros now);
   void onData(const Datagram& d, Micros now);
   void markMissingUpTo(uint32_t end, Micros now);
+  void sampleRepair(Slot& s, Micros now);  // a NACKed seq arrived: update the timeout
   void deliverInOrder();
   void consume(uint32_t msg_id, uint32_t index, uint32_t count, std::span<const uint8_t> payload);
   uint32_t computeLimit();
@@ -117,6 +128,8 @@ class Receiver {
   std::vector<Slot> ring_;  // power of two >= window_
   size_t held_ = 0;         // present slots in the ring
   Micros next_nack_ = INT64_MAX;
+  Micros srtt_ = 0, rttvar_ = 0;  // NACK-to-repair time estimate (0 = no sample yet)
+  Micros repair_timeout_ = 0;
 
   // Message being assembled, and complete messages not yet popped.
   bool assembling_ = false;

@@ -308,6 +308,8 @@ void Sender::poll(Micros now, const Emit& emit) {
     restamp(s->bytes, ++packet_, kFlagRetransmit, key());
     s->last_repair = now;
     ++stats_.retransmits;
+    if (s->repaired) ++stats_.repeat_repairs;
+    s->repaired = true;
     emit(Route::kGroup, s->bytes);
   }
   repairs_.clear();

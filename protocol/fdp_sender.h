@@ -37,6 +37,7 @@ struct SenderStats {
   uint64_t datagrams_sent = 0;  // first transmissions
   uint64_t bytes_sent = 0;      // payload bytes, first transmissions
   uint64_t retransmits = 0;
+  uint64_t repeat_repairs = 0;  // of which a seq already repaired before
   uint64_t nacks_received = 0;
   uint64_t nacked_seqs = 0;         // sequence numbers asked for
   uint64_t repairs_suppressed = 0;  // asked for again within the holdoff
@@ -94,6 +95,7 @@ class Sender {
     std::vector<uint8_t> bytes;          // the sealed datagram
     Micros last_repair = INT64_MIN / 2;  // when it was last retransmitted
     bool sent = false;
+    bool repaired = false;
   };
   struct Member {
     std::string name;

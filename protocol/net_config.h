@@ -34,7 +34,7 @@ struct NetConfig {
   size_t datagram_size = fdp::kDefaultDatagramSize;  // UDP payload bytes per datagram
   size_t max_message = size_t{64} << 20;             // largest FDP message (reassembly limit)
   size_t recv_buffer = size_t{8} << 20;              // SO_RCVBUF(FORCE) request
-  size_t send_buffer = size_t{4} << 20;              // SO_SNDBUF(FORCE) request
+  size_t send_buffer = size_t{256} << 10;            // SO_SNDBUF(FORCE) request
   std::string key_hex;       // empty = no authentication; else 64 hex characters (32-byte key)
   std::vector<uint8_t> key;  // filled by validateNetConfig from key_hex (empty or 32 bytes)
 };

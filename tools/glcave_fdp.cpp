@@ -141,11 +141,13 @@ int runSend(Args& args, const NetConfig& net) {
   auto st = tx->stats();
   std::printf(
       "send messages=%llu bytes=%llu seconds=%.3f goodput_MBps=%.1f datagrams=%llu "
-      "retransmits=%llu nacks=%llu window_stalls=%llu members=%zu flushed=%d hash=%s\n",
+      "retransmits=%llu repeat_repairs=%llu nacks=%llu window_stalls=%llu members=%zu flushed=%d "
+      "hash=%s\n",
       (unsigned long long)count, (unsigned long long)sent, secs, double(sent) / 1e6 / secs,
       (unsigned long long)st.sender.datagrams_sent, (unsigned long long)st.sender.retransmits,
-      (unsigned long long)st.sender.nacks_received, (unsigned long long)st.sender.window_stalls,
-      tx->members().size(), flushed ? 1 : 0, digest.c_str());
+      (unsigned long long)st.sender.repeat_repairs, (unsigned long long)st.sender.nacks_received,
+      (unsigned long long)st.sender.window_stalls, tx->members().size(), flushed ? 1 : 0,
+      digest.c_str());
   return flushed ? 0 : 1;
 }
 
@@ -182,14 +184,17 @@ int runRecv(Args& args, const NetConfig& net) {
       bool ok = r.ok() && want == got && want_count == count && order_errors == 0;
       std::printf(
           "recv name=%s messages=%llu bytes=%llu seconds=%.3f goodput_MBps=%.1f "
-          "duplicates=%llu nacks=%llu overflow=%llu rejected=%llu rejected_auth=%llu "
+          "duplicates=%llu nacks=%llu nacked_seqs=%llu renacked_seqs=%llu repair_timeout_ms=%.1f "
+          "overflow=%llu rejected=%llu rejected_auth=%llu "
           "replays=%llu foreign=%llu lost=%llu match=%d hash=%s\n",
           name.c_str(), (unsigned long long)count, (unsigned long long)bytes, secs,
           double(bytes) / 1e6 / std::max(secs, 1e-9), (unsigned long long)st.receiver.duplicates,
-          (unsigned long long)st.receiver.nacks_sent, (unsigned long long)st.receiver.overflow,
-          (unsigned long long)st.receiver.rejected, (unsigned long long)st.receiver.rejected_auth,
-          (unsigned long long)st.receiver.replays, (unsigned long long)st.receiver.foreign,
-          (unsigned long long)st.receiver.lost_messages, ok ? 1 : 0, got.c_str());
+          (unsigned long long)st.receiver.nacks_sent, (unsigned long long)st.receiver.nacked_seqs,
+          (unsigned long long)st.receiver.renacked_seqs, double(st.receiver.repair_timeout) / 1000,
+          (unsigned long long)st.receiver.overflow, (unsigned long long)st.receiver.rejected,
+          (unsigned long long)st.receiver.rejected_auth, (unsigned long long)st.receiver.replays,
+          (unsigned long long)st.receiver.foreign, (unsigned long long)st.receiver.lost_messages,
+          ok ? 1 : 0, got.c_str());
       rx->leave("end of stream");
       return ok ? 0 : 1;
     }

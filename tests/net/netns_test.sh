@@ -110,14 +110,21 @@ dropped() {
     sed -n 's/.*counter packets \([0-9]*\).*/\1/p' | head -1
 }
 
+# UDP datagrams the kernel dropped for a full socket buffer in a namespace (cumulative).
+rcvbuf_errors() {
+  ip netns exec "$p-$1" awk '/^Udp:/ { if (!h) { for (i = 1; i <= NF; i++) c[$i] = i; h = 1 } else print $c["RcvbufErrors"] }' /proc/net/snmp
+}
+
 field() { sed -n "s/.* $1=\([^ ]*\).*/\1/p" <<<"$2" | head -1; }
 
 # --- runs ----------------------------------------------------------------------------------
-printf '\n| loss %% | goodput MB/s | seconds | datagrams | retransmits | NACKs at sender | NACKs sent (s1..s4) | dropped by nft (s1..s4) | match |\n'
-printf '|---|---|---|---|---|---|---|---|---|\n'
+printf '\n| loss %% | goodput MB/s | seconds | datagrams | retransmits | NACKs at sender | NACKs sent (s1..s4) | dropped by nft (s1..s4) | socket buffer drops (s1..s4) | match |\n'
+printf '|---|---|---|---|---|---|---|---|---|---|\n'
 status=0
 for rate in $rates; do
   set_loss "$rate"
+  declare -A rcvbuf_before=()
+  for s in $slaves; do rcvbuf_before[$s]=$(rcvbuf_errors "$s"); done
   pids=()
   for s in $slaves; do
     ip netns exec "$p-$s" timeout 60 "$fdp" recv $opts --interface "$(addr_of "$s")" \
@@ -135,19 +142,20 @@ for rate in $rates; do
   s_hash=$(field hash "$s_line")
   ok=1
   [ "$send_rc" -eq 0 ] && [ -n "$s_hash" ] && [ "$(field flushed "$s_line")" = 1 ] || ok=0
-  nacks_sent="" drops=""
+  nacks_sent="" drops="" bufdrops=""
   for s in $slaves; do
     r_line=$(grep '^recv ' "$logs/$rate-$s.out")
     [ "$(field match "$r_line")" = 1 ] && [ "$(field hash "$r_line")" = "$s_hash" ] || ok=0
     [ "$(field lost "$r_line")" = 0 ] || ok=0
     nacks_sent+="${nacks_sent:+/}$(field nacks "$r_line")"
     drops+="${drops:+/}$(dropped "$s")"
+    bufdrops+="${bufdrops:+/}$(($(rcvbuf_errors "$s") - ${rcvbuf_before[$s]:-0}))"
   done
   [ "$recv_ok" -eq 1 ] || ok=0
-  printf '| %s | %s | %s | %s | %s | %s | %s | %s | %s |\n' "$rate" \
+  printf '| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n' "$rate" \
     "$(field goodput_MBps "$s_line")" "$(field seconds "$s_line")" \
     "$(field datagrams "$s_line")" "$(field retransmits "$s_line")" "$(field nacks "$s_line")" \
-    "$nacks_sent" "$drops" "$([ $ok -eq 1 ] && echo yes || echo NO)"
+    "$nacks_sent" "$drops" "$bufdrops" "$([ $ok -eq 1 ] && echo yes || echo NO)"
   if [ "$ok" -ne 1 ]; then
     status=1
     echo "netns_test: loss $rate %: not every slave got the stream intact (send rc=$send_rc)" >&2
