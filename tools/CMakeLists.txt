@@ -1,3 +1,5 @@
 # Command-line tools.
 add_executable(glcave-fdp glcave_fdp.cpp)
 target_link_libraries(glcave-fdp PRIVATE glcave_common glcave_protocol PkgConfig::SODIUM)
+add_executable(glcave-stream glcave_stream.cpp)
+target_link_libraries(glcave-stream PRIVATE glcave_common glcave_protocol)

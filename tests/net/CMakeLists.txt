@@ -11,3 +11,6 @@ add_test(NAME net.netns_loss
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/netns_test.sh $<TARGET_FILE:glcave-fdp>)
 set_tests_properties(net.netns_loss PROPERTIES
                      LABELS "net" TIMEOUT 240 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
+
+add_test(NAME net.swap_barrier COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/barrier_test.sh $<TARGET_FILE:glcave-stream>)
+set_tests_properties(net.swap_barrier PROPERTIES LABELS "net" TIMEOUT 240 RUN_SERIAL TRUE)

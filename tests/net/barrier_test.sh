@@ -1,0 +1,66 @@
+#!/usr/bin/env bash
+# Swap barrier on real sockets: a master and four wall processes reach 1000 frames over
+# loopback multicast, every node logging when it swaps; the spread of swap times per frame is
+# printed (median, p99). Then again with one wall killed at frame 300: the others stall once,
+# for about the barrier timeout (500 ms), and go on to the end.
+# Usage: barrier_test.sh GLCAVE_STREAM_BINARY
+set -euo pipefail
+tool=$1
+here=$(dirname "$0")
+source "$here/lib.sh"
+dir=$(mktemp -d)
+net=(--group 239.255.61.3 --port 44640 --interface 127.0.0.1)
+walls=(front left right floor)
+nodes=master,front,left,right,floor
+frames=1000
+
+run() {  # tag, wall to kill (or ""), kill frame
+  local tag=$1 victim=$2 at=$3
+  pids=()
+  for w in "${walls[@]}"; do
+    local extra=()
+    [ "$w" = "$victim" ] && extra=(--die-after "$at")
+    timeout 120 "$tool" wall "${net[@]}" --name "$w" --nodes "$nodes" \
+      --swap-log "$dir/$tag-$w.log" "${extra[@]}" >"$dir/$tag-$w.out" 2>"$dir/$tag-$w.err" &
+    pids+=($!)
+  done
+  timeout 120 "$tool" master "${net[@]}" --walls "$(IFS=,; echo "${walls[*]}")" \
+    --frames "$frames" --swap-log "$dir/$tag-master.log" >"$dir/$tag-master.out" \
+    2>"$dir/$tag-master.err" || { cat "$dir/$tag-master.err"; fail "$tag: master failed"; }
+  for p in "${pids[@]}"; do wait "$p" || true; done
+  pids=()
+}
+
+# 1. Everyone alive.
+run all "" 0
+cat "$dir/all-master.out"
+for w in master "${walls[@]}"; do
+  [ "$(wc -l <"$dir/all-$w.log")" -eq "$frames" ] || fail "$w swapped $(wc -l <"$dir/all-$w.log") of $frames frames"
+done
+for w in "${walls[@]}"; do
+  out=$(summary "$dir/all-$w.out" wall) || fail "$w printed no summary"
+  [ "$(field "$out" decode_errors)" = 0 ] || fail "$w: decode errors"
+  [ "$(field "$out" barrier_timeouts)" = 0 ] || fail "$w: a barrier timed out with every node alive"
+done
+spread=$("$tool" spread "$dir"/all-*.log)
+echo "$spread"
+[ "$(field "$spread" frames)" -eq "$frames" ] || fail "not every frame was swapped by all 5 nodes"
+
+# 2. "right" dies after frame 300.
+run kill right 300
+cat "$dir/kill-master.out"
+for w in master front left floor; do
+  log="$dir/kill-$w.log"
+  [ "$(wc -l <"$log")" -eq "$frames" ] || fail "$w stopped at $(wc -l <"$log") frames after the kill"
+  # Gaps between consecutive swaps longer than 250 ms: exactly one, shorter than 1 s.
+  stalls=$(awk 'NR > 1 && $2 - p > 250000 { printf "%d:%.0f ", $1, ($2 - p) / 1000 } { p = $2 }' "$log")
+  echo "$w stalls (frame:ms): $stalls"
+  n=$(wc -w <<<"$stalls")
+  [ "$n" -eq 1 ] || fail "$w stalled $n times, want exactly once"
+  ms=${stalls#*:}
+  [ "${ms% }" -lt 1000 ] || fail "$w stalled ${ms% } ms, more than the 500 ms barrier timeout allows"
+done
+grep -q "dropped from the swap barrier" "$dir/kill-master.err" || fail "the master did not report the drop"
+echo "$("$tool" spread "$dir"/kill-master.log "$dir"/kill-front.log "$dir"/kill-left.log "$dir"/kill-floor.log) (survivors)"
+rm -rf "$dir"
+echo "barrier: 5 nodes x $frames frames swap-locked; a killed wall stalls the others once"

@@ -1,0 +1,273 @@
+// glcave-stream: NOGLP frames over FDP with the swap barrier, between a master and walls.
+// Until the netdriver records real GL programs, the master sends synthetic GL command
+// frames (common/synthetic_gl.h); the walls decode them and swap together.
+//   glcave-stream master [net options] --walls front,left,... [--frames N] [--codec lz4]
+//                        [--calls N] [--fps F] [--swap-log FILE] [--barrier-timeout-ms N]
+//   glcave-stream wall [net options] --name NAME --nodes master,front,... [--swap-log FILE]
+//                      [--render-us N] [--die-after FRAME]
+//   glcave-stream spread LOG...   (per-frame spread of swap times across nodes)
+// Every node prints one "key=value" summary line at the end.
+#include <signal.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <thread>
+
+#include "common/cli.h"
+#include "common/synthetic_gl.h"
+#include "protocol/fdp_endpoint.h"
+#include "protocol/noglp.h"
+#include "protocol/swap_barrier.h"
+
+using namespace glcave;
+using fdp::Micros;
+using fdp::monotonicMicros;
+
+namespace {
+
+int usage() {
+  std::fprintf(stderr,
+               "usage: glcave-stream master [net options] --walls NAME,... [--frames N] "
+               "[--codec C] [--calls N] [--fps F] [--swap-log FILE] [--barrier-timeout-ms N]\n"
+               "       glcave-stream wall [net options] --name NAME --nodes NAME,... "
+               "[--swap-log FILE] [--render-us N] [--die-after FRAME]\n"
+               "       glcave-stream spread LOG...\n");
+  return 2;
+}
+
+// Per-frame swap times of one node, written as "frame microseconds" lines.
+class SwapLog {
+ public:
+  explicit SwapLog(const std::string& path) {
+    if (!path.empty()) out_.open(path);
+  }
+  void add(uint64_t frame, Micros t) {
+    if (out_) out_ << frame << ' ' << t << '\n';
+  }
+
+ private:
+  std::ofstream out_;
+};
+
+// Waits at the swap barrier for `frame`, exchanging Ready datagrams through the endpoint.
+// `drop` is told of each node the barrier gives up on. Returns the time waited.
+template <class Endpoint, class Drop>
+Micros barrierWait(noglp::SwapBarrier& barrier, Endpoint& ep, uint64_t frame, Drop drop) {
+  Micros start = monotonicMicros();
+  barrier.arrive(frame, start);
+  std::vector<std::vector<uint8_t>> out;
+  while (true) {
+    Micros now = monotonicMicros();
+    out.clear();
+    barrier.poll(now, out);
+    for (auto& m : out) ep.sendOob(m);
+    for (auto& e : barrier.takeEvents()) {
+      std::fprintf(stderr, "%s\n", e.text.c_str());
+      if (e.kind == noglp::SwapBarrier::Event::Kind::kDropped) drop(e.node);
+    }
+    if (barrier.open(frame)) break;
+    Micros deadline = std::min(barrier.nextDeadline(now), now + 2000);
+    int ms = static_cast<int>(std::max<Micros>(0, (deadline - now + 999) / 1000));
+    for (auto& e : ep.waitEvents(ms)) {
+      if (e.kind == fdp::Event::Kind::kOob) {
+        std::string err;
+        if (!barrier.onReady(e.payload, monotonicMicros(), &err))
+          std::fprintf(stderr, "barrier: %s\n", err.c_str());
+      } else {
+        std::fprintf(stderr, "%s\n", e.text.c_str());
+      }
+    }
+  }
+  return monotonicMicros() - start;
+}
+
+std::vector<std::string> withMaster(std::vector<std::string> walls) {
+  walls.insert(walls.begin(), "master");
+  return walls;
+}
+
+int runMaster(Args& args, const NetConfig& net) {
+  auto walls = args.list("walls");
+  uint64_t frames = args.size("frames", 300);
+  int calls = static_cast<int>(args.size("calls", 4000));
+  double fps = args.number("fps", 0);
+  int64_t barrier_timeout = static_cast<int64_t>(args.size("barrier-timeout-ms", 500)) * 1000;
+  std::string codec_text = args.str("codec", "lz4");
+  if (!args.ok())
+    return std::fprintf(stderr, "glcave-stream master: %s\n", args.error().c_str()), 2;
+  if (walls.empty()) return std::fprintf(stderr, "glcave-stream master: --walls is required\n"), 2;
+  std::string err;
+  auto codec = noglp::parseCodecSpec(codec_text, &err);
+  if (!codec) return std::fprintf(stderr, "glcave-stream master: --codec: %s\n", err.c_str()), 2;
+
+  auto tx = fdp::FdpSender::open(net, fdp::SenderConfig{}, &err);
+  if (!tx) return std::fprintf(stderr, "glcave-stream master: %s\n", err.c_str()), 1;
+  if (!tx->waitForMembers(walls, 15000)) {
+    std::fprintf(stderr, "glcave-stream master: not every wall joined within 15 s\n");
+    return 1;
+  }
+  for (auto& e : tx->takeEvents()) std::fprintf(stderr, "%s\n", e.text.c_str());
+
+  noglp::FrameWriter writer(*codec, [&](std::vector<uint8_t>&& m) {
+    if (!tx->send(m, 10000, &err)) std::fprintf(stderr, "glcave-stream master: %s\n", err.c_str());
+  });
+  writer.writeHello("master");
+  noglp::SwapBarrier barrier("master", withMaster(walls),
+                             noglp::SwapBarrier::Options{5'000, barrier_timeout});
+  SwapLog log(args.str("swap-log"));
+  auto drop = [&](const std::string& node) { tx->dropMember(node, "swap barrier timeout"); };
+
+  Micros t0 = monotonicMicros();
+  uint64_t commands = 0;
+  std::vector<double> waits;
+  for (uint64_t f = 1; f <= frames; ++f) {
+    noglp::FrameBegin begin;
+    begin.frame = f;
+    begin.master_time_us = monotonicMicros() - t0;
+    float a = static_cast<float>(f) * 0.01f;  // a head wandering in the CAVE
+    begin.head.position = {0.3f * std::sin(a), 1.7f, 0.2f * std::cos(a)};
+    writer.beginFrame(begin);
+    uint32_t n = 0;
+    auto bytes = synthetic::syntheticFrame(f, calls, &n);
+    writer.append(bytes, n);
+    writer.endFrame();
+    commands += n;
+    waits.push_back(double(barrierWait(barrier, *tx, f, drop)) / 1000);
+    log.add(f, monotonicMicros());
+    if (fps > 0) {
+      Micros due = t0 + static_cast<Micros>(double(f) * 1e6 / fps);
+      Micros now = monotonicMicros();
+      if (due > now) std::this_thread::sleep_for(std::chrono::microseconds(due - now));
+    }
+  }
+  size_t walls_live = tx->members().size();
+  writer.writeBye("end of stream");
+  tx->flush(10000);
+  double secs = double(monotonicMicros() - t0) / 1e6;
+  auto st = tx->stats();
+  const auto& ws = writer.stats();
+  std::sort(waits.begin(), waits.end());
+  std::printf(
+      "master frames=%llu seconds=%.2f fps=%.1f commands=%llu raw_MB=%.1f compressed_MB=%.1f "
+      "ratio=%.2f codec=%s wire_MB=%.1f wire_MBps=%.1f retransmits=%llu barrier_wait_ms_p50=%.2f "
+      "barrier_wait_ms_p99=%.2f barrier_timeouts=%llu walls_live=%zu\n",
+      (unsigned long long)frames, secs, double(frames) / secs, (unsigned long long)commands,
+      double(ws.raw_bytes) / 1e6, double(ws.payload_bytes) / 1e6,
+      double(ws.raw_bytes) / double(std::max<uint64_t>(1, ws.payload_bytes)),
+      noglp::codecName(*codec).c_str(), double(st.socket.bytes_sent) / 1e6,
+      double(st.socket.bytes_sent) / 1e6 / secs, (unsigned long long)st.sender.retransmits,
+      waits[waits.size() / 2], waits[waits.size() * 99 / 100],
+      (unsigned long long)barrier.stats().timeouts, walls_live);
+  return 0;
+}
+
+int runWall(Args& args, const NetConfig& net) {
+  std::string name = args.str("name");
+  auto nodes = args.list("nodes");
+  Micros render_us = static_cast<Micros>(args.size("render-us", 0));
+  uint64_t die_after = args.size("die-after", 0);
+  int64_t barrier_timeout = static_cast<int64_t>(args.size("barrier-timeout-ms", 500)) * 1000;
+  if (!args.ok()) return std::fprintf(stderr, "glcave-stream wall: %s\n", args.error().c_str()), 2;
+  if (name.empty() || nodes.empty())
+    return std::fprintf(stderr, "glcave-stream wall: --name and --nodes are required\n"), 2;
+  fdp::ReceiverConfig rc;
+  rc.name = name;
+  std::string err;
+  auto rx = fdp::FdpReceiver::open(net, rc, &err);
+  if (!rx) return std::fprintf(stderr, "glcave-stream wall %s: %s\n", name.c_str(), err.c_str()), 1;
+  noglp::SwapBarrier barrier(name, nodes, noglp::SwapBarrier::Options{5'000, barrier_timeout});
+  SwapLog log(args.str("swap-log"));
+
+  uint64_t frames = 0, bytes = 0, commands = 0, errors = 0;
+  bool bye = false;
+  std::vector<noglp::FrameReader::Frame> ready;
+  noglp::FrameReader reader([&](noglp::FrameReader::Frame&& f) { ready.push_back(std::move(f)); });
+  reader.onBye([&](const noglp::Bye&) { bye = true; });
+  Micros t0 = 0;
+  while (!bye) {
+    auto m = rx->receive(5000);
+    if (!m) {
+      std::fprintf(stderr, "glcave-stream wall %s: no data for 5 s after %llu frames\n",
+                   name.c_str(), (unsigned long long)frames);
+      return 1;
+    }
+    if (t0 == 0) t0 = monotonicMicros();
+    bytes += m->size();
+    if (!reader.feed(*m, &err)) {
+      ++errors;
+      std::fprintf(stderr, "glcave-stream wall %s: %s\n", name.c_str(), err.c_str());
+    }
+    for (auto& f : ready) {
+      commands += f.command_count;
+      if (render_us > 0) std::this_thread::sleep_for(std::chrono::microseconds(render_us));
+      barrierWait(barrier, *rx, f.begin.frame, [](const std::string&) {});
+      log.add(f.begin.frame, monotonicMicros());
+      ++frames;
+      if (die_after && frames == die_after) raise(SIGKILL);  // a wall node crashing
+    }
+    ready.clear();
+  }
+  double secs = double(monotonicMicros() - t0) / 1e6;
+  auto st = rx->stats();
+  std::printf(
+      "wall name=%s frames=%llu seconds=%.2f fps=%.1f commands=%llu MB=%.1f MBps=%.1f "
+      "decode_errors=%llu repairs_asked=%llu barrier_timeouts=%llu lost=%llu\n",
+      name.c_str(), (unsigned long long)frames, secs, double(frames) / secs,
+      (unsigned long long)commands, double(bytes) / 1e6, double(bytes) / 1e6 / secs,
+      (unsigned long long)errors, (unsigned long long)st.receiver.nacked_seqs,
+      (unsigned long long)barrier.stats().timeouts, (unsigned long long)st.receiver.lost_messages);
+  rx->leave("end of stream");
+  return errors == 0 ? 0 : 1;
+}
+
+// Reads swap logs of several nodes; for every frame all of them logged, the spread is
+// max - min of their swap times. Prints median, p99 and max, and the frames compared.
+int runSpread(int argc, char** argv) {
+  std::map<uint64_t, std::vector<Micros>> by_frame;
+  int logs = argc - 2;
+  if (logs < 2) return std::fprintf(stderr, "glcave-stream spread: need two or more logs\n"), 2;
+  for (int i = 2; i < argc; ++i) {
+    std::ifstream in(argv[i]);
+    if (!in) return std::fprintf(stderr, "glcave-stream spread: cannot read %s\n", argv[i]), 1;
+    uint64_t f;
+    Micros t;
+    while (in >> f >> t) by_frame[f].push_back(t);
+  }
+  std::vector<double> spread;
+  for (auto& [f, ts] : by_frame) {
+    if (static_cast<int>(ts.size()) != logs) continue;
+    auto [lo, hi] = std::minmax_element(ts.begin(), ts.end());
+    spread.push_back(double(*hi - *lo) / 1000);
+  }
+  if (spread.empty()) return std::fprintf(stderr, "glcave-stream spread: no common frames\n"), 1;
+  std::sort(spread.begin(), spread.end());
+  std::printf("spread frames=%zu nodes=%d median_ms=%.3f p99_ms=%.3f max_ms=%.3f\n", spread.size(),
+              logs, spread[spread.size() / 2], spread[spread.size() * 99 / 100], spread.back());
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) return usage();
+  std::string cmd = argv[1];
+  if (cmd == "--help" || cmd == "-h") return usage(), 0;
+  if (cmd == "spread") return runSpread(argc, argv);
+  std::set<std::string> valued = kNetOptions;
+  for (const char* o : {"walls", "frames", "calls", "fps", "codec", "swap-log",
+                        "barrier-timeout-ms", "name", "nodes", "render-us", "die-after"})
+    valued.insert(o);
+  Args args(argc, argv, 2, valued, {});
+  if (!args.ok()) return std::fprintf(stderr, "glcave-stream: %s\n", args.error().c_str()), 2;
+  std::string err;
+  auto net = netConfigFromArgs(args, &err);
+  if (!net) return std::fprintf(stderr, "glcave-stream: %s\n", err.c_str()), 2;
+  if (cmd == "master") return runMaster(args, *net);
+  if (cmd == "wall") return runWall(args, *net);
+  std::fprintf(stderr, "glcave-stream: unknown command '%s'\n", cmd.c_str());
+  return usage();
+}
