@@ -54,7 +54,7 @@ configure() {  # dir, extra cmake args...
 }
 
 configure build -DCMAKE_BUILD_TYPE=RelWithDebInfo
-cmake --build build -j "$jobs" -- -k 0 | grep -v '^\[' || true
+cmake --build build -j "$jobs" -- -k 0 | grep -vE '^\[|^ninja: no work to do' || true
 cmake --build build -j "$jobs" >/dev/null  # fails loudly if the first pass failed
 
 if ((want_asan)); then
