@@ -14,3 +14,6 @@ set_tests_properties(net.netns_loss PROPERTIES
 
 add_test(NAME net.swap_barrier COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/barrier_test.sh $<TARGET_FILE:glcave-stream>)
 set_tests_properties(net.swap_barrier PROPERTIES LABELS "net" TIMEOUT 240 RUN_SERIAL TRUE)
+
+add_test(NAME net.broadcast_unicast COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/modes_test.sh $<TARGET_FILE:glcave-fdp>)
+set_tests_properties(net.broadcast_unicast PROPERTIES LABELS "net" TIMEOUT 120 RUN_SERIAL TRUE)
