@@ -28,8 +28,8 @@ struct ReceiverConfig {
   // NACK again for a still-missing seq after the repair timeout: srtt + 4 rttvar of the
   // measured NACK-to-repair time (RFC 6298 style, Karn's rule), kept within these bounds,
   // starting from nack_retry.
-  Micros nack_retry = 30'000;
-  Micros nack_retry_min = 30'000;
+  Micros nack_retry = 15'000;
+  Micros nack_retry_min = 10'000;
   Micros nack_retry_max = 500'000;
   Micros sender_timeout = 2'000'000;
   uint64_t seed = 1;  // back-off randomness

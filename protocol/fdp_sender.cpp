@@ -351,7 +351,10 @@ void Sender::poll(Micros now, const Emit& emit) {
   // and a request for ACKs while anything is outstanding.
   bool busy = !slots_.empty();
   Micros period = busy ? cfg_.heartbeat_busy : cfg_.heartbeat_idle;
-  if (now - last_heartbeat_ >= period) {
+  // A burst that emptied the queue is followed by a heartbeat at once: a receiver that
+  // lost the burst's last datagram learns of it now, not a busy period later.
+  bool tail = burst > 0 && next_unsent_ == next_seq_ && now - last_heartbeat_ >= cfg_.tail_probe;
+  if (tail || now - last_heartbeat_ >= period) {
     buf.clear();
     Header h = header(Type::kHeartbeat);
     if (busy) h.flags |= kFlagAckRequest;

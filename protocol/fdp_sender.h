@@ -25,6 +25,7 @@ struct SenderConfig {
   std::optional<Key> key;           // set: every datagram carries a MAC, and only MAC'd ones count
   Micros heartbeat_idle = 100'000;  // heartbeat period when everything is acknowledged
   Micros heartbeat_busy = 5'000;    // ... when data is unacknowledged or the window is shut
+  Micros tail_probe = 500;          // least time between a burst's tail heartbeats
   Micros dead_timeout = 2'000'000;  // a receiver silent this long is dead
   Micros stall_timeout = 10'000'000;  // a receiver making no progress this long is dead
   Micros repair_holdoff = 5'000;      // NACKs for a seq repaired this recently are ignored
