@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <cstring>
 
 namespace glcave::fdp {
@@ -260,6 +261,18 @@ std::unique_ptr<FdpReceiver> FdpReceiver::open(const NetConfig& net_in, Receiver
   auto sock = UdpSocket::openGroupReceiver(net, err);
   if (!sock) return nullptr;
   r->data_ = std::move(*sock);
+  // The credit window must fit the kernel's socket buffer, or datagrams the window allows
+  // are dropped before they are read. The kernel charges each datagram its buffer's true
+  // size (about twice the payload for small datagrams), so a third of the buffer is granted.
+  size_t fits = r->data_.recvBufferBytes() / 3;
+  if (base.window_bytes > fits) {
+    if (fits < (1u << 20))
+      std::fprintf(stderr,
+                   "fdp: receive buffer is only %zu bytes: credit window cut to %zu bytes "
+                   "(raise net.core.rmem_max or run with CAP_NET_ADMIN for speed)\n",
+                   r->data_.recvBufferBytes(), fits);
+    base.window_bytes = fits;
+  }
   base.node_id = randomId();
   base.seed = randomId();
   base.key = keyOf(net);

@@ -44,9 +44,7 @@ void Receiver::onDatagram(std::span<const uint8_t> bytes, Micros now) {
   auto d = parse(bytes, key(), &err);
   if (!d) {
     ++stats_.rejected;
-    if (err == ParseError::kBadMac || err == ParseError::kAuthMissing ||
-        err == ParseError::kAuthUnexpected)
-      ++stats_.rejected_auth;
+    if (isAuthFailure(err)) ++stats_.rejected_auth;
     return;
   }
   const Header& h = d->header;

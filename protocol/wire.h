@@ -115,6 +115,11 @@ enum class ParseError : uint8_t {
   kBadBody,
 };
 const char* parseErrorName(ParseError e);
+// A MAC that does not match, or a datagram whose authentication does not fit the key setting.
+inline bool isAuthFailure(ParseError e) {
+  return e == ParseError::kBadMac || e == ParseError::kAuthMissing ||
+         e == ParseError::kAuthUnexpected;
+}
 
 // A decoded datagram. Spans point into the buffer given to parse().
 struct Datagram {

@@ -12,6 +12,7 @@
 #include <cstring>
 #include <random>
 
+#include "common/bulk_stream.h"
 #include "common/cli.h"
 #include "protocol/bytes.h"
 #include "protocol/fdp_endpoint.h"
@@ -19,8 +20,6 @@
 using namespace glcave;
 
 namespace {
-
-constexpr uint64_t kEndIndex = ~0ull;
 
 int usage() {
   std::fprintf(stderr,
@@ -34,53 +33,6 @@ int usage() {
                " --peers H:P,... --datagram-size N --max-message N --key HEX64\n");
   return 2;
 }
-
-// Fast deterministic filler (xorshift64*), so generating 1 GB costs little next to sending.
-void fill(std::vector<uint8_t>& m, size_t from, uint64_t seed) {
-  uint64_t x = seed | 1;
-  for (size_t k = from; k < m.size(); k += 8) {
-    x ^= x >> 12, x ^= x << 25, x ^= x >> 27;
-    uint64_t v = x * 0x2545F4914F6CDD1Dull;
-    size_t n = std::min<size_t>(8, m.size() - k);
-    std::memcpy(m.data() + k, &v, n);
-  }
-}
-
-// Message sizes: a mix from 1 byte to max_size, weighted towards small and towards huge.
-size_t messageSize(std::mt19937_64& g, size_t max_size) {
-  switch (g() % 6) {
-    case 0:
-      return 1 + g() % 16;
-    case 1:
-      return 1 + g() % 1500;
-    case 2:
-      return 1 + g() % 65536;
-    case 3:
-      return 1 + g() % (1 << 20);
-    case 4:
-      return 1 + g() % max_size;
-    default:
-      return max_size;
-  }
-}
-
-struct Hash {
-  crypto_generichash_state st;
-  Hash() { crypto_generichash_init(&st, nullptr, 0, 32); }
-  void add(std::span<const uint8_t> b) {
-    uint8_t len[8];
-    for (int i = 0; i < 8; ++i) len[i] = static_cast<uint8_t>(b.size() >> (8 * i));
-    crypto_generichash_update(&st, len, 8);
-    crypto_generichash_update(&st, b.data(), b.size());
-  }
-  std::string hex() {
-    uint8_t out[32];
-    crypto_generichash_final(&st, out, 32);
-    char buf[65];
-    sodium_bin2hex(buf, sizeof buf, out, 32);
-    return buf;
-  }
-};
 
 void printEvents(fdp::EndpointBase& ep) {
   for (auto& e : ep.takeEvents())
@@ -111,30 +63,16 @@ int runSend(Args& args, const NetConfig& net) {
     return 1;
   }
   printEvents(*tx);
-  std::mt19937_64 sizes(seed);
-  Hash hash;
-  uint64_t sent = 0, count = 0;
+  bulk::Source source(total, max_size, seed);
   fdp::Micros t0 = fdp::monotonicMicros();
   std::vector<uint8_t> m;
-  while (sent < total) {
-    size_t size = std::min<uint64_t>(messageSize(sizes, max_size), total - sent);
-    m.resize(8 + size);
-    for (int i = 0; i < 8; ++i) m[i] = static_cast<uint8_t>(count >> (8 * i));
-    fill(m, 8, seed * 1000003 + count);
-    hash.add(m);
+  while (source.next(m)) {
     if (!tx->send(m, 30000, &err))
       return std::fprintf(stderr, "glcave-fdp send: %s\n", err.c_str()), 1;
-    sent += size;
-    ++count;
     printEvents(*tx);
   }
-  std::string digest = hash.hex();
-  std::vector<uint8_t> end;
-  ByteWriter w(end);
-  w.u64(kEndIndex);
-  w.u64(count);
-  w.bytes({reinterpret_cast<const uint8_t*>(digest.data()), digest.size()});
-  tx->send(end, 30000, &err);
+  uint64_t sent = source.payloadBytes(), count = source.messages();
+  std::string digest = source.digest();
   bool flushed = tx->flush(30000);
   double secs = double(fdp::monotonicMicros() - t0) / 1e6;
   printEvents(*tx);
@@ -160,48 +98,36 @@ int runRecv(Args& args, const NetConfig& net) {
   std::string err;
   auto rx = fdp::FdpReceiver::open(net, rc, &err);
   if (!rx) return std::fprintf(stderr, "glcave-fdp recv: %s\n", err.c_str()), 1;
-  Hash hash;
-  uint64_t count = 0, bytes = 0, order_errors = 0;
+  bulk::Sink sink;
   fdp::Micros t0 = 0;
   while (true) {
     auto m = rx->receive(timeout_ms);
     printEvents(*rx);
     if (!m) {
       std::fprintf(stderr, "glcave-fdp recv %s: nothing for %d ms after %llu messages\n",
-                   name.c_str(), timeout_ms, (unsigned long long)count);
+                   name.c_str(), timeout_ms, (unsigned long long)sink.messages());
       return 1;
     }
-    if (count == 0) t0 = fdp::monotonicMicros();
-    ByteReader r(*m);
-    uint64_t index = r.u64();
-    if (index == kEndIndex) {
-      uint64_t want_count = r.u64();
-      auto digest_bytes = r.bytes(64);
-      std::string want(digest_bytes.begin(), digest_bytes.end());
-      std::string got = hash.hex();
-      double secs = double(fdp::monotonicMicros() - t0) / 1e6;
-      auto st = rx->stats();
-      bool ok = r.ok() && want == got && want_count == count && order_errors == 0;
-      std::printf(
-          "recv name=%s messages=%llu bytes=%llu seconds=%.3f goodput_MBps=%.1f "
-          "duplicates=%llu nacks=%llu nacked_seqs=%llu renacked_seqs=%llu repair_timeout_ms=%.1f "
-          "overflow=%llu rejected=%llu rejected_auth=%llu "
-          "replays=%llu foreign=%llu lost=%llu match=%d hash=%s\n",
-          name.c_str(), (unsigned long long)count, (unsigned long long)bytes, secs,
-          double(bytes) / 1e6 / std::max(secs, 1e-9), (unsigned long long)st.receiver.duplicates,
-          (unsigned long long)st.receiver.nacks_sent, (unsigned long long)st.receiver.nacked_seqs,
-          (unsigned long long)st.receiver.renacked_seqs, double(st.receiver.repair_timeout) / 1000,
-          (unsigned long long)st.receiver.overflow, (unsigned long long)st.receiver.rejected,
-          (unsigned long long)st.receiver.rejected_auth, (unsigned long long)st.receiver.replays,
-          (unsigned long long)st.receiver.foreign, (unsigned long long)st.receiver.lost_messages,
-          ok ? 1 : 0, got.c_str());
-      rx->leave("end of stream");
-      return ok ? 0 : 1;
-    }
-    if (index != count) ++order_errors;
-    hash.add(*m);
-    bytes += m->size() - 8;
-    ++count;
+    if (t0 == 0) t0 = fdp::monotonicMicros();
+    if (!sink.add(*m)) continue;
+    double secs = double(fdp::monotonicMicros() - t0) / 1e6;
+    auto st = rx->stats();
+    bool ok = sink.match();
+    std::printf(
+        "recv name=%s messages=%llu bytes=%llu seconds=%.3f goodput_MBps=%.1f "
+        "duplicates=%llu nacks=%llu nacked_seqs=%llu renacked_seqs=%llu repair_timeout_ms=%.1f "
+        "overflow=%llu rejected=%llu rejected_auth=%llu replays=%llu foreign=%llu lost=%llu "
+        "match=%d hash=%s\n",
+        name.c_str(), (unsigned long long)sink.messages(), (unsigned long long)sink.bytes(), secs,
+        double(sink.bytes()) / 1e6 / std::max(secs, 1e-9),
+        (unsigned long long)st.receiver.duplicates, (unsigned long long)st.receiver.nacks_sent,
+        (unsigned long long)st.receiver.nacked_seqs, (unsigned long long)st.receiver.renacked_seqs,
+        double(st.receiver.repair_timeout) / 1000, (unsigned long long)st.receiver.overflow,
+        (unsigned long long)st.receiver.rejected, (unsigned long long)st.receiver.rejected_auth,
+        (unsigned long long)st.receiver.replays, (unsigned long long)st.receiver.foreign,
+        (unsigned long long)st.receiver.lost_messages, ok ? 1 : 0, sink.hash().c_str());
+    rx->leave("end of stream");
+    return ok ? 0 : 1;
   }
 }
 

@@ -111,8 +111,7 @@ int runSend(const bench::Flags& f) {
     frame(m);
     messages = count;
   } else {
-    bench::BulkSource src(f.size("bytes", 64ull << 20), f.size("max-size", 4 << 20),
-                          f.size("seed", 1));
+    bench::Source src(f.size("bytes", 64ull << 20), f.size("max-size", 4 << 20), f.size("seed", 1));
     while (src.next(m)) frame(m);
     bytes = src.payloadBytes();
     messages = src.messages();
@@ -151,7 +150,7 @@ int runRecv(const bench::Flags& f) {
   NormSetRxSocketBuffer(c.session, 8u << 20);
   if (!NormStartReceiver(c.session, 32u << 20)) bench::Flags::bad("NormStartReceiver failed");
   bool latency = f.size("latency", 0) != 0;
-  bench::BulkSink bulk;
+  bench::Sink bulk;
   bench::LatencySink lat;
   std::vector<uint8_t> buf;  // unparsed stream bytes
   size_t at = 0;

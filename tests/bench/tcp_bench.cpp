@@ -80,8 +80,7 @@ int runSend(const bench::Flags& f) {
     setBuffers(c);
     conns.push_back(c);
   }
-  bench::BulkSource src(f.size("bytes", 64ull << 20), f.size("max-size", 4 << 20),
-                        f.size("seed", 1));
+  bench::Source src(f.size("bytes", 64ull << 20), f.size("max-size", 4 << 20), f.size("seed", 1));
   double cpu0 = bench::cpuSeconds();
   int64_t t0 = bench::nowMicros();
   std::vector<uint8_t> m;
@@ -125,7 +124,7 @@ int runRecv(const bench::Flags& f) {
     usleep(25000);
   }
   if (fd < 0) die("connect");
-  bench::BulkSink sink;
+  bench::Sink sink;
   std::vector<uint8_t> m;
   uint8_t len[8];
   int64_t t0 = 0;

@@ -44,8 +44,10 @@ for n in "${names[@]}"; do
   [ "$(field "$rx" messages)" = "$(field "$tx" messages)" ] || fail "$n: extra or missing messages"
   [ "$(field "$rx" rejected_auth)" = "$forged" ] ||
     fail "$n: $(field "$rx" rejected_auth) of $forged forged datagrams rejected"
-  [ "$(field "$rx" replays)" -ge "$replayed" ] ||
-    fail "$n: $(field "$rx" replays) of $replayed replayed datagrams rejected"
+  # Each replayed datagram is rejected as a replay, unless this receiver had lost the
+  # original (then it is authentic news to it, and it had NACKed that seq).
+  [ $(($(field "$rx" replays) + $(field "$rx" nacked_seqs))) -ge "$replayed" ] ||
+    fail "$n: only $(field "$rx" replays) of $replayed replayed datagrams rejected"
 done
 rm -rf "$dir"
 echo "auth: $forged forged and $replayed replayed datagrams, all rejected by all 4 receivers"
