@@ -166,6 +166,11 @@ std::unique_ptr<FdpSender> FdpSender::open(const NetConfig& net_in, SenderConfig
   } else {
     auto rx = UdpSocket::openGroupReceiver(net, err);
     if (!rx) return nullptr;
+    // The group listener hears JOIN, NACK and OOB; its own DATA looped back to it would
+    // cost a copy per byte sent, so the kernel drops DATA before it is queued.
+    std::string ferr;
+    if (!rx->dropDatagramsWithByte(5, static_cast<uint8_t>(Type::kData), &ferr))
+      std::fprintf(stderr, "fdp: %s (own DATA will be read back and skipped)\n", ferr.c_str());
     s->listen_ = std::move(*rx);
   }
   base.session = randomId();

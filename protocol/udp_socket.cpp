@@ -1,5 +1,7 @@
 #include "protocol/udp_socket.h"
 
+#include <linux/filter.h>
+
 #include <arpa/inet.h>
 #include <fcntl.h>
 #include <poll.h>
@@ -370,6 +372,21 @@ size_t UdpSocket::recvBufferBytes() const {
 size_t UdpSocket::sendBufferBytes() const {
   int v = getIntOpt(fd_, SOL_SOCKET, SO_SNDBUF);
   return v < 0 ? 0 : static_cast<size_t>(v);
+}
+
+bool UdpSocket::dropDatagramsWithByte(uint32_t offset, uint8_t value, std::string* err) {
+  // Classic BPF on a UDP socket sees the packet from the UDP header on: 8 bytes, then payload.
+  sock_filter code[] = {
+      BPF_STMT(BPF_LD | BPF_B | BPF_ABS, 8 + offset),
+      BPF_JUMP(BPF_JMP | BPF_JEQ | BPF_K, value, 0, 1), BPF_STMT(BPF_RET | BPF_K, 0),  // drop
+      BPF_STMT(BPF_RET | BPF_K, 0xFFFFFFFFu),  // keep the whole datagram
+  };
+  sock_fprog prog{static_cast<unsigned short>(sizeof code / sizeof code[0]), code};
+  if (setsockopt(fd_, SOL_SOCKET, SO_ATTACH_FILTER, &prog, sizeof prog) != 0) {
+    if (err) *err = std::string("udp: SO_ATTACH_FILTER: ") + std::strerror(errno);
+    return false;
+  }
+  return true;
 }
 
 }  // namespace glcave

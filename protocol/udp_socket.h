@@ -125,6 +125,10 @@ class UdpSocket {
   // many (0 when none are waiting or on error, which is counted).
   size_t receiveBatch(RecvBatch& batch);
   // poll(2) for input / output room; false on timeout or error. timeout_ms < 0 waits forever.
+  // Attaches a kernel socket filter that drops every datagram whose UDP payload byte at
+  // `offset` equals `value`, before it is queued to this socket (e.g. a sender's group
+  // listener dropping its own looped-back DATA). False with *err if the kernel refuses.
+  bool dropDatagramsWithByte(uint32_t offset, uint8_t value, std::string* err);
   bool waitReadable(int timeout_ms) const;
   bool waitWritable(int timeout_ms) const;
 

@@ -318,3 +318,30 @@ TEST(UdpSocket, NothingWaitingReturnsZero) {
 
 }  // namespace
 }  // namespace glcave
+
+namespace glcave {
+namespace {
+
+TEST(UdpSocket, KernelFilterDropsDatagramsByPayloadByte) {
+  NetConfig c = multicastConfig(77);
+  ASSERT_EQ(validateNetConfig(c), "");
+  std::string err;
+  auto rx = UdpSocket::openGroupReceiver(c, &err);
+  ASSERT_TRUE(rx) << err;
+  auto tx = UdpSocket::openSender(c, &err);
+  ASSERT_TRUE(tx) << err;
+  ASSERT_TRUE(rx->dropDatagramsWithByte(5, 1, &err)) << err;
+  for (uint8_t type = 1; type <= 3; ++type) {
+    std::string d(40, 'x');
+    d[5] = static_cast<char>(type);
+    ASSERT_TRUE(tx->sendTo(tx->groupEndpoint(), bytesOf(d)));
+  }
+  std::string got;
+  RecvBatch batch(8);
+  while (rx->waitReadable(300) && rx->receiveBatch(batch) > 0)
+    for (size_t i = 0; i < batch.size(); ++i) got += std::to_string(int(batch.data(i)[5]));
+  EXPECT_EQ(got, "23");  // byte 5 == 1 was dropped by the kernel
+}
+
+}  // namespace
+}  // namespace glcave
