@@ -1,5 +1,6 @@
 find_package(nlohmann_json 3 REQUIRED)
+find_package(glm REQUIRED)
 glcave_library(glcave_common ${CMAKE_CURRENT_SOURCE_DIR})
 if(TARGET glcave_common)
-  target_link_libraries(glcave_common PUBLIC glcave_protocol nlohmann_json::nlohmann_json)
+  target_link_libraries(glcave_common PUBLIC glcave_protocol nlohmann_json::nlohmann_json glm::glm)
 endif()
