@@ -1,0 +1,72 @@
+// The installation file: nodes, walls, stereo, eyes, tracker and how the program's camera
+// relates to the CAVE. Reference: docs/cave-config.md; examples: configs/*.json.
+#pragma once
+
+#include <glm/glm.hpp>
+#include <glm/gtc/quaternion.hpp>
+
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "common/kooima.h"
+#include "protocol/net_config.h"
+
+namespace glcave::cave {
+
+enum class Stereo { kMono, kQuadBuffer, kSideBySide, kTopBottom, kAnaglyph, kSeparate };
+const char* stereoName(Stereo s);
+
+// Walls fixed in tracker space (CAVE, power wall) or fixed to the head (an HMD's eye screens,
+// corners in head space).
+enum class Mount { kTracker, kHead };
+
+struct Wall {
+  std::string name;
+  Screen screen;  // metres, tracker (or head) space, corners LL, LR, UL
+  ScreenBasis basis;
+  int width = 0, height = 0;  // pixels
+  Stereo stereo = Stereo::kMono;
+  Mount mount = Mount::kTracker;
+  std::string node;  // the node that drives it
+};
+
+struct Node {
+  std::string name;
+  std::string host;
+  std::vector<std::string> walls;
+};
+
+struct Tracker {
+  std::string source = "fixed";  // fixed | path | log | hid
+  glm::dvec3 position{0, 1.7, 0};
+  glm::dquat orientation{1, 0, 0, 0};  // glm order w, x, y, z (the file says its own order)
+  std::string quaternion_order = "xyzw";
+  std::string file;  // log: recorded poses
+};
+
+struct CaveConfig {
+  std::string name;
+  NetConfig net;
+  std::vector<Node> nodes;
+  std::vector<Wall> walls;
+  double eye_separation = 0.065;  // metres
+  double near = 0.05, far = 1000;
+  Tracker tracker;
+  // The program's camera in the CAVE: a point of the virtual world placed at the tracker
+  // origin, and virtual units per metre.
+  glm::dvec3 world_origin{0, 0, 0};
+  double world_scale = 1;
+
+  const Wall* wall(std::string_view name) const;
+};
+
+// Parses and validates a config. On failure: nullopt and one line in *error naming the source,
+// the key and what is wrong, e.g. "cave.json: walls[1].stereo: 'wobble' is not one of mono,
+// quad-buffer, side-by-side, top-bottom, anaglyph, separate".
+std::optional<CaveConfig> parseCaveConfig(std::string_view text, std::string_view source,
+                                          std::string* error);
+std::optional<CaveConfig> loadCaveConfig(const std::string& path, std::string* error);
+
+}  // namespace glcave::cave

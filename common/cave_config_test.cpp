@@ -1,0 +1,134 @@
+#include "common/cave_config.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+namespace glcave::cave {
+namespace {
+
+std::string configsDir() {
+  // Tests run from the build tree; the examples are in the source tree.
+  return std::string(GLCAVE_SOURCE_DIR) + "/configs";
+}
+
+TEST(CaveConfig, EveryExampleLoads) {
+  int n = 0;
+  for (auto& e : std::filesystem::directory_iterator(configsDir())) {
+    if (e.path().extension() != ".json") continue;
+    std::string err;
+    auto c = loadCaveConfig(e.path().string(), &err);
+    EXPECT_TRUE(c) << err;
+    ++n;
+  }
+  EXPECT_GE(n, 5);
+}
+
+TEST(CaveConfig, ReactorCubeIsReadAsWritten) {
+  std::string err;
+  auto c = loadCaveConfig(configsDir() + "/reactor-4wall.json", &err);
+  ASSERT_TRUE(c) << err;
+  ASSERT_EQ(c->walls.size(), 4u);
+  const Wall* floor = c->wall("floor");
+  ASSERT_TRUE(floor);
+  EXPECT_EQ(floor->node, "floor-node");
+  EXPECT_EQ(floor->stereo, Stereo::kSeparate);
+  EXPECT_NEAR(floor->basis.normal.y, 1.0, 1e-12);  // faces up, into the cube
+  EXPECT_NEAR(c->wall("left")->basis.normal.x, 1.0, 1e-12);
+  EXPECT_NEAR(c->wall("right")->basis.normal.x, -1.0, 1e-12);
+  EXPECT_NEAR(c->wall("front")->basis.normal.z, 1.0, 1e-12);
+  EXPECT_DOUBLE_EQ(c->eye_separation, 0.065);
+  EXPECT_EQ(c->net.port, 42999);
+}
+
+TEST(CaveConfig, UnitsAndCaveLibCornerOrderAreConverted) {
+  std::string err;
+  auto c = loadCaveConfig(configsDir() + "/powerwall-2proj.json", &err);
+  ASSERT_TRUE(c) << err;
+  const Wall* w = c->wall("left-half");
+  EXPECT_NEAR(w->screen.lower_right.x, 0.0, 1e-12);  // given third in CAVELib order
+  EXPECT_NEAR(w->screen.upper_left.y, 2.0, 1e-12);   // centimetres to metres
+  EXPECT_NEAR(c->eye_separation, 0.065, 1e-12);
+  EXPECT_NEAR(c->tracker.position.y, 1.7, 1e-12);
+}
+
+// A minimal valid config, with one line replaced to make each mistake.
+std::string withWalls(const std::string& walls, const std::string& nodes,
+                      const std::string& extra = "") {
+  return R"({ "nodes": )" + nodes + R"(, "walls": )" + walls + extra + "}";
+}
+const std::string kWall =
+    R"([{ "name": "front", "lower_left": [-1,0,-1], "lower_right": [1,0,-1], "upper_left": [-1,2,-1], "resolution": [800, 600] }])";
+const std::string kNodes = R"([{ "name": "n1", "walls": ["front"] }])";
+
+std::string errorOf(const std::string& text) {
+  std::string err;
+  auto c = parseCaveConfig(text, "cave.json", &err);
+  EXPECT_FALSE(c) << "accepted: " << text;
+  EXPECT_EQ(err.find('\n'), std::string::npos) << "more than one line: " << err;
+  return err;
+}
+
+TEST(CaveConfig, MinimalConfigIsValid) {
+  std::string err;
+  EXPECT_TRUE(parseCaveConfig(withWalls(kWall, kNodes), "cave.json", &err)) << err;
+}
+
+TEST(CaveConfig, EachMistakeGetsOneLineNamingTheKey) {
+  struct Case {
+    std::string text, want;
+  };
+  auto wallWith = [](const std::string& corners, const std::string& rest = "") {
+    return R"([{ "name": "front", )" + corners + R"(, "resolution": [800, 600])" + rest + "}]";
+  };
+  const Case cases[] = {
+      {withWalls(
+           wallWith(R"("lower_left": [0,0,0], "lower_right": [1,0,0], "upper_left": [2,0,0])"),
+           kNodes),
+       "cave.json: walls[0]: corners are collinear (wall 'front')"},
+      {withWalls(
+           wallWith(R"("lower_left": [0,0,0], "lower_right": [1,0,0], "upper_left": [0.3,1,0])"),
+           kNodes),
+       "cave.json: walls[0]: corners are not at a right angle"},
+      {withWalls(
+           wallWith(R"("lower_left": [-1,0,-1], "lower_right": [1,0,-1], "upper_left": [-1,2,-1])",
+                    R"(, "stereo": "wobble")"),
+           kNodes),
+       "cave.json: walls[0].stereo: 'wobble' is not one of mono, quad-buffer"},
+      {withWalls(kWall, R"([{ "name": "n1", "walls": [] }])"),
+       "cave.json: walls[0]: wall 'front' is driven by no node"},
+      {withWalls(kWall,
+                 R"([{ "name": "n1", "walls": ["front"] }, { "name": "n2", "walls": ["front"] }])"),
+       "cave.json: nodes[1].walls[0]: wall 'front' is driven by two nodes: 'n1' and 'n2'"},
+      {withWalls(kWall, R"([{ "name": "n1", "walls": ["back"] }])"),
+       "cave.json: nodes[0].walls[0]: 'back' is not a wall of this config"},
+      {R"({ "nodes": )" + kNodes +
+           R"(, "walls": [{ "name": "front", "lower_left": [-1,0,-1], "lower_right": [1,0,-1], "upper_left": [-1,2,-1], "resolution": [-800, 600] }]})",
+       "cave.json: walls[0].resolution: expected [width, height] in pixels"},
+      {withWalls(kWall, kNodes, R"(, "eye_separation": -0.1)"),
+       "cave.json: eye_separation: must be 0..0.2 m"},
+      {withWalls(kWall, kNodes, R"(, "near": 10, "far": 1)"),
+       "cave.json: near: need 0 < near < far"},
+      {withWalls(kWall, kNodes, R"(, "units": "furlongs")"),
+       "cave.json: units: 'furlongs' is not one of"},
+      {withWalls(kWall, kNodes, R"(, "tracker": { "source": "telepathy" })"),
+       "cave.json: tracker.source: 'telepathy' is not one of fixed, path, log, hid"},
+      {withWalls(kWall, kNodes, R"(, "colour": "blue")"), "cave.json: colour: unknown key"},
+      {withWalls(kWall, kNodes, R"(, "net": { "port": 70000 })"),
+       "cave.json: net.port: 70000 out of range"},
+      {R"({ "walls": [ )", "cave.json:1:"},
+  };
+  for (const auto& c : cases) {
+    std::string err = errorOf(c.text);
+    EXPECT_EQ(err.rfind(c.want, 0), 0u) << "got:  " << err << "\nwant: " << c.want;
+  }
+}
+
+TEST(CaveConfig, MissingFileIsNamed) {
+  std::string err;
+  EXPECT_FALSE(loadCaveConfig("/nonexistent/cave.json", &err));
+  EXPECT_EQ(err, "/nonexistent/cave.json: cannot open the CAVE config file");
+}
+
+}  // namespace
+}  // namespace glcave::cave
