@@ -1,0 +1,124 @@
+#include "common/tracking.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "common/hid_report.h"
+
+namespace glcave::tracking {
+namespace {
+
+TEST(PoseLog, CsvAndJsonLinesAreReadAndInterpolated) {
+  const char* csv =
+      "t,x,y,z,qx,qy,qz,qw\n"
+      "0.0, 0, 1.7, 0, 0, 0, 0, 1\n"
+      "1.0, 1, 1.7, 0, 0, 0.7071067811865476, 0, 0.7071067811865476\n";
+  std::string err;
+  auto log = parsePoseLog(csv, "head.csv", QuatOrder::kXyzw, &err);
+  ASSERT_TRUE(log) << err;
+  ASSERT_EQ(log->poses.size(), 2u);
+  Pose mid = samplePoseLog(*log, 500'000, false);
+  EXPECT_NEAR(mid.position.x, 0.5, 1e-12);
+  // Half of a 90 degree yaw.
+  EXPECT_NEAR(glm::angle(mid.orientation), M_PI / 4, 1e-9);
+  Pose after = samplePoseLog(*log, 5'000'000, false);  // holds the last pose
+  EXPECT_NEAR(after.position.x, 1.0, 1e-12);
+  Pose looped = samplePoseLog(*log, 1'250'000, true);
+  EXPECT_NEAR(looped.position.x, 0.25, 1e-12);
+
+  const char* jsonl =
+      "{\"t\": 0.0, \"p\": [0, 1.6, 0], \"q\": [1, 0, 0, 0]}\n"
+      "{\"t\": 0.5, \"p\": [0, 1.6, -1], \"q\": [1, 0, 0, 0]}\n";
+  auto j = parsePoseLog(jsonl, "head.jsonl", QuatOrder::kWxyz, &err);
+  ASSERT_TRUE(j) << err;
+  EXPECT_NEAR(samplePoseLog(*j, 250'000, false).position.z, -0.5, 1e-12);
+}
+
+TEST(PoseLog, BadLinesAreNamedWithFileAndLine) {
+  std::string err;
+  EXPECT_FALSE(parsePoseLog("0,0,0,0,0,0,0,1\n0.5,1,2\n", "h.csv", QuatOrder::kXyzw, &err));
+  EXPECT_EQ(err, "h.csv:2: expected 8 fields (t,x,y,z,q0,q1,q2,q3), got 3");
+  EXPECT_FALSE(
+      parsePoseLog("1,0,0,0,0,0,0,1\n0.5,0,0,0,0,0,0,1\n", "h.csv", QuatOrder::kXyzw, &err));
+  EXPECT_EQ(err, "h.csv:2: time does not increase");
+  EXPECT_FALSE(parsePoseLog("0,0,0,0,0,0,0,2\n", "h.csv", QuatOrder::kXyzw, &err));
+  EXPECT_NE(err.find("h.csv:1: quaternion is not unit length"), std::string::npos);
+  EXPECT_FALSE(parsePoseLog("{\"t\": 0, \"p\": [0, 0]}\n", "h.jsonl", QuatOrder::kXyzw, &err));
+  EXPECT_EQ(err, "h.jsonl:1: \"p\" must be [x, y, z]");
+  EXPECT_FALSE(parsePoseLog("# only a comment\n", "h.csv", QuatOrder::kXyzw, &err));
+  EXPECT_EQ(err, "h.csv: no samples");
+  EXPECT_FALSE(loadPoseLog("/nonexistent.csv", QuatOrder::kXyzw, &err));
+  EXPECT_EQ(err, "/nonexistent.csv: cannot open the pose log");
+}
+
+TEST(PoseSources, FixedAndCircle) {
+  Pose p{{0, 1.7, 0.3}, glm::angleAxis(0.5, glm::dvec3(0, 1, 0))};
+  auto fixed = fixedSource(p);
+  EXPECT_EQ(fixed->at(123456).position, p.position);
+  auto circle = circlePath({0, 1.7, 0}, 0.5, 4.0);
+  for (int64_t t = 0; t < 4'000'000; t += 250'000) {
+    Pose q = circle->at(t);
+    glm::dvec3 flat(q.position.x, 0, q.position.z);
+    EXPECT_NEAR(glm::length(flat), 0.5, 1e-9);
+    // It looks at the centre: its -z axis points from the head to the centre.
+    glm::dvec3 forward = q.orientation * glm::dvec3(0, 0, -1);
+    glm::dvec3 to = glm::normalize(glm::dvec3(0, q.position.y, 0) - q.position);
+    EXPECT_NEAR(glm::dot(glm::normalize(glm::dvec3(forward.x, 0, forward.z)),
+                         glm::normalize(glm::dvec3(to.x, 0, to.z))),
+                1.0, 1e-9);
+  }
+}
+
+// Builds an HDK report: version, sequence, four int16 Q1.14 values.
+std::vector<uint8_t> hdkReport(uint8_t version, const double raw[4], size_t size = 32) {
+  std::vector<uint8_t> r(size, 0);
+  r[0] = version;
+  r[1] = 7;
+  for (int k = 0; k < 4; ++k) {
+    auto v = static_cast<int16_t>(std::lround(raw[k] * 16384));
+    r[2 + 2 * static_cast<size_t>(k)] = static_cast<uint8_t>(v & 0xFF);
+    r[3 + 2 * static_cast<size_t>(k)] = static_cast<uint8_t>((v >> 8) & 0xFF);
+  }
+  return r;
+}
+
+TEST(HidReport, OsvrHdkReportsDecodeToTheExpectedPoses) {
+  const HidLayout& l = osvrHdkLayout();
+  std::string err;
+  // Identity.
+  double id[4] = {0, 0, 0, 1};
+  auto p = decodeHidReport(l, hdkReport(1, id), &err);
+  ASSERT_TRUE(p) << err;
+  EXPECT_NEAR(p->orientation.w, 1, 1e-4);
+  // A 90 degree turn about the device's k axis, raw (0, 0, s, s), is a turn about the
+  // tracker's y axis: y = raw[2], z = -raw[1].
+  double s = std::sqrt(0.5);
+  double yaw[4] = {0, 0, s, s};
+  p = decodeHidReport(l, hdkReport(2, yaw, 16), &err);
+  ASSERT_TRUE(p) << err;
+  EXPECT_NEAR(p->orientation.y, s, 1e-4);
+  EXPECT_NEAR(p->orientation.z, 0, 1e-4);
+  EXPECT_NEAR(p->orientation.w, s, 1e-4);
+  // Raw y maps to tracker -z.
+  double pitch[4] = {0, s, 0, s};
+  p = decodeHidReport(l, hdkReport(3, pitch), &err);
+  ASSERT_TRUE(p) << err;
+  EXPECT_NEAR(p->orientation.z, -s, 1e-4);
+}
+
+TEST(HidReport, BadReportsAreRefusedWithAReason) {
+  const HidLayout& l = osvrHdkLayout();
+  std::string err;
+  double id[4] = {0, 0, 0, 1};
+  EXPECT_FALSE(decodeHidReport(l, std::vector<uint8_t>(8, 0), &err));
+  EXPECT_EQ(err, "OSVR HDK report: 8 bytes, expected 16..32");
+  EXPECT_FALSE(decodeHidReport(l, hdkReport(9, id), &err));
+  EXPECT_EQ(err, "OSVR HDK report: version 9 not in 1..3");
+  double zero[4] = {0, 0, 0, 0};
+  EXPECT_FALSE(decodeHidReport(l, hdkReport(1, zero), &err));
+  EXPECT_NE(err.find("quaternion length 0"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace glcave::tracking
