@@ -15,10 +15,12 @@
 #include <cstdio>
 #include <fstream>
 #include <map>
+#include <sstream>
 #include <thread>
 
 #include "common/cli.h"
 #include "common/synthetic_gl.h"
+#include "common/tracking.h"
 #include "protocol/fdp_endpoint.h"
 #include "protocol/noglp.h"
 #include "protocol/swap_barrier.h"
@@ -33,6 +35,7 @@ int usage() {
   std::fprintf(stderr,
                "usage: glcave-stream master [net options] --walls NAME,... [--frames N] "
                "[--codec C] [--calls N] [--fps F] [--swap-log FILE] [--barrier-timeout-ms N]\n"
+               "                            [--head-log POSES.csv|.jsonl]\n"
                "       glcave-stream wall [net options] --name NAME --nodes NAME,... "
                "[--swap-log FILE] [--render-us N] [--die-after FRAME]\n"
                "       glcave-stream spread LOG...\n");
@@ -45,8 +48,13 @@ class SwapLog {
   explicit SwapLog(const std::string& path) {
     if (!path.empty()) out_.open(path);
   }
-  void add(uint64_t frame, Micros t) {
-    if (out_) out_ << frame << ' ' << t << '\n';
+  // "frame microseconds x y z qx qy qz qw": when it swapped, and the head pose it used.
+  void add(uint64_t frame, Micros t, const noglp::HeadPose& h) {
+    if (!out_) return;
+    out_ << frame << ' ' << t;
+    for (float v : h.position) out_ << ' ' << v;
+    for (float v : h.orientation) out_ << ' ' << v;
+    out_ << '\n';
   }
 
  private:
@@ -97,6 +105,7 @@ int runMaster(Args& args, const NetConfig& net) {
   double fps = args.number("fps", 0);
   int64_t barrier_timeout = static_cast<int64_t>(args.size("barrier-timeout-ms", 500)) * 1000;
   std::string codec_text = args.str("codec", "lz4");
+  std::string head_log = args.str("head-log");
   if (!args.ok())
     return std::fprintf(stderr, "glcave-stream master: %s\n", args.error().c_str()), 2;
   if (walls.empty()) return std::fprintf(stderr, "glcave-stream master: --walls is required\n"), 2;
@@ -120,6 +129,15 @@ int runMaster(Args& args, const NetConfig& net) {
                              noglp::SwapBarrier::Options{5'000, barrier_timeout});
   SwapLog log(args.str("swap-log"));
   auto drop = [&](const std::string& node) { tx->dropMember(node, "swap barrier timeout"); };
+  // The head: a recorded log replayed at its own timing, or a walk around the CAVE centre.
+  std::unique_ptr<tracking::PoseSource> head;
+  if (!head_log.empty()) {
+    auto poses = tracking::loadPoseLog(head_log, tracking::QuatOrder::kXyzw, &err);
+    if (!poses) return std::fprintf(stderr, "glcave-stream master: %s\n", err.c_str()), 2;
+    head = tracking::logSource(std::move(*poses), false);
+  } else {
+    head = tracking::circlePath({0, 1.7, 0}, 0.4, 8.0);
+  }
 
   Micros t0 = monotonicMicros();
   uint64_t commands = 0;
@@ -128,8 +146,10 @@ int runMaster(Args& args, const NetConfig& net) {
     noglp::FrameBegin begin;
     begin.frame = f;
     begin.master_time_us = monotonicMicros() - t0;
-    float a = static_cast<float>(f) * 0.01f;  // a head wandering in the CAVE
-    begin.head.position = {0.3f * std::sin(a), 1.7f, 0.2f * std::cos(a)};
+    tracking::Pose pose = head->at(begin.master_time_us);
+    begin.head.position = {float(pose.position.x), float(pose.position.y), float(pose.position.z)};
+    begin.head.orientation = {float(pose.orientation.x), float(pose.orientation.y),
+                              float(pose.orientation.z), float(pose.orientation.w)};
     writer.beginFrame(begin);
     uint32_t n = 0;
     auto bytes = synthetic::syntheticFrame(f, calls, &n);
@@ -137,7 +157,7 @@ int runMaster(Args& args, const NetConfig& net) {
     writer.endFrame();
     commands += n;
     waits.push_back(double(barrierWait(barrier, *tx, f, drop)) / 1000);
-    log.add(f, monotonicMicros());
+    log.add(f, monotonicMicros(), begin.head);
     if (fps > 0) {
       Micros due = t0 + static_cast<Micros>(double(f) * 1e6 / fps);
       Micros now = monotonicMicros();
@@ -205,7 +225,7 @@ int runWall(Args& args, const NetConfig& net) {
       commands += f.command_count;
       if (render_us > 0) std::this_thread::sleep_for(std::chrono::microseconds(render_us));
       barrierWait(barrier, *rx, f.begin.frame, [](const std::string&) {});
-      log.add(f.begin.frame, monotonicMicros());
+      log.add(f.begin.frame, monotonicMicros(), f.begin.head);
       ++frames;
       if (die_after && frames == die_after) raise(SIGKILL);  // a wall node crashing
     }
@@ -233,9 +253,13 @@ int runSpread(int argc, char** argv) {
   for (int i = 2; i < argc; ++i) {
     std::ifstream in(argv[i]);
     if (!in) return std::fprintf(stderr, "glcave-stream spread: cannot read %s\n", argv[i]), 1;
-    uint64_t f;
-    Micros t;
-    while (in >> f >> t) by_frame[f].push_back(t);
+    std::string line;
+    while (std::getline(in, line)) {
+      std::istringstream fields(line);
+      uint64_t f;
+      Micros t;
+      if (fields >> f >> t) by_frame[f].push_back(t);
+    }
   }
   std::vector<double> spread;
   for (auto& [f, ts] : by_frame) {
@@ -258,7 +282,7 @@ int main(int argc, char** argv) {
   if (cmd == "--help" || cmd == "-h") return usage(), 0;
   if (cmd == "spread") return runSpread(argc, argv);
   std::set<std::string> valued = kNetOptions;
-  for (const char* o : {"walls", "frames", "calls", "fps", "codec", "swap-log",
+  for (const char* o : {"walls", "frames", "calls", "fps", "codec", "swap-log", "head-log",
                         "barrier-timeout-ms", "name", "nodes", "render-us", "die-after"})
     valued.insert(o);
   Args args(argc, argv, 2, valued, {});

@@ -10,7 +10,7 @@ here=$(dirname "$0")
 source "$here/lib.sh"
 dir=$(mktemp -d)
 key=$(head -c 32 /dev/urandom | od -An -tx1 | tr -d ' \n')
-net=(--group 239.255.61.2 --port 44620 --interface 127.0.0.1 --datagram-size 8972 --key "$key")
+net=(--group "$(run_group 62)" --port "$(run_port 44620)" --interface 127.0.0.1 --datagram-size 8972 --key "$key")
 names=(front left right floor)
 
 for n in "${names[@]}"; do

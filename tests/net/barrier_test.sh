@@ -9,10 +9,14 @@ tool=$1
 here=$(dirname "$0")
 source "$here/lib.sh"
 dir=$(mktemp -d)
-net=(--group 239.255.61.3 --port 44640 --interface 127.0.0.1)
+net=(--group "$(run_group 63)" --port "$(run_port 44640)" --interface 127.0.0.1)
 walls=(front left right floor)
 nodes=master,front,left,right,floor
 frames=1000
+
+# A recorded head log: 3 s walking 1 m along x while turning, 50 samples a second.
+awk 'BEGIN { print "t,x,y,z,qx,qy,qz,qw";
+  for (i = 0; i <= 150; i++) { t = i / 50; a = t / 6; printf "%.3f,%.4f,1.7,0,0,%.6f,0,%.6f\n", t, t / 3 - 0.5, sin(a), cos(a) } }' >"$dir/head.csv"
 
 run() {  # tag, wall to kill (or ""), kill frame
   local tag=$1 victim=$2 at=$3
@@ -25,7 +29,8 @@ run() {  # tag, wall to kill (or ""), kill frame
     pids+=($!)
   done
   timeout 120 "$tool" master "${net[@]}" --walls "$(IFS=,; echo "${walls[*]}")" \
-    --frames "$frames" --swap-log "$dir/$tag-master.log" >"$dir/$tag-master.out" \
+    --frames "$frames" --swap-log "$dir/$tag-master.log" --head-log "$dir/head.csv" \
+    >"$dir/$tag-master.out" \
     2>"$dir/$tag-master.err" || { cat "$dir/$tag-master.err"; fail "$tag: master failed"; }
   for p in "${pids[@]}"; do wait "$p" || true; done
   pids=()
@@ -42,6 +47,16 @@ for w in "${walls[@]}"; do
   [ "$(field "$out" decode_errors)" = 0 ] || fail "$w: decode errors"
   [ "$(field "$out" barrier_timeouts)" = 0 ] || fail "$w: a barrier timed out with every node alive"
 done
+# Every wall used the master's head pose for every frame (fields 3.. of the swap logs).
+for w in "${walls[@]}"; do
+  cmp -s <(cut -d' ' -f1,3- "$dir/all-master.log") <(cut -d' ' -f1,3- "$dir/all-$w.log") ||
+    fail "$w: head poses differ from the master's"
+done
+first=$(head -1 "$dir/all-master.log" | cut -d' ' -f3)
+last=$(tail -1 "$dir/all-master.log" | cut -d' ' -f3)
+awk -v a="$first" -v b="$last" 'BEGIN { exit !(a < -0.45 && b > a + 0.1) }' ||
+  fail "the head did not follow the recorded log (x went from $first to $last)"
+echo "head poses: identical on all 5 nodes for all $frames frames (x from $first to $last m)"
 spread=$("$tool" spread "$dir"/all-*.log)
 echo "$spread"
 [ "$(field "$spread" frames)" -eq "$frames" ] || fail "not every frame was swapped by all 5 nodes"

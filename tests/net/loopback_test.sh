@@ -9,7 +9,7 @@ here=$(dirname "$0")
 source "$here/lib.sh"
 bytes=${GLCAVE_LOOPBACK_BYTES:-1G}
 dir=$(mktemp -d)
-net=(--group 239.255.61.1 --port 44610 --interface 127.0.0.1 --datagram-size 60000)
+net=(--group "$(run_group 61)" --port "$(run_port 44610)" --interface 127.0.0.1 --datagram-size 60000)
 
 for n in front left right floor; do
   timeout 120 "$tool" recv "${net[@]}" --name "$n" >"$dir/$n.log" 2>&1 &

@@ -21,7 +21,7 @@ check() {  # tag
 }
 
 # Broadcast: receivers bound to the port on every address; the sender to the broadcast address.
-b=(--mode broadcast --group 127.255.255.255 --port 44650)
+b=(--mode broadcast --group 127.255.255.255 --port "$(run_port 44650)")
 for r in a b; do
   timeout 60 "$tool" recv "${b[@]}" --name "$r" >"$dir/bcast-$r.log" 2>&1 &
   pids+=($!)
@@ -33,14 +33,14 @@ pids=()
 check bcast
 
 # Unicast: receivers on 127.0.0.2 and 127.0.0.3, the sender on 127.0.0.1.
-timeout 60 "$tool" recv --mode unicast --interface 127.0.0.2 --port 44660 --peers 127.0.0.1:44660 \
+timeout 60 "$tool" recv --mode unicast --interface 127.0.0.2 --port "$(run_port 44660)" --peers "127.0.0.1:$(run_port 44660)" \
   --name a >"$dir/ucast-a.log" 2>&1 &
 pids+=($!)
-timeout 60 "$tool" recv --mode unicast --interface 127.0.0.3 --port 44660 --peers 127.0.0.1:44660 \
+timeout 60 "$tool" recv --mode unicast --interface 127.0.0.3 --port "$(run_port 44660)" --peers "127.0.0.1:$(run_port 44660)" \
   --name b >"$dir/ucast-b.log" 2>&1 &
 pids+=($!)
-timeout 60 "$tool" send --mode unicast --interface 127.0.0.1 --port 44660 \
-  --peers 127.0.0.2:44660,127.0.0.3:44660 --expect a,b --bytes 32M >"$dir/ucast-send.log" 2>&1 ||
+timeout 60 "$tool" send --mode unicast --interface 127.0.0.1 --port "$(run_port 44660)" \
+  --peers "127.0.0.2:$(run_port 44660),127.0.0.3:$(run_port 44660)" --expect a,b --bytes 32M >"$dir/ucast-send.log" 2>&1 ||
   { cat "$dir/ucast-send.log"; fail "unicast sender failed"; }
 for p in "${pids[@]}"; do wait "$p" || true; done
 pids=()
