@@ -1,0 +1,13 @@
+# slave/: the replaying side. Each section below is one library and its tests.
+
+# display back ends (glcave_display)
+# Headless EGL and OSMesa (display.h). No libGL/libOpenGL: GL is reached through
+# getProcAddress; libOSMesa is dlopen()ed at run time (display_osmesa.cpp says why).
+pkg_check_modules(EGL REQUIRED IMPORTED_TARGET egl)
+pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)  # headers only
+add_library(glcave_display STATIC display.cpp display_gl.cpp display_egl.cpp display_osmesa.cpp)
+target_include_directories(glcave_display PUBLIC ${CMAKE_SOURCE_DIR} PRIVATE ${OSMESA_INCLUDE_DIRS})
+target_link_libraries(glcave_display PUBLIC glcave_common PkgConfig::EGL ${CMAKE_DL_LIBS})
+add_executable(glcave_display_test display_test.cpp)
+target_link_libraries(glcave_display_test PRIVATE glcave_display GTest::gtest GTest::gtest_main)
+gtest_discover_tests(glcave_display_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "gl")
