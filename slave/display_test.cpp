@@ -20,9 +20,10 @@ namespace {
   X(glClear)                                                                                      \
   X(glGetString)                                                                                  \
   X(glGetIntegerv)                                                                                \
-  X(glGetError) X(glViewport) X(glBegin) X(glEnd) X(glColor3f) X(glVertex2f) X(glTexCoord2f)      \
-      X(glNewList) X(glEndList) X(glCallList) X(glGenLists) X(glDisable) X(glEnable)              \
-          X(glGenTextures) X(glBindTexture) X(glTexImage2D) X(glTexParameteri) X(glIsTexture)     \
+  X(glGetError)                                                                                   \
+  X(glViewport) X(glBegin) X(glEnd) X(glColor3f) X(glVertex2f) X(glTexCoord2f) X(glNewList)       \
+      X(glEndList) X(glCallList) X(glGenLists) X(glDisable) X(glEnable) X(glGenTextures)          \
+          X(glBindTexture) X(glTexImage2D) X(glTexParameteri) X(glIsTexture)                      \
               X(glGetTexLevelParameteriv) X(glPixelStorei) X(glGenBuffers) X(glBindBuffer)        \
                   X(glBufferData) X(glCreateShader) X(glShaderSource) X(glCompileShader)          \
                       X(glGetShaderiv) X(glGetShaderInfoLog) X(glCreateProgram) X(glAttachShader) \
@@ -341,6 +342,17 @@ INSTANTIATE_TEST_SUITE_P(
     [](const auto& p) {
       return "gles" + std::to_string(std::get<0>(p.param)) + "_" + std::get<1>(p.param);
     });
+
+// The default configuration: EGL, surfaceless platform, a pbuffer as framebuffer 0.
+TEST(DisplayFactory, DefaultsGiveEglWithAPbuffer) {
+  std::string error;
+  auto display = Display::create(DisplayConfig{}, &error);
+  ASSERT_NE(display, nullptr) << "no GL context: " << error;
+  EXPECT_STREQ(display->name(), "egl");
+  EXPECT_EQ(display->defaultFramebuffer(), 0u);
+  EXPECT_EQ(display->readFrame().width, 640);
+  EXPECT_EQ(display->readFrame().height, 480);
+}
 
 TEST(DisplayFactory, RejectsUnknownBackEndAndBadOptions) {
   std::string error;
