@@ -15,23 +15,54 @@ namespace glcave::slave {
 namespace {
 
 // The GL entry points the tests call, from the display under test.
-#define TEST_GL_FUNCTIONS(X)                                                                      \
-  X(glClearColor)                                                                                 \
-  X(glClear)                                                                                      \
-  X(glGetString)                                                                                  \
-  X(glGetIntegerv)                                                                                \
-  X(glGetError)                                                                                   \
-  X(glViewport) X(glBegin) X(glEnd) X(glColor3f) X(glVertex2f) X(glTexCoord2f) X(glNewList)       \
-      X(glEndList) X(glCallList) X(glGenLists) X(glDisable) X(glEnable) X(glGenTextures)          \
-          X(glBindTexture) X(glTexImage2D) X(glTexParameteri) X(glIsTexture)                      \
-              X(glGetTexLevelParameteriv) X(glPixelStorei) X(glGenBuffers) X(glBindBuffer)        \
-                  X(glBufferData) X(glCreateShader) X(glShaderSource) X(glCompileShader)          \
-                      X(glGetShaderiv) X(glGetShaderInfoLog) X(glCreateProgram) X(glAttachShader) \
-                          X(glBindAttribLocation) X(glLinkProgram) X(glGetProgramiv)              \
-                              X(glUseProgram) X(glEnableVertexAttribArray)                        \
-                                  X(glVertexAttribPointer) X(glDrawArrays) X(glGenFramebuffers)   \
-                                      X(glBindFramebuffer) X(glFramebufferTexture2D)              \
-                                          X(glCheckFramebufferStatus)
+// clang-format off
+#define TEST_GL_FUNCTIONS(X) \
+  X(glClearColor) \
+  X(glClear) \
+  X(glGetString) \
+  X(glGetIntegerv) \
+  X(glGetError) \
+  X(glViewport) \
+  X(glBegin) \
+  X(glEnd) \
+  X(glColor3f) \
+  X(glVertex2f) \
+  X(glTexCoord2f) \
+  X(glNewList) \
+  X(glEndList) \
+  X(glCallList) \
+  X(glGenLists) \
+  X(glDisable) \
+  X(glEnable) \
+  X(glGenTextures) \
+  X(glBindTexture) \
+  X(glTexImage2D) \
+  X(glTexParameteri) \
+  X(glIsTexture) \
+  X(glGetTexLevelParameteriv) \
+  X(glPixelStorei) \
+  X(glGenBuffers) \
+  X(glBindBuffer) \
+  X(glBufferData) \
+  X(glCreateShader) \
+  X(glShaderSource) \
+  X(glCompileShader) \
+  X(glGetShaderiv) \
+  X(glGetShaderInfoLog) \
+  X(glCreateProgram) \
+  X(glAttachShader) \
+  X(glBindAttribLocation) \
+  X(glLinkProgram) \
+  X(glGetProgramiv) \
+  X(glUseProgram) \
+  X(glEnableVertexAttribArray) \
+  X(glVertexAttribPointer) \
+  X(glDrawArrays) \
+  X(glGenFramebuffers) \
+  X(glBindFramebuffer) \
+  X(glFramebufferTexture2D) \
+  X(glCheckFramebufferStatus)
+// clang-format on
 
 struct Gl {
 #define DECLARE(name) decltype(&::name) name = nullptr;
