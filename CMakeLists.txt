@@ -56,5 +56,6 @@ endfunction()
 
 add_subdirectory(common)
 add_subdirectory(protocol)
+add_subdirectory(netdriver)
 add_subdirectory(tools)
 add_subdirectory(tests)

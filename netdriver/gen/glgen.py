@@ -1,0 +1,532 @@
+#!/usr/bin/env python3
+"""glcave GL generator: Khronos gl.xml + semantics.txt -> the shim's wrappers and encoder, the
+slave's decoder and dispatcher, command ids and metadata, and docs/gl-coverage.md.
+
+Standard library only. Usage:
+  glgen.py --registry gl.xml --semantics semantics.txt --out DIR [--coverage FILE]
+Fails (exit 1, one line per problem) when semantics.txt names a command or parameter that
+gl.xml does not have, or when a rule is malformed.
+"""
+import argparse
+import fnmatch
+import re
+import sys
+import xml.etree.ElementTree as ET
+import zlib
+
+# GL scalar types: C type, wire size, ByteWriter/ByteReader method, cast for the writer.
+TYPES = {
+    'GLenum': ('unsigned int', 4, 'u32'),
+    'GLboolean': ('unsigned char', 1, 'u8'),
+    'GLbitfield': ('unsigned int', 4, 'u32'),
+    'GLbyte': ('signed char', 1, 'u8'),
+    'GLubyte': ('unsigned char', 1, 'u8'),
+    'GLshort': ('short', 2, 'u16'),
+    'GLushort': ('unsigned short', 2, 'u16'),
+    'GLint': ('int', 4, 'u32'),
+    'GLuint': ('unsigned int', 4, 'u32'),
+    'GLsizei': ('int', 4, 'u32'),
+    'GLfloat': ('float', 4, 'f32'),
+    'GLdouble': ('double', 8, 'f64'),
+    'GLchar': ('char', 1, 'u8'),
+    'GLintptr': ('long', 8, 'u64'),
+    'GLsizeiptr': ('long', 8, 'u64'),
+    'GLint64': ('long', 8, 'u64'),
+    'GLuint64': ('unsigned long', 8, 'u64'),
+    'GLhalf': ('unsigned short', 2, 'u16'),
+    'GLfixed': ('int', 4, 'u32'),
+    'GLsync': ('struct __GLsync*', 0, None),
+    'GLDEBUGPROC': ('void (*)(GLenum, GLenum, GLuint, GLenum, GLsizei, const GLchar*, const void*)', 0, None),
+}
+KINDS = ['texture', 'buffer', 'program', 'shader', 'list', 'framebuffer', 'renderbuffer',
+         'sampler', 'vertexarray', 'transformfeedback', 'pipeline', 'query']
+PTR_RULES = {'vec': 0, 'count': -1, 'bytes': -1, 'unpack': -1, 'pixels': 5, 'string': 0,
+             'strings': 2, 'attrib': 1, 'indices': 2}
+
+
+class Fail(Exception):
+    pass
+
+
+class Param:
+    def __init__(self, el):
+        self.name = el.find('name').text
+        pt = el.find('ptype')
+        self.base = pt.text if pt is not None else 'void'
+        text = ''.join(el.itertext()).strip()
+        self.ctext = text[: text.rfind(self.name)].strip()  # type as written
+        self.pointer = '*' in self.ctext
+        self.const = self.ctext.startswith('const')
+        self.len = el.get('len')
+
+    def decl(self):
+        return '%s %s' % (self.ctext, self.name)
+
+
+class Command:
+    def __init__(self, el):
+        proto = el.find('proto')
+        self.name = proto.find('name').text
+        text = ''.join(proto.itertext()).strip()
+        self.ret = text[: text.rfind(self.name)].strip()
+        self.params = [Param(p) for p in el.findall('param')]
+        self.versions = []
+        self.klass = None
+        self.reason = ''
+        self.rules = {}   # param -> (rule, args)
+        self.names = {}   # scalar param -> kind
+        self.life = None  # (op, kind, args)
+
+    def param(self, n):
+        for p in self.params:
+            if p.name == n:
+                return p
+        return None
+
+
+def load(registry):
+    root = ET.parse(registry).getroot()
+    allc = {}
+    for el in root.findall('commands/command'):
+        c = Command(el)
+        allc[c.name] = c
+    wanted = {}
+    for f in root.findall('feature'):
+        api, num = f.get('api'), f.get('number')
+        if api == 'gl':
+            tag = 'GL %s' % num
+        elif api == 'gles2':
+            tag = 'GLES %s' % num
+        else:
+            continue
+        for req in f.findall('require'):
+            for c in req.findall('command'):
+                n = c.get('name')
+                wanted.setdefault(n, allc[n]).versions.append(tag)
+    return allc, wanted
+
+
+def parse_semantics(path, allc, cmds):
+    errors = []
+    lines = open(path).read().split('\n')
+
+    def match(pattern, where, need_in_set=False):
+        names = sorted(n for n in allc if fnmatch.fnmatchcase(n, pattern))
+        if not names:
+            errors.append('%s: "%s" names no command of gl.xml' % (where, pattern))
+        return [n for n in names if n in cmds]
+
+    local, unsup = set(), set()
+    for no, raw in enumerate(lines, 1):
+        line = raw.split('#', 1)[0].split()
+        if not line:
+            continue
+        where = '%s:%d' % (path, no)
+        d, a = line[0], line[1:]
+        try:
+            if d in ('local', 'unsupported'):
+                if not a:
+                    raise Fail('%s: %s needs commands' % (where, d))
+                for pat in a:
+                    (local if d == 'local' else unsup).update(match(pat, where))
+            elif d == 'name':
+                if len(a) < 2 or a[0] not in KINDS:
+                    raise Fail('%s: name KIND PARAM [COMMAND...], KIND one of %s' % (where, ' '.join(KINDS)))
+                targets = []
+                for pat in a[2:]:
+                    targets += match(pat, where)
+                if len(a) == 2:
+                    targets = list(cmds)
+                hit = False
+                for n in targets:
+                    p = cmds[n].param(a[1])
+                    if p and not p.pointer and p.base == 'GLuint':
+                        cmds[n].names[a[1]] = a[0]
+                        hit = True
+                if not hit:
+                    raise Fail('%s: no matched command has a GLuint parameter "%s"' % (where, a[1]))
+            elif d in ('gen', 'create', 'createrange', 'delete', 'deleteone', 'deleterange'):
+                want = {'gen': 4, 'create': 2, 'createrange': 3, 'delete': 4, 'deleteone': 3, 'deleterange': 4}[d]
+                if len(a) != want or a[0] not in KINDS:
+                    raise Fail('%s: %s takes %d fields (KIND first, one of %s)' % (where, d, want, ' '.join(KINDS)))
+                if a[1] not in allc:
+                    raise Fail('%s: "%s" names no command of gl.xml' % (where, a[1]))
+                c = allc[a[1]]
+                for pn in a[2:]:
+                    if not c.param(pn):
+                        raise Fail('%s: %s has no parameter "%s"' % (where, c.name, pn))
+                c.life = (d, a[0], a[2:])
+            elif d == 'size':
+                if len(a) < 3 or a[2] not in PTR_RULES:
+                    raise Fail('%s: size COMMAND PARAM RULE..., RULE one of %s' % (where, ' '.join(PTR_RULES)))
+                rule, args = a[2], a[3:]
+                nargs = PTR_RULES[rule]
+                if nargs >= 0 and len(args) != nargs:
+                    raise Fail('%s: rule %s takes %d arguments' % (where, rule, nargs))
+                if nargs < 0 and not args:
+                    raise Fail('%s: rule %s needs an expression' % (where, rule))
+                hit = False
+                for n in match(a[0], where):
+                    p = cmds[n].param(a[1])
+                    if not p or not p.pointer:
+                        continue
+                    if rule == 'vec':
+                        m = re.search(r'(\d)N?(b|s|i|f|d|ub|us|ui|i64|ui64|x|h)v$', n)
+                        if not m:
+                            raise Fail('%s: rule vec: no element count in the name %s' % (where, n))
+                        args = [m.group(1)]
+                    if p.name in cmds[n].rules:
+                        raise Fail('%s: %s %s has a rule already' % (where, n, p.name))
+                    cmds[n].rules[p.name] = (rule, args if rule != 'vec' else [m.group(1)])
+                    hit = True
+                if not hit:
+                    raise Fail('%s: no command matching "%s" has a pointer parameter "%s"' % (where, a[0], a[1]))
+            else:
+                raise Fail('%s: unknown directive "%s"' % (where, d))
+        except Fail as e:
+            errors.append(str(e))
+    return local, unsup, errors
+
+
+def classify(cmds, local, unsup):
+    for c in cmds.values():
+        life = c.life[0] if c.life else None
+        if c.name in unsup:
+            c.klass, c.reason = 'unsupported', 'semantics: never streamed'
+        elif c.name in local:
+            c.klass, c.reason = 'local', 'query or master-only'
+        elif c.ret != 'void' and life not in ('create', 'createrange'):
+            c.klass, c.reason = 'unsupported', 'returns %s' % c.ret
+        else:
+            c.klass = 'streamed'
+            for p in c.params:
+                if p.base in ('GLsync', 'GLDEBUGPROC'):
+                    c.klass, c.reason = 'unsupported', 'parameter %s of type %s' % (p.name, p.base)
+                    break
+                if p.base not in TYPES and not (p.base == 'void' and p.pointer):
+                    raise Fail('glgen: %s: unknown type %s of parameter %s' % (c.name, p.base, p.name))
+                if p.pointer:
+                    handled = p.name in c.rules or (c.life and c.life[0] in ('gen', 'delete') and c.life[2][1] == p.name)
+                    if not handled:
+                        c.klass, c.reason = 'unsupported', 'no size rule for %s (%s)' % (p.name, p.len or 'no len')
+                        break
+                    if p.ctext.count('*') > 1 and c.rules.get(p.name, ('',))[0] != 'strings':
+                        c.klass, c.reason = 'unsupported', 'pointer to pointers %s' % p.name
+                        break
+            if c.klass == 'streamed' and c.ret not in ('void', 'GLuint'):
+                c.klass, c.reason = 'unsupported', 'returns %s' % c.ret
+
+
+def model_hash(ids):
+    return zlib.crc32(('\n'.join(ids)).encode()) & 0xFFFFFFFF
+
+
+def pfn(c):
+    return 'PFN_%s' % c.name
+
+
+def typedefs():
+    out = []
+    for t, (ct, _, _) in TYPES.items():
+        if t == 'GLDEBUGPROC':
+            continue
+        out.append('typedef %s %s;' % (ct, t))
+    out.append('typedef void GLvoid;')
+    out.append('typedef void (*GLDEBUGPROC)(GLenum, GLenum, GLuint, GLenum, GLsizei, const GLchar*, const void*);')
+    return '\n'.join(out)
+
+
+HDR = '// Generated by netdriver/gen/glgen.py from gl.xml and semantics.txt. Do not edit.\n'
+
+
+def emit_model(out, ids, cmds, h):
+    lines = [HDR, '#pragma once', '#include <cstdint>', '#include <cstddef>', '',
+             '// GL types as gl.xml defines them on LP64 Linux (no GL header is included).',
+             'extern "C" {', typedefs()]
+    for n in ids:
+        c = cmds[n]
+        lines.append('typedef %s (*%s)(%s);' % (c.ret, pfn(c), ', '.join(p.decl() for p in c.params) or 'void'))
+    lines += ['}', '', 'namespace glcave::gl {', '',
+              'enum class Class : uint8_t { kStreamed = 0, kLocal = 1, kUnsupported = 2 };',
+              'struct CommandInfo {', '  const char* name;', '  Class klass;', '  const char* reason;', '};',
+              '// Command ids: 1..kCommandCount, the registry commands sorted by name.',
+              'inline constexpr uint16_t kCommandCount = %d;' % len(ids),
+              '// CRC-32 of the sorted command names: both ends must agree on it.',
+              'inline constexpr uint32_t kModelHash = 0x%08Xu;' % h,
+              'extern const CommandInfo kCommands[kCommandCount + 1];  // [0] is unused',
+              '// The id of a command name, 0 when unknown.',
+              'uint16_t commandId(const char* name);']
+    for i, n in enumerate(ids, 1):
+        lines.append('inline constexpr uint16_t k_%s = %d;' % (n, i))
+    lines += ['', '}  // namespace glcave::gl', '']
+    open(out + '/gl_model.h', 'w').write('\n'.join(lines))
+    cpp = [HDR, '#include "gl_model.h"', '#include <cstring>', '', 'namespace glcave::gl {',
+           'const CommandInfo kCommands[kCommandCount + 1] = {', '    {"", Class::kUnsupported, ""},']
+    k = {'streamed': 'kStreamed', 'local': 'kLocal', 'unsupported': 'kUnsupported'}
+    for n in ids:
+        c = cmds[n]
+        cpp.append('    {"%s", Class::%s, "%s"},' % (n, k[c.klass], c.reason.replace('"', "'")))
+    cpp += ['};', 'uint16_t commandId(const char* name) {',
+            '  uint16_t lo = 1, hi = kCommandCount;',
+            '  while (lo <= hi) {', '    uint16_t mid = static_cast<uint16_t>((lo + hi) / 2);',
+            '    int c = std::strcmp(name, kCommands[mid].name);', '    if (c == 0) return mid;',
+            '    if (c < 0) hi = static_cast<uint16_t>(mid - 1); else lo = static_cast<uint16_t>(mid + 1);',
+            '  }', '  return 0;', '}', '}  // namespace glcave::gl', '']
+    open(out + '/gl_model.cpp', 'w').write('\n'.join(cpp))
+
+
+def elem_size(p):
+    if p.base == 'void':
+        return None
+    return 'sizeof(%s)' % p.base
+
+
+def emit_shim(out, ids, cmds):
+    L = [HDR, '#include "gl_model.h"', '#include "netdriver/recorder.h"', '#include "netdriver/gl_sizes.h"', '',
+         'using namespace glcave::nd;', '', '#define GLCAVE_EXPORT extern "C" __attribute__((visibility("default")))', '']
+    for n in ids:
+        c = cmds[n]
+        args = ', '.join(p.name for p in c.params)
+        sig = '%s %s(%s)' % (c.ret, n, ', '.join(p.decl() for p in c.params) or 'void')
+        isvoid = c.ret == 'void'
+        L.append('GLCAVE_EXPORT %s noexcept {' % sig)
+        L.append('  auto real_fn = reinterpret_cast<%s>(realProc(glcave::gl::k_%s));' % (pfn(c), n))
+        L.append('  if (!real_fn) { missingProc(glcave::gl::k_%s); return%s; }' % (n, '' if isvoid else ' {}'))
+        if c.klass == 'local':
+            L.append('  return real_fn(%s);' % args)
+            L.append('}')
+            continue
+        L.append('  Guard guard;')
+        L.append('  if (!guard.outer()) return real_fn(%s);' % args)
+        if c.klass == 'unsupported':
+            L.append('  unsupportedCall(glcave::gl::k_%s);' % n)
+            L.append('  return real_fn(%s);' % args)
+            L.append('}')
+            continue
+        L.append('  %sreal_fn(%s);' % ('' if isvoid else 'auto result = ', args))
+        L.append('  if (Encoder* e = beginCommand(glcave::gl::k_%s)) {' % n)
+        L.append('    bool ok = true;')
+        life = c.life
+        consumed = set()
+        for p in c.params:
+            if p.name in consumed:
+                continue
+            rule = c.rules.get(p.name)
+            if rule and rule[0] == 'strings':
+                consumed.add(rule[1][1])
+        for p in c.params:
+            if p.name in consumed:
+                continue
+            if not p.pointer:
+                _, size, w = TYPES[p.base]
+                if w == 'u8':
+                    L.append('    e->u8(static_cast<uint8_t>(%s));' % p.name)
+                elif w == 'u16':
+                    L.append('    e->u16(static_cast<uint16_t>(%s));' % p.name)
+                elif w == 'u32':
+                    L.append('    e->u32(static_cast<uint32_t>(%s));' % p.name)
+                elif w == 'u64':
+                    L.append('    e->u64(static_cast<uint64_t>(%s));' % p.name)
+                else:
+                    L.append('    e->%s(%s);' % (w, p.name))
+                continue
+            if life and life[0] in ('gen', 'delete') and life[2][1] == p.name:
+                L.append('    e->data(%s, glcave::gl::nonNegative(%s) * sizeof(GLuint));' % (p.name, life[2][0]))
+                continue
+            rule, ra = c.rules[p.name]
+            es = elem_size(p)
+            if rule in ('vec', 'count'):
+                if es is None:
+                    raise Fail('glgen: %s %s: rule %s needs a typed pointer' % (n, p.name, rule))
+                L.append('    e->data(%s, glcave::gl::nonNegative(%s) * %s);' % (p.name, ' '.join(ra), es))
+            elif rule == 'bytes':
+                L.append('    e->data(%s, glcave::gl::nonNegative(%s));' % (p.name, ' '.join(ra)))
+            elif rule == 'unpack':
+                L.append('    e->unpack(%s, glcave::gl::nonNegative(%s));' % (p.name, ' '.join(ra)))
+            elif rule == 'pixels':
+                L.append('    e->pixels(%s, %s, %s);' % (p.name, ', '.join(ra), 'false' if ra[4] == '1' else 'true'))
+            elif rule == 'string':
+                L.append('    e->string(%s);' % p.name)
+            elif rule == 'strings':
+                L.append('    e->strings(%s, %s, %s);' % (ra[0], p.name, ra[1]))
+            elif rule == 'attrib':
+                L.append('    ok = ok && e->attrib(%s, %s);' % (p.name, ra[0]))
+            elif rule == 'indices':
+                L.append('    e->indices(%s, %s, %s);' % (p.name, ra[0], ra[1]))
+        if life and life[0] in ('create', 'createrange'):
+            L.append('    e->u32(static_cast<uint32_t>(result));')
+        L.append('    e->end(ok);')
+        L.append('  }')
+        if not isvoid:
+            L.append('  return result;')
+        L.append('}')
+        L.append('')
+    L.append('namespace glcave::nd {')
+    L.append('extern void* const kWrappers[glcave::gl::kCommandCount + 1];')
+    L.append('void* const kWrappers[glcave::gl::kCommandCount + 1] = {')
+    L.append('    nullptr,')
+    for n in ids:
+        L.append('    reinterpret_cast<void*>(&%s),' % n)
+    L += ['};', '}  // namespace glcave::nd', '']
+    open(out + '/shim_wrappers.cpp', 'w').write('\n'.join(L))
+
+
+def emit_decoder(out, ids, cmds):
+    L = [HDR, '#include "gl_model.h"', '#include "slave/replayer.h"', '#include "netdriver/gl_sizes.h"', '',
+         'namespace glcave::replay {', '',
+         'bool Replayer::decodeGl(uint16_t id, ByteReader& r) {',
+         '  switch (id) {']
+    for n in ids:
+        c = cmds[n]
+        if c.klass != 'streamed':
+            continue
+        L.append('    case glcave::gl::k_%s: {' % n)
+        life = c.life
+        consumed = set()
+        for p in c.params:
+            rule = c.rules.get(p.name)
+            if rule and rule[0] == 'strings':
+                consumed.add(rule[1][1])
+        call = []
+        post = []
+        for p in c.params:
+            if p.name in consumed:
+                call.append('%s_lens.data()' % [q for q in c.params if c.rules.get(q.name, ('', ['', '']))[0] == 'strings'][0].name)
+                continue
+            if not p.pointer:
+                _, size, w = TYPES[p.base]
+                L.append('      auto %s = static_cast<%s>(r.%s());' % (p.name, p.base, w))
+                kind = c.names.get(p.name)
+                if kind and not (life and life[0] in ('deleteone', 'deleterange') and life[2][0] == p.name):
+                    L.append('      %s = names().map(NameKind::k_%s, %s);' % (p.name, kind, p.name))
+                call.append(p.name)
+                continue
+            if life and life[0] in ('gen', 'delete') and life[2][1] == p.name:
+                cnt = life[2][0]
+                L.append('      Ptr %s_p = readPtr(r, "%s");' % (p.name, p.name))
+                L.append('      if (!r.ok() || %s < 0 || !%s_p.bytes || %s_p.size != static_cast<size_t>(%s) * 4) return bad(r, "%s");' % (cnt, p.name, p.name, cnt, p.name))
+                L.append('      auto %s = u32Array(%s_p, static_cast<size_t>(%s));' % (p.name, p.name, cnt))
+                if life[0] == 'gen':
+                    L.append('      auto* %s_out = scratchU32(static_cast<size_t>(%s));' % (p.name, cnt))
+                    call.append('%s_out' % p.name)
+                    post.append('      for (GLsizei i = 0; i < %s; ++i) names().set(NameKind::k_%s, %s[i], %s_out[i]);' % (cnt, life[1], p.name, p.name))
+                else:
+                    L.append('      auto* %s_out = scratchU32(static_cast<size_t>(%s));' % (p.name, cnt))
+                    L.append('      for (GLsizei i = 0; i < %s; ++i) %s_out[i] = names().map(NameKind::k_%s, %s[i]);' % (cnt, p.name, life[1], p.name))
+                    call.append('%s_out' % p.name)
+                    post.append('      for (GLsizei i = 0; i < %s; ++i) names().erase(NameKind::k_%s, %s[i]);' % (cnt, life[1], p.name))
+                continue
+            rule, ra = c.rules[p.name]
+            cast = '%s' % p.ctext
+            if rule == 'strings':
+                L.append('      std::vector<const GLchar*> %s_ptrs;' % p.name)
+                L.append('      std::vector<GLint> %s_lens;' % p.name)
+                L.append('      if (!r.ok() || !readStrings(r, %s, %s_ptrs, %s_lens)) return bad(r, "%s");' % (ra[0], p.name, p.name, p.name))
+                call.append('%s_ptrs.data()' % p.name)
+                continue
+            L.append('      Ptr %s_p = readPtr(r, "%s");' % (p.name, p.name))
+            L.append('      if (!r.ok()) return bad(r, "%s");' % p.name)
+            es = elem_size(p)
+            if rule in ('vec', 'count'):
+                L.append('      if (%s_p.bytes && %s_p.size != glcave::gl::nonNegative(%s) * %s) return badSize(r, "%s", %s_p.size);' % (p.name, p.name, ' '.join(ra), es, p.name, p.name))
+            elif rule == 'bytes':
+                L.append('      if (%s_p.bytes && %s_p.size != glcave::gl::nonNegative(%s)) return badSize(r, "%s", %s_p.size);' % (p.name, p.name, ' '.join(ra), p.name, p.name))
+            elif rule == 'indices':
+                L.append('      if (%s_p.bytes && %s_p.size != glcave::gl::nonNegative(%s) * glcave::gl::typeBytes(%s)) return badSize(r, "%s", %s_p.size);' % (p.name, p.name, ra[0], ra[1], p.name, p.name))
+            elif rule == 'string':
+                L.append('      if (!%s_p.bytes || %s_p.size == 0 || static_cast<const char*>(%s_p.data)[%s_p.size - 1] != 0) return bad(r, "%s (not a NUL-terminated string)");' % (p.name, p.name, p.name, p.name, p.name))
+            elif rule == 'pixels':
+                L.append('      if (%s_p.bytes && %s_p.size < pixelBytes(%s)) return badSize(r, "%s", %s_p.size);' % (p.name, p.name, ', '.join(ra) + (', false' if ra[4] == '1' else ', true'), p.name, p.name))
+            elif rule == 'attrib':
+                L.append('      if (%s_p.bytes) return bad(r, "%s (client memory is not carried yet)");' % (p.name, p.name))
+            call.append('static_cast<%s>(%s_p.data)' % (cast, p.name))
+        if life and life[0] in ('create', 'createrange'):
+            L.append('      auto master_name = r.u32();')
+        L.append('      if (!r.ok()) return bad(r, "parameters");')
+        L.append('      if (r.remaining() != 0) return bad(r, "bytes left over");')
+        L.append('      auto fn = reinterpret_cast<%s>(proc(id));' % pfn(c))
+        L.append('      if (!fn) return missing(id);')
+        if life and life[0] == 'create':
+            L.append('      names().set(NameKind::k_%s, master_name, fn(%s));' % (life[1], ', '.join(call)))
+        elif life and life[0] == 'createrange':
+            rg = life[2][0]
+            L.append('      GLuint base = fn(%s);' % ', '.join(call))
+            L.append('      for (GLsizei i = 0; i < %s; ++i) names().set(NameKind::k_%s, master_name + static_cast<GLuint>(i), base + static_cast<GLuint>(i));' % (rg, life[1]))
+        elif life and life[0] in ('deleteone', 'deleterange'):
+            first = life[2][0]
+            L.append('      GLuint master_first = %s;' % first)
+            L.append('      %s = names().map(NameKind::k_%s, %s);' % (first, life[1], first))
+            L.append('      fn(%s);' % ', '.join(call))
+            if life[0] == 'deleteone':
+                L.append('      names().erase(NameKind::k_%s, master_first);' % life[1])
+            else:
+                L.append('      for (GLsizei i = 0; i < %s; ++i) names().erase(NameKind::k_%s, master_first + static_cast<GLuint>(i));' % (life[2][1], life[1]))
+        else:
+            L.append('      fn(%s);' % ', '.join(call))
+        L += post
+        L.append('      return true;')
+        L.append('    }')
+    L += ['    default:', '      return unknown(id);', '  }', '}', '', '}  // namespace glcave::replay', '']
+    open(out + '/replay_decode.cpp', 'w').write('\n'.join(L))
+
+
+def emit_coverage(path, ids, cmds):
+    by = {'streamed': [], 'local': [], 'unsupported': []}
+    for n in ids:
+        by[cmds[n].klass].append(n)
+    L = ['# GL coverage of the glcave stream', '',
+         'Generated by `netdriver/gen/glgen.py` from Debian\'s Khronos `gl.xml` and',
+         '`netdriver/gen/semantics.txt` at every build; do not edit. Commands: every command that a',
+         'GL 1.0–4.6 (core and compatibility) or GLES 2.0–3.2 feature of `gl.xml` requires.', '',
+         '- **streamed**: recorded by the shim and replayed by the slave',
+         '- **local**: runs on the master only (queries, readbacks, master-only state)',
+         '- **unsupported**: runs on the master, not streamed; the shim logs it once by name', '',
+         '| class | commands |', '|---|---|']
+    for k in ('streamed', 'local', 'unsupported'):
+        L.append('| %s | %d |' % (k, len(by[k])))
+    L.append('| total | %d |' % len(ids))
+    for k in ('streamed', 'local', 'unsupported'):
+        L += ['', '## %s (%d)' % (k, len(by[k])), '']
+        if k == 'unsupported':
+            L += ['| command | why | in |', '|---|---|---|']
+            for n in by[k]:
+                v = cmds[n].versions
+                L.append('| `%s` | %s | %s |' % (n, cmds[n].reason, v[0] if v else ''))
+        else:
+            L.append(', '.join('`%s`' % n for n in by[k]))
+    L.append('')
+    open(path, 'w').write('\n'.join(L))
+    return {k: len(v) for k, v in by.items()}
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument('--registry', required=True)
+    ap.add_argument('--semantics', required=True)
+    ap.add_argument('--out', required=True)
+    ap.add_argument('--coverage')
+    a = ap.parse_args()
+    try:
+        allc, cmds = load(a.registry)
+        local, unsup, errors = parse_semantics(a.semantics, allc, cmds)
+        if errors:
+            for e in errors:
+                print('glgen: ' + e, file=sys.stderr)
+            return 1
+        classify(cmds, local, unsup)
+        ids = sorted(cmds)
+        emit_model(a.out, ids, cmds, model_hash(ids))
+        emit_shim(a.out, ids, cmds)
+        emit_decoder(a.out, ids, cmds)
+        if a.coverage:
+            counts = emit_coverage(a.coverage, ids, cmds)
+            print('glgen: %d commands: %d streamed, %d local, %d unsupported' % (
+                len(ids), counts['streamed'], counts['local'], counts['unsupported']))
+    except Fail as e:
+        print(str(e), file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

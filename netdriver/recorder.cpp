@@ -1,0 +1,566 @@
+// The shim's recorder (recorder.h): real-function resolution, the recursion guard, the
+// command encoder and frame cutting into NOGLP messages for a .glcs file or FDP.
+#include "netdriver/recorder.h"
+
+#include <dlfcn.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+
+#include "gl_model.h"
+#include "netdriver/gl_sizes.h"
+#include "netdriver/glcs_file.h"
+#include "protocol/bytes.h"
+#include "protocol/fdp_endpoint.h"
+#include "protocol/net_config.h"
+#include "protocol/noglp.h"
+
+namespace glcave::nd {
+namespace {
+
+thread_local int t_depth = 0;
+
+std::atomic<void*> g_real[gl::kCommandCount + 1];
+std::atomic<uint32_t> g_unsupported[gl::kCommandCount + 1];
+std::atomic<bool> g_missing_logged[gl::kCommandCount + 1];
+
+const char* envOr(const char* name, const char* fallback) {
+  const char* v = std::getenv(name);
+  return v && *v ? v : fallback;
+}
+
+void* libGL() {
+  static void* handle = [] {
+    // The real libraries, opened privately so their symbols never shadow the shim's.
+    void* h = dlopen("libGL.so.1", RTLD_LAZY | RTLD_LOCAL);
+    if (!h) h = dlopen("libOpenGL.so.0", RTLD_LAZY | RTLD_LOCAL);
+    return h;
+  }();
+  return handle;
+}
+
+using GetProc = void* (*)(const unsigned char*);
+GetProc realGetProc() {
+  static GetProc p = [] {
+    void* h = libGL();
+    void* f = h ? realDlsym(h, "glXGetProcAddressARB") : nullptr;
+    if (!f) {
+      void* x = dlopen("libGLX.so.0", RTLD_LAZY | RTLD_LOCAL);
+      if (x) f = realDlsym(x, "glXGetProcAddressARB");
+    }
+    return reinterpret_cast<GetProc>(f);
+  }();
+  return p;
+}
+
+std::string programName() {
+  char buf[64] = {0};
+  if (std::FILE* f = std::fopen("/proc/self/comm", "r")) {
+    if (!std::fgets(buf, sizeof buf, f)) buf[0] = 0;
+    std::fclose(f);
+  }
+  std::string s(buf);
+  while (!s.empty() && (s.back() == '\n' || s.back() == '\r')) s.pop_back();
+  return s.empty() ? "master" : s;
+}
+
+int64_t nowMicros() {
+  return std::chrono::duration_cast<std::chrono::microseconds>(
+             std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------- Recorder
+
+class Recorder {
+ public:
+  static Recorder& get() {
+    static Recorder* r = new Recorder();  // never destroyed: shutdown() runs at exit
+    return *r;
+  }
+
+  bool recording() const { return recording_; }
+  std::mutex& mutex() { return mu_; }
+  Encoder& encoder() { return enc_; }
+
+  // Called with mu_ held: starts a record.
+  void startRecord(uint16_t id) {
+    ensureFrameStarted();
+    enc_.start_ = buf_.size();
+    enc_.id_ = id;
+    ByteWriter w(buf_);
+    w.u16(id);
+    w.u16(0);
+    w.u32(0);
+    failed_ = false;
+  }
+  // Called with mu_ held: finishes the record started last.
+  void finishRecord(bool ok) {
+    size_t body = buf_.size() - enc_.start_ - 8;
+    if (!ok || failed_ || body > 0xFFFFFFFFu) {
+      buf_.resize(enc_.start_);
+      return;
+    }
+    ByteWriter(buf_).patchU32(enc_.start_ + 4, static_cast<uint32_t>(body));
+    ++frame_commands_;
+    ++total_commands_;
+    if (buf_.size() >= writer_->batchThreshold()) flushPending();
+  }
+  void fail() { failed_ = true; }
+
+  void special(uint16_t id, std::initializer_list<uint32_t> fields) {
+    if (!recording_) return;
+    std::lock_guard<std::mutex> lock(mu_);
+    specialLocked(id, fields);
+  }
+
+  uint32_t contextId(const void* ctx, bool create) {
+    std::lock_guard<std::mutex> lock(ctx_mu_);
+    auto it = contexts_.find(ctx);
+    if (it != contexts_.end()) return it->second;
+    if (!create) return 0;
+    uint32_t id = next_ctx_++;
+    contexts_[ctx] = id;
+    return id;
+  }
+  void forgetContext(const void* ctx) {
+    std::lock_guard<std::mutex> lock(ctx_mu_);
+    contexts_.erase(ctx);
+  }
+
+  void setDrawableSize(uint32_t w, uint32_t h) {
+    width_.store(w);
+    height_.store(h);
+  }
+
+  bool endFrame() {
+    uint64_t done;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      ++frames_;
+      done = frames_;
+      if (recording_) {
+        ensureFrameStarted();
+        flushPending();
+        writer_->endFrame();
+        frame_started_ = false;
+      }
+    }
+    return max_frames_ > 0 && done >= max_frames_;
+  }
+
+  uint64_t frames() {
+    std::lock_guard<std::mutex> lock(mu_);
+    return frames_;
+  }
+  const std::string& dumpDir() const { return dump_dir_; }
+
+  void shutdown() {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (shut_) return;
+    shut_ = true;
+    if (recording_) {
+      if (frame_started_ || !buf_.empty()) {
+        ensureFrameStarted();
+        flushPending();
+        writer_->endFrame();
+        frame_started_ = false;
+      }
+      writer_->writeBye("end of program");
+      std::string err;
+      if (file_.isOpen() && !file_.close(&err)) std::fprintf(stderr, "glcave: %s\n", err.c_str());
+      if (sender_) sender_->flush(2000);
+    }
+    summary();
+    if (sender_) sender_.reset();
+  }
+
+ private:
+  Recorder() : enc_(buf_) {
+    max_frames_ = std::strtoull(envOr("GLCAVE_MAX_FRAMES", "0"), nullptr, 10);
+    dump_dir_ = envOr("GLCAVE_DUMP_MASTER", "");
+    std::string err;
+    auto codec = noglp::parseCodecSpec(envOr("GLCAVE_CODEC", "lz4"), &err);
+    if (!codec) {
+      std::fprintf(stderr, "glcave: GLCAVE_CODEC: %s; using lz4\n", err.c_str());
+      codec = noglp::CodecSpec{noglp::Codec::kLz4, 0};
+    }
+    const char* record = std::getenv("GLCAVE_RECORD");
+    const char* stream = std::getenv("GLCAVE_STREAM");
+    noglp::FrameWriter::Sink sink;
+    if (record && *record) {
+      glcs::Header h;
+      h.model_hash = gl::kModelHash;
+      h.command_count = gl::kCommandCount;
+      if (file_.open(record, h, &err)) {
+        sink = [this](std::vector<uint8_t>&& m) {
+          std::string e;
+          if (!file_.write(m, &e) && !write_failed_) {
+            write_failed_ = true;
+            std::fprintf(stderr, "glcave: %s\n", e.c_str());
+          }
+        };
+      } else {
+        std::fprintf(stderr, "glcave: %s; not recording\n", err.c_str());
+      }
+    } else if (stream && std::strcmp(stream, "0") != 0) {
+      openSender(sink);
+    }
+    recording_ = static_cast<bool>(sink);
+    writer_ = std::make_unique<noglp::FrameWriter>(
+        *codec, sink ? sink : [](std::vector<uint8_t>&&) {});
+    if (recording_) writer_->writeHello(programName());
+    std::atexit([] { Recorder::get().shutdown(); });
+  }
+
+  void openSender(noglp::FrameWriter::Sink& sink) {
+    NetConfig net;
+    net.group = envOr("GLCAVE_GROUP", net.group.c_str());
+    net.port = static_cast<uint16_t>(std::strtoul(envOr("GLCAVE_PORT", "42999"), nullptr, 10));
+    net.interface_addr = envOr("GLCAVE_INTERFACE", net.interface_addr.c_str());
+    std::string err = validateNetConfig(net);
+    if (!err.empty()) {
+      std::fprintf(stderr, "glcave: %s; not streaming\n", err.c_str());
+      return;
+    }
+    sender_ = fdp::FdpSender::open(net, fdp::SenderConfig{}, &err);
+    if (!sender_) {
+      std::fprintf(stderr, "glcave: %s; not streaming\n", err.c_str());
+      return;
+    }
+    int wait_ms = std::atoi(envOr("GLCAVE_WAIT_MS", "5000"));
+    std::string expect = envOr("GLCAVE_EXPECT", "0");
+    bool numeric = expect.find_first_not_of("0123456789") == std::string::npos;
+    if (numeric) {
+      size_t want = std::strtoul(expect.c_str(), nullptr, 10);
+      auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(wait_ms);
+      while (sender_->members().size() < want && std::chrono::steady_clock::now() < until)
+        std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      if (sender_->members().size() < want)
+        std::fprintf(stderr, "glcave: %zu of %zu slaves joined within %d ms; streaming anyway\n",
+                     sender_->members().size(), want, wait_ms);
+    } else {
+      std::vector<std::string> names;
+      size_t pos = 0;
+      while (pos <= expect.size()) {
+        size_t c = expect.find(',', pos);
+        if (c == std::string::npos) c = expect.size();
+        if (c > pos) names.push_back(expect.substr(pos, c - pos));
+        pos = c + 1;
+      }
+      if (!sender_->waitForMembers(names, wait_ms))
+        std::fprintf(stderr, "glcave: not every slave of GLCAVE_EXPECT joined within %d ms\n",
+                     wait_ms);
+    }
+    sink = [this](std::vector<uint8_t>&& m) {
+      std::string e;
+      if (!sender_->send(m, 10000, &e) && !write_failed_) {
+        write_failed_ = true;
+        std::fprintf(stderr, "glcave: %s\n", e.c_str());
+      }
+    };
+  }
+
+  void specialLocked(uint16_t id, std::initializer_list<uint32_t> fields) {
+    startRecord(id);
+    ByteWriter w(buf_);
+    for (uint32_t f : fields) w.u32(f);
+    finishRecord(true);
+  }
+
+  void ensureFrameStarted() {
+    if (frame_started_) return;
+    frame_started_ = true;
+    noglp::FrameBegin b;
+    b.frame = ++frame_number_;
+    b.master_time_us = nowMicros();
+    writer_->beginFrame(b);
+    frame_commands_ = 0;
+    // Every frame starts with the drawable size, so each frame is self-contained.
+    size_t start = buf_.size();
+    ByteWriter w(buf_);
+    w.u16(kRecDrawableSize);
+    w.u16(0);
+    w.u32(8);
+    w.u32(width_.load());
+    w.u32(height_.load());
+    (void)start;
+    ++frame_commands_;
+  }
+
+  void flushPending() {
+    if (buf_.empty()) return;
+    writer_->append(buf_, frame_commands_);
+    frame_commands_ = 0;
+    buf_.clear();
+  }
+
+  void summary() {
+    const auto& s = writer_->stats();
+    if (recording_)
+      std::fprintf(stderr,
+                   "glcave: %llu frames, %llu commands, %llu raw bytes, %llu compressed bytes "
+                   "(%.2fx)\n",
+                   static_cast<unsigned long long>(s.frames),
+                   static_cast<unsigned long long>(total_commands_),
+                   static_cast<unsigned long long>(s.raw_bytes),
+                   static_cast<unsigned long long>(s.payload_bytes),
+                   s.payload_bytes
+                       ? static_cast<double>(s.raw_bytes) / static_cast<double>(s.payload_bytes)
+                       : 0.0);
+    unsigned kinds = 0;
+    uint64_t calls = 0;
+    for (uint16_t i = 1; i <= gl::kCommandCount; ++i) {
+      uint32_t n = g_unsupported[i].load();
+      if (!n) continue;
+      ++kinds;
+      calls += n;
+    }
+    if (kinds) {
+      std::fprintf(stderr, "glcave: %u commands were not streamed (%llu calls):", kinds,
+                   static_cast<unsigned long long>(calls));
+      for (uint16_t i = 1; i <= gl::kCommandCount; ++i)
+        if (uint32_t n = g_unsupported[i].load())
+          std::fprintf(stderr, " %s x%u", gl::kCommands[i].name, n);
+      std::fprintf(stderr, "\n");
+    }
+  }
+
+  std::mutex mu_;
+  std::vector<uint8_t> buf_;
+  Encoder enc_;
+  bool failed_ = false;
+  bool recording_ = false;
+  bool frame_started_ = false;
+  bool shut_ = false;
+  bool write_failed_ = false;
+  uint64_t frame_number_ = 0;
+  uint64_t frames_ = 0;
+  uint64_t max_frames_ = 0;
+  uint32_t frame_commands_ = 0;
+  uint64_t total_commands_ = 0;
+  std::string dump_dir_;
+  std::unique_ptr<noglp::FrameWriter> writer_;
+  glcs::Writer file_;
+  std::unique_ptr<fdp::FdpSender> sender_;
+  std::atomic<uint32_t> width_{0}, height_{0};
+  std::mutex ctx_mu_;
+  std::map<const void*, uint32_t> contexts_;
+  uint32_t next_ctx_ = 1;
+};
+
+// ---------------------------------------------------------------- free functions
+
+void* realProc(uint16_t id) {
+  void* p = g_real[id].load(std::memory_order_acquire);
+  if (p) return p;
+  const char* name = gl::kCommands[id].name;
+  void* h = libGL();
+  if (h) p = realDlsym(h, name);
+  if (!p) {
+    if (GetProc gp = realGetProc()) p = gp(reinterpret_cast<const unsigned char*>(name));
+  }
+  if (p == wrapperFor(name)) p = nullptr;  // never call ourselves as the "real" function
+  if (p) g_real[id].store(p, std::memory_order_release);
+  return p;
+}
+
+void* realGlxProc(const char* name) {
+  void* p = nullptr;
+  if (void* h = libGL()) p = realDlsym(h, name);
+  if (!p) {
+    if (GetProc gp = realGetProc()) p = gp(reinterpret_cast<const unsigned char*>(name));
+  }
+  if (p && p == wrapperFor(name)) p = nullptr;
+  return p;
+}
+
+void missingProc(uint16_t id) {
+  if (!g_missing_logged[id].exchange(true))
+    std::fprintf(stderr, "glcave: %s: the real GL has no such function; call ignored\n",
+                 gl::kCommands[id].name);
+}
+
+void unsupportedCall(uint16_t id) {
+  if (g_unsupported[id].fetch_add(1) == 0)
+    std::fprintf(stderr, "glcave: %s is not streamed (%s); the master still runs it\n",
+                 gl::kCommands[id].name, gl::kCommands[id].reason);
+}
+
+Guard::Guard() : outer_(t_depth == 0) {
+  ++t_depth;
+}
+Guard::~Guard() {
+  --t_depth;
+}
+
+Encoder* beginCommand(uint16_t id) {
+  Recorder& r = Recorder::get();
+  if (!r.recording()) return nullptr;
+  try {
+    r.mutex().lock();
+    r.startRecord(id);
+  } catch (...) {
+    return nullptr;
+  }
+  return &r.encoder();
+}
+
+void Encoder::u8(uint8_t v) {
+  ByteWriter(buf_).u8(v);
+}
+void Encoder::u16(uint16_t v) {
+  ByteWriter(buf_).u16(v);
+}
+void Encoder::u32(uint32_t v) {
+  ByteWriter(buf_).u32(v);
+}
+void Encoder::u64(uint64_t v) {
+  ByteWriter(buf_).u64(v);
+}
+void Encoder::f32(float v) {
+  ByteWriter(buf_).f32(v);
+}
+void Encoder::f64(double v) {
+  ByteWriter(buf_).f64(v);
+}
+
+void Encoder::data(const void* p, size_t n) {
+  ByteWriter w(buf_);
+  if (!p) return w.u32(kPtrNull);
+  if (n > kPtrMaxBytes) {
+    Recorder::get().fail();
+    return;
+  }
+  w.u32(static_cast<uint32_t>(n));
+  w.bytes(std::span<const uint8_t>(static_cast<const uint8_t*>(p), n));
+}
+
+namespace {
+int realInteger(uint32_t pname) {
+  using GetI = void (*)(unsigned, int*);
+  int v = 0;
+  if (auto f = reinterpret_cast<GetI>(realProc(gl::k_glGetIntegerv))) f(pname, &v);
+  return v;
+}
+void offset(std::vector<uint8_t>& buf, const void* p) {
+  ByteWriter w(buf);
+  w.u32(kPtrOffset);
+  w.u64(reinterpret_cast<uintptr_t>(p));
+}
+}  // namespace
+
+void Encoder::unpack(const void* p, size_t n) {
+  if (realInteger(gl::kPixelUnpackBufferBinding) != 0) return offset(buf_, p);
+  data(p, n);
+}
+
+void Encoder::pixels(const void* p, uint32_t format, uint32_t type, int64_t w, int64_t h, int64_t d,
+                     bool three_d) {
+  if (realInteger(gl::kPixelUnpackBufferBinding) != 0) return offset(buf_, p);
+  if (!p) return data(nullptr, 0);
+  gl::UnpackState s;
+  s.alignment = realInteger(gl::kUnpackAlignment);
+  s.row_length = realInteger(gl::kUnpackRowLength);
+  s.skip_pixels = realInteger(gl::kUnpackSkipPixels);
+  s.skip_rows = realInteger(gl::kUnpackSkipRows);
+  if (three_d) {
+    s.image_height = realInteger(gl::kUnpackImageHeight);
+    s.skip_images = realInteger(gl::kUnpackSkipImages);
+  }
+  data(p, gl::unpackedBytes(s, format, type, w, h, d, three_d));
+}
+
+void Encoder::string(const char* s) {
+  if (!s) return data(nullptr, 0);
+  data(s, std::strlen(s) + 1);
+}
+
+void Encoder::strings(int count, const char* const* s, const int* lengths) {
+  ByteWriter w(buf_);
+  for (int i = 0; i < count; ++i) {
+    const char* str = s ? s[i] : nullptr;
+    if (!str) {
+      w.u32(0);
+      continue;
+    }
+    size_t n = (lengths && lengths[i] >= 0) ? static_cast<size_t>(lengths[i]) : std::strlen(str);
+    data(str, n);
+  }
+}
+
+bool Encoder::attrib(const void* p, uint32_t binding) {
+  if (realInteger(binding) == 0 && p != nullptr) {
+    static std::atomic<bool> logged{false};
+    if (!logged.exchange(true))
+      std::fprintf(stderr,
+                   "glcave: %s with a client-memory array is not streamed yet (client arrays "
+                   "are a later slice)\n",
+                   gl::kCommands[id_].name);
+    return false;
+  }
+  offset(buf_, p);
+  return true;
+}
+
+void Encoder::indices(const void* p, int count, uint32_t type) {
+  if (realInteger(gl::kElementArrayBufferBinding) != 0) return offset(buf_, p);
+  data(p, gl::nonNegative(count) * gl::typeBytes(type));
+}
+
+void Encoder::end(bool ok) {
+  Recorder& r = Recorder::get();
+  try {
+    r.finishRecord(ok);
+  } catch (...) {
+  }
+  r.mutex().unlock();
+}
+
+uint32_t recordContextCreate(const void* context, const void* share) {
+  Recorder& r = Recorder::get();
+  uint32_t id = r.contextId(context, true);
+  uint32_t share_id = share ? r.contextId(share, false) : 0;
+  r.special(kRecContextCreate, {id, share_id});
+  return id;
+}
+
+void recordMakeCurrent(const void* context) {
+  Recorder& r = Recorder::get();
+  r.special(kRecMakeCurrent, {context ? r.contextId(context, true) : 0});
+}
+
+void recordContextDestroy(const void* context) {
+  Recorder& r = Recorder::get();
+  uint32_t id = r.contextId(context, false);
+  if (id) r.special(kRecContextDestroy, {id});
+  r.forgetContext(context);
+}
+
+void noteDrawableSize(uint32_t width, uint32_t height) {
+  Recorder::get().setDrawableSize(width, height);
+}
+bool endFrame() {
+  return Recorder::get().endFrame();
+}
+const std::string& dumpMasterDir() {
+  return Recorder::get().dumpDir();
+}
+uint64_t framesDone() {
+  return Recorder::get().frames();
+}
+void shutdown() {
+  Recorder::get().shutdown();
+}
+
+}  // namespace glcave::nd

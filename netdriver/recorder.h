@@ -1,0 +1,106 @@
+// The shim's recorder: the runtime that the generated GL wrappers (shim_wrappers.cpp) call.
+// It resolves the real GL functions, keeps the thread-local recursion guard, encodes each
+// streamed call into the current frame (record format: docs/gl-stream.md), and cuts frames
+// at SwapBuffers into NOGLP messages for a .glcs file or the FDP sender. Nothing here throws
+// into the application.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace glcave::nd {
+
+// Special records (ids above every GL command id): docs/gl-stream.md.
+inline constexpr uint16_t kRecContextCreate = 0xFF01;   // u32 ctx, u32 share ctx (0: none)
+inline constexpr uint16_t kRecMakeCurrent = 0xFF02;     // u32 ctx (0: none)
+inline constexpr uint16_t kRecContextDestroy = 0xFF03;  // u32 ctx
+inline constexpr uint16_t kRecDrawableSize = 0xFF04;    // u32 width, u32 height
+inline constexpr uint32_t kPtrNull = 0xFFFFFFFFu;       // pointer tag: null
+inline constexpr uint32_t kPtrOffset = 0xFFFFFFFEu;     // pointer tag: u64 buffer offset follows
+inline constexpr uint32_t kPtrMaxBytes = 0xFFFFFFF0u;   // larger byte counts are not encodable
+
+// The real function of GL command `id` (libGL.so.1, then its glXGetProcAddressARB), cached.
+void* realProc(uint16_t id);
+// A real function that does not exist: logged once; the wrapper returns without calling.
+void missingProc(uint16_t id);
+// A call the shim cannot stream: logged once by name, counted for the summary.
+void unsupportedCall(uint16_t id);
+// The real dlsym (never the shim's own).
+void* realDlsym(void* handle, const char* name);
+// The shim's wrapper of GL/GLX command `name`, or nullptr.
+void* wrapperFor(const char* name);
+// The hand-written GLX wrapper of `name` (glx_shim.cpp), or nullptr.
+void* glxWrapperFor(const char* name);
+// A real GLX/GL function by name from the real libraries (not the shim), or nullptr.
+void* realGlxProc(const char* name);
+
+// Thread-local recursion guard: only the outermost GL call of a thread is recorded, so GL
+// calls made inside the real library or by the shim itself are not.
+class Guard {
+ public:
+  Guard();
+  ~Guard();
+  Guard(const Guard&) = delete;
+  Guard& operator=(const Guard&) = delete;
+  bool outer() const { return outer_; }
+
+ private:
+  bool outer_;
+};
+
+// Encodes one command record. Obtained from beginCommand (which takes the recorder's lock)
+// and finished with end(), which releases it.
+class Encoder {
+ public:
+  void u8(uint8_t v);
+  void u16(uint16_t v);
+  void u32(uint32_t v);
+  void u64(uint64_t v);
+  void f32(float v);
+  void f64(double v);
+  // n bytes at p (null p: the null tag).
+  void data(const void* p, size_t n);
+  // n bytes at p, or p as an offset when a pixel-unpack buffer is bound.
+  void unpack(const void* p, size_t n);
+  // A pixel rectangle under the current unpack state (queried from the real GL), or an
+  // offset when a pixel-unpack buffer is bound.
+  void pixels(const void* p, uint32_t format, uint32_t type, int64_t w, int64_t h, int64_t d,
+              bool three_d);
+  void string(const char* s);
+  void strings(int count, const char* const* s, const int* lengths);
+  // A vertex attribute pointer: an offset when a buffer is bound at `binding`; false (the
+  // call is not streamed) for client memory, which this slice does not capture.
+  bool attrib(const void* p, uint32_t binding);
+  // Element indices: an offset into the bound element buffer, else count * type bytes.
+  void indices(const void* p, int count, uint32_t type);
+  // Finishes the record; ok == false drops it.
+  void end(bool ok);
+
+ private:
+  friend class Recorder;
+  explicit Encoder(std::vector<uint8_t>& buf) : buf_(buf) {}
+  std::vector<uint8_t>& buf_;
+  size_t start_ = 0;
+  uint16_t id_ = 0;
+};
+
+// The encoder for GL command `id`, or nullptr when nothing is recorded.
+Encoder* beginCommand(uint16_t id);
+
+// GLX/EGL side (glx_shim.cpp): context lifecycle and frame ends.
+uint32_t recordContextCreate(const void* context, const void* share);
+void recordMakeCurrent(const void* context);
+void recordContextDestroy(const void* context);
+void noteDrawableSize(uint32_t width, uint32_t height);
+// Closes the current frame (before the real swap). Returns true when GLCAVE_MAX_FRAMES is
+// reached and the program should end.
+bool endFrame();
+// Where master frames go (GLCAVE_DUMP_MASTER), empty when not dumping.
+const std::string& dumpMasterDir();
+uint64_t framesDone();
+// Flushes and closes the output, prints the summary (idempotent; also run at exit).
+void shutdown();
+
+}  // namespace glcave::nd
