@@ -199,7 +199,10 @@ def classify(cmds, local, unsup):
             c.klass, c.reason = 'unsupported', 'returns %s' % c.ret
         else:
             c.klass = 'streamed'
+            consumed = set(r[1][1] for r in c.rules.values() if r[0] == 'strings')
             for p in c.params:
+                if p.name in consumed:
+                    continue
                 if p.base in ('GLsync', 'GLDEBUGPROC'):
                     c.klass, c.reason = 'unsupported', 'parameter %s of type %s' % (p.name, p.base)
                     break
@@ -374,8 +377,8 @@ def emit_shim(out, ids, cmds):
 def emit_decoder(out, ids, cmds):
     L = [HDR, '#include "gl_model.h"', '#include "slave/replayer.h"', '#include "netdriver/gl_sizes.h"', '',
          'namespace glcave::replay {', '',
-         'bool Replayer::decodeGl(uint16_t id, ByteReader& r) {',
-         '  switch (id) {']
+         'bool Replayer::decodeGl(uint16_t cmd_id_, ByteReader& rd_) {',
+         '  switch (cmd_id_) {']
     for n in ids:
         c = cmds[n]
         if c.klass != 'streamed':
@@ -395,7 +398,7 @@ def emit_decoder(out, ids, cmds):
                 continue
             if not p.pointer:
                 _, size, w = TYPES[p.base]
-                L.append('      auto %s = static_cast<%s>(r.%s());' % (p.name, p.base, w))
+                L.append('      auto %s = static_cast<%s>(rd_.%s());' % (p.name, p.base, w))
                 kind = c.names.get(p.name)
                 if kind and not (life and life[0] in ('deleteone', 'deleterange') and life[2][0] == p.name):
                     L.append('      %s = names().map(NameKind::k_%s, %s);' % (p.name, kind, p.name))
@@ -403,70 +406,70 @@ def emit_decoder(out, ids, cmds):
                 continue
             if life and life[0] in ('gen', 'delete') and life[2][1] == p.name:
                 cnt = life[2][0]
-                L.append('      Ptr %s_p = readPtr(r, "%s");' % (p.name, p.name))
-                L.append('      if (!r.ok() || %s < 0 || !%s_p.bytes || %s_p.size != static_cast<size_t>(%s) * 4) return bad(r, "%s");' % (cnt, p.name, p.name, cnt, p.name))
+                L.append('      Ptr %s_p = readPtr(rd_, "%s");' % (p.name, p.name))
+                L.append('      if (!rd_.ok() || %s < 0 || !%s_p.bytes || %s_p.size != static_cast<size_t>(%s) * 4) return bad(rd_, "%s");' % (cnt, p.name, p.name, cnt, p.name))
                 L.append('      auto %s = u32Array(%s_p, static_cast<size_t>(%s));' % (p.name, p.name, cnt))
                 if life[0] == 'gen':
                     L.append('      auto* %s_out = scratchU32(static_cast<size_t>(%s));' % (p.name, cnt))
                     call.append('%s_out' % p.name)
-                    post.append('      for (GLsizei i = 0; i < %s; ++i) names().set(NameKind::k_%s, %s[i], %s_out[i]);' % (cnt, life[1], p.name, p.name))
+                    post.append('      for (GLsizei i_ = 0; i_ < %s; ++i_) names().set(NameKind::k_%s, %s[i_], %s_out[i_]);' % (cnt, life[1], p.name, p.name))
                 else:
                     L.append('      auto* %s_out = scratchU32(static_cast<size_t>(%s));' % (p.name, cnt))
-                    L.append('      for (GLsizei i = 0; i < %s; ++i) %s_out[i] = names().map(NameKind::k_%s, %s[i]);' % (cnt, p.name, life[1], p.name))
+                    L.append('      for (GLsizei i_ = 0; i_ < %s; ++i_) %s_out[i_] = names().map(NameKind::k_%s, %s[i_]);' % (cnt, p.name, life[1], p.name))
                     call.append('%s_out' % p.name)
-                    post.append('      for (GLsizei i = 0; i < %s; ++i) names().erase(NameKind::k_%s, %s[i]);' % (cnt, life[1], p.name))
+                    post.append('      for (GLsizei i_ = 0; i_ < %s; ++i_) names().erase(NameKind::k_%s, %s[i_]);' % (cnt, life[1], p.name))
                 continue
             rule, ra = c.rules[p.name]
             cast = '%s' % p.ctext
             if rule == 'strings':
                 L.append('      std::vector<const GLchar*> %s_ptrs;' % p.name)
                 L.append('      std::vector<GLint> %s_lens;' % p.name)
-                L.append('      if (!r.ok() || !readStrings(r, %s, %s_ptrs, %s_lens)) return bad(r, "%s");' % (ra[0], p.name, p.name, p.name))
+                L.append('      if (!rd_.ok() || !readStrings(rd_, %s, %s_ptrs, %s_lens)) return bad(rd_, "%s");' % (ra[0], p.name, p.name, p.name))
                 call.append('%s_ptrs.data()' % p.name)
                 continue
-            L.append('      Ptr %s_p = readPtr(r, "%s");' % (p.name, p.name))
-            L.append('      if (!r.ok()) return bad(r, "%s");' % p.name)
+            L.append('      Ptr %s_p = readPtr(rd_, "%s");' % (p.name, p.name))
+            L.append('      if (!rd_.ok()) return bad(rd_, "%s");' % p.name)
             es = elem_size(p)
             if rule in ('vec', 'count'):
-                L.append('      if (%s_p.bytes && %s_p.size != glcave::gl::nonNegative(%s) * %s) return badSize(r, "%s", %s_p.size);' % (p.name, p.name, ' '.join(ra), es, p.name, p.name))
+                L.append('      if (%s_p.bytes && %s_p.size != glcave::gl::nonNegative(%s) * %s) return badSize(rd_, "%s", %s_p.size);' % (p.name, p.name, ' '.join(ra), es, p.name, p.name))
             elif rule == 'bytes':
-                L.append('      if (%s_p.bytes && %s_p.size != glcave::gl::nonNegative(%s)) return badSize(r, "%s", %s_p.size);' % (p.name, p.name, ' '.join(ra), p.name, p.name))
+                L.append('      if (%s_p.bytes && %s_p.size != glcave::gl::nonNegative(%s)) return badSize(rd_, "%s", %s_p.size);' % (p.name, p.name, ' '.join(ra), p.name, p.name))
             elif rule == 'indices':
-                L.append('      if (%s_p.bytes && %s_p.size != glcave::gl::nonNegative(%s) * glcave::gl::typeBytes(%s)) return badSize(r, "%s", %s_p.size);' % (p.name, p.name, ra[0], ra[1], p.name, p.name))
+                L.append('      if (%s_p.bytes && %s_p.size != glcave::gl::nonNegative(%s) * glcave::gl::typeBytes(%s)) return badSize(rd_, "%s", %s_p.size);' % (p.name, p.name, ra[0], ra[1], p.name, p.name))
             elif rule == 'string':
-                L.append('      if (!%s_p.bytes || %s_p.size == 0 || static_cast<const char*>(%s_p.data)[%s_p.size - 1] != 0) return bad(r, "%s (not a NUL-terminated string)");' % (p.name, p.name, p.name, p.name, p.name))
+                L.append('      if (!%s_p.bytes || %s_p.size == 0 || static_cast<const char*>(%s_p.data)[%s_p.size - 1] != 0) return bad(rd_, "%s (not a NUL-terminated string)");' % (p.name, p.name, p.name, p.name, p.name))
             elif rule == 'pixels':
-                L.append('      if (%s_p.bytes && %s_p.size < pixelBytes(%s)) return badSize(r, "%s", %s_p.size);' % (p.name, p.name, ', '.join(ra) + (', false' if ra[4] == '1' else ', true'), p.name, p.name))
+                L.append('      if (%s_p.bytes && %s_p.size < pixelBytes(%s)) return badSize(rd_, "%s", %s_p.size);' % (p.name, p.name, ', '.join(ra) + (', false' if ra[4] == '1' else ', true'), p.name, p.name))
             elif rule == 'attrib':
-                L.append('      if (%s_p.bytes) return bad(r, "%s (client memory is not carried yet)");' % (p.name, p.name))
-            call.append('static_cast<%s>(%s_p.data)' % (cast, p.name))
+                L.append('      if (%s_p.bytes) return bad(rd_, "%s (client memory is not carried yet)");' % (p.name, p.name))
+            call.append('static_cast<%s>(const_cast<void*>(%s_p.data))' % (cast, p.name))
         if life and life[0] in ('create', 'createrange'):
-            L.append('      auto master_name = r.u32();')
-        L.append('      if (!r.ok()) return bad(r, "parameters");')
-        L.append('      if (r.remaining() != 0) return bad(r, "bytes left over");')
-        L.append('      auto fn = reinterpret_cast<%s>(proc(id));' % pfn(c))
-        L.append('      if (!fn) return missing(id);')
+            L.append('      auto master_name_ = rd_.u32();')
+        L.append('      if (!rd_.ok()) return bad(rd_, "parameters");')
+        L.append('      if (rd_.remaining() != 0) return bad(rd_, "bytes left over");')
+        L.append('      auto fn_ = reinterpret_cast<%s>(proc(cmd_id_));' % pfn(c))
+        L.append('      if (!fn_) return missing(cmd_id_);')
         if life and life[0] == 'create':
-            L.append('      names().set(NameKind::k_%s, master_name, fn(%s));' % (life[1], ', '.join(call)))
+            L.append('      names().set(NameKind::k_%s, master_name_, fn_(%s));' % (life[1], ', '.join(call)))
         elif life and life[0] == 'createrange':
             rg = life[2][0]
-            L.append('      GLuint base = fn(%s);' % ', '.join(call))
-            L.append('      for (GLsizei i = 0; i < %s; ++i) names().set(NameKind::k_%s, master_name + static_cast<GLuint>(i), base + static_cast<GLuint>(i));' % (rg, life[1]))
+            L.append('      GLuint base_ = fn_(%s);' % ', '.join(call))
+            L.append('      for (GLsizei i_ = 0; i_ < %s; ++i_) names().set(NameKind::k_%s, master_name_ + static_cast<GLuint>(i_), base_ + static_cast<GLuint>(i_));' % (rg, life[1]))
         elif life and life[0] in ('deleteone', 'deleterange'):
             first = life[2][0]
-            L.append('      GLuint master_first = %s;' % first)
+            L.append('      GLuint master_first_ = %s;' % first)
             L.append('      %s = names().map(NameKind::k_%s, %s);' % (first, life[1], first))
-            L.append('      fn(%s);' % ', '.join(call))
+            L.append('      fn_(%s);' % ', '.join(call))
             if life[0] == 'deleteone':
-                L.append('      names().erase(NameKind::k_%s, master_first);' % life[1])
+                L.append('      names().erase(NameKind::k_%s, master_first_);' % life[1])
             else:
-                L.append('      for (GLsizei i = 0; i < %s; ++i) names().erase(NameKind::k_%s, master_first + static_cast<GLuint>(i));' % (life[2][1], life[1]))
+                L.append('      for (GLsizei i_ = 0; i_ < %s; ++i_) names().erase(NameKind::k_%s, master_first_ + static_cast<GLuint>(i_));' % (life[2][1], life[1]))
         else:
-            L.append('      fn(%s);' % ', '.join(call))
+            L.append('      fn_(%s);' % ', '.join(call))
         L += post
         L.append('      return true;')
         L.append('    }')
-    L += ['    default:', '      return unknown(id);', '  }', '}', '', '}  // namespace glcave::replay', '']
+    L += ['    default:', '      return unknown(cmd_id_);', '  }', '}', '', '}  // namespace glcave::replay', '']
     open(out + '/replay_decode.cpp', 'w').write('\n'.join(L))
 
 

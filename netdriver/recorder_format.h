@@ -1,0 +1,20 @@
+// Constants of the GL command stream shared by the shim (encoder) and the slave (decoder).
+// The format: docs/gl-stream.md. A record is u16 id | u16 flags | u32 body length | body.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+namespace glcave::nd {
+
+inline constexpr size_t kRecordHeaderSize = 8;
+// Special records (ids above every GL command id): docs/gl-stream.md.
+inline constexpr uint16_t kRecContextCreate = 0xFF01;   // u32 ctx, u32 share ctx (0: none)
+inline constexpr uint16_t kRecMakeCurrent = 0xFF02;     // u32 ctx (0: none)
+inline constexpr uint16_t kRecContextDestroy = 0xFF03;  // u32 ctx
+inline constexpr uint16_t kRecDrawableSize = 0xFF04;    // u32 width, u32 height
+inline constexpr uint32_t kPtrNull = 0xFFFFFFFFu;       // pointer tag: null
+inline constexpr uint32_t kPtrOffset = 0xFFFFFFFEu;     // pointer tag: u64 buffer offset follows
+inline constexpr uint32_t kPtrMaxBytes = 0xFFFFFFF0u;   // larger byte counts are not encodable
+
+}  // namespace glcave::nd

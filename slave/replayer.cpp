@@ -1,0 +1,233 @@
+#include "slave/replayer.h"
+
+#include <cstdio>
+#include <cstring>
+
+#include "gl_model.h"
+#include "netdriver/gl_sizes.h"
+#include "netdriver/recorder_format.h"
+
+namespace glcave::replay {
+
+Replayer::Replayer(Resolver resolve, Hooks hooks)
+    : resolve_(std::move(resolve)),
+      hooks_(std::move(hooks)),
+      procs_(gl::kCommandCount + 1, nullptr),
+      resolved_(gl::kCommandCount + 1, 0) {}
+
+std::string Replayer::where(size_t offset) const {
+  std::string name = (id_ >= 1 && id_ <= gl::kCommandCount) ? gl::kCommands[id_].name
+                     : id_ >= 0xFF00                        ? "special record"
+                                                            : "unknown command";
+  return "replay: frame " + std::to_string(frame_) + ", record " + std::to_string(record_) + " (" +
+         name + ", id " + std::to_string(id_) + ") at offset " + std::to_string(offset);
+}
+
+bool Replayer::replayFrame(uint64_t frame, std::span<const uint8_t> commands, std::string* error) {
+  frame_ = frame;
+  record_ = 0;
+  size_t pos = 0;
+  bool ok = true;
+  while (pos < commands.size()) {
+    record_offset_ = pos;
+    id_ = 0;
+    if (commands.size() - pos < nd::kRecordHeaderSize) {
+      error_ = where(pos) + ": truncated record header (" + std::to_string(commands.size() - pos) +
+               " of 8 bytes)";
+      ok = false;
+      break;
+    }
+    ByteReader h(commands.subspan(pos, nd::kRecordHeaderSize));
+    id_ = h.u16();
+    h.u16();  // flags: none defined, ignored
+    uint32_t len = h.u32();
+    if (len > commands.size() - pos - nd::kRecordHeaderSize) {
+      error_ = where(pos) + ": body length " + std::to_string(len) +
+               " runs past the end of the frame (" +
+               std::to_string(commands.size() - pos - nd::kRecordHeaderSize) + " bytes left)";
+      ok = false;
+      break;
+    }
+    ByteReader body(commands.subspan(pos + nd::kRecordHeaderSize, len));
+    scratch_used_ = 0;
+    bool good = id_ >= 0xFF00 ? special(id_, body) : decodeGl(id_, body);
+    if (!good) {
+      ok = false;
+      break;
+    }
+    ++stats_.commands;
+    ++record_;
+    pos += nd::kRecordHeaderSize + len;
+  }
+  if (ok) {
+    ++stats_.frames;
+  } else {
+    ++stats_.frames_failed;
+    if (error) *error = error_;
+  }
+  return ok;
+}
+
+bool Replayer::special(uint16_t id, ByteReader& r) {
+  switch (id) {
+    case nd::kRecContextCreate: {
+      uint32_t ctx = r.u32(), share = r.u32();
+      if (!r.ok() || r.remaining()) return bad(r, "context create: body is not 8 bytes");
+      if (hooks_.create_context && !hooks_.create_context(ctx, share))
+        return bad(r,
+                   "context create: the display could not create context " + std::to_string(ctx));
+      return true;
+    }
+    case nd::kRecMakeCurrent: {
+      uint32_t ctx = r.u32();
+      if (!r.ok() || r.remaining()) return bad(r, "make current: body is not 4 bytes");
+      if (hooks_.make_current && !hooks_.make_current(ctx))
+        return bad(r, "make current: context " + std::to_string(ctx) + " cannot be made current");
+      return true;
+    }
+    case nd::kRecContextDestroy: {
+      uint32_t ctx = r.u32();
+      if (!r.ok() || r.remaining()) return bad(r, "context destroy: body is not 4 bytes");
+      if (hooks_.destroy_context) hooks_.destroy_context(ctx);
+      return true;
+    }
+    case nd::kRecDrawableSize: {
+      uint32_t w = r.u32(), h = r.u32();
+      if (!r.ok() || r.remaining()) return bad(r, "drawable size: body is not 8 bytes");
+      if (w > 65536 || h > 65536)
+        return bad(
+            r, "drawable size " + std::to_string(w) + "x" + std::to_string(h) + " out of range");
+      if (hooks_.drawable_size) hooks_.drawable_size(w, h);
+      return true;
+    }
+    default:
+      return unknown(id);
+  }
+}
+
+void* Replayer::proc(uint16_t id) {
+  if (!resolved_[id]) {
+    resolved_[id] = 1;
+    procs_[id] = resolve_ ? resolve_(gl::kCommands[id].name) : nullptr;
+  }
+  return procs_[id];
+}
+
+void* Replayer::scratch(size_t bytes) {
+  if (scratch_used_ == scratch_.size()) scratch_.emplace_back();
+  auto& v = scratch_[scratch_used_++];
+  v.resize((bytes + 7) / 8 + 1);
+  return v.data();
+}
+
+Ptr Replayer::readPtr(ByteReader& r, const char* what) {
+  (void)what;
+  Ptr p;
+  uint32_t tag = r.u32();
+  if (!r.ok() || tag == nd::kPtrNull) return p;
+  if (tag == nd::kPtrOffset) {
+    uint64_t off = r.u64();
+    p.data = reinterpret_cast<const void*>(static_cast<uintptr_t>(off));
+    return p;
+  }
+  if (tag > nd::kPtrMaxBytes) {
+    r.bytes(r.remaining() + 1);  // fails the reader at this offset
+    return p;
+  }
+  auto b = r.bytes(tag);
+  if (!r.ok()) return p;
+  p.bytes = true;
+  p.size = tag;
+  p.data = b.data();
+  if (reinterpret_cast<uintptr_t>(p.data) % 8 != 0 && tag > 0) {
+    void* s = scratch(tag);  // GL may read the data as floats, ints or doubles
+    std::memcpy(s, b.data(), tag);
+    p.data = s;
+  }
+  if (tag == 0) p.data = scratch(0);  // a non-null pointer to zero bytes
+  return p;
+}
+
+bool Replayer::readStrings(ByteReader& r, int count, std::vector<const char*>& ptrs,
+                           std::vector<int>& lens) {
+  if (count < 0 || static_cast<size_t>(count) > r.remaining() / 4) return false;
+  ptrs.assign(static_cast<size_t>(count), nullptr);
+  lens.assign(static_cast<size_t>(count), 0);
+  for (int i = 0; i < count; ++i) {
+    uint32_t n = r.u32();
+    if (n == nd::kPtrNull) n = 0;
+    auto b = r.bytes(n);
+    if (!r.ok() || n > 0x7FFFFFFFu) return false;
+    ptrs[static_cast<size_t>(i)] = n ? reinterpret_cast<const char*>(b.data()) : "";
+    lens[static_cast<size_t>(i)] = static_cast<int>(n);
+  }
+  return r.ok();
+}
+
+const uint32_t* Replayer::u32Array(const Ptr& p, size_t n) {
+  (void)n;
+  return static_cast<const uint32_t*>(p.data);
+}
+
+uint32_t* Replayer::scratchU32(size_t n) {
+  return static_cast<uint32_t*>(scratch(n * 4));
+}
+
+size_t Replayer::pixelBytes(uint32_t format, uint32_t type, int64_t w, int64_t h, int64_t d,
+                            bool three_d) {
+  gl::UnpackState s;
+  using GetI = void (*)(unsigned, int*);
+  if (auto f = reinterpret_cast<GetI>(proc(gl::k_glGetIntegerv))) {
+    int v = 0;
+    auto q = [&](uint32_t pname, int64_t& out) {
+      v = static_cast<int>(out);
+      f(pname, &v);
+      out = v;
+    };
+    q(gl::kUnpackAlignment, s.alignment);
+    q(gl::kUnpackRowLength, s.row_length);
+    q(gl::kUnpackSkipPixels, s.skip_pixels);
+    q(gl::kUnpackSkipRows, s.skip_rows);
+    if (three_d) {
+      q(gl::kUnpackImageHeight, s.image_height);
+      q(gl::kUnpackSkipImages, s.skip_images);
+    }
+  }
+  return gl::unpackedBytes(s, format, type, w, h, d, three_d);
+}
+
+bool Replayer::bad(ByteReader& r, const std::string& what) {
+  size_t at = record_offset_ + nd::kRecordHeaderSize + (r.ok() ? r.pos() : r.failedAt());
+  error_ = where(at) + ": " + what + (r.ok() ? "" : ": truncated");
+  return false;
+}
+
+bool Replayer::badSize(ByteReader& r, const char* what, size_t got) {
+  return bad(r,
+             std::string(what) + ": " + std::to_string(got) + " bytes do not match the size rule");
+}
+
+bool Replayer::missing(uint16_t id) {
+  ++stats_.missing_calls;
+  std::string name = gl::kCommands[id].name;
+  for (const auto& n : missing_names_)
+    if (n == name) return true;
+  missing_names_.push_back(name);
+  std::fprintf(stderr, "replay: %s is not available on this display; its calls are skipped\n",
+               name.c_str());
+  return true;
+}
+
+bool Replayer::unknown(uint16_t id) {
+  if (id >= 1 && id <= gl::kCommandCount) {
+    error_ = where(record_offset_) + ": " + gl::kCommands[id].name + " is never streamed (" +
+             (gl::kCommands[id].klass == gl::Class::kLocal ? "local" : "unsupported") + ")";
+    return false;
+  }
+  error_ = where(record_offset_) + ": unknown command id " + std::to_string(id) +
+           " (this build knows 1.." + std::to_string(gl::kCommandCount) +
+           " and the special records 0xFF01..0xFF04)";
+  return false;
+}
+
+}  // namespace glcave::replay

@@ -1,0 +1,132 @@
+// The slave's GL replayer: decodes the command records of one frame (docs/gl-stream.md),
+// checks every length and count against the record, maps object names from the master's to
+// its own, and calls GL through function pointers from a resolver (Display::getProcAddress
+// in the slave; fakes in the unit tests, which need no GL). The decoder of GL commands is
+// generated (replay_decode.cpp from netdriver/gen/glgen.py).
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <span>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "protocol/bytes.h"
+
+namespace glcave::replay {
+
+using glcave::ByteReader;
+
+// Object types with their own name space (semantics.txt KIND).
+enum class NameKind : uint8_t {
+  k_texture,
+  k_buffer,
+  k_program,
+  k_shader,
+  k_list,
+  k_framebuffer,
+  k_renderbuffer,
+  k_sampler,
+  k_vertexarray,
+  k_transformfeedback,
+  k_pipeline,
+  k_query,
+  kCount
+};
+
+// Master name -> slave name, per kind. A name without an entry maps to itself (GL lets
+// programs pick names without glGen*).
+class NameMaps {
+ public:
+  uint32_t map(NameKind k, uint32_t master) const {
+    const auto& m = maps_[static_cast<size_t>(k)];
+    auto it = m.find(master);
+    return it == m.end() ? master : it->second;
+  }
+  void set(NameKind k, uint32_t master, uint32_t slave) {
+    if (master != 0) maps_[static_cast<size_t>(k)][master] = slave;
+  }
+  void erase(NameKind k, uint32_t master) { maps_[static_cast<size_t>(k)].erase(master); }
+  size_t size(NameKind k) const { return maps_[static_cast<size_t>(k)].size(); }
+
+ private:
+  std::array<std::unordered_map<uint32_t, uint32_t>, static_cast<size_t>(NameKind::kCount)> maps_;
+};
+
+// A decoded pointer parameter: bytes carried in the record, a buffer offset, or null.
+struct Ptr {
+  const void* data = nullptr;
+  size_t size = 0;
+  bool bytes = false;  // data points at `size` carried bytes (else: null or an offset)
+};
+
+class Replayer {
+ public:
+  using Resolver = std::function<void*(const char*)>;
+  // Context and drawable records; unset hooks ignore the record.
+  struct Hooks {
+    std::function<bool(uint32_t ctx, uint32_t share)> create_context;
+    std::function<bool(uint32_t ctx)> make_current;  // ctx 0: none
+    std::function<void(uint32_t ctx)> destroy_context;
+    std::function<void(uint32_t width, uint32_t height)> drawable_size;
+  };
+  struct Stats {
+    uint64_t frames = 0;
+    uint64_t frames_failed = 0;
+    uint64_t commands = 0;
+    uint64_t missing_calls = 0;  // commands the local GL does not have (skipped)
+  };
+
+  explicit Replayer(Resolver resolve) : Replayer(std::move(resolve), Hooks{}) {}
+  Replayer(Resolver resolve, Hooks hooks);
+
+  // Replays the records of one frame. On a malformed record stops, returns false and sets
+  // *error to one line naming the frame, the record number, the command and the offset,
+  // e.g. "replay: frame 7, record 12 (glLightfv) at offset 344: params: 8 bytes, expected 16".
+  bool replayFrame(uint64_t frame, std::span<const uint8_t> commands, std::string* error);
+
+  NameMaps& names() { return names_; }
+  const Stats& stats() const { return stats_; }
+  // Commands skipped because the local GL lacks them, by name (logged once each).
+  const std::vector<std::string>& missingNames() const { return missing_names_; }
+
+  // ---- used by the generated decoder
+  bool decodeGl(uint16_t id, ByteReader& r);
+  void* proc(uint16_t id);
+  Ptr readPtr(ByteReader& r, const char* what);
+  bool readStrings(ByteReader& r, int count, std::vector<const char*>& ptrs,
+                   std::vector<int>& lens);
+  const uint32_t* u32Array(const Ptr& p, size_t n);
+  uint32_t* scratchU32(size_t n);
+  size_t pixelBytes(uint32_t format, uint32_t type, int64_t w, int64_t h, int64_t d, bool three_d);
+  bool bad(ByteReader& r, const std::string& what);
+  bool badSize(ByteReader& r, const char* what, size_t got);
+  bool missing(uint16_t id);
+  bool unknown(uint16_t id);
+
+ private:
+  bool special(uint16_t id, ByteReader& r);
+  void* scratch(size_t bytes);
+  std::string where(size_t offset) const;
+
+  Resolver resolve_;
+  Hooks hooks_;
+  NameMaps names_;
+  std::vector<void*> procs_;
+  std::vector<uint8_t> resolved_;
+  std::vector<std::vector<uint64_t>> scratch_;
+  size_t scratch_used_ = 0;
+  Stats stats_;
+  std::vector<std::string> missing_names_;
+  // Where the record being decoded is.
+  uint64_t frame_ = 0;
+  uint64_t record_ = 0;
+  uint16_t id_ = 0;
+  size_t record_offset_ = 0;  // of the record header in the frame
+  std::string error_;
+};
+
+}  // namespace glcave::replay

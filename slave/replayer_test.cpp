@@ -1,0 +1,254 @@
+// The replayer's decoder on hand-made records: dispatch through a fake resolver, name maps,
+// and every kind of bad input (truncated header, unknown id, length past the end, short
+// parameters, sizes that break a size rule, bytes left over). No GL needed.
+#include "slave/replayer.h"
+
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "gl_model.h"
+#include "netdriver/recorder_format.h"
+
+namespace glcave::replay {
+namespace {
+
+struct Calls {
+  std::vector<std::string> log;
+  unsigned next_texture = 100;
+};
+Calls* g_calls = nullptr;
+
+extern "C" void fakeClear(unsigned mask) {
+  g_calls->log.push_back("glClear " + std::to_string(mask));
+}
+extern "C" void fakeGenTextures(int n, unsigned* out) {
+  for (int i = 0; i < n; ++i) out[i] = g_calls->next_texture++;
+  g_calls->log.push_back("glGenTextures " + std::to_string(n));
+}
+extern "C" void fakeBindTexture(unsigned target, unsigned tex) {
+  g_calls->log.push_back("glBindTexture " + std::to_string(target) + " " + std::to_string(tex));
+}
+extern "C" void fakeLightfv(unsigned light, unsigned pname, const float* v) {
+  g_calls->log.push_back("glLightfv " + std::to_string(light) + " " + std::to_string(pname) + " " +
+                         std::to_string(v[0]) + " " + std::to_string(v[3]));
+}
+extern "C" void fakeShaderSource(unsigned shader, int count, const char* const* s, const int* len) {
+  std::string all;
+  for (int i = 0; i < count; ++i) all.append(s[i], static_cast<size_t>(len[i]));
+  g_calls->log.push_back("glShaderSource " + std::to_string(shader) + " " + all);
+}
+
+void* fakeResolve(const char* name) {
+  std::string n = name;
+  if (n == "glClear") return reinterpret_cast<void*>(&fakeClear);
+  if (n == "glGenTextures") return reinterpret_cast<void*>(&fakeGenTextures);
+  if (n == "glBindTexture") return reinterpret_cast<void*>(&fakeBindTexture);
+  if (n == "glLightfv") return reinterpret_cast<void*>(&fakeLightfv);
+  if (n == "glShaderSource") return reinterpret_cast<void*>(&fakeShaderSource);
+  return nullptr;
+}
+
+// Builds records the way the shim's encoder does.
+struct Stream {
+  std::vector<uint8_t> bytes;
+  size_t start = 0;
+  void begin(uint16_t id) {
+    start = bytes.size();
+    ByteWriter w(bytes);
+    w.u16(id);
+    w.u16(0);
+    w.u32(0);
+  }
+  void end() {
+    ByteWriter(bytes).patchU32(start + 4, static_cast<uint32_t>(bytes.size() - start - 8));
+  }
+  ByteWriter w() { return ByteWriter(bytes); }
+};
+
+class ReplayerTest : public ::testing::Test {
+ protected:
+  void SetUp() override { g_calls = &calls; }
+  void TearDown() override { g_calls = nullptr; }
+  Calls calls;
+  Replayer replayer{fakeResolve};
+  std::string err;
+};
+
+TEST_F(ReplayerTest, DispatchesAndMapsNames) {
+  Stream s;
+  s.begin(gl::k_glClear);
+  s.w().u32(0x4000);
+  s.end();
+  s.begin(gl::k_glGenTextures);  // the master got names 7 and 9
+  s.w().u32(2);
+  s.w().u32(8);
+  s.w().u32(7);
+  s.w().u32(9);
+  s.end();
+  s.begin(gl::k_glBindTexture);
+  s.w().u32(0x0DE1);
+  s.w().u32(9);
+  s.end();
+  s.begin(gl::k_glLightfv);
+  s.w().u32(0x4000);
+  s.w().u32(0x1203);  // GL_POSITION: 4 floats
+  s.w().u32(16);
+  for (float f : {1.f, 2.f, 3.f, 0.f}) s.w().f32(f);
+  s.end();
+  ASSERT_TRUE(replayer.replayFrame(1, s.bytes, &err)) << err;
+  ASSERT_EQ(calls.log.size(), 4u);
+  EXPECT_EQ(calls.log[0], "glClear 16384");
+  EXPECT_EQ(calls.log[2], "glBindTexture 3553 101");  // master 9 -> slave 101
+  EXPECT_EQ(calls.log[3], "glLightfv 16384 4611 1.000000 0.000000");
+  EXPECT_EQ(replayer.names().map(NameKind::k_texture, 7), 100u);
+  EXPECT_EQ(replayer.names().map(NameKind::k_texture, 5), 5u);  // unknown: itself
+}
+
+TEST_F(ReplayerTest, ShaderSourceStrings) {
+  Stream s;
+  s.begin(gl::k_glShaderSource);
+  s.w().u32(3);  // shader
+  s.w().u32(2);  // count
+  s.w().u32(4);
+  s.w().bytes(std::span<const uint8_t>(reinterpret_cast<const uint8_t*>("void"), 4));
+  s.w().u32(7);
+  s.w().bytes(std::span<const uint8_t>(reinterpret_cast<const uint8_t*>(" main()"), 7));
+  s.end();
+  ASSERT_TRUE(replayer.replayFrame(1, s.bytes, &err)) << err;
+  EXPECT_EQ(calls.log.at(0), "glShaderSource 3 void main()");
+}
+
+TEST_F(ReplayerTest, TruncatedRecordHeader) {
+  Stream s;
+  s.begin(gl::k_glClear);
+  s.w().u32(1);
+  s.end();
+  s.bytes.push_back(1);
+  s.bytes.push_back(0);
+  s.bytes.push_back(0);
+  EXPECT_FALSE(replayer.replayFrame(5, s.bytes, &err));
+  EXPECT_NE(err.find("frame 5, record 1"), std::string::npos) << err;
+  EXPECT_NE(err.find("at offset 12: truncated record header (3 of 8 bytes)"), std::string::npos)
+      << err;
+  EXPECT_EQ(calls.log.size(), 1u);  // the good record before it ran
+}
+
+TEST_F(ReplayerTest, UnknownId) {
+  Stream s;
+  s.begin(gl::kCommandCount + 1);
+  s.end();
+  EXPECT_FALSE(replayer.replayFrame(2, s.bytes, &err));
+  EXPECT_NE(err.find("unknown command id"), std::string::npos) << err;
+  EXPECT_NE(err.find("at offset 0"), std::string::npos) << err;
+
+  Stream local;  // a local (never streamed) command is not accepted either
+  local.begin(gl::k_glGetError);
+  local.end();
+  EXPECT_FALSE(replayer.replayFrame(3, local.bytes, &err));
+  EXPECT_NE(err.find("glGetError"), std::string::npos) << err;
+}
+
+TEST_F(ReplayerTest, LengthPastTheEnd) {
+  Stream s;
+  s.begin(gl::k_glClear);
+  s.w().u32(1);
+  s.end();
+  ByteWriter(s.bytes).patchU32(4, 400);
+  EXPECT_FALSE(replayer.replayFrame(9, s.bytes, &err));
+  EXPECT_NE(err.find("body length 400 runs past the end of the frame (4 bytes left)"),
+            std::string::npos)
+      << err;
+  EXPECT_TRUE(calls.log.empty());
+}
+
+TEST_F(ReplayerTest, ShortParametersAndLeftovers) {
+  Stream s;
+  s.begin(gl::k_glClear);
+  s.w().u16(1);  // 2 of 4 bytes
+  s.end();
+  EXPECT_FALSE(replayer.replayFrame(1, s.bytes, &err));
+  EXPECT_NE(err.find("(glClear, id"), std::string::npos) << err;
+  EXPECT_NE(err.find("truncated"), std::string::npos) << err;
+
+  Stream t;
+  t.begin(gl::k_glClear);
+  t.w().u32(1);
+  t.w().u32(2);
+  t.end();
+  EXPECT_FALSE(replayer.replayFrame(1, t.bytes, &err));
+  EXPECT_NE(err.find("bytes left over"), std::string::npos) << err;
+  EXPECT_TRUE(calls.log.empty());
+}
+
+TEST_F(ReplayerTest, SizeRuleMismatchAndHugePointer) {
+  Stream s;
+  s.begin(gl::k_glLightfv);
+  s.w().u32(0x4000);
+  s.w().u32(0x1203);  // GL_POSITION needs 16 bytes
+  s.w().u32(8);
+  s.w().f32(1);
+  s.w().f32(2);
+  s.end();
+  EXPECT_FALSE(replayer.replayFrame(4, s.bytes, &err));
+  EXPECT_NE(err.find("params: 8 bytes do not match the size rule"), std::string::npos) << err;
+
+  Stream t;
+  t.begin(gl::k_glLightfv);
+  t.w().u32(0x4000);
+  t.w().u32(0x1203);
+  t.w().u32(0x7FFFFFFF);  // far more than the record holds
+  t.end();
+  EXPECT_FALSE(replayer.replayFrame(4, t.bytes, &err));
+  EXPECT_NE(err.find("truncated"), std::string::npos) << err;
+
+  Stream g;  // glGenTextures whose array does not hold n names
+  g.begin(gl::k_glGenTextures);
+  g.w().u32(3);
+  g.w().u32(8);
+  g.w().u32(1);
+  g.w().u32(2);
+  g.end();
+  EXPECT_FALSE(replayer.replayFrame(4, g.bytes, &err));
+  EXPECT_NE(err.find("textures"), std::string::npos) << err;
+  EXPECT_TRUE(calls.log.empty());
+}
+
+TEST_F(ReplayerTest, SpecialRecordsAndMissingFunctions) {
+  std::vector<std::string> seen;
+  Replayer::Hooks hooks;
+  hooks.drawable_size = [&](uint32_t w, uint32_t h) {
+    seen.push_back(std::to_string(w) + "x" + std::to_string(h));
+  };
+  hooks.create_context = [&](uint32_t c, uint32_t sh) {
+    seen.push_back("create " + std::to_string(c) + " " + std::to_string(sh));
+    return true;
+  };
+  Replayer r(fakeResolve, hooks);
+  Stream s;
+  s.begin(nd::kRecDrawableSize);
+  s.w().u32(300);
+  s.w().u32(200);
+  s.end();
+  s.begin(nd::kRecContextCreate);
+  s.w().u32(1);
+  s.w().u32(0);
+  s.end();
+  s.begin(gl::k_glFlush);  // the fake GL has no glFlush: skipped, not an error
+  s.end();
+  ASSERT_TRUE(r.replayFrame(1, s.bytes, &err)) << err;
+  EXPECT_EQ(seen, (std::vector<std::string>{"300x200", "create 1 0"}));
+  EXPECT_EQ(r.stats().missing_calls, 1u);
+
+  Stream bad;
+  bad.begin(nd::kRecDrawableSize);
+  bad.w().u32(300);
+  bad.end();
+  EXPECT_FALSE(r.replayFrame(2, bad.bytes, &err));
+  EXPECT_NE(err.find("drawable size"), std::string::npos) << err;
+}
+
+}  // namespace
+}  // namespace glcave::replay
