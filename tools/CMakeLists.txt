@@ -3,3 +3,12 @@ add_executable(glcave-fdp glcave_fdp.cpp)
 target_link_libraries(glcave-fdp PRIVATE glcave_common glcave_protocol PkgConfig::SODIUM)
 add_executable(glcave-stream glcave_stream.cpp)
 target_link_libraries(glcave-stream PRIVATE glcave_common glcave_protocol)
+# glcave record|info|replay (docs/gl-stream.md). replay needs the display back ends
+# (target glcave_display, slave/display_*.cpp); without them it says so and exits 2.
+add_executable(glcave glcave.cpp)
+target_link_libraries(glcave PRIVATE glcave_glmodel glcave_glcs glcave_protocol)
+if(TARGET glcave_display)
+  target_link_libraries(glcave PRIVATE glcave_replay glcave_display)
+  target_compile_definitions(glcave PRIVATE GLCAVE_HAVE_DISPLAY=1)
+endif()
+add_dependencies(glcave glcave_netdriver)
