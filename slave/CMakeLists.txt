@@ -9,3 +9,7 @@ set_source_files_properties(${GLCAVE_GEN_DIR}/replay_decode.cpp PROPERTIES COMPI
 add_executable(glcave_replay_test replayer_test.cpp)
 target_link_libraries(glcave_replay_test PRIVATE glcave_replay GTest::gtest GTest::gtest_main)
 gtest_discover_tests(glcave_replay_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit")
+
+# Throwaway: replays a .glcs into a minimal EGL pbuffer until the real back ends are merged.
+add_executable(glcave_replay_smoke testing/egl_smoke_display.cpp)
+target_link_libraries(glcave_replay_smoke PRIVATE glcave_replay EGL)
