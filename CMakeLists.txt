@@ -56,6 +56,7 @@ endfunction()
 
 add_subdirectory(common)
 add_subdirectory(protocol)
+add_subdirectory(netdriver)
 add_subdirectory(slave)
 add_subdirectory(tools)
 add_subdirectory(tests)

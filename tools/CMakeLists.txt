@@ -5,3 +5,12 @@ add_executable(glcave-stream glcave_stream.cpp)
 target_link_libraries(glcave-stream PRIVATE glcave_common glcave_protocol)
 add_executable(glcave-compare glcave_compare.cpp)
 target_link_libraries(glcave-compare PRIVATE glcave_common)
+# glcave record|info|replay (docs/gl-stream.md). replay needs the display back ends
+# (target glcave_display, slave/display_*.cpp); without them it says so and exits 2.
+add_executable(glcave glcave.cpp)
+target_link_libraries(glcave PRIVATE glcave_glmodel glcave_glcs glcave_protocol)
+if(TARGET glcave_display)
+  target_link_libraries(glcave PRIVATE glcave_replay glcave_display)
+  target_compile_definitions(glcave PRIVATE GLCAVE_HAVE_DISPLAY=1)
+endif()
+add_dependencies(glcave glcave_netdriver)
