@@ -42,7 +42,12 @@ set_target_properties(glcave_netdriver PROPERTIES CXX_VISIBILITY_PRESET hidden
                                                   VISIBILITY_INLINES_HIDDEN ON)
 target_link_libraries(glcave_netdriver PRIVATE glcave_glmodel glcave_glcs glcave_protocol ${CMAKE_DL_LIBS})
 target_link_options(glcave_netdriver PRIVATE
-                    -Wl,--version-script=${CMAKE_CURRENT_SOURCE_DIR}/netdriver.map -Wl,--no-undefined)
+                    -Wl,--version-script=${CMAKE_CURRENT_SOURCE_DIR}/netdriver.map)
+# Every symbol resolved at link time, except in sanitizer builds: clang's static ASan runtime
+# leaves its report functions to the executable that loads the shim.
+if(NOT GLCAVE_SANITIZE AND NOT GLCAVE_FUZZ)
+  target_link_options(glcave_netdriver PRIVATE -Wl,--no-undefined)
+endif()
 set_source_files_properties(${GLCAVE_GEN_DIR}/shim_wrappers.cpp PROPERTIES COMPILE_OPTIONS "-Wno-unused-parameter")
 
 # Every GL 1.0-4.6 / GLES 2-3 command is classified; prints the counts.
