@@ -1,0 +1,20 @@
+# glcave-host: the JavaScript scripting host (Duktape) and its plugin loader.
+pkg_check_modules(DUKTAPE REQUIRED IMPORTED_TARGET duktape)
+add_library(glcave_host STATIC host/script_host.cpp)
+target_include_directories(glcave_host PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(glcave_host PUBLIC PkgConfig::DUKTAPE ${CMAKE_DL_LIBS})
+
+add_executable(glcave-host host/host_main.cpp)
+target_link_libraries(glcave-host PRIVATE glcave_host glcave_display glcave_common)
+
+# Script API tests written in JavaScript: each runs headless and fails on a failed assert.
+file(GLOB _js_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/*_test.js)
+foreach(_t ${_js_tests})
+  get_filename_component(_n ${_t} NAME_WE)
+  add_test(NAME js.${_n} COMMAND glcave-host ${_t} --headless --frames 30 --strict
+                                 --plugin-path ${CMAKE_BINARY_DIR}/tests/plugins)
+  set_tests_properties(js.${_n} PROPERTIES LABELS "gl" TIMEOUT 60)
+endforeach()
+add_test(NAME js.bad_input COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/bad_input_test.sh
+                                   $<TARGET_FILE:glcave-host> ${CMAKE_BINARY_DIR}/tests/plugins)
+set_tests_properties(js.bad_input PROPERTIES LABELS "gl" TIMEOUT 60)

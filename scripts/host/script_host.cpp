@@ -1,0 +1,427 @@
+#include "scripts/host/script_host.h"
+
+#include <dlfcn.h>
+#include <duktape.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+
+#include "scripts/host/plugin_abi.h"
+
+// Plugin functions see this; it lives on the trampoline's C stack for one call.
+struct glcave_js_call {
+  duk_context* ctx;
+  int nargs;
+  bool has_result;
+  bool result_is_string;
+  double number;
+  std::string* text;  // owned by the trampoline
+  char error[512];    // non-empty: throw after the function returns
+};
+
+namespace glcave::host {
+
+struct ScriptHost::Plugin {
+  std::string name, path;
+  void* handle = nullptr;
+  glcave_plugin_info info{};
+  ~Plugin() {
+    if (info.shutdown) info.shutdown(info.state);
+    if (handle) dlclose(handle);
+  }
+};
+
+namespace {
+
+const char* kHostKey =
+    "\xFF"
+    "glcaveHost";
+
+// Host services for plugins (plugin_abi.h).
+void svcLog(const char* plugin, const char* message) {
+  std::printf("[%s] %s\n", plugin ? plugin : "plugin", message ? message : "");
+  std::fflush(stdout);
+}
+std::function<void*(const char*)>* g_gl_loader = nullptr;
+void* svcGl(const char* name) {
+  return g_gl_loader && *g_gl_loader ? (*g_gl_loader)(name) : nullptr;
+}
+int svcArgCount(glcave_js_call* c) {
+  return c->nargs;
+}
+double svcArgNumber(glcave_js_call* c, int i) {
+  if (i < 0 || i >= c->nargs || !duk_is_number(c->ctx, i)) return NAN;
+  return duk_get_number(c->ctx, i);
+}
+const char* svcArgString(glcave_js_call* c, int i) {
+  if (i < 0 || i >= c->nargs || !duk_is_string(c->ctx, i)) return nullptr;
+  return duk_get_string(c->ctx, i);
+}
+void svcReturnNumber(glcave_js_call* c, double v) {
+  c->has_result = true;
+  c->result_is_string = false;
+  c->number = v;
+}
+void svcReturnString(glcave_js_call* c, const char* v) {
+  c->has_result = true;
+  c->result_is_string = true;
+  *c->text = v ? v : "";
+}
+void svcRaise(glcave_js_call* c, const char* message) {
+  std::snprintf(c->error, sizeof c->error, "%s", message && *message ? message : "plugin error");
+}
+
+const glcave_host_services kServices = {
+    GLCAVE_PLUGIN_ABI_VERSION, svcLog,          svcGl,   svcArgCount, svcArgNumber, svcArgString,
+    svcReturnNumber,           svcReturnString, svcRaise};
+
+void fatal(void*, const char* msg) {
+  std::fprintf(stderr, "glcave-host: JavaScript engine fatal error: %s\n", msg ? msg : "?");
+  std::abort();
+}
+
+}  // namespace
+
+ScriptHost::ScriptHost(HostOptions options) : opts_(std::move(options)) {
+  ctx_ = duk_create_heap(nullptr, nullptr, nullptr, nullptr, fatal);
+  g_gl_loader = &opts_.gl_get_proc_address;
+  duk_push_global_stash(ctx_);
+  duk_push_pointer(ctx_, this);
+  duk_put_prop_string(ctx_, -2, kHostKey);
+  duk_pop(ctx_);
+  struct {
+    const char* name;
+    duk_c_function fn;
+    duk_idx_t nargs;
+  } builtins[] = {{"log", jsLog, DUK_VARARGS}, {"assert", jsAssert, 2},
+                  {"Time", jsTime, 0},         {"GetSetting", jsGetSetting, 2},
+                  {"SetTimer", jsSetTimer, 1}, {"Exit", jsExit, 0},
+                  {"Clear", jsClear, 4},       {"LoadPlugin", jsLoadPlugin, 1}};
+  for (auto& b : builtins) {
+    duk_push_c_function(ctx_, b.fn, b.nargs);
+    duk_put_global_string(ctx_, b.name);
+  }
+}
+
+ScriptHost::~ScriptHost() {
+  plugins_.clear();
+  if (ctx_) duk_destroy_heap(ctx_);
+  if (g_gl_loader == &opts_.gl_get_proc_address) g_gl_loader = nullptr;
+}
+
+ScriptHost* ScriptHost::self(duk_hthread* ctx) {
+  duk_push_global_stash(ctx);
+  duk_get_prop_string(ctx, -1, kHostKey);
+  auto* h = static_cast<ScriptHost*>(duk_get_pointer(ctx, -1));
+  duk_pop_2(ctx);
+  return h;
+}
+
+std::string ScriptHost::errorText(duk_hthread* ctx) {
+  // An Error object: "file:line: Name: message" and its stack; anything else as a string.
+  std::string where, stack;
+  if (duk_is_error(ctx, -1)) {
+    duk_get_prop_string(ctx, -1, "fileName");
+    std::string file = duk_is_string(ctx, -1) ? duk_get_string(ctx, -1) : script_path_;
+    duk_pop(ctx);
+    duk_get_prop_string(ctx, -1, "lineNumber");
+    int line = duk_is_number(ctx, -1) ? duk_get_int(ctx, -1) : 0;
+    duk_pop(ctx);
+    duk_get_prop_string(ctx, -1, "stack");
+    if (duk_is_string(ctx, -1)) stack = duk_get_string(ctx, -1);
+    duk_pop(ctx);
+    // An error raised by a built-in carries the host's C++ source position: blame the
+    // innermost script frame of the stack instead ("    at f (scene.js:12)").
+    auto isNative = [](const std::string& f) {
+      return f.size() > 2 && (f.ends_with(".c") || f.ends_with(".cpp"));
+    };
+    if (isNative(file)) {
+      std::istringstream frames(stack);
+      std::string l;
+      while (std::getline(frames, l)) {
+        size_t open = l.rfind('('), close = l.rfind(')');
+        if (open == std::string::npos || close == std::string::npos || close < open) continue;
+        std::string pos = l.substr(open + 1, close - open - 1);
+        size_t colon = pos.rfind(':');
+        if (colon == std::string::npos || isNative(pos.substr(0, colon))) continue;
+        file = pos.substr(0, colon);
+        line = std::atoi(pos.c_str() + colon + 1);
+        break;
+      }
+    }
+    where = file + ":" + std::to_string(line) + ": ";
+  }
+  std::string msg = duk_safe_to_string(ctx, -1);
+  if (!stack.empty()) {
+    // The stack's first line repeats the message; keep the frames.
+    size_t nl = stack.find('\n');
+    stack = nl == std::string::npos ? "" : stack.substr(nl);
+  }
+  return where + msg + stack;
+}
+
+bool ScriptHost::load(const std::string& path, std::string* error) {
+  script_path_ = path;
+  std::ifstream in(path);
+  if (!in) {
+    if (error) *error = path + ": cannot open the script";
+    return false;
+  }
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string src = ss.str();
+  duk_push_string(ctx_, path.c_str());
+  if (duk_pcompile_lstring_filename(ctx_, 0, src.data(), src.size()) != 0) {
+    if (error) *error = errorText(ctx_);
+    duk_pop(ctx_);
+    return false;
+  }
+  if (duk_pcall(ctx_, 0) != 0) {
+    if (error) *error = errorText(ctx_);
+    duk_pop(ctx_);
+    return false;
+  }
+  duk_pop(ctx_);
+  return true;
+}
+
+bool ScriptHost::has(const char* function) const {
+  duk_get_global_string(ctx_, function);
+  bool is_fn = duk_is_function(ctx_, -1);
+  duk_pop(ctx_);
+  return is_fn;
+}
+
+bool ScriptHost::call(const char* function, const std::vector<double>& args, std::string* error) {
+  if (!has(function)) return true;
+  duk_get_global_string(ctx_, function);
+  for (double a : args) duk_push_number(ctx_, a);
+  bool ok = duk_pcall(ctx_, static_cast<duk_idx_t>(args.size())) == 0;
+  if (!ok && error) *error = errorText(ctx_);
+  duk_pop(ctx_);
+  return ok;
+}
+
+bool ScriptHost::callEvent(const std::string& type, double value, std::string* error) {
+  if (!has("OnEvent")) return true;
+  duk_get_global_string(ctx_, "OnEvent");
+  duk_push_string(ctx_, type.c_str());
+  duk_push_number(ctx_, value);
+  bool ok = duk_pcall(ctx_, 2) == 0;
+  if (!ok && error) *error = errorText(ctx_);
+  duk_pop(ctx_);
+  return ok;
+}
+
+std::vector<std::string> ScriptHost::unusedSettings() const {
+  std::vector<std::string> out;
+  for (auto& [k, v] : opts_.settings)
+    if (!settings_read_.count(k)) out.push_back(k);
+  return out;
+}
+
+std::vector<std::string> ScriptHost::loadedPlugins() const {
+  std::vector<std::string> out;
+  for (auto& p : plugins_) out.push_back(p->name + " " + p->info.version + " (" + p->path + ")");
+  return out;
+}
+
+// ---- built-ins ------------------------------------------------------------------------
+
+int ScriptHost::jsLog(duk_hthread* ctx) {
+  std::string line;
+  int n = duk_get_top(ctx);
+  for (int i = 0; i < n; ++i) line += (i ? " " : "") + std::string(duk_safe_to_string(ctx, i));
+  std::printf("[script] %s\n", line.c_str());
+  std::fflush(stdout);
+  return 0;
+}
+
+int ScriptHost::jsAssert(duk_hthread* ctx) {
+  ScriptHost* h = self(ctx);
+  if (duk_to_boolean(ctx, 0)) {
+    ++h->asserts_passed_;
+    return 0;
+  }
+  ++h->asserts_failed_;
+  std::string msg = duk_is_undefined(ctx, 1) ? "assertion failed" : duk_safe_to_string(ctx, 1);
+  // Where: the caller of assert.
+  duk_inspect_callstack_entry(ctx, -2);
+  int line = 0;
+  if (duk_is_object(ctx, -1)) {
+    duk_get_prop_string(ctx, -1, "lineNumber");
+    line = duk_get_int(ctx, -1);
+    duk_pop(ctx);
+  }
+  duk_pop(ctx);
+  std::printf("%s:%d: assertion failed: %s\n", h->script_path_.c_str(), line, msg.c_str());
+  std::fflush(stdout);
+  return 0;
+}
+
+int ScriptHost::jsTime(duk_hthread* ctx) {
+  duk_push_number(ctx, self(ctx)->time_);
+  return 1;
+}
+
+int ScriptHost::jsGetSetting(duk_hthread* ctx) {
+  ScriptHost* h = self(ctx);
+  std::string key = duk_require_string(ctx, 0);
+  h->settings_read_.insert(key);
+  auto it = h->opts_.settings.find(key);
+  if (it == h->opts_.settings.end()) {
+    duk_dup(ctx, 1);  // the default, whatever its type
+    return 1;
+  }
+  if (duk_is_number(ctx, 1)) {
+    char* end = nullptr;
+    double d = std::strtod(it->second.c_str(), &end);
+    if (end == it->second.c_str() || *end)
+      return duk_error(ctx, DUK_ERR_TYPE_ERROR, "--set %s=%s: expected a number", key.c_str(),
+                       it->second.c_str());
+    duk_push_number(ctx, d);
+    return 1;
+  }
+  duk_push_string(ctx, it->second.c_str());
+  return 1;
+}
+
+int ScriptHost::jsSetTimer(duk_hthread* ctx) {
+  double ms = duk_require_number(ctx, 0);
+  if (!(ms >= 0)) return duk_error(ctx, DUK_ERR_RANGE_ERROR, "SetTimer: interval must be >= 0 ms");
+  self(ctx)->timer_interval_ = ms / 1000;
+  return 0;
+}
+
+int ScriptHost::jsExit(duk_hthread* ctx) {
+  self(ctx)->exit_requested_ = true;
+  return 0;
+}
+
+int ScriptHost::jsClear(duk_hthread* ctx) {
+  ScriptHost* h = self(ctx);
+  for (int i = 0; i < 4; ++i)
+    h->clear_[i] =
+        static_cast<float>(duk_is_number(ctx, i) ? duk_get_number(ctx, i) : (i == 3 ? 1 : 0));
+  return 0;
+}
+
+// ---- plugins --------------------------------------------------------------------------
+
+bool ScriptHost::loadPlugin(const std::string& name, std::string* error) {
+  for (auto& p : plugins_)
+    if (p->name == name) return true;
+  std::string file = "libglcave_" + name + ".so";
+  auto plugin = std::make_unique<Plugin>();
+  std::string tried;
+  for (const auto& dir : opts_.plugin_path) {
+    std::string path = dir + "/" + file;
+    if (std::ifstream(path).good()) {
+      plugin->path = path;
+      break;
+    }
+    tried += (tried.empty() ? "" : ", ") + dir;
+  }
+  if (plugin->path.empty()) {
+    *error = "LoadPlugin(\"" + name + "\"): " + file +
+             " not found (searched: " + (tried.empty() ? "no folders" : tried) +
+             "; set GLCAVE_PLUGIN_PATH)";
+    return false;
+  }
+  plugin->handle = dlopen(plugin->path.c_str(), RTLD_NOW | RTLD_LOCAL);
+  if (!plugin->handle) {
+    *error = "LoadPlugin(\"" + name + "\"): " + dlerror();
+    return false;
+  }
+  auto entry = reinterpret_cast<glcave_plugin_entry_fn>(dlsym(plugin->handle, GLCAVE_PLUGIN_ENTRY));
+  if (!entry) {
+    *error = "LoadPlugin(\"" + name + "\"): " + plugin->path +
+             " has no " GLCAVE_PLUGIN_ENTRY " (not a glcave plugin)";
+    return false;
+  }
+  char why[256] = "";
+  if (entry(&kServices, &plugin->info, why, sizeof why) != 0) {
+    *error =
+        "LoadPlugin(\"" + name + "\"): refused to start: " + (why[0] ? why : "no reason given");
+    plugin->info.shutdown = nullptr;
+    return false;
+  }
+  if (plugin->info.abi_version != GLCAVE_PLUGIN_ABI_VERSION) {
+    *error = "LoadPlugin(\"" + name + "\"): " + plugin->path + " is built for plugin ABI " +
+             std::to_string(plugin->info.abi_version) + ", this host has ABI " +
+             std::to_string(GLCAVE_PLUGIN_ABI_VERSION) + " (rebuild the plugin)";
+    plugin->info.shutdown = nullptr;  // do not call into a plugin of another ABI
+    return false;
+  }
+  if (!plugin->info.name || name != plugin->info.name) {
+    *error = "LoadPlugin(\"" + name + "\"): " + plugin->path + " calls itself '" +
+             (plugin->info.name ? plugin->info.name : "") + "'";
+    return false;
+  }
+  plugin->name = name;
+  if (!plugin->info.version) plugin->info.version = "?";
+  plugins_.push_back(std::move(plugin));
+  return true;
+}
+
+int ScriptHost::jsLoadPlugin(duk_hthread* ctx) {
+  ScriptHost* h = self(ctx);
+  std::string name = duk_require_string(ctx, 0);
+  std::string err;
+  if (!h->loadPlugin(name, &err)) return duk_generic_error(ctx, "%s", err.c_str());
+  Plugin* p = nullptr;
+  for (auto& q : h->plugins_)
+    if (q->name == name) p = q.get();
+  duk_push_object(ctx);
+  for (const glcave_plugin_function* f = p->info.functions; f && f->name; ++f) {
+    duk_push_c_function(ctx, jsPluginCall, DUK_VARARGS);
+    duk_push_pointer(ctx, reinterpret_cast<void*>(f->fn));
+    duk_put_prop_string(ctx, -2,
+                        "\xFF"
+                        "fn");
+    duk_push_pointer(ctx, p->info.state);
+    duk_put_prop_string(ctx, -2,
+                        "\xFF"
+                        "state");
+    duk_put_prop_string(ctx, -2, f->name);
+  }
+  duk_push_string(ctx, p->info.version);
+  duk_put_prop_string(ctx, -2, "version");
+  return 1;
+}
+
+int ScriptHost::jsPluginCall(duk_hthread* ctx) {
+  duk_push_current_function(ctx);
+  duk_get_prop_string(ctx, -1,
+                      "\xFF"
+                      "fn");
+  auto fn = reinterpret_cast<glcave_plugin_fn>(duk_get_pointer(ctx, -1));
+  duk_pop(ctx);
+  duk_get_prop_string(ctx, -1,
+                      "\xFF"
+                      "state");
+  void* state = duk_get_pointer(ctx, -1);
+  duk_pop_2(ctx);
+  char error[512];
+  int result_kind = 0;  // 0 none, 1 number, 2 string
+  double number = 0;
+  {
+    std::string text;
+    glcave_js_call call{ctx, duk_get_top(ctx), false, false, 0, &text, {0}};
+    fn(&call, state);
+    std::memcpy(error, call.error, sizeof error);
+    if (call.has_result) {
+      result_kind = call.result_is_string ? 2 : 1;
+      number = call.number;
+      if (result_kind == 2) duk_push_lstring(ctx, text.data(), text.size());
+    }
+  }  // C++ objects are gone before duk_error can unwind the stack
+  if (error[0]) return duk_generic_error(ctx, "%s", error);
+  if (result_kind == 1) duk_push_number(ctx, number);
+  return result_kind ? 1 : 0;
+}
+
+}  // namespace glcave::host

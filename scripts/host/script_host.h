@@ -1,0 +1,80 @@
+// The scripting host's JavaScript side: a Duktape (ES5.1) context with the scene API's
+// built-ins, the XVR-style entry points, and plugins bound through plugin_abi.h.
+#pragma once
+
+#include <functional>
+#include <map>
+#include <memory>
+#include <set>
+#include <string>
+#include <vector>
+
+struct duk_hthread;
+
+namespace glcave::host {
+
+struct HostOptions {
+  std::vector<std::string> plugin_path;         // folders searched for libglcave_<name>.so
+  std::map<std::string, std::string> settings;  // from --set key=value
+  bool strict = false;                          // script errors are fatal
+  // GL of the host's context, for plugins (nullptr: no GL).
+  std::function<void*(const char*)> gl_get_proc_address;
+};
+
+class ScriptHost {
+ public:
+  explicit ScriptHost(HostOptions options);
+  ~ScriptHost();
+  ScriptHost(const ScriptHost&) = delete;
+  ScriptHost& operator=(const ScriptHost&) = delete;
+
+  // Compiles and runs the script's global code. False with *error: "file:line: message"
+  // plus the JavaScript stack on following lines.
+  bool load(const std::string& path, std::string* error);
+
+  bool has(const char* function) const;
+  // Calls a global function with number arguments (OnInit(), OnFrame(dt), OnTimer()) or a
+  // string and a number (OnEvent(type, value)); a missing function is not an error.
+  bool call(const char* function, const std::vector<double>& args, std::string* error);
+  bool callEvent(const std::string& type, double value, std::string* error);
+
+  // What the script asked for through the built-ins.
+  double timerInterval() const { return timer_interval_; }  // seconds, 0 = no timer
+  bool exitRequested() const { return exit_requested_; }
+  void setTime(double seconds) { time_ = seconds; }
+  const float* clearColor() const { return clear_; }
+
+  int assertsPassed() const { return asserts_passed_; }
+  int assertsFailed() const { return asserts_failed_; }
+  // --set keys the script never read (an unknown setting is an error at the end of OnInit).
+  std::vector<std::string> unusedSettings() const;
+  std::vector<std::string> loadedPlugins() const;
+
+ private:
+  struct Plugin;
+  static int jsLog(duk_hthread* ctx);
+  static int jsAssert(duk_hthread* ctx);
+  static int jsTime(duk_hthread* ctx);
+  static int jsGetSetting(duk_hthread* ctx);
+  static int jsSetTimer(duk_hthread* ctx);
+  static int jsExit(duk_hthread* ctx);
+  static int jsClear(duk_hthread* ctx);
+  static int jsLoadPlugin(duk_hthread* ctx);
+  static int jsPluginCall(duk_hthread* ctx);
+  static ScriptHost* self(duk_hthread* ctx);
+  std::string errorText(duk_hthread* ctx);  // formats the error at the stack top
+  bool loadPlugin(const std::string& name, std::string* error);
+
+  HostOptions opts_;
+  duk_hthread* ctx_ = nullptr;
+  std::string script_path_;
+  double timer_interval_ = 0;
+  double time_ = 0;
+  bool exit_requested_ = false;
+  float clear_[4] = {0, 0, 0, 1};
+  int asserts_passed_ = 0, asserts_failed_ = 0;
+  std::set<std::string> settings_read_;
+  std::vector<std::unique_ptr<Plugin>> plugins_;
+};
+
+}  // namespace glcave::host
