@@ -22,3 +22,11 @@ set_source_files_properties(${GLCAVE_GEN_DIR}/replay_decode.cpp PROPERTIES COMPI
 add_executable(glcave_replay_test replayer_test.cpp)
 target_link_libraries(glcave_replay_test PRIVATE glcave_replay GTest::gtest GTest::gtest_main)
 gtest_discover_tests(glcave_replay_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit")
+
+# CAVE projection: the program's matrix stacks and the wall's substitute (glcave_cave)
+add_library(glcave_cave STATIC matrix_tracker.cpp)
+target_include_directories(glcave_cave PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(glcave_cave PUBLIC glcave_common)
+add_executable(glcave_cave_test matrix_tracker_test.cpp)
+target_link_libraries(glcave_cave_test PRIVATE glcave_cave GTest::gtest GTest::gtest_main)
+gtest_discover_tests(glcave_cave_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit")
