@@ -209,7 +209,7 @@ int runReplay(Args& args, const NetConfig& net) {
   uint64_t sent = 0;
   for (size_t i = 0; i < got.size(); ++i) {
     if (sock->sendTo(sock->groupEndpoint(), got[i])) ++sent;
-    if (i % 16 == 15) usleep(1000);
+    if (i % 4 == 3) usleep(1000);  // paced: the replay must not itself overflow the receivers
   }
   std::printf("replay captured=%zu sent=%llu\n", got.size(), (unsigned long long)sent);
   return got.size() == capture ? 0 : 1;
