@@ -52,4 +52,4 @@ for n in "${names[@]}"; do
     fail "$n: only $(field "$rx" replays) of $replayed replayed datagrams rejected"
 done
 rm -rf "$dir"
-echo "auth: $forged forged and $replayed replayed datagrams, all rejected by all 4 receivers"
+echo "auth: all $forged forged datagrams rejected by all 4 receivers; $replayed replayed ones rejected or (where a receiver had lost the original) harmless"
