@@ -40,7 +40,7 @@ add_library(glcave_netdriver SHARED ${GLCAVE_GEN_DIR}/shim_wrappers.cpp recorder
 add_dependencies(glcave_netdriver glcave_glgen)
 set_target_properties(glcave_netdriver PROPERTIES CXX_VISIBILITY_PRESET hidden
                                                   VISIBILITY_INLINES_HIDDEN ON)
-target_link_libraries(glcave_netdriver PRIVATE glcave_glmodel glcave_glcs glcave_protocol ${CMAKE_DL_LIBS})
+target_link_libraries(glcave_netdriver PRIVATE glcave_glmodel glcave_glcs glcave_protocol glcave_common ${CMAKE_DL_LIBS})
 target_link_options(glcave_netdriver PRIVATE
                     -Wl,--version-script=${CMAKE_CURRENT_SOURCE_DIR}/netdriver.map -Wl,--no-undefined)
 set_source_files_properties(${GLCAVE_GEN_DIR}/shim_wrappers.cpp PROPERTIES COMPILE_OPTIONS "-Wno-unused-parameter")

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "common/image_io.h"
 #include "netdriver/recorder.h"
 
 #define GLCAVE_EXPORT extern "C" __attribute__((visibility("default")))
@@ -31,8 +32,8 @@ void noteSize(Display* dpy, GLXDrawable drawable) {
   noteDrawableSize(w, h);
 }
 
-// Reads the back buffer as RGBA8 and writes DIR/master_NNNNNN.rgba: "RGBA", u32 width,
-// u32 height (little-endian), then rows top to bottom.
+// Reads the back buffer as RGBA8 and writes DIR/frame_NNNNNN.png (rows top to bottom), the
+// numbering of the replayer's dumps (slave/replay_file.h), so glcave compare pairs them.
 void dumpMaster(Display* dpy, GLXDrawable drawable, uint64_t frame) {
   static auto query = real<void (*)(Display*, GLXDrawable, int, unsigned*)>("glXQueryDrawable");
   static auto getI = real<void (*)(GLenum, GLint*)>("glGetIntegerv");
@@ -69,24 +70,20 @@ void dumpMaster(Display* dpy, GLXDrawable drawable, uint64_t frame) {
   if (bindBuf && pack_buffer) bindBuf(0x88EB, static_cast<GLuint>(pack_buffer));
   if (bindFb && read_fb) bindFb(0x8CA8, static_cast<GLuint>(read_fb));
 
-  char name[64];
-  std::snprintf(name, sizeof name, "/master_%06llu.rgba", static_cast<unsigned long long>(frame));
-  std::string path = dumpMasterDir() + name;
-  std::FILE* f = std::fopen(path.c_str(), "wb");
-  if (!f) {
+  Image image;
+  image.width = static_cast<int>(w);
+  image.height = static_cast<int>(h);
+  image.rgba.resize(px.size());
+  const size_t row = size_t{w} * 4;
+  for (unsigned y = 0; y < h; ++y)  // GL rows are bottom-up
+    std::memcpy(image.rgba.data() + size_t{y} * row, px.data() + size_t{h - 1 - y} * row, row);
+  char name[48];
+  std::snprintf(name, sizeof name, "/frame_%06llu.png", static_cast<unsigned long long>(frame));
+  std::string err;
+  if (!writePng(dumpMasterDir() + name, image, &err)) {
     static std::atomic<bool> logged{false};
-    if (!logged.exchange(true)) std::fprintf(stderr, "glcave: cannot write %s\n", path.c_str());
-    return;
+    if (!logged.exchange(true)) std::fprintf(stderr, "glcave: %s\n", err.c_str());
   }
-  uint8_t hdr[12] = {'R', 'G', 'B', 'A'};
-  for (int i = 0; i < 4; ++i) {
-    hdr[4 + i] = static_cast<uint8_t>(w >> (8 * i));
-    hdr[8 + i] = static_cast<uint8_t>(h >> (8 * i));
-  }
-  bool ok = std::fwrite(hdr, 1, 12, f) == 12;
-  for (unsigned y = 0; ok && y < h; ++y)  // GL rows are bottom-up
-    ok = std::fwrite(px.data() + size_t{h - 1 - y} * w * 4, 1, size_t{w} * 4, f) == size_t{w} * 4;
-  std::fclose(f);
 }
 
 }  // namespace

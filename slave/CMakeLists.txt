@@ -22,3 +22,6 @@ set_source_files_properties(${GLCAVE_GEN_DIR}/replay_decode.cpp PROPERTIES COMPI
 add_executable(glcave_replay_test replayer_test.cpp)
 target_link_libraries(glcave_replay_test PRIVATE glcave_replay GTest::gtest GTest::gtest_main)
 gtest_discover_tests(glcave_replay_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit")
+
+# glcave-slave: FDP receiver + NOGLP frames + the replayer + a display (slave_main.cpp);
+# frame dumps are PNG (common/image_io.h).

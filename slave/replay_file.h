@@ -1,19 +1,24 @@
-// Replays a .glcs recording (netdriver/glcs_file.h) into a Display: FrameReader reassembles
-// the NOGLP frames, the Replayer executes them, contexts and the drawable size follow the
-// special records. Frames can be dumped as raw RGBA (the master dump's format,
-// docs/gl-stream.md "Frame dumps").
+// Replays a NOGLP GL stream into a Display: from a .glcs recording (netdriver/glcs_file.h)
+// or message by message from the network (glcave-slave). FrameReader reassembles the NOGLP
+// frames, the Replayer executes them, contexts and the drawable size follow the special
+// records. Frames can be dumped as DIR/frame_NNNNNN.png, numbered as the master's dump
+// (GLCAVE_DUMP_MASTER, docs/gl-stream.md "Frame dumps").
 #pragma once
 
 #include <cstdint>
+#include <map>
+#include <memory>
+#include <span>
 #include <string>
 
+#include "protocol/noglp.h"
 #include "slave/display.h"
 #include "slave/replayer.h"
 
 namespace glcave::replay {
 
 struct FileReplayOptions {
-  std::string dump_dir;     // empty: no dumps; else DIR/slave_NNNNNN.rgba per frame
+  std::string dump_dir;     // empty: no dumps; else DIR/frame_NNNNNN.png per frame
   uint64_t max_frames = 0;  // 0: all
 };
 
@@ -21,11 +26,41 @@ struct FileReplayReport {
   uint64_t frames = 0;
   uint64_t frames_failed = 0;
   uint64_t commands = 0;
+  uint64_t raw_bytes = 0;  // command bytes of the replayed frames (after decompression)
   std::string first_error;
 };
 
-// Writes `image` as DIR/PREFIX_NNNNNN.rgba ("RGBA", u32 width, u32 height, rows top first).
-bool writeRawRgba(const std::string& path, const slave::Image& image, std::string* error);
+// The path of frame `frame`'s dump in `dir`: DIR/frame_NNNNNN.png (the master's numbering).
+std::string dumpPath(const std::string& dir, uint64_t frame);
+
+// Replays NOGLP messages fed one at a time (Hello, FrameBegin, CmdBatch*, FrameEnd, Bye).
+// Frames that fail to replay are counted (the first error is kept) and replay goes on.
+class StreamReplay {
+ public:
+  StreamReplay(slave::Display& display, const FileReplayOptions& options);
+  StreamReplay(const StreamReplay&) = delete;
+  StreamReplay& operator=(const StreamReplay&) = delete;
+
+  // Feeds one message. False with a one-line *error on a NOGLP violation (the frame in
+  // progress is discarded; later frames replay).
+  bool feed(std::span<const uint8_t> message, std::string* error);
+  // max_frames reached, or the master said Bye.
+  bool done() const { return stop_ || bye_; }
+  bool byeSeen() const { return bye_; }
+  FileReplayReport report() const;
+
+ private:
+  void onFrame(noglp::FrameReader::Frame&& f);
+
+  slave::Display& display_;
+  FileReplayOptions options_;
+  std::map<uint32_t, int> contexts_;  // master context ids -> display contexts
+  std::unique_ptr<Replayer> replayer_;
+  noglp::FrameReader frames_;
+  FileReplayReport rep_;
+  bool stop_ = false;
+  bool bye_ = false;
+};
 
 // False with a one-line *error when the file cannot be read at all; frames that fail to
 // replay are counted in the report (the first error is kept) and replay goes on.
