@@ -138,9 +138,13 @@ class Recorder {
     contexts_.erase(ctx);
   }
 
+  // A new size inside a frame (the first MakeCurrent usually comes after ContextCreate has
+  // started frame 1 with size 0x0) is recorded at once, so the slave resizes before drawing.
   void setDrawableSize(uint32_t w, uint32_t h) {
-    width_.store(w);
-    height_.store(h);
+    uint32_t old_w = width_.exchange(w), old_h = height_.exchange(h);
+    if (!recording_ || (old_w == w && old_h == h)) return;
+    std::lock_guard<std::mutex> lock(mu_);
+    if (frame_started_) specialLocked(kRecDrawableSize, {w, h});
   }
 
   bool endFrame() {
@@ -239,7 +243,8 @@ class Recorder {
       return;
     }
     int wait_ms = std::atoi(envOr("GLCAVE_WAIT_MS", "5000"));
-    std::string expect = envOr("GLCAVE_EXPECT", "0");
+    std::string expect = envOr("GLCAVE_EXPECT", "");
+    if (expect.empty()) expect = "0";
     bool numeric = expect.find_first_not_of("0123456789") == std::string::npos;
     if (numeric) {
       size_t want = std::strtoul(expect.c_str(), nullptr, 10);
@@ -262,7 +267,14 @@ class Recorder {
         std::fprintf(stderr, "glcave: not every slave of GLCAVE_EXPECT joined within %d ms\n",
                      wait_ms);
     }
+    stream_start_us_ = nowMicros();
     sink = [this](std::vector<uint8_t>&& m) {
+      // No slave has joined (or every one left or died): the frame goes nowhere, at once, so
+      // the program runs as if the shim were not there.
+      if (sender_->members().empty()) {
+        ++dropped_messages_;
+        return;
+      }
       std::string e;
       if (!sender_->send(m, 10000, &e) && !write_failed_) {
         write_failed_ = true;
@@ -318,6 +330,21 @@ class Recorder {
                    s.payload_bytes
                        ? static_cast<double>(s.raw_bytes) / static_cast<double>(s.payload_bytes)
                        : 0.0);
+    if (sender_) {
+      auto st = sender_->stats();
+      double secs = static_cast<double>(nowMicros() - stream_start_us_) / 1e6;
+      double frames = static_cast<double>(s.frames);
+      std::fprintf(stderr,
+                   "glcave: streamed %llu frames in %.2f s (%.1f fps): %llu bytes on the wire "
+                   "(%.0f per frame), %llu datagrams, %llu retransmits, %llu messages dropped "
+                   "with no slave, slaves at the end: %zu\n",
+                   static_cast<unsigned long long>(s.frames), secs, secs > 0 ? frames / secs : 0.0,
+                   static_cast<unsigned long long>(st.socket.bytes_sent),
+                   frames > 0 ? static_cast<double>(st.socket.bytes_sent) / frames : 0.0,
+                   static_cast<unsigned long long>(st.socket.datagrams_sent),
+                   static_cast<unsigned long long>(st.sender.retransmits),
+                   static_cast<unsigned long long>(dropped_messages_), sender_->members().size());
+    }
     unsigned kinds = 0;
     uint64_t calls = 0;
     for (uint16_t i = 1; i <= gl::kCommandCount; ++i) {
@@ -353,6 +380,8 @@ class Recorder {
   std::unique_ptr<noglp::FrameWriter> writer_;
   glcs::Writer file_;
   std::unique_ptr<fdp::FdpSender> sender_;
+  int64_t stream_start_us_ = 0;
+  uint64_t dropped_messages_ = 0;
   std::atomic<uint32_t> width_{0}, height_{0};
   std::mutex ctx_mu_;
   std::map<const void*, uint32_t> contexts_;
