@@ -2,6 +2,7 @@
 //   glcave record -o f.glcs [--frames N] -- APP ARGS   run APP under the shim, recording
 //   glcave info f.glcs                                 frames, commands, bytes, heavy calls
 //   glcave replay f.glcs [--dump DIR] [--frames N]     replay into a headless display
+//   glcave compare DIR_A DIR_B [--max-diff N] ...      frame dumps against each other
 #include <limits.h>
 #include <unistd.h>
 
@@ -18,6 +19,7 @@
 #include "netdriver/recorder_format.h"
 #include "protocol/bytes.h"
 #include "protocol/noglp.h"
+#include "tools/compare_dirs.h"
 #if GLCAVE_HAVE_DISPLAY
 #include "slave/replay_file.h"
 #endif
@@ -27,7 +29,8 @@ namespace {
 const char* kUsage =
     "usage: glcave record -o FILE.glcs [--frames N] -- APP [ARGS...]\n"
     "       glcave info FILE.glcs\n"
-    "       glcave replay FILE.glcs [--dump DIR] [--frames N] [--backend egl|osmesa]\n";
+    "       glcave replay FILE.glcs [--dump DIR] [--frames N] [--backend egl|osmesa]\n"
+    "       glcave compare DIR_A DIR_B [--max-diff N] [--min-psnr X] [--ignore-alpha]\n";
 
 std::string selfDir() {
   char buf[PATH_MAX];
@@ -235,6 +238,7 @@ int main(int argc, char** argv) {
   if (cmd == "record") return cmdRecord(argc - 2, argv + 2);
   if (cmd == "info") return cmdInfo(argc - 2, argv + 2);
   if (cmd == "replay") return cmdReplay(argc - 2, argv + 2);
+  if (cmd == "compare") return glcave::compareFrameFolders(argc - 1, argv + 1, "glcave compare");
   std::fprintf(stderr, "glcave: unknown command %s\n%s", cmd.c_str(), kUsage);
   return 2;
 }
