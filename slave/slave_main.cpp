@@ -1,0 +1,112 @@
+// glcave-slave: one replaying node. Receives the master's NOGLP stream over FDP (the shim
+// under a GL program with GLCAVE_STREAM=1), replays every frame into a headless display and
+// optionally dumps the frames as PNG, numbered as the master's GLCAVE_DUMP_MASTER dump.
+//   glcave-slave --name NAME [net options] [--dump DIR] [--frames N] [--backend egl|osmesa]
+//                [--timeout-ms N]
+// Ends on the master's Bye, after N frames, or when no data came for --timeout-ms (exit 1).
+// Prints one "slave key=value ..." summary line.
+#include <cstdio>
+#include <string>
+
+#include "common/cli.h"
+#include "protocol/fdp_endpoint.h"
+#include "slave/display.h"
+#include "slave/replay_file.h"
+
+using namespace glcave;
+
+namespace {
+
+int usage() {
+  std::fprintf(stderr,
+               "usage: glcave-slave --name NAME [--group G --port P --interface IP | --config "
+               "FILE ...] [--dump DIR] [--frames N] [--backend egl|osmesa] [--timeout-ms N]\n"
+               "  replays the GL stream of a program running under the glcave shim "
+               "(GLCAVE_STREAM=1, GLCAVE_EXPECT=NAME)\n");
+  return 2;
+}
+
+int fail(const std::string& name, const std::string& message, int code) {
+  std::fprintf(stderr, "glcave-slave %s: %s\n", name.c_str(), message.c_str());
+  return code;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc >= 2 && (std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h")) {
+    usage();
+    return 0;
+  }
+  std::set<std::string> valued = kNetOptions;
+  for (const char* o : {"name", "dump", "frames", "backend", "timeout-ms"}) valued.insert(o);
+  Args args(argc, argv, 1, valued, {});
+  if (!args.ok()) return fail("", args.error(), 2), usage();
+  std::string name = args.str("name");
+  replay::FileReplayOptions opt;
+  opt.dump_dir = args.str("dump");
+  opt.max_frames = args.size("frames", 0);
+  int timeout_ms = static_cast<int>(args.size("timeout-ms", 0));
+  slave::DisplayConfig dc;
+  dc.backend = args.str("backend", "egl");
+  if (!args.ok()) return fail(name, args.error(), 2);
+  if (name.empty())
+    return fail(name, "--name is required (the master's GLCAVE_EXPECT names it)", 2);
+  std::string err;
+  auto net = netConfigFromArgs(args, &err);
+  if (!net) return fail(name, err, 2);
+
+  auto display = slave::Display::create(dc, &err);
+  if (!display) return fail(name, err, 1);
+  fdp::ReceiverConfig rc;
+  rc.name = name;
+  auto rx = fdp::FdpReceiver::open(*net, rc, &err);
+  if (!rx) return fail(name, err, 1);
+  std::fprintf(stderr, "glcave-slave %s: listening on %s:%u (%s backend)\n", name.c_str(),
+               net->group.c_str(), net->port, display->name());
+
+  replay::StreamReplay replay(*display, opt);
+  uint64_t messages = 0, bytes = 0, errors = 0;
+  fdp::Micros t0 = 0;
+  int code = 0;
+  while (!replay.done()) {
+    // Before the first message the master may not have started yet: wait as long as asked.
+    auto m = rx->receive(timeout_ms > 0 ? timeout_ms : -1);
+    if (!m) {
+      auto r = replay.report();
+      fail(name,
+           "no data for " + std::to_string(timeout_ms) + " ms after " + std::to_string(r.frames) +
+               " frames",
+           1);
+      code = 1;
+      break;
+    }
+    if (t0 == 0) t0 = fdp::monotonicMicros();
+    ++messages;
+    bytes += m->size();
+    if (!replay.feed(*m, &err)) {
+      ++errors;
+      std::fprintf(stderr, "glcave-slave %s: %s\n", name.c_str(), err.c_str());
+    }
+  }
+  double secs = t0 ? static_cast<double>(fdp::monotonicMicros() - t0) / 1e6 : 0;
+  rx->leave(replay.byeSeen() ? "end of stream" : "frame limit reached");
+  auto r = replay.report();
+  auto st = rx->stats();
+  double frames = static_cast<double>(r.frames);
+  std::printf(
+      "slave name=%s frames=%llu failed=%llu commands=%llu seconds=%.2f fps=%.1f messages=%llu "
+      "message_bytes=%llu bytes_per_frame=%.0f raw_bytes_per_frame=%.0f datagram_bytes=%llu "
+      "repairs_asked=%llu decode_errors=%llu bye=%d\n",
+      name.c_str(), static_cast<unsigned long long>(r.frames),
+      static_cast<unsigned long long>(r.frames_failed), static_cast<unsigned long long>(r.commands),
+      secs, secs > 0 ? frames / secs : 0.0, static_cast<unsigned long long>(messages),
+      static_cast<unsigned long long>(bytes),
+      frames > 0 ? static_cast<double>(bytes) / frames : 0.0,
+      frames > 0 ? static_cast<double>(r.raw_bytes) / frames : 0.0,
+      static_cast<unsigned long long>(st.socket.bytes_received),
+      static_cast<unsigned long long>(st.receiver.nacked_seqs),
+      static_cast<unsigned long long>(errors), replay.byeSeen() ? 1 : 0);
+  if (code) return code;
+  return r.frames_failed || errors ? 1 : 0;
+}

@@ -1,0 +1,12 @@
+# End-to-end tests (tier "e2e"): real GL programs under the shim, under a private Xvfb, with
+# real slaves over loopback multicast. Skipped (77) where Xvfb cannot start.
+add_test(NAME e2e.glxgears_record_replay
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/glxgears_record_replay.sh $<TARGET_FILE:glcave>
+                 $<TARGET_FILE:glcave-compare>)
+set_tests_properties(e2e.glxgears_record_replay PROPERTIES
+                     LABELS "e2e" TIMEOUT 300 SKIP_RETURN_CODE 77)
+add_test(NAME e2e.glxgears_stream
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/glxgears_stream.sh $<TARGET_FILE:glcave_netdriver>
+                 $<TARGET_FILE:glcave-slave> $<TARGET_FILE:glcave>)
+set_tests_properties(e2e.glxgears_stream PROPERTIES
+                     LABELS "e2e" TIMEOUT 300 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
