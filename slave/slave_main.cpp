@@ -27,7 +27,8 @@ int usage() {
 }
 
 int fail(const std::string& name, const std::string& message, int code) {
-  std::fprintf(stderr, "glcave-slave %s: %s\n", name.c_str(), message.c_str());
+  std::fprintf(stderr, "glcave-slave%s%s: %s\n", name.empty() ? "" : " ", name.c_str(),
+               message.c_str());
   return code;
 }
 
