@@ -23,6 +23,12 @@ add_executable(glcave_replay_test replayer_test.cpp)
 target_link_libraries(glcave_replay_test PRIVATE glcave_replay GTest::gtest GTest::gtest_main)
 gtest_discover_tests(glcave_replay_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit")
 
+# glcave-slave: FDP receiver + NOGLP frames + the replayer + a display (slave_main.cpp);
+# frame dumps are PNG (common/image_io.h).
+target_link_libraries(glcave_replay PUBLIC glcave_common)
+add_executable(glcave-slave slave_main.cpp)
+target_link_libraries(glcave-slave PRIVATE glcave_replay glcave_display glcave_common)
+
 # CAVE projection: the program's matrix stacks and the wall's substitute (glcave_cave)
 add_library(glcave_cave STATIC matrix_tracker.cpp)
 target_include_directories(glcave_cave PUBLIC ${CMAKE_SOURCE_DIR})

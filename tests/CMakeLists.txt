@@ -1,4 +1,5 @@
 add_subdirectory(fuzz)
 add_subdirectory(bench)
 add_subdirectory(net)
+add_subdirectory(e2e)
 add_subdirectory(plugins)
