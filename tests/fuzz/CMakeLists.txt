@@ -13,4 +13,12 @@ if(GLCAVE_FUZZ)
     target_link_libraries(${_name} PRIVATE glcave_protocol)
     target_link_options(${_name} PRIVATE -fsanitize=fuzzer)
   endforeach()
+  # The GL command stream decoder: the replay library, with no-op GL (glstream_noop.c).
+  target_sources(fuzz_glstream PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/glstream_noop.c)
+  target_link_libraries(fuzz_glstream PRIVATE glcave_replay)
 endif()
+
+# Writes the glstream seed corpus from a .glcs recording plus hand-made records (usage in
+# glstream_seeds.cpp). Not a test; built in every configuration so it keeps compiling.
+add_executable(glstream_seeds glstream_seeds.cpp)
+target_link_libraries(glstream_seeds PRIVATE glcave_glcs glcave_glmodel glcave_protocol)
