@@ -2,10 +2,11 @@
 # e2e.interposition: the shim's exports and its three interception paths (see
 # docs/netdriver-interposition.md). Starts its own Xvfb on a free display and stops it on
 # exit; exits 77 (CTest: skipped) when Xvfb cannot start.
-#   usage: interposition_test.sh SHIM.so INTERPOSE_CHECK
+#   usage: interposition_test.sh SHIM.so INTERPOSE_CHECK [SECOND_INTERPOSER.so]
 set -uo pipefail
 shim=$1
 check=$2
+second=${3:-}
 work=$(mktemp -d)
 xvfb_pid=
 cleanup() {
@@ -54,5 +55,19 @@ if grep -q "glBindBufferARB is not intercepted" "$work/stderr"; then
 else
   echo "FAIL stderr does not report glBindBufferARB as not intercepted:"; cat "$work/stderr"
   status=1
+fi
+
+# 4. A second interposer preloaded after the shim still finds the real XOpenDisplay through
+# dlsym(RTLD_NEXT), and every check above still holds.
+if [ -n "$second" ]; then
+  DISPLAY=$display LD_PRELOAD=$shim:$second "$check" "$shim" >"$work/second.out" 2>"$work/second.err"
+  rc=$?
+  if [ $rc -eq 0 ] && grep -q "reached libX11 through RTLD_NEXT" "$work/second.err"; then
+    echo "ok   second interposer after the shim: $(grep -m1 second_interposer "$work/second.err");" \
+      "interpose_check: $(tail -1 "$work/second.out")"
+  else
+    echo "FAIL second interposer after the shim (exit $rc):"
+    tail -5 "$work/second.out"; grep second_interposer "$work/second.err"; status=1
+  fi
 fi
 exit $status
