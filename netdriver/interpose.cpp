@@ -2,6 +2,7 @@
 // dlsym GL entry points from the handle (glmark2) get the shim's wrappers. A lookup made by a
 // GL library itself (libglvnd, Mesa) gets the real symbol.
 #include <dlfcn.h>
+#include <link.h>
 
 #include <atomic>
 #include <cstring>
@@ -66,6 +67,36 @@ bool callerIsGlLibrary(const void* ret) {
   return isGlLibraryName(info.dli_fname);
 }
 
+// dlsym(RTLD_NEXT, name) as the caller meant it. glibc resolves RTLD_NEXT relative to the
+// object that called dlsym, which here is the shim: a second interposer preloaded after the
+// shim would get its own symbol back and recurse forever. So search the objects after the
+// caller's in load order, taking a symbol only from the object that defines it.
+void* nextSymbol(const void* caller, const char* name) {
+  Dl_info info;
+  link_map* self = nullptr;
+  if (!dladdr1(caller, &info, reinterpret_cast<void**>(&self), RTLD_DL_LINKMAP) || !self)
+    return realDlsymFn() ? realDlsymFn()(RTLD_NEXT, name) : nullptr;
+  DlsymFn real = realDlsymFn();
+  if (!real) return nullptr;
+  DlopenFn open = realDlopenFn();
+  for (link_map* l = self->l_next; l; l = l->l_next) {
+    // A handle by name (RTLD_NOLOAD: only an object already loaded); link maps that are not
+    // dlopen-able, as the vDSO's, are skipped.
+    if (!open || !l->l_name || !l->l_name[0]) continue;
+    void* h = open(l->l_name, RTLD_LAZY | RTLD_NOLOAD);
+    if (!h) continue;
+    void* p = real(h, name);
+    dlclose(h);
+    if (!p) continue;
+    // Only a symbol defined by this object (a handle also searches its dependencies). An
+    // address in no object, as a TLS variable's, cannot be attributed: take it.
+    link_map* owner = nullptr;
+    if (!dladdr1(p, &info, reinterpret_cast<void**>(&owner), RTLD_DL_LINKMAP) || owner == l)
+      return p;
+  }
+  return nullptr;
+}
+
 }  // namespace
 
 void* realDlsym(void* handle, const char* name) {
@@ -87,9 +118,11 @@ using namespace glcave::nd;
 extern "C" __attribute__((visibility("default"))) void* dlsym(void* handle,
                                                               const char* name) noexcept {
   // (name is declared nonnull by glibc; wrapperFor checks it anyway.)
-  if (isGlHandle(handle) && wrapperFor(name) && !callerIsGlLibrary(__builtin_return_address(0))) {
+  const void* caller = __builtin_return_address(0);
+  if (isGlHandle(handle) && wrapperFor(name) && !callerIsGlLibrary(caller)) {
     return wrapperFor(name);
   }
+  if (handle == RTLD_NEXT) return nextSymbol(caller, name);
   return realDlsym(handle, name);
 }
 
