@@ -40,10 +40,13 @@ Image unfoldCave(const std::map<std::string, Image>& walls, std::string* ignored
     if (it == kCells.end() || img.width == 0) continue;
     int x0 = it->second.first * cw + (cw - img.width) / 2;
     int y0 = (it->second.second - row0) * ch + (ch - img.height) / 2;
-    for (int y = 0; y < img.height; ++y)
-      std::memcpy(&out.rgba[(static_cast<size_t>(y0 + y) * out.width + x0) * 4],
-                  &img.rgba[static_cast<size_t>(y) * img.width * 4],
+    for (int y = 0; y < img.height; ++y) {
+      uint8_t* row = &out.rgba[(static_cast<size_t>(y0 + y) * out.width + x0) * 4];
+      std::memcpy(row, &img.rgba[static_cast<size_t>(y) * img.width * 4],
                   static_cast<size_t>(img.width) * 4);
+      // Opaque: walls show colour, and a frame read from a window without alpha has 0 there.
+      for (int x = 0; x < img.width; ++x) row[4 * x + 3] = 255;
+    }
   }
   return out;
 }

@@ -15,6 +15,7 @@
 #include <string>
 #include <thread>
 
+#include "common/tracking.h"
 #include "gl_model.h"
 #include "netdriver/gl_sizes.h"
 #include "netdriver/glcs_file.h"
@@ -199,6 +200,7 @@ class Recorder {
       std::fprintf(stderr, "glcave: GLCAVE_CODEC: %s; using lz4\n", err.c_str());
       codec = noglp::CodecSpec{noglp::Codec::kLz4, 0};
     }
+    openHeadTracker();
     const char* record = std::getenv("GLCAVE_RECORD");
     const char* stream = std::getenv("GLCAVE_STREAM");
     noglp::FrameWriter::Sink sink;
@@ -225,6 +227,33 @@ class Recorder {
         *codec, sink ? sink : [](std::vector<uint8_t>&&) {});
     if (recording_) writer_->writeHello(programName());
     std::atexit([] { Recorder::get().shutdown(); });
+  }
+
+  // The head pose sent in every FrameBegin, so all walls use the same one per frame:
+  // GLCAVE_HEAD_LOG=poses.csv|.jsonl (replayed at its own timing, GLCAVE_HEAD_ORDER=xyzw|wxyz),
+  // GLCAVE_HEAD=x,y,z (fixed, metres), GLCAVE_HEAD_PATH=circle (a walk for demos).
+  void openHeadTracker() {
+    std::string err;
+    if (const char* log = std::getenv("GLCAVE_HEAD_LOG"); log && *log) {
+      auto order = tracking::parseQuatOrder(envOr("GLCAVE_HEAD_ORDER", "xyzw"));
+      auto poses = tracking::loadPoseLog(log, order ? *order : tracking::QuatOrder::kXyzw, &err);
+      if (poses)
+        head_ = tracking::logSource(std::move(*poses), false);
+      else
+        std::fprintf(stderr, "glcave: GLCAVE_HEAD_LOG: %s; head at the default pose\n",
+                     err.c_str());
+    } else if (const char* fixed = std::getenv("GLCAVE_HEAD"); fixed && *fixed) {
+      tracking::Pose p;
+      if (std::sscanf(fixed, "%lf,%lf,%lf", &p.position.x, &p.position.y, &p.position.z) == 3)
+        head_ = tracking::fixedSource(p);
+      else
+        std::fprintf(stderr, "glcave: GLCAVE_HEAD=%s: expected x,y,z in metres\n", fixed);
+    } else if (const char* path = std::getenv("GLCAVE_HEAD_PATH"); path && *path) {
+      if (std::strcmp(path, "circle") == 0)
+        head_ = tracking::circlePath({0, 1.7, 0}, 0.4, 8.0);
+      else
+        std::fprintf(stderr, "glcave: GLCAVE_HEAD_PATH=%s: only 'circle' is known\n", path);
+    }
   }
 
   void openSender(noglp::FrameWriter::Sink& sink) {
@@ -296,6 +325,13 @@ class Recorder {
     noglp::FrameBegin b;
     b.frame = ++frame_number_;
     b.master_time_us = nowMicros();
+    if (head_) {
+      if (head_t0_ == 0) head_t0_ = b.master_time_us;
+      tracking::Pose p = head_->at(b.master_time_us - head_t0_);
+      b.head.position = {float(p.position.x), float(p.position.y), float(p.position.z)};
+      b.head.orientation = {float(p.orientation.x), float(p.orientation.y), float(p.orientation.z),
+                            float(p.orientation.w)};
+    }
     writer_->beginFrame(b);
     frame_commands_ = 0;
     // Every frame starts with the drawable size, so each frame is self-contained.
@@ -378,6 +414,8 @@ class Recorder {
   uint64_t total_commands_ = 0;
   std::string dump_dir_;
   std::unique_ptr<noglp::FrameWriter> writer_;
+  std::unique_ptr<tracking::PoseSource> head_;  // where FrameBegin's head pose comes from
+  int64_t head_t0_ = 0;
   glcs::Writer file_;
   std::unique_ptr<fdp::FdpSender> sender_;
   int64_t stream_start_us_ = 0;

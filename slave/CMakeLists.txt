@@ -13,7 +13,7 @@ target_link_libraries(glcave_display_test PRIVATE glcave_display GTest::gtest GT
 gtest_discover_tests(glcave_display_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "gl")
 
 # replayer of the GL stream (glcave_replay)
-add_library(glcave_replay STATIC replayer.cpp replay_file.cpp ${GLCAVE_GEN_DIR}/replay_decode.cpp)
+add_library(glcave_replay STATIC replayer.cpp replay_file.cpp wall_view.cpp ${GLCAVE_GEN_DIR}/replay_decode.cpp)
 add_dependencies(glcave_replay glcave_glgen)
 target_include_directories(glcave_replay PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(glcave_replay PUBLIC glcave_glmodel glcave_glcs glcave_protocol)
@@ -25,7 +25,7 @@ gtest_discover_tests(glcave_replay_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "
 
 # glcave-slave: FDP receiver + NOGLP frames + the replayer + a display (slave_main.cpp);
 # frame dumps are PNG (common/image_io.h).
-target_link_libraries(glcave_replay PUBLIC glcave_common)
+target_link_libraries(glcave_replay PUBLIC glcave_common glcave_cave)
 add_executable(glcave-slave slave_main.cpp)
 target_link_libraries(glcave-slave PRIVATE glcave_replay glcave_display glcave_common)
 

@@ -1,5 +1,7 @@
 #include "slave/replay_file.h"
 
+#include <filesystem>
+
 #include <cstdio>
 
 #include "common/image_io.h"
@@ -44,18 +46,41 @@ StreamReplay::StreamReplay(slave::Display& display, const FileReplayOptions& opt
     contexts_.erase(it);
   };
   hooks.drawable_size = [this](uint32_t w, uint32_t h) {
+    if (wall_) {
+      // A wall renders at its own resolution; the master's size maps its viewports.
+      wall_->masterSize(static_cast<int>(w), static_cast<int>(h));
+      w = static_cast<uint32_t>(wall_->config().wall.width);
+      h = static_cast<uint32_t>(wall_->config().wall.height);
+    }
     if (w && h &&
         (static_cast<int>(w) != display_.width() || static_cast<int>(h) != display_.height()))
       display_.resize(static_cast<int>(w), static_cast<int>(h));
   };
-  replayer_ = std::make_unique<Replayer>(
-      [this](const char* name) { return display_.getProcAddress(name); }, hooks);
+  Replayer::Resolver resolve = [this](const char* name) { return display_.getProcAddress(name); };
+  if (options_.wall) {
+    wall_ = std::make_unique<slave::WallView>(*options_.wall, resolve);
+    resolve = [this](const char* name) { return wall_->resolve(name); };
+  }
+  replayer_ = std::make_unique<Replayer>(resolve, hooks);
+  if (!options_.dump_dir.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(options_.dump_dir,
+                                        ec);  // a failure shows at the first write
+  }
   frames_.onBye([this](const noglp::Bye&) { bye_ = true; });
 }
 
 void StreamReplay::onFrame(noglp::FrameReader::Frame&& f) {
   if (stop_) return;
   std::string err;
+  if (wall_) {
+    tracking::Pose head;
+    head.position =
+        glm::dvec3(f.begin.head.position[0], f.begin.head.position[1], f.begin.head.position[2]);
+    const auto& q = f.begin.head.orientation;  // x, y, z, w on the wire
+    head.orientation = glm::normalize(glm::dquat(q[3], q[0], q[1], q[2]));
+    wall_->beginFrame(head);
+  }
   if (!replayer_->replayFrame(f.begin.frame, f.commands, &err)) {
     ++rep_.frames_failed;
     if (rep_.first_error.empty()) rep_.first_error = err;
@@ -80,6 +105,7 @@ bool StreamReplay::feed(std::span<const uint8_t> message, std::string* error) {
 FileReplayReport StreamReplay::report() const {
   FileReplayReport r = rep_;
   r.commands = replayer_->stats().commands;
+  if (wall_) r.frames_hidden = wall_->framesHidden();
   return r;
 }
 

@@ -8,25 +8,30 @@
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 
 #include "protocol/noglp.h"
 #include "slave/display.h"
 #include "slave/replayer.h"
+#include "slave/wall_view.h"
 
 namespace glcave::replay {
 
 struct FileReplayOptions {
   std::string dump_dir;     // empty: no dumps; else DIR/frame_NNNNNN.png per frame
   uint64_t max_frames = 0;  // 0: all
+  // A CAVE wall's view (projection, viewports) instead of the program's own window.
+  std::optional<slave::WallViewConfig> wall;
 };
 
 struct FileReplayReport {
   uint64_t frames = 0;
   uint64_t frames_failed = 0;
   uint64_t commands = 0;
-  uint64_t raw_bytes = 0;  // command bytes of the replayed frames (after decompression)
+  uint64_t raw_bytes = 0;      // command bytes of the replayed frames (after decompression)
+  uint64_t frames_hidden = 0;  // wall views: frames the eye saw nothing (in or behind the wall)
   std::string first_error;
 };
 
@@ -55,6 +60,7 @@ class StreamReplay {
   slave::Display& display_;
   FileReplayOptions options_;
   std::map<uint32_t, int> contexts_;  // master context ids -> display contexts
+  std::unique_ptr<slave::WallView> wall_;
   std::unique_ptr<Replayer> replayer_;
   noglp::FrameReader frames_;
   FileReplayReport rep_;

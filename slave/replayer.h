@@ -9,6 +9,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <iterator>
 #include <span>
 #include <string>
 #include <unordered_map>
@@ -39,6 +40,9 @@ enum class NameKind : uint8_t {
 
 // Master name -> slave name, per kind. A name without an entry maps to itself (GL lets
 // programs pick names without glGen*).
+// Most names one glGenLists-style call may create on the slave.
+inline constexpr int64_t kMaxNameRange = 1 << 20;
+
 class NameMaps {
  public:
   uint32_t map(NameKind k, uint32_t master) const {
@@ -50,6 +54,20 @@ class NameMaps {
     if (master != 0) maps_[static_cast<size_t>(k)][master] = slave;
   }
   void erase(NameKind k, uint32_t master) { maps_[static_cast<size_t>(k)].erase(master); }
+  // Erases masters first .. first + count - 1, in time bounded by the map's size (a program
+  // may delete a huge range it never created).
+  void eraseRange(NameKind k, uint32_t first, int64_t count) {
+    auto& m = maps_[static_cast<size_t>(k)];
+    if (count <= 0) return;
+    if (static_cast<uint64_t>(count) <= m.size()) {
+      for (int64_t i = 0; i < count; ++i) m.erase(first + static_cast<uint32_t>(i));
+      return;
+    }
+    for (auto it = m.begin(); it != m.end();) {
+      uint64_t off = static_cast<uint64_t>(it->first) - first;
+      it = (it->first >= first && off < static_cast<uint64_t>(count)) ? m.erase(it) : std::next(it);
+    }
+  }
   size_t size(NameKind k) const { return maps_[static_cast<size_t>(k)].size(); }
 
  private:

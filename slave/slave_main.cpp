@@ -2,12 +2,13 @@
 // under a GL program with GLCAVE_STREAM=1), replays every frame into a headless display and
 // optionally dumps the frames as PNG, numbered as the master's GLCAVE_DUMP_MASTER dump.
 //   glcave-slave --name NAME [net options] [--dump DIR] [--frames N] [--backend egl|osmesa]
-//                [--timeout-ms N]
+//                [--timeout-ms N] [--config CAVE.json --wall NAME [--eye left|right|centre]]
 // Ends on the master's Bye, after N frames, or when no data came for --timeout-ms (exit 1).
 // Prints one "slave key=value ..." summary line.
 #include <cstdio>
 #include <string>
 
+#include "common/cave_config.h"
 #include "common/cli.h"
 #include "protocol/fdp_endpoint.h"
 #include "slave/display.h"
@@ -21,6 +22,7 @@ int usage() {
   std::fprintf(stderr,
                "usage: glcave-slave --name NAME [--group G --port P --interface IP | --config "
                "FILE ...] [--dump DIR] [--frames N] [--backend egl|osmesa] [--timeout-ms N]\n"
+               "                    [--config CAVE.json --wall NAME [--eye left|right|centre]]\n"
                "  replays the GL stream of a program running under the glcave shim "
                "(GLCAVE_STREAM=1, GLCAVE_EXPECT=NAME)\n");
   return 2;
@@ -40,7 +42,8 @@ int main(int argc, char** argv) {
     return 0;
   }
   std::set<std::string> valued = kNetOptions;
-  for (const char* o : {"name", "dump", "frames", "backend", "timeout-ms"}) valued.insert(o);
+  for (const char* o : {"name", "dump", "frames", "backend", "timeout-ms", "wall", "eye"})
+    valued.insert(o);
   Args args(argc, argv, 1, valued, {});
   if (!args.ok()) return fail("", args.error(), 2), usage();
   std::string name = args.str("name");
@@ -56,6 +59,33 @@ int main(int argc, char** argv) {
   std::string err;
   auto net = netConfigFromArgs(args, &err);
   if (!net) return fail(name, err, 2);
+  // A CAVE wall: --config is then the CAVE file (its "net" section gave the network above).
+  if (args.has("wall")) {
+    if (!args.has("config")) return fail(name, "--wall needs --config CAVE.json", 2);
+    auto cave = cave::loadCaveConfig(args.str("config"), &err);
+    if (!cave) return fail(name, err, 2);
+    const cave::Wall* w = cave->wall(args.str("wall"));
+    if (!w)
+      return fail(name, "--wall " + args.str("wall") + ": no such wall in " + args.str("config"),
+                  2);
+    slave::WallViewConfig wv;
+    wv.wall = *w;
+    std::string eye = args.str("eye", "centre");
+    if (eye == "left")
+      wv.eye = cave::Eye::kLeft;
+    else if (eye == "right")
+      wv.eye = cave::Eye::kRight;
+    else if (eye != "centre")
+      return fail(name, "--eye " + eye + ": expected left, right or centre", 2);
+    wv.eye_separation = cave->eye_separation;
+    wv.near = cave->near;
+    wv.far = cave->far;
+    wv.world_origin = cave->world_origin;
+    wv.world_scale = cave->world_scale;
+    opt.wall = wv;
+    dc.width = w->width;
+    dc.height = w->height;
+  }
 
   auto display = slave::Display::create(dc, &err);
   if (!display) return fail(name, err, 1);
@@ -98,7 +128,7 @@ int main(int argc, char** argv) {
   std::printf(
       "slave name=%s frames=%llu failed=%llu commands=%llu seconds=%.2f fps=%.1f messages=%llu "
       "message_bytes=%llu bytes_per_frame=%.0f raw_bytes_per_frame=%.0f datagram_bytes=%llu "
-      "repairs_asked=%llu decode_errors=%llu bye=%d\n",
+      "repairs_asked=%llu decode_errors=%llu frames_hidden=%llu bye=%d\n",
       name.c_str(), static_cast<unsigned long long>(r.frames),
       static_cast<unsigned long long>(r.frames_failed), static_cast<unsigned long long>(r.commands),
       secs, secs > 0 ? frames / secs : 0.0, static_cast<unsigned long long>(messages),
@@ -107,7 +137,8 @@ int main(int argc, char** argv) {
       frames > 0 ? static_cast<double>(r.raw_bytes) / frames : 0.0,
       static_cast<unsigned long long>(st.socket.bytes_received),
       static_cast<unsigned long long>(st.receiver.nacked_seqs),
-      static_cast<unsigned long long>(errors), replay.byeSeen() ? 1 : 0);
+      static_cast<unsigned long long>(errors), static_cast<unsigned long long>(r.frames_hidden),
+      replay.byeSeen() ? 1 : 0);
   if (code) return code;
   return r.frames_failed || errors ? 1 : 0;
 }

@@ -10,8 +10,8 @@ add_executable(glcave-compare glcave_compare.cpp)
 target_link_libraries(glcave-compare PRIVATE glcave_compare_dirs)
 # glcave record|info|replay|compare (docs/gl-stream.md). replay needs the display back ends
 # (target glcave_display, slave/display_*.cpp); without them it says so and exits 2.
-add_executable(glcave glcave.cpp)
-target_link_libraries(glcave PRIVATE glcave_glmodel glcave_glcs glcave_protocol glcave_compare_dirs)
+add_executable(glcave glcave.cpp glcave_run.cpp)
+target_link_libraries(glcave PRIVATE glcave_glmodel glcave_glcs glcave_protocol glcave_compare_dirs glcave_common)
 if(TARGET glcave_display)
   target_link_libraries(glcave PRIVATE glcave_replay glcave_display)
   target_compile_definitions(glcave PRIVATE GLCAVE_HAVE_DISPLAY=1)

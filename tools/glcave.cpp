@@ -10,9 +10,11 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+
 #include <map>
 #include <string>
 #include <vector>
+#include "tools/glcave_run.h"
 
 #include "gl_model.h"
 #include "netdriver/glcs_file.h"
@@ -30,7 +32,9 @@ const char* kUsage =
     "usage: glcave record -o FILE.glcs [--frames N] -- APP [ARGS...]\n"
     "       glcave info FILE.glcs\n"
     "       glcave replay FILE.glcs [--dump DIR] [--frames N] [--backend egl|osmesa]\n"
-    "       glcave compare DIR_A DIR_B [--max-diff N] [--min-psnr X] [--ignore-alpha]\n";
+    "       glcave compare DIR_A DIR_B [--max-diff N] [--min-psnr X] [--ignore-alpha]\n"
+    "       glcave run --config CAVE.json [--frames N] [--dump DIR] -- APP [ARGS...]\n"
+    "       glcave unfold -o OUT.png WALL=IMAGE.png ...\n";
 
 std::string selfDir() {
   char buf[PATH_MAX];
@@ -239,6 +243,8 @@ int main(int argc, char** argv) {
   if (cmd == "info") return cmdInfo(argc - 2, argv + 2);
   if (cmd == "replay") return cmdReplay(argc - 2, argv + 2);
   if (cmd == "compare") return glcave::compareFrameFolders(argc - 1, argv + 1, "glcave compare");
+  if (cmd == "run") return glcave::tools::cmdRun(argc - 2, argv + 2, findShim(), selfDir());
+  if (cmd == "unfold") return glcave::tools::cmdUnfold(argc - 2, argv + 2);
   std::fprintf(stderr, "glcave: unknown command %s\n%s", cmd.c_str(), kUsage);
   return 2;
 }

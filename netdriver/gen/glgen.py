@@ -431,8 +431,11 @@ def emit_decoder(out, ids, cmds):
             L.append('      if (!rd_.ok()) return bad(rd_, "%s");' % p.name)
             es = elem_size(p)
             if rule in ('vec', 'count'):
+                # No buffer form: an offset is malformed, and GL would read through a null.
+                L.append('      if (!%s_p.bytes && (%s_p.data != nullptr || glcave::gl::nonNegative(%s) > 0)) return bad(rd_, "%s (null or offset where GL reads memory)");' % (p.name, p.name, ' '.join(ra), p.name))
                 L.append('      if (%s_p.bytes && %s_p.size != glcave::gl::nonNegative(%s) * %s) return badSize(rd_, "%s", %s_p.size);' % (p.name, p.name, ' '.join(ra), es, p.name, p.name))
             elif rule == 'bytes':
+                L.append('      if (!%s_p.bytes && %s_p.data != nullptr) return bad(rd_, "%s (an offset where GL reads memory)");' % (p.name, p.name, p.name))
                 L.append('      if (%s_p.bytes && %s_p.size != glcave::gl::nonNegative(%s)) return badSize(rd_, "%s", %s_p.size);' % (p.name, p.name, ' '.join(ra), p.name, p.name))
             elif rule == 'indices':
                 L.append('      if (%s_p.bytes && %s_p.size != glcave::gl::nonNegative(%s) * glcave::gl::typeBytes(%s)) return badSize(rd_, "%s", %s_p.size);' % (p.name, p.name, ra[0], ra[1], p.name, p.name))
@@ -453,8 +456,12 @@ def emit_decoder(out, ids, cmds):
             L.append('      names().set(NameKind::k_%s, master_name_, fn_(%s));' % (life[1], ', '.join(call)))
         elif life and life[0] == 'createrange':
             rg = life[2][0]
+            # A range past kMaxNameRange is refused as malformed (no program asks for that
+            # many names at once); GL's own failure (0) maps nothing.
+            L.insert(len(L) - 2, '      if (%s < 0 || %s > kMaxNameRange) return bad(rd_, "%s (name range)");' % (rg, rg, rg))
             L.append('      GLuint base_ = fn_(%s);' % ', '.join(call))
-            L.append('      for (GLsizei i_ = 0; i_ < %s; ++i_) names().set(NameKind::k_%s, master_name_ + static_cast<GLuint>(i_), base_ + static_cast<GLuint>(i_));' % (rg, life[1]))
+            L.append('      if (base_ != 0 && master_name_ != 0)')
+            L.append('        for (GLsizei i_ = 0; i_ < %s; ++i_) names().set(NameKind::k_%s, master_name_ + static_cast<GLuint>(i_), base_ + static_cast<GLuint>(i_));' % (rg, life[1]))
         elif life and life[0] in ('deleteone', 'deleterange'):
             first = life[2][0]
             L.append('      GLuint master_first_ = %s;' % first)
@@ -463,7 +470,7 @@ def emit_decoder(out, ids, cmds):
             if life[0] == 'deleteone':
                 L.append('      names().erase(NameKind::k_%s, master_first_);' % life[1])
             else:
-                L.append('      for (GLsizei i_ = 0; i_ < %s; ++i_) names().erase(NameKind::k_%s, master_first_ + static_cast<GLuint>(i_));' % (life[2][1], life[1]))
+                L.append('      names().eraseRange(NameKind::k_%s, master_first_, %s);' % (life[1], life[2][1]))
         else:
             L.append('      fn_(%s);' % ', '.join(call))
         L += post

@@ -1,0 +1,214 @@
+#include "tools/glcave_run.h"
+
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <vector>
+
+#include "common/cave_config.h"
+#include "common/image_io.h"
+#include "common/unfold.h"
+
+namespace glcave::tools {
+namespace {
+
+pid_t spawn(const std::vector<std::string>& args, const std::string& out, const std::string& err) {
+  pid_t pid = fork();
+  if (pid != 0) return pid;
+  if (!out.empty()) freopen(out.c_str(), "w", stdout);
+  if (!err.empty()) freopen(err.c_str(), "w", stderr);
+  std::vector<char*> argv;
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  execvp(argv[0], argv.data());
+  std::fprintf(stderr, "glcave run: cannot run %s: %s\n", argv[0], std::strerror(errno));
+  _exit(127);
+}
+
+int waitFor(pid_t pid) {
+  int status = 0;
+  if (waitpid(pid, &status, 0) < 0) return -1;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+std::string findSlave(const std::string& self_dir) {
+  for (const char* rel : {"/../slave/glcave-slave", "/glcave-slave"}) {
+    std::string p = self_dir + rel;
+    if (access(p.c_str(), X_OK) == 0) return p;
+  }
+  return "glcave-slave";  // from PATH
+}
+
+std::string field(const std::string& line, const std::string& key) {
+  size_t at = line.find(" " + key + "=");
+  if (at == std::string::npos) return "?";
+  at += key.size() + 2;
+  return line.substr(at, line.find(' ', at) - at);
+}
+
+// The last frame number all walls dumped.
+std::string lastFrameName(const std::string& dir) {
+  std::string last;
+  std::error_code ec;
+  for (auto& e : std::filesystem::directory_iterator(dir, ec)) {
+    std::string n = e.path().filename().string();
+    if (n.rfind("frame_", 0) == 0 && n > last) last = n;
+  }
+  return last;
+}
+
+}  // namespace
+
+int cmdUnfold(int argc, char** argv) {
+  std::string out;
+  std::map<std::string, Image> walls;
+  for (int i = 0; i < argc; ++i) {
+    std::string a = argv[i];
+    if (a == "-o" && i + 1 < argc) {
+      out = argv[++i];
+      continue;
+    }
+    size_t eq = a.find('=');
+    if (eq == std::string::npos) {
+      std::fprintf(stderr, "glcave unfold: expected WALL=IMAGE.png, got '%s'\n", a.c_str());
+      return 2;
+    }
+    std::string err;
+    if (!readPng(a.substr(eq + 1), &walls[a.substr(0, eq)], &err)) {
+      std::fprintf(stderr, "glcave unfold: %s\n", err.c_str());
+      return 1;
+    }
+  }
+  if (out.empty()) return std::fprintf(stderr, "glcave unfold: needs -o OUT.png\n"), 2;
+  std::string ignored, err;
+  Image img = cave::unfoldCave(walls, &ignored);
+  if (!ignored.empty())
+    std::fprintf(stderr, "glcave unfold: not a CAVE wall name: %s\n", ignored.c_str());
+  if (img.rgba.empty())
+    return std::fprintf(stderr, "glcave unfold: no front/left/right/floor/ceiling image\n"), 1;
+  if (!writePng(out, img, &err)) return std::fprintf(stderr, "glcave unfold: %s\n", err.c_str()), 1;
+  return 0;
+}
+
+int cmdRun(int argc, char** argv, const std::string& shim, const std::string& self_dir) {
+  std::string config_path, dump, frames;
+  int i = 0;
+  for (; i < argc; ++i) {
+    std::string a = argv[i];
+    if (a == "--") {
+      ++i;
+      break;
+    }
+    if (a == "--config" && i + 1 < argc)
+      config_path = argv[++i];
+    else if (a == "--dump" && i + 1 < argc)
+      dump = argv[++i];
+    else if (a == "--frames" && i + 1 < argc)
+      frames = argv[++i];
+    else {
+      std::fprintf(stderr, "glcave run: unknown option %s\n", a.c_str());
+      return 2;
+    }
+  }
+  if (config_path.empty() || i >= argc) {
+    std::fprintf(stderr,
+                 "glcave run: usage: glcave run --config CAVE.json [--frames N] [--dump DIR] -- "
+                 "APP [ARGS...]\n");
+    return 2;
+  }
+  std::string err;
+  auto cave = cave::loadCaveConfig(config_path, &err);
+  if (!cave) return std::fprintf(stderr, "glcave run: %s\n", err.c_str()), 2;
+  if (shim.empty())
+    return std::fprintf(stderr,
+                        "glcave run: libglcave_netdriver.so not found (set GLCAVE_NETDRIVER)\n"),
+           1;
+  std::string logs = dump.empty() ? std::filesystem::temp_directory_path().string() +
+                                        "/glcave-run-" + std::to_string(getpid())
+                                  : dump;
+  std::filesystem::create_directories(logs);
+
+  // One slave per wall, all on this host; each waits for the program's stream.
+  std::string slave = findSlave(self_dir);
+  std::vector<pid_t> pids;
+  std::string names;
+  for (const auto& w : cave->walls) {
+    std::vector<std::string> args = {slave,    "--name", w.name,         "--config", config_path,
+                                     "--wall", w.name,   "--timeout-ms", "60000"};
+    if (!dump.empty()) args.insert(args.end(), {"--dump", dump + "/" + w.name});
+    pids.push_back(spawn(args, logs + "/" + w.name + ".txt", logs + "/" + w.name + ".log"));
+    names += (names.empty() ? "" : ",") + w.name;
+  }
+  std::fprintf(stderr, "glcave run: %zu walls of %s, program %s\n", cave->walls.size(),
+               config_path.c_str(), argv[i]);
+
+  // The program under the shim, streaming to them.
+  std::string preload = shim;
+  if (const char* old = std::getenv("LD_PRELOAD"); old && *old) preload += std::string(":") + old;
+  setenv("LD_PRELOAD", preload.c_str(), 1);
+  setenv("GLCAVE_STREAM", "1", 1);
+  setenv("GLCAVE_GROUP", cave->net.group.c_str(), 1);
+  setenv("GLCAVE_PORT", std::to_string(cave->net.port).c_str(), 1);
+  setenv("GLCAVE_INTERFACE", cave->net.interface_addr.c_str(), 1);
+  setenv("GLCAVE_EXPECT", names.c_str(), 1);
+  setenv("GLCAVE_WAIT_MS", "20000", 1);
+  if (!frames.empty()) setenv("GLCAVE_MAX_FRAMES", frames.c_str(), 1);
+  // The head the master sends with every frame, from the config's tracker.
+  const auto& tr = cave->tracker;
+  if (tr.source == "log") {
+    std::filesystem::path f = tr.file;
+    if (f.is_relative()) f = std::filesystem::path(config_path).parent_path() / f;
+    setenv("GLCAVE_HEAD_LOG", f.string().c_str(), 1);
+    setenv("GLCAVE_HEAD_ORDER", tr.quaternion_order.c_str(), 1);
+  } else if (tr.source == "path") {
+    setenv("GLCAVE_HEAD_PATH", "circle", 1);
+  } else {
+    char pos[96];
+    std::snprintf(pos, sizeof pos, "%.6f,%.6f,%.6f", tr.position.x, tr.position.y, tr.position.z);
+    setenv("GLCAVE_HEAD", pos, 1);
+  }
+  std::vector<std::string> app(argv + i, argv + argc);
+  int app_rc = waitFor(spawn(app, "", ""));
+  unsetenv("LD_PRELOAD");
+
+  int worst = 0;
+  for (size_t k = 0; k < pids.size(); ++k) {
+    int rc = waitFor(pids[k]);
+    std::ifstream in(logs + "/" + cave->walls[k].name + ".txt");
+    std::string line, summary;
+    while (std::getline(in, line))
+      if (line.rfind("slave ", 0) == 0) summary = line;
+    std::fprintf(stderr, "  wall %-8s frames %s, %s fps, %s bytes/frame, frames hidden %s%s\n",
+                 cave->walls[k].name.c_str(), field(summary, "frames").c_str(),
+                 field(summary, "fps").c_str(), field(summary, "bytes_per_frame").c_str(),
+                 field(summary, "frames_hidden").c_str(),
+                 rc ? (" (exit " + std::to_string(rc) + ", see " + logs + "/" +
+                       cave->walls[k].name + ".log)")
+                          .c_str()
+                    : "");
+    worst = std::max(worst, rc);
+  }
+  if (!dump.empty()) {
+    std::map<std::string, Image> images;
+    std::string last = lastFrameName(dump + "/" + cave->walls.front().name);
+    for (const auto& w : cave->walls) {
+      Image img;
+      if (!last.empty() && readPng(dump + "/" + w.name + "/" + last, &img, &err))
+        images[w.name] = img;
+    }
+    Image u = cave::unfoldCave(images);
+    if (!u.rgba.empty() && writePng(dump + "/cave.png", u, &err))
+      std::fprintf(stderr, "glcave run: unfolded CAVE picture of %s in %s/cave.png\n", last.c_str(),
+                   dump.c_str());
+  }
+  return app_rc ? app_rc : worst;
+}
+
+}  // namespace glcave::tools
