@@ -1,0 +1,13 @@
+find_package(glm REQUIRED)
+find_package(tinyobjloader REQUIRED)
+glcave_library(glcave_vlf ${CMAKE_CURRENT_SOURCE_DIR})
+if(TARGET glcave_vlf)
+  target_link_libraries(glcave_vlf PUBLIC glm::glm tinyobjloader::tinyobjloader ZLIB::ZLIB
+                                          Threads::Threads)
+  if(TARGET glcave_vlf_test)
+    target_compile_definitions(glcave_vlf_test PRIVATE
+      GLCAVE_CORNELL_OBJ="${CMAKE_SOURCE_DIR}/../shared/assets/cornell-box/CornellBox-Original.obj")
+  endif()
+  add_executable(vlf cli/vlf_main.cpp)
+  target_link_libraries(vlf PRIVATE glcave_vlf)
+endif()
