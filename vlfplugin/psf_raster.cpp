@@ -23,8 +23,10 @@ PsfFrame PsfFrame::make(const glm::dvec3& dirIn, const Bounds3f& bounds, int n) 
   return f;
 }
 
-double coplanarTolerance(const Scene& scene) {
-  return 1e-7 * std::max(static_cast<double>(scene.bounds.diagonal()), 1e-30);
+double coplanarTolerance(const PsfFrame& frame) {
+  // Snapping moves a vertex by at most half a subpixel per axis; at slope tan(theta) <= 16 that
+  // is a depth error below 16 subpixels.
+  return 16.0 * frame.spacing / static_cast<double>(1 << kSubpixelBits);
 }
 
 namespace {
@@ -84,13 +86,12 @@ PsfRays rasterisePsf(const Scene& scene, const PsfFrame& fr) {
     auto lastRay = [&](int64_t hi) {
       return static_cast<int>(std::min<int64_t>(n - 1, (hi - half) / one));
     };
-    // Depth by intersecting the ray with the triangle's plane in double (not by interpolating
-    // over the snapped vertices), so coplanar faces get depths equal to rounding.
+    // Depth is interpolated over the snapped triangle (exact vertex depths, integer weights), so
+    // depth order agrees with coverage along shared edges (a closed mesh stays closed). Coplanar
+    // faces then differ in depth by up to the snap error times the slope: coplanarTolerance().
     const glm::dvec3 p0(tri.p[0]);
     const glm::dvec3 nrm = glm::cross(glm::dvec3(tri.p[1]) - p0, glm::dvec3(tri.p[2]) - p0);
-    const double nd = glm::dot(nrm, fr.dir), nu = glm::dot(nrm, fr.u), nv = glm::dot(nrm, fr.v);
-    const double n0 = glm::dot(nrm, p0 - fr.center);
-    const bool frontForward = nd < 0.0;
+    const bool frontForward = glm::dot(nrm, fr.dir) < 0.0;
     const double inv = 1.0 / static_cast<double>(area);
     for (int j = firstRay(minY); j <= lastRay(maxY); ++j) {
       const int64_t py = int64_t{j} * one + half;
@@ -109,9 +110,7 @@ PsfRays rasterisePsf(const Scene& scene, const PsfFrame& fr) {
         r.ray = static_cast<uint32_t>(i + n * j);
         r.c.tri = t;
         r.c.surface = tri.surface;
-        const glm::dvec2 rc = fr.rayCenter(i, j);
-        r.c.depth = std::abs(nd) > 0.0 ? (n0 - rc.x * nu - rc.y * nv) / nd
-                                       : w[0] * Z[0] + w[1] * Z[1] + w[2] * Z[2];
+        r.c.depth = w[0] * Z[0] + w[1] * Z[1] + w[2] * Z[2];
         r.c.b1 = static_cast<float>(w[1]);
         r.c.b2 = static_cast<float>(w[2]);
         r.c.frontForward = frontForward;
@@ -132,7 +131,10 @@ PsfRays rasterisePsf(const Scene& scene, const PsfFrame& fr) {
     for (const Raw& r : raw) out.hits[cursor[r.ray]++] = r.c;
   }
 
-  const double tol = coplanarTolerance(scene);
+  const double tol = coplanarTolerance(fr);
+  std::vector<Vector3f> normals;
+  normals.reserve(scene.triangles.size());
+  for (const Triangle& t : scene.triangles) normals.push_back(t.normal());
   auto priorityLess = [&](const Crossing& a, const Crossing& b) {
     const bool ea = scene.materialOf(scene.triangles[a.tri]).emissive();
     const bool eb = scene.materialOf(scene.triangles[b.tri]).emissive();
@@ -150,16 +152,19 @@ PsfRays rasterisePsf(const Scene& scene, const PsfFrame& fr) {
     });
     for (auto* g = begin; g < end;) {
       auto* ge = g + 1;
-      while (ge < end && ge->depth - (ge - 1)->depth <= tol) ++ge;
+      // Only parallel faces form a coplanar group; a non-parallel face meeting the ray at the
+      // same depth (a junction) keeps its depth order.
+      while (ge < end && ge->depth - (ge - 1)->depth <= tol &&
+             std::abs(glm::dot(normals[g->tri], normals[ge->tri])) > 1.0f - 1e-6f)
+        ++ge;
       if (ge - g > 1) {
-        // Rank by priority; a face of rank k sits k steps along its front normal, i.e. at depth
-        // offset k * sign(n . dir) = -k when the ray meets its front side.
+        // Rank by priority; the rank-0 face is the base and a face of rank k sits k
+        // infinitesimal steps off it along the base's front normal: depth offset
+        // k * sign(n_base . dir), i.e. -k when the ray meets the base's front side.
         std::sort(g, ge, priorityLess);
+        const int side = g->frontForward ? -1 : 1;
         group.clear();
-        for (auto* c = g; c < ge; ++c) {
-          const int rank = static_cast<int>(c - g);
-          group.emplace_back(c->frontForward ? -rank : rank, *c);
-        }
+        for (auto* c = g; c < ge; ++c) group.emplace_back(side * static_cast<int>(c - g), *c);
         std::stable_sort(group.begin(), group.end(),
                          [](const auto& a, const auto& b) { return a.first < b.first; });
         for (size_t k = 0; k < group.size(); ++k) g[k] = group[k].second;

@@ -43,10 +43,12 @@ struct PsfRays {
 // Subpixel bits of the fixed-point grid vertices are snapped to.
 inline constexpr int kSubpixelBits = 8;
 
-// Crossings closer than coplanarTolerance() along a ray are one coplanar group, ordered by the
-// surface rule: rank faces by (emissive, surface id, triangle); a face of rank r is treated as
-// displaced r infinitesimal steps along its own front normal (a decal lies on top of its base).
-double coplanarTolerance(const Scene& scene);
+// Crossings of parallel faces closer than coplanarTolerance() along a ray (16/256 of the ray
+// spacing; parallel faces nearer than that count as coplanar) are one group, ordered by the
+// surface rule: rank faces by (emissive, surface id, triangle); the rank-0 face is the base and a
+// face of rank r is treated as displaced r infinitesimal steps off it along the base's front normal
+// (an emitter on a ceiling hangs below it; a box bottom on a floor stands on it).
+double coplanarTolerance(const PsfFrame& frame);
 
 PsfRays rasterisePsf(const Scene& scene, const PsfFrame& frame);
 
