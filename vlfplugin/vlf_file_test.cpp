@@ -1,0 +1,83 @@
+#include "vlfplugin/vlf_file.h"
+
+#include <fstream>
+#include <iterator>
+
+#include <gtest/gtest.h>
+#include <zlib.h>
+
+#include "vlfplugin/test_scenes.h"
+
+namespace glcave::vlf {
+namespace {
+
+VlfData sample() {
+  VlfData d;
+  const uint32_t m = testing::addMaterial(d.scene, Color3f(0.5f), Color3f(1.0f, 2.0f, 3.0f));
+  testing::addBox(d.scene, Point3f(-1.0f), Point3f(1.0f), m, true);
+  d.scene.finalize();
+  d.layout = TexelLayout::make(d.scene, 0.5f);
+  d.irradiance.resize(6 * d.layout.count);
+  for (size_t i = 0; i < d.irradiance.size(); ++i) d.irradiance[i] = float(i) * 0.25f;
+  d.info.frequency = 4;
+  d.info.resolution = 32;
+  d.info.iterations = 7;
+  d.info.texelEdge = 0.5f;
+  return d;
+}
+
+std::vector<char> slurp(const std::string& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+void spit(const std::string& p, const std::vector<char>& b) {
+  std::ofstream(p, std::ios::binary).write(b.data(), std::streamsize(b.size()));
+}
+
+TEST(VlfFile, RoundTrip) {
+  const VlfData d = sample();
+  const std::string path = ::testing::TempDir() + "rt.vlf";
+  std::string error;
+  uint64_t bytes = 0;
+  ASSERT_TRUE(writeVlf(path, d, &error, &bytes)) << error;
+  auto back = readVlf(path, &error);
+  ASSERT_TRUE(back) << error;
+  EXPECT_EQ(back->irradiance, d.irradiance);
+  EXPECT_EQ(back->layout.res, d.layout.res);
+  EXPECT_EQ(back->scene.triangles.size(), d.scene.triangles.size());
+  EXPECT_EQ(back->info.iterations, 7u);
+  EXPECT_EQ(back->scene.materials[0].ke.z, 3.0f);
+  EXPECT_LT(bytes, 40 + 4 * d.irradiance.size());  // compressed
+}
+
+TEST(VlfFile, BadFilesGiveOneClearLine) {
+  const std::string path = ::testing::TempDir() + "bad.vlf";
+  std::string error;
+  ASSERT_TRUE(writeVlf(path, sample(), &error));
+  const std::vector<char> good = slurp(path);
+  auto expectError = [&](std::vector<char> b, const std::string& want) {
+    spit(path, b);
+    std::string e;
+    EXPECT_FALSE(readVlf(path, &e));
+    EXPECT_NE(e.find(want), std::string::npos) << e;
+    EXPECT_EQ(e.find('\n'), std::string::npos);
+  };
+  expectError({good.begin(), good.begin() + 20}, "not a .vlf");
+  expectError({good.begin(), good.end() - 5}, "truncated");
+  auto flipped = good;
+  flipped[good.size() / 2] ^= 0x5a;
+  expectError(flipped, "corrupt");
+  auto version = good;
+  version[8] = 2;
+  expectError(version, "header checksum");
+  // Another version with a valid header checksum: told to bake again.
+  const uint32_t c = static_cast<uint32_t>(
+      crc32(crc32(0L, Z_NULL, 0), reinterpret_cast<const Bytef*>(version.data()), 36));
+  for (int i = 0; i < 4; ++i) version[36 + i] = static_cast<char>(c >> (8 * i));
+  expectError(version, "format version 2, this build reads version 1");
+  EXPECT_FALSE(readVlf("/nonexistent.vlf", &error));
+  EXPECT_NE(error.find("cannot open"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace glcave::vlf
