@@ -1,65 +1,76 @@
 #!/usr/bin/env bash
 # The glcave demo: a local 4-wall CAVE (front, left, right, floor) on loopback multicast.
 #
-# Today (the protocol milestone) the master streams synthetic GL command frames — the shape
-# of a real program's stream: thousands of small calls per frame, animated mesh and texture
-# uploads — compressed with NOGLP over FDP to four wall processes, which decode every frame
-# and swap together through the swap barrier. It prints frame, bandwidth and sync figures
-# and writes the per-node swap logs and summaries under out/. When the netdriver and the
-# replaying slave land (issues 3 and 4), the same command runs a real GL scene and writes
-# the walls' images and the unfolded CAVE picture there too.
+#  1. glxgears, unmodified, runs under the shim on a private Xvfb; its GL calls stream (NOGLP
+#     over FDP multicast) to four headless slaves, one per wall of configs/demo-4wall.json.
+#     Each wall replays the frames with its own head-tracked off-axis projection while the
+#     head walks a circle. Every wall's frames go to out/<wall>/, the unfolded CAVE picture of
+#     the last frame to out/cave.png.
+#  2. The swap barrier at scale: a master and four walls exchange 600 frames of synthetic GL
+#     commands and swap together; frame, bandwidth and sync figures are printed.
 #
-# Usage: scripts/demo.sh [--frames N] [--codec none|lz4|zlib:N|zstd:N] [--fps F]
+# Usage: scripts/demo.sh [--frames N] [--codec none|lz4|zlib:N|zstd:N]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-frames=600
+frames=120
 codec=lz4
-fps=0
 while [ $# -gt 0 ]; do
   case "$1" in
     --frames) frames=$2; shift 2 ;;
     --codec) codec=$2; shift 2 ;;
-    --fps) fps=$2; shift 2 ;;
-    -h|--help) sed -n '2,13p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,14p' "$0"; exit 0 ;;
     *) echo "demo.sh: unknown option '$1' (try --help)" >&2; exit 2 ;;
   esac
 done
 
 scripts/setup.sh --no-asan --no-fuzz
 
-tool=build/tools/glcave-stream
 out=out
 rm -rf "$out"
 mkdir -p "$out"
+pids=()
+xvfb=
+trap 'for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done; [ -n "$xvfb" ] && kill "$xvfb" 2>/dev/null || true' EXIT
+kv() { tr ' ' '\n' <"$1" | sed -n "s/^$2=//p" | head -1; }
+
+# ---- 1. glxgears on the CAVE ------------------------------------------------------------
+n=$((150 + $$ % 300))
+while [ -e "/tmp/.X$n-lock" ]; do n=$((n + 1)); done
+Xvfb ":$n" -nolisten tcp -screen 0 640x480x24 >"$out/xvfb.log" 2>&1 &
+xvfb=$!
+for _ in $(seq 100); do [ -S "/tmp/.X11-unix/X$n" ] && break; sleep 0.1; done
+echo "glcave demo 1/2: glxgears on the 4-wall CAVE of configs/demo-4wall.json ($frames frames, head walking a circle)"
+DISPLAY=":$n" GLCAVE_CODEC="$codec" build/tools/glcave run --config configs/demo-4wall.json \
+  --frames "$frames" --dump "$out" -- glxgears 2>&1 | grep -E "^glcave|^  wall" | sed 's/^/  /'
+kill "$xvfb" 2>/dev/null || true
+xvfb=
+
+# ---- 2. the swap barrier with four walls --------------------------------------------------
+tool=build/tools/glcave-stream
 walls=(front left right floor)
 net=(--group 239.255.60.1 --port 44600 --interface 127.0.0.1)
-pids=()
-trap 'for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done' EXIT
-
-echo "glcave demo: master + ${#walls[*]} walls on loopback multicast ${net[1]}:${net[3]}, $frames frames, codec $codec"
+sync=$out/sync
+mkdir -p "$sync"
+echo
+echo "glcave demo 2/2: master + ${#walls[*]} walls swap-locked over FDP, 600 frames of synthetic GL commands, codec $codec"
 for w in "${walls[@]}"; do
   timeout 300 "$tool" wall "${net[@]}" --name "$w" --nodes master,front,left,right,floor \
-    --swap-log "$out/swap-$w.log" >"$out/$w.txt" 2>"$out/$w.log" &
+    --swap-log "$sync/swap-$w.log" >"$sync/$w.txt" 2>"$sync/$w.log" &
   pids+=($!)
 done
-timeout 300 "$tool" master "${net[@]}" --walls front,left,right,floor --frames "$frames" \
-  --codec "$codec" --fps "$fps" --swap-log "$out/swap-master.log" >"$out/master.txt" 2>"$out/master.log"
+timeout 300 "$tool" master "${net[@]}" --walls front,left,right,floor --frames 600 \
+  --codec "$codec" --swap-log "$sync/swap-master.log" >"$sync/master.txt" 2>"$sync/master.log"
 for p in "${pids[@]}"; do wait "$p"; done
 pids=()
-"$tool" spread "$out"/swap-*.log >"$out/sync.txt"
+"$tool" spread "$sync"/swap-*.log >"$sync/spread.txt"
 
-kv() { tr ' ' '\n' <"$1" | sed -n "s/^$2=//p" | head -1; }
-m=$out/master.txt
+m=$sync/master.txt
+echo "  frames:    $(kv $m frames) in $(kv $m seconds) s = $(kv $m fps) frames/s, $(kv $m commands) GL commands"
+echo "  bandwidth: $(kv $m raw_MB) MB of commands -> $(kv $m compressed_MB) MB with $(kv $m codec) (ratio $(kv $m ratio));"
+echo "             $(kv $m wire_MB) MB on the wire, $(kv $m wire_MBps) MB/s, one multicast copy for all walls; $(kv $m retransmits) repairs"
+s=$sync/spread.txt
+echo "  sync:      swap-time spread across the 5 nodes: median $(kv $s median_ms) ms, p99 $(kv $s p99_ms) ms, max $(kv $s max_ms) ms"
+echo "             barrier wait at the master: median $(kv $m barrier_wait_ms_p50) ms, p99 $(kv $m barrier_wait_ms_p99) ms"
 echo
-echo "frames:     $(kv $m frames) in $(kv $m seconds) s = $(kv $m fps) frames/s, $(kv $m commands) GL commands"
-echo "bandwidth:  $(kv $m raw_MB) MB of commands -> $(kv $m compressed_MB) MB with $(kv $m codec) (ratio $(kv $m ratio));"
-echo "            $(kv $m wire_MB) MB on the wire, $(kv $m wire_MBps) MB/s, one multicast copy for all walls; $(kv $m retransmits) repairs"
-for w in "${walls[@]}"; do
-  echo "wall $(printf '%-6s' "$w") $(kv "$out/$w.txt" frames) frames decoded, $(kv "$out/$w.txt" decode_errors) errors, $(kv "$out/$w.txt" MBps) MB/s in"
-done
-s=$out/sync.txt
-echo "sync:       swap-time spread across the 5 nodes: median $(kv $s median_ms) ms, p99 $(kv $s p99_ms) ms, max $(kv $s max_ms) ms"
-echo "            barrier wait at the master: median $(kv $m barrier_wait_ms_p50) ms, p99 $(kv $m barrier_wait_ms_p99) ms"
-echo
-echo "written: $out/ (per-node summaries *.txt, logs *.log, swap times swap-*.log, sync.txt)"
+echo "written: $out/cave.png (unfolded CAVE), $out/<wall>/frame_*.png (each wall), $out/sync/ (swap logs)"
