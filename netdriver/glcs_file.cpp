@@ -42,8 +42,10 @@ bool Writer::write(const std::vector<uint8_t>& message, std::string* error) {
   uint8_t len[4];
   uint32_t n = static_cast<uint32_t>(message.size());
   for (int i = 0; i < 4; ++i) len[i] = static_cast<uint8_t>(n >> (8 * i));
+  // An empty message has no data pointer to give fwrite (UBSan: null argument).
   if (std::fwrite(len, 1, 4, file_) != 4 ||
-      std::fwrite(message.data(), 1, message.size(), file_) != message.size()) {
+      (!message.empty() &&
+       std::fwrite(message.data(), 1, message.size(), file_) != message.size())) {
     if (error) *error = "glcs: cannot write " + path_ + ": " + std::strerror(errno);
     return false;
   }
@@ -122,7 +124,7 @@ Reader::Result Reader::next(std::vector<uint8_t>& message, std::string* error) {
     return Result::kError;
   }
   message.resize(n);
-  got = std::fread(message.data(), 1, n, file_);
+  got = n ? std::fread(message.data(), 1, n, file_) : 0;
   if (got != n) {
     if (error)
       *error = "glcs: " + where() + ": truncated (" + std::to_string(got) + " of " +
