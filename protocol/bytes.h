@@ -39,6 +39,11 @@ class ByteWriter {
     u16(static_cast<uint16_t>(s.size()));
     out_.insert(out_.end(), s.begin(), s.end());
   }
+  // A string as u32 length + bytes (file formats with long names).
+  void str32(std::string_view s) {
+    u32(static_cast<uint32_t>(s.size()));
+    out_.insert(out_.end(), s.begin(), s.end());
+  }
   size_t size() const { return out_.size(); }
   // Overwrites a u16/u32 written earlier at `at` (for lengths known only later).
   void patchU16(size_t at, uint16_t v) { patch(at, v, 2); }
@@ -89,6 +94,21 @@ class ByteReader {
     uint16_t n = u16();
     auto b = bytes(n);
     return std::string(b.begin(), b.end());
+  }
+  std::string str32() {
+    uint32_t n = u32();
+    auto b = bytes(n);
+    return std::string(b.begin(), b.end());
+  }
+  // A count of items of at least item_bytes each, failing the reader if they cannot fit in
+  // what is left (so a corrupt count never drives a huge allocation).
+  uint32_t count(size_t item_bytes) {
+    uint32_t n = u32();
+    if (ok_ && static_cast<uint64_t>(n) * item_bytes > remaining()) {
+      failed_at_ = pos_;
+      ok_ = false;
+    }
+    return ok_ ? n : 0;
   }
   std::span<const uint8_t> rest() { return bytes(remaining()); }
 

@@ -6,88 +6,13 @@
 
 #include <zlib.h>
 
+#include "protocol/bytes.h"
+
 namespace glcave::vlf {
 namespace {
 
 constexpr char kMagic[8] = {'G', 'L', 'C', 'A', 'V', 'V', 'L', 'F'};
 constexpr size_t kHeaderBytes = 40;
-
-class Writer {
- public:
-  void u32(uint32_t v) {
-    for (int i = 0; i < 4; ++i) b.push_back(static_cast<uint8_t>(v >> (8 * i)));
-  }
-  void u64(uint64_t v) {
-    for (int i = 0; i < 8; ++i) b.push_back(static_cast<uint8_t>(v >> (8 * i)));
-  }
-  void f32(float v) {
-    uint32_t u;
-    std::memcpy(&u, &v, 4);
-    u32(u);
-  }
-  void f64(double v) {
-    uint64_t u;
-    std::memcpy(&u, &v, 8);
-    u64(u);
-  }
-  void str(const std::string& s) {
-    u32(static_cast<uint32_t>(s.size()));
-    b.insert(b.end(), s.begin(), s.end());
-  }
-  std::vector<uint8_t> b;
-};
-
-class Reader {
- public:
-  Reader(const uint8_t* p, size_t n) : p_(p), n_(n) {}
-  bool ok() const { return ok_; }
-  uint32_t u32() {
-    uint32_t v = 0;
-    if (take(4))
-      for (int i = 0; i < 4; ++i) v |= uint32_t{p_[at_ - 4 + i]} << (8 * i);
-    return v;
-  }
-  uint64_t u64() {
-    uint64_t v = 0;
-    if (take(8))
-      for (int i = 0; i < 8; ++i) v |= uint64_t{p_[at_ - 8 + i]} << (8 * i);
-    return v;
-  }
-  float f32() {
-    const uint32_t u = u32();
-    float v;
-    std::memcpy(&v, &u, 4);
-    return v;
-  }
-  double f64() {
-    const uint64_t u = u64();
-    double v;
-    std::memcpy(&v, &u, 8);
-    return v;
-  }
-  std::string str() {
-    const uint32_t n = u32();
-    if (!take(n)) return {};
-    return std::string(reinterpret_cast<const char*>(p_ + at_ - n), n);
-  }
-  // A count of items of at least `itemBytes` each must fit in what is left.
-  uint32_t count(size_t itemBytes) {
-    const uint32_t n = u32();
-    if (uint64_t{n} * itemBytes > n_ - at_) ok_ = false;
-    return ok_ ? n : 0;
-  }
-  bool atEnd() const { return at_ == n_; }
-
- private:
-  bool take(size_t k) {
-    if (!ok_ || k > n_ - at_) return ok_ = false;
-    at_ += k;
-    return true;
-  }
-  const uint8_t* p_;
-  size_t n_, at_ = 0;
-  bool ok_ = true;
-};
 
 uint32_t crc(const uint8_t* p, size_t n) {
   uLong c = crc32(0L, Z_NULL, 0);
@@ -103,7 +28,8 @@ uint32_t crc(const uint8_t* p, size_t n) {
 }  // namespace
 
 bool writeVlf(const std::string& path, const VlfData& d, std::string* error, uint64_t* fileBytes) {
-  Writer w;
+  std::vector<uint8_t> body;
+  ByteWriter w(body);
   w.u32(d.info.frequency);
   w.u32(d.info.resolution);
   w.u32(d.info.iterations);
@@ -114,14 +40,14 @@ bool writeVlf(const std::string& path, const VlfData& d, std::string* error, uin
   w.f64(d.info.finalResidual);
   w.u32(static_cast<uint32_t>(d.scene.materials.size()));
   for (const Material& m : d.scene.materials) {
-    w.str(m.name);
+    w.str32(m.name);
     for (const Color3f* c : {&m.kd, &m.ke, &m.ks})
       for (int k = 0; k < 3; ++k) w.f32((*c)[k]);
     w.f32(m.ns);
   }
   w.u32(static_cast<uint32_t>(d.scene.surfaces.size()));
   for (const Surface& s : d.scene.surfaces) {
-    w.str(s.name);
+    w.str32(s.name);
     w.u32(s.material);
   }
   w.u32(static_cast<uint32_t>(d.scene.triangles.size()));
@@ -136,29 +62,30 @@ bool writeVlf(const std::string& path, const VlfData& d, std::string* error, uin
   w.u32(d.layout.count);
   for (float e : d.irradiance) w.f32(e);
 
-  uLongf compBytes = compressBound(static_cast<uLong>(w.b.size()));
+  uLongf compBytes = compressBound(static_cast<uLong>(body.size()));
   std::vector<uint8_t> comp(compBytes);
-  if (compress2(comp.data(), &compBytes, w.b.data(), static_cast<uLong>(w.b.size()), 6) != Z_OK) {
+  if (compress2(comp.data(), &compBytes, body.data(), static_cast<uLong>(body.size()), 6) != Z_OK) {
     if (error) *error = path + ": zlib compression failed";
     return false;
   }
   comp.resize(compBytes);
-  Writer h;
-  h.b.insert(h.b.end(), kMagic, kMagic + 8);
+  std::vector<uint8_t> head;
+  ByteWriter h(head);
+  h.bytes({reinterpret_cast<const uint8_t*>(kMagic), 8});
   h.u32(kVlfVersion);
   h.u32(0);
-  h.u64(w.b.size());
+  h.u64(body.size());
   h.u64(comp.size());
-  h.u32(crc(w.b.data(), w.b.size()));
-  h.u32(crc(h.b.data(), h.b.size()));
+  h.u32(crc(body.data(), body.size()));
+  h.u32(crc(head.data(), head.size()));
   std::ofstream out(path, std::ios::binary);
-  out.write(reinterpret_cast<const char*>(h.b.data()), static_cast<std::streamsize>(h.b.size()));
+  out.write(reinterpret_cast<const char*>(head.data()), static_cast<std::streamsize>(head.size()));
   out.write(reinterpret_cast<const char*>(comp.data()), static_cast<std::streamsize>(comp.size()));
   if (!out) {
     if (error) *error = path + ": cannot write";
     return false;
   }
-  if (fileBytes) *fileBytes = h.b.size() + comp.size();
+  if (fileBytes) *fileBytes = head.size() + comp.size();
   return true;
 }
 
@@ -172,7 +99,7 @@ std::optional<VlfData> readVlf(const std::string& path, std::string* error) {
   std::vector<uint8_t> file((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   if (file.size() < kHeaderBytes || std::memcmp(file.data(), kMagic, 8) != 0)
     return fail("not a .vlf file (bad magic or shorter than its header)");
-  Reader h(file.data() + 8, kHeaderBytes - 8);
+  ByteReader h(std::span<const uint8_t>(file).subspan(8, kHeaderBytes - 8));
   const uint32_t version = h.u32();
   const uint32_t flags = h.u32();
   const uint64_t rawBytes = h.u64(), compBytes = h.u64();
@@ -194,7 +121,7 @@ std::optional<VlfData> readVlf(const std::string& path, std::string* error) {
     return fail("corrupt compressed payload");
   if (crc(raw.data(), raw.size()) != rawCrc) return fail("payload checksum mismatch (corrupt)");
 
-  Reader r(raw.data(), raw.size());
+  ByteReader r(raw);
   VlfData d;
   d.info.frequency = r.u32();
   d.info.resolution = r.u32();
@@ -207,7 +134,7 @@ std::optional<VlfData> readVlf(const std::string& path, std::string* error) {
   const uint32_t nm = r.count(44);
   for (uint32_t i = 0; i < nm && r.ok(); ++i) {
     Material m;
-    m.name = r.str();
+    m.name = r.str32();
     for (Color3f* c : {&m.kd, &m.ke, &m.ks})
       for (int k = 0; k < 3; ++k) (*c)[k] = r.f32();
     m.ns = r.f32();
@@ -216,7 +143,7 @@ std::optional<VlfData> readVlf(const std::string& path, std::string* error) {
   const uint32_t ns = r.count(8);
   for (uint32_t i = 0; i < ns && r.ok(); ++i) {
     Surface s;
-    s.name = r.str();
+    s.name = r.str32();
     s.material = r.u32();
     if (s.material >= nm) return fail("surface names a missing material");
     d.scene.surfaces.push_back(s);
@@ -245,7 +172,7 @@ std::optional<VlfData> readVlf(const std::string& path, std::string* error) {
   d.irradiance.resize(size_t{6} * d.layout.count);
   for (float& e : d.irradiance) e = r.f32();
   if (!r.ok()) return fail("payload ends early (corrupt)");
-  if (!r.atEnd()) return fail("payload has trailing bytes (corrupt)");
+  if (r.remaining() != 0) return fail("payload has trailing bytes (corrupt)");
   d.scene.finalize();
   return d;
 }
