@@ -19,6 +19,7 @@
 #include "gl_model.h"
 #include "netdriver/gl_sizes.h"
 #include "netdriver/glcs_file.h"
+#include "protocol/barrier_wait.h"
 #include "protocol/bytes.h"
 #include "protocol/fdp_endpoint.h"
 #include "protocol/net_config.h"
@@ -149,18 +150,30 @@ class Recorder {
   }
 
   bool endFrame() {
-    uint64_t done;
+    uint64_t done, frame = 0;
     {
       std::lock_guard<std::mutex> lock(mu_);
       ++frames_;
       done = frames_;
       if (recording_) {
         ensureFrameStarted();
+        frame = frame_number_;
         flushPending();
         writer_->endFrame();
         frame_started_ = false;
       }
     }
+    // Swap lock: the master swaps only when every wall has this frame ready (and the walls
+    // wait for the master). Outside the lock: the program's other threads keep recording.
+    if (barrier_ && frame && !sender_->members().empty()) {
+      noglp::waitAtBarrier(
+          *barrier_, *sender_, [this](std::span<const uint8_t> m) { sender_->sendOob(m); }, frame,
+          [this](const std::string& node) { sender_->dropMember(node, "swap barrier timeout"); },
+          [](const std::string& line) { std::fprintf(stderr, "glcave: %s\n", line.c_str()); });
+    }
+    if (swap_log_)
+      std::fprintf(swap_log_, "%llu %lld\n", (unsigned long long)frame,
+                   (long long)fdp::monotonicMicros());
     return max_frames_ > 0 && done >= max_frames_;
   }
 
@@ -187,6 +200,9 @@ class Recorder {
       if (sender_) sender_->flush(2000);
     }
     summary();
+    if (swap_log_) std::fclose(swap_log_);
+    swap_log_ = nullptr;
+    barrier_.reset();
     if (sender_) sender_.reset();
   }
 
@@ -295,6 +311,17 @@ class Recorder {
       if (!sender_->waitForMembers(names, wait_ms))
         std::fprintf(stderr, "glcave: not every slave of GLCAVE_EXPECT joined within %d ms\n",
                      wait_ms);
+    }
+    // GLCAVE_BARRIER=1: swap-locked with the walls named in GLCAVE_EXPECT (or those that
+    // joined, for a count); GLCAVE_SWAP_LOG=FILE logs "frame microseconds" per swap.
+    if (std::strcmp(envOr("GLCAVE_BARRIER", "0"), "0") != 0) {
+      std::vector<std::string> nodes = {"master"};
+      for (const auto& n : sender_->members()) nodes.push_back(n);
+      barrier_ = std::make_unique<noglp::SwapBarrier>("master", nodes);
+    }
+    if (const char* log = std::getenv("GLCAVE_SWAP_LOG"); log && *log) {
+      swap_log_ = std::fopen(log, "w");
+      if (!swap_log_) std::fprintf(stderr, "glcave: GLCAVE_SWAP_LOG=%s: cannot write\n", log);
     }
     stream_start_us_ = nowMicros();
     sink = [this](std::vector<uint8_t>&& m) {
@@ -414,7 +441,9 @@ class Recorder {
   uint64_t total_commands_ = 0;
   std::string dump_dir_;
   std::unique_ptr<noglp::FrameWriter> writer_;
-  std::unique_ptr<tracking::PoseSource> head_;  // where FrameBegin's head pose comes from
+  std::unique_ptr<tracking::PoseSource> head_;   // where FrameBegin's head pose comes from
+  std::unique_ptr<noglp::SwapBarrier> barrier_;  // GLCAVE_BARRIER: swap-locked with the walls
+  FILE* swap_log_ = nullptr;
   int64_t head_t0_ = 0;
   glcs::Writer file_;
   std::unique_ptr<fdp::FdpSender> sender_;

@@ -93,6 +93,7 @@ void StreamReplay::onFrame(noglp::FrameReader::Frame&& f) {
     if (!writePng(dumpPath(options_.dump_dir, f.begin.frame), display_.readFrame(), &e))
       std::fprintf(stderr, "replay: %s\n", e.c_str());
   }
+  if (options_.before_swap) options_.before_swap(f.begin.frame);
   display_.swap();
   if (options_.max_frames && rep_.frames >= options_.max_frames) stop_ = true;
 }

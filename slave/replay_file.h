@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -24,6 +25,8 @@ struct FileReplayOptions {
   uint64_t max_frames = 0;  // 0: all
   // A CAVE wall's view (projection, viewports) instead of the program's own window.
   std::optional<slave::WallViewConfig> wall;
+  // Called after a frame is replayed (and dumped), just before the swap: the swap barrier.
+  std::function<void(uint64_t frame)> before_swap;
 };
 
 struct FileReplayReport {

@@ -5,11 +5,14 @@
 //                [--timeout-ms N] [--config CAVE.json --wall NAME [--eye left|right|centre]]
 // Ends on the master's Bye, after N frames, or when no data came for --timeout-ms (exit 1).
 // Prints one "slave key=value ..." summary line.
+#include <algorithm>
 #include <cstdio>
+#include <memory>
 #include <string>
 
 #include "common/cave_config.h"
 #include "common/cli.h"
+#include "protocol/barrier_wait.h"
 #include "protocol/fdp_endpoint.h"
 #include "slave/display.h"
 #include "slave/replay_file.h"
@@ -42,7 +45,8 @@ int main(int argc, char** argv) {
     return 0;
   }
   std::set<std::string> valued = kNetOptions;
-  for (const char* o : {"name", "dump", "frames", "backend", "timeout-ms", "wall", "eye"})
+  for (const char* o :
+       {"name", "dump", "frames", "backend", "timeout-ms", "wall", "eye", "barrier", "swap-log"})
     valued.insert(o);
   Args args(argc, argv, 1, valued, {});
   if (!args.ok()) return fail("", args.error(), 2), usage();
@@ -96,6 +100,30 @@ int main(int argc, char** argv) {
   std::fprintf(stderr, "glcave-slave %s: listening on %s:%u (%s backend)\n", name.c_str(),
                net->group.c_str(), net->port, display->name());
 
+  // Swap lock (--barrier master,front,...): swap only when every node has the frame.
+  std::unique_ptr<noglp::SwapBarrier> barrier;
+  FILE* swap_log = nullptr;
+  if (args.has("barrier")) {
+    auto nodes = args.list("barrier");
+    if (std::find(nodes.begin(), nodes.end(), name) == nodes.end()) nodes.push_back(name);
+    barrier = std::make_unique<noglp::SwapBarrier>(name, nodes);
+  }
+  if (args.has("swap-log")) {
+    swap_log = std::fopen(args.str("swap-log").c_str(), "w");
+    if (!swap_log) return fail(name, "--swap-log " + args.str("swap-log") + ": cannot write", 2);
+  }
+  opt.before_swap = [&](uint64_t frame) {
+    if (barrier)
+      noglp::waitAtBarrier(
+          *barrier, *rx, [&](std::span<const uint8_t> m) { rx->sendOob(m); }, frame,
+          [](const std::string&) {},
+          [&](const std::string& line) {
+            std::fprintf(stderr, "glcave-slave %s: %s\n", name.c_str(), line.c_str());
+          });
+    if (swap_log)
+      std::fprintf(swap_log, "%llu %lld\n", (unsigned long long)frame,
+                   (long long)fdp::monotonicMicros());
+  };
   replay::StreamReplay replay(*display, opt);
   uint64_t messages = 0, bytes = 0, errors = 0;
   fdp::Micros t0 = 0;
@@ -139,6 +167,7 @@ int main(int argc, char** argv) {
       static_cast<unsigned long long>(st.receiver.nacked_seqs),
       static_cast<unsigned long long>(errors), static_cast<unsigned long long>(r.frames_hidden),
       replay.byeSeen() ? 1 : 0);
+  if (swap_log) std::fclose(swap_log);
   if (code) return code;
   return r.frames_failed || errors ? 1 : 0;
 }

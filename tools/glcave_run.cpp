@@ -14,6 +14,7 @@
 
 #include "common/cave_config.h"
 #include "common/image_io.h"
+#include "common/swap_spread.h"
 #include "common/unfold.h"
 
 namespace glcave::tools {
@@ -140,8 +141,21 @@ int cmdRun(int argc, char** argv, const std::string& shim, const std::string& se
   std::vector<pid_t> pids;
   std::string names;
   for (const auto& w : cave->walls) {
-    std::vector<std::string> args = {slave,    "--name", w.name,         "--config", config_path,
-                                     "--wall", w.name,   "--timeout-ms", "60000"};
+    std::string nodes = "master";
+    for (const auto& o : cave->walls) nodes += "," + o.name;
+    std::vector<std::string> args = {slave,
+                                     "--name",
+                                     w.name,
+                                     "--config",
+                                     config_path,
+                                     "--wall",
+                                     w.name,
+                                     "--timeout-ms",
+                                     "60000",
+                                     "--barrier",
+                                     nodes,
+                                     "--swap-log",
+                                     logs + "/swap-" + w.name + ".log"};
     if (!dump.empty()) args.insert(args.end(), {"--dump", dump + "/" + w.name});
     pids.push_back(spawn(args, logs + "/" + w.name + ".txt", logs + "/" + w.name + ".log"));
     names += (names.empty() ? "" : ",") + w.name;
@@ -159,6 +173,8 @@ int cmdRun(int argc, char** argv, const std::string& shim, const std::string& se
   setenv("GLCAVE_INTERFACE", cave->net.interface_addr.c_str(), 1);
   setenv("GLCAVE_EXPECT", names.c_str(), 1);
   setenv("GLCAVE_WAIT_MS", "20000", 1);
+  setenv("GLCAVE_BARRIER", "1", 1);  // every wall and the program swap together
+  setenv("GLCAVE_SWAP_LOG", (logs + "/swap-master.log").c_str(), 1);
   if (!frames.empty()) setenv("GLCAVE_MAX_FRAMES", frames.c_str(), 1);
   // The head the master sends with every frame, from the config's tracker.
   const auto& tr = cave->tracker;
@@ -195,6 +211,16 @@ int cmdRun(int argc, char** argv, const std::string& shim, const std::string& se
                     : "");
     worst = std::max(worst, rc);
   }
+  std::vector<std::string> swap_logs = {logs + "/swap-master.log"};
+  for (const auto& w : cave->walls) swap_logs.push_back(logs + "/swap-" + w.name + ".log");
+  if (auto s = swapSpread(swap_logs, &err))
+    std::fprintf(
+        stderr,
+        "glcave run: swap lock over %zu frames, %zu nodes: spread median %.3f ms, p99 %.3f "
+        "ms, max %.3f ms\n",
+        s->frames, s->nodes, s->median_ms, s->p99_ms, s->max_ms);
+  else
+    std::fprintf(stderr, "glcave run: no swap-lock figures: %s\n", err.c_str());
   if (!dump.empty()) {
     std::map<std::string, Image> images;
     std::string last = lastFrameName(dump + "/" + cave->walls.front().name);

@@ -19,8 +19,10 @@
 #include <thread>
 
 #include "common/cli.h"
+#include "common/swap_spread.h"
 #include "common/synthetic_gl.h"
 #include "common/tracking.h"
+#include "protocol/barrier_wait.h"
 #include "protocol/fdp_endpoint.h"
 #include "protocol/noglp.h"
 #include "protocol/swap_barrier.h"
@@ -61,36 +63,13 @@ class SwapLog {
   std::ofstream out_;
 };
 
-// Waits at the swap barrier for `frame`, exchanging Ready datagrams through the endpoint.
-// `drop` is told of each node the barrier gives up on. Returns the time waited.
+// Waits at the swap barrier for `frame` (protocol/barrier_wait.h), logging to stderr.
 template <class Endpoint, class Drop>
 Micros barrierWait(noglp::SwapBarrier& barrier, Endpoint& ep, uint64_t frame, Drop drop) {
-  Micros start = monotonicMicros();
-  barrier.arrive(frame, start);
-  std::vector<std::vector<uint8_t>> out;
-  while (true) {
-    Micros now = monotonicMicros();
-    out.clear();
-    barrier.poll(now, out);
-    for (auto& m : out) ep.sendOob(m);
-    for (auto& e : barrier.takeEvents()) {
-      std::fprintf(stderr, "%s\n", e.text.c_str());
-      if (e.kind == noglp::SwapBarrier::Event::Kind::kDropped) drop(e.node);
-    }
-    if (barrier.open(frame)) break;
-    Micros deadline = std::min(barrier.nextDeadline(now), now + 2000);
-    int ms = static_cast<int>(std::max<Micros>(0, (deadline - now + 999) / 1000));
-    for (auto& e : ep.waitEvents(ms)) {
-      if (e.kind == fdp::Event::Kind::kOob) {
-        std::string err;
-        if (!barrier.onReady(e.payload, monotonicMicros(), &err))
-          std::fprintf(stderr, "barrier: %s\n", err.c_str());
-      } else {
-        std::fprintf(stderr, "%s\n", e.text.c_str());
-      }
-    }
-  }
-  return monotonicMicros() - start;
+  return noglp::waitAtBarrier(
+      barrier, ep, [&](std::span<const uint8_t> m) { ep.sendOob(m); }, frame,
+      [&](const std::string& node) { drop(node); },
+      [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); });
 }
 
 std::vector<std::string> withMaster(std::vector<std::string> walls) {
@@ -247,30 +226,11 @@ int runWall(Args& args, const NetConfig& net) {
 // Reads swap logs of several nodes; for every frame all of them logged, the spread is
 // max - min of their swap times. Prints median, p99 and max, and the frames compared.
 int runSpread(int argc, char** argv) {
-  std::map<uint64_t, std::vector<Micros>> by_frame;
-  int logs = argc - 2;
-  if (logs < 2) return std::fprintf(stderr, "glcave-stream spread: need two or more logs\n"), 2;
-  for (int i = 2; i < argc; ++i) {
-    std::ifstream in(argv[i]);
-    if (!in) return std::fprintf(stderr, "glcave-stream spread: cannot read %s\n", argv[i]), 1;
-    std::string line;
-    while (std::getline(in, line)) {
-      std::istringstream fields(line);
-      uint64_t f;
-      Micros t;
-      if (fields >> f >> t) by_frame[f].push_back(t);
-    }
-  }
-  std::vector<double> spread;
-  for (auto& [f, ts] : by_frame) {
-    if (static_cast<int>(ts.size()) != logs) continue;
-    auto [lo, hi] = std::minmax_element(ts.begin(), ts.end());
-    spread.push_back(double(*hi - *lo) / 1000);
-  }
-  if (spread.empty()) return std::fprintf(stderr, "glcave-stream spread: no common frames\n"), 1;
-  std::sort(spread.begin(), spread.end());
-  std::printf("spread frames=%zu nodes=%d median_ms=%.3f p99_ms=%.3f max_ms=%.3f\n", spread.size(),
-              logs, spread[spread.size() / 2], spread[spread.size() * 99 / 100], spread.back());
+  std::string err;
+  auto s = swapSpread(std::vector<std::string>(argv + 2, argv + argc), &err);
+  if (!s) return std::fprintf(stderr, "glcave-stream spread: %s\n", err.c_str()), 1;
+  std::printf("spread frames=%zu nodes=%zu median_ms=%.3f p99_ms=%.3f max_ms=%.3f\n", s->frames,
+              s->nodes, s->median_ms, s->p99_ms, s->max_ms);
   return 0;
 }
 

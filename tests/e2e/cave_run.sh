@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # glxgears on a 4-wall CAVE with `glcave run`: one slave per wall, each replaying with its own
-# head-tracked projection. Checks: every wall replays every frame; the walls show different
+# head-tracked projection, swap-locked with the program. Checks: every wall replays every
+# frame and all five nodes swapped every frame together; the walls show different
 # views; the same wall's image changes when only the head moves; an eye outside the cube,
 # behind the front wall, hides exactly that wall's frames (counted) and no other's; the
 # unfolded picture is written.
@@ -30,6 +31,10 @@ hidden() { grep -E "^  wall $2 " "$work/$1.log" | sed -n 's/.*frames hidden \([0
 # 1. A fixed head at the centre.
 config fixed '{ "source": "fixed", "position": [0, 1.7, 0] }'
 run fixed
+# Swap-locked: the master and the four walls logged every frame; the spread is printed.
+lock=$(grep "swap lock over" "$work/fixed.log") || fail "no swap-lock figures"
+echo "fixed: ${lock#glcave run: }"
+[[ "$lock" == *"over $frames frames, 5 nodes"* ]] || fail "not every node swapped every frame: $lock"
 for w in front left right floor; do
   n=$(ls "$work/fixed/$w" | grep -c '^frame_.*\.png$')
   [ "$n" -eq "$frames" ] || fail "wall $w replayed $n of $frames frames"

@@ -1,0 +1,21 @@
+// The swap lock's quality: per frame, the spread (latest minus earliest) of the swap times
+// the nodes logged ("frame microseconds ..." lines, one file per node), over the frames that
+// every node logged.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace glcave {
+
+struct SwapSpread {
+  size_t frames = 0;  // frames every node swapped
+  size_t nodes = 0;
+  double median_ms = 0, p99_ms = 0, max_ms = 0;
+};
+
+// Nullopt with *error for an unreadable file, fewer than two files or no common frame.
+std::optional<SwapSpread> swapSpread(const std::vector<std::string>& logs, std::string* error);
+
+}  // namespace glcave
