@@ -2,12 +2,16 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
+
 #include "vlfplugin/test_scenes.h"
 
 namespace glcave::vlf {
 namespace {
 
 TEST(VlfScene, LoadsCornellBox) {
+  if (!std::filesystem::exists(GLCAVE_CORNELL_OBJ))
+    GTEST_SKIP() << "missing " << GLCAVE_CORNELL_OBJ << " (../shared/assets)";
   std::string error, warning;
   auto scene = loadObj(GLCAVE_CORNELL_OBJ, &error, &warning);
   ASSERT_TRUE(scene) << error;
