@@ -12,3 +12,14 @@ add_test(NAME e2e.interposition
                  $<TARGET_FILE:glcave_netdriver> $<TARGET_FILE:interpose_check>
                  $<TARGET_FILE:second_interposer>)
 set_tests_properties(e2e.interposition PROPERTIES LABELS "e2e" SKIP_RETURN_CODE 77 TIMEOUT 60)
+
+# The CAVE seam test: cave_lines on four walls, seam_check measures where its lines meet.
+add_executable(cave_lines cave_lines.c)
+target_link_libraries(cave_lines PRIVATE PkgConfig::APPS_GL)
+add_executable(seam_check seam_check.cpp)
+target_link_libraries(seam_check PRIVATE glcave_common)
+add_test(NAME e2e.cave_seams
+         COMMAND ${CMAKE_SOURCE_DIR}/tests/e2e/cave_seams.sh $<TARGET_FILE:glcave>
+                 $<TARGET_FILE:cave_lines> $<TARGET_FILE:seam_check>
+                 ${CMAKE_SOURCE_DIR}/configs/demo-4wall.json)
+set_tests_properties(e2e.cave_seams PROPERTIES LABELS "e2e" TIMEOUT 300 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
