@@ -4,6 +4,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -136,29 +137,37 @@ int cmdRun(int argc, char** argv, const std::string& shim, const std::string& se
                                   : dump;
   std::filesystem::create_directories(logs);
 
-  // One slave per wall, all on this host; each waits for the program's stream.
+  // One slave per wall and eye, all on this host; each waits for the program's stream. A
+  // wall in "separate" stereo gets a slave per eye (NAME-left, NAME-right); the other stereo
+  // modes are drawn mono for now (one pass per eye inside a slave is not built yet).
+  struct View {
+    std::string node, wall, eye;
+  };
+  std::vector<View> views;
+  for (const auto& w : cave->walls) {
+    if (w.stereo == cave::Stereo::kSeparate) {
+      views.push_back({w.name + "-left", w.name, "left"});
+      views.push_back({w.name + "-right", w.name, "right"});
+    } else {
+      if (w.stereo != cave::Stereo::kMono)
+        std::fprintf(stderr, "glcave run: wall %s: %s stereo is not built yet; drawn mono\n",
+                     w.name.c_str(), cave::stereoName(w.stereo));
+      views.push_back({w.name, w.name, "centre"});
+    }
+  }
   std::string slave = findSlave(self_dir);
   std::vector<pid_t> pids;
   std::string names;
-  for (const auto& w : cave->walls) {
-    std::string nodes = "master";
-    for (const auto& o : cave->walls) nodes += "," + o.name;
-    std::vector<std::string> args = {slave,
-                                     "--name",
-                                     w.name,
-                                     "--config",
-                                     config_path,
-                                     "--wall",
-                                     w.name,
-                                     "--timeout-ms",
-                                     "60000",
-                                     "--barrier",
-                                     nodes,
-                                     "--swap-log",
-                                     logs + "/swap-" + w.name + ".log"};
-    if (!dump.empty()) args.insert(args.end(), {"--dump", dump + "/" + w.name});
-    pids.push_back(spawn(args, logs + "/" + w.name + ".txt", logs + "/" + w.name + ".log"));
-    names += (names.empty() ? "" : ",") + w.name;
+  std::string nodes = "master";
+  for (const auto& v : views) nodes += "," + v.node;
+  for (const auto& v : views) {
+    std::vector<std::string> args = {
+        slave,    "--name",    v.node,  "--config",   config_path,
+        "--wall", v.wall,      "--eye", v.eye,        "--timeout-ms",
+        "60000",  "--barrier", nodes,   "--swap-log", logs + "/swap-" + v.node + ".log"};
+    if (!dump.empty()) args.insert(args.end(), {"--dump", dump + "/" + v.node});
+    pids.push_back(spawn(args, logs + "/" + v.node + ".txt", logs + "/" + v.node + ".log"));
+    names += (names.empty() ? "" : ",") + v.node;
   }
   std::fprintf(stderr, "glcave run: %zu walls of %s, program %s\n", cave->walls.size(),
                config_path.c_str(), argv[i]);
@@ -197,22 +206,21 @@ int cmdRun(int argc, char** argv, const std::string& shim, const std::string& se
   int worst = 0;
   for (size_t k = 0; k < pids.size(); ++k) {
     int rc = waitFor(pids[k]);
-    std::ifstream in(logs + "/" + cave->walls[k].name + ".txt");
+    std::ifstream in(logs + "/" + views[k].node + ".txt");
     std::string line, summary;
     while (std::getline(in, line))
       if (line.rfind("slave ", 0) == 0) summary = line;
-    std::fprintf(stderr, "  wall %-8s frames %s, %s fps, %s bytes/frame, frames hidden %s%s\n",
-                 cave->walls[k].name.c_str(), field(summary, "frames").c_str(),
-                 field(summary, "fps").c_str(), field(summary, "bytes_per_frame").c_str(),
-                 field(summary, "frames_hidden").c_str(),
-                 rc ? (" (exit " + std::to_string(rc) + ", see " + logs + "/" +
-                       cave->walls[k].name + ".log)")
-                          .c_str()
-                    : "");
+    std::fprintf(
+        stderr, "  wall %-8s frames %s, %s fps, %s bytes/frame, frames hidden %s%s\n",
+        views[k].node.c_str(), field(summary, "frames").c_str(), field(summary, "fps").c_str(),
+        field(summary, "bytes_per_frame").c_str(), field(summary, "frames_hidden").c_str(),
+        rc ? (" (exit " + std::to_string(rc) + ", see " + logs + "/" + views[k].node + ".log)")
+                 .c_str()
+           : "");
     worst = std::max(worst, rc);
   }
   std::vector<std::string> swap_logs = {logs + "/swap-master.log"};
-  for (const auto& w : cave->walls) swap_logs.push_back(logs + "/swap-" + w.name + ".log");
+  for (const auto& v : views) swap_logs.push_back(logs + "/swap-" + v.node + ".log");
   if (auto s = swapSpread(swap_logs, &err))
     std::fprintf(
         stderr,
@@ -222,17 +230,29 @@ int cmdRun(int argc, char** argv, const std::string& shim, const std::string& se
   else
     std::fprintf(stderr, "glcave run: no swap-lock figures: %s\n", err.c_str());
   if (!dump.empty()) {
-    std::map<std::string, Image> images;
-    std::string last = lastFrameName(dump + "/" + cave->walls.front().name);
-    for (const auto& w : cave->walls) {
-      Image img;
-      if (!last.empty() && readPng(dump + "/" + w.name + "/" + last, &img, &err))
-        images[w.name] = img;
+    // The unfolded picture of the last frame (per eye for stereo walls: cave-left/right.png).
+    for (const char* eye : {"centre", "left", "right"}) {
+      std::map<std::string, Image> images;
+      std::string last;
+      for (const auto& v : views) {
+        if (v.eye != eye && v.eye != "centre") continue;
+        if (std::string(eye) != "centre" && v.eye == "centre" &&
+            std::none_of(views.begin(), views.end(), [&](const View& o) { return o.eye == eye; }))
+          continue;
+        if (last.empty()) last = lastFrameName(dump + "/" + v.node);
+        Image img;
+        if (!last.empty() && readPng(dump + "/" + v.node + "/" + last, &img, &err))
+          images[v.wall] = img;
+      }
+      bool stereo =
+          std::any_of(views.begin(), views.end(), [](const View& v) { return v.eye != "centre"; });
+      if (stereo == (std::string(eye) == "centre")) continue;
+      Image u = cave::unfoldCave(images);
+      std::string file = dump + (stereo ? std::string("/cave-") + eye + ".png" : "/cave.png");
+      if (!u.rgba.empty() && writePng(file, u, &err))
+        std::fprintf(stderr, "glcave run: unfolded CAVE picture of %s in %s\n", last.c_str(),
+                     file.c_str());
     }
-    Image u = cave::unfoldCave(images);
-    if (!u.rgba.empty() && writePng(dump + "/cave.png", u, &err))
-      std::fprintf(stderr, "glcave run: unfolded CAVE picture of %s in %s/cave.png\n", last.c_str(),
-                   dump.c_str());
   }
   return app_rc ? app_rc : worst;
 }

@@ -21,5 +21,5 @@ target_link_libraries(seam_check PRIVATE glcave_common)
 add_test(NAME e2e.cave_seams
          COMMAND ${CMAKE_SOURCE_DIR}/tests/e2e/cave_seams.sh $<TARGET_FILE:glcave>
                  $<TARGET_FILE:cave_lines> $<TARGET_FILE:seam_check>
-                 ${CMAKE_SOURCE_DIR}/configs/demo-4wall.json)
+                 ${CMAKE_SOURCE_DIR}/configs/demo-4wall.json $<TARGET_FILE:glcave-compare>)
 set_tests_properties(e2e.cave_seams PROPERTIES LABELS "e2e" TIMEOUT 300 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
