@@ -15,7 +15,7 @@ set_tests_properties(e2e.interposition PROPERTIES LABELS "e2e" SKIP_RETURN_CODE 
 
 # The CAVE seam test: cave_lines on four walls, seam_check measures where its lines meet.
 add_executable(cave_lines cave_lines.c)
-target_link_libraries(cave_lines PRIVATE PkgConfig::APPS_GL)
+target_link_libraries(cave_lines PRIVATE PkgConfig::APPS_GL m)
 add_executable(seam_check seam_check.cpp)
 target_link_libraries(seam_check PRIVATE glcave_common)
 add_test(NAME e2e.cave_seams

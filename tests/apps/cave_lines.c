@@ -3,11 +3,14 @@
  * glFrustum projection; with world origin 0 and scale 1 its eye space is the CAVE's tracker
  * space, so every line has a known position relative to the walls:
  *   - a horizontal line at y = 1 beyond the front-left corner (it crosses the front/left seam),
- *   - a vertical line at x = 0.3, z = -2.5 reaching below the floor (front/floor seam).
+ *   - a vertical line at x = 0.3, z = -2.5 reaching below the floor (front/floor seam),
+ *   - a red and green fan beyond the front wall turning 6 degrees per frame: the animation
+ *     depends on the frame number only, so two runs give identical frames.
  * Usage: cave_lines [FRAMES]   (default 10; the shim's GLCAVE_MAX_FRAMES also ends it) */
 #include <GL/gl.h>
 #include <GL/glx.h>
 #include <X11/Xlib.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 
@@ -52,6 +55,19 @@ int main(int argc, char** argv) {
     glVertex3f(0.3f, 1.0f, -2.5f);  /* beyond the front wall ... */
     glVertex3f(0.3f, -2.0f, -2.5f); /* ... to below the floor */
     glEnd();
+    glPushMatrix();
+    glTranslatef(-0.4f, 1.4f, -3.0f);
+    glRotatef(6.0f * (float)f, 0, 0, 1);
+    glBegin(GL_TRIANGLE_FAN);
+    glColor3f(0.8f, 0.1f, 0.1f);
+    glVertex3f(0, 0, 0);
+    for (int k = 0; k <= 8; ++k) {
+      float a = 0.785398f * (float)k;
+      glColor3f(k % 2 ? 0.1f : 0.8f, k % 2 ? 0.7f : 0.1f, 0.1f);
+      glVertex3f(0.5f * cosf(a), 0.5f * sinf(a), 0);
+    }
+    glEnd();
+    glPopMatrix();
     glXSwapBuffers(dpy, win);
   }
   glXMakeCurrent(dpy, None, NULL);

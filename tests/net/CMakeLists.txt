@@ -17,3 +17,11 @@ set_tests_properties(net.swap_barrier PROPERTIES LABELS "net" TIMEOUT 240 RUN_SE
 
 add_test(NAME net.broadcast_unicast COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/modes_test.sh $<TARGET_FILE:glcave-fdp>)
 set_tests_properties(net.broadcast_unicast PROPERTIES LABELS "net" TIMEOUT 120 RUN_SERIAL TRUE)
+
+# The CAVE on five namespace hosts: 4 wall slaves + the program, identical with 5 % loss.
+add_test(NAME net.netns_cave_loss
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/netns_cave_test.sh $<TARGET_FILE:glcave_netdriver>
+                 $<TARGET_FILE:glcave-slave> $<TARGET_FILE:glcave-compare>
+                 ${CMAKE_SOURCE_DIR}/configs/demo-4wall.json $<TARGET_FILE:cave_lines>)
+set_tests_properties(net.netns_cave_loss PROPERTIES
+                     LABELS "net" TIMEOUT 240 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)

@@ -38,7 +38,6 @@ command -v ip >/dev/null 2>&1 || skip "'ip' (iproute2) not found"
 command -v nft >/dev/null 2>&1 || skip "'nft' (nftables) not found; install nftables"
 
 p="gcv$$"
-br="$p-br"
 hosts="m s1 s2 s3 s4"
 slaves="s1 s2 s3 s4"
 group=239.255.77.10
@@ -51,8 +50,7 @@ cleanup() {
   local pid
   for pid in "${pids[@]}"; do kill "$pid" 2>/dev/null; done
   for pid in "${pids[@]}"; do wait "$pid" 2>/dev/null; done
-  for h in $hosts; do ip netns del "$p-$h" 2>/dev/null; done
-  ip netns del "$br" 2>/dev/null
+  delete_hosts
   if [ "$keep_logs" -eq 1 ]; then echo "netns_test: logs kept in $logs"; else rm -rf "$logs"; fi
 }
 trap cleanup EXIT
@@ -64,47 +62,9 @@ fail() {
 }
 
 # --- hosts ---------------------------------------------------------------------------------
-ip netns add "$br" 2>"$logs/netns.err" || skip "'ip netns add' failed: $(cat "$logs/netns.err")"
-for h in $hosts; do ip netns add "$p-$h" || fail "ip netns add $p-$h"; done
-nsb() { ip netns exec "$br" "$@"; }
-nsb ip link set lo up
-nsb ip link add br0 type bridge || fail "cannot create a bridge"
-# Flood multicast to every port: no IGMP querier exists here, so let snooping not decide.
-nsb ip link set br0 type bridge mcast_snooping 0
-nsb ip link set br0 up
-i=1
-for h in $hosts; do
-  ns="$p-$h"
-  # The veth is made with one end in the bridge namespace and one in the host's, so no
-  # interface ever appears in the caller's namespace.
-  ip -n "$br" link add name "v$h" type veth peer name eth0 netns "$ns" || fail "veth for $h"
-  nsb ip link set dev "v$h" master br0
-  nsb ip link set dev "v$h" up
-  ip -n "$ns" link set lo up
-  ip -n "$ns" addr add "10.77.0.$i/24" dev eth0
-  ip -n "$ns" link set eth0 up
-  ip -n "$ns" route add 224.0.0.0/4 dev eth0
-  i=$((i + 1))
-done
-addr_of() { case $1 in m) echo 10.77.0.1 ;; s1) echo 10.77.0.2 ;; s2) echo 10.77.0.3 ;;
-  s3) echo 10.77.0.4 ;; s4) echo 10.77.0.5 ;; esac; }
+source "$(dirname "$0")/netns_lib.sh"
+make_hosts
 
-# Loss: a random drop of UDP on each slave's input (a drop on the sender's output would make
-# sendto fail with EPERM instead of losing the datagram).
-set_loss() {
-  local rate=$1 s
-  for s in $slaves; do
-    ip netns exec "$p-$s" nft delete table inet gcvloss 2>/dev/null
-    ip netns exec "$p-$s" nft -f - <<EOF || fail "nft rule in $p-$s"
-table inet gcvloss {
-  chain in {
-    type filter hook input priority 0; policy accept;
-    meta l4proto udp numgen random mod 100 < $rate counter drop
-  }
-}
-EOF
-  done
-}
 dropped() {
   ip netns exec "$p-$1" nft list chain inet gcvloss in 2>/dev/null |
     sed -n 's/.*counter packets \([0-9]*\).*/\1/p' | head -1
@@ -122,7 +82,7 @@ printf '\n| loss %% | goodput MB/s | seconds | datagrams | retransmits | NACKs a
 printf '|---|---|---|---|---|---|---|---|---|---|\n'
 status=0
 for rate in $rates; do
-  set_loss "$rate"
+  set_loss "$rate" $slaves
   declare -A rcvbuf_before=()
   for s in $slaves; do rcvbuf_before[$s]=$(rcvbuf_errors "$s"); done
   pids=()
