@@ -1,8 +1,10 @@
 # glcave-host: the JavaScript scripting host (Duktape) and its plugin loader.
 pkg_check_modules(DUKTAPE REQUIRED IMPORTED_TARGET duktape)
-add_library(glcave_host STATIC host/script_host.cpp)
+find_package(TinyGLTF REQUIRED)
+find_package(glm REQUIRED)
+add_library(glcave_host STATIC host/script_host.cpp host/gltf_scene.cpp host/gl_renderer.cpp)
 target_include_directories(glcave_host PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(glcave_host PUBLIC PkgConfig::DUKTAPE ${CMAKE_DL_LIBS})
+target_link_libraries(glcave_host PUBLIC PkgConfig::DUKTAPE glm::glm TinyGLTF::TinyGLTF ${CMAKE_DL_LIBS})
 
 add_executable(glcave-host host/host_main.cpp)
 target_link_libraries(glcave-host PRIVATE glcave_host glcave_display glcave_common)

@@ -11,6 +11,7 @@
 #include <string>
 
 #include "common/image_io.h"
+#include "scripts/host/gl_renderer.h"
 #include "scripts/host/script_host.h"
 #include "slave/display.h"
 
@@ -32,6 +33,60 @@ std::string exeDir() {
   buf[n] = 0;
   return std::filesystem::path(buf).parent_path().string();
 }
+
+// The scene glcave-host draws: glTF meshes through the GL 3.3 renderer, and the last frame
+// read back for ReadPixel and --dump.
+class HostScene : public host::SceneServices {
+ public:
+  HostScene(slave::Display& d, std::unique_ptr<host::GlRenderer> r)
+      : display_(d), r_(std::move(r)) {}
+  bool loadGltf(const std::string& path, Info* info, std::string* error) override {
+    auto scene = host::loadGltf(path, error);
+    if (!scene) return false;
+    for (const auto& m : scene->meshes) r_->add(m);
+    info->meshes = scene->meshes.size();
+    info->nodes = scene->nodes;
+    for (int k = 0; k < 3; ++k) info->min[k] = scene->min[k], info->max[k] = scene->max[k];
+    return true;
+  }
+  void setCamera(const float eye[3], const float target[3], const float up[3],
+                 float fovy) override {
+    cam_.eye = {eye[0], eye[1], eye[2]};
+    cam_.target = {target[0], target[1], target[2]};
+    cam_.up = {up[0], up[1], up[2]};
+    cam_.fovy_degrees = fovy;
+  }
+  bool readPixel(int x, int y, int rgba[4]) override {
+    wants_pixels_ = true;
+    // Not read back yet: the last frame drawn is still in the framebuffer (nothing has been
+    // drawn since).
+    if (drawn_ > captured_) {
+      last_ = display_.readFrame();
+      captured_ = drawn_;
+    }
+    if (x < 0 || y < 0 || x >= last_.width || y >= last_.height) return false;
+    const uint8_t* p = &last_.rgba[(static_cast<size_t>(y) * last_.width + x) * 4];
+    for (int k = 0; k < 4; ++k) rgba[k] = p[k];
+    return true;
+  }
+  // Draws a frame; reads it back when a dump or ReadPixel needs it.
+  const Image* draw(const float clear[4], bool read) {
+    r_->render(cam_, display_.width(), display_.height(), clear);
+    ++drawn_;
+    if (!read && !wants_pixels_) return nullptr;
+    last_ = display_.readFrame();
+    captured_ = drawn_;
+    return &last_;
+  }
+
+ private:
+  slave::Display& display_;
+  std::unique_ptr<host::GlRenderer> r_;
+  host::Camera cam_;
+  Image last_;
+  bool wants_pixels_ = false;
+  uint64_t drawn_ = 0, captured_ = 0;
+};
 
 }  // namespace
 
@@ -113,10 +168,13 @@ int main(int argc, char** argv) {
     return 1;
   }
   opts.gl_get_proc_address = [&](const char* name) { return display->getProcAddress(name); };
-  using ClearColorFn = void (*)(float, float, float, float);
-  using ClearFn = void (*)(unsigned);
-  auto glClearColor = reinterpret_cast<ClearColorFn>(display->getProcAddress("glClearColor"));
-  auto glClear = reinterpret_cast<ClearFn>(display->getProcAddress("glClear"));
+  auto renderer = host::GlRenderer::create(opts.gl_get_proc_address, &err);
+  if (!renderer) {
+    std::fprintf(stderr, "glcave-host: %s\n", err.c_str());
+    return 1;
+  }
+  HostScene stage(*display, std::move(renderer));
+  opts.scene = &stage;
 
   host::ScriptHost js(opts);
   int errors = 0;
@@ -155,13 +213,11 @@ int main(int argc, char** argv) {
         if (!js.call("OnTimer", {}, &err)) report(err);
       }
     }
-    const float* c = js.clearColor();
-    glClearColor(c[0], c[1], c[2], c[3]);
-    glClear(0x00004000 | 0x00000100);  // colour and depth
+    const Image* img = stage.draw(js.clearColor(), !dump.empty());
     if (!dump.empty()) {
       char name[64];
       std::snprintf(name, sizeof name, "/frame_%06ld.png", frame);
-      if (!writePng(dump + name, display->readFrame(), &err)) {
+      if (!writePng(dump + name, *img, &err)) {
         std::fprintf(stderr, "glcave-host: %s\n", err.c_str());
         return 1;
       }

@@ -96,10 +96,11 @@ ScriptHost::ScriptHost(HostOptions options) : opts_(std::move(options)) {
     const char* name;
     duk_c_function fn;
     duk_idx_t nargs;
-  } builtins[] = {{"log", jsLog, DUK_VARARGS}, {"assert", jsAssert, 2},
-                  {"Time", jsTime, 0},         {"GetSetting", jsGetSetting, 2},
-                  {"SetTimer", jsSetTimer, 1}, {"Exit", jsExit, 0},
-                  {"Clear", jsClear, 4},       {"LoadPlugin", jsLoadPlugin, 1}};
+  } builtins[] = {
+      {"log", jsLog, DUK_VARARGS},     {"assert", jsAssert, 2},         {"Time", jsTime, 0},
+      {"GetSetting", jsGetSetting, 2}, {"SetTimer", jsSetTimer, 1},     {"Exit", jsExit, 0},
+      {"Clear", jsClear, 4},           {"LoadPlugin", jsLoadPlugin, 1}, {"LoadGltf", jsLoadGltf, 1},
+      {"SetCamera", jsSetCamera, 4},   {"ReadPixel", jsReadPixel, 2}};
   for (auto& b : builtins) {
     duk_push_c_function(ctx_, b.fn, b.nargs);
     duk_put_global_string(ctx_, b.name);
@@ -307,6 +308,82 @@ int ScriptHost::jsClear(duk_hthread* ctx) {
     h->clear_[i] =
         static_cast<float>(duk_is_number(ctx, i) ? duk_get_number(ctx, i) : (i == 3 ? 1 : 0));
   return 0;
+}
+
+// ---- scene --------------------------------------------------------------------------
+
+namespace {
+bool readVec3(duk_hthread* ctx, int index, float out[3]) {
+  if (!duk_is_array(ctx, index) || duk_get_length(ctx, index) != 3) return false;
+  for (int k = 0; k < 3; ++k) {
+    duk_get_prop_index(ctx, index, static_cast<duk_uarridx_t>(k));
+    if (!duk_is_number(ctx, -1)) return duk_pop(ctx), false;
+    out[k] = static_cast<float>(duk_get_number(ctx, -1));
+    duk_pop(ctx);
+  }
+  return true;
+}
+void pushVec3(duk_hthread* ctx, const float v[3]) {
+  duk_push_array(ctx);
+  for (int k = 0; k < 3; ++k) {
+    duk_push_number(ctx, v[k]);
+    duk_put_prop_index(ctx, -2, static_cast<duk_uarridx_t>(k));
+  }
+}
+}  // namespace
+
+int ScriptHost::jsLoadGltf(duk_hthread* ctx) {
+  ScriptHost* h = self(ctx);
+  std::string path = duk_require_string(ctx, 0);
+  if (!h->opts_.scene) return duk_generic_error(ctx, "LoadGltf: this host renders no scene");
+  // Relative paths are relative to the script.
+  if (!path.empty() && path[0] != '/') {
+    size_t slash = h->script_path_.rfind('/');
+    if (slash != std::string::npos) path = h->script_path_.substr(0, slash + 1) + path;
+  }
+  SceneServices::Info info;
+  std::string err;
+  if (!h->opts_.scene->loadGltf(path, &info, &err))
+    return duk_generic_error(ctx, "LoadGltf: %s", err.c_str());
+  duk_push_object(ctx);
+  duk_push_number(ctx, static_cast<double>(info.meshes));
+  duk_put_prop_string(ctx, -2, "meshes");
+  duk_push_number(ctx, static_cast<double>(info.nodes));
+  duk_put_prop_string(ctx, -2, "nodes");
+  pushVec3(ctx, info.min);
+  duk_put_prop_string(ctx, -2, "min");
+  pushVec3(ctx, info.max);
+  duk_put_prop_string(ctx, -2, "max");
+  return 1;
+}
+
+int ScriptHost::jsSetCamera(duk_hthread* ctx) {
+  ScriptHost* h = self(ctx);
+  float eye[3], target[3], up[3];
+  if (!readVec3(ctx, 0, eye) || !readVec3(ctx, 1, target) || !readVec3(ctx, 2, up))
+    return duk_error(ctx, DUK_ERR_TYPE_ERROR,
+                     "SetCamera(eye, target, up, fovy): eye, target and up are [x, y, z]");
+  double fovy = duk_is_number(ctx, 3) ? duk_get_number(ctx, 3) : 45;
+  if (!(fovy > 0 && fovy < 180))
+    return duk_error(ctx, DUK_ERR_RANGE_ERROR, "SetCamera: fovy must be in (0, 180) degrees");
+  if (!h->opts_.scene) return duk_generic_error(ctx, "SetCamera: this host renders no scene");
+  h->opts_.scene->setCamera(eye, target, up, static_cast<float>(fovy));
+  return 0;
+}
+
+int ScriptHost::jsReadPixel(duk_hthread* ctx) {
+  ScriptHost* h = self(ctx);
+  int x = duk_require_int(ctx, 0), y = duk_require_int(ctx, 1), rgba[4];
+  if (!h->opts_.scene) return duk_generic_error(ctx, "ReadPixel: this host renders no scene");
+  if (!h->opts_.scene->readPixel(x, y, rgba))
+    return duk_error(ctx, DUK_ERR_RANGE_ERROR,
+                     "ReadPixel(%d, %d): no frame drawn yet, or outside it", x, y);
+  duk_push_array(ctx);
+  for (int k = 0; k < 4; ++k) {
+    duk_push_int(ctx, rgba[k]);
+    duk_put_prop_index(ctx, -2, static_cast<duk_uarridx_t>(k));
+  }
+  return 1;
 }
 
 // ---- plugins --------------------------------------------------------------------------

@@ -13,12 +13,28 @@ struct duk_hthread;
 
 namespace glcave::host {
 
+// What the host renders, for the scene built-ins (implemented by glcave-host's main).
+struct SceneServices {
+  virtual ~SceneServices() = default;
+  struct Info {
+    size_t meshes = 0, nodes = 0;
+    float min[3] = {0, 0, 0}, max[3] = {0, 0, 0};
+  };
+  // Loads a glTF file into the scene; false with one line in *error.
+  virtual bool loadGltf(const std::string& path, Info* info, std::string* error) = 0;
+  virtual void setCamera(const float eye[3], const float target[3], const float up[3],
+                         float fovy_degrees) = 0;
+  // A pixel of the last frame drawn (x to the right, y down from the top), 0..255 each.
+  virtual bool readPixel(int x, int y, int rgba[4]) = 0;
+};
+
 struct HostOptions {
   std::vector<std::string> plugin_path;         // folders searched for libglcave_<name>.so
   std::map<std::string, std::string> settings;  // from --set key=value
   bool strict = false;                          // script errors are fatal
   // GL of the host's context, for plugins (nullptr: no GL).
   std::function<void*(const char*)> gl_get_proc_address;
+  SceneServices* scene = nullptr;  // nullptr: the scene built-ins raise an error
 };
 
 class ScriptHost {
@@ -60,6 +76,9 @@ class ScriptHost {
   static int jsExit(duk_hthread* ctx);
   static int jsClear(duk_hthread* ctx);
   static int jsLoadPlugin(duk_hthread* ctx);
+  static int jsLoadGltf(duk_hthread* ctx);
+  static int jsSetCamera(duk_hthread* ctx);
+  static int jsReadPixel(duk_hthread* ctx);
   static int jsPluginCall(duk_hthread* ctx);
   static ScriptHost* self(duk_hthread* ctx);
   std::string errorText(duk_hthread* ctx);  // formats the error at the stack top

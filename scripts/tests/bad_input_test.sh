@@ -43,6 +43,12 @@ expect bad-number-setting 1 "--set speed=fast: expected a number" "$dir/settings
 printf 'function OnInit() { assert(1 + 1 == 3, "arithmetic"); }\n' >"$dir/assert.js"
 expect failed-assert 1 "assert.js:1: assertion failed: arithmetic" "$dir/assert.js" --frames 1
 
+assets=$(cd "$(dirname "$0")" && pwd)/assets
+printf 'function OnInit() { LoadGltf("%s"); }\n' "$assets/truncated.gltf" >"$dir/trunc.js"
+expect truncated-gltf 1 "truncated.gltf: [json.exception.parse_error.101] parse error at line" "$dir/trunc.js" --frames 1 --strict
+printf 'function OnInit() { LoadGltf("%s"); }\n' "$assets/missing_buffer.gltf" >"$dir/nobuf.js"
+expect gltf-missing-buffer 1 "missing.bin" "$dir/nobuf.js" --frames 1 --strict
+
 expect missing-script 1 "nothere.js: cannot open the script" "$dir/nothere.js"
 expect bad-option 2 "unknown option --colour" "$dir/assert.js" --colour red
 exit $status
