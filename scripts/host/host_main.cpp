@@ -69,6 +69,10 @@ class HostScene : public host::SceneServices {
     for (int k = 0; k < 4; ++k) rgba[k] = p[k];
     return true;
   }
+  void frameSize(int* w, int* h) override {
+    *w = display_.width();
+    *h = display_.height();
+  }
   // Draws a frame; reads it back when a dump or ReadPixel needs it.
   const Image* draw(const float clear[4], bool read) {
     r_->render(cam_, display_.width(), display_.height(), clear);

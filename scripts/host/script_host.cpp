@@ -96,11 +96,12 @@ ScriptHost::ScriptHost(HostOptions options) : opts_(std::move(options)) {
     const char* name;
     duk_c_function fn;
     duk_idx_t nargs;
-  } builtins[] = {
-      {"log", jsLog, DUK_VARARGS},     {"assert", jsAssert, 2},         {"Time", jsTime, 0},
-      {"GetSetting", jsGetSetting, 2}, {"SetTimer", jsSetTimer, 1},     {"Exit", jsExit, 0},
-      {"Clear", jsClear, 4},           {"LoadPlugin", jsLoadPlugin, 1}, {"LoadGltf", jsLoadGltf, 1},
-      {"SetCamera", jsSetCamera, 4},   {"ReadPixel", jsReadPixel, 2}};
+  } builtins[] = {{"log", jsLog, DUK_VARARGS},   {"assert", jsAssert, 2},
+                  {"Time", jsTime, 0},           {"GetSetting", jsGetSetting, 2},
+                  {"SetTimer", jsSetTimer, 1},   {"Exit", jsExit, 0},
+                  {"Clear", jsClear, 4},         {"LoadPlugin", jsLoadPlugin, 1},
+                  {"LoadGltf", jsLoadGltf, 1},   {"SetCamera", jsSetCamera, 4},
+                  {"ReadPixel", jsReadPixel, 2}, {"FrameSize", jsFrameSize, 0}};
   for (auto& b : builtins) {
     duk_push_c_function(ctx_, b.fn, b.nargs);
     duk_put_global_string(ctx_, b.name);
@@ -383,6 +384,19 @@ int ScriptHost::jsReadPixel(duk_hthread* ctx) {
     duk_push_int(ctx, rgba[k]);
     duk_put_prop_index(ctx, -2, static_cast<duk_uarridx_t>(k));
   }
+  return 1;
+}
+
+int ScriptHost::jsFrameSize(duk_hthread* ctx) {
+  ScriptHost* h = self(ctx);
+  if (!h->opts_.scene) return duk_generic_error(ctx, "FrameSize: this host renders no scene");
+  int w = 0, hgt = 0;
+  h->opts_.scene->frameSize(&w, &hgt);
+  duk_push_array(ctx);
+  duk_push_int(ctx, w);
+  duk_put_prop_index(ctx, -2, 0);
+  duk_push_int(ctx, hgt);
+  duk_put_prop_index(ctx, -2, 1);
   return 1;
 }
 

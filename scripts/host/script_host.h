@@ -26,6 +26,7 @@ struct SceneServices {
                          float fovy_degrees) = 0;
   // A pixel of the last frame drawn (x to the right, y down from the top), 0..255 each.
   virtual bool readPixel(int x, int y, int rgba[4]) = 0;
+  virtual void frameSize(int* width, int* height) = 0;
 };
 
 struct HostOptions {
@@ -79,6 +80,7 @@ class ScriptHost {
   static int jsLoadGltf(duk_hthread* ctx);
   static int jsSetCamera(duk_hthread* ctx);
   static int jsReadPixel(duk_hthread* ctx);
+  static int jsFrameSize(duk_hthread* ctx);
   static int jsPluginCall(duk_hthread* ctx);
   static ScriptHost* self(duk_hthread* ctx);
   std::string errorText(duk_hthread* ctx);  // formats the error at the stack top
