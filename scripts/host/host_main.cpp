@@ -4,6 +4,8 @@
 //                        [--set KEY=VALUE ...] [--strict] [--plugin-path DIR ...]
 #include <unistd.h>
 
+#include <algorithm>
+#include <chrono>
 #include <climits>
 #include <cstdio>
 #include <cstring>
@@ -22,7 +24,7 @@ namespace {
 int usage() {
   std::fprintf(stderr,
                "usage: glcave-host SCENE.js [--headless] [--size WxH] [--frames N] [--dump DIR]\n"
-               "                    [--set KEY=VALUE ...] [--strict] [--plugin-path DIR ...]\n");
+               "                    [--set KEY=VALUE ...] [--strict] [--plugin-path DIR ...] [--stats]\n");
   return 2;
 }
 
@@ -94,13 +96,25 @@ class HostScene : public host::SceneServices {
 
 }  // namespace
 
+double secondsSince(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+
+double medianOf(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
 int main(int argc, char** argv) {
+  const auto launched = std::chrono::steady_clock::now();
   if (argc < 2) return usage();
   std::string scene;
   host::HostOptions opts;
   int width = 640, height = 480;
   long frames = -1;  // until the script calls Exit()
   std::string dump;
+  bool stats = false;
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
     auto value = [&](const char* opt) -> const char* {
@@ -112,6 +126,10 @@ int main(int argc, char** argv) {
     };
     if (a == "-h" || a == "--help") return usage(), 0;
     if (a == "--headless") continue;  // the only mode built so far (a window comes with GLFW)
+    if (a == "--stats") {
+      stats = true;
+      continue;
+    }
     if (a == "--strict") {
       opts.strict = true;
     } else if (a == "--size") {
@@ -205,11 +223,15 @@ int main(int argc, char** argv) {
   const double dt = 1.0 / 60;  // fixed steps: headless runs are deterministic
   double t = 0, timer_acc = 0;
   long frame = 0;
+  double first_frame_s = 0;
+  std::vector<double> script_ms, frame_ms;
   while ((frames < 0 || frame < frames) && !js.exitRequested()) {
+    const auto frame_start = std::chrono::steady_clock::now();
     ++frame;
     t += dt;
     js.setTime(t);
     if (!js.call("OnFrame", {dt}, &err)) report(err);
+    script_ms.push_back(secondsSince(frame_start) * 1e3);
     if (js.timerInterval() > 0) {
       timer_acc += dt;
       while (timer_acc >= js.timerInterval()) {
@@ -227,8 +249,17 @@ int main(int argc, char** argv) {
       }
     }
     display->swap();
+    frame_ms.push_back(secondsSince(frame_start) * 1e3);
+    if (frame == 1) first_frame_s = secondsSince(launched);
   }
   if (!js.call("OnExit", {}, &err)) report(err);
+  if (stats) {
+    double s_ms = medianOf(script_ms), f_ms = medianOf(frame_ms);
+    std::printf(
+        "glcave-host stats: launch to first frame %.1f ms; per frame (median of %zu): script "
+        "%.3f ms of %.3f ms (%.1f %%)\n",
+        first_frame_s * 1e3, frame_ms.size(), s_ms, f_ms, f_ms > 0 ? 100 * s_ms / f_ms : 0.0);
+  }
   std::printf("glcave-host: %s: %ld frames, %d asserts passed, %d failed, %d script errors\n",
               scene.c_str(), frame, js.assertsPassed(), js.assertsFailed(), errors);
   return js.assertsFailed() > 0 ? 1 : 0;
