@@ -26,7 +26,7 @@ packages=(
   libnorm-dev nlohmann-json3-dev
   clang-14 libclang-rt-14-dev clang-format-14
   iproute2 nftables
-  libglm-dev libstb-dev duktape-dev libtinyobjloader-dev
+  libglm-dev libstb-dev duktape-dev libtinyobjloader-dev libtinygltf-dev libhidapi-dev
   # GL: headless Mesa (llvmpipe) through EGL and OSMesa, the registry, GL programs, X for GLX
   khronos-api libegl-dev libgl-dev libgles-dev libosmesa6-dev libgl1-mesa-dri libegl-mesa0
   mesa-utils glmark2-x11 xvfb xauth

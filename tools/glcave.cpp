@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 #include "tools/glcave_run.h"
+#include "tools/glcave_trackers.h"
 
 #include "gl_model.h"
 #include "netdriver/glcs_file.h"
@@ -34,7 +35,8 @@ const char* kUsage =
     "       glcave replay FILE.glcs [--dump DIR] [--frames N] [--backend egl|osmesa]\n"
     "       glcave compare DIR_A DIR_B [--max-diff N] [--min-psnr X] [--ignore-alpha]\n"
     "       glcave run --config CAVE.json [--frames N] [--dump DIR] -- APP [ARGS...]\n"
-    "       glcave unfold -o OUT.png WALL=IMAGE.png ...\n";
+    "       glcave unfold -o OUT.png WALL=IMAGE.png ...\n"
+    "       glcave trackers --list | --decode osvr-hdk REPORTS.hex\n";
 
 std::string selfDir() {
   char buf[PATH_MAX];
@@ -245,6 +247,7 @@ int main(int argc, char** argv) {
   if (cmd == "compare") return glcave::compareFrameFolders(argc - 1, argv + 1, "glcave compare");
   if (cmd == "run") return glcave::tools::cmdRun(argc - 2, argv + 2, findShim(), selfDir());
   if (cmd == "unfold") return glcave::tools::cmdUnfold(argc - 2, argv + 2);
+  if (cmd == "trackers") return glcave::tools::cmdTrackers(argc - 2, argv + 2);
   std::fprintf(stderr, "glcave: unknown command %s\n%s", cmd.c_str(), kUsage);
   return 2;
 }
