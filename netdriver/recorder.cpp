@@ -120,10 +120,10 @@ class Recorder {
   }
   void fail() { failed_ = true; }
 
-  void special(uint16_t id, std::initializer_list<uint32_t> fields) {
+  void special(uint16_t id, std::initializer_list<uint32_t> fields, uint16_t flags = 0) {
     if (!recording_) return;
     std::lock_guard<std::mutex> lock(mu_);
-    specialLocked(id, fields);
+    specialLocked(id, fields, flags);
   }
 
   uint32_t contextId(const void* ctx, bool create) {
@@ -339,8 +339,10 @@ class Recorder {
     };
   }
 
-  void specialLocked(uint16_t id, std::initializer_list<uint32_t> fields) {
+  void specialLocked(uint16_t id, std::initializer_list<uint32_t> fields, uint16_t flags = 0) {
     startRecord(id);
+    buf_[enc_.start_ + 2] = static_cast<uint8_t>(flags);  // the header's u16 flags (LE)
+    buf_[enc_.start_ + 3] = static_cast<uint8_t>(flags >> 8);
     ByteWriter w(buf_);
     for (uint32_t f : fields) w.u32(f);
     finishRecord(true);
@@ -623,11 +625,11 @@ void Encoder::end(bool ok) {
   r.mutex().unlock();
 }
 
-uint32_t recordContextCreate(const void* context, const void* share) {
+uint32_t recordContextCreate(const void* context, const void* share, uint16_t flags) {
   Recorder& r = Recorder::get();
   uint32_t id = r.contextId(context, true);
   uint32_t share_id = share ? r.contextId(share, false) : 0;
-  r.special(kRecContextCreate, {id, share_id});
+  r.special(kRecContextCreate, {id, share_id}, flags);
   return id;
 }
 

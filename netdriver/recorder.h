@@ -28,6 +28,8 @@ void* wrapperFor(const char* name);
 void* glxWrapperFor(const char* name);
 // A real GLX/GL function by name from the real libraries (not the shim), or nullptr.
 void* realGlxProc(const char* name);
+// The hand-written EGL wrapper of `name` (egl_shim.cpp), or nullptr.
+void* eglWrapperFor(const char* name);
 
 // Thread-local recursion guard: only the outermost GL call of a thread is recorded, so GL
 // calls made inside the real library or by the shim itself are not.
@@ -82,8 +84,9 @@ class Encoder {
 // The encoder for GL command `id`, or nullptr when nothing is recorded.
 Encoder* beginCommand(uint16_t id);
 
-// GLX/EGL side (glx_shim.cpp): context lifecycle and frame ends.
-uint32_t recordContextCreate(const void* context, const void* share);
+// GLX/EGL side (glx_shim.cpp, egl_shim.cpp): context lifecycle and frame ends. `flags` go
+// into the ContextCreate record's header (kCtxFlag*: desktop GL or GLES and its version).
+uint32_t recordContextCreate(const void* context, const void* share, uint16_t flags = 0);
 void recordMakeCurrent(const void* context);
 void recordContextDestroy(const void* context);
 void noteDrawableSize(uint32_t width, uint32_t height);

@@ -17,4 +17,8 @@ inline constexpr uint32_t kPtrNull = 0xFFFFFFFFu;       // pointer tag: null
 inline constexpr uint32_t kPtrOffset = 0xFFFFFFFEu;     // pointer tag: u64 buffer offset follows
 inline constexpr uint32_t kPtrMaxBytes = 0xFFFFFFF0u;   // larger byte counts are not encodable
 
+// ContextCreate header flags: bits 0-3 the GLES major version of the context (0: desktop
+// GL, as every GLX context; 1-3: an EGL context of EGL_OPENGL_ES_API). docs/gl-stream.md.
+inline constexpr uint16_t kCtxFlagGlesMask = 0x000F;
+
 }  // namespace glcave::nd
