@@ -3,10 +3,14 @@
 #include <filesystem>
 
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 
 #include "common/image_io.h"
 #include "gl_model.h"
 #include "netdriver/glcs_file.h"
+#include "netdriver/recorder_format.h"
+#include "protocol/bytes.h"
 
 namespace glcave::replay {
 
@@ -17,9 +21,20 @@ std::string dumpPath(const std::string& dir, uint64_t frame) {
 }
 
 StreamReplay::StreamReplay(slave::Display& display, const FileReplayOptions& options)
-    : display_(display),
+    : display_(&display),
       options_(options),
       frames_([this](noglp::FrameReader::Frame&& f) { onFrame(std::move(f)); }) {
+  build();
+  if (!options_.dump_dir.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(options_.dump_dir,
+                                        ec);  // a failure shows at the first write
+  }
+  frames_.onBye([this](const noglp::Bye&) { bye_ = true; });
+}
+
+void StreamReplay::build() {
+  contexts_.clear();
   Replayer::Hooks hooks;
   // The master's first context is the display's own context 0; later ones share as the
   // master's did.
@@ -29,7 +44,7 @@ StreamReplay::StreamReplay(slave::Display& display, const FileReplayOptions& opt
       return true;
     }
     auto it = contexts_.find(share);
-    int c = display_.createContext(it == contexts_.end() ? 0 : it->second);
+    int c = display_->createContext(it == contexts_.end() ? 0 : it->second);
     if (c < 0) return false;
     contexts_[ctx] = c;
     return true;
@@ -37,12 +52,12 @@ StreamReplay::StreamReplay(slave::Display& display, const FileReplayOptions& opt
   hooks.make_current = [this](uint32_t ctx) {
     if (ctx == 0) return true;  // releasing: the next MakeCurrent says where to go
     auto it = contexts_.find(ctx);
-    return display_.makeCurrent(it == contexts_.end() ? 0 : it->second);
+    return display_->makeCurrent(it == contexts_.end() ? 0 : it->second);
   };
   hooks.destroy_context = [this](uint32_t ctx) {
     auto it = contexts_.find(ctx);
     if (it == contexts_.end()) return;
-    if (it->second != 0) display_.destroyContext(it->second);
+    if (it->second != 0) display_->destroyContext(it->second);
     contexts_.erase(it);
   };
   hooks.drawable_size = [this](uint32_t w, uint32_t h) {
@@ -53,21 +68,79 @@ StreamReplay::StreamReplay(slave::Display& display, const FileReplayOptions& opt
       h = static_cast<uint32_t>(wall_->config().wall.height);
     }
     if (w && h &&
-        (static_cast<int>(w) != display_.width() || static_cast<int>(h) != display_.height()))
-      display_.resize(static_cast<int>(w), static_cast<int>(h));
+        (static_cast<int>(w) != display_->width() || static_cast<int>(h) != display_->height()))
+      display_->resize(static_cast<int>(w), static_cast<int>(h));
   };
-  Replayer::Resolver resolve = [this](const char* name) { return display_.getProcAddress(name); };
+  Replayer::Resolver resolve = [this](const char* name) { return display_->getProcAddress(name); };
   if (options_.wall) {
     wall_ = std::make_unique<slave::WallView>(*options_.wall, resolve);
     resolve = [this](const char* name) { return wall_->resolve(name); };
   }
   replayer_ = std::make_unique<Replayer>(resolve, hooks);
-  if (!options_.dump_dir.empty()) {
-    std::error_code ec;
-    std::filesystem::create_directories(options_.dump_dir,
-                                        ec);  // a failure shows at the first write
+}
+
+namespace {
+
+// The header flags of the first ContextCreate record in a frame's commands, or -1.
+int firstContextFlags(const std::vector<uint8_t>& commands) {
+  size_t pos = 0;
+  while (pos + nd::kRecordHeaderSize <= commands.size()) {
+    ByteReader r(std::span<const uint8_t>(commands.data() + pos, nd::kRecordHeaderSize));
+    uint16_t id = r.u16(), flags = r.u16();
+    uint32_t len = r.u32();
+    if (id == nd::kRecContextCreate) return flags;
+    if (len > commands.size() - pos - nd::kRecordHeaderSize) break;
+    pos += nd::kRecordHeaderSize + len;
   }
-  frames_.onBye([this](const noglp::Bye&) { bye_ = true; });
+  return -1;
+}
+
+// The GLES major version of the display's current context, 0 for desktop GL.
+int glesMajor(slave::Display& display) {
+  auto getStr =
+      reinterpret_cast<const unsigned char* (*)(unsigned)>(display.getProcAddress("glGetString"));
+  const char* v = getStr ? reinterpret_cast<const char*>(getStr(0x1F02)) : nullptr;  // VERSION
+  if (!v || std::strncmp(v, "OpenGL ES ", 10) != 0) return 0;
+  return std::atoi(v + 10);
+}
+
+}  // namespace
+
+void StreamReplay::matchContextApi(const std::vector<uint8_t>& commands) {
+  int flags = firstContextFlags(commands);
+  if (flags < 0) return;  // no context in this frame: look again in the next
+  api_checked_ = true;
+  int want = flags & nd::kCtxFlagGlesMask;
+  int have = glesMajor(*display_);
+  if ((want > 0) == (have > 0)) return;
+  if (want == 0) {
+    std::fprintf(stderr,
+                 "replay: the master's context is desktop GL but the display's is %s "
+                 "GLES %d; replaying into it\n",
+                 display_->name(), have);
+    return;
+  }
+  slave::DisplayConfig cfg;
+  cfg.backend = "egl";  // the only back end with GLES contexts
+  cfg.gles_version = want < 2 ? 2 : want;
+  cfg.width = display_->width();
+  cfg.height = display_->height();
+  std::string err;
+  auto d = slave::Display::create(cfg, &err);
+  if (!d) {
+    std::fprintf(stderr, "replay: the master's context is GLES %d, but %s; replaying into %s\n",
+                 want, err.c_str(), display_->name());
+    return;
+  }
+  if (want < 2)
+    std::fprintf(stderr, "replay: the master's context is GLES 1; replaying into GLES 2\n");
+  std::fprintf(stderr,
+               "replay: the master's context is GLES %d: replaying into a GLES %d %s "
+               "display\n",
+               want, cfg.gles_version, d->name());
+  own_display_ = std::move(d);
+  display_ = own_display_.get();
+  build();
 }
 
 void StreamReplay::onFrame(noglp::FrameReader::Frame&& f) {
@@ -81,6 +154,7 @@ void StreamReplay::onFrame(noglp::FrameReader::Frame&& f) {
     head.orientation = glm::normalize(glm::dquat(q[3], q[0], q[1], q[2]));
     wall_->beginFrame(head);
   }
+  if (!api_checked_) matchContextApi(f.commands);
   if (!replayer_->replayFrame(f.begin.frame, f.commands, &err)) {
     ++rep_.frames_failed;
     if (rep_.first_error.empty()) rep_.first_error = err;
@@ -90,11 +164,11 @@ void StreamReplay::onFrame(noglp::FrameReader::Frame&& f) {
   rep_.raw_bytes += f.commands.size();
   if (!options_.dump_dir.empty()) {  // read back before the swap, as the master's dump
     std::string e;
-    if (!writePng(dumpPath(options_.dump_dir, f.begin.frame), display_.readFrame(), &e))
+    if (!writePng(dumpPath(options_.dump_dir, f.begin.frame), display_->readFrame(), &e))
       std::fprintf(stderr, "replay: %s\n", e.c_str());
   }
   if (options_.before_swap) options_.before_swap(f.begin.frame);
-  display_.swap();
+  display_->swap();
   if (options_.max_frames && rep_.frames >= options_.max_frames) stop_ = true;
 }
 

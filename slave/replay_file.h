@@ -59,8 +59,15 @@ class StreamReplay {
 
  private:
   void onFrame(noglp::FrameReader::Frame&& f);
+  // (Re)creates the replayer (and the wall view) on display_.
+  void build();
+  // Before the first frame: when the stream's first ContextCreate asks for GLES and display_
+  // is desktop GL, replaces display_ with a GLES display of the same size (own_display_).
+  void matchContextApi(const std::vector<uint8_t>& commands);
 
-  slave::Display& display_;
+  slave::Display* display_;  // the caller's, or own_display_
+  std::unique_ptr<slave::Display> own_display_;
+  bool api_checked_ = false;
   FileReplayOptions options_;
   std::map<uint32_t, int> contexts_;  // master context ids -> display contexts
   std::unique_ptr<slave::WallView> wall_;
