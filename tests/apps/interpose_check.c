@@ -5,6 +5,8 @@
  *   2. dlsym(RTLD_DEFAULT, name),
  *   3. dlsym(dlopen("libGL.so.1"), name) (glmark2, Quake 3),
  *   4. glXGetProcAddress(name) and glXGetProcAddressARB(name),
+ *   and for the EGL wrappers (and two GL names) dlsym on dlopen("libEGL.so.1"),
+ *   dlsym(RTLD_DEFAULT) and that handle's eglGetProcAddress,
  * where "the wrapper" is dlsym on a dlopen of the shim itself. Then it makes a context and
  * draws one frame through pointers from each path, and looks up names the shim does not wrap.
  *
@@ -198,6 +200,43 @@ static int drawOneFrame(Display* dpy) {
   return ok;
 }
 
+/* EGL: every EGL wrapper and a GL name through dlsym(dlopen("libEGL.so.1")),
+ * dlsym(RTLD_DEFAULT) and the EGL handle's eglGetProcAddress give the shim's own symbol. */
+static int checkEgl(void) {
+  void* egl = dlopen("libEGL.so.1", RTLD_NOW | RTLD_LOCAL);
+  if (!egl) {
+    printf("not covered: eglGetProcAddress (libEGL.so.1 is not installed: %s)\n", dlerror());
+    return 1;
+  }
+  typedef Fn (*EglGetProcFn)(const char*);
+  EglGetProcFn egpa = (EglGetProcFn)fn(dlsym(egl, "eglGetProcAddress"));
+  const char* const kNames[] = {"eglGetProcAddress", "eglCreateContext", "eglMakeCurrent",
+                                "eglDestroyContext", "eglSwapBuffers",   "glClear",
+                                "glDrawArrays"};
+  int n = (int)(sizeof kNames / sizeof kNames[0]), equal = 0, bad = 0;
+  for (int i = 0; i < n; ++i) {
+    const char* name = kNames[i];
+    void* want = dlsym(g_shim, name);
+    void* by_handle = dlsym(egl, name);
+    void* by_default = dlsym(RTLD_DEFAULT, name);
+    void* by_gpa = egpa ? addr(egpa(name)) : NULL;
+    if (want && by_handle == want && by_default == want && by_gpa == want) {
+      ++equal;
+    } else {
+      printf(
+          "FAIL %-20s shim %p, dlsym(libEGL) %p, dlsym(RTLD_DEFAULT) %p, "
+          "eglGetProcAddress %p\n",
+          name, want, by_handle, by_default, by_gpa);
+      ++bad;
+    }
+  }
+  printf(
+      "EGL: dlsym(libEGL.so.1), dlsym(RTLD_DEFAULT), eglGetProcAddress: %d/%d give the "
+      "wrapper\n",
+      equal, n);
+  return bad == 0;
+}
+
 int main(int argc, char** argv) {
   if (argc < 2 || argc > 3) {
     fprintf(stderr, "usage: interpose_check SHIM.so [NAMES_FILE]\n");
@@ -275,11 +314,7 @@ int main(int argc, char** argv) {
     ++g_failures;
   }
 
-  /* EGL: the shim implements no EGL entry points yet (netdriver/README.md). */
-  if (dlsym(g_shim, "eglGetProcAddress"))
-    printf("note: the shim exports eglGetProcAddress but this test does not check EGL yet\n");
-  else
-    printf("not covered: eglGetProcAddress (the shim does not interpose EGL)\n");
+  if (!checkEgl()) ++g_failures;
 
   if (!drawOneFrame(dpy)) ++g_failures;
   XCloseDisplay(dpy);
