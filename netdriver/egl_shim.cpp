@@ -14,7 +14,6 @@
 #include <string>
 #include <vector>
 
-#include "common/image_io.h"
 #include "netdriver/recorder.h"
 
 #define GLCAVE_EXPORT extern "C" __attribute__((visibility("default")))
@@ -110,20 +109,7 @@ void dumpMaster(EGLDisplay dpy, EGLSurface surface, uint64_t frame) {
   if (bindBuf && pack_buffer) bindBuf(0x88EB, static_cast<GLuint>(pack_buffer));
   if (bindFb && read_fb) bindFb(fb_target, static_cast<GLuint>(read_fb));
 
-  Image image;
-  image.width = static_cast<int>(w);
-  image.height = static_cast<int>(h);
-  image.rgba.resize(px.size());
-  const size_t row = size_t{w} * 4;
-  for (unsigned y = 0; y < h; ++y)  // GL rows are bottom-up
-    std::memcpy(image.rgba.data() + size_t{y} * row, px.data() + size_t{h - 1 - y} * row, row);
-  char name[48];
-  std::snprintf(name, sizeof name, "/frame_%06llu.png", static_cast<unsigned long long>(frame));
-  std::string err;
-  if (!writePng(dumpMasterDir() + name, image, &err)) {
-    static std::atomic<bool> logged{false};
-    if (!logged.exchange(true)) std::fprintf(stderr, "glcave: %s\n", err.c_str());
-  }
+  writeMasterFrame(frame, w, h, px);
 }
 
 // The ContextCreate flags of a context made now with `attribs`: the GLES major version

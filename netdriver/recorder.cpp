@@ -15,6 +15,7 @@
 #include <string>
 #include <thread>
 
+#include "common/image_io.h"
 #include "common/tracking.h"
 #include "gl_model.h"
 #include "netdriver/gl_sizes.h"
@@ -659,6 +660,23 @@ uint64_t framesDone() {
 }
 void shutdown() {
   Recorder::get().shutdown();
+}
+
+void writeMasterFrame(uint64_t frame, unsigned w, unsigned h, const std::vector<uint8_t>& px) {
+  Image image;
+  image.width = static_cast<int>(w);
+  image.height = static_cast<int>(h);
+  image.rgba.resize(px.size());
+  const size_t row = size_t{w} * 4;
+  for (unsigned y = 0; y < h; ++y)  // GL rows are bottom-up
+    std::memcpy(image.rgba.data() + size_t{y} * row, px.data() + size_t{h - 1 - y} * row, row);
+  char name[48];
+  std::snprintf(name, sizeof name, "/frame_%06llu.png", static_cast<unsigned long long>(frame));
+  std::string err;
+  if (!writePng(dumpMasterDir() + name, image, &err)) {
+    static std::atomic<bool> logged{false};
+    if (!logged.exchange(true)) std::fprintf(stderr, "glcave: %s\n", err.c_str());
+  }
 }
 
 }  // namespace glcave::nd

@@ -95,6 +95,9 @@ void noteDrawableSize(uint32_t width, uint32_t height);
 bool endFrame();
 // Where master frames go (GLCAVE_DUMP_MASTER), empty when not dumping.
 const std::string& dumpMasterDir();
+// Writes the master's frame (GL's bottom-up RGBA rows, w x h) as dumpMasterDir()/frame_N.png;
+// a failure is reported once.
+void writeMasterFrame(uint64_t frame, unsigned w, unsigned h, const std::vector<uint8_t>& px);
 uint64_t framesDone();
 // Flushes and closes the output, prints the summary (idempotent; also run at exit).
 void shutdown();
