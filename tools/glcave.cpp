@@ -249,27 +249,7 @@ int main(int argc, char** argv) {
   if (cmd == "run") return glcave::tools::cmdRun(argc - 2, argv + 2, findShim(), selfDir());
   if (cmd == "unfold") return glcave::tools::cmdUnfold(argc - 2, argv + 2);
   if (cmd == "trackers") return glcave::tools::cmdTrackers(argc - 2, argv + 2);
-  if (cmd == "slave") {
-    // The node's slave: glcave-slave with the wall's name as its node name by default.
-    std::string slave = selfDir() + "/../slave/glcave-slave";
-    if (access(slave.c_str(), X_OK) != 0) slave = selfDir() + "/glcave-slave";
-    if (access(slave.c_str(), X_OK) != 0) slave = "glcave-slave";
-    std::vector<std::string> args = {slave};
-    bool named = false;
-    std::string wall;
-    for (int k = 2; k < argc; ++k) {
-      args.push_back(argv[k]);
-      if (!std::strcmp(argv[k], "--name")) named = true;
-      if (!std::strcmp(argv[k], "--wall") && k + 1 < argc) wall = argv[k + 1];
-    }
-    if (!named && !wall.empty()) args.insert(args.begin() + 1, {"--name", wall});
-    std::vector<char*> av;
-    for (auto& a : args) av.push_back(a.data());
-    av.push_back(nullptr);
-    execvp(av[0], av.data());
-    std::fprintf(stderr, "glcave slave: cannot run %s: %s\n", av[0], std::strerror(errno));
-    return 127;
-  }
+  if (cmd == "slave") return glcave::tools::cmdSlave(argc - 2, argv + 2, selfDir());
   std::fprintf(stderr, "glcave: unknown command %s\n%s", cmd.c_str(), kUsage);
   return 2;
 }

@@ -68,6 +68,24 @@ std::string lastFrameName(const std::string& dir) {
 
 }  // namespace
 
+int cmdSlave(int argc, char** argv, const std::string& self_dir) {
+  std::vector<std::string> args = {findSlave(self_dir)};
+  bool named = false;
+  std::string wall;
+  for (int k = 0; k < argc; ++k) {
+    args.push_back(argv[k]);
+    if (!std::strcmp(argv[k], "--name")) named = true;
+    if (!std::strcmp(argv[k], "--wall") && k + 1 < argc) wall = argv[k + 1];
+  }
+  if (!named && !wall.empty()) args.insert(args.begin() + 1, {"--name", wall});
+  std::vector<char*> av;
+  for (auto& a : args) av.push_back(a.data());
+  av.push_back(nullptr);
+  execvp(av[0], av.data());
+  std::fprintf(stderr, "glcave slave: cannot run %s: %s\n", av[0], std::strerror(errno));
+  return 127;
+}
+
 int cmdUnfold(int argc, char** argv) {
   std::string out;
   std::map<std::string, Image> walls;
