@@ -2,6 +2,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cctype>
 #include <cmath>
 #include <fstream>
 #include <map>
@@ -161,11 +162,57 @@ Tracker parseTracker(const json& t, double scale) {
   return tr;
 }
 
+int integer(const json& v, const std::string& where, int lo, int hi) {
+  if (!v.is_number_integer()) throw Bad{where, "expected an integer"};
+  auto i = v.get<int64_t>();
+  if (i < lo || i > hi)
+    throw Bad{where, std::to_string(i) + " out of range " + std::to_string(lo) + ".." +
+                         std::to_string(hi)};
+  return static_cast<int>(i);
+}
+
+// "a.b.c.d:port" (port 0 allowed only where `any_port`).
+std::string hostPort(const json& v, const std::string& where, bool any_port) {
+  std::string s = text(v, where);
+  auto hp = parseHostPort(s);
+  if (!hp) throw Bad{where, "'" + s + "' is not a.b.c.d:port"};
+  if (!any_port && hp->port == 0) throw Bad{where, "'" + s + "' has port 0, need 1..65535"};
+  return s;
+}
+
+ConsoleConfig parseConsole(const json& v) {
+  if (!v.is_object()) throw Bad{"console", "expected an object"};
+  knownKeys(v, "console", {"listen", "status", "key", "liveness_ms", "interval_ms", "thumbnail"});
+  ConsoleConfig c;
+  if (v.contains("listen")) c.listen = hostPort(v["listen"], "console.listen", true);
+  if (v.contains("status")) c.status = hostPort(v["status"], "console.status", false);
+  if (v.contains("key")) {
+    c.key = text(v["key"], "console.key");
+    if (c.key.size() < 8 || c.key.size() > 128)
+      throw Bad{"console.key", "need 8..128 characters, got " + std::to_string(c.key.size())};
+    for (char ch : c.key)
+      if (!std::isalnum(static_cast<unsigned char>(ch)) && ch != '-' && ch != '_' && ch != '.')
+        throw Bad{"console.key", "use letters, digits, '-', '_' or '.' (it goes in a URL)"};
+  }
+  if (v.contains("liveness_ms"))
+    c.liveness_ms = integer(v["liveness_ms"], "console.liveness_ms", 200, 60000);
+  if (v.contains("interval_ms"))
+    c.interval_ms = integer(v["interval_ms"], "console.interval_ms", 50, 5000);
+  if (v.contains("thumbnail")) {
+    c.thumbnail = integer(v["thumbnail"], "console.thumbnail", 0, 128);
+    if (c.thumbnail > 0 && c.thumbnail < 16)
+      throw Bad{"console.thumbnail", "use 0 (none) or 16..128 pixels"};
+  }
+  if (c.interval_ms * 2 > c.liveness_ms)
+    throw Bad{"console.liveness_ms", "must be at least twice console.interval_ms"};
+  return c;
+}
+
 CaveConfig parse(const json& doc, double* units_out) {
   if (!doc.is_object()) throw Bad{"(top level)", "expected an object"};
   knownKeys(doc, "",
             {"name", "units", "corner_order", "net", "nodes", "walls", "eye_separation", "near",
-             "far", "tracker", "world"});
+             "far", "tracker", "world", "console"});
   CaveConfig c;
   if (doc.contains("name")) c.name = text(doc["name"], "name");
   double scale = 1;
@@ -250,6 +297,7 @@ CaveConfig parse(const json& doc, double* units_out) {
       if (!(c.world_scale > 0)) throw Bad{"world.scale", "must be positive"};
     }
   }
+  if (doc.contains("console")) c.console = parseConsole(doc["console"]);
   return c;
 }
 

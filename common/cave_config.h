@@ -46,6 +46,17 @@ struct Tracker {
   std::string file;  // log: recorded poses
 };
 
+// The operator's console (docs/console.md): where it serves its page, where the nodes send
+// their status datagrams (protocol/node_status.h) and the page's token.
+struct ConsoleConfig {
+  std::string listen = "127.0.0.1:0";  // HTTP address of `glcave console` (port 0: a free one)
+  std::string status;                  // "a.b.c.d:port" the nodes report to; "" = no reports
+  std::string key;                     // "" = no token; else the page needs ?token=KEY
+  int liveness_ms = 2000;              // a node silent this long is shown dead (200..60000)
+  int interval_ms = 250;               // the nodes' report period (50..5000)
+  int thumbnail = 96;                  // longest side of a wall's thumbnail, 0 = none (16..128)
+};
+
 struct CaveConfig {
   std::string name;
   NetConfig net;
@@ -58,6 +69,7 @@ struct CaveConfig {
   // origin, and virtual units per metre.
   glm::dvec3 world_origin{0, 0, 0};
   double world_scale = 1;
+  ConsoleConfig console;
 
   const Wall* wall(std::string_view name) const;
 };

@@ -162,6 +162,7 @@ void StreamReplay::onFrame(noglp::FrameReader::Frame&& f) {
   }
   ++rep_.frames;
   rep_.raw_bytes += f.commands.size();
+  if (options_.after_frame) options_.after_frame(f.begin, [this] { return display_->readFrame(); });
   if (!options_.dump_dir.empty()) {  // read back before the swap, as the master's dump
     std::string e;
     if (!writePng(dumpPath(options_.dump_dir, f.begin.frame), display_->readFrame(), &e))

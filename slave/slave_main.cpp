@@ -5,6 +5,9 @@
 //                [--timeout-ms N] [--config CAVE.json --wall NAME [--eye left|right|centre]]
 // Ends on the master's Bye, after N frames, or when no data came for --timeout-ms (exit 1).
 // Prints one "slave key=value ..." summary line.
+// Status reports to the operator's console (docs/console.md), off by default:
+//   --status-to A.B.C.D:PORT [--status-interval-ms N] [--thumbnail PX]
+// or the CAVE config's console.status (with --config ... --wall).
 #include <algorithm>
 #include <cstdio>
 #include <memory>
@@ -16,6 +19,7 @@
 #include "protocol/fdp_endpoint.h"
 #include "slave/display.h"
 #include "slave/replay_file.h"
+#include "slave/status_reporter.h"
 
 using namespace glcave;
 
@@ -45,8 +49,8 @@ int main(int argc, char** argv) {
     return 0;
   }
   std::set<std::string> valued = kNetOptions;
-  for (const char* o :
-       {"name", "dump", "frames", "backend", "timeout-ms", "wall", "eye", "barrier", "swap-log"})
+  for (const char* o : {"name", "dump", "frames", "backend", "timeout-ms", "wall", "eye", "barrier",
+                        "swap-log", "status-to", "status-interval-ms", "thumbnail"})
     valued.insert(o);
   Args args(argc, argv, 1, valued, {});
   if (!args.ok()) return fail("", args.error(), 2), usage();
@@ -63,6 +67,11 @@ int main(int argc, char** argv) {
   std::string err;
   auto net = netConfigFromArgs(args, &err);
   if (!net) return fail(name, err, 2);
+  slave::StatusReporterConfig sc;
+  sc.node = name;
+  sc.to = args.str("status-to");
+  sc.interface_addr = net->interface_addr;
+  sc.ttl = net->ttl;
   // A CAVE wall: --config is then the CAVE file (its "net" section gave the network above).
   if (args.has("wall")) {
     if (!args.has("config")) return fail(name, "--wall needs --config CAVE.json", 2);
@@ -81,6 +90,11 @@ int main(int argc, char** argv) {
       wv.eye = cave::Eye::kRight;
     else if (eye != "centre")
       return fail(name, "--eye " + eye + ": expected left, right or centre", 2);
+    sc.wall = w->name;
+    sc.eye = static_cast<uint8_t>(eye == "left" ? 1 : eye == "right" ? 2 : 0);
+    if (sc.to.empty()) sc.to = cave->console.status;
+    sc.interval_ms = cave->console.interval_ms;
+    sc.thumbnail = cave->console.thumbnail;
     wv.eye_separation = cave->eye_separation;
     wv.near = cave->near;
     wv.far = cave->far;
@@ -89,6 +103,20 @@ int main(int argc, char** argv) {
     opt.wall = wv;
     dc.width = w->width;
     dc.height = w->height;
+  }
+
+  sc.interval_ms = static_cast<int>(args.size("status-interval-ms", sc.interval_ms));
+  sc.thumbnail = static_cast<int>(args.size("thumbnail", sc.thumbnail));
+  if (!args.ok()) return fail(name, args.error(), 2);
+  if (sc.interval_ms < 50 || sc.interval_ms > 5000)
+    return fail(name, "--status-interval-ms " + std::to_string(sc.interval_ms) + ": need 50..5000",
+                2);
+  if (sc.thumbnail != 0 && (sc.thumbnail < 16 || sc.thumbnail > status::kMaxThumbSide))
+    return fail(name, "--thumbnail " + std::to_string(sc.thumbnail) + ": need 0 or 16..128", 2);
+  std::unique_ptr<slave::StatusReporter> reporter;
+  if (!sc.to.empty()) {
+    reporter = slave::StatusReporter::open(sc, &err);
+    if (!reporter) return fail(name, "--status-to: " + err, 2);
   }
 
   auto display = slave::Display::create(dc, &err);
@@ -113,6 +141,7 @@ int main(int argc, char** argv) {
     if (!swap_log) return fail(name, "--swap-log " + args.str("swap-log") + ": cannot write", 2);
   }
   opt.before_swap = [&](uint64_t frame) {
+    fdp::Micros wait_start = fdp::monotonicMicros();
     if (barrier)
       noglp::waitAtBarrier(
           *barrier, *rx, [&](std::span<const uint8_t> m) { rx->sendOob(m); }, frame,
@@ -120,17 +149,62 @@ int main(int argc, char** argv) {
           [&](const std::string& line) {
             std::fprintf(stderr, "glcave-slave %s: %s\n", name.c_str(), line.c_str());
           });
+    fdp::Micros swap_at = fdp::monotonicMicros();
     if (swap_log)
-      std::fprintf(swap_log, "%llu %lld\n", (unsigned long long)frame,
-                   (long long)fdp::monotonicMicros());
+      std::fprintf(swap_log, "%llu %lld\n", (unsigned long long)frame, (long long)swap_at);
+    if (reporter) reporter->onSwap(frame, swap_at - wait_start);
   };
+  if (reporter)
+    opt.after_frame = [&](const noglp::FrameBegin& b, const std::function<Image()>& read) {
+      reporter->setHead(b.head.position, b.head.orientation);
+      fdp::Micros now = fdp::monotonicMicros();
+      if (reporter->thumbnailDue(now)) reporter->sendThumbnail(now, b.frame, read());
+    };
   replay::StreamReplay replay(*display, opt);
   uint64_t messages = 0, bytes = 0, errors = 0;
   fdp::Micros t0 = 0;
   int code = 0;
+  std::string last_error;
+  auto report = [&](status::State state, bool force) {
+    if (!reporter || (!force && !reporter->due(fdp::monotonicMicros()))) return;
+    auto r = replay.report();
+    auto st = rx->stats();
+    slave::StatusCounters c;
+    c.frames = r.frames;
+    c.frames_failed = r.frames_failed;
+    c.decode_errors = errors;
+    c.raw_bytes = r.raw_bytes;
+    c.message_bytes = bytes;
+    c.datagram_bytes = st.socket.bytes_received;
+    c.nacks_sent = st.receiver.nacks_sent;
+    c.repairs = st.receiver.nacked_seqs;
+    c.lost = st.receiver.lost_messages;
+    reporter->tick(fdp::monotonicMicros(), state, c,
+                   last_error.empty() ? r.first_error : last_error, force);
+  };
+  // The next message; with a reporter, waits in steps of its interval so reports go on
+  // while no data comes (the same overall --timeout-ms).
+  auto next = [&]() -> std::optional<std::vector<uint8_t>> {
+    if (!reporter) return rx->receive(timeout_ms > 0 ? timeout_ms : -1);
+    fdp::Micros start = fdp::monotonicMicros();
+    for (;;) {
+      int wait = reporter->intervalMs();
+      if (timeout_ms > 0) {
+        int64_t left = timeout_ms - (fdp::monotonicMicros() - start) / 1000;
+        if (left <= 0) return std::nullopt;
+        wait = static_cast<int>(std::min<int64_t>(wait, left));
+      }
+      auto m = rx->receive(wait);
+      report(
+          m ? status::State::kRunning : (t0 ? status::State::kWaiting : status::State::kStarting),
+          false);
+      if (m) return m;
+    }
+  };
+  report(status::State::kStarting, true);
   while (!replay.done()) {
     // Before the first message the master may not have started yet: wait as long as asked.
-    auto m = rx->receive(timeout_ms > 0 ? timeout_ms : -1);
+    auto m = next();
     if (!m) {
       auto r = replay.report();
       fail(name,
@@ -138,6 +212,7 @@ int main(int argc, char** argv) {
                " frames",
            1);
       code = 1;
+      last_error = "no data for " + std::to_string(timeout_ms) + " ms";
       break;
     }
     if (t0 == 0) t0 = fdp::monotonicMicros();
@@ -145,8 +220,14 @@ int main(int argc, char** argv) {
     bytes += m->size();
     if (!replay.feed(*m, &err)) {
       ++errors;
+      last_error = err;
       std::fprintf(stderr, "glcave-slave %s: %s\n", name.c_str(), err.c_str());
     }
+  }
+  {
+    auto r = replay.report();
+    report(code || r.frames_failed || errors ? status::State::kFailed : status::State::kEnded,
+           true);
   }
   double secs = t0 ? static_cast<double>(fdp::monotonicMicros() - t0) / 1e6 : 0;
   rx->leave(replay.byeSeen() ? "end of stream" : "frame limit reached");

@@ -24,3 +24,4 @@ add_test(NAME tools.trackers_decode
          COMMAND glcave trackers --decode osvr-hdk ${CMAKE_SOURCE_DIR}/tests/data/osvr_hdk_reports.hex)
 set_tests_properties(tools.trackers_decode PROPERTIES LABELS "unit" PASS_REGULAR_EXPRESSION
   "4: orientation x 0.0000 y 0.0000 z -?0.0000 w 1.0000\n5: orientation x 0.0000 y 0.7071 z -?0.0000 w 0.7071\n6: orientation x 0.0000 y 0.0000 z -0.7071 w 0.7071")
+add_subdirectory(console)

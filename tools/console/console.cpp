@@ -1,0 +1,272 @@
+#include "tools/console/console.h"
+
+#include <arpa/inet.h>
+#include <poll.h>
+#include <sys/eventfd.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <mutex>
+
+#include "protocol/node_status.h"
+#include "protocol/udp_socket.h"
+#include "tools/console/console_state.h"
+
+namespace glcave::console {
+namespace {
+
+using json = nlohmann::json;
+
+int64_t nowMs() {
+  return std::chrono::duration_cast<std::chrono::milliseconds>(
+             std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
+HttpResponse text(int status, const std::string& why) {
+  return {status, "text/plain; charset=utf-8", errorResponseText(status, why), {}, false};
+}
+
+HttpResponse jsonResponse(int status, const json& j) {
+  return {status, "application/json", j.dump() + "\n", {}, false};
+}
+
+json corner(const glm::dvec3& v) {
+  return json::array({v.x, v.y, v.z});
+}
+
+}  // namespace
+
+bool sameSecret(const std::string& a, const std::string& b) {
+  unsigned char diff = a.size() == b.size() ? 0 : 1;
+  for (size_t i = 0; i < a.size(); ++i)
+    diff |= static_cast<unsigned char>(a[i] ^ (i < b.size() ? b[i] : 0));
+  return diff == 0;
+}
+
+struct Console::Impl {
+  ConsoleOptions opt;
+  std::unique_ptr<HttpServer> server;
+  UdpSocket udp;
+  std::string status_address;
+  ConsoleState state;
+  int wake = -1;
+  std::atomic<bool> stop{false};
+  std::thread thread;
+  int64_t t0 = nowMs();
+  mutable std::mutex stats_mu;
+  ServerStats stats;
+
+  explicit Impl(ConsoleOptions o) : opt(std::move(o)), state(opt.liveness_ms, opt.expected_nodes) {}
+
+  json controlsJson() const {
+    json a = json::array();
+    for (auto& c : opt.controls)
+      a.push_back({{"id", c.id},
+                   {"label", c.label},
+                   {"available", static_cast<bool>(c.act)},
+                   {"unavailable", c.unavailable},
+                   {"per_node", c.per_node}});
+    return a;
+  }
+
+  json nodesEvent(int64_t now) const {
+    json j = state.nodesJson(now);
+    j["note"] = opt.paused_note ? opt.paused_note() : "";
+    j["uptime_s"] = static_cast<double>(now - t0) / 1000.0;
+    return j;
+  }
+
+  json hello(int64_t now) const {
+    json walls = json::array();
+    for (auto& w : opt.cave.walls)
+      walls.push_back({{"name", w.name},
+                       {"node", w.node},
+                       {"stereo", cave::stereoName(w.stereo)},
+                       {"resolution", {w.width, w.height}},
+                       {"lower_left", corner(w.screen.lower_left)},
+                       {"lower_right", corner(w.screen.lower_right)},
+                       {"upper_left", corner(w.screen.upper_left)}});
+    json thumbs = json::array();
+    for (auto& n : state.nodeNames())
+      if (json t = state.thumbJson(n); !t.is_null()) thumbs.push_back(t);
+    return {{"name", opt.cave.name},
+            {"liveness_ms", opt.liveness_ms},
+            {"status_address", status_address},
+            {"walls", walls},
+            {"state", nodesEvent(now)},
+            {"history", state.historyJson()},
+            {"thumbs", thumbs},
+            {"controls", controlsJson()},
+            {"hands", "not in the stream: NOGLP frames carry the head pose only"}};
+  }
+
+  // Token and Host checks; nullopt when the request may go on.
+  std::optional<HttpResponse> refuse(const HttpRequest& r) const {
+    if (server->loopbackOnly()) {
+      // DNS-rebinding guard: a page served to a browser as some other host name must not
+      // reach a console bound to loopback.
+      std::string host = r.header("host");
+      std::string port = ":" + std::to_string(server->port());
+      if (!host.empty() && host != "127.0.0.1" + port && host != "localhost" + port &&
+          host != "127.0.0.1" && host != "localhost")
+        return text(403, "Host '" + host.substr(0, 80) + "' is not this console");
+    }
+    if (opt.key.empty()) return std::nullopt;
+    if (!r.hasParam("token")) return text(401, "this console needs ?token=KEY (console.key)");
+    if (!sameSecret(r.param("token"), opt.key)) return text(403, "wrong token");
+    return std::nullopt;
+  }
+
+  HttpResponse handle(const HttpRequest& r) {
+    int64_t now = nowMs();
+    if (r.method != "GET" && r.method != "POST")
+      return text(405, "method " + r.method + " (use GET, or POST for /api/control)");
+    std::string path = r.path == "/" ? "/index.html" : r.path;
+    if (r.method == "GET")
+      for (auto& a : pageAssets())
+        if (path == a.path)
+          return {200,
+                  a.content_type,
+                  std::string(reinterpret_cast<const char*>(a.data), a.size),
+                  {},
+                  false};
+    if (path != "/events" && path != "/api/state" && path != "/api/control")
+      return text(404, "no such page: " + r.path.substr(0, 100));
+    if (auto no = refuse(r)) return *no;
+    if (path == "/events") {
+      if (r.method != "GET") return text(405, "/events takes GET");
+      HttpResponse res;
+      res.event_stream = true;
+      res.body = "retry: 1000\n\n" + HttpServer::sseEvent("hello", hello(now).dump());
+      return res;
+    }
+    if (path == "/api/state") {
+      if (r.method != "GET") return text(405, "/api/state takes GET");
+      return jsonResponse(200, hello(now));
+    }
+    // /api/control
+    if (r.method != "POST") return text(405, "/api/control takes POST");
+    // A custom header: a cross-site form cannot send it (CSRF guard when no key is set).
+    if (r.header("x-glcave-console") != "1")
+      return text(403, "control requests need the header X-Glcave-Console: 1");
+    std::string action = r.param("action");
+    for (auto& c : opt.controls) {
+      if (c.id != action) continue;
+      std::string node = r.param("node");
+      if (c.per_node && node.empty()) return text(400, action + " needs ?node=NAME");
+      if (!c.act) return jsonResponse(409, {{"ok", false}, {"error", c.unavailable}});
+      std::string e = c.act(node);
+      std::fprintf(stderr, "glcave console: %s%s%s: %s\n", action.c_str(), node.empty() ? "" : " ",
+                   node.c_str(), e.empty() ? "done" : e.c_str());
+      if (!e.empty()) return jsonResponse(409, {{"ok", false}, {"error", e}});
+      server->broadcast("nodes", nodesEvent(now).dump());
+      return jsonResponse(200, {{"ok", true}, {"message", c.label + ": done"}});
+    }
+    return text(404, "no such control: '" + action.substr(0, 40) + "'");
+  }
+
+  void receiveStatus(RecvBatch& batch, int64_t now) {
+    while (size_t n = udp.receiveBatch(batch)) {
+      for (size_t i = 0; i < n; ++i) {
+        std::string err;
+        auto m = status::decode(batch.data(i), &err);
+        if (!m) {
+          state.onBadDatagram(batch.source(i).str() + ": " + err);
+          continue;
+        }
+        if (m->status) state.onStatus(*m->status, now);
+        if (m->thumb && state.onThumb(*m->thumb, now))
+          server->broadcast("thumb", state.thumbJson(m->thumb->origin.node).dump());
+      }
+      if (n < batch.capacity()) break;
+    }
+  }
+
+  void run() {
+    RecvBatch batch(32);
+    std::vector<pollfd> fds;
+    int64_t next_nodes = nowMs(), next_sample = nowMs() + 1000;
+    while (!stop.load()) {
+      int64_t now = nowMs();
+      fds.clear();
+      fds.push_back({wake, POLLIN, 0});
+      fds.push_back({udp.fd(), POLLIN, 0});
+      server->addPollFds(fds);
+      int timeout = static_cast<int>(std::max<int64_t>(0, std::min(next_nodes, next_sample) - now));
+      int st = server->timeoutMs(now);
+      if (st >= 0) timeout = std::min(timeout, st);
+      if (poll(fds.data(), fds.size(), timeout) < 0 && errno != EINTR) break;
+      now = nowMs();
+      if (fds[1].revents & POLLIN) receiveStatus(batch, now);
+      server->handle(fds, 2, now);
+      if (now >= next_nodes) {
+        server->broadcast("nodes", nodesEvent(now).dump());
+        next_nodes = now + 500;
+      }
+      if (now >= next_sample) {
+        server->broadcast("sample", state.sample(now, static_cast<double>(now - t0) / 1000).dump());
+        next_sample += 1000;
+        if (next_sample < now) next_sample = now + 1000;
+      }
+      std::lock_guard<std::mutex> lock(stats_mu);
+      stats = server->stats();
+    }
+  }
+};
+
+Console::Console(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+
+std::unique_ptr<Console> Console::start(ConsoleOptions options, std::string* err) {
+  auto impl = std::make_unique<Impl>(std::move(options));
+  Impl* p = impl.get();
+  // The status socket: a group is joined as the stream's receivers do; otherwise bound.
+  auto to = Endpoint::parse(p->opt.status);
+  if (!to) {
+    *err = "console status address '" + p->opt.status + "' is not a.b.c.d:port";
+    return nullptr;
+  }
+  uint32_t host = ntohl(to->addr_be);
+  std::optional<UdpSocket> sock;
+  if ((host >> 28) == 0xE) {
+    NetConfig n;
+    n.group = formatIpv4(host);
+    n.port = to->port;
+    n.interface_addr = p->opt.interface_addr;
+    n.recv_buffer = size_t{4} << 20;
+    sock = UdpSocket::openGroupReceiver(n, err);
+  } else {
+    sock = UdpSocket::openBound(*to, err, {size_t{4} << 20, size_t{64} << 10});
+  }
+  if (!sock) return nullptr;
+  p->udp = std::move(*sock);
+  p->status_address = (host >> 28) == 0xE ? p->opt.status : p->udp.localEndpoint().str();
+  p->server = HttpServer::open(
+      p->opt.listen, p->opt.limits, [p](const HttpRequest& r) { return p->handle(r); }, err);
+  if (!p->server) return nullptr;
+  p->wake = eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC);
+  p->thread = std::thread([p] { p->run(); });
+  return std::unique_ptr<Console>(new Console(std::move(impl)));
+}
+
+Console::~Console() {
+  impl_->stop = true;
+  uint64_t one = 1;
+  (void)!write(impl_->wake, &one, sizeof one);
+  if (impl_->thread.joinable()) impl_->thread.join();
+  ::close(impl_->wake);
+}
+
+std::string Console::url() const {
+  return "http://" + impl_->server->address() + "/";
+}
+std::string Console::statusAddress() const {
+  return impl_->status_address;
+}
+ServerStats Console::serverStats() const {
+  std::lock_guard<std::mutex> lock(impl_->stats_mu);
+  return impl_->stats;
+}
+
+}  // namespace glcave::console

@@ -1,0 +1,70 @@
+// The operator's console (docs/console.md): receives the nodes' status datagrams and serves
+// one static page plus live data (Server-Sent Events) over a small HTTP server, on a thread
+// of its own. Used by `glcave run --console` (in the process that started the slaves) and
+// `glcave console --config cave.json` (on a cluster).
+#pragma once
+
+#include <atomic>
+#include <functional>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "common/cave_config.h"
+#include "tools/console/http_server.h"
+
+namespace glcave::console {
+
+// One button of the page. `act` is empty when the host cannot do it; `unavailable` then says
+// why (shown on the page, and answered 409 to a POST).
+struct Control {
+  std::string id;     // pause, resume, stereo, recentre, restart
+  std::string label;  // button text
+  std::string unavailable;
+  bool per_node = false;  // needs ?node=NAME
+  // Returns "" on success, or one line saying why it failed. Runs on the console thread.
+  std::function<std::string(const std::string& node)> act;
+};
+
+struct ConsoleOptions {
+  std::string listen = "127.0.0.1:0";      // HTTP
+  std::string status = "127.0.0.1:0";      // where nodes report: a local address or a group
+  std::string interface_addr = "0.0.0.0";  // to join a status group on
+  std::string key;                         // "" = no token
+  int liveness_ms = 2000;
+  std::vector<std::string> expected_nodes;
+  cave::CaveConfig cave;
+  std::vector<Control> controls;
+  std::function<std::string()>
+      paused_note;  // a line shown on the page (e.g. "paused"), may be empty
+  ServerLimits limits;
+};
+
+class Console {
+ public:
+  static std::unique_ptr<Console> start(ConsoleOptions options, std::string* err);
+  ~Console();
+  std::string url() const;            // http://a.b.c.d:port/
+  std::string statusAddress() const;  // "a.b.c.d:port" the nodes send to
+  ServerStats serverStats() const;
+
+ private:
+  struct Impl;
+  explicit Console(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+// The page's files, embedded at build time (page_assets.cpp, generated from tools/console/page).
+struct Asset {
+  const char* path;  // "/index.html"
+  const char* content_type;
+  const unsigned char* data;
+  size_t size;
+};
+const std::vector<Asset>& pageAssets();
+
+// True when `a` and `b` are equal, in time independent of where they differ.
+bool sameSecret(const std::string& a, const std::string& b);
+
+}  // namespace glcave::console

@@ -1,0 +1,209 @@
+#include "tools/console/console_state.h"
+
+#include <algorithm>
+
+namespace glcave::console {
+
+using json = nlohmann::json;
+
+std::string base64(const std::vector<uint8_t>& b) {
+  static const char* k = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  out.reserve((b.size() + 2) / 3 * 4);
+  for (size_t i = 0; i < b.size(); i += 3) {
+    uint32_t v = uint32_t{b[i]} << 16;
+    if (i + 1 < b.size()) v |= uint32_t{b[i + 1]} << 8;
+    if (i + 2 < b.size()) v |= b[i + 2];
+    out += k[(v >> 18) & 63];
+    out += k[(v >> 12) & 63];
+    out += i + 1 < b.size() ? k[(v >> 6) & 63] : '=';
+    out += i + 2 < b.size() ? k[v & 63] : '=';
+  }
+  return out;
+}
+
+ConsoleState::ConsoleState(int liveness_ms, std::vector<std::string> expected, size_t history)
+    : liveness_ms_(liveness_ms), history_max_(history) {
+  for (auto& n : expected) nodes_[n];
+}
+
+void ConsoleState::onStatus(const status::Status& s, int64_t now_ms) {
+  NodeEntry& e = nodes_[s.origin.node];
+  if (e.last && e.boot != s.origin.boot) {
+    ++e.restarts;
+    e.thumbs = {};
+  } else if (e.last && e.boot == s.origin.boot &&
+             static_cast<int32_t>(s.origin.seq - e.last->origin.seq) <= 0) {
+    return;  // an old or duplicated datagram: keep the newer figures
+  }
+  e.boot = s.origin.boot;
+  e.last = s;
+  e.last_seen_ms = now_ms;
+  ++e.reports;
+  mergeSwaps(s.origin.node, s.swaps, now_ms);
+}
+
+bool ConsoleState::onThumb(const status::ThumbPart& t, int64_t now_ms) {
+  auto it = nodes_.find(t.origin.node);
+  // Thumbnails count only from nodes that have reported a status (and so have a row).
+  if (it == nodes_.end() || !it->second.last || it->second.boot != t.origin.boot) return false;
+  (void)now_ms;
+  auto pic = it->second.thumbs.add(t);
+  if (!pic) return false;
+  it->second.picture = std::move(pic);
+  return true;
+}
+
+void ConsoleState::onBadDatagram(const std::string& error) {
+  ++bad_;
+  last_bad_ = error;
+}
+
+bool ConsoleState::alive(const std::string& node, int64_t now_ms) const {
+  auto it = nodes_.find(node);
+  if (it == nodes_.end() || !it->second.last) return false;
+  auto st = it->second.last->state;
+  if (st == status::State::kEnded || st == status::State::kFailed) return false;
+  return now_ms - it->second.last_seen_ms <= liveness_ms_;
+}
+
+void ConsoleState::mergeSwaps(const std::string& node, const std::vector<status::Swap>& swaps,
+                              int64_t now_ms) {
+  for (auto& sw : swaps) {
+    auto [it, fresh] = swap_first_seen_ms_.emplace(sw.frame, now_ms);
+    (void)it;
+    (void)fresh;
+    swaps_[sw.frame][node] = sw.wall_clock_us;
+  }
+  // A frame is complete when every live node has reported its swap; frames older than a
+  // few seconds are dropped, complete or not.
+  std::vector<std::string> live;
+  for (auto& [n, e] : nodes_)
+    if (alive(n, now_ms)) live.push_back(n);
+  for (auto it = swaps_.begin(); it != swaps_.end();) {
+    bool complete = live.size() >= 2 && std::all_of(live.begin(), live.end(), [&](auto& n) {
+                      return it->second.count(n) > 0;
+                    });
+    bool old = now_ms - swap_first_seen_ms_[it->first] > 5000;
+    if (complete) {
+      int64_t lo = INT64_MAX, hi = INT64_MIN;
+      for (auto& n : live) {
+        lo = std::min(lo, it->second[n]);
+        hi = std::max(hi, it->second[n]);
+      }
+      new_spreads_.push_back(static_cast<double>(hi - lo) / 1000.0);
+    }
+    if (complete || old) {
+      swap_first_seen_ms_.erase(it->first);
+      it = swaps_.erase(it);
+    } else {
+      ++it;
+    }
+  }
+}
+
+std::vector<double> ConsoleState::takeSpreads() {
+  std::vector<double> s;
+  s.swap(new_spreads_);
+  return s;
+}
+
+std::vector<std::string> ConsoleState::nodeNames() const {
+  std::vector<std::string> v;
+  for (auto& [n, e] : nodes_) v.push_back(n);
+  return v;
+}
+
+json ConsoleState::nodesJson(int64_t now_ms) const {
+  uint64_t lead = 0;
+  for (auto& [n, e] : nodes_)
+    if (e.last && alive(n, now_ms)) lead = std::max(lead, e.last->last_frame);
+  json arr = json::array();
+  for (auto& [n, e] : nodes_) {
+    json o;
+    o["node"] = n;
+    o["reports"] = e.reports;
+    o["restarts"] = e.restarts;
+    if (!e.last) {
+      o["state"] = "not reporting";
+      o["alive"] = false;
+      arr.push_back(o);
+      continue;
+    }
+    const status::Status& s = *e.last;
+    bool live = alive(n, now_ms);
+    o["alive"] = live;
+    o["state"] = live || s.state == status::State::kEnded || s.state == status::State::kFailed
+                     ? status::stateName(s.state)
+                     : "silent";
+    o["silent_ms"] = now_ms - e.last_seen_ms;
+    o["wall"] = s.origin.wall;
+    o["eye"] = s.eye == 1 ? "left" : s.eye == 2 ? "right" : "centre";
+    o["pid"] = s.pid;
+    o["frames"] = s.frames;
+    o["last_frame"] = s.last_frame;
+    o["frame_lag"] = live && lead >= s.last_frame ? json(lead - s.last_frame) : json(nullptr);
+    o["frames_failed"] = s.frames_failed;
+    o["decode_errors"] = s.decode_errors;
+    o["fps"] = s.fps;
+    o["bytes_per_s"] = s.bytes_per_s;
+    o["codec_ratio"] = s.codec_ratio;
+    o["nacks_sent"] = s.nacks_sent;
+    o["repairs"] = s.repairs;
+    o["lost"] = s.lost;
+    o["barrier_wait_ms"] = s.barrier_wait_ms;
+    o["barrier_max_ms"] = s.barrier_max_ms;
+    o["head"] = {{"position", s.head_position}, {"orientation", s.head_orientation}};
+    o["last_error"] = s.last_error;
+    o["thumb_frame"] = e.picture ? json(e.picture->frame) : json(nullptr);
+    arr.push_back(o);
+  }
+  json out;
+  out["nodes"] = arr;
+  out["bad_datagrams"] = bad_;
+  out["last_bad_datagram"] = last_bad_;
+  out["lead_frame"] = lead;
+  return out;
+}
+
+json ConsoleState::sample(int64_t now_ms, double t_s) {
+  json s;
+  s["t"] = t_s;
+  json fps = json::object(), bps = json::object();
+  for (auto& [n, e] : nodes_) {
+    if (!e.last || !alive(n, now_ms)) continue;
+    fps[n] = e.last->fps;
+    bps[n] = e.last->bytes_per_s;
+  }
+  s["fps"] = fps;
+  s["bytes_per_s"] = bps;
+  auto spreads = takeSpreads();
+  if (!spreads.empty()) {
+    std::sort(spreads.begin(), spreads.end());
+    s["spread_ms"] = spreads[spreads.size() / 2];
+    s["spread_max_ms"] = spreads.back();
+    s["spread_frames"] = spreads.size();
+  } else {
+    s["spread_ms"] = nullptr;
+  }
+  history_.push_back(s);
+  while (history_.size() > history_max_) history_.pop_front();
+  return s;
+}
+
+json ConsoleState::historyJson() const {
+  json a = json::array();
+  for (auto& s : history_) a.push_back(s);
+  return a;
+}
+
+json ConsoleState::thumbJson(const std::string& node) const {
+  auto it = nodes_.find(node);
+  if (it == nodes_.end() || !it->second.picture) return nullptr;
+  const auto& p = *it->second.picture;
+  return {{"node", node},       {"wall", it->second.last ? it->second.last->origin.wall : ""},
+          {"frame", p.frame},   {"width", p.width},
+          {"height", p.height}, {"rgb", base64(p.rgb)}};
+}
+
+}  // namespace glcave::console

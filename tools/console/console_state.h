@@ -1,0 +1,71 @@
+// What the console knows about the CAVE, built only from the nodes' status datagrams
+// (protocol/node_status.h): the node table with liveness, the swap spread of frames every
+// live node reported, a history of samples for the plots, the latest thumbnail per node.
+// No sockets and no clock of its own (times come in as milliseconds), so tests drive it.
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <deque>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "protocol/node_status.h"
+
+namespace glcave::console {
+
+struct NodeEntry {
+  std::optional<status::Status> last;  // none until the node first reports
+  int64_t last_seen_ms = 0;
+  uint32_t boot = 0;
+  uint32_t restarts = 0;  // boot id changes seen (the process was started again)
+  uint64_t reports = 0;
+  status::ThumbAssembler thumbs;
+  std::optional<status::ThumbAssembler::Picture> picture;
+};
+
+class ConsoleState {
+ public:
+  // `expected`: node names shown (as not yet reporting) before they report.
+  ConsoleState(int liveness_ms, std::vector<std::string> expected, size_t history = 300);
+
+  void onStatus(const status::Status& s, int64_t now_ms);
+  // True when the part completed a thumbnail (then thumbJson(node) has it).
+  bool onThumb(const status::ThumbPart& t, int64_t now_ms);
+  void onBadDatagram(const std::string& error);
+
+  bool alive(const std::string& node, int64_t now_ms) const;
+  // The node table: one object per node (see docs/console.md for the fields).
+  nlohmann::json nodesJson(int64_t now_ms) const;
+  // Takes one sample of fps, bytes/s per node and the swap spread since the last sample,
+  // appends it to the history and returns it.
+  nlohmann::json sample(int64_t now_ms, double t_s);
+  nlohmann::json historyJson() const;
+  nlohmann::json thumbJson(const std::string& node) const;  // null when none
+  std::vector<std::string> nodeNames() const;
+  // Swap spreads (ms) of frames every live node has reported, completed since the last call.
+  std::vector<double> takeSpreads();
+  uint64_t badDatagrams() const { return bad_; }
+
+ private:
+  void mergeSwaps(const std::string& node, const std::vector<status::Swap>& swaps, int64_t now_ms);
+
+  int liveness_ms_;
+  size_t history_max_;
+  std::map<std::string, NodeEntry> nodes_;
+  // frame -> node -> wall-clock µs of its swap; frames kept a few seconds.
+  std::map<uint64_t, std::map<std::string, int64_t>> swaps_;
+  std::map<uint64_t, int64_t> swap_first_seen_ms_;
+  std::vector<double> new_spreads_;
+  double last_spread_ms_ = -1;
+  std::deque<nlohmann::json> history_;
+  uint64_t bad_ = 0;
+  std::string last_bad_;
+};
+
+std::string base64(const std::vector<uint8_t>& bytes);
+
+}  // namespace glcave::console

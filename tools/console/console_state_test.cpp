@@ -1,0 +1,121 @@
+#include "tools/console/console_state.h"
+
+#include <gtest/gtest.h>
+
+namespace glcave::console {
+namespace {
+
+status::Status st(const std::string& node, uint32_t seq, uint64_t frame) {
+  status::Status s;
+  s.origin = {node, node, 100, seq};
+  s.state = status::State::kRunning;
+  s.frames = frame;
+  s.last_frame = frame;
+  s.fps = 30;
+  return s;
+}
+
+TEST(ConsoleState, ExpectedNodesShowBeforeTheyReport) {
+  ConsoleState c(1000, {"front", "left"});
+  auto j = c.nodesJson(0);
+  ASSERT_EQ(j["nodes"].size(), 2u);
+  EXPECT_EQ(j["nodes"][0]["state"], "not reporting");
+  EXPECT_FALSE(j["nodes"][0]["alive"]);
+}
+
+TEST(ConsoleState, ANodeGoesSilentAfterTheLivenessTimeout) {
+  ConsoleState c(1000, {});
+  c.onStatus(st("front", 1, 10), 0);
+  EXPECT_TRUE(c.alive("front", 1000));
+  EXPECT_FALSE(c.alive("front", 1001));
+  auto j = c.nodesJson(1500);
+  EXPECT_EQ(j["nodes"][0]["state"], "silent");
+  EXPECT_EQ(j["nodes"][0]["silent_ms"], 1500);
+}
+
+TEST(ConsoleState, EndedNodesAreNotAlive) {
+  ConsoleState c(1000, {});
+  auto s = st("front", 1, 10);
+  s.state = status::State::kEnded;
+  c.onStatus(s, 0);
+  EXPECT_FALSE(c.alive("front", 10));
+  EXPECT_EQ(c.nodesJson(10)["nodes"][0]["state"], "ended");
+}
+
+TEST(ConsoleState, OldDatagramsDoNotOverwriteNewerOnesAndRestartsAreCounted) {
+  ConsoleState c(1000, {});
+  c.onStatus(st("front", 5, 50), 0);
+  c.onStatus(st("front", 4, 40), 10);  // late
+  EXPECT_EQ(c.nodesJson(10)["nodes"][0]["frames"], 50);
+  auto s = st("front", 1, 2);
+  s.origin.boot = 200;  // a new process
+  c.onStatus(s, 20);
+  auto j = c.nodesJson(20)["nodes"][0];
+  EXPECT_EQ(j["frames"], 2);
+  EXPECT_EQ(j["restarts"], 1);
+}
+
+TEST(ConsoleState, FrameLagIsBehindTheLeadingLiveNode) {
+  ConsoleState c(1000, {});
+  c.onStatus(st("front", 1, 100), 0);
+  c.onStatus(st("left", 1, 97), 0);
+  auto j = c.nodesJson(0);
+  EXPECT_EQ(j["lead_frame"], 100);
+  EXPECT_EQ(j["nodes"][0]["node"], "front");
+  EXPECT_EQ(j["nodes"][0]["frame_lag"], 0);
+  EXPECT_EQ(j["nodes"][1]["frame_lag"], 3);
+}
+
+TEST(ConsoleState, SwapSpreadOfFramesEveryLiveNodeReported) {
+  ConsoleState c(1000, {});
+  auto a = st("a", 1, 11), b = st("b", 1, 11);
+  a.swaps = {{10, 1'000'000}, {11, 1'016'000}};
+  b.swaps = {{10, 1'000'400}};
+  c.onStatus(a, 0);
+  c.onStatus(b, 0);
+  auto s = c.takeSpreads();
+  ASSERT_EQ(s.size(), 1u);  // frame 10 only: b has not reported 11 yet
+  EXPECT_DOUBLE_EQ(s[0], 0.4);
+  b.origin.seq = 2;
+  b.swaps = {{11, 1'015'000}};
+  c.onStatus(b, 100);
+  s = c.takeSpreads();
+  ASSERT_EQ(s.size(), 1u);
+  EXPECT_DOUBLE_EQ(s[0], 1.0);
+  auto sample = c.sample(100, 1.0);
+  EXPECT_TRUE(sample["spread_ms"].is_null());  // taken above
+  EXPECT_EQ(sample["fps"]["a"], 30);
+  EXPECT_EQ(c.historyJson().size(), 1u);
+}
+
+TEST(ConsoleState, HistoryIsBounded) {
+  ConsoleState c(1000, {}, 5);
+  for (int i = 0; i < 20; ++i) c.sample(i, i);
+  auto h = c.historyJson();
+  ASSERT_EQ(h.size(), 5u);
+  EXPECT_EQ(h[0]["t"], 15);
+}
+
+TEST(ConsoleState, ThumbnailsOfReportingNodesOnly) {
+  ConsoleState c(1000, {});
+  std::vector<uint8_t> rgb(4 * 2 * 3, 200);
+  auto parts = status::splitThumbnail({"front", "front", 100, 0}, 1, 9, 4, 2, rgb);
+  EXPECT_FALSE(c.onThumb(parts[0], 0));  // no status yet
+  c.onStatus(st("front", 1, 9), 0);
+  EXPECT_TRUE(c.onThumb(parts[0], 0));
+  auto j = c.thumbJson("front");
+  EXPECT_EQ(j["frame"], 9);
+  EXPECT_EQ(j["width"], 4);
+  EXPECT_EQ(j["rgb"], base64(rgb));
+  EXPECT_TRUE(c.thumbJson("left").is_null());
+}
+
+TEST(ConsoleState, Base64) {
+  EXPECT_EQ(base64({}), "");
+  EXPECT_EQ(base64({'f'}), "Zg==");
+  EXPECT_EQ(base64({'f', 'o'}), "Zm8=");
+  EXPECT_EQ(base64({'f', 'o', 'o'}), "Zm9v");
+}
+
+}  // namespace
+}  // namespace glcave::console
