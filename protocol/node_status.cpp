@@ -65,6 +65,7 @@ Status readStatus(ByteReader& r, Origin o) {
   s.pid = r.u32();
   s.frames = r.u64();
   s.last_frame = r.u64();
+  s.last_swap_us = r.i64();
   s.frames_failed = r.u64();
   s.decode_errors = r.u64();
   s.fps = finite(r, "fps");
@@ -161,6 +162,7 @@ std::vector<uint8_t> encode(const Status& s) {
   w.u32(s.pid);
   w.u64(s.frames);
   w.u64(s.last_frame);
+  w.i64(s.last_swap_us);
   w.u64(s.frames_failed);
   w.u64(s.decode_errors);
   w.f32(s.fps);

@@ -54,6 +54,7 @@ struct Status {
   uint32_t pid = 0;            // process id on its host
   uint64_t frames = 0;         // frames replayed
   uint64_t last_frame = 0;     // the master's number of the last frame replayed
+  int64_t last_swap_us = 0;    // CLOCK_REALTIME of that frame's swap (0: none yet)
   uint64_t frames_failed = 0;  // frames that did not replay cleanly
   uint64_t decode_errors = 0;  // NOGLP violations
   float fps = 0;               // over the last period
@@ -66,7 +67,10 @@ struct Status {
   float barrier_max_ms = 0;    // longest wait, last period
   std::array<float, 3> head_position{0, 0, 0};        // metres, tracker space (last frame)
   std::array<float, 4> head_orientation{0, 0, 0, 1};  // x, y, z, w
-  std::vector<Swap> swaps;                            // up to kMaxSwaps most recent swaps
+  // Up to kMaxSwaps recent swaps of frames whose number is a multiple of the sender's
+  // stride (a power of two, larger at high frame rates), so that nodes reporting at
+  // different moments still report the same frames.
+  std::vector<Swap> swaps;
   std::string last_error;  // 0..kMaxError bytes, UTF-8 not checked (shown as text)
   friend bool operator==(const Status&, const Status&) = default;
 };

@@ -14,6 +14,7 @@ Status sample() {
   s.pid = 4242;
   s.frames = 1234;
   s.last_frame = 1240;
+  s.last_swap_us = 1700000000016000;
   s.frames_failed = 1;
   s.decode_errors = 2;
   s.fps = 59.5f;

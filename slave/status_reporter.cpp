@@ -58,9 +58,12 @@ void StatusReporter::onSwap(uint64_t frame, int64_t barrier_us) {
   int64_t wall_us = std::chrono::duration_cast<std::chrono::microseconds>(
                         std::chrono::system_clock::now().time_since_epoch())
                         .count();
-  s_.swaps.push_back({frame, wall_us});
-  if (s_.swaps.size() > status::kMaxSwaps) s_.swaps.erase(s_.swaps.begin());
+  if (frame % stride_ == 0) {
+    s_.swaps.push_back({frame, wall_us});
+    if (s_.swaps.size() > status::kMaxSwaps) s_.swaps.erase(s_.swaps.begin());
+  }
   s_.last_frame = frame;
+  s_.last_swap_us = wall_us;
   ++swaps_since_;
   barrier_sum_us_ += barrier_us;
   barrier_max_us_ = std::max(barrier_max_us_, barrier_us);
@@ -97,6 +100,13 @@ void StatusReporter::tick(fdp::Micros now, status::State state, const StatusCoun
   s_.last_error = last_error.substr(0, status::kMaxError);
   ++s_.origin.seq;
   send(status::encode(s_));
+  // The next stride: the kMaxSwaps sampled swaps span 1.5 report periods of frames, so every
+  // sampled frame is in at least one report (strides are powers of two: the frames of the
+  // coarsest stride in use are sampled by every node).
+  double per_period = static_cast<double>(s_.fps) * cfg_.interval_ms / 1000.0;
+  stride_ = 1;
+  while (static_cast<double>(stride_ * status::kMaxSwaps) < 1.5 * per_period && stride_ < 4096)
+    stride_ *= 2;
   frames_at_report_ = c.frames;
   bytes_at_report_ = c.datagram_bytes;
   swaps_since_ = 0;

@@ -64,6 +64,7 @@ class StatusReporter {
   fdp::Micros next_status_ = 0, next_thumb_ = 0, last_report_ = 0;
   uint64_t frames_at_report_ = 0, bytes_at_report_ = 0;
   uint64_t swaps_since_ = 0;
+  uint64_t stride_ = 1;  // swaps reported: frames that are multiples of this
   int64_t barrier_sum_us_ = 0, barrier_max_us_ = 0;
 };
 

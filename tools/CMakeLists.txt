@@ -12,7 +12,7 @@ target_link_libraries(glcave-compare PRIVATE glcave_compare_dirs)
 # (target glcave_display, slave/display_*.cpp); without them it says so and exits 2.
 pkg_check_modules(HIDAPI REQUIRED IMPORTED_TARGET hidapi-hidraw)
 add_executable(glcave glcave.cpp glcave_run.cpp glcave_trackers.cpp)
-target_link_libraries(glcave PRIVATE glcave_glmodel glcave_glcs glcave_protocol glcave_compare_dirs glcave_common PkgConfig::HIDAPI)
+target_link_libraries(glcave PRIVATE glcave_glmodel glcave_glcs glcave_protocol glcave_compare_dirs glcave_common PkgConfig::HIDAPI glcave_console)
 if(TARGET glcave_display)
   target_link_libraries(glcave PRIVATE glcave_replay glcave_display)
   target_compile_definitions(glcave PRIVATE GLCAVE_HAVE_DISPLAY=1)

@@ -14,6 +14,7 @@
 #include <map>
 #include <string>
 #include <vector>
+#include "tools/console/console_cmd.h"
 #include "tools/glcave_run.h"
 #include "tools/glcave_trackers.h"
 
@@ -34,7 +35,9 @@ const char* kUsage =
     "       glcave info FILE.glcs\n"
     "       glcave replay FILE.glcs [--dump DIR] [--frames N] [--backend egl|osmesa]\n"
     "       glcave compare DIR_A DIR_B [--max-diff N] [--min-psnr X] [--ignore-alpha]\n"
-    "       glcave run --config CAVE.json [--frames N] [--dump DIR] -- APP [ARGS...]\n"
+    "       glcave run --config CAVE.json [--frames N] [--dump DIR] [--console [ADDR:PORT]] -- "
+    "APP [ARGS...]\n"
+    "       glcave console --config CAVE.json [--listen ADDR:PORT]  (the operator's page)\n"
     "       glcave unfold -o OUT.png WALL=IMAGE.png ...\n"
     "       glcave trackers --list | --decode osvr-hdk REPORTS.hex\n"
     "       glcave slave --config CAVE.json --wall NAME [glcave-slave options]  (on a CAVE node)\n";
@@ -249,6 +252,7 @@ int main(int argc, char** argv) {
   if (cmd == "run") return glcave::tools::cmdRun(argc - 2, argv + 2, findShim(), selfDir());
   if (cmd == "unfold") return glcave::tools::cmdUnfold(argc - 2, argv + 2);
   if (cmd == "trackers") return glcave::tools::cmdTrackers(argc - 2, argv + 2);
+  if (cmd == "console") return glcave::console::cmdConsole(argc - 2, argv + 2);
   if (cmd == "slave") return glcave::tools::cmdSlave(argc - 2, argv + 2, selfDir());
   std::fprintf(stderr, "glcave: unknown command %s\n%s", cmd.c_str(), kUsage);
   return 2;

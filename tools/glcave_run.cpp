@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -17,6 +18,9 @@
 #include "common/image_io.h"
 #include "common/swap_spread.h"
 #include "common/unfold.h"
+#include "protocol/net_config.h"
+#include "tools/console/console.h"
+#include "tools/console/console_cmd.h"
 
 namespace glcave::tools {
 namespace {
@@ -36,7 +40,8 @@ pid_t spawn(const std::vector<std::string>& args, const std::string& out, const 
 
 int waitFor(pid_t pid) {
   int status = 0;
-  if (waitpid(pid, &status, 0) < 0) return -1;
+  while (waitpid(pid, &status, 0) < 0)
+    if (errno != EINTR) return -1;
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
 }
 
@@ -64,6 +69,28 @@ std::string lastFrameName(const std::string& dir) {
     if (n.rfind("frame_", 0) == 0 && n > last) last = n;
   }
   return last;
+}
+
+// Children to stop when glcave run itself is asked to stop (SIGINT, SIGTERM): the program
+// and the slaves, so none outlives it. Written before the handler can run; read by it only.
+constexpr int kMaxChildren = 256;
+volatile sig_atomic_t g_children_n = 0;
+pid_t g_children[kMaxChildren];
+volatile sig_atomic_t g_stopping = 0;
+
+void addChild(pid_t pid) {
+  if (pid > 0 && g_children_n < kMaxChildren) {
+    g_children[g_children_n] = pid;
+    g_children_n = g_children_n + 1;
+  }
+}
+
+void onStopSignal(int) {
+  g_stopping = 1;
+  for (int k = 0; k < g_children_n; ++k) {
+    kill(g_children[k], SIGCONT);  // a paused program must be able to die
+    kill(g_children[k], SIGTERM);
+  }
 }
 
 }  // namespace
@@ -119,6 +146,8 @@ int cmdUnfold(int argc, char** argv) {
 
 int cmdRun(int argc, char** argv, const std::string& shim, const std::string& self_dir) {
   std::string config_path, dump, frames;
+  bool console = false;
+  std::string console_listen;
   int i = 0;
   for (; i < argc; ++i) {
     std::string a = argv[i];
@@ -132,15 +161,19 @@ int cmdRun(int argc, char** argv, const std::string& shim, const std::string& se
       dump = argv[++i];
     else if (a == "--frames" && i + 1 < argc)
       frames = argv[++i];
-    else {
+    else if (a == "--console") {
+      console = true;
+      // An optional ADDR:PORT follows.
+      if (i + 1 < argc && parseHostPort(argv[i + 1])) console_listen = argv[++i];
+    } else {
       std::fprintf(stderr, "glcave run: unknown option %s\n", a.c_str());
       return 2;
     }
   }
   if (config_path.empty() || i >= argc) {
     std::fprintf(stderr,
-                 "glcave run: usage: glcave run --config CAVE.json [--frames N] [--dump DIR] -- "
-                 "APP [ARGS...]\n");
+                 "glcave run: usage: glcave run --config CAVE.json [--frames N] [--dump DIR] "
+                 "[--console [ADDR:PORT]] -- APP [ARGS...]\n");
     return 2;
   }
   std::string err;
@@ -175,6 +208,49 @@ int cmdRun(int argc, char** argv, const std::string& shim, const std::string& se
   }
   std::string slave = findSlave(self_dir);
   std::vector<pid_t> pids;
+  struct sigaction sa {};
+  sa.sa_handler = onStopSignal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+
+  // The operator's console (docs/console.md): slaves report to it on a loopback port.
+  std::atomic<pid_t> app_pid{0};
+  std::atomic<bool> paused{false};
+  std::unique_ptr<console::Console> con;
+  if (console) {
+    console::ConsoleOptions co = console::optionsFromConfig(*cave, config_path);
+    co.listen = console_listen.empty() ? cave->console.listen : console_listen;
+    co.status = "127.0.0.1:0";
+    for (const auto& v : views) co.expected_nodes.push_back(v.node);
+    auto pause = [&](bool on) -> std::string {
+      pid_t pid = app_pid.load();
+      if (pid <= 0) return "the program has not started yet";
+      if (paused.load() == on) return on ? "already paused" : "not paused";
+      if (kill(pid, on ? SIGSTOP : SIGCONT) != 0)
+        return std::string("cannot signal the program: ") + std::strerror(errno);
+      paused = on;
+      return "";
+    };
+    co.controls = console::standardControls();
+    for (auto& c : co.controls) {
+      if (c.id == "pause") c.act = [pause](const std::string&) { return pause(true); };
+      if (c.id == "resume") c.act = [pause](const std::string&) { return pause(false); };
+      if (c.id == "pause" || c.id == "resume") c.unavailable.clear();
+    }
+    co.paused_note = [&paused] {
+      return paused.load() ? std::string(
+                                 "stream paused: the program is stopped (SIGSTOP); "
+                                 "walls keep their last frame")
+                           : std::string();
+    };
+    std::string cerr;
+    con = console::Console::start(std::move(co), &cerr);
+    if (!con) return std::fprintf(stderr, "glcave run: --console: %s\n", cerr.c_str()), 2;
+    std::fprintf(stderr, "glcave run: console at %s%s (nodes report to %s)\n", con->url().c_str(),
+                 cave->console.key.empty() ? "" : "?token=... (console.key)",
+                 con->statusAddress().c_str());
+  }
   std::string names;
   std::string nodes = "master";
   for (const auto& v : views) nodes += "," + v.node;
@@ -184,7 +260,12 @@ int cmdRun(int argc, char** argv, const std::string& shim, const std::string& se
         "--wall", v.wall,      "--eye", v.eye,        "--timeout-ms",
         "60000",  "--barrier", nodes,   "--swap-log", logs + "/swap-" + v.node + ".log"};
     if (!dump.empty()) args.insert(args.end(), {"--dump", dump + "/" + v.node});
+    if (con)
+      args.insert(args.end(), {"--status-to", con->statusAddress(), "--status-interval-ms",
+                               std::to_string(cave->console.interval_ms), "--thumbnail",
+                               std::to_string(cave->console.thumbnail)});
     pids.push_back(spawn(args, logs + "/" + v.node + ".txt", logs + "/" + v.node + ".log"));
+    addChild(pids.back());
     names += (names.empty() ? "" : ",") + v.node;
   }
   std::fprintf(stderr, "glcave run: %zu walls of %s, program %s\n", cave->walls.size(),
@@ -217,8 +298,13 @@ int cmdRun(int argc, char** argv, const std::string& shim, const std::string& se
     std::snprintf(pos, sizeof pos, "%.6f,%.6f,%.6f", tr.position.x, tr.position.y, tr.position.z);
     setenv("GLCAVE_HEAD", pos, 1);
   }
-  std::vector<std::string> app(argv + i, argv + argc);
-  int app_rc = waitFor(spawn(app, "", ""));
+  std::vector<std::string> app_args(argv + i, argv + argc);
+  pid_t app = g_stopping ? -1 : spawn(app_args, "", "");
+  addChild(app);
+  app_pid = app;
+  if (g_stopping && app > 0) kill(app, SIGTERM);
+  int app_rc = app > 0 ? waitFor(app) : 130;
+  app_pid = 0;
   unsetenv("LD_PRELOAD");
 
   int worst = 0;

@@ -8,7 +8,7 @@ add_custom_command(OUTPUT ${_assets}
                    DEPENDS ${_page} ${CMAKE_CURRENT_SOURCE_DIR}/embed.cmake
                    COMMENT "Embedding the console page")
 find_package(nlohmann_json 3 REQUIRED)
-add_library(glcave_console STATIC http_request.cpp http_server.cpp console_state.cpp console.cpp
+add_library(glcave_console STATIC http_request.cpp http_server.cpp console_state.cpp console.cpp console_cmd.cpp
                                   ${_assets})
 target_include_directories(glcave_console PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(glcave_console PUBLIC glcave_common glcave_protocol nlohmann_json::nlohmann_json

@@ -1,6 +1,7 @@
 #include "tools/console/console_state.h"
 
 #include <algorithm>
+#include <cmath>
 
 namespace glcave::console {
 
@@ -114,10 +115,30 @@ std::vector<std::string> ConsoleState::nodeNames() const {
   return v;
 }
 
+std::map<std::string, double> ConsoleState::frameLags(int64_t now_ms) const {
+  // Each live node's frame brought to one instant (the latest swap any of them reported)
+  // from its last swap and its frame rate; the lag is how far it is behind the leader.
+  int64_t ref = 0;
+  for (auto& [n, e] : nodes_)
+    if (e.last && alive(n, now_ms)) ref = std::max(ref, e.last->last_swap_us);
+  std::map<std::string, double> est;
+  double lead = 0;
+  for (auto& [n, e] : nodes_) {
+    if (!e.last || !alive(n, now_ms) || e.last->last_swap_us == 0) continue;
+    double f = static_cast<double>(e.last->last_frame) +
+               e.last->fps * static_cast<double>(ref - e.last->last_swap_us) / 1e6;
+    est[n] = f;
+    lead = std::max(lead, f);
+  }
+  for (auto& [n, f] : est) f = std::max(0.0, std::round(lead - f));
+  return est;
+}
+
 json ConsoleState::nodesJson(int64_t now_ms) const {
   uint64_t lead = 0;
   for (auto& [n, e] : nodes_)
     if (e.last && alive(n, now_ms)) lead = std::max(lead, e.last->last_frame);
+  auto lags = frameLags(now_ms);
   json arr = json::array();
   for (auto& [n, e] : nodes_) {
     json o;
@@ -142,7 +163,7 @@ json ConsoleState::nodesJson(int64_t now_ms) const {
     o["pid"] = s.pid;
     o["frames"] = s.frames;
     o["last_frame"] = s.last_frame;
-    o["frame_lag"] = live && lead >= s.last_frame ? json(lead - s.last_frame) : json(nullptr);
+    o["frame_lag"] = lags.count(n) ? json(static_cast<int64_t>(lags[n])) : json(nullptr);
     o["frames_failed"] = s.frames_failed;
     o["decode_errors"] = s.decode_errors;
     o["fps"] = s.fps;

@@ -49,6 +49,8 @@ class ConsoleState {
   // Swap spreads (ms) of frames every live node has reported, completed since the last call.
   std::vector<double> takeSpreads();
   uint64_t badDatagrams() const { return bad_; }
+  // Frames each live node is behind the leading one, compared at one instant.
+  std::map<std::string, double> frameLags(int64_t now_ms) const;
 
  private:
   void mergeSwaps(const std::string& node, const std::vector<status::Swap>& swaps, int64_t now_ms);

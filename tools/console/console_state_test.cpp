@@ -55,10 +55,16 @@ TEST(ConsoleState, OldDatagramsDoNotOverwriteNewerOnesAndRestartsAreCounted) {
   EXPECT_EQ(j["restarts"], 1);
 }
 
-TEST(ConsoleState, FrameLagIsBehindTheLeadingLiveNode) {
+TEST(ConsoleState, FrameLagIsBehindTheLeadingLiveNodeAtOneInstant) {
   ConsoleState c(1000, {});
-  c.onStatus(st("front", 1, 100), 0);
-  c.onStatus(st("left", 1, 97), 0);
+  auto a = st("front", 1, 100), b = st("left", 1, 97), d = st("right", 1, 95);
+  a.last_swap_us = 1'000'000;
+  b.last_swap_us = 1'000'000;
+  d.last_swap_us = 900'000;  // reported 0.1 s earlier: at 30 fps it is 3 frames further now
+  c.onStatus(a, 0);
+  c.onStatus(b, 0);
+  c.onStatus(d, 0);
+  EXPECT_EQ(c.nodesJson(0)["nodes"][2]["frame_lag"], 2);
   auto j = c.nodesJson(0);
   EXPECT_EQ(j["lead_frame"], 100);
   EXPECT_EQ(j["nodes"][0]["node"], "front");
