@@ -19,3 +19,8 @@ add_test(NAME e2e.es2gears_record_replay
                  $<TARGET_FILE:glcave-compare>)
 set_tests_properties(e2e.es2gears_record_replay PROPERTIES
                      LABELS "e2e" TIMEOUT 300 SKIP_RETURN_CODE 77)
+# The operator's console in headless Chromium (python3-selenium + chromium-driver).
+add_test(NAME e2e.console_browser
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/console_browser.sh $<TARGET_FILE:glcave>
+                 ${CMAKE_SOURCE_DIR}/configs/demo-4wall.json)
+set_tests_properties(e2e.console_browser PROPERTIES LABELS "e2e" TIMEOUT 300 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)

@@ -232,7 +232,7 @@ function plot(id, series, unit) {
   for (let k = 0; k <= 4; ++k) {
     const v = max * k / 4;
     ctx.beginPath(); ctx.moveTo(L, y(v)); ctx.lineTo(W, y(v)); ctx.stroke();
-    ctx.fillText(v < 10 ? v.toFixed(1) : v.toFixed(0), 2, y(v) + 4);
+    ctx.fillText(max < 1 ? v.toFixed(2) : max < 10 ? v.toFixed(1) : v.toFixed(0), 2, y(v) + 4);
   }
   ctx.fillText("-" + span.toFixed(0) + " s", L, H - 4);
   ctx.fillText("now", W - 26, H - 4);
@@ -265,7 +265,8 @@ function drawTop() {
   ctx.clearRect(0, 0, W, H);
   let xs = [], zs = [];
   for (const w of hello.walls) for (const c of [w.lower_left, w.lower_right, w.upper_left]) { xs.push(c[0]); zs.push(c[2]); }
-  const heads = nodes.filter((n) => n.head && n.alive);
+  // Every wall reports the head of the last frame it replayed: show the newest one.
+  const heads = nodes.filter((n) => n.head && n.alive).sort((a, b) => b.last_frame - a.last_frame).slice(0, 1);
   for (const n of heads) { xs.push(n.head.position[0]); zs.push(n.head.position[2]); }
   const cx = (Math.min(...xs) + Math.max(...xs)) / 2, cz = (Math.min(...zs) + Math.max(...zs)) / 2;
   const span = Math.max(1, Math.max(...xs) - Math.min(...xs), Math.max(...zs) - Math.min(...zs)) * 1.25;
@@ -295,12 +296,8 @@ function drawTop() {
     ctx.fillText(w.name, px(mx) - 12, pz(mz) + (flat ? 0 : 14));
   }
   ctx.lineWidth = 2;
-  const seen = new Set();
   for (const n of heads) {
     const p = n.head.position, o = n.head.orientation;
-    const key = p.map((v) => v.toFixed(3)).join(",");
-    if (seen.has(key)) continue;  // every wall reports the same head
-    seen.add(key);
     // Forward (-z) rotated by the quaternion (x, y, z, w).
     const [x, y, z, w] = o;
     const fx = -(2 * (x * z + w * y)), fz = -(1 - 2 * (x * x + y * y));

@@ -1,0 +1,333 @@
+#!/usr/bin/python3
+"""The operator's console in headless Chromium (Debian's chromium + chromium-driver, driven
+by python3-selenium) against a running 4-wall `glcave run --console --dump DIR`.
+
+Checks (issue 10, "What must be shown"): the page shows the 4 live nodes with rising frame
+counters and 4 thumbnails equal to the walls' dumped frames (box-filtered as the slave does);
+bad input (no token, a wrong token, malformed requests, an oversized head, a flood of
+connections) is refused or bounded while the CAVE keeps running; pause/resume stop and
+restart the frame counters; killing a slave turns its row red within the liveness timeout;
+the restart button reports why it cannot act. Screenshots go to SHOTS_DIR.
+
+Usage: console_browser.py URL KEY DUMP_DIR SHOTS_DIR LIVENESS_MS
+"""
+import json
+import os
+import socket
+import struct
+import sys
+import threading
+import time
+import urllib.error
+import urllib.request
+import zlib
+
+from selenium import webdriver
+from selenium.webdriver.chrome.service import Service
+from selenium.webdriver.common.by import By
+
+url, key, dump, shots, liveness_ms = sys.argv[1], sys.argv[2], sys.argv[3], sys.argv[4], int(sys.argv[5])
+host, port = url.split("//")[1].strip("/").split(":")
+port = int(port)
+WALLS = ["floor", "front", "left", "right"]
+t_start = time.time()
+
+
+def log(msg):
+    print("[%5.1f s] %s" % (time.time() - t_start, msg), flush=True)
+
+
+def fail(msg):
+    print("FAIL: " + msg, flush=True)
+    sys.exit(1)
+
+
+def http(path, method="GET", headers=None):
+    req = urllib.request.Request(url.rstrip("/") + path, method=method, headers=headers or {})
+    try:
+        with urllib.request.urlopen(req, timeout=5) as r:
+            return r.status, r.read().decode()
+    except urllib.error.HTTPError as e:
+        return e.code, e.read().decode()
+
+
+def raw(data, timeout=5):
+    s = socket.create_connection((host, port), timeout=timeout)
+    s.sendall(data)
+    out = b""
+    try:
+        while True:
+            b = s.recv(65536)
+            if not b:
+                break
+            out += b
+    except socket.timeout:
+        pass
+    s.close()
+    return out.decode(errors="replace")
+
+
+def state():
+    code, body = http("/api/state?token=" + key)
+    if code != 200:
+        fail("/api/state answered %d: %s" % (code, body))
+    return {n["node"]: n for n in json.loads(body)["state"]["nodes"]}
+
+
+# --- PNG (8-bit RGBA, as stb writes the dumps) and the slave's box filter -------------------
+def read_png(path):
+    data = open(path, "rb").read()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n", path
+    pos, idat, w = 8, b"", 0
+    while pos < len(data):
+        n, kind = struct.unpack(">I4s", data[pos:pos + 8])
+        body = data[pos + 8:pos + 8 + n]
+        if kind == b"IHDR":
+            w, h, depth, colour = struct.unpack(">IIBB", body[:10])
+            assert depth == 8 and colour == 6, "expected RGBA8"
+        elif kind == b"IDAT":
+            idat += body
+        pos += 12 + n
+    raw_rows, stride, bpp = zlib.decompress(idat), w * 4, 4
+    out, prev = bytearray(), bytearray(stride)
+    for y in range(h):
+        f = raw_rows[y * (stride + 1)]
+        row = bytearray(raw_rows[y * (stride + 1) + 1:(y + 1) * (stride + 1)])
+        for i in range(stride):
+            a = row[i - bpp] if i >= bpp else 0
+            b = prev[i]
+            c = prev[i - bpp] if i >= bpp else 0
+            if f == 1:
+                row[i] = (row[i] + a) & 255
+            elif f == 2:
+                row[i] = (row[i] + b) & 255
+            elif f == 3:
+                row[i] = (row[i] + (a + b) // 2) & 255
+            elif f == 4:
+                p = a + b - c
+                pa, pb, pc = abs(p - a), abs(p - b), abs(p - c)
+                row[i] = (row[i] + (a if pa <= pb and pa <= pc else b if pb <= pc else c)) & 255
+        out += row
+        prev = row
+    return w, h, bytes(out)
+
+
+def downscale(w, h, rgba, side):
+    tw, th = w, h
+    if max(w, h) > side:
+        tw, th = max(1, w * side // max(w, h)), max(1, h * side // max(w, h))
+    out = bytearray()
+    for y in range(th):
+        y0 = y * h // th
+        y1 = max(y0 + 1, (y + 1) * h // th)
+        for x in range(tw):
+            x0 = x * w // tw
+            x1 = max(x0 + 1, (x + 1) * w // tw)
+            n = (y1 - y0) * (x1 - x0)
+            for k in range(3):
+                s = sum(rgba[(sy * w + sx) * 4 + k] for sy in range(y0, y1) for sx in range(x0, x1))
+                out.append((s + n // 2) // n)
+    return tw, th, bytes(out)
+
+
+# Keep the dump bounded: the newest 1500 frames of each wall.
+stop_prune = threading.Event()
+
+
+def prune():
+    while not stop_prune.wait(0.5):
+        for wall in WALLS:
+            d = os.path.join(dump, wall)
+            try:
+                files = sorted(f for f in os.listdir(d) if f.startswith("frame_"))
+            except FileNotFoundError:
+                continue
+            for f in files[:-1500]:
+                try:
+                    os.remove(os.path.join(d, f))
+                except FileNotFoundError:
+                    pass
+
+
+threading.Thread(target=prune, daemon=True).start()
+
+# --- 1. Tokens, before any browser ---------------------------------------------------------
+code, body = http("/api/state")
+if code != 401:
+    fail("no token: expected 401, got %d" % code)
+code, body = http("/events?token=wrong-token")
+if code != 403:
+    fail("wrong token on /events: expected 403, got %d" % code)
+code, body = http("/api/control?action=pause&token=wrong-token", "POST", {"X-Glcave-Console": "1"})
+if code != 403:
+    fail("wrong token on /api/control: expected 403, got %d" % code)
+log("no token: 401, wrong token: 403 (events, control)")
+
+o = webdriver.ChromeOptions()
+for a in ["--headless=new", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage",
+          "--window-size=1400,1250", "--disable-background-networking"]:
+    o.add_argument(a)
+o.binary_location = "/usr/bin/chromium"
+driver = webdriver.Chrome(service=Service("/usr/bin/chromedriver"), options=o)
+try:
+    driver.get(url + "?token=wrong-token")
+    deadline = time.time() + 15
+    while time.time() < deadline and not driver.find_element(By.ID, "login").is_displayed():
+        time.sleep(0.2)
+    why = driver.find_element(By.ID, "login-why").text
+    if "Wrong token" not in why:
+        fail("the page with a wrong token says %r" % why)
+    driver.save_screenshot(os.path.join(shots, "console-token.png"))
+    log("page with a wrong token asks again: %r" % why)
+
+    # --- 2. Four live nodes, rising frame counters, four thumbnails -------------------------
+    driver.get(url + "?token=" + key)
+
+    def rows():
+        return driver.execute_script(
+            "return [...document.querySelectorAll('#nodes tbody tr')].map(r => ({node: r.dataset.node,"
+            " cls: r.className, frames: parseInt(r.children[3].textContent) || 0,"
+            " bg: getComputedStyle(r.children[0]).backgroundColor}))")
+
+    def wait_for(what, pred, timeout):
+        end = time.time() + timeout
+        while time.time() < end:
+            v = pred()
+            if v:
+                return v
+            time.sleep(0.2)
+        fail("timed out waiting for " + what)
+
+    first = wait_for("4 live nodes with frames", lambda: (lambda r: r if len(r) == 4 and all(
+        x["cls"] == "alive" and x["frames"] > 0 for x in r) else None)(rows()), 30)
+    log("4 live nodes: " + ", ".join("%s %d" % (r["node"], r["frames"]) for r in first))
+    time.sleep(2)
+    second = rows()
+    for a, b in zip(first, second):
+        if not (b["cls"] == "alive" and b["frames"] > a["frames"]):
+            fail("%s: frames did not rise (%d -> %d, %s)" % (a["node"], a["frames"], b["frames"], b["cls"]))
+    log("frames rose: " + ", ".join("%s %d->%d" % (a["node"], a["frames"], b["frames"]) for a, b in zip(first, second)))
+
+    thumbs_js = """return [...document.querySelectorAll('#unfold canvas')].filter(c => c.dataset.frame)
+      .map(c => { const x = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+        let rgb = []; for (let i = 0; i < x.length; i += 4) rgb.push(x[i], x[i + 1], x[i + 2]);
+        return {id: c.id, frame: parseInt(c.dataset.frame), w: c.width, h: c.height, rgb: rgb}; });"""
+    thumbs = wait_for("4 thumbnails", lambda: (lambda t: t if len(t) == 4 else None)(driver.execute_script(thumbs_js)), 20)
+    lit_walls = 0
+    for t in thumbs:
+        node = t["id"][len("thumb-"):]
+        png = os.path.join(dump, node, "frame_%06d.png" % t["frame"])
+        if not os.path.exists(png):
+            fail("%s: no dumped frame %d to compare its thumbnail with" % (node, t["frame"]))
+        w, h, rgba = read_png(png)
+        tw, th, want = downscale(w, h, rgba, max(t["w"], t["h"]))
+        if (tw, th) != (t["w"], t["h"]):
+            fail("%s: thumbnail %dx%d, the dump downscales to %dx%d" % (node, t["w"], t["h"], tw, th))
+        diff = [abs(a - b) for a, b in zip(want, t["rgb"])]
+        mean, worst = sum(diff) / len(diff), max(diff)
+        lit = sum(1 for v in want if v > 16) / len(want)
+        log("%s: thumbnail of frame %d, %dx%d, against the dump: mean diff %.3f, max %d (%.0f%% lit)"
+            % (node, t["frame"], tw, th, mean, worst, 100 * lit))
+        if mean > 0.5 or worst > 8:
+            fail("%s: the thumbnail does not match the dumped frame %d" % (node, t["frame"]))
+        lit_walls += lit > 0.05
+    if lit_walls < 1:
+        fail("no thumbnail shows the gears (all walls dark): the comparison would prove little")
+    time.sleep(1.5)  # let the plots gather a few samples
+    driver.save_screenshot(os.path.join(shots, "console-live.png"))
+
+    # --- 3. Bad input: refused or bounded, the CAVE keeps running ----------------------------
+    before = state()
+    r = raw(b"GARBAGE\r\n\r\n")
+    if not r.startswith("HTTP/1.1 400"):
+        fail("malformed request: " + r[:80])
+    r = raw(b"GET / HTTP/1.1\r\nHost: x\r\nX-Big: " + b"a" * 20000 + b"\r\n\r\n")
+    if not r.startswith("HTTP/1.1 431"):
+        fail("oversized head: " + r[:80])
+    r = raw(b"GET /api/state?token=%zz HTTP/1.1\r\nHost: x\r\n\r\n")
+    if not r.startswith("HTTP/1.1 400"):
+        fail("bad escape: " + r[:80])
+    r = raw(b"GET /api/state HTTP/1.1\r\nHost: evil.example:%d\r\n\r\n" % port)
+    if not r.startswith("HTTP/1.1 403"):
+        fail("foreign Host: " + r[:80])
+    log("malformed request 400, oversized head 431, bad escape 400, foreign Host 403")
+    flood, refused = [], 0
+    for _ in range(300):
+        s = socket.create_connection((host, port), timeout=5)
+        flood.append(s)
+    for s in flood:
+        s.settimeout(0.05)
+        try:
+            if s.recv(64).startswith(b"HTTP/1.1 503"):
+                refused += 1
+        except (socket.timeout, ConnectionResetError):
+            pass
+    log("flood of 300 idle connections: %d answered 503 at once, the rest held until the request timeout" % refused)
+    if refused < 300 - 40:
+        fail("the flood was not bounded: only %d of 300 refused" % refused)
+    for s in flood:
+        s.close()
+    after = state()
+    for n in WALLS:
+        if not (after[n]["alive"] and after[n]["frames"] > before[n]["frames"]):
+            fail("%s stopped during the bad-input checks" % n)
+    log("the CAVE kept running: " + ", ".join("%s %d->%d" % (n, before[n]["frames"], after[n]["frames"]) for n in WALLS))
+
+    # --- 4. Pause and resume -------------------------------------------------------------------
+    driver.find_element(By.ID, "control-pause").click()
+    wait_for("the paused note", lambda: "paused" in driver.find_element(By.ID, "note").text, 5)
+    time.sleep(1.0)
+    p1 = state()
+    time.sleep(1.5)
+    p2 = state()
+    if any(p2[n]["frames"] != p1[n]["frames"] for n in WALLS):
+        fail("frames rose while paused")
+    driver.find_element(By.ID, "control-resume").click()
+    time.sleep(2)
+    p3 = state()
+    if not all(p3[n]["frames"] > p2[n]["frames"] for n in WALLS):
+        fail("frames did not rise after resume")
+    log("pause held every wall at its frame for 1.5 s (%s); resume went on (%s)"
+        % (p2["front"]["frames"], p3["front"]["frames"]))
+
+    # --- 5. Kill a slave: its row turns red within the liveness timeout -------------------------
+    victim = "left"
+    pid = state()[victim]["pid"]
+    os.kill(pid, 9)
+    t_kill = time.time()
+    wait_for("the killed node's row to turn red", lambda: any(
+        r["node"] == victim and r["cls"] == "dead" for r in rows()), liveness_ms / 1000 + 3)
+    took = time.time() - t_kill
+    row = [r for r in rows() if r["node"] == victim][0]
+    log("killed %s (pid %d): row red (%s) after %.2f s (liveness %d ms)" % (victim, pid, row["bg"], took, liveness_ms))
+    if took > liveness_ms / 1000 + 1.0:
+        fail("the row turned red after %.2f s, beyond the timeout + 1 s" % took)
+    rgb = [int(v) for v in row["bg"][row["bg"].index("(") + 1:row["bg"].index(")")].split(",")[:3]]
+    if not (rgb[0] > 2 * rgb[1] and rgb[0] > 2 * rgb[2]):
+        fail("the dead row is not red: " + row["bg"])
+    k1 = state()
+    time.sleep(1.5)
+    k2 = state()
+    for n in WALLS:
+        if n != victim and not k2[n]["frames"] > k1[n]["frames"]:
+            fail("%s stopped after %s was killed" % (n, victim))
+    log("the other walls go on: " + ", ".join("%s %d->%d" % (n, k1[n]["frames"], k2[n]["frames"]) for n in WALLS if n != victim))
+
+    # --- 6. Restart: the button says why it cannot ---------------------------------------------
+    code, body = http("/api/control?action=restart&node=%s&token=%s" % (victim, key), "POST", {"X-Glcave-Console": "1"})
+    if code != 409 or "issue 9" not in body:
+        fail("restart: expected 409 naming issue 9, got %d %s" % (code, body))
+    button = driver.find_element(By.CSS_SELECTOR, '#nodes tr[data-node="%s"] button' % victim)
+    if button.is_enabled() or "issue 9" not in button.get_attribute("title"):
+        fail("the restart button does not say why it cannot act")
+    reasons = driver.find_element(By.ID, "controls").text
+    if "late join, issue 9" not in reasons:
+        fail("the controls panel does not give the restart reason: " + reasons)
+    log("restart: 409, the page says: " + button.get_attribute("title")[:90] + "...")
+    time.sleep(1)
+    driver.save_screenshot(os.path.join(shots, "console-dead-node.png"))
+finally:
+    driver.quit()
+    stop_prune.set()
+print("console_browser: 4 live nodes, rising frames, 4 thumbnails equal to the dumps, bad input "
+      "bounded, pause/resume, dead node red in %.2f s, restart reports why (%.0f s)" % (took, time.time() - t_start))
