@@ -124,6 +124,51 @@ TEST(CaveConfig, EachMistakeGetsOneLineNamingTheKey) {
   }
 }
 
+TEST(CaveConfig, ConsoleSectionIsReadAndChecked) {
+  std::string err;
+  auto c = parseCaveConfig(
+      withWalls(kWall, kNodes,
+                R"(, "console": { "listen": "127.0.0.1:8080", "status": "239.255.42.100:43000",
+                    "key": "s3cret-key", "liveness_ms": 1500, "interval_ms": 100,
+                    "thumbnail": 64 })"),
+      "cave.json", &err);
+  ASSERT_TRUE(c) << err;
+  EXPECT_EQ(c->console.listen, "127.0.0.1:8080");
+  EXPECT_EQ(c->console.status, "239.255.42.100:43000");
+  EXPECT_EQ(c->console.key, "s3cret-key");
+  EXPECT_EQ(c->console.liveness_ms, 1500);
+  EXPECT_EQ(c->console.interval_ms, 100);
+  EXPECT_EQ(c->console.thumbnail, 64);
+  // Without the section: no reports, loopback page, no token.
+  c = parseCaveConfig(withWalls(kWall, kNodes), "cave.json", &err);
+  ASSERT_TRUE(c) << err;
+  EXPECT_EQ(c->console.status, "");
+  EXPECT_EQ(c->console.listen, "127.0.0.1:0");
+  EXPECT_EQ(c->console.key, "");
+  struct Case {
+    std::string console, want;
+  };
+  const Case cases[] = {
+      {R"("x")", "cave.json: console: expected an object"},
+      {R"({ "colour": 1 })", "cave.json: console.colour: unknown key"},
+      {R"({ "status": "front:9000" })", "cave.json: console.status: 'front:9000' is not a.b.c.d:port"},
+      {R"({ "status": "10.0.0.1:0" })", "cave.json: console.status: '10.0.0.1:0' has port 0"},
+      {R"({ "listen": 8080 })", "cave.json: console.listen: expected a string"},
+      {R"({ "key": "short" })", "cave.json: console.key: need 8..128 characters, got 5"},
+      {R"({ "key": "has space in it" })", "cave.json: console.key: use letters, digits"},
+      {R"({ "liveness_ms": 10 })", "cave.json: console.liveness_ms: 10 out of range 200..60000"},
+      {R"({ "interval_ms": 1.5 })", "cave.json: console.interval_ms: expected an integer"},
+      {R"({ "interval_ms": 1000, "liveness_ms": 1500 })",
+       "cave.json: console.liveness_ms: must be at least twice console.interval_ms"},
+      {R"({ "thumbnail": 8 })", "cave.json: console.thumbnail: use 0 (none) or 16..128 pixels"},
+      {R"({ "thumbnail": 400 })", "cave.json: console.thumbnail: 400 out of range 0..128"},
+  };
+  for (const auto& k : cases) {
+    std::string e = errorOf(withWalls(kWall, kNodes, R"(, "console": )" + k.console));
+    EXPECT_EQ(e.rfind(k.want, 0), 0u) << "got:  " << e << "\nwant: " << k.want;
+  }
+}
+
 TEST(CaveConfig, MissingFileIsNamed) {
   std::string err;
   EXPECT_FALSE(loadCaveConfig("/nonexistent/cave.json", &err));

@@ -5,7 +5,6 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <atomic>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -215,35 +214,16 @@ int cmdRun(int argc, char** argv, const std::string& shim, const std::string& se
   sigaction(SIGTERM, &sa, nullptr);
 
   // The operator's console (docs/console.md): slaves report to it on a loopback port.
-  std::atomic<pid_t> app_pid{0};
-  std::atomic<bool> paused{false};
   std::unique_ptr<console::Console> con;
   if (console) {
     console::ConsoleOptions co = console::optionsFromConfig(*cave, config_path);
     co.listen = console_listen.empty() ? cave->console.listen : console_listen;
     co.status = "127.0.0.1:0";
+    co.expected_nodes.clear();
     for (const auto& v : views) co.expected_nodes.push_back(v.node);
-    auto pause = [&](bool on) -> std::string {
-      pid_t pid = app_pid.load();
-      if (pid <= 0) return "the program has not started yet";
-      if (paused.load() == on) return on ? "already paused" : "not paused";
-      if (kill(pid, on ? SIGSTOP : SIGCONT) != 0)
-        return std::string("cannot signal the program: ") + std::strerror(errno);
-      paused = on;
-      return "";
-    };
     co.controls = console::standardControls();
-    for (auto& c : co.controls) {
-      if (c.id == "pause") c.act = [pause](const std::string&) { return pause(true); };
-      if (c.id == "resume") c.act = [pause](const std::string&) { return pause(false); };
-      if (c.id == "pause" || c.id == "resume") c.unavailable.clear();
-    }
-    co.paused_note = [&paused] {
-      return paused.load() ? std::string(
-                                 "stream paused: the program is stopped (SIGSTOP); "
-                                 "walls keep their last frame")
-                           : std::string();
-    };
+    for (auto& c : co.controls)
+      if (c.id == "pause" || c.id == "resume") c.unavailable = console::kPauseInRunReason;
     std::string cerr;
     con = console::Console::start(std::move(co), &cerr);
     if (!con) return std::fprintf(stderr, "glcave run: --console: %s\n", cerr.c_str()), 2;
@@ -301,10 +281,8 @@ int cmdRun(int argc, char** argv, const std::string& shim, const std::string& se
   std::vector<std::string> app_args(argv + i, argv + argc);
   pid_t app = g_stopping ? -1 : spawn(app_args, "", "");
   addChild(app);
-  app_pid = app;
   if (g_stopping && app > 0) kill(app, SIGTERM);
   int app_rc = app > 0 ? waitFor(app) : 130;
-  app_pid = 0;
   unsetenv("LD_PRELOAD");
 
   int worst = 0;

@@ -25,3 +25,9 @@ add_test(NAME net.netns_cave_loss
                  ${CMAKE_SOURCE_DIR}/configs/demo-4wall.json $<TARGET_FILE:cave_lines>)
 set_tests_properties(net.netns_cave_loss PROPERTIES
                      LABELS "net" TIMEOUT 240 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
+
+# The operator's console on a cluster config: nodes report over a multicast group.
+add_test(NAME net.console_cluster
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/console_cluster_test.sh $<TARGET_FILE:glcave>
+                 $<TARGET_FILE:glcave-slave> ${CMAKE_SOURCE_DIR}/configs/demo-4wall.json)
+set_tests_properties(net.console_cluster PROPERTIES LABELS "net" TIMEOUT 120)

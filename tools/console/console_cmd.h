@@ -17,4 +17,10 @@ ConsoleOptions optionsFromConfig(const cave::CaveConfig& cave, const std::string
 std::vector<Control> standardControls();
 int cmdConsole(int argc, char** argv);
 
+// Why `glcave run --console` offers no pause although it could stop the program.
+inline constexpr const char* kPauseInRunReason =
+    "stopping the program (SIGSTOP) trips the swap barrier's 500 ms timeout: on resume the "
+    "master drops walls from the barrier and the stream and, with no late join (issue 9), "
+    "they do not come back; a pause needs a message in the stream that the barrier honours";
+
 }  // namespace glcave::console

@@ -39,7 +39,21 @@ $("login-form").addEventListener("submit", (e) => {
   e.preventDefault();
   token = $("token").value;
   sessionStorage.setItem("glcave-token", token);
-  start();
+  setInterval(() => {
+  if (!hello) return;
+  const t = performance.now();
+  for (const n of nodes) {
+    if (!n.alive || n.seen_at === undefined || t - n.seen_at <= hello.liveness_ms) continue;
+    n.alive = false;
+    n.state = "silent";
+    const tr = document.querySelector('#nodes tr[data-node="' + CSS.escape(n.node) + '"]');
+    if (tr) { tr.className = "dead"; tr.children[2].textContent = "silent"; }
+    const cell = document.querySelector('.cell[data-node="' + CSS.escape(n.node) + '"]');
+    if (cell) cell.classList.add("dead");
+  }
+}, 100);
+
+start();
 });
 
 async function start() {
@@ -146,6 +160,10 @@ function onNodes(s) {
     tr.appendChild(td);
     body.appendChild(tr);
   }
+  // Liveness between server updates: a row turns red as soon as its node has been silent
+  // for the liveness timeout, judged here every 100 ms from the silence the server saw.
+  const t = performance.now();
+  for (const n of nodes) if (n.silent_ms !== undefined) n.seen_at = t - n.silent_ms;
   $("bad").textContent = s.bad_datagrams ? s.bad_datagrams + " status datagrams refused; last: " + s.last_bad_datagram : "";
   for (const n of nodes) {
     const cell = document.querySelector('.cell[data-node="' + CSS.escape(n.node) + '"]');
@@ -308,5 +326,19 @@ function drawTop() {
   }
   ctx.lineWidth = 1;
 }
+
+setInterval(() => {
+  if (!hello) return;
+  const t = performance.now();
+  for (const n of nodes) {
+    if (!n.alive || n.seen_at === undefined || t - n.seen_at <= hello.liveness_ms) continue;
+    n.alive = false;
+    n.state = "silent";
+    const tr = document.querySelector('#nodes tr[data-node="' + CSS.escape(n.node) + '"]');
+    if (tr) { tr.className = "dead"; tr.children[2].textContent = "silent"; }
+    const cell = document.querySelector('.cell[data-node="' + CSS.escape(n.node) + '"]');
+    if (cell) cell.classList.add("dead");
+  }
+}, 100);
 
 start();
