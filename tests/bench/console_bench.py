@@ -6,6 +6,8 @@ interleaved so drifts of the machine hit all alike:
   off     glcave run without --console (slaves send no status)
   events  --console, one client reading the live event stream (/events) as a page does,
           from a plain socket (the browser's own CPU left out)
+  blank   --console, no client, headless Chromium open on about:blank on the same host
+          (what the browser costs the 2 shared cores before it shows anything)
   page    --console, the page open in headless Chromium on the same host
 
 Prints the median and mean frame time per set-up and the ratio to `off`. Never a test.
@@ -81,9 +83,19 @@ def run_once(mode, k):
                 s.close()
             client = threading.Thread(target=read_events)
             client.start()
-        else:
+        elif mode == "page":
             driver.get(url)
-    p.wait()
+    # glcave run's own CPU time (not its children's): with --console, the console thread's.
+    hz = os.sysconf("SC_CLK_TCK")
+    cpu, t0 = 0.0, time.time()
+    while p.poll() is None:
+        try:
+            f = open("/proc/%d/stat" % p.pid).read().rsplit(")", 1)[1].split()
+            cpu = (int(f[11]) + int(f[12])) / hz
+        except (OSError, IndexError):
+            pass
+        time.sleep(0.1)
+    wall = time.time() - t0
     stop.set()
     if client:
         client.join()
@@ -91,7 +103,7 @@ def run_once(mode, k):
     t = [int(line.split()[1]) for line in open(os.path.join(logs, "swap-master.log")) if line.strip()]
     dt = [(b - a) / 1000.0 for a, b in zip(t, t[1:])][100:]  # skip the start
     subprocess.run(["rm", "-rf", logs])
-    return dt
+    return dt, cpu / wall
 
 
 driver = None
@@ -104,14 +116,15 @@ if with_page:
         o.add_argument(a)
     o.binary_location = "/usr/bin/chromium"
     driver = webdriver.Chrome(service=Service("/usr/bin/chromedriver"), options=o)
-    modes.append("page")
+    modes += ["blank", "page"]
 res = {m: [] for m in modes}
 try:
     for k in range(runs):
         for m in modes:
-            dt = run_once(m, k)
-            res[m].append((statistics.median(dt), statistics.mean(dt)))
-            print("run %d %-6s median %.3f ms, mean %.3f ms (%d frames)" % (k + 1, m, res[m][-1][0], res[m][-1][1], len(dt)), flush=True)
+            dt, cpu = run_once(m, k)
+            res[m].append((statistics.median(dt), statistics.mean(dt), cpu))
+            print("run %d %-6s median %.3f ms, mean %.3f ms (%d frames), glcave run's own CPU %.1f %%"
+                  % (k + 1, m, res[m][-1][0], res[m][-1][1], len(dt), 100 * cpu), flush=True)
             if driver:
                 driver.get("about:blank")
 finally:
@@ -119,9 +132,12 @@ finally:
         driver.quit()
 base_med = statistics.median(r[0] for r in res["off"])
 base_mean = statistics.median(r[1] for r in res["off"])
-print("\n| set-up | master frame time, median of run medians | ratio | median of run means | ratio |")
-print("|---|---|---|---|---|")
+print("\n| set-up | master frame time, median of run medians | ratio | median of run means | ratio | console thread CPU |")
+print("|---|---|---|---|---|---|")
 for m in modes:
     med = statistics.median(r[0] for r in res[m])
     mean = statistics.median(r[1] for r in res[m])
-    print("| %s | %.3f ms | %.3f | %.3f ms | %.3f |" % (m, med, med / base_med, mean, mean / base_mean))
+    cpu = statistics.median(r[2] for r in res[m])
+    print("| %s | %.3f ms | %.3f | %.3f ms | %.3f | %.2f %% |" % (m, med, med / base_med, mean, mean / base_mean, 100 * cpu))
+spread = [r[0] for r in res["off"]]
+print("\nrun-to-run range of 'off' medians: %.3f .. %.3f ms" % (min(spread), max(spread)))
