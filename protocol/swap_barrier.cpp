@@ -6,6 +6,7 @@ namespace glcave::noglp {
 namespace {
 
 std::string durationText(int64_t us) {
+  if (us >= 1'000'000 && us % 1'000'000 == 0) return std::to_string(us / 1'000'000) + " s";
   if (us % 1000 == 0) return std::to_string(us / 1000) + " ms";
   return std::to_string(us) + " us";
 }
@@ -34,7 +35,13 @@ bool SwapBarrier::arrive(uint64_t frame, int64_t now) {
 int64_t SwapBarrier::dropDeadline(const Peer& p) const {
   // A node still sending Readys (for an older frame: it is waiting on someone else's
   // barrier) is alive; it is dropped only after it has been silent for the timeout too.
-  return std::max({arrived_at_, p.grace_from, p.last_heard}) + options_.timeout_us;
+  return std::max({arrived_at_, p.grace_from, p.last_heard}) + timeoutFor(p);
+}
+
+int64_t SwapBarrier::timeoutFor(const Peer& p) const {
+  bool never_heard = !p.latest && p.last_heard == std::numeric_limits<int64_t>::min();
+  return never_heard ? std::max(options_.first_timeout_us, options_.timeout_us)
+                     : options_.timeout_us;
 }
 
 void SwapBarrier::update(int64_t now) {
@@ -48,7 +55,7 @@ void SwapBarrier::update(int64_t now) {
       events_.push_back({Event::Kind::kDropped, name, *arrived_,
                          "node " + name + " dropped from the swap barrier at frame " +
                              std::to_string(*arrived_) + " (no Ready within " +
-                             durationText(options_.timeout_us) + ")"});
+                             durationText(timeoutFor(p)) + ")"});
     } else {
       all_here = false;
     }

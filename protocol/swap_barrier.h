@@ -27,6 +27,9 @@ class SwapBarrier {
     // Drop a node that has not arrived at this node's frame, and has not been heard from,
     // for this long after this node arrived.
     int64_t timeout_us = 500'000;
+    // The same for a node never heard from at all: its first frame may take much longer
+    // (context creation, shader compiles, a loaded machine), so it gets longer.
+    int64_t first_timeout_us = 5'000'000;
   };
   struct Stats {
     uint64_t readys_sent = 0;
@@ -89,6 +92,7 @@ class SwapBarrier {
   };
   void update(int64_t now);
   int64_t dropDeadline(const Peer& p) const;
+  int64_t timeoutFor(const Peer& p) const;
   bool pending(const Peer& p) const { return p.live && (!p.latest || *p.latest < *arrived_); }
   bool isOpenNow() const { return arrived_ && opened_ == arrived_; }
 

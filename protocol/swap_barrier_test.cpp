@@ -130,6 +130,7 @@ TEST(SwapBarrier, BytesInterface) {
 
 TEST(SwapBarrier, TimeoutDropsOnceAndOpens) {
   SwapBarrier a("a", kThree);
+  a.onReady(Ready{"c", 0}, 0);  // heard from once: the normal timeout applies
   a.arrive(1, 1'000'000);
   a.onReady(Ready{"b", 1}, 1'001'000);
   Out out;
@@ -154,6 +155,30 @@ TEST(SwapBarrier, TimeoutDropsOnceAndOpens) {
   EXPECT_TRUE(a.open(2));
   a.poll(5'000'000, out);
   EXPECT_TRUE(a.takeEvents().empty());
+}
+
+TEST(SwapBarrier, ANodeNeverHeardFromGetsTheFirstFrameTimeout) {
+  // A slave still creating its context when the first frame arrives is not dropped after
+  // 500 ms; one that has been heard from is.
+  SwapBarrier a("a", kThree);
+  a.onReady(Ready{"b", 0}, 0);
+  a.arrive(1, 1'000'000);
+  Out out;
+  a.poll(1'500'000, out);
+  auto events = a.takeEvents();
+  ASSERT_EQ(events.size(), 1u);
+  EXPECT_EQ(events[0].text,
+            "node b dropped from the swap barrier at frame 1 (no Ready within 500 ms)");
+  EXPECT_TRUE(a.isLive("c"));
+  a.poll(5'999'999, out);
+  EXPECT_FALSE(a.open(1));
+  EXPECT_EQ(a.nextDeadline(5'999'999), 6'000'000);
+  a.poll(6'000'000, out);
+  EXPECT_TRUE(a.open(1));
+  events = a.takeEvents();
+  ASSERT_EQ(events.size(), 1u);
+  EXPECT_EQ(events[0].text,
+            "node c dropped from the swap barrier at frame 1 (no Ready within 5 s)");
 }
 
 TEST(SwapBarrier, DroppedNodeRejoinsOnProgressNotOnStaleDuplicates) {
@@ -184,6 +209,7 @@ TEST(SwapBarrier, DroppedNodeRejoinsOnProgressNotOnStaleDuplicates) {
 
 TEST(SwapBarrier, RejoinedNodeGetsAFreshTimeout) {
   SwapBarrier a("a", kThree);
+  a.onReady(Ready{"b", 0}, 0);
   a.arrive(1, 0);
   a.onReady(Ready{"c", 1}, 0);
   Out out;

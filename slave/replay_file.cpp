@@ -39,6 +39,7 @@ void StreamReplay::build() {
   // The master's first context is the display's own context 0; later ones share as the
   // master's did.
   hooks.create_context = [this](uint32_t ctx, uint32_t share) {
+    if (pass_ > 0) return contexts_.count(ctx) > 0;  // created in the first eye's pass
     if (contexts_.empty()) {
       contexts_[ctx] = 0;
       return true;
@@ -50,11 +51,16 @@ void StreamReplay::build() {
     return true;
   };
   hooks.make_current = [this](uint32_t ctx) {
+    current_ctx_ = ctx;
     if (ctx == 0) return true;  // releasing: the next MakeCurrent says where to go
     auto it = contexts_.find(ctx);
     return display_->makeCurrent(it == contexts_.end() ? 0 : it->second);
   };
   hooks.destroy_context = [this](uint32_t ctx) {
+    if (pass_names_ && pass_names_->intercepting()) {  // the other eye still replays with it
+      if (pass_ == 0) deferred_destroys_.push_back(ctx);
+      return;
+    }
     auto it = contexts_.find(ctx);
     if (it == contexts_.end()) return;
     if (it->second != 0) display_->destroyContext(it->second);
@@ -72,9 +78,17 @@ void StreamReplay::build() {
       display_->resize(static_cast<int>(w), static_cast<int>(h));
   };
   Replayer::Resolver resolve = [this](const char* name) { return display_->getProcAddress(name); };
+  pass_names_.reset();
   if (options_.wall) {
     wall_ = std::make_unique<slave::WallView>(*options_.wall, resolve);
     resolve = [this](const char* name) { return wall_->resolve(name); };
+    if (wall_->passEyes().size() > 1) {
+      pass_names_ = std::make_unique<slave::EyePassNames>(resolve);
+      resolve = [this](const char* name) {
+        void* p = pass_names_->resolve(name);
+        return p ? p : wall_->resolve(name);
+      };
+    }
   }
   replayer_ = std::make_unique<Replayer>(resolve, hooks);
 }
@@ -146,16 +160,44 @@ void StreamReplay::matchContextApi(const std::vector<uint8_t>& commands) {
 void StreamReplay::onFrame(noglp::FrameReader::Frame&& f) {
   if (stop_) return;
   std::string err;
-  if (wall_) {
-    tracking::Pose head;
-    head.position =
-        glm::dvec3(f.begin.head.position[0], f.begin.head.position[1], f.begin.head.position[2]);
-    const auto& q = f.begin.head.orientation;  // x, y, z, w on the wire
-    head.orientation = glm::normalize(glm::dquat(q[3], q[0], q[1], q[2]));
-    wall_->beginFrame(head);
-  }
+  tracking::Pose head;
+  head.position =
+      glm::dvec3(f.begin.head.position[0], f.begin.head.position[1], f.begin.head.position[2]);
+  const auto& q = f.begin.head.orientation;  // x, y, z, w on the wire
+  head.orientation = glm::normalize(glm::dquat(q[3], q[0], q[1], q[2]));
+  if (options_.head) head = *options_.head;
   if (!api_checked_) matchContextApi(f.commands);
-  if (!replayer_->replayFrame(f.begin.frame, f.commands, &err)) {
+  // A stereo wall replays the frame once per eye (docs/cave-config.md "Stereo"); anything
+  // else once.
+  std::vector<cave::Eye> eyes = wall_ ? wall_->passEyes() : std::vector<cave::Eye>{};
+  int passes = eyes.empty() ? 1 : static_cast<int>(eyes.size());
+  if (pass_names_) pass_names_->beginFrame(passes);
+  uint32_t ctx_at_start = current_ctx_;
+  bool failed = false;
+  for (pass_ = 0; pass_ < passes; ++pass_) {
+    if (pass_ > 0 && ctx_at_start != current_ctx_ && ctx_at_start != 0 &&
+        contexts_.count(ctx_at_start)) {
+      display_->makeCurrent(contexts_[ctx_at_start]);
+      current_ctx_ = ctx_at_start;
+    }
+    if (pass_names_) pass_names_->beginPass(pass_);
+    if (wall_) wall_->beginPass(head, eyes[static_cast<size_t>(pass_)], pass_);
+    ++rep_.eye_passes;
+    if (!replayer_->replayFrame(f.begin.frame, f.commands, &err)) {
+      failed = true;
+      break;  // a malformed frame: the other eye would fail the same way
+    }
+  }
+  pass_ = 0;
+  if (pass_names_) pass_names_->endFrame();
+  for (uint32_t ctx : deferred_destroys_) {
+    auto it = contexts_.find(ctx);
+    if (it == contexts_.end()) continue;
+    if (it->second != 0) display_->destroyContext(it->second);
+    contexts_.erase(it);
+  }
+  deferred_destroys_.clear();
+  if (failed) {
     ++rep_.frames_failed;
     if (rep_.first_error.empty()) rep_.first_error = err;
     std::fprintf(stderr, "%s\n", err.c_str());
@@ -181,6 +223,11 @@ FileReplayReport StreamReplay::report() const {
   FileReplayReport r = rep_;
   r.commands = replayer_->stats().commands;
   if (wall_) r.frames_hidden = wall_->framesHidden();
+  if (pass_names_) {
+    r.names_reused = pass_names_->stats().creations_replayed;
+    r.deletions_deferred = pass_names_->stats().deletions_deferred;
+    r.name_log_misses = pass_names_->stats().log_misses;
+  }
   return r;
 }
 

@@ -15,6 +15,7 @@
 
 #include "protocol/noglp.h"
 #include "slave/display.h"
+#include "slave/eye_passes.h"
 #include "slave/replayer.h"
 #include "slave/wall_view.h"
 
@@ -25,6 +26,8 @@ struct FileReplayOptions {
   uint64_t max_frames = 0;  // 0: all
   // A CAVE wall's view (projection, viewports) instead of the program's own window.
   std::optional<slave::WallViewConfig> wall;
+  // The head pose every frame is drawn for, instead of the one in its FrameBegin.
+  std::optional<tracking::Pose> head;
   // Called after a frame is replayed (and dumped), just before the swap: the swap barrier.
   std::function<void(uint64_t frame)> before_swap;
 };
@@ -34,7 +37,11 @@ struct FileReplayReport {
   uint64_t frames_failed = 0;
   uint64_t commands = 0;
   uint64_t raw_bytes = 0;      // command bytes of the replayed frames (after decompression)
-  uint64_t frames_hidden = 0;  // wall views: frames the eye saw nothing (in or behind the wall)
+  uint64_t frames_hidden = 0;  // wall views: eye passes that saw nothing (in or behind the wall)
+  uint64_t eye_passes = 0;     // replays of a frame's commands (two per frame in stereo)
+  // Stereo in one slave (slave/eye_passes.h): later-pass creations answered with the first
+  // pass's names, deletions held back to the frame's end, creations the log could not answer.
+  uint64_t names_reused = 0, deletions_deferred = 0, name_log_misses = 0;
   std::string first_error;
 };
 
@@ -71,6 +78,10 @@ class StreamReplay {
   FileReplayOptions options_;
   std::map<uint32_t, int> contexts_;  // master context ids -> display contexts
   std::unique_ptr<slave::WallView> wall_;
+  std::unique_ptr<slave::EyePassNames> pass_names_;  // stereo walls: one replay per eye
+  int pass_ = 0;                                     // of the frame being replayed
+  uint32_t current_ctx_ = 0;                         // the master context now current
+  std::vector<uint32_t> deferred_destroys_;          // contexts destroyed in a first pass
   std::unique_ptr<Replayer> replayer_;
   noglp::FrameReader frames_;
   FileReplayReport rep_;

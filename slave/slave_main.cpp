@@ -68,24 +68,15 @@ int main(int argc, char** argv) {
     if (!args.has("config")) return fail(name, "--wall needs --config CAVE.json", 2);
     auto cave = cave::loadCaveConfig(args.str("config"), &err);
     if (!cave) return fail(name, err, 2);
-    const cave::Wall* w = cave->wall(args.str("wall"));
-    if (!w)
-      return fail(name, "--wall " + args.str("wall") + ": no such wall in " + args.str("config"),
-                  2);
-    slave::WallViewConfig wv;
-    wv.wall = *w;
-    std::string eye = args.str("eye", "centre");
-    if (eye == "left")
-      wv.eye = cave::Eye::kLeft;
-    else if (eye == "right")
-      wv.eye = cave::Eye::kRight;
-    else if (eye != "centre")
-      return fail(name, "--eye " + eye + ": expected left, right or centre", 2);
-    wv.eye_separation = cave->eye_separation;
-    wv.near = cave->near;
-    wv.far = cave->far;
-    wv.world_origin = cave->world_origin;
-    wv.world_scale = cave->world_scale;
+    auto view = slave::wallViewFromConfig(*cave, args.str("wall"), args.str("eye", "centre"), &err);
+    if (!view) return fail(name, err, 2);
+    slave::WallViewConfig& wv = *view;
+    const cave::Wall* w = &wv.wall;
+    if (w->stereo == cave::Stereo::kQuadBuffer && wv.eye == cave::Eye::kCentre)
+      std::fprintf(stderr,
+                   "glcave-slave %s: wall %s is quad-buffer, but the %s back end has no stereo "
+                   "buffers: drawn mono (run a slave per eye with --eye left|right)\n",
+                   name.c_str(), w->name.c_str(), dc.backend.c_str());
     opt.wall = wv;
     dc.width = w->width;
     dc.height = w->height;

@@ -2,6 +2,7 @@
 
 #include <glm/gtc/type_ptr.hpp>
 
+#include <algorithm>
 #include <cstring>
 
 namespace glcave::slave {
@@ -11,7 +12,8 @@ thread_local WallView* g_view = nullptr;
 
 // GL enums used here.
 constexpr uint32_t kModelView = 0x1700, kProjection = 0x1701, kTexture = 0x1702;
-constexpr uint32_t kFramebuffer = 0x8D40, kDrawFramebuffer = 0x8CA9;
+constexpr uint32_t kFramebuffer = 0x8D40, kDrawFramebuffer = 0x8CA9, kReadFramebuffer = 0x8CA8;
+constexpr uint32_t kScissorTest = 0x0C11;
 
 glm::dmat4 fromFloats(const float* m) {
   glm::dmat4 r;
@@ -102,6 +104,20 @@ void iScissor(int x, int y, int w, int h) {
 void iBindFramebuffer(uint32_t target, uint32_t fb) {
   g_view->onBindFramebuffer(target, fb);
 }
+void iEnable(uint32_t cap) {
+  g_view->onEnable(cap, true);
+}
+void iDisable(uint32_t cap) {
+  g_view->onEnable(cap, false);
+}
+void iColorMask(uint8_t r, uint8_t g, uint8_t b, uint8_t a) {
+  g_view->onColorMask(r, g, b, a);
+}
+void iBlitFramebuffer(int sx0, int sy0, int sx1, int sy1, int dx0, int dy0, int dx1, int dy1,
+                      uint32_t mask, uint32_t filter) {
+  const int src[4] = {sx0, sy0, sx1, sy1}, dst[4] = {dx0, dy0, dx1, dy1};
+  g_view->onBlit(src, dst, mask, filter);
+}
 
 struct Entry {
   const char* name;
@@ -132,6 +148,10 @@ const Entry kIntercepted[] = {
     {"glScissor", reinterpret_cast<void*>(iScissor)},
     {"glBindFramebuffer", reinterpret_cast<void*>(iBindFramebuffer)},
     {"glBindFramebufferEXT", reinterpret_cast<void*>(iBindFramebuffer)},
+    {"glEnable", reinterpret_cast<void*>(iEnable)},
+    {"glDisable", reinterpret_cast<void*>(iDisable)},
+    {"glColorMask", reinterpret_cast<void*>(iColorMask)},
+    {"glBlitFramebuffer", reinterpret_cast<void*>(iBlitFramebuffer)},
 };
 
 template <class F>
@@ -140,6 +160,34 @@ F get(const std::function<void*(const char*)>& real, const char* name) {
 }
 
 }  // namespace
+
+std::optional<WallViewConfig> wallViewFromConfig(const cave::CaveConfig& cave,
+                                                 const std::string& wall_name,
+                                                 const std::string& eye, std::string* error) {
+  const cave::Wall* w = cave.wall(wall_name);
+  if (!w) {
+    std::string names;
+    for (const auto& x : cave.walls) names += (names.empty() ? "" : ", ") + x.name;
+    if (error) *error = "--wall " + wall_name + ": no such wall (the config has " + names + ")";
+    return std::nullopt;
+  }
+  WallViewConfig wv;
+  wv.wall = *w;
+  if (eye == "left") {
+    wv.eye = cave::Eye::kLeft;
+  } else if (eye == "right") {
+    wv.eye = cave::Eye::kRight;
+  } else if (eye != "centre") {
+    if (error) *error = "--eye " + eye + ": expected left, right or centre";
+    return std::nullopt;
+  }
+  wv.eye_separation = cave.eye_separation;
+  wv.near = cave.near;
+  wv.far = cave.far;
+  wv.world_origin = cave.world_origin;
+  wv.world_scale = cave.world_scale;
+  return wv;
+}
 
 WallView::WallView(WallViewConfig config, std::function<void*(const char*)> real)
     : cfg_(std::move(config)), real_(std::move(real)) {
@@ -151,6 +199,10 @@ WallView::WallView(WallViewConfig config, std::function<void*(const char*)> real
   scissor_ = get<decltype(scissor_)>(real_, "glScissor");
   bind_fb_ = get<decltype(bind_fb_)>(real_, "glBindFramebuffer");
   bind_fb_ext_ = get<decltype(bind_fb_ext_)>(real_, "glBindFramebufferEXT");
+  enable_ = get<decltype(enable_)>(real_, "glEnable");
+  disable_ = get<decltype(disable_)>(real_, "glDisable");
+  color_mask_ = get<decltype(color_mask_)>(real_, "glColorMask");
+  blit_ = get<decltype(blit_)>(real_, "glBlitFramebuffer");
   g_view = this;
 }
 
@@ -164,13 +216,60 @@ void* WallView::resolve(const char* name) {
   return real_(name);
 }
 
-void WallView::beginFrame(const tracking::Pose& head) {
-  glm::dvec3 eye = cave::eyePosition(head, cfg_.eye, cfg_.eye_separation);
+std::vector<cave::Eye> WallView::passEyes() const {
+  if (cfg_.eye != cave::Eye::kCentre) return {cfg_.eye};
+  switch (cfg_.wall.stereo) {
+    case cave::Stereo::kSideBySide:
+    case cave::Stereo::kTopBottom:
+    case cave::Stereo::kAnaglyph:
+      return {cave::Eye::kLeft, cave::Eye::kRight};
+    default:
+      return {cave::Eye::kCentre};
+  }
+}
+
+void WallView::beginPass(const tracking::Pose& head, cave::Eye eye, int index) {
+  g_view = this;
+  eye_ = eye;
+  pass_ = index;
+  if (index == 0) {
+    frame_start_ = {tracker_,      draw_fb_,     read_fb_,        has_viewport_, has_scissor_,
+                    app_viewport_, app_scissor_, app_scissor_on_, app_mask_};
+  } else {
+    // The second eye starts where the first did: the program's matrices, framebuffer
+    // bindings, viewport, scissor and mask as they were when the frame began.
+    const Managed& m = frame_start_;
+    tracker_ = m.tracker;
+    draw_fb_ = m.draw_fb;
+    read_fb_ = m.read_fb;
+    has_viewport_ = m.has_viewport;
+    has_scissor_ = m.has_scissor;
+    app_viewport_ = m.viewport;
+    app_scissor_ = m.scissor;
+    app_scissor_on_ = m.scissor_on;
+    app_mask_ = m.color_mask;
+    if (matrix_mode_ && load_matrixd_) {
+      for (MatrixMode mm : {MatrixMode::kTexture, MatrixMode::kModelView}) {
+        matrix_mode_(mm == MatrixMode::kTexture ? kTexture : kModelView);
+        load_matrixd_(glm::value_ptr(tracker_.current(mm)));
+      }
+    }
+    auto bind = bind_fb_ ? bind_fb_ : bind_fb_ext_;
+    if (bind) {
+      if (draw_fb_ == read_fb_) {
+        bind(kFramebuffer, draw_fb_);
+      } else {
+        bind(kDrawFramebuffer, draw_fb_);
+        bind(kReadFramebuffer, read_fb_);
+      }
+    }
+  }
+  glm::dvec3 eye_pos = cave::eyePosition(head, eye, cfg_.eye_separation);
   if (cfg_.wall.mount == cave::Mount::kHead) {
     // An HMD's screens move with the head: express the eye in head space.
-    eye = glm::inverse(head.orientation) * (eye - head.position);
+    eye_pos = glm::inverse(head.orientation) * (eye_pos - head.position);
   }
-  auto p = cave::projectionFor(cfg_.wall.screen, cfg_.wall.basis, eye, cfg_.near, cfg_.far);
+  auto p = cave::projectionFor(cfg_.wall.screen, cfg_.wall.basis, eye_pos, cfg_.near, cfg_.far);
   hidden_ = p.status != cave::EyeStatus::kOk;
   if (hidden_) {
     ++frames_hidden_;
@@ -185,14 +284,80 @@ void WallView::beginFrame(const tracking::Pose& head) {
     wall_clip_ = p.clipFromTracker * world;
   }
   // The program may load its projection once (glxgears does, at reshape): reload it for
-  // this frame's head.
-  if (tracker_.projectionKind() == ProjectionKind::kPerspective && matrix_mode_ && load_matrixd_) {
+  // this frame's head (and, in a later pass, put the program's matrix mode back).
+  bool perspective = tracker_.projectionKind() == ProjectionKind::kPerspective;
+  if ((perspective || index > 0) && matrix_mode_ && load_matrixd_) {
     matrix_mode_(kProjection);
     load_matrixd_(glm::value_ptr(tracker_.projectionForWall(wall_clip_)));
     matrix_mode_(tracker_.mode() == MatrixMode::kModelView
                      ? kModelView
                      : (tracker_.mode() == MatrixMode::kProjection ? kProjection : kTexture));
   }
+  // One eye of several: its half of the wall (the program may set its viewport only at
+  // reshape) and its colour channels.
+  if (index > 0 || split() || cfg_.wall.stereo == cave::Stereo::kAnaglyph) {
+    applyViewport();
+    applyScissor(true);
+    applyColorMask();
+  }
+}
+
+cave::Rect WallView::area() const {
+  return cave::eyeArea(cfg_.wall.stereo, eye_, cfg_.wall.width, cfg_.wall.height);
+}
+
+bool WallView::split() const {
+  cave::Rect a = area();
+  return !(a == cave::Rect{0, 0, cfg_.wall.width, cfg_.wall.height});
+}
+
+void WallView::applyViewport() {
+  if (!viewport_) return;
+  if (draw_fb_ != 0) {
+    if (has_viewport_)
+      viewport_(app_viewport_.x, app_viewport_.y, app_viewport_.width, app_viewport_.height);
+    return;
+  }
+  cave::Rect full{0, 0, master_w_, master_h_};
+  cave::Rect r =
+      cave::mapViewport(has_viewport_ ? app_viewport_ : full, master_w_, master_h_, area());
+  viewport_(r.x, r.y, r.width, r.height);
+}
+
+void WallView::applyScissor(bool set_enable) {
+  if (!scissor_) return;
+  if (draw_fb_ != 0 || !split()) {
+    // The program's scissor: its rectangle (mapped on the window) and its enable.
+    if (has_scissor_) {
+      cave::Rect r = (draw_fb_ != 0 || master_w_ <= 0)
+                         ? app_scissor_
+                         : cave::mapViewport(app_scissor_, master_w_, master_h_, area());
+      scissor_(r.x, r.y, r.width, r.height);
+    }
+    if (!set_enable) return;
+    if (auto fn = app_scissor_on_ ? enable_ : disable_) fn(kScissorTest);
+    return;
+  }
+  // Half a wall: always scissored to the eye's half, intersected with the program's own.
+  cave::Rect a = area(), r = a;
+  if (app_scissor_on_ && has_scissor_) {
+    cave::Rect s = cave::mapViewport(app_scissor_, master_w_, master_h_, a);
+    int x0 = std::max(a.x, s.x), y0 = std::max(a.y, s.y);
+    int x1 = std::min(a.x + a.width, s.x + s.width), y1 = std::min(a.y + a.height, s.y + s.height);
+    r = {x0, y0, std::max(0, x1 - x0), std::max(0, y1 - y0)};
+  }
+  scissor_(r.x, r.y, r.width, r.height);
+  if (enable_) enable_(kScissorTest);
+}
+
+void WallView::applyColorMask() {
+  if (!color_mask_) return;
+  std::array<bool, 4> m = app_mask_;
+  if (draw_fb_ == 0 && cfg_.wall.stereo == cave::Stereo::kAnaglyph) {
+    auto eye = cave::anaglyphMask(eye_);
+    for (int i = 0; i < 4; ++i) m[i] = m[i] && eye[i];
+  }
+  color_mask_(m[0], m[1], m[2], m[3]);
 }
 
 void WallView::masterSize(int width, int height) {
@@ -232,21 +397,64 @@ void WallView::onPop() {
 }
 
 void WallView::onViewport(int x, int y, int w, int h, bool scissor) {
-  auto fn = scissor ? scissor_ : viewport_;
-  if (!fn) return;
-  if (draw_fb_ != 0 || master_w_ <= 0) {  // framebuffer objects keep the program's numbers
-    fn(x, y, w, h);
-    return;
+  if (scissor) {
+    app_scissor_ = {x, y, w, h};
+    has_scissor_ = true;
+    applyScissor(false);
+  } else {
+    app_viewport_ = {x, y, w, h};
+    has_viewport_ = true;
+    if (draw_fb_ != 0 || master_w_ <= 0) {  // framebuffer objects keep the program's numbers
+      if (viewport_) viewport_(x, y, w, h);
+      return;
+    }
+    applyViewport();
   }
-  cave::Rect area = cave::eyeArea(cfg_.wall.stereo, cfg_.eye, cfg_.wall.width, cfg_.wall.height);
-  cave::Rect r = cave::mapViewport({x, y, w, h}, master_w_, master_h_, area);
-  fn(r.x, r.y, r.width, r.height);
 }
 
 void WallView::onBindFramebuffer(uint32_t target, uint32_t fb) {
+  uint32_t old_draw = draw_fb_;
   if (target == kFramebuffer || target == kDrawFramebuffer) draw_fb_ = fb;
+  if (target == kFramebuffer || target == kReadFramebuffer) read_fb_ = fb;
   auto fn = bind_fb_ ? bind_fb_ : bind_fb_ext_;
   if (fn) fn(target, fb);
+  // Between the window and a framebuffer object, what the wall changes on the window only
+  // (the eye's half, the anaglyph mask) must follow.
+  if ((old_draw == 0) != (draw_fb_ == 0) &&
+      (split() || cfg_.wall.stereo == cave::Stereo::kAnaglyph)) {
+    applyViewport();
+    applyScissor(true);
+    applyColorMask();
+  }
+}
+
+void WallView::onEnable(uint32_t cap, bool on) {
+  if (cap == kScissorTest) {
+    app_scissor_on_ = on;
+    if (draw_fb_ == 0 && split()) return;  // the eye's half stays scissored
+  }
+  if (auto fn = on ? enable_ : disable_) fn(cap);
+}
+
+void WallView::onColorMask(bool r, bool g, bool b, bool a) {
+  app_mask_ = {r, g, b, a};
+  applyColorMask();
+}
+
+void WallView::onBlit(const int src[4], const int dst[4], uint32_t mask, uint32_t filter) {
+  if (!blit_) return;
+  if (draw_fb_ != 0 || master_w_ <= 0) {
+    blit_(src[0], src[1], src[2], src[3], dst[0], dst[1], dst[2], dst[3], mask, filter);
+    return;
+  }
+  // Onto the window: the destination maps like a viewport (into the eye's half).
+  int x0 = std::min(dst[0], dst[2]), x1 = std::max(dst[0], dst[2]);
+  int y0 = std::min(dst[1], dst[3]), y1 = std::max(dst[1], dst[3]);
+  cave::Rect r = cave::mapViewport({x0, y0, x1 - x0, y1 - y0}, master_w_, master_h_, area());
+  int d[4] = {r.x, r.y, r.x + r.width, r.y + r.height};
+  if (dst[0] > dst[2]) std::swap(d[0], d[2]);  // keep a mirrored blit mirrored
+  if (dst[1] > dst[3]) std::swap(d[1], d[3]);
+  blit_(src[0], src[1], src[2], src[3], d[0], d[1], d[2], d[3], mask, filter);
 }
 
 }  // namespace glcave::slave

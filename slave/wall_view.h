@@ -3,11 +3,21 @@
 // projection becomes the wall's head-tracked off-axis one (Kooima) for one eye, and its
 // viewports on the default framebuffer map onto the wall's resolution. Everything else
 // replays unchanged.
+//
+// Stereo inside one slave (side-by-side, top-bottom, anaglyph) replays each frame once per
+// eye (beginPass): the view keeps the state it manages (matrix stacks, framebuffer binding,
+// viewport, scissor, colour mask) as it was when the frame began and puts it back before the
+// second eye's pass, confines the default framebuffer's drawing and clears to the eye's half
+// with the scissor, and masks the colour channels for anaglyph. Framebuffer objects keep the
+// program's own viewport, scissor and mask.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "common/cave_config.h"
 #include "common/stereo.h"
@@ -25,6 +35,12 @@ struct WallViewConfig {
   double world_scale = 1;
 };
 
+// The view of wall `wall_name` in a CAVE config for `eye` ("left", "right", "centre"); nullopt
+// with a one-line *error naming what is wrong.
+std::optional<WallViewConfig> wallViewFromConfig(const cave::CaveConfig& cave,
+                                                 const std::string& wall_name,
+                                                 const std::string& eye, std::string* error);
+
 class WallView {
  public:
   // `real` resolves the display's GL; the view keeps the entry points it forwards to.
@@ -38,7 +54,13 @@ class WallView {
   // Start of a frame: the head pose from FrameBegin. Computes the eye's projection; when the
   // eye is in the wall's plane or behind it, the frame draws nothing on this wall (every
   // vertex is clipped; objects are still created) and frames_hidden() counts it.
-  void beginFrame(const tracking::Pose& head);
+  void beginFrame(const tracking::Pose& head) { beginPass(head, cfg_.eye, 0); }
+  // Pass `index` of a frame replayed once per eye: pass 0 records the managed state, later
+  // passes restore it, then the eye's projection, viewport, scissor and mask are applied.
+  void beginPass(const tracking::Pose& head, cave::Eye eye, int index);
+  // The eyes this wall renders in one slave: the configured eye when it is not the centre
+  // (one slave per eye), both for side-by-side, top-bottom and anaglyph, else the centre.
+  std::vector<cave::Eye> passEyes() const;
   // The master's drawable size (viewports are mapped from it).
   void masterSize(int width, int height);
 
@@ -53,13 +75,42 @@ class WallView {
   void onPop();
   void onViewport(int x, int y, int w, int h, bool scissor);
   void onBindFramebuffer(uint32_t target, uint32_t fb);
+  void onEnable(uint32_t cap, bool on);
+  void onColorMask(bool r, bool g, bool b, bool a);
+  void onBlit(const int src[4], const int dst[4], uint32_t mask, uint32_t filter);
 
  private:
   void load();  // GL's current matrix := what the wall wants for the tracker's top
+  // The eye's part of the wall and whether it is less than the whole wall.
+  cave::Rect area() const;
+  bool split() const;
+  // GL's viewport, scissor (rectangle and enable) and colour mask := what the program set,
+  // as the wall and the current eye want it on the bound framebuffer.
+  void applyViewport();
+  void applyScissor(bool set_enable);
+  void applyColorMask();
+
+  // What the program set (its own numbers), kept across the frame's passes.
+  struct Managed {
+    MatrixTracker tracker;
+    uint32_t draw_fb = 0, read_fb = 0;
+    bool has_viewport = false, has_scissor = false;
+    cave::Rect viewport, scissor;
+    bool scissor_on = false;
+    std::array<bool, 4> color_mask{true, true, true, true};
+  };
+  Managed frame_start_;
+  cave::Eye eye_ = cave::Eye::kCentre;  // of the current pass
+  int pass_ = 0;
 
   WallViewConfig cfg_;
   std::function<void*(const char*)> real_;
   MatrixTracker tracker_;
+  uint32_t read_fb_ = 0;
+  bool has_viewport_ = false, has_scissor_ = false;
+  cave::Rect app_viewport_, app_scissor_;
+  bool app_scissor_on_ = false;
+  std::array<bool, 4> app_mask_{true, true, true, true};
   glm::dmat4 wall_clip_{1.0};
   bool hidden_ = false;
   uint64_t frames_hidden_ = 0;
@@ -74,6 +125,10 @@ class WallView {
   void (*scissor_)(int, int, int, int) = nullptr;
   void (*bind_fb_)(uint32_t, uint32_t) = nullptr;
   void (*bind_fb_ext_)(uint32_t, uint32_t) = nullptr;
+  void (*enable_)(uint32_t) = nullptr;
+  void (*disable_)(uint32_t) = nullptr;
+  void (*color_mask_)(uint8_t, uint8_t, uint8_t, uint8_t) = nullptr;
+  void (*blit_)(int, int, int, int, int, int, int, int, uint32_t, uint32_t) = nullptr;
 };
 
 }  // namespace glcave::slave

@@ -2,6 +2,7 @@
 //   glcave record -o f.glcs [--frames N] -- APP ARGS   run APP under the shim, recording
 //   glcave info f.glcs                                 frames, commands, bytes, heavy calls
 //   glcave replay f.glcs [--dump DIR] [--frames N]     replay into a headless display
+//        [--config CAVE.json --wall NAME [--eye E] [--head X,Y,Z]]   ... as one CAVE wall
 //   glcave compare DIR_A DIR_B [--max-diff N] ...      frame dumps against each other
 #include <limits.h>
 #include <unistd.h>
@@ -33,6 +34,8 @@ const char* kUsage =
     "usage: glcave record -o FILE.glcs [--frames N] -- APP [ARGS...]\n"
     "       glcave info FILE.glcs\n"
     "       glcave replay FILE.glcs [--dump DIR] [--frames N] [--backend egl|osmesa]\n"
+    "                     [--config CAVE.json --wall NAME [--eye left|right|centre]\n"
+    "                      [--head X,Y,Z]]\n"
     "       glcave compare DIR_A DIR_B [--max-diff N] [--min-psnr X] [--ignore-alpha]\n"
     "       glcave run --config CAVE.json [--frames N] [--dump DIR] -- APP [ARGS...]\n"
     "       glcave unfold -o OUT.png WALL=IMAGE.png ...\n"
@@ -191,11 +194,19 @@ int cmdInfo(int argc, char** argv) {
 int cmdReplay(int argc, char** argv) {
 #if GLCAVE_HAVE_DISPLAY
   using namespace glcave;
-  std::string path, backend = "egl";
+  std::string path, backend = "egl", config, wall, eye = "centre", head;
   replay::FileReplayOptions opt;
   for (int i = 0; i < argc; ++i) {
     std::string a = argv[i];
-    if (a == "--dump" && i + 1 < argc) {
+    if (a == "--config" && i + 1 < argc) {
+      config = argv[++i];
+    } else if (a == "--wall" && i + 1 < argc) {
+      wall = argv[++i];
+    } else if (a == "--eye" && i + 1 < argc) {
+      eye = argv[++i];
+    } else if (a == "--head" && i + 1 < argc) {
+      head = argv[++i];
+    } else if (a == "--dump" && i + 1 < argc) {
       opt.dump_dir = argv[++i];
     } else if (a == "--frames" && i + 1 < argc) {
       opt.max_frames = std::strtoull(argv[++i], nullptr, 10);
@@ -212,6 +223,29 @@ int cmdReplay(int argc, char** argv) {
   slave::DisplayConfig cfg;
   cfg.backend = backend;
   std::string err;
+  if (!wall.empty() || !config.empty()) {
+    // One wall of a CAVE: its projection, resolution and stereo mode.
+    if (wall.empty() || config.empty())
+      return std::fprintf(stderr, "glcave replay: --config and --wall go together\n"), 2;
+    auto cave = cave::loadCaveConfig(config, &err);
+    if (!cave) return std::fprintf(stderr, "glcave replay: %s\n", err.c_str()), 2;
+    auto view = slave::wallViewFromConfig(*cave, wall, eye, &err);
+    if (!view) return std::fprintf(stderr, "glcave replay: %s\n", err.c_str()), 2;
+    opt.wall = *view;
+    cfg.width = view->wall.width;
+    cfg.height = view->wall.height;
+  }
+  if (!head.empty()) {
+    double x, y, z;
+    char extra;
+    if (std::sscanf(head.c_str(), "%lf,%lf,%lf%c", &x, &y, &z, &extra) != 3)
+      return std::fprintf(stderr, "glcave replay: --head %s: expected X,Y,Z in metres\n",
+                          head.c_str()),
+             2;
+    tracking::Pose pose;
+    pose.position = {x, y, z};
+    opt.head = pose;
+  }
   auto display = slave::Display::create(cfg, &err);
   if (!display) return std::fprintf(stderr, "glcave replay: %s\n", err.c_str()), 1;
   replay::FileReplayReport rep;
@@ -219,10 +253,18 @@ int cmdReplay(int argc, char** argv) {
     std::fprintf(stderr, "glcave replay: %s\n", err.c_str());
     return 1;
   }
-  std::printf("replayed %llu frames (%llu failed), %llu records\n",
+  std::printf("replayed %llu frames (%llu failed), %llu records, %llu eye passes\n",
               static_cast<unsigned long long>(rep.frames),
               static_cast<unsigned long long>(rep.frames_failed),
-              static_cast<unsigned long long>(rep.commands));
+              static_cast<unsigned long long>(rep.commands),
+              static_cast<unsigned long long>(rep.eye_passes));
+  if (rep.eye_passes > rep.frames)
+    std::printf(
+        "stereo passes: %llu names reused from the first eye, %llu deletions held to "
+        "the frame's end, %llu unanswered creations\n",
+        static_cast<unsigned long long>(rep.names_reused),
+        static_cast<unsigned long long>(rep.deletions_deferred),
+        static_cast<unsigned long long>(rep.name_log_misses));
   return rep.frames_failed ? 1 : 0;
 #else
   (void)argc;

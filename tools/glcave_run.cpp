@@ -156,20 +156,23 @@ int cmdRun(int argc, char** argv, const std::string& shim, const std::string& se
   std::filesystem::create_directories(logs);
 
   // One slave per wall and eye, all on this host; each waits for the program's stream. A
-  // wall in "separate" stereo gets a slave per eye (NAME-left, NAME-right); the other stereo
-  // modes are drawn mono for now (one pass per eye inside a slave is not built yet).
+  // wall in "separate" stereo gets a slave per eye (NAME-left, NAME-right), and so does
+  // quad-buffer (the headless back ends have no stereo buffers); side-by-side, top-bottom
+  // and anaglyph walls replay each frame once per eye inside one slave.
   struct View {
     std::string node, wall, eye;
   };
   std::vector<View> views;
   for (const auto& w : cave->walls) {
-    if (w.stereo == cave::Stereo::kSeparate) {
+    if (w.stereo == cave::Stereo::kSeparate || w.stereo == cave::Stereo::kQuadBuffer) {
+      if (w.stereo == cave::Stereo::kQuadBuffer)
+        std::fprintf(stderr,
+                     "glcave run: wall %s: quad-buffer stereo on headless slaves: one slave "
+                     "per eye (%s-left, %s-right)\n",
+                     w.name.c_str(), w.name.c_str(), w.name.c_str());
       views.push_back({w.name + "-left", w.name, "left"});
       views.push_back({w.name + "-right", w.name, "right"});
     } else {
-      if (w.stereo != cave::Stereo::kMono)
-        std::fprintf(stderr, "glcave run: wall %s: %s stereo is not built yet; drawn mono\n",
-                     w.name.c_str(), cave::stereoName(w.stereo));
       views.push_back({w.name, w.name, "centre"});
     }
   }

@@ -23,3 +23,12 @@ add_test(NAME e2e.cave_seams
                  $<TARGET_FILE:cave_lines> $<TARGET_FILE:seam_check>
                  ${CMAKE_SOURCE_DIR}/configs/demo-4wall.json $<TARGET_FILE:glcave-compare>)
 set_tests_properties(e2e.cave_seams PROPERTIES LABELS "e2e" TIMEOUT 300 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
+
+# Stereo inside one slave (side-by-side, top-bottom, anaglyph) against a slave per eye.
+add_executable(stereo_check stereo_check.cpp)
+target_link_libraries(stereo_check PRIVATE glcave_common)
+add_test(NAME e2e.cave_stereo
+         COMMAND ${CMAKE_SOURCE_DIR}/tests/e2e/cave_stereo.sh $<TARGET_FILE:glcave>
+                 $<TARGET_FILE:cave_lines> $<TARGET_FILE:stereo_check>
+                 ${CMAKE_SOURCE_DIR}/configs/demo-4wall.json $<TARGET_FILE:glcave-compare>)
+set_tests_properties(e2e.cave_stereo PROPERTIES LABELS "e2e" TIMEOUT 300 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
