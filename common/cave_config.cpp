@@ -1,4 +1,5 @@
 #include "common/cave_config.h"
+#include <cctype>
 
 #include <nlohmann/json.hpp>
 
@@ -161,11 +162,47 @@ Tracker parseTracker(const json& t, double scale) {
   return tr;
 }
 
+std::vector<std::string> globs(const json& v, const std::string& where) {
+  if (!v.is_array()) throw Bad{where, "expected an array of uniform name patterns"};
+  std::vector<std::string> out;
+  for (size_t i = 0; i < v.size(); ++i) {
+    out.push_back(text(v[i], where + "[" + std::to_string(i) + "]"));
+    if (out.back().empty()) throw Bad{where + "[" + std::to_string(i) + "]", "empty pattern"};
+  }
+  return out;
+}
+
+ProgramCamera parseProgram(const json& p) {
+  if (!p.is_object()) throw Bad{"program", "expected an object"};
+  knownKeys(p, "program", {"projection_uniforms", "mvp_uniforms", "projection"});
+  ProgramCamera pc;
+  if (p.contains("projection_uniforms"))
+    pc.projection_uniforms = globs(p["projection_uniforms"], "program.projection_uniforms");
+  if (p.contains("mvp_uniforms"))
+    pc.mvp_uniforms = globs(p["mvp_uniforms"], "program.mvp_uniforms");
+  if (p.contains("projection")) {
+    const json& q = p["projection"];
+    const std::string where = "program.projection";
+    if (!q.is_object()) throw Bad{where, "expected an object"};
+    knownKeys(q, where, {"fov_y", "near", "far"});
+    pc.fov_y_deg = number(need(q, "fov_y", where), where + ".fov_y");
+    pc.near = number(need(q, "near", where), where + ".near");
+    pc.far = number(need(q, "far", where), where + ".far");
+    if (!(pc.fov_y_deg > 0 && pc.fov_y_deg < 180))
+      throw Bad{where + ".fov_y", "need 0 < fov_y < 180 degrees, got " + q["fov_y"].dump()};
+    if (!(pc.near > 0 && pc.far > pc.near))
+      throw Bad{where,
+                "need 0 < near < far, got near " + q["near"].dump() + ", far " + q["far"].dump()};
+    pc.has_projection = true;
+  }
+  return pc;
+}
+
 CaveConfig parse(const json& doc, double* units_out) {
   if (!doc.is_object()) throw Bad{"(top level)", "expected an object"};
   knownKeys(doc, "",
             {"name", "units", "corner_order", "net", "nodes", "walls", "eye_separation", "near",
-             "far", "tracker", "world"});
+             "far", "tracker", "world", "program"});
   CaveConfig c;
   if (doc.contains("name")) c.name = text(doc["name"], "name");
   double scale = 1;
@@ -250,10 +287,35 @@ CaveConfig parse(const json& doc, double* units_out) {
       if (!(c.world_scale > 0)) throw Bad{"world.scale", "must be positive"};
     }
   }
+  if (doc.contains("program")) c.program = parseProgram(doc["program"]);
   return c;
 }
 
 }  // namespace
+
+bool globMatch(std::string_view pattern, std::string_view name) {
+  // Iterative glob with one backtrack point (the last *), case-insensitive.
+  auto lower = [](char c) {
+    return static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  };
+  size_t p = 0, n = 0, star = std::string_view::npos, mark = 0;
+  while (n < name.size()) {
+    if (p < pattern.size() && (pattern[p] == '?' || lower(pattern[p]) == lower(name[n]))) {
+      ++p;
+      ++n;
+    } else if (p < pattern.size() && pattern[p] == '*') {
+      star = p++;
+      mark = n;
+    } else if (star != std::string_view::npos) {
+      p = star + 1;
+      n = ++mark;
+    } else {
+      return false;
+    }
+  }
+  while (p < pattern.size() && pattern[p] == '*') ++p;
+  return p == pattern.size();
+}
 
 const char* stereoName(Stereo s) {
   for (auto& [name, v] : kStereo)

@@ -46,6 +46,21 @@ struct Tracker {
   std::string file;  // log: recorded poses
 };
 
+// How the slaves find a shader program's camera (docs/cave-config.md "Shader programs").
+struct ProgramCamera {
+  // mat4 uniform names (case-insensitive globs, * and ?) holding a projection matrix, and a
+  // combined model-view-projection matrix. Combined ones are tried first.
+  std::vector<std::string> projection_uniforms{"*projection*", "*proj", "*projmat*"};
+  std::vector<std::string> mvp_uniforms{"*modelviewprojection*", "*mvp*", "*viewproj*"};
+  // The program's own perspective (vertical field of view in degrees, near, far; the aspect
+  // is its window's), needed to reproject a combined matrix when the stream does not say.
+  bool has_projection = false;
+  double fov_y_deg = 0, near = 0, far = 0;
+};
+
+// Whether `name` matches the case-insensitive glob `pattern` (* any run, ? one character).
+bool globMatch(std::string_view pattern, std::string_view name);
+
 struct CaveConfig {
   std::string name;
   NetConfig net;
@@ -58,6 +73,7 @@ struct CaveConfig {
   // origin, and virtual units per metre.
   glm::dvec3 world_origin{0, 0, 0};
   double world_scale = 1;
+  ProgramCamera program;
 
   const Wall* wall(std::string_view name) const;
 };

@@ -117,11 +117,48 @@ TEST(CaveConfig, EachMistakeGetsOneLineNamingTheKey) {
       {withWalls(kWall, kNodes, R"(, "net": { "port": 70000 })"),
        "cave.json: net.port: 70000 out of range"},
       {R"({ "walls": [ )", "cave.json:1:"},
+      {withWalls(kWall, kNodes,
+                 R"(, "program": { "projection": { "fov_y": 200, "near": 1, "far": 9 } })"),
+       "cave.json: program.projection.fov_y: need 0 < fov_y < 180 degrees, got 200"},
+      {withWalls(kWall, kNodes,
+                 R"(, "program": { "projection": { "fov_y": 60, "near": 0, "far": 9 } })"),
+       "cave.json: program.projection: need 0 < near < far"},
+      {withWalls(kWall, kNodes, R"(, "program": { "mvp_uniforms": "mvp" })"),
+       "cave.json: program.mvp_uniforms: expected an array of uniform name patterns"},
+      {withWalls(kWall, kNodes, R"(, "program": { "camera": 1 })"),
+       "cave.json: program.camera: unknown key"},
   };
   for (const auto& c : cases) {
     std::string err = errorOf(c.text);
     EXPECT_EQ(err.rfind(c.want, 0), 0u) << "got:  " << err << "\nwant: " << c.want;
   }
+}
+
+TEST(CaveConfig, ProgramCameraIsRead) {
+  std::string err;
+  auto c = parseCaveConfig(
+      withWalls(
+          kWall, kNodes,
+          R"(, "program": { "mvp_uniforms": ["u_MVP"], "projection": { "fov_y": 60, "near": 1, "far": 1024 } })"),
+      "cave.json", &err);
+  ASSERT_TRUE(c) << err;
+  EXPECT_EQ(c->program.mvp_uniforms, std::vector<std::string>{"u_MVP"});
+  EXPECT_FALSE(c->program.projection_uniforms.empty());  // the default patterns stay
+  EXPECT_TRUE(c->program.has_projection);
+  EXPECT_DOUBLE_EQ(c->program.fov_y_deg, 60);
+  EXPECT_DOUBLE_EQ(c->program.far, 1024);
+}
+
+TEST(CaveConfig, GlobMatchIsCaseInsensitiveWithStarAndQuestionMark) {
+  EXPECT_TRUE(globMatch("*projection*", "ProjectionMatrix"));
+  EXPECT_TRUE(globMatch("*modelviewprojection*", "u_ModelViewProjectionMatrix"));
+  EXPECT_TRUE(globMatch("*proj", "uProj"));
+  EXPECT_FALSE(globMatch("*proj", "uProjection"));
+  EXPECT_TRUE(globMatch("u_?vp", "u_mvp"));
+  EXPECT_FALSE(globMatch("u_?vp", "u_vp"));
+  EXPECT_TRUE(globMatch("*", ""));
+  EXPECT_FALSE(globMatch("a*b*c", "aXbY"));
+  EXPECT_TRUE(globMatch("a*b*c", "aXbYbZc"));
 }
 
 TEST(CaveConfig, MissingFileIsNamed) {

@@ -1,8 +1,10 @@
 #include "slave/wall_view.h"
 
+#include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/type_ptr.hpp>
 
 #include <algorithm>
+#include <cstdio>
 #include <cstring>
 
 namespace glcave::slave {
@@ -119,6 +121,20 @@ void iBlitFramebuffer(int sx0, int sy0, int sx1, int sy1, int dx0, int dy0, int 
   g_view->onBlit(src, dst, mask, filter);
 }
 
+void iUseProgram(uint32_t program) {
+  g_view->onUseProgram(program);
+}
+void iLinkProgram(uint32_t program) {
+  g_view->onLinkProgram(program);
+}
+void iUniformMatrix4fv(int location, int count, uint8_t transpose, const float* value) {
+  g_view->onUniformMatrix4(0, location, count, transpose != 0, value, false);
+}
+void iProgramUniformMatrix4fv(uint32_t program, int location, int count, uint8_t transpose,
+                              const float* value) {
+  g_view->onUniformMatrix4(program, location, count, transpose != 0, value, true);
+}
+
 struct Entry {
   const char* name;
   void* fn;
@@ -152,6 +168,10 @@ const Entry kIntercepted[] = {
     {"glDisable", reinterpret_cast<void*>(iDisable)},
     {"glColorMask", reinterpret_cast<void*>(iColorMask)},
     {"glBlitFramebuffer", reinterpret_cast<void*>(iBlitFramebuffer)},
+    {"glUseProgram", reinterpret_cast<void*>(iUseProgram)},
+    {"glLinkProgram", reinterpret_cast<void*>(iLinkProgram)},
+    {"glUniformMatrix4fv", reinterpret_cast<void*>(iUniformMatrix4fv)},
+    {"glProgramUniformMatrix4fv", reinterpret_cast<void*>(iProgramUniformMatrix4fv)},
 };
 
 template <class F>
@@ -186,6 +206,7 @@ std::optional<WallViewConfig> wallViewFromConfig(const cave::CaveConfig& cave,
   wv.far = cave.far;
   wv.world_origin = cave.world_origin;
   wv.world_scale = cave.world_scale;
+  wv.program = cave.program;
   return wv;
 }
 
@@ -203,6 +224,14 @@ WallView::WallView(WallViewConfig config, std::function<void*(const char*)> real
   disable_ = get<decltype(disable_)>(real_, "glDisable");
   color_mask_ = get<decltype(color_mask_)>(real_, "glColorMask");
   blit_ = get<decltype(blit_)>(real_, "glBlitFramebuffer");
+  use_program_ = get<decltype(use_program_)>(real_, "glUseProgram");
+  link_program_ = get<decltype(link_program_)>(real_, "glLinkProgram");
+  uniform_m4_ = get<decltype(uniform_m4_)>(real_, "glUniformMatrix4fv");
+  program_uniform_m4_ = get<decltype(program_uniform_m4_)>(real_, "glProgramUniformMatrix4fv");
+  get_programiv_ = get<decltype(get_programiv_)>(real_, "glGetProgramiv");
+  get_active_uniform_ = get<decltype(get_active_uniform_)>(real_, "glGetActiveUniform");
+  get_uniform_location_ = get<decltype(get_uniform_location_)>(real_, "glGetUniformLocation");
+  is_program_ = get<decltype(is_program_)>(real_, "glIsProgram");
   g_view = this;
 }
 
@@ -293,6 +322,8 @@ void WallView::beginPass(const tracking::Pose& head, cave::Eye eye, int index) {
                      ? kModelView
                      : (tracker_.mode() == MatrixMode::kProjection ? kProjection : kTexture));
   }
+  // Shader programs may set their camera once, too.
+  reapplyUniforms();
   // One eye of several: its half of the wall (the program may set its viewport only at
   // reshape) and its colour channels.
   if (index > 0 || split() || cfg_.wall.stereo == cave::Stereo::kAnaglyph) {
@@ -455,6 +486,153 @@ void WallView::onBlit(const int src[4], const int dst[4], uint32_t mask, uint32_
   if (dst[0] > dst[2]) std::swap(d[0], d[2]);  // keep a mirrored blit mirrored
   if (dst[1] > dst[3]) std::swap(d[1], d[3]);
   blit_(src[0], src[1], src[2], src[3], d[0], d[1], d[2], d[3], mask, filter);
+}
+
+void WallView::onUseProgram(uint32_t program) {
+  program_ = program;
+  if (use_program_) use_program_(program);
+}
+
+void WallView::onLinkProgram(uint32_t program) {
+  if (link_program_) link_program_(program);
+  // Linking gives new locations and resets the uniforms.
+  programs_.erase(program);
+  for (auto it = uploads_.begin(); it != uploads_.end();)
+    it = it->first.first == program ? uploads_.erase(it) : std::next(it);
+}
+
+WallView::Role WallView::roleOf(uint32_t program, int location) {
+  if (program == 0 || location < 0) return Role::kNone;
+  ProgramInfo& info = programs_[program];
+  if (!info.scanned) {
+    info.scanned = true;
+    constexpr uint32_t kActiveUniforms = 0x8B86, kFloatMat4 = 0x8B5C;
+    int count = 0;
+    if (get_programiv_ && get_active_uniform_ && get_uniform_location_)
+      get_programiv_(program, kActiveUniforms, &count);
+    bool named = false;
+    for (int i = 0; i < count && i < 4096; ++i) {
+      char name[256];
+      int len = 0, size = 0;
+      uint32_t type = 0;
+      get_active_uniform_(program, static_cast<uint32_t>(i), sizeof name, &len, &size, &type, name);
+      if (type != kFloatMat4 || len <= 0) continue;
+      std::string n(name, static_cast<size_t>(std::min<int>(len, sizeof name - 1)));
+      if (n.size() > 3 && n.compare(n.size() - 3, 3, "[0]") == 0) n.resize(n.size() - 3);
+      Role role = Role::kShape;
+      for (const auto& g : cfg_.program.mvp_uniforms)
+        if (cave::globMatch(g, n)) role = Role::kMvp;
+      if (role == Role::kShape)
+        for (const auto& g : cfg_.program.projection_uniforms)
+          if (cave::globMatch(g, n)) role = Role::kProjection;
+      named = named || role != Role::kShape;
+      int loc = get_uniform_location_(program, n.c_str());
+      if (loc >= 0) info.roles.push_back({loc, role});
+    }
+    // Judging a matrix by its shape only where no name says which is the camera: a named
+    // program's other perspective matrices (a light's, for shadows) are not the camera.
+    if (named)
+      for (auto& r : info.roles)
+        if (r.second == Role::kShape) r.second = Role::kNone;
+  }
+  for (const auto& [loc, role] : info.roles)
+    if (loc == location) return role;
+  return Role::kNone;
+}
+
+glm::dmat4 WallView::substitute(Role role, const glm::dmat4& value, bool* changed) {
+  *changed = false;
+  if (role == Role::kProjection || role == Role::kShape) {
+    if (classifyProjection(value) != ProjectionKind::kPerspective) return value;  // 2D passes
+    learnt_projection_ = value;
+    *changed = true;
+    return wall_clip_;
+  }
+  if (role != Role::kMvp) return value;
+  // value = P_app · MV: the wall's view of the same model-view is wall_clip · P_app⁻¹ · value.
+  std::optional<glm::dmat4> p;
+  if (cfg_.program.has_projection && master_w_ > 0 && master_h_ > 0) {
+    p = glm::perspective(glm::radians(cfg_.program.fov_y_deg), double(master_w_) / master_h_,
+                         cfg_.program.near, cfg_.program.far);
+  } else if (tracker_.projectionKind() == ProjectionKind::kPerspective) {
+    p = tracker_.current(MatrixMode::kProjection);
+  } else {
+    p = learnt_projection_;
+  }
+  if (!p) {
+    ++mvp_unreprojected_;
+    if (!mvp_warned_) {
+      mvp_warned_ = true;
+      std::fprintf(stderr,
+                   "wall %s: a combined model-view-projection uniform, but the program's own "
+                   "projection is unknown: drawn with the program's camera (set "
+                   "program.projection in the CAVE config)\n",
+                   cfg_.wall.name.c_str());
+    }
+    return value;
+  }
+  *changed = true;
+  return wall_clip_ * glm::inverse(*p) * value;
+}
+
+void WallView::upload(uint32_t program, int location, const glm::dmat4& m) {
+  float f[16];
+  for (int i = 0; i < 16; ++i) f[i] = static_cast<float>(glm::value_ptr(m)[i]);
+  if (program_uniform_m4_) {
+    program_uniform_m4_(program, location, 1, 0, f);
+  } else if (program == program_ && uniform_m4_) {
+    uniform_m4_(location, 1, 0, f);
+  } else if (use_program_ && uniform_m4_) {
+    use_program_(program);
+    uniform_m4_(location, 1, 0, f);
+    use_program_(program_);
+  }
+}
+
+void WallView::onUniformMatrix4(uint32_t program, int location, int count, bool transpose,
+                                const float* value, bool dsa) {
+  uint32_t p = dsa ? program : program_;
+  Role role = count == 1 && value ? roleOf(p, location) : Role::kNone;
+  if (role != Role::kNone) {
+    glm::dmat4 v = fromFloats(value);
+    if (transpose) v = glm::transpose(v);
+    bool changed = false;
+    glm::dmat4 out = substitute(role, v, &changed);
+    if (changed) {
+      uploads_[{p, location}] = {role, v};
+      ++uniforms_substituted_;
+      if (dsa || p == program_) {
+        float f[16];
+        for (int i = 0; i < 16; ++i) f[i] = static_cast<float>(glm::value_ptr(out)[i]);
+        if (dsa && program_uniform_m4_)
+          program_uniform_m4_(p, location, 1, 0, f);
+        else if (!dsa && uniform_m4_)
+          uniform_m4_(location, 1, 0, f);
+        return;
+      }
+    } else {
+      uploads_.erase({p, location});
+    }
+  }
+  if (dsa) {
+    if (program_uniform_m4_) program_uniform_m4_(program, location, count, transpose, value);
+  } else if (uniform_m4_) {
+    uniform_m4_(location, count, transpose, value);
+  }
+}
+
+void WallView::reapplyUniforms() {
+  for (auto it = uploads_.begin(); it != uploads_.end();) {
+    auto [program, location] = it->first;
+    if (is_program_ && !is_program_(program)) {  // deleted since
+      it = uploads_.erase(it);
+      continue;
+    }
+    bool changed = false;
+    glm::dmat4 out = substitute(it->second.role, it->second.value, &changed);
+    if (changed) upload(program, location, out);
+    ++it;
+  }
 }
 
 }  // namespace glcave::slave

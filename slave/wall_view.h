@@ -15,8 +15,10 @@
 #include <array>
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <optional>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "common/cave_config.h"
@@ -33,6 +35,7 @@ struct WallViewConfig {
   double near = 0.05, far = 1000;
   glm::dvec3 world_origin{0, 0, 0};
   double world_scale = 1;
+  cave::ProgramCamera program;  // how shader programs' camera uniforms are found
 };
 
 // The view of wall `wall_name` in a CAVE config for `eye` ("left", "right", "centre"); nullopt
@@ -65,6 +68,11 @@ class WallView {
   void masterSize(int width, int height);
 
   uint64_t framesHidden() const { return frames_hidden_; }
+  // Shader programs: mat4 uniform uploads replaced by the wall's (projection) or reprojected
+  // (combined model-view-projection), and combined ones left alone for want of the program's
+  // projection.
+  uint64_t uniformsSubstituted() const { return uniforms_substituted_; }
+  uint64_t mvpNotReprojected() const { return mvp_unreprojected_; }
   const MatrixTracker& tracker() const { return tracker_; }
   const WallViewConfig& config() const { return cfg_; }
 
@@ -78,6 +86,11 @@ class WallView {
   void onEnable(uint32_t cap, bool on);
   void onColorMask(bool r, bool g, bool b, bool a);
   void onBlit(const int src[4], const int dst[4], uint32_t mask, uint32_t filter);
+  void onUseProgram(uint32_t program);
+  void onLinkProgram(uint32_t program);
+  // glUniformMatrix4fv (program 0: the current one) and glProgramUniformMatrix4fv.
+  void onUniformMatrix4(uint32_t program, int location, int count, bool transpose,
+                        const float* value, bool dsa);
 
  private:
   void load();  // GL's current matrix := what the wall wants for the tracker's top
@@ -89,6 +102,28 @@ class WallView {
   void applyViewport();
   void applyScissor(bool set_enable);
   void applyColorMask();
+
+  // Shader programs' camera uniforms.
+  enum class Role { kNone, kProjection, kMvp, kShape };
+  Role roleOf(uint32_t program, int location);
+  // What the wall uploads for a program's mat4 of this role and value.
+  glm::dmat4 substitute(Role role, const glm::dmat4& value, bool* changed);
+  void upload(uint32_t program, int location, const glm::dmat4& m);
+  void reapplyUniforms();  // this pass's eye for every camera uniform the program has set
+  struct ProgramInfo {
+    bool scanned = false;
+    std::vector<std::pair<int, Role>> roles;  // location -> role, mat4 uniforms only
+  };
+  std::unordered_map<uint32_t, ProgramInfo> programs_;
+  uint32_t program_ = 0;  // current
+  struct Upload {
+    Role role;
+    glm::dmat4 value;  // the program's own
+  };
+  std::map<std::pair<uint32_t, int>, Upload> uploads_;
+  std::optional<glm::dmat4> learnt_projection_;  // the program's, seen in the stream
+  uint64_t uniforms_substituted_ = 0, mvp_unreprojected_ = 0;
+  bool mvp_warned_ = false;
 
   // What the program set (its own numbers), kept across the frame's passes.
   struct Managed {
@@ -129,6 +164,14 @@ class WallView {
   void (*disable_)(uint32_t) = nullptr;
   void (*color_mask_)(uint8_t, uint8_t, uint8_t, uint8_t) = nullptr;
   void (*blit_)(int, int, int, int, int, int, int, int, uint32_t, uint32_t) = nullptr;
+  void (*use_program_)(uint32_t) = nullptr;
+  void (*link_program_)(uint32_t) = nullptr;
+  void (*uniform_m4_)(int, int, uint8_t, const float*) = nullptr;
+  void (*program_uniform_m4_)(uint32_t, int, int, uint8_t, const float*) = nullptr;
+  void (*get_programiv_)(uint32_t, uint32_t, int*) = nullptr;
+  void (*get_active_uniform_)(uint32_t, uint32_t, int, int*, int*, uint32_t*, char*) = nullptr;
+  int (*get_uniform_location_)(uint32_t, const char*) = nullptr;
+  uint8_t (*is_program_)(uint32_t) = nullptr;
 };
 
 }  // namespace glcave::slave

@@ -16,6 +16,8 @@ set_tests_properties(e2e.interposition PROPERTIES LABELS "e2e" SKIP_RETURN_CODE 
 # The CAVE seam test: cave_lines on four walls, seam_check measures where its lines meet.
 add_executable(cave_lines cave_lines.c)
 target_link_libraries(cave_lines PRIVATE PkgConfig::APPS_GL m)
+add_executable(cave_lines_glsl cave_lines_glsl.c)
+target_link_libraries(cave_lines_glsl PRIVATE PkgConfig::APPS_GL m)
 add_executable(seam_check seam_check.cpp)
 target_link_libraries(seam_check PRIVATE glcave_common)
 add_test(NAME e2e.cave_seams
@@ -32,3 +34,10 @@ add_test(NAME e2e.cave_stereo
                  $<TARGET_FILE:cave_lines> $<TARGET_FILE:stereo_check>
                  ${CMAKE_SOURCE_DIR}/configs/demo-4wall.json $<TARGET_FILE:glcave-compare>)
 set_tests_properties(e2e.cave_stereo PROPERTIES LABELS "e2e" TIMEOUT 300 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
+
+# Shader programs' cameras on the walls (projection uniform, combined MVP).
+add_test(NAME e2e.cave_shader_seams
+         COMMAND ${CMAKE_SOURCE_DIR}/tests/e2e/cave_shader_seams.sh $<TARGET_FILE:glcave>
+                 $<TARGET_FILE:cave_lines> $<TARGET_FILE:cave_lines_glsl> $<TARGET_FILE:seam_check>
+                 $<TARGET_FILE:stereo_check> ${CMAKE_SOURCE_DIR}/configs/demo-4wall.json)
+set_tests_properties(e2e.cave_shader_seams PROPERTIES LABELS "e2e" TIMEOUT 300 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
