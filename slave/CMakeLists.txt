@@ -8,6 +8,13 @@ pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)  # headers only
 add_library(glcave_display STATIC display.cpp display_gl.cpp display_egl.cpp display_osmesa.cpp)
 target_include_directories(glcave_display PUBLIC ${CMAKE_SOURCE_DIR} PRIVATE ${OSMESA_INCLUDE_DIRS})
 target_link_libraries(glcave_display PUBLIC glcave_common PkgConfig::EGL ${CMAKE_DL_LIBS})
+# The window back end (GLFW on X11), when libglfw3-dev is there.
+pkg_check_modules(GLFW IMPORTED_TARGET glfw3)
+if(GLFW_FOUND)
+  target_sources(glcave_display PRIVATE display_glfw.cpp)
+  target_link_libraries(glcave_display PRIVATE PkgConfig::GLFW)
+  target_compile_definitions(glcave_display PRIVATE GLCAVE_HAVE_GLFW=1)
+endif()
 add_executable(glcave_display_test display_test.cpp)
 target_link_libraries(glcave_display_test PRIVATE glcave_display GTest::gtest GTest::gtest_main)
 gtest_discover_tests(glcave_display_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "gl")

@@ -1,8 +1,8 @@
 // Display back ends of the replaying slave, behind one interface (DESIGN principle 6): a
-// headless EGL back end (Mesa llvmpipe, the default; needs no display), OSMesa, and later a
-// GLFW window. The replayer renders into the display's default framebuffer (what a program
-// calls framebuffer 0), sized like the master's drawable, and reads frames back for dumps.
-// docs/slave-display.md says what framebuffer 0 is on each back end.
+// headless EGL back end (Mesa llvmpipe, the default; needs no display), OSMesa, and a GLFW
+// window on an X11 display (a wall's projector). The replayer renders into the display's default
+// framebuffer (what a program calls framebuffer 0), sized like the master's drawable, and reads
+// frames back for dumps. docs/slave-display.md says what framebuffer 0 is on each back end.
 //
 // Calling GL: resolve every GL entry point through getProcAddress(). The library links no
 // libGL/libOpenGL, and OSMesa is loaded with dlopen(RTLD_LOCAL) so its own gl* exports never
@@ -20,7 +20,7 @@
 namespace glcave::slave {
 
 struct DisplayConfig {
-  std::string backend = "egl";  // "egl" (headless) or "osmesa"
+  std::string backend = "egl";  // "egl" (headless), "osmesa" or "glfw" (a window)
   int width = 640;              // initial drawable size; resize() follows the master's
   int height = 480;
   // Desktop GL compatibility profile by default (fixed-function programs need it); a GLES
@@ -33,6 +33,10 @@ struct DisplayConfig {
   // EGL only. What stands for framebuffer 0: "auto" (a pbuffer when the config supports
   // EGL_PBUFFER_BIT, else an FBO), "pbuffer" or "fbo". See defaultFramebuffer().
   std::string egl_framebuffer0 = "auto";
+  // GLFW only: the window's title, and full screen on the primary monitor (the drawable is
+  // then the monitor's size).
+  std::string title = "glcave";
+  bool fullscreen = false;
 };
 
 // An RGBA8 image, rows top to bottom (the same type the PNG writer takes).
@@ -88,6 +92,14 @@ class Display {
   virtual Image readFrame() = 0;
   // Ends the frame (eglSwapBuffers, a no-op on a pbuffer, then glFlush; glFinish on OSMesa).
   virtual void swap() = 0;
+
+  // Before anything is drawn: starts over with a GLES `gles_version` context 0 (and no other
+  // contexts) on the same drawable. False when this back end cannot (the replayer then makes
+  // a headless EGL display instead); EGL and OSMesa leave it to that, GLFW reopens its window.
+  virtual bool reopenAsGles(int gles_version) {
+    (void)gles_version;
+    return false;
+  }
 
   // Why the last createContext/makeCurrent/resize returned failure, one line naming the back
   // end (and the EGL error).

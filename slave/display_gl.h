@@ -40,5 +40,6 @@ Image readFramebuffer0(const GlFunctions& gl, const GlVersion& version, unsigned
 
 std::unique_ptr<Display> createEglDisplay(const DisplayConfig& config, std::string* error);
 std::unique_ptr<Display> createOsmesaDisplay(const DisplayConfig& config, std::string* error);
+std::unique_ptr<Display> createGlfwDisplay(const DisplayConfig& config, std::string* error);
 
 }  // namespace glcave::slave::detail

@@ -134,8 +134,15 @@ void StreamReplay::matchContextApi(const std::vector<uint8_t>& commands) {
                  display_->name(), have);
     return;
   }
+  if (display_->reopenAsGles(want < 2 ? 2 : want)) {
+    std::fprintf(stderr,
+                 "replay: the master's context is GLES %d: the %s display reopened as GLES\n", want,
+                 display_->name());
+    build();
+    return;
+  }
   slave::DisplayConfig cfg;
-  cfg.backend = "egl";  // the only back end with GLES contexts
+  cfg.backend = "egl";  // the other back end with GLES contexts
   cfg.gles_version = want < 2 ? 2 : want;
   cfg.width = display_->width();
   cfg.height = display_->height();

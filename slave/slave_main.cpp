@@ -1,7 +1,8 @@
 // glcave-slave: one replaying node. Receives the master's NOGLP stream over FDP (the shim
 // under a GL program with GLCAVE_STREAM=1), replays every frame into a headless display and
 // optionally dumps the frames as PNG, numbered as the master's GLCAVE_DUMP_MASTER dump.
-//   glcave-slave --name NAME [net options] [--dump DIR] [--frames N] [--backend egl|osmesa]
+//   glcave-slave --name NAME [net options] [--dump DIR] [--frames N] [--backend egl|osmesa|glfw]
+//   [--fullscreen]
 //                [--timeout-ms N] [--config CAVE.json --wall NAME [--eye left|right|centre]]
 // Ends on the master's Bye, after N frames, or when no data came for --timeout-ms (exit 1).
 // Prints one "slave key=value ..." summary line.
@@ -24,7 +25,8 @@ namespace {
 int usage() {
   std::fprintf(stderr,
                "usage: glcave-slave --name NAME [--group G --port P --interface IP | --config "
-               "FILE ...] [--dump DIR] [--frames N] [--backend egl|osmesa] [--timeout-ms N]\n"
+               "FILE ...] [--dump DIR] [--frames N] [--backend egl|osmesa|glfw] [--fullscreen] "
+               "[--timeout-ms N]\n"
                "                    [--config CAVE.json --wall NAME [--eye left|right|centre]]\n"
                "  replays the GL stream of a program running under the glcave shim "
                "(GLCAVE_STREAM=1, GLCAVE_EXPECT=NAME)\n");
@@ -48,7 +50,7 @@ int main(int argc, char** argv) {
   for (const char* o :
        {"name", "dump", "frames", "backend", "timeout-ms", "wall", "eye", "barrier", "swap-log"})
     valued.insert(o);
-  Args args(argc, argv, 1, valued, {});
+  Args args(argc, argv, 1, valued, {"fullscreen"});
   if (!args.ok()) return fail("", args.error(), 2), usage();
   std::string name = args.str("name");
   replay::FileReplayOptions opt;
@@ -57,6 +59,8 @@ int main(int argc, char** argv) {
   int timeout_ms = static_cast<int>(args.size("timeout-ms", 0));
   slave::DisplayConfig dc;
   dc.backend = args.str("backend", "egl");
+  dc.fullscreen = args.has("fullscreen");
+  dc.title = "glcave " + name;
   if (!args.ok()) return fail(name, args.error(), 2);
   if (name.empty())
     return fail(name, "--name is required (the master's GLCAVE_EXPECT names it)", 2);

@@ -119,6 +119,7 @@ int cmdUnfold(int argc, char** argv) {
 
 int cmdRun(int argc, char** argv, const std::string& shim, const std::string& self_dir) {
   std::string config_path, dump, frames;
+  bool window = false;
   int i = 0;
   for (; i < argc; ++i) {
     std::string a = argv[i];
@@ -132,6 +133,8 @@ int cmdRun(int argc, char** argv, const std::string& shim, const std::string& se
       dump = argv[++i];
     else if (a == "--frames" && i + 1 < argc)
       frames = argv[++i];
+    else if (a == "--window")
+      window = true;  // each slave in a window (GLFW on this X display) instead of headless
     else {
       std::fprintf(stderr, "glcave run: unknown option %s\n", a.c_str());
       return 2;
@@ -139,8 +142,8 @@ int cmdRun(int argc, char** argv, const std::string& shim, const std::string& se
   }
   if (config_path.empty() || i >= argc) {
     std::fprintf(stderr,
-                 "glcave run: usage: glcave run --config CAVE.json [--frames N] [--dump DIR] -- "
-                 "APP [ARGS...]\n");
+                 "glcave run: usage: glcave run --config CAVE.json [--frames N] [--dump DIR] "
+                 "[--window] -- APP [ARGS...]\n");
     return 2;
   }
   std::string err;
@@ -187,6 +190,7 @@ int cmdRun(int argc, char** argv, const std::string& shim, const std::string& se
         "--wall", v.wall,      "--eye", v.eye,        "--timeout-ms",
         "60000",  "--barrier", nodes,   "--swap-log", logs + "/swap-" + v.node + ".log"};
     if (!dump.empty()) args.insert(args.end(), {"--dump", dump + "/" + v.node});
+    if (window) args.insert(args.end(), {"--backend", "glfw"});
     pids.push_back(spawn(args, logs + "/" + v.node + ".txt", logs + "/" + v.node + ".log"));
     names += (names.empty() ? "" : ",") + v.node;
   }

@@ -41,3 +41,9 @@ add_test(NAME e2e.cave_shader_seams
                  $<TARGET_FILE:cave_lines> $<TARGET_FILE:cave_lines_glsl> $<TARGET_FILE:seam_check>
                  $<TARGET_FILE:stereo_check> ${CMAKE_SOURCE_DIR}/configs/demo-4wall.json)
 set_tests_properties(e2e.cave_shader_seams PROPERTIES LABELS "e2e" TIMEOUT 300 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
+
+# The GLFW window back end against the headless one.
+add_test(NAME e2e.window_backend
+         COMMAND ${CMAKE_SOURCE_DIR}/tests/e2e/window_backend.sh $<TARGET_FILE:glcave>
+                 $<TARGET_FILE:cave_lines> ${CMAKE_SOURCE_DIR}/configs/demo-4wall.json)
+set_tests_properties(e2e.window_backend PROPERTIES LABELS "e2e" TIMEOUT 300 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
