@@ -308,7 +308,7 @@ void FdpReceiver::fillStats(EndpointStats& s) {
   s.receiver = core_->stats();
 }
 
-std::optional<std::vector<uint8_t>> FdpReceiver::receive(int timeout_ms) {
+std::optional<std::vector<uint8_t>> FdpReceiver::receive(int timeout_ms, uint32_t* session) {
   std::unique_lock lock(mu_);
   auto ready = [&] { return core_->pendingMessages() > 0; };
   if (timeout_ms < 0)
@@ -316,6 +316,7 @@ std::optional<std::vector<uint8_t>> FdpReceiver::receive(int timeout_ms) {
   else if (!cv_.wait_for(lock, std::chrono::milliseconds(timeout_ms), ready))
     return std::nullopt;
   auto m = core_->pop();
+  if (session) *session = core_->session();
   lock.unlock();
   wake();  // credit may have reopened: let the I/O thread ACK it
   return m;

@@ -60,6 +60,11 @@ void Receiver::onDatagram(std::span<const uint8_t> bytes, Micros now) {
   if (h.type == Type::kJoin) return;  // another receiver joining (it has no session yet)
   if (h.session != session_) {
     ++stats_.foreign;
+    // A master restarted: its old session went silent and a new one is on the group. Start
+    // over in the new one (what the old one still had undelivered is dropped: it is over).
+    bool from_a_sender =
+        h.type == Type::kHeartbeat || h.type == Type::kData || h.type == Type::kWelcome;
+    if (sender_lost_ && from_a_sender) startOver(h.session, now);
     return;
   }
   if (h.source == sender_id_) {
@@ -121,6 +126,24 @@ void Receiver::onDatagram(std::span<const uint8_t> bytes, Micros now) {
     default:
       return;
   }
+}
+
+void Receiver::startOver(uint32_t new_session, Micros now) {
+  event(Event::Kind::kNewSession, "fdp: session " + std::to_string(session_) +
+                                      " is over (no sender for " +
+                                      std::to_string((now - last_heard_) / 1000) +
+                                      " ms); joining session " + std::to_string(new_session));
+  ++stats_.sessions_changed;
+  session_ = 0;  // none until the new sender welcomes us
+  state_ = State::kJoining;
+  last_join_ = INT64_MIN / 2;
+  sender_lost_ = false;
+  delivered_.clear();
+  delivered_bytes_ = 0;
+  ring_.clear();
+  held_ = 0;
+  assembling_ = false;
+  asm_buf_.clear();
 }
 
 void Receiver::onWelcome(const Datagram& d, Micros now) {

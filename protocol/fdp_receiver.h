@@ -47,12 +47,13 @@ struct ReceiverStats {
   Micros repair_timeout = 0;      // current NACK retry timeout (adaptive)
   uint64_t nacks_suppressed = 0;  // seqs not NACKed because another receiver did
   uint64_t acks_sent = 0;
-  uint64_t rejected = 0;       // failed parse: bad magic/version/length/CRC/MAC/body
-  uint64_t rejected_auth = 0;  // of which MAC failures or missing authentication
-  uint64_t replays = 0;        // authentic but already-seen packet numbers
-  uint64_t foreign = 0;        // other sessions' datagrams
-  uint64_t lost_messages = 0;  // gaps the sender could no longer repair (must stay 0)
-  size_t max_held = 0;         // most datagrams buffered at once
+  uint64_t rejected = 0;          // failed parse: bad magic/version/length/CRC/MAC/body
+  uint64_t rejected_auth = 0;     // of which MAC failures or missing authentication
+  uint64_t replays = 0;           // authentic but already-seen packet numbers
+  uint64_t foreign = 0;           // other sessions' datagrams
+  uint64_t lost_messages = 0;     // gaps the sender could no longer repair (must stay 0)
+  size_t max_held = 0;            // most datagrams buffered at once
+  uint64_t sessions_changed = 0;  // a restarted master's new session joined
 };
 
 class Receiver {
@@ -100,6 +101,7 @@ class Receiver {
   Header header(Type t, uint32_t dest = 0);
   Slot& at(uint32_t seq) { return ring_[seq & (ring_.size() - 1)]; }
   void onWelcome(const Datagram& d, Micros now);
+  void startOver(uint32_t new_session, Micros now);
   void onData(const Datagram& d, Micros now);
   void markMissingUpTo(uint32_t end, Micros now);
   void sampleRepair(Slot& s, Micros now);  // a NACKed seq arrived: update the timeout

@@ -480,5 +480,67 @@ TEST(Fdp, DroppedMemberNoLongerHoldsTheWindow) {
   EXPECT_TRUE(reported);
 }
 
+TEST(Fdp, RestartedMasterIsFollowedIntoItsNewSession) {
+  // A master's process dies mid-stream (nothing more from session A) and a new one starts
+  // on the same group (session B): the receivers stay in A while B is merely foreign, then
+  // once A has been silent past the sender timeout they drop A and join B, which delivers
+  // its own messages from the first, in order.
+  Scenario s;
+  s.receivers = 3;
+  s.messages = 50;
+  s.link = LinkModel{0.02, 0.0, 0.0, 200, 400};
+  SimNet net = makeNet(s);
+  Outcome first = transfer(net, s);
+  expectClean(net, s, first);
+  for (auto& rx : net.receivers()) EXPECT_EQ(rx->session(), 0x5e551011u);
+  // The old master starts one more large message and dies with it on the wire.
+  net.sender().queue(testMessage(s.seed, 999, 100000));
+  net.run(
+      net.now() + 100, [] { return false; }, [](Micros) {});
+  Micros died = net.now();
+  SenderConfig sc;
+  sc.session = 0xb0b0;
+  sc.node_id = 7;
+  sc.initial_seq = 4000000000u;  // near the wrap, unrelated to A's numbers
+  net.addSender(sc);
+  size_t queued = 0;
+  std::vector<size_t> got(s.receivers, 0);
+  std::vector<int> switched(s.receivers, 0);
+  auto done = [&] {
+    for (size_t n : got)
+      if (n < s.messages) return false;
+    return true;
+  };
+  auto step = [&](Micros now) {
+    Sender& tx = net.sender();
+    while (tx.readyMembers() == s.receivers && queued < s.messages)
+      tx.queue(testMessage(77, queued++, 5000));
+    for (size_t r = 0; r < s.receivers; ++r) {
+      Receiver& rx = *net.receivers()[r];
+      while (auto m = rx.pop()) {
+        if (rx.session() == 0x5e551011u) {  // A's last message, if it got through
+          EXPECT_EQ(got[r], 0u) << "receiver " << r << ": A after B";
+          continue;
+        }
+        EXPECT_EQ(rx.session(), 0xb0b0u);
+        EXPECT_GE(now - died, 2'000'000) << "receiver " << r << " left A too early";
+        EXPECT_EQ(*m, testMessage(77, got[r], 5000)) << "receiver " << r << " message " << got[r];
+        ++got[r];
+      }
+      for (auto& e : rx.takeEvents())
+        if (e.kind == Event::Kind::kNewSession) {
+          ++switched[r];
+          EXPECT_NE(e.text.find("joining session 45232"), std::string::npos) << e.text;
+        }
+    }
+  };
+  ASSERT_TRUE(net.run(net.now() + 20'000'000, done, step));
+  for (size_t r = 0; r < s.receivers; ++r) {
+    EXPECT_EQ(switched[r], 1) << "receiver " << r;
+    EXPECT_EQ(net.receivers()[r]->stats().sessions_changed, 1u);
+    EXPECT_EQ(net.receivers()[r]->stats().lost_messages, 0u);
+  }
+}
+
 }  // namespace
 }  // namespace glcave::fdp

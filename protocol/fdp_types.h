@@ -32,6 +32,7 @@ struct Event {
     kDataLost,       // receiver: a gap the sender can no longer repair (messages lost)
     kProtocolError,  // either: a well-formed datagram that breaks the protocol's rules
     kOob,            // either: an out-of-band datagram (payload in `payload`)
+    kNewSession,     // receiver: its sender was lost and another session's sender took over
   };
   Kind kind;
   std::string name;  // node name where one applies
