@@ -1,7 +1,8 @@
 // glcave-slave: one replaying node. Receives the master's NOGLP stream over FDP (the shim
 // under a GL program with GLCAVE_STREAM=1), replays every frame into a headless display and
 // optionally dumps the frames as PNG, numbered as the master's GLCAVE_DUMP_MASTER dump.
-//   glcave-slave --name NAME [net options] [--dump DIR] [--frames N] [--backend egl|osmesa]
+//   glcave-slave --name NAME [net options] [--dump DIR] [--frames N] [--backend egl|osmesa|glfw]
+//   [--fullscreen]
 //                [--timeout-ms N] [--config CAVE.json --wall NAME [--eye left|right|centre]]
 // Ends on the master's Bye, after N frames, or when no data came for --timeout-ms (exit 1).
 // Prints one "slave key=value ..." summary line.
@@ -28,7 +29,8 @@ namespace {
 int usage() {
   std::fprintf(stderr,
                "usage: glcave-slave --name NAME [--group G --port P --interface IP | --config "
-               "FILE ...] [--dump DIR] [--frames N] [--backend egl|osmesa] [--timeout-ms N]\n"
+               "FILE ...] [--dump DIR] [--frames N] [--backend egl|osmesa|glfw] [--fullscreen] "
+               "[--timeout-ms N]\n"
                "                    [--config CAVE.json --wall NAME [--eye left|right|centre]]\n"
                "  replays the GL stream of a program running under the glcave shim "
                "(GLCAVE_STREAM=1, GLCAVE_EXPECT=NAME)\n");
@@ -52,7 +54,7 @@ int main(int argc, char** argv) {
   for (const char* o : {"name", "dump", "frames", "backend", "timeout-ms", "wall", "eye", "barrier",
                         "swap-log", "status-to", "status-interval-ms", "thumbnail"})
     valued.insert(o);
-  Args args(argc, argv, 1, valued, {});
+  Args args(argc, argv, 1, valued, {"fullscreen"});
   if (!args.ok()) return fail("", args.error(), 2), usage();
   std::string name = args.str("name");
   replay::FileReplayOptions opt;
@@ -61,6 +63,8 @@ int main(int argc, char** argv) {
   int timeout_ms = static_cast<int>(args.size("timeout-ms", 0));
   slave::DisplayConfig dc;
   dc.backend = args.str("backend", "egl");
+  dc.fullscreen = args.has("fullscreen");
+  dc.title = "glcave " + name;
   if (!args.ok()) return fail(name, args.error(), 2);
   if (name.empty())
     return fail(name, "--name is required (the master's GLCAVE_EXPECT names it)", 2);
@@ -77,29 +81,20 @@ int main(int argc, char** argv) {
     if (!args.has("config")) return fail(name, "--wall needs --config CAVE.json", 2);
     auto cave = cave::loadCaveConfig(args.str("config"), &err);
     if (!cave) return fail(name, err, 2);
-    const cave::Wall* w = cave->wall(args.str("wall"));
-    if (!w)
-      return fail(name, "--wall " + args.str("wall") + ": no such wall in " + args.str("config"),
-                  2);
-    slave::WallViewConfig wv;
-    wv.wall = *w;
-    std::string eye = args.str("eye", "centre");
-    if (eye == "left")
-      wv.eye = cave::Eye::kLeft;
-    else if (eye == "right")
-      wv.eye = cave::Eye::kRight;
-    else if (eye != "centre")
-      return fail(name, "--eye " + eye + ": expected left, right or centre", 2);
+    auto view = slave::wallViewFromConfig(*cave, args.str("wall"), args.str("eye", "centre"), &err);
+    if (!view) return fail(name, err, 2);
+    slave::WallViewConfig& wv = *view;
+    const cave::Wall* w = &wv.wall;
+    if (w->stereo == cave::Stereo::kQuadBuffer && wv.eye == cave::Eye::kCentre)
+      std::fprintf(stderr,
+                   "glcave-slave %s: wall %s is quad-buffer, but the %s back end has no stereo "
+                   "buffers: drawn mono (run a slave per eye with --eye left|right)\n",
+                   name.c_str(), w->name.c_str(), dc.backend.c_str());
     sc.wall = w->name;
-    sc.eye = static_cast<uint8_t>(eye == "left" ? 1 : eye == "right" ? 2 : 0);
+    sc.eye = static_cast<uint8_t>(wv.eye == cave::Eye::kLeft ? 1 : wv.eye == cave::Eye::kRight ? 2 : 0);
     if (sc.to.empty()) sc.to = cave->console.status;
     sc.interval_ms = cave->console.interval_ms;
     sc.thumbnail = cave->console.thumbnail;
-    wv.eye_separation = cave->eye_separation;
-    wv.near = cave->near;
-    wv.far = cave->far;
-    wv.world_origin = cave->world_origin;
-    wv.world_scale = cave->world_scale;
     opt.wall = wv;
     dc.width = w->width;
     dc.height = w->height;

@@ -147,6 +147,7 @@ int cmdRun(int argc, char** argv, const std::string& shim, const std::string& se
   std::string config_path, dump, frames;
   bool console = false;
   std::string console_listen;
+  bool window = false;
   int i = 0;
   for (; i < argc; ++i) {
     std::string a = argv[i];
@@ -164,7 +165,9 @@ int cmdRun(int argc, char** argv, const std::string& shim, const std::string& se
       console = true;
       // An optional ADDR:PORT follows.
       if (i + 1 < argc && parseHostPort(argv[i + 1])) console_listen = argv[++i];
-    } else {
+    } else if (a == "--window")
+      window = true;  // each slave in a window (GLFW on this X display) instead of headless
+    else {
       std::fprintf(stderr, "glcave run: unknown option %s\n", a.c_str());
       return 2;
     }
@@ -172,7 +175,7 @@ int cmdRun(int argc, char** argv, const std::string& shim, const std::string& se
   if (config_path.empty() || i >= argc) {
     std::fprintf(stderr,
                  "glcave run: usage: glcave run --config CAVE.json [--frames N] [--dump DIR] "
-                 "[--console [ADDR:PORT]] -- APP [ARGS...]\n");
+                 "[--window] [--console [ADDR:PORT]] -- APP [ARGS...]\n");
     return 2;
   }
   std::string err;
@@ -188,20 +191,23 @@ int cmdRun(int argc, char** argv, const std::string& shim, const std::string& se
   std::filesystem::create_directories(logs);
 
   // One slave per wall and eye, all on this host; each waits for the program's stream. A
-  // wall in "separate" stereo gets a slave per eye (NAME-left, NAME-right); the other stereo
-  // modes are drawn mono for now (one pass per eye inside a slave is not built yet).
+  // wall in "separate" stereo gets a slave per eye (NAME-left, NAME-right), and so does
+  // quad-buffer (the headless back ends have no stereo buffers); side-by-side, top-bottom
+  // and anaglyph walls replay each frame once per eye inside one slave.
   struct View {
     std::string node, wall, eye;
   };
   std::vector<View> views;
   for (const auto& w : cave->walls) {
-    if (w.stereo == cave::Stereo::kSeparate) {
+    if (w.stereo == cave::Stereo::kSeparate || w.stereo == cave::Stereo::kQuadBuffer) {
+      if (w.stereo == cave::Stereo::kQuadBuffer)
+        std::fprintf(stderr,
+                     "glcave run: wall %s: quad-buffer stereo on headless slaves: one slave "
+                     "per eye (%s-left, %s-right)\n",
+                     w.name.c_str(), w.name.c_str(), w.name.c_str());
       views.push_back({w.name + "-left", w.name, "left"});
       views.push_back({w.name + "-right", w.name, "right"});
     } else {
-      if (w.stereo != cave::Stereo::kMono)
-        std::fprintf(stderr, "glcave run: wall %s: %s stereo is not built yet; drawn mono\n",
-                     w.name.c_str(), cave::stereoName(w.stereo));
       views.push_back({w.name, w.name, "centre"});
     }
   }
@@ -240,6 +246,7 @@ int cmdRun(int argc, char** argv, const std::string& shim, const std::string& se
         "--wall", v.wall,      "--eye", v.eye,        "--timeout-ms",
         "60000",  "--barrier", nodes,   "--swap-log", logs + "/swap-" + v.node + ".log"};
     if (!dump.empty()) args.insert(args.end(), {"--dump", dump + "/" + v.node});
+    if (window) args.insert(args.end(), {"--backend", "glfw"});
     if (con)
       args.insert(args.end(), {"--status-to", con->statusAddress(), "--status-interval-ms",
                                std::to_string(cave->console.interval_ms), "--thumbnail",
