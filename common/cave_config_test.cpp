@@ -188,7 +188,8 @@ TEST(CaveConfig, ConsoleSectionIsReadAndChecked) {
   const Case cases[] = {
       {R"("x")", "cave.json: console: expected an object"},
       {R"({ "colour": 1 })", "cave.json: console.colour: unknown key"},
-      {R"({ "status": "front:9000" })", "cave.json: console.status: 'front:9000' is not a.b.c.d:port"},
+      {R"({ "status": "front:9000" })",
+       "cave.json: console.status: 'front:9000' is not a.b.c.d:port"},
       {R"({ "status": "10.0.0.1:0" })", "cave.json: console.status: '10.0.0.1:0' has port 0"},
       {R"({ "listen": 8080 })", "cave.json: console.listen: expected a string"},
       {R"({ "key": "short" })", "cave.json: console.key: need 8..128 characters, got 5"},

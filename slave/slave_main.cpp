@@ -91,7 +91,9 @@ int main(int argc, char** argv) {
                    "buffers: drawn mono (run a slave per eye with --eye left|right)\n",
                    name.c_str(), w->name.c_str(), dc.backend.c_str());
     sc.wall = w->name;
-    sc.eye = static_cast<uint8_t>(wv.eye == cave::Eye::kLeft ? 1 : wv.eye == cave::Eye::kRight ? 2 : 0);
+    sc.eye = static_cast<uint8_t>(wv.eye == cave::Eye::kLeft    ? 1
+                                  : wv.eye == cave::Eye::kRight ? 2
+                                                                : 0);
     if (sc.to.empty()) sc.to = cave->console.status;
     sc.interval_ms = cave->console.interval_ms;
     sc.thumbnail = cave->console.thumbnail;
