@@ -5,6 +5,9 @@
 //   [--fullscreen]
 //                [--timeout-ms N] [--config CAVE.json --wall NAME [--eye left|right|centre]]
 // Ends on the master's Bye, after N frames, or when no data came for --timeout-ms (exit 1).
+// A master that restarts (a new FDP session after the old one went silent) is followed: the
+// slave drops the old session's GL state and replays the new one. With --persist (a CAVE
+// node's service) it also outlives the master's Bye and --timeout-ms, waiting for the next.
 // Prints one "slave key=value ..." summary line.
 // Status reports to the operator's console (docs/console.md), off by default:
 //   --status-to A.B.C.D:PORT [--status-interval-ms N] [--thumbnail PX]
@@ -30,7 +33,7 @@ int usage() {
   std::fprintf(stderr,
                "usage: glcave-slave --name NAME [--group G --port P --interface IP | --config "
                "FILE ...] [--dump DIR] [--frames N] [--backend egl|osmesa|glfw] [--fullscreen] "
-               "[--timeout-ms N]\n"
+               "[--timeout-ms N] [--persist]\n"
                "                    [--config CAVE.json --wall NAME [--eye left|right|centre]]\n"
                "  replays the GL stream of a program running under the glcave shim "
                "(GLCAVE_STREAM=1, GLCAVE_EXPECT=NAME)\n");
@@ -54,7 +57,7 @@ int main(int argc, char** argv) {
   for (const char* o : {"name", "dump", "frames", "backend", "timeout-ms", "wall", "eye", "barrier",
                         "swap-log", "status-to", "status-interval-ms", "thumbnail"})
     valued.insert(o);
-  Args args(argc, argv, 1, valued, {"fullscreen"});
+  Args args(argc, argv, 1, valued, {"fullscreen", "persist"});
   if (!args.ok()) return fail("", args.error(), 2), usage();
   std::string name = args.str("name");
   replay::FileReplayOptions opt;
@@ -127,12 +130,15 @@ int main(int argc, char** argv) {
 
   // Swap lock (--barrier master,front,...): swap only when every node has the frame.
   std::unique_ptr<noglp::SwapBarrier> barrier;
+  std::vector<std::string> barrier_nodes;
   FILE* swap_log = nullptr;
   if (args.has("barrier")) {
-    auto nodes = args.list("barrier");
-    if (std::find(nodes.begin(), nodes.end(), name) == nodes.end()) nodes.push_back(name);
-    barrier = std::make_unique<noglp::SwapBarrier>(name, nodes);
+    barrier_nodes = args.list("barrier");
+    if (std::find(barrier_nodes.begin(), barrier_nodes.end(), name) == barrier_nodes.end())
+      barrier_nodes.push_back(name);
+    barrier = std::make_unique<noglp::SwapBarrier>(name, barrier_nodes);
   }
+  const std::string base_dump = opt.dump_dir;
   if (args.has("swap-log")) {
     swap_log = std::fopen(args.str("swap-log").c_str(), "w");
     if (!swap_log) return fail(name, "--swap-log " + args.str("swap-log") + ": cannot write", 2);
@@ -157,14 +163,17 @@ int main(int argc, char** argv) {
       fdp::Micros now = fdp::monotonicMicros();
       if (reporter->thumbnailDue(now)) reporter->sendThumbnail(now, b.frame, read());
     };
-  replay::StreamReplay replay(*display, opt);
+  auto replay_ptr = std::make_unique<replay::StreamReplay>(*display, opt);
   uint64_t messages = 0, bytes = 0, errors = 0;
+  uint32_t session = 0;  // the master session being replayed (0: none yet)
+  int sessions = 0;
+  const bool persist = args.has("persist");
   fdp::Micros t0 = 0;
   int code = 0;
   std::string last_error;
   auto report = [&](status::State state, bool force) {
     if (!reporter || (!force && !reporter->due(fdp::monotonicMicros()))) return;
-    auto r = replay.report();
+    auto r = replay_ptr->report();
     auto st = rx->stats();
     slave::StatusCounters c;
     c.frames = r.frames;
@@ -181,8 +190,9 @@ int main(int argc, char** argv) {
   };
   // The next message; with a reporter, waits in steps of its interval so reports go on
   // while no data comes (the same overall --timeout-ms).
+  uint32_t msg_session = 0;
   auto next = [&]() -> std::optional<std::vector<uint8_t>> {
-    if (!reporter) return rx->receive(timeout_ms > 0 ? timeout_ms : -1);
+    if (!reporter) return rx->receive(timeout_ms > 0 ? timeout_ms : -1, &msg_session);
     fdp::Micros start = fdp::monotonicMicros();
     for (;;) {
       int wait = reporter->intervalMs();
@@ -191,7 +201,7 @@ int main(int argc, char** argv) {
         if (left <= 0) return std::nullopt;
         wait = static_cast<int>(std::min<int64_t>(wait, left));
       }
-      auto m = rx->receive(wait);
+      auto m = rx->receive(wait, &msg_session);
       report(
           m ? status::State::kRunning : (t0 ? status::State::kWaiting : status::State::kStarting),
           false);
@@ -199,11 +209,45 @@ int main(int argc, char** argv) {
     }
   };
   report(status::State::kStarting, true);
-  while (!replay.done()) {
+  // A new master session (the master restarted, or with --persist the next program after a
+  // Bye): everything of the old one goes (its GL objects with the display, the barrier's
+  // frame numbers), and dumps of session k > 1 go to DIR/session-k.
+  auto startOver = [&](uint32_t new_session) {
+    ++sessions;
+    std::fprintf(stderr, "glcave-slave %s: master session %u%s: starting over\n", name.c_str(),
+                 new_session, session ? (" replaces " + std::to_string(session)).c_str() : "");
+    replay_ptr.reset();
+    display.reset();
+    display = slave::Display::create(dc, &err);
+    if (!display) return false;
+    if (!opt.dump_dir.empty() && base_dump.size())
+      opt.dump_dir = base_dump + "/session-" + std::to_string(sessions);
+    if (barrier) barrier = std::make_unique<noglp::SwapBarrier>(name, barrier_nodes);
+    replay_ptr = std::make_unique<replay::StreamReplay>(*display, opt);
+    return true;
+  };
+  for (;;) {
+    if (replay_ptr->done()) {
+      if (!persist || !replay_ptr->byeSeen()) break;
+      // --persist: the program ended; wait for the next one.
+      if (!startOver(0)) return fail(name, err, 1);
+      session = 0;
+      t0 = 0;
+    }
     // Before the first message the master may not have started yet: wait as long as asked.
     auto m = next();
+    // The transport's events: logged; Readys heard while replaying go to the barrier.
+    for (auto& e : rx->takeEvents()) {
+      if (e.kind != fdp::Event::Kind::kOob) {
+        std::fprintf(stderr, "glcave-slave %s: %s\n", name.c_str(), e.text.c_str());
+      } else if (barrier) {
+        std::string e2;
+        barrier->onReady(e.payload, fdp::monotonicMicros(), &e2);
+      }
+    }
     if (!m) {
-      auto r = replay.report();
+      if (persist) continue;  // a CAVE node waits for its master as long as it takes
+      auto r = replay_ptr->report();
       fail(name,
            "no data for " + std::to_string(timeout_ms) + " ms after " + std::to_string(r.frames) +
                " frames",
@@ -212,23 +256,30 @@ int main(int argc, char** argv) {
       last_error = "no data for " + std::to_string(timeout_ms) + " ms";
       break;
     }
+    if (session == 0) {
+      session = msg_session;
+      if (sessions == 0) sessions = 1;
+    } else if (msg_session != session) {
+      if (!startOver(msg_session)) return fail(name, err, 1);
+      session = msg_session;
+    }
     if (t0 == 0) t0 = fdp::monotonicMicros();
     ++messages;
     bytes += m->size();
-    if (!replay.feed(*m, &err)) {
+    if (!replay_ptr->feed(*m, &err)) {
       ++errors;
       last_error = err;
       std::fprintf(stderr, "glcave-slave %s: %s\n", name.c_str(), err.c_str());
     }
   }
   {
-    auto r = replay.report();
+    auto r = replay_ptr->report();
     report(code || r.frames_failed || errors ? status::State::kFailed : status::State::kEnded,
            true);
   }
   double secs = t0 ? static_cast<double>(fdp::monotonicMicros() - t0) / 1e6 : 0;
-  rx->leave(replay.byeSeen() ? "end of stream" : "frame limit reached");
-  auto r = replay.report();
+  rx->leave(replay_ptr->byeSeen() ? "end of stream" : "frame limit reached");
+  auto r = replay_ptr->report();
   auto st = rx->stats();
   double frames = static_cast<double>(r.frames);
   std::printf(
@@ -244,7 +295,7 @@ int main(int argc, char** argv) {
       static_cast<unsigned long long>(st.socket.bytes_received),
       static_cast<unsigned long long>(st.receiver.nacked_seqs),
       static_cast<unsigned long long>(errors), static_cast<unsigned long long>(r.frames_hidden),
-      replay.byeSeen() ? 1 : 0);
+      replay_ptr->byeSeen() ? 1 : 0);
   if (swap_log) std::fclose(swap_log);
   if (code) return code;
   return r.frames_failed || errors ? 1 : 0;

@@ -24,3 +24,9 @@ add_test(NAME e2e.console_browser
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/console_browser.sh $<TARGET_FILE:glcave>
                  ${CMAKE_SOURCE_DIR}/configs/demo-4wall.json)
 set_tests_properties(e2e.console_browser PROPERTIES LABELS "e2e" TIMEOUT 300 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
+# A master that restarts, followed by one --persist slave (issue 9).
+add_test(NAME e2e.master_restart
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/master_restart.sh $<TARGET_FILE:glcave_netdriver>
+                 $<TARGET_FILE:glcave-slave> $<TARGET_FILE:glcave> $<TARGET_FILE:cave_lines>)
+set_tests_properties(e2e.master_restart PROPERTIES
+                     LABELS "e2e" TIMEOUT 300 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
