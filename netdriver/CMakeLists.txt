@@ -10,7 +10,8 @@ endif()
 set(GLCAVE_GEN_DIR ${CMAKE_BINARY_DIR}/gen/gl CACHE INTERNAL "")
 file(MAKE_DIRECTORY ${GLCAVE_GEN_DIR})
 set(_gen ${GLCAVE_GEN_DIR}/gl_model.h ${GLCAVE_GEN_DIR}/gl_model.cpp
-         ${GLCAVE_GEN_DIR}/shim_wrappers.cpp ${GLCAVE_GEN_DIR}/replay_decode.cpp)
+         ${GLCAVE_GEN_DIR}/shim_wrappers.cpp ${GLCAVE_GEN_DIR}/shim_hooks.h
+         ${GLCAVE_GEN_DIR}/replay_decode.cpp)
 add_custom_command(
   OUTPUT ${_gen} ${CMAKE_SOURCE_DIR}/docs/gl-coverage.md
   COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/gen/glgen.py
@@ -36,7 +37,7 @@ target_link_libraries(glcave_glcs_test PRIVATE glcave_glcs GTest::gtest GTest::g
 gtest_discover_tests(glcave_glcs_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit")
 
 add_library(glcave_netdriver SHARED ${GLCAVE_GEN_DIR}/shim_wrappers.cpp recorder.cpp interpose.cpp
-                                    glx_shim.cpp egl_shim.cpp)
+                                    glx_shim.cpp egl_shim.cpp client_arrays.cpp buffer_maps.cpp)
 add_dependencies(glcave_netdriver glcave_glgen)
 set_target_properties(glcave_netdriver PROPERTIES CXX_VISIBILITY_PRESET hidden
                                                   VISIBILITY_INLINES_HIDDEN ON)

@@ -12,6 +12,7 @@
 
 namespace glcave::nd {
 extern void* const kWrappers[gl::kCommandCount + 1];
+extern void* const kExtWrappers[gl::kExtCount + 1];
 
 namespace {
 
@@ -108,8 +109,9 @@ void* wrapperFor(const char* name) {
   if (name && name[0] == 'e' && name[1] == 'g' && name[2] == 'l') return eglWrapperFor(name);
   if (!name || name[0] != 'g' || name[1] != 'l') return nullptr;
   if (void* w = glxWrapperFor(name)) return w;
-  uint16_t id = gl::commandId(name);
-  return id ? kWrappers[id] : nullptr;
+  if (uint16_t id = gl::commandId(name)) return kWrappers[id];
+  uint16_t ext = gl::extCommandIndex(name);
+  return ext ? kExtWrappers[ext] : nullptr;
 }
 
 }  // namespace glcave::nd

@@ -34,6 +34,8 @@ thread_local int t_depth = 0;
 std::atomic<void*> g_real[gl::kCommandCount + 1];
 std::atomic<uint32_t> g_unsupported[gl::kCommandCount + 1];
 std::atomic<bool> g_missing_logged[gl::kCommandCount + 1];
+std::atomic<void*> g_real_ext[gl::kExtCount + 1];
+std::atomic<bool> g_missing_ext_logged[gl::kExtCount + 1];
 
 const char* envOr(const char* name, const char* fallback) {
   const char* v = std::getenv(name);
@@ -474,6 +476,30 @@ void* realProc(uint16_t id) {
   return p;
 }
 
+void* realExtProc(uint16_t index) {
+  void* p = g_real_ext[index].load(std::memory_order_acquire);
+  if (p) return p;
+  const char* name = gl::kExtCommands[index].name;
+  void* h = libGL();
+  if (h) p = realDlsym(h, name);
+  if (!p) {
+    if (GetProc gp = realGetProc()) p = gp(reinterpret_cast<const unsigned char*>(name));
+  }
+  if (p == wrapperFor(name)) p = nullptr;
+  if (p) g_real_ext[index].store(p, std::memory_order_release);
+  return p;
+}
+
+void missingExtProc(uint16_t index) {
+  if (!g_missing_ext_logged[index].exchange(true))
+    std::fprintf(stderr, "glcave: %s: the real GL has no such function; call ignored\n",
+                 gl::kExtCommands[index].name);
+}
+
+bool recordingActive() {
+  return Recorder::get().recording();
+}
+
 void* realGlxProc(const char* name) {
   void* p = nullptr;
   if (void* h = libGL()) p = realDlsym(h, name);
@@ -600,12 +626,8 @@ void Encoder::strings(int count, const char* const* s, const int* lengths) {
 
 bool Encoder::attrib(const void* p, uint32_t binding) {
   if (realInteger(binding) == 0 && p != nullptr) {
-    static std::atomic<bool> logged{false};
-    if (!logged.exchange(true))
-      std::fprintf(stderr,
-                   "glcave: %s with a client-memory array is not streamed yet (client arrays "
-                   "are a later slice)\n",
-                   gl::kCommands[id_].name);
+    // Client memory: nothing to send now; each draw sends what it reads (prepareDraw).
+    noteClientArrays();
     return false;
   }
   offset(buf_, p);
@@ -650,6 +672,7 @@ void noteDrawableSize(uint32_t width, uint32_t height) {
   Recorder::get().setDrawableSize(width, height);
 }
 bool endFrame() {
+  if (Recorder::get().recording()) syncPersistentMaps();
   return Recorder::get().endFrame();
 }
 const std::string& dumpMasterDir() {

@@ -20,6 +20,9 @@ void* realProc(uint16_t id);
 void missingProc(uint16_t id);
 // A call the shim cannot stream: logged once by name, counted for the summary.
 void unsupportedCall(uint16_t id);
+// The real function of extension command `index` (gl::kExtCommands), cached.
+void* realExtProc(uint16_t index);
+void missingExtProc(uint16_t index);
 // The real dlsym (never the shim's own).
 void* realDlsym(void* handle, const char* name);
 // The shim's wrapper of GL/GLX command `name`, or nullptr.
@@ -66,7 +69,7 @@ class Encoder {
   void string(const char* s);
   void strings(int count, const char* const* s, const int* lengths);
   // A vertex attribute pointer: an offset when a buffer is bound at `binding`; false (the
-  // call is not streamed) for client memory, which this slice does not capture.
+  // call is not streamed) for client memory, which the draws capture (prepareDraw).
   bool attrib(const void* p, uint32_t binding);
   // Element indices: an offset into the bound element buffer, else count * type bytes.
   void indices(const void* p, int count, uint32_t type);
@@ -83,6 +86,26 @@ class Encoder {
 
 // The encoder for GL command `id`, or nullptr when nothing is recorded.
 Encoder* beginCommand(uint16_t id);
+
+// True when calls are being recorded (GLCAVE_RECORD or GLCAVE_STREAM).
+bool recordingActive();
+
+// A draw call's parameters, for what the draw reads outside GL's own objects
+// (client_arrays.cpp). `indexed`: a glDrawElements* (indices, type, count), else arrays
+// (first, count). end < start: no range was given.
+struct DrawCall {
+  int64_t mode = 0, first = 0, count = 0, type = 0, instances = 1, basevertex = 0, start = 0,
+          end = -1;
+  const void* indices = nullptr;
+  bool indexed = false;
+};
+// Called by every generated draw wrapper before the draw is recorded: syncs persistent buffer
+// mappings and records the client-memory vertex arrays the draw reads (ClientArray records).
+void prepareDraw(const DrawCall& d);
+// A vertex array pointer into client memory was set: draws from now on look for client arrays.
+void noteClientArrays();
+// buffer_maps.cpp: records what changed in persistent write mappings since the last look.
+void syncPersistentMaps();
 
 // GLX/EGL side (glx_shim.cpp, egl_shim.cpp): context lifecycle and frame ends. `flags` go
 // into the ContextCreate record's header (kCtxFlag*: desktop GL or GLES and its version).

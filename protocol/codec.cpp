@@ -35,6 +35,9 @@ int clampLevel(int level, int lo, int hi, int dflt) {
 }
 
 // ---- per-thread contexts, created on first use and reused for every batch ----
+// The destructors leave the contexts empty: the main thread's thread_locals are destroyed
+// before atexit handlers run, and the shim's atexit handler still compresses its last frame,
+// so a use after destruction must create a new context, not touch a freed one.
 
 struct ZstdContexts {
   ZSTD_CCtx* cctx = nullptr;
@@ -42,6 +45,8 @@ struct ZstdContexts {
   ~ZstdContexts() {
     ZSTD_freeCCtx(cctx);
     ZSTD_freeDCtx(dctx);
+    cctx = nullptr;
+    dctx = nullptr;
   }
 };
 thread_local ZstdContexts t_zstd;
@@ -55,12 +60,14 @@ struct ZlibContexts {
   ~ZlibContexts() {
     if (def_ready) deflateEnd(&def);
     if (inf_ready) inflateEnd(&inf);
+    def_ready = inf_ready = false;
   }
 };
 thread_local ZlibContexts t_zlib;
 
 struct Lz4State {
   std::unique_ptr<char[]> state;
+  ~Lz4State() { state.reset(); }
 };
 thread_local Lz4State t_lz4;
 

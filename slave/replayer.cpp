@@ -83,12 +83,15 @@ bool Replayer::special(uint16_t id, ByteReader& r) {
       if (!r.ok() || r.remaining()) return bad(r, "make current: body is not 4 bytes");
       if (hooks_.make_current && !hooks_.make_current(ctx))
         return bad(r, "make current: context " + std::to_string(ctx) + " cannot be made current");
+      if (ctx) current_ctx_ = ctx;
       return true;
     }
     case nd::kRecContextDestroy: {
       uint32_t ctx = r.u32();
       if (!r.ok() || r.remaining()) return bad(r, "context destroy: body is not 4 bytes");
       if (hooks_.destroy_context) hooks_.destroy_context(ctx);
+      for (auto it = array_buffers_.begin(); it != array_buffers_.end();)
+        it = (it->first >> 32) == ctx ? array_buffers_.erase(it) : std::next(it);
       return true;
     }
     case nd::kRecDrawableSize: {
@@ -100,9 +103,163 @@ bool Replayer::special(uint16_t id, ByteReader& r) {
       if (hooks_.drawable_size) hooks_.drawable_size(w, h);
       return true;
     }
+    case nd::kRecClientArray:
+      return clientArray(r);
+    case nd::kRecBufferWrite:
+      return bufferWrite(r);
     default:
       return unknown(id);
   }
+}
+
+namespace {
+constexpr uint32_t kArrayBuffer = 0x8892, kStreamDraw = 0x88E0, kTexture0 = 0x84C0,
+                   kClientActiveTexture = 0x84E1, kBufferImmutableStorage = 0x821F,
+                   kBufferStorageFlags = 0x8220, kDynamicStorageBit = 0x0100, kMapWriteBit = 0x0002,
+                   kMapInvalidateRangeBit = 0x0004;
+using GetIv = void (*)(unsigned, int*);
+using GenBuffers = void (*)(int, unsigned*);
+using BindBuffer = void (*)(unsigned, unsigned);
+using BufferData = void (*)(unsigned, long, const void*, unsigned);
+using BufferSubData = void (*)(unsigned, long, long, const void*);
+using GetBp = void (*)(unsigned, unsigned, int*);
+using MapRange = void* (*)(unsigned, long, long, unsigned);
+using Unmap = unsigned char (*)(unsigned);
+using AttribPtr = void (*)(unsigned, int, unsigned, unsigned char, int, const void*);
+using AttribIPtr = void (*)(unsigned, int, unsigned, int, const void*);
+using SizedPtr = void (*)(int, unsigned, int, const void*);  // glVertexPointer, ...
+using UnsizedPtr = void (*)(unsigned, int, const void*);     // glNormalPointer, glFogCoordPointer
+using ActiveTex = void (*)(unsigned);
+}  // namespace
+
+uint32_t Replayer::arrayBuffer(uint32_t array) {
+  uint64_t key = (uint64_t{current_ctx_} << 32) | array;
+  auto it = array_buffers_.find(key);
+  if (it != array_buffers_.end()) return it->second;
+  auto gen = reinterpret_cast<GenBuffers>(proc(gl::k_glGenBuffers));
+  unsigned b = 0;
+  if (gen) gen(1, &b);
+  if (b) array_buffers_[key] = b;
+  return b;
+}
+
+// ClientArray (docs/gl-stream.md): the bytes go into a buffer of the replayer's own at the
+// master's offset, and the array points there; GL_ARRAY_BUFFER is restored.
+bool Replayer::clientArray(ByteReader& r) {
+  uint32_t array = r.u32();
+  int size = static_cast<int>(r.u32());
+  uint32_t type = r.u32();
+  uint8_t normalized = r.u8(), integer = r.u8();
+  r.u16();
+  int stride = static_cast<int>(r.u32());
+  uint64_t offset = r.u64();
+  Ptr data = readPtr(r, "data");
+  if (!r.ok()) return bad(r, "client array: body");
+  if (!data.bytes) return bad(r, "client array: no data bytes");
+  if (r.remaining() != 0) return bad(r, "client array: bytes left over");
+  if (offset > (uint64_t{1} << 40) || stride < 0 || size < 0)
+    return bad(r, "client array: offset, stride or size out of range");
+  bool fixed = array >= nd::kArrayFixed;
+  uint32_t kind = fixed ? (array >> 8) & 0xFF : 0, unit = array & 0xFF;
+  if (fixed ? (kind > nd::kFixedFogCoord || array >= (nd::kArrayFixed << 1)) : array >= 64)
+    return bad(r, "client array: unknown array " + std::to_string(array));
+  auto geti = reinterpret_cast<GetIv>(proc(gl::k_glGetIntegerv));
+  auto bind = reinterpret_cast<BindBuffer>(proc(gl::k_glBindBuffer));
+  auto bdata = reinterpret_cast<BufferData>(proc(gl::k_glBufferData));
+  auto bsub = reinterpret_cast<BufferSubData>(proc(gl::k_glBufferSubData));
+  if (!geti || !bind || !bdata || !bsub) return missing(gl::k_glBufferData);
+  uint32_t buffer = arrayBuffer(array);
+  int saved = 0;
+  geti(gl::kArrayBufferBinding, &saved);
+  bind(kArrayBuffer, buffer);
+  bdata(kArrayBuffer, static_cast<long>(offset + data.size), nullptr, kStreamDraw);
+  bsub(kArrayBuffer, static_cast<long>(offset), static_cast<long>(data.size), data.data);
+  if (!fixed) {
+    if (integer) {
+      if (auto f = reinterpret_cast<AttribIPtr>(proc(gl::k_glVertexAttribIPointer)))
+        f(array, size, type, stride, nullptr);
+    } else if (auto f = reinterpret_cast<AttribPtr>(proc(gl::k_glVertexAttribPointer))) {
+      f(array, size, type, normalized, stride, nullptr);
+    }
+  } else {
+    switch (kind) {
+      case nd::kFixedVertex:
+        if (auto f = reinterpret_cast<SizedPtr>(proc(gl::k_glVertexPointer)))
+          f(size, type, stride, nullptr);
+        break;
+      case nd::kFixedNormal:
+        if (auto f = reinterpret_cast<UnsizedPtr>(proc(gl::k_glNormalPointer)))
+          f(type, stride, nullptr);
+        break;
+      case nd::kFixedColor:
+        if (auto f = reinterpret_cast<SizedPtr>(proc(gl::k_glColorPointer)))
+          f(size, type, stride, nullptr);
+        break;
+      case nd::kFixedTexCoord: {
+        auto active = reinterpret_cast<ActiveTex>(proc(gl::k_glClientActiveTexture));
+        int was = static_cast<int>(kTexture0);
+        geti(kClientActiveTexture, &was);
+        if (active) active(kTexture0 + unit);
+        if (auto f = reinterpret_cast<SizedPtr>(proc(gl::k_glTexCoordPointer)))
+          f(size, type, stride, nullptr);
+        if (active) active(static_cast<unsigned>(was));
+        break;
+      }
+      case nd::kFixedSecondaryColor:
+        if (auto f = reinterpret_cast<SizedPtr>(proc(gl::k_glSecondaryColorPointer)))
+          f(size, type, stride, nullptr);
+        break;
+      case nd::kFixedFogCoord:
+        if (auto f = reinterpret_cast<UnsizedPtr>(proc(gl::k_glFogCoordPointer)))
+          f(type, stride, nullptr);
+        break;
+      default:
+        break;
+    }
+  }
+  bind(kArrayBuffer, static_cast<unsigned>(saved));
+  return true;
+}
+
+// BufferWrite: bytes a program wrote into a mapping, written into the slave's buffer with
+// glBufferSubData, or through a write mapping when its storage is immutable and not dynamic.
+bool Replayer::bufferWrite(ByteReader& r) {
+  uint32_t master = r.u32();
+  uint64_t offset = r.u64();
+  Ptr data = readPtr(r, "data");
+  if (!r.ok()) return bad(r, "buffer write: body");
+  if (!data.bytes) return bad(r, "buffer write: no data bytes");
+  if (r.remaining() != 0) return bad(r, "buffer write: bytes left over");
+  if (offset > (uint64_t{1} << 40)) return bad(r, "buffer write: offset out of range");
+  auto geti = reinterpret_cast<GetIv>(proc(gl::k_glGetIntegerv));
+  auto bind = reinterpret_cast<BindBuffer>(proc(gl::k_glBindBuffer));
+  auto bsub = reinterpret_cast<BufferSubData>(proc(gl::k_glBufferSubData));
+  if (!geti || !bind || !bsub) return missing(gl::k_glBufferSubData);
+  uint32_t buffer = names_.map(NameKind::k_buffer, master);
+  int saved = 0;
+  geti(gl::kArrayBufferBinding, &saved);
+  bind(kArrayBuffer, buffer);
+  bool via_map = false;
+  if (auto bp = reinterpret_cast<GetBp>(proc(gl::k_glGetBufferParameteriv))) {
+    int immutable = 0, flags = 0;
+    bp(kArrayBuffer, kBufferImmutableStorage, &immutable);
+    if (immutable) bp(kArrayBuffer, kBufferStorageFlags, &flags);
+    via_map = immutable && !(flags & kDynamicStorageBit);
+  }
+  auto map = reinterpret_cast<MapRange>(proc(gl::k_glMapBufferRange));
+  auto unmap = reinterpret_cast<Unmap>(proc(gl::k_glUnmapBuffer));
+  void* p = via_map && map && unmap
+                ? map(kArrayBuffer, static_cast<long>(offset), static_cast<long>(data.size),
+                      kMapWriteBit | kMapInvalidateRangeBit)
+                : nullptr;
+  if (p) {
+    std::memcpy(p, data.data, data.size);
+    unmap(kArrayBuffer);
+  } else {
+    bsub(kArrayBuffer, static_cast<long>(offset), static_cast<long>(data.size), data.data);
+  }
+  bind(kArrayBuffer, static_cast<unsigned>(saved));
+  return true;
 }
 
 void* Replayer::proc(uint16_t id) {
@@ -226,7 +383,7 @@ bool Replayer::unknown(uint16_t id) {
   }
   error_ = where(record_offset_) + ": unknown command id " + std::to_string(id) +
            " (this build knows 1.." + std::to_string(gl::kCommandCount) +
-           " and the special records 0xFF01..0xFF04)";
+           " and the special records 0xFF01..0xFF06)";
   return false;
 }
 

@@ -127,6 +127,10 @@ class Replayer {
 
  private:
   bool special(uint16_t id, ByteReader& r);
+  bool clientArray(ByteReader& r);
+  bool bufferWrite(ByteReader& r);
+  // The replayer's own buffer holding client array `array` of the current context.
+  uint32_t arrayBuffer(uint32_t array);
   void* scratch(size_t bytes);
   std::string where(size_t offset) const;
 
@@ -145,6 +149,8 @@ class Replayer {
   uint16_t id_ = 0;
   size_t record_offset_ = 0;  // of the record header in the frame
   std::string error_;
+  uint32_t current_ctx_ = 1;  // the master's context id (MakeCurrent), 1 before any
+  std::unordered_map<uint64_t, uint32_t> array_buffers_;  // (ctx << 32 | array) -> buffer
 };
 
 }  // namespace glcave::replay

@@ -41,8 +41,38 @@ extern "C" void fakeShaderSource(unsigned shader, int count, const char* const* 
   g_calls->log.push_back("glShaderSource " + std::to_string(shader) + " " + all);
 }
 
+extern "C" void fakeGetIntegerv(unsigned pname, int* v) {
+  *v = pname == 0x8894 ? 7 : 0;  // GL_ARRAY_BUFFER_BINDING: the program's buffer 7
+}
+extern "C" void fakeGenBuffers(int n, unsigned* out) {
+  for (int i = 0; i < n; ++i) out[i] = 500 + static_cast<unsigned>(i);
+}
+extern "C" void fakeBindBuffer(unsigned target, unsigned b) {
+  g_calls->log.push_back("glBindBuffer " + std::to_string(target) + " " + std::to_string(b));
+}
+extern "C" void fakeBufferData(unsigned, long size, const void*, unsigned) {
+  g_calls->log.push_back("glBufferData " + std::to_string(size));
+}
+extern "C" void fakeBufferSubData(unsigned, long off, long size, const void* data) {
+  g_calls->log.push_back("glBufferSubData " + std::to_string(off) + " " + std::to_string(size) +
+                         " " + std::to_string(static_cast<const unsigned char*>(data)[0]));
+}
+extern "C" void fakeVertexAttribPointer(unsigned i, int size, unsigned type, unsigned char norm,
+                                        int stride, const void* p) {
+  g_calls->log.push_back("glVertexAttribPointer " + std::to_string(i) + " " + std::to_string(size) +
+                         " " + std::to_string(type) + " " + std::to_string(norm) + " " +
+                         std::to_string(stride) + " " +
+                         std::to_string(reinterpret_cast<uintptr_t>(p)));
+}
+
 void* fakeResolve(const char* name) {
   std::string n = name;
+  if (n == "glGetIntegerv") return reinterpret_cast<void*>(&fakeGetIntegerv);
+  if (n == "glGenBuffers") return reinterpret_cast<void*>(&fakeGenBuffers);
+  if (n == "glBindBuffer") return reinterpret_cast<void*>(&fakeBindBuffer);
+  if (n == "glBufferData") return reinterpret_cast<void*>(&fakeBufferData);
+  if (n == "glBufferSubData") return reinterpret_cast<void*>(&fakeBufferSubData);
+  if (n == "glVertexAttribPointer") return reinterpret_cast<void*>(&fakeVertexAttribPointer);
   if (n == "glClear") return reinterpret_cast<void*>(&fakeClear);
   if (n == "glGenTextures") return reinterpret_cast<void*>(&fakeGenTextures);
   if (n == "glBindTexture") return reinterpret_cast<void*>(&fakeBindTexture);
@@ -248,6 +278,83 @@ TEST_F(ReplayerTest, SpecialRecordsAndMissingFunctions) {
   bad.end();
   EXPECT_FALSE(r.replayFrame(2, bad.bytes, &err));
   EXPECT_NE(err.find("drawable size"), std::string::npos) << err;
+}
+
+}  // namespace
+}  // namespace glcave::replay
+
+namespace glcave::replay {
+namespace {
+
+// A ClientArray record: the bytes go into the replayer's own buffer at the master's offset,
+// the attribute points at it, GL_ARRAY_BUFFER is put back; a BufferWrite goes to the mapped
+// name of the master's buffer.
+TEST_F(ReplayerTest, ClientArrayAndBufferWrite) {
+  Stream s;
+  s.begin(nd::kRecClientArray);
+  s.w().u32(1);       // attribute 1
+  s.w().u32(3);       // size
+  s.w().u32(0x1406);  // GL_FLOAT
+  s.w().u8(0);
+  s.w().u8(0);
+  s.w().u16(0);
+  s.w().u32(20);   // stride
+  s.w().u64(200);  // vertex 10
+  s.w().u32(32);
+  for (int i = 0; i < 32; ++i) s.w().u8(static_cast<uint8_t>(40 + i));
+  s.end();
+  s.begin(nd::kRecBufferWrite);
+  s.w().u32(3);  // master buffer 3 (no mapping: itself)
+  s.w().u64(16);
+  s.w().u32(4);
+  s.w().u32(0x01020309);
+  s.end();
+  ASSERT_TRUE(replayer.replayFrame(1, s.bytes, &err)) << err;
+  std::vector<std::string> want = {
+      "glBindBuffer 34962 500",    "glBufferData 232",
+      "glBufferSubData 200 32 40", "glVertexAttribPointer 1 3 5126 0 20 0",
+      "glBindBuffer 34962 7",      "glBindBuffer 34962 3",
+      "glBufferSubData 16 4 9",    "glBindBuffer 34962 7"};
+  EXPECT_EQ(calls.log, want);
+}
+
+// Bad ClientArray / BufferWrite bodies: one clear error each, nothing called.
+TEST_F(ReplayerTest, BadClientArrayAndBufferWrite) {
+  auto one = [&](uint16_t id, const std::vector<uint8_t>& body) {
+    Stream s;
+    s.begin(id);
+    for (uint8_t b : body) s.w().u8(b);
+    s.end();
+    calls.log.clear();
+    err.clear();
+    EXPECT_FALSE(replayer.replayFrame(9, s.bytes, &err));
+    EXPECT_TRUE(calls.log.empty());
+    return err;
+  };
+  // Truncated: 6 bytes of a 32-byte header.
+  EXPECT_NE(one(nd::kRecClientArray, {1, 0, 0, 0, 3, 0}).find("client array: body: truncated"),
+            std::string::npos)
+      << err;
+  // An offset tag where bytes must be.
+  std::vector<uint8_t> b(28, 0);
+  b[0] = 1;
+  b.insert(b.end(), {0xFE, 0xFF, 0xFF, 0xFF, 0, 0, 0, 0, 0, 0, 0, 0});
+  EXPECT_NE(one(nd::kRecClientArray, b).find("client array: no data bytes"), std::string::npos)
+      << err;
+  // An unknown array (fixed-function kind 9).
+  std::vector<uint8_t> c(28, 0);
+  c[1] = 9;
+  c[2] = 1;
+  c.insert(c.end(), {1, 0, 0, 0, 0xAA});
+  EXPECT_NE(one(nd::kRecClientArray, c).find("unknown array"), std::string::npos) << err;
+  // BufferWrite: a byte count past the record.
+  std::vector<uint8_t> d = {3, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 100, 0, 0, 0, 1, 2};
+  EXPECT_NE(one(nd::kRecBufferWrite, d).find("buffer write: body: truncated"), std::string::npos)
+      << err;
+  // BufferWrite: bytes left over.
+  std::vector<uint8_t> e = {3, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 1, 2};
+  EXPECT_NE(one(nd::kRecBufferWrite, e).find("bytes left over"), std::string::npos) << err;
+  EXPECT_NE(err.find("frame 9, record 0"), std::string::npos) << err;
 }
 
 }  // namespace

@@ -38,6 +38,13 @@ TYPES = {
     'GLsync': ('struct __GLsync*', 0, None),
     'GLDEBUGPROC': ('void (*)(GLenum, GLenum, GLuint, GLenum, GLsizei, const GLchar*, const void*)', 0, None),
 }
+# Extension spellings of core types (same size and meaning on LP64 Linux), for checking that
+# an extension command aliasing a core one has the core one's signature.
+CANON = {'GLsizeiptrARB': 'GLsizeiptr', 'GLintptrARB': 'GLintptr', 'GLcharARB': 'GLchar',
+         'GLhandleARB': 'GLuint', 'GLhalfNV': 'GLhalf', 'GLint64EXT': 'GLint64',
+         'GLuint64EXT': 'GLuint64', 'GLclampf': 'GLfloat', 'GLclampd': 'GLdouble',
+         'GLclampx': 'GLfixed'}
+DRAW_KEYS = ('mode', 'first', 'count', 'type', 'indices', 'instances', 'basevertex', 'start', 'end')
 KINDS = ['texture', 'buffer', 'program', 'shader', 'list', 'framebuffer', 'renderbuffer',
          'sampler', 'vertexarray', 'transformfeedback', 'pipeline', 'query']
 PTR_RULES = {'vec': 0, 'count': -1, 'bytes': -1, 'unpack': -1, 'pixels': 5, 'string': 0,
@@ -76,12 +83,23 @@ class Command:
         self.rules = {}   # param -> (rule, args)
         self.names = {}   # scalar param -> kind
         self.life = None  # (op, kind, args)
+        alias = el.find('alias')
+        self.alias = alias.get('name') if alias is not None else None
+        self.hook = False  # semantics 'hook': a hand-written function records it
+        self.draw = None   # semantics 'draw': {key: param} for prepareDraw
 
     def param(self, n):
         for p in self.params:
             if p.name == n:
                 return p
         return None
+
+
+def signature(c):
+    def one(base, ctext):
+        return (CANON.get(base, base), ctext.count('*'))
+    return [one(c.ret.replace('const', '').replace('*', '').strip(), c.ret)] + \
+        [one(p.base, p.ctext) for p in c.params]
 
 
 def load(registry):
@@ -106,6 +124,27 @@ def load(registry):
     return allc, wanted
 
 
+def extensions(allc, cmds, explicit):
+    """Extension commands that stand for a command of the model: gl.xml's alias attribute
+    (followed through chains) plus semantics.txt's explicit 'alias' lines. Returns
+    ({ext name: core name}, {ext name: why it is left out})."""
+    out, left = {}, {}
+    for n, c in allc.items():
+        if n in cmds:
+            continue
+        target, seen = explicit.get(n, c.alias), set()
+        while target and target not in cmds and target not in seen and target in allc:
+            seen.add(target)
+            target = allc[target].alias
+        if not target or target not in cmds:
+            continue
+        if signature(c) != signature(cmds[target]):
+            left[n] = 'signature differs from %s' % target
+            continue
+        out[n] = target
+    return out, left
+
+
 def parse_semantics(path, allc, cmds):
     errors = []
     lines = open(path).read().split('\n')
@@ -116,7 +155,7 @@ def parse_semantics(path, allc, cmds):
             errors.append('%s: "%s" names no command of gl.xml' % (where, pattern))
         return [n for n in names if n in cmds]
 
-    local, unsup = set(), set()
+    local, unsup, explicit = set(), set(), {}
     for no, raw in enumerate(lines, 1):
         line = raw.split('#', 1)[0].split()
         if not line:
@@ -181,17 +220,48 @@ def parse_semantics(path, allc, cmds):
                     hit = True
                 if not hit:
                     raise Fail('%s: no command matching "%s" has a pointer parameter "%s"' % (where, a[0], a[1]))
+            elif d == 'alias':
+                if len(a) != 2:
+                    raise Fail('%s: alias EXTENSION_COMMAND CORE_COMMAND' % where)
+                if a[0] not in allc or a[0] in cmds:
+                    raise Fail('%s: "%s" is not an extension command of gl.xml' % (where, a[0]))
+                if a[1] not in cmds:
+                    raise Fail('%s: "%s" is not a command of the model' % (where, a[1]))
+                explicit[a[0]] = a[1]
+            elif d == 'hook':
+                if not a:
+                    raise Fail('%s: hook needs commands' % where)
+                for pat in a:
+                    for n in match(pat, where):
+                        cmds[n].hook = True
+            elif d == 'draw':
+                if len(a) < 2:
+                    raise Fail('%s: draw COMMAND KEY=PARAM...' % where)
+                targets = match(a[0], where)
+                keys = {}
+                for kv in a[1:]:
+                    k, _, v = kv.partition('=')
+                    if k not in DRAW_KEYS or not v:
+                        raise Fail('%s: draw: "%s" is not KEY=PARAM, KEY one of %s' % (where, kv, ' '.join(DRAW_KEYS)))
+                    keys[k] = v
+                for n in targets:
+                    for k, v in keys.items():
+                        if not cmds[n].param(v):
+                            raise Fail('%s: %s has no parameter "%s"' % (where, n, v))
+                    cmds[n].draw = keys
             else:
                 raise Fail('%s: unknown directive "%s"' % (where, d))
         except Fail as e:
             errors.append(str(e))
-    return local, unsup, errors
+    return local, unsup, explicit, errors
 
 
 def classify(cmds, local, unsup):
     for c in cmds.values():
         life = c.life[0] if c.life else None
-        if c.name in unsup:
+        if c.hook:
+            c.klass, c.reason = 'streamed', 'hand-written hook (netdriver/buffer_maps.cpp)'
+        elif c.name in unsup:
             c.klass, c.reason = 'unsupported', 'semantics: never streamed'
         elif c.name in local:
             c.klass, c.reason = 'local', 'query or master-only'
@@ -242,7 +312,7 @@ def typedefs():
 HDR = '// Generated by netdriver/gen/glgen.py from gl.xml and semantics.txt. Do not edit.\n'
 
 
-def emit_model(out, ids, cmds, h):
+def emit_model(out, ids, cmds, h, exts):
     lines = [HDR, '#pragma once', '#include <cstdint>', '#include <cstddef>', '',
              '// GL types as gl.xml defines them on LP64 Linux (no GL header is included).',
              'extern "C" {', typedefs()]
@@ -258,7 +328,15 @@ def emit_model(out, ids, cmds, h):
               'inline constexpr uint32_t kModelHash = 0x%08Xu;' % h,
               'extern const CommandInfo kCommands[kCommandCount + 1];  // [0] is unused',
               '// The id of a command name, 0 when unknown.',
-              'uint16_t commandId(const char* name);']
+              'uint16_t commandId(const char* name);',
+              '// Extension commands that stand for a command of the model (gl.xml alias, or',
+              '// semantics.txt alias): 1..kExtCount, sorted by name. The shim records them as their',
+              '// command; they have no id of their own on the wire.',
+              'struct ExtCommand {', '  const char* name;', '  uint16_t command;', '};',
+              'inline constexpr uint16_t kExtCount = %d;' % len(exts),
+              'extern const ExtCommand kExtCommands[kExtCount + 1];  // [0] is unused',
+              '// The index of an extension command name in kExtCommands, 0 when unknown.',
+              'uint16_t extCommandIndex(const char* name);']
     for i, n in enumerate(ids, 1):
         lines.append('inline constexpr uint16_t k_%s = %d;' % (n, i))
     lines += ['', '}  // namespace glcave::gl', '']
@@ -274,6 +352,16 @@ def emit_model(out, ids, cmds, h):
             '  while (lo <= hi) {', '    uint16_t mid = static_cast<uint16_t>((lo + hi) / 2);',
             '    int c = std::strcmp(name, kCommands[mid].name);', '    if (c == 0) return mid;',
             '    if (c < 0) hi = static_cast<uint16_t>(mid - 1); else lo = static_cast<uint16_t>(mid + 1);',
+            '  }', '  return 0;', '}']
+    cpp += ['const ExtCommand kExtCommands[kExtCount + 1] = {', '    {"", 0},']
+    for e, t in exts:
+        cpp.append('    {"%s", k_%s},' % (e, t))
+    cpp += ['};', 'uint16_t extCommandIndex(const char* name) {',
+            '  int lo = 1, hi = kExtCount;',
+            '  while (lo <= hi) {', '    int mid = (lo + hi) / 2;',
+            '    int c = std::strcmp(name, kExtCommands[mid].name);',
+            '    if (c == 0) return static_cast<uint16_t>(mid);',
+            '    if (c < 0) hi = mid - 1; else lo = mid + 1;',
             '  }', '  return 0;', '}', '}  // namespace glcave::gl', '']
     open(out + '/gl_model.cpp', 'w').write('\n'.join(cpp))
 
@@ -284,85 +372,119 @@ def elem_size(p):
     return 'sizeof(%s)' % p.base
 
 
-def emit_shim(out, ids, cmds):
-    L = [HDR, '#include "gl_model.h"', '#include "netdriver/recorder.h"', '#include "netdriver/gl_sizes.h"', '',
+def wrapper_body(c, n, L, real, missing):
+    """The body of the wrapper of command c, exported as n (c's own name, or an extension
+    command standing for c): real is the expression of the real function, missing the call
+    that logs its absence."""
+    args = ', '.join(p.name for p in c.params)
+    sig = '%s %s(%s)' % (c.ret, n, ', '.join(p.decl() for p in c.params) or 'void')
+    isvoid = c.ret == 'void'
+    L.append('GLCAVE_EXPORT %s noexcept {' % sig)
+    L.append('  auto real_fn = reinterpret_cast<%s>(%s);' % (pfn(c), real))
+    L.append('  if (!real_fn) { %s; return%s; }' % (missing, '' if isvoid else ' {}'))
+    if c.klass == 'local':
+        L.append('  return real_fn(%s);' % args)
+        L.append('}')
+        return
+    L.append('  Guard guard;')
+    L.append('  if (!guard.outer()) return real_fn(%s);' % args)
+    if c.hook:
+        L.append('  return hook_%s(real_fn%s);' % (c.name, ''.join(', ' + p.name for p in c.params)))
+        L.append('}')
+        return
+    if c.klass == 'unsupported':
+        L.append('  unsupportedCall(glcave::gl::k_%s);' % c.name)
+        L.append('  return real_fn(%s);' % args)
+        L.append('}')
+        return
+    L.append('  %sreal_fn(%s);' % ('' if isvoid else 'auto result = ', args))
+    if c.draw:
+        L.append('  {')
+        L.append('    DrawCall d_;')
+        for k, v in sorted(c.draw.items()):
+            if k == 'indices':
+                L.append('    d_.indices = %s;' % v)
+            else:
+                L.append('    d_.%s = static_cast<int64_t>(%s);' % (k, v))
+        L.append('    d_.indexed = %s;' % ('true' if 'indices' in c.draw else 'false'))
+        L.append('    prepareDraw(d_);')
+        L.append('  }')
+    L.append('  if (Encoder* e = beginCommand(glcave::gl::k_%s)) {' % c.name)
+    L.append('    bool ok = true;')
+    life = c.life
+    consumed = set()
+    for p in c.params:
+        rule = c.rules.get(p.name)
+        if rule and rule[0] == 'strings':
+            consumed.add(rule[1][1])
+    for p in c.params:
+        if p.name in consumed:
+            continue
+        if not p.pointer:
+            _, size, w = TYPES[p.base]
+            if w == 'u8':
+                L.append('    e->u8(static_cast<uint8_t>(%s));' % p.name)
+            elif w == 'u16':
+                L.append('    e->u16(static_cast<uint16_t>(%s));' % p.name)
+            elif w == 'u32':
+                L.append('    e->u32(static_cast<uint32_t>(%s));' % p.name)
+            elif w == 'u64':
+                L.append('    e->u64(static_cast<uint64_t>(%s));' % p.name)
+            else:
+                L.append('    e->%s(%s);' % (w, p.name))
+            continue
+        if life and life[0] in ('gen', 'delete') and life[2][1] == p.name:
+            L.append('    e->data(%s, glcave::gl::nonNegative(%s) * sizeof(GLuint));' % (p.name, life[2][0]))
+            continue
+        rule, ra = c.rules[p.name]
+        es = elem_size(p)
+        if rule in ('vec', 'count'):
+            if es is None:
+                raise Fail('glgen: %s %s: rule %s needs a typed pointer' % (n, p.name, rule))
+            L.append('    e->data(%s, glcave::gl::nonNegative(%s) * %s);' % (p.name, ' '.join(ra), es))
+        elif rule == 'bytes':
+            L.append('    e->data(%s, glcave::gl::nonNegative(%s));' % (p.name, ' '.join(ra)))
+        elif rule == 'unpack':
+            L.append('    e->unpack(%s, glcave::gl::nonNegative(%s));' % (p.name, ' '.join(ra)))
+        elif rule == 'pixels':
+            L.append('    e->pixels(%s, %s, %s);' % (p.name, ', '.join(ra), 'false' if ra[4] == '1' else 'true'))
+        elif rule == 'string':
+            L.append('    e->string(%s);' % p.name)
+        elif rule == 'strings':
+            L.append('    e->strings(%s, %s, %s);' % (ra[0], p.name, ra[1]))
+        elif rule == 'attrib':
+            L.append('    ok = ok && e->attrib(%s, %s);' % (p.name, ra[0]))
+        elif rule == 'indices':
+            L.append('    e->indices(%s, %s, %s);' % (p.name, ra[0], ra[1]))
+    if life and life[0] in ('create', 'createrange'):
+        L.append('    e->u32(static_cast<uint32_t>(result));')
+    L.append('    e->end(ok);')
+    L.append('  }')
+    if not isvoid:
+        L.append('  return result;')
+    L.append('}')
+
+
+def emit_shim(out, ids, cmds, exts):
+    hooks = [n for n in ids if cmds[n].hook]
+    H = [HDR, '#pragma once', '#include "gl_model.h"', '', 'namespace glcave::nd {',
+         '// Hand-written recorders of the commands semantics.txt marks "hook" (called by the',
+         '// generated wrappers, and the wrappers of extension commands standing for them, with',
+         '// the real function and the arguments, outside any recursion).']
+    for n in hooks:
+        c = cmds[n]
+        H.append('%s hook_%s(%s real%s);' % (c.ret, n, pfn(c), ''.join(', ' + p.decl() for p in c.params)))
+    H += ['}  // namespace glcave::nd', '']
+    open(out + '/shim_hooks.h', 'w').write('\n'.join(H))
+    L = [HDR, '#include "gl_model.h"', '#include "shim_hooks.h"', '#include "netdriver/recorder.h"',
+         '#include "netdriver/gl_sizes.h"', '',
          'using namespace glcave::nd;', '', '#define GLCAVE_EXPORT extern "C" __attribute__((visibility("default")))', '']
     for n in ids:
-        c = cmds[n]
-        args = ', '.join(p.name for p in c.params)
-        sig = '%s %s(%s)' % (c.ret, n, ', '.join(p.decl() for p in c.params) or 'void')
-        isvoid = c.ret == 'void'
-        L.append('GLCAVE_EXPORT %s noexcept {' % sig)
-        L.append('  auto real_fn = reinterpret_cast<%s>(realProc(glcave::gl::k_%s));' % (pfn(c), n))
-        L.append('  if (!real_fn) { missingProc(glcave::gl::k_%s); return%s; }' % (n, '' if isvoid else ' {}'))
-        if c.klass == 'local':
-            L.append('  return real_fn(%s);' % args)
-            L.append('}')
-            continue
-        L.append('  Guard guard;')
-        L.append('  if (!guard.outer()) return real_fn(%s);' % args)
-        if c.klass == 'unsupported':
-            L.append('  unsupportedCall(glcave::gl::k_%s);' % n)
-            L.append('  return real_fn(%s);' % args)
-            L.append('}')
-            continue
-        L.append('  %sreal_fn(%s);' % ('' if isvoid else 'auto result = ', args))
-        L.append('  if (Encoder* e = beginCommand(glcave::gl::k_%s)) {' % n)
-        L.append('    bool ok = true;')
-        life = c.life
-        consumed = set()
-        for p in c.params:
-            if p.name in consumed:
-                continue
-            rule = c.rules.get(p.name)
-            if rule and rule[0] == 'strings':
-                consumed.add(rule[1][1])
-        for p in c.params:
-            if p.name in consumed:
-                continue
-            if not p.pointer:
-                _, size, w = TYPES[p.base]
-                if w == 'u8':
-                    L.append('    e->u8(static_cast<uint8_t>(%s));' % p.name)
-                elif w == 'u16':
-                    L.append('    e->u16(static_cast<uint16_t>(%s));' % p.name)
-                elif w == 'u32':
-                    L.append('    e->u32(static_cast<uint32_t>(%s));' % p.name)
-                elif w == 'u64':
-                    L.append('    e->u64(static_cast<uint64_t>(%s));' % p.name)
-                else:
-                    L.append('    e->%s(%s);' % (w, p.name))
-                continue
-            if life and life[0] in ('gen', 'delete') and life[2][1] == p.name:
-                L.append('    e->data(%s, glcave::gl::nonNegative(%s) * sizeof(GLuint));' % (p.name, life[2][0]))
-                continue
-            rule, ra = c.rules[p.name]
-            es = elem_size(p)
-            if rule in ('vec', 'count'):
-                if es is None:
-                    raise Fail('glgen: %s %s: rule %s needs a typed pointer' % (n, p.name, rule))
-                L.append('    e->data(%s, glcave::gl::nonNegative(%s) * %s);' % (p.name, ' '.join(ra), es))
-            elif rule == 'bytes':
-                L.append('    e->data(%s, glcave::gl::nonNegative(%s));' % (p.name, ' '.join(ra)))
-            elif rule == 'unpack':
-                L.append('    e->unpack(%s, glcave::gl::nonNegative(%s));' % (p.name, ' '.join(ra)))
-            elif rule == 'pixels':
-                L.append('    e->pixels(%s, %s, %s);' % (p.name, ', '.join(ra), 'false' if ra[4] == '1' else 'true'))
-            elif rule == 'string':
-                L.append('    e->string(%s);' % p.name)
-            elif rule == 'strings':
-                L.append('    e->strings(%s, %s, %s);' % (ra[0], p.name, ra[1]))
-            elif rule == 'attrib':
-                L.append('    ok = ok && e->attrib(%s, %s);' % (p.name, ra[0]))
-            elif rule == 'indices':
-                L.append('    e->indices(%s, %s, %s);' % (p.name, ra[0], ra[1]))
-        if life and life[0] in ('create', 'createrange'):
-            L.append('    e->u32(static_cast<uint32_t>(result));')
-        L.append('    e->end(ok);')
-        L.append('  }')
-        if not isvoid:
-            L.append('  return result;')
-        L.append('}')
+        wrapper_body(cmds[n], n, L, 'realProc(glcave::gl::k_%s)' % n, 'missingProc(glcave::gl::k_%s)' % n)
+        L.append('')
+    L.append('// Extension commands standing for commands of the model: recorded as those.')
+    for i, (e, t) in enumerate(exts, 1):
+        wrapper_body(cmds[t], e, L, 'realExtProc(%d)' % i, 'missingExtProc(%d)' % i)
         L.append('')
     L.append('namespace glcave::nd {')
     L.append('extern void* const kWrappers[glcave::gl::kCommandCount + 1];')
@@ -370,6 +492,12 @@ def emit_shim(out, ids, cmds):
     L.append('    nullptr,')
     for n in ids:
         L.append('    reinterpret_cast<void*>(&%s),' % n)
+    L += ['};']
+    L.append('extern void* const kExtWrappers[glcave::gl::kExtCount + 1];')
+    L.append('void* const kExtWrappers[glcave::gl::kExtCount + 1] = {')
+    L.append('    nullptr,')
+    for e, _ in exts:
+        L.append('    reinterpret_cast<void*>(&%s),' % e)
     L += ['};', '}  // namespace glcave::nd', '']
     open(out + '/shim_wrappers.cpp', 'w').write('\n'.join(L))
 
@@ -381,7 +509,7 @@ def emit_decoder(out, ids, cmds):
          '  switch (cmd_id_) {']
     for n in ids:
         c = cmds[n]
-        if c.klass != 'streamed':
+        if c.klass != 'streamed' or c.hook:
             continue
         L.append('    case glcave::gl::k_%s: {' % n)
         life = c.life
@@ -480,7 +608,7 @@ def emit_decoder(out, ids, cmds):
     open(out + '/replay_decode.cpp', 'w').write('\n'.join(L))
 
 
-def emit_coverage(path, ids, cmds):
+def emit_coverage(path, ids, cmds, exts, left):
     by = {'streamed': [], 'local': [], 'unsupported': []}
     for n in ids:
         by[cmds[n].klass].append(n)
@@ -504,6 +632,19 @@ def emit_coverage(path, ids, cmds):
                 L.append('| `%s` | %s | %s |' % (n, cmds[n].reason, v[0] if v else ''))
         else:
             L.append(', '.join('`%s`' % n for n in by[k]))
+    hooks = [n for n in ids if cmds[n].hook]
+    L += ['', '## hand-written hooks (%d, counted as streamed)' % len(hooks), '',
+          'Recorded by netdriver/buffer_maps.cpp, not by a generated encoder: the writes through a',
+          'mapping travel as BufferWrite records (docs/gl-stream.md).', '',
+          ', '.join('`%s`' % n for n in hooks)]
+    L += ['', '## extension commands (%d)' % len(exts), '',
+          'Extension commands that stand for a command above (gl.xml `alias`, or an `alias` line of',
+          'semantics.txt): the shim exports a wrapper that calls the real extension function and records',
+          'the call as its command, so it is streamed, local or unsupported as that one is.', '',
+          ', '.join('`%s`→`%s`' % (e, t) for e, t in exts)]
+    if left:
+        L += ['', '### aliases left out (%d)' % len(left), '',
+              ', '.join('`%s` (%s)' % (n, left[n]) for n in sorted(left))]
     L.append('')
     open(path, 'w').write('\n'.join(L))
     return {k: len(v) for k, v in by.items()}
@@ -518,20 +659,23 @@ def main():
     a = ap.parse_args()
     try:
         allc, cmds = load(a.registry)
-        local, unsup, errors = parse_semantics(a.semantics, allc, cmds)
+        local, unsup, explicit, errors = parse_semantics(a.semantics, allc, cmds)
         if errors:
             for e in errors:
                 print('glgen: ' + e, file=sys.stderr)
             return 1
         classify(cmds, local, unsup)
         ids = sorted(cmds)
-        emit_model(a.out, ids, cmds, model_hash(ids))
-        emit_shim(a.out, ids, cmds)
+        ext_map, left = extensions(allc, cmds, explicit)
+        exts = sorted(ext_map.items())
+        emit_model(a.out, ids, cmds, model_hash(ids), exts)
+        emit_shim(a.out, ids, cmds, exts)
         emit_decoder(a.out, ids, cmds)
         if a.coverage:
-            counts = emit_coverage(a.coverage, ids, cmds)
-            print('glgen: %d commands: %d streamed, %d local, %d unsupported' % (
-                len(ids), counts['streamed'], counts['local'], counts['unsupported']))
+            counts = emit_coverage(a.coverage, ids, cmds, exts, left)
+            print('glgen: %d commands: %d streamed, %d local, %d unsupported; %d extension commands '
+                  'recorded as one of them' % (len(ids), counts['streamed'], counts['local'],
+                                               counts['unsupported'], len(exts)))
     except Fail as e:
         print(str(e), file=sys.stderr)
         return 1

@@ -23,3 +23,15 @@ add_test(NAME e2e.cave_seams
                  $<TARGET_FILE:cave_lines> $<TARGET_FILE:seam_check>
                  ${CMAKE_SOURCE_DIR}/configs/demo-4wall.json $<TARGET_FILE:glcave-compare>)
 set_tests_properties(e2e.cave_seams PROPERTIES LABELS "e2e" TIMEOUT 300 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
+
+# Feature programs (gl_features MODE): each recorded under the shim, replayed headless and
+# compared with the master's frames pixel for pixel (tests/e2e/gl_features.sh).
+add_executable(gl_features gl_features.cpp)
+target_link_libraries(gl_features PRIVATE PkgConfig::APPS_GL)
+foreach(mode client-arrays restart map-range persistent ubo instancing pbo-unpack tex-array dsa
+             readpixels fixed-arrays shared-contexts)
+  add_test(NAME e2e.gl_features.${mode}
+           COMMAND ${CMAKE_SOURCE_DIR}/tests/e2e/gl_features.sh $<TARGET_FILE:glcave>
+                   $<TARGET_FILE:gl_features> ${mode})
+  set_tests_properties(e2e.gl_features.${mode} PROPERTIES LABELS "e2e" TIMEOUT 120 SKIP_RETURN_CODE 77)
+endforeach()

@@ -19,3 +19,14 @@ add_test(NAME e2e.es2gears_record_replay
                  $<TARGET_FILE:glcave-compare>)
 set_tests_properties(e2e.es2gears_record_replay PROPERTIES
                      LABELS "e2e" TIMEOUT 300 SKIP_RETURN_CODE 77)
+# glmark2's whole default benchmark (issue 3): per scene record -> replay, and one process
+# streaming every scene to a headless slave. Short scenes at 160x120 keep them near a minute.
+add_test(NAME e2e.glmark2_record_replay
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/glmark2_record_replay.sh $<TARGET_FILE:glcave> 20 0.25)
+set_tests_properties(e2e.glmark2_record_replay PROPERTIES
+                     LABELS "e2e" TIMEOUT 400 SKIP_RETURN_CODE 77)
+add_test(NAME e2e.glmark2_stream
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/glmark2_stream.sh $<TARGET_FILE:glcave_netdriver>
+                 $<TARGET_FILE:glcave-slave> $<TARGET_FILE:glcave> 0.15)
+set_tests_properties(e2e.glmark2_stream PROPERTIES
+                     LABELS "e2e" TIMEOUT 400 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)

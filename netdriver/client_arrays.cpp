@@ -1,0 +1,256 @@
+// Client-memory vertex arrays, captured at draw time (recorder.h prepareDraw). A program that
+// points a vertex array at its own memory (glVertexAttribPointer, glVertexPointer, ... with
+// no GL_ARRAY_BUFFER bound) hands GL only an address; what GL reads is decided by each draw.
+// So glVertexAttribPointer with client memory is not recorded, and before each draw the shim
+// asks the real GL which enabled arrays have no buffer, works out the vertex range the draw
+// reads (arrays: first .. first + count - 1; elements: the smallest and largest index, scanned
+// from client memory or the bound element buffer, restart indices skipped, plus the base
+// vertex; instanced arrays: the instances over the divisor) and sends a ClientArray record per
+// array: its format and the bytes of that range. The slave puts them in a buffer of its own
+// and points the array there (docs/gl-stream.md).
+#include <atomic>
+#include <cstdint>
+#include <cstring>
+#include <vector>
+
+#include "gl_model.h"
+#include "netdriver/gl_sizes.h"
+#include "netdriver/recorder.h"
+
+namespace glcave::nd {
+namespace {
+
+std::atomic<bool> g_client_arrays{false};
+
+// GL enums (no GL header here, as everywhere in the shim).
+constexpr uint32_t kMaxVertexAttribs = 0x8869;
+constexpr uint32_t kAttribEnabled = 0x8622, kAttribSize = 0x8623, kAttribStride = 0x8624,
+                   kAttribType = 0x8625, kAttribNormalized = 0x886A, kAttribBufferBinding = 0x889F,
+                   kAttribInteger = 0x88FD, kAttribDivisor = 0x88FE, kAttribPointer = 0x8645;
+constexpr uint32_t kPrimitiveRestart = 0x8F9D, kPrimitiveRestartIndex = 0x8F9E,
+                   kPrimitiveRestartFixedIndex = 0x8D69;
+constexpr uint32_t kElementArrayBuffer = 0x8893, kMapReadBit = 0x0001;
+constexpr uint32_t kBgra = 0x80E1;
+constexpr uint32_t kClientActiveTexture = 0x84E1, kTexture0 = 0x84C0, kMaxTextureCoords = 0x8871;
+
+using GetIv = void (*)(unsigned, int*);
+using IsEnabled = unsigned char (*)(unsigned);
+using GetVaIv = void (*)(unsigned, unsigned, int*);
+using GetVaPv = void (*)(unsigned, unsigned, void**);
+using GetPv = void (*)(unsigned, void**);
+using GetBufSub = void (*)(unsigned, long, long, void*);
+using MapRange = void* (*)(unsigned, long, long, unsigned);
+using Unmap = unsigned char (*)(unsigned);
+
+int geti(uint32_t pname) {
+  int v = 0;
+  if (auto f = reinterpret_cast<GetIv>(realProc(gl::k_glGetIntegerv))) f(pname, &v);
+  return v;
+}
+bool enabled(uint32_t cap) {
+  auto f = reinterpret_cast<IsEnabled>(realProc(gl::k_glIsEnabled));
+  return f && f(cap);
+}
+
+// Bytes of one element of `size` components of `type` (packed types are one 4-byte element).
+size_t elementBytes(int size, uint32_t type) {
+  switch (type) {
+    case 0x8D9F:  // INT_2_10_10_10_REV
+    case 0x8368:  // UNSIGNED_INT_2_10_10_10_REV
+    case 0x8C3B:  // UNSIGNED_INT_10F_11F_11F_REV
+      return 4;
+    default:
+      break;
+  }
+  int comps = size == static_cast<int>(kBgra) ? 4 : size;
+  return comps > 0 ? static_cast<size_t>(comps) * gl::typeBytes(type) : 0;
+}
+
+struct Range {
+  bool any = false;
+  int64_t lo = 0, hi = 0;  // inclusive vertex indices
+};
+
+template <class T>
+void scan(const T* idx, int64_t count, bool restart, uint32_t restart_index, Range& r) {
+  for (int64_t i = 0; i < count; ++i) {
+    uint32_t v = idx[i];
+    if (restart && v == restart_index) continue;
+    if (!r.any) {
+      r.any = true;
+      r.lo = r.hi = v;
+    } else {
+      if (v < r.lo) r.lo = v;
+      if (v > r.hi) r.hi = v;
+    }
+  }
+}
+
+// The vertex range of an indexed draw: scanned from the indices (client memory or the bound
+// element buffer), else the draw's own start..end.
+Range indexRange(const DrawCall& d) {
+  Range r;
+  size_t ts = gl::typeBytes(static_cast<uint32_t>(d.type));
+  if (d.count <= 0 || (ts != 1 && ts != 2 && ts != 4)) return r;
+  size_t bytes = static_cast<size_t>(d.count) * ts;
+  std::vector<uint8_t> tmp;
+  const void* src = d.indices;
+  if (geti(gl::kElementArrayBufferBinding) != 0) {
+    tmp.resize(bytes);
+    auto off = static_cast<long>(reinterpret_cast<uintptr_t>(d.indices));
+    if (auto g = reinterpret_cast<GetBufSub>(realProc(gl::k_glGetBufferSubData))) {
+      g(kElementArrayBuffer, off, static_cast<long>(bytes), tmp.data());
+    } else if (auto m = reinterpret_cast<MapRange>(realProc(gl::k_glMapBufferRange))) {
+      void* p = m(kElementArrayBuffer, off, static_cast<long>(bytes), kMapReadBit);
+      if (p) {
+        std::memcpy(tmp.data(), p, bytes);
+        if (auto u = reinterpret_cast<Unmap>(realProc(gl::k_glUnmapBuffer))) u(kElementArrayBuffer);
+      } else {
+        tmp.clear();
+      }
+    } else {
+      tmp.clear();
+    }
+    src = tmp.empty() ? nullptr : tmp.data();
+  }
+  if (src) {
+    bool fixed = enabled(kPrimitiveRestartFixedIndex);
+    bool restart = fixed || enabled(kPrimitiveRestart);
+    uint32_t ri = fixed ? static_cast<uint32_t>((uint64_t{1} << (8 * ts)) - 1)
+                        : static_cast<uint32_t>(geti(kPrimitiveRestartIndex));
+    if (ts == 1) scan(static_cast<const uint8_t*>(src), d.count, restart, ri, r);
+    if (ts == 2) scan(static_cast<const uint16_t*>(src), d.count, restart, ri, r);
+    if (ts == 4) scan(static_cast<const uint32_t*>(src), d.count, restart, ri, r);
+  } else if (d.end >= d.start) {
+    r.any = true;
+    r.lo = d.start;
+    r.hi = d.end;
+  }
+  if (r.any) {
+    r.lo += d.basevertex;
+    r.hi += d.basevertex;
+    if (r.lo < 0) r.lo = 0;
+    if (r.hi < r.lo) r.any = false;
+  }
+  return r;
+}
+
+void sendArray(uint32_t array, int size, uint32_t type, bool normalized, bool integer, int stride,
+               const void* pointer, int64_t lo, int64_t hi) {
+  size_t elem = elementBytes(size, type);
+  if (!pointer || elem == 0 || hi < lo) return;
+  size_t step = stride > 0 ? static_cast<size_t>(stride) : elem;
+  uint64_t offset = static_cast<uint64_t>(lo) * step;
+  size_t n = static_cast<size_t>(hi - lo) * step + elem;
+  if (Encoder* e = beginCommand(kRecClientArray)) {
+    e->u32(array);
+    e->u32(static_cast<uint32_t>(size));
+    e->u32(type);
+    e->u8(normalized ? 1 : 0);
+    e->u8(integer ? 1 : 0);
+    e->u16(0);
+    e->u32(static_cast<uint32_t>(stride));
+    e->u64(offset);
+    e->data(static_cast<const uint8_t*>(pointer) + offset, n);
+    e->end(true);
+  }
+}
+
+// The fixed-function arrays (compatibility profile): cap, buffer binding, size (0: 3 for
+// normals, 1 for fog), type, stride and pointer queries.
+struct Fixed {
+  uint32_t kind, cap, binding, size, type, stride, pointer;
+  int fixed_size;
+};
+constexpr Fixed kFixed[] = {
+    {kFixedVertex, 0x8074, 0x8896, 0x807A, 0x807B, 0x807C, 0x808E, 0},
+    {kFixedNormal, 0x8075, 0x8897, 0, 0x807E, 0x807F, 0x808F, 3},
+    {kFixedColor, 0x8076, 0x8898, 0x8081, 0x8082, 0x8083, 0x8090, 0},
+    {kFixedTexCoord, 0x8078, 0x889A, 0x8088, 0x8089, 0x808A, 0x8092, 0},
+    {kFixedSecondaryColor, 0x845E, 0x889C, 0x845A, 0x845B, 0x845C, 0x845D, 0},
+    {kFixedFogCoord, 0x8457, 0x889D, 0, 0x8454, 0x8455, 0x8456, 1},
+};
+
+}  // namespace
+
+void noteClientArrays() {
+  g_client_arrays.store(true, std::memory_order_relaxed);
+}
+
+void prepareDraw(const DrawCall& d) {
+  if (!recordingActive()) return;
+  syncPersistentMaps();
+  if (!g_client_arrays.load(std::memory_order_relaxed)) return;
+  Range verts;
+  if (d.indexed) {
+    verts = indexRange(d);
+  } else if (d.count > 0) {
+    verts.any = true;
+    verts.lo = d.first < 0 ? 0 : d.first;
+    verts.hi = d.first + d.count - 1;
+  }
+  int64_t instances = d.instances > 0 ? d.instances : 1;
+  auto getva = reinterpret_cast<GetVaIv>(realProc(gl::k_glGetVertexAttribiv));
+  auto getvp = reinterpret_cast<GetVaPv>(realProc(gl::k_glGetVertexAttribPointerv));
+  if (getva && getvp) {
+    static int max_attribs = [] {
+      int n = geti(kMaxVertexAttribs);
+      return n < 1 ? 16 : (n > 64 ? 64 : n);
+    }();
+    for (int i = 0; i < max_attribs; ++i) {
+      auto q = [&](uint32_t pname) {
+        int v = 0;
+        getva(static_cast<unsigned>(i), pname, &v);
+        return v;
+      };
+      if (!q(kAttribEnabled) || q(kAttribBufferBinding) != 0) continue;
+      void* ptr = nullptr;
+      getvp(static_cast<unsigned>(i), kAttribPointer, &ptr);
+      int divisor = q(kAttribDivisor);
+      int64_t lo = verts.lo, hi = verts.hi;
+      if (divisor > 0) {
+        lo = 0;
+        hi = (instances - 1) / divisor;
+      } else if (!verts.any) {
+        continue;
+      }
+      sendArray(static_cast<uint32_t>(i), q(kAttribSize), static_cast<uint32_t>(q(kAttribType)),
+                q(kAttribNormalized) != 0, q(kAttribInteger) != 0, q(kAttribStride), ptr, lo, hi);
+    }
+  }
+  // Fixed-function arrays exist only where glVertexPointer does (desktop compatibility).
+  auto getp = reinterpret_cast<GetPv>(realProc(gl::k_glGetPointerv));
+  if (!getp || !verts.any || !realProc(gl::k_glVertexPointer)) return;
+  auto fixedArray = [&](const Fixed& f, uint32_t unit) {
+    if (!enabled(f.cap) || geti(f.binding) != 0) return;
+    void* ptr = nullptr;
+    getp(f.pointer, &ptr);
+    int size = f.fixed_size ? f.fixed_size : geti(f.size);
+    sendArray(kArrayFixed | (f.kind << 8) | unit, size, static_cast<uint32_t>(geti(f.type)),
+              f.kind == kFixedNormal || f.kind == kFixedColor || f.kind == kFixedSecondaryColor,
+              false, geti(f.stride), ptr, verts.lo, verts.hi);
+  };
+  for (const Fixed& f : kFixed) {
+    if (f.kind != kFixedTexCoord) {
+      fixedArray(f, 0);
+      continue;
+    }
+    // Texture coordinates are per client active texture unit: look at every unit, then put
+    // the program's unit back.
+    using ActiveTex = void (*)(unsigned);
+    auto active = reinterpret_cast<ActiveTex>(realProc(gl::k_glClientActiveTexture));
+    int units = geti(kMaxTextureCoords);
+    if (!active || units <= 1) {
+      fixedArray(f, 0);
+      continue;
+    }
+    int was = geti(kClientActiveTexture);
+    for (int u = 0; u < units && u < 32; ++u) {
+      active(kTexture0 + static_cast<uint32_t>(u));
+      fixedArray(f, static_cast<uint32_t>(u));
+    }
+    active(static_cast<uint32_t>(was));
+  }
+}
+
+}  // namespace glcave::nd

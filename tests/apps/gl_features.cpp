@@ -1,0 +1,772 @@
+// gl_features: small GL programs of the project's own, one per feature the stream must carry
+// (issue 3, "What must be shown" 2). Each mode draws FRAMES frames into a 64x64 GLX window,
+// the picture changing every frame, so tests/e2e/gl_features.sh can record it under the
+// shim, replay it and compare the master's frames with the replay's pixel for pixel.
+//
+//   gl_features MODE [FRAMES]      MODE: client-arrays, restart, map-range, persistent, ubo,
+//                                  instancing, pbo-unpack, tex-array, dsa, readpixels,
+//                                  shared-contexts, fixed-arrays
+//
+// Exit 0 after FRAMES swaps, 2 on a bad argument, 1 when GL lacks what the mode needs.
+#define GL_GLEXT_PROTOTYPES 1
+#include <GL/gl.h>
+#include <GL/glext.h>
+#include <GL/glx.h>
+#include <X11/Xlib.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <vector>
+
+namespace {
+
+constexpr int kSize = 64;
+Display* g_dpy = nullptr;
+Window g_win = 0;
+GLXContext g_ctx = nullptr, g_ctx2 = nullptr;
+
+[[noreturn]] void die(const char* what) {
+  std::fprintf(stderr, "gl_features: %s\n", what);
+  std::exit(1);
+}
+
+using CreateAttribs = GLXContext (*)(Display*, GLXFBConfig, GLXContext, Bool, const int*);
+
+void openWindow(bool two_contexts) {
+  g_dpy = XOpenDisplay(nullptr);
+  if (!g_dpy) die("cannot open the X display");
+  int attrs[] = {GLX_RENDER_TYPE,
+                 GLX_RGBA_BIT,
+                 GLX_DRAWABLE_TYPE,
+                 GLX_WINDOW_BIT,
+                 GLX_DOUBLEBUFFER,
+                 True,
+                 GLX_RED_SIZE,
+                 8,
+                 GLX_GREEN_SIZE,
+                 8,
+                 GLX_BLUE_SIZE,
+                 8,
+                 GLX_ALPHA_SIZE,
+                 8,
+                 GLX_DEPTH_SIZE,
+                 24,
+                 None};
+  int n = 0;
+  GLXFBConfig* cfgs = glXChooseFBConfig(g_dpy, DefaultScreen(g_dpy), attrs, &n);
+  if (!cfgs || n == 0) die("no RGBA8 double-buffered GLX config");
+  XVisualInfo* vi = glXGetVisualFromFBConfig(g_dpy, cfgs[0]);
+  XSetWindowAttributes swa{};
+  swa.colormap = XCreateColormap(g_dpy, RootWindow(g_dpy, vi->screen), vi->visual, AllocNone);
+  g_win = XCreateWindow(g_dpy, RootWindow(g_dpy, vi->screen), 0, 0, kSize, kSize, 0, vi->depth,
+                        InputOutput, vi->visual, CWColormap, &swa);
+  XMapWindow(g_dpy, g_win);
+  auto create = reinterpret_cast<CreateAttribs>(
+      glXGetProcAddressARB(reinterpret_cast<const GLubyte*>("glXCreateContextAttribsARB")));
+  int ctx_attrs[] = {GLX_CONTEXT_MAJOR_VERSION_ARB,
+                     4,
+                     GLX_CONTEXT_MINOR_VERSION_ARB,
+                     5,
+                     GLX_CONTEXT_PROFILE_MASK_ARB,
+                     GLX_CONTEXT_COMPATIBILITY_PROFILE_BIT_ARB,
+                     None};
+  if (create) g_ctx = create(g_dpy, cfgs[0], nullptr, True, ctx_attrs);
+  if (!g_ctx) g_ctx = glXCreateNewContext(g_dpy, cfgs[0], GLX_RGBA_TYPE, nullptr, True);
+  if (!g_ctx) die("cannot create a GL context");
+  if (two_contexts) {
+    g_ctx2 = create ? create(g_dpy, cfgs[0], g_ctx, True, ctx_attrs)
+                    : glXCreateNewContext(g_dpy, cfgs[0], GLX_RGBA_TYPE, g_ctx, True);
+    if (!g_ctx2) die("cannot create a second, sharing context");
+  }
+  glXMakeCurrent(g_dpy, g_win, g_ctx);
+  XFree(vi);
+  XFree(cfgs);
+  glViewport(0, 0, kSize, kSize);
+}
+
+GLuint shader(GLenum type, const char* src) {
+  GLuint s = glCreateShader(type);
+  glShaderSource(s, 1, &src, nullptr);
+  glCompileShader(s);
+  GLint ok = 0;
+  glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
+  if (!ok) {
+    char log[1024];
+    glGetShaderInfoLog(s, sizeof log, nullptr, log);
+    std::fprintf(stderr, "gl_features: shader: %s\n", log);
+    std::exit(1);
+  }
+  return s;
+}
+
+GLuint program(const char* vs, const char* fs) {
+  GLuint p = glCreateProgram();
+  glAttachShader(p, shader(GL_VERTEX_SHADER, vs));
+  glAttachShader(p, shader(GL_FRAGMENT_SHADER, fs));
+  glBindAttribLocation(p, 0, "pos");
+  glBindAttribLocation(p, 1, "color");
+  glLinkProgram(p);
+  GLint ok = 0;
+  glGetProgramiv(p, GL_LINK_STATUS, &ok);
+  if (!ok) die("program does not link");
+  return p;
+}
+
+// Position (vec2) + colour (vec3) per vertex, or an instance offset (attribute 2).
+const char* kVs =
+    "#version 330\n"
+    "in vec2 pos; in vec3 color; layout(location = 2) in vec2 shift;\n"
+    "uniform vec2 offset; out vec3 c;\n"
+    "void main() { c = color; gl_Position = vec4(pos + offset + shift, 0.0, 1.0); }\n";
+const char* kFs =
+    "#version 330\n"
+    "in vec3 c; out vec4 o;\n"
+    "void main() { o = vec4(c, 1.0); }\n";
+
+struct V {
+  float x, y, r, g, b;
+};
+
+// A ring of n triangles as a triangle fan around (cx, cy), colours moving with the frame.
+std::vector<V> ring(int n, float cx, float cy, float rad, int frame) {
+  std::vector<V> v;
+  v.push_back({cx, cy, 1, 1, 1});
+  for (int i = 0; i <= n; ++i) {
+    float a = 6.2831853f * static_cast<float>(i) / static_cast<float>(n) +
+              0.05f * static_cast<float>(frame);
+    v.push_back({cx + rad * std::cos(a), cy + rad * std::sin(a),
+                 0.5f + 0.5f * std::sin(a + 0.1f * static_cast<float>(frame)),
+                 0.5f + 0.5f * std::cos(a), static_cast<float>(i % 3) / 2.0f});
+  }
+  return v;
+}
+
+void attribs(const V* base) {
+  glVertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, sizeof(V), &base->x);
+  glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, sizeof(V), &base->r);
+  glEnableVertexAttribArray(0);
+  glEnableVertexAttribArray(1);
+}
+void attribOffsets() {
+  glVertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, sizeof(V), nullptr);
+  glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, sizeof(V),
+                        reinterpret_cast<void*>(2 * sizeof(float)));
+  glEnableVertexAttribArray(0);
+  glEnableVertexAttribArray(1);
+}
+
+void clear(int frame) {
+  glClearColor(0.1f + 0.01f * static_cast<float>(frame % 20), 0.2f, 0.3f, 1.0f);
+  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+}
+
+// ---- modes: setup() once, frame(f) per frame
+
+// Client arrays: glDrawArrays with first > 0 from client memory rewritten every frame, and
+// glDrawElements with client indices (not starting at 0), then with an element buffer
+// while the vertices stay in client memory.
+struct ClientArrays {
+  GLuint prog = 0, ebo = 0;
+  GLint off = -1;
+  std::vector<V> verts;
+  void setup() {
+    prog = program(kVs, kFs);
+    off = glGetUniformLocation(prog, "offset");
+    glGenBuffers(1, &ebo);
+  }
+  void frame(int f) {
+    clear(f);
+    glUseProgram(prog);
+    verts = ring(24, 0, 0, 0.4f, f);
+    std::vector<V> padded(10, V{9, 9, 0, 0, 0});  // 10 unused vertices before the fan
+    padded.insert(padded.end(), verts.begin(), verts.end());
+    glBindBuffer(GL_ARRAY_BUFFER, 0);
+    attribs(padded.data());
+    glUniform2f(off, -0.45f, 0.45f);
+    glDrawArrays(GL_TRIANGLE_FAN, 10, static_cast<GLsizei>(verts.size()));
+    // Indexed from client memory: triangles of vertices 12..30 only.
+    std::vector<GLushort> idx;
+    for (int i = 12; i + 2 < 31; i += 3) {
+      idx.push_back(static_cast<GLushort>(10));
+      idx.push_back(static_cast<GLushort>(i));
+      idx.push_back(static_cast<GLushort>(i + 1));
+    }
+    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, 0);
+    glUniform2f(off, 0.45f, 0.45f);
+    glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(idx.size()), GL_UNSIGNED_SHORT, idx.data());
+    // Indices in an element buffer, vertices still in client memory.
+    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, ebo);
+    glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(idx.size() * 2), idx.data(),
+                 GL_STREAM_DRAW);
+    glUniform2f(off, 0.0f, -0.45f);
+    glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(idx.size() - 3), GL_UNSIGNED_SHORT,
+                   reinterpret_cast<void*>(6));
+    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, 0);
+  }
+};
+
+// Primitive restart: triangle strips from client memory separated by the restart index
+// (0xFFFF, and the fixed index with GL_PRIMITIVE_RESTART_FIXED_INDEX): the shim must skip it
+// when it looks for the largest index, or it reads 65535 vertices past the array.
+struct Restart {
+  GLuint prog = 0;
+  GLint off = -1;
+  void setup() {
+    prog = program(kVs, kFs);
+    off = glGetUniformLocation(prog, "offset");
+  }
+  void frame(int f) {
+    clear(f);
+    glUseProgram(prog);
+    std::vector<V> v;
+    for (int s = 0; s < 4; ++s)
+      for (int i = 0; i < 8; ++i) {
+        float x = -0.9f + 0.25f * static_cast<float>(i),
+              y = -0.8f + 0.4f * static_cast<float>(s) + 0.2f * static_cast<float>(i % 2);
+        v.push_back({x + 0.01f * static_cast<float>(f % 10), y,
+                     static_cast<float>((i * 30 + f * 5) % 255) / 255.0f,
+                     static_cast<float>(s) / 3.0f, 0.5f});
+      }
+    std::vector<GLushort> idx;
+    for (int s = 0; s < 4; ++s) {
+      for (int i = 0; i < 8; ++i) idx.push_back(static_cast<GLushort>(s * 8 + i));
+      idx.push_back(0xFFFF);
+    }
+    glBindBuffer(GL_ARRAY_BUFFER, 0);
+    attribs(v.data());
+    glUniform2f(off, 0, 0);
+    if (f % 2 == 0) {
+      glEnable(GL_PRIMITIVE_RESTART);
+      glPrimitiveRestartIndex(0xFFFF);
+    } else {
+      glEnable(GL_PRIMITIVE_RESTART_FIXED_INDEX);
+    }
+    glDrawElements(GL_TRIANGLE_STRIP, static_cast<GLsizei>(idx.size()), GL_UNSIGNED_SHORT,
+                   idx.data());
+    glDisable(GL_PRIMITIVE_RESTART);
+    glDisable(GL_PRIMITIVE_RESTART_FIXED_INDEX);
+  }
+};
+
+// glMapBufferRange with GL_MAP_FLUSH_EXPLICIT_BIT: only what is flushed must reach the slave
+// (the unflushed part is written too, but GL leaves it undefined, so it is rewritten below
+// identically on both sides); plus glMapBuffer(GL_WRITE_ONLY) of a whole buffer.
+struct MapRange {
+  GLuint prog = 0, vbo = 0, vbo2 = 0, vao = 0;
+  GLint off = -1;
+  void setup() {
+    prog = program(kVs, kFs);
+    off = glGetUniformLocation(prog, "offset");
+    glGenVertexArrays(1, &vao);
+    glBindVertexArray(vao);
+    glGenBuffers(1, &vbo);
+    glBindBuffer(GL_ARRAY_BUFFER, vbo);
+    auto v = ring(32, 0, 0, 0.4f, 0);
+    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(v.size() * sizeof(V)), v.data(),
+                 GL_DYNAMIC_DRAW);
+    glGenBuffers(1, &vbo2);
+    glBindBuffer(GL_ARRAY_BUFFER, vbo2);
+    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(v.size() * sizeof(V)), v.data(),
+                 GL_DYNAMIC_DRAW);
+  }
+  void frame(int f) {
+    clear(f);
+    glUseProgram(prog);
+    auto v = ring(32, 0, 0, 0.4f, f);
+    GLsizeiptr bytes = static_cast<GLsizeiptr>(v.size() * sizeof(V));
+    glBindBuffer(GL_ARRAY_BUFFER, vbo);
+    // Map vertices 5.. and flush two pieces of it (everything from 5 on, in two flushes).
+    GLintptr from = 5 * sizeof(V);
+    auto* p = static_cast<V*>(glMapBufferRange(
+        GL_ARRAY_BUFFER, from, bytes - from,
+        GL_MAP_WRITE_BIT | GL_MAP_FLUSH_EXPLICIT_BIT | GL_MAP_INVALIDATE_RANGE_BIT));
+    if (!p) die("glMapBufferRange failed");
+    std::memcpy(p, v.data() + 5, static_cast<size_t>(bytes - from));
+    GLsizeiptr half = 10 * sizeof(V);
+    glFlushMappedBufferRange(GL_ARRAY_BUFFER, 0, half);
+    glFlushMappedBufferRange(GL_ARRAY_BUFFER, half, bytes - from - half);
+    glUnmapBuffer(GL_ARRAY_BUFFER);
+    attribOffsets();
+    glUniform2f(off, -0.4f, 0.0f);
+    glDrawArrays(GL_TRIANGLE_FAN, 0, static_cast<GLsizei>(v.size()));
+    glBindBuffer(GL_ARRAY_BUFFER, vbo2);
+    auto* q = static_cast<V*>(glMapBuffer(GL_ARRAY_BUFFER, GL_WRITE_ONLY));
+    if (!q) die("glMapBuffer failed");
+    auto w = ring(32, 0, 0, 0.3f, 2 * f);
+    std::memcpy(q, w.data(), static_cast<size_t>(bytes));
+    glUnmapBuffer(GL_ARRAY_BUFFER);
+    attribOffsets();
+    glUniform2f(off, 0.45f, 0.0f);
+    glDrawArrays(GL_TRIANGLE_FAN, 0, static_cast<GLsizei>(w.size()));
+  }
+};
+
+// A persistent, coherent mapping (glBufferStorage + GL_MAP_PERSISTENT_BIT | COHERENT),
+// mapped once and never unmapped: the program writes vertices through it every frame, two
+// draws per frame, the second after rewriting part of the buffer.
+struct Persistent {
+  GLuint prog = 0, vbo = 0, vao = 0;
+  GLint off = -1;
+  V* map = nullptr;
+  size_t n = 0;
+  void setup() {
+    prog = program(kVs, kFs);
+    off = glGetUniformLocation(prog, "offset");
+    glGenVertexArrays(1, &vao);
+    glBindVertexArray(vao);
+    glGenBuffers(1, &vbo);
+    glBindBuffer(GL_ARRAY_BUFFER, vbo);
+    n = ring(40, 0, 0, 0.4f, 0).size();
+    GLbitfield flags = GL_MAP_WRITE_BIT | GL_MAP_PERSISTENT_BIT | GL_MAP_COHERENT_BIT;
+    glBufferStorage(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(n * sizeof(V)), nullptr, flags);
+    map = static_cast<V*>(
+        glMapBufferRange(GL_ARRAY_BUFFER, 0, static_cast<GLsizeiptr>(n * sizeof(V)), flags));
+    if (!map) die("persistent glMapBufferRange failed");
+    attribOffsets();
+  }
+  void frame(int f) {
+    clear(f);
+    glUseProgram(prog);
+    auto v = ring(40, 0, 0, 0.35f, f);
+    std::memcpy(map, v.data(), n * sizeof(V));
+    glUniform2f(off, -0.4f, 0.3f);
+    glDrawArrays(GL_TRIANGLE_FAN, 0, static_cast<GLsizei>(n));
+    glFinish();  // the first draw has read the buffer before it changes again
+    for (size_t i = 1; i < n; i += 3) map[i].r = 1.0f - map[i].r;  // a sparse change
+    glUniform2f(off, 0.4f, -0.3f);
+    glDrawArrays(GL_TRIANGLE_FAN, 0, static_cast<GLsizei>(n));
+    glFinish();
+  }
+};
+
+// A uniform block fed by glBufferSubData and by glMapBufferRange, bound by glBindBufferRange.
+struct Ubo {
+  GLuint prog = 0, ubo = 0, vbo = 0, vao = 0;
+  void setup() {
+    const char* vs =
+        "#version 330\n"
+        "in vec2 pos; in vec3 color;\n"
+        "layout(std140) uniform Params { vec4 tint; vec4 shift; };\n"
+        "out vec3 c;\n"
+        "void main() { c = color * tint.rgb; gl_Position = vec4(pos + shift.xy, 0.0, 1.0); }\n";
+    prog = program(vs, kFs);
+    glUniformBlockBinding(prog, glGetUniformBlockIndex(prog, "Params"), 3);
+    glGenBuffers(1, &ubo);
+    glBindBuffer(GL_UNIFORM_BUFFER, ubo);
+    glBufferData(GL_UNIFORM_BUFFER, 512, nullptr, GL_DYNAMIC_DRAW);
+    glGenVertexArrays(1, &vao);
+    glBindVertexArray(vao);
+    glGenBuffers(1, &vbo);
+    glBindBuffer(GL_ARRAY_BUFFER, vbo);
+    auto v = ring(20, 0, 0, 0.4f, 0);
+    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(v.size() * sizeof(V)), v.data(),
+                 GL_STATIC_DRAW);
+    attribOffsets();
+  }
+  void frame(int f) {
+    clear(f);
+    glUseProgram(prog);
+    float a[8] = {1.0f, 0.5f + 0.02f * static_cast<float>(f % 25), 0.8f, 1, -0.4f, 0.2f, 0, 0};
+    glBindBuffer(GL_UNIFORM_BUFFER, ubo);
+    glBufferSubData(GL_UNIFORM_BUFFER, 0, sizeof a, a);
+    glBindBufferRange(GL_UNIFORM_BUFFER, 3, ubo, 0, sizeof a);
+    glDrawArrays(GL_TRIANGLE_FAN, 0, 22);
+    auto* p = static_cast<float*>(glMapBufferRange(GL_UNIFORM_BUFFER, 256, sizeof a,
+                                                   GL_MAP_WRITE_BIT | GL_MAP_INVALIDATE_RANGE_BIT));
+    if (!p) die("UBO map failed");
+    float b[8] = {0.3f, 1.0f, 0.01f * static_cast<float>(f % 90), 1, 0.4f, -0.2f, 0, 0};
+    std::memcpy(p, b, sizeof b);
+    glUnmapBuffer(GL_UNIFORM_BUFFER);
+    glBindBufferRange(GL_UNIFORM_BUFFER, 3, ubo, 256, sizeof b);
+    glDrawArrays(GL_TRIANGLE_FAN, 0, 22);
+  }
+};
+
+// Instancing: glDrawArraysInstanced and glDrawElementsInstanced with a per-instance offset
+// (divisor 1) from a buffer, then from client memory (the shim sends instances / divisor).
+struct Instancing {
+  GLuint prog = 0, vbo = 0, inst = 0;
+  GLint off = -1;
+  void setup() {
+    prog = program(kVs, kFs);
+    off = glGetUniformLocation(prog, "offset");
+    glGenBuffers(1, &vbo);
+    glGenBuffers(1, &inst);
+  }
+  void frame(int f) {
+    clear(f);
+    glUseProgram(prog);
+    glUniform2f(off, 0, 0);
+    auto v = ring(12, 0, 0, 0.12f, f);
+    glBindBuffer(GL_ARRAY_BUFFER, vbo);
+    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(v.size() * sizeof(V)), v.data(),
+                 GL_STREAM_DRAW);
+    attribOffsets();
+    std::vector<float> shifts;
+    for (int i = 0; i < 9; ++i) {
+      shifts.push_back(-0.6f + 0.6f * static_cast<float>(i % 3) +
+                       0.005f * static_cast<float>(f % 7));
+      shifts.push_back(-0.6f + 0.6f * static_cast<float>(i / 3));
+    }
+    glBindBuffer(GL_ARRAY_BUFFER, inst);
+    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(shifts.size() * 4), shifts.data(),
+                 GL_STREAM_DRAW);
+    glVertexAttribPointer(2, 2, GL_FLOAT, GL_FALSE, 0, nullptr);
+    glEnableVertexAttribArray(2);
+    glVertexAttribDivisor(2, 1);
+    glDrawArraysInstanced(GL_TRIANGLE_FAN, 0, static_cast<GLsizei>(v.size()), 4);
+    // Per-instance offsets from client memory, two instances per offset (divisor 2).
+    std::vector<float> cshift = {0.3f, 0.3f, -0.3f, 0.3f, 0.0f, -0.1f};
+    for (auto& s : cshift) s += 0.003f * static_cast<float>(f % 11);
+    glBindBuffer(GL_ARRAY_BUFFER, 0);
+    glVertexAttribPointer(2, 2, GL_FLOAT, GL_FALSE, 0, cshift.data());
+    glVertexAttribDivisor(2, 2);
+    std::vector<GLubyte> idx;
+    for (size_t i = 1; i + 1 < v.size(); ++i) {
+      idx.push_back(0);
+      idx.push_back(static_cast<GLubyte>(i));
+      idx.push_back(static_cast<GLubyte>(i + 1));
+    }
+    glDrawElementsInstanced(GL_TRIANGLES, static_cast<GLsizei>(idx.size()), GL_UNSIGNED_BYTE,
+                            idx.data(), 6);
+    glVertexAttribDivisor(2, 0);
+    glDisableVertexAttribArray(2);
+  }
+};
+
+// A textured quad shader: sampler2D, or sampler2DArray with the layer in `layer`.
+const char* kTexVs =
+    "#version 330\n"
+    "in vec2 pos; out vec2 uv; uniform vec2 offset;\n"
+    "void main() { uv = pos * 0.5 + 0.5; gl_Position = vec4(pos * 0.45 + offset, 0.0, 1.0); }\n";
+const char* kTexFs =
+    "#version 330\n"
+    "in vec2 uv; out vec4 o; uniform sampler2D tex;\n"
+    "void main() { o = texture(tex, uv); }\n";
+const char* kArrFs =
+    "#version 330\n"
+    "in vec2 uv; out vec4 o; uniform sampler2DArray tex; uniform float layer;\n"
+    "void main() { o = texture(tex, vec3(uv, layer)); }\n";
+
+// A unit quad in a buffer of its own, attribute 0, as a triangle strip.
+GLuint quadVao() {
+  static const float q[] = {-1, -1, 1, -1, -1, 1, 1, 1};
+  GLuint vao = 0, vbo = 0;
+  glGenVertexArrays(1, &vao);
+  glBindVertexArray(vao);
+  glGenBuffers(1, &vbo);
+  glBindBuffer(GL_ARRAY_BUFFER, vbo);
+  glBufferData(GL_ARRAY_BUFFER, sizeof q, q, GL_STATIC_DRAW);
+  glVertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, 0, nullptr);
+  glEnableVertexAttribArray(0);
+  return vao;
+}
+
+// An RGBA8 picture w x h, moving with the frame.
+std::vector<GLubyte> picture(int w, int h, int f, int seed) {
+  std::vector<GLubyte> px(static_cast<size_t>(w) * h * 4);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      GLubyte* p = &px[(static_cast<size_t>(y) * w + x) * 4];
+      p[0] = static_cast<GLubyte>((x * 16 + f * 7 + seed * 50) & 255);
+      p[1] = static_cast<GLubyte>((y * 16 + seed * 30) & 255);
+      p[2] = static_cast<GLubyte>(((x ^ y) * 32 + f) & 255);
+      p[3] = 255;
+    }
+  return px;
+}
+
+// Pixel uploads with unusual unpack state: alignment 1 with RGB rows of odd width, a row
+// length wider than the upload, skip pixels and skip rows, from client memory and from a
+// pixel-unpack buffer at an offset.
+struct PboUnpack {
+  GLuint prog = 0, vao = 0, tex[2] = {0, 0}, pbo = 0;
+  GLint off = -1;
+  void setup() {
+    prog = program(kTexVs, kTexFs);
+    off = glGetUniformLocation(prog, "offset");
+    vao = quadVao();
+    glGenTextures(2, tex);
+    for (GLuint t : tex) {
+      glBindTexture(GL_TEXTURE_2D, t);
+      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    }
+    glBindTexture(GL_TEXTURE_2D, tex[0]);
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGB8, 13, 11, 0, GL_RGB, GL_UNSIGNED_BYTE, nullptr);
+    glBindTexture(GL_TEXTURE_2D, tex[1]);
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, 16, 16, 0, GL_RGBA, GL_UNSIGNED_BYTE, nullptr);
+    glGenBuffers(1, &pbo);
+  }
+  void frame(int f) {
+    clear(f);
+    glUseProgram(prog);
+    glBindVertexArray(vao);
+    // Client memory: RGB, alignment 1, row length 21, skip 3 pixels and 2 rows.
+    std::vector<GLubyte> rgb(21 * 14 * 3);
+    for (size_t i = 0; i < rgb.size(); ++i) rgb[i] = static_cast<GLubyte>((i * 7 + f * 3) & 255);
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    glPixelStorei(GL_UNPACK_ROW_LENGTH, 21);
+    glPixelStorei(GL_UNPACK_SKIP_PIXELS, 3);
+    glPixelStorei(GL_UNPACK_SKIP_ROWS, 2);
+    glBindTexture(GL_TEXTURE_2D, tex[0]);
+    glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, 13, 11, GL_RGB, GL_UNSIGNED_BYTE, rgb.data());
+    glUniform2f(off, -0.5f, 0.0f);
+    glDrawArrays(GL_TRIANGLE_STRIP, 0, 4);
+    // A pixel-unpack buffer: the same kind of state, the data at offset 64 of the buffer.
+    auto px = picture(24, 20, f, 1);
+    glBindBuffer(GL_PIXEL_UNPACK_BUFFER, pbo);
+    glBufferData(GL_PIXEL_UNPACK_BUFFER, static_cast<GLsizeiptr>(64 + px.size()), nullptr,
+                 GL_STREAM_DRAW);
+    glBufferSubData(GL_PIXEL_UNPACK_BUFFER, 64, static_cast<GLsizeiptr>(px.size()), px.data());
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
+    glPixelStorei(GL_UNPACK_ROW_LENGTH, 24);
+    glPixelStorei(GL_UNPACK_SKIP_PIXELS, 5);
+    glPixelStorei(GL_UNPACK_SKIP_ROWS, 1);
+    glBindTexture(GL_TEXTURE_2D, tex[1]);
+    glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, 16, 16, GL_RGBA, GL_UNSIGNED_BYTE,
+                    reinterpret_cast<void*>(64));
+    glBindBuffer(GL_PIXEL_UNPACK_BUFFER, 0);
+    glPixelStorei(GL_UNPACK_ROW_LENGTH, 0);
+    glPixelStorei(GL_UNPACK_SKIP_PIXELS, 0);
+    glPixelStorei(GL_UNPACK_SKIP_ROWS, 0);
+    glUniform2f(off, 0.5f, 0.0f);
+    glDrawArrays(GL_TRIANGLE_STRIP, 0, 4);
+  }
+};
+
+// A 2D texture array (glTexImage3D + glTexSubImage3D of one layer per frame), two layers drawn.
+struct TexArray {
+  GLuint prog = 0, vao = 0, tex = 0;
+  GLint off = -1, layer = -1;
+  void setup() {
+    prog = program(kTexVs, kArrFs);
+    off = glGetUniformLocation(prog, "offset");
+    layer = glGetUniformLocation(prog, "layer");
+    vao = quadVao();
+    glGenTextures(1, &tex);
+    glBindTexture(GL_TEXTURE_2D_ARRAY, tex);
+    glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    std::vector<GLubyte> all;
+    for (int l = 0; l < 4; ++l) {
+      auto p = picture(8, 8, 0, l);
+      all.insert(all.end(), p.begin(), p.end());
+    }
+    glTexImage3D(GL_TEXTURE_2D_ARRAY, 0, GL_RGBA8, 8, 8, 4, 0, GL_RGBA, GL_UNSIGNED_BYTE,
+                 all.data());
+  }
+  void frame(int f) {
+    clear(f);
+    glUseProgram(prog);
+    glBindVertexArray(vao);
+    glBindTexture(GL_TEXTURE_2D_ARRAY, tex);
+    auto p = picture(8, 8, f, 9);
+    glTexSubImage3D(GL_TEXTURE_2D_ARRAY, 0, 0, 0, f % 4, 8, 8, 1, GL_RGBA, GL_UNSIGNED_BYTE,
+                    p.data());
+    glUniform1f(layer, static_cast<float>(f % 4));
+    glUniform2f(off, -0.5f, 0.0f);
+    glDrawArrays(GL_TRIANGLE_STRIP, 0, 4);
+    glUniform1f(layer, static_cast<float>((f + 1) % 4));
+    glUniform2f(off, 0.5f, 0.0f);
+    glDrawArrays(GL_TRIANGLE_STRIP, 0, 4);
+  }
+};
+
+// GL 4.5 direct state access: buffers, vertex arrays and textures created and filled without
+// binding them (glCreate*, glNamedBuffer*, glVertexArray*, glTexture*, glBindTextureUnit).
+struct Dsa {
+  GLuint prog = 0, vao = 0, vbo = 0, tex = 0;
+  GLint off = -1;
+  void setup() {
+    prog = program(kTexVs, kTexFs);
+    off = glGetUniformLocation(prog, "offset");
+    static const float q[] = {-1, -1, 1, -1, -1, 1, 1, 1};
+    glCreateBuffers(1, &vbo);
+    glNamedBufferStorage(vbo, sizeof q, q, GL_DYNAMIC_STORAGE_BIT);
+    glCreateVertexArrays(1, &vao);
+    glVertexArrayVertexBuffer(vao, 0, vbo, 0, 2 * sizeof(float));
+    glVertexArrayAttribFormat(vao, 0, 2, GL_FLOAT, GL_FALSE, 0);
+    glVertexArrayAttribBinding(vao, 0, 0);
+    glEnableVertexArrayAttrib(vao, 0);
+    glCreateTextures(GL_TEXTURE_2D, 1, &tex);
+    glTextureStorage2D(tex, 1, GL_RGBA8, 16, 16);
+    glTextureParameteri(tex, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    glTextureParameteri(tex, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+  }
+  void frame(int f) {
+    clear(f);
+    glUseProgram(prog);
+    auto p = picture(16, 16, f, 3);
+    glTextureSubImage2D(tex, 0, 0, 0, 16, 16, GL_RGBA, GL_UNSIGNED_BYTE, p.data());
+    float q[] = {-1, -1, 1, -1, -1, 1, 1, 1.0f - 0.02f * static_cast<float>(f % 30)};
+    glNamedBufferSubData(vbo, 0, sizeof q, q);
+    glBindTextureUnit(0, tex);
+    glBindVertexArray(vao);
+    glUniform2f(off, 0.2f * static_cast<float>(f % 5) - 0.4f, 0.0f);
+    glDrawArrays(GL_TRIANGLE_STRIP, 0, 4);
+  }
+};
+
+// glReadPixels in the middle of a frame: what the program read back decides what it draws
+// next (the clear colour of a scissored corner), so the replay is right only if the stream
+// carries the values the master read.
+struct ReadPixels {
+  GLuint prog = 0;
+  GLint off = -1;
+  void setup() {
+    prog = program(kVs, kFs);
+    off = glGetUniformLocation(prog, "offset");
+  }
+  void frame(int f) {
+    clear(f);
+    glUseProgram(prog);
+    auto v = ring(16, 0, 0, 0.5f, f);
+    glBindBuffer(GL_ARRAY_BUFFER, 0);
+    attribs(v.data());
+    glUniform2f(off, 0, 0);
+    glDrawArrays(GL_TRIANGLE_FAN, 0, static_cast<GLsizei>(v.size()));
+    GLubyte px[4] = {0, 0, 0, 0};
+    glReadPixels(kSize / 2 + 5, kSize / 2 + 3, 1, 1, GL_RGBA, GL_UNSIGNED_BYTE, px);
+    glEnable(GL_SCISSOR_TEST);
+    glScissor(0, 0, 16, 16);
+    glClearColor(px[1] / 255.0f, px[2] / 255.0f, px[0] / 255.0f, 1.0f);
+    glClear(GL_COLOR_BUFFER_BIT);
+    glDisable(GL_SCISSOR_TEST);
+  }
+};
+
+// Fixed-function client arrays (glVertexPointer, glColorPointer, glTexCoordPointer through
+// glClientActiveTexture unit 1) with glDrawElements from client indices.
+struct FixedArrays {
+  GLuint tex = 0;
+  void setup() {
+    glGenTextures(1, &tex);
+    glActiveTexture(GL_TEXTURE1);
+    glBindTexture(GL_TEXTURE_2D, tex);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    auto p = picture(8, 8, 0, 5);
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, 8, 8, 0, GL_RGBA, GL_UNSIGNED_BYTE, p.data());
+    glEnable(GL_TEXTURE_2D);
+    glTexEnvi(GL_TEXTURE_ENV, GL_TEXTURE_ENV_MODE, GL_MODULATE);
+    glActiveTexture(GL_TEXTURE0);
+  }
+  void frame(int f) {
+    clear(f);
+    float xy[] = {-0.8f, -0.8f, 0.8f, -0.8f,
+                  -0.8f, 0.8f,  0.8f, 0.8f - 0.02f * static_cast<float>(f % 40)};
+    GLubyte rgba[] = {
+        255, 0,   0,  255, 0, 255, 0, 255, 0, 0, 255, 255, static_cast<GLubyte>(f * 9 & 255),
+        255, 255, 255};
+    float st[] = {0, 0, 1, 0, 0, 1, 1, 1};
+    GLubyte idx[] = {0, 1, 2, 1, 3, 2};
+    glEnableClientState(GL_VERTEX_ARRAY);
+    glEnableClientState(GL_COLOR_ARRAY);
+    glVertexPointer(2, GL_FLOAT, 0, xy);
+    glColorPointer(4, GL_UNSIGNED_BYTE, 0, rgba);
+    glClientActiveTexture(GL_TEXTURE1);
+    glEnableClientState(GL_TEXTURE_COORD_ARRAY);
+    glTexCoordPointer(2, GL_FLOAT, 0, st);
+    glClientActiveTexture(GL_TEXTURE0);
+    glDrawElements(GL_TRIANGLES, 6, GL_UNSIGNED_BYTE, idx);
+  }
+};
+
+// Two contexts sharing objects: context 2 (created sharing context 1's objects) makes the
+// texture and uploads it every frame; context 1 draws with it.
+struct SharedContexts {
+  GLuint prog = 0, vao = 0, tex = 0;
+  GLint off = -1;
+  void setup() {
+    glXMakeCurrent(g_dpy, g_win, g_ctx2);
+    glGenTextures(1, &tex);
+    glBindTexture(GL_TEXTURE_2D, tex);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, 8, 8, 0, GL_RGBA, GL_UNSIGNED_BYTE, nullptr);
+    glXMakeCurrent(g_dpy, g_win, g_ctx);
+    prog = program(kTexVs, kTexFs);
+    off = glGetUniformLocation(prog, "offset");
+    vao = quadVao();
+  }
+  void frame(int f) {
+    glXMakeCurrent(g_dpy, g_win, g_ctx2);
+    auto p = picture(8, 8, f, 7);
+    glBindTexture(GL_TEXTURE_2D, tex);
+    glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, 8, 8, GL_RGBA, GL_UNSIGNED_BYTE, p.data());
+    glFinish();
+    glXMakeCurrent(g_dpy, g_win, g_ctx);
+    clear(f);
+    glUseProgram(prog);
+    glBindVertexArray(vao);
+    glBindTexture(GL_TEXTURE_2D, tex);
+    glUniform2f(off, 0.01f * static_cast<float>(f % 20), 0.0f);
+    glDrawArrays(GL_TRIANGLE_STRIP, 0, 4);
+  }
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    std::fprintf(stderr, "usage: gl_features MODE [FRAMES]\n");
+    return 2;
+  }
+  std::string mode = argv[1];
+  int frames = argc > 2 ? std::atoi(argv[2]) : 30;
+  if (frames <= 0) {
+    std::fprintf(stderr, "gl_features: FRAMES must be a positive number, not '%s'\n", argv[2]);
+    return 2;
+  }
+  ClientArrays ca;
+  Restart rs;
+  MapRange mr;
+  Persistent ps;
+  Ubo ub;
+  Instancing in;
+  PboUnpack pb;
+  TexArray ta;
+  Dsa ds;
+  ReadPixels rp;
+  FixedArrays fa;
+  SharedContexts sc;
+  struct Mode {
+    const char* name;
+    void (*setup)(void*);
+    void (*frame)(void*, int);
+    void* self;
+  };
+#define MODE(n, obj)                                                \
+  Mode{n, [](void* s) { static_cast<decltype(obj)*>(s)->setup(); }, \
+       [](void* s, int f) { static_cast<decltype(obj)*>(s)->frame(f); }, &obj}
+  Mode modes[] = {MODE("client-arrays", ca), MODE("restart", rs),      MODE("map-range", mr),
+                  MODE("persistent", ps),    MODE("ubo", ub),          MODE("instancing", in),
+                  MODE("pbo-unpack", pb),    MODE("tex-array", ta),    MODE("dsa", ds),
+                  MODE("readpixels", rp),    MODE("fixed-arrays", fa), MODE("shared-contexts", sc)};
+#undef MODE
+  const Mode* m = nullptr;
+  for (const Mode& x : modes)
+    if (mode == x.name) m = &x;
+  if (!m) {
+    std::fprintf(stderr, "gl_features: unknown mode '%s'; modes:", mode.c_str());
+    for (const Mode& x : modes) std::fprintf(stderr, " %s", x.name);
+    std::fprintf(stderr, "\n");
+    return 2;
+  }
+  openWindow(mode == "shared-contexts");
+  m->setup(m->self);
+  for (int f = 0; f < frames; ++f) {
+    m->frame(m->self, f);
+    glXSwapBuffers(g_dpy, g_win);
+  }
+  glXMakeCurrent(g_dpy, None, nullptr);
+  if (g_ctx2) glXDestroyContext(g_dpy, g_ctx2);
+  glXDestroyContext(g_dpy, g_ctx);
+  XDestroyWindow(g_dpy, g_win);
+  XCloseDisplay(g_dpy);
+  return 0;
+}
