@@ -157,7 +157,7 @@ bool Replayer::clientArray(ByteReader& r) {
   if (!r.ok()) return bad(r, "client array: body");
   if (!data.bytes) return bad(r, "client array: no data bytes");
   if (r.remaining() != 0) return bad(r, "client array: bytes left over");
-  if (offset > (uint64_t{1} << 40) || stride < 0 || size < 0)
+  if (offset > (uint64_t{1} << 32) || stride < 0 || size < 0)
     return bad(r, "client array: offset, stride or size out of range");
   bool fixed = array >= nd::kArrayFixed;
   uint32_t kind = fixed ? (array >> 8) & 0xFF : 0, unit = array & 0xFF;

@@ -296,7 +296,7 @@ int main(int argc, char** argv) {
   /* Names the shim does not wrap: glXGetProcAddress hands out what the real libGL gives
    * (docs/netdriver-interposition.md), never a wrapper, and a gl* name is reported on
    * stderr once ("... is not intercepted"); the test script checks that line. */
-  const char* const kUnwrapped[] = {"glXSwapIntervalMESA", "glBindBufferARB",
+  const char* const kUnwrapped[] = {"glXSwapIntervalMESA", "glEGLImageTargetTexture2DOES",
                                     "glcaveNoSuchFunction"};
   for (size_t i = 0; i < sizeof kUnwrapped / sizeof kUnwrapped[0]; ++i) {
     const char* name = kUnwrapped[i];

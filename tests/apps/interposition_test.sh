@@ -49,11 +49,11 @@ rc=$?
 if [ $rc -eq 77 ]; then echo "SKIP: no display"; exit 77; fi
 [ $rc -eq 0 ] || status=1
 # A gl* name outside the GL model is reported once on stderr, by name.
-if grep -q "glBindBufferARB is not intercepted" "$work/stderr"; then
-  echo "ok   stderr names the unwrapped glBindBufferARB:" \
-    "$(grep -m1 'glBindBufferARB' "$work/stderr")"
+if grep -q "glEGLImageTargetTexture2DOES is not intercepted" "$work/stderr"; then
+  echo "ok   stderr names the unwrapped glEGLImageTargetTexture2DOES:" \
+    "$(grep -m1 'glEGLImageTargetTexture2DOES' "$work/stderr")"
 else
-  echo "FAIL stderr does not report glBindBufferARB as not intercepted:"; cat "$work/stderr"
+  echo "FAIL stderr does not report glEGLImageTargetTexture2DOES as not intercepted:"; cat "$work/stderr"
   status=1
 fi
 

@@ -27,6 +27,6 @@ set_tests_properties(e2e.glmark2_record_replay PROPERTIES
                      LABELS "e2e" TIMEOUT 400 SKIP_RETURN_CODE 77)
 add_test(NAME e2e.glmark2_stream
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/glmark2_stream.sh $<TARGET_FILE:glcave_netdriver>
-                 $<TARGET_FILE:glcave-slave> $<TARGET_FILE:glcave> 0.15)
+                 $<TARGET_FILE:glcave-slave> $<TARGET_FILE:glcave> 0.15 0)
 set_tests_properties(e2e.glmark2_stream PROPERTIES
                      LABELS "e2e" TIMEOUT 400 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)

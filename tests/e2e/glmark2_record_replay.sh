@@ -52,7 +52,7 @@ for scene in "${scenes[@]}"; do
   "$glcave" compare "$dir/master" "$dir/replay" --max-diff 0 >"$dir/compare.out" ||
     { grep -v ' ok$' "$dir/compare.out" | head; fail "$scene: replayed frames differ from the master's"; }
   bytes=$(stat -c %s "$dir/s.glcs")
-  printf '%-100s %4d frames  %9d file bytes/frame  %s\n' "$scene" "$n" $((bytes / n)) "$(tail -1 "$dir/compare.out" | cut -d' ' -f2-3)"
+  printf '%-60s %4d frames  %9d file bytes/frame  %s\n' "$scene" "$n" $((bytes / n)) "$(tail -1 "$dir/compare.out" | cut -d' ' -f2-3)"
   total=$((total + n))
   [ -n "${GLCAVE_KEEP:-}" ] || rm -rf "$dir"
 done

@@ -252,6 +252,50 @@ int edges(const std::string& out) {
       .end();
   add("draw_elements_offset").begin("glDrawElements").u32(4).u32(3).u32(0x1403).offset(0).end();
   add("gen_negative").begin("glGenTextures").u32(0xFFFFFFFF).ptr(two, 0).end();
+  // ClientArray: attribute 1, 4 x GL_UNSIGNED_BYTE normalized, stride 4, from vertex 2.
+  add("client_array")
+      .beginId(nd::kRecClientArray)
+      .u32(1)
+      .u32(4)
+      .u32(0x1401)
+      .u32(1)
+      .u32(4)
+      .u32(8)
+      .u32(0)
+      .ptr(rgba, 16)
+      .end();
+  add("client_array_texcoord_unit1")
+      .beginId(nd::kRecClientArray)
+      .u32(nd::kArrayFixed | nd::kFixedTexCoord << 8 | 1)
+      .u32(2)
+      .u32(0x1406)
+      .u32(0)
+      .u32(0)
+      .u32(0)
+      .u32(0)
+      .ptr(light, 16)
+      .end();
+  add("client_array_offset_tag")
+      .beginId(nd::kRecClientArray)
+      .u32(0)
+      .u32(2)
+      .u32(0x1406)
+      .u32(0)
+      .u32(0)
+      .u32(0)
+      .u32(0)
+      .offset(64)
+      .end();
+  add("client_array_short").beginId(nd::kRecClientArray).u32(0).u32(2).end();
+  add("buffer_write").beginId(nd::kRecBufferWrite).u32(7).u32(16).u32(0).ptr(rgba, 16).end();
+  add("buffer_write_left_over")
+      .beginId(nd::kRecBufferWrite)
+      .u32(7)
+      .u32(0)
+      .u32(0)
+      .ptr(rgba, 4)
+      .u32(1)
+      .end();
 
   for (auto& c : cases)
     if (!writeFile(out + "/" + c.name, c.s.bytes)) {
