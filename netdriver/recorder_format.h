@@ -18,7 +18,9 @@ inline constexpr uint16_t kRecDrawableSize = 0xFF04;    // u32 width, u32 height
 inline constexpr uint16_t kRecClientArray = 0xFF05;
 // u32 buffer (master name), u64 offset, pointer (bytes): what a program wrote into a mapping.
 inline constexpr uint16_t kRecBufferWrite = 0xFF06;
-inline constexpr uint16_t kRecLast = kRecBufferWrite;
+// u32 program (master name), u32 location (the master's), pointer (the NUL-terminated name).
+inline constexpr uint16_t kRecUniformLocation = 0xFF07;
+inline constexpr uint16_t kRecLast = kRecUniformLocation;
 // ClientArray `array`: a generic attribute index below kArrayFixed, or kArrayFixed | kind << 8
 // | texture unit for a fixed-function array (kind: kFixed*).
 inline constexpr uint32_t kArrayFixed = 0x10000;

@@ -92,6 +92,7 @@ bool Replayer::special(uint16_t id, ByteReader& r) {
       if (hooks_.destroy_context) hooks_.destroy_context(ctx);
       for (auto it = array_buffers_.begin(); it != array_buffers_.end();)
         it = (it->first >> 32) == ctx ? array_buffers_.erase(it) : std::next(it);
+      current_program_.erase(ctx);
       return true;
     }
     case nd::kRecDrawableSize: {
@@ -107,6 +108,8 @@ bool Replayer::special(uint16_t id, ByteReader& r) {
       return clientArray(r);
     case nd::kRecBufferWrite:
       return bufferWrite(r);
+    case nd::kRecUniformLocation:
+      return uniformLocationRecord(r);
     default:
       return unknown(id);
   }
@@ -262,6 +265,45 @@ bool Replayer::bufferWrite(ByteReader& r) {
   return true;
 }
 
+// UniformLocation: asks the slave's driver for the same uniform of the same program.
+bool Replayer::uniformLocationRecord(ByteReader& r) {
+  uint32_t master_program = r.u32();
+  auto master_location = static_cast<int32_t>(r.u32());
+  Ptr name = readPtr(r, "name");
+  if (!r.ok()) return bad(r, "uniform location: body");
+  if (!name.bytes || name.size == 0 || static_cast<const char*>(name.data)[name.size - 1] != 0)
+    return bad(r, "uniform location: name is not a NUL-terminated string");
+  if (r.remaining() != 0) return bad(r, "uniform location: bytes left over");
+  if (master_location < 0) return bad(r, "uniform location: negative location");
+  using GetLoc = int (*)(unsigned, const char*);
+  auto get = reinterpret_cast<GetLoc>(proc(gl::k_glGetUniformLocation));
+  if (!get) return missing(gl::k_glGetUniformLocation);
+  uint32_t program = names_.map(NameKind::k_program, master_program);
+  uniforms_[program][master_location] = get(program, static_cast<const char*>(name.data));
+  return true;
+}
+
+int32_t Replayer::uniformLocation(uint32_t program, int32_t location) const {
+  if (location < 0) return location;
+  auto p = uniforms_.find(program);
+  if (p == uniforms_.end()) return location;
+  auto l = p->second.find(location);
+  return l == p->second.end() ? location : l->second;
+}
+
+uint32_t Replayer::currentProgram() const {
+  auto it = current_program_.find(current_ctx_);
+  return it == current_program_.end() ? 0 : it->second;
+}
+
+void Replayer::setCurrentProgram(uint32_t program) {
+  current_program_[current_ctx_] = program;
+}
+
+void Replayer::forgetUniforms(uint32_t program) {
+  uniforms_.erase(program);
+}
+
 void* Replayer::proc(uint16_t id) {
   if (!resolved_[id]) {
     resolved_[id] = 1;
@@ -383,7 +425,7 @@ bool Replayer::unknown(uint16_t id) {
   }
   error_ = where(record_offset_) + ": unknown command id " + std::to_string(id) +
            " (this build knows 1.." + std::to_string(gl::kCommandCount) +
-           " and the special records 0xFF01..0xFF06)";
+           " and the special records 0xFF01..0xFF07)";
   return false;
 }
 

@@ -124,11 +124,18 @@ class Replayer {
   bool badSize(ByteReader& r, const char* what, size_t got);
   bool missing(uint16_t id);
   bool unknown(uint16_t id);
+  // Uniform locations (UniformLocation records): the slave's location of the master's
+  // `location` in slave program `program` (itself when never reported; -1 stays -1).
+  int32_t uniformLocation(uint32_t program, int32_t location) const;
+  uint32_t currentProgram() const;
+  void setCurrentProgram(uint32_t program);  // after glUseProgram, per context
+  void forgetUniforms(uint32_t program);     // after glLinkProgram / glDeleteProgram
 
  private:
   bool special(uint16_t id, ByteReader& r);
   bool clientArray(ByteReader& r);
   bool bufferWrite(ByteReader& r);
+  bool uniformLocationRecord(ByteReader& r);
   // The replayer's own buffer holding client array `array` of the current context.
   uint32_t arrayBuffer(uint32_t array);
   void* scratch(size_t bytes);
@@ -150,7 +157,10 @@ class Replayer {
   size_t record_offset_ = 0;  // of the record header in the frame
   std::string error_;
   uint32_t current_ctx_ = 1;  // the master's context id (MakeCurrent), 1 before any
-  std::unordered_map<uint64_t, uint32_t> array_buffers_;  // (ctx << 32 | array) -> buffer
+  std::unordered_map<uint64_t, uint32_t> array_buffers_;    // (ctx << 32 | array) -> buffer
+  std::unordered_map<uint32_t, uint32_t> current_program_;  // ctx -> slave program
+  // slave program -> (master location -> slave location)
+  std::unordered_map<uint32_t, std::unordered_map<int32_t, int32_t>> uniforms_;
 };
 
 }  // namespace glcave::replay

@@ -65,8 +65,26 @@ extern "C" void fakeVertexAttribPointer(unsigned i, int size, unsigned type, uns
                          std::to_string(reinterpret_cast<uintptr_t>(p)));
 }
 
+// A driver that numbers uniforms its own way: 40 + the length of the name.
+extern "C" int fakeGetUniformLocation(unsigned program, const char* name) {
+  g_calls->log.push_back("glGetUniformLocation " + std::to_string(program) + " " + name);
+  return 40 + static_cast<int>(std::strlen(name));
+}
+extern "C" void fakeUniform1f(int location, float v) {
+  g_calls->log.push_back("glUniform1f " + std::to_string(location) + " " +
+                         std::to_string(static_cast<int>(v)));
+}
+extern "C" void fakeLinkProgram(unsigned) {}
+extern "C" void fakeUseProgram(unsigned program) {
+  g_calls->log.push_back("glUseProgram " + std::to_string(program));
+}
+
 void* fakeResolve(const char* name) {
   std::string n = name;
+  if (n == "glGetUniformLocation") return reinterpret_cast<void*>(&fakeGetUniformLocation);
+  if (n == "glUniform1f") return reinterpret_cast<void*>(&fakeUniform1f);
+  if (n == "glUseProgram") return reinterpret_cast<void*>(&fakeUseProgram);
+  if (n == "glLinkProgram") return reinterpret_cast<void*>(&fakeLinkProgram);
   if (n == "glGetIntegerv") return reinterpret_cast<void*>(&fakeGetIntegerv);
   if (n == "glGenBuffers") return reinterpret_cast<void*>(&fakeGenBuffers);
   if (n == "glBindBuffer") return reinterpret_cast<void*>(&fakeBindBuffer);
@@ -355,6 +373,75 @@ TEST_F(ReplayerTest, BadClientArrayAndBufferWrite) {
   std::vector<uint8_t> e = {3, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 1, 2};
   EXPECT_NE(one(nd::kRecBufferWrite, e).find("bytes left over"), std::string::npos) << err;
   EXPECT_NE(err.find("frame 9, record 0"), std::string::npos) << err;
+}
+
+}  // namespace
+}  // namespace glcave::replay
+
+namespace glcave::replay {
+namespace {
+
+// Uniform locations: the master's location 2 of "tint" in program 5 is the slave's 44 once a
+// UniformLocation record said so; other locations, and other programs, pass unchanged; a
+// relink forgets them.
+TEST_F(ReplayerTest, UniformLocationsPerProgram) {
+  replayer.names().set(NameKind::k_program, 5, 9);  // master program 5 is the slave's 9
+  Stream s;
+  s.begin(nd::kRecUniformLocation);
+  s.w().u32(5);
+  s.w().u32(2);
+  s.w().u32(5);
+  for (char c : std::string("tint")) s.w().u8(static_cast<uint8_t>(c));
+  s.w().u8(0);
+  s.end();
+  auto use = [&](uint32_t program) {
+    s.begin(gl::k_glUseProgram);
+    s.w().u32(program);
+    s.end();
+  };
+  auto uniform = [&](uint32_t location, float v) {
+    s.begin(gl::k_glUniform1f);
+    s.w().u32(location);
+    s.w().f32(v);
+    s.end();
+  };
+  uniform(2, 1);  // no program in use yet: unchanged
+  use(5);
+  uniform(2, 2);  // mapped
+  uniform(3, 3);  // never reported: unchanged
+  use(6);
+  uniform(2, 4);  // another program: unchanged
+  use(5);
+  s.begin(gl::k_glLinkProgram);
+  s.w().u32(5);
+  s.end();
+  uniform(2, 5);  // relinked: forgotten
+  ASSERT_TRUE(replayer.replayFrame(1, s.bytes, &err)) << err;
+  std::vector<std::string> want = {"glGetUniformLocation 9 tint",
+                                   "glUniform1f 2 1",
+                                   "glUseProgram 9",
+                                   "glUniform1f 44 2",
+                                   "glUniform1f 3 3",
+                                   "glUseProgram 6",
+                                   "glUniform1f 2 4",
+                                   "glUseProgram 9",
+                                   "glUniform1f 2 5"};
+  EXPECT_EQ(calls.log, want);
+  EXPECT_EQ(replayer.uniformLocation(9, -1), -1);
+}
+
+TEST_F(ReplayerTest, BadUniformLocation) {
+  Stream s;
+  s.begin(nd::kRecUniformLocation);
+  s.w().u32(5);
+  s.w().u32(2);
+  s.w().u32(3);
+  for (char c : std::string("abc")) s.w().u8(static_cast<uint8_t>(c));  // no NUL
+  s.end();
+  EXPECT_FALSE(replayer.replayFrame(4, s.bytes, &err));
+  EXPECT_NE(err.find("uniform location: name is not a NUL-terminated string"), std::string::npos)
+      << err;
+  EXPECT_TRUE(calls.log.empty());
 }
 
 }  // namespace

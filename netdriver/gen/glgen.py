@@ -87,6 +87,8 @@ class Command:
         self.alias = alias.get('name') if alias is not None else None
         self.hook = False  # semantics 'hook': a hand-written function records it
         self.draw = None   # semantics 'draw': {key: param} for prepareDraw
+        self.uniform = None  # semantics 'uniform': the GLint uniform location parameter
+        self.notes = []      # semantics 'replaynote': (param, replayer method) after the call
 
     def param(self, n):
         for p in self.params:
@@ -234,6 +236,24 @@ def parse_semantics(path, allc, cmds):
                 for pat in a:
                     for n in match(pat, where):
                         cmds[n].hook = True
+            elif d == 'uniform':
+                if len(a) < 2:
+                    raise Fail('%s: uniform PARAM COMMAND...' % where)
+                hit = False
+                for pat in a[1:]:
+                    for n in match(pat, where):
+                        q = cmds[n].param(a[0])
+                        if q and not q.pointer and q.base == 'GLint':
+                            cmds[n].uniform = a[0]
+                            hit = True
+                if not hit:
+                    raise Fail('%s: no matched command has a GLint parameter "%s"' % (where, a[0]))
+            elif d == 'replaynote':
+                if len(a) != 3 or not re.match(r'^[a-zA-Z_]\w*$', a[2]):
+                    raise Fail('%s: replaynote COMMAND PARAM METHOD' % where)
+                if a[0] not in cmds or not cmds[a[0]].param(a[1]):
+                    raise Fail('%s: %s is no command of the model with a parameter "%s"' % (where, a[0], a[1]))
+                cmds[a[0]].notes.append((a[1], a[2]))
             elif d == 'draw':
                 if len(a) < 2:
                     raise Fail('%s: draw COMMAND KEY=PARAM...' % where)
@@ -530,6 +550,9 @@ def emit_decoder(out, ids, cmds):
                 kind = c.names.get(p.name)
                 if kind and not (life and life[0] in ('deleteone', 'deleterange') and life[2][0] == p.name):
                     L.append('      %s = names().map(NameKind::k_%s, %s);' % (p.name, kind, p.name))
+                if c.uniform == p.name:
+                    prog = 'program' if c.param('program') and c.names.get('program') else 'currentProgram()'
+                    L.append('      %s = uniformLocation(%s, %s);' % (p.name, prog, p.name))
                 call.append(p.name)
                 continue
             if life and life[0] in ('gen', 'delete') and life[2][1] == p.name:
@@ -601,6 +624,8 @@ def emit_decoder(out, ids, cmds):
                 L.append('      names().eraseRange(NameKind::k_%s, master_first_, %s);' % (life[1], life[2][1]))
         else:
             L.append('      fn_(%s);' % ', '.join(call))
+        for param, method in c.notes:
+            L.append('      %s(%s);' % (method, param))
         L += post
         L.append('      return true;')
         L.append('    }')

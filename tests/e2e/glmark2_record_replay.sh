@@ -37,10 +37,11 @@ for scene in "${scenes[@]}"; do
   dir="$work/scene$i"
   d=$duration
   n=$(record "$scene" "$d" "$dir")
-  if [ "$n" -lt "$min_frames" ]; then
+  for _ in 1 2 3; do # too few frames: again, for as long as the last rate says it needs
+    [ "$n" -lt "$min_frames" ] || break
     d=$(awk -v d="$d" -v n="$n" -v m="$min_frames" 'BEGIN { if (n < 1) n = 1; printf "%.2f", d * m * 1.5 / n + 0.5 }')
     n=$(record "$scene" "$d" "$dir")
-  fi
+  done
   [ "$n" -ge "$min_frames" ] || fail "$scene: $n frames in ${d} s, fewer than $min_frames"
   if grep -q 'not streamed\|not in the GL model' "$dir/record.err"; then
     grep '^glcave:' "$dir/record.err" >&2

@@ -22,11 +22,17 @@ source "$here/glmark2_lib.sh"
 command -v glmark2 >/dev/null || skip "glmark2 (glmark2-x11) is not installed"
 start_xvfb
 group=$(run_group 73)
-port=$(run_port 47300)
+port0=$(run_port 47300)
+echo 0 >"$work/runs"
 
 # stream BENCHMARK DIR: glmark2 -b BENCHMARK streamed to one slave; prints the frame count.
 stream() {
-  local b=$1 d=$2 p line
+  local b=$1 d=$2 p line port
+  # A port of its own per run (of the 7 of this test's slot; a file counts the runs, as this
+  # runs in a subshell): nothing of the last run can reach this one.
+  runs=$(cat "$work/runs")
+  echo $((runs + 1)) >"$work/runs"
+  port=$((port0 + runs % 7))
   rm -rf "$d" && mkdir -p "$d/master" "$d/front"
   timeout 300 "$slave" --name front --group "$group" --port "$port" --interface 127.0.0.1 \
     --dump "$d/front" --timeout-ms 60000 >"$d/front.out" 2>"$d/front.err" &
@@ -69,10 +75,11 @@ total=0
 for scene in "${scenes[@]}"; do
   d=$duration
   n=$(stream "$scene:duration=$d" "$work/scene")
-  if [ "$n" -lt "$min_frames" ]; then
+  for _ in 1 2 3; do # too few frames: again, for as long as the last rate says it needs
+    [ "$n" -lt "$min_frames" ] || break
     d=$(awk -v d="$d" -v n="$n" -v m="$min_frames" 'BEGIN { if (n < 1) n = 1; printf "%.2f", d * m * 1.5 / n + 0.5 }')
     n=$(stream "$scene:duration=$d" "$work/scene")
-  fi
+  done
   [ "$n" -ge "$min_frames" ] || fail "$scene: $n frames in ${d} s, fewer than $min_frames"
   bpf=$(field "$(grep '^slave ' "$work/scene/front.out")" bytes_per_frame)
   printf '%-60s %4d frames  %8s wire bytes/frame  %s\n' "$scene" "$n" "$bpf" "$(tail -1 "$work/scene/compare.out" | cut -d' ' -f2-3)"
