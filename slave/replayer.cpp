@@ -76,6 +76,7 @@ bool Replayer::special(uint16_t id, ByteReader& r) {
       if (hooks_.create_context && !hooks_.create_context(ctx, share))
         return bad(r,
                    "context create: the display could not create context " + std::to_string(ctx));
+      names_.created(ctx, share);
       return true;
     }
     case nd::kRecMakeCurrent: {
@@ -83,7 +84,10 @@ bool Replayer::special(uint16_t id, ByteReader& r) {
       if (!r.ok() || r.remaining()) return bad(r, "make current: body is not 4 bytes");
       if (hooks_.make_current && !hooks_.make_current(ctx))
         return bad(r, "make current: context " + std::to_string(ctx) + " cannot be made current");
-      if (ctx) current_ctx_ = ctx;
+      if (ctx) {
+        current_ctx_ = ctx;
+        names_.current(ctx);
+      }
       return true;
     }
     case nd::kRecContextDestroy: {
@@ -93,6 +97,7 @@ bool Replayer::special(uint16_t id, ByteReader& r) {
       for (auto it = array_buffers_.begin(); it != array_buffers_.end();)
         it = (it->first >> 32) == ctx ? array_buffers_.erase(it) : std::next(it);
       current_program_.erase(ctx);
+      names_.destroyed(ctx);
       return true;
     }
     case nd::kRecDrawableSize: {

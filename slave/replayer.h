@@ -74,6 +74,52 @@ class NameMaps {
   std::array<std::unordered_map<uint32_t, uint32_t>, static_cast<size_t>(NameKind::kCount)> maps_;
 };
 
+// The name maps that apply in the current context: objects GL shares between contexts
+// (textures, buffers, programs, shaders, display lists, renderbuffers, samplers) map per share
+// group (a context created sharing another joins that one's group), container objects that GL
+// never shares (vertex arrays, framebuffers, transform feedbacks, program pipelines, queries)
+// per context, so two unshared master contexts that both call their VAO 1 stay apart.
+class ContextNames {
+ public:
+  static bool perContext(NameKind k) {
+    return k == NameKind::k_vertexarray || k == NameKind::k_framebuffer ||
+           k == NameKind::k_transformfeedback || k == NameKind::k_pipeline ||
+           k == NameKind::k_query;
+  }
+  uint32_t map(NameKind k, uint32_t master) const { return of(k).map(k, master); }
+  void set(NameKind k, uint32_t master, uint32_t slave) { of(k).set(k, master, slave); }
+  void erase(NameKind k, uint32_t master) { of(k).erase(k, master); }
+  void eraseRange(NameKind k, uint32_t first, int64_t count) { of(k).eraseRange(k, first, count); }
+  size_t size(NameKind k) const { return of(k).size(k); }
+
+  // Context records (ids as in docs/gl-stream.md; context 1 exists before any record).
+  void created(uint32_t ctx, uint32_t share) { group_[ctx] = share ? groupOf(share) : ctx; }
+  void current(uint32_t ctx) { ctx_ = ctx; }
+  void destroyed(uint32_t ctx) {
+    uint32_t g = groupOf(ctx);
+    per_ctx_.erase(ctx);
+    group_.erase(ctx);
+    bool used = false;
+    for (const auto& [c, cg] : group_) used = used || cg == g;
+    if (!used && g != groupOf(ctx_)) per_group_.erase(g);
+  }
+
+ private:
+  uint32_t groupOf(uint32_t ctx) const {
+    auto it = group_.find(ctx);
+    return it == group_.end() ? ctx : it->second;
+  }
+  // Looked up per call (no cached pointers, so a copied Replayer stays right).
+  NameMaps& of(NameKind k) const {
+    return perContext(k) ? per_ctx_[ctx_] : per_group_[groupOf(ctx_)];
+  }
+
+  uint32_t ctx_ = 1;
+  std::unordered_map<uint32_t, uint32_t> group_;  // context -> share group (its first context)
+  mutable std::unordered_map<uint32_t, NameMaps> per_ctx_;
+  mutable std::unordered_map<uint32_t, NameMaps> per_group_;
+};
+
 // A decoded pointer parameter: bytes carried in the record, a buffer offset, or null.
 struct Ptr {
   const void* data = nullptr;
@@ -106,7 +152,7 @@ class Replayer {
   // e.g. "replay: frame 7, record 12 (glLightfv) at offset 344: params: 8 bytes, expected 16".
   bool replayFrame(uint64_t frame, std::span<const uint8_t> commands, std::string* error);
 
-  NameMaps& names() { return names_; }
+  ContextNames& names() { return names_; }
   const Stats& stats() const { return stats_; }
   // Commands skipped because the local GL lacks them, by name (logged once each).
   const std::vector<std::string>& missingNames() const { return missing_names_; }
@@ -143,7 +189,7 @@ class Replayer {
 
   Resolver resolve_;
   Hooks hooks_;
-  NameMaps names_;
+  ContextNames names_;
   std::vector<void*> procs_;
   std::vector<uint8_t> resolved_;
   std::vector<std::vector<uint64_t>> scratch_;

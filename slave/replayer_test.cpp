@@ -75,6 +75,13 @@ extern "C" void fakeUniform1f(int location, float v) {
                          std::to_string(static_cast<int>(v)));
 }
 extern "C" void fakeLinkProgram(unsigned) {}
+extern "C" void fakeGenVertexArrays(int n, unsigned* out) {
+  static unsigned next = 300;
+  for (int i = 0; i < n; ++i) out[i] = next++;
+}
+extern "C" void fakeBindVertexArray(unsigned vao) {
+  g_calls->log.push_back("glBindVertexArray " + std::to_string(vao));
+}
 extern "C" void fakeUseProgram(unsigned program) {
   g_calls->log.push_back("glUseProgram " + std::to_string(program));
 }
@@ -85,6 +92,8 @@ void* fakeResolve(const char* name) {
   if (n == "glUniform1f") return reinterpret_cast<void*>(&fakeUniform1f);
   if (n == "glUseProgram") return reinterpret_cast<void*>(&fakeUseProgram);
   if (n == "glLinkProgram") return reinterpret_cast<void*>(&fakeLinkProgram);
+  if (n == "glGenVertexArrays") return reinterpret_cast<void*>(&fakeGenVertexArrays);
+  if (n == "glBindVertexArray") return reinterpret_cast<void*>(&fakeBindVertexArray);
   if (n == "glGetIntegerv") return reinterpret_cast<void*>(&fakeGetIntegerv);
   if (n == "glGenBuffers") return reinterpret_cast<void*>(&fakeGenBuffers);
   if (n == "glBindBuffer") return reinterpret_cast<void*>(&fakeBindBuffer);
@@ -442,6 +451,71 @@ TEST_F(ReplayerTest, BadUniformLocation) {
   EXPECT_NE(err.find("uniform location: name is not a NUL-terminated string"), std::string::npos)
       << err;
   EXPECT_TRUE(calls.log.empty());
+}
+
+}  // namespace
+}  // namespace glcave::replay
+
+namespace glcave::replay {
+namespace {
+
+// Vertex arrays are per context, textures per share group: contexts 1 and 2 (unshared) both
+// call their VAO and their texture 1; context 3 shares context 2's objects.
+TEST_F(ReplayerTest, NamesPerContextAndShareGroup) {
+  Stream s;
+  auto ctx = [&](uint16_t id, std::initializer_list<uint32_t> f) {
+    s.begin(id);
+    for (uint32_t v : f) s.w().u32(v);
+    s.end();
+  };
+  auto genVao = [&]() {
+    s.begin(gl::k_glGenVertexArrays);
+    s.w().u32(1);
+    s.w().u32(4);
+    s.w().u32(1);  // the master's name: 1 in every context
+    s.end();
+  };
+  auto bindVao = [&]() {
+    s.begin(gl::k_glBindVertexArray);
+    s.w().u32(1);
+    s.end();
+  };
+  auto genTex = [&]() {
+    s.begin(gl::k_glGenTextures);
+    s.w().u32(1);
+    s.w().u32(4);
+    s.w().u32(1);
+    s.end();
+  };
+  auto bindTex = [&]() {
+    s.begin(gl::k_glBindTexture);
+    s.w().u32(0x0DE1);
+    s.w().u32(1);
+    s.end();
+  };
+  ctx(nd::kRecContextCreate, {1, 0});
+  ctx(nd::kRecMakeCurrent, {1});
+  genVao();
+  genTex();
+  ctx(nd::kRecContextCreate, {2, 0});
+  ctx(nd::kRecMakeCurrent, {2});
+  genVao();
+  genTex();
+  ctx(nd::kRecMakeCurrent, {1});
+  bindVao();
+  bindTex();
+  ctx(nd::kRecContextCreate, {3, 2});
+  ctx(nd::kRecMakeCurrent, {3});
+  bindTex();  // context 2's texture
+  ctx(nd::kRecMakeCurrent, {2});
+  bindVao();
+  ASSERT_TRUE(replayer.replayFrame(1, s.bytes, &err)) << err;
+  std::vector<std::string> binds;
+  for (const auto& l : calls.log)
+    if (l.rfind("glBind", 0) == 0) binds.push_back(l);
+  std::vector<std::string> want = {"glBindVertexArray 300", "glBindTexture 3553 100",
+                                   "glBindTexture 3553 101", "glBindVertexArray 301"};
+  EXPECT_EQ(binds, want);
 }
 
 }  // namespace
