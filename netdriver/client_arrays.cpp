@@ -10,6 +10,7 @@
 // and points the array there (docs/gl-stream.md).
 #include <atomic>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <vector>
 
@@ -66,6 +67,39 @@ size_t elementBytes(int size, uint32_t type) {
   return comps > 0 ? static_cast<size_t>(comps) * gl::typeBytes(type) : 0;
 }
 
+// What the current context accepts, so the shim's own queries never raise a GL error the
+// program could see: GLES or desktop, its version, core or compatibility profile.
+struct ContextKind {
+  bool es = false, core = false;
+  int major = 1, minor = 0;
+  bool atLeast(int ma, int mi) const { return major > ma || (major == ma && minor >= mi); }
+  bool restart() const { return !es && atLeast(3, 1); }  // GL_PRIMITIVE_RESTART(_INDEX)
+  bool fixedRestart() const { return es ? atLeast(3, 0) : atLeast(4, 3); }
+  bool integerAttribs() const { return atLeast(3, 0); }
+  bool divisors() const { return es ? atLeast(3, 0) : atLeast(3, 3); }
+  bool fixedArrays() const { return !es && !core; }
+};
+
+ContextKind contextKind() {
+  ContextKind k;
+  using GetString = const unsigned char* (*)(unsigned);
+  auto gs = reinterpret_cast<GetString>(realProc(gl::k_glGetString));
+  const char* v = gs ? reinterpret_cast<const char*>(gs(0x1F02)) : nullptr;  // GL_VERSION
+  if (!v) return k;
+  if (std::strncmp(v, "OpenGL ES", 9) == 0) {
+    k.es = true;
+    v += 9;
+    while (*v && (*v < '0' || *v > '9')) ++v;
+  }
+  int ma = 0, mi = 0;
+  if (std::sscanf(v, "%d.%d", &ma, &mi) == 2) {
+    k.major = ma;
+    k.minor = mi;
+  }
+  if (!k.es && k.atLeast(3, 2)) k.core = (geti(0x9126) & 0x1) != 0;  // CONTEXT_PROFILE_MASK
+  return k;
+}
+
 struct Range {
   bool any = false;
   int64_t lo = 0, hi = 0;  // inclusive vertex indices
@@ -88,7 +122,7 @@ void scan(const T* idx, int64_t count, bool restart, uint32_t restart_index, Ran
 
 // The vertex range of an indexed draw: scanned from the indices (client memory or the bound
 // element buffer), else the draw's own start..end.
-Range indexRange(const DrawCall& d) {
+Range indexRange(const DrawCall& d, const ContextKind& kind) {
   Range r;
   size_t ts = gl::typeBytes(static_cast<uint32_t>(d.type));
   if (d.count <= 0 || (ts != 1 && ts != 2 && ts != 4)) return r;
@@ -98,9 +132,13 @@ Range indexRange(const DrawCall& d) {
   if (geti(gl::kElementArrayBufferBinding) != 0) {
     tmp.resize(bytes);
     auto off = static_cast<long>(reinterpret_cast<uintptr_t>(d.indices));
-    if (auto g = reinterpret_cast<GetBufSub>(realProc(gl::k_glGetBufferSubData))) {
+    auto g = kind.es ? nullptr : reinterpret_cast<GetBufSub>(realProc(gl::k_glGetBufferSubData));
+    auto m = kind.es && !kind.atLeast(3, 0)
+                 ? nullptr
+                 : reinterpret_cast<MapRange>(realProc(gl::k_glMapBufferRange));
+    if (g) {
       g(kElementArrayBuffer, off, static_cast<long>(bytes), tmp.data());
-    } else if (auto m = reinterpret_cast<MapRange>(realProc(gl::k_glMapBufferRange))) {
+    } else if (m) {
       void* p = m(kElementArrayBuffer, off, static_cast<long>(bytes), kMapReadBit);
       if (p) {
         std::memcpy(tmp.data(), p, bytes);
@@ -114,10 +152,13 @@ Range indexRange(const DrawCall& d) {
     src = tmp.empty() ? nullptr : tmp.data();
   }
   if (src) {
-    bool fixed = enabled(kPrimitiveRestartFixedIndex);
-    bool restart = fixed || enabled(kPrimitiveRestart);
-    uint32_t ri = fixed ? static_cast<uint32_t>((uint64_t{1} << (8 * ts)) - 1)
-                        : static_cast<uint32_t>(geti(kPrimitiveRestartIndex));
+    bool fixed = kind.fixedRestart() && enabled(kPrimitiveRestartFixedIndex);
+    bool restart = fixed || (kind.restart() && enabled(kPrimitiveRestart));
+    uint32_t ri = 0;
+    if (fixed)
+      ri = static_cast<uint32_t>((uint64_t{1} << (8 * ts)) - 1);
+    else if (restart)
+      ri = static_cast<uint32_t>(geti(kPrimitiveRestartIndex));
     if (ts == 1) scan(static_cast<const uint8_t*>(src), d.count, restart, ri, r);
     if (ts == 2) scan(static_cast<const uint16_t*>(src), d.count, restart, ri, r);
     if (ts == 4) scan(static_cast<const uint32_t*>(src), d.count, restart, ri, r);
@@ -181,9 +222,10 @@ void prepareDraw(const DrawCall& d) {
   if (!recordingActive()) return;
   syncPersistentMaps();
   if (!g_client_arrays.load(std::memory_order_relaxed)) return;
+  ContextKind kind = contextKind();
   Range verts;
   if (d.indexed) {
-    verts = indexRange(d);
+    verts = indexRange(d, kind);
   } else if (d.count > 0) {
     verts.any = true;
     verts.lo = d.first < 0 ? 0 : d.first;
@@ -206,7 +248,7 @@ void prepareDraw(const DrawCall& d) {
       if (!q(kAttribEnabled) || q(kAttribBufferBinding) != 0) continue;
       void* ptr = nullptr;
       getvp(static_cast<unsigned>(i), kAttribPointer, &ptr);
-      int divisor = q(kAttribDivisor);
+      int divisor = kind.divisors() ? q(kAttribDivisor) : 0;
       int64_t lo = verts.lo, hi = verts.hi;
       if (divisor > 0) {
         lo = 0;
@@ -215,12 +257,13 @@ void prepareDraw(const DrawCall& d) {
         continue;
       }
       sendArray(static_cast<uint32_t>(i), q(kAttribSize), static_cast<uint32_t>(q(kAttribType)),
-                q(kAttribNormalized) != 0, q(kAttribInteger) != 0, q(kAttribStride), ptr, lo, hi);
+                q(kAttribNormalized) != 0, kind.integerAttribs() && q(kAttribInteger) != 0,
+                q(kAttribStride), ptr, lo, hi);
     }
   }
-  // Fixed-function arrays exist only where glVertexPointer does (desktop compatibility).
+  // Fixed-function arrays exist only in desktop compatibility contexts.
   auto getp = reinterpret_cast<GetPv>(realProc(gl::k_glGetPointerv));
-  if (!getp || !verts.any || !realProc(gl::k_glVertexPointer)) return;
+  if (!getp || !verts.any || !kind.fixedArrays()) return;
   auto fixedArray = [&](const Fixed& f, uint32_t unit) {
     if (!enabled(f.cap) || geti(f.binding) != 0) return;
     void* ptr = nullptr;

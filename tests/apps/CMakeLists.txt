@@ -35,3 +35,15 @@ foreach(mode client-arrays restart map-range persistent ubo instancing pbo-unpac
                    $<TARGET_FILE:gl_features> ${mode})
   set_tests_properties(e2e.gl_features.${mode} PROPERTIES LABELS "e2e" TIMEOUT 120 SKIP_RETURN_CODE 77)
 endforeach()
+
+# The same check through EGL + GLES 2 (client arrays are legal there too).
+pkg_check_modules(APPS_GLES2 IMPORTED_TARGET egl glesv2)
+if(APPS_GLES2_FOUND)
+  add_executable(gles2_client_arrays gles2_client_arrays.cpp)
+  target_link_libraries(gles2_client_arrays PRIVATE PkgConfig::APPS_GLES2 PkgConfig::APPS_GL)
+  add_test(NAME e2e.gl_features.gles2-client-arrays
+           COMMAND ${CMAKE_SOURCE_DIR}/tests/e2e/gl_features.sh $<TARGET_FILE:glcave>
+                   $<TARGET_FILE:gles2_client_arrays> client-arrays)
+  set_tests_properties(e2e.gl_features.gles2-client-arrays PROPERTIES LABELS "e2e" TIMEOUT 120
+                       SKIP_RETURN_CODE 77)
+endif()

@@ -7,7 +7,8 @@
 //                                  instancing, pbo-unpack, tex-array, dsa, readpixels,
 //                                  shared-contexts, fixed-arrays
 //
-// Exit 0 after FRAMES swaps, 2 on a bad argument, 1 when GL lacks what the mode needs.
+// Exit 0 after FRAMES swaps, 2 on a bad argument, 1 when GL lacks what the mode needs or
+// glGetError reports an error after a frame.
 #define GL_GLEXT_PROTOTYPES 1
 #include <GL/gl.h>
 #include <GL/glext.h>
@@ -761,6 +762,11 @@ int main(int argc, char** argv) {
   m->setup(m->self);
   for (int f = 0; f < frames; ++f) {
     m->frame(m->self, f);
+    // The program is error-free, so an error here was raised by the shim's own GL calls.
+    if (GLenum e = glGetError(); e != GL_NO_ERROR) {
+      std::fprintf(stderr, "gl_features: GL error 0x%04X in frame %d of %s\n", e, f, m->name);
+      return 1;
+    }
     glXSwapBuffers(g_dpy, g_win);
   }
   glXMakeCurrent(g_dpy, None, nullptr);

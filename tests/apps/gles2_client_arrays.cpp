@@ -1,0 +1,123 @@
+// gles2_client_arrays: an EGL + GLES 2.0 program (X11 window) that draws from client-memory
+// vertex arrays, with glDrawArrays and with glDrawElements from client indices, the vertices
+// rewritten every frame; GLES 2 has no fixed-function arrays, no primitive restart and no
+// divisors, so the shim's draw-time queries must stay within what GLES 2 accepts (checked:
+// glGetError after every frame). Same command line as gl_features, one mode:
+//   gles2_client_arrays client-arrays [FRAMES]
+#include <EGL/egl.h>
+#include <GLES2/gl2.h>
+#include <X11/Xlib.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <vector>
+
+namespace {
+
+[[noreturn]] void die(const char* what) {
+  std::fprintf(stderr, "gles2_client_arrays: %s\n", what);
+  std::exit(1);
+}
+
+GLuint shader(GLenum type, const char* src) {
+  GLuint s = glCreateShader(type);
+  glShaderSource(s, 1, &src, nullptr);
+  glCompileShader(s);
+  GLint ok = 0;
+  glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
+  if (!ok) die("shader does not compile");
+  return s;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2 || std::strcmp(argv[1], "client-arrays") != 0) {
+    std::fprintf(stderr, "usage: gles2_client_arrays client-arrays [FRAMES]\n");
+    return 2;
+  }
+  int frames = argc > 2 ? std::atoi(argv[2]) : 30;
+  if (frames <= 0) return 2;
+  Display* x = XOpenDisplay(nullptr);
+  if (!x) die("cannot open the X display");
+  Window win = XCreateSimpleWindow(x, DefaultRootWindow(x), 0, 0, 64, 64, 0, 0, 0);
+  XMapWindow(x, win);
+  EGLDisplay dpy = eglGetDisplay(reinterpret_cast<EGLNativeDisplayType>(x));
+  if (!eglInitialize(dpy, nullptr, nullptr)) die("eglInitialize failed");
+  const EGLint attrs[] = {EGL_SURFACE_TYPE,
+                          EGL_WINDOW_BIT,
+                          EGL_RENDERABLE_TYPE,
+                          EGL_OPENGL_ES2_BIT,
+                          EGL_RED_SIZE,
+                          8,
+                          EGL_GREEN_SIZE,
+                          8,
+                          EGL_BLUE_SIZE,
+                          8,
+                          EGL_ALPHA_SIZE,
+                          8,
+                          EGL_NONE};
+  EGLConfig cfg;
+  EGLint n = 0;
+  if (!eglChooseConfig(dpy, attrs, &cfg, 1, &n) || n < 1) die("no GLES 2 RGBA8 EGL config");
+  EGLSurface surf =
+      eglCreateWindowSurface(dpy, cfg, static_cast<EGLNativeWindowType>(win), nullptr);
+  eglBindAPI(EGL_OPENGL_ES_API);
+  const EGLint ctx_attrs[] = {EGL_CONTEXT_CLIENT_VERSION, 2, EGL_NONE};
+  EGLContext ctx = eglCreateContext(dpy, cfg, EGL_NO_CONTEXT, ctx_attrs);
+  if (surf == EGL_NO_SURFACE || ctx == EGL_NO_CONTEXT)
+    die("cannot create the EGL surface or context");
+  eglMakeCurrent(dpy, surf, surf, ctx);
+  glViewport(0, 0, 64, 64);
+  GLuint prog = glCreateProgram();
+  glAttachShader(
+      prog, shader(GL_VERTEX_SHADER,
+                   "attribute vec2 pos; attribute vec3 color; varying vec3 c;\n"
+                   "uniform vec2 offset;\n"
+                   "void main() { c = color; gl_Position = vec4(pos + offset, 0.0, 1.0); }\n"));
+  glAttachShader(prog, shader(GL_FRAGMENT_SHADER,
+                              "precision mediump float; varying vec3 c;\n"
+                              "void main() { gl_FragColor = vec4(c, 1.0); }\n"));
+  glBindAttribLocation(prog, 0, "pos");
+  glBindAttribLocation(prog, 1, "color");
+  glLinkProgram(prog);
+  GLint off = glGetUniformLocation(prog, "offset");
+  for (int f = 0; f < frames; ++f) {
+    glClearColor(0.2f, 0.1f + 0.01f * static_cast<float>(f % 30), 0.3f, 1.0f);
+    glClear(GL_COLOR_BUFFER_BIT);
+    glUseProgram(prog);
+    std::vector<float> v;  // x, y, r, g, b: 4 unused vertices, then a fan of 20
+    for (int i = 0; i < 4; ++i) v.insert(v.end(), {9, 9, 0, 0, 0});
+    v.insert(v.end(), {0, 0, 1, 1, 1});
+    for (int i = 0; i <= 18; ++i) {
+      float a = 6.2831853f * static_cast<float>(i) / 18.0f + 0.07f * static_cast<float>(f);
+      v.insert(v.end(), {0.4f * std::cos(a), 0.4f * std::sin(a), 0.5f + 0.5f * std::sin(a),
+                         static_cast<float>(i % 3) / 2.0f, 0.5f});
+    }
+    glVertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, 20, v.data());
+    glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 20, v.data() + 2);
+    glEnableVertexAttribArray(0);
+    glEnableVertexAttribArray(1);
+    glUniform2f(off, -0.45f, 0.0f);
+    glDrawArrays(GL_TRIANGLE_FAN, 4, 20);
+    std::vector<GLushort> idx;
+    for (GLushort i = 6; i + 1 < 24; i += 2)
+      idx.insert(idx.end(), {4, i, static_cast<GLushort>(i + 1)});
+    glUniform2f(off, 0.45f, 0.0f);
+    glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(idx.size()), GL_UNSIGNED_SHORT, idx.data());
+    if (GLenum e = glGetError(); e != GL_NO_ERROR) {
+      std::fprintf(stderr, "gles2_client_arrays: GL error 0x%04X in frame %d\n", e, f);
+      return 1;
+    }
+    eglSwapBuffers(dpy, surf);
+  }
+  eglMakeCurrent(dpy, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
+  eglDestroyContext(dpy, ctx);
+  eglDestroySurface(dpy, surf);
+  eglTerminate(dpy);
+  XDestroyWindow(x, win);
+  XCloseDisplay(x);
+  return 0;
+}
