@@ -82,7 +82,7 @@ for scene in "${scenes[@]}"; do
   done
   [ "$n" -ge "$min_frames" ] || fail "$scene: $n frames in ${d} s, fewer than $min_frames"
   bpf=$(field "$(grep '^slave ' "$work/scene/front.out")" bytes_per_frame)
-  printf '%-60s %4d frames  %8s wire bytes/frame  %s\n' "$scene" "$n" "$bpf" "$(tail -1 "$work/scene/compare.out" | cut -d' ' -f2-3)"
+  printf '%-60s %4d frames  %8s NOGLP bytes/frame  %s\n' "$scene" "$n" "$bpf" "$(tail -1 "$work/scene/compare.out" | cut -d' ' -f2-3)"
   total=$((total + n))
 done
 echo "glmark2 stream: ${#scenes[@]} scenes, one process each, $total frames, the slave's equal to the master's (RGBA max diff 0)"
