@@ -30,3 +30,8 @@ add_test(NAME e2e.glmark2_stream
                  $<TARGET_FILE:glcave-slave> $<TARGET_FILE:glcave> 0.15 0)
 set_tests_properties(e2e.glmark2_stream PROPERTIES
                      LABELS "e2e" TIMEOUT 400 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
+add_test(NAME e2e.es2gears_stream
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/es2gears_stream.sh $<TARGET_FILE:glcave_netdriver>
+                 $<TARGET_FILE:glcave-slave> $<TARGET_FILE:glcave>)
+set_tests_properties(e2e.es2gears_stream PROPERTIES
+                     LABELS "e2e" TIMEOUT 300 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
