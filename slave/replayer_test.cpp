@@ -41,8 +41,65 @@ extern "C" void fakeShaderSource(unsigned shader, int count, const char* const* 
   g_calls->log.push_back("glShaderSource " + std::to_string(shader) + " " + all);
 }
 
+extern "C" void fakeGetIntegerv(unsigned pname, int* v) {
+  *v = pname == 0x8894 ? 7 : 0;  // GL_ARRAY_BUFFER_BINDING: the program's buffer 7
+}
+extern "C" void fakeGenBuffers(int n, unsigned* out) {
+  for (int i = 0; i < n; ++i) out[i] = 500 + static_cast<unsigned>(i);
+}
+extern "C" void fakeBindBuffer(unsigned target, unsigned b) {
+  g_calls->log.push_back("glBindBuffer " + std::to_string(target) + " " + std::to_string(b));
+}
+extern "C" void fakeBufferData(unsigned, long size, const void*, unsigned) {
+  g_calls->log.push_back("glBufferData " + std::to_string(size));
+}
+extern "C" void fakeBufferSubData(unsigned, long off, long size, const void* data) {
+  g_calls->log.push_back("glBufferSubData " + std::to_string(off) + " " + std::to_string(size) +
+                         " " + std::to_string(static_cast<const unsigned char*>(data)[0]));
+}
+extern "C" void fakeVertexAttribPointer(unsigned i, int size, unsigned type, unsigned char norm,
+                                        int stride, const void* p) {
+  g_calls->log.push_back("glVertexAttribPointer " + std::to_string(i) + " " + std::to_string(size) +
+                         " " + std::to_string(type) + " " + std::to_string(norm) + " " +
+                         std::to_string(stride) + " " +
+                         std::to_string(reinterpret_cast<uintptr_t>(p)));
+}
+
+// A driver that numbers uniforms its own way: 40 + the length of the name.
+extern "C" int fakeGetUniformLocation(unsigned program, const char* name) {
+  g_calls->log.push_back("glGetUniformLocation " + std::to_string(program) + " " + name);
+  return 40 + static_cast<int>(std::strlen(name));
+}
+extern "C" void fakeUniform1f(int location, float v) {
+  g_calls->log.push_back("glUniform1f " + std::to_string(location) + " " +
+                         std::to_string(static_cast<int>(v)));
+}
+extern "C" void fakeLinkProgram(unsigned) {}
+extern "C" void fakeGenVertexArrays(int n, unsigned* out) {
+  static unsigned next = 300;
+  for (int i = 0; i < n; ++i) out[i] = next++;
+}
+extern "C" void fakeBindVertexArray(unsigned vao) {
+  g_calls->log.push_back("glBindVertexArray " + std::to_string(vao));
+}
+extern "C" void fakeUseProgram(unsigned program) {
+  g_calls->log.push_back("glUseProgram " + std::to_string(program));
+}
+
 void* fakeResolve(const char* name) {
   std::string n = name;
+  if (n == "glGetUniformLocation") return reinterpret_cast<void*>(&fakeGetUniformLocation);
+  if (n == "glUniform1f") return reinterpret_cast<void*>(&fakeUniform1f);
+  if (n == "glUseProgram") return reinterpret_cast<void*>(&fakeUseProgram);
+  if (n == "glLinkProgram") return reinterpret_cast<void*>(&fakeLinkProgram);
+  if (n == "glGenVertexArrays") return reinterpret_cast<void*>(&fakeGenVertexArrays);
+  if (n == "glBindVertexArray") return reinterpret_cast<void*>(&fakeBindVertexArray);
+  if (n == "glGetIntegerv") return reinterpret_cast<void*>(&fakeGetIntegerv);
+  if (n == "glGenBuffers") return reinterpret_cast<void*>(&fakeGenBuffers);
+  if (n == "glBindBuffer") return reinterpret_cast<void*>(&fakeBindBuffer);
+  if (n == "glBufferData") return reinterpret_cast<void*>(&fakeBufferData);
+  if (n == "glBufferSubData") return reinterpret_cast<void*>(&fakeBufferSubData);
+  if (n == "glVertexAttribPointer") return reinterpret_cast<void*>(&fakeVertexAttribPointer);
   if (n == "glClear") return reinterpret_cast<void*>(&fakeClear);
   if (n == "glGenTextures") return reinterpret_cast<void*>(&fakeGenTextures);
   if (n == "glBindTexture") return reinterpret_cast<void*>(&fakeBindTexture);
@@ -248,6 +305,217 @@ TEST_F(ReplayerTest, SpecialRecordsAndMissingFunctions) {
   bad.end();
   EXPECT_FALSE(r.replayFrame(2, bad.bytes, &err));
   EXPECT_NE(err.find("drawable size"), std::string::npos) << err;
+}
+
+}  // namespace
+}  // namespace glcave::replay
+
+namespace glcave::replay {
+namespace {
+
+// A ClientArray record: the bytes go into the replayer's own buffer at the master's offset,
+// the attribute points at it, GL_ARRAY_BUFFER is put back; a BufferWrite goes to the mapped
+// name of the master's buffer.
+TEST_F(ReplayerTest, ClientArrayAndBufferWrite) {
+  Stream s;
+  s.begin(nd::kRecClientArray);
+  s.w().u32(1);       // attribute 1
+  s.w().u32(3);       // size
+  s.w().u32(0x1406);  // GL_FLOAT
+  s.w().u8(0);
+  s.w().u8(0);
+  s.w().u16(0);
+  s.w().u32(20);   // stride
+  s.w().u64(200);  // vertex 10
+  s.w().u32(32);
+  for (int i = 0; i < 32; ++i) s.w().u8(static_cast<uint8_t>(40 + i));
+  s.end();
+  s.begin(nd::kRecBufferWrite);
+  s.w().u32(3);  // master buffer 3 (no mapping: itself)
+  s.w().u64(16);
+  s.w().u32(4);
+  s.w().u32(0x01020309);
+  s.end();
+  ASSERT_TRUE(replayer.replayFrame(1, s.bytes, &err)) << err;
+  std::vector<std::string> want = {
+      "glBindBuffer 34962 500",    "glBufferData 232",
+      "glBufferSubData 200 32 40", "glVertexAttribPointer 1 3 5126 0 20 0",
+      "glBindBuffer 34962 7",      "glBindBuffer 34962 3",
+      "glBufferSubData 16 4 9",    "glBindBuffer 34962 7"};
+  EXPECT_EQ(calls.log, want);
+}
+
+// Bad ClientArray / BufferWrite bodies: one clear error each, nothing called.
+TEST_F(ReplayerTest, BadClientArrayAndBufferWrite) {
+  auto one = [&](uint16_t id, const std::vector<uint8_t>& body) {
+    Stream s;
+    s.begin(id);
+    for (uint8_t b : body) s.w().u8(b);
+    s.end();
+    calls.log.clear();
+    err.clear();
+    EXPECT_FALSE(replayer.replayFrame(9, s.bytes, &err));
+    EXPECT_TRUE(calls.log.empty());
+    return err;
+  };
+  // Truncated: 6 bytes of a 32-byte header.
+  EXPECT_NE(one(nd::kRecClientArray, {1, 0, 0, 0, 3, 0}).find("client array: body: truncated"),
+            std::string::npos)
+      << err;
+  // An offset tag where bytes must be.
+  std::vector<uint8_t> b(28, 0);
+  b[0] = 1;
+  b.insert(b.end(), {0xFE, 0xFF, 0xFF, 0xFF, 0, 0, 0, 0, 0, 0, 0, 0});
+  EXPECT_NE(one(nd::kRecClientArray, b).find("client array: no data bytes"), std::string::npos)
+      << err;
+  // An unknown array (fixed-function kind 9).
+  std::vector<uint8_t> c(28, 0);
+  c[1] = 9;
+  c[2] = 1;
+  c.insert(c.end(), {1, 0, 0, 0, 0xAA});
+  EXPECT_NE(one(nd::kRecClientArray, c).find("unknown array"), std::string::npos) << err;
+  // BufferWrite: a byte count past the record.
+  std::vector<uint8_t> d = {3, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 100, 0, 0, 0, 1, 2};
+  EXPECT_NE(one(nd::kRecBufferWrite, d).find("buffer write: body: truncated"), std::string::npos)
+      << err;
+  // BufferWrite: bytes left over.
+  std::vector<uint8_t> e = {3, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 1, 2};
+  EXPECT_NE(one(nd::kRecBufferWrite, e).find("bytes left over"), std::string::npos) << err;
+  EXPECT_NE(err.find("frame 9, record 0"), std::string::npos) << err;
+}
+
+}  // namespace
+}  // namespace glcave::replay
+
+namespace glcave::replay {
+namespace {
+
+// Uniform locations: the master's location 2 of "tint" in program 5 is the slave's 44 once a
+// UniformLocation record said so; other locations, and other programs, pass unchanged; a
+// relink forgets them.
+TEST_F(ReplayerTest, UniformLocationsPerProgram) {
+  replayer.names().set(NameKind::k_program, 5, 9);  // master program 5 is the slave's 9
+  Stream s;
+  s.begin(nd::kRecUniformLocation);
+  s.w().u32(5);
+  s.w().u32(2);
+  s.w().u32(5);
+  for (char c : std::string("tint")) s.w().u8(static_cast<uint8_t>(c));
+  s.w().u8(0);
+  s.end();
+  auto use = [&](uint32_t program) {
+    s.begin(gl::k_glUseProgram);
+    s.w().u32(program);
+    s.end();
+  };
+  auto uniform = [&](uint32_t location, float v) {
+    s.begin(gl::k_glUniform1f);
+    s.w().u32(location);
+    s.w().f32(v);
+    s.end();
+  };
+  uniform(2, 1);  // no program in use yet: unchanged
+  use(5);
+  uniform(2, 2);  // mapped
+  uniform(3, 3);  // never reported: unchanged
+  use(6);
+  uniform(2, 4);  // another program: unchanged
+  use(5);
+  s.begin(gl::k_glLinkProgram);
+  s.w().u32(5);
+  s.end();
+  uniform(2, 5);  // relinked: forgotten
+  ASSERT_TRUE(replayer.replayFrame(1, s.bytes, &err)) << err;
+  std::vector<std::string> want = {"glGetUniformLocation 9 tint",
+                                   "glUniform1f 2 1",
+                                   "glUseProgram 9",
+                                   "glUniform1f 44 2",
+                                   "glUniform1f 3 3",
+                                   "glUseProgram 6",
+                                   "glUniform1f 2 4",
+                                   "glUseProgram 9",
+                                   "glUniform1f 2 5"};
+  EXPECT_EQ(calls.log, want);
+  EXPECT_EQ(replayer.uniformLocation(9, -1), -1);
+}
+
+TEST_F(ReplayerTest, BadUniformLocation) {
+  Stream s;
+  s.begin(nd::kRecUniformLocation);
+  s.w().u32(5);
+  s.w().u32(2);
+  s.w().u32(3);
+  for (char c : std::string("abc")) s.w().u8(static_cast<uint8_t>(c));  // no NUL
+  s.end();
+  EXPECT_FALSE(replayer.replayFrame(4, s.bytes, &err));
+  EXPECT_NE(err.find("uniform location: name is not a NUL-terminated string"), std::string::npos)
+      << err;
+  EXPECT_TRUE(calls.log.empty());
+}
+
+}  // namespace
+}  // namespace glcave::replay
+
+namespace glcave::replay {
+namespace {
+
+// Vertex arrays are per context, textures per share group: contexts 1 and 2 (unshared) both
+// call their VAO and their texture 1; context 3 shares context 2's objects.
+TEST_F(ReplayerTest, NamesPerContextAndShareGroup) {
+  Stream s;
+  auto ctx = [&](uint16_t id, std::initializer_list<uint32_t> f) {
+    s.begin(id);
+    for (uint32_t v : f) s.w().u32(v);
+    s.end();
+  };
+  auto genVao = [&]() {
+    s.begin(gl::k_glGenVertexArrays);
+    s.w().u32(1);
+    s.w().u32(4);
+    s.w().u32(1);  // the master's name: 1 in every context
+    s.end();
+  };
+  auto bindVao = [&]() {
+    s.begin(gl::k_glBindVertexArray);
+    s.w().u32(1);
+    s.end();
+  };
+  auto genTex = [&]() {
+    s.begin(gl::k_glGenTextures);
+    s.w().u32(1);
+    s.w().u32(4);
+    s.w().u32(1);
+    s.end();
+  };
+  auto bindTex = [&]() {
+    s.begin(gl::k_glBindTexture);
+    s.w().u32(0x0DE1);
+    s.w().u32(1);
+    s.end();
+  };
+  ctx(nd::kRecContextCreate, {1, 0});
+  ctx(nd::kRecMakeCurrent, {1});
+  genVao();
+  genTex();
+  ctx(nd::kRecContextCreate, {2, 0});
+  ctx(nd::kRecMakeCurrent, {2});
+  genVao();
+  genTex();
+  ctx(nd::kRecMakeCurrent, {1});
+  bindVao();
+  bindTex();
+  ctx(nd::kRecContextCreate, {3, 2});
+  ctx(nd::kRecMakeCurrent, {3});
+  bindTex();  // context 2's texture
+  ctx(nd::kRecMakeCurrent, {2});
+  bindVao();
+  ASSERT_TRUE(replayer.replayFrame(1, s.bytes, &err)) << err;
+  std::vector<std::string> binds;
+  for (const auto& l : calls.log)
+    if (l.rfind("glBind", 0) == 0) binds.push_back(l);
+  std::vector<std::string> want = {"glBindVertexArray 300", "glBindTexture 3553 100",
+                                   "glBindTexture 3553 101", "glBindVertexArray 301"};
+  EXPECT_EQ(binds, want);
 }
 
 }  // namespace
