@@ -1,12 +1,15 @@
 find_package(glm REQUIRED)
 find_package(tinyobjloader REQUIRED)
+find_package(embree 3 REQUIRED)
+pkg_check_modules(VLF_EGL REQUIRED IMPORTED_TARGET egl)
 glcave_library(glcave_vlf ${CMAKE_CURRENT_SOURCE_DIR})
 if(TARGET glcave_vlf)
   target_link_libraries(glcave_vlf PUBLIC glm::glm tinyobjloader::tinyobjloader ZLIB::ZLIB
-                                          Threads::Threads)
+                                          Threads::Threads embree PkgConfig::VLF_EGL glcave_common)
   if(TARGET glcave_vlf_test)
     target_compile_definitions(glcave_vlf_test PRIVATE
-      GLCAVE_CORNELL_OBJ="${CMAKE_SOURCE_DIR}/../shared/assets/cornell-box/CornellBox-Original.obj")
+      GLCAVE_CORNELL_OBJ="${CMAKE_SOURCE_DIR}/../shared/assets/cornell-box/CornellBox-Original.obj"
+      GLCAVE_VLF_SCENES="${CMAKE_SOURCE_DIR}/scripts/scenes")
   endif()
   add_executable(vlf cli/vlf_main.cpp)
   target_link_libraries(vlf PRIVATE glcave_vlf)

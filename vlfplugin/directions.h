@@ -37,6 +37,8 @@ class DirectionSet {
   // Of d and -d, true for the one kept as PSF direction: z > 0, or on the fold z == 0 then y > 0,
   // then x > 0.
   static bool psfRepresentative(const glm::dvec3& d);
+  // Inverses of the 20 base faces' corner matrices (lookup's first step; the GPU repeats it).
+  const std::vector<glm::dmat3>& baseInverses() const { return baseInverse_; }
 
  private:
   glm::dvec3 solve(uint32_t tri, const glm::dvec3& v) const;

@@ -29,7 +29,7 @@ Baked bakeScene(const Scene& s, int frequency, int resolution, PropagateOptions 
   b.layout = TexelLayout::make(s, 3.0f * spacing);
   b.field = buildLightField(s, dirs, b.layout, resolution, 2);
   opt.threads = 2;
-  b.result = propagate(s, b.layout, b.field, opt);
+  b.result = propagate(s, dirs, b.layout, b.field, opt);
   return b;
 }
 
@@ -130,9 +130,9 @@ TEST(VlfPropagate, Float32AccumulationMatchesDouble) {
   PropagateOptions opt;
   opt.iterations = 20;
   opt.threads = 2;
-  const Propagation f = propagate(s, layout, lf, opt);
+  const Propagation f = propagate(s, dirs, layout, lf, opt);
   opt.accumulation = Accumulation::Float64;
-  const Propagation d = propagate(s, layout, lf, opt);
+  const Propagation d = propagate(s, dirs, layout, lf, opt);
   double worst = 0.0, maxE = 0.0;
   for (float e : d.irradiance) maxE = std::max(maxE, double(e));
   for (size_t i = 0; i < d.irradiance.size(); ++i) {

@@ -1,6 +1,9 @@
 #include "vlfplugin/scene.h"
 
+#include <algorithm>
+#include <array>
 #include <map>
+#include <set>
 #include <utility>
 
 #include <tiny_obj_loader.h>
@@ -38,11 +41,22 @@ void Scene::finalize() {
   const double minArea = 1e-14 * diag * diag;
   std::vector<Triangle> kept;
   kept.reserve(triangles.size());
+  std::set<std::array<float, 9>> seen;
   for (const Triangle& t : triangles) {
-    if (static_cast<double>(t.area()) <= minArea)
+    if (static_cast<double>(t.area()) <= minArea) {
       ++degenerateRefused;
-    else
-      kept.push_back(t);
+      continue;
+    }
+    std::array<std::array<float, 3>, 3> v;
+    for (int k = 0; k < 3; ++k) v[k] = {t.p[k].x, t.p[k].y, t.p[k].z};
+    std::sort(v.begin(), v.end());
+    std::array<float, 9> key;
+    for (int k = 0; k < 9; ++k) key[k] = v[k / 3][k % 3];
+    if (!seen.insert(key).second) {
+      ++duplicatesDropped;
+      continue;
+    }
+    kept.push_back(t);
   }
   triangles = std::move(kept);
   bounds = b;
@@ -76,8 +90,11 @@ std::optional<Scene> loadObj(const std::string& path, std::string* error, std::s
     out.ks = Color3f(m.specular[0], m.specular[1], m.specular[2]);
     out.ns = m.shininess;
     for (int c = 0; c < 3; ++c)
-      if (!(out.kd[c] >= 0.0f && out.kd[c] <= 1.0f) || !(out.ke[c] >= 0.0f))
-        return fail("material '" + m.name + "': Kd must be in [0,1] and Ke >= 0");
+      if (!(out.kd[c] >= 0.0f && out.kd[c] <= 1.0f) || !(out.ke[c] >= 0.0f) ||
+          !(out.ks[c] >= 0.0f) || !(out.kd[c] + out.ks[c] <= 1.0f))
+        return fail("material '" + m.name + "': Kd, Ks must be >= 0 with Kd + Ks <= 1, Ke >= 0");
+    if (out.specular() && !(out.ns >= 1.0f))
+      return fail("material '" + m.name + "': a specular material needs Ns >= 1");
     scene.materials.push_back(out);
   }
   const uint32_t defaultMaterial = static_cast<uint32_t>(scene.materials.size());
@@ -120,6 +137,10 @@ std::optional<Scene> loadObj(const std::string& path, std::string* error, std::s
   if (warning && scene.degenerateRefused > 0)
     *warning = path + ": refused " + std::to_string(scene.degenerateRefused) +
                " degenerate (zero-area) triangle(s)";
+  if (warning && scene.duplicatesDropped > 0)
+    *warning += (warning->empty() ? path + ": " : "; ") + std::string("dropped ") +
+                std::to_string(scene.duplicatesDropped) +
+                " duplicate triangle(s) (same vertices as an earlier one)";
   return scene;
 }
 

@@ -15,7 +15,10 @@ TEST(VlfScene, LoadsCornellBox) {
   std::string error, warning;
   auto scene = loadObj(GLCAVE_CORNELL_OBJ, &error, &warning);
   ASSERT_TRUE(scene) << error;
-  EXPECT_EQ(scene->triangles.size(), 36u);  // 18 quads
+  // 18 quads; both boxes' "bottom" faces repeat their front faces' vertices: dropped as a
+  // duplicate.
+  EXPECT_EQ(scene->triangles.size(), 32u);
+  EXPECT_EQ(scene->duplicatesDropped, 4u);
   EXPECT_EQ(scene->degenerateRefused, 0u);
   EXPECT_EQ(scene->emissiveTriangleCount(), 2u);
   int emitters = 0;

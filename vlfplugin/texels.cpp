@@ -11,7 +11,8 @@ uint32_t subTriangleIndex(uint32_t T, uint32_t i, uint32_t j, bool upper) {
   return T * (T + 1) / 2 + j * (T - 1) - j * (j - 1) / 2 + i;
 }
 
-TexelLayout TexelLayout::make(const Scene& scene, float texelEdge, uint32_t maxRes) {
+TexelLayout TexelLayout::make(const Scene& scene, float texelEdge, uint32_t maxRes,
+                              float specularEdge) {
   if (!(texelEdge > 0.0f)) throw std::invalid_argument("texel edge must be > 0");
   TexelLayout L;
   L.edge = texelEdge;
@@ -19,7 +20,9 @@ TexelLayout TexelLayout::make(const Scene& scene, float texelEdge, uint32_t maxR
   for (const Triangle& t : scene.triangles) {
     // A sub-triangle of a right isosceles triangle with legs e has area e^2 / 2.
     const double a = t.area();
-    const double T = std::ceil(std::sqrt(2.0 * a) / texelEdge);
+    const float e =
+        (specularEdge > 0.0f && scene.materialOf(t).specular()) ? specularEdge : texelEdge;
+    const double T = std::ceil(std::sqrt(2.0 * a) / e);
     const uint32_t res = static_cast<uint32_t>(std::clamp(T, 1.0, static_cast<double>(maxRes)));
     L.res.push_back(res);
     L.offset.push_back(static_cast<uint32_t>(total));

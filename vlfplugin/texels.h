@@ -17,7 +17,10 @@ struct TexelLayout {
   uint32_t count = 0;
   float edge = 0.0f;  // target texel edge it was made for
 
-  static TexelLayout make(const Scene& scene, float texelEdge, uint32_t maxRes = 256);
+  // specularEdge > 0: the texel edge for triangles of non-diffuse (specular) materials, whose
+  // texels hold a radiance per direction and need more rays per texel and direction.
+  static TexelLayout make(const Scene& scene, float texelEdge, uint32_t maxRes = 256,
+                          float specularEdge = 0.0f);
   // Texel of the point with barycentric weights (1-b1-b2, b1, b2) on triangle tri.
   uint32_t texelOf(uint32_t tri, float b1, float b2) const;
   float areaOfTexel(uint32_t texel) const;

@@ -61,6 +61,12 @@ bool writeVlf(const std::string& path, const VlfData& d, std::string* error, uin
   }
   w.u32(d.layout.count);
   for (float e : d.irradiance) w.f32(e);
+  w.u32(d.tiles.psfs);
+  w.u64(d.tiles.rows());
+  const bool anyTile = !d.tiles.row.empty();
+  for (size_t t = 0; t < 2 * d.scene.triangles.size(); ++t)
+    w.u32(anyTile ? d.tiles.row[t] : RadianceTiles::kNone);
+  for (float e : d.tiles.data) w.f32(e);
 
   uLongf compBytes = compressBound(static_cast<uLong>(body.size()));
   std::vector<uint8_t> comp(compBytes);
@@ -171,6 +177,28 @@ std::optional<VlfData> readVlf(const std::string& path, std::string* error) {
   if (r.ok() && d.layout.count != texels) return fail("texel count does not match the triangles");
   d.irradiance.resize(size_t{6} * d.layout.count);
   for (float& e : d.irradiance) e = r.f32();
+  if (!r.ok()) return fail("payload ends early (corrupt)");
+  d.tiles.psfs = r.u32();
+  const uint64_t rows = r.u64();
+  if (d.tiles.psfs != 0 && d.tiles.psfs != 5 * d.info.frequency * d.info.frequency + 1)
+    return fail("radiance tiles have " + std::to_string(d.tiles.psfs) +
+                " directions, the bake used " +
+                std::to_string(5 * d.info.frequency * d.info.frequency + 1));
+  if (!r.ok() || rows * 12 * uint64_t{d.tiles.psfs} > r.remaining())
+    return fail("radiance tiles larger than the payload (corrupt)");
+  d.tiles.row.resize(2 * d.scene.triangles.size());
+  bool any = false;
+  for (size_t t = 0; t < d.tiles.row.size(); ++t) {
+    const uint32_t row = d.tiles.row[t] = r.u32();
+    if (row == RadianceTiles::kNone) continue;
+    any = true;
+    const uint64_t T = d.layout.res[t / 2];
+    if (d.tiles.psfs == 0 || row + T * T > rows)
+      return fail("radiance tile of triangle " + std::to_string(t / 2) + " is out of range");
+  }
+  if (!any) d.tiles.row.clear();
+  d.tiles.data.resize(rows * 3 * d.tiles.psfs);
+  for (float& e : d.tiles.data) e = r.f32();
   if (!r.ok()) return fail("payload ends early (corrupt)");
   if (r.remaining() != 0) return fail("payload has trailing bytes (corrupt)");
   d.scene.finalize();

@@ -1,9 +1,11 @@
-// The .vlf file (version 1): a 40-byte little-endian header, then a zlib-compressed payload.
+// The .vlf file (version 2): a 40-byte little-endian header, then a zlib-compressed payload.
 //   0  8  magic "GLCAVVLF"        8  u32 version (1)        12 u32 flags (0)
 //   16 u64 payload bytes (raw)    24 u64 payload bytes (compressed)
 //   32 u32 CRC-32 of the raw payload                       36 u32 CRC-32 of bytes 0..35
 // Payload: bake parameters, materials, surfaces, triangles (positions, surface, material, texel
-// resolution), irradiance (6 float32 per texel: front rgb, back rgb). See docs/vlf.md.
+// resolution), irradiance (6 float32 per texel: front rgb, back rgb), radiance tiles of the
+// non-diffuse surfaces (per triangle side: absent, or one row of PSF-count RGB float32 per texel).
+// See docs/vlf.md.
 #pragma once
 
 #include <cstdint>
@@ -16,7 +18,7 @@
 
 namespace glcave::vlf {
 
-inline constexpr uint32_t kVlfVersion = 1;
+inline constexpr uint32_t kVlfVersion = 2;
 
 struct BakeInfo {
   uint32_t frequency = 0, resolution = 0, iterations = 0;
@@ -26,11 +28,26 @@ struct BakeInfo {
   double bakeSeconds = 0.0, finalResidual = 0.0;
 };
 
+// View-dependent radiance Ls(direction, surface point) of the non-diffuse surfaces only: a tile
+// per (triangle, side) that holds any light, one row per texel, one RGB per PSF slot (the PSF's
+// direction on that side's hemisphere). Diffuse triangles and dark sides have no tile.
+struct RadianceTiles {
+  static constexpr uint32_t kNone = UINT32_MAX;
+  uint32_t psfs = 0;
+  std::vector<uint32_t> row;  // 2 per triangle (front, back): first row of its tile, or kNone
+  std::vector<float> data;    // rows x psfs x RGB
+  uint64_t rows() const { return psfs ? data.size() / (size_t{3} * psfs) : 0; }
+  bool has(uint32_t tri, uint32_t side) const {
+    return !row.empty() && row[2 * tri + side] != kNone;
+  }
+};
+
 struct VlfData {
   BakeInfo info;
   Scene scene;
   TexelLayout layout;
   std::vector<float> irradiance;
+  RadianceTiles tiles;
 };
 
 bool writeVlf(const std::string& path, const VlfData& data, std::string* error,

@@ -68,13 +68,13 @@ TEST(VlfFile, BadFilesGiveOneClearLine) {
   flipped[good.size() / 2] ^= 0x5a;
   expectError(flipped, "corrupt");
   auto version = good;
-  version[8] = 2;
+  version[8] = 3;
   expectError(version, "header checksum");
   // Another version with a valid header checksum: told to bake again.
   const uint32_t c = static_cast<uint32_t>(
       crc32(crc32(0L, Z_NULL, 0), reinterpret_cast<const Bytef*>(version.data()), 36));
   for (int i = 0; i < 4; ++i) version[36 + i] = static_cast<char>(c >> (8 * i));
-  expectError(version, "format version 2, this build reads version 1");
+  expectError(version, "format version 3, this build reads version 2");
   EXPECT_FALSE(readVlf("/nonexistent.vlf", &error));
   EXPECT_NE(error.find("cannot open"), std::string::npos);
 }

@@ -1,13 +1,26 @@
-// vlf: Virtual Light Field command line. `vlf bake` and `vlf info` (see docs/vlf.md).
+// vlf: Virtual Light Field command line (docs/vlf.md): bake, info, render (GPU, or --cpu),
+// reference (Monte Carlo path tracer), compare, views (frame times over many viewpoints) and
+// tradeoff (the speed/accuracy sweep).
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <functional>
 #include <map>
+#include <numbers>
 #include <string>
+#include <vector>
 
-#include "vlfplugin/directions.h"
-#include "vlfplugin/propagate.h"
+#include "vlfplugin/bake.h"
+#include "vlfplugin/image.h"
+#include "vlfplugin/plot.h"
+#include "vlfplugin/render_cpu.h"
+#include "vlfplugin/render_gl.h"
 #include "vlfplugin/scene.h"
+#include "vlfplugin/shading.h"
 #include "vlfplugin/vlf_file.h"
 
 using namespace glcave::vlf;
@@ -19,9 +32,24 @@ int usage(const char* why) {
   std::fprintf(
       stderr,
       "usage: vlf bake SCENE.obj [--directions F] [--resolution N] [--iterations K]\n"
-      "                [--residual R] [--texel METRES] [--threads T] [--double] -o OUT.vlf\n"
-      "       vlf info FILE.vlf\n");
+      "                [--residual R] [--texel METRES] [--specular-texel METRES] [--threads T]\n"
+      "                [--double] -o OUT.vlf\n"
+      "       vlf info FILE.vlf\n"
+      "       vlf render FILE.vlf [CAMERA] [--cpu] [--diffuse-only] [--frames N] -o OUT\n"
+      "       vlf reference SCENE.obj [CAMERA] [--spp N] [--threads T] [--seed S] -o OUT\n"
+      "       vlf compare IMAGE.pfm REFERENCE.pfm [--roi X,Y,W,H]\n"
+      "       vlf views FILE.vlf [CAMERA] --orbit CX,CY,CZ,R [--count N]\n"
+      "       vlf tradeoff SCENE.obj --reference REF.pfm [CAMERA] [--roi X,Y,W,H]\n"
+      "                [--points F:N:K,...] [--threads T] -o OUT_BASENAME\n"
+      "CAMERA: --eye X,Y,Z --target X,Y,Z --up X,Y,Z --fov DEG --size WxH\n"
+      "        (default: eye 0,1,3.9 target 0,1,0 up 0,1,0 fov 40 size 256x256)\n"
+      "OUT: writes OUT.pfm (linear radiance) and OUT.png (sRGB)\n");
   return why ? 2 : 0;
+}
+
+[[noreturn]] void die(const std::string& cmd, const std::string& why) {
+  std::fprintf(stderr, "vlf %s: %s\n", cmd.c_str(), why.c_str());
+  std::exit(2);
 }
 
 bool parseInt(const std::string& s, long lo, long hi, long* out) {
@@ -32,158 +60,483 @@ bool parseInt(const std::string& s, long lo, long hi, long* out) {
   return true;
 }
 
-int bake(int argc, char** argv) {
-  std::string scenePath, outPath;
-  long f = 8, n = 128, k = 16, threads = 0;
-  double residual = 0.0, texel = 0.0;
-  bool dbl = false;
+bool parseDouble(const std::string& s, double* out) {
+  char* end = nullptr;
+  const double v = std::strtod(s.c_str(), &end);
+  if (s.empty() || *end || !std::isfinite(v)) return false;
+  *out = v;
+  return true;
+}
+
+std::vector<double> parseList(const std::string& cmd, const std::string& name, const std::string& s,
+                              size_t count, char sep = ',') {
+  std::vector<double> v;
+  size_t start = 0;
+  while (start <= s.size()) {
+    const size_t e = s.find(sep, start);
+    const std::string part =
+        s.substr(start, e == std::string::npos ? std::string::npos : e - start);
+    double d;
+    if (!parseDouble(part, &d)) break;
+    v.push_back(d);
+    if (e == std::string::npos) break;
+    start = e + 1;
+  }
+  if (v.size() != count)
+    die(cmd, name + " '" + s + "': expected " + std::to_string(count) + " numbers separated by '" +
+                 std::string(1, sep) + "'");
+  return v;
+}
+
+// Options shared by the commands: a tiny argv walker.
+struct Args {
+  std::string cmd;
+  std::vector<std::string> positional;
+  std::map<std::string, std::string> values;
+  std::map<std::string, bool> flags;
+};
+
+Args parseArgs(int argc, char** argv, const std::vector<std::string>& valued,
+               const std::vector<std::string>& flagged) {
+  Args a;
+  a.cmd = argv[1];
   for (int i = 2; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&](const char* name) -> std::string {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "vlf bake: %s needs a value\n", name);
-        std::exit(2);
-      }
-      return argv[++i];
-    };
-    auto intOpt = [&](const char* name, long lo, long hi, long* out) {
-      const std::string v = value(name);
-      if (!parseInt(v, lo, hi, out)) {
-        std::fprintf(stderr, "vlf bake: %s '%s': expected an integer in [%ld, %ld]\n", name,
-                     v.c_str(), lo, hi);
-        std::exit(2);
-      }
-    };
-    if (a == "--directions")
-      intOpt("--directions", 1, 64, &f);
-    else if (a == "--resolution")
-      intOpt("--resolution", 2, 4096, &n);
-    else if (a == "--iterations")
-      intOpt("--iterations", 1, 10000, &k);
-    else if (a == "--threads")
-      intOpt("--threads", 0, 64, &threads);
-    else if (a == "--residual")
-      residual = std::atof(value("--residual").c_str());
-    else if (a == "--texel")
-      texel = std::atof(value("--texel").c_str());
-    else if (a == "--double")
-      dbl = true;
-    else if (a == "-o")
-      outPath = value("-o");
-    else if (a == "--help" || a == "-h")
-      return usage(nullptr);
-    else if (!a.empty() && a[0] == '-') {
-      std::fprintf(stderr, "vlf bake: unknown option %s\n", a.c_str());
-      return 2;
-    } else if (scenePath.empty())
-      scenePath = a;
-    else
-      return usage("bake takes one scene");
+    const std::string s = argv[i];
+    if (std::find(valued.begin(), valued.end(), s) != valued.end()) {
+      if (i + 1 >= argc) die(a.cmd, s + " needs a value");
+      a.values[s] = argv[++i];
+    } else if (std::find(flagged.begin(), flagged.end(), s) != flagged.end()) {
+      a.flags[s] = true;
+    } else if (!s.empty() && s[0] == '-') {
+      die(a.cmd, "unknown option " + s);
+    } else {
+      a.positional.push_back(s);
+    }
   }
-  if (scenePath.empty()) return usage("bake needs a scene");
-  if (outPath.empty()) return usage("bake needs -o OUT.vlf");
-  std::string error, warning;
-  auto scene = loadObj(scenePath, &error, &warning);
-  if (!scene) {
-    std::fprintf(stderr, "vlf bake: %s\n", error.c_str());
-    return 1;
-  }
-  if (!warning.empty()) std::fprintf(stderr, "vlf bake: warning: %s\n", warning.c_str());
-  if (scene->emissiveTriangleCount() == 0) {
-    std::fprintf(stderr, "vlf bake: %s: no emitters (no material with Ke > 0): nothing to bake\n",
-                 scenePath.c_str());
-    return 1;
-  }
-  using Clock = std::chrono::steady_clock;
-  const auto t0 = Clock::now();
-  const DirectionSet dirs(static_cast<int>(f));
-  const float spacing = scene->bounds.diagonal() / float(n);
-  const float edge = texel > 0.0 ? float(texel) : 2.0f * spacing;
-  const TexelLayout layout = TexelLayout::make(*scene, edge);
-  std::fprintf(stderr,
-               "vlf bake: %zu triangles, %u emitting; %zu PSFs x %ld^2 rays (spacing %.4g); %u "
-               "texels (edge %.4g)\n",
-               scene->triangles.size(), scene->emissiveTriangleCount(), dirs.psfCount(), n, spacing,
-               layout.count, edge);
-  const LightField lf =
-      buildLightField(*scene, dirs, layout, static_cast<int>(n), static_cast<int>(threads));
-  const double rasterSeconds = std::chrono::duration<double>(Clock::now() - t0).count();
-  std::fprintf(stderr, "vlf bake: rasterised %llu crossings, %llu segments in %.2f s (%.1f MiB)\n",
-               (unsigned long long)lf.crossings, (unsigned long long)lf.pairCount, rasterSeconds,
-               double(lf.bytes()) / 1048576.0);
-  PropagateOptions opt;
-  opt.iterations = static_cast<int>(k);
-  opt.relativeResidualStop = residual;
-  opt.accumulation = dbl ? Accumulation::Float64 : Accumulation::Float32;
-  opt.threads = static_cast<int>(threads);
-  double first = 0.0;
-  opt.progress = [&](const IterationReport& r) {
-    if (r.iteration == 1) first = r.received;
-    const double eta = r.seconds / r.iteration * double(opt.iterations - r.iteration);
-    std::fprintf(stderr, "\rvlf bake: iteration %d/%d  residual %.3e (%.2e of first)  ETA %.1f s ",
-                 r.iteration, opt.iterations, r.received, first > 0 ? r.received / first : 0.0,
-                 eta);
+  return a;
+}
+
+const std::vector<std::string> kCameraOptions = {"--eye", "--target", "--up", "--fov", "--size"};
+
+std::vector<std::string> with(std::vector<std::string> a, const std::vector<std::string>& b) {
+  a.insert(a.end(), b.begin(), b.end());
+  return a;
+}
+
+Camera parseCamera(const Args& a) {
+  Camera c;
+  auto vec = [&](const char* name, glm::dvec3* out) {
+    auto it = a.values.find(name);
+    if (it == a.values.end()) return;
+    const auto v = parseList(a.cmd, name, it->second, 3);
+    *out = glm::dvec3(v[0], v[1], v[2]);
   };
-  const Propagation p = propagate(*scene, layout, lf, opt);
+  vec("--eye", &c.eye);
+  vec("--target", &c.target);
+  vec("--up", &c.up);
+  if (auto it = a.values.find("--fov"); it != a.values.end())
+    if (!parseDouble(it->second, &c.fovDegrees) || c.fovDegrees <= 0.0 || c.fovDegrees >= 179.0)
+      die(a.cmd, "--fov '" + it->second + "': expected degrees in (0, 179)");
+  if (auto it = a.values.find("--size"); it != a.values.end()) {
+    const auto v = parseList(a.cmd, "--size", it->second, 2, 'x');
+    if (v[0] < 1 || v[1] < 1 || v[0] > 16384 || v[1] > 16384 || v[0] != std::floor(v[0]) ||
+        v[1] != std::floor(v[1]))
+      die(a.cmd, "--size '" + it->second + "': expected WxH, 1..16384");
+    c.width = int(v[0]);
+    c.height = int(v[1]);
+  }
+  const glm::dvec3 f = c.target - c.eye;
+  if (glm::length(f) <= 0.0) die(a.cmd, "--eye and --target coincide");
+  if (glm::length(glm::cross(f, c.up)) <= 1e-12 * glm::length(f) * glm::length(c.up))
+    die(a.cmd, "--up is parallel to the view direction (or zero)");
+  return c;
+}
+
+long intValue(const Args& a, const std::string& name, long def, long lo, long hi) {
+  auto it = a.values.find(name);
+  if (it == a.values.end()) return def;
+  long v;
+  if (!parseInt(it->second, lo, hi, &v))
+    die(a.cmd, name + " '" + it->second + "': expected an integer in [" + std::to_string(lo) +
+                   ", " + std::to_string(hi) + "]");
+  return v;
+}
+
+double doubleValue(const Args& a, const std::string& name, double def, double lo) {
+  auto it = a.values.find(name);
+  if (it == a.values.end()) return def;
+  double v;
+  if (!parseDouble(it->second, &v) || v < lo)
+    die(a.cmd, name + " '" + it->second + "': expected a number >= " + std::to_string(lo));
+  return v;
+}
+
+std::string outBase(const Args& a) {
+  auto it = a.values.find("-o");
+  if (it == a.values.end()) die(a.cmd, "needs -o OUT");
+  std::string s = it->second;
+  for (const char* ext : {".pfm", ".png"})
+    if (s.size() > 4 && s.compare(s.size() - 4, 4, ext) == 0) s.resize(s.size() - 4);
+  return s;
+}
+
+void writeOutputs(const std::string& cmd, const std::string& base, const RgbImage& im) {
+  std::string error;
+  if (!writePfm(base + ".pfm", im, &error) || !writeSrgbPng(base + ".png", im, &error))
+    die(cmd, error);
+  std::printf("%s: wrote %s.pfm and %s.png (%dx%d)\n", cmd.c_str(), base.c_str(), base.c_str(),
+              im.width, im.height);
+}
+
+Scene loadSceneOrDie(const std::string& cmd, const std::string& path) {
+  std::string error, warning;
+  auto scene = loadObj(path, &error, &warning);
+  if (!scene) die(cmd, error);
+  if (!warning.empty()) std::fprintf(stderr, "vlf %s: warning: %s\n", cmd.c_str(), warning.c_str());
+  if (scene->emissiveTriangleCount() == 0)
+    die(cmd, path + ": no emitters (no material with Ke > 0): nothing to light the scene");
+  return *scene;
+}
+
+VlfData loadVlfOrDie(const std::string& cmd, const std::string& path) {
+  std::string error;
+  auto d = readVlf(path, &error);
+  if (!d) die(cmd, error);
+  return std::move(*d);
+}
+
+BakeOptions bakeOptions(const Args& a) {
+  BakeOptions o;
+  o.frequency = int(intValue(a, "--directions", 8, 1, 64));
+  o.resolution = int(intValue(a, "--resolution", 128, 2, 4096));
+  o.iterations = int(intValue(a, "--iterations", 16, 1, 10000));
+  o.threads = int(intValue(a, "--threads", 0, 0, 64));
+  o.residual = doubleValue(a, "--residual", 0.0, 0.0);
+  o.texel = doubleValue(a, "--texel", 0.0, 0.0);
+  o.specularTexel = doubleValue(a, "--specular-texel", 0.0, 0.0);
+  o.doubleAccumulation = a.flags.count("--double") > 0;
+  return o;
+}
+
+int bake(int argc, char** argv) {
+  const Args a = parseArgs(argc, argv,
+                           {"--directions", "--resolution", "--iterations", "--threads",
+                            "--residual", "--texel", "--specular-texel", "-o"},
+                           {"--double"});
+  if (a.positional.size() != 1) return usage("bake takes one scene");
+  if (!a.values.count("-o")) return usage("bake needs -o OUT.vlf");
+  const Scene scene = loadSceneOrDie("bake", a.positional[0]);
+  BakeOptions o = bakeOptions(a);
+  std::fprintf(stderr, "vlf bake: %zu triangles, %u emitting; %d PSFs x %d^2 rays\n",
+               scene.triangles.size(), scene.emissiveTriangleCount(),
+               5 * o.frequency * o.frequency + 1, o.resolution);
+  double first = 0.0;
+  o.progress = [&](const IterationReport& r) {
+    if (r.iteration == 1) first = r.received;
+    const double eta = r.seconds / r.iteration * double(o.iterations - r.iteration);
+    std::fprintf(stderr,
+                 "\rvlf bake: iteration %d/%d  residual %.3e W (%.2e of first)  ETA %.1f s ",
+                 r.iteration, o.iterations, r.received, first > 0 ? r.received / first : 0.0, eta);
+  };
+  BakeStats st;
+  const VlfData data = bakeScene(scene, o, &st);
   std::fprintf(stderr, "\n");
-  const double total = std::chrono::duration<double>(Clock::now() - t0).count();
-  const double throughput = double(lf.crossings) * p.iterations / p.seconds;
+  std::printf("bake: rasterised %llu crossings, %llu segments in %.2f s (%.1f MiB visibility)\n",
+              (unsigned long long)st.crossings, (unsigned long long)st.segments, st.rasterSeconds,
+              double(st.visibilityBytes) / 1048576.0);
   std::printf(
       "bake: %d iterations in %.2f s propagation, %.2f s total; %.3g element-iterations/s "
       "(elements = ray crossings)\n",
-      p.iterations, p.seconds, total, throughput);
-  std::printf("bake: emitted %.4g W, absorbed %.4g W, in flight %.3g W\n", p.emitted, p.absorbed,
-              p.pending);
-  VlfData data;
-  data.info = {uint32_t(f),
-               uint32_t(n),
-               uint32_t(p.iterations),
-               edge,
-               dbl ? 1u : 0u,
-               lf.crossings,
-               total,
-               p.received.empty() ? 0.0 : p.received.back()};
-  data.scene = *scene;
-  data.layout = layout;
-  data.irradiance = p.irradiance;
+      st.iterations, st.propagateSeconds, st.totalSeconds, st.elementIterationsPerSecond());
+  std::printf("bake: emitted %.4g W, absorbed %.4g W, in flight %.3g W\n", st.emitted, st.absorbed,
+              st.pending);
+  std::printf("bake: %u texels, radiance tiles %llu rows x %u directions (%.1f MiB)\n",
+              data.layout.count, (unsigned long long)data.tiles.rows(), data.tiles.psfs,
+              double(data.tiles.data.size()) * 4.0 / 1048576.0);
+  std::string error;
   uint64_t bytes = 0;
-  if (!writeVlf(outPath, data, &error, &bytes)) {
-    std::fprintf(stderr, "vlf bake: %s\n", error.c_str());
-    return 1;
-  }
-  std::printf("bake: wrote %s (%.1f KiB; visibility held in memory while baking: %.1f MiB)\n",
-              outPath.c_str(), double(bytes) / 1024.0, double(lf.bytes()) / 1048576.0);
+  if (!writeVlf(a.values.at("-o"), data, &error, &bytes)) die("bake", error);
+  std::printf("bake: wrote %s (%.1f KiB)\n", a.values.at("-o").c_str(), double(bytes) / 1024.0);
   return 0;
 }
 
 int info(int argc, char** argv) {
   if (argc != 3) return usage("info takes one .vlf file");
-  std::string error;
-  auto d = readVlf(argv[2], &error);
-  if (!d) {
-    std::fprintf(stderr, "vlf info: %s\n", error.c_str());
-    return 1;
-  }
-  std::FILE* fp = std::fopen(argv[2], "rb");
-  std::fseek(fp, 0, SEEK_END);
-  const long fileBytes = std::ftell(fp);
-  std::fclose(fp);
-  const auto& i = d->info;
+  const VlfData d = loadVlfOrDie("info", argv[2]);
+  const auto fileBytes = std::filesystem::file_size(argv[2]);
+  const auto& i = d.info;
   std::printf("%s: VLF format %u\n", argv[2], kVlfVersion);
   std::printf(
       "  bake: directions f=%u (%u PSFs), %u^2 rays per PSF, %u iterations, %s "
       "accumulation, %.2f s, final residual %.3g W\n",
       i.frequency, 5 * i.frequency * i.frequency + 1, i.resolution, i.iterations,
       i.accumulation ? "float64" : "float32", i.bakeSeconds, i.finalResidual);
-  std::printf("  scene: %zu triangles, %zu surfaces, %zu materials, %u emitting triangles\n",
-              d->scene.triangles.size(), d->scene.surfaces.size(), d->scene.materials.size(),
-              d->scene.emissiveTriangleCount());
+  size_t nd = 0;
+  for (const auto& t : d.scene.triangles) nd += d.scene.materialOf(t).specular() ? 1 : 0;
+  std::printf(
+      "  scene: %zu triangles (%zu non-diffuse), %zu surfaces, %zu materials, %u emitting "
+      "triangles\n",
+      d.scene.triangles.size(), nd, d.scene.surfaces.size(), d.scene.materials.size(),
+      d.scene.emissiveTriangleCount());
   std::printf("  light field: %llu ray crossings (not stored)\n", (unsigned long long)i.crossings);
-  const double irrBytes = double(d->irradiance.size()) * 4.0;
+  const double irrBytes = double(d.irradiance.size()) * 4.0;
   std::printf("  irradiance: %u texels x 2 sides x RGB float32 (edge %.4g), %.1f KiB in memory\n",
-              d->layout.count, i.texelEdge, irrBytes / 1024.0);
-  std::printf("  radiance tiles (non-diffuse): none (not implemented yet)\n");
+              d.layout.count, i.texelEdge, irrBytes / 1024.0);
+  size_t tilesPresent = 0;
+  for (size_t t = 0; t < d.tiles.row.size(); ++t)
+    tilesPresent += d.tiles.row[t] != RadianceTiles::kNone ? 1 : 0;
+  std::printf(
+      "  radiance tiles: %zu triangle sides of %zu non-diffuse x 2, %llu texel rows x %u "
+      "directions x RGB float32, %.1f KiB in memory\n",
+      tilesPresent, nd, (unsigned long long)d.tiles.rows(), d.tiles.psfs,
+      double(d.tiles.data.size()) * 4.0 / 1024.0);
   std::printf("  on disk: %.1f KiB (zlib)\n", double(fileBytes) / 1024.0);
+  std::string error;
+  auto gpu = GlVlfRenderer::create(d, &error);
+  if (gpu) {
+    const auto& m = gpu->memory();
+    std::printf(
+        "  on the GPU: %.1f KiB (atlas %.1f, tiles %.1f, direction set %.1f, geometry %.1f; "
+        "framebuffers extra, %.0f B per pixel)\n",
+        double(m.total()) / 1024.0, double(m.atlas) / 1024.0, double(m.tiles) / 1024.0,
+        double(m.directions) / 1024.0, double(m.geometry) / 1024.0, 84.0);
+  } else {
+    std::printf("  on the GPU: unknown (%s)\n", error.c_str());
+  }
+  return 0;
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+}
+
+int render(int argc, char** argv) {
+  const Args a = parseArgs(argc, argv, with(kCameraOptions, {"-o", "--frames", "--threads"}),
+                           {"--cpu", "--diffuse-only"});
+  if (a.positional.size() != 1) return usage("render takes one .vlf file");
+  const Camera cam = parseCamera(a);
+  const std::string base = outBase(a);
+  const VlfData d = loadVlfOrDie("render", a.positional[0]);
+  RgbImage im;
+  if (a.flags.count("--cpu")) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const VlfShading shading(d);
+    const RayScene rays(d.scene);
+    im = renderVlfCpu(shading, rays, cam, int(intValue(a, "--threads", 0, 0, 64)));
+    std::printf("render: CPU, %.3f s\n",
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  } else {
+    std::string error;
+    auto gpu = GlVlfRenderer::create(d, &error);
+    if (!gpu) die("render", error);
+    const long frames = intValue(a, "--frames", 1, 1, 10000);
+    const bool diffuseOnly = a.flags.count("--diffuse-only") > 0;
+    std::vector<double> times;
+    for (long f = 0; f < frames + (frames > 1 ? 1 : 0); ++f) {
+      GpuTiming t;
+      if (!gpu->render(cam, &im, &t, &error, diffuseOnly)) die("render", error);
+      if (frames == 1 || f > 0) times.push_back(t.seconds);  // first of several: warm-up
+    }
+    std::printf("render: GPU (%s), %s, %ld frame(s), median %.3f ms, max %.3f ms\n",
+                gpu->rendererName().c_str(), diffuseOnly ? "diffuse only" : "VLF passes", frames,
+                1e3 * median(times), 1e3 * *std::max_element(times.begin(), times.end()));
+  }
+  writeOutputs("render", base, im);
+  return 0;
+}
+
+int reference(int argc, char** argv) {
+  const Args a =
+      parseArgs(argc, argv, with(kCameraOptions, {"-o", "--spp", "--threads", "--seed"}), {});
+  if (a.positional.size() != 1) return usage("reference takes one scene");
+  const Camera cam = parseCamera(a);
+  const std::string base = outBase(a);
+  const Scene scene = loadSceneOrDie("reference", a.positional[0]);
+  ReferenceOptions o;
+  o.samples = int(intValue(a, "--spp", 256, 1, 1 << 20));
+  o.threads = int(intValue(a, "--threads", 0, 0, 64));
+  o.seed = uint64_t(intValue(a, "--seed", 1, 0, 1L << 40));
+  const RayScene rays(scene);
+  const ReferenceResult r = renderReference(scene, rays, cam, o);
+  double se = 0.0, mean = 0.0, seMax = 0.0;
+  for (size_t i = 0; i < r.mean.rgb.size(); ++i) {
+    se += double(r.standardError.rgb[i]) * r.standardError.rgb[i];
+    mean += r.mean.rgb[i];
+    seMax = std::max(seMax, double(r.standardError.rgb[i]));
+  }
+  const double n = double(r.mean.rgb.size());
+  std::printf(
+      "reference: %d paths per pixel, %.2f s, %.3g rays/s; noise: RMS standard error %.4g "
+      "(mean radiance %.4g, %.2f%%), max %.4g\n",
+      o.samples, r.seconds, double(r.rays) / r.seconds, std::sqrt(se / n), mean / n,
+      100.0 * std::sqrt(se / n) / (mean / n), seMax);
+  writeOutputs("reference", base, r.mean);
+  std::string error;
+  if (!writePfm(base + ".stderr.pfm", r.standardError, &error)) die("reference", error);
+  return 0;
+}
+
+std::array<int, 4> parseRoi(const Args& a) {
+  std::array<int, 4> roi{0, 0, 0, 0};
+  if (auto it = a.values.find("--roi"); it != a.values.end()) {
+    const auto v = parseList(a.cmd, "--roi", it->second, 4);
+    for (int k = 0; k < 4; ++k) roi[k] = int(v[k]);
+  }
+  return roi;
+}
+
+int compare(int argc, char** argv) {
+  const Args a = parseArgs(argc, argv, {"--roi"}, {});
+  if (a.positional.size() != 2) return usage("compare takes IMAGE.pfm REFERENCE.pfm");
+  std::string error;
+  auto im = readPfm(a.positional[0], &error);
+  if (!im) die("compare", error);
+  auto ref = readPfm(a.positional[1], &error);
+  if (!ref) die("compare", error);
+  if (im->width != ref->width || im->height != ref->height) die("compare", "sizes differ");
+  const auto roi = parseRoi(a);
+  const ImageError e = compareImages(*im, *ref);
+  const ImageError r = compareImages(*im, *ref, roi[0], roi[1], roi[2], roi[3]);
+  std::printf("compare: RMSE %.5g, relative MSE %.5g, max %.5g (mean reference %.5g)", e.rmse,
+              e.relativeMse, e.maxError, e.meanReference);
+  if (roi[2] > 0) std::printf("; ROI RMSE %.5g, max %.5g", r.rmse, r.maxError);
+  std::printf("\n");
+  return 0;
+}
+
+Camera orbitCamera(const Camera& base, const glm::dvec3& c, double radius, int k, int count) {
+  Camera cam = base;
+  const double a = 2.0 * std::numbers::pi * (k + 0.5) / count;
+  const double h = 0.25 * radius * std::sin(3.0 * a);  // vary the height a little, too
+  cam.eye = c + glm::dvec3(radius * std::cos(a), h, radius * std::sin(a));
+  return cam;
+}
+
+int views(int argc, char** argv) {
+  const Args a = parseArgs(argc, argv, with(kCameraOptions, {"--orbit", "--count"}), {});
+  if (a.positional.size() != 1) return usage("views takes one .vlf file");
+  const Camera base = parseCamera(a);
+  if (!a.values.count("--orbit")) die("views", "needs --orbit CX,CY,CZ,R");
+  const auto orb = parseList("views", "--orbit", a.values.at("--orbit"), 4);
+  const int count = int(intValue(a, "--count", 64, 1, 4096));
+  const VlfData d = loadVlfOrDie("views", a.positional[0]);
+  std::string error;
+  auto gpu = GlVlfRenderer::create(d, &error);
+  if (!gpu) die("views", error);
+  std::vector<double> vlf, diffuse;
+  RgbImage im;
+  GpuTiming t;
+  gpu->render(base, &im, &t, &error);  // warm-up (shader compilation, first upload)
+  gpu->render(base, &im, &t, &error, true);
+  for (int k = 0; k < count; ++k) {
+    const Camera cam = orbitCamera(base, glm::dvec3(orb[0], orb[1], orb[2]), orb[3], k, count);
+    if (!gpu->render(cam, nullptr, &t, &error)) die("views", error);
+    vlf.push_back(t.seconds);
+    if (!gpu->render(cam, nullptr, &t, &error, true)) die("views", error);
+    diffuse.push_back(t.seconds);
+  }
+  const double mv = median(vlf), md = median(diffuse);
+  const double xv = *std::max_element(vlf.begin(), vlf.end());
+  std::printf(
+      "views: %d viewpoints %dx%d on %s: VLF frame median %.3f ms, max %.3f ms, max/median "
+      "%.3f; plain diffuse median %.3f ms; VLF/diffuse per pixel %.2f\n",
+      count, base.width, base.height, gpu->rendererName().c_str(), 1e3 * mv, 1e3 * xv, xv / mv,
+      1e3 * md, mv / md);
+  return 0;
+}
+
+int tradeoff(int argc, char** argv) {
+  const Args a =
+      parseArgs(argc, argv,
+                with(kCameraOptions, {"-o", "--reference", "--roi", "--points", "--threads"}), {});
+  if (a.positional.size() != 1) return usage("tradeoff takes one scene");
+  const Camera cam = parseCamera(a);
+  const std::string base = outBase(a);
+  if (!a.values.count("--reference")) die("tradeoff", "needs --reference REF.pfm");
+  std::string error;
+  auto ref = readPfm(a.values.at("--reference"), &error);
+  if (!ref) die("tradeoff", error);
+  if (ref->width != cam.width || ref->height != cam.height)
+    die("tradeoff", "the reference is " + std::to_string(ref->width) + "x" +
+                        std::to_string(ref->height) + ", the camera " + std::to_string(cam.width) +
+                        "x" + std::to_string(cam.height));
+  const auto roi = parseRoi(a);
+  const Scene scene = loadSceneOrDie("tradeoff", a.positional[0]);
+  std::string points = a.values.count("--points")
+                           ? a.values.at("--points")
+                           : "2:32:4,4:48:6,4:64:8,8:96:10,8:128:16,12:192:16,16:256:16";
+  struct Row {
+    int f, n, k;
+    BakeStats st;
+    uint64_t fileBytes, gpuBytes;
+    double renderMs;
+    ImageError all, roi;
+  };
+  std::vector<Row> rows;
+  size_t start = 0;
+  while (start < points.size()) {
+    const size_t e = points.find(',', start);
+    const std::string p =
+        points.substr(start, e == std::string::npos ? std::string::npos : e - start);
+    start = e == std::string::npos ? points.size() : e + 1;
+    const auto v = parseList("tradeoff", "--points entry", p, 3, ':');
+    Row r{int(v[0]), int(v[1]), int(v[2]), {}, 0, 0, 0.0, {}, {}};
+    BakeOptions o;
+    o.frequency = r.f;
+    o.resolution = r.n;
+    o.iterations = r.k;
+    o.threads = int(intValue(a, "--threads", 0, 0, 64));
+    const VlfData d = bakeScene(scene, o, &r.st);
+    const std::string tmp = base + ".tmp.vlf";
+    if (!writeVlf(tmp, d, &error, &r.fileBytes)) die("tradeoff", error);
+    std::filesystem::remove(tmp);
+    auto gpu = GlVlfRenderer::create(d, &error);
+    if (!gpu) die("tradeoff", error);
+    RgbImage im;
+    std::vector<double> times;
+    for (int f = 0; f < 6; ++f) {
+      GpuTiming t;
+      if (!gpu->render(cam, &im, &t, &error)) die("tradeoff", error);
+      if (f > 0) times.push_back(t.seconds);
+    }
+    r.gpuBytes = gpu->memory().total();
+    r.renderMs = 1e3 * median(times);
+    r.all = compareImages(im, *ref);
+    r.roi = compareImages(im, *ref, roi[0], roi[1], roi[2], roi[3]);
+    std::printf(
+        "tradeoff: f=%d N=%d K=%d: bake %.2f s (%.3g elem-it/s), RMSE %.4g, rel MSE %.4g, "
+        "ROI max %.4g, render %.2f ms\n",
+        r.f, r.n, r.k, r.st.totalSeconds, r.st.elementIterationsPerSecond(), r.all.rmse,
+        r.all.relativeMse, r.roi.maxError, r.renderMs);
+    std::fflush(stdout);
+    rows.push_back(r);
+  }
+  std::ofstream md(base + ".md");
+  md << "| directions f (PSFs) | rays N² | iterations | bake s | bake memory MiB | file KiB | GPU "
+        "KiB | render ms | RMSE | relative MSE | ROI max error |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|---|\n";
+  char line[512];
+  for (const Row& r : rows) {
+    std::snprintf(
+        line, sizeof line,
+        "| %d (%d) | %d² | %d | %.2f | %.1f | %.1f | %.1f | %.2f | %.4f | %.4f | %.3f |\n", r.f,
+        5 * r.f * r.f + 1, r.n, r.k, r.st.totalSeconds,
+        double(r.st.visibilityBytes + r.st.stateBytes) / 1048576.0, double(r.fileBytes) / 1024.0,
+        double(r.gpuBytes) / 1024.0, r.renderMs, r.all.rmse, r.all.relativeMse, r.roi.maxError);
+    md << line;
+  }
+  std::vector<PlotPoint> bakePts, renderPts;
+  for (const Row& r : rows) {
+    bakePts.push_back({r.st.totalSeconds, r.all.rmse});
+    renderPts.push_back({r.renderMs, r.all.rmse});
+  }
+  if (!writeLogLogPlot(
+          base + ".png",
+          {{"RMSE vs bake time (s)", bakePts}, {"RMSE vs render time (ms)", renderPts}}, &error))
+    die("tradeoff", error);
+  std::printf("tradeoff: wrote %s.md and %s.png\n", base.c_str(), base.c_str());
   return 0;
 }
 
@@ -195,6 +548,11 @@ int main(int argc, char** argv) {
   try {
     if (cmd == "bake") return bake(argc, argv);
     if (cmd == "info") return info(argc, argv);
+    if (cmd == "render") return render(argc, argv);
+    if (cmd == "reference") return reference(argc, argv);
+    if (cmd == "compare") return compare(argc, argv);
+    if (cmd == "views") return views(argc, argv);
+    if (cmd == "tradeoff") return tradeoff(argc, argv);
     if (cmd == "--help" || cmd == "-h") return usage(nullptr);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "vlf %s: %s\n", cmd.c_str(), e.what());

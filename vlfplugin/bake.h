@@ -1,0 +1,35 @@
+// The whole bake as a library call (the `vlf bake` command, the trade-off sweep and the tests):
+// directions, texels, PSF rasterisation, propagation, radiance tiles.
+#pragma once
+
+#include <functional>
+#include <string>
+
+#include "vlfplugin/propagate.h"
+#include "vlfplugin/vlf_file.h"
+
+namespace glcave::vlf {
+
+struct BakeOptions {
+  int frequency = 8, resolution = 128, iterations = 16, threads = 0;
+  double residual = 0.0;
+  double texel = 0.0;          // texel edge (metres); 0: 2 x the ray spacing
+  double specularTexel = 0.0;  // texel edge of non-diffuse triangles; 0: 4 x the ray spacing
+  bool doubleAccumulation = false;
+  std::function<void(const IterationReport&)> progress;
+};
+
+struct BakeStats {
+  double rasterSeconds = 0.0, propagateSeconds = 0.0, totalSeconds = 0.0;
+  uint64_t crossings = 0, segments = 0, visibilityBytes = 0, stateBytes = 0;
+  double emitted = 0.0, absorbed = 0.0, pending = 0.0;
+  std::vector<double> received;
+  int iterations = 0;
+  double elementIterationsPerSecond() const {
+    return propagateSeconds > 0 ? double(crossings) * iterations / propagateSeconds : 0.0;
+  }
+};
+
+VlfData bakeScene(const Scene& scene, const BakeOptions& options, BakeStats* stats);
+
+}  // namespace glcave::vlf

@@ -1,0 +1,688 @@
+#include "vlfplugin/render_gl.h"
+
+#include <EGL/egl.h>
+#include <EGL/eglext.h>
+#include <GL/glcorearb.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <vector>
+
+#include <glm/gtc/type_ptr.hpp>
+
+#include "vlfplugin/directions.h"
+
+namespace glcave::vlf {
+
+#define VLF_GL_FUNCS(X)                                        \
+  X(PFNGLGETSTRINGPROC, GetString)                             \
+  X(PFNGLGETINTEGERVPROC, GetIntegerv)                         \
+  X(PFNGLGETERRORPROC, GetError)                               \
+  X(PFNGLGENTEXTURESPROC, GenTextures)                         \
+  X(PFNGLDELETETEXTURESPROC, DeleteTextures)                   \
+  X(PFNGLBINDTEXTUREPROC, BindTexture)                         \
+  X(PFNGLTEXIMAGE2DPROC, TexImage2D)                           \
+  X(PFNGLTEXPARAMETERIPROC, TexParameteri)                     \
+  X(PFNGLACTIVETEXTUREPROC, ActiveTexture)                     \
+  X(PFNGLPIXELSTOREIPROC, PixelStorei)                         \
+  X(PFNGLGENFRAMEBUFFERSPROC, GenFramebuffers)                 \
+  X(PFNGLDELETEFRAMEBUFFERSPROC, DeleteFramebuffers)           \
+  X(PFNGLBINDFRAMEBUFFERPROC, BindFramebuffer)                 \
+  X(PFNGLFRAMEBUFFERTEXTURE2DPROC, FramebufferTexture2D)       \
+  X(PFNGLFRAMEBUFFERRENDERBUFFERPROC, FramebufferRenderbuffer) \
+  X(PFNGLCHECKFRAMEBUFFERSTATUSPROC, CheckFramebufferStatus)   \
+  X(PFNGLGENRENDERBUFFERSPROC, GenRenderbuffers)               \
+  X(PFNGLDELETERENDERBUFFERSPROC, DeleteRenderbuffers)         \
+  X(PFNGLBINDRENDERBUFFERPROC, BindRenderbuffer)               \
+  X(PFNGLRENDERBUFFERSTORAGEPROC, RenderbufferStorage)         \
+  X(PFNGLDRAWBUFFERSPROC, DrawBuffers)                         \
+  X(PFNGLREADBUFFERPROC, ReadBuffer)                           \
+  X(PFNGLREADPIXELSPROC, ReadPixels)                           \
+  X(PFNGLVIEWPORTPROC, Viewport)                               \
+  X(PFNGLCLEARBUFFERFVPROC, ClearBufferfv)                     \
+  X(PFNGLCLEARBUFFERUIVPROC, ClearBufferuiv)                   \
+  X(PFNGLCLEARBUFFERFIPROC, ClearBufferfi)                     \
+  X(PFNGLENABLEPROC, Enable)                                   \
+  X(PFNGLDISABLEPROC, Disable)                                 \
+  X(PFNGLDEPTHFUNCPROC, DepthFunc)                             \
+  X(PFNGLDEPTHMASKPROC, DepthMask)                             \
+  X(PFNGLSTENCILFUNCPROC, StencilFunc)                         \
+  X(PFNGLSTENCILOPPROC, StencilOp)                             \
+  X(PFNGLSTENCILMASKPROC, StencilMask)                         \
+  X(PFNGLBLENDFUNCPROC, BlendFunc)                             \
+  X(PFNGLCREATESHADERPROC, CreateShader)                       \
+  X(PFNGLSHADERSOURCEPROC, ShaderSource)                       \
+  X(PFNGLCOMPILESHADERPROC, CompileShader)                     \
+  X(PFNGLGETSHADERIVPROC, GetShaderiv)                         \
+  X(PFNGLGETSHADERINFOLOGPROC, GetShaderInfoLog)               \
+  X(PFNGLDELETESHADERPROC, DeleteShader)                       \
+  X(PFNGLCREATEPROGRAMPROC, CreateProgram)                     \
+  X(PFNGLDELETEPROGRAMPROC, DeleteProgram)                     \
+  X(PFNGLATTACHSHADERPROC, AttachShader)                       \
+  X(PFNGLLINKPROGRAMPROC, LinkProgram)                         \
+  X(PFNGLGETPROGRAMIVPROC, GetProgramiv)                       \
+  X(PFNGLGETPROGRAMINFOLOGPROC, GetProgramInfoLog)             \
+  X(PFNGLUSEPROGRAMPROC, UseProgram)                           \
+  X(PFNGLGETUNIFORMLOCATIONPROC, GetUniformLocation)           \
+  X(PFNGLUNIFORM1IPROC, Uniform1i)                             \
+  X(PFNGLUNIFORM1UIPROC, Uniform1ui)                           \
+  X(PFNGLUNIFORM3FPROC, Uniform3f)                             \
+  X(PFNGLUNIFORMMATRIX4FVPROC, UniformMatrix4fv)               \
+  X(PFNGLUNIFORMMATRIX3FVPROC, UniformMatrix3fv)               \
+  X(PFNGLGENVERTEXARRAYSPROC, GenVertexArrays)                 \
+  X(PFNGLDELETEVERTEXARRAYSPROC, DeleteVertexArrays)           \
+  X(PFNGLBINDVERTEXARRAYPROC, BindVertexArray)                 \
+  X(PFNGLGENBUFFERSPROC, GenBuffers)                           \
+  X(PFNGLDELETEBUFFERSPROC, DeleteBuffers)                     \
+  X(PFNGLBINDBUFFERPROC, BindBuffer)                           \
+  X(PFNGLBUFFERDATAPROC, BufferData)                           \
+  X(PFNGLVERTEXATTRIBPOINTERPROC, VertexAttribPointer)         \
+  X(PFNGLVERTEXATTRIBIPOINTERPROC, VertexAttribIPointer)       \
+  X(PFNGLENABLEVERTEXATTRIBARRAYPROC, EnableVertexAttribArray) \
+  X(PFNGLDRAWARRAYSPROC, DrawArrays)                           \
+  X(PFNGLFINISHPROC, Finish)
+
+namespace {
+
+// Shared by the G-buffer and the plain diffuse pass: texel of the barycentrics exactly as
+// TexelLayout::texelOf, and its place in the atlas.
+const char* kCommon = R"(
+uniform usampler2D triInfo;   // 2 texels per triangle: (atlas x, atlas y, T, flags), (tile rows)
+uniform sampler2D atlas;      // RGB radiance Le + Kd E / pi per texel side
+uvec4 triFetch(uint tri, uint k) {
+  uint i = 2u * tri + k;
+  return texelFetch(triInfo, ivec2(int(i % 2048u), int(i / 2048u)), 0);
+}
+void texelOf(uint T, vec2 b, out uint i, out uint j, out bool upper) {
+  float x = max(b.x, 0.0) * float(T), y = max(b.y, 0.0) * float(T);
+  i = min(uint(x), T - 1u);
+  j = min(uint(y), T - 1u);
+  if (i + j > T - 1u) { if (i > j) i = T - 1u - j; else j = T - 1u - i; }
+  upper = (i + j < T - 1u) && (x - float(i)) + (y - float(j)) > 1.0;
+}
+uint localTexel(uint T, uint i, uint j, bool upper) {
+  if (!upper) return j * T - (j * (j - 1u)) / 2u + i;
+  return (T * (T + 1u)) / 2u + j * (T - 1u) - (j * (j - 1u)) / 2u + i;
+}
+vec3 atlasRadiance(uvec4 info, uint i, uint j, bool upper, uint side) {
+  ivec2 p = ivec2(int(info.x + 2u * i + (upper ? 1u : 0u)), int(info.y + j + side * info.z));
+  return texelFetch(atlas, p, 0).rgb;
+}
+)";
+
+const char* kSceneVertex = R"(#version 330 core
+layout(location = 0) in vec3 position;
+layout(location = 1) in vec2 bary;
+layout(location = 2) in uint tri;
+uniform mat4 clipFromWorld;
+out vec3 worldPos;
+out vec2 vBary;
+flat out uint vTri;
+void main() {
+  worldPos = position;
+  vBary = bary;
+  vTri = tri;
+  gl_Position = clipFromWorld * vec4(position, 1.0);
+}
+)";
+
+const char* kGbufferFragment = R"(
+in vec3 worldPos;
+in vec2 vBary;
+flat in uint vTri;
+layout(location = 0) out vec4 radiance;
+layout(location = 1) out vec4 position;
+layout(location = 2) out uvec4 face;
+void main() {
+  uvec4 info = triFetch(vTri, 0u);
+  uint side = gl_FrontFacing ? 0u : 1u;
+  uint i, j; bool upper;
+  texelOf(info.z, vBary, i, j, upper);
+  radiance = vec4(atlasRadiance(info, i, j, upper, side), 1.0);
+  position = vec4(worldPos, float(side));
+  face = uvec4(vTri + 1u, localTexel(info.z, i, j, upper), side, 0u);
+}
+)";
+
+const char* kDiffuseFragment = R"(
+in vec3 worldPos;
+in vec2 vBary;
+flat in uint vTri;
+layout(location = 0) out vec4 radiance;
+void main() {
+  uvec4 info = triFetch(vTri, 0u);
+  uint i, j; bool upper;
+  texelOf(info.z, vBary, i, j, upper);
+  radiance = vec4(atlasRadiance(info, i, j, upper, gl_FrontFacing ? 0u : 1u), 1.0);
+}
+)";
+
+const char* kScreenVertex = R"(#version 330 core
+void main() {
+  vec2 p = vec2(float((gl_VertexID << 1) & 2), float(gl_VertexID & 2));
+  gl_Position = vec4(2.0 * p - 1.0, 0.0, 1.0);
+}
+)";
+
+// Direction pass: the spherical triangle of the direction set around the view direction, as
+// DirectionSet::lookup (base face by the most-inside solve, gnomonic cell, 3x3 neighbours).
+const char* kDirectionFragment = R"(#version 330 core
+uniform sampler2D gPosition;
+uniform sampler2D triInverse;   // 3 texels (columns) per spherical triangle
+uniform usampler2D triCorners;  // (psf0, psf1, psf2, reversed bits) per spherical triangle
+uniform mat3 baseInverse[20];
+uniform int frequency;
+uniform vec3 eye;
+layout(location = 0) out uvec4 psfs;
+layout(location = 1) out vec4 weights;
+mat3 triInv(int t) {
+  int x = 3 * (t % 1024), y = t / 1024;
+  return mat3(texelFetch(triInverse, ivec2(x, y), 0).xyz, texelFetch(triInverse, ivec2(x + 1, y), 0).xyz,
+              texelFetch(triInverse, ivec2(x + 2, y), 0).xyz);
+}
+void main() {
+  vec3 p = texelFetch(gPosition, ivec2(gl_FragCoord.xy), 0).xyz;
+  vec3 v = normalize(eye - p);
+  int face = 0;
+  float best = -1e30;
+  for (int k = 0; k < 20; ++k) {
+    vec3 w = baseInverse[k] * v;
+    float m = min(w.x, min(w.y, w.z));
+    if (m > best) { best = m; face = k; }
+  }
+  vec3 wb = baseInverse[face] * v;
+  wb /= (wb.x + wb.y + wb.z);
+  int f = frequency;
+  int ci = clamp(int(floor(wb.y * float(f))), 0, f - 1);
+  int cj = clamp(int(floor(wb.z * float(f))), 0, f - 1);
+  int bestTri = 0;
+  vec3 bestW = vec3(1.0, 0.0, 0.0);
+  best = -1e30;
+  for (int dj = -1; dj <= 1; ++dj)
+    for (int di = -1; di <= 1; ++di) {
+      int i = ci + di, j = cj + dj;
+      if (i < 0 || j < 0 || i + j > f - 1) continue;
+      int lower = face * f * f + j * (2 * f - j) + 2 * i;
+      for (int s = 0; s < 2; ++s) {
+        if (s == 1 && i + j >= f - 1) continue;
+        vec3 w = triInv(lower + s) * v;
+        float m = min(w.x, min(w.y, w.z));
+        if (m > best) { best = m; bestTri = lower + s; bestW = w; }
+      }
+    }
+  vec3 w = max(bestW, vec3(0.0));
+  float sum = w.x + w.y + w.z;
+  w = sum > 0.0 ? w / sum : vec3(1.0, 0.0, 0.0);
+  psfs = texelFetch(triCorners, ivec2(bestTri % 1024, bestTri / 1024), 0);
+  weights = vec4(w, 0.0);
+}
+)";
+
+// Final pass: each PSF's radiance for the hit's texel from the radiance tiles, blended with the
+// weights renormalised over the corners on the side's hemisphere; added onto the diffuse part.
+const char* kFinalFragment = R"(
+uniform usampler2D gFace;
+uniform usampler2D dPsf;
+uniform sampler2D dWeight;
+uniform sampler2D psfDir;   // PSF directions, 1024 per row
+uniform sampler2D triNormal;
+uniform sampler2D tiles;    // rows of psfCount RGB, 4096 texels per texture row
+uniform uint psfCount;
+layout(location = 0) out vec4 radiance;
+vec3 fetchPsfDir(uint p) { return texelFetch(psfDir, ivec2(int(p % 1024u), int(p / 1024u)), 0).xyz; }
+void main() {
+  ivec2 px = ivec2(gl_FragCoord.xy);
+  uvec4 face = texelFetch(gFace, px, 0);
+  uint tri = face.x - 1u, side = face.z;
+  uvec4 info = triFetch(tri, 1u);
+  uint row = side == 0u ? info.x : info.y;
+  if (row == 0xFFFFFFFFu) { radiance = vec4(0.0); return; }
+  row += face.y;
+  vec3 n = texelFetch(triNormal, ivec2(int(tri % 2048u), int(tri / 2048u)), 0).xyz;
+  if (side == 1u) n = -n;
+  uvec4 ps = texelFetch(dPsf, px, 0);
+  vec3 w = texelFetch(dWeight, px, 0).xyz;
+  vec3 sum = vec3(0.0);
+  float wsum = 0.0;
+  for (int c = 0; c < 3; ++c) {
+    uint p = ps[c];
+    vec3 d = fetchPsfDir(p);
+    if (((ps.w >> uint(c)) & 1u) != 0u) d = -d;
+    float wc = dot(d, n) > 0.0 ? w[c] : 0.0;
+    uint idx = row * psfCount + p;
+    sum += wc * texelFetch(tiles, ivec2(int(idx % 4096u), int(idx / 4096u)), 0).rgb;
+    wsum += wc;
+  }
+  radiance = vec4(wsum > 0.0 ? sum / wsum : vec3(0.0), 0.0);
+}
+)";
+
+constexpr int kDataWidth = 2048;  // triInfo, triNormal texels per row
+constexpr int kTileWidth = 4096;  // radiance tile texels per row
+
+}  // namespace
+
+struct GlVlfRenderer::Impl {
+#define VLF_DECLARE(type, name) type name = nullptr;
+  VLF_GL_FUNCS(VLF_DECLARE)
+#undef VLF_DECLARE
+  EGLDisplay dpy = EGL_NO_DISPLAY;
+  EGLContext ctx = EGL_NO_CONTEXT;
+  GLuint gbufferProgram = 0, diffuseProgram = 0, directionProgram = 0, finalProgram = 0;
+  GLuint vao = 0, vbo = 0, emptyVao = 0;
+  GLuint texAtlas = 0, texTriInfo = 0, texTriNormal = 0, texTiles = 0, texTriInverse = 0,
+         texTriCorners = 0, texPsfDir = 0;
+  GLint diffuseFirst = 0, diffuseCount = 0, ndFirst = 0, ndCount = 0;
+  // Framebuffers (recreated on size change).
+  int fbW = 0, fbH = 0;
+  GLuint fbo = 0, dirFbo = 0, texRadiance = 0, texPosition = 0, texFace = 0, texPsf = 0,
+         texWeight = 0, depthStencil = 0;
+  uint32_t psfCount = 0;
+  int frequency = 1;
+  std::vector<glm::mat3> baseInverse;
+  glm::vec3 lo{0}, hi{0};
+
+  ~Impl() {
+    if (ctx != EGL_NO_CONTEXT) {
+      eglMakeCurrent(dpy, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
+      eglDestroyContext(dpy, ctx);
+    }
+    if (dpy != EGL_NO_DISPLAY) eglTerminate(dpy);
+  }
+
+  GLuint compile(GLenum type, const std::string& src, std::string* error) {
+    GLuint s = CreateShader(type);
+    const char* p = src.c_str();
+    ShaderSource(s, 1, &p, nullptr);
+    CompileShader(s);
+    GLint ok = 0;
+    GetShaderiv(s, GL_COMPILE_STATUS, &ok);
+    if (!ok) {
+      char log[2048] = {0};
+      GetShaderInfoLog(s, sizeof log, nullptr, log);
+      for (char* c = log; *c; ++c)
+        if (*c == '\n') *c = ' ';
+      *error = std::string("GLSL compile failed: ") + log;
+      return 0;
+    }
+    return s;
+  }
+  GLuint program(const std::string& vs, const std::string& fs, std::string* error) {
+    GLuint v = compile(GL_VERTEX_SHADER, vs, error);
+    if (!v) return 0;
+    GLuint f = compile(GL_FRAGMENT_SHADER, fs, error);
+    if (!f) return 0;
+    GLuint p = CreateProgram();
+    AttachShader(p, v);
+    AttachShader(p, f);
+    LinkProgram(p);
+    DeleteShader(v);
+    DeleteShader(f);
+    GLint ok = 0;
+    GetProgramiv(p, GL_LINK_STATUS, &ok);
+    if (!ok) {
+      char log[2048] = {0};
+      GetProgramInfoLog(p, sizeof log, nullptr, log);
+      *error = std::string("GLSL link failed: ") + log;
+      return 0;
+    }
+    return p;
+  }
+  GLuint texture(GLint internal, int w, int h, GLenum format, GLenum type, const void* data) {
+    GLuint t = 0;
+    GenTextures(1, &t);
+    BindTexture(GL_TEXTURE_2D, t);
+    TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+    TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    TexImage2D(GL_TEXTURE_2D, 0, internal, w, h, 0, format, type, data);
+    return t;
+  }
+  void bindTex(GLuint prog, const char* name, int unit, GLuint tex) {
+    ActiveTexture(GL_TEXTURE0 + unit);
+    BindTexture(GL_TEXTURE_2D, tex);
+    Uniform1i(GetUniformLocation(prog, name), unit);
+  }
+  bool framebuffers(int w, int h, GpuMemory* mem, std::string* error) {
+    if (w == fbW && h == fbH) return true;
+    if (fbo) {
+      DeleteFramebuffers(1, &fbo);
+      DeleteFramebuffers(1, &dirFbo);
+      GLuint ts[] = {texRadiance, texPosition, texFace, texPsf, texWeight};
+      DeleteTextures(5, ts);
+      DeleteRenderbuffers(1, &depthStencil);
+    }
+    texRadiance = texture(GL_RGBA32F, w, h, GL_RGBA, GL_FLOAT, nullptr);
+    texPosition = texture(GL_RGBA32F, w, h, GL_RGBA, GL_FLOAT, nullptr);
+    texFace = texture(GL_RGBA32UI, w, h, GL_RGBA_INTEGER, GL_UNSIGNED_INT, nullptr);
+    texPsf = texture(GL_RGBA32UI, w, h, GL_RGBA_INTEGER, GL_UNSIGNED_INT, nullptr);
+    texWeight = texture(GL_RGBA32F, w, h, GL_RGBA, GL_FLOAT, nullptr);
+    GenRenderbuffers(1, &depthStencil);
+    BindRenderbuffer(GL_RENDERBUFFER, depthStencil);
+    RenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH24_STENCIL8, w, h);
+    GenFramebuffers(1, &fbo);
+    BindFramebuffer(GL_FRAMEBUFFER, fbo);
+    FramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, texRadiance, 0);
+    FramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT1, GL_TEXTURE_2D, texPosition, 0);
+    FramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT2, GL_TEXTURE_2D, texFace, 0);
+    FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_STENCIL_ATTACHMENT, GL_RENDERBUFFER,
+                            depthStencil);
+    if (CheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
+      *error = "G-buffer framebuffer incomplete";
+      return false;
+    }
+    GenFramebuffers(1, &dirFbo);
+    BindFramebuffer(GL_FRAMEBUFFER, dirFbo);
+    FramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, texPsf, 0);
+    FramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT1, GL_TEXTURE_2D, texWeight, 0);
+    FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_STENCIL_ATTACHMENT, GL_RENDERBUFFER,
+                            depthStencil);
+    if (CheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
+      *error = "direction framebuffer incomplete";
+      return false;
+    }
+    fbW = w;
+    fbH = h;
+    mem->framebuffers = uint64_t(w) * uint64_t(h) * (16 * 5 + 4);
+    return true;
+  }
+};
+
+GlVlfRenderer::GlVlfRenderer() : impl_(std::make_unique<Impl>()) {}
+GlVlfRenderer::~GlVlfRenderer() = default;
+
+std::unique_ptr<GlVlfRenderer> GlVlfRenderer::create(const VlfData& d, std::string* error) {
+  std::unique_ptr<GlVlfRenderer> r(new GlVlfRenderer());
+  Impl& g = *r->impl_;
+  auto fail = [&](const std::string& why) -> std::unique_ptr<GlVlfRenderer> {
+    *error = why;
+    return nullptr;
+  };
+  auto getPlatformDisplay = reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(
+      eglGetProcAddress("eglGetPlatformDisplayEXT"));
+  if (!getPlatformDisplay) return fail("egl: eglGetPlatformDisplayEXT missing");
+  g.dpy = getPlatformDisplay(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
+  EGLint major = 0, minor = 0;
+  if (g.dpy == EGL_NO_DISPLAY || !eglInitialize(g.dpy, &major, &minor)) {
+    g.dpy = EGL_NO_DISPLAY;
+    return fail("egl: the surfaceless platform does not initialise (Mesa EGL needed)");
+  }
+  if (!eglBindAPI(EGL_OPENGL_API)) return fail("egl: eglBindAPI(EGL_OPENGL_API) failed");
+  const EGLint cfgAttribs[] = {EGL_SURFACE_TYPE, 0, EGL_RENDERABLE_TYPE, EGL_OPENGL_BIT, EGL_NONE};
+  EGLConfig cfg = nullptr;
+  EGLint n = 0;
+  if (!eglChooseConfig(g.dpy, cfgAttribs, &cfg, 1, &n) || n < 1)
+    return fail("egl: no desktop-GL config");
+  const EGLint ctxAttribs[] = {EGL_CONTEXT_MAJOR_VERSION,
+                               3,
+                               EGL_CONTEXT_MINOR_VERSION,
+                               3,
+                               EGL_CONTEXT_OPENGL_PROFILE_MASK,
+                               EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT,
+                               EGL_NONE};
+  g.ctx = eglCreateContext(g.dpy, cfg, EGL_NO_CONTEXT, ctxAttribs);
+  if (g.ctx == EGL_NO_CONTEXT) return fail("egl: no OpenGL 3.3 core context");
+  if (!eglMakeCurrent(g.dpy, EGL_NO_SURFACE, EGL_NO_SURFACE, g.ctx))
+    return fail("egl: eglMakeCurrent without a surface failed (EGL_KHR_surfaceless_context)");
+#define VLF_LOAD(type, name)                                      \
+  g.name = reinterpret_cast<type>(eglGetProcAddress("gl" #name)); \
+  if (!g.name) return fail("gl: entry point gl" #name " missing");
+  VLF_GL_FUNCS(VLF_LOAD)
+#undef VLF_LOAD
+  r->renderer_ = reinterpret_cast<const char*>(g.GetString(GL_RENDERER));
+
+  const std::string head = "#version 330 core\n";
+  if (!(g.gbufferProgram = g.program(kSceneVertex, head + kCommon + kGbufferFragment, error)) ||
+      !(g.diffuseProgram = g.program(kSceneVertex, head + kCommon + kDiffuseFragment, error)) ||
+      !(g.directionProgram = g.program(kScreenVertex, kDirectionFragment, error)) ||
+      !(g.finalProgram = g.program(kScreenVertex, head + kCommon + kFinalFragment, error)))
+    return nullptr;
+
+  GLint maxTex = 0;
+  g.GetIntegerv(GL_MAX_TEXTURE_SIZE, &maxTex);
+  const Scene& s = d.scene;
+  const size_t nt = s.triangles.size();
+  // Irradiance atlas: a 2T x 2T block per triangle (cell (i, j): lower sub-triangle at x = 2i,
+  // upper at 2i + 1; the back side T rows below the front), packed on shelves.
+  const int atlasW = std::min(maxTex, 4096);
+  std::vector<glm::uvec4> info(2 * nt, glm::uvec4(0));
+  int x = 0, y = 0, shelf = 0;
+  std::vector<uint32_t> order(nt);
+  for (uint32_t t = 0; t < nt; ++t) order[t] = t;
+  std::sort(order.begin(), order.end(),
+            [&](uint32_t a, uint32_t b) { return d.layout.res[a] > d.layout.res[b]; });
+  for (uint32_t t : order) {
+    const int T = int(d.layout.res[t]);
+    if (x + 2 * T > atlasW) x = 0, y += shelf, shelf = 0;
+    info[2 * t] = glm::uvec4(uint32_t(x), uint32_t(y), uint32_t(T), 0u);
+    x += 2 * T;
+    shelf = std::max(shelf, 2 * T);
+  }
+  const int atlasH = std::max(1, y + shelf);
+  if (atlasH > maxTex)
+    return fail("irradiance atlas needs " + std::to_string(atlasW) + "x" + std::to_string(atlasH) +
+                " texels, GL_MAX_TEXTURE_SIZE is " + std::to_string(maxTex));
+  std::vector<float> atlas(size_t(atlasW) * size_t(atlasH) * 3, 0.0f);
+  const double invPi = 1.0 / 3.14159265358979323846;
+  for (uint32_t t = 0; t < nt; ++t) {
+    const uint32_t T = d.layout.res[t];
+    const Material& m = s.materialOf(s.triangles[t]);
+    for (uint32_t j = 0; j < T; ++j)
+      for (uint32_t i = 0; i + j < T; ++i)
+        for (int up = 0; up < 2; ++up) {
+          if (up && i + j >= T - 1) continue;
+          const uint32_t texel = d.layout.offset[t] + subTriangleIndex(T, i, j, up != 0);
+          for (uint32_t side = 0; side < 2; ++side) {
+            const size_t ax = info[2 * t].x + 2 * i + up, ay = info[2 * t].y + j + side * T;
+            float* dst = atlas.data() + (ay * size_t(atlasW) + ax) * 3;
+            const float* E = d.irradiance.data() + 6 * size_t(texel) + 3 * side;
+            for (int c = 0; c < 3; ++c)
+              dst[c] = float(m.kd[c] * E[c] * invPi) + (side == 0 ? m.ke[c] : 0.0f);
+          }
+        }
+  }
+  g.texAtlas = g.texture(GL_RGB32F, atlasW, atlasH, GL_RGB, GL_FLOAT, atlas.data());
+  r->memory_.atlas = uint64_t(atlasW) * uint64_t(atlasH) * 12;
+  // Tiles.
+  const uint64_t tileTexels = d.tiles.rows() * d.tiles.psfs;
+  const int tileH = int(std::max<uint64_t>(1, (tileTexels + kTileWidth - 1) / kTileWidth));
+  if (tileH > maxTex) return fail("radiance tiles exceed the largest texture");
+  std::vector<float> tiles(size_t(kTileWidth) * size_t(tileH) * 3, 0.0f);
+  std::copy(d.tiles.data.begin(), d.tiles.data.end(), tiles.begin());
+  g.texTiles = g.texture(GL_RGB32F, kTileWidth, tileH, GL_RGB, GL_FLOAT, tiles.data());
+  r->memory_.tiles = d.tiles.data.size() * 4;
+  for (uint32_t t = 0; t < nt; ++t) {
+    const bool has = d.tiles.has(t, 0) || d.tiles.has(t, 1);
+    info[2 * t].w = has ? 1u : 0u;
+    info[2 * t + 1] = glm::uvec4(d.tiles.has(t, 0) ? d.tiles.row[2 * t] : 0xFFFFFFFFu,
+                                 d.tiles.has(t, 1) ? d.tiles.row[2 * t + 1] : 0xFFFFFFFFu, 0u, 0u);
+  }
+  info.resize(size_t(kDataWidth) * ((info.size() + kDataWidth - 1) / kDataWidth), glm::uvec4(0));
+  g.texTriInfo = g.texture(GL_RGBA32UI, kDataWidth, int(info.size() / kDataWidth), GL_RGBA_INTEGER,
+                           GL_UNSIGNED_INT, info.data());
+  std::vector<glm::vec3> normals(size_t(kDataWidth) * ((nt + kDataWidth - 1) / kDataWidth));
+  for (size_t t = 0; t < nt; ++t) normals[t] = s.triangles[t].normal();
+  g.texTriNormal = g.texture(GL_RGB32F, kDataWidth, int(normals.size() / kDataWidth), GL_RGB,
+                             GL_FLOAT, normals.data());
+  // Direction set.
+  const DirectionSet dirs(int(std::max(1u, d.info.frequency)));
+  g.frequency = dirs.frequency();
+  g.psfCount = uint32_t(dirs.psfCount());
+  const size_t ntri = dirs.triangles().size();
+  const size_t rowsDir = (ntri + 1023) / 1024;
+  std::vector<glm::vec3> inv(3 * 1024 * rowsDir);
+  std::vector<glm::uvec4> corners(1024 * rowsDir);
+  for (size_t t = 0; t < ntri; ++t) {
+    const auto& tri = dirs.triangles()[t];
+    const glm::dmat3 m = glm::inverse(glm::dmat3(
+        dirs.directions()[tri[0]], dirs.directions()[tri[1]], dirs.directions()[tri[2]]));
+    const size_t base = 3 * (t % 1024) + 3 * 1024 * (t / 1024);
+    for (int c = 0; c < 3; ++c) inv[base + c] = glm::vec3(m[c]);
+    uint32_t rev = 0;
+    for (int c = 0; c < 3; ++c) rev |= dirs.isReversed(tri[c]) ? (1u << c) : 0u;
+    corners[t] = glm::uvec4(dirs.psfOf(tri[0]), dirs.psfOf(tri[1]), dirs.psfOf(tri[2]), rev);
+  }
+  g.texTriInverse = g.texture(GL_RGB32F, 3 * 1024, int(rowsDir), GL_RGB, GL_FLOAT, inv.data());
+  g.texTriCorners =
+      g.texture(GL_RGBA32UI, 1024, int(rowsDir), GL_RGBA_INTEGER, GL_UNSIGNED_INT, corners.data());
+  std::vector<glm::vec3> pd(1024 * ((dirs.psfCount() + 1023) / 1024));
+  for (size_t p = 0; p < dirs.psfCount(); ++p) pd[p] = glm::vec3(dirs.psfDirection(p));
+  g.texPsfDir = g.texture(GL_RGB32F, 1024, int(pd.size() / 1024), GL_RGB, GL_FLOAT, pd.data());
+  r->memory_.directions = inv.size() * 12 + corners.size() * 16 + pd.size() * 12;
+  for (const glm::dmat3& m : dirs.baseInverses()) g.baseInverse.push_back(glm::mat3(m));
+  // Geometry: non-indexed, diffuse triangles first, then those with a radiance tile.
+  struct Vertex {
+    float p[3];
+    float b[2];
+    uint32_t tri;
+  };
+  std::vector<Vertex> verts;
+  verts.reserve(3 * nt);
+  for (int pass = 0; pass < 2; ++pass) {
+    if (pass == 1) g.ndFirst = GLint(verts.size());
+    for (uint32_t t = 0; t < nt; ++t) {
+      const bool nd = info[2 * t].w != 0;
+      if (nd != (pass == 1)) continue;
+      const float bb[3][2] = {{0, 0}, {1, 0}, {0, 1}};
+      for (int k = 0; k < 3; ++k)
+        verts.push_back({{s.triangles[t].p[k].x, s.triangles[t].p[k].y, s.triangles[t].p[k].z},
+                         {bb[k][0], bb[k][1]},
+                         t});
+    }
+  }
+  g.diffuseFirst = 0;
+  g.diffuseCount = g.ndFirst;
+  g.ndCount = GLint(verts.size()) - g.ndFirst;
+  g.GenVertexArrays(1, &g.vao);
+  g.BindVertexArray(g.vao);
+  g.GenBuffers(1, &g.vbo);
+  g.BindBuffer(GL_ARRAY_BUFFER, g.vbo);
+  g.BufferData(GL_ARRAY_BUFFER, GLsizeiptr(verts.size() * sizeof(Vertex)), verts.data(),
+               GL_STATIC_DRAW);
+  g.VertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, sizeof(Vertex), nullptr);
+  g.VertexAttribPointer(1, 2, GL_FLOAT, GL_FALSE, sizeof(Vertex),
+                        reinterpret_cast<void*>(offsetof(Vertex, b)));
+  g.VertexAttribIPointer(2, 1, GL_UNSIGNED_INT, sizeof(Vertex),
+                         reinterpret_cast<void*>(offsetof(Vertex, tri)));
+  for (GLuint a = 0; a < 3; ++a) g.EnableVertexAttribArray(a);
+  g.GenVertexArrays(1, &g.emptyVao);
+  r->memory_.geometry = verts.size() * sizeof(Vertex) + normals.size() * 12 + info.size() * 16;
+  g.lo = s.bounds.lo;
+  g.hi = s.bounds.hi;
+  if (g.GetError() != GL_NO_ERROR) return fail("gl: error while uploading the VLF");
+  return r;
+}
+
+bool GlVlfRenderer::render(const Camera& cam, RgbImage* out, GpuTiming* timing, std::string* error,
+                           bool diffuseOnly) {
+  Impl& g = *impl_;
+  if (!g.framebuffers(cam.width, cam.height, &memory_, error)) return false;
+  // Near and far planes from the bounds' distance to the eye.
+  const glm::dvec3 c = (glm::dvec3(g.lo) + glm::dvec3(g.hi)) * 0.5;
+  const double radius = 0.5 * glm::length(glm::dvec3(g.hi) - glm::dvec3(g.lo));
+  const double dist = glm::length(c - cam.eye);
+  const double farPlane = dist + radius * 1.01;
+  const double nearPlane = std::max(farPlane * 1e-5, dist - radius * 1.01);
+  const glm::mat4 clip = cam.viewProjection(nearPlane, farPlane);
+  const auto t0 = std::chrono::steady_clock::now();
+  g.BindFramebuffer(GL_FRAMEBUFFER, g.fbo);
+  g.Viewport(0, 0, cam.width, cam.height);
+  const GLenum all[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2};
+  g.DrawBuffers(diffuseOnly ? 1 : 3, all);
+  const float zero[4] = {0, 0, 0, 0};
+  const GLuint zeroU[4] = {0, 0, 0, 0};
+  g.ClearBufferfv(GL_COLOR, 0, zero);
+  if (!diffuseOnly) {
+    g.ClearBufferfv(GL_COLOR, 1, zero);
+    g.ClearBufferuiv(GL_COLOR, 2, zeroU);
+  }
+  g.ClearBufferfi(GL_DEPTH_STENCIL, 0, 1.0f, 0);
+  g.Enable(GL_DEPTH_TEST);
+  g.DepthFunc(GL_LESS);
+  g.DepthMask(GL_TRUE);
+  g.Disable(GL_BLEND);
+  const GLuint prog = diffuseOnly ? g.diffuseProgram : g.gbufferProgram;
+  g.UseProgram(prog);
+  g.UniformMatrix4fv(g.GetUniformLocation(prog, "clipFromWorld"), 1, GL_FALSE,
+                     glm::value_ptr(clip));
+  g.bindTex(prog, "triInfo", 0, g.texTriInfo);
+  g.bindTex(prog, "atlas", 1, g.texAtlas);
+  g.BindVertexArray(g.vao);
+  if (diffuseOnly) {
+    g.Disable(GL_STENCIL_TEST);
+    g.DrawArrays(GL_TRIANGLES, 0, g.diffuseCount + g.ndCount);
+  } else {
+    // Stencil: 1 where the visible surface has a radiance tile.
+    g.Enable(GL_STENCIL_TEST);
+    g.StencilMask(0xFF);
+    g.StencilOp(GL_KEEP, GL_KEEP, GL_REPLACE);
+    g.StencilFunc(GL_ALWAYS, 0, 0xFF);
+    if (g.diffuseCount) g.DrawArrays(GL_TRIANGLES, g.diffuseFirst, g.diffuseCount);
+    g.StencilFunc(GL_ALWAYS, 1, 0xFF);
+    if (g.ndCount) g.DrawArrays(GL_TRIANGLES, g.ndFirst, g.ndCount);
+    if (g.ndCount) {
+      // Direction pass on the stencilled pixels.
+      g.Disable(GL_DEPTH_TEST);
+      g.DepthMask(GL_FALSE);
+      g.StencilMask(0);
+      g.StencilFunc(GL_EQUAL, 1, 0xFF);
+      g.BindFramebuffer(GL_FRAMEBUFFER, g.dirFbo);
+      g.DrawBuffers(2, all);
+      g.UseProgram(g.directionProgram);
+      g.bindTex(g.directionProgram, "gPosition", 0, g.texPosition);
+      g.bindTex(g.directionProgram, "triInverse", 1, g.texTriInverse);
+      g.bindTex(g.directionProgram, "triCorners", 2, g.texTriCorners);
+      g.UniformMatrix3fv(g.GetUniformLocation(g.directionProgram, "baseInverse"), 20, GL_FALSE,
+                         glm::value_ptr(g.baseInverse[0]));
+      g.Uniform1i(g.GetUniformLocation(g.directionProgram, "frequency"), g.frequency);
+      g.Uniform3f(g.GetUniformLocation(g.directionProgram, "eye"), float(cam.eye.x),
+                  float(cam.eye.y), float(cam.eye.z));
+      g.BindVertexArray(g.emptyVao);
+      g.DrawArrays(GL_TRIANGLES, 0, 3);
+      // Final pass: add the blended tile radiance onto the diffuse part.
+      g.BindFramebuffer(GL_FRAMEBUFFER, g.fbo);
+      g.DrawBuffers(1, all);
+      g.Enable(GL_BLEND);
+      g.BlendFunc(GL_ONE, GL_ONE);
+      g.UseProgram(g.finalProgram);
+      g.bindTex(g.finalProgram, "triInfo", 0, g.texTriInfo);
+      g.bindTex(g.finalProgram, "atlas", 1, g.texAtlas);
+      g.bindTex(g.finalProgram, "gFace", 2, g.texFace);
+      g.bindTex(g.finalProgram, "dPsf", 3, g.texPsf);
+      g.bindTex(g.finalProgram, "dWeight", 4, g.texWeight);
+      g.bindTex(g.finalProgram, "psfDir", 5, g.texPsfDir);
+      g.bindTex(g.finalProgram, "triNormal", 6, g.texTriNormal);
+      g.bindTex(g.finalProgram, "tiles", 7, g.texTiles);
+      g.Uniform1ui(g.GetUniformLocation(g.finalProgram, "psfCount"), g.psfCount);
+      g.DrawArrays(GL_TRIANGLES, 0, 3);
+      g.Disable(GL_BLEND);
+    }
+    g.Disable(GL_STENCIL_TEST);
+  }
+  g.Finish();
+  const auto t1 = std::chrono::steady_clock::now();
+  if (timing) timing->seconds = std::chrono::duration<double>(t1 - t0).count();
+  if (out) {
+    std::vector<float> px(size_t(cam.width) * size_t(cam.height) * 4);
+    g.BindFramebuffer(GL_FRAMEBUFFER, g.fbo);
+    g.ReadBuffer(GL_COLOR_ATTACHMENT0);
+    g.PixelStorei(GL_PACK_ALIGNMENT, 1);
+    g.ReadPixels(0, 0, cam.width, cam.height, GL_RGBA, GL_FLOAT, px.data());
+    *out = RgbImage(cam.width, cam.height);
+    for (int y = 0; y < cam.height; ++y)
+      for (int x = 0; x < cam.width; ++x)
+        for (int ch = 0; ch < 3; ++ch)
+          out->at(x, cam.height - 1 - y)[ch] =
+              px[(size_t(y) * size_t(cam.width) + size_t(x)) * 4 + ch];
+  }
+  if (g.GetError() != GL_NO_ERROR) {
+    *error = "gl: error while rendering";
+    return false;
+  }
+  return true;
+}
+
+}  // namespace glcave::vlf

@@ -1,0 +1,48 @@
+// GPU renderer of a baked VLF: OpenGL 3.3 core on a headless EGL context (Mesa's surfaceless
+// platform, llvmpipe here). Diffuse surfaces are textured from irradiance atlases built from the
+// baked texels; non-diffuse pixels go through the paper's passes (docs/vlf.md): a G-buffer pass
+// (diffuse radiance, world position, face id and texel, stencil = has a radiance tile), a
+// direction pass (indices of the three PSFs at the spherical triangle around the view direction
+// and their barycentric weights) and a final pass that fetches each PSF's radiance for the hit's
+// texel and blends the three, on the stencilled pixels only.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "vlfplugin/image.h"
+#include "vlfplugin/vlf_file.h"
+
+namespace glcave::vlf {
+
+struct GpuTiming {
+  double seconds = 0.0;  // one frame, all passes, between glFinish calls
+};
+
+struct GpuMemory {
+  uint64_t atlas = 0, tiles = 0, directions = 0, geometry = 0, framebuffers = 0;
+  uint64_t total() const { return atlas + tiles + directions + geometry + framebuffers; }
+};
+
+class GlVlfRenderer {
+ public:
+  // Creates its own EGL context (current on the calling thread) and uploads the VLF. nullptr
+  // with a one-line *error on failure (no EGL, no GL 3.3 core, atlas too large).
+  static std::unique_ptr<GlVlfRenderer> create(const VlfData& data, std::string* error);
+  ~GlVlfRenderer();
+  // Renders the VLF (all passes); or, with diffuseOnly, the plain textured diffuse render of the
+  // same scene in one pass (the cost baseline).
+  bool render(const Camera& camera, RgbImage* out, GpuTiming* timing, std::string* error,
+              bool diffuseOnly = false);
+  const GpuMemory& memory() const { return memory_; }
+  const std::string& rendererName() const { return renderer_; }
+
+ private:
+  struct Impl;
+  GlVlfRenderer();
+  std::unique_ptr<Impl> impl_;
+  GpuMemory memory_;
+  std::string renderer_;
+};
+
+}  // namespace glcave::vlf
