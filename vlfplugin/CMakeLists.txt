@@ -14,3 +14,11 @@ if(TARGET glcave_vlf)
   add_executable(vlf cli/vlf_main.cpp)
   target_link_libraries(vlf PRIVATE glcave_vlf)
 endif()
+
+# GPU renderer tests (headless EGL, llvmpipe): label gl, as the other GL tests.
+add_executable(glcave_vlf_gl_test gltest/render_gl_test.cpp)
+target_link_libraries(glcave_vlf_gl_test PRIVATE glcave_vlf GTest::gtest GTest::gtest_main)
+target_compile_definitions(glcave_vlf_gl_test PRIVATE
+  GLCAVE_CORNELL_OBJ="${CMAKE_SOURCE_DIR}/scripts/scenes/vlf_cornell_box.obj"
+  GLCAVE_VLF_SCENES="${CMAKE_SOURCE_DIR}/scripts/scenes")
+gtest_discover_tests(glcave_vlf_gl_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "gl" TIMEOUT 120)

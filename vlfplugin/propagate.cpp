@@ -91,7 +91,7 @@ ReflectionOperator makeReflectionOperator(const DirectionSet& dirs, const glm::d
         const double w = std::pow(c, double(m.ns)) * cosTheta;
         if (w > 0.0) lobe.emplace_back(k, w), best = std::max(best, w);
       }
-      std::erase_if(lobe, [&](const auto& e) { return e.second < 1e-4 * best; });
+      std::erase_if(lobe, [&](const auto& e) { return e.second < 1e-3 * best; });
     }
     double sum = 0.0;
     for (const auto& e : lobe) sum += e.second;
@@ -289,30 +289,36 @@ Propagation run(const Scene& scene, const DirectionSet& dirs, const TexelLayout&
     // PSF; slots without crossings are invalid and left out of the operator's weights), then
     // the reflection operator gives the outgoing directional radiance.
     if (dl.any()) {
+      // Mean incoming radiance per slot, in place in the first thread's buffer.
       parallelFor(threads, ndElements, [&](int, size_t e) {
-        const size_t texel = e / 2;
-        const uint32_t* cnt = field.ndCrossings.data() + texel * P;
+        const uint32_t* cnt = field.ndCrossings.data() + (e / 2) * P;
+        Acc* lin = partialDir[0].data() + e * P * 3;
+        for (uint32_t k = 0; k < P; ++k)
+          for (int c = 0; c < 3; ++c) {
+            Acc v = lin[3 * k + c];
+            for (int t = 1; t < threads; ++t) v += partialDir[t][(e * P + k) * 3 + c];
+            lin[3 * k + c] = cnt[k] ? v / static_cast<Acc>(cnt[k]) : Acc(0);
+          }
+      });
+      parallelFor(threads, ndElements, [&](int, size_t e) {
+        const uint32_t* cnt = field.ndCrossings.data() + (e / 2) * P;
         const ReflectionOperator& op = *opOf[e];
+        const Acc* lin = partialDir[0].data() + e * P * 3;
         Acc* dst = dLdir.data() + e * P * 3;
         Acc* tot = Ldir.data() + e * P * 3;
         for (uint32_t j = 0; j < P; ++j) {
-          Acc acc[3] = {0, 0, 0};
-          double wsum = 0.0;
+          Acc acc[3] = {0, 0, 0}, wsum = 0;
           for (uint32_t q = op.start[j]; q < op.start[j + 1]; ++q) {
             const uint32_t slot = op.slot[q];
             if (cnt[slot] == 0) continue;
-            const size_t i = (e * P + slot) * 3;
-            const Acc w = static_cast<Acc>(op.weight[q]) / static_cast<Acc>(cnt[k]);
-            for (int c = 0; c < 3; ++c) {
-              Acc sdir = partialDir[0][i + c];
-              for (int t = 1; t < threads; ++t) sdir += partialDir[t][i + c];
-              acc[c] += w * sdir;
-            }
-            wsum += op.weight[q];
+            const Acc w = static_cast<Acc>(op.weight[q]);
+            acc[0] += w * lin[3 * slot];
+            acc[1] += w * lin[3 * slot + 1];
+            acc[2] += w * lin[3 * slot + 2];
+            wsum += w;
           }
           for (int c = 0; c < 3; ++c) {
-            const Acc v =
-                wsum > 0.0 ? static_cast<Acc>(ksOf[e][c]) * acc[c] / static_cast<Acc>(wsum) : 0;
+            const Acc v = wsum > 0 ? static_cast<Acc>(ksOf[e][c]) * acc[c] / wsum : Acc(0);
             dst[3 * j + c] = v;
             tot[3 * j + c] += v;
           }

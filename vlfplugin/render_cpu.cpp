@@ -102,9 +102,9 @@ ReferenceResult renderReference(const Scene& scene, const RayScene& rays, const 
         for (int depth = 0; depth < opt.maxDepth; ++depth) {
           RayHit h;
           ++localRays;
-          if (!rays.intersect(org, dir, depth == 0 ? 0.0 : eps, std::numeric_limits<double>::max(),
-                              &h))
-            break;
+          // tnear 0: the origin is already eps off the surface on the side the ray leaves to;
+          // a positive tnear would skip the neighbouring face where a path meets an edge.
+          if (!rays.intersect(org, dir, 0.0, std::numeric_limits<double>::max(), &h)) break;
           const Triangle& tri = scene.triangles[h.tri];
           const Material& m = scene.materialOf(tri);
           const glm::dvec3 n(tri.normal());
@@ -119,7 +119,7 @@ ReferenceResult renderReference(const Scene& scene, const RayScene& rays, const 
           if (rng.uniform() < chooseDiffuse) {
             beta *= glm::dvec3(m.kd) / chooseDiffuse;
             // Next-event estimation: one point on an emitter chosen by power.
-            if (total > 0.0) {
+            if (opt.nextEvent && total > 0.0) {
               const double u = rng.uniform() * total;
               const size_t li = std::min<size_t>(
                   std::lower_bound(cdf.begin(), cdf.end(), u) - cdf.begin(), lights.size() - 1);
@@ -148,7 +148,7 @@ ReferenceResult renderReference(const Scene& scene, const RayScene& rays, const 
             const double r = std::sqrt(rng.uniform()), phi = 2.0 * std::numbers::pi * rng.uniform();
             dir = glm::normalize(r * std::cos(phi) * t + r * std::sin(phi) * b +
                                  std::sqrt(std::max(0.0, 1.0 - r * r)) * ns);
-            countEmission = false;
+            countEmission = !opt.nextEvent;
           } else {
             beta *= glm::dvec3(m.ks) / (1.0 - chooseDiffuse);
             const glm::dvec3 refl = 2.0 * glm::dot(ns, wo) * ns - wo;

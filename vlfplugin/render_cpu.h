@@ -19,6 +19,9 @@ struct ReferenceOptions {
   int maxDepth = 256;  // a safety bound; Russian roulette ends paths first
   int threads = 0;     // 0: all cores
   uint64_t seed = 1;
+  // Next-event estimation at diffuse vertices (on by default). Off: emission is found only by
+  // hitting it, a bounded estimator where emitters are everywhere (furnace tests).
+  bool nextEvent = true;
 };
 
 struct ReferenceResult {

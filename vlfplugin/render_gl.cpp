@@ -86,6 +86,29 @@ namespace glcave::vlf {
 
 namespace {
 
+// Closest point of triangle abc to p (Ericson, Real-Time Collision Detection 5.1.5).
+glm::dvec3 closestOnTriangle(const glm::dvec3& p, const glm::dvec3& a, const glm::dvec3& b,
+                             const glm::dvec3& c) {
+  const glm::dvec3 ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = glm::dot(ab, ap), d2 = glm::dot(ac, ap);
+  if (d1 <= 0 && d2 <= 0) return a;
+  const glm::dvec3 bp = p - b;
+  const double d3 = glm::dot(ab, bp), d4 = glm::dot(ac, bp);
+  if (d3 >= 0 && d4 <= d3) return b;
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return a + ab * (d1 / (d1 - d3));
+  const glm::dvec3 cp = p - c;
+  const double d5 = glm::dot(ab, cp), d6 = glm::dot(ac, cp);
+  if (d6 >= 0 && d5 <= d6) return c;
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return a + ac * (d2 / (d2 - d6));
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0)
+    return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
+  const double denom = 1.0 / (va + vb + vc);
+  return a + ab * (vb * denom) + ac * (vc * denom);
+}
+
 // Shared by the G-buffer and the plain diffuse pass: texel of the barycentrics exactly as
 // TexelLayout::texelOf, and its place in the atlas.
 const char* kCommon = R"(
@@ -223,6 +246,7 @@ void main() {
 // Final pass: each PSF's radiance for the hit's texel from the radiance tiles, blended with the
 // weights renormalised over the corners on the side's hemisphere; added onto the diffuse part.
 const char* kFinalFragment = R"(
+uniform sampler2D gRadiance;
 uniform usampler2D gFace;
 uniform usampler2D dPsf;
 uniform sampler2D dWeight;
@@ -234,11 +258,13 @@ layout(location = 0) out vec4 radiance;
 vec3 fetchPsfDir(uint p) { return texelFetch(psfDir, ivec2(int(p % 1024u), int(p / 1024u)), 0).xyz; }
 void main() {
   ivec2 px = ivec2(gl_FragCoord.xy);
+  vec3 diffuse = texelFetch(gRadiance, px, 0).rgb;
   uvec4 face = texelFetch(gFace, px, 0);
+  if (face.x == 0u) { radiance = vec4(diffuse, 1.0); return; }
   uint tri = face.x - 1u, side = face.z;
   uvec4 info = triFetch(tri, 1u);
   uint row = side == 0u ? info.x : info.y;
-  if (row == 0xFFFFFFFFu) { radiance = vec4(0.0); return; }
+  if (row == 0xFFFFFFFFu) { radiance = vec4(diffuse, 1.0); return; }
   row += face.y;
   vec3 n = texelFetch(triNormal, ivec2(int(tri % 2048u), int(tri / 2048u)), 0).xyz;
   if (side == 1u) n = -n;
@@ -255,7 +281,7 @@ void main() {
     sum += wc * texelFetch(tiles, ivec2(int(idx % 4096u), int(idx / 4096u)), 0).rgb;
     wsum += wc;
   }
-  radiance = vec4(wsum > 0.0 ? sum / wsum : vec3(0.0), 0.0);
+  radiance = vec4(diffuse + (wsum > 0.0 ? sum / wsum : vec3(0.0)), 1.0);
 }
 )";
 
@@ -277,12 +303,13 @@ struct GlVlfRenderer::Impl {
   GLint diffuseFirst = 0, diffuseCount = 0, ndFirst = 0, ndCount = 0;
   // Framebuffers (recreated on size change).
   int fbW = 0, fbH = 0;
-  GLuint fbo = 0, dirFbo = 0, texRadiance = 0, texPosition = 0, texFace = 0, texPsf = 0,
-         texWeight = 0, depthStencil = 0;
+  GLuint fbo = 0, dirFbo = 0, outFbo = 0, texOut = 0, texRadiance = 0, texPosition = 0, texFace = 0,
+         texPsf = 0, texWeight = 0, depthStencil = 0;
   uint32_t psfCount = 0;
   int frequency = 1;
   std::vector<glm::mat3> baseInverse;
   glm::vec3 lo{0}, hi{0};
+  std::vector<glm::dvec3> corners3;  // triangle corners, for the near plane
 
   ~Impl() {
     if (ctx != EGL_NO_CONTEXT) {
@@ -351,8 +378,9 @@ struct GlVlfRenderer::Impl {
     if (fbo) {
       DeleteFramebuffers(1, &fbo);
       DeleteFramebuffers(1, &dirFbo);
-      GLuint ts[] = {texRadiance, texPosition, texFace, texPsf, texWeight};
-      DeleteTextures(5, ts);
+      DeleteFramebuffers(1, &outFbo);
+      GLuint ts[] = {texRadiance, texPosition, texFace, texPsf, texWeight, texOut};
+      DeleteTextures(6, ts);
       DeleteRenderbuffers(1, &depthStencil);
     }
     texRadiance = texture(GL_RGBA32F, w, h, GL_RGBA, GL_FLOAT, nullptr);
@@ -360,9 +388,10 @@ struct GlVlfRenderer::Impl {
     texFace = texture(GL_RGBA32UI, w, h, GL_RGBA_INTEGER, GL_UNSIGNED_INT, nullptr);
     texPsf = texture(GL_RGBA32UI, w, h, GL_RGBA_INTEGER, GL_UNSIGNED_INT, nullptr);
     texWeight = texture(GL_RGBA32F, w, h, GL_RGBA, GL_FLOAT, nullptr);
+    texOut = texture(GL_RGBA32F, w, h, GL_RGBA, GL_FLOAT, nullptr);
     GenRenderbuffers(1, &depthStencil);
     BindRenderbuffer(GL_RENDERBUFFER, depthStencil);
-    RenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH24_STENCIL8, w, h);
+    RenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH32F_STENCIL8, w, h);
     GenFramebuffers(1, &fbo);
     BindFramebuffer(GL_FRAMEBUFFER, fbo);
     FramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, texRadiance, 0);
@@ -384,9 +413,16 @@ struct GlVlfRenderer::Impl {
       *error = "direction framebuffer incomplete";
       return false;
     }
+    GenFramebuffers(1, &outFbo);
+    BindFramebuffer(GL_FRAMEBUFFER, outFbo);
+    FramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, texOut, 0);
+    if (CheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
+      *error = "output framebuffer incomplete";
+      return false;
+    }
     fbW = w;
     fbH = h;
-    mem->framebuffers = uint64_t(w) * uint64_t(h) * (16 * 5 + 4);
+    mem->framebuffers = uint64_t(w) * uint64_t(h) * (16 * 6 + 4);
     return true;
   }
 };
@@ -570,6 +606,8 @@ std::unique_ptr<GlVlfRenderer> GlVlfRenderer::create(const VlfData& d, std::stri
   for (GLuint a = 0; a < 3; ++a) g.EnableVertexAttribArray(a);
   g.GenVertexArrays(1, &g.emptyVao);
   r->memory_.geometry = verts.size() * sizeof(Vertex) + normals.size() * 12 + info.size() * 16;
+  for (const Triangle& t : s.triangles)
+    for (const auto& p : t.p) g.corners3.push_back(glm::dvec3(p));
   g.lo = s.bounds.lo;
   g.hi = s.bounds.hi;
   if (g.GetError() != GL_NO_ERROR) return fail("gl: error while uploading the VLF");
@@ -585,7 +623,15 @@ bool GlVlfRenderer::render(const Camera& cam, RgbImage* out, GpuTiming* timing, 
   const double radius = 0.5 * glm::length(glm::dvec3(g.hi) - glm::dvec3(g.lo));
   const double dist = glm::length(c - cam.eye);
   const double farPlane = dist + radius * 1.01;
-  const double nearPlane = std::max(farPlane * 1e-5, dist - radius * 1.01);
+  // Near plane just short of the nearest surface point (depth precision decides whether a
+  // mirror 1 cm off a wall wins the depth test).
+  double nearest = farPlane;
+  for (size_t k = 0; k + 2 < g.corners3.size(); k += 3)
+    nearest =
+        std::min(nearest, glm::length(closestOnTriangle(cam.eye, g.corners3[k], g.corners3[k + 1],
+                                                        g.corners3[k + 2]) -
+                                      cam.eye));
+  const double nearPlane = std::max(farPlane * 1e-6, 0.9 * nearest);
   const glm::mat4 clip = cam.viewProjection(nearPlane, farPlane);
   const auto t0 = std::chrono::steady_clock::now();
   g.BindFramebuffer(GL_FRAMEBUFFER, g.fbo);
@@ -642,12 +688,13 @@ bool GlVlfRenderer::render(const Camera& cam, RgbImage* out, GpuTiming* timing, 
                   float(cam.eye.y), float(cam.eye.z));
       g.BindVertexArray(g.emptyVao);
       g.DrawArrays(GL_TRIANGLES, 0, 3);
-      // Final pass: add the blended tile radiance onto the diffuse part.
-      g.BindFramebuffer(GL_FRAMEBUFFER, g.fbo);
+      // Final pass (every pixel; only those with a tile do the lookups): the diffuse part plus
+      // the blended tile radiance, into the output texture.
+      g.Disable(GL_STENCIL_TEST);
+      g.BindFramebuffer(GL_FRAMEBUFFER, g.outFbo);
       g.DrawBuffers(1, all);
-      g.Enable(GL_BLEND);
-      g.BlendFunc(GL_ONE, GL_ONE);
       g.UseProgram(g.finalProgram);
+      g.bindTex(g.finalProgram, "gRadiance", 8, g.texRadiance);
       g.bindTex(g.finalProgram, "triInfo", 0, g.texTriInfo);
       g.bindTex(g.finalProgram, "atlas", 1, g.texAtlas);
       g.bindTex(g.finalProgram, "gFace", 2, g.texFace);
@@ -658,17 +705,17 @@ bool GlVlfRenderer::render(const Camera& cam, RgbImage* out, GpuTiming* timing, 
       g.bindTex(g.finalProgram, "tiles", 7, g.texTiles);
       g.Uniform1ui(g.GetUniformLocation(g.finalProgram, "psfCount"), g.psfCount);
       g.DrawArrays(GL_TRIANGLES, 0, 3);
-      g.Disable(GL_BLEND);
     }
     g.Disable(GL_STENCIL_TEST);
   }
+  const GLuint lastFbo = (!diffuseOnly && g.ndCount) ? g.outFbo : g.fbo;
   g.Finish();
   const auto t1 = std::chrono::steady_clock::now();
   if (timing) timing->seconds = std::chrono::duration<double>(t1 - t0).count();
   if (out) {
     std::vector<float> px(size_t(cam.width) * size_t(cam.height) * 4);
-    g.BindFramebuffer(GL_FRAMEBUFFER, g.fbo);
-    g.ReadBuffer(GL_COLOR_ATTACHMENT0);
+    g.BindFramebuffer(GL_FRAMEBUFFER, getenv("VLF_DUMP") ? g.dirFbo : lastFbo);
+    g.ReadBuffer(getenv("VLF_DUMP") ? GL_COLOR_ATTACHMENT1 : GL_COLOR_ATTACHMENT0);
     g.PixelStorei(GL_PACK_ALIGNMENT, 1);
     g.ReadPixels(0, 0, cam.width, cam.height, GL_RGBA, GL_FLOAT, px.data());
     *out = RgbImage(cam.width, cam.height);
