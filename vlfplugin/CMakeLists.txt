@@ -22,3 +22,8 @@ target_compile_definitions(glcave_vlf_gl_test PRIVATE
   GLCAVE_CORNELL_OBJ="${CMAKE_SOURCE_DIR}/scripts/scenes/vlf_cornell_box.obj"
   GLCAVE_VLF_SCENES="${CMAKE_SOURCE_DIR}/scripts/scenes")
 gtest_discover_tests(glcave_vlf_gl_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "gl" TIMEOUT 120)
+
+# The vlf command end to end and its bad-input messages (scripts/tests/vlf_cli_test.sh).
+add_test(NAME vlf.cli COMMAND ${CMAKE_SOURCE_DIR}/scripts/tests/vlf_cli_test.sh $<TARGET_FILE:vlf>
+                              ${CMAKE_SOURCE_DIR}/scripts/scenes)
+set_tests_properties(vlf.cli PROPERTIES LABELS "gl" TIMEOUT 120)

@@ -1,10 +1,132 @@
 #include "vlfplugin/bake.h"
 
+#include <algorithm>
+#include <atomic>
 #include <chrono>
+#include <cmath>
+#include <thread>
 
+#include "vlfplugin/raytrace.h"
 #include "vlfplugin/shading.h"
 
 namespace glcave::vlf {
+
+std::vector<float> directIrradiance(const Scene& scene, const TexelLayout& layout, int samples,
+                                    int threads) {
+  if (threads <= 0) threads = int(std::max(1u, std::thread::hardware_concurrency()));
+  std::vector<float> out(size_t{6} * layout.count, 0.0f);
+  std::vector<uint32_t> lights;
+  std::vector<double> cdf;
+  double total = 0.0;
+  for (uint32_t t = 0; t < scene.triangles.size(); ++t) {
+    const Material& m = scene.materialOf(scene.triangles[t]);
+    if (!m.emissive()) continue;
+    total += double(scene.triangles[t].area()) * (double(m.ke.x) + m.ke.y + m.ke.z);
+    lights.push_back(t);
+    cdf.push_back(total);
+  }
+  if (lights.empty()) return out;
+  const RayScene rays(scene);
+  const double eps = 1e-5 * double(scene.bounds.diagonal());
+  const double pi = 3.14159265358979323846;
+  std::atomic<uint32_t> next{0};
+  auto worker = [&] {
+    for (uint32_t tri; (tri = next.fetch_add(1)) < scene.triangles.size();) {
+      const Triangle& t = scene.triangles[tri];
+      const glm::dvec3 p0(t.p[0]), e1 = glm::dvec3(t.p[1]) - p0, e2 = glm::dvec3(t.p[2]) - p0;
+      const glm::dvec3 n(t.normal());
+      const uint32_t T = layout.res[tri];
+      uint64_t seed = 0x9E3779B97F4A7C15ull * (tri + 1);
+      auto uniform = [&] {
+        uint64_t z = (seed += 0x9E3779B97F4A7C15ull);
+        z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+        z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+        return double((z ^ (z >> 31)) >> 11) * (1.0 / 9007199254740992.0);
+      };
+      for (uint32_t j = 0; j < T; ++j)
+        for (uint32_t i = 0; i + j < T; ++i)
+          for (int up = 0; up < 2; ++up) {
+            if (up && i + j >= T - 1) continue;
+            const uint32_t texel = layout.offset[tri] + subTriangleIndex(T, i, j, up != 0);
+            // Corners of the sub-triangle in (b1, b2).
+            const double I = i, J = j, inv = 1.0 / T;
+            glm::dvec2 c[3];
+            if (up)
+              c[0] = {(I + 1) * inv, J * inv}, c[1] = {(I + 1) * inv, (J + 1) * inv},
+              c[2] = {I * inv, (J + 1) * inv};
+            else
+              c[0] = {I * inv, J * inv}, c[1] = {(I + 1) * inv, J * inv},
+              c[2] = {I * inv, (J + 1) * inv};
+            glm::dvec3 acc[2] = {glm::dvec3(0.0), glm::dvec3(0.0)};
+            // Multiple importance sampling (balance heuristic) of an emitter point chosen by
+            // power and a cosine-distributed direction, per side: bounded near edges, where
+            // area sampling alone has a 1/d^2 tail.
+            auto lightPdf = [&](const Triangle& lt, double dist2, double cosL) {
+              const Material& lm = scene.materialOf(lt);
+              return (double(lm.ke.x) + lm.ke.y + lm.ke.z) / total * dist2 / cosL;
+            };
+            for (int s = 0; s < samples; ++s) {
+              double r1 = uniform(), r2 = uniform();
+              if (r1 + r2 > 1.0) r1 = 1.0 - r1, r2 = 1.0 - r2;
+              const glm::dvec2 b = c[0] + r1 * (c[1] - c[0]) + r2 * (c[2] - c[0]);
+              const glm::dvec3 p = p0 + b.x * e1 + b.y * e2;
+              // Emitter sample.
+              const double u = uniform() * total;
+              const size_t li = std::min<size_t>(
+                  size_t(std::lower_bound(cdf.begin(), cdf.end(), u) - cdf.begin()),
+                  lights.size() - 1);
+              const Triangle& lt = scene.triangles[lights[li]];
+              double q1 = uniform(), q2 = uniform();
+              if (q1 + q2 > 1.0) q1 = 1.0 - q1, q2 = 1.0 - q2;
+              const glm::dvec3 q = glm::dvec3(lt.p[0]) + q1 * glm::dvec3(lt.p[1] - lt.p[0]) +
+                                   q2 * glm::dvec3(lt.p[2] - lt.p[0]);
+              glm::dvec3 d = q - p;
+              const double dist2 = glm::dot(d, d), dist = std::sqrt(dist2);
+              if (dist > 0.0) {
+                d /= dist;
+                const double cosL = -glm::dot(glm::dvec3(lt.normal()), d);
+                const double cosN = glm::dot(n, d);
+                if (cosL > 0.0 && cosN != 0.0) {
+                  const int side = cosN > 0.0 ? 0 : 1;
+                  const glm::dvec3 ns = side ? -n : n;
+                  if (!rays.occluded(p + eps * ns, d, 0.0, dist * (1.0 - 1e-5) - eps)) {
+                    const double pl = lightPdf(lt, dist2, cosL), pc = std::abs(cosN) / pi;
+                    acc[side] += glm::dvec3(scene.materialOf(lt).ke) * (std::abs(cosN) / (pl + pc));
+                  }
+                }
+              }
+              // Cosine sample, on each side.
+              glm::dvec3 tu, tv;
+              const glm::dvec3 a = std::abs(n.x) < 0.6 ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 1, 0);
+              tu = glm::normalize(glm::cross(a, n));
+              tv = glm::cross(n, tu);
+              for (int side = 0; side < 2; ++side) {
+                const glm::dvec3 ns = side ? -n : n;
+                const double rr = std::sqrt(uniform()), phi = 2.0 * pi * uniform();
+                const double cz = std::sqrt(std::max(0.0, 1.0 - rr * rr));
+                const glm::dvec3 w = rr * std::cos(phi) * tu + rr * std::sin(phi) * tv + cz * ns;
+                RayHit h;
+                if (cz <= 0.0 || !rays.intersect(p + eps * ns, w, 0.0, 1e30, &h)) continue;
+                const Triangle& ht = scene.triangles[h.tri];
+                const Material& hm = scene.materialOf(ht);
+                const double cosL = -glm::dot(glm::dvec3(ht.normal()), w);
+                if (!hm.emissive() || cosL <= 0.0) continue;
+                const double pc = cz / pi, pl = lightPdf(ht, h.t * h.t, cosL);
+                acc[side] += glm::dvec3(hm.ke) * (cz / (pl + pc));
+              }
+            }
+            for (int side = 0; side < 2; ++side)
+              for (int ch = 0; ch < 3; ++ch)
+                out[6 * size_t(texel) + 3 * side + ch] = float(acc[side][ch] / samples);
+          }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int k = 1; k < threads; ++k) pool.emplace_back(worker);
+  worker();
+  for (auto& th : pool) th.join();
+  return out;
+}
 
 VlfData bakeScene(const Scene& scene, const BakeOptions& o, BakeStats* stats) {
   using Clock = std::chrono::steady_clock;
@@ -22,6 +144,14 @@ VlfData bakeScene(const Scene& scene, const BakeOptions& o, BakeStats* stats) {
   opt.accumulation = o.doubleAccumulation ? Accumulation::Float64 : Accumulation::Float32;
   opt.threads = o.threads;
   opt.progress = o.progress;
+  std::vector<float> direct;
+  double directSeconds = 0.0;
+  if (o.exactDirect) {
+    const auto d0 = Clock::now();
+    direct = directIrradiance(scene, layout, o.directSamples, o.threads);
+    opt.directIrradiance = &direct;
+    directSeconds = std::chrono::duration<double>(Clock::now() - d0).count();
+  }
   const Propagation p = propagate(scene, dirs, layout, lf, opt);
   VlfData d;
   d.info = {uint32_t(o.frequency),
@@ -41,6 +171,7 @@ VlfData bakeScene(const Scene& scene, const BakeOptions& o, BakeStats* stats) {
   if (stats) {
     stats->rasterSeconds = std::chrono::duration<double>(t1 - t0).count();
     stats->propagateSeconds = p.seconds;
+    stats->directSeconds = directSeconds;
     stats->totalSeconds = total;
     stats->crossings = lf.crossings;
     stats->segments = lf.pairCount;

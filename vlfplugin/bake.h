@@ -16,11 +16,15 @@ struct BakeOptions {
   double texel = 0.0;          // texel edge (metres); 0: 2 x the ray spacing
   double specularTexel = 0.0;  // texel edge of non-diffuse triangles; 0: 4 x the ray spacing
   bool doubleAccumulation = false;
+  // Direct light from the emitters computed exactly (shadow rays, directSamples per texel side)
+  // and only indirect light carried through the VLF.
+  bool exactDirect = false;
+  int directSamples = 32;
   std::function<void(const IterationReport&)> progress;
 };
 
 struct BakeStats {
-  double rasterSeconds = 0.0, propagateSeconds = 0.0, totalSeconds = 0.0;
+  double rasterSeconds = 0.0, propagateSeconds = 0.0, totalSeconds = 0.0, directSeconds = 0.0;
   uint64_t crossings = 0, segments = 0, visibilityBytes = 0, stateBytes = 0;
   double emitted = 0.0, absorbed = 0.0, pending = 0.0;
   std::vector<double> received;
@@ -31,5 +35,10 @@ struct BakeStats {
 };
 
 VlfData bakeScene(const Scene& scene, const BakeOptions& options, BakeStats* stats);
+
+// Direct irradiance from the emitters per texel side (6 floats per texel), by `samples` stratified
+// points per texel and emitter points chosen by power, visibility by Embree shadow rays.
+std::vector<float> directIrradiance(const Scene& scene, const TexelLayout& layout, int samples,
+                                    int threads);
 
 }  // namespace glcave::vlf

@@ -276,9 +276,10 @@ Propagation run(const Scene& scene, const DirectionSet& dirs, const TexelLayout&
         const size_t i = 3 * e + c;
         Acc s = partial[0][i];
         for (int t = 1; t < threads; ++t) s += partial[t][i];
-        const Acc dE = w ? static_cast<Acc>(pi) * s / static_cast<Acc>(w) : Acc(0);
+        Acc dE = w ? static_cast<Acc>(pi) * s / static_cast<Acc>(w) : Acc(0);
+        if (k == 1 && opt.directIrradiance) dE = static_cast<Acc>((*opt.directIrradiance)[i]);
         E[i] += dE;
-        dL[i] = static_cast<Acc>(rho[i]) * s / static_cast<Acc>(w ? w : 1);  // (rho/pi) dE
+        dL[i] = static_cast<Acc>(rho[i]) * dE / static_cast<Acc>(pi);
         const double p = static_cast<double>(dE) * area[texel] / 3.0;
         received += p;
         absorbed += (1.0 - refl[i]) * p;
@@ -293,11 +294,11 @@ Propagation run(const Scene& scene, const DirectionSet& dirs, const TexelLayout&
       parallelFor(threads, ndElements, [&](int, size_t e) {
         const uint32_t* cnt = field.ndCrossings.data() + (e / 2) * P;
         Acc* lin = partialDir[0].data() + e * P * 3;
-        for (uint32_t k = 0; k < P; ++k)
+        for (uint32_t q = 0; q < P; ++q)
           for (int c = 0; c < 3; ++c) {
-            Acc v = lin[3 * k + c];
-            for (int t = 1; t < threads; ++t) v += partialDir[t][(e * P + k) * 3 + c];
-            lin[3 * k + c] = cnt[k] ? v / static_cast<Acc>(cnt[k]) : Acc(0);
+            Acc v = lin[3 * q + c];
+            for (int t = 1; t < threads; ++t) v += partialDir[t][(e * P + q) * 3 + c];
+            lin[3 * q + c] = cnt[q] ? v / static_cast<Acc>(cnt[q]) : Acc(0);
           }
       });
       parallelFor(threads, ndElements, [&](int, size_t e) {

@@ -83,6 +83,10 @@ struct PropagateOptions {
   Accumulation accumulation = Accumulation::Float32;
   int threads = 1;
   std::function<void(const IterationReport&)> progress;
+  // Exact direct light: when set (6 per texel, front rgb, back rgb), the first iteration's
+  // irradiance of every element is this instead of the VLF's gather; emission still travels the
+  // light field into the non-diffuse elements' directional slots (light seen in a mirror).
+  const std::vector<float>* directIrradiance = nullptr;
 };
 
 Propagation propagate(const Scene& scene, const DirectionSet& dirs, const TexelLayout& layout,

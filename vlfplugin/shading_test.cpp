@@ -199,6 +199,34 @@ TEST(VlfShading, FurnaceWithMirrorAndGlossyTiles) {
   }
 }
 
+// Exact direct light: in a closed box where every face emits Le, the direct irradiance is pi Le
+// on every inner side, and the bake with only indirect light through the VLF still converges to
+// the furnace radiance.
+TEST(VlfShading, ExactDirectLightInAFurnace) {
+  const Scene s = furnaceScene(0.5f, 0.0f, 0.0f, 1.0f);
+  const TexelLayout layout = TexelLayout::make(s, 0.25f);
+  const std::vector<float> E = directIrradiance(s, layout, 64, 2);
+  double sum = 0.0, back = 0.0;
+  for (uint32_t x = 0; x < layout.count; ++x) sum += E[6 * x], back += E[6 * x + 3];
+  const double mean = sum / layout.count, pi = 3.14159265358979323846;
+  EXPECT_NEAR(mean, pi, 0.005 * pi);
+  EXPECT_EQ(back, 0.0);  // the outside of the box sees no emitter
+  BakeOptions o;
+  o.frequency = 4;
+  o.resolution = 48;
+  o.iterations = 30;
+  o.threads = 2;
+  o.exactDirect = true;
+  o.directSamples = 64;
+  const RgbImage im = bakeAndRender(s, o, insideCamera(16));
+  double avg = 0.0;
+  for (float v : im.rgb) avg += v;
+  avg /= double(im.rgb.size());
+  EXPECT_NEAR(avg, 2.0, 0.02);
+  std::printf("exact direct: mean E %.4f (pi %.4f); furnace mean radiance %.4f (2)\n", mean, pi,
+              avg);
+}
+
 Scene scaled(const Scene& in, float k) {
   Scene s = in;
   for (Triangle& t : s.triangles)

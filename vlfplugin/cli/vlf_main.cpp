@@ -33,14 +33,15 @@ int usage(const char* why) {
       stderr,
       "usage: vlf bake SCENE.obj [--directions F] [--resolution N] [--iterations K]\n"
       "                [--residual R] [--texel METRES] [--specular-texel METRES] [--threads T]\n"
-      "                [--double] -o OUT.vlf\n"
+      "                [--double] [--direct [--direct-samples S]] -o OUT.vlf\n"
       "       vlf info FILE.vlf\n"
       "       vlf render FILE.vlf [CAMERA] [--cpu] [--diffuse-only] [--frames N] -o OUT\n"
       "       vlf reference SCENE.obj [CAMERA] [--spp N] [--threads T] [--seed S] -o OUT\n"
-      "       vlf compare IMAGE.pfm REFERENCE.pfm [--roi X,Y,W,H]\n"
+      "       vlf compare IMAGE.pfm REFERENCE.pfm [--roi X,Y,W,H] [--diff OUT.png [--diff-scale "
+      "S]]\n"
       "       vlf views FILE.vlf [CAMERA] --orbit CX,CY,CZ,R [--count N]\n"
       "       vlf tradeoff SCENE.obj --reference REF.pfm [CAMERA] [--roi X,Y,W,H]\n"
-      "                [--points F:N:K,...] [--threads T] -o OUT_BASENAME\n"
+      "                [--points F:N:K[:d],...] [--threads T] -o OUT_BASENAME\n"
       "CAMERA: --eye X,Y,Z --target X,Y,Z --up X,Y,Z --fov DEG --size WxH\n"
       "        (default: eye 0,1,3.9 target 0,1,0 up 0,1,0 fov 40 size 256x256)\n"
       "OUT: writes OUT.pfm (linear radiance) and OUT.png (sRGB)\n");
@@ -215,18 +216,20 @@ BakeOptions bakeOptions(const Args& a) {
   o.texel = doubleValue(a, "--texel", 0.0, 0.0);
   o.specularTexel = doubleValue(a, "--specular-texel", 0.0, 0.0);
   o.doubleAccumulation = a.flags.count("--double") > 0;
+  o.exactDirect = a.flags.count("--direct") > 0;
+  o.directSamples = int(intValue(a, "--direct-samples", 32, 1, 1 << 16));
   return o;
 }
 
 int bake(int argc, char** argv) {
   const Args a = parseArgs(argc, argv,
                            {"--directions", "--resolution", "--iterations", "--threads",
-                            "--residual", "--texel", "--specular-texel", "-o"},
-                           {"--double"});
+                            "--residual", "--texel", "--specular-texel", "--direct-samples", "-o"},
+                           {"--double", "--direct"});
   if (a.positional.size() != 1) return usage("bake takes one scene");
   if (!a.values.count("-o")) return usage("bake needs -o OUT.vlf");
+  BakeOptions o = bakeOptions(a);  // options first: a bad option says so before any warning
   const Scene scene = loadSceneOrDie("bake", a.positional[0]);
-  BakeOptions o = bakeOptions(a);
   std::fprintf(stderr, "vlf bake: %zu triangles, %u emitting; %d PSFs x %d^2 rays\n",
                scene.triangles.size(), scene.emissiveTriangleCount(),
                5 * o.frequency * o.frequency + 1, o.resolution);
@@ -388,7 +391,7 @@ std::array<int, 4> parseRoi(const Args& a) {
 }
 
 int compare(int argc, char** argv) {
-  const Args a = parseArgs(argc, argv, {"--roi"}, {});
+  const Args a = parseArgs(argc, argv, {"--roi", "--diff", "--diff-scale"}, {});
   if (a.positional.size() != 2) return usage("compare takes IMAGE.pfm REFERENCE.pfm");
   std::string error;
   auto im = readPfm(a.positional[0], &error);
@@ -403,6 +406,14 @@ int compare(int argc, char** argv) {
               e.relativeMse, e.maxError, e.meanReference);
   if (roi[2] > 0) std::printf("; ROI RMSE %.5g, max %.5g", r.rmse, r.maxError);
   std::printf("\n");
+  if (auto it = a.values.find("--diff"); it != a.values.end()) {
+    // |image - reference| per channel, times --diff-scale (default 4), as an sRGB PNG.
+    const double scale = doubleValue(a, "--diff-scale", 4.0, 0.0);
+    RgbImage diff(im->width, im->height);
+    for (size_t i = 0; i < diff.rgb.size(); ++i)
+      diff.rgb[i] = float(scale * std::abs(double(im->rgb[i]) - ref->rgb[i]));
+    if (!writeSrgbPng(it->second, diff, &error)) die("compare", error);
+  }
   return 0;
 }
 
@@ -469,6 +480,7 @@ int tradeoff(int argc, char** argv) {
                            : "2:32:4,4:48:6,4:64:8,8:96:10,8:128:16,12:192:16,16:256:16";
   struct Row {
     int f, n, k;
+    bool direct;
     BakeStats st;
     uint64_t fileBytes, gpuBytes;
     double renderMs;
@@ -481,12 +493,15 @@ int tradeoff(int argc, char** argv) {
     const std::string p =
         points.substr(start, e == std::string::npos ? std::string::npos : e - start);
     start = e == std::string::npos ? points.size() : e + 1;
-    const auto v = parseList("tradeoff", "--points entry", p, 3, ':');
-    Row r{int(v[0]), int(v[1]), int(v[2]), {}, 0, 0, 0.0, {}, {}};
+    const bool direct = p.size() > 2 && p.compare(p.size() - 2, 2, ":d") == 0;
+    const auto v =
+        parseList("tradeoff", "--points entry", direct ? p.substr(0, p.size() - 2) : p, 3, ':');
+    Row r{int(v[0]), int(v[1]), int(v[2]), direct, {}, 0, 0, 0.0, {}, {}};
     BakeOptions o;
     o.frequency = r.f;
     o.resolution = r.n;
     o.iterations = r.k;
+    o.exactDirect = r.direct;
     o.threads = int(intValue(a, "--threads", 0, 0, 64));
     const VlfData d = bakeScene(scene, o, &r.st);
     const std::string tmp = base + ".tmp.vlf";
@@ -506,17 +521,19 @@ int tradeoff(int argc, char** argv) {
     r.all = compareImages(im, *ref);
     r.roi = compareImages(im, *ref, roi[0], roi[1], roi[2], roi[3]);
     std::printf(
-        "tradeoff: f=%d N=%d K=%d: bake %.2f s (%.3g elem-it/s), RMSE %.4g, rel MSE %.4g, "
+        "tradeoff: f=%d N=%d K=%d%s: bake %.2f s (%.3g elem-it/s), RMSE %.4g, rel MSE %.4g, "
         "ROI max %.4g, render %.2f ms\n",
-        r.f, r.n, r.k, r.st.totalSeconds, r.st.elementIterationsPerSecond(), r.all.rmse,
-        r.all.relativeMse, r.roi.maxError, r.renderMs);
+        r.f, r.n, r.k, r.direct ? " direct" : "", r.st.totalSeconds,
+        r.st.elementIterationsPerSecond(), r.all.rmse, r.all.relativeMse, r.roi.maxError,
+        r.renderMs);
     std::fflush(stdout);
     rows.push_back(r);
   }
   std::ofstream md(base + ".md");
-  md << "| directions f (PSFs) | rays N² | iterations | bake s | bake memory MiB | file KiB | GPU "
+  md << "| directions f (PSFs) | rays N² | iterations | direct light | bake s | bake memory MiB | "
+        "file KiB | GPU "
         "KiB | render ms | RMSE | relative MSE | ROI max error |\n"
-     << "|---|---|---|---|---|---|---|---|---|---|---|\n";
+     << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   char line[512];
   for (const Row& r : rows) {
     std::snprintf(
