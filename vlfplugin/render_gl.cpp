@@ -7,6 +7,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <vector>
 
@@ -69,6 +71,7 @@ namespace glcave::vlf {
   X(PFNGLUNIFORM1IPROC, Uniform1i)                             \
   X(PFNGLUNIFORM1UIPROC, Uniform1ui)                           \
   X(PFNGLUNIFORM3FPROC, Uniform3f)                             \
+  X(PFNGLUNIFORM3FVPROC, Uniform3fv)                           \
   X(PFNGLUNIFORMMATRIX4FVPROC, UniformMatrix4fv)               \
   X(PFNGLUNIFORMMATRIX3FVPROC, UniformMatrix3fv)               \
   X(PFNGLGENVERTEXARRAYSPROC, GenVertexArrays)                 \
@@ -196,6 +199,7 @@ uniform sampler2D gPosition;
 uniform sampler2D triInverse;   // 3 texels (columns) per spherical triangle
 uniform usampler2D triCorners;  // (psf0, psf1, psf2, reversed bits) per spherical triangle
 uniform mat3 baseInverse[20];
+uniform vec3 faceCentre[20];
 uniform int frequency;
 uniform vec3 eye;
 layout(location = 0) out uvec4 psfs;
@@ -208,11 +212,12 @@ mat3 triInv(int t) {
 void main() {
   vec3 p = texelFetch(gPosition, ivec2(gl_FragCoord.xy), 0).xyz;
   vec3 v = normalize(eye - p);
+  // The base face: the icosahedron's faces are congruent and regular, so the face containing v is
+  // the one whose centre is nearest (largest dot product).
   int face = 0;
-  float best = -1e30;
+  float best = -2.0;
   for (int k = 0; k < 20; ++k) {
-    vec3 w = baseInverse[k] * v;
-    float m = min(w.x, min(w.y, w.z));
+    float m = dot(faceCentre[k], v);
     if (m > best) { best = m; face = k; }
   }
   vec3 wb = baseInverse[face] * v;
@@ -220,21 +225,15 @@ void main() {
   int f = frequency;
   int ci = clamp(int(floor(wb.y * float(f))), 0, f - 1);
   int cj = clamp(int(floor(wb.z * float(f))), 0, f - 1);
-  int bestTri = 0;
-  vec3 bestW = vec3(1.0, 0.0, 0.0);
-  best = -1e30;
-  for (int dj = -1; dj <= 1; ++dj)
-    for (int di = -1; di <= 1; ++di) {
-      int i = ci + di, j = cj + dj;
-      if (i < 0 || j < 0 || i + j > f - 1) continue;
-      int lower = face * f * f + j * (2 * f - j) + 2 * i;
-      for (int s = 0; s < 2; ++s) {
-        if (s == 1 && i + j >= f - 1) continue;
-        vec3 w = triInv(lower + s) * v;
-        float m = min(w.x, min(w.y, w.z));
-        if (m > best) { best = m; bestTri = lower + s; bestW = w; }
-      }
-    }
+  // Great circles are straight lines in the gnomonic projection, so the spherical triangles of
+  // the face are exactly its flat grid triangles: the cell and the side of its diagonal name the
+  // triangle (the CPU also tries the neighbours against rounding; here a point within rounding of
+  // an edge may take the neighbour, whose third weight is then ~0 either way).
+  if (ci + cj > f - 1) { if (ci > cj) ci = f - 1 - cj; else cj = f - 1 - ci; }
+  float fx = wb.y * float(f) - float(ci), fy = wb.z * float(f) - float(cj);
+  int bestTri = face * f * f + cj * (2 * f - cj) + 2 * ci;
+  if (ci + cj < f - 1 && fx + fy > 1.0) bestTri += 1;
+  vec3 bestW = triInv(bestTri) * v;
   vec3 w = max(bestW, vec3(0.0));
   float sum = w.x + w.y + w.z;
   w = sum > 0.0 ? w / sum : vec3(1.0, 0.0, 0.0);
@@ -246,7 +245,6 @@ void main() {
 // Final pass: each PSF's radiance for the hit's texel from the radiance tiles, blended with the
 // weights renormalised over the corners on the side's hemisphere; added onto the diffuse part.
 const char* kFinalFragment = R"(
-uniform sampler2D gRadiance;
 uniform usampler2D gFace;
 uniform usampler2D dPsf;
 uniform sampler2D dWeight;
@@ -258,13 +256,11 @@ layout(location = 0) out vec4 radiance;
 vec3 fetchPsfDir(uint p) { return texelFetch(psfDir, ivec2(int(p % 1024u), int(p / 1024u)), 0).xyz; }
 void main() {
   ivec2 px = ivec2(gl_FragCoord.xy);
-  vec3 diffuse = texelFetch(gRadiance, px, 0).rgb;
   uvec4 face = texelFetch(gFace, px, 0);
-  if (face.x == 0u) { radiance = vec4(diffuse, 1.0); return; }
   uint tri = face.x - 1u, side = face.z;
   uvec4 info = triFetch(tri, 1u);
   uint row = side == 0u ? info.x : info.y;
-  if (row == 0xFFFFFFFFu) { radiance = vec4(diffuse, 1.0); return; }
+  if (row == 0xFFFFFFFFu) { radiance = vec4(0.0); return; }
   row += face.y;
   vec3 n = texelFetch(triNormal, ivec2(int(tri % 2048u), int(tri / 2048u)), 0).xyz;
   if (side == 1u) n = -n;
@@ -281,7 +277,7 @@ void main() {
     sum += wc * texelFetch(tiles, ivec2(int(idx % 4096u), int(idx / 4096u)), 0).rgb;
     wsum += wc;
   }
-  radiance = vec4(diffuse + (wsum > 0.0 ? sum / wsum : vec3(0.0)), 1.0);
+  radiance = vec4(wsum > 0.0 ? sum / wsum : vec3(0.0), 0.0);  // added onto the diffuse part
 }
 )";
 
@@ -308,6 +304,7 @@ struct GlVlfRenderer::Impl {
   uint32_t psfCount = 0;
   int frequency = 1;
   std::vector<glm::mat3> baseInverse;
+  std::vector<glm::vec3> faceCentre;
   glm::vec3 lo{0}, hi{0};
   std::vector<glm::dvec3> corners3;  // triangle corners, for the near plane
 
@@ -568,7 +565,11 @@ std::unique_ptr<GlVlfRenderer> GlVlfRenderer::create(const VlfData& d, std::stri
   for (size_t p = 0; p < dirs.psfCount(); ++p) pd[p] = glm::vec3(dirs.psfDirection(p));
   g.texPsfDir = g.texture(GL_RGB32F, 1024, int(pd.size() / 1024), GL_RGB, GL_FLOAT, pd.data());
   r->memory_.directions = inv.size() * 12 + corners.size() * 16 + pd.size() * 12;
-  for (const glm::dmat3& m : dirs.baseInverses()) g.baseInverse.push_back(glm::mat3(m));
+  for (const glm::dmat3& m : dirs.baseInverses()) {
+    g.baseInverse.push_back(glm::mat3(m));
+    // Face centre: the direction whose barycentric weights are equal, inverse(M)^-1 (1, 1, 1).
+    g.faceCentre.push_back(glm::vec3(glm::normalize(glm::inverse(m) * glm::dvec3(1.0))));
+  }
   // Geometry: non-indexed, diffuse triangles first, then those with a radiance tile.
   struct Vertex {
     float p[3];
@@ -669,6 +670,15 @@ bool GlVlfRenderer::render(const Camera& cam, RgbImage* out, GpuTiming* timing, 
     if (g.diffuseCount) g.DrawArrays(GL_TRIANGLES, g.diffuseFirst, g.diffuseCount);
     g.StencilFunc(GL_ALWAYS, 1, 0xFF);
     if (g.ndCount) g.DrawArrays(GL_TRIANGLES, g.ndFirst, g.ndCount);
+    const bool passTimes = getenv("VLF_PASS_TIMES") != nullptr;
+    auto mark = [&](const char* what) {
+      if (!passTimes) return;
+      g.Finish();
+      std::fprintf(
+          stderr, "%s %.3f ms\n", what,
+          1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    };
+    mark("gbuffer");
     if (g.ndCount) {
       // Direction pass on the stencilled pixels.
       g.Disable(GL_DEPTH_TEST);
@@ -683,18 +693,21 @@ bool GlVlfRenderer::render(const Camera& cam, RgbImage* out, GpuTiming* timing, 
       g.bindTex(g.directionProgram, "triCorners", 2, g.texTriCorners);
       g.UniformMatrix3fv(g.GetUniformLocation(g.directionProgram, "baseInverse"), 20, GL_FALSE,
                          glm::value_ptr(g.baseInverse[0]));
+      g.Uniform3fv(g.GetUniformLocation(g.directionProgram, "faceCentre"), 20,
+                   glm::value_ptr(g.faceCentre[0]));
       g.Uniform1i(g.GetUniformLocation(g.directionProgram, "frequency"), g.frequency);
       g.Uniform3f(g.GetUniformLocation(g.directionProgram, "eye"), float(cam.eye.x),
                   float(cam.eye.y), float(cam.eye.z));
       g.BindVertexArray(g.emptyVao);
       g.DrawArrays(GL_TRIANGLES, 0, 3);
-      // Final pass (every pixel; only those with a tile do the lookups): the diffuse part plus
-      // the blended tile radiance, into the output texture.
-      g.Disable(GL_STENCIL_TEST);
-      g.BindFramebuffer(GL_FRAMEBUFFER, g.outFbo);
+      mark("direction");
+      // Final pass on the stencilled pixels: the blended tile radiance added onto the diffuse
+      // part in the G-buffer's radiance target (which it does not read).
+      g.BindFramebuffer(GL_FRAMEBUFFER, g.fbo);
       g.DrawBuffers(1, all);
+      g.Enable(GL_BLEND);
+      g.BlendFunc(GL_ONE, GL_ONE);
       g.UseProgram(g.finalProgram);
-      g.bindTex(g.finalProgram, "gRadiance", 8, g.texRadiance);
       g.bindTex(g.finalProgram, "triInfo", 0, g.texTriInfo);
       g.bindTex(g.finalProgram, "atlas", 1, g.texAtlas);
       g.bindTex(g.finalProgram, "gFace", 2, g.texFace);
@@ -705,10 +718,11 @@ bool GlVlfRenderer::render(const Camera& cam, RgbImage* out, GpuTiming* timing, 
       g.bindTex(g.finalProgram, "tiles", 7, g.texTiles);
       g.Uniform1ui(g.GetUniformLocation(g.finalProgram, "psfCount"), g.psfCount);
       g.DrawArrays(GL_TRIANGLES, 0, 3);
+      g.Disable(GL_BLEND);
     }
     g.Disable(GL_STENCIL_TEST);
   }
-  const GLuint lastFbo = (!diffuseOnly && g.ndCount) ? g.outFbo : g.fbo;
+  const GLuint lastFbo = g.fbo;
   g.Finish();
   const auto t1 = std::chrono::steady_clock::now();
   if (timing) timing->seconds = std::chrono::duration<double>(t1 - t0).count();
