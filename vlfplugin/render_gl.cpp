@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <vector>
 
 #include <glm/gtc/type_ptr.hpp>
@@ -634,6 +635,13 @@ bool GlVlfRenderer::render(const Camera& cam, RgbImage* out, GpuTiming* timing, 
                                       cam.eye));
   const double nearPlane = std::max(farPlane * 1e-6, 0.9 * nearest);
   const glm::mat4 clip = cam.viewProjection(nearPlane, farPlane);
+  auto cpuNow = [] {
+    timespec ts{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+  };
+  g.Finish();
+  const double c0 = cpuNow();
   const auto t0 = std::chrono::steady_clock::now();
   g.BindFramebuffer(GL_FRAMEBUFFER, g.fbo);
   g.Viewport(0, 0, cam.width, cam.height);
@@ -725,7 +733,10 @@ bool GlVlfRenderer::render(const Camera& cam, RgbImage* out, GpuTiming* timing, 
   const GLuint lastFbo = g.fbo;
   g.Finish();
   const auto t1 = std::chrono::steady_clock::now();
-  if (timing) timing->seconds = std::chrono::duration<double>(t1 - t0).count();
+  if (timing) {
+    timing->seconds = std::chrono::duration<double>(t1 - t0).count();
+    timing->cpuSeconds = cpuNow() - c0;
+  }
   if (out) {
     std::vector<float> px(size_t(cam.width) * size_t(cam.height) * 4);
     g.BindFramebuffer(GL_FRAMEBUFFER, getenv("VLF_DUMP") ? g.dirFbo : lastFbo);

@@ -16,7 +16,9 @@
 namespace glcave::vlf {
 
 struct GpuTiming {
-  double seconds = 0.0;  // one frame, all passes, between glFinish calls
+  double seconds = 0.0;     // one frame, all passes, between glFinish calls (wall clock)
+  double cpuSeconds = 0.0;  // the same frame in process CPU time (llvmpipe's threads included):
+                            // the work, whatever else runs on the machine
 };
 
 struct GpuMemory {

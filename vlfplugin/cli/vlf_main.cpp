@@ -436,25 +436,39 @@ int views(int argc, char** argv) {
   std::string error;
   auto gpu = GlVlfRenderer::create(d, &error);
   if (!gpu) die("views", error);
-  std::vector<double> vlf, diffuse;
+  std::vector<double> vlf, diffuse, vlfCpu, diffuseCpu;
   RgbImage im;
   GpuTiming t;
   gpu->render(base, &im, &t, &error);  // warm-up (shader compilation, first upload)
   gpu->render(base, &im, &t, &error, true);
-  for (int k = 0; k < count; ++k) {
-    const Camera cam = orbitCamera(base, glm::dvec3(orb[0], orb[1], orb[2]), orb[3], k, count);
-    if (!gpu->render(cam, nullptr, &t, &error)) die("views", error);
-    vlf.push_back(t.seconds);
-    if (!gpu->render(cam, nullptr, &t, &error, true)) die("views", error);
-    diffuse.push_back(t.seconds);
-  }
+  // All viewpoints with the VLF passes, then all with the plain diffuse pass (not interleaved:
+  // llvmpipe keys its compiled shader variants on the pipeline state).
+  for (int pass = 0; pass < 2; ++pass)
+    for (int k = 0; k < count; ++k) {
+      const Camera cam = orbitCamera(base, glm::dvec3(orb[0], orb[1], orb[2]), orb[3], k, count);
+      if (!gpu->render(cam, nullptr, &t, &error, pass == 1)) die("views", error);
+      (pass == 0 ? vlf : diffuse).push_back(t.seconds);
+      (pass == 0 ? vlfCpu : diffuseCpu).push_back(t.cpuSeconds);
+    }
   const double mv = median(vlf), md = median(diffuse);
   const double xv = *std::max_element(vlf.begin(), vlf.end());
+  const double cv = median(vlfCpu), cd = median(diffuseCpu);
+  const double xc = *std::max_element(vlfCpu.begin(), vlfCpu.end());
+  auto p90 = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v[std::min(v.size() - 1, size_t(0.9 * double(v.size())))];
+  };
+  std::printf("views: %d viewpoints %dx%d on %s; 90th percentile: wall %.3f ms, CPU %.3f ms\n",
+              count, base.width, base.height, gpu->rendererName().c_str(), 1e3 * p90(vlf),
+              1e3 * p90(vlfCpu));
   std::printf(
-      "views: %d viewpoints %dx%d on %s: VLF frame median %.3f ms, max %.3f ms, max/median "
-      "%.3f; plain diffuse median %.3f ms; VLF/diffuse per pixel %.2f\n",
-      count, base.width, base.height, gpu->rendererName().c_str(), 1e3 * mv, 1e3 * xv, xv / mv,
-      1e3 * md, mv / md);
+      "views: wall clock: VLF frame median %.3f ms, max %.3f ms, max/median %.3f; plain diffuse "
+      "median %.3f ms; VLF/diffuse %.2f\n",
+      1e3 * mv, 1e3 * xv, xv / mv, 1e3 * md, mv / md);
+  std::printf(
+      "views: CPU time: VLF frame median %.3f ms, max %.3f ms, max/median %.3f; plain diffuse "
+      "median %.3f ms; VLF/diffuse %.2f\n",
+      1e3 * cv, 1e3 * xc, xc / cv, 1e3 * cd, cv / cd);
   return 0;
 }
 
