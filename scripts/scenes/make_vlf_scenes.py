@@ -59,8 +59,8 @@ def mirror_room(d):
     o.quad("mirror", "mirror", (-1.6, 0.3, -1.99), (1.6, 0.3, -1.99), (1.6, 2.2, -1.99),
            (-1.6, 2.2, -1.99))
     # Ceiling light 1 x 1 m, 1 cm below the ceiling, facing down.
-    o.quad("light", "light", (-0.5, 2.49, -0.5), (-0.5, 2.49, 0.5), (0.5, 2.49, 0.5),
-           (0.5, 2.49, -0.5))
+    o.quad("light", "light", (-0.5, 2.49, -0.5), (0.5, 2.49, -0.5), (0.5, 2.49, 0.5),
+           (-0.5, 2.49, 0.5))
     o.box("blueBox", "blue", (-1.2, 0, -1.0), (-0.5, 0.7, -0.3))
     o.box("redColumn", "red", (0.6, 0, -0.6), (0.9, 1.6, -0.3))
     o.write(os.path.join(d, "vlf_mirror_room.obj"), "vlf_mirror_room.mtl")
@@ -78,7 +78,7 @@ Ks 0.85 0.85 0.85
 Ns 10000
 newmtl light
 Kd 0.7 0.7 0.7
-Ke 25 25 25
+Ke 6 6 6
 newmtl blue
 Kd 0.15 0.25 0.7
 newmtl red
