@@ -99,14 +99,12 @@ bool writeLogLogPlot(const std::string& path, const std::vector<PlotSeries>& pan
     cv.line(left, bottom, right, bottom, 0);
     cv.line(left, top, left, bottom, 0);
     cv.text(left, 12, panels[k].title);
-    int px = -1, py = -1;
     for (const auto& p : pts) {
       if (!(p.x > 0 && p.y > 0)) continue;
       const int x = X(std::log10(p.x)), y = Y(std::log10(p.y));
-      if (px >= 0) cv.line(px, py, x, y, 120);
       for (int dy = -3; dy <= 3; ++dy)
-        for (int dx = -3; dx <= 3; ++dx) cv.set(x + dx, y + dy, 200, 30, 30);
-      px = x, py = y;
+        for (int dx = -3; dx <= 3; ++dx)
+          p.alternate ? cv.set(x + dx, y + dy, 30, 60, 220) : cv.set(x + dx, y + dy, 200, 30, 30);
     }
   }
   return writePng(path, cv.im, error);

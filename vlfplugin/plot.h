@@ -9,6 +9,7 @@ namespace glcave::vlf {
 
 struct PlotPoint {
   double x = 0.0, y = 0.0;
+  bool alternate = false;  // drawn in blue instead of red (e.g. the exact-direct-light points)
 };
 struct PlotSeries {
   std::string title;  // printed above the panel (upper case letters, digits, few symbols)

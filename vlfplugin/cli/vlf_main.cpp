@@ -552,16 +552,16 @@ int tradeoff(int argc, char** argv) {
   for (const Row& r : rows) {
     std::snprintf(
         line, sizeof line,
-        "| %d (%d) | %d² | %d | %.2f | %.1f | %.1f | %.1f | %.2f | %.4f | %.4f | %.3f |\n", r.f,
-        5 * r.f * r.f + 1, r.n, r.k, r.st.totalSeconds,
+        "| %d (%d) | %d² | %d | %s | %.2f | %.1f | %.1f | %.1f | %.2f | %.4f | %.4f | %.3f |\n",
+        r.f, 5 * r.f * r.f + 1, r.n, r.k, r.direct ? "exact" : "VLF", r.st.totalSeconds,
         double(r.st.visibilityBytes + r.st.stateBytes) / 1048576.0, double(r.fileBytes) / 1024.0,
         double(r.gpuBytes) / 1024.0, r.renderMs, r.all.rmse, r.all.relativeMse, r.roi.maxError);
     md << line;
   }
   std::vector<PlotPoint> bakePts, renderPts;
   for (const Row& r : rows) {
-    bakePts.push_back({r.st.totalSeconds, r.all.rmse});
-    renderPts.push_back({r.renderMs, r.all.rmse});
+    bakePts.push_back({r.st.totalSeconds, r.all.rmse, r.direct});
+    renderPts.push_back({r.renderMs, r.all.rmse, r.direct});
   }
   if (!writeLogLogPlot(
           base + ".png",
