@@ -654,6 +654,9 @@ bool GlVlfRenderer::render(const Camera& cam, RgbImage* out, GpuTiming* timing, 
     g.ClearBufferfv(GL_COLOR, 1, zero);
     g.ClearBufferuiv(GL_COLOR, 2, zeroU);
   }
+  // Clears obey the write masks, which the direction pass of the previous frame left off.
+  g.DepthMask(GL_TRUE);
+  g.StencilMask(0xFF);
   g.ClearBufferfi(GL_DEPTH_STENCIL, 0, 1.0f, 0);
   g.Enable(GL_DEPTH_TEST);
   g.DepthFunc(GL_LESS);

@@ -18,7 +18,9 @@ void expectGpuMatchesCpu(const VlfData& d, const Camera& cam, const char* what) 
   ASSERT_TRUE(gpu) << error;
   RgbImage g;
   GpuTiming t;
-  ASSERT_TRUE(gpu->render(cam, &g, &t, &error)) << error;
+  // Three frames: the state one frame leaves behind must not change the next (it did: the
+  // direction pass's depth and stencil write masks kept the next frame's clear from clearing).
+  for (int frame = 0; frame < 3; ++frame) ASSERT_TRUE(gpu->render(cam, &g, &t, &error)) << error;
   const VlfShading shading(d);
   const RayScene rays(d.scene);
   const RgbImage c = renderVlfCpu(shading, rays, cam, 2);
