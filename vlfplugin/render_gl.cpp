@@ -195,7 +195,7 @@ void main() {
 
 // Direction pass: the spherical triangle of the direction set around the view direction, as
 // DirectionSet::lookup (base face by the most-inside solve, gnomonic cell, 3x3 neighbours).
-const char* kDirectionFragment = R"(#version 330 core
+const char* kLookup = R"(
 uniform sampler2D gPosition;
 uniform sampler2D triInverse;   // 3 texels (columns) per spherical triangle
 uniform usampler2D triCorners;  // (psf0, psf1, psf2, reversed bits) per spherical triangle
@@ -203,14 +203,14 @@ uniform mat3 baseInverse[20];
 uniform vec3 faceCentre[20];
 uniform int frequency;
 uniform vec3 eye;
-layout(location = 0) out uvec4 psfs;
-layout(location = 1) out vec4 weights;
 mat3 triInv(int t) {
   int x = 3 * (t % 1024), y = t / 1024;
   return mat3(texelFetch(triInverse, ivec2(x, y), 0).xyz, texelFetch(triInverse, ivec2(x + 1, y), 0).xyz,
               texelFetch(triInverse, ivec2(x + 2, y), 0).xyz);
 }
-void main() {
+// The spherical triangle around the view direction of this pixel: its three PSFs (reversed bits
+// in .w) and barycentric weights.
+void lookupView(out uvec4 psfs, out vec3 w) {
   vec3 p = texelFetch(gPosition, ivec2(gl_FragCoord.xy), 0).xyz;
   vec3 v = normalize(eye - p);
   // The base face: the icosahedron's faces are congruent and regular, so the face containing v is
@@ -234,11 +234,19 @@ void main() {
   float fx = wb.y * float(f) - float(ci), fy = wb.z * float(f) - float(cj);
   int bestTri = face * f * f + cj * (2 * f - cj) + 2 * ci;
   if (ci + cj < f - 1 && fx + fy > 1.0) bestTri += 1;
-  vec3 bestW = triInv(bestTri) * v;
-  vec3 w = max(bestW, vec3(0.0));
+  w = max(triInv(bestTri) * v, vec3(0.0));
   float sum = w.x + w.y + w.z;
   w = sum > 0.0 ? w / sum : vec3(1.0, 0.0, 0.0);
   psfs = texelFetch(triCorners, ivec2(bestTri % 1024, bestTri / 1024), 0);
+}
+)";
+
+const char* kDirectionFragment = R"(
+layout(location = 0) out uvec4 psfs;
+layout(location = 1) out vec4 weights;
+void main() {
+  vec3 w;
+  lookupView(psfs, w);
   weights = vec4(w, 0.0);
 }
 )";
@@ -265,8 +273,14 @@ void main() {
   row += face.y;
   vec3 n = texelFetch(triNormal, ivec2(int(tri % 2048u), int(tri / 2048u)), 0).xyz;
   if (side == 1u) n = -n;
+#ifdef MERGED
+  uvec4 ps;
+  vec3 w;
+  lookupView(ps, w);
+#else
   uvec4 ps = texelFetch(dPsf, px, 0);
   vec3 w = texelFetch(dWeight, px, 0).xyz;
+#endif
   vec3 sum = vec3(0.0);
   float wsum = 0.0;
   for (int c = 0; c < 3; ++c) {
@@ -293,7 +307,8 @@ struct GlVlfRenderer::Impl {
 #undef VLF_DECLARE
   EGLDisplay dpy = EGL_NO_DISPLAY;
   EGLContext ctx = EGL_NO_CONTEXT;
-  GLuint gbufferProgram = 0, diffuseProgram = 0, directionProgram = 0, finalProgram = 0;
+  GLuint gbufferProgram = 0, diffuseProgram = 0, directionProgram = 0, finalProgram = 0,
+         mergedProgram = 0;
   GLuint vao = 0, vbo = 0, emptyVao = 0;
   GLuint texAtlas = 0, texTriInfo = 0, texTriNormal = 0, texTiles = 0, texTriInverse = 0,
          texTriCorners = 0, texPsfDir = 0;
@@ -471,8 +486,12 @@ std::unique_ptr<GlVlfRenderer> GlVlfRenderer::create(const VlfData& d, std::stri
   const std::string head = "#version 330 core\n";
   if (!(g.gbufferProgram = g.program(kSceneVertex, head + kCommon + kGbufferFragment, error)) ||
       !(g.diffuseProgram = g.program(kSceneVertex, head + kCommon + kDiffuseFragment, error)) ||
-      !(g.directionProgram = g.program(kScreenVertex, kDirectionFragment, error)) ||
-      !(g.finalProgram = g.program(kScreenVertex, head + kCommon + kFinalFragment, error)))
+      !(g.directionProgram =
+            g.program(kScreenVertex, head + kLookup + kDirectionFragment, error)) ||
+      !(g.finalProgram = g.program(kScreenVertex, head + kCommon + kFinalFragment, error)) ||
+      !(g.mergedProgram =
+            g.program(kScreenVertex,
+                      head + "#define MERGED 1\n" + kCommon + kLookup + kFinalFragment, error)))
     return nullptr;
 
   GLint maxTex = 0;
@@ -690,44 +709,54 @@ bool GlVlfRenderer::render(const Camera& cam, RgbImage* out, GpuTiming* timing, 
           1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     };
     mark("gbuffer");
+    auto lookupUniforms = [&](GLuint lp, int unit0) {
+      g.bindTex(lp, "gPosition", unit0, g.texPosition);
+      g.bindTex(lp, "triInverse", unit0 + 1, g.texTriInverse);
+      g.bindTex(lp, "triCorners", unit0 + 2, g.texTriCorners);
+      g.UniformMatrix3fv(g.GetUniformLocation(lp, "baseInverse"), 20, GL_FALSE,
+                         glm::value_ptr(g.baseInverse[0]));
+      g.Uniform3fv(g.GetUniformLocation(lp, "faceCentre"), 20, glm::value_ptr(g.faceCentre[0]));
+      g.Uniform1i(g.GetUniformLocation(lp, "frequency"), g.frequency);
+      g.Uniform3f(g.GetUniformLocation(lp, "eye"), float(cam.eye.x), float(cam.eye.y),
+                  float(cam.eye.z));
+    };
     if (g.ndCount) {
-      // Direction pass on the stencilled pixels.
       g.Disable(GL_DEPTH_TEST);
       g.DepthMask(GL_FALSE);
       g.StencilMask(0);
       g.StencilFunc(GL_EQUAL, 1, 0xFF);
-      g.BindFramebuffer(GL_FRAMEBUFFER, g.dirFbo);
-      g.DrawBuffers(2, all);
-      g.UseProgram(g.directionProgram);
-      g.bindTex(g.directionProgram, "gPosition", 0, g.texPosition);
-      g.bindTex(g.directionProgram, "triInverse", 1, g.texTriInverse);
-      g.bindTex(g.directionProgram, "triCorners", 2, g.texTriCorners);
-      g.UniformMatrix3fv(g.GetUniformLocation(g.directionProgram, "baseInverse"), 20, GL_FALSE,
-                         glm::value_ptr(g.baseInverse[0]));
-      g.Uniform3fv(g.GetUniformLocation(g.directionProgram, "faceCentre"), 20,
-                   glm::value_ptr(g.faceCentre[0]));
-      g.Uniform1i(g.GetUniformLocation(g.directionProgram, "frequency"), g.frequency);
-      g.Uniform3f(g.GetUniformLocation(g.directionProgram, "eye"), float(cam.eye.x),
-                  float(cam.eye.y), float(cam.eye.z));
       g.BindVertexArray(g.emptyVao);
-      g.DrawArrays(GL_TRIANGLES, 0, 3);
-      mark("direction");
+      if (separatePasses_) {
+        // Direction pass on the stencilled pixels: PSF indices and weights into two targets.
+        g.BindFramebuffer(GL_FRAMEBUFFER, g.dirFbo);
+        g.DrawBuffers(2, all);
+        g.UseProgram(g.directionProgram);
+        lookupUniforms(g.directionProgram, 0);
+        g.DrawArrays(GL_TRIANGLES, 0, 3);
+        mark("direction");
+      }
       // Final pass on the stencilled pixels: the blended tile radiance added onto the diffuse
-      // part in the G-buffer's radiance target (which it does not read).
+      // part in the G-buffer's radiance target (which it does not read). Merged (the default):
+      // the same shader computes the PSF indices and weights first, in registers.
+      const GLuint fp = separatePasses_ ? g.finalProgram : g.mergedProgram;
       g.BindFramebuffer(GL_FRAMEBUFFER, g.fbo);
       g.DrawBuffers(1, all);
       g.Enable(GL_BLEND);
       g.BlendFunc(GL_ONE, GL_ONE);
-      g.UseProgram(g.finalProgram);
-      g.bindTex(g.finalProgram, "triInfo", 0, g.texTriInfo);
-      g.bindTex(g.finalProgram, "atlas", 1, g.texAtlas);
-      g.bindTex(g.finalProgram, "gFace", 2, g.texFace);
-      g.bindTex(g.finalProgram, "dPsf", 3, g.texPsf);
-      g.bindTex(g.finalProgram, "dWeight", 4, g.texWeight);
-      g.bindTex(g.finalProgram, "psfDir", 5, g.texPsfDir);
-      g.bindTex(g.finalProgram, "triNormal", 6, g.texTriNormal);
-      g.bindTex(g.finalProgram, "tiles", 7, g.texTiles);
-      g.Uniform1ui(g.GetUniformLocation(g.finalProgram, "psfCount"), g.psfCount);
+      g.UseProgram(fp);
+      g.bindTex(fp, "triInfo", 0, g.texTriInfo);
+      g.bindTex(fp, "atlas", 1, g.texAtlas);
+      g.bindTex(fp, "gFace", 2, g.texFace);
+      if (separatePasses_) {
+        g.bindTex(fp, "dPsf", 3, g.texPsf);
+        g.bindTex(fp, "dWeight", 4, g.texWeight);
+      } else {
+        lookupUniforms(fp, 8);
+      }
+      g.bindTex(fp, "psfDir", 5, g.texPsfDir);
+      g.bindTex(fp, "triNormal", 6, g.texTriNormal);
+      g.bindTex(fp, "tiles", 7, g.texTiles);
+      g.Uniform1ui(g.GetUniformLocation(fp, "psfCount"), g.psfCount);
       g.DrawArrays(GL_TRIANGLES, 0, 3);
       g.Disable(GL_BLEND);
     }
@@ -742,8 +771,8 @@ bool GlVlfRenderer::render(const Camera& cam, RgbImage* out, GpuTiming* timing, 
   }
   if (out) {
     std::vector<float> px(size_t(cam.width) * size_t(cam.height) * 4);
-    g.BindFramebuffer(GL_FRAMEBUFFER, getenv("VLF_DUMP") ? g.dirFbo : lastFbo);
-    g.ReadBuffer(getenv("VLF_DUMP") ? GL_COLOR_ATTACHMENT1 : GL_COLOR_ATTACHMENT0);
+    g.BindFramebuffer(GL_FRAMEBUFFER, lastFbo);
+    g.ReadBuffer(GL_COLOR_ATTACHMENT0);
     g.PixelStorei(GL_PACK_ALIGNMENT, 1);
     g.ReadPixels(0, 0, cam.width, cam.height, GL_RGBA, GL_FLOAT, px.data());
     *out = RgbImage(cam.width, cam.height);

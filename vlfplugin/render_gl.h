@@ -37,6 +37,9 @@ class GlVlfRenderer {
   bool render(const Camera& camera, RgbImage* out, GpuTiming* timing, std::string* error,
               bool diffuseOnly = false);
   const GpuMemory& memory() const { return memory_; }
+  // The paper's separate direction pass (PSF indices and weights into two render targets, read
+  // by the final pass) instead of the default merged final pass that computes them in registers.
+  void setSeparatePasses(bool on) { separatePasses_ = on; }
   const std::string& rendererName() const { return renderer_; }
 
  private:
@@ -45,6 +48,7 @@ class GlVlfRenderer {
   std::unique_ptr<Impl> impl_;
   GpuMemory memory_;
   std::string renderer_;
+  bool separatePasses_ = false;
 };
 
 }  // namespace glcave::vlf

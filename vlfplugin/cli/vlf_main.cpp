@@ -35,11 +35,13 @@ int usage(const char* why) {
       "                [--residual R] [--texel METRES] [--specular-texel METRES] [--threads T]\n"
       "                [--double] [--direct [--direct-samples S]] -o OUT.vlf\n"
       "       vlf info FILE.vlf\n"
-      "       vlf render FILE.vlf [CAMERA] [--cpu] [--diffuse-only] [--frames N] -o OUT\n"
+      "       vlf render FILE.vlf [CAMERA] [--cpu] [--diffuse-only] [--separate-passes] [--frames "
+      "N]\n"
+      "                -o OUT\n"
       "       vlf reference SCENE.obj [CAMERA] [--spp N] [--threads T] [--seed S] -o OUT\n"
       "       vlf compare IMAGE.pfm REFERENCE.pfm [--roi X,Y,W,H] [--diff OUT.png [--diff-scale "
       "S]]\n"
-      "       vlf views FILE.vlf [CAMERA] --orbit CX,CY,CZ,R [--count N]\n"
+      "       vlf views FILE.vlf [CAMERA] --orbit CX,CY,CZ,R [--count N] [--separate-passes]\n"
       "       vlf tradeoff SCENE.obj --reference REF.pfm [CAMERA] [--roi X,Y,W,H]\n"
       "                [--points F:N:K[:d],...] [--threads T] -o OUT_BASENAME\n"
       "CAMERA: --eye X,Y,Z --target X,Y,Z --up X,Y,Z --fov DEG --size WxH\n"
@@ -317,7 +319,7 @@ double median(std::vector<double> v) {
 
 int render(int argc, char** argv) {
   const Args a = parseArgs(argc, argv, with(kCameraOptions, {"-o", "--frames", "--threads"}),
-                           {"--cpu", "--diffuse-only"});
+                           {"--cpu", "--diffuse-only", "--separate-passes"});
   if (a.positional.size() != 1) return usage("render takes one .vlf file");
   const Camera cam = parseCamera(a);
   const std::string base = outBase(a);
@@ -334,6 +336,7 @@ int render(int argc, char** argv) {
     std::string error;
     auto gpu = GlVlfRenderer::create(d, &error);
     if (!gpu) die("render", error);
+    gpu->setSeparatePasses(a.flags.count("--separate-passes") > 0);
     const long frames = intValue(a, "--frames", 1, 1, 10000);
     const bool diffuseOnly = a.flags.count("--diffuse-only") > 0;
     std::vector<double> times;
@@ -426,7 +429,8 @@ Camera orbitCamera(const Camera& base, const glm::dvec3& c, double radius, int k
 }
 
 int views(int argc, char** argv) {
-  const Args a = parseArgs(argc, argv, with(kCameraOptions, {"--orbit", "--count"}), {});
+  const Args a =
+      parseArgs(argc, argv, with(kCameraOptions, {"--orbit", "--count"}), {"--separate-passes"});
   if (a.positional.size() != 1) return usage("views takes one .vlf file");
   const Camera base = parseCamera(a);
   if (!a.values.count("--orbit")) die("views", "needs --orbit CX,CY,CZ,R");
@@ -436,6 +440,7 @@ int views(int argc, char** argv) {
   std::string error;
   auto gpu = GlVlfRenderer::create(d, &error);
   if (!gpu) die("views", error);
+  gpu->setSeparatePasses(a.flags.count("--separate-passes") > 0);
   std::vector<double> vlf, diffuse, vlfCpu, diffuseCpu;
   RgbImage im;
   GpuTiming t;

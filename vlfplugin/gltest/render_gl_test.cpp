@@ -21,6 +21,11 @@ void expectGpuMatchesCpu(const VlfData& d, const Camera& cam, const char* what) 
   // Three frames: the state one frame leaves behind must not change the next (it did: the
   // direction pass's depth and stencil write masks kept the next frame's clear from clearing).
   for (int frame = 0; frame < 3; ++frame) ASSERT_TRUE(gpu->render(cam, &g, &t, &error)) << error;
+  // The paper's separate direction pass gives the same image as the merged final pass.
+  RgbImage sep;
+  gpu->setSeparatePasses(true);
+  ASSERT_TRUE(gpu->render(cam, &sep, &t, &error)) << error;
+  EXPECT_LT(compareImages(sep, g).maxError, 1e-6) << what;
   const VlfShading shading(d);
   const RayScene rays(d.scene);
   const RgbImage c = renderVlfCpu(shading, rays, cam, 2);
