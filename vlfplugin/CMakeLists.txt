@@ -27,3 +27,14 @@ gtest_discover_tests(glcave_vlf_gl_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "
 add_test(NAME vlf.cli COMMAND ${CMAKE_SOURCE_DIR}/scripts/tests/vlf_cli_test.sh $<TARGET_FILE:vlf>
                               ${CMAKE_SOURCE_DIR}/scripts/scenes)
 set_tests_properties(vlf.cli PROPERTIES LABELS "gl" TIMEOUT 120)
+
+# The glcave-host plugin libglcave_vlf.so, next to glcave-host (which searches its own folder).
+add_library(glcave_vlf_plugin SHARED plugin/vlf_plugin.cpp)
+target_link_libraries(glcave_vlf_plugin PRIVATE glcave_vlf)
+set_target_properties(glcave_vlf_plugin PROPERTIES OUTPUT_NAME glcave_vlf
+                      LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/scripts)
+add_test(NAME vlf.plugin COMMAND glcave-host ${CMAKE_SOURCE_DIR}/scripts/tests/vlf_plugin.js
+                                 --headless --frames 10 --strict
+                                 --set scene=${CMAKE_SOURCE_DIR}/scripts/scenes/vlf_cornell_box.obj
+                                 --set out=${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(vlf.plugin PROPERTIES LABELS "gl" TIMEOUT 60)

@@ -307,6 +307,21 @@ struct GlVlfRenderer::Impl {
 #undef VLF_DECLARE
   EGLDisplay dpy = EGL_NO_DISPLAY;
   EGLContext ctx = EGL_NO_CONTEXT;
+  bool terminate = true;  // false inside a process that already uses EGL (the host's plugin)
+  // The context current on this thread when a call began, restored when it ends (a plugin
+  // must leave the host's context current).
+  struct Saved {
+    EGLDisplay dpy;
+    EGLSurface draw, read;
+    EGLContext ctx;
+  };
+  Saved save() const {
+    return {eglGetCurrentDisplay(), eglGetCurrentSurface(EGL_DRAW), eglGetCurrentSurface(EGL_READ),
+            eglGetCurrentContext()};
+  }
+  void restore(const Saved& s) const {
+    if (s.ctx != EGL_NO_CONTEXT && s.ctx != ctx) eglMakeCurrent(s.dpy, s.draw, s.read, s.ctx);
+  }
   GLuint gbufferProgram = 0, diffuseProgram = 0, directionProgram = 0, finalProgram = 0,
          mergedProgram = 0;
   GLuint vao = 0, vbo = 0, emptyVao = 0;
@@ -325,11 +340,12 @@ struct GlVlfRenderer::Impl {
   std::vector<glm::dvec3> corners3;  // triangle corners, for the near plane
 
   ~Impl() {
+    const Saved before = save();
     if (ctx != EGL_NO_CONTEXT) {
-      eglMakeCurrent(dpy, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
+      if (before.ctx == ctx) eglMakeCurrent(dpy, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
       eglDestroyContext(dpy, ctx);
     }
-    if (dpy != EGL_NO_DISPLAY) eglTerminate(dpy);
+    if (dpy != EGL_NO_DISPLAY && terminate) eglTerminate(dpy);
   }
 
   GLuint compile(GLenum type, const std::string& src, std::string* error) {
@@ -450,6 +466,13 @@ std::unique_ptr<GlVlfRenderer> GlVlfRenderer::create(const VlfData& d, std::stri
     *error = why;
     return nullptr;
   };
+  const Impl::Saved before = g.save();
+  g.terminate = before.ctx == EGL_NO_CONTEXT;
+  struct Restore {
+    const Impl& g;
+    Impl::Saved s;
+    ~Restore() { g.restore(s); }
+  } restoreOnExit{g, before};
   auto getPlatformDisplay = reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(
       eglGetProcAddress("eglGetPlatformDisplayEXT"));
   if (!getPlatformDisplay) return fail("egl: eglGetPlatformDisplayEXT missing");
@@ -638,6 +661,16 @@ std::unique_ptr<GlVlfRenderer> GlVlfRenderer::create(const VlfData& d, std::stri
 bool GlVlfRenderer::render(const Camera& cam, RgbImage* out, GpuTiming* timing, std::string* error,
                            bool diffuseOnly) {
   Impl& g = *impl_;
+  const Impl::Saved before = g.save();
+  if (before.ctx != g.ctx && !eglMakeCurrent(g.dpy, EGL_NO_SURFACE, EGL_NO_SURFACE, g.ctx)) {
+    *error = "egl: cannot make the VLF renderer's context current";
+    return false;
+  }
+  struct Restore {
+    const Impl& g;
+    Impl::Saved s;
+    ~Restore() { g.restore(s); }
+  } restoreOnExit{g, before};
   if (!g.framebuffers(cam.width, cam.height, &memory_, error)) return false;
   // Near and far planes from the bounds' distance to the eye.
   const glm::dvec3 c = (glm::dvec3(g.lo) + glm::dvec3(g.hi)) * 0.5;

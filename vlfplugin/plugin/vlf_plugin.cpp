@@ -1,0 +1,158 @@
+// libglcave_vlf.so: the VLF as a glcave-host plugin (scripts/host/plugin_abi.h), LoadPlugin("vlf").
+// Scripts bake a scene, load a .vlf and render it (GPU, its own EGL context; the host's context is
+// current again when each call returns) to PFM + PNG files:
+//   var vlf = LoadPlugin("vlf");
+//   vlf.bake("scene.obj", "out.vlf", 8, 128, 16);   // -> ray crossings (number)
+//   vlf.load("out.vlf");                            // -> one-line summary (string)
+//   vlf.render("frame", ex, ey, ez, tx, ty, tz, fov, w, h);  // -> frame time in ms
+// Not yet: drawing into the host's own framebuffer (the host draws after OnFrame; the ABI has no
+// hook for a plugin to draw then), so the VLF does not reach the CAVE walls through the shim.
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include "scripts/host/plugin_abi.h"
+#include "vlfplugin/bake.h"
+#include "vlfplugin/image.h"
+#include "vlfplugin/render_gl.h"
+#include "vlfplugin/vlf_file.h"
+
+namespace {
+
+using namespace glcave::vlf;
+
+const glcave_host_services* host = nullptr;
+
+struct State {
+  std::unique_ptr<VlfData> data;
+  std::unique_ptr<GlVlfRenderer> gpu;
+};
+State state;
+
+bool numberArgs(glcave_js_call* call, int first, int count, double* out, const char* usage) {
+  if (host->arg_count(call) < first + count) {
+    host->raise_error(call, usage);
+    return false;
+  }
+  for (int i = 0; i < count; ++i) {
+    out[i] = host->arg_number(call, first + i);
+    if (std::isnan(out[i])) {
+      host->raise_error(call, usage);
+      return false;
+    }
+  }
+  return true;
+}
+
+void bake(glcave_js_call* call, void*) {
+  const char* usage = "vlf.bake(scene.obj, out.vlf[, directions, resolution, iterations])";
+  const char* scene = host->arg_string(call, 0);
+  const char* out = host->arg_string(call, 1);
+  if (!scene || !out) return host->raise_error(call, usage);
+  BakeOptions o;
+  if (host->arg_count(call) >= 5) {
+    double v[3];
+    if (!numberArgs(call, 2, 3, v, usage)) return;
+    if (v[0] < 1 || v[0] > 64 || v[1] < 2 || v[1] > 4096 || v[2] < 1 || v[2] > 10000)
+      return host->raise_error(call,
+                               "vlf.bake: directions 1..64, resolution 2..4096, "
+                               "iterations 1..10000");
+    o.frequency = int(v[0]), o.resolution = int(v[1]), o.iterations = int(v[2]);
+  }
+  std::string error, warning;
+  auto s = loadObj(scene, &error, &warning);
+  if (!s) return host->raise_error(call, ("vlf.bake: " + error).c_str());
+  if (!warning.empty()) host->log("vlf", warning.c_str());
+  if (s->emissiveTriangleCount() == 0)
+    return host->raise_error(call, ("vlf.bake: " + std::string(scene) + ": no emitters").c_str());
+  try {
+    BakeStats st;
+    const VlfData d = bakeScene(*s, o, &st);
+    if (!writeVlf(out, d, &error)) return host->raise_error(call, ("vlf.bake: " + error).c_str());
+    char line[160];
+    std::snprintf(line, sizeof line, "baked %s: %llu crossings, %d iterations, %.2f s", out,
+                  (unsigned long long)st.crossings, st.iterations, st.totalSeconds);
+    host->log("vlf", line);
+    host->return_number(call, double(st.crossings));
+  } catch (const std::exception& e) {
+    host->raise_error(call, (std::string("vlf.bake: ") + e.what()).c_str());
+  }
+}
+
+void load(glcave_js_call* call, void*) {
+  const char* path = host->arg_string(call, 0);
+  if (!path) return host->raise_error(call, "vlf.load(file.vlf)");
+  std::string error;
+  auto d = readVlf(path, &error);
+  if (!d) return host->raise_error(call, ("vlf.load: " + error).c_str());
+  state.gpu.reset();
+  state.data = std::make_unique<VlfData>(std::move(*d));
+  state.gpu = GlVlfRenderer::create(*state.data, &error);
+  if (!state.gpu) {
+    state.data.reset();
+    return host->raise_error(call, ("vlf.load: " + error).c_str());
+  }
+  char line[200];
+  std::snprintf(line, sizeof line, "%zu triangles, %u texels, %llu tile rows, %.1f KiB on the GPU",
+                state.data->scene.triangles.size(), state.data->layout.count,
+                (unsigned long long)state.data->tiles.rows(),
+                double(state.gpu->memory().total()) / 1024.0);
+  host->return_string(call, line);
+}
+
+void render(glcave_js_call* call, void*) {
+  const char* usage = "vlf.render(outBase, ex, ey, ez, tx, ty, tz, fovDegrees, width, height)";
+  const char* base = host->arg_string(call, 0);
+  double v[9];
+  if (!base) return host->raise_error(call, usage);
+  if (!numberArgs(call, 1, 9, v, usage)) return;
+  if (!state.gpu) return host->raise_error(call, "vlf.render: nothing loaded (vlf.load first)");
+  Camera cam;
+  cam.eye = {v[0], v[1], v[2]};
+  cam.target = {v[3], v[4], v[5]};
+  cam.fovDegrees = v[6];
+  if (!(v[6] > 0 && v[6] < 179) || v[7] < 1 || v[8] < 1 || v[7] > 8192 || v[8] > 8192 ||
+      glm::length(cam.target - cam.eye) <= 0.0)
+    return host->raise_error(call,
+                             "vlf.render: bad camera (fov 0..179, size 1..8192, eye != "
+                             "target)");
+  cam.width = int(v[7]);
+  cam.height = int(v[8]);
+  RgbImage im;
+  GpuTiming t;
+  std::string error;
+  if (!state.gpu->render(cam, &im, &t, &error))
+    return host->raise_error(call, ("vlf.render: " + error).c_str());
+  if (!writePfm(std::string(base) + ".pfm", im, &error) ||
+      !writeSrgbPng(std::string(base) + ".png", im, &error))
+    return host->raise_error(call, ("vlf.render: " + error).c_str());
+  host->return_number(call, 1e3 * t.seconds);
+}
+
+void shutdown(void*) {
+  state.gpu.reset();
+  state.data.reset();
+}
+
+const glcave_plugin_function functions[] = {
+    {"bake", bake}, {"load", load}, {"render", render}, {nullptr, nullptr}};
+
+}  // namespace
+
+extern "C" __attribute__((visibility("default"))) int glcave_plugin_entry(
+    const glcave_host_services* services, glcave_plugin_info* info, char* error, int error_size) {
+  if (services->abi_version != GLCAVE_PLUGIN_ABI_VERSION) {
+    std::snprintf(error, size_t(error_size), "host ABI %d, plugin ABI %d", services->abi_version,
+                  GLCAVE_PLUGIN_ABI_VERSION);
+    return 1;
+  }
+  host = services;
+  info->abi_version = GLCAVE_PLUGIN_ABI_VERSION;
+  info->name = "vlf";
+  info->version = "0.1";
+  info->functions = functions;
+  info->state = nullptr;
+  info->shutdown = shutdown;
+  return 0;
+}
