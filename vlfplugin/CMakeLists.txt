@@ -1,13 +1,40 @@
 find_package(glm REQUIRED)
 find_package(tinyobjloader REQUIRED)
+find_package(embree 3 REQUIRED)
+pkg_check_modules(VLF_EGL REQUIRED IMPORTED_TARGET egl)
 glcave_library(glcave_vlf ${CMAKE_CURRENT_SOURCE_DIR})
 if(TARGET glcave_vlf)
   target_link_libraries(glcave_vlf PUBLIC glm::glm tinyobjloader::tinyobjloader ZLIB::ZLIB
-                                          Threads::Threads)
+                                          Threads::Threads embree PkgConfig::VLF_EGL glcave_common)
   if(TARGET glcave_vlf_test)
     target_compile_definitions(glcave_vlf_test PRIVATE
-      GLCAVE_CORNELL_OBJ="${CMAKE_SOURCE_DIR}/../shared/assets/cornell-box/CornellBox-Original.obj")
+      GLCAVE_CORNELL_OBJ="${CMAKE_SOURCE_DIR}/../shared/assets/cornell-box/CornellBox-Original.obj"
+      GLCAVE_VLF_SCENES="${CMAKE_SOURCE_DIR}/scripts/scenes")
   endif()
   add_executable(vlf cli/vlf_main.cpp)
   target_link_libraries(vlf PRIVATE glcave_vlf)
 endif()
+
+# GPU renderer tests (headless EGL, llvmpipe): label gl, as the other GL tests.
+add_executable(glcave_vlf_gl_test gltest/render_gl_test.cpp)
+target_link_libraries(glcave_vlf_gl_test PRIVATE glcave_vlf GTest::gtest GTest::gtest_main)
+target_compile_definitions(glcave_vlf_gl_test PRIVATE
+  GLCAVE_CORNELL_OBJ="${CMAKE_SOURCE_DIR}/scripts/scenes/vlf_cornell_box.obj"
+  GLCAVE_VLF_SCENES="${CMAKE_SOURCE_DIR}/scripts/scenes")
+gtest_discover_tests(glcave_vlf_gl_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "gl" TIMEOUT 120)
+
+# The vlf command end to end and its bad-input messages (scripts/tests/vlf_cli_test.sh).
+add_test(NAME vlf.cli COMMAND ${CMAKE_SOURCE_DIR}/scripts/tests/vlf_cli_test.sh $<TARGET_FILE:vlf>
+                              ${CMAKE_SOURCE_DIR}/scripts/scenes)
+set_tests_properties(vlf.cli PROPERTIES LABELS "gl" TIMEOUT 120)
+
+# The glcave-host plugin libglcave_vlf.so, next to glcave-host (which searches its own folder).
+add_library(glcave_vlf_plugin SHARED plugin/vlf_plugin.cpp)
+target_link_libraries(glcave_vlf_plugin PRIVATE glcave_vlf)
+set_target_properties(glcave_vlf_plugin PROPERTIES OUTPUT_NAME glcave_vlf
+                      LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/scripts)
+add_test(NAME vlf.plugin COMMAND glcave-host ${CMAKE_SOURCE_DIR}/scripts/tests/vlf_plugin.js
+                                 --headless --frames 10 --strict
+                                 --set scene=${CMAKE_SOURCE_DIR}/scripts/scenes/vlf_cornell_box.obj
+                                 --set out=${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(vlf.plugin PROPERTIES LABELS "gl" TIMEOUT 60)
