@@ -29,7 +29,7 @@ packages=(
   libglm-dev libstb-dev duktape-dev libtinyobjloader-dev libtinygltf-dev libhidapi-dev
   # GL: headless Mesa (llvmpipe) through EGL and OSMesa, the registry, GL programs, X for GLX
   khronos-api libegl-dev libgl-dev libgles-dev libosmesa6-dev libgl1-mesa-dri libegl-mesa0
-  mesa-utils glmark2-x11 glmark2-es2-x11 xvfb xauth libglfw3-dev
+  mesa-utils glmark2-x11 glmark2-es2-x11 xvfb xauth libglfw3-dev apitrace
   # avatar (Cal3D), the VLF reference tracer, the console's browser test
   libcal3d12-dev libembree-dev chromium chromium-driver python3-selenium
 )
