@@ -107,6 +107,8 @@ void* realDlsym(void* handle, const char* name) {
 
 void* wrapperFor(const char* name) {
   if (name && name[0] == 'e' && name[1] == 'g' && name[2] == 'l') return eglWrapperFor(name);
+  if (name && std::strcmp(name, "glcaveCameraMatrices") == 0)
+    return reinterpret_cast<void*>(&cameraMatrices);
   if (!name || name[0] != 'g' || name[1] != 'l') return nullptr;
   if (void* w = glxWrapperFor(name)) return w;
   if (uint16_t id = gl::commandId(name)) return kWrappers[id];

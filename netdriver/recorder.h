@@ -27,6 +27,8 @@ void missingExtProc(uint16_t index);
 void* realDlsym(void* handle, const char* name);
 // The shim's wrapper of GL/GLX command `name`, or nullptr.
 void* wrapperFor(const char* name);
+// glcaveCameraMatrices (camera.cpp): records the program's view and projection (column-major).
+void cameraMatrices(const float* view, const float* projection);
 // The hand-written GLX wrapper of `name` (glx_shim.cpp), or nullptr.
 void* glxWrapperFor(const char* name);
 // A real GLX/GL function by name from the real libraries (not the shim), or nullptr.

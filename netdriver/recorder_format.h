@@ -20,7 +20,10 @@ inline constexpr uint16_t kRecClientArray = 0xFF05;
 inline constexpr uint16_t kRecBufferWrite = 0xFF06;
 // u32 program (master name), u32 location (the master's), pointer (the NUL-terminated name).
 inline constexpr uint16_t kRecUniformLocation = 0xFF07;
-inline constexpr uint16_t kRecLast = kRecUniformLocation;
+// 16 f32 view (world -> the program's eye), 16 f32 projection (eye -> clip), column-major:
+// the program's camera, told by glcaveCameraMatrices (docs/gl-stream.md).
+inline constexpr uint16_t kRecCamera = 0xFF08;
+inline constexpr uint16_t kRecLast = kRecCamera;
 // ClientArray `array`: a generic attribute index below kArrayFixed, or kArrayFixed | kind << 8
 // | texture unit for a fixed-function array (kind: kFixed*).
 inline constexpr uint32_t kArrayFixed = 0x10000;

@@ -77,6 +77,9 @@ void StreamReplay::build() {
         (static_cast<int>(w) != display_->width() || static_cast<int>(h) != display_->height()))
       display_->resize(static_cast<int>(w), static_cast<int>(h));
   };
+  hooks.camera = [this](const float* view, const float* projection) {
+    if (wall_) wall_->onCamera(view, projection);
+  };
   Replayer::Resolver resolve = [this](const char* name) { return display_->getProcAddress(name); };
   pass_names_.reset();
   if (options_.wall) {

@@ -1,5 +1,6 @@
 #include "slave/replayer.h"
 
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 
@@ -115,6 +116,15 @@ bool Replayer::special(uint16_t id, ByteReader& r) {
       return bufferWrite(r);
     case nd::kRecUniformLocation:
       return uniformLocationRecord(r);
+    case nd::kRecCamera: {
+      float m[32];
+      for (float& v : m) v = r.f32();
+      if (!r.ok() || r.remaining()) return bad(r, "camera: body is not 128 bytes");
+      for (float v : m)
+        if (!std::isfinite(v)) return bad(r, "camera: a matrix element is not finite");
+      if (hooks_.camera) hooks_.camera(m, m + 16);
+      return true;
+    }
     default:
       return unknown(id);
   }

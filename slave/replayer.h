@@ -136,6 +136,8 @@ class Replayer {
     std::function<bool(uint32_t ctx)> make_current;  // ctx 0: none
     std::function<void(uint32_t ctx)> destroy_context;
     std::function<void(uint32_t width, uint32_t height)> drawable_size;
+    // glcaveCameraMatrices: the program's view and projection, column-major.
+    std::function<void(const float* view, const float* projection)> camera;
   };
   struct Stats {
     uint64_t frames = 0;

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include <cstring>
 #include <string>
 #include <vector>
@@ -271,6 +273,41 @@ TEST_F(ReplayerTest, SizeRuleMismatchAndHugePointer) {
   EXPECT_FALSE(replayer.replayFrame(4, g.bytes, &err));
   EXPECT_NE(err.find("textures"), std::string::npos) << err;
   EXPECT_TRUE(calls.log.empty());
+}
+
+TEST_F(ReplayerTest, CameraRecordReachesItsHookAndBadOnesAreRefused) {
+  std::vector<float> got;
+  Replayer::Hooks hooks;
+  hooks.camera = [&](const float* view, const float* proj) {
+    got.assign(view, view + 16);
+    got.insert(got.end(), proj, proj + 16);
+  };
+  Replayer r(fakeResolve, hooks);
+  Stream s;
+  s.begin(nd::kRecCamera);
+  for (int i = 0; i < 32; ++i) s.w().f32(static_cast<float>(i) * 0.5f);
+  s.end();
+  ASSERT_TRUE(r.replayFrame(1, s.bytes, &err)) << err;
+  ASSERT_EQ(got.size(), 32u);
+  EXPECT_FLOAT_EQ(got[0], 0.0f);
+  EXPECT_FLOAT_EQ(got[16], 8.0f);
+  EXPECT_FLOAT_EQ(got[31], 15.5f);
+
+  Stream short_one;
+  short_one.begin(nd::kRecCamera);
+  for (int i = 0; i < 31; ++i) short_one.w().f32(1.0f);
+  short_one.end();
+  EXPECT_FALSE(r.replayFrame(2, short_one.bytes, &err));
+  EXPECT_NE(err.find("camera: body is not 128 bytes"), std::string::npos) << err;
+
+  Stream nan_one;
+  nan_one.begin(nd::kRecCamera);
+  for (int i = 0; i < 32; ++i) nan_one.w().f32(i == 20 ? std::nanf("") : 1.0f);
+  nan_one.end();
+  got.clear();
+  EXPECT_FALSE(r.replayFrame(3, nan_one.bytes, &err));
+  EXPECT_NE(err.find("not finite"), std::string::npos) << err;
+  EXPECT_TRUE(got.empty());
 }
 
 TEST_F(ReplayerTest, SpecialRecordsAndMissingFunctions) {

@@ -488,6 +488,11 @@ void WallView::onBlit(const int src[4], const int dst[4], uint32_t mask, uint32_
   blit_(src[0], src[1], src[2], src[3], d[0], d[1], d[2], d[3], mask, filter);
 }
 
+void WallView::onCamera(const float* view, const float* projection) {
+  told_view_ = fromFloats(view);
+  told_projection_ = fromFloats(projection);
+}
+
 void WallView::onUseProgram(uint32_t program) {
   program_ = program;
   if (use_program_) use_program_(program);
@@ -551,7 +556,9 @@ glm::dmat4 WallView::substitute(Role role, const glm::dmat4& value, bool* change
   if (role != Role::kMvp) return value;
   // value = P_app · MV: the wall's view of the same model-view is wall_clip · P_app⁻¹ · value.
   std::optional<glm::dmat4> p;
-  if (cfg_.program.has_projection && master_w_ > 0 && master_h_ > 0) {
+  if (told_projection_) {
+    p = told_projection_;
+  } else if (cfg_.program.has_projection && master_w_ > 0 && master_h_ > 0) {
     p = glm::perspective(glm::radians(cfg_.program.fov_y_deg), double(master_w_) / master_h_,
                          cfg_.program.near, cfg_.program.far);
   } else if (tracker_.projectionKind() == ProjectionKind::kPerspective) {

@@ -86,6 +86,9 @@ class WallView {
   void onEnable(uint32_t cap, bool on);
   void onColorMask(bool r, bool g, bool b, bool a);
   void onBlit(const int src[4], const int dst[4], uint32_t mask, uint32_t filter);
+  // glcaveCameraMatrices: the program's own projection, which then reprojects combined
+  // matrices before anything the config says.
+  void onCamera(const float* view, const float* projection);
   void onUseProgram(uint32_t program);
   void onLinkProgram(uint32_t program);
   // glUniformMatrix4fv (program 0: the current one) and glProgramUniformMatrix4fv.
@@ -122,6 +125,8 @@ class WallView {
   };
   std::map<std::pair<uint32_t, int>, Upload> uploads_;
   std::optional<glm::dmat4> learnt_projection_;  // the program's, seen in the stream
+  std::optional<glm::dmat4> told_projection_;    // the program's, from glcaveCameraMatrices
+  glm::dmat4 told_view_{1.0};
   uint64_t uniforms_substituted_ = 0, mvp_unreprojected_ = 0;
   bool mvp_warned_ = false;
 

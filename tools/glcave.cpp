@@ -186,6 +186,10 @@ int cmdInfo(int argc, char** argv) {
                        : id == nd::kRecMakeCurrent        ? "<MakeCurrent>"
                        : id == nd::kRecContextCreate      ? "<ContextCreate>"
                        : id == nd::kRecContextDestroy     ? "<ContextDestroy>"
+                       : id == nd::kRecClientArray        ? "<ClientArray>"
+                       : id == nd::kRecBufferWrite        ? "<BufferWrite>"
+                       : id == nd::kRecUniformLocation    ? "<UniformLocation>"
+                       : id == nd::kRecCamera             ? "<Camera>"
                                                           : "<unknown>";
     std::printf("  %-28s %10llu calls %12llu bytes\n", name,
                 static_cast<unsigned long long>(v[i].second.calls),

@@ -3,7 +3,9 @@
  *   cave_lines_glsl proj [FRAMES]  uploads "Projection" and "ModelView" separately;
  *   cave_lines_glsl mvp [FRAMES]   uploads one combined "ModelViewProjectionMatrix" (the
  *                                  projection is that of glFrustum(-.1,.1,-.1,.1,.1,100):
- *                                  90 degrees vertical, near 0.1, far 100).
+ *                                  90 degrees vertical, near 0.1, far 100);
+ *   cave_lines_glsl camera [FRAMES] as mvp, and tells the slaves its camera every frame with
+ *                                  glcaveCameraMatrices (from glXGetProcAddressARB).
  * The lines, the fan and their placement are cave_lines' (tests/apps/cave_lines.c); vertices
  * live in a buffer object. The fan turns with the frame number only: runs are repeatable. */
 #define GL_GLEXT_PROTOTYPES
@@ -77,11 +79,12 @@ static GLuint compile(GLenum type, const char* src) {
 }
 
 int main(int argc, char** argv) {
-  if (argc < 2 || (strcmp(argv[1], "proj") && strcmp(argv[1], "mvp"))) {
-    fprintf(stderr, "usage: cave_lines_glsl proj|mvp [FRAMES]\n");
+  if (argc < 2 || (strcmp(argv[1], "proj") && strcmp(argv[1], "mvp") && strcmp(argv[1], "camera"))) {
+    fprintf(stderr, "usage: cave_lines_glsl proj|mvp|camera [FRAMES]\n");
     return 2;
   }
-  int combined = !strcmp(argv[1], "mvp");
+  int tell_camera = !strcmp(argv[1], "camera");
+  int combined = tell_camera || !strcmp(argv[1], "mvp");
   int frames = argc > 2 ? atoi(argv[2]) : 10;
   Display* dpy = XOpenDisplay(NULL);
   if (!dpy) {
@@ -152,7 +155,17 @@ int main(int argc, char** argv) {
   glUniform1f(u_combined, combined ? 1.0f : 0.0f);
   if (!combined) glUniformMatrix4fv(u_proj, 1, GL_FALSE, proj); /* once, as at a reshape */
 
+  /* The CAVE camera call: a no-op stub without the shim. */
+  typedef void (*CameraFn)(const float*, const float*);
+  CameraFn camera = tell_camera
+                        ? (CameraFn)glXGetProcAddressARB((const GLubyte*)"glcaveCameraMatrices")
+                        : NULL;
   for (int f = 0; f < frames; ++f) {
+    if (camera) {
+      float view[16];
+      identity(view);
+      camera(view, proj);
+    }
     glViewport(0, 0, 400, 400);
     glClearColor(0, 0, 0, 1);
     glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);

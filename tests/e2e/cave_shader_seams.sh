@@ -2,7 +2,7 @@
 # Shader programs on the CAVE (docs/cave-config.md "Shader programs"): tests/apps/
 # cave_lines_glsl draws cave_lines' scene with GLSL, its camera in a "Projection" uniform
 # (proj) or in one combined "ModelViewProjectionMatrix" (mvp, reprojected with the program's
-# projection from the config). Through `glcave run` on the 4-wall cube, for two head
+# projection from the config; camera: the same, the projection told by glcaveCameraMatrices). Through `glcave run` on the 4-wall cube, for two head
 # positions: the lines meet the front/left and front/floor seams (seam_check), and every wall
 # equals the fixed-function cave_lines' wall within 1 (float rounding of the two pipelines).
 # Then mvp in side-by-side stereo equals its two separate eye images.
@@ -47,7 +47,8 @@ for head in "0,1.7,0" "0.6,1.5,0.7"; do
   run "ff-$h" "$work/ff-$h.json" "$ff_app" 3
   run "proj-$h" "$work/ff-$h.json" "$app" proj 3
   run "mvp-$h" "$work/mvp-$h.json" "$app" mvp 3
-  for m in proj mvp; do
+  run "camera-$h" "$work/ff-$h.json" "$app" camera 3  # no program.projection: it says it
+  for m in proj mvp camera; do
     d=$work/$m-$h
     echo "$m, head ($head):"
     "$seams" "$d/left/frame_000003.png" "$d/front/frame_000003.png" "$d/floor/frame_000003.png" |
@@ -59,8 +60,8 @@ for head in "0,1.7,0" "0.6,1.5,0.7"; do
     done
   done
 done
-grep -q "program's own projection is unknown" "$work"/mvp-*/front.log &&
-  fail "mvp: the program.projection of the config was not used"
+grep -q "program's own projection is unknown" "$work"/mvp-*/front.log "$work"/camera-*/front.log &&
+  fail "mvp/camera: the program's projection was not used"
 
 # Without the program's projection the combined matrix cannot be reprojected: said, once.
 config "0,1.7,0" mono 320 320 >"$work/noproj.json"
