@@ -49,13 +49,13 @@ namespace {
 const char* kVertex = R"(#version 330 core
 layout(location = 0) in vec3 position;
 layout(location = 1) in vec3 normal;
-uniform mat4 clipFromWorld;
+uniform mat4 viewProjection;  // a name CAVE walls take for a combined matrix
 out vec3 worldPos;
 out vec3 worldNormal;
 void main() {
   worldPos = position;
   worldNormal = normal;
-  gl_Position = clipFromWorld * vec4(position, 1.0);
+  gl_Position = viewProjection * vec4(position, 1.0);
 }
 )";
 
@@ -123,7 +123,10 @@ std::unique_ptr<GlRenderer> GlRenderer::create(const std::function<void*(const c
     if (error) *error = std::string("renderer: program does not link: ") + log;
     return nullptr;
   }
-  r->u_clip_ = g.glGetUniformLocation(r->program_, "clipFromWorld");
+  r->u_clip_ = g.glGetUniformLocation(r->program_, "viewProjection");
+  // The CAVE camera call (docs/gl-stream.md): under the shim the walls then know the camera
+  // exactly. EGL answers null without the shim; GLX gives a do-nothing stub.
+  r->camera_ = reinterpret_cast<void (*)(const float*, const float*)>(load("glcaveCameraMatrices"));
   r->u_eye_ = g.glGetUniformLocation(r->program_, "eye");
   r->u_color_ = g.glGetUniformLocation(r->program_, "baseColor");
   r->u_emissive_ = g.glGetUniformLocation(r->program_, "emissive");
@@ -176,6 +179,7 @@ void GlRenderer::render(const Camera& cam, int width, int height, const float cl
                                     float(width) / float(std::max(1, height)), 0.05f, 1000.0f);
   glm::mat4 view = glm::lookAt(cam.eye, cam.target, cam.up);
   glm::mat4 clip = proj * view;
+  if (camera_) camera_(glm::value_ptr(view), glm::value_ptr(proj));
   g.glUseProgram(program_);
   g.glUniformMatrix4fv(u_clip_, 1, 0, glm::value_ptr(clip));
   g.glUniform3fv(u_eye_, 1, glm::value_ptr(cam.eye));

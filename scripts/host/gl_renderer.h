@@ -39,6 +39,7 @@ class GlRenderer {
   std::unique_ptr<Gl> gl_;
   unsigned program_ = 0;
   int u_clip_ = -1, u_eye_ = -1, u_color_ = -1, u_emissive_ = -1;
+  void (*camera_)(const float* view, const float* projection) = nullptr;
   std::vector<Mesh> meshes_;
 };
 

@@ -46,3 +46,8 @@ add_test(NAME e2e.es2gears_stream
                  $<TARGET_FILE:glcave-slave> $<TARGET_FILE:glcave>)
 set_tests_properties(e2e.es2gears_stream PROPERTIES
                      LABELS "e2e" TIMEOUT 300 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
+# glcave-host's scene on the CAVE, its camera told with glcaveCameraMatrices.
+add_test(NAME e2e.host_cave
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/host_cave.sh $<TARGET_FILE:glcave> $<TARGET_FILE:glcave-host>
+                 ${CMAKE_SOURCE_DIR}/scripts/scenes/cornell.js ${CMAKE_SOURCE_DIR}/configs/demo-4wall.json)
+set_tests_properties(e2e.host_cave PROPERTIES LABELS "e2e" TIMEOUT 300 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)

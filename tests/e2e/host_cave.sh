@@ -1,0 +1,39 @@
+#!/usr/bin/env bash
+# glcave-host on the CAVE: scripts/scenes/cornell.js under the shim on the 4-wall cube. The
+# host tells the walls its camera (glcaveCameraMatrices), so each wall reprojects the host's
+# combined viewProjection uniform: no wall may fall back to the program's own camera (the
+# slave says so once if it must), and the walls must show different views.
+# Usage: host_cave.sh GLCAVE GLCAVE_HOST SCENE CONFIG_TEMPLATE
+set -euo pipefail
+glcave=$1
+host=$2
+scene=$3
+template=$4
+here=$(dirname "$0")
+source "$here/lib.sh"
+start_xvfb
+python3 - "$template" "$(run_group 73)" "$(run_port 45900)" >"$work/cave.json" <<'PY'
+import json, re, sys
+path, group, port = sys.argv[1:]
+c = json.loads(re.sub(r"^\s*//.*$", "", open(path).read(), flags=re.M))
+c["net"]["group"], c["net"]["port"] = group, int(port)
+c["tracker"] = {"source": "fixed", "position": [0.2, 1.6, 0.3]}
+c["world"] = {"origin": [0, 1.0, 2.5], "scale": 1}
+for w in c["walls"]:
+    w["resolution"] = [192, 192]
+print(json.dumps(c))
+PY
+"$glcave" run --config "$work/cave.json" --frames 4 --dump "$work/run" -- \
+  "$host" "$scene" --frames 4 --size 320x240 >"$work/run.log" 2>&1 ||
+  { cat "$work/run.log"; fail "glcave run of the host failed"; }
+grep -q "swap lock over 4 frames, 5 nodes" "$work/run.log" || { cat "$work/run.log"; fail "not every wall swapped every frame"; }
+if grep -l "projection is unknown" "$work"/run/*.log; then
+  fail "a wall did not get the host's camera"
+fi
+for pair in "front left" "front right" "front floor"; do
+  set -- $pair
+  if "$glcave" compare "$work/run/$1" "$work/run/$2" --ignore-alpha >/dev/null 2>&1; then
+    fail "walls $1 and $2 show the same image"
+  fi
+done
+echo "host_cave: cornell.js on 4 walls with the host's camera told to every wall"
