@@ -6,7 +6,11 @@
 #     Each wall replays the frames with its own head-tracked off-axis projection while the
 #     head walks a circle. Every wall's frames go to out/<wall>/, the unfolded CAVE picture of
 #     the last frame to out/cave.png.
-#  2. The swap barrier at scale: a master and four walls exchange 600 frames of synthetic GL
+#  2. The project's own scene: glcave-host runs scripts/scenes/cornell.js (the Cornell box,
+#     GL 3.3 shaders) under the shim; it tells the walls its camera (glcaveCameraMatrices), so
+#     the box surrounds the tracked head across the four walls, in side-by-side stereo.
+#     Frames to out/cornell/<wall>/, the unfolded picture to out/cornell/cave.png.
+#  3. The swap barrier at scale: a master and four walls exchange 600 frames of synthetic GL
 #     commands and swap together; frame, bandwidth and sync figures are printed.
 #
 # Usage: scripts/demo.sh [--frames N] [--codec none|lz4|zlib:N|zstd:N]
@@ -19,7 +23,7 @@ while [ $# -gt 0 ]; do
   case "$1" in
     --frames) frames=$2; shift 2 ;;
     --codec) codec=$2; shift 2 ;;
-    -h|--help) sed -n '2,14p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,18p' "$0"; exit 0 ;;
     *) echo "demo.sh: unknown option '$1' (try --help)" >&2; exit 2 ;;
   esac
 done
@@ -40,20 +44,36 @@ while [ -e "/tmp/.X$n-lock" ]; do n=$((n + 1)); done
 Xvfb ":$n" -nolisten tcp -screen 0 640x480x24 >"$out/xvfb.log" 2>&1 &
 xvfb=$!
 for _ in $(seq 100); do [ -S "/tmp/.X11-unix/X$n" ] && break; sleep 0.1; done
-echo "glcave demo 1/2: glxgears on the 4-wall CAVE of configs/demo-4wall.json ($frames frames, head walking a circle)"
+echo "glcave demo 1/3: glxgears on the 4-wall CAVE of configs/demo-4wall.json ($frames frames, head walking a circle)"
 DISPLAY=":$n" GLCAVE_CODEC="$codec" build/tools/glcave run --config configs/demo-4wall.json \
   --frames "$frames" --dump "$out" -- glxgears 2>&1 | grep -E "^glcave|^  wall" | sed 's/^/  /'
+
+# ---- 2. the Cornell box of glcave-host on the CAVE, side-by-side stereo -------------------
+echo
+echo "glcave demo 2/3: glcave-host scripts/scenes/cornell.js on the same 4 walls, side-by-side stereo, head walking a circle"
+python3 - configs/demo-4wall.json >"$out/cornell.json" <<'PY'
+import json, re, sys
+c = json.loads(re.sub(r"^\s*//.*$", "", open(sys.argv[1]).read(), flags=re.M))
+c["net"]["port"] = c["net"]["port"] + 2
+c["world"] = {"origin": [0, 1.0, 2.5], "scale": 1}  # the box around the CAVE, 1 unit a metre
+for w in c["walls"]:
+    w["stereo"], w["resolution"] = "side-by-side", [512, 256]
+print(json.dumps(c, indent=1))
+PY
+DISPLAY=":$n" GLCAVE_CODEC="$codec" build/tools/glcave run --config "$out/cornell.json" \
+  --frames 60 --dump "$out/cornell" -- build/scripts/glcave-host scripts/scenes/cornell.js \
+  --frames 60 --size 320x240 2>&1 | grep -E "^glcave|^  wall" | sed 's/^/  /'
 kill "$xvfb" 2>/dev/null || true
 xvfb=
 
-# ---- 2. the swap barrier with four walls --------------------------------------------------
+# ---- 3. the swap barrier with four walls --------------------------------------------------
 tool=build/tools/glcave-stream
 walls=(front left right floor)
 net=(--group 239.255.60.1 --port 44600 --interface 127.0.0.1)
 sync=$out/sync
 mkdir -p "$sync"
 echo
-echo "glcave demo 2/2: master + ${#walls[*]} walls swap-locked over FDP, 600 frames of synthetic GL commands, codec $codec"
+echo "glcave demo 3/3: master + ${#walls[*]} walls swap-locked over FDP, 600 frames of synthetic GL commands, codec $codec"
 for w in "${walls[@]}"; do
   timeout 300 "$tool" wall "${net[@]}" --name "$w" --nodes master,front,left,right,floor \
     --swap-log "$sync/swap-$w.log" >"$sync/$w.txt" 2>"$sync/$w.log" &
@@ -73,4 +93,5 @@ s=$sync/spread.txt
 echo "  sync:      swap-time spread across the 5 nodes: median $(kv $s median_ms) ms, p99 $(kv $s p99_ms) ms, max $(kv $s max_ms) ms"
 echo "             barrier wait at the master: median $(kv $m barrier_wait_ms_p50) ms, p99 $(kv $m barrier_wait_ms_p99) ms"
 echo
-echo "written: $out/cave.png (unfolded CAVE), $out/<wall>/frame_*.png (each wall), $out/sync/ (swap logs)"
+echo "written: $out/cave.png (glxgears, unfolded CAVE), $out/<wall>/frame_*.png (each wall),"
+echo "         $out/cornell/cave.png and $out/cornell/<wall>/ (the Cornell box, side-by-side stereo), $out/sync/ (swap logs)"
