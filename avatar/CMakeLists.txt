@@ -1,0 +1,36 @@
+# avatar/: Cal3D characters with GPU skinning and IK (glcave_avatar), the glcave-host plugin
+# libglcave_avatar.so, and two test binaries: glcave_avatar_test (unit: loading, math, IK, no
+# GL) and glcave_avatar_gl_test (gl: the skinning shaders on headless EGL llvmpipe).
+pkg_check_modules(CAL3D REQUIRED IMPORTED_TARGET cal3d)
+find_package(glm REQUIRED)
+find_package(TinyGLTF REQUIRED)
+
+file(GLOB _srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+list(FILTER _srcs EXCLUDE REGEX "_test\\.cpp$")
+add_library(glcave_avatar STATIC ${_srcs})
+target_include_directories(glcave_avatar PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(glcave_avatar PUBLIC PkgConfig::CAL3D glm::glm TinyGLTF::TinyGLTF)
+
+set(_assets ${CMAKE_SOURCE_DIR}/../shared/assets)
+file(GLOB _unit CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+list(FILTER _unit EXCLUDE REGEX "_gl_test\\.cpp$")
+add_executable(glcave_avatar_test ${_unit})
+target_link_libraries(glcave_avatar_test PRIVATE glcave_avatar GTest::gtest GTest::gtest_main)
+target_compile_definitions(glcave_avatar_test PRIVATE GLCAVE_ASSETS="${_assets}")
+gtest_discover_tests(glcave_avatar_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit")
+
+file(GLOB _gl CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_gl_test.cpp)
+if(_gl)
+  add_executable(glcave_avatar_gl_test ${_gl})
+  target_link_libraries(glcave_avatar_gl_test PRIVATE glcave_avatar glcave_display GTest::gtest
+                                                      GTest::gtest_main)
+  target_compile_definitions(glcave_avatar_gl_test PRIVATE GLCAVE_ASSETS="${_assets}")
+  gtest_discover_tests(glcave_avatar_gl_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "gl")
+endif()
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/plugin/avatar_plugin.cpp)
+  add_library(glcave_avatar_plugin SHARED plugin/avatar_plugin.cpp)
+  target_link_libraries(glcave_avatar_plugin PRIVATE glcave_avatar)
+  set_target_properties(glcave_avatar_plugin PROPERTIES OUTPUT_NAME glcave_avatar
+                        LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests/plugins)
+endif()
