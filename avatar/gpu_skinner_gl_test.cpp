@@ -1,0 +1,204 @@
+// The skinning shaders on headless EGL (Mesa llvmpipe): GPU positions read back through
+// transform feedback against libcal3d's CalPhysique and the CPU reference, and the
+// twisted-cylinder test (LBS loses volume at the joint, DQS keeps it).
+#include <cal3d/cal3d.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include "avatar/cal3d_character.h"
+#include "avatar/gpu_skinner.h"
+#include "avatar/synthetic_cal3d.h"
+#include "slave/display.h"
+
+namespace fs = std::filesystem;
+using namespace glcave::avatar;
+
+namespace {
+
+class Gl : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    glcave::slave::DisplayConfig dc;
+    dc.width = 64;
+    dc.height = 64;
+    std::string err;
+    display_ = glcave::slave::Display::create(dc, &err);
+    ASSERT_TRUE(display_) << err;
+  }
+  GpuSkinner::GetProc proc() {
+    return [this](const char* n) { return display_->getProcAddress(n); };
+  }
+  std::unique_ptr<glcave::slave::Display> display_;
+};
+
+std::unique_ptr<Cal3dCharacter> cylinder(const CylinderSpec& spec, bool xml) {
+  const fs::path d =
+      fs::temp_directory_path() / ("glcave_avatar_gl_" + std::to_string(getpid()) + "_" +
+                                   std::to_string(spec.bones) + (xml ? "x" : "b"));
+  std::string err;
+  EXPECT_TRUE(writeCylinder(d.string(), "cyl", spec, xml, &err)) << err;
+  auto c = Cal3dCharacter::loadCfg((d / "cyl.cfg").string(), &err);
+  EXPECT_TRUE(c) << err;
+  return c;
+}
+
+std::vector<glm::vec3> physique(Cal3dCharacter& c) {
+  std::vector<glm::vec3> out;
+  for (auto* mesh : c.model()->getVectorMesh())
+    for (auto* sub : mesh->getVectorSubmesh()) {
+      std::vector<float> buf(static_cast<size_t>(sub->getVertexCount()) * 3);
+      c.model()->getPhysique()->calculateVertices(sub, buf.data());
+      for (size_t i = 0; i < buf.size(); i += 3) out.push_back({buf[i], buf[i + 1], buf[i + 2]});
+    }
+  return out;
+}
+
+}  // namespace
+
+TEST_F(Gl, LbsOnTheGpuEqualsCalPhysique) {
+  for (int bones : {2, 3})
+    for (int max_bones : {0, 2}) {  // 2: forces the split into several palettes
+      CylinderSpec spec;
+      spec.bones = bones;
+      auto c = cylinder(spec, bones == 3);
+      ASSERT_TRUE(c);
+      std::string err;
+      auto s = GpuSkinner::create(proc(), c->skinMesh(), max_bones, &err);
+      ASSERT_TRUE(s) << err;
+      if (max_bones == 2) {
+        EXPECT_GT(s->batches().size(), bones == 3 ? 1u : 0u);
+      }
+      ASSERT_TRUE(c->blendCycle("cyl", 1, 0, &err)) << err;
+      const float size = c->skinMesh().size();
+      for (int f = 0; f < 5; ++f) {
+        c->update(0.35f);
+        std::vector<Mat3x4> pal;
+        c->palette(&pal);
+        s->setPalette(pal);
+        std::vector<glm::vec3> gpu;
+        ASSERT_TRUE(s->capture(&gpu, nullptr, &err)) << err;
+        const auto cpu = physique(*c);
+        float worst = 0;
+        size_t k = 0;
+        for (const auto& b : s->batches())
+          for (uint32_t src : b.source) worst = std::max(worst, glm::length(gpu[k++] - cpu[src]));
+        EXPECT_LT(worst, 1e-4f * size) << bones << " bones, frame " << f;
+      }
+    }
+}
+
+TEST_F(Gl, PalettesSplitToFitAndStillSkinRight) {
+  // 8 bones, palettes of at most 12: one batch; the limit is what a GL allows.
+  CylinderSpec spec;
+  spec.bones = 8;
+  spec.rings = 32;
+  spec.blend = 0.1f;
+  auto c = cylinder(spec, false);
+  ASSERT_TRUE(c);
+  std::string err;
+  // Forcing 12 on 8 bones gives one batch; a mesh of 8 bones under a limit of 12 needs none.
+  auto s = GpuSkinner::create(proc(), c->skinMesh(), 12, &err);
+  ASSERT_TRUE(s) << err;
+  EXPECT_EQ(s->batches().size(), 1u);
+  // Splitting by hand at 3 bones per palette: several batches, each within its limit.
+  std::vector<PaletteBatch> batches;
+  ASSERT_TRUE(splitPalettes(c->skinMesh(), 3, &batches, &err)) << err;
+  EXPECT_GT(batches.size(), 2u);
+  for (const auto& b : batches) EXPECT_LE(b.bones.size(), 3u);
+  EXPECT_FALSE(splitPalettes(c->skinMesh(), 1, &batches, &err));
+  EXPECT_NE(err.find("needs 2 bones, the palette holds 1"), std::string::npos) << err;
+  EXPECT_GE(s->maxBones(), 12);
+}
+
+TEST_F(Gl, DqsOnTheGpuEqualsTheCpuReference) {
+  CylinderSpec spec;
+  spec.bones = 3;
+  auto c = cylinder(spec, false);
+  ASSERT_TRUE(c);
+  std::string err;
+  auto s = GpuSkinner::create(proc(), c->skinMesh(), 12, &err);
+  ASSERT_TRUE(s) << err;
+  s->setSkinning(Skinning::Dqs);
+  ASSERT_TRUE(c->blendCycle("cyl", 1, 0, &err)) << err;
+  c->update(0.8f);
+  std::vector<Mat3x4> pal;
+  c->palette(&pal);
+  s->setPalette(pal);
+  std::vector<DualQuat> dq;
+  for (const auto& m : pal) dq.push_back(DualQuat::fromRigid(m));
+  std::vector<glm::vec3> gpu;
+  ASSERT_TRUE(s->capture(&gpu, nullptr, &err)) << err;
+  size_t k = 0;
+  float worst = 0;
+  for (const auto& b : s->batches())
+    for (uint32_t src : b.source) {
+      const auto& v = c->skinMesh().vertices[src];
+      worst = std::max(worst, glm::length(gpu[k++] - skinDqs(dq.data(), v.influences, v.position)));
+    }
+  EXPECT_LT(worst, 1e-4f * c->skinMesh().size());
+}
+
+// Kavan et al. 2007, figure 1: twisting the child bone about the cylinder's axis collapses
+// the joint's cross-section under LBS (radius * cos(twist / 2)); DQS keeps it.
+TEST_F(Gl, TwistedCylinderLbsCollapsesDqsKeepsTheCrossSection) {
+  CylinderSpec spec;  // 2 bones, joint at x = 1, ring 10 of 20 lies on it (weights 0.5/0.5)
+  auto c = cylinder(spec, false);
+  ASSERT_TRUE(c);
+  std::string err;
+  auto s = GpuSkinner::create(proc(), c->skinMesh(), 0, &err);
+  ASSERT_TRUE(s) << err;
+  const float rest = static_cast<float>(spec.around) / 2 * spec.radius * spec.radius *
+                     std::sin(2 * static_cast<float>(M_PI) / static_cast<float>(spec.around));
+  std::printf("twist   LBS area   DQS area   (rest %.5f, ring at the joint, x = 1)\n", rest);
+  for (int deg = 0; deg <= 180; deg += 30) {
+    c->update(0);
+    const float a = static_cast<float>(deg) * static_cast<float>(M_PI) / 180;
+    c->setBoneRotationLocal(1, glm::angleAxis(a, glm::vec3(1, 0, 0)));
+    std::vector<Mat3x4> pal;
+    c->palette(&pal);
+    s->setPalette(pal);
+    float area[2];
+    for (Skinning m : {Skinning::Lbs, Skinning::Dqs}) {
+      s->setSkinning(m);
+      std::vector<glm::vec3> gpu;
+      ASSERT_TRUE(s->capture(&gpu, nullptr, &err)) << err;
+      std::vector<glm::vec3> ring(static_cast<size_t>(spec.around));
+      size_t k = 0;
+      for (const auto& b : s->batches())
+        for (uint32_t src : b.source) {
+          const int r = static_cast<int>(src) / spec.around;
+          if (r == spec.rings / 2) ring[src % spec.around] = gpu[k] - glm::vec3(1, 0, 0);
+          ++k;
+        }
+      area[static_cast<int>(m)] = polygonArea(ring.data(), spec.around, glm::vec3(1, 0, 0));
+    }
+    std::printf("%4d°   %9.5f  %9.5f\n", deg, area[0], area[1]);
+    const float c2 = std::cos(a / 2);
+    EXPECT_NEAR(area[0], rest * c2 * c2, 0.01f * rest) << deg;  // LBS: r cos(a/2)
+    EXPECT_NEAR(area[1], rest, 0.02f * rest) << deg;            // DQS: within 2 %
+  }
+}
+
+TEST_F(Gl, ShaderReplacementCompilesOrSaysWhy) {
+  auto c = cylinder(CylinderSpec{}, false);
+  ASSERT_TRUE(c);
+  std::string err;
+  auto s = GpuSkinner::create(proc(), c->skinMesh(), 0, &err);
+  ASSERT_TRUE(s) << err;
+  EXPECT_FALSE(s->setShader("fragment", "#version 330 core\nvoid main() { nonsense; }\n", &err));
+  EXPECT_NE(err.find("fragment shader (lbs, draw) does not compile"), std::string::npos) << err;
+  EXPECT_EQ(err.find('\n'), std::string::npos);
+  EXPECT_FALSE(s->setShader("geometry", "", &err));
+  EXPECT_TRUE(s->setShader(
+      "fragment", "#version 330 core\nout vec4 color;\nvoid main() { color = vec4(1, 0, 0, 1); }\n",
+      &err))
+      << err;
+  EXPECT_TRUE(s->setShader("vertex",
+                           "void main() { vec3 p, n; glcaveSkin(p, n);"
+                           " gl_Position = u_clipFromWorld * u_worldFromModel * vec4(p, 1.0); }\n",
+                           &err))
+      << err;
+}
