@@ -45,7 +45,7 @@ std::vector<glm::vec3> physiqueVertices(Cal3dCharacter& c) {
 
 }  // namespace
 
-TEST(Cal3dCharacter, SyntheticCylinderRoundTripsThroughCalSaverWithItsWeights) {
+TEST(AvatarCal3d, SyntheticCylinderRoundTripsThroughCalSaverWithItsWeights) {
   for (bool xml : {false, true})
     for (int bones : {2, 3}) {
       CylinderSpec spec;
@@ -72,7 +72,7 @@ TEST(Cal3dCharacter, SyntheticCylinderRoundTripsThroughCalSaverWithItsWeights) {
     }
 }
 
-TEST(Cal3dCharacter, BindPoseLeavesVerticesInPlace) {
+TEST(AvatarCal3d, BindPoseLeavesVerticesInPlace) {
   auto c = writeAndLoad(tempDir("bind"), CylinderSpec{}, false);
   ASSERT_TRUE(c);
   c->update(0);
@@ -88,7 +88,7 @@ TEST(Cal3dCharacter, BindPoseLeavesVerticesInPlace) {
   }
 }
 
-TEST(Cal3dCharacter, CpuLbsOfThePaletteEqualsCalPhysiqueDuringTheAnimation) {
+TEST(AvatarCal3d, CpuLbsOfThePaletteEqualsCalPhysiqueDuringTheAnimation) {
   for (int bones : {2, 3}) {
     CylinderSpec spec;
     spec.bones = bones;
@@ -116,7 +116,7 @@ TEST(Cal3dCharacter, CpuLbsOfThePaletteEqualsCalPhysiqueDuringTheAnimation) {
   }
 }
 
-TEST(Cal3dCharacter, QuaternionConventionMatchesCal3d) {
+TEST(AvatarCal3d, QuaternionConventionMatchesCal3d) {
   const CalQuaternion q(0.1f, -0.3f, 0.5f, 0.8f);
   const float n = std::sqrt(0.01f + 0.09f + 0.25f + 0.64f);
   CalQuaternion u(q.x / n, q.y / n, q.z / n, q.w / n);
@@ -128,7 +128,7 @@ TEST(Cal3dCharacter, QuaternionConventionMatchesCal3d) {
   EXPECT_NEAR(g.z, v.z, 1e-5);
 }
 
-TEST(Cal3dCharacter, SharedBaseAssetLoadsWithItsQuirksReported) {
+TEST(AvatarCal3d, SharedBaseAssetLoadsWithItsQuirksReported) {
   const std::string dir = std::string(GLCAVE_ASSETS) + "/cal3d-base";
   if (!fs::exists(dir + "/base.xsf")) {
     GTEST_SKIP() << "missing " << dir;
@@ -158,7 +158,7 @@ TEST(Cal3dCharacter, SharedBaseAssetLoadsWithItsQuirksReported) {
 }
 
 // Bad input: one line naming the file, no crash.
-TEST(Cal3dCharacter, BadInputGivesOneClearLine) {
+TEST(AvatarCal3d, BadInputGivesOneClearLine) {
   const std::string dir = tempDir("bad");
   std::string err;
   ASSERT_TRUE(writeCylinder(dir, "cyl", CylinderSpec{}, false, &err)) << err;

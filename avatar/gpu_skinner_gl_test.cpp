@@ -18,7 +18,7 @@ using namespace glcave::avatar;
 
 namespace {
 
-class Gl : public ::testing::Test {
+class AvatarGl : public ::testing::Test {
  protected:
   void SetUp() override {
     glcave::slave::DisplayConfig dc;
@@ -58,7 +58,7 @@ std::vector<glm::vec3> physique(Cal3dCharacter& c) {
 
 }  // namespace
 
-TEST_F(Gl, LbsOnTheGpuEqualsCalPhysique) {
+TEST_F(AvatarGl, LbsOnTheGpuEqualsCalPhysique) {
   for (int bones : {2, 3})
     for (int max_bones : {0, 2}) {  // 2: forces the split into several palettes
       CylinderSpec spec;
@@ -90,7 +90,7 @@ TEST_F(Gl, LbsOnTheGpuEqualsCalPhysique) {
     }
 }
 
-TEST_F(Gl, PalettesSplitToFitAndStillSkinRight) {
+TEST_F(AvatarGl, PalettesSplitToFitAndStillSkinRight) {
   // 8 bones, palettes of at most 12: one batch; the limit is what a GL allows.
   CylinderSpec spec;
   spec.bones = 8;
@@ -113,7 +113,7 @@ TEST_F(Gl, PalettesSplitToFitAndStillSkinRight) {
   EXPECT_GE(s->maxBones(), 12);
 }
 
-TEST_F(Gl, DqsOnTheGpuEqualsTheCpuReference) {
+TEST_F(AvatarGl, DqsOnTheGpuEqualsTheCpuReference) {
   CylinderSpec spec;
   spec.bones = 3;
   auto c = cylinder(spec, false);
@@ -143,7 +143,7 @@ TEST_F(Gl, DqsOnTheGpuEqualsTheCpuReference) {
 
 // Kavan et al. 2007, figure 1: twisting the child bone about the cylinder's axis collapses
 // the joint's cross-section under LBS (radius * cos(twist / 2)); DQS keeps it.
-TEST_F(Gl, TwistedCylinderLbsCollapsesDqsKeepsTheCrossSection) {
+TEST_F(AvatarGl, TwistedCylinderLbsCollapsesDqsKeepsTheCrossSection) {
   CylinderSpec spec;  // 2 bones, joint at x = 1, ring 10 of 20 lies on it (weights 0.5/0.5)
   auto c = cylinder(spec, false);
   ASSERT_TRUE(c);
@@ -182,7 +182,7 @@ TEST_F(Gl, TwistedCylinderLbsCollapsesDqsKeepsTheCrossSection) {
   }
 }
 
-TEST_F(Gl, ShaderReplacementCompilesOrSaysWhy) {
+TEST_F(AvatarGl, ShaderReplacementCompilesOrSaysWhy) {
   auto c = cylinder(CylinderSpec{}, false);
   ASSERT_TRUE(c);
   std::string err;

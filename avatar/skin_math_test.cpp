@@ -4,7 +4,7 @@
 
 using namespace glcave::avatar;
 
-TEST(SkinMath, DualQuaternionOfARigidMatrixTransformsTheSame) {
+TEST(AvatarSkinMath, DualQuaternionOfARigidMatrixTransformsTheSame) {
   const glm::quat r = glm::normalize(glm::quat(0.3f, -0.5f, 0.7f, 0.2f));
   const glm::vec3 t(1.5f, -2, 0.25f);
   const Mat3x4 m = Mat3x4::fromRotationTranslation(glm::mat3_cast(r), t);
@@ -16,7 +16,7 @@ TEST(SkinMath, DualQuaternionOfARigidMatrixTransformsTheSame) {
   EXPECT_LT(glm::length(q.translation() - t), 1e-5f);
 }
 
-TEST(SkinMath, OneInfluenceIsRigidForBothMethods) {
+TEST(AvatarSkinMath, OneInfluenceIsRigidForBothMethods) {
   const Mat3x4 m = Mat3x4::fromRotationTranslation(
       glm::mat3_cast(glm::angleAxis(1.0f, glm::vec3(0, 0, 1))), glm::vec3(0, 1, 0));
   const DualQuat q = DualQuat::fromRigid(m);
@@ -30,7 +30,7 @@ TEST(SkinMath, OneInfluenceIsRigidForBothMethods) {
   EXPECT_EQ(skinDqs(&q, in, p), p);
 }
 
-TEST(SkinMath, AntipodalQuaternionsBlendAsTheSameRotation) {
+TEST(AvatarSkinMath, AntipodalQuaternionsBlendAsTheSameRotation) {
   // Two bones with the same transform, one stored as -q: without the fix the blend is 0.
   DualQuat a = DualQuat::fromRotationTranslation(glm::angleAxis(2.5f, glm::vec3(1, 0, 0)),
                                                  glm::vec3(0.5f, 0, 0));
@@ -45,7 +45,7 @@ TEST(SkinMath, AntipodalQuaternionsBlendAsTheSameRotation) {
   EXPECT_LT(glm::length(skinDqs(pal, in, p) - a.transformPoint(p)), 1e-5f);
 }
 
-TEST(SkinMath, DqsKeepsTheDistanceToTheAxisWhereLbsShrinks) {
+TEST(AvatarSkinMath, DqsKeepsTheDistanceToTheAxisWhereLbsShrinks) {
   // Half-way between identity and a 180 degree twist about x.
   const Mat3x4 pal[2] = {
       Mat3x4(), Mat3x4::fromRotationTranslation(
@@ -59,7 +59,7 @@ TEST(SkinMath, DqsKeepsTheDistanceToTheAxisWhereLbsShrinks) {
   EXPECT_NEAR(glm::length(glm::vec2(skinDqs(dq, in, p).y, skinDqs(dq, in, p).z)), 1, 1e-5f);
 }
 
-TEST(SkinMath, PolygonArea) {
+TEST(AvatarSkinMath, PolygonArea) {
   const glm::vec3 sq[4] = {{0, 0, 0}, {0, 1, 0}, {0, 1, 1}, {0, 0, 1}};
   EXPECT_NEAR(polygonArea(sq, 4, glm::vec3(1, 0, 0)), 1, 1e-6f);
 }
