@@ -167,7 +167,8 @@ bool Cal3dCharacter::finish(const Files& files, std::string* error) {
   core_ = std::make_unique<CalCoreModel>("character");
   if (!checkFile(files.skeleton, "skeleton", ".xsf", ".csf", error)) return false;
   if (!core_->loadCoreSkeleton(files.skeleton)) {
-    *error = files.skeleton + ": cannot load the skeleton: " + calError();
+    *error = files.skeleton + ": cannot load the skeleton (truncated or corrupt?): cal3d says " +
+             calError();
     return false;
   }
   const size_t bones = core_->getCoreSkeleton()->getVectorCoreBone().size();
@@ -180,7 +181,7 @@ bool Cal3dCharacter::finish(const Files& files, std::string* error) {
   for (const auto& m : files.meshes) {
     if (!checkFile(m, "mesh", ".xmf", ".cmf", error)) return false;
     if (core_->loadCoreMesh(m) < 0) {
-      *error = m + ": cannot load the mesh: " + calError();
+      *error = m + ": cannot load the mesh (truncated or corrupt?): cal3d says " + calError();
       return false;
     }
   }
@@ -188,7 +189,7 @@ bool Cal3dCharacter::finish(const Files& files, std::string* error) {
     if (!checkFile(a, "animation", ".xaf", ".caf", error)) return false;
     const int id = core_->loadCoreAnimation(a);
     if (id < 0) {
-      *error = a + ": cannot load the animation: " + calError();
+      *error = a + ": cannot load the animation (truncated or corrupt?): cal3d says " + calError();
       return false;
     }
     animation_names_.push_back(fs::path(a).stem().string());
@@ -198,7 +199,7 @@ bool Cal3dCharacter::finish(const Files& files, std::string* error) {
     if (!checkFile(m, "material", ".xrf", ".crf", error)) return false;
     const int id = core_->loadCoreMaterial(m);
     if (id < 0) {
-      *error = m + ": cannot load the material: " + calError();
+      *error = m + ": cannot load the material (truncated or corrupt?): cal3d says " + calError();
       return false;
     }
     CalCoreMaterial* mat = core_->getCoreMaterial(id);

@@ -3,6 +3,8 @@
 #include <cal3d/cal3d.h>
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include <filesystem>
 #include <fstream>
 
@@ -185,8 +187,8 @@ TEST(AvatarCal3d, BadInputGivesOneClearLine) {
       {"skeleton=cyl.csf\nmesh=missing.cmf\n", "mesh file 'missing.cmf' not found"},
       {"skeleton=nothere.csf\n", "skeleton file 'nothere.csf' not found"},
       {"skeleton=cyl.csf\nanimation=gone.caf\n", "animation file 'gone.caf' not found"},
-      {"skeleton=cyl.csf\nmesh=half.cmf\n", "half.cmf: cannot load the mesh"},
-      {"skeleton=cyl.csf\nmesh=head.cmf\n", "head.cmf: cannot load the mesh"},
+      {"skeleton=cyl.csf\nmesh=half.cmf\n", "half.cmf: cannot load the mesh (truncated"},
+      {"skeleton=cyl.csf\nmesh=head.cmf\n", "head.cmf: cannot load the mesh (truncated"},
       {"skeleton=cyl.csf\nmesh=empty.cmf\n", "empty.cmf: mesh file is empty"},
       {"skeleton=cyl.csf\nanimation=half.caf\n", "half.caf: cannot load the animation"},
       {"skeleton=half.csf\n", "half.csf: cannot load the skeleton"},
@@ -201,6 +203,7 @@ TEST(AvatarCal3d, BadInputGivesOneClearLine) {
     const std::string path = cfg("case" + std::to_string(n++) + ".cfg", k.cfg_text);
     err.clear();
     EXPECT_FALSE(Cal3dCharacter::loadCfg(path, &err)) << k.cfg_text;
+    std::printf("  refused: %s\n", err.c_str());
     EXPECT_NE(err.find(k.want), std::string::npos) << "got: " << err;
     EXPECT_EQ(err.find('\n'), std::string::npos) << err;
   }

@@ -9,6 +9,7 @@
 #include <filesystem>
 
 #include "avatar/cal3d_character.h"
+#include "avatar/gltf_skin.h"
 #include "avatar/gpu_skinner.h"
 #include "avatar/synthetic_cal3d.h"
 #include "slave/display.h"
@@ -201,4 +202,58 @@ TEST_F(AvatarGl, ShaderReplacementCompilesOrSaysWhy) {
                            " gl_Position = u_clipFromWorld * u_worldFromModel * vec4(p, 1.0); }\n",
                            &err))
       << err;
+}
+
+TEST_F(AvatarGl, SharedAssetsSkinOnTheGpu) {
+  const std::string gltf = std::string(GLCAVE_ASSETS) + "/gltf/SimpleSkin.gltf";
+  const std::string base = std::string(GLCAVE_ASSETS) + "/cal3d-base";
+  if (!fs::exists(gltf) || !fs::exists(base)) {
+    GTEST_SKIP() << "missing " << GLCAVE_ASSETS;
+  }
+  std::string err;
+  auto g = GltfCharacter::load(gltf, &err);
+  ASSERT_TRUE(g) << err;
+  auto s = GpuSkinner::create(proc(), g->skinMesh(), 0, &err);
+  ASSERT_TRUE(s) << err;
+  for (float t : {0.5f, 1.0f, 3.75f}) {
+    g->poseAt(0, t);
+    std::vector<Mat3x4> pal;
+    g->palette(&pal);
+    s->setPalette(pal);
+    std::vector<DualQuat> dq;
+    for (const auto& m : pal) dq.push_back(DualQuat::fromRigid(m));
+    for (Skinning m : {Skinning::Lbs, Skinning::Dqs}) {
+      s->setSkinning(m);
+      std::vector<glm::vec3> gpu;
+      ASSERT_TRUE(s->capture(&gpu, nullptr, &err)) << err;
+      size_t k = 0;
+      for (const auto& b : s->batches())
+        for (uint32_t src : b.source) {
+          const auto& v = g->skinMesh().vertices[src];
+          const glm::vec3 want = m == Skinning::Lbs ? skinLbs(pal.data(), v.influences, v.position)
+                                                    : skinDqs(dq.data(), v.influences, v.position);
+          EXPECT_LT(glm::length(gpu[k++] - want), 1e-4f * g->skinMesh().size());
+        }
+    }
+  }
+  // base.xmf: 24 vertices without influences stay where they are in either mode.
+  Cal3dCharacter::Files f{base + "/base.xsf", {base + "/base.xmf"}, {base + "/base.xaf"}, {}, 1};
+  auto c = Cal3dCharacter::load(f, &err);
+  ASSERT_TRUE(c) << err;
+  auto cs = GpuSkinner::create(proc(), c->skinMesh(), 0, &err);
+  ASSERT_TRUE(cs) << err;
+  ASSERT_TRUE(c->blendCycle("base", 1, 0, &err));
+  c->update(0.3f);
+  std::vector<Mat3x4> pal;
+  c->palette(&pal);
+  cs->setPalette(pal);
+  for (Skinning m : {Skinning::Lbs, Skinning::Dqs}) {
+    cs->setSkinning(m);
+    std::vector<glm::vec3> gpu;
+    ASSERT_TRUE(cs->capture(&gpu, nullptr, &err)) << err;
+    const auto cpu = physique(*c);
+    size_t k = 0;
+    for (const auto& b : cs->batches())
+      for (uint32_t src : b.source) EXPECT_LT(glm::length(gpu[k++] - cpu[src]), 1e-3f);
+  }
 }

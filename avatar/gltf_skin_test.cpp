@@ -1,0 +1,119 @@
+#include "avatar/gltf_skin.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+using namespace glcave::avatar;
+
+namespace {
+const std::string kSimpleSkin = std::string(GLCAVE_ASSETS) + "/gltf/SimpleSkin.gltf";
+
+float zAngleDegrees(const glm::quat& q) {  // rotations of SimpleSkin are about +z
+  return 2 * std::atan2(q.z, q.w) * 180 / static_cast<float>(M_PI);
+}
+}  // namespace
+
+TEST(AvatarGltf, SimpleSkinLoadsWithTwoJoints) {
+  if (!std::filesystem::exists(kSimpleSkin)) {
+    GTEST_SKIP() << "missing " << kSimpleSkin;
+  }
+  std::string err;
+  auto c = GltfCharacter::load(kSimpleSkin, &err);
+  ASSERT_TRUE(c) << err;
+  EXPECT_EQ(c->jointCount(), 2);
+  EXPECT_EQ(c->skinMesh().vertices.size(), 10u);
+  EXPECT_EQ(c->skinMesh().parts.at(0).indices.size(), 24u);
+  EXPECT_EQ(c->animationNames(), std::vector<std::string>{"animation0"});
+  EXPECT_FLOAT_EQ(c->animationDuration(0), 5.5f);
+}
+
+// The file's keys (accessor 6, decoded): rotations of node 2 about z of 0, 45, 90, 90, 45,
+// 0, 0, -45, -90, -90, -45, 0 degrees at t = 0, 0.5, ..., 5.5 s (0.383/0.924 is 45.03°).
+TEST(AvatarGltf, SimpleSkinJointRotationsMatchTheKeys) {
+  if (!std::filesystem::exists(kSimpleSkin)) {
+    GTEST_SKIP() << "missing " << kSimpleSkin;
+  }
+  std::string err;
+  auto c = GltfCharacter::load(kSimpleSkin, &err);
+  ASSERT_TRUE(c) << err;
+  const float keys[12] = {0, 45.03f, 90, 90, 45.03f, 0, 0, -45.03f, -90, -90, -45.03f, 0};
+  for (int k = 0; k < 12; ++k) {
+    c->poseAt(0, 0.5f * static_cast<float>(k));
+    EXPECT_NEAR(zAngleDegrees(c->nodeRotation(2)), keys[k], 0.02f) << "key " << k;
+  }
+  // Between keys: slerp, so half-way between 0 and 45 is 22.5.
+  c->poseAt(0, 0.25f);
+  EXPECT_NEAR(zAngleDegrees(c->nodeRotation(2)), 22.51f, 0.02f);
+  c->poseAt(0, 3.75f);
+  EXPECT_NEAR(zAngleDegrees(c->nodeRotation(2)), -67.5f, 0.05f);
+  // Skinning: the top vertex (0.5, 2, 0), all on joint 1 (node 2 at y = 1), turns 90° about
+  // (0, 1, 0) at t = 1: to (-1, 1.5, 0).
+  c->poseAt(0, 1);
+  std::vector<Mat3x4> pal;
+  c->palette(&pal);
+  const auto& v = c->skinMesh().vertices[9];
+  ASSERT_EQ(v.position, glm::vec3(0.5f, 2, 0));
+  const glm::vec3 p = skinLbs(pal.data(), v.influences, v.position);
+  EXPECT_LT(glm::length(p - glm::vec3(-1, 1.5f, 0)), 1e-3f) << p.x << " " << p.y;
+  // The mixer plays the same animation: a cycle at full weight at t = 1 s.
+  ASSERT_TRUE(c->blendCycle("animation0", 1, 0, &err)) << err;
+  c->update(1.0f);
+  EXPECT_NEAR(zAngleDegrees(c->nodeRotation(2)), 90, 0.02f);
+  c->update(2.0f);  // t = 3
+  EXPECT_NEAR(zAngleDegrees(c->nodeRotation(2)), 0, 0.02f);
+  c->update(3.0f);  // t = 6: loops to 0.5
+  EXPECT_NEAR(zAngleDegrees(c->nodeRotation(2)), 45.03f, 0.05f);
+  EXPECT_FALSE(c->blendCycle("walk", 1, 0, &err));
+  EXPECT_EQ(err, "no animation 'walk' (loaded: animation0)");
+}
+
+TEST(AvatarGltf, BadSkinsAreRefusedWithOneLine) {
+  if (!std::filesystem::exists(kSimpleSkin)) {
+    GTEST_SKIP() << "missing " << kSimpleSkin;
+  }
+  std::ifstream in(kSimpleSkin);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string text = ss.str();
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("glcave_avatar_gltf_" + std::to_string(getpid()));
+  std::filesystem::create_directories(dir);
+  auto variant = [&](const std::string& name, const std::string& from, const std::string& to) {
+    std::string t = text;
+    const size_t at = t.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    if (at != std::string::npos) t.replace(at, from.size(), to);
+    const auto p = (dir / name).string();
+    std::ofstream(p) << t;
+    return p;
+  };
+  struct Case {
+    std::string file, want;
+  };
+  const std::vector<Case> cases = {
+      {variant("eight.gltf", "\"WEIGHTS_0\" : 3",
+               "\"WEIGHTS_0\" : 3, \"JOINTS_1\" : 2, \"WEIGHTS_1\" : 3"),
+       "has JOINTS_1/WEIGHTS_1: more than 4 joints per vertex, the avatar supports 4"},
+      {variant("noskin.gltf", "\"skin\" : 0,", "\"skins_removed\" : 0,"), ""},
+      {variant("joint.gltf", "\"joints\" : [ 1, 2 ]", "\"joints\" : [ 1, 7 ]"),
+       "skin 0 names node 7"},
+      {variant("trunc.gltf", "\"byteLength\" : 168", "\"byteLength\" : 16"), "Failed to decode"},
+      {variant("short.gltf", "\"byteLength\" : 120", "\"byteLength\" : 60"),
+       "accessor 1 reaches past its buffer"},
+      {(dir / "nothere.gltf").string(), "nothere.gltf"},
+  };
+  for (const auto& k : cases) {
+    std::string err;
+    EXPECT_FALSE(GltfCharacter::load(k.file, &err)) << k.file;
+    std::printf("  refused: %s\n", err.c_str());
+    EXPECT_FALSE(err.empty());
+    EXPECT_NE(err.find(k.want), std::string::npos) << err;
+    EXPECT_EQ(err.find('\n'), std::string::npos) << err;
+  }
+}
