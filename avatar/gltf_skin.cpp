@@ -545,6 +545,12 @@ void GltfCharacter::setJointRotationAbsolute(int j, const glm::quat& q) {
   setJointRotationLocal(j, glm::inverse(parent) * q);
 }
 
+glm::quat GltfCharacter::boneRotationAbsolute(int j) const {
+  const glm::mat3 m(nodeGlobal(jointNode(j)));
+  return glm::normalize(
+      glm::quat_cast(glm::mat3(glm::normalize(m[0]), glm::normalize(m[1]), glm::normalize(m[2]))));
+}
+
 void GltfCharacter::palette(std::vector<Mat3x4>* out) const {
   out->resize(joints_.size());
   for (size_t j = 0; j < joints_.size(); ++j)

@@ -44,6 +44,10 @@ class GltfCharacter {
   glm::mat4 nodeGlobal(int node) const;
   void setJointRotationLocal(int j, const glm::quat& q);
   void setJointRotationAbsolute(int j, const glm::quat& q);
+  // The same by joint id under the names Cal3dCharacter uses (for applyArmIk).
+  glm::vec3 boneTranslationAbsolute(int j) const { return glm::vec3(nodeGlobal(jointNode(j))[3]); }
+  glm::quat boneRotationAbsolute(int j) const;
+  void setBoneRotationAbsolute(int j, const glm::quat& q) { setJointRotationAbsolute(j, q); }
 
   void palette(std::vector<Mat3x4>* out) const;
 

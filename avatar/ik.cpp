@@ -3,8 +3,6 @@
 #include <algorithm>
 #include <cmath>
 
-#include "avatar/cal3d_character.h"
-
 namespace glcave::avatar {
 
 namespace {
@@ -88,16 +86,6 @@ TwoBoneIk::Result TwoBoneIk::solve(const glm::vec3& root, const glm::vec3& mid,
   have_last_ = true;
   last_dir_ = dir;
   last_bend_ = bend;
-  return r;
-}
-
-TwoBoneIk::Result applyArmIk(Cal3dCharacter& c, int shoulder, int elbow, int hand,
-                             const glm::vec3& target, const glm::vec3& pole, TwoBoneIk& ik) {
-  const TwoBoneIk::Result r =
-      ik.solve(c.boneTranslationAbsolute(shoulder), c.boneTranslationAbsolute(elbow),
-               c.boneTranslationAbsolute(hand), target, pole);
-  c.setBoneRotationAbsolute(shoulder, r.root_delta * c.boneRotationAbsolute(shoulder));
-  c.setBoneRotationAbsolute(elbow, r.mid_delta * c.boneRotationAbsolute(elbow));
   return r;
 }
 

@@ -11,8 +11,6 @@
 
 namespace glcave::avatar {
 
-class Cal3dCharacter;
-
 class TwoBoneIk {
  public:
   struct Result {
@@ -36,8 +34,18 @@ class TwoBoneIk {
 glm::quat rotationBetween(const glm::vec3& a, const glm::vec3& b, const glm::vec3& fallback_axis);
 
 // Solves and applies IK to a character's arm (shoulder, elbow, hand bone ids; the elbow a
-// child of the shoulder, the hand of the elbow). Target and pole in model space.
-TwoBoneIk::Result applyArmIk(Cal3dCharacter& c, int shoulder, int elbow, int hand,
-                             const glm::vec3& target, const glm::vec3& pole, TwoBoneIk& ik);
+// child of the shoulder, the hand of the elbow). Target and pole in model space. Works on
+// any character with boneTranslationAbsolute, boneRotationAbsolute and
+// setBoneRotationAbsolute (Cal3dCharacter, GltfCharacter).
+template <class Character>
+TwoBoneIk::Result applyArmIk(Character& c, int shoulder, int elbow, int hand,
+                             const glm::vec3& target, const glm::vec3& pole, TwoBoneIk& ik) {
+  const TwoBoneIk::Result r =
+      ik.solve(c.boneTranslationAbsolute(shoulder), c.boneTranslationAbsolute(elbow),
+               c.boneTranslationAbsolute(hand), target, pole);
+  c.setBoneRotationAbsolute(shoulder, r.root_delta * c.boneRotationAbsolute(shoulder));
+  c.setBoneRotationAbsolute(elbow, r.mid_delta * c.boneRotationAbsolute(elbow));
+  return r;
+}
 
 }  // namespace glcave::avatar

@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <functional>
 #include <string>
 
 #include "common/image_io.h"
@@ -76,8 +77,9 @@ class HostScene : public host::SceneServices {
     *h = display_.height();
   }
   // Draws a frame; reads it back when a dump or ReadPixel needs it.
-  const Image* draw(const float clear[4], bool read) {
+  const Image* draw(const float clear[4], bool read, const std::function<void()>& on_draw) {
     r_->render(cam_, display_.width(), display_.height(), clear);
+    on_draw();  // the script's OnDraw: plugins (the avatar) draw over the host's meshes
     ++drawn_;
     if (!read && !wants_pixels_) return nullptr;
     last_ = display_.readFrame();
@@ -239,7 +241,9 @@ int main(int argc, char** argv) {
         if (!js.call("OnTimer", {}, &err)) report(err);
       }
     }
-    const Image* img = stage.draw(js.clearColor(), !dump.empty());
+    const Image* img = stage.draw(js.clearColor(), !dump.empty(), [&] {
+      if (!js.call("OnDraw", {}, &err)) report(err);
+    });
     if (!dump.empty()) {
       char name[64];
       std::snprintf(name, sizeof name, "/frame_%06ld.png", frame);
