@@ -34,3 +34,7 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/plugin/avatar_plugin.cpp)
   set_target_properties(glcave_avatar_plugin PROPERTIES OUTPUT_NAME glcave_avatar
                         LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests/plugins)
 endif()
+
+# Benchmark (never a test): skinning cost for 1, 10 and 50 characters; docs/performance.md.
+add_executable(avatar_skinning_bench bench/skinning_bench.cpp)
+target_link_libraries(avatar_skinning_bench PRIVATE glcave_avatar glcave_display)

@@ -1,0 +1,127 @@
+// Skinning cost per frame for 1, 10 and 50 characters (docs/performance.md): the CPU time of
+// Cal3D's mixer and the bone palette (CalMixer update + skeleton + palette), the GPU time of
+// drawing them skinned (LBS and DQS; headless EGL, Mesa llvmpipe: timed to glFinish), and,
+// for comparison, CalPhysique skinning the same vertices on the CPU. Medians of `frames`.
+//   avatar_skinning_bench [--frames N] [--rings R] [--around A] [--bones B]
+#include <GL/glcorearb.h>
+
+#include <cal3d/cal3d.h>
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <glm/gtc/matrix_transform.hpp>
+#include <string>
+#include <vector>
+
+#include "avatar/cal3d_character.h"
+#include "avatar/gpu_skinner.h"
+#include "avatar/synthetic_cal3d.h"
+#include "slave/display.h"
+
+using namespace glcave::avatar;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+double ms(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double, std::milli>(b - a).count();
+}
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0 : v[v.size() / 2];
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  int frames = 60;
+  CylinderSpec spec;
+  spec.bones = 8;
+  spec.around = 32;
+  spec.rings = 31;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    const std::string a = argv[i];
+    const int v = std::atoi(argv[i + 1]);
+    if (a == "--frames")
+      frames = v;
+    else if (a == "--rings")
+      spec.rings = v;
+    else if (a == "--around")
+      spec.around = v;
+    else if (a == "--bones")
+      spec.bones = v;
+    else
+      return std::fprintf(stderr, "usage: %s [--frames N] [--rings R] [--around A] [--bones B]\n",
+                          argv[0]),
+             2;
+  }
+  spec.blend = std::min(0.2f, spec.length / static_cast<float>(spec.bones) / 2.5f);
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("glcave_avatar_bench_" + std::to_string(getpid()));
+  std::string err;
+  if (!writeCylinder(dir.string(), "c", spec, false, &err))
+    return std::fprintf(stderr, "%s\n", err.c_str()), 1;
+  glcave::slave::DisplayConfig dc;
+  auto display = glcave::slave::Display::create(dc, &err);
+  if (!display) return std::fprintf(stderr, "%s\n", err.c_str()), 1;
+  auto proc = [&](const char* n) { return display->getProcAddress(n); };
+  auto finish = reinterpret_cast<PFNGLFINISHPROC>(proc("glFinish"));
+  auto clear = reinterpret_cast<PFNGLCLEARPROC>(proc("glClear"));
+  const glm::mat4 clip = glm::perspective(glm::radians(45.f), 640.f / 480, 0.05f, 100.f) *
+                         glm::lookAt(glm::vec3(0, 0.5f, 6), glm::vec3(0), glm::vec3(0, 1, 0));
+  std::printf("character: %d vertices, %d bones (cylinder), %d frames, medians per frame\n",
+              (spec.rings + 1) * spec.around, spec.bones, frames);
+  std::printf(
+      "| characters | mixer + palette CPU | GPU draw LBS | GPU draw DQS | CalPhysique CPU skinning "
+      "|\n");
+  std::printf("|---|---|---|---|---|\n");
+  for (int n : {1, 10, 50}) {
+    std::vector<std::unique_ptr<Cal3dCharacter>> cs;
+    std::vector<std::unique_ptr<GpuSkinner>> ss;
+    for (int i = 0; i < n; ++i) {
+      cs.push_back(Cal3dCharacter::loadCfg((dir / "c.cfg").string(), &err));
+      if (!cs.back()) return std::fprintf(stderr, "%s\n", err.c_str()), 1;
+      cs.back()->blendCycle("c", 1, 0, &err);
+      cs.back()->update(0.01f * static_cast<float>(i));
+      ss.push_back(GpuSkinner::create(proc, cs.back()->skinMesh(), 0, &err));
+      if (!ss.back()) return std::fprintf(stderr, "%s\n", err.c_str()), 1;
+    }
+    std::vector<double> mix, gpu[2], phys;
+    std::vector<Mat3x4> pal;
+    std::vector<float> buf;
+    for (int f = 0; f < frames; ++f) {
+      auto t0 = Clock::now();
+      for (int i = 0; i < n; ++i) {
+        cs[static_cast<size_t>(i)]->update(1.f / 60);
+        cs[static_cast<size_t>(i)]->palette(&pal);
+        ss[static_cast<size_t>(i)]->setPalette(pal);
+      }
+      mix.push_back(ms(t0, Clock::now()));
+      for (int m = 0; m < 2; ++m) {
+        clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+        finish();
+        auto g0 = Clock::now();
+        for (int i = 0; i < n; ++i) {
+          ss[static_cast<size_t>(i)]->setSkinning(m ? Skinning::Dqs : Skinning::Lbs);
+          const glm::mat4 world =
+              glm::translate(glm::mat4(1), glm::vec3(0.05f * static_cast<float>(i) - 1, 0, 0));
+          ss[static_cast<size_t>(i)]->draw(clip, world, glm::vec3(0, 0.5f, 6));
+        }
+        finish();
+        gpu[m].push_back(ms(g0, Clock::now()));
+      }
+      auto p0 = Clock::now();
+      for (int i = 0; i < n; ++i)
+        for (auto* mesh : cs[static_cast<size_t>(i)]->model()->getVectorMesh())
+          for (auto* sub : mesh->getVectorSubmesh()) {
+            buf.resize(static_cast<size_t>(sub->getVertexCount()) * 3);
+            cs[static_cast<size_t>(i)]->model()->getPhysique()->calculateVertices(sub, buf.data());
+          }
+      phys.push_back(ms(p0, Clock::now()));
+    }
+    std::printf("| %d | %.3f ms | %.2f ms | %.2f ms | %.3f ms |\n", n, median(mix), median(gpu[0]),
+                median(gpu[1]), median(phys));
+  }
+  std::filesystem::remove_all(dir);
+  return 0;
+}
