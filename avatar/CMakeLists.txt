@@ -38,3 +38,15 @@ endif()
 # Benchmark (never a test): skinning cost for 1, 10 and 50 characters; docs/performance.md.
 add_executable(avatar_skinning_bench bench/skinning_bench.cpp)
 target_link_libraries(avatar_skinning_bench PRIVATE glcave_avatar glcave_display)
+
+# End-to-end (tier "e2e", registered here beside the code it measures, as tests/e2e does):
+# the animated character through the shim to a slave, wire bytes per frame at ~1K and ~10K
+# vertices and pixel-equal replay, LBS and DQS. Loopback ports 47100-47199, 239.255.71.x.
+if(TARGET glcave_avatar_plugin AND TARGET glcave-slave AND TARGET glcave_netdriver)
+  add_test(NAME e2e.avatar_stream
+           COMMAND ${CMAKE_SOURCE_DIR}/tests/e2e/avatar_stream.sh $<TARGET_FILE:glcave_netdriver>
+                   $<TARGET_FILE:glcave-slave> $<TARGET_FILE:glcave> $<TARGET_FILE:glcave-host>
+                   ${CMAKE_BINARY_DIR}/tests/plugins ${CMAKE_SOURCE_DIR}/scripts/scenes/avatar_cylinder.js)
+  set_tests_properties(e2e.avatar_stream PROPERTIES LABELS "e2e" TIMEOUT 300 SKIP_RETURN_CODE 77
+                                                    RUN_SERIAL TRUE)
+endif()

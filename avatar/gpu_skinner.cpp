@@ -201,9 +201,7 @@ std::unique_ptr<GpuSkinner> GpuSkinner::create(const GetProc& load, const SkinMe
   s->fragment_ = kFragment;
   for (Skinning m : {Skinning::Lbs, Skinning::Dqs}) {
     const int k = static_cast<int>(m);
-    if (!s->build(m, false, s->vertex_main_, s->fragment_, &s->draw_[k], error) ||
-        !s->build(m, true, kVertexMain, "", &s->capture_[k], error))
-      return nullptr;
+    if (!s->build(m, false, s->vertex_main_, s->fragment_, &s->draw_[k], error)) return nullptr;
   }
 
   // One vertex buffer and one index buffer for every batch: uploaded once.
@@ -414,7 +412,10 @@ void GpuSkinner::draw(const glm::mat4& clip_from_world, const glm::mat4& world_f
 bool GpuSkinner::capture(std::vector<glm::vec3>* positions, std::vector<glm::vec3>* normals,
                          std::string* error) {
   GlApi& g = *gl_;
-  const Program& p = capture_[static_cast<int>(mode_)];
+  // Built on first use: only tests and capture() need it, and transform feedback is not
+  // streamed to the walls (the draw path never uses it).
+  Program& p = capture_[static_cast<int>(mode_)];
+  if (!p.id && !build(mode_, true, kVertexMain, "", &p, error)) return false;
   const size_t bytes = total_vertices_ * 6 * sizeof(float);
   if (!tf_buffer_) g.glGenBuffers(1, &tf_buffer_);
   g.glBindBuffer(GL_TRANSFORM_FEEDBACK_BUFFER, tf_buffer_);
