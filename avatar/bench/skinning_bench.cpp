@@ -67,6 +67,8 @@ int main(int argc, char** argv) {
   auto proc = [&](const char* n) { return display->getProcAddress(n); };
   auto finish = reinterpret_cast<PFNGLFINISHPROC>(proc("glFinish"));
   auto clear = reinterpret_cast<PFNGLCLEARPROC>(proc("glClear"));
+  auto enable = reinterpret_cast<PFNGLENABLEPROC>(proc("glEnable"));
+  auto disable = reinterpret_cast<PFNGLDISABLEPROC>(proc("glDisable"));
   const glm::mat4 clip = glm::perspective(glm::radians(45.f), 640.f / 480, 0.05f, 100.f) *
                          glm::lookAt(glm::vec3(0, 0.5f, 6), glm::vec3(0), glm::vec3(0, 1, 0));
   std::printf("character: %d vertices, %d bones (cylinder), %d frames, medians per frame\n",
@@ -86,7 +88,7 @@ int main(int argc, char** argv) {
       ss.push_back(GpuSkinner::create(proc, cs.back()->skinMesh(), 0, &err));
       if (!ss.back()) return std::fprintf(stderr, "%s\n", err.c_str()), 1;
     }
-    std::vector<double> mix, gpu[2], phys;
+    std::vector<double> mix, gpu[4], phys;
     std::vector<Mat3x4> pal;
     std::vector<float> buf;
     for (int f = 0; f < frames; ++f) {
@@ -97,18 +99,21 @@ int main(int argc, char** argv) {
         ss[static_cast<size_t>(i)]->setPalette(pal);
       }
       mix.push_back(ms(t0, Clock::now()));
-      for (int m = 0; m < 2; ++m) {
+      // m 0, 1: LBS, DQS drawn; 2, 3: the same with rasterizer discard (the skinning alone).
+      for (int m = 0; m < 4; ++m) {
         clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+        if (m >= 2) enable(GL_RASTERIZER_DISCARD);
         finish();
         auto g0 = Clock::now();
         for (int i = 0; i < n; ++i) {
-          ss[static_cast<size_t>(i)]->setSkinning(m ? Skinning::Dqs : Skinning::Lbs);
+          ss[static_cast<size_t>(i)]->setSkinning(m % 2 ? Skinning::Dqs : Skinning::Lbs);
           const glm::mat4 world =
               glm::translate(glm::mat4(1), glm::vec3(0.05f * static_cast<float>(i) - 1, 0, 0));
           ss[static_cast<size_t>(i)]->draw(clip, world, glm::vec3(0, 0.5f, 6));
         }
         finish();
         gpu[m].push_back(ms(g0, Clock::now()));
+        if (m >= 2) disable(GL_RASTERIZER_DISCARD);
       }
       auto p0 = Clock::now();
       for (int i = 0; i < n; ++i)
@@ -119,8 +124,9 @@ int main(int argc, char** argv) {
           }
       phys.push_back(ms(p0, Clock::now()));
     }
-    std::printf("| %d | %.3f ms | %.2f ms | %.2f ms | %.3f ms |\n", n, median(mix), median(gpu[0]),
-                median(gpu[1]), median(phys));
+    std::printf("| %d | %.3f ms | %.2f ms | %.2f ms | %.2f ms | %.2f ms | %.3f ms |\n", n,
+                median(mix), median(gpu[0]), median(gpu[1]), median(gpu[2]), median(gpu[3]),
+                median(phys));
   }
   std::filesystem::remove_all(dir);
   return 0;
