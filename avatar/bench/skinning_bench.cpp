@@ -74,9 +74,9 @@ int main(int argc, char** argv) {
   std::printf("character: %d vertices, %d bones (cylinder), %d frames, medians per frame\n",
               (spec.rings + 1) * spec.around, spec.bones, frames);
   std::printf(
-      "| characters | mixer + palette CPU | GPU draw LBS | GPU draw DQS | CalPhysique CPU skinning "
-      "|\n");
-  std::printf("|---|---|---|---|---|\n");
+      "| characters | mixer + palette (CPU) | draw LBS | draw DQS | vertex stage only LBS | "
+      "vertex stage only DQS | CalPhysique CPU skinning |\n");
+  std::printf("|---|---|---|---|---|---|---|\n");
   for (int n : {1, 10, 50}) {
     std::vector<std::unique_ptr<Cal3dCharacter>> cs;
     std::vector<std::unique_ptr<GpuSkinner>> ss;
