@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <glm/gtc/type_ptr.hpp>
 
+#include "avatar/texture_io.h"
+
 namespace glcave::avatar {
 
 const char* skinningName(Skinning s) {
@@ -49,7 +51,15 @@ const char* skinningName(Skinning s) {
   X(PFNGLDISABLEPROC, glDisable)                                     \
   X(PFNGLISENABLEDPROC, glIsEnabled)                                 \
   X(PFNGLGETINTEGERVPROC, glGetIntegerv)                             \
-  X(PFNGLFINISHPROC, glFinish)
+  X(PFNGLFINISHPROC, glFinish)                                       \
+  X(PFNGLGENTEXTURESPROC, glGenTextures)                             \
+  X(PFNGLDELETETEXTURESPROC, glDeleteTextures)                       \
+  X(PFNGLBINDTEXTUREPROC, glBindTexture)                             \
+  X(PFNGLACTIVETEXTUREPROC, glActiveTexture)                         \
+  X(PFNGLTEXIMAGE2DPROC, glTexImage2D)                               \
+  X(PFNGLTEXPARAMETERIPROC, glTexParameteri)                         \
+  X(PFNGLPIXELSTOREIPROC, glPixelStorei)                             \
+  X(PFNGLUNIFORM1IPROC, glUniform1i)
 
 struct GlApi {
 #define GLCAVE_DECLARE(type, name) type name = nullptr;
@@ -155,12 +165,17 @@ in vec3 v_worldNormal;
 in vec2 v_uv;
 uniform vec3 u_eye;
 uniform vec4 u_diffuse;
+uniform sampler2D u_texture;
+uniform int u_hasTexture;
 out vec4 color;
 void main() {
-  // A head light at the eye, 20 % ambient (as the host's renderer).
+  // A head light at the eye, 20 % ambient (as the host's renderer); the colour map, if any,
+  // modulates the material's diffuse colour.
   vec3 n = normalize(v_worldNormal);
   float d = abs(dot(n, normalize(u_eye - v_worldPos)));
-  color = vec4(u_diffuse.rgb * (0.2 + 0.8 * d), u_diffuse.a);
+  vec4 base = u_diffuse;
+  if (u_hasTexture != 0) base *= texture(u_texture, v_uv);
+  color = vec4(base.rgb * (0.2 + 0.8 * d), base.a);
 }
 )";
 
@@ -233,6 +248,29 @@ std::unique_ptr<GpuSkinner> GpuSkinner::create(const GetProc& load, const SkinMe
     s->diffuse_.push_back(mesh.parts[b.part].diffuse);
   }
   s->total_vertices_ = vbuf.size() / kFloatsPerVertex;
+  // Colour maps, one per part that names one; a file that does not decode is a warning.
+  std::vector<GLuint> part_texture(mesh.parts.size(), 0);
+  for (size_t p = 0; p < mesh.parts.size(); ++p) {
+    if (mesh.parts[p].texture.empty()) continue;
+    TextureImage img;
+    std::string why;
+    if (!loadTexture(mesh.parts[p].texture, &img, &why)) {
+      s->warnings_.push_back(why + "; drawing with the material's diffuse colour");
+      continue;
+    }
+    g.glGenTextures(1, &part_texture[p]);
+    g.glBindTexture(GL_TEXTURE_2D, part_texture[p]);
+    g.glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    g.glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, img.width, img.height, 0, GL_RGBA, GL_UNSIGNED_BYTE,
+                   img.rgba.data());
+    g.glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
+    g.glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+    g.glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    g.glBindTexture(GL_TEXTURE_2D, 0);
+    s->textures_.push_back(part_texture[p]);
+  }
+  for (const auto& b : s->batches_)
+    s->batch_texture_.push_back(part_texture[static_cast<size_t>(b.part)]);
   GLint old_vao = 0;
   g.glGetIntegerv(GL_VERTEX_ARRAY_BINDING, &old_vao);
   g.glGenVertexArrays(1, &s->vao_);
@@ -267,6 +305,7 @@ GpuSkinner::~GpuSkinner() {
   if (vao_) g.glDeleteVertexArrays(1, &vao_);
   for (GLuint b : {vbo_, ibo_, tf_buffer_})
     if (b) g.glDeleteBuffers(1, &b);
+  for (GLuint t : textures_) g.glDeleteTextures(1, &t);
 }
 
 bool GpuSkinner::build(Skinning mode, bool capture, const std::string& vertex_main,
@@ -327,6 +366,8 @@ bool GpuSkinner::build(Skinning mode, bool capture, const std::string& vertex_ma
   out->eye = g.glGetUniformLocation(p, "u_eye");
   out->diffuse = g.glGetUniformLocation(p, "u_diffuse");
   out->bones = g.glGetUniformLocation(p, "u_bones");
+  out->texture = g.glGetUniformLocation(p, "u_texture");
+  out->has_texture = g.glGetUniformLocation(p, "u_hasTexture");
   return true;
 }
 
@@ -397,14 +438,23 @@ void GpuSkinner::draw(const glm::mat4& clip_from_world, const glm::mat4& world_f
   g.glEnable(GL_DEPTH_TEST);
   g.glBindVertexArray(vao_);
   last_bytes_ = 0;
+  if (p.texture >= 0) g.glUniform1i(p.texture, 0);
+  GLint old_texture = 0;
+  if (!textures_.empty()) {
+    g.glActiveTexture(GL_TEXTURE0);
+    g.glGetIntegerv(GL_TEXTURE_BINDING_2D, &old_texture);
+  }
   for (size_t i = 0; i < batches_.size(); ++i) {
     if (p.diffuse >= 0) g.glUniform4fv(p.diffuse, 1, glm::value_ptr(diffuse_[i]));
+    if (p.has_texture >= 0) g.glUniform1i(p.has_texture, batch_texture_[i] ? 1 : 0);
+    if (batch_texture_[i]) g.glBindTexture(GL_TEXTURE_2D, batch_texture_[i]);
     uploadBatch(p, batches_[i]);
     g.glDrawElementsBaseVertex(
         GL_TRIANGLES, static_cast<GLsizei>(batches_[i].indices.size()), GL_UNSIGNED_INT,
         reinterpret_cast<const void*>(static_cast<size_t>(first_index_[i]) * sizeof(uint32_t)),
         first_vertex_[i]);
   }
+  if (!textures_.empty()) g.glBindTexture(GL_TEXTURE_2D, static_cast<GLuint>(old_texture));
   g.glBindVertexArray(static_cast<GLuint>(old_vao));
   g.glUseProgram(static_cast<GLuint>(old_program));
 }

@@ -2,7 +2,8 @@
 // palette changes (3 rows per bone for linear blend skinning, 48 bytes; a dual quaternion
 // per bone for DQS, 32 bytes), uploaded as uniforms per palette batch. LBS or DQS is chosen
 // per skinner (per character) at run time. The skinned positions can be read back through
-// transform feedback, which is how the tests compare them with the CPU.
+// transform feedback, which is how the tests compare them with the CPU. Parts with a colour
+// map (JPEG/PNG/TGA/BMP) are textured.
 #pragma once
 
 #include <functional>
@@ -30,6 +31,8 @@ class GpuSkinner {
   ~GpuSkinner();
 
   int maxBones() const { return max_bones_; }
+  // Colour maps that could not be decoded (those parts draw with their diffuse colour).
+  const std::vector<std::string>& warnings() const { return warnings_; }
   const std::vector<PaletteBatch>& batches() const { return batches_; }
   void setSkinning(Skinning s) { mode_ = s; }
   Skinning skinning() const { return mode_; }
@@ -57,7 +60,7 @@ class GpuSkinner {
   GpuSkinner() = default;
   struct Program {
     unsigned id = 0;
-    int clip = -1, world = -1, eye = -1, diffuse = -1, bones = -1;
+    int clip = -1, world = -1, eye = -1, diffuse = -1, bones = -1, texture = -1, has_texture = -1;
   };
   bool build(Skinning mode, bool capture, const std::string& vertex_main,
              const std::string& fragment, Program* out, std::string* error);
@@ -67,6 +70,8 @@ class GpuSkinner {
   std::vector<PaletteBatch> batches_;
   std::vector<glm::vec4> diffuse_;  // per batch
   std::vector<int> first_index_, first_vertex_;
+  std::vector<unsigned> textures_, batch_texture_;  // GL names; per batch 0 = none
+  std::vector<std::string> warnings_;
   unsigned vao_ = 0, vbo_ = 0, ibo_ = 0, tf_buffer_ = 0;
   int max_bones_ = 0;
   Skinning mode_ = Skinning::Lbs;

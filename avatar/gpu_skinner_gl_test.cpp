@@ -12,7 +12,11 @@
 #include "avatar/gltf_skin.h"
 #include "avatar/gpu_skinner.h"
 #include "avatar/synthetic_cal3d.h"
+#include "common/image_io.h"
 #include "slave/display.h"
+
+#include <fstream>
+#include <glm/gtc/matrix_transform.hpp>
 
 namespace fs = std::filesystem;
 using namespace glcave::avatar;
@@ -256,4 +260,51 @@ TEST_F(AvatarGl, SharedAssetsSkinOnTheGpu) {
     for (const auto& b : cs->batches())
       for (uint32_t src : b.source) EXPECT_LT(glm::length(gpu[k++] - cpu[src]), 1e-3f);
   }
+}
+
+// A colour map named by the Cal3D material is drawn; one that does not decode is a warning
+// and the part keeps its diffuse colour (200, 150, 100).
+TEST_F(AvatarGl, TexturedCharacterDrawsItsColourMap) {
+  const fs::path d = fs::temp_directory_path() / ("glcave_avatar_tex_" + std::to_string(getpid()));
+  fs::create_directories(d);
+  glcave::Image green;
+  green.width = green.height = 4;
+  for (int i = 0; i < 16; ++i) green.rgba.insert(green.rgba.end(), {0, 255, 0, 255});
+  std::string err;
+  ASSERT_TRUE(glcave::writePng((d / "green.png").string(), green, &err)) << err;
+  std::ofstream(d / "broken.png") << "not a png at all";
+  auto centre = [&](const std::string& tex, std::vector<std::string>* warnings) {
+    CylinderSpec spec;
+    spec.texture = tex;
+    const std::string name = "t" + tex.substr(0, tex.find('.'));
+    EXPECT_TRUE(writeCylinder(d.string(), name, spec, false, &err)) << err;
+    auto c = Cal3dCharacter::loadCfg((d / (name + ".cfg")).string(), &err);
+    EXPECT_TRUE(c) << err;
+    auto s = GpuSkinner::create(proc(), c->skinMesh(), 0, &err);
+    EXPECT_TRUE(s) << err;
+    *warnings = s->warnings();
+    c->update(0);
+    std::vector<Mat3x4> pal;
+    c->palette(&pal);
+    s->setPalette(pal);
+    auto clear = reinterpret_cast<void (*)(unsigned)>(display_->getProcAddress("glClear"));
+    clear(0x4000 | 0x100);
+    const glm::mat4 clip = glm::perspective(glm::radians(45.f), 1.f, 0.1f, 10.f) *
+                           glm::lookAt(glm::vec3(1, 0, 3), glm::vec3(1, 0, 0), glm::vec3(0, 1, 0));
+    s->draw(clip, glm::mat4(1), glm::vec3(1, 0, 3));
+    const auto img = display_->readFrame();
+    const uint8_t* p =
+        &img.rgba[(static_cast<size_t>(img.height / 2) * img.width + img.width / 2) * 4];
+    return glm::ivec3(p[0], p[1], p[2]);
+  };
+  std::vector<std::string> w;
+  const glm::ivec3 textured = centre("green.png", &w);
+  EXPECT_TRUE(w.empty());
+  EXPECT_GT(textured.g, 100);
+  EXPECT_LT(textured.r, 10);
+  const glm::ivec3 plain = centre("broken.png", &w);
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_NE(w[0].find("broken.png: cannot decode the texture"), std::string::npos) << w[0];
+  EXPECT_GT(plain.r, plain.g);
+  EXPECT_GT(plain.r, 100);
 }

@@ -119,6 +119,13 @@ bool writeCylinder(const std::string& dir, const std::string& name, const Cylind
   mat->getDiffuseColor() = {200, 150, 100, 255};
   mat->getAmbientColor() = {50, 40, 30, 255};
   mat->getSpecularColor() = {0, 0, 0, 255};
+  if (!spec.texture.empty()) {
+    mat->reserve(1);
+    CalCoreMaterial::Map map;
+    map.strFilename = spec.texture;
+    map.userData = nullptr;
+    mat->setMap(0, map);
+  }
 
   auto fail = [&](const std::string& what) {
     *error = base + what + ": CalSaver failed: " + CalError::getLastErrorDescription();

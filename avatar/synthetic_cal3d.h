@@ -17,6 +17,7 @@ struct CylinderSpec {
   float blend = 0.2f;       // half-width of the weight ramp around each joint, in model units
   float bend_degrees = 60;  // the animation bends every joint about +z by this, and back
   float duration = 2;       // seconds: 0 -> bend at duration/2 -> 0
+  std::string texture;      // colour map file name the material names ("" for none)
 };
 
 // The weight bone `bone` has at distance x along the cylinder (what the file stores).

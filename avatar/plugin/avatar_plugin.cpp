@@ -176,6 +176,7 @@ int addAvatar(glcave_js_call* call, std::unique_ptr<Avatar> a, const char* fn) {
       },
       a->mesh(), 0, &err);
   if (!a->skin) return fail(call, fn, err), -1;
+  for (const auto& w : a->skin->warnings()) a->warnings.push_back(w);
   std::vector<Mat3x4> pal;
   a->update(0);
   a->palette(&pal);
