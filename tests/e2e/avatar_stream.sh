@@ -29,17 +29,20 @@ run() {
   local name=$1 n=$2
   shift 2
   mkdir -p "$work/$name/master" "$work/$name/slave"
-  timeout 120 "$slave" --name front "${net[@]}" --dump "$work/$name/slave" --timeout-ms 20000 \
+  timeout 120 "$slave" --name front "${net[@]}" --dump "$work/$name/slave" --timeout-ms 60000 \
     >"$work/$name/slave.out" 2>"$work/$name/slave.err" &
   local sp=$!
   pids+=($sp)
   GLCAVE_STREAM=1 GLCAVE_GROUP="$group" GLCAVE_PORT="$port" GLCAVE_INTERFACE=127.0.0.1 \
-    GLCAVE_EXPECT=front GLCAVE_WAIT_MS=10000 GLCAVE_DUMP_MASTER="$work/$name/master" \
+    GLCAVE_EXPECT=front GLCAVE_WAIT_MS=30000 GLCAVE_DUMP_MASTER="$work/$name/master" \
     LD_PRELOAD="$shim" timeout 120 "$host" "$scene" --headless --frames "$n" --strict \
     --plugin-path "$plugins" "$@" >"$work/$name/master.out" 2>"$work/$name/master.err" ||
-    { local rc=$?; cat "$work/$name/master.out" "$work/$name/master.err" >&2
+    { local rc=$?; cat "$work/$name/master.out" "$work/$name/master.err" "$work/$name/slave.out" \
+        "$work/$name/slave.err" >&2
       fail "$name: glcave-host under the shim failed (exit $rc)"; }
-  wait "$sp" || { cat "$work/$name/slave.err" >&2; fail "$name: the slave failed"; }
+  wait "$sp" || { local rc=$?; cat "$work/$name/slave.out" "$work/$name/slave.err" >&2
+    fail "$name: the slave failed (exit $rc)"; }
+  grep -q "joined within" "$work/$name/master.err" && fail "$name: the slave did not join in time"
   pids=()
   local line
   line=$(grep 'glcave: streamed' "$work/$name/master.err") || fail "$name: no stream summary"
