@@ -420,6 +420,7 @@ void GpuSkinner::uploadBatch(const Program& p, const PaletteBatch& b) {
     for (int bone : b.bones)
       for (const auto& r : lbs_[static_cast<size_t>(bone)].row) scratch_.push_back(r);
   }
+  if (scratch_.empty()) return;  // a batch of vertices without influences (base.xmf)
   gl_->glUniform4fv(p.bones, static_cast<GLsizei>(scratch_.size()), glm::value_ptr(scratch_[0]));
   last_bytes_ += scratch_.size() * sizeof(glm::vec4);
 }
