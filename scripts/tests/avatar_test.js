@@ -132,6 +132,17 @@ function OnFrame(dt) {
     assert(av.paletteBytes(cyl) === 3 * 32, "DQS uploads 32 bytes a bone: " + av.paletteBytes(cyl));
     var c2 = ReadPixel(320, 240);
     assert(c2[0] > 40, "DQS draws it too: " + c2);
+    // Shading replaced from the script: a flat blue fragment shader.
+    av.setShader(cyl, "fragment", "#version 330 core\nout vec4 color;\nvoid main() { color = vec4(0.0, 0.0, 1.0, 1.0); }\n");
+  }
+  if (frames === 7) {
+    var c3 = ReadPixel(320, 240);
+    assert(c3[2] === 255 && c3[0] === 0 && c3[1] === 0, "the script's fragment shader draws: " + c3);
+    av.setShader(cyl, "fragment", "");  // back to the built-in
+  }
+  if (frames === 9) {
+    var c4 = ReadPixel(320, 240);
+    assert(c4[0] > 40 && c4[2] < 200, "the built-in shader is back: " + c4);
     drawn = true;
     Exit();
   }
