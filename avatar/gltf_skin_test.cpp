@@ -1,4 +1,5 @@
 #include "avatar/gltf_skin.h"
+#include "avatar/ik.h"
 
 #include <gtest/gtest.h>
 
@@ -115,5 +116,81 @@ TEST(AvatarGltf, BadSkinsAreRefusedWithOneLine) {
     EXPECT_FALSE(err.empty());
     EXPECT_NE(err.find(k.want), std::string::npos) << err;
     EXPECT_EQ(err.find('\n'), std::string::npos) << err;
+  }
+}
+
+namespace {
+std::string base64(const std::vector<uint8_t>& in) {
+  static const char* k = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  for (size_t i = 0; i < in.size(); i += 3) {
+    uint32_t v = static_cast<uint32_t>(in[i]) << 16;
+    if (i + 1 < in.size()) v |= static_cast<uint32_t>(in[i + 1]) << 8;
+    if (i + 2 < in.size()) v |= in[i + 2];
+    out += k[(v >> 18) & 63];
+    out += k[(v >> 12) & 63];
+    out += i + 1 < in.size() ? k[(v >> 6) & 63] : '=';
+    out += i + 2 < in.size() ? k[v & 63] : '=';
+  }
+  return out;
+}
+template <class T>
+void append(std::vector<uint8_t>* b, const std::vector<T>& v) {
+  const auto* p = reinterpret_cast<const uint8_t*>(v.data());
+  b->insert(b->end(), p, p + v.size() * sizeof(T));
+}
+}  // namespace
+
+// A glTF arm written here: joints 0 (shoulder), 1 (elbow), 2 (hand) 0.3 m apart along +x, one
+// vertex on each. The arm IK (the same template Cal3D characters use) puts the hand joint on
+// reachable targets within 1 mm, and the skinned hand vertex with it.
+TEST(AvatarGltf, ArmIkOnAGltfSkin) {
+  std::vector<uint8_t> buf;
+  const std::vector<float> pos = {0, 0, 0, 0.3f, 0, 0, 0.6f, 0, 0};
+  const std::vector<uint16_t> joints = {0, 0, 0, 0, 1, 0, 0, 0, 2, 0, 0, 0};
+  const std::vector<float> weights = {1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0};
+  std::vector<float> ibm;
+  for (float x : {0.f, -0.3f, -0.6f})
+    ibm.insert(ibm.end(), {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, x, 0, 0, 1});
+  const std::vector<uint16_t> idx = {0, 1, 2};
+  append(&buf, pos);      // 0..36
+  append(&buf, joints);   // 36..60
+  append(&buf, weights);  // 60..108
+  append(&buf, ibm);      // 108..300
+  append(&buf, idx);      // 300..306
+  const std::string json = R"({"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":[0,3]}],
+"nodes":[{"name":"shoulder","children":[1]},{"name":"elbow","translation":[0.3,0,0],"children":[2]},
+{"name":"hand","translation":[0.3,0,0]},{"mesh":0,"skin":0}],
+"meshes":[{"primitives":[{"attributes":{"POSITION":0,"JOINTS_0":1,"WEIGHTS_0":2},"indices":4}]}],
+"skins":[{"joints":[0,1,2],"inverseBindMatrices":3}],
+"buffers":[{"byteLength":306,"uri":"data:application/octet-stream;base64,)" +
+                           base64(buf) + R"("}],
+"bufferViews":[{"buffer":0,"byteOffset":0,"byteLength":36},{"buffer":0,"byteOffset":36,"byteLength":24},
+{"buffer":0,"byteOffset":60,"byteLength":48},{"buffer":0,"byteOffset":108,"byteLength":192},
+{"buffer":0,"byteOffset":300,"byteLength":6}],
+"accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[0.6,0,0]},
+{"bufferView":1,"componentType":5123,"count":3,"type":"VEC4"},
+{"bufferView":2,"componentType":5126,"count":3,"type":"VEC4"},
+{"bufferView":3,"componentType":5126,"count":3,"type":"MAT4"},
+{"bufferView":4,"componentType":5123,"count":3,"type":"SCALAR"}]})";
+  const auto path = std::filesystem::temp_directory_path() /
+                    ("glcave_avatar_arm_" + std::to_string(getpid()) + ".gltf");
+  std::ofstream(path) << json;
+  std::string err;
+  auto c = GltfCharacter::load(path.string(), &err);
+  ASSERT_TRUE(c) << err;
+  ASSERT_EQ(c->jointCount(), 3);
+  EXPECT_EQ(c->jointId("hand"), 2);
+  TwoBoneIk ik;
+  for (const glm::vec3 t :
+       {glm::vec3(0.3f, 0.3f, 0), glm::vec3(0.1f, -0.4f, 0.2f), glm::vec3(0, 0, 0.55f)}) {
+    c->update(0);
+    const auto r = applyArmIk(*c, 0, 1, 2, t, glm::vec3(0, 0, -1), ik);
+    EXPECT_TRUE(r.reachable);
+    EXPECT_LT(glm::length(c->boneTranslationAbsolute(2) - t), 1e-3f);
+    std::vector<Mat3x4> pal;
+    c->palette(&pal);
+    const auto& v = c->skinMesh().vertices[2];
+    EXPECT_LT(glm::length(skinLbs(pal.data(), v.influences, v.position) - t), 1e-3f);
   }
 }
