@@ -10,6 +10,10 @@ list(FILTER _srcs EXCLUDE REGEX "_test\\.cpp$")
 add_library(glcave_avatar STATIC ${_srcs})
 target_include_directories(glcave_avatar PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(glcave_avatar PUBLIC PkgConfig::CAL3D glm::glm TinyGLTF::TinyGLTF)
+if(GLCAVE_SANITIZE OR GLCAVE_FUZZ)
+  # Debian's libcal3d exports no typeinfo for its classes, which UBSan's vptr check needs.
+  target_compile_options(glcave_avatar PUBLIC -fno-sanitize=vptr)
+endif()
 
 set(_assets ${CMAKE_SOURCE_DIR}/../shared/assets)
 file(GLOB _unit CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
@@ -17,7 +21,9 @@ list(FILTER _unit EXCLUDE REGEX "_gl_test\\.cpp$")
 add_executable(glcave_avatar_test ${_unit})
 target_link_libraries(glcave_avatar_test PRIVATE glcave_avatar GTest::gtest GTest::gtest_main)
 target_compile_definitions(glcave_avatar_test PRIVATE GLCAVE_ASSETS="${_assets}")
-gtest_discover_tests(glcave_avatar_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit")
+set(_lsan "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
+gtest_discover_tests(glcave_avatar_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit" ENVIRONMENT
+                     "${_lsan}")
 
 file(GLOB _gl CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_gl_test.cpp)
 if(_gl)
@@ -25,7 +31,8 @@ if(_gl)
   target_link_libraries(glcave_avatar_gl_test PRIVATE glcave_avatar glcave_display GTest::gtest
                                                       GTest::gtest_main)
   target_compile_definitions(glcave_avatar_gl_test PRIVATE GLCAVE_ASSETS="${_assets}")
-  gtest_discover_tests(glcave_avatar_gl_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "gl")
+  gtest_discover_tests(glcave_avatar_gl_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "gl" ENVIRONMENT
+                       "${_lsan}")
 endif()
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/plugin/avatar_plugin.cpp)

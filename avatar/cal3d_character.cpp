@@ -1,11 +1,13 @@
 #include "avatar/cal3d_character.h"
 
 #include <cal3d/cal3d.h>
+#include <cal3d/corekeyframe.h>
+#include <cal3d/coretrack.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <new>
-#include <regex>
 #include <sstream>
 
 namespace fs = std::filesystem;
@@ -64,11 +66,14 @@ void checkXmlBoneCount(const std::string& path, size_t loaded, std::vector<std::
   std::stringstream ss;
   ss << f.rdbuf();
   const std::string text = ss.str();
-  std::smatch m;
-  if (!std::regex_search(text, m, std::regex("NUMBONES\\s*=\\s*\"([0-9]+)\""))) return;
-  const long header = std::stol(m[1].str());
-  if (header != static_cast<long>(loaded))
-    warnings->push_back(path + ": header says NUMBONES=\"" + m[1].str() + "\" but the file has " +
+  const size_t at = text.find("NUMBONES=\"");
+  if (at == std::string::npos) return;
+  const size_t from = at + 10, to = text.find('"', from);
+  if (to == std::string::npos || to == from || to - from > 9) return;
+  const std::string count = text.substr(from, to - from);
+  if (count.find_first_not_of("0123456789") != std::string::npos) return;
+  if (std::stol(count) != static_cast<long>(loaded))
+    warnings->push_back(path + ": header says NUMBONES=\"" + count + "\" but the file has " +
                         std::to_string(loaded) + " bones; using the " + std::to_string(loaded) +
                         " bones");
 }
@@ -76,8 +81,26 @@ void checkXmlBoneCount(const std::string& path, size_t loaded, std::vector<std::
 }  // namespace
 
 Cal3dCharacter::Cal3dCharacter() = default;
+// libcal3d 0.11's CalCoreAnimation deletes neither its tracks nor their keyframes
+// (LeakSanitizer shows its own loader's leaking); take them out and free them before the
+// animation goes.
+void freeTracks(CalCoreAnimation* anim) {
+  if (!anim) return;
+  for (CalCoreTrack* track : anim->getListCoreTrack()) {
+    while (track->getCoreKeyframeCount() > 0) {
+      CalCoreKeyframe* k = track->getCoreKeyframe(0);
+      track->removeCoreKeyFrame(0);
+      delete k;
+    }
+    delete track;
+  }
+  anim->getListCoreTrack().clear();
+}
+
 Cal3dCharacter::~Cal3dCharacter() {
   model_.reset();  // before the core model it points into
+  if (core_)
+    for (int i = 0; i < core_->getCoreAnimationCount(); ++i) freeTracks(core_->getCoreAnimation(i));
   core_.reset();
 }
 

@@ -10,6 +10,7 @@
 
 #include "avatar/skin_mesh.h"
 
+class CalCoreAnimation;
 class CalCoreModel;
 class CalModel;
 
@@ -85,5 +86,9 @@ class Cal3dCharacter {
 };
 
 glm::quat fromCal(float x, float y, float z, float w);
+
+// Frees an animation's tracks and their keyframes (libcal3d 0.11 leaks them otherwise); the
+// animation is left without tracks.
+void freeTracks(CalCoreAnimation* animation);
 
 }  // namespace glcave::avatar

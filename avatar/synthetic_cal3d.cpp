@@ -1,5 +1,7 @@
 #include "avatar/synthetic_cal3d.h"
 
+#include "avatar/cal3d_character.h"
+
 #include <cal3d/cal3d.h>
 #include <cal3d/corekeyframe.h>
 #include <cal3d/coretrack.h>
@@ -133,7 +135,9 @@ bool writeCylinder(const std::string& dir, const std::string& name, const Cylind
   };
   if (!CalSaver::saveCoreSkeleton(base + ext[0], skel.get())) return fail(ext[0]);
   if (!CalSaver::saveCoreMesh(base + ext[1], mesh.get())) return fail(ext[1]);
-  if (!CalSaver::saveCoreAnimation(base + ext[2], anim.get())) return fail(ext[2]);
+  const bool saved = CalSaver::saveCoreAnimation(base + ext[2], anim.get());
+  freeTracks(anim.get());
+  if (!saved) return fail(ext[2]);
   if (!CalSaver::saveCoreMaterial(base + ext[3], mat.get())) return fail(ext[3]);
   std::ofstream cfg(base + ".cfg");
   cfg << "# " << name << ": a " << spec.bones << "-bone cylinder written by glcave's tests\n"
