@@ -51,7 +51,8 @@ struct ProgramCamera {
   // mat4 uniform names (case-insensitive globs, * and ?) holding a projection matrix, and a
   // combined model-view-projection matrix. Combined ones are tried first.
   std::vector<std::string> projection_uniforms{"*projection*", "*proj", "*projmat*"};
-  std::vector<std::string> mvp_uniforms{"*modelviewprojection*", "*mvp*", "*viewproj*"};
+  std::vector<std::string> mvp_uniforms{"*modelviewprojection*", "*mvp*", "*viewproj*",
+                                        "*clipfrom*"};
   // The program's own perspective (vertical field of view in degrees, near, far; the aspect
   // is its window's), needed to reproject a combined matrix when the stream does not say.
   bool has_projection = false;

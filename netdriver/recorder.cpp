@@ -29,6 +29,12 @@
 namespace glcave::nd {
 namespace {
 
+// A wall the swap barrier gave up on leaves the stream only if its transport has also been
+// silent this long: receivers acknowledge at least every 200 ms from their I/O thread, so a
+// live but slow wall (its replay behind) stays, and a killed one (silent since it died, at
+// least the 500 ms barrier timeout) goes.
+constexpr int64_t kBarrierDropUnlessHeardUs = 400'000;
+
 thread_local int t_depth = 0;
 
 std::atomic<void*> g_real[gl::kCommandCount + 1];
@@ -171,7 +177,11 @@ class Recorder {
     if (barrier_ && frame && !sender_->members().empty()) {
       noglp::waitAtBarrier(
           *barrier_, *sender_, [this](std::span<const uint8_t> m) { sender_->sendOob(m); }, frame,
-          [this](const std::string& node) { sender_->dropMember(node, "swap barrier timeout"); },
+          // Out of the stream too, unless its transport still answers (a slow wall catches
+          // up and rejoins the barrier; a dead one stopped acknowledging).
+          [this](const std::string& node) {
+            sender_->dropMember(node, "swap barrier timeout", kBarrierDropUnlessHeardUs);
+          },
           [](const std::string& line) { std::fprintf(stderr, "glcave: %s\n", line.c_str()); });
     }
     if (swap_log_)

@@ -238,11 +238,12 @@ void FdpSender::sendOob(std::span<const uint8_t> payload) {
   core_->sendOob(payload, [this](Route r, std::span<const uint8_t> b) { sendRoute(r, b); });
 }
 
-bool FdpSender::dropMember(const std::string& name, const std::string& reason) {
+bool FdpSender::dropMember(const std::string& name, const std::string& reason,
+                           Micros unless_heard_within_us) {
   bool dropped;
   {
     std::lock_guard lock(mu_);
-    dropped = core_->dropMember(name, reason);
+    dropped = core_->dropMember(name, reason, monotonicMicros(), unless_heard_within_us);
   }
   wake();  // the window may have opened
   return dropped;

@@ -89,7 +89,9 @@ class FdpSender : public EndpointBase {
   // Waits until each named receiver has joined and granted credit.
   bool waitForMembers(const std::vector<std::string>& names, int timeout_ms);
   void sendOob(std::span<const uint8_t> payload);
-  bool dropMember(const std::string& name, const std::string& reason);
+  // As Sender::dropMember; `unless_heard_within_us` > 0 spares a member heard that recently.
+  bool dropMember(const std::string& name, const std::string& reason,
+                  Micros unless_heard_within_us = 0);
   std::vector<std::string> members();
   uint32_t session() const { return session_; }
   void setMaxUnsent(size_t bytes) { max_unsent_ = bytes; }

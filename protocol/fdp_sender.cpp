@@ -265,10 +265,15 @@ void Sender::onDatagram(std::span<const uint8_t> bytes, Micros now) {
   }
 }
 
-bool Sender::dropMember(const std::string& name, const std::string& reason) {
+bool Sender::dropMember(const std::string& name, const std::string& reason, Micros now,
+                        Micros unless_heard_within) {
   bool found = false;
   for (auto& [id, m] : members_) {
     if (!m.alive || m.name != name) continue;
+    if (unless_heard_within > 0 && now - m.last_heard < unless_heard_within) {
+      ++stats_.drops_spared;
+      continue;
+    }
     m.alive = false;
     found = true;
     event(Event::Kind::kMemberDead, m.name, "fdp: receiver '" + m.name + "' dropped: " + reason);

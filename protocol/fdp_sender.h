@@ -47,6 +47,7 @@ struct SenderStats {
   uint64_t rejected_auth = 0;       // of which MAC failures or missing auth
   uint64_t replays = 0;             // authentic datagrams with a packet number seen before
   uint64_t foreign = 0;             // datagrams of another session
+  uint64_t drops_spared = 0;        // dropMember calls refused: the member was still heard
   uint64_t heartbeats = 0;
 };
 
@@ -66,8 +67,12 @@ class Sender {
   void poll(Micros now, const Emit& emit);
 
   // Stops waiting for the named receiver (e.g. the swap barrier gave up on it): it is
-  // declared dead with `reason`. False if no live member has that name.
-  bool dropMember(const std::string& name, const std::string& reason);
+  // declared dead with `reason`. False if no live member has that name, or when
+  // `unless_heard_within` > 0 and the member was heard from less than that before `now`: a
+  // receiver whose transport still acknowledges is alive, merely slow, and keeps getting the
+  // stream (its application catches up; the FDP dead and stall timeouts still apply).
+  bool dropMember(const std::string& name, const std::string& reason, Micros now = 0,
+                  Micros unless_heard_within = 0);
 
   // Emits an out-of-band datagram to the group (e.g. a swap barrier Ready).
   void sendOob(std::span<const uint8_t> payload, const Emit& emit);

@@ -480,6 +480,29 @@ TEST(Fdp, DroppedMemberNoLongerHoldsTheWindow) {
   EXPECT_TRUE(reported);
 }
 
+TEST(Fdp, ABarrierDropSparesAMemberStillHeardFrom) {
+  // The swap barrier gives up on a wall that is merely slow: its transport still ACKs, so
+  // dropMember with a hearing window leaves it in the stream; once it is really gone (no
+  // datagram for longer than the window) the same call drops it.
+  Scenario s;
+  s.receivers = 2;
+  s.messages = 20;
+  SimNet net = makeNet(s);
+  Outcome o = transfer(net, s);
+  expectClean(net, s, o);
+  Sender& tx = net.sender();
+  net.run(
+      net.now() + 300'000, [] { return false; }, [](Micros) {});  // keepalives flow
+  EXPECT_FALSE(tx.dropMember("wall1", "swap barrier timeout", net.now(), 400'000));
+  EXPECT_EQ(tx.liveMembers(), 2u);
+  EXPECT_EQ(tx.stats().drops_spared, 1u);
+  net.setAlive(1, false);
+  net.run(
+      net.now() + 600'000, [] { return false; }, [](Micros) {});
+  EXPECT_TRUE(tx.dropMember("wall1", "swap barrier timeout", net.now(), 400'000));
+  EXPECT_EQ(tx.liveMembers(), 1u);
+}
+
 TEST(Fdp, RestartedMasterIsFollowedIntoItsNewSession) {
   // A master's process dies mid-stream (nothing more from session A) and a new one starts
   // on the same group (session B): the receivers stay in A while B is merely foreign, then

@@ -390,7 +390,8 @@ TEST(DisplayFactory, RejectsUnknownBackEndAndBadOptions) {
   DisplayConfig c;
   c.backend = "vulkan";
   EXPECT_EQ(Display::create(c, &error), nullptr);
-  EXPECT_EQ(error, "display: unknown back end 'vulkan' (known: egl, osmesa)");
+  // (", glfw" follows when the window back end is built.)
+  EXPECT_EQ(error.rfind("display: unknown back end 'vulkan' (known: egl, osmesa", 0), 0u) << error;
   c.backend = "osmesa";
   c.gles_version = 2;
   EXPECT_EQ(Display::create(c, &error), nullptr);

@@ -107,7 +107,9 @@ int runMaster(Args& args, const NetConfig& net) {
   noglp::SwapBarrier barrier("master", withMaster(walls),
                              noglp::SwapBarrier::Options{5'000, barrier_timeout});
   SwapLog log(args.str("swap-log"));
-  auto drop = [&](const std::string& node) { tx->dropMember(node, "swap barrier timeout"); };
+  auto drop = [&](const std::string& node) {
+    tx->dropMember(node, "swap barrier timeout", 400'000);  // as the shim: spare a live one
+  };
   // The head: a recorded log replayed at its own timing, or a walk around the CAVE centre.
   std::unique_ptr<tracking::PoseSource> head;
   if (!head_log.empty()) {

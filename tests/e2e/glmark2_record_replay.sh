@@ -3,7 +3,8 @@
 # points, client arrays, glMapBuffer, FBOs, a new context per scene) recorded under the shim,
 # one glmark2 process per scene, the master's frames dumped before each swap; each .glcs
 # replayed headless (EGL, llvmpipe) and the frames compared. A scene that gives fewer than
-# MIN_FRAMES frames in DURATION seconds is run again for long enough.
+# MIN_FRAMES frames in DURATION seconds is run again for long enough; a scene stops at
+# 3 x MIN_FRAMES frames.
 #
 # Threshold: max channel difference 0 over R, G, B and A (glmark2's visual has alpha), every
 # frame of every scene; and the shim must not report a command it did not stream.
@@ -24,7 +25,10 @@ echo "glmark2 default benchmark: ${#scenes[@]} scenes, ${size}, at least $min_fr
 
 record() { # record SCENE DURATION DIR
   rm -rf "$3" && mkdir -p "$3/master" "$3/replay"
-  GLCAVE_DUMP_MASTER="$3/master" timeout 300 "$glcave" record -o "$3/s.glcs" -- \
+  # At most 3 x MIN_FRAMES frames (the shim ends the program there): fast scenes would
+  # otherwise give hundreds of frames in DURATION and the replays take minutes.
+  GLCAVE_DUMP_MASTER="$3/master" GLCAVE_MAX_FRAMES=$((min_frames * 3)) timeout 300 \
+    "$glcave" record -o "$3/s.glcs" -- \
     glmark2 -s "$size" -b "$1:duration=$2" >"$3/record.out" 2>"$3/record.err" ||
     { cat "$3/record.err" >&2; fail "$1: glcave record failed"; }
   ls "$3/master" | grep -c '^frame_.*\.png$' || true

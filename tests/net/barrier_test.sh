@@ -67,8 +67,9 @@ cat "$dir/kill-master.out"
 for w in master front left floor; do
   log="$dir/kill-$w.log"
   [ "$(wc -l <"$log")" -eq "$frames" ] || fail "$w stopped at $(wc -l <"$log") frames after the kill"
-  # Gaps between consecutive swaps longer than 250 ms: exactly one, shorter than 1 s.
-  stalls=$(awk 'NR > 1 && $2 - p > 250000 { printf "%d:%.0f ", $1, ($2 - p) / 1000 } { p = $2 }' "$log")
+  # Gaps between consecutive swaps longer than 400 ms: exactly one (the barrier timeout is
+  # 500 ms; a loaded machine alone was seen to pause a node ~300 ms), shorter than 1 s.
+  stalls=$(awk 'NR > 1 && $2 - p > 400000 { printf "%d:%.0f ", $1, ($2 - p) / 1000 } { p = $2 }' "$log")
   echo "$w stalls (frame:ms): $stalls"
   n=$(wc -w <<<"$stalls")
   [ "$n" -eq 1 ] || fail "$w stalled $n times, want exactly once"
