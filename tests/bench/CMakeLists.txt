@@ -33,3 +33,7 @@ if(NORM_INCLUDE_DIR AND NORM_LIBRARY)
 else()
   message(STATUS "libnorm not found (Debian: libnorm-dev): norm_bench not built")
 endif()
+
+# --- the shim's encoder throughput (tests/bench/shim_bench.sh runs it under the shim) ---
+add_executable(bench_encoder encoder_bench.cpp)
+target_link_libraries(bench_encoder PRIVATE ${CMAKE_DL_LIBS})

@@ -1,0 +1,152 @@
+#!/usr/bin/env bash
+# The shim's benchmark (issue 3; docs/performance.md "GL shim"). Never a CTest test.
+#
+#   tests/bench/shim_bench.sh BUILD_DIR [REPS] [SCENES...]
+#
+# For each glmark2 scene at 320x240 (default: build texture shading buffer terrain):
+#  1. frame time, interleaved A,B,C,A,B,C,... REPS times (default 5), glmark2's own
+#     FrameTime of a DURATION-second run (SHIM_BENCH_DURATION, default 2):
+#       A  glmark2 alone
+#       B  glmark2 under the shim streaming (GLCAVE_CODEC lz4) to 4 local headless
+#          glcave-slave processes (s1..s4, GLCAVE_EXPECT=s1,s2,s3,s4)
+#       C  glmark2 under `apitrace trace` (trace to a temp file)
+#       D  as B with GLCAVE_CHEAP=1 (the cheap master: draws streamed, not run)
+#  2. bytes per frame over the first FRAMES frames (SHIM_BENCH_FRAMES, default 100; setup
+#     included, both sides): the shim's wire bytes (its summary line) for each codec in
+#     SHIM_BENCH_CODECS (default "none lz4 zlib:6 zstd:3"), streaming to the 4 slaves with
+#     GLCAVE_MAX_FRAMES=FRAMES, against apitrace's trace of run C trimmed to the same frames
+#     (`apitrace trim --frames=0-(FRAMES-1)`; file size and uncompressed size per frame).
+#  3. the encoder (build/tests/bench/bench_encoder) under the shim (GLCAVE_STREAM=1,
+#     GLCAVE_CODEC=none, no slave) and alone; memcpy in the same process.
+# Prints medians and ratios. Needs DISPLAY (or starts Xvfb on SHIM_BENCH_DISPLAY, default
+# :65), glmark2, apitrace. Network: SHIM_BENCH_GROUP (239.255.75.10), SHIM_BENCH_PORT (47510).
+set -euo pipefail
+build=${1:?usage: shim_bench.sh BUILD_DIR [REPS] [SCENES...]}
+build=$(cd "$build" && pwd)
+reps=${2:-5}
+shift $(($# >= 2 ? 2 : 1))
+scenes=("$@")
+[ ${#scenes[@]} -gt 0 ] || scenes=(build texture shading buffer terrain)
+dur=${SHIM_BENCH_DURATION:-2}
+frames=${SHIM_BENCH_FRAMES:-100}
+codecs=(${SHIM_BENCH_CODECS:-none lz4 zlib:6 zstd:3})
+group=${SHIM_BENCH_GROUP:-239.255.75.10}
+port=${SHIM_BENCH_PORT:-47510}
+size=320x240
+shim=$build/netdriver/libglcave_netdriver.so
+slave=$build/slave/glcave-slave
+encoder=$build/tests/bench/bench_encoder
+for f in "$shim" "$slave" "$encoder"; do [ -e "$f" ] || { echo "shim_bench: $f is not built" >&2; exit 1; }; done
+command -v glmark2 >/dev/null || { echo "shim_bench: glmark2 (glmark2-x11) is not installed" >&2; exit 1; }
+command -v apitrace >/dev/null || { echo "shim_bench: apitrace is not installed" >&2; exit 1; }
+
+work=$(mktemp -d)
+pids=()
+xvfb=
+cleanup() {
+  for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done
+  [ -n "$xvfb" ] && kill "$xvfb" 2>/dev/null || true
+  wait 2>/dev/null || true
+  rm -rf "$work"
+}
+trap cleanup EXIT
+if [ -z "${DISPLAY:-}" ]; then
+  d=${SHIM_BENCH_DISPLAY:-:65}
+  Xvfb "$d" -nolisten tcp -screen 0 1280x1024x24 >"$work/xvfb.log" 2>&1 &
+  xvfb=$!
+  for _ in $(seq 100); do [ -S "/tmp/.X11-unix/X${d#:}" ] && break; sleep 0.1; done
+  export DISPLAY=$d
+fi
+
+net=(GLCAVE_STREAM=1 GLCAVE_GROUP="$group" GLCAVE_PORT="$port" GLCAVE_INTERFACE=127.0.0.1
+  GLCAVE_EXPECT=s1,s2,s3,s4 GLCAVE_WAIT_MS=10000)
+start_slaves() {
+  pids=()
+  for s in s1 s2 s3 s4; do
+    "$slave" --name "$s" --group "$group" --port "$port" --interface 127.0.0.1 \
+      --timeout-ms 20000 >"$work/$s.out" 2>"$work/$s.err" &
+    pids+=($!)
+  done
+}
+wait_slaves() {
+  for p in "${pids[@]}"; do wait "$p" || echo "shim_bench: a slave exited non-zero" >&2; done
+  pids=()
+}
+frametime() { sed -n 's/.*FrameTime: \([0-9.]*\) ms.*/\1/p' "$1" | head -1; }
+median() { sort -g | awk '{ v[NR] = $1 } END { if (NR) print v[int((NR + 1) / 2)]; else print "nan" }'; }
+
+run_a() { timeout 120 glmark2 -s $size -b "$1:duration=$dur" >"$work/a.out" 2>&1; frametime "$work/a.out"; }
+run_b() { # SCENE [CHEAP]
+  start_slaves
+  env "${net[@]}" GLCAVE_CODEC=lz4 GLCAVE_CHEAP="${2:-0}" LD_PRELOAD="$shim" \
+    timeout 120 glmark2 -s $size -b "$1:duration=$dur" >"$work/b.out" 2>&1
+  wait_slaves
+  grep -q "joined within" "$work/b.out" && echo "shim_bench: a slave did not join" >&2
+  frametime "$work/b.out"
+}
+run_c() {
+  rm -f "$work/c.trace"
+  timeout 120 apitrace trace -o "$work/c.trace" glmark2 -s $size -b "$1:duration=$dur" \
+    >"$work/c.out" 2>&1
+  frametime "$work/c.out"
+}
+
+echo "shim_bench: glmark2 $size, ${dur} s per run, $reps interleaved reps (A alone, B shim -> 4 slaves lz4, C apitrace trace, D as B with GLCAVE_CHEAP=1)"
+echo "host: $(nproc) cores, $(uname -r); slaves and glmark2 share them"
+printf '\n%-10s %8s %8s %8s %8s %7s %7s %7s\n' scene A_ms B_ms C_ms D_ms B/A C/A D/B
+declare -A res
+for sc in "${scenes[@]}"; do
+  : >"$work/A" && : >"$work/B" && : >"$work/C" && : >"$work/D"
+  for r in $(seq "$reps"); do
+    run_a "$sc" >>"$work/A"
+    run_b "$sc" >>"$work/B"
+    run_c "$sc" >>"$work/C"
+    run_b "$sc" 1 >>"$work/D"
+  done
+  a=$(median <"$work/A") b=$(median <"$work/B") c=$(median <"$work/C") d=$(median <"$work/D")
+  ratio() { awk -v x="$1" -v y="$2" 'BEGIN{printf "%.3f", x/y}'; }
+  all() { tr '\n' ' ' <"$work/$1" | sed 's/ $//'; }
+  printf '%-10s %8s %8s %8s %8s %7s %7s %7s   (A: %s; B: %s; C: %s; D: %s)\n' "$sc" "$a" "$b" "$c" \
+    "$d" "$(ratio "$b" "$a")" "$(ratio "$c" "$a")" "$(ratio "$d" "$b")" "$(all A)" "$(all B)" \
+    "$(all C)" "$(all D)"
+  # Bytes per frame, the first $frames frames. apitrace: the last run C's trace, trimmed.
+  apitrace trim --frames=0-$((frames - 1)) -o "$work/trim.trace" "$work/c.trace" >/dev/null 2>&1
+  info=$(apitrace info "$work/trim.trace")
+  tf=$(sed -n 's/.*"FramesCount": \([0-9]*\).*/\1/p' <<<"$info")
+  ts=$(stat -c %s "$work/trim.trace")
+  td=$(sed -n 's/.*"ActualDataSize": \([0-9]*\).*/\1/p' <<<"$info")
+  res[$sc.apitrace]=$(awk -v s="$ts" -v f="$tf" 'BEGIN{printf "%.0f", s/f}')
+  res[$sc.apitrace_raw]=$(awk -v s="$td" -v f="$tf" 'BEGIN{printf "%.0f", s/f}')
+  res[$sc.frames]=$tf
+  for cd in "${codecs[@]}"; do
+    start_slaves
+    env "${net[@]}" GLCAVE_CODEC="$cd" GLCAVE_MAX_FRAMES="$frames" LD_PRELOAD="$shim" \
+      timeout 120 glmark2 -s $size -b "$sc:duration=60" >"$work/k.out" 2>&1 || true
+    wait_slaves
+    res[$sc.$cd]=$(sed -n 's/.*bytes on the wire (\([0-9]*\) per frame).*/\1/p' "$work/k.out")
+  done
+done
+
+printf '\nbytes per frame, first %s frames (setup included); apitrace: trace file (snappy) / uncompressed\n' "$frames"
+printf '%-10s' scene
+for cd in "${codecs[@]}"; do printf ' %10s' "$cd"; done
+printf ' %10s %10s %12s\n' apitrace at_raw best/apitrace
+for sc in "${scenes[@]}"; do
+  printf '%-10s' "$sc"
+  best=
+  for cd in "${codecs[@]}"; do
+    v=${res[$sc.$cd]:-nan}
+    printf ' %10s' "$v"
+    [ "$v" != nan ] && [ -n "$v" ] && { [ -z "$best" ] || [ "$v" -lt "$best" ]; } && best=$v
+  done
+  printf ' %10s %10s %12s  (apitrace frames: %s)\n' "${res[$sc.apitrace]}" "${res[$sc.apitrace_raw]}" \
+    "$(awk -v b="${best:-0}" -v a="${res[$sc.apitrace]}" 'BEGIN{printf "%.3f", b/a}')" "${res[$sc.frames]}"
+done
+
+printf '\nencoder (bench_encoder; under the shim: GLCAVE_STREAM=1 GLCAVE_CODEC=none, no slave)\n'
+echo "alone:"
+"$encoder" | sed 's/^/  /'
+echo "under the shim:"
+env GLCAVE_STREAM=1 GLCAVE_GROUP="$group" GLCAVE_PORT="$port" GLCAVE_INTERFACE=127.0.0.1 \
+  GLCAVE_CODEC=none LD_PRELOAD="$shim" "$encoder" 2>"$work/enc.err" | sed 's/^/  /'
+grep '^glcave:' "$work/enc.err" | sed 's/^/  /' || true
