@@ -38,7 +38,7 @@ gtest_discover_tests(glcave_glcs_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "un
 
 add_library(glcave_netdriver SHARED ${GLCAVE_GEN_DIR}/shim_wrappers.cpp recorder.cpp interpose.cpp
                                     glx_shim.cpp egl_shim.cpp client_arrays.cpp buffer_maps.cpp
-                                    uniforms.cpp camera.cpp)
+                                    uniforms.cpp camera.cpp cheap_master.cpp)
 add_dependencies(glcave_netdriver glcave_glgen)
 set_target_properties(glcave_netdriver PROPERTIES CXX_VISIBILITY_PRESET hidden
                                                   VISIBILITY_INLINES_HIDDEN ON)
@@ -58,3 +58,10 @@ add_test(NAME gl_coverage
                  --registry ${GLCAVE_GL_XML} --semantics ${CMAKE_CURRENT_SOURCE_DIR}/gen/semantics.txt
                  --out ${CMAKE_CURRENT_BINARY_DIR} --coverage ${CMAKE_CURRENT_BINARY_DIR}/gl-coverage.md)
 set_tests_properties(gl_coverage PROPERTIES LABELS "unit")
+
+# The generator's rule checks (gen/glgen_rules_test.sh): bad `raster` rules fail the build.
+add_test(NAME netdriver.glgen_raster_rules
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/gen/glgen_rules_test.sh ${Python3_EXECUTABLE}
+                 ${CMAKE_CURRENT_SOURCE_DIR}/gen/glgen.py ${CMAKE_CURRENT_SOURCE_DIR}/gen/semantics.txt
+                 ${GLCAVE_GL_XML})
+set_tests_properties(netdriver.glgen_raster_rules PROPERTIES LABELS "unit")

@@ -91,6 +91,9 @@ Encoder* beginCommand(uint16_t id);
 
 // True when calls are being recorded (GLCAVE_RECORD or GLCAVE_STREAM).
 bool recordingActive();
+// GLCAVE_CHEAP=1 while recording: the wrappers of `raster` commands skip the real call
+// (cheap_master.cpp).
+bool cheapMaster();
 
 // A draw call's parameters, for what the draw reads outside GL's own objects
 // (client_arrays.cpp). `indexed`: a glDrawElements* (indices, type, count), else arrays

@@ -87,6 +87,7 @@ class Command:
         self.alias = alias.get('name') if alias is not None else None
         self.hook = False  # semantics 'hook': a hand-written function records it
         self.draw = None   # semantics 'draw': {key: param} for prepareDraw
+        self.raster = False  # semantics 'raster': not executed on a cheap master (GLCAVE_CHEAP)
         self.uniform = None  # semantics 'uniform': the GLint uniform location parameter
         self.notes = []      # semantics 'replaynote': (param, replayer method) after the call
 
@@ -254,6 +255,14 @@ def parse_semantics(path, allc, cmds):
                 if a[0] not in cmds or not cmds[a[0]].param(a[1]):
                     raise Fail('%s: %s is no command of the model with a parameter "%s"' % (where, a[0], a[1]))
                 cmds[a[0]].notes.append((a[1], a[2]))
+            elif d == 'raster':
+                if not a:
+                    raise Fail('%s: raster needs commands' % where)
+                for pat in a:
+                    for n in match(pat, where):
+                        if cmds[n].ret != 'void':
+                            raise Fail('%s: raster: %s returns %s' % (where, n, cmds[n].ret))
+                        cmds[n].raster = True
             elif d == 'draw':
                 if len(a) < 2:
                     raise Fail('%s: draw COMMAND KEY=PARAM...' % where)
@@ -417,7 +426,11 @@ def wrapper_body(c, n, L, real, missing):
         L.append('  return real_fn(%s);' % args)
         L.append('}')
         return
-    L.append('  %sreal_fn(%s);' % ('' if isvoid else 'auto result = ', args))
+    if c.raster:
+        # GLCAVE_CHEAP: the master records and streams the call but does not rasterise it.
+        L.append('  if (!cheapMaster()) real_fn(%s);' % args)
+    else:
+        L.append('  %sreal_fn(%s);' % ('' if isvoid else 'auto result = ', args))
     if c.draw:
         L.append('  {')
         L.append('    DrawCall d_;')
@@ -690,6 +703,12 @@ def main():
                 print('glgen: ' + e, file=sys.stderr)
             return 1
         classify(cmds, local, unsup)
+        bad = sorted(n for n, c in cmds.items() if c.raster and c.klass != 'streamed')
+        if bad:
+            # A skipped call that is not streamed would be lost on every wall.
+            print('glgen: raster commands must be streamed: %s is %s' %
+                  (bad[0], cmds[bad[0]].klass), file=sys.stderr)
+            return 1
         ids = sorted(cmds)
         ext_map, left = extensions(allc, cmds, explicit)
         exts = sorted(ext_map.items())

@@ -1,0 +1,21 @@
+#!/usr/bin/env bash
+# The generator refuses bad `raster` rules (semantics.txt): a name that is no GL command, a
+# command that returns a value, and one that is not streamed each fail with a clear line
+# (the real table passes in every build). Usage: glgen_rules_test.sh PYTHON GLGEN SEMANTICS GL_XML
+set -euo pipefail
+py=$1 gen=$2 sem=$3 xml=$4
+work=$(mktemp -d)
+mkdir -p "$work/out"
+trap 'rm -rf "$work"' EXIT
+check() { # RULE EXPECTED-MESSAGE
+  cp "$sem" "$work/s.txt"
+  echo "$1" >>"$work/s.txt"
+  if "$py" "$gen" --registry "$xml" --semantics "$work/s.txt" --out "$work/out" 2>"$work/err"; then
+    echo "FAIL: '$1' was accepted"; exit 1
+  fi
+  grep -q "$2" "$work/err" || { echo "FAIL: '$1': expected '$2', got:"; cat "$work/err"; exit 1; }
+  echo "ok: '$1' -> $(head -1 "$work/err")"
+}
+check "raster glDrawNoSuchThing" 'names no command of gl.xml'
+check "raster glGetError" 'raster: glGetError returns GLenum'
+check "raster glMultiDrawArrays" 'raster commands must be streamed: glMultiDrawArrays is unsupported'
