@@ -11,6 +11,8 @@
 #          glcave-slave processes (s1..s4, GLCAVE_EXPECT=s1,s2,s3,s4)
 #       C  glmark2 under `apitrace trace` (trace to a temp file)
 #       D  as B with GLCAVE_CHEAP=1 (the cheap master: draws streamed, not run)
+#       R  glmark2 under the shim recording to a temp file (GLCAVE_RECORD, lz4): the shim's own
+#          cost without slaves competing for the cores (apitrace's situation)
 #  2. bytes per frame over the first FRAMES frames (SHIM_BENCH_FRAMES, default 100; setup
 #     included, both sides): the shim's wire bytes (its summary line) for each codec in
 #     SHIM_BENCH_CODECS (default "none lz4 zlib:6 zstd:3"), streaming to the 4 slaves with
@@ -82,7 +84,18 @@ run_b() { # SCENE [CHEAP]
     timeout 120 glmark2 -s $size -b "$1:duration=$dur" >"$work/b.out" 2>&1
   wait_slaves
   grep -q "joined within" "$work/b.out" && echo "shim_bench: a slave did not join" >&2
+  # Did every slave replay every frame the master sent? (logged per run as "sent min_replayed")
+  local sent low
+  sent=$(sed -n 's/.*glcave: streamed \([0-9]*\) frames.*/\1/p' "$work/b.out")
+  low=$(cat "$work"/s?.out | tr ' ' '\n' | sed -n 's/^frames=//p' | sort -n | head -1)
+  echo "${sent:-0} ${low:-0}" >>"$work/kept${2:-0}"
   frametime "$work/b.out"
+}
+run_r() {
+  rm -f "$work/r.glcs"
+  GLCAVE_RECORD="$work/r.glcs" GLCAVE_CODEC=lz4 LD_PRELOAD="$shim" \
+    timeout 120 glmark2 -s $size -b "$1:duration=$dur" >"$work/r.out" 2>&1
+  frametime "$work/r.out"
 }
 run_c() {
   rm -f "$work/c.trace"
@@ -91,24 +104,28 @@ run_c() {
   frametime "$work/c.out"
 }
 
-echo "shim_bench: glmark2 $size, ${dur} s per run, $reps interleaved reps (A alone, B shim -> 4 slaves lz4, C apitrace trace, D as B with GLCAVE_CHEAP=1)"
+echo "shim_bench: glmark2 $size, ${dur} s per run, $reps interleaved reps (A alone, B shim -> 4 slaves lz4, C apitrace trace, D as B with GLCAVE_CHEAP=1, R shim recording to a file)"
 echo "host: $(nproc) cores, $(uname -r); slaves and glmark2 share them"
-printf '\n%-10s %8s %8s %8s %8s %7s %7s %7s\n' scene A_ms B_ms C_ms D_ms B/A C/A D/B
+printf '\n%-10s %8s %8s %8s %8s %8s %7s %7s %7s %7s\n' scene A_ms B_ms C_ms D_ms R_ms B/A C/A D/B R/A
 declare -A res
 for sc in "${scenes[@]}"; do
-  : >"$work/A" && : >"$work/B" && : >"$work/C" && : >"$work/D"
+  : >"$work/A" && : >"$work/B" && : >"$work/C" && : >"$work/D" && : >"$work/R"
+  : >"$work/kept0" && : >"$work/kept1"
   for r in $(seq "$reps"); do
     run_a "$sc" >>"$work/A"
     run_b "$sc" >>"$work/B"
     run_c "$sc" >>"$work/C"
     run_b "$sc" 1 >>"$work/D"
+    run_r "$sc" >>"$work/R"
   done
   a=$(median <"$work/A") b=$(median <"$work/B") c=$(median <"$work/C") d=$(median <"$work/D")
+  rr=$(median <"$work/R")
   ratio() { awk -v x="$1" -v y="$2" 'BEGIN{printf "%.3f", x/y}'; }
   all() { tr '\n' ' ' <"$work/$1" | sed 's/ $//'; }
-  printf '%-10s %8s %8s %8s %8s %7s %7s %7s   (A: %s; B: %s; C: %s; D: %s)\n' "$sc" "$a" "$b" "$c" \
-    "$d" "$(ratio "$b" "$a")" "$(ratio "$c" "$a")" "$(ratio "$d" "$b")" "$(all A)" "$(all B)" \
-    "$(all C)" "$(all D)"
+  printf '%-10s %8s %8s %8s %8s %8s %7s %7s %7s %7s   (A: %s; B: %s; C: %s; D: %s; R: %s)\n' \
+    "$sc" "$a" "$b" "$c" "$d" "$rr" "$(ratio "$b" "$a")" "$(ratio "$c" "$a")" "$(ratio "$d" "$b")" \
+    "$(ratio "$rr" "$a")" "$(all A)" "$(all B)" "$(all C)" "$(all D)" "$(all R)"
+  echo "           frames sent / fewest replayed by a slave: B: $(tr '\n' ',' <"$work/kept0" | sed 's/ /\//g; s/,$//'); D: $(tr '\n' ',' <"$work/kept1" | sed 's/ /\//g; s/,$//')"
   # Bytes per frame, the first $frames frames. apitrace: the last run C's trace, trimmed.
   apitrace trim --frames=0-$((frames - 1)) -o "$work/trim.trace" "$work/c.trace" >/dev/null 2>&1
   info=$(apitrace info "$work/trim.trace")
