@@ -38,3 +38,17 @@ add_test(NAME vlf.plugin COMMAND glcave-host ${CMAKE_SOURCE_DIR}/scripts/tests/v
                                  --set scene=${CMAKE_SOURCE_DIR}/scripts/scenes/vlf_cornell_box.obj
                                  --set out=${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(vlf.plugin PROPERTIES LABELS "gl" TIMEOUT 60)
+
+# vlf.draw: the plugin draws into glcave-host's own frame (scripts/tests/vlf_draw.js), and that
+# frame matches `vlf render` of the same .vlf and camera (scripts/tests/vlf_draw_compare.sh).
+add_test(NAME js.vlf_draw COMMAND glcave-host ${CMAKE_SOURCE_DIR}/scripts/tests/vlf_draw.js
+                                 --headless --size 128x128 --strict
+                                 --dump ${CMAKE_CURRENT_BINARY_DIR}/vlf_draw_dump
+                                 --set scene=${CMAKE_SOURCE_DIR}/scripts/scenes/vlf_cornell_box.obj
+                                 --set out=${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(js.vlf_draw PROPERTIES LABELS "gl" TIMEOUT 60 FIXTURES_SETUP vlf_draw)
+add_test(NAME vlf.draw_matches_render
+         COMMAND ${CMAKE_SOURCE_DIR}/scripts/tests/vlf_draw_compare.sh $<TARGET_FILE:vlf>
+                 $<TARGET_FILE:glcave-compare> ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(vlf.draw_matches_render PROPERTIES LABELS "gl" TIMEOUT 60
+                     FIXTURES_REQUIRED vlf_draw)

@@ -13,6 +13,7 @@
 #include <ctime>
 #include <vector>
 
+#include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/type_ptr.hpp>
 
 #include "vlfplugin/directions.h"
@@ -86,7 +87,11 @@ namespace glcave::vlf {
   X(PFNGLVERTEXATTRIBIPOINTERPROC, VertexAttribIPointer)       \
   X(PFNGLENABLEVERTEXATTRIBARRAYPROC, EnableVertexAttribArray) \
   X(PFNGLDRAWARRAYSPROC, DrawArrays)                           \
-  X(PFNGLFINISHPROC, Finish)
+  X(PFNGLFINISHPROC, Finish)                                   \
+  X(PFNGLISENABLEDPROC, IsEnabled)                             \
+  X(PFNGLGETBOOLEANVPROC, GetBooleanv)                         \
+  X(PFNGLBLENDFUNCSEPARATEPROC, BlendFuncSeparate)             \
+  X(PFNGLUNIFORM2IPROC, Uniform2i)
 
 namespace {
 
@@ -143,7 +148,7 @@ const char* kSceneVertex = R"(#version 330 core
 layout(location = 0) in vec3 position;
 layout(location = 1) in vec2 bary;
 layout(location = 2) in uint tri;
-uniform mat4 clipFromWorld;
+uniform mat4 viewProjection;  // the name CAVE walls reproject (docs/gl-stream.md)
 out vec3 worldPos;
 out vec2 vBary;
 flat out uint vTri;
@@ -151,7 +156,7 @@ void main() {
   worldPos = position;
   vBary = bary;
   vTri = tri;
-  gl_Position = clipFromWorld * vec4(position, 1.0);
+  gl_Position = viewProjection * vec4(position, 1.0);
 }
 )";
 
@@ -296,6 +301,29 @@ void main() {
 }
 )";
 
+// Into the host's frame (GlVlfRenderer::draw): the G-buffer's radiance, sRGB-encoded as
+// writeSrgbPng does, with the depth of its world position, on the pixels a surface covers.
+const char* kCompositeFragment = R"(#version 330 core
+uniform sampler2D gRadiance;
+uniform sampler2D gPosition;
+uniform usampler2D gFace;
+uniform mat4 viewProjection;
+uniform ivec2 origin;  // the host viewport's corner: G-buffer pixel = fragment - origin
+layout(location = 0) out vec4 color;
+float srgb(float v) {
+  v = clamp(v, 0.0, 1.0);
+  return v <= 0.0031308 ? 12.92 * v : 1.055 * pow(v, 1.0 / 2.4) - 0.055;
+}
+void main() {
+  ivec2 p = ivec2(gl_FragCoord.xy) - origin;
+  if (texelFetch(gFace, p, 0).x == 0u) discard;
+  vec4 c = viewProjection * vec4(texelFetch(gPosition, p, 0).xyz, 1.0);
+  gl_FragDepth = clamp(0.5 * c.z / c.w + 0.5, 0.0, 1.0);
+  vec3 r = texelFetch(gRadiance, p, 0).rgb;
+  color = vec4(srgb(r.r), srgb(r.g), srgb(r.b), 1.0);
+}
+)";
+
 constexpr int kDataWidth = 2048;  // triInfo, triNormal texels per row
 constexpr int kTileWidth = 4096;  // radiance tile texels per row
 
@@ -323,7 +351,99 @@ struct GlVlfRenderer::Impl {
     if (s.ctx != EGL_NO_CONTEXT && s.ctx != ctx) eglMakeCurrent(s.dpy, s.draw, s.read, s.ctx);
   }
   GLuint gbufferProgram = 0, diffuseProgram = 0, directionProgram = 0, finalProgram = 0,
-         mergedProgram = 0;
+         mergedProgram = 0, compositeProgram = 0;
+  // Drawing into a context that is not ours (the host's): createInCurrentContext.
+  bool hostContext = false;
+  void (*cameraMatrices)(const float*, const float*) = nullptr;  // glcaveCameraMatrices
+  static constexpr int kUnits = 12;  // texture units the passes bind (0..10)
+  // The host's GL state that the upload and draw change, put back as found.
+  struct HostState {
+    GLint program, vao, arrayBuffer, activeTexture, drawFbo, readFbo, renderbuffer;
+    GLint viewport[4], textures[kUnits];
+    GLboolean depthTest, stencilTest, blend, cull, scissor, depthMask;
+    GLint depthFunc, stencilFunc, stencilRef, stencilValueMask, stencilWriteMask, stencilFail,
+        stencilZFail, stencilZPass, srcRgb, dstRgb, srcAlpha, dstAlpha;
+  };
+  HostState saveState() {
+    HostState h{};
+    GetIntegerv(GL_CURRENT_PROGRAM, &h.program);
+    GetIntegerv(GL_VERTEX_ARRAY_BINDING, &h.vao);
+    GetIntegerv(GL_ARRAY_BUFFER_BINDING, &h.arrayBuffer);
+    GetIntegerv(GL_ACTIVE_TEXTURE, &h.activeTexture);
+    GetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &h.drawFbo);
+    GetIntegerv(GL_READ_FRAMEBUFFER_BINDING, &h.readFbo);
+    GetIntegerv(GL_RENDERBUFFER_BINDING, &h.renderbuffer);
+    GetIntegerv(GL_VIEWPORT, h.viewport);
+    for (int u = 0; u < kUnits; ++u) {
+      ActiveTexture(GLenum(GL_TEXTURE0 + u));
+      GetIntegerv(GL_TEXTURE_BINDING_2D, &h.textures[u]);
+    }
+    ActiveTexture(GLenum(h.activeTexture));
+    h.depthTest = IsEnabled(GL_DEPTH_TEST);
+    h.stencilTest = IsEnabled(GL_STENCIL_TEST);
+    h.blend = IsEnabled(GL_BLEND);
+    h.cull = IsEnabled(GL_CULL_FACE);
+    h.scissor = IsEnabled(GL_SCISSOR_TEST);
+    GetBooleanv(GL_DEPTH_WRITEMASK, &h.depthMask);
+    GetIntegerv(GL_DEPTH_FUNC, &h.depthFunc);
+    GetIntegerv(GL_STENCIL_FUNC, &h.stencilFunc);
+    GetIntegerv(GL_STENCIL_REF, &h.stencilRef);
+    GetIntegerv(GL_STENCIL_VALUE_MASK, &h.stencilValueMask);
+    GetIntegerv(GL_STENCIL_WRITEMASK, &h.stencilWriteMask);
+    GetIntegerv(GL_STENCIL_FAIL, &h.stencilFail);
+    GetIntegerv(GL_STENCIL_PASS_DEPTH_FAIL, &h.stencilZFail);
+    GetIntegerv(GL_STENCIL_PASS_DEPTH_PASS, &h.stencilZPass);
+    GetIntegerv(GL_BLEND_SRC_RGB, &h.srcRgb);
+    GetIntegerv(GL_BLEND_DST_RGB, &h.dstRgb);
+    GetIntegerv(GL_BLEND_SRC_ALPHA, &h.srcAlpha);
+    GetIntegerv(GL_BLEND_DST_ALPHA, &h.dstAlpha);
+    return h;
+  }
+  void enable(GLenum cap, GLboolean on) {
+    on ? Enable(cap) : Disable(cap);
+  }
+  void restoreState(const HostState& h) {
+    UseProgram(GLuint(h.program));
+    BindVertexArray(GLuint(h.vao));
+    BindBuffer(GL_ARRAY_BUFFER, GLuint(h.arrayBuffer));
+    BindFramebuffer(GL_DRAW_FRAMEBUFFER, GLuint(h.drawFbo));
+    BindFramebuffer(GL_READ_FRAMEBUFFER, GLuint(h.readFbo));
+    BindRenderbuffer(GL_RENDERBUFFER, GLuint(h.renderbuffer));
+    Viewport(h.viewport[0], h.viewport[1], h.viewport[2], h.viewport[3]);
+    for (int u = 0; u < kUnits; ++u) {
+      ActiveTexture(GLenum(GL_TEXTURE0 + u));
+      BindTexture(GL_TEXTURE_2D, GLuint(h.textures[u]));
+    }
+    ActiveTexture(GLenum(h.activeTexture));
+    enable(GL_DEPTH_TEST, h.depthTest);
+    enable(GL_STENCIL_TEST, h.stencilTest);
+    enable(GL_BLEND, h.blend);
+    enable(GL_CULL_FACE, h.cull);
+    enable(GL_SCISSOR_TEST, h.scissor);
+    DepthMask(h.depthMask);
+    DepthFunc(GLenum(h.depthFunc));
+    StencilFunc(GLenum(h.stencilFunc), h.stencilRef, GLuint(h.stencilValueMask));
+    StencilMask(GLuint(h.stencilWriteMask));
+    StencilOp(GLenum(h.stencilFail), GLenum(h.stencilZFail), GLenum(h.stencilZPass));
+    BlendFuncSeparate(GLenum(h.srcRgb), GLenum(h.dstRgb), GLenum(h.srcAlpha), GLenum(h.dstAlpha));
+  }
+  // In the host's context the objects are ours to delete (our own context takes them along).
+  void deleteObjects() {
+    const GLuint programs[] = {gbufferProgram, diffuseProgram, directionProgram,
+                               finalProgram,   mergedProgram,  compositeProgram};
+    for (GLuint p : programs)
+      if (p) DeleteProgram(p);
+    const GLuint vaos[] = {vao, emptyVao};
+    DeleteVertexArrays(2, vaos);
+    DeleteBuffers(1, &vbo);
+    const GLuint ts[] = {texAtlas,      texTriInfo, texTriNormal, texTiles,    texTriInverse,
+                         texTriCorners, texPsfDir,  texRadiance,  texPosition, texFace,
+                         texPsf,        texWeight,  texOut};
+    DeleteTextures(GLsizei(sizeof ts / sizeof ts[0]), ts);
+    const GLuint fbos[] = {fbo, dirFbo, outFbo};
+    DeleteFramebuffers(3, fbos);
+    DeleteRenderbuffers(1, &depthStencil);
+  }
   GLuint vao = 0, vbo = 0, emptyVao = 0;
   GLuint texAtlas = 0, texTriInfo = 0, texTriNormal = 0, texTiles = 0, texTriInverse = 0,
          texTriCorners = 0, texPsfDir = 0;
@@ -340,6 +460,10 @@ struct GlVlfRenderer::Impl {
   std::vector<glm::dvec3> corners3;  // triangle corners, for the near plane
 
   ~Impl() {
+    if (hostContext) {
+      if (Uniform2i) deleteObjects();  // the last entry point loaded: all were
+      return;
+    }
     const Saved before = save();
     if (ctx != EGL_NO_CONTEXT) {
       if (before.ctx == ctx) eglMakeCurrent(dpy, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
@@ -454,6 +578,111 @@ struct GlVlfRenderer::Impl {
     mem->framebuffers = uint64_t(w) * uint64_t(h) * (16 * 6 + 4);
     return true;
   }
+  // All passes of one frame into the G-buffer (fbo), at (0, 0, cam.width, cam.height).
+  void passes(const glm::mat4& clip, const Camera& cam, bool diffuseOnly, bool separate,
+              std::chrono::steady_clock::time_point t0) {
+    Impl& g = *this;
+    g.BindFramebuffer(GL_FRAMEBUFFER, g.fbo);
+    g.Viewport(0, 0, cam.width, cam.height);
+    const GLenum all[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2};
+    g.DrawBuffers(diffuseOnly ? 1 : 3, all);
+    const float zero[4] = {0, 0, 0, 0};
+    const GLuint zeroU[4] = {0, 0, 0, 0};
+    g.ClearBufferfv(GL_COLOR, 0, zero);
+    if (!diffuseOnly) {
+      g.ClearBufferfv(GL_COLOR, 1, zero);
+      g.ClearBufferuiv(GL_COLOR, 2, zeroU);
+    }
+    // Clears obey the write masks, which the direction pass of the previous frame left off.
+    g.DepthMask(GL_TRUE);
+    g.StencilMask(0xFF);
+    g.ClearBufferfi(GL_DEPTH_STENCIL, 0, 1.0f, 0);
+    g.Enable(GL_DEPTH_TEST);
+    g.DepthFunc(GL_LESS);
+    g.DepthMask(GL_TRUE);
+    g.Disable(GL_BLEND);
+    const GLuint prog = diffuseOnly ? g.diffuseProgram : g.gbufferProgram;
+    g.UseProgram(prog);
+    g.UniformMatrix4fv(g.GetUniformLocation(prog, "viewProjection"), 1, GL_FALSE,
+                       glm::value_ptr(clip));
+    g.bindTex(prog, "triInfo", 0, g.texTriInfo);
+    g.bindTex(prog, "atlas", 1, g.texAtlas);
+    g.BindVertexArray(g.vao);
+    if (diffuseOnly) {
+      g.Disable(GL_STENCIL_TEST);
+      g.DrawArrays(GL_TRIANGLES, 0, g.diffuseCount + g.ndCount);
+    } else {
+      // Stencil: 1 where the visible surface has a radiance tile.
+      g.Enable(GL_STENCIL_TEST);
+      g.StencilMask(0xFF);
+      g.StencilOp(GL_KEEP, GL_KEEP, GL_REPLACE);
+      g.StencilFunc(GL_ALWAYS, 0, 0xFF);
+      if (g.diffuseCount) g.DrawArrays(GL_TRIANGLES, g.diffuseFirst, g.diffuseCount);
+      g.StencilFunc(GL_ALWAYS, 1, 0xFF);
+      if (g.ndCount) g.DrawArrays(GL_TRIANGLES, g.ndFirst, g.ndCount);
+      const bool passTimes = getenv("VLF_PASS_TIMES") != nullptr;
+      auto mark = [&](const char* what) {
+        if (!passTimes) return;
+        g.Finish();
+        std::fprintf(
+            stderr, "%s %.3f ms\n", what,
+            1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+      };
+      mark("gbuffer");
+      auto lookupUniforms = [&](GLuint lp, int unit0) {
+        g.bindTex(lp, "gPosition", unit0, g.texPosition);
+        g.bindTex(lp, "triInverse", unit0 + 1, g.texTriInverse);
+        g.bindTex(lp, "triCorners", unit0 + 2, g.texTriCorners);
+        g.UniformMatrix3fv(g.GetUniformLocation(lp, "baseInverse"), 20, GL_FALSE,
+                           glm::value_ptr(g.baseInverse[0]));
+        g.Uniform3fv(g.GetUniformLocation(lp, "faceCentre"), 20, glm::value_ptr(g.faceCentre[0]));
+        g.Uniform1i(g.GetUniformLocation(lp, "frequency"), g.frequency);
+        g.Uniform3f(g.GetUniformLocation(lp, "eye"), float(cam.eye.x), float(cam.eye.y),
+                    float(cam.eye.z));
+      };
+      if (g.ndCount) {
+        g.Disable(GL_DEPTH_TEST);
+        g.DepthMask(GL_FALSE);
+        g.StencilMask(0);
+        g.StencilFunc(GL_EQUAL, 1, 0xFF);
+        g.BindVertexArray(g.emptyVao);
+        if (separate) {
+          // Direction pass on the stencilled pixels: PSF indices and weights into two targets.
+          g.BindFramebuffer(GL_FRAMEBUFFER, g.dirFbo);
+          g.DrawBuffers(2, all);
+          g.UseProgram(g.directionProgram);
+          lookupUniforms(g.directionProgram, 0);
+          g.DrawArrays(GL_TRIANGLES, 0, 3);
+          mark("direction");
+        }
+        // Final pass on the stencilled pixels: the blended tile radiance added onto the diffuse
+        // part in the G-buffer's radiance target (which it does not read). Merged (the default):
+        // the same shader computes the PSF indices and weights first, in registers.
+        const GLuint fp = separate ? g.finalProgram : g.mergedProgram;
+        g.BindFramebuffer(GL_FRAMEBUFFER, g.fbo);
+        g.DrawBuffers(1, all);
+        g.Enable(GL_BLEND);
+        g.BlendFunc(GL_ONE, GL_ONE);
+        g.UseProgram(fp);
+        g.bindTex(fp, "triInfo", 0, g.texTriInfo);
+        g.bindTex(fp, "atlas", 1, g.texAtlas);
+        g.bindTex(fp, "gFace", 2, g.texFace);
+        if (separate) {
+          g.bindTex(fp, "dPsf", 3, g.texPsf);
+          g.bindTex(fp, "dWeight", 4, g.texWeight);
+        } else {
+          lookupUniforms(fp, 8);
+        }
+        g.bindTex(fp, "psfDir", 5, g.texPsfDir);
+        g.bindTex(fp, "triNormal", 6, g.texTriNormal);
+        g.bindTex(fp, "tiles", 7, g.texTiles);
+        g.Uniform1ui(g.GetUniformLocation(fp, "psfCount"), g.psfCount);
+        g.DrawArrays(GL_TRIANGLES, 0, 3);
+        g.Disable(GL_BLEND);
+      }
+      g.Disable(GL_STENCIL_TEST);
+    }
+  }
 };
 
 GlVlfRenderer::GlVlfRenderer() : impl_(std::make_unique<Impl>()) {}
@@ -504,7 +733,19 @@ std::unique_ptr<GlVlfRenderer> GlVlfRenderer::create(const VlfData& d, std::stri
   if (!g.name) return fail("gl: entry point gl" #name " missing");
   VLF_GL_FUNCS(VLF_LOAD)
 #undef VLF_LOAD
-  r->renderer_ = reinterpret_cast<const char*>(g.GetString(GL_RENDERER));
+  if (!upload(*r, d, error)) return nullptr;
+  return r;
+}
+
+// Compiles the programs and uploads the VLF into the context current now, through the entry
+// points already in r's Impl.
+bool GlVlfRenderer::upload(GlVlfRenderer& r, const VlfData& d, std::string* error) {
+  Impl& g = *r.impl_;
+  auto fail = [&](const std::string& why) {
+    *error = why;
+    return false;
+  };
+  r.renderer_ = reinterpret_cast<const char*>(g.GetString(GL_RENDERER));
 
   const std::string head = "#version 330 core\n";
   if (!(g.gbufferProgram = g.program(kSceneVertex, head + kCommon + kGbufferFragment, error)) ||
@@ -514,8 +755,9 @@ std::unique_ptr<GlVlfRenderer> GlVlfRenderer::create(const VlfData& d, std::stri
       !(g.finalProgram = g.program(kScreenVertex, head + kCommon + kFinalFragment, error)) ||
       !(g.mergedProgram =
             g.program(kScreenVertex,
-                      head + "#define MERGED 1\n" + kCommon + kLookup + kFinalFragment, error)))
-    return nullptr;
+                      head + "#define MERGED 1\n" + kCommon + kLookup + kFinalFragment, error)) ||
+      !(g.compositeProgram = g.program(kScreenVertex, kCompositeFragment, error)))
+    return false;
 
   GLint maxTex = 0;
   g.GetIntegerv(GL_MAX_TEXTURE_SIZE, &maxTex);
@@ -561,7 +803,7 @@ std::unique_ptr<GlVlfRenderer> GlVlfRenderer::create(const VlfData& d, std::stri
         }
   }
   g.texAtlas = g.texture(GL_RGB32F, atlasW, atlasH, GL_RGB, GL_FLOAT, atlas.data());
-  r->memory_.atlas = uint64_t(atlasW) * uint64_t(atlasH) * 12;
+  r.memory_.atlas = uint64_t(atlasW) * uint64_t(atlasH) * 12;
   // Tiles.
   const uint64_t tileTexels = d.tiles.rows() * d.tiles.psfs;
   const int tileH = int(std::max<uint64_t>(1, (tileTexels + kTileWidth - 1) / kTileWidth));
@@ -569,7 +811,7 @@ std::unique_ptr<GlVlfRenderer> GlVlfRenderer::create(const VlfData& d, std::stri
   std::vector<float> tiles(size_t(kTileWidth) * size_t(tileH) * 3, 0.0f);
   std::copy(d.tiles.data.begin(), d.tiles.data.end(), tiles.begin());
   g.texTiles = g.texture(GL_RGB32F, kTileWidth, tileH, GL_RGB, GL_FLOAT, tiles.data());
-  r->memory_.tiles = d.tiles.data.size() * 4;
+  r.memory_.tiles = d.tiles.data.size() * 4;
   for (uint32_t t = 0; t < nt; ++t) {
     const bool has = d.tiles.has(t, 0) || d.tiles.has(t, 1);
     info[2 * t].w = has ? 1u : 0u;
@@ -607,7 +849,7 @@ std::unique_ptr<GlVlfRenderer> GlVlfRenderer::create(const VlfData& d, std::stri
   std::vector<glm::vec3> pd(1024 * ((dirs.psfCount() + 1023) / 1024));
   for (size_t p = 0; p < dirs.psfCount(); ++p) pd[p] = glm::vec3(dirs.psfDirection(p));
   g.texPsfDir = g.texture(GL_RGB32F, 1024, int(pd.size() / 1024), GL_RGB, GL_FLOAT, pd.data());
-  r->memory_.directions = inv.size() * 12 + corners.size() * 16 + pd.size() * 12;
+  r.memory_.directions = inv.size() * 12 + corners.size() * 16 + pd.size() * 12;
   for (const glm::dmat3& m : dirs.baseInverses()) {
     g.baseInverse.push_back(glm::mat3(m));
     // Face centre: the direction whose barycentric weights are equal, inverse(M)^-1 (1, 1, 1).
@@ -649,18 +891,102 @@ std::unique_ptr<GlVlfRenderer> GlVlfRenderer::create(const VlfData& d, std::stri
                          reinterpret_cast<void*>(offsetof(Vertex, tri)));
   for (GLuint a = 0; a < 3; ++a) g.EnableVertexAttribArray(a);
   g.GenVertexArrays(1, &g.emptyVao);
-  r->memory_.geometry = verts.size() * sizeof(Vertex) + normals.size() * 12 + info.size() * 16;
+  r.memory_.geometry = verts.size() * sizeof(Vertex) + normals.size() * 12 + info.size() * 16;
   for (const Triangle& t : s.triangles)
     for (const auto& p : t.p) g.corners3.push_back(glm::dvec3(p));
   g.lo = s.bounds.lo;
   g.hi = s.bounds.hi;
   if (g.GetError() != GL_NO_ERROR) return fail("gl: error while uploading the VLF");
+  return true;
+}
+
+std::unique_ptr<GlVlfRenderer> GlVlfRenderer::createInCurrentContext(const VlfData& d,
+                                                                     void* (*loader)(const char*),
+                                                                     std::string* error) {
+  if (!loader) {
+    *error = "gl: the host has no GL context";
+    return nullptr;
+  }
+  std::unique_ptr<GlVlfRenderer> r(new GlVlfRenderer());
+  Impl& g = *r->impl_;
+  g.hostContext = true;
+  g.terminate = false;
+#define VLF_LOAD(type, name)                           \
+  g.name = reinterpret_cast<type>(loader("gl" #name)); \
+  if (!g.name) {                                       \
+    *error = "gl: entry point gl" #name " missing";    \
+    return nullptr;                                    \
+  }
+  VLF_GL_FUNCS(VLF_LOAD)
+#undef VLF_LOAD
+  g.cameraMatrices =
+      reinterpret_cast<void (*)(const float*, const float*)>(loader("glcaveCameraMatrices"));
+  const Impl::HostState saved = g.saveState();
+  const bool ok = upload(*r, d, error);
+  g.restoreState(saved);
+  if (!ok) return nullptr;
   return r;
+}
+
+bool GlVlfRenderer::draw(const Camera& in, double nearPlane, double farPlane, std::string* error) {
+  Impl& g = *impl_;
+  if (!g.hostContext) {
+    *error = "draw: this renderer has its own context (render() it)";
+    return false;
+  }
+  const Impl::HostState s = g.saveState();
+  Camera cam = in;
+  cam.width = s.viewport[2];
+  cam.height = s.viewport[3];
+  if (cam.width < 1 || cam.height < 1) {
+    *error = "draw: the viewport is empty";
+    return false;
+  }
+  const glm::mat4 view(glm::lookAt(cam.eye, cam.target, cam.up));
+  const glm::mat4 proj(glm::perspective(
+      glm::radians(cam.fovDegrees), double(cam.width) / double(cam.height), nearPlane, farPlane));
+  const glm::mat4 clip = cam.viewProjection(nearPlane, farPlane);
+  // The CAVE camera call: under the shim the walls reproject viewProjection with it.
+  if (g.cameraMatrices) g.cameraMatrices(glm::value_ptr(view), glm::value_ptr(proj));
+  bool ok = g.framebuffers(cam.width, cam.height, &memory_, error);
+  if (ok) {
+    g.Disable(GL_SCISSOR_TEST);
+    g.Disable(GL_CULL_FACE);  // both sides of every surface are lit
+    g.passes(clip, cam, false, separatePasses_, std::chrono::steady_clock::now());
+    g.BindFramebuffer(GL_DRAW_FRAMEBUFFER, GLuint(s.drawFbo));
+    g.Viewport(s.viewport[0], s.viewport[1], s.viewport[2], s.viewport[3]);
+    if (s.scissor) g.Enable(GL_SCISSOR_TEST);
+    g.Enable(GL_DEPTH_TEST);
+    g.DepthFunc(GL_LESS);
+    g.DepthMask(GL_TRUE);
+    g.Disable(GL_STENCIL_TEST);
+    g.Disable(GL_BLEND);
+    const GLuint cp = g.compositeProgram;
+    g.UseProgram(cp);
+    g.bindTex(cp, "gRadiance", 0, g.texRadiance);
+    g.bindTex(cp, "gPosition", 1, g.texPosition);
+    g.bindTex(cp, "gFace", 2, g.texFace);
+    g.UniformMatrix4fv(g.GetUniformLocation(cp, "viewProjection"), 1, GL_FALSE,
+                       glm::value_ptr(clip));
+    g.Uniform2i(g.GetUniformLocation(cp, "origin"), s.viewport[0], s.viewport[1]);
+    g.BindVertexArray(g.emptyVao);
+    g.DrawArrays(GL_TRIANGLES, 0, 3);
+    if (g.GetError() != GL_NO_ERROR) {
+      *error = "gl: error while drawing the VLF";
+      ok = false;
+    }
+  }
+  g.restoreState(s);
+  return ok;
 }
 
 bool GlVlfRenderer::render(const Camera& cam, RgbImage* out, GpuTiming* timing, std::string* error,
                            bool diffuseOnly) {
   Impl& g = *impl_;
+  if (g.hostContext) {
+    *error = "render: this renderer draws into the host's frame (draw() it)";
+    return false;
+  }
   const Impl::Saved before = g.save();
   if (before.ctx != g.ctx && !eglMakeCurrent(g.dpy, EGL_NO_SURFACE, EGL_NO_SURFACE, g.ctx)) {
     *error = "egl: cannot make the VLF renderer's context current";
@@ -695,106 +1021,7 @@ bool GlVlfRenderer::render(const Camera& cam, RgbImage* out, GpuTiming* timing, 
   g.Finish();
   const double c0 = cpuNow();
   const auto t0 = std::chrono::steady_clock::now();
-  g.BindFramebuffer(GL_FRAMEBUFFER, g.fbo);
-  g.Viewport(0, 0, cam.width, cam.height);
-  const GLenum all[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2};
-  g.DrawBuffers(diffuseOnly ? 1 : 3, all);
-  const float zero[4] = {0, 0, 0, 0};
-  const GLuint zeroU[4] = {0, 0, 0, 0};
-  g.ClearBufferfv(GL_COLOR, 0, zero);
-  if (!diffuseOnly) {
-    g.ClearBufferfv(GL_COLOR, 1, zero);
-    g.ClearBufferuiv(GL_COLOR, 2, zeroU);
-  }
-  // Clears obey the write masks, which the direction pass of the previous frame left off.
-  g.DepthMask(GL_TRUE);
-  g.StencilMask(0xFF);
-  g.ClearBufferfi(GL_DEPTH_STENCIL, 0, 1.0f, 0);
-  g.Enable(GL_DEPTH_TEST);
-  g.DepthFunc(GL_LESS);
-  g.DepthMask(GL_TRUE);
-  g.Disable(GL_BLEND);
-  const GLuint prog = diffuseOnly ? g.diffuseProgram : g.gbufferProgram;
-  g.UseProgram(prog);
-  g.UniformMatrix4fv(g.GetUniformLocation(prog, "clipFromWorld"), 1, GL_FALSE,
-                     glm::value_ptr(clip));
-  g.bindTex(prog, "triInfo", 0, g.texTriInfo);
-  g.bindTex(prog, "atlas", 1, g.texAtlas);
-  g.BindVertexArray(g.vao);
-  if (diffuseOnly) {
-    g.Disable(GL_STENCIL_TEST);
-    g.DrawArrays(GL_TRIANGLES, 0, g.diffuseCount + g.ndCount);
-  } else {
-    // Stencil: 1 where the visible surface has a radiance tile.
-    g.Enable(GL_STENCIL_TEST);
-    g.StencilMask(0xFF);
-    g.StencilOp(GL_KEEP, GL_KEEP, GL_REPLACE);
-    g.StencilFunc(GL_ALWAYS, 0, 0xFF);
-    if (g.diffuseCount) g.DrawArrays(GL_TRIANGLES, g.diffuseFirst, g.diffuseCount);
-    g.StencilFunc(GL_ALWAYS, 1, 0xFF);
-    if (g.ndCount) g.DrawArrays(GL_TRIANGLES, g.ndFirst, g.ndCount);
-    const bool passTimes = getenv("VLF_PASS_TIMES") != nullptr;
-    auto mark = [&](const char* what) {
-      if (!passTimes) return;
-      g.Finish();
-      std::fprintf(
-          stderr, "%s %.3f ms\n", what,
-          1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-    };
-    mark("gbuffer");
-    auto lookupUniforms = [&](GLuint lp, int unit0) {
-      g.bindTex(lp, "gPosition", unit0, g.texPosition);
-      g.bindTex(lp, "triInverse", unit0 + 1, g.texTriInverse);
-      g.bindTex(lp, "triCorners", unit0 + 2, g.texTriCorners);
-      g.UniformMatrix3fv(g.GetUniformLocation(lp, "baseInverse"), 20, GL_FALSE,
-                         glm::value_ptr(g.baseInverse[0]));
-      g.Uniform3fv(g.GetUniformLocation(lp, "faceCentre"), 20, glm::value_ptr(g.faceCentre[0]));
-      g.Uniform1i(g.GetUniformLocation(lp, "frequency"), g.frequency);
-      g.Uniform3f(g.GetUniformLocation(lp, "eye"), float(cam.eye.x), float(cam.eye.y),
-                  float(cam.eye.z));
-    };
-    if (g.ndCount) {
-      g.Disable(GL_DEPTH_TEST);
-      g.DepthMask(GL_FALSE);
-      g.StencilMask(0);
-      g.StencilFunc(GL_EQUAL, 1, 0xFF);
-      g.BindVertexArray(g.emptyVao);
-      if (separatePasses_) {
-        // Direction pass on the stencilled pixels: PSF indices and weights into two targets.
-        g.BindFramebuffer(GL_FRAMEBUFFER, g.dirFbo);
-        g.DrawBuffers(2, all);
-        g.UseProgram(g.directionProgram);
-        lookupUniforms(g.directionProgram, 0);
-        g.DrawArrays(GL_TRIANGLES, 0, 3);
-        mark("direction");
-      }
-      // Final pass on the stencilled pixels: the blended tile radiance added onto the diffuse
-      // part in the G-buffer's radiance target (which it does not read). Merged (the default):
-      // the same shader computes the PSF indices and weights first, in registers.
-      const GLuint fp = separatePasses_ ? g.finalProgram : g.mergedProgram;
-      g.BindFramebuffer(GL_FRAMEBUFFER, g.fbo);
-      g.DrawBuffers(1, all);
-      g.Enable(GL_BLEND);
-      g.BlendFunc(GL_ONE, GL_ONE);
-      g.UseProgram(fp);
-      g.bindTex(fp, "triInfo", 0, g.texTriInfo);
-      g.bindTex(fp, "atlas", 1, g.texAtlas);
-      g.bindTex(fp, "gFace", 2, g.texFace);
-      if (separatePasses_) {
-        g.bindTex(fp, "dPsf", 3, g.texPsf);
-        g.bindTex(fp, "dWeight", 4, g.texWeight);
-      } else {
-        lookupUniforms(fp, 8);
-      }
-      g.bindTex(fp, "psfDir", 5, g.texPsfDir);
-      g.bindTex(fp, "triNormal", 6, g.texTriNormal);
-      g.bindTex(fp, "tiles", 7, g.texTiles);
-      g.Uniform1ui(g.GetUniformLocation(fp, "psfCount"), g.psfCount);
-      g.DrawArrays(GL_TRIANGLES, 0, 3);
-      g.Disable(GL_BLEND);
-    }
-    g.Disable(GL_STENCIL_TEST);
-  }
+  g.passes(clip, cam, diffuseOnly, separatePasses_, t0);
   const GLuint lastFbo = g.fbo;
   g.Finish();
   const auto t1 = std::chrono::steady_clock::now();

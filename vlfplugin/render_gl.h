@@ -31,7 +31,21 @@ class GlVlfRenderer {
   // Creates its own EGL context (current on the calling thread) and uploads the VLF. nullptr
   // with a one-line *error on failure (no EGL, no GL 3.3 core, atlas too large).
   static std::unique_ptr<GlVlfRenderer> create(const VlfData& data, std::string* error);
+  // Uploads the VLF into the GL context current now (glcave-host's, in the plugin), its entry
+  // points got through `loader` (the host's gl_get_proc_address); GL state is put back as found.
+  // Such a renderer draws (below) and does not render(). Destroy it with that context current.
+  static std::unique_ptr<GlVlfRenderer> createInCurrentContext(const VlfData& data,
+                                                               void* (*loader)(const char*),
+                                                               std::string* error);
   ~GlVlfRenderer();
+  // Draws the VLF (all passes, into its own G-buffer at the current viewport's size) into the
+  // bound draw framebuffer at the current viewport, depth-tested (GL_LESS) against what is there
+  // and writing depth, colour sRGB-encoded as writeSrgbPng. camera.width/height are ignored
+  // (the viewport's); near/far make the projection that depth and the CAVE camera call
+  // (glcaveCameraMatrices, when the loader has it) use. The GL state it changes (program, VAO,
+  // array buffer, framebuffers, renderbuffer, viewport, textures of units 0..11, active unit,
+  // depth/stencil/blend/cull/scissor state) is put back as found.
+  bool draw(const Camera& camera, double nearPlane, double farPlane, std::string* error);
   // Renders the VLF (all passes); or, with diffuseOnly, the plain textured diffuse render of the
   // same scene in one pass (the cost baseline).
   bool render(const Camera& camera, RgbImage* out, GpuTiming* timing, std::string* error,
@@ -45,6 +59,7 @@ class GlVlfRenderer {
  private:
   struct Impl;
   GlVlfRenderer();
+  static bool upload(GlVlfRenderer& r, const VlfData& data, std::string* error);
   std::unique_ptr<Impl> impl_;
   GpuMemory memory_;
   std::string renderer_;

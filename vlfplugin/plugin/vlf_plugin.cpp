@@ -1,12 +1,12 @@
 // libglcave_vlf.so: the VLF as a glcave-host plugin (scripts/host/plugin_abi.h), LoadPlugin("vlf").
-// Scripts bake a scene, load a .vlf and render it (GPU, its own EGL context; the host's context is
-// current again when each call returns) to PFM + PNG files:
+// Scripts bake a scene, load a .vlf, render it to PFM + PNG files (GPU, its own EGL context; the
+// host's context is current again when each call returns) or draw it into the host's frame with
+// the host's context (in OnDraw: under the shim it streams to the CAVE walls like any GL):
 //   var vlf = LoadPlugin("vlf");
 //   vlf.bake("scene.obj", "out.vlf", 8, 128, 16);   // -> ray crossings (number)
 //   vlf.load("out.vlf");                            // -> one-line summary (string)
 //   vlf.render("frame", ex, ey, ez, tx, ty, tz, fov, w, h);  // -> frame time in ms
-// Not yet: drawing into the host's own framebuffer (the host draws after OnFrame; the ABI has no
-// hook for a plugin to draw then), so the VLF does not reach the CAVE walls through the shim.
+//   vlf.draw(ex, ey, ez, tx, ty, tz, fov[, ux, uy, uz[, near, far]]);  // in OnDraw
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -27,6 +27,7 @@ const glcave_host_services* host = nullptr;
 struct State {
   std::unique_ptr<VlfData> data;
   std::unique_ptr<GlVlfRenderer> gpu;
+  std::unique_ptr<GlVlfRenderer> hostGpu;  // in the host's context, made by the first draw
 };
 State state;
 
@@ -87,6 +88,7 @@ void load(glcave_js_call* call, void*) {
   auto d = readVlf(path, &error);
   if (!d) return host->raise_error(call, ("vlf.load: " + error).c_str());
   state.gpu.reset();
+  state.hostGpu.reset();
   state.data = std::make_unique<VlfData>(std::move(*d));
   state.gpu = GlVlfRenderer::create(*state.data, &error);
   if (!state.gpu) {
@@ -130,13 +132,42 @@ void render(glcave_js_call* call, void*) {
   host->return_number(call, 1e3 * t.seconds);
 }
 
+void draw(glcave_js_call* call, void*) {
+  const char* usage = "vlf.draw(ex, ey, ez, tx, ty, tz, fovDegrees[, ux, uy, uz[, near, far]])";
+  const int n = host->arg_count(call);
+  double v[12] = {0, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0.05, 1000};  // up +y; the host's near, far
+  if (!numberArgs(call, 0, n >= 12 ? 12 : n >= 10 ? 10 : 7, v, usage)) return;
+  if (!state.data) return host->raise_error(call, "vlf.draw: nothing loaded (vlf.load first)");
+  Camera cam;
+  cam.eye = {v[0], v[1], v[2]};
+  cam.target = {v[3], v[4], v[5]};
+  cam.up = {v[7], v[8], v[9]};
+  cam.fovDegrees = v[6];
+  const glm::dvec3 dir = cam.target - cam.eye;
+  if (!(v[6] > 0 && v[6] < 179) || glm::length(dir) <= 0.0 ||
+      glm::length(glm::cross(dir, cam.up)) <= 1e-9 * glm::length(dir) * glm::length(cam.up) ||
+      !(v[10] > 0 && v[11] > v[10] && std::isfinite(v[11])))
+    return host->raise_error(call,
+                             "vlf.draw: bad camera (fov 0..179, eye != target, up not along the "
+                             "view, 0 < near < far)");
+  std::string error;
+  if (!state.hostGpu) {
+    state.hostGpu =
+        GlVlfRenderer::createInCurrentContext(*state.data, host->gl_get_proc_address, &error);
+    if (!state.hostGpu) return host->raise_error(call, ("vlf.draw: " + error).c_str());
+  }
+  if (!state.hostGpu->draw(cam, v[10], v[11], &error))
+    return host->raise_error(call, ("vlf.draw: " + error).c_str());
+}
+
 void shutdown(void*) {
+  state.hostGpu.reset();
   state.gpu.reset();
   state.data.reset();
 }
 
 const glcave_plugin_function functions[] = {
-    {"bake", bake}, {"load", load}, {"render", render}, {nullptr, nullptr}};
+    {"bake", bake}, {"load", load}, {"render", render}, {"draw", draw}, {nullptr, nullptr}};
 
 }  // namespace
 
