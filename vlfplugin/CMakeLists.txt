@@ -52,3 +52,8 @@ add_test(NAME vlf.draw_matches_render
                  $<TARGET_FILE:glcave-compare> ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(vlf.draw_matches_render PROPERTIES LABELS "gl" TIMEOUT 60
                      FIXTURES_REQUIRED vlf_draw)
+add_test(NAME js.vlf_draw_depth COMMAND glcave-host ${CMAKE_SOURCE_DIR}/scripts/tests/vlf_draw_depth.js
+                                       --headless --size 128x128 --strict
+                                       --set scene=${CMAKE_SOURCE_DIR}/scripts/scenes/vlf_cornell_box.obj
+                                       --set out=${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(js.vlf_draw_depth PROPERTIES LABELS "gl" TIMEOUT 60)
