@@ -1,10 +1,11 @@
-// GPU renderer of a baked VLF: OpenGL 3.3 core on a headless EGL context (Mesa's surfaceless
-// platform, llvmpipe here). Diffuse surfaces are textured from irradiance atlases built from the
-// baked texels; non-diffuse pixels go through the paper's passes (docs/vlf.md): a G-buffer pass
-// (diffuse radiance, world position, face id and texel, stencil = has a radiance tile), a
-// direction pass (indices of the three PSFs at the spherical triangle around the view direction
-// and their barycentric weights) and a final pass that fetches each PSF's radiance for the hit's
-// texel and blends the three, on the stencilled pixels only.
+// GPU renderer of a baked VLF: OpenGL 3.3 core on its own headless EGL context (Mesa's
+// surfaceless platform, llvmpipe here; create/render), or in the context current, glcave-host's,
+// through the host's GL loader (createInCurrentContext/draw). Diffuse surfaces are textured from
+// irradiance atlases built from the baked texels; non-diffuse pixels go through the paper's passes
+// (docs/vlf.md): a G-buffer pass (diffuse radiance, world position, face id and texel, stencil =
+// has a radiance tile), a direction pass (indices of the three PSFs at the spherical triangle
+// around the view direction and their barycentric weights) and a final pass that fetches each PSF's
+// radiance for the hit's texel and blends the three, on the stencilled pixels only.
 #pragma once
 
 #include <memory>
