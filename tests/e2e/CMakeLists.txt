@@ -51,3 +51,11 @@ add_test(NAME e2e.host_cave
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/host_cave.sh $<TARGET_FILE:glcave> $<TARGET_FILE:glcave-host>
                  ${CMAKE_SOURCE_DIR}/scripts/scenes/cornell.js ${CMAKE_SOURCE_DIR}/configs/demo-4wall.json)
 set_tests_properties(e2e.host_cave PROPERTIES LABELS "e2e" TIMEOUT 300 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
+# The same with the VLF Cornell box drawn by the plugin in the host's frame (vlf.draw, a small bake).
+add_test(NAME e2e.host_vlf_cave
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/host_cave.sh $<TARGET_FILE:glcave> $<TARGET_FILE:glcave-host>
+                 ${CMAKE_SOURCE_DIR}/scripts/scenes/vlf_cornell.js ${CMAKE_SOURCE_DIR}/configs/demo-4wall.json
+                 --set obj=${CMAKE_SOURCE_DIR}/scripts/scenes/vlf_cornell_box.obj
+                 --set out=${CMAKE_CURRENT_BINARY_DIR}/host_vlf_cave.vlf
+                 --set directions=4 --set resolution=48 --set iterations=6)
+set_tests_properties(e2e.host_vlf_cave PROPERTIES LABELS "e2e" TIMEOUT 300 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)

@@ -3,12 +3,14 @@
 # host tells the walls its camera (glcaveCameraMatrices), so each wall reprojects the host's
 # combined viewProjection uniform: no wall may fall back to the program's own camera (the
 # slave says so once if it must), and the walls must show different views.
-# Usage: host_cave.sh GLCAVE GLCAVE_HOST SCENE CONFIG_TEMPLATE
+# Usage: host_cave.sh GLCAVE GLCAVE_HOST SCENE CONFIG_TEMPLATE [HOST_ARG ...]
+# (HOST_ARGs go to glcave-host: e2e.host_vlf_cave passes the VLF scene's --set settings.)
 set -euo pipefail
 glcave=$1
 host=$2
 scene=$3
 template=$4
+shift 4
 here=$(dirname "$0")
 source "$here/lib.sh"
 start_xvfb
@@ -24,7 +26,7 @@ for w in c["walls"]:
 print(json.dumps(c))
 PY
 "$glcave" run --config "$work/cave.json" --frames 4 --dump "$work/run" -- \
-  "$host" "$scene" --frames 4 --size 320x240 >"$work/run.log" 2>&1 ||
+  "$host" "$scene" --frames 4 --size 320x240 "$@" >"$work/run.log" 2>&1 ||
   { cat "$work/run.log"; fail "glcave run of the host failed"; }
 grep -q "swap lock over 4 frames, 5 nodes" "$work/run.log" || { cat "$work/run.log"; fail "not every wall swapped every frame"; }
 if grep -l "projection is unknown" "$work"/run/*.log; then
@@ -36,4 +38,4 @@ for pair in "front left" "front right" "front floor"; do
     fail "walls $1 and $2 show the same image"
   fi
 done
-echo "host_cave: cornell.js on 4 walls with the host's camera told to every wall"
+echo "host_cave: $(basename "$scene") on 4 walls with the host's camera told to every wall"

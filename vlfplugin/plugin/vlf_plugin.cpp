@@ -29,7 +29,10 @@ struct State {
   std::unique_ptr<GlVlfRenderer> gpu;
   std::unique_ptr<GlVlfRenderer> hostGpu;  // in the host's context, made by the first draw
 };
-State state;
+// Never destroyed by exit handlers: a process may exit inside a GL call (the shim ends the program
+// in eglSwapBuffers when glcave run stops it), and deleting GL objects then crashes; the host
+// calls shutdown() on an orderly exit.
+State& state = *new State;
 
 bool numberArgs(glcave_js_call* call, int first, int count, double* out, const char* usage) {
   if (host->arg_count(call) < first + count) {
@@ -90,16 +93,12 @@ void load(glcave_js_call* call, void*) {
   state.gpu.reset();
   state.hostGpu.reset();
   state.data = std::make_unique<VlfData>(std::move(*d));
-  state.gpu = GlVlfRenderer::create(*state.data, &error);
-  if (!state.gpu) {
-    state.data.reset();
-    return host->raise_error(call, ("vlf.load: " + error).c_str());
-  }
+  // The GPU renderers come with their first vlf.render (own EGL context) or vlf.draw (the
+  // host's context): a scene that only draws opens no second context (under the shim too).
   char line[200];
-  std::snprintf(line, sizeof line, "%zu triangles, %u texels, %llu tile rows, %.1f KiB on the GPU",
+  std::snprintf(line, sizeof line, "%zu triangles, %u texels, %llu tile rows",
                 state.data->scene.triangles.size(), state.data->layout.count,
-                (unsigned long long)state.data->tiles.rows(),
-                double(state.gpu->memory().total()) / 1024.0);
+                (unsigned long long)state.data->tiles.rows());
   host->return_string(call, line);
 }
 
@@ -109,7 +108,7 @@ void render(glcave_js_call* call, void*) {
   double v[9];
   if (!base) return host->raise_error(call, usage);
   if (!numberArgs(call, 1, 9, v, usage)) return;
-  if (!state.gpu) return host->raise_error(call, "vlf.render: nothing loaded (vlf.load first)");
+  if (!state.data) return host->raise_error(call, "vlf.render: nothing loaded (vlf.load first)");
   Camera cam;
   cam.eye = {v[0], v[1], v[2]};
   cam.target = {v[3], v[4], v[5]};
@@ -124,6 +123,10 @@ void render(glcave_js_call* call, void*) {
   RgbImage im;
   GpuTiming t;
   std::string error;
+  if (!state.gpu) {
+    state.gpu = GlVlfRenderer::create(*state.data, &error);
+    if (!state.gpu) return host->raise_error(call, ("vlf.render: " + error).c_str());
+  }
   if (!state.gpu->render(cam, &im, &t, &error))
     return host->raise_error(call, ("vlf.render: " + error).c_str());
   if (!writePfm(std::string(base) + ".pfm", im, &error) ||
