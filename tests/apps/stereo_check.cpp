@@ -3,9 +3,12 @@
 //   side-by-side  COMBINED is 2W x H: its left half is LEFT, its right half RIGHT
 //   top-bottom    COMBINED is W x 2H: its top half is LEFT, its bottom half RIGHT
 //   anaglyph      COMBINED is W x H: its red channel is LEFT's, green and blue RIGHT's
-// Alpha is not compared. Prints the largest channel difference; exit 0 when it is within
-// --tolerance (default 0), 1 when not, 2 on bad arguments or unreadable images.
-// Usage: stereo_check MODE COMBINED.png LEFT.png RIGHT.png [--tolerance N]
+// Alpha is not compared. Prints the largest channel difference and how many pixels differ;
+// exit 0 when every pixel is within --tolerance (default 0) or at most --max-differing pixels
+// (default 0) are not, 1 otherwise, 2 on bad arguments or unreadable images. (An eye drawn
+// into the upper half goes through a viewport offset by half the wall: llvmpipe's float
+// viewport transform can then flip the coverage of a pixel exactly on a triangle's edge.)
+// Usage: stereo_check MODE COMBINED.png LEFT.png RIGHT.png [--tolerance N] [--max-differing N]
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -29,7 +32,19 @@ int main(int argc, char** argv) {
     return 2;
   }
   std::string mode = argv[1];
-  int tol = argc >= 7 && std::string(argv[5]) == "--tolerance" ? std::atoi(argv[6]) : 0;
+  int tol = 0;
+  long max_differing = 0;
+  for (int i = 5; i + 1 < argc; i += 2) {
+    std::string o = argv[i];
+    if (o == "--tolerance") {
+      tol = std::atoi(argv[i + 1]);
+    } else if (o == "--max-differing") {
+      max_differing = std::atol(argv[i + 1]);
+    } else {
+      std::fprintf(stderr, "stereo_check: unknown option %s\n", o.c_str());
+      return 2;
+    }
+  }
   glcave::Image all, left, right;
   std::string err;
   for (auto [path, img] : {std::pair{argv[2], &all}, {argv[3], &left}, {argv[4], &right}}) {
@@ -55,7 +70,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   int max_diff = 0;
-  long differing = 0;
+  long differing = 0, over = 0;
   for (int y = 0; y < want_h; ++y) {
     for (int x = 0; x < want_w; ++x) {
       int d = 0;
@@ -71,9 +86,10 @@ int main(int argc, char** argv) {
       }
       max_diff = std::max(max_diff, d);
       differing += d > 0;
+      over += d > tol;
     }
   }
   std::printf("%s: max channel difference %d, %ld of %d pixels differ\n", mode.c_str(), max_diff,
               differing, want_w * want_h);
-  return max_diff <= tol ? 0 : 1;
+  return over <= max_differing ? 0 : 1;
 }

@@ -19,19 +19,10 @@ source "$here/lib.sh"
 start_xvfb
 
 config() {  # config HEAD MODE W H [program-projection] > file
-  python3 - "$template" "$1" "$2" "$3" "$4" "${5:-}" "$(run_group 69)" "$(run_port 45400)" <<'PY'
-import json, re, sys
-path, head, mode, w, h, proj, group, port = sys.argv[1:]
-c = json.loads(re.sub(r"^\s*//.*$", "", open(path).read(), flags=re.M))
-c["net"]["group"], c["net"]["port"] = group, int(port)
-c["tracker"] = {"source": "fixed", "position": [float(v) for v in head.split(",")]}
-c["world"] = {"origin": [0, 0, 0], "scale": 1}
-if proj:
-    c["program"] = {"projection": {"fov_y": 90, "near": 0.1, "far": 100}}
-for wall in c["walls"]:
-    wall["stereo"], wall["resolution"] = mode, [int(w), int(h)]
-print(json.dumps(c, indent=1))
-PY
+  local proj=()
+  [ -n "${5:-}" ] && proj=(--program-projection 90,0.1,100)
+  "$here/cave_config.py" "$template" --group "$(run_group 69)" --port "$(run_port 45400)" \
+    --head "$1" --world 0,0,0,1 --stereo "$2" --resolution "$3x$4" "${proj[@]}"
 }
 run() {  # run NAME CONFIG APP ARGS...
   local name=$1 cfg=$2
@@ -76,7 +67,8 @@ run sbs "$work/sbs.json" "$app" mvp 3
 for wall in front left floor; do
   echo -n "mvp, $wall, side-by-side: "
   "$stereo" side-by-side "$work/sbs/$wall/frame_000003.png" \
-    "$work/sep/$wall-left/frame_000003.png" "$work/sep/$wall-right/frame_000003.png" ||
+    "$work/sep/$wall-left/frame_000003.png" "$work/sep/$wall-right/frame_000003.png" \
+    --max-differing 8 ||
     fail "mvp: the side-by-side $wall is not its two separate eye images"
 done
 echo "cave_shader_seams: projection and combined-matrix programs meet the seams, match the fixed-function walls, and split into eyes"

@@ -2,7 +2,9 @@
 # Stereo inside one slave (docs/cave-config.md "Stereo"): side-by-side, top-bottom and
 # red-cyan anaglyph walls replay each frame once per eye. Each is checked pixel for pixel
 # against the same walls drawn by one slave per eye ("separate"), with an off-centre head so
-# the eyes differ: tests/apps/cave_lines on the 4-wall cube through `glcave run`.
+# the eyes differ: tests/apps/cave_lines on the 4-wall cube through `glcave run`. Up to 8
+# pixels may differ (of 65536-131072): an eye in the upper or right half goes through an
+# offset viewport, and llvmpipe has once flipped one pixel on a triangle edge there.
 # Usage: cave_stereo.sh GLCAVE CAVE_LINES STEREO_CHECK CONFIG_TEMPLATE GLCAVE_COMPARE
 set -euo pipefail
 glcave=$1
@@ -17,18 +19,8 @@ start_xvfb
 # config MODE WIDTH HEIGHT > file: the template with a fixed off-centre head, this run's
 # network, and every wall in MODE at WIDTH x HEIGHT.
 config() {
-  python3 - "$template" "$1" "$2" "$3" "$(run_group 68)" "$(run_port 45300)" <<'PY'
-import json, re, sys
-path, mode, w, h, group, port = sys.argv[1:]
-text = re.sub(r"^\s*//.*$", "", open(path).read(), flags=re.M)  # the config's comments
-c = json.loads(text)
-c["net"]["group"], c["net"]["port"] = group, int(port)
-c["tracker"] = {"source": "fixed", "position": [0.45, 1.55, 0.35]}
-c["world"] = {"origin": [0, 0, 0], "scale": 1}
-for wall in c["walls"]:
-    wall["stereo"], wall["resolution"] = mode, [int(w), int(h)]
-print(json.dumps(c, indent=1))
-PY
+  "$here/cave_config.py" "$template" --group "$(run_group 68)" --port "$(run_port 45300)" \
+    --head 0.45,1.55,0.35 --world 0,0,0,1 --stereo "$1" --resolution "$2x$3"
 }
 
 run() {  # run NAME MODE W H
@@ -52,7 +44,7 @@ for wall in front left right floor; do
   for m in "sbs side-by-side" "tb top-bottom" "ana anaglyph"; do
     set -- $m
     echo -n "$wall, $2: "
-    "$check" "$2" "$work/$1/$wall/frame_000003.png" "$L" "$R" ||
+    "$check" "$2" "$work/$1/$wall/frame_000003.png" "$L" "$R" --max-differing 8 ||
       fail "$wall: the $2 image is not the two separate eye images"
   done
 done
@@ -85,7 +77,8 @@ for prog in glxgears es2gears_x11; do
       for f in 1 4; do
         echo -n "$prog, $1, frame $f: "
         "$check" "$1" "$work/$prog-$1-centre/frame_00000$f.png" \
-          "$work/$prog-separate-left/frame_00000$f.png" "$work/$prog-separate-right/frame_00000$f.png" ||
+          "$work/$prog-separate-left/frame_00000$f.png" "$work/$prog-separate-right/frame_00000$f.png" \
+          --max-differing 8 ||
           fail "$prog: the $1 image is not the two separate eye images"
       done
     fi

@@ -14,17 +14,8 @@ shift 4
 here=$(dirname "$0")
 source "$here/lib.sh"
 start_xvfb
-python3 - "$template" "$(run_group 73)" "$(run_port 45900)" >"$work/cave.json" <<'PY'
-import json, re, sys
-path, group, port = sys.argv[1:]
-c = json.loads(re.sub(r"^\s*//.*$", "", open(path).read(), flags=re.M))
-c["net"]["group"], c["net"]["port"] = group, int(port)
-c["tracker"] = {"source": "fixed", "position": [0.2, 1.6, 0.3]}
-c["world"] = {"origin": [0, 1.0, 2.5], "scale": 1}
-for w in c["walls"]:
-    w["resolution"] = [192, 192]
-print(json.dumps(c))
-PY
+"$here/cave_config.py" "$template" --group "$(run_group 73)" --port "$(run_port 45900)" \
+  --head 0.2,1.6,0.3 --world 0,1.0,2.5,1 --resolution 192x192 >"$work/cave.json"
 "$glcave" run --config "$work/cave.json" --frames 4 --dump "$work/run" -- \
   "$host" "$scene" --frames 4 --size 320x240 "$@" >"$work/run.log" 2>&1 ||
   { cat "$work/run.log"; fail "glcave run of the host failed"; }

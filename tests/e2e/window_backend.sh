@@ -29,17 +29,8 @@ done
 grep -q "glfw display reopened as GLES" "$work/es2gears_x11-glfw.log" 2>/dev/null ||
   ! command -v es2gears_x11 >/dev/null || fail "es2gears: the window did not reopen as GLES"
 
-python3 - "$template" "$(run_group 70)" "$(run_port 45500)" >"$work/cave.json" <<'PY'
-import json, re, sys
-path, group, port = sys.argv[1:]
-c = json.loads(re.sub(r"^\s*//.*$", "", open(path).read(), flags=re.M))
-c["net"]["group"], c["net"]["port"] = group, int(port)
-c["tracker"] = {"source": "fixed", "position": [0.3, 1.6, 0.2]}
-c["world"] = {"origin": [0, 0, 0], "scale": 1}
-for w in c["walls"]:
-    w["resolution"] = [256, 256]
-print(json.dumps(c))
-PY
+"$here/cave_config.py" "$template" --group "$(run_group 70)" --port "$(run_port 45500)" \
+  --head 0.3,1.6,0.2 --world 0,0,0,1 --resolution 256x256 >"$work/cave.json"
 for mode in headless window; do
   flag=()
   [ "$mode" = window ] && flag=(--window)
