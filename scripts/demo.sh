@@ -6,10 +6,12 @@
 #     Each wall replays the frames with its own head-tracked off-axis projection while the
 #     head walks a circle. Every wall's frames go to out/<wall>/, the unfolded CAVE picture of
 #     the last frame to out/cave.png.
-#  2. The project's own scene: glcave-host runs scripts/scenes/cornell.js (the Cornell box,
-#     GL 3.3 shaders) under the shim; it tells the walls its camera (glcaveCameraMatrices), so
-#     the box surrounds the tracked head across the four walls, in side-by-side stereo.
-#     Frames to out/cornell/<wall>/, the unfolded picture to out/cornell/cave.png.
+#  2. The project's best scene: glcave-host runs scripts/scenes/vlf_cornell.js, the Cornell box
+#     with global illumination from the Virtual Light Field (baked in about a second, drawn by
+#     the VLF plugin with GL 3.3) under the shim; it tells the walls its camera
+#     (glcaveCameraMatrices), so the box surrounds the tracked head across the four walls, in
+#     side-by-side stereo. Frames to out/cornell/<wall>/, the unfolded picture to
+#     out/cornell/cave.png.
 #  3. The swap barrier at scale: a master and four walls exchange 600 frames of synthetic GL
 #     commands and swap together; frame, bandwidth and sync figures are printed.
 #
@@ -50,7 +52,7 @@ DISPLAY=":$n" GLCAVE_CODEC="$codec" build/tools/glcave run --config configs/demo
 
 # ---- 2. the Cornell box of glcave-host on the CAVE, side-by-side stereo -------------------
 echo
-echo "glcave demo 2/3: glcave-host scripts/scenes/cornell.js on the same 4 walls, side-by-side stereo, head walking a circle"
+echo "glcave demo 2/3: the VLF Cornell box (glcave-host scripts/scenes/vlf_cornell.js) on the same 4 walls, side-by-side stereo, head walking a circle"
 python3 - configs/demo-4wall.json >"$out/cornell.json" <<'PY'
 import json, re, sys
 c = json.loads(re.sub(r"^\s*//.*$", "", open(sys.argv[1]).read(), flags=re.M))
@@ -61,8 +63,9 @@ for w in c["walls"]:
 print(json.dumps(c, indent=1))
 PY
 DISPLAY=":$n" GLCAVE_CODEC="$codec" build/tools/glcave run --config "$out/cornell.json" \
-  --frames 60 --dump "$out/cornell" -- build/scripts/glcave-host scripts/scenes/cornell.js \
-  --frames 60 --size 320x240 2>&1 | grep -E "^glcave|^  wall" | sed 's/^/  /'
+  --frames 60 --dump "$out/cornell" -- build/scripts/glcave-host scripts/scenes/vlf_cornell.js \
+  --set out="$out/vlf_cornell.vlf" --frames 60 --size 320x240 2>&1 |
+  grep -E "^glcave|^  wall|VLF Cornell" | sed 's/^/  /'
 kill "$xvfb" 2>/dev/null || true
 xvfb=
 
@@ -94,4 +97,4 @@ echo "  sync:      swap-time spread across the 5 nodes: median $(kv $s median_ms
 echo "             barrier wait at the master: median $(kv $m barrier_wait_ms_p50) ms, p99 $(kv $m barrier_wait_ms_p99) ms"
 echo
 echo "written: $out/cave.png (glxgears, unfolded CAVE), $out/<wall>/frame_*.png (each wall),"
-echo "         $out/cornell/cave.png and $out/cornell/<wall>/ (the Cornell box, side-by-side stereo), $out/sync/ (swap logs)"
+echo "         $out/cornell/cave.png and $out/cornell/<wall>/ (the VLF Cornell box, side-by-side stereo), $out/sync/ (swap logs)"

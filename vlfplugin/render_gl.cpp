@@ -303,19 +303,31 @@ void main() {
 
 // Into the host's frame (GlVlfRenderer::draw): the G-buffer's radiance, sRGB-encoded as
 // writeSrgbPng does, with the depth of its world position, on the pixels a surface covers.
+// The composite pass addresses the G-buffer by where the fragment is in the viewport (0..1),
+// not by gl_FragCoord: on a CAVE wall the same pass runs at the wall's viewport (an eye's half,
+// another size), and must still read the whole G-buffer.
+const char* kCompositeVertex = R"(#version 330 core
+out vec2 uv;
+void main() {
+  vec2 p = vec2(float((gl_VertexID << 1) & 2), float(gl_VertexID & 2));
+  uv = p;
+  gl_Position = vec4(2.0 * p - 1.0, 0.0, 1.0);
+}
+)";
 const char* kCompositeFragment = R"(#version 330 core
 uniform sampler2D gRadiance;
 uniform sampler2D gPosition;
 uniform usampler2D gFace;
 uniform mat4 viewProjection;
-uniform ivec2 origin;  // the host viewport's corner: G-buffer pixel = fragment - origin
+in vec2 uv;
 layout(location = 0) out vec4 color;
 float srgb(float v) {
   v = clamp(v, 0.0, 1.0);
   return v <= 0.0031308 ? 12.92 * v : 1.055 * pow(v, 1.0 / 2.4) - 0.055;
 }
 void main() {
-  ivec2 p = ivec2(gl_FragCoord.xy) - origin;
+  ivec2 size = textureSize(gFace, 0);
+  ivec2 p = clamp(ivec2(uv * vec2(size)), ivec2(0), size - 1);
   if (texelFetch(gFace, p, 0).x == 0u) discard;
   vec4 c = viewProjection * vec4(texelFetch(gPosition, p, 0).xyz, 1.0);
   gl_FragDepth = clamp(0.5 * c.z / c.w + 0.5, 0.0, 1.0);
@@ -756,7 +768,7 @@ bool GlVlfRenderer::upload(GlVlfRenderer& r, const VlfData& d, std::string* erro
       !(g.mergedProgram =
             g.program(kScreenVertex,
                       head + "#define MERGED 1\n" + kCommon + kLookup + kFinalFragment, error)) ||
-      !(g.compositeProgram = g.program(kScreenVertex, kCompositeFragment, error)))
+      !(g.compositeProgram = g.program(kCompositeVertex, kCompositeFragment, error)))
     return false;
 
   GLint maxTex = 0;
@@ -968,7 +980,6 @@ bool GlVlfRenderer::draw(const Camera& in, double nearPlane, double farPlane, st
     g.bindTex(cp, "gFace", 2, g.texFace);
     g.UniformMatrix4fv(g.GetUniformLocation(cp, "viewProjection"), 1, GL_FALSE,
                        glm::value_ptr(clip));
-    g.Uniform2i(g.GetUniformLocation(cp, "origin"), s.viewport[0], s.viewport[1]);
     g.BindVertexArray(g.emptyVao);
     g.DrawArrays(GL_TRIANGLES, 0, 3);
     if (g.GetError() != GL_NO_ERROR) {

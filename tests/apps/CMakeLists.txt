@@ -71,3 +71,9 @@ if(APPS_GLES2_FOUND)
   set_tests_properties(e2e.gl_features.gles2-client-arrays PROPERTIES LABELS "e2e" TIMEOUT 120
                        SKIP_RETURN_CODE 77)
 endif()
+
+# The VLF plugin's drawing on a side-by-side stereo wall.
+add_test(NAME e2e.vlf_stereo
+         COMMAND ${CMAKE_SOURCE_DIR}/tests/e2e/vlf_stereo.sh $<TARGET_FILE:glcave> $<TARGET_FILE:glcave-host>
+                 $<TARGET_FILE:stereo_check> ${CMAKE_SOURCE_DIR}/configs/demo-4wall.json ${CMAKE_SOURCE_DIR})
+set_tests_properties(e2e.vlf_stereo PROPERTIES LABELS "e2e" TIMEOUT 300 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
