@@ -86,40 +86,32 @@ F realOf(int i) {
 }
 
 // ---- creations: run and log in the first pass, answered from the log in later ones
-template <int I>
-void wrapGen(GLsizei n, GLuint* out) {
-  auto fn = realOf<void (*)(GLsizei, GLuint*)>(I);
+// The array creations share this: `call` runs the real command (false: it is absent).
+template <class Call>
+void genNames(int i, GLsizei n, GLuint* out, Call&& call) {
   if (!g_names->intercepting() || n <= 0 || !out) {
-    if (fn) fn(n, out);
+    call();
     return;
   }
   std::vector<uint32_t> names;
-  if (!g_names->firstPass() && g_names->replayCreation(I, &names) &&
+  if (!g_names->firstPass() && g_names->replayCreation(i, &names) &&
       names.size() == static_cast<size_t>(n)) {
     std::memcpy(out, names.data(), sizeof(GLuint) * names.size());
     return;
   }
-  if (!fn) return;
-  fn(n, out);
-  if (g_names->firstPass()) g_names->logCreation(I, std::vector<uint32_t>(out, out + n));
+  if (call() && g_names->firstPass()) g_names->logCreation(i, std::vector<uint32_t>(out, out + n));
+}
+
+template <int I>
+void wrapGen(GLsizei n, GLuint* out) {
+  auto fn = realOf<void (*)(GLsizei, GLuint*)>(I);
+  genNames(I, n, out, [&] { return fn ? (fn(n, out), true) : false; });
 }
 
 template <int I>
 void wrapGenTarget(GLenum target, GLsizei n, GLuint* out) {
   auto fn = realOf<void (*)(GLenum, GLsizei, GLuint*)>(I);
-  if (!g_names->intercepting() || n <= 0 || !out) {
-    if (fn) fn(target, n, out);
-    return;
-  }
-  std::vector<uint32_t> names;
-  if (!g_names->firstPass() && g_names->replayCreation(I, &names) &&
-      names.size() == static_cast<size_t>(n)) {
-    std::memcpy(out, names.data(), sizeof(GLuint) * names.size());
-    return;
-  }
-  if (!fn) return;
-  fn(target, n, out);
-  if (g_names->firstPass()) g_names->logCreation(I, std::vector<uint32_t>(out, out + n));
+  genNames(I, n, out, [&] { return fn ? (fn(target, n, out), true) : false; });
 }
 
 // The single-name creations share this: `call` runs the real command.

@@ -220,7 +220,7 @@ int main(int argc, char** argv) {
     display.reset();
     display = slave::Display::create(dc, &err);
     if (!display) return false;
-    if (!opt.dump_dir.empty() && base_dump.size())
+    if (!base_dump.empty())
       opt.dump_dir = base_dump + "/session-" + std::to_string(sessions);
     if (barrier) barrier = std::make_unique<noglp::SwapBarrier>(name, barrier_nodes);
     replay_ptr = std::make_unique<replay::StreamReplay>(*display, opt);
