@@ -28,6 +28,14 @@ add_library(glcave_glmodel STATIC ${GLCAVE_GEN_DIR}/gl_model.cpp)
 add_dependencies(glcave_glmodel glcave_glgen)
 target_include_directories(glcave_glmodel PUBLIC ${GLCAVE_GEN_DIR} ${CMAKE_SOURCE_DIR})
 
+# The state journal (journal.h): what a late or restarted slave needs to rebuild the state.
+add_library(glcave_journal STATIC journal.cpp)
+target_include_directories(glcave_journal PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(glcave_journal PUBLIC glcave_glmodel glcave_protocol)
+add_executable(glcave_journal_test journal_test.cpp)
+target_link_libraries(glcave_journal_test PRIVATE glcave_journal GTest::gtest GTest::gtest_main)
+gtest_discover_tests(glcave_journal_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit")
+
 # .glcs file reader/writer (the shim writes, glcave info/replay read).
 add_library(glcave_glcs STATIC glcs_file.cpp)
 target_include_directories(glcave_glcs PUBLIC ${CMAKE_SOURCE_DIR})

@@ -99,7 +99,7 @@ void StreamReplay::build() {
 namespace {
 
 // The header flags of the first ContextCreate record in a frame's commands, or -1.
-int firstContextFlags(const std::vector<uint8_t>& commands) {
+int firstContextFlags(std::span<const uint8_t> commands) {
   size_t pos = 0;
   while (pos + nd::kRecordHeaderSize <= commands.size()) {
     ByteReader r(std::span<const uint8_t>(commands.data() + pos, nd::kRecordHeaderSize));
@@ -123,7 +123,7 @@ int glesMajor(slave::Display& display) {
 
 }  // namespace
 
-void StreamReplay::matchContextApi(const std::vector<uint8_t>& commands) {
+void StreamReplay::matchContextApi(std::span<const uint8_t> commands) {
   int flags = firstContextFlags(commands);
   if (flags < 0) return;  // no context in this frame: look again in the next
   api_checked_ = true;
@@ -167,9 +167,48 @@ void StreamReplay::matchContextApi(const std::vector<uint8_t>& commands) {
   build();
 }
 
+bool StreamReplay::applyState(std::span<const uint8_t> records, uint64_t frame,
+                              std::string* error) {
+  if (!api_checked_) matchContextApi(records);
+  std::vector<cave::Eye> eyes = wall_ ? wall_->passEyes() : std::vector<cave::Eye>{};
+  if (pass_names_) {
+    pass_names_->beginFrame(1);
+    pass_names_->beginPass(0);
+  }
+  pass_ = 0;
+  if (wall_) wall_->beginPass(options_.head.value_or(tracking::Pose{}), eyes[0], 0);
+  bool ok = replayer_->replayFrame(frame, records, error);
+  if (pass_names_) pass_names_->endFrame();
+  ++rep_.states_applied;
+  rep_.state_bytes += records.size();
+  return ok;
+}
+
 void StreamReplay::onFrame(noglp::FrameReader::Frame&& f) {
   if (stop_) return;
   std::string err;
+  if (options_.from_frame > 1 && f.begin.frame < options_.from_frame) {
+    if (!journal_) journal_ = std::make_unique<journal::Journal>();
+    if (!journal_->add(f.commands, &err)) std::fprintf(stderr, "replay: %s\n", err.c_str());
+    journal_->endFrame(f.begin.frame);
+    return;
+  }
+  if (journal_) {
+    auto state = journal_->snapshot();
+    auto js = journal_->stats();
+    std::fprintf(stderr,
+                 "replay: state at frame %llu from the journal: %zu records, %zu bytes (of %llu "
+                 "bytes of state records seen), %zu live objects%s%s\n",
+                 static_cast<unsigned long long>(js.frame), js.records, js.bytes,
+                 static_cast<unsigned long long>(js.bytes_added), js.live_objects,
+                 js.unclassified ? ", kept unanalysed: e.g. " : "",
+                 js.unclassified ? js.unclassified_example.c_str() : "");
+    if (std::getenv("GLCAVE_JOURNAL_VERBOSE"))
+      std::fprintf(stderr, "replay: journal: %s\n", journal::summarize(state).c_str());
+    if (!applyState(state, js.frame, &err))
+      std::fprintf(stderr, "replay: journal: %s\n", err.c_str());
+    journal_.reset();
+  }
   tracking::Pose head;
   head.position =
       glm::dvec3(f.begin.head.position[0], f.begin.head.position[1], f.begin.head.position[2]);

@@ -13,6 +13,7 @@
 #include <span>
 #include <string>
 
+#include "netdriver/journal.h"
 #include "protocol/noglp.h"
 #include "slave/display.h"
 #include "slave/eye_passes.h"
@@ -34,6 +35,10 @@ struct FileReplayOptions {
   // reads the frame back (a pipeline stall: call it only when the image is needed).
   std::function<void(const noglp::FrameBegin& begin, const std::function<Image()>& read)>
       after_frame;
+  // Start replaying at this frame (0: from the first). The frames before it only feed a
+  // state journal (netdriver/journal.h), whose snapshot is replayed just before it: what a
+  // slave that joins late does with the master's journal.
+  uint64_t from_frame = 0;
 };
 
 struct FileReplayReport {
@@ -46,6 +51,8 @@ struct FileReplayReport {
   // Stereo in one slave (slave/eye_passes.h): later-pass creations answered with the first
   // pass's names, deletions held back to the frame's end, creations the log could not answer.
   uint64_t names_reused = 0, deletions_deferred = 0, name_log_misses = 0;
+  // Journal snapshots replayed (from_frame, or a late join) and their bytes.
+  uint64_t states_applied = 0, state_bytes = 0;
   std::string first_error;
 };
 
@@ -66,6 +73,10 @@ class StreamReplay {
   // max_frames reached, or the master said Bye.
   bool done() const { return stop_ || bye_; }
   bool byeSeen() const { return bye_; }
+  // Replays state records once (a journal snapshot taken at the end of frame `frame`): no
+  // swap, no dump; the next frame replayed draws on that state. False with *error when a
+  // record is malformed (what came before it stays applied).
+  bool applyState(std::span<const uint8_t> records, uint64_t frame, std::string* error);
   FileReplayReport report() const;
 
  private:
@@ -74,7 +85,7 @@ class StreamReplay {
   void build();
   // Before the first frame: when the stream's first ContextCreate asks for GLES and display_
   // is desktop GL, replaces display_ with a GLES display of the same size (own_display_).
-  void matchContextApi(const std::vector<uint8_t>& commands);
+  void matchContextApi(std::span<const uint8_t> commands);
 
   slave::Display* display_;  // the caller's, or own_display_
   std::unique_ptr<slave::Display> own_display_;
@@ -91,6 +102,7 @@ class StreamReplay {
   FileReplayReport rep_;
   bool stop_ = false;
   bool bye_ = false;
+  std::unique_ptr<journal::Journal> journal_;  // options_.from_frame: the frames before it
 };
 
 // False with a one-line *error when the file cannot be read at all; frames that fail to

@@ -2,6 +2,7 @@
 //   glcave record -o f.glcs [--frames N] -- APP ARGS   run APP under the shim, recording
 //   glcave info f.glcs                                 frames, commands, bytes, heavy calls
 //   glcave replay f.glcs [--dump DIR] [--frames N]     replay into a headless display
+//        [--from F]      ... from frame F: the earlier frames only feed the state journal
 //        [--config CAVE.json --wall NAME [--eye E] [--head X,Y,Z]]   ... as one CAVE wall
 //   glcave compare DIR_A DIR_B [--max-diff N] ...      frame dumps against each other
 #include <limits.h>
@@ -34,7 +35,7 @@ namespace {
 const char* kUsage =
     "usage: glcave record -o FILE.glcs [--frames N] -- APP [ARGS...]\n"
     "       glcave info FILE.glcs\n"
-    "       glcave replay FILE.glcs [--dump DIR] [--frames N] [--backend egl|osmesa]\n"
+    "       glcave replay FILE.glcs [--dump DIR] [--frames N] [--from F] [--backend egl|osmesa]\n"
     "                     [--config CAVE.json --wall NAME [--eye left|right|centre]\n"
     "                      [--head X,Y,Z]]\n"
     "       glcave compare DIR_A DIR_B [--max-diff N] [--min-psnr X] [--ignore-alpha]\n"
@@ -217,6 +218,13 @@ int cmdReplay(int argc, char** argv) {
       opt.dump_dir = argv[++i];
     } else if (a == "--frames" && i + 1 < argc) {
       opt.max_frames = std::strtoull(argv[++i], nullptr, 10);
+    } else if (a == "--from" && i + 1 < argc) {
+      char* end = nullptr;
+      opt.from_frame = std::strtoull(argv[++i], &end, 10);
+      if (!end || *end || opt.from_frame == 0)
+        return std::fprintf(stderr, "glcave replay: --from %s: expected a frame number >= 1\n",
+                            argv[i]),
+               2;
     } else if (a == "--backend" && i + 1 < argc) {
       backend = argv[++i];
     } else if (path.empty() && a[0] != '-') {

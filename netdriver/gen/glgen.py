@@ -365,7 +365,20 @@ def emit_model(out, ids, cmds, h, exts):
               'inline constexpr uint16_t kExtCount = %d;' % len(exts),
               'extern const ExtCommand kExtCommands[kExtCount + 1];  // [0] is unused',
               '// The index of an extension command name in kExtCommands, 0 when unknown.',
-              'uint16_t extCommandIndex(const char* name);']
+              'uint16_t extCommandIndex(const char* name);',
+              '// The wire layout of each streamed command\'s record body, for readers that look at',
+              '// parameters without replaying (netdriver/journal.cpp). `params`: one letter per',
+              '// field in order: b u8, h u16, i u32, q u64, f f32, d f64, p pointer (tagged bytes or',
+              '// offset), s strings (as many as the field `strings_count` says), r the u32 name a',
+              '// create command returned. `names`: per field the object kind its value names',
+              '// (a letter \'a\' + the index in kKindNames) or \'-\'. `life`: 0, or g gen, c create,',
+              '// n createrange, d delete, o deleteone, e deleterange with `life_kind` and the fields',
+              '// `life_a` (count / first / param) and `life_b` (array / range). `raster`: semantics',
+              '// `raster` (draws, clears).',
+              'struct WireInfo {', '  const char* params;', '  const char* names;', '  int8_t strings_count;',
+              '  char life;', '  int8_t life_kind, life_a, life_b;', '  bool raster;', '};',
+              'extern const WireInfo kWire[kCommandCount + 1];',
+              'inline constexpr const char* kKindNames[] = {%s};' % ', '.join('"%s"' % k for k in KINDS)]
     for i, n in enumerate(ids, 1):
         lines.append('inline constexpr uint16_t k_%s = %d;' % (n, i))
     lines += ['', '}  // namespace glcave::gl', '']
@@ -382,6 +395,10 @@ def emit_model(out, ids, cmds, h, exts):
             '    int c = std::strcmp(name, kCommands[mid].name);', '    if (c == 0) return mid;',
             '    if (c < 0) hi = static_cast<uint16_t>(mid - 1); else lo = static_cast<uint16_t>(mid + 1);',
             '  }', '  return 0;', '}']
+    cpp += ['const WireInfo kWire[kCommandCount + 1] = {', '    {"", "", -1, 0, -1, -1, -1, false},']
+    for n in ids:
+        cpp.append('    %s,' % wire_info(cmds[n]))
+    cpp += ['};']
     cpp += ['const ExtCommand kExtCommands[kExtCount + 1] = {', '    {"", 0},']
     for e, t in exts:
         cpp.append('    {"%s", k_%s},' % (e, t))
@@ -393,6 +410,45 @@ def emit_model(out, ids, cmds, h, exts):
             '    if (c < 0) hi = mid - 1; else lo = mid + 1;',
             '  }', '  return 0;', '}', '}  // namespace glcave::gl', '']
     open(out + '/gl_model.cpp', 'w').write('\n'.join(cpp))
+
+
+def wire_info(c):
+    """The kWire entry of command c (fields as the wrapper writes them)."""
+    if c.klass != 'streamed' or c.hook:
+        return '{"", "", -1, 0, -1, -1, -1, false}'
+    consumed = set(r[1][1] for r in c.rules.values() if r[0] == 'strings')
+    fields, names, index = [], [], {}
+    count_field = -1
+    for p in c.params:
+        if p.name in consumed:
+            continue
+        index[p.name] = len(fields)
+        if not p.pointer:
+            w = TYPES[p.base][2]
+            fields.append({'u8': 'b', 'u16': 'h', 'u32': 'i', 'u64': 'q', 'f32': 'f', 'f64': 'd'}[w])
+        elif c.rules.get(p.name, ('',))[0] == 'strings':
+            fields.append('s')
+            count_field = index[c.rules[p.name][1][0]]
+        else:
+            fields.append('p')
+        kind = c.names.get(p.name)
+        names.append(chr(ord('a') + KINDS.index(kind)) if kind else '-')
+    life, kind, a, b = 0, -1, -1, -1
+    if c.life:
+        op, k, args = c.life
+        life = {'gen': 'g', 'create': 'c', 'createrange': 'n', 'delete': 'd', 'deleteone': 'o',
+                'deleterange': 'e'}[op]
+        kind = KINDS.index(k)
+        if op in ('create', 'createrange'):
+            fields.append('r')
+            names.append('-')
+        if op in ('gen', 'delete', 'deleterange'):
+            a, b = index[args[0]], index[args[1]]
+        elif op in ('createrange', 'deleteone'):
+            a = index[args[0]]
+    return '{"%s", "%s", %d, %s, %d, %d, %d, %s}' % (
+        ''.join(fields), ''.join(names), count_field, "'%s'" % life if life else '0', kind, a, b,
+        'true' if c.raster else 'false')
 
 
 def elem_size(p):

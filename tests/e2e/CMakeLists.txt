@@ -36,6 +36,11 @@ add_test(NAME e2e.glmark2_record_replay
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/glmark2_record_replay.sh $<TARGET_FILE:glcave> 20 0.25)
 set_tests_properties(e2e.glmark2_record_replay PROPERTIES
                      LABELS "e2e" TIMEOUT 400 SKIP_RETURN_CODE 77)
+# The state journal offline: replays that start late (glcave replay --from F) equal the master.
+add_test(NAME e2e.journal_from
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/journal_from.sh $<TARGET_FILE:glcave>
+                 $<TARGET_FILE:gl_features> 0.3)
+set_tests_properties(e2e.journal_from PROPERTIES LABELS "e2e" TIMEOUT 400 SKIP_RETURN_CODE 77)
 add_test(NAME e2e.glmark2_stream
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/glmark2_stream.sh $<TARGET_FILE:glcave_netdriver>
                  $<TARGET_FILE:glcave-slave> $<TARGET_FILE:glcave> 0.15 0)

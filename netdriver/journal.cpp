@@ -1,0 +1,1640 @@
+// The state journal (journal.h). Three parts:
+//  1. a rule per GL command (built once from the generated model, kWire, and the names below),
+//  2. the forward analysis of each record as it arrives: which resources it writes (fully or
+//     in part) and reads, following the bindings the way GL does,
+//  3. compaction: a backward liveness pass that keeps a record only when one of its writes is
+//     live at that point.
+#include "netdriver/journal.h"
+
+#include <algorithm>
+#include <cstring>
+#include <unordered_map>
+#include <unordered_set>
+
+#include "gl_model.h"
+#include "netdriver/recorder_format.h"
+#include "protocol/bytes.h"
+
+namespace glcave::journal {
+namespace {
+
+// ---------------------------------------------------------------- resources
+
+// A piece of state. a = type << 56 | owner (a context id, an object identity or a
+// push/pop snapshot id); b = what inside it (a sub-key, or group << 48 | key for state).
+struct Res {
+  uint64_t a = 0, b = 0;
+  bool operator==(const Res& o) const { return a == o.a && b == o.b; }
+};
+struct ResHash {
+  size_t operator()(const Res& r) const {
+    uint64_t h = r.a * 0x9E3779B97F4A7C15ull ^ (r.b + 0x632BE59BD9B4E019ull + (r.a << 6));
+    return static_cast<size_t>(h ^ (h >> 29));
+  }
+};
+enum : uint64_t { kObj = 1, kState = 2, kCtx = 3, kSnap = 4 };
+uint64_t typeOf(const Res& r) {
+  return r.a >> 56;
+}
+uint32_t ownerOf(const Res& r) {
+  return static_cast<uint32_t>(r.a & 0xFFFFFFFFu);
+}
+Res obj(uint32_t id, uint64_t sub) {
+  return {kObj << 56 | id, sub};
+}
+Res state(uint32_t ctx, uint32_t group, uint64_t key) {
+  return {kState << 56 | ctx, uint64_t{group} << 48 | (key & 0xFFFFFFFFFFFFull)};
+}
+Res ctxRes(uint32_t ctx) {
+  return {kCtx << 56 | ctx, 0};
+}
+
+// Object sub-keys: tag << 48 | value.
+constexpr uint64_t sub(uint64_t tag, uint64_t v) {
+  return tag << 48 | (v & 0xFFFFFFFFFFFFull);
+}
+enum : uint64_t {
+  kSubExists = 1,
+  kSubTexLevel,
+  kSubTexParam,
+  kSubTexStorage,
+  kSubTexMips,
+  kSubTexBuffer,
+  kSubBufData,
+  kSubUniform,
+  kSubLocation,
+  kSubBlockBinding,
+  kSubAttached,
+  kSubLink,
+  kSubPreLink,
+  kSubSource,
+  kSubCompiled,
+  kSubAttrPtr,
+  kSubAttrEnable,
+  kSubAttrDivisor,
+  kSubFixedPtr,
+  kSubClientState,
+  kSubVertexBinding,
+  kSubElementBuffer,
+  kSubAttachment,
+  kSubDrawBuffers,
+  kSubReadBuffer,
+  kSubFbParam,
+  kSubRbStorage,
+  kSubSamplerParam,
+  kSubListBody,
+  kSubNamed
+};
+
+// State groups (the high 16 bits of a state key). Below 0x1000: these; above, 0x1000 + a
+// command id (state set by that command alone).
+enum : uint32_t {
+  gEnable = 1,
+  gEnableI,
+  gTexSlot,
+  gBufSlot,
+  gBufBase,
+  gProgram,
+  gVao,
+  gDrawFb,
+  gReadFb,
+  gRbSlot,
+  gSamplerSlot,
+  gActiveUnit,
+  gClientUnit,
+  gMatrixMode,
+  gMatrix,
+  gPixelStore,
+  gStencilFunc,
+  gStencilOp,
+  gStencilMask,
+  gMaterial,
+  gLight,
+  gClipPlane,
+  gTexEnv,
+  gTexGen,
+  gCurrent,
+  gCurrentTex,
+  gCurrentAttrib,
+  gBlendFunc,
+  gBlendEq,
+  gDrawableSize,
+  gCamera,
+  gKeyed,
+  gGenericSlot,
+  gDepthRange,
+  gClearDepth,
+  gRasterPos
+};
+bool isSlot(const Res& r) {
+  if (typeOf(r) != kState) return false;
+  uint32_t g = static_cast<uint32_t>(r.b >> 48);
+  return g == gTexSlot || g == gBufSlot || g == gBufBase || g == gProgram || g == gVao ||
+         g == gDrawFb || g == gReadFb || g == gRbSlot || g == gSamplerSlot || g == gGenericSlot;
+}
+uint32_t cmdGroup(uint16_t id) {
+  return 0x1000u + id;
+}
+
+// kPush / kPop: a glPushMatrix/glPushAttrib and its pop, paired by a snapshot resource;
+// kScopeKey: state the pair protects (restored by the pop).
+enum class Mode : uint8_t {
+  kWriteFull,
+  kWritePart,
+  kRead,
+  kReadSub,
+  kKill,
+  kDeleted,
+  kPush,
+  kPop,
+  kScopeKey
+};
+struct Access {
+  Res res;
+  Mode mode;
+};
+
+// ---------------------------------------------------------------- rules
+
+enum class Op : uint8_t {
+  kSkip,
+  kUnclassified,
+  kLife,
+  kState,
+  kStateKey1,
+  kStateKey2,
+  kEnable,
+  kEnableI,
+  kTexUnitKey,
+  kStencil,
+  kMaterial,
+  kLight,
+  kClipPlane,
+  kTexGen,
+  kCurrent,
+  kCurrentTex,
+  kCurrentAttrib,
+  kRasterPos,
+  kActiveTexture,
+  kClientActiveTexture,
+  kMatrixMode,
+  kBindTexture,
+  kBindBuffer,
+  kBindBufferBase,
+  kBindFramebuffer,
+  kBindRenderbuffer,
+  kBindVertexArray,
+  kUseProgram,
+  kBindSampler,
+  kBindTextureUnit,
+  kBindGeneric,
+  kTexImage,
+  kTexSubImage,
+  kTexParam,
+  kTexStorage,
+  kGenMipmap,
+  kTexBuffer,
+  kBufData,
+  kBufSub,
+  kCopyBuf,
+  kUniform,
+  kProgramUniform,
+  kAttach,
+  kDetach,
+  kLink,
+  kProgramPre,
+  kBlockBinding,
+  kShaderSource,
+  kCompile,
+  kAttrPtr,
+  kAttrEnable,
+  kAttrDivisor,
+  kFixedPtr,
+  kClientState,
+  kVertexBinding,
+  kFbAttach,
+  kDrawBuffers,
+  kReadBuffer,
+  kFbParam,
+  kRbStorage,
+  kSamplerParam,
+  kNamedEdit,
+  kNamedData,
+  kNamedSub,
+  kMatrixLoad,
+  kMatrixMul,
+  kPushMatrix,
+  kPopMatrix,
+  kPushAttrib,
+  kPopAttrib,
+  kNewList,
+  kEndList,
+  kBegin,
+  kEnd,
+  kCallList
+};
+struct Rule {
+  Op op = Op::kUnclassified;
+  uint16_t group = 0;  // state group of kState (commands that set the same state share one)
+  uint8_t arg = 0;     // op-specific: a stencil face field, a current-attribute kind
+};
+
+bool glob(const char* p, const char* s) {
+  for (; *p; ++p, ++s) {
+    if (*p == '*') {
+      for (const char* t = s;; ++t) {
+        if (glob(p + 1, t)) return true;
+        if (!*t) return false;
+      }
+    }
+    if (!*s) return false;
+    if (*p == '[') {
+      const char* e = std::strchr(p, ']');
+      if (!e || !std::memchr(p + 1, *s, static_cast<size_t>(e - p - 1))) return false;
+      p = e;
+      continue;
+    }
+    if (*p != *s) return false;
+  }
+  return !*s;
+}
+
+struct Rules {
+  Rule r[gl::kCommandCount + 1];
+  Rules() {
+    for (uint16_t i = 1; i <= gl::kCommandCount; ++i) {
+      const gl::WireInfo& w = gl::kWire[i];
+      if (gl::kCommands[i].klass != gl::Class::kStreamed || w.raster)
+        r[i].op = Op::kSkip;
+      else if (w.life)
+        r[i].op = Op::kLife;
+      else if (std::strpbrk(w.names, "abcdefghijkl"))
+        r[i].op = Op::kNamedEdit;  // default for commands naming an object: edits the first
+    }
+    // Context state set by one command (or a family sharing a group).
+    state(
+        "glClearColor glViewport glScissor glCullFace glFrontFace glLineWidth glPointSize "
+        "glPolygonOffset glShadeModel glBlendColor glSampleCoverage glLogicOp glAlphaFunc "
+        "glPrimitiveRestartIndex glProvokingVertex glMinSampleShading glLineStipple "
+        "glPolygonStipple glClearAccum glClearIndex glIndexMask glPixelZoom glColorMask "
+        "glDepthMask glDepthFunc glClearStencil glColorMaterial glClipControl glSampleMaski "
+        "glPolygonOffsetClamp");
+    group("glDepthRange glDepthRangef", gDepthRange);
+    group("glClearDepth glClearDepthf", gClearDepth);
+    group("glBlendFunc glBlendFuncSeparate", gBlendFunc);
+    group("glBlendEquation glBlendEquationSeparate", gBlendEq);
+    set("glPixelStore[if] glHint glPolygonMode glLightModel[fi] glLightModel[fi]v glFog[fi] "
+        "glFog[fi]v glPointParameter[fi] glPointParameter[fi]v glClampColor glPatchParameteri "
+        "glPatchParameterfv glPixelTransfer[fi] glPixelMap*",
+        Op::kStateKey1);
+    set("glBlendFunci glBlendFuncSeparatei glBlendEquationi glBlendEquationSeparatei glColorMaski "
+        "glViewportIndexedf* glScissorIndexed* glDepthRangeIndexed",
+        Op::kStateKey1);
+    set("glEnable glDisable", Op::kEnable);
+    set("glEnablei glDisablei", Op::kEnableI);
+    set("glTexEnv[fi] glTexEnv[fi]v", Op::kTexUnitKey);
+    set("glStencilFunc glStencilOp glStencilMask", Op::kStencil, 0);
+    set("glStencilFuncSeparate glStencilOpSeparate glStencilMaskSeparate", Op::kStencil, 1);
+    set("glMaterial[fi] glMaterial[fi]v", Op::kMaterial);
+    set("glLight[fi] glLight[fi]v", Op::kLight);
+    set("glClipPlane glClipPlanef", Op::kClipPlane);
+    set("glTexGen[dfi] glTexGen[dfi]v", Op::kTexGen);
+    set("glColor[34]* glSecondaryColor3* glNormal3* glFogCoord[fd]* glIndex[dfisu]* "
+        "glIndex[dfisu]v "
+        "glEdgeFlag glEdgeFlagv",
+        Op::kCurrent);
+    set("glTexCoord[1234]*", Op::kCurrentTex);
+    set("glMultiTexCoord[1234]*", Op::kCurrentAttrib);
+    set("glVertexAttrib[1234]* glVertexAttribI[1234]* glVertexAttribL[1234]* "
+        "glVertexAttribP[1234]*",
+        Op::kCurrentAttrib);
+    set("glRasterPos* glWindowPos*", Op::kRasterPos);
+    set("glVertex[234]* glArrayElement glEvalCoord* glEvalPoint* glFlush glCallList glCallLists",
+        Op::kSkip);
+    set("glActiveTexture", Op::kActiveTexture);
+    set("glClientActiveTexture", Op::kClientActiveTexture);
+    set("glMatrixMode", Op::kMatrixMode);
+    set("glLoadIdentity glLoadMatrix[fd] glLoadTransposeMatrix[fd]", Op::kMatrixLoad);
+    set("glMultMatrix[fd] glMultTransposeMatrix[fd] glTranslate[fd] glRotate[fd] glScale[fd] "
+        "glFrustum glOrtho",
+        Op::kMatrixMul);
+    set("glPushMatrix", Op::kPushMatrix);
+    set("glPopMatrix", Op::kPopMatrix);
+    set("glPushAttrib", Op::kPushAttrib);
+    set("glPopAttrib", Op::kPopAttrib);
+    set("glNewList", Op::kNewList);
+    set("glEndList", Op::kEndList);
+    set("glBegin", Op::kBegin);
+    set("glEnd", Op::kEnd);
+    set("glBindTexture", Op::kBindTexture);
+    set("glBindBuffer", Op::kBindBuffer);
+    set("glBindBufferBase glBindBufferRange", Op::kBindBufferBase);
+    set("glBindFramebuffer", Op::kBindFramebuffer);
+    set("glBindRenderbuffer", Op::kBindRenderbuffer);
+    set("glBindVertexArray", Op::kBindVertexArray);
+    set("glUseProgram", Op::kUseProgram);
+    set("glBindSampler", Op::kBindSampler);
+    set("glBindTextureUnit", Op::kBindTextureUnit);
+    set("glBindTransformFeedback glBindProgramPipeline", Op::kBindGeneric);
+    set("glTexImage[123]D glCompressedTexImage[123]D glCopyTexImage[12]D "
+        "glTexImage[23]DMultisample",
+        Op::kTexImage);
+    set("glTexSubImage[123]D glCompressedTexSubImage[123]D glCopyTexSubImage[123]D",
+        Op::kTexSubImage);
+    set("glTexParameter*", Op::kTexParam);
+    set("glTexStorage[123]D glTexStorage[23]DMultisample", Op::kTexStorage);
+    set("glGenerateMipmap", Op::kGenMipmap);
+    set("glTexBuffer glTexBufferRange", Op::kTexBuffer);
+    set("glBufferData glBufferStorage", Op::kBufData);
+    set("glBufferSubData glClearBufferData glClearBufferSubData", Op::kBufSub);
+    set("glCopyBufferSubData", Op::kCopyBuf);
+    set("glUniform[1234]* glUniformMatrix*", Op::kUniform);
+    set("glProgramUniform*", Op::kProgramUniform);
+    set("glAttachShader", Op::kAttach);
+    set("glDetachShader", Op::kDetach);
+    set("glLinkProgram", Op::kLink);
+    set("glBindAttribLocation glBindFragDataLocation* glTransformFeedbackVaryings "
+        "glProgramParameteri",
+        Op::kProgramPre);
+    set("glUniformBlockBinding glShaderStorageBlockBinding", Op::kBlockBinding);
+    set("glShaderSource", Op::kShaderSource);
+    set("glCompileShader", Op::kCompile);
+    set("glVertexAttribPointer glVertexAttribIPointer glVertexAttribLPointer", Op::kAttrPtr);
+    set("glEnableVertexAttribArray glDisableVertexAttribArray", Op::kAttrEnable);
+    set("glVertexAttribDivisor", Op::kAttrDivisor);
+    set("glVertexPointer glNormalPointer glColorPointer glTexCoordPointer glSecondaryColorPointer "
+        "glFogCoordPointer glEdgeFlagPointer glIndexPointer",
+        Op::kFixedPtr);
+    set("glEnableClientState glDisableClientState", Op::kClientState);
+    set("glVertexAttribBinding glVertexAttribFormat glVertexAttribIFormat glVertexAttribLFormat "
+        "glBindVertexBuffer glVertexBindingDivisor",
+        Op::kVertexBinding);
+    set("glFramebufferTexture glFramebufferTexture[123]D glFramebufferTextureLayer "
+        "glFramebufferRenderbuffer",
+        Op::kFbAttach);
+    set("glDrawBuffers glDrawBuffer", Op::kDrawBuffers);
+    set("glReadBuffer", Op::kReadBuffer);
+    set("glFramebufferParameteri", Op::kFbParam);
+    set("glRenderbufferStorage glRenderbufferStorageMultisample", Op::kRbStorage);
+    set("glSamplerParameter*", Op::kSamplerParam);
+    set("glNamedBufferData glNamedBufferStorage", Op::kNamedData);
+    set("glNamedBufferSubData", Op::kNamedSub);
+  }
+  void set(const char* patterns, Op op, uint8_t arg = 0) {
+    std::string all(patterns);
+    size_t pos = 0;
+    while (pos < all.size()) {
+      size_t e = all.find(' ', pos);
+      if (e == std::string::npos) e = all.size();
+      std::string pat = all.substr(pos, e - pos);
+      pos = e + 1;
+      if (pat.empty()) continue;
+      for (uint16_t i = 1; i <= gl::kCommandCount; ++i) {
+        if (gl::kCommands[i].klass != gl::Class::kStreamed) continue;
+        if (!glob(pat.c_str(), gl::kCommands[i].name)) continue;
+        // The pointer forms of the current-attribute families are not current attributes.
+        if ((op == Op::kCurrent || op == Op::kCurrentAttrib || op == Op::kCurrentTex) &&
+            (std::strstr(gl::kCommands[i].name, "Pointer") ||
+             std::strstr(gl::kCommands[i].name, "Format") ||
+             std::strstr(gl::kCommands[i].name, "Binding") ||
+             std::strstr(gl::kCommands[i].name, "Divisor") ||
+             std::strstr(gl::kCommands[i].name, "Mask")))
+          continue;
+        r[i].op = op;
+        r[i].arg = arg;
+      }
+    }
+  }
+  void state(const char* names) {
+    set(names, Op::kState);
+    std::string all(names);
+    size_t pos = 0;
+    while (pos < all.size()) {
+      size_t e = all.find(' ', pos);
+      if (e == std::string::npos) e = all.size();
+      uint16_t id = gl::commandId(all.substr(pos, e - pos).c_str());
+      if (id) r[id].group = static_cast<uint16_t>(cmdGroup(id) & 0xFFFF);
+      pos = e + 1;
+    }
+  }
+  void group(const char* names, uint32_t g) {
+    set(names, Op::kState);
+    for (uint16_t i = 1; i <= gl::kCommandCount; ++i)
+      if (r[i].op == Op::kState && r[i].group == 0) r[i].group = static_cast<uint16_t>(g);
+  }
+};
+const Rules& rules() {
+  static const Rules* r = new Rules();
+  return *r;
+}
+
+// ---------------------------------------------------------------- record fields
+
+struct Field {
+  uint64_t v = 0;
+  std::span<const uint8_t> bytes;  // pointer fields with bytes
+  bool has_bytes = false;
+};
+
+// Parses the body of command `id` by its kWire layout. False on a short or malformed body.
+bool parseFields(uint16_t id, std::span<const uint8_t> body, std::vector<Field>& out) {
+  out.clear();
+  const gl::WireInfo& w = gl::kWire[id];
+  ByteReader rd(body);
+  for (const char* c = w.params; *c; ++c) {
+    Field f;
+    switch (*c) {
+      case 'b':
+        f.v = rd.u8();
+        break;
+      case 'h':
+        f.v = rd.u16();
+        break;
+      case 'i':
+      case 'f':
+      case 'r':
+        f.v = rd.u32();
+        break;
+      case 'q':
+      case 'd':
+        f.v = rd.u64();
+        break;
+      case 'p': {
+        uint32_t tag = rd.u32();
+        if (tag == nd::kPtrOffset) {
+          f.v = rd.u64();
+        } else if (tag != nd::kPtrNull) {
+          f.bytes = rd.bytes(tag);
+          f.has_bytes = true;
+        }
+        break;
+      }
+      case 's': {
+        int64_t n = w.strings_count >= 0 && static_cast<size_t>(w.strings_count) < out.size()
+                        ? static_cast<int32_t>(out[static_cast<size_t>(w.strings_count)].v)
+                        : 0;
+        for (int64_t i = 0; i < n && rd.ok(); ++i) {
+          uint32_t len = rd.u32();
+          if (len != nd::kPtrNull && len != nd::kPtrOffset) rd.bytes(len);
+        }
+        break;
+      }
+      default:
+        return false;
+    }
+    if (!rd.ok()) return false;
+    out.push_back(f);
+  }
+  return true;
+}
+
+uint32_t u32At(std::span<const uint8_t> b, size_t i) {
+  uint32_t v = 0;
+  std::memcpy(&v, b.data() + 4 * i, 4);
+  return v;
+}
+
+// GL enums the analysis looks at.
+constexpr uint32_t kTexture1D = 0x0DE0, kTexture2D = 0x0DE1, kTexture3D = 0x806F, kCubeMap = 0x8513,
+                   kCubeFirst = 0x8515, kCubeLast = 0x851A;
+constexpr uint32_t kTexture0 = 0x84C0;
+constexpr uint32_t kArrayBuffer = 0x8892, kElementArrayBuffer = 0x8893, kUnpackBuffer = 0x88EC;
+constexpr uint32_t kFramebuffer = 0x8D40, kReadFramebuffer = 0x8CA8, kDrawFramebuffer = 0x8CA9;
+constexpr uint32_t kModelview = 0x1700, kProjection = 0x1701, kTextureMode = 0x1702;
+constexpr uint32_t kFront = 0x0404, kBack = 0x0405, kFrontAndBack = 0x0408;
+constexpr uint32_t kPosition = 0x1203, kSpotDirection = 0x1204, kEyePlane = 0x2502;
+constexpr uint32_t kTextureCoordArray = 0x8078;
+constexpr uint32_t kTransformBit = 0x1000, kTextureBit = 0x40000, kEnableBit = 0x2000;
+constexpr uint32_t kUnpackPnames[] = {0x0CF0, 0x0CF1, 0x0CF2, 0x0CF3,
+                                      0x0CF4, 0x0CF5, 0x806D, 0x806E};
+
+bool isProxy(uint32_t t) {
+  switch (t) {
+    case 0x8063:
+    case 0x8064:
+    case 0x8070:
+    case 0x851B:
+    case 0x84F7:
+    case 0x8C19:
+    case 0x8C1B:
+    case 0x900B:
+    case 0x9101:
+    case 0x9103:
+      return true;
+    default:
+      return false;
+  }
+}
+bool unitCap(uint32_t cap) {  // enables that belong to the active texture unit
+  return cap == kTexture1D || cap == kTexture2D || cap == kTexture3D || cap == kCubeMap ||
+         (cap >= 0x0C60 && cap <= 0x0C63) || cap == 0x84F5 /* RECTANGLE */;
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------- the journal
+
+struct Journal::Impl {
+  struct Entry {
+    uint64_t seq = 0;
+    size_t off = 0, len = 0;  // in arena
+    uint32_t ctx = 0;
+    enum Kind : uint8_t { kNormal, kUnclassified, kDelete, kCtxDestroy, kPending } kind = kNormal;
+    bool keep = false;
+    std::vector<Access> acc;
+  };
+  struct Identity {
+    uint8_t kind = 0;
+    bool alive = true;
+    uint32_t target = 0;          // textures: the target of the first bind
+    bool pending_delete = false;  // programs deleted while current
+  };
+  struct Scope {  // an open glPushMatrix / glPushAttrib
+    uint64_t seq;
+    bool attrib;
+    uint32_t mask = 0;
+    Res matrix;
+    std::unordered_set<Res, ResHash> written;          // attrib: state written since the push
+    std::unordered_map<Res, uint32_t, ResHash> slots;  // attrib: slot values at the push
+    uint32_t active_unit = 0, matrix_mode = 0;
+  };
+  struct Ctx {
+    uint32_t share = 0;  // the context whose objects this one shares (itself: its own)
+    bool alive = true;
+    uint32_t active_unit = 0, client_unit = 0, matrix_mode = kModelview;
+    std::vector<Scope> scopes;
+    uint32_t list = 0;  // the display list being compiled (identity), 0: none
+    bool in_begin = false;
+    std::unordered_map<uint32_t, uint32_t> defaults;  // default objects per kind/target
+  };
+
+  std::vector<uint8_t> arena;
+  std::vector<Entry> entries;
+  uint64_t next_seq = 1;
+  std::vector<Identity> ids{Identity{0, false}};  // identity 0: none
+  std::vector<uint32_t> free_ids;  // identities of deleted objects no record refers to
+  // (share group or context, kind, name) -> identity
+  std::unordered_map<Res, uint32_t, ResHash> names;
+  std::unordered_map<Res, uint32_t, ResHash> slots;                     // binding slot -> identity
+  std::unordered_map<uint32_t, std::unordered_set<uint32_t>> attached;  // program -> shaders
+  std::unordered_map<uint32_t, Ctx> ctxs;
+  uint32_t cur = 0;
+  uint64_t next_snap = 1;
+  size_t compacted_bytes = 0;
+  Stats st;
+  std::vector<Field> f;  // scratch
+
+  // -------------------------------------------------------- naming
+
+  static bool perContext(uint8_t kind) {
+    const char* k = gl::kKindNames[kind];
+    return !std::strcmp(k, "framebuffer") || !std::strcmp(k, "vertexarray") ||
+           !std::strcmp(k, "transformfeedback") || !std::strcmp(k, "pipeline");
+  }
+  uint32_t space(uint8_t kind) {
+    if (perContext(kind)) return cur;
+    auto it = ctxs.find(cur);
+    return it == ctxs.end() ? cur : it->second.share;
+  }
+  Res nameKey(uint8_t kind, uint32_t name) { return {uint64_t{space(kind)} << 8 | kind, name}; }
+  uint32_t newIdentity(uint8_t kind) {
+    if (!free_ids.empty()) {
+      uint32_t id = free_ids.back();
+      free_ids.pop_back();
+      ids[id] = Identity{kind, true};
+      return id;
+    }
+    ids.push_back(Identity{kind, true});
+    return static_cast<uint32_t>(ids.size() - 1);
+  }
+  // The identity a name of `kind` stands for now; an unknown non-zero name is created
+  // implicitly (binding an unused name creates the object in the compatibility profile).
+  uint32_t lookup(uint8_t kind, uint32_t name) {
+    if (name == 0) return 0;
+    Res k = nameKey(kind, name);
+    auto it = names.find(k);
+    if (it != names.end()) return it->second;
+    uint32_t id = newIdentity(kind);
+    names[k] = id;
+    return id;
+  }
+  uint32_t defaultObject(uint8_t kind, uint32_t key) {
+    Ctx& c = ctxs[cur];
+    uint32_t k = key * 16 + kind;
+    auto it = c.defaults.find(k);
+    if (it != c.defaults.end()) return it->second;
+    uint32_t id = newIdentity(kind);
+    c.defaults[k] = id;
+    return id;
+  }
+  static uint8_t kindIndex(const char* name) {
+    for (uint8_t i = 0; i < sizeof(gl::kKindNames) / sizeof(gl::kKindNames[0]); ++i)
+      if (!std::strcmp(gl::kKindNames[i], name)) return i;
+    return 0;
+  }
+  const uint8_t kTex = kindIndex("texture"), kBuf = kindIndex("buffer"),
+                kProg = kindIndex("program"), kShader = kindIndex("shader"),
+                kList = kindIndex("list"), kFb = kindIndex("framebuffer"),
+                kRb = kindIndex("renderbuffer"), kVaoKind = kindIndex("vertexarray");
+
+  // -------------------------------------------------------- slots
+
+  Res texSlot(uint32_t unit, uint32_t target) {
+    return state(cur, gTexSlot, uint64_t{unit} << 32 | target);
+  }
+  Res bufSlot(uint32_t target) { return state(cur, gBufSlot, target); }
+  uint32_t slotValue(const Res& r) {
+    auto it = slots.find(r);
+    return it == slots.end() ? 0 : it->second;
+  }
+  uint32_t currentVao() {
+    uint32_t v = slotValue(state(cur, gVao, 0));
+    return v ? v : defaultObject(kVaoKind, 0);
+  }
+  static uint32_t canonTarget(uint32_t t) {
+    return t >= kCubeFirst && t <= kCubeLast ? kCubeMap : t;
+  }
+  // The texture bound to `target` on the active unit (the default texture when none).
+  uint32_t boundTexture(uint32_t target, Entry& e) {
+    uint32_t unit = ctxs[cur].active_unit;
+    Res slot = texSlot(unit, canonTarget(target));
+    e.acc.push_back({slot, Mode::kRead});
+    e.acc.push_back({state(cur, gActiveUnit, 0), Mode::kRead});
+    uint32_t t = slotValue(slot);
+    return t ? t : defaultObject(kTex, canonTarget(target) * 64 + unit);
+  }
+  uint32_t boundBuffer(uint32_t target, Entry& e) {
+    if (target == kElementArrayBuffer) {
+      uint32_t vao = currentVao();
+      e.acc.push_back({state(cur, gVao, 0), Mode::kRead});
+      Res r = obj(vao, sub(kSubElementBuffer, 0));
+      e.acc.push_back({r, Mode::kReadSub});
+      return slotValue(r);
+    }
+    Res slot = bufSlot(target);
+    e.acc.push_back({slot, Mode::kRead});
+    return slotValue(slot);
+  }
+  uint32_t boundFb(uint32_t target, Entry& e) {
+    Res slot = state(cur, target == kReadFramebuffer ? gReadFb : gDrawFb, 0);
+    e.acc.push_back({slot, Mode::kRead});
+    uint32_t f0 = slotValue(slot);
+    return f0 ? f0 : defaultObject(kFb, target == kReadFramebuffer ? 1 : 0);
+  }
+  // A binding: the slot takes `id`; the record writes the slot and reads the object.
+  void bind(Entry& e, const Res& slot, uint32_t id) {
+    writeState(e, slot, Mode::kWriteFull);
+    if (id) e.acc.push_back({obj(id, 0), Mode::kRead});
+    slots[slot] = id;
+  }
+  void writeState(Entry& e, const Res& r, Mode m) {
+    e.acc.push_back({r, m});
+    Ctx& c = ctxs[cur];
+    for (Scope& s : c.scopes)
+      if (s.attrib && s.written.insert(r).second && isSlot(r)) s.slots[r] = slotValue(r);
+  }
+  void writeObj(Entry& e, uint32_t id, uint64_t s, bool full) {
+    if (!id) return;
+    e.acc.push_back({obj(id, s), full ? Mode::kWriteFull : Mode::kWritePart});
+  }
+  Res matrixRes() {
+    Ctx& c = ctxs[cur];
+    uint32_t unit = c.matrix_mode == kTextureMode ? c.active_unit : 0;
+    return state(cur, gMatrix, uint64_t{unit} << 32 | c.matrix_mode);
+  }
+  void readMatrix(Entry& e, uint32_t mode) {
+    e.acc.push_back({state(cur, gMatrix, mode), Mode::kRead});
+  }
+
+  // -------------------------------------------------------- forward analysis
+
+  bool analyse(uint16_t id, std::span<const uint8_t> body, Entry& e, std::string* error);
+  void lifeRecord(uint16_t id, Entry& e);
+  uint64_t scalarHash(uint16_t id) const {
+    uint64_t h = 1469598103934665603ull ^ id;
+    const char* p = gl::kWire[id].params;
+    for (size_t i = 0; i < f.size() && p[i]; ++i)
+      if (p[i] != 'p' && p[i] != 's') h = (h ^ f[i].v) * 1099511628211ull;
+    return h;
+  }
+  void deleteIdentity(uint32_t identity, Entry& e);
+  void special(uint16_t id, std::span<const uint8_t> body, Entry& e);
+
+  // -------------------------------------------------------- compaction
+
+  void decide(std::vector<uint8_t>* used_out);
+  void compactNow();
+};
+
+void Journal::Impl::deleteIdentity(uint32_t identity, Entry& e) {
+  if (!identity || identity >= ids.size()) return;
+  Identity& d = ids[identity];
+  e.acc.push_back({obj(identity, 0), Mode::kDeleted});
+  // GL unbinds a deleted object from the current context's slots.
+  for (auto& [slot, v] : slots)
+    if (v == identity && ownerOf(slot) == cur) {
+      if (d.kind == kProg && slot.b == state(cur, gProgram, 0).b) {
+        d.pending_delete = true;  // a current program lives until it is no longer current
+        continue;
+      }
+      e.acc.push_back({slot, Mode::kKill});
+      v = 0;
+    }
+  if (!d.pending_delete) d.alive = false;
+  attached.erase(identity);
+  // The object's own slots (a vertex array's element buffer) go with it.
+  for (auto it = slots.begin(); it != slots.end();)
+    it = typeOf(it->first) == kObj && ownerOf(it->first) == identity ? slots.erase(it) : ++it;
+}
+
+void Journal::Impl::lifeRecord(uint16_t id, Entry& e) {
+  const gl::WireInfo& w = gl::kWire[id];
+  uint8_t kind = static_cast<uint8_t>(w.life_kind);
+  auto field = [&](int i) -> Field& { return f[static_cast<size_t>(i)]; };
+  switch (w.life) {
+    case 'g': {  // gen: count, array of the new names
+      Field& arr = field(w.life_b);
+      if (!arr.has_bytes) return;
+      for (size_t i = 0; i < arr.bytes.size() / 4; ++i) {
+        uint32_t name = u32At(arr.bytes, i);
+        if (!name) continue;
+        uint32_t ident = newIdentity(kind);
+        names[nameKey(kind, name)] = ident;
+        e.acc.push_back({obj(ident, sub(kSubExists, 0)), Mode::kWriteFull});
+      }
+      return;
+    }
+    case 'c':
+    case 'n': {  // create / createrange: the result is the last field
+      uint32_t first = static_cast<uint32_t>(f.back().v);
+      int64_t n = w.life == 'n' ? static_cast<int32_t>(field(w.life_a).v) : 1;
+      if (!first) return;
+      for (int64_t i = 0; i < n && i < 4096; ++i) {
+        uint32_t ident = newIdentity(kind);
+        names[nameKey(kind, first + static_cast<uint32_t>(i))] = ident;
+        e.acc.push_back({obj(ident, sub(kSubExists, 0)), Mode::kWriteFull});
+      }
+      return;
+    }
+    case 'd':
+    case 'o':
+    case 'e': {
+      e.kind = Entry::kDelete;
+      std::vector<uint32_t> gone;
+      if (w.life == 'd') {
+        Field& arr = field(w.life_b);
+        if (arr.has_bytes)
+          for (size_t i = 0; i < arr.bytes.size() / 4; ++i) gone.push_back(u32At(arr.bytes, i));
+      } else if (w.life == 'o') {
+        gone.push_back(static_cast<uint32_t>(field(w.life_a).v));
+      } else {
+        uint32_t first = static_cast<uint32_t>(field(w.life_a).v);
+        int64_t n = static_cast<int32_t>(field(w.life_b).v);
+        for (int64_t i = 0; i < n && i < 4096; ++i)
+          gone.push_back(first + static_cast<uint32_t>(i));
+      }
+      for (uint32_t name : gone) {
+        if (!name) continue;
+        auto it = names.find(nameKey(kind, name));
+        if (it == names.end()) continue;
+        uint32_t ident = it->second;
+        names.erase(it);
+        deleteIdentity(ident, e);
+      }
+      return;
+    }
+    default:
+      return;
+  }
+}
+
+void Journal::Impl::special(uint16_t id, std::span<const uint8_t> body, Entry& e) {
+  ByteReader rd(body);
+  switch (id) {
+    case nd::kRecContextCreate: {
+      uint32_t ctx = rd.u32(), share = rd.u32();
+      Ctx& c = ctxs[ctx];
+      c = Ctx{};
+      auto s = ctxs.find(share);
+      c.share = share && s != ctxs.end() ? s->second.share : ctx;
+      e.acc.push_back({ctxRes(ctx), Mode::kWriteFull});
+      e.ctx = 0;  // creating needs no current context
+      return;
+    }
+    case nd::kRecMakeCurrent: {
+      cur = rd.u32();
+      e.kind = Entry::kNormal;
+      e.acc.clear();  // not kept: the snapshot makes contexts current where records need it
+      return;
+    }
+    case nd::kRecContextDestroy: {
+      uint32_t ctx = rd.u32();
+      e.kind = Entry::kCtxDestroy;
+      e.acc.push_back({ctxRes(ctx), Mode::kDeleted});
+      if (auto it = ctxs.find(ctx); it != ctxs.end()) it->second.alive = false;
+      e.ctx = 0;
+      return;
+    }
+    case nd::kRecDrawableSize:
+      e.acc.push_back({state(0, gDrawableSize, 0), Mode::kWriteFull});
+      e.ctx = 0;
+      return;
+    case nd::kRecCamera:
+      e.acc.push_back({state(0, gCamera, 0), Mode::kWriteFull});
+      e.ctx = 0;
+      return;
+    case nd::kRecBufferWrite: {
+      uint32_t name = rd.u32();
+      writeObj(e, lookup(kBuf, name), sub(kSubBufData, 0), false);
+      return;
+    }
+    case nd::kRecUniformLocation: {
+      uint32_t prog = rd.u32(), loc = rd.u32();
+      writeObj(e, lookup(kProg, prog), sub(kSubLocation, loc), true);
+      return;
+    }
+    default:  // ClientArray: part of the draw that follows it
+      return;
+  }
+}
+
+bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e,
+                            std::string* error) {
+  e.ctx = cur;
+  if (id >= nd::kRecContextCreate && id <= nd::kRecLast) {
+    special(id, body, e);
+    return true;
+  }
+  if (id == 0 || id > gl::kCommandCount) {
+    if (error) *error = "unknown command id " + std::to_string(id);
+    return false;
+  }
+  const Rule& rule = rules().r[id];
+  if (rule.op == Op::kSkip) {
+    Ctx& c0 = ctxs[cur];
+    if (c0.list) writeObj(e, c0.list, sub(kSubListBody, 0), false);  // compiled into the list
+    return true;
+  }
+  if (!parseFields(id, body, f)) {
+    if (error)
+      *error = std::string(gl::kCommands[id].name) + ": record body does not match its fields";
+    return false;
+  }
+  Ctx& c = ctxs[cur];
+  auto v = [&](size_t i) -> uint32_t { return i < f.size() ? static_cast<uint32_t>(f[i].v) : 0; };
+  // Inside glBegin/glEnd everything is vertex data of the draw, but the current attributes
+  // (colour, normal...) keep the last value given there.
+  bool current =
+      rule.op == Op::kCurrent || rule.op == Op::kCurrentTex || rule.op == Op::kCurrentAttrib;
+  if (c.in_begin && !current) {
+    if (rule.op == Op::kEnd) c.in_begin = false;
+    if (c.list) writeObj(e, c.list, sub(kSubListBody, 0), false);
+    return true;
+  }
+  // Inside glNewList/glEndList commands are compiled, not run (life commands run at once).
+  if (c.list && rule.op != Op::kEndList && rule.op != Op::kLife) {
+    writeObj(e, c.list, sub(kSubListBody, 0), false);
+    const char* nm = gl::kWire[id].names;
+    for (size_t i = 0; nm[i]; ++i)
+      if (nm[i] != '-') {
+        uint32_t ident = lookup(static_cast<uint8_t>(nm[i] - 'a'), v(i));
+        if (ident) e.acc.push_back({obj(ident, 0), Mode::kRead});
+      }
+    if (rule.op == Op::kBegin) c.in_begin = true;
+    return true;
+  }
+  switch (rule.op) {
+    case Op::kSkip:
+    case Op::kEnd:
+      return true;
+    case Op::kBegin:
+      c.in_begin = true;
+      return true;
+    case Op::kUnclassified: {
+      e.kind = Entry::kUnclassified;
+      const char* nm = gl::kWire[id].names;
+      for (size_t i = 0; nm[i]; ++i)
+        if (nm[i] != '-') {
+          uint32_t ident = lookup(static_cast<uint8_t>(nm[i] - 'a'), v(i));
+          if (ident) e.acc.push_back({obj(ident, 0), Mode::kRead});
+        }
+      if (st.unclassified_example.empty()) st.unclassified_example = gl::kCommands[id].name;
+      return true;
+    }
+    case Op::kLife:
+      lifeRecord(id, e);
+      return true;
+    case Op::kState:
+      writeState(e, state(cur, rule.group ? rule.group : cmdGroup(id), 0), Mode::kWriteFull);
+      return true;
+    case Op::kStateKey1: {
+      // glPixelStoref and glPixelStorei set the same state.
+      uint16_t g = id == gl::k_glPixelStoref ? gl::k_glPixelStorei : id;
+      writeState(e, state(cur, cmdGroup(g), v(0)), Mode::kWriteFull);
+      return true;
+    }
+    case Op::kStateKey2:
+      writeState(e, state(cur, cmdGroup(id), uint64_t{v(0)} << 24 | v(1)), Mode::kWriteFull);
+      return true;
+    case Op::kEnable: {
+      uint32_t cap = v(0);
+      uint64_t key = unitCap(cap) ? uint64_t{c.active_unit} << 32 | cap : cap;
+      if (unitCap(cap)) e.acc.push_back({state(cur, gActiveUnit, 0), Mode::kRead});
+      writeState(e, state(cur, gEnable, key), Mode::kWriteFull);
+      return true;
+    }
+    case Op::kEnableI:
+      writeState(e, state(cur, gEnableI, uint64_t{v(1)} << 32 | v(0)), Mode::kWriteFull);
+      return true;
+    case Op::kTexUnitKey:
+      e.acc.push_back({state(cur, gActiveUnit, 0), Mode::kRead});
+      writeState(
+          e,
+          state(cur, gTexEnv, uint64_t{c.active_unit} << 40 | uint64_t{v(0) & 0xFFFF} << 24 | v(1)),
+          Mode::kWriteFull);
+      return true;
+    case Op::kStencil: {
+      uint32_t face = rule.arg ? v(0) : kFrontAndBack;
+      uint32_t g = std::strstr(gl::kCommands[id].name, "Func") ? gStencilFunc
+                   : std::strstr(gl::kCommands[id].name, "Op") ? gStencilOp
+                                                               : gStencilMask;
+      if (face == kFront || face == kFrontAndBack)
+        writeState(e, state(cur, g, kFront), Mode::kWriteFull);
+      if (face == kBack || face == kFrontAndBack)
+        writeState(e, state(cur, g, kBack), Mode::kWriteFull);
+      return true;
+    }
+    case Op::kMaterial: {
+      uint32_t face = v(0), pname = v(1);
+      if (face == kFront || face == kFrontAndBack)
+        writeState(e, state(cur, gMaterial, uint64_t{kFront} << 32 | pname), Mode::kWriteFull);
+      if (face == kBack || face == kFrontAndBack)
+        writeState(e, state(cur, gMaterial, uint64_t{kBack} << 32 | pname), Mode::kWriteFull);
+      return true;
+    }
+    case Op::kLight:
+      writeState(e, state(cur, gLight, uint64_t{v(0)} << 32 | v(1)), Mode::kWriteFull);
+      if (v(1) == kPosition || v(1) == kSpotDirection) readMatrix(e, kModelview);
+      return true;
+    case Op::kClipPlane:
+      writeState(e, state(cur, gClipPlane, v(0)), Mode::kWriteFull);
+      readMatrix(e, kModelview);
+      return true;
+    case Op::kTexGen:
+      e.acc.push_back({state(cur, gActiveUnit, 0), Mode::kRead});
+      writeState(
+          e,
+          state(cur, gTexGen, uint64_t{c.active_unit} << 40 | uint64_t{v(0) & 0xFFFF} << 24 | v(1)),
+          Mode::kWriteFull);
+      if (v(1) == kEyePlane) readMatrix(e, kModelview);
+      return true;
+    case Op::kCurrent: {
+      // Current attributes by family: the command's name without its type suffix.
+      const char* n = gl::kCommands[id].name;
+      uint32_t fam = static_cast<uint32_t>(n[2]) << 16 | static_cast<uint32_t>(n[3]) << 8 | n[4];
+      writeState(e, state(cur, gCurrent, fam), Mode::kWriteFull);
+      return true;
+    }
+    case Op::kCurrentTex:
+      writeState(e, state(cur, gCurrentTex, kTexture0), Mode::kWriteFull);
+      return true;
+    case Op::kCurrentAttrib: {
+      bool multi = std::strncmp(gl::kCommands[id].name, "glMultiTexCoord", 15) == 0;
+      writeState(e, state(cur, multi ? gCurrentTex : gCurrentAttrib, v(0)), Mode::kWriteFull);
+      return true;
+    }
+    case Op::kRasterPos:
+      writeState(e, state(cur, gRasterPos, 0), Mode::kWriteFull);
+      readMatrix(e, kModelview);
+      readMatrix(e, kProjection);
+      return true;
+    case Op::kActiveTexture:
+      writeState(e, state(cur, gActiveUnit, 0), Mode::kWriteFull);
+      c.active_unit = v(0) >= kTexture0 ? v(0) - kTexture0 : 0;
+      return true;
+    case Op::kClientActiveTexture:
+      writeState(e, state(cur, gClientUnit, 0), Mode::kWriteFull);
+      c.client_unit = v(0) >= kTexture0 ? v(0) - kTexture0 : 0;
+      return true;
+    case Op::kMatrixMode:
+      writeState(e, state(cur, gMatrixMode, 0), Mode::kWriteFull);
+      c.matrix_mode = v(0);
+      return true;
+    case Op::kMatrixLoad:
+    case Op::kMatrixMul: {
+      Res m = matrixRes();
+      e.acc.push_back({state(cur, gMatrixMode, 0), Mode::kRead});
+      if (c.matrix_mode == kTextureMode) e.acc.push_back({state(cur, gActiveUnit, 0), Mode::kRead});
+      writeState(e, m, rule.op == Op::kMatrixLoad ? Mode::kWriteFull : Mode::kWritePart);
+      if (rule.op == Op::kMatrixMul) e.acc.push_back({m, Mode::kRead});
+      return true;
+    }
+    case Op::kPushMatrix:
+    case Op::kPushAttrib: {
+      Scope s;
+      s.seq = e.seq;
+      s.attrib = rule.op == Op::kPushAttrib;
+      s.mask = s.attrib ? v(0) : 0;
+      s.matrix = matrixRes();
+      s.active_unit = c.active_unit;
+      s.matrix_mode = c.matrix_mode;
+      if (!s.attrib) {
+        e.acc.push_back({state(cur, gMatrixMode, 0), Mode::kRead});
+        if (c.matrix_mode == kTextureMode)
+          e.acc.push_back({state(cur, gActiveUnit, 0), Mode::kRead});
+      }
+      e.kind = Entry::kPending;  // kept until its pop says what it protects
+      c.scopes.push_back(std::move(s));
+      return true;
+    }
+    case Op::kPopMatrix:
+    case Op::kPopAttrib: {
+      bool attrib = rule.op == Op::kPopAttrib;
+      // The innermost open scope of this kind.
+      int at = -1;
+      for (int i = static_cast<int>(c.scopes.size()) - 1; i >= 0; --i)
+        if (c.scopes[static_cast<size_t>(i)].attrib == attrib &&
+            (attrib || c.scopes[static_cast<size_t>(i)].matrix == matrixRes())) {
+          at = i;
+          break;
+        }
+      if (at < 0) return true;  // a stack underflow on the master too: nothing to keep
+      Scope s = std::move(c.scopes[static_cast<size_t>(at)]);
+      c.scopes.erase(c.scopes.begin() + at);
+      auto pushed = std::lower_bound(entries.begin(), entries.end(), s.seq,
+                                     [](const Entry& x, uint64_t q) { return x.seq < q; });
+      if (pushed == entries.end() || pushed->seq != s.seq) {
+        e.kind = Entry::kUnclassified;  // its push is gone (cannot happen: pending is kept)
+        return true;
+      }
+      Res snap{kSnap << 56 | next_snap++, 0};
+      pushed->kind = Entry::kNormal;
+      pushed->acc.push_back({snap, Mode::kPush});
+      e.acc.push_back({snap, Mode::kPop});
+      std::vector<Res> restored;
+      if (attrib) {
+        restored.assign(s.written.begin(), s.written.end());
+        for (auto& [slot, val] : s.slots) slots[slot] = val;
+        if (s.mask & (kTransformBit | kEnableBit)) c.matrix_mode = s.matrix_mode;
+        if (s.mask & kTextureBit) c.active_unit = s.active_unit;
+      } else {
+        restored.push_back(s.matrix);
+      }
+      for (const Res& r : restored) {
+        pushed->acc.push_back({r, Mode::kScopeKey});
+        e.acc.push_back({r, Mode::kScopeKey});
+        // For the scopes around this one, the pop sets the state.
+        for (Scope& o : c.scopes)
+          if (o.attrib && o.written.insert(r).second && isSlot(r)) o.slots[r] = slotValue(r);
+      }
+      return true;
+    }
+    case Op::kNewList: {
+      uint32_t l = lookup(kList, v(0));
+      writeObj(e, l, sub(kSubListBody, 0), true);
+      c.list = l;
+      return true;
+    }
+    case Op::kEndList:
+      writeObj(e, c.list, sub(kSubListBody, 0), false);
+      c.list = 0;
+      return true;
+    case Op::kCallList:
+      return true;
+    case Op::kBindTexture: {
+      uint32_t target = v(0), t = lookup(kTex, v(1));
+      if (t && ids[t].target == 0) ids[t].target = target;
+      e.acc.push_back({state(cur, gActiveUnit, 0), Mode::kRead});
+      bind(e, texSlot(c.active_unit, target), t);
+      return true;
+    }
+    case Op::kBindTextureUnit: {
+      uint32_t t = lookup(kTex, v(1));
+      bind(e, texSlot(v(0), t ? ids[t].target : kTexture2D), t);
+      return true;
+    }
+    case Op::kBindBuffer: {
+      uint32_t target = v(0), b = lookup(kBuf, v(1));
+      if (target == kElementArrayBuffer) {  // part of the vertex array object
+        uint32_t vao = currentVao();
+        e.acc.push_back({state(cur, gVao, 0), Mode::kRead});
+        Res r = obj(vao, sub(kSubElementBuffer, 0));
+        e.acc.push_back({r, Mode::kWriteFull});
+        if (b) e.acc.push_back({obj(b, 0), Mode::kRead});
+        slots[r] = b;
+        return true;
+      }
+      bind(e, bufSlot(target), b);
+      return true;
+    }
+    case Op::kBindBufferBase: {
+      uint32_t target = v(0), b = lookup(kBuf, v(2));
+      bind(e, state(cur, gBufBase, uint64_t{target} << 16 | (v(1) & 0xFFFF)), b);
+      bind(e, bufSlot(target), b);  // also the generic binding point
+      return true;
+    }
+    case Op::kBindFramebuffer: {
+      uint32_t target = v(0), fb = lookup(kFb, v(1));
+      if (target == kFramebuffer || target == kDrawFramebuffer) bind(e, state(cur, gDrawFb, 0), fb);
+      if (target == kFramebuffer || target == kReadFramebuffer) bind(e, state(cur, gReadFb, 0), fb);
+      return true;
+    }
+    case Op::kBindRenderbuffer:
+      bind(e, state(cur, gRbSlot, 0), lookup(kRb, v(1)));
+      return true;
+    case Op::kBindVertexArray:
+      bind(e, state(cur, gVao, 0), lookup(kVaoKind, v(0)));
+      return true;
+    case Op::kUseProgram: {
+      Res slot = state(cur, gProgram, 0);
+      uint32_t old = slotValue(slot);
+      bind(e, slot, lookup(kProg, v(0)));
+      if (old && old < ids.size() && ids[old].pending_delete && slotValue(slot) != old)
+        ids[old].alive = false;
+      return true;
+    }
+    case Op::kBindSampler:
+      bind(e, state(cur, gSamplerSlot, v(0)), lookup(kindIndex("sampler"), v(1)));
+      return true;
+    case Op::kBindGeneric: {
+      const char* nm = gl::kWire[id].names;
+      size_t i = 0;
+      while (nm[i] && nm[i] == '-') ++i;
+      bind(e, state(cur, gGenericSlot, id),
+           nm[i] ? lookup(static_cast<uint8_t>(nm[i] - 'a'), v(i)) : 0);
+      return true;
+    }
+    case Op::kTexImage:
+    case Op::kTexSubImage:
+    case Op::kTexParam:
+    case Op::kTexStorage:
+    case Op::kGenMipmap:
+    case Op::kTexBuffer: {
+      uint32_t target = v(0);
+      if (isProxy(target)) return true;  // proxies only answer queries
+      uint32_t t = boundTexture(target, e);
+      uint32_t face = target >= kCubeFirst && target <= kCubeLast ? target - kCubeFirst + 1 : 0;
+      if (rule.op == Op::kTexImage || rule.op == Op::kTexSubImage) {
+        writeObj(e, t, sub(kSubTexLevel, uint64_t{face} << 32 | v(1)), rule.op == Op::kTexImage);
+        for (uint32_t p : kUnpackPnames)
+          e.acc.push_back({state(cur, cmdGroup(gl::k_glPixelStorei), p), Mode::kRead});
+        e.acc.push_back({bufSlot(kUnpackBuffer), Mode::kRead});
+        if (std::strstr(gl::kCommands[id].name, "Copy")) {
+          e.acc.push_back({state(cur, gReadFb, 0), Mode::kRead});
+        }
+      } else if (rule.op == Op::kTexParam) {
+        writeObj(e, t, sub(kSubTexParam, v(1)), true);
+      } else if (rule.op == Op::kTexStorage) {
+        writeObj(e, t, sub(kSubTexStorage, 0), true);
+      } else if (rule.op == Op::kGenMipmap) {
+        writeObj(e, t, sub(kSubTexMips, 0), true);
+        e.acc.push_back({obj(t, sub(kSubTexLevel, 0)), Mode::kReadSub});
+        for (uint32_t fc = 1; fc <= 6 && target == kCubeMap; ++fc)
+          e.acc.push_back({obj(t, sub(kSubTexLevel, uint64_t{fc} << 32)), Mode::kReadSub});
+      } else {
+        writeObj(e, t, sub(kSubTexBuffer, 0), true);
+        if (uint32_t b = lookup(kBuf, v(2))) e.acc.push_back({obj(b, 0), Mode::kRead});
+      }
+      return true;
+    }
+    case Op::kBufData:
+    case Op::kBufSub: {
+      uint32_t b = boundBuffer(v(0), e);
+      writeObj(e, b, sub(kSubBufData, 0), rule.op == Op::kBufData);
+      return true;
+    }
+    case Op::kCopyBuf: {
+      uint32_t src = boundBuffer(v(0), e), dst = boundBuffer(v(1), e);
+      if (src) e.acc.push_back({obj(src, sub(kSubBufData, 0)), Mode::kReadSub});
+      writeObj(e, dst, sub(kSubBufData, 0), false);
+      return true;
+    }
+    case Op::kNamedData:
+    case Op::kNamedSub:
+      writeObj(e, lookup(kBuf, v(0)), sub(kSubBufData, 0), rule.op == Op::kNamedData);
+      return true;
+    case Op::kUniform: {
+      int32_t loc = static_cast<int32_t>(v(0));
+      if (loc < 0) return true;  // GL ignores location -1
+      Res slot = state(cur, gProgram, 0);
+      e.acc.push_back({slot, Mode::kRead});
+      writeObj(e, slotValue(slot), sub(kSubUniform, static_cast<uint32_t>(loc)), true);
+      return true;
+    }
+    case Op::kProgramUniform: {
+      int32_t loc = static_cast<int32_t>(v(1));
+      if (loc >= 0)
+        writeObj(e, lookup(kProg, v(0)), sub(kSubUniform, static_cast<uint32_t>(loc)), true);
+      return true;
+    }
+    case Op::kAttach:
+    case Op::kDetach: {
+      uint32_t p = lookup(kProg, v(0)), s = lookup(kShader, v(1));
+      if (!p || !s) return true;
+      writeObj(e, p, sub(kSubAttached, s), true);
+      e.acc.push_back({obj(s, 0), Mode::kRead});
+      if (rule.op == Op::kAttach)
+        attached[p].insert(s);
+      else
+        attached[p].erase(s);
+      return true;
+    }
+    case Op::kLink: {
+      uint32_t p = lookup(kProg, v(0));
+      writeObj(e, p, sub(kSubLink, 0), true);
+      for (uint32_t s : attached[p]) {
+        e.acc.push_back({obj(p, sub(kSubAttached, s)), Mode::kReadSub});
+        e.acc.push_back({obj(s, sub(kSubCompiled, 0)), Mode::kReadSub});
+      }
+      return true;
+    }
+    case Op::kProgramPre:
+      writeObj(e, lookup(kProg, v(0)), sub(kSubPreLink, 0), false);
+      return true;
+    case Op::kBlockBinding:
+      writeObj(e, lookup(kProg, v(0)), sub(kSubBlockBinding, v(1)), true);
+      return true;
+    case Op::kShaderSource:
+      writeObj(e, lookup(kShader, v(0)), sub(kSubSource, 0), true);
+      return true;
+    case Op::kCompile: {
+      uint32_t s = lookup(kShader, v(0));
+      writeObj(e, s, sub(kSubCompiled, 0), true);
+      if (s) e.acc.push_back({obj(s, sub(kSubSource, 0)), Mode::kReadSub});
+      return true;
+    }
+    case Op::kAttrPtr:
+    case Op::kFixedPtr: {
+      uint32_t vao = currentVao();
+      e.acc.push_back({state(cur, gVao, 0), Mode::kRead});
+      Res slot = bufSlot(kArrayBuffer);
+      e.acc.push_back({slot, Mode::kRead});
+      uint64_t key = rule.op == Op::kAttrPtr ? sub(kSubAttrPtr, v(0))
+                     : id == gl::k_glTexCoordPointer
+                         ? sub(kSubFixedPtr, uint64_t{c.client_unit} << 16 | id)
+                         : sub(kSubFixedPtr, id);
+      if (id == gl::k_glTexCoordPointer) e.acc.push_back({state(cur, gClientUnit, 0), Mode::kRead});
+      writeObj(e, vao, key, true);
+      return true;
+    }
+    case Op::kAttrEnable:
+    case Op::kAttrDivisor:
+    case Op::kClientState:
+    case Op::kVertexBinding: {
+      uint32_t vao = currentVao();
+      e.acc.push_back({state(cur, gVao, 0), Mode::kRead});
+      uint64_t key;
+      if (rule.op == Op::kAttrEnable) {
+        key = sub(kSubAttrEnable, v(0));
+      } else if (rule.op == Op::kAttrDivisor) {
+        key = sub(kSubAttrDivisor, v(0));
+      } else if (rule.op == Op::kClientState) {
+        bool unit = v(0) == kTextureCoordArray;
+        if (unit) e.acc.push_back({state(cur, gClientUnit, 0), Mode::kRead});
+        key = sub(kSubClientState, (unit ? uint64_t{c.client_unit} << 32 : 0) | v(0));
+      } else {
+        key = sub(kSubVertexBinding, uint64_t{id} << 32 | v(0));
+        if (id == gl::k_glBindVertexBuffer)
+          if (uint32_t b = lookup(kBuf, v(1))) e.acc.push_back({obj(b, 0), Mode::kRead});
+      }
+      writeObj(e, vao, key, true);
+      return true;
+    }
+    case Op::kFbAttach: {
+      uint32_t fb = boundFb(v(0), e);
+      writeObj(e, fb, sub(kSubAttachment, v(1)), true);
+      const char* nm = gl::kWire[id].names;
+      for (size_t i = 0; nm[i]; ++i)
+        if (nm[i] != '-')
+          if (uint32_t ident = lookup(static_cast<uint8_t>(nm[i] - 'a'), v(i)))
+            e.acc.push_back({obj(ident, 0), Mode::kRead});
+      return true;
+    }
+    case Op::kDrawBuffers:
+      writeObj(e, boundFb(kDrawFramebuffer, e), sub(kSubDrawBuffers, 0), true);
+      return true;
+    case Op::kReadBuffer:
+      writeObj(e, boundFb(kReadFramebuffer, e), sub(kSubReadBuffer, 0), true);
+      return true;
+    case Op::kFbParam:
+      writeObj(e, boundFb(v(0), e), sub(kSubFbParam, v(1)), true);
+      return true;
+    case Op::kRbStorage: {
+      Res slot = state(cur, gRbSlot, 0);
+      e.acc.push_back({slot, Mode::kRead});
+      writeObj(e, slotValue(slot), sub(kSubRbStorage, 0), true);
+      return true;
+    }
+    case Op::kSamplerParam:
+      writeObj(e, lookup(kindIndex("sampler"), v(0)), sub(kSubSamplerParam, v(1)), true);
+      return true;
+    case Op::kNamedEdit: {
+      // The first named object is edited (in part: the journal does not know which part);
+      // the others are read.
+      const char* nm = gl::kWire[id].names;
+      bool first = true;
+      for (size_t i = 0; nm[i]; ++i) {
+        if (nm[i] == '-') continue;
+        uint32_t ident = lookup(static_cast<uint8_t>(nm[i] - 'a'), v(i));
+        if (!ident) continue;
+        if (first)  // the same command with the same scalars supersedes an earlier call
+          writeObj(e, ident, sub(kSubNamed, scalarHash(id)), true);
+        else
+          e.acc.push_back({obj(ident, 0), Mode::kRead});
+        first = false;
+      }
+      if (first) e.kind = Entry::kUnclassified;  // names only object 0: keep it
+      return true;
+    }
+  }
+  return true;
+}
+
+// -------------------------------------------------------- compaction
+
+// The backward liveness pass: sets Entry::keep.
+void Journal::Impl::decide(std::vector<uint8_t>* used_out) {
+  std::vector<uint8_t> obj_needed(ids.size(), 0), used(ids.size(), 0);
+  for (size_t i = 1; i < ids.size(); ++i) obj_needed[i] = ids[i].alive;
+  std::unordered_set<Res, ResHash> killed;              // object subs overwritten later
+  std::unordered_map<Res, bool, ResHash> state_needed;  // absent: its value at the end
+  std::unordered_set<uint32_t> ctx_used;
+  // pop snapshot -> (its entry, whether each protected key was needed after it)
+  std::unordered_map<uint64_t, std::pair<size_t, std::vector<bool>>> pops;
+  auto endValid = [&](const Res& r) {
+    uint64_t t = typeOf(r);
+    if (t == kSnap) return false;
+    uint32_t ctx = ownerOf(r);
+    if (ctx == 0) return true;
+    auto it = ctxs.find(ctx);
+    return it != ctxs.end() && it->second.alive;
+  };
+  auto needed = [&](const Res& r) -> bool {
+    if (typeOf(r) == kObj) {
+      uint32_t id = ownerOf(r);
+      return id < obj_needed.size() && obj_needed[id] && !killed.count(r);
+    }
+    auto it = state_needed.find(r);
+    return it != state_needed.end() ? it->second : endValid(r);
+  };
+  auto setNeeded = [&](const Res& r, bool yes) {
+    if (typeOf(r) == kObj) {
+      if (yes)
+        killed.erase(r);
+      else
+        killed.insert(r);
+      return;
+    }
+    state_needed[r] = yes;
+  };
+  for (size_t k = entries.size(); k-- > 0;) {
+    Entry& e = entries[k];
+    e.keep = false;
+    if (e.kind == Entry::kDelete || e.kind == Entry::kCtxDestroy) {
+      for (const Access& a : e.acc)
+        if (a.mode == Mode::kKill) setNeeded(a.res, false);
+      continue;  // decided below, once the uses are known
+    }
+    // A push/pop pair leaves the state it protects as it was: going backwards, what is needed
+    // after the pop is needed before the push; the pair (and what it restores) stays only
+    // when something kept inside it depends on that state.
+    const Access* scope = nullptr;
+    for (const Access& a : e.acc)
+      if (a.mode == Mode::kPush || a.mode == Mode::kPop) scope = &a;
+    if (scope && scope->mode == Mode::kPop) {
+      auto& saved = pops[scope->res.a];
+      saved.first = k;
+      for (const Access& a : e.acc)
+        if (a.mode == Mode::kScopeKey) {
+          saved.second.push_back(needed(a.res));
+          setNeeded(a.res, false);
+        }
+      continue;  // kept with its push
+    }
+    bool keep = e.kind == Entry::kUnclassified || e.kind == Entry::kPending;
+    if (scope) {  // a push whose pop came later
+      auto it = pops.find(scope->res.a);
+      std::vector<bool> after = it != pops.end() ? it->second.second : std::vector<bool>{};
+      size_t i = 0;
+      std::vector<std::pair<Res, bool>> before;
+      for (const Access& a : e.acc)
+        if (a.mode == Mode::kScopeKey) {
+          bool inside = needed(a.res);
+          keep = keep || inside;
+          before.push_back({a.res, inside || (i < after.size() && after[i])});
+          ++i;
+        }
+      for (auto& [r, yes] : before) setNeeded(r, yes);
+      if (it != pops.end()) entries[it->second.first].keep = keep;
+    }
+    std::vector<uint8_t> live;
+    for (const Access& a : e.acc) {
+      bool w = a.mode == Mode::kWriteFull || a.mode == Mode::kWritePart;
+      live.push_back(w && needed(a.res));
+      if (live.back()) keep = true;
+    }
+    if (!keep) continue;
+    e.keep = true;
+    for (size_t i = 0; i < e.acc.size(); ++i) {
+      const Access& a = e.acc[i];
+      if (live[i] && typeOf(a.res) == kObj) used[ownerOf(a.res)] = 1;
+      if (a.mode == Mode::kWriteFull) setNeeded(a.res, false);
+    }
+    for (const Access& a : e.acc) {
+      bool reads = a.mode == Mode::kRead || a.mode == Mode::kReadSub;
+      if (reads && typeOf(a.res) == kObj && ownerOf(a.res) < used.size()) used[ownerOf(a.res)] = 1;
+      if (a.mode == Mode::kRead) {
+        if (typeOf(a.res) == kObj)
+          obj_needed[ownerOf(a.res)] = 1;
+        else
+          setNeeded(a.res, true);
+      } else if (a.mode == Mode::kReadSub) {
+        obj_needed[ownerOf(a.res)] = 1;  // (its other parts stay as they are)
+        setNeeded(a.res, true);
+      }
+    }
+    if (e.ctx) {
+      ctx_used.insert(e.ctx);
+      setNeeded(ctxRes(e.ctx), true);
+    }
+  }
+  // A deletion stays when the object it deletes was kept (a shader deleted while attached
+  // to a kept program); a context destruction when the context was.
+  for (Entry& e : entries) {
+    if (e.kind == Entry::kDelete) {
+      for (const Access& a : e.acc)
+        if (a.mode == Mode::kDeleted && used[ownerOf(a.res)]) e.keep = true;
+    } else if (e.kind == Entry::kCtxDestroy) {
+      for (const Access& a : e.acc)
+        if (a.mode == Mode::kDeleted && ctx_used.count(ownerOf(a.res))) e.keep = true;
+    }
+    if (e.keep && e.ctx) ctx_used.insert(e.ctx);
+  }
+  // ContextCreate records of used contexts are kept by the reads above.
+  if (used_out) *used_out = std::move(used);
+}
+
+void Journal::Impl::compactNow() {
+  std::vector<uint8_t> used;
+  decide(&used);
+  std::vector<uint8_t> out;
+  out.reserve(arena.size() / 2);
+  size_t w = 0;
+  st.unclassified = 0;
+  for (size_t k = 0; k < entries.size(); ++k) {
+    Entry& e = entries[k];
+    if (!e.keep) continue;
+    size_t off = out.size();
+    out.insert(out.end(), arena.begin() + static_cast<std::ptrdiff_t>(e.off),
+               arena.begin() + static_cast<std::ptrdiff_t>(e.off + e.len));
+    e.off = off;
+    if (e.kind == Entry::kUnclassified) ++st.unclassified;
+    if (w != k) entries[w] = std::move(e);
+    ++w;
+  }
+  entries.resize(w);
+  arena = std::move(out);
+  compacted_bytes = arena.size();
+  ++st.compactions;
+  // Deleted objects that no kept record refers to: their identities are reused, so a program
+  // that keeps creating and deleting objects does not grow the tables.
+  free_ids.clear();
+  std::vector<uint8_t> referenced(ids.size(), 0);
+  for (const Entry& e : entries)
+    for (const Access& a : e.acc)
+      if (typeOf(a.res) == kObj && ownerOf(a.res) < ids.size()) referenced[ownerOf(a.res)] = 1;
+  for (const auto& [slot, v] : slots)
+    if (v < ids.size()) referenced[v] = 1;
+  for (const auto& [c, x] : ctxs)
+    for (const auto& [k, v] : x.defaults) referenced[v] = 1;
+  for (uint32_t i = 1; i < ids.size(); ++i)
+    if (!ids[i].alive && !referenced[i]) free_ids.push_back(i);
+}
+
+Journal::Journal() : impl_(std::make_unique<Impl>()) {
+  (void)rules();
+}
+Journal::~Journal() = default;
+
+bool Journal::add(std::span<const uint8_t> records, std::string* error) {
+  Impl& m = *impl_;
+  size_t pos = 0;
+  while (pos < records.size()) {
+    if (records.size() - pos < nd::kRecordHeaderSize) {
+      if (error) *error = "journal: record header cut short at byte " + std::to_string(pos);
+      return false;
+    }
+    ByteReader h(records.subspan(pos, nd::kRecordHeaderSize));
+    uint16_t id = h.u16();
+    h.u16();
+    uint32_t len = h.u32();
+    if (len > records.size() - pos - nd::kRecordHeaderSize) {
+      if (error) *error = "journal: record body past the end at byte " + std::to_string(pos);
+      return false;
+    }
+    auto body = records.subspan(pos + nd::kRecordHeaderSize, len);
+    Impl::Entry e;
+    e.seq = m.next_seq++;
+    std::string err;
+    if (!m.analyse(id, body, e, &err)) {
+      if (error) *error = "journal: " + err + " (byte " + std::to_string(pos) + ")";
+      return false;
+    }
+    size_t whole = nd::kRecordHeaderSize + len;
+    if (!e.acc.empty() || e.kind != Impl::Entry::kNormal) {
+      e.off = m.arena.size();
+      e.len = whole;
+      m.arena.insert(m.arena.end(), records.begin() + static_cast<std::ptrdiff_t>(pos),
+                     records.begin() + static_cast<std::ptrdiff_t>(pos + whole));
+      ++m.st.records_added;
+      m.st.bytes_added += whole;
+      m.entries.push_back(std::move(e));
+    }
+    pos += whole;
+  }
+  return true;
+}
+
+void Journal::endFrame(uint64_t frame) {
+  impl_->st.frame = frame;
+  if (impl_->arena.size() > 2 * impl_->compacted_bytes + 65536) impl_->compactNow();
+}
+
+void Journal::compact() {
+  impl_->compactNow();
+}
+
+std::vector<uint8_t> Journal::snapshot() {
+  Impl& m = *impl_;
+  m.compactNow();
+  std::vector<uint8_t> out;
+  out.reserve(m.arena.size() + 64);
+  uint32_t current = 0;
+  auto makeCurrent = [&](uint32_t ctx) {
+    ByteWriter w(out);
+    w.u16(nd::kRecMakeCurrent);
+    w.u16(0);
+    w.u32(4);
+    w.u32(ctx);
+    current = ctx;
+  };
+  // The drawable size first: a slave sizes its display before it makes any state.
+  auto isSize = [&](const Impl::Entry& e) {
+    return e.len >= 2 && (m.arena[e.off] | m.arena[e.off + 1] << 8) == nd::kRecDrawableSize;
+  };
+  for (const Impl::Entry& e : m.entries)
+    if (isSize(e))
+      out.insert(out.end(), m.arena.begin() + static_cast<std::ptrdiff_t>(e.off),
+                 m.arena.begin() + static_cast<std::ptrdiff_t>(e.off + e.len));
+  for (const Impl::Entry& e : m.entries) {
+    if (isSize(e)) continue;
+    if (e.ctx && e.ctx != current) makeCurrent(e.ctx);
+    out.insert(out.end(), m.arena.begin() + static_cast<std::ptrdiff_t>(e.off),
+               m.arena.begin() + static_cast<std::ptrdiff_t>(e.off + e.len));
+  }
+  if (m.cur != current) makeCurrent(m.cur);
+  return out;
+}
+
+std::string summarize(std::span<const uint8_t> records) {
+  std::unordered_map<uint16_t, size_t> n;
+  size_t pos = 0;
+  while (pos + nd::kRecordHeaderSize <= records.size()) {
+    ByteReader h(records.subspan(pos, nd::kRecordHeaderSize));
+    uint16_t id = h.u16();
+    h.u16();
+    uint32_t len = h.u32();
+    ++n[id];
+    pos += nd::kRecordHeaderSize + len;
+  }
+  std::vector<std::pair<uint16_t, size_t>> v(n.begin(), n.end());
+  std::sort(v.begin(), v.end(), [](auto& a, auto& b) {
+    return a.second > b.second || (a.second == b.second && a.first < b.first);
+  });
+  std::string out;
+  for (auto& [id, c] : v) {
+    if (!out.empty()) out += ", ";
+    out += id >= 1 && id <= gl::kCommandCount ? gl::kCommands[id].name
+           : id == nd::kRecMakeCurrent        ? "<MakeCurrent>"
+           : id == nd::kRecContextCreate      ? "<ContextCreate>"
+           : id == nd::kRecDrawableSize       ? "<DrawableSize>"
+                                              : "<special " + std::to_string(id) + ">";
+    out += " x" + std::to_string(c);
+  }
+  return out;
+}
+
+Stats Journal::stats() const {
+  Stats s = impl_->st;
+  s.records = impl_->entries.size();
+  s.bytes = impl_->arena.size();
+  size_t live = 0;
+  for (size_t i = 1; i < impl_->ids.size(); ++i) live += impl_->ids[i].alive;
+  s.live_objects = live;
+  size_t unc = 0;
+  for (const auto& e : impl_->entries) unc += e.kind == Impl::Entry::kUnclassified;
+  s.unclassified = unc;
+  return s;
+}
+
+}  // namespace glcave::journal

@@ -1,0 +1,393 @@
+// The state journal on hand-built command streams: what survives compaction and what goes.
+#include "netdriver/journal.h"
+
+#include <gtest/gtest.h>
+
+#include <string>
+#include <vector>
+
+#include "gl_model.h"
+#include "netdriver/recorder_format.h"
+#include "protocol/bytes.h"
+
+using namespace glcave;
+
+namespace {
+
+// Builds records in the stream's format, checking each against its command's kWire layout.
+class Stream {
+ public:
+  Stream& cmd(const char* name) {
+    finish();
+    id_ = gl::commandId(name);
+    EXPECT_NE(id_, 0) << name;
+    layout_ = id_ ? gl::kWire[id_].params : "";
+    done_.clear();
+    start_ = buf_.size();
+    ByteWriter w(buf_);
+    w.u16(id_);
+    w.u16(0);
+    w.u32(0);
+    return *this;
+  }
+  Stream& special(uint16_t id, std::initializer_list<uint32_t> fields) {
+    finish();
+    ByteWriter w(buf_);
+    w.u16(id);
+    w.u16(0);
+    w.u32(static_cast<uint32_t>(fields.size() * 4));
+    for (uint32_t f : fields) w.u32(f);
+    return *this;
+  }
+  Stream& b(uint8_t v) {
+    return put('b', [&](ByteWriter& w) { w.u8(v); });
+  }
+  Stream& i(uint32_t v) {
+    return put('i', [&](ByteWriter& w) { w.u32(v); });
+  }
+  Stream& r(uint32_t v) {
+    return put('r', [&](ByteWriter& w) { w.u32(v); });
+  }
+  Stream& f(float v) {
+    return put('f', [&](ByteWriter& w) { w.f32(v); });
+  }
+  Stream& q(uint64_t v) {
+    return put('q', [&](ByteWriter& w) { w.u64(v); });
+  }
+  Stream& p(const std::vector<uint8_t>& bytes) {
+    return put('p', [&](ByteWriter& w) {
+      w.u32(static_cast<uint32_t>(bytes.size()));
+      w.bytes(bytes);
+    });
+  }
+  Stream& names(std::initializer_list<uint32_t> n) {
+    std::vector<uint8_t> b;
+    ByteWriter w(b);
+    for (uint32_t x : n) w.u32(x);
+    return p(b);
+  }
+  Stream& str(const std::string& s) {
+    return put('s', [&](ByteWriter& w) {
+      w.u32(static_cast<uint32_t>(s.size()));
+      w.bytes(std::span<const uint8_t>(reinterpret_cast<const uint8_t*>(s.data()), s.size()));
+    });
+  }
+  std::vector<uint8_t> take() {
+    finish();
+    return std::move(buf_);
+  }
+
+ private:
+  template <class F>
+  Stream& put(char kind, F&& write) {
+    EXPECT_LT(done_.size(), layout_.size()) << gl::kCommands[id_].name << ": too many fields";
+    if (done_.size() < layout_.size()) {
+      EXPECT_EQ(layout_[done_.size()], kind)
+          << gl::kCommands[id_].name << " field " << done_.size();
+    }
+    done_ += kind;
+    ByteWriter w(buf_);
+    write(w);
+    return *this;
+  }
+  void finish() {
+    if (id_) {
+      EXPECT_EQ(done_, layout_) << gl::kCommands[id_].name;
+      ByteWriter(buf_).patchU32(start_ + 4, static_cast<uint32_t>(buf_.size() - start_ - 8));
+    }
+    id_ = 0;
+  }
+  std::vector<uint8_t> buf_;
+  uint16_t id_ = 0;
+  std::string layout_, done_;
+  size_t start_ = 0;
+};
+
+// The command names of a snapshot's records, with the first u32 field for GL commands.
+std::vector<std::string> listing(const std::vector<uint8_t>& recs) {
+  std::vector<std::string> out;
+  size_t pos = 0;
+  while (pos + 8 <= recs.size()) {
+    ByteReader h(std::span<const uint8_t>(recs.data() + pos, 8));
+    uint16_t id = h.u16();
+    h.u16();
+    uint32_t len = h.u32();
+    std::string s;
+    if (id == nd::kRecMakeCurrent)
+      s = "MakeCurrent";
+    else if (id == nd::kRecContextCreate)
+      s = "ContextCreate";
+    else if (id == nd::kRecDrawableSize)
+      s = "DrawableSize";
+    else if (id >= 1 && id <= gl::kCommandCount)
+      s = gl::kCommands[id].name;
+    else
+      s = "?" + std::to_string(id);
+    out.push_back(s);
+    pos += 8 + len;
+  }
+  return out;
+}
+size_t count(const std::vector<std::string>& l, const std::string& name) {
+  size_t n = 0;
+  for (const auto& s : l) n += s == name;
+  return n;
+}
+
+constexpr uint32_t kTex2D = 0x0DE1, kRGBA = 0x1908, kUByte = 0x1401, kMinFilter = 0x2801;
+
+Stream& start(Stream& s) {
+  return s.special(nd::kRecContextCreate, {1, 0}).special(nd::kRecMakeCurrent, {1});
+}
+Stream& texImage(Stream& s, uint32_t level, uint8_t fill) {
+  return s.cmd("glTexImage2D")
+      .i(kTex2D)
+      .i(level)
+      .i(kRGBA)
+      .i(1)
+      .i(1)
+      .i(0)
+      .i(kRGBA)
+      .i(kUByte)
+      .p({fill, fill, fill, fill});
+}
+
+}  // namespace
+
+TEST(Journal, KeepsOnlyTheLastUploadAndTheBindingsItNeeds) {
+  Stream s;
+  start(s);
+  s.cmd("glGenTextures").i(2).names({5, 6});
+  s.cmd("glBindTexture").i(kTex2D).i(5);
+  texImage(s, 0, 1);
+  texImage(s, 0, 2);  // supersedes the first upload of texture 5
+  s.cmd("glTexParameteri").i(kTex2D).i(kMinFilter).i(0x2600);
+  s.cmd("glBindTexture").i(kTex2D).i(6);
+  texImage(s, 0, 3);
+  s.cmd("glBindTexture").i(kTex2D).i(5);  // the final binding
+  journal::Journal j;
+  std::string err;
+  ASSERT_TRUE(j.add(s.take(), &err)) << err;
+  j.endFrame(1);
+  auto l = listing(j.snapshot());
+  EXPECT_EQ(count(l, "glTexImage2D"), 2u);   // one per texture
+  EXPECT_EQ(count(l, "glBindTexture"), 3u);  // 5 for its upload, 6 for its upload, 5 at the end
+  EXPECT_EQ(count(l, "glTexParameteri"), 1u);
+  EXPECT_EQ(count(l, "glGenTextures"), 1u);
+  EXPECT_EQ(l.back(), "glBindTexture");
+}
+
+TEST(Journal, DeletedObjectsLeaveNoTrace) {
+  Stream s;
+  start(s);
+  s.cmd("glGenTextures").i(1).names({5});
+  s.cmd("glBindTexture").i(kTex2D).i(5);
+  texImage(s, 0, 1);
+  s.cmd("glDeleteTextures").i(1).names({5});
+  s.cmd("glGenBuffers").i(1).names({3});
+  s.cmd("glBindBuffer").i(0x8892).i(3);
+  s.cmd("glBufferData").i(0x8892).q(4).p({1, 2, 3, 4}).i(0x88E4);
+  s.cmd("glDeleteBuffers").i(1).names({3});
+  journal::Journal j;
+  ASSERT_TRUE(j.add(s.take()));
+  j.endFrame(1);
+  auto l = listing(j.snapshot());
+  EXPECT_EQ(count(l, "glTexImage2D"), 0u);
+  EXPECT_EQ(count(l, "glBindTexture"), 0u);
+  EXPECT_EQ(count(l, "glGenTextures"), 0u);
+  EXPECT_EQ(count(l, "glDeleteTextures"), 0u);
+  EXPECT_EQ(count(l, "glBufferData"), 0u);
+  EXPECT_EQ(count(l, "glBindBuffer"), 0u);
+  EXPECT_EQ(j.stats().live_objects, 0u);
+}
+
+TEST(Journal, ContextStateKeepsTheLastValuePerKey) {
+  Stream s;
+  start(s);
+  s.cmd("glEnable").i(0x0B71);   // depth test
+  s.cmd("glDisable").i(0x0B71);  // the last word on depth test
+  s.cmd("glEnable").i(0x0BE2);   // blend: another key
+  s.cmd("glClearColor").f(1).f(0).f(0).f(1);
+  s.cmd("glClearColor").f(0).f(1).f(0).f(1);
+  s.cmd("glBlendFunc").i(1).i(0);
+  s.cmd("glBlendFuncSeparate").i(0x0302).i(0x0303).i(1).i(0);  // same state as glBlendFunc
+  journal::Journal j;
+  ASSERT_TRUE(j.add(s.take()));
+  j.endFrame(1);
+  auto l = listing(j.snapshot());
+  EXPECT_EQ(count(l, "glEnable"), 1u);
+  EXPECT_EQ(count(l, "glDisable"), 1u);
+  EXPECT_EQ(count(l, "glClearColor"), 1u);
+  EXPECT_EQ(count(l, "glBlendFunc"), 0u);
+  EXPECT_EQ(count(l, "glBlendFuncSeparate"), 1u);
+}
+
+TEST(Journal, AShaderDeletedWhileAttachedStaysWithItsProgram) {
+  Stream s;
+  start(s);
+  s.cmd("glCreateShader").i(0x8B31).r(7);
+  s.cmd("glShaderSource").i(7).i(1).str("void main(){}");
+  s.cmd("glCompileShader").i(7);
+  s.cmd("glCreateProgram").r(9);
+  s.cmd("glAttachShader").i(9).i(7);
+  s.cmd("glLinkProgram").i(9);
+  s.cmd("glDetachShader").i(9).i(7);  // after the link: the program keeps working
+  s.cmd("glDeleteShader").i(7);
+  s.cmd("glUseProgram").i(9);
+  s.cmd("glUniform1f").i(0).f(1);
+  s.cmd("glUniform1f").i(0).f(2);  // supersedes the first
+  // A second program made and thrown away.
+  s.cmd("glCreateShader").i(0x8B30).r(8);
+  s.cmd("glShaderSource").i(8).i(1).str("void main(){}");
+  s.cmd("glCompileShader").i(8);
+  s.cmd("glCreateProgram").r(10);
+  s.cmd("glAttachShader").i(10).i(8);
+  s.cmd("glLinkProgram").i(10);
+  s.cmd("glDeleteProgram").i(10);
+  s.cmd("glDeleteShader").i(8);
+  journal::Journal j;
+  ASSERT_TRUE(j.add(s.take()));
+  j.endFrame(1);
+  auto l = listing(j.snapshot());
+  EXPECT_EQ(count(l, "glCreateShader"), 1u);
+  EXPECT_EQ(count(l, "glShaderSource"), 1u);
+  EXPECT_EQ(count(l, "glCompileShader"), 1u);
+  EXPECT_EQ(count(l, "glCreateProgram"), 1u);
+  EXPECT_EQ(count(l, "glAttachShader"), 1u);
+  EXPECT_EQ(count(l, "glLinkProgram"), 1u);
+  EXPECT_EQ(count(l, "glDetachShader"), 1u);
+  EXPECT_EQ(count(l, "glDeleteShader"), 1u);  // shader 7's: its creation was kept
+  EXPECT_EQ(count(l, "glDeleteProgram"), 0u);
+  EXPECT_EQ(count(l, "glUniform1f"), 1u);
+  EXPECT_EQ(count(l, "glUseProgram"), 1u);
+}
+
+TEST(Journal, MatrixPushPopPairsGoUnlessSomethingInsideIsKept) {
+  Stream s;
+  start(s);
+  s.cmd("glMatrixMode").i(0x1700);
+  s.cmd("glLoadIdentity");
+  s.cmd("glTranslatef").f(0).f(0).f(-40);
+  // A frame's drawing: push, move, (draw), pop.
+  s.cmd("glPushMatrix");
+  s.cmd("glRotatef").f(10).f(1).f(0).f(0);
+  s.cmd("glPopMatrix");
+  // Inside this pair a light position is set through the moved matrix: the pair stays.
+  s.cmd("glPushMatrix");
+  s.cmd("glTranslatef").f(1).f(2).f(3);
+  s.cmd("glLightfv").i(0x4000).i(0x1203).p(std::vector<uint8_t>(16, 0));
+  s.cmd("glPopMatrix");
+  journal::Journal j;
+  ASSERT_TRUE(j.add(s.take()));
+  j.endFrame(1);
+  auto l = listing(j.snapshot());
+  EXPECT_EQ(count(l, "glRotatef"), 0u);
+  EXPECT_EQ(count(l, "glPushMatrix"), 1u);
+  EXPECT_EQ(count(l, "glPopMatrix"), 1u);
+  EXPECT_EQ(count(l, "glTranslatef"), 2u);
+  EXPECT_EQ(count(l, "glLightfv"), 1u);
+  EXPECT_EQ(count(l, "glLoadIdentity"), 1u);
+}
+
+TEST(Journal, DisplayListsKeepTheirBodyUntilDeleted) {
+  Stream s;
+  start(s);
+  s.cmd("glGenLists").i(2).r(1);
+  s.cmd("glNewList").i(1).i(0x1300);
+  s.cmd("glShadeModel").i(0x1D00);
+  s.cmd("glBegin").i(4);
+  s.cmd("glVertex3f").f(0).f(0).f(0);
+  s.cmd("glEnd");
+  s.cmd("glEndList");
+  s.cmd("glNewList").i(2).i(0x1300);
+  s.cmd("glShadeModel").i(0x1D01);
+  s.cmd("glEndList");
+  s.cmd("glDeleteLists").i(2).i(1);  // list 2 only
+  journal::Journal j;
+  ASSERT_TRUE(j.add(s.take()));
+  j.endFrame(1);
+  auto l = listing(j.snapshot());
+  EXPECT_EQ(count(l, "glNewList"), 1u);
+  EXPECT_EQ(count(l, "glEndList"), 1u);
+  EXPECT_EQ(count(l, "glVertex3f"), 1u);  // inside list 1: part of its body
+  EXPECT_EQ(count(l, "glShadeModel"), 1u);
+  EXPECT_EQ(count(l, "glDeleteLists"), 0u);
+}
+
+TEST(Journal, VertexArrayStateFollowsTheVaoAndItsBuffers) {
+  Stream s;
+  start(s);
+  s.cmd("glGenBuffers").i(2).names({1, 2});
+  s.cmd("glGenVertexArrays").i(1).names({4});
+  s.cmd("glBindVertexArray").i(4);
+  s.cmd("glBindBuffer").i(0x8892).i(1);
+  s.cmd("glBufferData").i(0x8892).q(4).p({1, 2, 3, 4}).i(0x88E4);
+  s.cmd("glVertexAttribPointer").i(0).i(3).i(0x1406).b(0).i(12).p({});
+  s.cmd("glEnableVertexAttribArray").i(0);
+  s.cmd("glBindBuffer").i(0x8893).i(2);  // element buffer: VAO state
+  s.cmd("glBufferData").i(0x8893).q(4).p({0, 1, 2, 0}).i(0x88E4);
+  s.cmd("glBindVertexArray").i(0);
+  s.cmd("glBindBuffer").i(0x8892).i(0);
+  journal::Journal j;
+  ASSERT_TRUE(j.add(s.take()));
+  j.endFrame(1);
+  auto l = listing(j.snapshot());
+  EXPECT_EQ(count(l, "glBufferData"), 2u);
+  EXPECT_EQ(count(l, "glVertexAttribPointer"), 1u);
+  EXPECT_EQ(count(l, "glEnableVertexAttribArray"), 1u);
+  // array buffer 1 for its data and the pointer, element buffer 2, array buffer 0 at the end
+  EXPECT_EQ(count(l, "glBindBuffer"), 3u);
+  EXPECT_EQ(count(l, "glBindVertexArray"), 2u);
+}
+
+TEST(Journal, SizeStaysBoundedWhileObjectsComeAndGo) {
+  journal::Journal j;
+  size_t after100 = 0;
+  for (uint64_t frame = 1; frame <= 2000; ++frame) {
+    Stream s;
+    if (frame == 1) start(s);
+    s.special(nd::kRecDrawableSize, {64, 64});
+    // One texture and one buffer that live for the frame, one texture kept for 10 frames.
+    uint32_t name = static_cast<uint32_t>(frame % 10) + 1;
+    if (frame > 10) s.cmd("glDeleteTextures").i(1).names({name});
+    s.cmd("glGenTextures").i(1).names({name});
+    s.cmd("glBindTexture").i(kTex2D).i(name);
+    texImage(s, 0, static_cast<uint8_t>(frame));
+    s.cmd("glGenBuffers").i(1).names({100});
+    s.cmd("glBindBuffer").i(0x8892).i(100);
+    s.cmd("glBufferData").i(0x8892).q(4).p({1, 2, 3, 4}).i(0x88E4);
+    s.cmd("glDeleteBuffers").i(1).names({100});
+    s.cmd("glClearColor").f(0).f(0).f(static_cast<float>(frame)).f(1);
+    ASSERT_TRUE(j.add(s.take()));
+    j.endFrame(frame);
+    if (frame == 100) {
+      j.compact();
+      after100 = j.stats().bytes;
+    }
+  }
+  j.compact();
+  auto st = j.stats();
+  EXPECT_EQ(st.bytes, after100);  // the same live state: 10 textures, one clear colour
+  EXPECT_EQ(st.live_objects, 10u);
+  EXPECT_GT(st.bytes_added, 50 * st.bytes);
+  auto l = listing(j.snapshot());
+  EXPECT_EQ(count(l, "glTexImage2D"), 10u);
+  EXPECT_EQ(count(l, "glBufferData"), 0u);
+  EXPECT_EQ(count(l, "glClearColor"), 1u);
+}
+
+TEST(Journal, MalformedRecordsAreRefusedWithWhere) {
+  journal::Journal j;
+  std::string err;
+  std::vector<uint8_t> cut = {1, 0, 0, 0, 200, 0, 0, 0, 1, 2};
+  EXPECT_FALSE(j.add(cut, &err));
+  EXPECT_NE(err.find("past the end"), std::string::npos) << err;
+  Stream s;
+  s.cmd("glEnable").i(0x0B71);
+  auto ok = s.take();
+  ok.resize(ok.size() - 2);  // the body shorter than its one field
+  ByteWriter(ok).patchU32(4, 2);
+  err.clear();
+  EXPECT_FALSE(j.add(ok, &err));
+  EXPECT_NE(err.find("glEnable"), std::string::npos) << err;
+}
