@@ -50,7 +50,7 @@ add_library(glcave_netdriver SHARED ${GLCAVE_GEN_DIR}/shim_wrappers.cpp recorder
 add_dependencies(glcave_netdriver glcave_glgen)
 set_target_properties(glcave_netdriver PROPERTIES CXX_VISIBILITY_PRESET hidden
                                                   VISIBILITY_INLINES_HIDDEN ON)
-target_link_libraries(glcave_netdriver PRIVATE glcave_glmodel glcave_glcs glcave_protocol glcave_common ${CMAKE_DL_LIBS})
+target_link_libraries(glcave_netdriver PRIVATE glcave_glmodel glcave_journal glcave_glcs glcave_protocol glcave_common ${CMAKE_DL_LIBS})
 target_link_options(glcave_netdriver PRIVATE
                     -Wl,--version-script=${CMAKE_CURRENT_SOURCE_DIR}/netdriver.map)
 # Every symbol resolved at link time, except in sanitizer builds: clang's static ASan runtime

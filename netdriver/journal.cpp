@@ -546,8 +546,12 @@ struct Journal::Impl {
   struct Identity {
     uint8_t kind = 0;
     bool alive = true;
-    uint32_t target = 0;          // textures: the target of the first bind
-    bool pending_delete = false;  // programs deleted while current
+    uint32_t target = 0;           // textures: the target of the first bind
+    bool pending_delete = false;   // programs deleted while current
+    uint32_t space = 0, name = 0;  // its name and where (share group or context)
+    bool render_target = false;    // textures attached to a framebuffer
+    uint32_t w = 0, h = 0, ifmt = 0, fmt = 0, type = 0;  // glTexImage2D of level 0
+    uint32_t def_target = 0;
   };
   struct Scope {  // an open glPushMatrix / glPushAttrib
     uint64_t seq;
@@ -616,6 +620,8 @@ struct Journal::Impl {
     if (it != names.end()) return it->second;
     uint32_t id = newIdentity(kind);
     names[k] = id;
+    ids[id].space = space(kind);
+    ids[id].name = name;
     return id;
   }
   uint32_t defaultObject(uint8_t kind, uint32_t key) {
@@ -760,6 +766,8 @@ void Journal::Impl::lifeRecord(uint16_t id, Entry& e) {
         if (!name) continue;
         uint32_t ident = newIdentity(kind);
         names[nameKey(kind, name)] = ident;
+        ids[ident].space = space(kind);
+        ids[ident].name = name;
         e.acc.push_back({obj(ident, sub(kSubExists, 0)), Mode::kWriteFull});
       }
       return;
@@ -772,6 +780,8 @@ void Journal::Impl::lifeRecord(uint16_t id, Entry& e) {
       for (int64_t i = 0; i < n && i < 4096; ++i) {
         uint32_t ident = newIdentity(kind);
         names[nameKey(kind, first + static_cast<uint32_t>(i))] = ident;
+        ids[ident].space = space(kind);
+        ids[ident].name = first + static_cast<uint32_t>(i);
         e.acc.push_back({obj(ident, sub(kSubExists, 0)), Mode::kWriteFull});
       }
       return;
@@ -1176,6 +1186,17 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
       uint32_t face = target >= kCubeFirst && target <= kCubeLast ? target - kCubeFirst + 1 : 0;
       if (rule.op == Op::kTexImage || rule.op == Op::kTexSubImage) {
         writeObj(e, t, sub(kSubTexLevel, uint64_t{face} << 32 | v(1)), rule.op == Op::kTexImage);
+        if (t && id == gl::k_glTexImage2D && v(1) == 0 && face == 0) {
+          Identity& d = ids[t];
+          d.def_target = target;
+          d.ifmt = v(2);
+          d.w = v(3);
+          d.h = v(4);
+          d.fmt = v(6);
+          d.type = v(7);
+        } else if (t && v(1) == 0 && rule.op == Op::kTexImage) {
+          ids[t].def_target = 0;  // defined otherwise: not read back
+        }
         for (uint32_t p : kUnpackPnames)
           e.acc.push_back({state(cur, cmdGroup(gl::k_glPixelStorei), p), Mode::kRead});
         e.acc.push_back({bufSlot(kUnpackBuffer), Mode::kRead});
@@ -1306,8 +1327,10 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
       const char* nm = gl::kWire[id].names;
       for (size_t i = 0; nm[i]; ++i)
         if (nm[i] != '-')
-          if (uint32_t ident = lookup(static_cast<uint8_t>(nm[i] - 'a'), v(i)))
+          if (uint32_t ident = lookup(static_cast<uint8_t>(nm[i] - 'a'), v(i))) {
             e.acc.push_back({obj(ident, 0), Mode::kRead});
+            if (ids[ident].kind == kTex) ids[ident].render_target = true;
+          }
       return true;
     }
     case Op::kDrawBuffers:
@@ -1620,6 +1643,21 @@ std::string summarize(std::span<const uint8_t> records) {
            : id == nd::kRecDrawableSize       ? "<DrawableSize>"
                                               : "<special " + std::to_string(id) + ">";
     out += " x" + std::to_string(c);
+  }
+  return out;
+}
+
+std::vector<Journal::RenderTarget> Journal::renderTargets() const {
+  const Impl& m = *impl_;
+  std::vector<RenderTarget> out;
+  auto c = m.ctxs.find(m.cur);
+  uint32_t space = c == m.ctxs.end() ? m.cur : c->second.share;
+  for (size_t i = 1; i < m.ids.size(); ++i) {
+    const Impl::Identity& d = m.ids[i];
+    if (!d.alive || d.kind != m.kTex || !d.render_target || !d.def_target || !d.name ||
+        d.space != space || !d.w || !d.h)
+      continue;
+    out.push_back({d.name, d.def_target, d.w, d.h, d.ifmt, d.fmt, d.type});
   }
   return out;
 }

@@ -59,6 +59,16 @@ class Journal {
   std::vector<uint8_t> snapshot();
   Stats stats() const;
 
+  // Textures of the current context's share group that a framebuffer has rendered into
+  // (attached at some point) and whose level 0 was defined by glTexImage2D: their pixels
+  // come from draws, which the journal does not keep, so whoever has the master's GL can
+  // read them back and append them to a snapshot (the shim does).
+  struct RenderTarget {
+    uint32_t name = 0;  // the master's texture name
+    uint32_t target = 0, width = 0, height = 0, internal_format = 0, format = 0, type = 0;
+  };
+  std::vector<RenderTarget> renderTargets() const;
+
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;

@@ -6,6 +6,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <condition_variable>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -20,9 +21,11 @@
 #include "gl_model.h"
 #include "netdriver/gl_sizes.h"
 #include "netdriver/glcs_file.h"
+#include "netdriver/journal.h"
 #include "protocol/barrier_wait.h"
 #include "protocol/bytes.h"
 #include "protocol/fdp_endpoint.h"
+#include "protocol/journal_channel.h"
 #include "protocol/net_config.h"
 #include "protocol/noglp.h"
 
@@ -168,6 +171,8 @@ class Recorder {
         ensureFrameStarted();
         frame = frame_number_;
         flushPending();
+        if (journal_) journal_->endFrame(frame);
+        serveJournalRequest(frame);
         writer_->endFrame();
         frame_started_ = false;
       }
@@ -197,6 +202,12 @@ class Recorder {
   const std::string& dumpDir() const { return dump_dir_; }
 
   void shutdown() {
+    {
+      std::lock_guard<std::mutex> jl(jmu_);
+      journal_closing_ = true;
+      jcv_.notify_all();
+    }
+    journal_server_.reset();  // (its thread may wait for a frame end: released above)
     std::lock_guard<std::mutex> lock(mu_);
     if (shut_) return;
     shut_ = true;
@@ -336,6 +347,7 @@ class Recorder {
       swap_log_ = std::fopen(log, "w");
       if (!swap_log_) std::fprintf(stderr, "glcave: GLCAVE_SWAP_LOG=%s: cannot write\n", log);
     }
+    openJournal(net);
     stream_start_us_ = nowMicros();
     sink = [this](std::vector<uint8_t>&& m) {
       // No slave has joined (or every one left or died): the frame goes nowhere, at once, so
@@ -350,6 +362,134 @@ class Recorder {
         std::fprintf(stderr, "glcave: %s\n", e.c_str());
       }
     };
+  }
+
+  // The state journal and its server (GLCAVE_JOURNAL, default on while streaming): a slave
+  // that joins late asks for a snapshot, which is cut at the next frame end (so it matches
+  // the multicast frames that follow it exactly).
+  void openJournal(const NetConfig& net) {
+    if (std::strcmp(envOr("GLCAVE_JOURNAL", "1"), "0") == 0) return;
+    journal_ = std::make_unique<journal::Journal>();
+    unsigned long port = std::strtoul(
+        envOr("GLCAVE_JOURNAL_PORT", std::to_string(net.port + 1u).c_str()), nullptr, 10);
+    std::string err;
+    std::string bind = net.interface_addr == "0.0.0.0" ? "0.0.0.0" : net.interface_addr;
+    journal_server_ = fdp::JournalServer::open(
+        bind, static_cast<uint16_t>(port), net.key,
+        [this](uint32_t session, fdp::JournalReply* reply, std::string* why) {
+          return provideJournal(session, reply, why);
+        },
+        &err);
+    if (!journal_server_)
+      std::fprintf(stderr, "glcave: %s; slaves cannot join late\n", err.c_str());
+  }
+  // On the journal server's thread: waits (10 s at most) for the next frame end to cut it.
+  bool provideJournal(uint32_t session, fdp::JournalReply* reply, std::string* why) {
+    if (!sender_ || session != sender_->session()) {
+      *why = "this master streams session " + std::to_string(sender_ ? sender_->session() : 0);
+      return false;
+    }
+    std::unique_lock<std::mutex> lock(jmu_);
+    uint64_t ticket = ++journal_wanted_;
+    if (!jcv_.wait_for(lock, std::chrono::seconds(10),
+                       [&] { return journal_closing_ || journal_done_ >= ticket; })) {
+      *why = "the program did not reach a frame end within 10 s";
+      return false;
+    }
+    if (journal_closing_ && journal_done_ < ticket) return *why = "the program is ending", false;
+    if (!journal_ready_) return *why = "the state journal is off", false;
+    *reply = journal_reply_;
+    return true;
+  }
+  // With mu_ held, at the end of frame `frame`: answers waiting journal requests.
+  void serveJournalRequest(uint64_t frame) {
+    std::lock_guard<std::mutex> jl(jmu_);
+    if (journal_wanted_ == journal_done_) return;
+    journal_ready_ = static_cast<bool>(journal_);
+    if (journal_) {
+      auto t0 = nowMicros();
+      journal_reply_.frame = frame;
+      journal_reply_.records = journal_->snapshot();
+      size_t targets = appendRenderTargets(journal_reply_.records);
+      auto st = journal_->stats();
+      std::fprintf(stderr,
+                   "glcave: journal at frame %llu for a joining slave: %zu records, %zu bytes "
+                   "(+%zu render targets read back), %zu live objects, cut in %.1f ms\n",
+                   static_cast<unsigned long long>(frame), st.records, st.bytes, targets,
+                   st.live_objects, static_cast<double>(nowMicros() - t0) / 1000.0);
+    }
+    journal_done_ = journal_wanted_;
+    jcv_.notify_all();
+  }
+  // Render-target textures (journal.h) read back from the master's GL and appended as
+  // uploads, with the unpack state they need set and restored around them. Desktop GL only
+  // (GLES has no glGetTexImage). Returns how many.
+  size_t appendRenderTargets(std::vector<uint8_t>& out) {
+    using GetTexImage = void (*)(unsigned, int, unsigned, unsigned, void*);
+    using PixelStorei = void (*)(unsigned, int);
+    using BindTexture = void (*)(unsigned, unsigned);
+    auto get = reinterpret_cast<GetTexImage>(realProc(gl::k_glGetTexImage));
+    auto store = reinterpret_cast<PixelStorei>(realProc(gl::k_glPixelStorei));
+    auto bindTex = reinterpret_cast<BindTexture>(realProc(gl::k_glBindTexture));
+    auto targets = journal_->renderTargets();
+    if (!get || !store || !bindTex || targets.empty()) return 0;
+    auto geti = [](uint32_t pname) {
+      using GetI = void (*)(unsigned, int*);
+      int v = 0;
+      if (auto f = reinterpret_cast<GetI>(realProc(gl::k_glGetIntegerv))) f(pname, &v);
+      return v;
+    };
+    if (geti(gl::kPixelUnpackBufferBinding) != 0 || geti(0x88ED /* PACK_BUFFER_BINDING */) != 0)
+      return 0;
+    auto rec = [&out](uint16_t id, std::initializer_list<uint32_t> fields,
+                      std::span<const uint8_t> data = {}, bool with_data = false) {
+      ByteWriter w(out);
+      size_t start = out.size();
+      w.u16(id);
+      w.u16(0);
+      w.u32(0);
+      for (uint32_t f : fields) w.u32(f);
+      if (with_data) {
+        w.u32(static_cast<uint32_t>(data.size()));
+        w.bytes(data);
+      }
+      w.patchU32(start + 4, static_cast<uint32_t>(out.size() - start - 8));
+    };
+    const uint32_t unpack[] = {gl::kUnpackAlignment, gl::kUnpackRowLength, gl::kUnpackSkipPixels,
+                               gl::kUnpackSkipRows};
+    const uint32_t pack[] = {0x0D05, 0x0D02, 0x0D04, 0x0D03};  // PACK_ALIGNMENT, ROW_LENGTH...
+    int saved_pack[4], saved_unpack[4];
+    for (int i = 0; i < 4; ++i) {
+      saved_pack[i] = geti(pack[i]);
+      saved_unpack[i] = geti(unpack[i]);
+      store(pack[i], i == 0 ? 1 : 0);
+      rec(gl::k_glPixelStorei, {unpack[i], static_cast<uint32_t>(i == 0 ? 1 : 0)});
+    }
+    size_t n = 0;
+    std::vector<uint8_t> px;
+    for (const auto& t : targets) {
+      if (t.target != 0x0DE1 && t.target != 0x84F5) continue;  // 2D and rectangle textures
+      gl::UnpackState s;
+      s.alignment = 1;
+      size_t bytes = gl::unpackedBytes(s, t.format, t.type, t.width, t.height, 1, false);
+      if (bytes == 0 || bytes > (size_t{256} << 20)) continue;
+      uint32_t binding = t.target == 0x0DE1 ? 0x8069u : 0x84F6u;  // TEXTURE_BINDING_2D/RECT
+      int was = geti(binding);
+      px.assign(bytes, 0);
+      bindTex(t.target, t.name);
+      get(t.target, 0, t.format, t.type, px.data());
+      bindTex(t.target, static_cast<unsigned>(was));
+      rec(gl::k_glBindTexture, {t.target, t.name});
+      rec(gl::k_glTexSubImage2D, {t.target, 0, 0, 0, t.width, t.height, t.format, t.type}, px,
+          true);
+      rec(gl::k_glBindTexture, {t.target, static_cast<uint32_t>(was)});
+      ++n;
+    }
+    for (int i = 0; i < 4; ++i) {
+      store(pack[i], saved_pack[i]);
+      rec(gl::k_glPixelStorei, {unpack[i], static_cast<uint32_t>(saved_unpack[i])});
+    }
+    return n;
   }
 
   void specialLocked(uint16_t id, std::initializer_list<uint32_t> fields, uint16_t flags = 0) {
@@ -390,6 +530,14 @@ class Recorder {
 
   void flushPending() {
     if (buf_.empty()) return;
+    if (journal_) {
+      std::string e;
+      if (!journal_->add(buf_, &e)) {
+        // The journal cannot follow this stream any more: late joiners are refused.
+        std::fprintf(stderr, "glcave: %s; the state journal is off from here\n", e.c_str());
+        journal_.reset();
+      }
+    }
     writer_->append(buf_, frame_commands_);
     frame_commands_ = 0;
     buf_.clear();
@@ -462,6 +610,13 @@ class Recorder {
   int64_t head_t0_ = 0;
   glcs::Writer file_;
   std::unique_ptr<fdp::FdpSender> sender_;
+  std::unique_ptr<journal::Journal> journal_;  // under mu_
+  std::unique_ptr<fdp::JournalServer> journal_server_;
+  std::mutex jmu_;  // the journal requests (taken after mu_, never before it)
+  std::condition_variable jcv_;
+  uint64_t journal_wanted_ = 0, journal_done_ = 0;
+  bool journal_ready_ = false, journal_closing_ = false;
+  fdp::JournalReply journal_reply_;
   int64_t stream_start_us_ = 0;
   uint64_t dropped_messages_ = 0;
   std::atomic<uint32_t> width_{0}, height_{0};

@@ -338,4 +338,11 @@ bool FdpReceiver::welcomed() {
   return core_->welcomed();
 }
 
+std::optional<std::string> FdpReceiver::senderHost() {
+  std::lock_guard lock(mu_);
+  if (!sender_addr_) return std::nullopt;
+  std::string s = sender_addr_->str();
+  return s.substr(0, s.rfind(':'));
+}
+
 }  // namespace glcave::fdp

@@ -122,6 +122,9 @@ class FdpReceiver : public EndpointBase {
   // Says goodbye to the sender (it stops waiting for this receiver at once).
   void leave(std::string_view reason);
   bool welcomed();
+  // The unicast address ("a.b.c.d") the sender's datagrams come from, once one came: where
+  // its journal server listens (protocol/journal_channel.h).
+  std::optional<std::string> senderHost();
 
  private:
   FdpReceiver() = default;

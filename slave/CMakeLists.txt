@@ -33,7 +33,7 @@ gtest_discover_tests(glcave_replay_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "
 # glcave-slave: FDP receiver + NOGLP frames + the replayer + a display (slave_main.cpp);
 # frame dumps are PNG (common/image_io.h).
 target_link_libraries(glcave_replay PUBLIC glcave_common glcave_cave)
-add_executable(glcave-slave slave_main.cpp status_reporter.cpp)
+add_executable(glcave-slave slave_main.cpp status_reporter.cpp late_join.cpp)
 target_link_libraries(glcave-slave PRIVATE glcave_replay glcave_display glcave_common)
 
 # CAVE projection: the program's matrix stacks and the wall's substitute (glcave_cave)

@@ -9,6 +9,10 @@
 // slave drops the old session's GL state and replays the new one. With --persist (a CAVE
 // node's service) it also outlives the master's Bye and --timeout-ms, waiting for the next.
 // Prints one "slave key=value ..." summary line.
+// A slave that starts while the master is running (or is restarted) joins late: it asks the
+// master's journal server (--journal-port, default the stream's port + 1) for the state
+// journal and replays from the frame after it (docs/gl-stream.md "Late join"); --no-late-join
+// replays from the first frame heard instead.
 // Status reports to the operator's console (docs/console.md), off by default:
 //   --status-to A.B.C.D:PORT [--status-interval-ms N] [--thumbnail PX]
 // or the CAVE config's console.status (with --config ... --wall).
@@ -22,6 +26,7 @@
 #include "protocol/barrier_wait.h"
 #include "protocol/fdp_endpoint.h"
 #include "slave/display.h"
+#include "slave/late_join.h"
 #include "slave/replay_file.h"
 #include "slave/status_reporter.h"
 
@@ -55,9 +60,9 @@ int main(int argc, char** argv) {
   }
   std::set<std::string> valued = kNetOptions;
   for (const char* o : {"name", "dump", "frames", "backend", "timeout-ms", "wall", "eye", "barrier",
-                        "swap-log", "status-to", "status-interval-ms", "thumbnail"})
+                        "swap-log", "status-to", "status-interval-ms", "thumbnail", "journal-port"})
     valued.insert(o);
-  Args args(argc, argv, 1, valued, {"fullscreen", "persist"});
+  Args args(argc, argv, 1, valued, {"fullscreen", "persist", "no-late-join"});
   if (!args.ok()) return fail("", args.error(), 2), usage();
   std::string name = args.str("name");
   replay::FileReplayOptions opt;
@@ -168,6 +173,14 @@ int main(int argc, char** argv) {
   uint32_t session = 0;  // the master session being replayed (0: none yet)
   int sessions = 0;
   const bool persist = args.has("persist");
+  const bool late_join = !args.has("no-late-join");
+  const uint16_t journal_port =
+      static_cast<uint16_t>(args.size("journal-port", static_cast<size_t>(net->port) + 1));
+  std::unique_ptr<slave::LateJoin> join;  // a late join in progress
+  bool fresh_session = true;              // no message of this session replayed yet
+  uint64_t skip_until = 0;                // after a join: frames the journal covered
+  fdp::Micros join_started = 0;
+  std::string join_line;  // the summary's late-join figures
   fdp::Micros t0 = 0;
   int code = 0;
   std::string last_error;
@@ -220,11 +233,62 @@ int main(int argc, char** argv) {
     display.reset();
     display = slave::Display::create(dc, &err);
     if (!display) return false;
-    if (!base_dump.empty())
-      opt.dump_dir = base_dump + "/session-" + std::to_string(sessions);
+    if (!base_dump.empty()) opt.dump_dir = base_dump + "/session-" + std::to_string(sessions);
     if (barrier) barrier = std::make_unique<noglp::SwapBarrier>(name, barrier_nodes);
     replay_ptr = std::make_unique<replay::StreamReplay>(*display, opt);
+    join.reset();
+    fresh_session = true;
+    skip_until = 0;
     return true;
+  };
+  auto feedReplay = [&](std::vector<uint8_t>& msg) {
+    if (skip_until) {  // the journal covered this frame: wait for the next FrameBegin
+      if (slave::frameBeginNumber(msg) <= skip_until) return;
+      skip_until = 0;
+    }
+    ++messages;
+    bytes += msg.size();
+    if (!replay_ptr->feed(msg, &err)) {
+      ++errors;
+      last_error = err;
+      std::fprintf(stderr, "glcave-slave %s: %s\n", name.c_str(), err.c_str());
+    }
+  };
+  // A late join: once the journal came, its state is replayed and the frames after it follow.
+  auto finishJoin = [&](slave::LateJoin::Step step) {
+    auto following = join->takeFollowing();
+    double ms = static_cast<double>(fdp::monotonicMicros() - join_started) / 1000.0;
+    if (step == slave::LateJoin::Step::kReady) {
+      const auto& st = join->state();
+      if (!replay_ptr->applyState(st.records, st.frame, &err)) {
+        ++errors;
+        last_error = err;
+        std::fprintf(stderr, "glcave-slave %s: journal: %s\n", name.c_str(), err.c_str());
+      }
+      skip_until = st.frame;
+      char line[256];
+      std::snprintf(line, sizeof line,
+                    " joined_at_frame=%llu first_frame_heard=%llu journal_bytes=%zu "
+                    "journal_wire_bytes=%llu join_ms=%.0f",
+                    static_cast<unsigned long long>(st.frame + 1),
+                    static_cast<unsigned long long>(join->firstFrame()), st.records.size(),
+                    static_cast<unsigned long long>(st.wire_bytes), ms);
+      join_line = line;
+      std::fprintf(stderr,
+                   "glcave-slave %s: joined the running session at frame %llu: journal of "
+                   "%zu bytes (%llu on the wire) in %.0f ms\n",
+                   name.c_str(), static_cast<unsigned long long>(st.frame + 1), st.records.size(),
+                   static_cast<unsigned long long>(st.wire_bytes), ms);
+    } else {
+      std::fprintf(stderr,
+                   "glcave-slave %s: no state journal (%s): replaying from frame %llu without "
+                   "the objects made before it\n",
+                   name.c_str(), join->error().c_str(),
+                   static_cast<unsigned long long>(join->firstFrame()));
+      last_error = "late join without the journal: " + join->error();
+    }
+    join.reset();
+    for (auto& msg : following) feedReplay(msg);
   };
   for (;;) {
     if (replay_ptr->done()) {
@@ -233,6 +297,24 @@ int main(int argc, char** argv) {
       if (!startOver(0)) return fail(name, err, 1);
       session = 0;
       t0 = 0;
+    }
+    if (join) {  // joining late: poll the journal fetch while the stream goes on
+      auto step = join->poll();
+      if (step != slave::LateJoin::Step::kWaiting) {
+        finishJoin(step);
+        continue;
+      }
+      uint32_t s = 0;
+      auto jm = rx->receive(20, &s);
+      for (auto& e : rx->takeEvents())
+        if (e.kind != fdp::Event::Kind::kOob)
+          std::fprintf(stderr, "glcave-slave %s: %s\n", name.c_str(), e.text.c_str());
+      if (jm && s == session) join->feed(std::move(*jm));
+      if (jm && s != session) {  // another master took over meanwhile
+        if (!startOver(s)) return fail(name, err, 1);
+        session = s;
+      }
+      continue;
     }
     // Before the first message the master may not have started yet: wait as long as asked.
     auto m = next();
@@ -264,13 +346,29 @@ int main(int argc, char** argv) {
       session = msg_session;
     }
     if (t0 == 0) t0 = fdp::monotonicMicros();
-    ++messages;
-    bytes += m->size();
-    if (!replay_ptr->feed(*m, &err)) {
-      ++errors;
-      last_error = err;
-      std::fprintf(stderr, "glcave-slave %s: %s\n", name.c_str(), err.c_str());
+    if (fresh_session) {
+      fresh_session = false;
+      // The session began before this node heard it: join late, with the journal.
+      bool from_start = slave::noglpType(*m) == static_cast<uint8_t>(noglp::MessageType::kHello) ||
+                        slave::frameBeginNumber(*m) == 1;
+      auto host = rx->senderHost();
+      if (!from_start && late_join && host) {
+        slave::LateJoin::Options jo;
+        jo.host = *host;
+        jo.port = journal_port;
+        jo.session = session;
+        jo.key = net->key;
+        join = std::make_unique<slave::LateJoin>(jo);
+        join_started = fdp::monotonicMicros();
+        std::fprintf(stderr,
+                     "glcave-slave %s: the session is running already: asking %s:%u for its "
+                     "state journal\n",
+                     name.c_str(), host->c_str(), journal_port);
+        join->feed(std::move(*m));
+        continue;
+      }
     }
+    feedReplay(*m);
   }
   {
     auto r = replay_ptr->report();
@@ -285,7 +383,7 @@ int main(int argc, char** argv) {
   std::printf(
       "slave name=%s frames=%llu failed=%llu commands=%llu seconds=%.2f fps=%.1f messages=%llu "
       "message_bytes=%llu bytes_per_frame=%.0f raw_bytes_per_frame=%.0f datagram_bytes=%llu "
-      "repairs_asked=%llu decode_errors=%llu frames_hidden=%llu bye=%d\n",
+      "repairs_asked=%llu decode_errors=%llu frames_hidden=%llu bye=%d%s\n",
       name.c_str(), static_cast<unsigned long long>(r.frames),
       static_cast<unsigned long long>(r.frames_failed), static_cast<unsigned long long>(r.commands),
       secs, secs > 0 ? frames / secs : 0.0, static_cast<unsigned long long>(messages),
@@ -295,7 +393,7 @@ int main(int argc, char** argv) {
       static_cast<unsigned long long>(st.socket.bytes_received),
       static_cast<unsigned long long>(st.receiver.nacked_seqs),
       static_cast<unsigned long long>(errors), static_cast<unsigned long long>(r.frames_hidden),
-      replay_ptr->byeSeen() ? 1 : 0);
+      replay_ptr->byeSeen() ? 1 : 0, join_line.c_str());
   if (swap_log) std::fclose(swap_log);
   if (code) return code;
   return r.frames_failed || errors ? 1 : 0;
