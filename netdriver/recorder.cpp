@@ -315,6 +315,7 @@ class Recorder {
     std::string expect = envOr("GLCAVE_EXPECT", "");
     if (expect.empty()) expect = "0";
     bool numeric = expect.find_first_not_of("0123456789") == std::string::npos;
+    std::vector<std::string> expected_names;
     if (numeric) {
       size_t want = std::strtoul(expect.c_str(), nullptr, 10);
       auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(wait_ms);
@@ -332,15 +333,19 @@ class Recorder {
         if (c > pos) names.push_back(expect.substr(pos, c - pos));
         pos = c + 1;
       }
+      expected_names = names;
       if (!sender_->waitForMembers(names, wait_ms))
         std::fprintf(stderr, "glcave: not every slave of GLCAVE_EXPECT joined within %d ms\n",
                      wait_ms);
     }
     // GLCAVE_BARRIER=1: swap-locked with the walls named in GLCAVE_EXPECT (or those that
     // joined, for a count); GLCAVE_SWAP_LOG=FILE logs "frame microseconds" per swap.
+    // A list of names is the set of walls: one that is not here yet (started late, or
+    // restarting) is in the barrier all the same, dropped at its first-frame timeout and
+    // back when it joins. A count: those that joined.
     if (std::strcmp(envOr("GLCAVE_BARRIER", "0"), "0") != 0) {
       std::vector<std::string> nodes = {"master"};
-      for (const auto& n : sender_->members()) nodes.push_back(n);
+      for (const auto& n : numeric ? sender_->members() : expected_names) nodes.push_back(n);
       barrier_ = std::make_unique<noglp::SwapBarrier>("master", nodes);
     }
     if (const char* log = std::getenv("GLCAVE_SWAP_LOG"); log && *log) {

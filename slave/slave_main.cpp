@@ -38,7 +38,7 @@ int usage() {
   std::fprintf(stderr,
                "usage: glcave-slave --name NAME [--group G --port P --interface IP | --config "
                "FILE ...] [--dump DIR] [--frames N] [--backend egl|osmesa|glfw] [--fullscreen] "
-               "[--timeout-ms N] [--persist]\n"
+               "[--timeout-ms N] [--persist] [--journal-port P] [--no-late-join]\n"
                "                    [--config CAVE.json --wall NAME [--eye left|right|centre]]\n"
                "  replays the GL stream of a program running under the glcave shim "
                "(GLCAVE_STREAM=1, GLCAVE_EXPECT=NAME)\n");
@@ -54,6 +54,8 @@ int fail(const std::string& name, const std::string& message, int code) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  const fdp::Micros process_start = fdp::monotonicMicros();
+  fdp::Micros first_swap = 0;  // when this node swapped its first frame
   if (argc >= 2 && (std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h")) {
     usage();
     return 0;
@@ -150,6 +152,7 @@ int main(int argc, char** argv) {
   }
   opt.before_swap = [&](uint64_t frame) {
     fdp::Micros wait_start = fdp::monotonicMicros();
+    if (!first_swap) first_swap = wait_start;
     if (barrier)
       noglp::waitAtBarrier(
           *barrier, *rx, [&](std::span<const uint8_t> m) { rx->sendOob(m); }, frame,
@@ -383,7 +386,7 @@ int main(int argc, char** argv) {
   std::printf(
       "slave name=%s frames=%llu failed=%llu commands=%llu seconds=%.2f fps=%.1f messages=%llu "
       "message_bytes=%llu bytes_per_frame=%.0f raw_bytes_per_frame=%.0f datagram_bytes=%llu "
-      "repairs_asked=%llu decode_errors=%llu frames_hidden=%llu bye=%d%s\n",
+      "repairs_asked=%llu decode_errors=%llu frames_hidden=%llu bye=%d first_frame_ms=%.0f%s\n",
       name.c_str(), static_cast<unsigned long long>(r.frames),
       static_cast<unsigned long long>(r.frames_failed), static_cast<unsigned long long>(r.commands),
       secs, secs > 0 ? frames / secs : 0.0, static_cast<unsigned long long>(messages),
@@ -393,7 +396,9 @@ int main(int argc, char** argv) {
       static_cast<unsigned long long>(st.socket.bytes_received),
       static_cast<unsigned long long>(st.receiver.nacked_seqs),
       static_cast<unsigned long long>(errors), static_cast<unsigned long long>(r.frames_hidden),
-      replay_ptr->byeSeen() ? 1 : 0, join_line.c_str());
+      replay_ptr->byeSeen() ? 1 : 0,
+      first_swap ? static_cast<double>(first_swap - process_start) / 1000.0 : -1.0,
+      join_line.c_str());
   if (swap_log) std::fclose(swap_log);
   if (code) return code;
   return r.frames_failed || errors ? 1 : 0;
