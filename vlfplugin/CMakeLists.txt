@@ -21,6 +21,8 @@ target_link_libraries(glcave_vlf_gl_test PRIVATE glcave_vlf GTest::gtest GTest::
 target_compile_definitions(glcave_vlf_gl_test PRIVATE
   GLCAVE_CORNELL_OBJ="${CMAKE_SOURCE_DIR}/scripts/scenes/vlf_cornell_box.obj"
   GLCAVE_VLF_SCENES="${CMAKE_SOURCE_DIR}/scripts/scenes")
+# The irradiance volume's GLSL snippet against its CPU evaluation (issue 8).
+target_sources(glcave_vlf_gl_test PRIVATE gltest/irradiance_volume_gl_test.cpp)
 gtest_discover_tests(glcave_vlf_gl_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "gl" TIMEOUT 120)
 
 # The vlf command end to end and its bad-input messages (scripts/tests/vlf_cli_test.sh).

@@ -250,7 +250,7 @@ bool interpolateIrradianceVolume(const IrradianceVolume& vol, const glm::dvec3& 
     for (int k = 0; k < kShCount; ++k)
       acc.c[k] += ww * glm::dvec3(d[3 * k], d[3 * k + 1], d[3 * k + 2]);
   }
-  if (wsum <= 1e-12) {
+  if (wsum <= 1e-6) {  // as the GLSL snippet
     *out = ShRgb{};
     return false;
   }
