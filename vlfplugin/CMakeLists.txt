@@ -29,6 +29,11 @@ gtest_discover_tests(glcave_vlf_gl_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "
 add_test(NAME vlf.cli COMMAND ${CMAKE_SOURCE_DIR}/scripts/tests/vlf_cli_test.sh $<TARGET_FILE:vlf>
                               ${CMAKE_SOURCE_DIR}/scripts/scenes)
 set_tests_properties(vlf.cli PROPERTIES LABELS "gl" TIMEOUT 120)
+# vlf irradiance (the SH irradiance volume, issue 8) end to end and its bad-input messages.
+add_test(NAME vlf.irradiance_cli
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/irradiance_cli_test.sh $<TARGET_FILE:vlf>
+                 ${CMAKE_SOURCE_DIR}/scripts/scenes)
+set_tests_properties(vlf.irradiance_cli PROPERTIES LABELS "unit" TIMEOUT 120)
 
 # The glcave-host plugin libglcave_vlf.so, next to glcave-host (which searches its own folder).
 add_library(glcave_vlf_plugin SHARED plugin/vlf_plugin.cpp)

@@ -2,6 +2,7 @@
 // reference (Monte Carlo path tracer), compare, views (frame times over many viewpoints) and
 // tradeoff (the speed/accuracy sweep).
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -16,6 +17,7 @@
 
 #include "vlfplugin/bake.h"
 #include "vlfplugin/image.h"
+#include "vlfplugin/irradiance_volume.h"
 #include "vlfplugin/plot.h"
 #include "vlfplugin/render_cpu.h"
 #include "vlfplugin/render_gl.h"
@@ -44,6 +46,10 @@ int usage(const char* why) {
       "       vlf views FILE.vlf [CAMERA] --orbit CX,CY,CZ,R [--count N] [--separate-passes]\n"
       "       vlf tradeoff SCENE.obj --reference REF.pfm [CAMERA] [--roi X,Y,W,H]\n"
       "                [--points F:N:K[:d],...] [--threads T] -o OUT_BASENAME\n"
+      "       vlf irradiance FILE.vlf [SCENE.obj] [--resolution NX,NY,NZ | --voxel METRES]\n"
+      "                [--gather F] [--window none|hanning|lanczos] [--no-clamp] [--visibility]\n"
+      "                [--points N] [--reference-points M] [--reference-directions D]\n"
+      "                [--threads T] [--seed S] [--sweep N1,N2,...] [--load IN.irv] [-o OUT.irv]\n"
       "CAMERA: --eye X,Y,Z --target X,Y,Z --up X,Y,Z --fov DEG --size WxH\n"
       "        (default: eye 0,1,3.9 target 0,1,0 up 0,1,0 fov 40 size 256x256)\n"
       "OUT: writes OUT.pfm (linear radiance) and OUT.png (sRGB)\n");
@@ -576,6 +582,175 @@ int tradeoff(int argc, char** argv) {
   return 0;
 }
 
+// vlf irradiance: the SH irradiance volume of a baked VLF for dynamic objects (issue 8,
+// docs/vlf.md "Irradiance volume for dynamic objects").
+std::array<int, 3> parseResolution(const std::string& cmd, const std::string& s) {
+  const auto v = parseList(cmd, "--resolution", s, 3);
+  std::array<int, 3> r{};
+  for (int a = 0; a < 3; ++a) {
+    if (v[a] < 1 || v[a] > 1024 || v[a] != std::floor(v[a]))
+      die(cmd, "--resolution '" + s + "': expected NX,NY,NZ, integers 1..1024");
+    r[a] = int(v[a]);
+  }
+  return r;
+}
+
+struct IrradianceFigures {
+  IrradianceError gather, reference;
+  double referenceNoise = 0.0;
+};
+
+int irradiance(int argc, char** argv) {
+  const std::string cmd = "irradiance";
+  const Args a = parseArgs(
+      argc, argv,
+      {"--resolution", "--voxel", "--gather", "--window", "--points", "--reference-points",
+       "--reference-directions", "--threads", "--seed", "--sweep", "--load", "-o"},
+      {"--no-clamp", "--visibility"});
+  if (a.positional.empty() || a.positional.size() > 2)
+    die(cmd, "takes FILE.vlf [SCENE.obj], got " + std::to_string(a.positional.size()) + " files");
+  if (a.values.count("--resolution") && a.values.count("--voxel"))
+    die(cmd, "--resolution and --voxel both given: choose one");
+  if (a.values.count("--sweep") && (a.values.count("--load") || a.values.count("-o")))
+    die(cmd, "--sweep builds several volumes: no --load or -o with it");
+  if (a.values.count("--load") && (a.values.count("--resolution") || a.values.count("--voxel")))
+    die(cmd, "--load reads a built volume: no --resolution or --voxel with it");
+  const VlfData d = loadVlfOrDie(cmd, a.positional[0]);
+  if (a.positional.size() == 2) {
+    // The .vlf holds its scene; an OBJ given too must be the one baked.
+    const Scene s = loadSceneOrDie(cmd, a.positional[1]);
+    if (s.triangles.size() != d.scene.triangles.size())
+      die(cmd, a.positional[1] + " has " + std::to_string(s.triangles.size()) + " triangles, " +
+                   a.positional[0] + " " + std::to_string(d.scene.triangles.size()) +
+                   ": not the scene that was baked");
+  }
+  IrradianceVolumeOptions o;
+  o.threads = int(intValue(a, "--threads", 0, 0, 64));
+  o.gatherFrequency = int(intValue(a, "--gather", 16, 0, 64));
+  if (auto it = a.values.find("--resolution"); it != a.values.end())
+    o.resolution = parseResolution(cmd, it->second);
+  if (a.values.count("--voxel")) {
+    o.voxelSize = doubleValue(a, "--voxel", 0.0, 0.0);
+    if (o.voxelSize <= 0.0)
+      die(cmd, "--voxel '" + a.values.at("--voxel") + "': expected metres > 0");
+  }
+  IrradianceEval how;
+  if (auto it = a.values.find("--window"); it != a.values.end()) {
+    const auto w = parseShWindow(it->second);
+    if (!w) die(cmd, "--window '" + it->second + "': expected none, hanning or lanczos");
+    how.window = *w;
+  }
+  how.clampZero = !a.flags.count("--no-clamp");
+  const int points = int(intValue(a, "--points", 1000, 0, 1000000));
+  const int refPoints = int(intValue(a, "--reference-points", 20, 0, 10000));
+  const int refDirs = int(intValue(a, "--reference-directions", 16384, 4, 1 << 22));
+  const uint64_t seed = uint64_t(intValue(a, "--seed", 1, 0, 1L << 40));
+  std::vector<int> sweep;
+  if (auto it = a.values.find("--sweep"); it != a.values.end()) {
+    size_t start = 0;
+    while (start <= it->second.size()) {
+      const size_t e = it->second.find(',', start);
+      long v;
+      if (!parseInt(it->second.substr(start, e == std::string::npos ? e : e - start), 1, 1024, &v))
+        die(cmd, "--sweep '" + it->second + "': expected resolutions 1..1024 separated by ','");
+      sweep.push_back(int(v));
+      if (e == std::string::npos) break;
+      start = e + 1;
+    }
+  }
+
+  const VlfShading shading(d);
+  const RayScene rays(d.scene);
+  if (a.flags.count("--visibility")) how.visibility = &rays;
+  // Truth sets: the VLF's own gather at random free-space points (same directions, no
+  // interpolation) and the path tracer at the first refPoints of another set.
+  const int gf = o.gatherFrequency > 0 ? o.gatherFrequency : int(d.info.frequency);
+  const SphereQuadrature q = SphereQuadrature::icosahedral(gf);
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto gatherPts =
+      freeSpacePoints(shading, rays, q, d.scene.bounds, points, seed, o.backFaceLimit, how);
+  auto refPts =
+      freeSpacePoints(shading, rays, q, d.scene.bounds, refPoints, seed + 1, o.backFaceLimit, how);
+  double refMean = 0.0, refNoise = 0.0;
+  std::vector<ReferenceIrradiance> refs;
+  for (size_t i = 0; i < refPts.size(); ++i) {
+    refs.push_back(referenceIrradiance(d.scene, rays, refPts[i].p, refPts[i].n, refDirs, 1,
+                                       seed * 7919 + i, o.threads));
+    refPts[i].truth = refs.back().e;
+    refMean += (refs.back().e.x + refs.back().e.y + refs.back().e.z) / 3.0;
+  }
+  if (!refs.empty()) refMean /= double(refs.size());
+  for (const auto& r : refs)
+    refNoise = std::max(refNoise, (r.standardError.x + r.standardError.y + r.standardError.z) /
+                                      std::max(r.e.x + r.e.y + r.e.z, 0.3 * refMean));
+  const double truthSeconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::printf(
+      "irradiance: %s: gather %zu directions (f=%d), window %s, %s; truth: %zu free-space "
+      "points (VLF gather), %zu path-traced points (%d directions each, noise <= %.3g "
+      "relative), %.1f s\n",
+      a.positional[0].c_str(), q.dirs.size(), gf, shWindowName(how.window),
+      how.clampZero ? "clamped at 0" : "not clamped", gatherPts.size(), refPts.size(), refDirs,
+      refNoise, truthSeconds);
+
+  auto figures = [&](const IrradianceVolume& v) {
+    IrradianceFigures f;
+    f.gather = compareIrradiance(v, gatherPts, how);
+    f.reference = compareIrradiance(v, refPts, how);
+    return f;
+  };
+  if (!sweep.empty()) {
+    std::printf(
+        "\n| resolution | voxels | invalid | memory (KiB) | build (s) | vs VLF gather mean | "
+        "p95 | max | negative | vs path tracer mean | max |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|\n");
+    for (int n : sweep) {
+      o.resolution = {n, n, n};
+      o.voxelSize = 0.0;
+      IrradianceBuildStats st;
+      const IrradianceVolume v = buildIrradianceVolume(shading, rays, o, &st);
+      const IrradianceFigures f = figures(v);
+      std::printf("| %d^3 | %zu | %zu | %.1f | %.2f | %.4f | %.4f | %.3g | %zu | %.4f | %.4f |\n",
+                  n, v.voxels(), st.invalid, double(v.bytes()) / 1024.0, st.seconds, f.gather.mean,
+                  f.gather.p95, f.gather.max, f.gather.negative, f.reference.mean, f.reference.max);
+      std::fflush(stdout);
+    }
+    return 0;
+  }
+  IrradianceVolume v;
+  if (auto it = a.values.find("--load"); it != a.values.end()) {
+    std::string error;
+    auto r = readIrradianceVolume(it->second, &error);
+    if (!r) die(cmd, error);
+    v = std::move(*r);
+    std::printf("irradiance: loaded %s: %dx%dx%d voxels, %u gather directions\n",
+                it->second.c_str(), v.n[0], v.n[1], v.n[2], v.gatherDirections);
+  } else {
+    IrradianceBuildStats st;
+    v = buildIrradianceVolume(shading, rays, o, &st);
+    std::printf("irradiance: built %dx%dx%d voxels (%zu, %zu invalid) in %.2f s, %.2f M rays\n",
+                v.n[0], v.n[1], v.n[2], v.voxels(), st.invalid, st.seconds, double(st.rays) / 1e6);
+  }
+  std::printf(
+      "irradiance: memory %llu bytes (%.1f KiB): %zu voxels x 28 float32 (27 SH "
+      "coefficients RGB x 9 + validity); on the GPU the same in 7 RGBA32F 3D textures\n",
+      (unsigned long long)v.bytes(), double(v.bytes()) / 1024.0, v.voxels());
+  const IrradianceFigures f = figures(v);
+  std::printf(
+      "irradiance: vs the VLF's own gather at %zu points: mean %.4f, p95 %.4f, max %.4f "
+      "relative (%zu evaluations negative before the clamp)\n",
+      f.gather.points, f.gather.mean, f.gather.p95, f.gather.max, f.gather.negative);
+  if (!refPts.empty())
+    std::printf("irradiance: vs the path tracer at %zu points: mean %.4f, max %.4f relative\n",
+                f.reference.points, f.reference.mean, f.reference.max);
+  if (auto it = a.values.find("-o"); it != a.values.end()) {
+    std::string error;
+    if (!writeIrradianceVolume(it->second, v, &error)) die(cmd, error);
+    std::printf("irradiance: wrote %s\n", it->second.c_str());
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -589,6 +764,7 @@ int main(int argc, char** argv) {
     if (cmd == "compare") return compare(argc, argv);
     if (cmd == "views") return views(argc, argv);
     if (cmd == "tradeoff") return tradeoff(argc, argv);
+    if (cmd == "irradiance") return irradiance(argc, argv);
     if (cmd == "--help" || cmd == "-h") return usage(nullptr);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "vlf %s: %s\n", cmd.c_str(), e.what());
