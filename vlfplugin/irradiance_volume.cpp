@@ -167,6 +167,21 @@ IrradianceSample gatherVlfIrradiance(const VlfShading& shading, const RayScene& 
   return s;
 }
 
+glm::dvec3 gatherVlfIrradianceCosine(const VlfShading& shading, const RayScene& rays,
+                                     const SphereQuadrature& q, const glm::dvec3& p,
+                                     const glm::dvec3& n) {
+  const glm::dvec3 nn = glm::normalize(n);
+  glm::dvec3 e(0.0);
+  for (size_t i = 0; i < q.dirs.size(); ++i) {
+    const double c = glm::dot(q.dirs[i], nn);
+    RayHit h;
+    if (c <= 0.0 || !rays.intersect(p, q.dirs[i], 0.0, std::numeric_limits<double>::max(), &h))
+      continue;
+    e += (q.weight[i] * c) * glm::dvec3(shading.radiance(h.tri, h.b1, h.b2, -q.dirs[i]));
+  }
+  return e;
+}
+
 size_t IrradianceVolume::validCount() const {
   size_t c = 0;
   for (size_t v = 0; v < voxels(); ++v) c += validity(v) > 0.0f;

@@ -117,6 +117,12 @@ struct IrradianceSample {
 IrradianceSample gatherVlfIrradiance(const VlfShading& shading, const RayScene& rays,
                                      const SphereQuadrature& q, const glm::dvec3& p);
 
+// The same gather without SH: E(n) = sum_k w_k L_k max(0, d_k . n) (the cosine integral over the
+// quadrature), to split the SH band limit from the rest of the error.
+glm::dvec3 gatherVlfIrradianceCosine(const VlfShading& shading, const RayScene& rays,
+                                     const SphereQuadrature& q, const glm::dvec3& p,
+                                     const glm::dvec3& n);
+
 struct IrradianceVolume {
   std::array<int, 3> n{0, 0, 0};
   glm::dvec3 lo{0.0},

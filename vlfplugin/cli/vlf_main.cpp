@@ -671,6 +671,7 @@ int irradiance(int argc, char** argv) {
       freeSpacePoints(shading, rays, q, d.scene.bounds, points, seed, o.backFaceLimit, how);
   auto refPts =
       freeSpacePoints(shading, rays, q, d.scene.bounds, refPoints, seed + 1, o.backFaceLimit, how);
+  const auto refGather = refPts;  // the VLF's own gather at the reference points
   double refMean = 0.0, refNoise = 0.0;
   std::vector<ReferenceIrradiance> refs;
   for (size_t i = 0; i < refPts.size(); ++i) {
@@ -683,6 +684,23 @@ int irradiance(int argc, char** argv) {
   for (const auto& r : refs)
     refNoise = std::max(refNoise, (r.standardError.x + r.standardError.y + r.standardError.z) /
                                       std::max(r.e.x + r.e.y + r.e.z, 0.3 * refMean));
+  // The VLF's own gather (no volume) against the path tracer: the part of the volume's error that
+  // interpolation does not add (the bake, the gather directions, the SH band limit).
+  // And the gather's cosine integral without SH: what the VLF and the directions give, before the
+  // band limit.
+  double gatherRefMean = 0.0, gatherRefMax = 0.0, cosRefMean = 0.0, cosRefMax = 0.0;
+  for (size_t i = 0; i < refPts.size(); ++i) {
+    const glm::dvec3 ce = gatherVlfIrradianceCosine(shading, rays, q, refPts[i].p, refPts[i].n);
+    const double g = (refGather[i].truth.x + refGather[i].truth.y + refGather[i].truth.z) / 3.0;
+    const double c = (ce.x + ce.y + ce.z) / 3.0;
+    const double r = (refPts[i].truth.x + refPts[i].truth.y + refPts[i].truth.z) / 3.0;
+    const double rel = std::abs(g - r) / std::max(r, 0.1 * refMean);
+    const double relc = std::abs(c - r) / std::max(r, 0.1 * refMean);
+    gatherRefMean += rel / double(refPts.size());
+    gatherRefMax = std::max(gatherRefMax, rel);
+    cosRefMean += relc / double(refPts.size());
+    cosRefMax = std::max(cosRefMax, relc);
+  }
   const double truthSeconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::printf(
@@ -692,6 +710,11 @@ int irradiance(int argc, char** argv) {
       a.positional[0].c_str(), q.dirs.size(), gf, shWindowName(how.window),
       how.clampZero ? "clamped at 0" : "not clamped", gatherPts.size(), refPts.size(), refDirs,
       refNoise, truthSeconds);
+  if (!refPts.empty())
+    std::printf(
+        "irradiance: the VLF's own gather (no volume) vs the path tracer at %zu points: "
+        "mean %.4f, max %.4f relative; its cosine integral without SH: mean %.4f, max %.4f\n",
+        refPts.size(), gatherRefMean, gatherRefMax, cosRefMean, cosRefMax);
 
   auto figures = [&](const IrradianceVolume& v) {
     IrradianceFigures f;
