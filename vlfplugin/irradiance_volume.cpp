@@ -209,6 +209,8 @@ IrradianceVolume buildIrradianceVolume(const VlfShading& shading, const RayScene
   const SphereQuadrature q = SphereQuadrature::icosahedral(std::max(1, f));
   v.gatherDirections = uint32_t(q.dirs.size());
   v.data.assign(v.voxels() * IrradianceVolume::kFloatsPerVoxel, 0.0f);
+  v.freeDistance.assign(v.voxels() * 6, 1.0f);
+  const glm::dvec3 spacing = v.voxelSize();
   std::atomic<size_t> invalid{0};
   parallelFor(resolveThreads(o.threads), v.voxels(), [&](size_t idx) {
     const int i = int(idx % size_t(v.n[0]));
@@ -221,9 +223,16 @@ IrradianceVolume buildIrradianceVolume(const VlfShading& shading, const RayScene
     for (int c = 0; c < kShCount; ++c)
       for (int ch = 0; ch < 3; ++ch) out[3 * c + ch] = valid * float(s.e.c[c][ch]);
     out[27] = valid;
+    for (int d = 0; d < 6; ++d) {
+      glm::dvec3 dir(0.0);
+      dir[d / 2] = (d & 1) ? -1.0 : 1.0;
+      RayHit h;
+      if (rays.intersect(v.centre(i, j, k), dir, 0.0, spacing[d / 2], &h))
+        v.freeDistance[6 * idx + size_t(d)] = float(std::min(1.0, h.t / spacing[d / 2]));
+    }
   });
   if (stats) {
-    stats->rays = uint64_t(v.voxels()) * q.dirs.size();
+    stats->rays = uint64_t(v.voxels()) * (q.dirs.size() + 6);
     stats->invalid = invalid;
     stats->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
@@ -231,7 +240,9 @@ IrradianceVolume buildIrradianceVolume(const VlfShading& shading, const RayScene
 }
 
 bool interpolateIrradianceVolume(const IrradianceVolume& vol, const glm::dvec3& p, ShRgb* out,
-                                 const RayScene* visibility) {
+                                 const IrradianceEval& how) {
+  const RayScene* visibility = how.visibility;
+  const glm::dvec3 spacing = vol.voxelSize();
   // GL's linear filtering: u = (p - lo) / extent in texels minus one half, CLAMP_TO_EDGE.
   int i0[3], i1[3];
   double t[3];
@@ -253,6 +264,14 @@ bool interpolateIrradianceVolume(const IrradianceVolume& vol, const glm::dvec3& 
     const size_t idx = vol.index(ii, jj, kk);
     const float* d = vol.data.data() + idx * IrradianceVolume::kFloatsPerVoxel;
     if (d[27] <= 0.0f) continue;
+    if (how.wallTest && !vol.freeDistance.empty()) {
+      const glm::dvec3 o = glm::clamp((p - vol.centre(ii, jj, kk)) / spacing, -1.0, 1.0);
+      const float* f = vol.freeDistance.data() + 6 * idx;
+      bool blocked = false;
+      for (int a = 0; a < 3; ++a)
+        if (double(o[a] >= 0.0 ? f[2 * a] : f[2 * a + 1]) < std::abs(o[a])) blocked = true;
+      if (blocked) continue;
+    }
     double vis = 1.0;
     if (visibility) {
       const glm::dvec3 to = vol.centre(ii, jj, kk) - p;
@@ -277,7 +296,7 @@ bool interpolateIrradianceVolume(const IrradianceVolume& vol, const glm::dvec3& 
 glm::dvec3 evalIrradianceVolume(const IrradianceVolume& vol, const glm::dvec3& p,
                                 const glm::dvec3& n, const IrradianceEval& how) {
   ShRgb s;
-  if (!interpolateIrradianceVolume(vol, p, &s, how.visibility)) return glm::dvec3(0.0);
+  if (!interpolateIrradianceVolume(vol, p, &s, how)) return glm::dvec3(0.0);
   return evalIrradianceSh(s, n, how);
 }
 
@@ -288,6 +307,7 @@ namespace {
 
 constexpr char kMagic[8] = {'G', 'L', 'C', 'A', 'V', 'I', 'R', 'V'};
 constexpr size_t kHeader = 88;
+constexpr uint32_t kFileFloatsPerVoxel = IrradianceVolume::kFloatsPerVoxel + 6;
 
 uint32_t crc(const uint8_t* p, size_t n) {
   uLong c = crc32(0L, Z_NULL, 0);
@@ -318,7 +338,8 @@ T get(const std::vector<uint8_t>& b, size_t at) {
 
 bool writeIrradianceVolume(const std::string& path, const IrradianceVolume& vol,
                            std::string* error) {
-  if (vol.data.size() != vol.voxels() * IrradianceVolume::kFloatsPerVoxel) {
+  if (vol.data.size() != vol.voxels() * IrradianceVolume::kFloatsPerVoxel ||
+      vol.freeDistance.size() != vol.voxels() * 6) {
     *error = path + ": volume data does not match its sizes";
     return false;
   }
@@ -328,11 +349,13 @@ bool writeIrradianceVolume(const std::string& path, const IrradianceVolume& vol,
   for (int a = 0; a < 3; ++a) put<double>(&b, vol.lo[a]);
   for (int a = 0; a < 3; ++a) put<double>(&b, vol.hi[a]);
   put<uint32_t>(&b, vol.gatherDirections);
-  put<uint32_t>(&b, uint32_t(IrradianceVolume::kFloatsPerVoxel));
-  put<uint64_t>(&b, uint64_t(vol.data.size() * sizeof(float)));
+  put<uint32_t>(&b, uint32_t(kFileFloatsPerVoxel));
+  put<uint64_t>(&b, uint64_t((vol.data.size() + vol.freeDistance.size()) * sizeof(float)));
   const size_t at = b.size();
-  b.resize(at + vol.data.size() * sizeof(float));
+  b.resize(at + (vol.data.size() + vol.freeDistance.size()) * sizeof(float));
   std::memcpy(b.data() + at, vol.data.data(), vol.data.size() * sizeof(float));
+  std::memcpy(b.data() + at + vol.data.size() * sizeof(float), vol.freeDistance.data(),
+              vol.freeDistance.size() * sizeof(float));
   put<uint32_t>(&b, crc(b.data(), b.size()));
   std::ofstream f(path, std::ios::binary | std::ios::trunc);
   if (!f) {
@@ -382,9 +405,9 @@ std::optional<IrradianceVolume> readIrradianceVolume(const std::string& path, st
   }
   v.gatherDirections = get<uint32_t>(b, 72);
   const uint32_t perVoxel = get<uint32_t>(b, 76);
-  if (perVoxel != IrradianceVolume::kFloatsPerVoxel)
+  if (perVoxel != kFileFloatsPerVoxel)
     return fail(std::to_string(perVoxel) + " floats per voxel, expected " +
-                std::to_string(IrradianceVolume::kFloatsPerVoxel));
+                std::to_string(kFileFloatsPerVoxel));
   const uint64_t payload = get<uint64_t>(b, 80);
   const uint64_t expect = uint64_t(v.voxels()) * perVoxel * sizeof(float);
   if (payload != expect)
@@ -398,11 +421,18 @@ std::optional<IrradianceVolume> readIrradianceVolume(const std::string& path, st
                 " trailing bytes after the checksum");
   if (get<uint32_t>(b, kHeader + payload) != crc(b.data(), kHeader + payload))
     return fail("checksum mismatch (corrupt file)");
-  v.data.resize(v.voxels() * perVoxel);
-  std::memcpy(v.data.data(), b.data() + kHeader, payload);
+  v.data.resize(v.voxels() * IrradianceVolume::kFloatsPerVoxel);
+  v.freeDistance.resize(v.voxels() * 6);
+  std::memcpy(v.data.data(), b.data() + kHeader, v.data.size() * sizeof(float));
+  std::memcpy(v.freeDistance.data(), b.data() + kHeader + v.data.size() * sizeof(float),
+              v.freeDistance.size() * sizeof(float));
   for (size_t i = 0; i < v.data.size(); ++i)
     if (!std::isfinite(v.data[i]))
-      return fail("non-finite coefficient in voxel " + std::to_string(i / perVoxel));
+      return fail("non-finite coefficient in voxel " +
+                  std::to_string(i / IrradianceVolume::kFloatsPerVoxel));
+  for (size_t i = 0; i < v.freeDistance.size(); ++i)
+    if (!(v.freeDistance[i] >= 0.0f && v.freeDistance[i] <= 1.0f))
+      return fail("free distance out of [0, 1] in voxel " + std::to_string(i / 6));
   return v;
 }
 
@@ -490,7 +520,7 @@ IrradianceError compareIrradiance(const IrradianceVolume& vol,
   std::vector<double> all;
   for (const auto& p : pts) {
     ShRgb s;
-    const bool any = interpolateIrradianceVolume(vol, p.p, &s, how.visibility);
+    const bool any = interpolateIrradianceVolume(vol, p.p, &s, how);
     const glm::dvec3 unclamped = any ? evalIrradianceSh(s, p.n, raw) : glm::dvec3(0.0);
     if (unclamped.x < 0.0 || unclamped.y < 0.0 || unclamped.z < 0.0) ++e.negative;
     const glm::dvec3 E = how.clampZero ? glm::max(unclamped, glm::dvec3(0.0)) : unclamped;

@@ -85,6 +85,11 @@ struct IrradianceEval {
   // CPU only: a voxel whose centre the segment from p does not see (Embree, this scene) gets
   // weight 0: light does not leak through a wall between p and the voxel centre.
   const RayScene* visibility = nullptr;
+  // CPU and GPU (irradianceVolumeSealed): the axis wall test. A voxel gets weight 0 when, along
+  // an axis, p lies farther from its centre than the free distance stored for that direction
+  // (the first surface the centre's axis ray meets): a wall between the centre and p, exact for
+  // walls perpendicular to an axis that cover the centre's axis line.
+  bool wallTest = false;
 };
 // E(n) of irradiance coefficients.
 glm::dvec3 evalIrradianceSh(const ShRgb& irradianceSh, const glm::dvec3& n,
@@ -134,8 +139,13 @@ struct IrradianceVolume {
   // validity-weighted sum directly (docs/vlf.md).
   std::vector<float> data;
   static constexpr int kFloatsPerVoxel = 28;
+  // Per voxel 6 float32: the free distance from the centre along +x, -x, +y, -y, +z, -z to the
+  // first surface, in voxel edges of that axis, capped at 1 (the axis wall test).
+  std::vector<float> freeDistance;
   size_t voxels() const { return size_t(n[0]) * size_t(n[1]) * size_t(n[2]); }
-  uint64_t bytes() const { return uint64_t(voxels()) * kFloatsPerVoxel * sizeof(float); }
+  // Memory: voxels x (28 + 6) float32 (in RAM and in the file; on the GPU 36, in 9 RGBA32F
+  // textures).
+  uint64_t bytes() const { return uint64_t(voxels()) * (kFloatsPerVoxel + 6) * sizeof(float); }
   glm::dvec3 voxelSize() const { return (hi - lo) / glm::dvec3(n[0], n[1], n[2]); }
   glm::dvec3 centre(int i, int j, int k) const {
     return lo + (glm::dvec3(i, j, k) + 0.5) * voxelSize();
@@ -167,12 +177,13 @@ glm::dvec3 evalIrradianceVolume(const IrradianceVolume& vol, const glm::dvec3& p
                                 const glm::dvec3& n, const IrradianceEval& how = {});
 // The interpolated coefficients themselves (false when all weights are 0).
 bool interpolateIrradianceVolume(const IrradianceVolume& vol, const glm::dvec3& p, ShRgb* out,
-                                 const RayScene* visibility = nullptr);
+                                 const IrradianceEval& how = {});
 
 // File (".irv", beside the .vlf), little-endian, uncompressed:
 //   0 8 magic "GLCAVIRV"   8 u32 version (1)   12 u32 NX   16 u32 NY   20 u32 NZ
-//   24 6 x f64 lo, hi   72 u32 gather directions   76 u32 floats per voxel (28)
-//   80 u64 payload bytes (= NX NY NZ 28 4)   88 payload (float32, IrradianceVolume::data)
+//   24 6 x f64 lo, hi   72 u32 gather directions   76 u32 floats per voxel (34)
+//   80 u64 payload bytes (= NX NY NZ 34 4)   88 payload: float32, IrradianceVolume::data
+//   (28 per voxel) then freeDistance (6 per voxel)
 //   end: u32 CRC-32 (zlib) of every byte before it.
 inline constexpr uint32_t kIrvVersion = 1;
 bool writeIrradianceVolume(const std::string& path, const IrradianceVolume& vol,

@@ -11,6 +11,7 @@
 #include <numbers>
 
 #include <gtest/gtest.h>
+#include <zlib.h>
 
 #include "vlfplugin/bake.h"
 #include "vlfplugin/test_scenes.h"
@@ -175,7 +176,7 @@ TEST(IrradianceVolume, EmissiveFurnaceGivesPiEverywhere) {
   const IrradianceVolume v = buildIrradianceVolume(shading, rays, vo, &st);
   EXPECT_EQ(v.voxels(), 60u);
   EXPECT_EQ(v.validCount(), 60u);
-  EXPECT_EQ(v.bytes(), 60u * 28 * 4);
+  EXPECT_EQ(v.bytes(), 60u * 34 * 4);
   uint64_t seed = 3;
   for (int i = 0; i < 200; ++i) {
     const glm::dvec3 p = 0.99 * randomUnit(seed) * 0.9;
@@ -225,13 +226,28 @@ TEST(IrradianceVolume, NoLightThroughTheWallBetweenTwoRooms) {
   vis.visibility = &rays;
   const glm::dvec3 sealed = evalIrradianceVolume(v6, nearWall, towardsWall, vis);
   const glm::dvec3 litB = evalIrradianceVolume(v6, {1.6, 0.5, 0.5}, {0, 1, 0}, vis);
+  IrradianceEval wall;
+  wall.wallTest = true;
+  const glm::dvec3 walled = evalIrradianceVolume(v6, nearWall, towardsWall, wall);
   std::printf(
       "two rooms, 6x3x3: E at x 0.95 facing the wall: %.4f (validity only), %.4f "
-      "(visibility test); room B under the lamp %.3f\n",
-      leak.x, sealed.x, litB.x);
+      "(visibility test), %.4f (axis wall test); room B under the lamp %.3f\n",
+      leak.x, sealed.x, walled.x, litB.x);
   EXPECT_GT(leak.x, 0.05 * litB.x);  // the leak the test guards against is real here
   EXPECT_EQ(sealed.x, 0.0);
+  EXPECT_EQ(walled.x, 0.0);
   EXPECT_GT(litB.x, 1.0);
+  EXPECT_NEAR(evalIrradianceVolume(v6, {1.6, 0.5, 0.5}, {0, 1, 0}, wall).x, litB.x, 1e-9);
+  // Along the whole wall, on room A's side, at 200 points 1..9 cm from it: nothing from B with
+  // either test.
+  uint64_t seed = 5;
+  for (int i = 0; i < 200; ++i) {
+    const double y = 0.05 + 0.9 * double(i % 20) / 19.0, z = 0.05 + 0.9 * double(i / 20) / 9.0;
+    const glm::dvec3 n = randomUnit(seed);
+    const double dx = 0.01 + 0.08 * double(i % 7) / 6.0;
+    EXPECT_EQ(evalIrradianceVolume(v6, {1.0 - dx, y, z}, n, wall).x, 0.0) << y << " " << z;
+    EXPECT_EQ(evalIrradianceVolume(v6, {1.0 - dx, y, z}, n, vis).x, 0.0) << y << " " << z;
+  }
   // x voxel 0.3 m: a centre at x 1.05 lies in the gap between the walls and sees back faces
   // only (validity 0); the point's other neighbour is in A: no leak with validity alone.
   vo.resolution = {7, 3, 3};
@@ -329,12 +345,15 @@ TEST(IrradianceVolume, CornellAgainstTheVlfsOwnIrradianceAt1000Points) {
     IrradianceEval vis = how;
     vis.visibility = c.rays.get();
     const IrradianceError ev = compareIrradiance(v, pts, vis);
+    IrradianceEval wall = how;
+    wall.wallTest = true;
+    const IrradianceError ew = compareIrradiance(v, pts, wall);
     std::printf(
         "cornell %d^3 (%zu KiB, %.2f s): vs the VLF's own gather at %zu points: mean %.4f "
         "p95 %.4f max %.4f, %zu negative unclamped; with the visibility test mean %.4f "
-        "max %.4f\n",
+        "max %.4f; with the axis wall test mean %.4f max %.4f\n",
         n, size_t(v.bytes() / 1024), st.seconds, e.points, e.mean, e.p95, e.max, e.negative,
-        ev.mean, ev.max);
+        ev.mean, ev.max, ew.mean, ew.max);
     mean[n == 16] = e.mean;
     // Bounds: trilinear interpolation over voxels of 1/8 and 1/16 of the room in a field lit by
     // one small emitter (measured 8^3: mean 0.17, 16^3: 0.08); the max is one point beside the
@@ -401,6 +420,8 @@ IrradianceVolume smallVolume() {
   v.data.resize(v.voxels() * IrradianceVolume::kFloatsPerVoxel);
   for (size_t i = 0; i < v.data.size(); ++i) v.data[i] = float(i % 29) * 0.25f;
   for (size_t k = 0; k < v.voxels(); ++k) v.data[k * 28 + 27] = k == 4 ? 0.0f : 1.0f;
+  v.freeDistance.resize(v.voxels() * 6);
+  for (size_t i = 0; i < v.freeDistance.size(); ++i) v.freeDistance[i] = float(i % 5) * 0.25f;
   return v;
 }
 
@@ -422,6 +443,7 @@ TEST(IrradianceVolumeFile, RoundTrip) {
   EXPECT_EQ(r->hi, v.hi);
   EXPECT_EQ(r->gatherDirections, 162u);
   EXPECT_EQ(r->data, v.data);
+  EXPECT_EQ(r->freeDistance, v.freeDistance);
   EXPECT_EQ(r->validCount(), v.voxels() - 1);
 }
 
@@ -456,7 +478,14 @@ TEST(IrradianceVolumeFile, BadFilesGiveOneLineNamingTheFileAndTheProblem) {
   expectBad("zero.irv", withU32(16, 0), "bad resolution 0 on axis y");
   expectBad("huge.irv", withU32(20, 5000), "bad resolution 5000");
   expectBad("grown.irv", withU32(12, 4), "payload of");  // sizes no longer match the payload
-  expectBad("floats.irv", withU32(76, 27), "floats per voxel");
+  expectBad("floats.irv", withU32(76, 28), "floats per voxel");
+  std::string far = good;  // a free distance of 2 voxel edges (they are capped at 1)
+  const float two = 2.0f;
+  std::memcpy(far.data() + 88 + v.data.size() * 4 + 8, &two, 4);
+  const uint32_t c =
+      uint32_t(crc32(0L, reinterpret_cast<const Bytef*>(far.data()), uInt(far.size() - 4)));
+  std::memcpy(far.data() + far.size() - 4, &c, 4);
+  expectBad("far.irv", far, "free distance out of [0, 1] in voxel 0");
   std::string flip = good;
   flip[200] = char(flip[200] ^ 0x40);
   expectBad("flip.irv", flip, "checksum mismatch");

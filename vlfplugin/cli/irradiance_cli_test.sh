@@ -15,16 +15,19 @@ SMALL=(--points 200 --reference-points 2 --reference-directions 256 --gather 8 -
 "$VLF" irradiance "$T/cb.vlf" "$SCENES/vlf_cornell_box.obj" --resolution 5,4,6 "${SMALL[@]}" \
   -o "$T/cb.irv" > "$T/irr.txt" 2> "$T/irr.err" || fail "irradiance: $(cat "$T/irr.err")"
 grep -q "built 5x4x6 voxels (120," "$T/irr.txt" || fail "no build line: $(cat "$T/irr.txt")"
-grep -q "memory 13440 bytes" "$T/irr.txt" || fail "memory is not 120 x 28 x 4 bytes"
+grep -q "memory 16320 bytes" "$T/irr.txt" || fail "memory is not 120 x 34 x 4 bytes"
 grep -q "vs the VLF's own gather at 200 points: mean" "$T/irr.txt" || fail "no gather error"
 grep -q "vs the path tracer at 2 points: mean" "$T/irr.txt" || fail "no reference error"
-[ "$(stat -c %s "$T/cb.irv")" -eq $((88 + 13440 + 4)) ] || fail ".irv size"
+[ "$(stat -c %s "$T/cb.irv")" -eq $((88 + 16320 + 4)) ] || fail ".irv size"
 "$VLF" irradiance "$T/cb.vlf" --load "$T/cb.irv" "${SMALL[@]}" > "$T/load.txt" 2>&1 \
   || fail "load: $(cat "$T/load.txt")"
 grep -q "loaded .*5x4x6 voxels" "$T/load.txt" || fail "no load line"
 # The loaded volume gives the same figures as the one built.
 [ "$(grep "own gather" "$T/irr.txt")" = "$(grep "own gather" "$T/load.txt")" ] \
   || fail "loaded volume's errors differ from the built one's"
+"$VLF" irradiance "$T/cb.vlf" --load "$T/cb.irv" --wall-test --visibility "${SMALL[@]}" \
+  > "$T/wall.txt" 2>&1 || fail "--wall-test --visibility: $(cat "$T/wall.txt")"
+grep -q "own gather at 200 points: mean" "$T/wall.txt" || fail "no figures with the leak tests"
 "$VLF" irradiance "$T/cb.vlf" --voxel 0.5 "${SMALL[@]}" > "$T/vox.txt" 2>&1 || fail "--voxel"
 grep -q "built 5x4x5 voxels" "$T/vox.txt" || fail "--voxel 0.5: $(grep built "$T/vox.txt")"
 "$VLF" irradiance "$T/cb.vlf" --sweep 2,3 "${SMALL[@]}" > "$T/sweep.txt" 2>&1 || fail "--sweep"

@@ -12,6 +12,7 @@
 #include <functional>
 #include <map>
 #include <numbers>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -48,6 +49,7 @@ int usage(const char* why) {
       "                [--points F:N:K[:d],...] [--threads T] -o OUT_BASENAME\n"
       "       vlf irradiance FILE.vlf [SCENE.obj] [--resolution NX,NY,NZ | --voxel METRES]\n"
       "                [--gather F] [--window none|hanning|lanczos] [--no-clamp] [--visibility]\n"
+      "                [--wall-test]\n"
       "                [--points N] [--reference-points M] [--reference-directions D]\n"
       "                [--threads T] [--seed S] [--sweep N1,N2,...] [--load IN.irv] [-o OUT.irv]\n"
       "CAMERA: --eye X,Y,Z --target X,Y,Z --up X,Y,Z --fov DEG --size WxH\n"
@@ -606,7 +608,7 @@ int irradiance(int argc, char** argv) {
       argc, argv,
       {"--resolution", "--voxel", "--gather", "--window", "--points", "--reference-points",
        "--reference-directions", "--threads", "--seed", "--sweep", "--load", "-o"},
-      {"--no-clamp", "--visibility"});
+      {"--no-clamp", "--visibility", "--wall-test"});
   if (a.positional.empty() || a.positional.size() > 2)
     die(cmd, "takes FILE.vlf [SCENE.obj], got " + std::to_string(a.positional.size()) + " files");
   if (a.values.count("--resolution") && a.values.count("--voxel"))
@@ -659,9 +661,17 @@ int irradiance(int argc, char** argv) {
     }
   }
 
+  // A volume to load is read first: a bad file is one line before any work.
+  std::optional<IrradianceVolume> loaded;
+  if (auto it = a.values.find("--load"); it != a.values.end()) {
+    std::string error;
+    loaded = readIrradianceVolume(it->second, &error);
+    if (!loaded) die(cmd, error);
+  }
   const VlfShading shading(d);
   const RayScene rays(d.scene);
   if (a.flags.count("--visibility")) how.visibility = &rays;
+  how.wallTest = a.flags.count("--wall-test") > 0;
   // Truth sets: the VLF's own gather at random free-space points (same directions, no
   // interpolation) and the path tracer at the first refPoints of another set.
   const int gf = o.gatherFrequency > 0 ? o.gatherFrequency : int(d.info.frequency);
@@ -741,13 +751,10 @@ int irradiance(int argc, char** argv) {
     return 0;
   }
   IrradianceVolume v;
-  if (auto it = a.values.find("--load"); it != a.values.end()) {
-    std::string error;
-    auto r = readIrradianceVolume(it->second, &error);
-    if (!r) die(cmd, error);
-    v = std::move(*r);
+  if (loaded) {
+    v = std::move(*loaded);
     std::printf("irradiance: loaded %s: %dx%dx%d voxels, %u gather directions\n",
-                it->second.c_str(), v.n[0], v.n[1], v.n[2], v.gatherDirections);
+                a.values.at("--load").c_str(), v.n[0], v.n[1], v.n[2], v.gatherDirections);
   } else {
     IrradianceBuildStats st;
     v = buildIrradianceVolume(shading, rays, o, &st);
@@ -755,9 +762,11 @@ int irradiance(int argc, char** argv) {
                 v.n[0], v.n[1], v.n[2], v.voxels(), st.invalid, st.seconds, double(st.rays) / 1e6);
   }
   std::printf(
-      "irradiance: memory %llu bytes (%.1f KiB): %zu voxels x 28 float32 (27 SH "
-      "coefficients RGB x 9 + validity); on the GPU the same in 7 RGBA32F 3D textures\n",
-      (unsigned long long)v.bytes(), double(v.bytes()) / 1024.0, v.voxels());
+      "irradiance: memory %llu bytes (%.1f KiB): %zu voxels x 34 float32 (27 SH "
+      "coefficients RGB x 9, validity, 6 free distances); on the GPU %llu bytes in 9 RGBA32F "
+      "3D textures\n",
+      (unsigned long long)v.bytes(), double(v.bytes()) / 1024.0, v.voxels(),
+      (unsigned long long)(v.voxels() * 36 * 4));
   const IrradianceFigures f = figures(v);
   std::printf(
       "irradiance: vs the VLF's own gather at %zu points: mean %.4f, p95 %.4f, max %.4f "
