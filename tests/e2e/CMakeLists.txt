@@ -41,6 +41,13 @@ add_test(NAME e2e.journal_from
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/journal_from.sh $<TARGET_FILE:glcave>
                  $<TARGET_FILE:gl_features> 0.3)
 set_tests_properties(e2e.journal_from PROPERTIES LABELS "e2e" TIMEOUT 400 SKIP_RETURN_CODE 77)
+# Late join: a slave started late and one killed and restarted twice, swap-locked with the
+# master, replay pixel-exact from the frame each joins (the master's state journal).
+add_test(NAME e2e.late_join
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/late_join.sh $<TARGET_FILE:glcave_netdriver>
+                 $<TARGET_FILE:glcave-slave> $<TARGET_FILE:glcave> 0.8 6)
+set_tests_properties(e2e.late_join PROPERTIES
+                     LABELS "e2e" TIMEOUT 300 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
 add_test(NAME e2e.glmark2_stream
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/glmark2_stream.sh $<TARGET_FILE:glcave_netdriver>
                  $<TARGET_FILE:glcave-slave> $<TARGET_FILE:glcave> 0.15 0)
