@@ -24,9 +24,27 @@
 namespace glcave::tools {
 namespace {
 
-pid_t spawn(const std::vector<std::string>& args, const std::string& out, const std::string& err) {
+// The environment glcave run had before it set the program's (the shim, GLCAVE_*): a slave
+// started again while the program runs must not inherit the shim.
+std::string g_preload_before;
+bool g_had_preload = false;
+const char* const kProgramEnv[] = {"GLCAVE_STREAM",    "GLCAVE_GROUP",      "GLCAVE_PORT",
+                                   "GLCAVE_INTERFACE", "GLCAVE_EXPECT",     "GLCAVE_WAIT_MS",
+                                   "GLCAVE_BARRIER",   "GLCAVE_SWAP_LOG",   "GLCAVE_MAX_FRAMES",
+                                   "GLCAVE_HEAD_LOG",  "GLCAVE_HEAD_ORDER", "GLCAVE_HEAD_PATH",
+                                   "GLCAVE_HEAD"};
+
+pid_t spawn(const std::vector<std::string>& args, const std::string& out, const std::string& err,
+            bool slave_env = false) {
   pid_t pid = fork();
   if (pid != 0) return pid;
+  if (slave_env) {
+    for (const char* v : kProgramEnv) unsetenv(v);
+    if (g_had_preload)
+      setenv("LD_PRELOAD", g_preload_before.c_str(), 1);
+    else
+      unsetenv("LD_PRELOAD");
+  }
   if (!out.empty()) freopen(out.c_str(), "w", stdout);
   if (!err.empty()) freopen(err.c_str(), "w", stderr);
   std::vector<char*> argv;
@@ -240,6 +258,7 @@ int cmdRun(int argc, char** argv, const std::string& shim, const std::string& se
   std::string names;
   std::string nodes = "master";
   for (const auto& v : views) nodes += "," + v.node;
+  std::vector<std::vector<std::string>> slave_args;
   for (const auto& v : views) {
     std::vector<std::string> args = {
         slave,    "--name",    v.node,  "--config",   config_path,
@@ -253,6 +272,7 @@ int cmdRun(int argc, char** argv, const std::string& shim, const std::string& se
                                std::to_string(cave->console.thumbnail)});
     pids.push_back(spawn(args, logs + "/" + v.node + ".txt", logs + "/" + v.node + ".log"));
     addChild(pids.back());
+    slave_args.push_back(args);
     names += (names.empty() ? "" : ",") + v.node;
   }
   std::fprintf(stderr, "glcave run: %zu walls of %s, program %s\n", cave->walls.size(),
@@ -260,7 +280,11 @@ int cmdRun(int argc, char** argv, const std::string& shim, const std::string& se
 
   // The program under the shim, streaming to them.
   std::string preload = shim;
-  if (const char* old = std::getenv("LD_PRELOAD"); old && *old) preload += std::string(":") + old;
+  if (const char* old = std::getenv("LD_PRELOAD")) {
+    g_had_preload = true;
+    g_preload_before = old;
+    if (*old) preload += std::string(":") + old;
+  }
   setenv("LD_PRELOAD", preload.c_str(), 1);
   setenv("GLCAVE_STREAM", "1", 1);
   setenv("GLCAVE_GROUP", cave->net.group.c_str(), 1);
@@ -289,12 +313,51 @@ int cmdRun(int argc, char** argv, const std::string& shim, const std::string& se
   pid_t app = g_stopping ? -1 : spawn(app_args, "", "");
   addChild(app);
   if (g_stopping && app > 0) kill(app, SIGTERM);
-  int app_rc = app > 0 ? waitFor(app) : 130;
+  // While the program runs, a slave that dies (a crash, a kill) is started again: it joins
+  // the running session late, through the master's state journal (docs/gl-stream.md "Late
+  // join"). At most kMaxRestarts times per wall; each old log is kept as NODE.runK.log.
+  constexpr int kMaxRestarts = 5;
+  std::vector<int> restarts(views.size(), 0);
+  int app_rc = 130;
+  while (app > 0) {
+    int status = 0;
+    pid_t done = waitpid(-1, &status, 0);
+    if (done < 0) {
+      if (errno == EINTR) continue;
+      break;
+    }
+    int rc = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    if (done == app) {
+      app_rc = rc;
+      break;
+    }
+    auto it = std::find(pids.begin(), pids.end(), done);
+    if (it == pids.end()) continue;
+    size_t k = static_cast<size_t>(it - pids.begin());
+    if (g_stopping || rc == 0 || restarts[k] >= kMaxRestarts) {
+      *it = -rc - 1;  // ended: its code for the summary below
+      if (rc != 0 && !g_stopping)
+        std::fprintf(stderr, "glcave run: wall %s ended (%s %d), not restarted again\n",
+                     views[k].node.c_str(), WIFEXITED(status) ? "exit" : "signal",
+                     WIFEXITED(status) ? rc : WTERMSIG(status));
+      continue;
+    }
+    ++restarts[k];
+    std::string base = logs + "/" + views[k].node;
+    std::string keep = base + ".run" + std::to_string(restarts[k]);
+    std::rename((base + ".txt").c_str(), (keep + ".txt").c_str());
+    std::rename((base + ".log").c_str(), (keep + ".log").c_str());
+    std::fprintf(stderr, "glcave run: wall %s died (%s %d): started again (%d of %d)\n",
+                 views[k].node.c_str(), WIFEXITED(status) ? "exit" : "signal",
+                 WIFEXITED(status) ? rc : WTERMSIG(status), restarts[k], kMaxRestarts);
+    *it = spawn(slave_args[k], base + ".txt", base + ".log", true);
+    addChild(*it);
+  }
   unsetenv("LD_PRELOAD");
 
   int worst = 0;
   for (size_t k = 0; k < pids.size(); ++k) {
-    int rc = waitFor(pids[k]);
+    int rc = pids[k] > 0 ? waitFor(pids[k]) : -pids[k] - 1;
     std::ifstream in(logs + "/" + views[k].node + ".txt");
     std::string line, summary;
     while (std::getline(in, line))
@@ -306,6 +369,9 @@ int cmdRun(int argc, char** argv, const std::string& shim, const std::string& se
         rc ? (" (exit " + std::to_string(rc) + ", see " + logs + "/" + views[k].node + ".log)")
                  .c_str()
            : "");
+    if (restarts[k])
+      std::fprintf(stderr, "  wall %-8s restarted %d times; joined late at frame %s\n",
+                   views[k].node.c_str(), restarts[k], field(summary, "joined_at_frame").c_str());
     worst = std::max(worst, rc);
   }
   std::vector<std::string> swap_logs = {logs + "/swap-master.log"};

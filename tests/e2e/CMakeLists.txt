@@ -48,6 +48,12 @@ add_test(NAME e2e.late_join
                  $<TARGET_FILE:glcave-slave> $<TARGET_FILE:glcave> 0.8 6)
 set_tests_properties(e2e.late_join PROPERTIES
                      LABELS "e2e" TIMEOUT 300 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
+# glcave run starts a dead wall's slave again; it joins late and replays like a reference.
+add_test(NAME e2e.cave_restart
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cave_restart.sh $<TARGET_FILE:glcave>
+                 $<TARGET_FILE:glcave-slave> ${CMAKE_SOURCE_DIR}/configs/demo-4wall.json)
+set_tests_properties(e2e.cave_restart PROPERTIES
+                     LABELS "e2e" TIMEOUT 300 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
 add_test(NAME e2e.glmark2_stream
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/glmark2_stream.sh $<TARGET_FILE:glcave_netdriver>
                  $<TARGET_FILE:glcave-slave> $<TARGET_FILE:glcave> 0.15 0)
