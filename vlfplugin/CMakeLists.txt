@@ -57,3 +57,11 @@ add_test(NAME js.vlf_draw_depth COMMAND glcave-host ${CMAKE_SOURCE_DIR}/scripts/
                                        --set scene=${CMAKE_SOURCE_DIR}/scripts/scenes/vlf_cornell_box.obj
                                        --set out=${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(js.vlf_draw_depth PROPERTIES LABELS "gl" TIMEOUT 60)
+
+# Dynamic objects in the VLF (docs/vlf-dynamic.md): soft shadows, reflections, the per-object
+# switch; headless EGL like glcave_vlf_gl_test, label gl.
+add_executable(glcave_vlf_dynamic_gl_test gltest/dynamic_shadow_test.cpp
+                                          gltest/dynamic_reflection_test.cpp)
+target_link_libraries(glcave_vlf_dynamic_gl_test PRIVATE glcave_vlf GTest::gtest GTest::gtest_main)
+gtest_discover_tests(glcave_vlf_dynamic_gl_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "gl"
+                     TIMEOUT 120)

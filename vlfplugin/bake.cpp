@@ -12,11 +12,14 @@
 namespace glcave::vlf {
 
 std::vector<float> directIrradiance(const Scene& scene, const TexelLayout& layout, int samples,
-                                    int threads) {
+                                    int threads, EmitterVisibility* perEmitter) {
   if (threads <= 0) threads = int(std::max(1u, std::thread::hardware_concurrency()));
   std::vector<float> out(size_t{6} * layout.count, 0.0f);
   std::vector<uint32_t> lights;
   std::vector<double> cdf;
+  // Emitter group (index into perEmitter->surfaces) of each triangle, UINT32_MAX if none.
+  std::vector<uint32_t> groupOf(scene.triangles.size(), UINT32_MAX);
+  std::vector<uint32_t> groupSurfaces;
   double total = 0.0;
   for (uint32_t t = 0; t < scene.triangles.size(); ++t) {
     const Material& m = scene.materialOf(scene.triangles[t]);
@@ -24,6 +27,15 @@ std::vector<float> directIrradiance(const Scene& scene, const TexelLayout& layou
     total += double(scene.triangles[t].area()) * (double(m.ke.x) + m.ke.y + m.ke.z);
     lights.push_back(t);
     cdf.push_back(total);
+    const uint32_t s = scene.triangles[t].surface;
+    auto it = std::find(groupSurfaces.begin(), groupSurfaces.end(), s);
+    groupOf[t] = uint32_t(it - groupSurfaces.begin());
+    if (it == groupSurfaces.end()) groupSurfaces.push_back(s);
+  }
+  const size_t groups = groupSurfaces.size();
+  if (perEmitter) {
+    perEmitter->surfaces = groupSurfaces;
+    perEmitter->factor.assign(groups * layout.count * 2, 0.0f);
   }
   if (lights.empty()) return out;
   const RayScene rays(scene);
@@ -58,6 +70,8 @@ std::vector<float> directIrradiance(const Scene& scene, const TexelLayout& layou
               c[0] = {I * inv, J * inv}, c[1] = {(I + 1) * inv, J * inv},
               c[2] = {I * inv, (J + 1) * inv};
             glm::dvec3 acc[2] = {glm::dvec3(0.0), glm::dvec3(0.0)};
+            // Per emitter group and side: the same contributions divided by the group's Ke.
+            std::vector<double> accGroup(perEmitter ? 2 * groups : 0, 0.0);
             // Multiple importance sampling (balance heuristic) of an emitter point chosen by
             // power and a cosine-distributed direction, per side: bounded near edges, where
             // area sampling alone has a 1/d^2 tail.
@@ -91,7 +105,9 @@ std::vector<float> directIrradiance(const Scene& scene, const TexelLayout& layou
                   const glm::dvec3 ns = side ? -n : n;
                   if (!rays.occluded(p + eps * ns, d, 0.0, dist * (1.0 - 1e-5) - eps)) {
                     const double pl = lightPdf(lt, dist2, cosL), pc = std::abs(cosN) / pi;
-                    acc[side] += glm::dvec3(scene.materialOf(lt).ke) * (std::abs(cosN) / (pl + pc));
+                    const double wgt = std::abs(cosN) / (pl + pc);
+                    acc[side] += glm::dvec3(scene.materialOf(lt).ke) * wgt;
+                    if (perEmitter) accGroup[2 * groupOf[lights[li]] + side] += wgt;
                   }
                 }
               }
@@ -113,8 +129,14 @@ std::vector<float> directIrradiance(const Scene& scene, const TexelLayout& layou
                 if (!hm.emissive() || cosL <= 0.0) continue;
                 const double pc = cz / pi, pl = lightPdf(ht, h.t * h.t, cosL);
                 acc[side] += glm::dvec3(hm.ke) * (cz / (pl + pc));
+                if (perEmitter) accGroup[2 * groupOf[h.tri] + side] += cz / (pl + pc);
               }
             }
+            if (perEmitter)
+              for (size_t g = 0; g < groups; ++g)
+                for (int side = 0; side < 2; ++side)
+                  perEmitter->factor[(g * layout.count + texel) * 2 + side] =
+                      float(accGroup[2 * g + side] / samples);
             for (int side = 0; side < 2; ++side)
               for (int ch = 0; ch < 3; ++ch)
                 out[6 * size_t(texel) + 3 * side + ch] = float(acc[side][ch] / samples);
@@ -146,10 +168,12 @@ VlfData bakeScene(const Scene& scene, const BakeOptions& o, BakeStats* stats) {
   opt.progress = o.progress;
   std::vector<float> direct;
   double directSeconds = 0.0;
-  if (o.exactDirect) {
+  EmitterVisibility emitters;
+  if (o.exactDirect || o.emitterVisibility) {
     const auto d0 = Clock::now();
-    direct = directIrradiance(scene, layout, o.directSamples, o.threads);
-    opt.directIrradiance = &direct;
+    direct = directIrradiance(scene, layout, o.directSamples, o.threads,
+                              o.emitterVisibility ? &emitters : nullptr);
+    if (o.exactDirect) opt.directIrradiance = &direct;
     directSeconds = std::chrono::duration<double>(Clock::now() - d0).count();
   }
   const Propagation p = propagate(scene, dirs, layout, lf, opt);
@@ -166,6 +190,7 @@ VlfData bakeScene(const Scene& scene, const BakeOptions& o, BakeStats* stats) {
   d.layout = layout;
   d.irradiance = p.irradiance;
   d.tiles = makeTiles(scene, layout, lf.directional, p.directional);
+  d.emitters = std::move(emitters);
   const double total = std::chrono::duration<double>(Clock::now() - t0).count();
   d.info.bakeSeconds = total;
   if (stats) {

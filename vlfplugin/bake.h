@@ -20,6 +20,9 @@ struct BakeOptions {
   // and only indirect light carried through the VLF.
   bool exactDirect = false;
   int directSamples = 32;
+  // Store each emitter group's static visibility (VlfData::emitters, docs/vlf-dynamic.md) for
+  // dynamic shadows: the same Embree estimate as exactDirect (one pass for both when both are on).
+  bool emitterVisibility = false;
   std::function<void(const IterationReport&)> progress;
 };
 
@@ -37,8 +40,11 @@ struct BakeStats {
 VlfData bakeScene(const Scene& scene, const BakeOptions& options, BakeStats* stats);
 
 // Direct irradiance from the emitters per texel side (6 floats per texel), by `samples` stratified
-// points per texel and emitter points chosen by power, visibility by Embree shadow rays.
+// points per texel and emitter points chosen by power, visibility by Embree shadow rays. With
+// perEmitter, also each emitter group's share of it (EmitterVisibility: per emissive surface,
+// irradiance / Ke per texel side), from the same samples: sum over groups of Ke * factor equals
+// the returned irradiance.
 std::vector<float> directIrradiance(const Scene& scene, const TexelLayout& layout, int samples,
-                                    int threads);
+                                    int threads, EmitterVisibility* perEmitter = nullptr);
 
 }  // namespace glcave::vlf

@@ -67,6 +67,12 @@ bool writeVlf(const std::string& path, const VlfData& d, std::string* error, uin
   for (size_t t = 0; t < 2 * d.scene.triangles.size(); ++t)
     w.u32(anyTile ? d.tiles.row[t] : RadianceTiles::kNone);
   for (float e : d.tiles.data) w.f32(e);
+  const bool maps = !d.emitters.empty();
+  if (maps) {
+    w.u32(static_cast<uint32_t>(d.emitters.surfaces.size()));
+    for (uint32_t s : d.emitters.surfaces) w.u32(s);
+    for (float f : d.emitters.factor) w.f32(f);
+  }
 
   uLongf compBytes = compressBound(static_cast<uLong>(body.size()));
   std::vector<uint8_t> comp(compBytes);
@@ -79,7 +85,7 @@ bool writeVlf(const std::string& path, const VlfData& d, std::string* error, uin
   ByteWriter h(head);
   h.bytes({reinterpret_cast<const uint8_t*>(kMagic), 8});
   h.u32(kVlfVersion);
-  h.u32(0);
+  h.u32(maps ? kFlagEmitterVisibility : 0u);
   h.u64(body.size());
   h.u64(comp.size());
   h.u32(crc(body.data(), body.size()));
@@ -114,7 +120,7 @@ std::optional<VlfData> readVlf(const std::string& path, std::string* error) {
   if (version != kVlfVersion)
     return fail("format version " + std::to_string(version) + ", this build reads version " +
                 std::to_string(kVlfVersion) + ": bake it again");
-  if (flags != 0) return fail("unknown flags");
+  if ((flags & ~kFlagEmitterVisibility) != 0) return fail("unknown flags");
   if (compBytes != file.size() - kHeaderBytes)
     return fail("truncated or padded: header says " + std::to_string(compBytes) +
                 " compressed bytes, file has " + std::to_string(file.size() - kHeaderBytes));
@@ -200,6 +206,24 @@ std::optional<VlfData> readVlf(const std::string& path, std::string* error) {
   d.tiles.data.resize(rows * 3 * d.tiles.psfs);
   for (float& e : d.tiles.data) e = r.f32();
   if (!r.ok()) return fail("payload ends early (corrupt)");
+  if (flags & kFlagEmitterVisibility) {
+    const uint32_t groups = r.count(4);
+    if (!r.ok() || groups == 0 || groups > ns)
+      return fail("emitter visibility section has a bad group count (corrupt)");
+    for (uint32_t g = 0; g < groups; ++g) {
+      const uint32_t s = r.u32();
+      if (!r.ok() || s >= ns || !d.scene.materials[d.scene.surfaces[s].material].emissive())
+        return fail("emitter visibility group " + std::to_string(g) +
+                    " names no emissive surface (corrupt)");
+      d.emitters.surfaces.push_back(s);
+    }
+    const uint64_t n = uint64_t{groups} * d.layout.count * 2;
+    if (n * 4 > r.remaining())
+      return fail("emitter visibility section larger than the payload (corrupt)");
+    d.emitters.factor.resize(n);
+    for (float& f : d.emitters.factor) f = r.f32();
+    if (!r.ok()) return fail("payload ends early (corrupt)");
+  }
   if (r.remaining() != 0) return fail("payload has trailing bytes (corrupt)");
   d.scene.finalize();
   return d;

@@ -5,7 +5,10 @@
 // Payload: bake parameters, materials, surfaces, triangles (positions, surface, material, texel
 // resolution), irradiance (6 float32 per texel: front rgb, back rgb), radiance tiles of the
 // non-diffuse surfaces (per triangle side: absent, or one row of PSF-count RGB float32 per texel).
-// See docs/vlf.md.
+// Optional section, only when header flag kFlagEmitterVisibility is set (files without it are
+// byte for byte the version-2 files readers before it wrote): the emitters' static visibility
+// (EmitterVisibility, docs/vlf-dynamic.md), u32 groups, per group u32 surface id, then
+// 2 float32 per texel (front, back). See docs/vlf.md.
 #pragma once
 
 #include <cstdint>
@@ -19,6 +22,7 @@
 namespace glcave::vlf {
 
 inline constexpr uint32_t kVlfVersion = 2;
+inline constexpr uint32_t kFlagEmitterVisibility = 1;  // header flag: the optional section follows
 
 struct BakeInfo {
   uint32_t frequency = 0, resolution = 0, iterations = 0;
@@ -42,12 +46,28 @@ struct RadianceTiles {
   }
 };
 
+// Static visibility of each shadow-mapped emitter (docs/vlf-dynamic.md): an emitter group is an
+// emissive surface (one material, so one Ke). Per group and texel side, the direct irradiance the
+// group gives that texel side with the static scene's occlusion, divided by the group's Ke (the
+// same scalar for every channel): E_direct,group = Ke * factor. Dynamic shadows darken by
+// Kd / pi * Ke * factor * (1 - V_dynamic), so a texel side in static shadow (factor 0) is never
+// darkened again.
+struct EmitterVisibility {
+  std::vector<uint32_t> surfaces;  // the groups: emissive surface ids
+  std::vector<float> factor;       // groups x texels x 2 (front, back), m^0 (irradiance / Ke)
+  bool empty() const { return surfaces.empty(); }
+  float at(size_t group, uint32_t texel, uint32_t side, uint32_t texels) const {
+    return factor[(group * texels + texel) * 2 + side];
+  }
+};
+
 struct VlfData {
   BakeInfo info;
   Scene scene;
   TexelLayout layout;
   std::vector<float> irradiance;
   RadianceTiles tiles;
+  EmitterVisibility emitters;  // empty unless baked with BakeOptions::emitterVisibility
 };
 
 bool writeVlf(const std::string& path, const VlfData& data, std::string* error,

@@ -33,7 +33,8 @@ int usage(const char* why) {
       stderr,
       "usage: vlf bake SCENE.obj [--directions F] [--resolution N] [--iterations K]\n"
       "                [--residual R] [--texel METRES] [--specular-texel METRES] [--threads T]\n"
-      "                [--double] [--direct [--direct-samples S]] -o OUT.vlf\n"
+      "                [--double] [--direct [--direct-samples S]] [--emitter-visibility]\n"
+      "                -o OUT.vlf\n"
       "       vlf info FILE.vlf\n"
       "       vlf render FILE.vlf [CAMERA] [--cpu] [--diffuse-only] [--separate-passes] [--frames "
       "N]\n"
@@ -220,6 +221,7 @@ BakeOptions bakeOptions(const Args& a) {
   o.doubleAccumulation = a.flags.count("--double") > 0;
   o.exactDirect = a.flags.count("--direct") > 0;
   o.directSamples = int(intValue(a, "--direct-samples", 32, 1, 1 << 16));
+  o.emitterVisibility = a.flags.count("--emitter-visibility") > 0;
   return o;
 }
 
@@ -227,7 +229,7 @@ int bake(int argc, char** argv) {
   const Args a = parseArgs(argc, argv,
                            {"--directions", "--resolution", "--iterations", "--threads",
                             "--residual", "--texel", "--specular-texel", "--direct-samples", "-o"},
-                           {"--double", "--direct"});
+                           {"--double", "--direct", "--emitter-visibility"});
   if (a.positional.size() != 1) return usage("bake takes one scene");
   if (!a.values.count("-o")) return usage("bake needs -o OUT.vlf");
   BakeOptions o = bakeOptions(a);  // options first: a bad option says so before any warning
