@@ -520,6 +520,8 @@ bool DynamicScene::drawDirect(const DynamicView& view, std::string* error) {
   g.UniformMatrix4fv(g.GetUniformLocation(p, "worldTransform"), 1, GL_FALSE,
                      glm::value_ptr(identity));
   g.Uniform1i(g.GetUniformLocation(p, "mode"), 0);
+  // Never clipped (written clip distances clip on llvmpipe even with GL_CLIP_DISTANCE0 off).
+  g.Uniform4f(g.GetUniformLocation(p, "clipPlane"), 0.0f, 0.0f, 0.0f, 1.0f);
   g.Uniform1i(g.GetUniformLocation(p, "srgbCoded"),
               view.encoding == FramebufferEncoding::Srgb ? 1 : 0);
   for (const GpuObject& o : objects_)

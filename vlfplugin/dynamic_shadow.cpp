@@ -248,6 +248,7 @@ bool DynamicShadows::renderShadowMaps(std::string* error) {
   const GLuint p = scene_.objectProgram();
   g.UseProgram(p);
   g.Uniform1i(g.GetUniformLocation(p, "mode"), 2);
+  g.Uniform4f(g.GetUniformLocation(p, "clipPlane"), 0.0f, 0.0f, 0.0f, 1.0f);  // never clipped
   const glm::mat4 identity(1.0f);
   g.UniformMatrix4fv(g.GetUniformLocation(p, "worldTransform"), 1, GL_FALSE,
                      glm::value_ptr(identity));
@@ -368,6 +369,7 @@ bool DynamicShadows::receivers(const DynamicView& view, int mode, int index, std
   g.UniformMatrix4fv(g.GetUniformLocation(p, "worldTransform"), 1, GL_FALSE,
                      glm::value_ptr(identity));
   g.Uniform2i(g.GetUniformLocation(p, "viewportOrigin"), vp[0], vp[1]);
+  g.Uniform4f(g.GetUniformLocation(p, "clipPlane"), 0.0f, 0.0f, 0.0f, 1.0f);
   g.Uniform1i(g.GetUniformLocation(p, "srgbCoded"),
               view.encoding == FramebufferEncoding::Srgb ? 1 : 0);
   const int n = int(emitters_.size());

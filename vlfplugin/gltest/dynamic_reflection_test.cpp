@@ -1,2 +1,337 @@
-// Reflections of dynamic objects (dynamic_reflection.h) and the per-object switch.
+// Reflections of dynamic objects (dynamic_reflection.h) and the per-object switch, in baked
+// VLF rooms with a planar mirror or a mirror ball, drawn after GlVlfRenderer::draw into a
+// caller's framebuffer (headless EGL, llvmpipe).
+#include <algorithm>
+#include <array>
+#include <cstdio>
+#include <vector>
+
 #include "vlfplugin/gltest/dynamic_test_util.h"
+
+namespace glcave::vlf {
+namespace {
+
+using testing::Rig;
+using testing::srgbDecode;
+
+constexpr float kMirrorZ = -1.99f;  // the mirror, 1 cm in front of the back wall (z = -2)
+constexpr float kMirrorX = 1.2f, kMirrorY0 = 0.3f, kMirrorY1 = 2.0f;
+
+uint32_t mirrorMaterial(Scene& s, float kd, float ks) {
+  const uint32_t m = testing::addMaterial(s, Color3f(kd));
+  s.materials[m].ks = Color3f(ks);
+  s.materials[m].ns = 10000.0f;
+  return m;
+}
+
+// A closed 4 x 2.5 x 4 m room (Kd 0.5), a 1 m^2 ceiling light, and either a planar mirror
+// (Ks 0.85 + Kd 0.03) on the back wall or a mirror ball (Ks 0.9) of radius 0.35 at (-1, 0.6, 0).
+Scene mirrorRoom(bool ball) {
+  Scene s;
+  const uint32_t white = testing::addMaterial(s, Color3f(0.5f));
+  testing::addBox(s, Point3f(-2.0f, 0.0f, -2.0f), Point3f(2.0f, 2.5f, 2.0f), white, true);
+  const uint32_t light = testing::addMaterial(s, Color3f(0.0f), Color3f(6.0f));
+  const uint32_t ls = testing::addSurface(s, light);
+  testing::addQuad(s, ls, {-0.5f, 2.49f, -0.5f}, {0.5f, 2.49f, -0.5f}, {0.5f, 2.49f, 0.5f},
+                   {-0.5f, 2.49f, 0.5f});
+  if (!ball) {
+    const uint32_t ms = testing::addSurface(s, mirrorMaterial(s, 0.03f, 0.85f));
+    testing::addQuad(s, ms, {-kMirrorX, kMirrorY0, kMirrorZ}, {kMirrorX, kMirrorY0, kMirrorZ},
+                     {kMirrorX, kMirrorY1, kMirrorZ}, {-kMirrorX, kMirrorY1, kMirrorZ});
+  } else {
+    // An octahedron subdivided twice onto the sphere (128 faces, outward).
+    const uint32_t bs = testing::addSurface(s, mirrorMaterial(s, 0.0f, 0.9f));
+    const glm::vec3 c(-1.0f, 0.6f, 0.0f);
+    const float r = 0.35f;
+    std::vector<std::array<glm::vec3, 3>> tris;
+    const glm::vec3 X(1, 0, 0), Y(0, 1, 0), Z(0, 0, 1);
+    for (int sx : {-1, 1})
+      for (int sy : {-1, 1})
+        for (int sz : {-1, 1}) {
+          std::array<glm::vec3, 3> t{float(sx) * X, float(sy) * Y, float(sz) * Z};
+          if (sx * sy * sz < 0) std::swap(t[1], t[2]);
+          tris.push_back(t);
+        }
+    for (int level = 0; level < 2; ++level) {
+      std::vector<std::array<glm::vec3, 3>> next;
+      for (const auto& t : tris) {
+        const glm::vec3 a = glm::normalize(t[0] + t[1]), b = glm::normalize(t[1] + t[2]),
+                        d = glm::normalize(t[2] + t[0]);
+        next.push_back({t[0], a, d});
+        next.push_back({a, t[1], b});
+        next.push_back({d, b, t[2]});
+        next.push_back({a, b, d});
+      }
+      tris = next;
+    }
+    for (const auto& t : tris)
+      s.triangles.push_back(
+          Triangle{{c + r * t[0], c + r * t[1], c + r * t[2]}, bs, s.surfaces[bs].material});
+  }
+  s.finalize();
+  return s;
+}
+
+VlfData bake(bool ball, bool visibility) {
+  BakeOptions o;
+  o.frequency = 4;
+  o.resolution = 48;
+  o.iterations = 4;
+  o.threads = 2;
+  o.emitterVisibility = visibility;  // without --direct: its own Embree pass
+  o.directSamples = 16;
+  return bakeScene(mirrorRoom(ball), o, nullptr);
+}
+
+const VlfData& planarRoom() {
+  static const VlfData d = bake(false, true);
+  return d;
+}
+
+Camera roomCamera() {
+  Camera c;
+  c.eye = {0.3, 1.2, 1.8};
+  c.target = {0.0, 1.0, -2.0};
+  c.fovDegrees = 60;
+  c.width = c.height = 192;
+  return c;
+}
+
+DynamicView viewOf(const Camera& c) {
+  DynamicView v;
+  v.camera = c;
+  v.nearPlane = 0.05;
+  v.farPlane = 20.0;
+  return v;
+}
+
+DynamicObjectDesc cube(glm::vec3 centre, float half, DynamicVisibility vis) {
+  DynamicObjectDesc o;
+  o.mesh = makeBoxMesh(glm::vec3(-half), glm::vec3(half));
+  o.worldFromObject = glm::translate(glm::mat4(1.0f), centre);
+  o.radiance = {0.1f, 0.9f, 0.2f};
+  o.visibility = vis;
+  o.castsShadow = false;
+  return o;
+}
+
+bool differs(const RgbImage& a, const RgbImage& b, int x, int y) {
+  for (int c = 0; c < 3; ++c)
+    if (a.at(x, y)[c] != b.at(x, y)[c]) return true;
+  return false;
+}
+
+// Pixels whose centre ray meets the mirror's rectangle (nothing else stands in front of it).
+bool onMirror(const Camera& cam, int x, int y) {
+  const glm::dvec3 r = cam.ray(x + 0.5, y + 0.5);
+  if (r.z >= 0) return false;
+  const glm::dvec3 p = cam.eye + r * ((kMirrorZ - cam.eye.z) / r.z);
+  return std::abs(p.x) < kMirrorX && p.y > kMirrorY0 && p.y < kMirrorY1;
+}
+
+struct Box2 {
+  double x0 = 1e9, y0 = 1e9, x1 = -1e9, y1 = -1e9;
+  bool contains(int x, int y, double margin) const {
+    return x + 0.5 > x0 - margin && x + 0.5 < x1 + margin && y + 0.5 > y0 - margin &&
+           y + 0.5 < y1 + margin;
+  }
+};
+// Screen box of a cube's corners, mirrored by `world` first.
+Box2 projectedCube(const Camera& cam, glm::vec3 centre, float half, const glm::mat4& world) {
+  Box2 b;
+  for (int k = 0; k < 8; ++k) {
+    const glm::vec3 c =
+        centre + half * glm::vec3((k & 1) ? 1 : -1, (k & 2) ? 1 : -1, (k & 4) ? 1 : -1);
+    double x = 0, y = 0;
+    EXPECT_TRUE(testing::project(cam, glm::dvec3(world * glm::vec4(c, 1.0f)), &x, &y));
+    b.x0 = std::min(b.x0, x), b.x1 = std::max(b.x1, x), b.y0 = std::min(b.y0, y),
+    b.y1 = std::max(b.y1, y);
+  }
+  return b;
+}
+
+TEST(VlfDynamicReflection, FindsThePlanarMirrorAndItsMatrix) {
+  std::vector<MirrorPlane> planes;
+  std::vector<CurvedMirror> curved;
+  findMirrors(mirrorRoom(false), &planes, &curved);
+  ASSERT_EQ(planes.size(), 1u);
+  EXPECT_TRUE(curved.empty());
+  EXPECT_NEAR(std::abs(planes[0].normal.z), 1.0f, 1e-6f);
+  const glm::vec3 p(0.3f, 1.0f, -0.5f);
+  const glm::vec3 q(planes[0].reflection() * glm::vec4(p, 1.0f));
+  EXPECT_NEAR(q.z, 2.0f * kMirrorZ - p.z, 1e-5f);
+  EXPECT_NEAR(q.x, p.x, 1e-6f);
+  planes.clear();
+  findMirrors(mirrorRoom(true), &planes, &curved);
+  EXPECT_TRUE(planes.empty());
+  ASSERT_EQ(curved.size(), 1u);
+  EXPECT_NEAR(curved[0].centre.y, 0.6f, 0.02f);
+}
+
+// (a) the reflected blob's centroid is the reflected centroid projected; (b) mirror pixels
+// outside the reflection are unchanged (exactly); (c) nothing changes off the mirror.
+TEST(VlfDynamicReflection, MirrorShowsTheObjectWhereTheGeometryPutsIt) {
+  Rig rig;
+  ASSERT_EQ(rig.init(planarRoom(), 192, 192), "");
+  const Camera cam = roomCamera();
+  const DynamicView view = viewOf(cam);
+  const RgbImage before = rig.frame(view, false, true);
+  const glm::vec3 centre(0.2f, 1.0f, -0.8f);
+  rig.dyn->addObject(cube(centre, 0.15f, DynamicVisibility::ShadowsAndReflectionsOnly));
+  const RgbImage after = rig.frame(view, false, true);
+  const glm::mat4 R = rig.reflections->planes()[0].reflection();
+  const Box2 box = projectedCube(cam, centre, 0.15f, R);
+  double sx = 0, sy = 0;
+  size_t n = 0, offMirror = 0, outsideBox = 0;
+  for (int y = 0; y < cam.height; ++y)
+    for (int x = 0; x < cam.width; ++x) {
+      if (!differs(after, before, x, y)) continue;
+      ++n, sx += x + 0.5, sy += y + 0.5;
+      if (!onMirror(cam, x, y)) ++offMirror;
+      if (!box.contains(x, y, 1.0)) ++outsideBox;
+    }
+  ASSERT_GT(n, 60u);
+  double px = 0, py = 0;
+  ASSERT_TRUE(testing::project(cam, glm::dvec3(R * glm::vec4(centre, 1.0f)), &px, &py));
+  std::printf(
+      "reflection: %zu pixels, centroid (%.2f, %.2f), reflected centre projects to "
+      "(%.2f, %.2f)\n",
+      n, sx / double(n), sy / double(n), px, py);
+  EXPECT_NEAR(sx / double(n), px, 1.5);
+  EXPECT_NEAR(sy / double(n), py, 1.5);
+  EXPECT_EQ(offMirror, 0u);
+  EXPECT_EQ(outsideBox, 0u);
+  // The blob: the mirror's diffuse part + Ks x the object's radiance (green 0.85 x 0.9).
+  const float g = srgbDecode(after.at(int(px), int(py))[1]);
+  EXPECT_NEAR(g, 0.85f * 0.9f, 0.03f);
+}
+
+// The stencil and the clip plane: a reflection that runs past the mirror's edge is cut there,
+// and an object behind the mirror (in the 1 cm gap to the wall) is not reflected at all.
+TEST(VlfDynamicReflection, ReflectionStaysInsideTheMirrorAndInFrontOfIt) {
+  Rig rig;
+  ASSERT_EQ(rig.init(planarRoom(), 192, 192), "");
+  const Camera cam = roomCamera();
+  const DynamicView view = viewOf(cam);
+  const RgbImage before = rig.frame(view, false, true);
+  const glm::vec3 edge(1.45f, 1.0f, -1.0f);  // seen across the mirror's edge (x 1.2)
+  rig.dyn->addObject(cube(edge, 0.15f, DynamicVisibility::ShadowsAndReflectionsOnly));
+  const RgbImage after = rig.frame(view, false, true);
+  const Box2 box = projectedCube(cam, edge, 0.15f, rig.reflections->planes()[0].reflection());
+  size_t changed = 0, offMirror = 0, boxOffMirror = 0;
+  for (int y = 0; y < cam.height; ++y)
+    for (int x = 0; x < cam.width; ++x) {
+      const bool d = differs(after, before, x, y), m = onMirror(cam, x, y);
+      changed += d;
+      offMirror += d && !m;
+      boxOffMirror += box.contains(x, y, -1.0) && !m;
+    }
+  EXPECT_GT(changed, 20u);
+  EXPECT_GT(boxOffMirror, 20u);  // where an unmasked reflection would have shown
+  EXPECT_EQ(offMirror, 0u);
+  // Behind the mirror's plane (z -1.998 .. -1.992): nothing; in front (z -1.90): reflected.
+  for (const auto& [z, expectChange] : {std::pair{-1.995f, false}, std::pair{-1.90f, true}}) {
+    Rig r2;
+    ASSERT_EQ(r2.init(planarRoom(), 192, 192), "");
+    DynamicObjectDesc slab =
+        cube({0.0f, 1.0f, z}, 0.2f, DynamicVisibility::ShadowsAndReflectionsOnly);
+    slab.mesh = makeBoxMesh({-0.2f, -0.2f, -0.003f}, {0.2f, 0.2f, 0.003f});
+    r2.dyn->addObject(slab);
+    const RgbImage a2 = r2.frame(view, false, true);
+    size_t n = 0;
+    for (int y = 0; y < cam.height; ++y)
+      for (int x = 0; x < cam.width; ++x) n += differs(a2, before, x, y);
+    if (expectChange) {
+      EXPECT_GT(n, 100u) << "z " << z;
+    } else {
+      EXPECT_EQ(n, 0u) << "z " << z;
+    }
+  }
+}
+
+// The per-object switch: drawn directly, the object covers its own pixels; seen only in its
+// shadows and reflections, those pixels stay the VLF's, and the reflection and the shadow are
+// there in both cases.
+TEST(VlfDynamicReflection, PerObjectSwitchDirectOrShadowsAndReflectionsOnly) {
+  const Camera cam = roomCamera();
+  const DynamicView view = viewOf(cam);
+  const glm::vec3 centre(-0.8f, 1.0f, -1.0f);
+  for (const DynamicVisibility vis :
+       {DynamicVisibility::Direct, DynamicVisibility::ShadowsAndReflectionsOnly}) {
+    Rig rig;
+    ASSERT_EQ(rig.init(planarRoom(), 192, 192), "");
+    const RgbImage before = rig.frame(view, true, true);
+    DynamicObjectDesc o = cube(centre, 0.15f, vis);
+    o.castsShadow = true;
+    rig.dyn->addObject(o);
+    const RgbImage after = rig.frame(view, true, true);
+    const glm::mat4 R = rig.reflections->planes()[0].reflection();
+    const Box2 own = projectedCube(cam, centre, 0.15f, glm::mat4(1.0f));
+    const Box2 refl = projectedCube(cam, centre, 0.15f, R);
+    ASSERT_TRUE(own.x1 + 2 < refl.x0 || refl.x1 + 2 < own.x0) << "the test needs them apart";
+    double cx = 0, cy = 0, rx = 0, ry = 0;
+    ASSERT_TRUE(testing::project(cam, centre, &cx, &cy));
+    ASSERT_TRUE(testing::project(cam, glm::dvec3(R * glm::vec4(centre, 1.0f)), &rx, &ry));
+    size_t ownChanged = 0, shadowChanged = 0;
+    for (int y = 0; y < cam.height; ++y)
+      for (int x = 0; x < cam.width; ++x) {
+        if (!differs(after, before, x, y)) continue;
+        if (own.contains(x, y, 0.0)) ++ownChanged;
+        const glm::dvec3 r = cam.ray(x + 0.5, y + 0.5);
+        if (!own.contains(x, y, 1.0) && !refl.contains(x, y, 1.0) && r.y < 0 &&
+            (cam.eye + r * (-cam.eye.y / r.y)).z > -2.0)
+          ++shadowChanged;  // a floor pixel darkened by the shadow
+      }
+    EXPECT_TRUE(differs(after, before, int(rx), int(ry))) << "reflection missing";
+    EXPECT_GT(shadowChanged, 30u) << "shadow missing";
+    if (vis == DynamicVisibility::Direct) {
+      const float enc = after.at(int(cx), int(cy))[1];  // sRGB of the object's green 0.9
+      EXPECT_NEAR(srgbDecode(enc), 0.9f, 1e-4f);
+      EXPECT_GT(ownChanged, 150u);
+    } else {
+      EXPECT_FALSE(differs(after, before, int(cx), int(cy)));
+      EXPECT_EQ(ownChanged, 0u);
+    }
+  }
+}
+
+// A curved mirror: the environment map of the object at the ball's centre, sampled by the
+// reflected view vector, puts the object's image on the ball's side facing it, at its height.
+TEST(VlfDynamicReflection, CurvedMirrorShowsTheObjectOnTheSideFacingIt) {
+  const VlfData d = bake(true, false);
+  Rig rig;
+  ASSERT_EQ(rig.init(d, 160, 160), "");
+  ASSERT_EQ(rig.reflections->curved().size(), 1u);
+  Camera cam;
+  cam.eye = {-1.0, 0.6, 1.6};
+  cam.target = {-1.0, 0.6, 0.0};
+  cam.fovDegrees = 40;
+  cam.width = cam.height = 160;
+  const DynamicView view = viewOf(cam);
+  const RgbImage before = rig.frame(view, false, true);
+  rig.dyn->addObject(
+      cube({-0.2f, 0.6f, 0.2f}, 0.12f, DynamicVisibility::ShadowsAndReflectionsOnly));
+  const RgbImage after = rig.frame(view, false, true);
+  double bx = 0, by = 0;
+  ASSERT_TRUE(testing::project(cam, {-1.0, 0.6, 0.0}, &bx, &by));
+  const double rPx = 0.35 / 1.6 / std::tan(glm::radians(20.0)) * 80.0;  // the ball's radius
+  double sx = 0, sy = 0;
+  size_t n = 0, outside = 0;
+  for (int y = 0; y < cam.height; ++y)
+    for (int x = 0; x < cam.width; ++x) {
+      if (!differs(after, before, x, y)) continue;
+      ++n, sx += x + 0.5, sy += y + 0.5;
+      if (std::hypot(x + 0.5 - bx, y + 0.5 - by) > 1.1 * rPx) ++outside;
+    }
+  ASSERT_GT(n, 20u);
+  std::printf(
+      "mirror ball: %zu pixels, centroid (%.1f, %.1f), ball centre (%.1f, %.1f), radius "
+      "%.1f px\n",
+      n, sx / double(n), sy / double(n), bx, by, rPx);
+  EXPECT_EQ(outside, 0u);
+  EXPECT_GT(sx / double(n), bx + 0.3 * rPx);    // the side facing the object (+x)
+  EXPECT_NEAR(sy / double(n), by, 0.25 * rPx);  // at its height
+}
+
+}  // namespace
+}  // namespace glcave::vlf
