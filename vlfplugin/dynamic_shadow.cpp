@@ -58,6 +58,8 @@ float visibility(int e, vec3 p) {
   // Blocker search: the emitter's rectangle seen from p, where it crosses the near plane
   // (size x (zR - n) / zR), sampled on a regular grid; the mean linear depth of the blockers.
   vec2 search = lightSize[e] * ((zR - n) / zR) / W;
+  // The map is fitted around the casters: a search rectangle off it meets no blocker.
+  if (any(greaterThan(abs(uv - 0.5), 0.5 + 0.5 * search))) return 1.0;
   float sum = 0.0, z;
   int count = 0;
   for (int j = 0; j < blockerSamples; ++j)

@@ -79,5 +79,33 @@ TEST(VlfFile, BadFilesGiveOneClearLine) {
   EXPECT_NE(error.find("cannot open"), std::string::npos);
 }
 
+// The optional emitter-visibility section: round trip, and a file without it is the plain
+// version-2 file (no flag), so readers before it still read it.
+TEST(VlfFile, EmitterVisibilitySectionRoundTripsAndStaysOptional) {
+  VlfData d = sample();
+  const std::string plain = ::testing::TempDir() + "plain.vlf",
+                    maps = ::testing::TempDir() + "maps.vlf";
+  std::string error;
+  ASSERT_TRUE(writeVlf(plain, d, &error)) << error;
+  EXPECT_EQ(slurp(plain)[12], 0);  // flags 0
+  d.emitters.surfaces = {0};       // the box's first face: emissive material
+  d.emitters.factor.resize(size_t{2} * d.layout.count);
+  for (size_t i = 0; i < d.emitters.factor.size(); ++i) d.emitters.factor[i] = float(i) * 0.5f;
+  ASSERT_TRUE(writeVlf(maps, d, &error)) << error;
+  EXPECT_EQ(slurp(maps)[12], char(kFlagEmitterVisibility));
+  auto back = readVlf(maps, &error);
+  ASSERT_TRUE(back) << error;
+  EXPECT_EQ(back->emitters.surfaces, d.emitters.surfaces);
+  EXPECT_EQ(back->emitters.factor, d.emitters.factor);
+  auto none = readVlf(plain, &error);
+  ASSERT_TRUE(none) << error;
+  EXPECT_TRUE(none->emitters.empty());
+  // A group naming a surface that does not emit is refused with one line.
+  d.scene.materials[0].ke = Color3f(0.0f);
+  ASSERT_TRUE(writeVlf(maps, d, &error)) << error;
+  EXPECT_FALSE(readVlf(maps, &error));
+  EXPECT_NE(error.find("names no emissive surface"), std::string::npos) << error;
+}
+
 }  // namespace
 }  // namespace glcave::vlf

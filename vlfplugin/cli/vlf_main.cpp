@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -14,7 +15,12 @@
 #include <string>
 #include <vector>
 
+#include <glm/gtc/matrix_transform.hpp>
+
 #include "vlfplugin/bake.h"
+#include "vlfplugin/dynamic_gl.h"
+#include "vlfplugin/dynamic_reflection.h"
+#include "vlfplugin/dynamic_shadow.h"
 #include "vlfplugin/image.h"
 #include "vlfplugin/plot.h"
 #include "vlfplugin/render_cpu.h"
@@ -45,6 +51,8 @@ int usage(const char* why) {
       "       vlf views FILE.vlf [CAMERA] --orbit CX,CY,CZ,R [--count N] [--separate-passes]\n"
       "       vlf tradeoff SCENE.obj --reference REF.pfm [CAMERA] [--roi X,Y,W,H]\n"
       "                [--points F:N:K[:d],...] [--threads T] -o OUT_BASENAME\n"
+      "       vlf dynamic-bench FILE.vlf [CAMERA] [--frames N] [--map N] [--object X,Y,Z,HALF]\n"
+      "                [-o OUT]\n"
       "CAMERA: --eye X,Y,Z --target X,Y,Z --up X,Y,Z --fov DEG --size WxH\n"
       "        (default: eye 0,1,3.9 target 0,1,0 up 0,1,0 fov 40 size 256x256)\n"
       "OUT: writes OUT.pfm (linear radiance) and OUT.png (sRGB)\n");
@@ -578,6 +586,116 @@ int tradeoff(int argc, char** argv) {
   return 0;
 }
 
+// vlf dynamic-bench: ms per pass of the dynamic-object passes (docs/vlf-dynamic.md) drawn as
+// glcave-host draws, into a caller's framebuffer after the VLF: median over the frames, each pass
+// between glFinish calls (wall clock), a box object turning about its vertical axis.
+int dynamicBench(int argc, char** argv) {
+  const Args a =
+      parseArgs(argc, argv, with(kCameraOptions, {"--frames", "--map", "--object", "-o"}), {});
+  if (a.positional.size() != 1) return usage("dynamic-bench takes one .vlf file");
+  const Camera cam = parseCamera(a);
+  const int frames = int(intValue(a, "--frames", 30, 1, 100000));
+  const int mapSize = int(intValue(a, "--map", 512, 16, 8192));
+  const VlfData d = loadVlfOrDie("dynamic-bench", a.positional[0]);
+  glm::vec3 centre = d.scene.bounds.center();
+  float half = 0.05f * d.scene.bounds.diagonal();
+  if (a.values.count("--object")) {
+    const auto o = parseList("dynamic-bench", "--object", a.values.at("--object"), 4);
+    centre = glm::vec3(float(o[0]), float(o[1]), float(o[2]));
+    half = float(o[3]);
+    if (!(half > 0.0f)) die("dynamic-bench", "--object: HALF must be > 0");
+  }
+  std::string error;
+  auto ctx = HeadlessGl::create(&error);
+  if (!ctx) die("dynamic-bench", error);
+  auto vlf = GlVlfRenderer::createInCurrentContext(d, &HeadlessGl::loader, &error);
+  if (!vlf) die("dynamic-bench", error);
+  auto dyn = DynamicScene::createInCurrentContext(d, &HeadlessGl::loader, &error);
+  if (!dyn) die("dynamic-bench", error);
+  DynamicShadowOptions so;
+  so.mapSize = mapSize;
+  auto shadows = DynamicShadows::create(*dyn, so, &error);
+  if (!shadows) die("dynamic-bench", error);
+  auto reflections = DynamicReflections::create(*dyn, {}, &error);
+  if (!reflections) die("dynamic-bench", error);
+  FloatTarget target;
+  if (!target.create(dyn->gl(), cam.width, cam.height, &error)) die("dynamic-bench", error);
+  DynamicObjectDesc o;
+  o.mesh = makeBoxMesh(glm::vec3(-half), glm::vec3(half));
+  const int id = dyn->addObject(o);
+  DynamicView view;
+  view.camera = cam;
+  DynGl& g = dyn->gl();
+  // Per pass: wall clock and process CPU time (llvmpipe's threads included: the work, whatever
+  // else runs on the machine).
+  enum { kVlf, kDirect, kMap, kPcss, kRefl, kPasses };
+  std::vector<double> wall[kPasses], cpu[kPasses];
+  using Clock = std::chrono::steady_clock;
+  auto cpuNow = [] {
+    timespec ts{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+  };
+  for (int f = -2; f < frames; ++f) {  // two warm-up frames (shader variants)
+    dyn->object(id).worldFromObject =
+        glm::rotate(glm::translate(glm::mat4(1.0f), centre), 0.05f * float(f), glm::vec3(0, 1, 0));
+    g.BindFramebuffer(GL_FRAMEBUFFER, target.fbo);
+    g.Viewport(0, 0, cam.width, cam.height);
+    const float black[4] = {0, 0, 0, 1};
+    g.ClearBufferfv(GL_COLOR, 0, black);
+    g.ClearBufferfi(GL_DEPTH_STENCIL, 0, 1.0f, 0);
+    g.Finish();
+    auto t0 = Clock::now();
+    double c0 = cpuNow();
+    auto lap = [&](int pass) {
+      g.Finish();
+      const auto t1 = Clock::now();
+      const double c1 = cpuNow();
+      if (f >= 0) {
+        wall[pass].push_back(std::chrono::duration<double>(t1 - t0).count());
+        cpu[pass].push_back(c1 - c0);
+      }
+      t0 = t1, c0 = c1;
+    };
+    bool ok = vlf->draw(cam, view.nearPlane, view.farPlane, &error);
+    lap(kVlf);
+    ok = ok && dyn->drawDirect(view, &error);
+    lap(kDirect);
+    ok = ok && shadows->renderShadowMaps(&error);
+    lap(kMap);
+    ok = ok && shadows->drawDarkening(view, &error);
+    lap(kPcss);
+    ok = ok && reflections->draw(view, &error);
+    lap(kRefl);
+    if (!ok) die("dynamic-bench", error);
+  }
+  std::printf(
+      "dynamic-bench: %dx%d on %s, %d frames, %zu shadow-mapped emitter(s) at %d^2, %zu "
+      "planar and %zu curved mirror(s), a box of half-size %.3g at (%.3g, %.3g, %.3g)\n",
+      cam.width, cam.height, vlf->rendererName().c_str(), frames, shadows->emitters().size(),
+      mapSize, reflections->planes().size(), reflections->curved().size(), double(half),
+      double(centre.x), double(centre.y), double(centre.z));
+  for (int k = 0; k < 2; ++k) {
+    const std::vector<double>* t = k == 0 ? wall : cpu;
+    std::printf(
+        "dynamic-bench: %s, median ms per pass: VLF draw %.3f, object direct %.3f, shadow "
+        "map %.3f, PCSS receivers %.3f, reflections %.3f; dynamic passes %.3f\n",
+        k == 0 ? "wall clock" : "CPU time", 1e3 * median(t[kVlf]), 1e3 * median(t[kDirect]),
+        1e3 * median(t[kMap]), 1e3 * median(t[kPcss]), 1e3 * median(t[kRefl]),
+        1e3 * (median(t[kDirect]) + median(t[kMap]) + median(t[kPcss]) + median(t[kRefl])));
+  }
+  if (a.values.count("-o")) {  // the last frame, sRGB-coded as drawn: decode, write OUT.png
+    RgbImage im = target.read(g);
+    for (float& v : im.rgb) {
+      v = std::clamp(v, 0.0f, 1.0f);
+      v = v <= 0.04045f ? v / 12.92f : std::pow((v + 0.055f) / 1.055f, 2.4f);
+    }
+    if (!writeSrgbPng(a.values.at("-o") + ".png", im, &error)) die("dynamic-bench", error);
+  }
+  target.destroy(g);
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -591,6 +709,7 @@ int main(int argc, char** argv) {
     if (cmd == "compare") return compare(argc, argv);
     if (cmd == "views") return views(argc, argv);
     if (cmd == "tradeoff") return tradeoff(argc, argv);
+    if (cmd == "dynamic-bench") return dynamicBench(argc, argv);
     if (cmd == "--help" || cmd == "-h") return usage(nullptr);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "vlf %s: %s\n", cmd.c_str(), e.what());

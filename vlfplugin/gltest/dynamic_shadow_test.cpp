@@ -251,5 +251,32 @@ TEST(VlfDynamicShadow, LitPointLosesOnlyTheEmittersDirectShare) {
   EXPECT_LT(lAfter, 0.7 * lBefore);   // the direct share went
 }
 
+// Bad use gives one clear line, no crash: a VLF baked without emitter visibility, no GL
+// loader, an emitter index out of range, an object index past its mesh (dropped, not drawn).
+TEST(VlfDynamicShadow, BadInputGivesOneLine) {
+  std::string e;
+  EXPECT_FALSE(DynamicScene::createInCurrentContext(bakedRoom(), nullptr, &e));
+  EXPECT_NE(e.find("no GL loader"), std::string::npos) << e;
+  VlfData plain = bakedRoom();
+  plain.emitters = {};
+  Rig rig;
+  ASSERT_EQ(rig.init(plain, 32, 32), "");
+  e.clear();
+  EXPECT_FALSE(DynamicShadows::create(*rig.dyn, {}, &e));
+  EXPECT_NE(e.find("--emitter-visibility"), std::string::npos) << e;
+  EXPECT_EQ(e.find('\n'), std::string::npos);
+  Rig good;
+  ASSERT_EQ(good.init(bakedRoom(), 32, 32), "");
+  DynamicObjectDesc o;
+  o.mesh = DynamicMesh{{{0, 1, 0}, {1, 1, 0}, {0, 1, 1}}, {0, 1, 2, 0, 1, 7}};  // 7: no vertex
+  good.dyn->addObject(o);
+  DynamicView v = viewOf(Camera{});
+  e.clear();
+  EXPECT_FALSE(good.shadows->drawVisibility(v, 3, &e));
+  EXPECT_NE(e.find("no emitter 3"), std::string::npos) << e;
+  const RgbImage im = good.frame(v, true, true);  // draws the one whole triangle, no GL error
+  EXPECT_EQ(im.width, 32);
+}
+
 }  // namespace
 }  // namespace glcave::vlf
