@@ -32,6 +32,8 @@ packages=(
   mesa-utils glmark2-x11 glmark2-es2-x11 xvfb xauth libglfw3-dev apitrace
   # avatar (Cal3D), the VLF reference tracer, the console's browser test
   libcal3d12-dev libembree-dev chromium chromium-driver python3-selenium
+  # rigid bodies of the library scene (issue 8)
+  libbullet-dev
 )
 
 missing=()
