@@ -391,3 +391,36 @@ TEST(Journal, MalformedRecordsAreRefusedWithWhere) {
   EXPECT_FALSE(j.add(ok, &err));
   EXPECT_NE(err.find("glEnable"), std::string::npos) << err;
 }
+
+TEST(Journal, ProgramsRebuiltWhileInUseDoNotAccumulate) {
+  journal::Journal j;
+  uint32_t name = 1;
+  for (int round = 0; round < 50; ++round) {
+    Stream s;
+    if (round == 0) start(s);
+    uint32_t vs = name++, fs = name++, prog = name++;
+    if (round > 0) s.cmd("glDeleteProgram").i(prog - 3);  // the current one: deleted when unused
+    s.cmd("glCreateShader").i(0x8B31).r(vs);
+    s.cmd("glShaderSource").i(vs).i(1).str("void main(){}");
+    s.cmd("glCompileShader").i(vs);
+    s.cmd("glCreateShader").i(0x8B30).r(fs);
+    s.cmd("glShaderSource").i(fs).i(1).str("void main(){}");
+    s.cmd("glCompileShader").i(fs);
+    s.cmd("glCreateProgram").r(prog);
+    s.cmd("glAttachShader").i(prog).i(vs);
+    s.cmd("glAttachShader").i(prog).i(fs);
+    s.cmd("glLinkProgram").i(prog);
+    s.cmd("glDeleteShader").i(vs);
+    s.cmd("glDeleteShader").i(fs);
+    s.cmd("glUseProgram").i(prog);
+    s.cmd("glUniform2f").i(0).f(1).f(2);
+    ASSERT_TRUE(j.add(s.take()));
+    j.endFrame(static_cast<uint64_t>(round + 1));
+  }
+  j.compact();
+  // The last program (its shaders, flagged for deletion, live on inside it in GL).
+  EXPECT_EQ(j.stats().live_objects, 1u);
+  auto l = listing(j.snapshot());
+  EXPECT_EQ(count(l, "glLinkProgram"), 1u);
+  EXPECT_EQ(count(l, "glCreateShader"), 2u);
+}

@@ -172,6 +172,7 @@ class Recorder {
         frame = frame_number_;
         flushPending();
         if (journal_) journal_->endFrame(frame);
+        logJournal(frame);
         serveJournalRequest(frame);
         writer_->endFrame();
         frame_started_ = false;
@@ -263,6 +264,19 @@ class Recorder {
       openSender(sink);
     }
     recording_ = static_cast<bool>(sink);
+    // GLCAVE_JOURNAL_LOG=FILE: the journal's size once a second (GLCAVE_JOURNAL_LOG_S), also
+    // while only recording (for measurements).
+    if (const char* log = std::getenv("GLCAVE_JOURNAL_LOG"); log && *log && recording_) {
+      journal_log_ = std::fopen(log, "w");
+      if (!journal_log_) std::fprintf(stderr, "glcave: GLCAVE_JOURNAL_LOG=%s: cannot write\n", log);
+      if (journal_log_ && !journal_) journal_ = std::make_unique<journal::Journal>();
+      journal_log_every_us_ =
+          static_cast<int64_t>(std::atof(envOr("GLCAVE_JOURNAL_LOG_S", "1")) * 1e6);
+      if (journal_log_)
+        std::fprintf(journal_log_,
+                     "# seconds frame records bytes live_objects records_seen bytes_seen "
+                     "unclassified rss_kib\n");
+    }
     writer_ = std::make_unique<noglp::FrameWriter>(
         *codec, sink ? sink : [](std::vector<uint8_t>&&) {});
     if (recording_) writer_->writeHello(programName());
@@ -387,6 +401,30 @@ class Recorder {
         &err);
     if (!journal_server_)
       std::fprintf(stderr, "glcave: %s; slaves cannot join late\n", err.c_str());
+  }
+  // With mu_ held: one line of GLCAVE_JOURNAL_LOG when it is due (after a compaction, so the
+  // size is what a joining slave would get).
+  void logJournal(uint64_t frame) {
+    if (!journal_log_ || !journal_) return;
+    int64_t now = nowMicros();
+    if (journal_log_t0_ == 0) journal_log_t0_ = now;
+    if (now < journal_log_next_) return;
+    journal_log_next_ = now + journal_log_every_us_;
+    journal_->compact();
+    auto st = journal_->stats();
+    long rss = 0;
+    if (std::FILE* f = std::fopen("/proc/self/statm", "r")) {
+      long pages = 0;
+      long size = 0;
+      if (std::fscanf(f, "%ld %ld", &size, &pages) == 2) rss = pages * 4;
+      std::fclose(f);
+    }
+    std::fprintf(journal_log_, "%.1f %llu %zu %zu %zu %llu %llu %zu %ld\n",
+                 static_cast<double>(now - journal_log_t0_) / 1e6,
+                 static_cast<unsigned long long>(frame), st.records, st.bytes, st.live_objects,
+                 static_cast<unsigned long long>(st.records_added),
+                 static_cast<unsigned long long>(st.bytes_added), st.unclassified, rss);
+    std::fflush(journal_log_);
   }
   // On the journal server's thread: waits (10 s at most) for the next frame end to cut it.
   bool provideJournal(uint32_t session, fdp::JournalReply* reply, std::string* why) {
@@ -622,6 +660,8 @@ class Recorder {
   uint64_t journal_wanted_ = 0, journal_done_ = 0;
   bool journal_ready_ = false, journal_closing_ = false;
   fdp::JournalReply journal_reply_;
+  FILE* journal_log_ = nullptr;  // GLCAVE_JOURNAL_LOG
+  int64_t journal_log_t0_ = 0, journal_log_next_ = 0, journal_log_every_us_ = 1000000;
   int64_t stream_start_us_ = 0;
   uint64_t dropped_messages_ = 0;
   std::atomic<uint32_t> width_{0}, height_{0};

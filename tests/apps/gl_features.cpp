@@ -5,7 +5,9 @@
 //
 //   gl_features MODE [FRAMES]      MODE: client-arrays, restart, map-range, persistent, ubo,
 //                                  instancing, pbo-unpack, tex-array, dsa, readpixels,
-//                                  shared-contexts, fixed-arrays
+//                                  shared-contexts, fixed-arrays, churn
+//   churn: objects come and go all the time (a rolling set of textures and buffers, a
+//   program rebuilt every 100 frames), for the state journal's size over long runs.
 //
 // Exit 0 after FRAMES swaps, 2 on a bad argument, 1 when GL lacks what the mode needs or
 // glGetError reports an error after a frame.
@@ -710,6 +712,60 @@ struct SharedContexts {
   }
 };
 
+// Objects that come and go: every frame 4 new textures and 2 new buffers, those of 8 frames
+// ago deleted (32 textures and 16 buffers alive), a shader program built anew every 100
+// frames; each frame draws with the newest texture.
+struct Churn {
+  struct Slot {
+    GLuint tex[4] = {};
+    GLuint buf[2] = {};
+  };
+  Slot ring[8];
+  GLuint prog = 0, vao = 0;
+  GLint off = -1;
+  void build() {
+    if (prog) glDeleteProgram(prog);
+    prog = program(kTexVs, kTexFs);
+    off = glGetUniformLocation(prog, "offset");
+    // Its shaders go with it (flagged now, freed with the program).
+    GLuint sh[2] = {};
+    GLsizei n = 0;
+    glGetAttachedShaders(prog, 2, &n, sh);
+    for (GLsizei i = 0; i < n; ++i) glDeleteShader(sh[i]);
+  }
+  void setup() {
+    build();
+    vao = quadVao();
+  }
+  void frame(int f) {
+    if (f % 100 == 99) build();
+    Slot& s = ring[f % 8];
+    glDeleteTextures(4, s.tex);
+    glDeleteBuffers(2, s.buf);
+    glGenTextures(4, s.tex);
+    for (int i = 0; i < 4; ++i) {
+      auto p = picture(16, 16, f + i, 5);
+      glBindTexture(GL_TEXTURE_2D, s.tex[i]);
+      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+      glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, 16, 16, 0, GL_RGBA, GL_UNSIGNED_BYTE, p.data());
+    }
+    glGenBuffers(2, s.buf);
+    std::vector<float> junk(256, static_cast<float>(f));
+    for (GLuint b : s.buf) {
+      glBindBuffer(GL_COPY_WRITE_BUFFER, b);
+      glBufferData(GL_COPY_WRITE_BUFFER, junk.size() * sizeof(float), junk.data(), GL_STATIC_DRAW);
+    }
+    glBindBuffer(GL_COPY_WRITE_BUFFER, 0);
+    clear(f);
+    glUseProgram(prog);
+    glBindVertexArray(vao);
+    glBindTexture(GL_TEXTURE_2D, s.tex[f % 4]);
+    glUniform2f(off, 0.01f * static_cast<float>(f % 20), 0.0f);
+    glDrawArrays(GL_TRIANGLE_STRIP, 0, 4);
+  }
+};
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -735,6 +791,7 @@ int main(int argc, char** argv) {
   ReadPixels rp;
   FixedArrays fa;
   SharedContexts sc;
+  Churn ch;
   struct Mode {
     const char* name;
     void (*setup)(void*);
@@ -747,7 +804,8 @@ int main(int argc, char** argv) {
   Mode modes[] = {MODE("client-arrays", ca), MODE("restart", rs),      MODE("map-range", mr),
                   MODE("persistent", ps),    MODE("ubo", ub),          MODE("instancing", in),
                   MODE("pbo-unpack", pb),    MODE("tex-array", ta),    MODE("dsa", ds),
-                  MODE("readpixels", rp),    MODE("fixed-arrays", fa), MODE("shared-contexts", sc)};
+                  MODE("readpixels", rp),    MODE("fixed-arrays", fa), MODE("shared-contexts", sc),
+                  MODE("churn", ch)};
 #undef MODE
   const Mode* m = nullptr;
   for (const Mode& x : modes)
