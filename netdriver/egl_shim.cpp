@@ -166,7 +166,7 @@ GLCAVE_EXPORT EGLBoolean eglSwapBuffers(EGLDisplay dpy, EGLSurface surface) {
   {
     Guard guard;
     if (guard.outer()) {
-      if (!dumpMasterDir().empty()) dumpMaster(dpy, surface, framesDone() + 1);
+      if (dumpMasterFrame(framesDone() + 1)) dumpMaster(dpy, surface, framesDone() + 1);
       stop = endFrame();
       noteSize(dpy, surface);  // the next frame's size
     }

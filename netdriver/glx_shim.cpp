@@ -144,7 +144,7 @@ GLCAVE_EXPORT void glXSwapBuffers(Display* dpy, GLXDrawable drawable) {
   {
     Guard guard;
     if (guard.outer()) {
-      if (!dumpMasterDir().empty()) dumpMaster(dpy, drawable, framesDone() + 1);
+      if (dumpMasterFrame(framesDone() + 1)) dumpMaster(dpy, drawable, framesDone() + 1);
       stop = endFrame();
       noteSize(dpy, drawable);  // the next frame's size
     }

@@ -841,8 +841,38 @@ void Journal::Impl::special(uint16_t id, std::span<const uint8_t> body, Entry& e
       uint32_t ctx = rd.u32();
       e.kind = Entry::kCtxDestroy;
       e.acc.push_back({ctxRes(ctx), Mode::kDeleted});
-      if (auto it = ctxs.find(ctx); it != ctxs.end()) it->second.alive = false;
       e.ctx = 0;
+      auto it = ctxs.find(ctx);
+      if (it == ctxs.end()) return;
+      it->second.alive = false;
+      // Its own objects (framebuffers, vertex arrays...) and its defaults die with it; the
+      // shared ones when no context of its share group is left.
+      uint32_t group = it->second.share;
+      bool group_alive = false;
+      for (const auto& [cid, c] : ctxs) group_alive = group_alive || (c.alive && c.share == group);
+      for (auto n = names.begin(); n != names.end();) {
+        uint32_t where = static_cast<uint32_t>(n->first.a >> 8);
+        uint8_t kind = static_cast<uint8_t>(n->first.a & 0xFF);
+        bool gone = perContext(kind) ? where == ctx : (where == group && !group_alive);
+        if (gone) {
+          ids[n->second].alive = false;
+          attached.erase(n->second);
+          n = names.erase(n);
+        } else {
+          ++n;
+        }
+      }
+      for (const auto& [k, did] : it->second.defaults) ids[did].alive = false;
+      it->second.defaults.clear();
+      for (auto sl = slots.begin(); sl != slots.end();) {
+        bool gone = (typeOf(sl->first) == kState && ownerOf(sl->first) == ctx) ||
+                    (typeOf(sl->first) == kObj && !ids[ownerOf(sl->first)].alive);
+        sl = gone ? slots.erase(sl) : ++sl;
+      }
+      if (!group_alive)  // programs deleted while current there: gone too
+        for (auto& d : ids)
+          if (d.pending_delete && d.space == group) d.alive = false;
+      if (cur == ctx) cur = 0;
       return;
     }
     case nd::kRecDrawableSize:

@@ -424,3 +424,29 @@ TEST(Journal, ProgramsRebuiltWhileInUseDoNotAccumulate) {
   EXPECT_EQ(count(l, "glLinkProgram"), 1u);
   EXPECT_EQ(count(l, "glCreateShader"), 2u);
 }
+
+TEST(Journal, ADestroyedContextTakesItsObjectsAlong) {
+  Stream s;
+  start(s);
+  s.cmd("glGenTextures").i(1).names({5});
+  s.cmd("glBindTexture").i(kTex2D).i(5);
+  texImage(s, 0, 1);
+  s.cmd("glGenVertexArrays").i(1).names({2});
+  s.cmd("glBindVertexArray").i(2);
+  s.special(nd::kRecMakeCurrent, {0});
+  s.special(nd::kRecContextDestroy, {1});
+  // The next scene's context, whose names start again at 1.
+  s.special(nd::kRecContextCreate, {2, 0}).special(nd::kRecMakeCurrent, {2});
+  s.cmd("glGenTextures").i(1).names({5});
+  s.cmd("glBindTexture").i(kTex2D).i(5);
+  texImage(s, 0, 2);
+  journal::Journal j;
+  ASSERT_TRUE(j.add(s.take()));
+  j.endFrame(1);
+  auto l = listing(j.snapshot());
+  EXPECT_EQ(count(l, "ContextCreate"), 1u);  // context 1 and all of it are gone
+  EXPECT_EQ(count(l, "glTexImage2D"), 1u);
+  EXPECT_EQ(count(l, "glGenVertexArrays"), 0u);
+  EXPECT_EQ(count(l, "<special 65283>"), 0u);
+  EXPECT_EQ(j.stats().live_objects, 1u);
+}

@@ -885,6 +885,14 @@ bool endFrame() {
   if (Recorder::get().recording()) syncPersistentMaps();
   return Recorder::get().endFrame();
 }
+bool dumpMasterFrame(uint64_t frame) {
+  static const uint64_t every = [] {
+    uint64_t n = std::strtoull(envOr("GLCAVE_DUMP_EVERY", "1"), nullptr, 10);
+    return n ? n : 1;
+  }();
+  return !dumpMasterDir().empty() && frame % every == 0;
+}
+
 const std::string& dumpMasterDir() {
   return Recorder::get().dumpDir();
 }

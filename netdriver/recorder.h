@@ -123,6 +123,9 @@ void noteDrawableSize(uint32_t width, uint32_t height);
 bool endFrame();
 // Where master frames go (GLCAVE_DUMP_MASTER), empty when not dumping.
 const std::string& dumpMasterDir();
+// Whether frame `frame` is dumped: a dump directory is set and frame is a multiple of
+// GLCAVE_DUMP_EVERY (default 1: every frame; long runs dump every Nth).
+bool dumpMasterFrame(uint64_t frame);
 // Writes the master's frame (GL's bottom-up RGBA rows, w x h) as dumpMasterDir()/frame_N.png;
 // a failure is reported once.
 void writeMasterFrame(uint64_t frame, unsigned w, unsigned h, const std::vector<uint8_t>& px);

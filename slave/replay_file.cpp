@@ -1,5 +1,6 @@
 #include "slave/replay_file.h"
 
+#include <algorithm>
 #include <filesystem>
 
 #include <cstdio>
@@ -254,7 +255,9 @@ void StreamReplay::onFrame(noglp::FrameReader::Frame&& f) {
   ++rep_.frames;
   rep_.raw_bytes += f.commands.size();
   if (options_.after_frame) options_.after_frame(f.begin, [this] { return display_->readFrame(); });
-  if (!options_.dump_dir.empty()) {  // read back before the swap, as the master's dump
+  if (!options_.dump_dir.empty() &&
+      f.begin.frame % std::max<uint64_t>(options_.dump_every, 1) == 0) {
+    // read back before the swap, as the master's dump
     std::string e;
     if (!writePng(dumpPath(options_.dump_dir, f.begin.frame), display_->readFrame(), &e))
       std::fprintf(stderr, "replay: %s\n", e.c_str());

@@ -24,6 +24,7 @@ namespace glcave::replay {
 
 struct FileReplayOptions {
   std::string dump_dir;     // empty: no dumps; else DIR/frame_NNNNNN.png per frame
+  uint64_t dump_every = 1;  // only frames whose number is a multiple of this
   uint64_t max_frames = 0;  // 0: all
   // A CAVE wall's view (projection, viewports) instead of the program's own window.
   std::optional<slave::WallViewConfig> wall;

@@ -38,7 +38,7 @@ int usage() {
   std::fprintf(stderr,
                "usage: glcave-slave --name NAME [--group G --port P --interface IP | --config "
                "FILE ...] [--dump DIR] [--frames N] [--backend egl|osmesa|glfw] [--fullscreen] "
-               "[--timeout-ms N] [--persist] [--journal-port P] [--no-late-join]\n"
+               "[--timeout-ms N] [--persist] [--journal-port P] [--no-late-join] [--dump-every N]\n"
                "                    [--config CAVE.json --wall NAME [--eye left|right|centre]]\n"
                "  replays the GL stream of a program running under the glcave shim "
                "(GLCAVE_STREAM=1, GLCAVE_EXPECT=NAME)\n");
@@ -61,8 +61,9 @@ int main(int argc, char** argv) {
     return 0;
   }
   std::set<std::string> valued = kNetOptions;
-  for (const char* o : {"name", "dump", "frames", "backend", "timeout-ms", "wall", "eye", "barrier",
-                        "swap-log", "status-to", "status-interval-ms", "thumbnail", "journal-port"})
+  for (const char* o :
+       {"name", "dump", "frames", "backend", "timeout-ms", "wall", "eye", "barrier", "swap-log",
+        "status-to", "status-interval-ms", "thumbnail", "journal-port", "dump-every"})
     valued.insert(o);
   Args args(argc, argv, 1, valued, {"fullscreen", "persist", "no-late-join"});
   if (!args.ok()) return fail("", args.error(), 2), usage();
@@ -70,6 +71,7 @@ int main(int argc, char** argv) {
   replay::FileReplayOptions opt;
   opt.dump_dir = args.str("dump");
   opt.max_frames = args.size("frames", 0);
+  opt.dump_every = args.size("dump-every", 1);
   int timeout_ms = static_cast<int>(args.size("timeout-ms", 0));
   slave::DisplayConfig dc;
   dc.backend = args.str("backend", "egl");

@@ -26,6 +26,14 @@ add_test(NAME net.netns_cave_loss
 set_tests_properties(net.netns_cave_loss PROPERTIES
                      LABELS "net" TIMEOUT 240 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
 
+# The soak test, bounded: glmark2 to 4 namespace walls at 5 % loss for 40 s; every 25th frame
+# compared, RSS flat (the 30-minute run: docs/reliability.md).
+add_test(NAME net.netns_soak
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/netns_soak_test.sh $<TARGET_FILE:glcave_netdriver>
+                 $<TARGET_FILE:glcave-slave> $<TARGET_FILE:glcave-compare> 40 25)
+set_tests_properties(net.netns_soak PROPERTIES
+                     LABELS "net" TIMEOUT 300 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
+
 # The operator's console on a cluster config: nodes report over a multicast group.
 add_test(NAME net.console_cluster
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/console_cluster_test.sh $<TARGET_FILE:glcave>
