@@ -186,6 +186,7 @@ int main(int argc, char** argv) {
   uint64_t skip_until = 0;                // after a join: frames the journal covered
   fdp::Micros join_started = 0;
   std::string join_line;  // the summary's late-join figures
+  int rejoins = 0;        // starts over after messages were lost for good
   fdp::Micros t0 = 0;
   int code = 0;
   std::string last_error;
@@ -230,15 +231,20 @@ int main(int argc, char** argv) {
   // A new master session (the master restarted, or with --persist the next program after a
   // Bye): everything of the old one goes (its GL objects with the display, the barrier's
   // frame numbers), and dumps of session k > 1 go to DIR/session-k.
-  auto startOver = [&](uint32_t new_session) {
-    ++sessions;
-    std::fprintf(stderr, "glcave-slave %s: master session %u%s: starting over\n", name.c_str(),
-                 new_session, session ? (" replaces " + std::to_string(session)).c_str() : "");
+  // rejoin: the same session again (after messages were lost for good): dumps stay where
+  // they were, numbered by the master's frames.
+  auto startOver = [&](uint32_t new_session, bool rejoin = false) {
+    if (!rejoin) {
+      ++sessions;
+      std::fprintf(stderr, "glcave-slave %s: master session %u%s: starting over\n", name.c_str(),
+                   new_session, session ? (" replaces " + std::to_string(session)).c_str() : "");
+    }
     replay_ptr.reset();
     display.reset();
     display = slave::Display::create(dc, &err);
     if (!display) return false;
-    if (!base_dump.empty()) opt.dump_dir = base_dump + "/session-" + std::to_string(sessions);
+    if (!base_dump.empty() && !rejoin)
+      opt.dump_dir = base_dump + "/session-" + std::to_string(sessions);
     if (barrier) barrier = std::make_unique<noglp::SwapBarrier>(name, barrier_nodes);
     replay_ptr = std::make_unique<replay::StreamReplay>(*display, opt);
     join.reset();
@@ -324,7 +330,9 @@ int main(int argc, char** argv) {
     // Before the first message the master may not have started yet: wait as long as asked.
     auto m = next();
     // The transport's events: logged; Readys heard while replaying go to the barrier.
+    bool data_lost = false;
     for (auto& e : rx->takeEvents()) {
+      if (e.kind == fdp::Event::Kind::kDataLost) data_lost = true;
       if (e.kind != fdp::Event::Kind::kOob) {
         std::fprintf(stderr, "glcave-slave %s: %s\n", name.c_str(), e.text.c_str());
       } else if (barrier) {
@@ -342,6 +350,16 @@ int main(int argc, char** argv) {
       code = 1;
       last_error = "no data for " + std::to_string(timeout_ms) + " ms";
       break;
+    }
+    if (data_lost && session != 0 && msg_session == session) {
+      // Cut off for longer than the master keeps data (a partition, a long stall): the GL
+      // state is broken from here. Start over in the same session and join it late again.
+      ++rejoins;
+      std::fprintf(stderr,
+                   "glcave-slave %s: messages lost for good: rebuilding the state from the "
+                   "master's journal\n",
+                   name.c_str());
+      if (!startOver(session, true)) return fail(name, err, 1);
     }
     if (session == 0) {
       session = msg_session;
@@ -388,7 +406,8 @@ int main(int argc, char** argv) {
   std::printf(
       "slave name=%s frames=%llu failed=%llu commands=%llu seconds=%.2f fps=%.1f messages=%llu "
       "message_bytes=%llu bytes_per_frame=%.0f raw_bytes_per_frame=%.0f datagram_bytes=%llu "
-      "repairs_asked=%llu decode_errors=%llu frames_hidden=%llu bye=%d first_frame_ms=%.0f%s\n",
+      "repairs_asked=%llu decode_errors=%llu frames_hidden=%llu bye=%d first_frame_ms=%.0f "
+      "rejoins=%d%s\n",
       name.c_str(), static_cast<unsigned long long>(r.frames),
       static_cast<unsigned long long>(r.frames_failed), static_cast<unsigned long long>(r.commands),
       secs, secs > 0 ? frames / secs : 0.0, static_cast<unsigned long long>(messages),
@@ -399,7 +418,7 @@ int main(int argc, char** argv) {
       static_cast<unsigned long long>(st.receiver.nacked_seqs),
       static_cast<unsigned long long>(errors), static_cast<unsigned long long>(r.frames_hidden),
       replay_ptr->byeSeen() ? 1 : 0,
-      first_swap ? static_cast<double>(first_swap - process_start) / 1000.0 : -1.0,
+      first_swap ? static_cast<double>(first_swap - process_start) / 1000.0 : -1.0, rejoins,
       join_line.c_str());
   if (swap_log) std::fclose(swap_log);
   if (code) return code;

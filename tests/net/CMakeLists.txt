@@ -34,6 +34,13 @@ add_test(NAME net.netns_soak
 set_tests_properties(net.netns_soak PROPERTIES
                      LABELS "net" TIMEOUT 300 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
 
+# A partition and its heal: a wall cut off past the dead timeout rejoins through the journal.
+add_test(NAME net.netns_partition
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/netns_partition_test.sh $<TARGET_FILE:glcave_netdriver>
+                 $<TARGET_FILE:glcave-slave> $<TARGET_FILE:glcave-compare> 3)
+set_tests_properties(net.netns_partition PROPERTIES
+                     LABELS "net" TIMEOUT 240 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
+
 # The operator's console on a cluster config: nodes report over a multicast group.
 add_test(NAME net.console_cluster
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/console_cluster_test.sh $<TARGET_FILE:glcave>
