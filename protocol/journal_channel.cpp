@@ -238,13 +238,11 @@ void JournalServer::serve(int fd) {
     ok = provider_(session, &reply, &why);
   }
   auto bytes = buildJournalReply(session, nonce, key_, ok, reply, why);
+  // Counted before the reply goes out, so whoever reads the reply sees the count.
+  ++(ok ? served_ : refused_);
   int one = 1;
   ::setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
-  if (ioAll(fd, bytes.data(), bytes.size(), true, Clock::now() + std::chrono::seconds(60), &err) &&
-      ok)
-    ++served_;
-  else
-    ++refused_;
+  ioAll(fd, bytes.data(), bytes.size(), true, Clock::now() + std::chrono::seconds(60), &err);
 }
 
 bool fetchJournal(const std::string& host, uint16_t port, uint32_t session,

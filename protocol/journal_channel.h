@@ -50,6 +50,8 @@ class JournalServer {
                                              std::string* error);
   ~JournalServer();
   uint16_t port() const { return port_; }
+  // Requests answered with a journal, and refused (a bad request, a wrong session, no frame
+  // end in time); counted before the reply is sent.
   uint64_t served() const { return served_.load(); }
   uint64_t refused() const { return refused_.load(); }
 

@@ -16,6 +16,7 @@ if(GLCAVE_FUZZ)
   # The GL command stream decoder: the replay library, with no-op GL (glstream_noop.c).
   target_sources(fuzz_glstream PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/glstream_noop.c)
   target_link_libraries(fuzz_glstream PRIVATE glcave_replay)
+  target_link_libraries(fuzz_journal PRIVATE glcave_journal)
 endif()
 
 # Writes the glstream seed corpus from a .glcs recording plus hand-made records (usage in
