@@ -27,7 +27,7 @@ check() {
   timeout 300 "$glcave" replay "$dir/s.glcs" --from "$from" --dump "$dir/from" \
     >"$dir/from.out" 2>"$dir/from.err" || { cat "$dir/from.err" >&2; fail "$name: replay --from $from failed"; }
   grep -q 'replay: state at frame' "$dir/from.err" || fail "$name: no journal state was applied"
-  if grep -v '^replay: state at frame' "$dir/from.err" | grep -q .; then
+  if [ -n "$(grep -v '^replay: state at frame' "$dir/from.err" || true)" ]; then
     cat "$dir/from.err" >&2
     fail "$name: replay --from $from reported errors"
   fi

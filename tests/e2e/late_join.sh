@@ -54,7 +54,7 @@ pids+=("$app")
 # c dies twice, at 1/4 and 1/2 of the run after b's start, and is started again at once.
 run_s=$(awk -v n=13 -v s="$scene_s" 'BEGIN { print n * s }')
 for _ in $(seq 300); do
-  ls "$work/master" | grep -q '^frame_000001.png$' && break
+  [ -e "$work/master/frame_000001.png" ] && break
   sleep 0.1
 done
 sleep "$late"
@@ -95,7 +95,7 @@ for d in a b c0 c1 c2; do
   for f in "$work/$d"/frame_*.png; do ln -s "$work/master/$(basename "$f")" "$work/want-$d/"; done
   "$glcave" compare "$work/want-$d" "$work/$d" --max-diff 0 >"$work/$d.compare" ||
     { grep -v ' ok$' "$work/$d.compare" | head -5; fail "$d: frames differ from the master's"; }
-  first=$(ls "$work/$d" | grep '^frame_' | head -1)
+  first=$(ls "$work/$d" | grep '^frame_' | sed -n 1p)
   printf '%-3s %5d frames from %s equal to the master%s\n' "$d" "$n" "$first" \
     "$([ -n "$line" ] && echo ": $(echo "$line" | grep -o 'first_frame_ms=[0-9-]*\|joined_at_frame=[0-9]*\|journal_bytes=[0-9]*\|journal_wire_bytes=[0-9]*\|join_ms=[0-9]*' | tr '\n' ' ')")"
 done
