@@ -46,7 +46,7 @@ gtest_discover_tests(glcave_glcs_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "un
 
 add_library(glcave_netdriver SHARED ${GLCAVE_GEN_DIR}/shim_wrappers.cpp recorder.cpp interpose.cpp
                                     glx_shim.cpp egl_shim.cpp client_arrays.cpp buffer_maps.cpp
-                                    uniforms.cpp camera.cpp cheap_master.cpp)
+                                    uniforms.cpp camera.cpp cheap_master.cpp journal_worker.cpp)
 add_dependencies(glcave_netdriver glcave_glgen)
 set_target_properties(glcave_netdriver PROPERTIES CXX_VISIBILITY_PRESET hidden
                                                   VISIBILITY_INLINES_HIDDEN ON)

@@ -1530,23 +1530,22 @@ void Journal::Impl::decide(std::vector<uint8_t>* used_out) {
 void Journal::Impl::compactNow() {
   std::vector<uint8_t> used;
   decide(&used);
-  std::vector<uint8_t> out;
-  out.reserve(arena.size() / 2);
-  size_t w = 0;
+  // In place: kept records only move towards the front, and the arena keeps its capacity, so
+  // a journal in its steady state allocates (and page-faults) nothing new.
+  size_t w = 0, at = 0;
   st.unclassified = 0;
   for (size_t k = 0; k < entries.size(); ++k) {
     Entry& e = entries[k];
     if (!e.keep) continue;
-    size_t off = out.size();
-    out.insert(out.end(), arena.begin() + static_cast<std::ptrdiff_t>(e.off),
-               arena.begin() + static_cast<std::ptrdiff_t>(e.off + e.len));
-    e.off = off;
+    if (e.off != at) std::memmove(arena.data() + at, arena.data() + e.off, e.len);
+    e.off = at;
+    at += e.len;
     if (e.kind == Entry::kUnclassified) ++st.unclassified;
     if (w != k) entries[w] = std::move(e);
     ++w;
   }
   entries.resize(w);
-  arena = std::move(out);
+  arena.resize(at);
   compacted_bytes = arena.size();
   ++st.compactions;
   // Deleted objects that no kept record refers to: their identities are reused, so a program

@@ -22,6 +22,7 @@
 #include "netdriver/gl_sizes.h"
 #include "netdriver/glcs_file.h"
 #include "netdriver/journal.h"
+#include "netdriver/journal_worker.h"
 #include "protocol/barrier_wait.h"
 #include "protocol/bytes.h"
 #include "protocol/fdp_endpoint.h"
@@ -172,7 +173,6 @@ class Recorder {
         frame = frame_number_;
         flushPending();
         if (journal_) journal_->endFrame(frame);
-        logJournal(frame);
         serveJournalRequest(frame);
         writer_->endFrame();
         frame_started_ = false;
@@ -225,6 +225,7 @@ class Recorder {
       if (sender_) sender_->flush(2000);
     }
     summary();
+    journal_.reset();  // its thread finishes what it was given, then ends
     if (swap_log_) std::fclose(swap_log_);
     swap_log_ = nullptr;
     barrier_.reset();
@@ -236,6 +237,18 @@ class Recorder {
     max_frames_ = std::strtoull(envOr("GLCAVE_MAX_FRAMES", "0"), nullptr, 10);
     dump_dir_ = envOr("GLCAVE_DUMP_MASTER", "");
     std::string err;
+    // GLCAVE_JOURNAL_LOG=FILE: the journal's size once a second (GLCAVE_JOURNAL_LOG_S), also
+    // while only recording (for measurements).
+    if (const char* log = std::getenv("GLCAVE_JOURNAL_LOG"); log && *log) {
+      journal_log_ = std::fopen(log, "w");
+      if (!journal_log_) std::fprintf(stderr, "glcave: GLCAVE_JOURNAL_LOG=%s: cannot write\n", log);
+      journal_log_every_us_ =
+          static_cast<int64_t>(std::atof(envOr("GLCAVE_JOURNAL_LOG_S", "1")) * 1e6);
+      if (journal_log_)
+        std::fprintf(journal_log_,
+                     "# seconds frame records bytes live_objects records_seen bytes_seen "
+                     "unclassified rss_kib\n");
+    }
     auto codec = noglp::parseCodecSpec(envOr("GLCAVE_CODEC", "lz4"), &err);
     if (!codec) {
       std::fprintf(stderr, "glcave: GLCAVE_CODEC: %s; using lz4\n", err.c_str());
@@ -264,19 +277,8 @@ class Recorder {
       openSender(sink);
     }
     recording_ = static_cast<bool>(sink);
-    // GLCAVE_JOURNAL_LOG=FILE: the journal's size once a second (GLCAVE_JOURNAL_LOG_S), also
-    // while only recording (for measurements).
-    if (const char* log = std::getenv("GLCAVE_JOURNAL_LOG"); log && *log && recording_) {
-      journal_log_ = std::fopen(log, "w");
-      if (!journal_log_) std::fprintf(stderr, "glcave: GLCAVE_JOURNAL_LOG=%s: cannot write\n", log);
-      if (journal_log_ && !journal_) journal_ = std::make_unique<journal::Journal>();
-      journal_log_every_us_ =
-          static_cast<int64_t>(std::atof(envOr("GLCAVE_JOURNAL_LOG_S", "1")) * 1e6);
-      if (journal_log_)
-        std::fprintf(journal_log_,
-                     "# seconds frame records bytes live_objects records_seen bytes_seen "
-                     "unclassified rss_kib\n");
-    }
+    if (journal_log_ && recording_ && !journal_)
+      journal_ = std::make_unique<JournalWorker>(journal_log_, journal_log_every_us_);
     writer_ = std::make_unique<noglp::FrameWriter>(
         *codec, sink ? sink : [](std::vector<uint8_t>&&) {});
     if (recording_) writer_->writeHello(programName());
@@ -388,7 +390,7 @@ class Recorder {
   // the multicast frames that follow it exactly).
   void openJournal(const NetConfig& net) {
     if (std::strcmp(envOr("GLCAVE_JOURNAL", "1"), "0") == 0) return;
-    journal_ = std::make_unique<journal::Journal>();
+    journal_ = std::make_unique<JournalWorker>(journal_log_, journal_log_every_us_);
     unsigned long port = std::strtoul(
         envOr("GLCAVE_JOURNAL_PORT", std::to_string(net.port + 1u).c_str()), nullptr, 10);
     std::string err;
@@ -401,30 +403,6 @@ class Recorder {
         &err);
     if (!journal_server_)
       std::fprintf(stderr, "glcave: %s; slaves cannot join late\n", err.c_str());
-  }
-  // With mu_ held: one line of GLCAVE_JOURNAL_LOG when it is due (after a compaction, so the
-  // size is what a joining slave would get).
-  void logJournal(uint64_t frame) {
-    if (!journal_log_ || !journal_) return;
-    int64_t now = nowMicros();
-    if (journal_log_t0_ == 0) journal_log_t0_ = now;
-    if (now < journal_log_next_) return;
-    journal_log_next_ = now + journal_log_every_us_;
-    journal_->compact();
-    auto st = journal_->stats();
-    long rss = 0;
-    if (std::FILE* f = std::fopen("/proc/self/statm", "r")) {
-      long pages = 0;
-      long size = 0;
-      if (std::fscanf(f, "%ld %ld", &size, &pages) == 2) rss = pages * 4;
-      std::fclose(f);
-    }
-    std::fprintf(journal_log_, "%.1f %llu %zu %zu %zu %llu %llu %zu %ld\n",
-                 static_cast<double>(now - journal_log_t0_) / 1e6,
-                 static_cast<unsigned long long>(frame), st.records, st.bytes, st.live_objects,
-                 static_cast<unsigned long long>(st.records_added),
-                 static_cast<unsigned long long>(st.bytes_added), st.unclassified, rss);
-    std::fflush(journal_log_);
   }
   // On the journal server's thread: waits (10 s at most) for the next frame end to cut it.
   bool provideJournal(uint32_t session, fdp::JournalReply* reply, std::string* why) {
@@ -440,7 +418,7 @@ class Recorder {
       return false;
     }
     if (journal_closing_ && journal_done_ < ticket) return *why = "the program is ending", false;
-    if (!journal_ready_) return *why = "the state journal is off", false;
+    if (!journal_ready_) return *why = "the state journal is off: " + journal_off_, false;
     *reply = journal_reply_;
     return true;
   }
@@ -448,18 +426,24 @@ class Recorder {
   void serveJournalRequest(uint64_t frame) {
     std::lock_guard<std::mutex> jl(jmu_);
     if (journal_wanted_ == journal_done_) return;
-    journal_ready_ = static_cast<bool>(journal_);
+    journal_ready_ = false;
+    journal_off_ = "GLCAVE_JOURNAL=0";
     if (journal_) {
       auto t0 = nowMicros();
-      journal_reply_.frame = frame;
-      journal_reply_.records = journal_->snapshot();
-      size_t targets = appendRenderTargets(journal_reply_.records);
-      auto st = journal_->stats();
-      std::fprintf(stderr,
-                   "glcave: journal at frame %llu for a joining slave: %zu records, %zu bytes "
-                   "(+%zu render targets read back), %zu live objects, cut in %.1f ms\n",
-                   static_cast<unsigned long long>(frame), st.records, st.bytes, targets,
-                   st.live_objects, static_cast<double>(nowMicros() - t0) / 1000.0);
+      // The worker first analyses everything up to this frame's end; then the snapshot is
+      // the state after it, and the render targets are read back here, where GL is current.
+      journal_ready_ = journal_->caughtUp([&](journal::Journal& j) {
+        journal_reply_.frame = frame;
+        journal_reply_.records = j.snapshot();
+        size_t targets = appendRenderTargets(j, journal_reply_.records);
+        auto st = j.stats();
+        std::fprintf(stderr,
+                     "glcave: journal at frame %llu for a joining slave: %zu records, %zu bytes "
+                     "(+%zu render targets read back), %zu live objects, cut in %.1f ms\n",
+                     static_cast<unsigned long long>(frame), st.records, st.bytes, targets,
+                     st.live_objects, static_cast<double>(nowMicros() - t0) / 1000.0);
+      });
+      if (!journal_ready_) journal_off_ = journal_->failure();
     }
     journal_done_ = journal_wanted_;
     jcv_.notify_all();
@@ -467,14 +451,14 @@ class Recorder {
   // Render-target textures (journal.h) read back from the master's GL and appended as
   // uploads, with the unpack state they need set and restored around them. Desktop GL only
   // (GLES has no glGetTexImage). Returns how many.
-  size_t appendRenderTargets(std::vector<uint8_t>& out) {
+  size_t appendRenderTargets(journal::Journal& journal, std::vector<uint8_t>& out) {
     using GetTexImage = void (*)(unsigned, int, unsigned, unsigned, void*);
     using PixelStorei = void (*)(unsigned, int);
     using BindTexture = void (*)(unsigned, unsigned);
     auto get = reinterpret_cast<GetTexImage>(realProc(gl::k_glGetTexImage));
     auto store = reinterpret_cast<PixelStorei>(realProc(gl::k_glPixelStorei));
     auto bindTex = reinterpret_cast<BindTexture>(realProc(gl::k_glBindTexture));
-    auto targets = journal_->renderTargets();
+    auto targets = journal.renderTargets();
     if (!get || !store || !bindTex || targets.empty()) return 0;
     auto geti = [](uint32_t pname) {
       using GetI = void (*)(unsigned, int*);
@@ -573,16 +557,9 @@ class Recorder {
 
   void flushPending() {
     if (buf_.empty()) return;
-    if (journal_) {
-      std::string e;
-      if (!journal_->add(buf_, &e)) {
-        // The journal cannot follow this stream any more: late joiners are refused.
-        std::fprintf(stderr, "glcave: %s; the state journal is off from here\n", e.c_str());
-        journal_.reset();
-      }
-    }
     writer_->append(buf_, frame_commands_);
     frame_commands_ = 0;
+    if (journal_) journal_->add(buf_);  // hands the bytes over (buf_ comes back empty)
     buf_.clear();
   }
 
@@ -653,7 +630,8 @@ class Recorder {
   int64_t head_t0_ = 0;
   glcs::Writer file_;
   std::unique_ptr<fdp::FdpSender> sender_;
-  std::unique_ptr<journal::Journal> journal_;  // under mu_
+  std::unique_ptr<JournalWorker> journal_;  // under mu_
+  std::string journal_off_;                 // why no snapshot can be made
   std::unique_ptr<fdp::JournalServer> journal_server_;
   std::mutex jmu_;  // the journal requests (taken after mu_, never before it)
   std::condition_variable jcv_;
@@ -661,7 +639,7 @@ class Recorder {
   bool journal_ready_ = false, journal_closing_ = false;
   fdp::JournalReply journal_reply_;
   FILE* journal_log_ = nullptr;  // GLCAVE_JOURNAL_LOG
-  int64_t journal_log_t0_ = 0, journal_log_next_ = 0, journal_log_every_us_ = 1000000;
+  int64_t journal_log_every_us_ = 1000000;
   int64_t stream_start_us_ = 0;
   uint64_t dropped_messages_ = 0;
   std::atomic<uint32_t> width_{0}, height_{0};

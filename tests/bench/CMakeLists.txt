@@ -37,3 +37,7 @@ endif()
 # --- the shim's encoder throughput (tests/bench/shim_bench.sh runs it under the shim) ---
 add_executable(bench_encoder encoder_bench.cpp)
 target_link_libraries(bench_encoder PRIVATE ${CMAKE_DL_LIBS})
+
+# --- the state journal's cost per frame on the master (bench_journal FILE.glcs) ---
+add_executable(bench_journal journal_bench.cpp)
+target_link_libraries(bench_journal PRIVATE glcave_journal glcave_glcs)

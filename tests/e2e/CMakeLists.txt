@@ -57,7 +57,7 @@ set_tests_properties(e2e.cave_restart PROPERTIES
 # The journal's size over a run that keeps making and deleting objects: bounded.
 add_test(NAME e2e.journal_size
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/journal_size.sh $<TARGET_FILE:glcave_netdriver>
-                 $<TARGET_FILE:gl_features> 30000)
+                 $<TARGET_FILE:gl_features> 60000)
 set_tests_properties(e2e.journal_size PROPERTIES LABELS "e2e" TIMEOUT 300 SKIP_RETURN_CODE 77)
 add_test(NAME e2e.glmark2_stream
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/glmark2_stream.sh $<TARGET_FILE:glcave_netdriver>

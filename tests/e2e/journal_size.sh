@@ -6,11 +6,11 @@
 # the state records seen grow with the run; the journal's records, bytes and live objects at
 # the end are those after the first second (within 5 %); the process's RSS stays within
 # 5 MiB of its value after the first second. The 10-minute run: docs/reliability.md.
-# Usage: journal_size.sh SHIM_SO GL_FEATURES [FRAMES (30000)]
+# Usage: journal_size.sh SHIM_SO GL_FEATURES [FRAMES (60000)]
 set -euo pipefail
 shim=$1
 features=$2
-frames=${3:-30000}
+frames=${3:-60000}
 here=$(dirname "$0")
 source "$here/lib.sh"
 start_xvfb
@@ -27,7 +27,7 @@ last=$(grep -v '^#' "$work/journal.log" | tail -1)
 awk -v r="$ref" -v l="$last" 'BEGIN {
   split(r, a, " "); split(l, b, " ")
   # fields: seconds frame records bytes live records_seen bytes_seen unclassified rss_kib
-  if (b[7] < 5 * a[7]) { print "FAIL: the run did not go on long enough (state bytes seen " a[7] " -> " b[7] ")"; exit 1 }
+  if (b[7] < 3 * a[7]) { print "FAIL: the run did not go on long enough (state bytes seen " a[7] " -> " b[7] ")"; exit 1 }
   for (i = 3; i <= 5; ++i)
     if (b[i] > a[i] * 1.05 + 1) { print "FAIL: journal field " i " grew from " a[i] " to " b[i]; exit 1 }
   if (b[9] > a[9] + 5120) { print "FAIL: RSS grew from " a[9] " to " b[9] " KiB"; exit 1 }

@@ -1,0 +1,92 @@
+// The state journal's cost on the master (netdriver/journal.h): a .glcs recording's frames
+// fed to a Journal as the shim feeds it (every batch of records, then endFrame), timed side
+// by side with a plain copy of the same bytes (what the shim does with them anyway), plus the
+// snapshot a joining slave costs. Prints medians over --runs runs.
+//   bench_journal FILE.glcs [--runs 7]
+// Benchmark only: never a CTest test (docs/performance.md has its numbers).
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include "netdriver/glcs_file.h"
+#include "netdriver/journal.h"
+#include "protocol/noglp.h"
+
+using namespace glcave;
+
+namespace {
+double nowMs() {
+  return std::chrono::duration<double, std::milli>(
+             std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    std::fprintf(stderr, "usage: bench_journal FILE.glcs [--runs N]\n");
+    return 2;
+  }
+  int runs = 7;
+  for (int i = 2; i + 1 < argc; i += 2)
+    if (std::string(argv[i]) == "--runs") runs = std::max(1, std::atoi(argv[i + 1]));
+  glcs::Reader file;
+  std::string err;
+  if (!file.open(argv[1], &err)) return std::fprintf(stderr, "bench_journal: %s\n", err.c_str()), 1;
+  std::vector<std::vector<uint8_t>> frames;
+  noglp::FrameReader reader(
+      [&](noglp::FrameReader::Frame&& f) { frames.push_back(std::move(f.commands)); });
+  std::vector<uint8_t> msg;
+  while (file.next(msg, &err) == glcs::Reader::Result::kMessage) reader.feed(msg, &err);
+  size_t bytes = 0;
+  for (auto& f : frames) bytes += f.size();
+  if (frames.empty()) return std::fprintf(stderr, "bench_journal: no frames in %s\n", argv[1]), 1;
+  std::vector<double> journal_ms, copy_ms, snap_ms;
+  size_t snap_bytes = 0;
+  journal::Stats st;
+  for (int r = 0; r < runs; ++r) {
+    std::vector<uint8_t> sink;
+    double t0 = nowMs();
+    for (auto& f : frames) {
+      sink.assign(f.begin(), f.end());
+    }
+    copy_ms.push_back(nowMs() - t0);
+    journal::Journal j;
+    t0 = nowMs();
+    uint64_t n = 0;
+    for (auto& f : frames) {
+      if (!j.add(f, &err)) std::fprintf(stderr, "bench_journal: %s\n", err.c_str());
+      j.endFrame(++n);
+    }
+    journal_ms.push_back(nowMs() - t0);
+    t0 = nowMs();
+    auto snap = j.snapshot();
+    snap_ms.push_back(nowMs() - t0);
+    snap_bytes = snap.size();
+    st = j.stats();
+  }
+  double jm = median(journal_ms), cm = median(copy_ms);
+  std::printf("bench_journal %s: %zu frames, %.1f MB of records\n", argv[1], frames.size(),
+              bytes / 1e6);
+  std::printf(
+      "  journal (add + endFrame, compactions included): %.1f ms median of %d = %.1f us/frame, "
+      "%.0f MB/s\n",
+      jm, runs, jm * 1000 / frames.size(), bytes / 1e3 / jm);
+  std::printf(
+      "  copy of the same bytes:                          %.1f ms median = %.1f us/frame "
+      "(journal/copy %.1fx)\n",
+      cm, cm * 1000 / frames.size(), jm / cm);
+  std::printf(
+      "  snapshot at the end: %.2f ms median, %zu bytes, %zu records, %zu live objects, %llu "
+      "compactions\n",
+      median(snap_ms), snap_bytes, st.records, st.live_objects,
+      static_cast<unsigned long long>(st.compactions));
+  return 0;
+}
