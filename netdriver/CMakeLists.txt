@@ -32,7 +32,7 @@ target_include_directories(glcave_glmodel PUBLIC ${GLCAVE_GEN_DIR} ${CMAKE_SOURC
 add_library(glcave_journal STATIC journal.cpp)
 target_include_directories(glcave_journal PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(glcave_journal PUBLIC glcave_glmodel glcave_protocol)
-add_executable(glcave_journal_test journal_test.cpp)
+add_executable(glcave_journal_test journal_test.cpp journal_worker_test.cpp journal_worker.cpp)
 target_link_libraries(glcave_journal_test PRIVATE glcave_journal GTest::gtest GTest::gtest_main)
 gtest_discover_tests(glcave_journal_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit")
 
