@@ -2,6 +2,7 @@
 # Builds everything (scripts/setup.sh) and runs the whole test suite:
 #   1. every CTest test of the normal build (unit, gl, e2e, net tiers),
 #   2. the non-GL unit tests again under ASan + UBSan,
+#   2b. a late join with the sanitized slave under LeakSanitizer,
 #   3. each libFuzzer target for GLCAVE_FUZZ_SECONDS (default 60) seconds.
 # Exits non-zero on any failure.
 set -euo pipefail
@@ -17,6 +18,10 @@ ctest --test-dir build --output-on-failure -j 2 || status=1
 echo "== ctest under ASan+UBSan (build-asan/, unit tier)"
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   ctest --test-dir build-asan --output-on-failure -j 2 -L unit || status=1
+
+echo "== LeakSanitizer over a late join (the sanitized slave, tests/e2e/late_join_lsan.sh)"
+tests/e2e/late_join_lsan.sh build/netdriver/libglcave_netdriver.so build-asan/slave/glcave-slave ||
+  { rc=$?; [ "$rc" -eq 77 ] || status=1; }
 
 echo "== fuzz (${fuzz_seconds}s per target)"
 for f in build-fuzz/tests/fuzz/fuzz_*; do
