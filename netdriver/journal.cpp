@@ -83,8 +83,16 @@ enum : uint64_t {
   kSubRbStorage,
   kSubSamplerParam,
   kSubListBody,
-  kSubNamed
+  kSubNamed,
+  kSubRegion
 };
+// The region key of a write to `family` at the given coordinates (offset and size, or level
+// and rectangle): equal only for the same region of the same part.
+uint64_t regionKey(uint64_t family, std::initializer_list<uint64_t> coords) {
+  uint64_t h = 1469598103934665603ull ^ family;
+  for (uint64_t c : coords) h = (h ^ c) * 1099511628211ull;
+  return sub(kSubRegion, h ^ (h >> 40));
+}
 
 // State groups (the high 16 bits of a state key). Below 0x1000: these; above, 0x1000 + a
 // command id (state set by that command alone).
@@ -147,11 +155,15 @@ enum class Mode : uint8_t {
   kDeleted,
   kPush,
   kPop,
-  kScopeKey
+  kScopeKey,
+  // A full write of one region of a part (`family`): a sub-image, a buffer range. A later
+  // write of the same region, or of the whole part, supersedes it.
+  kWriteRegion
 };
 struct Access {
   Res res;
   Mode mode;
+  uint64_t family = 0;  // kWriteRegion: the sub-key of the whole part
 };
 
 // ---------------------------------------------------------------- rules
@@ -699,6 +711,12 @@ struct Journal::Impl {
     for (Scope& s : c.scopes)
       if (s.attrib && s.written.insert(r).second && isSlot(r)) s.slots[r] = slotValue(r);
   }
+  void writeRegion(Entry& e, uint32_t id, uint64_t family, std::initializer_list<uint64_t> coords) {
+    if (!id) return;
+    Access a{obj(id, regionKey(family, coords)), Mode::kWriteRegion};
+    a.family = family;
+    e.acc.push_back(a);
+  }
   void writeObj(Entry& e, uint32_t id, uint64_t s, bool full) {
     if (!id) return;
     e.acc.push_back({obj(id, s), full ? Mode::kWriteFull : Mode::kWritePart});
@@ -885,7 +903,9 @@ void Journal::Impl::special(uint16_t id, std::span<const uint8_t> body, Entry& e
       return;
     case nd::kRecBufferWrite: {
       uint32_t name = rd.u32();
-      writeObj(e, lookup(kBuf, name), sub(kSubBufData, 0), false);
+      uint64_t offset = rd.u64();
+      uint32_t len = rd.u32();
+      writeRegion(e, lookup(kBuf, name), sub(kSubBufData, 0), {offset, len});
       return;
     }
     case nd::kRecUniformLocation: {
@@ -1215,7 +1235,11 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
       uint32_t t = boundTexture(target, e);
       uint32_t face = target >= kCubeFirst && target <= kCubeLast ? target - kCubeFirst + 1 : 0;
       if (rule.op == Op::kTexImage || rule.op == Op::kTexSubImage) {
-        writeObj(e, t, sub(kSubTexLevel, uint64_t{face} << 32 | v(1)), rule.op == Op::kTexImage);
+        uint64_t level = sub(kSubTexLevel, uint64_t{face} << 32 | v(1));
+        if (rule.op == Op::kTexImage)
+          writeObj(e, t, level, true);
+        else  // the sub-image's rectangle (all its scalars: offsets, sizes, format, type)
+          writeRegion(e, t, level, {id, scalarHash(id)});
         if (t && id == gl::k_glTexImage2D && v(1) == 0 && face == 0) {
           Identity& d = ids[t];
           d.def_target = target;
@@ -1251,7 +1275,10 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
     case Op::kBufData:
     case Op::kBufSub: {
       uint32_t b = boundBuffer(v(0), e);
-      writeObj(e, b, sub(kSubBufData, 0), rule.op == Op::kBufData);
+      if (rule.op == Op::kBufData)
+        writeObj(e, b, sub(kSubBufData, 0), true);
+      else  // glBufferSubData (target, offset, size) or glClearBuffer(Sub)Data: the range
+        writeRegion(e, b, sub(kSubBufData, 0), {id, scalarHash(id)});
       return true;
     }
     case Op::kCopyBuf: {
@@ -1261,8 +1288,10 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
       return true;
     }
     case Op::kNamedData:
+      writeObj(e, lookup(kBuf, v(0)), sub(kSubBufData, 0), true);
+      return true;
     case Op::kNamedSub:
-      writeObj(e, lookup(kBuf, v(0)), sub(kSubBufData, 0), rule.op == Op::kNamedData);
+      writeRegion(e, lookup(kBuf, v(0)), sub(kSubBufData, 0), {id, scalarHash(id)});
       return true;
     case Op::kUniform: {
       int32_t loc = static_cast<int32_t>(v(0));
@@ -1430,15 +1459,27 @@ void Journal::Impl::decide(std::vector<uint8_t>* used_out) {
     auto it = state_needed.find(r);
     return it != state_needed.end() ? it->second : endValid(r);
   };
+  // Regions superseded later, per part: a read of the whole part needs them again.
+  std::unordered_map<Res, std::vector<Res>, ResHash> region_kills;
   auto setNeeded = [&](const Res& r, bool yes) {
     if (typeOf(r) == kObj) {
-      if (yes)
+      if (yes) {
         killed.erase(r);
-      else
+        if (auto it = region_kills.find(r); it != region_kills.end()) {
+          for (const Res& x : it->second) killed.erase(x);
+          region_kills.erase(it);
+        }
+      } else {
         killed.insert(r);
+      }
       return;
     }
     state_needed[r] = yes;
+  };
+  auto neededWrite = [&](const Access& a) {
+    if (a.mode == Mode::kWriteRegion)
+      return needed(a.res) && !killed.count(obj(ownerOf(a.res), a.family));
+    return (a.mode == Mode::kWriteFull || a.mode == Mode::kWritePart) && needed(a.res);
   };
   for (size_t k = entries.size(); k-- > 0;) {
     Entry& e = entries[k];
@@ -1482,8 +1523,7 @@ void Journal::Impl::decide(std::vector<uint8_t>* used_out) {
     }
     std::vector<uint8_t> live;
     for (const Access& a : e.acc) {
-      bool w = a.mode == Mode::kWriteFull || a.mode == Mode::kWritePart;
-      live.push_back(w && needed(a.res));
+      live.push_back(neededWrite(a));
       if (live.back()) keep = true;
     }
     if (!keep) continue;
@@ -1492,6 +1532,10 @@ void Journal::Impl::decide(std::vector<uint8_t>* used_out) {
       const Access& a = e.acc[i];
       if (live[i] && typeOf(a.res) == kObj) used[ownerOf(a.res)] = 1;
       if (a.mode == Mode::kWriteFull) setNeeded(a.res, false);
+      if (a.mode == Mode::kWriteRegion && live[i]) {
+        killed.insert(a.res);
+        region_kills[obj(ownerOf(a.res), a.family)].push_back(a.res);
+      }
     }
     for (const Access& a : e.acc) {
       bool reads = a.mode == Mode::kRead || a.mode == Mode::kReadSub;

@@ -450,3 +450,35 @@ TEST(Journal, ADestroyedContextTakesItsObjectsAlong) {
   EXPECT_EQ(count(l, "<special 65283>"), 0u);
   EXPECT_EQ(j.stats().live_objects, 1u);
 }
+
+TEST(Journal, ARegionWrittenAgainSupersedesTheOldWriteOfIt) {
+  Stream s;
+  start(s);
+  s.cmd("glGenBuffers").i(1).names({3});
+  s.cmd("glBindBuffer").i(0x8892).i(3);
+  s.cmd("glBufferData").i(0x8892).q(8).p(std::vector<uint8_t>(8, 0)).i(0x88E8);
+  for (int f = 0; f < 100; ++f) {  // the same two ranges rewritten every frame
+    s.cmd("glBufferSubData").i(0x8892).q(0).q(4).p({1, 2, 3, static_cast<uint8_t>(f)});
+    s.cmd("glBufferSubData").i(0x8892).q(4).q(4).p({5, 6, 7, static_cast<uint8_t>(f)});
+  }
+  s.cmd("glGenTextures").i(1).names({5});
+  s.cmd("glBindTexture").i(kTex2D).i(5);
+  texImage(s, 0, 1);
+  for (int f = 0; f < 50; ++f)
+    s.cmd("glTexSubImage2D").i(kTex2D).i(0).i(0).i(0).i(1).i(1).i(kRGBA).i(kUByte).p({9, 9, 9, 9});
+  journal::Journal j;
+  ASSERT_TRUE(j.add(s.take()));
+  j.endFrame(1);
+  auto l = listing(j.snapshot());
+  EXPECT_EQ(count(l, "glBufferSubData"), 2u);  // the last write of each range
+  EXPECT_EQ(count(l, "glTexSubImage2D"), 1u);
+  EXPECT_EQ(count(l, "glBufferData"), 1u);
+  // A full upload after them supersedes every range.
+  Stream t;
+  t.cmd("glBufferData").i(0x8892).q(8).p(std::vector<uint8_t>(8, 1)).i(0x88E8);
+  ASSERT_TRUE(j.add(t.take()));
+  j.endFrame(2);
+  l = listing(j.snapshot());
+  EXPECT_EQ(count(l, "glBufferSubData"), 0u);
+  EXPECT_EQ(count(l, "glBufferData"), 1u);
+}

@@ -4,7 +4,7 @@
 
 namespace glcave::nd {
 namespace {
-constexpr size_t kMaxQueued = size_t{64} << 20;
+constexpr size_t kMaxQueued = size_t{16} << 20;
 int64_t micros() {
   return std::chrono::duration_cast<std::chrono::microseconds>(
              std::chrono::steady_clock::now().time_since_epoch())

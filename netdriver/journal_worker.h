@@ -28,7 +28,7 @@ class JournalWorker {
   JournalWorker& operator=(const JournalWorker&) = delete;
 
   // Takes the records (the vector comes back empty, with the capacity of an earlier one).
-  // Waits while more than 64 MiB wait for the worker.
+  // Waits while more than 16 MiB wait for the worker (the memory it may hold back).
   void add(std::vector<uint8_t>& records);
   // Frame `frame` ended.
   void endFrame(uint64_t frame);
