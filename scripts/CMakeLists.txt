@@ -2,12 +2,25 @@
 pkg_check_modules(DUKTAPE REQUIRED IMPORTED_TARGET duktape)
 find_package(TinyGLTF REQUIRED)
 find_package(glm REQUIRED)
-add_library(glcave_host STATIC host/script_host.cpp host/gltf_scene.cpp host/gl_renderer.cpp)
+add_library(glcave_host STATIC host/script_host.cpp host/gltf_scene.cpp host/gl_renderer.cpp
+                               host/scene_graph.cpp host/input.cpp)
 target_include_directories(glcave_host PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(glcave_host PUBLIC PkgConfig::DUKTAPE glm::glm TinyGLTF::TinyGLTF ${CMAKE_DL_LIBS})
+target_link_libraries(glcave_host PUBLIC PkgConfig::DUKTAPE glm::glm TinyGLTF::TinyGLTF glcave_common
+                                         ${CMAKE_DL_LIBS})
 
 add_executable(glcave-host host/host_main.cpp)
 target_link_libraries(glcave-host PRIVATE glcave_host glcave_display glcave_common)
+# --window: GLFW's keyboard and mouse callbacks on the display's window (slave/display_glfw.cpp).
+pkg_check_modules(GLFW IMPORTED_TARGET glfw3)
+if(GLFW_FOUND)
+  target_compile_definitions(glcave-host PRIVATE GLCAVE_HOST_GLFW)
+  target_link_libraries(glcave-host PRIVATE PkgConfig::GLFW)
+endif()
+
+# Unit tests of the host's C++ parts (events file, tracker specs, scene graph).
+add_executable(glcave_host_test host/input_test.cpp host/scene_graph_test.cpp)
+target_link_libraries(glcave_host_test PRIVATE glcave_host GTest::gtest GTest::gtest_main)
+gtest_discover_tests(glcave_host_test TEST_PREFIX host. DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit")
 
 # Script API tests written in JavaScript: each runs headless and fails on a failed assert.
 file(GLOB _js_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/*_test.js)

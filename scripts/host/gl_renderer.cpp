@@ -3,41 +3,54 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/type_ptr.hpp>
 
+#include <algorithm>
+#include <cmath>
+
 namespace glcave::host {
 
 // The GL 3.3 entry points the renderer uses, resolved through the host's display.
 struct GlRenderer::Gl {
-#define GLCAVE_GL_FUNCS(X)                                                                   \
-  X(unsigned, glCreateShader, (unsigned))                                                    \
-  X(void, glShaderSource, (unsigned, int, const char* const*, const int*))                   \
-  X(void, glCompileShader, (unsigned))                                                       \
-  X(void, glGetShaderiv, (unsigned, unsigned, int*))                                         \
-  X(void, glGetShaderInfoLog, (unsigned, int, int*, char*))                                  \
-  X(unsigned, glCreateProgram, ())                                                           \
-  X(void, glAttachShader, (unsigned, unsigned))                                              \
-  X(void, glBindAttribLocation, (unsigned, unsigned, const char*))                           \
-  X(void, glLinkProgram, (unsigned))                                                         \
-  X(void, glGetProgramiv, (unsigned, unsigned, int*))                                        \
-  X(void, glGetProgramInfoLog, (unsigned, int, int*, char*))                                 \
-  X(void, glUseProgram, (unsigned))                                                          \
-  X(int, glGetUniformLocation, (unsigned, const char*))                                      \
-  X(void, glUniformMatrix4fv, (int, int, unsigned char, const float*))                       \
-  X(void, glUniform3fv, (int, int, const float*))                                            \
-  X(void, glUniform4fv, (int, int, const float*))                                            \
-  X(void, glGenVertexArrays, (int, unsigned*))                                               \
-  X(void, glBindVertexArray, (unsigned))                                                     \
-  X(void, glGenBuffers, (int, unsigned*))                                                    \
-  X(void, glBindBuffer, (unsigned, unsigned))                                                \
-  X(void, glBufferData, (unsigned, long, const void*, unsigned))                             \
-  X(void, glVertexAttribPointer, (unsigned, int, unsigned, unsigned char, int, const void*)) \
-  X(void, glEnableVertexAttribArray, (unsigned))                                             \
-  X(void, glDrawElements, (unsigned, int, unsigned, const void*))                            \
-  X(void, glEnable, (unsigned))                                                              \
-  X(void, glViewport, (int, int, int, int))                                                  \
-  X(void, glClearColor, (float, float, float, float))                                        \
-  X(void, glClear, (unsigned))                                                               \
-  X(void, glDeleteBuffers, (int, const unsigned*))                                           \
-  X(void, glDeleteVertexArrays, (int, const unsigned*))                                      \
+#define GLCAVE_GL_FUNCS(X)                                                                    \
+  X(unsigned, glCreateShader, (unsigned))                                                     \
+  X(void, glShaderSource, (unsigned, int, const char* const*, const int*))                    \
+  X(void, glCompileShader, (unsigned))                                                        \
+  X(void, glGetShaderiv, (unsigned, unsigned, int*))                                          \
+  X(void, glGetShaderInfoLog, (unsigned, int, int*, char*))                                   \
+  X(unsigned, glCreateProgram, ())                                                            \
+  X(void, glAttachShader, (unsigned, unsigned))                                               \
+  X(void, glBindAttribLocation, (unsigned, unsigned, const char*))                            \
+  X(void, glLinkProgram, (unsigned))                                                          \
+  X(void, glGetProgramiv, (unsigned, unsigned, int*))                                         \
+  X(void, glGetProgramInfoLog, (unsigned, int, int*, char*))                                  \
+  X(void, glUseProgram, (unsigned))                                                           \
+  X(int, glGetUniformLocation, (unsigned, const char*))                                       \
+  X(void, glUniformMatrix4fv, (int, int, unsigned char, const float*))                        \
+  X(void, glUniform3fv, (int, int, const float*))                                             \
+  X(void, glUniform4fv, (int, int, const float*))                                             \
+  X(void, glUniformMatrix3fv, (int, int, unsigned char, const float*))                        \
+  X(void, glUniform1i, (int, int))                                                            \
+  X(void, glGenTextures, (int, unsigned*))                                                    \
+  X(void, glBindTexture, (unsigned, unsigned))                                                \
+  X(void, glActiveTexture, (unsigned))                                                        \
+  X(void, glTexImage2D, (unsigned, int, int, int, int, int, unsigned, unsigned, const void*)) \
+  X(void, glTexParameteri, (unsigned, unsigned, int))                                         \
+  X(void, glGenerateMipmap, (unsigned))                                                       \
+  X(void, glPixelStorei, (unsigned, int))                                                     \
+  X(void, glDeleteTextures, (int, const unsigned*))                                           \
+  X(void, glGenVertexArrays, (int, unsigned*))                                                \
+  X(void, glBindVertexArray, (unsigned))                                                      \
+  X(void, glGenBuffers, (int, unsigned*))                                                     \
+  X(void, glBindBuffer, (unsigned, unsigned))                                                 \
+  X(void, glBufferData, (unsigned, long, const void*, unsigned))                              \
+  X(void, glVertexAttribPointer, (unsigned, int, unsigned, unsigned char, int, const void*))  \
+  X(void, glEnableVertexAttribArray, (unsigned))                                              \
+  X(void, glDrawElements, (unsigned, int, unsigned, const void*))                             \
+  X(void, glEnable, (unsigned))                                                               \
+  X(void, glViewport, (int, int, int, int))                                                   \
+  X(void, glClearColor, (float, float, float, float))                                         \
+  X(void, glClear, (unsigned))                                                                \
+  X(void, glDeleteBuffers, (int, const unsigned*))                                            \
+  X(void, glDeleteVertexArrays, (int, const unsigned*))                                       \
   X(void, glDeleteProgram, (unsigned))
 #define GLCAVE_DECLARE(ret, name, args) ret(*name) args = nullptr;
   GLCAVE_GL_FUNCS(GLCAVE_DECLARE)
@@ -49,36 +62,91 @@ namespace {
 const char* kVertex = R"(#version 330 core
 layout(location = 0) in vec3 position;
 layout(location = 1) in vec3 normal;
+layout(location = 2) in vec2 texcoord;
 uniform mat4 viewProjection;  // a name CAVE walls take for a combined matrix
+uniform mat4 model;           // the node's world matrix
+uniform mat3 normalMatrix;
 out vec3 worldPos;
 out vec3 worldNormal;
+out vec2 uv;
 void main() {
-  worldPos = position;
-  worldNormal = normal;
-  gl_Position = viewProjection * vec4(position, 1.0);
+  vec4 w = model * vec4(position, 1.0);
+  worldPos = w.xyz;
+  worldNormal = normalMatrix * normal;
+  uv = texcoord;
+  gl_Position = viewProjection * w;
 }
 )";
 
+// Lights: pos.w is the type (0 directional, 1 point, 2 spot); dir is where the light points;
+// color is colour * intensity; param is (range, cos outer cone, cos inner cone).
 const char* kFragment = R"(#version 330 core
 in vec3 worldPos;
 in vec3 worldNormal;
+in vec2 uv;
 uniform vec3 eye;
 uniform vec4 baseColor;
 uniform vec3 emissive;
+uniform vec3 ambient;
+uniform int srgbOutput;
+uniform int textured;
+uniform sampler2D baseTexture;  // GL_SRGB8_ALPHA8: sampled as linear
+uniform int lightCount;         // -1: the head light
+uniform vec4 lightPos[8];
+uniform vec3 lightDir[8];
+uniform vec3 lightColor[8];
+uniform vec3 lightParam[8];
 out vec4 color;
+vec3 encode(vec3 c) {
+  c = clamp(c, 0.0, 1.0);
+  return mix(c * 12.92, 1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, step(0.0031308, c));
+}
 void main() {
-  // A head light: diffuse with the light at the eye, plus a little ambient, plus emission.
+  vec4 base = baseColor;
+  if (textured != 0) base *= texture(baseTexture, uv);
   vec3 n = normalize(worldNormal);
-  vec3 l = normalize(eye - worldPos);
-  float diffuse = abs(dot(n, l));
-  color = vec4(emissive + baseColor.rgb * (0.2 + 0.8 * diffuse), baseColor.a);
+  vec3 v = normalize(eye - worldPos);
+  if (dot(n, v) < 0.0) n = -n;  // two-sided
+  vec3 light = ambient;
+  if (lightCount < 0) {
+    light += vec3(0.8 * max(dot(n, v), 0.0));
+  } else {
+    for (int i = 0; i < lightCount; ++i) {
+      vec3 l;
+      float k = 1.0;
+      if (lightPos[i].w < 0.5) {
+        l = -lightDir[i];
+      } else {
+        vec3 d = lightPos[i].xyz - worldPos;
+        float dist2 = max(dot(d, d), 1e-8);
+        l = d * inversesqrt(dist2);
+        k = 1.0 / dist2;
+        float range = lightParam[i].x;
+        if (range > 0.0) {
+          float r = dist2 / (range * range);
+          k *= clamp(1.0 - r * r, 0.0, 1.0);
+        }
+        if (lightPos[i].w > 1.5) {
+          float cd = dot(-l, lightDir[i]);
+          float t = clamp((cd - lightParam[i].y) / max(lightParam[i].z - lightParam[i].y, 1e-4), 0.0, 1.0);
+          k *= t * t;
+        }
+      }
+      light += lightColor[i] * k * max(dot(n, l), 0.0);
+    }
+  }
+  vec3 c = emissive + base.rgb * light;
+  color = vec4(srgbOutput != 0 ? encode(c) : c, base.a);
 }
 )";
 
 constexpr unsigned kVertexShader = 0x8B31, kFragmentShader = 0x8B30, kCompileStatus = 0x8B81,
                    kLinkStatus = 0x8B82, kArrayBuffer = 0x8892, kElementBuffer = 0x8893,
                    kStaticDraw = 0x88E4, kFloat = 0x1406, kUnsignedInt = 0x1405,
-                   kTriangles = 0x0004, kDepthTest = 0x0B71;
+                   kTriangles = 0x0004, kDepthTest = 0x0B71, kTexture2d = 0x0DE1,
+                   kTexture0 = 0x84C0, kSrgb8Alpha8 = 0x8C43, kRgba = 0x1908,
+                   kUnsignedByte = 0x1401, kMinFilter = 0x2801, kMagFilter = 0x2800,
+                   kWrapS = 0x2802, kWrapT = 0x2803, kUnpackAlignment = 0x0CF5;
 
 }  // namespace
 
@@ -127,6 +195,17 @@ std::unique_ptr<GlRenderer> GlRenderer::create(const std::function<void*(const c
   // The CAVE camera call (docs/gl-stream.md): under the shim the walls then know the camera
   // exactly. EGL answers null without the shim; GLX gives a do-nothing stub.
   r->camera_ = reinterpret_cast<void (*)(const float*, const float*)>(load("glcaveCameraMatrices"));
+  r->u_model_ = g.glGetUniformLocation(r->program_, "model");
+  r->u_normal_ = g.glGetUniformLocation(r->program_, "normalMatrix");
+  r->u_ambient_ = g.glGetUniformLocation(r->program_, "ambient");
+  r->u_srgb_ = g.glGetUniformLocation(r->program_, "srgbOutput");
+  r->u_textured_ = g.glGetUniformLocation(r->program_, "textured");
+  r->u_sampler_ = g.glGetUniformLocation(r->program_, "baseTexture");
+  r->u_count_ = g.glGetUniformLocation(r->program_, "lightCount");
+  r->u_lpos_ = g.glGetUniformLocation(r->program_, "lightPos");
+  r->u_ldir_ = g.glGetUniformLocation(r->program_, "lightDir");
+  r->u_lcolor_ = g.glGetUniformLocation(r->program_, "lightColor");
+  r->u_lparam_ = g.glGetUniformLocation(r->program_, "lightParam");
   r->u_eye_ = g.glGetUniformLocation(r->program_, "eye");
   r->u_color_ = g.glGetUniformLocation(r->program_, "baseColor");
   r->u_emissive_ = g.glGetUniformLocation(r->program_, "emissive");
@@ -136,22 +215,45 @@ std::unique_ptr<GlRenderer> GlRenderer::create(const std::function<void*(const c
 GlRenderer::~GlRenderer() {
   if (!gl_) return;
   for (auto& m : meshes_) {
-    gl_->glDeleteBuffers(2, m.vbo);
+    gl_->glDeleteBuffers(3, m.vbo);
     gl_->glDeleteBuffers(1, &m.ibo);
     gl_->glDeleteVertexArrays(1, &m.vao);
   }
+  if (!textures_.empty())
+    gl_->glDeleteTextures(static_cast<int>(textures_.size()), textures_.data());
   if (program_) gl_->glDeleteProgram(program_);
 }
 
-void GlRenderer::add(const MeshData& data) {
+int GlRenderer::addTexture(const TextureData& t) {
+  Gl& g = *gl_;
+  unsigned tex = 0;
+  g.glGenTextures(1, &tex);
+  g.glBindTexture(kTexture2d, tex);
+  g.glPixelStorei(kUnpackAlignment, 1);
+  // Rows in glTF order: the first row is v = 0, which GL's first row also is.
+  g.glTexImage2D(kTexture2d, 0, static_cast<int>(t.srgb ? kSrgb8Alpha8 : kRgba), t.width, t.height,
+                 0, kRgba, kUnsignedByte, t.rgba.data());
+  g.glTexParameteri(kTexture2d, kWrapS, t.wrap_s);
+  g.glTexParameteri(kTexture2d, kWrapT, t.wrap_t);
+  g.glTexParameteri(kTexture2d, kMinFilter, t.min_filter);
+  g.glTexParameteri(kTexture2d, kMagFilter, t.mag_filter);
+  g.glGenerateMipmap(kTexture2d);
+  g.glBindTexture(kTexture2d, 0);
+  g.glPixelStorei(kUnpackAlignment, 4);
+  textures_.push_back(tex);
+  return static_cast<int>(textures_.size()) - 1;
+}
+
+int GlRenderer::add(const MeshData& data, int texture) {
   Gl& g = *gl_;
   Mesh m;
   m.count = static_cast<int>(data.indices.size());
   m.color = data.base_color;
   m.emissive = data.emissive;
+  m.texture = data.texcoords.size() == data.positions.size() ? texture : -1;
   g.glGenVertexArrays(1, &m.vao);
   g.glBindVertexArray(m.vao);
-  g.glGenBuffers(2, m.vbo);
+  g.glGenBuffers(3, m.vbo);
   const std::vector<glm::vec3>* attrs[2] = {&data.positions, &data.normals};
   for (unsigned a = 0; a < 2; ++a) {
     g.glBindBuffer(kArrayBuffer, m.vbo[a]);
@@ -160,36 +262,79 @@ void GlRenderer::add(const MeshData& data) {
     g.glVertexAttribPointer(a, 3, kFloat, 0, 0, nullptr);
     g.glEnableVertexAttribArray(a);
   }
+  if (m.texture >= 0) {
+    g.glBindBuffer(kArrayBuffer, m.vbo[2]);
+    g.glBufferData(kArrayBuffer, static_cast<long>(data.texcoords.size() * sizeof(glm::vec2)),
+                   data.texcoords.data(), kStaticDraw);
+    g.glVertexAttribPointer(2, 2, kFloat, 0, 0, nullptr);
+    g.glEnableVertexAttribArray(2);
+  }
   g.glGenBuffers(1, &m.ibo);
   g.glBindBuffer(kElementBuffer, m.ibo);
   g.glBufferData(kElementBuffer, static_cast<long>(data.indices.size() * sizeof(uint32_t)),
                  data.indices.data(), kStaticDraw);
   g.glBindVertexArray(0);
   meshes_.push_back(m);
+  return static_cast<int>(meshes_.size()) - 1;
 }
 
-void GlRenderer::render(const Camera& cam, int width, int height, const float clear[4]) {
+void GlRenderer::render(const Camera& cam, int width, int height, const float clear[4],
+                        const std::vector<SceneGraph::Draw>& draws,
+                        const std::vector<SceneGraph::Lit>& lights, const Shading& shading) {
   Gl& g = *gl_;
   g.glViewport(0, 0, width, height);
   g.glClearColor(clear[0], clear[1], clear[2], clear[3]);
   g.glEnable(kDepthTest);
   g.glClear(0x00004000 | 0x00000100);
-  if (meshes_.empty()) return;
   glm::mat4 proj = glm::perspective(glm::radians(cam.fovy_degrees),
                                     float(width) / float(std::max(1, height)), 0.05f, 1000.0f);
   glm::mat4 view = glm::lookAt(cam.eye, cam.target, cam.up);
   glm::mat4 clip = proj * view;
   if (camera_) camera_(glm::value_ptr(view), glm::value_ptr(proj));
+  if (draws.empty()) return;
   g.glUseProgram(program_);
   g.glUniformMatrix4fv(u_clip_, 1, 0, glm::value_ptr(clip));
   g.glUniform3fv(u_eye_, 1, glm::value_ptr(cam.eye));
-  for (const auto& m : meshes_) {
+  g.glUniform3fv(u_ambient_, 1, glm::value_ptr(shading.ambient));
+  g.glUniform1i(u_srgb_, shading.srgb_output ? 1 : 0);
+  g.glUniform1i(u_sampler_, 0);
+  int n = std::min(static_cast<int>(lights.size()), kMaxLights);
+  glm::vec4 pos[kMaxLights];
+  glm::vec3 dir[kMaxLights], col[kMaxLights], par[kMaxLights];
+  for (int i = 0; i < n; ++i) {
+    const auto& l = lights[static_cast<size_t>(i)];
+    pos[i] = glm::vec4(l.position, static_cast<float>(l.light.type));
+    dir[i] = l.direction;
+    col[i] = l.light.color * l.light.intensity;
+    par[i] = glm::vec3(l.light.range, std::cos(l.light.outer_cone), std::cos(l.light.inner_cone));
+  }
+  g.glUniform1i(u_count_, lights.empty() ? -1 : n);
+  if (n > 0) {
+    g.glUniform4fv(u_lpos_, n, glm::value_ptr(pos[0]));
+    g.glUniform3fv(u_ldir_, n, glm::value_ptr(dir[0]));
+    g.glUniform3fv(u_lcolor_, n, glm::value_ptr(col[0]));
+    g.glUniform3fv(u_lparam_, n, glm::value_ptr(par[0]));
+  }
+  g.glActiveTexture(kTexture0);
+  int bound = -2;
+  for (const auto& d : draws) {
+    if (d.mesh < 0 || d.mesh >= static_cast<int>(meshes_.size())) continue;
+    const Mesh& m = meshes_[static_cast<size_t>(d.mesh)];
+    glm::mat3 nm = glm::transpose(glm::inverse(glm::mat3(d.world)));
+    g.glUniformMatrix4fv(u_model_, 1, 0, glm::value_ptr(d.world));
+    g.glUniformMatrix3fv(u_normal_, 1, 0, glm::value_ptr(nm));
     g.glUniform4fv(u_color_, 1, glm::value_ptr(m.color));
     g.glUniform3fv(u_emissive_, 1, glm::value_ptr(m.emissive));
+    g.glUniform1i(u_textured_, m.texture >= 0 ? 1 : 0);
+    if (m.texture != bound && m.texture >= 0) {
+      g.glBindTexture(kTexture2d, textures_[static_cast<size_t>(m.texture)]);
+      bound = m.texture;
+    }
     g.glBindVertexArray(m.vao);
     g.glDrawElements(kTriangles, m.count, kUnsignedInt, nullptr);
   }
   g.glBindVertexArray(0);
+  g.glBindTexture(kTexture2d, 0);
   g.glUseProgram(0);
 }
 

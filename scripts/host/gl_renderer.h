@@ -1,5 +1,7 @@
-// The host's own renderer: GL 3.3 core style (vertex arrays, buffers, one GLSL 330 program),
-// so the shim can carry it to the walls. Diffuse shading with a head light and emission.
+// The host's own renderer: GL 3.3 core style (vertex arrays, buffers, textures, one GLSL 330
+// program), so the shim can carry it to the walls. Shading model (docs/scripting.md
+// "Shading"): Lambert diffuse from up to kMaxLights punctual lights (or a head light when the
+// scene has none) plus ambient and emission, in linear colour, sRGB-encoded on output.
 #pragma once
 
 #include <functional>
@@ -8,6 +10,7 @@
 #include <vector>
 
 #include "scripts/host/gltf_scene.h"
+#include "scripts/host/scene_graph.h"
 
 namespace glcave::host {
 
@@ -16,31 +19,47 @@ struct Camera {
   float fovy_degrees = 45;
 };
 
+struct Shading {
+  glm::vec3 ambient{0.2f};
+  bool srgb_output = false;  // true: sRGB-encode the linear result (SetColorEncoding)
+};
+
 class GlRenderer {
  public:
+  static constexpr int kMaxLights = 8;
   // Loads the GL entry points and builds the shader program; nullptr with *error on failure.
   static std::unique_ptr<GlRenderer> create(const std::function<void*(const char*)>& gl,
                                             std::string* error);
   ~GlRenderer();
-  void add(const MeshData& mesh);
+  // Uploads a texture; returns its id.
+  int addTexture(const TextureData& texture);
+  // Uploads a mesh (texture: an id from addTexture, or -1); returns its id.
+  int add(const MeshData& mesh, int texture = -1);
   size_t meshes() const { return meshes_.size(); }
-  // Clears to `clear` and draws every mesh from `camera` into a width x height viewport.
-  void render(const Camera& camera, int width, int height, const float clear[4]);
+  // Clears to `clear` and draws the meshes at their world matrices from `camera` into a
+  // width x height viewport, lit by `lights` (the first kMaxLights).
+  void render(const Camera& camera, int width, int height, const float clear[4],
+              const std::vector<SceneGraph::Draw>& draws,
+              const std::vector<SceneGraph::Lit>& lights, const Shading& shading);
 
  private:
   struct Gl;
   struct Mesh {
-    unsigned vao = 0, vbo[2] = {0, 0}, ibo = 0;
+    unsigned vao = 0, vbo[3] = {0, 0, 0}, ibo = 0;
     int count = 0;
     glm::vec4 color;
     glm::vec3 emissive;
+    int texture = -1;
   };
   GlRenderer() = default;
   std::unique_ptr<Gl> gl_;
   unsigned program_ = 0;
-  int u_clip_ = -1, u_eye_ = -1, u_color_ = -1, u_emissive_ = -1;
+  int u_clip_ = -1, u_model_ = -1, u_normal_ = -1, u_eye_ = -1, u_color_ = -1, u_emissive_ = -1,
+      u_ambient_ = -1, u_srgb_ = -1, u_textured_ = -1, u_sampler_ = -1, u_count_ = -1, u_lpos_ = -1,
+      u_ldir_ = -1, u_lcolor_ = -1, u_lparam_ = -1;
   void (*camera_)(const float* view, const float* projection) = nullptr;
   std::vector<Mesh> meshes_;
+  std::vector<unsigned> textures_;
 };
 
 }  // namespace glcave::host

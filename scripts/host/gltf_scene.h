@@ -1,32 +1,75 @@
-// glTF 2.0 scenes for glcave-host (tinygltf from Debian): the default scene's nodes flattened
-// into world-space triangle meshes with their material's base colour and emission. Every
-// accessor is checked against its buffer before use.
+// glTF 2.0 scenes for glcave-host (tinygltf from Debian): the default scene's node hierarchy
+// with local transforms, triangle meshes in their own (mesh) space with the material's base
+// colour, base-colour texture and emission, and KHR_lights_punctual lights. Every accessor is
+// checked against its buffer before use.
 #pragma once
 
 #include <glm/glm.hpp>
 
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
 
 namespace glcave::host {
 
+// An RGBA8 image, rows in glTF order (the first row is texture coordinate v = 0), sRGB
+// encoded when `srgb` (base-colour textures are, glTF 2.0 3.9.6).
+struct TextureData {
+  std::string name;  // the image's uri or name, for messages
+  int width = 0, height = 0;
+  std::vector<uint8_t> rgba;
+  bool srgb = true;
+  // glTF sampler values (GL enums): wrap s/t, min/mag filters.
+  int wrap_s = 10497, wrap_t = 10497, min_filter = 9987, mag_filter = 9729;
+};
+
 struct MeshData {
-  std::vector<glm::vec3> positions;  // world space
-  std::vector<glm::vec3> normals;    // world space, unit
+  std::vector<glm::vec3> positions;  // mesh space (LoadGltf's flattened callers: world)
+  std::vector<glm::vec3> normals;    // unit
+  std::vector<glm::vec2> texcoords;  // TEXCOORD_0, empty when the primitive has none
   std::vector<uint32_t> indices;     // triangles
-  glm::vec4 base_color{1, 1, 1, 1};
+  glm::vec4 base_color{1, 1, 1, 1};  // linear (glTF baseColorFactor)
   glm::vec3 emissive{0, 0, 0};
+  int texture = -1;  // into SceneData::textures: the base-colour texture, -1 none
+};
+
+// A punctual light (KHR_lights_punctual): it sits at its node's origin and points down the
+// node's -z axis.
+struct LightData {
+  enum Type { kDirectional, kPoint, kSpot } type = kPoint;
+  glm::vec3 color{1, 1, 1};  // linear
+  float intensity = 1;       // directional: lux-like scale; point/spot: candela-like (/d^2)
+  float range = 0;           // 0: infinite
+  float inner_cone = 0, outer_cone = 0.7853982f;  // spot, radians
+};
+// "directional" | "point" | "spot", or nullopt.
+std::optional<LightData::Type> parseLightType(const std::string& s);
+const char* lightTypeName(LightData::Type t);
+
+struct NodeData {
+  std::string name;
+  glm::vec3 translation{0};
+  glm::vec4 rotation{0, 0, 0, 1};  // quaternion x, y, z, w
+  glm::vec3 scale{1};
+  std::vector<int> meshes;    // into SceneData::meshes
+  int light = -1;             // into SceneData::lights
+  std::vector<int> children;  // into SceneData::nodes
 };
 
 struct SceneData {
   std::vector<MeshData> meshes;
-  size_t nodes = 0;
-  glm::vec3 min{0}, max{0};  // world bounds
+  std::vector<TextureData> textures;
+  std::vector<LightData> lights;
+  std::vector<NodeData> nodes;  // the glTF nodes
+  std::vector<int> roots;       // the default scene's nodes
+  size_t nodes_visited = 0;     // nodes reached from the roots (a node used twice counts twice)
+  glm::vec3 min{0}, max{0};     // world bounds with the roots at the identity
 };
 
 // Loads .gltf (JSON, embedded or external buffers) or .glb. Nullopt with one line in *error:
-// "file: what is wrong".
+// "file: what is wrong" (an unknown light type, a texture image that cannot be read or
+// decoded, a bad accessor, ...).
 std::optional<SceneData> loadGltf(const std::string& path, std::string* error);
 
 }  // namespace glcave::host

@@ -1,7 +1,8 @@
 // glcave-host: runs a JavaScript scene the XVR way (OnInit, OnFrame(dt), OnTimer, OnEvent,
 // OnExit), loads plugins, renders headless through the slave's display back ends.
-//   glcave-host SCENE.js [--headless] [--size WxH] [--frames N] [--dump DIR]
+//   glcave-host SCENE.js [--headless | --window] [--size WxH] [--frames N] [--dump DIR]
 //                        [--set KEY=VALUE ...] [--strict] [--plugin-path DIR ...]
+//                        [--events FILE] [--tracker SPEC ...] [--stats]
 #include <unistd.h>
 
 #include <algorithm>
@@ -15,8 +16,14 @@
 
 #include "common/image_io.h"
 #include "scripts/host/gl_renderer.h"
+#include "scripts/host/input.h"
+#include "scripts/host/scene_graph.h"
 #include "scripts/host/script_host.h"
 #include "slave/display.h"
+
+#ifdef GLCAVE_HOST_GLFW
+#include <GLFW/glfw3.h>
+#endif
 
 using namespace glcave;
 
@@ -24,8 +31,10 @@ namespace {
 
 int usage() {
   std::fprintf(stderr,
-               "usage: glcave-host SCENE.js [--headless] [--size WxH] [--frames N] [--dump DIR]\n"
-               "                    [--set KEY=VALUE ...] [--strict] [--plugin-path DIR ...] [--stats]\n");
+               "usage: glcave-host SCENE.js [--headless | --window] [--size WxH] [--frames N]\n"
+               "                    [--dump DIR] [--set KEY=VALUE ...] [--strict]\n"
+               "                    [--plugin-path DIR ...] [--events FILE] [--tracker SPEC ...]\n"
+               "                    [--stats]\n");
   return 2;
 }
 
@@ -46,12 +55,37 @@ class HostScene : public host::SceneServices {
   bool loadGltf(const std::string& path, Info* info, std::string* error) override {
     auto scene = host::loadGltf(path, error);
     if (!scene) return false;
-    for (const auto& m : scene->meshes) r_->add(m);
+    std::vector<int> tex;
+    for (const auto& t : scene->textures) tex.push_back(r_->addTexture(t));
+    for (const auto& m : scene->meshes)
+      info->mesh_ids.push_back(
+          r_->add(m, m.texture >= 0 ? tex[static_cast<size_t>(m.texture)] : -1));
+    // The file's hierarchy under one node named after the file, a child of the root.
+    std::string stem = std::filesystem::path(path).stem().string();
+    info->root = graph_.create(stem);
+    graph_.setParent(info->root, host::SceneGraph::kRoot, nullptr);
+    std::function<void(int, int)> build = [&](int gi, int parent) {
+      const auto& n = scene->nodes[static_cast<size_t>(gi)];
+      int id = graph_.create(n.name);
+      graph_.setParent(id, parent, nullptr);
+      graph_.setTranslation(id, n.translation);
+      graph_.setRotation(id, n.rotation);
+      graph_.setScale(id, n.scale);
+      for (int m : n.meshes) graph_.addMesh(id, info->mesh_ids[static_cast<size_t>(m)]);
+      if (n.light >= 0) graph_.setLight(id, scene->lights[static_cast<size_t>(n.light)]);
+      for (int c : n.children) build(c, id);
+    };
+    for (int r : scene->roots) build(r, info->root);
     info->meshes = scene->meshes.size();
-    info->nodes = scene->nodes;
+    info->nodes = scene->nodes_visited;
+    info->lights = scene->lights.size();
+    info->textures = scene->textures.size();
     for (int k = 0; k < 3; ++k) info->min[k] = scene->min[k], info->max[k] = scene->max[k];
     return true;
   }
+  host::SceneGraph& graph() override { return graph_; }
+  host::Shading& shading() override { return shading_; }
+  size_t meshCount() const override { return r_->meshes(); }
   void setCamera(const float eye[3], const float target[3], const float up[3],
                  float fovy) override {
     cam_.eye = {eye[0], eye[1], eye[2]};
@@ -78,7 +112,18 @@ class HostScene : public host::SceneServices {
   }
   // Draws a frame; reads it back when a dump or ReadPixel needs it.
   const Image* draw(const float clear[4], bool read, const std::function<void()>& on_draw) {
-    r_->render(cam_, display_.width(), display_.height(), clear);
+    const auto t0 = std::chrono::steady_clock::now();
+    draws_.clear();
+    lights_.clear();
+    graph_.collect(&draws_, &lights_);
+    graph_ms_.push_back(
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() * 1e3);
+    if (lights_.size() > host::GlRenderer::kMaxLights && !warned_lights_) {
+      warned_lights_ = true;
+      std::fprintf(stderr, "glcave-host: %zu lights in the scene; the renderer uses the first %d\n",
+                   lights_.size(), host::GlRenderer::kMaxLights);
+    }
+    r_->render(cam_, display_.width(), display_.height(), clear, draws_, lights_, shading_);
     on_draw();  // the script's OnDraw: plugins (the avatar) draw over the host's meshes
     ++drawn_;
     if (!read && !wants_pixels_) return nullptr;
@@ -94,7 +139,59 @@ class HostScene : public host::SceneServices {
   Image last_;
   bool wants_pixels_ = false;
   uint64_t drawn_ = 0, captured_ = 0;
+  host::SceneGraph graph_;
+  host::Shading shading_;
+  std::vector<host::SceneGraph::Draw> draws_;
+  std::vector<host::SceneGraph::Lit> lights_;
+  bool warned_lights_ = false;
+
+ public:
+  std::vector<double> graph_ms_;  // per frame: walking the scene graph (--stats)
 };
+
+#ifdef GLCAVE_HOST_GLFW
+// Keyboard and mouse of the GLFW window, queued by the callbacks (they run inside the
+// display's swap, which polls events) and delivered before the next OnFrame.
+std::vector<host::InputEvent>* g_window_events = nullptr;
+int modsOf(int m) {
+  return (m & GLFW_MOD_SHIFT ? host::kShift : 0) | (m & GLFW_MOD_CONTROL ? host::kCtrl : 0) |
+         (m & GLFW_MOD_ALT ? host::kAlt : 0) | (m & GLFW_MOD_SUPER ? host::kSuper : 0);
+}
+void onKey(GLFWwindow*, int key, int, int action, int mods) {
+  const char* name = host::keyName(key);
+  if (!name || !g_window_events || action == GLFW_REPEAT) return;
+  host::InputEvent e;
+  e.type = action == GLFW_PRESS ? "keydown" : "keyup";
+  e.key = name;
+  e.mods = modsOf(mods);
+  g_window_events->push_back(e);
+}
+void onCursor(GLFWwindow*, double x, double y) {
+  if (!g_window_events) return;
+  host::InputEvent e;
+  e.type = "mousemove";
+  e.x = x;
+  e.y = y;
+  g_window_events->push_back(e);
+}
+void onButton(GLFWwindow*, int button, int action, int mods) {
+  const char* name = host::buttonName(button);
+  if (!name || !g_window_events) return;
+  host::InputEvent e;
+  e.type = action == GLFW_PRESS ? "mousedown" : "mouseup";
+  e.button = name;
+  e.mods = modsOf(mods);
+  g_window_events->push_back(e);
+}
+void onScroll(GLFWwindow*, double dx, double dy) {
+  if (!g_window_events) return;
+  host::InputEvent e;
+  e.type = "wheel";
+  e.dx = dx;
+  e.dy = dy;
+  g_window_events->push_back(e);
+}
+#endif
 
 }  // namespace
 
@@ -116,7 +213,9 @@ int main(int argc, char** argv) {
   int width = 640, height = 480;
   long frames = -1;  // until the script calls Exit()
   std::string dump;
-  bool stats = false;
+  bool stats = false, window = false;
+  std::string events_file;
+  std::vector<std::string> tracker_specs;
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
     auto value = [&](const char* opt) -> const char* {
@@ -127,7 +226,22 @@ int main(int argc, char** argv) {
       return argv[++i];
     };
     if (a == "-h" || a == "--help") return usage(), 0;
-    if (a == "--headless") continue;  // the only mode built so far (a window comes with GLFW)
+    if (a == "--headless") {
+      window = false;
+      continue;
+    }
+    if (a == "--window") {
+      window = true;
+      continue;
+    }
+    if (a == "--events") {
+      events_file = value("--events");
+      continue;
+    }
+    if (a == "--tracker") {
+      tracker_specs.push_back(value("--tracker"));
+      continue;
+    }
     if (a == "--stats") {
       stats = true;
       continue;
@@ -183,9 +297,42 @@ int main(int argc, char** argv) {
   opts.plugin_path.push_back(exeDir());
 
   std::string err;
+  std::vector<host::InputEvent> script_events;  // --events, in time order
+  if (!events_file.empty()) {
+    auto ev = host::loadEvents(events_file, &err);
+    if (!ev) {
+      std::fprintf(stderr, "glcave-host: --events %s\n", err.c_str());
+      return 2;
+    }
+    script_events = std::move(*ev);
+  }
+  std::vector<host::Tracked> trackers;
+  for (const auto& spec : tracker_specs) {
+    auto t = host::openTracker(spec, &err);
+    if (!t) {
+      std::fprintf(stderr, "glcave-host: %s\n", err.c_str());
+      return 2;
+    }
+    for (const auto& o : trackers)
+      if (o.name == t->name) {
+        std::fprintf(stderr, "glcave-host: --tracker %s: '%s' is tracked twice\n", spec.c_str(),
+                     t->name.c_str());
+        return 2;
+      }
+    trackers.push_back(std::move(*t));
+  }
   slave::DisplayConfig dc;
   dc.width = width;
   dc.height = height;
+  if (window) {
+#ifdef GLCAVE_HOST_GLFW
+    dc.backend = "glfw";
+    dc.title = "glcave-host: " + scene;
+#else
+    std::fprintf(stderr, "glcave-host: --window: built without GLFW (libglfw3-dev)\n");
+    return 2;
+#endif
+  }
   auto display = slave::Display::create(dc, &err);
   if (!display) {
     std::fprintf(stderr, "glcave-host: %s\n", err.c_str());
@@ -199,8 +346,22 @@ int main(int argc, char** argv) {
   }
   HostScene stage(*display, std::move(renderer));
   opts.scene = &stage;
+  std::vector<host::InputEvent> window_events;
+  void* glfw_window = nullptr;
+#ifdef GLCAVE_HOST_GLFW
+  if (window) {
+    GLFWwindow* w = glfwGetCurrentContext();
+    glfw_window = w;
+    g_window_events = &window_events;
+    glfwSetKeyCallback(w, onKey);
+    glfwSetCursorPosCallback(w, onCursor);
+    glfwSetMouseButtonCallback(w, onButton);
+    glfwSetScrollCallback(w, onScroll);
+  }
+#endif
 
   host::ScriptHost js(opts);
+  for (auto& t : trackers) js.addTracker(std::move(t));
   int errors = 0;
   auto report = [&](const std::string& e) {
     ++errors;
@@ -222,7 +383,10 @@ int main(int argc, char** argv) {
   }
   if (!dump.empty()) std::filesystem::create_directories(dump);
 
-  const double dt = 1.0 / 60;  // fixed steps: headless runs are deterministic
+  // Fixed steps: headless runs are deterministic; a window runs at the measured frame time.
+  double dt = 1.0 / 60;
+  auto last_frame = std::chrono::steady_clock::now();
+  size_t next_event = 0;
   double t = 0, timer_acc = 0;
   long frame = 0;
   double first_frame_s = 0;
@@ -230,8 +394,19 @@ int main(int argc, char** argv) {
   while ((frames < 0 || frame < frames) && !js.exitRequested()) {
     const auto frame_start = std::chrono::steady_clock::now();
     ++frame;
+    if (window && frame > 1) dt = std::min(0.1, std::max(1e-4, secondsSince(last_frame)));
+    last_frame = frame_start;
     t += dt;
     js.setTime(t);
+    // Input before OnFrame: the window's events since the last frame, the --events lines
+    // due by now (scene time), then the trackers sampled at the scene time.
+    for (const auto& e : window_events)
+      if (!js.deliver(e, &err)) report(err);
+    window_events.clear();
+    for (; next_event < script_events.size() && script_events[next_event].t <= t + 1e-9;
+         ++next_event)
+      if (!js.deliver(script_events[next_event], &err)) report(err);
+    if (!js.updateTrackers(t, &err)) report(err);
     if (!js.call("OnFrame", {dt}, &err)) report(err);
     script_ms.push_back(secondsSince(frame_start) * 1e3);
     if (js.timerInterval() > 0) {
@@ -253,16 +428,22 @@ int main(int argc, char** argv) {
       }
     }
     display->swap();
+#ifdef GLCAVE_HOST_GLFW
+    if (glfw_window && glfwWindowShouldClose(static_cast<GLFWwindow*>(glfw_window))) break;
+#else
+    (void)glfw_window;
+#endif
     frame_ms.push_back(secondsSince(frame_start) * 1e3);
     if (frame == 1) first_frame_s = secondsSince(launched);
   }
   if (!js.call("OnExit", {}, &err)) report(err);
   if (stats) {
-    double s_ms = medianOf(script_ms), f_ms = medianOf(frame_ms);
+    double s_ms = medianOf(script_ms), f_ms = medianOf(frame_ms), g_ms = medianOf(stage.graph_ms_);
     std::printf(
         "glcave-host stats: launch to first frame %.1f ms; per frame (median of %zu): script "
-        "%.3f ms of %.3f ms (%.1f %%)\n",
-        first_frame_s * 1e3, frame_ms.size(), s_ms, f_ms, f_ms > 0 ? 100 * s_ms / f_ms : 0.0);
+        "%.3f ms of %.3f ms (%.1f %%); scene graph walk %.3f ms (%zu nodes)\n",
+        first_frame_s * 1e3, frame_ms.size(), s_ms, f_ms, f_ms > 0 ? 100 * s_ms / f_ms : 0.0, g_ms,
+        stage.graph().size());
   }
   std::printf("glcave-host: %s: %ld frames, %d asserts passed, %d failed, %d script errors\n",
               scene.c_str(), frame, js.assertsPassed(), js.assertsFailed(), errors);

@@ -9,7 +9,12 @@
 #include <fstream>
 #include <sstream>
 
+#include "scripts/host/gl_renderer.h"
 #include "scripts/host/plugin_abi.h"
+#include "scripts/host/scene_graph.h"
+
+#include <glm/gtc/quaternion.hpp>
+#include <glm/gtc/type_ptr.hpp>
 
 // Plugin functions see this; it lives on the trampoline's C stack for one call.
 struct glcave_js_call {
@@ -78,6 +83,16 @@ const glcave_host_services kServices = {
     GLCAVE_PLUGIN_ABI_VERSION, svcLog,          svcGl,   svcArgCount, svcArgNumber, svcArgString,
     svcReturnNumber,           svcReturnString, svcRaise};
 
+// Node methods, dispatched by jsNodeMethod on the function's magic (the index here).
+struct NodeMethod {
+  const char* name;
+};
+const NodeMethod kNodeMethods[] = {
+    {"setPosition"}, {"position"},      {"translate"}, {"setRotation"}, {"rotation"}, {"rotate"},
+    {"setScale"},    {"scale"},         {"addChild"},  {"parent"},      {"children"}, {"detach"},
+    {"worldMatrix"}, {"worldPosition"}, {"addMesh"},   {"meshes"},      {"setLight"}, {"light"},
+    {"setVisible"},  {"visible"},       {"find"},      {nullptr}};
+
 void fatal(void*, const char* msg) {
   std::fprintf(stderr, "glcave-host: JavaScript engine fatal error: %s\n", msg ? msg : "?");
   std::abort();
@@ -96,16 +111,53 @@ ScriptHost::ScriptHost(HostOptions options) : opts_(std::move(options)) {
     const char* name;
     duk_c_function fn;
     duk_idx_t nargs;
-  } builtins[] = {{"log", jsLog, DUK_VARARGS},   {"assert", jsAssert, 2},
-                  {"Time", jsTime, 0},           {"GetSetting", jsGetSetting, 2},
-                  {"SetTimer", jsSetTimer, 1},   {"Exit", jsExit, 0},
-                  {"Clear", jsClear, 4},         {"LoadPlugin", jsLoadPlugin, 1},
-                  {"LoadGltf", jsLoadGltf, 1},   {"SetCamera", jsSetCamera, 4},
-                  {"ReadPixel", jsReadPixel, 2}, {"FrameSize", jsFrameSize, 0}};
+  } builtins[] = {{"log", jsLog, DUK_VARARGS},
+                  {"assert", jsAssert, 2},
+                  {"Time", jsTime, 0},
+                  {"GetSetting", jsGetSetting, 2},
+                  {"SetTimer", jsSetTimer, 1},
+                  {"Exit", jsExit, 0},
+                  {"Clear", jsClear, 4},
+                  {"LoadPlugin", jsLoadPlugin, 1},
+                  {"LoadGltf", jsLoadGltf, 1},
+                  {"SetCamera", jsSetCamera, 4},
+                  {"ReadPixel", jsReadPixel, 2},
+                  {"FrameSize", jsFrameSize, 0},
+                  {"KeyDown", jsKeyDown, 1},
+                  {"MousePosition", jsMousePosition, 0},
+                  {"MouseButton", jsMouseButton, 1},
+                  {"CreateNode", jsCreateNode, 1},
+                  {"SceneRoot", jsSceneRoot, 0},
+                  {"SetAmbient", jsSetAmbient, 3},
+                  {"SetColorEncoding", jsSetColorEncoding, 1}};
   for (auto& b : builtins) {
     duk_push_c_function(ctx_, b.fn, b.nargs);
     duk_put_global_string(ctx_, b.name);
   }
+  // Tracker.head(), Tracker.hand(side), Tracker.pose(name), Tracker.names()
+  duk_push_object(ctx_);
+  duk_push_c_function(ctx_, jsTrackerPose, 0);
+  duk_set_magic(ctx_, -1, 1);
+  duk_put_prop_string(ctx_, -2, "head");
+  duk_push_c_function(ctx_, jsTrackerHand, 1);
+  duk_put_prop_string(ctx_, -2, "hand");
+  duk_push_c_function(ctx_, jsTrackerPose, 1);
+  duk_put_prop_string(ctx_, -2, "pose");
+  duk_push_c_function(ctx_, jsTrackerNames, 0);
+  duk_put_prop_string(ctx_, -2, "names");
+  duk_put_global_string(ctx_, "Tracker");
+  // The prototype of scene-graph nodes, and the cache of their wrappers (one per id).
+  duk_push_global_stash(ctx_);
+  duk_push_object(ctx_);
+  for (int m = 0; kNodeMethods[m].name; ++m) {
+    duk_push_c_function(ctx_, jsNodeMethod, DUK_VARARGS);
+    duk_set_magic(ctx_, -1, m);
+    duk_put_prop_string(ctx_, -2, kNodeMethods[m].name);
+  }
+  duk_put_prop_string(ctx_, -2, "glcaveNodeProto");
+  duk_push_array(ctx_);
+  duk_put_prop_string(ctx_, -2, "glcaveNodes");
+  duk_pop(ctx_);
 }
 
 ScriptHost::~ScriptHost() {
@@ -207,11 +259,13 @@ bool ScriptHost::call(const char* function, const std::vector<double>& args, std
   return ok;
 }
 
-bool ScriptHost::callEvent(const std::string& type, double value, std::string* error) {
+bool ScriptHost::callEvent(const std::string& type, const std::string& args_json,
+                           std::string* error) {
   if (!has("OnEvent")) return true;
   duk_get_global_string(ctx_, "OnEvent");
   duk_push_string(ctx_, type.c_str());
-  duk_push_number(ctx_, value);
+  duk_push_lstring(ctx_, args_json.data(), args_json.size());
+  duk_json_decode(ctx_, -1);
   bool ok = duk_pcall(ctx_, 2) == 0;
   if (!ok && error) *error = errorText(ctx_);
   duk_pop(ctx_);
@@ -355,6 +409,18 @@ int ScriptHost::jsLoadGltf(duk_hthread* ctx) {
   duk_put_prop_string(ctx, -2, "min");
   pushVec3(ctx, info.max);
   duk_put_prop_string(ctx, -2, "max");
+  duk_push_number(ctx, static_cast<double>(info.lights));
+  duk_put_prop_string(ctx, -2, "lights");
+  duk_push_number(ctx, static_cast<double>(info.textures));
+  duk_put_prop_string(ctx, -2, "textures");
+  duk_push_array(ctx);
+  for (size_t i = 0; i < info.mesh_ids.size(); ++i) {
+    duk_push_int(ctx, info.mesh_ids[i]);
+    duk_put_prop_index(ctx, -2, static_cast<duk_uarridx_t>(i));
+  }
+  duk_put_prop_string(ctx, -2, "meshIds");
+  h->pushNode(ctx, info.root);
+  duk_put_prop_string(ctx, -2, "root");
   return 1;
 }
 
@@ -513,6 +579,421 @@ int ScriptHost::jsPluginCall(duk_hthread* ctx) {
   if (error[0]) return duk_generic_error(ctx, "%s", error);
   if (result_kind == 1) duk_push_number(ctx, number);
   return result_kind ? 1 : 0;
+}
+
+// ---- input ----------------------------------------------------------------------------
+
+bool ScriptHost::deliver(const InputEvent& e, std::string* error) {
+  if (e.type == "keydown") keys_down_.insert(e.key);
+  if (e.type == "keyup") keys_down_.erase(e.key);
+  if (!std::isnan(e.x)) mouse_x_ = e.x;
+  if (!std::isnan(e.y)) mouse_y_ = e.y;
+  if (e.type == "mousedown") buttons_down_.insert(e.button);
+  if (e.type == "mouseup") buttons_down_.erase(e.button);
+  return callEvent(e.type, eventArgsJson(e, mouse_x_, mouse_y_), error);
+}
+
+bool ScriptHost::updateTrackers(double scene_time, std::string* error) {
+  for (auto& t : trackers_) {
+    tracking::Pose p = t.tracked.source->at(static_cast<int64_t>(std::llround(scene_time * 1e6)));
+    bool changed =
+        !t.sampled || p.position != t.pose.position || p.orientation != t.pose.orientation;
+    t.pose = p;
+    t.sampled = true;
+    if (!changed || !has("OnEvent")) continue;
+    duk_get_global_string(ctx_, "OnEvent");
+    duk_push_string(ctx_, "tracker");
+    pushPose(ctx_, t.tracked.name);
+    if (duk_pcall(ctx_, 2) != 0) {
+      if (error) *error = errorText(ctx_);
+      duk_pop(ctx_);
+      return false;
+    }
+    duk_pop(ctx_);
+  }
+  return true;
+}
+
+int ScriptHost::jsKeyDown(duk_hthread* ctx) {
+  std::string k = duk_require_string(ctx, 0);
+  if (k.size() == 1 && k[0] >= 'a' && k[0] <= 'z') k[0] = static_cast<char>(k[0] - 32);
+  if (!knownKeyName(k))
+    return duk_error(ctx, DUK_ERR_RANGE_ERROR, "KeyDown(\"%s\"): not a key name", k.c_str());
+  duk_push_boolean(ctx, self(ctx)->keys_down_.count(k) > 0);
+  return 1;
+}
+
+int ScriptHost::jsMousePosition(duk_hthread* ctx) {
+  ScriptHost* h = self(ctx);
+  duk_push_array(ctx);
+  duk_push_number(ctx, h->mouse_x_);
+  duk_put_prop_index(ctx, -2, 0);
+  duk_push_number(ctx, h->mouse_y_);
+  duk_put_prop_index(ctx, -2, 1);
+  return 1;
+}
+
+int ScriptHost::jsMouseButton(duk_hthread* ctx) {
+  std::string b = duk_require_string(ctx, 0);
+  if (b != "left" && b != "right" && b != "middle")
+    return duk_error(ctx, DUK_ERR_RANGE_ERROR, "MouseButton(\"%s\"): left, right or middle",
+                     b.c_str());
+  duk_push_boolean(ctx, self(ctx)->buttons_down_.count(b) > 0);
+  return 1;
+}
+
+bool ScriptHost::pushPose(duk_hthread* ctx, const std::string& name) {
+  for (auto& t : trackers_) {
+    if (t.tracked.name != name) continue;
+    if (!t.sampled) {
+      t.pose = t.tracked.source->at(static_cast<int64_t>(std::llround(time_ * 1e6)));
+      t.sampled = true;
+    }
+    const auto& p = t.pose;
+    float pos[3] = {float(p.position.x), float(p.position.y), float(p.position.z)};
+    glm::dvec3 fwd = p.orientation * glm::dvec3(0, 0, -1);
+    float f[3] = {float(fwd.x), float(fwd.y), float(fwd.z)};
+    duk_push_object(ctx);
+    duk_push_string(ctx, name.c_str());
+    duk_put_prop_string(ctx, -2, "name");
+    pushVec3(ctx, pos);
+    duk_put_prop_string(ctx, -2, "position");
+    duk_push_array(ctx);
+    const double q[4] = {p.orientation.x, p.orientation.y, p.orientation.z, p.orientation.w};
+    for (int k = 0; k < 4; ++k) {
+      duk_push_number(ctx, q[k]);
+      duk_put_prop_index(ctx, -2, static_cast<duk_uarridx_t>(k));
+    }
+    duk_put_prop_string(ctx, -2, "orientation");
+    pushVec3(ctx, f);
+    duk_put_prop_string(ctx, -2, "forward");
+    return true;
+  }
+  return false;
+}
+
+int ScriptHost::jsTrackerPose(duk_hthread* ctx) {
+  std::string name = duk_get_current_magic(ctx) == 1 ? "head" : duk_require_string(ctx, 0);
+  if (!self(ctx)->pushPose(ctx, name)) duk_push_null(ctx);
+  return 1;
+}
+
+int ScriptHost::jsTrackerHand(duk_hthread* ctx) {
+  std::string side = duk_require_string(ctx, 0);
+  if (side != "left" && side != "right")
+    return duk_error(ctx, DUK_ERR_RANGE_ERROR, "Tracker.hand(\"%s\"): left or right", side.c_str());
+  if (!self(ctx)->pushPose(ctx, side)) duk_push_null(ctx);
+  return 1;
+}
+
+int ScriptHost::jsTrackerNames(duk_hthread* ctx) {
+  ScriptHost* h = self(ctx);
+  duk_push_array(ctx);
+  for (size_t i = 0; i < h->trackers_.size(); ++i) {
+    duk_push_string(ctx, h->trackers_[i].tracked.name.c_str());
+    duk_put_prop_index(ctx, -2, static_cast<duk_uarridx_t>(i));
+  }
+  return 1;
+}
+
+// ---- scene graph ----------------------------------------------------------------------
+
+void ScriptHost::pushNode(duk_hthread* ctx, int id) {
+  duk_push_global_stash(ctx);
+  duk_get_prop_string(ctx, -1, "glcaveNodes");
+  if (duk_get_prop_index(ctx, -1, static_cast<duk_uarridx_t>(id))) {
+    duk_replace(ctx, -3);
+    duk_pop(ctx);
+    return;
+  }
+  duk_pop(ctx);
+  duk_push_object(ctx);
+  duk_get_prop_string(ctx, -3, "glcaveNodeProto");
+  duk_set_prototype(ctx, -2);
+  duk_push_int(ctx, id);
+  duk_put_prop_string(ctx, -2, "id");
+  duk_push_string(ctx, opts_.scene->graph().name(id).c_str());
+  duk_put_prop_string(ctx, -2, "name");
+  duk_dup_top(ctx);
+  duk_put_prop_index(ctx, -3, static_cast<duk_uarridx_t>(id));
+  duk_replace(ctx, -3);
+  duk_pop(ctx);
+}
+
+namespace {
+SceneGraph* graphOf(duk_hthread* ctx, ScriptHost* h, SceneServices* s, const char* fn) {
+  (void)h;
+  if (!s) {
+    duk_generic_error(ctx, "%s: this host renders no scene", fn);
+    return nullptr;
+  }
+  return &s->graph();
+}
+// The node id of the object at `index` (a Node), or -1.
+int nodeId(duk_hthread* ctx, int index, const SceneGraph& g) {
+  if (!duk_is_object(ctx, index)) return -1;
+  duk_get_prop_string(ctx, index, "id");
+  int id = duk_is_number(ctx, -1) ? duk_get_int(ctx, -1) : -1;
+  duk_pop(ctx);
+  return g.valid(id) ? id : -1;
+}
+bool numbers(duk_hthread* ctx, int first, int count, float* out) {
+  for (int i = 0; i < count; ++i) {
+    if (!duk_is_number(ctx, first + i)) return false;
+    out[i] = static_cast<float>(duk_get_number(ctx, first + i));
+    if (!std::isfinite(out[i])) return false;
+  }
+  return true;
+}
+double numberProp(duk_hthread* ctx, int obj, const char* key, double def, bool* ok) {
+  duk_get_prop_string(ctx, obj, key);
+  double v = def;
+  if (!duk_is_undefined(ctx, -1)) {
+    if (duk_is_number(ctx, -1) && std::isfinite(duk_get_number(ctx, -1)))
+      v = duk_get_number(ctx, -1);
+    else
+      *ok = false;
+  }
+  duk_pop(ctx);
+  return v;
+}
+}  // namespace
+
+int ScriptHost::jsCreateNode(duk_hthread* ctx) {
+  ScriptHost* h = self(ctx);
+  SceneGraph* g = graphOf(ctx, h, h->opts_.scene, "CreateNode");
+  std::string name = duk_is_undefined(ctx, 0) ? "" : duk_safe_to_string(ctx, 0);
+  int id = g->create(name.empty() ? "node" + std::to_string(g->size()) : name);
+  g->setParent(id, SceneGraph::kRoot, nullptr);
+  h->pushNode(ctx, id);
+  return 1;
+}
+
+int ScriptHost::jsSceneRoot(duk_hthread* ctx) {
+  ScriptHost* h = self(ctx);
+  graphOf(ctx, h, h->opts_.scene, "SceneRoot");
+  h->pushNode(ctx, SceneGraph::kRoot);
+  return 1;
+}
+
+int ScriptHost::jsSetAmbient(duk_hthread* ctx) {
+  ScriptHost* h = self(ctx);
+  float c[3];
+  if (!numbers(ctx, 0, 3, c) || c[0] < 0 || c[1] < 0 || c[2] < 0)
+    return duk_error(ctx, DUK_ERR_TYPE_ERROR, "SetAmbient(r, g, b): three numbers >= 0");
+  graphOf(ctx, h, h->opts_.scene, "SetAmbient");
+  h->opts_.scene->shading().ambient = glm::vec3(c[0], c[1], c[2]);
+  return 0;
+}
+
+int ScriptHost::jsSetColorEncoding(duk_hthread* ctx) {
+  ScriptHost* h = self(ctx);
+  std::string e = duk_require_string(ctx, 0);
+  if (e != "srgb" && e != "linear")
+    return duk_error(ctx, DUK_ERR_RANGE_ERROR, "SetColorEncoding(\"%s\"): \"srgb\" or \"linear\"",
+                     e.c_str());
+  graphOf(ctx, h, h->opts_.scene, "SetColorEncoding");
+  h->opts_.scene->shading().srgb_output = e == "srgb";
+  return 0;
+}
+
+int ScriptHost::jsNodeMethod(duk_hthread* ctx) {
+  ScriptHost* h = self(ctx);
+  const int m = duk_get_current_magic(ctx);
+  const char* fn = kNodeMethods[m].name;
+  SceneGraph* gp = graphOf(ctx, h, h->opts_.scene, fn);
+  SceneGraph& g = *gp;
+  duk_push_this(ctx);
+  int id = nodeId(ctx, -1, g);
+  duk_pop(ctx);
+  if (id < 0) return duk_error(ctx, DUK_ERR_TYPE_ERROR, "Node.%s: not called on a Node", fn);
+  const std::string method = fn;
+  const int nargs = duk_get_top(ctx);
+  float v[4];
+  auto bad = [&](const char* usage) {
+    return duk_error(ctx, DUK_ERR_TYPE_ERROR, "Node.%s: expected %s", fn, usage);
+  };
+  auto vec = [&](glm::vec3 x) {
+    float a[3] = {x.x, x.y, x.z};
+    pushVec3(ctx, a);
+    return 1;
+  };
+  if (method == "setPosition" || method == "translate") {
+    if (nargs != 3 || !numbers(ctx, 0, 3, v)) return bad("(x, y, z)");
+    glm::vec3 t(v[0], v[1], v[2]);
+    g.setTranslation(id, method == "translate" ? g.translation(id) + t : t);
+    return 0;
+  }
+  if (method == "position") return vec(g.translation(id));
+  if (method == "setRotation") {
+    if (nargs != 4 || !numbers(ctx, 0, 4, v)) return bad("a quaternion (x, y, z, w)");
+    if (v[0] == 0 && v[1] == 0 && v[2] == 0 && v[3] == 0)
+      return duk_error(ctx, DUK_ERR_RANGE_ERROR, "Node.setRotation: a zero quaternion");
+    g.setRotation(id, glm::vec4(v[0], v[1], v[2], v[3]));
+    return 0;
+  }
+  if (method == "rotation") {
+    glm::vec4 q = g.rotation(id);
+    duk_push_array(ctx);
+    for (int k = 0; k < 4; ++k) {
+      duk_push_number(ctx, q[k]);
+      duk_put_prop_index(ctx, -2, static_cast<duk_uarridx_t>(k));
+    }
+    return 1;
+  }
+  if (method == "rotate") {  // (ax, ay, az, degrees) about a local axis
+    if (nargs != 4 || !numbers(ctx, 0, 4, v)) return bad("(axisX, axisY, axisZ, degrees)");
+    glm::vec3 axis(v[0], v[1], v[2]);
+    if (glm::length(axis) == 0)
+      return duk_error(ctx, DUK_ERR_RANGE_ERROR, "Node.rotate: a zero axis");
+    glm::vec4 r = g.rotation(id);
+    glm::quat q =
+        glm::quat(r.w, r.x, r.y, r.z) * glm::angleAxis(glm::radians(v[3]), glm::normalize(axis));
+    g.setRotation(id, glm::vec4(q.x, q.y, q.z, q.w));
+    return 0;
+  }
+  if (method == "setScale") {
+    if (nargs == 1 && numbers(ctx, 0, 1, v))
+      v[1] = v[2] = v[0];
+    else if (nargs != 3 || !numbers(ctx, 0, 3, v))
+      return bad("(s) or (sx, sy, sz)");
+    g.setScale(id, glm::vec3(v[0], v[1], v[2]));
+    return 0;
+  }
+  if (method == "scale") return vec(g.scale(id));
+  if (method == "addChild") {
+    int c = nargs == 1 ? nodeId(ctx, 0, g) : -1;
+    if (c < 0) return bad("a Node");
+    std::string err;
+    if (!g.setParent(c, id, &err))
+      return duk_error(ctx, DUK_ERR_RANGE_ERROR, "Node.addChild: %s", err.c_str());
+    return 0;
+  }
+  if (method == "parent") {
+    if (g.parent(id) < 0)
+      duk_push_null(ctx);
+    else
+      h->pushNode(ctx, g.parent(id));
+    return 1;
+  }
+  if (method == "children") {
+    duk_push_array(ctx);
+    const auto& ch = g.children(id);
+    for (size_t i = 0; i < ch.size(); ++i) {
+      h->pushNode(ctx, ch[i]);
+      duk_put_prop_index(ctx, -2, static_cast<duk_uarridx_t>(i));
+    }
+    return 1;
+  }
+  if (method == "detach") {
+    std::string err;
+    if (!g.setParent(id, -1, &err))
+      return duk_error(ctx, DUK_ERR_RANGE_ERROR, "Node.detach: %s", err.c_str());
+    return 0;
+  }
+  if (method == "worldMatrix") {
+    glm::mat4 w = g.world(id);
+    duk_push_array(ctx);
+    for (int k = 0; k < 16; ++k) {
+      duk_push_number(ctx, glm::value_ptr(w)[k]);
+      duk_put_prop_index(ctx, -2, static_cast<duk_uarridx_t>(k));
+    }
+    return 1;
+  }
+  if (method == "worldPosition") return vec(glm::vec3(g.world(id)[3]));
+  if (method == "addMesh") {
+    if (nargs != 1 || !duk_is_number(ctx, 0)) return bad("a mesh id (LoadGltf(...).meshIds)");
+    int mesh = duk_get_int(ctx, 0);
+    if (mesh < 0 || static_cast<size_t>(mesh) >= h->opts_.scene->meshCount())
+      return duk_error(ctx, DUK_ERR_RANGE_ERROR, "Node.addMesh(%d): no such mesh", mesh);
+    g.addMesh(id, mesh);
+    return 0;
+  }
+  if (method == "meshes") {
+    duk_push_array(ctx);
+    const auto& ms = g.meshes(id);
+    for (size_t i = 0; i < ms.size(); ++i) {
+      duk_push_int(ctx, ms[i]);
+      duk_put_prop_index(ctx, -2, static_cast<duk_uarridx_t>(i));
+    }
+    return 1;
+  }
+  if (method == "setLight") {
+    if (nargs == 1 && duk_is_null(ctx, 0)) {
+      g.setLight(id, std::nullopt);
+      return 0;
+    }
+    if (nargs != 1 || !duk_is_object(ctx, 0) || duk_is_array(ctx, 0))
+      return bad("{type, color, intensity, range, innerConeAngle, outerConeAngle} or null");
+    LightData l;
+    duk_get_prop_string(ctx, 0, "type");
+    std::string type = duk_is_string(ctx, -1) ? duk_get_string(ctx, -1) : "";
+    duk_pop(ctx);
+    auto t = parseLightType(type);
+    if (!t)
+      return duk_error(ctx, DUK_ERR_TYPE_ERROR,
+                       "Node.setLight: unknown light type '%s' (directional, point or spot)",
+                       type.c_str());
+    l.type = *t;
+    duk_get_prop_string(ctx, 0, "color");
+    bool has_color = !duk_is_undefined(ctx, -1);
+    float c[3] = {1, 1, 1};
+    bool ok = !has_color || readVec3(ctx, -1, c);
+    duk_pop(ctx);
+    l.color = glm::vec3(c[0], c[1], c[2]);
+    l.intensity = static_cast<float>(numberProp(ctx, 0, "intensity", 1, &ok));
+    l.range = static_cast<float>(numberProp(ctx, 0, "range", 0, &ok));
+    l.inner_cone = static_cast<float>(numberProp(ctx, 0, "innerConeAngle", 0, &ok));
+    l.outer_cone = static_cast<float>(numberProp(ctx, 0, "outerConeAngle", 0.7853982, &ok));
+    if (!ok) return bad("color [r, g, b] and numbers for intensity, range and the cone angles");
+    if (l.intensity < 0 || l.range < 0 || l.inner_cone < 0 || !(l.outer_cone > l.inner_cone) ||
+        l.outer_cone > 1.5707964f)
+      return duk_error(ctx, DUK_ERR_RANGE_ERROR,
+                       "Node.setLight: intensity and range >= 0, 0 <= innerConeAngle < "
+                       "outerConeAngle <= pi/2 (radians)");
+    g.setLight(id, l);
+    return 0;
+  }
+  if (method == "light") {
+    const auto& l = g.light(id);
+    if (!l) {
+      duk_push_null(ctx);
+      return 1;
+    }
+    duk_push_object(ctx);
+    duk_push_string(ctx, lightTypeName(l->type));
+    duk_put_prop_string(ctx, -2, "type");
+    float c[3] = {l->color.x, l->color.y, l->color.z};
+    pushVec3(ctx, c);
+    duk_put_prop_string(ctx, -2, "color");
+    duk_push_number(ctx, l->intensity);
+    duk_put_prop_string(ctx, -2, "intensity");
+    duk_push_number(ctx, l->range);
+    duk_put_prop_string(ctx, -2, "range");
+    duk_push_number(ctx, l->inner_cone);
+    duk_put_prop_string(ctx, -2, "innerConeAngle");
+    duk_push_number(ctx, l->outer_cone);
+    duk_put_prop_string(ctx, -2, "outerConeAngle");
+    return 1;
+  }
+  if (method == "setVisible") {
+    g.setVisible(id, duk_to_boolean(ctx, 0));
+    return 0;
+  }
+  if (method == "visible") {
+    duk_push_boolean(ctx, g.visible(id));
+    return 1;
+  }
+  if (method == "find") {
+    std::string name = duk_require_string(ctx, 0);
+    int f = g.find(id, name);
+    if (f < 0)
+      duk_push_null(ctx);
+    else
+      h->pushNode(ctx, f);
+    return 1;
+  }
+  return duk_error(ctx, DUK_ERR_ERROR, "Node.%s: not implemented", fn);
 }
 
 }  // namespace glcave::host

@@ -9,16 +9,23 @@
 #include <string>
 #include <vector>
 
+#include "scripts/host/input.h"
+
 struct duk_hthread;
 
 namespace glcave::host {
 
 // What the host renders, for the scene built-ins (implemented by glcave-host's main).
+class SceneGraph;
+struct Shading;
+
 struct SceneServices {
   virtual ~SceneServices() = default;
   struct Info {
-    size_t meshes = 0, nodes = 0;
+    size_t meshes = 0, nodes = 0, lights = 0, textures = 0;
     float min[3] = {0, 0, 0}, max[3] = {0, 0, 0};
+    int root = -1;              // the scene-graph node holding the file's scene
+    std::vector<int> mesh_ids;  // the renderer's ids of the file's meshes (Node.addMesh)
   };
   // Loads a glTF file into the scene; false with one line in *error.
   virtual bool loadGltf(const std::string& path, Info* info, std::string* error) = 0;
@@ -27,6 +34,9 @@ struct SceneServices {
   // A pixel of the last frame drawn (x to the right, y down from the top), 0..255 each.
   virtual bool readPixel(int x, int y, int rgba[4]) = 0;
   virtual void frameSize(int* width, int* height) = 0;
+  virtual SceneGraph& graph() = 0;
+  virtual Shading& shading() = 0;
+  virtual size_t meshCount() const = 0;
 };
 
 struct HostOptions {
@@ -53,7 +63,15 @@ class ScriptHost {
   // Calls a global function with number arguments (OnInit(), OnFrame(dt), OnTimer()) or a
   // string and a number (OnEvent(type, value)); a missing function is not an error.
   bool call(const char* function, const std::vector<double>& args, std::string* error);
-  bool callEvent(const std::string& type, double value, std::string* error);
+  // OnEvent(type, args) with args an object given as JSON text.
+  bool callEvent(const std::string& type, const std::string& args_json, std::string* error);
+  // Applies a keyboard/mouse event to the input state (KeyDown, MousePosition, MouseButton)
+  // and calls OnEvent(type, args).
+  bool deliver(const InputEvent& event, std::string* error);
+  // Tracked targets (Tracker.head(), Tracker.hand(side)); sampled by updateTrackers at the
+  // scene time, which calls OnEvent("tracker", pose) for each pose that changed.
+  void addTracker(Tracked t) { trackers_.push_back({std::move(t), {}, false}); }
+  bool updateTrackers(double scene_time, std::string* error);
 
   // What the script asked for through the built-ins.
   double timerInterval() const { return timer_interval_; }  // seconds, 0 = no timer
@@ -82,6 +100,19 @@ class ScriptHost {
   static int jsReadPixel(duk_hthread* ctx);
   static int jsFrameSize(duk_hthread* ctx);
   static int jsPluginCall(duk_hthread* ctx);
+  static int jsKeyDown(duk_hthread* ctx);
+  static int jsMousePosition(duk_hthread* ctx);
+  static int jsMouseButton(duk_hthread* ctx);
+  static int jsTrackerPose(duk_hthread* ctx);
+  static int jsTrackerHand(duk_hthread* ctx);
+  static int jsTrackerNames(duk_hthread* ctx);
+  static int jsCreateNode(duk_hthread* ctx);
+  static int jsSceneRoot(duk_hthread* ctx);
+  static int jsSetAmbient(duk_hthread* ctx);
+  static int jsSetColorEncoding(duk_hthread* ctx);
+  static int jsNodeMethod(duk_hthread* ctx);
+  void pushNode(duk_hthread* ctx, int id);
+  bool pushPose(duk_hthread* ctx, const std::string& name);
   static ScriptHost* self(duk_hthread* ctx);
   std::string errorText(duk_hthread* ctx);  // formats the error at the stack top
   bool loadPlugin(const std::string& name, std::string* error);
@@ -96,6 +127,14 @@ class ScriptHost {
   int asserts_passed_ = 0, asserts_failed_ = 0;
   std::set<std::string> settings_read_;
   std::vector<std::unique_ptr<Plugin>> plugins_;
+  std::set<std::string> keys_down_, buttons_down_;
+  double mouse_x_ = 0, mouse_y_ = 0;
+  struct Target {
+    Tracked tracked;
+    tracking::Pose pose;
+    bool sampled;
+  };
+  std::vector<Target> trackers_;
 };
 
 }  // namespace glcave::host
