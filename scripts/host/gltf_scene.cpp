@@ -105,6 +105,8 @@ TextureData textureOf(const tinygltf::Image& im, int index) {
                ? im.uri
                : (im.name.empty() ? "image " + std::to_string(index) : im.name);
   const std::string what = "image " + std::to_string(index) + " (" + t.name + ")";
+  if (im.image.empty() && !im.uri.empty() && im.uri.rfind("data:", 0) != 0)
+    throw Bad{what + ": the file cannot be read (missing?)"};
   if (im.width <= 0 || im.height <= 0 || im.component < 1 || im.component > 4 ||
       (im.bits != 8 && im.bits != 16))
     throw Bad{what + ": not decoded (no pixels, or an unsupported pixel format)"};
@@ -136,9 +138,10 @@ bool loadImage(tinygltf::Image* image, const int index, std::string* err, std::s
   }
   std::string e;
   if (tinygltf::LoadImageData(image, index, &e, warn, req_w, req_h, bytes, size, user)) return true;
+  std::string name =
+      image->uri.empty() || image->uri.rfind("data:", 0) == 0 ? "embedded" : image->uri;
   if (err)
-    *err += "image " + std::to_string(index) + " (" +
-            (image->uri.empty() ? image->name : image->uri) +
+    *err += "image " + std::to_string(index) + " (" + name +
             "): cannot decode it (not a PNG/JPEG/BMP/GIF stb_image can read)";
   return false;
 }
