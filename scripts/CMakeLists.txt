@@ -13,6 +13,7 @@ target_link_libraries(glcave-host PRIVATE glcave_host glcave_display glcave_comm
 # --window: GLFW's keyboard and mouse callbacks on the display's window (slave/display_glfw.cpp).
 pkg_check_modules(GLFW IMPORTED_TARGET glfw3)
 if(GLFW_FOUND)
+  target_sources(glcave-host PRIVATE host/host_window.cpp)
   target_compile_definitions(glcave-host PRIVATE GLCAVE_HOST_GLFW)
   target_link_libraries(glcave-host PRIVATE PkgConfig::GLFW)
 endif()
@@ -33,3 +34,19 @@ endforeach()
 add_test(NAME js.bad_input COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/bad_input_test.sh
                                    $<TARGET_FILE:glcave-host> ${CMAKE_BINARY_DIR}/tests/plugins)
 set_tests_properties(js.bad_input PROPERTIES LABELS "gl" TIMEOUT 60)
+
+# Input: keyboard and mouse replayed from an events file, the head from a pose log, a hand fixed.
+add_test(NAME js.input_events
+         COMMAND glcave-host ${CMAKE_CURRENT_SOURCE_DIR}/tests/input_events.js --headless --frames 40
+                 --strict --events ${CMAKE_CURRENT_SOURCE_DIR}/tests/assets/input_events.jsonl
+                 --tracker log:${CMAKE_CURRENT_SOURCE_DIR}/tests/assets/head_poses.csv
+                 --tracker left=fixed:0.3,1.2,-0.4)
+set_tests_properties(js.input_events PROPERTIES LABELS "gl" TIMEOUT 60)
+# --window under a private Xvfb: frames, --events keys, real X key and mouse through GLFW.
+add_test(NAME js.host_window COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/window_test.sh
+                                     $<TARGET_FILE:glcave-host>)
+set_tests_properties(js.host_window PROPERTIES LABELS "gl;e2e" TIMEOUT 120 SKIP_RETURN_CODE 77)
+# Bad events files, tracker specs, light types and textures: one line each, no crash.
+add_test(NAME js.host_input_bad COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/input_bad_test.sh
+                                        $<TARGET_FILE:glcave-host>)
+set_tests_properties(js.host_input_bad PROPERTIES LABELS "gl" TIMEOUT 60)

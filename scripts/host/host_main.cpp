@@ -23,6 +23,8 @@
 
 #ifdef GLCAVE_HOST_GLFW
 #include <GLFW/glfw3.h>
+
+#include "scripts/host/host_window.h"
 #endif
 
 using namespace glcave;
@@ -83,6 +85,7 @@ class HostScene : public host::SceneServices {
     for (int k = 0; k < 3; ++k) info->min[k] = scene->min[k], info->max[k] = scene->max[k];
     return true;
   }
+  void readEveryFrame() { wants_pixels_ = true; }
   host::SceneGraph& graph() override { return graph_; }
   host::Shading& shading() override { return shading_; }
   size_t meshCount() const override { return r_->meshes(); }
@@ -324,16 +327,20 @@ int main(int argc, char** argv) {
   slave::DisplayConfig dc;
   dc.width = width;
   dc.height = height;
+  std::unique_ptr<slave::Display> display;
+  void* glfw_window = nullptr;
   if (window) {
 #ifdef GLCAVE_HOST_GLFW
-    dc.backend = "glfw";
-    dc.title = "glcave-host: " + scene;
+    GLFWwindow* w = nullptr;
+    display = host::createHostWindow(width, height, "glcave-host: " + scene, &w, &err);
+    glfw_window = w;
 #else
     std::fprintf(stderr, "glcave-host: --window: built without GLFW (libglfw3-dev)\n");
     return 2;
 #endif
+  } else {
+    display = slave::Display::create(dc, &err);
   }
-  auto display = slave::Display::create(dc, &err);
   if (!display) {
     std::fprintf(stderr, "glcave-host: %s\n", err.c_str());
     return 1;
@@ -347,11 +354,10 @@ int main(int argc, char** argv) {
   HostScene stage(*display, std::move(renderer));
   opts.scene = &stage;
   std::vector<host::InputEvent> window_events;
-  void* glfw_window = nullptr;
 #ifdef GLCAVE_HOST_GLFW
-  if (window) {
-    GLFWwindow* w = glfwGetCurrentContext();
-    glfw_window = w;
+  if (glfw_window) {
+    auto* w = static_cast<GLFWwindow*>(glfw_window);
+    stage.readEveryFrame();  // a window's back buffer is undefined after the swap
     g_window_events = &window_events;
     glfwSetKeyCallback(w, onKey);
     glfwSetCursorPosCallback(w, onCursor);
