@@ -10,6 +10,7 @@
 #include <climits>
 #include <cstdio>
 #include <cstring>
+#include <ctime>
 #include <filesystem>
 #include <functional>
 #include <string>
@@ -46,6 +47,14 @@ std::string exeDir() {
   if (n <= 0) return ".";
   buf[n] = 0;
   return std::filesystem::path(buf).parent_path().string();
+}
+
+// CPU time of the calling thread (ms): what the script and the graph walk cost even when the
+// machine is loaded (wall-clock times then include waiting for a core).
+double threadCpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
 }
 
 // The scene glcave-host draws: glTF meshes through the GL 3.3 renderer, and the last frame
@@ -115,12 +124,11 @@ class HostScene : public host::SceneServices {
   }
   // Draws a frame; reads it back when a dump or ReadPixel needs it.
   const Image* draw(const float clear[4], bool read, const std::function<void()>& on_draw) {
-    const auto t0 = std::chrono::steady_clock::now();
+    const double t0 = threadCpuMs();
     draws_.clear();
     lights_.clear();
     graph_.collect(&draws_, &lights_);
-    graph_ms_.push_back(
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() * 1e3);
+    graph_ms_.push_back(threadCpuMs() - t0);
     if (lights_.size() > host::GlRenderer::kMaxLights && !warned_lights_) {
       warned_lights_ = true;
       std::fprintf(stderr, "glcave-host: %zu lights in the scene; the renderer uses the first %d\n",
@@ -149,7 +157,7 @@ class HostScene : public host::SceneServices {
   bool warned_lights_ = false;
 
  public:
-  std::vector<double> graph_ms_;  // per frame: walking the scene graph (--stats)
+  std::vector<double> graph_ms_;  // per frame: walking the scene graph, thread CPU (--stats)
 };
 
 #ifdef GLCAVE_HOST_GLFW
@@ -396,7 +404,7 @@ int main(int argc, char** argv) {
   double t = 0, timer_acc = 0;
   long frame = 0;
   double first_frame_s = 0;
-  std::vector<double> script_ms, frame_ms;
+  std::vector<double> script_ms, frame_ms, script_cpu_ms;
   while ((frames < 0 || frame < frames) && !js.exitRequested()) {
     const auto frame_start = std::chrono::steady_clock::now();
     ++frame;
@@ -404,6 +412,7 @@ int main(int argc, char** argv) {
     last_frame = frame_start;
     t += dt;
     js.setTime(t);
+    const double cpu_start = threadCpuMs();
     // Input before OnFrame: the window's events since the last frame, the --events lines
     // due by now (scene time), then the trackers sampled at the scene time.
     for (const auto& e : window_events)
@@ -415,6 +424,7 @@ int main(int argc, char** argv) {
     if (!js.updateTrackers(t, &err)) report(err);
     if (!js.call("OnFrame", {dt}, &err)) report(err);
     script_ms.push_back(secondsSince(frame_start) * 1e3);
+    script_cpu_ms.push_back(threadCpuMs() - cpu_start);
     if (js.timerInterval() > 0) {
       timer_acc += dt;
       while (timer_acc >= js.timerInterval()) {
@@ -447,9 +457,10 @@ int main(int argc, char** argv) {
     double s_ms = medianOf(script_ms), f_ms = medianOf(frame_ms), g_ms = medianOf(stage.graph_ms_);
     std::printf(
         "glcave-host stats: launch to first frame %.1f ms; per frame (median of %zu): script "
-        "%.3f ms of %.3f ms (%.1f %%); scene graph walk %.3f ms (%zu nodes)\n",
-        first_frame_s * 1e3, frame_ms.size(), s_ms, f_ms, f_ms > 0 ? 100 * s_ms / f_ms : 0.0, g_ms,
-        stage.graph().size());
+        "%.3f ms of %.3f ms (%.1f %%); script CPU %.3f ms; scene graph walk CPU %.3f ms (%zu "
+        "nodes)\n",
+        first_frame_s * 1e3, frame_ms.size(), s_ms, f_ms, f_ms > 0 ? 100 * s_ms / f_ms : 0.0,
+        medianOf(script_cpu_ms), g_ms, stage.graph().size());
   }
   std::printf("glcave-host: %s: %ld frames, %d asserts passed, %d failed, %d script errors\n",
               scene.c_str(), frame, js.assertsPassed(), js.assertsFailed(), errors);
