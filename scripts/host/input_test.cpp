@@ -90,6 +90,39 @@ TEST(Tracker, FixedCircleAndLogSources) {
   EXPECT_NEAR(l->source->at(500000).position.x, 1.0, 1e-9);  // interpolated halfway
 }
 
+TEST(Tracker, FromTheCaveConfigsTrackerSection) {
+  std::string err;
+  // The demo CAVE walks the demo path.
+  auto demo = openTracker("config:" GLCAVE_SOURCE_DIR "/configs/demo-4wall.json", &err);
+  ASSERT_TRUE(demo) << err;
+  auto circle = openTracker("circle", &err);
+  EXPECT_EQ(demo->source->at(1234567).position, circle->source->at(1234567).position);
+  // A fixed tracker and a log relative to the config.
+  std::string dir = testing::TempDir();
+  std::ofstream(dir + "/fixed.json")
+      << R"({"name": "t", "nodes": [{"name": "local", "walls": ["front"]}], "walls": [{"name": "front", "lower_left": [-1, 0, -1],
+             "lower_right": [1, 0, -1], "upper_left": [-1, 2, -1], "resolution": [64, 64]}],
+             "tracker": {"source": "fixed", "position": [0.5, 1.5, 0.25]}})";
+  auto fixed = openTracker("right=config:" + dir + "/fixed.json", &err);
+  ASSERT_TRUE(fixed) << err;
+  EXPECT_EQ(fixed->name, "right");
+  EXPECT_DOUBLE_EQ(fixed->source->at(0).position.x, 0.5);
+  std::ofstream(dir + "/p.csv") << "0,0,1,2,0,0,0,1\n";
+  std::ofstream(dir + "/log.json")
+      << R"({"name": "t", "nodes": [{"name": "local", "walls": ["front"]}], "walls": [{"name": "front", "lower_left": [-1, 0, -1],
+             "lower_right": [1, 0, -1], "upper_left": [-1, 2, -1], "resolution": [64, 64]}],
+             "tracker": {"source": "log", "file": "p.csv"}})";
+  auto log = openTracker("config:" + dir + "/log.json", &err);
+  ASSERT_TRUE(log) << err;
+  EXPECT_DOUBLE_EQ(log->source->at(0).position.z, 2);
+  std::ofstream(dir + "/hid.json")
+      << R"({"name": "t", "nodes": [{"name": "local", "walls": ["front"]}], "walls": [{"name": "front", "lower_left": [-1, 0, -1],
+             "lower_right": [1, 0, -1], "upper_left": [-1, 2, -1], "resolution": [64, 64]}],
+             "tracker": {"source": "hid"}})";
+  EXPECT_FALSE(openTracker("config:" + dir + "/hid.json", &err));
+  EXPECT_NE(err.find("tracker source 'hid' is not supported by glcave-host"), std::string::npos);
+}
+
 TEST(Tracker, BadSpecsAreOneLine) {
   std::string err;
   EXPECT_FALSE(openTracker("nose=circle", &err));
