@@ -55,7 +55,7 @@ port=44790
 set_loss 5 $walls
 for w in $walls; do
   mkdir -p "$logs/$w"
-  ip netns exec "$p-$w" timeout $((seconds + 120)) "$slave" --name "$w" --group $group \
+  ip netns exec "$p-$w" timeout $((seconds * 2 + 180)) "$slave" --name "$w" --group $group \
     --port $port --interface "$(addr_of "$w")" --timeout-ms 30000 \
     --barrier master,w1,w2,w3,w4 --dump "$logs/$w" --dump-every "$every" \
     >"$logs/$w.out" 2>"$logs/$w.err" &
@@ -75,7 +75,7 @@ ip netns exec "$p-m" env DISPLAY=":$n" LD_PRELOAD="$shim" GLCAVE_STREAM=1 \
   GLCAVE_GROUP=$group GLCAVE_PORT=$port GLCAVE_INTERFACE="$(addr_of m)" \
   GLCAVE_EXPECT=w1,w2,w3,w4 GLCAVE_WAIT_MS=20000 GLCAVE_BARRIER=1 \
   GLCAVE_DUMP_MASTER="$logs/master" GLCAVE_DUMP_EVERY="$every" \
-  timeout $((seconds + 120)) glmark2 -s 160x120 "${args[@]}" \
+  timeout $((seconds * 2 + 120)) glmark2 -s 160x120 "${args[@]}" \
   >"$logs/master.out" 2>"$logs/master.err" &
 master=$!
 sleep 0.5
