@@ -449,9 +449,15 @@ class Recorder {
     jcv_.notify_all();
   }
   // Render-target textures (journal.h) read back from the master's GL and appended as
-  // uploads, with the unpack state they need set and restored around them. Desktop GL only
-  // (GLES has no glGetTexImage). Returns how many.
+  // uploads, with the unpack state they need set and restored around them: glGetTexImage on
+  // desktop GL; on GLES (no glGetTexImage) RGBA8 textures through a framebuffer of the shim's
+  // own and glReadPixels. Returns how many.
   size_t appendRenderTargets(journal::Journal& journal, std::vector<uint8_t>& out) {
+    using GetString = const char* (*)(unsigned);
+    auto str = reinterpret_cast<GetString>(realProc(gl::k_glGetString));
+    const char* version = str ? str(0x1F02) : nullptr;
+    if (version && std::strncmp(version, "OpenGL ES ", 10) == 0)
+      return appendRenderTargetsGles(journal, out, std::atoi(version + 10));
     using GetTexImage = void (*)(unsigned, int, unsigned, unsigned, void*);
     using PixelStorei = void (*)(unsigned, int);
     using BindTexture = void (*)(unsigned, unsigned);
@@ -516,6 +522,84 @@ class Recorder {
       store(pack[i], saved_pack[i]);
       rec(gl::k_glPixelStorei, {unpack[i], static_cast<uint32_t>(saved_unpack[i])});
     }
+    return n;
+  }
+
+  size_t appendRenderTargetsGles(journal::Journal& journal, std::vector<uint8_t>& out, int major) {
+    using PixelStorei = void (*)(unsigned, int);
+    using BindTexture = void (*)(unsigned, unsigned);
+    using GenFb = void (*)(int, unsigned*);
+    using BindFb = void (*)(unsigned, unsigned);
+    using FbTex = void (*)(unsigned, unsigned, unsigned, unsigned, int);
+    using FbStatus = unsigned (*)(unsigned);
+    using ReadPixels = void (*)(int, int, int, int, unsigned, unsigned, void*);
+    auto store = reinterpret_cast<PixelStorei>(realProc(gl::k_glPixelStorei));
+    auto bindTex = reinterpret_cast<BindTexture>(realProc(gl::k_glBindTexture));
+    auto gen = reinterpret_cast<GenFb>(realProc(gl::k_glGenFramebuffers));
+    auto del = reinterpret_cast<GenFb>(realProc(gl::k_glDeleteFramebuffers));
+    auto bindFb = reinterpret_cast<BindFb>(realProc(gl::k_glBindFramebuffer));
+    auto attach = reinterpret_cast<FbTex>(realProc(gl::k_glFramebufferTexture2D));
+    auto status = reinterpret_cast<FbStatus>(realProc(gl::k_glCheckFramebufferStatus));
+    auto read = reinterpret_cast<ReadPixels>(realProc(gl::k_glReadPixels));
+    auto targets = journal.renderTargets();
+    if (!store || !bindTex || !gen || !del || !bindFb || !attach || !status || !read ||
+        targets.empty())
+      return 0;
+    auto geti = [](uint32_t pname) {
+      using GetI = void (*)(unsigned, int*);
+      int v = 0;
+      if (auto f = reinterpret_cast<GetI>(realProc(gl::k_glGetIntegerv))) f(pname, &v);
+      return v;
+    };
+    if (major >= 3 && (geti(gl::kPixelUnpackBufferBinding) != 0 || geti(0x88ED) != 0)) return 0;
+    auto rec = [&out](uint16_t id, std::initializer_list<uint32_t> fields,
+                      std::span<const uint8_t> data = {}, bool with_data = false) {
+      ByteWriter w(out);
+      size_t start = out.size();
+      w.u16(id);
+      w.u16(0);
+      w.u32(0);
+      for (uint32_t f : fields) w.u32(f);
+      if (with_data) {
+        w.u32(static_cast<uint32_t>(data.size()));
+        w.bytes(data);
+      }
+      w.patchU32(start + 4, static_cast<uint32_t>(out.size() - start - 8));
+    };
+    // GLES 2 has only the alignment of the pixel store state (and one framebuffer binding).
+    int pack_align = geti(0x0D05), unpack_align = geti(gl::kUnpackAlignment);
+    int draw_fb = geti(0x8CA6), read_fb = major >= 3 ? geti(0x8CAA) : draw_fb;
+    store(0x0D05, 1);
+    rec(gl::k_glPixelStorei, {gl::kUnpackAlignment, 1});
+    unsigned fb = 0;
+    gen(1, &fb);
+    bindFb(0x8D40, fb);
+    size_t n = 0;
+    std::vector<uint8_t> px;
+    for (const auto& t : targets) {
+      // 2D RGBA8 textures: what glReadPixels can always read back on GLES.
+      if (t.target != 0x0DE1 || t.format != 0x1908 || t.type != 0x1401) continue;
+      attach(0x8D40, 0x8CE0, 0x0DE1, t.name, 0);
+      if (status(0x8D40) != 0x8CD5) continue;
+      px.assign(size_t{t.width} * t.height * 4, 0);
+      read(0, 0, static_cast<int>(t.width), static_cast<int>(t.height), 0x1908, 0x1401, px.data());
+      int was = geti(0x8069);
+      rec(gl::k_glBindTexture, {t.target, t.name});
+      rec(gl::k_glTexSubImage2D, {t.target, 0, 0, 0, t.width, t.height, t.format, t.type}, px,
+          true);
+      rec(gl::k_glBindTexture, {t.target, static_cast<uint32_t>(was)});
+      ++n;
+    }
+    attach(0x8D40, 0x8CE0, 0x0DE1, 0, 0);
+    if (major >= 3) {
+      bindFb(0x8CA9, static_cast<unsigned>(draw_fb));
+      bindFb(0x8CA8, static_cast<unsigned>(read_fb));
+    } else {
+      bindFb(0x8D40, static_cast<unsigned>(draw_fb));
+    }
+    del(1, &fb);
+    store(0x0D05, pack_align);
+    rec(gl::k_glPixelStorei, {gl::kUnpackAlignment, static_cast<uint32_t>(unpack_align)});
     return n;
   }
 

@@ -59,6 +59,11 @@ add_test(NAME e2e.journal_size
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/journal_size.sh $<TARGET_FILE:glcave_netdriver>
                  $<TARGET_FILE:gl_features> 60000)
 set_tests_properties(e2e.journal_size PROPERTIES LABELS "e2e" TIMEOUT 300 SKIP_RETURN_CODE 77)
+# Late join into glmark2-es2's desktop scene: render targets read back on GLES.
+add_test(NAME e2e.late_join_gles
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/late_join_gles.sh $<TARGET_FILE:glcave_netdriver>
+                 $<TARGET_FILE:glcave-slave> $<TARGET_FILE:glcave>)
+set_tests_properties(e2e.late_join_gles PROPERTIES LABELS "e2e" TIMEOUT 200 SKIP_RETURN_CODE 77)
 add_test(NAME e2e.glmark2_stream
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/glmark2_stream.sh $<TARGET_FILE:glcave_netdriver>
                  $<TARGET_FILE:glcave-slave> $<TARGET_FILE:glcave> 0.15 0)
