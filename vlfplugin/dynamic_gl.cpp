@@ -88,14 +88,17 @@ namespace {
 
 const char* kObjectVertex = R"(
 layout(location = 0) in vec3 position;
+layout(location = 1) in vec3 normal;
 uniform mat4 objectModel;     // world from object
 uniform mat4 viewProjection;
 uniform mat4 worldTransform;  // identity, or a mirror matrix
 uniform vec4 clipPlane;
 out vec3 worldPos;
+out vec3 worldNormal;  // before the mirror matrix: the lit shading's (rigid objectModel)
 void main() {
   vec4 w = objectModel * vec4(position, 1.0);
   worldPos = w.xyz;
+  worldNormal = mat3(objectModel) * normal;
   gl_ClipDistance[0] = dot(clipPlane, w);
   gl_Position = viewProjection * worldTransform * w;
 }
@@ -106,7 +109,10 @@ void main() {
 // mirror's pixel: its diffuse part (baseRadiance at this pixel) + Ks x the object's radiance.
 const char* kObjectFragment = R"(
 in vec3 worldPos;
+in vec3 worldNormal;
 uniform vec3 radiance;
+uniform int lit;      // 1: albedo x E(p, n) / pi from the irradiance volume (kIrradianceVolumeGlsl)
+uniform vec3 albedo;
 uniform int mode;
 uniform int srgbCoded;
 uniform mat4 lightView;
@@ -117,16 +123,23 @@ float enc(float v) {
   v = clamp(v, 0.0, 1.0);
   return v <= 0.0031308 ? 12.92 * v : 1.055 * pow(v, 1.0 / 2.4) - 0.055;
 }
+vec3 objectRadiance() {
+  if (lit == 0) return radiance;
+  vec3 n = worldNormal;
+  if (dot(n, n) < 1e-12) return vec3(0.0);
+  return albedo * irradianceVolume(worldPos, normalize(n)) / 3.14159265;
+}
 void main() {
   if (mode == 2) { color = vec4(-(lightView * vec4(worldPos, 1.0)).z, 0.0, 0.0, 1.0); return; }
-  if (mode == 1) { color = vec4(radiance, 1.0); return; }
+  vec3 rad = objectRadiance();
+  if (mode == 1) { color = vec4(rad, 1.0); return; }
   if (mode == 3) {
     vec3 base = texelFetch(baseRadiance, ivec2(gl_FragCoord.xy), 0).rgb;
-    color = vec4(base + mirrorKs * radiance, 1.0);
+    color = vec4(base + mirrorKs * rad, 1.0);
     return;
   }
-  color = srgbCoded != 0 ? vec4(enc(radiance.r), enc(radiance.g), enc(radiance.b), 1.0)
-                         : vec4(radiance, 1.0);
+  color = srgbCoded != 0 ? vec4(enc(rad.r), enc(rad.g), enc(rad.b), 1.0)
+                         : vec4(rad, 1.0);
 }
 )";
 
@@ -227,7 +240,26 @@ DynamicMesh makeBoxMesh(glm::vec3 lo, glm::vec3 hi) {
 }
 
 DynamicMesh makeQuadMesh(glm::vec3 a, glm::vec3 b, glm::vec3 c, glm::vec3 d) {
-  return DynamicMesh{{a, b, c, d}, {0, 1, 2, 0, 2, 3}};
+  DynamicMesh m;
+  m.positions = {a, b, c, d};
+  m.indices = {0, 1, 2, 0, 2, 3};
+  return m;
+}
+
+DynamicMesh makeLitBoxMesh(glm::vec3 lo, glm::vec3 hi) {
+  const DynamicMesh box = makeBoxMesh(lo, hi);
+  DynamicMesh m;
+  for (size_t f = 0; f < 6; ++f) {
+    // box's face f: triangles (q0 q1 q2) (q0 q2 q3) at indices 6 f .. 6 f + 5
+    const uint32_t* t = &box.indices[6 * f];
+    const uint32_t q[4] = {t[0], t[1], t[2], t[5]};
+    const glm::vec3 n = glm::normalize(glm::cross(box.positions[q[1]] - box.positions[q[0]],
+                                                  box.positions[q[2]] - box.positions[q[0]]));
+    const uint32_t base = uint32_t(m.positions.size());
+    for (uint32_t k : q) m.positions.push_back(box.positions[k]), m.normals.push_back(n);
+    for (uint32_t k : {0u, 1u, 2u, 0u, 2u, 3u}) m.indices.push_back(base + k);
+  }
+  return m;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -345,8 +377,22 @@ bool DynamicScene::upload(std::string* error) {
     *error = "dynamic: the VLF's irradiance does not match its texels";
     return false;
   }
-  objectProgram_ = g.program(kObjectVertex, kObjectFragment, error);
+  objectProgram_ =
+      g.program(kObjectVertex, std::string(kIrradianceVolumeGlsl) + kObjectFragment, error);
   if (!objectProgram_) return false;
+  {
+    // The volume's sampler3Ds on their own units from the start: two samplers of different
+    // types on one unit (all default to 0, baseRadiance too) fail every draw.
+    GLint prog = 0;
+    g.GetIntegerv(GL_CURRENT_PROGRAM, &prog);
+    g.UseProgram(objectProgram_);
+    for (int t = 0; t < 9; ++t) {
+      const std::string name =
+          t < 7 ? "irrVolume" + std::to_string(t) : "irrFree" + std::to_string(t - 7);
+      g.Uniform1i(g.GetUniformLocation(objectProgram_, name.c_str()), kIrradianceUnit + t);
+    }
+    g.UseProgram(GLuint(prog));
+  }
 
   std::vector<glm::uvec4> info(size_t(kInfoWidth) * ((nt + kInfoWidth - 1) / kInfoWidth + 1));
   for (size_t t = 0; t < nt; ++t)
@@ -420,6 +466,7 @@ DynamicScene::~DynamicScene() {
   for (GpuObject& o : objects_) {
     g.DeleteVertexArrays(1, &o.vao);
     g.DeleteBuffers(1, &o.vbo);
+    g.DeleteBuffers(1, &o.nbo);
     g.DeleteBuffers(1, &o.ibo);
   }
   g.DeleteVertexArrays(1, &staticVao_);
@@ -446,26 +493,62 @@ int DynamicScene::addObject(const DynamicObjectDesc& desc) {
   g.GetIntegerv(GL_ARRAY_BUFFER_BINDING, &ab);
   GpuObject o;
   o.desc = desc;
-  std::vector<uint32_t> idx;
-  for (uint32_t i : desc.mesh.indices)
-    if (i < desc.mesh.positions.size()) idx.push_back(i);  // an index past the mesh is dropped
-  idx.resize(idx.size() / 3 * 3);
-  o.indexCount = GLsizei(idx.size());
   g.GenVertexArrays(1, &o.vao);
-  g.BindVertexArray(o.vao);
   g.GenBuffers(1, &o.vbo);
-  g.BindBuffer(GL_ARRAY_BUFFER, o.vbo);
-  g.BufferData(GL_ARRAY_BUFFER, GLsizeiptr(desc.mesh.positions.size() * sizeof(glm::vec3)),
-               desc.mesh.positions.data(), GL_STATIC_DRAW);
-  g.VertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, sizeof(glm::vec3), nullptr);
-  g.EnableVertexAttribArray(0);
+  g.GenBuffers(1, &o.nbo);
   g.GenBuffers(1, &o.ibo);
-  g.BindBuffer(GL_ELEMENT_ARRAY_BUFFER, o.ibo);
-  g.BufferData(GL_ELEMENT_ARRAY_BUFFER, GLsizeiptr(idx.size() * 4), idx.data(), GL_STATIC_DRAW);
+  fillBuffers(&o);
   g.BindVertexArray(GLuint(vao));
   g.BindBuffer(GL_ARRAY_BUFFER, GLuint(ab));
   objects_.push_back(o);
   return int(objects_.size() - 1);
+}
+
+void DynamicScene::updateMesh(int id, DynamicMesh mesh) {
+  DynGl& g = gl_;
+  GLint vao = 0, ab = 0;
+  g.GetIntegerv(GL_VERTEX_ARRAY_BINDING, &vao);
+  g.GetIntegerv(GL_ARRAY_BUFFER_BINDING, &ab);
+  GpuObject& o = objects_[size_t(id)];
+  o.desc.mesh = std::move(mesh);
+  fillBuffers(&o);
+  g.BindVertexArray(GLuint(vao));
+  g.BindBuffer(GL_ARRAY_BUFFER, GLuint(ab));
+}
+
+// Positions (location 0), normals (location 1; the face normals around each vertex where the
+// mesh has none) and indices into o's buffers; leaves o's VAO bound.
+void DynamicScene::fillBuffers(GpuObject* o) {
+  DynGl& g = gl_;
+  const DynamicMesh& m = o->desc.mesh;
+  std::vector<uint32_t> idx;
+  for (uint32_t i : m.indices)
+    if (i < m.positions.size()) idx.push_back(i);  // an index past the mesh is dropped
+  idx.resize(idx.size() / 3 * 3);
+  std::vector<glm::vec3> normals = m.normals;
+  if (normals.size() != m.positions.size()) {
+    normals.assign(m.positions.size(), glm::vec3(0.0f));
+    for (size_t t = 0; t + 2 < idx.size(); t += 3) {
+      const glm::vec3 a = m.positions[idx[t]], b = m.positions[idx[t + 1]],
+                      c = m.positions[idx[t + 2]];
+      const glm::vec3 n = glm::cross(b - a, c - a);  // length = twice the area
+      for (int k = 0; k < 3; ++k) normals[idx[t + size_t(k)]] += n;
+    }
+  }
+  o->indexCount = GLsizei(idx.size());
+  g.BindVertexArray(o->vao);
+  g.BindBuffer(GL_ARRAY_BUFFER, o->vbo);
+  g.BufferData(GL_ARRAY_BUFFER, GLsizeiptr(m.positions.size() * sizeof(glm::vec3)),
+               m.positions.data(), GL_DYNAMIC_DRAW);
+  g.VertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, sizeof(glm::vec3), nullptr);
+  g.EnableVertexAttribArray(0);
+  g.BindBuffer(GL_ARRAY_BUFFER, o->nbo);
+  g.BufferData(GL_ARRAY_BUFFER, GLsizeiptr(normals.size() * sizeof(glm::vec3)), normals.data(),
+               GL_DYNAMIC_DRAW);
+  g.VertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, sizeof(glm::vec3), nullptr);
+  g.EnableVertexAttribArray(1);
+  g.BindBuffer(GL_ELEMENT_ARRAY_BUFFER, o->ibo);
+  g.BufferData(GL_ELEMENT_ARRAY_BUFFER, GLsizeiptr(idx.size() * 4), idx.data(), GL_DYNAMIC_DRAW);
 }
 
 std::vector<glm::vec3> DynamicScene::worldCorners(bool (*filter)(const DynamicObjectDesc&)) const {
@@ -487,6 +570,15 @@ void DynamicScene::drawObject(const GpuObject& o, GLuint program) const {
   g.UniformMatrix4fv(g.GetUniformLocation(program, "objectModel"), 1, GL_FALSE,
                      glm::value_ptr(o.desc.worldFromObject));
   g.Uniform3fv(g.GetUniformLocation(program, "radiance"), 1, glm::value_ptr(o.desc.radiance));
+  const bool lit = o.desc.irradianceLit && volume_;
+  g.Uniform1i(g.GetUniformLocation(program, "lit"), lit ? 1 : 0);
+  if (lit) {
+    GLint active = 0;
+    g.GetIntegerv(GL_ACTIVE_TEXTURE, &active);
+    volume_->bind(program, kIrradianceUnit, window_, clampZero_);
+    g.Uniform3fv(g.GetUniformLocation(program, "albedo"), 1, glm::value_ptr(o.desc.albedo));
+    g.ActiveTexture(GLenum(active));
+  }
   g.BindVertexArray(o.vao);
   g.DrawElements(GL_TRIANGLES, o.indexCount, GL_UNSIGNED_INT, nullptr);
 }

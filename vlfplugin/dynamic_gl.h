@@ -16,6 +16,7 @@
 #include <glm/glm.hpp>
 
 #include "vlfplugin/image.h"
+#include "vlfplugin/irradiance_volume_gl.h"
 #include "vlfplugin/vlf_file.h"
 
 namespace glcave::vlf {
@@ -131,7 +132,12 @@ enum class DynamicVisibility { Direct, ShadowsAndReflectionsOnly };
 struct DynamicMesh {
   std::vector<glm::vec3> positions;
   std::vector<uint32_t> indices;  // 3 per triangle
+  // Optional, one per position (object space): the irradiance-lit shading's normals. Absent (or
+  // of another size) they are the area-weighted face normals around each vertex.
+  std::vector<glm::vec3> normals{};
 };
+// An axis-aligned box with 24 vertices (4 per face) and flat face normals: the lit box.
+DynamicMesh makeLitBoxMesh(glm::vec3 lo, glm::vec3 hi);
 // An axis-aligned box, outward counter-clockwise faces (tests, bench, demos).
 DynamicMesh makeBoxMesh(glm::vec3 lo, glm::vec3 hi);
 // A flat quad (two triangles) a b c d, counter-clockwise seen from its front.
@@ -146,6 +152,12 @@ struct DynamicObjectDesc {
   DynamicVisibility visibility = DynamicVisibility::Direct;
   bool castsShadow = true;
   bool reflected = true;
+  // Lit by the SH irradiance volume set with DynamicScene::setIrradianceVolume (every pass, the
+  // mirrors' too): radiance = albedo x E(p, n) / pi per fragment, E evaluated at the fragment's
+  // world position and normal (irradianceVolume() of kIrradianceVolumeGlsl). Without a volume
+  // set, or false: the constant `radiance` above.
+  bool irradianceLit = false;
+  glm::vec3 albedo{0.5f};
 };
 
 // The camera of one draw: eye, target, up and vertical field of view from `camera` (its
@@ -172,6 +184,16 @@ class DynamicScene {
   // Draws the objects whose visibility is Direct into the bound framebuffer at the current
   // viewport, depth-tested (GL_LESS) and writing depth.
   bool drawDirect(const DynamicView& view, std::string* error);
+  // Replaces object `id`'s mesh (a skinned character every frame): its buffers are filled again
+  // (GL_DYNAMIC_DRAW). Indices past the mesh are dropped as in addObject.
+  void updateMesh(int id, DynamicMesh mesh);
+  // The volume lighting objects with irradianceLit (nullptr: none); it must outlive its use. Its
+  // textures go to units kIrradianceUnit..kIrradianceUnit + 8 when an object is drawn lit, which
+  // SavedState does not put back (units 0-7 only).
+  static constexpr int kIrradianceUnit = 16;
+  void setIrradianceVolume(const GlIrradianceVolume* volume, ShWindow window, bool clampZero) {
+    volume_ = volume, window_ = window, clampZero_ = clampZero;
+  }
 
   const VlfData& data() const { return data_; }
   DynGl& gl() { return gl_; }
@@ -181,6 +203,7 @@ class DynamicScene {
     DynamicObjectDesc desc;
     GLuint vao = 0, vbo = 0, ibo = 0;
     GLsizei indexCount = 0;
+    GLuint nbo = 0;  // normals (location 1)
   };
   const std::vector<GpuObject>& gpuObjects() const { return objects_; }
   // World-space corners of the bounding boxes of the objects matching `filter`.
@@ -218,6 +241,10 @@ class DynamicScene {
   GLuint staticVao_ = 0, staticVbo_ = 0, emptyVao_ = 0;
   GLuint texTriInfo_ = 0, texMaterials_ = 0, texIrradiance_ = 0, texFactor_ = 0;
   GLuint objectProgram_ = 0;
+  const GlIrradianceVolume* volume_ = nullptr;
+  ShWindow window_ = ShWindow::kNone;
+  bool clampZero_ = true;
+  void fillBuffers(GpuObject* o);
 };
 
 // GLSL shared by receiver and mirror passes: the texel of a triangle's barycentrics exactly as
