@@ -37,7 +37,7 @@ endif()
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/plugin/avatar_plugin.cpp)
   add_library(glcave_avatar_plugin SHARED plugin/avatar_plugin.cpp)
-  target_link_libraries(glcave_avatar_plugin PRIVATE glcave_avatar)
+  target_link_libraries(glcave_avatar_plugin PRIVATE glcave_avatar glcave_common)
   set_target_properties(glcave_avatar_plugin PROPERTIES OUTPUT_NAME glcave_avatar
                         LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests/plugins)
 endif()

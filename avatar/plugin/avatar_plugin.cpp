@@ -10,6 +10,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -17,7 +18,10 @@
 #include "avatar/gltf_skin.h"
 #include "avatar/gpu_skinner.h"
 #include "avatar/ik.h"
+#include "avatar/plugin/avatar_mesh_export.h"
+#include "avatar/skin_math.h"
 #include "avatar/synthetic_cal3d.h"
+#include "common/tracking.h"
 #include "scripts/host/plugin_abi.h"
 
 using namespace glcave::avatar;
@@ -31,6 +35,9 @@ struct Arm {
   bool active = false;
   glm::vec3 target{0}, pole{0, 0, -1};  // world space
   TwoBoneIk ik;
+  // setHandPath: a recorded hand path (model frame) replayed at the character's own clock.
+  std::optional<glcave::tracking::PoseLog> path;
+  bool loop = true;
 };
 
 struct Avatar {
@@ -45,6 +52,9 @@ struct Avatar {
   glm::vec3 position{0};
   float yaw_degrees = 0;
   std::vector<std::string> warnings;
+  // glcave_avatar_skinned_mesh's last result (world space)
+  std::vector<float> cpu_positions, cpu_normals;
+  std::vector<unsigned> cpu_indices;
 
   glm::mat4 worldFromModel() const {
     return glm::rotate(glm::translate(glm::mat4(1), position), glm::radians(yaw_degrees),
@@ -75,7 +85,16 @@ struct Avatar {
     else
       gltf->setJointRotationLocal(b, q);
   }
+  double clock = 0;  // seconds of update() so far, the hand paths' time
   void update(float dt) {
+    clock += dt;
+    for (auto& arm : arms)
+      if (arm.path) {
+        const auto p = glcave::tracking::samplePoseLog(
+            *arm.path, static_cast<int64_t>(std::llround(clock * 1e6)), arm.loop);
+        arm.target = glm::vec3(worldFromModel() * glm::vec4(glm::vec3(p.position), 1));
+        arm.active = true;
+      }
     if (cal)
       cal->update(dt);
     else
@@ -507,7 +526,28 @@ void jsSetIkTarget(glcave_js_call* call, void*) {
 void jsClearIkTarget(glcave_js_call* call, void*) {
   Avatar* a = avatarArg(call, "clearIkTarget");
   if (!a) return;
-  if (Arm* arm = armArg(call, a, "clearIkTarget")) arm->active = false;
+  if (Arm* arm = armArg(call, a, "clearIkTarget")) arm->active = false, arm->path.reset();
+}
+
+// setHandPath(id, side, file[, loop]): the arm's IK target follows a recorded hand path, a pose
+// log (common/tracking.h loadPoseLog: CSV t,x,y,z,qx,qy,qz,qw or JSON lines) in the character's
+// model frame, sampled at the character's clock (the sum of update dt); loops by default.
+void jsSetHandPath(glcave_js_call* call, void*) {
+  Avatar* a = avatarArg(call, "setHandPath");
+  if (!a) return;
+  Arm* arm = armArg(call, a, "setHandPath");
+  std::string path, err;
+  if (!arm || !text(call, 2, "setHandPath", &path)) return;
+  if (arm->shoulder < 0) return fail(call, "setHandPath", "call setArm first");
+  double loop = 1;
+  if (host->arg_count(call) > 3 && !number(call, 3, "setHandPath", &loop)) return;
+  auto log = glcave::tracking::loadPoseLog(path, glcave::tracking::QuatOrder::kXyzw, &err);
+  if (!log) return fail(call, "setHandPath", err);
+  if (log->t_us.empty()) return fail(call, "setHandPath", path + ": no samples");
+  arm->path = std::move(*log);
+  arm->loop = loop != 0;
+  arm->active = true;
+  host->return_number(call, static_cast<double>(arm->path->t_us.size()));
 }
 
 void jsUnload(glcave_js_call* call, void*) {
@@ -540,6 +580,7 @@ const glcave_plugin_function functions[] = {{"load", jsLoad},
                                             {"setArm", jsSetArm},
                                             {"setIkTarget", jsSetIkTarget},
                                             {"clearIkTarget", jsClearIkTarget},
+                                            {"setHandPath", jsSetHandPath},
                                             {nullptr, nullptr}};
 
 void shutdown(void*) {
@@ -547,6 +588,59 @@ void shutdown(void*) {
 }
 
 }  // namespace
+
+// The C interface of avatar_mesh_export.h: CPU linear blend skinning of the current pose.
+extern "C" __attribute__((visibility("default"))) int glcave_avatar_skinned_mesh(
+    int id, glcave_avatar_mesh* out, char* error, int error_size) {
+  auto fail = [&](const std::string& why) {
+    std::snprintf(error, static_cast<size_t>(error_size), "avatar mesh: %s", why.c_str());
+    return 1;
+  };
+  if (!out || out->version != GLCAVE_AVATAR_MESH_VERSION)
+    return fail("interface version " + std::to_string(out ? out->version : -1) + ", plugin " +
+                std::to_string(GLCAVE_AVATAR_MESH_VERSION));
+  if (id < 0 || static_cast<size_t>(id) >= state.avatars.size() ||
+      !state.avatars[static_cast<size_t>(id)])
+    return fail("no character " + std::to_string(id));
+  Avatar& a = *state.avatars[static_cast<size_t>(id)];
+  const SkinMesh& m = a.mesh();
+  std::vector<Mat3x4> pal;
+  a.palette(&pal);
+  const glm::mat4 w = a.worldFromModel();
+  const glm::mat3 wr(w);
+  a.cpu_positions.resize(3 * m.vertices.size());
+  a.cpu_normals.resize(3 * m.vertices.size());
+  for (size_t i = 0; i < m.vertices.size(); ++i) {
+    const SkinVertex& v = m.vertices[i];
+    bool ok = !pal.empty();
+    for (int k = 0; k < 4; ++k)
+      if (v.influences.weight[k] > 0 && static_cast<size_t>(v.influences.bone[k]) >= pal.size())
+        ok = false;
+    const glm::vec3 p = ok ? skinLbs(pal.data(), v.influences, v.position) : v.position;
+    // The normal through the weighted rotations (LBS of a vector: the translations cancel).
+    const glm::vec3 q =
+        ok ? skinLbs(pal.data(), v.influences, v.position + v.normal) : p + v.normal;
+    const glm::vec3 pw = glm::vec3(w * glm::vec4(p, 1.0f));
+    glm::vec3 nw = wr * (q - p);
+    const float len = glm::length(nw);
+    nw = len > 1e-12f ? nw / len : glm::vec3(0, 1, 0);
+    for (int k = 0; k < 3; ++k) {
+      a.cpu_positions[3 * i + static_cast<size_t>(k)] = pw[k];
+      a.cpu_normals[3 * i + static_cast<size_t>(k)] = nw[k];
+    }
+  }
+  a.cpu_indices.clear();
+  for (const auto& part : m.parts)
+    a.cpu_indices.insert(a.cpu_indices.end(), part.indices.begin(), part.indices.end());
+  out->vertex_count = static_cast<int>(m.vertices.size());
+  out->positions = a.cpu_positions.data();
+  out->normals = a.cpu_normals.data();
+  out->index_count = static_cast<int>(a.cpu_indices.size());
+  out->indices = a.cpu_indices.data();
+  const glm::vec4 d = m.parts.empty() ? glm::vec4(0.8f) : m.parts[0].diffuse;
+  for (int k = 0; k < 4; ++k) out->diffuse[k] = d[k];
+  return 0;
+}
 
 extern "C" __attribute__((visibility("default"))) int glcave_plugin_entry(
     const glcave_host_services* services, glcave_plugin_info* info, char* error, int error_size) {
