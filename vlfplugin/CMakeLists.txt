@@ -36,7 +36,7 @@ add_test(NAME vlf.irradiance_cli
 set_tests_properties(vlf.irradiance_cli PROPERTIES LABELS "unit" TIMEOUT 120)
 
 # The glcave-host plugin libglcave_vlf.so, next to glcave-host (which searches its own folder).
-add_library(glcave_vlf_plugin SHARED plugin/vlf_plugin.cpp)
+add_library(glcave_vlf_plugin SHARED plugin/vlf_plugin.cpp plugin/vlf_dynamic_plugin.cpp)
 target_link_libraries(glcave_vlf_plugin PRIVATE glcave_vlf)
 set_target_properties(glcave_vlf_plugin PROPERTIES OUTPUT_NAME glcave_vlf
                       LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/scripts)

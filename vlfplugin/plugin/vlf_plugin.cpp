@@ -7,6 +7,9 @@
 //   vlf.load("out.vlf");                            // -> one-line summary (string)
 //   vlf.render("frame", ex, ey, ez, tx, ty, tz, fov, w, h);  // -> frame time in ms
 //   vlf.draw(ex, ey, ez, tx, ty, tz, fov[, ux, uy, uz[, near, far]]);  // in OnDraw
+// and dynamic objects (boxes, avatar characters) lit by the SH irradiance volume, with soft
+// shadows and mirror reflections (vlf_dynamic_plugin.cpp; docs/scripting.md "Dynamic objects in
+// the VLF").
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -15,24 +18,22 @@
 #include "scripts/host/plugin_abi.h"
 #include "vlfplugin/bake.h"
 #include "vlfplugin/image.h"
+#include "vlfplugin/plugin/vlf_plugin_state.h"
 #include "vlfplugin/render_gl.h"
 #include "vlfplugin/vlf_file.h"
 
-namespace {
-
 using namespace glcave::vlf;
 
+namespace glcave::vlf::plugin {
 const glcave_host_services* host = nullptr;
-
-struct State {
-  std::unique_ptr<VlfData> data;
-  std::unique_ptr<GlVlfRenderer> gpu;
-  std::unique_ptr<GlVlfRenderer> hostGpu;  // in the host's context, made by the first draw
-};
 // Never destroyed by exit handlers: a process may exit inside a GL call (the shim ends the program
 // in eglSwapBuffers when glcave run stops it), and deleting GL objects then crashes; the host
 // calls shutdown() on an orderly exit.
 State& state = *new State;
+}  // namespace glcave::vlf::plugin
+
+namespace {
+using namespace glcave::vlf::plugin;
 
 bool numberArgs(glcave_js_call* call, int first, int count, double* out, const char* usage) {
   if (host->arg_count(call) < first + count) {
@@ -50,11 +51,27 @@ bool numberArgs(glcave_js_call* call, int first, int count, double* out, const c
 }
 
 void bake(glcave_js_call* call, void*) {
-  const char* usage = "vlf.bake(scene.obj, out.vlf[, directions, resolution, iterations])";
+  const char* usage = "vlf.bake(scene.obj, out.vlf[, directions, resolution, iterations[, flags]])";
   const char* scene = host->arg_string(call, 0);
   const char* out = host->arg_string(call, 1);
   if (!scene || !out) return host->raise_error(call, usage);
   BakeOptions o;
+  if (host->arg_count(call) >= 6) {
+    // Flags, comma-separated: "emitter-visibility" (the dynamic shadows need it), "direct".
+    const char* f = host->arg_string(call, 5);
+    if (!f) return host->raise_error(call, usage);
+    std::string flags = std::string(f) + ",";
+    for (size_t a = 0, b; (b = flags.find(',', a)) != std::string::npos; a = b + 1) {
+      const std::string flag = flags.substr(a, b - a);
+      if (flag == "emitter-visibility")
+        o.emitterVisibility = true;
+      else if (flag == "direct")
+        o.exactDirect = true;
+      else if (!flag.empty())
+        return host->raise_error(
+            call, ("vlf.bake: flag '" + flag + "' is not emitter-visibility or direct").c_str());
+    }
+  }
   if (host->arg_count(call) >= 5) {
     double v[3];
     if (!numberArgs(call, 2, 3, v, usage)) return;
@@ -91,6 +108,7 @@ void load(glcave_js_call* call, void*) {
   auto d = readVlf(path, &error);
   if (!d) return host->raise_error(call, ("vlf.load: " + error).c_str());
   state.gpu.reset();
+  resetDynamic();
   state.hostGpu.reset();
   state.data = std::make_unique<VlfData>(std::move(*d));
   // The GPU renderers come with their first vlf.render (own EGL context) or vlf.draw (the
@@ -159,18 +177,32 @@ void draw(glcave_js_call* call, void*) {
         GlVlfRenderer::createInCurrentContext(*state.data, host->gl_get_proc_address, &error);
     if (!state.hostGpu) return host->raise_error(call, ("vlf.draw: " + error).c_str());
   }
+  const double t0 = timingStart();
   if (!state.hostGpu->draw(cam, v[10], v[11], &error))
     return host->raise_error(call, ("vlf.draw: " + error).c_str());
+  timingEnd(kPassVlf, t0);
 }
 
 void shutdown(void*) {
+  resetDynamic();
   state.hostGpu.reset();
   state.gpu.reset();
   state.data.reset();
 }
 
-const glcave_plugin_function functions[] = {
-    {"bake", bake}, {"load", load}, {"render", render}, {"draw", draw}, {nullptr, nullptr}};
+const glcave_plugin_function functions[] = {{"bake", bake},
+                                            {"load", load},
+                                            {"render", render},
+                                            {"draw", draw},
+                                            {"volume", jsVolume},
+                                            {"dynamicBox", jsDynamicBox},
+                                            {"dynamicAvatar", jsDynamicAvatar},
+                                            {"setPose", jsSetPose},
+                                            {"setMode", jsSetMode},
+                                            {"drawDynamic", jsDrawDynamic},
+                                            {"timing", jsTiming},
+                                            {"timings", jsTimings},
+                                            {nullptr, nullptr}};
 
 }  // namespace
 
