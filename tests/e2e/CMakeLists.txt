@@ -84,3 +84,19 @@ add_test(NAME e2e.host_vlf_cave
                  --set out=${CMAKE_CURRENT_BINARY_DIR}/host_vlf_cave.vlf
                  --set directions=4 --set resolution=48 --set iterations=6)
 set_tests_properties(e2e.host_vlf_cave PROPERTIES LABELS "e2e" TIMEOUT 300 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
+
+# The library scene (issue 8): scripts/scenes/library.js in glcave-host headless (VLF, avatar,
+# physics plugins), checked from its frames: the character, its reflection, its shadow, the
+# falling books; prints the per-pass frame times (docs/vlf-dynamic.md).
+add_test(NAME e2e.library_scene
+         COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/library_scene.py $<TARGET_FILE:glcave-host>
+                 ${CMAKE_BINARY_DIR}/tests/plugins ${CMAKE_SOURCE_DIR}/scripts/scenes
+                 ${CMAKE_CURRENT_BINARY_DIR}/library_scene 40)
+set_tests_properties(e2e.library_scene PROPERTIES LABELS "gl" TIMEOUT 120)
+
+# The library scene's script API and its one-line errors (scripts/scenes/library_api_test.js).
+add_test(NAME js.library_api
+         COMMAND glcave-host ${CMAKE_SOURCE_DIR}/scripts/scenes/library_api_test.js --headless
+                 --strict --size 128x128 --frames 2 --plugin-path ${CMAKE_BINARY_DIR}/tests/plugins
+                 --set dir=${CMAKE_SOURCE_DIR}/scripts/scenes --set out=${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(js.library_api PROPERTIES LABELS "gl" TIMEOUT 60)

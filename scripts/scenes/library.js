@@ -1,0 +1,118 @@
+// The library scene of issue 8 (the paper's section 5): a room lit by the VLF (bookshelf, plant,
+// telephone on a table, a large mirror, a ceiling area light: library.obj from library_gen.py),
+// and dynamic objects drawn into the frame by the VLF plugin: a walking character (the avatar
+// plugin's glTF humanoid, library_avatar.gltf) whose arms follow recorded hand paths by IK, and
+// books falling from the top shelf (Bullet rigid bodies, the physics plugin). Both are lit by the
+// SH irradiance volume, cast PCSS soft shadows and show in the mirror.
+//   glcave-host scripts/scenes/library.js --plugin-path build/tests/plugins --frames 120 --dump out
+// Settings: vlf (load this .vlf instead of baking), out (where the bake goes), directions,
+// resolution, iterations (the bake's; small defaults for tests, docs/vlf-dynamic.md has the
+// demo's), volume (voxels along x; y and z follow the room), dir (where library.obj and the
+// character are), mode (the character: direct | shadow-reflection-only), probe (frame number F: from
+// F on time stands still and frames F, F+1, F+2 show the character direct, shadow-reflection-only
+// and hidden: what tests/e2e/library_scene.py compares), eye, target (x,y,z).
+var vlf, av, ph, who, character;
+var dir = GetSetting("dir", "scripts/scenes");
+var probe = GetSetting("probe", -1);
+var mode = GetSetting("mode", "direct");
+function vec(s) { var p = String(s).split(","); return [Number(p[0]), Number(p[1]), Number(p[2])]; }
+var eye = vec(GetSetting("eye", "1.6,1.5,2.3")), target = vec(GetSetting("target", "-0.6,1.0,-1.5"));
+var up = [0, 1, 0], fov = 55;
+var frame = 0, pushed = false;
+
+// The falling books (dynamic): standing on the top board (library_gen.py SHELF_LEVELS[-1] = 2.05)
+// near its front edge, pushed out into the room at 0.1 s.
+var books = [];
+var bookColours = [[0.6, 0.1, 0.08], [0.1, 0.25, 0.6], [0.12, 0.45, 0.15], [0.65, 0.5, 0.12]];
+// Where the character walks: along x at z = -0.2 (under the light, in front of the mirror).
+var walk = {x0: -0.6, x1: 0.8, z: -0.2, speed: 0.55};
+var clock = 0;
+
+function OnInit() {
+  vlf = LoadPlugin("vlf");
+  av = LoadPlugin("avatar");
+  ph = LoadPlugin("physics");
+  var file = GetSetting("vlf", "");
+  if (file === "") {
+    file = GetSetting("out", "library.vlf");
+    vlf.bake(dir + "/library.obj", file, GetSetting("directions", 4), GetSetting("resolution", 40),
+             GetSetting("iterations", 8), "emitter-visibility");
+  }
+  log("library:", vlf.load(file));
+  var nx = GetSetting("volume", 12);
+  log("library:", vlf.volume(nx, Math.max(2, Math.round(nx / 2)), Math.max(2, Math.round(nx * 5 / 6)), 8));
+
+  // The character: a glTF humanoid walking, arms on recorded hand paths.
+  who = av.load(dir + "/library_avatar.gltf");
+  av.blendCycle(who, "walk", 1.0, 0.0);
+  av.setArm(who, "left", "shoulder_L", "elbow_L", "hand_L");
+  av.setArm(who, "right", "shoulder_R", "elbow_R", "hand_R");
+  av.setHandPath(who, "left", dir + "/library_hand_left.csv");
+  av.setHandPath(who, "right", dir + "/library_hand_right.csv");
+  placeCharacter();
+  av.update(who, 0);
+  character = vlf.dynamicAvatar(who, mode);
+
+  // Rigid bodies: the floor, the left wall, the top board; four books on it.
+  ph.box(4, 0.5, 4, 0, 0, -0.5, 0);
+  ph.box(0.5, 2, 3, 0, -3.5, 1.5, 0);
+  ph.box(0.2, 0.015, 1.2, 0, -2.8, 2.035, -0.4);
+  for (var i = 0; i < 4; ++i) {
+    var h = [0.11, 0.15 - 0.01 * i, 0.022 + 0.004 * i];
+    var z = -0.75 + 0.09 * i;
+    var body = ph.box(h[0], h[1], h[2], 0.6, -2.72, 2.05 + h[1] + 0.001, z);
+    var c = bookColours[i];
+    books.push({body: body, obj: vlf.dynamicBox(h[0], h[1], h[2], c[0], c[1], c[2])});
+  }
+  syncBooks();
+  vlf.timing(1);
+  SetCamera(eye, target, up, fov);
+  Clear(0, 0, 0, 1);
+}
+
+function placeCharacter() {
+  // Ping-pong along the walk line, facing the way it goes (+z of the model = forward).
+  var len = walk.x1 - walk.x0, s = (clock * walk.speed) % (2 * len);
+  var forward = s < len;
+  var x = forward ? walk.x0 + s : walk.x1 - (s - len);
+  av.setBody(who, x, 0, walk.z, forward ? 90 : -90);
+}
+
+function syncBooks() {
+  for (var i = 0; i < books.length; ++i) {
+    var p = ph.pose(books[i].body).split(" ").map(Number);
+    vlf.setPose(books[i].obj, p[0], p[1], p[2], p[3], p[4], p[5], p[6]);
+  }
+}
+
+function OnFrame(dt) {
+  if (probe >= 0 && frame >= probe) {
+    // Time stands still; the character direct, then only in shadow and mirror, then hidden.
+    vlf.setMode(character, frame === probe ? "direct" : frame === probe + 1 ? "shadow-reflection-only" : "hidden");
+  } else {
+    clock += dt;
+    if (!pushed && clock >= 0.1) {
+      for (var i = 0; i < books.length; ++i) ph.setVelocity(books[i].body, 1.4, 0.3, 0.1 * i, 0, 0.5 * i, -6);
+      pushed = true;
+    }
+    ph.step(dt);
+    syncBooks();
+    placeCharacter();
+    av.update(who, dt);
+  }
+  ++frame;
+}
+
+function OnDraw() {
+  vlf.draw(eye[0], eye[1], eye[2], target[0], target[1], target[2], fov, up[0], up[1], up[2]);
+  vlf.drawDynamic(eye[0], eye[1], eye[2], target[0], target[1], target[2], fov, up[0], up[1], up[2]);
+}
+
+function OnExit() {
+  var t = JSON.parse(vlf.timings());
+  var names = ["vlf", "update", "irradiance", "shadow", "reflection", "total"];
+  var line = "library: per-pass ms over " + t.frames + " frames (median, max/median):";
+  for (var i = 0; i < names.length; ++i)
+    line += " " + names[i] + " " + t[names[i]].median.toFixed(2) + " (" + t[names[i]].maxOverMedian.toFixed(2) + ")";
+  log(line);
+}
