@@ -49,6 +49,11 @@ function OnInit() {
       "hand path before setArm");
   av.setArm(who, "left", "shoulder_L", "elbow_L", "hand_L");
   has(caught(function () { av.setHandPath(who, "left", out + "/none.csv"); }), "none.csv", "hand path file");
+  // A malformed pose log (library_bad_hand.csv: a word for a number on line 3): one line naming
+  // the file and the line.
+  var bad = caught(function () { av.setHandPath(who, "left", dir + "/library_bad_hand.csv"); });
+  has(bad, "library_bad_hand.csv", "bad hand path names its file");
+  has(bad, ":3", "bad hand path names its line");
   assert(av.setHandPath(who, "left", dir + "/library_hand_left.csv") === 301, "301 hand samples");
   av.setBody(who, 0, 0, 0, 0);
   av.update(who, 0.5);
