@@ -10,7 +10,8 @@
 // demo's), volume (voxels along x; y and z follow the room), dir (where library.obj and the
 // character are), mode (the character: direct | shadow-reflection-only), probe (frame number F: from
 // F on time stands still and frames F, F+1, F+2 show the character direct, shadow-reflection-only
-// and hidden: what tests/e2e/library_scene.py compares), eye, target (x,y,z).
+// and hidden: what tests/e2e/library_scene.py compares), eye, target (x,y,z), shadow (map size,
+// blocker grid, PCF grid; default 512,6,8 as DynamicShadowOptions).
 var vlf, av, ph, who, character;
 var dir = GetSetting("dir", "scripts/scenes");
 var probe = GetSetting("probe", -1);
@@ -65,6 +66,8 @@ function OnInit() {
     books.push({body: body, obj: vlf.dynamicBox(h[0], h[1], h[2], c[0], c[1], c[2])});
   }
   syncBooks();
+  var so = String(GetSetting("shadow", "512,6,8")).split(",");
+  vlf.shadowOptions(Number(so[0]), Number(so[1]), Number(so[2]));
   vlf.timing(1);
   SetCamera(eye, target, up, fov);
   Clear(0, 0, 0, 1);

@@ -71,6 +71,8 @@ function OnInit() {
   ph.step(0.25);
   var p = ph.pose(b).split(" ").map(Number);
   assert(Math.abs(p[1] - (1 - 0.5 * 9.81 * 0.0625)) < 0.02, "free fall: " + p);
+  has(caught(function () { vlf.shadowOptions(8, 6, 8); }), "map size 16..4096", "shadow options");
+  vlf.shadowOptions(256, 4, 4);
   vlf.timing(1);
   has(caught(function () { vlf.drawDynamic(0, 1, 2, 0, 1, 2, 50); }), "bad camera", "drawDynamic camera");
   SetCamera(eye, target, [0, 1, 0], 50);
@@ -82,6 +84,7 @@ function OnDraw() {
   vlf.draw(eye[0], eye[1], eye[2], target[0], target[1], target[2], 50);
   vlf.drawDynamic(eye[0], eye[1], eye[2], target[0], target[1], target[2], 50);
   has(caught(function () { vlf.dynamicBox(1, 1, 1, 1, 1, 1); }), "before drawDynamic", "adding late");
+  has(caught(function () { vlf.shadowOptions(512, 6, 8); }), "before the first drawDynamic", "late shadow options");
   ++frames;
 }
 

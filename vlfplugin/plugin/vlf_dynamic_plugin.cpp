@@ -7,6 +7,7 @@
 //   vlf.dynamicAvatar(avatarId[, mode[, r, g, b]])                       -> id
 //   vlf.setPose(id, x, y, z[, qx, qy, qz, qw]);  vlf.setMode(id, mode)
 //   vlf.drawDynamic(ex, ey, ez, tx, ty, tz, fov[, ux, uy, uz[, near, far]])  // after vlf.draw
+//   vlf.shadowOptions(mapSize, blockerSamples, pcfSamples)   // before the first drawDynamic
 //   vlf.timing(1); ... vlf.timings() -> JSON of per-pass medians
 // mode: "direct" (drawn, HMD/desktop) or "shadow-reflection-only" (the CAVE participant's body).
 // An avatar's skinned mesh comes from the avatar plugin's C interface
@@ -48,6 +49,7 @@ struct Dynamic {
   std::unique_ptr<DynamicReflections> mirrors;
   std::vector<Object> objects;
   glcave_avatar_skinned_mesh_fn avatarMesh = nullptr;
+  DynamicShadowOptions shadowOptions;
   // timings
   bool timing = false;
   double current[kPassCount] = {};
@@ -156,7 +158,7 @@ bool ensureScene(std::string* error) {
       dyn.scene.reset();
       return false;
     }
-    dyn.shadows = DynamicShadows::create(*dyn.scene, {}, error);
+    dyn.shadows = DynamicShadows::create(*dyn.scene, dyn.shadowOptions, error);
     if (!dyn.shadows) return false;
     dyn.mirrors = DynamicReflections::create(*dyn.scene, {}, error);
     if (!dyn.mirrors) return false;
@@ -353,6 +355,21 @@ void jsDrawDynamic(glcave_js_call* call, void*) {
     dyn.frames.push_back(f);
   }
   std::fill(dyn.current, dyn.current + kPassCount, 0.0);
+}
+
+// shadowOptions(mapSize, blockerSamples, pcfSamples): before the first drawDynamic.
+void jsShadowOptions(glcave_js_call* call, void*) {
+  double v[3];
+  if (!numbers(call, "shadowOptions", 0, 3, v)) return;
+  if (v[0] < 16 || v[0] > 4096 || v[1] < 1 || v[1] > 16 || v[2] < 1 || v[2] > 16 ||
+      v[0] != std::floor(v[0]) || v[1] != std::floor(v[1]) || v[2] != std::floor(v[2]))
+    return host->raise_error(call,
+                             "vlf.shadowOptions: map size 16..4096, blocker and PCF grid 1..16");
+  if (dyn.shadows)
+    return host->raise_error(call, "vlf.shadowOptions: set before the first drawDynamic");
+  dyn.shadowOptions.mapSize = int(v[0]);
+  dyn.shadowOptions.blockerSamples = int(v[1]);
+  dyn.shadowOptions.pcfSamples = int(v[2]);
 }
 
 void jsTiming(glcave_js_call* call, void*) {

@@ -200,6 +200,7 @@ const glcave_plugin_function functions[] = {{"bake", bake},
                                             {"setPose", jsSetPose},
                                             {"setMode", jsSetMode},
                                             {"drawDynamic", jsDrawDynamic},
+                                            {"shadowOptions", jsShadowOptions},
                                             {"timing", jsTiming},
                                             {"timings", jsTimings},
                                             {nullptr, nullptr}};

@@ -32,6 +32,7 @@ void jsDynamicAvatar(glcave_js_call* call, void*);
 void jsSetPose(glcave_js_call* call, void*);
 void jsSetMode(glcave_js_call* call, void*);
 void jsDrawDynamic(glcave_js_call* call, void*);
+void jsShadowOptions(glcave_js_call* call, void*);
 void jsTiming(glcave_js_call* call, void*);
 void jsTimings(glcave_js_call* call, void*);
 
