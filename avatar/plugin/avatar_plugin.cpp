@@ -126,7 +126,12 @@ struct State {
   glm::vec3 eye{0, 1.5f, 4}, target{0, 1, 0};
   float fovy = 45;
   int temp_counter = 0;
-} state;
+};
+// Never destroyed by exit handlers (as the VLF plugin's state): under glcave run the shim ends
+// the program inside eglSwapBuffers, and deleting the skinners' GL objects then crashes (seen
+// with scripts/scenes/library.js on the 4-wall cube); the host calls shutdown() on an orderly
+// exit.
+State& state = *new State;
 
 // ---- argument helpers: false after raising the error ----
 bool number(glcave_js_call* call, int i, const char* fn, double* out) {
