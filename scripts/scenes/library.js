@@ -11,11 +11,13 @@
 // character are), mode (the character: direct | shadow-reflection-only), probe (frame number F: from
 // F on time stands still and frames F, F+1, F+2 show the character direct, shadow-reflection-only
 // and hidden: what tests/e2e/library_scene.py compares), eye, target (x,y,z), shadow (map size,
-// blocker grid, PCF grid; default 512,6,8 as DynamicShadowOptions).
+// blocker grid, PCF grid; default 512,6,8 as DynamicShadowOptions), report (print the per-pass
+// times after this many frames too).
 var vlf, av, ph, who, character;
 var dir = GetSetting("dir", "scripts/scenes");
 var probe = GetSetting("probe", -1);
 var mode = GetSetting("mode", "direct");
+var report = GetSetting("report", -1);  // also print the per-pass times after this many frames
 function vec(s) { var p = String(s).split(","); return [Number(p[0]), Number(p[1]), Number(p[2])]; }
 var eye = vec(GetSetting("eye", "1.6,1.5,2.3")), target = vec(GetSetting("target", "-0.6,1.0,-1.5"));
 var up = [0, 1, 0], fov = 55;
@@ -109,9 +111,14 @@ function OnFrame(dt) {
 function OnDraw() {
   vlf.draw(eye[0], eye[1], eye[2], target[0], target[1], target[2], fov, up[0], up[1], up[2]);
   vlf.drawDynamic(eye[0], eye[1], eye[2], target[0], target[1], target[2], fov, up[0], up[1], up[2]);
+  // (Under glcave run the shim may end the program inside the swap of its last frame, before
+  // OnExit.)
+  if (frame === report) printTimings();
 }
 
-function OnExit() {
+function OnExit() { printTimings(); }
+
+function printTimings() {
   var t = JSON.parse(vlf.timings());
   var names = ["vlf", "update", "irradiance", "shadow", "reflection", "total"];
   var line = "library: per-pass ms over " + t.frames + " frames (median, max/median):";

@@ -100,3 +100,10 @@ add_test(NAME js.library_api
                  --strict --size 128x128 --frames 2 --plugin-path ${CMAKE_BINARY_DIR}/tests/plugins
                  --set dir=${CMAKE_SOURCE_DIR}/scripts/scenes --set out=${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(js.library_api PROPERTIES LABELS "gl" TIMEOUT 60)
+
+# The library scene through glcave run on the 4-wall cube in side-by-side stereo.
+add_test(NAME e2e.library_cave
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/library_cave.sh $<TARGET_FILE:glcave> $<TARGET_FILE:glcave-host>
+                 ${CMAKE_BINARY_DIR}/tests/plugins ${CMAKE_SOURCE_DIR}/scripts/scenes
+                 ${CMAKE_SOURCE_DIR}/configs/demo-4wall.json)
+set_tests_properties(e2e.library_cave PROPERTIES LABELS "e2e" TIMEOUT 180 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
