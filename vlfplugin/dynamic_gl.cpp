@@ -93,6 +93,11 @@ uniform mat4 objectModel;     // world from object
 uniform mat4 viewProjection;
 uniform mat4 worldTransform;  // identity, or a mirror matrix
 uniform vec4 clipPlane;
+// The shadow-map pass (lightPass 1) puts the light's clip matrix in lightClip, not in
+// viewProjection: a CAVE slave reprojects uploads of a uniform named like a camera
+// (*viewproj*, docs/cave-config.md) to its wall, which would move the shadow maps too.
+uniform mat4 lightClip;
+uniform int lightPass;
 out vec3 worldPos;
 out vec3 worldNormal;  // before the mirror matrix: the lit shading's (rigid objectModel)
 void main() {
@@ -100,7 +105,7 @@ void main() {
   worldPos = w.xyz;
   worldNormal = mat3(objectModel) * normal;
   gl_ClipDistance[0] = dot(clipPlane, w);
-  gl_Position = viewProjection * worldTransform * w;
+  gl_Position = lightPass != 0 ? lightClip * w : viewProjection * worldTransform * w;
 }
 )";
 

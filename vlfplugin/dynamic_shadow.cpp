@@ -250,6 +250,7 @@ bool DynamicShadows::renderShadowMaps(std::string* error) {
   const GLuint p = scene_.objectProgram();
   g.UseProgram(p);
   g.Uniform1i(g.GetUniformLocation(p, "mode"), 2);
+  g.Uniform1i(g.GetUniformLocation(p, "lightPass"), 1);  // lightClip, not viewProjection
   g.Uniform4f(g.GetUniformLocation(p, "clipPlane"), 0.0f, 0.0f, 0.0f, 1.0f);  // never clipped
   const glm::mat4 identity(1.0f);
   g.UniformMatrix4fv(g.GetUniformLocation(p, "worldTransform"), 1, GL_FALSE,
@@ -289,11 +290,12 @@ bool DynamicShadows::renderShadowMaps(std::string* error) {
         glm::frustum(l.frustum.x, l.frustum.y, l.frustum.z, l.frustum.w, l.nearPlane, farPlane);
     l.active = true;
     const glm::mat4 vp = l.projection * l.view;
-    g.UniformMatrix4fv(g.GetUniformLocation(p, "viewProjection"), 1, GL_FALSE, glm::value_ptr(vp));
+    g.UniformMatrix4fv(g.GetUniformLocation(p, "lightClip"), 1, GL_FALSE, glm::value_ptr(vp));
     g.UniformMatrix4fv(g.GetUniformLocation(p, "lightView"), 1, GL_FALSE, glm::value_ptr(l.view));
     for (const auto& o : scene_.gpuObjects())
       if (o.desc.castsShadow) scene_.drawObject(o, p);
   }
+  g.Uniform1i(g.GetUniformLocation(p, "lightPass"), 0);  // the camera passes' default
   const bool ok = g.GetError() == GL_NO_ERROR;
   if (!ok) *error = "gl: error while rendering the shadow maps";
   scene_.restoreState(*saved);
