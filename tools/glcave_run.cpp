@@ -5,12 +5,17 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cerrno>
+#include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
+#include <mutex>
+#include <thread>
 #include <vector>
 
 #include "common/cave_config.h"
@@ -109,6 +114,102 @@ void onStopSignal(int) {
     kill(g_children[k], SIGTERM);
   }
 }
+
+int64_t steadyMs() {
+  return std::chrono::duration_cast<std::chrono::milliseconds>(
+             std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
+// The slaves glcave run supervises, shared between its supervision loop (main thread) and
+// the console's Restart button (console thread). A restart asked by the operator sends
+// SIGTERM, then SIGKILL after kRestartGraceMs; the loop starts the slave again and does not
+// count it against the crash limit.
+constexpr int64_t kRestartGraceMs = 2000;
+struct Supervisor {
+  std::mutex mu;
+  std::vector<std::string> nodes;
+  std::vector<pid_t> pids;              // > 0 while running; else -(exit code) - 1
+  std::vector<int64_t> operator_since;  // > 0: the operator asked for a restart at this time
+  bool stopping = false;                // the program ended: nothing is started again
+  pid_t app = -1;                       // the program under the shim
+  std::atomic<bool> paused{false};
+  std::vector<bool> resumed;  // restarted by a resume (the log line says so)
+  std::function<void(const std::string&, const std::string&, const std::string&)> note;
+
+  // Pause: the program (SIGSTOP) and every slave with it, so that no wall times out waiting
+  // for a stream that has stopped, however long the pause.
+  std::string pause() {
+    std::lock_guard<std::mutex> lock(mu);
+    if (stopping || app <= 0) return "the program has ended";
+    if (paused) return "the stream is paused already";
+    kill(app, SIGSTOP);
+    for (size_t k = 0; k < pids.size(); ++k)
+      if (pids[k] > 0) kill(pids[k], SIGSTOP);
+    paused = true;
+    std::fprintf(stderr,
+                 "glcave run: paused by the operator (the program and %zu slaves stopped)\n",
+                 pids.size());
+    if (note) {
+      note("master", "paused", "stopped by the operator (SIGSTOP)");
+      for (size_t k = 0; k < nodes.size(); ++k)
+        if (pids[k] > 0) note(nodes[k], "paused", "stopped with the program (SIGSTOP)");
+    }
+    return "";
+  }
+  // Resume: the program goes on (SIGCONT) where it stopped; every wall is started again and
+  // rejoins through the master's state journal (the master's barrier and FDP drop walls they
+  // could not hear while stopped, and a wall they dropped rejoins without what it missed).
+  std::string resume() {
+    std::lock_guard<std::mutex> lock(mu);
+    if (stopping || app <= 0) return "the program has ended";
+    if (!paused) return "the stream is not paused";
+    int64_t now = steadyMs();
+    for (size_t k = 0; k < pids.size(); ++k)
+      if (pids[k] > 0) {
+        operator_since[k] = now;
+        resumed[k] = true;
+        kill(pids[k], SIGTERM);  // delivered once it continues
+        kill(pids[k], SIGCONT);
+      }
+    kill(app, SIGCONT);
+    paused = false;
+    std::fprintf(stderr,
+                 "glcave run: resumed by the operator: the program goes on, the walls "
+                 "rejoin through the state journal\n");
+    if (note) note("master", "", "");
+    return "";
+  }
+
+  // The console's Restart (per node). "" on success, else why not.
+  std::string restart(const std::string& node) {
+    std::lock_guard<std::mutex> lock(mu);
+    auto it = std::find(nodes.begin(), nodes.end(), node);
+    if (it == nodes.end())
+      return "'" + node.substr(0, 64) + "' is not a slave this glcave run started";
+    size_t k = static_cast<size_t>(it - nodes.begin());
+    if (stopping) return "the program has ended: nothing is restarted";
+    if (operator_since[k]) return node + " is restarting already";
+    if (pids[k] <= 0)
+      return node + " has ended (exit " + std::to_string(-pids[k] - 1) + ") and is not restarted";
+    operator_since[k] = steadyMs();
+    std::fprintf(stderr, "glcave run: wall %s: restart asked by the operator (SIGTERM to %d)\n",
+                 node.c_str(), static_cast<int>(pids[k]));
+    kill(pids[k], SIGTERM);
+    return "";
+  }
+  // With mu held: SIGKILL to those that outlived their grace.
+  void escalate(int64_t now) {
+    for (size_t k = 0; k < pids.size(); ++k)
+      if (operator_since[k] && pids[k] > 0 && now - operator_since[k] > kRestartGraceMs &&
+          now - operator_since[k] < kRestartGraceMs + 1'000'000) {
+        std::fprintf(stderr, "glcave run: wall %s did not end on SIGTERM within %lld ms: SIGKILL\n",
+                     nodes[k].c_str(), static_cast<long long>(kRestartGraceMs));
+        kill(pids[k], SIGKILL);
+        operator_since[k] -= 1'000'000;  // once (still nonzero: the restart is the operator's)
+      }
+  }
+};
 
 }  // namespace
 
@@ -230,7 +331,8 @@ int cmdRun(int argc, char** argv, const std::string& shim, const std::string& se
     }
   }
   std::string slave = findSlave(self_dir);
-  std::vector<pid_t> pids;
+  Supervisor sup;
+  std::vector<pid_t>& pids = sup.pids;
   struct sigaction sa {};
   sa.sa_handler = onStopSignal;
   sigemptyset(&sa.sa_mask);
@@ -246,9 +348,22 @@ int cmdRun(int argc, char** argv, const std::string& shim, const std::string& se
     co.expected_nodes.clear();
     for (const auto& v : views) co.expected_nodes.push_back(v.node);
     co.controls = console::standardControls();
-    for (auto& c : co.controls)
-      if (c.id == "pause" || c.id == "resume") c.unavailable = console::kPauseInRunReason;
+    for (auto& c : co.controls) {
+      if (c.id == "pause" || c.id == "resume") {
+        c.unavailable.clear();
+        c.act = [&sup, id = c.id](const std::string&) {
+          return id == "pause" ? sup.pause() : sup.resume();
+        };
+      }
+      if (c.id == "restart") {
+        c.unavailable.clear();
+        c.act = [&sup](const std::string& node) { return sup.restart(node); };
+      }
+    }
     std::string cerr;
+    co.paused_note = [&sup] {
+      return sup.paused ? std::string("stream paused (Resume to go on)") : std::string();
+    };
     con = console::Console::start(std::move(co), &cerr);
     if (!con) return std::fprintf(stderr, "glcave run: --console: %s\n", cerr.c_str()), 2;
     std::fprintf(stderr, "glcave run: console at %s%s (nodes report to %s)\n", con->url().c_str(),
@@ -270,8 +385,14 @@ int cmdRun(int argc, char** argv, const std::string& shim, const std::string& se
       args.insert(args.end(), {"--status-to", con->statusAddress(), "--status-interval-ms",
                                std::to_string(cave->console.interval_ms), "--thumbnail",
                                std::to_string(cave->console.thumbnail)});
-    pids.push_back(spawn(args, logs + "/" + v.node + ".txt", logs + "/" + v.node + ".log"));
-    addChild(pids.back());
+    {
+      std::lock_guard<std::mutex> lock(sup.mu);
+      pids.push_back(spawn(args, logs + "/" + v.node + ".txt", logs + "/" + v.node + ".log"));
+      sup.nodes.push_back(v.node);
+      sup.operator_since.push_back(0);
+      sup.resumed.push_back(false);
+      addChild(pids.back());
+    }
     slave_args.push_back(args);
     names += (names.empty() ? "" : ",") + v.node;
   }
@@ -312,16 +433,35 @@ int cmdRun(int argc, char** argv, const std::string& shim, const std::string& se
   std::vector<std::string> app_args(argv + i, argv + argc);
   pid_t app = g_stopping ? -1 : spawn(app_args, "", "");
   addChild(app);
+  if (con && app > 0) con->setMasterPid(app);
+  {
+    std::lock_guard<std::mutex> l(sup.mu);
+    sup.app = app;
+    if (con)
+      sup.note = [c = con.get()](const std::string& n, const std::string& st,
+                                 const std::string& why) { c->noteNode(n, st, why); };
+  }
   if (g_stopping && app > 0) kill(app, SIGTERM);
   // While the program runs, a slave that dies (a crash, a kill) is started again: it joins
   // the running session late, through the master's state journal (docs/gl-stream.md "Late
   // join"). At most kMaxRestarts times per wall; each old log is kept as NODE.runK.log.
   constexpr int kMaxRestarts = 5;
-  std::vector<int> restarts(views.size(), 0);
+  std::vector<int> restarts(views.size(), 0), operator_restarts(views.size(), 0),
+      runs(views.size(), 0);
   int app_rc = 130;
+  // Polled (not a blocking wait) so that an operator's restart can be escalated to SIGKILL;
+  // the lock covers reaping and the pid table, so the console never signals a reaped pid.
+  std::unique_lock<std::mutex> lock(sup.mu);
   while (app > 0) {
     int status = 0;
-    pid_t done = waitpid(-1, &status, 0);
+    pid_t done = waitpid(-1, &status, WNOHANG);
+    if (done == 0) {
+      sup.escalate(steadyMs());
+      lock.unlock();
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      lock.lock();
+      continue;
+    }
     if (done < 0) {
       if (errno == EINTR) continue;
       break;
@@ -334,25 +474,46 @@ int cmdRun(int argc, char** argv, const std::string& shim, const std::string& se
     auto it = std::find(pids.begin(), pids.end(), done);
     if (it == pids.end()) continue;
     size_t k = static_cast<size_t>(it - pids.begin());
-    if (g_stopping || rc == 0 || restarts[k] >= kMaxRestarts) {
+    bool by_operator = sup.operator_since[k] != 0;
+    bool by_resume = sup.resumed[k];
+    sup.operator_since[k] = 0;
+    sup.resumed[k] = false;
+    std::string how = std::string(WIFEXITED(status) ? "exit " : "signal ") +
+                      std::to_string(WIFEXITED(status) ? rc : WTERMSIG(status));
+    if (g_stopping || (!by_operator && (rc == 0 || restarts[k] >= kMaxRestarts))) {
       *it = -rc - 1;  // ended: its code for the summary below
       if (rc != 0 && !g_stopping)
-        std::fprintf(stderr, "glcave run: wall %s ended (%s %d), not restarted again\n",
-                     views[k].node.c_str(), WIFEXITED(status) ? "exit" : "signal",
-                     WIFEXITED(status) ? rc : WTERMSIG(status));
+        std::fprintf(stderr, "glcave run: wall %s ended (%s), not restarted again\n",
+                     views[k].node.c_str(), how.c_str());
       continue;
     }
-    ++restarts[k];
     std::string base = logs + "/" + views[k].node;
-    std::string keep = base + ".run" + std::to_string(restarts[k]);
+    // Each old log is kept as NODE.runK (K counts every start again, the operator's too).
+    ++runs[k];
+    std::string keep = base + ".run" + std::to_string(runs[k]);
     std::rename((base + ".txt").c_str(), (keep + ".txt").c_str());
     std::rename((base + ".log").c_str(), (keep + ".log").c_str());
-    std::fprintf(stderr, "glcave run: wall %s died (%s %d): started again (%d of %d)\n",
-                 views[k].node.c_str(), WIFEXITED(status) ? "exit" : "signal",
-                 WIFEXITED(status) ? rc : WTERMSIG(status), restarts[k], kMaxRestarts);
+    if (by_operator) {
+      ++operator_restarts[k];
+      const char* why = by_resume ? "started again on resume, rejoins through the state journal"
+                                  : "restarted by the operator";
+      std::fprintf(stderr, "glcave run: wall %s (%s): %s\n", views[k].node.c_str(), how.c_str(),
+                   why);
+      if (con) con->noteNode(views[k].node, "restarting", why);
+    } else {
+      ++restarts[k];
+      std::fprintf(stderr, "glcave run: wall %s died (%s): started again (%d of %d)\n",
+                   views[k].node.c_str(), how.c_str(), restarts[k], kMaxRestarts);
+      if (con)
+        con->noteNode(views[k].node, "restarting",
+                      "died (" + how + "): started again (" + std::to_string(restarts[k]) + " of " +
+                          std::to_string(kMaxRestarts) + ")");
+    }
     *it = spawn(slave_args[k], base + ".txt", base + ".log", true);
     addChild(*it);
   }
+  sup.stopping = true;
+  lock.unlock();
   unsetenv("LD_PRELOAD");
 
   int worst = 0;
@@ -369,9 +530,13 @@ int cmdRun(int argc, char** argv, const std::string& shim, const std::string& se
         rc ? (" (exit " + std::to_string(rc) + ", see " + logs + "/" + views[k].node + ".log)")
                  .c_str()
            : "");
-    if (restarts[k])
-      std::fprintf(stderr, "  wall %-8s restarted %d times; joined late at frame %s\n",
-                   views[k].node.c_str(), restarts[k], field(summary, "joined_at_frame").c_str());
+    if (restarts[k] || operator_restarts[k])
+      std::fprintf(stderr, "  wall %-8s restarted %d times%s; joined late at frame %s\n",
+                   views[k].node.c_str(), restarts[k] + operator_restarts[k],
+                   operator_restarts[k]
+                       ? (" (" + std::to_string(operator_restarts[k]) + " by the operator)").c_str()
+                       : "",
+                   field(summary, "joined_at_frame").c_str());
     worst = std::max(worst, rc);
   }
   std::vector<std::string> swap_logs = {logs + "/swap-master.log"};

@@ -6,8 +6,11 @@ Checks (issue 10, "What must be shown"): the page shows the 4 live nodes with ri
 counters and 4 thumbnails equal to the walls' dumped frames (box-filtered as the slave does);
 bad input (no token, a wrong token, malformed requests, an oversized head, a flood of
 connections) is refused or bounded while the CAVE keeps running; the buttons that cannot act
-are disabled and say why (409 to their POST); killing a slave turns its row red within the liveness timeout;
-the restart button reports why it cannot act. Screenshots go to SHOTS_DIR.
+are disabled and say why (409 to their POST); the master's row (made from the stream) is there with
+rising frames; killing a slave turns its row red within the liveness timeout, glcave run starts it
+again and the row is live again with rising frames; the Restart button of a node (clicked in the
+page) restarts it and it comes back; a restart of a node that is not there is refused. Screenshots
+go to SHOTS_DIR.
 
 Usage: console_browser.py URL KEY DUMP_DIR SHOTS_DIR LIVENESS_MS
 """
@@ -30,6 +33,7 @@ url, key, dump, shots, liveness_ms = sys.argv[1], sys.argv[2], sys.argv[3], sys.
 host, port = url.split("//")[1].strip("/").split(":")
 port = int(port)
 WALLS = ["floor", "front", "left", "right"]
+NODES = ["master"] + WALLS
 t_start = time.time()
 
 
@@ -186,7 +190,8 @@ try:
     def rows():
         return driver.execute_script(
             "return [...document.querySelectorAll('#nodes tbody tr')].map(r => ({node: r.dataset.node,"
-            " cls: r.className, frames: parseInt(r.children[3].textContent) || 0,"
+            " cls: r.classList.contains('alive') ? 'alive' : r.classList.contains('dead') ? 'dead' : r.className,"
+            " state: r.children[2].textContent, frames: parseInt(r.children[3].textContent) || 0,"
             " bg: getComputedStyle(r.children[0]).backgroundColor}))")
 
     def wait_for(what, pred, timeout):
@@ -198,9 +203,11 @@ try:
             time.sleep(0.2)
         fail("timed out waiting for " + what)
 
-    first = wait_for("4 live nodes with frames", lambda: (lambda r: r if len(r) == 4 and all(
+    first = wait_for("the master and 4 live walls with frames", lambda: (lambda r: r if len(r) == 5 and all(
         x["cls"] == "alive" and x["frames"] > 0 for x in r) else None)(rows()), 30)
-    log("4 live nodes: " + ", ".join("%s %d" % (r["node"], r["frames"]) for r in first))
+    if first[0]["node"] != "master":
+        fail("the master's row is not the first: " + first[0]["node"])
+    log("5 live rows: " + ", ".join("%s %d" % (r["node"], r["frames"]) for r in first))
     time.sleep(2)
     second = rows()
     for a, b in zip(first, second):
@@ -212,25 +219,31 @@ try:
       .map(c => { const x = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
         let rgb = []; for (let i = 0; i < x.length; i += 4) rgb.push(x[i], x[i + 1], x[i + 2]);
         return {id: c.id, frame: parseInt(c.dataset.frame), w: c.width, h: c.height, rgb: rgb}; });"""
-    thumbs = wait_for("4 thumbnails", lambda: (lambda t: t if len(t) == 4 else None)(driver.execute_script(thumbs_js)), 20)
-    lit_walls = 0
-    for t in thumbs:
-        node = t["id"][len("thumb-"):]
-        png = os.path.join(dump, node, "frame_%06d.png" % t["frame"])
-        if not os.path.exists(png):
-            fail("%s: no dumped frame %d to compare its thumbnail with" % (node, t["frame"]))
-        w, h, rgba = read_png(png)
-        tw, th, want = downscale(w, h, rgba, max(t["w"], t["h"]))
-        if (tw, th) != (t["w"], t["h"]):
-            fail("%s: thumbnail %dx%d, the dump downscales to %dx%d" % (node, t["w"], t["h"], tw, th))
-        diff = [abs(a - b) for a, b in zip(want, t["rgb"])]
-        mean, worst = sum(diff) / len(diff), max(diff)
-        lit = sum(1 for v in want if v > 16) / len(want)
-        log("%s: thumbnail of frame %d, %dx%d, against the dump: mean diff %.3f, max %d (%.0f%% lit)"
-            % (node, t["frame"], tw, th, mean, worst, 100 * lit))
-        if mean > 0.5 or worst > 8:
-            fail("%s: the thumbnail does not match the dumped frame %d" % (node, t["frame"]))
-        lit_walls += lit > 0.05
+    # Compared round after round (each must match) until one wall shows the gears: on a loaded
+    # machine the first frames can all be dark, and a dark picture proves little.
+    for round_ in range(6):
+        thumbs = wait_for("4 thumbnails", lambda: (lambda t: t if len(t) == 4 else None)(driver.execute_script(thumbs_js)), 20)
+        lit_walls = 0
+        for t in thumbs:
+            node = t["id"][len("thumb-"):]
+            png = os.path.join(dump, node, "frame_%06d.png" % t["frame"])
+            if not os.path.exists(png):
+                fail("%s: no dumped frame %d to compare its thumbnail with" % (node, t["frame"]))
+            w, h, rgba = read_png(png)
+            tw, th, want = downscale(w, h, rgba, max(t["w"], t["h"]))
+            if (tw, th) != (t["w"], t["h"]):
+                fail("%s: thumbnail %dx%d, the dump downscales to %dx%d" % (node, t["w"], t["h"], tw, th))
+            diff = [abs(a - b) for a, b in zip(want, t["rgb"])]
+            mean, worst = sum(diff) / len(diff), max(diff)
+            lit = sum(1 for v in want if v > 16) / len(want)
+            log("%s: thumbnail of frame %d, %dx%d, against the dump: mean diff %.3f, max %d (%.0f%% lit)"
+                % (node, t["frame"], tw, th, mean, worst, 100 * lit))
+            if mean > 0.5 or worst > 8:
+                fail("%s: the thumbnail does not match the dumped frame %d" % (node, t["frame"]))
+            lit_walls += lit > 0.05
+        if lit_walls >= 1:
+            break
+        time.sleep(2)
     if lit_walls < 1:
         fail("no thumbnail shows the gears (all walls dark): the comparison would prove little")
     time.sleep(1.5)  # let the plots gather a few samples
@@ -273,9 +286,8 @@ try:
             fail("%s stopped during the bad-input checks" % n)
     log("the CAVE kept running: " + ", ".join("%s %d->%d" % (n, before[n]["frames"], after[n]["frames"]) for n in WALLS))
 
-    # --- 4. Buttons that cannot act say why (pause: SIGSTOP would trip the barrier) ----------
-    for cid, why in [("pause", "swap barrier"), ("resume", "swap barrier"), ("stereo", "fixed when"),
-                     ("recentre", "read once")]:
+    # --- 4. Buttons that cannot act say why -----------------------------------------------------
+    for cid, why in [("stereo", "fixed when"), ("recentre", "netdriver")]:
         disabled, title = driver.execute_script(
             "const b = document.getElementById('control-' + arguments[0]); return [b.disabled, b.title];", cid)
         if not disabled or why not in title:
@@ -286,57 +298,133 @@ try:
     code, body = http("/api/control?action=pause&token=" + key, "POST")
     if code != 403:
         fail("a control POST without X-Glcave-Console: expected 403, got %d" % code)
-    log("pause, resume, stereo, recentre: disabled with their reasons, POST 409; no CSRF header 403")
+    log("stereo, recentre: disabled with their reasons, POST 409; no CSRF header 403")
 
-    # --- 5. Kill a slave: its row turns red within the liveness timeout -------------------------
+    # --- 5. Kill a slave: its row turns red within the liveness timeout, glcave run starts it
+    # again (it joins late through the master's state journal) and the row is live again.
+    def back_alive(node, old_pid, timeout):
+        def ok():
+            st = state()[node]
+            return st if st["alive"] and st.get("pid") != old_pid and st["frames"] > 0 else None
+        st = wait_for("%s to come back (a new process, live, with frames)" % node, ok, timeout)
+        r1 = [r for r in rows() if r["node"] == node]
+        time.sleep(1.0)
+        st2 = state()[node]
+        if not (st2["alive"] and st2["frames"] > st["frames"]):
+            fail("%s came back but its frames do not rise: %d -> %d (%s)" % (node, st["frames"], st2["frames"], st2["state"]))
+        r2 = [r for r in rows() if r["node"] == node]
+        if not r2 or r2[0]["cls"] != "alive":
+            fail("%s is live again but its row is not: %s" % (node, r2))
+        return st, st2
+
     victim = "left"
-    pid = state()[victim]["pid"]
+    before_kill = state()
+    pid = before_kill[victim]["pid"]
     os.kill(pid, 9)
     t_kill = time.time()
-    wait_for("the killed node's row to turn red", lambda: any(
-        r["node"] == victim and r["cls"] == "dead" for r in rows()), liveness_ms / 1000 + 3)
+    seen = wait_for("the killed node's row to turn red", lambda: (lambda r: r[0] if r and r[0]["cls"] == "dead" else None)(
+        [r for r in rows() if r["node"] == victim]), liveness_ms / 1000 + 3)
     took = time.time() - t_kill
     row = [r for r in rows() if r["node"] == victim][0]
-    log("killed %s (pid %d): row red (%s) after %.2f s (liveness %d ms)" % (victim, pid, row["bg"], took, liveness_ms))
-    # The node's last report came before the kill, so the page must show it within the
-    # timeout (plus its 100 ms check and a little for the test's own polling).
+    log("killed %s (pid %d): row red (%s, %r) after %.2f s (liveness %d ms)" % (victim, pid, row["bg"], seen["state"], took, liveness_ms))
     if took > liveness_ms / 1000 + 0.4:
         fail("the row turned red after %.2f s, beyond the timeout (+0.4 s)" % took)
     rgb = [int(v) for v in row["bg"][row["bg"].index("(") + 1:row["bg"].index(")")].split(",")[:3]]
+    if row["state"].startswith("restarting") or row["state"] == "silent":
+        pass
+    else:
+        fail("the dead row says %r (expected restarting or silent)" % row["state"])
     if not (rgb[0] > 2 * rgb[1] and rgb[0] > 2 * rgb[2]):
         fail("the dead row is not red: " + row["bg"])
-    # The others go on once the barrier has dropped the dead node (500 ms without its Ready).
-    k1 = state()
-    t1 = time.time()
-    while True:
-        time.sleep(0.25)
-        k2 = state()
-        if all(k2[n]["frames"] > k1[n]["frames"] + 10 for n in WALLS if n != victim):
-            break
-        if time.time() - t1 > 6:
-            fail("after %s was killed the others did not go on: %s -> %s" % (victim,
-                 {n: (k1[n]["frames"], k1[n]["state"]) for n in WALLS}, {n: (k2[n]["frames"], k2[n]["state"]) for n in WALLS}))
-    log("the other walls go on (%.2f s to +10 frames): " % (time.time() - t1) + ", ".join(
-        "%s %d->%d" % (n, k1[n]["frames"], k2[n]["frames"]) for n in WALLS if n != victim))
-
-    # --- 6. Restart: the button says why it cannot ---------------------------------------------
-    code, body = http("/api/control?action=restart&node=%s&token=%s" % (victim, key), "POST", {"X-Glcave-Console": "1"})
-    if code != 409 or "issue 9" not in body:
-        fail("restart: expected 409 naming issue 9, got %d %s" % (code, body))
-    # The table is rebuilt twice a second: read the button in one script call.
-    disabled, title = driver.execute_script(
-        "const b = document.querySelector('#nodes tr[data-node=\"' + arguments[0] + '\"] button');"
-        " return b ? [b.disabled, b.title] : [false, ''];", victim)
-    if not disabled or "issue 9" not in title:
-        fail("the restart button does not say why it cannot act: %s %r" % (disabled, title))
-    reasons = driver.find_element(By.ID, "controls").text
-    if "late join, issue 9" not in reasons:
-        fail("the controls panel does not give the restart reason: " + reasons)
-    log("restart: 409, the page says: " + title[:90] + "...")
-    time.sleep(1)
     driver.save_screenshot(os.path.join(shots, "console-dead-node.png"))
+    st, st2 = back_alive(victim, pid, 30)
+    took_back = time.time() - t_kill
+    log("glcave run started %s again: pid %d, live with frames %d -> %d, %.1f s after the kill, restarts %d"
+        % (victim, st["pid"], st["frames"], st2["frames"], took_back, st2["restarts"]))
+    if st2["restarts"] < 1:
+        fail("the console counted no restart of " + victim)
+    others = state()
+    for n in WALLS:
+        if n != victim and not (others[n]["alive"] and others[n]["frames"] > before_kill[n]["frames"]):
+            fail("%s stopped while %s was restarted" % (n, victim))
+
+    # --- 6. The Restart button of a node, clicked in the page -------------------------------
+    target = "right"
+    before = state()[target]
+    btn_ok = driver.execute_script(
+        "const b = document.querySelector('#nodes tr[data-node=\"' + arguments[0] + '\"] button');"
+        " if (!b || b.disabled) return [false, b ? b.title : 'no button']; b.click(); return [true, ''];", target)
+    if not btn_ok[0]:
+        fail("the restart button of %s cannot be pressed: %r" % (target, btn_ok[1]))
+    t_press = time.time()
+    wait_for("the page to say the restart was done", lambda: "done" in driver.find_element(By.ID, "control-result").text, 5)
+    seen = wait_for("the restarted node's row to turn red", lambda: (lambda r: r[0] if r and r[0]["cls"] == "dead" else None)(
+        [r for r in rows() if r["node"] == target]), liveness_ms / 1000 + 3)
+    log("pressed Restart of %s: %r, row red (%r) after %.2f s" % (
+        target, driver.find_element(By.ID, "control-result").text, seen["state"], time.time() - t_press))
+    st, st2 = back_alive(target, before["pid"], 30)
+    log("%s restarted by the operator: pid %d -> %d, live with frames %d -> %d, %.1f s after the press"
+        % (target, before["pid"], st["pid"], st["frames"], st2["frames"], time.time() - t_press))
+    # Refusals: a node this run did not start, and no node at all.
+    code, body = http("/api/control?action=restart&node=nosuch&token=" + key, "POST", {"X-Glcave-Console": "1"})
+    if code != 409 or "not a slave" not in body:
+        fail("restart of an unknown node: expected 409, got %d %s" % (code, body))
+    code, body = http("/api/control?action=restart&token=" + key, "POST", {"X-Glcave-Console": "1"})
+    if code != 400:
+        fail("restart without a node: expected 400, got %d %s" % (code, body))
+    log("restart of an unknown node: 409; without a node: 400")
+
+    # --- 7. Pause and resume, pressed in the page ---------------------------------------------
+    def press(cid):
+        driver.execute_script("document.getElementById('control-result').textContent = '';"
+                              " document.getElementById('control-' + arguments[0]).click();", cid)
+        wait_for(cid + " to be done", lambda: "done" in driver.find_element(By.ID, "control-result").text, 5)
+
+    def proc_state(pid):
+        with open("/proc/%d/stat" % pid) as f:
+            return f.read().rsplit(")", 1)[1].split()[0]
+
+    pre = state()
+    app_pid = pre["master"]["pid"]
+    press("pause")
+    t_pause = time.time()
+    wait_for("every row to say paused", lambda: all(state()[n]["state"] == "paused" for n in NODES), 3)
+    p1 = state()
+    time.sleep(1.5)
+    p2 = state()
+    stopped = [proc_state(app_pid)] + [proc_state(p1[n]["pid"]) for n in WALLS]
+    if any(x != "T" for x in stopped):
+        fail("paused, but not every process is stopped: " + str(stopped))
+    if p2["master"]["frames"] != p1["master"]["frames"] or any(p2[n]["frames"] != p1[n]["frames"] for n in WALLS):
+        fail("paused, but frames still move: %s -> %s" % ({n: p1[n]["frames"] for n in NODES}, {n: p2[n]["frames"] for n in NODES}))
+    note = driver.find_element(By.ID, "note").text
+    log("paused: program and 4 slaves stopped (state T), frames held at master %d for 1.5 s; the page says %r"
+        % (p2["master"]["frames"], note))
+    if "paused" not in note:
+        fail("the page does not say the stream is paused: %r" % note)
+    driver.save_screenshot(os.path.join(shots, "console-paused.png"))
+    press("resume")
+    t_resume = time.time()
+    for n in WALLS:
+        back_alive(n, p2[n]["pid"], 30)
+    m1 = state()["master"]
+    log("resumed: the 4 walls rejoined (new processes, live, frames rising) %.1f s after the press; master at frame %d"
+        % (time.time() - t_resume, m1["frames"]))
+
+    # --- 8. The master's row: frames still rising ---------------------------------------------
+    m1 = state()["master"]
+    time.sleep(1.0)
+    m2 = state()["master"]
+    if not (m2["alive"] and m2["frames"] > m1["frames"] and m2["bytes_per_s"] > 0):
+        fail("the master's row: frames %d -> %d, %s, %.0f B/s" % (m1["frames"], m2["frames"], m2["state"], m2["bytes_per_s"]))
+    walls_lead = max(state()[n]["last_frame"] for n in WALLS)
+    log("master row: frames %d -> %d, %.1f fps, %.0f kB/s on the wire, %d repairs; walls' lead frame %d"
+        % (m1["frames"], m2["frames"], m2["fps"], m2["bytes_per_s"] / 1e3, m2["repairs"], walls_lead))
+    time.sleep(1)
+    driver.save_screenshot(os.path.join(shots, "console-live-after-restarts.png"))
 finally:
     driver.quit()
     stop_prune.set()
-print("console_browser: 4 live nodes, rising frames, 4 thumbnails equal to the dumps, bad input "
-      "bounded, buttons say why, dead node red in %.2f s, restart reports why (%.0f s)" % (took, time.time() - t_start))
+print("console_browser: master + 4 live nodes, rising frames, 4 thumbnails equal to the dumps, bad input "
+      "bounded, buttons say why, dead node red in %.2f s and back in %.1f s, operator restart back (%.0f s)"
+      % (took, took_back, time.time() - t_start))

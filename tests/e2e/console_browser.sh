@@ -18,8 +18,8 @@ key=console-test-key-$$
 liveness=1500
 shots=${GLCAVE_CONSOLE_SHOTS:-$work/shots}
 mkdir -p "$shots"
-sed -e "s/\"group\": \"[^\"]*\"/\"group\": \"$(run_group 72)\"/" \
-    -e "s/\"port\": [0-9]*/\"port\": $(run_port 47200)/" \
+sed -e "s/\"group\": \"[^\"]*\"/\"group\": \"$(run_group 80)\"/" \
+    -e "s/\"port\": [0-9]*/\"port\": $(run_port 48000)/" \
     -e 's/\[384, 384\]/[160, 160]/g' \
     -e 's/"origin": \[1.9, 1.3, 1.3\], "scale": 12/"origin": [0.9, 0.9, 4.2], "scale": 8/' \
     -e "s|\"tracker\": { \"source\": \"path\" }|\"tracker\": { \"source\": \"path\" }, \"console\": { \"key\": \"$key\", \"liveness_ms\": $liveness }|" \
@@ -28,7 +28,7 @@ grep -q '"console"' "$work/cave.json" || fail "could not add the console section
 grep -q '"scale": 8' "$work/cave.json" || fail "could not move glxgears' scene in front of the front wall"
 
 "$glcave" run --config "$work/cave.json" --frames 1000000 --dump "$work/dump" \
-  --console "127.0.0.1:$(run_port 47201)" -- glxgears >"$work/run.log" 2>&1 &
+  --console "127.0.0.1:$(run_port 48010)" -- glxgears >"$work/run.log" 2>&1 &
 run_pid=$!
 pids+=("$run_pid")
 for _ in $(seq 100); do
@@ -44,6 +44,13 @@ rc=0
 kill -TERM "$run_pid" 2>/dev/null || true
 wait "$run_pid" 2>/dev/null || true
 [ "$rc" = 0 ] || { tail -20 "$work/run.log"; fail "console_browser.py failed"; }
+# glcave run's own account of the two restarts: the crash counted, the operator's not.
+grep -q "glcave run: wall left died (signal 9): started again (1 of 5)" "$work/run.log" ||
+  { cat "$work/run.log"; fail "glcave run did not restart the killed slave"; }
+grep -q "glcave run: wall right (signal 15): restarted by the operator" "$work/run.log" ||
+  { cat "$work/run.log"; fail "glcave run did not log the operator's restart"; }
+if grep -q "wall right died" "$work/run.log"; then fail "the operator's restart was counted as a crash"; fi
+grep -E "^glcave run: wall|restarted .* times" "$work/run.log" || true
 # glcave run stopped its program and slaves on SIGTERM: none is left.
 sleep 0.5
 if pgrep -f -- "--config $work/cave.json" >/dev/null; then fail "processes of the run outlived it"; fi

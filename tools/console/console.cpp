@@ -5,13 +5,16 @@
 #include <sys/eventfd.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <mutex>
 
+#include "protocol/fdp_endpoint.h"
 #include "protocol/node_status.h"
 #include "protocol/udp_socket.h"
 #include "tools/console/console_state.h"
+#include "tools/console/stream_monitor.h"
 
 namespace glcave::console {
 namespace {
@@ -57,6 +60,27 @@ struct Console::Impl {
   int64_t t0 = nowMs();
   mutable std::mutex stats_mu;
   ServerStats stats;
+  // The master's row: a passive socket on the stream's group.
+  std::optional<UdpSocket> stream_sock;
+  std::unique_ptr<StreamMonitor> monitor;
+  std::string stream_note;  // why there is no master row, when there is none
+  std::atomic<int> master_pid{0};
+  struct Note {
+    std::string node, state, note;
+  };
+  std::mutex notes_mu;
+  std::vector<Note> notes;
+
+  // True when there were notes (the page is told at once, not at the next update).
+  bool applyNotes() {
+    std::vector<Note> n;
+    {
+      std::lock_guard<std::mutex> lock(notes_mu);
+      n.swap(notes);
+    }
+    for (auto& x : n) state.onHostState(x.node, x.state, x.note);
+    return !n.empty();
+  }
 
   explicit Impl(ConsoleOptions o) : opt(std::move(o)), state(opt.liveness_ms, opt.expected_nodes) {}
 
@@ -99,7 +123,10 @@ struct Console::Impl {
             {"history", state.historyJson()},
             {"thumbs", thumbs},
             {"controls", controlsJson()},
-            {"hands", "not in the stream: NOGLP frames carry the head pose only"}};
+            {"master", stream_note.empty() ? json("from the stream") : json(stream_note)},
+            {"hands",
+             "not tracked: the CAVE config's tracker has no hand sources (a head only), and "
+             "NOGLP frames carry the head pose only"}};
   }
 
   // Token and Host checks; nullopt when the request may go on.
@@ -158,6 +185,7 @@ struct Console::Impl {
       if (c.per_node && node.empty()) return text(400, action + " needs ?node=NAME");
       if (!c.act) return jsonResponse(409, {{"ok", false}, {"error", c.unavailable}});
       std::string e = c.act(node);
+      applyNotes();
       std::fprintf(stderr, "glcave console: %s%s%s: %s\n", action.c_str(), node.empty() ? "" : " ",
                    node.c_str(), e.empty() ? "done" : e.c_str());
       if (!e.empty()) return jsonResponse(409, {{"ok", false}, {"error", e}});
@@ -184,8 +212,32 @@ struct Console::Impl {
     }
   }
 
+  void receiveStream(RecvBatch& batch) {
+    for (int rounds = 0; rounds < 64; ++rounds) {
+      size_t n = stream_sock->receiveBatch(batch);
+      int64_t now_us = fdp::monotonicMicros();
+      int64_t wall_us = std::chrono::duration_cast<std::chrono::microseconds>(
+                            std::chrono::system_clock::now().time_since_epoch())
+                            .count();
+      for (size_t i = 0; i < n; ++i)
+        if (!batch.truncated(i)) monitor->onDatagram(batch.data(i), now_us, wall_us);
+      if (n < batch.capacity()) break;
+    }
+  }
+
+  void reportMaster(int64_t now) {
+    if (!monitor) return;
+    if (auto s = monitor->report(fdp::monotonicMicros())) {
+      s->pid = static_cast<uint32_t>(master_pid.load());
+      s->interval_ms = 250;
+      state.onStreamStatus(*s, now);
+    }
+  }
+
   void run() {
     RecvBatch batch(32);
+    RecvBatch stream_batch(64);
+    int64_t next_master = nowMs() + 250;
     std::vector<pollfd> fds;
     int64_t next_nodes = nowMs(), next_sample = nowMs() + 1000;
     while (!stop.load()) {
@@ -193,14 +245,26 @@ struct Console::Impl {
       fds.clear();
       fds.push_back({wake, POLLIN, 0});
       fds.push_back({udp.fd(), POLLIN, 0});
+      fds.push_back({stream_sock ? stream_sock->fd() : -1, POLLIN, 0});
       server->addPollFds(fds);
-      int timeout = static_cast<int>(std::max<int64_t>(0, std::min(next_nodes, next_sample) - now));
+      int timeout = static_cast<int>(
+          std::max<int64_t>(0, std::min({next_nodes, next_sample, next_master}) - now));
       int st = server->timeoutMs(now);
       if (st >= 0) timeout = std::min(timeout, st);
       if (poll(fds.data(), fds.size(), timeout) < 0 && errno != EINTR) break;
       now = nowMs();
+      if (fds[0].revents & POLLIN) {
+        uint64_t v;
+        (void)!read(wake, &v, sizeof v);
+      }
       if (fds[1].revents & POLLIN) receiveStatus(batch, now);
-      server->handle(fds, 2, now);
+      if (fds[2].revents & POLLIN) receiveStream(stream_batch);
+      if (applyNotes()) next_nodes = now;
+      if (now >= next_master) {
+        reportMaster(now);
+        next_master = now + 250;
+      }
+      server->handle(fds, 3, now);
       if (now >= next_nodes) {
         server->broadcast("nodes", nodesEvent(now).dump());
         next_nodes = now + 500;
@@ -242,6 +306,24 @@ std::unique_ptr<Console> Console::start(ConsoleOptions options, std::string* err
   if (!sock) return nullptr;
   p->udp = std::move(*sock);
   p->status_address = (host >> 28) == 0xE ? p->opt.status : p->udp.localEndpoint().str();
+  // The stream's group, heard passively for the master's row.
+  if (p->opt.stream && p->opt.stream->mode != NetConfig::Mode::kUnicast) {
+    NetConfig n = *p->opt.stream;
+    n.recv_buffer = size_t{4} << 20;
+    std::string serr;
+    auto ss = UdpSocket::openGroupReceiver(n, &serr);
+    if (ss) {
+      p->stream_sock = std::move(*ss);
+      p->monitor = std::make_unique<StreamMonitor>(fdp::keyOf(n));
+      p->state.expect("master");
+    } else {
+      p->stream_note = "no master row: cannot listen to the stream's group: " + serr;
+    }
+  } else if (p->opt.stream) {
+    p->stream_note = "no master row: a unicast stream cannot be heard by a third party";
+  } else {
+    p->stream_note = "no master row: this console does not know the stream";
+  }
   p->server = HttpServer::open(
       p->opt.listen, p->opt.limits, [p](const HttpRequest& r) { return p->handle(r); }, err);
   if (!p->server) return nullptr;
@@ -264,6 +346,19 @@ std::string Console::url() const {
 std::string Console::statusAddress() const {
   return impl_->status_address;
 }
+void Console::noteNode(const std::string& node, const std::string& state, const std::string& note) {
+  {
+    std::lock_guard<std::mutex> lock(impl_->notes_mu);
+    impl_->notes.push_back({node, state, note});
+  }
+  uint64_t one = 1;
+  (void)!write(impl_->wake, &one, sizeof one);
+}
+
+void Console::setMasterPid(int pid) {
+  impl_->master_pid = pid;
+}
+
 ServerStats Console::serverStats() const {
   std::lock_guard<std::mutex> lock(impl_->stats_mu);
   return impl_->stats;

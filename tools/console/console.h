@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "common/cave_config.h"
+#include "protocol/net_config.h"
 #include "tools/console/http_server.h"
 
 namespace glcave::console {
@@ -39,6 +40,9 @@ struct ConsoleOptions {
   std::function<std::string()>
       paused_note;  // a line shown on the page (e.g. "paused"), may be empty
   ServerLimits limits;
+  // The stream to watch for the master's row (stream_monitor.h): the CAVE's group; none
+  // (the row is absent) when not set or in unicast mode.
+  std::optional<NetConfig> stream;
 };
 
 class Console {
@@ -48,6 +52,10 @@ class Console {
   std::string url() const;            // http://a.b.c.d:port/
   std::string statusAddress() const;  // "a.b.c.d:port" the nodes send to
   ServerStats serverStats() const;
+  // The host's word on a node, from any thread (glcave run: "restarting" when it killed or
+  // lost a slave); shown until the node's next process reports. An empty state clears it.
+  void noteNode(const std::string& node, const std::string& state, const std::string& note);
+  void setMasterPid(int pid);
 
  private:
   struct Impl;

@@ -26,6 +26,8 @@ ConsoleOptions optionsFromConfig(const cave::CaveConfig& cave, const std::string
   o.key = cave.console.key;
   o.liveness_ms = cave.console.liveness_ms;
   o.cave = cave;
+  o.stream = cave.net;
+  validateNetConfig(*o.stream);  // fills the key from key_hex (loadCaveConfig checked it)
   for (const auto& w : cave.walls) {
     if (w.stereo == cave::Stereo::kSeparate) {
       o.expected_nodes.push_back(w.name + "-left");
@@ -50,12 +52,10 @@ std::vector<Control> standardControls() {
        false, nullptr},
       {"recentre", "Recentre tracker",
        "the head pose comes from the program's shim (GLCAVE_HEAD, GLCAVE_HEAD_LOG or "
-       "GLCAVE_HEAD_PATH), read once at its start; nothing can move it while it runs yet",
+       "GLCAVE_HEAD_PATH), read once at its start; recentring needs an offset applied where "
+       "the shim writes each FrameBegin (netdriver/), which has no run-time input for one yet",
        false, nullptr},
-      {"restart", "Restart",
-       "a slave started mid-stream cannot rejoin yet (late join, issue 9): it has not seen "
-       "the GL objects created before it joined, and the master's barrier has dropped it",
-       true, nullptr},
+      {"restart", "Restart", kRestartOnClusterReason, true, nullptr},
   };
 }
 

@@ -17,10 +17,10 @@ ConsoleOptions optionsFromConfig(const cave::CaveConfig& cave, const std::string
 std::vector<Control> standardControls();
 int cmdConsole(int argc, char** argv);
 
-// Why `glcave run --console` offers no pause although it could stop the program.
-inline constexpr const char* kPauseInRunReason =
-    "stopping the program (SIGSTOP) trips the swap barrier's 500 ms timeout: on resume the "
-    "master drops walls from the barrier and the stream and, with no late join (issue 9), "
-    "they do not come back; a pause needs a message in the stream that the barrier honours";
+// Why `glcave console` (a cluster's) cannot restart a node: it started no process.
+inline constexpr const char* kRestartOnClusterReason =
+    "this console did not start the slaves (glcave console only watches): restart the "
+    "node's glcave slave where it runs; a slave started again joins the running session "
+    "late by itself (docs/gl-stream.md \"Late join\")";
 
 }  // namespace glcave::console

@@ -37,6 +37,10 @@ void ConsoleState::onStatus(const status::Status& s, int64_t now_ms) {
              static_cast<int32_t>(s.origin.seq - e.last->origin.seq) <= 0) {
     return;  // an old or duplicated datagram: keep the newer figures
   }
+  if (!e.host_state.empty() && s.origin.boot != e.host_boot) {
+    e.host_state.clear();  // a new process reports: the host's word on the old one is over
+    e.host_note.clear();
+  }
   e.boot = s.origin.boot;
   e.last = s;
   e.last_seen_ms = now_ms;
@@ -55,6 +59,19 @@ bool ConsoleState::onThumb(const status::ThumbPart& t, int64_t now_ms) {
   return true;
 }
 
+void ConsoleState::onHostState(const std::string& node, const std::string& state,
+                               const std::string& note) {
+  NodeEntry& e = nodes_[node];
+  e.host_state = state;
+  e.host_note = note;
+  e.host_boot = e.last ? e.boot : 0;
+}
+
+void ConsoleState::onStreamStatus(const status::Status& s, int64_t now_ms) {
+  nodes_[s.origin.node].from_stream = true;
+  onStatus(s, now_ms);
+}
+
 void ConsoleState::onBadDatagram(const std::string& error) {
   ++bad_;
   last_bad_ = error;
@@ -62,7 +79,7 @@ void ConsoleState::onBadDatagram(const std::string& error) {
 
 bool ConsoleState::alive(const std::string& node, int64_t now_ms) const {
   auto it = nodes_.find(node);
-  if (it == nodes_.end() || !it->second.last) return false;
+  if (it == nodes_.end() || !it->second.last || !it->second.host_state.empty()) return false;
   auto st = it->second.last->state;
   if (st == status::State::kEnded || st == status::State::kFailed) return false;
   return now_ms - it->second.last_seen_ms <= liveness_ms_;
@@ -80,7 +97,7 @@ void ConsoleState::mergeSwaps(const std::string& node, const std::vector<status:
   // few seconds are dropped, complete or not.
   std::vector<std::string> live;
   for (auto& [n, e] : nodes_)
-    if (alive(n, now_ms)) live.push_back(n);
+    if (alive(n, now_ms) && !e.from_stream) live.push_back(n);
   for (auto it = swaps_.begin(); it != swaps_.end();) {
     bool complete = live.size() >= 2 && std::all_of(live.begin(), live.end(), [&](auto& n) {
                       return it->second.count(n) > 0;
@@ -145,8 +162,10 @@ json ConsoleState::nodesJson(int64_t now_ms) const {
     o["node"] = n;
     o["reports"] = e.reports;
     o["restarts"] = e.restarts;
+    o["source"] = e.from_stream ? "stream" : "status";
+    if (!e.host_state.empty()) o["host_note"] = e.host_note;
     if (!e.last) {
-      o["state"] = "not reporting";
+      o["state"] = e.host_state.empty() ? "not reporting" : e.host_state;
       o["alive"] = false;
       arr.push_back(o);
       continue;
@@ -154,7 +173,8 @@ json ConsoleState::nodesJson(int64_t now_ms) const {
     const status::Status& s = *e.last;
     bool live = alive(n, now_ms);
     o["alive"] = live;
-    o["state"] = live || s.state == status::State::kEnded || s.state == status::State::kFailed
+    o["state"] = !e.host_state.empty() ? e.host_state
+                 : live || s.state == status::State::kEnded || s.state == status::State::kFailed
                      ? status::stateName(s.state)
                      : "silent";
     o["silent_ms"] = now_ms - e.last_seen_ms;

@@ -25,6 +25,14 @@ struct NodeEntry {
   uint64_t reports = 0;
   status::ThumbAssembler thumbs;
   std::optional<status::ThumbAssembler::Picture> picture;
+  // What the host that runs the node says of it (glcave run: "restarting" after it killed
+  // or lost the process): shown as the state, the row dead, until a report of a new boot.
+  std::string host_state;
+  std::string host_note;
+  uint32_t host_boot = 0;  // the boot the host's word is about (0: none had reported)
+  // Built by the console from the stream itself (the master's row), not a node's report:
+  // it takes no part in the swap spread (its times are barrier arrivals, not swaps).
+  bool from_stream = false;
 };
 
 class ConsoleState {
@@ -33,9 +41,15 @@ class ConsoleState {
   ConsoleState(int liveness_ms, std::vector<std::string> expected, size_t history = 300);
 
   void onStatus(const status::Status& s, int64_t now_ms);
+  // Shows `node` (as not yet reporting) until it reports.
+  void expect(const std::string& node) { nodes_[node]; }
   // True when the part completed a thumbnail (then thumbJson(node) has it).
   bool onThumb(const status::ThumbPart& t, int64_t now_ms);
   void onBadDatagram(const std::string& error);
+  // The host's word on a node (see NodeEntry::host_state); an empty state clears it.
+  void onHostState(const std::string& node, const std::string& state, const std::string& note);
+  // The master's figures, made by the console from the stream (stream_monitor.h).
+  void onStreamStatus(const status::Status& s, int64_t now_ms);
 
   bool alive(const std::string& node, int64_t now_ms) const;
   // The node table: one object per node (see docs/console.md for the fields).

@@ -125,3 +125,43 @@ TEST(ConsoleState, Base64) {
 
 }  // namespace
 }  // namespace glcave::console
+
+namespace glcave::console {
+namespace {
+
+TEST(ConsoleState, TheHostsWordHoldsUntilANewProcessReports) {
+  ConsoleState c(1000, {});
+  c.onStatus(st("front", 1, 10), 0);
+  c.onHostState("front", "restarting", "restarted by the operator");
+  EXPECT_FALSE(c.alive("front", 10));
+  auto j = c.nodesJson(10)["nodes"][0];
+  EXPECT_EQ(j["state"], "restarting");
+  EXPECT_EQ(j["host_note"], "restarted by the operator");
+  c.onStatus(st("front", 2, 11), 20);  // a late report of the old process
+  EXPECT_EQ(c.nodesJson(20)["nodes"][0]["state"], "restarting");
+  auto s = st("front", 1, 12);
+  s.origin.boot = 300;  // the new process
+  c.onStatus(s, 30);
+  EXPECT_TRUE(c.alive("front", 30));
+  j = c.nodesJson(30)["nodes"][0];
+  EXPECT_EQ(j["state"], "running");
+  EXPECT_FALSE(j.contains("host_note"));
+  EXPECT_EQ(j["restarts"], 1);
+}
+
+TEST(ConsoleState, TheStreamsMasterRowTakesNoPartInTheSwapSpread) {
+  ConsoleState c(1000, {});
+  auto a = st("front", 1, 10), b = st("left", 1, 10), m = st("master", 1, 10);
+  a.swaps = {{8, 1'000'000}};
+  b.swaps = {{8, 1'002'000}};
+  c.onStreamStatus(m, 0);  // no swaps: it would hold every frame incomplete
+  c.onStatus(a, 0);
+  c.onStatus(b, 0);
+  auto spreads = c.takeSpreads();
+  ASSERT_EQ(spreads.size(), 1u);
+  EXPECT_DOUBLE_EQ(spreads[0], 2.0);
+  EXPECT_EQ(c.nodesJson(0)["nodes"][2]["source"], "stream");  // front, left, master
+}
+
+}  // namespace
+}  // namespace glcave::console

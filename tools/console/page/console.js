@@ -43,7 +43,7 @@ $("login-form").addEventListener("submit", (e) => {
   if (!hello) return;
   const t = performance.now();
   for (const n of nodes) {
-    if (!n.alive || n.seen_at === undefined || t - n.seen_at <= hello.liveness_ms) continue;
+    if (!n.alive || n.seen_at === undefined || t - n.seen_at <= hello.liveness_ms || n.state === "paused") continue;
     n.alive = false;
     n.state = "silent";
     const tr = document.querySelector('#nodes tr[data-node="' + CSS.escape(n.node) + '"]');
@@ -78,7 +78,7 @@ function onHello(h) {
   $("cave-name").textContent = h.name ? "— " + h.name : "";
   history = h.history || [];
   controls = h.controls || [];
-  $("hands").textContent = "Hands: " + h.hands + ".";
+  $("hands").textContent = "Hands: " + h.hands + "." + (h.master && h.master !== "from the stream" ? " " + h.master + "." : "");
   for (const t of h.thumbs || []) onThumb(t);
   buildControls();
   buildUnfold();
@@ -128,7 +128,8 @@ async function act(id, node) {
 }
 
 function onNodes(s) {
-  nodes = s.nodes || [];
+  // The master's row (made from the stream, not a report) first, then the walls.
+  nodes = (s.nodes || []).slice().sort((a, b) => (b.source === "stream") - (a.source === "stream"));
   $("note").textContent = s.note || "";
   const body = document.querySelector("#nodes tbody");
   body.textContent = "";
@@ -136,8 +137,8 @@ function onNodes(s) {
   for (const n of nodes) {
     const tr = document.createElement("tr");
     tr.dataset.node = n.node;
-    tr.className = n.alive ? "alive" : (n.state === "ended" ? "ended" : "dead");
-    const cells = [n.node, n.wall || "", n.state, n.frames ?? "–", fmt(n.fps, 1),
+    tr.className = n.alive ? "alive" : n.state === "ended" ? "ended" : n.state === "paused" ? "paused" : "dead";
+    const cells = [n.node, n.source === "stream" ? "(stream)" : n.wall || "", n.state, n.frames ?? "–", fmt(n.fps, 1),
       n.frame_lag ?? "–", bytes(n.bytes_per_s) + "B", n.codec_ratio ? fmt(n.codec_ratio, 2) + "×" : "–",
       n.nacks_sent ?? "–", n.repairs ?? "–", n.lost ?? "–",
       n.barrier_wait_ms === undefined ? "–" : fmt(n.barrier_wait_ms, 2) + " / " + fmt(n.barrier_max_ms, 1) + " ms",
@@ -146,10 +147,15 @@ function onNodes(s) {
       const td = document.createElement("td");
       td.textContent = v;
       if (i === 13) { td.className = "err"; td.title = v; }
+      if (i === 2 && n.host_note) { td.title = n.host_note; td.textContent = v + " ⟳"; }
       tr.appendChild(td);
     });
+    if (n.source === "stream") {
+      tr.classList.add("master");
+      tr.title = "the master: figures from the stream itself (its barrier Readys and DATA on the group)";
+    }
     const td = document.createElement("td");
-    if (restart) {
+    if (restart && n.source !== "stream") {
       const b = document.createElement("button");
       b.textContent = restart.label;
       b.disabled = !restart.available;
@@ -284,7 +290,7 @@ function drawTop() {
   let xs = [], zs = [];
   for (const w of hello.walls) for (const c of [w.lower_left, w.lower_right, w.upper_left]) { xs.push(c[0]); zs.push(c[2]); }
   // Every wall reports the head of the last frame it replayed: show the newest one.
-  const heads = nodes.filter((n) => n.head && n.alive).sort((a, b) => b.last_frame - a.last_frame).slice(0, 1);
+  const heads = nodes.filter((n) => n.head && n.alive && n.source !== "stream").sort((a, b) => b.last_frame - a.last_frame).slice(0, 1);
   for (const n of heads) { xs.push(n.head.position[0]); zs.push(n.head.position[2]); }
   const cx = (Math.min(...xs) + Math.max(...xs)) / 2, cz = (Math.min(...zs) + Math.max(...zs)) / 2;
   const span = Math.max(1, Math.max(...xs) - Math.min(...xs), Math.max(...zs) - Math.min(...zs)) * 1.25;
@@ -331,7 +337,7 @@ setInterval(() => {
   if (!hello) return;
   const t = performance.now();
   for (const n of nodes) {
-    if (!n.alive || n.seen_at === undefined || t - n.seen_at <= hello.liveness_ms) continue;
+    if (!n.alive || n.seen_at === undefined || t - n.seen_at <= hello.liveness_ms || n.state === "paused") continue;
     n.alive = false;
     n.state = "silent";
     const tr = document.querySelector('#nodes tr[data-node="' + CSS.escape(n.node) + '"]');
