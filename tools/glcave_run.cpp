@@ -5,14 +5,12 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <atomic>
 #include <cerrno>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <functional>
 #include <map>
 #include <mutex>
 #include <thread>
@@ -126,60 +124,14 @@ int64_t steadyMs() {
 // SIGTERM, then SIGKILL after kRestartGraceMs; the loop starts the slave again and does not
 // count it against the crash limit.
 constexpr int64_t kRestartGraceMs = 2000;
+constexpr int64_t kSettleMs = 5000;  // a wall started this recently may not be in the barrier yet
 struct Supervisor {
   std::mutex mu;
   std::vector<std::string> nodes;
   std::vector<pid_t> pids;              // > 0 while running; else -(exit code) - 1
   std::vector<int64_t> operator_since;  // > 0: the operator asked for a restart at this time
   bool stopping = false;                // the program ended: nothing is started again
-  pid_t app = -1;                       // the program under the shim
-  std::atomic<bool> paused{false};
-  std::vector<bool> resumed;  // restarted by a resume (the log line says so)
-  std::function<void(const std::string&, const std::string&, const std::string&)> note;
-
-  // Pause: the program (SIGSTOP) and every slave with it, so that no wall times out waiting
-  // for a stream that has stopped, however long the pause.
-  std::string pause() {
-    std::lock_guard<std::mutex> lock(mu);
-    if (stopping || app <= 0) return "the program has ended";
-    if (paused) return "the stream is paused already";
-    kill(app, SIGSTOP);
-    for (size_t k = 0; k < pids.size(); ++k)
-      if (pids[k] > 0) kill(pids[k], SIGSTOP);
-    paused = true;
-    std::fprintf(stderr,
-                 "glcave run: paused by the operator (the program and %zu slaves stopped)\n",
-                 pids.size());
-    if (note) {
-      note("master", "paused", "stopped by the operator (SIGSTOP)");
-      for (size_t k = 0; k < nodes.size(); ++k)
-        if (pids[k] > 0) note(nodes[k], "paused", "stopped with the program (SIGSTOP)");
-    }
-    return "";
-  }
-  // Resume: the program goes on (SIGCONT) where it stopped; every wall is started again and
-  // rejoins through the master's state journal (the master's barrier and FDP drop walls they
-  // could not hear while stopped, and a wall they dropped rejoins without what it missed).
-  std::string resume() {
-    std::lock_guard<std::mutex> lock(mu);
-    if (stopping || app <= 0) return "the program has ended";
-    if (!paused) return "the stream is not paused";
-    int64_t now = steadyMs();
-    for (size_t k = 0; k < pids.size(); ++k)
-      if (pids[k] > 0) {
-        operator_since[k] = now;
-        resumed[k] = true;
-        kill(pids[k], SIGTERM);  // delivered once it continues
-        kill(pids[k], SIGCONT);
-      }
-    kill(app, SIGCONT);
-    paused = false;
-    std::fprintf(stderr,
-                 "glcave run: resumed by the operator: the program goes on, the walls "
-                 "rejoin through the state journal\n");
-    if (note) note("master", "", "");
-    return "";
-  }
+  std::vector<int64_t> started_at;      // when each slave was (re)started
 
   // The console's Restart (per node). "" on success, else why not.
   std::string restart(const std::string& node) {
@@ -189,10 +141,22 @@ struct Supervisor {
       return "'" + node.substr(0, 64) + "' is not a slave this glcave run started";
     size_t k = static_cast<size_t>(it - nodes.begin());
     if (stopping) return "the program has ended: nothing is restarted";
+    // A master whose barrier has dropped every wall readmits none (barrier_wait.cpp reads
+    // the walls' Readys only while it waits for a live one): keep one wall in it.
+    int64_t now = steadyMs();
+    bool another_steady = false;
+    for (size_t j = 0; j < pids.size(); ++j)
+      if (j != k && pids[j] > 0 && !operator_since[j] && now - started_at[j] > kSettleMs)
+        another_steady = true;
+    if (!another_steady)
+      return "restarting " + node +
+             " now would leave no wall in the master's swap barrier, and the master "
+             "readmits none then; wait until another wall has run for " +
+             std::to_string(kSettleMs / 1000) + " s";
     if (operator_since[k]) return node + " is restarting already";
     if (pids[k] <= 0)
       return node + " has ended (exit " + std::to_string(-pids[k] - 1) + ") and is not restarted";
-    operator_since[k] = steadyMs();
+    operator_since[k] = now;
     std::fprintf(stderr, "glcave run: wall %s: restart asked by the operator (SIGTERM to %d)\n",
                  node.c_str(), static_cast<int>(pids[k]));
     kill(pids[k], SIGTERM);
@@ -349,21 +313,13 @@ int cmdRun(int argc, char** argv, const std::string& shim, const std::string& se
     for (const auto& v : views) co.expected_nodes.push_back(v.node);
     co.controls = console::standardControls();
     for (auto& c : co.controls) {
-      if (c.id == "pause" || c.id == "resume") {
-        c.unavailable.clear();
-        c.act = [&sup, id = c.id](const std::string&) {
-          return id == "pause" ? sup.pause() : sup.resume();
-        };
-      }
+      if (c.id == "pause" || c.id == "resume") c.unavailable = console::kPauseInRunReason;
       if (c.id == "restart") {
         c.unavailable.clear();
         c.act = [&sup](const std::string& node) { return sup.restart(node); };
       }
     }
     std::string cerr;
-    co.paused_note = [&sup] {
-      return sup.paused ? std::string("stream paused (Resume to go on)") : std::string();
-    };
     con = console::Console::start(std::move(co), &cerr);
     if (!con) return std::fprintf(stderr, "glcave run: --console: %s\n", cerr.c_str()), 2;
     std::fprintf(stderr, "glcave run: console at %s%s (nodes report to %s)\n", con->url().c_str(),
@@ -390,7 +346,7 @@ int cmdRun(int argc, char** argv, const std::string& shim, const std::string& se
       pids.push_back(spawn(args, logs + "/" + v.node + ".txt", logs + "/" + v.node + ".log"));
       sup.nodes.push_back(v.node);
       sup.operator_since.push_back(0);
-      sup.resumed.push_back(false);
+      sup.started_at.push_back(steadyMs());
       addChild(pids.back());
     }
     slave_args.push_back(args);
@@ -434,13 +390,7 @@ int cmdRun(int argc, char** argv, const std::string& shim, const std::string& se
   pid_t app = g_stopping ? -1 : spawn(app_args, "", "");
   addChild(app);
   if (con && app > 0) con->setMasterPid(app);
-  {
-    std::lock_guard<std::mutex> l(sup.mu);
-    sup.app = app;
-    if (con)
-      sup.note = [c = con.get()](const std::string& n, const std::string& st,
-                                 const std::string& why) { c->noteNode(n, st, why); };
-  }
+
   if (g_stopping && app > 0) kill(app, SIGTERM);
   // While the program runs, a slave that dies (a crash, a kill) is started again: it joins
   // the running session late, through the master's state journal (docs/gl-stream.md "Late
@@ -475,9 +425,7 @@ int cmdRun(int argc, char** argv, const std::string& shim, const std::string& se
     if (it == pids.end()) continue;
     size_t k = static_cast<size_t>(it - pids.begin());
     bool by_operator = sup.operator_since[k] != 0;
-    bool by_resume = sup.resumed[k];
     sup.operator_since[k] = 0;
-    sup.resumed[k] = false;
     std::string how = std::string(WIFEXITED(status) ? "exit " : "signal ") +
                       std::to_string(WIFEXITED(status) ? rc : WTERMSIG(status));
     if (g_stopping || (!by_operator && (rc == 0 || restarts[k] >= kMaxRestarts))) {
@@ -495,8 +443,7 @@ int cmdRun(int argc, char** argv, const std::string& shim, const std::string& se
     std::rename((base + ".log").c_str(), (keep + ".log").c_str());
     if (by_operator) {
       ++operator_restarts[k];
-      const char* why = by_resume ? "started again on resume, rejoins through the state journal"
-                                  : "restarted by the operator";
+      const char* why = "restarted by the operator";
       std::fprintf(stderr, "glcave run: wall %s (%s): %s\n", views[k].node.c_str(), how.c_str(),
                    why);
       if (con) con->noteNode(views[k].node, "restarting", why);
@@ -510,6 +457,7 @@ int cmdRun(int argc, char** argv, const std::string& shim, const std::string& se
                           std::to_string(kMaxRestarts) + ")");
     }
     *it = spawn(slave_args[k], base + ".txt", base + ".log", true);
+    sup.started_at[k] = steadyMs();
     addChild(*it);
   }
   sup.stopping = true;

@@ -287,7 +287,8 @@ try:
     log("the CAVE kept running: " + ", ".join("%s %d->%d" % (n, before[n]["frames"], after[n]["frames"]) for n in WALLS))
 
     # --- 4. Buttons that cannot act say why -----------------------------------------------------
-    for cid, why in [("stereo", "fixed when"), ("recentre", "netdriver")]:
+    for cid, why in [("pause", "barrier_wait.cpp"), ("resume", "barrier_wait.cpp"), ("stereo", "fixed when"),
+                     ("recentre", "netdriver")]:
         disabled, title = driver.execute_script(
             "const b = document.getElementById('control-' + arguments[0]); return [b.disabled, b.title];", cid)
         if not disabled or why not in title:
@@ -298,7 +299,7 @@ try:
     code, body = http("/api/control?action=pause&token=" + key, "POST")
     if code != 403:
         fail("a control POST without X-Glcave-Console: expected 403, got %d" % code)
-    log("stereo, recentre: disabled with their reasons, POST 409; no CSRF header 403")
+    log("pause, resume, stereo, recentre: disabled with their reasons, POST 409; no CSRF header 403")
 
     # --- 5. Kill a slave: its row turns red within the liveness timeout, glcave run starts it
     # again (it joins late through the master's state journal) and the row is live again.
@@ -307,14 +308,13 @@ try:
             st = state()[node]
             return st if st["alive"] and st.get("pid") != old_pid and st["frames"] > 0 else None
         st = wait_for("%s to come back (a new process, live, with frames)" % node, ok, timeout)
-        r1 = [r for r in rows() if r["node"] == node]
-        time.sleep(1.0)
-        st2 = state()[node]
-        if not (st2["alive"] and st2["frames"] > st["frames"]):
-            fail("%s came back but its frames do not rise: %d -> %d (%s)" % (node, st["frames"], st2["frames"], st2["state"]))
-        r2 = [r for r in rows() if r["node"] == node]
-        if not r2 or r2[0]["cls"] != "alive":
-            fail("%s is live again but its row is not: %s" % (node, r2))
+
+        def rising():
+            st2 = state()[node]
+            r = [x for x in rows() if x["node"] == node]
+            return st2 if st2["alive"] and st2["frames"] > st["frames"] and r and r[0]["cls"] == "alive" else None
+        time.sleep(0.5)
+        st2 = wait_for("%s's frames to rise, its row live" % node, rising, 15)
         return st, st2
 
     victim = "left"
@@ -362,9 +362,21 @@ try:
         [r for r in rows() if r["node"] == target]), liveness_ms / 1000 + 3)
     log("pressed Restart of %s: %r, row red (%r) after %.2f s" % (
         target, driver.find_element(By.ID, "control-result").text, seen["state"], time.time() - t_press))
+    # With left and right just started, front may go (floor stays in the master's barrier) but
+    # then floor may not: a master whose barrier dropped every wall readmits none.
+    front_pid = state()["front"]["pid"]
+    code, body = http("/api/control?action=restart&node=front&token=" + key, "POST", {"X-Glcave-Console": "1"})
+    if code != 200:
+        fail("restart of front (floor still steady): expected 200, got %d %s" % (code, body))
+    code, body = http("/api/control?action=restart&node=floor&token=" + key, "POST", {"X-Glcave-Console": "1"})
+    if code != 409 or "no wall in the master's swap barrier" not in body:
+        fail("restart of the last steady wall: expected 409, got %d %s" % (code, body))
+    log("restart of front too: 200; then of floor, the last steady wall: 409 (%s...)" % json.loads(body)["error"][:60])
     st, st2 = back_alive(target, before["pid"], 30)
     log("%s restarted by the operator: pid %d -> %d, live with frames %d -> %d, %.1f s after the press"
         % (target, before["pid"], st["pid"], st["frames"], st2["frames"], time.time() - t_press))
+    st, st2 = back_alive("front", front_pid, 30)
+    log("front restarted by the operator: pid %d -> %d, live with frames %d -> %d" % (front_pid, st["pid"], st["frames"], st2["frames"]))
     # Refusals: a node this run did not start, and no node at all.
     code, body = http("/api/control?action=restart&node=nosuch&token=" + key, "POST", {"X-Glcave-Console": "1"})
     if code != 409 or "not a slave" not in body:
@@ -374,52 +386,15 @@ try:
         fail("restart without a node: expected 400, got %d %s" % (code, body))
     log("restart of an unknown node: 409; without a node: 400")
 
-    # --- 7. Pause and resume, pressed in the page ---------------------------------------------
-    def press(cid):
-        driver.execute_script("document.getElementById('control-result').textContent = '';"
-                              " document.getElementById('control-' + arguments[0]).click();", cid)
-        wait_for(cid + " to be done", lambda: "done" in driver.find_element(By.ID, "control-result").text, 5)
-
-    def proc_state(pid):
-        with open("/proc/%d/stat" % pid) as f:
-            return f.read().rsplit(")", 1)[1].split()[0]
-
-    pre = state()
-    app_pid = pre["master"]["pid"]
-    press("pause")
-    t_pause = time.time()
-    wait_for("every row to say paused", lambda: all(state()[n]["state"] == "paused" for n in NODES), 3)
-    p1 = state()
-    time.sleep(1.5)
-    p2 = state()
-    stopped = [proc_state(app_pid)] + [proc_state(p1[n]["pid"]) for n in WALLS]
-    if any(x != "T" for x in stopped):
-        fail("paused, but not every process is stopped: " + str(stopped))
-    if p2["master"]["frames"] != p1["master"]["frames"] or any(p2[n]["frames"] != p1[n]["frames"] for n in WALLS):
-        fail("paused, but frames still move: %s -> %s" % ({n: p1[n]["frames"] for n in NODES}, {n: p2[n]["frames"] for n in NODES}))
-    note = driver.find_element(By.ID, "note").text
-    log("paused: program and 4 slaves stopped (state T), frames held at master %d for 1.5 s; the page says %r"
-        % (p2["master"]["frames"], note))
-    if "paused" not in note:
-        fail("the page does not say the stream is paused: %r" % note)
-    driver.save_screenshot(os.path.join(shots, "console-paused.png"))
-    press("resume")
-    t_resume = time.time()
-    for n in WALLS:
-        back_alive(n, p2[n]["pid"], 30)
+    # --- 7. The master's row: frames still rising ---------------------------------------------
     m1 = state()["master"]
-    log("resumed: the 4 walls rejoined (new processes, live, frames rising) %.1f s after the press; master at frame %d"
-        % (time.time() - t_resume, m1["frames"]))
-
-    # --- 8. The master's row: frames still rising ---------------------------------------------
-    m1 = state()["master"]
-    time.sleep(1.0)
-    m2 = state()["master"]
-    if not (m2["alive"] and m2["frames"] > m1["frames"] and m2["bytes_per_s"] > 0):
-        fail("the master's row: frames %d -> %d, %s, %.0f B/s" % (m1["frames"], m2["frames"], m2["state"], m2["bytes_per_s"]))
-    walls_lead = max(state()[n]["last_frame"] for n in WALLS)
-    log("master row: frames %d -> %d, %.1f fps, %.0f kB/s on the wire, %d repairs; walls' lead frame %d"
-        % (m1["frames"], m2["frames"], m2["fps"], m2["bytes_per_s"] / 1e3, m2["repairs"], walls_lead))
+    time.sleep(0.5)
+    m2 = wait_for("the master's row to rise with bytes on the wire", lambda: (lambda m: m if m["alive"] and m["frames"] > m1["frames"]
+                  and m["bytes_per_s"] > 0 else None)(state()["master"]), 5)
+    walls = state()
+    log("master row: frames %d -> %d, %.1f fps, %.0f kB/s on the wire, %d repairs; walls' last frames %s"
+        % (m1["frames"], m2["frames"], m2["fps"], m2["bytes_per_s"] / 1e3, m2["repairs"],
+           ", ".join("%s %d" % (n, walls[n]["last_frame"]) for n in WALLS)))
     time.sleep(1)
     driver.save_screenshot(os.path.join(shots, "console-live-after-restarts.png"))
 finally:

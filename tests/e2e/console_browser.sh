@@ -49,7 +49,9 @@ grep -q "glcave run: wall left died (signal 9): started again (1 of 5)" "$work/r
   { cat "$work/run.log"; fail "glcave run did not restart the killed slave"; }
 grep -q "glcave run: wall right (signal 15): restarted by the operator" "$work/run.log" ||
   { cat "$work/run.log"; fail "glcave run did not log the operator's restart"; }
-if grep -q "wall right died" "$work/run.log"; then fail "the operator's restart was counted as a crash"; fi
+grep -q "glcave run: wall front (signal 15): restarted by the operator" "$work/run.log" ||
+  { cat "$work/run.log"; fail "glcave run did not restart front for the operator"; }
+if grep -q -E "wall (right|front) died" "$work/run.log"; then fail "the operator's restart was counted as a crash"; fi
 grep -E "^glcave run: wall|restarted .* times" "$work/run.log" || true
 # glcave run stopped its program and slaves on SIGTERM: none is left.
 sleep 0.5

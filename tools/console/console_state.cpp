@@ -37,8 +37,11 @@ void ConsoleState::onStatus(const status::Status& s, int64_t now_ms) {
              static_cast<int32_t>(s.origin.seq - e.last->origin.seq) <= 0) {
     return;  // an old or duplicated datagram: keep the newer figures
   }
-  if (!e.host_state.empty() && s.origin.boot != e.host_boot) {
-    e.host_state.clear();  // a new process reports: the host's word on the old one is over
+  // The host's word on the old process holds until a new one replays (or ends): a slave
+  // started again reports `starting` and `waiting` while it joins, still restarting.
+  if (!e.host_state.empty() && s.origin.boot != e.host_boot &&
+      s.state != status::State::kStarting && s.state != status::State::kWaiting) {
+    e.host_state.clear();
     e.host_note.clear();
   }
   e.boot = s.origin.boot;

@@ -139,8 +139,13 @@ TEST(ConsoleState, TheHostsWordHoldsUntilANewProcessReports) {
   EXPECT_EQ(j["host_note"], "restarted by the operator");
   c.onStatus(st("front", 2, 11), 20);  // a late report of the old process
   EXPECT_EQ(c.nodesJson(20)["nodes"][0]["state"], "restarting");
-  auto s = st("front", 1, 12);
-  s.origin.boot = 300;  // the new process
+  auto s = st("front", 1, 0);
+  s.origin.boot = 300;  // the new process, joining
+  s.state = status::State::kStarting;
+  c.onStatus(s, 25);
+  EXPECT_EQ(c.nodesJson(25)["nodes"][0]["state"], "restarting");
+  s = st("front", 2, 12);
+  s.origin.boot = 300;  // now replaying
   c.onStatus(s, 30);
   EXPECT_TRUE(c.alive("front", 30));
   j = c.nodesJson(30)["nodes"][0];

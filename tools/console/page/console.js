@@ -43,7 +43,7 @@ $("login-form").addEventListener("submit", (e) => {
   if (!hello) return;
   const t = performance.now();
   for (const n of nodes) {
-    if (!n.alive || n.seen_at === undefined || t - n.seen_at <= hello.liveness_ms || n.state === "paused") continue;
+    if (!n.alive || n.seen_at === undefined || t - n.seen_at <= hello.liveness_ms) continue;
     n.alive = false;
     n.state = "silent";
     const tr = document.querySelector('#nodes tr[data-node="' + CSS.escape(n.node) + '"]');
@@ -137,11 +137,11 @@ function onNodes(s) {
   for (const n of nodes) {
     const tr = document.createElement("tr");
     tr.dataset.node = n.node;
-    tr.className = n.alive ? "alive" : n.state === "ended" ? "ended" : n.state === "paused" ? "paused" : "dead";
+    tr.className = n.alive ? "alive" : (n.state === "ended" ? "ended" : "dead");
     const cells = [n.node, n.source === "stream" ? "(stream)" : n.wall || "", n.state, n.frames ?? "–", fmt(n.fps, 1),
       n.frame_lag ?? "–", bytes(n.bytes_per_s) + "B", n.codec_ratio ? fmt(n.codec_ratio, 2) + "×" : "–",
-      n.nacks_sent ?? "–", n.repairs ?? "–", n.lost ?? "–",
-      n.barrier_wait_ms === undefined ? "–" : fmt(n.barrier_wait_ms, 2) + " / " + fmt(n.barrier_max_ms, 1) + " ms",
+      n.nacks_sent ?? "–", n.repairs ?? "–", n.source === "stream" ? "–" : n.lost ?? "–",
+      n.barrier_wait_ms === undefined || n.source === "stream" ? "–" : fmt(n.barrier_wait_ms, 2) + " / " + fmt(n.barrier_max_ms, 1) + " ms",
       n.restarts, n.last_error || ""];
     cells.forEach((v, i) => {
       const td = document.createElement("td");
@@ -337,7 +337,7 @@ setInterval(() => {
   if (!hello) return;
   const t = performance.now();
   for (const n of nodes) {
-    if (!n.alive || n.seen_at === undefined || t - n.seen_at <= hello.liveness_ms || n.state === "paused") continue;
+    if (!n.alive || n.seen_at === undefined || t - n.seen_at <= hello.liveness_ms) continue;
     n.alive = false;
     n.state = "silent";
     const tr = document.querySelector('#nodes tr[data-node="' + CSS.escape(n.node) + '"]');
