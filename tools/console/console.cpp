@@ -212,8 +212,9 @@ struct Console::Impl {
     }
   }
 
+  static constexpr int64_t kStreamDrainMs = 20;
   void receiveStream(RecvBatch& batch) {
-    for (int rounds = 0; rounds < 64; ++rounds) {
+    for (int rounds = 0; rounds < 1024; ++rounds) {
       size_t n = stream_sock->receiveBatch(batch);
       int64_t now_us = fdp::monotonicMicros();
       int64_t wall_us = std::chrono::duration_cast<std::chrono::microseconds>(
@@ -238,6 +239,7 @@ struct Console::Impl {
     RecvBatch batch(32);
     RecvBatch stream_batch(64);
     int64_t next_master = nowMs() + 250;
+    int64_t next_drain = nowMs();
     std::vector<pollfd> fds;
     int64_t next_nodes = nowMs(), next_sample = nowMs() + 1000;
     while (!stop.load()) {
@@ -245,10 +247,14 @@ struct Console::Impl {
       fds.clear();
       fds.push_back({wake, POLLIN, 0});
       fds.push_back({udp.fd(), POLLIN, 0});
-      fds.push_back({stream_sock ? stream_sock->fd() : -1, POLLIN, 0});
+      // The stream's socket is not polled: it is drained every kStreamDrainMs (the kernel
+      // buffers 4 MiB meanwhile), so that the console thread wakes 50 times a second, not
+      // once per datagram of the stream.
+      fds.push_back({-1, POLLIN, 0});
       server->addPollFds(fds);
-      int timeout = static_cast<int>(
-          std::max<int64_t>(0, std::min({next_nodes, next_sample, next_master}) - now));
+      int64_t next_wake = std::min({next_nodes, next_sample, next_master});
+      if (stream_sock) next_wake = std::min(next_wake, next_drain);
+      int timeout = static_cast<int>(std::max<int64_t>(0, next_wake - now));
       int st = server->timeoutMs(now);
       if (st >= 0) timeout = std::min(timeout, st);
       if (poll(fds.data(), fds.size(), timeout) < 0 && errno != EINTR) break;
@@ -258,7 +264,10 @@ struct Console::Impl {
         (void)!read(wake, &v, sizeof v);
       }
       if (fds[1].revents & POLLIN) receiveStatus(batch, now);
-      if (fds[2].revents & POLLIN) receiveStream(stream_batch);
+      if (stream_sock && now >= next_drain) {
+        receiveStream(stream_batch);
+        next_drain = now + kStreamDrainMs;
+      }
       if (applyNotes()) next_nodes = now;
       if (now >= next_master) {
         reportMaster(now);

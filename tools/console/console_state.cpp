@@ -139,12 +139,14 @@ std::map<std::string, double> ConsoleState::frameLags(int64_t now_ms) const {
   // Each live node's frame brought to one instant (the latest swap any of them reported)
   // from its last swap and its frame rate; the lag is how far it is behind the leader.
   int64_t ref = 0;
+  // The master's row (from the stream) takes no part: its times are when the console read
+  // its Readys, not its swaps.
   for (auto& [n, e] : nodes_)
-    if (e.last && alive(n, now_ms)) ref = std::max(ref, e.last->last_swap_us);
+    if (e.last && alive(n, now_ms) && !e.from_stream) ref = std::max(ref, e.last->last_swap_us);
   std::map<std::string, double> est;
   double lead = 0;
   for (auto& [n, e] : nodes_) {
-    if (!e.last || !alive(n, now_ms) || e.last->last_swap_us == 0) continue;
+    if (!e.last || !alive(n, now_ms) || e.last->last_swap_us == 0 || e.from_stream) continue;
     double f = static_cast<double>(e.last->last_frame) +
                e.last->fps * static_cast<double>(ref - e.last->last_swap_us) / 1e6;
     est[n] = f;
