@@ -16,6 +16,6 @@ target_link_libraries(glcave_console PUBLIC glcave_common glcave_protocol nlohma
                                      Threads::Threads)
 
 add_executable(glcave_console_test http_request_test.cpp http_server_test.cpp console_state_test.cpp
-                                   stream_monitor_test.cpp)
+                                   stream_monitor_test.cpp console_test.cpp)
 target_link_libraries(glcave_console_test PRIVATE glcave_console GTest::gtest GTest::gtest_main)
 gtest_discover_tests(glcave_console_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit")
