@@ -180,7 +180,8 @@ class Recorder {
     }
     // Swap lock: the master swaps only when every wall has this frame ready (and the walls
     // wait for the master). Outside the lock: the program's other threads keep recording.
-    if (barrier_ && frame && !sender_->members().empty()) {
+    // (Also once every wall was dropped: their Readys are how they come back.)
+    if (barrier_ && frame && (had_members_ || !sender_->members().empty())) {
       noglp::waitAtBarrier(
           *barrier_, *sender_, [this](std::span<const uint8_t> m) { sender_->sendOob(m); }, frame,
           // Out of the stream too, unless its transport still answers (a slow wall catches
@@ -371,11 +372,17 @@ class Recorder {
     openJournal(net);
     stream_start_us_ = nowMicros();
     sink = [this](std::vector<uint8_t>&& m) {
-      // No slave has joined (or every one left or died): the frame goes nowhere, at once, so
-      // the program runs as if the shim were not there.
-      if (sender_->members().empty()) {
-        ++dropped_messages_;
-        return;
+      // No slave has joined yet: the frame goes nowhere, at once, so the program runs as if
+      // the shim were not there. Once slaves were there, the stream goes on even when every
+      // one was dropped (stalled, cut off): a wall that comes back then sees the sequence
+      // run past what the master still keeps, learns that it lost data for good, and joins
+      // again through the state journal. Without the stream it would wait for ever.
+      if (!had_members_) {
+        if (sender_->members().empty()) {
+          ++dropped_messages_;
+          return;
+        }
+        had_members_ = true;
       }
       std::string e;
       if (!sender_->send(m, 10000, &e) && !write_failed_) {
@@ -726,6 +733,7 @@ class Recorder {
   int64_t journal_log_every_us_ = 1000000;
   int64_t stream_start_us_ = 0;
   uint64_t dropped_messages_ = 0;
+  bool had_members_ = false;  // a slave was a member at some point
   std::atomic<uint32_t> width_{0}, height_{0};
   std::mutex ctx_mu_;
   std::map<const void*, uint32_t> contexts_;

@@ -11,7 +11,21 @@ int64_t waitAtBarrier(SwapBarrier& barrier, fdp::EndpointBase& ep,
   fdp::Micros start = fdp::monotonicMicros();
   barrier.arrive(frame, start);
   std::vector<std::vector<uint8_t>> out;
+  auto handle = [&](std::vector<fdp::Event> events) {
+    for (auto& e : events) {
+      if (e.kind == fdp::Event::Kind::kOob) {
+        std::string err;
+        if (!barrier.onReady(e.payload, fdp::monotonicMicros(), &err)) log("barrier: " + err);
+      } else {
+        log(e.text);
+      }
+    }
+  };
   while (true) {
+    // What arrived since the last frame first: with every other node dropped the barrier is
+    // open at once, and a dropped node's new Readys (it came back, or joined late) would
+    // otherwise never be read, so it could never rejoin.
+    handle(ep.takeEvents());
     fdp::Micros now = fdp::monotonicMicros();
     out.clear();
     barrier.poll(now, out);
@@ -23,14 +37,7 @@ int64_t waitAtBarrier(SwapBarrier& barrier, fdp::EndpointBase& ep,
     if (barrier.open(frame)) break;
     fdp::Micros deadline = std::min(barrier.nextDeadline(now), now + 2000);
     int ms = static_cast<int>(std::max<fdp::Micros>(0, (deadline - now + 999) / 1000));
-    for (auto& e : ep.waitEvents(ms)) {
-      if (e.kind == fdp::Event::Kind::kOob) {
-        std::string err;
-        if (!barrier.onReady(e.payload, fdp::monotonicMicros(), &err)) log("barrier: " + err);
-      } else {
-        log(e.text);
-      }
-    }
+    handle(ep.waitEvents(ms));
   }
   return fdp::monotonicMicros() - start;
 }

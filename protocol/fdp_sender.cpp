@@ -227,8 +227,25 @@ void Sender::onDatagram(std::span<const uint8_t> bytes, Micros now) {
       if (key() && it == members_.end()) members_[h.source].replay.accept(h.packet);
       return;
     case Type::kAck: {
-      if (it == members_.end() || !it->second.alive || h.dest != cfg_.node_id) return;
+      if (it == members_.end() || h.dest != cfg_.node_id) return;
       Member& m = it->second;
+      if (!m.alive) {
+        // Dropped (silent, or given up on by the swap barrier) but talking again: back in
+        // the window if everything from what it still expects is here to repair; otherwise
+        // it sees in the heartbeats that data it missed is gone, and joins again.
+        if (m.left || seqLess(d->ack.next_expected, base_seq_) ||
+            seqLess(next_unsent_, d->ack.next_expected))
+          return;
+        m.alive = true;
+        m.next_expected = d->ack.next_expected;
+        m.limit = d->ack.limit;
+        m.granted = true;
+        m.last_progress = now;
+        ++stats_.readmitted;
+        event(Event::Kind::kMemberJoined, m.name,
+              "fdp: receiver '" + m.name + "' is back at seq " +
+                  std::to_string(m.next_expected));
+      }
       m.last_heard = now;
       if (seqLess(m.next_expected, d->ack.next_expected) &&
           seqLessEq(d->ack.next_expected, next_unsent_)) {
@@ -249,6 +266,7 @@ void Sender::onDatagram(std::span<const uint8_t> bytes, Micros now) {
     case Type::kLeave:
       if (it != members_.end() && it->second.alive) {
         it->second.alive = false;
+        it->second.left = true;
         event(Event::Kind::kMemberLeft, it->second.name,
               "fdp: receiver '" + it->second.name + "' left: " + d->leave.reason);
       }

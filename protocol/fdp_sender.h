@@ -48,6 +48,7 @@ struct SenderStats {
   uint64_t replays = 0;             // authentic datagrams with a packet number seen before
   uint64_t foreign = 0;             // datagrams of another session
   uint64_t drops_spared = 0;        // dropMember calls refused: the member was still heard
+  uint64_t readmitted = 0;          // dropped members back in the window (their ACKs resumed)
   uint64_t heartbeats = 0;
 };
 
@@ -113,6 +114,7 @@ class Sender {
     Micros joined_at = 0;
     bool alive = true;
     bool granted = false;  // has granted credit: it now holds the window
+    bool left = false;     // said goodbye (a dropped member may come back, one that left not)
     ReplayWindow replay;
   };
 

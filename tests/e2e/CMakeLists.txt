@@ -64,6 +64,12 @@ add_test(NAME e2e.late_join_gles
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/late_join_gles.sh $<TARGET_FILE:glcave_netdriver>
                  $<TARGET_FILE:glcave-slave> $<TARGET_FILE:glcave>)
 set_tests_properties(e2e.late_join_gles PROPERTIES LABELS "e2e" TIMEOUT 200 SKIP_RETURN_CODE 77)
+# A wall stopped for 3 s comes back into the stream and the barrier of a master left alone.
+add_test(NAME e2e.stall_rejoin
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/stall_rejoin.sh $<TARGET_FILE:glcave_netdriver>
+                 $<TARGET_FILE:glcave-slave> $<TARGET_FILE:glcave> 3)
+set_tests_properties(e2e.stall_rejoin PROPERTIES
+                     LABELS "e2e" TIMEOUT 200 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
 add_test(NAME e2e.glmark2_stream
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/glmark2_stream.sh $<TARGET_FILE:glcave_netdriver>
                  $<TARGET_FILE:glcave-slave> $<TARGET_FILE:glcave> 0.15 0)
