@@ -13,7 +13,7 @@ interleaved so drifts of the machine hit all alike:
 Prints the median and mean frame time per set-up and the ratio to `off`. Never a test.
   tests/bench/console_bench.py [BUILD_DIR] [--runs 5] [--frames 3000] [--no-page]
 Needs an X display for glxgears (DISPLAY), chromium + chromium-driver + python3-selenium
-for `page`. Network: loopback, group 239.255.72.20, ports 47230-47239.
+for `page`. Network: loopback, group 239.255.72.20, ports 47230-47239 (47231 is the master's journal port: the console uses 47232 on).
 """
 import os
 import re
@@ -51,7 +51,7 @@ open(config, "w").write(cfg)
 def run_once(mode, k):
     cmd = [glcave, "run", "--config", config, "--frames", str(frames)]
     if mode != "off":
-        cmd += ["--console", "127.0.0.1:%d" % (47231 + k % 8)]
+        cmd += ["--console", "127.0.0.1:%d" % (47232 + k % 8)]
     cmd += ["--", "glxgears"]
     log = open(os.path.join(work, "run-%s-%d.log" % (mode, k)), "w+")
     p = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT)
