@@ -12,7 +12,12 @@
 #     (glcaveCameraMatrices), so the box surrounds the tracked head across the four walls, in
 #     side-by-side stereo. Frames to out/cornell/<wall>/, the unfolded picture to
 #     out/cornell/cave.png.
-#  3. The swap barrier at scale: a master and four walls exchange 600 frames of synthetic GL
+#  3. The library (scripts/scenes/library.js): a VLF-lit room of bookshelves with a large
+#     mirror, a walking character lit by the VLF's irradiance volume, casting soft shadows and
+#     reflected in the mirror, books falling off a shelf (Bullet); on the 4 walls, mono (its
+#     shadows are still wrong on the walls, and in stereo worse: docs/vlf-dynamic.md).
+#     Frames to out/library/<wall>/, the unfolded picture to out/library/cave.png.
+#  4. The swap barrier at scale: a master and four walls exchange 600 frames of synthetic GL
 #     commands and swap together; frame, bandwidth and sync figures are printed.
 #
 # Usage: scripts/demo.sh [--frames N] [--codec none|lz4|zlib:N|zstd:N]
@@ -25,7 +30,7 @@ while [ $# -gt 0 ]; do
   case "$1" in
     --frames) frames=$2; shift 2 ;;
     --codec) codec=$2; shift 2 ;;
-    -h|--help) sed -n '2,18p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,22p' "$0"; exit 0 ;;
     *) echo "demo.sh: unknown option '$1' (try --help)" >&2; exit 2 ;;
   esac
 done
@@ -46,13 +51,13 @@ while [ -e "/tmp/.X$n-lock" ]; do n=$((n + 1)); done
 Xvfb ":$n" -nolisten tcp -screen 0 640x480x24 >"$out/xvfb.log" 2>&1 &
 xvfb=$!
 for _ in $(seq 100); do [ -S "/tmp/.X11-unix/X$n" ] && break; sleep 0.1; done
-echo "glcave demo 1/3: glxgears on the 4-wall CAVE of configs/demo-4wall.json ($frames frames, head walking a circle)"
+echo "glcave demo 1/4: glxgears on the 4-wall CAVE of configs/demo-4wall.json ($frames frames, head walking a circle)"
 DISPLAY=":$n" GLCAVE_CODEC="$codec" build/tools/glcave run --config configs/demo-4wall.json \
   --frames "$frames" --dump "$out" -- glxgears 2>&1 | grep -E "^glcave|^  wall" | sed 's/^/  /'
 
 # ---- 2. the Cornell box of glcave-host on the CAVE, side-by-side stereo -------------------
 echo
-echo "glcave demo 2/3: the VLF Cornell box (glcave-host scripts/scenes/vlf_cornell.js) on the same 4 walls, side-by-side stereo, head walking a circle"
+echo "glcave demo 2/4: the VLF Cornell box (glcave-host scripts/scenes/vlf_cornell.js) on the same 4 walls, side-by-side stereo, head walking a circle"
 python3 - configs/demo-4wall.json >"$out/cornell.json" <<'PY'
 import json, re, sys
 c = json.loads(re.sub(r"^\s*//.*$", "", open(sys.argv[1]).read(), flags=re.M))
@@ -66,6 +71,25 @@ DISPLAY=":$n" GLCAVE_CODEC="$codec" build/tools/glcave run --config "$out/cornel
   --frames 60 --dump "$out/cornell" -- build/scripts/glcave-host scripts/scenes/vlf_cornell.js \
   --set out="$out/vlf_cornell.vlf" --frames 60 --size 320x240 2>&1 |
   grep -E "^glcave|^  wall|VLF Cornell" | sed 's/^/  /'
+
+# ---- 3. the library: dynamic character, shadows, mirror, falling books -------------------
+echo
+echo "glcave demo 3/4: the library (glcave-host scripts/scenes/library.js) on the 4 walls (mono)"
+python3 - configs/demo-4wall.json >"$out/library.json" <<'PY'
+import json, re, sys
+c = json.loads(re.sub(r"^\s*//.*$", "", open(sys.argv[1]).read(), flags=re.M))
+c["net"]["port"] = c["net"]["port"] + 4
+c["tracker"] = {"source": "fixed", "position": [0.2, 1.6, 0.3]}
+c["world"] = {"origin": [0.5, 0, 1.0], "scale": 1}  # the room around the CAVE, 1 unit a metre
+for w in c["walls"]:
+    w["resolution"] = [256, 256]
+print(json.dumps(c, indent=1))
+PY
+DISPLAY=":$n" GLCAVE_CODEC="$codec" build/tools/glcave run --config "$out/library.json" \
+  --frames 24 --dump "$out/library" -- build/scripts/glcave-host scripts/scenes/library.js \
+  --frames 24 --size 320x240 --plugin-path build/tests/plugins --set dir=scripts/scenes \
+  --set out="$out/library.vlf" --set report=20 2>&1 |
+  grep -E "^glcave|^  wall|per-pass|library" | sed 's/^/  /'
 kill "$xvfb" 2>/dev/null || true
 xvfb=
 
@@ -76,7 +100,7 @@ net=(--group 239.255.60.1 --port 44600 --interface 127.0.0.1)
 sync=$out/sync
 mkdir -p "$sync"
 echo
-echo "glcave demo 3/3: master + ${#walls[*]} walls swap-locked over FDP, 600 frames of synthetic GL commands, codec $codec"
+echo "glcave demo 4/4: master + ${#walls[*]} walls swap-locked over FDP, 600 frames of synthetic GL commands, codec $codec"
 for w in "${walls[@]}"; do
   timeout 300 "$tool" wall "${net[@]}" --name "$w" --nodes master,front,left,right,floor \
     --swap-log "$sync/swap-$w.log" >"$sync/$w.txt" 2>"$sync/$w.log" &
@@ -97,4 +121,5 @@ echo "  sync:      swap-time spread across the 5 nodes: median $(kv $s median_ms
 echo "             barrier wait at the master: median $(kv $m barrier_wait_ms_p50) ms, p99 $(kv $m barrier_wait_ms_p99) ms"
 echo
 echo "written: $out/cave.png (glxgears, unfolded CAVE), $out/<wall>/frame_*.png (each wall),"
-echo "         $out/cornell/cave.png and $out/cornell/<wall>/ (the VLF Cornell box, side-by-side stereo), $out/sync/ (swap logs)"
+echo "         $out/cornell/cave.png and $out/cornell/<wall>/ (the VLF Cornell box, side-by-side stereo),"
+echo "         $out/library/cave.png and $out/library/<wall>/ (the library), $out/sync/ (swap logs)"
