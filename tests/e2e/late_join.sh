@@ -62,6 +62,12 @@ start_slave b b
 b=$started
 for k in 1 2; do
   sleep "$(awk -v r="$run_s" 'BEGIN { print r / 4 }')"
+  # The c about to die has replayed a frame (on a loaded machine a restarted one can need
+  # longer than the quarter run to join).
+  for _ in $(seq 200); do
+    [ -n "$(ls "$work/c$((k - 1))")" ] && break
+    sleep 0.1
+  done
   kill -0 "$app" 2>/dev/null || fail "glmark2 ended before c was killed a ${k}th time"
   kill -9 "$c"
   wait "$c" 2>/dev/null || true
