@@ -22,12 +22,13 @@ GLCAVE_STREAM=1 GLCAVE_GROUP="$group" GLCAVE_PORT="$port" GLCAVE_INTERFACE=127.0
   >"$work/master.out" 2>"$work/master.err" &
 app=$!
 pids+=("$app")
-# Into the desktop scene: after build's second (and the desktop's first frames).
+# Into the desktop scene: build runs 1 s from the first frame, desktop the 3 s after it
+# (glmark2's stdout is buffered, so its scene lines come too late to go by).
 for _ in $(seq 300); do
-  grep -q '^\[build\]' "$work/master.out" 2>/dev/null && break
+  [ -e "$work/master/frame_000001.png" ] && break
   sleep 0.1
 done
-sleep 0.8
+sleep 2
 "$slave" --name late --group "$group" --port "$port" --interface 127.0.0.1 --dump "$work/late" \
   --timeout-ms 10000 >"$work/late.out" 2>"$work/late.err" ||
   { cat "$work/late.err" >&2; fail "the late slave failed"; }
