@@ -243,8 +243,7 @@ void Sender::onDatagram(std::span<const uint8_t> bytes, Micros now) {
         m.last_progress = now;
         ++stats_.readmitted;
         event(Event::Kind::kMemberJoined, m.name,
-              "fdp: receiver '" + m.name + "' is back at seq " +
-                  std::to_string(m.next_expected));
+              "fdp: receiver '" + m.name + "' is back at seq " + std::to_string(m.next_expected));
       }
       m.last_heard = now;
       if (seqLess(m.next_expected, d->ack.next_expected) &&

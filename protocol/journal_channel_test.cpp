@@ -10,7 +10,9 @@ using namespace glcave::fdp;
 
 namespace {
 const uint8_t kNonce[16] = {1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16};
-std::vector<uint8_t> key32(uint8_t v) { return std::vector<uint8_t>(32, v); }
+std::vector<uint8_t> key32(uint8_t v) {
+  return std::vector<uint8_t>(32, v);
+}
 JournalReply sample() {
   JournalReply r;
   r.frame = 77;
@@ -64,8 +66,8 @@ TEST(JournalChannel, BadRepliesAreRefusedSayingWhy) {
   auto magic = good;
   magic[0] ^= 0xFF;
   expectRefused(magic, 5, key, kNonce, "bad magic");
-  expectRefused(buildJournalReply(5, kNonce, {}, false, {}, "no frame ended in 10 s"), 5, {}, kNonce,
-                "refused by the master: no frame ended in 10 s");
+  expectRefused(buildJournalReply(5, kNonce, {}, false, {}, "no frame ended in 10 s"), 5, {},
+                kNonce, "refused by the master: no frame ended in 10 s");
 }
 
 TEST(JournalChannel, FetchOverLoopback) {
