@@ -97,6 +97,32 @@ int64_t nowMicros() {
 
 // ---------------------------------------------------------------- Recorder
 
+namespace {
+// The master's own GL integer (a query the program never sees).
+int realGetInteger(uint32_t pname) {
+  using GetI = void (*)(unsigned, int*);
+  int v = 0;
+  if (auto f = reinterpret_cast<GetI>(realProc(gl::k_glGetIntegerv))) f(pname, &v);
+  return v;
+}
+
+// Appends one command record: u32 fields, then (with_data) a pointer field with `data`.
+void appendRecord(std::vector<uint8_t>& out, uint16_t id, std::initializer_list<uint32_t> fields,
+                  std::span<const uint8_t> data, bool with_data) {
+  ByteWriter w(out);
+  size_t start = out.size();
+  w.u16(id);
+  w.u16(0);
+  w.u32(0);
+  for (uint32_t f : fields) w.u32(f);
+  if (with_data) {
+    w.u32(static_cast<uint32_t>(data.size()));
+    w.bytes(data);
+  }
+  w.patchU32(start + 4, static_cast<uint32_t>(out.size() - start - 8));
+}
+}  // namespace
+
 class Recorder {
  public:
   static Recorder& get() {
@@ -473,28 +499,12 @@ class Recorder {
     auto bindTex = reinterpret_cast<BindTexture>(realProc(gl::k_glBindTexture));
     auto targets = journal.renderTargets();
     if (!get || !store || !bindTex || targets.empty()) return 0;
-    auto geti = [](uint32_t pname) {
-      using GetI = void (*)(unsigned, int*);
-      int v = 0;
-      if (auto f = reinterpret_cast<GetI>(realProc(gl::k_glGetIntegerv))) f(pname, &v);
-      return v;
-    };
+    auto geti = realGetInteger;
     if (geti(gl::kPixelUnpackBufferBinding) != 0 || geti(0x88ED /* PACK_BUFFER_BINDING */) != 0)
       return 0;
     auto rec = [&out](uint16_t id, std::initializer_list<uint32_t> fields,
-                      std::span<const uint8_t> data = {}, bool with_data = false) {
-      ByteWriter w(out);
-      size_t start = out.size();
-      w.u16(id);
-      w.u16(0);
-      w.u32(0);
-      for (uint32_t f : fields) w.u32(f);
-      if (with_data) {
-        w.u32(static_cast<uint32_t>(data.size()));
-        w.bytes(data);
-      }
-      w.patchU32(start + 4, static_cast<uint32_t>(out.size() - start - 8));
-    };
+                      std::span<const uint8_t> data = {},
+                      bool with_data = false) { appendRecord(out, id, fields, data, with_data); };
     const uint32_t unpack[] = {gl::kUnpackAlignment, gl::kUnpackRowLength, gl::kUnpackSkipPixels,
                                gl::kUnpackSkipRows};
     const uint32_t pack[] = {0x0D05, 0x0D02, 0x0D04, 0x0D03};  // PACK_ALIGNMENT, ROW_LENGTH...
@@ -552,27 +562,11 @@ class Recorder {
     if (!store || !bindTex || !gen || !del || !bindFb || !attach || !status || !read ||
         targets.empty())
       return 0;
-    auto geti = [](uint32_t pname) {
-      using GetI = void (*)(unsigned, int*);
-      int v = 0;
-      if (auto f = reinterpret_cast<GetI>(realProc(gl::k_glGetIntegerv))) f(pname, &v);
-      return v;
-    };
+    auto geti = realGetInteger;
     if (major >= 3 && (geti(gl::kPixelUnpackBufferBinding) != 0 || geti(0x88ED) != 0)) return 0;
     auto rec = [&out](uint16_t id, std::initializer_list<uint32_t> fields,
-                      std::span<const uint8_t> data = {}, bool with_data = false) {
-      ByteWriter w(out);
-      size_t start = out.size();
-      w.u16(id);
-      w.u16(0);
-      w.u32(0);
-      for (uint32_t f : fields) w.u32(f);
-      if (with_data) {
-        w.u32(static_cast<uint32_t>(data.size()));
-        w.bytes(data);
-      }
-      w.patchU32(start + 4, static_cast<uint32_t>(out.size() - start - 8));
-    };
+                      std::span<const uint8_t> data = {},
+                      bool with_data = false) { appendRecord(out, id, fields, data, with_data); };
     // GLES 2 has only the alignment of the pixel store state (and one framebuffer binding).
     int pack_align = geti(0x0D05), unpack_align = geti(gl::kUnpackAlignment);
     int draw_fb = geti(0x8CA6), read_fb = major >= 3 ? geti(0x8CAA) : draw_fb;
@@ -852,12 +846,6 @@ void Encoder::data(const void* p, size_t n) {
 }
 
 namespace {
-int realInteger(uint32_t pname) {
-  using GetI = void (*)(unsigned, int*);
-  int v = 0;
-  if (auto f = reinterpret_cast<GetI>(realProc(gl::k_glGetIntegerv))) f(pname, &v);
-  return v;
-}
 void offset(std::vector<uint8_t>& buf, const void* p) {
   ByteWriter w(buf);
   w.u32(kPtrOffset);
@@ -866,22 +854,22 @@ void offset(std::vector<uint8_t>& buf, const void* p) {
 }  // namespace
 
 void Encoder::unpack(const void* p, size_t n) {
-  if (realInteger(gl::kPixelUnpackBufferBinding) != 0) return offset(buf_, p);
+  if (realGetInteger(gl::kPixelUnpackBufferBinding) != 0) return offset(buf_, p);
   data(p, n);
 }
 
 void Encoder::pixels(const void* p, uint32_t format, uint32_t type, int64_t w, int64_t h, int64_t d,
                      bool three_d) {
-  if (realInteger(gl::kPixelUnpackBufferBinding) != 0) return offset(buf_, p);
+  if (realGetInteger(gl::kPixelUnpackBufferBinding) != 0) return offset(buf_, p);
   if (!p) return data(nullptr, 0);
   gl::UnpackState s;
-  s.alignment = realInteger(gl::kUnpackAlignment);
-  s.row_length = realInteger(gl::kUnpackRowLength);
-  s.skip_pixels = realInteger(gl::kUnpackSkipPixels);
-  s.skip_rows = realInteger(gl::kUnpackSkipRows);
+  s.alignment = realGetInteger(gl::kUnpackAlignment);
+  s.row_length = realGetInteger(gl::kUnpackRowLength);
+  s.skip_pixels = realGetInteger(gl::kUnpackSkipPixels);
+  s.skip_rows = realGetInteger(gl::kUnpackSkipRows);
   if (three_d) {
-    s.image_height = realInteger(gl::kUnpackImageHeight);
-    s.skip_images = realInteger(gl::kUnpackSkipImages);
+    s.image_height = realGetInteger(gl::kUnpackImageHeight);
+    s.skip_images = realGetInteger(gl::kUnpackSkipImages);
   }
   data(p, gl::unpackedBytes(s, format, type, w, h, d, three_d));
 }
@@ -905,7 +893,7 @@ void Encoder::strings(int count, const char* const* s, const int* lengths) {
 }
 
 bool Encoder::attrib(const void* p, uint32_t binding) {
-  if (realInteger(binding) == 0 && p != nullptr) {
+  if (realGetInteger(binding) == 0 && p != nullptr) {
     // Client memory: nothing to send now; each draw sends what it reads (prepareDraw).
     noteClientArrays();
     return false;
@@ -915,7 +903,7 @@ bool Encoder::attrib(const void* p, uint32_t binding) {
 }
 
 void Encoder::indices(const void* p, int count, uint32_t type) {
-  if (realInteger(gl::kElementArrayBufferBinding) != 0) return offset(buf_, p);
+  if (realGetInteger(gl::kElementArrayBufferBinding) != 0) return offset(buf_, p);
   data(p, gl::nonNegative(count) * gl::typeBytes(type));
 }
 
