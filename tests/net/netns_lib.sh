@@ -62,3 +62,15 @@ table inet gcvloss {
 EOF
   done
 }
+
+# start_ns_xvfb: an Xvfb for programs in the namespaces (its Unix socket is reachable from
+# every namespace); sets n (the display number) and xvfb (its pid, for the caller's cleanup).
+# Skips when it cannot start.
+start_ns_xvfb() {
+  n=$((600 + $$ % 300))
+  while [ -e "/tmp/.X$n-lock" ]; do n=$((n + 1)); done
+  Xvfb ":$n" -nolisten tcp -screen 0 640x480x24 >"$logs/xvfb.log" 2>&1 &
+  xvfb=$!
+  for _ in $(seq 100); do [ -S "/tmp/.X11-unix/X$n" ] && break; sleep 0.1; done
+  [ -S "/tmp/.X11-unix/X$n" ] || skip "Xvfb could not start"
+}

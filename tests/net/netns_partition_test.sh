@@ -39,12 +39,7 @@ trap cleanup EXIT
 source "$(dirname "$0")/netns_lib.sh"
 make_hosts
 
-n=$((600 + $$ % 300))
-while [ -e "/tmp/.X$n-lock" ]; do n=$((n + 1)); done
-Xvfb ":$n" -nolisten tcp -screen 0 640x480x24 >"$logs/xvfb.log" 2>&1 &
-xvfb=$!
-for _ in $(seq 100); do [ -S "/tmp/.X11-unix/X$n" ] && break; sleep 0.1; done
-[ -S "/tmp/.X11-unix/X$n" ] || skip "Xvfb could not start"
+start_ns_xvfb
 
 # cut_w2 on|off: drop every UDP datagram w2 receives, and every one the others get from it.
 cut_w2() {
