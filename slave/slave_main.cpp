@@ -16,8 +16,11 @@
 // Status reports to the operator's console (docs/console.md), off by default:
 //   --status-to A.B.C.D:PORT [--status-interval-ms N] [--thumbnail PX]
 // or the CAVE config's console.status (with --config ... --wall).
+#include <malloc.h>
+
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <memory>
 #include <string>
 
@@ -55,6 +58,13 @@ int fail(const std::string& name, const std::string& message, int code) {
 
 int main(int argc, char** argv) {
   const fdp::Micros process_start = fdp::monotonicMicros();
+  // Messages are assembled on the FDP thread and freed on this one: with glibc's default of
+  // an arena per thread the freed space scatters and the RSS creeps up over long runs. Two
+  // arenas, and the free memory handed back every 10 s (GLCAVE_MALLOC_TRIM=0: neither).
+  const bool trim = std::getenv("GLCAVE_MALLOC_TRIM") == nullptr ||
+                    std::string(std::getenv("GLCAVE_MALLOC_TRIM")) != "0";
+  if (trim) mallopt(M_ARENA_MAX, 2);
+  fdp::Micros next_trim = process_start + 10'000'000;
   fdp::Micros first_swap = 0;  // when this node swapped its first frame
   if (argc >= 2 && (std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h")) {
     usage();
@@ -326,6 +336,10 @@ int main(int argc, char** argv) {
         session = s;
       }
       continue;
+    }
+    if (trim && fdp::monotonicMicros() >= next_trim) {
+      malloc_trim(0);
+      next_trim = fdp::monotonicMicros() + 10'000'000;
     }
     // Before the first message the master may not have started yet: wait as long as asked.
     auto m = next();
