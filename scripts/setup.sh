@@ -34,6 +34,8 @@ packages=(
   libcal3d12-dev libembree-dev chromium chromium-driver python3-selenium
   # rigid bodies of the library scene (issue 8)
   libbullet-dev
+  # real X key and mouse events for the host's window test (scripts/tests/xtest_send.py)
+  libxtst6
 )
 
 missing=()
