@@ -5,6 +5,8 @@
 #include <cstring>
 #include <limits>
 
+#include <unistd.h>
+
 // stb's implementation, private to this file (static functions), from a system header so
 // its own warnings stay out of the build.
 #define STB_IMAGE_STATIC
@@ -29,9 +31,18 @@ bool writePng(const std::string& path, const Image& image, std::string* error) {
     *error = path + ": image too wide for PNG output";
     return false;
   }
-  if (!stbi_write_png(path.c_str(), image.width, image.height, 4, image.rgba.data(),
+  // Written beside and renamed over: a reader (or a process killed mid-write) never leaves a
+  // half-written PNG under the final name.
+  std::string tmp = path + ".part" + std::to_string(::getpid());
+  if (!stbi_write_png(tmp.c_str(), image.width, image.height, 4, image.rgba.data(),
                       image.width * 4)) {
     *error = path + ": cannot write PNG (" + std::strerror(errno) + ")";
+    std::remove(tmp.c_str());
+    return false;
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    *error = path + ": cannot write PNG (rename: " + std::strerror(errno) + ")";
+    std::remove(tmp.c_str());
     return false;
   }
   return true;

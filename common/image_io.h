@@ -17,7 +17,8 @@ struct Image {
   std::vector<uint8_t> rgba;
 };
 
-// Writes `image` as an 8-bit RGBA PNG. Returns false with a one-line *error naming the file.
+// Writes `image` as an 8-bit RGBA PNG, atomically (a temporary file renamed over `path`). Returns
+// false with a one-line *error naming the file.
 bool writePng(const std::string& path, const Image& image, std::string* error);
 
 // Reads a PNG (any bit depth or colour type stb understands; 16-bit channels are reduced to

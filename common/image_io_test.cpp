@@ -56,5 +56,27 @@ TEST(ImageIo, RejectsInconsistentImageOnWrite) {
   EXPECT_NE(error.find("4x4"), std::string::npos) << error;
 }
 
+TEST(ImageIo, WriteReplacesTheFileWholeAndLeavesNoTemporary) {
+  std::string dir = tempPath("atomic");
+  std::filesystem::create_directories(dir);
+  std::string path = dir + "/frame.png", error;
+  std::ofstream(path) << "an older, truncated frame";
+  Image in;
+  in.width = 2;
+  in.height = 2;
+  in.rgba.assign(16, 200);
+  ASSERT_TRUE(writePng(path, in, &error)) << error;
+  Image out;
+  ASSERT_TRUE(readPng(path, &out, &error)) << error;
+  EXPECT_EQ(out.rgba, in.rgba);
+  int files = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) files += e.is_regular_file();
+  EXPECT_EQ(files, 1);
+  // A directory that cannot be written: the error names the file, nothing is left behind.
+  EXPECT_FALSE(writePng(dir + "/missing/frame.png", in, &error));
+  EXPECT_NE(error.find("missing/frame.png"), std::string::npos) << error;
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace glcave

@@ -75,5 +75,5 @@ fi
 if ((want_fuzz)); then
   configure build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGLCAVE_FUZZ=ON \
     -DCMAKE_C_COMPILER=clang-14 -DCMAKE_CXX_COMPILER=clang++-14
-  cmake --build build-fuzz -j "$jobs" >/dev/null
+  cmake --build build-fuzz -j "$jobs" --target fuzzers >/dev/null  # the fuzzers only
 fi

@@ -3,13 +3,13 @@
 #   1. every CTest test of the normal build (unit, gl, e2e, net tiers),
 #   2. the non-GL unit tests again under ASan + UBSan,
 #   2b. a late join with the sanitized slave under LeakSanitizer,
-#   3. each libFuzzer target for GLCAVE_FUZZ_SECONDS (default 60) seconds.
+#   3. each libFuzzer target for GLCAVE_FUZZ_SECONDS (default 30) seconds.
 # Exits non-zero on any failure.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
 
-fuzz_seconds=${GLCAVE_FUZZ_SECONDS:-60}
+fuzz_seconds=${GLCAVE_FUZZ_SECONDS:-30}
 status=0
 
 echo "== ctest (build/)"

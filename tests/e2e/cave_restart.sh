@@ -23,6 +23,13 @@ sed -e "s/\"group\": \"[^\"]*\"/\"group\": \"$(run_group 67)\"/" \
   --timeout-ms 60000 >"$work/ref.out" 2>"$work/ref.err" &
 ref=$!
 pids+=("$ref")
+# The reference must be listening before the program's first frame, or it joins late itself.
+for _ in $(seq 300); do
+  grep -q "listening on" "$work/ref.err" 2>/dev/null && break
+  kill -0 "$ref" 2>/dev/null || { cat "$work/ref.err"; fail "the reference slave did not start"; }
+  sleep 0.1
+done
+grep -q "listening on" "$work/ref.err" || fail "the reference slave is not listening after 30 s"
 "$glcave" run --config "$work/cave.json" --frames "$frames" --dump "$work/dump" -- glxgears \
   >"$work/run.log" 2>&1 &
 run=$!
@@ -61,9 +68,22 @@ last=$(printf 'frame_%06d.png' "$frames")
 [ -e "$work/dump/front/$last" ] || fail "the restarted front wall did not reach the last frame"
 # The front wall's dump has the first slave's frames, then each restarted one's from the
 # frame it joined at: all must equal the reference's.
-mkdir -p "$work/want"
-for f in "$work/dump/front"/frame_*.png; do ln -s "$work/ref/$(basename "$f")" "$work/want/"; done
-"$glcave" compare "$work/want" "$work/dump/front" --max-diff 0 --ignore-alpha >"$work/front.compare" ||
+# The reference is not one of the walls the master waits for, so it may itself join a few
+# frames late (through the journal): compare from its first frame, which must come well
+# before the first kill.
+first_ref=$(ls "$work/ref" | grep -m1 '^frame_.*\.png$' | sed 's/frame_0*\([0-9]*\)\.png/\1/')
+[ -n "$first_ref" ] && [ "$first_ref" -le 50 ] ||
+  { cat "$work/ref.err"; fail "the reference slave's first frame is ${first_ref:-none}"; }
+[ "$first_ref" -eq 1 ] || echo "the reference joined at frame $first_ref"
+mkdir -p "$work/want" "$work/got"
+for f in "$work/dump/front"/frame_*.png; do
+  b=$(basename "$f")
+  k=$(sed 's/frame_0*\([0-9]*\)\.png/\1/' <<<"$b")
+  [ "$k" -ge "$first_ref" ] || continue
+  ln -s "$work/ref/$b" "$work/want/"
+  ln -s "$f" "$work/got/"
+done
+"$glcave" compare "$work/want" "$work/got" --max-diff 0 --ignore-alpha >"$work/front.compare" ||
   { grep -v ' ok$' "$work/front.compare" | head -5; fail "the front wall's frames differ from the reference's"; }
 tail -1 "$work/front.compare"
 missing=$((frames - $(ls "$work/dump/front" | grep -c '^frame_.*\.png$')))
