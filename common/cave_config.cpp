@@ -365,6 +365,12 @@ bool globMatch(std::string_view pattern, std::string_view name) {
   return p == pattern.size();
 }
 
+std::optional<Stereo> parseStereo(std::string_view name) {
+  auto it = kStereo.find(std::string(name));
+  if (it == kStereo.end()) return std::nullopt;
+  return it->second;
+}
+
 const char* stereoName(Stereo s) {
   for (auto& [name, v] : kStereo)
     if (v == s) return name.c_str();

@@ -17,6 +17,9 @@ namespace glcave::cave {
 
 enum class Stereo { kMono, kQuadBuffer, kSideBySide, kTopBottom, kAnaglyph, kSeparate };
 const char* stereoName(Stereo s);
+// The mode a config (or glcave-slave --stereo) names: mono, quad-buffer, side-by-side,
+// top-bottom, anaglyph, separate; nullopt for anything else.
+std::optional<Stereo> parseStereo(std::string_view name);
 
 // Walls fixed in tracker space (CAVE, power wall) or fixed to the head (an HMD's eye screens,
 // corners in head space).

@@ -22,6 +22,9 @@ std::optional<SwapSpread> swapSpread(const std::vector<std::string>& logs, std::
     }
     std::string line;
     while (std::getline(in, line)) {
+      // A last line with no newline was cut off (the node was killed mid-write): its time
+      // may have lost digits, so it is not counted.
+      if (in.eof()) break;
       std::istringstream fields(line);
       uint64_t f;
       int64_t t;

@@ -1,6 +1,6 @@
 // The swap lock's quality: per frame, the spread (latest minus earliest) of the swap times
 // the nodes logged ("frame microseconds ..." lines, one file per node), over the frames that
-// every node logged.
+// every node logged. A last line without its newline (a node killed mid-write) is skipped.
 #pragma once
 
 #include <optional>

@@ -17,6 +17,7 @@
 #include <thread>
 
 #include "common/image_io.h"
+#include "common/run_control.h"
 #include "common/tracking.h"
 #include "gl_model.h"
 #include "netdriver/gl_sizes.h"
@@ -220,7 +221,44 @@ class Recorder {
     if (swap_log_)
       std::fprintf(swap_log_, "%llu %lld\n", (unsigned long long)frame,
                    (long long)fdp::monotonicMicros());
+    if (control_) holdWhilePaused(frame);
     return max_frames_ > 0 && done >= max_frames_;
+  }
+
+  // Reads GLCAVE_CONTROL again when it changed; a bad file keeps the last good control.
+  void pollControl() {
+    std::string err;
+    bool changed = control_->poll(&err);
+    if (!err.empty()) std::fprintf(stderr, "glcave: GLCAVE_CONTROL: %s (ignored)\n", err.c_str());
+    if (changed && !control_->control().head.identity()) {
+      const auto& o = control_->control().head;
+      std::fprintf(stderr, "glcave: head offset %.3f %.3f %.3f m, yaw %.1f degrees\n",
+                   o.translation.x, o.translation.y, o.translation.z, o.yaw_deg);
+    }
+  }
+
+  // The operator's pause: the program is held here, in its buffer swap after the frame was
+  // sent and the swap barrier passed, until the control file says to go on. The stream stays
+  // alive meanwhile (the FDP thread keeps its heartbeats; a slave joining late is served the
+  // journal at this frame), and the head's clock stops with the program.
+  void holdWhilePaused(uint64_t frame) {
+    pollControl();
+    if (!control_->control().paused) return;
+    auto t0 = nowMicros();
+    std::fprintf(stderr, "glcave: paused after frame %llu (GLCAVE_CONTROL)\n",
+                 static_cast<unsigned long long>(frame));
+    while (control_->control().paused) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      {
+        std::lock_guard<std::mutex> lock(mu_);
+        if (shut_) return;
+        if (recording_ && frame) serveJournalRequest(frame);
+      }
+      pollControl();
+    }
+    int64_t held = nowMicros() - t0;
+    if (head_t0_ != 0) head_t0_ += held;
+    std::fprintf(stderr, "glcave: resumed after %.1f s\n", static_cast<double>(held) / 1e6);
   }
 
   uint64_t frames() {
@@ -282,6 +320,11 @@ class Recorder {
       codec = noglp::CodecSpec{noglp::Codec::kLz4, 0};
     }
     openHeadTracker();
+    // GLCAVE_CONTROL=FILE: glcave run's pause and head offset (common/run_control.h).
+    if (const char* ctl = std::getenv("GLCAVE_CONTROL"); ctl && *ctl) {
+      control_ = std::make_unique<runctl::RunControlWatcher>(ctl);
+      pollControl();
+    }
     const char* record = std::getenv("GLCAVE_RECORD");
     const char* stream = std::getenv("GLCAVE_STREAM");
     noglp::FrameWriter::Sink sink;
@@ -622,6 +665,7 @@ class Recorder {
     if (head_) {
       if (head_t0_ == 0) head_t0_ = b.master_time_us;
       tracking::Pose p = head_->at(b.master_time_us - head_t0_);
+      if (control_) p = control_->control().head.apply(p);  // the operator's recentring
       b.head.position = {float(p.position.x), float(p.position.y), float(p.position.z)};
       b.head.orientation = {float(p.orientation.x), float(p.orientation.y), float(p.orientation.z),
                             float(p.orientation.w)};
@@ -709,7 +753,8 @@ class Recorder {
   uint64_t total_commands_ = 0;
   std::string dump_dir_;
   std::unique_ptr<noglp::FrameWriter> writer_;
-  std::unique_ptr<tracking::PoseSource> head_;   // where FrameBegin's head pose comes from
+  std::unique_ptr<tracking::PoseSource> head_;          // where FrameBegin's head pose comes from
+  std::unique_ptr<runctl::RunControlWatcher> control_;  // GLCAVE_CONTROL: pause, head offset
   std::unique_ptr<noglp::SwapBarrier> barrier_;  // GLCAVE_BARRIER: swap-locked with the walls
   FILE* swap_log_ = nullptr;
   int64_t head_t0_ = 0;

@@ -3,7 +3,10 @@
 // optionally dumps the frames as PNG, numbered as the master's GLCAVE_DUMP_MASTER dump.
 //   glcave-slave --name NAME [net options] [--dump DIR] [--frames N] [--backend egl|osmesa|glfw]
 //   [--fullscreen]
-//                [--timeout-ms N] [--config CAVE.json --wall NAME [--eye left|right|centre]]
+//                [--timeout-ms N] [--config CAVE.json --wall NAME [--eye left|right|centre]
+//                [--stereo mono|side-by-side|top-bottom|anaglyph]]
+// (--stereo replaces the wall's configured mode: the console's stereo switch restarts the
+// walls with it.)
 // Ends on the master's Bye, after N frames, or when no data came for --timeout-ms (exit 1).
 // A master that restarts (a new FDP session after the old one went silent) is followed: the
 // slave drops the old session's GL state and replays the new one. With --persist (a CAVE
@@ -42,7 +45,8 @@ int usage() {
                "usage: glcave-slave --name NAME [--group G --port P --interface IP | --config "
                "FILE ...] [--dump DIR] [--frames N] [--backend egl|osmesa|glfw] [--fullscreen] "
                "[--timeout-ms N] [--persist] [--journal-port P] [--no-late-join] [--dump-every N]\n"
-               "                    [--config CAVE.json --wall NAME [--eye left|right|centre]]\n"
+               "                    [--config CAVE.json --wall NAME [--eye left|right|centre] "
+               "[--stereo mono|side-by-side|top-bottom|anaglyph]]\n"
                "  replays the GL stream of a program running under the glcave shim "
                "(GLCAVE_STREAM=1, GLCAVE_EXPECT=NAME)\n");
   return 2;
@@ -73,7 +77,7 @@ int main(int argc, char** argv) {
   std::set<std::string> valued = kNetOptions;
   for (const char* o :
        {"name", "dump", "frames", "backend", "timeout-ms", "wall", "eye", "barrier", "swap-log",
-        "status-to", "status-interval-ms", "thumbnail", "journal-port", "dump-every"})
+        "stereo", "status-to", "status-interval-ms", "thumbnail", "journal-port", "dump-every"})
     valued.insert(o);
   Args args(argc, argv, 1, valued, {"fullscreen", "persist", "no-late-join"});
   if (!args.ok()) return fail("", args.error(), 2), usage();
@@ -106,6 +110,18 @@ int main(int argc, char** argv) {
     auto view = slave::wallViewFromConfig(*cave, args.str("wall"), args.str("eye", "centre"), &err);
     if (!view) return fail(name, err, 2);
     slave::WallViewConfig& wv = *view;
+    if (args.has("stereo")) {
+      auto mode = cave::parseStereo(args.str("stereo"));
+      if (!mode || *mode == cave::Stereo::kSeparate || *mode == cave::Stereo::kQuadBuffer)
+        return fail(name,
+                    "--stereo " + args.str("stereo") +
+                        ": expected mono, side-by-side, top-bottom or anaglyph (the modes one "
+                        "slave draws; separate and quad-buffer take a slave per eye)",
+                    2);
+      if (wv.eye != cave::Eye::kCentre)
+        return fail(name, "--stereo with --eye " + args.str("eye") + ": one eye is drawn mono", 2);
+      wv.wall.stereo = *mode;
+    }
     const cave::Wall* w = &wv.wall;
     if (w->stereo == cave::Stereo::kQuadBuffer && wv.eye == cave::Eye::kCentre)
       std::fprintf(stderr,
@@ -144,8 +160,12 @@ int main(int argc, char** argv) {
   rc.name = name;
   auto rx = fdp::FdpReceiver::open(*net, rc, &err);
   if (!rx) return fail(name, err, 1);
-  std::fprintf(stderr, "glcave-slave %s: listening on %s:%u (%s backend)\n", name.c_str(),
-               net->group.c_str(), net->port, display->name());
+  std::fprintf(
+      stderr, "glcave-slave %s: listening on %s:%u (%s backend%s)\n", name.c_str(),
+      net->group.c_str(), net->port, display->name(),
+      opt.wall ? (", wall " + opt.wall->wall.name + " " + cave::stereoName(opt.wall->wall.stereo))
+                     .c_str()
+               : "");
 
   // Swap lock (--barrier master,front,...): swap only when every node has the frame.
   std::unique_ptr<noglp::SwapBarrier> barrier;
@@ -220,6 +240,8 @@ int main(int argc, char** argv) {
   // The next message; with a reporter, waits in steps of its interval so reports go on
   // while no data comes (the same overall --timeout-ms).
   uint32_t msg_session = 0;
+  bool sender_lost = false;  // the transport said the master went silent (no heartbeats)
+  bool said_quiet = false;   // logged that the master is alive but sends no frames
   auto next = [&]() -> std::optional<std::vector<uint8_t>> {
     if (!reporter) return rx->receive(timeout_ms > 0 ? timeout_ms : -1, &msg_session);
     fdp::Micros start = fdp::monotonicMicros();
@@ -244,6 +266,7 @@ int main(int argc, char** argv) {
   // rejoin: the same session again (after messages were lost for good): dumps stay where
   // they were, numbered by the master's frames.
   auto startOver = [&](uint32_t new_session, bool rejoin = false) {
+    sender_lost = false;
     if (!rejoin) {
       ++sessions;
       std::fprintf(stderr, "glcave-slave %s: master session %u%s: starting over\n", name.c_str(),
@@ -343,10 +366,13 @@ int main(int argc, char** argv) {
     }
     // Before the first message the master may not have started yet: wait as long as asked.
     auto m = next();
+    if (m) said_quiet = false;
     // The transport's events: logged; Readys heard while replaying go to the barrier.
     bool data_lost = false;
     for (auto& e : rx->takeEvents()) {
       if (e.kind == fdp::Event::Kind::kDataLost) data_lost = true;
+      if (e.kind == fdp::Event::Kind::kSenderLost) sender_lost = true;
+      if (e.kind == fdp::Event::Kind::kSenderBack) sender_lost = false;
       if (e.kind != fdp::Event::Kind::kOob) {
         std::fprintf(stderr, "glcave-slave %s: %s\n", name.c_str(), e.text.c_str());
       } else if (barrier) {
@@ -356,6 +382,17 @@ int main(int argc, char** argv) {
     }
     if (!m) {
       if (persist) continue;  // a CAVE node waits for its master as long as it takes
+      // A master that sends no frames but whose heartbeats still come is alive (paused by
+      // the operator, or a program waiting for input): keep waiting for it.
+      if (!sender_lost && rx->welcomed()) {
+        if (!said_quiet)
+          std::fprintf(stderr,
+                       "glcave-slave %s: no frame for %d ms, but the master is alive "
+                       "(paused?): waiting\n",
+                       name.c_str(), timeout_ms);
+        said_quiet = true;
+        continue;
+      }
       auto r = replay_ptr->report();
       fail(name,
            "no data for " + std::to_string(timeout_ms) + " ms after " + std::to_string(r.frames) +

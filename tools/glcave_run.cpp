@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cerrno>
 #include <chrono>
 #include <cstdio>
@@ -18,6 +19,7 @@
 
 #include "common/cave_config.h"
 #include "common/image_io.h"
+#include "common/run_control.h"
 #include "common/swap_spread.h"
 #include "common/unfold.h"
 #include "protocol/net_config.h"
@@ -35,7 +37,7 @@ const char* const kProgramEnv[] = {"GLCAVE_STREAM",    "GLCAVE_GROUP",      "GLC
                                    "GLCAVE_INTERFACE", "GLCAVE_EXPECT",     "GLCAVE_WAIT_MS",
                                    "GLCAVE_BARRIER",   "GLCAVE_SWAP_LOG",   "GLCAVE_MAX_FRAMES",
                                    "GLCAVE_HEAD_LOG",  "GLCAVE_HEAD_ORDER", "GLCAVE_HEAD_PATH",
-                                   "GLCAVE_HEAD"};
+                                   "GLCAVE_HEAD",      "GLCAVE_CONTROL"};
 
 pid_t spawn(const std::vector<std::string>& args, const std::string& out, const std::string& err,
             bool slave_env = false) {
@@ -124,14 +126,97 @@ int64_t steadyMs() {
 // SIGTERM, then SIGKILL after kRestartGraceMs; the loop starts the slave again and does not
 // count it against the crash limit.
 constexpr int64_t kRestartGraceMs = 2000;
-constexpr int64_t kSettleMs = 5000;  // a wall started this recently may not be in the barrier yet
 struct Supervisor {
   std::mutex mu;
   std::vector<std::string> nodes;
-  std::vector<pid_t> pids;              // > 0 while running; else -(exit code) - 1
-  std::vector<int64_t> operator_since;  // > 0: the operator asked for a restart at this time
-  bool stopping = false;                // the program ended: nothing is started again
-  std::vector<int64_t> started_at;      // when each slave was (re)started
+  std::vector<pid_t> pids;                     // > 0 while running; else -(exit code) - 1
+  std::vector<int64_t> operator_since;         // > 0: the operator asked for a restart at this time
+  bool stopping = false;                       // the program ended: nothing is started again
+  std::vector<int64_t> started_at;             // when each slave was (re)started
+  std::vector<std::vector<std::string>> args;  // each slave's command line
+  std::vector<bool> switchable;  // drawn by one slave (not a slave per eye): --stereo applies
+
+  // The program's run-control file (GLCAVE_CONTROL, common/run_control.h).
+  std::string control_path;
+  runctl::RunControl control;
+  std::atomic<bool> paused{false};
+  int64_t paused_at = 0;
+  glm::dvec3 cave_centre{0, 0, 0};  // where Recentre brings the head (x, z)
+  std::string stereo_mode;          // the mode the switchable walls are in ("" = per config)
+
+  std::string writeControl(const runctl::RunControl& c) {
+    std::string err;
+    if (!runctl::writeRunControl(control_path, c, &err)) return err;
+    control = c;
+    return "";
+  }
+
+  // The console's Pause and Resume: the shim holds the program in its next swap.
+  std::string pause(bool on) {
+    std::lock_guard<std::mutex> lock(mu);
+    if (stopping) return "the program has ended";
+    if (control.paused == on) return on ? "paused already" : "not paused";
+    runctl::RunControl c = control;
+    c.paused = on;
+    if (std::string e = writeControl(c); !e.empty()) return e;
+    paused = on;
+    paused_at = on ? steadyMs() : 0;
+    std::fprintf(stderr, "glcave run: %s by the operator\n", on ? "paused" : "resumed");
+    return "";
+  }
+
+  // The console's Recentre: "head" moves the head the walls last reported to the CAVE's
+  // centre, looking at the front wall (its height kept); "reset" takes the offset away.
+  std::string recentre(const console::ControlRequest& r) {
+    std::lock_guard<std::mutex> lock(mu);
+    if (stopping) return "the program has ended";
+    runctl::RunControl c = control;
+    if (r.value == "reset") {
+      c.head = {};
+    } else {
+      if (!r.head_position) return "no wall has reported a head pose yet";
+      tracking::Pose seen;  // already moved by the offset in force
+      seen.position = {(*r.head_position)[0], (*r.head_position)[1], (*r.head_position)[2]};
+      const auto& q = r.head_orientation;
+      seen.orientation = glm::normalize(glm::dquat(q[3], q[0], q[1], q[2]));
+      c.head = control.head.followedBy(runctl::recentreOffset(seen, cave_centre));
+    }
+    if (std::string e = writeControl(c); !e.empty()) return e;
+    std::fprintf(stderr,
+                 "glcave run: head offset %.3f %.3f %.3f m, yaw %.1f degrees (the operator's "
+                 "recentre)\n",
+                 c.head.translation.x, c.head.translation.y, c.head.translation.z, c.head.yaw_deg);
+    return "";
+  }
+
+  // The console's stereo switch: every wall one slave draws is restarted with --stereo
+  // MODE; each new slave joins the running session late (the state journal).
+  std::string stereo(const std::string& mode) {
+    std::lock_guard<std::mutex> lock(mu);
+    if (stopping) return "the program has ended";
+    if (mode == stereo_mode) return "the walls are in " + mode + " already";
+    int64_t now = steadyMs();
+    for (size_t k = 0; k < nodes.size(); ++k)
+      if (switchable[k] && operator_since[k]) return nodes[k] + " is restarting already";
+    size_t n = 0;
+    for (size_t k = 0; k < nodes.size(); ++k) {
+      if (!switchable[k]) continue;
+      auto& a = args[k];
+      auto it = std::find(a.begin(), a.end(), "--stereo");
+      if (it != a.end())
+        *(it + 1) = mode;
+      else
+        a.insert(a.end(), {"--stereo", mode});
+      if (pids[k] <= 0) continue;  // ended: not started again
+      operator_since[k] = now;
+      kill(pids[k], SIGTERM);
+      ++n;
+    }
+    stereo_mode = mode;
+    std::fprintf(stderr, "glcave run: stereo %s by the operator: %zu walls restarted\n",
+                 mode.c_str(), n);
+    return "";
+  }
 
   // The console's Restart (per node). "" on success, else why not.
   std::string restart(const std::string& node) {
@@ -141,22 +226,10 @@ struct Supervisor {
       return "'" + node.substr(0, 64) + "' is not a slave this glcave run started";
     size_t k = static_cast<size_t>(it - nodes.begin());
     if (stopping) return "the program has ended: nothing is restarted";
-    // A master whose barrier has dropped every wall readmits none (barrier_wait.cpp reads
-    // the walls' Readys only while it waits for a live one): keep one wall in it.
-    int64_t now = steadyMs();
-    bool another_steady = false;
-    for (size_t j = 0; j < pids.size(); ++j)
-      if (j != k && pids[j] > 0 && !operator_since[j] && now - started_at[j] > kSettleMs)
-        another_steady = true;
-    if (!another_steady)
-      return "restarting " + node +
-             " now would leave no wall in the master's swap barrier, and the master "
-             "readmits none then; wait until another wall has run for " +
-             std::to_string(kSettleMs / 1000) + " s";
     if (operator_since[k]) return node + " is restarting already";
     if (pids[k] <= 0)
       return node + " has ended (exit " + std::to_string(-pids[k] - 1) + ") and is not restarted";
-    operator_since[k] = now;
+    operator_since[k] = steadyMs();
     std::fprintf(stderr, "glcave run: wall %s: restart asked by the operator (SIGTERM to %d)\n",
                  node.c_str(), static_cast<int>(pids[k]));
     kill(pids[k], SIGTERM);
@@ -303,6 +376,21 @@ int cmdRun(int argc, char** argv, const std::string& shim, const std::string& se
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
 
+  // The console's Pause, Resume and Recentre reach the program through this file.
+  sup.control_path = logs + "/run-control";
+  if (std::string e = sup.writeControl({}); !e.empty())
+    return std::fprintf(stderr, "glcave run: %s\n", e.c_str()), 1;
+  setenv("GLCAVE_CONTROL", sup.control_path.c_str(), 1);
+  {
+    // The CAVE's centre on the floor: the middle of every wall corner's x and z.
+    glm::dvec3 lo(1e30), hi(-1e30);
+    for (const auto& w : cave->walls)
+      for (const auto& p : {w.screen.lower_left, w.screen.lower_right, w.screen.upper_left}) {
+        lo = glm::min(lo, p);
+        hi = glm::max(hi, p);
+      }
+    if (!cave->walls.empty()) sup.cave_centre = (lo + hi) * 0.5;
+  }
   // The operator's console (docs/console.md): slaves report to it on a loopback port.
   std::unique_ptr<console::Console> con;
   if (console) {
@@ -312,13 +400,45 @@ int cmdRun(int argc, char** argv, const std::string& shim, const std::string& se
     co.expected_nodes.clear();
     for (const auto& v : views) co.expected_nodes.push_back(v.node);
     co.controls = console::standardControls();
+    bool any_switchable =
+        std::any_of(views.begin(), views.end(), [](const View& v) { return v.eye == "centre"; });
     for (auto& c : co.controls) {
-      if (c.id == "pause" || c.id == "resume") c.unavailable = console::kPauseInRunReason;
-      if (c.id == "restart") {
-        c.unavailable.clear();
-        c.act = [&sup](const std::string& node) { return sup.restart(node); };
+      c.unavailable.clear();
+      if (c.id == "pause")
+        c.act = [&sup](const console::ControlRequest&) { return sup.pause(true); };
+      if (c.id == "resume")
+        c.act = [&sup](const console::ControlRequest&) { return sup.pause(false); };
+      if (c.id == "recentre") {
+        c.choices = {"head", "reset"};
+        c.act = [&sup](const console::ControlRequest& r) { return sup.recentre(r); };
+        c.current = [&sup] {
+          const auto& h = sup.control.head;
+          if (h.identity()) return std::string("reset");
+          char b[96];
+          std::snprintf(b, sizeof b, "offset %.2f %.2f %.2f m, %.0f deg", h.translation.x,
+                        h.translation.y, h.translation.z, h.yaw_deg);
+          return std::string(b);
+        };
       }
+      if (c.id == "stereo") {
+        if (!any_switchable) {
+          c.unavailable =
+              "every wall is drawn by a slave per eye (separate or quad-buffer): their mode "
+              "is not one a single slave can switch to";
+          continue;
+        }
+        c.choices = {"mono", "side-by-side", "top-bottom", "anaglyph"};
+        c.act = [&sup](const console::ControlRequest& r) { return sup.stereo(r.value); };
+        c.current = [&sup] {
+          return sup.stereo_mode.empty() ? std::string("as configured") : sup.stereo_mode;
+        };
+      }
+      if (c.id == "restart")
+        c.act = [&sup](const console::ControlRequest& r) { return sup.restart(r.node); };
     }
+    co.paused_note = [&sup] {
+      return sup.paused ? std::string("paused by the operator") : std::string();
+    };
     std::string cerr;
     con = console::Console::start(std::move(co), &cerr);
     if (!con) return std::fprintf(stderr, "glcave run: --console: %s\n", cerr.c_str()), 2;
@@ -329,7 +449,7 @@ int cmdRun(int argc, char** argv, const std::string& shim, const std::string& se
   std::string names;
   std::string nodes = "master";
   for (const auto& v : views) nodes += "," + v.node;
-  std::vector<std::vector<std::string>> slave_args;
+  std::vector<std::vector<std::string>>& slave_args = sup.args;
   for (const auto& v : views) {
     std::vector<std::string> args = {
         slave,    "--name",    v.node,  "--config",   config_path,
@@ -345,11 +465,12 @@ int cmdRun(int argc, char** argv, const std::string& shim, const std::string& se
       std::lock_guard<std::mutex> lock(sup.mu);
       pids.push_back(spawn(args, logs + "/" + v.node + ".txt", logs + "/" + v.node + ".log"));
       sup.nodes.push_back(v.node);
+      sup.switchable.push_back(v.eye == "centre");
       sup.operator_since.push_back(0);
       sup.started_at.push_back(steadyMs());
       addChild(pids.back());
+      slave_args.push_back(args);
     }
-    slave_args.push_back(args);
     names += (names.empty() ? "" : ",") + v.node;
   }
   std::fprintf(stderr, "glcave run: %zu walls of %s, program %s\n", cave->walls.size(),

@@ -5,8 +5,11 @@ by python3-selenium) against a running 4-wall `glcave run --console --dump DIR`.
 Checks (issue 10, "What must be shown"): the page shows the 4 live nodes with rising frame
 counters and 4 thumbnails equal to the walls' dumped frames (box-filtered as the slave does);
 bad input (no token, a wrong token, malformed requests, an oversized head, a flood of
-connections) is refused or bounded while the CAVE keeps running; the buttons that cannot act
-are disabled and say why (409 to their POST); the master's row (made from the stream) is there with
+connections) is refused or bounded while the CAVE keeps running; Pause holds every node at its
+frame with the walls live and the page saying so, Recentre (pressed while paused) brings the head
+the walls report to the CAVE's centre looking at the front wall, Resume lets every node go on,
+and the stereo switch restarts the walls side-by-side (their pictures' halves then alike); the
+master's row (made from the stream) is there with
 rising frames; killing a slave turns its row red within the liveness timeout, glcave run starts it
 again and the row is live again with rising frames; the Restart button of a node (clicked in the
 page) restarts it and it comes back; a restart of a node that is not there is refused. Screenshots
@@ -15,6 +18,7 @@ go to SHOTS_DIR.
 Usage: console_browser.py URL KEY DUMP_DIR SHOTS_DIR LIVENESS_MS
 """
 import json
+import math
 import os
 import socket
 import struct
@@ -286,20 +290,99 @@ try:
             fail("%s stopped during the bad-input checks" % n)
     log("the CAVE kept running: " + ", ".join("%s %d->%d" % (n, before[n]["frames"], after[n]["frames"]) for n in WALLS))
 
-    # --- 4. Buttons that cannot act say why -----------------------------------------------------
-    for cid, why in [("pause", "barrier_wait.cpp"), ("resume", "barrier_wait.cpp"), ("stereo", "fixed when"),
-                     ("recentre", "netdriver")]:
-        disabled, title = driver.execute_script(
-            "const b = document.getElementById('control-' + arguments[0]); return [b.disabled, b.title];", cid)
-        if not disabled or why not in title:
-            fail("button %s: disabled %s, reason %r" % (cid, disabled, title))
-        code, body = http("/api/control?action=%s&token=%s" % (cid, key), "POST", {"X-Glcave-Console": "1"})
-        if code != 409 or why not in body:
-            fail("POST %s: expected 409 with the reason, got %d %s" % (cid, code, body))
+    # --- 4. Pause, Recentre while paused, Resume; the stereo switch --------------------------
+    def press(cid, value=None):
+        why = driver.execute_script(
+            "const b = document.getElementById('control-' + arguments[0]);"
+            " if (!b || b.disabled) return b ? b.title : 'no button';"
+            " if (arguments[1] !== null) document.getElementById('choice-' + arguments[0]).value = arguments[1];"
+            " document.getElementById('control-result').textContent = ''; b.click(); return '';", cid, value)
+        if why:
+            fail("button %s cannot be pressed: %r" % (cid, why))
+        return wait_for(cid + " to be done", lambda: (lambda t: t if "done" in t or "refused" in t else None)(
+            driver.find_element(By.ID, "control-result").text), 5)
+
+    def head_of(st):
+        p, q = st["head"]["position"], st["head"]["orientation"]  # x, y, z, w
+        x, y, z, w = q
+        fwd_x, fwd_z = -2 * (x * z + w * y), -(1 - 2 * (x * x + y * y))  # the head's -z
+        return math.hypot(p[0], p[2]), fwd_x, fwd_z  # distance from the CAVE's centre (0, 0)
+
+    for n in WALLS:
+        d, _, _ = head_of(state()[n])
+        if d < 0.3:
+            fail("%s: the head is %.2f m from the centre before recentring: the check would prove little" % (n, d))
+    said = press("pause")
+    if "done" not in said:
+        fail("pause: " + said)
+    time.sleep(1.0)  # the frame in flight
+    s1 = state()
+    time.sleep(2.5)
+    s2 = state()
+    for n in NODES:
+        if s2[n]["last_frame"] != s1[n]["last_frame"] or s2[n]["frames"] != s1[n]["frames"]:
+            fail("%s went on while paused: frame %d -> %d" % (n, s1[n]["last_frame"], s2[n]["last_frame"]))
+    for n in WALLS:
+        if not s2[n]["alive"]:
+            fail("%s is not live while the program is paused (%s)" % (n, s2[n]["state"]))
+    note = driver.find_element(By.ID, "note").text
+    if "paused" not in note:
+        fail("the page does not say the stream is paused: %r" % note)
+    held = s2["front"]["last_frame"]
+    driver.save_screenshot(os.path.join(shots, "console-paused.png"))
+    log("paused: every node held at its frame for 2.5 s (walls at %s), walls live (%s), the page says %r"
+        % (", ".join(str(s2[n]["last_frame"]) for n in WALLS), s2["front"]["state"], note))
+    said = press("recentre", "head")
+    if "done" not in said:
+        fail("recentre: " + said)
+    ctl = open(os.path.join(dump, "run-control")).read()
+    if "head_offset 0.000000 0.000000 0.000000 0.000000" in ctl:
+        fail("recentre wrote no offset: " + ctl)
+    said = press("resume")
+    if "done" not in said:
+        fail("resume: " + said)
+    after = wait_for("the walls to go on after the resume", lambda: (lambda st: st if all(
+        st[n]["last_frame"] > held for n in WALLS) else None)(state()), 10)
+    for n in WALLS:
+        d, fx, fz = head_of(after[n])
+        log("%s after the recentre: frame %d, head %.3f m from the centre, looking (%.2f, %.2f)"
+            % (n, after[n]["last_frame"], d, fx, fz))
+        if d > 0.25 or fz > -0.8:
+            fail("%s: the recentred head is %.2f m from the centre, looking (%.2f, %.2f)" % (n, d, fx, fz))
+    log("resumed: walls at %s; recentre put the head at the centre looking at the front wall"
+        % ", ".join(str(after[n]["last_frame"]) for n in WALLS))
+    said = press("recentre", "reset")
+    if "done" not in said or "head_offset 0.000000 0.000000 0.000000 0.000000" not in open(os.path.join(dump, "run-control")).read():
+        fail("recentre reset: " + said)
+
+    # Stereo: every wall restarted with --stereo side-by-side, joining late (each new slave
+    # logs the mode it draws; the side-by-side drawing itself is tested by e2e.library_cave).
+    pids_before = {n: state()[n]["pid"] for n in WALLS}
+    said = press("stereo", "side-by-side")
+    if "done" not in said:
+        fail("stereo: " + said)
+    t_switch = time.time()
+    for n in WALLS:
+        wait_for("%s to come back in side-by-side" % n, lambda: (lambda st: st if st["alive"] and st["pid"] != pids_before[n]
+                 and st["frames"] > 2 else None)(state()[n]), 40)
+    took_switch = time.time() - t_switch
+    now_says = driver.find_element(By.ID, "current-stereo").text
+    if "side-by-side" not in now_says:
+        fail("the page does not show the new stereo mode: %r" % now_says)
+    for n in WALLS:
+        slave_log = open(os.path.join(dump, n + ".log")).read()
+        if "wall %s side-by-side" % n not in slave_log:
+            fail("the restarted %s slave does not draw side-by-side: %s" % (n, slave_log[:200]))
+    log("stereo side-by-side: 4 walls restarted (each logs 'wall W side-by-side') and live again in %.1f s"
+        % took_switch)
+    driver.save_screenshot(os.path.join(shots, "console-stereo.png"))
+    code, body = http("/api/control?action=stereo&value=wobble&token=" + key, "POST", {"X-Glcave-Console": "1"})
+    if code != 400 or "one of mono" not in body:
+        fail("stereo with a bad value: expected 400, got %d %s" % (code, body))
     code, body = http("/api/control?action=pause&token=" + key, "POST")
     if code != 403:
         fail("a control POST without X-Glcave-Console: expected 403, got %d" % code)
-    log("pause, resume, stereo, recentre: disabled with their reasons, POST 409; no CSRF header 403")
+    log("stereo with a bad value: 400; a control POST without the CSRF header: 403")
 
     # --- 5. Kill a slave: its row turns red within the liveness timeout, glcave run starts it
     # again (it joins late through the master's state journal) and the row is live again.
@@ -362,21 +445,19 @@ try:
         [r for r in rows() if r["node"] == target]), liveness_ms / 1000 + 3)
     log("pressed Restart of %s: %r, row red (%r) after %.2f s" % (
         target, driver.find_element(By.ID, "control-result").text, seen["state"], time.time() - t_press))
-    # With left and right just started, front may go (floor stays in the master's barrier) but
-    # then floor may not: a master whose barrier dropped every wall readmits none.
-    front_pid = state()["front"]["pid"]
-    code, body = http("/api/control?action=restart&node=front&token=" + key, "POST", {"X-Glcave-Console": "1"})
-    if code != 200:
-        fail("restart of front (floor still steady): expected 200, got %d %s" % (code, body))
-    code, body = http("/api/control?action=restart&node=floor&token=" + key, "POST", {"X-Glcave-Console": "1"})
-    if code != 409 or "no wall in the master's swap barrier" not in body:
-        fail("restart of the last steady wall: expected 409, got %d %s" % (code, body))
-    log("restart of front too: 200; then of floor, the last steady wall: 409 (%s...)" % json.loads(body)["error"][:60])
+    # Every other wall may go at the same time: the master takes each back into its barrier.
+    front_pid, floor_pid = state()["front"]["pid"], state()["floor"]["pid"]
+    for n in ("front", "floor"):
+        code, body = http("/api/control?action=restart&node=%s&token=%s" % (n, key), "POST", {"X-Glcave-Console": "1"})
+        if code != 200:
+            fail("restart of %s: expected 200, got %d %s" % (n, code, body))
+    log("restart of front and floor too: 200, 200 (three walls restarting at once)")
     st, st2 = back_alive(target, before["pid"], 30)
     log("%s restarted by the operator: pid %d -> %d, live with frames %d -> %d, %.1f s after the press"
         % (target, before["pid"], st["pid"], st["frames"], st2["frames"], time.time() - t_press))
-    st, st2 = back_alive("front", front_pid, 30)
-    log("front restarted by the operator: pid %d -> %d, live with frames %d -> %d" % (front_pid, st["pid"], st["frames"], st2["frames"]))
+    for n, old in (("front", front_pid), ("floor", floor_pid)):
+        st, st2 = back_alive(n, old, 30)
+        log("%s restarted by the operator: pid %d -> %d, live with frames %d -> %d" % (n, old, st["pid"], st["frames"], st2["frames"]))
     # Refusals: a node this run did not start, and no node at all.
     code, body = http("/api/control?action=restart&node=nosuch&token=" + key, "POST", {"X-Glcave-Console": "1"})
     if code != 409 or "not a slave" not in body:
@@ -401,5 +482,5 @@ finally:
     driver.quit()
     stop_prune.set()
 print("console_browser: master + 4 live nodes, rising frames, 4 thumbnails equal to the dumps, bad input "
-      "bounded, buttons say why, dead node red in %.2f s and back in %.1f s, operator restart back (%.0f s)"
+      "bounded, pause/recentre/resume/stereo act, dead node red in %.2f s and back in %.1f s, operator restart back (%.0f s)"
       % (took, took_back, time.time() - t_start))

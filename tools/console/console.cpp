@@ -91,7 +91,9 @@ struct Console::Impl {
                    {"label", c.label},
                    {"available", static_cast<bool>(c.act)},
                    {"unavailable", c.unavailable},
-                   {"per_node", c.per_node}});
+                   {"per_node", c.per_node},
+                   {"choices", c.choices},
+                   {"current", c.current ? c.current() : ""}});
     return a;
   }
 
@@ -181,16 +183,33 @@ struct Console::Impl {
     std::string action = r.param("action");
     for (auto& c : opt.controls) {
       if (c.id != action) continue;
-      std::string node = r.param("node");
+      ControlRequest req;
+      req.node = r.param("node");
+      std::string& node = req.node;
       if (c.per_node && node.empty()) return text(400, action + " needs ?node=NAME");
       if (!c.act) return jsonResponse(409, {{"ok", false}, {"error", c.unavailable}});
-      std::string e = c.act(node);
+      if (!c.choices.empty()) {
+        req.value = r.param("value");
+        if (std::find(c.choices.begin(), c.choices.end(), req.value) == c.choices.end()) {
+          std::string all;
+          for (auto& v : c.choices) all += (all.empty() ? "" : ", ") + v;
+          return text(400, action + " needs ?value= one of " + all);
+        }
+      }
+      if (auto w = state.latestWallReport(now)) {
+        req.head_position = w->head_position;
+        req.head_orientation = w->head_orientation;
+      }
+      std::string e = c.act(req);
       applyNotes();
       std::fprintf(stderr, "glcave console: %s%s%s: %s\n", action.c_str(), node.empty() ? "" : " ",
                    node.c_str(), e.empty() ? "done" : e.c_str());
       if (!e.empty()) return jsonResponse(409, {{"ok", false}, {"error", e}});
       server->broadcast("nodes", nodesEvent(now).dump());
-      return jsonResponse(200, {{"ok", true}, {"message", c.label + ": done"}});
+      server->broadcast("controls", controlsJson().dump());
+      return jsonResponse(
+          200, {{"ok", true},
+                {"message", c.label + (req.value.empty() ? "" : " " + req.value) + ": done"}});
     }
     return text(404, "no such control: '" + action.substr(0, 40) + "'");
   }

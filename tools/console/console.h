@@ -4,9 +4,11 @@
 // `glcave console --config cave.json` (on a cluster).
 #pragma once
 
+#include <array>
 #include <atomic>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -17,6 +19,15 @@
 
 namespace glcave::console {
 
+// What a button's press carries to the host: the page's choice and what the console knows.
+struct ControlRequest {
+  std::string node;   // per-node controls: ?node=NAME
+  std::string value;  // controls with choices: ?value=ONE-OF-THEM
+  // The head pose of the latest frame a live wall reported (Recentre needs it).
+  std::optional<std::array<float, 3>> head_position;
+  std::array<float, 4> head_orientation{0, 0, 0, 1};  // x, y, z, w
+};
+
 // One button of the page. `act` is empty when the host cannot do it; `unavailable` then says
 // why (shown on the page, and answered 409 to a POST).
 struct Control {
@@ -25,7 +36,11 @@ struct Control {
   std::string unavailable;
   bool per_node = false;  // needs ?node=NAME
   // Returns "" on success, or one line saying why it failed. Runs on the console thread.
-  std::function<std::string(const std::string& node)> act;
+  std::function<std::string(const ControlRequest&)> act;
+  // A choice the page offers beside the button (the request's value must be one of them);
+  // `current` says which is in force (read on the console thread for every page).
+  std::vector<std::string> choices;
+  std::function<std::string()> current;
 };
 
 struct ConsoleOptions {

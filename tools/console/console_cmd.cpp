@@ -47,13 +47,12 @@ std::vector<Control> standardControls() {
       {"pause", "Pause stream", not_ours, false, nullptr},
       {"resume", "Resume stream", not_ours, false, nullptr},
       {"stereo", "Switch stereo mode",
-       "a wall's stereo mode is fixed when its slave starts, and only mono and separate are "
-       "built (docs/architecture.md): there is no mode to switch to at run time",
+       "this console did not start the slaves (glcave console only watches): a wall's mode is "
+       "its slave's (glcave-slave --stereo), set where it runs",
        false, nullptr},
       {"recentre", "Recentre tracker",
-       "the head pose comes from the program's shim (GLCAVE_HEAD, GLCAVE_HEAD_LOG or "
-       "GLCAVE_HEAD_PATH), read once at its start; recentring needs an offset applied where "
-       "the shim writes each FrameBegin (netdriver/), which has no run-time input for one yet",
+       "this console did not start the program (glcave console only watches): the head "
+       "offset is the shim's GLCAVE_CONTROL file (docs/console.md), written where it runs",
        false, nullptr},
       {"restart", "Restart", kRestartOnClusterReason, true, nullptr},
   };

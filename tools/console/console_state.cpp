@@ -75,6 +75,16 @@ void ConsoleState::onStreamStatus(const status::Status& s, int64_t now_ms) {
   onStatus(s, now_ms);
 }
 
+std::optional<status::Status> ConsoleState::latestWallReport(int64_t now_ms) const {
+  const status::Status* best = nullptr;
+  for (const auto& [name, e] : nodes_) {
+    if (e.from_stream || !e.last || e.last->last_frame == 0 || !alive(name, now_ms)) continue;
+    if (!best || e.last->last_frame > best->last_frame) best = &*e.last;
+  }
+  if (!best) return std::nullopt;
+  return *best;
+}
+
 void ConsoleState::onBadDatagram(const std::string& error) {
   ++bad_;
   last_bad_ = error;

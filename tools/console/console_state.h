@@ -63,6 +63,9 @@ class ConsoleState {
   // Swap spreads (ms) of frames every live node has reported, completed since the last call.
   std::vector<double> takeSpreads();
   uint64_t badDatagrams() const { return bad_; }
+  // The head pose of the latest frame a live wall (not the stream's row) reported; none
+  // when no live wall reported one yet.
+  std::optional<status::Status> latestWallReport(int64_t now_ms) const;
   // Frames each live node is behind the leading one, compared at one instant.
   std::map<std::string, double> frameLags(int64_t now_ms) const;
 

@@ -69,6 +69,7 @@ async function start() {
   es.addEventListener("nodes", (e) => onNodes(JSON.parse(e.data)));
   es.addEventListener("sample", (e) => { history.push(JSON.parse(e.data)); if (history.length > 300) history.shift(); drawPlots(); });
   es.addEventListener("thumb", (e) => onThumb(JSON.parse(e.data)));
+  es.addEventListener("controls", (e) => { controls = JSON.parse(e.data); buildControls(); });
   es.onopen = () => { $("link").textContent = "live"; $("link").className = "badge ok"; };
   es.onerror = () => { $("link").textContent = "reconnecting"; $("link").className = "badge bad"; };
 }
@@ -106,8 +107,28 @@ function buildControls() {
     b.id = "control-" + c.id;
     b.disabled = !c.available;
     b.title = c.available ? "" : c.unavailable;
-    b.onclick = () => act(c.id, "");
+    let pick = null;
+    if (c.choices && c.choices.length) {
+      // A choice beside the button (stereo mode, recentre or reset), and what is in force.
+      pick = document.createElement("select");
+      pick.id = "choice-" + c.id;
+      pick.disabled = !c.available;
+      for (const v of c.choices) {
+        const o = document.createElement("option");
+        o.value = o.textContent = v;
+        pick.appendChild(o);
+      }
+    }
+    b.onclick = () => act(c.id, "", pick ? pick.value : "");
     d.appendChild(b);
+    if (pick) d.appendChild(pick);
+    if (c.current) {
+      const now = document.createElement("span");
+      now.className = "why";
+      now.id = "current-" + c.id;
+      now.textContent = "now: " + c.current;
+      d.appendChild(now);
+    }
     if (!c.available) {
       const w = document.createElement("span");
       w.className = "why";
@@ -118,8 +139,11 @@ function buildControls() {
   }
 }
 
-async function act(id, node) {
-  const r = await fetch("/api/control" + q(node ? { action: id, node } : { action: id }),
+async function act(id, node, value) {
+  const args = { action: id };
+  if (node) args.node = node;
+  if (value) args.value = value;
+  const r = await fetch("/api/control" + q(args),
                         { method: "POST", headers: { "X-Glcave-Console": "1" } });
   let text;
   try { const j = await r.json(); text = j.ok ? j.message : "refused: " + j.error; }
