@@ -131,10 +131,12 @@ Wall parseWall(const json& w, const std::string& where, double scale, bool cavel
   return wall;
 }
 
-Tracker parseTracker(const json& t, double scale) {
-  const std::string where = "tracker";
+Tracker parseTracker(const json& t, double scale, const std::string& where = "tracker") {
   if (!t.is_object()) throw Bad{where, "expected an object"};
-  knownKeys(t, where, {"source", "position", "orientation", "quaternion_order", "file"});
+  if (where == "tracker")
+    knownKeys(t, where, {"source", "position", "orientation", "quaternion_order", "file", "hands"});
+  else
+    knownKeys(t, where, {"source", "position", "orientation", "quaternion_order", "file"});
   Tracker tr;
   if (t.contains("source")) tr.source = text(t["source"], where + ".source");
   if (tr.source != "fixed" && tr.source != "path" && tr.source != "log" && tr.source != "hid")
@@ -323,7 +325,26 @@ CaveConfig parse(const json& doc, double* units_out) {
   if (!(c.near > 0) || !(c.far > c.near))
     throw Bad{"near", "need 0 < near < far, got near " + std::to_string(c.near) + " m, far " +
                           std::to_string(c.far) + " m"};
-  if (doc.contains("tracker")) c.tracker = parseTracker(doc["tracker"], scale);
+  if (doc.contains("tracker")) {
+    c.tracker = parseTracker(doc["tracker"], scale);
+    // tracker.hands.left / .right: the tracked hands, each a source like the head's.
+    if (const json& t = doc["tracker"]; t.contains("hands")) {
+      const json& h = t["hands"];
+      if (!h.is_object()) throw Bad{"tracker.hands", "expected an object with left and/or right"};
+      knownKeys(h, "tracker.hands", {"left", "right"});
+      for (const char* side : {"left", "right"}) {
+        if (!h.contains(side)) continue;
+        std::string where = std::string("tracker.hands.") + side;
+        json spec = h[side];  // quaternions in the head's order unless it says its own
+        if (spec.is_object() && !spec.contains("quaternion_order"))
+          spec["quaternion_order"] = c.tracker.quaternion_order;
+        Tracker hand = parseTracker(spec, scale, where);
+        if (hand.source == "hid")
+          throw Bad{where + ".source", "'hid' is not supported for hands (fixed, path, log)"};
+        (std::string(side) == "left" ? c.left_hand : c.right_hand) = hand;
+      }
+    }
+  }
   if (doc.contains("world")) {
     const json& w = doc["world"];
     if (!w.is_object()) throw Bad{"world", "expected an object"};

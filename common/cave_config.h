@@ -84,6 +84,9 @@ struct CaveConfig {
   double eye_separation = 0.065;  // metres
   double near = 0.05, far = 1000;
   Tracker tracker;
+  // The tracked hands (tracker.hands.left / .right): a `path` source is a hand beside the
+  // head (tracking::handBeside); sent in every FrameBegin with the head.
+  std::optional<Tracker> left_hand, right_hand;
   // The program's camera in the CAVE: a point of the virtual world placed at the tracker
   // origin, and virtual units per metre.
   glm::dvec3 world_origin{0, 0, 0};

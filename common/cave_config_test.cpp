@@ -74,6 +74,28 @@ TEST(CaveConfig, MinimalConfigIsValid) {
   EXPECT_TRUE(parseCaveConfig(withWalls(kWall, kNodes), "cave.json", &err)) << err;
 }
 
+TEST(CaveConfig, TrackedHandsAreRead) {
+  std::string err;
+  auto c = parseCaveConfig(
+      withWalls(kWall, kNodes,
+                R"(, "tracker": { "source": "path", "quaternion_order": "wxyz", "hands": {)"
+                R"( "left": { "source": "path" },)"
+                R"( "right": { "source": "fixed", "position": [0.3, 1.1, -0.4],)"
+                R"( "orientation": [0, 0, 1, 0] } } })"),
+      "cave.json", &err);
+  ASSERT_TRUE(c) << err;
+  ASSERT_TRUE(c->left_hand);
+  EXPECT_EQ(c->left_hand->source, "path");
+  ASSERT_TRUE(c->right_hand);
+  EXPECT_NEAR(c->right_hand->position.x, 0.3, 1e-12);
+  // The head's quaternion order (w first) holds for the hands: [0, 0, 1, 0] is y by 180°.
+  EXPECT_NEAR(std::fabs(c->right_hand->orientation.y), 1, 1e-12);
+  auto none = parseCaveConfig(withWalls(kWall, kNodes), "cave.json", &err);
+  ASSERT_TRUE(none) << err;
+  EXPECT_FALSE(none->left_hand);
+  EXPECT_FALSE(none->right_hand);
+}
+
 TEST(CaveConfig, EachMistakeGetsOneLineNamingTheKey) {
   struct Case {
     std::string text, want;
@@ -113,6 +135,14 @@ TEST(CaveConfig, EachMistakeGetsOneLineNamingTheKey) {
        "cave.json: units: 'furlongs' is not one of"},
       {withWalls(kWall, kNodes, R"(, "tracker": { "source": "telepathy" })"),
        "cave.json: tracker.source: 'telepathy' is not one of fixed, path, log, hid"},
+      {withWalls(kWall, kNodes, R"(, "tracker": { "hands": { "middle": {} } })"),
+       "cave.json: tracker.hands.middle: unknown key"},
+      {withWalls(kWall, kNodes, R"(, "tracker": { "hands": { "left": { "source": "hid" } } })"),
+       "cave.json: tracker.hands.left.source: 'hid' is not supported for hands"},
+      {withWalls(kWall, kNodes, R"(, "tracker": { "hands": { "right": { "source": "log" } } })"),
+       "cave.json: tracker.hands.right.file: a log source needs a file"},
+      {withWalls(kWall, kNodes, R"(, "tracker": { "hands": [1] })"),
+       "cave.json: tracker.hands: expected an object"},
       {withWalls(kWall, kNodes, R"(, "colour": "blue")"), "cave.json: colour: unknown key"},
       {withWalls(kWall, kNodes, R"(, "net": { "port": 70000 })"),
        "cave.json: net.port: 70000 out of range"},

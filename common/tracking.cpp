@@ -78,6 +78,33 @@ std::unique_ptr<PoseSource> fixedSource(Pose p) {
 std::unique_ptr<PoseSource> circlePath(glm::dvec3 c, double r, double period_s) {
   return std::make_unique<Circle>(c, r, period_s);
 }
+namespace {
+class HandBeside : public PoseSource {
+ public:
+  HandBeside(std::unique_ptr<PoseSource> head, bool right)
+      : head_(std::move(head)), right_(right) {}
+  Pose at(int64_t t_us) override {
+    Pose h = head_->at(t_us);
+    double phase = 2 * M_PI * (double(t_us) / 1e6) / 2.0 + (right_ ? M_PI : 0);
+    glm::dvec3 local((right_ ? 1 : -1) * 0.22, -0.4 + 0.1 * std::sin(phase), -0.25);
+    Pose p;
+    p.position = h.position + h.orientation * local;
+    p.orientation = h.orientation;
+    return p;
+  }
+  std::string describe() const override {
+    return std::string(right_ ? "right" : "left") + " hand beside the " + head_->describe();
+  }
+
+ private:
+  std::unique_ptr<PoseSource> head_;
+  bool right_;
+};
+}  // namespace
+
+std::unique_ptr<PoseSource> handBeside(std::unique_ptr<PoseSource> head, bool right) {
+  return std::make_unique<HandBeside>(std::move(head), right);
+}
 std::unique_ptr<PoseSource> logSource(PoseLog log, bool loop) {
   return std::make_unique<Log>(std::move(log), loop);
 }

@@ -40,6 +40,11 @@ std::unique_ptr<PoseSource> fixedSource(Pose p);
 // bobbing a little and always looking at the circle's centre.
 std::unique_ptr<PoseSource> circlePath(glm::dvec3 centre, double radius, double period_s);
 
+// A hand beside `head` (any source): 0.22 m to the head's right (or left), 0.4 m below and
+// 0.25 m in front of it, in the head's frame, swinging up and down by 0.1 m once every
+// 2 s (the right hand half a period after the left). For demos and tests of tracked hands.
+std::unique_ptr<PoseSource> handBeside(std::unique_ptr<PoseSource> head, bool right);
+
 // A recorded log: one sample per line, either CSV "t,x,y,z,q0,q1,q2,q3" (t in seconds; a
 // header line is allowed) or JSON lines {"t": s, "p": [x, y, z], "q": [q0, q1, q2, q3]}, the
 // quaternion in `order`. Replayed at its own timing with linear/slerp interpolation between

@@ -122,3 +122,32 @@ TEST(HidReport, BadReportsAreRefusedWithAReason) {
 
 }  // namespace
 }  // namespace glcave::tracking
+
+namespace glcave::tracking {
+namespace {
+
+TEST(TrackingHands, HandBesideFollowsTheHeadInItsFrame) {
+  Pose head;
+  head.position = {1, 1.7, 2};
+  head.orientation = glm::angleAxis(glm::radians(90.0), glm::dvec3(0, 1, 0));  // looks along -x
+  auto right = handBeside(fixedSource(head), true);
+  auto left = handBeside(fixedSource(head), false);
+  for (int64_t t : {0LL, 500000LL, 1300000LL}) {
+    Pose r = right->at(t), l = left->at(t);
+    // Turned to look along -x, the head's right is -z and its front is -x.
+    EXPECT_NEAR(r.position.z, 2 - 0.22, 1e-9);
+    EXPECT_NEAR(l.position.z, 2 + 0.22, 1e-9);
+    EXPECT_NEAR(r.position.x, 1 - 0.25, 1e-9);
+    EXPECT_LT(r.position.y, 1.7 - 0.29);  // 0.4 below, swinging by 0.1
+    EXPECT_GT(r.position.y, 1.7 - 0.51);
+    EXPECT_NEAR(std::fabs(glm::dot(r.orientation, head.orientation)), 1, 1e-12);
+  }
+  // The swing: a quarter period (0.5 s) moves the left hand up by 0.1 m; the hands are half
+  // a period apart.
+  EXPECT_NEAR(left->at(500000).position.y - left->at(0).position.y, 0.1, 1e-9);
+  EXPECT_NEAR(left->at(500000).position.y + right->at(500000).position.y, 2 * (1.7 - 0.4), 1e-9);
+  EXPECT_NE(right->describe().find("right hand beside"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace glcave::tracking

@@ -88,6 +88,14 @@ std::string programName() {
   return s.empty() ? "master" : s;
 }
 
+noglp::HeadPose wirePose(const tracking::Pose& p) {
+  noglp::HeadPose w;
+  w.position = {float(p.position.x), float(p.position.y), float(p.position.z)};
+  w.orientation = {float(p.orientation.x), float(p.orientation.y), float(p.orientation.z),
+                   float(p.orientation.w)};
+  return w;
+}
+
 int64_t nowMicros() {
   return std::chrono::duration_cast<std::chrono::microseconds>(
              std::chrono::steady_clock::now().time_since_epoch())
@@ -359,27 +367,62 @@ class Recorder {
   // GLCAVE_HEAD_LOG=poses.csv|.jsonl (replayed at its own timing, GLCAVE_HEAD_ORDER=xyzw|wxyz),
   // GLCAVE_HEAD=x,y,z (fixed, metres), GLCAVE_HEAD_PATH=circle (a walk for demos).
   void openHeadTracker() {
+    head_ = headSource(true);
+    // GLCAVE_HAND_LEFT / GLCAVE_HAND_RIGHT: the tracked hands, sent with the head in every
+    // FrameBegin: x,y,z (fixed, metres), path (beside the head, swinging), log:FILE.
+    const std::pair<const char*, noglp::Body> sides[] = {
+        {"GLCAVE_HAND_LEFT", noglp::Body::kLeftHand},
+        {"GLCAVE_HAND_RIGHT", noglp::Body::kRightHand}};
+    for (const auto& [var, body] : sides) {
+      const char* spec = std::getenv(var);
+      if (!spec || !*spec) continue;
+      std::unique_ptr<tracking::PoseSource> src;
+      std::string err;
+      tracking::Pose p;
+      if (std::strcmp(spec, "path") == 0) {
+        auto head = headSource(false);
+        if (!head) head = tracking::fixedSource(tracking::Pose{{0, 1.7, 0}, {1, 0, 0, 0}});
+        src = tracking::handBeside(std::move(head), body == noglp::Body::kRightHand);
+      } else if (std::strncmp(spec, "log:", 4) == 0) {
+        auto order = tracking::parseQuatOrder(envOr("GLCAVE_HEAD_ORDER", "xyzw"));
+        auto poses =
+            tracking::loadPoseLog(spec + 4, order ? *order : tracking::QuatOrder::kXyzw, &err);
+        if (poses) src = tracking::logSource(std::move(*poses), false);
+      } else if (std::sscanf(spec, "%lf,%lf,%lf", &p.position.x, &p.position.y, &p.position.z) ==
+                 3) {
+        src = tracking::fixedSource(p);
+      } else {
+        err = "expected x,y,z in metres, path or log:FILE";
+      }
+      if (src)
+        hands_.push_back({static_cast<uint8_t>(body), std::move(src)});
+      else
+        std::fprintf(stderr, "glcave: %s=%s: %s; no hand sent\n", var, spec, err.c_str());
+    }
+  }
+
+  // The head's source from GLCAVE_HEAD_LOG, GLCAVE_HEAD or GLCAVE_HEAD_PATH (null: none).
+  std::unique_ptr<tracking::PoseSource> headSource(bool say_errors) {
     std::string err;
     if (const char* log = std::getenv("GLCAVE_HEAD_LOG"); log && *log) {
       auto order = tracking::parseQuatOrder(envOr("GLCAVE_HEAD_ORDER", "xyzw"));
       auto poses = tracking::loadPoseLog(log, order ? *order : tracking::QuatOrder::kXyzw, &err);
-      if (poses)
-        head_ = tracking::logSource(std::move(*poses), false);
-      else
+      if (poses) return tracking::logSource(std::move(*poses), false);
+      if (say_errors)
         std::fprintf(stderr, "glcave: GLCAVE_HEAD_LOG: %s; head at the default pose\n",
                      err.c_str());
     } else if (const char* fixed = std::getenv("GLCAVE_HEAD"); fixed && *fixed) {
       tracking::Pose p;
       if (std::sscanf(fixed, "%lf,%lf,%lf", &p.position.x, &p.position.y, &p.position.z) == 3)
-        head_ = tracking::fixedSource(p);
-      else
+        return tracking::fixedSource(p);
+      if (say_errors)
         std::fprintf(stderr, "glcave: GLCAVE_HEAD=%s: expected x,y,z in metres\n", fixed);
     } else if (const char* path = std::getenv("GLCAVE_HEAD_PATH"); path && *path) {
-      if (std::strcmp(path, "circle") == 0)
-        head_ = tracking::circlePath({0, 1.7, 0}, 0.4, 8.0);
-      else
+      if (std::strcmp(path, "circle") == 0) return tracking::circlePath({0, 1.7, 0}, 0.4, 8.0);
+      if (say_errors)
         std::fprintf(stderr, "glcave: GLCAVE_HEAD_PATH=%s: only 'circle' is known\n", path);
     }
+    return nullptr;
   }
 
   void openSender(noglp::FrameWriter::Sink& sink) {
@@ -662,13 +705,16 @@ class Recorder {
     noglp::FrameBegin b;
     b.frame = ++frame_number_;
     b.master_time_us = nowMicros();
+    if ((head_ || !hands_.empty()) && head_t0_ == 0) head_t0_ = b.master_time_us;
     if (head_) {
-      if (head_t0_ == 0) head_t0_ = b.master_time_us;
       tracking::Pose p = head_->at(b.master_time_us - head_t0_);
       if (control_) p = control_->control().head.apply(p);  // the operator's recentring
-      b.head.position = {float(p.position.x), float(p.position.y), float(p.position.z)};
-      b.head.orientation = {float(p.orientation.x), float(p.orientation.y), float(p.orientation.z),
-                            float(p.orientation.w)};
+      b.head = wirePose(p);
+    }
+    for (auto& [body, src] : hands_) {
+      tracking::Pose h = src->at(b.master_time_us - head_t0_);
+      if (control_) h = control_->control().head.apply(h);  // the whole body moves
+      b.tracked.push_back({body, wirePose(h)});
     }
     writer_->beginFrame(b);
     frame_commands_ = 0;
@@ -753,7 +799,8 @@ class Recorder {
   uint64_t total_commands_ = 0;
   std::string dump_dir_;
   std::unique_ptr<noglp::FrameWriter> writer_;
-  std::unique_ptr<tracking::PoseSource> head_;          // where FrameBegin's head pose comes from
+  std::unique_ptr<tracking::PoseSource> head_;  // where FrameBegin's head pose comes from
+  std::vector<std::pair<uint8_t, std::unique_ptr<tracking::PoseSource>>> hands_;  // GLCAVE_HAND_*
   std::unique_ptr<runctl::RunControlWatcher> control_;  // GLCAVE_CONTROL: pause, head offset
   std::unique_ptr<noglp::SwapBarrier> barrier_;  // GLCAVE_BARRIER: swap-locked with the walls
   FILE* swap_log_ = nullptr;

@@ -95,6 +95,21 @@ Status readStatus(ByteReader& r, Origin o) {
   auto b = r.bytes(len);
   if (!r.ok()) throw Bad{at, "error text runs past the end"};
   s.last_error.assign(b.begin(), b.end());
+  if (r.remaining() == 0) return s;  // no tracked bodies
+  at = r.pos();
+  uint8_t t = r.u8();
+  if (t == 0 || t > kMaxTracked)
+    throw Bad{at, std::to_string(t) + " tracked bodies (1.." + std::to_string(kMaxTracked) + ")"};
+  if (r.remaining() < size_t{t} * 29) throw Bad{at, "tracked bodies run past the end"};
+  for (uint8_t k = 0; k < t; ++k) {
+    TrackedBody tb;
+    at = r.pos();
+    tb.body = r.u8();
+    if (tb.body == 0) throw Bad{at, "tracked body id 0"};
+    for (auto& v : tb.position) v = finite(r, "tracked position");
+    for (auto& v : tb.orientation) v = finite(r, "tracked orientation");
+    s.tracked.push_back(tb);
+  }
   return s;
 }
 
@@ -182,6 +197,15 @@ std::vector<uint8_t> encode(const Status& s) {
     w.i64(s.swaps[k].wall_clock_us);
   }
   w.str16(std::string_view(s.last_error).substr(0, kMaxError));
+  if (!s.tracked.empty()) {
+    size_t t = std::min(s.tracked.size(), kMaxTracked);
+    w.u8(static_cast<uint8_t>(t));
+    for (size_t k = 0; k < t; ++k) {
+      w.u8(s.tracked[k].body);
+      for (float v : s.tracked[k].position) w.f32(v);
+      for (float v : s.tracked[k].orientation) w.f32(v);
+    }
+  }
   return out;
 }
 

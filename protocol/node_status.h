@@ -46,6 +46,15 @@ struct Swap {
   friend bool operator==(const Swap&, const Swap&) = default;
 };
 
+// A tracked body other than the head, from the last frame's FrameBegin (noglp.h TrackedPose).
+struct TrackedBody {
+  uint8_t body = 0;                              // 1 left hand, 2 right hand, others by number
+  std::array<float, 3> position{0, 0, 0};        // metres, tracker space
+  std::array<float, 4> orientation{0, 0, 0, 1};  // x, y, z, w
+  friend bool operator==(const TrackedBody&, const TrackedBody&) = default;
+};
+inline constexpr size_t kMaxTracked = 8;
+
 struct Status {
   Origin origin;
   State state = State::kStarting;
@@ -72,6 +81,8 @@ struct Status {
   // different moments still report the same frames.
   std::vector<Swap> swaps;
   std::string last_error;  // 0..kMaxError bytes, UTF-8 not checked (shown as text)
+  // The hands (0..kMaxTracked); on the wire only when there is one.
+  std::vector<TrackedBody> tracked;
   friend bool operator==(const Status&, const Status&) = default;
 };
 

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 namespace glcave::status {
 namespace {
 
@@ -60,6 +62,7 @@ TEST(NodeStatus, LargestStatusFitsOneDatagram) {
   s.origin.wall.assign(kMaxName, 'w');
   s.last_error.assign(kMaxError, 'e');
   s.swaps.assign(kMaxSwaps, {1, 2});
+  s.tracked.assign(kMaxTracked, {3, {1, 2, 3}, {0, 0, 0, 1}});
   auto b = encode(s);
   EXPECT_LE(b.size(), kMaxDatagram);
   std::string err;
@@ -86,10 +89,50 @@ TEST(NodeStatus, EveryTruncationIsRefusedWithAnOffset) {
   }
 }
 
+TEST(NodeStatus, TrackedBodiesRoundTripAndAreRefusedWhenBad) {
+  Status s = sample();
+  size_t without = encode(s).size();
+  s.tracked = {{1, {-0.2f, 1.2f, -0.3f}, {0, 0, 0, 1}},
+               {2, {0.2f, 1.1f, -0.3f}, {0.5f, 0.5f, 0.5f, 0.5f}}};
+  auto b = encode(s);
+  EXPECT_EQ(b.size(), without + 1 + 2 * 29);
+  std::string err;
+  auto m = decode(b, &err);
+  ASSERT_TRUE(m) << err;
+  EXPECT_EQ(m->status->tracked, s.tracked);
+  for (size_t n = without + 1; n < b.size(); ++n) {
+    EXPECT_FALSE(decode(std::span(b.data(), n), &err)) << n;
+    EXPECT_EQ(err.rfind("node status: byte ", 0), 0u) << err;
+  }
+  auto bad = b;
+  bad[without] = 9;
+  EXPECT_FALSE(decode(bad, &err));
+  EXPECT_NE(err.find("9 tracked bodies (1..8)"), std::string::npos) << err;
+  bad = b;
+  bad[without + 1] = 0;
+  EXPECT_FALSE(decode(bad, &err));
+  EXPECT_NE(err.find("tracked body id 0"), std::string::npos) << err;
+  Status nan = s;
+  nan.tracked[1].position[0] = std::nanf("");
+  EXPECT_FALSE(decode(encode(nan), &err));
+  EXPECT_NE(err.find("tracked position is not a finite number"), std::string::npos) << err;
+  Status many = sample();
+  many.tracked.assign(20, {1, {}, {0, 0, 0, 1}});
+  m = decode(encode(many), &err);
+  ASSERT_TRUE(m) << err;
+  EXPECT_EQ(m->status->tracked.size(), kMaxTracked);
+}
+
 TEST(NodeStatus, TrailingBytesBadMagicVersionTypeStateAreRefused) {
   auto good = encode(sample());
   std::string err;
   auto b = good;
+  b.push_back(0);  // read as a count of tracked bodies
+  EXPECT_FALSE(decode(b, &err));
+  EXPECT_NE(err.find("0 tracked bodies (1..8)"), std::string::npos) << err;
+  Status hands = sample();
+  hands.tracked = {{1, {0, 1, 0}, {0, 0, 0, 1}}};
+  b = encode(hands);
   b.push_back(0);
   EXPECT_FALSE(decode(b, &err));
   EXPECT_NE(err.find("1 bytes after the message"), std::string::npos) << err;

@@ -56,6 +56,15 @@ struct Encoder {
       for (float v : m.camera->view) w.f32(v);
       for (float v : m.camera->projection) w.f32(v);
     }
+    if (!m.tracked.empty()) {
+      size_t n = std::min(m.tracked.size(), kMaxTracked);
+      w.u8(static_cast<uint8_t>(n));
+      for (size_t k = 0; k < n; ++k) {
+        w.u8(m.tracked[k].body);
+        for (float v : m.tracked[k].pose.position) w.f32(v);
+        for (float v : m.tracked[k].pose.orientation) w.f32(v);
+      }
+    }
   }
   void operator()(const CmdBatch& m) {
     writeCmdBatchHeader(w, m.frame, m.batch_index, m.codec, m.raw_length);
@@ -154,8 +163,36 @@ bool decodeBody(FieldReader& f, FrameBegin& m) {
     }
     m.camera = cam;
   }
+  // Tracked bodies: absent (the message ends here) or a count and that many poses.
+  if (f.reader().remaining() == 0) return true;
+  uint8_t n = 0;
+  const size_t count_at = f.reader().pos();
+  if (!f.u8(n, "tracked_count")) return false;
+  if (n == 0 || n > kMaxTracked)
+    return f.invalid(count_at, "tracked_count",
+                     "value " + std::to_string(n) + " is not 1.." + std::to_string(kMaxTracked));
+  for (uint8_t k = 0; k < n; ++k) {
+    TrackedPose t;
+    const size_t body_at = f.reader().pos();
+    if (!f.u8(t.body, "tracked.body")) return false;
+    if (t.body == 0) return f.invalid(body_at, "tracked.body", "body id 0");
+    if (!(f.floats(t.pose.position, "tracked.position") &&
+          f.floats(t.pose.orientation, "tracked.orientation")))
+      return false;
+    m.tracked.push_back(t);
+  }
   return true;
 }
+
+}  // namespace
+
+std::string bodyName(uint8_t body) {
+  if (body == static_cast<uint8_t>(Body::kLeftHand)) return "left hand";
+  if (body == static_cast<uint8_t>(Body::kRightHand)) return "right hand";
+  return "body " + std::to_string(body);
+}
+
+namespace {
 
 bool decodeBody(FieldReader& f, CmdBatch& m) {
   uint8_t codec = 0;

@@ -63,11 +63,25 @@ struct AppCamera {
   friend bool operator==(const AppCamera&, const AppCamera&) = default;
 };
 
+// A tracked body other than the head (docs/noglp.md "Tracked bodies").
+enum class Body : uint8_t { kLeftHand = 1, kRightHand = 2 };
+inline constexpr size_t kMaxTracked = 8;
+struct TrackedPose {
+  uint8_t body = 0;  // Body, or another non-zero id (shown as "body N")
+  HeadPose pose;
+  friend bool operator==(const TrackedPose&, const TrackedPose&) = default;
+};
+// "left hand", "right hand", "body N".
+std::string bodyName(uint8_t body);
+
 struct FrameBegin {
   uint64_t frame = 0;
   int64_t master_time_us = 0;
   HeadPose head;
   std::optional<AppCamera> camera;
+  // The other tracked poses of this frame (hands), at most kMaxTracked; on the wire only
+  // when there is one, so a FrameBegin without them is byte for byte the older message.
+  std::vector<TrackedPose> tracked;
   friend bool operator==(const FrameBegin&, const FrameBegin&) = default;
 };
 

@@ -161,6 +161,64 @@ TEST(Noglp, InvalidFieldValues) {
   EXPECT_EQ(decodeError(b), "noglp: CmdBatch: unknown codec id 4 at offset 20 (field codec)");
 }
 
+FrameBegin beginWithHands(bool camera) {
+  FrameBegin b = sampleBegin(7, camera);
+  b.tracked.push_back(
+      {static_cast<uint8_t>(Body::kLeftHand), {{-0.2f, 1.2f, -0.3f}, {0, 0, 0, 1}}});
+  b.tracked.push_back(
+      {static_cast<uint8_t>(Body::kRightHand), {{0.25f, 1.1f, -0.35f}, {0.5f, 0.5f, 0.5f, 0.5f}}});
+  return b;
+}
+
+TEST(Noglp, TrackedBodiesRoundTripAndAreOptionalOnTheWire) {
+  for (bool camera : {false, true}) {
+    FrameBegin b = beginWithHands(camera);
+    Bytes bytes = encode(b);
+    EXPECT_EQ(bytes.size(), encode(sampleBegin(7, camera)).size() + 1 + 2 * 29);
+    std::string error;
+    auto back = decode(bytes, &error);
+    ASSERT_TRUE(back) << error;
+    EXPECT_EQ(std::get<FrameBegin>(*back), b);
+  }
+  // None: the older message exactly (53 bytes without a camera), and it decodes with none.
+  EXPECT_EQ(encode(sampleBegin(7, false)).size(), 53u);
+  EXPECT_EQ(bodyName(1), "left hand");
+  EXPECT_EQ(bodyName(2), "right hand");
+  EXPECT_EQ(bodyName(9), "body 9");
+}
+
+TEST(Noglp, BadTrackedBodiesAreNamed) {
+  const Bytes full = encode(beginWithHands(false));
+  // Cut anywhere inside the tracked part (after its count byte at 53): truncated, named.
+  for (size_t n = 54; n < full.size(); ++n) {
+    std::string e = decodeError(Bytes(full.begin(), full.begin() + n));
+    EXPECT_NE(e.find("noglp: FrameBegin: truncated at offset"), std::string::npos) << e;
+    EXPECT_NE(e.find("(field tracked."), std::string::npos) << e;
+  }
+  Bytes b = full;
+  b[53] = 0;
+  EXPECT_EQ(decodeError(b),
+            "noglp: FrameBegin: value 0 is not 1..8 at offset 53 (field tracked_count)");
+  b[53] = 9;
+  EXPECT_EQ(decodeError(b),
+            "noglp: FrameBegin: value 9 is not 1..8 at offset 53 (field tracked_count)");
+  b = full;
+  b[54] = 0;
+  EXPECT_EQ(decodeError(b), "noglp: FrameBegin: body id 0 at offset 54 (field tracked.body)");
+  FrameBegin nan = beginWithHands(false);
+  nan.tracked[1].pose.orientation[2] = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_NE(decodeError(encode(nan)).find("non-finite value at offset"), std::string::npos);
+  b = full;
+  b.push_back(1);
+  EXPECT_NE(decodeError(b).find("1 unexpected bytes after the message"), std::string::npos);
+  // More than kMaxTracked are not written (the first eight go).
+  FrameBegin many = sampleBegin(1, false);
+  for (int k = 0; k < 12; ++k) many.tracked.push_back({uint8_t(k + 1), {}});
+  auto back = decode(encode(many), nullptr);
+  ASSERT_TRUE(back);
+  EXPECT_EQ(std::get<FrameBegin>(*back).tracked.size(), kMaxTracked);
+}
+
 TEST(Noglp, TrailingBytesAreAnError) {
   Bytes b = encode(FrameEnd{1, 2, 3, 4});
   b.push_back(0);

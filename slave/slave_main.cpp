@@ -200,6 +200,10 @@ int main(int argc, char** argv) {
   if (reporter)
     opt.after_frame = [&](const noglp::FrameBegin& b, const std::function<Image()>& read) {
       reporter->setHead(b.head.position, b.head.orientation);
+      std::vector<status::TrackedBody> tracked;
+      for (const auto& t : b.tracked)
+        tracked.push_back({t.body, t.pose.position, t.pose.orientation});
+      reporter->setTracked(std::move(tracked));
       fdp::Micros now = fdp::monotonicMicros();
       if (reporter->thumbnailDue(now)) reporter->sendThumbnail(now, b.frame, read());
     };

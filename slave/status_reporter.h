@@ -45,6 +45,8 @@ class StatusReporter {
   // A frame was swapped after waiting `barrier_us` at the barrier.
   void onSwap(uint64_t frame, int64_t barrier_us);
   void setHead(const std::array<float, 3>& position, const std::array<float, 4>& orientation);
+  // The hands of the last frame (its FrameBegin's tracked poses).
+  void setTracked(std::vector<status::TrackedBody> tracked) { s_.tracked = std::move(tracked); }
   // Sends a status when one is due (or at once with `force`).
   void tick(fdp::Micros now, status::State state, const StatusCounters& c,
             const std::string& last_error, bool force = false);

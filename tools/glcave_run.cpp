@@ -33,11 +33,11 @@ namespace {
 // started again while the program runs must not inherit the shim.
 std::string g_preload_before;
 bool g_had_preload = false;
-const char* const kProgramEnv[] = {"GLCAVE_STREAM",    "GLCAVE_GROUP",      "GLCAVE_PORT",
-                                   "GLCAVE_INTERFACE", "GLCAVE_EXPECT",     "GLCAVE_WAIT_MS",
-                                   "GLCAVE_BARRIER",   "GLCAVE_SWAP_LOG",   "GLCAVE_MAX_FRAMES",
-                                   "GLCAVE_HEAD_LOG",  "GLCAVE_HEAD_ORDER", "GLCAVE_HEAD_PATH",
-                                   "GLCAVE_HEAD",      "GLCAVE_CONTROL"};
+const char* const kProgramEnv[] = {
+    "GLCAVE_STREAM",     "GLCAVE_GROUP",    "GLCAVE_PORT",       "GLCAVE_INTERFACE",
+    "GLCAVE_EXPECT",     "GLCAVE_WAIT_MS",  "GLCAVE_BARRIER",    "GLCAVE_SWAP_LOG",
+    "GLCAVE_MAX_FRAMES", "GLCAVE_HEAD_LOG", "GLCAVE_HEAD_ORDER", "GLCAVE_HEAD_PATH",
+    "GLCAVE_HEAD",       "GLCAVE_CONTROL",  "GLCAVE_HAND_LEFT",  "GLCAVE_HAND_RIGHT"};
 
 pid_t spawn(const std::vector<std::string>& args, const std::string& out, const std::string& err,
             bool slave_env = false) {
@@ -506,6 +506,25 @@ int cmdRun(int argc, char** argv, const std::string& shim, const std::string& se
     char pos[96];
     std::snprintf(pos, sizeof pos, "%.6f,%.6f,%.6f", tr.position.x, tr.position.y, tr.position.z);
     setenv("GLCAVE_HEAD", pos, 1);
+  }
+  // The tracked hands, if the config has them (sent with the head in every FrameBegin).
+  for (const auto& [var, hand] : {std::pair{"GLCAVE_HAND_LEFT", &cave->left_hand},
+                                  std::pair{"GLCAVE_HAND_RIGHT", &cave->right_hand}}) {
+    if (!*hand) continue;
+    const auto& h = **hand;
+    std::string spec;
+    if (h.source == "path") {
+      spec = "path";
+    } else if (h.source == "log") {
+      std::filesystem::path f = h.file;
+      if (f.is_relative()) f = std::filesystem::path(config_path).parent_path() / f;
+      spec = "log:" + f.string();
+    } else {
+      char pos[96];
+      std::snprintf(pos, sizeof pos, "%.6f,%.6f,%.6f", h.position.x, h.position.y, h.position.z);
+      spec = pos;
+    }
+    setenv(var, spec.c_str(), 1);
   }
   std::vector<std::string> app_args(argv + i, argv + argc);
   pid_t app = g_stopping ? -1 : spawn(app_args, "", "");

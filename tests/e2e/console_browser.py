@@ -253,6 +253,26 @@ try:
     time.sleep(1.5)  # let the plots gather a few samples
     driver.save_screenshot(os.path.join(shots, "console-live.png"))
 
+    # The tracked hands: every wall reports both, beside the head (tracking::handBeside:
+    # 0.22 m aside, 0.4 m below, 0.25 m ahead: 0.52 m away, +-0.1 m swinging), and the top
+    # view names them.
+    st = state()
+    for n in WALLS:
+        hands = {h["body"]: h["position"] for h in st[n].get("hands", [])}
+        if sorted(hands) != ["left", "right"]:
+            fail("%s reports hands %r" % (n, sorted(hands)))
+        head = st[n]["head"]["position"]
+        for side, p in hands.items():
+            d = math.dist(head, p)
+            if not 0.4 < d < 0.65:
+                fail("%s: the %s hand is %.2f m from the head" % (n, side, d))
+    top_text = driver.execute_script("return document.getElementById('hands').textContent")
+    if "not tracked" in top_text:
+        fail("the page says the hands are not tracked: %r" % top_text)
+    log("hands: every wall reports left and right, %.2f and %.2f m from the head (front); the page: %r"
+        % (math.dist(st["front"]["head"]["position"], st["front"]["hands"][0]["position"]),
+           math.dist(st["front"]["head"]["position"], st["front"]["hands"][1]["position"]), top_text))
+
     # --- 3. Bad input: refused or bounded, the CAVE keeps running ----------------------------
     before = state()
     r = raw(b"GARBAGE\r\n\r\n")

@@ -22,9 +22,10 @@ sed -e "s/\"group\": \"[^\"]*\"/\"group\": \"$(run_group 80)\"/" \
     -e "s/\"port\": [0-9]*/\"port\": $(run_port 48000)/" \
     -e 's/\[384, 384\]/[160, 160]/g' \
     -e 's/"origin": \[1.9, 1.3, 1.3\], "scale": 12/"origin": [0.9, 0.9, 4.2], "scale": 8/' \
-    -e "s|\"tracker\": { \"source\": \"path\" }|\"tracker\": { \"source\": \"path\" }, \"console\": { \"key\": \"$key\", \"liveness_ms\": $liveness }|" \
+    -e "s|\"tracker\": { \"source\": \"path\" }|\"tracker\": { \"source\": \"path\", \"hands\": { \"left\": { \"source\": \"path\" }, \"right\": { \"source\": \"path\" } } }, \"console\": { \"key\": \"$key\", \"liveness_ms\": $liveness }|" \
     "$template" >"$work/cave.json"
 grep -q '"console"' "$work/cave.json" || fail "could not add the console section to the config"
+grep -q '"hands"' "$work/cave.json" || fail "could not add the tracked hands to the config"
 grep -q '"scale": 8' "$work/cave.json" || fail "could not move glxgears' scene in front of the front wall"
 
 "$glcave" run --config "$work/cave.json" --frames 1000000 --dump "$work/dump" \

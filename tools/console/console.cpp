@@ -126,9 +126,10 @@ struct Console::Impl {
             {"thumbs", thumbs},
             {"controls", controlsJson()},
             {"master", stream_note.empty() ? json("from the stream") : json(stream_note)},
-            {"hands",
-             "not tracked: the CAVE config's tracker has no hand sources (a head only), and "
-             "NOGLP frames carry the head pose only"}};
+            {"hands", opt.cave.left_hand || opt.cave.right_hand
+                          ? std::string("from the walls' reports (the frame's tracked poses)")
+                          : std::string("not tracked: the CAVE config has no tracker.hands "
+                                        "(left, right)")}};
   }
 
   // Token and Host checks; nullopt when the request may go on.

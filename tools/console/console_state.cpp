@@ -210,6 +210,14 @@ json ConsoleState::nodesJson(int64_t now_ms) const {
     o["barrier_wait_ms"] = s.barrier_wait_ms;
     o["barrier_max_ms"] = s.barrier_max_ms;
     o["head"] = {{"position", s.head_position}, {"orientation", s.head_orientation}};
+    json hands = json::array();
+    for (const auto& t : s.tracked)
+      hands.push_back({{"body", t.body == 1   ? "left"
+                                : t.body == 2 ? "right"
+                                              : std::to_string(t.body)},
+                       {"position", t.position},
+                       {"orientation", t.orientation}});
+    o["hands"] = hands;
     o["last_error"] = s.last_error;
     o["thumb_frame"] = e.picture ? json(e.picture->frame) : json(nullptr);
     arr.push_back(o);

@@ -315,7 +315,10 @@ function drawTop() {
   for (const w of hello.walls) for (const c of [w.lower_left, w.lower_right, w.upper_left]) { xs.push(c[0]); zs.push(c[2]); }
   // Every wall reports the head of the last frame it replayed: show the newest one.
   const heads = nodes.filter((n) => n.head && n.alive && n.source !== "stream").sort((a, b) => b.last_frame - a.last_frame).slice(0, 1);
-  for (const n of heads) { xs.push(n.head.position[0]); zs.push(n.head.position[2]); }
+  for (const n of heads) {
+    xs.push(n.head.position[0]); zs.push(n.head.position[2]);
+    for (const h of n.hands || []) { xs.push(h.position[0]); zs.push(h.position[2]); }
+  }
   const cx = (Math.min(...xs) + Math.max(...xs)) / 2, cz = (Math.min(...zs) + Math.max(...zs)) / 2;
   const span = Math.max(1, Math.max(...xs) - Math.min(...xs), Math.max(...zs) - Math.min(...zs)) * 1.25;
   const px = (x) => W / 2 + (x - cx) * W / span, pz = (z) => H / 2 + (z - cz) * H / span;
@@ -353,6 +356,15 @@ function drawTop() {
     ctx.beginPath(); ctx.arc(px(p[0]), pz(p[2]), 6, 0, 2 * Math.PI); ctx.fill();
     ctx.beginPath(); ctx.moveTo(px(p[0]), pz(p[2])); ctx.lineTo(px(p[0] + fx * 0.4), pz(p[2] + fz * 0.4)); ctx.stroke();
     ctx.fillText("head " + p.map((v) => v.toFixed(2)).join(", "), 6, H - 6);
+    // The hands: a dot each (left cyan, right magenta), joined to the head.
+    for (const h of n.hands || []) {
+      const q = h.position, c = h.body === "left" ? "#4dd0e1" : h.body === "right" ? "#f06292" : "#bbb";
+      ctx.strokeStyle = c; ctx.fillStyle = c; ctx.lineWidth = 1;
+      ctx.beginPath(); ctx.moveTo(px(p[0]), pz(p[2])); ctx.lineTo(px(q[0]), pz(q[2])); ctx.stroke();
+      ctx.beginPath(); ctx.arc(px(q[0]), pz(q[2]), 4, 0, 2 * Math.PI); ctx.fill();
+    }
+    if ((n.hands || []).length)
+      ctx.fillText(n.hands.map((h) => h.body + " " + h.position.map((v) => v.toFixed(2)).join(", ")).join("  "), 6, H - 20);
   }
   ctx.lineWidth = 1;
 }
