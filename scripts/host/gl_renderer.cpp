@@ -286,8 +286,10 @@ void GlRenderer::render(const Camera& cam, int width, int height, const float cl
   g.glClearColor(clear[0], clear[1], clear[2], clear[3]);
   g.glEnable(kDepthTest);
   g.glClear(0x00004000 | 0x00000100);
-  glm::mat4 proj = glm::perspective(glm::radians(cam.fovy_degrees),
-                                    float(width) / float(std::max(1, height)), 0.05f, 1000.0f);
+  float aspect = cam.aspect > 0 ? cam.aspect : float(width) / float(std::max(1, height));
+  glm::mat4 proj =
+      cam.zfar > 0 ? glm::perspective(glm::radians(cam.fovy_degrees), aspect, cam.znear, cam.zfar)
+                   : glm::infinitePerspective(glm::radians(cam.fovy_degrees), aspect, cam.znear);
   glm::mat4 view = glm::lookAt(cam.eye, cam.target, cam.up);
   glm::mat4 clip = proj * view;
   if (camera_) camera_(glm::value_ptr(view), glm::value_ptr(proj));

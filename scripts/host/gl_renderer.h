@@ -17,6 +17,8 @@ namespace glcave::host {
 struct Camera {
   glm::vec3 eye{0, 1, 4}, target{0, 1, 0}, up{0, 1, 0};
   float fovy_degrees = 45;
+  float znear = 0.05f, zfar = 1000;  // zfar 0: infinite
+  float aspect = 0;                  // width / height; 0: the viewport's
 };
 
 struct Shading {

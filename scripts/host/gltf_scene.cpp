@@ -8,6 +8,7 @@
 #define GLM_ENABLE_EXPERIMENTAL
 #include <glm/gtx/matrix_decompose.hpp>
 
+#include <cmath>
 #include <cstring>
 #include <functional>
 #include <map>
@@ -205,6 +206,40 @@ std::optional<SceneData> loadGltf(const std::string& path, std::string* error) {
         throw Bad{what + ": intensity and range must be >= 0 and 0 <= inner < outer <= pi/2"};
       scene.lights.push_back(d);
     }
+    for (size_t i = 0; i < model.cameras.size(); ++i) {
+      const auto& c = model.cameras[i];
+      const std::string what = "camera " + std::to_string(i) + " ('" + c.name + "')";
+      CameraData d;
+      d.name = c.name;
+      if (c.type == "perspective") {
+        const auto& p = c.perspective;
+        d.yfov = static_cast<float>(p.yfov);
+        d.aspect = static_cast<float>(p.aspectRatio);
+        d.znear = static_cast<float>(p.znear);
+        d.zfar = static_cast<float>(p.zfar);
+        if (!(p.yfov > 0 && p.yfov < 3.14159265) || !(p.znear > 0) || !(p.aspectRatio >= 0) ||
+            !(p.zfar == 0 || p.zfar > p.znear) || !std::isfinite(p.zfar) ||
+            !std::isfinite(p.aspectRatio))
+          throw Bad{what +
+                    ": a perspective camera needs 0 < yfov < pi, znear > 0, zfar > znear "
+                    "(or none) and aspectRatio >= 0"};
+      } else if (c.type == "orthographic") {
+        const auto& o = c.orthographic;
+        d.orthographic = true;
+        d.xmag = static_cast<float>(o.xmag);
+        d.ymag = static_cast<float>(o.ymag);
+        d.znear = static_cast<float>(o.znear);
+        d.zfar = static_cast<float>(o.zfar);
+        if (!(o.xmag != 0 && o.ymag != 0 && std::isfinite(o.xmag) && std::isfinite(o.ymag)) ||
+            !(o.znear >= 0) || !(o.zfar > o.znear) || !std::isfinite(o.zfar))
+          throw Bad{what +
+                    ": an orthographic camera needs xmag, ymag non-zero and "
+                    "zfar > znear >= 0"};
+      } else {
+        throw Bad{what + ": unknown type '" + c.type + "' (expected perspective or orthographic)"};
+      }
+      scene.cameras.push_back(d);
+    }
     // Meshes: one MeshData per triangle primitive, shared by every node that uses the mesh.
     std::map<int, std::vector<int>> mesh_parts;
     auto meshParts = [&](int mi) -> const std::vector<int>& {
@@ -299,6 +334,9 @@ std::optional<SceneData> loadGltf(const std::string& path, std::string* error) {
                     ": KHR_lights_punctual.light is not a light index"};
         d.light = li.Get<int>();
       }
+      if (n.camera >= static_cast<int>(scene.cameras.size()))
+        throw Bad{"node " + std::to_string(i) + " names a missing camera"};
+      d.camera = n.camera;
       for (int c : n.children) {
         if (c < 0 || c >= static_cast<int>(model.nodes.size()))
           throw Bad{"node " + std::to_string(c) + " does not exist"};

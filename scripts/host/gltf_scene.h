@@ -47,6 +47,18 @@ struct LightData {
 std::optional<LightData::Type> parseLightType(const std::string& s);
 const char* lightTypeName(LightData::Type t);
 
+// A glTF camera (2.0 section 3.10): it sits at its node's origin, looks down the node's -z
+// axis with +y up.
+struct CameraData {
+  std::string name;
+  bool orthographic = false;
+  float yfov = 0;            // perspective: vertical field of view, radians, in (0, pi)
+  float aspect = 0;          // perspective: width / height; 0: the viewport's
+  float xmag = 0, ymag = 0;  // orthographic: half width and half height
+  float znear = 0;
+  float zfar = 0;  // 0: infinite (perspective only)
+};
+
 struct NodeData {
   std::string name;
   glm::vec3 translation{0};
@@ -54,6 +66,7 @@ struct NodeData {
   glm::vec3 scale{1};
   std::vector<int> meshes;    // into SceneData::meshes
   int light = -1;             // into SceneData::lights
+  int camera = -1;            // into SceneData::cameras
   std::vector<int> children;  // into SceneData::nodes
 };
 
@@ -61,6 +74,7 @@ struct SceneData {
   std::vector<MeshData> meshes;
   std::vector<TextureData> textures;
   std::vector<LightData> lights;
+  std::vector<CameraData> cameras;
   std::vector<NodeData> nodes;  // the glTF nodes
   std::vector<int> roots;       // the default scene's nodes
   size_t nodes_visited = 0;     // nodes reached from the roots (a node used twice counts twice)
@@ -68,8 +82,8 @@ struct SceneData {
 };
 
 // Loads .gltf (JSON, embedded or external buffers) or .glb. Nullopt with one line in *error:
-// "file: what is wrong" (an unknown light type, a texture image that cannot be read or
-// decoded, a bad accessor, ...).
+// "file: what is wrong" (an unknown light type, a camera with an impossible projection, a texture
+// image that cannot be read or decoded, a bad accessor, ...).
 std::optional<SceneData> loadGltf(const std::string& path, std::string* error);
 
 }  // namespace glcave::host

@@ -84,6 +84,11 @@ class HostScene : public host::SceneServices {
       graph_.setScale(id, n.scale);
       for (int m : n.meshes) graph_.addMesh(id, info->mesh_ids[static_cast<size_t>(m)]);
       if (n.light >= 0) graph_.setLight(id, scene->lights[static_cast<size_t>(n.light)]);
+      if (n.camera >= 0) {
+        const auto& c = scene->cameras[static_cast<size_t>(n.camera)];
+        info->cameras.push_back({c.name.empty() ? n.name : c.name, id, c.orthographic,
+                                 glm::degrees(c.yfov), c.aspect, c.znear, c.zfar});
+      }
       for (int c : n.children) build(c, id);
     };
     for (int r : scene->roots) build(r, info->root);
@@ -104,6 +109,11 @@ class HostScene : public host::SceneServices {
     cam_.target = {target[0], target[1], target[2]};
     cam_.up = {up[0], up[1], up[2]};
     cam_.fovy_degrees = fovy;
+  }
+  void setProjection(float znear, float zfar, float aspect) override {
+    cam_.znear = znear;
+    cam_.zfar = zfar;
+    cam_.aspect = aspect;
   }
   bool readPixel(int x, int y, int rgba[4]) override {
     wants_pixels_ = true;

@@ -121,6 +121,8 @@ ScriptHost::ScriptHost(HostOptions options) : opts_(std::move(options)) {
                   {"LoadPlugin", jsLoadPlugin, 1},
                   {"LoadGltf", jsLoadGltf, 1},
                   {"SetCamera", jsSetCamera, 4},
+                  {"UseCamera", jsUseCamera, 1},
+                  {"SetProjection", jsSetProjection, DUK_VARARGS},
                   {"ReadPixel", jsReadPixel, 2},
                   {"FrameSize", jsFrameSize, 0},
                   {"KeyDown", jsKeyDown, 1},
@@ -421,6 +423,28 @@ int ScriptHost::jsLoadGltf(duk_hthread* ctx) {
   duk_put_prop_string(ctx, -2, "meshIds");
   h->pushNode(ctx, info.root);
   duk_put_prop_string(ctx, -2, "root");
+  duk_push_array(ctx);
+  for (size_t i = 0; i < info.cameras.size(); ++i) {
+    const auto& c = info.cameras[i];
+    h->gltf_cameras_[c.node] = c;
+    duk_push_object(ctx);
+    duk_push_string(ctx, c.name.c_str());
+    duk_put_prop_string(ctx, -2, "name");
+    duk_push_string(ctx, c.orthographic ? "orthographic" : "perspective");
+    duk_put_prop_string(ctx, -2, "type");
+    h->pushNode(ctx, c.node);
+    duk_put_prop_string(ctx, -2, "node");
+    duk_push_number(ctx, c.yfov_degrees);
+    duk_put_prop_string(ctx, -2, "yfov");
+    duk_push_number(ctx, c.aspect);
+    duk_put_prop_string(ctx, -2, "aspectRatio");
+    duk_push_number(ctx, c.znear);
+    duk_put_prop_string(ctx, -2, "znear");
+    duk_push_number(ctx, c.zfar);
+    duk_put_prop_string(ctx, -2, "zfar");
+    duk_put_prop_index(ctx, -2, static_cast<duk_uarridx_t>(i));
+  }
+  duk_put_prop_string(ctx, -2, "cameras");
   return 1;
 }
 
@@ -994,6 +1018,59 @@ int ScriptHost::jsNodeMethod(duk_hthread* ctx) {
     return 1;
   }
   return duk_error(ctx, DUK_ERR_ERROR, "Node.%s: not implemented", fn);
+}
+
+// UseCamera(node): the camera at the node's origin, looking down its -z axis with its +y up
+// (as a glTF camera sits), at the node's world transform now; with the projection of the
+// glTF camera on that node, if it has one.
+int ScriptHost::jsUseCamera(duk_hthread* ctx) {
+  ScriptHost* h = self(ctx);
+  if (!h->opts_.scene) return duk_generic_error(ctx, "UseCamera: this host renders no scene");
+  const SceneGraph& g = h->opts_.scene->graph();
+  int id = nodeId(ctx, 0, g);
+  if (id < 0) return duk_error(ctx, DUK_ERR_TYPE_ERROR, "UseCamera(node): expected a Node");
+  glm::mat4 w = g.world(id);
+  glm::vec3 eye(w * glm::vec4(0, 0, 0, 1));
+  glm::vec3 fwd(w * glm::vec4(0, 0, -1, 0)), up(w * glm::vec4(0, 1, 0, 0));
+  if (!(glm::length(fwd) > 1e-6f) || !(glm::length(up) > 1e-6f) ||
+      !(glm::length(glm::cross(fwd, up)) > 1e-6f * glm::length(fwd) * glm::length(up)))
+    return duk_error(ctx, DUK_ERR_RANGE_ERROR,
+                     "UseCamera: node '%s' has a degenerate world matrix (zero scale?)",
+                     g.name(id).c_str());
+  glm::vec3 target = eye + glm::normalize(fwd);
+  float fovy = 45;
+  float e[3] = {eye.x, eye.y, eye.z}, t[3] = {target.x, target.y, target.z};
+  glm::vec3 u = glm::normalize(up);
+  float uu[3] = {u.x, u.y, u.z};
+  if (auto it = h->gltf_cameras_.find(id); it != h->gltf_cameras_.end()) {
+    const auto& c = it->second;
+    if (c.orthographic)
+      return duk_error(ctx, DUK_ERR_RANGE_ERROR,
+                       "UseCamera: '%s' is an orthographic glTF camera; the host's camera is "
+                       "perspective only",
+                       c.name.c_str());
+    fovy = c.yfov_degrees;
+    h->opts_.scene->setProjection(c.znear, c.zfar, c.aspect);
+  } else {
+    h->opts_.scene->setProjection(0.05f, 1000, 0);
+  }
+  h->opts_.scene->setCamera(e, t, uu, fovy);
+  return 0;
+}
+
+// SetProjection(near, far[, aspect]): far 0 is infinite; aspect 0 (or none) the viewport's.
+int ScriptHost::jsSetProjection(duk_hthread* ctx) {
+  ScriptHost* h = self(ctx);
+  int n = duk_get_top(ctx);
+  float v[3] = {0, 0, 0};
+  if ((n != 2 && n != 3) || !numbers(ctx, 0, n, v))
+    return duk_error(ctx, DUK_ERR_TYPE_ERROR, "SetProjection(near, far[, aspect]): numbers");
+  if (!(v[0] > 0) || !(v[1] == 0 || v[1] > v[0]) || !(v[2] >= 0))
+    return duk_error(ctx, DUK_ERR_RANGE_ERROR,
+                     "SetProjection: need near > 0, far > near (or 0: infinite), aspect >= 0");
+  if (!h->opts_.scene) return duk_generic_error(ctx, "SetProjection: this host renders no scene");
+  h->opts_.scene->setProjection(v[0], v[1], v[2]);
+  return 0;
 }
 
 }  // namespace glcave::host

@@ -26,11 +26,20 @@ struct SceneServices {
     float min[3] = {0, 0, 0}, max[3] = {0, 0, 0};
     int root = -1;              // the scene-graph node holding the file's scene
     std::vector<int> mesh_ids;  // the renderer's ids of the file's meshes (Node.addMesh)
+    struct Cam {
+      std::string name;
+      int node = -1;  // the scene-graph node it sits on
+      bool orthographic = false;
+      float yfov_degrees = 0, aspect = 0, znear = 0, zfar = 0;
+    };
+    std::vector<Cam> cameras;  // the glTF cameras placed by the scene's nodes
   };
   // Loads a glTF file into the scene; false with one line in *error.
   virtual bool loadGltf(const std::string& path, Info* info, std::string* error) = 0;
   virtual void setCamera(const float eye[3], const float target[3], const float up[3],
                          float fovy_degrees) = 0;
+  // Near and far planes (far 0: infinite) and the aspect ratio (0: the viewport's).
+  virtual void setProjection(float znear, float zfar, float aspect) = 0;
   // A pixel of the last frame drawn (x to the right, y down from the top), 0..255 each.
   virtual bool readPixel(int x, int y, int rgba[4]) = 0;
   virtual void frameSize(int* width, int* height) = 0;
@@ -97,6 +106,8 @@ class ScriptHost {
   static int jsLoadPlugin(duk_hthread* ctx);
   static int jsLoadGltf(duk_hthread* ctx);
   static int jsSetCamera(duk_hthread* ctx);
+  static int jsUseCamera(duk_hthread* ctx);
+  static int jsSetProjection(duk_hthread* ctx);
   static int jsReadPixel(duk_hthread* ctx);
   static int jsFrameSize(duk_hthread* ctx);
   static int jsPluginCall(duk_hthread* ctx);
@@ -135,6 +146,7 @@ class ScriptHost {
     bool sampled;
   };
   std::vector<Target> trackers_;
+  std::map<int, SceneServices::Info::Cam> gltf_cameras_;  // by the scene-graph node they sit on
 };
 
 }  // namespace glcave::host

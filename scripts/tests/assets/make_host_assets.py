@@ -5,6 +5,10 @@
   bad_light.gltf       a light of type "area"
   missing_texture.gltf a texture whose image file does not exist
   corrupt_texture.gltf a texture whose image bytes are not an image
+  cameras.gltf         the textured quad seen by glTF cameras: "front" (0, 0, 3), yfov 0.6;
+                       "wide" (0, 0, 3), yfov 1.2, no zfar; "side" at (3, 0, 0) turned +90
+                       degrees about y (looking down -x); "flat", orthographic
+  bad_camera.gltf      a perspective camera with yfov 4 (more than pi)
 Run: python3 make_host_assets.py [OUT_DIR] (default: this folder)."""
 import base64
 import json
@@ -85,6 +89,29 @@ def main():
         tex, images=[{"uri": "no_such_texture.png"}]))
     files["corrupt_texture.gltf"] = doc(blob, views, acc, prim, textured, dict(
         tex, images=[{"uri": data_uri("image/png", b"this is not a PNG file at all")}]))
+
+    s = 0.5 ** 0.5
+    cameras = {"cameras": [
+        {"name": "front", "type": "perspective",
+         "perspective": {"yfov": 0.6, "znear": 0.1, "zfar": 100}},
+        {"name": "wide", "type": "perspective", "perspective": {"yfov": 1.2, "znear": 0.1}},
+        {"name": "side", "type": "perspective", "perspective": {"yfov": 0.6, "znear": 0.1}},
+        {"name": "flat", "type": "orthographic",
+         "orthographic": {"xmag": 1, "ymag": 1, "znear": 0, "zfar": 10}}]}
+    cam_nodes = [{"name": "quad", "mesh": 0},
+                 {"name": "front_cam", "translation": [0, 0, 3], "camera": 0},
+                 {"name": "wide_cam", "translation": [0, 0, 3], "camera": 1},
+                 {"name": "rig", "translation": [3, 0, 0], "children": [4]},
+                 {"name": "side_cam", "rotation": [0, s, 0, s], "camera": 2},
+                 {"name": "flat_cam", "translation": [0, 0, 3], "camera": 3}]
+    files["cameras.gltf"] = doc(blob, views, acc, prim, textured, dict(
+        tex, images=[{"uri": data_uri("image/png", png(TEXELS))}], **cameras), cam_nodes,
+        [0, 1, 2, 3, 5])
+    bad_cam = {"cameras": [{"name": "fisheye", "type": "perspective",
+                            "perspective": {"yfov": 4.0, "znear": 0.1}}]}
+    files["bad_camera.gltf"] = doc(blob, views, acc, prim, textured, dict(
+        tex, images=[{"uri": data_uri("image/png", png(TEXELS))}], **bad_cam),
+        [{"name": "quad", "mesh": 0}, {"name": "cam", "camera": 0}], [0, 1])
 
     blob, views, acc, prim = quad(-2, -1, 2, 1, uv=False)
     grey = {"name": "grey", "pbrMetallicRoughness": {"baseColorFactor": [0.8, 0.8, 0.8, 1]}}
