@@ -8,6 +8,7 @@
 // vertex; instanced arrays: the instances over the divisor) and sends a ClientArray record per
 // array: its format and the bytes of that range. The slave puts them in a buffer of its own
 // and points the array there (docs/gl-stream.md).
+#include <algorithm>
 #include <atomic>
 #include <cstdint>
 #include <cstdio>
@@ -224,7 +225,18 @@ void prepareDraw(const DrawCall& d) {
   if (!g_client_arrays.load(std::memory_order_relaxed)) return;
   ContextKind kind = contextKind();
   Range verts;
-  if (d.indexed) {
+  bool warn_indirect = false;
+  if (d.indirect) {
+    warn_indirect = true;  // below, if a client array is in use
+  } else if (d.firsts && d.counts) {
+    for (int64_t i = 0; i < d.drawcount; ++i) {
+      if (d.counts[i] <= 0) continue;
+      int64_t lo = d.firsts[i] < 0 ? 0 : d.firsts[i], hi = int64_t{d.firsts[i]} + d.counts[i] - 1;
+      verts.lo = verts.any ? std::min(verts.lo, lo) : lo;
+      verts.hi = verts.any ? std::max(verts.hi, hi) : hi;
+      verts.any = true;
+    }
+  } else if (d.indexed) {
     verts = indexRange(d, kind);
   } else if (d.count > 0) {
     verts.any = true;
@@ -246,6 +258,15 @@ void prepareDraw(const DrawCall& d) {
         return v;
       };
       if (!q(kAttribEnabled) || q(kAttribBufferBinding) != 0) continue;
+      if (warn_indirect) {
+        static std::atomic<bool> said{false};
+        if (!said.exchange(true))
+          std::fprintf(stderr,
+                       "glcave: an indirect draw with a client-memory vertex array (attribute "
+                       "%d): its vertices are not captured, the slaves draw what they have\n",
+                       i);
+        continue;
+      }
       void* ptr = nullptr;
       getvp(static_cast<unsigned>(i), kAttribPointer, &ptr);
       int divisor = kind.divisors() ? q(kAttribDivisor) : 0;

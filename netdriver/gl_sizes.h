@@ -11,6 +11,7 @@
 namespace glcave::gl {
 
 inline constexpr uint32_t kArrayBufferBinding = 0x8894;         // GL_ARRAY_BUFFER_BINDING
+inline constexpr uint32_t kDrawIndirectBufferBinding = 0x8F43;  // GL_DRAW_INDIRECT_BUFFER_BINDING
 inline constexpr uint32_t kElementArrayBufferBinding = 0x8895;  // GL_ELEMENT_ARRAY_BUFFER_BINDING
 inline constexpr uint32_t kPixelUnpackBufferBinding = 0x88EF;   // GL_PIXEL_UNPACK_BUFFER_BINDING
 inline constexpr uint32_t kUnpackSwapBytes = 0x0CF0, kUnpackLsbFirst = 0x0CF1,

@@ -103,6 +103,13 @@ struct DrawCall {
           end = -1;
   const void* indices = nullptr;
   bool indexed = false;
+  // glMultiDrawArrays: drawcount (first, count) pairs from client memory.
+  const int32_t* firsts = nullptr;
+  const int32_t* counts = nullptr;
+  int64_t drawcount = 0;
+  // Indirect draws: the vertex range is in the indirect buffer, which the shim does not read
+  // (client-memory vertex arrays cannot be captured for them; logged once).
+  bool indirect = false;
 };
 // Called by every generated draw wrapper before the draw is recorded: syncs persistent buffer
 // mappings and records the client-memory vertex arrays the draw reads (ClientArray records).

@@ -44,7 +44,8 @@ CANON = {'GLsizeiptrARB': 'GLsizeiptr', 'GLintptrARB': 'GLintptr', 'GLcharARB': 
          'GLhandleARB': 'GLuint', 'GLhalfNV': 'GLhalf', 'GLint64EXT': 'GLint64',
          'GLuint64EXT': 'GLuint64', 'GLclampf': 'GLfloat', 'GLclampd': 'GLdouble',
          'GLclampx': 'GLfixed'}
-DRAW_KEYS = ('mode', 'first', 'count', 'type', 'indices', 'instances', 'basevertex', 'start', 'end')
+DRAW_KEYS = ('mode', 'first', 'count', 'type', 'indices', 'instances', 'basevertex', 'start', 'end',
+             'firsts', 'counts', 'drawcount', 'indirect')
 KINDS = ['texture', 'buffer', 'program', 'shader', 'list', 'framebuffer', 'renderbuffer',
          'sampler', 'vertexarray', 'transformfeedback', 'pipeline', 'query']
 PTR_RULES = {'vec': 0, 'count': -1, 'bytes': -1, 'unpack': -1, 'pixels': 5, 'string': 0,
@@ -493,6 +494,10 @@ def wrapper_body(c, n, L, real, missing):
         for k, v in sorted(c.draw.items()):
             if k == 'indices':
                 L.append('    d_.indices = %s;' % v)
+            elif k in ('firsts', 'counts'):
+                L.append('    d_.%s = reinterpret_cast<const int32_t*>(%s);' % (k, v))
+            elif k == 'indirect':
+                L.append('    d_.indirect = true;')
             else:
                 L.append('    d_.%s = static_cast<int64_t>(%s);' % (k, v))
         L.append('    d_.indexed = %s;' % ('true' if 'indices' in c.draw else 'false'))
@@ -609,6 +614,13 @@ def emit_decoder(out, ids, cmds):
                 consumed.add(rule[1][1])
         call = []
         post = []
+        # A size check whose rule names a parameter read later (glMultiDrawArrays' drawcount
+        # comes after its arrays) waits until every parameter is read.
+        deferred = []
+        order = [q.name for q in c.params]
+        def later(pname, expr):
+            after = set(order[order.index(pname) + 1:])
+            return any(w in after for w in re.findall(r'[A-Za-z_][A-Za-z0-9_]*', expr))
         for p in c.params:
             if p.name in consumed:
                 call.append('%s_lens.data()' % [q for q in c.params if c.rules.get(q.name, ('', ['', '']))[0] == 'strings'][0].name)
@@ -652,8 +664,10 @@ def emit_decoder(out, ids, cmds):
             es = elem_size(p)
             if rule in ('vec', 'count'):
                 # No buffer form: an offset is malformed, and GL would read through a null.
-                L.append('      if (!%s_p.bytes && (%s_p.data != nullptr || glcave::gl::nonNegative(%s) > 0)) return bad(rd_, "%s (null or offset where GL reads memory)");' % (p.name, p.name, ' '.join(ra), p.name))
-                L.append('      if (%s_p.bytes && %s_p.size != glcave::gl::nonNegative(%s) * %s) return badSize(rd_, "%s", %s_p.size);' % (p.name, p.name, ' '.join(ra), es, p.name, p.name))
+                checks = [
+                    '      if (!%s_p.bytes && (%s_p.data != nullptr || glcave::gl::nonNegative(%s) > 0)) return bad(rd_, "%s (null or offset where GL reads memory)");' % (p.name, p.name, ' '.join(ra), p.name),
+                    '      if (%s_p.bytes && %s_p.size != glcave::gl::nonNegative(%s) * %s) return badSize(rd_, "%s", %s_p.size);' % (p.name, p.name, ' '.join(ra), es, p.name, p.name)]
+                (deferred if later(p.name, ' '.join(ra)) else L).extend(checks)
             elif rule == 'bytes':
                 L.append('      if (!%s_p.bytes && %s_p.data != nullptr) return bad(rd_, "%s (an offset where GL reads memory)");' % (p.name, p.name, p.name))
                 L.append('      if (%s_p.bytes && %s_p.size != glcave::gl::nonNegative(%s)) return badSize(rd_, "%s", %s_p.size);' % (p.name, p.name, ' '.join(ra), p.name, p.name))
@@ -669,6 +683,7 @@ def emit_decoder(out, ids, cmds):
         if life and life[0] in ('create', 'createrange'):
             L.append('      auto master_name_ = rd_.u32();')
         L.append('      if (!rd_.ok()) return bad(rd_, "parameters");')
+        L.extend(deferred)
         L.append('      if (rd_.remaining() != 0) return bad(rd_, "bytes left over");')
         L.append('      auto fn_ = reinterpret_cast<%s>(proc(cmd_id_));' % pfn(c))
         L.append('      if (!fn_) return missing(cmd_id_);')

@@ -18,4 +18,4 @@ check() { # RULE EXPECTED-MESSAGE
 }
 check "raster glDrawNoSuchThing" 'names no command of gl.xml'
 check "raster glGetError" 'raster: glGetError returns GLenum'
-check "raster glMultiDrawArrays" 'raster commands must be streamed: glMultiDrawArrays is unsupported'
+check "raster glMultiDrawElements" 'raster commands must be streamed: glMultiDrawElements is unsupported'

@@ -5,7 +5,7 @@
 //
 //   gl_features MODE [FRAMES]      MODE: client-arrays, restart, map-range, persistent, ubo,
 //                                  instancing, pbo-unpack, tex-array, dsa, readpixels,
-//                                  shared-contexts, fixed-arrays, churn
+//                                  shared-contexts, fixed-arrays, churn, multidraw
 //   churn: objects come and go all the time (a rolling set of textures and buffers, a
 //   program rebuilt every 100 frames), for the state journal's size over long runs.
 //
@@ -440,6 +440,88 @@ struct Instancing {
   }
 };
 
+// Multi and indirect draws: several rings drawn by one call each way. glMultiDrawArrays from
+// client memory and from a buffer; glDrawArraysIndirect, glDrawElementsIndirect,
+// glMultiDrawArraysIndirect and glMultiDrawElementsIndirect with their commands in a
+// GL_DRAW_INDIRECT_BUFFER rewritten every frame (so what is drawn changes with the frame).
+struct MultiDraw {
+  GLuint prog = 0, vao = 0, vbo = 0, ebo = 0, cmds = 0;
+  GLint off = -1;
+  struct ArraysCmd {
+    GLuint count, instances, first, base_instance;
+  };
+  struct ElementsCmd {
+    GLuint count, instances, first_index;
+    GLint base_vertex;
+    GLuint base_instance;
+  };
+  void setup() {
+    prog = program(kVs, kFs);
+    off = glGetUniformLocation(prog, "offset");
+    glGenBuffers(1, &vbo);
+    glGenBuffers(1, &ebo);
+    glGenBuffers(1, &cmds);
+  }
+  void frame(int f) {
+    clear(f);
+    glUseProgram(prog);
+    // Four small rings, one after the other in one array: 14 vertices each (fan of 12).
+    std::vector<V> all;
+    for (int r = 0; r < 4; ++r) {
+      auto v = ring(12, -0.55f + 0.37f * static_cast<float>(r), 0.0f, 0.16f, f + 3 * r);
+      all.insert(all.end(), v.begin(), v.end());
+    }
+    GLint firsts[4] = {0, 14, 28, 42};
+    GLsizei counts[4] = {14, 14 - (f % 5), 14, 7 + (f % 8)};
+    // 1. glMultiDrawArrays from client memory (top row).
+    glBindBuffer(GL_ARRAY_BUFFER, 0);
+    attribs(all.data());
+    glUniform2f(off, 0.0f, 0.6f);
+    glMultiDrawArrays(GL_TRIANGLE_FAN, firsts, counts, 4);
+    // 2. The same from a buffer (second row), skipping the first ring.
+    glBindBuffer(GL_ARRAY_BUFFER, vbo);
+    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(all.size() * sizeof(V)), all.data(),
+                 GL_STREAM_DRAW);
+    attribOffsets();
+    glUniform2f(off, 0.0f, 0.2f);
+    glMultiDrawArrays(GL_TRIANGLE_FAN, firsts + 1, counts + 1, 3);
+    // 3. Indirect: the commands in a buffer (third row: arrays; bottom row: elements).
+    std::vector<GLuint> idx;
+    for (int r = 0; r < 4; ++r)
+      for (GLuint i = 1; i + 1 < 14; ++i) {
+        idx.push_back(0);
+        idx.push_back(i);
+        idx.push_back(i + 1);
+      }
+    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, ebo);
+    glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(idx.size() * 4), idx.data(),
+                 GL_STREAM_DRAW);
+    ArraysCmd ac[3] = {{14, 1, 0, 0}, {static_cast<GLuint>(8 + f % 7), 1, 14, 0}, {14, 1, 42, 0}};
+    ElementsCmd ec[3] = {{36, 1, 0, 0, 0},
+                         {static_cast<GLuint>(3 * (1 + f % 12)), 1, 36, 14, 0},
+                         {36, 1, 72, 28, 0}};
+    std::vector<uint8_t> blob(sizeof ac + sizeof ec);
+    std::memcpy(blob.data(), ac, sizeof ac);
+    std::memcpy(blob.data() + sizeof ac, ec, sizeof ec);
+    glBindBuffer(GL_DRAW_INDIRECT_BUFFER, cmds);
+    glBufferData(GL_DRAW_INDIRECT_BUFFER, static_cast<GLsizeiptr>(blob.size()), blob.data(),
+                 GL_STREAM_DRAW);
+    glUniform2f(off, 0.0f, -0.2f);
+    glDrawArraysIndirect(GL_TRIANGLE_FAN, reinterpret_cast<void*>(sizeof(ArraysCmd)));
+    glMultiDrawArraysIndirect(GL_TRIANGLE_FAN, nullptr, 1, 0);
+    glMultiDrawArraysIndirect(GL_TRIANGLE_FAN, reinterpret_cast<void*>(2 * sizeof(ArraysCmd)), 1,
+                              sizeof(ArraysCmd));
+    glUniform2f(off, 0.0f, -0.6f);
+    glDrawElementsIndirect(GL_TRIANGLES, GL_UNSIGNED_INT, reinterpret_cast<void*>(sizeof ac));
+    glMultiDrawElementsIndirect(GL_TRIANGLES, GL_UNSIGNED_INT,
+                                reinterpret_cast<void*>(sizeof ac + sizeof(ElementsCmd)), 2,
+                                sizeof(ElementsCmd));
+    glBindBuffer(GL_DRAW_INDIRECT_BUFFER, 0);
+    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, 0);
+    glBindBuffer(GL_ARRAY_BUFFER, 0);
+  }
+};
+
 // A textured quad shader: sampler2D, or sampler2DArray with the layer in `layer`.
 const char* kTexVs =
     "#version 330\n"
@@ -792,6 +874,7 @@ int main(int argc, char** argv) {
   FixedArrays fa;
   SharedContexts sc;
   Churn ch;
+  MultiDraw md;
   struct Mode {
     const char* name;
     void (*setup)(void*);
@@ -805,7 +888,7 @@ int main(int argc, char** argv) {
                   MODE("persistent", ps),    MODE("ubo", ub),          MODE("instancing", in),
                   MODE("pbo-unpack", pb),    MODE("tex-array", ta),    MODE("dsa", ds),
                   MODE("readpixels", rp),    MODE("fixed-arrays", fa), MODE("shared-contexts", sc),
-                  MODE("churn", ch)};
+                  MODE("churn", ch),         MODE("multidraw", md)};
 #undef MODE
   const Mode* m = nullptr;
   for (const Mode& x : modes)

@@ -15,11 +15,14 @@ glmark2_scenes() {
 # the program made GL calls after its last swap (glmark2 deletes its objects): the shim sends
 # them as a last frame at exit, which the master never swapped, so it has no master frame.
 # Removes that one frame; fails if the replay has any other frame without a master one.
+# (The master's frames may start after 1, as a replay --from F's do: the extra one is the
+# one after the master's highest.)
 drop_unswapped() {
-  local m=$1 r=$2 nm nr last
+  local m=$1 r=$2 nm nr last top
   nm=$(ls "$m" | grep -c '^frame_.*\.png$' || true)
   nr=$(ls "$r" | grep -c '^frame_.*\.png$' || true)
-  last=$(printf 'frame_%06d.png' $((nm + 1)))
+  top=$(ls "$m" | grep '^frame_.*\.png$' | sort | tail -1 | sed 's/^frame_0*\([0-9]*\)\.png$/\1/')
+  last=$(printf 'frame_%06d.png' $((${top:-0} + 1)))
   if [ "$nr" -eq $((nm + 1)) ] && [ -e "$r/$last" ]; then rm "$r/$last"; nr=$nm; fi
   [ "$nr" -eq "$nm" ] || fail "the master dumped $nm frames, the replay $nr"
 }
