@@ -26,7 +26,7 @@ target_include_directories(glcave_replay PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(glcave_replay PUBLIC glcave_glmodel glcave_glcs glcave_protocol glcave_journal)
 set_source_files_properties(${GLCAVE_GEN_DIR}/replay_decode.cpp PROPERTIES COMPILE_OPTIONS "-Wno-unused-variable")
 
-add_executable(glcave_replay_test replayer_test.cpp eye_passes_test.cpp)
+add_executable(glcave_replay_test replayer_test.cpp eye_passes_test.cpp wall_view_test.cpp)
 target_link_libraries(glcave_replay_test PRIVATE glcave_replay GTest::gtest GTest::gtest_main)
 gtest_discover_tests(glcave_replay_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit")
 

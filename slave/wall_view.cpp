@@ -474,18 +474,26 @@ void WallView::onColorMask(bool r, bool g, bool b, bool a) {
 
 void WallView::onBlit(const int src[4], const int dst[4], uint32_t mask, uint32_t filter) {
   if (!blit_) return;
-  if (draw_fb_ != 0 || master_w_ <= 0) {
-    blit_(src[0], src[1], src[2], src[3], dst[0], dst[1], dst[2], dst[3], mask, filter);
-    return;
+  int s[4] = {src[0], src[1], src[2], src[3]}, d[4] = {dst[0], dst[1], dst[2], dst[3]};
+  if (master_w_ > 0) {
+    // A rectangle on the window (framebuffer 0) maps like a viewport, into the eye's part of
+    // the wall: the destination of a blit onto the window, and the source of a blit from it
+    // (a program copying what it drew, to sample it in a later pass, must get the pixels the
+    // wall drew there, not the wall's lower-left corner at the master's size). Framebuffer
+    // objects keep the program's numbers. A mirrored rectangle stays mirrored.
+    auto map = [&](int r[4]) {
+      int x0 = std::min(r[0], r[2]), x1 = std::max(r[0], r[2]);
+      int y0 = std::min(r[1], r[3]), y1 = std::max(r[1], r[3]);
+      cave::Rect m = cave::mapViewport({x0, y0, x1 - x0, y1 - y0}, master_w_, master_h_, area());
+      const bool flip_x = r[0] > r[2], flip_y = r[1] > r[3];
+      r[0] = m.x, r[1] = m.y, r[2] = m.x + m.width, r[3] = m.y + m.height;
+      if (flip_x) std::swap(r[0], r[2]);
+      if (flip_y) std::swap(r[1], r[3]);
+    };
+    if (read_fb_ == 0) map(s);
+    if (draw_fb_ == 0) map(d);
   }
-  // Onto the window: the destination maps like a viewport (into the eye's half).
-  int x0 = std::min(dst[0], dst[2]), x1 = std::max(dst[0], dst[2]);
-  int y0 = std::min(dst[1], dst[3]), y1 = std::max(dst[1], dst[3]);
-  cave::Rect r = cave::mapViewport({x0, y0, x1 - x0, y1 - y0}, master_w_, master_h_, area());
-  int d[4] = {r.x, r.y, r.x + r.width, r.y + r.height};
-  if (dst[0] > dst[2]) std::swap(d[0], d[2]);  // keep a mirrored blit mirrored
-  if (dst[1] > dst[3]) std::swap(d[1], d[3]);
-  blit_(src[0], src[1], src[2], src[3], d[0], d[1], d[2], d[3], mask, filter);
+  blit_(s[0], s[1], s[2], s[3], d[0], d[1], d[2], d[3], mask, filter);
 }
 
 void WallView::onCamera(const float* view, const float* projection) {

@@ -63,6 +63,13 @@ vec3 encodeRadiance(vec3 l) {
 vec3 decodeRadiance(vec3 c) {
   return srgbCoded != 0 ? vec3(srgbDecode1(c.r), srgbDecode1(c.g), srgbDecode1(c.b)) : c;
 }
+// The texel of a texture covering the viewport under the fragment whose clip position is c
+// (kDynStaticVertex's vClip): exactly gl_FragCoord - the viewport's origin when the texture has
+// the viewport's size, and the same place in it when it has not (a CAVE wall).
+ivec2 viewportTexel(vec4 c, ivec2 size) {
+  vec2 uv = (c.xy / c.w) * 0.5 + 0.5;
+  return clamp(ivec2(floor(uv * vec2(size))), ivec2(0), size - 1);
+}
 )";
 
 const char* const kDynStaticVertex = R"(
@@ -75,12 +82,17 @@ uniform vec4 clipPlane;       // gl_ClipDistance[0] = dot(clipPlane, (world posi
 out vec3 worldPos;
 out vec2 vBary;
 flat out uint vTri;
+// The clip position again, for passes that read a screen-sized texture at this fragment: by
+// where it is in the viewport (0..1), not by gl_FragCoord, so the pass also works on a CAVE
+// wall, whose viewport is another size and origin (an eye's half) than the master's.
+out vec4 vClip;
 void main() {
   worldPos = position;
   vBary = bary;
   vTri = tri;
   gl_ClipDistance[0] = dot(clipPlane, vec4(position, 1.0));
   gl_Position = viewProjection * worldTransform * vec4(position, 1.0);
+  vClip = gl_Position;
 }
 )";
 

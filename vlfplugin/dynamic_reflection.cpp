@@ -32,10 +32,10 @@ void main() { color = vec4(0.0); }
 // (c) on the mirror's triangles in the caller's framebuffer: the reflection where one was drawn.
 const char* kCompositeFragment = R"(
 uniform sampler2D reflection;  // rgb: the mirror pixel's radiance, a: an object is reflected
-uniform ivec2 viewportOrigin;
+in vec4 vClip;
 layout(location = 0) out vec4 color;
 void main() {
-  vec4 r = texelFetch(reflection, ivec2(gl_FragCoord.xy) - viewportOrigin, 0);
+  vec4 r = texelFetch(reflection, viewportTexel(vClip, textureSize(reflection, 0)), 0);
   if (r.a == 0.0) discard;
   color = vec4(encodeRadiance(r.rgb), 1.0);
 }
@@ -51,12 +51,17 @@ out vec3 worldPos;
 out vec2 vBary;
 out vec3 vNormal;
 flat out uint vTri;
+flat out vec3 vEye;
 void main() {
   worldPos = position;
   vBary = bary;
   vTri = tri;
   vNormal = normal;
   gl_Position = viewProjection * vec4(position, 1.0);
+  // The eye from the camera matrix (the point it maps to x = y = w = 0), not from a uniform of
+  // its own: a CAVE wall replaces viewProjection by its eye's, and the eye must follow.
+  vec4 e = inverse(viewProjection) * vec4(0.0, 0.0, 1.0, 0.0);
+  vEye = e.xyz / e.w;
 }
 )";
 
@@ -66,11 +71,11 @@ in vec3 worldPos;
 in vec2 vBary;
 in vec3 vNormal;
 flat in uint vTri;
+flat in vec3 vEye;
 uniform samplerCube environment;  // rgb: object radiance, a: coverage
-uniform vec3 eye;
 layout(location = 0) out vec4 color;
 void main() {
-  vec3 n = normalize(vNormal), v = normalize(worldPos - eye);
+  vec3 n = normalize(vNormal), v = normalize(worldPos - vEye);
   if (dot(n, v) > 0.0) n = -n;
   vec4 c = texture(environment, reflect(v, n));
   if (c.a < 0.5) discard;
@@ -384,7 +389,6 @@ bool DynamicReflections::drawPlane(size_t k, const DynamicView& view, const Came
   common(cp, identity, noClip);
   scene_.bindStatic(cp, 0);
   g.bindTexture(cp, "reflection", 4, GL_TEXTURE_2D, reflTex_);
-  g.Uniform2i(g.GetUniformLocation(cp, "viewportOrigin"), vp[0], vp[1]);
   g.Uniform1i(g.GetUniformLocation(cp, "srgbCoded"),
               view.encoding == FramebufferEncoding::Srgb ? 1 : 0);
   g.BindVertexArray(planeMeshes_[k].vao);
@@ -423,6 +427,9 @@ bool DynamicReflections::drawCurved(size_t k, const DynamicView& view, const Cam
                      glm::value_ptr(identity));
   g.Uniform4fv(g.GetUniformLocation(op, "clipPlane"), 1, glm::value_ptr(noClip));
   g.Uniform1i(g.GetUniformLocation(op, "mode"), 1);
+  // The faces' cameras go to lightClip (lightPass 1), not to viewProjection: a CAVE slave
+  // replaces uploads of a camera-named uniform by its wall's camera.
+  g.Uniform1i(g.GetUniformLocation(op, "lightPass"), 1);
   const float zero[4] = {0, 0, 0, 0};
   for (int f = 0; f < 6; ++f) {
     g.FramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0,
@@ -431,11 +438,11 @@ bool DynamicReflections::drawCurved(size_t k, const DynamicView& view, const Cam
     g.ClearBufferfv(GL_COLOR, 0, zero);
     g.ClearBufferfi(GL_DEPTH_STENCIL, 0, 1.0f, 0);
     const glm::mat4 vpm = proj * glm::lookAt(c.centre, c.centre + dirs[f], ups[f]);
-    g.UniformMatrix4fv(g.GetUniformLocation(op, "viewProjection"), 1, GL_FALSE,
-                       glm::value_ptr(vpm));
+    g.UniformMatrix4fv(g.GetUniformLocation(op, "lightClip"), 1, GL_FALSE, glm::value_ptr(vpm));
     for (const auto& o : scene_.gpuObjects())
       if (o.desc.reflected) scene_.drawObject(o, op);
   }
+  g.Uniform1i(g.GetUniformLocation(op, "lightPass"), 0);
   // The surface in the caller's framebuffer, where its reflected view vector meets an object.
   g.BindFramebuffer(GL_FRAMEBUFFER, GLuint(callerFbo_));
   g.Viewport(vp[0], vp[1], vp[2], vp[3]);
@@ -449,7 +456,6 @@ bool DynamicReflections::drawCurved(size_t k, const DynamicView& view, const Cam
   g.UseProgram(p);
   const glm::mat4 vpm = cam.viewProjection(view.nearPlane, view.farPlane);
   g.UniformMatrix4fv(g.GetUniformLocation(p, "viewProjection"), 1, GL_FALSE, glm::value_ptr(vpm));
-  g.Uniform3f(g.GetUniformLocation(p, "eye"), float(cam.eye.x), float(cam.eye.y), float(cam.eye.z));
   g.Uniform1i(g.GetUniformLocation(p, "srgbCoded"),
               view.encoding == FramebufferEncoding::Srgb ? 1 : 0);
   scene_.bindStatic(p, 0);

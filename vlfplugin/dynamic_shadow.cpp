@@ -16,9 +16,9 @@ const char* kReceiverFragment = R"(
 in vec3 worldPos;
 in vec2 vBary;
 flat in uint vTri;
+in vec4 vClip;
 uniform sampler2DArray shadowMaps;  // R32F: linear depth along the emitter's axis; 1e30 = none
-uniform sampler2D previous;         // the caller's colour, copied before this pass
-uniform ivec2 viewportOrigin;
+uniform sampler2D previous;         // the caller's colour under the viewport, copied before
 uniform int emitterCount;
 uniform mat4 lightView[8];
 uniform vec4 lightFrustum[8];       // l, r, b, t on the near plane
@@ -101,7 +101,8 @@ void main() {
   }
   dark *= materialFetch(info.z, 0) / kPi;
   if (max(dark.r, max(dark.g, dark.b)) <= 0.0) discard;  // the pixel stays exactly as it was
-  vec3 old = decodeRadiance(texelFetch(previous, ivec2(gl_FragCoord.xy) - viewportOrigin, 0).rgb);
+  ivec2 at = viewportTexel(vClip, textureSize(previous, 0));
+  vec3 old = decodeRadiance(texelFetch(previous, at, 0).rgb);
   color = vec4(encodeRadiance(max(old - dark, vec3(0.0))), 1.0);
 }
 )";
@@ -372,7 +373,6 @@ bool DynamicShadows::receivers(const DynamicView& view, int mode, int index, std
   g.UniformMatrix4fv(g.GetUniformLocation(p, "viewProjection"), 1, GL_FALSE, glm::value_ptr(vpm));
   g.UniformMatrix4fv(g.GetUniformLocation(p, "worldTransform"), 1, GL_FALSE,
                      glm::value_ptr(identity));
-  g.Uniform2i(g.GetUniformLocation(p, "viewportOrigin"), vp[0], vp[1]);
   g.Uniform4f(g.GetUniformLocation(p, "clipPlane"), 0.0f, 0.0f, 0.0f, 1.0f);
   g.Uniform1i(g.GetUniformLocation(p, "srgbCoded"),
               view.encoding == FramebufferEncoding::Srgb ? 1 : 0);

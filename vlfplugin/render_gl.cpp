@@ -198,6 +198,21 @@ void main() {
 }
 )";
 
+// The passes that look up the view direction: the eye comes from the camera matrix (the point
+// viewProjection maps to x = y = w = 0), not from a uniform of its own, so that on a CAVE wall,
+// where the slave replaces viewProjection by its eye's off-axis one (docs/cave-config.md), the
+// view-dependent radiance (mirrors, glossy surfaces) is looked up from that eye too.
+const char* kLookupVertex = R"(#version 330 core
+uniform mat4 viewProjection;
+flat out vec3 vEye;
+void main() {
+  vec2 p = vec2(float((gl_VertexID << 1) & 2), float(gl_VertexID & 2));
+  gl_Position = vec4(2.0 * p - 1.0, 0.0, 1.0);
+  vec4 e = inverse(viewProjection) * vec4(0.0, 0.0, 1.0, 0.0);
+  vEye = e.xyz / e.w;
+}
+)";
+
 // Direction pass: the spherical triangle of the direction set around the view direction, as
 // DirectionSet::lookup (base face by the most-inside solve, gnomonic cell, 3x3 neighbours).
 const char* kLookup = R"(
@@ -207,7 +222,7 @@ uniform usampler2D triCorners;  // (psf0, psf1, psf2, reversed bits) per spheric
 uniform mat3 baseInverse[20];
 uniform vec3 faceCentre[20];
 uniform int frequency;
-uniform vec3 eye;
+flat in vec3 vEye;
 mat3 triInv(int t) {
   int x = 3 * (t % 1024), y = t / 1024;
   return mat3(texelFetch(triInverse, ivec2(x, y), 0).xyz, texelFetch(triInverse, ivec2(x + 1, y), 0).xyz,
@@ -217,7 +232,7 @@ mat3 triInv(int t) {
 // in .w) and barycentric weights.
 void lookupView(out uvec4 psfs, out vec3 w) {
   vec3 p = texelFetch(gPosition, ivec2(gl_FragCoord.xy), 0).xyz;
-  vec3 v = normalize(eye - p);
+  vec3 v = normalize(vEye - p);
   // The base face: the icosahedron's faces are congruent and regular, so the face containing v is
   // the one whose centre is nearest (largest dot product).
   int face = 0;
@@ -649,8 +664,8 @@ struct GlVlfRenderer::Impl {
                            glm::value_ptr(g.baseInverse[0]));
         g.Uniform3fv(g.GetUniformLocation(lp, "faceCentre"), 20, glm::value_ptr(g.faceCentre[0]));
         g.Uniform1i(g.GetUniformLocation(lp, "frequency"), g.frequency);
-        g.Uniform3f(g.GetUniformLocation(lp, "eye"), float(cam.eye.x), float(cam.eye.y),
-                    float(cam.eye.z));
+        g.UniformMatrix4fv(g.GetUniformLocation(lp, "viewProjection"), 1, GL_FALSE,
+                           glm::value_ptr(clip));
       };
       if (g.ndCount) {
         g.Disable(GL_DEPTH_TEST);
@@ -763,10 +778,10 @@ bool GlVlfRenderer::upload(GlVlfRenderer& r, const VlfData& d, std::string* erro
   if (!(g.gbufferProgram = g.program(kSceneVertex, head + kCommon + kGbufferFragment, error)) ||
       !(g.diffuseProgram = g.program(kSceneVertex, head + kCommon + kDiffuseFragment, error)) ||
       !(g.directionProgram =
-            g.program(kScreenVertex, head + kLookup + kDirectionFragment, error)) ||
+            g.program(kLookupVertex, head + kLookup + kDirectionFragment, error)) ||
       !(g.finalProgram = g.program(kScreenVertex, head + kCommon + kFinalFragment, error)) ||
       !(g.mergedProgram =
-            g.program(kScreenVertex,
+            g.program(kLookupVertex,
                       head + "#define MERGED 1\n" + kCommon + kLookup + kFinalFragment, error)) ||
       !(g.compositeProgram = g.program(kCompositeVertex, kCompositeFragment, error)))
     return false;
