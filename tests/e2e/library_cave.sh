@@ -1,11 +1,21 @@
 #!/usr/bin/env bash
-# e2e.library_cave: scripts/scenes/library.js through `glcave run` on the 4-wall cube in
-# side-by-side stereo (the VLF, the character, the falling books, their shadows and mirror
-# images streamed to four slaves). Checks: the run exits 0 (the host ends inside eglSwapBuffers
-# there, where the plugins' exit-time GL deletes once crashed it), every node swapped every
-# frame, the walls show different views, the character is on the front wall (with --set
-# probe=3 frame 4 shows it drawn, 5 only its shadow and reflection, 6 hidden) and its shadow
-# lies at its feet on the floor wall.
+# e2e.library_cave: scripts/scenes/library.js through `glcave run` (the VLF, the character, the
+# falling books, their shadows and mirror images streamed to the slaves), with --set probe=3:
+# frame 4 shows the character drawn, 5 only its shadow and reflection, 6 hidden.
+#
+# Walls: the 4-wall cube (configs/demo-4wall.json) in side-by-side stereo at 256 x 128, and a
+# reference wall "ref", side-by-side at 640 x 240, placed in front of the head so that each eye's
+# off-axis frustum is the desktop camera's own (55 degrees, 4:3), at twice the master's 160 x 120.
+# The eye separation is 0 (both eyes at the head) and the program's camera is at the head
+# (world.origin = the head): each eye of "ref" must show the master's own frame (its
+# GLCAVE_DUMP_MASTER dump), scaled 2x. That checks every pass the slaves reproject, at another
+# viewport size and, in the right eye, another viewport origin than the master's: the VLF, the
+# character, the shadow (its soft penumbra), the mirror's reflection.
+# Checks: the run exits 0 (the host ends inside eglSwapBuffers there, where the plugins' exit-time
+# GL deletes once crashed it), every node swapped every frame, the cube's walls show different
+# views, both eyes of every wall are the same image (separation 0), the upper half of the front,
+# left and right walls is not black (the room's walls and ceiling are there), the character is on
+# the front wall and its shadow lies at its feet there, and "ref" matches the master (above).
 # Usage: library_cave.sh GLCAVE GLCAVE_HOST PLUGIN_DIR SCENES_DIR CONFIG_TEMPLATE
 set -euo pipefail
 glcave=$1
@@ -16,46 +26,144 @@ template=$5
 here=$(dirname "$0")
 source "$here/lib.sh"
 start_xvfb
-"$here/cave_config.py" "$template" --group "$(run_group 85)" --port "$(run_port 48500)" \
-  --head 0.2,1.6,0.3 --world 0.5,0,1.0,1 --stereo side-by-side --resolution 256x128 \
-  >"$work/cave.json"
-"$glcave" run --config "$work/cave.json" --frames 6 --dump "$work/run" -- \
-  "$host" "$scenes/library.js" --frames 6 --size 320x240 --plugin-path "$plugins" \
-  --set dir="$scenes" --set out="$work/library.vlf" --set probe=3 --set report=3 >"$work/run.log" 2>&1 ||
+python3 - "$template" "$(run_group 85)" "$(run_port 48500)" >"$work/cave.json" <<'PY'
+import json, math, re, sys
+c = json.loads(re.sub(r"^\s*//.*$", "", open(sys.argv[1]).read(), flags=re.M))
+c["net"]["group"], c["net"]["port"] = sys.argv[2], int(sys.argv[3])
+head = [0.2, 1.6, 0.3]
+c["tracker"] = {"source": "fixed", "position": head}
+# world.origin is where the program's camera (its eye) is in the CAVE (docs/cave-config.md):
+# at the head, the walls show the room around the desktop camera.
+c["world"] = {"origin": head, "scale": 1}
+c["eye_separation"] = 0.0
+for w in c["walls"]:
+    w["stereo"], w["resolution"] = "side-by-side", [256, 128]
+# The reference wall: 1 m in front of the head, spanning the camera's 55 x (55 at 4:3) degrees.
+h = math.tan(math.radians(55 / 2)); w = h * 4 / 3
+x, y, z = head
+c["walls"].append({"name": "ref", "lower_left": [x - w, y - h, z - 1],
+                   "lower_right": [x + w, y - h, z - 1], "upper_left": [x - w, y + h, z - 1],
+                   "resolution": [640, 240], "stereo": "side-by-side"})
+c["nodes"].append({"name": "ref-node", "walls": ["ref"]})
+json.dump(c, sys.stdout, indent=1)
+PY
+mkdir -p "$work/master"
+GLCAVE_DUMP_MASTER="$work/master" "$glcave" run --config "$work/cave.json" --frames 6 \
+  --dump "$work/run" -- "$host" "$scenes/library.js" --frames 6 --size 160x120 \
+  --plugin-path "$plugins" --set dir="$scenes" --set out="$work/library.vlf" --set probe=3 \
+  --set report=3 >"$work/run.log" 2>&1 ||
   { cat "$work/run.log"; fail "glcave run of the library scene failed"; }
-grep -q "swap lock over 6 frames, 5 nodes" "$work/run.log" || { cat "$work/run.log"; fail "not every wall swapped every frame"; }
+grep -q "swap lock over 6 frames, 6 nodes" "$work/run.log" || { cat "$work/run.log"; fail "not every wall swapped every frame"; }
 for pair in "front left" "front right" "front floor"; do
   set -- $pair
   if "$glcave" compare "$work/run/$1" "$work/run/$2" --ignore-alpha >/dev/null 2>&1; then
     fail "walls $1 and $2 show the same image"
   fi
 done
-mkdir -p "$work/drawn" "$work/hidden"
-cp "$work/run/front/frame_000004.png" "$work/drawn/f.png"
-cp "$work/run/front/frame_000006.png" "$work/hidden/f.png"
-if "$glcave" compare "$work/drawn" "$work/hidden" --ignore-alpha --max-diff 4 >/dev/null 2>&1; then
-  fail "the character does not show on the front wall (frames 4 and 6 equal)"
-fi
-# The character's shadow on the floor wall lies around its feet: the pixels frame 5 (shadow and
-# reflection only) darkens against frame 6 (hidden) are centred within 20 px of the character's
-# own pixels there (frame 4 against 5). With the shadow maps reprojected as a camera by the
-# slave the shadow landed 48 px away.
-python3 - "$here" "$work/run/floor" <<'PY' || fail "the character's shadow is not at its feet on the floor wall"
+python3 - "$here" "$work" <<'PY' || fail "the library on the walls differs from the desktop render (above)"
 import sys
 sys.path.insert(0, sys.argv[1])
 import library_scene as L
-d = sys.argv[2] + "/"
-a, b, c = (L.read_png(d + f"frame_00000{k}.png") for k in (4, 5, 6))
+work = sys.argv[2]
+bad = []
+def frame(d, k):
+    return L.read_png(f"{work}/{d}/frame_{k:06d}.png")
+def halves(img):
+    w = len(img[0]) // 2
+    return [r[:w] for r in img], [r[w:] for r in img]
+def lum(p):
+    return L.lum(p)
+
+# 1. Every wall's two eyes are the same image (the eyes are at one place); the upper half of the
+#    front, left and right walls is not black (the room's walls and ceiling are seen there).
+worst_eyes = 0
+for wall in ("front", "left", "right", "floor"):
+    for k in (4, 6):
+        a, b = halves(frame(f"run/{wall}", k))
+        # (> 16 levels: the penumbra's jitter hashes the pixel's place on the wall, so the eyes'
+        # noise differs by a few levels there)
+        differ = sum(1 for ra, rb in zip(a, b) for pa, pb in zip(ra, rb)
+                     if max(abs(u - v) for u, v in zip(pa, pb)) > 16)
+        worst_eyes = max(worst_eyes, differ)
+        if differ > 8:
+            bad.append(f"{wall} frame {k}: the right eye differs from the left in {differ} pixels")
+    if wall != "floor":
+        top = a[:len(a) // 2]
+        black = sum(1 for r in top for p in r if lum(p) < 4) / (len(top) * len(top[0]))
+        print(f"{wall}: {100 * black:.1f} % of the upper half black")
+        if black > 0.02:
+            bad.append(f"{wall}: {100 * black:.1f} % of the upper half is black (> 2 %)")
+
+print(f"cube walls: the eyes differ in at most {worst_eyes} pixels (by > 16 levels)")
+
+# 2. The character on the front wall (frame 4 against 5), its shadow at its feet (5 against 6):
+#    with the shadow maps reprojected as a camera the shadow landed away from the feet.
+a, b, c = (halves(frame("run/front", k))[0] for k in (4, 5, 6))
 L.W, L.H = len(a[0]), len(a)
 own = L.diff(a, b, 2)
-dark = [p for p in L.diff(b, c, 2) if L.lum(b[p[1]][p[0]]) < L.lum(c[p[1]][p[0]])]
-if len(own) < 50 or len(dark) < 200:
-    sys.exit(f"floor wall: {len(own)} own pixels (< 50) or {len(dark)} darkened (< 200)")
-co, cd = L.centroid(own), L.centroid(dark)
-dist = ((co[0] - cd[0]) ** 2 + (co[1] - cd[1]) ** 2) ** 0.5
-print(f"floor wall: character at ({co[0]:.1f}, {co[1]:.1f}), {len(dark)} pixels darkened around "
-      f"({cd[0]:.1f}, {cd[1]:.1f}), {dist:.1f} px apart")
-sys.exit(0 if dist < 20 else 1)
+dark = [p for p in L.diff(b, c, 2) if lum(b[p[1]][p[0]]) < lum(c[p[1]][p[0]])]
+if len(own) < 50 or len(dark) < 30:
+    bad.append(f"front wall: {len(own)} own pixels (< 50) or {len(dark)} darkened (< 30)")
+else:
+    co, cd = L.centroid(own), L.centroid(dark)
+    feet = max(p[1] for p in own)
+    print(f"front wall: character at ({co[0]:.1f}, {co[1]:.1f}), feet at row {feet}, "
+          f"{len(dark)} pixels darkened around ({cd[0]:.1f}, {cd[1]:.1f})")
+    if abs(cd[0] - co[0]) > 20 or abs(cd[1] - feet) > 12:
+        bad.append("front wall: the shadow is not at the character's feet")
+
+# 3. Each eye of "ref" against the master's frame scaled 2x (nearest). The VLF's own image is
+#    drawn at the master's size on the walls too (its G-buffer), so it matches exactly; the
+#    character, its shadow and its reflection are drawn at the wall's size: their edges and the
+#    shadow's jittered penumbra differ pixel by pixel, not in the large.
+for k in (4, 5, 6):
+    m = frame("master", k)
+    L.W, L.H = len(m[0]), len(m)
+    up = [[m[y // 2][x // 2] for x in range(2 * L.W)] for y in range(2 * L.H)]
+    for eye, img in zip(("left", "right"), halves(frame("run/ref", k))):
+        d = [max(abs(u - v) for u, v in zip(p, q)) for ra, rb in zip(img, up) for p, q in zip(ra, rb)]
+        far = sum(1 for v in d if v > 24) / len(d)
+        d.sort()
+        print(f"ref {eye} eye, frame {k}: median |diff| {d[len(d) // 2]}, 99th percentile "
+              f"{d[99 * len(d) // 100]}, {100 * far:.2f} % of the pixels off by > 24")
+        if d[len(d) // 2] > 1 or far > 0.01:
+            bad.append(f"ref {eye} eye, frame {k}: not the master's image")
+# The shadow and the reflection in particular: the pixels the master's frame 5 darkens (against
+# 6), and those it changes on the mirror, change the same way on "ref" (a shadow drawn black, or
+# a reflection missing, fails this while the rest of the image matches).
+m4, m5, m6 = (frame("master", k) for k in (4, 5, 6))
+r5, r6 = (halves(frame("run/ref", k)) for k in (5, 6))
+for e, eye in enumerate(("left", "right")):
+    shadow = refl = 0
+    n_shadow = n_refl = 0
+    depth_m = depth_r = 0.0
+    for y in range(len(m5)):
+        for x in range(len(m5[0])):
+            lm5, lm6 = lum(m5[y][x]), lum(m6[y][x])
+            if abs(lm5 - lm6) < 6:
+                continue
+            # the 2 x 2 wall pixels of this master pixel
+            rs = [(r5[e][2 * y + j][2 * x + i], r6[e][2 * y + j][2 * x + i]) for j in (0, 1) for i in (0, 1)]
+            lr5 = sum(lum(p) for p, _ in rs) / 4
+            lr6 = sum(lum(q) for _, q in rs) / 4
+            if lm5 < lm6:  # darkened: the shadow (or a dimmer reflection)
+                n_shadow += 1
+                depth_m += lm6 - lm5
+                depth_r += lr6 - lr5
+                shadow += lr5 < lr6 - 3
+            else:
+                n_refl += 1
+                refl += lr5 > lr6 + 3
+    ratio = depth_r / depth_m if depth_m else 0
+    print(f"ref {eye} eye: {shadow} of {n_shadow} darkened master pixels darkened too, mean "
+          f"darkening {ratio:.2f} x the master's; {refl} of {n_refl} brightened ones brightened")
+    if n_shadow < 40 or shadow < 0.8 * n_shadow or not 0.8 < ratio < 1.25:
+        bad.append(f"ref {eye} eye: the character's shadow is not the master's")
+    if n_refl < 10 or refl < 0.7 * n_refl:
+        bad.append(f"ref {eye} eye: the character's reflection is not the master's")
+for b in bad:
+    print("FAIL:", b)
+sys.exit(1 if bad else 0)
 PY
 grep -m1 "per-pass ms" "$work/run.log" || true
-echo "library_cave: the library scene on 4 walls in side-by-side stereo, the character on the front wall"
+echo "library_cave: the library scene on 4 walls in side-by-side stereo and on a reference wall equal to the desktop render"
