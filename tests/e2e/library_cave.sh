@@ -1,21 +1,24 @@
 #!/usr/bin/env bash
 # e2e.library_cave: scripts/scenes/library.js through `glcave run` (the VLF, the character, the
-# falling books, their shadows and mirror images streamed to the slaves), with --set probe=3:
-# frame 4 shows the character drawn, 5 only its shadow and reflection, 6 hidden.
+# books, their shadows and mirror images streamed to the slaves), with --set probe=1: frame 2
+# shows the character drawn, 3 only its shadow and reflection, 4 hidden. (Time stands still
+# from frame 1 on, and frame 1 steps by the host's fixed first dt, so every run shows the same
+# state; the books stay on their shelf.)
 #
 # Walls: the 4-wall cube (configs/demo-4wall.json) in side-by-side stereo at 256 x 128, and a
-# reference wall "ref", side-by-side at 640 x 240, placed in front of the head so that each eye's
-# off-axis frustum is the desktop camera's own (55 degrees, 4:3), at twice the master's 160 x 120.
-# The eye separation is 0 (both eyes at the head) and the program's camera is at the head
-# (world.origin = the head): each eye of "ref" must show the master's own frame (its
-# GLCAVE_DUMP_MASTER dump), scaled 2x. That checks every pass the slaves reproject, at another
-# viewport size and, in the right eye, another viewport origin than the master's: the VLF, the
-# character, the shadow (its soft penumbra), the mirror's reflection.
+# reference wall "ref", side-by-side at 640 x 240 (2 x the master's 160 x 120 per eye), 1 m in
+# front of the head, so that each eye's off-axis frustum is a desktop camera's (55 degrees, 4:3).
+# The eye separation is 0 and the head is 0.3 m to the right of the program's camera
+# (world.origin, docs/cave-config.md): each eye of "ref" must show what the desktop renderer
+# draws from the scene's camera moved 0.3 m to its right (glcave-host --headless, the same
+# .vlf), scaled 2x. That checks every pass the slaves reproject, at another viewport size, in the
+# right eye at another viewport origin, and from another eye than the master's: the VLF (its
+# mirror's view-dependent radiance), the character, its soft shadow, its reflection.
 # Checks: the run exits 0 (the host ends inside eglSwapBuffers there, where the plugins' exit-time
 # GL deletes once crashed it), every node swapped every frame, the cube's walls show different
 # views, both eyes of every wall are the same image (separation 0), the upper half of the front,
 # left and right walls is not black (the room's walls and ceiling are there), the character is on
-# the front wall and its shadow lies at its feet there, and "ref" matches the master (above).
+# the front wall and its shadow lies at its feet there, and "ref" matches the desktop (above).
 # Usage: library_cave.sh GLCAVE GLCAVE_HOST PLUGIN_DIR SCENES_DIR CONFIG_TEMPLATE
 set -euo pipefail
 glcave=$1
@@ -26,15 +29,15 @@ template=$5
 here=$(dirname "$0")
 source "$here/lib.sh"
 start_xvfb
-python3 - "$template" "$(run_group 85)" "$(run_port 48500)" >"$work/cave.json" <<'PY'
+python3 - "$template" "$(run_group 85)" "$(run_port 48500)" "$work/camera" >"$work/cave.json" <<'PY'
 import json, math, re, sys
 c = json.loads(re.sub(r"^\s*//.*$", "", open(sys.argv[1]).read(), flags=re.M))
 c["net"]["group"], c["net"]["port"] = sys.argv[2], int(sys.argv[3])
-head = [0.2, 1.6, 0.3]
+head, shift = [0.2, 1.6, 0.3], 0.3
 c["tracker"] = {"source": "fixed", "position": head}
 # world.origin is where the program's camera (its eye) is in the CAVE (docs/cave-config.md):
-# at the head, the walls show the room around the desktop camera.
-c["world"] = {"origin": head, "scale": 1}
+# 0.3 m to the left of the head, so the walls show the room from 0.3 m right of the camera.
+c["world"] = {"origin": [head[0] - shift, head[1], head[2]], "scale": 1}
 c["eye_separation"] = 0.0
 for w in c["walls"]:
     w["stereo"], w["resolution"] = "side-by-side", [256, 128]
@@ -46,14 +49,27 @@ c["walls"].append({"name": "ref", "lower_left": [x - w, y - h, z - 1],
                    "resolution": [640, 240], "stereo": "side-by-side"})
 c["nodes"].append({"name": "ref-node", "walls": ["ref"]})
 json.dump(c, sys.stdout, indent=1)
+# The desktop camera that sees what "ref" sees: library.js's eye and target moved along the
+# camera's right axis (its view has no roll: right = forward x up).
+eye, target = (1.6, 1.5, 2.3), (-0.6, 1.0, -1.5)
+f = [t - e for t, e in zip(target, eye)]
+r = [-f[2], 0.0, f[0]]
+n = math.sqrt(sum(v * v for v in r))
+move = [shift * v / n for v in r]
+with open(sys.argv[4], "w") as out:
+    out.write(",".join(f"{e + m:.6f}" for e, m in zip(eye, move)) + " " +
+              ",".join(f"{t + m:.6f}" for t, m in zip(target, move)) + "\n")
 PY
-mkdir -p "$work/master"
-GLCAVE_DUMP_MASTER="$work/master" "$glcave" run --config "$work/cave.json" --frames 6 \
-  --dump "$work/run" -- "$host" "$scenes/library.js" --frames 6 --size 160x120 \
-  --plugin-path "$plugins" --set dir="$scenes" --set out="$work/library.vlf" --set probe=3 \
-  --set report=3 >"$work/run.log" 2>&1 ||
+"$glcave" run --config "$work/cave.json" --frames 4 --dump "$work/run" -- "$host" \
+  "$scenes/library.js" --frames 4 --size 160x120 --plugin-path "$plugins" --set dir="$scenes" \
+  --set out="$work/library.vlf" --set probe=1 --set report=3 >"$work/run.log" 2>&1 ||
   { cat "$work/run.log"; fail "glcave run of the library scene failed"; }
-grep -q "swap lock over 6 frames, 6 nodes" "$work/run.log" || { cat "$work/run.log"; fail "not every wall swapped every frame"; }
+read -r eye target <"$work/camera"
+"$host" "$scenes/library.js" --headless --frames 4 --size 160x120 --plugin-path "$plugins" \
+  --set dir="$scenes" --set vlf="$work/library.vlf" --set probe=1 --set eye="$eye" \
+  --set target="$target" --dump "$work/desktop" >"$work/desktop.log" 2>&1 ||
+  { cat "$work/desktop.log"; fail "the desktop render of the moved camera failed"; }
+grep -q "swap lock over 4 frames, 6 nodes" "$work/run.log" || { cat "$work/run.log"; fail "not every wall swapped every frame"; }
 for pair in "front left" "front right" "front floor"; do
   set -- $pair
   if "$glcave" compare "$work/run/$1" "$work/run/$2" --ignore-alpha >/dev/null 2>&1; then
@@ -78,7 +94,7 @@ def lum(p):
 #    front, left and right walls is not black (the room's walls and ceiling are seen there).
 worst_eyes = 0
 for wall in ("front", "left", "right", "floor"):
-    for k in (4, 6):
+    for k in (2, 4):
         a, b = halves(frame(f"run/{wall}", k))
         # (> 16 levels: the penumbra's jitter hashes the pixel's place on the wall, so the eyes'
         # noise differs by a few levels there)
@@ -96,9 +112,9 @@ for wall in ("front", "left", "right", "floor"):
 
 print(f"cube walls: the eyes differ in at most {worst_eyes} pixels (by > 16 levels)")
 
-# 2. The character on the front wall (frame 4 against 5), its shadow at its feet (5 against 6):
+# 2. The character on the front wall (frame 2 against 3), its shadow at its feet (3 against 4):
 #    with the shadow maps reprojected as a camera the shadow landed away from the feet.
-a, b, c = (halves(frame("run/front", k))[0] for k in (4, 5, 6))
+a, b, c = (halves(frame("run/front", k))[0] for k in (2, 3, 4))
 L.W, L.H = len(a[0]), len(a)
 own = L.diff(a, b, 2)
 dark = [p for p in L.diff(b, c, 2) if lum(b[p[1]][p[0]]) < lum(c[p[1]][p[0]])]
@@ -112,12 +128,12 @@ else:
     if abs(cd[0] - co[0]) > 20 or abs(cd[1] - feet) > 12:
         bad.append("front wall: the shadow is not at the character's feet")
 
-# 3. Each eye of "ref" against the master's frame scaled 2x (nearest). The VLF's own image is
+# 3. Each eye of "ref" against the desktop frame scaled 2x (nearest). The VLF's own image is
 #    drawn at the master's size on the walls too (its G-buffer), so it matches exactly; the
 #    character, its shadow and its reflection are drawn at the wall's size: their edges and the
 #    shadow's jittered penumbra differ pixel by pixel, not in the large.
-for k in (4, 5, 6):
-    m = frame("master", k)
+for k in (2, 3, 4):
+    m = frame("desktop", k)
     L.W, L.H = len(m[0]), len(m)
     up = [[m[y // 2][x // 2] for x in range(2 * L.W)] for y in range(2 * L.H)]
     for eye, img in zip(("left", "right"), halves(frame("run/ref", k))):
@@ -127,12 +143,16 @@ for k in (4, 5, 6):
         print(f"ref {eye} eye, frame {k}: median |diff| {d[len(d) // 2]}, 99th percentile "
               f"{d[99 * len(d) // 100]}, {100 * far:.2f} % of the pixels off by > 24")
         if d[len(d) // 2] > 1 or far > 0.01:
-            bad.append(f"ref {eye} eye, frame {k}: not the master's image")
-# The shadow and the reflection in particular: the pixels the master's frame 5 darkens (against
-# 6), and those it changes on the mirror, change the same way on "ref" (a shadow drawn black, or
-# a reflection missing, fails this while the rest of the image matches).
-m4, m5, m6 = (frame("master", k) for k in (4, 5, 6))
-r5, r6 = (halves(frame("run/ref", k)) for k in (5, 6))
+            bad.append(f"ref {eye} eye, frame {k}: not the desktop's image")
+        # Without the character (frame 4) nearly every pixel is exact: the mirror's radiance
+        # looked up from the master's eye instead of the wall's puts the 99th percentile at 9.
+        if k == 4 and d[99 * len(d) // 100] > 4:
+            bad.append(f"ref {eye} eye, frame 4: the view-dependent radiance is not the desktop's")
+# The shadow and the reflection in particular: the pixels the desktop's frame 3 darkens (against
+# 4), and those it brightens (the character in the mirror), change the same way on "ref" (a
+# shadow drawn black, or a reflection missing, fails this while the rest of the image matches).
+m5, m6 = (frame("desktop", k) for k in (3, 4))
+r5, r6 = (halves(frame("run/ref", k)) for k in (3, 4))
 for e, eye in enumerate(("left", "right")):
     shadow = refl = 0
     n_shadow = n_refl = 0
@@ -142,7 +162,7 @@ for e, eye in enumerate(("left", "right")):
             lm5, lm6 = lum(m5[y][x]), lum(m6[y][x])
             if abs(lm5 - lm6) < 6:
                 continue
-            # the 2 x 2 wall pixels of this master pixel
+            # the 2 x 2 wall pixels of this desktop pixel
             rs = [(r5[e][2 * y + j][2 * x + i], r6[e][2 * y + j][2 * x + i]) for j in (0, 1) for i in (0, 1)]
             lr5 = sum(lum(p) for p, _ in rs) / 4
             lr6 = sum(lum(q) for _, q in rs) / 4
@@ -155,15 +175,15 @@ for e, eye in enumerate(("left", "right")):
                 n_refl += 1
                 refl += lr5 > lr6 + 3
     ratio = depth_r / depth_m if depth_m else 0
-    print(f"ref {eye} eye: {shadow} of {n_shadow} darkened master pixels darkened too, mean "
-          f"darkening {ratio:.2f} x the master's; {refl} of {n_refl} brightened ones brightened")
+    print(f"ref {eye} eye: {shadow} of {n_shadow} darkened desktop pixels darkened too, mean "
+          f"darkening {ratio:.2f} x the desktop's; {refl} of {n_refl} brightened ones brightened")
     if n_shadow < 40 or shadow < 0.8 * n_shadow or not 0.8 < ratio < 1.25:
-        bad.append(f"ref {eye} eye: the character's shadow is not the master's")
+        bad.append(f"ref {eye} eye: the character's shadow is not the desktop's")
     if n_refl < 10 or refl < 0.7 * n_refl:
-        bad.append(f"ref {eye} eye: the character's reflection is not the master's")
+        bad.append(f"ref {eye} eye: the character's reflection is not the desktop's")
 for b in bad:
     print("FAIL:", b)
 sys.exit(1 if bad else 0)
 PY
 grep -m1 "per-pass ms" "$work/run.log" || true
-echo "library_cave: the library scene on 4 walls in side-by-side stereo and on a reference wall equal to the desktop render"
+echo "library_cave: the library scene on 4 walls in side-by-side stereo, and on a reference wall equal to the desktop render of its view"
