@@ -14,8 +14,9 @@
 #     out/cornell/cave.png.
 #  3. The library (scripts/scenes/library.js): a VLF-lit room of bookshelves with a large
 #     mirror, a walking character lit by the VLF's irradiance volume, casting soft shadows and
-#     reflected in the mirror, books falling off a shelf (Bullet); on the 4 walls, mono (its
-#     shadows are still wrong on the walls, and in stereo worse: docs/vlf-dynamic.md).
+#     reflected in the mirror, books falling off a shelf (Bullet); on the 4 walls, mono, the
+#     room placed around the tracked head (the character walks from the front wall onto the
+#     floor wall).
 #     Frames to out/library/<wall>/, the unfolded picture to out/library/cave.png.
 #  4. The swap barrier at scale: a master and four walls exchange 600 frames of synthetic GL
 #     commands and swap together; frame, bandwidth and sync figures are printed.
@@ -80,7 +81,9 @@ import json, re, sys
 c = json.loads(re.sub(r"^\s*//.*$", "", open(sys.argv[1]).read(), flags=re.M))
 c["net"]["port"] = c["net"]["port"] + 4
 c["tracker"] = {"source": "fixed", "position": [0.2, 1.6, 0.3]}
-c["world"] = {"origin": [0.5, 0, 1.0], "scale": 1}  # the room around the CAVE, 1 unit a metre
+# The program's camera (eye 0.7, 1.6, 1.3 in the room) at the tracked head: the room upright
+# around the viewer, 1 unit a metre (docs/cave-config.md, world.origin).
+c["world"] = {"origin": [0.2, 1.6, 0.3], "scale": 1}
 for w in c["walls"]:
     w["resolution"] = [256, 256]
 print(json.dumps(c, indent=1))
@@ -88,7 +91,7 @@ PY
 DISPLAY=":$n" GLCAVE_CODEC="$codec" build/tools/glcave run --config "$out/library.json" \
   --frames 24 --dump "$out/library" -- build/scripts/glcave-host scripts/scenes/library.js \
   --frames 24 --size 320x240 --plugin-path build/tests/plugins --set dir=scripts/scenes \
-  --set out="$out/library.vlf" --set report=20 2>&1 |
+  --set out="$out/library.vlf" --set report=20 --set eye=0.7,1.6,1.3 --set target=0.7,1.6,-1.5 2>&1 |
   grep -E "^glcave|^  wall|per-pass|library" | sed 's/^/  /'
 kill "$xvfb" 2>/dev/null || true
 xvfb=

@@ -117,7 +117,8 @@ add_test(NAME js.library_api
                  --set dir=${CMAKE_SOURCE_DIR}/scripts/scenes --set out=${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(js.library_api PROPERTIES LABELS "gl" TIMEOUT 60)
 
-# The library scene through glcave run on the 4-wall cube in side-by-side stereo.
+# The library scene through glcave run on the 4-wall cube (side-by-side stereo) and a reference
+# wall whose eyes are compared with desktop renders from the same cameras.
 add_test(NAME e2e.library_cave
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/library_cave.sh $<TARGET_FILE:glcave> $<TARGET_FILE:glcave-host>
                  ${CMAKE_BINARY_DIR}/tests/plugins ${CMAKE_SOURCE_DIR}/scripts/scenes
