@@ -61,19 +61,41 @@ void EndpointBase::wake() {
 }
 
 void EndpointBase::sendRoute(Route route, std::span<const uint8_t> bytes) {
+  auto stage = [&](const Endpoint& to) {
+    if (pending_.add(to, bytes)) return;
+    flushSends();  // the arena is full: send what it holds, then stage
+    if (!pending_.add(to, bytes)) data_.sendTo(to, bytes);  // larger than the arena
+  };
   if (route == Route::kSender) {
-    if (sender_addr_) data_.sendTo(*sender_addr_, bytes);
+    if (sender_addr_) stage(*sender_addr_);
     return;
   }
-  for (const Endpoint& to : data_.destinations()) {
-    // A full send buffer is back-pressure, not loss: wait for room (briefly) and retry.
-    for (int attempt = 0; attempt < 50; ++attempt) {
-      if (data_.sendTo(to, bytes)) break;
-      int e = data_.stats().last_send_errno;
-      if (e != EAGAIN && e != EWOULDBLOCK && e != ENOBUFS) break;  // counted; FDP repairs it
-      data_.waitWritable(2);
+  for (const Endpoint& to : data_.destinations()) stage(to);
+}
+
+void EndpointBase::flushSends() {
+  // A full send buffer is back-pressure, not loss: wait for room (briefly) and go on where
+  // the kernel stopped; after 50 waits without progress the rest is dropped (counted; FDP
+  // repairs it).
+  int stuck = 0;
+  while (!pending_.empty() && stuck < 50) {
+    size_t before = pending_.pending();
+    data_.sendQueued(pending_);
+    if (pending_.empty()) break;
+    int e = data_.stats().last_send_errno;
+    if (pending_.pending() == before) {
+      if (e != EAGAIN && e != EWOULDBLOCK && e != ENOBUFS) {
+        // Not a matter of room (e.g. EPERM from a firewall): skip that datagram.
+        pending_.skipOne();
+        continue;
+      }
+      ++stuck;
+    } else {
+      stuck = 0;
     }
+    data_.waitWritable(2);
   }
+  pending_.clear();
 }
 
 std::vector<Event> EndpointBase::takeEvents() {
@@ -110,6 +132,7 @@ void EndpointBase::ioLoop() {
       std::lock_guard lock(mu_);
       Micros now = monotonicMicros();
       pollCore(now);
+      flushSends();
       for (auto& e : coreEvents()) events_.push_back(std::move(e));
       wait_us = deadline(now) - now;
     }
@@ -139,6 +162,7 @@ void EndpointBase::ioLoop() {
         for (size_t k = 0; k < got; ++k)
           if (!batch.truncated(k)) onDatagram(batch.data(k), batch.source(k), now);
         pollCore(now);  // ACKs and repairs go out while the batch is fresh
+        flushSends();
       }
     }
   }
@@ -173,6 +197,10 @@ std::unique_ptr<FdpSender> FdpSender::open(const NetConfig& net_in, SenderConfig
       std::fprintf(stderr, "fdp: %s (own DATA will be read back and skipped)\n", ferr.c_str());
     s->listen_ = std::move(*rx);
   }
+  if (base.gso) s->data_.enableGso();
+  // The group listener takes coalesced datagrams whole: our own looped-back GSO DATA is then
+  // dropped by the filter once per message instead of being split first.
+  if (base.gso) s->listen_->enableGro();
   base.session = randomId();
   base.node_id = randomId();
   base.initial_seq = randomId();
@@ -236,6 +264,7 @@ bool FdpSender::waitForMembers(const std::vector<std::string>& names, int timeou
 void FdpSender::sendOob(std::span<const uint8_t> payload) {
   std::lock_guard lock(mu_);
   core_->sendOob(payload, [this](Route r, std::span<const uint8_t> b) { sendRoute(r, b); });
+  flushSends();
 }
 
 bool FdpSender::dropMember(const std::string& name, const std::string& reason,
@@ -267,6 +296,7 @@ std::unique_ptr<FdpReceiver> FdpReceiver::open(const NetConfig& net_in, Receiver
   auto sock = UdpSocket::openGroupReceiver(net, err);
   if (!sock) return nullptr;
   r->data_ = std::move(*sock);
+  if (base.gro) r->data_.enableGro();
   // The credit window must fit the kernel's socket buffer, or datagrams the window allows
   // are dropped before they are read. The kernel charges each datagram its buffer's true
   // size (about twice the payload for small datagrams), so a third of the buffer is granted.
@@ -326,11 +356,13 @@ std::optional<std::vector<uint8_t>> FdpReceiver::receive(int timeout_ms, uint32_
 void FdpReceiver::sendOob(std::span<const uint8_t> payload) {
   std::lock_guard lock(mu_);
   core_->sendOob(payload, [this](Route r, std::span<const uint8_t> b) { sendRoute(r, b); });
+  flushSends();
 }
 
 void FdpReceiver::leave(std::string_view reason) {
   std::lock_guard lock(mu_);
   core_->leave(reason, [this](Route r, std::span<const uint8_t> b) { sendRoute(r, b); });
+  flushSends();
 }
 
 bool FdpReceiver::welcomed() {

@@ -56,7 +56,10 @@ class EndpointBase {
   virtual std::vector<Event> coreEvents() = 0;
   virtual void fillStats(EndpointStats& s) = 0;
 
+  // Stages a datagram the state machine emitted; flushSends() sends what is staged in one
+  // sendmmsg (GSO runs where the kernel allows). Both with mu_ held.
   void sendRoute(Route route, std::span<const uint8_t> bytes);
+  void flushSends();
 
   std::mutex mu_;
   std::condition_variable cv_;
@@ -64,6 +67,7 @@ class EndpointBase {
   std::optional<UdpSocket> listen_;      // sender only: hears JOIN/NACK/OOB on the group
   std::optional<Endpoint> sender_addr_;  // receiver only: where kSender datagrams go
   std::deque<Event> events_;
+  SendBatch pending_;
 
  private:
   void ioLoop();

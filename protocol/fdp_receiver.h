@@ -33,6 +33,8 @@ struct ReceiverConfig {
   Micros nack_retry_max = 500'000;
   Micros sender_timeout = 2'000'000;
   uint64_t seed = 1;  // back-off randomness
+  // Endpoint only (FdpReceiver): take coalesced datagrams from the kernel (UDP_GRO).
+  bool gro = true;
 };
 
 struct ReceiverStats {

@@ -31,6 +31,9 @@ struct SenderConfig {
   Micros repair_holdoff = 5'000;      // NACKs for a seq repaired this recently are ignored
   double rate_limit = 0;              // bytes per second, 0 = window-limited only
   size_t max_burst = 256;             // most new datagrams one poll() emits
+  // Endpoint only (FdpSender): send runs of equal-size datagrams as UDP GSO messages where
+  // the kernel supports it (falls back to one datagram per message when it refuses).
+  bool gso = true;
 };
 
 struct SenderStats {

@@ -1,6 +1,7 @@
 #include "protocol/udp_socket.h"
 
 #include <linux/filter.h>
+#include <netinet/udp.h>
 
 #include <arpa/inet.h>
 #include <fcntl.h>
@@ -43,15 +44,22 @@ Endpoint Endpoint::fromSockaddr(const sockaddr_in& sa) {
 
 // ---- RecvBatch ---------------------------------------------------------------------------
 
+namespace {
+constexpr size_t kControlBytes = CMSG_SPACE(sizeof(int));
+// Most datagrams in one GSO message (the kernel's UDP_MAX_SEGMENTS is 64 or more).
+constexpr size_t kMaxGsoSegments = 64;
+}  // namespace
+
 RecvBatch::RecvBatch(size_t capacity)
     : capacity_(std::max<size_t>(capacity, 1)),
       storage_(capacity_ * fdp::kMaxDatagramSize),
-      lengths_(capacity_),
       sources_(capacity_),
       truncated_(capacity_),
       msgs_(capacity_),
       iovs_(capacity_),
-      addrs_(capacity_) {
+      addrs_(capacity_),
+      control_(capacity_ * kControlBytes) {
+  segs_.reserve(capacity_);
   for (size_t i = 0; i < capacity_; ++i) {
     iovs_[i].iov_base = storage_.data() + i * fdp::kMaxDatagramSize;
     iovs_[i].iov_len = fdp::kMaxDatagramSize;
@@ -59,6 +67,38 @@ RecvBatch::RecvBatch(size_t capacity)
     msgs_[i].msg_hdr.msg_iovlen = 1;
     msgs_[i].msg_hdr.msg_name = &addrs_[i];
   }
+}
+
+void RecvBatch::addReceived(size_t buffer, size_t length, size_t segment) {
+  size_t base = buffer * fdp::kMaxDatagramSize;
+  length = std::min(length, fdp::kMaxDatagramSize);
+  if (segment == 0 || segment >= length) {
+    segs_.push_back(Segment{base, length, buffer});
+    return;
+  }
+  for (size_t off = 0; off < length; off += segment)
+    segs_.push_back(Segment{base + off, std::min(segment, length - off), buffer});
+}
+
+// ---- SendBatch ---------------------------------------------------------------------------
+
+SendBatch::SendBatch(size_t arena_bytes) : arena_(std::max(arena_bytes, fdp::kMaxDatagramSize)) {
+  items_.reserve(1024);
+}
+
+bool SendBatch::add(const Endpoint& to, std::span<const uint8_t> datagram) {
+  if (sent_ == items_.size()) clear();  // everything staged went out: start over
+  if (arena_.size() - used_ < datagram.size()) return false;
+  std::memcpy(arena_.data() + used_, datagram.data(), datagram.size());
+  items_.push_back(Item{to, used_, datagram.size()});
+  used_ += datagram.size();
+  return true;
+}
+
+void SendBatch::clear() {
+  items_.clear();
+  used_ = 0;
+  sent_ = 0;
 }
 
 // ---- UdpSocket ---------------------------------------------------------------------------
@@ -171,7 +211,11 @@ UdpSocket::~UdpSocket() {
 }
 
 UdpSocket::UdpSocket(UdpSocket&& other) noexcept
-    : fd_(other.fd_), destinations_(std::move(other.destinations_)), stats_(other.stats_) {
+    : fd_(other.fd_),
+      gso_(other.gso_),
+      destinations_(std::move(other.destinations_)),
+      stats_(other.stats_),
+      sendmmsg_(std::move(other.sendmmsg_)) {
   other.fd_ = -1;
 }
 
@@ -180,8 +224,10 @@ UdpSocket& UdpSocket::operator=(UdpSocket&& other) noexcept {
     close();
     fd_ = other.fd_;
     other.fd_ = -1;
+    gso_ = other.gso_;
     destinations_ = std::move(other.destinations_);
     stats_ = other.stats_;
+    sendmmsg_ = std::move(other.sendmmsg_);
   }
   return *this;
 }
@@ -282,6 +328,7 @@ void UdpSocket::countSendError(int e) {
 bool UdpSocket::sendTo(const Endpoint& to, std::span<const uint8_t> datagram) {
   sockaddr_in sa = to.toSockaddr();
   for (;;) {
+    ++stats_.send_calls;
     ssize_t r = ::sendto(fd_, datagram.data(), datagram.size(), MSG_NOSIGNAL,
                          reinterpret_cast<const sockaddr*>(&sa), sizeof(sa));
     if (r >= 0) {
@@ -314,7 +361,7 @@ size_t UdpSocket::sendBatch(const Endpoint& to,
       msgs[i].msg_hdr.msg_iov = &iovs[i];
       msgs[i].msg_hdr.msg_iovlen = 1;
     }
-    int r = ::sendmmsg(fd_, msgs, static_cast<unsigned>(n), MSG_NOSIGNAL);
+    int r = callSendmmsg(msgs, static_cast<unsigned>(n));
     if (r < 0) {
       if (errno == EINTR) continue;
       countSendError(errno);
@@ -327,11 +374,108 @@ size_t UdpSocket::sendBatch(const Endpoint& to,
   return done;
 }
 
+int UdpSocket::callSendmmsg(mmsghdr* msgs, unsigned count) {
+  ++stats_.send_calls;
+  if (sendmmsg_) return sendmmsg_(fd_, msgs, count, MSG_NOSIGNAL);
+  return ::sendmmsg(fd_, msgs, count, MSG_NOSIGNAL);
+}
+
+bool UdpSocket::enableGso() {
+  // UDP_SEGMENT 0 on the socket: known option, no default segmentation (each GSO message
+  // carries its own size in a control message).
+  int zero = 0;
+  gso_ = setOpt(fd_, SOL_UDP, UDP_SEGMENT, zero);
+  return gso_;
+}
+
+bool UdpSocket::enableGro() {
+  int one = 1;
+  return setOpt(fd_, SOL_UDP, UDP_GRO, one);
+}
+
+size_t UdpSocket::sendQueued(SendBatch& b) {
+  constexpr size_t kChunk = 64;
+  mmsghdr msgs[kChunk];
+  iovec iovs[kChunk];
+  sockaddr_in addrs[kChunk];
+  alignas(cmsghdr) uint8_t control[kChunk][CMSG_SPACE(sizeof(uint16_t))];
+  size_t items[kChunk];  // datagrams carried by each message
+  size_t done = 0;
+  while (b.sent_ < b.items_.size()) {
+    // Build up to kChunk messages from the unsent datagrams.
+    size_t n = 0, i = b.sent_;
+    while (n < kChunk && i < b.items_.size()) {
+      const SendBatch::Item& first = b.items_[i];
+      size_t run = 1, total = first.length;
+      if (gso_) {
+        // Same destination, same size, adjacent in the arena; the last may be shorter.
+        while (i + run < b.items_.size() && run < kMaxGsoSegments) {
+          const SendBatch::Item& next = b.items_[i + run];
+          if (!(next.to == first.to) || next.length > first.length ||
+              next.offset != first.offset + total || total + next.length > fdp::kMaxDatagramSize)
+            break;
+          total += next.length;
+          ++run;
+          if (next.length < first.length) break;
+        }
+      }
+      addrs[n] = first.to.toSockaddr();
+      iovs[n].iov_base = b.arena_.data() + first.offset;
+      iovs[n].iov_len = total;
+      msgs[n] = mmsghdr{};
+      msgs[n].msg_hdr.msg_name = &addrs[n];
+      msgs[n].msg_hdr.msg_namelen = sizeof(sockaddr_in);
+      msgs[n].msg_hdr.msg_iov = &iovs[n];
+      msgs[n].msg_hdr.msg_iovlen = 1;
+      if (run > 1) {
+        msgs[n].msg_hdr.msg_control = control[n];
+        msgs[n].msg_hdr.msg_controllen = sizeof control[n];
+        cmsghdr* cm = CMSG_FIRSTHDR(&msgs[n].msg_hdr);
+        cm->cmsg_level = SOL_UDP;
+        cm->cmsg_type = UDP_SEGMENT;
+        cm->cmsg_len = CMSG_LEN(sizeof(uint16_t));
+        uint16_t seg = static_cast<uint16_t>(first.length);
+        std::memcpy(CMSG_DATA(cm), &seg, sizeof seg);
+      }
+      items[n] = run;
+      i += run;
+      ++n;
+    }
+    int r = callSendmmsg(msgs, static_cast<unsigned>(n));
+    if (r == 0) break;  // nothing taken and no error: try again later
+    if (r < 0) {
+      int e = errno;
+      if (e == EINTR) continue;
+      if (items[0] > 1 && (e == EINVAL || e == EIO || e == ENOPROTOOPT || e == EOPNOTSUPP)) {
+        // The kernel (or the route's device) refuses GSO: send these datagrams one by one.
+        gso_ = false;
+        ++stats_.gso_refused;
+        stats_.last_send_errno = e;
+        continue;
+      }
+      countSendError(e);
+      break;
+    }
+    for (int k = 0; k < r; ++k) {
+      stats_.bytes_sent += msgs[k].msg_len;
+      stats_.datagrams_sent += items[k];
+      if (items[k] > 1) ++stats_.gso_messages;
+      b.sent_ += items[k];
+      done += items[k];
+    }
+    // A partial send (r < n) goes round again: the next call sends the rest or says why not.
+  }
+  return done;
+}
+
 size_t UdpSocket::receiveBatch(RecvBatch& b) {
-  b.count_ = 0;
+  b.segs_.clear();
+  b.buffers_ = 0;
   for (size_t i = 0; i < b.capacity_; ++i) {
     b.msgs_[i].msg_hdr.msg_namelen = sizeof(sockaddr_in);
     b.msgs_[i].msg_hdr.msg_flags = 0;
+    b.msgs_[i].msg_hdr.msg_control = b.control_.data() + i * kControlBytes;
+    b.msgs_[i].msg_hdr.msg_controllen = kControlBytes;
     b.msgs_[i].msg_len = 0;
   }
   int r;
@@ -345,16 +489,32 @@ size_t UdpSocket::receiveBatch(RecvBatch& b) {
     }
     return 0;
   }
-  b.count_ = static_cast<size_t>(r);
-  for (size_t i = 0; i < b.count_; ++i) {
-    b.lengths_[i] = std::min<size_t>(b.msgs_[i].msg_len, fdp::kMaxDatagramSize);
-    b.truncated_[i] = (b.msgs_[i].msg_hdr.msg_flags & MSG_TRUNC) != 0;
+  b.buffers_ = static_cast<size_t>(r);
+  ++stats_.recv_calls;
+  for (size_t i = 0; i < b.buffers_; ++i) {
+    msghdr& h = b.msgs_[i].msg_hdr;
+    size_t len = std::min<size_t>(b.msgs_[i].msg_len, fdp::kMaxDatagramSize);
+    b.truncated_[i] = (h.msg_flags & MSG_TRUNC) != 0;
     b.sources_[i] = Endpoint::fromSockaddr(b.addrs_[i]);
     if (b.truncated_[i]) ++stats_.recv_truncated;
-    stats_.bytes_received += b.lengths_[i];
+    stats_.bytes_received += len;
+    size_t segment = 0;
+    if (!(h.msg_flags & MSG_CTRUNC)) {
+      for (cmsghdr* cm = CMSG_FIRSTHDR(&h); cm; cm = CMSG_NXTHDR(&h, cm)) {
+        if (cm->cmsg_level == SOL_UDP && cm->cmsg_type == UDP_GRO &&
+            cm->cmsg_len >= CMSG_LEN(sizeof(int))) {
+          int v;
+          std::memcpy(&v, CMSG_DATA(cm), sizeof v);
+          if (v > 0) segment = static_cast<size_t>(v);
+        }
+      }
+    }
+    size_t before = b.segs_.size();
+    b.addReceived(i, len, segment);
+    if (b.segs_.size() - before > 1) ++stats_.gro_coalesced;
   }
-  stats_.datagrams_received += b.count_;
-  return b.count_;
+  stats_.datagrams_received += b.segs_.size();
+  return b.segs_.size();
 }
 
 bool UdpSocket::waitReadable(int timeout_ms) const {

@@ -1,7 +1,10 @@
 // The thin UDP socket layer (IPv4, Linux) under FDP: group receivers and senders built from
-// a NetConfig, batch receive (recvmmsg) and batch send (sendmmsg), poll-based waiting.
+// a NetConfig, batch receive (recvmmsg, optionally UDP_GRO) and batch send (sendmmsg,
+// optionally UDP_SEGMENT / GSO), poll-based waiting.
 // Sockets are non-blocking; send errors are counted and retained, never thrown.
 #pragma once
+
+#include <functional>
 
 #include <netinet/in.h>
 #include <sys/socket.h>
@@ -31,8 +34,10 @@ struct Endpoint {
   friend bool operator==(const Endpoint&, const Endpoint&) = default;
 };
 
-// Preallocated buffers for UdpSocket::receiveBatch: `capacity` datagrams of up to
-// fdp::kMaxDatagramSize bytes each, with their source endpoints.
+// Preallocated buffers for UdpSocket::receiveBatch: `capacity` receive buffers of
+// fdp::kMaxDatagramSize bytes each, with their source endpoints. On a socket with UDP_GRO
+// one buffer may hold several coalesced datagrams (equal size, the last maybe shorter); the
+// batch splits them again, so size() can exceed capacity() and data(i) is always one datagram.
 class RecvBatch {
  public:
   explicit RecvBatch(size_t capacity = 64);
@@ -41,25 +46,71 @@ class RecvBatch {
   RecvBatch(RecvBatch&&) = default;
   RecvBatch& operator=(RecvBatch&&) = default;
   size_t capacity() const { return capacity_; }
-  size_t size() const { return count_; }  // datagrams filled by the last receiveBatch
+  size_t size() const { return segs_.size(); }  // datagrams filled by the last receiveBatch
   std::span<const uint8_t> data(size_t i) const {
-    return {storage_.data() + i * fdp::kMaxDatagramSize, lengths_[i]};
+    return {storage_.data() + segs_[i].offset, segs_[i].length};
   }
-  const Endpoint& source(size_t i) const { return sources_[i]; }
-  bool truncated(size_t i) const { return truncated_[i]; }  // larger than the buffer
+  const Endpoint& source(size_t i) const { return sources_[segs_[i].buffer]; }
+  bool truncated(size_t i) const { return truncated_[segs_[i].buffer]; }  // larger than the buffer
+  // Receive buffers (syscall messages) the last receiveBatch filled.
+  size_t buffersFilled() const { return buffers_; }
+
+  // Splits `length` bytes received into buffer `buffer` as datagrams of `segment` bytes (the
+  // UDP_GRO size; 0 = one datagram). Public for the socket layer and its tests.
+  void addReceived(size_t buffer, size_t length, size_t segment);
 
  private:
   friend class UdpSocket;
+  struct Segment {
+    size_t offset;
+    size_t length;
+    size_t buffer;
+  };
   size_t capacity_;
-  size_t count_ = 0;
+  size_t buffers_ = 0;
   std::vector<uint8_t> storage_;
-  std::vector<size_t> lengths_;
+  std::vector<Segment> segs_;
   std::vector<Endpoint> sources_;
   std::vector<bool> truncated_;
   std::vector<mmsghdr> msgs_;
   std::vector<iovec> iovs_;
   std::vector<sockaddr_in> addrs_;
+  std::vector<uint8_t> control_;  // one cmsg buffer per message (UDP_GRO segment size)
 };
+
+// Datagrams staged for UdpSocket::sendQueued: copied into a preallocated arena (so the
+// caller's buffers may be reused at once), each with its destination, sent later in one
+// sendmmsg. Consecutive datagrams to one destination of one size (the last of a run may be
+// shorter) go out as one UDP GSO message where the socket allows it.
+class SendBatch {
+ public:
+  explicit SendBatch(size_t arena_bytes = size_t{4} << 20);
+  // False (nothing staged) when the arena has no room left: send what is queued first.
+  bool add(const Endpoint& to, std::span<const uint8_t> datagram);
+  size_t size() const { return items_.size(); }             // staged datagrams
+  size_t pending() const { return items_.size() - sent_; }  // not yet sent
+  bool empty() const { return pending() == 0; }
+  void clear();     // drops everything staged (sent or not)
+  void skipOne() {  // gives up on the next unsent datagram (an error that waiting won't cure)
+    if (sent_ < items_.size()) ++sent_;
+  }
+
+ private:
+  friend class UdpSocket;
+  struct Item {
+    Endpoint to;
+    size_t offset;
+    size_t length;
+  };
+  std::vector<uint8_t> arena_;
+  size_t used_ = 0;
+  std::vector<Item> items_;
+  size_t sent_ = 0;  // items_[0, sent_) went out (or were given up)
+};
+
+// The send system call, replaceable in tests to make the kernel's answers (partial sends,
+// EAGAIN, a refused GSO option) deterministic.
+using SendmmsgFunction = std::function<int(int fd, mmsghdr* msgs, unsigned count, int flags)>;
 
 // Counters kept by a socket. Send errors of kinds the sender should ride out (a full socket
 // buffer, a full device queue, a firewall drop) have their own counters.
@@ -74,6 +125,11 @@ struct SocketStats {
   uint64_t send_eperm = 0;    // EPERM: dropped by a firewall rule
   uint64_t recv_errors = 0;
   uint64_t recv_truncated = 0;
+  uint64_t send_calls = 0;     // sendto/sendmmsg system calls
+  uint64_t gso_messages = 0;   // GSO messages sent (each carried several datagrams)
+  uint64_t gso_refused = 0;    // the kernel refused a GSO send: GSO turned off, resent plain
+  uint64_t recv_calls = 0;     // recvmmsg calls that returned data
+  uint64_t gro_coalesced = 0;  // receive buffers that held more than one datagram
   int last_send_errno = 0;
   int last_recv_errno = 0;
 };
@@ -121,8 +177,24 @@ class UdpSocket {
   // Several datagrams to one destination with sendmmsg; returns how many went out (stops
   // at the first error, which is counted).
   size_t sendBatch(const Endpoint& to, std::span<const std::span<const uint8_t>> datagrams);
-  // Non-blocking: fills `batch` with up to its capacity of waiting datagrams; returns how
-  // many (0 when none are waiting or on error, which is counted).
+  // Sends what `batch` has not sent yet, in as few sendmmsg calls as it takes, and returns
+  // how many datagrams went out. Stops at the first error (counted; EAGAIN/ENOBUFS: wait for
+  // room and call again, the batch remembers where it stopped). With GSO on, runs of
+  // datagrams to one destination of one size go out as one message with UDP_SEGMENT; if the
+  // kernel refuses that (EINVAL, EIO, ENOPROTOOPT), GSO is turned off for this socket and
+  // the same datagrams are sent one by one.
+  size_t sendQueued(SendBatch& batch);
+  // Asks for UDP GSO on sends (UDP_SEGMENT). False, and nothing changes, if the kernel does
+  // not know the option.
+  bool enableGso();
+  bool gsoEnabled() const { return gso_; }
+  // Asks the kernel to hand over coalesced datagrams (UDP_GRO); receiveBatch splits them.
+  // False if the kernel does not know the option (datagrams then arrive one by one).
+  bool enableGro();
+  // Replaces the send system call (tests only; nullptr restores sendmmsg).
+  void setSendFunctionForTest(SendmmsgFunction f) { sendmmsg_ = std::move(f); }
+  // Non-blocking: fills `batch` with up to its capacity of waiting receive buffers; returns
+  // how many datagrams they held (0 when none are waiting or on error, which is counted).
   size_t receiveBatch(RecvBatch& batch);
   // poll(2) for input / output room; false on timeout or error. timeout_ms < 0 waits forever.
   // Attaches a kernel socket filter that drops every datagram whose UDP payload byte at
@@ -142,9 +214,13 @@ class UdpSocket {
   void close();
   void countSendError(int e);
 
+  int callSendmmsg(mmsghdr* msgs, unsigned count);
+
   int fd_ = -1;
+  bool gso_ = false;
   std::vector<Endpoint> destinations_;
   SocketStats stats_;
+  SendmmsgFunction sendmmsg_;
 };
 
 }  // namespace glcave

@@ -6,9 +6,11 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <fstream>
+#include <set>
 #include <string>
 
 namespace glcave {
@@ -341,6 +343,202 @@ TEST(UdpSocket, KernelFilterDropsDatagramsByPayloadByte) {
   while (rx->waitReadable(300) && rx->receiveBatch(batch) > 0)
     for (size_t i = 0; i < batch.size(); ++i) got += std::to_string(int(batch.data(i)[5]));
   EXPECT_EQ(got, "23");  // byte 5 == 1 was dropped by the kernel
+}
+
+// ---- batched sends (sendmmsg, UDP GSO) and coalesced receives (UDP GRO) -------------------
+
+namespace gso {
+
+// 101 datagrams: 100 of 1000 bytes (one GSO run, if allowed, of at most 64) and a short
+// 300-byte tail, each filled with its index.
+std::vector<std::vector<uint8_t>> datagrams() {
+  std::vector<std::vector<uint8_t>> out;
+  for (int i = 0; i < 101; ++i) out.emplace_back(i == 100 ? 300 : 1000, static_cast<uint8_t>(i));
+  return out;
+}
+
+// Receives `want` datagrams and checks each one's size and fill.
+void expectArrive(UdpSocket& rx, const std::vector<std::vector<uint8_t>>& want) {
+  RecvBatch batch(16);
+  size_t next = 0;
+  while (next < want.size() && rx.waitReadable(1000)) {
+    size_t n = rx.receiveBatch(batch);
+    for (size_t i = 0; i < n && next < want.size(); ++i, ++next) {
+      ASSERT_EQ(batch.data(i).size(), want[next].size()) << "datagram " << next;
+      EXPECT_TRUE(std::equal(want[next].begin(), want[next].end(), batch.data(i).begin()))
+          << "datagram " << next;
+      EXPECT_FALSE(batch.truncated(i));
+    }
+  }
+  EXPECT_EQ(next, want.size());
+  EXPECT_EQ(rx.receiveBatch(batch), 0u);
+}
+
+std::optional<UdpSocket> loopbackSocket() {
+  std::string err;
+  auto s = UdpSocket::openBound(*Endpoint::parse("127.0.0.1:0"), &err);
+  EXPECT_TRUE(s.has_value()) << err;
+  return s;
+}
+
+}  // namespace gso
+
+TEST(SendBatch, ArenaFullRefusesAndClearStartsOver) {
+  SendBatch b(fdp::kMaxDatagramSize);  // the smallest arena: one largest datagram
+  std::vector<uint8_t> big(fdp::kMaxDatagramSize - 10, 1), small(20, 2);
+  Endpoint to = *Endpoint::parse("127.0.0.1:9");
+  EXPECT_TRUE(b.add(to, big));
+  EXPECT_FALSE(b.add(to, small));  // 20 > 10 bytes left
+  EXPECT_EQ(b.size(), 1u);
+  b.clear();
+  EXPECT_TRUE(b.empty());
+  EXPECT_TRUE(b.add(to, small));
+}
+
+TEST(UdpSocket, GsoRunsArriveAsSeparateDatagrams) {
+  auto tx = gso::loopbackSocket(), rx = gso::loopbackSocket();
+  ASSERT_TRUE(tx && rx);
+  bool have_gso = tx->enableGso();
+  auto dgs = gso::datagrams();
+  SendBatch b;
+  for (auto& d : dgs) ASSERT_TRUE(b.add(rx->localEndpoint(), d));
+  EXPECT_EQ(tx->sendQueued(b), dgs.size()) << tx->stats().last_send_errno;
+  EXPECT_TRUE(b.empty());
+  EXPECT_EQ(tx->stats().datagrams_sent, dgs.size());
+  if (have_gso) {
+    // 100 equal + 1 short: runs of at most 64 segments -> 2 GSO messages, 1 system call.
+    EXPECT_EQ(tx->stats().gso_messages, 2u);
+    EXPECT_EQ(tx->stats().send_calls, 1u);
+  } else {
+    EXPECT_EQ(tx->stats().gso_messages, 0u);
+  }
+  // A receiver without UDP_GRO gets them one by one, boundaries intact.
+  gso::expectArrive(*rx, dgs);
+}
+
+TEST(UdpSocket, GroReceiverSplitsCoalescedDatagrams) {
+  auto tx = gso::loopbackSocket(), rx = gso::loopbackSocket();
+  ASSERT_TRUE(tx && rx);
+  if (!tx->enableGso() || !rx->enableGro()) GTEST_SKIP() << "kernel without UDP GSO/GRO";
+  auto dgs = gso::datagrams();
+  SendBatch b;
+  for (auto& d : dgs) ASSERT_TRUE(b.add(rx->localEndpoint(), d));
+  ASSERT_EQ(tx->sendQueued(b), dgs.size());
+  gso::expectArrive(*rx, dgs);
+  EXPECT_GE(rx->stats().gro_coalesced, 1u);  // the kernel handed over whole GSO messages
+  EXPECT_EQ(rx->stats().datagrams_received, dgs.size());
+}
+
+TEST(UdpSocket, GsoRefusedByTheKernelFallsBackToPlainDatagrams) {
+  auto tx = gso::loopbackSocket(), rx = gso::loopbackSocket();
+  ASSERT_TRUE(tx && rx);
+  if (!tx->enableGso()) GTEST_SKIP() << "kernel without UDP GSO";
+  // Without UDP checksums the kernel refuses every GSO send (EINVAL).
+  int one = 1;
+  ASSERT_EQ(setsockopt(tx->fd(), SOL_SOCKET, SO_NO_CHECK, &one, sizeof one), 0);
+  auto dgs = gso::datagrams();
+  SendBatch b;
+  for (auto& d : dgs) ASSERT_TRUE(b.add(rx->localEndpoint(), d));
+  EXPECT_EQ(tx->sendQueued(b), dgs.size());
+  EXPECT_EQ(tx->stats().gso_refused, 1u);
+  EXPECT_EQ(tx->stats().last_send_errno, EINVAL);
+  EXPECT_FALSE(tx->gsoEnabled());
+  EXPECT_EQ(tx->stats().gso_messages, 0u);
+  EXPECT_EQ(tx->stats().send_errors, 0u);  // a refusal is not a lost datagram
+  gso::expectArrive(*rx, dgs);
+}
+
+// A scripted kernel: takes at most `per_call` messages, answers EAGAIN on every call listed
+// in `eagain_calls`, and records the bytes of every message it took, in order.
+struct ScriptedKernel {
+  unsigned per_call = 3;
+  std::set<int> eagain_calls;
+  int calls = 0;
+  std::vector<std::vector<uint8_t>> taken;
+  SendmmsgFunction fn() {
+    return [this](int, mmsghdr* msgs, unsigned count, int) -> int {
+      int call = calls++;
+      if (eagain_calls.count(call)) {
+        errno = EAGAIN;
+        return -1;
+      }
+      unsigned n = std::min(count, per_call);
+      for (unsigned i = 0; i < n; ++i) {
+        auto* p = static_cast<uint8_t*>(msgs[i].msg_hdr.msg_iov[0].iov_base);
+        taken.emplace_back(p, p + msgs[i].msg_hdr.msg_iov[0].iov_len);
+        msgs[i].msg_len = static_cast<unsigned>(msgs[i].msg_hdr.msg_iov[0].iov_len);
+      }
+      return static_cast<int>(n);
+    };
+  }
+};
+
+TEST(UdpSocket, PartialSendsAndEagainResumeWhereTheKernelStopped) {
+  auto tx = gso::loopbackSocket();
+  ASSERT_TRUE(tx);
+  ScriptedKernel k;
+  k.eagain_calls = {2, 3};  // after two partial calls the buffer is "full" twice
+  tx->setSendFunctionForTest(k.fn());
+  std::vector<std::vector<uint8_t>> dgs;
+  for (int i = 0; i < 10; ++i) dgs.emplace_back(static_cast<size_t>(100 + i), uint8_t(i));
+  SendBatch b;
+  Endpoint to = *Endpoint::parse("127.0.0.1:9");
+  for (auto& d : dgs) ASSERT_TRUE(b.add(to, d));
+  // Calls 0 and 1 take 3 each, call 2 says EAGAIN: 6 sent, 4 pending, the error counted.
+  EXPECT_EQ(tx->sendQueued(b), 6u);
+  EXPECT_EQ(b.pending(), 4u);
+  EXPECT_EQ(tx->stats().send_eagain, 1u);
+  EXPECT_EQ(tx->stats().last_send_errno, EAGAIN);
+  EXPECT_EQ(tx->sendQueued(b), 0u);  // call 3: still full
+  EXPECT_EQ(tx->stats().send_eagain, 2u);
+  EXPECT_EQ(tx->sendQueued(b), 4u);  // calls 4 and 5: the rest, in order
+  EXPECT_TRUE(b.empty());
+  ASSERT_EQ(k.taken.size(), dgs.size());
+  for (size_t i = 0; i < dgs.size(); ++i) EXPECT_EQ(k.taken[i], dgs[i]) << i;
+  EXPECT_EQ(tx->stats().datagrams_sent, dgs.size());
+}
+
+TEST(UdpSocket, GsoRunsStopAtADestinationOrSizeChange) {
+  auto tx = gso::loopbackSocket();
+  ASSERT_TRUE(tx);
+  if (!tx->enableGso()) GTEST_SKIP() << "kernel without UDP GSO";
+  ScriptedKernel k;
+  k.per_call = 64;
+  tx->setSendFunctionForTest(k.fn());
+  Endpoint a = *Endpoint::parse("127.0.0.1:9"), c = *Endpoint::parse("127.0.0.1:10");
+  SendBatch b;
+  std::vector<uint8_t> full(500, 1), tail(200, 2), other(500, 3);
+  // a: full full tail | a: full | c: other other | a: full (bigger after a short one: new run)
+  for (auto* d : {&full, &full, &tail, &full}) ASSERT_TRUE(b.add(a, *d));
+  for (auto* d : {&other, &other}) ASSERT_TRUE(b.add(c, *d));
+  ASSERT_TRUE(b.add(a, full));
+  EXPECT_EQ(tx->sendQueued(b), 7u);
+  ASSERT_EQ(k.taken.size(), 4u);  // messages: [full full tail] [full] [other other] [full]
+  EXPECT_EQ(k.taken[0].size(), 1200u);
+  EXPECT_EQ(k.taken[1].size(), 500u);
+  EXPECT_EQ(k.taken[2].size(), 1000u);
+  EXPECT_EQ(k.taken[3].size(), 500u);
+  EXPECT_EQ(tx->stats().gso_messages, 2u);
+}
+
+TEST(RecvBatch, SplitsCoalescedBuffersAtTheSegmentSize) {
+  RecvBatch b(2);
+  b.addReceived(0, 2500, 1000);  // 1000 + 1000 + 500
+  b.addReceived(1, 700, 0);      // not coalesced
+  b.addReceived(1, 700, 700);    // one segment exactly: one datagram
+  ASSERT_EQ(b.size(), 5u);
+  EXPECT_EQ(b.data(0).size(), 1000u);
+  EXPECT_EQ(b.data(1).size(), 1000u);
+  EXPECT_EQ(b.data(2).size(), 500u);
+  EXPECT_EQ(b.data(1).data(), b.data(0).data() + 1000);
+  EXPECT_EQ(b.data(3).size(), 700u);
+  EXPECT_EQ(b.data(4).size(), 700u);
+  EXPECT_EQ(b.data(3).data(), b.data(0).data() + fdp::kMaxDatagramSize);
+  // A length beyond the buffer (a lying kernel or a bug) is clipped to the buffer.
+  RecvBatch c(1);
+  c.addReceived(0, fdp::kMaxDatagramSize + 100, 0);
+  ASSERT_EQ(c.size(), 1u);
+  EXPECT_EQ(c.data(0).size(), fdp::kMaxDatagramSize);
 }
 
 }  // namespace

@@ -24,8 +24,8 @@ namespace {
 int usage() {
   std::fprintf(stderr,
                "usage: glcave-fdp send [net options] --expect NAME,... [--bytes N] [--max-size N]"
-               " [--seed N] [--join-timeout-ms N]\n"
-               "       glcave-fdp recv [net options] --name NAME [--timeout-ms N]\n"
+               " [--seed N] [--join-timeout-ms N] [--gso 0|1]\n"
+               "       glcave-fdp recv [net options] --name NAME [--timeout-ms N] [--gro 0|1]\n"
                "       glcave-fdp forge [net options] [--count N] [--delay-ms N]  (attacker "
                "without the key)\n"
                "       glcave-fdp replay [net options] [--count N]  (re-sends captured datagrams)\n"
@@ -45,13 +45,15 @@ int runSend(Args& args, const NetConfig& net) {
   size_t max_size = args.size("max-size", 1 << 20);
   uint64_t seed = args.size("seed", 1);
   int join_ms = static_cast<int>(args.size("join-timeout-ms", 10000));
+  fdp::SenderConfig sc;
+  sc.gso = args.size("gso", 1) != 0;
   if (!args.ok()) return std::fprintf(stderr, "glcave-fdp send: %s\n", args.error().c_str()), 2;
   if (max_size + 8 > net.max_message)
     return std::fprintf(stderr, "glcave-fdp send: --max-size %zu above net.max_message %zu\n",
                         max_size, net.max_message),
            2;
   std::string err;
-  auto tx = fdp::FdpSender::open(net, fdp::SenderConfig{}, &err);
+  auto tx = fdp::FdpSender::open(net, sc, &err);
   if (!tx) return std::fprintf(stderr, "glcave-fdp send: %s\n", err.c_str()), 1;
   if (!tx->waitForMembers(expect, join_ms)) {
     printEvents(*tx);
@@ -80,12 +82,13 @@ int runSend(Args& args, const NetConfig& net) {
   std::printf(
       "send messages=%llu bytes=%llu seconds=%.3f goodput_MBps=%.1f datagrams=%llu "
       "retransmits=%llu repeat_repairs=%llu nacks=%llu window_stalls=%llu members=%zu flushed=%d "
-      "hash=%s\n",
+      "send_calls=%llu gso_messages=%llu gso_refused=%llu hash=%s\n",
       (unsigned long long)count, (unsigned long long)sent, secs, double(sent) / 1e6 / secs,
       (unsigned long long)st.sender.datagrams_sent, (unsigned long long)st.sender.retransmits,
       (unsigned long long)st.sender.repeat_repairs, (unsigned long long)st.sender.nacks_received,
       (unsigned long long)st.sender.window_stalls, tx->members().size(), flushed ? 1 : 0,
-      digest.c_str());
+      (unsigned long long)st.socket.send_calls, (unsigned long long)st.socket.gso_messages,
+      (unsigned long long)st.socket.gso_refused, digest.c_str());
   return flushed ? 0 : 1;
 }
 
@@ -95,6 +98,8 @@ int runRecv(Args& args, const NetConfig& net) {
   if (!args.ok()) return std::fprintf(stderr, "glcave-fdp recv: %s\n", args.error().c_str()), 2;
   fdp::ReceiverConfig rc;
   rc.name = name;
+  rc.gro = args.size("gro", 1) != 0;
+  if (!args.ok()) return std::fprintf(stderr, "glcave-fdp recv: %s\n", args.error().c_str()), 2;
   std::string err;
   auto rx = fdp::FdpReceiver::open(net, rc, &err);
   if (!rx) return std::fprintf(stderr, "glcave-fdp recv: %s\n", err.c_str()), 1;
@@ -117,7 +122,7 @@ int runRecv(Args& args, const NetConfig& net) {
         "recv name=%s messages=%llu bytes=%llu seconds=%.3f goodput_MBps=%.1f "
         "duplicates=%llu nacks=%llu nacked_seqs=%llu renacked_seqs=%llu repair_timeout_ms=%.1f "
         "overflow=%llu rejected=%llu rejected_auth=%llu replays=%llu foreign=%llu lost=%llu "
-        "match=%d hash=%s\n",
+        "recv_calls=%llu gro_coalesced=%llu match=%d hash=%s\n",
         name.c_str(), (unsigned long long)sink.messages(), (unsigned long long)sink.bytes(), secs,
         double(sink.bytes()) / 1e6 / std::max(secs, 1e-9),
         (unsigned long long)st.receiver.duplicates, (unsigned long long)st.receiver.nacks_sent,
@@ -125,7 +130,8 @@ int runRecv(Args& args, const NetConfig& net) {
         double(st.receiver.repair_timeout) / 1000, (unsigned long long)st.receiver.overflow,
         (unsigned long long)st.receiver.rejected, (unsigned long long)st.receiver.rejected_auth,
         (unsigned long long)st.receiver.replays, (unsigned long long)st.receiver.foreign,
-        (unsigned long long)st.receiver.lost_messages, ok ? 1 : 0, sink.hash().c_str());
+        (unsigned long long)st.receiver.lost_messages, (unsigned long long)st.socket.recv_calls,
+        (unsigned long long)st.socket.gro_coalesced, ok ? 1 : 0, sink.hash().c_str());
     rx->leave("end of stream");
     return ok ? 0 : 1;
   }
@@ -223,7 +229,7 @@ int main(int argc, char** argv) {
   if (cmd == "--help" || cmd == "-h") return usage(), 0;
   std::set<std::string> valued = kNetOptions;
   for (const char* o : {"expect", "bytes", "max-size", "seed", "join-timeout-ms", "name",
-                        "timeout-ms", "count", "delay-ms"})
+                        "timeout-ms", "count", "delay-ms", "gso", "gro"})
     valued.insert(o);
   Args args(argc, argv, 2, valued, {});
   if (!args.ok()) return std::fprintf(stderr, "glcave-fdp: %s\n", args.error().c_str()), 2;
