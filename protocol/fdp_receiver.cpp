@@ -220,6 +220,7 @@ void Receiver::onData(const Datagram& d, Micros now) {
     consume(b.msg_id, b.frag_index, b.frag_count, b.payload);
     s.nack_due = 0;
     s.nacked = s.renacked = false;
+    s.nacks = 0;
     ++expected_;
     deliverInOrder();
     return;
@@ -240,6 +241,7 @@ void Receiver::deliverInOrder() {
     consume(s.msg_id, s.frag_index, s.frag_count, s.payload);
     s.present = false;
     s.nacked = s.renacked = false;
+    s.nacks = 0;
     s.nack_due = 0;
     --held_;
     ++expected_;
@@ -332,7 +334,9 @@ void Receiver::sendNacks(Micros now, const Emit& emit) {
       next_nack_ = std::min(next_nack_, slot.nack_due);
       continue;
     }
-    slot.nack_due = now + repair_timeout_;
+    Micros retry = repair_timeout_ << std::min<int>(slot.nacks, 5);
+    slot.nack_due = now + std::min(retry, std::max(repair_timeout_, cfg_.nack_retry_max));
+    if (slot.nacks < UINT8_MAX) ++slot.nacks;
     next_nack_ = std::min(next_nack_, slot.nack_due);
     ++stats_.nacked_seqs;
     if (slot.nacked) {

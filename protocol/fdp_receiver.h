@@ -27,7 +27,9 @@ struct ReceiverConfig {
   Micros nack_backoff = 2'000;    // first NACK at nack_delay + a random [0, this)
   // NACK again for a still-missing seq after the repair timeout: srtt + 4 rttvar of the
   // measured NACK-to-repair time (RFC 6298 style, Karn's rule), kept within these bounds,
-  // starting from nack_retry.
+  // starting from nack_retry; doubled for each further request of the same seq (RFC 6298
+  // 5.5 back-off: a repair late behind a queue is not asked for again and again), at most
+  // nack_retry_max.
   Micros nack_retry = 15'000;
   Micros nack_retry_min = 10'000;
   Micros nack_retry_max = 500'000;
@@ -95,6 +97,7 @@ class Receiver {
     Micros nack_due = 0;    // when missing: next time to NACK it
     bool nacked = false;    // asked for at least once
     bool renacked = false;  // asked for more than once (no RTT sample then)
+    uint8_t nacks = 0;      // requests so far: the retry interval doubles with each
     Micros nacked_at = 0;
     std::vector<uint8_t> payload;
   };

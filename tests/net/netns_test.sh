@@ -37,7 +37,7 @@ skip() {
 command -v ip >/dev/null 2>&1 || skip "'ip' (iproute2) not found"
 command -v nft >/dev/null 2>&1 || skip "'nft' (nftables) not found; install nftables"
 
-p="gcv$$"
+p="${NETNS_PREFIX:-gcv}$$"  # NETNS_PREFIX: for manual runs beside other users of the host
 hosts="m s1 s2 s3 s4"
 slaves="s1 s2 s3 s4"
 group=239.255.77.10
@@ -64,6 +64,11 @@ fail() {
 # --- hosts ---------------------------------------------------------------------------------
 source "$(dirname "$0")/netns_lib.sh"
 make_hosts
+# The master's sender batches datagrams into UDP GSO messages; a veth would carry each one
+# whole to the slaves, and the loss rule below would drop 45 datagrams at a time. Segment
+# them on the master's eth0 instead, as a NIC without UDP segmentation offload does, so that
+# loss hits single datagrams as on a lossy link.
+ip -n "$p-m" link set dev eth0 gso_max_segs 1 || fail "gso_max_segs on the master's eth0"
 
 dropped() {
   ip netns exec "$p-$1" nft list chain inet gcvloss in 2>/dev/null |

@@ -1,0 +1,109 @@
+// The receiver state machine alone, driven datagram by datagram with a hand-made sender:
+// the timing of its NACKs for a loss whose repair does not come.
+#include "protocol/fdp_receiver.h"
+
+#include <gtest/gtest.h>
+
+namespace glcave::fdp {
+namespace {
+
+constexpr uint32_t kSession = 0x5e55;
+constexpr uint32_t kSender = 7;
+constexpr uint32_t kMe = 42;
+
+struct Wire {
+  uint64_t packet = 0;
+  Header header(Type t, uint32_t dest = 0) {
+    Header h;
+    h.type = t;
+    h.session = kSession;
+    h.source = kSender;
+    h.packet = ++packet;
+    h.dest = dest;
+    return h;
+  }
+  std::vector<uint8_t> welcome(uint32_t start) {
+    std::vector<uint8_t> b;
+    encodeWelcome(header(Type::kWelcome, kMe), WelcomeBody{start, 1400, 1 << 20, "r"}, nullptr, b);
+    return b;
+  }
+  std::vector<uint8_t> data(uint32_t seq, uint32_t msg) {
+    std::vector<uint8_t> payload(10, static_cast<uint8_t>(seq));
+    std::vector<uint8_t> b;
+    encodeData(header(Type::kData), DataBody{seq, msg, 0, 1, payload}, nullptr, b);
+    return b;
+  }
+};
+
+// Times (µs) at which the receiver NACKed `seq`, polling every 100 µs until `until`.
+std::vector<Micros> nackTimes(Receiver& rx, uint32_t seq, Micros from, Micros until) {
+  std::vector<Micros> at;
+  for (Micros now = from; now <= until; now += 100) {
+    rx.poll(now, [&](Route, std::span<const uint8_t> bytes) {
+      ParseError err;
+      auto d = parse(bytes, nullptr, &err);
+      ASSERT_TRUE(d.has_value());
+      if (d->header.type != Type::kNack) return;
+      for (auto& r : d->nack.ranges)
+        if (!seqLess(seq, r.first) && seqLess(seq, r.first + r.count)) at.push_back(now);
+    });
+  }
+  return at;
+}
+
+TEST(FdpReceiver, RepeatedNacksForOneSeqBackOffExponentially) {
+  ReceiverConfig c;
+  c.node_id = kMe;
+  c.nack_retry = 10'000;
+  c.nack_retry_min = 10'000;
+  c.nack_retry_max = 500'000;
+  Receiver rx(c);
+  Wire w;
+  rx.onDatagram(w.welcome(100), 0);
+  ASSERT_TRUE(rx.welcomed());
+  rx.onDatagram(w.data(100, 0), 10);
+  rx.onDatagram(w.data(102, 2), 20);  // 101 lost, its repair never comes
+  auto at = nackTimes(rx, 101, 100, 200'000);
+  ASSERT_GE(at.size(), 4u);
+  // First request after the reordering delay and back-off (1..3 ms), then 10, 20, 40 ms.
+  EXPECT_GE(at[0], 1'000);
+  EXPECT_LE(at[0], 3'200);
+  for (size_t k = 1; k < 4; ++k) {
+    Micros gap = at[k] - at[k - 1];
+    Micros want = Micros{10'000} << (k - 1);
+    EXPECT_GE(gap, want) << "request " << k;
+    EXPECT_LE(gap, want + 200) << "request " << k;
+  }
+  EXPECT_EQ(rx.stats().renacked_seqs, at.size() - 1);
+  // The repair arrives: no more requests, and the message is delivered in order.
+  rx.onDatagram(w.data(101, 1), 200'100);
+  EXPECT_TRUE(nackTimes(rx, 101, 200'200, 400'000).empty());
+  for (uint32_t m = 0; m < 3; ++m) {
+    auto msg = rx.pop();
+    ASSERT_TRUE(msg.has_value());
+    EXPECT_EQ((*msg)[0], static_cast<uint8_t>(100 + m));
+  }
+}
+
+TEST(FdpReceiver, BackOffIsCappedAtTheMaximumRetry) {
+  ReceiverConfig c;
+  c.node_id = kMe;
+  c.nack_retry = 10'000;
+  c.nack_retry_min = 10'000;
+  c.nack_retry_max = 25'000;
+  c.sender_timeout = 10'000'000;
+  Receiver rx(c);
+  Wire w;
+  rx.onDatagram(w.welcome(5), 0);
+  rx.onDatagram(w.data(5, 0), 10);
+  rx.onDatagram(w.data(7, 2), 20);
+  auto at = nackTimes(rx, 6, 100, 300'000);
+  ASSERT_GE(at.size(), 6u);
+  for (size_t k = 3; k < at.size(); ++k) {
+    EXPECT_GE(at[k] - at[k - 1], 25'000);
+    EXPECT_LE(at[k] - at[k - 1], 25'200);
+  }
+}
+
+}  // namespace
+}  // namespace glcave::fdp
