@@ -44,6 +44,11 @@ bool Sender::queue(std::span<const uint8_t> message, std::string* error) {
     b.frag_count = static_cast<uint32_t>(count);
     b.payload = message.subspan(std::min(off, message.size()), len);
     Slot s;
+    if (!spare_.empty()) {  // a retired datagram's buffer: no allocation per datagram
+      s.bytes = std::move(spare_.back());
+      spare_.pop_back();
+      s.bytes.clear();
+    }
     s.bytes.reserve(kHeaderSize + kDataBodySize + len + trailerSize(key()));
     Header h = header(Type::kData);
     --packet_;  // the packet number is stamped, and the trailer computed, when it is sent
@@ -111,6 +116,9 @@ void Sender::retire(Micros now) {
     if (m.alive && holds && seqLess(m.next_expected, acked)) acked = m.next_expected;
   }
   while (!slots_.empty() && seqLess(base_seq_, acked)) {
+    // Keep full-size buffers for reuse (bounded: one credit window's worth is plenty).
+    if (slots_.front().bytes.capacity() >= cfg_.datagram_size && spare_.size() < kMaxSpare)
+      spare_.push_back(std::move(slots_.front().bytes));
     slots_.pop_front();
     repairs_.erase(base_seq_);
     ++base_seq_;

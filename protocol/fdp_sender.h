@@ -139,6 +139,8 @@ class Sender {
   uint32_t next_unsent_;  // first seq not sent yet
   uint32_t next_seq_;     // next seq to assign
   std::deque<Slot> slots_;
+  static constexpr size_t kMaxSpare = 4096;
+  std::vector<std::vector<uint8_t>> spare_;  // buffers of retired slots, reused by queue()
   size_t unsent_bytes_ = 0;
   std::map<uint32_t, Member> members_;  // by node id
   std::set<uint32_t> repairs_;          // seqs NACKed and not yet resent

@@ -1,0 +1,218 @@
+#!/usr/bin/env bash
+# Side-by-side FDP benchmark of two glcave-fdp binaries (e.g. a baseline commit's build and
+# the working tree's), alternating old and new case by case so both see the same machine
+# load, with TCP (tests/bench/tcp_bench) as the reference. Never a pass/fail test.
+#
+#   tests/bench/fdp_compare.sh OLD_GLCAVE_FDP NEW_GLCAVE_FDP TCP_BENCH [--runs 3]
+#       [--bytes 128M] [--ns-bytes 32M] [--cases "fdp-1-1400 fdp-4-1400 ..."] [--prefix hfdp]
+#       [--port 47250] [--group 239.255.62.50]
+#
+# Cases: fdp-1-1400 fdp-4-1400 fdp-1-60000 fdp-4-60000 (loopback), tcp-1 tcp-4 (loopback,
+# run once per round), fdp-4-ns fdp-4-ns-loss5 (4 namespace hosts on a bridge, 5 % random
+# loss on every receiver's input; root and nft needed, else skipped). In the namespaces the
+# master's eth0 segments GSO messages (gso_max_segs 1) so that loss hits single datagrams.
+# Prints one line per run and a table of medians: goodput (payload bytes per receiver / the
+# sender's time to all acknowledged), sender CPU ms/MB (user + sys of the whole sender
+# process, GNU time), and the new/old ratios. Every run checks every receiver's hash.
+set -u
+[ $# -ge 3 ] || { sed -n 2,16p "$0" >&2; exit 2; }
+old=$1 new=$2 tcp=$3
+shift 3
+runs=3 bytes=128M ns_bytes=32M prefix=hfdp port=47250 group_base=239.255.62
+cases="fdp-1-1400 fdp-4-1400 fdp-1-60000 fdp-4-60000 tcp-1 tcp-4 fdp-4-ns fdp-4-ns-loss5"
+while [ $# -gt 0 ]; do
+  case $1 in
+    --runs) runs=$2; shift 2 ;;
+    --bytes) bytes=$2; shift 2 ;;
+    --ns-bytes) ns_bytes=$2; shift 2 ;;
+    --cases) cases=$2; shift 2 ;;
+    --prefix) prefix=$2; shift 2 ;;
+    --port) port=$2; shift 2 ;;
+    --group) group_base=${2%.*}; shift 2 ;;
+    *) echo "fdp_compare: unknown option '$1'" >&2; exit 2 ;;
+  esac
+done
+for b in "$old" "$new" "$tcp"; do
+  [ -x "$b" ] || { echo "fdp_compare: $b is not an executable" >&2; exit 2; }
+done
+TIME=/usr/bin/time
+[ -x $TIME ] || { echo "fdp_compare: needs GNU time (/usr/bin/time)" >&2; exit 2; }
+have_ns=1
+{ [ "$(id -u)" -eq 0 ] && command -v nft >/dev/null; } || have_ns=0
+
+P="$prefix$$"
+logs=$(mktemp -d /tmp/fdp-compare.XXXXXX)
+pids=()
+ns_made=0
+cleanup() {
+  local x
+  for x in "${pids[@]}"; do kill "$x" 2>/dev/null; done
+  if [ $ns_made = 1 ]; then
+    for x in br m s1 s2 s3 s4; do ip netns del "$P-$x" 2>/dev/null; done
+  fi
+  rm -rf "$logs"
+}
+trap cleanup EXIT
+trap 'exit 130' INT TERM
+field() { sed -n "s/.* $1=\([^ ]*\).*/\1/p" <<<"$2" | head -1; }
+run_in() {
+  local ns=$1
+  shift
+  if [ -n "$ns" ]; then ip netns exec "$ns" "$@"; else "$@"; fi
+}
+
+make_hosts() {
+  local h i=1
+  ip netns add "$P-br" || return 1
+  ns_made=1
+  ip -n "$P-br" link set lo up
+  ip -n "$P-br" link add name br0 type bridge
+  ip -n "$P-br" link set br0 type bridge mcast_snooping 0
+  ip -n "$P-br" link set br0 up
+  for h in m s1 s2 s3 s4; do
+    ip netns add "$P-$h" || return 1
+    ip -n "$P-br" link add name "v$h" type veth peer name eth0 netns "$P-$h"
+    ip -n "$P-br" link set dev "v$h" master br0
+    ip -n "$P-br" link set dev "v$h" up
+    ip -n "$P-$h" link set lo up
+    ip -n "$P-$h" addr add "10.77.0.$i/24" dev eth0
+    ip -n "$P-$h" link set eth0 up
+    ip -n "$P-$h" route add 224.0.0.0/4 dev eth0
+    i=$((i + 1))
+  done
+  ip -n "$P-m" link set dev eth0 gso_max_segs 1
+}
+set_loss() { # RATE
+  local k
+  for k in 1 2 3 4; do
+    ip netns exec "$P-s$k" nft delete table inet fdpcmp 2>/dev/null
+    [ "$1" = 0 ] && continue
+    ip netns exec "$P-s$k" nft -f - <<EOF
+table inet fdpcmp {
+  chain in {
+    type filter hook input priority 0; policy accept;
+    meta l4proto udp numgen random mod 100 < $1 drop
+  }
+}
+EOF
+  done
+}
+
+# one_fdp BIN N DGRAM VOLUME NS(0|1) PORT GROUP -> prints "goodput cpu_ms_per_MB ok rtx"
+one_fdp() {
+  local bin=$1 n=$2 dg=$3 vol=$4 ns=$5 prt=$6 grp=$7 k ok=1 expect=""
+  local opts="--group $grp --port $prt --datagram-size $dg"
+  pids=()
+  for k in $(seq 1 "$n"); do
+    local where="" ifa=127.0.0.1
+    [ "$ns" = 1 ] && where="$P-s$k" && ifa=10.77.0.$((k + 1))
+    run_in "$where" timeout 90 "$bin" recv $opts --interface $ifa --name r$k >"$logs/r$k" 2>&1 &
+    pids+=($!)
+    expect+="${expect:+,}r$k"
+  done
+  local where="" ifa=127.0.0.1
+  [ "$ns" = 1 ] && where="$P-m" && ifa=10.77.0.1
+  run_in "$where" timeout 90 $TIME -f "%U %S" -o "$logs/time" "$bin" send $opts --interface $ifa \
+    --expect "$expect" --bytes "$vol" --max-size 4M >"$logs/s" 2>&1 || ok=0
+  for k in "${pids[@]}"; do wait "$k" || ok=0; done
+  pids=()
+  local line hash
+  line=$(grep '^send ' "$logs/s")
+  hash=$(field hash "$line")
+  [ -n "$hash" ] || ok=0
+  for k in $(seq 1 "$n"); do grep -q "match=1 hash=$hash" "$logs/r$k" || ok=0; done
+  awk -v g="$(field goodput_MBps "$line")" -v b="$(field bytes "$line")" -v ok=$ok \
+    -v r="$(field retransmits "$line")" '{ c = $1 + $2 }
+    END { printf "%s %.2f %d %s\n", (g == "" ? 0 : g), (b > 0 ? c * 1e9 / b : 0), ok, (r == "" ? "-" : r) }' \
+    "$logs/time"
+}
+
+one_tcp() { # N PORT -> "goodput cpu_ms_per_MB ok"
+  local n=$1 prt=$2 k ok=1
+  pids=()
+  for k in $(seq 1 "$n"); do
+    timeout 90 "$tcp" recv --port "$prt" --name t$k >"$logs/t$k" 2>&1 &
+    pids+=($!)
+  done
+  timeout 90 $TIME -f "%U %S" -o "$logs/time" "$tcp" send --port "$prt" --receivers "$n" \
+    --bytes "$bytes" --max-size 4M >"$logs/ts" 2>&1 || ok=0
+  for k in "${pids[@]}"; do wait "$k" || ok=0; done
+  pids=()
+  local line
+  line=$(grep '^tcp_send ' "$logs/ts")
+  [ "$(field match "$line")" = 1 ] || ok=0
+  awk -v g="$(field goodput_MBps "$line")" -v b="$(field bytes "$line")" -v ok=$ok '{ c = $1 + $2 }
+    END { printf "%s %.2f %d -\n", (g == "" ? 0 : g), (b > 0 ? c * 1e9 / b : 0), ok }' "$logs/time"
+}
+
+declare -A res  # res[case,which] = "g1 g2 ...|c1 c2 ...|ok"
+add() { # CASE WHICH "goodput cpu ok rtx"
+  local g c ok r
+  read -r g c ok r <<<"$3"
+  res[$1,$2,g]+="$g "
+  res[$1,$2,c]+="$c "
+  res[$1,$2,r]+="$r "
+  [ "$ok" = 1 ] || res[$1,$2,bad]=1
+  printf '  %-16s %-4s goodput %7s MB/s  cpu %6s ms/MB  rtx %s  ok %s\n' "$1" "$2" "$g" "$c" "$r" "$ok" >&2
+}
+median() { tr ' ' '\n' | grep -v '^$' | sort -g | awk '{ v[NR] = $1 } END {
+  if (NR == 0) { print "-"; exit } if (NR % 2) print v[(NR + 1) / 2]; else print (v[NR / 2] + v[NR / 2 + 1]) / 2 }'; }
+
+ns_ready=0
+if [[ " $cases " == *"-ns"* ]]; then
+  if [ $have_ns = 1 ] && make_hosts; then ns_ready=1; else echo "fdp_compare: namespace cases skipped (root and nft needed)" >&2; fi
+fi
+start=$(date +%s)
+for r in $(seq 1 "$runs"); do
+  echo "run $r of $runs" >&2
+  c=0
+  for cs in $cases; do
+    c=$((c + 1))
+    prt=$((port + c))
+    grp="$group_base.$((50 + c))"
+    case $cs in
+      tcp-*) add "$cs" tcp "$(one_tcp "${cs#tcp-}" "$prt")"; continue ;;
+    esac
+    local_ns=0 loss=0 n=0 dg=0 vol=$bytes
+    case $cs in
+      fdp-4-ns) local_ns=1 n=4 dg=1400 vol=$ns_bytes ;;
+      fdp-4-ns-loss5) local_ns=1 n=4 dg=1400 vol=$ns_bytes loss=5 ;;
+      fdp-*-*) n=$(cut -d- -f2 <<<"$cs") dg=$(cut -d- -f3 <<<"$cs") ;;
+      *) echo "fdp_compare: unknown case '$cs'" >&2; exit 2 ;;
+    esac
+    if [ $local_ns = 1 ]; then
+      [ $ns_ready = 1 ] || continue
+      set_loss $loss
+    fi
+    # Alternate which binary goes first, so neither always runs on a warmer machine.
+    if [ $((r % 2)) = 1 ]; then order="old new"; else order="new old"; fi
+    for w in $order; do
+      bin=$old
+      [ $w = new ] && bin=$new
+      add "$cs" $w "$(one_fdp "$bin" "$n" "$dg" "$vol" $local_ns "$prt" "$grp")"
+    done
+  done
+done
+
+echo
+echo "Medians of $runs runs ($bytes per loopback case, $ns_bytes per namespace case; old = $old, new = $new):"
+echo
+echo "| case | old goodput MB/s | new goodput MB/s | new/old | old CPU ms/MB | new CPU ms/MB | new/old | old rtx | new rtx | verified |"
+echo "|---|---|---|---|---|---|---|---|---|---|"
+for cs in $cases; do
+  if [[ $cs == tcp-* ]]; then
+    [ -n "${res[$cs,tcp,g]:-}" ] || continue
+    g=$(median <<<"${res[$cs,tcp,g]}") c=$(median <<<"${res[$cs,tcp,c]}")
+    echo "| $cs (reference) | $g | | | $c | | | | | $([ -z "${res[$cs,tcp,bad]:-}" ] && echo yes || echo NO) |"
+    continue
+  fi
+  [ -n "${res[$cs,old,g]:-}" ] || continue
+  go=$(median <<<"${res[$cs,old,g]}") gn=$(median <<<"${res[$cs,new,g]}")
+  co=$(median <<<"${res[$cs,old,c]}") cn=$(median <<<"${res[$cs,new,c]}")
+  ro=$(median <<<"${res[$cs,old,r]//-/}") rn=$(median <<<"${res[$cs,new,r]//-/}")
+  ok=yes
+  [ -n "${res[$cs,old,bad]:-}${res[$cs,new,bad]:-}" ] && ok=NO
+  echo "| $cs | $go | $gn | $(awk -v a="$gn" -v b="$go" 'BEGIN { printf "%.2f", (b > 0 ? a / b : 0) }') | $co | $cn | $(awk -v a="$cn" -v b="$co" 'BEGIN { printf "%.2f", (b > 0 ? a / b : 0) }') | $ro | $rn | $ok |"
+done
+echo
+echo "total $(($(date +%s) - start)) s"
