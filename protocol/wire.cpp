@@ -51,9 +51,50 @@ uint32_t crc32cSoftware(const uint8_t* p, size_t n, uint32_t crc) {
 }
 
 #if defined(__x86_64__)
+// The crc32 instruction has a latency of 3 cycles and a throughput of 1: one chain over a
+// buffer runs at a third of its speed. Blocks of 3 x kCrcLane bytes are summed in three
+// independent chains and joined with the shift operator below.
+constexpr size_t kCrcLane = 128;
+
+// CRC (raw: no pre/post inversion) of `s` followed by kCrcLane zero bytes. It is linear in
+// s, so four byte-indexed tables give it in four lookups.
+struct CrcShift {
+  uint32_t t[4][256];
+  CrcShift() {
+    static const CrcTables tables;
+    for (int k = 0; k < 4; ++k)
+      for (uint32_t b = 0; b < 256; ++b) {
+        uint32_t c = b << (8 * k);
+        for (size_t i = 0; i < kCrcLane; ++i) c = (c >> 8) ^ tables.t[0][c & 0xFF];
+        t[k][b] = c;
+      }
+  }
+  uint32_t operator()(uint32_t c) const {
+    return t[0][c & 0xFF] ^ t[1][(c >> 8) & 0xFF] ^ t[2][(c >> 16) & 0xFF] ^ t[3][c >> 24];
+  }
+};
+
 __attribute__((target("sse4.2"))) uint32_t crc32cHardware(const uint8_t* p, size_t n,
                                                           uint32_t crc) {
+  static const CrcShift shift;
   uint64_t c = crc;
+  while (n >= 3 * kCrcLane) {
+    // raw(c, A B C) = shift(shift(raw(c, A)) ^ raw(0, B)) ^ raw(0, C)
+    uint64_t c1 = 0, c2 = 0;
+    for (size_t i = 0; i < kCrcLane; i += 8) {
+      uint64_t a, b, d;
+      std::memcpy(&a, p + i, 8);
+      std::memcpy(&b, p + kCrcLane + i, 8);
+      std::memcpy(&d, p + 2 * kCrcLane + i, 8);
+      c = _mm_crc32_u64(c, a);
+      c1 = _mm_crc32_u64(c1, b);
+      c2 = _mm_crc32_u64(c2, d);
+    }
+    c = shift(shift(static_cast<uint32_t>(c)) ^ static_cast<uint32_t>(c1)) ^
+        static_cast<uint32_t>(c2);
+    p += 3 * kCrcLane;
+    n -= 3 * kCrcLane;
+  }
   while (n >= 8) {
     uint64_t v;
     std::memcpy(&v, p, 8);

@@ -31,6 +31,32 @@ Header hdr(Type t) {
   return h;
 }
 
+// The three-lane hardware CRC against a bit-at-a-time reference, over every length around
+// the lane boundaries and unaligned starts.
+TEST(Crc32c, AgreesWithBitwiseReferenceAtEveryLengthAndOffset) {
+  auto reference = [](std::span<const uint8_t> b, uint32_t crc) {
+    crc = ~crc;
+    for (uint8_t x : b) {
+      crc ^= x;
+      for (int k = 0; k < 8; ++k) crc = (crc >> 1) ^ (0x82F63B78u & (0u - (crc & 1u)));
+    }
+    return ~crc;
+  };
+  std::vector<uint8_t> buf(3000);
+  uint64_t x = 88172645463325252ull;
+  for (auto& b : buf) {
+    x ^= x << 13, x ^= x >> 7, x ^= x << 17;
+    b = static_cast<uint8_t>(x);
+  }
+  for (size_t off : {0, 1, 3, 7}) {
+    for (size_t n = 0; n + off <= buf.size(); n += (n < 800 ? 1 : 97)) {
+      auto s = std::span<const uint8_t>(buf).subspan(off, n);
+      ASSERT_EQ(crc32c(s), reference(s, 0)) << "offset " << off << " length " << n;
+      ASSERT_EQ(crc32c(s, 0x12345678u), reference(s, 0x12345678u)) << "length " << n;
+    }
+  }
+}
+
 TEST(Wire, DataRoundTripAndLayout) {
   std::vector<uint8_t> payload{1, 2, 3, 4, 5};
   std::vector<uint8_t> out;
