@@ -106,7 +106,8 @@ one_fdp() {
   for k in $(seq 1 "$n"); do
     local where="" ifa=127.0.0.1
     [ "$ns" = 1 ] && where="$P-s$k" && ifa=10.77.0.$((k + 1))
-    run_in "$where" timeout 90 "$bin" recv $opts --interface $ifa --name r$k >"$logs/r$k" 2>&1 &
+    run_in "$where" timeout 90 $TIME -f "%U %S" -o "$logs/rtime$k" "$bin" recv $opts \
+      --interface $ifa --name r$k >"$logs/r$k" 2>&1 &
     pids+=($!)
     expect+="${expect:+,}r$k"
   done
@@ -121,9 +122,14 @@ one_fdp() {
   hash=$(field hash "$line")
   [ -n "$hash" ] || ok=0
   for k in $(seq 1 "$n"); do grep -q "match=1 hash=$hash" "$logs/r$k" || ok=0; done
+  # receiver CPU: the mean over the receivers of user + sys per MB delivered
+  local rc
+  rc=$(cat "$logs"/rtime* 2>/dev/null | awk -v n="$n" -v b="$(field bytes "$line")" \
+    '{ c += $1 + $2 } END { printf "%.2f", (b > 0 ? c / n * 1e9 / b : 0) }')
+  rm -f "$logs"/rtime*
   awk -v g="$(field goodput_MBps "$line")" -v b="$(field bytes "$line")" -v ok=$ok \
-    -v r="$(field retransmits "$line")" '{ c = $1 + $2 }
-    END { printf "%s %.2f %d %s\n", (g == "" ? 0 : g), (b > 0 ? c * 1e9 / b : 0), ok, (r == "" ? "-" : r) }' \
+    -v r="$(field retransmits "$line")" -v rc="$rc" '{ c = $1 + $2 }
+    END { printf "%s %.2f %d %s %s\n", (g == "" ? 0 : g), (b > 0 ? c * 1e9 / b : 0), ok, (r == "" ? "-" : r), rc }' \
     "$logs/time"
 }
 
@@ -142,18 +148,30 @@ one_tcp() { # N PORT -> "goodput cpu_ms_per_MB ok"
   line=$(grep '^tcp_send ' "$logs/ts")
   [ "$(field match "$line")" = 1 ] || ok=0
   awk -v g="$(field goodput_MBps "$line")" -v b="$(field bytes "$line")" -v ok=$ok '{ c = $1 + $2 }
-    END { printf "%s %.2f %d -\n", (g == "" ? 0 : g), (b > 0 ? c * 1e9 / b : 0), ok }' "$logs/time"
+    END { printf "%s %.2f %d - -\n", (g == "" ? 0 : g), (b > 0 ? c * 1e9 / b : 0), ok }' "$logs/time"
 }
 
 declare -A res  # res[case,which] = "g1 g2 ...|c1 c2 ...|ok"
-add() { # CASE WHICH "goodput cpu ok rtx"
-  local g c ok r
-  read -r g c ok r <<<"$3"
+add() { # CASE WHICH "goodput cpu ok rtx receiver_cpu"
+  local g c ok r rc
+  read -r g c ok r rc <<<"$3"
   res[$1,$2,g]+="$g "
   res[$1,$2,c]+="$c "
   res[$1,$2,r]+="$r "
+  res[$1,$2,rc]+="$rc "
+  res[$1,$2,round$round]=$g
   [ "$ok" = 1 ] || res[$1,$2,bad]=1
-  printf '  %-16s %-4s goodput %7s MB/s  cpu %6s ms/MB  rtx %s  ok %s\n' "$1" "$2" "$g" "$c" "$r" "$ok" >&2
+  printf '  %-16s %-4s goodput %7s MB/s  sender cpu %6s ms/MB  receiver cpu %5s ms/MB  rtx %s  ok %s\n' \
+    "$1" "$2" "$g" "$c" "$rc" "$r" "$ok" >&2
+}
+# per_round A_CASE A_WHICH B_CASE B_WHICH: the median over rounds of goodput(A) / goodput(B)
+per_round() {
+  local k out=""
+  for k in $(seq 1 "$runs"); do
+    local a=${res[$1,$2,round$k]:-} b=${res[$3,$4,round$k]:-}
+    [ -n "$a" ] && [ -n "$b" ] && out+="$(awk -v a="$a" -v b="$b" 'BEGIN { printf "%.3f", (b > 0 ? a / b : 0) }') "
+  done
+  median <<<"$out"
 }
 median() { tr ' ' '\n' | grep -v '^$' | sort -g | awk '{ v[NR] = $1 } END {
   if (NR == 0) { print "-"; exit } if (NR % 2) print v[(NR + 1) / 2]; else print (v[NR / 2] + v[NR / 2 + 1]) / 2 }'; }
@@ -163,7 +181,9 @@ if [[ " $cases " == *"-ns"* ]]; then
   if [ $have_ns = 1 ] && make_hosts; then ns_ready=1; else echo "fdp_compare: namespace cases skipped (root and nft needed)" >&2; fi
 fi
 start=$(date +%s)
+round=0
 for r in $(seq 1 "$runs"); do
+  round=$r
   echo "run $r of $runs" >&2
   c=0
   for cs in $cases; do
@@ -197,22 +217,35 @@ done
 echo
 echo "Medians of $runs runs ($bytes per loopback case, $ns_bytes per namespace case; old = $old, new = $new):"
 echo
-echo "| case | old goodput MB/s | new goodput MB/s | new/old | old CPU ms/MB | new CPU ms/MB | new/old | old rtx | new rtx | verified |"
-echo "|---|---|---|---|---|---|---|---|---|---|"
+echo "| case | old goodput MB/s | new goodput MB/s | new/old | old sender CPU ms/MB | new sender CPU ms/MB | new/old | old receiver CPU ms/MB | new receiver CPU ms/MB | old rtx | new rtx | verified |"
+echo "|---|---|---|---|---|---|---|---|---|---|---|---|"
 for cs in $cases; do
   if [[ $cs == tcp-* ]]; then
     [ -n "${res[$cs,tcp,g]:-}" ] || continue
     g=$(median <<<"${res[$cs,tcp,g]}") c=$(median <<<"${res[$cs,tcp,c]}")
-    echo "| $cs (reference) | $g | | | $c | | | | | $([ -z "${res[$cs,tcp,bad]:-}" ] && echo yes || echo NO) |"
+    echo "| $cs (reference) | $g | | | $c | | | | | | | $([ -z "${res[$cs,tcp,bad]:-}" ] && echo yes || echo NO) |"
     continue
   fi
   [ -n "${res[$cs,old,g]:-}" ] || continue
   go=$(median <<<"${res[$cs,old,g]}") gn=$(median <<<"${res[$cs,new,g]}")
   co=$(median <<<"${res[$cs,old,c]}") cn=$(median <<<"${res[$cs,new,c]}")
   ro=$(median <<<"${res[$cs,old,r]//-/}") rn=$(median <<<"${res[$cs,new,r]//-/}")
+  qo=$(median <<<"${res[$cs,old,rc]}") qn=$(median <<<"${res[$cs,new,rc]}")
   ok=yes
   [ -n "${res[$cs,old,bad]:-}${res[$cs,new,bad]:-}" ] && ok=NO
-  echo "| $cs | $go | $gn | $(awk -v a="$gn" -v b="$go" 'BEGIN { printf "%.2f", (b > 0 ? a / b : 0) }') | $co | $cn | $(awk -v a="$cn" -v b="$co" 'BEGIN { printf "%.2f", (b > 0 ? a / b : 0) }') | $ro | $rn | $ok |"
+  echo "| $cs | $go | $gn | $(awk -v a="$gn" -v b="$go" 'BEGIN { printf "%.2f", (b > 0 ? a / b : 0) }') | $co | $cn | $(awk -v a="$cn" -v b="$co" 'BEGIN { printf "%.2f", (b > 0 ? a / b : 0) }') | $qo | $qn | $ro | $rn | $ok |"
+done
+echo
+echo "Medians over the rounds of ratios taken within one round (same machine load):"
+for w in old new; do
+  line="  $w:"
+  for cs in fdp-4-1400 fdp-4-60000; do
+    [ -n "${res[$cs,$w,round1]:-}" ] && [ -n "${res[tcp-1,tcp,round1]:-}" ] &&
+      line+=" $cs/tcp-1 $(per_round "$cs" $w tcp-1 tcp);"
+  done
+  [ -n "${res[fdp-4-ns-loss5,$w,round1]:-}" ] && [ -n "${res[fdp-4-ns,$w,round1]:-}" ] &&
+    line+=" fdp-4-ns-loss5/fdp-4-ns $(per_round fdp-4-ns-loss5 $w fdp-4-ns $w);"
+  echo "$line"
 done
 echo
 echo "total $(($(date +%s) - start)) s"
