@@ -170,6 +170,9 @@ make_hosts() {
     ip -n "$P-$h" route add 224.0.0.0/4 dev eth0
     i=$((i + 1))
   done
+  # FDP sends runs of datagrams as UDP GSO messages; the master's eth0 segments them (as a NIC
+  # without UDP segmentation offload) so the loss rule drops single datagrams.
+  ip -n "$P-m" link set dev eth0 gso_max_segs 1
 }
 drop_hosts() {
   local x keep=()
