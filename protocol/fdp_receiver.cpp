@@ -141,6 +141,7 @@ void Receiver::startOver(uint32_t new_session, Micros now) {
   delivered_.clear();
   delivered_bytes_ = 0;
   ring_.clear();
+  missing_.clear();
   held_ = 0;
   assembling_ = false;
   asm_buf_.clear();
@@ -161,6 +162,7 @@ void Receiver::onWelcome(const Datagram& d, Micros now) {
   size_t ring = 4;
   while (ring < window_) ring *= 2;
   ring_.assign(ring, Slot{});
+  missing_.clear();
   held_ = 0;
   expected_ = highest_ = w.start_seq;
   limit_ = expected_;
@@ -184,6 +186,7 @@ void Receiver::markMissingUpTo(uint32_t end, Micros now) {
     if (!slot.present) {
       slot.nack_due = now + backoff(rng_);
       next_nack_ = std::min(next_nack_, slot.nack_due);
+      missing_.push_back(s);
     }
   }
   highest_ = end;
@@ -214,7 +217,10 @@ void Receiver::onData(const Datagram& d, Micros now) {
   ++stats_.datagrams;
   ++unacked_;
   sampleRepair(s, now);
-  if (!seqLess(b.seq, highest_)) markMissingUpTo(b.seq + 1, now);
+  if (!seqLess(b.seq, highest_)) {
+    markMissingUpTo(b.seq, now);  // the gap before it, if any
+    highest_ = b.seq + 1;
+  }
   if (b.seq == expected_) {
     // The common case: in order. Consume straight from the datagram.
     consume(b.msg_id, b.frag_index, b.frag_count, b.payload);
@@ -327,9 +333,15 @@ void Receiver::sendNacks(Micros now, const Emit& emit) {
     ++stats_.nacks_sent;
     nack.ranges.clear();
   };
-  for (uint32_t s = expected_; seqLess(s, highest_); ++s) {
+  // Only the seqs marked missing are visited (not the whole window): they are kept in seq
+  // order, and those that arrived or were delivered since are dropped here.
+  size_t keep = 0;
+  for (size_t i = 0; i < missing_.size(); ++i) {
+    uint32_t s = missing_[i];
+    if (seqLess(s, expected_) || !seqLess(s, highest_)) continue;
     Slot& slot = at(s);
     if (slot.present) continue;
+    missing_[keep++] = s;
     if (slot.nack_due > now) {
       next_nack_ = std::min(next_nack_, slot.nack_due);
       continue;
@@ -355,6 +367,7 @@ void Receiver::sendNacks(Micros now, const Emit& emit) {
     if (nack.ranges.size() == kMaxNackRanges) flush();
     nack.ranges.push_back(SeqRange{s, 1});
   }
+  missing_.resize(keep);
   flush();
 }
 

@@ -128,12 +128,13 @@ class Receiver {
   size_t payload_size_ = 0;
   size_t max_message_ = 0;
 
-  uint32_t expected_ = 0;   // next seq to deliver
-  uint32_t highest_ = 0;    // one past the highest seq known to exist
-  uint32_t limit_ = 0;      // advertised: seqs before this are accepted
-  size_t window_ = 0;       // credit window in datagrams
-  std::vector<Slot> ring_;  // power of two >= window_
-  size_t held_ = 0;         // present slots in the ring
+  uint32_t expected_ = 0;          // next seq to deliver
+  uint32_t highest_ = 0;           // one past the highest seq known to exist
+  uint32_t limit_ = 0;             // advertised: seqs before this are accepted
+  size_t window_ = 0;              // credit window in datagrams
+  std::vector<Slot> ring_;         // power of two >= window_
+  size_t held_ = 0;                // present slots in the ring
+  std::vector<uint32_t> missing_;  // seqs marked missing, in seq order (some may have arrived)
   Micros next_nack_ = INT64_MAX;
   Micros srtt_ = 0, rttvar_ = 0;  // NACK-to-repair time estimate (0 = no sample yet)
   Micros repair_timeout_ = 0;

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 namespace glcave::fdp {
 namespace {
 
@@ -103,6 +105,45 @@ TEST(FdpReceiver, BackOffIsCappedAtTheMaximumRetry) {
     EXPECT_GE(at[k] - at[k - 1], 25'000);
     EXPECT_LE(at[k] - at[k - 1], 25'200);
   }
+}
+
+// Only the missing seqs are NACKed, each once, in merged ranges; one that arrives late
+// (reordering) before its NACK is due is not asked for; one that arrives after is no more.
+TEST(FdpReceiver, NacksExactlyTheMissingSeqs) {
+  ReceiverConfig c;
+  c.node_id = kMe;
+  Receiver rx(c);
+  Wire w;
+  rx.onDatagram(w.welcome(1000), 0);
+  // seqs 1000..1099, one message each; 1010, 1020, ..., 1090 lost, and 1041..1043 too.
+  for (uint32_t k = 0; k < 100; ++k) {
+    bool lost = (k % 10 == 0 && k > 0) || (k >= 41 && k <= 43);
+    if (!lost) rx.onDatagram(w.data(1000 + k, k), 10);
+  }
+  rx.onDatagram(w.data(1050, 50), 500);  // reordered, arrives before any NACK is due
+  std::vector<uint32_t> asked;
+  auto collect = [&](Micros from, Micros until) {
+    for (Micros now = from; now <= until; now += 100)
+      rx.poll(now, [&](Route, std::span<const uint8_t> bytes) {
+        ParseError err;
+        auto d = parse(bytes, nullptr, &err);
+        ASSERT_TRUE(d.has_value());
+        if (d->header.type != Type::kNack) return;
+        for (auto& r : d->nack.ranges)
+          for (uint32_t i = 0; i < r.count; ++i) asked.push_back(r.first + i);
+      });
+  };
+  collect(600, 5'000);  // first requests only (the retry comes after 10 ms or more)
+  std::sort(asked.begin(), asked.end());  // each seq has its own random back-off
+  std::vector<uint32_t> want = {1010, 1020, 1030, 1040, 1041, 1042, 1043, 1060, 1070, 1080, 1090};
+  EXPECT_EQ(asked, want);
+  for (uint32_t s : want) rx.onDatagram(w.data(s, s - 1000), 5'100);
+  asked.clear();
+  collect(5'200, 600'000);
+  EXPECT_TRUE(asked.empty());
+  size_t delivered = 0;
+  while (rx.pop()) ++delivered;
+  EXPECT_EQ(delivered, 100u);
 }
 
 }  // namespace
