@@ -27,12 +27,16 @@ struct ReceiverConfig {
   Micros nack_backoff = 2'000;    // first NACK at nack_delay + a random [0, this)
   // NACK again for a still-missing seq after the repair timeout: srtt + 4 rttvar of the
   // measured NACK-to-repair time (RFC 6298 style, Karn's rule), kept within these bounds,
-  // starting from nack_retry.
+  // starting from nack_retry; doubled for each further request of the same seq (RFC 6298
+  // 5.5 back-off: a repair late behind a queue is not asked for again and again), at most
+  // nack_retry_max.
   Micros nack_retry = 15'000;
   Micros nack_retry_min = 10'000;
   Micros nack_retry_max = 500'000;
   Micros sender_timeout = 2'000'000;
   uint64_t seed = 1;  // back-off randomness
+  // Endpoint only (FdpReceiver): take coalesced datagrams from the kernel (UDP_GRO).
+  bool gro = true;
 };
 
 struct ReceiverStats {
@@ -93,6 +97,7 @@ class Receiver {
     Micros nack_due = 0;    // when missing: next time to NACK it
     bool nacked = false;    // asked for at least once
     bool renacked = false;  // asked for more than once (no RTT sample then)
+    uint8_t nacks = 0;      // requests so far: the retry interval doubles with each
     Micros nacked_at = 0;
     std::vector<uint8_t> payload;
   };
@@ -123,12 +128,13 @@ class Receiver {
   size_t payload_size_ = 0;
   size_t max_message_ = 0;
 
-  uint32_t expected_ = 0;   // next seq to deliver
-  uint32_t highest_ = 0;    // one past the highest seq known to exist
-  uint32_t limit_ = 0;      // advertised: seqs before this are accepted
-  size_t window_ = 0;       // credit window in datagrams
-  std::vector<Slot> ring_;  // power of two >= window_
-  size_t held_ = 0;         // present slots in the ring
+  uint32_t expected_ = 0;          // next seq to deliver
+  uint32_t highest_ = 0;           // one past the highest seq known to exist
+  uint32_t limit_ = 0;             // advertised: seqs before this are accepted
+  size_t window_ = 0;              // credit window in datagrams
+  std::vector<Slot> ring_;         // power of two >= window_
+  size_t held_ = 0;                // present slots in the ring
+  std::vector<uint32_t> missing_;  // seqs marked missing, in seq order (some may have arrived)
   Micros next_nack_ = INT64_MAX;
   Micros srtt_ = 0, rttvar_ = 0;  // NACK-to-repair time estimate (0 = no sample yet)
   Micros repair_timeout_ = 0;

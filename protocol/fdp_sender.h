@@ -31,6 +31,9 @@ struct SenderConfig {
   Micros repair_holdoff = 5'000;      // NACKs for a seq repaired this recently are ignored
   double rate_limit = 0;              // bytes per second, 0 = window-limited only
   size_t max_burst = 256;             // most new datagrams one poll() emits
+  // Endpoint only (FdpSender): send runs of equal-size datagrams as UDP GSO messages where
+  // the kernel supports it (falls back to one datagram per message when it refuses).
+  bool gso = true;
 };
 
 struct SenderStats {
@@ -136,6 +139,8 @@ class Sender {
   uint32_t next_unsent_;  // first seq not sent yet
   uint32_t next_seq_;     // next seq to assign
   std::deque<Slot> slots_;
+  static constexpr size_t kMaxSpare = 4096;
+  std::vector<std::vector<uint8_t>> spare_;  // buffers of retired slots, reused by queue()
   size_t unsent_bytes_ = 0;
   std::map<uint32_t, Member> members_;  // by node id
   std::set<uint32_t> repairs_;          // seqs NACKed and not yet resent
