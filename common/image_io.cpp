@@ -1,5 +1,7 @@
 #include "common/image_io.h"
 
+#include "common/atomic_file.h"
+
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -31,21 +33,17 @@ bool writePng(const std::string& path, const Image& image, std::string* error) {
     *error = path + ": image too wide for PNG output";
     return false;
   }
-  // Written beside and renamed over: a reader (or a process killed mid-write) never leaves a
-  // half-written PNG under the final name.
-  std::string tmp = path + ".part" + std::to_string(::getpid());
-  if (!stbi_write_png(tmp.c_str(), image.width, image.height, 4, image.rgba.data(),
-                      image.width * 4)) {
-    *error = path + ": cannot write PNG (" + std::strerror(errno) + ")";
-    std::remove(tmp.c_str());
+  // Encoded in memory, then written whole (common/atomic_file.h).
+  std::string png;
+  auto append = [](void* ctx, void* data, int size) {
+    static_cast<std::string*>(ctx)->append(static_cast<const char*>(data), size_t(size));
+  };
+  if (!stbi_write_png_to_func(append, &png, image.width, image.height, 4, image.rgba.data(),
+                              image.width * 4)) {
+    *error = path + ": cannot encode the PNG";
     return false;
   }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    *error = path + ": cannot write PNG (rename: " + std::strerror(errno) + ")";
-    std::remove(tmp.c_str());
-    return false;
-  }
-  return true;
+  return writeFileAtomically(path, png, error);
 }
 
 bool readPng(const std::string& path, Image* image, std::string* error) {

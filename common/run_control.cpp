@@ -1,5 +1,7 @@
 #include "common/run_control.h"
 
+#include "common/atomic_file.h"
+
 #include <sys/stat.h>
 
 #include <cerrno>
@@ -96,23 +98,7 @@ std::string formatRunControl(const RunControl& c) {
 }
 
 bool writeRunControl(const std::string& path, const RunControl& c, std::string* error) {
-  std::string tmp = path + ".part";
-  {
-    std::ofstream f(tmp, std::ios::trunc);
-    f << formatRunControl(c);
-    f.close();
-    if (!f) {
-      *error = tmp + ": cannot write (" + std::strerror(errno) + ")";
-      std::remove(tmp.c_str());
-      return false;
-    }
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    *error = path + ": cannot replace (" + std::strerror(errno) + ")";
-    std::remove(tmp.c_str());
-    return false;
-  }
-  return true;
+  return writeFileAtomically(path, formatRunControl(c), error);
 }
 
 HeadOffset recentreOffset(const tracking::Pose& head, glm::dvec3 target) {

@@ -43,13 +43,11 @@ have_ns=1
 P="$prefix$$"
 logs=$(mktemp -d /tmp/fdp-compare.XXXXXX)
 pids=()
-ns_made=0
+ns_list=()
 cleanup() {
   local x
   for x in "${pids[@]}"; do kill "$x" 2>/dev/null; done
-  if [ $ns_made = 1 ]; then
-    for x in br m s1 s2 s3 s4; do ip netns del "$P-$x" 2>/dev/null; done
-  fi
+  for x in "${ns_list[@]}"; do ip netns del "$x" 2>/dev/null; done
   rm -rf "$logs"
 }
 trap cleanup EXIT
@@ -61,27 +59,8 @@ run_in() {
   if [ -n "$ns" ]; then ip netns exec "$ns" "$@"; else "$@"; fi
 }
 
-make_hosts() {
-  local h i=1
-  ip netns add "$P-br" || return 1
-  ns_made=1
-  ip -n "$P-br" link set lo up
-  ip -n "$P-br" link add name br0 type bridge
-  ip -n "$P-br" link set br0 type bridge mcast_snooping 0
-  ip -n "$P-br" link set br0 up
-  for h in m s1 s2 s3 s4; do
-    ip netns add "$P-$h" || return 1
-    ip -n "$P-br" link add name "v$h" type veth peer name eth0 netns "$P-$h"
-    ip -n "$P-br" link set dev "v$h" master br0
-    ip -n "$P-br" link set dev "v$h" up
-    ip -n "$P-$h" link set lo up
-    ip -n "$P-$h" addr add "10.77.0.$i/24" dev eth0
-    ip -n "$P-$h" link set eth0 up
-    ip -n "$P-$h" route add 224.0.0.0/4 dev eth0
-    i=$((i + 1))
-  done
-  ip -n "$P-m" link set dev eth0 gso_max_segs 1
-}
+source "$(dirname "$0")/bench_netns.sh"
+make_hosts() { bench_make_hosts "$P" 4; }
 set_loss() { # RATE
   local k
   for k in 1 2 3 4; do

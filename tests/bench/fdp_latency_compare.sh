@@ -9,23 +9,11 @@ set -u
 [ $# -ge 2 ] || { sed -n 2,7p "$0" >&2; exit 2; }
 old=$1 new=$2 runs=${3:-3} P=${4:-hfdpl}$$
 [ "$(id -u)" -eq 0 ] && command -v nft >/dev/null || { echo "fdp_latency_compare: needs root and nft" >&2; exit 2; }
-cleanup() { for x in br m s1 s2 s3 s4; do ip netns del "$P-$x" 2>/dev/null; done; }
+ns_list=()
+cleanup() { for x in "${ns_list[@]}"; do ip netns del "$x" 2>/dev/null; done; }
 trap cleanup EXIT
-ip netns add "$P-br" && ip -n "$P-br" link set lo up && ip -n "$P-br" link add name br0 type bridge &&
-  ip -n "$P-br" link set br0 type bridge mcast_snooping 0 && ip -n "$P-br" link set br0 up || exit 1
-i=1
-for h in m s1 s2 s3 s4; do
-  ip netns add "$P-$h" || exit 1
-  ip -n "$P-br" link add name "v$h" type veth peer name eth0 netns "$P-$h"
-  ip -n "$P-br" link set dev "v$h" master br0
-  ip -n "$P-br" link set dev "v$h" up
-  ip -n "$P-$h" link set lo up
-  ip -n "$P-$h" addr add "10.77.0.$i/24" dev eth0
-  ip -n "$P-$h" link set eth0 up
-  ip -n "$P-$h" route add 224.0.0.0/4 dev eth0
-  i=$((i + 1))
-done
-ip -n "$P-m" link set dev eth0 gso_max_segs 1  # GSO runs cut on the master: loss per datagram
+source "$(dirname "$0")/bench_netns.sh"
+bench_make_hosts "$P" 4 || exit 1
 for k in 1 2 3 4; do
   ip netns exec "$P-s$k" nft -f - <<EOT
 table inet fdplat {

@@ -149,38 +149,9 @@ norm_case() {
     "$([ $ok = 1 ] && echo yes || echo NO)"
 }
 
-# make_hosts PREFIX N: bridge namespace, master PREFIX-m (10.77.0.1) and slaves PREFIX-s1..N
-make_hosts() {
-  local P=$1 n=$2 h i=1
-  ip netns add "$P-br" || return 1
-  ns_list+=("$P-br")
-  ip -n "$P-br" link set lo up
-  ip -n "$P-br" link add name br0 type bridge
-  ip -n "$P-br" link set br0 type bridge mcast_snooping 0
-  ip -n "$P-br" link set br0 up
-  for h in m $(seq -f "s%g" 1 "$n"); do
-    ip netns add "$P-$h" || return 1
-    ns_list+=("$P-$h")
-    ip -n "$P-br" link add name "v$h" type veth peer name eth0 netns "$P-$h"
-    ip -n "$P-br" link set dev "v$h" master br0
-    ip -n "$P-br" link set dev "v$h" up
-    ip -n "$P-$h" link set lo up
-    ip -n "$P-$h" addr add "10.77.0.$i/24" dev eth0
-    ip -n "$P-$h" link set eth0 up
-    ip -n "$P-$h" route add 224.0.0.0/4 dev eth0
-    i=$((i + 1))
-  done
-  # FDP sends runs of datagrams as UDP GSO messages; the master's eth0 segments them (as a NIC
-  # without UDP segmentation offload) so the loss rule drops single datagrams.
-  ip -n "$P-m" link set dev eth0 gso_max_segs 1
-}
-drop_hosts() {
-  local x keep=()
-  for x in "${ns_list[@]}"; do
-    if [ "${x#"$1"-}" != "$x" ]; then ip netns del "$x" 2>/dev/null; else keep+=("$x"); fi
-  done
-  ns_list=("${keep[@]}")
-}
+source "$(dirname "$0")/bench_netns.sh"
+make_hosts() { bench_make_hosts "$@"; }
+drop_hosts() { bench_drop_hosts "$@"; }
 set_loss() { # PREFIX N RATE
   local k
   for k in $(seq 1 "$2"); do

@@ -37,7 +37,7 @@ for mode in headless window; do
   "$glcave" run --config "$work/cave.json" --frames 3 "${flag[@]}" --dump "$work/run-$mode" \
     -- "$app" 3 >"$work/run-$mode.log" 2>&1 || { cat "$work/run-$mode.log"; fail "glcave run ($mode) failed"; }
 done
-grep -q "(glfw backend)" "$work/run-window/front.log" || fail "--window: the slaves did not use the window back end"
+grep -q "(glfw backend" "$work/run-window/front.log" || fail "--window: the slaves did not use the window back end"
 for wall in front left right floor; do
   echo -n "glcave run --window, $wall: "
   "$glcave" compare "$work/run-headless/$wall" "$work/run-window/$wall" --max-diff 1 ||

@@ -6,7 +6,7 @@
 br="$p-br"
 
 # make_hosts: the bridge and one namespace per host, each with eth0 on the bridge, its
-# 10.77.0.x/24 address and a multicast route.
+# 10.77.0.x/24 address and a multicast route; the master (the first) segments GSO runs.
 make_hosts() {
   ip netns add "$br" 2>"$logs/netns.err" || skip "'ip netns add' failed: $(cat "$logs/netns.err")"
   for h in $hosts; do ip netns add "$p-$h" || fail "ip netns add $p-$h"; done
@@ -29,6 +29,11 @@ make_hosts() {
     ip -n "$ns" route add 224.0.0.0/4 dev eth0
     i=$((i + 1))
   done
+  # The master's sender batches datagrams into UDP GSO messages, which a veth would carry
+  # whole (a loss rule would then drop 45 datagrams at a time): its eth0 segments them, as a
+  # NIC without UDP segmentation offload does, so loss hits single datagrams.
+  local master=${hosts%% *}
+  ip -n "$p-$master" link set dev eth0 gso_max_segs 1 || fail "gso_max_segs on $p-$master's eth0"
 }
 delete_hosts() {
   local h

@@ -63,12 +63,7 @@ fail() {
 
 # --- hosts ---------------------------------------------------------------------------------
 source "$(dirname "$0")/netns_lib.sh"
-make_hosts
-# The master's sender batches datagrams into UDP GSO messages; a veth would carry each one
-# whole to the slaves, and the loss rule below would drop 45 datagrams at a time. Segment
-# them on the master's eth0 instead, as a NIC without UDP segmentation offload does, so that
-# loss hits single datagrams as on a lossy link.
-ip -n "$p-m" link set dev eth0 gso_max_segs 1 || fail "gso_max_segs on the master's eth0"
+make_hosts  # (the master's eth0 segments GSO runs: loss hits single datagrams)
 
 dropped() {
   ip netns exec "$p-$1" nft list chain inet gcvloss in 2>/dev/null |
