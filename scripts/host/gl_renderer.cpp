@@ -29,6 +29,7 @@ struct GlRenderer::Gl {
   X(void, glUniform4fv, (int, int, const float*))                                             \
   X(void, glUniformMatrix3fv, (int, int, unsigned char, const float*))                        \
   X(void, glUniform1i, (int, int))                                                            \
+  X(void, glUniform2f, (int, float, float))                                                   \
   X(void, glGenTextures, (int, unsigned*))                                                    \
   X(void, glBindTexture, (unsigned, unsigned))                                                \
   X(void, glActiveTexture, (unsigned))                                                        \
@@ -89,6 +90,8 @@ uniform vec4 baseColor;
 uniform vec3 emissive;
 uniform vec3 ambient;
 uniform int srgbOutput;
+uniform int pbr;          // 1: glTF metallic-roughness, 0: Lambert
+uniform vec2 metalRough;  // metallicFactor, roughnessFactor
 uniform int textured;
 uniform sampler2D baseTexture;  // GL_SRGB8_ALPHA8: sampled as linear
 uniform int lightCount;         // -1: the head light
@@ -97,6 +100,22 @@ uniform vec3 lightDir[8];
 uniform vec3 lightColor[8];
 uniform vec3 lightParam[8];
 out vec4 color;
+const float PI = 3.14159265;
+// glTF 2.0 Appendix B: Schlick Fresnel, Trowbridge-Reitz (GGX) distribution, height-
+// correlated Smith visibility. Scaled by pi so that, as in the Lambert model, a white rough
+// dielectric lit head-on by E = 1 is about its base colour.
+vec3 brdf(vec3 base, float metallic, float roughness, vec3 n, vec3 v, vec3 l) {
+  vec3 h = normalize(l + v);
+  float nl = max(dot(n, l), 0.0), nv = max(dot(n, v), 1e-4), nh = max(dot(n, h), 0.0);
+  float vh = max(dot(v, h), 0.0);
+  float a = roughness * roughness, a2 = max(a * a, 1e-6);
+  vec3 f0 = mix(vec3(0.04), base, metallic);
+  vec3 f = f0 + (1.0 - f0) * pow(1.0 - vh, 5.0);
+  float d = a2 / (PI * pow(nh * nh * (a2 - 1.0) + 1.0, 2.0));
+  float vis = 0.5 / max(nl * sqrt(nv * nv * (1.0 - a2) + a2) + nv * sqrt(nl * nl * (1.0 - a2) + a2), 1e-6);
+  vec3 diffuse = (1.0 - f) * mix(base, vec3(0.0), metallic) / PI;
+  return PI * (diffuse + f * d * vis) * nl;
+}
 vec3 encode(vec3 c) {
   c = clamp(c, 0.0, 1.0);
   return mix(c * 12.92, 1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, step(0.0031308, c));
@@ -108,8 +127,11 @@ void main() {
   vec3 v = normalize(eye - worldPos);
   if (dot(n, v) < 0.0) n = -n;  // two-sided
   vec3 light = ambient;
+  vec3 lit = vec3(0.0);  // pbr: the lights' reflected radiance
+  float metallic = clamp(metalRough.x, 0.0, 1.0), roughness = clamp(metalRough.y, 0.0, 1.0);
   if (lightCount < 0) {
-    light += vec3(0.8 * max(dot(n, v), 0.0));
+    if (pbr != 0) lit += 0.8 * brdf(base.rgb, metallic, roughness, n, v, v);
+    else light += vec3(0.8 * max(dot(n, v), 0.0));
   } else {
     for (int i = 0; i < lightCount; ++i) {
       vec3 l;
@@ -132,10 +154,14 @@ void main() {
           k *= t * t;
         }
       }
-      light += lightColor[i] * k * max(dot(n, l), 0.0);
+      if (pbr != 0) lit += lightColor[i] * k * brdf(base.rgb, metallic, roughness, n, v, l);
+      else light += lightColor[i] * k * max(dot(n, l), 0.0);
     }
   }
-  vec3 c = emissive + base.rgb * light;
+  // pbr: the ambient on the diffuse colour plus the specular at normal incidence.
+  vec3 c = pbr != 0 ? emissive + ambient * (mix(base.rgb, vec3(0.0), metallic) +
+                                            mix(vec3(0.04), base.rgb, metallic)) + lit
+                    : emissive + base.rgb * light;
   color = vec4(srgbOutput != 0 ? encode(c) : c, base.a);
 }
 )";
@@ -199,6 +225,8 @@ std::unique_ptr<GlRenderer> GlRenderer::create(const std::function<void*(const c
   r->u_normal_ = g.glGetUniformLocation(r->program_, "normalMatrix");
   r->u_ambient_ = g.glGetUniformLocation(r->program_, "ambient");
   r->u_srgb_ = g.glGetUniformLocation(r->program_, "srgbOutput");
+  r->u_pbr_ = g.glGetUniformLocation(r->program_, "pbr");
+  r->u_metal_rough_ = g.glGetUniformLocation(r->program_, "metalRough");
   r->u_textured_ = g.glGetUniformLocation(r->program_, "textured");
   r->u_sampler_ = g.glGetUniformLocation(r->program_, "baseTexture");
   r->u_count_ = g.glGetUniformLocation(r->program_, "lightCount");
@@ -250,6 +278,8 @@ int GlRenderer::add(const MeshData& data, int texture) {
   m.count = static_cast<int>(data.indices.size());
   m.color = data.base_color;
   m.emissive = data.emissive;
+  m.metallic = data.metallic;
+  m.roughness = data.roughness;
   m.texture = data.texcoords.size() == data.positions.size() ? texture : -1;
   g.glGenVertexArrays(1, &m.vao);
   g.glBindVertexArray(m.vao);
@@ -299,6 +329,7 @@ void GlRenderer::render(const Camera& cam, int width, int height, const float cl
   g.glUniform3fv(u_eye_, 1, glm::value_ptr(cam.eye));
   g.glUniform3fv(u_ambient_, 1, glm::value_ptr(shading.ambient));
   g.glUniform1i(u_srgb_, shading.srgb_output ? 1 : 0);
+  g.glUniform1i(u_pbr_, shading.pbr ? 1 : 0);
   g.glUniform1i(u_sampler_, 0);
   int n = std::min(static_cast<int>(lights.size()), kMaxLights);
   glm::vec4 pos[kMaxLights];
@@ -327,6 +358,7 @@ void GlRenderer::render(const Camera& cam, int width, int height, const float cl
     g.glUniformMatrix3fv(u_normal_, 1, 0, glm::value_ptr(nm));
     g.glUniform4fv(u_color_, 1, glm::value_ptr(m.color));
     g.glUniform3fv(u_emissive_, 1, glm::value_ptr(m.emissive));
+    g.glUniform2f(u_metal_rough_, m.metallic, m.roughness);
     g.glUniform1i(u_textured_, m.texture >= 0 ? 1 : 0);
     if (m.texture != bound && m.texture >= 0) {
       g.glBindTexture(kTexture2d, textures_[static_cast<size_t>(m.texture)]);

@@ -24,6 +24,7 @@ struct Camera {
 struct Shading {
   glm::vec3 ambient{0.2f};
   bool srgb_output = false;  // true: sRGB-encode the linear result (SetColorEncoding)
+  bool pbr = false;          // glTF metallic-roughness shading (SetShadingModel("pbr"))
 };
 
 class GlRenderer {
@@ -52,13 +53,14 @@ class GlRenderer {
     glm::vec4 color;
     glm::vec3 emissive;
     int texture = -1;
+    float metallic = 1, roughness = 1;
   };
   GlRenderer() = default;
   std::unique_ptr<Gl> gl_;
   unsigned program_ = 0;
   int u_clip_ = -1, u_model_ = -1, u_normal_ = -1, u_eye_ = -1, u_color_ = -1, u_emissive_ = -1,
-      u_ambient_ = -1, u_srgb_ = -1, u_textured_ = -1, u_sampler_ = -1, u_count_ = -1, u_lpos_ = -1,
-      u_ldir_ = -1, u_lcolor_ = -1, u_lparam_ = -1;
+      u_ambient_ = -1, u_srgb_ = -1, u_pbr_ = -1, u_metal_rough_ = -1, u_textured_ = -1,
+      u_sampler_ = -1, u_count_ = -1, u_lpos_ = -1, u_ldir_ = -1, u_lcolor_ = -1, u_lparam_ = -1;
   void (*camera_)(const float* view, const float* projection) = nullptr;
   std::vector<Mesh> meshes_;
   std::vector<unsigned> textures_;

@@ -283,6 +283,12 @@ std::optional<SceneData> loadGltf(const std::string& path, std::string* error) {
           const auto& pbr = mat.pbrMetallicRoughness;
           const auto& bc = pbr.baseColorFactor;
           if (bc.size() == 4) mesh.base_color = glm::vec4(bc[0], bc[1], bc[2], bc[3]);
+          mesh.metallic = static_cast<float>(pbr.metallicFactor);
+          mesh.roughness = static_cast<float>(pbr.roughnessFactor);
+          if (!(mesh.metallic >= 0 && mesh.metallic <= 1 && mesh.roughness >= 0 &&
+                mesh.roughness <= 1))
+            throw Bad{"material " + std::to_string(prim.material) + " ('" + mat.name +
+                      "'): metallicFactor and roughnessFactor must be in 0..1"};
           if (mat.emissiveFactor.size() == 3)
             mesh.emissive =
                 glm::vec3(mat.emissiveFactor[0], mat.emissiveFactor[1], mat.emissiveFactor[2]);

@@ -31,7 +31,8 @@ struct MeshData {
   std::vector<uint32_t> indices;     // triangles
   glm::vec4 base_color{1, 1, 1, 1};  // linear (glTF baseColorFactor)
   glm::vec3 emissive{0, 0, 0};
-  int texture = -1;  // into SceneData::textures: the base-colour texture, -1 none
+  int texture = -1;                   // into SceneData::textures: the base-colour texture, -1 none
+  float metallic = 1, roughness = 1;  // glTF metallicFactor, roughnessFactor (the "pbr" model)
 };
 
 // A punctual light (KHR_lights_punctual): it sits at its node's origin and points down the

@@ -131,7 +131,8 @@ ScriptHost::ScriptHost(HostOptions options) : opts_(std::move(options)) {
                   {"CreateNode", jsCreateNode, 1},
                   {"SceneRoot", jsSceneRoot, 0},
                   {"SetAmbient", jsSetAmbient, 3},
-                  {"SetColorEncoding", jsSetColorEncoding, 1}};
+                  {"SetColorEncoding", jsSetColorEncoding, 1},
+                  {"SetShadingModel", jsSetShadingModel, 1}};
   for (auto& b : builtins) {
     duk_push_c_function(ctx_, b.fn, b.nargs);
     duk_put_global_string(ctx_, b.name);
@@ -818,6 +819,17 @@ int ScriptHost::jsSetColorEncoding(duk_hthread* ctx) {
                      e.c_str());
   graphOf(ctx, h, h->opts_.scene, "SetColorEncoding");
   h->opts_.scene->shading().srgb_output = e == "srgb";
+  return 0;
+}
+
+int ScriptHost::jsSetShadingModel(duk_hthread* ctx) {
+  ScriptHost* h = self(ctx);
+  std::string m = duk_require_string(ctx, 0);
+  if (m != "lambert" && m != "pbr")
+    return duk_error(ctx, DUK_ERR_RANGE_ERROR, "SetShadingModel(\"%s\"): \"lambert\" or \"pbr\"",
+                     m.c_str());
+  graphOf(ctx, h, h->opts_.scene, "SetShadingModel");
+  h->opts_.scene->shading().pbr = m == "pbr";
   return 0;
 }
 

@@ -107,6 +107,7 @@ class ScriptHost {
   static int jsLoadGltf(duk_hthread* ctx);
   static int jsSetCamera(duk_hthread* ctx);
   static int jsUseCamera(duk_hthread* ctx);
+  static int jsSetShadingModel(duk_hthread* ctx);
   static int jsSetProjection(duk_hthread* ctx);
   static int jsReadPixel(duk_hthread* ctx);
   static int jsFrameSize(duk_hthread* ctx);

@@ -9,6 +9,9 @@
                        "wide" (0, 0, 3), yfov 1.2, no zfar; "side" at (3, 0, 0) turned +90
                        degrees about y (looking down -x); "flat", orthographic
   bad_camera.gltf      a perspective camera with yfov 4 (more than pi)
+  pbr_metal.gltf       a 2x2 quad, metallicFactor 1, roughnessFactor 0.3, gold base colour
+  pbr_rough.gltf       a 2x2 quad, metallicFactor 0, roughnessFactor 1, grey 0.8
+  bad_metal.gltf       metallicFactor 1.5
 Run: python3 make_host_assets.py [OUT_DIR] (default: this folder)."""
 import base64
 import json
@@ -112,6 +115,16 @@ def main():
     files["bad_camera.gltf"] = doc(blob, views, acc, prim, textured, dict(
         tex, images=[{"uri": data_uri("image/png", png(TEXELS))}], **bad_cam),
         [{"name": "quad", "mesh": 0}, {"name": "cam", "camera": 0}], [0, 1])
+
+    blob, views, acc, prim = quad(-1, -1, 1, 1, uv=False)
+    metal = {"name": "gold", "pbrMetallicRoughness": {"baseColorFactor": [0.9, 0.6, 0.2, 1],
+                                                      "metallicFactor": 1, "roughnessFactor": 0.3}}
+    rough = {"name": "chalk", "pbrMetallicRoughness": {"baseColorFactor": [0.8, 0.8, 0.8, 1],
+                                                       "metallicFactor": 0, "roughnessFactor": 1}}
+    files["pbr_metal.gltf"] = doc(blob, views, acc, prim, metal)
+    files["pbr_rough.gltf"] = doc(blob, views, acc, prim, rough)
+    files["bad_metal.gltf"] = doc(blob, views, acc, prim, {
+        "name": "plutonium", "pbrMetallicRoughness": {"metallicFactor": 1.5}})
 
     blob, views, acc, prim = quad(-2, -1, 2, 1, uv=False)
     grey = {"name": "grey", "pbrMetallicRoughness": {"baseColorFactor": [0.8, 0.8, 0.8, 1]}}
