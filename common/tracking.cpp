@@ -3,6 +3,9 @@
 #include <nlohmann/json.hpp>
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 
@@ -105,6 +108,63 @@ class HandBeside : public PoseSource {
 std::unique_ptr<PoseSource> handBeside(std::unique_ptr<PoseSource> head, bool right) {
   return std::make_unique<HandBeside>(std::move(head), right);
 }
+namespace {
+std::unique_ptr<PoseSource> headFromEnvironment(std::vector<std::string>* errors) {
+  auto env = [](const char* n) -> const char* {
+    const char* v = std::getenv(n);
+    return v && *v ? v : nullptr;
+  };
+  std::string err;
+  if (const char* log = env("GLCAVE_HEAD_LOG")) {
+    auto order = parseQuatOrder(env("GLCAVE_HEAD_ORDER") ? env("GLCAVE_HEAD_ORDER") : "xyzw");
+    auto poses = loadPoseLog(log, order ? *order : QuatOrder::kXyzw, &err);
+    if (poses) return logSource(std::move(*poses), false);
+    if (errors) errors->push_back("GLCAVE_HEAD_LOG: " + err);
+  } else if (const char* fixed = env("GLCAVE_HEAD")) {
+    Pose p;
+    if (std::sscanf(fixed, "%lf,%lf,%lf", &p.position.x, &p.position.y, &p.position.z) == 3)
+      return fixedSource(p);
+    if (errors)
+      errors->push_back(std::string("GLCAVE_HEAD=") + fixed + ": expected x,y,z in metres");
+  } else if (const char* path = env("GLCAVE_HEAD_PATH")) {
+    if (std::strcmp(path, "circle") == 0) return circlePath({0, 1.7, 0}, 0.4, 8.0);
+    if (errors)
+      errors->push_back(std::string("GLCAVE_HEAD_PATH=") + path + ": only 'circle' is known");
+  }
+  return nullptr;
+}
+}  // namespace
+
+EnvironmentSources sourcesFromEnvironment() {
+  EnvironmentSources out;
+  out.head = headFromEnvironment(&out.errors);
+  for (bool right : {false, true}) {
+    const char* var = right ? "GLCAVE_HAND_RIGHT" : "GLCAVE_HAND_LEFT";
+    const char* spec = std::getenv(var);
+    if (!spec || !*spec) continue;
+    std::unique_ptr<PoseSource> src;
+    std::string err;
+    Pose p;
+    if (std::strcmp(spec, "path") == 0) {
+      auto head = headFromEnvironment(nullptr);  // a second head source of its own
+      if (!head) head = fixedSource(Pose{{0, 1.7, 0}, {1, 0, 0, 0}});
+      src = handBeside(std::move(head), right);
+    } else if (std::strncmp(spec, "log:", 4) == 0) {
+      const char* o = std::getenv("GLCAVE_HEAD_ORDER");
+      auto order = parseQuatOrder(o && *o ? o : "xyzw");
+      auto poses = loadPoseLog(spec + 4, order ? *order : QuatOrder::kXyzw, &err);
+      if (poses) src = logSource(std::move(*poses), false);
+    } else if (std::sscanf(spec, "%lf,%lf,%lf", &p.position.x, &p.position.y, &p.position.z) == 3) {
+      src = fixedSource(p);
+    } else {
+      err = "expected x,y,z in metres, path or log:FILE";
+    }
+    if (!src) out.errors.push_back(std::string(var) + "=" + spec + ": " + err);
+    (right ? out.right : out.left) = std::move(src);
+  }
+  return out;
+}
+
 std::unique_ptr<PoseSource> logSource(PoseLog log, bool loop) {
   return std::make_unique<Log>(std::move(log), loop);
 }

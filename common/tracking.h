@@ -45,6 +45,17 @@ std::unique_ptr<PoseSource> circlePath(glm::dvec3 centre, double radius, double 
 // 2 s (the right hand half a period after the left). For demos and tests of tracked hands.
 std::unique_ptr<PoseSource> handBeside(std::unique_ptr<PoseSource> head, bool right);
 
+// The poses the shim sends, from its environment (what glcave run sets from the CAVE
+// config): the head from GLCAVE_HEAD_LOG (+ GLCAVE_HEAD_ORDER), GLCAVE_HEAD=x,y,z or
+// GLCAVE_HEAD_PATH=circle; the hands from GLCAVE_HAND_LEFT / GLCAVE_HAND_RIGHT (x,y,z, path:
+// beside the head's source, log:FILE). A source that is unset is null; one that is set but
+// wrong is null with one line in `errors` naming the variable.
+struct EnvironmentSources {
+  std::unique_ptr<PoseSource> head, left, right;
+  std::vector<std::string> errors;
+};
+EnvironmentSources sourcesFromEnvironment();
+
 // A recorded log: one sample per line, either CSV "t,x,y,z,q0,q1,q2,q3" (t in seconds; a
 // header line is allowed) or JSON lines {"t": s, "p": [x, y, z], "q": [q0, q1, q2, q3]}, the
 // quaternion in `order`. Replayed at its own timing with linear/slerp interpolation between

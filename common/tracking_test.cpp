@@ -151,3 +151,41 @@ TEST(TrackingHands, HandBesideFollowsTheHeadInItsFrame) {
 
 }  // namespace
 }  // namespace glcave::tracking
+
+namespace glcave::tracking {
+namespace {
+
+TEST(TrackingEnvironment, TheShimsHeadAndHandsFromItsVariables) {
+  const char* vars[] = {"GLCAVE_HEAD_LOG",   "GLCAVE_HEAD",      "GLCAVE_HEAD_PATH",
+                        "GLCAVE_HEAD_ORDER", "GLCAVE_HAND_LEFT", "GLCAVE_HAND_RIGHT"};
+  for (const char* v : vars) unsetenv(v);
+  auto none = sourcesFromEnvironment();
+  EXPECT_FALSE(none.head || none.left || none.right);
+  EXPECT_TRUE(none.errors.empty());
+
+  setenv("GLCAVE_HEAD", "0.1,1.6,0.2", 1);
+  setenv("GLCAVE_HAND_LEFT", "path", 1);
+  setenv("GLCAVE_HAND_RIGHT", "0.3,1.1,-0.2", 1);
+  auto env = sourcesFromEnvironment();
+  ASSERT_TRUE(env.head && env.left && env.right);
+  EXPECT_TRUE(env.errors.empty());
+  EXPECT_NEAR(env.head->at(0).position.y, 1.6, 1e-12);
+  EXPECT_NEAR(env.right->at(0).position.z, -0.2, 1e-12);
+  // The 'path' hand is beside the head it was given: 0.22 left, 0.4 (+-0.1) below, ahead.
+  Pose l = env.left->at(0);
+  EXPECT_NEAR(l.position.x, 0.1 - 0.22, 1e-9);
+  EXPECT_NEAR(l.position.z, 0.2 - 0.25, 1e-9);
+
+  setenv("GLCAVE_HEAD", "here", 1);
+  setenv("GLCAVE_HAND_RIGHT", "log:/nonexistent/hand.csv", 1);
+  auto bad = sourcesFromEnvironment();
+  EXPECT_FALSE(bad.head);
+  EXPECT_FALSE(bad.right);
+  ASSERT_EQ(bad.errors.size(), 2u);
+  EXPECT_NE(bad.errors[0].find("GLCAVE_HEAD=here: expected x,y,z"), std::string::npos);
+  EXPECT_NE(bad.errors[1].find("GLCAVE_HAND_RIGHT=log:/nonexistent/hand.csv"), std::string::npos);
+  for (const char* v : vars) unsetenv(v);
+}
+
+}  // namespace
+}  // namespace glcave::tracking

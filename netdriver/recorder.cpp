@@ -363,66 +363,17 @@ class Recorder {
     std::atexit([] { Recorder::get().shutdown(); });
   }
 
-  // The head pose sent in every FrameBegin, so all walls use the same one per frame:
-  // GLCAVE_HEAD_LOG=poses.csv|.jsonl (replayed at its own timing, GLCAVE_HEAD_ORDER=xyzw|wxyz),
-  // GLCAVE_HEAD=x,y,z (fixed, metres), GLCAVE_HEAD_PATH=circle (a walk for demos).
+  // The head and hands sent in every FrameBegin, so all walls use the same poses per frame
+  // (common/tracking.h sourcesFromEnvironment: GLCAVE_HEAD_LOG, GLCAVE_HEAD, GLCAVE_HEAD_PATH,
+  // GLCAVE_HAND_LEFT, GLCAVE_HAND_RIGHT).
   void openHeadTracker() {
-    head_ = headSource(true);
-    // GLCAVE_HAND_LEFT / GLCAVE_HAND_RIGHT: the tracked hands, sent with the head in every
-    // FrameBegin: x,y,z (fixed, metres), path (beside the head, swinging), log:FILE.
-    const std::pair<const char*, noglp::Body> sides[] = {
-        {"GLCAVE_HAND_LEFT", noglp::Body::kLeftHand},
-        {"GLCAVE_HAND_RIGHT", noglp::Body::kRightHand}};
-    for (const auto& [var, body] : sides) {
-      const char* spec = std::getenv(var);
-      if (!spec || !*spec) continue;
-      std::unique_ptr<tracking::PoseSource> src;
-      std::string err;
-      tracking::Pose p;
-      if (std::strcmp(spec, "path") == 0) {
-        auto head = headSource(false);
-        if (!head) head = tracking::fixedSource(tracking::Pose{{0, 1.7, 0}, {1, 0, 0, 0}});
-        src = tracking::handBeside(std::move(head), body == noglp::Body::kRightHand);
-      } else if (std::strncmp(spec, "log:", 4) == 0) {
-        auto order = tracking::parseQuatOrder(envOr("GLCAVE_HEAD_ORDER", "xyzw"));
-        auto poses =
-            tracking::loadPoseLog(spec + 4, order ? *order : tracking::QuatOrder::kXyzw, &err);
-        if (poses) src = tracking::logSource(std::move(*poses), false);
-      } else if (std::sscanf(spec, "%lf,%lf,%lf", &p.position.x, &p.position.y, &p.position.z) ==
-                 3) {
-        src = tracking::fixedSource(p);
-      } else {
-        err = "expected x,y,z in metres, path or log:FILE";
-      }
-      if (src)
-        hands_.push_back({static_cast<uint8_t>(body), std::move(src)});
-      else
-        std::fprintf(stderr, "glcave: %s=%s: %s; no hand sent\n", var, spec, err.c_str());
-    }
-  }
-
-  // The head's source from GLCAVE_HEAD_LOG, GLCAVE_HEAD or GLCAVE_HEAD_PATH (null: none).
-  std::unique_ptr<tracking::PoseSource> headSource(bool say_errors) {
-    std::string err;
-    if (const char* log = std::getenv("GLCAVE_HEAD_LOG"); log && *log) {
-      auto order = tracking::parseQuatOrder(envOr("GLCAVE_HEAD_ORDER", "xyzw"));
-      auto poses = tracking::loadPoseLog(log, order ? *order : tracking::QuatOrder::kXyzw, &err);
-      if (poses) return tracking::logSource(std::move(*poses), false);
-      if (say_errors)
-        std::fprintf(stderr, "glcave: GLCAVE_HEAD_LOG: %s; head at the default pose\n",
-                     err.c_str());
-    } else if (const char* fixed = std::getenv("GLCAVE_HEAD"); fixed && *fixed) {
-      tracking::Pose p;
-      if (std::sscanf(fixed, "%lf,%lf,%lf", &p.position.x, &p.position.y, &p.position.z) == 3)
-        return tracking::fixedSource(p);
-      if (say_errors)
-        std::fprintf(stderr, "glcave: GLCAVE_HEAD=%s: expected x,y,z in metres\n", fixed);
-    } else if (const char* path = std::getenv("GLCAVE_HEAD_PATH"); path && *path) {
-      if (std::strcmp(path, "circle") == 0) return tracking::circlePath({0, 1.7, 0}, 0.4, 8.0);
-      if (say_errors)
-        std::fprintf(stderr, "glcave: GLCAVE_HEAD_PATH=%s: only 'circle' is known\n", path);
-    }
-    return nullptr;
+    auto env = tracking::sourcesFromEnvironment();
+    for (const auto& e : env.errors) std::fprintf(stderr, "glcave: %s; not sent\n", e.c_str());
+    head_ = std::move(env.head);
+    if (env.left)
+      hands_.push_back({static_cast<uint8_t>(noglp::Body::kLeftHand), std::move(env.left)});
+    if (env.right)
+      hands_.push_back({static_cast<uint8_t>(noglp::Body::kRightHand), std::move(env.right)});
   }
 
   void openSender(noglp::FrameWriter::Sink& sink) {

@@ -43,6 +43,12 @@ add_test(NAME js.input_events
                  --tracker log:${CMAKE_CURRENT_SOURCE_DIR}/tests/assets/head_poses.csv
                  --tracker left=fixed:0.3,1.2,-0.4)
 set_tests_properties(js.input_events PROPERTIES LABELS "gl" TIMEOUT 60)
+# Tracker from the shim's environment (what glcave run sets), --tracker winning where given.
+add_test(NAME js.tracker_env
+         COMMAND glcave-host ${CMAKE_CURRENT_SOURCE_DIR}/tests/tracker_env.js --headless --frames 5
+                 --strict --tracker right=fixed:0,1,0)
+set_tests_properties(js.tracker_env PROPERTIES LABELS "gl" TIMEOUT 60 ENVIRONMENT
+                     "GLCAVE_HEAD=0.1,1.6,0.2;GLCAVE_HAND_LEFT=path;GLCAVE_HAND_RIGHT=0.3,1.1,-0.2")
 # --window under a private Xvfb: frames, --events keys, real X key and mouse through GLFW.
 add_test(NAME js.host_window COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/window_test.sh
                                      $<TARGET_FILE:glcave-host>)

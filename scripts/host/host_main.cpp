@@ -16,6 +16,7 @@
 #include <string>
 
 #include "common/image_io.h"
+#include "common/tracking.h"
 #include "scripts/host/gl_renderer.h"
 #include "scripts/host/input.h"
 #include "scripts/host/scene_graph.h"
@@ -341,6 +342,23 @@ int main(int argc, char** argv) {
         return 2;
       }
     trackers.push_back(std::move(*t));
+  }
+  // Under glcave run the shim's environment names the head and hands the walls are sent
+  // (GLCAVE_HEAD*, GLCAVE_HAND_*): Tracker sees the same ones, unless --tracker gave them.
+  {
+    auto env = tracking::sourcesFromEnvironment();
+    for (const auto& e : env.errors) std::fprintf(stderr, "glcave-host: %s\n", e.c_str());
+    std::pair<const char*, std::unique_ptr<tracking::PoseSource>*> from_env[] = {
+        {"head", &env.head}, {"left", &env.left}, {"right", &env.right}};
+    for (auto& [name, src] : from_env) {
+      if (!*src) continue;
+      bool given = std::any_of(trackers.begin(), trackers.end(),
+                               [&](const host::Tracked& t) { return t.name == name; });
+      if (given) continue;
+      std::fprintf(stderr, "glcave-host: Tracker '%s' from the shim's environment (%s)\n", name,
+                   (*src)->describe().c_str());
+      trackers.push_back({name, std::move(*src)});
+    }
   }
   slave::DisplayConfig dc;
   dc.width = width;
