@@ -1,13 +1,9 @@
 #include "common/image_io.h"
 
-#include "common/atomic_file.h"
-
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
 #include <limits>
-
-#include <unistd.h>
 
 // stb's implementation, private to this file (static functions), from a system header so
 // its own warnings stay out of the build.
@@ -18,6 +14,8 @@
 #define STB_IMAGE_WRITE_STATIC
 #define STB_IMAGE_WRITE_IMPLEMENTATION
 #include <stb/stb_image_write.h>
+
+#include "common/atomic_file.h"
 
 namespace glcave {
 

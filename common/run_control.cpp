@@ -1,7 +1,5 @@
 #include "common/run_control.h"
 
-#include "common/atomic_file.h"
-
 #include <sys/stat.h>
 
 #include <cerrno>
@@ -13,6 +11,8 @@
 #include <vector>
 
 #include <glm/gtc/quaternion.hpp>
+
+#include "common/atomic_file.h"
 
 namespace glcave::runctl {
 

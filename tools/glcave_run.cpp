@@ -5,7 +5,6 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <atomic>
 #include <cerrno>
 #include <chrono>
 #include <cstdio>
@@ -138,9 +137,7 @@ struct Supervisor {
 
   // The program's run-control file (GLCAVE_CONTROL, common/run_control.h).
   std::string control_path;
-  runctl::RunControl control;
-  std::atomic<bool> paused{false};
-  int64_t paused_at = 0;
+  runctl::RunControl control;       // as last written (the console thread reads it for the page)
   glm::dvec3 cave_centre{0, 0, 0};  // where Recentre brings the head (x, z)
   std::string stereo_mode;          // the mode the switchable walls are in ("" = per config)
 
@@ -159,8 +156,6 @@ struct Supervisor {
     runctl::RunControl c = control;
     c.paused = on;
     if (std::string e = writeControl(c); !e.empty()) return e;
-    paused = on;
-    paused_at = on ? steadyMs() : 0;
     std::fprintf(stderr, "glcave run: %s by the operator\n", on ? "paused" : "resumed");
     return "";
   }
@@ -437,7 +432,7 @@ int cmdRun(int argc, char** argv, const std::string& shim, const std::string& se
         c.act = [&sup](const console::ControlRequest& r) { return sup.restart(r.node); };
     }
     co.paused_note = [&sup] {
-      return sup.paused ? std::string("paused by the operator") : std::string();
+      return sup.control.paused ? std::string("paused by the operator") : std::string();
     };
     std::string cerr;
     con = console::Console::start(std::move(co), &cerr);
@@ -493,37 +488,33 @@ int cmdRun(int argc, char** argv, const std::string& shim, const std::string& se
   setenv("GLCAVE_BARRIER", "1", 1);  // every wall and the program swap together
   setenv("GLCAVE_SWAP_LOG", (logs + "/swap-master.log").c_str(), 1);
   if (!frames.empty()) setenv("GLCAVE_MAX_FRAMES", frames.c_str(), 1);
-  // The head the master sends with every frame, from the config's tracker.
+  // The head and hands the master sends with every frame, from the config's tracker.
+  auto logPath = [&](const std::string& file) {  // relative to the config
+    std::filesystem::path f = file;
+    if (f.is_relative()) f = std::filesystem::path(config_path).parent_path() / f;
+    return f.string();
+  };
+  auto fixedSpec = [](const cave::Tracker& t) {
+    char pos[96];
+    std::snprintf(pos, sizeof pos, "%.6f,%.6f,%.6f", t.position.x, t.position.y, t.position.z);
+    return std::string(pos);
+  };
   const auto& tr = cave->tracker;
   if (tr.source == "log") {
-    std::filesystem::path f = tr.file;
-    if (f.is_relative()) f = std::filesystem::path(config_path).parent_path() / f;
-    setenv("GLCAVE_HEAD_LOG", f.string().c_str(), 1);
+    setenv("GLCAVE_HEAD_LOG", logPath(tr.file).c_str(), 1);
     setenv("GLCAVE_HEAD_ORDER", tr.quaternion_order.c_str(), 1);
   } else if (tr.source == "path") {
     setenv("GLCAVE_HEAD_PATH", "circle", 1);
   } else {
-    char pos[96];
-    std::snprintf(pos, sizeof pos, "%.6f,%.6f,%.6f", tr.position.x, tr.position.y, tr.position.z);
-    setenv("GLCAVE_HEAD", pos, 1);
+    setenv("GLCAVE_HEAD", fixedSpec(tr).c_str(), 1);
   }
-  // The tracked hands, if the config has them (sent with the head in every FrameBegin).
   for (const auto& [var, hand] : {std::pair{"GLCAVE_HAND_LEFT", &cave->left_hand},
                                   std::pair{"GLCAVE_HAND_RIGHT", &cave->right_hand}}) {
     if (!*hand) continue;
     const auto& h = **hand;
-    std::string spec;
-    if (h.source == "path") {
-      spec = "path";
-    } else if (h.source == "log") {
-      std::filesystem::path f = h.file;
-      if (f.is_relative()) f = std::filesystem::path(config_path).parent_path() / f;
-      spec = "log:" + f.string();
-    } else {
-      char pos[96];
-      std::snprintf(pos, sizeof pos, "%.6f,%.6f,%.6f", h.position.x, h.position.y, h.position.z);
-      spec = pos;
-    }
+    std::string spec = h.source == "path"  ? std::string("path")
+                       : h.source == "log" ? "log:" + logPath(h.file)
+                                           : fixedSpec(h);
     setenv(var, spec.c_str(), 1);
   }
   std::vector<std::string> app_args(argv + i, argv + argc);

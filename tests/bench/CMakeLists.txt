@@ -41,3 +41,7 @@ target_link_libraries(bench_encoder PRIVATE ${CMAKE_DL_LIBS})
 # --- the state journal's cost per frame on the master (bench_journal FILE.glcs) ---
 add_executable(bench_journal journal_bench.cpp)
 target_link_libraries(bench_journal PRIVATE glcave_journal glcave_glcs)
+
+# --- the run-control file's per-frame cost in the shim (bench_run_control [N] [RUNS]) ---
+add_executable(bench_run_control run_control_bench.cpp)
+target_link_libraries(bench_run_control PRIVATE glcave_common)

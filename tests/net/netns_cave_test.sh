@@ -38,13 +38,7 @@ trap cleanup EXIT
 source "$(dirname "$0")/netns_lib.sh"
 make_hosts
 
-# An X server for the master's window (its Unix socket is reachable from every namespace).
-n=$((600 + $$ % 300))
-while [ -e "/tmp/.X$n-lock" ]; do n=$((n + 1)); done
-Xvfb ":$n" -nolisten tcp -screen 0 640x480x24 >"$logs/xvfb.log" 2>&1 &
-xvfb=$!
-for _ in $(seq 100); do [ -S "/tmp/.X11-unix/X$n" ] && break; sleep 0.1; done
-[ -S "/tmp/.X11-unix/X$n" ] || skip "Xvfb could not start"
+start_ns_xvfb  # an X server for the master's window
 
 group=239.255.78.10
 port=44780
