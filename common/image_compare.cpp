@@ -33,14 +33,15 @@ bool compareImages(const Image& a, const Image& b, const CompareOptions& options
   d.pixels = int64_t(a.width) * a.height;
   uint64_t squared = 0;
   for (size_t p = 0; p < a.rgba.size(); p += 4) {
-    bool differs = false;
+    int pixel_max = 0;
     for (int c = 0; c < channels; ++c) {
       int e = std::abs(int(a.rgba[p + c]) - int(b.rgba[p + c]));
-      if (e > d.max_diff) d.max_diff = e;
+      if (e > pixel_max) pixel_max = e;
       squared += uint64_t(e * e);
-      differs |= e != 0;
     }
-    d.differing_pixels += differs;
+    if (pixel_max > d.max_diff) d.max_diff = pixel_max;
+    d.differing_pixels += pixel_max != 0;
+    d.pixels_over += pixel_max > options.tolerance;
   }
   if (squared == 0) {
     d.psnr = std::numeric_limits<double>::infinity();

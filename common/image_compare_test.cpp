@@ -52,6 +52,24 @@ TEST(ImageCompare, IgnoreAlpha) {
   EXPECT_TRUE(std::isinf(d.psnr));
 }
 
+TEST(ImageCompare, PixelsOverCountOnlyDifferencesPastTheTolerance) {
+  Image a = solid(4, 4, 100, 100, 100, 255);
+  Image b = a;
+  b.rgba[0] = 101;        // pixel 0: off by 1
+  b.rgba[4 * 5 + 2] = 0;  // pixel 5: off by 100 (an edge pixel covered in one, not the other)
+  ImageDiff d;
+  std::string error;
+  ASSERT_TRUE(compareImages(a, b, {}, &d, &error)) << error;
+  EXPECT_EQ(d.differing_pixels, 2);
+  EXPECT_EQ(d.pixels_over, 2);
+  ASSERT_TRUE(compareImages(a, b, {.tolerance = 1}, &d, &error)) << error;
+  EXPECT_EQ(d.differing_pixels, 2);
+  EXPECT_EQ(d.pixels_over, 1);
+  EXPECT_EQ(d.max_diff, 100);
+  ASSERT_TRUE(compareImages(a, b, {.tolerance = 100}, &d, &error)) << error;
+  EXPECT_EQ(d.pixels_over, 0);
+}
+
 TEST(ImageCompare, SizeMismatchIsAnError) {
   ImageDiff d;
   std::string error;

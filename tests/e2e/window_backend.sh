@@ -1,8 +1,11 @@
 #!/usr/bin/env bash
 # The GLFW window back end (docs/slave-display.md): on an X display (Xvfb here), recordings of
 # glxgears (GLX, fixed function) and es2gears_x11 (GLES 2: the window reopens as GLES) replay
-# into a window as into the headless EGL display (max difference 1: llvmpipe rounds a few
-# pixels differently between a GLX window and an EGL pbuffer now and then; usually 0); then
+# into a window as into the headless EGL display. Usually every pixel is equal; llvmpipe
+# rounds a few differently between a GLX window and an EGL pbuffer now and then, by 1 in a
+# channel, or covers a silhouette pixel in one and not the other (one pixel of 90 000 off by
+# 191 in a CI run). So: every pixel within 1, except at most 16 per frame, and PSNR >= 45 dB;
+# a wrong matrix, colour or missing draw changes thousands of pixels. Then
 # `glcave run --window` puts the four walls of the cube in four windows, each wall equal to
 # the headless run's.
 # Usage: window_backend.sh GLCAVE CAVE_LINES CONFIG_TEMPLATE
@@ -23,7 +26,8 @@ for prog in glxgears es2gears_x11; do
       >"$work/$prog-$b.log" 2>&1 || { cat "$work/$prog-$b.log"; fail "$prog: replay on $b failed"; }
   done
   echo -n "$prog, window against headless: "
-  "$glcave" compare "$work/$prog-egl" "$work/$prog-glfw" --max-diff 1 ||
+  "$glcave" compare "$work/$prog-egl" "$work/$prog-glfw" --max-diff 1 --max-pixels 16 \
+    --min-psnr 45 ||
     fail "$prog: the window's frames differ from the headless ones"
 done
 grep -q "glfw display reopened as GLES" "$work/es2gears_x11-glfw.log" 2>/dev/null ||
@@ -40,7 +44,8 @@ done
 grep -q "(glfw backend" "$work/run-window/front.log" || fail "--window: the slaves did not use the window back end"
 for wall in front left right floor; do
   echo -n "glcave run --window, $wall: "
-  "$glcave" compare "$work/run-headless/$wall" "$work/run-window/$wall" --max-diff 1 ||
+  "$glcave" compare "$work/run-headless/$wall" "$work/run-window/$wall" --max-diff 1 \
+    --max-pixels 16 --min-psnr 45 ||
     fail "wall $wall in a window differs from headless"
 done
 echo "window_backend: glxgears, es2gears and the 4-wall cube draw the same in windows as headless"
