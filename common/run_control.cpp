@@ -82,8 +82,14 @@ std::optional<RunControl> parseRunControl(std::string_view text, std::string_vie
       if (std::fabs(d[3]) > 360) return bad("head_offset: yaw outside -360..360 degrees");
       c.head.translation = {d[0], d[1], d[2]};
       c.head.yaw_deg = d[3];
+    } else if (key == "stereo") {
+      auto mode = v.size() == 1 ? cave::parseStereo(v[0]) : std::nullopt;
+      if (!mode || !switchableStereo(*mode))
+        return bad("stereo: expected mono, side-by-side, top-bottom or anaglyph, got '" +
+                   line.substr(0, 60) + "'");
+      c.stereo = mode;
     } else {
-      return bad("unknown key '" + key.substr(0, 40) + "' (paused, head_offset)");
+      return bad("unknown key '" + key.substr(0, 40) + "' (paused, head_offset, stereo)");
     }
   }
   return c;
@@ -94,7 +100,45 @@ std::string formatRunControl(const RunControl& c) {
   std::snprintf(line, sizeof line, "head_offset %.6f %.6f %.6f %.6f\n", c.head.translation.x,
                 c.head.translation.y, c.head.translation.z, c.head.yaw_deg);
   return std::string("# glcave run-control file (docs/console.md)\npaused ") +
-         (c.paused ? "1" : "0") + "\n" + line;
+         (c.paused ? "1" : "0") + "\n" + line +
+         (c.stereo ? std::string("stereo ") + cave::stereoName(*c.stereo) + "\n" : "");
+}
+
+noglp::StereoOverride stereoToWire(std::optional<cave::Stereo> mode) {
+  if (!mode) return noglp::StereoOverride::kConfigured;
+  switch (*mode) {
+    case cave::Stereo::kMono:
+      return noglp::StereoOverride::kMono;
+    case cave::Stereo::kSideBySide:
+      return noglp::StereoOverride::kSideBySide;
+    case cave::Stereo::kTopBottom:
+      return noglp::StereoOverride::kTopBottom;
+    case cave::Stereo::kAnaglyph:
+      return noglp::StereoOverride::kAnaglyph;
+    default:
+      return noglp::StereoOverride::kConfigured;
+  }
+}
+
+std::optional<cave::Stereo> stereoFromWire(noglp::StereoOverride o) {
+  switch (o) {
+    case noglp::StereoOverride::kMono:
+      return cave::Stereo::kMono;
+    case noglp::StereoOverride::kSideBySide:
+      return cave::Stereo::kSideBySide;
+    case noglp::StereoOverride::kTopBottom:
+      return cave::Stereo::kTopBottom;
+    case noglp::StereoOverride::kAnaglyph:
+      return cave::Stereo::kAnaglyph;
+    case noglp::StereoOverride::kConfigured:
+      break;
+  }
+  return std::nullopt;
+}
+
+bool switchableStereo(cave::Stereo mode) {
+  return mode == cave::Stereo::kMono || mode == cave::Stereo::kSideBySide ||
+         mode == cave::Stereo::kTopBottom || mode == cave::Stereo::kAnaglyph;
 }
 
 bool writeRunControl(const std::string& path, const RunControl& c, std::string* error) {
@@ -131,8 +175,7 @@ bool RunControlWatcher::poll(std::string* error) {
   }
   auto c = parseRunControl(text.str(), path_, error);
   if (!c) return false;
-  bool changed = c->paused != control_.paused || c->head.translation != control_.head.translation ||
-                 c->head.yaw_deg != control_.head.yaw_deg;
+  bool changed = !(*c == control_);
   control_ = *c;
   return changed;
 }

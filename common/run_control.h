@@ -6,11 +6,15 @@
 //   # glcave run-control file
 //   paused 1
 //   head_offset 0.10 0 -0.25 30
+//   stereo side-by-side
 //
 // `paused 1` holds the program in its next buffer swap (after the frame is sent and the swap
 // barrier passed) until the file says `paused 0`; `head_offset DX DY DZ YAW` moves every head
 // pose the shim sends: rotated by YAW degrees about the vertical (+y) axis, then translated
-// by (DX, DY, DZ) metres, both in tracker (CAVE) space. Absent keys keep their defaults.
+// by (DX, DY, DZ) metres, both in tracker (CAVE) space; `stereo MODE` (mono, side-by-side,
+// top-bottom, anaglyph) switches every wall a single slave draws, from the next frame on (the
+// shim sends it in FrameBegin). Absent keys keep their defaults (running, no offset, each
+// wall's configured mode).
 #pragma once
 
 #include <sys/types.h>
@@ -20,7 +24,9 @@
 #include <string>
 #include <string_view>
 
+#include "common/cave_config.h"
 #include "common/tracking.h"
+#include "protocol/noglp.h"
 
 namespace glcave::runctl {
 
@@ -38,7 +44,22 @@ struct HeadOffset {
 struct RunControl {
   bool paused = false;
   HeadOffset head;
+  // The operator's stereo switch; nullopt: each wall's configured mode. Only the modes one
+  // slave draws both eyes in (or mono) are allowed.
+  std::optional<cave::Stereo> stereo;
+  friend bool operator==(const RunControl& a, const RunControl& b) {
+    return a.paused == b.paused && a.head.translation == b.head.translation &&
+           a.head.yaw_deg == b.head.yaw_deg && a.stereo == b.stereo;
+  }
 };
+
+// Whether `mode` is one the stereo switch may ask for (mono, side-by-side, top-bottom,
+// anaglyph).
+bool switchableStereo(cave::Stereo mode);
+// The switch as NOGLP carries it (FrameBegin, Control) and back; a mode that is not
+// switchable, or none, is kConfigured.
+noglp::StereoOverride stereoToWire(std::optional<cave::Stereo> mode);
+std::optional<cave::Stereo> stereoFromWire(noglp::StereoOverride o);
 
 // Parses the file's text; nullopt and one line in *error naming `source`, the line and what
 // is wrong (an unknown key, a missing or non-numeric value, a yaw outside -360..360, a

@@ -24,6 +24,18 @@ TEST(RunControl, FormatParsesBackToTheSameControl) {
   EXPECT_TRUE(back->paused);
   EXPECT_EQ(back->head.translation, c.head.translation);
   EXPECT_EQ(back->head.yaw_deg, -30);
+  EXPECT_FALSE(back->stereo);
+  for (auto mode : {cave::Stereo::kMono, cave::Stereo::kSideBySide, cave::Stereo::kTopBottom,
+                    cave::Stereo::kAnaglyph}) {
+    c.stereo = mode;
+    back = parseRunControl(formatRunControl(c), "ctl", &err);
+    ASSERT_TRUE(back) << err;
+    EXPECT_EQ(*back, c);
+    EXPECT_EQ(stereoFromWire(stereoToWire(mode)), mode);
+  }
+  EXPECT_EQ(stereoToWire(std::nullopt), noglp::StereoOverride::kConfigured);
+  EXPECT_EQ(stereoToWire(cave::Stereo::kSeparate), noglp::StereoOverride::kConfigured);
+  EXPECT_FALSE(stereoFromWire(noglp::StereoOverride::kConfigured));
   // An empty file is the default: running, no offset.
   back = parseRunControl("# nothing\n\n", "ctl", &err);
   ASSERT_TRUE(back) << err;
@@ -44,6 +56,10 @@ TEST(RunControl, EachMistakeIsOneLineNamingTheLine) {
       {"head_offset 101 0 0 0\n", "beyond 100 m"},
       {"head_offset 0 0 0 400\n", "yaw outside"},
       {"paused 0\nspeed 3\n", "ctl:2: unknown key 'speed'"},
+      {"stereo separate\n", "ctl:1: stereo: expected mono, side-by-side, top-bottom or anaglyph"},
+      {"stereo quad-buffer\n", "stereo: expected mono"},
+      {"stereo\n", "stereo: expected mono"},
+      {"stereo mono anaglyph\n", "stereo: expected mono"},
   };
   for (const auto& c : cases) {
     std::string err;
@@ -116,6 +132,10 @@ TEST(RunControl, WatcherReadsChangesKeepsTheLastGoodFile) {
   EXPECT_TRUE(w.poll(&err)) << err;
   EXPECT_FALSE(w.control().paused);
   EXPECT_EQ(w.control().head.yaw_deg, 10);
+  c.stereo = cave::Stereo::kTopBottom;  // a change of the stereo switch alone is a change
+  ASSERT_TRUE(writeRunControl(path, c, &err)) << err;
+  EXPECT_TRUE(w.poll(&err)) << err;
+  EXPECT_EQ(w.control().stereo, cave::Stereo::kTopBottom);
   EXPECT_FALSE(std::filesystem::exists(path + ".part"));
   std::remove(path.c_str());
 }

@@ -26,6 +26,7 @@
 #include "netdriver/journal_worker.h"
 #include "protocol/barrier_wait.h"
 #include "protocol/bytes.h"
+#include "protocol/control_gate.h"
 #include "protocol/fdp_endpoint.h"
 #include "protocol/journal_channel.h"
 #include "protocol/net_config.h"
@@ -224,45 +225,106 @@ class Recorder {
           [this](const std::string& node) {
             sender_->dropMember(node, "swap barrier timeout", kBarrierDropUnlessHeardUs);
           },
-          [](const std::string& line) { std::fprintf(stderr, "glcave: %s\n", line.c_str()); });
+          [](const std::string& line) { std::fprintf(stderr, "glcave: %s\n", line.c_str()); },
+          [this](const noglp::Control& c, uint32_t source) { onNetControl(c, source); });
+    } else if (sender_) {
+      drainNetwork();
     }
     if (swap_log_)
       std::fprintf(swap_log_, "%llu %lld\n", (unsigned long long)frame,
                    (long long)fdp::monotonicMicros());
-    if (control_) holdWhilePaused(frame);
+    if (control_) pollControl();
+    holdWhilePaused(frame);
     return max_frames_ > 0 && done >= max_frames_;
   }
 
-  // Reads GLCAVE_CONTROL again when it changed; a bad file keeps the last good control.
+  // The transport's events when no barrier wait reads them: the operator's Controls (a
+  // cluster's console), Readys for the barrier, the rest logged.
+  void drainNetwork() {
+    for (auto& e : sender_->takeEvents()) {
+      if (e.kind != fdp::Event::Kind::kOob) {
+        std::fprintf(stderr, "glcave: %s\n", e.text.c_str());
+        continue;
+      }
+      noglp::routeOob(
+          e.payload, e.source, barrier_.get(),
+          [this](const noglp::Control& c, uint32_t source) { onNetControl(c, source); },
+          [](const std::string& line) { std::fprintf(stderr, "glcave: %s\n", line.c_str()); });
+    }
+  }
+
+  // A Control datagram from an operator's console on the group (docs/console.md): the whole
+  // run control, applied from the next frame, once (protocol/control_gate.h).
+  void onNetControl(const noglp::Control& c, uint32_t source) {
+    if (c.kind != noglp::Control::Kind::kState) return;  // a wall's restart: not ours
+    std::string why;
+    uint64_t frame;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      frame = frame_number_;
+    }
+    auto verdict = control_gate_.check(source, c, frame, &why);
+    if (verdict == noglp::ControlGate::Verdict::kRefused)
+      std::fprintf(stderr, "glcave: %s\n", why.c_str());
+    if (verdict != noglp::ControlGate::Verdict::kApply) return;
+    runctl::RunControl n;
+    n.paused = c.paused;
+    n.head.translation = {c.head_offset[0], c.head_offset[1], c.head_offset[2]};
+    n.head.yaw_deg = c.head_offset[3];
+    n.stereo = runctl::stereoFromWire(c.stereo);
+    setControl(n, "control " + std::to_string(c.counter) + " from '" + c.from.substr(0, 64) + "'");
+  }
+
+  // The control in force changes (the file or a console): log what changed.
+  void setControl(const runctl::RunControl& n, const std::string& by) {
+    runctl::RunControl old;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      old = ctl_;
+      ctl_ = n;
+    }
+    const auto& o = n.head;
+    if (o.translation != old.head.translation || o.yaw_deg != old.head.yaw_deg)
+      std::fprintf(stderr, "glcave: head offset %.3f %.3f %.3f m, yaw %.1f degrees (%s)\n",
+                   o.translation.x, o.translation.y, o.translation.z, o.yaw_deg, by.c_str());
+    if (n.stereo != old.stereo)
+      std::fprintf(stderr, "glcave: stereo %s from the next frame (%s)\n",
+                   n.stereo ? cave::stereoName(*n.stereo) : "as configured", by.c_str());
+    if (n.paused != old.paused && !n.paused)
+      std::fprintf(stderr, "glcave: resume asked (%s)\n", by.c_str());
+  }
+
+  // Reads GLCAVE_CONTROL again when it changed; a bad file keeps the control in force.
   void pollControl() {
     std::string err;
     bool changed = control_->poll(&err);
     if (!err.empty()) std::fprintf(stderr, "glcave: GLCAVE_CONTROL: %s (ignored)\n", err.c_str());
-    if (changed && !control_->control().head.identity()) {
-      const auto& o = control_->control().head;
-      std::fprintf(stderr, "glcave: head offset %.3f %.3f %.3f m, yaw %.1f degrees\n",
-                   o.translation.x, o.translation.y, o.translation.z, o.yaw_deg);
-    }
+    if (changed) setControl(control_->control(), "GLCAVE_CONTROL");
+  }
+
+  bool paused() {
+    std::lock_guard<std::mutex> lock(mu_);
+    return ctl_.paused;
   }
 
   // The operator's pause: the program is held here, in its buffer swap after the frame was
-  // sent and the swap barrier passed, until the control file says to go on. The stream stays
-  // alive meanwhile (the FDP thread keeps its heartbeats; a slave joining late is served the
-  // journal at this frame), and the head's clock stops with the program.
+  // sent and the swap barrier passed, until the control file or a console says to go on. The
+  // stream stays alive meanwhile (the FDP thread keeps its heartbeats; a slave joining late is
+  // served the journal at this frame), and the head's clock stops with the program.
   void holdWhilePaused(uint64_t frame) {
-    pollControl();
-    if (!control_->control().paused) return;
+    if (!paused()) return;
     auto t0 = nowMicros();
-    std::fprintf(stderr, "glcave: paused after frame %llu (GLCAVE_CONTROL)\n",
+    std::fprintf(stderr, "glcave: paused after frame %llu\n",
                  static_cast<unsigned long long>(frame));
-    while (control_->control().paused) {
+    while (paused()) {
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
       {
         std::lock_guard<std::mutex> lock(mu_);
         if (shut_) return;
         if (recording_ && frame) serveJournalRequest(frame);
       }
-      pollControl();
+      if (control_) pollControl();
+      if (sender_) drainNetwork();
     }
     int64_t held = nowMicros() - t0;
     if (head_t0_ != 0) head_t0_ += held;
@@ -328,7 +390,7 @@ class Recorder {
       codec = noglp::CodecSpec{noglp::Codec::kLz4, 0};
     }
     openHeadTracker();
-    // GLCAVE_CONTROL=FILE: glcave run's pause and head offset (common/run_control.h).
+    // GLCAVE_CONTROL=FILE: glcave run's pause, head offset and stereo (common/run_control.h).
     if (const char* ctl = std::getenv("GLCAVE_CONTROL"); ctl && *ctl) {
       control_ = std::make_unique<runctl::RunControlWatcher>(ctl);
       pollControl();
@@ -381,6 +443,9 @@ class Recorder {
     net.group = envOr("GLCAVE_GROUP", net.group.c_str());
     net.port = static_cast<uint16_t>(std::strtoul(envOr("GLCAVE_PORT", "42999"), nullptr, 10));
     net.interface_addr = envOr("GLCAVE_INTERFACE", net.interface_addr.c_str());
+    // GLCAVE_KEY: the config's net.key (64 hex characters): every datagram carries a keyed
+    // MAC, and only datagrams with a good one are heard (docs/protocol.md).
+    net.key_hex = envOr("GLCAVE_KEY", "");
     std::string err = validateNetConfig(net);
     if (!err.empty()) {
       std::fprintf(stderr, "glcave: %s; not streaming\n", err.c_str());
@@ -659,14 +724,15 @@ class Recorder {
     if ((head_ || !hands_.empty()) && head_t0_ == 0) head_t0_ = b.master_time_us;
     if (head_) {
       tracking::Pose p = head_->at(b.master_time_us - head_t0_);
-      if (control_) p = control_->control().head.apply(p);  // the operator's recentring
+      p = ctl_.head.apply(p);  // the operator's recentring
       b.head = wirePose(p);
     }
     for (auto& [body, src] : hands_) {
       tracking::Pose h = src->at(b.master_time_us - head_t0_);
-      if (control_) h = control_->control().head.apply(h);  // the whole body moves
+      h = ctl_.head.apply(h);  // the whole body moves
       b.tracked.push_back({body, wirePose(h)});
     }
+    b.stereo = runctl::stereoToWire(ctl_.stereo);  // every wall switches at this same frame
     writer_->beginFrame(b);
     frame_commands_ = 0;
     // Every frame starts with the drawable size, so each frame is self-contained.
@@ -752,7 +818,9 @@ class Recorder {
   std::unique_ptr<noglp::FrameWriter> writer_;
   std::unique_ptr<tracking::PoseSource> head_;  // where FrameBegin's head pose comes from
   std::vector<std::pair<uint8_t, std::unique_ptr<tracking::PoseSource>>> hands_;  // GLCAVE_HAND_*
-  std::unique_ptr<runctl::RunControlWatcher> control_;  // GLCAVE_CONTROL: pause, head offset
+  std::unique_ptr<runctl::RunControlWatcher> control_;  // GLCAVE_CONTROL, when set
+  runctl::RunControl ctl_;           // in force (the file's or a console's, whichever is newer)
+  noglp::ControlGate control_gate_;  // which console Controls to act on
   std::unique_ptr<noglp::SwapBarrier> barrier_;  // GLCAVE_BARRIER: swap-locked with the walls
   FILE* swap_log_ = nullptr;
   int64_t head_t0_ = 0;

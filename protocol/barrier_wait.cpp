@@ -4,18 +4,32 @@
 
 namespace glcave::noglp {
 
+void routeOob(std::span<const uint8_t> payload, uint32_t source, SwapBarrier* barrier,
+              const ControlSink& on_control, const std::function<void(const std::string&)>& log) {
+  if (payload.size() > 5 && payload[5] == static_cast<uint8_t>(MessageType::kControl)) {
+    std::string err;
+    auto m = decode(payload, &err);
+    if (!m) return log("control: " + err);
+    if (on_control) on_control(std::get<Control>(*m), source);
+    return;
+  }
+  if (!barrier) return;
+  std::string err;
+  if (!barrier->onReady(payload, fdp::monotonicMicros(), &err)) log("barrier: " + err);
+}
+
 int64_t waitAtBarrier(SwapBarrier& barrier, fdp::EndpointBase& ep,
                       const std::function<void(std::span<const uint8_t>)>& send_oob, uint64_t frame,
                       const std::function<void(const std::string&)>& drop,
-                      const std::function<void(const std::string&)>& log) {
+                      const std::function<void(const std::string&)>& log,
+                      const ControlSink& on_control) {
   fdp::Micros start = fdp::monotonicMicros();
   barrier.arrive(frame, start);
   std::vector<std::vector<uint8_t>> out;
   auto handle = [&](std::vector<fdp::Event> events) {
     for (auto& e : events) {
       if (e.kind == fdp::Event::Kind::kOob) {
-        std::string err;
-        if (!barrier.onReady(e.payload, fdp::monotonicMicros(), &err)) log("barrier: " + err);
+        routeOob(e.payload, e.source, &barrier, on_control, log);
       } else {
         log(e.text);
       }

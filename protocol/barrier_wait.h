@@ -12,12 +12,22 @@
 
 namespace glcave::noglp {
 
+// The operator's Control messages heard on the way (noglp.h), with the FDP source they came
+// from (protocol/control_gate.h decides whether to act).
+using ControlSink = std::function<void(const Control&, uint32_t source)>;
+
+// One out-of-band payload: a Ready goes to `barrier` (when there is one), a Control to
+// `on_control` (when set); anything else, or a malformed one, is one line to `log`.
+void routeOob(std::span<const uint8_t> payload, uint32_t source, SwapBarrier* barrier,
+              const ControlSink& on_control, const std::function<void(const std::string&)>& log);
+
 // Waits at `barrier` for `frame`. `send_oob` sends a Ready (the endpoint's sendOob); `drop` is
-// told of each node the barrier gives up on; other endpoint events go to `log` (one line each).
-// Returns the microseconds waited.
+// told of each node the barrier gives up on; Controls go to `on_control`; other endpoint
+// events go to `log` (one line each). Returns the microseconds waited.
 int64_t waitAtBarrier(SwapBarrier& barrier, fdp::EndpointBase& endpoint,
                       const std::function<void(std::span<const uint8_t>)>& send_oob, uint64_t frame,
                       const std::function<void(const std::string&)>& drop,
-                      const std::function<void(const std::string&)>& log);
+                      const std::function<void(const std::string&)>& log,
+                      const ControlSink& on_control = {});
 
 }  // namespace glcave::noglp

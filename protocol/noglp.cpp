@@ -56,7 +56,8 @@ struct Encoder {
       for (float v : m.camera->view) w.f32(v);
       for (float v : m.camera->projection) w.f32(v);
     }
-    if (!m.tracked.empty()) {
+    const bool stereo = m.stereo != StereoOverride::kConfigured;
+    if (!m.tracked.empty() || stereo) {
       size_t n = std::min(m.tracked.size(), kMaxTracked);
       w.u8(static_cast<uint8_t>(n));
       for (size_t k = 0; k < n; ++k) {
@@ -65,6 +66,22 @@ struct Encoder {
         for (float v : m.tracked[k].pose.orientation) w.f32(v);
       }
     }
+    if (stereo) w.u8(static_cast<uint8_t>(m.stereo));
+  }
+  void operator()(const Control& m) {
+    writeHeader(w, MessageType::kControl);
+    w.u8(static_cast<uint8_t>(m.kind));
+    w.u64(m.seen_frame);
+    w.u32(m.counter);
+    w.str16(clipString(m.from));
+    if (m.kind == Control::Kind::kRestart) {
+      w.str16(clipString(m.node));
+      w.u32(m.boot);
+      return;
+    }
+    w.u8(m.paused ? 1 : 0);
+    for (float v : m.head_offset) w.f32(v);
+    w.u8(static_cast<uint8_t>(m.stereo));
   }
   void operator()(const CmdBatch& m) {
     writeCmdBatchHeader(w, m.frame, m.batch_index, m.codec, m.raw_length);
@@ -163,14 +180,17 @@ bool decodeBody(FieldReader& f, FrameBegin& m) {
     }
     m.camera = cam;
   }
-  // Tracked bodies: absent (the message ends here) or a count and that many poses.
+  // Tracked bodies: absent (the message ends here) or a count and that many poses; then the
+  // stereo override, when there is one (the count is 0 when only it follows).
   if (f.reader().remaining() == 0) return true;
   uint8_t n = 0;
   const size_t count_at = f.reader().pos();
   if (!f.u8(n, "tracked_count")) return false;
-  if (n == 0 || n > kMaxTracked)
+  if (n > kMaxTracked)
     return f.invalid(count_at, "tracked_count",
-                     "value " + std::to_string(n) + " is not 1.." + std::to_string(kMaxTracked));
+                     "value " + std::to_string(n) + " is not 0.." + std::to_string(kMaxTracked));
+  if (n == 0 && f.reader().remaining() == 0)
+    return f.invalid(count_at, "tracked_count", "0 with no stereo override after it");
   for (uint8_t k = 0; k < n; ++k) {
     TrackedPose t;
     const size_t body_at = f.reader().pos();
@@ -181,6 +201,15 @@ bool decodeBody(FieldReader& f, FrameBegin& m) {
       return false;
     m.tracked.push_back(t);
   }
+  if (f.reader().remaining() == 0) return true;
+  uint8_t stereo = 0;
+  const size_t stereo_at = f.reader().pos();
+  if (!f.u8(stereo, "stereo")) return false;
+  if (stereo == 0 || stereo > kMaxStereoOverride)
+    return f.invalid(stereo_at, "stereo",
+                     "value " + std::to_string(stereo) + " is not 1.." +
+                         std::to_string(kMaxStereoOverride) + " (written only when set)");
+  m.stereo = static_cast<StereoOverride>(stereo);
   return true;
 }
 
@@ -222,6 +251,39 @@ bool decodeBody(FieldReader& f, Bye& m) {
   return f.str16(m.reason, "reason");
 }
 
+bool decodeBody(FieldReader& f, Control& m) {
+  uint8_t kind = 0;
+  const size_t kind_at = f.reader().pos();
+  if (!f.u8(kind, "kind")) return false;
+  if (kind != static_cast<uint8_t>(Control::Kind::kState) &&
+      kind != static_cast<uint8_t>(Control::Kind::kRestart))
+    return f.invalid(kind_at, "kind", "value " + std::to_string(kind) + " is not 1 or 2");
+  m.kind = static_cast<Control::Kind>(kind);
+  if (!(f.u64(m.seen_frame, "seen_frame") && f.u32(m.counter, "counter") &&
+        f.str16(m.from, "from")))
+    return false;
+  if (m.kind == Control::Kind::kRestart) {
+    if (!f.str16(m.node, "node")) return false;
+    if (m.node.empty()) return f.invalid(f.reader().pos() - 2, "node", "empty");
+    return f.u32(m.boot, "boot");
+  }
+  uint8_t paused = 0, stereo = 0;
+  const size_t paused_at = f.reader().pos();
+  if (!f.u8(paused, "paused")) return false;
+  if (paused > 1)
+    return f.invalid(paused_at, "paused", "value " + std::to_string(paused) + " is not 0 or 1");
+  m.paused = paused == 1;
+  if (!f.floats(m.head_offset, "head_offset")) return false;
+  const size_t stereo_at = f.reader().pos();
+  if (!f.u8(stereo, "stereo")) return false;
+  if (stereo > kMaxStereoOverride)
+    return f.invalid(
+        stereo_at, "stereo",
+        "value " + std::to_string(stereo) + " is not 0.." + std::to_string(kMaxStereoOverride));
+  m.stereo = static_cast<StereoOverride>(stereo);
+  return true;
+}
+
 template <class T>
 std::optional<Message> decodeAs(FieldReader& f, std::string* error) {
   T m;
@@ -248,6 +310,8 @@ std::string_view typeName(MessageType type) {
       return "Ready";
     case MessageType::kBye:
       return "Bye";
+    case MessageType::kControl:
+      return "Control";
   }
   return "unknown";
 }
@@ -313,6 +377,8 @@ std::optional<Message> decode(std::span<const uint8_t> bytes, std::string* error
       return decodeAs<Ready>(body, error);
     case MessageType::kBye:
       return decodeAs<Bye>(body, error);
+    case MessageType::kControl:
+      return decodeAs<Control>(body, error);
   }
   setError(error, "noglp: unknown message type " + std::to_string(type) + " at offset 5");
   return std::nullopt;
@@ -447,6 +513,7 @@ bool FrameReader::feed(std::span<const uint8_t> message, std::string* error) {
     case MessageType::kFrameEnd:
       return onFrameEnd(std::get<FrameEnd>(*decoded), error);
     case MessageType::kReady:
+    case MessageType::kControl:  // out-of-band only: never part of a frame
       ++stats_.ignored;
       return true;
     case MessageType::kBye: {

@@ -35,6 +35,7 @@ enum class MessageType : uint8_t {
   kFrameEnd = 4,
   kReady = 5,
   kBye = 6,
+  kControl = 7,
 };
 
 // "Hello", "FrameBegin", ...; "unknown" for other values.
@@ -74,6 +75,17 @@ struct TrackedPose {
 // "left hand", "right hand", "body N".
 std::string bodyName(uint8_t body);
 
+// The operator's stereo switch, carried in every FrameBegin so all walls change mode at the
+// same frame (docs/noglp.md "Stereo override"). kConfigured: each wall's own mode.
+enum class StereoOverride : uint8_t {
+  kConfigured = 0,
+  kMono = 1,
+  kSideBySide = 2,
+  kTopBottom = 3,
+  kAnaglyph = 4,
+};
+inline constexpr uint8_t kMaxStereoOverride = 4;
+
 struct FrameBegin {
   uint64_t frame = 0;
   int64_t master_time_us = 0;
@@ -82,6 +94,8 @@ struct FrameBegin {
   // The other tracked poses of this frame (hands), at most kMaxTracked; on the wire only
   // when there is one, so a FrameBegin without them is byte for byte the older message.
   std::vector<TrackedPose> tracked;
+  // The operator's stereo switch (StereoOverride); on the wire only when not kConfigured.
+  StereoOverride stereo = StereoOverride::kConfigured;
   friend bool operator==(const FrameBegin&, const FrameBegin&) = default;
 };
 
@@ -114,7 +128,30 @@ struct Bye {
   friend bool operator==(const Bye&, const Bye&) = default;
 };
 
-using Message = std::variant<Hello, FrameBegin, CmdBatch, FrameEnd, Ready, Bye>;
+// The operator's console to the master (or to one wall), as an FDP out-of-band datagram on
+// the group: never in the stream. docs/noglp.md "Control" and docs/console.md.
+struct Control {
+  enum class Kind : uint8_t {
+    kState = 1,    // to the master: the whole run control (pause, head offset, stereo)
+    kRestart = 2,  // to the wall `node` whose process has boot id `boot`: start again
+  };
+  Kind kind = Kind::kState;
+  // The newest frame the sender heard of, and its own counter (one per message, increasing):
+  // the receiver refuses what is stale or seen before (protocol/control_gate.h).
+  uint64_t seen_frame = 0;
+  uint32_t counter = 0;
+  std::string from;  // who sent it, for the logs
+  // kState
+  bool paused = false;
+  std::array<float, 4> head_offset{0, 0, 0, 0};  // dx, dy, dz (metres), yaw (degrees)
+  StereoOverride stereo = StereoOverride::kConfigured;
+  // kRestart
+  std::string node;
+  uint32_t boot = 0;
+  friend bool operator==(const Control&, const Control&) = default;
+};
+
+using Message = std::variant<Hello, FrameBegin, CmdBatch, FrameEnd, Ready, Bye, Control>;
 
 MessageType typeOf(const Message& message);
 

@@ -41,6 +41,26 @@ std::vector<Message> sampleMessages() {
       Ready{"", 0},
       Bye{"master shutting down"},
       Bye{""},
+      Control{Control::Kind::kState,
+              1234,
+              7,
+              "console",
+              true,
+              {0.1f, 0, -0.25f, 30},
+              StereoOverride::kSideBySide,
+              "",
+              0},
+      Control{
+          Control::Kind::kState, 1, 1, "", false, {0, 0, 0, 0}, StereoOverride::kConfigured, "", 0},
+      Control{Control::Kind::kRestart,
+              99,
+              8,
+              "console",
+              false,
+              {0, 0, 0, 0},
+              StereoOverride::kConfigured,
+              "front",
+              0xdeadbeef},
   };
 }
 
@@ -196,12 +216,11 @@ TEST(Noglp, BadTrackedBodiesAreNamed) {
     EXPECT_NE(e.find("(field tracked."), std::string::npos) << e;
   }
   Bytes b = full;
-  b[53] = 0;
-  EXPECT_EQ(decodeError(b),
-            "noglp: FrameBegin: value 0 is not 1..8 at offset 53 (field tracked_count)");
+  b[53] = 0;  // no bodies: the first body id is read as the stereo override, the rest is left
+  EXPECT_NE(decodeError(b).find("unexpected bytes after the message"), std::string::npos);
   b[53] = 9;
   EXPECT_EQ(decodeError(b),
-            "noglp: FrameBegin: value 9 is not 1..8 at offset 53 (field tracked_count)");
+            "noglp: FrameBegin: value 9 is not 0..8 at offset 53 (field tracked_count)");
   b = full;
   b[54] = 0;
   EXPECT_EQ(decodeError(b), "noglp: FrameBegin: body id 0 at offset 54 (field tracked.body)");
@@ -209,6 +228,9 @@ TEST(Noglp, BadTrackedBodiesAreNamed) {
   nan.tracked[1].pose.orientation[2] = std::numeric_limits<float>::quiet_NaN();
   EXPECT_NE(decodeError(encode(nan)).find("non-finite value at offset"), std::string::npos);
   b = full;
+  b.push_back(9);  // after the bodies comes only the stereo override
+  EXPECT_NE(decodeError(b).find("value 9 is not 1..4"), std::string::npos);
+  b.back() = 1;
   b.push_back(1);
   EXPECT_NE(decodeError(b).find("1 unexpected bytes after the message"), std::string::npos);
   // More than kMaxTracked are not written (the first eight go).
@@ -217,6 +239,61 @@ TEST(Noglp, BadTrackedBodiesAreNamed) {
   auto back = decode(encode(many), nullptr);
   ASSERT_TRUE(back);
   EXPECT_EQ(std::get<FrameBegin>(*back).tracked.size(), kMaxTracked);
+}
+
+TEST(Noglp, StereoOverrideFollowsTheTrackedBodiesOnlyWhenSet) {
+  FrameBegin plain = sampleBegin(7, false);
+  FrameBegin sbs = plain;
+  sbs.stereo = StereoOverride::kSideBySide;
+  Bytes bytes = encode(sbs);
+  ASSERT_EQ(bytes.size(), 53u + 1 + 1);  // a tracked count of 0, then the mode
+  EXPECT_EQ(bytes[53], 0);
+  EXPECT_EQ(bytes[54], 2);
+  std::string error;
+  auto back = decode(bytes, &error);
+  ASSERT_TRUE(back) << error;
+  EXPECT_EQ(std::get<FrameBegin>(*back), sbs);
+  FrameBegin both = beginWithHands(true);
+  both.stereo = StereoOverride::kAnaglyph;
+  back = decode(encode(both), &error);
+  ASSERT_TRUE(back) << error;
+  EXPECT_EQ(std::get<FrameBegin>(*back), both);
+  EXPECT_EQ(encode(both).size(), encode(beginWithHands(true)).size() + 1);
+  // Bad values: a mode past the last, the 0 that is never written, a count 0 with nothing
+  // after it.
+  Bytes b = bytes;
+  b[54] = 5;
+  EXPECT_EQ(decodeError(b),
+            "noglp: FrameBegin: value 5 is not 1..4 (written only when set) at offset 54 "
+            "(field stereo)");
+  b[54] = 0;
+  EXPECT_NE(decodeError(b).find("value 0 is not 1..4"), std::string::npos);
+  b.pop_back();
+  EXPECT_EQ(decodeError(b),
+            "noglp: FrameBegin: 0 with no stereo override after it at offset 53 (field "
+            "tracked_count)");
+}
+
+TEST(Noglp, BadControlFieldsAreNamed) {
+  Control c{Control::Kind::kState, 5,  1, "console", true, {0, 0, 0, 0},
+            StereoOverride::kMono, "", 0};
+  Bytes b = encode(c);
+  // Layout: kind at 8, seen_frame 9, counter 17, from (str16 "console") 21..29, paused 30,
+  // head_offset 31..46, stereo 47.
+  ASSERT_EQ(b.size(), 48u);
+  Bytes bad = b;
+  bad[8] = 3;
+  EXPECT_EQ(decodeError(bad), "noglp: Control: value 3 is not 1 or 2 at offset 8 (field kind)");
+  bad = b;
+  bad[30] = 2;
+  EXPECT_EQ(decodeError(bad), "noglp: Control: value 2 is not 0 or 1 at offset 30 (field paused)");
+  bad = b;
+  bad[47] = 9;
+  EXPECT_EQ(decodeError(bad), "noglp: Control: value 9 is not 0..4 at offset 47 (field stereo)");
+  c.head_offset[3] = std::numeric_limits<float>::infinity();
+  EXPECT_NE(decodeError(encode(c)).find("non-finite value at offset"), std::string::npos);
+  Control r{Control::Kind::kRestart, 5, 1, "", false, {}, StereoOverride::kConfigured, "", 1};
+  EXPECT_NE(decodeError(encode(r)).find("(field node)"), std::string::npos);
 }
 
 TEST(Noglp, TrailingBytesAreAnError) {

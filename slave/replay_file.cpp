@@ -8,6 +8,7 @@
 #include <cstring>
 
 #include "common/image_io.h"
+#include "common/run_control.h"
 #include "gl_model.h"
 #include "netdriver/glcs_file.h"
 #include "netdriver/recorder_format.h"
@@ -86,7 +87,9 @@ void StreamReplay::build() {
   if (options_.wall) {
     wall_ = std::make_unique<slave::WallView>(*options_.wall, resolve);
     resolve = [this](const char* name) { return wall_->resolve(name); };
-    if (wall_->passEyes().size() > 1) {
+    // A wall the operator may switch to stereo keeps the pass-name bookkeeping from the
+    // start (with one pass it lets every call through).
+    if (wall_->passEyes().size() > 1 || wall_->switchable()) {
       pass_names_ = std::make_unique<slave::EyePassNames>(resolve);
       resolve = [this](const char* name) {
         void* p = pass_names_->resolve(name);
@@ -217,6 +220,16 @@ void StreamReplay::onFrame(noglp::FrameReader::Frame&& f) {
   head.orientation = glm::normalize(glm::dquat(q[3], q[0], q[1], q[2]));
   if (options_.head) head = *options_.head;
   if (!api_checked_) matchContextApi(f.commands);
+  // The operator's stereo switch arrives with the frame, so every wall changes at this one.
+  if (wall_ && wall_->setStereo(runctl::stereoFromWire(f.begin.stereo))) {
+    ++rep_.stereo_switches;
+    std::fprintf(stderr, "replay: wall %s: %s%s from frame %llu\n",
+                 wall_->config().wall.name.c_str(), cave::stereoName(wall_->config().wall.stereo),
+                 wall_->config().eye == cave::Eye::kCentre
+                     ? ""
+                     : (wall_->config().eye == cave::Eye::kLeft ? " (left eye)" : " (right eye)"),
+                 static_cast<unsigned long long>(f.begin.frame));
+  }
   // A stereo wall replays the frame once per eye (docs/cave-config.md "Stereo"); anything
   // else once.
   std::vector<cave::Eye> eyes = wall_ ? wall_->passEyes() : std::vector<cave::Eye>{};

@@ -20,16 +20,20 @@
 //   --status-to A.B.C.D:PORT [--status-interval-ms N] [--thumbnail PX]
 // or the CAVE config's console.status (with --config ... --wall).
 #include <malloc.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <memory>
 #include <string>
 
 #include "common/cave_config.h"
 #include "common/cli.h"
 #include "protocol/barrier_wait.h"
+#include "protocol/control_gate.h"
 #include "protocol/fdp_endpoint.h"
 #include "slave/display.h"
 #include "slave/late_join.h"
@@ -59,6 +63,19 @@ int fail(const std::string& name, const std::string& message, int code) {
 }
 
 }  // namespace
+
+// The operator's Restart on a cluster: say goodbye (the master drops this wall from its
+// barrier at once), then run this program again with the same arguments; the new process
+// (a new boot id) joins the running session late through the journal.
+void restartSelf(const std::string& name, fdp::FdpReceiver& rx, char** argv) {
+  rx.leave("restarted by the operator");
+  std::fprintf(stderr, "glcave-slave %s: starting again\n", name.c_str());
+  std::fflush(stderr);
+  std::fflush(stdout);
+  execv("/proc/self/exe", argv);
+  std::fprintf(stderr, "glcave-slave %s: cannot start again (%s): going on\n", name.c_str(),
+               std::strerror(errno));
+}
 
 int main(int argc, char** argv) {
   const fdp::Micros process_start = fdp::monotonicMicros();
@@ -182,6 +199,28 @@ int main(int argc, char** argv) {
     swap_log = std::fopen(args.str("swap-log").c_str(), "w");
     if (!swap_log) return fail(name, "--swap-log " + args.str("swap-log") + ": cannot write", 2);
   }
+  // A cluster console's Restart (docs/console.md): a Control naming this node and this
+  // process's boot id; acted on once (protocol/control_gate.h), between frames.
+  uint64_t last_frame = 0;
+  bool restart_asked = false;
+  noglp::ControlGate control_gate;
+  noglp::ControlSink on_control = [&](const noglp::Control& c, uint32_t source) {
+    if (c.kind != noglp::Control::Kind::kRestart || c.node != name) return;
+    if (!reporter || c.boot != reporter->boot()) {
+      std::fprintf(stderr,
+                   "glcave-slave %s: a restart for boot %08x, this process is %08x: ignored\n",
+                   name.c_str(), c.boot, reporter ? reporter->boot() : 0u);
+      return;
+    }
+    std::string why;
+    auto v = control_gate.check(source, c, last_frame, &why);
+    if (v == noglp::ControlGate::Verdict::kRefused)
+      std::fprintf(stderr, "glcave-slave %s: %s\n", name.c_str(), why.c_str());
+    if (v != noglp::ControlGate::Verdict::kApply) return;
+    std::fprintf(stderr, "glcave-slave %s: restart asked by '%s' (control %u)\n", name.c_str(),
+                 c.from.substr(0, 64).c_str(), c.counter);
+    restart_asked = true;
+  };
   opt.before_swap = [&](uint64_t frame) {
     fdp::Micros wait_start = fdp::monotonicMicros();
     if (!first_swap) first_swap = wait_start;
@@ -191,7 +230,9 @@ int main(int argc, char** argv) {
           [](const std::string&) {},
           [&](const std::string& line) {
             std::fprintf(stderr, "glcave-slave %s: %s\n", name.c_str(), line.c_str());
-          });
+          },
+          on_control);
+    last_frame = frame;
     fdp::Micros swap_at = fdp::monotonicMicros();
     if (swap_log)
       std::fprintf(swap_log, "%llu %lld\n", (unsigned long long)frame, (long long)swap_at);
@@ -357,6 +398,8 @@ int main(int argc, char** argv) {
       for (auto& e : rx->takeEvents())
         if (e.kind != fdp::Event::Kind::kOob)
           std::fprintf(stderr, "glcave-slave %s: %s\n", name.c_str(), e.text.c_str());
+        else
+          noglp::routeOob(e.payload, e.source, nullptr, on_control, [](const std::string&) {});
       if (jm && s == session) join->feed(std::move(*jm));
       if (jm && s != session) {  // another master took over meanwhile
         if (!startOver(s)) return fail(name, err, 1);
@@ -379,10 +422,13 @@ int main(int argc, char** argv) {
       if (e.kind == fdp::Event::Kind::kSenderBack) sender_lost = false;
       if (e.kind != fdp::Event::Kind::kOob) {
         std::fprintf(stderr, "glcave-slave %s: %s\n", name.c_str(), e.text.c_str());
-      } else if (barrier) {
-        std::string e2;
-        barrier->onReady(e.payload, fdp::monotonicMicros(), &e2);
+      } else {
+        noglp::routeOob(e.payload, e.source, barrier.get(), on_control, [](const std::string&) {});
       }
+    }
+    if (restart_asked) {
+      restart_asked = false;
+      restartSelf(name, *rx, argv);
     }
     if (!m) {
       if (persist) continue;  // a CAVE node waits for its master as long as it takes

@@ -53,6 +53,8 @@ class StatusReporter {
   bool thumbnailDue(fdp::Micros now) const;
   void sendThumbnail(fdp::Micros now, uint64_t frame, const Image& rgba);
   uint64_t datagramsSent() const { return sock_.stats().datagrams_sent; }
+  // This process's boot id, as the console sees it (a restart asked of the console names it).
+  uint32_t boot() const { return s_.origin.boot; }
 
  private:
   StatusReporter(UdpSocket sock, Endpoint to, StatusReporterConfig cfg);

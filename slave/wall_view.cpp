@@ -212,6 +212,8 @@ std::optional<WallViewConfig> wallViewFromConfig(const cave::CaveConfig& cave,
 
 WallView::WallView(WallViewConfig config, std::function<void*(const char*)> real)
     : cfg_(std::move(config)), real_(std::move(real)) {
+  configured_stereo_ = cfg_.wall.stereo;
+  configured_eye_ = cfg_.eye;
   matrix_mode_ = get<decltype(matrix_mode_)>(real_, "glMatrixMode");
   load_matrixd_ = get<decltype(load_matrixd_)>(real_, "glLoadMatrixd");
   push_ = get<decltype(push_)>(real_, "glPushMatrix");
@@ -326,11 +328,29 @@ void WallView::beginPass(const tracking::Pose& head, cave::Eye eye, int index) {
   reapplyUniforms();
   // One eye of several: its half of the wall (the program may set its viewport only at
   // reshape) and its colour channels.
-  if (index > 0 || split() || cfg_.wall.stereo == cave::Stereo::kAnaglyph) {
+  if (index > 0 || split() || cfg_.wall.stereo == cave::Stereo::kAnaglyph || reapply_) {
     applyViewport();
     applyScissor(true);
     applyColorMask();
   }
+  reapply_ = false;
+}
+
+bool WallView::setStereo(std::optional<cave::Stereo> mode) {
+  cave::Stereo stereo = configured_stereo_;
+  cave::Eye eye = configured_eye_;
+  if (mode) {
+    if (configured_eye_ != cave::Eye::kCentre) {
+      if (*mode == cave::Stereo::kMono) eye = cave::Eye::kCentre;
+    } else if (configured_stereo_ != cave::Stereo::kQuadBuffer) {
+      stereo = *mode;
+    }
+  }
+  if (stereo == cfg_.wall.stereo && eye == cfg_.eye) return false;
+  cfg_.wall.stereo = stereo;
+  cfg_.eye = eye;
+  reapply_ = true;
+  return true;
 }
 
 cave::Rect WallView::area() const {

@@ -67,6 +67,18 @@ class WallView {
   // The master's drawable size (viewports are mapped from it).
   void masterSize(int width, int height);
 
+  // The operator's stereo switch (FrameBegin's stereo override), before a frame's passes:
+  // nullopt puts back the configured mode. A wall one slave draws takes the mode (mono,
+  // side-by-side, top-bottom, anaglyph); a slave of one eye (separate, or quad-buffer on
+  // headless slaves) draws the centre eye for mono and keeps its eye otherwise; a quad-buffer
+  // window keeps its mode. True when what this wall draws changed.
+  bool setStereo(std::optional<cave::Stereo> mode);
+  // Whether a stereo switch can give this wall more passes than it has (the replay then
+  // needs its pass-name bookkeeping from the start).
+  bool switchable() const {
+    return configured_eye_ == cave::Eye::kCentre && configured_stereo_ != cave::Stereo::kQuadBuffer;
+  }
+
   uint64_t framesHidden() const { return frames_hidden_; }
   // Shader programs: mat4 uniform uploads replaced by the wall's (projection) or reprojected
   // (combined model-view-projection), and combined ones left alone for want of the program's
@@ -154,6 +166,9 @@ class WallView {
   glm::dmat4 wall_clip_{1.0};
   bool hidden_ = false;
   uint64_t frames_hidden_ = 0;
+  cave::Stereo configured_stereo_;
+  cave::Eye configured_eye_;
+  bool reapply_ = false;  // the mode changed: the next frame sets viewport, scissor, mask anew
   int master_w_ = 0, master_h_ = 0;
   uint32_t draw_fb_ = 0;  // the program's (master) draw framebuffer name; 0 = the window
   // Real entry points.

@@ -45,6 +45,46 @@ WallViewConfig wallConfig(const std::string& stereo) {
   return *wv;
 }
 
+// The operator's stereo switch: a wall one slave draws takes the mode; a slave of one eye
+// draws the centre for mono and keeps its eye otherwise; a quad-buffer window keeps its mode;
+// no override puts the configured mode back.
+TEST(WallView, StereoSwitchChangesThePassesOnlyWhereOneSlaveCanDrawThem) {
+  using cave::Eye;
+  using cave::Stereo;
+  WallView mono(wallConfig("mono"), FakeBlitGl::resolve);
+  EXPECT_TRUE(mono.switchable());
+  EXPECT_EQ(mono.passEyes(), std::vector<Eye>{Eye::kCentre});
+  EXPECT_TRUE(mono.setStereo(Stereo::kSideBySide));
+  EXPECT_EQ(mono.passEyes(), (std::vector<Eye>{Eye::kLeft, Eye::kRight}));
+  EXPECT_EQ(mono.config().wall.stereo, Stereo::kSideBySide);
+  EXPECT_FALSE(mono.setStereo(Stereo::kSideBySide));  // no change
+  EXPECT_TRUE(mono.setStereo(Stereo::kAnaglyph));
+  EXPECT_EQ(mono.passEyes().size(), 2u);
+  EXPECT_TRUE(mono.setStereo(std::nullopt));
+  EXPECT_EQ(mono.passEyes(), std::vector<Eye>{Eye::kCentre});
+  EXPECT_EQ(mono.config().wall.stereo, Stereo::kMono);
+
+  WallView sbs(wallConfig("side-by-side"), FakeBlitGl::resolve);
+  EXPECT_TRUE(sbs.setStereo(Stereo::kMono));
+  EXPECT_EQ(sbs.passEyes(), std::vector<Eye>{Eye::kCentre});
+
+  WallViewConfig left = wallConfig("separate");
+  left.eye = Eye::kLeft;
+  WallView one_eye(left, FakeBlitGl::resolve);
+  EXPECT_FALSE(one_eye.switchable());
+  EXPECT_FALSE(one_eye.setStereo(Stereo::kTopBottom));
+  EXPECT_EQ(one_eye.passEyes(), std::vector<Eye>{Eye::kLeft});
+  EXPECT_TRUE(one_eye.setStereo(Stereo::kMono));
+  EXPECT_EQ(one_eye.passEyes(), std::vector<Eye>{Eye::kCentre});
+  EXPECT_TRUE(one_eye.setStereo(std::nullopt));
+  EXPECT_EQ(one_eye.passEyes(), std::vector<Eye>{Eye::kLeft});
+
+  WallView quad(wallConfig("quad-buffer"), FakeBlitGl::resolve);
+  EXPECT_FALSE(quad.switchable());
+  EXPECT_FALSE(quad.setStereo(Stereo::kSideBySide));
+  EXPECT_EQ(quad.config().wall.stereo, Stereo::kQuadBuffer);
+}
+
 // A program that copies the window's pixels into a texture (to read them in a later pass, as
 // the VLF plugin's shadow receivers do) must get the pixels the wall drew for that rectangle:
 // the source of a blit from the window maps like a viewport, into the eye's half; into a

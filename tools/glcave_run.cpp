@@ -32,11 +32,12 @@ namespace {
 // started again while the program runs must not inherit the shim.
 std::string g_preload_before;
 bool g_had_preload = false;
-const char* const kProgramEnv[] = {
-    "GLCAVE_STREAM",     "GLCAVE_GROUP",    "GLCAVE_PORT",       "GLCAVE_INTERFACE",
-    "GLCAVE_EXPECT",     "GLCAVE_WAIT_MS",  "GLCAVE_BARRIER",    "GLCAVE_SWAP_LOG",
-    "GLCAVE_MAX_FRAMES", "GLCAVE_HEAD_LOG", "GLCAVE_HEAD_ORDER", "GLCAVE_HEAD_PATH",
-    "GLCAVE_HEAD",       "GLCAVE_CONTROL",  "GLCAVE_HAND_LEFT",  "GLCAVE_HAND_RIGHT"};
+const char* const kProgramEnv[] = {"GLCAVE_STREAM",     "GLCAVE_GROUP",      "GLCAVE_PORT",
+                                   "GLCAVE_INTERFACE",  "GLCAVE_EXPECT",     "GLCAVE_WAIT_MS",
+                                   "GLCAVE_BARRIER",    "GLCAVE_SWAP_LOG",   "GLCAVE_MAX_FRAMES",
+                                   "GLCAVE_HEAD_LOG",   "GLCAVE_HEAD_ORDER", "GLCAVE_HEAD_PATH",
+                                   "GLCAVE_HEAD",       "GLCAVE_CONTROL",    "GLCAVE_HAND_LEFT",
+                                   "GLCAVE_HAND_RIGHT", "GLCAVE_KEY"};
 
 pid_t spawn(const std::vector<std::string>& args, const std::string& out, const std::string& err,
             bool slave_env = false) {
@@ -133,83 +134,18 @@ struct Supervisor {
   bool stopping = false;                       // the program ended: nothing is started again
   std::vector<int64_t> started_at;             // when each slave was (re)started
   std::vector<std::vector<std::string>> args;  // each slave's command line
-  std::vector<bool> switchable;  // drawn by one slave (not a slave per eye): --stereo applies
 
-  // The program's run-control file (GLCAVE_CONTROL, common/run_control.h).
+  // The program's run-control file (GLCAVE_CONTROL, common/run_control.h): the console's
+  // Pause, Resume, Recentre and stereo switch (console/control_desk.h) are written to it.
   std::string control_path;
-  runctl::RunControl control;       // as last written (the console thread reads it for the page)
-  glm::dvec3 cave_centre{0, 0, 0};  // where Recentre brings the head (x, z)
-  std::string stereo_mode;          // the mode the switchable walls are in ("" = per config)
-
   std::string writeControl(const runctl::RunControl& c) {
+    std::lock_guard<std::mutex> lock(mu);
+    if (stopping) return "the program has ended";
     std::string err;
     if (!runctl::writeRunControl(control_path, c, &err)) return err;
-    control = c;
-    return "";
-  }
-
-  // The console's Pause and Resume: the shim holds the program in its next swap.
-  std::string pause(bool on) {
-    std::lock_guard<std::mutex> lock(mu);
-    if (stopping) return "the program has ended";
-    if (control.paused == on) return on ? "paused already" : "not paused";
-    runctl::RunControl c = control;
-    c.paused = on;
-    if (std::string e = writeControl(c); !e.empty()) return e;
-    std::fprintf(stderr, "glcave run: %s by the operator\n", on ? "paused" : "resumed");
-    return "";
-  }
-
-  // The console's Recentre: "head" moves the head the walls last reported to the CAVE's
-  // centre, looking at the front wall (its height kept); "reset" takes the offset away.
-  std::string recentre(const console::ControlRequest& r) {
-    std::lock_guard<std::mutex> lock(mu);
-    if (stopping) return "the program has ended";
-    runctl::RunControl c = control;
-    if (r.value == "reset") {
-      c.head = {};
-    } else {
-      if (!r.head_position) return "no wall has reported a head pose yet";
-      tracking::Pose seen;  // already moved by the offset in force
-      seen.position = {(*r.head_position)[0], (*r.head_position)[1], (*r.head_position)[2]};
-      const auto& q = r.head_orientation;
-      seen.orientation = glm::normalize(glm::dquat(q[3], q[0], q[1], q[2]));
-      c.head = control.head.followedBy(runctl::recentreOffset(seen, cave_centre));
-    }
-    if (std::string e = writeControl(c); !e.empty()) return e;
-    std::fprintf(stderr,
-                 "glcave run: head offset %.3f %.3f %.3f m, yaw %.1f degrees (the operator's "
-                 "recentre)\n",
-                 c.head.translation.x, c.head.translation.y, c.head.translation.z, c.head.yaw_deg);
-    return "";
-  }
-
-  // The console's stereo switch: every wall one slave draws is restarted with --stereo
-  // MODE; each new slave joins the running session late (the state journal).
-  std::string stereo(const std::string& mode) {
-    std::lock_guard<std::mutex> lock(mu);
-    if (stopping) return "the program has ended";
-    if (mode == stereo_mode) return "the walls are in " + mode + " already";
-    int64_t now = steadyMs();
-    for (size_t k = 0; k < nodes.size(); ++k)
-      if (switchable[k] && operator_since[k]) return nodes[k] + " is restarting already";
-    size_t n = 0;
-    for (size_t k = 0; k < nodes.size(); ++k) {
-      if (!switchable[k]) continue;
-      auto& a = args[k];
-      auto it = std::find(a.begin(), a.end(), "--stereo");
-      if (it != a.end())
-        *(it + 1) = mode;
-      else
-        a.insert(a.end(), {"--stereo", mode});
-      if (pids[k] <= 0) continue;  // ended: not started again
-      operator_since[k] = now;
-      kill(pids[k], SIGTERM);
-      ++n;
-    }
-    stereo_mode = mode;
-    std::fprintf(stderr, "glcave run: stereo %s by the operator: %zu walls restarted\n",
-                 mode.c_str(), n);
+    std::string text = runctl::formatRunControl(c);  // its first line is a comment
+    std::fprintf(stderr, "glcave run: by the operator: %s",
+                 text.substr(text.find('\n') + 1).c_str());
     return "";
   }
 
@@ -373,19 +309,13 @@ int cmdRun(int argc, char** argv, const std::string& shim, const std::string& se
 
   // The console's Pause, Resume and Recentre reach the program through this file.
   sup.control_path = logs + "/run-control";
-  if (std::string e = sup.writeControl({}); !e.empty())
-    return std::fprintf(stderr, "glcave run: %s\n", e.c_str()), 1;
+  if (!runctl::writeRunControl(sup.control_path, {}, &err))
+    return std::fprintf(stderr, "glcave run: %s\n", err.c_str()), 1;
   setenv("GLCAVE_CONTROL", sup.control_path.c_str(), 1);
-  {
-    // The CAVE's centre on the floor: the middle of every wall corner's x and z.
-    glm::dvec3 lo(1e30), hi(-1e30);
-    for (const auto& w : cave->walls)
-      for (const auto& p : {w.screen.lower_left, w.screen.lower_right, w.screen.upper_left}) {
-        lo = glm::min(lo, p);
-        hi = glm::max(hi, p);
-      }
-    if (!cave->walls.empty()) sup.cave_centre = (lo + hi) * 0.5;
-  }
+  console::ControlDesk desk(console::ControlDesk::caveCentre(*cave),
+                            [&sup](const runctl::RunControl& c, const console::ControlRequest&) {
+                              return sup.writeControl(c);
+                            });
   // The operator's console (docs/console.md): slaves report to it on a loopback port.
   std::unique_ptr<console::Console> con;
   if (console) {
@@ -395,44 +325,14 @@ int cmdRun(int argc, char** argv, const std::string& shim, const std::string& se
     co.expected_nodes.clear();
     for (const auto& v : views) co.expected_nodes.push_back(v.node);
     co.controls = console::standardControls();
-    bool any_switchable =
-        std::any_of(views.begin(), views.end(), [](const View& v) { return v.eye == "centre"; });
+    desk.install(co.controls);
     for (auto& c : co.controls) {
+      if (c.id != "restart") continue;
       c.unavailable.clear();
-      if (c.id == "pause")
-        c.act = [&sup](const console::ControlRequest&) { return sup.pause(true); };
-      if (c.id == "resume")
-        c.act = [&sup](const console::ControlRequest&) { return sup.pause(false); };
-      if (c.id == "recentre") {
-        c.choices = {"head", "reset"};
-        c.act = [&sup](const console::ControlRequest& r) { return sup.recentre(r); };
-        c.current = [&sup] {
-          const auto& h = sup.control.head;
-          if (h.identity()) return std::string("reset");
-          char b[96];
-          std::snprintf(b, sizeof b, "offset %.2f %.2f %.2f m, %.0f deg", h.translation.x,
-                        h.translation.y, h.translation.z, h.yaw_deg);
-          return std::string(b);
-        };
-      }
-      if (c.id == "stereo") {
-        if (!any_switchable) {
-          c.unavailable =
-              "every wall is drawn by a slave per eye (separate or quad-buffer): their mode "
-              "is not one a single slave can switch to";
-          continue;
-        }
-        c.choices = {"mono", "side-by-side", "top-bottom", "anaglyph"};
-        c.act = [&sup](const console::ControlRequest& r) { return sup.stereo(r.value); };
-        c.current = [&sup] {
-          return sup.stereo_mode.empty() ? std::string("as configured") : sup.stereo_mode;
-        };
-      }
-      if (c.id == "restart")
-        c.act = [&sup](const console::ControlRequest& r) { return sup.restart(r.node); };
+      c.act = [&sup](const console::ControlRequest& r) { return sup.restart(r.node); };
     }
-    co.paused_note = [&sup] {
-      return sup.control.paused ? std::string("paused by the operator") : std::string();
+    co.paused_note = [&desk] {
+      return desk.control().paused ? std::string("paused by the operator") : std::string();
     };
     std::string cerr;
     con = console::Console::start(std::move(co), &cerr);
@@ -460,7 +360,6 @@ int cmdRun(int argc, char** argv, const std::string& shim, const std::string& se
       std::lock_guard<std::mutex> lock(sup.mu);
       pids.push_back(spawn(args, logs + "/" + v.node + ".txt", logs + "/" + v.node + ".log"));
       sup.nodes.push_back(v.node);
-      sup.switchable.push_back(v.eye == "centre");
       sup.operator_since.push_back(0);
       sup.started_at.push_back(steadyMs());
       addChild(pids.back());
@@ -483,6 +382,7 @@ int cmdRun(int argc, char** argv, const std::string& shim, const std::string& se
   setenv("GLCAVE_GROUP", cave->net.group.c_str(), 1);
   setenv("GLCAVE_PORT", std::to_string(cave->net.port).c_str(), 1);
   setenv("GLCAVE_INTERFACE", cave->net.interface_addr.c_str(), 1);
+  if (!cave->net.key_hex.empty()) setenv("GLCAVE_KEY", cave->net.key_hex.c_str(), 1);
   setenv("GLCAVE_EXPECT", names.c_str(), 1);
   setenv("GLCAVE_WAIT_MS", "20000", 1);
   setenv("GLCAVE_BARRIER", "1", 1);  // every wall and the program swap together

@@ -35,6 +35,12 @@ add_test(NAME e2e.cave_stereo
                  ${CMAKE_SOURCE_DIR}/configs/demo-4wall.json $<TARGET_FILE:glcave-compare>)
 set_tests_properties(e2e.cave_stereo PROPERTIES LABELS "e2e" TIMEOUT 300 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
 
+# The operator's stereo switch at one frame on every wall, without restarting the slaves.
+add_test(NAME e2e.stereo_switch
+         COMMAND ${CMAKE_SOURCE_DIR}/tests/e2e/stereo_switch.sh $<TARGET_FILE:glcave>
+                 $<TARGET_FILE:cave_lines> ${CMAKE_SOURCE_DIR}/configs/demo-4wall.json)
+set_tests_properties(e2e.stereo_switch PROPERTIES LABELS "e2e" TIMEOUT 300 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
+
 # Shader programs' cameras on the walls (projection uniform, combined MVP).
 add_test(NAME e2e.cave_shader_seams
          COMMAND ${CMAKE_SOURCE_DIR}/tests/e2e/cave_shader_seams.sh $<TARGET_FILE:glcave>

@@ -73,16 +73,17 @@ int main(int argc, char** argv) {
     st = j.stats();
   }
   double jm = median(journal_ms), cm = median(copy_ms);
+  const double nframes = static_cast<double>(frames.size()), mb = static_cast<double>(bytes);
   std::printf("bench_journal %s: %zu frames, %.1f MB of records\n", argv[1], frames.size(),
-              bytes / 1e6);
+              mb / 1e6);
   std::printf(
       "  journal (add + endFrame, compactions included): %.1f ms median of %d = %.1f us/frame, "
       "%.0f MB/s\n",
-      jm, runs, jm * 1000 / frames.size(), bytes / 1e3 / jm);
+      jm, runs, jm * 1000 / nframes, mb / 1e3 / jm);
   std::printf(
       "  copy of the same bytes:                          %.1f ms median = %.1f us/frame "
       "(journal/copy %.1fx)\n",
-      cm, cm * 1000 / frames.size(), jm / cm);
+      cm, cm * 1000 / nframes, jm / cm);
   std::printf(
       "  snapshot at the end: %.2f ms median, %zu bytes, %zu records, %zu live objects, %llu "
       "compactions\n",

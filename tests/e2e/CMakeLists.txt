@@ -124,3 +124,11 @@ add_test(NAME e2e.library_cave
                  ${CMAKE_BINARY_DIR}/tests/plugins ${CMAKE_SOURCE_DIR}/scripts/scenes
                  ${CMAKE_SOURCE_DIR}/configs/demo-4wall.json)
 set_tests_properties(e2e.library_cave PROPERTIES LABELS "e2e" TIMEOUT 180 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
+# A cluster's console (glcave console, not glcave run) pauses, recentres, switches stereo and
+# restarts walls through Control datagrams on the stream's group.
+add_test(NAME e2e.console_cluster_controls
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/console_cluster_controls.sh $<TARGET_FILE:glcave>
+                 $<TARGET_FILE:glcave-slave> $<TARGET_FILE:glcave_netdriver>
+                 $<TARGET_FILE:cave_lines> ${CMAKE_SOURCE_DIR}/configs/demo-4wall.json)
+set_tests_properties(e2e.console_cluster_controls PROPERTIES
+                     LABELS "e2e" TIMEOUT 300 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)

@@ -8,7 +8,7 @@ bad input (no token, a wrong token, malformed requests, an oversized head, a flo
 connections) is refused or bounded while the CAVE keeps running; Pause holds every node at its
 frame with the walls live and the page saying so, Recentre (pressed while paused) brings the head
 the walls report to the CAVE's centre looking at the front wall, Resume lets every node go on,
-and the stereo switch restarts the walls side-by-side (their pictures' halves then alike); the
+and the stereo switch turns every wall side-by-side at one frame without restarting a slave; the
 master's row (made from the stream) is there with
 rising frames; killing a slave turns its row red within the liveness timeout, glcave run starts it
 again and the row is live again with rising frames; the Restart button of a node (clicked in the
@@ -375,26 +375,38 @@ try:
     if "done" not in said or "head_offset 0.000000 0.000000 0.000000 0.000000" not in open(os.path.join(dump, "run-control")).read():
         fail("recentre reset: " + said)
 
-    # Stereo: every wall restarted with --stereo side-by-side, joining late (each new slave
-    # logs the mode it draws; the side-by-side drawing itself is tested by e2e.library_cave).
+    # Stereo: the switch goes into the run-control file; the shim sends it in every FrameBegin,
+    # so the walls change mode at one frame, in the same processes (each logs the frame; the
+    # side-by-side drawing itself is tested by e2e.library_cave and e2e.stereo_switch).
+    import re
     pids_before = {n: state()[n]["pid"] for n in WALLS}
     said = press("stereo", "side-by-side")
     if "done" not in said:
         fail("stereo: " + said)
+    if "stereo side-by-side" not in open(os.path.join(dump, "run-control")).read():
+        fail("the stereo switch is not in the run-control file")
     t_switch = time.time()
-    for n in WALLS:
-        wait_for("%s to come back in side-by-side" % n, lambda: (lambda st: st if st["alive"] and st["pid"] != pids_before[n]
-                 and st["frames"] > 2 else None)(state()[n]), 40)
+    switched = {}
+    def all_switched():
+        for n in WALLS:
+            m = re.search(r"wall %s: side-by-side from frame (\d+)" % n, open(os.path.join(dump, n + ".log")).read())
+            if m:
+                switched[n] = int(m.group(1))
+        return len(switched) == len(WALLS) or None
+    wait_for("every wall to log its switch to side-by-side", all_switched, 20)
     took_switch = time.time() - t_switch
+    if len(set(switched.values())) != 1:
+        fail("the walls switched at different frames: %s" % switched)
+    after_switch = wait_for("the walls to go on in side-by-side", lambda: (lambda st: st if all(
+        st[n]["alive"] and st[n]["last_frame"] > switched[n] for n in WALLS) else None)(state()), 10)
+    for n in WALLS:
+        if after_switch[n]["pid"] != pids_before[n]:
+            fail("%s was restarted by the stereo switch (pid %s -> %s)" % (n, pids_before[n], after_switch[n]["pid"]))
     now_says = driver.find_element(By.ID, "current-stereo").text
     if "side-by-side" not in now_says:
         fail("the page does not show the new stereo mode: %r" % now_says)
-    for n in WALLS:
-        slave_log = open(os.path.join(dump, n + ".log")).read()
-        if "wall %s side-by-side" % n not in slave_log:
-            fail("the restarted %s slave does not draw side-by-side: %s" % (n, slave_log[:200]))
-    log("stereo side-by-side: 4 walls restarted (each logs 'wall W side-by-side') and live again in %.1f s"
-        % took_switch)
+    log("stereo side-by-side: the 4 walls switched at frame %d, no slave restarted, seen in the logs %.1f s after the press"
+        % (next(iter(switched.values())), took_switch))
     driver.save_screenshot(os.path.join(shots, "console-stereo.png"))
     code, body = http("/api/control?action=stereo&value=wobble&token=" + key, "POST", {"X-Glcave-Console": "1"})
     if code != 400 or "one of mono" not in body:

@@ -2,7 +2,7 @@
 # `glcave console` on a cluster config: the nodes report to the config's console.status (a
 # multicast group here, on loopback). A glcave-slave with no master behind it reports
 # "starting", then "failed" after its --timeout-ms; a forged and a malformed datagram on the
-# group are counted, not shown as nodes; the controls say why they cannot act; a config
+# group are counted, not shown as nodes; with no master heard, pause says why it cannot act; a config
 # without console.status and a bad --listen are refused with one line.
 # Usage: console_cluster_test.sh GLCAVE GLCAVE_SLAVE CONFIG_TEMPLATE
 set -uo pipefail
@@ -63,6 +63,6 @@ st=$(api | /usr/bin/python3 -c "import json,sys; n=[x for x in json.load(sys.std
 [[ "$st" == "failed False | no data for 2500 ms"* ]] || fail "front after its timeout: $st"
 echo "ok: front ended 'failed' with its last error: $st"
 r=$(curl -s --max-time 5 -X POST -H 'X-Glcave-Console: 1' "http://127.0.0.1:$hport/api/control?action=pause")
-[[ "$r" == *"did not start the program"* ]] || fail "pause on a cluster console: $r"
-echo "ok: pause says why it cannot act on a cluster"
+[[ "$r" == *"no master heard on the stream yet"* ]] || fail "pause on a cluster console: $r"
+echo "ok: with no master on the stream, pause says why it cannot act (e2e.console_cluster_controls: with one)"
 echo "console_cluster: passed"

@@ -8,7 +8,7 @@ add_custom_command(OUTPUT ${_assets}
                    DEPENDS ${_page} ${CMAKE_CURRENT_SOURCE_DIR}/embed.cmake
                    COMMENT "Embedding the console page")
 find_package(nlohmann_json 3 REQUIRED)
-add_library(glcave_console STATIC http_request.cpp http_server.cpp console_state.cpp stream_monitor.cpp console.cpp
+add_library(glcave_console STATIC http_request.cpp http_server.cpp console_state.cpp stream_monitor.cpp console.cpp control_desk.cpp
                                   console_cmd.cpp
                                   ${_assets})
 target_include_directories(glcave_console PUBLIC ${CMAKE_SOURCE_DIR})
@@ -16,6 +16,7 @@ target_link_libraries(glcave_console PUBLIC glcave_common glcave_protocol nlohma
                                      Threads::Threads)
 
 add_executable(glcave_console_test http_request_test.cpp http_server_test.cpp console_state_test.cpp
-                                   stream_monitor_test.cpp console_test.cpp)
+                                   stream_monitor_test.cpp console_test.cpp
+                                   control_desk_test.cpp)
 target_link_libraries(glcave_console_test PRIVATE glcave_console GTest::gtest GTest::gtest_main)
 gtest_discover_tests(glcave_console_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit")

@@ -12,7 +12,9 @@
 
 #include "protocol/fdp_endpoint.h"
 #include "protocol/node_status.h"
+#include "protocol/noglp.h"
 #include "protocol/udp_socket.h"
+#include "protocol/wire.h"
 #include "tools/console/console_state.h"
 #include "tools/console/stream_monitor.h"
 
@@ -64,6 +66,41 @@ struct Console::Impl {
   std::optional<UdpSocket> stream_sock;
   std::unique_ptr<StreamMonitor> monitor;
   std::string stream_note;  // why there is no master row, when there is none
+  // The operator's Controls to the master and walls: FDP out-of-band datagrams on the group.
+  std::optional<UdpSocket> control_sock;
+  std::string control_note;  // why there is none
+  std::optional<fdp::Key> stream_key;
+  uint32_t control_source = fdp::randomId();
+  uint64_t control_packet = 0;
+  uint32_t control_counter = 0;
+
+  // On the console thread (a control's act). Three copies, 5 ms apart (a lost datagram is not
+  // repaired); the receivers act on one (protocol/control_gate.h).
+  std::string sendControl(noglp::Control c) {
+    if (!monitor) return stream_note;
+    if (!control_sock) return control_note;
+    if (monitor->session() == 0 || monitor->frame() == 0)
+      return "no master heard on the stream yet (a control names the master's session and "
+             "frame; the master's swap-barrier Readys carry them)";
+    c.seen_frame = monitor->frame();
+    c.counter = ++control_counter;
+    c.from = opt.name;
+    const std::vector<uint8_t> payload = noglp::encode(c);
+    std::vector<uint8_t> dg;
+    for (int copy = 0; copy < 3; ++copy) {
+      if (copy) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      fdp::Header h;
+      h.type = fdp::Type::kOob;
+      h.session = monitor->session();
+      h.source = control_source;
+      h.packet = ++control_packet;
+      dg.clear();
+      fdp::encodeOob(h, fdp::OobBody{payload}, stream_key ? &*stream_key : nullptr, dg);
+      if (!control_sock->sendTo(control_sock->groupEndpoint(), dg))
+        return "cannot send on the stream's group " + control_sock->groupEndpoint().str();
+    }
+    return "";
+  }
   std::atomic<int> master_pid{0};
   struct Note {
     std::string node, state, note;
@@ -201,6 +238,8 @@ struct Console::Impl {
         req.head_position = w->head_position;
         req.head_orientation = w->head_orientation;
       }
+      if (!node.empty()) req.node_boot = state.liveBoot(node, now);
+      if (monitor) req.send_to_stream = [this](noglp::Control m) { return sendControl(m); };
       std::string e = c.act(req);
       applyNotes();
       std::fprintf(stderr, "glcave console: %s%s%s: %s\n", action.c_str(), node.empty() ? "" : " ",
@@ -344,7 +383,14 @@ std::unique_ptr<Console> Console::start(ConsoleOptions options, std::string* err
     if (ss) {
       p->stream_sock = std::move(*ss);
       p->monitor = std::make_unique<StreamMonitor>(fdp::keyOf(n));
+      p->stream_key = fdp::keyOf(n);
       p->state.expect("master");
+      std::string cerr;
+      auto cs = UdpSocket::openSender(n, &cerr);
+      if (cs)
+        p->control_sock = std::move(*cs);
+      else
+        p->control_note = "cannot send on the stream's group: " + cerr;
     } else {
       p->stream_note = "no master row: cannot listen to the stream's group: " + serr;
     }

@@ -15,6 +15,7 @@
 
 #include "common/cave_config.h"
 #include "protocol/net_config.h"
+#include "protocol/noglp.h"
 #include "tools/console/http_server.h"
 
 namespace glcave::console {
@@ -26,6 +27,12 @@ struct ControlRequest {
   // The head pose of the latest frame a live wall reported (Recentre needs it).
   std::optional<std::array<float, 3>> head_position;
   std::array<float, 4> head_orientation{0, 0, 0, 1};  // x, y, z, w
+  // Per-node controls: the boot id of the node's process, while it is alive.
+  std::optional<uint32_t> node_boot;
+  // Sends an operator Control on the stream's group (the cluster console's way to the master
+  // and the walls, docs/console.md); set when the console hears the stream. "" when sent,
+  // else why not (no master heard yet, ...).
+  std::function<std::string(noglp::Control)> send_to_stream;
 };
 
 // One button of the page. `act` is empty when the host cannot do it; `unavailable` then says
@@ -58,6 +65,8 @@ struct ConsoleOptions {
   // The stream to watch for the master's row (stream_monitor.h): the CAVE's group; none
   // (the row is absent) when not set or in unicast mode.
   std::optional<NetConfig> stream;
+  // Name the console's Controls carry (the master's and walls' logs show it).
+  std::string name = "console";
 };
 
 class Console {

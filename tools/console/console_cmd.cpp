@@ -44,18 +44,62 @@ std::vector<Control> standardControls() {
       "this console did not start the program (glcave console only watches); pause it where "
       "it runs, or run it with glcave run --console";
   return {
-      {"pause", "Pause stream", not_ours, false, nullptr},
-      {"resume", "Resume stream", not_ours, false, nullptr},
-      {"stereo", "Switch stereo mode",
+      {"pause", "Pause stream", not_ours, false, nullptr, {}, nullptr},
+      {"resume", "Resume stream", not_ours, false, nullptr, {}, nullptr},
+      {"stereo",
+       "Switch stereo mode",
        "this console did not start the slaves (glcave console only watches): a wall's mode is "
        "its slave's (glcave-slave --stereo), set where it runs",
-       false, nullptr},
-      {"recentre", "Recentre tracker",
+       false,
+       nullptr,
+       {},
+       nullptr},
+      {"recentre",
+       "Recentre tracker",
        "this console did not start the program (glcave console only watches): the head "
        "offset is the shim's GLCAVE_CONTROL file (docs/console.md), written where it runs",
-       false, nullptr},
-      {"restart", "Restart", kRestartOnClusterReason, true, nullptr},
+       false,
+       nullptr,
+       {},
+       nullptr},
+      {"restart", "Restart", "this console did not start the slaves", true, nullptr, {}, nullptr},
   };
+}
+
+std::string sendStateToMaster(const runctl::RunControl& c, const ControlRequest& r) {
+  if (!r.send_to_stream)
+    return "this console does not hear the stream (not multicast, or not configured), so it "
+           "cannot reach the master";
+  noglp::Control m;
+  m.kind = noglp::Control::Kind::kState;
+  m.paused = c.paused;
+  m.head_offset = {static_cast<float>(c.head.translation.x),
+                   static_cast<float>(c.head.translation.y),
+                   static_cast<float>(c.head.translation.z), static_cast<float>(c.head.yaw_deg)};
+  m.stereo = runctl::stereoToWire(c.stereo);
+  return r.send_to_stream(m);
+}
+
+void installClusterControls(std::vector<Control>& controls, ControlDesk& desk) {
+  desk.install(controls);
+  for (auto& c : controls) {
+    if (c.id != "restart") continue;
+    c.unavailable.clear();
+    c.act = [](const ControlRequest& r) -> std::string {
+      if (!r.node_boot)
+        return "'" + r.node.substr(0, 64) +
+               "' is not reporting: start its glcave slave again where it runs (a slave "
+               "started again joins the running session late by itself)";
+      if (r.node == "master") return "the master is the program: restart it where it runs";
+      if (!r.send_to_stream)
+        return "this console does not hear the stream, so it cannot reach the node";
+      noglp::Control m;
+      m.kind = noglp::Control::Kind::kRestart;
+      m.node = r.node;
+      m.boot = *r.node_boot;
+      return r.send_to_stream(m);
+    };
+  }
 }
 
 int cmdConsole(int argc, char** argv) {
@@ -99,6 +143,12 @@ int cmdConsole(int argc, char** argv) {
   ConsoleOptions o = optionsFromConfig(*cave, config_path);
   if (!listen.empty()) o.listen = listen;
   o.controls = standardControls();
+  ControlDesk desk(ControlDesk::caveCentre(*cave), sendStateToMaster);
+  installClusterControls(o.controls, desk);
+  o.paused_note = [&desk] {
+    return desk.control().paused ? std::string("paused by the operator (this console)")
+                                 : std::string();
+  };
   auto con = Console::start(std::move(o), &err);
   if (!con) return std::fprintf(stderr, "glcave console: %s\n", err.c_str()), 1;
   std::fprintf(stderr, "glcave console: %s%s (nodes report to %s); Ctrl-C ends\n",

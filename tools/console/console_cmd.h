@@ -7,6 +7,7 @@
 
 #include "common/cave_config.h"
 #include "tools/console/console.h"
+#include "tools/console/control_desk.h"
 
 namespace glcave::console {
 
@@ -15,12 +16,12 @@ ConsoleOptions optionsFromConfig(const cave::CaveConfig& cave, const std::string
 // The operator's buttons, each unavailable with the reason why; a host that can do one sets
 // its `act` and clears `unavailable`.
 std::vector<Control> standardControls();
+// A cluster's console: every button acts through Control datagrams on the stream's group
+// (docs/console.md): `desk` makes pause, resume, recentre and stereo into the run control
+// it sends the master; Restart asks the node's live process (by its boot id) to start again.
+void installClusterControls(std::vector<Control>& controls, ControlDesk& desk);
+// The desk's delivery on a cluster: the run control as a Control datagram to the master.
+std::string sendStateToMaster(const runctl::RunControl& c, const ControlRequest& r);
 int cmdConsole(int argc, char** argv);
-
-// Why `glcave console` (a cluster's) cannot restart a node: it started no process.
-inline constexpr const char* kRestartOnClusterReason =
-    "this console did not start the slaves (glcave console only watches): restart the "
-    "node's glcave slave where it runs; a slave started again joins the running session "
-    "late by itself (docs/gl-stream.md \"Late join\")";
 
 }  // namespace glcave::console

@@ -85,6 +85,13 @@ std::optional<status::Status> ConsoleState::latestWallReport(int64_t now_ms) con
   return *best;
 }
 
+std::optional<uint32_t> ConsoleState::liveBoot(const std::string& node, int64_t now_ms) const {
+  auto it = nodes_.find(node);
+  if (it == nodes_.end() || it->second.from_stream || !it->second.last || !alive(node, now_ms))
+    return std::nullopt;
+  return it->second.boot;
+}
+
 void ConsoleState::onBadDatagram(const std::string& error) {
   ++bad_;
   last_bad_ = error;
@@ -177,6 +184,7 @@ json ConsoleState::nodesJson(int64_t now_ms) const {
     o["node"] = n;
     o["reports"] = e.reports;
     o["restarts"] = e.restarts;
+    if (e.last) o["boot"] = e.boot;
     o["source"] = e.from_stream ? "stream" : "status";
     if (!e.host_state.empty()) o["host_note"] = e.host_note;
     if (!e.last) {

@@ -66,6 +66,8 @@ class ConsoleState {
   // The head pose of the latest frame a live wall (not the stream's row) reported; none
   // when no live wall reported one yet.
   std::optional<status::Status> latestWallReport(int64_t now_ms) const;
+  // The boot id of `node`'s process while it is alive (a restart names it), else none.
+  std::optional<uint32_t> liveBoot(const std::string& node, int64_t now_ms) const;
   // Frames each live node is behind the leading one, compared at one instant.
   std::map<std::string, double> frameLags(int64_t now_ms) const;
 

@@ -68,17 +68,96 @@ ConsoleOptions options(uint16_t stream_port) {
   return o;
 }
 
-TEST(Console, AClustersRestartSaysWhyItCannotAct) {
-  std::string err;
-  auto c = Console::start(options(48231), &err);
-  ASSERT_TRUE(c) << err;
-  std::string url = c->url();
+std::string post(const Console& c, const std::string& query) {
+  std::string url = c.url();
   url.pop_back();
-  std::string r = request(url,
-                          "POST /api/control?action=restart&node=front HTTP/1.1\r\nHost: "
-                          "127.0.0.1\r\nX-Glcave-Console: 1\r\n\r\n");
+  return request(url, "POST /api/control?" + query +
+                          " HTTP/1.1\r\nHost: 127.0.0.1\r\nX-Glcave-Console: 1\r\n\r\n");
+}
+
+TEST(Console, AClustersRestartOfANodeNotReportingSaysWhy) {
+  std::string err;
+  ConsoleOptions o = options(48231);
+  ControlDesk desk({0, 0, 0}, sendStateToMaster);
+  installClusterControls(o.controls, desk);
+  auto c = Console::start(std::move(o), &err);
+  ASSERT_TRUE(c) << err;
+  std::string r = post(*c, "action=restart&node=front");
   EXPECT_NE(r.find("HTTP/1.1 409"), std::string::npos) << r;
-  EXPECT_NE(r.find("did not start the slaves"), std::string::npos) << r;
+  EXPECT_NE(r.find("'front' is not reporting"), std::string::npos) << r;
+  // No master heard yet: a pause cannot name the master's session and frame.
+  r = post(*c, "action=pause");
+  EXPECT_NE(r.find("HTTP/1.1 409"), std::string::npos) << r;
+  EXPECT_NE(r.find("no master heard on the stream yet"), std::string::npos) << r;
+}
+
+// A cluster's Pause: once the master's Readys were heard, three copies of one Control (the
+// whole run control, the master's session and newest frame) go out on the stream's group.
+TEST(Console, AClustersPauseGoesToTheGroupAsAControlOfTheMastersSession) {
+  std::string err;
+  ConsoleOptions o = options(48234);
+  ControlDesk desk({0, 0, 0}, sendStateToMaster);
+  installClusterControls(o.controls, desk);
+  NetConfig n = *o.stream;
+  auto c = Console::start(std::move(o), &err);
+  ASSERT_TRUE(c) << err;
+  auto listener = UdpSocket::openGroupReceiver(n, &err);
+  ASSERT_TRUE(listener) << err;
+  auto tx = UdpSocket::openSender(n, &err);
+  ASSERT_TRUE(tx) << err;
+  fdp::Header h;
+  h.session = 4321;
+  h.source = 9;
+  std::vector<uint8_t> d;
+  std::vector<uint8_t> payload(64, 1);
+  fdp::DataBody b;
+  b.payload = payload;
+  h.type = fdp::Type::kData;
+  h.packet = 1;
+  fdp::encodeData(h, b, nullptr, d);
+  tx->sendTo(tx->groupEndpoint(), d);
+  for (uint64_t f = 1; f <= 5; ++f) {
+    auto msg = noglp::encode(noglp::Ready{"master", f});
+    h.type = fdp::Type::kOob;
+    h.packet = 1 + f;
+    d.clear();
+    fdp::encodeOob(h, fdp::OobBody{msg}, nullptr, d);
+    tx->sendTo(tx->groupEndpoint(), d);
+  }
+  std::string r;
+  for (int k = 0; k < 100; ++k) {  // the console drains the group every 20 ms
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    r = post(*c, "action=pause");
+    if (r.find("HTTP/1.1 200") != std::string::npos) break;
+  }
+  ASSERT_NE(r.find("HTTP/1.1 200"), std::string::npos) << r;
+  std::vector<noglp::Control> heard;
+  std::vector<uint32_t> sources;
+  RecvBatch batch(64);
+  for (int k = 0; k < 50 && heard.size() < 3; ++k) {
+    listener->waitReadable(20);
+    size_t got = listener->receiveBatch(batch);
+    for (size_t i = 0; i < got; ++i) {
+      fdp::ParseError pe;
+      auto dg = fdp::parse(batch.data(i), nullptr, &pe);
+      if (!dg || dg->header.type != fdp::Type::kOob) continue;
+      auto m = noglp::decode(dg->oob.payload, nullptr);
+      if (!m || !std::holds_alternative<noglp::Control>(*m)) continue;
+      EXPECT_EQ(dg->header.session, 4321u);
+      sources.push_back(dg->header.source);
+      heard.push_back(std::get<noglp::Control>(*m));
+    }
+  }
+  ASSERT_EQ(heard.size(), 3u);
+  for (const auto& m : heard) {
+    EXPECT_EQ(m.kind, noglp::Control::Kind::kState);
+    EXPECT_TRUE(m.paused);
+    EXPECT_EQ(m.seen_frame, 5u);
+    EXPECT_EQ(m.counter, heard[0].counter);  // copies: the gate acts on one
+    EXPECT_EQ(m.from, "console");
+    EXPECT_EQ(sources.back(), sources.front());
+  }
+  EXPECT_TRUE(desk.control().paused);
 }
 
 TEST(Console, TheHostsWordShowsAtOnce) {

@@ -37,6 +37,9 @@ class StreamMonitor {
   std::optional<status::Status> report(int64_t now_us);
 
   uint64_t bad() const { return bad_; }
+  // The session of the master last heard (0: none yet) and its newest frame (its Readys).
+  uint32_t session() const { return session_; }
+  uint64_t frame() const { return frame_; }
   uint64_t datagrams() const { return datagrams_; }
 
  private:
