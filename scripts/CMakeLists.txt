@@ -2,7 +2,8 @@
 pkg_check_modules(DUKTAPE REQUIRED IMPORTED_TARGET duktape)
 find_package(TinyGLTF REQUIRED)
 find_package(glm REQUIRED)
-add_library(glcave_host STATIC host/script_host.cpp host/gltf_scene.cpp host/gl_renderer.cpp
+add_library(glcave_host STATIC host/script_host.cpp host/gltf_scene.cpp host/gltf_material.cpp
+                               host/gl_renderer.cpp
                                host/scene_graph.cpp host/input.cpp)
 target_include_directories(glcave_host PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(glcave_host PUBLIC PkgConfig::DUKTAPE glm::glm TinyGLTF::TinyGLTF glcave_common
@@ -19,7 +20,8 @@ if(GLFW_FOUND)
 endif()
 
 # Unit tests of the host's C++ parts (events file, tracker specs, scene graph).
-add_executable(glcave_host_test host/input_test.cpp host/scene_graph_test.cpp)
+add_executable(glcave_host_test host/input_test.cpp host/scene_graph_test.cpp
+                                host/gltf_material_test.cpp)
 target_link_libraries(glcave_host_test PRIVATE glcave_host GTest::gtest GTest::gtest_main)
 target_compile_definitions(glcave_host_test PRIVATE GLCAVE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 gtest_discover_tests(glcave_host_test TEST_PREFIX host. DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit")

@@ -63,37 +63,58 @@ namespace {
 const char* kVertex = R"(#version 330 core
 layout(location = 0) in vec3 position;
 layout(location = 1) in vec3 normal;
-layout(location = 2) in vec2 texcoord;
+layout(location = 2) in vec2 texcoord0;
+layout(location = 3) in vec2 texcoord1;
+layout(location = 4) in vec4 tangent;  // xyz: +u; w: handedness
 uniform mat4 viewProjection;  // a name CAVE walls take for a combined matrix
 uniform mat4 model;           // the node's world matrix
 uniform mat3 normalMatrix;
 out vec3 worldPos;
 out vec3 worldNormal;
-out vec2 uv;
+out vec4 worldTangent;
+out vec2 uv0;
+out vec2 uv1;
 void main() {
   vec4 w = model * vec4(position, 1.0);
   worldPos = w.xyz;
   worldNormal = normalMatrix * normal;
-  uv = texcoord;
+  // A tangent is a direction in the surface: it follows the model matrix; a mirroring matrix
+  // turns the bitangent cross(n, t) around, so the handedness turns with it.
+  mat3 m = mat3(model);
+  worldTangent = vec4(m * tangent.xyz, determinant(m) < 0.0 ? -tangent.w : tangent.w);
+  uv0 = texcoord0;
+  uv1 = texcoord1;
   gl_Position = viewProjection * w;
 }
 )";
 
 // Lights: pos.w is the type (0 directional, 1 point, 2 spot); dir is where the light points;
 // color is colour * intensity; param is (range, cos outer cone, cos inner cone).
+// Textures (bit k of `maps`, unit k; bit k of `uvSets`: read with uv1): 0 base colour (sRGB),
+// 1 metallic-roughness (B metal, G roughness), 2 normal (tangent space), 3 occlusion (R),
+// 4 emissive (sRGB). glTF 2.0 3.9.
 const char* kFragment = R"(#version 330 core
 in vec3 worldPos;
 in vec3 worldNormal;
-in vec2 uv;
+in vec4 worldTangent;
+in vec2 uv0;
+in vec2 uv1;
 uniform vec3 eye;
+uniform vec4 viewDir;     // w = 1: orthographic, every view ray along xyz
 uniform vec4 baseColor;
 uniform vec3 emissive;
 uniform vec3 ambient;
 uniform int srgbOutput;
 uniform int pbr;          // 1: glTF metallic-roughness, 0: Lambert
 uniform vec2 metalRough;  // metallicFactor, roughnessFactor
-uniform int textured;
-uniform sampler2D baseTexture;  // GL_SRGB8_ALPHA8: sampled as linear
+uniform int maps;
+uniform int uvSets;
+uniform vec2 mapParams;   // normalTexture.scale, occlusionTexture.strength
+uniform sampler2D baseTexture;      // GL_SRGB8_ALPHA8: sampled as linear
+uniform sampler2D metalRoughTexture;
+uniform sampler2D normalTexture;
+uniform sampler2D occlusionTexture;
+uniform sampler2D emissiveTexture;  // GL_SRGB8_ALPHA8
 uniform int lightCount;         // -1: the head light
 uniform vec4 lightPos[8];
 uniform vec3 lightDir[8];
@@ -101,6 +122,8 @@ uniform vec3 lightColor[8];
 uniform vec3 lightParam[8];
 out vec4 color;
 const float PI = 3.14159265;
+bool has(int k) { return ((maps >> k) & 1) != 0; }
+vec2 uvOf(int k) { return ((uvSets >> k) & 1) != 0 ? uv1 : uv0; }
 // glTF 2.0 Appendix B: Schlick Fresnel, Trowbridge-Reitz (GGX) distribution, height-
 // correlated Smith visibility. Scaled by pi so that, as in the Lambert model, a white rough
 // dielectric lit head-on by E = 1 is about its base colour.
@@ -122,13 +145,31 @@ vec3 encode(vec3 c) {
 }
 void main() {
   vec4 base = baseColor;
-  if (textured != 0) base *= texture(baseTexture, uv);
+  if (has(0)) base *= texture(baseTexture, uvOf(0));
   vec3 n = normalize(worldNormal);
-  vec3 v = normalize(eye - worldPos);
-  if (dot(n, v) < 0.0) n = -n;  // two-sided
+  vec3 v = viewDir.w > 0.5 ? -viewDir.xyz : normalize(eye - worldPos);
+  float side = dot(n, v) < 0.0 ? -1.0 : 1.0;  // two-sided: the back face's normals reversed
+  if (has(2)) {
+    vec3 t = worldTangent.xyz - n * dot(n, worldTangent.xyz);
+    t = dot(t, t) > 1e-12 ? normalize(t) : vec3(0.0);
+    vec3 b = cross(n, t) * (worldTangent.w < 0.0 ? -1.0 : 1.0);
+    vec3 tn = texture(normalTexture, uvOf(2)).xyz * 2.0 - 1.0;
+    tn.xy *= mapParams.x;
+    n = normalize(t * tn.x + b * tn.y + n * tn.z);
+  }
+  n *= side;
   vec3 light = ambient;
   vec3 lit = vec3(0.0);  // pbr: the lights' reflected radiance
   float metallic = clamp(metalRough.x, 0.0, 1.0), roughness = clamp(metalRough.y, 0.0, 1.0);
+  if (has(1)) {
+    vec4 mr = texture(metalRoughTexture, uvOf(1));
+    metallic *= mr.b;
+    roughness *= mr.g;
+  }
+  float ao = has(3) ? 1.0 + mapParams.y * (texture(occlusionTexture, uvOf(3)).r - 1.0) : 1.0;
+  light *= ao;
+  vec3 glow = emissive;
+  if (has(4)) glow *= texture(emissiveTexture, uvOf(4)).rgb;
   if (lightCount < 0) {
     if (pbr != 0) lit += 0.8 * brdf(base.rgb, metallic, roughness, n, v, v);
     else light += vec3(0.8 * max(dot(n, v), 0.0));
@@ -158,10 +199,10 @@ void main() {
       else light += lightColor[i] * k * max(dot(n, l), 0.0);
     }
   }
-  // pbr: the ambient on the diffuse colour plus the specular at normal incidence.
-  vec3 c = pbr != 0 ? emissive + ambient * (mix(base.rgb, vec3(0.0), metallic) +
-                                            mix(vec3(0.04), base.rgb, metallic)) + lit
-                    : emissive + base.rgb * light;
+  // pbr: the (occluded) ambient on the diffuse colour plus the specular at normal incidence.
+  vec3 c = pbr != 0 ? glow + ambient * ao * (mix(base.rgb, vec3(0.0), metallic) +
+                                             mix(vec3(0.04), base.rgb, metallic)) + lit
+                    : glow + base.rgb * light;
   color = vec4(srgbOutput != 0 ? encode(c) : c, base.a);
 }
 )";
@@ -227,8 +268,14 @@ std::unique_ptr<GlRenderer> GlRenderer::create(const std::function<void*(const c
   r->u_srgb_ = g.glGetUniformLocation(r->program_, "srgbOutput");
   r->u_pbr_ = g.glGetUniformLocation(r->program_, "pbr");
   r->u_metal_rough_ = g.glGetUniformLocation(r->program_, "metalRough");
-  r->u_textured_ = g.glGetUniformLocation(r->program_, "textured");
-  r->u_sampler_ = g.glGetUniformLocation(r->program_, "baseTexture");
+  r->u_maps_ = g.glGetUniformLocation(r->program_, "maps");
+  r->u_uv_sets_ = g.glGetUniformLocation(r->program_, "uvSets");
+  r->u_map_params_ = g.glGetUniformLocation(r->program_, "mapParams");
+  r->u_view_dir_ = g.glGetUniformLocation(r->program_, "viewDir");
+  const char* samplers[kTexSlots] = {"baseTexture", "metalRoughTexture", "normalTexture",
+                                     "occlusionTexture", "emissiveTexture"};
+  for (int k = 0; k < kTexSlots; ++k)
+    r->u_samplers_[k] = g.glGetUniformLocation(r->program_, samplers[k]);
   r->u_count_ = g.glGetUniformLocation(r->program_, "lightCount");
   r->u_lpos_ = g.glGetUniformLocation(r->program_, "lightPos");
   r->u_ldir_ = g.glGetUniformLocation(r->program_, "lightDir");
@@ -243,7 +290,7 @@ std::unique_ptr<GlRenderer> GlRenderer::create(const std::function<void*(const c
 GlRenderer::~GlRenderer() {
   if (!gl_) return;
   for (auto& m : meshes_) {
-    gl_->glDeleteBuffers(3, m.vbo);
+    gl_->glDeleteBuffers(kBuffers, m.vbo);
     gl_->glDeleteBuffers(1, &m.ibo);
     gl_->glDeleteVertexArrays(1, &m.vao);
   }
@@ -272,7 +319,7 @@ int GlRenderer::addTexture(const TextureData& t) {
   return static_cast<int>(textures_.size()) - 1;
 }
 
-int GlRenderer::add(const MeshData& data, int texture) {
+int GlRenderer::add(const MeshData& data, const int* textures) {
   Gl& g = *gl_;
   Mesh m;
   m.count = static_cast<int>(data.indices.size());
@@ -280,25 +327,32 @@ int GlRenderer::add(const MeshData& data, int texture) {
   m.emissive = data.emissive;
   m.metallic = data.metallic;
   m.roughness = data.roughness;
-  m.texture = data.texcoords.size() == data.positions.size() ? texture : -1;
+  m.normal_scale = data.normal_scale;
+  m.occlusion_strength = data.occlusion_strength;
+  const size_t nv = data.positions.size();
+  for (int k = 0; textures && k < kTexSlots; ++k) {
+    const int uv = data.maps[k].uv;
+    if (textures[k] < 0 || uv < 0 || uv > 1 || data.texcoords[uv].size() != nv) continue;
+    if (k == kNormalTex && data.tangents.size() != nv) continue;
+    m.textures[k] = textures[k];
+    m.maps |= 1 << k;
+    if (uv == 1) m.uv_sets |= 1 << k;
+  }
   g.glGenVertexArrays(1, &m.vao);
   g.glBindVertexArray(m.vao);
-  g.glGenBuffers(3, m.vbo);
-  const std::vector<glm::vec3>* attrs[2] = {&data.positions, &data.normals};
-  for (unsigned a = 0; a < 2; ++a) {
-    g.glBindBuffer(kArrayBuffer, m.vbo[a]);
-    g.glBufferData(kArrayBuffer, static_cast<long>(attrs[a]->size() * sizeof(glm::vec3)),
-                   attrs[a]->data(), kStaticDraw);
-    g.glVertexAttribPointer(a, 3, kFloat, 0, 0, nullptr);
-    g.glEnableVertexAttribArray(a);
-  }
-  if (m.texture >= 0) {
-    g.glBindBuffer(kArrayBuffer, m.vbo[2]);
-    g.glBufferData(kArrayBuffer, static_cast<long>(data.texcoords.size() * sizeof(glm::vec2)),
-                   data.texcoords.data(), kStaticDraw);
-    g.glVertexAttribPointer(2, 2, kFloat, 0, 0, nullptr);
-    g.glEnableVertexAttribArray(2);
-  }
+  g.glGenBuffers(kBuffers, m.vbo);
+  auto upload = [&](unsigned attr, int size, const void* bytes, size_t n) {
+    g.glBindBuffer(kArrayBuffer, m.vbo[attr]);
+    g.glBufferData(kArrayBuffer, static_cast<long>(n), bytes, kStaticDraw);
+    g.glVertexAttribPointer(attr, size, kFloat, 0, 0, nullptr);
+    g.glEnableVertexAttribArray(attr);
+  };
+  upload(0, 3, data.positions.data(), nv * sizeof(glm::vec3));
+  upload(1, 3, data.normals.data(), data.normals.size() * sizeof(glm::vec3));
+  for (unsigned k = 0; k < 2; ++k)
+    if (data.texcoords[k].size() == nv)
+      upload(2 + k, 2, data.texcoords[k].data(), nv * sizeof(glm::vec2));
+  if (m.maps & (1 << kNormalTex)) upload(4, 4, data.tangents.data(), nv * sizeof(glm::vec4));
   g.glGenBuffers(1, &m.ibo);
   g.glBindBuffer(kElementBuffer, m.ibo);
   g.glBufferData(kElementBuffer, static_cast<long>(data.indices.size() * sizeof(uint32_t)),
@@ -306,6 +360,15 @@ int GlRenderer::add(const MeshData& data, int texture) {
   g.glBindVertexArray(0);
   meshes_.push_back(m);
   return static_cast<int>(meshes_.size()) - 1;
+}
+
+glm::mat4 projectionOf(const Camera& cam, int width, int height) {
+  if (cam.orthographic)  // glTF 2.0 3.10.3's matrix
+    return glm::ortho(-cam.xmag, cam.xmag, -cam.ymag, cam.ymag, cam.znear, cam.zfar);
+  float aspect = cam.aspect > 0 ? cam.aspect : float(width) / float(std::max(1, height));
+  return cam.zfar > 0
+             ? glm::perspective(glm::radians(cam.fovy_degrees), aspect, cam.znear, cam.zfar)
+             : glm::infinitePerspective(glm::radians(cam.fovy_degrees), aspect, cam.znear);
 }
 
 void GlRenderer::render(const Camera& cam, int width, int height, const float clear[4],
@@ -316,10 +379,7 @@ void GlRenderer::render(const Camera& cam, int width, int height, const float cl
   g.glClearColor(clear[0], clear[1], clear[2], clear[3]);
   g.glEnable(kDepthTest);
   g.glClear(0x00004000 | 0x00000100);
-  float aspect = cam.aspect > 0 ? cam.aspect : float(width) / float(std::max(1, height));
-  glm::mat4 proj =
-      cam.zfar > 0 ? glm::perspective(glm::radians(cam.fovy_degrees), aspect, cam.znear, cam.zfar)
-                   : glm::infinitePerspective(glm::radians(cam.fovy_degrees), aspect, cam.znear);
+  glm::mat4 proj = projectionOf(cam, width, height);
   glm::mat4 view = glm::lookAt(cam.eye, cam.target, cam.up);
   glm::mat4 clip = proj * view;
   if (camera_) camera_(glm::value_ptr(view), glm::value_ptr(proj));
@@ -330,7 +390,9 @@ void GlRenderer::render(const Camera& cam, int width, int height, const float cl
   g.glUniform3fv(u_ambient_, 1, glm::value_ptr(shading.ambient));
   g.glUniform1i(u_srgb_, shading.srgb_output ? 1 : 0);
   g.glUniform1i(u_pbr_, shading.pbr ? 1 : 0);
-  g.glUniform1i(u_sampler_, 0);
+  for (int k = 0; k < kTexSlots; ++k) g.glUniform1i(u_samplers_[k], k);
+  const glm::vec3 look = glm::normalize(cam.target - cam.eye);
+  g.glUniform4fv(u_view_dir_, 1, glm::value_ptr(glm::vec4(look, cam.orthographic ? 1.0f : 0.0f)));
   int n = std::min(static_cast<int>(lights.size()), kMaxLights);
   glm::vec4 pos[kMaxLights];
   glm::vec3 dir[kMaxLights], col[kMaxLights], par[kMaxLights];
@@ -348,8 +410,7 @@ void GlRenderer::render(const Camera& cam, int width, int height, const float cl
     g.glUniform3fv(u_lcolor_, n, glm::value_ptr(col[0]));
     g.glUniform3fv(u_lparam_, n, glm::value_ptr(par[0]));
   }
-  g.glActiveTexture(kTexture0);
-  int bound = -2;
+  int bound[kTexSlots] = {-1, -1, -1, -1, -1};
   for (const auto& d : draws) {
     if (d.mesh < 0 || d.mesh >= static_cast<int>(meshes_.size())) continue;
     const Mesh& m = meshes_[static_cast<size_t>(d.mesh)];
@@ -359,16 +420,25 @@ void GlRenderer::render(const Camera& cam, int width, int height, const float cl
     g.glUniform4fv(u_color_, 1, glm::value_ptr(m.color));
     g.glUniform3fv(u_emissive_, 1, glm::value_ptr(m.emissive));
     g.glUniform2f(u_metal_rough_, m.metallic, m.roughness);
-    g.glUniform1i(u_textured_, m.texture >= 0 ? 1 : 0);
-    if (m.texture != bound && m.texture >= 0) {
-      g.glBindTexture(kTexture2d, textures_[static_cast<size_t>(m.texture)]);
-      bound = m.texture;
-    }
+    g.glUniform2f(u_map_params_, m.normal_scale, m.occlusion_strength);
+    g.glUniform1i(u_maps_, m.maps);
+    g.glUniform1i(u_uv_sets_, m.uv_sets);
+    for (int k = 0; k < kTexSlots; ++k)
+      if (m.textures[k] >= 0 && m.textures[k] != bound[k]) {
+        g.glActiveTexture(kTexture0 + static_cast<unsigned>(k));
+        g.glBindTexture(kTexture2d, textures_[static_cast<size_t>(m.textures[k])]);
+        bound[k] = m.textures[k];
+      }
     g.glBindVertexArray(m.vao);
     g.glDrawElements(kTriangles, m.count, kUnsignedInt, nullptr);
   }
   g.glBindVertexArray(0);
-  g.glBindTexture(kTexture2d, 0);
+  for (int k = kTexSlots - 1; k >= 0; --k)
+    if (bound[k] >= 0) {
+      g.glActiveTexture(kTexture0 + static_cast<unsigned>(k));
+      g.glBindTexture(kTexture2d, 0);
+    }
+  g.glActiveTexture(kTexture0);
   g.glUseProgram(0);
 }
 

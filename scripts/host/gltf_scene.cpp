@@ -1,5 +1,8 @@
 #include "scripts/host/gltf_scene.h"
 
+#include "scripts/host/gltf_material.h"
+#include "scripts/host/gltf_read.h"
+
 #include <tiny_gltf.h>
 
 #include <glm/gtc/matrix_transform.hpp>
@@ -16,43 +19,8 @@
 namespace glcave::host {
 namespace {
 
-struct Bad {
-  std::string what;
-};
-
-// A typed view of an accessor, with every byte range checked.
-template <class T>
-std::vector<T> readAccessor(const tinygltf::Model& m, int index, int components, int type_code,
-                            const char* what) {
-  if (index < 0 || index >= static_cast<int>(m.accessors.size()))
-    throw Bad{std::string(what) + ": accessor " + std::to_string(index) + " does not exist"};
-  const auto& a = m.accessors[static_cast<size_t>(index)];
-  if (a.bufferView < 0 || a.bufferView >= static_cast<int>(m.bufferViews.size()))
-    throw Bad{std::string(what) + ": accessor " + std::to_string(index) + " has no buffer view"};
-  const auto& v = m.bufferViews[static_cast<size_t>(a.bufferView)];
-  if (v.buffer < 0 || v.buffer >= static_cast<int>(m.buffers.size()))
-    throw Bad{std::string(what) + ": buffer view " + std::to_string(a.bufferView) +
-              " has no buffer"};
-  const auto& b = m.buffers[static_cast<size_t>(v.buffer)];
-  int comp_bytes = tinygltf::GetComponentSizeInBytes(static_cast<uint32_t>(a.componentType));
-  int ncomp = tinygltf::GetNumComponentsInType(static_cast<uint32_t>(a.type));
-  if (a.componentType != type_code || ncomp != components)
-    throw Bad{std::string(what) + ": accessor " + std::to_string(index) +
-              " has an unsupported type"};
-  size_t elem = static_cast<size_t>(comp_bytes) * static_cast<size_t>(ncomp);
-  size_t stride = v.byteStride ? v.byteStride : elem;
-  size_t start = v.byteOffset + a.byteOffset;
-  size_t end = a.count ? start + stride * (a.count - 1) + elem : start;
-  if (end > v.byteOffset + v.byteLength || v.byteOffset + v.byteLength > b.data.size())
-    throw Bad{std::string(what) + ": accessor " + std::to_string(index) +
-              " reaches past its buffer (" + std::to_string(end) + " > " +
-              std::to_string(b.data.size()) + " bytes)"};
-  std::vector<T> out(a.count * static_cast<size_t>(components));
-  for (size_t i = 0; i < a.count; ++i)
-    std::memcpy(&out[i * static_cast<size_t>(components)], b.data.data() + start + i * stride,
-                elem);
-  return out;
-}
+using gltf::Bad;
+using gltf::readAccessor;
 
 std::vector<uint32_t> readIndices(const tinygltf::Model& m, int index) {
   const auto& a = m.accessors.at(static_cast<size_t>(index));
@@ -245,7 +213,9 @@ std::optional<SceneData> loadGltf(const std::string& path, std::string* error) {
     auto meshParts = [&](int mi) -> const std::vector<int>& {
       if (auto it = mesh_parts.find(mi); it != mesh_parts.end()) return it->second;
       std::vector<int>& parts = mesh_parts[mi];
-      for (const auto& prim : model.meshes[static_cast<size_t>(mi)].primitives) {
+      const auto& prims = model.meshes[static_cast<size_t>(mi)].primitives;
+      for (size_t pi = 0; pi < prims.size(); ++pi) {
+        const auto& prim = prims[pi];
         if (prim.mode != TINYGLTF_MODE_TRIANGLES && prim.mode != -1) continue;
         auto it = prim.attributes.find("POSITION");
         if (it == prim.attributes.end()) throw Bad{"a primitive has no POSITION"};
@@ -278,49 +248,8 @@ std::optional<SceneData> loadGltf(const std::string& path, std::string* error) {
             for (int k = 0; k < 3; ++k) mesh.normals[mesh.indices[t + static_cast<size_t>(k)]] = fn;
           }
         }
-        if (prim.material >= 0 && prim.material < static_cast<int>(model.materials.size())) {
-          const auto& mat = model.materials[static_cast<size_t>(prim.material)];
-          const auto& pbr = mat.pbrMetallicRoughness;
-          const auto& bc = pbr.baseColorFactor;
-          if (bc.size() == 4) mesh.base_color = glm::vec4(bc[0], bc[1], bc[2], bc[3]);
-          mesh.metallic = static_cast<float>(pbr.metallicFactor);
-          mesh.roughness = static_cast<float>(pbr.roughnessFactor);
-          if (!(mesh.metallic >= 0 && mesh.metallic <= 1 && mesh.roughness >= 0 &&
-                mesh.roughness <= 1))
-            throw Bad{"material " + std::to_string(prim.material) + " ('" + mat.name +
-                      "'): metallicFactor and roughnessFactor must be in 0..1"};
-          if (mat.emissiveFactor.size() == 3)
-            mesh.emissive =
-                glm::vec3(mat.emissiveFactor[0], mat.emissiveFactor[1], mat.emissiveFactor[2]);
-          if (int ti = pbr.baseColorTexture.index; ti >= 0) {
-            if (ti >= static_cast<int>(model.textures.size()))
-              throw Bad{"material " + std::to_string(prim.material) + ": texture " +
-                        std::to_string(ti) + " does not exist"};
-            const auto& tex = model.textures[static_cast<size_t>(ti)];
-            if (tex.source < 0 || tex.source >= static_cast<int>(scene.textures.size()))
-              throw Bad{"texture " + std::to_string(ti) + " has no image"};
-            std::string set = "TEXCOORD_" + std::to_string(pbr.baseColorTexture.texCoord);
-            auto tc = prim.attributes.find(set);
-            if (tc == prim.attributes.end())
-              throw Bad{"material " + std::to_string(prim.material) +
-                        " has a base-colour texture but the primitive has no " + set};
-            auto uv = readAccessor<float>(model, tc->second, 2, TINYGLTF_COMPONENT_TYPE_FLOAT,
-                                          set.c_str());
-            if (uv.size() / 2 != mesh.positions.size())
-              throw Bad{set + ": not one coordinate per vertex"};
-            for (size_t i = 0; i + 1 < uv.size(); i += 2)
-              mesh.texcoords.emplace_back(uv[i], uv[i + 1]);
-            mesh.texture = tex.source;
-            if (tex.sampler >= 0 && tex.sampler < static_cast<int>(model.samplers.size())) {
-              const auto& s = model.samplers[static_cast<size_t>(tex.sampler)];
-              auto& td = scene.textures[static_cast<size_t>(tex.source)];
-              td.wrap_s = s.wrapS;
-              td.wrap_t = s.wrapT;
-              if (s.minFilter > 0) td.min_filter = s.minFilter;
-              if (s.magFilter > 0) td.mag_filter = s.magFilter;
-            }
-          }
-        }
+        gltf::readMaterial(
+            model, prim, "mesh " + std::to_string(mi) + " primitive " + std::to_string(pi), &mesh);
         parts.push_back(static_cast<int>(scene.meshes.size()));
         scene.meshes.push_back(std::move(mesh));
       }

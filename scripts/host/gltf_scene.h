@@ -13,8 +13,9 @@
 
 namespace glcave::host {
 
-// An RGBA8 image, rows in glTF order (the first row is texture coordinate v = 0), sRGB
-// encoded when `srgb` (base-colour textures are, glTF 2.0 3.9.6).
+// An RGBA8 image, rows in glTF order (the first row is texture coordinate v = 0). `srgb` and
+// the sampler fields say how the renderer uploads it: colour textures (base colour, emissive)
+// are sRGB encoded, the others linear (glTF 2.0 3.9); the sampler is the glTF texture's.
 struct TextureData {
   std::string name;  // the image's uri or name, for messages
   int width = 0, height = 0;
@@ -24,16 +25,51 @@ struct TextureData {
   int wrap_s = 10497, wrap_t = 10497, min_filter = 9987, mag_filter = 9729;
 };
 
+// The textures of a glTF metallic-roughness material, in the renderer's texture units.
+enum TextureSlot {
+  kBaseColorTex,
+  kMetalRoughTex,
+  kNormalTex,
+  kOcclusionTex,
+  kEmissiveTex,
+  kTexSlots
+};
+const char* textureSlotName(int slot);  // the glTF property: "baseColorTexture", ...
+inline bool slotIsSrgb(int slot) {
+  return slot == kBaseColorTex || slot == kEmissiveTex;
+}
+
+// A material's texture: an image of SceneData::textures, sampled with the glTF texture's
+// sampler through one of the primitive's two texture-coordinate slots.
+struct TextureRef {
+  int image = -1;  // -1: none
+  int uv = 0;      // MeshData::texcoords[uv]
+  int wrap_s = 10497, wrap_t = 10497, min_filter = 9987, mag_filter = 9729;
+};
+
 struct MeshData {
   std::vector<glm::vec3> positions;  // mesh space (LoadGltf's flattened callers: world)
   std::vector<glm::vec3> normals;    // unit
-  std::vector<glm::vec2> texcoords;  // TEXCOORD_0, empty when the primitive has none
+  // The (at most two) TEXCOORD_n sets the material's textures use, one per vertex; empty when
+  // unused.
+  std::vector<glm::vec2> texcoords[2];
+  // With a normal texture: xyz the unit tangent (+u), w the handedness (bitangent =
+  // cross(normal, tangent) * w, toward the image's up, -v), from TANGENT or derived.
+  std::vector<glm::vec4> tangents;
   std::vector<uint32_t> indices;     // triangles
   glm::vec4 base_color{1, 1, 1, 1};  // linear (glTF baseColorFactor)
-  glm::vec3 emissive{0, 0, 0};
-  int texture = -1;                   // into SceneData::textures: the base-colour texture, -1 none
+  glm::vec3 emissive{0, 0, 0};       // emissiveFactor (times the emissive texture)
+  TextureRef maps[kTexSlots];
   float metallic = 1, roughness = 1;  // glTF metallicFactor, roughnessFactor (the "pbr" model)
+  float normal_scale = 1;             // normalTexture.scale
+  float occlusion_strength = 1;       // occlusionTexture.strength
 };
+
+// Tangents for a normal map from the triangles' positions and texture coordinates (slot `uv`):
+// per triangle T = dP/du and B = -dP/dv (glTF's v runs down the image), summed at each vertex,
+// made orthogonal to its normal (Gram-Schmidt); w = +1 where (N, T, B) is right-handed, else -1.
+// A vertex whose triangles have no texture-space area gets some tangent perpendicular to N.
+std::vector<glm::vec4> deriveTangents(const MeshData& mesh, int uv);
 
 // A punctual light (KHR_lights_punctual): it sits at its node's origin and points down the
 // node's -z axis.

@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <climits>
 #include <cstdio>
@@ -13,6 +14,7 @@
 #include <ctime>
 #include <filesystem>
 #include <functional>
+#include <map>
 #include <string>
 
 #include "common/image_io.h"
@@ -67,11 +69,31 @@ class HostScene : public host::SceneServices {
   bool loadGltf(const std::string& path, Info* info, std::string* error) override {
     auto scene = host::loadGltf(path, error);
     if (!scene) return false;
-    std::vector<int> tex;
-    for (const auto& t : scene->textures) tex.push_back(r_->addTexture(t));
-    for (const auto& m : scene->meshes)
-      info->mesh_ids.push_back(
-          r_->add(m, m.texture >= 0 ? tex[static_cast<size_t>(m.texture)] : -1));
+    // Each image uploaded once per colour space and sampler its materials read it with.
+    std::map<std::array<int, 6>, int> uploaded;
+    for (const auto& m : scene->meshes) {
+      int tex[host::kTexSlots];
+      for (int k = 0; k < host::kTexSlots; ++k) {
+        const host::TextureRef& ref = m.maps[k];
+        tex[k] = -1;
+        if (ref.image < 0) continue;
+        const bool srgb = host::slotIsSrgb(k);
+        std::array<int, 6> key = {ref.image,  srgb ? 1 : 0,   ref.wrap_s,
+                                  ref.wrap_t, ref.min_filter, ref.mag_filter};
+        auto it = uploaded.find(key);
+        if (it == uploaded.end()) {
+          host::TextureData t = scene->textures[static_cast<size_t>(ref.image)];
+          t.srgb = srgb;
+          t.wrap_s = ref.wrap_s;
+          t.wrap_t = ref.wrap_t;
+          t.min_filter = ref.min_filter;
+          t.mag_filter = ref.mag_filter;
+          it = uploaded.emplace(key, r_->addTexture(t)).first;
+        }
+        tex[k] = it->second;
+      }
+      info->mesh_ids.push_back(r_->add(m, tex));
+    }
     // The file's hierarchy under one node named after the file, a child of the root.
     std::string stem = std::filesystem::path(path).stem().string();
     info->root = graph_.create(stem);
@@ -88,7 +110,7 @@ class HostScene : public host::SceneServices {
       if (n.camera >= 0) {
         const auto& c = scene->cameras[static_cast<size_t>(n.camera)];
         info->cameras.push_back({c.name.empty() ? n.name : c.name, id, c.orthographic,
-                                 glm::degrees(c.yfov), c.aspect, c.znear, c.zfar});
+                                 glm::degrees(c.yfov), c.aspect, c.znear, c.zfar, c.xmag, c.ymag});
       }
       for (int c : n.children) build(c, id);
     };
@@ -110,11 +132,25 @@ class HostScene : public host::SceneServices {
     cam_.target = {target[0], target[1], target[2]};
     cam_.up = {up[0], up[1], up[2]};
     cam_.fovy_degrees = fovy;
+    cam_.orthographic = false;
   }
   void setProjection(float znear, float zfar, float aspect) override {
     cam_.znear = znear;
     cam_.zfar = zfar;
     cam_.aspect = aspect;
+    cam_.orthographic = false;
+  }
+  void setOrthographic(float xmag, float ymag, float znear, float zfar) override {
+    cam_.orthographic = true;
+    cam_.xmag = xmag;
+    cam_.ymag = ymag;
+    cam_.znear = znear;
+    cam_.zfar = zfar;
+  }
+  void setView(const float eye[3], const float target[3], const float up[3]) override {
+    cam_.eye = {eye[0], eye[1], eye[2]};
+    cam_.target = {target[0], target[1], target[2]};
+    cam_.up = {up[0], up[1], up[2]};
   }
   bool readPixel(int x, int y, int rgba[4]) override {
     wants_pixels_ = true;

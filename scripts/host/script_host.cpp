@@ -123,6 +123,7 @@ ScriptHost::ScriptHost(HostOptions options) : opts_(std::move(options)) {
                   {"SetCamera", jsSetCamera, 4},
                   {"UseCamera", jsUseCamera, 1},
                   {"SetProjection", jsSetProjection, DUK_VARARGS},
+                  {"SetOrthographic", jsSetOrthographic, DUK_VARARGS},
                   {"ReadPixel", jsReadPixel, 2},
                   {"FrameSize", jsFrameSize, 0},
                   {"KeyDown", jsKeyDown, 1},
@@ -443,6 +444,10 @@ int ScriptHost::jsLoadGltf(duk_hthread* ctx) {
     duk_put_prop_string(ctx, -2, "znear");
     duk_push_number(ctx, c.zfar);
     duk_put_prop_string(ctx, -2, "zfar");
+    duk_push_number(ctx, c.xmag);
+    duk_put_prop_string(ctx, -2, "xmag");
+    duk_push_number(ctx, c.ymag);
+    duk_put_prop_string(ctx, -2, "ymag");
     duk_put_prop_index(ctx, -2, static_cast<duk_uarridx_t>(i));
   }
   duk_put_prop_string(ctx, -2, "cameras");
@@ -1056,17 +1061,33 @@ int ScriptHost::jsUseCamera(duk_hthread* ctx) {
   float uu[3] = {u.x, u.y, u.z};
   if (auto it = h->gltf_cameras_.find(id); it != h->gltf_cameras_.end()) {
     const auto& c = it->second;
-    if (c.orthographic)
-      return duk_error(ctx, DUK_ERR_RANGE_ERROR,
-                       "UseCamera: '%s' is an orthographic glTF camera; the host's camera is "
-                       "perspective only",
-                       c.name.c_str());
+    if (c.orthographic) {
+      h->opts_.scene->setView(e, t, uu);
+      h->opts_.scene->setOrthographic(c.xmag, c.ymag, c.znear, c.zfar);
+      return 0;
+    }
     fovy = c.yfov_degrees;
     h->opts_.scene->setProjection(c.znear, c.zfar, c.aspect);
   } else {
     h->opts_.scene->setProjection(0.05f, 1000, 0);
   }
   h->opts_.scene->setCamera(e, t, uu, fovy);
+  return 0;
+}
+
+// SetOrthographic(xmag, ymag, near, far): the camera's projection becomes glTF's orthographic
+// one (half width xmag, half height ymag, in scene units); its place is kept.
+int ScriptHost::jsSetOrthographic(duk_hthread* ctx) {
+  ScriptHost* h = self(ctx);
+  float v[4] = {0, 0, 0, 0};
+  if (duk_get_top(ctx) != 4 || !numbers(ctx, 0, 4, v))
+    return duk_error(ctx, DUK_ERR_TYPE_ERROR,
+                     "SetOrthographic(xmag, ymag, near, far): four finite numbers");
+  if (!(v[0] > 0) || !(v[1] > 0) || !(v[2] >= 0) || !(v[3] > v[2]))
+    return duk_error(ctx, DUK_ERR_RANGE_ERROR,
+                     "SetOrthographic: need xmag > 0, ymag > 0 and far > near >= 0");
+  if (!h->opts_.scene) return duk_generic_error(ctx, "SetOrthographic: this host renders no scene");
+  h->opts_.scene->setOrthographic(v[0], v[1], v[2], v[3]);
   return 0;
 }
 

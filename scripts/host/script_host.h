@@ -31,6 +31,7 @@ struct SceneServices {
       int node = -1;  // the scene-graph node it sits on
       bool orthographic = false;
       float yfov_degrees = 0, aspect = 0, znear = 0, zfar = 0;
+      float xmag = 0, ymag = 0;  // orthographic: half width and height of the view volume
     };
     std::vector<Cam> cameras;  // the glTF cameras placed by the scene's nodes
   };
@@ -38,8 +39,13 @@ struct SceneServices {
   virtual bool loadGltf(const std::string& path, Info* info, std::string* error) = 0;
   virtual void setCamera(const float eye[3], const float target[3], const float up[3],
                          float fovy_degrees) = 0;
-  // Near and far planes (far 0: infinite) and the aspect ratio (0: the viewport's).
+  // A perspective projection: near and far planes (far 0: infinite) and the aspect ratio (0:
+  // the viewport's). setCamera makes the camera perspective too.
   virtual void setProjection(float znear, float zfar, float aspect) = 0;
+  // An orthographic projection (glTF's: [-xmag, xmag] x [-ymag, ymag] x [znear, zfar]).
+  virtual void setOrthographic(float xmag, float ymag, float znear, float zfar) = 0;
+  // The camera's place only, its projection kept.
+  virtual void setView(const float eye[3], const float target[3], const float up[3]) = 0;
   // A pixel of the last frame drawn (x to the right, y down from the top), 0..255 each.
   virtual bool readPixel(int x, int y, int rgba[4]) = 0;
   virtual void frameSize(int* width, int* height) = 0;
@@ -107,6 +113,7 @@ class ScriptHost {
   static int jsLoadGltf(duk_hthread* ctx);
   static int jsSetCamera(duk_hthread* ctx);
   static int jsUseCamera(duk_hthread* ctx);
+  static int jsSetOrthographic(duk_hthread* ctx);
   static int jsSetShadingModel(duk_hthread* ctx);
   static int jsSetProjection(duk_hthread* ctx);
   static int jsReadPixel(duk_hthread* ctx);

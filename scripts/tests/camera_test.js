@@ -2,8 +2,11 @@
 // (red, green / blue, white; +-1 m) and four cameras on nodes. UseCamera(node) looks from the
 // node down its -z axis with the glTF camera's projection: "front" (3 m away, yfov 0.6 rad)
 // shows the quad over 81 % of the frame's width, "wide" (yfov 1.2) over 37 %, "side" (turned
-// to look down -x from x = 3) sees it edge on; "flat" is orthographic, which the host's camera
-// is not, and bad_camera.gltf's yfov of 4 rad is refused.
+// to look down -x from x = 3) sees it edge on; "flat" (0, 0, 3) is orthographic with xmag 2,
+// ymag 1.5 (the 4:3 frame): the quad covers x 25-75 % and y 16.7-83.3 % of the frame, the same
+// after its node moves back to z = 8 (no perspective shrinking); SetOrthographic(4, 3, 0.1, 20)
+// halves it, and a far plane of 5 in front of the quad (8 m away) clips it away.
+// bad_camera.gltf's yfov of 4 rad is refused.
 var scene, phase = 0;
 function near(p, want, tol) {
   for (var k = 0; k < 3; ++k) if (Math.abs(p[k] - want[k]) > tol) return false;
@@ -25,10 +28,20 @@ function OnInit() {
   assert(f.znear === 0.1 || Math.abs(f.znear - 0.1) < 1e-6, "front znear: " + f.znear);
   assert(Math.abs(f.zfar - 100) < 1e-4 && cam("wide").zfar === 0, "zfar, none for wide");
   assert(f.node.name === "front_cam" && cam("side").node.name === "side_cam", "the nodes");
-  assert(cam("flat").type === "orthographic", "flat is orthographic");
+  var o = cam("flat");
+  assert(o.type === "orthographic" && o.xmag === 2 && o.ymag === 1.5 && o.znear === 0 &&
+         o.zfar === 10, "flat: orthographic, xmag 2, ymag 1.5, znear 0, zfar 10: " + JSON.stringify(
+         [o.type, o.xmag, o.ymag, o.znear, o.zfar]));
   var caught = "";
-  try { UseCamera(cam("flat").node); } catch (e) { caught = String(e); }
-  assert(caught.indexOf("orthographic") >= 0, "an orthographic camera is refused: " + caught);
+  try { SetOrthographic(0, 1, 0, 10); } catch (e) { caught = String(e); }
+  assert(caught.indexOf("RangeError") >= 0 && caught.indexOf("xmag > 0") >= 0,
+         "SetOrthographic: a zero xmag is refused: " + caught);
+  caught = "";
+  try { SetOrthographic(1, 1, 5, 5); } catch (e) { caught = String(e); }
+  assert(caught.indexOf("RangeError") >= 0, "SetOrthographic: far = near is refused: " + caught);
+  caught = "";
+  try { SetOrthographic(1, 1); } catch (e) { caught = String(e); }
+  assert(caught.indexOf("TypeError") >= 0, "SetOrthographic needs four numbers: " + caught);
   caught = "";
   try { UseCamera("front"); } catch (e) { caught = String(e); }
   assert(caught.indexOf("TypeError") >= 0, "UseCamera needs a Node: " + caught);
@@ -62,6 +75,29 @@ function OnFrame() {
     var hits = 0;
     for (var x = 0.05; x < 1; x += 0.05) if (!blank(at(x, 0.4))) ++hits;
     assert(hits <= 2, "side: the quad edge on, at most a sliver: " + hits + " of 19 samples");
+    UseCamera(cam("flat").node);
+  } else if (phase === 5 || phase === 6) {
+    // x = +-1 m at +-1/xmag = +-0.5 of the half width; y = +-1 m at +-1/1.5 of the half height.
+    var tag = phase === 5 ? "flat at 3 m: " : "flat at 8 m: ";
+    assert(!blank(at(0.26, 0.5)) && !blank(at(0.74, 0.5)), tag + "the quad at 26 % and 74 %");
+    assert(blank(at(0.24, 0.5)) && blank(at(0.76, 0.5)), tag + "not at 24 % and 76 %");
+    assert(!blank(at(0.5, 0.18)) && !blank(at(0.5, 0.82)), tag + "the quad at 18 % and 82 % of the height");
+    assert(blank(at(0.5, 0.15)) && blank(at(0.5, 0.85)), tag + "not at 15 % and 85 % of the height");
+    assert(near(at(0.35, 0.3), [200, 40, 40], 2) && near(at(0.65, 0.7), [230, 230, 230], 2),
+           tag + "red top left, white bottom right: " + at(0.35, 0.3) + " " + at(0.65, 0.7));
+    if (phase === 5) {
+      cam("flat").node.setPosition(0, 0, 8);
+      UseCamera(cam("flat").node);
+    } else {
+      SetOrthographic(4, 3, 0.1, 20);
+    }
+  } else if (phase === 7) {
+    assert(!blank(at(0.38, 0.5)) && !blank(at(0.62, 0.5)) && blank(at(0.36, 0.5)) &&
+           blank(at(0.64, 0.5)), "SetOrthographic(4, 3): the quad over 37.5-62.5 % of the width");
+    assert(!blank(at(0.5, 0.35)) && blank(at(0.5, 0.32)), "and 33-67 % of the height");
+    SetOrthographic(4, 3, 0.1, 5);
+  } else if (phase === 8) {
+    assert(blank(at(0.5, 0.5)), "far 5: the quad 8 m away is clipped: " + at(0.5, 0.5));
     Exit();
   }
 }

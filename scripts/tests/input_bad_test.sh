@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Bad input to glcave-host's input, lights and textures (js.host_input_bad): each case one clear
+# Bad input to glcave-host's input, lights and textures (base colour and PBR) (js.host_input_bad): each case one clear
 # line naming the file (and line) with the expected exit code; never a crash.
 # Usage: input_bad_test.sh GLCAVE_HOST
 set -uo pipefail
@@ -49,6 +49,11 @@ printf 'function OnInit() { LoadGltf("%s"); }\n' "$assets/missing_texture.gltf" 
 expect texture-missing 1 "missing_texture.gltf: image 0 (no_such_texture.png): the file cannot be read" "$dir/notex.js" --frames 1 --strict
 printf 'function OnInit() { LoadGltf("%s"); }\n' "$assets/corrupt_texture.gltf" >"$dir/badtex.js"
 expect texture-corrupt 1 "corrupt_texture.gltf: image 0 (embedded): cannot decode it" "$dir/badtex.js" --frames 1 --strict
+# PBR textures: a texture index past the file's textures; a normal map without texture coordinates.
+printf 'function OnInit() { LoadGltf("%s"); }\n' "$assets/bad_texture_index.gltf" >"$dir/texindex.js"
+expect texture-index 1 "bad_texture_index.gltf: material 0 ('bad_index'): normalTexture names texture 7, but the file has 1 texture" "$dir/texindex.js" --frames 1 --strict
+printf 'function OnInit() { LoadGltf("%s"); }\n' "$assets/bad_normal_uv.gltf" >"$dir/normaluv.js"
+expect normal-no-uv 1 "bad_normal_uv.gltf: material 0 ('no_uv'): normalTexture reads TEXCOORD_0, but mesh 0 primitive 0 has no TEXCOORD_0" "$dir/normaluv.js" --frames 1 --strict
 # Not strict: the error is reported and the scene runs on.
 expect texture-corrupt-goes-on 0 "3 frames, 0 asserts passed, 0 failed, 1 script errors" "$dir/badtex.js" --frames 3
 exit $status
