@@ -1,7 +1,9 @@
 // The host's own renderer: GL 3.3 core style (vertex arrays, buffers, textures, one GLSL 330
-// program), so the shim can carry it to the walls. Shading model (docs/scripting.md
-// "Shading"): Lambert diffuse from up to kMaxLights punctual lights (or a head light when the
-// scene has none) plus ambient and emission, in linear colour, sRGB-encoded on output.
+// program), so the shim can carry it to the walls. Shading (docs/scripting.md "Shading"):
+// Lambert diffuse or glTF metallic-roughness from up to kMaxLights punctual lights (or a head
+// light when the scene has none) plus the occluded ambient and the emission, with the glTF
+// material's five textures, in linear colour, sRGB-encoded on output if asked. Perspective
+// or orthographic cameras.
 #pragma once
 
 #include <functional>

@@ -1,7 +1,7 @@
 // glTF 2.0 scenes for glcave-host (tinygltf from Debian): the default scene's node hierarchy
-// with local transforms, triangle meshes in their own (mesh) space with the material's base
-// colour, base-colour texture and emission, and KHR_lights_punctual lights. Every accessor is
-// checked against its buffer before use.
+// with local transforms, triangle meshes in their own (mesh) space with their metallic-roughness
+// material (factors and textures, gltf_material.cpp), KHR_lights_punctual lights and cameras.
+// Every accessor is checked against its buffer before use.
 #pragma once
 
 #include <glm/glm.hpp>

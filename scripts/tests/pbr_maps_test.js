@@ -113,6 +113,7 @@ function occlusion(file, strength, pbr) {
         expectGrey(at(xy[0], xy[1]), 255 * want, 2, tag + " occlusion " + ao[k].toFixed(3));
       }
       var drop = at(l[0], l[1])[0] - at(r[0], r[1])[0];
+      log(tag + ": unoccluded " + at(l[0], l[1])[0] + ", occluded " + at(r[0], r[1])[0]);
       var ambient = 255 * 0.4 * (pbr ? ambientTerm(0.8, 0) : 0.8);
       assert(Math.abs(drop - ambient * (1 - ao[1])) < 2.5,
              tag + ": the occluded half loses " + (1 - ao[1]).toFixed(3) + " of the ambient term (" +
@@ -137,6 +138,7 @@ steps.push({
     expectRgb(at(l[0], l[1]), [200, encode(0.5 * decode(100)), 50], 2,
               "emissive texel (200, 100, 50) times (1, 0.5, 1), unlit");
     expectRgb(at(r[0], r[1]), [0, 0, 0], 0, "a black emissive texel on a black base: nothing");
+    log("emissive texel (200, 100, 50) times (1, 0.5, 1): " + at(l[0], l[1]));
     SetColorEncoding("linear");
   },
 });

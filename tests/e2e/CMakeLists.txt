@@ -85,6 +85,11 @@ add_test(NAME e2e.host_cave
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/host_cave.sh $<TARGET_FILE:glcave> $<TARGET_FILE:glcave-host>
                  ${CMAKE_SOURCE_DIR}/scripts/scenes/cornell.js ${CMAKE_SOURCE_DIR}/configs/demo-4wall.json)
 set_tests_properties(e2e.host_cave PROPERTIES LABELS "e2e" TIMEOUT 300 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
+# An orthographic host camera: different host frames, the same wall frames (the walls undo it).
+add_test(NAME e2e.host_cave_ortho
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/host_cave_ortho.sh $<TARGET_FILE:glcave> $<TARGET_FILE:glcave-host>
+                 ${CMAKE_SOURCE_DIR}/configs/demo-4wall.json)
+set_tests_properties(e2e.host_cave_ortho PROPERTIES LABELS "e2e" TIMEOUT 300 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
 # The cheap master (GLCAVE_CHEAP=1, issue 3): the slave's frames equal a normal run's.
 add_test(NAME e2e.cheap_master
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cheap_master.sh $<TARGET_FILE:glcave_netdriver>

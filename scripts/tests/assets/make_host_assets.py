@@ -27,7 +27,6 @@
   maps_normal_tangent.gltf the upright uvs with TANGENT (0, 1, 0, 1): read, not derived
   maps_all.gltf        all five textures, 1x1 each (base (255, 128, 64), metal-rough B 128
                        G 153, normal tilted to +x, occlusion 0.5, emissive (40, 40, 40))
-  maps_base_only.gltf  the same base-colour texture only (the bench's baseline)
   bad_texture_index.gltf a normalTexture naming texture 7 of 1
   bad_normal_uv.gltf   a normalTexture on a primitive without TEXCOORD_0
 Run: python3 make_host_assets.py [OUT_DIR] (default: this folder)."""
@@ -107,8 +106,9 @@ def doc(blob, views, accessors, prim, material, extra=None, nodes=None, scene_no
 NEAREST = [{"magFilter": 9728, "minFilter": 9728, "wrapS": 33071, "wrapT": 33071}]
 
 
-def mapped(material, uv=True, tex=None, tangent=None, **slots):
-    """A quad whose material has the given texture slots, each {"slot": image rows, ...}."""
+def mapped(material, uv=True, tex=None, tangent=None, samplers=None, **slots):
+    """A quad whose material has the given texture slots, each {"slot": image rows, ...} or
+    (rows, extra texture-info fields); nearest filtering unless `samplers` says."""
     blob, views, acc, prim = quad(-1, -1, 1, 1, uv=uv, tex=tex, tangent=tangent)
     material = json.loads(json.dumps(material))
     textures, imgs = [], []
@@ -122,7 +122,7 @@ def mapped(material, uv=True, tex=None, tangent=None, **slots):
         else:
             material[slot] = ref
     return doc(blob, views, acc, prim, material,
-               {"textures": textures, "samplers": NEAREST, "images": imgs})
+               {"textures": textures, "samplers": samplers or NEAREST, "images": imgs})
 
 
 def maps(files):
@@ -156,8 +156,6 @@ def maps(files):
                                     normalTexture=[[(191, 128, 238)]],
                                     occlusionTexture=[[(128, 128, 128)]],
                                     emissiveTexture=[[(40, 40, 40)]])
-    files["maps_base_only.gltf"] = mapped(dict(factors, name="base_only"),
-                                          baseColorTexture=base)
     bad = mapped(dict(white, name="bad_index"), normalTexture=bumps)
     bad["materials"][0]["normalTexture"]["index"] = 7
     files["bad_texture_index.gltf"] = bad
