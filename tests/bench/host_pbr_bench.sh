@@ -2,7 +2,10 @@
 # The host's "pbr" shading with all five glTF textures against base colour only, side by side
 # (docs/performance.md "PBR textures"): ROUNDS rounds of the two runs, interleaved, each
 # FRAMES frames of scripts/scenes/bench_pbr.js (a quad filling the frame); prints each run's
-# median frame time (glcave-host --stats), the medians over the rounds and their ratio.
+# median frame time (glcave-host --stats, wall clock) and its CPU time per frame (the process's
+# user + system time, llvmpipe's threads included, less a 20-frame run's: start-up left out),
+# the medians over the rounds and their ratios. On a shared machine the CPU figure is the
+# steadier one (the wall clock includes waiting for a core).
 # Usage: tests/bench/host_pbr_bench.sh GLCAVE_HOST [ROUNDS (5)] [FRAMES (200)] [WxH (640x480)]
 set -euo pipefail
 host=$1
@@ -49,18 +52,35 @@ for name, d in models.items():
         json.dump(d, f)
 PY
 median() { sort -g | awk '{v[NR] = $1} END {print (NR % 2) ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2}'; }
-: >"$dir/base.ms"
-: >"$dir/all.ms"
+# run VARIANT FRAMES: prints "FRAME_MEDIAN_MS CPU_SECONDS" (the process's user + system time,
+# llvmpipe's rendering threads included).
+run() {
+  local out cpu ms
+  TIMEFORMAT='%U %S'
+  { time "$host" "$root/scripts/scenes/bench_pbr.js" --headless --size "$size" --frames "$2" \
+      --stats --strict --set "model=$dir/$1.gltf" >"$dir/out" 2>&1; } 2>"$dir/time" ||
+    { echo "host_pbr_bench: the $1 run failed:"; cat "$dir/out"; exit 1; }
+  cpu=$(awk '{print $1 + $2}' "$dir/time")
+  ms=$(sed -n 's/.* of \([0-9.]*\) ms (.*/\1/p' "$dir/out")
+  [ -n "$ms" ] || { echo "host_pbr_bench: no stats line from the $1 run:"; cat "$dir/out"; exit 1; }
+  echo "$ms $cpu"
+}
+short=20
+for v in base all; do : >"$dir/$v.ms"; : >"$dir/$v.cpu"; done
 for r in $(seq "$rounds"); do
   for v in base all; do
-    out=$("$host" "$root/scripts/scenes/bench_pbr.js" --headless --size "$size" --frames "$frames" \
-      --stats --strict --set "model=$dir/$v.gltf")
-    ms=$(sed -n 's/.* of \([0-9.]*\) ms (.*/\1/p' <<<"$out")
-    [ -n "$ms" ] || { echo "host_pbr_bench: no stats line from the $v run:"; echo "$out"; exit 1; }
+    read -r ms cpu_long <<<"$(run "$v" "$frames")"
+    read -r _ cpu_short <<<"$(run "$v" "$short")"
+    # CPU per frame without the start-up: the difference of a long and a short run.
+    cpu=$(awk -v l="$cpu_long" -v s="$cpu_short" -v n=$((frames - short)) 'BEGIN {printf "%.3f", 1000 * (l - s) / n}')
     echo "$ms" >>"$dir/$v.ms"
-    echo "round $r $v: frame median $ms ms"
+    echo "$cpu" >>"$dir/$v.cpu"
+    echo "round $r $v: frame median $ms ms (wall), $cpu ms CPU per frame"
   done
 done
+ratio() { awk -v a="$1" -v b="$2" 'BEGIN {printf "%.2f", a / b}'; }
 b=$(median <"$dir/base.ms")
 a=$(median <"$dir/all.ms")
-echo "host_pbr_bench: $size, $frames frames x $rounds rounds: base colour only $b ms, all five textures $a ms per frame (medians); all / base = $(awk -v a="$a" -v b="$b" 'BEGIN {printf "%.2f", a / b}')"
+bc=$(median <"$dir/base.cpu")
+ac=$(median <"$dir/all.cpu")
+echo "host_pbr_bench: $size, $frames frames x $rounds rounds (medians): base colour only $b ms wall, $bc ms CPU per frame; all five textures $a ms wall, $ac ms CPU per frame; all / base = $(ratio "$a" "$b") wall, $(ratio "$ac" "$bc") CPU"
