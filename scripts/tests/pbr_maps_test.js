@@ -9,7 +9,8 @@
 //   - occlusionTexture: R scales the ambient term by 1 + strength (R - 1), lights untouched;
 //   - emissiveTexture: sRGB texels times emissiveFactor, seen with no light at all;
 //   - normalTexture: tangent-space normals tilted 30 degrees to +x / +y turn the lit side, with
-//     tangents derived from the uvs (upright and turned a quarter) or read from TANGENT;
+//     tangents derived from the uvs (upright and turned a quarter, and on a mirroring node) or
+//     read from TANGENT;
 //   - all five at once.
 var steps = [], step = -1, cur = null, lamp;
 function at(X, Y) {  // world X, Y on the quad (z = 0) to the pixel under the camera below
@@ -144,10 +145,11 @@ steps.push({
 });
 // 4. normalTexture: thirds flat, tilted to +x, tilted to +y; lit from +x, then from +y.
 var TEX = [[128, 128, 255], [191, 128, 238], [128, 191, 238]];
-function bumps(file, t, b, xyOf, from) {
+function bumps(file, t, b, xyOf, from, mirror) {
   return {
     setup: function () {
       show(file);
+      if (mirror) cur.root.setScale(-1, 1, 1);
       SetShadingModel("lambert");
       SetAmbient(0, 0, 0);
       light(1, from);
@@ -160,7 +162,8 @@ function bumps(file, t, b, xyOf, from) {
                    file + " third " + k + " lit from " + from.map(function (x) { return x.toFixed(2); }));
         got.push(p[0]);
       }
-      log(file + " lit from " + (from[0] > 0 ? "+x" : "+y") + ": flat, +X texel, +Y texel = " + got);
+      log(file + (mirror ? " mirrored" : "") + " lit from " + (from[0] > 0 ? "+x" : "+y") +
+          ": flat, +X texel, +Y texel = " + got);
     },
   };
 }
@@ -170,6 +173,12 @@ var turned = function (u, v) { return [2 * v - 1, 2 * u - 1]; };  // u along +y,
   steps.push(bumps("maps_normal_turned.gltf", [0, 1, 0], [-1, 0, 0], turned, from));
   steps.push(bumps("maps_normal_tangent.gltf", [0, 1, 0], [-1, 0, 0], uvXY, from));
 });
+// A mirroring node (x scaled by -1): u runs along -x, so the tangent does, but the image's up
+// stays +y: the handedness turns with the matrix's determinant.
+var mirrored = function (u, v) { return [1 - 2 * u, 1 - 2 * v]; };
+steps.push(bumps("maps_normal.gltf", [-1, 0, 0], [0, 1, 0], mirrored, fromX, true));
+steps.push(bumps("maps_normal.gltf", [-1, 0, 0], [0, 1, 0], mirrored, fromY, true));
+steps.push(bumps("maps_normal_tangent.gltf", [0, 1, 0], [-1, 0, 0], uvXY, fromY));
 steps.push({
   check: function () {  // after the last: maps_normal_tangent lit from +y, the +X texel bright
     var xy = uvXY(0.5, 0.5);
