@@ -54,6 +54,8 @@ printf 'function OnInit() { LoadGltf("%s"); }\n' "$assets/bad_texture_index.gltf
 expect texture-index 1 "bad_texture_index.gltf: material 0 ('bad_index'): normalTexture names texture 7, but the file has 1 texture" "$dir/texindex.js" --frames 1 --strict
 printf 'function OnInit() { LoadGltf("%s"); }\n' "$assets/bad_normal_uv.gltf" >"$dir/normaluv.js"
 expect normal-no-uv 1 "bad_normal_uv.gltf: material 0 ('no_uv'): normalTexture reads TEXCOORD_0, but mesh 0 primitive 0 has no TEXCOORD_0" "$dir/normaluv.js" --frames 1 --strict
+printf 'function OnInit() { LoadGltf("%s"); }\n' "$assets/bad_three_uv_sets.gltf" >"$dir/threeuv.js"
+expect three-uv-sets 1 "bad_three_uv_sets.gltf: material 0 ('three_sets'): its textures use three texture-coordinate sets (TEXCOORD_0, _1, _2); the host reads two per primitive" "$dir/threeuv.js" --frames 1 --strict
 # Not strict: the error is reported and the scene runs on.
 expect texture-corrupt-goes-on 0 "3 frames, 0 asserts passed, 0 failed, 1 script errors" "$dir/badtex.js" --frames 3
 exit $status

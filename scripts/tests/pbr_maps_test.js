@@ -125,6 +125,26 @@ function occlusion(file, strength, pbr) {
 steps.push(occlusion("maps_occlusion.gltf", 1, true));
 steps.push(occlusion("maps_occlusion_half.gltf", 0.5, true));
 steps.push(occlusion("maps_occlusion.gltf", 1, false));
+// Two texture-coordinate sets: base colour (white / grey 128 left and right) through
+// TEXCOORD_0, the occlusion (255 / 128) through TEXCOORD_1 turned a quarter (bottom / top).
+steps.push({
+  setup: function () {
+    show("maps_two_uv_sets.gltf");
+    SetShadingModel("lambert");
+    SetAmbient(1, 1, 1);
+    light(0, Z);
+  },
+  check: function () {
+    var base = [0.8, 0.8 * decode(128)], ao = [1, 128 / 255], got = [];
+    for (var k = 0; k < 4; ++k) {
+      var right = k % 2, top = k >= 2, p = at(right ? 0.5 : -0.5, top ? 0.5 : -0.5);
+      expectGrey(p, 255 * base[right] * ao[top ? 1 : 0], 2,
+                 "two uv sets: " + (top ? "top " : "bottom ") + (right ? "right" : "left"));
+      got.push(p[0]);
+    }
+    log("two uv sets (bottom left, bottom right, top left, top right): " + got);
+  },
+});
 // 3. emissiveTexture (sRGB) times emissiveFactor (1, 0.5, 1), no light, sRGB output.
 steps.push({
   setup: function () {

@@ -27,6 +27,9 @@
   maps_normal_tangent.gltf the upright uvs with TANGENT (0, 1, 0, 1): read, not derived
   maps_all.gltf        all five textures, 1x1 each (base (255, 128, 64), metal-rough B 128
                        G 153, normal tilted to +x, occlusion 0.5, emissive (40, 40, 40))
+  maps_two_uv_sets.gltf base colour 2x1 white / grey 128 through TEXCOORD_0, the occlusion
+                       texture through TEXCOORD_1 (turned a quarter: u along +y)
+  bad_three_uv_sets.gltf textures reading TEXCOORD_0, _1 and _2
   bad_texture_index.gltf a normalTexture naming texture 7 of 1
   bad_normal_uv.gltf   a normalTexture on a primitive without TEXCOORD_0
 Run: python3 make_host_assets.py [OUT_DIR] (default: this folder)."""
@@ -54,10 +57,10 @@ def data_uri(mime, data):
     return "data:%s;base64,%s" % (mime, base64.b64encode(data).decode())
 
 
-def quad(x0, y0, x1, y1, uv=True, tex=None, tangent=None):
+def quad(x0, y0, x1, y1, uv=True, tex=None, tangent=None, tex1=None):
     """Positions, normals (+z), uvs (image top at the top, or `tex` per corner: bottom left,
     bottom right, top right, top left), an optional TANGENT for every vertex, and indices of a
-    quad at z = 0."""
+    quad at z = 0; `tex1`: a TEXCOORD_1 as `tex`."""
     pos = [(x0, y0, 0), (x1, y0, 0), (x1, y1, 0), (x0, y1, 0)]
     nrm = [(0, 0, 1)] * 4
     tex = tex or [(0, 1), (1, 1), (1, 0), (0, 0)]
@@ -65,12 +68,15 @@ def quad(x0, y0, x1, y1, uv=True, tex=None, tangent=None):
     blob = b"".join(struct.pack("<3f", *p) for p in pos) + b"".join(struct.pack("<3f", *n) for n in nrm)
     if uv:
         blob += b"".join(struct.pack("<2f", *t) for t in tex)
+    if tex1:
+        blob += b"".join(struct.pack("<2f", *t) for t in tex1)
     if tangent:
         blob += struct.pack("<4f", *tangent) * 4
     blob += struct.pack("<6H", *idx)
     views, accessors, off = [], [], 0
     for count, comp, typ, size, target in ([4, 5126, "VEC3", 48, 34962], [4, 5126, "VEC3", 48, 34962]) + \
             (([4, 5126, "VEC2", 32, 34962],) if uv else ()) + \
+            (([4, 5126, "VEC2", 32, 34962],) if tex1 else ()) + \
             (([4, 5126, "VEC4", 64, 34962],) if tangent else ()) + ([6, 5123, "SCALAR", 12, 34963],):
         views.append({"buffer": 0, "byteOffset": off, "byteLength": size, "target": target})
         acc = {"bufferView": len(views) - 1, "componentType": comp, "count": count, "type": typ}
@@ -81,6 +87,8 @@ def quad(x0, y0, x1, y1, uv=True, tex=None, tangent=None):
     attrs = {"POSITION": 0, "NORMAL": 1}
     if uv:
         attrs["TEXCOORD_0"] = 2
+    if tex1:
+        attrs["TEXCOORD_1"] = 3
     if tangent:
         attrs["TANGENT"] = len(accessors) - 2
     prim = {"attributes": attrs, "indices": len(accessors) - 1, "material": 0}
@@ -106,10 +114,10 @@ def doc(blob, views, accessors, prim, material, extra=None, nodes=None, scene_no
 NEAREST = [{"magFilter": 9728, "minFilter": 9728, "wrapS": 33071, "wrapT": 33071}]
 
 
-def mapped(material, uv=True, tex=None, tangent=None, samplers=None, **slots):
+def mapped(material, uv=True, tex=None, tangent=None, samplers=None, tex1=None, **slots):
     """A quad whose material has the given texture slots, each {"slot": image rows, ...} or
     (rows, extra texture-info fields); nearest filtering unless `samplers` says."""
-    blob, views, acc, prim = quad(-1, -1, 1, 1, uv=uv, tex=tex, tangent=tangent)
+    blob, views, acc, prim = quad(-1, -1, 1, 1, uv=uv, tex=tex, tangent=tangent, tex1=tex1)
     material = json.loads(json.dumps(material))
     textures, imgs = [], []
     for slot, info in slots.items():
@@ -156,6 +164,16 @@ def maps(files):
                                     normalTexture=[[(191, 128, 238)]],
                                     occlusionTexture=[[(128, 128, 128)]],
                                     emissiveTexture=[[(40, 40, 40)]])
+    # Two texture-coordinate sets: the base colour through TEXCOORD_0 (upright), the occlusion
+    # through TEXCOORD_1 (turned a quarter: its halves are the bottom and the top).
+    files["maps_two_uv_sets.gltf"] = mapped(
+        dict(dielectric, name="two_sets"), tex1=[(0, 0), (0, 1), (1, 1), (1, 0)],
+        baseColorTexture=[[(255, 255, 255), (128, 128, 128)]],
+        occlusionTexture=(ao, {"texCoord": 1}))
+    files["bad_three_uv_sets.gltf"] = mapped(
+        dict(dielectric, name="three_sets"), tex1=[(0, 0), (0, 1), (1, 1), (1, 0)],
+        baseColorTexture=[[(255, 255, 255)]], occlusionTexture=(ao, {"texCoord": 1}),
+        emissiveTexture=([[(9, 9, 9)]], {"texCoord": 2}))
     bad = mapped(dict(white, name="bad_index"), normalTexture=bumps)
     bad["materials"][0]["normalTexture"]["index"] = 7
     files["bad_texture_index.gltf"] = bad
