@@ -1,15 +1,18 @@
 find_package(glm REQUIRED)
 find_package(tinyobjloader REQUIRED)
+find_package(TinyGLTF REQUIRED)
 find_package(embree 3 REQUIRED)
 pkg_check_modules(VLF_EGL REQUIRED IMPORTED_TARGET egl)
 glcave_library(glcave_vlf ${CMAKE_CURRENT_SOURCE_DIR})
 if(TARGET glcave_vlf)
-  target_link_libraries(glcave_vlf PUBLIC glm::glm tinyobjloader::tinyobjloader ZLIB::ZLIB
+  target_link_libraries(glcave_vlf PUBLIC glm::glm tinyobjloader::tinyobjloader TinyGLTF::TinyGLTF
+                                          ZLIB::ZLIB
                                           Threads::Threads embree PkgConfig::VLF_EGL glcave_common)
   if(TARGET glcave_vlf_test)
     target_compile_definitions(glcave_vlf_test PRIVATE
       GLCAVE_CORNELL_OBJ="${CMAKE_SOURCE_DIR}/../shared/assets/cornell-box/CornellBox-Original.obj"
-      GLCAVE_VLF_SCENES="${CMAKE_SOURCE_DIR}/scripts/scenes")
+      GLCAVE_VLF_SCENES="${CMAKE_SOURCE_DIR}/scripts/scenes"
+      GLCAVE_OBJ_TO_GLTF="${CMAKE_CURRENT_SOURCE_DIR}/cli/obj_to_gltf.py")
   endif()
   add_executable(vlf cli/vlf_main.cpp)
   target_link_libraries(vlf PRIVATE glcave_vlf)
@@ -72,3 +75,9 @@ add_executable(glcave_vlf_dynamic_gl_test gltest/dynamic_shadow_test.cpp
 target_link_libraries(glcave_vlf_dynamic_gl_test PRIVATE glcave_vlf GTest::gtest GTest::gtest_main)
 gtest_discover_tests(glcave_vlf_dynamic_gl_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "gl"
                      TIMEOUT 120)
+
+# glTF input and textured emitters through the vlf command (vlfplugin/cli/gltf_cli_test.sh).
+add_test(NAME vlf.gltf_cli
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/gltf_cli_test.sh $<TARGET_FILE:vlf>
+                 ${CMAKE_SOURCE_DIR}/scripts/scenes ${CMAKE_CURRENT_SOURCE_DIR}/cli/obj_to_gltf.py)
+set_tests_properties(vlf.gltf_cli PROPERTIES LABELS "unit" TIMEOUT 120)

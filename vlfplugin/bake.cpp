@@ -20,11 +20,18 @@ std::vector<float> directIrradiance(const Scene& scene, const TexelLayout& layou
   // Emitter group (index into perEmitter->surfaces) of each triangle, UINT32_MAX if none.
   std::vector<uint32_t> groupOf(scene.triangles.size(), UINT32_MAX);
   std::vector<uint32_t> groupSurfaces;
+  // Per emitting triangle the sum over channels of its mean Le: emitter points are chosen with
+  // probability per area weightOf / total (uniform on the triangle), Le evaluated at the point.
+  std::vector<double> weightOf(scene.triangles.size(), 0.0);
   double total = 0.0;
   for (uint32_t t = 0; t < scene.triangles.size(); ++t) {
     const Material& m = scene.materialOf(scene.triangles[t]);
     if (!m.emissive()) continue;
-    total += double(scene.triangles[t].area()) * (double(m.ke.x) + m.ke.y + m.ke.z);
+    const glm::dvec3 mean = scene.meanEmission(t);  // Ke, or Ke x the texture's mean
+    const double power = mean.x + mean.y + mean.z;
+    if (!(power > 0.0)) continue;
+    weightOf[t] = power;
+    total += double(scene.triangles[t].area()) * power;
     lights.push_back(t);
     cdf.push_back(total);
     const uint32_t s = scene.triangles[t].surface;
@@ -33,6 +40,11 @@ std::vector<float> directIrradiance(const Scene& scene, const TexelLayout& layou
     if (it == groupSurfaces.end()) groupSurfaces.push_back(s);
   }
   const size_t groups = groupSurfaces.size();
+  // A group's factor is irradiance / Ke: a textured emitter's point counts Le / Ke (channel sums).
+  auto textureScale = [&](const Triangle& lt, const glm::dvec3& le) {
+    const Color3f ke = scene.materialOf(lt).ke;
+    return (le.x + le.y + le.z) / (double(ke.x) + ke.y + ke.z);
+  };
   if (perEmitter) {
     perEmitter->surfaces = groupSurfaces;
     perEmitter->factor.assign(groups * layout.count * 2, 0.0f);
@@ -75,9 +87,8 @@ std::vector<float> directIrradiance(const Scene& scene, const TexelLayout& layou
             // Multiple importance sampling (balance heuristic) of an emitter point chosen by
             // power and a cosine-distributed direction, per side: bounded near edges, where
             // area sampling alone has a 1/d^2 tail.
-            auto lightPdf = [&](const Triangle& lt, double dist2, double cosL) {
-              const Material& lm = scene.materialOf(lt);
-              return (double(lm.ke.x) + lm.ke.y + lm.ke.z) / total * dist2 / cosL;
+            auto lightPdf = [&](uint32_t lt, double dist2, double cosL) {
+              return weightOf[lt] / total * dist2 / cosL;
             };
             for (int s = 0; s < samples; ++s) {
               double r1 = uniform(), r2 = uniform();
@@ -104,10 +115,12 @@ std::vector<float> directIrradiance(const Scene& scene, const TexelLayout& layou
                   const int side = cosN > 0.0 ? 0 : 1;
                   const glm::dvec3 ns = side ? -n : n;
                   if (!rays.occluded(p + eps * ns, d, 0.0, dist * (1.0 - 1e-5) - eps)) {
-                    const double pl = lightPdf(lt, dist2, cosL), pc = std::abs(cosN) / pi;
+                    const double pl = lightPdf(lights[li], dist2, cosL), pc = std::abs(cosN) / pi;
                     const double wgt = std::abs(cosN) / (pl + pc);
-                    acc[side] += glm::dvec3(scene.materialOf(lt).ke) * wgt;
-                    if (perEmitter) accGroup[2 * groupOf[lights[li]] + side] += wgt;
+                    const glm::dvec3 le(scene.emission(lights[li], q1, q2));
+                    acc[side] += le * wgt;
+                    if (perEmitter)
+                      accGroup[2 * groupOf[lights[li]] + side] += wgt * textureScale(lt, le);
                   }
                 }
               }
@@ -126,10 +139,12 @@ std::vector<float> directIrradiance(const Scene& scene, const TexelLayout& layou
                 const Triangle& ht = scene.triangles[h.tri];
                 const Material& hm = scene.materialOf(ht);
                 const double cosL = -glm::dot(glm::dvec3(ht.normal()), w);
-                if (!hm.emissive() || cosL <= 0.0) continue;
-                const double pc = cz / pi, pl = lightPdf(ht, h.t * h.t, cosL);
-                acc[side] += glm::dvec3(hm.ke) * (cz / (pl + pc));
-                if (perEmitter) accGroup[2 * groupOf[h.tri] + side] += cz / (pl + pc);
+                if (!hm.emissive() || cosL <= 0.0 || weightOf[h.tri] <= 0.0) continue;
+                const double pc = cz / pi, pl = lightPdf(h.tri, h.t * h.t, cosL);
+                const glm::dvec3 le(scene.emission(h.tri, h.b1, h.b2));
+                acc[side] += le * (cz / (pl + pc));
+                if (perEmitter)
+                  accGroup[2 * groupOf[h.tri] + side] += cz / (pl + pc) * textureScale(ht, le);
               }
             }
             if (perEmitter)
@@ -191,6 +206,7 @@ VlfData bakeScene(const Scene& scene, const BakeOptions& o, BakeStats* stats) {
   d.irradiance = p.irradiance;
   d.tiles = makeTiles(scene, layout, lf.directional, p.directional);
   d.emitters = std::move(emitters);
+  if (scene.hasTexturedEmitters()) d.emission = texelEmission(scene, layout);
   const double total = std::chrono::duration<double>(Clock::now() - t0).count();
   d.info.bakeSeconds = total;
   if (stats) {

@@ -180,6 +180,8 @@ Propagation run(const Scene& scene, const DirectionSet& dirs, const TexelLayout&
   std::vector<Acc> dL(elements * 3, Acc(0)), E(elements * 3, Acc(0));
   std::vector<float> rho(elements * 3), refl(elements * 3), area(layout.count);
   Propagation out;
+  // Emission per texel (front side): Ke, or a textured emitter's mean over the texel.
+  const std::vector<float> le = texelEmission(scene, layout);
   for (uint32_t tri = 0; tri < scene.triangles.size(); ++tri) {
     const Material& m = scene.materialOf(scene.triangles[tri]);
     const uint32_t T2 = layout.res[tri] * layout.res[tri];
@@ -188,8 +190,8 @@ Propagation run(const Scene& scene, const DirectionSet& dirs, const TexelLayout&
       for (int c = 0; c < 3; ++c) {
         rho[6 * x + c] = rho[6 * x + 3 + c] = m.kd[c];
         refl[6 * x + c] = refl[6 * x + 3 + c] = m.kd[c] + m.ks[c];  // for the power balance
-        dL[6 * x + c] = static_cast<Acc>(m.ke[c]);                  // front side emits
-        out.emitted += pi * m.ke[c] * area[x] / 3.0;
+        dL[6 * x + c] = static_cast<Acc>(le[3 * x + c]);            // front side emits
+        out.emitted += pi * le[3 * x + c] * area[x] / 3.0;
       }
     }
   }

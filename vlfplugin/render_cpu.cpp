@@ -76,14 +76,17 @@ ReferenceResult renderReference(const Scene& scene, const RayScene& rays, const 
   out.mean = RgbImage(cam.width, cam.height);
   out.standardError = RgbImage(cam.width, cam.height);
   const double eps = 1e-5 * std::max(1e-30, double(scene.bounds.diagonal()));
-  // Emitters sampled by power: area x mean Ke.
+  // Emitters sampled by power: area x mean Ke (a textured emitter: the luminance of its mean
+  // Le), a uniform point on the triangle, Le evaluated there.
   std::vector<uint32_t> lights;
-  std::vector<double> cdf;
+  std::vector<double> cdf, lumOf(scene.triangles.size(), 0.0);
   double total = 0.0;
   for (uint32_t t = 0; t < scene.triangles.size(); ++t) {
     const Material& m = scene.materialOf(scene.triangles[t]);
     if (!m.emissive()) continue;
-    total += double(scene.triangles[t].area()) * luminance(m.ke);
+    lumOf[t] = m.emissionTexture >= 0 ? luminance(Color3f(scene.meanEmission(t))) : luminance(m.ke);
+    if (!(lumOf[t] > 0.0)) continue;
+    total += double(scene.triangles[t].area()) * lumOf[t];
     lights.push_back(t);
     cdf.push_back(total);
   }
@@ -112,7 +115,8 @@ ReferenceResult renderReference(const Scene& scene, const RayScene& rays, const 
           const bool front = glm::dot(n, wo) > 0.0;
           const glm::dvec3 ns = front ? n : -n;  // normal on the eye's side
           const glm::dvec3 p = org + h.t * dir;
-          if (countEmission && front) L += beta * glm::dvec3(m.ke);
+          if (countEmission && front && m.emissive())
+            L += beta * glm::dvec3(scene.emission(h.tri, h.b1, h.b2));
           const double pd = luminance(m.kd), ps = luminance(m.ks);
           if (pd + ps <= 0.0) break;
           const double chooseDiffuse = pd / (pd + ps);
@@ -124,7 +128,6 @@ ReferenceResult renderReference(const Scene& scene, const RayScene& rays, const 
               const size_t li = std::min<size_t>(
                   std::lower_bound(cdf.begin(), cdf.end(), u) - cdf.begin(), lights.size() - 1);
               const Triangle& lt = scene.triangles[lights[li]];
-              const Material& lm = scene.materialOf(lt);
               double r1 = rng.uniform(), r2 = rng.uniform();
               if (r1 + r2 > 1.0) r1 = 1.0 - r1, r2 = 1.0 - r2;
               const glm::dvec3 q = glm::dvec3(lt.p[0]) + r1 * glm::dvec3(lt.p[1] - lt.p[0]) +
@@ -137,9 +140,9 @@ ReferenceResult renderReference(const Scene& scene, const RayScene& rays, const 
               if (cosP > 0.0 && cosL > 0.0) {
                 ++localRays;
                 if (!rays.occluded(p + eps * ns, toL, 0.0, dist * (1.0 - 1e-5) - eps)) {
-                  const double pdfArea =
-                      (double(lt.area()) * luminance(lm.ke) / total) / double(lt.area());
-                  L += beta * glm::dvec3(lm.ke) * (invPi * cosP * cosL / (dist2 * pdfArea));
+                  const double pdfArea = lumOf[lights[li]] / total;
+                  L += beta * glm::dvec3(scene.emission(lights[li], r1, r2)) *
+                       (invPi * cosP * cosL / (dist2 * pdfArea));
                 }
               }
             }

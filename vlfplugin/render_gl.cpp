@@ -820,12 +820,13 @@ bool GlVlfRenderer::upload(GlVlfRenderer& r, const VlfData& d, std::string* erro
         for (int up = 0; up < 2; ++up) {
           if (up && i + j >= T - 1) continue;
           const uint32_t texel = d.layout.offset[t] + subTriangleIndex(T, i, j, up != 0);
+          const Color3f le = d.emissionOf(t, texel);
           for (uint32_t side = 0; side < 2; ++side) {
             const size_t ax = info[2 * t].x + 2 * i + up, ay = info[2 * t].y + j + side * T;
             float* dst = atlas.data() + (ay * size_t(atlasW) + ax) * 3;
             const float* E = d.irradiance.data() + 6 * size_t(texel) + 3 * side;
             for (int c = 0; c < 3; ++c)
-              dst[c] = float(m.kd[c] * E[c] * invPi) + (side == 0 ? m.ke[c] : 0.0f);
+              dst[c] = float(m.kd[c] * E[c] * invPi) + (side == 0 ? le[c] : 0.0f);
           }
         }
   }

@@ -2,11 +2,16 @@
 
 #include <algorithm>
 #include <array>
+#include <cctype>
+#include <cmath>
+#include <filesystem>
 #include <map>
 #include <set>
 #include <utility>
 
 #include <tiny_obj_loader.h>
+
+#include "vlfplugin/texture_decode.h"
 
 namespace glcave::vlf {
 
@@ -20,6 +25,140 @@ Vector3f Triangle::normal() const {
 float Triangle::area() const {
   const glm::dvec3 a(p[0]), b(p[1]), c(p[2]);
   return static_cast<float>(0.5 * glm::length(glm::cross(b - a, c - a)));
+}
+
+Color3f Texture::texel(long x, long y) const {
+  auto wrap = [](long i, long n, Wrap w) {
+    switch (w) {
+      case Wrap::Clamp:
+        return std::clamp(i, 0L, n - 1);
+      case Wrap::Mirror: {
+        const long m = ((i % (2 * n)) + 2 * n) % (2 * n);
+        return m < n ? m : 2 * n - 1 - m;
+      }
+      case Wrap::Repeat:
+        break;
+    }
+    return ((i % n) + n) % n;
+  };
+  const size_t k = (size_t(wrap(y, height, wrapT)) * size_t(width) + size_t(wrap(x, width, wrapS)));
+  return Color3f(rgb[3 * k], rgb[3 * k + 1], rgb[3 * k + 2]);
+}
+
+Color3f Texture::at(const glm::vec2& uv) const {
+  return texel(long(std::floor(double(uv.x) * width)), long(std::floor(double(uv.y) * height)));
+}
+
+namespace {
+
+// Sutherland-Hodgman: the part of polygon `in` with coordinate axis (0 x, 1 y) >= lo (sign +1) or
+// <= lo (sign -1).
+void clipAxis(const std::vector<glm::dvec2>& in, int axis, double lo, double sign,
+              std::vector<glm::dvec2>* out) {
+  out->clear();
+  const size_t n = in.size();
+  for (size_t i = 0; i < n; ++i) {
+    const glm::dvec2& a = in[i];
+    const glm::dvec2& b = in[(i + 1) % n];
+    const double da = sign * (a[axis] - lo), db = sign * (b[axis] - lo);
+    if (da >= 0.0) out->push_back(a);
+    if ((da >= 0.0) != (db >= 0.0)) {
+      const double t = da / (da - db);
+      glm::dvec2 p = a + t * (b - a);
+      p[axis] = lo;
+      out->push_back(p);
+    }
+  }
+}
+
+double polygonArea(const std::vector<glm::dvec2>& p) {
+  double a = 0.0;
+  for (size_t i = 0; i < p.size(); ++i) {
+    const glm::dvec2& u = p[i];
+    const glm::dvec2& v = p[(i + 1) % p.size()];
+    a += u.x * v.y - u.y * v.x;
+  }
+  return 0.5 * std::abs(a);
+}
+
+}  // namespace
+
+glm::dvec3 Texture::meanOver(const glm::dvec2 uv[3]) const {
+  const glm::dvec2 scale(width, height);
+  const glm::dvec2 q[3] = {uv[0] * scale, uv[1] * scale, uv[2] * scale};
+  const double area =
+      0.5 * std::abs((q[1].x - q[0].x) * (q[2].y - q[0].y) - (q[2].x - q[0].x) * (q[1].y - q[0].y));
+  const glm::dvec2 centroid = (q[0] + q[1] + q[2]) / 3.0;
+  if (!(area > 1e-12))
+    return glm::dvec3(texel(long(std::floor(centroid.x)), long(std::floor(centroid.y))));
+  const glm::dvec2 lo = glm::min(q[0], glm::min(q[1], q[2]));
+  const glm::dvec2 hi = glm::max(q[0], glm::max(q[1], q[2]));
+  const long x0 = long(std::floor(lo.x)), x1 = long(std::ceil(hi.x));
+  const long y0 = long(std::floor(lo.y)), y1 = long(std::ceil(hi.y));
+  glm::dvec3 sum(0.0);
+  if (double(x1 - x0) * double(y1 - y0) > double(1 << 22)) {
+    // A triangle covering millions of texels (a repeated texture): the mean of 128^2 equal-area
+    // sub-triangle centroids instead of the exact integral.
+    const int n = 128;
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i + j < n; ++i)
+        for (int up = 0; up < 2; ++up) {
+          if (up && i + j >= n - 1) continue;
+          const double a = (i + (up ? 2.0 : 1.0) / 3.0) / n, b = (j + (up ? 2.0 : 1.0) / 3.0) / n;
+          const glm::dvec2 p = q[0] + a * (q[1] - q[0]) + b * (q[2] - q[0]);
+          sum += glm::dvec3(texel(long(std::floor(p.x)), long(std::floor(p.y))));
+        }
+    return sum / double(n * n);
+  }
+  std::vector<glm::dvec2> tri(q, q + 3), row, tmp, cell;
+  for (long y = y0; y < y1; ++y) {
+    clipAxis(tri, 1, double(y), 1.0, &tmp);
+    clipAxis(tmp, 1, double(y + 1), -1.0, &row);
+    if (row.size() < 3) continue;
+    double rx0 = row[0].x, rx1 = row[0].x;
+    for (const auto& p : row) rx0 = std::min(rx0, p.x), rx1 = std::max(rx1, p.x);
+    for (long x = std::max(x0, long(std::floor(rx0))); x < std::min(x1, long(std::ceil(rx1)));
+         ++x) {
+      clipAxis(row, 0, double(x), 1.0, &tmp);
+      clipAxis(tmp, 0, double(x + 1), -1.0, &cell);
+      if (cell.size() < 3) continue;
+      sum += polygonArea(cell) * glm::dvec3(texel(x, y));
+    }
+  }
+  return sum / area;
+}
+
+bool Scene::hasTexturedEmitters() const {
+  for (const Triangle& t : triangles) {
+    const Material& m = materialOf(t);
+    if (m.emissive() && m.emissionTexture >= 0) return true;
+  }
+  return false;
+}
+
+Color3f Scene::emission(uint32_t tri, double b1, double b2) const {
+  const Triangle& t = triangles[tri];
+  const Material& m = materialOf(t);
+  if (m.emissionTexture < 0 || !m.emissive()) return m.ke;
+  const glm::dvec2 uv =
+      glm::dvec2(t.uv[0]) + b1 * glm::dvec2(t.uv[1] - t.uv[0]) + b2 * glm::dvec2(t.uv[2] - t.uv[0]);
+  return m.ke * textures[size_t(m.emissionTexture)].at(glm::vec2(uv));
+}
+
+glm::dvec3 Scene::meanEmission(uint32_t tri, const glm::dvec2 c[3]) const {
+  const Triangle& t = triangles[tri];
+  const Material& m = materialOf(t);
+  if (m.emissionTexture < 0 || !m.emissive()) return glm::dvec3(m.ke);
+  glm::dvec2 uv[3];
+  for (int k = 0; k < 3; ++k)
+    uv[k] = glm::dvec2(t.uv[0]) + c[k].x * glm::dvec2(t.uv[1] - t.uv[0]) +
+            c[k].y * glm::dvec2(t.uv[2] - t.uv[0]);
+  return glm::dvec3(m.ke) * textures[size_t(m.emissionTexture)].meanOver(uv);
+}
+
+glm::dvec3 Scene::meanEmission(uint32_t tri) const {
+  const glm::dvec2 c[3] = {{0.0, 0.0}, {1.0, 0.0}, {0.0, 1.0}};
+  return meanEmission(tri, c);
 }
 
 uint32_t Scene::emissiveTriangleCount() const {
@@ -82,6 +221,7 @@ std::optional<Scene> loadObj(const std::string& path, std::string* error, std::s
   const auto& mats = reader.GetMaterials();
 
   Scene scene;
+  const std::filesystem::path baseDir = std::filesystem::path(path).parent_path();
   for (const auto& m : mats) {
     Material out;
     out.name = m.name;
@@ -95,12 +235,24 @@ std::optional<Scene> loadObj(const std::string& path, std::string* error, std::s
         return fail("material '" + m.name + "': Kd, Ks must be >= 0 with Kd + Ks <= 1, Ke >= 0");
     if (out.specular() && !(out.ns >= 1.0f))
       return fail("material '" + m.name + "': a specular material needs Ns >= 1");
+    if (!m.emissive_texname.empty()) {
+      const std::string file = (baseDir / m.emissive_texname).string();
+      std::string why;
+      auto tex = readTextureFile(file, true, &why);
+      if (!tex) return fail("material '" + m.name + "': map_Ke " + why);
+      // OBJ's v points up the image; Texture's v = 0 is the top row.
+      tex->wrapS = tex->wrapT = Texture::Wrap::Repeat;
+      out.emissionTexture = static_cast<int32_t>(scene.textures.size());
+      scene.textures.push_back(std::move(*tex));
+      if (!out.emissive()) out.ke = Color3f(1.0f);
+    }
     scene.materials.push_back(out);
   }
   const uint32_t defaultMaterial = static_cast<uint32_t>(scene.materials.size());
   scene.materials.push_back(Material{"(default)", Color3f(0.8f), Color3f(0.0f), Color3f(0.0f), 0});
 
   const size_t vertexCount = attrib.vertices.size() / 3;
+  const size_t uvCount = attrib.texcoords.size() / 2;
   std::map<std::pair<size_t, uint32_t>, uint32_t> surfaceOf;  // (shape, material) -> surface id
   for (size_t s = 0; s < shapes.size(); ++s) {
     const auto& mesh = shapes[s].mesh;
@@ -116,6 +268,9 @@ std::optional<Scene> loadObj(const std::string& path, std::string* error, std::s
                       ": vertex index out of range");
         t.p[k] = Point3f(attrib.vertices[3 * vi], attrib.vertices[3 * vi + 1],
                          attrib.vertices[3 * vi + 2]);
+        const int ti = mesh.indices[index + k].texcoord_index;
+        if (ti >= 0 && static_cast<size_t>(ti) < uvCount)
+          t.uv[k] = glm::vec2(attrib.texcoords[2 * ti], 1.0f - attrib.texcoords[2 * ti + 1]);
       }
       index += fv;
       const int mid = f < mesh.material_ids.size() ? mesh.material_ids[f] : -1;
@@ -129,6 +284,11 @@ std::optional<Scene> loadObj(const std::string& path, std::string* error, std::s
             Surface{shapes[s].name + "/" + scene.materials[t.material].name, t.material});
       }
       t.surface = it->second;
+      if (scene.materials[t.material].emissionTexture >= 0 &&
+          mesh.indices[index - fv].texcoord_index < 0)
+        return fail("shape '" + shapes[s].name + "' face " + std::to_string(f) + ": material '" +
+                    scene.materials[t.material].name +
+                    "' has a map_Ke but the face has no texture coordinates (vt)");
       scene.triangles.push_back(t);
     }
   }
@@ -142,6 +302,13 @@ std::optional<Scene> loadObj(const std::string& path, std::string* error, std::s
                 std::to_string(scene.duplicatesDropped) +
                 " duplicate triangle(s) (same vertices as an earlier one)";
   return scene;
+}
+
+std::optional<Scene> loadScene(const std::string& path, std::string* error, std::string* warning) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (ext == ".gltf" || ext == ".glb") return loadGltf(path, error, warning);
+  return loadObj(path, error, warning);
 }
 
 }  // namespace glcave::vlf

@@ -1,4 +1,5 @@
-// VLF scene: triangles with per-surface ids and the VLF material model, loaded from OBJ/MTL.
+// VLF scene: triangles with per-surface ids and the VLF material model, loaded from OBJ/MTL or
+// glTF 2.0 (scene_gltf.cpp; the glTF material mapping is in docs/vlf.md).
 // Material model (docs/vlf.md): Kd = diffuse albedo, Ke = emitted radiance (front side only, the
 // side of the counter-clockwise winding normal), Ks = specular reflectance with Ns >= kMirrorNs a
 // perfect mirror, else a glossy lobe cos^Ns about the mirror direction (normalised per outgoing
@@ -18,12 +19,30 @@ using Point3f = glm::vec3;
 using Vector3f = glm::vec3;
 using Color3f = glm::vec3;
 
+// A linear-RGB image read as a piecewise-constant function of (u, v): texel (x, y) covers
+// [x, x + 1) / width x [y, y + 1) / height, v = 0 the first (top) row, as glTF's convention (the
+// OBJ loader flips its v). No filtering: a lookup is the texel the point falls in, and an average
+// over a triangle in UV space is that function's exact integral (clipped per texel).
+struct Texture {
+  enum class Wrap : uint8_t { Repeat, Clamp, Mirror };
+  std::string name;
+  int width = 0, height = 0;
+  std::vector<float> rgb;  // linear, rows top to bottom, 3 per texel
+  Wrap wrapS = Wrap::Repeat, wrapT = Wrap::Repeat;
+  Color3f texel(long x, long y) const;  // wrapped indices
+  Color3f at(const glm::vec2& uv) const;
+  // Mean over the triangle with these UV corners (its centroid's texel if it has no UV area).
+  glm::dvec3 meanOver(const glm::dvec2 uv[3]) const;
+};
+
 struct Material {
   std::string name;
   Color3f kd{0.8f};  // diffuse albedo
   Color3f ke{0.0f};  // emitted radiance (W sr^-1 m^-2 per channel)
   Color3f ks{0.0f};  // specular reflectance
   float ns = 0.0f;   // Phong exponent of the glossy lobe; >= kMirrorNs: perfect mirror
+  // Emission texture (index into Scene::textures) multiplying ke per point, or -1: Le = ke.
+  int32_t emissionTexture = -1;
   static constexpr float kMirrorNs = 1000.0f;
   bool specular() const { return ks.x > 0.0f || ks.y > 0.0f || ks.z > 0.0f; }
   bool mirror() const { return specular() && ns >= kMirrorNs; }
@@ -41,6 +60,7 @@ struct Triangle {
   Point3f p[3];
   uint32_t surface = 0;
   uint32_t material = 0;
+  glm::vec2 uv[3]{};        // texture coordinates (of the emission texture), glTF convention
   Vector3f normal() const;  // unit, from the winding p0 -> p1 -> p2
   float area() const;
 };
@@ -55,12 +75,21 @@ struct Scene {
   std::vector<Material> materials;
   std::vector<Surface> surfaces;
   std::vector<Triangle> triangles;
+  std::vector<Texture> textures;
   Bounds3f bounds;
   uint32_t degenerateRefused = 0;  // zero-area triangles dropped on load
   uint32_t duplicatesDropped = 0;  // triangles with the same three vertices as an earlier one
 
   const Material& materialOf(const Triangle& t) const { return materials[t.material]; }
   uint32_t emissiveTriangleCount() const;
+  bool hasTexturedEmitters() const;
+  // Emitted radiance (front side) at the point with barycentrics (1 - b1 - b2, b1, b2) of
+  // triangle tri: ke, times the emission texture at the interpolated UV when there is one.
+  Color3f emission(uint32_t tri, double b1, double b2) const;
+  // Mean emitted radiance over the sub-triangle of tri with corners c[3] in (b1, b2), exact for
+  // the piecewise-constant texture; meanEmission(tri) over the whole triangle.
+  glm::dvec3 meanEmission(uint32_t tri, const glm::dvec2 c[3]) const;
+  glm::dvec3 meanEmission(uint32_t tri) const;
   // Recomputes bounds, refuses zero-area triangles (counted in degenerateRefused) and drops
   // exact duplicates of an earlier triangle (same vertex positions in any order; counted in
   // duplicatesDropped): a doubled face would shadow itself and renderers would pick either copy.
@@ -69,7 +98,17 @@ struct Scene {
 
 // Loads an OBJ (and its MTL). On failure returns nullopt and sets *error to one line naming the
 // file and the reason. Warnings (e.g. degenerate triangles refused) go to *warning when given.
+// An MTL map_Ke image multiplies Ke (Ke 0 with a map_Ke counts as Ke 1); its v is flipped to
+// the glTF convention; 8-bit images are sRGB-decoded.
 std::optional<Scene> loadObj(const std::string& path, std::string* error,
                              std::string* warning = nullptr);
+
+// Loads a glTF 2.0 scene (.gltf with its buffers and images, or .glb), docs/vlf.md "glTF".
+std::optional<Scene> loadGltf(const std::string& path, std::string* error,
+                              std::string* warning = nullptr);
+
+// loadGltf for a path ending in .gltf or .glb (any case), else loadObj.
+std::optional<Scene> loadScene(const std::string& path, std::string* error,
+                               std::string* warning = nullptr);
 
 }  // namespace glcave::vlf

@@ -11,6 +11,39 @@ uint32_t subTriangleIndex(uint32_t T, uint32_t i, uint32_t j, bool upper) {
   return T * (T + 1) / 2 + j * (T - 1) - j * (j - 1) / 2 + i;
 }
 
+void subTriangleCorners(uint32_t T, uint32_t i, uint32_t j, bool upper, glm::dvec2 c[3]) {
+  const double I = i, J = j, inv = 1.0 / T;
+  if (upper) {
+    c[0] = {(I + 1) * inv, J * inv};
+    c[1] = {(I + 1) * inv, (J + 1) * inv};
+    c[2] = {I * inv, (J + 1) * inv};
+  } else {
+    c[0] = {I * inv, J * inv};
+    c[1] = {(I + 1) * inv, J * inv};
+    c[2] = {I * inv, (J + 1) * inv};
+  }
+}
+
+std::vector<float> texelEmission(const Scene& scene, const TexelLayout& layout) {
+  std::vector<float> out(size_t{3} * layout.count, 0.0f);
+  for (uint32_t tri = 0; tri < scene.triangles.size(); ++tri) {
+    const Material& m = scene.materialOf(scene.triangles[tri]);
+    if (!m.emissive()) continue;
+    const uint32_t T = layout.res[tri];
+    for (uint32_t j = 0; j < T; ++j)
+      for (uint32_t i = 0; i + j < T; ++i)
+        for (int up = 0; up < 2; ++up) {
+          if (up && i + j >= T - 1) continue;
+          const uint32_t texel = layout.offset[tri] + subTriangleIndex(T, i, j, up != 0);
+          glm::dvec2 c[3];
+          subTriangleCorners(T, i, j, up != 0, c);
+          const glm::dvec3 le = scene.meanEmission(tri, c);
+          for (int k = 0; k < 3; ++k) out[3 * size_t(texel) + size_t(k)] = float(le[k]);
+        }
+  }
+  return out;
+}
+
 TexelLayout TexelLayout::make(const Scene& scene, float texelEdge, uint32_t maxRes,
                               float specularEdge) {
   if (!(texelEdge > 0.0f)) throw std::invalid_argument("texel edge must be > 0");

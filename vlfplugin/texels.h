@@ -30,5 +30,13 @@ struct TexelLayout {
 // Local sub-triangle index in a triangle of resolution T for grid cell (i, j): the T(T+1)/2 lower
 // cells first (row j has T - j), then the T(T-1)/2 upper ones (row j has T - 1 - j).
 uint32_t subTriangleIndex(uint32_t T, uint32_t i, uint32_t j, bool upper);
+// Corners in (b1, b2) of that sub-triangle.
+void subTriangleCorners(uint32_t T, uint32_t i, uint32_t j, bool upper, glm::dvec2 c[3]);
+
+// Emitted radiance of every texel's front side (3 per texel): the mean of the triangle's
+// emission over the texel's sub-triangle (Scene::meanEmission: exact for a textured emitter's
+// piecewise-constant texture; Ke itself for an untextured one), so sum over texels of
+// pi Le A equals the emitters' texture-integrated power.
+std::vector<float> texelEmission(const Scene& scene, const TexelLayout& layout);
 
 }  // namespace glcave::vlf

@@ -1,5 +1,6 @@
 #include "vlfplugin/vlf_file.h"
 
+#include <cmath>
 #include <cstring>
 #include <fstream>
 #include <iterator>
@@ -73,6 +74,11 @@ bool writeVlf(const std::string& path, const VlfData& d, std::string* error, uin
     for (uint32_t s : d.emitters.surfaces) w.u32(s);
     for (float f : d.emitters.factor) w.f32(f);
   }
+  const bool emission = !d.emission.empty();
+  if (emission) {
+    w.u32(d.layout.count);
+    for (float f : d.emission) w.f32(f);
+  }
 
   uLongf compBytes = compressBound(static_cast<uLong>(body.size()));
   std::vector<uint8_t> comp(compBytes);
@@ -85,7 +91,7 @@ bool writeVlf(const std::string& path, const VlfData& d, std::string* error, uin
   ByteWriter h(head);
   h.bytes({reinterpret_cast<const uint8_t*>(kMagic), 8});
   h.u32(kVlfVersion);
-  h.u32(maps ? kFlagEmitterVisibility : 0u);
+  h.u32((maps ? kFlagEmitterVisibility : 0u) | (emission ? kFlagTexelEmission : 0u));
   h.u64(body.size());
   h.u64(comp.size());
   h.u32(crc(body.data(), body.size()));
@@ -120,7 +126,7 @@ std::optional<VlfData> readVlf(const std::string& path, std::string* error) {
   if (version != kVlfVersion)
     return fail("format version " + std::to_string(version) + ", this build reads version " +
                 std::to_string(kVlfVersion) + ": bake it again");
-  if ((flags & ~kFlagEmitterVisibility) != 0) return fail("unknown flags");
+  if ((flags & ~(kFlagEmitterVisibility | kFlagTexelEmission)) != 0) return fail("unknown flags");
   if (compBytes != file.size() - kHeaderBytes)
     return fail("truncated or padded: header says " + std::to_string(compBytes) +
                 " compressed bytes, file has " + std::to_string(file.size() - kHeaderBytes));
@@ -223,6 +229,16 @@ std::optional<VlfData> readVlf(const std::string& path, std::string* error) {
     d.emitters.factor.resize(n);
     for (float& f : d.emitters.factor) f = r.f32();
     if (!r.ok()) return fail("payload ends early (corrupt)");
+  }
+  if (flags & kFlagTexelEmission) {
+    const uint32_t n = r.u32();
+    if (!r.ok() || n != d.layout.count || uint64_t{n} * 12 > r.remaining())
+      return fail("texel emission section does not match the texels (corrupt)");
+    d.emission.resize(size_t{3} * n);
+    for (float& f : d.emission) {
+      f = r.f32();
+      if (!(f >= 0.0f) || !std::isfinite(f)) return fail("texel emission is not >= 0 (corrupt)");
+    }
   }
   if (r.remaining() != 0) return fail("payload has trailing bytes (corrupt)");
   d.scene.finalize();

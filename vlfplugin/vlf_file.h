@@ -8,7 +8,8 @@
 // Optional section, only when header flag kFlagEmitterVisibility is set (files without it are
 // byte for byte the version-2 files readers before it wrote): the emitters' static visibility
 // (EmitterVisibility, docs/vlf-dynamic.md), u32 groups, per group u32 surface id, then
-// 2 float32 per texel (front, back). See docs/vlf.md.
+// 2 float32 per texel (front, back). Optional per-texel emission (kFlagTexelEmission) after it.
+// See docs/vlf.md.
 #pragma once
 
 #include <cstdint>
@@ -23,6 +24,9 @@ namespace glcave::vlf {
 
 inline constexpr uint32_t kVlfVersion = 2;
 inline constexpr uint32_t kFlagEmitterVisibility = 1;  // header flag: the optional section follows
+// Header flag: per-texel emission follows (after the emitter visibility when both are set): u32
+// texel count, then 3 float32 per texel (front-side Le). Written only for textured emitters.
+inline constexpr uint32_t kFlagTexelEmission = 2;
 
 struct BakeInfo {
   uint32_t frequency = 0, resolution = 0, iterations = 0;
@@ -68,6 +72,14 @@ struct VlfData {
   std::vector<float> irradiance;
   RadianceTiles tiles;
   EmitterVisibility emitters;  // empty unless baked with BakeOptions::emitterVisibility
+  // Front-side emitted radiance per texel (3 floats), when the scene has textured emitters (the
+  // file does not hold the textures); empty: every texel emits its material's Ke.
+  std::vector<float> emission;
+  Color3f emissionOf(uint32_t tri, uint32_t texel) const {
+    if (emission.empty()) return scene.materialOf(scene.triangles[tri]).ke;
+    const float* e = emission.data() + 3 * size_t{texel};
+    return Color3f(e[0], e[1], e[2]);
+  }
 };
 
 bool writeVlf(const std::string& path, const VlfData& data, std::string* error,

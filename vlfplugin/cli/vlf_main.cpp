@@ -40,7 +40,7 @@ int usage(const char* why) {
   if (why) std::fprintf(stderr, "vlf: %s\n", why);
   std::fprintf(
       stderr,
-      "usage: vlf bake SCENE.obj [--directions F] [--resolution N] [--iterations K]\n"
+      "usage: vlf bake SCENE.obj|.gltf|.glb [--directions F] [--resolution N] [--iterations K]\n"
       "                [--residual R] [--texel METRES] [--specular-texel METRES] [--threads T]\n"
       "                [--double] [--direct [--direct-samples S]] [--emitter-visibility]\n"
       "                -o OUT.vlf\n"
@@ -48,13 +48,15 @@ int usage(const char* why) {
       "       vlf render FILE.vlf [CAMERA] [--cpu] [--diffuse-only] [--separate-passes] [--frames "
       "N]\n"
       "                -o OUT\n"
-      "       vlf reference SCENE.obj [CAMERA] [--spp N] [--threads T] [--seed S] -o OUT\n"
+      "       vlf reference SCENE.obj|.gltf|.glb [CAMERA] [--spp N] [--threads T] [--seed S] -o "
+      "OUT\n"
       "       vlf compare IMAGE.pfm REFERENCE.pfm [--roi X,Y,W,H] [--diff OUT.png [--diff-scale "
       "S]]\n"
       "       vlf views FILE.vlf [CAMERA] --orbit CX,CY,CZ,R [--count N] [--separate-passes]\n"
-      "       vlf tradeoff SCENE.obj --reference REF.pfm [CAMERA] [--roi X,Y,W,H]\n"
+      "       vlf tradeoff SCENE.obj|.gltf|.glb --reference REF.pfm [CAMERA] [--roi X,Y,W,H]\n"
       "                [--points F:N:K[:d],...] [--threads T] -o OUT_BASENAME\n"
-      "       vlf irradiance FILE.vlf [SCENE.obj] [--resolution NX,NY,NZ | --voxel METRES]\n"
+      "       vlf irradiance FILE.vlf [SCENE.obj|.gltf|.glb] [--resolution NX,NY,NZ | --voxel "
+      "METRES]\n"
       "                [--gather F] [--window none|hanning|lanczos] [--no-clamp] [--visibility]\n"
       "                [--wall-test]\n"
       "                [--points N] [--reference-points M] [--reference-directions D]\n"
@@ -210,7 +212,7 @@ void writeOutputs(const std::string& cmd, const std::string& base, const RgbImag
 
 Scene loadSceneOrDie(const std::string& cmd, const std::string& path) {
   std::string error, warning;
-  auto scene = loadObj(path, &error, &warning);
+  auto scene = loadScene(path, &error, &warning);
   if (!scene) die(cmd, error);
   if (!warning.empty()) std::fprintf(stderr, "vlf %s: warning: %s\n", cmd.c_str(), warning.c_str());
   if (scene->emissiveTriangleCount() == 0)
@@ -620,7 +622,8 @@ int irradiance(int argc, char** argv) {
        "--reference-directions", "--threads", "--seed", "--sweep", "--load", "-o"},
       {"--no-clamp", "--visibility", "--wall-test"});
   if (a.positional.empty() || a.positional.size() > 2)
-    die(cmd, "takes FILE.vlf [SCENE.obj], got " + std::to_string(a.positional.size()) + " files");
+    die(cmd, "takes FILE.vlf [SCENE.obj|.gltf|.glb], got " + std::to_string(a.positional.size()) +
+                 " files");
   if (a.values.count("--resolution") && a.values.count("--voxel"))
     die(cmd, "--resolution and --voxel both given: choose one");
   if (a.values.count("--sweep") && (a.values.count("--load") || a.values.count("-o")))

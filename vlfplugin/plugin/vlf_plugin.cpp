@@ -3,7 +3,7 @@
 // host's context is current again when each call returns) or draw it into the host's frame with
 // the host's context (in OnDraw: under the shim it streams to the CAVE walls like any GL):
 //   var vlf = LoadPlugin("vlf");
-//   vlf.bake("scene.obj", "out.vlf", 8, 128, 16);   // -> ray crossings (number)
+//   vlf.bake("scene.obj", "out.vlf", 8, 128, 16);   // (or .gltf/.glb) -> ray crossings
 //   vlf.load("out.vlf");                            // -> one-line summary (string)
 //   vlf.render("frame", ex, ey, ez, tx, ty, tz, fov, w, h);  // -> frame time in ms
 //   vlf.draw(ex, ey, ez, tx, ty, tz, fov[, ux, uy, uz[, near, far]]);  // in OnDraw
@@ -51,7 +51,8 @@ bool numberArgs(glcave_js_call* call, int first, int count, double* out, const c
 }
 
 void bake(glcave_js_call* call, void*) {
-  const char* usage = "vlf.bake(scene.obj, out.vlf[, directions, resolution, iterations[, flags]])";
+  const char* usage =
+      "vlf.bake(scene.obj|.gltf|.glb, out.vlf[, directions, resolution, iterations[, flags]])";
   const char* scene = host->arg_string(call, 0);
   const char* out = host->arg_string(call, 1);
   if (!scene || !out) return host->raise_error(call, usage);
@@ -82,7 +83,7 @@ void bake(glcave_js_call* call, void*) {
     o.frequency = int(v[0]), o.resolution = int(v[1]), o.iterations = int(v[2]);
   }
   std::string error, warning;
-  auto s = loadObj(scene, &error, &warning);
+  auto s = loadScene(scene, &error, &warning);
   if (!s) return host->raise_error(call, ("vlf.bake: " + error).c_str());
   if (!warning.empty()) host->log("vlf", warning.c_str());
   if (s->emissiveTriangleCount() == 0)

@@ -1,0 +1,446 @@
+// glTF 2.0 input of the VLF (docs/vlf.md "glTF input"): tinygltf from Debian (libtinygltf-dev)
+// reads the file, buffers and images; this file maps meshes, node transforms and the
+// metallic-roughness materials onto the VLF scene and material model.
+#include <tiny_gltf.h>
+
+#include <cmath>
+#include <cstring>
+#include <functional>
+#include <map>
+#include <numbers>
+#include <string>
+
+#include <glm/gtc/matrix_transform.hpp>
+#include <glm/gtc/quaternion.hpp>
+#include <glm/gtc/type_ptr.hpp>
+
+#include "vlfplugin/scene.h"
+#include "vlfplugin/texture_decode.h"
+
+namespace glcave::vlf {
+namespace {
+
+struct Bad {
+  std::string what;
+};
+
+std::string oneLine(std::string s) {
+  std::string out;
+  for (char c : s) {
+    if (c == '\n' || c == '\r') {
+      while (!out.empty() && out.back() == ' ') out.pop_back();
+      if (!out.empty() && out.back() != ';') out += "; ";
+      continue;
+    }
+    out += c;
+  }
+  while (!out.empty() && (out.back() == ' ' || out.back() == ';')) out.pop_back();
+  return out;
+}
+
+const char* modeName(int mode) {
+  switch (mode) {
+    case TINYGLTF_MODE_POINTS:
+      return "points";
+    case TINYGLTF_MODE_LINE:
+      return "lines";
+    case TINYGLTF_MODE_LINE_LOOP:
+      return "line loop";
+    case TINYGLTF_MODE_LINE_STRIP:
+      return "line strip";
+    case TINYGLTF_MODE_TRIANGLE_STRIP:
+      return "triangle strip";
+    case TINYGLTF_MODE_TRIANGLE_FAN:
+      return "triangle fan";
+  }
+  return "unknown";
+}
+
+// Bytes of accessor `index`, every range checked; element e's components as doubles (float, or
+// normalised unsigned byte/short where `normalisedOk`).
+std::vector<double> readAccessor(const tinygltf::Model& m, int index, int components,
+                                 bool normalisedOk, const std::string& what) {
+  if (index < 0 || index >= int(m.accessors.size()))
+    throw Bad{what + ": accessor " + std::to_string(index) + " does not exist"};
+  const auto& a = m.accessors[size_t(index)];
+  const std::string acc = what + ": accessor " + std::to_string(index);
+  if (a.sparse.isSparse) throw Bad{acc + " is sparse (not supported)"};
+  if (a.bufferView < 0 || a.bufferView >= int(m.bufferViews.size()))
+    throw Bad{acc + " has no buffer view"};
+  const auto& v = m.bufferViews[size_t(a.bufferView)];
+  if (v.buffer < 0 || v.buffer >= int(m.buffers.size()))
+    throw Bad{acc + ": buffer view " + std::to_string(a.bufferView) + " has no buffer"};
+  const auto& b = m.buffers[size_t(v.buffer)];
+  const int ncomp = tinygltf::GetNumComponentsInType(uint32_t(a.type));
+  if (ncomp != components)
+    throw Bad{acc + " has " + std::to_string(ncomp) + " components, expected " +
+              std::to_string(components)};
+  const bool isFloat = a.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT;
+  const bool isU8 = a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE;
+  const bool isU16 = a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT;
+  if (!isFloat && !(normalisedOk && a.normalized && (isU8 || isU16)))
+    throw Bad{acc + " has an unsupported component type " + std::to_string(a.componentType)};
+  const size_t cb = isFloat ? 4 : isU16 ? 2 : 1;
+  const size_t elem = cb * size_t(ncomp);
+  const size_t stride = v.byteStride ? v.byteStride : elem;
+  const size_t start = v.byteOffset + a.byteOffset;
+  const size_t end = a.count ? start + stride * (a.count - 1) + elem : start;
+  if (v.byteOffset + v.byteLength > b.data.size() || end > v.byteOffset + v.byteLength)
+    throw Bad{acc + " reaches past its buffer (" + std::to_string(end) + " > " +
+              std::to_string(std::min(b.data.size(), v.byteOffset + v.byteLength)) + " bytes)"};
+  std::vector<double> out(a.count * size_t(components));
+  for (size_t i = 0; i < a.count; ++i)
+    for (int c = 0; c < components; ++c) {
+      const unsigned char* p = b.data.data() + start + i * stride + size_t(c) * cb;
+      double x;
+      if (isFloat) {
+        float f;
+        std::memcpy(&f, p, 4);
+        x = f;
+      } else if (isU16) {
+        uint16_t u;
+        std::memcpy(&u, p, 2);
+        x = u / 65535.0;
+      } else {
+        x = p[0] / 255.0;
+      }
+      if (!std::isfinite(x)) throw Bad{acc + ": element " + std::to_string(i) + " is not finite"};
+      out[i * size_t(components) + size_t(c)] = x;
+    }
+  return out;
+}
+
+std::vector<uint32_t> readIndices(const tinygltf::Model& m, int index, const std::string& what) {
+  if (index < 0 || index >= int(m.accessors.size()))
+    throw Bad{what + ": accessor " + std::to_string(index) + " does not exist"};
+  const auto& a = m.accessors[size_t(index)];
+  const std::string acc = what + ": accessor " + std::to_string(index);
+  size_t cb = 0;
+  switch (a.componentType) {
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+      cb = 1;
+      break;
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT:
+      cb = 2;
+      break;
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT:
+      cb = 4;
+      break;
+    default:
+      throw Bad{acc + " is not of an unsigned integer type"};
+  }
+  if (a.type != TINYGLTF_TYPE_SCALAR) throw Bad{acc + " is not scalar"};
+  if (a.bufferView < 0 || a.bufferView >= int(m.bufferViews.size()))
+    throw Bad{acc + " has no buffer view"};
+  const auto& v = m.bufferViews[size_t(a.bufferView)];
+  if (v.buffer < 0 || v.buffer >= int(m.buffers.size()))
+    throw Bad{acc + ": buffer view " + std::to_string(a.bufferView) + " has no buffer"};
+  const auto& b = m.buffers[size_t(v.buffer)];
+  const size_t stride = v.byteStride ? v.byteStride : cb;
+  const size_t start = v.byteOffset + a.byteOffset;
+  const size_t end = a.count ? start + stride * (a.count - 1) + cb : start;
+  if (v.byteOffset + v.byteLength > b.data.size() || end > v.byteOffset + v.byteLength)
+    throw Bad{acc + " reaches past its buffer"};
+  std::vector<uint32_t> out(a.count);
+  for (size_t i = 0; i < a.count; ++i) {
+    const unsigned char* p = b.data.data() + start + i * stride;
+    uint32_t x = 0;
+    std::memcpy(&x, p, cb);  // little-endian host
+    out[i] = x;
+  }
+  return out;
+}
+
+glm::dmat4 localMatrix(const tinygltf::Node& n) {
+  if (n.matrix.size() == 16) {
+    glm::dmat4 m;
+    for (int i = 0; i < 16; ++i) glm::value_ptr(m)[i] = n.matrix[size_t(i)];
+    return m;
+  }
+  glm::dmat4 t(1.0), r(1.0), s(1.0);
+  if (n.translation.size() == 3)
+    t = glm::translate(glm::dmat4(1.0),
+                       glm::dvec3(n.translation[0], n.translation[1], n.translation[2]));
+  if (n.rotation.size() == 4)  // glTF: x, y, z, w
+    r = glm::mat4_cast(glm::dquat(n.rotation[3], n.rotation[0], n.rotation[1], n.rotation[2]));
+  if (n.scale.size() == 3)
+    s = glm::scale(glm::dmat4(1.0), glm::dvec3(n.scale[0], n.scale[1], n.scale[2]));
+  return t * r * s;
+}
+
+Texture::Wrap wrapOf(int mode) {
+  switch (mode) {
+    case TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE:
+      return Texture::Wrap::Clamp;
+    case TINYGLTF_TEXTURE_WRAP_MIRRORED_REPEAT:
+      return Texture::Wrap::Mirror;
+  }
+  return Texture::Wrap::Repeat;
+}
+
+class Loader {
+ public:
+  Loader(const tinygltf::Model& model, Scene* scene) : m_(model), s_(*scene) {}
+
+  void run() {
+    const int si = m_.defaultScene >= 0 ? m_.defaultScene : 0;
+    std::vector<int> roots;
+    if (m_.scenes.empty()) {
+      for (size_t i = 0; i < m_.nodes.size(); ++i) roots.push_back(int(i));
+    } else {
+      if (si >= int(m_.scenes.size())) throw Bad{"the default scene does not exist"};
+      roots = m_.scenes[size_t(si)].nodes;
+    }
+    for (int r : roots) visit(r, glm::dmat4(1.0), 0);
+  }
+
+ private:
+  // Texture `index` (of the model's textures) decoded as linear RGB (sRGB-decoded: base colour
+  // and emissive textures are sRGB in glTF), with its sampler's wrap modes.
+  const Texture& texture(int index, const std::string& what) {
+    if (auto it = textures_.find(index); it != textures_.end()) return it->second;
+    if (index < 0 || index >= int(m_.textures.size()))
+      throw Bad{what + ": texture " + std::to_string(index) + " does not exist"};
+    const auto& t = m_.textures[size_t(index)];
+    if (t.source < 0 || t.source >= int(m_.images.size()))
+      throw Bad{what + ": texture " + std::to_string(index) + " has no image"};
+    const auto& im = m_.images[size_t(t.source)];
+    const bool external = !im.uri.empty() && im.uri.rfind("data:", 0) != 0;
+    const std::string name = external          ? im.uri
+                             : im.name.empty() ? "image " + std::to_string(t.source)
+                                               : im.name;
+    if (im.image.empty())
+      throw Bad{what + ": texture image '" + name + "' " +
+                (external ? "cannot be read (missing?)" : "has no pixels")};
+    std::string why;
+    auto tex = textureFromPixels(im.image.data(), im.image.size(), im.width, im.height,
+                                 im.component, im.bits, name, true, &why);
+    if (!tex) throw Bad{what + ": " + why};
+    if (t.sampler >= 0 && t.sampler < int(m_.samplers.size())) {
+      tex->wrapS = wrapOf(m_.samplers[size_t(t.sampler)].wrapS);
+      tex->wrapT = wrapOf(m_.samplers[size_t(t.sampler)].wrapT);
+    }
+    return textures_.emplace(index, std::move(*tex)).first->second;
+  }
+
+  std::vector<glm::dvec2> texcoords(const tinygltf::Primitive& prim, int set, size_t vertices,
+                                    const std::string& what) {
+    const std::string name = "TEXCOORD_" + std::to_string(set);
+    auto it = prim.attributes.find(name);
+    if (it == prim.attributes.end()) throw Bad{what + ": has a texture but no " + name};
+    const auto uv = readAccessor(m_, it->second, 2, true, what + " " + name);
+    if (uv.size() / 2 != vertices) throw Bad{what + ": " + name + " is not one per vertex"};
+    std::vector<glm::dvec2> out(vertices);
+    for (size_t i = 0; i < vertices; ++i) out[i] = {uv[2 * i], uv[2 * i + 1]};
+    return out;
+  }
+
+  void visit(int ni, const glm::dmat4& parent, int depth) {
+    if (ni < 0 || ni >= int(m_.nodes.size()))
+      throw Bad{"node " + std::to_string(ni) + " does not exist"};
+    if (depth > 64) throw Bad{"node hierarchy deeper than 64 (a cycle?)"};
+    const auto& n = m_.nodes[size_t(ni)];
+    const glm::dmat4 world = parent * localMatrix(n);
+    if (n.mesh >= int(m_.meshes.size()))
+      throw Bad{"node " + std::to_string(ni) + " names a missing mesh " + std::to_string(n.mesh)};
+    if (n.mesh >= 0) addMesh(ni, n.mesh, world);
+    for (int c : n.children) visit(c, world, depth + 1);
+  }
+
+  void addMesh(int node, int mi, const glm::dmat4& world) {
+    const auto& mesh = m_.meshes[size_t(mi)];
+    const std::string nodeName = m_.nodes[size_t(node)].name.empty() ? "node" + std::to_string(node)
+                                                                     : m_.nodes[size_t(node)].name;
+    // A mirroring transform reverses the winding; glTF keeps the front side by flipping it.
+    const bool flip = glm::determinant(glm::dmat3(world)) < 0.0;
+    for (size_t pi = 0; pi < mesh.primitives.size(); ++pi) {
+      const auto& prim = mesh.primitives[pi];
+      const std::string what =
+          "mesh " + std::to_string(mi) + " ('" + mesh.name + "') primitive " + std::to_string(pi);
+      if (prim.mode != TINYGLTF_MODE_TRIANGLES && prim.mode != -1)
+        throw Bad{what + ": mode " + std::to_string(prim.mode) + " (" + modeName(prim.mode) +
+                  ") is not triangles; only triangle primitives are supported"};
+      auto pos = prim.attributes.find("POSITION");
+      if (pos == prim.attributes.end()) throw Bad{what + ": no POSITION"};
+      const auto p = readAccessor(m_, pos->second, 3, false, what + " POSITION");
+      const size_t nv = p.size() / 3;
+      std::vector<uint32_t> idx;
+      if (prim.indices >= 0) {
+        idx = readIndices(m_, prim.indices, what + " indices");
+      } else {
+        for (uint32_t i = 0; i < nv; ++i) idx.push_back(i);
+      }
+      if (idx.size() % 3 != 0)
+        throw Bad{what + ": " + std::to_string(idx.size()) + " indices, not a multiple of 3"};
+      for (uint32_t i : idx)
+        if (i >= nv)
+          throw Bad{what + ": index " + std::to_string(i) + " points past the " +
+                    std::to_string(nv) + " vertices"};
+      std::vector<glm::dvec3> wp(nv);
+      for (size_t i = 0; i < nv; ++i)
+        wp[i] = glm::dvec3(world * glm::dvec4(p[3 * i], p[3 * i + 1], p[3 * i + 2], 1.0));
+
+      const auto [mat, emissionUv] = material(prim, wp, idx, what);
+      const auto key = std::make_pair(node, mat);
+      auto it = surfaceOf_.find(key);
+      if (it == surfaceOf_.end()) {
+        it = surfaceOf_.emplace(key, uint32_t(s_.surfaces.size())).first;
+        s_.surfaces.push_back(Surface{nodeName + "/" + s_.materials[mat].name, mat});
+      }
+      for (size_t t = 0; t + 2 < idx.size(); t += 3) {
+        Triangle tri;
+        uint32_t v[3] = {idx[t], idx[t + 1], idx[t + 2]};
+        if (flip) std::swap(v[1], v[2]);
+        for (int k = 0; k < 3; ++k) {
+          tri.p[k] = Point3f(wp[v[k]]);
+          if (!emissionUv.empty()) tri.uv[k] = glm::vec2(emissionUv[v[k]]);
+        }
+        tri.material = mat;
+        tri.surface = it->second;
+        s_.triangles.push_back(tri);
+      }
+    }
+  }
+
+  // The VLF material of a primitive (docs/vlf.md "glTF input"), and the emission texture's UVs
+  // per vertex when it has one. A base-colour texture is averaged over the primitive (texture
+  // mean per triangle weighted by world area), so a textured glTF material gives one VLF
+  // material per primitive.
+  std::pair<uint32_t, std::vector<glm::dvec2>> material(const tinygltf::Primitive& prim,
+                                                        const std::vector<glm::dvec3>& wp,
+                                                        const std::vector<uint32_t>& idx,
+                                                        const std::string& what) {
+    if (prim.material < 0) {
+      if (defaultMaterial_ == UINT32_MAX) {
+        defaultMaterial_ = uint32_t(s_.materials.size());
+        s_.materials.push_back(
+            Material{"(default)", Color3f(0.8f), Color3f(0.0f), Color3f(0.0f), 0.0f, -1});
+      }
+      return {defaultMaterial_, {}};
+    }
+    if (prim.material >= int(m_.materials.size()))
+      throw Bad{what + ": material " + std::to_string(prim.material) + " does not exist"};
+    const auto& gm = m_.materials[size_t(prim.material)];
+    const std::string mw = "material " + std::to_string(prim.material) + " ('" + gm.name + "')";
+    const auto& pbr = gm.pbrMetallicRoughness;
+    glm::dvec3 base(1.0);
+    if (pbr.baseColorFactor.size() >= 3)
+      base = glm::dvec3(pbr.baseColorFactor[0], pbr.baseColorFactor[1], pbr.baseColorFactor[2]);
+    const double metallic = pbr.metallicFactor, roughness = pbr.roughnessFactor;
+    if (!(metallic >= 0.0 && metallic <= 1.0 && roughness >= 0.0 && roughness <= 1.0))
+      throw Bad{mw + ": metallicFactor and roughnessFactor must be in 0..1"};
+    for (int c = 0; c < 3; ++c)
+      if (!(base[c] >= 0.0 && base[c] <= 1.0)) throw Bad{mw + ": baseColorFactor must be in 0..1"};
+    glm::dvec3 emissive(0.0);
+    if (gm.emissiveFactor.size() == 3)
+      emissive = glm::dvec3(gm.emissiveFactor[0], gm.emissiveFactor[1], gm.emissiveFactor[2]);
+    double strength = 1.0;
+    if (auto e = gm.extensions.find("KHR_materials_emissive_strength");
+        e != gm.extensions.end() && e->second.Has("emissiveStrength")) {
+      const auto& v = e->second.Get("emissiveStrength");
+      if (!v.IsNumber()) throw Bad{mw + ": emissiveStrength is not a number"};
+      strength = v.GetNumberAsDouble();
+    }
+    for (int c = 0; c < 3; ++c)
+      if (!(emissive[c] >= 0.0) || !std::isfinite(emissive[c]))
+        throw Bad{mw + ": emissiveFactor must be >= 0"};
+    if (!(strength >= 0.0) || !std::isfinite(strength))
+      throw Bad{mw + ": emissiveStrength must be >= 0"};
+
+    // Base-colour texture: averaged over this primitive.
+    bool perPrimitive = false;
+    if (pbr.baseColorTexture.index >= 0) {
+      const Texture& tex = texture(pbr.baseColorTexture.index, mw + " baseColorTexture");
+      const auto uv = texcoords(prim, pbr.baseColorTexture.texCoord, wp.size(), what);
+      glm::dvec3 sum(0.0);
+      double area = 0.0;
+      for (size_t t = 0; t + 2 < idx.size(); t += 3) {
+        const double a =
+            0.5 * glm::length(glm::cross(wp[idx[t + 1]] - wp[idx[t]], wp[idx[t + 2]] - wp[idx[t]]));
+        const glm::dvec2 c[3] = {uv[idx[t]], uv[idx[t + 1]], uv[idx[t + 2]]};
+        sum += a * tex.meanOver(c);
+        area += a;
+      }
+      if (area > 0.0) base *= sum / area;
+      perPrimitive = true;
+    }
+    Material out;
+    out.name = gm.name.empty() ? "material" + std::to_string(prim.material) : gm.name;
+    out.kd = Color3f(base * (1.0 - metallic));
+    out.ks = Color3f(base * metallic);
+    out.ke = Color3f(emissive * strength);
+    if (out.specular()) {
+      // Roughness r: GGX/Beckmann alpha = r^2, Phong-about-the-mirror-direction exponent
+      // 1 / (2 alpha^2) - 1/2 (the Blinn-Phong half-vector exponent 2 / alpha^2 - 2, over 4);
+      // at or above kMirrorNs (r <= 0.1495) a perfect mirror.
+      const double alpha = roughness * roughness;
+      const double ns = alpha > 0.0 ? 1.0 / (2.0 * alpha * alpha) - 0.5 : 1e30;
+      out.ns = float(std::clamp(ns, 1.0, double(Material::kMirrorNs)));
+    }
+    std::vector<glm::dvec2> emissionUv;
+    if (gm.emissiveTexture.index >= 0 && out.emissive()) {
+      texture(gm.emissiveTexture.index, mw + " emissiveTexture");
+      emissionUv = texcoords(prim, gm.emissiveTexture.texCoord, wp.size(), what);
+    }
+    // One VLF material per glTF material, unless the base colour was averaged per primitive.
+    if (!perPrimitive)
+      if (auto it = materialOf_.find(prim.material); it != materialOf_.end())
+        return {it->second, std::move(emissionUv)};
+    if (!emissionUv.empty()) {
+      const int ti = gm.emissiveTexture.index;
+      auto slot = sceneTexture_.find(ti);
+      if (slot == sceneTexture_.end()) {
+        slot = sceneTexture_.emplace(ti, int32_t(s_.textures.size())).first;
+        s_.textures.push_back(textures_.at(ti));
+      }
+      out.emissionTexture = slot->second;
+    }
+    const uint32_t id = uint32_t(s_.materials.size());
+    s_.materials.push_back(out);
+    if (!perPrimitive) materialOf_[prim.material] = id;
+    return {id, std::move(emissionUv)};
+  }
+
+  const tinygltf::Model& m_;
+  Scene& s_;
+  std::map<int, Texture> textures_;      // decoded, by model texture index
+  std::map<int, int32_t> sceneTexture_;  // model texture index -> Scene::textures
+  std::map<int, uint32_t> materialOf_;   // glTF material -> VLF material (untextured base)
+  std::map<std::pair<int, uint32_t>, uint32_t> surfaceOf_;  // (node, material) -> surface
+  uint32_t defaultMaterial_ = UINT32_MAX;
+};
+
+}  // namespace
+
+std::optional<Scene> loadGltf(const std::string& path, std::string* error, std::string* warning) {
+  auto fail = [&](const std::string& why) -> std::optional<Scene> {
+    if (error) *error = path + ": " + oneLine(why);
+    return std::nullopt;
+  };
+  tinygltf::Model model;
+  tinygltf::TinyGLTF loader;
+  std::string err, warn;
+  const bool binary = path.size() > 4 && (path.compare(path.size() - 4, 4, ".glb") == 0 ||
+                                          path.compare(path.size() - 4, 4, ".GLB") == 0);
+  const bool ok = binary ? loader.LoadBinaryFromFile(&model, &err, &warn, path)
+                         : loader.LoadASCIIFromFile(&model, &err, &warn, path);
+  if (!ok) return fail(err.empty() ? "cannot load the glTF file" : err);
+  Scene scene;
+  try {
+    Loader(model, &scene).run();
+  } catch (const Bad& b) {
+    return fail(b.what);
+  }
+  scene.finalize();
+  if (scene.triangles.empty()) return fail("no (non-degenerate) triangles");
+  if (warning && scene.degenerateRefused > 0)
+    *warning = path + ": refused " + std::to_string(scene.degenerateRefused) +
+               " degenerate (zero-area) triangle(s)";
+  if (warning && scene.duplicatesDropped > 0)
+    *warning += (warning->empty() ? path + ": " : "; ") + std::string("dropped ") +
+                std::to_string(scene.duplicatesDropped) +
+                " duplicate triangle(s) (same vertices as an earlier one)";
+  return scene;
+}
+
+}  // namespace glcave::vlf

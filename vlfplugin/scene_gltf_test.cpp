@@ -1,0 +1,402 @@
+// glTF 2.0 input and textured emitters (docs/vlf.md "glTF input", "Textured emitters"): the
+// Cornell box written as glTF by vlfplugin/cli/obj_to_gltf.py (stdlib Python, run here) bakes as
+// the OBJ does; textured emitters light the scene per texel; bad files give one line each.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <string>
+
+#include "vlfplugin/bake.h"
+#include "vlfplugin/image.h"
+#include "vlfplugin/raytrace.h"
+#include "vlfplugin/render_cpu.h"
+#include "vlfplugin/scene.h"
+#include "vlfplugin/shading.h"
+#include "vlfplugin/vlf_file.h"
+
+namespace glcave::vlf {
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kCornell = std::string(GLCAVE_VLF_SCENES) + "/vlf_cornell_box.obj";
+
+std::string dir() {
+  static const std::string d = [] {
+    const fs::path p = fs::path(::testing::TempDir()) / "vlf_gltf_test";
+    fs::create_directories(p);
+    return p.string() + "/";
+  }();
+  return d;
+}
+
+// Runs obj_to_gltf.py on the Cornell OBJ with extra arguments; returns the output path.
+std::string convert(const std::string& name, const std::string& args = "") {
+  const std::string out = dir() + name;
+  const std::string cmd = "python3 " GLCAVE_OBJ_TO_GLTF " '" + kCornell + "' '" + out + "' " + args;
+  EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  return out;
+}
+
+Scene load(const std::string& path) {
+  std::string error;
+  auto s = loadScene(path, &error);
+  EXPECT_TRUE(s) << error;
+  return s ? *s : Scene{};
+}
+
+std::string loadError(const std::string& path) {
+  std::string error;
+  auto s = loadScene(path, &error);
+  EXPECT_FALSE(s) << path << " loaded";
+  EXPECT_EQ(error.find('\n'), std::string::npos) << error;
+  EXPECT_EQ(error.rfind(path, 0), 0u) << "the message names the file: " << error;
+  return error;
+}
+
+BakeOptions small() {
+  BakeOptions o;
+  o.frequency = 4;
+  o.resolution = 48;
+  o.iterations = 6;
+  o.threads = 2;
+  return o;
+}
+
+// Mean front-side irradiance (rgb) over the texels of the surfaces whose material is `name`.
+glm::dvec3 meanIrradiance(const VlfData& d, const std::string& name) {
+  glm::dvec3 sum(0.0);
+  double area = 0.0;
+  for (uint32_t t = 0; t < d.scene.triangles.size(); ++t) {
+    if (d.scene.materialOf(d.scene.triangles[t]).name != name) continue;
+    const uint32_t T = d.layout.res[t];
+    for (uint32_t x = d.layout.offset[t]; x < d.layout.offset[t] + T * T; ++x) {
+      const float* e = d.irradiance.data() + 6 * size_t(x);
+      sum += double(d.layout.texelArea[t]) * glm::dvec3(e[0], e[1], e[2]);
+      area += d.layout.texelArea[t];
+    }
+  }
+  EXPECT_GT(area, 0.0) << name;
+  return sum / area;
+}
+
+double lightArea(const Scene& s) {
+  double a = 0.0;
+  for (const Triangle& t : s.triangles)
+    if (s.materialOf(t).emissive()) a += t.area();
+  return a;
+}
+
+TEST(VlfGltf, CornellBoxAsGltfAndGlbMatchesTheObjTriangleForTriangle) {
+  const Scene obj = load(kCornell);
+  for (const std::string name : {"cornell.gltf", "cornell.glb"}) {
+    const Scene g = load(convert(name));
+    ASSERT_EQ(g.triangles.size(), obj.triangles.size()) << name;
+    EXPECT_EQ(g.duplicatesDropped, obj.duplicatesDropped);
+    EXPECT_EQ(g.surfaces.size(), obj.surfaces.size());
+    for (size_t t = 0; t < obj.triangles.size(); ++t) {
+      for (int k = 0; k < 3; ++k)
+        EXPECT_EQ(g.triangles[t].p[k], obj.triangles[t].p[k]) << name << " triangle " << t;
+      EXPECT_EQ(g.triangles[t].surface, obj.triangles[t].surface);
+      const Material &a = g.materialOf(g.triangles[t]), &b = obj.materialOf(obj.triangles[t]);
+      EXPECT_EQ(a.name, b.name);
+      for (int c = 0; c < 3; ++c) {
+        EXPECT_NEAR(a.kd[c], b.kd[c], 1e-6f);
+        EXPECT_NEAR(a.ke[c], b.ke[c], 1e-5f);  // Ke = emissiveFactor x emissive strength
+        EXPECT_EQ(a.ks[c], 0.0f);
+      }
+    }
+    BakeStats so, sg;
+    const VlfData a = bakeScene(obj, small(), &so), b = bakeScene(g, small(), &sg);
+    ASSERT_EQ(a.irradiance.size(), b.irradiance.size());
+    double peak = 0.0, worst = 0.0;
+    for (size_t i = 0; i < a.irradiance.size(); ++i) {
+      peak = std::max(peak, double(a.irradiance[i]));
+      worst = std::max(worst, double(std::abs(a.irradiance[i] - b.irradiance[i])));
+    }
+    EXPECT_LE(worst, 1e-5 * peak) << name << ": worst texel difference " << worst << " of " << peak;
+    EXPECT_NEAR(sg.emitted, so.emitted, 1e-6 * so.emitted);
+    EXPECT_TRUE(b.emission.empty());  // untextured: nothing extra in the .vlf
+    std::printf("%s: %zu irradiance floats, worst |glTF - OBJ| %.3g (peak %.4g)\n", name.c_str(),
+                a.irradiance.size(), worst, peak);
+  }
+}
+
+TEST(VlfGltf, NodeTransformsAndAMirroredNodeAreApplied) {
+  const Scene obj = load(kCornell);
+  const Scene g = load(convert("cornell_transforms.glb", "--transforms"));
+  ASSERT_EQ(g.triangles.size(), obj.triangles.size());
+  double worst = 0.0;
+  for (size_t t = 0; t < obj.triangles.size(); ++t) {
+    for (int k = 0; k < 3; ++k)
+      worst = std::max(worst, double(glm::length(g.triangles[t].p[k] - obj.triangles[t].p[k])));
+    // Same front side, the mirrored leftWall node included (its winding was reversed).
+    EXPECT_GT(glm::dot(g.triangles[t].normal(), obj.triangles[t].normal()), 0.9999f) << t;
+  }
+  EXPECT_LT(worst, 1e-5);
+  const VlfData a = bakeScene(obj, small(), nullptr), b = bakeScene(g, small(), nullptr);
+  for (const char* m : {"leftWall", "rightWall", "floor", "ceiling", "backWall", "shortBox"}) {
+    const glm::dvec3 ea = meanIrradiance(a, m), eb = meanIrradiance(b, m);
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(eb[c], ea[c], 2e-3 * ea[c]) << m;
+  }
+}
+
+TEST(VlfGltf, SplitRedBlueLightLightsTheLeftWallRedAndTheRightWallBlue) {
+  const Scene g = load(convert("cornell_split.gltf", "--light-texture split"));
+  ASSERT_TRUE(g.hasTexturedEmitters());
+  // Le at points of the light: red for u < 0.5 (x left of the light's middle), blue beyond.
+  for (uint32_t t = 0; t < g.triangles.size(); ++t) {
+    if (!g.materialOf(g.triangles[t]).emissive()) continue;
+    for (double b1 : {0.05, 0.3, 0.6}) {
+      const double b2 = 0.2;
+      const glm::dvec3 p = glm::dvec3(g.triangles[t].p[0]) * (1 - b1 - b2) +
+                           glm::dvec3(g.triangles[t].p[1]) * b1 +
+                           glm::dvec3(g.triangles[t].p[2]) * b2;
+      const Color3f le = g.emission(t, b1, b2);
+      if (p.x < -0.02) {
+        EXPECT_EQ(le, Color3f(17, 0, 0)) << p.x;
+      }
+      if (p.x > 0.01) {
+        EXPECT_EQ(le, Color3f(0, 0, 17)) << p.x;
+      }
+    }
+  }
+  BakeStats st;
+  const VlfData d = bakeScene(g, small(), &st);
+  ASSERT_FALSE(d.emission.empty());
+  const glm::dvec3 left = meanIrradiance(d, "leftWall"), right = meanIrradiance(d, "rightWall");
+  std::printf("split light: left wall E = %.4f %.4f %.4f, right wall E = %.4f %.4f %.4f\n", left.x,
+              left.y, left.z, right.x, right.y, right.z);
+  // Each wall gets more of its near half's colour (the red wall's own reflection adds red to
+  // the right wall, so the ratios are not symmetric).
+  EXPECT_GT(left.x, 1.3 * left.z);
+  EXPECT_GT(right.z, right.x);
+  EXPECT_GT(left.x / left.z, 1.5 * right.x / right.z);
+  // Power: pi x the texture-integrated radiance x area; half the light emits (17, 0, 0), half
+  // (0, 0, 17): the channel mean is 17 / 3 over the whole area.
+  const double expected = std::numbers::pi * lightArea(g) * 17.0 / 3.0;
+  EXPECT_NEAR(st.emitted, expected, 1e-5 * expected);
+  std::printf("split light: emitted %.6f W, pi x area x mean Le %.6f W\n", st.emitted, expected);
+  // And the .vlf keeps the per-texel emission: the shaded light is red on its left.
+  const std::string file = dir() + "split.vlf";
+  std::string error;
+  ASSERT_TRUE(writeVlf(file, d, &error)) << error;
+  auto back = readVlf(file, &error);
+  ASSERT_TRUE(back) << error;
+  EXPECT_EQ(back->emission, d.emission);
+  const VlfShading shading(*back);
+  int red = 0, blue = 0;
+  for (uint32_t t = 0; t < back->scene.triangles.size(); ++t) {
+    if (!back->scene.materialOf(back->scene.triangles[t]).emissive()) continue;
+    const Triangle& tri = back->scene.triangles[t];
+    for (double b1 = 0.02; b1 < 1.0; b1 += 0.07)
+      for (double b2 = 0.02; b1 + b2 < 1.0; b2 += 0.07) {
+        const double x = tri.p[0].x * (1 - b1 - b2) + tri.p[1].x * b1 + tri.p[2].x * b2;
+        const Color3f L = shading.radiance(t, float(b1), float(b2), glm::dvec3(tri.normal()));
+        if (x < -0.1) red += L.x > 10.0f * L.z;
+        if (x > 0.1) blue += L.z > 10.0f * L.x;
+      }
+  }
+  EXPECT_GT(red, 10);
+  EXPECT_GT(blue, 10);
+}
+
+TEST(VlfGltf, UniformTextureEqualsTheUntexturedEmitter) {
+  const Scene obj = load(kCornell);
+  const VlfData ref = bakeScene(obj, small(), nullptr);
+  for (int v : {255, 128}) {
+    const Scene g =
+        load(convert("cornell_uniform.glb", "--light-texture uniform:" + std::to_string(v)));
+    ASSERT_TRUE(g.hasTexturedEmitters());
+    const double c = v / 255.0;
+    const double linear = c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4);
+    const VlfData d = bakeScene(g, small(), nullptr);
+    // Transport is linear in the emission: E(texture v) = decode(v) x E(untextured).
+    double peak = 0.0, worst = 0.0;
+    for (size_t i = 0; i < ref.irradiance.size(); ++i) {
+      peak = std::max(peak, linear * ref.irradiance[i]);
+      worst = std::max(worst, std::abs(d.irradiance[i] - linear * ref.irradiance[i]));
+    }
+    EXPECT_LE(worst, 1e-5 * peak) << "texel value " << v;
+    std::printf("uniform texture %d (linear %.6f): worst texel difference %.3g of %.4g\n", v,
+                linear, worst, peak);
+  }
+}
+
+// An MTL map_Ke: a 1 x 1 light quad at height 1 over a 4 x 4 floor, the texture red on the left
+// (u < 0.5) and blue on the right; OBJ's v is up the image.
+TEST(VlfGltf, MtlMapKeTexturedEmitterLightsTheFloorBelowEachHalf) {
+  const std::string d = dir();
+  RgbImage tex(8, 4);
+  for (int y = 0; y < 4; ++y)
+    for (int x = 0; x < 8; ++x) {
+      float* p = tex.at(x, y);
+      p[0] = x < 4 ? 1.0f : 0.0f;
+      p[2] = x < 4 ? 0.0f : 1.0f;
+    }
+  std::string error;
+  ASSERT_TRUE(writeSrgbPng(d + "mapke.png", tex, &error)) << error;
+  std::ofstream(d + "mapke.mtl") << "newmtl floor\nKd 0.5 0.5 0.5\n"
+                                    "newmtl lamp\nKd 0 0 0\nKe 5 5 5\nmap_Ke mapke.png\n";
+  std::ofstream(d + "mapke.obj") << "mtllib mapke.mtl\n"
+                                    "v -2 0 -2\nv 2 0 -2\nv 2 0 2\nv -2 0 2\n"
+                                    "v -0.5 1 -0.5\nv 0.5 1 -0.5\nv 0.5 1 0.5\nv -0.5 1 0.5\n"
+                                    "vt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\n"
+                                    "g floor\nusemtl floor\nf 1 4 3 2\n"
+                                    "g lamp\nusemtl lamp\nf 5/1 6/2 7/3 8/4\n";
+  const Scene s = load(d + "mapke.obj");
+  ASSERT_TRUE(s.hasTexturedEmitters());
+  uint32_t lamp = 0;
+  for (uint32_t t = 0; t < s.triangles.size(); ++t)
+    if (s.materialOf(s.triangles[t]).emissive()) lamp = t;
+  EXPECT_LT(s.triangles[lamp].normal().y, -0.99f);
+  // The lamp's left (x < 0) is red, its right blue: emission at points and over triangles.
+  BakeOptions o = small();
+  o.texel = 0.125;
+  BakeStats st;
+  const VlfData v = bakeScene(s, o, &st);
+  double areaLamp = 0.0;
+  for (const Triangle& t : s.triangles)
+    if (s.materialOf(t).emissive()) areaLamp += t.area();
+  EXPECT_NEAR(st.emitted, std::numbers::pi * areaLamp * 5.0 * (0.5 + 0.5) / 3.0, 1e-5 * st.emitted);
+  // Floor under the left half: more red than blue; under the right half the reverse.
+  glm::dvec3 left(0.0), right(0.0);
+  for (uint32_t t = 0; t < s.triangles.size(); ++t) {
+    if (s.materialOf(s.triangles[t]).emissive()) continue;
+    const uint32_t T = v.layout.res[t];
+    for (uint32_t j = 0; j < T; ++j)
+      for (uint32_t i = 0; i + j < T; ++i) {
+        const double b1 = (i + 1.0 / 3) / T, b2 = (j + 1.0 / 3) / T;
+        const Triangle& tri = s.triangles[t];
+        const double x = tri.p[0].x * (1 - b1 - b2) + tri.p[1].x * b1 + tri.p[2].x * b2;
+        const float* e =
+            v.irradiance.data() + 6 * size_t(v.layout.texelOf(t, float(b1), float(b2)));
+        if (std::abs(x) > 0.25 && std::abs(x) < 0.75)
+          (x < 0 ? left : right) += glm::dvec3(e[0], e[1], e[2]);
+      }
+  }
+  std::printf("map_Ke floor: left E %.3f %.3f %.3f, right E %.3f %.3f %.3f\n", left.x, left.y,
+              left.z, right.x, right.y, right.z);
+  EXPECT_GT(left.x, 1.5 * left.z);
+  EXPECT_GT(right.z, 1.5 * right.x);
+  // The path tracer sees the same texture: looking up at the lamp's left and right halves.
+  const RayScene rays(s);
+  for (double x : {-0.25, 0.25}) {
+    Camera cam;
+    cam.eye = {x, 0.5, 0.0};
+    cam.target = {x, 1.0, 0.0};
+    cam.up = {0, 0, -1};
+    cam.fovDegrees = 1.0;
+    cam.width = cam.height = 1;
+    ReferenceOptions ro;
+    ro.samples = 4;
+    ro.threads = 1;
+    const ReferenceResult r = renderReference(s, rays, cam, ro);
+    const float* L = r.mean.at(0, 0);
+    EXPECT_FLOAT_EQ(L[0], x < 0 ? 5.0f : 0.0f) << x;
+    EXPECT_FLOAT_EQ(L[2], x < 0 ? 0.0f : 5.0f) << x;
+  }
+}
+
+TEST(VlfGltf, MetallicRoughnessMapsToMirrorAndGlossy) {
+  const std::string d = dir();
+  // One triangle per material, positions in a data URI buffer (3 vertices, float32).
+  const float pos[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+  std::string b64;
+  {
+    const unsigned char* p = reinterpret_cast<const unsigned char*>(pos);
+    static const char* A = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    for (size_t i = 0; i < 36; i += 3) {
+      const unsigned v = (p[i] << 16) | (p[i + 1] << 8) | p[i + 2];
+      b64 += {A[(v >> 18) & 63], A[(v >> 12) & 63], A[(v >> 6) & 63], A[v & 63]};
+    }
+  }
+  auto write = [&](const std::string& name, const std::string& material, int mode) {
+    std::ofstream(d + name)
+        << R"({"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":[0]}],"nodes":[{"mesh":0}],)"
+        << R"("meshes":[{"name":"tri","primitives":[{"attributes":{"POSITION":0},"material":0,"mode":)"
+        << mode << R"(}]}],"materials":[)" << material
+        << R"(],"accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3",)"
+        << R"("min":[0,0,0],"max":[1,1,0]}],"bufferViews":[{"buffer":0,"byteLength":36}],)"
+        << R"("buffers":[{"byteLength":36,"uri":"data:application/octet-stream;base64,)" << b64
+        << R"("}]})";
+    return d + name;
+  };
+  const Scene mirror = load(write(
+      "mirror.gltf",
+      R"({"pbrMetallicRoughness":{"baseColorFactor":[0.9,0.8,0.7,1],"metallicFactor":1,"roughnessFactor":0}})",
+      4));
+  ASSERT_EQ(mirror.triangles.size(), 1u);
+  const Material& m = mirror.materialOf(mirror.triangles[0]);
+  EXPECT_TRUE(m.mirror());
+  EXPECT_EQ(m.kd, Color3f(0.0f));
+  EXPECT_NEAR(m.ks.x, 0.9f, 1e-6f);
+  const Scene glossy = load(write(
+      "glossy.gltf",
+      R"({"pbrMetallicRoughness":{"baseColorFactor":[0.5,0.5,0.5,1],"metallicFactor":0.5,"roughnessFactor":0.5}})",
+      4));
+  const Material& gm = glossy.materialOf(glossy.triangles[0]);
+  EXPECT_FALSE(gm.mirror());
+  EXPECT_TRUE(gm.specular());
+  EXPECT_NEAR(gm.kd.x, 0.25f, 1e-6f);
+  EXPECT_NEAR(gm.ks.x, 0.25f, 1e-6f);
+  EXPECT_NEAR(gm.ns, 7.5f, 1e-4f);  // alpha = 0.25: 1 / (2 alpha^2) - 1/2
+  // A non-triangle primitive: one line naming the primitive and its mode.
+  const std::string points = write("points.gltf", R"({"name":"p"})", 0);
+  const std::string e = loadError(points);
+  EXPECT_NE(e.find("mode 0 (points)"), std::string::npos) << e;
+  EXPECT_NE(e.find("only triangle primitives"), std::string::npos) << e;
+}
+
+TEST(VlfGltf, BadFilesGiveOneLineEach) {
+  const std::string d = dir();
+  // Truncated .gltf and .glb: the first half of a good file.
+  for (const std::string ext : {".gltf", ".glb"}) {
+    const std::string good = convert("good_cut" + ext), name = "bad_cut" + ext;
+    std::ifstream in(good, std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    std::ofstream(d + name, std::ios::binary) << bytes.substr(0, bytes.size() / 2);
+    const std::string e = loadError(d + name);
+    std::printf("truncated %s: %s\n", name.c_str(), e.c_str());
+  }
+  // A missing buffer: the .bin next to the .gltf removed.
+  {
+    const std::string g = convert("nobuffer.gltf");
+    fs::remove(d + "nobuffer.bin");
+    const std::string e = loadError(g);
+    EXPECT_NE(e.find("nobuffer.bin"), std::string::npos) << e;
+    std::printf("missing buffer: %s\n", e.c_str());
+  }
+  // A missing emissive texture image.
+  {
+    const std::string g = convert("noimage.gltf", "--light-texture split");
+    fs::remove(d + "noimage_light.png");
+    const std::string e = loadError(g);
+    EXPECT_NE(e.find("emissiveTexture"), std::string::npos) << e;
+    EXPECT_NE(e.find("noimage_light.png"), std::string::npos) << e;
+    std::printf("missing emissive image: %s\n", e.c_str());
+  }
+  // A non-triangle primitive written by the converter (lines).
+  {
+    const std::string e = loadError(convert("lines.glb", "--mode 1"));
+    EXPECT_NE(e.find("mode 1 (lines)"), std::string::npos) << e;
+  }
+  // A missing map_Ke image of an MTL.
+  {
+    std::ofstream(d + "nomap.mtl") << "newmtl lamp\nKe 1 1 1\nmap_Ke gone.png\n";
+    std::ofstream(d + "nomap.obj") << "mtllib nomap.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\n"
+                                      "usemtl lamp\nf 1/1 2/1 3/1\n";
+    const std::string e = loadError(d + "nomap.obj");
+    EXPECT_NE(e.find("map_Ke"), std::string::npos) << e;
+    EXPECT_NE(e.find("gone.png"), std::string::npos) << e;
+  }
+  // A file that is not there.
+  loadError(d + "absent.glb");
+}
+
+}  // namespace
+}  // namespace glcave::vlf
