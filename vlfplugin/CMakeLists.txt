@@ -81,3 +81,21 @@ add_test(NAME vlf.gltf_cli
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/gltf_cli_test.sh $<TARGET_FILE:vlf>
                  ${CMAKE_SOURCE_DIR}/scripts/scenes ${CMAKE_CURRENT_SOURCE_DIR}/cli/obj_to_gltf.py)
 set_tests_properties(vlf.gltf_cli PROPERTIES LABELS "unit" TIMEOUT 120)
+# The plugin's vlf.bake on a glTF scene: the same script as vlf.plugin on the Cornell box
+# converted to .glb (fixture), into its own folder.
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_FOUND)
+  file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/gltf_plugin)
+  add_test(NAME vlf.gltf_plugin_scene
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/cli/obj_to_gltf.py
+                   ${CMAKE_SOURCE_DIR}/scripts/scenes/vlf_cornell_box.obj
+                   ${CMAKE_CURRENT_BINARY_DIR}/gltf_plugin/cornell.glb)
+  set_tests_properties(vlf.gltf_plugin_scene PROPERTIES LABELS "unit" TIMEOUT 30
+                       FIXTURES_SETUP vlf_gltf_scene)
+  add_test(NAME vlf.plugin_gltf COMMAND glcave-host ${CMAKE_SOURCE_DIR}/scripts/tests/vlf_plugin.js
+                                       --headless --frames 10 --strict
+                                       --set scene=${CMAKE_CURRENT_BINARY_DIR}/gltf_plugin/cornell.glb
+                                       --set out=${CMAKE_CURRENT_BINARY_DIR}/gltf_plugin)
+  set_tests_properties(vlf.plugin_gltf PROPERTIES LABELS "gl" TIMEOUT 60
+                       FIXTURES_REQUIRED vlf_gltf_scene)
+endif()

@@ -139,10 +139,18 @@ TEST(VlfGltf, NodeTransformsAndAMirroredNodeAreApplied) {
   }
   EXPECT_LT(worst, 1e-5);
   const VlfData a = bakeScene(obj, small(), nullptr), b = bakeScene(g, small(), nullptr);
+  double worstRelative = 0.0;
   for (const char* m : {"leftWall", "rightWall", "floor", "ceiling", "backWall", "shortBox"}) {
     const glm::dvec3 ea = meanIrradiance(a, m), eb = meanIrradiance(b, m);
-    for (int c = 0; c < 3; ++c) EXPECT_NEAR(eb[c], ea[c], 2e-3 * ea[c]) << m;
+    for (int c = 0; c < 3; ++c) {
+      EXPECT_NEAR(eb[c], ea[c], 1e-3 * ea[c]) << m;
+      worstRelative = std::max(worstRelative, std::abs(eb[c] - ea[c]) / ea[c]);
+    }
   }
+  std::printf(
+      "transforms: worst vertex offset %.3g m, worst relative difference of a surface's "
+      "mean irradiance %.3g\n",
+      worst, worstRelative);
 }
 
 TEST(VlfGltf, SplitRedBlueLightLightsTheLeftWallRedAndTheRightWallBlue) {
@@ -176,6 +184,21 @@ TEST(VlfGltf, SplitRedBlueLightLightsTheLeftWallRedAndTheRightWallBlue) {
   EXPECT_GT(left.x, 1.3 * left.z);
   EXPECT_GT(right.z, right.x);
   EXPECT_GT(left.x / left.z, 1.5 * right.x / right.z);
+  {  // The same with exact direct light (the texture evaluated at each sampled emitter point).
+    BakeOptions o = small();
+    o.exactDirect = true;
+    o.directSamples = 8;
+    const VlfData dd = bakeScene(g, o, nullptr);
+    const glm::dvec3 l = meanIrradiance(dd, "leftWall"), r = meanIrradiance(dd, "rightWall");
+    std::printf(
+        "split light, exact direct: left wall E = %.4f %.4f %.4f, right wall E = %.4f "
+        "%.4f %.4f\n",
+        l.x, l.y, l.z, r.x, r.y, r.z);
+    // Exact direct light puts the right wall's R and B about level (the red wall's reflection
+    // makes up for the farther red half); the left wall stays clearly red.
+    EXPECT_GT(l.x, 1.3 * l.z);
+    EXPECT_GT(l.x / l.z, 1.3 * r.x / r.z);
+  }
   // Power: pi x the texture-integrated radiance x area; half the light emits (17, 0, 0), half
   // (0, 0, 17): the channel mean is 17 / 3 over the whole area.
   const double expected = std::numbers::pi * lightArea(g) * 17.0 / 3.0;
@@ -207,23 +230,30 @@ TEST(VlfGltf, SplitRedBlueLightLightsTheLeftWallRedAndTheRightWallBlue) {
 
 TEST(VlfGltf, UniformTextureEqualsTheUntexturedEmitter) {
   const Scene obj = load(kCornell);
-  const VlfData ref = bakeScene(obj, small(), nullptr);
-  for (int v : {255, 128}) {
-    const Scene g =
-        load(convert("cornell_uniform.glb", "--light-texture uniform:" + std::to_string(v)));
-    ASSERT_TRUE(g.hasTexturedEmitters());
-    const double c = v / 255.0;
-    const double linear = c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4);
-    const VlfData d = bakeScene(g, small(), nullptr);
-    // Transport is linear in the emission: E(texture v) = decode(v) x E(untextured).
-    double peak = 0.0, worst = 0.0;
-    for (size_t i = 0; i < ref.irradiance.size(); ++i) {
-      peak = std::max(peak, linear * ref.irradiance[i]);
-      worst = std::max(worst, std::abs(d.irradiance[i] - linear * ref.irradiance[i]));
+  // Without and with exact direct light (emitter points sampled by the texture's mean power,
+  // Le evaluated at the point).
+  for (const bool direct : {false, true}) {
+    BakeOptions o = small();
+    o.exactDirect = direct;
+    o.directSamples = 8;
+    const VlfData ref = bakeScene(obj, o, nullptr);
+    for (int v : {255, 128}) {
+      const Scene g =
+          load(convert("cornell_uniform.glb", "--light-texture uniform:" + std::to_string(v)));
+      ASSERT_TRUE(g.hasTexturedEmitters());
+      const double c = v / 255.0;
+      const double linear = c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4);
+      const VlfData d = bakeScene(g, o, nullptr);
+      // Transport is linear in the emission: E(texture v) = decode(v) x E(untextured).
+      double peak = 0.0, worst = 0.0;
+      for (size_t i = 0; i < ref.irradiance.size(); ++i) {
+        peak = std::max(peak, linear * ref.irradiance[i]);
+        worst = std::max(worst, std::abs(d.irradiance[i] - linear * ref.irradiance[i]));
+      }
+      EXPECT_LE(worst, 1e-5 * peak) << "texel value " << v << (direct ? " --direct" : "");
+      std::printf("uniform texture %d (linear %.6f)%s: worst texel difference %.3g of %.4g\n", v,
+                  linear, direct ? ", exact direct light" : "", worst, peak);
     }
-    EXPECT_LE(worst, 1e-5 * peak) << "texel value " << v;
-    std::printf("uniform texture %d (linear %.6f): worst texel difference %.3g of %.4g\n", v,
-                linear, worst, peak);
   }
 }
 
@@ -384,6 +414,7 @@ TEST(VlfGltf, BadFilesGiveOneLineEach) {
   {
     const std::string e = loadError(convert("lines.glb", "--mode 1"));
     EXPECT_NE(e.find("mode 1 (lines)"), std::string::npos) << e;
+    std::printf("lines primitive: %s\n", e.c_str());
   }
   // A missing map_Ke image of an MTL.
   {

@@ -30,8 +30,18 @@ python3 "$CONVERT" "$OBJ" "$T/split.gltf" --light-texture split || fail "convert
   || fail "bake split: $(cat "$T/split.txt")"
 "$VLF" render "$T/split.vlf" --cpu --size 32x32 -o "$T/split" > /dev/null 2>&1 || fail "render split"
 [ -s "$T/split.pfm" ] || fail "no split.pfm"
+"$VLF" info "$T/split.vlf" > "$T/sinfo.txt" 2>&1 || fail "info split"
+grep -q "emission: per texel (textured emitters)" "$T/sinfo.txt" || fail "info: no emission line"
+grep -q "emission: per texel" "$T/info.txt" && fail "info: emission line for an untextured bake"
 "$VLF" reference "$T/split.gltf" --spp 2 --size 16x16 --threads 2 -o "$T/ref" > "$T/ref.txt" 2>&1 \
   || fail "reference split: $(cat "$T/ref.txt")"
+
+IRR=(--resolution 3,3,3 --points 50 --reference-points 1 --reference-directions 64 --gather 4 --threads 2)
+"$VLF" irradiance "$T/split.vlf" "$T/split.gltf" "${IRR[@]}" > "$T/irr.txt" 2> "$T/irr.err" \
+  || fail "irradiance with the glTF scene: $(cat "$T/irr.err")"
+grep -q "vs the path tracer at 1 points" "$T/irr.txt" || fail "irradiance: $(cat "$T/irr.txt")"
+"$VLF" irradiance "$T/split.vlf" "${IRR[@]}" > /dev/null 2> "$T/irr.err" || fail "irradiance"
+grep -q "path tracer sees them uniform" "$T/irr.err" || fail "no textured-emitter warning"
 
 expect_one_line() {  # WHAT PATTERN COMMAND...
   local what=$1 pattern=$2

@@ -315,6 +315,9 @@ int info(int argc, char** argv) {
       "directions x RGB float32, %.1f KiB in memory\n",
       tilesPresent, nd, (unsigned long long)d.tiles.rows(), d.tiles.psfs,
       double(d.tiles.data.size()) * 4.0 / 1024.0);
+  if (!d.emission.empty())
+    std::printf("  emission: per texel (textured emitters), %u texels x RGB float32, %.1f KiB\n",
+                d.layout.count, double(d.emission.size()) * 4.0 / 1024.0);
   std::printf("  on disk: %.1f KiB (zlib)\n", double(fileBytes) / 1024.0);
   std::string error;
   auto gpu = GlVlfRenderer::create(d, &error);
@@ -631,14 +634,23 @@ int irradiance(int argc, char** argv) {
   if (a.values.count("--load") && (a.values.count("--resolution") || a.values.count("--voxel")))
     die(cmd, "--load reads a built volume: no --resolution or --voxel with it");
   const VlfData d = loadVlfOrDie(cmd, a.positional[0]);
+  // The path tracer's scene: the .vlf's own, or the scene file given (which also holds the
+  // emission textures the .vlf does not store).
+  std::optional<Scene> given;
   if (a.positional.size() == 2) {
-    // The .vlf holds its scene; an OBJ given too must be the one baked.
-    const Scene s = loadSceneOrDie(cmd, a.positional[1]);
-    if (s.triangles.size() != d.scene.triangles.size())
-      die(cmd, a.positional[1] + " has " + std::to_string(s.triangles.size()) + " triangles, " +
-                   a.positional[0] + " " + std::to_string(d.scene.triangles.size()) +
-                   ": not the scene that was baked");
+    // The .vlf holds its scene; a scene file given too must be the one baked.
+    given = loadSceneOrDie(cmd, a.positional[1]);
+    if (given->triangles.size() != d.scene.triangles.size())
+      die(cmd, a.positional[1] + " has " + std::to_string(given->triangles.size()) +
+                   " triangles, " + a.positional[0] + " " +
+                   std::to_string(d.scene.triangles.size()) + ": not the scene that was baked");
+  } else if (!d.emission.empty()) {
+    std::fprintf(stderr,
+                 "vlf %s: warning: %s has textured emitters; without the scene file the path "
+                 "tracer sees them uniform (Ke)\n",
+                 cmd.c_str(), a.positional[0].c_str());
   }
+  const Scene& traced = given ? *given : d.scene;
   IrradianceVolumeOptions o;
   o.threads = int(intValue(a, "--threads", 0, 0, 64));
   o.gatherFrequency = int(intValue(a, "--gather", 16, 0, 64));
@@ -698,7 +710,7 @@ int irradiance(int argc, char** argv) {
   double refMean = 0.0, refNoise = 0.0;
   std::vector<ReferenceIrradiance> refs;
   for (size_t i = 0; i < refPts.size(); ++i) {
-    refs.push_back(referenceIrradiance(d.scene, rays, refPts[i].p, refPts[i].n, refDirs, 1,
+    refs.push_back(referenceIrradiance(traced, rays, refPts[i].p, refPts[i].n, refDirs, 1,
                                        seed * 7919 + i, o.threads));
     refPts[i].truth = refs.back().e;
     refMean += (refs.back().e.x + refs.back().e.y + refs.back().e.z) / 3.0;
