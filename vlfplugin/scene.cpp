@@ -269,8 +269,12 @@ std::optional<Scene> loadObj(const std::string& path, std::string* error, std::s
         t.p[k] = Point3f(attrib.vertices[3 * vi], attrib.vertices[3 * vi + 1],
                          attrib.vertices[3 * vi + 2]);
         const int ti = mesh.indices[index + k].texcoord_index;
-        if (ti >= 0 && static_cast<size_t>(ti) < uvCount)
+        if (ti >= 0 && static_cast<size_t>(ti) < uvCount) {
           t.uv[k] = glm::vec2(attrib.texcoords[2 * ti], 1.0f - attrib.texcoords[2 * ti + 1]);
+          if (!(std::abs(t.uv[k].x) <= 1e6f && std::abs(t.uv[k].y) <= 1e6f))
+            return fail("shape '" + shapes[s].name + "' face " + std::to_string(f) +
+                        ": texture coordinate beyond +-1e6");
+        }
       }
       index += fv;
       const int mid = f < mesh.material_ids.size() ? mesh.material_ids[f] : -1;

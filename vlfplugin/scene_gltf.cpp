@@ -231,7 +231,11 @@ class Loader {
     const auto uv = readAccessor(m_, it->second, 2, true, what + " " + name);
     if (uv.size() / 2 != vertices) throw Bad{what + ": " + name + " is not one per vertex"};
     std::vector<glm::dvec2> out(vertices);
-    for (size_t i = 0; i < vertices; ++i) out[i] = {uv[2 * i], uv[2 * i + 1]};
+    for (size_t i = 0; i < vertices; ++i) {
+      out[i] = {uv[2 * i], uv[2 * i + 1]};
+      if (!(std::abs(out[i].x) <= 1e6 && std::abs(out[i].y) <= 1e6))
+        throw Bad{what + ": " + name + " " + std::to_string(i) + " lies beyond +-1e6"};
+    }
     return out;
   }
 
@@ -277,8 +281,12 @@ class Loader {
           throw Bad{what + ": index " + std::to_string(i) + " points past the " +
                     std::to_string(nv) + " vertices"};
       std::vector<glm::dvec3> wp(nv);
-      for (size_t i = 0; i < nv; ++i)
+      for (size_t i = 0; i < nv; ++i) {
         wp[i] = glm::dvec3(world * glm::dvec4(p[3 * i], p[3 * i + 1], p[3 * i + 2], 1.0));
+        if (!(std::abs(wp[i].x) < 1e30 && std::abs(wp[i].y) < 1e30 && std::abs(wp[i].z) < 1e30))
+          throw Bad{what + " under node " + std::to_string(node) +
+                    ": a vertex is not finite in world space (bad node transform?)"};
+      }
 
       const auto [mat, emissionUv] = material(prim, wp, idx, what);
       const auto key = std::make_pair(node, mat);

@@ -10,6 +10,8 @@
 #include <numbers>
 #include <string>
 
+#include <unistd.h>
+
 #include "vlfplugin/bake.h"
 #include "vlfplugin/image.h"
 #include "vlfplugin/raytrace.h"
@@ -25,13 +27,22 @@ namespace fs = std::filesystem;
 
 const std::string kCornell = std::string(GLCAVE_VLF_SCENES) + "/vlf_cornell_box.obj";
 
+// This process's scratch folder, removed at exit.
 std::string dir() {
-  static const std::string d = [] {
-    const fs::path p = fs::path(::testing::TempDir()) / "vlf_gltf_test";
+  struct Scratch {
+    std::string path;
+    ~Scratch() {
+      std::error_code ec;
+      fs::remove_all(path, ec);
+    }
+  };
+  static const Scratch scratch{[] {
+    const fs::path p =
+        fs::path(::testing::TempDir()) / ("vlf_gltf_test." + std::to_string(::getpid()));
     fs::create_directories(p);
     return p.string() + "/";
-  }();
-  return d;
+  }()};
+  return scratch.path;
 }
 
 // Runs obj_to_gltf.py on the Cornell OBJ with extra arguments; returns the output path.
@@ -427,6 +438,39 @@ TEST(VlfGltf, BadFilesGiveOneLineEach) {
   }
   // A file that is not there.
   loadError(d + "absent.glb");
+}
+
+// Every prefix length and many single-byte corruptions of a .glb (with an embedded emissive PNG):
+// each loads or fails with one line naming the file; none crashes.
+TEST(VlfGltf, CutAndCorruptedGlbNeverCrash) {
+  const std::string good = convert("fuzz_good.glb", "--light-texture split");
+  std::ifstream in(good, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  ASSERT_GT(bytes.size(), 1000u);
+  const std::string bad = dir() + "fuzz.glb";
+  int loaded = 0, refused = 0;
+  auto check = [&](const std::string& b) {
+    std::ofstream(bad, std::ios::binary | std::ios::trunc) << b;
+    std::string error;
+    auto s = loadScene(bad, &error);
+    if (s) {
+      ++loaded;
+      return;
+    }
+    ++refused;
+    EXPECT_EQ(error.find('\n'), std::string::npos) << error;
+    EXPECT_EQ(error.rfind(bad, 0), 0u) << error;
+  };
+  for (size_t n = 0; n < bytes.size(); n += 37) check(bytes.substr(0, n));
+  uint64_t x = 0x9E3779B97F4A7C15ull;
+  for (int k = 0; k < 300; ++k) {
+    x ^= x << 13, x ^= x >> 7, x ^= x << 17;
+    std::string b = bytes;
+    b[size_t(x % b.size())] = char(x >> 40);
+    check(b);
+  }
+  std::printf("cut and corrupted .glb: %d loaded, %d refused with one line\n", loaded, refused);
+  EXPECT_GT(refused, int(bytes.size() / 37));
 }
 
 }  // namespace

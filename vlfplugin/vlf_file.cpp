@@ -29,6 +29,12 @@ uint32_t crc(const uint8_t* p, size_t n) {
 }  // namespace
 
 bool writeVlf(const std::string& path, const VlfData& d, std::string* error, uint64_t* fileBytes) {
+  if (!d.emission.empty() && d.emission.size() != size_t{3} * d.layout.count) {
+    if (error)
+      *error = path + ": texel emission has " + std::to_string(d.emission.size()) +
+               " floats, not 3 per texel (" + std::to_string(d.layout.count) + " texels)";
+    return false;
+  }
   std::vector<uint8_t> body;
   ByteWriter w(body);
   w.u32(d.info.frequency);
@@ -239,6 +245,7 @@ std::optional<VlfData> readVlf(const std::string& path, std::string* error) {
       f = r.f32();
       if (!(f >= 0.0f) || !std::isfinite(f)) return fail("texel emission is not >= 0 (corrupt)");
     }
+    if (!r.ok()) return fail("payload ends early (corrupt)");
   }
   if (r.remaining() != 0) return fail("payload has trailing bytes (corrupt)");
   d.scene.finalize();

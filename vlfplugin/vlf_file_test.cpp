@@ -107,5 +107,45 @@ TEST(VlfFile, EmitterVisibilitySectionRoundTripsAndStaysOptional) {
   EXPECT_NE(error.find("names no emissive surface"), std::string::npos) << error;
 }
 
+// The optional per-texel emission of textured emitters (flag 2): round trip, alone and with the
+// emitter-visibility section, and checked on read.
+TEST(VlfFile, TexelEmissionSectionRoundTripsAndIsChecked) {
+  VlfData d = sample();
+  const std::string path = ::testing::TempDir() + "emission.vlf";
+  std::string error;
+  d.emission.resize(size_t{3} * d.layout.count);
+  for (size_t i = 0; i < d.emission.size(); ++i) d.emission[i] = float(i % 7) * 0.25f;
+  ASSERT_TRUE(writeVlf(path, d, &error)) << error;
+  EXPECT_EQ(slurp(path)[12], char(kFlagTexelEmission));
+  auto back = readVlf(path, &error);
+  ASSERT_TRUE(back) << error;
+  EXPECT_EQ(back->emission, d.emission);
+  EXPECT_EQ(back->emissionOf(0, 1), Color3f(0.75f, 1.0f, 1.25f));
+  d.emitters.surfaces = {0};
+  d.emitters.factor.assign(size_t{2} * d.layout.count, 0.5f);
+  ASSERT_TRUE(writeVlf(path, d, &error)) << error;
+  EXPECT_EQ(slurp(path)[12], char(kFlagTexelEmission | kFlagEmitterVisibility));
+  back = readVlf(path, &error);
+  ASSERT_TRUE(back) << error;
+  EXPECT_EQ(back->emission, d.emission);
+  EXPECT_EQ(back->emitters.factor, d.emitters.factor);
+  // Without the section every texel emits its material's Ke.
+  d.emission.clear();
+  ASSERT_TRUE(writeVlf(path, d, &error)) << error;
+  back = readVlf(path, &error);
+  ASSERT_TRUE(back) << error;
+  EXPECT_EQ(back->emissionOf(0, 0), back->scene.materials[back->scene.triangles[0].material].ke);
+  // A negative emission (under a valid checksum) is refused with one line; a section of the
+  // wrong size is not written.
+  d.emission.assign(size_t{3} * d.layout.count, 1.0f);
+  d.emission[4] = -1.0f;
+  ASSERT_TRUE(writeVlf(path, d, &error)) << error;
+  EXPECT_FALSE(readVlf(path, &error));
+  EXPECT_NE(error.find("texel emission is not >= 0"), std::string::npos) << error;
+  d.emission.pop_back();
+  EXPECT_FALSE(writeVlf(path, d, &error));
+  EXPECT_NE(error.find("not 3 per texel"), std::string::npos) << error;
+}
+
 }  // namespace
 }  // namespace glcave::vlf
