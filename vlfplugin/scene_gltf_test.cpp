@@ -345,25 +345,28 @@ TEST(VlfGltf, MtlMapKeTexturedEmitterLightsTheFloorBelowEachHalf) {
 
 TEST(VlfGltf, MetallicRoughnessMapsToMirrorAndGlossy) {
   const std::string d = dir();
-  // One triangle per material, positions in a data URI buffer (3 vertices, float32).
-  const float pos[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+  // One triangle, positions and texture coordinates (0,0) (1,0) (0,1) in a data URI buffer.
+  const float data[15] = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 1};
   std::string b64;
   {
-    const unsigned char* p = reinterpret_cast<const unsigned char*>(pos);
+    const unsigned char* p = reinterpret_cast<const unsigned char*>(data);
     static const char* A = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-    for (size_t i = 0; i < 36; i += 3) {
+    for (size_t i = 0; i < 60; i += 3) {
       const unsigned v = (p[i] << 16) | (p[i + 1] << 8) | p[i + 2];
       b64 += {A[(v >> 18) & 63], A[(v >> 12) & 63], A[(v >> 6) & 63], A[v & 63]};
     }
   }
-  auto write = [&](const std::string& name, const std::string& material, int mode) {
+  auto write = [&](const std::string& name, const std::string& material, int mode,
+                   const std::string& extra = "") {
     std::ofstream(d + name)
         << R"({"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":[0]}],"nodes":[{"mesh":0}],)"
-        << R"("meshes":[{"name":"tri","primitives":[{"attributes":{"POSITION":0},"material":0,"mode":)"
-        << mode << R"(}]}],"materials":[)" << material
+        << R"("meshes":[{"name":"tri","primitives":[{"attributes":{"POSITION":0,"TEXCOORD_0":1},)"
+        << R"("material":0,"mode":)" << mode << R"(}]}],"materials":[)" << material
         << R"(],"accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3",)"
-        << R"("min":[0,0,0],"max":[1,1,0]}],"bufferViews":[{"buffer":0,"byteLength":36}],)"
-        << R"("buffers":[{"byteLength":36,"uri":"data:application/octet-stream;base64,)" << b64
+        << R"("min":[0,0,0],"max":[1,1,0]},{"bufferView":1,"componentType":5126,"count":3,)"
+        << R"("type":"VEC2"}],"bufferViews":[{"buffer":0,"byteLength":36},)"
+        << R"({"buffer":0,"byteOffset":36,"byteLength":24}],)" << extra
+        << R"("buffers":[{"byteLength":60,"uri":"data:application/octet-stream;base64,)" << b64
         << R"("}]})";
     return d + name;
   };
@@ -386,6 +389,31 @@ TEST(VlfGltf, MetallicRoughnessMapsToMirrorAndGlossy) {
   EXPECT_NEAR(gm.kd.x, 0.25f, 1e-6f);
   EXPECT_NEAR(gm.ks.x, 0.25f, 1e-6f);
   EXPECT_NEAR(gm.ns, 7.5f, 1e-4f);  // alpha = 0.25: 1 / (2 alpha^2) - 1/2
+  // A base-colour texture averaged over the primitive: a 2 x 1 image, white left, black right;
+  // the UV triangle u + v <= 1 has 3/4 of its area on the white half: Kd = 0.8 x 0.75.
+  RgbImage half(2, 1);
+  half.at(0, 0)[0] = half.at(0, 0)[1] = half.at(0, 0)[2] = 1.0f;
+  std::string error;
+  ASSERT_TRUE(writeSrgbPng(d + "half.png", half, &error)) << error;
+  const Scene textured =
+      load(write("based.gltf",
+                 R"({"pbrMetallicRoughness":{"baseColorFactor":[0.8,0.8,0.8,1],"metallicFactor":0,)"
+                 R"("baseColorTexture":{"index":0}}})",
+                 4, R"("textures":[{"source":0}],"images":[{"uri":"half.png"}],)"));
+  const Material& tm = textured.materialOf(textured.triangles[0]);
+  EXPECT_NEAR(tm.kd.x, 0.6f, 1e-6f);
+  EXPECT_NEAR(tm.kd.z, 0.6f, 1e-6f);
+  EXPECT_FALSE(tm.specular());
+  // The same image as emissive texture (factor 1, strength 4): Le per point, mean 4 x 0.75.
+  const Scene lit =
+      load(write("lit.gltf",
+                 R"({"pbrMetallicRoughness":{"metallicFactor":0},"emissiveFactor":[1,1,1],)"
+                 R"("emissiveTexture":{"index":0},)"
+                 R"("extensions":{"KHR_materials_emissive_strength":{"emissiveStrength":4}}})",
+                 4, R"("textures":[{"source":0}],"images":[{"uri":"half.png"}],)"));
+  EXPECT_NEAR(lit.meanEmission(0).x, 3.0, 1e-9);
+  EXPECT_EQ(lit.emission(0, 0.1, 0.1), Color3f(4.0f));  // u 0.1: white
+  EXPECT_EQ(lit.emission(0, 0.8, 0.1), Color3f(0.0f));  // u 0.8: black
   // A non-triangle primitive: one line naming the primitive and its mode.
   const std::string points = write("points.gltf", R"({"name":"p"})", 0);
   const std::string e = loadError(points);
