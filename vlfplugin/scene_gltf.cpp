@@ -82,6 +82,9 @@ std::vector<double> readAccessor(const tinygltf::Model& m, int index, int compon
     throw Bad{acc + " has an unsupported component type " + std::to_string(a.componentType)};
   const size_t cb = isFloat ? 4 : isU16 ? 2 : 1;
   const size_t elem = cb * size_t(ncomp);
+  if (a.count > b.data.size() / elem)  // also keeps count x stride from overflowing
+    throw Bad{acc + ": " + std::to_string(a.count) + " elements do not fit its buffer (" +
+              std::to_string(b.data.size()) + " bytes)"};
   const size_t stride = v.byteStride ? v.byteStride : elem;
   const size_t start = v.byteOffset + a.byteOffset;
   const size_t end = a.count ? start + stride * (a.count - 1) + elem : start;
@@ -136,6 +139,9 @@ std::vector<uint32_t> readIndices(const tinygltf::Model& m, int index, const std
   if (v.buffer < 0 || v.buffer >= int(m.buffers.size()))
     throw Bad{acc + ": buffer view " + std::to_string(a.bufferView) + " has no buffer"};
   const auto& b = m.buffers[size_t(v.buffer)];
+  if (a.count > b.data.size() / cb)
+    throw Bad{acc + ": " + std::to_string(a.count) + " indices do not fit its buffer (" +
+              std::to_string(b.data.size()) + " bytes)"};
   const size_t stride = v.byteStride ? v.byteStride : cb;
   const size_t start = v.byteOffset + a.byteOffset;
   const size_t end = a.count ? start + stride * (a.count - 1) + cb : start;

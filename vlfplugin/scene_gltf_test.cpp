@@ -414,6 +414,17 @@ TEST(VlfGltf, MetallicRoughnessMapsToMirrorAndGlossy) {
   EXPECT_NEAR(lit.meanEmission(0).x, 3.0, 1e-9);
   EXPECT_EQ(lit.emission(0, 0.1, 0.1), Color3f(4.0f));  // u 0.1: white
   EXPECT_EQ(lit.emission(0, 0.8, 0.1), Color3f(0.0f));  // u 0.8: black
+  // An accessor claiming 1e15 elements: one line, no allocation of them.
+  {
+    std::ifstream in(write("huge.gltf", R"({"name":"h"})", 4));
+    std::string json((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const size_t at = json.find(R"("count":3,"type":"VEC3")");
+    ASSERT_NE(at, std::string::npos);
+    json.replace(at, 9, R"("count":1000000000000000)");
+    std::ofstream(d + "huge.gltf") << json;
+    const std::string e = loadError(d + "huge.gltf");
+    std::printf("huge accessor: %s\n", e.c_str());
+  }
   // A non-triangle primitive: one line naming the primitive and its mode.
   const std::string points = write("points.gltf", R"({"name":"p"})", 0);
   const std::string e = loadError(points);
