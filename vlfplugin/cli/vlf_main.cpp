@@ -40,7 +40,7 @@ int usage(const char* why) {
   if (why) std::fprintf(stderr, "vlf: %s\n", why);
   std::fprintf(
       stderr,
-      "usage: vlf bake SCENE.obj [--directions F] [--resolution N] [--iterations K]\n"
+      "usage: vlf bake SCENE.obj|.gltf|.glb [--directions F] [--resolution N] [--iterations K]\n"
       "                [--residual R] [--texel METRES] [--specular-texel METRES] [--threads T]\n"
       "                [--double] [--direct [--direct-samples S]] [--emitter-visibility]\n"
       "                -o OUT.vlf\n"
@@ -48,13 +48,15 @@ int usage(const char* why) {
       "       vlf render FILE.vlf [CAMERA] [--cpu] [--diffuse-only] [--separate-passes] [--frames "
       "N]\n"
       "                -o OUT\n"
-      "       vlf reference SCENE.obj [CAMERA] [--spp N] [--threads T] [--seed S] -o OUT\n"
+      "       vlf reference SCENE.obj|.gltf|.glb [CAMERA] [--spp N] [--threads T] [--seed S] -o "
+      "OUT\n"
       "       vlf compare IMAGE.pfm REFERENCE.pfm [--roi X,Y,W,H] [--diff OUT.png [--diff-scale "
       "S]]\n"
       "       vlf views FILE.vlf [CAMERA] --orbit CX,CY,CZ,R [--count N] [--separate-passes]\n"
-      "       vlf tradeoff SCENE.obj --reference REF.pfm [CAMERA] [--roi X,Y,W,H]\n"
+      "       vlf tradeoff SCENE.obj|.gltf|.glb --reference REF.pfm [CAMERA] [--roi X,Y,W,H]\n"
       "                [--points F:N:K[:d],...] [--threads T] -o OUT_BASENAME\n"
-      "       vlf irradiance FILE.vlf [SCENE.obj] [--resolution NX,NY,NZ | --voxel METRES]\n"
+      "       vlf irradiance FILE.vlf [SCENE.obj|.gltf|.glb] [--resolution NX,NY,NZ | --voxel "
+      "METRES]\n"
       "                [--gather F] [--window none|hanning|lanczos] [--no-clamp] [--visibility]\n"
       "                [--wall-test]\n"
       "                [--points N] [--reference-points M] [--reference-directions D]\n"
@@ -210,7 +212,7 @@ void writeOutputs(const std::string& cmd, const std::string& base, const RgbImag
 
 Scene loadSceneOrDie(const std::string& cmd, const std::string& path) {
   std::string error, warning;
-  auto scene = loadObj(path, &error, &warning);
+  auto scene = loadScene(path, &error, &warning);
   if (!scene) die(cmd, error);
   if (!warning.empty()) std::fprintf(stderr, "vlf %s: warning: %s\n", cmd.c_str(), warning.c_str());
   if (scene->emissiveTriangleCount() == 0)
@@ -313,6 +315,9 @@ int info(int argc, char** argv) {
       "directions x RGB float32, %.1f KiB in memory\n",
       tilesPresent, nd, (unsigned long long)d.tiles.rows(), d.tiles.psfs,
       double(d.tiles.data.size()) * 4.0 / 1024.0);
+  if (!d.emission.empty())
+    std::printf("  emission: per texel (textured emitters), %u texels x RGB float32, %.1f KiB\n",
+                d.layout.count, double(d.emission.size()) * 4.0 / 1024.0);
   std::printf("  on disk: %.1f KiB (zlib)\n", double(fileBytes) / 1024.0);
   std::string error;
   auto gpu = GlVlfRenderer::create(d, &error);
@@ -620,7 +625,8 @@ int irradiance(int argc, char** argv) {
        "--reference-directions", "--threads", "--seed", "--sweep", "--load", "-o"},
       {"--no-clamp", "--visibility", "--wall-test"});
   if (a.positional.empty() || a.positional.size() > 2)
-    die(cmd, "takes FILE.vlf [SCENE.obj], got " + std::to_string(a.positional.size()) + " files");
+    die(cmd, "takes FILE.vlf [SCENE.obj|.gltf|.glb], got " + std::to_string(a.positional.size()) +
+                 " files");
   if (a.values.count("--resolution") && a.values.count("--voxel"))
     die(cmd, "--resolution and --voxel both given: choose one");
   if (a.values.count("--sweep") && (a.values.count("--load") || a.values.count("-o")))
@@ -628,14 +634,23 @@ int irradiance(int argc, char** argv) {
   if (a.values.count("--load") && (a.values.count("--resolution") || a.values.count("--voxel")))
     die(cmd, "--load reads a built volume: no --resolution or --voxel with it");
   const VlfData d = loadVlfOrDie(cmd, a.positional[0]);
+  // The path tracer's scene: the .vlf's own, or the scene file given (which also holds the
+  // emission textures the .vlf does not store).
+  std::optional<Scene> given;
   if (a.positional.size() == 2) {
-    // The .vlf holds its scene; an OBJ given too must be the one baked.
-    const Scene s = loadSceneOrDie(cmd, a.positional[1]);
-    if (s.triangles.size() != d.scene.triangles.size())
-      die(cmd, a.positional[1] + " has " + std::to_string(s.triangles.size()) + " triangles, " +
-                   a.positional[0] + " " + std::to_string(d.scene.triangles.size()) +
-                   ": not the scene that was baked");
+    // The .vlf holds its scene; a scene file given too must be the one baked.
+    given = loadSceneOrDie(cmd, a.positional[1]);
+    if (given->triangles.size() != d.scene.triangles.size())
+      die(cmd, a.positional[1] + " has " + std::to_string(given->triangles.size()) +
+                   " triangles, " + a.positional[0] + " " +
+                   std::to_string(d.scene.triangles.size()) + ": not the scene that was baked");
+  } else if (!d.emission.empty()) {
+    std::fprintf(stderr,
+                 "vlf %s: warning: %s has textured emitters; without the scene file the path "
+                 "tracer sees them uniform (Ke)\n",
+                 cmd.c_str(), a.positional[0].c_str());
   }
+  const Scene& traced = given ? *given : d.scene;
   IrradianceVolumeOptions o;
   o.threads = int(intValue(a, "--threads", 0, 0, 64));
   o.gatherFrequency = int(intValue(a, "--gather", 16, 0, 64));
@@ -695,7 +710,7 @@ int irradiance(int argc, char** argv) {
   double refMean = 0.0, refNoise = 0.0;
   std::vector<ReferenceIrradiance> refs;
   for (size_t i = 0; i < refPts.size(); ++i) {
-    refs.push_back(referenceIrradiance(d.scene, rays, refPts[i].p, refPts[i].n, refDirs, 1,
+    refs.push_back(referenceIrradiance(traced, rays, refPts[i].p, refPts[i].n, refDirs, 1,
                                        seed * 7919 + i, o.threads));
     refPts[i].truth = refs.back().e;
     refMean += (refs.back().e.x + refs.back().e.y + refs.back().e.z) / 3.0;
