@@ -138,8 +138,50 @@ struct GltfCharacter::Impl {
 GltfCharacter::GltfCharacter() : impl_(std::make_unique<Impl>()) {}
 GltfCharacter::~GltfCharacter() = default;
 
+namespace {
+
+// Images go through tinygltf's stb_image; one that does not decode is left empty (the part
+// is then drawn with its base colour and a warning), never a failed load.
+bool tolerantImage(tinygltf::Image* image, const int index, std::string* err, std::string* warn,
+                   int req_w, int req_h, const unsigned char* bytes, int size, void* user) {
+  std::string e;
+  if (size > 0 && tinygltf::LoadImageData(image, index, &e, warn, req_w, req_h, bytes, size, user))
+    return true;
+  (void)err;
+  image->image.clear();
+  return true;
+}
+
+// A decoded glTF image as RGBA8, rows as stored (v = 0 first); nullptr when it has no pixels.
+std::shared_ptr<const TextureImage> rgba8(const tinygltf::Image& im) {
+  const int nc = im.component, bpc = im.bits == 16 ? 2 : 1;
+  if (im.width <= 0 || im.height <= 0 || nc < 1 || nc > 4) return nullptr;
+  const size_t n = static_cast<size_t>(im.width) * static_cast<size_t>(im.height);
+  if (im.image.size() < n * static_cast<size_t>(nc * bpc)) return nullptr;
+  auto t = std::make_shared<TextureImage>();
+  t->width = im.width;
+  t->height = im.height;
+  t->rgba.resize(n * 4);
+  for (size_t i = 0; i < n; ++i) {
+    uint8_t c[4] = {0, 0, 0, 255};
+    for (int k = 0; k < nc; ++k)  // the high byte of 16-bit channels (little-endian)
+      c[k] = im.image[(i * static_cast<size_t>(nc) + static_cast<size_t>(k)) *
+                          static_cast<size_t>(bpc) +
+                      static_cast<size_t>(bpc - 1)];
+    if (nc == 1 || nc == 2) {  // grey (and alpha)
+      c[3] = nc == 2 ? c[1] : 255;
+      c[1] = c[2] = c[0];
+    }
+    std::memcpy(&t->rgba[i * 4], c, 4);
+  }
+  return t;
+}
+
+}  // namespace
+
 std::unique_ptr<GltfCharacter> GltfCharacter::load(const std::string& path, std::string* error) {
   tinygltf::TinyGLTF loader;
+  loader.SetImageLoader(tolerantImage, nullptr);
   tinygltf::Model m;
   std::string err, warn;
   const bool binary = path.size() > 4 && path.compare(path.size() - 4, 4, ".glb") == 0;
@@ -284,9 +326,38 @@ std::unique_ptr<GltfCharacter> GltfCharacter::load(const std::string& path, std:
       }
       part.indices.resize(part.indices.size() / 3 * 3);
       if (prim.material >= 0 && prim.material < static_cast<int>(m.materials.size())) {
-        const auto& f =
-            m.materials[static_cast<size_t>(prim.material)].pbrMetallicRoughness.baseColorFactor;
+        const auto& pbr = m.materials[static_cast<size_t>(prim.material)].pbrMetallicRoughness;
+        const auto& f = pbr.baseColorFactor;
         if (f.size() == 4) part.diffuse = {f[0], f[1], f[2], f[3]};
+        // The base-colour texture modulates the factor, as a Cal3D colour map does.
+        const auto& bt = pbr.baseColorTexture;
+        if (bt.index >= 0) {
+          const std::string mat = "material " + std::to_string(prim.material);
+          const tinygltf::Texture* tex = bt.index < static_cast<int>(m.textures.size())
+                                             ? &m.textures[static_cast<size_t>(bt.index)]
+                                             : nullptr;
+          const tinygltf::Image* img =
+              tex && tex->source >= 0 && tex->source < static_cast<int>(m.images.size())
+                  ? &m.images[static_cast<size_t>(tex->source)]
+                  : nullptr;
+          const std::string name =
+              !img ? ""
+                   : (img->uri.empty() || img->uri.rfind("data:", 0) == 0 ? "embedded" : img->uri);
+          std::string problem;
+          if (!img)
+            problem = mat + ": baseColorTexture names texture " + std::to_string(bt.index) +
+                      ", which has no image";
+          else if (bt.texCoord != 0)
+            problem = mat + ": baseColorTexture reads TEXCOORD_" + std::to_string(bt.texCoord) +
+                      "; the avatar reads TEXCOORD_0 only";
+          else if (uv.empty())
+            problem = where + " is textured but has no TEXCOORD_0";
+          else if (!(part.image = rgba8(*img)))
+            problem = "image " + std::to_string(tex->source) + " (" + name +
+                      "): cannot read or decode it (missing, or not a PNG/JPEG/BMP/GIF)";
+          if (!problem.empty())
+            c->warnings_.push_back(problem + "; drawing with the base colour factor");
+        }
       }
       if (nor.empty()) {  // smooth normals from the triangles
         for (size_t t = 0; t + 2 < part.indices.size(); t += 3) {

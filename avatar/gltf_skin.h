@@ -21,6 +21,9 @@ class GltfCharacter {
   ~GltfCharacter();
 
   const SkinMesh& skinMesh() const { return mesh_; }
+  // What loaded but not as the file asked (a base-colour image that cannot be read, a texture
+  // on another TEXCOORD set): one line each, the part then drawn with its base colour factor.
+  const std::vector<std::string>& warnings() const { return warnings_; }
   int jointCount() const { return static_cast<int>(joints_.size()); }
   int jointNode(int j) const { return joints_[static_cast<size_t>(j)]; }
   std::string jointName(int j) const;
@@ -58,6 +61,7 @@ class GltfCharacter {
   std::unique_ptr<Impl> impl_;
   SkinMesh mesh_;
   std::vector<int> joints_;
+  std::vector<std::string> warnings_;
 };
 
 }  // namespace glcave::avatar

@@ -251,13 +251,14 @@ std::unique_ptr<GpuSkinner> GpuSkinner::create(const GetProc& load, const SkinMe
   // Colour maps, one per part that names one; a file that does not decode is a warning.
   std::vector<GLuint> part_texture(mesh.parts.size(), 0);
   for (size_t p = 0; p < mesh.parts.size(); ++p) {
-    if (mesh.parts[p].texture.empty()) continue;
-    TextureImage img;
+    if (mesh.parts[p].texture.empty() && !mesh.parts[p].image) continue;
+    TextureImage loaded;
     std::string why;
-    if (!loadTexture(mesh.parts[p].texture, &img, &why)) {
+    if (!mesh.parts[p].image && !loadTexture(mesh.parts[p].texture, &loaded, &why)) {
       s->warnings_.push_back(why + "; drawing with the material's diffuse colour");
       continue;
     }
+    const TextureImage& img = mesh.parts[p].image ? *mesh.parts[p].image : loaded;
     g.glGenTextures(1, &part_texture[p]);
     g.glBindTexture(GL_TEXTURE_2D, part_texture[p]);
     g.glPixelStorei(GL_UNPACK_ALIGNMENT, 1);

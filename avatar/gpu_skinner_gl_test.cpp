@@ -17,6 +17,7 @@
 
 #include <fstream>
 #include <glm/gtc/matrix_transform.hpp>
+#include <tuple>
 
 namespace fs = std::filesystem;
 using namespace glcave::avatar;
@@ -59,6 +60,122 @@ std::vector<glm::vec3> physique(Cal3dCharacter& c) {
       for (size_t i = 0; i < buf.size(); i += 3) out.push_back({buf[i], buf[i + 1], buf[i + 2]});
     }
   return out;
+}
+
+// A glTF skin's base-colour texture: a quad of one joint, uv (0,0) at its upper left (glTF's
+// first image row is v = 0), a 2x2 image red | green over blue | white. Drawn face on, each
+// quarter shows its texel times the factor (0.5 in blue: the blue texel comes out dark) under
+// the head light; a missing image, a texture on TEXCOORD_1 and a textured primitive with no
+// TEXCOORD_0 load with one warning each and draw the factor alone.
+TEST_F(AvatarGl, GltfBaseColourTextureDrawsUpright) {
+  const fs::path d =
+      fs::temp_directory_path() / ("glcave_avatar_gltex_" + std::to_string(getpid()));
+  fs::create_directories(d);
+  std::string err;
+  glcave::Image tex;
+  tex.width = tex.height = 2;
+  tex.rgba = {255, 0, 0, 255, 0, 255, 0, 255, 0, 0, 255, 255, 255, 255, 255, 255};
+  ASSERT_TRUE(glcave::writePng((d / "quad.png").string(), tex, &err)) << err;
+  // POSITION (4 x vec3), NORMAL, TEXCOORD_0 (4 x vec2), JOINTS_0 (4 x u16 vec4), WEIGHTS_0,
+  // inverse bind (identity), indices (6 x u16).
+  std::vector<float> f = {-1, 1, 0, 1, 1, 0, -1, -1, 0, 1, -1, 0,  // positions
+                          0,  0, 1, 0, 0, 1, 0,  0,  1, 0, 0,  1,  // normals
+                          0,  0, 1, 0, 0, 1, 1,  1};               // uv
+  for (int v = 0; v < 4; ++v) f.insert(f.end(), {1, 0, 0, 0});     // weights
+  f.insert(f.end(), {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1});
+  std::vector<uint16_t> u(16, 0);
+  u.insert(u.end(), {0, 2, 1, 1, 2, 3});
+  std::ofstream bin(d / "quad.bin", std::ios::binary);
+  bin.write(reinterpret_cast<const char*>(f.data()), static_cast<std::streamsize>(f.size() * 4));
+  bin.write(reinterpret_cast<const char*>(u.data()), static_cast<std::streamsize>(u.size() * 2));
+  bin.close();
+  const size_t fb = f.size() * 4;  // 336 bytes of floats, then 32 of joints, 12 of indices
+  auto gltf = [&](const std::string& name, const std::string& image, int texcoord, bool uv) {
+    std::string attrs = R"("POSITION":0,"NORMAL":1,"JOINTS_0":3,"WEIGHTS_0":4)";
+    if (uv) attrs += R"(,"TEXCOORD_0":2)";
+    const std::string json =
+        R"({"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":[0,1]}],
+"nodes":[{"name":"root"},{"mesh":0,"skin":0}],
+"meshes":[{"primitives":[{"attributes":{)" +
+        attrs + R"(},"indices":6,"material":0}]}],
+"materials":[{"pbrMetallicRoughness":{"baseColorFactor":[1,1,0.5,1],"baseColorTexture":{"index":0,"texCoord":)" +
+        std::to_string(texcoord) + R"(}}}],
+"textures":[{"source":0}],"images":[{"uri":")" +
+        image + R"("}],
+"skins":[{"joints":[0],"inverseBindMatrices":5}],
+"buffers":[{"byteLength":)" +
+        std::to_string(fb + 44) + R"(,"uri":"quad.bin"}],
+"bufferViews":[{"buffer":0,"byteOffset":0,"byteLength":48},{"buffer":0,"byteOffset":48,"byteLength":48},
+{"buffer":0,"byteOffset":96,"byteLength":32},{"buffer":0,"byteOffset":)" +
+        std::to_string(fb) + R"(,"byteLength":32},
+{"buffer":0,"byteOffset":128,"byteLength":64},{"buffer":0,"byteOffset":192,"byteLength":64},
+{"buffer":0,"byteOffset":)" +
+        std::to_string(fb + 32) + R"(,"byteLength":12}],
+"accessors":[{"bufferView":0,"componentType":5126,"count":4,"type":"VEC3","min":[-1,-1,0],"max":[1,1,0]},
+{"bufferView":1,"componentType":5126,"count":4,"type":"VEC3"},
+{"bufferView":2,"componentType":5126,"count":4,"type":"VEC2"},
+{"bufferView":3,"componentType":5123,"count":4,"type":"VEC4"},
+{"bufferView":4,"componentType":5126,"count":4,"type":"VEC4"},
+{"bufferView":5,"componentType":5126,"count":1,"type":"MAT4"},
+{"bufferView":6,"componentType":5123,"count":6,"type":"SCALAR"}]})";
+    std::ofstream(d / name) << json;
+    return (d / name).string();
+  };
+  // The colours at the centres of the quarters (upper left, upper right, lower left, lower
+  // right of the frame) and the loader's warnings.
+  auto draw = [&](const std::string& path, std::vector<std::string>* warnings) {
+    auto c = GltfCharacter::load(path, &err);
+    EXPECT_TRUE(c) << err;
+    if (!c) return std::vector<glm::ivec3>{};
+    *warnings = c->warnings();
+    auto s = GpuSkinner::create(proc(), c->skinMesh(), 0, &err);
+    EXPECT_TRUE(s) << err;
+    for (const auto& w : s->warnings()) warnings->push_back(w);
+    c->update(0);
+    std::vector<Mat3x4> pal;
+    c->palette(&pal);
+    s->setPalette(pal);
+    auto clear = reinterpret_cast<void (*)(unsigned)>(display_->getProcAddress("glClear"));
+    clear(0x4000 | 0x100);
+    const glm::mat4 clip = glm::perspective(glm::radians(45.f), 1.f, 0.1f, 10.f) *
+                           glm::lookAt(glm::vec3(0, 0, 2.2f), glm::vec3(0), glm::vec3(0, 1, 0));
+    s->draw(clip, glm::mat4(1), glm::vec3(0, 0, 2.2f));
+    const auto img = display_->readFrame();  // rows top to bottom
+    std::vector<glm::ivec3> out;
+    for (auto [x, y] : {std::pair{16, 16}, {48, 16}, {16, 48}, {48, 48}}) {
+      const uint8_t* p = &img.rgba[(static_cast<size_t>(y) * img.width + x) * 4];
+      out.push_back({p[0], p[1], p[2]});
+    }
+    return out;
+  };
+  std::vector<std::string> w;
+  auto q = draw(gltf("ok.gltf", "quad.png", 0, true), &w);
+  ASSERT_EQ(q.size(), 4u);
+  EXPECT_TRUE(w.empty()) << w[0];
+  EXPECT_GT(q[0].r, 180);  // red, upper left
+  EXPECT_LT(q[0].g + q[0].b, 40);
+  EXPECT_GT(q[1].g, 180);  // green, upper right
+  EXPECT_LT(q[1].r + q[1].b, 40);
+  EXPECT_GT(q[2].b, 90);  // blue times 0.5, lower left
+  EXPECT_LT(q[2].b, 140);
+  EXPECT_LT(q[2].r + q[2].g, 40);
+  EXPECT_GT(q[3].r, 180);  // white times (1, 1, 0.5), lower right
+  EXPECT_GT(q[3].g, 180);
+  EXPECT_NEAR(q[3].b, q[3].r / 2, 12);
+  for (auto [file, image, texcoord, uv, says] :
+       {std::tuple{"missing.gltf", "nothere.png", 0, true, "image 0 (nothere.png): cannot read"},
+        std::tuple{"uv1.gltf", "quad.png", 1, true,
+                   "material 0: baseColorTexture reads TEXCOORD_1"},
+        std::tuple{"nouv.gltf", "quad.png", 0, false, "is textured but has no TEXCOORD_0"}}) {
+    q = draw(gltf(file, image, texcoord, uv), &w);
+    ASSERT_EQ(w.size(), 1u) << file;
+    EXPECT_NE(w[0].find(says), std::string::npos) << w[0];
+    EXPECT_NE(w[0].find("drawing with the base colour factor"), std::string::npos) << w[0];
+    for (const auto& c : q) {  // the factor (1, 1, 0.5) everywhere
+      EXPECT_GT(c.r, 180) << file;
+      EXPECT_NEAR(c.b, c.r / 2, 12) << file;
+    }
+  }
 }
 
 }  // namespace

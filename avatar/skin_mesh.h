@@ -4,10 +4,12 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "avatar/skin_math.h"
+#include "avatar/texture_io.h"
 
 namespace glcave::avatar {
 
@@ -22,6 +24,9 @@ struct SkinPart {                 // one material's triangles (a Cal3D submesh, 
   std::vector<uint32_t> indices;  // into SkinMesh::vertices, three per triangle
   glm::vec4 diffuse{0.8f, 0.8f, 0.8f, 1};
   std::string texture;  // path of the colour map, empty for none
+  // Or the colour map itself, decoded (a glTF image): rows in the order its v coordinate runs
+  // (glTF's first row is v = 0), so it is uploaded as is and sampled at the vertex uv.
+  std::shared_ptr<const TextureImage> image;
 };
 
 struct SkinMesh {

@@ -240,6 +240,7 @@ void jsLoad(glcave_js_call* call, void*) {
   }
   if (!a->cal && !a->gltf) return fail(call, "load", err);
   if (a->cal) a->warnings = a->cal->warnings();
+  if (a->gltf) a->warnings = a->gltf->warnings();
   const int id = addAvatar(call, std::move(a), "load");
   if (id >= 0) host->return_number(call, id);
 }
