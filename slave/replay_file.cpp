@@ -1,6 +1,7 @@
 #include "slave/replay_file.h"
 
 #include <algorithm>
+#include <chrono>
 #include <filesystem>
 
 #include <cstdio>
@@ -98,6 +99,13 @@ void StreamReplay::build() {
     }
   }
   replayer_ = std::make_unique<Replayer>(resolve, hooks);
+}
+
+std::pair<double, double> medianAndMax(std::vector<float> ms) {
+  if (ms.empty()) return {0, 0};
+  auto mid = ms.begin() + static_cast<std::ptrdiff_t>(ms.size() / 2);
+  std::nth_element(ms.begin(), mid, ms.end());
+  return {*mid, *std::max_element(ms.begin(), ms.end())};
 }
 
 namespace {
@@ -246,9 +254,16 @@ void StreamReplay::onFrame(noglp::FrameReader::Frame&& f) {
     if (pass_names_) pass_names_->beginPass(pass_);
     if (wall_) wall_->beginPass(head, eyes[static_cast<size_t>(pass_)], pass_);
     ++rep_.eye_passes;
+    const auto t0 = std::chrono::steady_clock::now();
     if (!replayer_->replayFrame(f.begin.frame, f.commands, &err)) {
       failed = true;
       break;  // a malformed frame: the other eye would fail the same way
+    }
+    if (options_.pass_times && rep_.pass_ms.size() < FileReplayReport::kMaxPassTimes) {
+      if (!finish_) finish_ = reinterpret_cast<void (*)()>(display_->getProcAddress("glFinish"));
+      if (finish_) finish_();
+      rep_.pass_ms.push_back(
+          std::chrono::duration<float, std::milli>(std::chrono::steady_clock::now() - t0).count());
     }
   }
   pass_ = 0;

@@ -26,6 +26,9 @@ struct FileReplayOptions {
   std::string dump_dir;     // empty: no dumps; else DIR/frame_NNNNNN.png per frame
   uint64_t dump_every = 1;  // only frames whose number is a multiple of this
   uint64_t max_frames = 0;  // 0: all
+  // Time every eye pass to glFinish (a pipeline stall per pass: for measurements) into
+  // FileReplayReport::pass_ms.
+  bool pass_times = false;
   // A CAVE wall's view (projection, viewports) instead of the program's own window.
   std::optional<slave::WallViewConfig> wall;
   // The head pose every frame is drawn for, instead of the one in its FrameBegin.
@@ -55,8 +58,15 @@ struct FileReplayReport {
   uint64_t names_reused = 0, deletions_deferred = 0, name_log_misses = 0;
   // Journal snapshots replayed (from_frame, or a late join) and their bytes.
   uint64_t states_applied = 0, state_bytes = 0;
+  // With FileReplayOptions::pass_times: each eye pass's replay to glFinish, milliseconds, in
+  // order (at most kMaxPassTimes are kept).
+  std::vector<float> pass_ms;
+  static constexpr size_t kMaxPassTimes = size_t{1} << 20;
   std::string first_error;
 };
+
+// Median and largest of `ms` (0, 0 when empty).
+std::pair<double, double> medianAndMax(std::vector<float> ms);
 
 // The path of frame `frame`'s dump in `dir`: DIR/frame_NNNNNN.png (the master's numbering).
 std::string dumpPath(const std::string& dir, uint64_t frame);
@@ -99,6 +109,7 @@ class StreamReplay {
   int pass_ = 0;                                     // of the frame being replayed
   uint32_t current_ctx_ = 0;                         // the master context now current
   std::vector<uint32_t> deferred_destroys_;          // contexts destroyed in a first pass
+  void (*finish_)() = nullptr;                       // glFinish, for pass_times
   std::unique_ptr<Replayer> replayer_;
   noglp::FrameReader frames_;
   FileReplayReport rep_;

@@ -5,8 +5,10 @@
 //   [--fullscreen]
 //                [--timeout-ms N] [--config CAVE.json --wall NAME [--eye left|right|centre]
 //                [--stereo mono|side-by-side|top-bottom|anaglyph]]
-// (--stereo replaces the wall's configured mode: the console's stereo switch restarts the
-// walls with it.)
+// (--stereo replaces the wall's configured mode for this process; the console's stereo
+// switch comes in the stream instead, FrameBegin's stereo override.)
+// --pass-times times every eye pass to glFinish (a stall per pass, for measurements) and adds
+// passes_timed, pass_ms_median and pass_ms_max to the summary line.
 // Ends on the master's Bye, after N frames, or when no data came for --timeout-ms (exit 1).
 // A master that restarts (a new FDP session after the old one went silent) is followed: the
 // slave drops the old session's GL state and replays the new one. With --persist (a CAVE
@@ -49,6 +51,7 @@ int usage() {
                "usage: glcave-slave --name NAME [--group G --port P --interface IP | --config "
                "FILE ...] [--dump DIR] [--frames N] [--backend egl|osmesa|glfw] [--fullscreen] "
                "[--timeout-ms N] [--persist] [--journal-port P] [--no-late-join] [--dump-every N]\n"
+               "                    [--pass-times]\n"
                "                    [--config CAVE.json --wall NAME [--eye left|right|centre] "
                "[--stereo mono|side-by-side|top-bottom|anaglyph]]\n"
                "  replays the GL stream of a program running under the glcave shim "
@@ -96,13 +99,14 @@ int main(int argc, char** argv) {
        {"name", "dump", "frames", "backend", "timeout-ms", "wall", "eye", "barrier", "swap-log",
         "stereo", "status-to", "status-interval-ms", "thumbnail", "journal-port", "dump-every"})
     valued.insert(o);
-  Args args(argc, argv, 1, valued, {"fullscreen", "persist", "no-late-join"});
+  Args args(argc, argv, 1, valued, {"fullscreen", "persist", "no-late-join", "pass-times"});
   if (!args.ok()) return fail("", args.error(), 2), usage();
   std::string name = args.str("name");
   replay::FileReplayOptions opt;
   opt.dump_dir = args.str("dump");
   opt.max_frames = args.size("frames", 0);
   opt.dump_every = args.size("dump-every", 1);
+  opt.pass_times = args.has("pass-times");
   int timeout_ms = static_cast<int>(args.size("timeout-ms", 0));
   slave::DisplayConfig dc;
   dc.backend = args.str("backend", "egl");
@@ -504,11 +508,19 @@ int main(int argc, char** argv) {
   auto r = replay_ptr->report();
   auto st = rx->stats();
   double frames = static_cast<double>(r.frames);
+  std::string pass_line;  // --pass-times: each eye pass to glFinish
+  if (!r.pass_ms.empty()) {
+    auto [median, most] = replay::medianAndMax(r.pass_ms);
+    char b[128];
+    std::snprintf(b, sizeof b, " passes_timed=%zu pass_ms_median=%.2f pass_ms_max=%.2f",
+                  r.pass_ms.size(), median, most);
+    pass_line = b;
+  }
   std::printf(
       "slave name=%s frames=%llu failed=%llu commands=%llu seconds=%.2f fps=%.1f messages=%llu "
       "message_bytes=%llu bytes_per_frame=%.0f raw_bytes_per_frame=%.0f datagram_bytes=%llu "
       "repairs_asked=%llu decode_errors=%llu frames_hidden=%llu bye=%d first_frame_ms=%.0f "
-      "rejoins=%d%s\n",
+      "rejoins=%d%s%s\n",
       name.c_str(), static_cast<unsigned long long>(r.frames),
       static_cast<unsigned long long>(r.frames_failed), static_cast<unsigned long long>(r.commands),
       secs, secs > 0 ? frames / secs : 0.0, static_cast<unsigned long long>(messages),
@@ -520,7 +532,7 @@ int main(int argc, char** argv) {
       static_cast<unsigned long long>(errors), static_cast<unsigned long long>(r.frames_hidden),
       replay_ptr->byeSeen() ? 1 : 0,
       first_swap ? static_cast<double>(first_swap - process_start) / 1000.0 : -1.0, rejoins,
-      join_line.c_str());
+      join_line.c_str(), pass_line.c_str());
   if (swap_log) std::fclose(swap_log);
   if (code) return code;
   return r.frames_failed || errors ? 1 : 0;

@@ -40,7 +40,7 @@ const char* kUsage =
     "                      [--head X,Y,Z]]\n"
     "       glcave compare DIR_A DIR_B [--max-diff N] [--max-pixels K] [--min-psnr X]\n"
     "                      [--ignore-alpha]\n"
-    "       glcave run --config CAVE.json [--frames N] [--dump DIR] [--window]\n"
+    "       glcave run --config CAVE.json [--frames N] [--dump DIR] [--window] [--pass-times]\n"
     "                  [--console [ADDR:PORT]] -- APP [ARGS...]\n"
     "       glcave console --config CAVE.json [--listen ADDR:PORT]  (the operator's page)\n"
     "       glcave unfold -o OUT.png WALL=IMAGE.png ...\n"

@@ -235,6 +235,7 @@ int cmdRun(int argc, char** argv, const std::string& shim, const std::string& se
   bool console = false;
   std::string console_listen;
   bool window = false;
+  bool pass_times = false;
   int i = 0;
   for (; i < argc; ++i) {
     std::string a = argv[i];
@@ -252,9 +253,11 @@ int cmdRun(int argc, char** argv, const std::string& shim, const std::string& se
       console = true;
       // An optional ADDR:PORT follows.
       if (i + 1 < argc && parseHostPort(argv[i + 1])) console_listen = argv[++i];
-    } else if (a == "--window")
+    } else if (a == "--window") {
       window = true;  // each slave in a window (GLFW on this X display) instead of headless
-    else {
+    } else if (a == "--pass-times") {
+      pass_times = true;  // each slave times its eye passes (glcave-slave --pass-times)
+    } else {
       std::fprintf(stderr, "glcave run: unknown option %s\n", a.c_str());
       return 2;
     }
@@ -262,7 +265,7 @@ int cmdRun(int argc, char** argv, const std::string& shim, const std::string& se
   if (config_path.empty() || i >= argc) {
     std::fprintf(stderr,
                  "glcave run: usage: glcave run --config CAVE.json [--frames N] [--dump DIR] "
-                 "[--window] [--console [ADDR:PORT]] -- APP [ARGS...]\n");
+                 "[--window] [--pass-times] [--console [ADDR:PORT]] -- APP [ARGS...]\n");
     return 2;
   }
   std::string err;
@@ -352,6 +355,7 @@ int cmdRun(int argc, char** argv, const std::string& shim, const std::string& se
         "60000",  "--barrier", nodes,   "--swap-log", logs + "/swap-" + v.node + ".log"};
     if (!dump.empty()) args.insert(args.end(), {"--dump", dump + "/" + v.node});
     if (window) args.insert(args.end(), {"--backend", "glfw"});
+    if (pass_times) args.push_back("--pass-times");
     if (con)
       args.insert(args.end(), {"--status-to", con->statusAddress(), "--status-interval-ms",
                                std::to_string(cave->console.interval_ms), "--thumbnail",
@@ -502,10 +506,15 @@ int cmdRun(int argc, char** argv, const std::string& shim, const std::string& se
     std::string line, summary;
     while (std::getline(in, line))
       if (line.rfind("slave ", 0) == 0) summary = line;
+    std::string passes;
+    if (!field(summary, "passes_timed").empty())
+      passes = ", eye pass " + field(summary, "pass_ms_median") + " ms median, " +
+               field(summary, "pass_ms_max") + " max (" + field(summary, "passes_timed") + ")";
     std::fprintf(
-        stderr, "  wall %-8s frames %s, %s fps, %s bytes/frame, frames hidden %s%s\n",
+        stderr, "  wall %-8s frames %s, %s fps, %s bytes/frame, frames hidden %s%s%s\n",
         views[k].node.c_str(), field(summary, "frames").c_str(), field(summary, "fps").c_str(),
         field(summary, "bytes_per_frame").c_str(), field(summary, "frames_hidden").c_str(),
+        passes.c_str(),
         rc ? (" (exit " + std::to_string(rc) + ", see " + logs + "/" + views[k].node + ".log)")
                  .c_str()
            : "");
