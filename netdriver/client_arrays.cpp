@@ -5,7 +5,8 @@
 // asks the real GL which enabled arrays have no buffer, works out the vertex range the draw
 // reads (arrays: first .. first + count - 1; elements: the smallest and largest index, scanned
 // from client memory or the bound element buffer, restart indices skipped, plus the base
-// vertex; instanced arrays: the instances over the divisor) and sends a ClientArray record per
+// vertex; multi draws: the union over their draws; instanced arrays: the instances over the
+// divisor) and sends a ClientArray record per
 // array: its format and the bytes of that range. The slave puts them in a buffer of its own
 // and points the array there (docs/gl-stream.md).
 #include <algorithm>
@@ -234,6 +235,19 @@ void prepareDraw(const DrawCall& d) {
       int64_t lo = d.firsts[i] < 0 ? 0 : d.firsts[i], hi = int64_t{d.firsts[i]} + d.counts[i] - 1;
       verts.lo = verts.any ? std::min(verts.lo, lo) : lo;
       verts.hi = verts.any ? std::max(verts.hi, hi) : hi;
+      verts.any = true;
+    }
+  } else if (d.multi_indices && d.counts) {
+    // glMultiDrawElements(BaseVertex): each draw's indices scanned as one glDrawElements'.
+    for (int64_t i = 0; i < d.drawcount; ++i) {
+      DrawCall one = d;
+      one.count = d.counts[i];
+      one.indices = d.multi_indices[i];
+      one.basevertex = d.basevertices ? d.basevertices[i] : 0;
+      Range r = indexRange(one, kind);
+      if (!r.any) continue;
+      verts.lo = verts.any ? std::min(verts.lo, r.lo) : r.lo;
+      verts.hi = verts.any ? std::max(verts.hi, r.hi) : r.hi;
       verts.any = true;
     }
   } else if (d.indexed) {

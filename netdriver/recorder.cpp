@@ -950,6 +950,35 @@ void Encoder::indices(const void* p, int count, uint32_t type) {
   data(p, gl::nonNegative(count) * gl::typeBytes(type));
 }
 
+bool Encoder::multiIndices(const void* const* p, const int* counts, uint32_t type, int drawcount) {
+  size_t n = gl::nonNegative(drawcount);
+  if (n == 0) {
+    data(nullptr, 0);
+    return true;
+  }
+  if (!p || !counts) return false;  // GL reads through a null pointer
+  ByteWriter w(buf_);
+  if (realGetInteger(gl::kElementArrayBufferBinding) != 0) {
+    w.u32(static_cast<uint32_t>(4 + 8 * n));
+    w.u32(kMultiIndicesOffsets);
+    for (size_t i = 0; i < n; ++i) w.u64(reinterpret_cast<uintptr_t>(p[i]));
+    return true;
+  }
+  size_t ts = gl::typeBytes(type), total = 4;
+  for (size_t i = 0; i < n; ++i) {
+    size_t bytes = gl::nonNegative(counts[i]) * ts;
+    if (bytes > 0 && !p[i]) return false;
+    total += bytes;
+    if (total > kPtrMaxBytes) return false;
+  }
+  w.u32(static_cast<uint32_t>(total));
+  w.u32(kMultiIndicesClient);
+  for (size_t i = 0; i < n; ++i)
+    if (size_t bytes = gl::nonNegative(counts[i]) * ts)
+      w.bytes(std::span<const uint8_t>(static_cast<const uint8_t*>(p[i]), bytes));
+  return true;
+}
+
 void Encoder::end(bool ok) {
   Recorder& r = Recorder::get();
   try {

@@ -75,6 +75,10 @@ class Encoder {
   bool attrib(const void* p, uint32_t binding);
   // Element indices: an offset into the bound element buffer, else count * type bytes.
   void indices(const void* p, int count, uint32_t type);
+  // glMultiDrawElements' drawcount index pointers: their offsets into the bound element
+  // buffer, else the counts[i] indices each points to (docs/gl-stream.md); false (the call
+  // is not streamed) when GL would read through a null pointer.
+  bool multiIndices(const void* const* p, const int* counts, uint32_t type, int drawcount);
   // Finishes the record; ok == false drops it.
   void end(bool ok);
 
@@ -104,9 +108,12 @@ struct DrawCall {
   const void* indices = nullptr;
   bool indexed = false;
   // glMultiDrawArrays: drawcount (first, count) pairs from client memory.
+  // glMultiDrawElements(BaseVertex): drawcount (counts[i], multi_indices[i], basevertices[i]).
   const int32_t* firsts = nullptr;
   const int32_t* counts = nullptr;
   int64_t drawcount = 0;
+  const void* const* multi_indices = nullptr;
+  const int32_t* basevertices = nullptr;
   // Indirect draws: the vertex range is in the indirect buffer, which the shim does not read
   // (client-memory vertex arrays cannot be captured for them; logged once).
   bool indirect = false;

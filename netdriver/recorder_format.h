@@ -32,6 +32,9 @@ inline constexpr uint32_t kFixedVertex = 0, kFixedNormal = 1, kFixedColor = 2, k
 inline constexpr uint32_t kPtrNull = 0xFFFFFFFFu;      // pointer tag: null
 inline constexpr uint32_t kPtrOffset = 0xFFFFFFFEu;    // pointer tag: u64 buffer offset follows
 inline constexpr uint32_t kPtrMaxBytes = 0xFFFFFFF0u;  // larger byte counts are not encodable
+// glMultiDrawElements' index pointers: pointer bytes starting with a u32 form, then
+// drawcount u64 offsets into the bound element buffer, or each draw's client indices.
+inline constexpr uint32_t kMultiIndicesOffsets = 0, kMultiIndicesClient = 1;
 
 // ContextCreate header flags: bits 0-3 the GLES major version of the context (0: desktop
 // GL, as every GLX context; 1-3: an EGL context of EGL_OPENGL_ES_API). docs/gl-stream.md.

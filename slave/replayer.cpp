@@ -410,6 +410,52 @@ size_t Replayer::pixelBytes(uint32_t format, uint32_t type, int64_t w, int64_t h
   return gl::unpackedBytes(s, format, type, w, h, d, three_d);
 }
 
+bool Replayer::multiIndices(ByteReader& r, const Ptr& p, const int32_t* counts, uint32_t type,
+                            int32_t drawcount, const void* const** out) {
+  *out = nullptr;
+  size_t n = gl::nonNegative(drawcount);
+  if (!p.bytes) {
+    if (p.data != nullptr || n > 0)
+      return bad(
+          r, "indices (null or an offset where GL reads " + std::to_string(n) + " index pointers)");
+    return true;
+  }
+  const auto* b = static_cast<const uint8_t*>(p.data);
+  uint32_t form = 0;
+  if (p.size < 4) return bad(r, "indices: " + std::to_string(p.size) + " bytes, no form word");
+  std::memcpy(&form, b, 4);
+  auto* ptrs = static_cast<const void**>(scratch(n * sizeof(void*)));
+  if (form == nd::kMultiIndicesOffsets) {
+    if ((p.size - 4) % 8 != 0 || (p.size - 4) / 8 != n)
+      return bad(r, "indices: " + std::to_string((p.size - 4) / 8) +
+                        " element buffer offsets for drawcount " + std::to_string(n));
+    for (size_t i = 0; i < n; ++i) {
+      uint64_t off = 0;
+      std::memcpy(&off, b + 4 + 8 * i, 8);
+      ptrs[i] = reinterpret_cast<const void*>(static_cast<uintptr_t>(off));
+    }
+  } else if (form == nd::kMultiIndicesClient) {
+    if (n > 0 && !counts) return bad(r, "indices: no counts");
+    size_t ts = gl::typeBytes(type), at = 4;
+    for (size_t i = 0; i < n; ++i) {
+      size_t bytes = gl::nonNegative(counts[i]) * ts;
+      if (bytes > p.size - at)
+        return bad(r, "indices: " + std::to_string(p.size - 4) +
+                          " bytes of client indices end in draw " + std::to_string(i) + " of " +
+                          std::to_string(n));
+      ptrs[i] = b + at;
+      at += bytes;
+    }
+    if (at != p.size)
+      return bad(r, "indices: " + std::to_string(p.size - at) +
+                        " bytes of client indices past the last draw's");
+  } else {
+    return bad(r, "indices: unknown form " + std::to_string(form));
+  }
+  *out = ptrs;
+  return true;
+}
+
 bool Replayer::bad(ByteReader& r, const std::string& what) {
   size_t at = record_offset_ + nd::kRecordHeaderSize + (r.ok() ? r.pos() : r.failedAt());
   error_ = where(at) + ": " + what + (r.ok() ? "" : ": truncated");

@@ -168,6 +168,11 @@ class Replayer {
   const uint32_t* u32Array(const Ptr& p, size_t n);
   uint32_t* scratchU32(size_t n);
   size_t pixelBytes(uint32_t format, uint32_t type, int64_t w, int64_t h, int64_t d, bool three_d);
+  // glMultiDrawElements' index pointers (docs/gl-stream.md): *out gets drawcount pointers,
+  // offsets into the element buffer or into the carried indices (counts: drawcount checked
+  // already). False, with bad()'s error, when the bytes do not hold what the counts say.
+  bool multiIndices(ByteReader& r, const Ptr& p, const int32_t* counts, uint32_t type,
+                    int32_t drawcount, const void* const** out);
   bool bad(ByteReader& r, const std::string& what);
   bool badSize(ByteReader& r, const char* what, size_t got);
   bool missing(uint16_t id);

@@ -9,6 +9,7 @@
 
 #include <cstring>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "gl_model.h"
@@ -87,12 +88,55 @@ extern "C" void fakeBindVertexArray(unsigned vao) {
 extern "C" void fakeUseProgram(unsigned program) {
   g_calls->log.push_back("glUseProgram " + std::to_string(program));
 }
+// The multi-draws log each draw's indices (u16) as "[a b c]", or its offset as "@N".
+std::string drawList(const int* count, unsigned type, const void* const* indices, int n,
+                     const int* base) {
+  std::string out;
+  for (int i = 0; i < n; ++i) {
+    out += " ";
+    if (reinterpret_cast<uintptr_t>(indices[i]) < 0x10000 || type != 0x1403) {
+      out += "@" + std::to_string(reinterpret_cast<uintptr_t>(indices[i]));
+    } else {
+      out += "[";
+      for (int j = 0; j < count[i]; ++j)
+        out += (j ? " " : "") + std::to_string(static_cast<const uint16_t*>(indices[i])[j]);
+      out += "]";
+    }
+    if (base) out += "+" + std::to_string(base[i]);
+  }
+  return out;
+}
+extern "C" void fakeMultiDrawElements(unsigned mode, const int* count, unsigned type,
+                                      const void* const* indices, int n) {
+  g_calls->log.push_back("glMultiDrawElements " + std::to_string(mode) + " " + std::to_string(n) +
+                         drawList(count, type, indices, n, nullptr));
+}
+extern "C" void fakeMultiDrawElementsBaseVertex(unsigned mode, const int* count, unsigned type,
+                                                const void* const* indices, int n,
+                                                const int* base) {
+  g_calls->log.push_back("glMultiDrawElementsBaseVertex " + std::to_string(mode) + " " +
+                         std::to_string(n) + drawList(count, type, indices, n, base));
+}
+extern "C" void fakeMultiDrawElementsIndirectCount(unsigned mode, unsigned type,
+                                                   const void* indirect, long drawcount,
+                                                   int maxdrawcount, int stride) {
+  g_calls->log.push_back("glMultiDrawElementsIndirectCount " + std::to_string(mode) + " " +
+                         std::to_string(type) + " " +
+                         std::to_string(reinterpret_cast<uintptr_t>(indirect)) + " " +
+                         std::to_string(drawcount) + " " + std::to_string(maxdrawcount) + " " +
+                         std::to_string(stride));
+}
 
 void* fakeResolve(const char* name) {
   std::string n = name;
   if (n == "glGetUniformLocation") return reinterpret_cast<void*>(&fakeGetUniformLocation);
   if (n == "glUniform1f") return reinterpret_cast<void*>(&fakeUniform1f);
   if (n == "glUseProgram") return reinterpret_cast<void*>(&fakeUseProgram);
+  if (n == "glMultiDrawElements") return reinterpret_cast<void*>(&fakeMultiDrawElements);
+  if (n == "glMultiDrawElementsBaseVertex")
+    return reinterpret_cast<void*>(&fakeMultiDrawElementsBaseVertex);
+  if (n == "glMultiDrawElementsIndirectCount")
+    return reinterpret_cast<void*>(&fakeMultiDrawElementsIndirectCount);
   if (n == "glLinkProgram") return reinterpret_cast<void*>(&fakeLinkProgram);
   if (n == "glGenVertexArrays") return reinterpret_cast<void*>(&fakeGenVertexArrays);
   if (n == "glBindVertexArray") return reinterpret_cast<void*>(&fakeBindVertexArray);
@@ -553,6 +597,165 @@ TEST_F(ReplayerTest, NamesPerContextAndShareGroup) {
   std::vector<std::string> want = {"glBindVertexArray 300", "glBindTexture 3553 100",
                                    "glBindTexture 3553 101", "glBindVertexArray 301"};
   EXPECT_EQ(binds, want);
+}
+
+// glMultiDrawElements(BaseVertex) records as the shim writes them: the counts, the index
+// pointers (u32 form, then offsets or each draw's client indices), drawcount, base vertices.
+struct MultiDrawRecord {
+  MultiDrawRecord(std::vector<int32_t> c, uint32_t f, std::vector<uint16_t> i,
+                  std::vector<uint64_t> o, int32_t n, std::vector<int32_t> b = {}, bool bv = false)
+      : counts(std::move(c)),
+        form(f),
+        indices(std::move(i)),
+        offsets(std::move(o)),
+        drawcount(n),
+        bases(std::move(b)),
+        base_vertex(bv) {}
+  std::vector<int32_t> counts;
+  uint32_t form;
+  std::vector<uint16_t> indices;  // client form: every draw's, one after the other
+  std::vector<uint64_t> offsets;  // offsets form
+  int32_t drawcount;
+  std::vector<int32_t> bases;  // BaseVertex only
+  bool base_vertex;
+  void write(Stream& s) const {
+    s.begin(base_vertex ? gl::k_glMultiDrawElementsBaseVertex : gl::k_glMultiDrawElements);
+    s.w().u32(0x0004);  // GL_TRIANGLES
+    s.w().u32(static_cast<uint32_t>(counts.size() * 4));
+    for (int32_t c : counts) s.w().u32(static_cast<uint32_t>(c));
+    s.w().u32(0x1403);  // GL_UNSIGNED_SHORT
+    bool client = form == nd::kMultiIndicesClient;
+    s.w().u32(static_cast<uint32_t>(4 + (client ? indices.size() * 2 : offsets.size() * 8)));
+    s.w().u32(form);
+    if (client)
+      for (uint16_t i : indices) s.w().u16(i);
+    else
+      for (uint64_t o : offsets) s.w().u64(o);
+    s.w().u32(static_cast<uint32_t>(drawcount));
+    if (base_vertex) {
+      s.w().u32(static_cast<uint32_t>(bases.size() * 4));
+      for (int32_t b : bases) s.w().u32(static_cast<uint32_t>(b));
+    }
+    s.end();
+  }
+};
+
+TEST_F(ReplayerTest, MultiDrawElementsClientIndicesOffsetsAndBaseVertex) {
+  Stream s;
+  MultiDrawRecord client{{3, 2}, nd::kMultiIndicesClient, {4, 5, 6, 9, 8}, {}, 2};
+  client.write(s);
+  MultiDrawRecord offsets{{3, 6}, nd::kMultiIndicesOffsets, {}, {12, 0}, 2};
+  offsets.write(s);
+  MultiDrawRecord based{{1, 2}, nd::kMultiIndicesClient, {7, 1, 2}, {}, 2, {10, -1}, true};
+  based.write(s);
+  Stream z;  // drawcount 0, null arrays
+  z.begin(gl::k_glMultiDrawElements);
+  z.w().u32(4);
+  z.w().u32(nd::kPtrNull);
+  z.w().u32(0x1403);
+  z.w().u32(nd::kPtrNull);
+  z.w().u32(0);
+  z.end();
+  s.bytes.insert(s.bytes.end(), z.bytes.begin(), z.bytes.end());
+  ASSERT_TRUE(replayer.replayFrame(1, s.bytes, &err)) << err;
+  std::vector<std::string> want = {
+      "glMultiDrawElements 4 2 [4 5 6] [9 8]", "glMultiDrawElements 4 2 @12 @0",
+      "glMultiDrawElementsBaseVertex 4 2 [7]+10 [1 2]+-1", "glMultiDrawElements 4 0"};
+  EXPECT_EQ(calls.log, want);
+}
+
+// Bad multi-draw records: one clear error each, nothing called.
+TEST_F(ReplayerTest, BadMultiDrawElements) {
+  auto fails = [&](const MultiDrawRecord& r, const char* what) {
+    Stream s;
+    r.write(s);
+    EXPECT_FALSE(replayer.replayFrame(3, s.bytes, &err)) << what;
+    EXPECT_NE(err.find(what), std::string::npos) << err;
+    EXPECT_NE(err.find("glMultiDrawElements"), std::string::npos) << err;
+  };
+  // drawcount past what the record carries: 3 draws, 2 counts.
+  fails({{3, 2}, nd::kMultiIndicesClient, {4, 5, 6, 9, 8}, {}, 3},
+        "count: 8 bytes do not match the size rule");
+  // An index pointer array shorter than drawcount (offsets), and client indices shorter or
+  // longer than the counts say.
+  fails({{3, 3}, nd::kMultiIndicesOffsets, {}, {0}, 2},
+        "indices: 1 element buffer offsets for drawcount 2");
+  fails({{3, 3}, nd::kMultiIndicesClient, {1, 2, 3, 4}, {}, 2},
+        "indices: 8 bytes of client indices end in draw 1 of 2");
+  fails({{3}, nd::kMultiIndicesClient, {1, 2, 3, 4}, {}, 1},
+        "indices: 2 bytes of client indices past the last draw's");
+  fails({{3}, 7, {1, 2, 3}, {}, 1}, "indices: unknown form 7");
+  fails({{1, 1}, nd::kMultiIndicesClient, {1, 2}, {}, 2, {5}, true},
+        "basevertex: 4 bytes do not match the size rule");
+  // Null index pointers with draws to make, and a form word missing.
+  Stream n;
+  n.begin(gl::k_glMultiDrawElements);
+  n.w().u32(4);
+  n.w().u32(4);
+  n.w().u32(3);
+  n.w().u32(0x1403);
+  n.w().u32(nd::kPtrNull);
+  n.w().u32(1);
+  n.end();
+  EXPECT_FALSE(replayer.replayFrame(3, n.bytes, &err));
+  EXPECT_NE(err.find("indices (null or an offset where GL reads 1 index pointers)"),
+            std::string::npos)
+      << err;
+  Stream w;
+  w.begin(gl::k_glMultiDrawElements);
+  w.w().u32(4);
+  w.w().u32(4);
+  w.w().u32(0);
+  w.w().u32(0x1403);
+  w.w().u32(2);
+  w.w().u16(0);
+  w.w().u32(1);
+  w.end();
+  EXPECT_FALSE(replayer.replayFrame(3, w.bytes, &err));
+  EXPECT_NE(err.find("indices: 2 bytes, no form word"), std::string::npos) << err;
+  EXPECT_TRUE(calls.log.empty());
+}
+
+// The *IndirectCount draws carry two offsets (commands, draw count): client memory for the
+// commands is refused.
+TEST_F(ReplayerTest, IndirectCountOffsets) {
+  Stream s;
+  s.begin(gl::k_glMultiDrawElementsIndirectCount);
+  s.w().u32(4);
+  s.w().u32(0x1405);  // GL_UNSIGNED_INT
+  s.w().u32(nd::kPtrOffset);
+  s.w().u64(20);
+  s.w().u64(8);  // drawcount: an offset into the parameter buffer
+  s.w().u32(3);
+  s.w().u32(20);
+  s.end();
+  ASSERT_TRUE(replayer.replayFrame(1, s.bytes, &err)) << err;
+  ASSERT_EQ(calls.log.size(), 1u);
+  EXPECT_EQ(calls.log[0], "glMultiDrawElementsIndirectCount 4 5125 20 8 3 20");
+  Stream t;
+  t.begin(gl::k_glMultiDrawElementsIndirectCount);
+  t.w().u32(4);
+  t.w().u32(0x1405);
+  t.w().u32(4);
+  t.w().u32(0);
+  t.w().u64(8);
+  t.w().u32(3);
+  t.w().u32(20);
+  t.end();
+  EXPECT_FALSE(replayer.replayFrame(2, t.bytes, &err));
+  EXPECT_NE(err.find("indirect (client memory is not carried yet)"), std::string::npos) << err;
+  Stream u;  // the record ends inside maxdrawcount
+  u.begin(gl::k_glMultiDrawElementsIndirectCount);
+  u.w().u32(4);
+  u.w().u32(0x1405);
+  u.w().u32(nd::kPtrOffset);
+  u.w().u64(20);
+  u.w().u64(8);
+  u.w().u16(3);
+  u.end();
+  EXPECT_FALSE(replayer.replayFrame(2, u.bytes, &err));
+  EXPECT_NE(err.find("truncated"), std::string::npos) << err;
+  EXPECT_EQ(calls.log.size(), 1u);
 }
 
 }  // namespace

@@ -45,11 +45,11 @@ CANON = {'GLsizeiptrARB': 'GLsizeiptr', 'GLintptrARB': 'GLintptr', 'GLcharARB': 
          'GLuint64EXT': 'GLuint64', 'GLclampf': 'GLfloat', 'GLclampd': 'GLdouble',
          'GLclampx': 'GLfixed'}
 DRAW_KEYS = ('mode', 'first', 'count', 'type', 'indices', 'instances', 'basevertex', 'start', 'end',
-             'firsts', 'counts', 'drawcount', 'indirect')
+             'firsts', 'counts', 'drawcount', 'indirect', 'multiindices', 'basevertices')
 KINDS = ['texture', 'buffer', 'program', 'shader', 'list', 'framebuffer', 'renderbuffer',
          'sampler', 'vertexarray', 'transformfeedback', 'pipeline', 'query']
 PTR_RULES = {'vec': 0, 'count': -1, 'bytes': -1, 'unpack': -1, 'pixels': 5, 'string': 0,
-             'strings': 2, 'attrib': 1, 'indices': 2}
+             'strings': 2, 'attrib': 1, 'indices': 2, 'multiindices': 3}
 
 
 class Fail(Exception):
@@ -220,6 +220,11 @@ def parse_semantics(path, allc, cmds):
                         args = [m.group(1)]
                     if p.name in cmds[n].rules:
                         raise Fail('%s: %s %s has a rule already' % (where, n, p.name))
+                    if rule == 'multiindices':
+                        # COUNTS TYPE DRAWCOUNT name parameters: the decoder reads them by name.
+                        for pn in args:
+                            if not cmds[n].param(pn):
+                                raise Fail('%s: rule multiindices: %s has no parameter "%s"' % (where, n, pn))
                     cmds[n].rules[p.name] = (rule, args if rule != 'vec' else [m.group(1)])
                     hit = True
                 if not hit:
@@ -313,7 +318,7 @@ def classify(cmds, local, unsup):
                     if not handled:
                         c.klass, c.reason = 'unsupported', 'no size rule for %s (%s)' % (p.name, p.len or 'no len')
                         break
-                    if p.ctext.count('*') > 1 and c.rules.get(p.name, ('',))[0] != 'strings':
+                    if p.ctext.count('*') > 1 and c.rules.get(p.name, ('',))[0] not in ('strings', 'multiindices'):
                         c.klass, c.reason = 'unsupported', 'pointer to pointers %s' % p.name
                         break
             if c.klass == 'streamed' and c.ret not in ('void', 'GLuint'):
@@ -494,13 +499,15 @@ def wrapper_body(c, n, L, real, missing):
         for k, v in sorted(c.draw.items()):
             if k == 'indices':
                 L.append('    d_.indices = %s;' % v)
-            elif k in ('firsts', 'counts'):
+            elif k in ('firsts', 'counts', 'basevertices'):
                 L.append('    d_.%s = reinterpret_cast<const int32_t*>(%s);' % (k, v))
+            elif k == 'multiindices':
+                L.append('    d_.multi_indices = %s;' % v)
             elif k == 'indirect':
                 L.append('    d_.indirect = true;')
             else:
                 L.append('    d_.%s = static_cast<int64_t>(%s);' % (k, v))
-        L.append('    d_.indexed = %s;' % ('true' if 'indices' in c.draw else 'false'))
+        L.append('    d_.indexed = %s;' % ('true' if 'indices' in c.draw or 'multiindices' in c.draw else 'false'))
         L.append('    prepareDraw(d_);')
         L.append('  }')
     L.append('  if (Encoder* e = beginCommand(glcave::gl::k_%s)) {' % c.name)
@@ -550,6 +557,8 @@ def wrapper_body(c, n, L, real, missing):
             L.append('    ok = ok && e->attrib(%s, %s);' % (p.name, ra[0]))
         elif rule == 'indices':
             L.append('    e->indices(%s, %s, %s);' % (p.name, ra[0], ra[1]))
+        elif rule == 'multiindices':
+            L.append('    ok = ok && e->multiIndices(%s, %s, %s, %s);' % (p.name, ra[0], ra[1], ra[2]))
     if life and life[0] in ('create', 'createrange'):
         L.append('    e->u32(static_cast<uint32_t>(result));')
     L.append('    e->end(ok);')
@@ -679,6 +688,13 @@ def emit_decoder(out, ids, cmds):
                 L.append('      if (%s_p.bytes && %s_p.size < pixelBytes(%s)) return badSize(rd_, "%s", %s_p.size);' % (p.name, p.name, ', '.join(ra) + (', false' if ra[4] == '1' else ', true'), p.name, p.name))
             elif rule == 'attrib':
                 L.append('      if (%s_p.bytes) return bad(rd_, "%s (client memory is not carried yet)");' % (p.name, p.name))
+            elif rule == 'multiindices':
+                # drawcount index pointers (docs/gl-stream.md): checked against the counts once
+                # every parameter is read, after the counts' own size check.
+                L.append('      const void* const* %s_v = nullptr;' % p.name)
+                deferred.append('      if (!multiIndices(rd_, %s_p, static_cast<const GLsizei*>(%s_p.data), %s, %s, &%s_v)) return false;' % (p.name, ra[0], ra[1], ra[2], p.name))
+                call.append('%s_v' % p.name)
+                continue
             call.append('static_cast<%s>(const_cast<void*>(%s_p.data))' % (cast, p.name))
         if life and life[0] in ('create', 'createrange'):
             L.append('      auto master_name_ = rd_.u32();')

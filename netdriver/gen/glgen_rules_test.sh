@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The generator refuses bad `raster` rules (semantics.txt): a name that is no GL command, a
 # command that returns a value, and one that is not streamed each fail with a clear line
-# (the real table passes in every build). Usage: glgen_rules_test.sh PYTHON GLGEN SEMANTICS GL_XML
+# (the real table passes in every build); so does a `multiindices` size rule naming a
+# parameter the command does not have. Usage: glgen_rules_test.sh PYTHON GLGEN SEMANTICS GL_XML
 set -euo pipefail
 py=$1 gen=$2 sem=$3 xml=$4
 work=$(mktemp -d)
@@ -18,4 +19,6 @@ check() { # RULE EXPECTED-MESSAGE
 }
 check "raster glDrawNoSuchThing" 'names no command of gl.xml'
 check "raster glGetError" 'raster: glGetError returns GLenum'
-check "raster glMultiDrawElements" 'raster commands must be streamed: glMultiDrawElements is unsupported'
+check "raster glClearTexImage" 'raster commands must be streamed: glClearTexImage is unsupported'
+check "size glClearTexImage data multiindices level format drawcount" \
+  'rule multiindices: glClearTexImage has no parameter "drawcount"'

@@ -53,7 +53,8 @@ set_tests_properties(e2e.window_backend PROPERTIES LABELS "e2e" TIMEOUT 300 SKIP
 add_executable(gl_features gl_features.cpp)
 target_link_libraries(gl_features PRIVATE PkgConfig::APPS_GL)
 foreach(mode client-arrays restart map-range persistent ubo instancing pbo-unpack tex-array dsa
-             readpixels fixed-arrays shared-contexts multidraw)
+             readpixels fixed-arrays shared-contexts multidraw multidraw-elements
+             indirect-count)
   add_test(NAME e2e.gl_features.${mode}
            COMMAND ${CMAKE_SOURCE_DIR}/tests/e2e/gl_features.sh $<TARGET_FILE:glcave>
                    $<TARGET_FILE:gl_features> ${mode})

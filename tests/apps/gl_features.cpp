@@ -5,7 +5,8 @@
 //
 //   gl_features MODE [FRAMES]      MODE: client-arrays, restart, map-range, persistent, ubo,
 //                                  instancing, pbo-unpack, tex-array, dsa, readpixels,
-//                                  shared-contexts, fixed-arrays, churn, multidraw
+//                                  shared-contexts, fixed-arrays, churn, multidraw,
+//                                  multidraw-elements, indirect-count
 //   churn: objects come and go all the time (a rolling set of textures and buffers, a
 //   program rebuilt every 100 frames), for the state journal's size over long runs.
 //
@@ -522,6 +523,190 @@ struct MultiDraw {
   }
 };
 
+// glMultiDrawElements and glMultiDrawElementsBaseVertex, each draw with its own index list:
+// from client memory (u16, GL_PRIMITIVE_RESTART_FIXED_INDEX on and restart indices in the
+// lists, so a scan that kept them would read far past the vertices) and from an element
+// buffer (the pointers are offsets), the vertices in client memory rewritten every frame and
+// only some rings drawn, so the captured vertex range is the union of the draws' ranges.
+struct MultiDrawElements {
+  GLuint prog = 0, vbo = 0, ebo = 0;
+  GLint off = -1;
+  void setup() {
+    prog = program(kVs, kFs);
+    off = glGetUniformLocation(prog, "offset");
+    glGenBuffers(1, &vbo);
+    glGenBuffers(1, &ebo);
+  }
+  // Triangles of ring r (14 vertices from `base`), `tris` of its 12, a restart index after
+  // every fourth triangle.
+  static void ringIndices(std::vector<GLushort>& out, GLushort base, int tris) {
+    for (int i = 1; i <= tris; ++i) {
+      out.push_back(base);
+      out.push_back(static_cast<GLushort>(base + i));
+      out.push_back(static_cast<GLushort>(base + i + 1));
+      if (i % 4 == 0) out.push_back(0xFFFF);
+    }
+  }
+  void frame(int f) {
+    clear(f);
+    glUseProgram(prog);
+    glEnable(GL_PRIMITIVE_RESTART_FIXED_INDEX);
+    // Six rings of 14 vertices, one after the other; 8 unused vertices after them.
+    std::vector<V> all;
+    for (int r = 0; r < 6; ++r) {
+      auto v = ring(12, -0.65f + 0.26f * static_cast<float>(r), 0.0f, 0.12f, f + 2 * r);
+      all.insert(all.end(), v.begin(), v.end());
+    }
+    all.insert(all.end(), 8, V{9, 9, 0, 0, 0});
+    glBindBuffer(GL_ARRAY_BUFFER, 0);
+    attribs(all.data());
+    // 1. glMultiDrawElements, client indices: rings 1, 3 and 4 (top row).
+    std::vector<GLushort> a, b, c;
+    ringIndices(a, 14, 12);
+    ringIndices(b, 42, 3 + f % 10);
+    ringIndices(c, 56, 12 - f % 6);
+    const void* lists[3] = {a.data(), b.data(), c.data()};
+    GLsizei counts[3] = {static_cast<GLsizei>(a.size()), static_cast<GLsizei>(b.size()),
+                         static_cast<GLsizei>(c.size())};
+    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, 0);
+    glUniform2f(off, 0.0f, 0.6f);
+    glMultiDrawElements(GL_TRIANGLES, counts, GL_UNSIGNED_SHORT, lists, 3);
+    // 2. glMultiDrawElements from an element buffer (second row): the same lists one after
+    // the other in the buffer, drawn in another order; the vertices stay in client memory.
+    std::vector<GLushort> packed = a;
+    packed.insert(packed.end(), b.begin(), b.end());
+    packed.insert(packed.end(), c.begin(), c.end());
+    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, ebo);
+    glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(packed.size() * 2), packed.data(),
+                 GL_STREAM_DRAW);
+    const void* offsets[2] = {reinterpret_cast<void*>((a.size() + b.size()) * 2),
+                              reinterpret_cast<void*>(a.size() * 2)};
+    GLsizei counts2[2] = {counts[2], counts[1]};
+    glUniform2f(off, 0.0f, 0.2f);
+    glMultiDrawElements(GL_TRIANGLES, counts2, GL_UNSIGNED_SHORT, offsets, 2);
+    // 3. glMultiDrawElementsBaseVertex, client indices of ring 0 moved by each base vertex
+    // (third row: rings 2, 5 and 0, the last with fewer triangles each frame).
+    std::vector<GLushort> z, y;
+    ringIndices(z, 0, 12);
+    ringIndices(y, 0, 1 + f % 12);
+    const void* lists3[3] = {z.data(), z.data(), y.data()};
+    GLsizei counts3[3] = {static_cast<GLsizei>(z.size()), static_cast<GLsizei>(z.size()),
+                          static_cast<GLsizei>(y.size())};
+    GLint bases[3] = {28, 70, 0};
+    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, 0);
+    glUniform2f(off, 0.0f, -0.2f);
+    glMultiDrawElementsBaseVertex(GL_TRIANGLES, counts3, GL_UNSIGNED_SHORT, lists3, 3, bases);
+    // 4. glMultiDrawElementsBaseVertex from the element buffer, vertices in a buffer too
+    // (bottom row).
+    glBindBuffer(GL_ARRAY_BUFFER, vbo);
+    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(all.size() * sizeof(V)), all.data(),
+                 GL_STREAM_DRAW);
+    attribOffsets();
+    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, ebo);
+    const void* offsets4[2] = {nullptr, nullptr};
+    GLsizei counts4[2] = {counts[0], counts[0]};
+    GLint bases4[2] = {14 * (f % 2), 42};  // list a (ring 1) on ring 1 or 2, and on ring 4
+    glUniform2f(off, 0.0f, -0.6f);
+    glMultiDrawElementsBaseVertex(GL_TRIANGLES, counts4, GL_UNSIGNED_SHORT, offsets4, 2, bases4);
+    glDisable(GL_PRIMITIVE_RESTART_FIXED_INDEX);
+    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, 0);
+    glBindBuffer(GL_ARRAY_BUFFER, 0);
+  }
+};
+
+// glMultiDrawArraysIndirectCount and glMultiDrawElementsIndirectCount (GL 4.6, here through
+// ARB_indirect_parameters): the commands in a GL_DRAW_INDIRECT_BUFFER, the draw counts in a
+// GL_PARAMETER_BUFFER, both rewritten every frame (counts 1..4, bounded by maxdrawcount 3 in
+// one of the calls).
+struct IndirectCount {
+  GLuint prog = 0, vbo = 0, ebo = 0, cmds = 0, params = 0;
+  GLint off = -1;
+  PFNGLMULTIDRAWARRAYSINDIRECTCOUNTARBPROC arrays = nullptr;
+  PFNGLMULTIDRAWELEMENTSINDIRECTCOUNTARBPROC elements = nullptr;
+  struct ArraysCmd {
+    GLuint count, instances, first, base_instance;
+  };
+  struct ElementsCmd {
+    GLuint count, instances, first_index;
+    GLint base_vertex;
+    GLuint base_instance;
+  };
+  void setup() {
+    const char* ext = reinterpret_cast<const char*>(glGetString(GL_EXTENSIONS));
+    GLint major = 0, minor = 0;
+    glGetIntegerv(GL_MAJOR_VERSION, &major);
+    glGetIntegerv(GL_MINOR_VERSION, &minor);
+    bool core46 = major > 4 || (major == 4 && minor >= 6);
+    if (!core46 && !(ext && std::strstr(ext, "GL_ARB_indirect_parameters")))
+      die("indirect-count needs GL 4.6 or GL_ARB_indirect_parameters");
+    auto get = [&](const char* core, const char* arb) {
+      return glXGetProcAddressARB(reinterpret_cast<const GLubyte*>(core46 ? core : arb));
+    };
+    arrays = reinterpret_cast<PFNGLMULTIDRAWARRAYSINDIRECTCOUNTARBPROC>(
+        get("glMultiDrawArraysIndirectCount", "glMultiDrawArraysIndirectCountARB"));
+    elements = reinterpret_cast<PFNGLMULTIDRAWELEMENTSINDIRECTCOUNTARBPROC>(
+        get("glMultiDrawElementsIndirectCount", "glMultiDrawElementsIndirectCountARB"));
+    if (!arrays || !elements) die("no glMultiDraw*IndirectCount entry points");
+    prog = program(kVs, kFs);
+    off = glGetUniformLocation(prog, "offset");
+    glGenBuffers(1, &vbo);
+    glGenBuffers(1, &ebo);
+    glGenBuffers(1, &cmds);
+    glGenBuffers(1, &params);
+  }
+  void frame(int f) {
+    clear(f);
+    glUseProgram(prog);
+    std::vector<V> all;
+    for (int r = 0; r < 4; ++r) {
+      auto v = ring(12, -0.55f + 0.37f * static_cast<float>(r), 0.0f, 0.16f, f + 3 * r);
+      all.insert(all.end(), v.begin(), v.end());
+    }
+    glBindBuffer(GL_ARRAY_BUFFER, vbo);
+    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(all.size() * sizeof(V)), all.data(),
+                 GL_STREAM_DRAW);
+    attribOffsets();
+    std::vector<GLuint> idx;
+    for (GLuint i = 1; i + 1 < 14; ++i) {
+      idx.push_back(0);
+      idx.push_back(i);
+      idx.push_back(i + 1);
+    }
+    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, ebo);
+    glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(idx.size() * 4), idx.data(),
+                 GL_STREAM_DRAW);
+    // Four array commands (rings 3, 0, 2, 1) and four element commands (rings by base vertex).
+    ArraysCmd ac[4] = {
+        {14, 1, 42, 0}, {static_cast<GLuint>(6 + f % 9), 1, 0, 0}, {14, 1, 28, 0}, {14, 1, 14, 0}};
+    ElementsCmd ec[4] = {{36, 1, 0, 14, 0},
+                         {static_cast<GLuint>(3 * (1 + f % 12)), 1, 0, 42, 0},
+                         {36, 1, 0, 0, 0},
+                         {36, 1, 0, 28, 0}};
+    std::vector<uint8_t> blob(sizeof ac + sizeof ec);
+    std::memcpy(blob.data(), ac, sizeof ac);
+    std::memcpy(blob.data() + sizeof ac, ec, sizeof ec);
+    glBindBuffer(GL_DRAW_INDIRECT_BUFFER, cmds);
+    glBufferData(GL_DRAW_INDIRECT_BUFFER, static_cast<GLsizeiptr>(blob.size()), blob.data(),
+                 GL_STREAM_DRAW);
+    // Draw counts: 8 bytes of padding, then the arrays' and the elements' counts.
+    GLuint counts[4] = {0xDEAD, 0xBEEF, static_cast<GLuint>(1 + f % 4),
+                        static_cast<GLuint>(1 + (f / 2) % 4)};
+    glBindBuffer(GL_PARAMETER_BUFFER_ARB, params);
+    glBufferData(GL_PARAMETER_BUFFER_ARB, sizeof counts, counts, GL_STREAM_DRAW);
+    glUniform2f(off, 0.0f, 0.45f);
+    arrays(GL_TRIANGLE_FAN, nullptr, 8, 4, 0);
+    glUniform2f(off, 0.0f, 0.0f);
+    arrays(GL_TRIANGLE_FAN, reinterpret_cast<void*>(sizeof(ArraysCmd)), 12, 3, sizeof(ArraysCmd));
+    glUniform2f(off, 0.0f, -0.45f);
+    elements(GL_TRIANGLES, GL_UNSIGNED_INT, reinterpret_cast<void*>(sizeof ac), 12, 3,
+             sizeof(ElementsCmd));
+    glBindBuffer(GL_PARAMETER_BUFFER_ARB, 0);
+    glBindBuffer(GL_DRAW_INDIRECT_BUFFER, 0);
+    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, 0);
+    glBindBuffer(GL_ARRAY_BUFFER, 0);
+  }
+};
+
 // A textured quad shader: sampler2D, or sampler2DArray with the layer in `layer`.
 const char* kTexVs =
     "#version 330\n"
@@ -875,6 +1060,8 @@ int main(int argc, char** argv) {
   SharedContexts sc;
   Churn ch;
   MultiDraw md;
+  MultiDrawElements me;
+  IndirectCount ic;
   struct Mode {
     const char* name;
     void (*setup)(void*);
@@ -884,11 +1071,13 @@ int main(int argc, char** argv) {
 #define MODE(n, obj)                                                \
   Mode{n, [](void* s) { static_cast<decltype(obj)*>(s)->setup(); }, \
        [](void* s, int f) { static_cast<decltype(obj)*>(s)->frame(f); }, &obj}
-  Mode modes[] = {MODE("client-arrays", ca), MODE("restart", rs),      MODE("map-range", mr),
-                  MODE("persistent", ps),    MODE("ubo", ub),          MODE("instancing", in),
-                  MODE("pbo-unpack", pb),    MODE("tex-array", ta),    MODE("dsa", ds),
-                  MODE("readpixels", rp),    MODE("fixed-arrays", fa), MODE("shared-contexts", sc),
-                  MODE("churn", ch),         MODE("multidraw", md)};
+  Mode modes[] = {
+      MODE("client-arrays", ca), MODE("restart", rs),      MODE("map-range", mr),
+      MODE("persistent", ps),    MODE("ubo", ub),          MODE("instancing", in),
+      MODE("pbo-unpack", pb),    MODE("tex-array", ta),    MODE("dsa", ds),
+      MODE("readpixels", rp),    MODE("fixed-arrays", fa), MODE("shared-contexts", sc),
+      MODE("churn", ch),         MODE("multidraw", md),    MODE("multidraw-elements", me),
+      MODE("indirect-count", ic)};
 #undef MODE
   const Mode* m = nullptr;
   for (const Mode& x : modes)
