@@ -167,6 +167,20 @@ class Recorder {
     if (buf_.size() >= writer_->batchThreshold()) flushPending();
   }
   void fail() { failed_ = true; }
+  // Called with mu_ held: one whole record of an n-byte body (scalar-only commands).
+  void appendScalarRecord(uint16_t id, const uint8_t* body, uint32_t n) {
+    ensureFrameStarted();
+    size_t at = buf_.size();
+    buf_.resize(at + 8 + n);
+    uint8_t* p = buf_.data() + at;
+    putLe(p, id);
+    putLe(p + 2, uint16_t{0});
+    putLe(p + 4, n);
+    if (n) std::memcpy(p + 8, body, n);
+    ++frame_commands_;
+    ++total_commands_;
+    if (buf_.size() >= writer_->batchThreshold()) flushPending();
+  }
 
   void special(uint16_t id, std::initializer_list<uint32_t> fields, uint16_t flags = 0) {
     if (!recording_) return;
@@ -844,6 +858,16 @@ Guard::Guard() : outer_(t_depth == 0) {
 }
 Guard::~Guard() {
   --t_depth;
+}
+
+void recordScalars(uint16_t id, const uint8_t* body, uint32_t n) noexcept {
+  Recorder& r = Recorder::get();
+  if (!r.recording()) return;
+  try {
+    std::lock_guard<std::mutex> lock(r.mutex());
+    r.appendScalarRecord(id, body, n);
+  } catch (...) {
+  }
 }
 
 Encoder* beginCommand(uint16_t id) {

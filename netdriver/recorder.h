@@ -5,9 +5,12 @@
 // into the application.
 #pragma once
 
+#include <bit>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "netdriver/recorder_format.h"
@@ -92,6 +95,26 @@ class Encoder {
 
 // The encoder for GL command `id`, or nullptr when nothing is recorded.
 Encoder* beginCommand(uint16_t id);
+// One record of a command whose parameters are all scalars: `body` is its n bytes, laid out
+// by the generated wrapper with putLe (what the Encoder's field calls would write, in one
+// copy). Nothing happens when nothing is recorded.
+void recordScalars(uint16_t id, const uint8_t* body, uint32_t n) noexcept;
+// Little-endian stores for those bodies (one plain store on a little-endian machine).
+template <class T>
+inline void putLe(uint8_t* p, T v) {
+  static_assert(sizeof(T) == 1 || sizeof(T) == 2 || sizeof(T) == 4 || sizeof(T) == 8);
+  if constexpr (std::endian::native == std::endian::little) {
+    std::memcpy(p, &v, sizeof(T));
+  } else {
+    using U = std::conditional_t<
+        sizeof(T) == 1, uint8_t,
+        std::conditional_t<sizeof(T) == 2, uint16_t,
+                           std::conditional_t<sizeof(T) == 4, uint32_t, uint64_t>>>;
+    U u;
+    std::memcpy(&u, &v, sizeof(T));
+    for (size_t i = 0; i < sizeof(T); ++i) p[i] = static_cast<uint8_t>(u >> (8 * i));
+  }
+}
 
 // True when calls are being recorded (GLCAVE_RECORD or GLCAVE_STREAM).
 bool recordingActive();

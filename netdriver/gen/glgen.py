@@ -510,9 +510,30 @@ def wrapper_body(c, n, L, real, missing):
         L.append('    d_.indexed = %s;' % ('true' if 'indices' in c.draw or 'multiindices' in c.draw else 'false'))
         L.append('    prepareDraw(d_);')
         L.append('  }')
+    life = c.life
+    if all(not p.pointer for p in c.params) and not (life and life[0] in ('create', 'createrange')):
+        # Scalars only: the body's size is known here, so the wrapper lays it out on the stack
+        # and hands it over in one copy (the fields as the Encoder calls below would write them).
+        L.append('  {')
+        total = sum(TYPES[p.base][1] for p in c.params)
+        if total:
+            L.append('    uint8_t b_[%d];' % total)
+        off = 0
+        for p in c.params:
+            _, size, w = TYPES[p.base]
+            if w in ('f32', 'f64'):
+                L.append('    putLe(b_ + %d, %s);' % (off, p.name))
+            else:
+                L.append('    putLe(b_ + %d, static_cast<uint%d_t>(%s));' % (off, 8 * size, p.name))
+            off += size
+        L.append('    recordScalars(glcave::gl::k_%s, %s, %d);' % (c.name, 'b_' if off else 'nullptr', off))
+        L.append('  }')
+        if not isvoid:
+            L.append('  return result;')
+        L.append('}')
+        return
     L.append('  if (Encoder* e = beginCommand(glcave::gl::k_%s)) {' % c.name)
     L.append('    bool ok = true;')
-    life = c.life
     consumed = set()
     for p in c.params:
         rule = c.rules.get(p.name)
