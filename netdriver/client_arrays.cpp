@@ -223,6 +223,15 @@ void noteClientArrays() {
 void prepareDraw(const DrawCall& d) {
   if (!recordingActive()) return;
   syncPersistentMaps();
+  if (d.indirect && d.indirect_ptr && geti(gl::kDrawIndirectBufferBinding) == 0) {
+    // The compatibility profile reads the commands from client memory then; the record's
+    // `indirect` (an attrib rule) cannot carry them, so the draw is not streamed.
+    static std::atomic<bool> said{false};
+    if (!said.exchange(true))
+      std::fprintf(stderr,
+                   "glcave: an indirect draw with its commands in client memory (no "
+                   "GL_DRAW_INDIRECT_BUFFER bound) is not streamed; the master still draws it\n");
+  }
   if (!g_client_arrays.load(std::memory_order_relaxed)) return;
   ContextKind kind = contextKind();
   Range verts;

@@ -138,8 +138,10 @@ struct DrawCall {
   const void* const* multi_indices = nullptr;
   const int32_t* basevertices = nullptr;
   // Indirect draws: the vertex range is in the indirect buffer, which the shim does not read
-  // (client-memory vertex arrays cannot be captured for them; logged once).
+  // (client-memory vertex arrays cannot be captured for them; logged once). indirect_ptr: the
+  // `indirect` argument (commands in client memory without an indirect buffer: logged once).
   bool indirect = false;
+  const void* indirect_ptr = nullptr;
 };
 // Called by every generated draw wrapper before the draw is recorded: syncs persistent buffer
 // mappings and records the client-memory vertex arrays the draw reads (ClientArray records).

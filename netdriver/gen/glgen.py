@@ -505,6 +505,7 @@ def wrapper_body(c, n, L, real, missing):
                 L.append('    d_.multi_indices = %s;' % v)
             elif k == 'indirect':
                 L.append('    d_.indirect = true;')
+                L.append('    d_.indirect_ptr = %s;' % v)
             else:
                 L.append('    d_.%s = static_cast<int64_t>(%s);' % (k, v))
         L.append('    d_.indexed = %s;' % ('true' if 'indices' in c.draw or 'multiindices' in c.draw else 'false'))

@@ -60,6 +60,12 @@ foreach(mode client-arrays restart map-range persistent ubo instancing pbo-unpac
                    $<TARGET_FILE:gl_features> ${mode})
   set_tests_properties(e2e.gl_features.${mode} PROPERTIES LABELS "e2e" TIMEOUT 120 SKIP_RETURN_CODE 77)
 endforeach()
+# What the stream cannot carry (commands of an indirect draw in client memory) is said once.
+add_test(NAME e2e.gl_features.unstreamed-notice
+         COMMAND ${CMAKE_SOURCE_DIR}/tests/apps/gl_features_unstreamed.sh $<TARGET_FILE:glcave>
+                 $<TARGET_FILE:gl_features>)
+set_tests_properties(e2e.gl_features.unstreamed-notice PROPERTIES LABELS "e2e" TIMEOUT 120
+                     SKIP_RETURN_CODE 77)
 
 # The same check through EGL + GLES 2 (client arrays are legal there too).
 pkg_check_modules(APPS_GLES2 IMPORTED_TARGET egl glesv2)

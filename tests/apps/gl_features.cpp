@@ -6,7 +6,7 @@
 //   gl_features MODE [FRAMES]      MODE: client-arrays, restart, map-range, persistent, ubo,
 //                                  instancing, pbo-unpack, tex-array, dsa, readpixels,
 //                                  shared-contexts, fixed-arrays, churn, multidraw,
-//                                  multidraw-elements, indirect-count
+//                                  multidraw-elements, indirect-count, indirect-client-memory
 //   churn: objects come and go all the time (a rolling set of textures and buffers, a
 //   program rebuilt every 100 frames), for the state journal's size over long runs.
 //
@@ -707,6 +707,35 @@ struct IndirectCount {
   }
 };
 
+// An indirect draw whose commands are in client memory (legal in the compatibility profile,
+// no GL_DRAW_INDIRECT_BUFFER bound): the stream cannot carry it, the shim says so once
+// (tests/apps/gl_features_unstreamed.sh). A glDrawArrays beside it is streamed as usual.
+struct IndirectClientMemory {
+  GLuint prog = 0, vbo = 0;
+  GLint off = -1;
+  void setup() {
+    prog = program(kVs, kFs);
+    off = glGetUniformLocation(prog, "offset");
+    glGenBuffers(1, &vbo);
+  }
+  void frame(int f) {
+    clear(f);
+    glUseProgram(prog);
+    auto v = ring(12, 0.0f, 0.0f, 0.3f, f);
+    glBindBuffer(GL_ARRAY_BUFFER, vbo);
+    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(v.size() * sizeof(V)), v.data(),
+                 GL_STREAM_DRAW);
+    attribOffsets();
+    glBindBuffer(GL_DRAW_INDIRECT_BUFFER, 0);
+    glUniform2f(off, -0.4f, 0.0f);
+    glDrawArrays(GL_TRIANGLE_FAN, 0, static_cast<GLsizei>(v.size()));
+    const GLuint cmd[4] = {static_cast<GLuint>(v.size()), 1, 0, 0};
+    glUniform2f(off, 0.4f, 0.0f);
+    glDrawArraysIndirect(GL_TRIANGLE_FAN, cmd);
+    glBindBuffer(GL_ARRAY_BUFFER, 0);
+  }
+};
+
 // A textured quad shader: sampler2D, or sampler2DArray with the layer in `layer`.
 const char* kTexVs =
     "#version 330\n"
@@ -1062,6 +1091,7 @@ int main(int argc, char** argv) {
   MultiDraw md;
   MultiDrawElements me;
   IndirectCount ic;
+  IndirectClientMemory im;
   struct Mode {
     const char* name;
     void (*setup)(void*);
@@ -1071,13 +1101,23 @@ int main(int argc, char** argv) {
 #define MODE(n, obj)                                                \
   Mode{n, [](void* s) { static_cast<decltype(obj)*>(s)->setup(); }, \
        [](void* s, int f) { static_cast<decltype(obj)*>(s)->frame(f); }, &obj}
-  Mode modes[] = {
-      MODE("client-arrays", ca), MODE("restart", rs),      MODE("map-range", mr),
-      MODE("persistent", ps),    MODE("ubo", ub),          MODE("instancing", in),
-      MODE("pbo-unpack", pb),    MODE("tex-array", ta),    MODE("dsa", ds),
-      MODE("readpixels", rp),    MODE("fixed-arrays", fa), MODE("shared-contexts", sc),
-      MODE("churn", ch),         MODE("multidraw", md),    MODE("multidraw-elements", me),
-      MODE("indirect-count", ic)};
+  Mode modes[] = {MODE("client-arrays", ca),
+                  MODE("restart", rs),
+                  MODE("map-range", mr),
+                  MODE("persistent", ps),
+                  MODE("ubo", ub),
+                  MODE("instancing", in),
+                  MODE("pbo-unpack", pb),
+                  MODE("tex-array", ta),
+                  MODE("dsa", ds),
+                  MODE("readpixels", rp),
+                  MODE("fixed-arrays", fa),
+                  MODE("shared-contexts", sc),
+                  MODE("churn", ch),
+                  MODE("multidraw", md),
+                  MODE("multidraw-elements", me),
+                  MODE("indirect-count", ic),
+                  MODE("indirect-client-memory", im)};
 #undef MODE
   const Mode* m = nullptr;
   for (const Mode& x : modes)
