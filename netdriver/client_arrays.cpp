@@ -5,9 +5,9 @@
 // asks the real GL which enabled arrays have no buffer, works out the vertex range the draw
 // reads (arrays: first .. first + count - 1; elements: the smallest and largest index, scanned
 // from client memory or the bound element buffer, restart indices skipped, plus the base
-// vertex; multi draws: the union over their draws; instanced arrays: the instances over the
-// divisor) and sends a ClientArray record per
-// array: its format and the bytes of that range. The slave puts them in a buffer of its own
+// vertex; multi draws: the union over their draws; indirect draws: the same over their
+// commands, read back from the indirect buffer; instanced arrays: the instances over the
+// divisor) and sends a ClientArray record per array: its format and the bytes of that range. The slave puts them in a buffer of its own
 // and points the array there (docs/gl-stream.md).
 #include <algorithm>
 #include <atomic>
@@ -33,6 +33,10 @@ constexpr uint32_t kAttribEnabled = 0x8622, kAttribSize = 0x8623, kAttribStride 
 constexpr uint32_t kPrimitiveRestart = 0x8F9D, kPrimitiveRestartIndex = 0x8F9E,
                    kPrimitiveRestartFixedIndex = 0x8D69;
 constexpr uint32_t kElementArrayBuffer = 0x8893, kMapReadBit = 0x0001;
+constexpr uint32_t kDrawIndirectBuffer = 0x8F3F, kParameterBuffer = 0x80EE,
+                   kParameterBufferBinding = 0x80EF;
+constexpr uint32_t kBufferSize = 0x8764, kBufferMapped = 0x88BC, kBufferAccessFlags = 0x911F,
+                   kMapPersistentBit = 0x0040;
 constexpr uint32_t kBgra = 0x80E1;
 constexpr uint32_t kClientActiveTexture = 0x84E1, kTexture0 = 0x84C0, kMaxTextureCoords = 0x8871;
 
@@ -102,6 +106,26 @@ ContextKind contextKind() {
   return k;
 }
 
+// A buffer's bytes [off, off + n) at `target`, when they exist: false (and nothing asked of
+// GL that could raise an error the program sees) when no buffer is bound or the range is
+// outside it.
+bool readBuffer(uint32_t target, uint32_t binding, int64_t off, int64_t n,
+                std::vector<uint8_t>& out) {
+  using GetBufIv = void (*)(unsigned, unsigned, int*);
+  auto g = reinterpret_cast<GetBufSub>(realProc(gl::k_glGetBufferSubData));
+  auto size_of = reinterpret_cast<GetBufIv>(realProc(gl::k_glGetBufferParameteriv));
+  if (!g || !size_of || geti(binding) == 0 || off < 0 || n < 0) return false;
+  int size = 0, mapped = 0, access = 0;
+  size_of(target, kBufferSize, &size);
+  size_of(target, kBufferMapped, &mapped);
+  if (mapped) size_of(target, kBufferAccessFlags, &access);
+  if (mapped && !(access & kMapPersistentBit)) return false;  // GL refuses the read
+  if (off + n > size) return false;
+  out.resize(static_cast<size_t>(n));
+  if (n > 0) g(target, static_cast<long>(off), static_cast<long>(n), out.data());
+  return true;
+}
+
 struct Range {
   bool any = false;
   int64_t lo = 0, hi = 0;  // inclusive vertex indices
@@ -139,7 +163,9 @@ Range indexRange(const DrawCall& d, const ContextKind& kind) {
                  ? nullptr
                  : reinterpret_cast<MapRange>(realProc(gl::k_glMapBufferRange));
     if (g) {
-      g(kElementArrayBuffer, off, static_cast<long>(bytes), tmp.data());
+      if (!readBuffer(kElementArrayBuffer, gl::kElementArrayBufferBinding, off,
+                      static_cast<int64_t>(bytes), tmp))
+        tmp.clear();
     } else if (m) {
       void* p = m(kElementArrayBuffer, off, static_cast<long>(bytes), kMapReadBit);
       if (p) {
@@ -176,6 +202,60 @@ Range indexRange(const DrawCall& d, const ContextKind& kind) {
     if (r.hi < r.lo) r.any = false;
   }
   return r;
+}
+
+// The vertex range and instance count of an indirect draw, from its commands in the bound
+// GL_DRAW_INDIRECT_BUFFER (and its draw count in the GL_PARAMETER_BUFFER): arrays commands
+// {count, instances, first, base instance}, elements commands {count, instances, first index,
+// base vertex, base instance}, each elements command's indices scanned as glDrawElements'.
+// False when the commands cannot be read (desktop GL only; no buffer bound; out of range).
+bool indirectRange(const DrawCall& d, const ContextKind& kind, Range& verts, int64_t& instances) {
+  if (kind.es) return false;
+  bool elements = d.type != 0;
+  const int64_t cmd_bytes = elements ? 20 : 16;
+  int64_t n = d.multi ? d.drawcount : 1;
+  std::vector<uint8_t> b;
+  if (d.count_offset >= 0) {  // *IndirectCount: min(the parameter buffer's count, maxdrawcount)
+    if (!readBuffer(kParameterBuffer, kParameterBufferBinding, d.count_offset, 4, b)) return false;
+    uint32_t c = 0;
+    std::memcpy(&c, b.data(), 4);
+    n = std::min<int64_t>(c, d.maxdrawcount);
+  }
+  if (n <= 0) return true;  // nothing drawn
+  int64_t stride = d.stride > 0 ? d.stride : cmd_bytes;
+  auto off = static_cast<int64_t>(reinterpret_cast<uintptr_t>(d.indirect_ptr));
+  if (!readBuffer(kDrawIndirectBuffer, gl::kDrawIndirectBufferBinding, off,
+                  (n - 1) * stride + cmd_bytes, b))
+    return false;
+  if (elements && geti(gl::kElementArrayBufferBinding) == 0) return false;
+  size_t ts = gl::typeBytes(static_cast<uint32_t>(d.type));
+  instances = 0;
+  for (int64_t i = 0; i < n; ++i) {
+    uint32_t c[5] = {};
+    std::memcpy(c, b.data() + i * stride, static_cast<size_t>(cmd_bytes));
+    if (c[0] == 0 || c[1] == 0) continue;
+    Range r;
+    if (elements) {
+      DrawCall one;
+      one.indexed = true;
+      one.type = d.type;
+      one.count = c[0];
+      one.indices = reinterpret_cast<const void*>(uintptr_t{c[2]} * ts);
+      one.basevertex = static_cast<int32_t>(c[3]);
+      r = indexRange(one, kind);
+      instances = std::max<int64_t>(instances, int64_t{c[4]} + c[1]);
+    } else {
+      r.any = true;
+      r.lo = c[2];
+      r.hi = int64_t{c[2]} + c[0] - 1;
+      instances = std::max<int64_t>(instances, int64_t{c[3]} + c[1]);
+    }
+    if (!r.any) continue;
+    verts.lo = verts.any ? std::min(verts.lo, r.lo) : r.lo;
+    verts.hi = verts.any ? std::max(verts.hi, r.hi) : r.hi;
+    verts.any = true;
+  }
+  return true;
 }
 
 void sendArray(uint32_t array, int size, uint32_t type, bool normalized, bool integer, int stride,
@@ -236,8 +316,10 @@ void prepareDraw(const DrawCall& d) {
   ContextKind kind = contextKind();
   Range verts;
   bool warn_indirect = false;
+  int64_t instances = d.instances > 0 ? d.instances : 1;
   if (d.indirect) {
-    warn_indirect = true;  // below, if a client array is in use
+    // The commands are read back only when some array is in client memory (below).
+    warn_indirect = true;
   } else if (d.firsts && d.counts) {
     for (int64_t i = 0; i < d.drawcount; ++i) {
       if (d.counts[i] <= 0) continue;
@@ -266,7 +348,22 @@ void prepareDraw(const DrawCall& d) {
     verts.lo = d.first < 0 ? 0 : d.first;
     verts.hi = d.first + d.count - 1;
   }
-  int64_t instances = d.instances > 0 ? d.instances : 1;
+  bool indirect_read = false;
+  auto warnIndirect = [](const char* what) {
+    static std::atomic<bool> said{false};
+    if (!said.exchange(true))
+      std::fprintf(stderr,
+                   "glcave: an indirect draw with a client-memory vertex array (%s) whose "
+                   "commands cannot be read back: its vertices are not captured, the slaves "
+                   "draw what they have\n",
+                   what);
+  };
+  // An indirect draw over a client array: its range comes from the commands (read once).
+  auto needRange = [&]() {
+    if (!d.indirect || indirect_read) return;
+    indirect_read = true;
+    warn_indirect = !indirectRange(d, kind, verts, instances);
+  };
   auto getva = reinterpret_cast<GetVaIv>(realProc(gl::k_glGetVertexAttribiv));
   auto getvp = reinterpret_cast<GetVaPv>(realProc(gl::k_glGetVertexAttribPointerv));
   if (getva && getvp) {
@@ -281,13 +378,9 @@ void prepareDraw(const DrawCall& d) {
         return v;
       };
       if (!q(kAttribEnabled) || q(kAttribBufferBinding) != 0) continue;
+      needRange();
       if (warn_indirect) {
-        static std::atomic<bool> said{false};
-        if (!said.exchange(true))
-          std::fprintf(stderr,
-                       "glcave: an indirect draw with a client-memory vertex array (attribute "
-                       "%d): its vertices are not captured, the slaves draw what they have\n",
-                       i);
+        warnIndirect("a generic attribute");
         continue;
       }
       void* ptr = nullptr;
@@ -307,9 +400,15 @@ void prepareDraw(const DrawCall& d) {
   }
   // Fixed-function arrays exist only in desktop compatibility contexts.
   auto getp = reinterpret_cast<GetPv>(realProc(gl::k_glGetPointerv));
-  if (!getp || !verts.any || !kind.fixedArrays()) return;
+  if (!getp || !kind.fixedArrays()) return;
   auto fixedArray = [&](const Fixed& f, uint32_t unit) {
     if (!enabled(f.cap) || geti(f.binding) != 0) return;
+    needRange();
+    if (warn_indirect) {
+      warnIndirect("a fixed-function array");
+      return;
+    }
+    if (!verts.any) return;
     void* ptr = nullptr;
     getp(f.pointer, &ptr);
     int size = f.fixed_size ? f.fixed_size : geti(f.size);

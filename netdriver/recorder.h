@@ -142,6 +142,10 @@ struct DrawCall {
   // `indirect` argument (commands in client memory without an indirect buffer: logged once).
   bool indirect = false;
   const void* indirect_ptr = nullptr;
+  // Multi indirect draws: drawcount commands `stride` bytes apart (0: packed); *IndirectCount:
+  // the count is a u32 at count_offset in the GL_PARAMETER_BUFFER, at most maxdrawcount.
+  bool multi = false;
+  int64_t stride = 0, count_offset = -1, maxdrawcount = 0;
 };
 // Called by every generated draw wrapper before the draw is recorded: syncs persistent buffer
 // mappings and records the client-memory vertex arrays the draw reads (ClientArray records).

@@ -45,7 +45,8 @@ CANON = {'GLsizeiptrARB': 'GLsizeiptr', 'GLintptrARB': 'GLintptr', 'GLcharARB': 
          'GLuint64EXT': 'GLuint64', 'GLclampf': 'GLfloat', 'GLclampd': 'GLdouble',
          'GLclampx': 'GLfixed'}
 DRAW_KEYS = ('mode', 'first', 'count', 'type', 'indices', 'instances', 'basevertex', 'start', 'end',
-             'firsts', 'counts', 'drawcount', 'indirect', 'multiindices', 'basevertices')
+             'firsts', 'counts', 'drawcount', 'indirect', 'multiindices', 'basevertices',
+             'stride', 'countoffset', 'maxdrawcount')
 KINDS = ['texture', 'buffer', 'program', 'shader', 'list', 'framebuffer', 'renderbuffer',
          'sampler', 'vertexarray', 'transformfeedback', 'pipeline', 'query']
 PTR_RULES = {'vec': 0, 'count': -1, 'bytes': -1, 'unpack': -1, 'pixels': 5, 'string': 0,
@@ -499,6 +500,8 @@ def wrapper_body(c, n, L, real, missing):
         for k, v in sorted(c.draw.items()):
             if k == 'indices':
                 L.append('    d_.indices = %s;' % v)
+            elif k == 'countoffset':
+                L.append('    d_.count_offset = static_cast<int64_t>(%s);' % v)
             elif k in ('firsts', 'counts', 'basevertices'):
                 L.append('    d_.%s = reinterpret_cast<const int32_t*>(%s);' % (k, v))
             elif k == 'multiindices':
@@ -509,6 +512,8 @@ def wrapper_body(c, n, L, real, missing):
             else:
                 L.append('    d_.%s = static_cast<int64_t>(%s);' % (k, v))
         L.append('    d_.indexed = %s;' % ('true' if 'indices' in c.draw or 'multiindices' in c.draw else 'false'))
+        if 'drawcount' in c.draw or 'countoffset' in c.draw:
+            L.append('    d_.multi = true;')
         L.append('    prepareDraw(d_);')
         L.append('  }')
     life = c.life

@@ -6,7 +6,8 @@
 //   gl_features MODE [FRAMES]      MODE: client-arrays, restart, map-range, persistent, ubo,
 //                                  instancing, pbo-unpack, tex-array, dsa, readpixels,
 //                                  shared-contexts, fixed-arrays, churn, multidraw,
-//                                  multidraw-elements, indirect-count, indirect-client-memory
+//                                  multidraw-elements, indirect-count, indirect-client-arrays,
+//                                  indirect-client-memory
 //   churn: objects come and go all the time (a rolling set of textures and buffers, a
 //   program rebuilt every 100 frames), for the state journal's size over long runs.
 //
@@ -707,6 +708,87 @@ struct IndirectCount {
   }
 };
 
+// Indirect draws over client-memory vertex arrays (compatibility profile): the vertices are
+// in the program's memory, rewritten every frame, and only the commands (in a
+// GL_DRAW_INDIRECT_BUFFER, the counts in a GL_PARAMETER_BUFFER) say which ones are drawn, so
+// the shim reads the commands back to capture the right range. glDrawArraysIndirect,
+// glMultiDrawElementsIndirect with padded commands and base vertices, and both *IndirectCount
+// draws.
+struct IndirectClientArrays {
+  IndirectCount ic;  // its entry points
+  GLuint ebo = 0, cmds = 0, params = 0;
+  struct ElementsCmdPadded {
+    GLuint count, instances, first_index;
+    GLint base_vertex;
+    GLuint base_instance, pad;
+  };
+  void setup() {
+    ic.setup();
+    ebo = ic.ebo;
+    cmds = ic.cmds;
+    params = ic.params;
+  }
+  void frame(int f) {
+    clear(f);
+    glUseProgram(ic.prog);
+    // Six rings of 14 vertices after 5 unused ones, 7 unused after them.
+    std::vector<V> all(5, V{9, 9, 0, 0, 0});
+    for (int r = 0; r < 6; ++r) {
+      auto v = ring(12, -0.65f + 0.26f * static_cast<float>(r), 0.0f, 0.12f, f + 2 * r);
+      all.insert(all.end(), v.begin(), v.end());
+    }
+    all.insert(all.end(), 7, V{9, 9, 0, 0, 0});
+    glBindBuffer(GL_ARRAY_BUFFER, 0);
+    attribs(all.data());
+    std::vector<GLuint> idx;
+    for (GLuint i = 1; i + 1 < 14; ++i) {
+      idx.push_back(0);
+      idx.push_back(i);
+      idx.push_back(i + 1);
+    }
+    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, ebo);
+    glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(idx.size() * 4), idx.data(),
+                 GL_STREAM_DRAW);
+    auto ring0 = [](int r) { return static_cast<GLuint>(5 + 14 * r); };
+    // Array commands: ring 1 + f % 4 (first row); rings 4, 0 and 5 (counted, third row).
+    IndirectCount::ArraysCmd ac[4] = {{14, 1, ring0(1 + f % 4), 0},
+                                      {14, 1, ring0(4), 0},
+                                      {static_cast<GLuint>(5 + f % 10), 1, ring0(0), 0},
+                                      {14, 1, ring0(5), 0}};
+    // Elements commands (padded to 24 bytes): rings 2 and 3 - f % 3 (second row); rings 1, 5
+    // and 0 (counted, bottom row).
+    ElementsCmdPadded ec[5] = {
+        {36, 1, 0, static_cast<GLint>(ring0(2)), 0, 0},
+        {static_cast<GLuint>(3 * (2 + f % 11)), 1, 0, static_cast<GLint>(ring0(3 - f % 3)), 0, 0},
+        {36, 1, 0, static_cast<GLint>(ring0(1)), 0, 0},
+        {36, 1, 0, static_cast<GLint>(ring0(5)), 0, 0},
+        {18, 1, 0, static_cast<GLint>(ring0(0)), 0, 0}};
+    std::vector<uint8_t> blob(sizeof ac + sizeof ec);
+    std::memcpy(blob.data(), ac, sizeof ac);
+    std::memcpy(blob.data() + sizeof ac, ec, sizeof ec);
+    glBindBuffer(GL_DRAW_INDIRECT_BUFFER, cmds);
+    glBufferData(GL_DRAW_INDIRECT_BUFFER, static_cast<GLsizeiptr>(blob.size()), blob.data(),
+                 GL_STREAM_DRAW);
+    GLuint counts[2] = {static_cast<GLuint>(1 + f % 3), static_cast<GLuint>(1 + (f + 1) % 3)};
+    glBindBuffer(GL_PARAMETER_BUFFER_ARB, params);
+    glBufferData(GL_PARAMETER_BUFFER_ARB, sizeof counts, counts, GL_STREAM_DRAW);
+    glUniform2f(ic.off, 0.0f, 0.6f);
+    glDrawArraysIndirect(GL_TRIANGLE_FAN, nullptr);
+    glUniform2f(ic.off, 0.0f, 0.2f);
+    glMultiDrawElementsIndirect(GL_TRIANGLES, GL_UNSIGNED_INT, reinterpret_cast<void*>(sizeof ac),
+                                2, sizeof(ElementsCmdPadded));
+    glUniform2f(ic.off, 0.0f, -0.2f);
+    ic.arrays(GL_TRIANGLE_FAN, reinterpret_cast<void*>(sizeof(IndirectCount::ArraysCmd)), 0, 3, 0);
+    glUniform2f(ic.off, 0.0f, -0.6f);
+    ic.elements(GL_TRIANGLES, GL_UNSIGNED_INT,
+                reinterpret_cast<void*>(sizeof ac + 2 * sizeof(ElementsCmdPadded)), 4, 3,
+                sizeof(ElementsCmdPadded));
+    glBindBuffer(GL_PARAMETER_BUFFER_ARB, 0);
+    glBindBuffer(GL_DRAW_INDIRECT_BUFFER, 0);
+    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, 0);
+  }
+};
+
 // An indirect draw whose commands are in client memory (legal in the compatibility profile,
 // no GL_DRAW_INDIRECT_BUFFER bound): the stream cannot carry it, the shim says so once
 // (tests/apps/gl_features_unstreamed.sh). A glDrawArrays beside it is streamed as usual.
@@ -1092,6 +1174,7 @@ int main(int argc, char** argv) {
   MultiDrawElements me;
   IndirectCount ic;
   IndirectClientMemory im;
+  IndirectClientArrays ia;
   struct Mode {
     const char* name;
     void (*setup)(void*);
@@ -1117,7 +1200,8 @@ int main(int argc, char** argv) {
                   MODE("multidraw", md),
                   MODE("multidraw-elements", me),
                   MODE("indirect-count", ic),
-                  MODE("indirect-client-memory", im)};
+                  MODE("indirect-client-memory", im),
+                  MODE("indirect-client-arrays", ia)};
 #undef MODE
   const Mode* m = nullptr;
   for (const Mode& x : modes)
