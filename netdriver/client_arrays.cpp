@@ -7,8 +7,8 @@
 // from client memory or the bound element buffer, restart indices skipped, plus the base
 // vertex; multi draws: the union over their draws; indirect draws: the same over their
 // commands, read back from the indirect buffer; instanced arrays: the instances over the
-// divisor) and sends a ClientArray record per array: its format and the bytes of that range. The slave puts them in a buffer of its own
-// and points the array there (docs/gl-stream.md).
+// divisor) and sends a ClientArray record per array: its format and the bytes of that range. The
+// slave puts them in a buffer of its own and points the array there (docs/gl-stream.md).
 #include <algorithm>
 #include <atomic>
 #include <cstdint>
