@@ -168,6 +168,20 @@ class Recorder {
     if (buf_.size() >= writer_->batchThreshold()) flushPending();
   }
   void fail() { failed_ = true; }
+  // Called with mu_ held: one whole record of an n-byte body (scalar-only commands).
+  void appendScalarRecord(uint16_t id, const uint8_t* body, uint32_t n) {
+    ensureFrameStarted();
+    size_t at = buf_.size();
+    buf_.resize(at + 8 + n);
+    uint8_t* p = buf_.data() + at;
+    putLe(p, id);
+    putLe(p + 2, uint16_t{0});
+    putLe(p + 4, n);
+    if (n) std::memcpy(p + 8, body, n);
+    ++frame_commands_;
+    ++total_commands_;
+    if (buf_.size() >= writer_->batchThreshold()) flushPending();
+  }
 
   void special(uint16_t id, std::initializer_list<uint32_t> fields, uint16_t flags = 0) {
     if (!recording_) return;
@@ -914,6 +928,16 @@ Guard::~Guard() {
   --t_depth;
 }
 
+void recordScalars(uint16_t id, const uint8_t* body, uint32_t n) noexcept {
+  Recorder& r = Recorder::get();
+  if (!r.recording()) return;
+  try {
+    std::lock_guard<std::mutex> lock(r.mutex());
+    r.appendScalarRecord(id, body, n);
+  } catch (...) {
+  }
+}
+
 Encoder* beginCommand(uint16_t id) {
   Recorder& r = Recorder::get();
   if (!r.recording()) return nullptr;
@@ -1016,6 +1040,35 @@ bool Encoder::attrib(const void* p, uint32_t binding) {
 void Encoder::indices(const void* p, int count, uint32_t type) {
   if (realGetInteger(gl::kElementArrayBufferBinding) != 0) return offset(buf_, p);
   data(p, gl::nonNegative(count) * gl::typeBytes(type));
+}
+
+bool Encoder::multiIndices(const void* const* p, const int* counts, uint32_t type, int drawcount) {
+  size_t n = gl::nonNegative(drawcount);
+  if (n == 0) {
+    data(nullptr, 0);
+    return true;
+  }
+  if (!p || !counts) return false;  // GL reads through a null pointer
+  ByteWriter w(buf_);
+  if (realGetInteger(gl::kElementArrayBufferBinding) != 0) {
+    w.u32(static_cast<uint32_t>(4 + 8 * n));
+    w.u32(kMultiIndicesOffsets);
+    for (size_t i = 0; i < n; ++i) w.u64(reinterpret_cast<uintptr_t>(p[i]));
+    return true;
+  }
+  size_t ts = gl::typeBytes(type), total = 4;
+  for (size_t i = 0; i < n; ++i) {
+    size_t bytes = gl::nonNegative(counts[i]) * ts;
+    if (bytes > 0 && !p[i]) return false;
+    total += bytes;
+    if (total > kPtrMaxBytes) return false;
+  }
+  w.u32(static_cast<uint32_t>(total));
+  w.u32(kMultiIndicesClient);
+  for (size_t i = 0; i < n; ++i)
+    if (size_t bytes = gl::nonNegative(counts[i]) * ts)
+      w.bytes(std::span<const uint8_t>(static_cast<const uint8_t*>(p[i]), bytes));
+  return true;
 }
 
 void Encoder::end(bool ok) {

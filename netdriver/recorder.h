@@ -5,9 +5,12 @@
 // into the application.
 #pragma once
 
+#include <bit>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "netdriver/recorder_format.h"
@@ -75,6 +78,10 @@ class Encoder {
   bool attrib(const void* p, uint32_t binding);
   // Element indices: an offset into the bound element buffer, else count * type bytes.
   void indices(const void* p, int count, uint32_t type);
+  // glMultiDrawElements' drawcount index pointers: their offsets into the bound element
+  // buffer, else the counts[i] indices each points to (docs/gl-stream.md); false (the call
+  // is not streamed) when GL would read through a null pointer.
+  bool multiIndices(const void* const* p, const int* counts, uint32_t type, int drawcount);
   // Finishes the record; ok == false drops it.
   void end(bool ok);
 
@@ -88,6 +95,26 @@ class Encoder {
 
 // The encoder for GL command `id`, or nullptr when nothing is recorded.
 Encoder* beginCommand(uint16_t id);
+// One record of a command whose parameters are all scalars: `body` is its n bytes, laid out
+// by the generated wrapper with putLe (what the Encoder's field calls would write, in one
+// copy). Nothing happens when nothing is recorded.
+void recordScalars(uint16_t id, const uint8_t* body, uint32_t n) noexcept;
+// Little-endian stores for those bodies (one plain store on a little-endian machine).
+template <class T>
+inline void putLe(uint8_t* p, T v) {
+  static_assert(sizeof(T) == 1 || sizeof(T) == 2 || sizeof(T) == 4 || sizeof(T) == 8);
+  if constexpr (std::endian::native == std::endian::little) {
+    std::memcpy(p, &v, sizeof(T));
+  } else {
+    using U = std::conditional_t<
+        sizeof(T) == 1, uint8_t,
+        std::conditional_t<sizeof(T) == 2, uint16_t,
+                           std::conditional_t<sizeof(T) == 4, uint32_t, uint64_t>>>;
+    U u;
+    std::memcpy(&u, &v, sizeof(T));
+    for (size_t i = 0; i < sizeof(T); ++i) p[i] = static_cast<uint8_t>(u >> (8 * i));
+  }
+}
 
 // True when calls are being recorded (GLCAVE_RECORD or GLCAVE_STREAM).
 bool recordingActive();
@@ -104,12 +131,21 @@ struct DrawCall {
   const void* indices = nullptr;
   bool indexed = false;
   // glMultiDrawArrays: drawcount (first, count) pairs from client memory.
+  // glMultiDrawElements(BaseVertex): drawcount (counts[i], multi_indices[i], basevertices[i]).
   const int32_t* firsts = nullptr;
   const int32_t* counts = nullptr;
   int64_t drawcount = 0;
+  const void* const* multi_indices = nullptr;
+  const int32_t* basevertices = nullptr;
   // Indirect draws: the vertex range is in the indirect buffer, which the shim does not read
-  // (client-memory vertex arrays cannot be captured for them; logged once).
+  // (client-memory vertex arrays cannot be captured for them; logged once). indirect_ptr: the
+  // `indirect` argument (commands in client memory without an indirect buffer: logged once).
   bool indirect = false;
+  const void* indirect_ptr = nullptr;
+  // Multi indirect draws: drawcount commands `stride` bytes apart (0: packed); *IndirectCount:
+  // the count is a u32 at count_offset in the GL_PARAMETER_BUFFER, at most maxdrawcount.
+  bool multi = false;
+  int64_t stride = 0, count_offset = -1, maxdrawcount = 0;
 };
 // Called by every generated draw wrapper before the draw is recorded: syncs persistent buffer
 // mappings and records the client-memory vertex arrays the draw reads (ClientArray records).

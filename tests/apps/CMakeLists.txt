@@ -59,12 +59,19 @@ set_tests_properties(e2e.window_backend PROPERTIES LABELS "e2e" TIMEOUT 300 SKIP
 add_executable(gl_features gl_features.cpp)
 target_link_libraries(gl_features PRIVATE PkgConfig::APPS_GL)
 foreach(mode client-arrays restart map-range persistent ubo instancing pbo-unpack tex-array dsa
-             readpixels fixed-arrays shared-contexts multidraw)
+             readpixels fixed-arrays shared-contexts multidraw multidraw-elements
+             indirect-count indirect-client-arrays)
   add_test(NAME e2e.gl_features.${mode}
            COMMAND ${CMAKE_SOURCE_DIR}/tests/e2e/gl_features.sh $<TARGET_FILE:glcave>
                    $<TARGET_FILE:gl_features> ${mode})
   set_tests_properties(e2e.gl_features.${mode} PROPERTIES LABELS "e2e" TIMEOUT 120 SKIP_RETURN_CODE 77)
 endforeach()
+# What the stream cannot carry (commands of an indirect draw in client memory) is said once.
+add_test(NAME e2e.gl_features.unstreamed-notice
+         COMMAND ${CMAKE_SOURCE_DIR}/tests/apps/gl_features_unstreamed.sh $<TARGET_FILE:glcave>
+                 $<TARGET_FILE:gl_features>)
+set_tests_properties(e2e.gl_features.unstreamed-notice PROPERTIES LABELS "e2e" TIMEOUT 120
+                     SKIP_RETURN_CODE 77)
 
 # The same check through EGL + GLES 2 (client arrays are legal there too).
 pkg_check_modules(APPS_GLES2 IMPORTED_TARGET egl glesv2)
