@@ -77,7 +77,8 @@ if command -v glxgears >/dev/null; then
 fi
 
 for mode in client-arrays restart map-range persistent ubo instancing pbo-unpack tex-array dsa \
-  readpixels fixed-arrays shared-contexts multidraw; do
+  readpixels fixed-arrays shared-contexts multidraw multidraw-elements indirect-count \
+  indirect-client-arrays; do
   record "$mode" 12 "$features" "$mode" >/dev/null
   check "$mode" 5
 done

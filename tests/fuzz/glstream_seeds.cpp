@@ -1,6 +1,7 @@
 // Writes fuzz_glstream's seed corpus (tests/fuzz/corpus/glstream): the raw command bytes of
 // recorded frames, and hand-made records that reach each decoder path.
-//   glstream_seeds frames FILE.glcs OUT_DIR [N]   the first N (default 3) frames of a recording
+//   glstream_seeds frames FILE.glcs OUT_DIR [N]   the first N (default 3) frames of a recording,
+//                                                 named STEM_frameK after the file
 //   glstream_seeds edges OUT_DIR                  the hand-made cases
 // Record a file with: Xvfb :N & DISPLAY=:N build/tools/glcave record -o g.glcs --frames 5 --
 // glxgears
@@ -28,6 +29,11 @@ bool writeFile(const std::string& path, const std::vector<uint8_t>& b) {
 }
 
 int frames(const char* file, const std::string& out, unsigned want) {
+  // Seeds are named after the recording: glxgears.glcs gives glxgears_frame0, ...
+  std::string stem = file;
+  if (auto slash = stem.rfind('/'); slash != std::string::npos) stem = stem.substr(slash + 1);
+  if (auto dot = stem.rfind('.'); dot != std::string::npos) stem.resize(dot);
+  if (stem.size() > 100) stem.resize(100);
   glcs::Reader reader;
   std::string err;
   if (!reader.open(file, &err)) {
@@ -38,8 +44,8 @@ int frames(const char* file, const std::string& out, unsigned want) {
   bool ok = true;
   noglp::FrameReader fr([&](noglp::FrameReader::Frame&& f) {
     if (n >= want) return;
-    char name[64];
-    std::snprintf(name, sizeof name, "/glxgears_frame%u", n++);
+    char name[160];
+    std::snprintf(name, sizeof name, "/%s_frame%u", stem.c_str(), n++);
     ok = writeFile(out + name, f.commands) && ok;
     std::printf("%s: %zu bytes, %u commands\n", name + 1, f.commands.size(), f.command_count);
   });
