@@ -1,5 +1,7 @@
 #include "common/cave_config.h"
+
 #include <cctype>
+#include "common/hid_source.h"
 
 #include <nlohmann/json.hpp>
 
@@ -134,13 +136,22 @@ Wall parseWall(const json& w, const std::string& where, double scale, bool cavel
 Tracker parseTracker(const json& t, double scale, const std::string& where = "tracker") {
   if (!t.is_object()) throw Bad{where, "expected an object"};
   if (where == "tracker")
-    knownKeys(t, where, {"source", "position", "orientation", "quaternion_order", "file", "hands"});
+    knownKeys(t, where,
+              {"source", "position", "orientation", "quaternion_order", "file", "hands", "profile",
+               "device"});
   else
     knownKeys(t, where, {"source", "position", "orientation", "quaternion_order", "file"});
   Tracker tr;
   if (t.contains("source")) tr.source = text(t["source"], where + ".source");
   if (tr.source != "fixed" && tr.source != "path" && tr.source != "log" && tr.source != "hid")
     throw Bad{where + ".source", "'" + tr.source + "' is not one of fixed, path, log, hid"};
+  if (t.contains("profile")) tr.profile = text(t["profile"], where + ".profile");
+  if (t.contains("device")) tr.device = text(t["device"], where + ".device");
+  if (tr.source == "hid") {
+    std::string err;
+    if (!tracking::parseHidSpec(tr.profile + (tr.device.empty() ? "" : ":" + tr.device), &err))
+      throw Bad{where + (tr.device.empty() ? ".profile" : ".device"), err};
+  }
   if (t.contains("quaternion_order"))
     tr.quaternion_order = text(t["quaternion_order"], where + ".quaternion_order");
   if (tr.quaternion_order != "xyzw" && tr.quaternion_order != "wxyz")

@@ -47,6 +47,10 @@ struct Tracker {
   glm::dquat orientation{1, 0, 0, 0};  // glm order w, x, y, z (the file says its own order)
   std::string quaternion_order = "xyzw";
   std::string file;  // log: recorded poses
+  // hid: the device's report profile and, optionally, its hidraw path (common/hid_source.h);
+  // `position` is where the head is (the profiles report orientation only).
+  std::string profile = "osvr-hdk";
+  std::string device;
 };
 
 // How the slaves find a shader program's camera (docs/cave-config.md "Shader programs").

@@ -141,6 +141,8 @@ TEST(CaveConfig, EachMistakeGetsOneLineNamingTheKey) {
        "cave.json: tracker.hands.left.source: 'hid' is not supported for hands"},
       {withWalls(kWall, kNodes, R"(, "tracker": { "hands": { "right": { "source": "log" } } })"),
        "cave.json: tracker.hands.right.file: a log source needs a file"},
+      {withWalls(kWall, kNodes, R"(, "tracker": { "source": "hid", "profile": "vive" })"),
+       "cave.json: tracker.profile: hid: unknown profile 'vive' (known: osvr-hdk)"},
       {withWalls(kWall, kNodes, R"(, "tracker": { "hands": [1] })"),
        "cave.json: tracker.hands: expected an object"},
       {withWalls(kWall, kNodes, R"(, "colour": "blue")"), "cave.json: colour: unknown key"},

@@ -1,5 +1,7 @@
 #include "common/tracking.h"
 
+#include "common/hid_source.h"
+
 #include <nlohmann/json.hpp>
 
 #include <cmath>
@@ -115,7 +117,17 @@ std::unique_ptr<PoseSource> headFromEnvironment(std::vector<std::string>* errors
     return v && *v ? v : nullptr;
   };
   std::string err;
-  if (const char* log = env("GLCAVE_HEAD_LOG")) {
+  if (const char* hid = env("GLCAVE_HEAD_HID")) {
+    // A live HID tracker: its orientation at GLCAVE_HEAD's position (or the CAVE default).
+    Pose at;
+    at.position = {0, 1.7, 0};
+    if (const char* fixed = env("GLCAVE_HEAD"))
+      std::sscanf(fixed, "%lf,%lf,%lf", &at.position.x, &at.position.y, &at.position.z);
+    auto spec = parseHidSpec(hid, &err);
+    auto src = spec ? openHidSource(*spec, at.position, &err) : nullptr;
+    if (src) return src;
+    if (errors) errors->push_back("GLCAVE_HEAD_HID=" + std::string(hid) + ": " + err);
+  } else if (const char* log = env("GLCAVE_HEAD_LOG")) {
     auto order = parseQuatOrder(env("GLCAVE_HEAD_ORDER") ? env("GLCAVE_HEAD_ORDER") : "xyzw");
     auto poses = loadPoseLog(log, order ? *order : QuatOrder::kXyzw, &err);
     if (poses) return logSource(std::move(*poses), false);

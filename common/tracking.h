@@ -46,7 +46,8 @@ std::unique_ptr<PoseSource> circlePath(glm::dvec3 centre, double radius, double 
 std::unique_ptr<PoseSource> handBeside(std::unique_ptr<PoseSource> head, bool right);
 
 // The poses the shim sends, from its environment (what glcave run sets from the CAVE
-// config): the head from GLCAVE_HEAD_LOG (+ GLCAVE_HEAD_ORDER), GLCAVE_HEAD=x,y,z or
+// config): the head from GLCAVE_HEAD_HID=PROFILE[:DEVICE] (a live HID tracker, hid_source.h,
+// at GLCAVE_HEAD's position), GLCAVE_HEAD_LOG (+ GLCAVE_HEAD_ORDER), GLCAVE_HEAD=x,y,z or
 // GLCAVE_HEAD_PATH=circle; the hands from GLCAVE_HAND_LEFT / GLCAVE_HAND_RIGHT (x,y,z, path:
 // beside the head's source, log:FILE). A source that is unset is null; one that is set but
 // wrong is null with one line in `errors` naming the variable.

@@ -1,8 +1,14 @@
 #include "common/tracking.h"
 
+#include "common/hid_source.h"
+
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
+#include <cstring>
+#include <mutex>
+#include <thread>
 
 #include "common/hid_report.h"
 
@@ -105,6 +111,63 @@ TEST(HidReport, OsvrHdkReportsDecodeToTheExpectedPoses) {
   p = decodeHidReport(l, hdkReport(3, pitch), &err);
   ASSERT_TRUE(p) << err;
   EXPECT_NEAR(p->orientation.z, -s, 1e-4);
+}
+
+// The live source's thread over a reader standing in for the device (no HID device here):
+// reports are decoded in order, a bad one is counted and skipped, the position is the one
+// given, and when the device goes the last pose is held and said.
+TEST(HidSource, TheLatestGoodReportIsThePoseAndAGoneDeviceHoldsIt) {
+  const double s = std::sqrt(0.5);
+  const double id[4] = {0, 0, 0, 1}, yaw[4] = {0, 0, s, s}, zero[4] = {0, 0, 0, 0};
+  std::vector<std::vector<uint8_t>> reports = {hdkReport(1, id), hdkReport(1, zero),
+                                               hdkReport(2, yaw, 16)};
+  std::mutex mu;
+  size_t next = 0;
+  bool release = false;  // the device "goes" only once the test has looked
+  ReportReader read = [&](uint8_t* buf, size_t size, int) -> int {
+    std::lock_guard<std::mutex> lock(mu);
+    if (next < reports.size()) {
+      const auto& r = reports[next++];
+      std::memcpy(buf, r.data(), std::min(size, r.size()));
+      return static_cast<int>(r.size());
+    }
+    return release ? -1 : 0;
+  };
+  auto src = hidReportSource(osvrHdkLayout(), read, {0.1, 1.6, 0.2}, "osvr-hdk test");
+  for (int k = 0; k < 200 && src->describe().find("2 reports") == std::string::npos; ++k)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  Pose p = src->at(0);
+  EXPECT_EQ(p.position, glm::dvec3(0.1, 1.6, 0.2));
+  EXPECT_NEAR(p.orientation.y, s, 1e-4);  // the last good one: the yaw
+  EXPECT_NEAR(p.orientation.w, s, 1e-4);
+  EXPECT_NE(src->describe().find("2 reports, 1 refused, e.g. OSVR HDK report: quaternion length 0"),
+            std::string::npos)
+      << src->describe();
+  {
+    std::lock_guard<std::mutex> lock(mu);
+    release = true;
+  }
+  for (int k = 0; k < 200 && src->describe().find("gone") == std::string::npos; ++k)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  EXPECT_NE(src->describe().find("the device is gone, holding the last pose"), std::string::npos);
+  EXPECT_NEAR(src->at(1'000'000).orientation.y, s, 1e-4);
+}
+
+TEST(HidSource, SpecsAndAMissingDeviceAreOneLine) {
+  std::string err;
+  auto spec = parseHidSpec("osvr-hdk:/dev/hidraw7", &err);
+  ASSERT_TRUE(spec) << err;
+  EXPECT_EQ(spec->profile, "osvr-hdk");
+  EXPECT_EQ(spec->device, "/dev/hidraw7");
+  EXPECT_FALSE(parseHidSpec("osvr-hdk:", &err));
+  EXPECT_NE(err.find("expected PROFILE or PROFILE:/dev/hidrawN"), std::string::npos);
+  EXPECT_FALSE(parseHidSpec("vive", &err));
+  EXPECT_EQ(err, "hid: unknown profile 'vive' (known: osvr-hdk)");
+  // hidapi is installed (libhidapi-hidraw0), but there is no such device on this machine.
+  EXPECT_FALSE(openHidSource({"osvr-hdk", "/nonexistent/hidraw"}, {0, 1.7, 0}, &err));
+  EXPECT_TRUE(err.find("cannot open /nonexistent/hidraw") != std::string::npos ||
+              err.find("cannot be loaded") != std::string::npos)
+      << err;
 }
 
 TEST(HidReport, BadReportsAreRefusedWithAReason) {

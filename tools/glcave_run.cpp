@@ -37,7 +37,7 @@ const char* const kProgramEnv[] = {"GLCAVE_STREAM",     "GLCAVE_GROUP",      "GL
                                    "GLCAVE_BARRIER",    "GLCAVE_SWAP_LOG",   "GLCAVE_MAX_FRAMES",
                                    "GLCAVE_HEAD_LOG",   "GLCAVE_HEAD_ORDER", "GLCAVE_HEAD_PATH",
                                    "GLCAVE_HEAD",       "GLCAVE_CONTROL",    "GLCAVE_HAND_LEFT",
-                                   "GLCAVE_HAND_RIGHT", "GLCAVE_KEY"};
+                                   "GLCAVE_HAND_RIGHT", "GLCAVE_KEY",        "GLCAVE_HEAD_HID"};
 
 pid_t spawn(const std::vector<std::string>& args, const std::string& out, const std::string& err,
             bool slave_env = false) {
@@ -409,6 +409,9 @@ int cmdRun(int argc, char** argv, const std::string& shim, const std::string& se
     setenv("GLCAVE_HEAD_ORDER", tr.quaternion_order.c_str(), 1);
   } else if (tr.source == "path") {
     setenv("GLCAVE_HEAD_PATH", "circle", 1);
+  } else if (tr.source == "hid") {  // the device's orientation at the configured position
+    setenv("GLCAVE_HEAD_HID", (tr.profile + (tr.device.empty() ? "" : ":" + tr.device)).c_str(), 1);
+    setenv("GLCAVE_HEAD", fixedSpec(tr).c_str(), 1);
   } else {
     setenv("GLCAVE_HEAD", fixedSpec(tr).c_str(), 1);
   }

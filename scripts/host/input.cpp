@@ -1,5 +1,7 @@
 #include "scripts/host/input.h"
 
+#include "common/hid_source.h"
+
 #include <nlohmann/json.hpp>
 
 #include <cstdio>
@@ -213,6 +215,20 @@ std::optional<Tracked> openTracker(const std::string& spec_in, std::string* erro
     auto log = tracking::loadPoseLog(arg, order, &err);
     if (!log) return bad(err);
     t.source = tracking::logSource(std::move(*log), false);
+  } else if (kind == "hid") {
+    // hid:PROFILE[:DEVICE][@X,Y,Z]: a live HID tracker's orientation at a position (the
+    // CAVE's default head height when none is given).
+    glm::dvec3 at(0, 1.7, 0);
+    if (size_t a = arg.find('@'); a != std::string::npos) {
+      char tail = 0;
+      if (std::sscanf(arg.c_str() + a + 1, "%lf,%lf,%lf%c", &at.x, &at.y, &at.z, &tail) != 3)
+        return bad("expected hid:PROFILE[:/dev/hidrawN][@X,Y,Z]");
+      arg.resize(a);
+    }
+    auto hs = tracking::parseHidSpec(arg, &err);
+    if (!hs) return bad(err);
+    t.source = tracking::openHidSource(*hs, at, &err);
+    if (!t.source) return bad(err);
   } else if (kind == "config") {
     auto cfg = cave::loadCaveConfig(arg, &err);
     if (!cfg) return bad(err);
@@ -232,13 +248,16 @@ std::optional<Tracked> openTracker(const std::string& spec_in, std::string* erro
       auto log = tracking::loadPoseLog(file, order ? *order : tracking::QuatOrder::kXyzw, &err);
       if (!log) return bad(err);
       t.source = tracking::logSource(std::move(*log), false);
-    } else {
-      return bad("tracker source '" + tr.source +
-                 "' is not supported by glcave-host (fixed, path, log)");
+    } else {  // hid (the config checked its profile)
+      auto hs =
+          tracking::parseHidSpec(tr.profile + (tr.device.empty() ? "" : ":" + tr.device), &err);
+      t.source = hs ? tracking::openHidSource(*hs, tr.position, &err) : nullptr;
+      if (!t.source) return bad(err);
     }
   } else {
     return bad(
-        "expected [head=|left=|right=]fixed:X,Y,Z | circle | log:FILE[:wxyz] | config:CAVE.json");
+        "expected [head=|left=|right=]fixed:X,Y,Z | circle | log:FILE[:wxyz] | "
+        "hid:PROFILE[:DEVICE][@X,Y,Z] | config:CAVE.json");
   }
   return t;
 }

@@ -119,8 +119,15 @@ TEST(Tracker, FromTheCaveConfigsTrackerSection) {
       << R"({"name": "t", "nodes": [{"name": "local", "walls": ["front"]}], "walls": [{"name": "front", "lower_left": [-1, 0, -1],
              "lower_right": [1, 0, -1], "upper_left": [-1, 2, -1], "resolution": [64, 64]}],
              "tracker": {"source": "hid"}})";
+  // A HID tracker of the config: no such device here, one line saying so.
   EXPECT_FALSE(openTracker("config:" + dir + "/hid.json", &err));
-  EXPECT_NE(err.find("tracker source 'hid' is not supported by glcave-host"), std::string::npos);
+  EXPECT_NE(err.find("hid osvr-hdk: no device 1532:0b00 found"), std::string::npos) << err;
+  EXPECT_FALSE(openTracker("hid:osvr-hdk:/dev/null", &err));
+  EXPECT_NE(err.find("cannot open /dev/null (not a hidraw device"), std::string::npos) << err;
+  EXPECT_FALSE(openTracker("hid:wiimote", &err));
+  EXPECT_NE(err.find("unknown profile 'wiimote'"), std::string::npos) << err;
+  EXPECT_FALSE(openTracker("hid:osvr-hdk@1,2", &err));
+  EXPECT_NE(err.find("expected hid:PROFILE"), std::string::npos) << err;
 }
 
 TEST(Tracker, BadSpecsAreOneLine) {
@@ -132,6 +139,8 @@ TEST(Tracker, BadSpecsAreOneLine) {
   EXPECT_FALSE(openTracker("log:/nonexistent.csv", &err));
   EXPECT_NE(err.find("/nonexistent.csv"), std::string::npos);
   EXPECT_FALSE(openTracker("hid", &err));
+  EXPECT_NE(err.find("expected PROFILE or PROFILE:/dev/hidrawN"), std::string::npos) << err;
+  EXPECT_FALSE(openTracker("tablet:1", &err));
   EXPECT_NE(err.find("expected [head=|left=|right=]"), std::string::npos);
 }
 
