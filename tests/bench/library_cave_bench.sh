@@ -2,7 +2,7 @@
 # The library scene (scripts/scenes/library.js: VLF, character, soft shadows, mirror, falling
 # books) on the 4 walls of configs/demo-4wall.json in side-by-side stereo, the head walking a
 # recorded path through the CAVE (a tracker log written here: an arc around the centre at
-# 1.6 m, the head turning to look along it, 20 s), the character's arms on the scene's
+# 1.6 m, the head turning to look along it, 40 s: the run at 120 frames), the character's arms on the scene's
 # recorded hand paths. Prints:
 #   - the master's per-pass times (vlf, update, irradiance, shadow, reflection, total; the
 #     scene's vlf.timings: median and max/median);
@@ -10,10 +10,10 @@
 #   - each wall's frame interval from its swap log: median and max/median over the path
 #     (the first 3 frames, the bake and warm-up, left out).
 # A benchmark, not a test: run by hand, numbers into docs/vlf-dynamic.md.
-# Usage: tests/bench/library_cave_bench.sh [BUILD (build)] [FRAMES (40)] [WALL WxH (256x128)]
+# Usage: tests/bench/library_cave_bench.sh [BUILD (build)] [FRAMES (120)] [WALL WxH (256x128)]
 set -euo pipefail
 build=${1:-build}
-frames=${2:-40}
+frames=${2:-120}
 res=${3:-256x128}
 work=$(mktemp -d)
 trap 'kill $xvfb 2>/dev/null || true; rm -rf "$work"' EXIT
@@ -26,12 +26,12 @@ import json, math, re, sys
 c = json.loads(re.sub(r"^\s*//.*$", "", open(sys.argv[1]).read(), flags=re.M))
 work, (w, h) = sys.argv[2], map(int, sys.argv[3].split("x"))
 c["net"]["port"] = 44680
-# The head: an arc of radius 0.5 m around (0.2, 1.6, 0.3) over 20 s, looking along it.
+# The head: an arc of radius 0.5 m around (0.2, 1.6, 0.3) over 40 s, looking along it.
 with open(work + "/head.csv", "w") as f:
     f.write("t,x,y,z,qw,qx,qy,qz\n")
-    for k in range(201):
+    for k in range(401):
         t = k * 0.1
-        a = -1.2 + 2.4 * t / 20.0
+        a = -1.2 + 2.4 * t / 40.0
         x, z = 0.2 + 0.5 * math.sin(a), 0.3 + 0.5 * (math.cos(a) - 1)
         yaw = a * 0.5  # turning with the walk, half as fast
         f.write("%.2f,%.4f,1.6,%.4f,%.6f,0,%.6f,0\n" % (t, x, z, math.cos(yaw / 2), math.sin(yaw / 2)))
