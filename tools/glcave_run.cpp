@@ -510,7 +510,7 @@ int cmdRun(int argc, char** argv, const std::string& shim, const std::string& se
     while (std::getline(in, line))
       if (line.rfind("slave ", 0) == 0) summary = line;
     std::string passes;
-    if (!field(summary, "passes_timed").empty())
+    if (pass_times && field(summary, "passes_timed") != "?")
       passes = ", eye pass " + field(summary, "pass_ms_median") + " ms median, " +
                field(summary, "pass_ms_max") + " max (" + field(summary, "passes_timed") + ")";
     std::fprintf(

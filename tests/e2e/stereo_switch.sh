@@ -5,7 +5,8 @@
 # shim sends the switch in FrameBegin, so every wall changes at the same frame S (each slave
 # logs it), and from S on each wall's frames equal those of a run configured side-by-side
 # from the start (max channel difference 0), as the frames before S and after the switch
-# back equal a mono run's. Same slaves throughout (glcave run restarts none).
+# back equal a mono run's. Same slaves throughout (glcave run restarts none). The switched
+# run times its eye passes (--pass-times): frames + (frames in side-by-side) on each wall.
 # Usage: stereo_switch.sh GLCAVE CAVE_LINES CONFIG_TEMPLATE
 set -euo pipefail
 glcave=$1
@@ -20,9 +21,9 @@ config() {  # config MODE > file
   "$here/cave_config.py" "$template" --group "$(run_group 64)" --port "$(run_port 45600)" \
     --head 0.45,1.55,0.35 --world 0,0,0,1 --stereo "$1" --resolution 320x160
 }
-run() {  # run NAME MODE [SWITCHER]: glcave run in the background, its pid in $run_pid
+run() {  # run NAME MODE [GLCAVE RUN OPTION]: glcave run in the background, its pid in $run_pid
   config "$2" >"$work/$1.json"
-  "$glcave" run --config "$work/$1.json" --frames "$frames" --dump "$work/$1" -- "$app" "$frames" \
+  "$glcave" run --config "$work/$1.json" --frames "$frames" --dump "$work/$1" ${3:-} -- "$app" "$frames" \
     >"$work/$1.log" 2>&1 &
   run_pid=$!
   pids+=("$run_pid")
@@ -32,7 +33,7 @@ for ref in mono side-by-side; do
   wait "$run_pid" || { cat "$work/ref-$ref.log"; fail "the $ref reference run failed"; }
 done
 
-run switch mono
+run switch mono --pass-times
 # Write the run-control file as glcave run does (beside, then renamed over).
 control() {
   printf '# test\npaused 0\nhead_offset 0 0 0 0\n%s' "$1" >"$work/switch/run-control.new"
@@ -65,6 +66,13 @@ for wall in left right floor; do
 done
 grep -q "started again\|restarted" "$work/switch.log" && fail "a slave was restarted: $(grep -m1 'started again\|restarted' "$work/switch.log")"
 echo "the 4 walls switched to side-by-side at frame $s and back to mono at frame $t"
+# --pass-times counted every eye pass: one a frame, two in the side-by-side frames.
+want=$((frames + t - s))
+for wall in front left right floor; do
+  grep -q "wall $wall .*eye pass [0-9.]* ms median, [0-9.]* max ($want)" "$work/switch.log" ||
+    fail "$wall: not $want eye passes timed: $(grep "wall $wall " "$work/switch.log")"
+done
+echo "eye passes timed: $want on each wall ($frames frames, $((t - s)) of them in two eyes)"
 
 # Frame by frame: mono before s and from t, side-by-side from s to t-1.
 mkdir -p "$work/cmp"
