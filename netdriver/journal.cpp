@@ -520,6 +520,161 @@ constexpr uint32_t kTransformBit = 0x1000, kTextureBit = 0x40000, kEnableBit = 0
 constexpr uint32_t kUnpackPnames[] = {0x0CF0, 0x0CF1, 0x0CF2, 0x0CF3,
                                       0x0CF4, 0x0CF5, 0x806D, 0x806E};
 
+// glPushAttrib's groups (GL 4.6 compatibility profile, table 23.x "Attribute groups").
+constexpr uint32_t kCurrentBit = 0x1, kPointBit = 0x2, kLineBit = 0x4, kPolygonBit = 0x8,
+                   kStippleBit = 0x10, kPixelModeBit = 0x20, kLightingBit = 0x40, kFogBit = 0x80,
+                   kDepthBit = 0x100, kAccumBit = 0x200, kStencilBit = 0x400, kViewportBit = 0x800,
+                   kColorBit = 0x4000, kHintBit = 0x8000, kScissorBit = 0x80000,
+                   kMultisampleBit = 0x20000000;
+constexpr uint32_t kNeverRestored = 0, kUnknownGroup = 0xFFFFFFFF;
+
+// The attribute groups whose glPopAttrib puts `cap` back, besides GL_ENABLE_BIT (which holds
+// every enable).
+uint32_t enableGroup(uint32_t cap) {
+  if (cap == 0x0B50 || cap == 0x0B57 || (cap >= 0x4000 && cap <= 0x4007)) return kLightingBit;
+  if (cap == 0x0B60) return kFogBit;
+  if (cap == 0x0B71) return kDepthBit;
+  if (cap == 0x0B90) return kStencilBit;
+  if (cap == 0x0C11) return kScissorBit;
+  if (cap == 0x0BC0 || cap == 0x0BE2 || cap == 0x0BD0 || cap == 0x0BF1 || cap == 0x0BF2)
+    return kColorBit;
+  if (cap == 0x0B44 || cap == 0x0B41 || cap == 0x8037 || cap == 0x2A01 || cap == 0x2A02)
+    return kPolygonBit;
+  if (cap == 0x0B42) return kStippleBit;
+  if (cap == 0x0B20 || cap == 0x0B24) return kLineBit;
+  if (cap == 0x0B10) return kPointBit;
+  if (cap == 0x0BA1 || cap == 0x803A || (cap >= 0x3000 && cap <= 0x3007)) return kTransformBit;
+  if (cap == kTexture1D || cap == kTexture2D || cap == kTexture3D || cap == kCubeMap ||
+      (cap >= 0x0C60 && cap <= 0x0C63))
+    return kTextureBit;
+  if (cap == 0x809D || cap == 0x809E || cap == 0x809F || cap == 0x80A0) return kMultisampleBit;
+  return 0;
+}
+
+// The attribute groups a command's own state group belongs to (commands of Op::kState and
+// Op::kStateKey1, whose group is cmdGroup(id)); kUnknownGroup for the others.
+uint32_t commandGroupBits(uint32_t group) {
+  static const std::unordered_map<uint32_t, uint32_t>* table = [] {
+    auto* t = new std::unordered_map<uint32_t, uint32_t>;
+    const std::pair<const char*, uint32_t> rows[] = {
+        {"glClearColor", kColorBit},
+        {"glBlendColor", kColorBit},
+        {"glLogicOp", kColorBit},
+        {"glAlphaFunc", kColorBit},
+        {"glColorMask", kColorBit},
+        {"glClearIndex", kColorBit},
+        {"glIndexMask", kColorBit},
+        {"glClampColor", kColorBit},
+        {"glViewport", kViewportBit},
+        {"glScissor", kScissorBit},
+        {"glCullFace", kPolygonBit},
+        {"glFrontFace", kPolygonBit},
+        {"glPolygonOffset", kPolygonBit},
+        {"glPolygonMode", kPolygonBit},
+        {"glPolygonStipple", kStippleBit},
+        {"glLineWidth", kLineBit},
+        {"glLineStipple", kLineBit},
+        {"glPointSize", kPointBit},
+        {"glPointParameterf", kPointBit},
+        {"glPointParameteri", kPointBit},
+        {"glPointParameterfv", kPointBit},
+        {"glPointParameteriv", kPointBit},
+        {"glShadeModel", kLightingBit},
+        {"glColorMaterial", kLightingBit},
+        {"glLightModelf", kLightingBit},
+        {"glLightModeli", kLightingBit},
+        {"glLightModelfv", kLightingBit},
+        {"glLightModeliv", kLightingBit},
+        {"glFogf", kFogBit},
+        {"glFogi", kFogBit},
+        {"glFogfv", kFogBit},
+        {"glFogiv", kFogBit},
+        {"glDepthMask", kDepthBit},
+        {"glDepthFunc", kDepthBit},
+        {"glClearStencil", kStencilBit},
+        {"glClearAccum", kAccumBit},
+        {"glSampleCoverage", kMultisampleBit},
+        {"glHint", kHintBit},
+        {"glPixelZoom", kPixelModeBit},
+        {"glPixelTransferf", kPixelModeBit},
+        {"glPixelTransferi", kPixelModeBit},
+        {"glPixelMapfv", kPixelModeBit},
+        {"glPixelMapuiv", kPixelModeBit},
+        {"glPixelMapusv", kPixelModeBit},
+        {"glPixelStorei", kNeverRestored},  // client state (glPushClientAttrib)
+    };
+    for (const auto& [name, bits] : rows)
+      if (uint16_t id = gl::commandId(name)) (*t)[cmdGroup(id) & 0xFFFF] = bits;
+    return t;
+  }();
+  auto it = table->find(group & 0xFFFF);
+  return it == table->end() ? kUnknownGroup : it->second;
+}
+
+// The groups of glPushAttrib that hold state resource `r`: kNeverRestored for what no
+// glPopAttrib puts back (matrices, pixel store, buffer/program/vertex array/framebuffer
+// bindings), kUnknownGroup where this table does not say (then any mask counts as holding it,
+// as before the table existed).
+uint32_t attribGroupsOf(const Res& r) {
+  const uint32_t g = static_cast<uint32_t>(r.b >> 48);
+  const uint64_t key = r.b & 0xFFFFFFFFFFFFull;
+  switch (g) {
+    case gEnable:
+      return kEnableBit | enableGroup(static_cast<uint32_t>(key));
+    case gEnableI:
+      return kEnableBit | kColorBit;
+    case gTexSlot:
+    case gTexEnv:
+    case gTexGen:
+    case gActiveUnit:
+      return kTextureBit;
+    case gMatrixMode:
+    case gClipPlane:
+      return kTransformBit;
+    case gMaterial:
+    case gLight:
+      return kLightingBit;
+    case gCurrent:
+    case gCurrentTex:
+    case gCurrentAttrib:
+    case gRasterPos:
+      return kCurrentBit;
+    case gStencilFunc:
+    case gStencilOp:
+    case gStencilMask:
+      return kStencilBit;
+    case gBlendFunc:
+    case gBlendEq:
+      return kColorBit;
+    case gDepthRange:
+      return kViewportBit;
+    case gClearDepth:
+      return kDepthBit;
+    case gMatrix:
+    case gPixelStore:
+    case gClientUnit:
+    case gBufSlot:
+    case gBufBase:
+    case gProgram:
+    case gVao:
+    case gDrawFb:
+    case gReadFb:
+    case gRbSlot:
+    case gSamplerSlot:
+    case gGenericSlot:
+    case gDrawableSize:
+    case gCamera:
+      return kNeverRestored;
+    default:
+      return g >= 0x1000 ? commandGroupBits(g) : kUnknownGroup;
+  }
+}
+
+bool restoredByPop(const Res& r, uint32_t mask) {
+  const uint32_t groups = attribGroupsOf(r);
+  return groups == kUnknownGroup || (groups & mask) != 0;
+}
+
 bool isProxy(uint32_t t) {
   switch (t) {
     case 0x8063:
@@ -1133,8 +1288,12 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
       e.acc.push_back({snap, Mode::kPop});
       std::vector<Res> restored;
       if (attrib) {
-        restored.assign(s.written.begin(), s.written.end());
-        for (auto& [slot, val] : s.slots) slots[slot] = val;
+        // Only what the push's mask holds comes back: a texture binding under
+        // GL_TEXTURE_BIT, never a buffer binding or a matrix; the rest written inside stays.
+        for (const Res& r : s.written)
+          if (restoredByPop(r, s.mask)) restored.push_back(r);
+        for (auto& [slot, val] : s.slots)
+          if (restoredByPop(slot, s.mask)) slots[slot] = val;
         if (s.mask & (kTransformBit | kEnableBit)) c.matrix_mode = s.matrix_mode;
         if (s.mask & kTextureBit) c.active_unit = s.active_unit;
       } else {

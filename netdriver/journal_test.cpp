@@ -289,6 +289,33 @@ TEST(Journal, MatrixPushPopPairsGoUnlessSomethingInsideIsKept) {
   EXPECT_EQ(count(l, "glLoadIdentity"), 1u);
 }
 
+// glPopAttrib puts back only what its mask holds: an enable under GL_ENABLE_BIT, a light
+// under GL_LIGHTING_BIT; a texture enable under a lighting-only mask, a matrix and a buffer
+// binding last past the pop, so they are the state a late joiner needs.
+TEST(Journal, PopAttribRestoresOnlyWhatItsMaskHolds) {
+  Stream s;
+  start(s);
+  s.cmd("glMatrixMode").i(0x1700);
+  s.cmd("glLoadIdentity");
+  s.cmd("glPushAttrib").i(0x40);  // GL_LIGHTING_BIT
+  s.cmd("glEnable").i(0x0DE1);    // GL_TEXTURE_2D: not a lighting state, it lasts
+  s.cmd("glLightfv").i(0x4000).i(0x1201).p(std::vector<uint8_t>(16, 0));  // restored
+  s.cmd("glTranslatef").f(0).f(0).f(-5);  // matrices are no attribute group: it lasts
+  s.cmd("glPopAttrib");
+  s.cmd("glPushAttrib").i(0x2000);  // GL_ENABLE_BIT
+  s.cmd("glEnable").i(0x0B71);      // depth test: restored by the pop
+  s.cmd("glPopAttrib");
+  journal::Journal j;
+  ASSERT_TRUE(j.add(s.take()));
+  j.endFrame(1);
+  auto l = listing(j.snapshot());
+  EXPECT_EQ(count(l, "glEnable"), 1u) << "the texture enable lasts, the depth test does not";
+  EXPECT_EQ(count(l, "glTranslatef"), 1u);
+  EXPECT_EQ(count(l, "glLightfv"), 0u);
+  EXPECT_EQ(count(l, "glPushAttrib"), 0u);
+  EXPECT_EQ(count(l, "glPopAttrib"), 0u);
+}
+
 TEST(Journal, DisplayListsKeepTheirBodyUntilDeleted) {
   Stream s;
   start(s);
