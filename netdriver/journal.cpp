@@ -509,7 +509,7 @@ uint32_t u32At(std::span<const uint8_t> b, size_t i) {
 // GL enums the analysis looks at.
 constexpr uint32_t kTexture1D = 0x0DE0, kTexture2D = 0x0DE1, kTexture3D = 0x806F, kCubeMap = 0x8513,
                    kCubeFirst = 0x8515, kCubeLast = 0x851A;
-constexpr uint32_t kTexture0 = 0x84C0;
+constexpr uint32_t kTexture0 = 0x84C0, kTexture2DArray = 0x8C1A;
 constexpr uint32_t kArrayBuffer = 0x8892, kElementArrayBuffer = 0x8893, kUnpackBuffer = 0x88EC;
 constexpr uint32_t kFramebuffer = 0x8D40, kReadFramebuffer = 0x8CA8, kDrawFramebuffer = 0x8CA9;
 constexpr uint32_t kModelview = 0x1700, kProjection = 0x1701, kTextureMode = 0x1702;
@@ -717,8 +717,10 @@ struct Journal::Impl {
     bool pending_delete = false;   // programs deleted while current
     uint32_t space = 0, name = 0;  // its name and where (share group or context)
     bool render_target = false;    // textures attached to a framebuffer
-    uint32_t w = 0, h = 0, ifmt = 0, fmt = 0, type = 0;  // glTexImage2D of level 0
+    uint32_t w = 0, h = 0, ifmt = 0, fmt = 0, type = 0;  // glTexImage2D/3D of level 0
+    uint32_t depth = 1;                                  // layers of a 2D array (glTexImage3D)
     uint32_t def_target = 0;
+    uint8_t cube_faces = 0;  // cube maps: the faces whose level 0 glTexImage2D defined
   };
   struct Scope {  // an open glPushMatrix / glPushAttrib
     uint64_t seq;
@@ -1399,14 +1401,30 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
           writeObj(e, t, level, true);
         else  // the sub-image's rectangle (all its scalars: offsets, sizes, format, type)
           writeRegion(e, t, level, {id, scalarHash(id)});
-        if (t && id == gl::k_glTexImage2D && v(1) == 0 && face == 0) {
+        if (t && id == gl::k_glTexImage2D && v(1) == 0) {
+          // A 2D texture's level 0, or one face of a cube map's (read back once all six
+          // faces have one of the same size and format).
+          Identity& d = ids[t];
+          const bool same = d.def_target == kCubeMap && d.w == v(3) && d.h == v(4) &&
+                            d.ifmt == v(2) && d.fmt == v(6) && d.type == v(7);
+          d.def_target = face ? kCubeMap : target;
+          d.cube_faces =
+              face ? static_cast<uint8_t>((same ? d.cube_faces : 0) | 1u << (face - 1)) : 0;
+          d.ifmt = v(2);
+          d.w = v(3);
+          d.h = v(4);
+          d.depth = 1;
+          d.fmt = v(6);
+          d.type = v(7);
+        } else if (t && id == gl::k_glTexImage3D && v(1) == 0 && target == kTexture2DArray) {
           Identity& d = ids[t];
           d.def_target = target;
           d.ifmt = v(2);
           d.w = v(3);
           d.h = v(4);
-          d.fmt = v(6);
-          d.type = v(7);
+          d.depth = v(5);
+          d.fmt = v(7);
+          d.type = v(8);
         } else if (t && v(1) == 0 && rule.op == Op::kTexImage) {
           ids[t].def_target = 0;  // defined otherwise: not read back
         }
@@ -1887,9 +1905,10 @@ std::vector<Journal::RenderTarget> Journal::renderTargets() const {
   for (size_t i = 1; i < m.ids.size(); ++i) {
     const Impl::Identity& d = m.ids[i];
     if (!d.alive || d.kind != m.kTex || !d.render_target || !d.def_target || !d.name ||
-        d.space != space || !d.w || !d.h)
+        d.space != space || !d.w || !d.h || !d.depth)
       continue;
-    out.push_back({d.name, d.def_target, d.w, d.h, d.ifmt, d.fmt, d.type});
+    if (d.def_target == kCubeMap && d.cube_faces != 0x3F) continue;  // not every face defined
+    out.push_back({d.name, d.def_target, d.w, d.h, d.ifmt, d.fmt, d.type, d.depth});
   }
   return out;
 }

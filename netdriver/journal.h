@@ -63,9 +63,12 @@ class Journal {
   // (attached at some point) and whose level 0 was defined by glTexImage2D: their pixels
   // come from draws, which the journal does not keep, so whoever has the master's GL can
   // read them back and append them to a snapshot (the shim does).
+  // A texture a framebuffer had attached, defined by glTexImage2D (2D, rectangle, all six
+  // faces of a cube map) or glTexImage3D (a 2D array of `depth` layers) at level 0.
   struct RenderTarget {
     uint32_t name = 0;  // the master's texture name
     uint32_t target = 0, width = 0, height = 0, internal_format = 0, format = 0, type = 0;
+    uint32_t depth = 1;
   };
   std::vector<RenderTarget> renderTargets() const;
 

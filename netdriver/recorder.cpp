@@ -621,11 +621,14 @@ class Recorder {
     auto rec = [&out](uint16_t id, std::initializer_list<uint32_t> fields,
                       std::span<const uint8_t> data = {},
                       bool with_data = false) { appendRecord(out, id, fields, data, with_data); };
-    const uint32_t unpack[] = {gl::kUnpackAlignment, gl::kUnpackRowLength, gl::kUnpackSkipPixels,
-                               gl::kUnpackSkipRows};
-    const uint32_t pack[] = {0x0D05, 0x0D02, 0x0D04, 0x0D03};  // PACK_ALIGNMENT, ROW_LENGTH...
-    int saved_pack[4], saved_unpack[4];
-    for (int i = 0; i < 4; ++i) {
+    const uint32_t unpack[] = {gl::kUnpackAlignment,     gl::kUnpackRowLength,
+                               gl::kUnpackSkipPixels,    gl::kUnpackSkipRows,
+                               0x806D /* SKIP_IMAGES */, 0x806E /* IMAGE_HEIGHT */};
+    const uint32_t pack[] = {0x0D05, 0x0D02, 0x0D04, 0x0D03,  // PACK_ALIGNMENT, ROW_LENGTH...
+                             0x806B, 0x806C};                 // PACK_SKIP_IMAGES, IMAGE_HEIGHT
+    constexpr int kStores = 6;
+    int saved_pack[kStores], saved_unpack[kStores];
+    for (int i = 0; i < kStores; ++i) {
       saved_pack[i] = geti(pack[i]);
       saved_unpack[i] = geti(unpack[i]);
       store(pack[i], i == 0 ? 1 : 0);
@@ -633,25 +636,41 @@ class Recorder {
     }
     size_t n = 0;
     std::vector<uint8_t> px;
+    constexpr uint32_t kTex2D = 0x0DE1, kRect = 0x84F5, kCube = 0x8513, kArray = 0x8C1A;
     for (const auto& t : targets) {
-      if (t.target != 0x0DE1 && t.target != 0x84F5) continue;  // 2D and rectangle textures
+      if (t.target != kTex2D && t.target != kRect && t.target != kCube && t.target != kArray)
+        continue;
       gl::UnpackState s;
       s.alignment = 1;
-      size_t bytes = gl::unpackedBytes(s, t.format, t.type, t.width, t.height, 1, false);
+      const uint32_t layers = t.target == kArray ? t.depth : 1;
+      size_t bytes =
+          gl::unpackedBytes(s, t.format, t.type, t.width, t.height, layers, t.target == kArray);
       if (bytes == 0 || bytes > (size_t{256} << 20)) continue;
-      uint32_t binding = t.target == 0x0DE1 ? 0x8069u : 0x84F6u;  // TEXTURE_BINDING_2D/RECT
+      const uint32_t binding = t.target == kTex2D  ? 0x8069u   // TEXTURE_BINDING_2D
+                               : t.target == kRect ? 0x84F6u   // _RECTANGLE
+                               : t.target == kCube ? 0x8514u   // _CUBE_MAP
+                                                   : 0x8C1Du;  // _2D_ARRAY
       int was = geti(binding);
-      px.assign(bytes, 0);
       bindTex(t.target, t.name);
-      get(t.target, 0, t.format, t.type, px.data());
-      bindTex(t.target, static_cast<unsigned>(was));
       rec(gl::k_glBindTexture, {t.target, t.name});
-      rec(gl::k_glTexSubImage2D, {t.target, 0, 0, 0, t.width, t.height, t.format, t.type}, px,
-          true);
+      // A cube map face by face (each face's level 0), an array with all its layers at once.
+      const int images = t.target == kCube ? 6 : 1;
+      for (int face = 0; face < images; ++face) {
+        const uint32_t image = t.target == kCube ? 0x8515u + static_cast<uint32_t>(face) : t.target;
+        px.assign(bytes, 0);
+        get(image, 0, t.format, t.type, px.data());
+        if (t.target == kArray)
+          rec(gl::k_glTexSubImage3D,
+              {image, 0, 0, 0, 0, t.width, t.height, layers, t.format, t.type}, px, true);
+        else
+          rec(gl::k_glTexSubImage2D, {image, 0, 0, 0, t.width, t.height, t.format, t.type}, px,
+              true);
+      }
+      bindTex(t.target, static_cast<unsigned>(was));
       rec(gl::k_glBindTexture, {t.target, static_cast<uint32_t>(was)});
       ++n;
     }
-    for (int i = 0; i < 4; ++i) {
+    for (int i = 0; i < kStores; ++i) {
       store(pack[i], saved_pack[i]);
       rec(gl::k_glPixelStorei, {unpack[i], static_cast<uint32_t>(saved_unpack[i])});
     }

@@ -60,7 +60,7 @@ add_executable(gl_features gl_features.cpp)
 target_link_libraries(gl_features PRIVATE PkgConfig::APPS_GL)
 foreach(mode client-arrays restart map-range persistent ubo instancing pbo-unpack tex-array dsa
              readpixels fixed-arrays shared-contexts multidraw multidraw-elements
-             indirect-count indirect-client-arrays)
+             indirect-count indirect-client-arrays render-targets)
   add_test(NAME e2e.gl_features.${mode}
            COMMAND ${CMAKE_SOURCE_DIR}/tests/e2e/gl_features.sh $<TARGET_FILE:glcave>
                    $<TARGET_FILE:gl_features> ${mode})

@@ -957,6 +957,77 @@ struct TexArray {
   }
 };
 
+// Render targets that are not 2D: a cube map whose six faces and a 2D array whose two layers
+// are drawn into (cleared to their own colours through a framebuffer) in the first frame only,
+// then sampled in every frame. Their pixels never travel in the stream, so a wall that joins
+// later needs the master's journal to read them back (docs/gl-stream.md "Render targets").
+const char* kCubeFs =
+    "#version 330\n"
+    "in vec2 uv; out vec4 o; uniform samplerCube cube; uniform vec3 axis;\n"
+    "void main() { o = texture(cube, normalize(axis + vec3(uv - 0.5, 0.0) * 0.2)); }\n";
+struct RenderTargets {
+  GLuint cube_prog = 0, arr_prog = 0, vao = 0, cube = 0, arr = 0, fbo = 0;
+  GLint cube_off = -1, axis = -1, arr_off = -1, layer = -1;
+  void setup() {
+    cube_prog = program(kTexVs, kCubeFs);
+    cube_off = glGetUniformLocation(cube_prog, "offset");
+    axis = glGetUniformLocation(cube_prog, "axis");
+    arr_prog = program(kTexVs, kArrFs);
+    arr_off = glGetUniformLocation(arr_prog, "offset");
+    layer = glGetUniformLocation(arr_prog, "layer");
+    vao = quadVao();
+    glGenTextures(1, &cube);
+    glBindTexture(GL_TEXTURE_CUBE_MAP, cube);
+    glTexParameteri(GL_TEXTURE_CUBE_MAP, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    glTexParameteri(GL_TEXTURE_CUBE_MAP, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    for (int f = 0; f < 6; ++f)
+      glTexImage2D(GL_TEXTURE_CUBE_MAP_POSITIVE_X + static_cast<GLenum>(f), 0, GL_RGBA8, 16, 16, 0,
+                   GL_RGBA, GL_UNSIGNED_BYTE, nullptr);
+    glGenTextures(1, &arr);
+    glBindTexture(GL_TEXTURE_2D_ARRAY, arr);
+    glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    glTexImage3D(GL_TEXTURE_2D_ARRAY, 0, GL_RGBA8, 16, 16, 2, 0, GL_RGBA, GL_UNSIGNED_BYTE,
+                 nullptr);
+    glGenFramebuffers(1, &fbo);
+  }
+  void frame(int f) {
+    if (f == 0) {  // drawn once
+      glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+      glViewport(0, 0, 16, 16);
+      for (int k = 0; k < 6; ++k) {
+        glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0,
+                               GL_TEXTURE_CUBE_MAP_POSITIVE_X + static_cast<GLenum>(k), cube, 0);
+        const float fk = static_cast<float>(k);
+        glClearColor(0.15f * (fk + 1), k % 2 ? 0.9f : 0.1f, 1.0f - 0.15f * fk, 1);
+        glClear(GL_COLOR_BUFFER_BIT);
+      }
+      for (int l = 0; l < 2; ++l) {
+        glFramebufferTextureLayer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, arr, 0, l);
+        glClearColor(l ? 0.9f : 0.2f, 0.5f, l ? 0.1f : 0.8f, 1);
+        glClear(GL_COLOR_BUFFER_BIT);
+      }
+      glBindFramebuffer(GL_FRAMEBUFFER, 0);
+      glViewport(0, 0, kSize, kSize);
+    }
+    clear(f);
+    glBindVertexArray(vao);
+    glUseProgram(cube_prog);
+    glBindTexture(GL_TEXTURE_CUBE_MAP, cube);
+    static const float axes[6][3] = {{1, 0, 0},  {-1, 0, 0}, {0, 1, 0},
+                                     {0, -1, 0}, {0, 0, 1},  {0, 0, -1}};
+    const float* a = axes[f % 6];
+    glUniform3f(axis, a[0], a[1], a[2]);
+    glUniform2f(cube_off, -0.5f, 0.0f);
+    glDrawArrays(GL_TRIANGLE_STRIP, 0, 4);
+    glUseProgram(arr_prog);
+    glBindTexture(GL_TEXTURE_2D_ARRAY, arr);
+    glUniform1f(layer, static_cast<float>(f % 2));
+    glUniform2f(arr_off, 0.5f, 0.0f);
+    glDrawArrays(GL_TRIANGLE_STRIP, 0, 4);
+  }
+};
+
 // GL 4.5 direct state access: buffers, vertex arrays and textures created and filled without
 // binding them (glCreate*, glNamedBuffer*, glVertexArray*, glTexture*, glBindTextureUnit).
 struct Dsa {
@@ -1175,6 +1246,7 @@ int main(int argc, char** argv) {
   IndirectCount ic;
   IndirectClientMemory im;
   IndirectClientArrays ia;
+  RenderTargets rt;
   struct Mode {
     const char* name;
     void (*setup)(void*);
@@ -1201,7 +1273,8 @@ int main(int argc, char** argv) {
                   MODE("multidraw-elements", me),
                   MODE("indirect-count", ic),
                   MODE("indirect-client-memory", im),
-                  MODE("indirect-client-arrays", ia)};
+                  MODE("indirect-client-arrays", ia),
+                  MODE("render-targets", rt)};
 #undef MODE
   const Mode* m = nullptr;
   for (const Mode& x : modes)

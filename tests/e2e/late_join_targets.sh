@@ -1,0 +1,48 @@
+#!/usr/bin/env bash
+# Late join with render targets that are not 2D (issue 9): tests/apps/gl_features
+# render-targets draws into the six faces of a cube map and the two layers of a 2D array once,
+# in its first frame, and samples them in every frame after. A slave that joins later gets
+# their pixels from the master's journal (read back with glGetTexImage face by face and layer
+# by layer, docs/gl-stream.md "Render targets"); its frames from the one it joins at must
+# equal the master's (RGBA max difference 0), and the master must say it read 2 targets back.
+# Usage: late_join_targets.sh SHIM_SO GLCAVE_SLAVE GLCAVE GL_FEATURES
+set -euo pipefail
+shim=$1
+slave=$2
+glcave=$3
+app=$4
+here=$(dirname "$0")
+source "$here/lib.sh"
+start_xvfb
+group=$(run_group 62)
+port=$(run_port 45800)
+mkdir -p "$work/master" "$work/late"
+GLCAVE_STREAM=1 GLCAVE_GROUP="$group" GLCAVE_PORT="$port" GLCAVE_INTERFACE=127.0.0.1 \
+  GLCAVE_EXPECT=0 GLCAVE_DUMP_MASTER="$work/master" LD_PRELOAD="$shim" \
+  timeout 120 "$app" render-targets 20000 >"$work/master.out" 2>"$work/master.err" &
+app_pid=$!
+pids+=("$app_pid")
+for _ in $(seq 300); do
+  [ -e "$work/master/frame_000010.png" ] && break
+  sleep 0.05
+done
+[ -e "$work/master/frame_000010.png" ] || fail "the master did not get to frame 10"
+"$slave" --name late --group "$group" --port "$port" --interface 127.0.0.1 --dump "$work/late" \
+  --frames 40 --timeout-ms 10000 >"$work/late.out" 2>"$work/late.err" ||
+  { cat "$work/late.err" >&2; fail "the late slave failed"; }
+kill "$app_pid" 2>/dev/null || true
+wait "$app_pid" 2>/dev/null || true
+pids=()
+grep -q 'joined the running session at frame' "$work/late.err" ||
+  { cat "$work/late.err" >&2; fail "the slave did not join late"; }
+targets=$(sed -n 's/.*(+\([0-9]*\) render targets read back).*/\1/p' "$work/master.err" | head -1)
+[ "${targets:-0}" = 2 ] || { grep journal "$work/master.err" >&2; fail "not 2 render targets read back: ${targets:-none}"; }
+mkdir -p "$work/want"
+for f in "$work/late"/frame_*.png; do
+  [ -e "$work/master/$(basename "$f")" ] || fail "the master has no $(basename "$f")"
+  ln -s "$work/master/$(basename "$f")" "$work/want/"
+done
+"$glcave" compare "$work/want" "$work/late" --max-diff 0 >"$work/compare.out" ||
+  { grep -v ' ok$' "$work/compare.out" | head -5; fail "the late slave's frames differ from the master's"; }
+grep -h 'joined the running session' "$work/late.err"
+echo "late_join_targets: $(tail -1 "$work/compare.out" | cut -d' ' -f1-3), a cube map and a 2D array read back"
