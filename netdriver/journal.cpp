@@ -675,6 +675,34 @@ bool restoredByPop(const Res& r, uint32_t mask) {
   return groups == kUnknownGroup || (groups & mask) != 0;
 }
 
+// The format and type glGetTexImage reads an internal format's pixels in, for the sized
+// formats render targets use; false for others (they are not read back).
+bool transferFormatOf(uint32_t ifmt, uint32_t* format, uint32_t* type) {
+  constexpr uint32_t kRgba = 0x1908, kRgb = 0x1907, kRed = 0x1903, kRg = 0x8227, kDepth = 0x1902,
+                     kUByte = 0x1401, kHalf = 0x140B, kFloat = 0x1406, kUInt = 0x1405;
+  switch (ifmt) {
+    case 0x8058:  // RGBA8
+    case 0x8C43:  // SRGB8_ALPHA8
+      return *format = kRgba, *type = kUByte, true;
+    case 0x8051:  // RGB8
+      return *format = kRgb, *type = kUByte, true;
+    case 0x8229:  // R8
+      return *format = kRed, *type = kUByte, true;
+    case 0x822B:  // RG8
+      return *format = kRg, *type = kUByte, true;
+    case 0x881A:  // RGBA16F
+      return *format = kRgba, *type = kHalf, true;
+    case 0x8814:  // RGBA32F
+      return *format = kRgba, *type = kFloat, true;
+    case 0x81A6:  // DEPTH_COMPONENT24
+      return *format = kDepth, *type = kUInt, true;
+    case 0x8CAC:  // DEPTH_COMPONENT32F
+      return *format = kDepth, *type = kFloat, true;
+    default:
+      return false;
+  }
+}
+
 bool isProxy(uint32_t t) {
   switch (t) {
     case 0x8063:
@@ -1438,6 +1466,27 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
         writeObj(e, t, sub(kSubTexParam, v(1)), true);
       } else if (rule.op == Op::kTexStorage) {
         writeObj(e, t, sub(kSubTexStorage, 0), true);
+        // Immutable storage of a 2D texture, a cube map (all faces) or a 2D array: its
+        // level 0 can be read back as a render target in the format its pixels come in.
+        // glTexStorage2D(target, levels, ifmt, w, h), glTexStorage3D(..., depth).
+        uint32_t fmt = 0, type = 0;
+        const bool two = id == gl::k_glTexStorage2D, three = id == gl::k_glTexStorage3D;
+        if (t &&
+            ((two && (target == kTexture2D || target == kCubeMap)) ||
+             (three && target == kTexture2DArray)) &&
+            transferFormatOf(v(2), &fmt, &type)) {
+          Identity& d = ids[t];
+          d.def_target = target;
+          d.cube_faces = target == kCubeMap ? 0x3F : 0;
+          d.ifmt = v(2);
+          d.w = v(3);
+          d.h = v(4);
+          d.depth = three ? v(5) : 1;
+          d.fmt = fmt;
+          d.type = type;
+        } else if (t) {
+          ids[t].def_target = 0;
+        }
       } else if (rule.op == Op::kGenMipmap) {
         writeObj(e, t, sub(kSubTexMips, 0), true);
         e.acc.push_back({obj(t, sub(kSubTexLevel, 0)), Mode::kReadSub});

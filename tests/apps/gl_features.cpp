@@ -957,7 +957,8 @@ struct TexArray {
   }
 };
 
-// Render targets that are not 2D: a cube map whose six faces and a 2D array whose two layers
+// Render targets that are not 2D: a cube map (glTexImage2D per face) whose six faces and a 2D
+// array (glTexStorage3D) whose two layers
 // are drawn into (cleared to their own colours through a framebuffer) in the first frame only,
 // then sampled in every frame. Their pixels never travel in the stream, so a wall that joins
 // later needs the master's journal to read them back (docs/gl-stream.md "Render targets").
@@ -987,8 +988,7 @@ struct RenderTargets {
     glBindTexture(GL_TEXTURE_2D_ARRAY, arr);
     glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
     glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
-    glTexImage3D(GL_TEXTURE_2D_ARRAY, 0, GL_RGBA8, 16, 16, 2, 0, GL_RGBA, GL_UNSIGNED_BYTE,
-                 nullptr);
+    glTexStorage3D(GL_TEXTURE_2D_ARRAY, 1, GL_RGBA8, 16, 16, 2);  // immutable storage
     glGenFramebuffers(1, &fbo);
   }
   void frame(int f) {
