@@ -296,15 +296,7 @@ std::optional<Scene> loadObj(const std::string& path, std::string* error, std::s
       scene.triangles.push_back(t);
     }
   }
-  scene.finalize();
-  if (scene.triangles.empty()) return fail("no (non-degenerate) triangles");
-  if (warning && scene.degenerateRefused > 0)
-    *warning = path + ": refused " + std::to_string(scene.degenerateRefused) +
-               " degenerate (zero-area) triangle(s)";
-  if (warning && scene.duplicatesDropped > 0)
-    *warning += (warning->empty() ? path + ": " : "; ") + std::string("dropped ") +
-                std::to_string(scene.duplicatesDropped) +
-                " duplicate triangle(s) (same vertices as an earlier one)";
+  if (std::string why = scene.finishLoad(path, warning); !why.empty()) return fail(why);
   return scene;
 }
 
@@ -313,6 +305,19 @@ std::optional<Scene> loadScene(const std::string& path, std::string* error, std:
   for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   if (ext == ".gltf" || ext == ".glb") return loadGltf(path, error, warning);
   return loadObj(path, error, warning);
+}
+
+std::string Scene::finishLoad(const std::string& path, std::string* warning) {
+  finalize();
+  if (triangles.empty()) return "no (non-degenerate) triangles";
+  if (warning && degenerateRefused > 0)
+    *warning = path + ": refused " + std::to_string(degenerateRefused) +
+               " degenerate (zero-area) triangle(s)";
+  if (warning && duplicatesDropped > 0)
+    *warning += (warning->empty() ? path + ": " : "; ") + std::string("dropped ") +
+                std::to_string(duplicatesDropped) +
+                " duplicate triangle(s) (same vertices as an earlier one)";
+  return "";
 }
 
 }  // namespace glcave::vlf

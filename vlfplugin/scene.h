@@ -94,6 +94,9 @@ struct Scene {
   // exact duplicates of an earlier triangle (same vertex positions in any order; counted in
   // duplicatesDropped): a doubled face would shadow itself and renderers would pick either copy.
   void finalize();
+  // The end of every loader: finalize(); "" when there are triangles, else why not; the
+  // triangles refused or dropped on the way said in *warning (when given), naming `path`.
+  std::string finishLoad(const std::string& path, std::string* warning);
 };
 
 // Loads an OBJ (and its MTL). On failure returns nullopt and sets *error to one line naming the

@@ -445,15 +445,7 @@ std::optional<Scene> loadGltf(const std::string& path, std::string* error, std::
   } catch (const Bad& b) {
     return fail(b.what);
   }
-  scene.finalize();
-  if (scene.triangles.empty()) return fail("no (non-degenerate) triangles");
-  if (warning && scene.degenerateRefused > 0)
-    *warning = path + ": refused " + std::to_string(scene.degenerateRefused) +
-               " degenerate (zero-area) triangle(s)";
-  if (warning && scene.duplicatesDropped > 0)
-    *warning += (warning->empty() ? path + ": " : "; ") + std::string("dropped ") +
-                std::to_string(scene.duplicatesDropped) +
-                " duplicate triangle(s) (same vertices as an earlier one)";
+  if (std::string why = scene.finishLoad(path, warning); !why.empty()) return fail(why);
   return scene;
 }
 
