@@ -323,6 +323,7 @@ struct Rules {
     set("glRasterPos* glWindowPos*", Op::kRasterPos);
     set("glVertex[234]* glArrayElement glEvalCoord* glEvalPoint* glFlush glCallList glCallLists",
         Op::kSkip);
+    set("glCallList", Op::kCallList);  // (glCallLists stays a draw: its lists are not analysed)
     set("glActiveTexture", Op::kActiveTexture);
     set("glClientActiveTexture", Op::kClientActiveTexture);
     set("glMatrixMode", Op::kMatrixMode);
@@ -778,6 +779,15 @@ struct Journal::Impl {
   std::unordered_map<Res, uint32_t, ResHash> names;
   std::unordered_map<Res, uint32_t, ResHash> slots;                     // binding slot -> identity
   std::unordered_map<uint32_t, std::unordered_set<uint32_t>> attached;  // program -> shaders
+  // Display lists (identity): the context state their body sets when called, as state keys
+  // (group << 48 | key, context left out); `opaque` when the body does something else to
+  // state (matrices, bindings, a nested call...) the journal cannot replay by a call.
+  struct ListEffects {
+    std::unordered_set<uint64_t> writes;
+    bool opaque = false;
+  };
+  std::unordered_map<uint32_t, ListEffects> list_effects;
+  void noteCompiled(uint16_t id, std::span<const uint8_t> body, const Rule& rule, uint32_t cap);
   std::unordered_map<uint32_t, Ctx> ctxs;
   uint32_t cur = 0;
   uint64_t next_snap = 1;
@@ -1103,6 +1113,50 @@ void Journal::Impl::special(uint16_t id, std::span<const uint8_t> body, Entry& e
   }
 }
 
+void Journal::Impl::noteCompiled(uint16_t id, std::span<const uint8_t> body, const Rule& rule,
+                                 uint32_t cap) {
+  Ctx& c = ctxs[cur];
+  ListEffects& fx = list_effects[c.list];
+  switch (rule.op) {
+    case Op::kBegin:
+    case Op::kEnd:
+    case Op::kSkip:
+      return;  // vertices: no state
+    case Op::kEnable:
+      if (unitCap(cap)) break;  // the texture unit's enables depend on the unit at call time
+      [[fallthrough]];
+    case Op::kState:
+    case Op::kStateKey1:
+    case Op::kStencil:
+    case Op::kMaterial:
+    case Op::kCurrent:
+    case Op::kCurrentTex:
+    case Op::kCurrentAttrib: {
+      // What the command writes, found by analysing it as if it ran now, with the list, the
+      // glBegin and the push scopes set aside (compiling changes none of them).
+      Entry scratch;
+      std::vector<Scope> scopes = std::move(c.scopes);
+      c.scopes.clear();
+      const uint32_t list = c.list;
+      const bool in_begin = c.in_begin;
+      c.list = 0;
+      c.in_begin = false;
+      std::string ignored;
+      const bool ok = analyse(id, body, scratch, &ignored);
+      c.list = list;
+      c.in_begin = in_begin;
+      c.scopes = std::move(scopes);
+      if (!ok) break;
+      for (const Access& a : scratch.acc)
+        if (typeOf(a.res) == kState && a.mode == Mode::kWriteFull) fx.writes.insert(a.res.b);
+      return;
+    }
+    default:
+      break;
+  }
+  fx.opaque = true;
+}
+
 bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e,
                             std::string* error) {
   e.ctx = cur;
@@ -1138,6 +1192,7 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
   }
   // Inside glNewList/glEndList commands are compiled, not run (life commands run at once).
   if (c.list && rule.op != Op::kEndList && rule.op != Op::kLife) {
+    noteCompiled(id, body, rule, v(0));
     writeObj(e, c.list, sub(kSubListBody, 0), false);
     const char* nm = gl::kWire[id].names;
     for (size_t i = 0; nm[i]; ++i)
@@ -1342,14 +1397,24 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
       uint32_t l = lookup(kList, v(0));
       writeObj(e, l, sub(kSubListBody, 0), true);
       c.list = l;
+      list_effects[l] = {};  // a new body
       return true;
     }
     case Op::kEndList:
       writeObj(e, c.list, sub(kSubListBody, 0), false);
       c.list = 0;
       return true;
-    case Op::kCallList:
+    case Op::kCallList: {
+      // A call sets the state its list's body sets: kept while one of those is the last word
+      // on it (with the body it runs), so a late joiner's state is the master's.
+      uint32_t l = lookup(kList, v(0));
+      auto it = l ? list_effects.find(l) : list_effects.end();
+      if (it == list_effects.end() || it->second.opaque || it->second.writes.empty()) return true;
+      e.acc.push_back({obj(l, sub(kSubListBody, 0)), Mode::kRead});
+      for (uint64_t b : it->second.writes)
+        writeState(e, Res{kState << 56 | cur, b}, Mode::kWriteFull);
       return true;
+    }
     case Op::kBindTexture: {
       uint32_t target = v(0), t = lookup(kTex, v(1));
       if (t && ids[t].target == 0) ids[t].target = target;

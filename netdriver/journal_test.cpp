@@ -316,6 +316,45 @@ TEST(Journal, PopAttribRestoresOnlyWhatItsMaskHolds) {
   EXPECT_EQ(count(l, "glPopAttrib"), 0u);
 }
 
+// Calling a list sets the state its body sets: the last call stays in the journal when that
+// state is its last word (a later explicit setting takes over); a list that changes matrices
+// is not replayed by its call (documented).
+TEST(Journal, ACalledListsStateIsRebuilt) {
+  Stream s;
+  start(s);
+  s.cmd("glNewList").i(1).i(0x1300);  // GL_COMPILE
+  s.cmd("glShadeModel").i(0x1D00);    // GL_FLAT
+  s.cmd("glEnable").i(0x0B50);        // lighting
+  s.cmd("glBegin").i(4);
+  s.cmd("glNormal3f").f(0).f(0).f(1);
+  s.cmd("glVertex3f").f(0).f(0).f(0);
+  s.cmd("glEnd");
+  s.cmd("glEndList");
+  s.cmd("glShadeModel").i(0x1D01);  // GL_SMOOTH, before the call: the call's flat wins
+  s.cmd("glCallList").i(1);
+  {
+    journal::Journal j;
+    ASSERT_TRUE(j.add(s.take()));
+    j.endFrame(1);
+    auto l = listing(j.snapshot());
+    EXPECT_EQ(count(l, "glCallList"), 1u);
+    EXPECT_EQ(count(l, "glNewList"), 1u);
+  }
+  Stream t;
+  start(t);
+  t.cmd("glNewList").i(1).i(0x1300);
+  t.cmd("glShadeModel").i(0x1D00);
+  t.cmd("glEndList");
+  t.cmd("glCallList").i(1);
+  t.cmd("glShadeModel").i(0x1D01);  // after the call: it has the last word
+  journal::Journal j;
+  ASSERT_TRUE(j.add(t.take()));
+  j.endFrame(1);
+  auto l = listing(j.snapshot());
+  EXPECT_EQ(count(l, "glCallList"), 0u);
+  EXPECT_EQ(count(l, "glShadeModel"), 2u);  // the list's (compiled) and the last one
+}
+
 TEST(Journal, DisplayListsKeepTheirBodyUntilDeleted) {
   Stream s;
   start(s);
