@@ -37,6 +37,21 @@ class AvatarGl : public ::testing::Test {
   GpuSkinner::GetProc proc() {
     return [this](const char* n) { return display_->getProcAddress(n); };
   }
+  // Poses `c` at time 0, hands its palette to `s` and draws it alone, seen from `eye` looking
+  // at `target` (45 degrees, square); the frame read back.
+  template <class Character>
+  glcave::Image drawPosed(Character& c, GpuSkinner& s, glm::vec3 eye, glm::vec3 target) {
+    c.update(0);
+    std::vector<Mat3x4> pal;
+    c.palette(&pal);
+    s.setPalette(pal);
+    auto clear = reinterpret_cast<void (*)(unsigned)>(display_->getProcAddress("glClear"));
+    clear(0x4000 | 0x100);
+    const glm::mat4 clip = glm::perspective(glm::radians(45.f), 1.f, 0.1f, 10.f) *
+                           glm::lookAt(eye, target, glm::vec3(0, 1, 0));
+    s.draw(clip, glm::mat4(1), eye);
+    return display_->readFrame();
+  }
   std::unique_ptr<glcave::slave::Display> display_;
 };
 
@@ -131,16 +146,7 @@ TEST_F(AvatarGl, GltfBaseColourTextureDrawsUpright) {
     auto s = GpuSkinner::create(proc(), c->skinMesh(), 0, &err);
     EXPECT_TRUE(s) << err;
     for (const auto& w : s->warnings()) warnings->push_back(w);
-    c->update(0);
-    std::vector<Mat3x4> pal;
-    c->palette(&pal);
-    s->setPalette(pal);
-    auto clear = reinterpret_cast<void (*)(unsigned)>(display_->getProcAddress("glClear"));
-    clear(0x4000 | 0x100);
-    const glm::mat4 clip = glm::perspective(glm::radians(45.f), 1.f, 0.1f, 10.f) *
-                           glm::lookAt(glm::vec3(0, 0, 2.2f), glm::vec3(0), glm::vec3(0, 1, 0));
-    s->draw(clip, glm::mat4(1), glm::vec3(0, 0, 2.2f));
-    const auto img = display_->readFrame();  // rows top to bottom
+    const auto img = drawPosed(*c, *s, glm::vec3(0, 0, 2.2f), glm::vec3(0));  // rows top down
     std::vector<glm::ivec3> out;
     for (auto [x, y] : {std::pair{16, 16}, {48, 16}, {16, 48}, {48, 48}}) {
       const uint8_t* p = &img.rgba[(static_cast<size_t>(y) * img.width + x) * 4];
@@ -400,16 +406,7 @@ TEST_F(AvatarGl, TexturedCharacterDrawsItsColourMap) {
     auto s = GpuSkinner::create(proc(), c->skinMesh(), 0, &err);
     EXPECT_TRUE(s) << err;
     *warnings = s->warnings();
-    c->update(0);
-    std::vector<Mat3x4> pal;
-    c->palette(&pal);
-    s->setPalette(pal);
-    auto clear = reinterpret_cast<void (*)(unsigned)>(display_->getProcAddress("glClear"));
-    clear(0x4000 | 0x100);
-    const glm::mat4 clip = glm::perspective(glm::radians(45.f), 1.f, 0.1f, 10.f) *
-                           glm::lookAt(glm::vec3(1, 0, 3), glm::vec3(1, 0, 0), glm::vec3(0, 1, 0));
-    s->draw(clip, glm::mat4(1), glm::vec3(1, 0, 3));
-    const auto img = display_->readFrame();
+    const auto img = drawPosed(*c, *s, glm::vec3(1, 0, 3), glm::vec3(1, 0, 0));
     const uint8_t* p =
         &img.rgba[(static_cast<size_t>(img.height / 2) * img.width + img.width / 2) * 4];
     return glm::ivec3(p[0], p[1], p[2]);

@@ -149,7 +149,7 @@ Tracker parseTracker(const json& t, double scale, const std::string& where = "tr
   if (t.contains("device")) tr.device = text(t["device"], where + ".device");
   if (tr.source == "hid") {
     std::string err;
-    if (!tracking::parseHidSpec(tr.profile + (tr.device.empty() ? "" : ":" + tr.device), &err))
+    if (!tracking::parseHidSpec(tr.hidSpec(), &err))
       throw Bad{where + (tr.device.empty() ? ".profile" : ".device"), err};
   }
   if (t.contains("quaternion_order"))

@@ -51,6 +51,8 @@ struct Tracker {
   // `position` is where the head is (the profiles report orientation only).
   std::string profile = "osvr-hdk";
   std::string device;
+  // "PROFILE" or "PROFILE:DEVICE", as common/hid_source.h's parseHidSpec takes it.
+  std::string hidSpec() const { return device.empty() ? profile : profile + ":" + device; }
 };
 
 // How the slaves find a shader program's camera (docs/cave-config.md "Shader programs").

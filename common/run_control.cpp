@@ -136,6 +136,26 @@ std::optional<cave::Stereo> stereoFromWire(noglp::StereoOverride o) {
   return std::nullopt;
 }
 
+noglp::Control toControlMessage(const RunControl& c) {
+  noglp::Control m;
+  m.kind = noglp::Control::Kind::kState;
+  m.paused = c.paused;
+  m.head_offset = {static_cast<float>(c.head.translation.x),
+                   static_cast<float>(c.head.translation.y),
+                   static_cast<float>(c.head.translation.z), static_cast<float>(c.head.yaw_deg)};
+  m.stereo = stereoToWire(c.stereo);
+  return m;
+}
+
+RunControl fromControlMessage(const noglp::Control& m) {
+  RunControl c;
+  c.paused = m.paused;
+  c.head.translation = {m.head_offset[0], m.head_offset[1], m.head_offset[2]};
+  c.head.yaw_deg = m.head_offset[3];
+  c.stereo = stereoFromWire(m.stereo);
+  return c;
+}
+
 bool switchableStereo(cave::Stereo mode) {
   return mode == cave::Stereo::kMono || mode == cave::Stereo::kSideBySide ||
          mode == cave::Stereo::kTopBottom || mode == cave::Stereo::kAnaglyph;

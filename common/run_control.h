@@ -60,6 +60,10 @@ bool switchableStereo(cave::Stereo mode);
 // switchable, or none, is kConfigured.
 noglp::StereoOverride stereoToWire(std::optional<cave::Stereo> mode);
 std::optional<cave::Stereo> stereoFromWire(noglp::StereoOverride o);
+// The whole run control as a cluster console's Control message (kind kState; the sender's
+// frame, counter and name are left to it), and back.
+noglp::Control toControlMessage(const RunControl& c);
+RunControl fromControlMessage(const noglp::Control& m);
 
 // Parses the file's text; nullopt and one line in *error naming `source`, the line and what
 // is wrong (an unknown key, a missing or non-numeric value, a yaw outside -360..360, a

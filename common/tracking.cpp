@@ -111,6 +111,11 @@ std::unique_ptr<PoseSource> handBeside(std::unique_ptr<PoseSource> head, bool ri
   return std::make_unique<HandBeside>(std::move(head), right);
 }
 namespace {
+// "x,y,z" in metres.
+bool parseXyz(const char* text, glm::dvec3* out) {
+  return std::sscanf(text, "%lf,%lf,%lf", &out->x, &out->y, &out->z) == 3;
+}
+
 std::unique_ptr<PoseSource> headFromEnvironment(std::vector<std::string>* errors) {
   auto env = [](const char* n) -> const char* {
     const char* v = std::getenv(n);
@@ -119,12 +124,10 @@ std::unique_ptr<PoseSource> headFromEnvironment(std::vector<std::string>* errors
   std::string err;
   if (const char* hid = env("GLCAVE_HEAD_HID")) {
     // A live HID tracker: its orientation at GLCAVE_HEAD's position (or the CAVE default).
-    Pose at;
-    at.position = {0, 1.7, 0};
-    if (const char* fixed = env("GLCAVE_HEAD"))
-      std::sscanf(fixed, "%lf,%lf,%lf", &at.position.x, &at.position.y, &at.position.z);
+    glm::dvec3 at{0, 1.7, 0};
+    if (const char* fixed = env("GLCAVE_HEAD")) parseXyz(fixed, &at);
     auto spec = parseHidSpec(hid, &err);
-    auto src = spec ? openHidSource(*spec, at.position, &err) : nullptr;
+    auto src = spec ? openHidSource(*spec, at, &err) : nullptr;
     if (src) return src;
     if (errors) errors->push_back("GLCAVE_HEAD_HID=" + std::string(hid) + ": " + err);
   } else if (const char* log = env("GLCAVE_HEAD_LOG")) {
@@ -134,8 +137,7 @@ std::unique_ptr<PoseSource> headFromEnvironment(std::vector<std::string>* errors
     if (errors) errors->push_back("GLCAVE_HEAD_LOG: " + err);
   } else if (const char* fixed = env("GLCAVE_HEAD")) {
     Pose p;
-    if (std::sscanf(fixed, "%lf,%lf,%lf", &p.position.x, &p.position.y, &p.position.z) == 3)
-      return fixedSource(p);
+    if (parseXyz(fixed, &p.position)) return fixedSource(p);
     if (errors)
       errors->push_back(std::string("GLCAVE_HEAD=") + fixed + ": expected x,y,z in metres");
   } else if (const char* path = env("GLCAVE_HEAD_PATH")) {
@@ -166,7 +168,7 @@ EnvironmentSources sourcesFromEnvironment() {
       auto order = parseQuatOrder(o && *o ? o : "xyzw");
       auto poses = loadPoseLog(spec + 4, order ? *order : QuatOrder::kXyzw, &err);
       if (poses) src = logSource(std::move(*poses), false);
-    } else if (std::sscanf(spec, "%lf,%lf,%lf", &p.position.x, &p.position.y, &p.position.z) == 3) {
+    } else if (parseXyz(spec, &p.position)) {
       src = fixedSource(p);
     } else {
       err = "expected x,y,z in metres, path or log:FILE";

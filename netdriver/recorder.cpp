@@ -281,12 +281,8 @@ class Recorder {
     if (verdict == noglp::ControlGate::Verdict::kRefused)
       std::fprintf(stderr, "glcave: %s\n", why.c_str());
     if (verdict != noglp::ControlGate::Verdict::kApply) return;
-    runctl::RunControl n;
-    n.paused = c.paused;
-    n.head.translation = {c.head_offset[0], c.head_offset[1], c.head_offset[2]};
-    n.head.yaw_deg = c.head_offset[3];
-    n.stereo = runctl::stereoFromWire(c.stereo);
-    setControl(n, "control " + std::to_string(c.counter) + " from '" + c.from.substr(0, 64) + "'");
+    setControl(runctl::fromControlMessage(c),
+               "control " + std::to_string(c.counter) + " from '" + c.from.substr(0, 64) + "'");
   }
 
   // The control in force changes (the file or a console): log what changed.

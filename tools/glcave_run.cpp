@@ -410,7 +410,7 @@ int cmdRun(int argc, char** argv, const std::string& shim, const std::string& se
   } else if (tr.source == "path") {
     setenv("GLCAVE_HEAD_PATH", "circle", 1);
   } else if (tr.source == "hid") {  // the device's orientation at the configured position
-    setenv("GLCAVE_HEAD_HID", (tr.profile + (tr.device.empty() ? "" : ":" + tr.device)).c_str(), 1);
+    setenv("GLCAVE_HEAD_HID", tr.hidSpec().c_str(), 1);
     setenv("GLCAVE_HEAD", fixedSpec(tr).c_str(), 1);
   } else {
     setenv("GLCAVE_HEAD", fixedSpec(tr).c_str(), 1);

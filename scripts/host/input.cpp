@@ -249,8 +249,7 @@ std::optional<Tracked> openTracker(const std::string& spec_in, std::string* erro
       if (!log) return bad(err);
       t.source = tracking::logSource(std::move(*log), false);
     } else {  // hid (the config checked its profile)
-      auto hs =
-          tracking::parseHidSpec(tr.profile + (tr.device.empty() ? "" : ":" + tr.device), &err);
+      auto hs = tracking::parseHidSpec(tr.hidSpec(), &err);
       t.source = hs ? tracking::openHidSource(*hs, tr.position, &err) : nullptr;
       if (!t.source) return bad(err);
     }

@@ -70,14 +70,7 @@ std::string sendStateToMaster(const runctl::RunControl& c, const ControlRequest&
   if (!r.send_to_stream)
     return "this console does not hear the stream (not multicast, or not configured), so it "
            "cannot reach the master";
-  noglp::Control m;
-  m.kind = noglp::Control::Kind::kState;
-  m.paused = c.paused;
-  m.head_offset = {static_cast<float>(c.head.translation.x),
-                   static_cast<float>(c.head.translation.y),
-                   static_cast<float>(c.head.translation.z), static_cast<float>(c.head.yaw_deg)};
-  m.stereo = runctl::stereoToWire(c.stereo);
-  return r.send_to_stream(m);
+  return r.send_to_stream(runctl::toControlMessage(c));
 }
 
 void installClusterControls(std::vector<Control>& controls, ControlDesk& desk) {
