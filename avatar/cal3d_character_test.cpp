@@ -3,11 +3,13 @@
 #include <cal3d/cal3d.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 
 #include <filesystem>
 #include <fstream>
 
+#include "avatar/skin_mesh.h"
 #include "avatar/synthetic_cal3d.h"
 
 namespace fs = std::filesystem;
@@ -116,6 +118,45 @@ TEST(AvatarCal3d, CpuLbsOfThePaletteEqualsCalPhysiqueDuringTheAnimation) {
       }
     }
   }
+}
+
+// skinOnCpu, what the VLF's shadow and reflection passes draw: twisting the child bone 90°
+// about the cylinder's axis shrinks the joint ring to r cos 45° under LBS and keeps r under
+// DQS, and DQS's normals there still point away from the axis.
+TEST(AvatarCal3d, CpuSkinningFollowsTheModeLbsCollapsesDqsKeepsTheJoint) {
+  CylinderSpec spec;  // 2 bones, joint at x = 1, ring 10 of 20 on it (weights 0.5/0.5)
+  auto c = writeAndLoad(tempDir("cpuskin"), spec, false);
+  ASSERT_TRUE(c);
+  c->update(0);
+  c->setBoneRotationLocal(1, glm::angleAxis(glm::radians(90.f), glm::vec3(1, 0, 0)));
+  std::vector<Mat3x4> pal;
+  c->palette(&pal);
+  const SkinMesh& m = c->skinMesh();
+  std::vector<glm::vec3> lp, ln, dp, dn;
+  skinOnCpu(m, pal, Skinning::Lbs, &lp, &ln);
+  skinOnCpu(m, pal, Skinning::Dqs, &dp, &dn);
+  ASSERT_EQ(lp.size(), m.vertices.size());
+  ASSERT_EQ(dn.size(), m.vertices.size());
+  std::vector<DualQuat> dq;
+  for (const auto& b : pal) dq.push_back(DualQuat::fromRigid(b));
+  int ring = 0;
+  for (size_t i = 0; i < m.vertices.size(); ++i) {
+    const SkinVertex& v = m.vertices[i];
+    EXPECT_LT(glm::length(dp[i] - skinDqs(dq.data(), v.influences, v.position)), 1e-6f);
+    EXPECT_LT(glm::length(lp[i] - skinLbs(pal.data(), v.influences, v.position)), 1e-6f);
+    EXPECT_NEAR(glm::length(ln[i]), 1, 1e-5f);
+    EXPECT_NEAR(glm::length(dn[i]), 1, 1e-5f);
+    if (std::fabs(v.position.x - 1) > 1e-4f || std::fabs(v.normal.x) > 1e-3f) continue;
+    ++ring;  // a side vertex of the joint ring
+    const glm::vec2 lr(lp[i].y, lp[i].z), dr(dp[i].y, dp[i].z);
+    EXPECT_NEAR(glm::length(lr), spec.radius * std::cos(glm::radians(45.f)), 1e-4f);
+    EXPECT_NEAR(glm::length(dr), spec.radius, 1e-4f);
+    EXPECT_GT(glm::dot(glm::vec2(dn[i].y, dn[i].z), glm::normalize(dr)), 0.999f);
+  }
+  EXPECT_GE(ring, spec.around);
+  // An empty palette leaves the bind pose.
+  skinOnCpu(m, {}, Skinning::Dqs, &dp, &dn);
+  EXPECT_EQ(dp[0], m.vertices[0].position);
 }
 
 TEST(AvatarCal3d, QuaternionConventionMatchesCal3d) {

@@ -9,10 +9,6 @@
 
 namespace glcave::avatar {
 
-const char* skinningName(Skinning s) {
-  return s == Skinning::Dqs ? "dqs" : "lbs";
-}
-
 #define GLCAVE_AVATAR_GL(X)                                          \
   X(PFNGLCREATESHADERPROC, glCreateShader)                           \
   X(PFNGLSHADERSOURCEPROC, glShaderSource)                           \

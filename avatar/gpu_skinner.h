@@ -15,9 +15,6 @@
 
 namespace glcave::avatar {
 
-enum class Skinning { Lbs, Dqs };
-const char* skinningName(Skinning s);
-
 struct GlApi;  // the GL 3.3 entry points, resolved through the host's loader
 
 class GpuSkinner {

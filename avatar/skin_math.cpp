@@ -67,6 +67,10 @@ glm::vec3 DualQuat::transformVector(const glm::vec3& v) const {
   return v + 2.0f * glm::cross(r, glm::cross(r, v) + real.w * v);
 }
 
+const char* skinningName(Skinning s) {
+  return s == Skinning::Dqs ? "dqs" : "lbs";
+}
+
 glm::vec3 skinLbs(const Mat3x4* palette, const Influences& in, const glm::vec3& p) {
   glm::vec3 out(0);
   float total = 0;
@@ -78,7 +82,7 @@ glm::vec3 skinLbs(const Mat3x4* palette, const Influences& in, const glm::vec3& 
   return total > 0 ? out : p;
 }
 
-glm::vec3 skinDqs(const DualQuat* palette, const Influences& in, const glm::vec3& p) {
+DualQuat blendDqs(const DualQuat* palette, const Influences& in) {
   glm::vec4 br(0), bd(0);
   const glm::vec4 pivot = palette[in.bone[0]].real;
   float total = 0;
@@ -91,15 +95,19 @@ glm::vec3 skinDqs(const DualQuat* palette, const Influences& in, const glm::vec3
     bd += w * q.dual;
     total += in.weight[k];
   }
-  if (total <= 0) return p;
-  const float len = glm::length(br);
   DualQuat c;
+  const float len = glm::length(br);
+  if (total <= 0 || len <= 0) return c;
   c.real = br / len;
   c.dual = bd / len;
   // With c normalised by the real part only, the dual part may keep a component along the
   // real part; translation() takes the vector part of 2 c_d c_r*, which ignores it (Kavan
   // et al. 2007, eq. 4 and the normalisation of section 3).
-  return c.transformPoint(p);
+  return c;
+}
+
+glm::vec3 skinDqs(const DualQuat* palette, const Influences& in, const glm::vec3& p) {
+  return blendDqs(palette, in).transformPoint(p);
 }
 
 float polygonArea(const glm::vec3* points, int count, const glm::vec3& normal) {

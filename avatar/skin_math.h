@@ -34,6 +34,10 @@ struct DualQuat {
   glm::vec3 translation() const;
 };
 
+// How a character's vertices are skinned: linear blend (LBS) or dual quaternion (DQS).
+enum class Skinning { Lbs, Dqs };
+const char* skinningName(Skinning s);
+
 // Up to four influences of one vertex; weights of unused slots are 0.
 struct Influences {
   std::array<int, 4> bone{0, 0, 0, 0};
@@ -45,6 +49,9 @@ glm::vec3 skinLbs(const Mat3x4* palette, const Influences& in, const glm::vec3& 
 // Dual-quaternion skinning: b = sum_i w_i s_i q_i with s_i = -1 when q_i's real part points
 // away from the first influence's (antipodality), c = b / |b.real|, p' = c p c*.
 glm::vec3 skinDqs(const DualQuat* palette, const Influences& in, const glm::vec3& p);
+// The blended, normalised c of skinDqs (the identity for a vertex without weights): a normal
+// is skinned by its rotation, c.transformVector(n).
+DualQuat blendDqs(const DualQuat* palette, const Influences& in);
 
 // Area of a closed planar polygon projected on the plane through the origin with `normal`.
 float polygonArea(const glm::vec3* points, int count, const glm::vec3& normal);

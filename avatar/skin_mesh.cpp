@@ -12,6 +12,35 @@ float SkinMesh::size() const {
   return glm::length(hi - lo);
 }
 
+void skinOnCpu(const SkinMesh& mesh, const std::vector<Mat3x4>& palette, Skinning mode,
+               std::vector<glm::vec3>* positions, std::vector<glm::vec3>* normals) {
+  std::vector<DualQuat> dq;
+  if (mode == Skinning::Dqs)
+    for (const auto& m : palette) dq.push_back(DualQuat::fromRigid(m));
+  positions->resize(mesh.vertices.size());
+  normals->resize(mesh.vertices.size());
+  for (size_t i = 0; i < mesh.vertices.size(); ++i) {
+    const SkinVertex& v = mesh.vertices[i];
+    bool ok = !palette.empty();
+    for (int k = 0; k < 4; ++k)
+      if (v.influences.weight[k] > 0 && static_cast<size_t>(v.influences.bone[k]) >= palette.size())
+        ok = false;
+    glm::vec3 p = v.position, n = v.normal;
+    if (ok && mode == Skinning::Dqs) {
+      const DualQuat c = blendDqs(dq.data(), v.influences);
+      p = c.transformPoint(v.position);
+      n = c.transformVector(v.normal);
+    } else if (ok) {
+      p = skinLbs(palette.data(), v.influences, v.position);
+      // LBS of a vector: the translations cancel in the difference.
+      n = skinLbs(palette.data(), v.influences, v.position + v.normal) - p;
+    }
+    const float len = glm::length(n);
+    (*positions)[i] = p;
+    (*normals)[i] = len > 1e-12f ? n / len : glm::vec3(0, 1, 0);
+  }
+}
+
 bool splitPalettes(const SkinMesh& mesh, int max_bones, std::vector<PaletteBatch>* batches,
                    std::string* error) {
   batches->clear();

@@ -36,6 +36,15 @@ struct SkinMesh {
   float size() const;  // the bounding box diagonal
 };
 
+// The mesh skinned on the CPU with `palette` (one matrix per skeleton bone), as the GPU
+// skinner draws it in `mode`, in model space: positions, and unit normals (LBS: the normal
+// through the weighted matrices' linear parts, renormalised; DQS: rotated by the blended dual
+// quaternion). A vertex naming a bone past the palette, or every vertex of an empty palette,
+// stays in its bind pose. For whoever needs the skinned surface off the GPU (the VLF's
+// shadow and reflection passes).
+void skinOnCpu(const SkinMesh& mesh, const std::vector<Mat3x4>& palette, Skinning mode,
+               std::vector<glm::vec3>* positions, std::vector<glm::vec3>* normals);
+
 // One draw of the split mesh: its vertices refer to palette slots 0..bones.size()-1, and
 // bones[slot] is the skeleton bone of that slot.
 struct PaletteBatch {

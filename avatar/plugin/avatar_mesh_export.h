@@ -27,9 +27,10 @@ typedef struct glcave_avatar_mesh {
   float diffuse[4]; /* the first part's diffuse colour (linear RGBA) */
 } glcave_avatar_mesh;
 
-/* Skins character `id` on the CPU (linear blend skinning of the pose of its last update, the
- * same palette the GPU skinner draws) into *out. Returns 0, or non-zero with a one-line reason
- * in error[0..error_size-1] (no such character, version mismatch). */
+/* Skins character `id` on the CPU (the pose of its last update, the same palette and method,
+ * LBS or DQS, the GPU skinner draws with; skinOnCpu in avatar/skin_mesh.h) into *out. Returns
+ * 0, or non-zero with a one-line reason in error[0..error_size-1] (no such character, version
+ * mismatch). */
 typedef int (*glcave_avatar_skinned_mesh_fn)(int id, glcave_avatar_mesh* out, char* error,
                                              int error_size);
 #define GLCAVE_AVATAR_SKINNED_MESH "glcave_avatar_skinned_mesh"

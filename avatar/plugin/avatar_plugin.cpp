@@ -595,7 +595,8 @@ void shutdown(void*) {
 
 }  // namespace
 
-// The C interface of avatar_mesh_export.h: CPU linear blend skinning of the current pose.
+// The C interface of avatar_mesh_export.h: the current pose skinned on the CPU as the GPU
+// skinner draws it (LBS or DQS).
 extern "C" __attribute__((visibility("default"))) int glcave_avatar_skinned_mesh(
     int id, glcave_avatar_mesh* out, char* error, int error_size) {
   auto fail = [&](const std::string& why) {
@@ -614,20 +615,13 @@ extern "C" __attribute__((visibility("default"))) int glcave_avatar_skinned_mesh
   a.palette(&pal);
   const glm::mat4 w = a.worldFromModel();
   const glm::mat3 wr(w);
+  std::vector<glm::vec3> pos, nrm;
+  skinOnCpu(m, pal, a.skin->skinning(), &pos, &nrm);
   a.cpu_positions.resize(3 * m.vertices.size());
   a.cpu_normals.resize(3 * m.vertices.size());
   for (size_t i = 0; i < m.vertices.size(); ++i) {
-    const SkinVertex& v = m.vertices[i];
-    bool ok = !pal.empty();
-    for (int k = 0; k < 4; ++k)
-      if (v.influences.weight[k] > 0 && static_cast<size_t>(v.influences.bone[k]) >= pal.size())
-        ok = false;
-    const glm::vec3 p = ok ? skinLbs(pal.data(), v.influences, v.position) : v.position;
-    // The normal through the weighted rotations (LBS of a vector: the translations cancel).
-    const glm::vec3 q =
-        ok ? skinLbs(pal.data(), v.influences, v.position + v.normal) : p + v.normal;
-    const glm::vec3 pw = glm::vec3(w * glm::vec4(p, 1.0f));
-    glm::vec3 nw = wr * (q - p);
+    const glm::vec3 pw = glm::vec3(w * glm::vec4(pos[i], 1.0f));
+    glm::vec3 nw = wr * nrm[i];
     const float len = glm::length(nw);
     nw = len > 1e-12f ? nw / len : glm::vec3(0, 1, 0);
     for (int k = 0; k < 3; ++k) {
