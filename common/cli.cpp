@@ -86,9 +86,9 @@ std::vector<std::string> Args::list(const std::string& name) const {
   return out;
 }
 
-const std::set<std::string> kNetOptions = {"config",      "mode", "group", "port",
-                                           "interface",   "ttl",  "peers", "datagram-size",
-                                           "max-message", "key"};
+const std::set<std::string> kNetOptions = {"config",      "mode", "group",        "port",
+                                           "interface",   "ttl",  "peers",        "datagram-size",
+                                           "max-message", "key",  "swap-priority"};
 
 std::optional<NetConfig> netConfigFromArgs(Args& args, std::string* error) {
   NetConfig c;
@@ -118,6 +118,8 @@ std::optional<NetConfig> netConfigFromArgs(Args& args, std::string* error) {
   c.ttl = static_cast<int>(args.size("ttl", static_cast<uint64_t>(c.ttl)));
   c.datagram_size = args.size("datagram-size", c.datagram_size);
   c.max_message = args.size("max-message", c.max_message);
+  c.swap_priority =
+      static_cast<int>(args.size("swap-priority", static_cast<uint64_t>(c.swap_priority)));
   if (!args.ok()) {
     *error = args.error();
     return std::nullopt;

@@ -34,7 +34,7 @@ class Args {
 
 // Options every FDP tool understands: --config FILE (JSON, see docs/config-net.md) or
 // --mode, --group, --port, --interface, --ttl, --peers, --datagram-size, --max-message,
-// --key. Returns nullopt with a one-line *error naming the option or field.
+// --key, --swap-priority. Returns nullopt with a one-line *error naming the option or field.
 extern const std::set<std::string> kNetOptions;
 std::optional<NetConfig> netConfigFromArgs(Args& args, std::string* error);
 

@@ -18,8 +18,8 @@ namespace {
 using json = nlohmann::ordered_json;
 
 constexpr const char* kKnownKeys[] = {
-    "mode",  "group",         "port",        "interface",   "ttl",         "loopback",
-    "peers", "datagram_size", "max_message", "recv_buffer", "send_buffer", "key",
+    "mode",          "group",       "port",        "interface",   "ttl", "loopback",      "peers",
+    "datagram_size", "max_message", "recv_buffer", "send_buffer", "key", "swap_priority",
 };
 
 std::string knownKeyList() {
@@ -121,6 +121,9 @@ class FieldReader {
     } else if (key == "ttl") {
       if (!(e = integer(0, 255, n)).empty()) return e;
       c_.ttl = static_cast<int>(n);
+    } else if (key == "swap_priority") {
+      if (!(e = integer(0, 99, n)).empty()) return e;
+      c_.swap_priority = static_cast<int>(n);
     } else if (key == "loopback") {
       if (!v.is_boolean()) return typeError("a boolean");
       c_.loopback = v.get<bool>();

@@ -39,6 +39,7 @@ TEST(ConfigJson, EveryField) {
     "max_message": 1048576,
     "recv_buffer": 1048576,
     "send_buffer": 524288,
+    "swap_priority": 7,
     "key": "000102030405060708090a0b0c0d0e0f101112131415161718191a1b1c1d1e1f"
   })";
   std::string err;
@@ -56,6 +57,7 @@ TEST(ConfigJson, EveryField) {
   EXPECT_EQ(c->max_message, 1048576u);
   EXPECT_EQ(c->recv_buffer, 1048576u);
   EXPECT_EQ(c->send_buffer, 524288u);
+  EXPECT_EQ(c->swap_priority, 7);
   ASSERT_EQ(c->key.size(), 32u);
   EXPECT_EQ(c->key[31], 0x1F);
 }
@@ -74,7 +76,8 @@ TEST(ConfigJson, NestedUnderNetIgnoresOtherSections) {
   EXPECT_EQ(errorOf(R"({"net": 5})"), "cave.json: net: expected an object, got the integer 5");
   EXPECT_EQ(errorOf(R"({"net": {"walls": 1}})"),
             "cave.json: net.walls: unknown key (known: mode, group, port, interface, ttl, "
-            "loopback, peers, datagram_size, max_message, recv_buffer, send_buffer, key)");
+            "loopback, peers, datagram_size, max_message, recv_buffer, send_buffer, key, "
+            "swap_priority)");
 }
 
 TEST(ConfigJson, UnknownKey) {
@@ -108,6 +111,10 @@ TEST(ConfigJson, RangesOfNarrowFields) {
   EXPECT_EQ(errorOf(R"({"port": -1})"), "cave.json: net.port: -1 out of range 1..65535");
   EXPECT_EQ(errorOf(R"({"ttl": 300})"), "cave.json: net.ttl: 300 out of range 0..255");
   EXPECT_EQ(errorOf(R"({"ttl": -2})"), "cave.json: net.ttl: -2 out of range 0..255");
+  EXPECT_EQ(errorOf(R"({"swap_priority": 100})"),
+            "cave.json: net.swap_priority: 100 out of range 0..99");
+  EXPECT_EQ(errorOf(R"({"swap_priority": "high"})"),
+            "cave.json: net.swap_priority: expected an integer, got a string");
   EXPECT_EQ(errorOf(R"({"datagram_size": -5})"),
             "cave.json: net.datagram_size: -5 is negative (need a non-negative integer)");
   EXPECT_EQ(errorOf(R"({"port": 18446744073709551615})"),

@@ -18,6 +18,7 @@
 
 #include "common/image_io.h"
 #include "common/run_control.h"
+#include "common/swap_priority.h"
 #include "common/tracking.h"
 #include "gl_model.h"
 #include "netdriver/gl_sizes.h"
@@ -232,6 +233,7 @@ class Recorder {
     // wait for the master). Outside the lock: the program's other threads keep recording.
     // (Also once every wall was dropped: their Readys are how they come back.)
     if (barrier_ && frame && (had_members_ || !sender_->members().empty())) {
+      if (swap_priority_) swap_priority_->raise();  // until the swap is issued, below
       noglp::waitAtBarrier(
           *barrier_, *sender_, [this](std::span<const uint8_t> m) { sender_->sendOob(m); }, frame,
           // Out of the stream too, unless its transport still answers (a slow wall catches
@@ -247,6 +249,7 @@ class Recorder {
     if (swap_log_)
       std::fprintf(swap_log_, "%llu %lld\n", (unsigned long long)frame,
                    (long long)fdp::monotonicMicros());
+    if (swap_priority_) swap_priority_->lower();
     if (control_) pollControl();
     holdWhilePaused(frame);
     return max_frames_ > 0 && done >= max_frames_;
@@ -502,6 +505,18 @@ class Recorder {
       std::vector<std::string> nodes = {"master"};
       for (const auto& n : numeric ? sender_->members() : expected_names) nodes.push_back(n);
       barrier_ = std::make_unique<noglp::SwapBarrier>("master", nodes);
+      // GLCAVE_SWAP_PRIORITY=N (net.swap_priority): SCHED_FIFO from the barrier to the swap.
+      const char* sp = envOr("GLCAVE_SWAP_PRIORITY", "0");
+      char* end = nullptr;
+      long v = std::strtol(sp, &end, 10);
+      if (!*sp || *end || v < 0 || v > 99) {
+        std::fprintf(stderr, "glcave: GLCAVE_SWAP_PRIORITY=%s: not 0..99 (0: off): off\n", sp);
+        v = 0;
+      }
+      swap_priority_ = std::make_unique<SwapPriority>(
+          static_cast<int>(v),
+          [](const std::string& l) { std::fprintf(stderr, "glcave: %s\n", l.c_str()); });
+      swap_priority_->addThread(sender_->ioThreadId());
     }
     if (const char* log = std::getenv("GLCAVE_SWAP_LOG"); log && *log) {
       swap_log_ = std::fopen(log, "w");
@@ -852,6 +867,7 @@ class Recorder {
   noglp::ControlGate control_gate_;  // which console Controls to act on
   std::unique_ptr<noglp::SwapBarrier> barrier_;  // GLCAVE_BARRIER: swap-locked with the walls
   FILE* swap_log_ = nullptr;
+  std::unique_ptr<SwapPriority> swap_priority_;
   int64_t head_t0_ = 0;
   glcs::Writer file_;
   std::unique_ptr<fdp::FdpSender> sender_;

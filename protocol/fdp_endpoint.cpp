@@ -44,7 +44,12 @@ bool EndpointBase::startIo(std::string* err) {
     if (err) *err = std::string("fdp: eventfd: ") + std::strerror(errno);
     return false;
   }
-  io_ = std::thread([this] { ioLoop(); });
+  io_ = std::thread([this] {
+    io_tid_ = static_cast<int>(gettid());
+    ioLoop();
+  });
+  // Known before the first caller can ask (the thread sets it first thing).
+  while (io_tid_ == 0) std::this_thread::yield();
   return true;
 }
 

@@ -43,6 +43,9 @@ class EndpointBase {
   // Waits until an event arrives or the timeout passes; returns what arrived.
   std::vector<Event> waitEvents(int timeout_ms);
   EndpointStats stats();
+  // The I/O thread's kernel thread id (0 until it runs): whoever schedules the swap
+  // (common/swap_priority.h) raises it with the thread that waits for its events.
+  int ioThreadId() const { return io_tid_.load(); }
 
  protected:
   EndpointBase() = default;
@@ -73,6 +76,7 @@ class EndpointBase {
   void ioLoop();
   std::thread io_;
   std::atomic<bool> stop_{false};
+  std::atomic<int> io_tid_{0};
   int wake_fd_ = -1;
 };
 

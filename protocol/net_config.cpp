@@ -143,6 +143,10 @@ std::string validateNetConfig(NetConfig& c) {
   if (c.ttl < 0 || c.ttl > 255) {
     return "net.ttl: " + std::to_string(c.ttl) + " out of range 0..255";
   }
+  if (c.swap_priority < 0 || c.swap_priority > 99) {
+    return "net.swap_priority: " + std::to_string(c.swap_priority) +
+           " out of range 0..99 (0: off; else SCHED_FIFO at that priority)";
+  }
   std::vector<HostPort> seen;
   for (size_t i = 0; i < c.unicast_peers.size(); ++i) {
     std::string field = "net.peers[" + std::to_string(i) + "]: ";

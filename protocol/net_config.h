@@ -35,6 +35,9 @@ struct NetConfig {
   size_t max_message = size_t{64} << 20;             // largest FDP message (reassembly limit)
   size_t recv_buffer = size_t{8} << 20;              // SO_RCVBUF(FORCE) request
   size_t send_buffer = size_t{256} << 10;            // SO_SNDBUF(FORCE) request
+  // Real-time priority (SCHED_FIFO 1..99) of a node's thread from its arrival at the swap
+  // barrier to its swap, so it is woken at once when the barrier opens (0: never raised).
+  int swap_priority = 0;
   std::string key_hex;       // empty = no authentication; else 64 hex characters (32-byte key)
   std::vector<uint8_t> key;  // filled by validateNetConfig from key_hex (empty or 32 bytes)
 };

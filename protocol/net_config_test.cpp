@@ -68,6 +68,18 @@ TEST(NetConfig, Interface) {
   EXPECT_EQ(check(c), "");
 }
 
+TEST(NetConfig, SwapPriority) {
+  NetConfig c;
+  EXPECT_EQ(c.swap_priority, 0);
+  c.swap_priority = 100;
+  EXPECT_EQ(check(c),
+            "net.swap_priority: 100 out of range 0..99 (0: off; else SCHED_FIFO at that priority)");
+  c.swap_priority = -1;
+  EXPECT_NE(check(c).find("net.swap_priority: -1 out of range 0..99"), std::string::npos);
+  c.swap_priority = 99;
+  EXPECT_EQ(check(c), "");
+}
+
 TEST(NetConfig, Ttl) {
   NetConfig c;
   c.ttl = 256;

@@ -34,6 +34,7 @@
 
 #include "common/cave_config.h"
 #include "common/cli.h"
+#include "common/swap_priority.h"
 #include "protocol/barrier_wait.h"
 #include "protocol/control_gate.h"
 #include "protocol/fdp_endpoint.h"
@@ -225,9 +226,15 @@ int main(int argc, char** argv) {
                  c.from.substr(0, 64).c_str(), c.counter);
     restart_asked = true;
   };
+  // net.swap_priority: SCHED_FIFO from the barrier to the swap (common/swap_priority.h).
+  SwapPriority swap_priority(net->swap_priority, [&](const std::string& line) {
+    std::fprintf(stderr, "glcave-slave %s: %s\n", name.c_str(), line.c_str());
+  });
+  swap_priority.addThread(rx->ioThreadId());
   opt.before_swap = [&](uint64_t frame) {
     fdp::Micros wait_start = fdp::monotonicMicros();
     if (!first_swap) first_swap = wait_start;
+    if (barrier) swap_priority.raise();
     if (barrier)
       noglp::waitAtBarrier(
           *barrier, *rx, [&](std::span<const uint8_t> m) { rx->sendOob(m); }, frame,
@@ -238,6 +245,7 @@ int main(int argc, char** argv) {
           on_control);
     last_frame = frame;
     fdp::Micros swap_at = fdp::monotonicMicros();
+    swap_priority.lower();  // the swap is issued now; it and the next frame run as usual
     if (swap_log)
       std::fprintf(swap_log, "%llu %lld\n", (unsigned long long)frame, (long long)swap_at);
     if (reporter) reporter->onSwap(frame, swap_at - wait_start);

@@ -32,12 +32,12 @@ namespace {
 // started again while the program runs must not inherit the shim.
 std::string g_preload_before;
 bool g_had_preload = false;
-const char* const kProgramEnv[] = {"GLCAVE_STREAM",     "GLCAVE_GROUP",      "GLCAVE_PORT",
-                                   "GLCAVE_INTERFACE",  "GLCAVE_EXPECT",     "GLCAVE_WAIT_MS",
-                                   "GLCAVE_BARRIER",    "GLCAVE_SWAP_LOG",   "GLCAVE_MAX_FRAMES",
-                                   "GLCAVE_HEAD_LOG",   "GLCAVE_HEAD_ORDER", "GLCAVE_HEAD_PATH",
-                                   "GLCAVE_HEAD",       "GLCAVE_CONTROL",    "GLCAVE_HAND_LEFT",
-                                   "GLCAVE_HAND_RIGHT", "GLCAVE_KEY",        "GLCAVE_HEAD_HID"};
+const char* const kProgramEnv[] = {
+    "GLCAVE_STREAM",     "GLCAVE_GROUP",    "GLCAVE_PORT",         "GLCAVE_INTERFACE",
+    "GLCAVE_EXPECT",     "GLCAVE_WAIT_MS",  "GLCAVE_BARRIER",      "GLCAVE_SWAP_LOG",
+    "GLCAVE_MAX_FRAMES", "GLCAVE_HEAD_LOG", "GLCAVE_HEAD_ORDER",   "GLCAVE_HEAD_PATH",
+    "GLCAVE_HEAD",       "GLCAVE_CONTROL",  "GLCAVE_HAND_LEFT",    "GLCAVE_HAND_RIGHT",
+    "GLCAVE_KEY",        "GLCAVE_HEAD_HID", "GLCAVE_SWAP_PRIORITY"};
 
 pid_t spawn(const std::vector<std::string>& args, const std::string& out, const std::string& err,
             bool slave_env = false) {
@@ -391,6 +391,8 @@ int cmdRun(int argc, char** argv, const std::string& shim, const std::string& se
   setenv("GLCAVE_WAIT_MS", "20000", 1);
   setenv("GLCAVE_BARRIER", "1", 1);  // every wall and the program swap together
   setenv("GLCAVE_SWAP_LOG", (logs + "/swap-master.log").c_str(), 1);
+  if (cave->net.swap_priority)
+    setenv("GLCAVE_SWAP_PRIORITY", std::to_string(cave->net.swap_priority).c_str(), 1);
   if (!frames.empty()) setenv("GLCAVE_MAX_FRAMES", frames.c_str(), 1);
   // The head and hands the master sends with every frame, from the config's tracker.
   auto logPath = [&](const std::string& file) {  // relative to the config

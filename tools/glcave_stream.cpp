@@ -19,6 +19,7 @@
 #include <thread>
 
 #include "common/cli.h"
+#include "common/swap_priority.h"
 #include "common/swap_spread.h"
 #include "common/synthetic_gl.h"
 #include "common/tracking.h"
@@ -63,9 +64,13 @@ class SwapLog {
   std::ofstream out_;
 };
 
-// Waits at the swap barrier for `frame` (protocol/barrier_wait.h), logging to stderr.
+// Waits at the swap barrier for `frame` (protocol/barrier_wait.h), logging to stderr, with
+// the thread at `priority` (net.swap_priority) from here until the caller's lower() once it
+// swaps.
 template <class Endpoint, class Drop>
-Micros barrierWait(noglp::SwapBarrier& barrier, Endpoint& ep, uint64_t frame, Drop drop) {
+Micros barrierWait(noglp::SwapBarrier& barrier, Endpoint& ep, uint64_t frame, Drop drop,
+                   SwapPriority& priority) {
+  priority.raise();
   return noglp::waitAtBarrier(
       barrier, ep, [&](std::span<const uint8_t> m) { ep.sendOob(m); }, frame,
       [&](const std::string& node) { drop(node); },
@@ -107,6 +112,10 @@ int runMaster(Args& args, const NetConfig& net) {
   noglp::SwapBarrier barrier("master", withMaster(walls),
                              noglp::SwapBarrier::Options{5'000, barrier_timeout});
   SwapLog log(args.str("swap-log"));
+  SwapPriority priority(net.swap_priority, [](const std::string& line) {
+    std::fprintf(stderr, "glcave-stream master: %s\n", line.c_str());
+  });
+  priority.addThread(tx->ioThreadId());
   auto drop = [&](const std::string& node) {
     tx->dropMember(node, "swap barrier timeout", 400'000);  // as the shim: spare a live one
   };
@@ -137,8 +146,9 @@ int runMaster(Args& args, const NetConfig& net) {
     writer.append(bytes, n);
     writer.endFrame();
     commands += n;
-    waits.push_back(double(barrierWait(barrier, *tx, f, drop)) / 1000);
+    waits.push_back(double(barrierWait(barrier, *tx, f, drop, priority)) / 1000);
     log.add(f, monotonicMicros(), begin.head);
+    priority.lower();
     if (fps > 0) {
       Micros due = t0 + static_cast<Micros>(double(f) * 1e6 / fps);
       Micros now = monotonicMicros();
@@ -155,14 +165,15 @@ int runMaster(Args& args, const NetConfig& net) {
   std::printf(
       "master frames=%llu seconds=%.2f fps=%.1f commands=%llu raw_MB=%.1f compressed_MB=%.1f "
       "ratio=%.2f codec=%s wire_MB=%.1f wire_MBps=%.1f retransmits=%llu barrier_wait_ms_p50=%.2f "
-      "barrier_wait_ms_p99=%.2f barrier_timeouts=%llu walls_live=%zu\n",
+      "barrier_wait_ms_p99=%.2f barrier_timeouts=%llu walls_live=%zu swap_priority=%d\n",
       (unsigned long long)frames, secs, double(frames) / secs, (unsigned long long)commands,
       double(ws.raw_bytes) / 1e6, double(ws.payload_bytes) / 1e6,
       double(ws.raw_bytes) / double(std::max<uint64_t>(1, ws.payload_bytes)),
       noglp::codecName(*codec).c_str(), double(st.socket.bytes_sent) / 1e6,
       double(st.socket.bytes_sent) / 1e6 / secs, (unsigned long long)st.sender.retransmits,
       waits[waits.size() / 2], waits[waits.size() * 99 / 100],
-      (unsigned long long)barrier.stats().timeouts, walls_live);
+      (unsigned long long)barrier.stats().timeouts, walls_live,
+      priority.timesRaised() ? priority.priority() : 0);
   return 0;
 }
 
@@ -182,6 +193,10 @@ int runWall(Args& args, const NetConfig& net) {
   if (!rx) return std::fprintf(stderr, "glcave-stream wall %s: %s\n", name.c_str(), err.c_str()), 1;
   noglp::SwapBarrier barrier(name, nodes, noglp::SwapBarrier::Options{5'000, barrier_timeout});
   SwapLog log(args.str("swap-log"));
+  SwapPriority priority(net.swap_priority, [&](const std::string& line) {
+    std::fprintf(stderr, "glcave-stream wall %s: %s\n", name.c_str(), line.c_str());
+  });
+  priority.addThread(rx->ioThreadId());
 
   uint64_t frames = 0, bytes = 0, commands = 0, errors = 0;
   bool bye = false;
@@ -205,8 +220,10 @@ int runWall(Args& args, const NetConfig& net) {
     for (auto& f : ready) {
       commands += f.command_count;
       if (render_us > 0) std::this_thread::sleep_for(std::chrono::microseconds(render_us));
-      barrierWait(barrier, *rx, f.begin.frame, [](const std::string&) {});
+      barrierWait(
+          barrier, *rx, f.begin.frame, [](const std::string&) {}, priority);
       log.add(f.begin.frame, monotonicMicros(), f.begin.head);
+      priority.lower();
       ++frames;
       if (die_after && frames == die_after) raise(SIGKILL);  // a wall node crashing
     }
@@ -216,11 +233,12 @@ int runWall(Args& args, const NetConfig& net) {
   auto st = rx->stats();
   std::printf(
       "wall name=%s frames=%llu seconds=%.2f fps=%.1f commands=%llu MB=%.1f MBps=%.1f "
-      "decode_errors=%llu repairs_asked=%llu barrier_timeouts=%llu lost=%llu\n",
+      "decode_errors=%llu repairs_asked=%llu barrier_timeouts=%llu lost=%llu swap_priority=%d\n",
       name.c_str(), (unsigned long long)frames, secs, double(frames) / secs,
       (unsigned long long)commands, double(bytes) / 1e6, double(bytes) / 1e6 / secs,
       (unsigned long long)errors, (unsigned long long)st.receiver.nacked_seqs,
-      (unsigned long long)barrier.stats().timeouts, (unsigned long long)st.receiver.lost_messages);
+      (unsigned long long)barrier.stats().timeouts, (unsigned long long)st.receiver.lost_messages,
+      priority.timesRaised() ? priority.priority() : 0);
   rx->leave("end of stream");
   return errors == 0 ? 0 : 1;
 }

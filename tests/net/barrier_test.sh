@@ -2,7 +2,10 @@
 # Swap barrier on real sockets: a master and four wall processes reach 1000 frames over
 # loopback multicast, every node logging when it swaps; the spread of swap times per frame is
 # printed (median, p99). Then again with one wall killed at frame 300: the others stall once,
-# for about the barrier timeout (500 ms), and go on to the end.
+# for about the barrier timeout (500 ms), and go on to the end. Last, everyone alive again with
+# net.swap_priority (SCHED_FIFO from the barrier to the swap): both spreads are printed side by
+# side (a benchmark figure, docs/performance.md, not a pass/fail threshold); the test checks
+# that every node raised its priority or said in one line why it could not.
 # Usage: barrier_test.sh GLCAVE_STREAM_BINARY
 set -euo pipefail
 tool=$1
@@ -18,17 +21,19 @@ frames=1000
 awk 'BEGIN { print "t,x,y,z,qx,qy,qz,qw";
   for (i = 0; i <= 150; i++) { t = i / 50; a = t / 6; printf "%.3f,%.4f,1.7,0,0,%.6f,0,%.6f\n", t, t / 3 - 0.5, sin(a), cos(a) } }' >"$dir/head.csv"
 
-run() {  # tag, wall to kill (or ""), kill frame
+run() {  # tag, wall to kill (or ""), kill frame, options for every node
   local tag=$1 victim=$2 at=$3
+  shift 3
+  local all=("$@")
   pids=()
   for w in "${walls[@]}"; do
     local extra=()
     [ "$w" = "$victim" ] && extra=(--die-after "$at")
-    timeout 120 "$tool" wall "${net[@]}" --name "$w" --nodes "$nodes" \
+    timeout 120 "$tool" wall "${net[@]}" "${all[@]}" --name "$w" --nodes "$nodes" \
       --swap-log "$dir/$tag-$w.log" "${extra[@]}" >"$dir/$tag-$w.out" 2>"$dir/$tag-$w.err" &
     pids+=($!)
   done
-  timeout 120 "$tool" master "${net[@]}" --walls "$(IFS=,; echo "${walls[*]}")" \
+  timeout 120 "$tool" master "${net[@]}" "${all[@]}" --walls "$(IFS=,; echo "${walls[*]}")" \
     --frames "$frames" --swap-log "$dir/$tag-master.log" --head-log "$dir/head.csv" \
     >"$dir/$tag-master.out" \
     2>"$dir/$tag-master.err" || { cat "$dir/$tag-master.err"; fail "$tag: master failed"; }
@@ -78,5 +83,24 @@ for w in master front left floor; do
 done
 grep -q "dropped from the swap barrier" "$dir/kill-master.err" || fail "the master did not report the drop"
 echo "$("$tool" spread "$dir"/kill-master.log "$dir"/kill-front.log "$dir"/kill-left.log "$dir"/kill-floor.log) (survivors)"
+
+# 3. Everyone alive, each node's swapping thread at SCHED_FIFO 10 from barrier to swap.
+run rt "" 0 --swap-priority 10
+raised=0
+for w in master "${walls[@]}"; do
+  [ "$(wc -l <"$dir/rt-$w.log")" -eq "$frames" ] || fail "rt: $w swapped $(wc -l <"$dir/rt-$w.log") of $frames frames"
+  kind=wall
+  [ "$w" = master ] && kind=master
+  out=$(summary "$dir/rt-$w.out" "$kind") || fail "rt: $w printed no summary"
+  if [ "$(field "$out" swap_priority)" = 10 ]; then
+    raised=$((raised + 1))
+  else
+    grep -q "swap priority 10: SCHED_FIFO refused" "$dir/rt-$w.err" ||
+      fail "rt: $w neither raised its swap priority nor said why: $(cat "$dir/rt-$w.err")"
+  fi
+done
+echo "swap priority 10 raised on $raised of 5 nodes"
+echo "normal priority:   $spread"
+echo "swap priority 10:  $("$tool" spread "$dir"/rt-*.log)"
 rm -rf "$dir"
 echo "barrier: 5 nodes x $frames frames swap-locked; a killed wall stalls the others once"
