@@ -6,9 +6,11 @@
 // reads (arrays: first .. first + count - 1; elements: the smallest and largest index, scanned
 // from client memory or the bound element buffer, restart indices skipped, plus the base
 // vertex; multi draws: the union over their draws; indirect draws: the same over their
-// commands, read back from the indirect buffer; instanced arrays: the instances over the
-// divisor) and sends a ClientArray record per array: its format and the bytes of that range. The
-// slave puts them in a buffer of its own and points the array there (docs/gl-stream.md).
+// commands, read back from the indirect buffer or read from client memory; instanced arrays:
+// the instances over the divisor) and sends a ClientArray record per array: its format and the
+// bytes of that range. The slave puts them in a buffer of its own and points the array there
+// (docs/gl-stream.md). Also here: the encoding of an indirect draw's commands
+// (Encoder::indirectCommands), which travel as bytes when they are in client memory.
 #include <algorithm>
 #include <atomic>
 #include <cstdint>
@@ -108,21 +110,37 @@ ContextKind contextKind() {
 
 // A buffer's bytes [off, off + n) at `target`, when they exist: false (and nothing asked of
 // GL that could raise an error the program sees) when no buffer is bound or the range is
-// outside it.
-bool readBuffer(uint32_t target, uint32_t binding, int64_t off, int64_t n,
+// outside it. Desktop GL reads them with glGetBufferSubData (refused while the buffer is
+// mapped, unless persistently); GLES has no glGetBufferSubData, so GLES 3.0 and later map the
+// range for reading through the same target (the binding stays as it is) and unmap it, only
+// when the buffer is not mapped already (GLES refuses a second mapping).
+bool readBuffer(const ContextKind& kind, uint32_t target, uint32_t binding, int64_t off, int64_t n,
                 std::vector<uint8_t>& out) {
   using GetBufIv = void (*)(unsigned, unsigned, int*);
-  auto g = reinterpret_cast<GetBufSub>(realProc(gl::k_glGetBufferSubData));
+  auto g = kind.es ? nullptr : reinterpret_cast<GetBufSub>(realProc(gl::k_glGetBufferSubData));
+  auto m = kind.es && kind.atLeast(3, 0)
+               ? reinterpret_cast<MapRange>(realProc(gl::k_glMapBufferRange))
+               : nullptr;
+  auto u = m ? reinterpret_cast<Unmap>(realProc(gl::k_glUnmapBuffer)) : nullptr;
   auto size_of = reinterpret_cast<GetBufIv>(realProc(gl::k_glGetBufferParameteriv));
-  if (!g || !size_of || geti(binding) == 0 || off < 0 || n < 0) return false;
+  if ((!g && !(m && u)) || !size_of || geti(binding) == 0 || off < 0 || n < 0) return false;
   int size = 0, mapped = 0, access = 0;
   size_of(target, kBufferSize, &size);
   size_of(target, kBufferMapped, &mapped);
+  if (mapped && m) return false;  // GLES: a mapped buffer cannot be mapped again
   if (mapped) size_of(target, kBufferAccessFlags, &access);
   if (mapped && !(access & kMapPersistentBit)) return false;  // GL refuses the read
   if (off + n > size) return false;
   out.resize(static_cast<size_t>(n));
-  if (n > 0) g(target, static_cast<long>(off), static_cast<long>(n), out.data());
+  if (n == 0) return true;
+  if (g) {
+    g(target, static_cast<long>(off), static_cast<long>(n), out.data());
+    return true;
+  }
+  void* p = m(target, static_cast<long>(off), static_cast<long>(n), kMapReadBit);
+  if (!p) return false;
+  std::memcpy(out.data(), p, static_cast<size_t>(n));
+  u(target);
   return true;
 }
 
@@ -156,27 +174,10 @@ Range indexRange(const DrawCall& d, const ContextKind& kind) {
   std::vector<uint8_t> tmp;
   const void* src = d.indices;
   if (geti(gl::kElementArrayBufferBinding) != 0) {
-    tmp.resize(bytes);
-    auto off = static_cast<long>(reinterpret_cast<uintptr_t>(d.indices));
-    auto g = kind.es ? nullptr : reinterpret_cast<GetBufSub>(realProc(gl::k_glGetBufferSubData));
-    auto m = kind.es && !kind.atLeast(3, 0)
-                 ? nullptr
-                 : reinterpret_cast<MapRange>(realProc(gl::k_glMapBufferRange));
-    if (g) {
-      if (!readBuffer(kElementArrayBuffer, gl::kElementArrayBufferBinding, off,
-                      static_cast<int64_t>(bytes), tmp))
-        tmp.clear();
-    } else if (m) {
-      void* p = m(kElementArrayBuffer, off, static_cast<long>(bytes), kMapReadBit);
-      if (p) {
-        std::memcpy(tmp.data(), p, bytes);
-        if (auto u = reinterpret_cast<Unmap>(realProc(gl::k_glUnmapBuffer))) u(kElementArrayBuffer);
-      } else {
-        tmp.clear();
-      }
-    } else {
+    auto off = static_cast<int64_t>(reinterpret_cast<uintptr_t>(d.indices));
+    if (!readBuffer(kind, kElementArrayBuffer, gl::kElementArrayBufferBinding, off,
+                    static_cast<int64_t>(bytes), tmp))
       tmp.clear();
-    }
     src = tmp.empty() ? nullptr : tmp.data();
   }
   if (src) {
@@ -204,29 +205,42 @@ Range indexRange(const DrawCall& d, const ContextKind& kind) {
   return r;
 }
 
+// Commands in client memory: only the compatibility profile reads them (no indirect buffer
+// bound); GLES and the core profile refuse the draw.
+bool clientCommands(const ContextKind& kind) {
+  return kind.fixedArrays() && geti(gl::kDrawIndirectBufferBinding) == 0;
+}
+
 // The vertex range and instance count of an indirect draw, from its commands in the bound
-// GL_DRAW_INDIRECT_BUFFER (and its draw count in the GL_PARAMETER_BUFFER): arrays commands
-// {count, instances, first, base instance}, elements commands {count, instances, first index,
-// base vertex, base instance}, each elements command's indices scanned as glDrawElements'.
-// False when the commands cannot be read (desktop GL only; no buffer bound; out of range).
+// GL_DRAW_INDIRECT_BUFFER or in client memory (and its draw count in the GL_PARAMETER_BUFFER):
+// arrays commands {count, instances, first, base instance}, elements commands {count,
+// instances, first index, base vertex, base instance}, each elements command's indices
+// scanned as glDrawElements'. False when the commands cannot be read (no buffer bound outside
+// the compatibility profile; out of range; a mapped buffer).
 bool indirectRange(const DrawCall& d, const ContextKind& kind, Range& verts, int64_t& instances) {
-  if (kind.es) return false;
   bool elements = d.type != 0;
   const int64_t cmd_bytes = elements ? 20 : 16;
   int64_t n = d.multi ? d.drawcount : 1;
   std::vector<uint8_t> b;
   if (d.count_offset >= 0) {  // *IndirectCount: min(the parameter buffer's count, maxdrawcount)
-    if (!readBuffer(kParameterBuffer, kParameterBufferBinding, d.count_offset, 4, b)) return false;
+    if (!readBuffer(kind, kParameterBuffer, kParameterBufferBinding, d.count_offset, 4, b))
+      return false;
     uint32_t c = 0;
     std::memcpy(&c, b.data(), 4);
     n = std::min<int64_t>(c, d.maxdrawcount);
   }
   if (n <= 0) return true;  // nothing drawn
   int64_t stride = d.stride > 0 ? d.stride : cmd_bytes;
-  auto off = static_cast<int64_t>(reinterpret_cast<uintptr_t>(d.indirect_ptr));
-  if (!readBuffer(kDrawIndirectBuffer, gl::kDrawIndirectBufferBinding, off,
-                  (n - 1) * stride + cmd_bytes, b))
-    return false;
+  const int64_t span = (n - 1) * stride + cmd_bytes;
+  if (d.count_offset < 0 && clientCommands(kind)) {
+    if (!d.indirect_ptr || d.stride < 0 || d.stride % 4 != 0) return false;
+    const auto* p = static_cast<const uint8_t*>(d.indirect_ptr);
+    b.assign(p, p + span);
+  } else {
+    auto off = static_cast<int64_t>(reinterpret_cast<uintptr_t>(d.indirect_ptr));
+    if (!readBuffer(kind, kDrawIndirectBuffer, gl::kDrawIndirectBufferBinding, off, span, b))
+      return false;
+  }
   if (elements && geti(gl::kElementArrayBufferBinding) == 0) return false;
   size_t ts = gl::typeBytes(static_cast<uint32_t>(d.type));
   instances = 0;
@@ -303,14 +317,17 @@ void noteClientArrays() {
 void prepareDraw(const DrawCall& d) {
   if (!recordingActive()) return;
   syncPersistentMaps();
-  if (d.indirect && d.indirect_ptr && geti(gl::kDrawIndirectBufferBinding) == 0) {
-    // The compatibility profile reads the commands from client memory then; the record's
-    // `indirect` (an attrib rule) cannot carry them, so the draw is not streamed.
+  if (d.indirect && d.count_offset >= 0 && d.indirect_ptr &&
+      geti(gl::kDrawIndirectBufferBinding) == 0) {
+    // An *IndirectCount draw with its commands in client memory: its record (an attrib rule)
+    // carries only an offset, so it is not streamed (Mesa refuses the draw itself:
+    // GL_INVALID_OPERATION). Nothing to capture for it.
     static std::atomic<bool> said{false};
     if (!said.exchange(true))
       std::fprintf(stderr,
-                   "glcave: an indirect draw with its commands in client memory (no "
-                   "GL_DRAW_INDIRECT_BUFFER bound) is not streamed; the master still draws it\n");
+                   "glcave: an *IndirectCount draw with its commands in client memory (no "
+                   "GL_DRAW_INDIRECT_BUFFER bound) is not streamed; the master still runs it\n");
+    return;
   }
   if (!g_client_arrays.load(std::memory_order_relaxed)) return;
   ContextKind kind = contextKind();
@@ -437,6 +454,29 @@ void prepareDraw(const DrawCall& d) {
     }
     active(static_cast<uint32_t>(was));
   }
+}
+
+bool Encoder::indirectCommands(const void* p, uint32_t cmd_bytes, int64_t drawcount,
+                               int64_t stride) {
+  if (geti(gl::kDrawIndirectBufferBinding) != 0) {
+    u32(kPtrOffset);  // an offset into the bound indirect buffer, which the stream carries
+    u64(reinterpret_cast<uintptr_t>(p));
+    return true;
+  }
+  // No indirect buffer: GLES and the core profile refuse the draw (GL_INVALID_OPERATION, and
+  // `p` may be an offset the shim must not read); so does GL for a negative drawcount or a
+  // stride that is not a multiple of 4. Nothing is drawn, nothing streamed.
+  if (drawcount < 0 || stride < 0 || stride % 4 != 0 || !contextKind().fixedArrays()) return false;
+  if (drawcount == 0) {
+    data(p, 0);  // draws nothing (null travels as null)
+    return true;
+  }
+  if (!p) return false;  // GL would read through a null pointer
+  int64_t step = stride > 0 ? stride : cmd_bytes;
+  int64_t span = (drawcount - 1) * step + cmd_bytes;
+  if (span > static_cast<int64_t>(kPtrMaxBytes)) return false;
+  data(p, static_cast<size_t>(span));  // the commands as GL reads them, padding included
+  return true;
 }
 
 }  // namespace glcave::nd

@@ -82,6 +82,11 @@ class Encoder {
   // buffer, else the counts[i] indices each points to (docs/gl-stream.md); false (the call
   // is not streamed) when GL would read through a null pointer.
   bool multiIndices(const void* const* p, const int* counts, uint32_t type, int drawcount);
+  // An indirect draw's commands (client_arrays.cpp): an offset into the bound
+  // GL_DRAW_INDIRECT_BUFFER, else (compatibility profile, commands in client memory) the
+  // bytes of `drawcount` commands of `cmd_bytes` each, `stride` apart (0: packed); false (the
+  // call is not streamed) where GL reads nothing or reads through a null pointer.
+  bool indirectCommands(const void* p, uint32_t cmd_bytes, int64_t drawcount, int64_t stride);
   // Finishes the record; ok == false drops it.
   void end(bool ok);
 
@@ -137,9 +142,9 @@ struct DrawCall {
   int64_t drawcount = 0;
   const void* const* multi_indices = nullptr;
   const int32_t* basevertices = nullptr;
-  // Indirect draws: the vertex range is in the indirect buffer, which the shim does not read
-  // (client-memory vertex arrays cannot be captured for them; logged once). indirect_ptr: the
-  // `indirect` argument (commands in client memory without an indirect buffer: logged once).
+  // Indirect draws: the vertex range is in the commands, read back from the indirect buffer
+  // (or from client memory when none is bound) only when a vertex array is in client memory.
+  // indirect_ptr: the `indirect` argument (an offset, or the commands' address).
   bool indirect = false;
   const void* indirect_ptr = nullptr;
   // Multi indirect draws: drawcount commands `stride` bytes apart (0: packed); *IndirectCount:

@@ -456,6 +456,37 @@ bool Replayer::multiIndices(ByteReader& r, const Ptr& p, const int32_t* counts, 
   return true;
 }
 
+bool Replayer::indirectCommands(ByteReader& r, const Ptr& p, uint32_t cmd_bytes, int64_t drawcount,
+                                int64_t stride, const void** out) {
+  *out = p.data;
+  int bound = 0;
+  if (auto geti = reinterpret_cast<GetIv>(proc(gl::k_glGetIntegerv)))
+    geti(gl::kDrawIndirectBufferBinding, &bound);
+  if (!p.bytes) {
+    // An offset into the bound indirect buffer (the master had one bound), or null with no
+    // draws to make.
+    if (bound == 0 && drawcount > 0)
+      return bad(r,
+                 "indirect: an offset or null with no GL_DRAW_INDIRECT_BUFFER bound, where GL "
+                 "reads " +
+                     std::to_string(drawcount) + " commands");
+    return true;
+  }
+  // The commands from the master's client memory: what GL reads, padding included.
+  if (bound != 0)
+    return bad(r, "indirect: commands carried while a GL_DRAW_INDIRECT_BUFFER is bound");
+  if (drawcount < 0 || stride < 0 || stride % 4 != 0)
+    return bad(r, "indirect: commands carried for drawcount " + std::to_string(drawcount) +
+                      ", stride " + std::to_string(stride));
+  int64_t step = stride > 0 ? stride : cmd_bytes;
+  uint64_t want = drawcount == 0 ? 0 : static_cast<uint64_t>((drawcount - 1) * step + cmd_bytes);
+  if (p.size != want)
+    return bad(r, "indirect: " + std::to_string(p.size) + " bytes of commands, expected " +
+                      std::to_string(want) + " for drawcount " + std::to_string(drawcount) +
+                      ", stride " + std::to_string(stride));
+  return true;
+}
+
 bool Replayer::bad(ByteReader& r, const std::string& what) {
   size_t at = record_offset_ + nd::kRecordHeaderSize + (r.ok() ? r.pos() : r.failedAt());
   error_ = where(at) + ": " + what + (r.ok() ? "" : ": truncated");

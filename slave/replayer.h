@@ -173,6 +173,12 @@ class Replayer {
   // already). False, with bad()'s error, when the bytes do not hold what the counts say.
   bool multiIndices(ByteReader& r, const Ptr& p, const int32_t* counts, uint32_t type,
                     int32_t drawcount, const void* const** out);
+  // An indirect draw's commands (docs/gl-stream.md): *out gets the offset into the bound
+  // GL_DRAW_INDIRECT_BUFFER, or a pointer to the carried commands (`cmd_bytes` each, drawcount
+  // of them `stride` apart). False, with bad()'s error, when the bytes do not hold what
+  // drawcount and stride say, or the form does not fit the indirect buffer binding.
+  bool indirectCommands(ByteReader& r, const Ptr& p, uint32_t cmd_bytes, int64_t drawcount,
+                        int64_t stride, const void** out);
   bool bad(ByteReader& r, const std::string& what);
   bool badSize(ByteReader& r, const char* what, size_t got);
   bool missing(uint16_t id);

@@ -44,8 +44,11 @@ extern "C" void fakeShaderSource(unsigned shader, int count, const char* const* 
   g_calls->log.push_back("glShaderSource " + std::to_string(shader) + " " + all);
 }
 
+// The GL_DRAW_INDIRECT_BUFFER binding the fake reports (0: none bound).
+int g_indirect_bound = 0;
 extern "C" void fakeGetIntegerv(unsigned pname, int* v) {
-  *v = pname == 0x8894 ? 7 : 0;  // GL_ARRAY_BUFFER_BINDING: the program's buffer 7
+  *v = pname == 0x8894 ? 7 : 0;                // GL_ARRAY_BUFFER_BINDING: the program's buffer 7
+  if (pname == 0x8F43) *v = g_indirect_bound;  // GL_DRAW_INDIRECT_BUFFER_BINDING
 }
 extern "C" void fakeGenBuffers(int n, unsigned* out) {
   for (int i = 0; i < n; ++i) out[i] = 500 + static_cast<unsigned>(i);
@@ -127,8 +130,43 @@ extern "C" void fakeMultiDrawElementsIndirectCount(unsigned mode, unsigned type,
                          std::to_string(stride));
 }
 
+// Indirect draws log their commands: "@N" for an offset, else "[a b c d]" per command (the
+// first 4 words, `stride` bytes apart; 0: 16 or 20).
+std::string commandList(const void* indirect, int n, int stride, int cmd_bytes) {
+  auto at = reinterpret_cast<uintptr_t>(indirect);
+  if (at < 0x10000) return " @" + std::to_string(at);
+  std::string out;
+  for (int i = 0; i < n; ++i) {
+    uint32_t c[4];
+    std::memcpy(c, static_cast<const uint8_t*>(indirect) + i * (stride ? stride : cmd_bytes), 16);
+    out += " [" + std::to_string(c[0]) + " " + std::to_string(c[1]) + " " + std::to_string(c[2]) +
+           " " + std::to_string(c[3]) + "]";
+  }
+  return out;
+}
+extern "C" void fakeDrawArraysIndirect(unsigned mode, const void* indirect) {
+  g_calls->log.push_back("glDrawArraysIndirect " + std::to_string(mode) +
+                         commandList(indirect, 1, 0, 16));
+}
+extern "C" void fakeMultiDrawArraysIndirect(unsigned mode, const void* indirect, int n,
+                                            int stride) {
+  g_calls->log.push_back("glMultiDrawArraysIndirect " + std::to_string(mode) + " " +
+                         std::to_string(n) + commandList(indirect, n, stride, 16));
+}
+extern "C" void fakeMultiDrawElementsIndirect(unsigned mode, unsigned type, const void* indirect,
+                                              int n, int stride) {
+  g_calls->log.push_back("glMultiDrawElementsIndirect " + std::to_string(mode) + " " +
+                         std::to_string(type) + " " + std::to_string(n) +
+                         commandList(indirect, n, stride, 20));
+}
+
 void* fakeResolve(const char* name) {
   std::string n = name;
+  if (n == "glDrawArraysIndirect") return reinterpret_cast<void*>(&fakeDrawArraysIndirect);
+  if (n == "glMultiDrawArraysIndirect")
+    return reinterpret_cast<void*>(&fakeMultiDrawArraysIndirect);
+  if (n == "glMultiDrawElementsIndirect")
+    return reinterpret_cast<void*>(&fakeMultiDrawElementsIndirect);
   if (n == "glGetUniformLocation") return reinterpret_cast<void*>(&fakeGetUniformLocation);
   if (n == "glUniform1f") return reinterpret_cast<void*>(&fakeUniform1f);
   if (n == "glUseProgram") return reinterpret_cast<void*>(&fakeUseProgram);
@@ -173,7 +211,10 @@ struct Stream {
 
 class ReplayerTest : public ::testing::Test {
  protected:
-  void SetUp() override { g_calls = &calls; }
+  void SetUp() override {
+    g_calls = &calls;
+    g_indirect_bound = 0;
+  }
   void TearDown() override { g_calls = nullptr; }
   Calls calls;
   Replayer replayer{fakeResolve};
@@ -756,6 +797,110 @@ TEST_F(ReplayerTest, IndirectCountOffsets) {
   EXPECT_FALSE(replayer.replayFrame(2, u.bytes, &err));
   EXPECT_NE(err.find("truncated"), std::string::npos) << err;
   EXPECT_EQ(calls.log.size(), 1u);
+}
+
+// Indirect draws as the shim writes them: the commands an offset into the bound
+// GL_DRAW_INDIRECT_BUFFER, or (no indirect buffer bound, compatibility profile) their bytes as
+// GL reads them, `stride` apart. `words`: the commands' u32 words (bytes form), else `offset`.
+struct IndirectRecord {
+  uint16_t id;
+  std::vector<uint32_t> words;
+  bool bytes;
+  uint64_t offset;
+  int32_t drawcount;  // multi draws only (-1: a single draw)
+  int32_t stride;
+  void write(Stream& s) const {
+    s.begin(id);
+    s.w().u32(0x0004);                                               // GL_TRIANGLES
+    if (id == gl::k_glMultiDrawElementsIndirect) s.w().u32(0x1405);  // GL_UNSIGNED_INT
+    if (bytes) {
+      s.w().u32(static_cast<uint32_t>(words.size() * 4));
+      for (uint32_t w : words) s.w().u32(w);
+    } else {
+      s.w().u32(nd::kPtrOffset);
+      s.w().u64(offset);
+    }
+    if (drawcount >= 0 || id != gl::k_glDrawArraysIndirect) {
+      s.w().u32(static_cast<uint32_t>(drawcount));
+      s.w().u32(static_cast<uint32_t>(stride));
+    }
+    s.end();
+  }
+};
+
+TEST_F(ReplayerTest, IndirectClientCommandsAndOffsets) {
+  Stream s;
+  IndirectRecord one{gl::k_glDrawArraysIndirect, {3, 1, 5, 0}, true, 0, -1, 0};
+  one.write(s);
+  // Two arrays commands 24 bytes apart: 24 + 16 bytes, the padding carried.
+  IndirectRecord two{
+      gl::k_glMultiDrawArraysIndirect, {6, 2, 0, 0, 99, 99, 9, 1, 14, 0}, true, 0, 2, 24};
+  two.write(s);
+  // Two packed elements commands (20 bytes each).
+  IndirectRecord el{
+      gl::k_glMultiDrawElementsIndirect, {36, 1, 0, 5, 0, 18, 1, 36, 19, 0}, true, 0, 2, 0};
+  el.write(s);
+  IndirectRecord none{gl::k_glMultiDrawArraysIndirect, {}, true, 0, 0, 0};  // draws nothing
+  none.write(s);
+  ASSERT_TRUE(replayer.replayFrame(1, s.bytes, &err)) << err;
+  std::vector<std::string> want = {"glDrawArraysIndirect 4 [3 1 5 0]",
+                                   "glMultiDrawArraysIndirect 4 2 [6 2 0 0] [9 1 14 0]",
+                                   "glMultiDrawElementsIndirect 4 5125 2 [36 1 0 5] [18 1 36 19]",
+                                   "glMultiDrawArraysIndirect 4 0"};
+  EXPECT_EQ(calls.log, want);
+  // With an indirect buffer bound the records carry offsets.
+  calls.log.clear();
+  g_indirect_bound = 9;
+  Stream t;
+  IndirectRecord off{gl::k_glMultiDrawElementsIndirect, {}, false, 40, 3, 24};
+  off.write(t);
+  IndirectRecord off1{gl::k_glDrawArraysIndirect, {}, false, 16, -1, 0};
+  off1.write(t);
+  ASSERT_TRUE(replayer.replayFrame(2, t.bytes, &err)) << err;
+  want = {"glMultiDrawElementsIndirect 4 5125 3 @40", "glDrawArraysIndirect 4 @16"};
+  EXPECT_EQ(calls.log, want);
+}
+
+// Bad indirect records: one clear error each, nothing called.
+TEST_F(ReplayerTest, BadIndirectCommands) {
+  auto fails = [&](const IndirectRecord& r, const char* what) {
+    Stream s;
+    r.write(s);
+    EXPECT_FALSE(replayer.replayFrame(3, s.bytes, &err)) << what;
+    EXPECT_NE(err.find(what), std::string::npos) << err;
+    EXPECT_NE(err.find(gl::kCommands[r.id].name), std::string::npos) << err;
+  };
+  // Fewer or more command bytes than drawcount and stride say.
+  fails({gl::k_glMultiDrawArraysIndirect, {3, 1, 0, 0}, true, 0, 2, 0},
+        "indirect: 16 bytes of commands, expected 32 for drawcount 2, stride 0");
+  fails({gl::k_glMultiDrawElementsIndirect, {3, 1, 0, 0, 0, 0}, true, 0, 1, 24},
+        "indirect: 24 bytes of commands, expected 20 for drawcount 1, stride 24");
+  fails({gl::k_glDrawArraysIndirect, {3, 1, 0}, true, 0, -1, 0},
+        "indirect: 12 bytes of commands, expected 16 for drawcount 1, stride 0");
+  // A stride GL refuses, a negative drawcount: the shim never carries commands for them.
+  fails({gl::k_glMultiDrawArraysIndirect, {3, 1, 0, 0, 3, 1, 0, 0}, true, 0, 2, 18},
+        "indirect: commands carried for drawcount 2, stride 18");
+  fails({gl::k_glMultiDrawArraysIndirect, {}, true, 0, -1, 0},
+        "indirect: commands carried for drawcount -1, stride 0");
+  // An offset (or null) where no indirect buffer is bound: GL would read client memory there.
+  fails({gl::k_glDrawArraysIndirect, {}, false, 16, -1, 0},
+        "indirect: an offset or null with no GL_DRAW_INDIRECT_BUFFER bound");
+  // Commands carried while an indirect buffer is bound: GL would take the pointer as an offset.
+  g_indirect_bound = 4;
+  fails({gl::k_glMultiDrawArraysIndirect, {3, 1, 0, 0}, true, 0, 1, 0},
+        "indirect: commands carried while a GL_DRAW_INDIRECT_BUFFER is bound");
+  g_indirect_bound = 0;
+  // The command bytes end past the record.
+  Stream t;
+  t.begin(gl::k_glDrawArraysIndirect);
+  t.w().u32(4);
+  t.w().u32(16);
+  t.w().u32(3);
+  t.w().u32(1);
+  t.end();
+  EXPECT_FALSE(replayer.replayFrame(3, t.bytes, &err));
+  EXPECT_NE(err.find("indirect: truncated"), std::string::npos) << err;
+  EXPECT_TRUE(calls.log.empty());
 }
 
 }  // namespace

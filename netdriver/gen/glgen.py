@@ -50,7 +50,7 @@ DRAW_KEYS = ('mode', 'first', 'count', 'type', 'indices', 'instances', 'basevert
 KINDS = ['texture', 'buffer', 'program', 'shader', 'list', 'framebuffer', 'renderbuffer',
          'sampler', 'vertexarray', 'transformfeedback', 'pipeline', 'query']
 PTR_RULES = {'vec': 0, 'count': -1, 'bytes': -1, 'unpack': -1, 'pixels': 5, 'string': 0,
-             'strings': 2, 'attrib': 1, 'indices': 2, 'multiindices': 3}
+             'strings': 2, 'attrib': 1, 'indices': 2, 'multiindices': 3, 'indirect': 3}
 
 
 class Fail(Exception):
@@ -226,6 +226,11 @@ def parse_semantics(path, allc, cmds):
                         for pn in args:
                             if not cmds[n].param(pn):
                                 raise Fail('%s: rule multiindices: %s has no parameter "%s"' % (where, n, pn))
+                    if rule == 'indirect':
+                        # BYTES (one command's size) DRAWCOUNT STRIDE: integers or parameters.
+                        for pn in args:
+                            if not re.match(r'^\d+$', pn) and not cmds[n].param(pn):
+                                raise Fail('%s: rule indirect: %s has no parameter "%s"' % (where, n, pn))
                     cmds[n].rules[p.name] = (rule, args if rule != 'vec' else [m.group(1)])
                     hit = True
                 if not hit:
@@ -582,6 +587,8 @@ def wrapper_body(c, n, L, real, missing):
             L.append('    e->strings(%s, %s, %s);' % (ra[0], p.name, ra[1]))
         elif rule == 'attrib':
             L.append('    ok = ok && e->attrib(%s, %s);' % (p.name, ra[0]))
+        elif rule == 'indirect':
+            L.append('    ok = ok && e->indirectCommands(%s, %s, %s, %s);' % (p.name, ra[0], ra[1], ra[2]))
         elif rule == 'indices':
             L.append('    e->indices(%s, %s, %s);' % (p.name, ra[0], ra[1]))
         elif rule == 'multiindices':
@@ -715,6 +722,14 @@ def emit_decoder(out, ids, cmds):
                 L.append('      if (%s_p.bytes && %s_p.size < pixelBytes(%s)) return badSize(rd_, "%s", %s_p.size);' % (p.name, p.name, ', '.join(ra) + (', false' if ra[4] == '1' else ', true'), p.name, p.name))
             elif rule == 'attrib':
                 L.append('      if (%s_p.bytes) return bad(rd_, "%s (client memory is not carried yet)");' % (p.name, p.name))
+            elif rule == 'indirect':
+                # An indirect draw's commands (docs/gl-stream.md): an offset into the bound
+                # GL_DRAW_INDIRECT_BUFFER, or the commands' bytes, checked against drawcount and
+                # stride once every parameter is read.
+                L.append('      const void* %s_v = nullptr;' % p.name)
+                deferred.append('      if (!indirectCommands(rd_, %s_p, %s, %s, %s, &%s_v)) return false;' % (p.name, ra[0], ra[1], ra[2], p.name))
+                call.append('%s_v' % p.name)
+                continue
             elif rule == 'multiindices':
                 # drawcount index pointers (docs/gl-stream.md): checked against the counts once
                 # every parameter is read, after the counts' own size check.

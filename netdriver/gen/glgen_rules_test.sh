@@ -2,7 +2,8 @@
 # The generator refuses bad `raster` rules (semantics.txt): a name that is no GL command, a
 # command that returns a value, and one that is not streamed each fail with a clear line
 # (the real table passes in every build); so does a `multiindices` size rule naming a
-# parameter the command does not have. Usage: glgen_rules_test.sh PYTHON GLGEN SEMANTICS GL_XML
+# parameter the command does not have, and an `indirect` one naming a parameter that is not
+# there. Usage: glgen_rules_test.sh PYTHON GLGEN SEMANTICS GL_XML
 set -euo pipefail
 py=$1 gen=$2 sem=$3 xml=$4
 work=$(mktemp -d)
@@ -22,3 +23,5 @@ check "raster glGetError" 'raster: glGetError returns GLenum'
 check "raster glClearTexImage" 'raster commands must be streamed: glClearTexImage is unsupported'
 check "size glClearTexImage data multiindices level format drawcount" \
   'rule multiindices: glClearTexImage has no parameter "drawcount"'
+check "size glClearTexImage data indirect 16 drawcount 0" \
+  'rule indirect: glClearTexImage has no parameter "drawcount"'

@@ -60,13 +60,13 @@ add_executable(gl_features gl_features.cpp)
 target_link_libraries(gl_features PRIVATE PkgConfig::APPS_GL)
 foreach(mode client-arrays restart map-range persistent ubo instancing pbo-unpack tex-array dsa
              readpixels fixed-arrays shared-contexts multidraw multidraw-elements
-             indirect-count indirect-client-arrays render-targets)
+             indirect-count indirect-client-arrays render-targets indirect-client-commands)
   add_test(NAME e2e.gl_features.${mode}
            COMMAND ${CMAKE_SOURCE_DIR}/tests/e2e/gl_features.sh $<TARGET_FILE:glcave>
                    $<TARGET_FILE:gl_features> ${mode})
   set_tests_properties(e2e.gl_features.${mode} PROPERTIES LABELS "e2e" TIMEOUT 120 SKIP_RETURN_CODE 77)
 endforeach()
-# What the stream cannot carry (commands of an indirect draw in client memory) is said once.
+# What the stream cannot carry (commands of an *IndirectCount draw in client memory) is said once.
 add_test(NAME e2e.gl_features.unstreamed-notice
          COMMAND ${CMAKE_SOURCE_DIR}/tests/apps/gl_features_unstreamed.sh $<TARGET_FILE:glcave>
                  $<TARGET_FILE:gl_features>)

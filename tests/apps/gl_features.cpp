@@ -7,7 +7,7 @@
 //                                  instancing, pbo-unpack, tex-array, dsa, readpixels,
 //                                  shared-contexts, fixed-arrays, churn, multidraw,
 //                                  multidraw-elements, indirect-count, indirect-client-arrays,
-//                                  indirect-client-memory
+//                                  indirect-client-commands, indirect-client-memory
 //   churn: objects come and go all the time (a rolling set of textures and buffers, a
 //   program rebuilt every 100 frames), for the state journal's size over long runs.
 //
@@ -789,31 +789,138 @@ struct IndirectClientArrays {
   }
 };
 
-// An indirect draw whose commands are in client memory (legal in the compatibility profile,
-// no GL_DRAW_INDIRECT_BUFFER bound): the stream cannot carry it, the shim says so once
-// (tests/apps/gl_features_unstreamed.sh). A glDrawArrays beside it is streamed as usual.
+// An *IndirectCount draw whose commands are in client memory (no GL_DRAW_INDIRECT_BUFFER
+// bound, the count in a GL_PARAMETER_BUFFER): the stream cannot carry it, the shim says so
+// once (tests/apps/gl_features_unstreamed.sh). Mesa refuses the draw itself
+// (GL_INVALID_OPERATION, taken here so the frame's error check stays for the shim); another
+// driver may draw it. A glDrawArrays beside it is streamed as usual.
 struct IndirectClientMemory {
-  GLuint prog = 0, vbo = 0;
-  GLint off = -1;
+  IndirectCount ic;  // its entry points
+  GLuint vbo = 0;
   void setup() {
-    prog = program(kVs, kFs);
-    off = glGetUniformLocation(prog, "offset");
-    glGenBuffers(1, &vbo);
+    ic.setup();
+    vbo = ic.vbo;
   }
   void frame(int f) {
     clear(f);
-    glUseProgram(prog);
+    glUseProgram(ic.prog);
     auto v = ring(12, 0.0f, 0.0f, 0.3f, f);
     glBindBuffer(GL_ARRAY_BUFFER, vbo);
     glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(v.size() * sizeof(V)), v.data(),
                  GL_STREAM_DRAW);
     attribOffsets();
     glBindBuffer(GL_DRAW_INDIRECT_BUFFER, 0);
-    glUniform2f(off, -0.4f, 0.0f);
+    glUniform2f(ic.off, -0.4f, 0.0f);
     glDrawArrays(GL_TRIANGLE_FAN, 0, static_cast<GLsizei>(v.size()));
+    const GLuint count = 1;
+    glBindBuffer(GL_PARAMETER_BUFFER_ARB, ic.params);
+    glBufferData(GL_PARAMETER_BUFFER_ARB, sizeof count, &count, GL_STREAM_DRAW);
     const GLuint cmd[4] = {static_cast<GLuint>(v.size()), 1, 0, 0};
-    glUniform2f(off, 0.4f, 0.0f);
-    glDrawArraysIndirect(GL_TRIANGLE_FAN, cmd);
+    glUniform2f(ic.off, 0.4f, 0.0f);
+    if (glGetError() != GL_NO_ERROR) die("a GL error before the *IndirectCount draw");
+    ic.arrays(GL_TRIANGLE_FAN, cmd, 0, 1, 0);
+    GLenum e = glGetError();
+    if (e != GL_NO_ERROR && e != GL_INVALID_OPERATION) die("an unexpected *IndirectCount error");
+    if (f == 0)
+      std::fprintf(stderr, "gl_features: *IndirectCount from client memory: %s\n",
+                   e == GL_NO_ERROR ? "drawn" : "GL_INVALID_OPERATION");
+    glBindBuffer(GL_PARAMETER_BUFFER_ARB, 0);
+    glBindBuffer(GL_ARRAY_BUFFER, 0);
+  }
+};
+
+// Indirect draws with their commands in client memory (compatibility profile, no
+// GL_DRAW_INDIRECT_BUFFER bound): glDrawArraysIndirect, glMultiDrawArraysIndirect (packed, and
+// 20 bytes apart), glDrawElementsIndirect and glMultiDrawElementsIndirect (packed, and padded
+// to 24 bytes, base vertices), the commands rewritten every frame, over vertices in a buffer
+// and in client memory (rewritten every frame too); the elements come from an element buffer,
+// as GL requires. The record carries the commands' bytes, and over client vertices the shim
+// reads the commands from client memory to capture the vertices they draw.
+struct IndirectClientCommands {
+  GLuint prog = 0, vbo = 0, ebo = 0;
+  GLint off = -1;
+  struct ArraysCmd {
+    GLuint count, instances, first, base_instance;
+  };
+  struct ArraysCmdPadded {
+    GLuint count, instances, first, base_instance, pad;
+  };
+  struct ElementsCmd {
+    GLuint count, instances, first_index;
+    GLint base_vertex;
+    GLuint base_instance;
+  };
+  struct ElementsCmdPadded {
+    ElementsCmd c;
+    GLuint pad;
+  };
+  void setup() {
+    prog = program(kVs, kFs);
+    off = glGetUniformLocation(prog, "offset");
+    glGenBuffers(1, &vbo);
+    glGenBuffers(1, &ebo);
+  }
+  void frame(int f) {
+    clear(f);
+    glUseProgram(prog);
+    // Six rings of 14 vertices after 5 unused ones, 7 unused after them: one set in the
+    // buffer, another (smaller, turning the other way) in client memory, so a slave that
+    // missed the client vertices would draw the buffer's.
+    auto rings = [&](float rad, int phase) {
+      std::vector<V> all(5, V{9, 9, 0, 0, 0});
+      for (int r = 0; r < 6; ++r) {
+        auto v = ring(12, -0.65f + 0.26f * static_cast<float>(r), 0.0f, rad, phase + 2 * r);
+        all.insert(all.end(), v.begin(), v.end());
+      }
+      all.insert(all.end(), 7, V{9, 9, 0, 0, 0});
+      return all;
+    };
+    const std::vector<V> all = rings(0.11f, f), client = rings(0.08f, 40 - f);
+    std::vector<GLushort> idx;  // one ring's fan as 12 triangles (36 indices)
+    for (GLushort i = 1; i + 1 < 14; ++i)
+      idx.insert(idx.end(), {0, i, static_cast<GLushort>(i + 1)});
+    glBindBuffer(GL_DRAW_INDIRECT_BUFFER, 0);
+    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, ebo);
+    glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(idx.size() * 2), idx.data(),
+                 GL_STREAM_DRAW);
+    glBindBuffer(GL_ARRAY_BUFFER, vbo);
+    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(all.size() * sizeof(V)), all.data(),
+                 GL_STREAM_DRAW);
+    auto ring0 = [](int r) { return static_cast<GLuint>(5 + 14 * r); };
+    auto cnt = [&](int k) { return static_cast<GLuint>(6 + (f + k) % 9); };  // 6..14 vertices
+    auto ecnt = [&](int k) { return 3 * (cnt(k) - 2); };  // 12..36 indices of the 36
+    // Top row, buffer vertices: one arrays command, then two packed.
+    attribOffsets();
+    glUniform2f(off, 0.0f, 0.6f);
+    const ArraysCmd one = {cnt(0), 1, ring0(f % 6), 0};
+    glDrawArraysIndirect(GL_TRIANGLE_FAN, &one);
+    const ArraysCmd two[2] = {{14, 1, ring0((f + 2) % 6), 0}, {cnt(3), 1, ring0((f + 4) % 6), 0}};
+    glMultiDrawArraysIndirect(GL_TRIANGLE_FAN, two, 2, 0);
+    // Second row, client vertices: three arrays commands 20 bytes apart (the first ring
+    // changes, so the captured range does too).
+    glBindBuffer(GL_ARRAY_BUFFER, 0);
+    attribs(client.data());
+    glUniform2f(off, 0.0f, 0.2f);
+    const ArraysCmdPadded three[3] = {{cnt(1), 1, ring0(f % 3), 0, 0xDEAD},
+                                      {14, 1, ring0(3), 0, 0xDEAD},
+                                      {cnt(5), 1, ring0(5), 0, 0xDEAD}};
+    glMultiDrawArraysIndirect(GL_TRIANGLE_FAN, three, 3, sizeof(ArraysCmdPadded));
+    // Third row, client vertices: one elements command, then two padded to 24 bytes.
+    glUniform2f(off, 0.0f, -0.2f);
+    const ElementsCmd e1 = {ecnt(2), 1, 0, static_cast<GLint>(ring0(1 + f % 5)), 0};
+    glDrawElementsIndirect(GL_TRIANGLES, GL_UNSIGNED_SHORT, &e1);
+    const ElementsCmdPadded e2[2] = {{{36, 1, 0, static_cast<GLint>(ring0(0)), 0}, 7},
+                                     {{ecnt(4), 1, 0, static_cast<GLint>(ring0(4)), 0}, 7}};
+    glMultiDrawElementsIndirect(GL_TRIANGLES, GL_UNSIGNED_SHORT, e2, 2, sizeof(ElementsCmdPadded));
+    // Bottom row, buffer vertices: three packed elements commands.
+    glBindBuffer(GL_ARRAY_BUFFER, vbo);
+    attribOffsets();
+    glUniform2f(off, 0.0f, -0.6f);
+    const ElementsCmd e3[3] = {{36, 1, 0, static_cast<GLint>(ring0(2)), 0},
+                               {ecnt(6), 1, 0, static_cast<GLint>(ring0((f + 3) % 6)), 0},
+                               {18, 1, 18, static_cast<GLint>(ring0(5)), 0}};
+    glMultiDrawElementsIndirect(GL_TRIANGLES, GL_UNSIGNED_SHORT, e3, 3, 0);
+    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, 0);
     glBindBuffer(GL_ARRAY_BUFFER, 0);
   }
 };
@@ -1246,6 +1353,7 @@ int main(int argc, char** argv) {
   IndirectCount ic;
   IndirectClientMemory im;
   IndirectClientArrays ia;
+  IndirectClientCommands icc;
   RenderTargets rt;
   struct Mode {
     const char* name;
@@ -1274,6 +1382,7 @@ int main(int argc, char** argv) {
                   MODE("indirect-count", ic),
                   MODE("indirect-client-memory", im),
                   MODE("indirect-client-arrays", ia),
+                  MODE("indirect-client-commands", icc),
                   MODE("render-targets", rt)};
 #undef MODE
   const Mode* m = nullptr;
