@@ -293,6 +293,25 @@ int edges(const std::string& out) {
       .offset(64)
       .end();
   add("client_array_short").beginId(nd::kRecClientArray).u32(0).u32(2).end();
+  // Indirect draws with their commands in the record (client memory on the master): two
+  // packed arrays commands, the same with one command's bytes missing, and an offset where no
+  // indirect buffer is bound.
+  const uint32_t cmds[8] = {3, 1, 0, 0, 3, 2, 1, 0};
+  add("indirect_client_commands")
+      .begin("glMultiDrawArraysIndirect")
+      .u32(4)
+      .ptr(cmds, 32)
+      .u32(2)
+      .u32(0)
+      .end();
+  add("indirect_commands_short")
+      .begin("glMultiDrawArraysIndirect")
+      .u32(4)
+      .ptr(cmds, 16)
+      .u32(2)
+      .u32(0)
+      .end();
+  add("indirect_offset_unbound").begin("glDrawArraysIndirect").u32(4).offset(16).end();
   add("buffer_write").beginId(nd::kRecBufferWrite).u32(7).u32(16).u32(0).ptr(rgba, 16).end();
   add("buffer_write_left_over")
       .beginId(nd::kRecBufferWrite)
