@@ -82,4 +82,7 @@ for mode in client-arrays restart map-range persistent ubo instancing pbo-unpack
   record "$mode" 12 "$features" "$mode" >/dev/null
   check "$mode" 5
 done
+# Indirect draws with their commands in client memory, which travel in each draw's record.
+record indirect-client-commands 12 "$features" indirect-client-commands >/dev/null
+check indirect-client-commands 5
 echo "journal_from: every replay from a later frame equals the master"
