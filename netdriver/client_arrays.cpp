@@ -314,8 +314,8 @@ void noteClientArrays() {
   g_client_arrays.store(true, std::memory_order_relaxed);
 }
 
-void prepareDraw(const DrawCall& d) {
-  if (!recordingActive()) return;
+bool prepareDraw(const DrawCall& d) {
+  if (!recordingActive()) return true;
   syncPersistentMaps();
   if (d.indirect && d.count_offset >= 0 && d.indirect_ptr &&
       geti(gl::kDrawIndirectBufferBinding) == 0) {
@@ -327,9 +327,9 @@ void prepareDraw(const DrawCall& d) {
       std::fprintf(stderr,
                    "glcave: an *IndirectCount draw with its commands in client memory (no "
                    "GL_DRAW_INDIRECT_BUFFER bound) is not streamed; the master still runs it\n");
-    return;
+    return false;
   }
-  if (!g_client_arrays.load(std::memory_order_relaxed)) return;
+  if (!g_client_arrays.load(std::memory_order_relaxed)) return true;
   ContextKind kind = contextKind();
   Range verts;
   bool warn_indirect = false;
@@ -395,6 +395,10 @@ void prepareDraw(const DrawCall& d) {
         return v;
       };
       if (!q(kAttribEnabled) || q(kAttribBufferBinding) != 0) continue;
+      // GLES 3.1 refuses an indirect draw over a client-memory array (GL_INVALID_OPERATION):
+      // the master draws nothing, so nothing is captured or streamed (the slave's arrays are
+      // in buffers and its GL would draw it).
+      if (d.indirect && kind.es) return false;
       needRange();
       if (warn_indirect) {
         warnIndirect("a generic attribute");
@@ -417,7 +421,7 @@ void prepareDraw(const DrawCall& d) {
   }
   // Fixed-function arrays exist only in desktop compatibility contexts.
   auto getp = reinterpret_cast<GetPv>(realProc(gl::k_glGetPointerv));
-  if (!getp || !kind.fixedArrays()) return;
+  if (!getp || !kind.fixedArrays()) return true;
   auto fixedArray = [&](const Fixed& f, uint32_t unit) {
     if (!enabled(f.cap) || geti(f.binding) != 0) return;
     needRange();
@@ -454,6 +458,7 @@ void prepareDraw(const DrawCall& d) {
     }
     active(static_cast<uint32_t>(was));
   }
+  return true;
 }
 
 bool Encoder::indirectCommands(const void* p, uint32_t cmd_bytes, int64_t drawcount,

@@ -154,7 +154,9 @@ struct DrawCall {
 };
 // Called by every generated draw wrapper before the draw is recorded: syncs persistent buffer
 // mappings and records the client-memory vertex arrays the draw reads (ClientArray records).
-void prepareDraw(const DrawCall& d);
+// False when GL refuses the draw for what it found (a GLES indirect draw over a client-memory
+// array, an *IndirectCount draw with client-memory commands): the draw is not recorded.
+bool prepareDraw(const DrawCall& d);
 // A vertex array pointer into client memory was set: draws from now on look for client arrays.
 void noteClientArrays();
 // buffer_maps.cpp: records what changed in persistent write mappings since the last look.

@@ -519,7 +519,9 @@ def wrapper_body(c, n, L, real, missing):
         L.append('    d_.indexed = %s;' % ('true' if 'indices' in c.draw or 'multiindices' in c.draw else 'false'))
         if 'drawcount' in c.draw or 'countoffset' in c.draw:
             L.append('    d_.multi = true;')
-        L.append('    prepareDraw(d_);')
+        # False: GL refuses the draw for what the shim found (docs/gl-stream.md), nothing
+        # to stream.
+        L.append('    if (!prepareDraw(d_)) return;')
         L.append('  }')
     life = c.life
     if all(not p.pointer for p in c.params) and not (life and life[0] in ('create', 'createrange')):

@@ -83,6 +83,14 @@ if(APPS_GLES2_FOUND)
                    $<TARGET_FILE:gles2_client_arrays> client-arrays)
   set_tests_properties(e2e.gl_features.gles2-client-arrays PROPERTIES LABELS "e2e" TIMEOUT 120
                        SKIP_RETURN_CODE 77)
+  # GLES 3.1 indirect draws from buffers, and one over client memory that GLES refuses.
+  add_executable(gles31_indirect gles31_indirect.cpp)
+  target_link_libraries(gles31_indirect PRIVATE PkgConfig::APPS_GLES2 PkgConfig::APPS_GL)
+  add_test(NAME e2e.gl_features.gles31-indirect
+           COMMAND ${CMAKE_SOURCE_DIR}/tests/e2e/gl_features.sh $<TARGET_FILE:glcave>
+                   $<TARGET_FILE:gles31_indirect> indirect)
+  set_tests_properties(e2e.gl_features.gles31-indirect PROPERTIES LABELS "e2e" TIMEOUT 120
+                       SKIP_RETURN_CODE 77)
 endif()
 
 # The VLF plugin's drawing on a side-by-side stereo wall.
