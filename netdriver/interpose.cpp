@@ -14,12 +14,17 @@ namespace glcave::nd {
 extern void* const kWrappers[gl::kCommandCount + 1];
 extern void* const kExtWrappers[gl::kExtCount + 1];
 
+// The sanitizer runtimes (the ASan build of the shim, preloaded after libasan) resolve their
+// interceptors with dlsym(RTLD_NEXT, ...) while they initialise, before their shadow memory
+// exists: everything on the path of a dlsym that is not a GL lookup must be uninstrumented.
+#define GLCAVE_UNSANITIZED __attribute__((no_sanitize("address", "undefined")))
+
 namespace {
 
 using DlsymFn = void* (*)(void*, const char*);
 using DlopenFn = void* (*)(const char*, int);
 
-DlsymFn realDlsymFn() {
+GLCAVE_UNSANITIZED DlsymFn realDlsymFn() {
   static DlsymFn f = [] {
     void* p = dlvsym(RTLD_NEXT, "dlsym", "GLIBC_2.34");
     if (!p) p = dlvsym(RTLD_NEXT, "dlsym", "GLIBC_2.2.5");
@@ -28,7 +33,7 @@ DlsymFn realDlsymFn() {
   return f;
 }
 
-DlopenFn realDlopenFn() {
+GLCAVE_UNSANITIZED DlopenFn realDlopenFn() {
   static DlopenFn f = [] {
     void* p = dlvsym(RTLD_NEXT, "dlopen", "GLIBC_2.34");
     if (!p) p = dlvsym(RTLD_NEXT, "dlopen", "GLIBC_2.2.5");
@@ -72,7 +77,7 @@ bool callerIsGlLibrary(const void* ret) {
 // object that called dlsym, which here is the shim: a second interposer preloaded after the
 // shim would get its own symbol back and recurse forever. So search the objects after the
 // caller's in load order, taking a symbol only from the object that defines it.
-void* nextSymbol(const void* caller, const char* name) {
+GLCAVE_UNSANITIZED void* nextSymbol(const void* caller, const char* name) {
   Dl_info info;
   link_map* self = nullptr;
   if (!dladdr1(caller, &info, reinterpret_cast<void**>(&self), RTLD_DL_LINKMAP) || !self)
@@ -98,9 +103,28 @@ void* nextSymbol(const void* caller, const char* name) {
   return nullptr;
 }
 
+// Whether `name` can have a wrapper (wrapperFor's first test), without touching anything
+// instrumented.
+GLCAVE_UNSANITIZED bool mayHaveWrapper(const char* name) {
+  return name && ((name[0] == 'g' && name[1] == 'l') ||
+                  (name[0] == 'e' && name[1] == 'g' && name[2] == 'l'));
+}
+
+// A lookup by a sanitizer runtime (libasan's interceptors, resolved while it initialises):
+// it comes before the shim in load order, so plain dlsym(RTLD_NEXT) from here finds the same
+// next definition, without the dlopen/dlclose of nextSymbol, which it intercepts.
+GLCAVE_UNSANITIZED bool callerIsSanitizerRuntime(const void* caller) {
+  Dl_info info;
+  if (!dladdr(caller, &info) || !info.dli_fname) return false;
+  const char* base = std::strrchr(info.dli_fname, '/');
+  base = base ? base + 1 : info.dli_fname;
+  return std::strncmp(base, "libasan.so", 10) == 0 || std::strncmp(base, "libubsan.so", 11) == 0 ||
+         std::strncmp(base, "liblsan.so", 10) == 0;
+}
+
 }  // namespace
 
-void* realDlsym(void* handle, const char* name) {
+GLCAVE_UNSANITIZED void* realDlsym(void* handle, const char* name) {
   DlsymFn f = realDlsymFn();
   return f ? f(handle, name) : nullptr;
 }
@@ -120,11 +144,13 @@ void* wrapperFor(const char* name) {
 
 using namespace glcave::nd;
 
-extern "C" __attribute__((visibility("default"))) void* dlsym(void* handle,
-                                                              const char* name) noexcept {
+extern "C" __attribute__((visibility("default"))) GLCAVE_UNSANITIZED void* dlsym(
+    void* handle, const char* name) noexcept {
   // (name is declared nonnull by glibc; wrapperFor checks it anyway.)
   const void* caller = __builtin_return_address(0);
-  if (isGlHandle(handle) && wrapperFor(name) && !callerIsGlLibrary(caller)) {
+  if (callerIsSanitizerRuntime(caller)) return realDlsym(handle, name);
+  if (mayHaveWrapper(name) && isGlHandle(handle) && wrapperFor(name) &&
+      !callerIsGlLibrary(caller)) {
     return wrapperFor(name);
   }
   if (handle == RTLD_NEXT) return nextSymbol(caller, name);
