@@ -103,6 +103,8 @@ GLCAVE_UNSANITIZED void* nextSymbol(const void* caller, const char* name) {
   return nullptr;
 }
 
+void* sanitizerDlopen(const char* file, int flags);
+
 // Whether `name` can have a wrapper (wrapperFor's first test), without touching anything
 // instrumented.
 GLCAVE_UNSANITIZED bool mayHaveWrapper(const char* name) {
@@ -110,16 +112,27 @@ GLCAVE_UNSANITIZED bool mayHaveWrapper(const char* name) {
                   (name[0] == 'e' && name[1] == 'g' && name[2] == 'l'));
 }
 
+// (No libc string functions here: while a runtime initialises, its interceptors of them are
+// not ready.)
+GLCAVE_UNSANITIZED bool startsWith(const char* s, const char* prefix) {
+  while (*prefix)
+    if (*s++ != *prefix++) return false;
+  return true;
+}
+
 // A lookup by a sanitizer runtime (libasan's interceptors, resolved while it initialises):
-// it comes before the shim in load order, so plain dlsym(RTLD_NEXT) from here finds the same
-// next definition, without the dlopen/dlclose of nextSymbol, which it intercepts.
+// it comes before the shim in load order, so its next definition is the shim's own for what
+// the shim defines (dlopen, which they intercept; they leave dlsym alone) and plain
+// dlsym(RTLD_NEXT) from here for the rest, without the dlopen/dlclose of nextSymbol, which it
+// intercepts.
 GLCAVE_UNSANITIZED bool callerIsSanitizerRuntime(const void* caller) {
   Dl_info info;
   if (!dladdr(caller, &info) || !info.dli_fname) return false;
-  const char* base = std::strrchr(info.dli_fname, '/');
-  base = base ? base + 1 : info.dli_fname;
-  return std::strncmp(base, "libasan.so", 10) == 0 || std::strncmp(base, "libubsan.so", 11) == 0 ||
-         std::strncmp(base, "liblsan.so", 10) == 0;
+  const char* base = info.dli_fname;
+  for (const char* p = info.dli_fname; *p; ++p)
+    if (*p == '/') base = p + 1;
+  return startsWith(base, "libasan.so") || startsWith(base, "libubsan.so") ||
+         startsWith(base, "liblsan.so");
 }
 
 }  // namespace
@@ -148,7 +161,11 @@ extern "C" __attribute__((visibility("default"))) GLCAVE_UNSANITIZED void* dlsym
     void* handle, const char* name) noexcept {
   // (name is declared nonnull by glibc; wrapperFor checks it anyway.)
   const void* caller = __builtin_return_address(0);
-  if (callerIsSanitizerRuntime(caller)) return realDlsym(handle, name);
+  if (callerIsSanitizerRuntime(caller)) {
+    if (handle == RTLD_NEXT && startsWith(name, "dlopen") && name[6] == 0)
+      return reinterpret_cast<void*>(&sanitizerDlopen);
+    return realDlsym(handle, name);
+  }
   if (mayHaveWrapper(name) && isGlHandle(handle) && wrapperFor(name) &&
       !callerIsGlLibrary(caller)) {
     return wrapperFor(name);
@@ -157,11 +174,14 @@ extern "C" __attribute__((visibility("default"))) GLCAVE_UNSANITIZED void* dlsym
   return realDlsym(handle, name);
 }
 
-extern "C" __attribute__((visibility("default"))) void* dlopen(const char* file,
-                                                               int flags) noexcept {
+namespace glcave::nd {
+namespace {
+// dlopen's work, for the exported dlopen and for a sanitizer runtime's REAL(dlopen) (which
+// must not be the exported symbol: that resolves to the runtime's own interceptor first).
+void* shimDlopen(const char* file, int flags, const void* caller) {
   DlopenFn f = realDlopenFn();
   void* h = f ? f(file, flags) : nullptr;
-  if (h && isGlLibraryName(file) && !callerIsGlLibrary(__builtin_return_address(0))) {
+  if (h && isGlLibraryName(file) && !callerIsGlLibrary(caller)) {
     bool known = isGlHandle(h);
     if (!known) {
       int i = g_gl_handle_count.fetch_add(1);
@@ -169,4 +189,15 @@ extern "C" __attribute__((visibility("default"))) void* dlopen(const char* file,
     }
   }
   return h;
+}
+
+void* sanitizerDlopen(const char* file, int flags) {
+  return shimDlopen(file, flags, __builtin_return_address(0));
+}
+}  // namespace
+}  // namespace glcave::nd
+
+extern "C" __attribute__((visibility("default"))) void* dlopen(const char* file,
+                                                               int flags) noexcept {
+  return shimDlopen(file, flags, __builtin_return_address(0));
 }

@@ -2,7 +2,8 @@
 # Builds everything (scripts/setup.sh) and runs the whole test suite:
 #   1. every CTest test of the normal build (unit, gl, e2e, net tiers),
 #   2. the non-GL unit tests again under ASan + UBSan,
-#   2b. a late join with the sanitized slave under LeakSanitizer,
+#   2b. a late join with the sanitized slave under LeakSanitizer, and glmark2 under the
+#       sanitized shim (ASan, UBSan, the shim's own leaks),
 #   3. each libFuzzer target for GLCAVE_FUZZ_SECONDS (default 30) seconds.
 # Exits non-zero on any failure.
 set -euo pipefail
@@ -21,6 +22,9 @@ ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:ha
 
 echo "== LeakSanitizer over a late join (the sanitized slave, tests/e2e/late_join_lsan.sh)"
 tests/e2e/late_join_lsan.sh build/netdriver/libglcave_netdriver.so build-asan/slave/glcave-slave ||
+  { rc=$?; [ "$rc" -eq 77 ] || status=1; }
+echo "== AddressSanitizer + LeakSanitizer over the shim (tests/e2e/shim_lsan.sh)"
+tests/e2e/shim_lsan.sh build-asan/netdriver/libglcave_netdriver.so build/slave/glcave-slave ||
   { rc=$?; [ "$rc" -eq 77 ] || status=1; }
 
 echo "== fuzz (${fuzz_seconds}s per target)"
