@@ -207,6 +207,7 @@ VlfData bakeScene(const Scene& scene, const BakeOptions& o, BakeStats* stats) {
   d.tiles = makeTiles(scene, layout, lf.directional, p.directional);
   d.emitters = std::move(emitters);
   if (scene.hasTexturedEmitters()) d.emission = texelEmission(scene, layout);
+  if (scene.hasTexturedAlbedo()) d.albedo = texelAlbedo(scene, layout);
   const double total = std::chrono::duration<double>(Clock::now() - t0).count();
   d.info.bakeSeconds = total;
   if (stats) {

@@ -19,6 +19,11 @@ uniform usampler2D triInfo;      // per triangle: (first texel, T, material, sur
 uniform sampler2D materials;     // per material 3 texels: Kd, Ke, Ks
 uniform sampler2D irradiance;    // RGB E per texel side, index 2 texel + side, 4096 per row
 uniform sampler2D emitterFactor; // RG (front, back) per (group, texel), 4096 per row
+// Per texel Kd (index 2 texel) and front-side Le (2 texel + 1), 4096 per row, when perTexelColour
+// is 1 (the VLF has textured albedo or emitters, VlfData::albedoOf / emissionOf); else the
+// material's Kd and Ke.
+uniform sampler2D texelColour;
+uniform int perTexelColour;
 uniform uint texelCount;
 uniform int srgbCoded;           // the caller's framebuffer holds sRGB-coded radiance
 const float kPi = 3.14159265358979;
@@ -44,10 +49,16 @@ float factorFetch(int group, uint texel, uint side) {
   vec2 f = texelFetch(emitterFactor, ivec2(int(k % 4096u), int(k / 4096u)), 0).rg;
   return side == 0u ? f.r : f.g;
 }
+vec3 texelColourFetch(uvec4 info, uint texel, int k) {
+  if (perTexelColour == 0) return materialFetch(info.z, k);
+  uint i = 2u * texel + uint(k);
+  return texelFetch(texelColour, ivec2(int(i % 4096u), int(i / 4096u)), 0).rgb;
+}
+vec3 albedoFetch(uvec4 info, uint texel) { return texelColourFetch(info, texel, 0); }
 // The diffuse part of a texel side's radiance, Le (front only) + Kd E / pi, as the VLF atlas.
 vec3 diffuseRadiance(uvec4 info, uint texel, uint side) {
-  vec3 r = materialFetch(info.z, 0) * irradianceFetch(texel, side) / kPi;
-  return side == 0u ? r + materialFetch(info.z, 1) : r;
+  vec3 r = albedoFetch(info, texel) * irradianceFetch(texel, side) / kPi;
+  return side == 0u ? r + texelColourFetch(info, texel, 1) : r;
 }
 float srgbEncode1(float v) {
   v = clamp(v, 0.0, 1.0);
@@ -443,6 +454,30 @@ bool DynamicScene::upload(std::string* error) {
   std::copy(data_.emitters.factor.begin(), data_.emitters.factor.end(), fac.begin());
   texFactor_ =
       g.texture(GL_RG32F, kDataWidth, int(rowsFor(factorTexels)), GL_RG, GL_FLOAT, fac.data());
+  // Per-texel Kd and Le where the VLF has them (1 x 1 unused otherwise: the sampler must still
+  // have a texture of its own type on its unit).
+  perTexelColour_ = !data_.albedo.empty() || !data_.emission.empty();
+  if (perTexelColour_) {
+    if (rowsFor(irrTexels) > size_t(maxTex)) {
+      *error = "dynamic: the per-texel colours exceed the largest texture";
+      return false;
+    }
+    std::vector<float> col(rowsFor(irrTexels) * kDataWidth * 3, 0.0f);
+    for (uint32_t t = 0; t < nt; ++t)
+      for (uint32_t x = data_.layout.offset[t];
+           x < data_.layout.offset[t] + data_.layout.res[t] * data_.layout.res[t]; ++x) {
+        const Color3f kd = data_.albedoOf(t, x), le = data_.emissionOf(t, x);
+        for (int c = 0; c < 3; ++c) {
+          col[6 * size_t(x) + size_t(c)] = kd[c];
+          col[6 * size_t(x) + 3 + size_t(c)] = le[c];
+        }
+      }
+    texTexelColour_ =
+        g.texture(GL_RGB32F, kDataWidth, int(rowsFor(irrTexels)), GL_RGB, GL_FLOAT, col.data());
+  } else {
+    const float zero[3] = {0.0f, 0.0f, 0.0f};
+    texTexelColour_ = g.texture(GL_RGB32F, 1, 1, GL_RGB, GL_FLOAT, zero);
+  }
 
   struct Vertex {
     float p[3];
@@ -489,8 +524,8 @@ DynamicScene::~DynamicScene() {
   g.DeleteVertexArrays(1, &staticVao_);
   g.DeleteVertexArrays(1, &emptyVao_);
   g.DeleteBuffers(1, &staticVbo_);
-  const GLuint ts[] = {texTriInfo_, texMaterials_, texIrradiance_, texFactor_};
-  g.DeleteTextures(4, ts);
+  const GLuint ts[] = {texTriInfo_, texMaterials_, texIrradiance_, texFactor_, texTexelColour_};
+  g.DeleteTextures(5, ts);
   if (objectProgram_) g.DeleteProgram(objectProgram_);
 }
 
@@ -500,6 +535,9 @@ void DynamicScene::bindStatic(GLuint program, int unit) {
   g.bindTexture(program, "materials", unit + 1, GL_TEXTURE_2D, texMaterials_);
   g.bindTexture(program, "irradiance", unit + 2, GL_TEXTURE_2D, texIrradiance_);
   g.bindTexture(program, "emitterFactor", unit + 3, GL_TEXTURE_2D, texFactor_);
+  // unit + 4, + 5: the passes' own textures.
+  g.bindTexture(program, "texelColour", unit + 6, GL_TEXTURE_2D, texTexelColour_);
+  g.Uniform1i(g.GetUniformLocation(program, "perTexelColour"), perTexelColour_ ? 1 : 0);
   g.Uniform1ui(g.GetUniformLocation(program, "texelCount"), data_.layout.count);
 }
 

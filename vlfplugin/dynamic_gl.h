@@ -212,7 +212,7 @@ class DynamicScene {
   // triangle id), drawn per triangle range.
   GLuint staticVao() const { return staticVao_; }
   GLuint emptyVao() const { return emptyVao_; }
-  // Textures of the GLSL in kStaticCommon (bound by bindStatic).
+  // Textures of the GLSL in kStaticCommon (bound by bindStatic to firstUnit + 0..3 and + 6).
   void bindStatic(GLuint program, int firstUnit);
   // The object program: `objectModel`, `viewProjection`, `clipPlane`, `radiance` uniforms.
   GLuint objectProgram() const { return objectProgram_; }
@@ -240,6 +240,8 @@ class DynamicScene {
   std::vector<GpuObject> objects_;
   GLuint staticVao_ = 0, staticVbo_ = 0, emptyVao_ = 0;
   GLuint texTriInfo_ = 0, texMaterials_ = 0, texIrradiance_ = 0, texFactor_ = 0;
+  GLuint texTexelColour_ = 0;  // per texel Kd, Le (kStaticCommon's texelColour), unit first + 6
+  bool perTexelColour_ = false;
   GLuint objectProgram_ = 0;
   const GlIrradianceVolume* volume_ = nullptr;
   ShWindow window_ = ShWindow::kNone;

@@ -99,7 +99,7 @@ void main() {
     float v = visibility(e, worldPos);
     dark += lightKe[e] * (F * (1.0 - v));
   }
-  dark *= materialFetch(info.z, 0) / kPi;
+  dark *= albedoFetch(info, texel) / kPi;
   if (max(dark.r, max(dark.g, dark.b)) <= 0.0) discard;  // the pixel stays exactly as it was
   ivec2 at = viewportTexel(vClip, textureSize(previous, 0));
   vec3 old = decodeRadiance(texelFetch(previous, at, 0).rgb);

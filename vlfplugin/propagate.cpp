@@ -182,15 +182,17 @@ Propagation run(const Scene& scene, const DirectionSet& dirs, const TexelLayout&
   Propagation out;
   // Emission per texel (front side): Ke, or a textured emitter's mean over the texel.
   const std::vector<float> le = texelEmission(scene, layout);
+  // Diffuse albedo per texel (both sides): Kd, or Kd x the albedo texture's mean over the texel.
+  const std::vector<float> kd = texelAlbedo(scene, layout);
   for (uint32_t tri = 0; tri < scene.triangles.size(); ++tri) {
     const Material& m = scene.materialOf(scene.triangles[tri]);
     const uint32_t T2 = layout.res[tri] * layout.res[tri];
     for (uint32_t x = layout.offset[tri]; x < layout.offset[tri] + T2; ++x) {
       area[x] = layout.texelArea[tri];
       for (int c = 0; c < 3; ++c) {
-        rho[6 * x + c] = rho[6 * x + 3 + c] = m.kd[c];
-        refl[6 * x + c] = refl[6 * x + 3 + c] = m.kd[c] + m.ks[c];  // for the power balance
-        dL[6 * x + c] = static_cast<Acc>(le[3 * x + c]);            // front side emits
+        rho[6 * x + c] = rho[6 * x + 3 + c] = kd[3 * x + c];
+        refl[6 * x + c] = refl[6 * x + 3 + c] = kd[3 * x + c] + m.ks[c];  // for the power balance
+        dL[6 * x + c] = static_cast<Acc>(le[3 * x + c]);                  // front side emits
         out.emitted += pi * le[3 * x + c] * area[x] / 3.0;
       }
     }

@@ -107,6 +107,53 @@ TEST(VlfPropagate, ClosedSceneAbsorbsWhatItEmits) {
   RecordProperty("absorbed_over_emitted", std::to_string(balance));
 }
 
+// Per-texel albedo (an 8 x 8 checker of 0.3 and 1.0 times Kd on the walls, UVs from the
+// positions): every texel reflects its own albedo and the power balance still closes; the walls
+// absorb more than with the checker's bright value everywhere and less than with its dark one.
+TEST(VlfPropagate, ClosedSceneWithTexturedAlbedoAbsorbsWhatItEmits) {
+  Scene s = closedRoomWithLight(0.8f, 0.8f);
+  Texture t;
+  t.width = t.height = 8;
+  for (int y = 0; y < 8; ++y)
+    for (int x = 0; x < 8; ++x) {
+      const float c = (x + y) % 2 ? 0.3f : 1.0f;
+      t.rgb.insert(t.rgb.end(), {c, c, c});
+    }
+  s.textures.push_back(t);
+  s.materials[0].albedoTexture = 0;  // the walls
+  for (Triangle& tri : s.triangles)
+    for (int k = 0; k < 3; ++k)
+      tri.uvAlbedo[k] = glm::vec2(tri.p[k].x + tri.p[k].z, tri.p[k].y + tri.p[k].z) * 0.5f;
+  PropagateOptions opt;
+  opt.iterations = 60;
+  opt.relativeResidualStop = 1e-7;
+  const Baked b = bakeScene(s, 8, 96, opt);
+  const auto& r = b.result;
+  const double balance = (r.absorbed + r.pending) / r.emitted;
+  EXPECT_NEAR(balance, 1.0, 0.02) << "emitted " << r.emitted << " absorbed " << r.absorbed;
+  // The walls' texels take both checker values.
+  const std::vector<float> kd = texelAlbedo(s, b.layout);
+  float lo = 1.0f, hi = 0.0f;
+  for (uint32_t x = 0; x < b.layout.count; ++x)
+    if (s.materialOf(s.triangles[b.layout.triangleOfTexel(x)]).albedoTexture == 0)
+      lo = std::min(lo, kd[3 * size_t(x)]), hi = std::max(hi, kd[3 * size_t(x)]);
+  EXPECT_LT(lo, 0.8f * 0.4f);
+  EXPECT_GT(hi, 0.8f * 0.9f);
+  // Total received power lies between the uniformly dark and uniformly bright rooms'.
+  double received = 0.0, dark = 0.0, bright = 0.0;
+  for (double v : r.received) received += v;
+  for (double v : bakeScene(closedRoomWithLight(0.8f * 0.3f, 0.8f), 8, 96, opt).result.received)
+    dark += v;
+  for (double v : bakeScene(closedRoomWithLight(0.8f, 0.8f), 8, 96, opt).result.received)
+    bright += v;
+  EXPECT_GT(received, 1.05 * dark);
+  EXPECT_LT(received, 0.95 * bright);
+  std::printf(
+      "textured closed room: %d iterations, (absorbed + pending) / emitted = %.4f, wall texel "
+      "albedo %.3f..%.3f, received %.2f (dark walls %.2f, bright %.2f)\n",
+      r.iterations, balance, lo, hi, received, dark, bright);
+}
+
 TEST(VlfPropagate, ResidualFallsByRhoPerIteration) {
   const float rho = 0.7f;
   const Scene s = closedRoomWithLight(rho, rho);

@@ -117,11 +117,12 @@ ReferenceResult renderReference(const Scene& scene, const RayScene& rays, const 
           const glm::dvec3 p = org + h.t * dir;
           if (countEmission && front && m.emissive())
             L += beta * glm::dvec3(scene.emission(h.tri, h.b1, h.b2));
-          const double pd = luminance(m.kd), ps = luminance(m.ks);
+          const Color3f kd = scene.albedo(h.tri, h.b1, h.b2);  // Kd x the albedo texture
+          const double pd = luminance(kd), ps = luminance(m.ks);
           if (pd + ps <= 0.0) break;
           const double chooseDiffuse = pd / (pd + ps);
           if (rng.uniform() < chooseDiffuse) {
-            beta *= glm::dvec3(m.kd) / chooseDiffuse;
+            beta *= glm::dvec3(kd) / chooseDiffuse;
             // Next-event estimation: one point on an emitter chosen by power.
             if (opt.nextEvent && total > 0.0) {
               const double u = rng.uniform() * total;

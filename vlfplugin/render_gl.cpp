@@ -814,19 +814,18 @@ bool GlVlfRenderer::upload(GlVlfRenderer& r, const VlfData& d, std::string* erro
   const double invPi = 1.0 / 3.14159265358979323846;
   for (uint32_t t = 0; t < nt; ++t) {
     const uint32_t T = d.layout.res[t];
-    const Material& m = s.materialOf(s.triangles[t]);
     for (uint32_t j = 0; j < T; ++j)
       for (uint32_t i = 0; i + j < T; ++i)
         for (int up = 0; up < 2; ++up) {
           if (up && i + j >= T - 1) continue;
           const uint32_t texel = d.layout.offset[t] + subTriangleIndex(T, i, j, up != 0);
-          const Color3f le = d.emissionOf(t, texel);
+          const Color3f le = d.emissionOf(t, texel), kd = d.albedoOf(t, texel);
           for (uint32_t side = 0; side < 2; ++side) {
             const size_t ax = info[2 * t].x + 2 * i + up, ay = info[2 * t].y + j + side * T;
             float* dst = atlas.data() + (ay * size_t(atlasW) + ax) * 3;
             const float* E = d.irradiance.data() + 6 * size_t(texel) + 3 * side;
             for (int c = 0; c < 3; ++c)
-              dst[c] = float(m.kd[c] * E[c] * invPi) + (side == 0 ? le[c] : 0.0f);
+              dst[c] = float(kd[c] * E[c] * invPi) + (side == 0 ? le[c] : 0.0f);
           }
         }
   }

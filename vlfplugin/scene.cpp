@@ -46,7 +46,14 @@ Color3f Texture::texel(long x, long y) const {
 }
 
 Color3f Texture::at(const glm::vec2& uv) const {
-  return texel(long(std::floor(double(uv.x) * width)), long(std::floor(double(uv.y) * height)));
+  const double x = double(uv.x) * width, y = double(uv.y) * height;
+  if (filter == Filter::Nearest) return texel(long(std::floor(x)), long(std::floor(y)));
+  // Bilinear between the four nearest texel centres (GL_LINEAR), wrapped per index.
+  const double fx = std::floor(x - 0.5), fy = std::floor(y - 0.5);
+  const float s = float(x - 0.5 - fx), t = float(y - 0.5 - fy);
+  const long x0 = long(fx), y0 = long(fy);
+  return (1.0f - t) * ((1.0f - s) * texel(x0, y0) + s * texel(x0 + 1, y0)) +
+         t * ((1.0f - s) * texel(x0, y0 + 1) + s * texel(x0 + 1, y0 + 1));
 }
 
 namespace {
@@ -71,14 +78,27 @@ void clipAxis(const std::vector<glm::dvec2>& in, int axis, double lo, double sig
   }
 }
 
-double polygonArea(const std::vector<glm::dvec2>& p) {
-  double a = 0.0;
+// Integrals of 1, s, t and s t over a polygon (Green's theorem; orientation-free), the
+// coordinates taken relative to `o`.
+struct Moments {
+  double area = 0.0, s = 0.0, t = 0.0, st = 0.0;
+};
+Moments polygonMoments(const std::vector<glm::dvec2>& p, const glm::dvec2& o) {
+  Moments m;
   for (size_t i = 0; i < p.size(); ++i) {
-    const glm::dvec2& u = p[i];
-    const glm::dvec2& v = p[(i + 1) % p.size()];
-    a += u.x * v.y - u.y * v.x;
+    const glm::dvec2 u = p[i] - o, v = p[(i + 1) % p.size()] - o;
+    const double c = u.x * v.y - v.x * u.y;
+    m.area += c;
+    m.s += (u.x + v.x) * c;
+    m.t += (u.y + v.y) * c;
+    m.st += (u.x * v.y + 2.0 * u.x * u.y + 2.0 * v.x * v.y + v.x * u.y) * c;
   }
-  return 0.5 * std::abs(a);
+  const double sign = m.area < 0.0 ? -1.0 : 1.0;
+  m.area *= 0.5 * sign;
+  m.s *= sign / 6.0;
+  m.t *= sign / 6.0;
+  m.st *= sign / 24.0;
+  return m;
 }
 
 }  // namespace
@@ -89,10 +109,13 @@ glm::dvec3 Texture::meanOver(const glm::dvec2 uv[3]) const {
   const double area =
       0.5 * std::abs((q[1].x - q[0].x) * (q[2].y - q[0].y) - (q[2].x - q[0].x) * (q[1].y - q[0].y));
   const glm::dvec2 centroid = (q[0] + q[1] + q[2]) / 3.0;
-  if (!(area > 1e-12))
-    return glm::dvec3(texel(long(std::floor(centroid.x)), long(std::floor(centroid.y))));
-  const glm::dvec2 lo = glm::min(q[0], glm::min(q[1], q[2]));
-  const glm::dvec2 hi = glm::max(q[0], glm::max(q[1], q[2]));
+  if (!(area > 1e-12)) return glm::dvec3(at(glm::vec2(centroid / scale)));
+  // The cells on which the function is one piece: texels (nearest), or the squares between four
+  // texel centres (linear), i.e. the grid shifted by half a texel.
+  const bool linear = filter == Filter::Linear;
+  const double shift = linear ? 0.5 : 0.0;
+  const glm::dvec2 lo = glm::min(q[0], glm::min(q[1], q[2])) - shift;
+  const glm::dvec2 hi = glm::max(q[0], glm::max(q[1], q[2])) - shift;
   const long x0 = long(std::floor(lo.x)), x1 = long(std::ceil(hi.x));
   const long y0 = long(std::floor(lo.y)), y1 = long(std::ceil(hi.y));
   glm::dvec3 sum(0.0);
@@ -106,11 +129,12 @@ glm::dvec3 Texture::meanOver(const glm::dvec2 uv[3]) const {
           if (up && i + j >= n - 1) continue;
           const double a = (i + (up ? 2.0 : 1.0) / 3.0) / n, b = (j + (up ? 2.0 : 1.0) / 3.0) / n;
           const glm::dvec2 p = q[0] + a * (q[1] - q[0]) + b * (q[2] - q[0]);
-          sum += glm::dvec3(texel(long(std::floor(p.x)), long(std::floor(p.y))));
+          sum += glm::dvec3(at(glm::vec2(p / scale)));
         }
     return sum / double(n * n);
   }
-  std::vector<glm::dvec2> tri(q, q + 3), row, tmp, cell;
+  std::vector<glm::dvec2> tri, row, tmp, cell;
+  for (const glm::dvec2& p : q) tri.push_back(p - shift);
   for (long y = y0; y < y1; ++y) {
     clipAxis(tri, 1, double(y), 1.0, &tmp);
     clipAxis(tmp, 1, double(y + 1), -1.0, &row);
@@ -122,11 +146,43 @@ glm::dvec3 Texture::meanOver(const glm::dvec2 uv[3]) const {
       clipAxis(row, 0, double(x), 1.0, &tmp);
       clipAxis(tmp, 0, double(x + 1), -1.0, &cell);
       if (cell.size() < 3) continue;
-      sum += polygonArea(cell) * glm::dvec3(texel(x, y));
+      const Moments m = polygonMoments(cell, glm::dvec2(double(x), double(y)));
+      if (!linear) {
+        sum += m.area * glm::dvec3(texel(x, y));
+        continue;
+      }
+      // f = f00 + (f10 - f00) s + (f01 - f00) t + (f11 - f10 - f01 + f00) s t on this cell.
+      const glm::dvec3 f00(texel(x, y)), f10(texel(x + 1, y)), f01(texel(x, y + 1)),
+          f11(texel(x + 1, y + 1));
+      sum += m.area * f00 + m.s * (f10 - f00) + m.t * (f01 - f00) + m.st * (f11 - f10 - f01 + f00);
     }
   }
   return sum / area;
 }
+
+namespace {
+
+glm::dvec2 interpolate(const glm::vec2 uv[3], double b1, double b2) {
+  return glm::dvec2(uv[0]) + b1 * glm::dvec2(uv[1] - uv[0]) + b2 * glm::dvec2(uv[2] - uv[0]);
+}
+
+// factor x texture at the point (b1, b2) of a triangle with these UVs; factor alone without one.
+Color3f texturedAt(const Scene& s, int32_t texture, const Color3f& factor, const glm::vec2 uv[3],
+                   double b1, double b2) {
+  if (texture < 0) return factor;
+  return factor * s.textures[size_t(texture)].at(glm::vec2(interpolate(uv, b1, b2)));
+}
+
+// factor x the texture's mean over the sub-triangle with corners c[3] in (b1, b2).
+glm::dvec3 texturedMean(const Scene& s, int32_t texture, const Color3f& factor,
+                        const glm::vec2 uv[3], const glm::dvec2 c[3]) {
+  if (texture < 0) return glm::dvec3(factor);
+  glm::dvec2 q[3];
+  for (int k = 0; k < 3; ++k) q[k] = interpolate(uv, c[k].x, c[k].y);
+  return glm::dvec3(factor) * s.textures[size_t(texture)].meanOver(q);
+}
+
+}  // namespace
 
 bool Scene::hasTexturedEmitters() const {
   for (const Triangle& t : triangles) {
@@ -136,29 +192,39 @@ bool Scene::hasTexturedEmitters() const {
   return false;
 }
 
+bool Scene::hasTexturedAlbedo() const {
+  for (const Triangle& t : triangles)
+    if (materialOf(t).albedoTexture >= 0) return true;
+  return false;
+}
+
 Color3f Scene::emission(uint32_t tri, double b1, double b2) const {
   const Triangle& t = triangles[tri];
   const Material& m = materialOf(t);
-  if (m.emissionTexture < 0 || !m.emissive()) return m.ke;
-  const glm::dvec2 uv =
-      glm::dvec2(t.uv[0]) + b1 * glm::dvec2(t.uv[1] - t.uv[0]) + b2 * glm::dvec2(t.uv[2] - t.uv[0]);
-  return m.ke * textures[size_t(m.emissionTexture)].at(glm::vec2(uv));
+  return texturedAt(*this, m.emissive() ? m.emissionTexture : -1, m.ke, t.uv, b1, b2);
 }
 
 glm::dvec3 Scene::meanEmission(uint32_t tri, const glm::dvec2 c[3]) const {
   const Triangle& t = triangles[tri];
   const Material& m = materialOf(t);
-  if (m.emissionTexture < 0 || !m.emissive()) return glm::dvec3(m.ke);
-  glm::dvec2 uv[3];
-  for (int k = 0; k < 3; ++k)
-    uv[k] = glm::dvec2(t.uv[0]) + c[k].x * glm::dvec2(t.uv[1] - t.uv[0]) +
-            c[k].y * glm::dvec2(t.uv[2] - t.uv[0]);
-  return glm::dvec3(m.ke) * textures[size_t(m.emissionTexture)].meanOver(uv);
+  return texturedMean(*this, m.emissive() ? m.emissionTexture : -1, m.ke, t.uv, c);
 }
 
 glm::dvec3 Scene::meanEmission(uint32_t tri) const {
   const glm::dvec2 c[3] = {{0.0, 0.0}, {1.0, 0.0}, {0.0, 1.0}};
   return meanEmission(tri, c);
+}
+
+Color3f Scene::albedo(uint32_t tri, double b1, double b2) const {
+  const Triangle& t = triangles[tri];
+  const Material& m = materialOf(t);
+  return texturedAt(*this, m.albedoTexture, m.kd, t.uvAlbedo, b1, b2);
+}
+
+glm::dvec3 Scene::meanAlbedo(uint32_t tri, const glm::dvec2 c[3]) const {
+  const Triangle& t = triangles[tri];
+  const Material& m = materialOf(t);
+  return texturedMean(*this, m.albedoTexture, m.kd, t.uvAlbedo, c);
 }
 
 uint32_t Scene::emissiveTriangleCount() const {
@@ -235,17 +301,30 @@ std::optional<Scene> loadObj(const std::string& path, std::string* error, std::s
         return fail("material '" + m.name + "': Kd, Ks must be >= 0 with Kd + Ks <= 1, Ke >= 0");
     if (out.specular() && !(out.ns >= 1.0f))
       return fail("material '" + m.name + "': a specular material needs Ns >= 1");
-    if (!m.emissive_texname.empty()) {
-      const std::string file = (baseDir / m.emissive_texname).string();
+    // map_Ke multiplies Ke, map_Kd Kd (a map_Ke with Ke 0 counts as Ke 1).
+    auto map = [&](const std::string& texname, const tinyobj::texture_option_t& opt,
+                   const char* what, int32_t* slot) -> std::string {
+      if (texname.empty()) return "";
+      const std::string file = (baseDir / texname).string();
       std::string why;
       auto tex = readTextureFile(file, true, &why);
-      if (!tex) return fail("material '" + m.name + "': map_Ke " + why);
-      // OBJ's v points up the image; Texture's v = 0 is the top row.
-      tex->wrapS = tex->wrapT = Texture::Wrap::Repeat;
-      out.emissionTexture = static_cast<int32_t>(scene.textures.size());
+      if (!tex) return "material '" + m.name + "': " + what + " " + why;
+      // OBJ's v points up the image; Texture's v = 0 is the top row (flipped at the vt).
+      tex->wrapS = tex->wrapT = opt.clamp ? Texture::Wrap::Clamp : Texture::Wrap::Repeat;
+      tex->filter = Texture::Filter::Nearest;  // MTL has no filter option
+      *slot = static_cast<int32_t>(scene.textures.size());
       scene.textures.push_back(std::move(*tex));
-      if (!out.emissive()) out.ke = Color3f(1.0f);
-    }
+      return "";
+    };
+    if (std::string why =
+            map(m.emissive_texname, m.emissive_texopt, "map_Ke", &out.emissionTexture);
+        !why.empty())
+      return fail(why);
+    if (out.emissionTexture >= 0 && !out.emissive()) out.ke = Color3f(1.0f);
+    if (std::string why = map(m.diffuse_texname, m.diffuse_texopt, "map_Kd", &out.albedoTexture);
+        !why.empty())
+      return fail(why);
+    if (out.albedoTexture >= 0 && out.kd == Color3f(0.0f)) out.kd = Color3f(1.0f) - out.ks;
     scene.materials.push_back(out);
   }
   const uint32_t defaultMaterial = static_cast<uint32_t>(scene.materials.size());
@@ -271,6 +350,7 @@ std::optional<Scene> loadObj(const std::string& path, std::string* error, std::s
         const int ti = mesh.indices[index + k].texcoord_index;
         if (ti >= 0 && static_cast<size_t>(ti) < uvCount) {
           t.uv[k] = glm::vec2(attrib.texcoords[2 * ti], 1.0f - attrib.texcoords[2 * ti + 1]);
+          t.uvAlbedo[k] = t.uv[k];
           if (!(std::abs(t.uv[k].x) <= 1e6f && std::abs(t.uv[k].y) <= 1e6f))
             return fail("shape '" + shapes[s].name + "' face " + std::to_string(f) +
                         ": texture coordinate beyond +-1e6");
@@ -288,11 +368,12 @@ std::optional<Scene> loadObj(const std::string& path, std::string* error, std::s
             Surface{shapes[s].name + "/" + scene.materials[t.material].name, t.material});
       }
       t.surface = it->second;
-      if (scene.materials[t.material].emissionTexture >= 0 &&
+      if (const Material& tm = scene.materials[t.material];
+          (tm.emissionTexture >= 0 || tm.albedoTexture >= 0) &&
           mesh.indices[index - fv].texcoord_index < 0)
         return fail("shape '" + shapes[s].name + "' face " + std::to_string(f) + ": material '" +
-                    scene.materials[t.material].name +
-                    "' has a map_Ke but the face has no texture coordinates (vt)");
+                    tm.name + "' has a " + (tm.emissionTexture >= 0 ? "map_Ke" : "map_Kd") +
+                    " but the face has no texture coordinates (vt)");
       scene.triangles.push_back(t);
     }
   }

@@ -19,19 +19,27 @@ using Point3f = glm::vec3;
 using Vector3f = glm::vec3;
 using Color3f = glm::vec3;
 
-// A linear-RGB image read as a piecewise-constant function of (u, v): texel (x, y) covers
-// [x, x + 1) / width x [y, y + 1) / height, v = 0 the first (top) row, as glTF's convention (the
-// OBJ loader flips its v). No filtering: a lookup is the texel the point falls in, and an average
-// over a triangle in UV space is that function's exact integral (clipped per texel).
+// A linear-RGB image read as a function of (u, v), v = 0 the first (top) row, as glTF's
+// convention (the OBJ loader flips its v). Texel (x, y) is centred at ((x + 1/2) / width,
+// (y + 1/2) / height). The function is the texture as GL's magnification filter reconstructs it
+// (docs/vlf.md "Texture filtering"): Nearest piecewise constant (texel (x, y) covers
+// [x, x + 1) / width x [y, y + 1) / height), Linear the bilinear interpolation of the four
+// nearest texel centres; beyond an edge the wrap modes pick the texels (as GL: repeat, clamp to
+// edge, mirrored repeat). meanOver is that function's exact mean over a triangle in UV space (a
+// box filter over the footprint: per texel cell the clipped polygon's area, or its moments for
+// the bilinear case).
 struct Texture {
   enum class Wrap : uint8_t { Repeat, Clamp, Mirror };
+  enum class Filter : uint8_t { Nearest, Linear };
   std::string name;
   int width = 0, height = 0;
   std::vector<float> rgb;  // linear, rows top to bottom, 3 per texel
   Wrap wrapS = Wrap::Repeat, wrapT = Wrap::Repeat;
-  Color3f texel(long x, long y) const;  // wrapped indices
-  Color3f at(const glm::vec2& uv) const;
-  // Mean over the triangle with these UV corners (its centroid's texel if it has no UV area).
+  Filter filter = Filter::Nearest;
+  Color3f texel(long x, long y) const;    // wrapped indices
+  Color3f at(const glm::vec2& uv) const;  // the filtered function at a point
+  // Mean over the triangle with these UV corners (the value at its centroid if it has no UV
+  // area).
   glm::dvec3 meanOver(const glm::dvec2 uv[3]) const;
 };
 
@@ -43,6 +51,9 @@ struct Material {
   float ns = 0.0f;   // Phong exponent of the glossy lobe; >= kMirrorNs: perfect mirror
   // Emission texture (index into Scene::textures) multiplying ke per point, or -1: Le = ke.
   int32_t emissionTexture = -1;
+  // Diffuse-albedo texture (index into Scene::textures) multiplying kd per point, or -1: the
+  // albedo is kd everywhere. Texture values are <= 1 (8/16-bit images), so kd x texel <= kd.
+  int32_t albedoTexture = -1;
   static constexpr float kMirrorNs = 1000.0f;
   bool specular() const { return ks.x > 0.0f || ks.y > 0.0f || ks.z > 0.0f; }
   bool mirror() const { return specular() && ns >= kMirrorNs; }
@@ -61,6 +72,7 @@ struct Triangle {
   uint32_t surface = 0;
   uint32_t material = 0;
   glm::vec2 uv[3]{};        // texture coordinates (of the emission texture), glTF convention
+  glm::vec2 uvAlbedo[3]{};  // texture coordinates of the albedo texture (glTF: its TEXCOORD_n)
   Vector3f normal() const;  // unit, from the winding p0 -> p1 -> p2
   float area() const;
 };
@@ -90,6 +102,11 @@ struct Scene {
   // the piecewise-constant texture; meanEmission(tri) over the whole triangle.
   glm::dvec3 meanEmission(uint32_t tri, const glm::dvec2 c[3]) const;
   glm::dvec3 meanEmission(uint32_t tri) const;
+  bool hasTexturedAlbedo() const;
+  // Diffuse albedo at a point: kd, times the albedo texture at the interpolated UV when there is
+  // one; meanAlbedo over a sub-triangle (exact for the filtered texture, Texture::meanOver).
+  Color3f albedo(uint32_t tri, double b1, double b2) const;
+  glm::dvec3 meanAlbedo(uint32_t tri, const glm::dvec2 c[3]) const;
   // Recomputes bounds, refuses zero-area triangles (counted in degenerateRefused) and drops
   // exact duplicates of an earlier triangle (same vertex positions in any order; counted in
   // duplicatesDropped): a doubled face would shadow itself and renderers would pick either copy.
@@ -101,8 +118,9 @@ struct Scene {
 
 // Loads an OBJ (and its MTL). On failure returns nullopt and sets *error to one line naming the
 // file and the reason. Warnings (e.g. degenerate triangles refused) go to *warning when given.
-// An MTL map_Ke image multiplies Ke (Ke 0 with a map_Ke counts as Ke 1); its v is flipped to
-// the glTF convention; 8-bit images are sRGB-decoded.
+// An MTL map_Ke image multiplies Ke (Ke 0 with a map_Ke counts as Ke 1), a map_Kd image Kd; their
+// v is flipped to the glTF convention; images are sRGB-decoded, nearest-filtered, repeated (or
+// clamped with the map's -clamp on).
 std::optional<Scene> loadObj(const std::string& path, std::string* error,
                              std::string* warning = nullptr);
 

@@ -202,7 +202,8 @@ class Loader {
 
  private:
   // Texture `index` (of the model's textures) decoded as linear RGB (sRGB-decoded: base colour
-  // and emissive textures are sRGB in glTF), with its sampler's wrap modes.
+  // and emissive textures are sRGB in glTF), with its sampler's wrap modes and magnification
+  // filter (glTF's defaults without a sampler: repeat, linear).
   const Texture& texture(int index, const std::string& what) {
     if (auto it = textures_.find(index); it != textures_.end()) return it->second;
     if (index < 0 || index >= int(m_.textures.size()))
@@ -222,9 +223,13 @@ class Loader {
     auto tex = textureFromPixels(im.image.data(), im.image.size(), im.width, im.height,
                                  im.component, im.bits, name, true, &why);
     if (!tex) throw Bad{what + ": " + why};
+    tex->filter = Texture::Filter::Linear;
     if (t.sampler >= 0 && t.sampler < int(m_.samplers.size())) {
-      tex->wrapS = wrapOf(m_.samplers[size_t(t.sampler)].wrapS);
-      tex->wrapT = wrapOf(m_.samplers[size_t(t.sampler)].wrapT);
+      const auto& sampler = m_.samplers[size_t(t.sampler)];
+      tex->wrapS = wrapOf(sampler.wrapS);
+      tex->wrapT = wrapOf(sampler.wrapT);
+      if (sampler.magFilter == TINYGLTF_TEXTURE_FILTER_NEAREST)
+        tex->filter = Texture::Filter::Nearest;
     }
     return textures_.emplace(index, std::move(*tex)).first->second;
   }
@@ -294,7 +299,7 @@ class Loader {
                     ": a vertex is not finite in world space (bad node transform?)"};
       }
 
-      const auto [mat, emissionUv] = material(prim, wp, idx, what);
+      const auto [mat, emissionUv, albedoUv] = material(prim, wp, idx, what);
       const auto key = std::make_pair(node, mat);
       auto it = surfaceOf_.find(key);
       if (it == surfaceOf_.end()) {
@@ -308,6 +313,7 @@ class Loader {
         for (int k = 0; k < 3; ++k) {
           tri.p[k] = Point3f(wp[v[k]]);
           if (!emissionUv.empty()) tri.uv[k] = glm::vec2(emissionUv[v[k]]);
+          if (!albedoUv.empty()) tri.uvAlbedo[k] = glm::vec2(albedoUv[v[k]]);
         }
         tri.material = mat;
         tri.surface = it->second;
@@ -316,21 +322,24 @@ class Loader {
     }
   }
 
-  // The VLF material of a primitive (docs/vlf.md "glTF input"), and the emission texture's UVs
-  // per vertex when it has one. A base-colour texture is averaged over the primitive (texture
-  // mean per triangle weighted by world area), so a textured glTF material gives one VLF
-  // material per primitive.
-  std::pair<uint32_t, std::vector<glm::dvec2>> material(const tinygltf::Primitive& prim,
-                                                        const std::vector<glm::dvec3>& wp,
-                                                        const std::vector<uint32_t>& idx,
-                                                        const std::string& what) {
+  struct PrimitiveMaterial {
+    uint32_t id;
+    std::vector<glm::dvec2> emissionUv, albedoUv;  // per vertex, empty without that texture
+  };
+  // The VLF material of a primitive (docs/vlf.md "glTF input"), and the emission and base-colour
+  // textures' UVs per vertex where it has them. The base-colour texture is the diffuse albedo per
+  // point (Material::albedoTexture); for a metallic material (m > 0) Ks is the base colour's mean
+  // over the primitive (texture mean per triangle weighted by world area), so a textured
+  // metallic glTF material gives one VLF material per primitive.
+  PrimitiveMaterial material(const tinygltf::Primitive& prim, const std::vector<glm::dvec3>& wp,
+                             const std::vector<uint32_t>& idx, const std::string& what) {
     if (prim.material < 0) {
       if (defaultMaterial_ == UINT32_MAX) {
         defaultMaterial_ = uint32_t(s_.materials.size());
         s_.materials.push_back(
-            Material{"(default)", Color3f(0.8f), Color3f(0.0f), Color3f(0.0f), 0.0f, -1});
+            Material{"(default)", Color3f(0.8f), Color3f(0.0f), Color3f(0.0f), 0.0f, -1, -1});
       }
-      return {defaultMaterial_, {}};
+      return {defaultMaterial_, {}, {}};
     }
     if (prim.material >= int(m_.materials.size()))
       throw Bad{what + ": material " + std::to_string(prim.material) + " does not exist"};
@@ -361,27 +370,31 @@ class Loader {
     if (!(strength >= 0.0) || !std::isfinite(strength))
       throw Bad{mw + ": emissiveStrength must be >= 0"};
 
-    // Base-colour texture: averaged over this primitive.
+    // Base-colour texture: the albedo per point; its mean over this primitive for Ks.
     bool perPrimitive = false;
+    glm::dvec3 meanBase = base;
+    std::vector<glm::dvec2> albedoUv;
     if (pbr.baseColorTexture.index >= 0) {
       const Texture& tex = texture(pbr.baseColorTexture.index, mw + " baseColorTexture");
-      const auto uv = texcoords(prim, pbr.baseColorTexture.texCoord, wp.size(), what);
-      glm::dvec3 sum(0.0);
-      double area = 0.0;
-      for (size_t t = 0; t + 2 < idx.size(); t += 3) {
-        const double a =
-            0.5 * glm::length(glm::cross(wp[idx[t + 1]] - wp[idx[t]], wp[idx[t + 2]] - wp[idx[t]]));
-        const glm::dvec2 c[3] = {uv[idx[t]], uv[idx[t + 1]], uv[idx[t + 2]]};
-        sum += a * tex.meanOver(c);
-        area += a;
+      albedoUv = texcoords(prim, pbr.baseColorTexture.texCoord, wp.size(), what);
+      if (metallic > 0.0) {
+        glm::dvec3 sum(0.0);
+        double area = 0.0;
+        for (size_t t = 0; t + 2 < idx.size(); t += 3) {
+          const double a = 0.5 * glm::length(glm::cross(wp[idx[t + 1]] - wp[idx[t]],
+                                                        wp[idx[t + 2]] - wp[idx[t]]));
+          const glm::dvec2 c[3] = {albedoUv[idx[t]], albedoUv[idx[t + 1]], albedoUv[idx[t + 2]]};
+          sum += a * tex.meanOver(c);
+          area += a;
+        }
+        if (area > 0.0) meanBase *= sum / area;
+        perPrimitive = true;
       }
-      if (area > 0.0) base *= sum / area;
-      perPrimitive = true;
     }
     Material out;
     out.name = gm.name.empty() ? "material" + std::to_string(prim.material) : gm.name;
     out.kd = Color3f(base * (1.0 - metallic));
-    out.ks = Color3f(base * metallic);
+    out.ks = Color3f(meanBase * metallic);
     out.ke = Color3f(emissive * strength);
     if (out.specular()) {
       // Roughness r: GGX/Beckmann alpha = r^2, Phong-about-the-mirror-direction exponent
@@ -396,23 +409,27 @@ class Loader {
       texture(gm.emissiveTexture.index, mw + " emissiveTexture");
       emissionUv = texcoords(prim, gm.emissiveTexture.texCoord, wp.size(), what);
     }
-    // One VLF material per glTF material, unless the base colour was averaged per primitive.
+    if (out.kd == Color3f(0.0f)) albedoUv.clear();  // a pure metal: no diffuse albedo
+    // One VLF material per glTF material, unless Ks was averaged per primitive.
     if (!perPrimitive)
       if (auto it = materialOf_.find(prim.material); it != materialOf_.end())
-        return {it->second, std::move(emissionUv)};
-    if (!emissionUv.empty()) {
-      const int ti = gm.emissiveTexture.index;
-      auto slot = sceneTexture_.find(ti);
-      if (slot == sceneTexture_.end()) {
-        slot = sceneTexture_.emplace(ti, int32_t(s_.textures.size())).first;
-        s_.textures.push_back(textures_.at(ti));
-      }
-      out.emissionTexture = slot->second;
-    }
+        return {it->second, std::move(emissionUv), std::move(albedoUv)};
+    if (!emissionUv.empty()) out.emissionTexture = sceneTexture(gm.emissiveTexture.index);
+    if (!albedoUv.empty()) out.albedoTexture = sceneTexture(pbr.baseColorTexture.index);
     const uint32_t id = uint32_t(s_.materials.size());
     s_.materials.push_back(out);
     if (!perPrimitive) materialOf_[prim.material] = id;
-    return {id, std::move(emissionUv)};
+    return {id, std::move(emissionUv), std::move(albedoUv)};
+  }
+
+  // The Scene::textures slot of decoded model texture `ti` (added on first use).
+  int32_t sceneTexture(int ti) {
+    auto slot = sceneTexture_.find(ti);
+    if (slot == sceneTexture_.end()) {
+      slot = sceneTexture_.emplace(ti, int32_t(s_.textures.size())).first;
+      s_.textures.push_back(textures_.at(ti));
+    }
+    return slot->second;
   }
 
   const tinygltf::Model& m_;

@@ -343,6 +343,169 @@ TEST(VlfGltf, MtlMapKeTexturedEmitterLightsTheFloorBelowEachHalf) {
   }
 }
 
+// A 2 x 2 textured floor (Kd 0.9 as factor) under a white ceiling, a 0.5 x 0.5 lamp between
+// them facing down; written as OBJ here (with a map_Kd when `mapKd` names an image) and converted
+// to glTF by obj_to_gltf.py --albedo-texture.
+std::string albedoRoom(const std::string& name, const std::string& mapKd = "") {
+  const std::string d = dir();
+  std::ofstream(d + name + ".mtl") << "newmtl floor\nKd 0.9 0.9 0.9\n"
+                                   << (mapKd.empty() ? "" : "map_Kd " + mapKd + "\n")
+                                   << "newmtl ceiling\nKd 0.8 0.8 0.8\n"
+                                      "newmtl light\nKd 0 0 0\nKe 20 20 20\n";
+  // Floor UVs as obj_to_gltf.py writes them: u = (x + 1) / 2, v = (z + 1) / 2 (glTF), so the
+  // OBJ's vt is (u, 1 - v).
+  std::ofstream(d + name + ".obj")
+      << "mtllib " << name << ".mtl\n"
+      << "v -1 0 -1\nv 1 0 -1\nv 1 0 1\nv -1 0 1\n"
+         "v -1 1.5 -1\nv 1 1.5 -1\nv 1 1.5 1\nv -1 1.5 1\n"
+         "v -0.25 1.4 -0.25\nv 0.25 1.4 -0.25\nv 0.25 1.4 0.25\nv -0.25 1.4 0.25\n"
+         "vt 0 1\nvt 1 1\nvt 1 0\nvt 0 0\n"
+         "g floor\nusemtl floor\nf 1/1 4/4 3/3\nf 1/1 3/3 2/2\n"
+         "g ceiling\nusemtl ceiling\nf 5 6 7\nf 5 7 8\n"
+         "g light\nusemtl light\nf 9 10 11\nf 9 11 12\n";
+  return d + name + ".obj";
+}
+
+// Mean over the floor texels whose centre lies at lo < x < hi of what `f` gives per texel.
+template <typename F>
+glm::dvec3 floorMean(const VlfData& d, const std::string& material, double lo, double hi, F f) {
+  glm::dvec3 sum(0.0);
+  int n = 0;
+  for (uint32_t t = 0; t < d.scene.triangles.size(); ++t) {
+    if (d.scene.materialOf(d.scene.triangles[t]).name != material) continue;
+    const Triangle& tri = d.scene.triangles[t];
+    const uint32_t T = d.layout.res[t];
+    for (uint32_t j = 0; j < T; ++j)
+      for (uint32_t i = 0; i + j < T; ++i) {
+        const float b1 = float((i + 1.0 / 3) / T), b2 = float((j + 1.0 / 3) / T);
+        const double x = tri.p[0].x * (1 - b1 - b2) + tri.p[1].x * b1 + tri.p[2].x * b2;
+        if (x <= lo || x >= hi) continue;
+        sum += f(t, b1, b2);
+        ++n;
+      }
+  }
+  EXPECT_GT(n, 10) << material << " " << lo << ".." << hi;
+  return sum / double(std::max(n, 1));
+}
+
+// Per-texel albedo (issue 6): the floor's base-colour texture is (255, 128, 128) left of x = 0 and
+// (128, 128, 255) right of it (sRGB: 1 and 0.216). The floor's radiance follows the texture (the
+// ratio of the halves' radiance is the ratio of their albedos, the green channel, equal on both
+// halves, measures how symmetric the VLF's irradiance is), the ceiling above each half takes
+// its colour (colour bleeding from the per-texel albedo), the .vlf keeps the albedo per texel,
+// and the same image as an MTL map_Kd gives the same bake.
+TEST(VlfGltf, TexturedAlbedoFollowsTheTextureAndBleeds) {
+  const std::string obj = albedoRoom("albedo_room");
+  const std::string gltf = dir() + "albedo_room.gltf";
+  const std::string cmd =
+      "python3 " GLCAVE_OBJ_TO_GLTF " '" + obj + "' '" + gltf + "' --albedo-texture floor=split";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  const Scene g = load(gltf);
+  ASSERT_TRUE(g.hasTexturedAlbedo());
+  BakeOptions o = small();
+  o.frequency = 8;
+  o.resolution = 64;
+  o.iterations = 4;
+  BakeStats st;
+  const VlfData d = bakeScene(g, o, &st);
+  ASSERT_EQ(d.albedo.size(), size_t{3} * d.layout.count);
+  const std::string file = dir() + "albedo_room.vlf";
+  std::string error;
+  ASSERT_TRUE(writeVlf(file, d, &error)) << error;
+  auto back = readVlf(file, &error);
+  ASSERT_TRUE(back) << error;
+  EXPECT_EQ(back->albedo, d.albedo);
+  const VlfShading shading(*back);
+  auto radiance = [&](uint32_t t, float b1, float b2) {
+    return glm::dvec3(shading.radiance(t, b1, b2, glm::dvec3(0, 1, 0)));
+  };
+  auto irradiance = [&](uint32_t t, float b1, float b2) {
+    const float* e = back->irradiance.data() + 6 * size_t(back->layout.texelOf(t, b1, b2));
+    return glm::dvec3(e[0], e[1], e[2]);
+  };
+  const double hi = 1.0, lo = std::pow((128 / 255.0 + 0.055) / 1.055, 2.4);  // sRGB 255, 128
+  const glm::dvec3 left = floorMean(*back, "floor", -0.9, -0.15, radiance);
+  const glm::dvec3 right = floorMean(*back, "floor", 0.15, 0.9, radiance);
+  const glm::dvec3 ratio = left / right;
+  std::printf(
+      "textured floor: left L %.4f %.4f %.4f, right L %.4f %.4f %.4f; ratio R %.3f (albedo "
+      "ratio %.3f), G %.3f (1), B %.3f (%.3f)\n",
+      left.x, left.y, left.z, right.x, right.y, right.z, ratio.x, hi / lo, ratio.y, ratio.z,
+      lo / hi);
+  EXPECT_NEAR(ratio.y, 1.0, 0.05);  // the irradiance's asymmetry: the discretisation error
+  EXPECT_NEAR(ratio.x / (hi / lo), 1.0, 0.08);
+  EXPECT_NEAR(ratio.z / (lo / hi), 1.0, 0.08);
+  // Each texel's radiance is its albedo x E / pi: a floor texel on the left is red, on the
+  // right blue.
+  for (uint32_t t = 0; t < back->scene.triangles.size(); ++t)
+    if (back->scene.materialOf(back->scene.triangles[t]).name == "floor") {
+      const Color3f a = back->albedoOf(t, back->layout.texelOf(t, 0.2f, 0.2f));
+      EXPECT_TRUE(a.x > 2 * a.z || a.z > 2 * a.x) << a.x << " " << a.z;
+    }
+  // Colour bleeding: the ceiling over the red half is redder than over the blue half.
+  const glm::dvec3 cl = floorMean(*back, "ceiling", -0.9, -0.4, irradiance);
+  const glm::dvec3 cr = floorMean(*back, "ceiling", 0.4, 0.9, irradiance);
+  std::printf("ceiling E: over the left half %.4f %.4f %.4f, over the right %.4f %.4f %.4f\n", cl.x,
+              cl.y, cl.z, cr.x, cr.y, cr.z);
+  EXPECT_GT(cl.x / cl.z, 1.2);
+  EXPECT_GT(cr.z / cr.x, 1.2);
+  // The same image as an MTL map_Kd (nearest, clamp: the same sampler as the converter's).
+  const Scene m = load(albedoRoom("albedo_room_mtl", "albedo_room_albedo.png"));
+  ASSERT_TRUE(m.hasTexturedAlbedo());
+  ASSERT_EQ(m.triangles.size(), g.triangles.size());
+  const VlfData dm = bakeScene(m, o, nullptr);
+  double peak = 0.0, worst = 0.0, worstAlbedo = 0.0;
+  for (size_t i = 0; i < d.irradiance.size(); ++i) {
+    peak = std::max(peak, double(d.irradiance[i]));
+    worst = std::max(worst, double(std::abs(d.irradiance[i] - dm.irradiance[i])));
+  }
+  for (size_t i = 0; i < d.albedo.size(); ++i)
+    worstAlbedo = std::max(worstAlbedo, double(std::abs(d.albedo[i] - dm.albedo[i])));
+  EXPECT_LE(worstAlbedo, 1e-6);
+  EXPECT_LE(worst, 1e-5 * peak);
+  std::printf("map_Kd vs glTF base colour: worst albedo difference %.3g, irradiance %.3g of %.4g\n",
+              worstAlbedo, worst, peak);
+}
+
+// A constant base-colour texture V equals the factor-only material with Kd x decode(V): 255
+// exactly the untextured bake, 128 the bake with Kd scaled by 0.216.
+TEST(VlfGltf, UniformAlbedoTextureEqualsTheFactorOnlyMaterial) {
+  const std::string obj = albedoRoom("uniform_room");
+  BakeOptions o = small();
+  for (int v : {255, 128}) {
+    const std::string gltf = dir() + "uniform_room" + std::to_string(v) + ".glb";
+    const std::string cmd = "python3 " GLCAVE_OBJ_TO_GLTF " '" + obj + "' '" + gltf +
+                            "' --albedo-texture floor=uniform:" + std::to_string(v);
+    ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+    const Scene g = load(gltf);
+    ASSERT_TRUE(g.hasTexturedAlbedo());
+    const double c = v / 255.0;
+    const double linear = c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4);
+    Scene plain = load(obj);
+    for (Material& mat : plain.materials)
+      if (mat.name == "floor") mat.kd *= float(linear);
+    const VlfData a = bakeScene(plain, o, nullptr), b = bakeScene(g, o, nullptr);
+    ASSERT_EQ(a.irradiance.size(), b.irradiance.size());
+    double peak = 0.0, worst = 0.0;
+    for (size_t i = 0; i < a.irradiance.size(); ++i) {
+      peak = std::max(peak, double(a.irradiance[i]));
+      worst = std::max(worst, double(std::abs(a.irradiance[i] - b.irradiance[i])));
+    }
+    EXPECT_LE(worst, 1e-5 * peak) << v;
+    double worstAlbedo = 0.0;
+    for (uint32_t t = 0; t < b.scene.triangles.size(); ++t)
+      for (uint32_t x = b.layout.offset[t];
+           x < b.layout.offset[t] + b.layout.res[t] * b.layout.res[t]; ++x)
+        for (int k = 0; k < 3; ++k)
+          worstAlbedo =
+              std::max(worstAlbedo, double(std::abs(b.albedoOf(t, x)[k] - a.albedoOf(t, x)[k])));
+    EXPECT_LE(worstAlbedo, 1e-6) << v;
+    std::printf(
+        "uniform albedo texture %d: worst texel albedo difference %.3g, irradiance %.3g of %.4g\n",
+        v, worstAlbedo, worst, peak);
+  }
+}
+
 TEST(VlfGltf, MetallicRoughnessMapsToMirrorAndGlossy) {
   const std::string d = dir();
   // One triangle, positions and texture coordinates (0,0) (1,0) (0,1) in a data URI buffer.
@@ -389,31 +552,64 @@ TEST(VlfGltf, MetallicRoughnessMapsToMirrorAndGlossy) {
   EXPECT_NEAR(gm.kd.x, 0.25f, 1e-6f);
   EXPECT_NEAR(gm.ks.x, 0.25f, 1e-6f);
   EXPECT_NEAR(gm.ns, 7.5f, 1e-4f);  // alpha = 0.25: 1 / (2 alpha^2) - 1/2
-  // A base-colour texture averaged over the primitive: a 2 x 1 image, white left, black right;
-  // the UV triangle u + v <= 1 has 3/4 of its area on the white half: Kd = 0.8 x 0.75.
+  // A base-colour texture is the albedo per point: a 2 x 1 image, white left, black right,
+  // nearest-filtered; the UV triangle u + v <= 1 has 3/4 of its area on the white half.
   RgbImage half(2, 1);
   half.at(0, 0)[0] = half.at(0, 0)[1] = half.at(0, 0)[2] = 1.0f;
   std::string error;
   ASSERT_TRUE(writeSrgbPng(d + "half.png", half, &error)) << error;
+  const std::string nearest =
+      R"("samplers":[{"magFilter":9728}],"textures":[{"source":0,"sampler":0}],)"
+      R"("images":[{"uri":"half.png"}],)";
   const Scene textured =
       load(write("based.gltf",
                  R"({"pbrMetallicRoughness":{"baseColorFactor":[0.8,0.8,0.8,1],"metallicFactor":0,)"
                  R"("baseColorTexture":{"index":0}}})",
-                 4, R"("textures":[{"source":0}],"images":[{"uri":"half.png"}],)"));
+                 4, nearest));
   const Material& tm = textured.materialOf(textured.triangles[0]);
-  EXPECT_NEAR(tm.kd.x, 0.6f, 1e-6f);
-  EXPECT_NEAR(tm.kd.z, 0.6f, 1e-6f);
+  ASSERT_TRUE(textured.hasTexturedAlbedo());
+  EXPECT_GE(tm.albedoTexture, 0);
+  EXPECT_EQ(textured.textures[size_t(tm.albedoTexture)].filter, Texture::Filter::Nearest);
+  EXPECT_NEAR(tm.kd.x, 0.8f, 1e-6f);  // the factor; the texture multiplies it per point
   EXPECT_FALSE(tm.specular());
+  const glm::dvec2 whole[3] = {{0, 0}, {1, 0}, {0, 1}};
+  EXPECT_NEAR(textured.meanAlbedo(0, whole).x, 0.6, 1e-6);
+  EXPECT_NEAR(textured.meanAlbedo(0, whole).z, 0.6, 1e-6);
+  EXPECT_EQ(textured.albedo(0, 0.1, 0.1), Color3f(0.8f));  // u 0.1: white
+  EXPECT_EQ(textured.albedo(0, 0.8, 0.1), Color3f(0.0f));  // u 0.8: black
+  // Metallic 0.5 with the texture: Kd per point = 0.8 x 0.5 x texel, Ks the primitive's mean
+  // base colour x 0.5 = 0.8 x 0.75 x 0.5.
+  const Scene metal = load(
+      write("metal.gltf",
+            R"({"pbrMetallicRoughness":{"baseColorFactor":[0.8,0.8,0.8,1],"metallicFactor":0.5,)"
+            R"("roughnessFactor":0.5,"baseColorTexture":{"index":0}}})",
+            4, nearest));
+  const Material& mm = metal.materialOf(metal.triangles[0]);
+  EXPECT_NEAR(mm.ks.x, 0.3f, 1e-6f);
+  EXPECT_NEAR(mm.kd.x, 0.4f, 1e-6f);
+  EXPECT_NEAR(metal.albedo(0, 0.1, 0.1).x, 0.4f, 1e-6f);
+  EXPECT_EQ(metal.albedo(0, 0.8, 0.1), Color3f(0.0f));
   // The same image as emissive texture (factor 1, strength 4): Le per point, mean 4 x 0.75.
   const Scene lit =
       load(write("lit.gltf",
                  R"({"pbrMetallicRoughness":{"metallicFactor":0},"emissiveFactor":[1,1,1],)"
                  R"("emissiveTexture":{"index":0},)"
                  R"("extensions":{"KHR_materials_emissive_strength":{"emissiveStrength":4}}})",
-                 4, R"("textures":[{"source":0}],"images":[{"uri":"half.png"}],)"));
+                 4, nearest));
   EXPECT_NEAR(lit.meanEmission(0).x, 3.0, 1e-9);
   EXPECT_EQ(lit.emission(0, 0.1, 0.1), Color3f(4.0f));  // u 0.1: white
   EXPECT_EQ(lit.emission(0, 0.8, 0.1), Color3f(0.0f));  // u 0.8: black
+  // Without a sampler glTF's default filter is linear: between the texel centres u 0.25
+  // (white) and 0.75 (black) the emission falls linearly, and wraps (repeat) beyond.
+  const Scene smooth =
+      load(write("smooth.gltf",
+                 R"({"pbrMetallicRoughness":{"metallicFactor":0},"emissiveFactor":[1,1,1],)"
+                 R"("emissiveTexture":{"index":0}})",
+                 4, R"("textures":[{"source":0}],"images":[{"uri":"half.png"}],)"));
+  EXPECT_NEAR(smooth.emission(0, 0.25, 0.1).x, 1.0f, 1e-6f);
+  EXPECT_NEAR(smooth.emission(0, 0.5, 0.1).x, 0.5f, 1e-6f);
+  EXPECT_NEAR(smooth.emission(0, 0.6, 0.1).x, 0.3f, 1e-6f);
+  EXPECT_NEAR(smooth.emission(0, 0.1, 0.1).x, 0.7f, 1e-6f);  // u -0.25 wraps to black
   // An accessor claiming 1e15 elements: one line, no allocation of them.
   {
     std::ifstream in(write("huge.gltf", R"({"name":"h"})", 4));

@@ -57,9 +57,9 @@ VlfShading::VlfShading(const VlfData& data)
     : d_(data), dirs_(std::make_unique<DirectionSet>(static_cast<int>(data.info.frequency))) {}
 
 Color3f VlfShading::diffuse(uint32_t tri, uint32_t texel, uint32_t side) const {
-  const Material& m = d_.scene.materialOf(d_.scene.triangles[tri]);
   const float* E = d_.irradiance.data() + 6 * size_t{texel} + 3 * side;
-  Color3f L = m.kd * Color3f(E[0], E[1], E[2]) * static_cast<float>(1.0 / std::numbers::pi);
+  Color3f L = d_.albedoOf(tri, texel) * Color3f(E[0], E[1], E[2]) *
+              static_cast<float>(1.0 / std::numbers::pi);
   if (side == 0) L += d_.emissionOf(tri, texel);
   return L;
 }

@@ -24,11 +24,15 @@ void subTriangleCorners(uint32_t T, uint32_t i, uint32_t j, bool upper, glm::dve
   }
 }
 
-std::vector<float> texelEmission(const Scene& scene, const TexelLayout& layout) {
+namespace {
+
+// 3 floats per texel: mean(tri, corners) over each texel's sub-triangle, for the triangles `use`
+// accepts (0 elsewhere).
+template <typename Use, typename Mean>
+std::vector<float> perTexelMean(const Scene& scene, const TexelLayout& layout, Use use, Mean mean) {
   std::vector<float> out(size_t{3} * layout.count, 0.0f);
   for (uint32_t tri = 0; tri < scene.triangles.size(); ++tri) {
-    const Material& m = scene.materialOf(scene.triangles[tri]);
-    if (!m.emissive()) continue;
+    if (!use(scene.materialOf(scene.triangles[tri]))) continue;
     const uint32_t T = layout.res[tri];
     for (uint32_t j = 0; j < T; ++j)
       for (uint32_t i = 0; i + j < T; ++i)
@@ -37,11 +41,25 @@ std::vector<float> texelEmission(const Scene& scene, const TexelLayout& layout) 
           const uint32_t texel = layout.offset[tri] + subTriangleIndex(T, i, j, up != 0);
           glm::dvec2 c[3];
           subTriangleCorners(T, i, j, up != 0, c);
-          const glm::dvec3 le = scene.meanEmission(tri, c);
-          for (int k = 0; k < 3; ++k) out[3 * size_t(texel) + size_t(k)] = float(le[k]);
+          const glm::dvec3 v = mean(tri, c);
+          for (int k = 0; k < 3; ++k) out[3 * size_t(texel) + size_t(k)] = float(v[k]);
         }
   }
   return out;
+}
+
+}  // namespace
+
+std::vector<float> texelEmission(const Scene& scene, const TexelLayout& layout) {
+  return perTexelMean(
+      scene, layout, [](const Material& m) { return m.emissive(); },
+      [&](uint32_t tri, const glm::dvec2 c[3]) { return scene.meanEmission(tri, c); });
+}
+
+std::vector<float> texelAlbedo(const Scene& scene, const TexelLayout& layout) {
+  return perTexelMean(
+      scene, layout, [](const Material&) { return true; },
+      [&](uint32_t tri, const glm::dvec2 c[3]) { return scene.meanAlbedo(tri, c); });
 }
 
 TexelLayout TexelLayout::make(const Scene& scene, float texelEdge, uint32_t maxRes,

@@ -38,5 +38,9 @@ void subTriangleCorners(uint32_t T, uint32_t i, uint32_t j, bool upper, glm::dve
 // piecewise-constant texture; Ke itself for an untextured one), so sum over texels of
 // pi Le A equals the emitters' texture-integrated power.
 std::vector<float> texelEmission(const Scene& scene, const TexelLayout& layout);
+// Diffuse albedo of every texel (3 per texel, both sides): the mean of the triangle's albedo over
+// the texel's sub-triangle (Scene::meanAlbedo: kd x the albedo texture's exact mean over the
+// texel's UV footprint; kd itself without a texture).
+std::vector<float> texelAlbedo(const Scene& scene, const TexelLayout& layout);
 
 }  // namespace glcave::vlf

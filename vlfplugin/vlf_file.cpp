@@ -35,6 +35,12 @@ bool writeVlf(const std::string& path, const VlfData& d, std::string* error, uin
                " floats, not 3 per texel (" + std::to_string(d.layout.count) + " texels)";
     return false;
   }
+  if (!d.albedo.empty() && d.albedo.size() != size_t{3} * d.layout.count) {
+    if (error)
+      *error = path + ": texel albedo has " + std::to_string(d.albedo.size()) +
+               " floats, not 3 per texel (" + std::to_string(d.layout.count) + " texels)";
+    return false;
+  }
   std::vector<uint8_t> body;
   ByteWriter w(body);
   w.u32(d.info.frequency);
@@ -85,6 +91,11 @@ bool writeVlf(const std::string& path, const VlfData& d, std::string* error, uin
     w.u32(d.layout.count);
     for (float f : d.emission) w.f32(f);
   }
+  const bool albedo = !d.albedo.empty();
+  if (albedo) {
+    w.u32(d.layout.count);
+    for (float f : d.albedo) w.f32(f);
+  }
 
   uLongf compBytes = compressBound(static_cast<uLong>(body.size()));
   std::vector<uint8_t> comp(compBytes);
@@ -97,7 +108,8 @@ bool writeVlf(const std::string& path, const VlfData& d, std::string* error, uin
   ByteWriter h(head);
   h.bytes({reinterpret_cast<const uint8_t*>(kMagic), 8});
   h.u32(kVlfVersion);
-  h.u32((maps ? kFlagEmitterVisibility : 0u) | (emission ? kFlagTexelEmission : 0u));
+  h.u32((maps ? kFlagEmitterVisibility : 0u) | (emission ? kFlagTexelEmission : 0u) |
+        (albedo ? kFlagTexelAlbedo : 0u));
   h.u64(body.size());
   h.u64(comp.size());
   h.u32(crc(body.data(), body.size()));
@@ -132,7 +144,8 @@ std::optional<VlfData> readVlf(const std::string& path, std::string* error) {
   if (version != kVlfVersion)
     return fail("format version " + std::to_string(version) + ", this build reads version " +
                 std::to_string(kVlfVersion) + ": bake it again");
-  if ((flags & ~(kFlagEmitterVisibility | kFlagTexelEmission)) != 0) return fail("unknown flags");
+  if ((flags & ~(kFlagEmitterVisibility | kFlagTexelEmission | kFlagTexelAlbedo)) != 0)
+    return fail("unknown flags");
   if (compBytes != file.size() - kHeaderBytes)
     return fail("truncated or padded: header says " + std::to_string(compBytes) +
                 " compressed bytes, file has " + std::to_string(file.size() - kHeaderBytes));
@@ -244,6 +257,17 @@ std::optional<VlfData> readVlf(const std::string& path, std::string* error) {
     for (float& f : d.emission) {
       f = r.f32();
       if (!(f >= 0.0f) || !std::isfinite(f)) return fail("texel emission is not >= 0 (corrupt)");
+    }
+    if (!r.ok()) return fail("payload ends early (corrupt)");
+  }
+  if (flags & kFlagTexelAlbedo) {
+    const uint32_t n = r.u32();
+    if (!r.ok() || n != d.layout.count || uint64_t{n} * 12 > r.remaining())
+      return fail("texel albedo section does not match the texels (corrupt)");
+    d.albedo.resize(size_t{3} * n);
+    for (float& f : d.albedo) {
+      f = r.f32();
+      if (!(f >= 0.0f && f <= 1.0f)) return fail("texel albedo is not in 0..1 (corrupt)");
     }
     if (!r.ok()) return fail("payload ends early (corrupt)");
   }

@@ -8,7 +8,8 @@
 // Optional section, only when header flag kFlagEmitterVisibility is set (files without it are
 // byte for byte the version-2 files readers before it wrote): the emitters' static visibility
 // (EmitterVisibility, docs/vlf-dynamic.md), u32 groups, per group u32 surface id, then
-// 2 float32 per texel (front, back). Optional per-texel emission (kFlagTexelEmission) after it.
+// 2 float32 per texel (front, back). Optional per-texel emission (kFlagTexelEmission) after it,
+// then optional per-texel diffuse albedo (kFlagTexelAlbedo).
 // See docs/vlf.md.
 #pragma once
 
@@ -27,6 +28,9 @@ inline constexpr uint32_t kFlagEmitterVisibility = 1;  // header flag: the optio
 // Header flag: per-texel emission follows (after the emitter visibility when both are set): u32
 // texel count, then 3 float32 per texel (front-side Le). Written only for textured emitters.
 inline constexpr uint32_t kFlagTexelEmission = 2;
+// Header flag: per-texel diffuse albedo follows (last): u32 texel count, then 3 float32 per texel
+// in 0..1 (both sides). Written only for scenes with an albedo (base-colour, map_Kd) texture.
+inline constexpr uint32_t kFlagTexelAlbedo = 4;
 
 struct BakeInfo {
   uint32_t frequency = 0, resolution = 0, iterations = 0;
@@ -79,6 +83,14 @@ struct VlfData {
     if (emission.empty()) return scene.materialOf(scene.triangles[tri]).ke;
     const float* e = emission.data() + 3 * size_t{texel};
     return Color3f(e[0], e[1], e[2]);
+  }
+  // Diffuse albedo per texel (3 floats, both sides), when the scene has albedo textures; empty:
+  // every texel has its material's Kd.
+  std::vector<float> albedo;
+  Color3f albedoOf(uint32_t tri, uint32_t texel) const {
+    if (albedo.empty()) return scene.materialOf(scene.triangles[tri]).kd;
+    const float* a = albedo.data() + 3 * size_t{texel};
+    return Color3f(a[0], a[1], a[2]);
   }
 };
 

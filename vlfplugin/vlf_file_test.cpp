@@ -147,5 +147,38 @@ TEST(VlfFile, TexelEmissionSectionRoundTripsAndIsChecked) {
   EXPECT_NE(error.find("not 3 per texel"), std::string::npos) << error;
 }
 
+TEST(VlfFile, TexelAlbedoSectionRoundTripsAndIsChecked) {
+  VlfData d = sample();
+  const std::string path = ::testing::TempDir() + "albedo.vlf";
+  std::string error;
+  d.albedo.resize(size_t{3} * d.layout.count);
+  for (size_t i = 0; i < d.albedo.size(); ++i) d.albedo[i] = float(i % 5) * 0.25f;
+  d.emission.assign(size_t{3} * d.layout.count, 2.0f);
+  ASSERT_TRUE(writeVlf(path, d, &error)) << error;
+  EXPECT_EQ(slurp(path)[12], char(kFlagTexelEmission | kFlagTexelAlbedo));
+  auto back = readVlf(path, &error);
+  ASSERT_TRUE(back) << error;
+  EXPECT_EQ(back->albedo, d.albedo);
+  EXPECT_EQ(back->emission, d.emission);
+  EXPECT_EQ(back->albedoOf(0, 1), Color3f(0.75f, 1.0f, 0.0f));
+  // Without the section every texel has its material's Kd.
+  d.albedo.clear();
+  ASSERT_TRUE(writeVlf(path, d, &error)) << error;
+  back = readVlf(path, &error);
+  ASSERT_TRUE(back) << error;
+  EXPECT_EQ(back->albedoOf(0, 0), back->scene.materials[back->scene.triangles[0].material].kd);
+  // An albedo above 1 (under a valid checksum) is refused with one line; a section of the wrong
+  // size is not written.
+  d.albedo.assign(size_t{3} * d.layout.count, 0.5f);
+  d.albedo[2] = 1.5f;
+  ASSERT_TRUE(writeVlf(path, d, &error)) << error;
+  EXPECT_FALSE(readVlf(path, &error));
+  EXPECT_NE(error.find("texel albedo is not in 0..1"), std::string::npos) << error;
+  EXPECT_EQ(error.find('\n'), std::string::npos) << error;
+  d.albedo.pop_back();
+  EXPECT_FALSE(writeVlf(path, d, &error));
+  EXPECT_NE(error.find("texel albedo has"), std::string::npos) << error;
+}
+
 }  // namespace
 }  // namespace glcave::vlf

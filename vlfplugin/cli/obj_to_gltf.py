@@ -3,7 +3,8 @@
 VLF's glTF tests (docs/vlf.md "glTF input"). Stdlib only.
 
   obj_to_gltf.py SCENE.obj OUT.gltf|OUT.glb [--transforms] [--light-texture split|uniform:V]
-                 [--light-material NAME] [--mode N]
+                 [--light-material NAME] [--albedo-texture MATERIAL=split|uniform:V|checker:N]
+                 [--mode N]
 
 Triangles keep the OBJ's order (faces split as tinyobjloader does: a quad along its shorter
 diagonal, larger polygons as a fan): one node and mesh per OBJ
@@ -19,6 +20,11 @@ Ke / max(Ke) with KHR_materials_emissive_strength max(Ke).
                u < 0.5 and blue for u >= 0.5 (emissiveFactor 1 1 1, strength max(Ke)); 'uniform:V'
                every texel V (0..255) with the OBJ's Ke as factor x strength. u runs along x over
                the light's vertices, v along z.
+--albedo-texture a base-colour texture on MATERIAL (16x16 PNG, sRGB, the OBJ's Kd stays the
+               factor): 'split' is (255, 128, 128) for u < 0.5 and (128, 128, 255) beyond;
+               'uniform:V' every texel V; 'checker:N' an N x N checker of 255 and 64 (N divides 16).
+               u, v run along x and z over the material's vertices, as for the light.
+               Both textures use one sampler: clamp to edge, magFilter NEAREST (crisp halves).
 --mode N       the first primitive gets mode N (0 points, 1 lines, ...: a bad-input test).
 """
 import json
@@ -101,7 +107,7 @@ def main(argv):
         a = argv[i]
         if a == '--transforms':
             opts['transforms'] = True
-        elif a in ('--light-texture', '--light-material', '--mode'):
+        elif a in ('--light-texture', '--light-material', '--mode', '--albedo-texture'):
             i += 1
             opts[a[2:]] = argv[i]
         else:
@@ -113,6 +119,16 @@ def main(argv):
     binary = out.lower().endswith('.glb')
     groups, mats = parse_obj(src)
     light_name = opts.get('light-material', 'light')
+    albedo_name, albedo_kind = None, None
+    if 'albedo-texture' in opts:
+        albedo_name, albedo_kind = opts['albedo-texture'].split('=', 1)
+    # Textures in use: 'light' (emissive) and 'albedo' (base colour), indices in first-use order.
+    texture_index = {}
+
+    def texture_slot(kind):
+        if kind not in texture_index:
+            texture_index[kind] = len(texture_index)
+        return texture_index[kind]
 
     blob = bytearray()
     views, accessors = [], []
@@ -140,10 +156,8 @@ def main(argv):
 
     # Materials, in first-use order.
     material_index, materials = {}, []
-    texture_used = False
 
     def material(name):
-        nonlocal texture_used
         if name in material_index:
             return material_index[name]
         m = mats.get(name, {'Kd': [0.8] * 3, 'Ke': [0.0] * 3, 'Ks': [0.0] * 3})
@@ -159,9 +173,10 @@ def main(argv):
             if peak != 1.0:
                 g['extensions'] = {'KHR_materials_emissive_strength': {'emissiveStrength': peak}}
         tex = opts.get('light-texture')
+        if albedo_kind and name == albedo_name:
+            g['pbrMetallicRoughness']['baseColorTexture'] = {'index': texture_slot('albedo')}
         if tex and name == light_name:
-            texture_used = True
-            g['emissiveTexture'] = {'index': 0}
+            g['emissiveTexture'] = {'index': texture_slot('light')}
             if tex == 'split':
                 g['emissiveFactor'] = [1.0, 1.0, 1.0]
         materials.append(g)
@@ -190,7 +205,8 @@ def main(argv):
             prim = {'attributes': {'POSITION': add_accessor(flat, 3, 5126, 'f', 'VEC3', 34962, True)},
                     'indices': add_accessor(list(range(len(flat))), 1, 5123, 'H', 'SCALAR', 34963),
                     'material': material(mname)}
-            if opts.get('light-texture') and mname == light_name:
+            if ((opts.get('light-texture') and mname == light_name) or
+                    (albedo_kind and mname == albedo_name)):
                 src_tris = dict(runs)[mname]
                 px = [p[0] for t in src_tris for p in t]
                 pz = [p[2] for t in src_tris for p in t]
@@ -221,23 +237,37 @@ def main(argv):
            'materials': materials, 'accessors': accessors, 'bufferViews': views}
     if any('extensions' in m for m in materials):
         doc['extensionsUsed'] = ['KHR_materials_emissive_strength']
-    if texture_used:
-        tex = opts['light-texture']
-        if tex == 'split':
-            pixels = [[(255, 0, 0) if x < 4 else (0, 0, 255) for x in range(8)] for _ in range(8)]
-        else:
+    def pixels_of(kind):
+        if kind == 'light':
+            tex = opts['light-texture']
+            if tex == 'split':
+                return 8, [[(255, 0, 0) if x < 4 else (0, 0, 255) for x in range(8)] for _ in range(8)]
             v = int(tex.split(':', 1)[1])
-            pixels = [[(v, v, v)] * 8 for _ in range(8)]
-        image = png(8, 8, pixels)
-        doc['samplers'] = [{'wrapS': 33071, 'wrapT': 33071}]
-        doc['textures'] = [{'source': 0, 'sampler': 0}]
-        if binary:
-            doc['images'] = [{'bufferView': add_view(image), 'mimeType': 'image/png'}]
-        else:
-            name = os.path.splitext(os.path.basename(out))[0] + '_light.png'
-            with open(os.path.join(os.path.dirname(out) or '.', name), 'wb') as f:
-                f.write(image)
-            doc['images'] = [{'uri': name}]
+            return 8, [[(v, v, v)] * 8 for _ in range(8)]
+        if albedo_kind == 'split':
+            return 16, [[(255, 128, 128) if x < 8 else (128, 128, 255) for x in range(16)]
+                        for _ in range(16)]
+        if albedo_kind.startswith('checker:'):
+            cell = 16 // int(albedo_kind.split(':', 1)[1])
+            return 16, [[(255,) * 3 if (x // cell + y // cell) % 2 == 0 else (64,) * 3
+                         for x in range(16)] for y in range(16)]
+        v = int(albedo_kind.split(':', 1)[1])
+        return 16, [[(v, v, v)] * 16 for _ in range(16)]
+
+    if texture_index:
+        doc['samplers'] = [{'wrapS': 33071, 'wrapT': 33071, 'magFilter': 9728}]
+        doc['textures'], doc['images'] = [], []
+        for kind, _ in sorted(texture_index.items(), key=lambda kv: kv[1]):
+            size, pixels = pixels_of(kind)
+            image = png(size, size, pixels)
+            doc['textures'].append({'source': len(doc['images']), 'sampler': 0})
+            if binary:
+                doc['images'].append({'bufferView': add_view(image), 'mimeType': 'image/png'})
+            else:
+                name = os.path.splitext(os.path.basename(out))[0] + '_' + kind + '.png'
+                with open(os.path.join(os.path.dirname(out) or '.', name), 'wb') as f:
+                    f.write(image)
+                doc['images'].append({'uri': name})
     while len(blob) % 4:
         blob.append(0)
     if binary:

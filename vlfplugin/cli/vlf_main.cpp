@@ -318,6 +318,12 @@ int info(int argc, char** argv) {
   if (!d.emission.empty())
     std::printf("  emission: per texel (textured emitters), %u texels x RGB float32, %.1f KiB\n",
                 d.layout.count, double(d.emission.size()) * 4.0 / 1024.0);
+  if (!d.albedo.empty())
+    std::printf(
+        "  albedo: per texel (albedo textures), %u texels x RGB float32, %.1f KiB
+        ",
+        d.layout.count,
+        double(d.albedo.size()) * 4.0 / 1024.0);
   std::printf("  on disk: %.1f KiB (zlib)\n", double(fileBytes) / 1024.0);
   std::string error;
   auto gpu = GlVlfRenderer::create(d, &error);
@@ -644,10 +650,10 @@ int irradiance(int argc, char** argv) {
       die(cmd, a.positional[1] + " has " + std::to_string(given->triangles.size()) +
                    " triangles, " + a.positional[0] + " " +
                    std::to_string(d.scene.triangles.size()) + ": not the scene that was baked");
-  } else if (!d.emission.empty()) {
+  } else if (!d.emission.empty() || !d.albedo.empty()) {
     std::fprintf(stderr,
-                 "vlf %s: warning: %s has textured emitters; without the scene file the path "
-                 "tracer sees them uniform (Ke)\n",
+                 "vlf %s: warning: %s has textured emitters or albedo; without the scene file "
+                 "the path tracer sees them uniform (Ke, Kd)\n",
                  cmd.c_str(), a.positional[0].c_str());
   }
   const Scene& traced = given ? *given : d.scene;
