@@ -4,7 +4,7 @@ VLF's glTF tests (docs/vlf.md "glTF input"). Stdlib only.
 
   obj_to_gltf.py SCENE.obj OUT.gltf|OUT.glb [--transforms] [--light-texture split|uniform:V]
                  [--light-material NAME] [--albedo-texture MATERIAL=split|uniform:V|checker:N]
-                 [--mode N]
+                 [--albedo-size S] [--mode N]
 
 Triangles keep the OBJ's order (faces split as tinyobjloader does: a quad along its shorter
 diagonal, larger polygons as a fan): one node and mesh per OBJ
@@ -20,9 +20,10 @@ Ke / max(Ke) with KHR_materials_emissive_strength max(Ke).
                u < 0.5 and blue for u >= 0.5 (emissiveFactor 1 1 1, strength max(Ke)); 'uniform:V'
                every texel V (0..255) with the OBJ's Ke as factor x strength. u runs along x over
                the light's vertices, v along z.
---albedo-texture a base-colour texture on MATERIAL (16x16 PNG, sRGB, the OBJ's Kd stays the
-               factor): 'split' is (255, 128, 128) for u < 0.5 and (128, 128, 255) beyond;
-               'uniform:V' every texel V; 'checker:N' an N x N checker of 255 and 64 (N divides 16).
+--albedo-texture a base-colour texture on MATERIAL (S x S PNG, S = --albedo-size, default 16;
+               sRGB; the OBJ's Kd stays the factor): 'split' is (255, 128, 128) for u < 0.5 and
+               (128, 128, 255) beyond; 'uniform:V' every texel V; 'checker:N' an N x N checker of
+               255 and 64 (N divides S).
                u, v run along x and z over the material's vertices, as for the light.
                Both textures use one sampler: clamp to edge, magFilter NEAREST (crisp halves).
 --mode N       the first primitive gets mode N (0 points, 1 lines, ...: a bad-input test).
@@ -107,7 +108,8 @@ def main(argv):
         a = argv[i]
         if a == '--transforms':
             opts['transforms'] = True
-        elif a in ('--light-texture', '--light-material', '--mode', '--albedo-texture'):
+        elif a in ('--light-texture', '--light-material', '--mode', '--albedo-texture',
+                   '--albedo-size'):
             i += 1
             opts[a[2:]] = argv[i]
         else:
@@ -244,15 +246,16 @@ def main(argv):
                 return 8, [[(255, 0, 0) if x < 4 else (0, 0, 255) for x in range(8)] for _ in range(8)]
             v = int(tex.split(':', 1)[1])
             return 8, [[(v, v, v)] * 8 for _ in range(8)]
+        size = int(opts.get('albedo-size', 16))
         if albedo_kind == 'split':
-            return 16, [[(255, 128, 128) if x < 8 else (128, 128, 255) for x in range(16)]
-                        for _ in range(16)]
+            return size, [[(255, 128, 128) if x < size // 2 else (128, 128, 255)
+                           for x in range(size)] for _ in range(size)]
         if albedo_kind.startswith('checker:'):
-            cell = 16 // int(albedo_kind.split(':', 1)[1])
-            return 16, [[(255,) * 3 if (x // cell + y // cell) % 2 == 0 else (64,) * 3
-                         for x in range(16)] for y in range(16)]
+            cell = size // int(albedo_kind.split(':', 1)[1])
+            return size, [[(255,) * 3 if (x // cell + y // cell) % 2 == 0 else (64,) * 3
+                           for x in range(size)] for y in range(size)]
         v = int(albedo_kind.split(':', 1)[1])
-        return 16, [[(v, v, v)] * 16 for _ in range(16)]
+        return size, [[(v, v, v)] * size for _ in range(size)]
 
     if texture_index:
         doc['samplers'] = [{'wrapS': 33071, 'wrapT': 33071, 'magFilter': 9728}]

@@ -295,6 +295,134 @@ TEST(VlfDynamicReflection, PerObjectSwitchDirectOrShadowsAndReflectionsOnly) {
   }
 }
 
+// Per-texel colour in the dynamic layer (issue 6): the mirror room with a 2 x 1 texture, red
+// (x < 0) and blue (x > 0), on the ceiling light (emission) and on the mirror (its Kd 0.1 and a
+// faint Ke 0.3 as factors, Ks 0.85). (1) The light's reflection in the mirror (the VLF's tiles)
+// is red on its left, blue on its right. (2) A reflected object's pixels are the mirror texel's
+// own Le + Kd E / pi (per texel, from the .vlf) + Ks x the object's radiance: red-based on the
+// mirror's left half, blue-based on its right, matching the prediction from the baked texel;
+// the material's Kd and Ke (what the layer drew before) would give the same grey base on both.
+TEST(VlfDynamicReflection, TexturedMirrorAndLightArePerTexelInTheReflection) {
+  Scene s = mirrorRoom(false);
+  Texture t;
+  t.width = 2;
+  t.height = 1;
+  t.rgb = {1, 0, 0, 0, 0, 1};
+  t.wrapS = t.wrapT = Texture::Wrap::Clamp;
+  s.textures.push_back(t);
+  uint32_t mirrorMat = 0, lightMat = 0;
+  for (uint32_t m = 0; m < s.materials.size(); ++m) {
+    if (s.materials[m].mirror()) mirrorMat = m;
+    if (s.materials[m].emissive()) lightMat = m;
+  }
+  s.materials[lightMat].emissionTexture = 0;
+  Material& mm = s.materials[mirrorMat];
+  mm.kd = Color3f(0.1f);
+  mm.ke = Color3f(0.3f);
+  mm.albedoTexture = mm.emissionTexture = 0;
+  for (Triangle& tri : s.triangles)
+    for (int k = 0; k < 3; ++k) {
+      if (tri.material == lightMat) tri.uv[k] = {tri.p[k].x + 0.5f, tri.p[k].z + 0.5f};
+      if (tri.material == mirrorMat)
+        tri.uv[k] = tri.uvAlbedo[k] = {(tri.p[k].x + kMirrorX) / (2 * kMirrorX), 0.5f};
+    }
+  BakeOptions o;
+  o.frequency = 8;
+  o.resolution = 64;
+  o.iterations = 4;
+  o.threads = 2;
+  const VlfData d = bakeScene(s, o, nullptr);
+  ASSERT_FALSE(d.albedo.empty());
+  ASSERT_FALSE(d.emission.empty());
+  Rig rig;
+  ASSERT_EQ(rig.init(d, 192, 192), "");
+  Camera cam;
+  cam.eye = {0.0, 0.7, 1.5};
+  cam.target = {0.0, 1.3, -2.0};
+  cam.fovDegrees = 60;
+  cam.width = cam.height = 192;
+  const DynamicView view = viewOf(cam);
+  const RgbImage before = rig.frame(view, false, true);
+  // (1) Mirror pixels whose reflected ray meets the light's left (x < -0.15) or right part.
+  glm::dvec3 redSide(0.0), blueSide(0.0);
+  int nRed = 0, nBlue = 0;
+  for (int y = 0; y < cam.height; ++y)
+    for (int x = 0; x < cam.width; ++x) {
+      if (!onMirror(cam, x, y)) continue;
+      glm::dvec3 r = cam.ray(x + 0.5, y + 0.5);
+      const glm::dvec3 p = cam.eye + r * ((kMirrorZ - cam.eye.z) / r.z);
+      r.z = -r.z;
+      if (r.y <= 0) continue;
+      const glm::dvec3 q = p + r * ((2.49 - p.y) / r.y);
+      if (std::abs(q.z) > 0.35 || std::abs(q.x) > 0.4 || std::abs(q.x) < 0.15) continue;
+      const float* c = before.at(x, y);
+      const glm::dvec3 L(srgbDecode(c[0]), srgbDecode(c[1]), srgbDecode(c[2]));
+      (q.x < 0 ? redSide : blueSide) += L;
+      (q.x < 0 ? nRed : nBlue) += 1;
+    }
+  ASSERT_GT(nRed, 10);
+  ASSERT_GT(nBlue, 10);
+  redSide /= double(nRed), blueSide /= double(nBlue);
+  std::printf(
+      "light in the mirror: %d pixels of its red half, mean %.3f %.3f %.3f; %d of its blue half, "
+      "%.3f %.3f %.3f\n",
+      nRed, redSide.x, redSide.y, redSide.z, nBlue, blueSide.x, blueSide.y, blueSide.z);
+  EXPECT_GT(redSide.x, 1.5 * redSide.z);
+  EXPECT_GT(blueSide.z, 1.5 * blueSide.x);
+  // (2) An object reflected across the mirror's middle.
+  DynamicObjectDesc obj =
+      cube({0.0f, 0.9f, -1.2f}, 0.2f, DynamicVisibility::ShadowsAndReflectionsOnly);
+  obj.radiance = {0.3f, 0.3f, 0.3f};
+  rig.dyn->addObject(obj);
+  const RgbImage after = rig.frame(view, false, true);
+  std::vector<uint32_t> mirrorTris;
+  for (uint32_t k = 0; k < d.scene.triangles.size(); ++k)
+    if (d.scene.triangles[k].material == mirrorMat) mirrorTris.push_back(k);
+  int n = 0, close = 0, left = 0, right = 0;
+  double worst = 0.0;
+  for (int y = 1; y + 1 < cam.height; ++y)
+    for (int x = 1; x + 1 < cam.width; ++x) {
+      bool inside = true;  // this pixel and its 4 neighbours show the object
+      for (const auto& [dx, dy] : {std::pair{0, 0}, {1, 0}, {-1, 0}, {0, 1}, {0, -1}})
+        inside = inside && differs(after, before, x + dx, y + dy);
+      if (!inside || !onMirror(cam, x, y)) continue;
+      const glm::dvec3 r = cam.ray(x + 0.5, y + 0.5);
+      const glm::dvec3 p = cam.eye + r * ((kMirrorZ - cam.eye.z) / r.z);
+      if (std::abs(p.x) < 0.05) continue;  // the texture's edge
+      for (uint32_t k : mirrorTris) {
+        const Triangle& tri = d.scene.triangles[k];
+        const glm::dvec3 a(tri.p[0]), e1 = glm::dvec3(tri.p[1]) - a, e2 = glm::dvec3(tri.p[2]) - a;
+        // Barycentrics in the mirror's plane (z constant): solve in x, y.
+        const double det = e1.x * e2.y - e2.x * e1.y;
+        const double b1 = ((p.x - a.x) * e2.y - e2.x * (p.y - a.y)) / det;
+        const double b2 = (e1.x * (p.y - a.y) - (p.x - a.x) * e1.y) / det;
+        if (b1 < 0 || b2 < 0 || b1 + b2 > 1) continue;
+        const uint32_t texel = d.layout.texelOf(k, float(b1), float(b2));
+        const float* E = d.irradiance.data() + 6 * size_t(texel);
+        const glm::dvec3 base =
+            glm::dvec3(d.emissionOf(k, texel)) +
+            glm::dvec3(d.albedoOf(k, texel)) * glm::dvec3(E[0], E[1], E[2]) / 3.14159265358979;
+        const glm::dvec3 expect = base + 0.85 * glm::dvec3(obj.radiance);
+        const float* c = after.at(x, y);
+        const glm::dvec3 got(srgbDecode(c[0]), srgbDecode(c[1]), srgbDecode(c[2]));
+        const double err = glm::length(got - expect);
+        worst = std::max(worst, err);
+        ++n;
+        close += err < 0.01;
+        (p.x < 0 ? left : right) += p.x < 0 ? got.x > got.z + 0.1 : got.z > got.x + 0.1;
+        break;
+      }
+    }
+  std::printf(
+      "object in the textured mirror: %d pixels, %d within 0.01 of Le + Kd E / pi + Ks L per "
+      "texel (worst %.4f); red-based on the left %d, blue-based on the right %d\n",
+      n, close, worst, left, right);
+  ASSERT_GT(n, 200);
+  EXPECT_GE(close, n * 95 / 100);
+  EXPECT_GT(left, n / 3);
+  EXPECT_GT(right, n / 3);
+}
+
 // A curved mirror: the environment map of the object at the ball's centre, sampled by the
 // reflected view vector, puts the object's image on the ball's side facing it, at its height.
 TEST(VlfDynamicReflection, CurvedMirrorShowsTheObjectOnTheSideFacingIt) {

@@ -148,5 +148,68 @@ TEST(VlfGpu, TexturedEmitterMatchesCpu) {
   EXPECT_EQ(blueLeft, 0);
 }
 
+// A floor with a per-texel albedo (2 x 1 texture: red for x < 0, blue beyond, Kd 0.8 as factor)
+// under a white lamp: the GPU atlas holds each texel's own Kd E / pi, as the CPU renderer.
+TEST(VlfGpu, TexturedAlbedoMatchesCpu) {
+  Scene s;
+  Material floor{"floor", Color3f(0.8f), Color3f(0.0f), Color3f(0.0f), 0.0f, -1, 0};
+  Material lamp{"lamp", Color3f(0.0f), Color3f(5.0f), Color3f(0.0f), 0.0f, -1, -1};
+  s.materials = {floor, lamp};
+  Texture t;
+  t.name = "split";
+  t.width = 2;
+  t.height = 1;
+  t.rgb = {1, 0, 0, 0, 0, 1};
+  s.textures.push_back(t);
+  s.surfaces = {Surface{"floor", 0}, Surface{"lamp", 1}};
+  auto quad = [&](uint32_t surface, Point3f a, Point3f b, Point3f c, Point3f d) {
+    const uint32_t m = s.surfaces[surface].material;
+    Triangle t0{{a, b, c}, surface, m}, t1{{a, c, d}, surface, m};
+    for (Triangle* tri : {&t0, &t1})
+      for (int k = 0; k < 3; ++k)
+        tri->uvAlbedo[k] = {(tri->p[k].x + 2.0f) / 4.0f, (tri->p[k].z + 2.0f) / 4.0f};
+    s.triangles.push_back(t0);
+    s.triangles.push_back(t1);
+  };
+  quad(0, {-2, 0, -2}, {-2, 0, 2}, {2, 0, 2}, {2, 0, -2});
+  quad(1, {-0.5f, 1, -0.5f}, {0.5f, 1, -0.5f}, {0.5f, 1, 0.5f}, {-0.5f, 1, 0.5f});
+  s.finalize();
+  ASSERT_TRUE(s.hasTexturedAlbedo());
+  BakeOptions o;
+  o.frequency = 4;
+  o.resolution = 64;
+  o.iterations = 4;
+  o.threads = 2;
+  const VlfData d = bakeScene(s, o, nullptr);
+  ASSERT_FALSE(d.albedo.empty());
+  Camera cam;
+  cam.eye = {0.0, 0.8, 1.6};
+  cam.target = {0.0, 0.0, 0.0};
+  cam.fovDegrees = 60;
+  cam.width = cam.height = 96;
+  expectGpuMatchesCpu(d, cam, "textured albedo");
+  std::string error;
+  auto gpu = GlVlfRenderer::create(d, &error);
+  ASSERT_TRUE(gpu) << error;
+  RgbImage g;
+  GpuTiming timing;
+  ASSERT_TRUE(gpu->render(cam, &g, &timing, &error)) << error;
+  int redLeft = 0, blueLeft = 0, redRight = 0, blueRight = 0;
+  for (int y = g.height / 2; y < g.height; ++y)  // the floor below the lamp
+    for (int x = 0; x < g.width; ++x) {
+      if (std::abs(x - g.width / 2) < 3) continue;
+      const float* p = g.at(x, y);
+      const bool red = p[0] > 0.02f && p[2] == 0.0f, blue = p[2] > 0.02f && p[0] == 0.0f;
+      (x < g.width / 2 ? redLeft : redRight) += red;
+      (x < g.width / 2 ? blueLeft : blueRight) += blue;
+    }
+  std::printf("textured albedo on the GPU: red pixels left %d right %d, blue left %d right %d\n",
+              redLeft, redRight, blueLeft, blueRight);
+  EXPECT_GT(redLeft, 500);
+  EXPECT_GT(blueRight, 500);
+  EXPECT_EQ(redRight, 0);
+  EXPECT_EQ(blueLeft, 0);
+}
+
 }  // namespace
 }  // namespace glcave::vlf
