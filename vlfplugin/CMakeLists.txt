@@ -98,4 +98,31 @@ if(Python3_FOUND)
                                        --set out=${CMAKE_CURRENT_BINARY_DIR}/gltf_plugin)
   set_tests_properties(vlf.plugin_gltf PROPERTIES LABELS "gl" TIMEOUT 60
                        FIXTURES_REQUIRED vlf_gltf_scene)
+  # vlf.draw of a textured floor (per-texel albedo, issue 6): the Cornell box with a checker
+  # base-colour texture on its floor against the untextured .glb above, drawn into the host's
+  # frame (scripts/tests/vlf_draw_textured.js), and that frame against `vlf render` of the .vlf.
+  file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/gltf_textured)
+  add_test(NAME vlf.gltf_textured_scene
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/cli/obj_to_gltf.py
+                   ${CMAKE_SOURCE_DIR}/scripts/scenes/vlf_cornell_box.obj
+                   ${CMAKE_CURRENT_BINARY_DIR}/gltf_textured/cornell_checker.glb
+                   --albedo-texture floor=checker:4)
+  set_tests_properties(vlf.gltf_textured_scene PROPERTIES LABELS "unit" TIMEOUT 30
+                       FIXTURES_SETUP vlf_gltf_textured_scene)
+  add_test(NAME js.vlf_draw_textured
+           COMMAND glcave-host ${CMAKE_SOURCE_DIR}/scripts/tests/vlf_draw_textured.js
+                   --headless --size 128x128 --strict
+                   --dump ${CMAKE_CURRENT_BINARY_DIR}/gltf_textured/vlf_draw_textured_dump
+                   --set scene=${CMAKE_CURRENT_BINARY_DIR}/gltf_textured/cornell_checker.glb
+                   --set plain=${CMAKE_CURRENT_BINARY_DIR}/gltf_plugin/cornell.glb
+                   --set out=${CMAKE_CURRENT_BINARY_DIR}/gltf_textured)
+  set_tests_properties(js.vlf_draw_textured PROPERTIES LABELS "gl" TIMEOUT 60
+                       FIXTURES_REQUIRED "vlf_gltf_textured_scene;vlf_gltf_scene"
+                       FIXTURES_SETUP vlf_draw_textured)
+  add_test(NAME vlf.draw_textured_matches_render
+           COMMAND ${CMAKE_SOURCE_DIR}/scripts/tests/vlf_draw_compare.sh $<TARGET_FILE:vlf>
+                   $<TARGET_FILE:glcave-compare> ${CMAKE_CURRENT_BINARY_DIR}/gltf_textured
+                   cb_tex_draw vlf_draw_textured_dump)
+  set_tests_properties(vlf.draw_textured_matches_render PROPERTIES LABELS "gl" TIMEOUT 60
+                       FIXTURES_REQUIRED vlf_draw_textured)
 endif()

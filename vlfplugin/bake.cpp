@@ -191,6 +191,11 @@ VlfData bakeScene(const Scene& scene, const BakeOptions& o, BakeStats* stats) {
     if (o.exactDirect) opt.directIrradiance = &direct;
     directSeconds = std::chrono::duration<double>(Clock::now() - d0).count();
   }
+  std::vector<float> albedo;  // per texel, only with albedo textures (else Kd per material)
+  if (scene.hasTexturedAlbedo()) {
+    albedo = texelAlbedo(scene, layout);
+    opt.texelAlbedo = &albedo;
+  }
   const Propagation p = propagate(scene, dirs, layout, lf, opt);
   VlfData d;
   d.info = {uint32_t(o.frequency),
@@ -201,13 +206,15 @@ VlfData bakeScene(const Scene& scene, const BakeOptions& o, BakeStats* stats) {
             lf.crossings,
             0.0,
             p.received.empty() ? 0.0 : p.received.back()};
-  d.scene = scene;
+  // What the .vlf holds: the scene without its images (the per-texel emission and albedo below
+  // carry what the bake took from them).
+  d.scene = scene.withoutTextures();
   d.layout = layout;
   d.irradiance = p.irradiance;
   d.tiles = makeTiles(scene, layout, lf.directional, p.directional);
   d.emitters = std::move(emitters);
   if (scene.hasTexturedEmitters()) d.emission = texelEmission(scene, layout);
-  if (scene.hasTexturedAlbedo()) d.albedo = texelAlbedo(scene, layout);
+  d.albedo = std::move(albedo);
   const double total = std::chrono::duration<double>(Clock::now() - t0).count();
   d.info.bakeSeconds = total;
   if (stats) {

@@ -183,7 +183,9 @@ Propagation run(const Scene& scene, const DirectionSet& dirs, const TexelLayout&
   // Emission per texel (front side): Ke, or a textured emitter's mean over the texel.
   const std::vector<float> le = texelEmission(scene, layout);
   // Diffuse albedo per texel (both sides): Kd, or Kd x the albedo texture's mean over the texel.
-  const std::vector<float> kd = texelAlbedo(scene, layout);
+  std::vector<float> ownAlbedo;
+  if (!opt.texelAlbedo) ownAlbedo = texelAlbedo(scene, layout);
+  const std::vector<float>& kd = opt.texelAlbedo ? *opt.texelAlbedo : ownAlbedo;
   for (uint32_t tri = 0; tri < scene.triangles.size(); ++tri) {
     const Material& m = scene.materialOf(scene.triangles[tri]);
     const uint32_t T2 = layout.res[tri] * layout.res[tri];

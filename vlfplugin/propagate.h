@@ -87,6 +87,9 @@ struct PropagateOptions {
   // irradiance of every element is this instead of the VLF's gather; emission still travels the
   // light field into the non-diffuse elements' directional slots (light seen in a mirror).
   const std::vector<float>* directIrradiance = nullptr;
+  // Per-texel diffuse albedo (3 per texel, texelAlbedo) when the caller has it already; else it
+  // is computed here.
+  const std::vector<float>* texelAlbedo = nullptr;
 };
 
 Propagation propagate(const Scene& scene, const DirectionSet& dirs, const TexelLayout& layout,

@@ -227,6 +227,18 @@ glm::dvec3 Scene::meanAlbedo(uint32_t tri, const glm::dvec2 c[3]) const {
   return texturedMean(*this, m.albedoTexture, m.kd, t.uvAlbedo, c);
 }
 
+Scene Scene::withoutTextures() const {
+  Scene s;
+  s.materials = materials;
+  for (Material& m : s.materials) m.emissionTexture = m.albedoTexture = -1;
+  s.surfaces = surfaces;
+  s.triangles = triangles;
+  s.bounds = bounds;
+  s.degenerateRefused = degenerateRefused;
+  s.duplicatesDropped = duplicatesDropped;
+  return s;
+}
+
 uint32_t Scene::emissiveTriangleCount() const {
   uint32_t n = 0;
   for (const Triangle& t : triangles) n += materialOf(t).emissive() ? 1u : 0u;

@@ -93,6 +93,8 @@ struct Scene {
   uint32_t duplicatesDropped = 0;  // triangles with the same three vertices as an earlier one
 
   const Material& materialOf(const Triangle& t) const { return materials[t.material]; }
+  // A copy without the textures (no material refers to one), as a .vlf holds the scene.
+  Scene withoutTextures() const;
   uint32_t emissiveTriangleCount() const;
   bool hasTexturedEmitters() const;
   // Emitted radiance (front side) at the point with barycentrics (1 - b1 - b2, b1, b2) of

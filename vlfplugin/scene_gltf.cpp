@@ -204,8 +204,11 @@ class Loader {
   // Texture `index` (of the model's textures) decoded as linear RGB (sRGB-decoded: base colour
   // and emissive textures are sRGB in glTF), with its sampler's wrap modes and magnification
   // filter (glTF's defaults without a sampler: repeat, linear).
+  // Decoded once into the scene's textures (textures_ maps the model's index to the slot); the
+  // reference holds until the next texture is decoded.
   const Texture& texture(int index, const std::string& what) {
-    if (auto it = textures_.find(index); it != textures_.end()) return it->second;
+    if (auto it = textures_.find(index); it != textures_.end())
+      return s_.textures[size_t(it->second)];
     if (index < 0 || index >= int(m_.textures.size()))
       throw Bad{what + ": texture " + std::to_string(index) + " does not exist"};
     const auto& t = m_.textures[size_t(index)];
@@ -231,7 +234,9 @@ class Loader {
       if (sampler.magFilter == TINYGLTF_TEXTURE_FILTER_NEAREST)
         tex->filter = Texture::Filter::Nearest;
     }
-    return textures_.emplace(index, std::move(*tex)).first->second;
+    textures_[index] = int32_t(s_.textures.size());
+    s_.textures.push_back(std::move(*tex));
+    return s_.textures.back();
   }
 
   std::vector<glm::dvec2> texcoords(const tinygltf::Primitive& prim, int set, size_t vertices,
@@ -422,21 +427,13 @@ class Loader {
     return {id, std::move(emissionUv), std::move(albedoUv)};
   }
 
-  // The Scene::textures slot of decoded model texture `ti` (added on first use).
-  int32_t sceneTexture(int ti) {
-    auto slot = sceneTexture_.find(ti);
-    if (slot == sceneTexture_.end()) {
-      slot = sceneTexture_.emplace(ti, int32_t(s_.textures.size())).first;
-      s_.textures.push_back(textures_.at(ti));
-    }
-    return slot->second;
-  }
+  // The Scene::textures slot of decoded model texture `ti`.
+  int32_t sceneTexture(int ti) const { return textures_.at(ti); }
 
   const tinygltf::Model& m_;
   Scene& s_;
-  std::map<int, Texture> textures_;      // decoded, by model texture index
-  std::map<int, int32_t> sceneTexture_;  // model texture index -> Scene::textures
-  std::map<int, uint32_t> materialOf_;   // glTF material -> VLF material (untextured base)
+  std::map<int, int32_t> textures_;     // model texture index -> Scene::textures (decoded)
+  std::map<int, uint32_t> materialOf_;  // glTF material -> VLF material (untextured base)
   std::map<std::pair<int, uint32_t>, uint32_t> surfaceOf_;  // (node, material) -> surface
   uint32_t defaultMaterial_ = UINT32_MAX;
 };

@@ -36,6 +36,17 @@ grep -q "emission: per texel" "$T/info.txt" && fail "info: emission line for an 
 "$VLF" reference "$T/split.gltf" --spp 2 --size 16x16 --threads 2 -o "$T/ref" > "$T/ref.txt" 2>&1 \
   || fail "reference split: $(cat "$T/ref.txt")"
 
+# A base-colour texture on the floor: per-texel albedo in the .vlf (vlf info says so), renders.
+python3 "$CONVERT" "$OBJ" "$T/checker.gltf" --albedo-texture floor=checker:4 || fail "convert checker"
+"$VLF" bake "$T/checker.gltf" "${SMALL[@]}" -o "$T/checker.vlf" > "$T/checker.txt" 2>&1 \
+  || fail "bake checker: $(cat "$T/checker.txt")"
+"$VLF" info "$T/checker.vlf" > "$T/cinfo.txt" 2>&1 || fail "info checker"
+grep -q "albedo: per texel (albedo textures)" "$T/cinfo.txt" || fail "info: no albedo line"
+grep -q "albedo: per texel" "$T/info.txt" && fail "info: albedo line for an untextured bake"
+"$VLF" render "$T/checker.vlf" --cpu --size 32x32 -o "$T/checker" > /dev/null 2>&1 \
+  || fail "render checker"
+[ -s "$T/checker.pfm" ] || fail "no checker.pfm"
+
 IRR=(--resolution 3,3,3 --points 50 --reference-points 1 --reference-directions 64 --gather 4 --threads 2)
 "$VLF" irradiance "$T/split.vlf" "$T/split.gltf" "${IRR[@]}" > "$T/irr.txt" 2> "$T/irr.err" \
   || fail "irradiance with the glTF scene: $(cat "$T/irr.err")"
@@ -61,6 +72,8 @@ python3 "$CONVERT" "$OBJ" "$T/nobin.gltf" && rm "$T/nobin.bin"
 expect_one_line "missing buffer" "nobin.bin" "${B[@]}" "$T/nobin.gltf" -o "$T/x.vlf"
 python3 "$CONVERT" "$OBJ" "$T/noimg.gltf" --light-texture split && rm "$T/noimg_light.png"
 expect_one_line "missing emissive image" "noimg_light.png' cannot be read" "${B[@]}" "$T/noimg.gltf" -o "$T/x.vlf"
+python3 "$CONVERT" "$OBJ" "$T/noalb.gltf" --albedo-texture floor=split && rm "$T/noalb_albedo.png"
+expect_one_line "missing base-colour image" "baseColorTexture: texture image 'noalb_albedo.png' cannot be read" "${B[@]}" "$T/noalb.gltf" -o "$T/x.vlf"
 python3 "$CONVERT" "$OBJ" "$T/points.glb" --mode 0
 expect_one_line "points primitive" "only triangle primitives" "${B[@]}" "$T/points.glb" -o "$T/x.vlf"
 expect_one_line "missing .glb" "absent.glb" "${B[@]}" "$T/absent.glb" -o "$T/x.vlf"

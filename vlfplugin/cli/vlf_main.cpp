@@ -319,11 +319,8 @@ int info(int argc, char** argv) {
     std::printf("  emission: per texel (textured emitters), %u texels x RGB float32, %.1f KiB\n",
                 d.layout.count, double(d.emission.size()) * 4.0 / 1024.0);
   if (!d.albedo.empty())
-    std::printf(
-        "  albedo: per texel (albedo textures), %u texels x RGB float32, %.1f KiB
-        ",
-        d.layout.count,
-        double(d.albedo.size()) * 4.0 / 1024.0);
+    std::printf("  albedo: per texel (albedo textures), %u texels x RGB float32, %.1f KiB\n",
+                d.layout.count, double(d.albedo.size()) * 4.0 / 1024.0);
   std::printf("  on disk: %.1f KiB (zlib)\n", double(fileBytes) / 1024.0);
   std::string error;
   auto gpu = GlVlfRenderer::create(d, &error);

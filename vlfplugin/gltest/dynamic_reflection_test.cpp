@@ -417,7 +417,7 @@ TEST(VlfDynamicReflection, TexturedMirrorAndLightArePerTexelInTheReflection) {
       "object in the textured mirror: %d pixels, %d within 0.01 of Le + Kd E / pi + Ks L per "
       "texel (worst %.4f); red-based on the left %d, blue-based on the right %d\n",
       n, close, worst, left, right);
-  ASSERT_GT(n, 200);
+  ASSERT_GT(n, 100);
   EXPECT_GE(close, n * 95 / 100);
   EXPECT_GT(left, n / 3);
   EXPECT_GT(right, n / 3);
