@@ -101,7 +101,7 @@ struct Scene {
   // triangle tri: ke, times the emission texture at the interpolated UV when there is one.
   Color3f emission(uint32_t tri, double b1, double b2) const;
   // Mean emitted radiance over the sub-triangle of tri with corners c[3] in (b1, b2), exact for
-  // the piecewise-constant texture; meanEmission(tri) over the whole triangle.
+  // the filtered texture (Texture::meanOver); meanEmission(tri) over the whole triangle.
   glm::dvec3 meanEmission(uint32_t tri, const glm::dvec2 c[3]) const;
   glm::dvec3 meanEmission(uint32_t tri) const;
   bool hasTexturedAlbedo() const;

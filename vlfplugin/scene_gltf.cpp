@@ -433,7 +433,7 @@ class Loader {
   const tinygltf::Model& m_;
   Scene& s_;
   std::map<int, int32_t> textures_;     // model texture index -> Scene::textures (decoded)
-  std::map<int, uint32_t> materialOf_;  // glTF material -> VLF material (untextured base)
+  std::map<int, uint32_t> materialOf_;  // glTF material -> VLF material (not per primitive)
   std::map<std::pair<int, uint32_t>, uint32_t> surfaceOf_;  // (node, material) -> surface
   uint32_t defaultMaterial_ = UINT32_MAX;
 };

@@ -221,7 +221,7 @@ TEST(VlfScene, MtlMapKdIsTheAlbedoPerPoint) {
   std::string error;
   ASSERT_TRUE(writeSrgbPng(d + "mapkd.png", half, &error)) << error;
   std::ofstream(d + "mapkd.mtl") << "newmtl tex\nKd 0.5 0.5 0.5\nmap_Kd mapkd.png\n"
-                                    "newmtl bare\nmap_Kd mapkd.png\n";
+                                    "newmtl bare\nmap_Kd -clamp on mapkd.png\n";
   const std::string obj =
       testing::writeTemp("mapkd.obj",
                          "mtllib mapkd.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\n"
@@ -246,6 +246,13 @@ TEST(VlfScene, MtlMapKdIsTheAlbedoPerPoint) {
   auto b = loadObj(bareUv, &error);
   ASSERT_TRUE(b) << error;
   EXPECT_EQ(b->albedo(0, 0.1, 0.1), Color3f(1.0f));
+  // -clamp on: clamp to edge (u 1.3 is the right texel, black; repeat would give u 0.3, white).
+  const Texture& bt = b->textures[size_t(b->materialOf(b->triangles[0]).albedoTexture)];
+  EXPECT_EQ(bt.wrapS, Texture::Wrap::Clamp);
+  EXPECT_EQ(bt.filter, Texture::Filter::Nearest);
+  EXPECT_EQ(bt.at({1.3f, 0.5f}), Color3f(0.0f));
+  EXPECT_EQ(s->textures[size_t(s->materialOf(s->triangles[0]).albedoTexture)].at({1.3f, 0.5f}),
+            Color3f(1.0f));
   std::ofstream(d + "mapkd_missing.mtl") << "newmtl tex\nKd 1 1 1\nmap_Kd nothere.png\n";
   const std::string missing =
       testing::writeTemp("mapkd_missing.obj",

@@ -35,7 +35,7 @@ void subTriangleCorners(uint32_t T, uint32_t i, uint32_t j, bool upper, glm::dve
 
 // Emitted radiance of every texel's front side (3 per texel): the mean of the triangle's
 // emission over the texel's sub-triangle (Scene::meanEmission: exact for a textured emitter's
-// piecewise-constant texture; Ke itself for an untextured one), so sum over texels of
+// filtered texture; Ke itself for an untextured one), so sum over texels of
 // pi Le A equals the emitters' texture-integrated power.
 std::vector<float> texelEmission(const Scene& scene, const TexelLayout& layout);
 // Diffuse albedo of every texel (3 per texel, both sides): the mean of the triangle's albedo over
