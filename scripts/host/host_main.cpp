@@ -388,8 +388,9 @@ int main(int argc, char** argv) {
         {"head", &env.head}, {"left", &env.left}, {"right", &env.right}};
     for (auto& [name, src] : from_env) {
       if (!*src) continue;
+      const std::string body = name;  // (clang 14 cannot capture a structured binding)
       bool given = std::any_of(trackers.begin(), trackers.end(),
-                               [&](const host::Tracked& t) { return t.name == name; });
+                               [&](const host::Tracked& t) { return t.name == body; });
       if (given) continue;
       std::fprintf(stderr, "glcave-host: Tracker '%s' from the shim's environment (%s)\n", name,
                    (*src)->describe().c_str());
