@@ -12,6 +12,7 @@
 #include <unordered_set>
 
 #include "gl_model.h"
+#include "netdriver/gl_sizes.h"
 #include "netdriver/recorder_format.h"
 #include "protocol/bytes.h"
 
@@ -243,7 +244,9 @@ enum class Op : uint8_t {
   kEndList,
   kBegin,
   kEnd,
-  kCallList
+  kCallList,
+  kCallLists,
+  kTextureStorage
 };
 struct Rule {
   Op op = Op::kUnclassified;
@@ -290,7 +293,7 @@ struct Rules {
         "glPrimitiveRestartIndex glProvokingVertex glMinSampleShading glLineStipple "
         "glPolygonStipple glClearAccum glClearIndex glIndexMask glPixelZoom glColorMask "
         "glDepthMask glDepthFunc glClearStencil glColorMaterial glClipControl glSampleMaski "
-        "glPolygonOffsetClamp");
+        "glPolygonOffsetClamp glListBase");
     group("glDepthRange glDepthRangef", gDepthRange);
     group("glClearDepth glClearDepthf", gClearDepth);
     group("glBlendFunc glBlendFuncSeparate", gBlendFunc);
@@ -323,7 +326,8 @@ struct Rules {
     set("glRasterPos* glWindowPos*", Op::kRasterPos);
     set("glVertex[234]* glArrayElement glEvalCoord* glEvalPoint* glFlush glCallList glCallLists",
         Op::kSkip);
-    set("glCallList", Op::kCallList);  // (glCallLists stays a draw: its lists are not analysed)
+    set("glCallList", Op::kCallList);
+    set("glCallLists", Op::kCallLists);
     set("glActiveTexture", Op::kActiveTexture);
     set("glClientActiveTexture", Op::kClientActiveTexture);
     set("glMatrixMode", Op::kMatrixMode);
@@ -356,6 +360,7 @@ struct Rules {
         Op::kTexSubImage);
     set("glTexParameter*", Op::kTexParam);
     set("glTexStorage[123]D glTexStorage[23]DMultisample", Op::kTexStorage);
+    set("glTextureStorage[23]D", Op::kTextureStorage);
     set("glGenerateMipmap", Op::kGenMipmap);
     set("glTexBuffer glTexBufferRange", Op::kTexBuffer);
     set("glBufferData glBufferStorage", Op::kBufData);
@@ -388,7 +393,9 @@ struct Rules {
     set("glDrawBuffers glDrawBuffer", Op::kDrawBuffers);
     set("glReadBuffer", Op::kReadBuffer);
     set("glFramebufferParameteri", Op::kFbParam);
-    set("glRenderbufferStorage glRenderbufferStorageMultisample", Op::kRbStorage);
+    set("glRenderbufferStorage glRenderbufferStorageMultisample glNamedRenderbufferStorage "
+        "glNamedRenderbufferStorageMultisample",
+        Op::kRbStorage);
     set("glSamplerParameter*", Op::kSamplerParam);
     set("glNamedBufferData glNamedBufferStorage", Op::kNamedData);
     set("glNamedBufferSubData", Op::kNamedSub);
@@ -510,7 +517,12 @@ uint32_t u32At(std::span<const uint8_t> b, size_t i) {
 // GL enums the analysis looks at.
 constexpr uint32_t kTexture1D = 0x0DE0, kTexture2D = 0x0DE1, kTexture3D = 0x806F, kCubeMap = 0x8513,
                    kCubeFirst = 0x8515, kCubeLast = 0x851A;
-constexpr uint32_t kTexture0 = 0x84C0, kTexture2DArray = 0x8C1A;
+constexpr uint32_t kTexture0 = 0x84C0, kTexture2DArray = 0x8C1A, kCubeMapArray = 0x9009,
+                   kRectangle = 0x84F5, kRenderbuffer = 0x8D41;
+// Targets whose level is one glTexImage3D / glTexSubImage3D of `depth` layers (or slices).
+bool layered3D(uint32_t t) {
+  return t == kTexture2DArray || t == kTexture3D || t == kCubeMapArray;
+}
 constexpr uint32_t kArrayBuffer = 0x8892, kElementArrayBuffer = 0x8893, kUnpackBuffer = 0x88EC;
 constexpr uint32_t kFramebuffer = 0x8D40, kReadFramebuffer = 0x8CA8, kDrawFramebuffer = 0x8CA9;
 constexpr uint32_t kModelview = 0x1700, kProjection = 0x1701, kTextureMode = 0x1702;
@@ -525,7 +537,7 @@ constexpr uint32_t kUnpackPnames[] = {0x0CF0, 0x0CF1, 0x0CF2, 0x0CF3,
 constexpr uint32_t kCurrentBit = 0x1, kPointBit = 0x2, kLineBit = 0x4, kPolygonBit = 0x8,
                    kStippleBit = 0x10, kPixelModeBit = 0x20, kLightingBit = 0x40, kFogBit = 0x80,
                    kDepthBit = 0x100, kAccumBit = 0x200, kStencilBit = 0x400, kViewportBit = 0x800,
-                   kColorBit = 0x4000, kHintBit = 0x8000, kScissorBit = 0x80000,
+                   kColorBit = 0x4000, kHintBit = 0x8000, kScissorBit = 0x80000, kListBit = 0x20000,
                    kMultisampleBit = 0x20000000;
 constexpr uint32_t kNeverRestored = 0, kUnknownGroup = 0xFFFFFFFF;
 
@@ -596,6 +608,7 @@ uint32_t commandGroupBits(uint32_t group) {
         {"glClearAccum", kAccumBit},
         {"glSampleCoverage", kMultisampleBit},
         {"glHint", kHintBit},
+        {"glListBase", kListBit},
         {"glPixelZoom", kPixelModeBit},
         {"glPixelTransferf", kPixelModeBit},
         {"glPixelTransferi", kPixelModeBit},
@@ -676,15 +689,18 @@ bool restoredByPop(const Res& r, uint32_t mask) {
   return groups == kUnknownGroup || (groups & mask) != 0;
 }
 
-// The format and type glGetTexImage reads an internal format's pixels in, for the sized
-// formats render targets use; false for others (they are not read back).
+// The format and type glGetTexImage (glReadPixels for renderbuffers) reads an internal
+// format's pixels in, for the formats render targets use; false for others (not read back).
 bool transferFormatOf(uint32_t ifmt, uint32_t* format, uint32_t* type) {
   constexpr uint32_t kRgba = 0x1908, kRgb = 0x1907, kRed = 0x1903, kRg = 0x8227, kDepth = 0x1902,
-                     kUByte = 0x1401, kHalf = 0x140B, kFloat = 0x1406, kUInt = 0x1405;
+                     kUByte = 0x1401, kHalf = 0x140B, kFloat = 0x1406, kUInt = 0x1405,
+                     kUShort = 0x1403, kDepthStencil = 0x84F9;
   switch (ifmt) {
+    case kRgba:   // unsized (renderbuffers): 8 bits a channel
     case 0x8058:  // RGBA8
     case 0x8C43:  // SRGB8_ALPHA8
       return *format = kRgba, *type = kUByte, true;
+    case kRgb:
     case 0x8051:  // RGB8
       return *format = kRgb, *type = kUByte, true;
     case 0x8229:  // R8
@@ -699,6 +715,12 @@ bool transferFormatOf(uint32_t ifmt, uint32_t* format, uint32_t* type) {
       return *format = kDepth, *type = kUInt, true;
     case 0x8CAC:  // DEPTH_COMPONENT32F
       return *format = kDepth, *type = kFloat, true;
+    case 0x81A5:  // DEPTH_COMPONENT16
+      return *format = kDepth, *type = kUShort, true;
+    case 0x88F0:  // DEPTH24_STENCIL8
+      return *format = kDepthStencil, *type = 0x84FA /* UNSIGNED_INT_24_8 */, true;
+    case 0x8CAD:  // DEPTH32F_STENCIL8
+      return *format = kDepthStencil, *type = 0x8DAD /* FLOAT_32_UNSIGNED_INT_24_8_REV */, true;
     default:
       return false;
   }
@@ -747,8 +769,10 @@ struct Journal::Impl {
     uint32_t space = 0, name = 0;  // its name and where (share group or context)
     bool render_target = false;    // textures attached to a framebuffer
     uint32_t w = 0, h = 0, ifmt = 0, fmt = 0, type = 0;  // glTexImage2D/3D of level 0
-    uint32_t depth = 1;                                  // layers of a 2D array (glTexImage3D)
+    uint32_t depth = 1;  // layers of a 2D array or cube-map array (layer-faces), a 3D's depth
     uint32_t def_target = 0;
+    uint32_t levels = 1;     // levels that may hold pixels (storage levels, or the highest + 1)
+    uint32_t samples = 0;    // renderbuffers
     uint8_t cube_faces = 0;  // cube maps: the faces whose level 0 glTexImage2D defined
   };
   struct Scope {  // an open glPushMatrix / glPushAttrib
@@ -759,13 +783,15 @@ struct Journal::Impl {
     std::unordered_set<Res, ResHash> written;          // attrib: state written since the push
     std::unordered_map<Res, uint32_t, ResHash> slots;  // attrib: slot values at the push
     uint32_t active_unit = 0, matrix_mode = 0;
+    uint32_t list_base = 0;
   };
   struct Ctx {
     uint32_t share = 0;  // the context whose objects this one shares (itself: its own)
     bool alive = true;
     uint32_t active_unit = 0, client_unit = 0, matrix_mode = kModelview;
     std::vector<Scope> scopes;
-    uint32_t list = 0;  // the display list being compiled (identity), 0: none
+    uint32_t list = 0;       // the display list being compiled (identity), 0: none
+    uint32_t list_base = 0;  // glListBase
     bool in_begin = false;
     std::unordered_map<uint32_t, uint32_t> defaults;  // default objects per kind/target
   };
@@ -937,6 +963,29 @@ struct Journal::Impl {
     return h;
   }
   void deleteIdentity(uint32_t identity, Entry& e);
+  // Immutable storage (glTex(ture)Storage2D/3D: levels, ifmt, w, h[, d] from field `at`) of
+  // texture `t` bound at `target`: read back as a render target when its target and format
+  // allow.
+  void noteStorage(uint32_t t, uint32_t target, bool two, bool three, size_t at) {
+    uint32_t fmt = 0, type = 0;
+    Identity& d = ids[t];
+    auto fld = [&](size_t i) { return i < f.size() ? static_cast<uint32_t>(f[i].v) : 0u; };
+    if (((two && (target == kTexture2D || target == kCubeMap || target == kRectangle)) ||
+         (three && layered3D(target))) &&
+        transferFormatOf(fld(at + 1), &fmt, &type)) {
+      d.def_target = target;
+      d.cube_faces = target == kCubeMap ? 0x3F : 0;
+      d.levels = std::clamp(fld(at), 1u, 16u);
+      d.ifmt = fld(at + 1);
+      d.w = fld(at + 2);
+      d.h = fld(at + 3);
+      d.depth = three ? fld(at + 4) : 1;
+      d.fmt = fmt;
+      d.type = type;
+    } else {
+      d.def_target = 0;
+    }
+  }
   void special(uint16_t id, std::span<const uint8_t> body, Entry& e);
 
   // -------------------------------------------------------- compaction
@@ -981,6 +1030,7 @@ void Journal::Impl::lifeRecord(uint16_t id, Entry& e) {
         names[nameKey(kind, name)] = ident;
         ids[ident].space = space(kind);
         ids[ident].name = name;
+        if (id == gl::k_glCreateTextures) ids[ident].target = static_cast<uint32_t>(f[0].v);
         e.acc.push_back({obj(ident, sub(kSubExists, 0)), Mode::kWriteFull});
       }
       return;
@@ -1117,6 +1167,10 @@ void Journal::Impl::noteCompiled(uint16_t id, std::span<const uint8_t> body, con
                                  uint32_t cap) {
   Ctx& c = ctxs[cur];
   ListEffects& fx = list_effects[c.list];
+  if (id == gl::k_glListBase) {
+    fx.opaque = true;  // changes which lists a later glCallLists calls
+    return;
+  }
   switch (rule.op) {
     case Op::kBegin:
     case Op::kEnd:
@@ -1226,6 +1280,7 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
       return true;
     case Op::kState:
       writeState(e, state(cur, rule.group ? rule.group : cmdGroup(id), 0), Mode::kWriteFull);
+      if (id == gl::k_glListBase) c.list_base = v(0);
       return true;
     case Op::kStateKey1: {
       // glPixelStoref and glPixelStorei set the same state.
@@ -1338,6 +1393,7 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
       s.matrix = matrixRes();
       s.active_unit = c.active_unit;
       s.matrix_mode = c.matrix_mode;
+      s.list_base = c.list_base;
       if (!s.attrib) {
         e.acc.push_back({state(cur, gMatrixMode, 0), Mode::kRead});
         if (c.matrix_mode == kTextureMode)
@@ -1381,6 +1437,7 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
           if (restoredByPop(slot, s.mask)) slots[slot] = val;
         if (s.mask & (kTransformBit | kEnableBit)) c.matrix_mode = s.matrix_mode;
         if (s.mask & kTextureBit) c.active_unit = s.active_unit;
+        if (s.mask & kListBit) c.list_base = s.list_base;
       } else {
         restored.push_back(s.matrix);
       }
@@ -1413,6 +1470,70 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
       e.acc.push_back({obj(l, sub(kSubListBody, 0)), Mode::kRead});
       for (uint64_t b : it->second.writes)
         writeState(e, Res{kState << 56 | cur, b}, Mode::kWriteFull);
+      return true;
+    }
+    case Op::kCallLists: {
+      // glCallLists(n, type, lists): list k is glListBase + lists[k], read as `type` says.
+      // Analysed as glCallList is: kept (with every list it runs and the list base it
+      // needs) when its lists set context state, unless one of them does more than that.
+      const int32_t n = static_cast<int32_t>(v(0));
+      const uint32_t type = v(1);
+      const size_t per = type >= 0x1400 && type <= 0x1409 ? gl::callListsBytes(1, type) : 0;
+      if (n <= 0 || per == 0 || f.size() < 3 || !f[2].has_bytes ||
+          f[2].bytes.size() < per * static_cast<size_t>(n))
+        return true;
+      const uint8_t* b = f[2].bytes.data();
+      std::unordered_set<uint32_t> lists;
+      std::unordered_set<uint64_t> writes;
+      for (int32_t k = 0; k < n; ++k, b += per) {
+        int64_t x = 0;
+        switch (type) {
+          case 0x1400:  // BYTE
+            x = static_cast<int8_t>(b[0]);
+            break;
+          case 0x1402: {  // SHORT
+            int16_t h;
+            std::memcpy(&h, b, 2);
+            x = h;
+            break;
+          }
+          case 0x1403: {  // UNSIGNED_SHORT
+            uint16_t h;
+            std::memcpy(&h, b, 2);
+            x = h;
+            break;
+          }
+          case 0x1404:    // INT
+          case 0x1405: {  // UNSIGNED_INT
+            uint32_t w;
+            std::memcpy(&w, b, 4);
+            x = type == 0x1404 ? int64_t{static_cast<int32_t>(w)} : int64_t{w};
+            break;
+          }
+          case 0x1406: {  // FLOAT
+            float fl;
+            std::memcpy(&fl, b, 4);
+            x = fl >= -2147483648.0f && fl < 4294967296.0f ? static_cast<int64_t>(fl) : 0;
+            break;
+          }
+          default:  // UNSIGNED_BYTE and 2_BYTES, 3_BYTES, 4_BYTES: big-endian bytes
+            for (size_t i = 0; i < per; ++i) x = x << 8 | b[i];
+            break;
+        }
+        const uint32_t name = c.list_base + static_cast<uint32_t>(x);
+        auto nm = names.find(nameKey(kList, name));
+        if (nm == names.end()) continue;  // not a list: GL skips it
+        auto it = list_effects.find(nm->second);
+        if (it == list_effects.end()) continue;
+        if (it->second.opaque) return true;
+        if (it->second.writes.empty()) continue;
+        lists.insert(nm->second);
+        writes.insert(it->second.writes.begin(), it->second.writes.end());
+      }
+      if (writes.empty()) return true;
+      for (uint32_t l : lists) e.acc.push_back({obj(l, sub(kSubListBody, 0)), Mode::kRead});
+      e.acc.push_back({state(cur, cmdGroup(gl::k_glListBase), 0), Mode::kRead});
+      for (uint64_t w : writes) writeState(e, Res{kState << 56 | cur, w}, Mode::kWriteFull);
       return true;
     }
     case Op::kBindTexture: {
@@ -1509,7 +1630,7 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
           d.depth = 1;
           d.fmt = v(6);
           d.type = v(7);
-        } else if (t && id == gl::k_glTexImage3D && v(1) == 0 && target == kTexture2DArray) {
+        } else if (t && id == gl::k_glTexImage3D && v(1) == 0 && layered3D(target)) {
           Identity& d = ids[t];
           d.def_target = target;
           d.ifmt = v(2);
@@ -1521,6 +1642,9 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
         } else if (t && v(1) == 0 && rule.op == Op::kTexImage) {
           ids[t].def_target = 0;  // defined otherwise: not read back
         }
+        if (t && rule.op == Op::kTexImage && v(1) > 0 && v(1) < 16 &&
+            (id == gl::k_glTexImage2D || id == gl::k_glTexImage3D))
+          ids[t].levels = std::max(ids[t].levels, v(1) + 1);  // a mip level (read back too)
         for (uint32_t p : kUnpackPnames)
           e.acc.push_back({state(cur, cmdGroup(gl::k_glPixelStorei), p), Mode::kRead});
         e.acc.push_back({bufSlot(kUnpackBuffer), Mode::kRead});
@@ -1531,29 +1655,10 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
         writeObj(e, t, sub(kSubTexParam, v(1)), true);
       } else if (rule.op == Op::kTexStorage) {
         writeObj(e, t, sub(kSubTexStorage, 0), true);
-        // Immutable storage of a 2D texture, a cube map (all faces) or a 2D array: its
-        // level 0 can be read back as a render target in the format its pixels come in.
-        // glTexStorage2D(target, levels, ifmt, w, h), glTexStorage3D(..., depth).
-        uint32_t fmt = 0, type = 0;
-        const bool two = id == gl::k_glTexStorage2D, three = id == gl::k_glTexStorage3D;
-        if (t &&
-            ((two && (target == kTexture2D || target == kCubeMap)) ||
-             (three && target == kTexture2DArray)) &&
-            transferFormatOf(v(2), &fmt, &type)) {
-          Identity& d = ids[t];
-          d.def_target = target;
-          d.cube_faces = target == kCubeMap ? 0x3F : 0;
-          d.ifmt = v(2);
-          d.w = v(3);
-          d.h = v(4);
-          d.depth = three ? v(5) : 1;
-          d.fmt = fmt;
-          d.type = type;
-        } else if (t) {
-          ids[t].def_target = 0;
-        }
+        noteStorage(t, target, id == gl::k_glTexStorage2D, id == gl::k_glTexStorage3D, 1);
       } else if (rule.op == Op::kGenMipmap) {
         writeObj(e, t, sub(kSubTexMips, 0), true);
+        if (t) ids[t].levels = 16;  // every level there may now hold pixels: all read back
         e.acc.push_back({obj(t, sub(kSubTexLevel, 0)), Mode::kReadSub});
         for (uint32_t fc = 1; fc <= 6 && target == kCubeMap; ++fc)
           e.acc.push_back({obj(t, sub(kSubTexLevel, uint64_t{fc} << 32)), Mode::kReadSub});
@@ -1679,7 +1784,7 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
         if (nm[i] != '-')
           if (uint32_t ident = lookup(static_cast<uint8_t>(nm[i] - 'a'), v(i))) {
             e.acc.push_back({obj(ident, 0), Mode::kRead});
-            if (ids[ident].kind == kTex) ids[ident].render_target = true;
+            if (ids[ident].kind == kTex || ids[ident].kind == kRb) ids[ident].render_target = true;
           }
       return true;
     }
@@ -1692,10 +1797,39 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
     case Op::kFbParam:
       writeObj(e, boundFb(v(0), e), sub(kSubFbParam, v(1)), true);
       return true;
+    case Op::kTextureStorage: {  // glTextureStorage2D/3D(texture, levels, ifmt, w, h[, d])
+      uint32_t t = lookup(kTex, v(0));
+      writeObj(e, t, sub(kSubTexStorage, 0), true);
+      if (t)
+        noteStorage(t, ids[t].target, id == gl::k_glTextureStorage2D,
+                    id == gl::k_glTextureStorage3D, 1);
+      return true;
+    }
     case Op::kRbStorage: {
-      Res slot = state(cur, gRbSlot, 0);
-      e.acc.push_back({slot, Mode::kRead});
-      writeObj(e, slotValue(slot), sub(kSubRbStorage, 0), true);
+      // glRenderbufferStorage[Multisample](target, [samples,] ifmt, w, h), the Named forms
+      // with the renderbuffer instead of the target.
+      uint32_t rb = 0;
+      if (std::strncmp(gl::kCommands[id].name, "glNamed", 7) == 0) {
+        rb = lookup(kRb, v(0));
+      } else {
+        Res slot = state(cur, gRbSlot, 0);
+        e.acc.push_back({slot, Mode::kRead});
+        rb = slotValue(slot);
+      }
+      writeObj(e, rb, sub(kSubRbStorage, 0), true);
+      if (rb) {
+        const size_t at = std::strstr(gl::kCommands[id].name, "Multisample") ? 2 : 1;
+        Identity& d = ids[rb];
+        uint32_t fmt = 0, type = 0;
+        d.def_target = transferFormatOf(v(at), &fmt, &type) ? kRenderbuffer : 0;
+        d.samples = at == 2 ? v(1) : 0;
+        d.ifmt = v(at);
+        d.w = v(at + 1);
+        d.h = v(at + 2);
+        d.depth = 1;
+        d.fmt = fmt;
+        d.type = type;
+      }
       return true;
     }
     case Op::kSamplerParam:
@@ -1710,10 +1844,15 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
         if (nm[i] == '-') continue;
         uint32_t ident = lookup(static_cast<uint8_t>(nm[i] - 'a'), v(i));
         if (!ident) continue;
-        if (first)  // the same command with the same scalars supersedes an earlier call
+        if (first) {  // the same command with the same scalars supersedes an earlier call
           writeObj(e, ident, sub(kSubNamed, scalarHash(id)), true);
-        else
+        } else {
           e.acc.push_back({obj(ident, 0), Mode::kRead});
+          // glNamedFramebufferTexture*/Renderbuffer: what it attaches may be drawn into.
+          if ((ids[ident].kind == kTex || ids[ident].kind == kRb) &&
+              std::strncmp(gl::kCommands[id].name, "glNamedFramebuffer", 18) == 0)
+            ids[ident].render_target = true;
+        }
         first = false;
       }
       if (first) e.kind = Entry::kUnclassified;  // names only object 0: keep it
@@ -2018,13 +2157,18 @@ std::vector<Journal::RenderTarget> Journal::renderTargets() const {
   uint32_t space = c == m.ctxs.end() ? m.cur : c->second.share;
   for (size_t i = 1; i < m.ids.size(); ++i) {
     const Impl::Identity& d = m.ids[i];
-    if (!d.alive || d.kind != m.kTex || !d.render_target || !d.def_target || !d.name ||
-        d.space != space || !d.w || !d.h || !d.depth)
+    if (!d.alive || (d.kind != m.kTex && d.kind != m.kRb) || !d.render_target || !d.def_target ||
+        !d.name || d.space != space || !d.w || !d.h || !d.depth)
       continue;
     if (d.def_target == kCubeMap && d.cube_faces != 0x3F) continue;  // not every face defined
-    out.push_back({d.name, d.def_target, d.w, d.h, d.ifmt, d.fmt, d.type, d.depth});
+    out.push_back(
+        {d.name, d.def_target, d.w, d.h, d.ifmt, d.fmt, d.type, d.depth, d.levels, d.samples});
   }
   return out;
+}
+
+bool Journal::transferFormat(uint32_t ifmt, uint32_t* format, uint32_t* type) {
+  return transferFormatOf(ifmt, format, type);
 }
 
 Stats Journal::stats() const {

@@ -13,9 +13,10 @@
 // A snapshot is the surviving records in their original order (with the MakeCurrent records
 // their contexts need): replayed into a fresh context they rebuild the state.
 //
-// What it cannot rebuild is said in docs/gl-stream.md: pixels that draws rendered into
-// textures (the next frames render them again in most programs), commands run inside a
-// glCallList (their effects on context state), and query results.
+// Pixels that draws rendered into textures and renderbuffers are not in the records: the
+// journal lists those render targets (renderTargets) for whoever has the master's GL to read
+// back. What it cannot rebuild is said in docs/gl-stream.md ("Not rebuilt"): calls of lists
+// that do more than set context state, some kinds of render targets, and query results.
 #pragma once
 
 #include <cstddef>
@@ -59,18 +60,29 @@ class Journal {
   std::vector<uint8_t> snapshot();
   Stats stats() const;
 
-  // Textures of the current context's share group that a framebuffer has rendered into
-  // (attached at some point) and whose level 0 was defined by glTexImage2D: their pixels
-  // come from draws, which the journal does not keep, so whoever has the master's GL can
-  // read them back and append them to a snapshot (the shim does).
-  // A texture a framebuffer had attached, defined by glTexImage2D (2D, rectangle, all six
-  // faces of a cube map) or glTexImage3D (a 2D array of `depth` layers) at level 0.
+  // Textures and renderbuffers of the current context's share group that a framebuffer has
+  // had attached (so draws may have rendered into them): their pixels come from draws, which
+  // the journal does not keep, so whoever has the master's GL can read them back and append
+  // them to a snapshot (the shim does, docs/gl-stream.md "Render targets").
+  //  - textures defined by glTexImage2D (2D, rectangle, all six faces of a cube map),
+  //    glTexImage3D (2D array, 3D, cube-map array: `depth` layers or layer-faces) or
+  //    glTex(ture)Storage2D/3D (the same targets; common sized formats, read in the matching
+  //    format and type); `levels`: the levels that may hold pixels (the storage's levels, or
+  //    one past the highest level glTexImage defined), the reader asks GL which exist;
+  //  - renderbuffers (target GL_RENDERBUFFER) with storage from glRenderbufferStorage* or
+  //    glNamedRenderbufferStorage* in a format listed by transferFormat; `samples` as given.
   struct RenderTarget {
-    uint32_t name = 0;  // the master's texture name
+    uint32_t name = 0;  // the master's texture or renderbuffer name
     uint32_t target = 0, width = 0, height = 0, internal_format = 0, format = 0, type = 0;
     uint32_t depth = 1;
+    uint32_t levels = 1;
+    uint32_t samples = 0;  // renderbuffers
   };
   std::vector<RenderTarget> renderTargets() const;
+  // The format and type pixels of sized internal format `ifmt` are read back and uploaded
+  // in (RGBA8, SRGB8_ALPHA8, RGB8, R8, RG8, RGBA16F, RGBA32F, DEPTH_COMPONENT16/24/32F,
+  // DEPTH24_STENCIL8, and for renderbuffers also unsized RGBA and RGB); false for others.
+  static bool transferFormat(uint32_t ifmt, uint32_t* format, uint32_t* type);
 
  private:
   struct Impl;

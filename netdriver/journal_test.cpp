@@ -355,6 +355,141 @@ TEST(Journal, ACalledListsStateIsRebuilt) {
   EXPECT_EQ(count(l, "glShadeModel"), 2u);  // the list's (compiled) and the last one
 }
 
+TEST(Journal, ACalledListsListsStateIsRebuiltToo) {
+  // glCallLists(n, type, lists): each list is glListBase + an element of lists.
+  auto lists = [](Stream& s) {
+    for (uint32_t l : {10u, 11u, 12u}) {
+      s.cmd("glNewList").i(l).i(0x1300);
+      if (l == 11) s.cmd("glShadeModel").i(0x1D00);  // list 11 sets state
+      if (l == 12) s.cmd("glEnable").i(0x0B50);      // list 12 too
+      s.cmd("glBegin").i(4);
+      s.cmd("glVertex3f").f(0).f(0).f(0);
+      s.cmd("glEnd");
+      s.cmd("glEndList");
+    }
+  };
+  {
+    Stream s;
+    start(s);
+    lists(s);
+    s.cmd("glListBase").i(10);
+    s.cmd("glShadeModel").i(0x1D01);                   // before the call: the call's flat wins
+    s.cmd("glCallLists").i(3).i(0x1401).p({0, 1, 2});  // UNSIGNED_BYTE: lists 10, 11, 12
+    s.cmd("glListBase").i(0);  // after it: the call still needs the base it ran with
+    journal::Journal j;
+    ASSERT_TRUE(j.add(s.take()));
+    j.endFrame(1);
+    auto l = listing(j.snapshot());
+    EXPECT_EQ(count(l, "glCallLists"), 1u);
+    EXPECT_EQ(count(l, "glListBase"), 2u);
+    EXPECT_EQ(count(l, "glNewList"), 3u);     // every live list keeps its body
+    EXPECT_EQ(count(l, "glShadeModel"), 1u);  // the list's; the smooth one is overwritten
+  }
+  {
+    // 2_BYTES from base 0 names list 11 (0x00, 0x0B); the shade model is set again after it.
+    Stream s;
+    start(s);
+    lists(s);
+    s.cmd("glCallLists").i(1).i(0x1407).p({0, 11});
+    s.cmd("glShadeModel").i(0x1D01);
+    journal::Journal j;
+    ASSERT_TRUE(j.add(s.take()));
+    j.endFrame(1);
+    auto l = listing(j.snapshot());
+    EXPECT_EQ(count(l, "glCallLists"), 0u);
+  }
+  {
+    // A list that changes a matrix cannot be called again in a snapshot: the call goes.
+    Stream s;
+    start(s);
+    s.cmd("glNewList").i(20).i(0x1300);
+    s.cmd("glShadeModel").i(0x1D00);
+    s.cmd("glTranslatef").f(1).f(0).f(0);
+    s.cmd("glEndList");
+    s.cmd("glCallLists").i(1).i(0x1405).p({20, 0, 0, 0});  // UNSIGNED_INT
+    journal::Journal j;
+    ASSERT_TRUE(j.add(s.take()));
+    j.endFrame(1);
+    EXPECT_EQ(count(listing(j.snapshot()), "glCallLists"), 0u);
+  }
+}
+
+TEST(Journal, ListBaseKeepsOnlyItsLastValue) {
+  Stream s;
+  start(s);
+  for (uint32_t b = 1; b <= 50; ++b) s.cmd("glListBase").i(b);
+  journal::Journal j;
+  ASSERT_TRUE(j.add(s.take()));
+  j.endFrame(1);
+  EXPECT_EQ(count(listing(j.snapshot()), "glListBase"), 1u);
+  EXPECT_EQ(j.stats().unclassified, 0u);
+}
+
+TEST(Journal, RenderTargetsListRenderbuffers3DArraysLevelsAndDsaStorage) {
+  constexpr uint32_t kFb = 0x8D40, kRb = 0x8D41, kColor0 = 0x8CE0, kDepthAtt = 0x8D00;
+  Stream s;
+  start(s);
+  s.cmd("glGenFramebuffers").i(1).names({1});
+  s.cmd("glBindFramebuffer").i(kFb).i(1);
+  // A colour renderbuffer (multisampled) and a depth one, attached.
+  s.cmd("glGenRenderbuffers").i(2).names({1, 2});
+  s.cmd("glBindRenderbuffer").i(kRb).i(1);
+  s.cmd("glRenderbufferStorageMultisample").i(kRb).i(4).i(0x8058).i(32).i(16);
+  s.cmd("glFramebufferRenderbuffer").i(kFb).i(kColor0).i(kRb).i(1);
+  s.cmd("glNamedRenderbufferStorage").i(2).i(0x81A6).i(32).i(16);  // DEPTH_COMPONENT24
+  s.cmd("glFramebufferRenderbuffer").i(kFb).i(kDepthAtt).i(kRb).i(2);
+  // A renderbuffer never attached: not listed.
+  s.cmd("glGenRenderbuffers").i(1).names({3});
+  s.cmd("glBindRenderbuffer").i(kRb).i(3);
+  s.cmd("glRenderbufferStorage").i(kRb).i(0x8058).i(8).i(8);
+  // A 3D texture (glTexImage3D), a cube-map array (glTexStorage3D, 3 levels) and a DSA
+  // 2D texture with 4 levels (glCreateTextures + glTextureStorage2D), each attached.
+  s.cmd("glGenTextures").i(2).names({5, 6});
+  s.cmd("glBindTexture").i(0x806F).i(5);
+  s.cmd("glTexImage3D").i(0x806F).i(0).i(0x8058).i(8).i(8).i(4).i(0).i(kRGBA).i(kUByte).p({});
+  s.cmd("glTexImage3D").i(0x806F).i(1).i(0x8058).i(4).i(4).i(2).i(0).i(kRGBA).i(kUByte).p({});
+  s.cmd("glFramebufferTexture3D").i(kFb).i(kColor0).i(0x806F).i(5).i(0).i(2);
+  s.cmd("glBindTexture").i(0x9009).i(6);
+  s.cmd("glTexStorage3D").i(0x9009).i(3).i(0x881A).i(16).i(16).i(12);
+  s.cmd("glFramebufferTextureLayer").i(kFb).i(kColor0).i(6).i(1).i(7);
+  s.cmd("glCreateTextures").i(kTex2D).i(1).names({7});
+  s.cmd("glTextureStorage2D").i(7).i(4).i(0x8058).i(16).i(16);
+  s.cmd("glNamedFramebufferTexture").i(1).i(kColor0).i(7).i(2);
+  journal::Journal j;
+  ASSERT_TRUE(j.add(s.take()));
+  j.endFrame(1);
+  auto targets = j.renderTargets();
+  auto find = [&](uint32_t target, uint32_t name) -> const journal::Journal::RenderTarget* {
+    for (const auto& t : targets)
+      if (t.target == target && t.name == name) return &t;
+    return nullptr;
+  };
+  ASSERT_EQ(targets.size(), 5u);
+  const auto* ms = find(kRb, 1);
+  ASSERT_TRUE(ms);
+  EXPECT_EQ(ms->samples, 4u);
+  EXPECT_EQ(ms->width, 32u);
+  EXPECT_EQ(ms->format, kRGBA);
+  const auto* depth = find(kRb, 2);
+  ASSERT_TRUE(depth);
+  EXPECT_EQ(depth->format, 0x1902u);  // DEPTH_COMPONENT, read as UNSIGNED_INT
+  EXPECT_EQ(depth->type, 0x1405u);
+  EXPECT_FALSE(find(kRb, 3));
+  const auto* vol = find(0x806F, 5);
+  ASSERT_TRUE(vol);
+  EXPECT_EQ(vol->depth, 4u);
+  EXPECT_EQ(vol->levels, 2u);
+  const auto* cubes = find(0x9009, 6);
+  ASSERT_TRUE(cubes);
+  EXPECT_EQ(cubes->levels, 3u);
+  EXPECT_EQ(cubes->depth, 12u);
+  EXPECT_EQ(cubes->type, 0x140Bu);  // RGBA16F: half floats
+  const auto* dsa = find(kTex2D, 7);
+  ASSERT_TRUE(dsa);
+  EXPECT_EQ(dsa->levels, 4u);
+  EXPECT_EQ(dsa->internal_format, 0x8058u);
+}
+
 TEST(Journal, DisplayListsKeepTheirBodyUntilDeleted) {
   Stream s;
   start(s);

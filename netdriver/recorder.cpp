@@ -632,45 +632,246 @@ class Recorder {
     }
     size_t n = 0;
     std::vector<uint8_t> px;
-    constexpr uint32_t kTex2D = 0x0DE1, kRect = 0x84F5, kCube = 0x8513, kArray = 0x8C1A;
+    RbScratch scratch;
     for (const auto& t : targets) {
-      if (t.target != kTex2D && t.target != kRect && t.target != kCube && t.target != kArray)
-        continue;
-      gl::UnpackState s;
-      s.alignment = 1;
-      const uint32_t layers = t.target == kArray ? t.depth : 1;
-      size_t bytes =
-          gl::unpackedBytes(s, t.format, t.type, t.width, t.height, layers, t.target == kArray);
-      if (bytes == 0 || bytes > (size_t{256} << 20)) continue;
-      const uint32_t binding = t.target == kTex2D  ? 0x8069u   // TEXTURE_BINDING_2D
-                               : t.target == kRect ? 0x84F6u   // _RECTANGLE
-                               : t.target == kCube ? 0x8514u   // _CUBE_MAP
-                                                   : 0x8C1Du;  // _2D_ARRAY
-      int was = geti(binding);
-      bindTex(t.target, t.name);
-      rec(gl::k_glBindTexture, {t.target, t.name});
-      // A cube map face by face (each face's level 0), an array with all its layers at once.
-      const int images = t.target == kCube ? 6 : 1;
-      for (int face = 0; face < images; ++face) {
-        const uint32_t image = t.target == kCube ? 0x8515u + static_cast<uint32_t>(face) : t.target;
-        px.assign(bytes, 0);
-        get(image, 0, t.format, t.type, px.data());
-        if (t.target == kArray)
-          rec(gl::k_glTexSubImage3D,
-              {image, 0, 0, 0, 0, t.width, t.height, layers, t.format, t.type}, px, true);
-        else
-          rec(gl::k_glTexSubImage2D, {image, 0, 0, 0, t.width, t.height, t.format, t.type}, px,
-              true);
-      }
-      bindTex(t.target, static_cast<unsigned>(was));
-      rec(gl::k_glBindTexture, {t.target, static_cast<uint32_t>(was)});
-      ++n;
+      if (t.target == 0x8D41 /* RENDERBUFFER */)
+        n += appendRenderbufferTarget(t, scratch, rec, px);
+      else
+        n += appendTextureTarget(t, rec, px);
     }
+    finishRenderbufferTargets(scratch, rec);
     for (int i = 0; i < kStores; ++i) {
       store(pack[i], saved_pack[i]);
       rec(gl::k_glPixelStorei, {unpack[i], static_cast<uint32_t>(saved_unpack[i])});
     }
     return n;
+  }
+
+  // One render-target texture (desktop GL): every level that exists on the master (up to
+  // t.levels), each cube face, each array layer or 3D slice, read with glGetTexImage and
+  // appended as glTexSubImage2D (2D, rectangle, cube faces) or glTexSubImage3D (2D array,
+  // 3D, cube-map array: every layer of the level at once), bound and unbound around them.
+  template <class Rec>
+  size_t appendTextureTarget(const journal::Journal::RenderTarget& t, Rec& rec,
+                             std::vector<uint8_t>& px) {
+    using GetTexImage = void (*)(unsigned, int, unsigned, unsigned, void*);
+    using BindTexture = void (*)(unsigned, unsigned);
+    using LevelParam = void (*)(unsigned, int, unsigned, int*);
+    auto getImage = reinterpret_cast<GetTexImage>(realProc(gl::k_glGetTexImage));
+    auto bindTex = reinterpret_cast<BindTexture>(realProc(gl::k_glBindTexture));
+    auto levelParam = reinterpret_cast<LevelParam>(realProc(gl::k_glGetTexLevelParameteriv));
+    if (!getImage || !bindTex || !levelParam) return 0;
+    uint32_t binding = 0;
+    switch (t.target) {
+      case 0x0DE1:
+        binding = 0x8069;
+        break;  // TEXTURE_2D
+      case 0x84F5:
+        binding = 0x84F6;
+        break;  // RECTANGLE
+      case 0x8513:
+        binding = 0x8514;
+        break;  // CUBE_MAP
+      case 0x8C1A:
+        binding = 0x8C1D;
+        break;  // 2D_ARRAY
+      case 0x806F:
+        binding = 0x806A;
+        break;  // 3D
+      case 0x9009:
+        binding = 0x900A;
+        break;  // CUBE_MAP_ARRAY
+      default:
+        return 0;
+    }
+    const bool layered = t.target == 0x8C1A || t.target == 0x806F || t.target == 0x9009;
+    const int images = t.target == 0x8513 ? 6 : 1;
+    int was = realGetInteger(binding);
+    bindTex(t.target, t.name);
+    rec(gl::k_glBindTexture, {t.target, t.name});
+    int base_ifmt = -1;
+    size_t uploads = 0;
+    for (uint32_t level = 0; level < std::min(t.levels, 16u); ++level) {
+      for (int face = 0; face < images; ++face) {
+        const uint32_t image = images == 6 ? 0x8515u + static_cast<uint32_t>(face) : t.target;
+        int w = 0, h = 0, d = 1, ifmt = 0;
+        const int l = static_cast<int>(level);
+        levelParam(image, l, 0x1000 /* WIDTH */, &w);
+        levelParam(image, l, 0x1001 /* HEIGHT */, &h);
+        if (layered) levelParam(image, l, 0x8071 /* DEPTH */, &d);
+        levelParam(image, l, 0x1003 /* INTERNAL_FORMAT */, &ifmt);
+        if (level == 0 && face == 0) base_ifmt = ifmt;
+        // A level that is not there, or one in another format than level 0 (t.format and
+        // t.type are level 0's): not read back.
+        if (w <= 0 || h <= 0 || d <= 0 || ifmt != base_ifmt) continue;
+        gl::UnpackState s;
+        s.alignment = 1;
+        size_t bytes = gl::unpackedBytes(s, t.format, t.type, w, h, d, layered);
+        if (bytes == 0 || bytes > (size_t{256} << 20)) continue;
+        px.assign(bytes, 0);
+        getImage(image, l, t.format, t.type, px.data());
+        const auto uw = static_cast<uint32_t>(w), uh = static_cast<uint32_t>(h),
+                   ud = static_cast<uint32_t>(d);
+        if (layered)
+          rec(gl::k_glTexSubImage3D, {image, level, 0, 0, 0, uw, uh, ud, t.format, t.type}, px,
+              true);
+        else
+          rec(gl::k_glTexSubImage2D, {image, level, 0, 0, uw, uh, t.format, t.type}, px, true);
+        ++uploads;
+      }
+    }
+    bindTex(t.target, static_cast<unsigned>(was));
+    rec(gl::k_glBindTexture, {t.target, static_cast<uint32_t>(was)});
+    return uploads ? 1 : 0;
+  }
+
+  // Names the renderbuffer read-back borrows, made on the master (so the slave's name map has
+  // none of them in use) and deleted on both sides once every renderbuffer is done.
+  struct RbScratch {
+    unsigned fb[2] = {0, 0};  // read, draw
+    unsigned tex = 0;         // the slave's upload texture
+    unsigned rb = 0;          // the master's single-sample resolve target (multisampled ones)
+    bool made = false, failed = false, announced = false;
+  };
+  // One renderbuffer: on the master, attached to a framebuffer of the shim's own (a
+  // multisampled one resolved first by glBlitFramebuffer into a single-sample renderbuffer of
+  // its format) and read with glReadPixels; on the slave, uploaded into a texture of that
+  // format and blitted into the renderbuffer through two framebuffers (a multisampled one
+  // gets each pixel's resolved value in all its samples). Every binding touched is put back
+  // on both sides, scissor test and sRGB writes (which a blit obeys) off around the blits.
+  template <class Rec>
+  size_t appendRenderbufferTarget(const journal::Journal::RenderTarget& t, RbScratch& sc, Rec& rec,
+                                  std::vector<uint8_t>& px) {
+    using Gen = void (*)(int, unsigned*);
+    using Bind = void (*)(unsigned, unsigned);
+    using FbRb = void (*)(unsigned, unsigned, unsigned, unsigned);
+    using RbStorage = void (*)(unsigned, unsigned, int, int);
+    using Blit = void (*)(int, int, int, int, int, int, int, int, unsigned, unsigned);
+    using Status = unsigned (*)(unsigned);
+    using ReadPixels = void (*)(int, int, int, int, unsigned, unsigned, void*);
+    using Cap = void (*)(unsigned);
+    using Buf = void (*)(unsigned);
+    auto genFb = reinterpret_cast<Gen>(realProc(gl::k_glGenFramebuffers));
+    auto genTex = reinterpret_cast<Gen>(realProc(gl::k_glGenTextures));
+    auto genRb = reinterpret_cast<Gen>(realProc(gl::k_glGenRenderbuffers));
+    auto bindFb = reinterpret_cast<Bind>(realProc(gl::k_glBindFramebuffer));
+    auto bindRb = reinterpret_cast<Bind>(realProc(gl::k_glBindRenderbuffer));
+    auto fbRb = reinterpret_cast<FbRb>(realProc(gl::k_glFramebufferRenderbuffer));
+    auto storage = reinterpret_cast<RbStorage>(realProc(gl::k_glRenderbufferStorage));
+    auto blit = reinterpret_cast<Blit>(realProc(gl::k_glBlitFramebuffer));
+    auto status = reinterpret_cast<Status>(realProc(gl::k_glCheckFramebufferStatus));
+    auto read = reinterpret_cast<ReadPixels>(realProc(gl::k_glReadPixels));
+    auto enable = reinterpret_cast<Cap>(realProc(gl::k_glEnable));
+    auto disable = reinterpret_cast<Cap>(realProc(gl::k_glDisable));
+    auto readBuffer = reinterpret_cast<Buf>(realProc(gl::k_glReadBuffer));
+    auto drawBuffer = reinterpret_cast<Buf>(realProc(gl::k_glDrawBuffer));
+    if (!genFb || !genTex || !genRb || !bindFb || !bindRb || !fbRb || !storage || !blit ||
+        !status || !read || !enable || !disable || !readBuffer || !drawBuffer || sc.failed)
+      return 0;
+    if (!sc.made) {
+      genFb(2, sc.fb);
+      genTex(1, &sc.tex);
+      genRb(1, &sc.rb);
+      sc.made = true;
+      if (!sc.fb[0] || !sc.fb[1] || !sc.tex || !sc.rb) return sc.failed = true, 0;
+    }
+    constexpr uint32_t kRead = 0x8CA8, kDraw = 0x8CA9, kRenderbuffer = 0x8D41, kTex2D = 0x0DE1,
+                       kScissor = 0x0C11, kSrgb = 0x8DB9, kNearest = 0x2600;
+    const bool depth = t.format == 0x1902, depth_stencil = t.format == 0x84F9;
+    const uint32_t attachment = depth ? 0x8D00u : depth_stencil ? 0x821Au : 0x8CE0u;
+    const uint32_t mask = depth ? 0x100u : depth_stencil ? 0x500u : 0x4000u;
+    gl::UnpackState us;
+    us.alignment = 1;
+    const size_t bytes = gl::unpackedBytes(us, t.format, t.type, t.width, t.height, 1, false);
+    if (bytes == 0 || bytes > (size_t{256} << 20)) return 0;
+    const int w = static_cast<int>(t.width), h = static_cast<int>(t.height);
+    const int was_read = realGetInteger(0x8CAA), was_draw = realGetInteger(0x8CA6),
+              was_rb = realGetInteger(0x8CA7), was_tex = realGetInteger(0x8069);
+    const bool scissor = realGetInteger(kScissor) != 0, srgb = realGetInteger(kSrgb) != 0;
+    // The master: read it (through a resolve when multisampled).
+    if (scissor) disable(kScissor);
+    if (srgb) disable(kSrgb);
+    // The scratch framebuffers serve colour and depth ones in turn: their read and draw
+    // buffers are set each time (none for depth and stencil).
+    const uint32_t buffer = depth || depth_stencil ? 0u : 0x8CE0u;
+    bindFb(kRead, sc.fb[0]);
+    fbRb(kRead, attachment, kRenderbuffer, t.name);
+    readBuffer(buffer);
+    bool ok = status(kRead) == 0x8CD5;
+    if (ok && t.samples > 0) {
+      bindRb(kRenderbuffer, sc.rb);
+      storage(kRenderbuffer, t.internal_format, w, h);
+      bindFb(kDraw, sc.fb[1]);
+      fbRb(kDraw, attachment, kRenderbuffer, sc.rb);
+      drawBuffer(buffer);
+      ok = status(kDraw) == 0x8CD5;
+      if (ok) blit(0, 0, w, h, 0, 0, w, h, mask, kNearest);
+      fbRb(kDraw, attachment, kRenderbuffer, 0);
+      fbRb(kRead, attachment, kRenderbuffer, 0);
+      bindFb(kRead, sc.fb[1]);
+      fbRb(kRead, attachment, kRenderbuffer, sc.rb);
+      readBuffer(buffer);
+    }
+    if (ok) {
+      px.assign(bytes, 0);
+      read(0, 0, w, h, t.format, t.type, px.data());
+    }
+    fbRb(kRead, attachment, kRenderbuffer, 0);
+    bindFb(kRead, static_cast<unsigned>(was_read));
+    bindFb(kDraw, static_cast<unsigned>(was_draw));
+    bindRb(kRenderbuffer, static_cast<unsigned>(was_rb));
+    if (scissor) enable(kScissor);
+    if (srgb) enable(kSrgb);
+    if (!ok) return 0;
+    // The slave: upload, blit, put back.
+    const auto u = [](int x) { return static_cast<uint32_t>(x); };
+    if (!sc.announced) {
+      uint8_t fbs[8], tex[4];
+      std::memcpy(fbs, sc.fb, 8);
+      std::memcpy(tex, &sc.tex, 4);
+      rec(gl::k_glGenFramebuffers, {2}, fbs, true);
+      rec(gl::k_glGenTextures, {1}, tex, true);
+      sc.announced = true;
+    }
+    rec(gl::k_glBindTexture, {kTex2D, sc.tex});
+    rec(gl::k_glTexImage2D, {kTex2D, 0, t.internal_format, t.width, t.height, 0, t.format, t.type},
+        px, true);
+    rec(gl::k_glBindFramebuffer, {kRead, sc.fb[0]});
+    rec(gl::k_glFramebufferTexture2D, {kRead, attachment, kTex2D, sc.tex, 0});
+    rec(gl::k_glBindFramebuffer, {kDraw, sc.fb[1]});
+    rec(gl::k_glFramebufferRenderbuffer, {kDraw, attachment, kRenderbuffer, t.name});
+    rec(gl::k_glReadBuffer, {buffer});
+    rec(gl::k_glDrawBuffer, {buffer});
+    if (scissor) rec(gl::k_glDisable, {kScissor});
+    if (srgb) rec(gl::k_glDisable, {kSrgb});
+    rec(gl::k_glBlitFramebuffer,
+        {0, 0, t.width, t.height, 0, 0, t.width, t.height, mask, kNearest});
+    if (scissor) rec(gl::k_glEnable, {kScissor});
+    if (srgb) rec(gl::k_glEnable, {kSrgb});
+    rec(gl::k_glFramebufferRenderbuffer, {kDraw, attachment, kRenderbuffer, 0});
+    rec(gl::k_glFramebufferTexture2D, {kRead, attachment, kTex2D, 0, 0});
+    rec(gl::k_glBindFramebuffer, {kRead, u(was_read)});
+    rec(gl::k_glBindFramebuffer, {kDraw, u(was_draw)});
+    rec(gl::k_glBindTexture, {kTex2D, u(was_tex)});
+    return 1;
+  }
+  template <class Rec>
+  void finishRenderbufferTargets(RbScratch& sc, Rec& rec) {
+    if (!sc.made) return;
+    using Del = void (*)(int, const unsigned*);
+    auto delFb = reinterpret_cast<Del>(realProc(gl::k_glDeleteFramebuffers));
+    auto delTex = reinterpret_cast<Del>(realProc(gl::k_glDeleteTextures));
+    auto delRb = reinterpret_cast<Del>(realProc(gl::k_glDeleteRenderbuffers));
+    if (sc.announced) {
+      uint8_t fbs[8], tex[4];
+      std::memcpy(fbs, sc.fb, 8);
+      std::memcpy(tex, &sc.tex, 4);
+      rec(gl::k_glDeleteFramebuffers, {2}, fbs, true);
+      rec(gl::k_glDeleteTextures, {1}, tex, true);
+    }
+    if (delFb) delFb(2, sc.fb);
+    if (delTex) delTex(1, &sc.tex);
+    if (delRb) delRb(1, &sc.rb);
   }
 
   size_t appendRenderTargetsGles(journal::Journal& journal, std::vector<uint8_t>& out, int major) {

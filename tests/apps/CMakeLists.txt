@@ -90,3 +90,12 @@ add_test(NAME e2e.vlf_stereo
          COMMAND ${CMAKE_SOURCE_DIR}/tests/e2e/vlf_stereo.sh $<TARGET_FILE:glcave> $<TARGET_FILE:glcave-host>
                  $<TARGET_FILE:stereo_check> ${CMAKE_SOURCE_DIR}/configs/demo-4wall.json ${CMAKE_SOURCE_DIR})
 set_tests_properties(e2e.vlf_stereo PROPERTIES LABELS "e2e" TIMEOUT 300 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
+
+# Render targets drawn in frame 1 only and blitted every frame (renderbuffers, a 3D texture,
+# a cube-map array, a DSA level): the replay from frame 1 equals the master's
+# (e2e.late_join_blit joins the same program late).
+add_test(NAME e2e.gl_features.render-targets-blit
+         COMMAND ${CMAKE_SOURCE_DIR}/tests/e2e/gl_features.sh $<TARGET_FILE:glcave>
+                 $<TARGET_FILE:gl_features> render-targets-blit)
+set_tests_properties(e2e.gl_features.render-targets-blit PROPERTIES LABELS "e2e" TIMEOUT 120
+                     SKIP_RETURN_CODE 77)

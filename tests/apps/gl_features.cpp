@@ -7,7 +7,8 @@
 //                                  instancing, pbo-unpack, tex-array, dsa, readpixels,
 //                                  shared-contexts, fixed-arrays, churn, multidraw,
 //                                  multidraw-elements, indirect-count, indirect-client-arrays,
-//                                  indirect-client-memory
+//                                  indirect-client-memory, render-targets,
+//                                  render-targets-blit
 //   churn: objects come and go all the time (a rolling set of textures and buffers, a
 //   program rebuilt every 100 frames), for the state journal's size over long runs.
 //
@@ -1028,6 +1029,181 @@ struct RenderTargets {
   }
 };
 
+// Render targets a late joiner used to miss (issue 9): renderbuffers (RGBA8, DEPTH_COMPONENT24,
+// DEPTH24_STENCIL8 and RGBA8 with 4 samples), a 3D texture (glTexImage3D), a cube-map array
+// (glTexStorage3D) and level 1 of a DSA texture (glCreateTextures, glTextureStorage2D with 2
+// levels, glNamedFramebufferTexture), all drawn into in the first frame only. Every frame then
+// blits them onto the window (a slice, a layer-face and a level chosen by the frame), and draws
+// through the depth renderbuffers with the depth (and stencil) test on and depth writes off,
+// so the frame-0 depth and stencil decide what shows.
+struct RenderTargetsBlit {
+  GLuint prog = 0, fb_draw = 0, fb_ms = 0, fb_depth = 0, fb_tex = 0, fb_stencil = 0;
+  GLuint rb_color = 0, rb_depth = 0, rb_ms = 0, rb_scratch = 0, rb_ds = 0, rb_scratch2 = 0;
+  GLuint tex3d = 0, cubes = 0, dsa = 0;
+  GLint off = -1;
+  static void clearRect(int x, int y, int w, int h, float r, float g, float b) {
+    glEnable(GL_SCISSOR_TEST);
+    glScissor(x, y, w, h);
+    glClearColor(r, g, b, 1);
+    glClear(GL_COLOR_BUFFER_BIT);
+    glDisable(GL_SCISSOR_TEST);
+  }
+  // Two colours, the second in a corner square whose place depends on `k`: each image differs.
+  static void pattern(int size, int k, float r, float g, float b) {
+    glClearColor(r, g, b, 1);
+    glClear(GL_COLOR_BUFFER_BIT);
+    clearRect((k * 3) % (size / 2), (k * 5) % (size / 2), size / 2, size / 4, 1 - r, g * 0.5f,
+              1 - b);
+  }
+  void ringAt(float cx, float cy, float rad, int f) {
+    auto v = ring(24, cx, cy, rad, f);
+    glBindBuffer(GL_ARRAY_BUFFER, 0);
+    attribs(v.data());
+    glUniform2f(off, 0, 0);
+    glDrawArrays(GL_TRIANGLE_FAN, 0, static_cast<GLsizei>(v.size()));
+  }
+  void setup() {
+    prog = program(kVs, kFs);
+    off = glGetUniformLocation(prog, "offset");
+    glGenRenderbuffers(1, &rb_color);
+    glBindRenderbuffer(GL_RENDERBUFFER, rb_color);
+    glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, 32, 32);
+    glGenRenderbuffers(1, &rb_depth);
+    glBindRenderbuffer(GL_RENDERBUFFER, rb_depth);
+    glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT24, 32, 32);
+    glGenRenderbuffers(1, &rb_ms);
+    glBindRenderbuffer(GL_RENDERBUFFER, rb_ms);
+    glRenderbufferStorageMultisample(GL_RENDERBUFFER, 4, GL_RGBA8, 32, 32);
+    glGenRenderbuffers(1, &rb_scratch);  // the colour of the per-frame depth-tested pass
+    glBindRenderbuffer(GL_RENDERBUFFER, rb_scratch);
+    glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, 32, 32);
+    glBindRenderbuffer(GL_RENDERBUFFER, 0);
+    glGenFramebuffers(1, &fb_draw);
+    glBindFramebuffer(GL_FRAMEBUFFER, fb_draw);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, rb_color);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, rb_depth);
+    glGenFramebuffers(1, &fb_ms);
+    glBindFramebuffer(GL_FRAMEBUFFER, fb_ms);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, rb_ms);
+    glGenFramebuffers(1, &fb_depth);
+    glBindFramebuffer(GL_FRAMEBUFFER, fb_depth);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, rb_scratch);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, rb_depth);
+    glGenRenderbuffers(1, &rb_ds);
+    glBindRenderbuffer(GL_RENDERBUFFER, rb_ds);
+    glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH24_STENCIL8, 32, 32);
+    glGenRenderbuffers(1, &rb_scratch2);
+    glBindRenderbuffer(GL_RENDERBUFFER, rb_scratch2);
+    glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, 32, 32);
+    glBindRenderbuffer(GL_RENDERBUFFER, 0);
+    glGenFramebuffers(1, &fb_stencil);
+    glBindFramebuffer(GL_FRAMEBUFFER, fb_stencil);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, rb_scratch2);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_STENCIL_ATTACHMENT, GL_RENDERBUFFER, rb_ds);
+    glGenFramebuffers(1, &fb_tex);
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    glGenTextures(1, &tex3d);
+    glBindTexture(GL_TEXTURE_3D, tex3d);
+    glTexImage3D(GL_TEXTURE_3D, 0, GL_RGBA8, 16, 16, 4, 0, GL_RGBA, GL_UNSIGNED_BYTE, nullptr);
+    glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_MAX_LEVEL, 0);
+    glGenTextures(1, &cubes);
+    glBindTexture(GL_TEXTURE_CUBE_MAP_ARRAY, cubes);
+    glTexStorage3D(GL_TEXTURE_CUBE_MAP_ARRAY, 1, GL_RGBA8, 16, 16, 12);  // two cubes
+    glCreateTextures(GL_TEXTURE_2D, 1, &dsa);
+    glTextureStorage2D(dsa, 2, GL_RGBA8, 32, 32);
+  }
+  void drawOnce() {
+    glUseProgram(prog);
+    glViewport(0, 0, 32, 32);
+    glBindFramebuffer(GL_FRAMEBUFFER, fb_draw);  // colour and depth renderbuffers
+    glClearColor(0.3f, 0.6f, 0.2f, 1);
+    glClearDepth(1.0);
+    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    glEnable(GL_DEPTH_TEST);
+    ringAt(-0.2f, 0.1f, 0.6f, 3);
+    glDisable(GL_DEPTH_TEST);
+    glBindFramebuffer(GL_FRAMEBUFFER, fb_stencil);  // depth from one ring, stencil from another
+    glClearStencil(0);
+    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT | GL_STENCIL_BUFFER_BIT);
+    glEnable(GL_DEPTH_TEST);
+    ringAt(0.3f, 0.3f, 0.5f, 5);
+    glDisable(GL_DEPTH_TEST);
+    glEnable(GL_STENCIL_TEST);
+    glStencilFunc(GL_ALWAYS, 1, 0xFF);
+    glStencilOp(GL_KEEP, GL_KEEP, GL_REPLACE);
+    ringAt(-0.4f, -0.3f, 0.45f, 6);
+    glStencilOp(GL_KEEP, GL_KEEP, GL_KEEP);
+    glStencilFunc(GL_ALWAYS, 0, 0xFF);
+    glDisable(GL_STENCIL_TEST);
+    glBindFramebuffer(GL_FRAMEBUFFER, fb_ms);  // multisampled: edges get mixed samples
+    glClearColor(0.8f, 0.2f, 0.4f, 1);
+    glClear(GL_COLOR_BUFFER_BIT);
+    ringAt(0.2f, -0.1f, 0.7f, 9);
+    glBindFramebuffer(GL_FRAMEBUFFER, fb_tex);
+    glViewport(0, 0, 16, 16);
+    for (int z = 0; z < 4; ++z) {
+      glFramebufferTextureLayer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, tex3d, 0, z);
+      pattern(16, z, 0.2f * static_cast<float>(z + 1), 0.7f, 0.3f);
+    }
+    for (int k = 0; k < 12; ++k) {
+      glFramebufferTextureLayer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, cubes, 0, k);
+      pattern(16, k, 0.07f * static_cast<float>(k + 1), 0.2f, 0.9f - 0.05f * static_cast<float>(k));
+    }
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    for (int level = 0; level < 2; ++level) {
+      glNamedFramebufferTexture(fb_tex, GL_COLOR_ATTACHMENT0, dsa, level);
+      glBindFramebuffer(GL_FRAMEBUFFER, fb_tex);
+      glViewport(0, 0, 32 >> level, 32 >> level);
+      pattern(32 >> level, level + 2, level ? 0.9f : 0.1f, 0.4f, level ? 0.1f : 0.8f);
+      ringAt(0, 0, 0.5f, level);
+    }
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    glViewport(0, 0, kSize, kSize);
+  }
+  // Blits (x0, y0, x1, y1) of the bound read framebuffer onto the window at (dx, dy).
+  static void toWindow(GLuint read_fb, int w, int h, int dx, int dy, int dw, int dh) {
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, read_fb);
+    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, 0);
+    glBlitFramebuffer(0, 0, w, h, dx, dy, dx + dw, dy + dh, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+  }
+  void frame(int f) {
+    if (f == 0) drawOnce();
+    clear(f);
+    // Through the frame-0 depth: a ring over everything, kept only where nothing was nearer.
+    glBindFramebuffer(GL_FRAMEBUFFER, fb_depth);
+    glViewport(0, 0, 32, 32);
+    glClearColor(0.05f * static_cast<float>(f % 10), 0.1f, 0.1f, 1);
+    glClear(GL_COLOR_BUFFER_BIT);
+    glEnable(GL_DEPTH_TEST);
+    glDepthMask(GL_FALSE);
+    glUseProgram(prog);
+    ringAt(0, 0, 2.0f, f);
+    glBindFramebuffer(GL_FRAMEBUFFER, fb_stencil);  // and where the frame-0 stencil is 0
+    glClear(GL_COLOR_BUFFER_BIT);
+    glEnable(GL_STENCIL_TEST);
+    glStencilFunc(GL_EQUAL, 0, 0xFF);
+    ringAt(0.1f, 0, 2.0f, f + 4);
+    glStencilFunc(GL_ALWAYS, 0, 0xFF);
+    glDisable(GL_STENCIL_TEST);
+    glDepthMask(GL_TRUE);
+    glDisable(GL_DEPTH_TEST);
+    glViewport(0, 0, kSize, kSize);
+    toWindow(fb_depth, 32, 32, 0, 0, 32, 32);
+    toWindow(fb_draw, 32, 32, 32, 0, 32, 32);
+    toWindow(fb_ms, 32, 32, 0, 32, 32, 32);  // a resolve every frame
+    glBindFramebuffer(GL_FRAMEBUFFER, fb_tex);
+    glFramebufferTextureLayer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, tex3d, 0, f % 4);
+    toWindow(fb_tex, 16, 16, 32, 32, 16, 16);
+    glBindFramebuffer(GL_FRAMEBUFFER, fb_tex);
+    glFramebufferTextureLayer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, cubes, 0, (f * 5) % 12);
+    toWindow(fb_tex, 16, 16, 48, 32, 16, 16);
+    glNamedFramebufferTexture(fb_tex, GL_COLOR_ATTACHMENT0, dsa, 1);
+    toWindow(fb_tex, 16, 16, 32, 48, 16, 16);
+    toWindow(fb_stencil, 32, 32, 48, 48, 16, 16);  // the depth and stencil pass, halved
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+  }
+};
+
 // GL 4.5 direct state access: buffers, vertex arrays and textures created and filled without
 // binding them (glCreate*, glNamedBuffer*, glVertexArray*, glTexture*, glBindTextureUnit).
 struct Dsa {
@@ -1247,6 +1423,7 @@ int main(int argc, char** argv) {
   IndirectClientMemory im;
   IndirectClientArrays ia;
   RenderTargets rt;
+  RenderTargetsBlit rb;
   struct Mode {
     const char* name;
     void (*setup)(void*);
@@ -1274,7 +1451,8 @@ int main(int argc, char** argv) {
                   MODE("indirect-count", ic),
                   MODE("indirect-client-memory", im),
                   MODE("indirect-client-arrays", ia),
-                  MODE("render-targets", rt)};
+                  MODE("render-targets", rt),
+                  MODE("render-targets-blit", rb)};
 #undef MODE
   const Mode* m = nullptr;
   for (const Mode& x : modes)

@@ -5,21 +5,26 @@
 # their pixels from the master's journal (read back with glGetTexImage face by face and layer
 # by layer, docs/gl-stream.md "Render targets"); its frames from the one it joins at must
 # equal the master's (RGBA max difference 0), and the master must say it read 2 targets back.
-# Usage: late_join_targets.sh SHIM_SO GLCAVE_SLAVE GLCAVE GL_FEATURES
+# With MODE render-targets-blit (e2e.late_join_blit): renderbuffers (colour, depth,
+# depth-stencil, multisampled), a 3D texture, a cube-map array and a DSA texture's level 1,
+# drawn in frame 1 and blitted onto the window every frame: 9 targets.
+# Usage: late_join_targets.sh SHIM_SO GLCAVE_SLAVE GLCAVE GL_FEATURES [MODE TARGETS OCTET PORT]
 set -euo pipefail
 shim=$1
 slave=$2
 glcave=$3
 app=$4
+mode=${5:-render-targets}
+want_targets=${6:-2}
 here=$(dirname "$0")
 source "$here/lib.sh"
 start_xvfb
-group=$(run_group 62)
-port=$(run_port 45800)
+group=$(run_group "${7:-62}")
+port=$(run_port "${8:-45800}")
 mkdir -p "$work/master" "$work/late"
 GLCAVE_STREAM=1 GLCAVE_GROUP="$group" GLCAVE_PORT="$port" GLCAVE_INTERFACE=127.0.0.1 \
   GLCAVE_EXPECT=0 GLCAVE_DUMP_MASTER="$work/master" LD_PRELOAD="$shim" \
-  timeout 120 "$app" render-targets 20000 >"$work/master.out" 2>"$work/master.err" &
+  timeout 120 "$app" "$mode" 20000 >"$work/master.out" 2>"$work/master.err" &
 app_pid=$!
 pids+=("$app_pid")
 for _ in $(seq 300); do
@@ -36,7 +41,7 @@ pids=()
 grep -q 'joined the running session at frame' "$work/late.err" ||
   { cat "$work/late.err" >&2; fail "the slave did not join late"; }
 targets=$(sed -n 's/.*(+\([0-9]*\) render targets read back).*/\1/p' "$work/master.err" | head -1)
-[ "${targets:-0}" = 2 ] || { grep journal "$work/master.err" >&2; fail "not 2 render targets read back: ${targets:-none}"; }
+[ "${targets:-0}" = "$want_targets" ] || { grep journal "$work/master.err" >&2; fail "not $want_targets render targets read back: ${targets:-none}"; }
 mkdir -p "$work/want"
 for f in "$work/late"/frame_*.png; do
   [ -e "$work/master/$(basename "$f")" ] || fail "the master has no $(basename "$f")"
@@ -45,4 +50,5 @@ done
 "$glcave" compare "$work/want" "$work/late" --max-diff 0 >"$work/compare.out" ||
   { grep -v ' ok$' "$work/compare.out" | head -5; fail "the late slave's frames differ from the master's"; }
 grep -h 'joined the running session' "$work/late.err"
-echo "late_join_targets: $(tail -1 "$work/compare.out" | cut -d' ' -f1-3), a cube map and a 2D array read back"
+grep -h 'journal at frame' "$work/master.err" | head -1
+echo "late_join_targets $mode: $(tail -1 "$work/compare.out" | cut -d' ' -f1-3), $want_targets render targets read back"
