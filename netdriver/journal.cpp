@@ -360,7 +360,7 @@ struct Rules {
         Op::kTexSubImage);
     set("glTexParameter*", Op::kTexParam);
     set("glTexStorage[123]D glTexStorage[23]DMultisample", Op::kTexStorage);
-    set("glTextureStorage[23]D", Op::kTextureStorage);
+    set("glTextureStorage[23]D glTextureStorage2DMultisample", Op::kTextureStorage);
     set("glGenerateMipmap", Op::kGenMipmap);
     set("glTexBuffer glTexBufferRange", Op::kTexBuffer);
     set("glBufferData glBufferStorage", Op::kBufData);
@@ -518,7 +518,7 @@ uint32_t u32At(std::span<const uint8_t> b, size_t i) {
 constexpr uint32_t kTexture1D = 0x0DE0, kTexture2D = 0x0DE1, kTexture3D = 0x806F, kCubeMap = 0x8513,
                    kCubeFirst = 0x8515, kCubeLast = 0x851A;
 constexpr uint32_t kTexture0 = 0x84C0, kTexture2DArray = 0x8C1A, kCubeMapArray = 0x9009,
-                   kRectangle = 0x84F5, kRenderbuffer = 0x8D41;
+                   kRectangle = 0x84F5, kRenderbuffer = 0x8D41, kTexture2DMultisample = 0x9100;
 // Targets whose level is one glTexImage3D / glTexSubImage3D of `depth` layers (or slices).
 bool layered3D(uint32_t t) {
   return t == kTexture2DArray || t == kTexture3D || t == kCubeMapArray;
@@ -966,6 +966,23 @@ struct Journal::Impl {
   // Immutable storage (glTex(ture)Storage2D/3D: levels, ifmt, w, h[, d] from field `at`) of
   // texture `t` bound at `target`: read back as a render target when its target and format
   // allow.
+  // A 2D multisample texture's storage or image: read back (resolved) as renderbuffers are.
+  void noteMultisample(uint32_t t, uint32_t target, uint32_t samples, uint32_t ifmt, uint32_t w,
+                       uint32_t h) {
+    Identity& d = ids[t];
+    uint32_t fmt = 0, type = 0;
+    d.def_target = target == kTexture2DMultisample && transferFormatOf(ifmt, &fmt, &type)
+                       ? kTexture2DMultisample
+                       : 0;
+    d.samples = samples;
+    d.levels = 1;
+    d.ifmt = ifmt;
+    d.w = w;
+    d.h = h;
+    d.depth = 1;
+    d.fmt = fmt;
+    d.type = type;
+  }
   void noteStorage(uint32_t t, uint32_t target, bool two, bool three, size_t at) {
     uint32_t fmt = 0, type = 0;
     Identity& d = ids[t];
@@ -1639,6 +1656,9 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
           d.depth = v(5);
           d.fmt = v(7);
           d.type = v(8);
+        } else if (t && id == gl::k_glTexImage2DMultisample) {
+          // (target, samples, ifmt, w, h, fixed locations)
+          noteMultisample(t, target, v(1), v(2), v(3), v(4));
         } else if (t && v(1) == 0 && rule.op == Op::kTexImage) {
           ids[t].def_target = 0;  // defined otherwise: not read back
         }
@@ -1655,7 +1675,10 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
         writeObj(e, t, sub(kSubTexParam, v(1)), true);
       } else if (rule.op == Op::kTexStorage) {
         writeObj(e, t, sub(kSubTexStorage, 0), true);
-        noteStorage(t, target, id == gl::k_glTexStorage2D, id == gl::k_glTexStorage3D, 1);
+        if (t && id == gl::k_glTexStorage2DMultisample)
+          noteMultisample(t, target, v(1), v(2), v(3), v(4));
+        else if (t)
+          noteStorage(t, target, id == gl::k_glTexStorage2D, id == gl::k_glTexStorage3D, 1);
       } else if (rule.op == Op::kGenMipmap) {
         writeObj(e, t, sub(kSubTexMips, 0), true);
         if (t) ids[t].levels = 16;  // every level there may now hold pixels: all read back
@@ -1797,10 +1820,14 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
     case Op::kFbParam:
       writeObj(e, boundFb(v(0), e), sub(kSubFbParam, v(1)), true);
       return true;
-    case Op::kTextureStorage: {  // glTextureStorage2D/3D(texture, levels, ifmt, w, h[, d])
+    case Op::kTextureStorage: {  // glTextureStorage2D/3D(texture, levels, ifmt, w, h[, d]),
+                                 // glTextureStorage2DMultisample(texture, samples, ifmt, w, h,
+                                 // fixed)
       uint32_t t = lookup(kTex, v(0));
       writeObj(e, t, sub(kSubTexStorage, 0), true);
-      if (t)
+      if (t && id == gl::k_glTextureStorage2DMultisample)
+        noteMultisample(t, ids[t].target, v(1), v(2), v(3), v(4));
+      else if (t)
         noteStorage(t, ids[t].target, id == gl::k_glTextureStorage2D,
                     id == gl::k_glTextureStorage3D, 1);
       return true;

@@ -455,6 +455,10 @@ TEST(Journal, RenderTargetsListRenderbuffers3DArraysLevelsAndDsaStorage) {
   s.cmd("glCreateTextures").i(kTex2D).i(1).names({7});
   s.cmd("glTextureStorage2D").i(7).i(4).i(0x8058).i(16).i(16);
   s.cmd("glNamedFramebufferTexture").i(1).i(kColor0).i(7).i(2);
+  // A multisample texture (glTexStorage2DMultisample: target, samples, ifmt, w, h, fixed).
+  s.cmd("glBindTexture").i(0x9100).i(6 + 2);
+  s.cmd("glTexStorage2DMultisample").i(0x9100).i(4).i(0x8058).i(16).i(8).b(1);
+  s.cmd("glFramebufferTexture2D").i(kFb).i(kColor0).i(0x9100).i(8).i(0);
   journal::Journal j;
   ASSERT_TRUE(j.add(s.take()));
   j.endFrame(1);
@@ -464,7 +468,11 @@ TEST(Journal, RenderTargetsListRenderbuffers3DArraysLevelsAndDsaStorage) {
       if (t.target == target && t.name == name) return &t;
     return nullptr;
   };
-  ASSERT_EQ(targets.size(), 5u);
+  ASSERT_EQ(targets.size(), 6u);
+  const auto* mstex = find(0x9100, 8);
+  ASSERT_TRUE(mstex);
+  EXPECT_EQ(mstex->samples, 4u);
+  EXPECT_EQ(mstex->height, 8u);
   const auto* ms = find(kRb, 1);
   ASSERT_TRUE(ms);
   EXPECT_EQ(ms->samples, 4u);

@@ -634,7 +634,7 @@ class Recorder {
     std::vector<uint8_t> px;
     RbScratch scratch;
     for (const auto& t : targets) {
-      if (t.target == 0x8D41 /* RENDERBUFFER */)
+      if (t.target == 0x8D41 /* RENDERBUFFER */ || t.target == 0x9100 /* 2D_MULTISAMPLE */)
         n += appendRenderbufferTarget(t, scratch, rec, px);
       else
         n += appendTextureTarget(t, rec, px);
@@ -733,18 +733,20 @@ class Recorder {
     unsigned rb = 0;          // the master's single-sample resolve target (multisampled ones)
     bool made = false, failed = false, announced = false;
   };
-  // One renderbuffer: on the master, attached to a framebuffer of the shim's own (a
-  // multisampled one resolved first by glBlitFramebuffer into a single-sample renderbuffer of
-  // its format) and read with glReadPixels; on the slave, uploaded into a texture of that
-  // format and blitted into the renderbuffer through two framebuffers (a multisampled one
-  // gets each pixel's resolved value in all its samples). Every binding touched is put back
-  // on both sides, scissor test and sRGB writes (which a blit obeys) off around the blits.
+  // One renderbuffer or 2D multisample texture: on the master, attached to a framebuffer of
+  // the shim's own (a multisampled one resolved first by glBlitFramebuffer into a
+  // single-sample renderbuffer of its format) and read with glReadPixels; on the slave,
+  // uploaded into a texture of that format and blitted into it through two framebuffers (a
+  // multisampled one gets each pixel's resolved value in all its samples). Every binding
+  // touched is put back on both sides, scissor test and sRGB writes (which a blit obeys) off
+  // around the blits.
   template <class Rec>
   size_t appendRenderbufferTarget(const journal::Journal::RenderTarget& t, RbScratch& sc, Rec& rec,
                                   std::vector<uint8_t>& px) {
     using Gen = void (*)(int, unsigned*);
     using Bind = void (*)(unsigned, unsigned);
     using FbRb = void (*)(unsigned, unsigned, unsigned, unsigned);
+    using FbTex = void (*)(unsigned, unsigned, unsigned, unsigned, int);
     using RbStorage = void (*)(unsigned, unsigned, int, int);
     using Blit = void (*)(int, int, int, int, int, int, int, int, unsigned, unsigned);
     using Status = unsigned (*)(unsigned);
@@ -757,6 +759,7 @@ class Recorder {
     auto bindFb = reinterpret_cast<Bind>(realProc(gl::k_glBindFramebuffer));
     auto bindRb = reinterpret_cast<Bind>(realProc(gl::k_glBindRenderbuffer));
     auto fbRb = reinterpret_cast<FbRb>(realProc(gl::k_glFramebufferRenderbuffer));
+    auto fbTex = reinterpret_cast<FbTex>(realProc(gl::k_glFramebufferTexture2D));
     auto storage = reinterpret_cast<RbStorage>(realProc(gl::k_glRenderbufferStorage));
     auto blit = reinterpret_cast<Blit>(realProc(gl::k_glBlitFramebuffer));
     auto status = reinterpret_cast<Status>(realProc(gl::k_glCheckFramebufferStatus));
@@ -765,7 +768,7 @@ class Recorder {
     auto disable = reinterpret_cast<Cap>(realProc(gl::k_glDisable));
     auto readBuffer = reinterpret_cast<Buf>(realProc(gl::k_glReadBuffer));
     auto drawBuffer = reinterpret_cast<Buf>(realProc(gl::k_glDrawBuffer));
-    if (!genFb || !genTex || !genRb || !bindFb || !bindRb || !fbRb || !storage || !blit ||
+    if (!genFb || !genTex || !genRb || !bindFb || !bindRb || !fbRb || !fbTex || !storage || !blit ||
         !status || !read || !enable || !disable || !readBuffer || !drawBuffer || sc.failed)
       return 0;
     if (!sc.made) {
@@ -780,6 +783,14 @@ class Recorder {
     const bool depth = t.format == 0x1902, depth_stencil = t.format == 0x84F9;
     const uint32_t attachment = depth ? 0x8D00u : depth_stencil ? 0x821Au : 0x8CE0u;
     const uint32_t mask = depth ? 0x100u : depth_stencil ? 0x500u : 0x4000u;
+    const bool ms_texture = t.target == 0x9100;
+    // Attaches (name) or detaches (0) the target itself at framebuffer target `fb`.
+    auto attachTarget = [&](uint32_t fb, uint32_t name) {
+      if (ms_texture)
+        fbTex(fb, attachment, t.target, name, 0);
+      else
+        fbRb(fb, attachment, kRenderbuffer, name);
+    };
     gl::UnpackState us;
     us.alignment = 1;
     const size_t bytes = gl::unpackedBytes(us, t.format, t.type, t.width, t.height, 1, false);
@@ -795,9 +806,9 @@ class Recorder {
     // buffers are set each time (none for depth and stencil).
     const uint32_t buffer = depth || depth_stencil ? 0u : 0x8CE0u;
     bindFb(kRead, sc.fb[0]);
-    fbRb(kRead, attachment, kRenderbuffer, t.name);
+    attachTarget(kRead, t.name);
     readBuffer(buffer);
-    bool ok = status(kRead) == 0x8CD5;
+    bool ok = status(kRead) == 0x8CD5, resolved = false;
     if (ok && t.samples > 0) {
       bindRb(kRenderbuffer, sc.rb);
       storage(kRenderbuffer, t.internal_format, w, h);
@@ -807,16 +818,20 @@ class Recorder {
       ok = status(kDraw) == 0x8CD5;
       if (ok) blit(0, 0, w, h, 0, 0, w, h, mask, kNearest);
       fbRb(kDraw, attachment, kRenderbuffer, 0);
-      fbRb(kRead, attachment, kRenderbuffer, 0);
+      attachTarget(kRead, 0);
       bindFb(kRead, sc.fb[1]);
       fbRb(kRead, attachment, kRenderbuffer, sc.rb);
       readBuffer(buffer);
+      resolved = true;
     }
     if (ok) {
       px.assign(bytes, 0);
       read(0, 0, w, h, t.format, t.type, px.data());
     }
-    fbRb(kRead, attachment, kRenderbuffer, 0);
+    if (resolved)
+      fbRb(kRead, attachment, kRenderbuffer, 0);
+    else
+      attachTarget(kRead, 0);
     bindFb(kRead, static_cast<unsigned>(was_read));
     bindFb(kDraw, static_cast<unsigned>(was_draw));
     bindRb(kRenderbuffer, static_cast<unsigned>(was_rb));
@@ -839,7 +854,10 @@ class Recorder {
     rec(gl::k_glBindFramebuffer, {kRead, sc.fb[0]});
     rec(gl::k_glFramebufferTexture2D, {kRead, attachment, kTex2D, sc.tex, 0});
     rec(gl::k_glBindFramebuffer, {kDraw, sc.fb[1]});
-    rec(gl::k_glFramebufferRenderbuffer, {kDraw, attachment, kRenderbuffer, t.name});
+    if (ms_texture)
+      rec(gl::k_glFramebufferTexture2D, {kDraw, attachment, t.target, t.name, 0});
+    else
+      rec(gl::k_glFramebufferRenderbuffer, {kDraw, attachment, kRenderbuffer, t.name});
     rec(gl::k_glReadBuffer, {buffer});
     rec(gl::k_glDrawBuffer, {buffer});
     if (scissor) rec(gl::k_glDisable, {kScissor});
@@ -848,7 +866,10 @@ class Recorder {
         {0, 0, t.width, t.height, 0, 0, t.width, t.height, mask, kNearest});
     if (scissor) rec(gl::k_glEnable, {kScissor});
     if (srgb) rec(gl::k_glEnable, {kSrgb});
-    rec(gl::k_glFramebufferRenderbuffer, {kDraw, attachment, kRenderbuffer, 0});
+    if (ms_texture)
+      rec(gl::k_glFramebufferTexture2D, {kDraw, attachment, t.target, 0, 0});
+    else
+      rec(gl::k_glFramebufferRenderbuffer, {kDraw, attachment, kRenderbuffer, 0});
     rec(gl::k_glFramebufferTexture2D, {kRead, attachment, kTex2D, 0, 0});
     rec(gl::k_glBindFramebuffer, {kRead, u(was_read)});
     rec(gl::k_glBindFramebuffer, {kDraw, u(was_draw)});

@@ -1030,16 +1030,16 @@ struct RenderTargets {
 };
 
 // Render targets a late joiner used to miss (issue 9): renderbuffers (RGBA8, DEPTH_COMPONENT24,
-// DEPTH24_STENCIL8 and RGBA8 with 4 samples), a 3D texture (glTexImage3D), a cube-map array
-// (glTexStorage3D) and level 1 of a DSA texture (glCreateTextures, glTextureStorage2D with 2
-// levels, glNamedFramebufferTexture), all drawn into in the first frame only. Every frame then
-// blits them onto the window (a slice, a layer-face and a level chosen by the frame), and draws
-// through the depth renderbuffers with the depth (and stencil) test on and depth writes off,
-// so the frame-0 depth and stencil decide what shows.
+// DEPTH24_STENCIL8 and RGBA8 with 4 samples), a 4-sample texture (glTexStorage2DMultisample), a 3D
+// texture (glTexImage3D), a cube-map array (glTexStorage3D) and level 1 of a DSA texture
+// (glCreateTextures, glTextureStorage2D with 2 levels, glNamedFramebufferTexture), all drawn into
+// in the first frame only. Every frame then blits them onto the window (a slice, a layer-face and a
+// level chosen by the frame), and draws through the depth renderbuffers with the depth (and
+// stencil) test on and depth writes off, so the frame-0 depth and stencil decide what shows.
 struct RenderTargetsBlit {
-  GLuint prog = 0, fb_draw = 0, fb_ms = 0, fb_depth = 0, fb_tex = 0, fb_stencil = 0;
+  GLuint prog = 0, fb_draw = 0, fb_ms = 0, fb_depth = 0, fb_tex = 0, fb_stencil = 0, fb_mstex = 0;
   GLuint rb_color = 0, rb_depth = 0, rb_ms = 0, rb_scratch = 0, rb_ds = 0, rb_scratch2 = 0;
-  GLuint tex3d = 0, cubes = 0, dsa = 0;
+  GLuint tex3d = 0, cubes = 0, dsa = 0, tex_ms = 0;
   GLint off = -1;
   static void clearRect(int x, int y, int w, int h, float r, float g, float b) {
     glEnable(GL_SCISSOR_TEST);
@@ -1100,6 +1100,13 @@ struct RenderTargetsBlit {
     glBindFramebuffer(GL_FRAMEBUFFER, fb_stencil);
     glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, rb_scratch2);
     glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_STENCIL_ATTACHMENT, GL_RENDERBUFFER, rb_ds);
+    glGenTextures(1, &tex_ms);
+    glBindTexture(GL_TEXTURE_2D_MULTISAMPLE, tex_ms);
+    glTexStorage2DMultisample(GL_TEXTURE_2D_MULTISAMPLE, 4, GL_RGBA8, 16, 32, GL_TRUE);
+    glGenFramebuffers(1, &fb_mstex);
+    glBindFramebuffer(GL_FRAMEBUFFER, fb_mstex);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D_MULTISAMPLE, tex_ms,
+                           0);
     glGenFramebuffers(1, &fb_tex);
     glBindFramebuffer(GL_FRAMEBUFFER, 0);
     glGenTextures(1, &tex3d);
@@ -1139,6 +1146,11 @@ struct RenderTargetsBlit {
     glClearColor(0.8f, 0.2f, 0.4f, 1);
     glClear(GL_COLOR_BUFFER_BIT);
     ringAt(0.2f, -0.1f, 0.7f, 9);
+    glBindFramebuffer(GL_FRAMEBUFFER, fb_mstex);
+    glViewport(0, 0, 16, 32);
+    glClearColor(0.1f, 0.3f, 0.9f, 1);
+    glClear(GL_COLOR_BUFFER_BIT);
+    ringAt(0.1f, 0.2f, 0.8f, 11);
     glBindFramebuffer(GL_FRAMEBUFFER, fb_tex);
     glViewport(0, 0, 16, 16);
     for (int z = 0; z < 4; ++z) {
@@ -1190,7 +1202,8 @@ struct RenderTargetsBlit {
     glViewport(0, 0, kSize, kSize);
     toWindow(fb_depth, 32, 32, 0, 0, 32, 32);
     toWindow(fb_draw, 32, 32, 32, 0, 32, 32);
-    toWindow(fb_ms, 32, 32, 0, 32, 32, 32);  // a resolve every frame
+    toWindow(fb_ms, 16, 32, 0, 32, 16, 32);  // resolves every frame
+    toWindow(fb_mstex, 16, 32, 16, 32, 16, 32);
     glBindFramebuffer(GL_FRAMEBUFFER, fb_tex);
     glFramebufferTextureLayer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, tex3d, 0, f % 4);
     toWindow(fb_tex, 16, 16, 32, 32, 16, 16);

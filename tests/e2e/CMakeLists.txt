@@ -142,10 +142,11 @@ add_test(NAME e2e.late_join_targets
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/late_join_targets.sh $<TARGET_FILE:glcave_netdriver>
                  $<TARGET_FILE:glcave-slave> $<TARGET_FILE:glcave> $<TARGET_FILE:gl_features>)
 set_tests_properties(e2e.late_join_targets PROPERTIES LABELS "e2e" TIMEOUT 200 SKIP_RETURN_CODE 77)
-# Late join with renderbuffers (colour, depth, depth-stencil, multisampled), a 3D texture, a cube-map array
+# Late join with renderbuffers (colour, depth, depth-stencil, multisampled), a multisample
+# texture, a 3D texture, a cube-map array
 # and a DSA texture's level 1 drawn into once and blitted every frame (issue 9).
 add_test(NAME e2e.late_join_blit
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/late_join_targets.sh $<TARGET_FILE:glcave_netdriver>
                  $<TARGET_FILE:glcave-slave> $<TARGET_FILE:glcave> $<TARGET_FILE:gl_features>
-                 render-targets-blit 9 202 47200)
+                 render-targets-blit 10 202 47200)
 set_tests_properties(e2e.late_join_blit PROPERTIES LABELS "e2e" TIMEOUT 200 SKIP_RETURN_CODE 77)
