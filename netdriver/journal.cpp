@@ -717,6 +717,20 @@ bool transferFormatOf(uint32_t ifmt, uint32_t* format, uint32_t* type) {
       return *format = kDepth, *type = kFloat, true;
     case 0x81A5:  // DEPTH_COMPONENT16
       return *format = kDepth, *type = kUShort, true;
+    case 0x805B:  // RGBA16
+      return *format = kRgba, *type = kUShort, true;
+    case 0x8059:  // RGB10_A2
+      return *format = kRgba, *type = 0x8368 /* UNSIGNED_INT_2_10_10_10_REV */, true;
+    case 0x8C3A:  // R11F_G11F_B10F
+      return *format = kRgb, *type = 0x8C3B /* UNSIGNED_INT_10F_11F_11F_REV */, true;
+    case 0x822D:  // R16F
+      return *format = kRed, *type = kHalf, true;
+    case 0x822F:  // RG16F
+      return *format = kRg, *type = kHalf, true;
+    case 0x822E:  // R32F
+      return *format = kRed, *type = kFloat, true;
+    case 0x8230:  // RG32F
+      return *format = kRg, *type = kFloat, true;
     case 0x88F0:  // DEPTH24_STENCIL8
       return *format = kDepthStencil, *type = 0x84FA /* UNSIGNED_INT_24_8 */, true;
     case 0x8CAD:  // DEPTH32F_STENCIL8

@@ -79,9 +79,10 @@ class Journal {
     uint32_t samples = 0;  // renderbuffers
   };
   std::vector<RenderTarget> renderTargets() const;
-  // The format and type pixels of sized internal format `ifmt` are read back and uploaded
-  // in (RGBA8, SRGB8_ALPHA8, RGB8, R8, RG8, RGBA16F, RGBA32F, DEPTH_COMPONENT16/24/32F,
-  // DEPTH24_STENCIL8, and for renderbuffers also unsized RGBA and RGB); false for others.
+  // The format and type pixels of internal format `ifmt` are read back and uploaded in
+  // (RGBA8, SRGB8_ALPHA8, RGB8, R8, RG8, RGBA16, RGB10_A2, R11F_G11F_B10F, R16F, RG16F,
+  // RGBA16F, R32F, RG32F, RGBA32F, DEPTH_COMPONENT16/24/32F, DEPTH24_STENCIL8,
+  // DEPTH32F_STENCIL8, unsized RGBA and RGB); false for others.
   static bool transferFormat(uint32_t ifmt, uint32_t* format, uint32_t* type);
 
  private:

@@ -25,6 +25,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <string>
+#include <tuple>
 #include <vector>
 
 namespace {
@@ -1030,15 +1031,17 @@ struct RenderTargets {
 };
 
 // Render targets a late joiner used to miss (issue 9): renderbuffers (RGBA8, DEPTH_COMPONENT24,
-// DEPTH24_STENCIL8 and RGBA8 with 4 samples), a 4-sample texture (glTexStorage2DMultisample), a 3D
-// texture (glTexImage3D), a cube-map array (glTexStorage3D) and level 1 of a DSA texture
-// (glCreateTextures, glTextureStorage2D with 2 levels, glNamedFramebufferTexture), all drawn into
-// in the first frame only. Every frame then blits them onto the window (a slice, a layer-face and a
-// level chosen by the frame), and draws through the depth renderbuffers with the depth (and
-// stencil) test on and depth writes off, so the frame-0 depth and stencil decide what shows.
+// DEPTH24_STENCIL8, RGB10_A2, R11F_G11F_B10F and RGBA8 with 4 samples), a 4-sample texture
+// (glTexStorage2DMultisample), a 3D texture (glTexImage3D), a cube-map array (glTexStorage3D) and
+// level 1 of a DSA texture (glCreateTextures, glTextureStorage2D with 2 levels,
+// glNamedFramebufferTexture), all drawn into in the first frame only. Every frame then blits them
+// onto the window (a slice, a layer-face and a level chosen by the frame), and draws through the
+// depth renderbuffers with the depth (and stencil) test on and depth writes off, so the frame-0
+// depth and stencil decide what shows.
 struct RenderTargetsBlit {
   GLuint prog = 0, fb_draw = 0, fb_ms = 0, fb_depth = 0, fb_tex = 0, fb_stencil = 0, fb_mstex = 0;
   GLuint rb_color = 0, rb_depth = 0, rb_ms = 0, rb_scratch = 0, rb_ds = 0, rb_scratch2 = 0;
+  GLuint rb_10 = 0, rb_11f = 0, fb_10 = 0, fb_11f = 0;  // RGB10_A2, R11F_G11F_B10F
   GLuint tex3d = 0, cubes = 0, dsa = 0, tex_ms = 0;
   GLint off = -1;
   static void clearRect(int x, int y, int w, int h, float r, float g, float b) {
@@ -1100,6 +1103,16 @@ struct RenderTargetsBlit {
     glBindFramebuffer(GL_FRAMEBUFFER, fb_stencil);
     glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, rb_scratch2);
     glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_STENCIL_ATTACHMENT, GL_RENDERBUFFER, rb_ds);
+    for (auto [rb, fb, fmt] : {std::tuple{&rb_10, &fb_10, GLenum{GL_RGB10_A2}},
+                               std::tuple{&rb_11f, &fb_11f, GLenum{GL_R11F_G11F_B10F}}}) {
+      glGenRenderbuffers(1, rb);
+      glBindRenderbuffer(GL_RENDERBUFFER, *rb);
+      glRenderbufferStorage(GL_RENDERBUFFER, fmt, 16, 16);
+      glGenFramebuffers(1, fb);
+      glBindFramebuffer(GL_FRAMEBUFFER, *fb);
+      glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, *rb);
+    }
+    glBindRenderbuffer(GL_RENDERBUFFER, 0);
     glGenTextures(1, &tex_ms);
     glBindTexture(GL_TEXTURE_2D_MULTISAMPLE, tex_ms);
     glTexStorage2DMultisample(GL_TEXTURE_2D_MULTISAMPLE, 4, GL_RGBA8, 16, 32, GL_TRUE);
@@ -1146,6 +1159,13 @@ struct RenderTargetsBlit {
     glClearColor(0.8f, 0.2f, 0.4f, 1);
     glClear(GL_COLOR_BUFFER_BIT);
     ringAt(0.2f, -0.1f, 0.7f, 9);
+    glViewport(0, 0, 16, 16);
+    glBindFramebuffer(GL_FRAMEBUFFER, fb_10);
+    pattern(16, 1, 0.6f, 0.3f, 0.1f);
+    ringAt(0, 0, 0.6f, 13);
+    glBindFramebuffer(GL_FRAMEBUFFER, fb_11f);
+    pattern(16, 2, 0.2f, 0.8f, 0.5f);
+    ringAt(0.2f, 0, 0.5f, 17);
     glBindFramebuffer(GL_FRAMEBUFFER, fb_mstex);
     glViewport(0, 0, 16, 32);
     glClearColor(0.1f, 0.3f, 0.9f, 1);
@@ -1201,7 +1221,9 @@ struct RenderTargetsBlit {
     glDisable(GL_DEPTH_TEST);
     glViewport(0, 0, kSize, kSize);
     toWindow(fb_depth, 32, 32, 0, 0, 32, 32);
-    toWindow(fb_draw, 32, 32, 32, 0, 32, 32);
+    toWindow(fb_draw, 16, 32, 32, 0, 16, 32);  // the left half
+    toWindow(fb_10, 16, 16, 48, 0, 16, 16);
+    toWindow(fb_11f, 16, 16, 48, 16, 16, 16);
     toWindow(fb_ms, 16, 32, 0, 32, 16, 32);  // resolves every frame
     toWindow(fb_mstex, 16, 32, 16, 32, 16, 32);
     glBindFramebuffer(GL_FRAMEBUFFER, fb_tex);

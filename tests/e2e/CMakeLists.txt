@@ -148,5 +148,5 @@ set_tests_properties(e2e.late_join_targets PROPERTIES LABELS "e2e" TIMEOUT 200 S
 add_test(NAME e2e.late_join_blit
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/late_join_targets.sh $<TARGET_FILE:glcave_netdriver>
                  $<TARGET_FILE:glcave-slave> $<TARGET_FILE:glcave> $<TARGET_FILE:gl_features>
-                 render-targets-blit 10 202 47200)
+                 render-targets-blit 12 202 47200)
 set_tests_properties(e2e.late_join_blit PROPERTIES LABELS "e2e" TIMEOUT 200 SKIP_RETURN_CODE 77)

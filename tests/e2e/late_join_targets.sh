@@ -5,9 +5,10 @@
 # their pixels from the master's journal (read back with glGetTexImage face by face and layer
 # by layer, docs/gl-stream.md "Render targets"); its frames from the one it joins at must
 # equal the master's (RGBA max difference 0), and the master must say it read 2 targets back.
-# With MODE render-targets-blit (e2e.late_join_blit): renderbuffers (colour, depth,
-# depth-stencil, multisampled), a multisample texture, a 3D texture, a cube-map array and a DSA
-# texture's level 1, drawn in frame 1 and blitted onto the window every frame: 10 targets.
+# With MODE render-targets-blit (e2e.late_join_blit): renderbuffers (RGBA8, RGB10_A2,
+# R11F_G11F_B10F, depth, depth-stencil, multisampled), a multisample texture, a 3D texture, a
+# cube-map array and a DSA texture's level 1, drawn in frame 1 and blitted onto the window
+# every frame: 12 targets.
 # Usage: late_join_targets.sh SHIM_SO GLCAVE_SLAVE GLCAVE GL_FEATURES [MODE TARGETS OCTET PORT]
 set -euo pipefail
 shim=$1
