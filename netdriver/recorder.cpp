@@ -580,13 +580,18 @@ class Recorder {
       journal_ready_ = journal_->caughtUp([&](journal::Journal& j) {
         journal_reply_.frame = frame;
         journal_reply_.records = j.snapshot();
+        const size_t before = journal_reply_.records.size();
+        const auto t1 = nowMicros();
         size_t targets = appendRenderTargets(j, journal_reply_.records);
+        const auto t2 = nowMicros();
         auto st = j.stats();
         std::fprintf(stderr,
                      "glcave: journal at frame %llu for a joining slave: %zu records, %zu bytes "
-                     "(+%zu render targets read back), %zu live objects, cut in %.1f ms\n",
+                     "(+%zu render targets read back), %zu live objects, cut in %.1f ms "
+                     "(read-back %.1f ms, %zu bytes)\n",
                      static_cast<unsigned long long>(frame), st.records, st.bytes, targets,
-                     st.live_objects, static_cast<double>(nowMicros() - t0) / 1000.0);
+                     st.live_objects, static_cast<double>(t2 - t0) / 1000.0,
+                     static_cast<double>(t2 - t1) / 1000.0, journal_reply_.records.size() - before);
       });
       if (!journal_ready_) journal_off_ = journal_->failure();
     }
