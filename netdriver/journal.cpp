@@ -781,12 +781,12 @@ struct Journal::Impl {
     uint32_t target = 0;           // textures: the target of the first bind
     bool pending_delete = false;   // programs deleted while current
     uint32_t space = 0, name = 0;  // its name and where (share group or context)
-    bool render_target = false;    // textures attached to a framebuffer
-    uint32_t w = 0, h = 0, ifmt = 0, fmt = 0, type = 0;  // glTexImage2D/3D of level 0
+    bool render_target = false;    // textures and renderbuffers attached to a framebuffer
+    uint32_t w = 0, h = 0, ifmt = 0, fmt = 0, type = 0;  // level 0 (or the storage)
     uint32_t depth = 1;  // layers of a 2D array or cube-map array (layer-faces), a 3D's depth
     uint32_t def_target = 0;
     uint32_t levels = 1;     // levels that may hold pixels (storage levels, or the highest + 1)
-    uint32_t samples = 0;    // renderbuffers
+    uint32_t samples = 0;    // renderbuffers and 2D multisample textures
     uint8_t cube_faces = 0;  // cube maps: the faces whose level 0 glTexImage2D defined
   };
   struct Scope {  // an open glPushMatrix / glPushAttrib
@@ -977,9 +977,6 @@ struct Journal::Impl {
     return h;
   }
   void deleteIdentity(uint32_t identity, Entry& e);
-  // Immutable storage (glTex(ture)Storage2D/3D: levels, ifmt, w, h[, d] from field `at`) of
-  // texture `t` bound at `target`: read back as a render target when its target and format
-  // allow.
   // A 2D multisample texture's storage or image: read back (resolved) as renderbuffers are.
   void noteMultisample(uint32_t t, uint32_t target, uint32_t samples, uint32_t ifmt, uint32_t w,
                        uint32_t h) {
@@ -997,6 +994,9 @@ struct Journal::Impl {
     d.fmt = fmt;
     d.type = type;
   }
+  // Immutable storage (glTex(ture)Storage2D/3D: levels, ifmt, w, h[, d] from field `at`) of
+  // texture `t` bound at `target`: read back as a render target when its target and format
+  // allow.
   void noteStorage(uint32_t t, uint32_t target, bool two, bool three, size_t at) {
     uint32_t fmt = 0, type = 0;
     Identity& d = ids[t];

@@ -70,13 +70,15 @@ class Journal {
   //    format and type); `levels`: the levels that may hold pixels (the storage's levels, or
   //    one past the highest level glTexImage defined), the reader asks GL which exist;
   //  - renderbuffers (target GL_RENDERBUFFER) with storage from glRenderbufferStorage* or
-  //    glNamedRenderbufferStorage* in a format listed by transferFormat; `samples` as given.
+  //    glNamedRenderbufferStorage*, and 2D multisample textures (glTex(ture)Storage2D-
+  //    Multisample, glTexImage2DMultisample), in a format transferFormat knows; `samples` as
+  //    given.
   struct RenderTarget {
     uint32_t name = 0;  // the master's texture or renderbuffer name
     uint32_t target = 0, width = 0, height = 0, internal_format = 0, format = 0, type = 0;
     uint32_t depth = 1;
     uint32_t levels = 1;
-    uint32_t samples = 0;  // renderbuffers
+    uint32_t samples = 0;  // renderbuffers and 2D multisample textures (target 0x9100)
   };
   std::vector<RenderTarget> renderTargets() const;
   // The format and type pixels of internal format `ifmt` are read back and uploaded in
