@@ -824,6 +824,8 @@ struct Journal::Impl {
   // state (matrices, bindings, a nested call...) the journal cannot replay by a call.
   struct ListEffects {
     std::unordered_set<uint64_t> writes;
+    std::unordered_set<uint64_t> reads;  // state read when called (a light's position: the
+                                         // modelview matrix)
     bool opaque = false;
   };
   std::unordered_map<uint32_t, ListEffects> list_effects;
@@ -1216,7 +1218,9 @@ void Journal::Impl::noteCompiled(uint16_t id, std::span<const uint8_t> body, con
     case Op::kMaterial:
     case Op::kCurrent:
     case Op::kCurrentTex:
-    case Op::kCurrentAttrib: {
+    case Op::kCurrentAttrib:
+    case Op::kLight:
+    case Op::kClipPlane: {
       // What the command writes, found by analysing it as if it ran now, with the list, the
       // glBegin and the push scopes set aside (compiling changes none of them).
       Entry scratch;
@@ -1232,8 +1236,10 @@ void Journal::Impl::noteCompiled(uint16_t id, std::span<const uint8_t> body, con
       c.in_begin = in_begin;
       c.scopes = std::move(scopes);
       if (!ok) break;
-      for (const Access& a : scratch.acc)
+      for (const Access& a : scratch.acc) {
         if (typeOf(a.res) == kState && a.mode == Mode::kWriteFull) fx.writes.insert(a.res.b);
+        if (typeOf(a.res) == kState && a.mode == Mode::kRead) fx.reads.insert(a.res.b);
+      }
       return;
     }
     default:
@@ -1501,6 +1507,8 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
       e.acc.push_back({obj(l, sub(kSubListBody, 0)), Mode::kRead});
       for (uint64_t b : it->second.writes)
         writeState(e, Res{kState << 56 | cur, b}, Mode::kWriteFull);
+      for (uint64_t b : it->second.reads)
+        e.acc.push_back({Res{kState << 56 | cur, b}, Mode::kRead});
       return true;
     }
     case Op::kCallLists: {
@@ -1515,7 +1523,7 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
         return true;
       const uint8_t* b = f[2].bytes.data();
       std::unordered_set<uint32_t> lists;
-      std::unordered_set<uint64_t> writes;
+      std::unordered_set<uint64_t> writes, reads;
       for (int32_t k = 0; k < n; ++k, b += per) {
         int64_t x = 0;
         switch (type) {
@@ -1560,11 +1568,13 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
         if (it->second.writes.empty()) continue;
         lists.insert(nm->second);
         writes.insert(it->second.writes.begin(), it->second.writes.end());
+        reads.insert(it->second.reads.begin(), it->second.reads.end());
       }
       if (writes.empty()) return true;
       for (uint32_t l : lists) e.acc.push_back({obj(l, sub(kSubListBody, 0)), Mode::kRead});
       e.acc.push_back({state(cur, cmdGroup(gl::k_glListBase), 0), Mode::kRead});
       for (uint64_t w : writes) writeState(e, Res{kState << 56 | cur, w}, Mode::kWriteFull);
+      for (uint64_t r : reads) e.acc.push_back({Res{kState << 56 | cur, r}, Mode::kRead});
       return true;
     }
     case Op::kBindTexture: {

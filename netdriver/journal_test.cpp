@@ -414,6 +414,26 @@ TEST(Journal, ACalledListsListsStateIsRebuiltToo) {
   }
 }
 
+TEST(Journal, ACalledListsLightPositionKeepsTheMatrixItWasCalledWith) {
+  // glLightfv(GL_POSITION) in a list is transformed by the modelview matrix at the call.
+  Stream s;
+  start(s);
+  s.cmd("glNewList").i(1).i(0x1300);
+  s.cmd("glLightfv").i(0x4000).i(0x1203).p({0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0x80, 0x3F, 0, 0, 0, 0});
+  s.cmd("glEndList");
+  s.cmd("glLoadIdentity");
+  s.cmd("glTranslatef").f(1).f(0).f(0);
+  s.cmd("glCallList").i(1);
+  s.cmd("glLoadIdentity");  // the matrix changes after the call: the light stays where it was
+  journal::Journal j;
+  ASSERT_TRUE(j.add(s.take()));
+  j.endFrame(1);
+  auto l = listing(j.snapshot());
+  EXPECT_EQ(count(l, "glCallList"), 1u);
+  EXPECT_EQ(count(l, "glTranslatef"), 1u);
+  EXPECT_EQ(count(l, "glLoadIdentity"), 2u);
+}
+
 TEST(Journal, ListBaseKeepsOnlyItsLastValue) {
   Stream s;
   start(s);
