@@ -14,12 +14,17 @@ namespace glcave::nd {
 extern void* const kWrappers[gl::kCommandCount + 1];
 extern void* const kExtWrappers[gl::kExtCount + 1];
 
+// The sanitizer runtimes (the ASan build of the shim, preloaded after libasan) resolve their
+// interceptors with dlsym(RTLD_NEXT, ...) while they initialise, before their shadow memory
+// exists: everything on the path of a dlsym that is not a GL lookup must be uninstrumented.
+#define GLCAVE_UNSANITIZED __attribute__((no_sanitize("address", "undefined")))
+
 namespace {
 
 using DlsymFn = void* (*)(void*, const char*);
 using DlopenFn = void* (*)(const char*, int);
 
-DlsymFn realDlsymFn() {
+GLCAVE_UNSANITIZED DlsymFn realDlsymFn() {
   static DlsymFn f = [] {
     void* p = dlvsym(RTLD_NEXT, "dlsym", "GLIBC_2.34");
     if (!p) p = dlvsym(RTLD_NEXT, "dlsym", "GLIBC_2.2.5");
@@ -28,7 +33,7 @@ DlsymFn realDlsymFn() {
   return f;
 }
 
-DlopenFn realDlopenFn() {
+GLCAVE_UNSANITIZED DlopenFn realDlopenFn() {
   static DlopenFn f = [] {
     void* p = dlvsym(RTLD_NEXT, "dlopen", "GLIBC_2.34");
     if (!p) p = dlvsym(RTLD_NEXT, "dlopen", "GLIBC_2.2.5");
@@ -72,7 +77,7 @@ bool callerIsGlLibrary(const void* ret) {
 // object that called dlsym, which here is the shim: a second interposer preloaded after the
 // shim would get its own symbol back and recurse forever. So search the objects after the
 // caller's in load order, taking a symbol only from the object that defines it.
-void* nextSymbol(const void* caller, const char* name) {
+GLCAVE_UNSANITIZED void* nextSymbol(const void* caller, const char* name) {
   Dl_info info;
   link_map* self = nullptr;
   if (!dladdr1(caller, &info, reinterpret_cast<void**>(&self), RTLD_DL_LINKMAP) || !self)
@@ -98,9 +103,41 @@ void* nextSymbol(const void* caller, const char* name) {
   return nullptr;
 }
 
+void* sanitizerDlopen(const char* file, int flags);
+
+// Whether `name` can have a wrapper (wrapperFor's first test), without touching anything
+// instrumented.
+GLCAVE_UNSANITIZED bool mayHaveWrapper(const char* name) {
+  return name && ((name[0] == 'g' && name[1] == 'l') ||
+                  (name[0] == 'e' && name[1] == 'g' && name[2] == 'l'));
+}
+
+// (No libc string functions here: while a runtime initialises, its interceptors of them are
+// not ready.)
+GLCAVE_UNSANITIZED bool startsWith(const char* s, const char* prefix) {
+  while (*prefix)
+    if (*s++ != *prefix++) return false;
+  return true;
+}
+
+// A lookup by a sanitizer runtime (libasan's interceptors, resolved while it initialises):
+// it comes before the shim in load order, so its next definition is the shim's own for what
+// the shim defines (dlopen, which they intercept; they leave dlsym alone) and plain
+// dlsym(RTLD_NEXT) from here for the rest, without the dlopen/dlclose of nextSymbol, which it
+// intercepts.
+GLCAVE_UNSANITIZED bool callerIsSanitizerRuntime(const void* caller) {
+  Dl_info info;
+  if (!dladdr(caller, &info) || !info.dli_fname) return false;
+  const char* base = info.dli_fname;
+  for (const char* p = info.dli_fname; *p; ++p)
+    if (*p == '/') base = p + 1;
+  return startsWith(base, "libasan.so") || startsWith(base, "libubsan.so") ||
+         startsWith(base, "liblsan.so");
+}
+
 }  // namespace
 
-void* realDlsym(void* handle, const char* name) {
+GLCAVE_UNSANITIZED void* realDlsym(void* handle, const char* name) {
   DlsymFn f = realDlsymFn();
   return f ? f(handle, name) : nullptr;
 }
@@ -120,22 +157,31 @@ void* wrapperFor(const char* name) {
 
 using namespace glcave::nd;
 
-extern "C" __attribute__((visibility("default"))) void* dlsym(void* handle,
-                                                              const char* name) noexcept {
+extern "C" __attribute__((visibility("default"))) GLCAVE_UNSANITIZED void* dlsym(
+    void* handle, const char* name) noexcept {
   // (name is declared nonnull by glibc; wrapperFor checks it anyway.)
   const void* caller = __builtin_return_address(0);
-  if (isGlHandle(handle) && wrapperFor(name) && !callerIsGlLibrary(caller)) {
+  if (callerIsSanitizerRuntime(caller)) {
+    if (handle == RTLD_NEXT && startsWith(name, "dlopen") && name[6] == 0)
+      return reinterpret_cast<void*>(&sanitizerDlopen);
+    return realDlsym(handle, name);
+  }
+  if (mayHaveWrapper(name) && isGlHandle(handle) && wrapperFor(name) &&
+      !callerIsGlLibrary(caller)) {
     return wrapperFor(name);
   }
   if (handle == RTLD_NEXT) return nextSymbol(caller, name);
   return realDlsym(handle, name);
 }
 
-extern "C" __attribute__((visibility("default"))) void* dlopen(const char* file,
-                                                               int flags) noexcept {
+namespace glcave::nd {
+namespace {
+// dlopen's work, for the exported dlopen and for a sanitizer runtime's REAL(dlopen) (which
+// must not be the exported symbol: that resolves to the runtime's own interceptor first).
+void* shimDlopen(const char* file, int flags, const void* caller) {
   DlopenFn f = realDlopenFn();
   void* h = f ? f(file, flags) : nullptr;
-  if (h && isGlLibraryName(file) && !callerIsGlLibrary(__builtin_return_address(0))) {
+  if (h && isGlLibraryName(file) && !callerIsGlLibrary(caller)) {
     bool known = isGlHandle(h);
     if (!known) {
       int i = g_gl_handle_count.fetch_add(1);
@@ -143,4 +189,15 @@ extern "C" __attribute__((visibility("default"))) void* dlopen(const char* file,
     }
   }
   return h;
+}
+
+void* sanitizerDlopen(const char* file, int flags) {
+  return shimDlopen(file, flags, __builtin_return_address(0));
+}
+}  // namespace
+}  // namespace glcave::nd
+
+extern "C" __attribute__((visibility("default"))) void* dlopen(const char* file,
+                                                               int flags) noexcept {
+  return shimDlopen(file, flags, __builtin_return_address(0));
 }
