@@ -826,8 +826,26 @@ struct Journal::Impl {
     std::unordered_set<uint64_t> writes;
     std::unordered_set<uint64_t> reads;  // state read when called (a light's position: the
                                          // modelview matrix)
+    // State of the texture unit active at the call (its enables, environment and coordinate
+    // generation): (group, key without the unit).
+    std::vector<std::pair<uint32_t, uint64_t>> unit_writes;
     bool opaque = false;
+    bool sets() const { return !writes.empty() || !unit_writes.empty(); }
+    void merge(const ListEffects& o) {
+      writes.insert(o.writes.begin(), o.writes.end());
+      reads.insert(o.reads.begin(), o.reads.end());
+      unit_writes.insert(unit_writes.end(), o.unit_writes.begin(), o.unit_writes.end());
+    }
   };
+  // The accesses of calling lists with effects `fx` (glCallList, glCallLists).
+  void callEffects(const ListEffects& fx, Entry& e) {
+    for (uint64_t b : fx.writes) writeState(e, Res{kState << 56 | cur, b}, Mode::kWriteFull);
+    for (uint64_t b : fx.reads) e.acc.push_back({Res{kState << 56 | cur, b}, Mode::kRead});
+    const uint64_t unit = ctxs[cur].active_unit;
+    for (const auto& [g, k] : fx.unit_writes)
+      writeState(e, state(cur, g, (g == gEnable ? unit << 32 : unit << 40) | k), Mode::kWriteFull);
+    if (!fx.unit_writes.empty()) e.acc.push_back({state(cur, gActiveUnit, 0), Mode::kRead});
+  }
   std::unordered_map<uint32_t, ListEffects> list_effects;
   void noteCompiled(uint16_t id, std::span<const uint8_t> body, const Rule& rule, uint32_t cap);
   std::unordered_map<uint32_t, Ctx> ctxs;
@@ -1204,13 +1222,24 @@ void Journal::Impl::noteCompiled(uint16_t id, std::span<const uint8_t> body, con
     fx.opaque = true;  // changes which lists a later glCallLists calls
     return;
   }
+  auto fv = [&](size_t i) { return i < f.size() ? static_cast<uint32_t>(f[i].v) : 0u; };
   switch (rule.op) {
     case Op::kBegin:
     case Op::kEnd:
     case Op::kSkip:
-      return;  // vertices: no state
+      return;              // vertices: no state
+    case Op::kTexUnitKey:  // glTexEnv* (target, pname, ...): the unit active at the call's
+      fx.unit_writes.push_back({gTexEnv, uint64_t{fv(0) & 0xFFFF} << 24 | fv(1)});
+      return;
+    case Op::kTexGen:  // glTexGen* (coord, pname, ...); an eye plane reads the modelview
+      fx.unit_writes.push_back({gTexGen, uint64_t{fv(0) & 0xFFFF} << 24 | fv(1)});
+      if (fv(1) == kEyePlane) fx.reads.insert(state(cur, gMatrix, kModelview).b);
+      return;
     case Op::kEnable:
-      if (unitCap(cap)) break;  // the texture unit's enables depend on the unit at call time
+      if (unitCap(cap)) {  // the texture unit's enables: of the unit active at the call
+        fx.unit_writes.push_back({gEnable, cap});
+        return;
+      }
       [[fallthrough]];
     case Op::kState:
     case Op::kStateKey1:
@@ -1503,12 +1532,9 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
       // on it (with the body it runs), so a late joiner's state is the master's.
       uint32_t l = lookup(kList, v(0));
       auto it = l ? list_effects.find(l) : list_effects.end();
-      if (it == list_effects.end() || it->second.opaque || it->second.writes.empty()) return true;
+      if (it == list_effects.end() || it->second.opaque || !it->second.sets()) return true;
       e.acc.push_back({obj(l, sub(kSubListBody, 0)), Mode::kRead});
-      for (uint64_t b : it->second.writes)
-        writeState(e, Res{kState << 56 | cur, b}, Mode::kWriteFull);
-      for (uint64_t b : it->second.reads)
-        e.acc.push_back({Res{kState << 56 | cur, b}, Mode::kRead});
+      callEffects(it->second, e);
       return true;
     }
     case Op::kCallLists: {
@@ -1523,7 +1549,7 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
         return true;
       const uint8_t* b = f[2].bytes.data();
       std::unordered_set<uint32_t> lists;
-      std::unordered_set<uint64_t> writes, reads;
+      ListEffects all;
       for (int32_t k = 0; k < n; ++k, b += per) {
         int64_t x = 0;
         switch (type) {
@@ -1565,16 +1591,14 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
         auto it = list_effects.find(nm->second);
         if (it == list_effects.end()) continue;
         if (it->second.opaque) return true;
-        if (it->second.writes.empty()) continue;
+        if (!it->second.sets()) continue;
         lists.insert(nm->second);
-        writes.insert(it->second.writes.begin(), it->second.writes.end());
-        reads.insert(it->second.reads.begin(), it->second.reads.end());
+        all.merge(it->second);
       }
-      if (writes.empty()) return true;
+      if (!all.sets()) return true;
       for (uint32_t l : lists) e.acc.push_back({obj(l, sub(kSubListBody, 0)), Mode::kRead});
       e.acc.push_back({state(cur, cmdGroup(gl::k_glListBase), 0), Mode::kRead});
-      for (uint64_t w : writes) writeState(e, Res{kState << 56 | cur, w}, Mode::kWriteFull);
-      for (uint64_t r : reads) e.acc.push_back({Res{kState << 56 | cur, r}, Mode::kRead});
+      callEffects(all, e);
       return true;
     }
     case Op::kBindTexture: {

@@ -434,6 +434,41 @@ TEST(Journal, ACalledListsLightPositionKeepsTheMatrixItWasCalledWith) {
   EXPECT_EQ(count(l, "glLoadIdentity"), 2u);
 }
 
+TEST(Journal, ACalledListsTextureUnitStateIsTheUnitActiveAtTheCall) {
+  auto body = [](Stream& s) {
+    s.cmd("glNewList").i(1).i(0x1300);
+    s.cmd("glEnable").i(kTex2D);
+    s.cmd("glTexEnvi").i(0x2300).i(0x2200).i(0x2100);  // TEXTURE_ENV_MODE MODULATE
+    s.cmd("glEndList");
+  };
+  {
+    Stream s;
+    start(s);
+    body(s);
+    s.cmd("glActiveTexture").i(0x84C1);  // unit 1
+    s.cmd("glCallList").i(1);
+    s.cmd("glActiveTexture").i(0x84C0);
+    s.cmd("glDisable").i(kTex2D);  // unit 0's: unit 1's enable is still the call's
+    journal::Journal j;
+    ASSERT_TRUE(j.add(s.take()));
+    j.endFrame(1);
+    auto l = listing(j.snapshot());
+    EXPECT_EQ(count(l, "glCallList"), 1u);
+    EXPECT_EQ(count(l, "glActiveTexture"), 2u);  // unit 1 for the call, then the last one
+  }
+  Stream s;
+  start(s);
+  body(s);
+  s.cmd("glActiveTexture").i(0x84C1);
+  s.cmd("glCallList").i(1);
+  s.cmd("glDisable").i(kTex2D);  // both of unit 1's states set again after the call
+  s.cmd("glTexEnvi").i(0x2300).i(0x2200).i(0x1E01);
+  journal::Journal j;
+  ASSERT_TRUE(j.add(s.take()));
+  j.endFrame(1);
+  EXPECT_EQ(count(listing(j.snapshot()), "glCallList"), 0u);
+}
+
 TEST(Journal, ListBaseKeepsOnlyItsLastValue) {
   Stream s;
   start(s);
