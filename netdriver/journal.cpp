@@ -1688,7 +1688,7 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
                             d.ifmt == v(2) && d.fmt == v(6) && d.type == v(7);
           d.def_target = face ? kCubeMap : target;
           d.cube_faces =
-              face ? static_cast<uint8_t>((same ? d.cube_faces : 0) | 1u << (face - 1)) : 0;
+              static_cast<uint8_t>(face ? ((same ? d.cube_faces : 0) | 1u << (face - 1)) : 0u);
           d.ifmt = v(2);
           d.w = v(3);
           d.h = v(4);
