@@ -7,9 +7,7 @@
 // reads the indices back through a read mapping to find the vertex range. Same command line as
 // gl_features, one mode:
 //   gles2_client_arrays client-arrays [FRAMES]
-#include <EGL/egl.h>
 #include <GLES2/gl2.h>
-#include <X11/Xlib.h>
 
 #include <cmath>
 #include <cstdint>
@@ -18,21 +16,12 @@
 #include <cstring>
 #include <vector>
 
+#include "gles_window.h"
+
 namespace {
 
-[[noreturn]] void die(const char* what) {
-  std::fprintf(stderr, "gles2_client_arrays: %s\n", what);
-  std::exit(1);
-}
-
 GLuint shader(GLenum type, const char* src) {
-  GLuint s = glCreateShader(type);
-  glShaderSource(s, 1, &src, nullptr);
-  glCompileShader(s);
-  GLint ok = 0;
-  glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
-  if (!ok) die("shader does not compile");
-  return s;
+  return gles_app::shader("gles2_client_arrays", type, src);
 }
 
 }  // namespace
@@ -44,37 +33,7 @@ int main(int argc, char** argv) {
   }
   int frames = argc > 2 ? std::atoi(argv[2]) : 30;
   if (frames <= 0) return 2;
-  Display* x = XOpenDisplay(nullptr);
-  if (!x) die("cannot open the X display");
-  Window win = XCreateSimpleWindow(x, DefaultRootWindow(x), 0, 0, 64, 64, 0, 0, 0);
-  XMapWindow(x, win);
-  EGLDisplay dpy = eglGetDisplay(reinterpret_cast<EGLNativeDisplayType>(x));
-  if (!eglInitialize(dpy, nullptr, nullptr)) die("eglInitialize failed");
-  const EGLint attrs[] = {EGL_SURFACE_TYPE,
-                          EGL_WINDOW_BIT,
-                          EGL_RENDERABLE_TYPE,
-                          EGL_OPENGL_ES2_BIT,
-                          EGL_RED_SIZE,
-                          8,
-                          EGL_GREEN_SIZE,
-                          8,
-                          EGL_BLUE_SIZE,
-                          8,
-                          EGL_ALPHA_SIZE,
-                          8,
-                          EGL_NONE};
-  EGLConfig cfg;
-  EGLint n = 0;
-  if (!eglChooseConfig(dpy, attrs, &cfg, 1, &n) || n < 1) die("no GLES 2 RGBA8 EGL config");
-  EGLSurface surf =
-      eglCreateWindowSurface(dpy, cfg, static_cast<EGLNativeWindowType>(win), nullptr);
-  eglBindAPI(EGL_OPENGL_ES_API);
-  const EGLint ctx_attrs[] = {EGL_CONTEXT_CLIENT_VERSION, 2, EGL_NONE};
-  EGLContext ctx = eglCreateContext(dpy, cfg, EGL_NO_CONTEXT, ctx_attrs);
-  if (surf == EGL_NO_SURFACE || ctx == EGL_NO_CONTEXT)
-    die("cannot create the EGL surface or context");
-  eglMakeCurrent(dpy, surf, surf, ctx);
-  glViewport(0, 0, 64, 64);
+  gles_app::Window window("gles2_client_arrays", 2, 0);
   GLuint prog = glCreateProgram();
   glAttachShader(
       prog, shader(GL_VERTEX_SHADER,
@@ -133,13 +92,7 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "gles2_client_arrays: GL error 0x%04X in frame %d\n", e, f);
       return 1;
     }
-    eglSwapBuffers(dpy, surf);
+    window.swap();
   }
-  eglMakeCurrent(dpy, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
-  eglDestroyContext(dpy, ctx);
-  eglDestroySurface(dpy, surf);
-  eglTerminate(dpy);
-  XDestroyWindow(x, win);
-  XCloseDisplay(x);
   return 0;
 }

@@ -6,9 +6,7 @@
 // through a read mapping to find that draw's vertices, and must raise no error of its own
 // doing so). glGetError is checked after every frame. Same command line as gl_features:
 //   gles31_indirect indirect [FRAMES]
-#include <EGL/egl.h>
 #include <GLES3/gl31.h>
-#include <X11/Xlib.h>
 
 #include <cmath>
 #include <cstdio>
@@ -16,21 +14,12 @@
 #include <cstring>
 #include <vector>
 
+#include "gles_window.h"
+
 namespace {
 
-[[noreturn]] void die(const char* what) {
-  std::fprintf(stderr, "gles31_indirect: %s\n", what);
-  std::exit(1);
-}
-
 GLuint shader(GLenum type, const char* src) {
-  GLuint s = glCreateShader(type);
-  glShaderSource(s, 1, &src, nullptr);
-  glCompileShader(s);
-  GLint ok = 0;
-  glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
-  if (!ok) die("shader does not compile");
-  return s;
+  return gles_app::shader("gles31_indirect", type, src);
 }
 
 // A fan of 12 triangles around (cx, 0): x, y, r, g, b per vertex, the centre first.
@@ -52,37 +41,7 @@ int main(int argc, char** argv) {
   }
   int frames = argc > 2 ? std::atoi(argv[2]) : 30;
   if (frames <= 0) return 2;
-  Display* x = XOpenDisplay(nullptr);
-  if (!x) die("cannot open the X display");
-  Window win = XCreateSimpleWindow(x, DefaultRootWindow(x), 0, 0, 64, 64, 0, 0, 0);
-  XMapWindow(x, win);
-  EGLDisplay dpy = eglGetDisplay(reinterpret_cast<EGLNativeDisplayType>(x));
-  if (!eglInitialize(dpy, nullptr, nullptr)) die("eglInitialize failed");
-  const EGLint attrs[] = {EGL_SURFACE_TYPE,
-                          EGL_WINDOW_BIT,
-                          EGL_RENDERABLE_TYPE,
-                          EGL_OPENGL_ES3_BIT,
-                          EGL_RED_SIZE,
-                          8,
-                          EGL_GREEN_SIZE,
-                          8,
-                          EGL_BLUE_SIZE,
-                          8,
-                          EGL_ALPHA_SIZE,
-                          8,
-                          EGL_NONE};
-  EGLConfig cfg;
-  EGLint n = 0;
-  if (!eglChooseConfig(dpy, attrs, &cfg, 1, &n) || n < 1) die("no GLES 3 RGBA8 EGL config");
-  EGLSurface surf =
-      eglCreateWindowSurface(dpy, cfg, static_cast<EGLNativeWindowType>(win), nullptr);
-  eglBindAPI(EGL_OPENGL_ES_API);
-  const EGLint ctx_attrs[] = {EGL_CONTEXT_MAJOR_VERSION, 3, EGL_CONTEXT_MINOR_VERSION, 1, EGL_NONE};
-  EGLContext ctx = eglCreateContext(dpy, cfg, EGL_NO_CONTEXT, ctx_attrs);
-  if (surf == EGL_NO_SURFACE || ctx == EGL_NO_CONTEXT)
-    die("cannot create the EGL surface or a GLES 3.1 context");
-  eglMakeCurrent(dpy, surf, surf, ctx);
-  glViewport(0, 0, 64, 64);
+  gles_app::Window window("gles31_indirect", 3, 1);
   GLuint prog = glCreateProgram();
   glAttachShader(prog,
                  shader(GL_VERTEX_SHADER,
@@ -157,13 +116,7 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "gles31_indirect: GL error 0x%04X after frame %d\n", e, f);
       return 1;
     }
-    eglSwapBuffers(dpy, surf);
+    window.swap();
   }
-  eglMakeCurrent(dpy, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
-  eglDestroyContext(dpy, ctx);
-  eglDestroySurface(dpy, surf);
-  eglTerminate(dpy);
-  XDestroyWindow(x, win);
-  XCloseDisplay(x);
   return 0;
 }
