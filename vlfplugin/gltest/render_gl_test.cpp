@@ -2,6 +2,7 @@
 // VLF: same pixel centres, same texels, same direction lookup (in float on the GPU).
 #include <cmath>
 #include <cstdio>
+#include <functional>
 
 #include <gtest/gtest.h>
 
@@ -47,6 +48,43 @@ void expectGpuMatchesCpu(const VlfData& d, const Camera& cam, const char* what) 
               what, gpu->rendererName().c_str(), e.rmse, e.meanReference, differ, pixels);
 }
 
+// A 4 x 4 m floor under a 1 m² lamp 1 m above it, and a 2 x 1 texture (red for u < 0.5, blue
+// beyond) that the materials may name; `set_uv` gives each triangle its texture coordinates.
+Scene splitTextureScene(const Material& floor, const Material& lamp,
+                        const std::function<void(Triangle&)>& set_uv) {
+  Scene s;
+  s.materials = {floor, lamp};
+  Texture t;
+  t.name = "split";
+  t.width = 2;
+  t.height = 1;
+  t.rgb = {1, 0, 0, 0, 0, 1};
+  s.textures.push_back(t);
+  s.surfaces = {Surface{"floor", 0}, Surface{"lamp", 1}};
+  auto quad = [&](uint32_t surface, Point3f a, Point3f b, Point3f c, Point3f d) {
+    const uint32_t m = s.surfaces[surface].material;
+    Triangle t0{{a, b, c}, surface, m}, t1{{a, c, d}, surface, m};
+    set_uv(t0);
+    set_uv(t1);
+    s.triangles.push_back(t0);
+    s.triangles.push_back(t1);
+  };
+  quad(0, {-2, 0, -2}, {-2, 0, 2}, {2, 0, 2}, {2, 0, -2});
+  quad(1, {-0.5f, 1, -0.5f}, {0.5f, 1, -0.5f}, {0.5f, 1, 0.5f}, {-0.5f, 1, 0.5f});
+  s.finalize();
+  return s;
+}
+
+// A small, fast bake (f = 4, N = 64, 4 iterations, 2 threads).
+VlfData bakeSmall(const Scene& s) {
+  BakeOptions o;
+  o.frequency = 4;
+  o.resolution = 64;
+  o.iterations = 4;
+  o.threads = 2;
+  return bakeScene(s, o, nullptr);
+}
+
 TEST(VlfGpu, CornellBoxMatchesCpu) {
   std::string error;
   auto scene = loadObj(GLCAVE_CORNELL_OBJ, &error);
@@ -90,35 +128,13 @@ TEST(VlfGpu, MirrorRoomMatchesCpuIncludingGrazingViews) {
 // A textured emitter (docs/vlf.md "Textured emitters"): the atlas holds each texel's own Le, so
 // the GPU shows the lamp red on its left and blue on its right, as the CPU renderer does.
 TEST(VlfGpu, TexturedEmitterMatchesCpu) {
-  Scene s;
   Material floor{"floor", Color3f(0.5f), Color3f(0.0f), Color3f(0.0f), 0.0f, -1};
   Material lamp{"lamp", Color3f(0.0f), Color3f(5.0f), Color3f(0.0f), 0.0f, 0};
-  s.materials = {floor, lamp};
-  Texture t;
-  t.name = "split";
-  t.width = 2;
-  t.height = 1;
-  t.rgb = {1, 0, 0, 0, 0, 1};  // u < 0.5 red, u >= 0.5 blue
-  s.textures.push_back(t);
-  s.surfaces = {Surface{"floor", 0}, Surface{"lamp", 1}};
-  auto quad = [&](uint32_t surface, Point3f a, Point3f b, Point3f c, Point3f d) {
-    const uint32_t m = s.surfaces[surface].material;
-    Triangle t0{{a, b, c}, surface, m}, t1{{a, c, d}, surface, m};
-    for (Triangle* tri : {&t0, &t1})
-      for (int k = 0; k < 3; ++k) tri->uv[k] = {tri->p[k].x + 0.5f, tri->p[k].z + 0.5f};
-    s.triangles.push_back(t0);
-    s.triangles.push_back(t1);
-  };
-  quad(0, {-2, 0, -2}, {-2, 0, 2}, {2, 0, 2}, {2, 0, -2});
-  quad(1, {-0.5f, 1, -0.5f}, {0.5f, 1, -0.5f}, {0.5f, 1, 0.5f}, {-0.5f, 1, 0.5f});
-  s.finalize();
+  const Scene s = splitTextureScene(floor, lamp, [](Triangle& tri) {
+    for (int k = 0; k < 3; ++k) tri.uv[k] = {tri.p[k].x + 0.5f, tri.p[k].z + 0.5f};
+  });
   ASSERT_TRUE(s.hasTexturedEmitters());
-  BakeOptions o;
-  o.frequency = 4;
-  o.resolution = 64;
-  o.iterations = 4;
-  o.threads = 2;
-  const VlfData d = bakeScene(s, o, nullptr);
+  const VlfData d = bakeSmall(s);
   ASSERT_FALSE(d.emission.empty());
   Camera cam;
   cam.eye = {0.0, 0.3, 1.2};
@@ -151,36 +167,14 @@ TEST(VlfGpu, TexturedEmitterMatchesCpu) {
 // A floor with a per-texel albedo (2 x 1 texture: red for x < 0, blue beyond, Kd 0.8 as factor)
 // under a white lamp: the GPU atlas holds each texel's own Kd E / pi, as the CPU renderer.
 TEST(VlfGpu, TexturedAlbedoMatchesCpu) {
-  Scene s;
   Material floor{"floor", Color3f(0.8f), Color3f(0.0f), Color3f(0.0f), 0.0f, -1, 0};
   Material lamp{"lamp", Color3f(0.0f), Color3f(5.0f), Color3f(0.0f), 0.0f, -1, -1};
-  s.materials = {floor, lamp};
-  Texture t;
-  t.name = "split";
-  t.width = 2;
-  t.height = 1;
-  t.rgb = {1, 0, 0, 0, 0, 1};
-  s.textures.push_back(t);
-  s.surfaces = {Surface{"floor", 0}, Surface{"lamp", 1}};
-  auto quad = [&](uint32_t surface, Point3f a, Point3f b, Point3f c, Point3f d) {
-    const uint32_t m = s.surfaces[surface].material;
-    Triangle t0{{a, b, c}, surface, m}, t1{{a, c, d}, surface, m};
-    for (Triangle* tri : {&t0, &t1})
-      for (int k = 0; k < 3; ++k)
-        tri->uvAlbedo[k] = {(tri->p[k].x + 2.0f) / 4.0f, (tri->p[k].z + 2.0f) / 4.0f};
-    s.triangles.push_back(t0);
-    s.triangles.push_back(t1);
-  };
-  quad(0, {-2, 0, -2}, {-2, 0, 2}, {2, 0, 2}, {2, 0, -2});
-  quad(1, {-0.5f, 1, -0.5f}, {0.5f, 1, -0.5f}, {0.5f, 1, 0.5f}, {-0.5f, 1, 0.5f});
-  s.finalize();
+  const Scene s = splitTextureScene(floor, lamp, [](Triangle& tri) {
+    for (int k = 0; k < 3; ++k)
+      tri.uvAlbedo[k] = {(tri.p[k].x + 2.0f) / 4.0f, (tri.p[k].z + 2.0f) / 4.0f};
+  });
   ASSERT_TRUE(s.hasTexturedAlbedo());
-  BakeOptions o;
-  o.frequency = 4;
-  o.resolution = 64;
-  o.iterations = 4;
-  o.threads = 2;
-  const VlfData d = bakeScene(s, o, nullptr);
+  const VlfData d = bakeSmall(s);
   ASSERT_FALSE(d.albedo.empty());
   Camera cam;
   cam.eye = {0.0, 0.8, 1.6};
