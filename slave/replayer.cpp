@@ -487,6 +487,16 @@ bool Replayer::indirectCommands(ByteReader& r, const Ptr& p, uint32_t cmd_bytes,
   return true;
 }
 
+bool Replayer::attribOffset(ByteReader& r, const Ptr& p, uint32_t binding, const char* what) {
+  if (p.data == nullptr) return true;  // null: no array (GL reads nothing until one is set)
+  int bound = 0;
+  if (auto geti = reinterpret_cast<GetIv>(proc(gl::k_glGetIntegerv))) geti(binding, &bound);
+  if (bound != 0) return true;
+  return bad(r, std::string(what) + ": offset " +
+                    std::to_string(reinterpret_cast<uintptr_t>(p.data)) +
+                    " with no buffer bound (GL would read it as a client address)");
+}
+
 bool Replayer::bad(ByteReader& r, const std::string& what) {
   size_t at = record_offset_ + nd::kRecordHeaderSize + (r.ok() ? r.pos() : r.failedAt());
   error_ = where(at) + ": " + what + (r.ok() ? "" : ": truncated");

@@ -179,6 +179,11 @@ class Replayer {
   // drawcount and stride say, or the form does not fit the indirect buffer binding.
   bool indirectCommands(ByteReader& r, const Ptr& p, uint32_t cmd_bytes, int64_t drawcount,
                         int64_t stride, const void** out);
+  // A pointer of the `attrib` rule (glVertexAttribPointer and the like) that travels as an
+  // offset: GL takes it as one only while a buffer is bound at `binding` (a GL_*_BINDING);
+  // with none it would be a client address, and an offset from the stream must never be
+  // dereferenced. False, with bad()'s error, for a non-null offset and no buffer bound.
+  bool attribOffset(ByteReader& r, const Ptr& p, uint32_t binding, const char* what);
   bool bad(ByteReader& r, const std::string& what);
   bool badSize(ByteReader& r, const char* what, size_t got);
   bool missing(uint16_t id);

@@ -44,10 +44,11 @@ extern "C" void fakeShaderSource(unsigned shader, int count, const char* const* 
   g_calls->log.push_back("glShaderSource " + std::to_string(shader) + " " + all);
 }
 
-// The GL_DRAW_INDIRECT_BUFFER binding the fake reports (0: none bound).
+// The GL_DRAW_INDIRECT_BUFFER and GL_ARRAY_BUFFER bindings the fake reports (0: none bound).
 int g_indirect_bound = 0;
+int g_array_bound = 7;  // the program's buffer 7
 extern "C" void fakeGetIntegerv(unsigned pname, int* v) {
-  *v = pname == 0x8894 ? 7 : 0;                // GL_ARRAY_BUFFER_BINDING: the program's buffer 7
+  *v = pname == 0x8894 ? g_array_bound : 0;    // GL_ARRAY_BUFFER_BINDING
   if (pname == 0x8F43) *v = g_indirect_bound;  // GL_DRAW_INDIRECT_BUFFER_BINDING
 }
 extern "C" void fakeGenBuffers(int n, unsigned* out) {
@@ -214,6 +215,7 @@ class ReplayerTest : public ::testing::Test {
   void SetUp() override {
     g_calls = &calls;
     g_indirect_bound = 0;
+    g_array_bound = 7;
   }
   void TearDown() override { g_calls = nullptr; }
   Calls calls;
@@ -760,6 +762,21 @@ TEST_F(ReplayerTest, BadMultiDrawElements) {
 // The *IndirectCount draws carry two offsets (commands, draw count): client memory for the
 // commands is refused.
 TEST_F(ReplayerTest, IndirectCountOffsets) {
+  // The commands' offset, with no indirect buffer bound, would be read as a client address.
+  Stream n;
+  n.begin(gl::k_glMultiDrawElementsIndirectCount);
+  n.w().u32(4);
+  n.w().u32(0x1405);
+  n.w().u32(nd::kPtrOffset);
+  n.w().u64(20);
+  n.w().u64(8);
+  n.w().u32(3);
+  n.w().u32(20);
+  n.end();
+  EXPECT_FALSE(replayer.replayFrame(1, n.bytes, &err));
+  EXPECT_NE(err.find("indirect: offset 20 with no buffer bound"), std::string::npos) << err;
+  EXPECT_TRUE(calls.log.empty());
+  g_indirect_bound = 9;  // as on the master
   Stream s;
   s.begin(gl::k_glMultiDrawElementsIndirectCount);
   s.w().u32(4);
@@ -901,6 +918,34 @@ TEST_F(ReplayerTest, BadIndirectCommands) {
   EXPECT_FALSE(replayer.replayFrame(3, t.bytes, &err));
   EXPECT_NE(err.find("indirect: truncated"), std::string::npos) << err;
   EXPECT_TRUE(calls.log.empty());
+}
+
+// A vertex array pointer that travels as an offset is used as one only while a buffer is
+// bound: with none, GL would read the number as a client address. Null is an empty array.
+TEST_F(ReplayerTest, AttribOffsetNeedsABoundBuffer) {
+  auto record = [](uint64_t offset) {
+    Stream s;
+    s.begin(gl::k_glVertexAttribPointer);
+    s.w().u32(1);       // index
+    s.w().u32(3);       // size
+    s.w().u32(0x1406);  // GL_FLOAT
+    s.w().u8(0);
+    s.w().u32(12);
+    s.w().u32(nd::kPtrOffset);
+    s.w().u64(offset);
+    s.end();
+    return s.bytes;
+  };
+  ASSERT_TRUE(replayer.replayFrame(1, record(48), &err)) << err;
+  ASSERT_EQ(calls.log.size(), 1u);
+  EXPECT_EQ(calls.log[0], "glVertexAttribPointer 1 3 5126 0 12 48");
+  g_array_bound = 0;
+  EXPECT_FALSE(replayer.replayFrame(2, record(0x7ffe1234), &err));
+  EXPECT_NE(err.find("glVertexAttribPointer"), std::string::npos) << err;
+  EXPECT_NE(err.find("pointer: offset 2147357236 with no buffer bound"), std::string::npos) << err;
+  EXPECT_EQ(calls.log.size(), 1u) << "nothing called for the refused record";
+  ASSERT_TRUE(replayer.replayFrame(3, record(0), &err)) << err;
+  EXPECT_EQ(calls.log.size(), 2u);
 }
 
 }  // namespace

@@ -724,6 +724,7 @@ def emit_decoder(out, ids, cmds):
                 L.append('      if (%s_p.bytes && %s_p.size < pixelBytes(%s)) return badSize(rd_, "%s", %s_p.size);' % (p.name, p.name, ', '.join(ra) + (', false' if ra[4] == '1' else ', true'), p.name, p.name))
             elif rule == 'attrib':
                 L.append('      if (%s_p.bytes) return bad(rd_, "%s (client memory is not carried yet)");' % (p.name, p.name))
+                L.append('      if (!attribOffset(rd_, %s_p, %s, "%s")) return false;' % (p.name, ra[0], p.name))
             elif rule == 'indirect':
                 # An indirect draw's commands (docs/gl-stream.md): an offset into the bound
                 # GL_DRAW_INDIRECT_BUFFER, or the commands' bytes, checked against drawcount and
