@@ -82,7 +82,7 @@ TEST(SwapPriority, RefusedWithoutTheRightSaysSoOnce) {
   if (pid == 0) {
     rlimit r{0, 0};
     setrlimit(RLIMIT_RTPRIO, &r);
-    if (geteuid() == 0 && setuid(65534) != 0) _exit(3);
+    if (geteuid() == 0 && setuid(65534) != 0) _exit(77);  // cannot drop root here: skip
     std::vector<std::string> said;
     SwapPriority p(5, [&](const std::string& l) { said.push_back(l); });
     p.raise();
@@ -95,6 +95,7 @@ TEST(SwapPriority, RefusedWithoutTheRightSaysSoOnce) {
   int status = 0;
   ASSERT_EQ(waitpid(pid, &status, 0), pid);
   ASSERT_TRUE(WIFEXITED(status));
+  if (WEXITSTATUS(status) == 77) GTEST_SKIP() << "root's uid cannot be dropped here";
   EXPECT_EQ(WEXITSTATUS(status), 0);
 }
 
