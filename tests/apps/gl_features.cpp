@@ -151,6 +151,34 @@ std::vector<V> ring(int n, float cx, float cy, float rad, int frame) {
   return v;
 }
 
+// The triangles of `rings` 12-triangle fans as GL_TRIANGLES indices (0, i, i + 1 of each
+// ring's 14 vertices, every ring from index 0: a draw picks its ring by base vertex), uploaded
+// to `ebo` as GL_ELEMENT_ARRAY_BUFFER (left bound).
+void uploadFanIndices(GLuint ebo, int rings) {
+  std::vector<GLuint> idx;
+  for (int r = 0; r < rings; ++r)
+    for (GLuint i = 1; i + 1 < 14; ++i) {
+      idx.push_back(0);
+      idx.push_back(i);
+      idx.push_back(i + 1);
+    }
+  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, ebo);
+  glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(idx.size() * 4), idx.data(),
+               GL_STREAM_DRAW);
+}
+
+// Array commands followed by element commands in one GL_DRAW_INDIRECT_BUFFER `buffer` (left
+// bound): the element commands start at sizeof(arrays).
+template <class A, class E>
+void uploadCommands(GLuint buffer, const A& arrays, const E& elements) {
+  std::vector<uint8_t> blob(sizeof arrays + sizeof elements);
+  std::memcpy(blob.data(), &arrays, sizeof arrays);
+  std::memcpy(blob.data() + sizeof arrays, &elements, sizeof elements);
+  glBindBuffer(GL_DRAW_INDIRECT_BUFFER, buffer);
+  glBufferData(GL_DRAW_INDIRECT_BUFFER, static_cast<GLsizeiptr>(blob.size()), blob.data(),
+               GL_STREAM_DRAW);
+}
+
 void attribs(const V* base) {
   glVertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, sizeof(V), &base->x);
   glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, sizeof(V), &base->r);
@@ -490,26 +518,12 @@ struct MultiDraw {
     glUniform2f(off, 0.0f, 0.2f);
     glMultiDrawArrays(GL_TRIANGLE_FAN, firsts + 1, counts + 1, 3);
     // 3. Indirect: the commands in a buffer (third row: arrays; bottom row: elements).
-    std::vector<GLuint> idx;
-    for (int r = 0; r < 4; ++r)
-      for (GLuint i = 1; i + 1 < 14; ++i) {
-        idx.push_back(0);
-        idx.push_back(i);
-        idx.push_back(i + 1);
-      }
-    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, ebo);
-    glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(idx.size() * 4), idx.data(),
-                 GL_STREAM_DRAW);
+    uploadFanIndices(ebo, 4);
     ArraysCmd ac[3] = {{14, 1, 0, 0}, {static_cast<GLuint>(8 + f % 7), 1, 14, 0}, {14, 1, 42, 0}};
     ElementsCmd ec[3] = {{36, 1, 0, 0, 0},
                          {static_cast<GLuint>(3 * (1 + f % 12)), 1, 36, 14, 0},
                          {36, 1, 72, 28, 0}};
-    std::vector<uint8_t> blob(sizeof ac + sizeof ec);
-    std::memcpy(blob.data(), ac, sizeof ac);
-    std::memcpy(blob.data() + sizeof ac, ec, sizeof ec);
-    glBindBuffer(GL_DRAW_INDIRECT_BUFFER, cmds);
-    glBufferData(GL_DRAW_INDIRECT_BUFFER, static_cast<GLsizeiptr>(blob.size()), blob.data(),
-                 GL_STREAM_DRAW);
+    uploadCommands(cmds, ac, ec);
     glUniform2f(off, 0.0f, -0.2f);
     glDrawArraysIndirect(GL_TRIANGLE_FAN, reinterpret_cast<void*>(sizeof(ArraysCmd)));
     glMultiDrawArraysIndirect(GL_TRIANGLE_FAN, nullptr, 1, 0);
@@ -669,15 +683,7 @@ struct IndirectCount {
     glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(all.size() * sizeof(V)), all.data(),
                  GL_STREAM_DRAW);
     attribOffsets();
-    std::vector<GLuint> idx;
-    for (GLuint i = 1; i + 1 < 14; ++i) {
-      idx.push_back(0);
-      idx.push_back(i);
-      idx.push_back(i + 1);
-    }
-    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, ebo);
-    glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(idx.size() * 4), idx.data(),
-                 GL_STREAM_DRAW);
+    uploadFanIndices(ebo, 1);
     // Four array commands (rings 3, 0, 2, 1) and four element commands (rings by base vertex).
     ArraysCmd ac[4] = {
         {14, 1, 42, 0}, {static_cast<GLuint>(6 + f % 9), 1, 0, 0}, {14, 1, 28, 0}, {14, 1, 14, 0}};
@@ -685,12 +691,7 @@ struct IndirectCount {
                          {static_cast<GLuint>(3 * (1 + f % 12)), 1, 0, 42, 0},
                          {36, 1, 0, 0, 0},
                          {36, 1, 0, 28, 0}};
-    std::vector<uint8_t> blob(sizeof ac + sizeof ec);
-    std::memcpy(blob.data(), ac, sizeof ac);
-    std::memcpy(blob.data() + sizeof ac, ec, sizeof ec);
-    glBindBuffer(GL_DRAW_INDIRECT_BUFFER, cmds);
-    glBufferData(GL_DRAW_INDIRECT_BUFFER, static_cast<GLsizeiptr>(blob.size()), blob.data(),
-                 GL_STREAM_DRAW);
+    uploadCommands(cmds, ac, ec);
     // Draw counts: 8 bytes of padding, then the arrays' and the elements' counts.
     GLuint counts[4] = {0xDEAD, 0xBEEF, static_cast<GLuint>(1 + f % 4),
                         static_cast<GLuint>(1 + (f / 2) % 4)};
@@ -742,15 +743,7 @@ struct IndirectClientArrays {
     all.insert(all.end(), 7, V{9, 9, 0, 0, 0});
     glBindBuffer(GL_ARRAY_BUFFER, 0);
     attribs(all.data());
-    std::vector<GLuint> idx;
-    for (GLuint i = 1; i + 1 < 14; ++i) {
-      idx.push_back(0);
-      idx.push_back(i);
-      idx.push_back(i + 1);
-    }
-    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, ebo);
-    glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(idx.size() * 4), idx.data(),
-                 GL_STREAM_DRAW);
+    uploadFanIndices(ebo, 1);
     auto ring0 = [](int r) { return static_cast<GLuint>(5 + 14 * r); };
     // Array commands: ring 1 + f % 4 (first row); rings 4, 0 and 5 (counted, third row).
     IndirectCount::ArraysCmd ac[4] = {{14, 1, ring0(1 + f % 4), 0},
@@ -765,12 +758,7 @@ struct IndirectClientArrays {
         {36, 1, 0, static_cast<GLint>(ring0(1)), 0, 0},
         {36, 1, 0, static_cast<GLint>(ring0(5)), 0, 0},
         {18, 1, 0, static_cast<GLint>(ring0(0)), 0, 0}};
-    std::vector<uint8_t> blob(sizeof ac + sizeof ec);
-    std::memcpy(blob.data(), ac, sizeof ac);
-    std::memcpy(blob.data() + sizeof ac, ec, sizeof ec);
-    glBindBuffer(GL_DRAW_INDIRECT_BUFFER, cmds);
-    glBufferData(GL_DRAW_INDIRECT_BUFFER, static_cast<GLsizeiptr>(blob.size()), blob.data(),
-                 GL_STREAM_DRAW);
+    uploadCommands(cmds, ac, ec);
     GLuint counts[2] = {static_cast<GLuint>(1 + f % 3), static_cast<GLuint>(1 + (f + 1) % 3)};
     glBindBuffer(GL_PARAMETER_BUFFER_ARB, params);
     glBufferData(GL_PARAMETER_BUFFER_ARB, sizeof counts, counts, GL_STREAM_DRAW);

@@ -13,7 +13,9 @@
 namespace glcave::vlf {
 namespace {
 
-void expectGpuMatchesCpu(const VlfData& d, const Camera& cam, const char* what) {
+// `gpu_image`, when given, gets the GPU's image.
+void expectGpuMatchesCpu(const VlfData& d, const Camera& cam, const char* what,
+                         RgbImage* gpu_image = nullptr) {
   std::string error;
   auto gpu = GlVlfRenderer::create(d, &error);
   ASSERT_TRUE(gpu) << error;
@@ -46,6 +48,7 @@ void expectGpuMatchesCpu(const VlfData& d, const Camera& cam, const char* what) 
   EXPECT_LT(differ, pixels / 100) << what;
   std::printf("%s: GPU (%s) vs CPU: RMSE %.3g (mean %.3g), %zu of %zu pixels differ by > 1%%\n",
               what, gpu->rendererName().c_str(), e.rmse, e.meanReference, differ, pixels);
+  if (gpu_image) *gpu_image = g;
 }
 
 // A 4 x 4 m floor under a 1 m² lamp 1 m above it, and a 2 x 1 texture (red for u < 0.5, blue
@@ -83,6 +86,27 @@ VlfData bakeSmall(const Scene& s) {
   o.iterations = 4;
   o.threads = 2;
   return bakeScene(s, o, nullptr);
+}
+
+// Pixels of `g` from row y0 down that `red` or `blue` picks, in the left and the right half
+// (columns within `gap` of the centre skipped), printed under `what`.
+struct SplitCount {
+  int redLeft = 0, redRight = 0, blueLeft = 0, blueRight = 0;
+};
+SplitCount countSplit(const RgbImage& g, int y0, int gap,
+                      const std::function<bool(const float*)>& red,
+                      const std::function<bool(const float*)>& blue, const char* what) {
+  SplitCount n;
+  for (int y = y0; y < g.height; ++y)
+    for (int x = 0; x < g.width; ++x) {
+      if (std::abs(x - g.width / 2) < gap) continue;
+      const float* p = g.at(x, y);
+      (x < g.width / 2 ? n.redLeft : n.redRight) += red(p);
+      (x < g.width / 2 ? n.blueLeft : n.blueRight) += blue(p);
+    }
+  std::printf("%s on the GPU: red pixels left %d right %d, blue left %d right %d\n", what,
+              n.redLeft, n.redRight, n.blueLeft, n.blueRight);
+  return n;
 }
 
 TEST(VlfGpu, CornellBoxMatchesCpu) {
@@ -141,23 +165,11 @@ TEST(VlfGpu, TexturedEmitterMatchesCpu) {
   cam.target = {0.0, 1.0, 0.0};
   cam.fovDegrees = 60;
   cam.width = cam.height = 96;
-  expectGpuMatchesCpu(d, cam, "textured emitter");
-  std::string error;
-  auto gpu = GlVlfRenderer::create(d, &error);
-  ASSERT_TRUE(gpu) << error;
   RgbImage g;
-  GpuTiming timing;
-  ASSERT_TRUE(gpu->render(cam, &g, &timing, &error)) << error;
-  int redLeft = 0, blueLeft = 0, redRight = 0, blueRight = 0;
-  for (int y = 0; y < g.height; ++y)
-    for (int x = 0; x < g.width; ++x) {
-      const float* p = g.at(x, y);
-      const bool red = p[0] > 4.0f && p[2]<0.1f, blue = p[2]> 4.0f && p[0] < 0.1f;
-      (x < g.width / 2 ? redLeft : redRight) += red;
-      (x < g.width / 2 ? blueLeft : blueRight) += blue;
-    }
-  std::printf("textured emitter on the GPU: red pixels left %d right %d, blue left %d right %d\n",
-              redLeft, redRight, blueLeft, blueRight);
+  expectGpuMatchesCpu(d, cam, "textured emitter", &g);
+  const auto [redLeft, redRight, blueLeft, blueRight] = countSplit(
+      g, 0, 0, [](const float* p) { return p[0] > 4.0f && p[2] < 0.1f; },
+      [](const float* p) { return p[2] > 4.0f && p[0] < 0.1f; }, "textured emitter");
   EXPECT_GT(redLeft, 100);
   EXPECT_GT(blueRight, 100);
   EXPECT_EQ(redRight, 0);
@@ -181,24 +193,12 @@ TEST(VlfGpu, TexturedAlbedoMatchesCpu) {
   cam.target = {0.0, 0.0, 0.0};
   cam.fovDegrees = 60;
   cam.width = cam.height = 96;
-  expectGpuMatchesCpu(d, cam, "textured albedo");
-  std::string error;
-  auto gpu = GlVlfRenderer::create(d, &error);
-  ASSERT_TRUE(gpu) << error;
   RgbImage g;
-  GpuTiming timing;
-  ASSERT_TRUE(gpu->render(cam, &g, &timing, &error)) << error;
-  int redLeft = 0, blueLeft = 0, redRight = 0, blueRight = 0;
-  for (int y = g.height / 2; y < g.height; ++y)  // the floor below the lamp
-    for (int x = 0; x < g.width; ++x) {
-      if (std::abs(x - g.width / 2) < 3) continue;
-      const float* p = g.at(x, y);
-      const bool red = p[0] > 0.02f && p[2] == 0.0f, blue = p[2] > 0.02f && p[0] == 0.0f;
-      (x < g.width / 2 ? redLeft : redRight) += red;
-      (x < g.width / 2 ? blueLeft : blueRight) += blue;
-    }
-  std::printf("textured albedo on the GPU: red pixels left %d right %d, blue left %d right %d\n",
-              redLeft, redRight, blueLeft, blueRight);
+  expectGpuMatchesCpu(d, cam, "textured albedo", &g);
+  // The floor below the lamp.
+  const auto [redLeft, redRight, blueLeft, blueRight] = countSplit(
+      g, g.height / 2, 3, [](const float* p) { return p[0] > 0.02f && p[2] == 0.0f; },
+      [](const float* p) { return p[2] > 0.02f && p[0] == 0.0f; }, "textured albedo");
   EXPECT_GT(redLeft, 500);
   EXPECT_GT(blueRight, 500);
   EXPECT_EQ(redRight, 0);
