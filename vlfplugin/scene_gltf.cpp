@@ -56,34 +56,32 @@ const char* modeName(int mode) {
   return "unknown";
 }
 
-// Bytes of accessor `index`, every range checked; element e's components as doubles (float, or
-// normalised unsigned byte/short where `normalisedOk`).
-std::vector<double> readAccessor(const tinygltf::Model& m, int index, int components,
-                                 bool normalisedOk, const std::string& what) {
+// Accessor `index` with its buffer view and buffer, each index checked, and where its `elem`-byte
+// elements start and how far apart, checked to lie inside the view and the buffer. `acc` names
+// it for messages ("WHAT: accessor N").
+struct AccessorBytes {
+  const tinygltf::Accessor& a;
+  const unsigned char* data;  // the first element
+  size_t stride;
+  std::string acc;
+};
+
+AccessorBytes accessorBytes(
+    const tinygltf::Model& m, int index, const std::string& what, const char* noun,
+    const std::function<size_t(const tinygltf::Accessor&, const std::string&)>& elem_of) {
   if (index < 0 || index >= int(m.accessors.size()))
     throw Bad{what + ": accessor " + std::to_string(index) + " does not exist"};
   const auto& a = m.accessors[size_t(index)];
-  const std::string acc = what + ": accessor " + std::to_string(index);
-  if (a.sparse.isSparse) throw Bad{acc + " is sparse (not supported)"};
+  std::string acc = what + ": accessor " + std::to_string(index);
+  const size_t elem = elem_of(a, acc);
   if (a.bufferView < 0 || a.bufferView >= int(m.bufferViews.size()))
     throw Bad{acc + " has no buffer view"};
   const auto& v = m.bufferViews[size_t(a.bufferView)];
   if (v.buffer < 0 || v.buffer >= int(m.buffers.size()))
     throw Bad{acc + ": buffer view " + std::to_string(a.bufferView) + " has no buffer"};
   const auto& b = m.buffers[size_t(v.buffer)];
-  const int ncomp = tinygltf::GetNumComponentsInType(uint32_t(a.type));
-  if (ncomp != components)
-    throw Bad{acc + " has " + std::to_string(ncomp) + " components, expected " +
-              std::to_string(components)};
-  const bool isFloat = a.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT;
-  const bool isU8 = a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE;
-  const bool isU16 = a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT;
-  if (!isFloat && !(normalisedOk && a.normalized && (isU8 || isU16)))
-    throw Bad{acc + " has an unsupported component type " + std::to_string(a.componentType)};
-  const size_t cb = isFloat ? 4 : isU16 ? 2 : 1;
-  const size_t elem = cb * size_t(ncomp);
   if (a.count > b.data.size() / elem)  // also keeps count x stride from overflowing
-    throw Bad{acc + ": " + std::to_string(a.count) + " elements do not fit its buffer (" +
+    throw Bad{acc + ": " + std::to_string(a.count) + " " + noun + " do not fit its buffer (" +
               std::to_string(b.data.size()) + " bytes)"};
   const size_t stride = v.byteStride ? v.byteStride : elem;
   const size_t start = v.byteOffset + a.byteOffset;
@@ -91,10 +89,36 @@ std::vector<double> readAccessor(const tinygltf::Model& m, int index, int compon
   if (v.byteOffset + v.byteLength > b.data.size() || end > v.byteOffset + v.byteLength)
     throw Bad{acc + " reaches past its buffer (" + std::to_string(end) + " > " +
               std::to_string(std::min(b.data.size(), v.byteOffset + v.byteLength)) + " bytes)"};
+  return {a, b.data.data() + start, stride, std::move(acc)};
+}
+
+// Bytes of accessor `index`, every range checked; element e's components as doubles (float, or
+// normalised unsigned byte/short where `normalisedOk`).
+std::vector<double> readAccessor(const tinygltf::Model& m, int index, int components,
+                                 bool normalisedOk, const std::string& what) {
+  size_t cb = 0;
+  const AccessorBytes r = accessorBytes(
+      m, index, what, "elements", [&](const tinygltf::Accessor& a, const std::string& acc) {
+        if (a.sparse.isSparse) throw Bad{acc + " is sparse (not supported)"};
+        const int ncomp = tinygltf::GetNumComponentsInType(uint32_t(a.type));
+        if (ncomp != components)
+          throw Bad{acc + " has " + std::to_string(ncomp) + " components, expected " +
+                    std::to_string(components)};
+        const bool isFloat = a.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT;
+        const bool isU8 = a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE;
+        const bool isU16 = a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT;
+        if (!isFloat && !(normalisedOk && a.normalized && (isU8 || isU16)))
+          throw Bad{acc + " has an unsupported component type " + std::to_string(a.componentType)};
+        cb = isFloat ? 4 : isU16 ? 2 : 1;
+        return cb * size_t(ncomp);
+      });
+  const auto& a = r.a;
+  const std::string& acc = r.acc;
+  const bool isFloat = cb == 4, isU16 = cb == 2;
   std::vector<double> out(a.count * size_t(components));
   for (size_t i = 0; i < a.count; ++i)
     for (int c = 0; c < components; ++c) {
-      const unsigned char* p = b.data.data() + start + i * stride + size_t(c) * cb;
+      const unsigned char* p = r.data + i * r.stride + size_t(c) * cb;
       double x;
       if (isFloat) {
         float f;
@@ -114,42 +138,28 @@ std::vector<double> readAccessor(const tinygltf::Model& m, int index, int compon
 }
 
 std::vector<uint32_t> readIndices(const tinygltf::Model& m, int index, const std::string& what) {
-  if (index < 0 || index >= int(m.accessors.size()))
-    throw Bad{what + ": accessor " + std::to_string(index) + " does not exist"};
-  const auto& a = m.accessors[size_t(index)];
-  const std::string acc = what + ": accessor " + std::to_string(index);
   size_t cb = 0;
-  switch (a.componentType) {
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
-      cb = 1;
-      break;
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT:
-      cb = 2;
-      break;
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT:
-      cb = 4;
-      break;
-    default:
-      throw Bad{acc + " is not of an unsigned integer type"};
-  }
-  if (a.type != TINYGLTF_TYPE_SCALAR) throw Bad{acc + " is not scalar"};
-  if (a.bufferView < 0 || a.bufferView >= int(m.bufferViews.size()))
-    throw Bad{acc + " has no buffer view"};
-  const auto& v = m.bufferViews[size_t(a.bufferView)];
-  if (v.buffer < 0 || v.buffer >= int(m.buffers.size()))
-    throw Bad{acc + ": buffer view " + std::to_string(a.bufferView) + " has no buffer"};
-  const auto& b = m.buffers[size_t(v.buffer)];
-  if (a.count > b.data.size() / cb)
-    throw Bad{acc + ": " + std::to_string(a.count) + " indices do not fit its buffer (" +
-              std::to_string(b.data.size()) + " bytes)"};
-  const size_t stride = v.byteStride ? v.byteStride : cb;
-  const size_t start = v.byteOffset + a.byteOffset;
-  const size_t end = a.count ? start + stride * (a.count - 1) + cb : start;
-  if (v.byteOffset + v.byteLength > b.data.size() || end > v.byteOffset + v.byteLength)
-    throw Bad{acc + " reaches past its buffer"};
-  std::vector<uint32_t> out(a.count);
-  for (size_t i = 0; i < a.count; ++i) {
-    const unsigned char* p = b.data.data() + start + i * stride;
+  const AccessorBytes r = accessorBytes(
+      m, index, what, "indices", [&](const tinygltf::Accessor& a, const std::string& acc) {
+        switch (a.componentType) {
+          case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+            cb = 1;
+            break;
+          case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT:
+            cb = 2;
+            break;
+          case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT:
+            cb = 4;
+            break;
+          default:
+            throw Bad{acc + " is not of an unsigned integer type"};
+        }
+        if (a.type != TINYGLTF_TYPE_SCALAR) throw Bad{acc + " is not scalar"};
+        return cb;
+      });
+  std::vector<uint32_t> out(r.a.count);
+  for (size_t i = 0; i < r.a.count; ++i) {
+    const unsigned char* p = r.data + i * r.stride;
     uint32_t x = 0;
     std::memcpy(&x, p, cb);  // little-endian host
     out[i] = x;
