@@ -105,8 +105,8 @@ GLCAVE_UNSANITIZED void* nextSymbol(const void* caller, const char* name) {
 
 void* sanitizerDlopen(const char* file, int flags);
 
-// Whether `name` can have a wrapper (wrapperFor's first test), without touching anything
-// instrumented.
+// Whether `name` can have a wrapper ("gl..." or "egl..."; wrapperFor's first test), without
+// touching anything instrumented.
 GLCAVE_UNSANITIZED bool mayHaveWrapper(const char* name) {
   return name && ((name[0] == 'g' && name[1] == 'l') ||
                   (name[0] == 'e' && name[1] == 'g' && name[2] == 'l'));
@@ -143,10 +143,10 @@ GLCAVE_UNSANITIZED void* realDlsym(void* handle, const char* name) {
 }
 
 void* wrapperFor(const char* name) {
-  if (name && name[0] == 'e' && name[1] == 'g' && name[2] == 'l') return eglWrapperFor(name);
-  if (name && std::strcmp(name, "glcaveCameraMatrices") == 0)
+  if (!mayHaveWrapper(name)) return nullptr;
+  if (name[0] == 'e') return eglWrapperFor(name);
+  if (std::strcmp(name, "glcaveCameraMatrices") == 0)
     return reinterpret_cast<void*>(&cameraMatrices);
-  if (!name || name[0] != 'g' || name[1] != 'l') return nullptr;
   if (void* w = glxWrapperFor(name)) return w;
   if (uint16_t id = gl::commandId(name)) return kWrappers[id];
   uint16_t ext = gl::extCommandIndex(name);
@@ -166,10 +166,8 @@ extern "C" __attribute__((visibility("default"))) GLCAVE_UNSANITIZED void* dlsym
       return reinterpret_cast<void*>(&sanitizerDlopen);
     return realDlsym(handle, name);
   }
-  if (mayHaveWrapper(name) && isGlHandle(handle) && wrapperFor(name) &&
-      !callerIsGlLibrary(caller)) {
-    return wrapperFor(name);
-  }
+  if (isGlHandle(handle))
+    if (void* w = wrapperFor(name); w && !callerIsGlLibrary(caller)) return w;
   if (handle == RTLD_NEXT) return nextSymbol(caller, name);
   return realDlsym(handle, name);
 }
