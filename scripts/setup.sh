@@ -25,6 +25,7 @@ packages=(
   zlib1g-dev liblz4-dev libzstd-dev libsodium-dev liblzo2-dev
   libnorm-dev nlohmann-json3-dev
   clang-14 libclang-rt-14-dev clang-format-14
+  llvm-14  # llvm-symbolizer-14: names the shim's frames in tests/e2e/shim_lsan.sh's leak report
   iproute2 nftables
   libglm-dev libstb-dev duktape-dev libtinyobjloader-dev libtinygltf-dev libhidapi-dev
   # GL: headless Mesa (llvmpipe) through EGL and OSMesa, the registry, GL programs, X for GLX

@@ -19,6 +19,9 @@ command -v glmark2 >/dev/null || skip "glmark2 (glmark2-x11) is not installed"
 [ -f "$shim" ] || skip "no sanitized shim at $shim"
 asan=$(gcc -print-file-name=libasan.so)
 [ -f "$asan" ] || skip "no libasan.so ($asan)"
+# The leak verdict reads function names: without a symbolizer no frame would be the shim's.
+symbolizer=$(command -v llvm-symbolizer-14 || command -v llvm-symbolizer || true)
+[ -n "$symbolizer" ] || fail "no llvm-symbolizer (package llvm-14, scripts/setup.sh): the leak report could not name the shim's frames"
 start_xvfb
 group=$(run_group 76)
 port=$(run_port 47560)
@@ -29,6 +32,7 @@ args=()
 for s in build texture desktop buffer; do args+=(-b "$s:duration=1.2"); done
 GLCAVE_STREAM=1 GLCAVE_GROUP="$group" GLCAVE_PORT="$port" GLCAVE_INTERFACE=127.0.0.1 \
   GLCAVE_EXPECT=w1 GLCAVE_WAIT_MS=10000 LD_PRELOAD="$asan:$shim" \
+  ASAN_SYMBOLIZER_PATH="$symbolizer" \
   ASAN_OPTIONS=detect_leaks=1:verify_asan_link_order=0:log_path="$work/asan":exitcode=0 \
   UBSAN_OPTIONS=print_stacktrace=1:log_path="$work/ubsan" \
   timeout 180 glmark2 -s 160x120 "${args[@]}" >"$work/master.out" 2>"$work/master.err" &
