@@ -198,41 +198,70 @@ void main() {
 }
 )";
 
-// The passes that look up the view direction: the eye comes from the camera matrix (the point
-// viewProjection maps to x = y = w = 0), not from a uniform of its own, so that on a CAVE wall,
-// where the slave replaces viewProjection by its eye's off-axis one (docs/cave-config.md), the
-// view-dependent radiance (mirrors, glossy surfaces) is looked up from that eye too.
-const char* kLookupVertex = R"(#version 330 core
+// The view-dependent lookups take the eye from the camera matrix (the point viewProjection maps
+// to x = y = w = 0), not from a uniform of its own, so that on a CAVE wall, where the slave
+// replaces viewProjection by its eye's off-axis one (docs/cave-config.md), the view-dependent
+// radiance (mirrors, glossy surfaces) is looked up from that eye too. One function for every
+// shader that needs it, so that they all compute the same eye.
+const char* kEye = R"(
+vec3 eyeOf(mat4 m) {
+  vec4 e = inverse(m) * vec4(0.0, 0.0, 1.0, 0.0);
+  return e.xyz / e.w;
+}
+)";
+
+// The non-diffuse triangles of the one-pass render (the default): the scene vertex shader plus,
+// per triangle (flat), its normal, its two sides' tile rows and the eye.
+const char* kTiledVertex = R"(
+layout(location = 0) in vec3 position;
+layout(location = 1) in vec2 bary;
+layout(location = 2) in uint tri;
+layout(location = 3) in vec3 normal;
+layout(location = 4) in uvec2 rows;
+uniform mat4 viewProjection;  // the name CAVE walls reproject (docs/gl-stream.md)
+out vec3 worldPos;
+out vec2 vBary;
+flat out uint vTri;
+flat out vec3 vNormal;
+flat out uvec2 vRows;
+flat out vec3 vEye;
+void main() {
+  worldPos = position;
+  vBary = bary;
+  vTri = tri;
+  vNormal = normal;
+  vRows = rows;
+  vEye = eyeOf(viewProjection);
+  gl_Position = viewProjection * vec4(position, 1.0);
+}
+)";
+
+const char* kLookupVertex = R"(
 uniform mat4 viewProjection;
 flat out vec3 vEye;
 void main() {
   vec2 p = vec2(float((gl_VertexID << 1) & 2), float(gl_VertexID & 2));
   gl_Position = vec4(2.0 * p - 1.0, 0.0, 1.0);
-  vec4 e = inverse(viewProjection) * vec4(0.0, 0.0, 1.0, 0.0);
-  vEye = e.xyz / e.w;
+  vEye = eyeOf(viewProjection);
 }
 )";
 
-// Direction pass: the spherical triangle of the direction set around the view direction, as
-// DirectionSet::lookup (base face by the most-inside solve, gnomonic cell, 3x3 neighbours).
+// The spherical triangle of the direction set around the view direction, as
+// DirectionSet::lookup (base face, gnomonic cell, side of its diagonal), and the blend weights
+// of its three PSFs renormalised over the corners above the side's horizon, as blendSlots.
+// Everything from arithmetic except one fetch (the three PSF indices): the directions are the
+// normalised grid points g = B (f - i - j, i, j) of the base face B, so the spherical
+// barycentrics of v are the flat ones in the grid cell times |g| of each corner (renormalised),
+// and a corner is above the horizon when g . n > 0.
 const char* kLookup = R"(
-uniform sampler2D gPosition;
-uniform sampler2D triInverse;   // 3 texels (columns) per spherical triangle
 uniform usampler2D triCorners;  // (psf0, psf1, psf2, reversed bits) per spherical triangle
 uniform mat3 baseInverse[20];
+uniform mat3 baseCorners[20];   // the base faces' corner directions (columns)
 uniform vec3 faceCentre[20];
 uniform int frequency;
-flat in vec3 vEye;
-mat3 triInv(int t) {
-  int x = 3 * (t % 1024), y = t / 1024;
-  return mat3(texelFetch(triInverse, ivec2(x, y), 0).xyz, texelFetch(triInverse, ivec2(x + 1, y), 0).xyz,
-              texelFetch(triInverse, ivec2(x + 2, y), 0).xyz);
-}
-// The spherical triangle around the view direction of this pixel: its three PSFs (reversed bits
-// in .w) and barycentric weights.
-void lookupView(out uvec4 psfs, out vec3 w) {
-  vec3 p = texelFetch(gPosition, ivec2(gl_FragCoord.xy), 0).xyz;
-  vec3 v = normalize(vEye - p);
+// v: unit direction towards the eye; n: the side's normal. Weights all 0 when no corner is above
+// the horizon.
+void lookupView(vec3 v, vec3 n, out uvec3 psfs, out vec3 w) {
   // The base face: the icosahedron's faces are congruent and regular, so the face containing v is
   // the one whose centre is nearest (largest dot product).
   int face = 0;
@@ -252,67 +281,121 @@ void lookupView(out uvec4 psfs, out vec3 w) {
   // an edge may take the neighbour, whose third weight is then ~0 either way).
   if (ci + cj > f - 1) { if (ci > cj) ci = f - 1 - cj; else cj = f - 1 - ci; }
   float fx = wb.y * float(f) - float(ci), fy = wb.z * float(f) - float(cj);
-  int bestTri = face * f * f + cj * (2 * f - cj) + 2 * ci;
-  if (ci + cj < f - 1 && fx + fy > 1.0) bestTri += 1;
-  w = max(triInv(bestTri) * v, vec3(0.0));
+  int tri = face * f * f + cj * (2 * f - cj) + 2 * ci;
+  bool upper = ci + cj < f - 1 && fx + fy > 1.0;
+  // Corners in DirectionSet's order: lower (i, j), (i + 1, j), (i, j + 1); upper (i + 1, j),
+  // (i + 1, j + 1), (i, j + 1); flat barycentrics in the cell.
+  vec3 lambda;
+  ivec2 c0, c1;
+  if (upper) {
+    tri += 1;
+    c0 = ivec2(ci + 1, cj);
+    c1 = ivec2(ci + 1, cj + 1);
+    lambda = vec3(1.0 - fy, fx + fy - 1.0, 1.0 - fx);
+  } else {
+    c0 = ivec2(ci, cj);
+    c1 = ivec2(ci + 1, cj);
+    lambda = vec3(1.0 - fx - fy, fx, fy);
+  }
+  ivec2 c2 = ivec2(ci, cj + 1);
+  mat3 B = baseCorners[face];
+  vec3 g0 = B * vec3(float(f - c0.x - c0.y), float(c0.x), float(c0.y));
+  vec3 g1 = B * vec3(float(f - c1.x - c1.y), float(c1.x), float(c1.y));
+  vec3 g2 = B * vec3(float(f - c2.x - c2.y), float(c2.x), float(c2.y));
+  w = max(lambda, vec3(0.0)) * vec3(length(g0), length(g1), length(g2));
+  w *= vec3(dot(g0, n) > 0.0 ? 1.0 : 0.0, dot(g1, n) > 0.0 ? 1.0 : 0.0,
+            dot(g2, n) > 0.0 ? 1.0 : 0.0);
   float sum = w.x + w.y + w.z;
-  w = sum > 0.0 ? w / sum : vec3(1.0, 0.0, 0.0);
-  psfs = texelFetch(triCorners, ivec2(bestTri % 1024, bestTri / 1024), 0);
+  w = sum > 0.0 ? w / sum : vec3(0.0);
+  psfs = texelFetch(triCorners, ivec2(tri % 1024, tri / 1024), 0).xyz;
 }
 )";
 
+// The blend of the three PSFs' radiance in tile row `row` (the hit's texel on its side).
+const char* kTileBlend = R"(
+uniform sampler2D tiles;    // rows of psfCount RGB, 4096 texels per texture row
+uniform uint psfCount;
+vec3 tileBlend(uint row, uvec3 ps, vec3 w) {
+  vec3 sum = vec3(0.0);
+  for (int c = 0; c < 3; ++c) {
+    uint idx = row * psfCount + ps[c];
+    sum += w[c] * texelFetch(tiles, ivec2(int(idx % 4096u), int(idx / 4096u)), 0).rgb;
+  }
+  return sum;
+}
+)";
+
+// The one-pass render's non-diffuse triangles (the default): the G-buffer's outputs, with the
+// blended tile radiance added to the diffuse part in the shader.
+const char* kTiledFragment = R"(
+in vec3 worldPos;
+in vec2 vBary;
+flat in uint vTri;
+flat in vec3 vNormal;
+flat in uvec2 vRows;
+flat in vec3 vEye;
+layout(location = 0) out vec4 radiance;
+layout(location = 1) out vec4 position;
+layout(location = 2) out uvec4 face;
+void main() {
+  uvec4 info = triFetch(vTri, 0u);
+  uint side = gl_FrontFacing ? 0u : 1u;
+  uint i, j; bool upper;
+  texelOf(info.z, vBary, i, j, upper);
+  uint local = localTexel(info.z, i, j, upper);
+  vec3 L = atlasRadiance(info, i, j, upper, side);
+  uint row = side == 0u ? vRows.x : vRows.y;
+  if (row != 0xFFFFFFFFu) {
+    uvec3 ps;
+    vec3 w;
+    lookupView(normalize(vEye - worldPos), side == 0u ? vNormal : -vNormal, ps, w);
+    L += tileBlend(row + local, ps, w);
+  }
+  radiance = vec4(L, 1.0);
+  position = vec4(worldPos, float(side));
+  face = uvec4(vTri + 1u, local, side, 0u);
+}
+)";
+
+// The paper's separate passes (--separate-passes), after the G-buffer pass. Direction pass, on
+// the stencilled pixels: the view direction from the G-buffer's world position, the three PSFs and
+// their weights into two targets.
 const char* kDirectionFragment = R"(
+uniform sampler2D gPosition;
+uniform usampler2D gFace;
+uniform sampler2D triNormal;
+flat in vec3 vEye;
 layout(location = 0) out uvec4 psfs;
 layout(location = 1) out vec4 weights;
 void main() {
+  ivec2 px = ivec2(gl_FragCoord.xy);
+  vec3 p = texelFetch(gPosition, px, 0).xyz;
+  uvec4 face = texelFetch(gFace, px, 0);
+  uint tri = face.x - 1u;
+  vec3 n = texelFetch(triNormal, ivec2(int(tri % 2048u), int(tri / 2048u)), 0).xyz;
+  uvec3 ps;
   vec3 w;
-  lookupView(psfs, w);
+  lookupView(normalize(vEye - p), face.z == 1u ? -n : n, ps, w);
+  psfs = uvec4(ps, 0u);
   weights = vec4(w, 0.0);
 }
 )";
 
-// Final pass: each PSF's radiance for the hit's texel from the radiance tiles, blended with the
-// weights renormalised over the corners on the side's hemisphere; added onto the diffuse part.
+// Final pass of the separate passes, on the stencilled pixels: each PSF's radiance for the hit's
+// texel from the radiance tiles, blended with the direction pass's weights; added onto the
+// diffuse part (additive blending).
 const char* kFinalFragment = R"(
 uniform usampler2D gFace;
 uniform usampler2D dPsf;
 uniform sampler2D dWeight;
-uniform sampler2D psfDir;   // PSF directions, 1024 per row
-uniform sampler2D triNormal;
-uniform sampler2D tiles;    // rows of psfCount RGB, 4096 texels per texture row
-uniform uint psfCount;
 layout(location = 0) out vec4 radiance;
-vec3 fetchPsfDir(uint p) { return texelFetch(psfDir, ivec2(int(p % 1024u), int(p / 1024u)), 0).xyz; }
 void main() {
   ivec2 px = ivec2(gl_FragCoord.xy);
   uvec4 face = texelFetch(gFace, px, 0);
-  uint tri = face.x - 1u, side = face.z;
-  uvec4 info = triFetch(tri, 1u);
-  uint row = side == 0u ? info.x : info.y;
+  uvec4 info = triFetch(face.x - 1u, 1u);
+  uint row = face.z == 0u ? info.x : info.y;
   if (row == 0xFFFFFFFFu) { radiance = vec4(0.0); return; }
-  row += face.y;
-  vec3 n = texelFetch(triNormal, ivec2(int(tri % 2048u), int(tri / 2048u)), 0).xyz;
-  if (side == 1u) n = -n;
-#ifdef MERGED
-  uvec4 ps;
-  vec3 w;
-  lookupView(ps, w);
-#else
-  uvec4 ps = texelFetch(dPsf, px, 0);
-  vec3 w = texelFetch(dWeight, px, 0).xyz;
-#endif
-  vec3 sum = vec3(0.0);
-  float wsum = 0.0;
-  for (int c = 0; c < 3; ++c) {
-    uint p = ps[c];
-    vec3 d = fetchPsfDir(p);
-    if (((ps.w >> uint(c)) & 1u) != 0u) d = -d;
-    float wc = dot(d, n) > 0.0 ? w[c] : 0.0;
-    uint idx = row * psfCount + p;
-    sum += wc * texelFetch(tiles, ivec2(int(idx % 4096u), int(idx / 4096u)), 0).rgb;
-    wsum += wc;
-  }
-  radiance = vec4(wsum > 0.0 ? sum / wsum : vec3(0.0), 0.0);  // added onto the diffuse part
+  radiance = vec4(tileBlend(row + face.y, texelFetch(dPsf, px, 0).xyz, texelFetch(dWeight, px, 0).xyz), 0.0);
 }
 )";
 
@@ -378,7 +461,7 @@ struct GlVlfRenderer::Impl {
     if (s.ctx != EGL_NO_CONTEXT && s.ctx != ctx) eglMakeCurrent(s.dpy, s.draw, s.read, s.ctx);
   }
   GLuint gbufferProgram = 0, diffuseProgram = 0, directionProgram = 0, finalProgram = 0,
-         mergedProgram = 0, compositeProgram = 0;
+         tiledProgram = 0, compositeProgram = 0;
   // Drawing into a context that is not ours (the host's): createInCurrentContext.
   bool hostContext = false;
   void (*cameraMatrices)(const float*, const float*) = nullptr;  // glcaveCameraMatrices
@@ -457,23 +540,22 @@ struct GlVlfRenderer::Impl {
   // In the host's context the objects are ours to delete (our own context takes them along).
   void deleteObjects() {
     const GLuint programs[] = {gbufferProgram, diffuseProgram, directionProgram,
-                               finalProgram,   mergedProgram,  compositeProgram};
+                               finalProgram,   tiledProgram,   compositeProgram};
     for (GLuint p : programs)
       if (p) DeleteProgram(p);
     const GLuint vaos[] = {vao, emptyVao};
     DeleteVertexArrays(2, vaos);
     DeleteBuffers(1, &vbo);
-    const GLuint ts[] = {texAtlas,      texTriInfo, texTriNormal, texTiles,    texTriInverse,
-                         texTriCorners, texPsfDir,  texRadiance,  texPosition, texFace,
-                         texPsf,        texWeight,  texOut};
+    const GLuint ts[] = {texAtlas,      texTriInfo,  texTriNormal, texTiles,
+                         texTriCorners, texRadiance, texPosition,  texFace,
+                         texPsf,        texWeight,   texOut};
     DeleteTextures(GLsizei(sizeof ts / sizeof ts[0]), ts);
     const GLuint fbos[] = {fbo, dirFbo, outFbo};
     DeleteFramebuffers(3, fbos);
     DeleteRenderbuffers(1, &depthStencil);
   }
   GLuint vao = 0, vbo = 0, emptyVao = 0;
-  GLuint texAtlas = 0, texTriInfo = 0, texTriNormal = 0, texTiles = 0, texTriInverse = 0,
-         texTriCorners = 0, texPsfDir = 0;
+  GLuint texAtlas = 0, texTriInfo = 0, texTriNormal = 0, texTiles = 0, texTriCorners = 0;
   GLint diffuseFirst = 0, diffuseCount = 0, ndFirst = 0, ndCount = 0;
   // Framebuffers (recreated on size change).
   int fbW = 0, fbH = 0;
@@ -481,7 +563,7 @@ struct GlVlfRenderer::Impl {
          texPsf = 0, texWeight = 0, depthStencil = 0;
   uint32_t psfCount = 0;
   int frequency = 1;
-  std::vector<glm::mat3> baseInverse;
+  std::vector<glm::mat3> baseInverse, baseCorners;
   std::vector<glm::vec3> faceCentre;
   glm::vec3 lo{0}, hi{0};
   std::vector<glm::dvec3> corners3;  // triangle corners, for the near plane
@@ -605,18 +687,22 @@ struct GlVlfRenderer::Impl {
     mem->framebuffers = uint64_t(w) * uint64_t(h) * (16 * 6 + 4);
     return true;
   }
-  // All passes of one frame into the G-buffer (fbo), at (0, 0, cam.width, cam.height).
+  // All passes of one frame into the G-buffer (fbo), at (0, 0, cam.width, cam.height). With
+  // `gbuffer` (draw(): the composite reads them) the world position and face targets are written
+  // too; render() reads the radiance target only.
   void passes(const glm::mat4& clip, const Camera& cam, bool diffuseOnly, bool separate,
-              std::chrono::steady_clock::time_point t0) {
+              bool gbuffer, std::chrono::steady_clock::time_point t0) {
     Impl& g = *this;
+    if (separate && !diffuseOnly) gbuffer = true;  // the direction pass reads them
     g.BindFramebuffer(GL_FRAMEBUFFER, g.fbo);
     g.Viewport(0, 0, cam.width, cam.height);
     const GLenum all[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2};
-    g.DrawBuffers(diffuseOnly ? 1 : 3, all);
+    const bool targets3 = gbuffer && !diffuseOnly;
+    g.DrawBuffers(targets3 ? 3 : 1, all);
     const float zero[4] = {0, 0, 0, 0};
     const GLuint zeroU[4] = {0, 0, 0, 0};
     g.ClearBufferfv(GL_COLOR, 0, zero);
-    if (!diffuseOnly) {
+    if (targets3) {
       g.ClearBufferfv(GL_COLOR, 1, zero);
       g.ClearBufferuiv(GL_COLOR, 2, zeroU);
     }
@@ -628,87 +714,105 @@ struct GlVlfRenderer::Impl {
     g.DepthFunc(GL_LESS);
     g.DepthMask(GL_TRUE);
     g.Disable(GL_BLEND);
-    const GLuint prog = diffuseOnly ? g.diffuseProgram : g.gbufferProgram;
-    g.UseProgram(prog);
-    g.UniformMatrix4fv(g.GetUniformLocation(prog, "viewProjection"), 1, GL_FALSE,
-                       glm::value_ptr(clip));
-    g.bindTex(prog, "triInfo", 0, g.texTriInfo);
-    g.bindTex(prog, "atlas", 1, g.texAtlas);
     g.BindVertexArray(g.vao);
+    auto useScene = [&](GLuint prog) {
+      g.UseProgram(prog);
+      g.UniformMatrix4fv(g.GetUniformLocation(prog, "viewProjection"), 1, GL_FALSE,
+                         glm::value_ptr(clip));
+      g.bindTex(prog, "triInfo", 0, g.texTriInfo);
+      g.bindTex(prog, "atlas", 1, g.texAtlas);
+    };
+    auto lookupUniforms = [&](GLuint lp, int unit) {
+      g.bindTex(lp, "triCorners", unit, g.texTriCorners);
+      g.UniformMatrix3fv(g.GetUniformLocation(lp, "baseInverse"), 20, GL_FALSE,
+                         glm::value_ptr(g.baseInverse[0]));
+      g.UniformMatrix3fv(g.GetUniformLocation(lp, "baseCorners"), 20, GL_FALSE,
+                         glm::value_ptr(g.baseCorners[0]));
+      g.Uniform3fv(g.GetUniformLocation(lp, "faceCentre"), 20, glm::value_ptr(g.faceCentre[0]));
+      g.Uniform1i(g.GetUniformLocation(lp, "frequency"), g.frequency);
+      g.UniformMatrix4fv(g.GetUniformLocation(lp, "viewProjection"), 1, GL_FALSE,
+                         glm::value_ptr(clip));
+    };
+    auto tileUniforms = [&](GLuint tp, int unit) {
+      g.bindTex(tp, "tiles", unit, g.texTiles);
+      g.Uniform1ui(g.GetUniformLocation(tp, "psfCount"), g.psfCount);
+    };
+    g.Disable(GL_STENCIL_TEST);
     if (diffuseOnly) {
-      g.Disable(GL_STENCIL_TEST);
+      useScene(g.diffuseProgram);
       g.DrawArrays(GL_TRIANGLES, 0, g.diffuseCount + g.ndCount);
-    } else {
-      // Stencil: 1 where the visible surface has a radiance tile.
-      g.Enable(GL_STENCIL_TEST);
-      g.StencilMask(0xFF);
-      g.StencilOp(GL_KEEP, GL_KEEP, GL_REPLACE);
-      g.StencilFunc(GL_ALWAYS, 0, 0xFF);
-      if (g.diffuseCount) g.DrawArrays(GL_TRIANGLES, g.diffuseFirst, g.diffuseCount);
-      g.StencilFunc(GL_ALWAYS, 1, 0xFF);
-      if (g.ndCount) g.DrawArrays(GL_TRIANGLES, g.ndFirst, g.ndCount);
-      const bool passTimes = getenv("VLF_PASS_TIMES") != nullptr;
-      auto mark = [&](const char* what) {
-        if (!passTimes) return;
-        g.Finish();
-        std::fprintf(
-            stderr, "%s %.3f ms\n", what,
-            1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-      };
-      mark("gbuffer");
-      auto lookupUniforms = [&](GLuint lp, int unit0) {
-        g.bindTex(lp, "gPosition", unit0, g.texPosition);
-        g.bindTex(lp, "triInverse", unit0 + 1, g.texTriInverse);
-        g.bindTex(lp, "triCorners", unit0 + 2, g.texTriCorners);
-        g.UniformMatrix3fv(g.GetUniformLocation(lp, "baseInverse"), 20, GL_FALSE,
-                           glm::value_ptr(g.baseInverse[0]));
-        g.Uniform3fv(g.GetUniformLocation(lp, "faceCentre"), 20, glm::value_ptr(g.faceCentre[0]));
-        g.Uniform1i(g.GetUniformLocation(lp, "frequency"), g.frequency);
-        g.UniformMatrix4fv(g.GetUniformLocation(lp, "viewProjection"), 1, GL_FALSE,
-                           glm::value_ptr(clip));
-      };
-      if (g.ndCount) {
-        g.Disable(GL_DEPTH_TEST);
-        g.DepthMask(GL_FALSE);
-        g.StencilMask(0);
-        g.StencilFunc(GL_EQUAL, 1, 0xFF);
-        g.BindVertexArray(g.emptyVao);
-        if (separate) {
-          // Direction pass on the stencilled pixels: PSF indices and weights into two targets.
-          g.BindFramebuffer(GL_FRAMEBUFFER, g.dirFbo);
-          g.DrawBuffers(2, all);
-          g.UseProgram(g.directionProgram);
-          lookupUniforms(g.directionProgram, 0);
-          g.DrawArrays(GL_TRIANGLES, 0, 3);
-          mark("direction");
-        }
-        // Final pass on the stencilled pixels: the blended tile radiance added onto the diffuse
-        // part in the G-buffer's radiance target (which it does not read). Merged (the default):
-        // the same shader computes the PSF indices and weights first, in registers.
-        const GLuint fp = separate ? g.finalProgram : g.mergedProgram;
-        g.BindFramebuffer(GL_FRAMEBUFFER, g.fbo);
-        g.DrawBuffers(1, all);
-        g.Enable(GL_BLEND);
-        g.BlendFunc(GL_ONE, GL_ONE);
-        g.UseProgram(fp);
-        g.bindTex(fp, "triInfo", 0, g.texTriInfo);
-        g.bindTex(fp, "atlas", 1, g.texAtlas);
-        g.bindTex(fp, "gFace", 2, g.texFace);
-        if (separate) {
-          g.bindTex(fp, "dPsf", 3, g.texPsf);
-          g.bindTex(fp, "dWeight", 4, g.texWeight);
-        } else {
-          lookupUniforms(fp, 8);
-        }
-        g.bindTex(fp, "psfDir", 5, g.texPsfDir);
-        g.bindTex(fp, "triNormal", 6, g.texTriNormal);
-        g.bindTex(fp, "tiles", 7, g.texTiles);
-        g.Uniform1ui(g.GetUniformLocation(fp, "psfCount"), g.psfCount);
-        g.DrawArrays(GL_TRIANGLES, 0, 3);
-        g.Disable(GL_BLEND);
-      }
-      g.Disable(GL_STENCIL_TEST);
+      return;
     }
+    const bool passTimes = getenv("VLF_PASS_TIMES") != nullptr;
+    auto mark = [&](const char* what) {
+      if (!passTimes) return;
+      g.Finish();
+      std::fprintf(
+          stderr, "%s %.3f ms\n", what,
+          1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    };
+    if (!separate) {
+      // One pass (the default): the diffuse triangles as the plain diffuse render (plus the
+      // G-buffer targets for draw()), then the triangles with a radiance tile, which look up the
+      // view direction and blend the tiles in the same shader. Drawn after the diffuse ones, the
+      // hidden parts of them fail the depth test before their shader runs.
+      useScene(gbuffer ? g.gbufferProgram : g.diffuseProgram);
+      if (g.diffuseCount) g.DrawArrays(GL_TRIANGLES, g.diffuseFirst, g.diffuseCount);
+      mark("diffuse triangles");
+      if (g.ndCount) {
+        useScene(g.tiledProgram);
+        lookupUniforms(g.tiledProgram, 2);
+        tileUniforms(g.tiledProgram, 3);
+        g.DrawArrays(GL_TRIANGLES, g.ndFirst, g.ndCount);
+        mark("tiled triangles");
+      }
+      return;
+    }
+    // The paper's passes. G-buffer, stencil 1 where the visible surface has a radiance tile.
+    useScene(g.gbufferProgram);
+    g.Enable(GL_STENCIL_TEST);
+    g.StencilMask(0xFF);
+    g.StencilOp(GL_KEEP, GL_KEEP, GL_REPLACE);
+    g.StencilFunc(GL_ALWAYS, 0, 0xFF);
+    if (g.diffuseCount) g.DrawArrays(GL_TRIANGLES, g.diffuseFirst, g.diffuseCount);
+    g.StencilFunc(GL_ALWAYS, 1, 0xFF);
+    if (g.ndCount) g.DrawArrays(GL_TRIANGLES, g.ndFirst, g.ndCount);
+    mark("gbuffer");
+    if (g.ndCount) {
+      g.Disable(GL_DEPTH_TEST);
+      g.DepthMask(GL_FALSE);
+      g.StencilMask(0);
+      g.StencilFunc(GL_EQUAL, 1, 0xFF);
+      g.BindVertexArray(g.emptyVao);
+      // Direction pass on the stencilled pixels: PSF indices and weights into two targets.
+      g.BindFramebuffer(GL_FRAMEBUFFER, g.dirFbo);
+      g.DrawBuffers(2, all);
+      const GLuint dp = g.directionProgram;
+      g.UseProgram(dp);
+      g.bindTex(dp, "gPosition", 0, g.texPosition);
+      g.bindTex(dp, "gFace", 1, g.texFace);
+      g.bindTex(dp, "triNormal", 2, g.texTriNormal);
+      lookupUniforms(dp, 3);
+      g.DrawArrays(GL_TRIANGLES, 0, 3);
+      mark("direction");
+      // Final pass on the stencilled pixels: the blended tile radiance added onto the diffuse
+      // part in the G-buffer's radiance target (which it does not read).
+      const GLuint fp = g.finalProgram;
+      g.BindFramebuffer(GL_FRAMEBUFFER, g.fbo);
+      g.DrawBuffers(1, all);
+      g.Enable(GL_BLEND);
+      g.BlendFunc(GL_ONE, GL_ONE);
+      g.UseProgram(fp);
+      g.bindTex(fp, "triInfo", 0, g.texTriInfo);
+      g.bindTex(fp, "gFace", 2, g.texFace);
+      g.bindTex(fp, "dPsf", 3, g.texPsf);
+      g.bindTex(fp, "dWeight", 4, g.texWeight);
+      tileUniforms(fp, 7);
+      g.DrawArrays(GL_TRIANGLES, 0, 3);
+      g.Disable(GL_BLEND);
+      mark("final");
+    }
+    g.Disable(GL_STENCIL_TEST);
   }
 };
 
@@ -777,12 +881,13 @@ bool GlVlfRenderer::upload(GlVlfRenderer& r, const VlfData& d, std::string* erro
   const std::string head = "#version 330 core\n";
   if (!(g.gbufferProgram = g.program(kSceneVertex, head + kCommon + kGbufferFragment, error)) ||
       !(g.diffuseProgram = g.program(kSceneVertex, head + kCommon + kDiffuseFragment, error)) ||
+      !(g.tiledProgram =
+            g.program(head + kEye + kTiledVertex,
+                      head + kCommon + kLookup + kTileBlend + kTiledFragment, error)) ||
       !(g.directionProgram =
-            g.program(kLookupVertex, head + kLookup + kDirectionFragment, error)) ||
-      !(g.finalProgram = g.program(kScreenVertex, head + kCommon + kFinalFragment, error)) ||
-      !(g.mergedProgram =
-            g.program(kLookupVertex,
-                      head + "#define MERGED 1\n" + kCommon + kLookup + kFinalFragment, error)) ||
+            g.program(head + kEye + kLookupVertex, head + kLookup + kDirectionFragment, error)) ||
+      !(g.finalProgram =
+            g.program(kScreenVertex, head + kCommon + kTileBlend + kFinalFragment, error)) ||
       !(g.compositeProgram = g.program(kCompositeVertex, kCompositeFragment, error)))
     return false;
 
@@ -856,37 +961,35 @@ bool GlVlfRenderer::upload(GlVlfRenderer& r, const VlfData& d, std::string* erro
   const DirectionSet dirs(int(std::max(1u, d.info.frequency)));
   g.frequency = dirs.frequency();
   g.psfCount = uint32_t(dirs.psfCount());
+  // Per spherical triangle its corners' PSFs and reversed bits; the corner directions and the
+  // weights the shaders compute from the base faces (kLookup).
   const size_t ntri = dirs.triangles().size();
   const size_t rowsDir = (ntri + 1023) / 1024;
-  std::vector<glm::vec3> inv(3 * 1024 * rowsDir);
   std::vector<glm::uvec4> corners(1024 * rowsDir);
   for (size_t t = 0; t < ntri; ++t) {
     const auto& tri = dirs.triangles()[t];
-    const glm::dmat3 m = glm::inverse(glm::dmat3(
-        dirs.directions()[tri[0]], dirs.directions()[tri[1]], dirs.directions()[tri[2]]));
-    const size_t base = 3 * (t % 1024) + 3 * 1024 * (t / 1024);
-    for (int c = 0; c < 3; ++c) inv[base + c] = glm::vec3(m[c]);
     uint32_t rev = 0;
     for (int c = 0; c < 3; ++c) rev |= dirs.isReversed(tri[c]) ? (1u << c) : 0u;
     corners[t] = glm::uvec4(dirs.psfOf(tri[0]), dirs.psfOf(tri[1]), dirs.psfOf(tri[2]), rev);
   }
-  g.texTriInverse = g.texture(GL_RGB32F, 3 * 1024, int(rowsDir), GL_RGB, GL_FLOAT, inv.data());
   g.texTriCorners =
       g.texture(GL_RGBA32UI, 1024, int(rowsDir), GL_RGBA_INTEGER, GL_UNSIGNED_INT, corners.data());
-  std::vector<glm::vec3> pd(1024 * ((dirs.psfCount() + 1023) / 1024));
-  for (size_t p = 0; p < dirs.psfCount(); ++p) pd[p] = glm::vec3(dirs.psfDirection(p));
-  g.texPsfDir = g.texture(GL_RGB32F, 1024, int(pd.size() / 1024), GL_RGB, GL_FLOAT, pd.data());
-  r.memory_.directions = inv.size() * 12 + corners.size() * 16 + pd.size() * 12;
+  r.memory_.directions = corners.size() * 16 + dirs.baseInverses().size() * (2 * 36 + 12);
   for (const glm::dmat3& m : dirs.baseInverses()) {
     g.baseInverse.push_back(glm::mat3(m));
+    const glm::dmat3 corner = glm::inverse(m);  // columns: the base face's corner directions
+    g.baseCorners.push_back(glm::mat3(corner));
     // Face centre: the direction whose barycentric weights are equal, inverse(M)^-1 (1, 1, 1).
-    g.faceCentre.push_back(glm::vec3(glm::normalize(glm::inverse(m) * glm::dvec3(1.0))));
+    g.faceCentre.push_back(glm::vec3(glm::normalize(corner * glm::dvec3(1.0))));
   }
-  // Geometry: non-indexed, diffuse triangles first, then those with a radiance tile.
+  // Geometry: non-indexed, diffuse triangles first, then those with a radiance tile (which
+  // carry their normal and their sides' tile rows for the one-pass render; kTiledVertex).
   struct Vertex {
     float p[3];
     float b[2];
     uint32_t tri;
+    float n[3];
+    uint32_t rows[2];
   };
   std::vector<Vertex> verts;
   verts.reserve(3 * nt);
@@ -899,7 +1002,9 @@ bool GlVlfRenderer::upload(GlVlfRenderer& r, const VlfData& d, std::string* erro
       for (int k = 0; k < 3; ++k)
         verts.push_back({{s.triangles[t].p[k].x, s.triangles[t].p[k].y, s.triangles[t].p[k].z},
                          {bb[k][0], bb[k][1]},
-                         t});
+                         t,
+                         {normals[t].x, normals[t].y, normals[t].z},
+                         {info[2 * t + 1].x, info[2 * t + 1].y}});
     }
   }
   g.diffuseFirst = 0;
@@ -916,7 +1021,11 @@ bool GlVlfRenderer::upload(GlVlfRenderer& r, const VlfData& d, std::string* erro
                         reinterpret_cast<void*>(offsetof(Vertex, b)));
   g.VertexAttribIPointer(2, 1, GL_UNSIGNED_INT, sizeof(Vertex),
                          reinterpret_cast<void*>(offsetof(Vertex, tri)));
-  for (GLuint a = 0; a < 3; ++a) g.EnableVertexAttribArray(a);
+  g.VertexAttribPointer(3, 3, GL_FLOAT, GL_FALSE, sizeof(Vertex),
+                        reinterpret_cast<void*>(offsetof(Vertex, n)));
+  g.VertexAttribIPointer(4, 2, GL_UNSIGNED_INT, sizeof(Vertex),
+                         reinterpret_cast<void*>(offsetof(Vertex, rows)));
+  for (GLuint a = 0; a < 5; ++a) g.EnableVertexAttribArray(a);
   g.GenVertexArrays(1, &g.emptyVao);
   r.memory_.geometry = verts.size() * sizeof(Vertex) + normals.size() * 12 + info.size() * 16;
   for (const Triangle& t : s.triangles)
@@ -979,7 +1088,7 @@ bool GlVlfRenderer::draw(const Camera& in, double nearPlane, double farPlane, st
   if (ok) {
     g.Disable(GL_SCISSOR_TEST);
     g.Disable(GL_CULL_FACE);  // both sides of every surface are lit
-    g.passes(clip, cam, false, separatePasses_, std::chrono::steady_clock::now());
+    g.passes(clip, cam, false, separatePasses_, true, std::chrono::steady_clock::now());
     g.BindFramebuffer(GL_DRAW_FRAMEBUFFER, GLuint(s.drawFbo));
     g.Viewport(s.viewport[0], s.viewport[1], s.viewport[2], s.viewport[3]);
     if (s.scissor) g.Enable(GL_SCISSOR_TEST);
@@ -1047,7 +1156,7 @@ bool GlVlfRenderer::render(const Camera& cam, RgbImage* out, GpuTiming* timing, 
   g.Finish();
   const double c0 = cpuNow();
   const auto t0 = std::chrono::steady_clock::now();
-  g.passes(clip, cam, diffuseOnly, separatePasses_, t0);
+  g.passes(clip, cam, diffuseOnly, separatePasses_, false, t0);
   const GLuint lastFbo = g.fbo;
   g.Finish();
   const auto t1 = std::chrono::steady_clock::now();

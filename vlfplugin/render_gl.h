@@ -1,11 +1,14 @@
 // GPU renderer of a baked VLF: OpenGL 3.3 core on its own headless EGL context (Mesa's
 // surfaceless platform, llvmpipe here; create/render), or in the context current, glcave-host's,
 // through the host's GL loader (createInCurrentContext/draw). Diffuse surfaces are textured from
-// irradiance atlases built from the baked texels; non-diffuse pixels go through the paper's passes
-// (docs/vlf.md): a G-buffer pass (diffuse radiance, world position, face id and texel, stencil =
-// has a radiance tile), a direction pass (indices of the three PSFs at the spherical triangle
-// around the view direction and their barycentric weights) and a final pass that fetches each PSF's
-// radiance for the hit's texel and blends the three, on the stencilled pixels only.
+// irradiance atlases built from the baked texels. By default one geometry pass: the diffuse
+// triangles as a plain textured render, then the triangles with a radiance tile, whose fragments
+// look up the spherical triangle around the view direction (its three PSFs from one fetch, the
+// barycentric weights from arithmetic on the base face) and blend the three tile radiances of the
+// hit's texel. setSeparatePasses runs the paper's passes instead (docs/vlf.md): a G-buffer pass
+// (diffuse radiance, world position, face id and texel, stencil = has a radiance tile), a direction
+// pass (the three PSFs and their weights) and a final pass that fetches and blends the tiles, on
+// the stencilled pixels only; same image.
 #pragma once
 
 #include <memory>
@@ -52,8 +55,8 @@ class GlVlfRenderer {
   bool render(const Camera& camera, RgbImage* out, GpuTiming* timing, std::string* error,
               bool diffuseOnly = false);
   const GpuMemory& memory() const { return memory_; }
-  // The paper's separate direction pass (PSF indices and weights into two render targets, read
-  // by the final pass) instead of the default merged final pass that computes them in registers.
+  // The paper's separate passes (G-buffer, direction pass writing PSF indices and weights into
+  // two render targets, final pass reading them) instead of the default one geometry pass.
   void setSeparatePasses(bool on) { separatePasses_ = on; }
   const std::string& rendererName() const { return renderer_; }
 
