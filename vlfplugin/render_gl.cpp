@@ -71,6 +71,7 @@ namespace glcave::vlf {
   X(PFNGLUSEPROGRAMPROC, UseProgram)                           \
   X(PFNGLGETUNIFORMLOCATIONPROC, GetUniformLocation)           \
   X(PFNGLUNIFORM1IPROC, Uniform1i)                             \
+  X(PFNGLUNIFORM1IVPROC, Uniform1iv)                           \
   X(PFNGLUNIFORM1UIPROC, Uniform1ui)                           \
   X(PFNGLUNIFORM3FPROC, Uniform3f)                             \
   X(PFNGLUNIFORM3FVPROC, Uniform3fv)                           \
@@ -94,6 +95,23 @@ namespace glcave::vlf {
   X(PFNGLUNIFORM2IPROC, Uniform2i)
 
 namespace {
+
+// The base face code of direction v as the shaders compute it (kLookup's faceCode): 0..7 the
+// octant faces by the signs of v, 8..19 the others, by which of the scores is largest.
+int faceCode(const glm::dvec3& v) {
+  const double phi2 = (3.0 + std::sqrt(5.0)) / 2.0;
+  const glm::dvec3 a = glm::abs(v);
+  const int sx = v.x < 0.0, sy = v.y < 0.0, sz = v.z < 0.0;
+  double best = (a.x + a.y + a.z) / std::sqrt(3.0);
+  int code = sx + 2 * sy + 4 * sz;
+  const double edge = 1.0 / std::sqrt(1.0 + phi2 * phi2);
+  const double s1 = (a.x + phi2 * a.z) * edge, s2 = (phi2 * a.y + a.z) * edge,
+               s3 = (phi2 * a.x + a.y) * edge;
+  if (s1 > best) best = s1, code = 8 + sx + 2 * sz;
+  if (s2 > best) best = s2, code = 12 + sy + 2 * sz;
+  if (s3 > best) code = 16 + sx + 2 * sy;
+  return code;
+}
 
 // Closest point of triangle abc to p (Ericson, Real-Time Collision Detection 5.1.5).
 glm::dvec3 closestOnTriangle(const glm::dvec3& p, const glm::dvec3& a, const glm::dvec3& b,
@@ -249,28 +267,45 @@ void main() {
 // The spherical triangle of the direction set around the view direction, as
 // DirectionSet::lookup (base face, gnomonic cell, side of its diagonal), and the blend weights
 // of its three PSFs renormalised over the corners above the side's horizon, as blendSlots.
-// Everything from arithmetic except one fetch (the three PSF indices): the directions are the
-// normalised grid points g = B (f - i - j, i, j) of the base face B, so the spherical
-// barycentrics of v are the flat ones in the grid cell times |g| of each corner (renormalised),
-// and a corner is above the horizon when g . n > 0.
+// Everything from arithmetic except one fetch (the three PSF indices) and one base-face matrix:
+// - the base face is the one with the nearest centre. The icosahedron's vertices are (0, ±1, ±φ)
+//   and their cyclic permutations, so its face centres point along (±1, ±1, ±1) (8 faces) and
+//   (±1, 0, ±φ²), (0, ±φ², ±1), (±φ², ±1, 0) (12): the nearest is the best of four scores of
+//   |v| and the signs of v (faceCode; the table faceOfCode names DirectionSet's face);
+// - the directions are the normalised grid points g = B (f - i - j, i, j) of the base face B, so
+//   the spherical barycentrics of v are the flat ones in the grid cell times |g| of each corner
+//   (renormalised), and a corner is above the horizon when g . n > 0. Both from the integer
+//   weights k: |g|² = kᵀ G k and g . n = kᵀ G B⁻¹ n, G = Bᵀ B the faces' common Gram matrix
+//   (1 on the diagonal, cos 63.43° = 1/√5 off it).
 const char* kLookup = R"(
 uniform usampler2D triCorners;  // (psf0, psf1, psf2, reversed bits) per spherical triangle
 uniform mat3 baseInverse[20];
-uniform mat3 baseCorners[20];   // the base faces' corner directions (columns)
-uniform vec3 faceCentre[20];
+uniform int faceOfCode[20];
 uniform int frequency;
+const float kPhi2 = 2.6180339887498949;     // φ²
+const float kOctant = 0.57735026918962576;  // 1 / |(1, 1, 1)|
+const float kEdge = 0.35682208977308993;    // 1 / |(1, 0, φ²)|
+const float kGram = 0.44721359549995794;    // cos of the angle between adjacent vertices, 1/√5
+int faceCode(vec3 v) {
+  vec3 a = abs(v);
+  int sx = v.x < 0.0 ? 1 : 0, sy = v.y < 0.0 ? 1 : 0, sz = v.z < 0.0 ? 1 : 0;
+  float best = (a.x + a.y + a.z) * kOctant;
+  int code = sx + 2 * sy + 4 * sz;
+  float s1 = (a.x + kPhi2 * a.z) * kEdge, s2 = (kPhi2 * a.y + a.z) * kEdge,
+        s3 = (kPhi2 * a.x + a.y) * kEdge;
+  if (s1 > best) { best = s1; code = 8 + sx + 2 * sz; }
+  if (s2 > best) { best = s2; code = 12 + sy + 2 * sz; }
+  if (s3 > best) code = 16 + sx + 2 * sy;
+  return code;
+}
+// kᵀ G x for the integer corner weights k.
+float gram(vec3 k, vec3 x) { return dot(k, (1.0 - kGram) * x + kGram * (x.x + x.y + x.z)); }
 // v: unit direction towards the eye; n: the side's normal. Weights all 0 when no corner is above
 // the horizon.
 void lookupView(vec3 v, vec3 n, out uvec3 psfs, out vec3 w) {
-  // The base face: the icosahedron's faces are congruent and regular, so the face containing v is
-  // the one whose centre is nearest (largest dot product).
-  int face = 0;
-  float best = -2.0;
-  for (int k = 0; k < 20; ++k) {
-    float m = dot(faceCentre[k], v);
-    if (m > best) { best = m; face = k; }
-  }
-  vec3 wb = baseInverse[face] * v;
+  int face = faceOfCode[faceCode(v)];
+  mat3 M = baseInverse[face];
+  vec3 wb = M * v;
   wb /= (wb.x + wb.y + wb.z);
   int f = frequency;
   int ci = clamp(int(floor(wb.y * float(f))), 0, f - 1);
@@ -286,28 +321,30 @@ void lookupView(vec3 v, vec3 n, out uvec3 psfs, out vec3 w) {
   // Corners in DirectionSet's order: lower (i, j), (i + 1, j), (i, j + 1); upper (i + 1, j),
   // (i + 1, j + 1), (i, j + 1); flat barycentrics in the cell.
   vec3 lambda;
-  ivec2 c0, c1;
+  vec2 c0, c1;
+  float i = float(ci), j = float(cj);
   if (upper) {
     tri += 1;
-    c0 = ivec2(ci + 1, cj);
-    c1 = ivec2(ci + 1, cj + 1);
+    c0 = vec2(i + 1.0, j);
+    c1 = vec2(i + 1.0, j + 1.0);
     lambda = vec3(1.0 - fy, fx + fy - 1.0, 1.0 - fx);
   } else {
-    c0 = ivec2(ci, cj);
-    c1 = ivec2(ci + 1, cj);
+    c0 = vec2(i, j);
+    c1 = vec2(i + 1.0, j);
     lambda = vec3(1.0 - fx - fy, fx, fy);
   }
-  ivec2 c2 = ivec2(ci, cj + 1);
-  mat3 B = baseCorners[face];
-  vec3 g0 = B * vec3(float(f - c0.x - c0.y), float(c0.x), float(c0.y));
-  vec3 g1 = B * vec3(float(f - c1.x - c1.y), float(c1.x), float(c1.y));
-  vec3 g2 = B * vec3(float(f - c2.x - c2.y), float(c2.x), float(c2.y));
-  w = max(lambda, vec3(0.0)) * vec3(length(g0), length(g1), length(g2));
-  w *= vec3(dot(g0, n) > 0.0 ? 1.0 : 0.0, dot(g1, n) > 0.0 ? 1.0 : 0.0,
-            dot(g2, n) > 0.0 ? 1.0 : 0.0);
+  vec2 c2 = vec2(i, j + 1.0);
+  float F = float(f);
+  vec3 k0 = vec3(F - c0.x - c0.y, c0), k1 = vec3(F - c1.x - c1.y, c1),
+       k2 = vec3(F - c2.x - c2.y, c2);
+  vec3 nb = M * n;
+  w = max(lambda, vec3(0.0)) * sqrt(vec3(gram(k0, k0), gram(k1, k1), gram(k2, k2)));
+  w *= vec3(gram(k0, nb) > 0.0 ? 1.0 : 0.0, gram(k1, nb) > 0.0 ? 1.0 : 0.0,
+            gram(k2, nb) > 0.0 ? 1.0 : 0.0);
   float sum = w.x + w.y + w.z;
   w = sum > 0.0 ? w / sum : vec3(0.0);
-  psfs = texelFetch(triCorners, ivec2(tri % 1024, tri / 1024), 0).xyz;
+  uint t = uint(tri);
+  psfs = texelFetch(triCorners, ivec2(int(t % 1024u), int(t / 1024u)), 0).xyz;
 }
 )";
 
@@ -563,8 +600,8 @@ struct GlVlfRenderer::Impl {
          texPsf = 0, texWeight = 0, depthStencil = 0;
   uint32_t psfCount = 0;
   int frequency = 1;
-  std::vector<glm::mat3> baseInverse, baseCorners;
-  std::vector<glm::vec3> faceCentre;
+  std::vector<glm::mat3> baseInverse;
+  GLint faceOfCode[20];  // DirectionSet's base face of each faceCode
   glm::vec3 lo{0}, hi{0};
   std::vector<glm::dvec3> corners3;  // triangle corners, for the near plane
 
@@ -726,9 +763,7 @@ struct GlVlfRenderer::Impl {
       g.bindTex(lp, "triCorners", unit, g.texTriCorners);
       g.UniformMatrix3fv(g.GetUniformLocation(lp, "baseInverse"), 20, GL_FALSE,
                          glm::value_ptr(g.baseInverse[0]));
-      g.UniformMatrix3fv(g.GetUniformLocation(lp, "baseCorners"), 20, GL_FALSE,
-                         glm::value_ptr(g.baseCorners[0]));
-      g.Uniform3fv(g.GetUniformLocation(lp, "faceCentre"), 20, glm::value_ptr(g.faceCentre[0]));
+      g.Uniform1iv(g.GetUniformLocation(lp, "faceOfCode"), 20, g.faceOfCode);
       g.Uniform1i(g.GetUniformLocation(lp, "frequency"), g.frequency);
       g.UniformMatrix4fv(g.GetUniformLocation(lp, "viewProjection"), 1, GL_FALSE,
                          glm::value_ptr(clip));
@@ -974,13 +1009,15 @@ bool GlVlfRenderer::upload(GlVlfRenderer& r, const VlfData& d, std::string* erro
   }
   g.texTriCorners =
       g.texture(GL_RGBA32UI, 1024, int(rowsDir), GL_RGBA_INTEGER, GL_UNSIGNED_INT, corners.data());
-  r.memory_.directions = corners.size() * 16 + dirs.baseInverses().size() * (2 * 36 + 12);
+  r.memory_.directions = corners.size() * 16 + dirs.baseInverses().size() * (36 + 4);
+  std::fill(std::begin(g.faceOfCode), std::end(g.faceOfCode), -1);
   for (const glm::dmat3& m : dirs.baseInverses()) {
-    g.baseInverse.push_back(glm::mat3(m));
-    const glm::dmat3 corner = glm::inverse(m);  // columns: the base face's corner directions
-    g.baseCorners.push_back(glm::mat3(corner));
     // Face centre: the direction whose barycentric weights are equal, inverse(M)^-1 (1, 1, 1).
-    g.faceCentre.push_back(glm::vec3(glm::normalize(corner * glm::dvec3(1.0))));
+    const int code = faceCode(glm::inverse(m) * glm::dvec3(1.0));
+    if (code < 0 || code >= 20 || g.faceOfCode[code] >= 0)
+      return fail("direction set: the base faces do not match the icosahedron's face codes");
+    g.faceOfCode[code] = int(g.baseInverse.size());
+    g.baseInverse.push_back(glm::mat3(m));
   }
   // Geometry: non-indexed, diffuse triangles first, then those with a radiance tile (which
   // carry their normal and their sides' tile rows for the one-pass render; kTiledVertex).
