@@ -497,6 +497,29 @@ struct GlVlfRenderer::Impl {
   void restore(const Saved& s) const {
     if (s.ctx != EGL_NO_CONTEXT && s.ctx != ctx) eglMakeCurrent(s.dpy, s.draw, s.read, s.ctx);
   }
+  // Occlusion queries for setCountTiledPixels (own context only; loaded apart, so that a host
+  // loader without them still draws).
+  PFNGLGENQUERIESPROC GenQueries = nullptr;
+  PFNGLBEGINQUERYPROC BeginQuery = nullptr;
+  PFNGLENDQUERYPROC EndQuery = nullptr;
+  PFNGLGETQUERYOBJECTUI64VPROC GetQueryObjectui64v = nullptr;
+  GLuint query = 0;
+  bool countTiled = false;
+  uint64_t tiledPixels = 0;
+  void beginCount() {
+    if (countTiled && BeginQuery) {
+      if (!query) GenQueries(1, &query);
+      BeginQuery(GL_SAMPLES_PASSED, query);
+    }
+  }
+  void endCount() {
+    if (countTiled && BeginQuery) {
+      EndQuery(GL_SAMPLES_PASSED);
+      GLuint64 n = 0;
+      GetQueryObjectui64v(query, GL_QUERY_RESULT, &n);
+      tiledPixels = n;
+    }
+  }
   GLuint gbufferProgram = 0, diffuseProgram = 0, directionProgram = 0, finalProgram = 0,
          tiledProgram = 0, compositeProgram = 0;
   // Drawing into a context that is not ours (the host's): createInCurrentContext.
@@ -798,7 +821,9 @@ struct GlVlfRenderer::Impl {
         useScene(g.tiledProgram);
         lookupUniforms(g.tiledProgram, 2);
         tileUniforms(g.tiledProgram, 3);
+        g.beginCount();
         g.DrawArrays(GL_TRIANGLES, g.ndFirst, g.ndCount);
+        g.endCount();
         mark("tiled triangles");
       }
       return;
@@ -828,7 +853,9 @@ struct GlVlfRenderer::Impl {
       g.bindTex(dp, "gFace", 1, g.texFace);
       g.bindTex(dp, "triNormal", 2, g.texTriNormal);
       lookupUniforms(dp, 3);
+      g.beginCount();
       g.DrawArrays(GL_TRIANGLES, 0, 3);
+      g.endCount();
       mark("direction");
       // Final pass on the stencilled pixels: the blended tile radiance added onto the diffuse
       // part in the G-buffer's radiance target (which it does not read).
@@ -899,6 +926,12 @@ std::unique_ptr<GlVlfRenderer> GlVlfRenderer::create(const VlfData& d, std::stri
   if (!g.name) return fail("gl: entry point gl" #name " missing");
   VLF_GL_FUNCS(VLF_LOAD)
 #undef VLF_LOAD
+  g.GenQueries = reinterpret_cast<PFNGLGENQUERIESPROC>(eglGetProcAddress("glGenQueries"));
+  g.BeginQuery = reinterpret_cast<PFNGLBEGINQUERYPROC>(eglGetProcAddress("glBeginQuery"));
+  g.EndQuery = reinterpret_cast<PFNGLENDQUERYPROC>(eglGetProcAddress("glEndQuery"));
+  g.GetQueryObjectui64v =
+      reinterpret_cast<PFNGLGETQUERYOBJECTUI64VPROC>(eglGetProcAddress("glGetQueryObjectui64v"));
+  if (!g.GenQueries || !g.EndQuery || !g.GetQueryObjectui64v) g.BeginQuery = nullptr;
   if (!upload(*r, d, error)) return nullptr;
   return r;
 }
@@ -1190,6 +1223,8 @@ bool GlVlfRenderer::render(const Camera& cam, RgbImage* out, GpuTiming* timing, 
     clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
     return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
   };
+  g.countTiled = countTiled_;
+  g.tiledPixels = 0;
   g.Finish();
   const double c0 = cpuNow();
   const auto t0 = std::chrono::steady_clock::now();
@@ -1200,6 +1235,7 @@ bool GlVlfRenderer::render(const Camera& cam, RgbImage* out, GpuTiming* timing, 
   if (timing) {
     timing->seconds = std::chrono::duration<double>(t1 - t0).count();
     timing->cpuSeconds = cpuNow() - c0;
+    timing->tiledPixels = g.tiledPixels;
   }
   if (out) {
     std::vector<float> px(size_t(cam.width) * size_t(cam.height) * 4);

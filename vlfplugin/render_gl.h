@@ -20,9 +20,10 @@
 namespace glcave::vlf {
 
 struct GpuTiming {
-  double seconds = 0.0;     // one frame, all passes, between glFinish calls (wall clock)
-  double cpuSeconds = 0.0;  // the same frame in process CPU time (llvmpipe's threads included):
-                            // the work, whatever else runs on the machine
+  double seconds = 0.0;      // one frame, all passes, between glFinish calls (wall clock)
+  double cpuSeconds = 0.0;   // the same frame in process CPU time (llvmpipe's threads included):
+                             // the work, whatever else runs on the machine
+  uint64_t tiledPixels = 0;  // with setCountTiledPixels: fragments that looked up the tiles
 };
 
 struct GpuMemory {
@@ -58,6 +59,10 @@ class GlVlfRenderer {
   // The paper's separate passes (G-buffer, direction pass writing PSF indices and weights into
   // two render targets, final pass reading them) instead of the default one geometry pass.
   void setSeparatePasses(bool on) { separatePasses_ = on; }
+  // render() counts the fragments that look up the radiance tiles (an occlusion query around the
+  // tiled triangles, or the direction pass), into GpuTiming::tiledPixels. Off by default: the
+  // query is not free on llvmpipe.
+  void setCountTiledPixels(bool on) { countTiled_ = on; }
   const std::string& rendererName() const { return renderer_; }
 
  private:
@@ -68,6 +73,7 @@ class GlVlfRenderer {
   GpuMemory memory_;
   std::string renderer_;
   bool separatePasses_ = false;
+  bool countTiled_ = false;
 };
 
 }  // namespace glcave::vlf

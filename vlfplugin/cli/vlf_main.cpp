@@ -52,7 +52,8 @@ int usage(const char* why) {
       "OUT\n"
       "       vlf compare IMAGE.pfm REFERENCE.pfm [--roi X,Y,W,H] [--diff OUT.png [--diff-scale "
       "S]]\n"
-      "       vlf views FILE.vlf [CAMERA] --orbit CX,CY,CZ,R [--count N] [--separate-passes]\n"
+      "       vlf views FILE.vlf [CAMERA] --orbit CX,CY,CZ,R [--count N] [--separate-passes] "
+      "[--each]\n"
       "       vlf tradeoff SCENE.obj|.gltf|.glb --reference REF.pfm [CAMERA] [--roi X,Y,W,H]\n"
       "                [--points F:N:K[:d],...] [--threads T] -o OUT_BASENAME\n"
       "       vlf irradiance FILE.vlf [SCENE.obj|.gltf|.glb] [--resolution NX,NY,NZ | --voxel "
@@ -455,8 +456,8 @@ Camera orbitCamera(const Camera& base, const glm::dvec3& c, double radius, int k
 }
 
 int views(int argc, char** argv) {
-  const Args a =
-      parseArgs(argc, argv, with(kCameraOptions, {"--orbit", "--count"}), {"--separate-passes"});
+  const Args a = parseArgs(argc, argv, with(kCameraOptions, {"--orbit", "--count"}),
+                           {"--separate-passes", "--each"});
   if (a.positional.size() != 1) return usage("views takes one .vlf file");
   const Camera base = parseCamera(a);
   if (!a.values.count("--orbit")) die("views", "needs --orbit CX,CY,CZ,R");
@@ -481,10 +482,27 @@ int views(int argc, char** argv) {
       (pass == 0 ? vlf : diffuse).push_back(t.seconds);
       (pass == 0 ? vlfCpu : diffuseCpu).push_back(t.cpuSeconds);
     }
+  // The share of the frame's pixels that looked up the tiles, per viewpoint (an occlusion query,
+  // in frames of their own: the query is not free on llvmpipe).
+  std::vector<double> tiledShare;
+  gpu->setCountTiledPixels(true);
+  for (int k = 0; k < count; ++k) {
+    const Camera cam = orbitCamera(base, glm::dvec3(orb[0], orb[1], orb[2]), orb[3], k, count);
+    if (!gpu->render(cam, nullptr, &t, &error)) die("views", error);
+    tiledShare.push_back(double(t.tiledPixels) / (double(base.width) * double(base.height)));
+  }
+  gpu->setCountTiledPixels(false);
+  if (a.flags.count("--each"))
+    for (int k = 0; k < count; ++k)
+      std::printf("view %d: tiled pixels %.1f %%, CPU VLF %.3f ms, plain diffuse %.3f ms\n", k,
+                  100.0 * tiledShare[size_t(k)], 1e3 * vlfCpu[size_t(k)],
+                  1e3 * diffuseCpu[size_t(k)]);
   const double mv = median(vlf), md = median(diffuse);
   const double xv = *std::max_element(vlf.begin(), vlf.end());
   const double cv = median(vlfCpu), cd = median(diffuseCpu);
   const double xc = *std::max_element(vlfCpu.begin(), vlfCpu.end());
+  const double xcd = *std::max_element(diffuseCpu.begin(), diffuseCpu.end());
+  const auto [shareLo, shareHi] = std::minmax_element(tiledShare.begin(), tiledShare.end());
   auto p90 = [](std::vector<double> v) {
     std::sort(v.begin(), v.end());
     return v[std::min(v.size() - 1, size_t(0.9 * double(v.size())))];
@@ -498,8 +516,11 @@ int views(int argc, char** argv) {
       1e3 * mv, 1e3 * xv, xv / mv, 1e3 * md, mv / md);
   std::printf(
       "views: CPU time: VLF frame median %.3f ms, max %.3f ms, max/median %.3f; plain diffuse "
-      "median %.3f ms; VLF/diffuse %.2f\n",
-      1e3 * cv, 1e3 * xc, xc / cv, 1e3 * cd, cv / cd);
+      "median %.3f ms (max/median %.3f); VLF/diffuse %.2f\n",
+      1e3 * cv, 1e3 * xc, xc / cv, 1e3 * cd, xcd / cd, cv / cd);
+  std::printf(
+      "views: pixels that look up the tiles: %.1f %% to %.1f %% of the frame (median %.1f %%)\n",
+      100.0 * *shareLo, 100.0 * *shareHi, 100.0 * median(tiledShare));
   return 0;
 }
 
