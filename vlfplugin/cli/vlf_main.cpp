@@ -52,8 +52,8 @@ int usage(const char* why) {
       "OUT\n"
       "       vlf compare IMAGE.pfm REFERENCE.pfm [--roi X,Y,W,H] [--diff OUT.png [--diff-scale "
       "S]]\n"
-      "       vlf views FILE.vlf [CAMERA] --orbit CX,CY,CZ,R [--count N] [--separate-passes] "
-      "[--each]\n"
+      "       vlf views FILE.vlf [CAMERA] --orbit CX,CY,CZ,R [--count N] [--repeat R]\n"
+      "                [--separate-passes] [--each]\n"
       "       vlf tradeoff SCENE.obj|.gltf|.glb --reference REF.pfm [CAMERA] [--roi X,Y,W,H]\n"
       "                [--points F:N:K[:d],...] [--threads T] -o OUT_BASENAME\n"
       "       vlf irradiance FILE.vlf [SCENE.obj|.gltf|.glb] [--resolution NX,NY,NZ | --voxel "
@@ -456,13 +456,14 @@ Camera orbitCamera(const Camera& base, const glm::dvec3& c, double radius, int k
 }
 
 int views(int argc, char** argv) {
-  const Args a = parseArgs(argc, argv, with(kCameraOptions, {"--orbit", "--count"}),
+  const Args a = parseArgs(argc, argv, with(kCameraOptions, {"--orbit", "--count", "--repeat"}),
                            {"--separate-passes", "--each"});
   if (a.positional.size() != 1) return usage("views takes one .vlf file");
   const Camera base = parseCamera(a);
   if (!a.values.count("--orbit")) die("views", "needs --orbit CX,CY,CZ,R");
   const auto orb = parseList("views", "--orbit", a.values.at("--orbit"), 4);
   const int count = int(intValue(a, "--count", 64, 1, 4096));
+  const int repeat = int(intValue(a, "--repeat", 1, 1, 1000));
   const VlfData d = loadVlfOrDie("views", a.positional[0]);
   std::string error;
   auto gpu = GlVlfRenderer::create(d, &error);
@@ -473,15 +474,26 @@ int views(int argc, char** argv) {
   GpuTiming t;
   gpu->render(base, &im, &t, &error);  // warm-up (shader compilation, first upload)
   gpu->render(base, &im, &t, &error, true);
-  // All viewpoints with the VLF passes, then all with the plain diffuse pass (not interleaved:
-  // llvmpipe keys its compiled shader variants on the pipeline state).
-  for (int pass = 0; pass < 2; ++pass)
+  // Per viewpoint the VLF frame, then the plain diffuse frame (interleaved, so that both see the
+  // same load from other work; the warm-up compiled both pipelines' shader variants), in
+  // --repeat rounds over all viewpoints; a viewpoint's time is its median over the rounds.
+  std::vector<std::vector<double>> each[4];  // [VLF wall, diffuse wall, VLF CPU, diffuse CPU][k]
+  for (auto& e : each) e.resize(size_t(count));
+  for (int round = 0; round < repeat; ++round)
     for (int k = 0; k < count; ++k) {
       const Camera cam = orbitCamera(base, glm::dvec3(orb[0], orb[1], orb[2]), orb[3], k, count);
-      if (!gpu->render(cam, nullptr, &t, &error, pass == 1)) die("views", error);
-      (pass == 0 ? vlf : diffuse).push_back(t.seconds);
-      (pass == 0 ? vlfCpu : diffuseCpu).push_back(t.cpuSeconds);
+      for (int pass = 0; pass < 2; ++pass) {
+        if (!gpu->render(cam, nullptr, &t, &error, pass == 1)) die("views", error);
+        each[pass][size_t(k)].push_back(t.seconds);
+        each[2 + pass][size_t(k)].push_back(t.cpuSeconds);
+      }
     }
+  for (int k = 0; k < count; ++k) {
+    vlf.push_back(median(each[0][size_t(k)]));
+    diffuse.push_back(median(each[1][size_t(k)]));
+    vlfCpu.push_back(median(each[2][size_t(k)]));
+    diffuseCpu.push_back(median(each[3][size_t(k)]));
+  }
   // The share of the frame's pixels that looked up the tiles, per viewpoint (an occlusion query,
   // in frames of their own: the query is not free on llvmpipe).
   std::vector<double> tiledShare;
@@ -507,9 +519,11 @@ int views(int argc, char** argv) {
     std::sort(v.begin(), v.end());
     return v[std::min(v.size() - 1, size_t(0.9 * double(v.size())))];
   };
-  std::printf("views: %d viewpoints %dx%d on %s; 90th percentile: wall %.3f ms, CPU %.3f ms\n",
-              count, base.width, base.height, gpu->rendererName().c_str(), 1e3 * p90(vlf),
-              1e3 * p90(vlfCpu));
+  std::printf(
+      "views: %d viewpoints %dx%d, %d round(s), on %s; 90th percentile: wall %.3f ms, CPU %.3f "
+      "ms\n",
+      count, base.width, base.height, repeat, gpu->rendererName().c_str(), 1e3 * p90(vlf),
+      1e3 * p90(vlfCpu));
   std::printf(
       "views: wall clock: VLF frame median %.3f ms, max %.3f ms, max/median %.3f; plain diffuse "
       "median %.3f ms; VLF/diffuse %.2f\n",
