@@ -1208,15 +1208,20 @@ bool GlVlfRenderer::render(const Camera& cam, RgbImage* out, GpuTiming* timing, 
   const double radius = 0.5 * glm::length(glm::dvec3(g.hi) - glm::dvec3(g.lo));
   const double dist = glm::length(c - cam.eye);
   const double farPlane = dist + radius * 1.01;
-  // Near plane just short of the nearest surface point (depth precision decides whether a
-  // mirror 1 cm off a wall wins the depth test).
+  // Near plane just short of the nearest surface point in view depth (depth precision decides
+  // whether a mirror 1 cm off a wall wins the depth test): a point at distance >= nearest seen
+  // through the frustum's corner has depth nearest x cos(corner angle), and the near plane clips
+  // by depth, not distance (at 0.9 x nearest a wide view of a wall close by lost its corners).
   double nearest = farPlane;
   for (size_t k = 0; k + 2 < g.corners3.size(); k += 3)
     nearest =
         std::min(nearest, glm::length(closestOnTriangle(cam.eye, g.corners3[k], g.corners3[k + 1],
                                                         g.corners3[k + 2]) -
                                       cam.eye));
-  const double nearPlane = std::max(farPlane * 1e-6, 0.9 * nearest);
+  const double tanY = std::tan(glm::radians(cam.fovDegrees) / 2.0),
+               tanX = tanY * double(cam.width) / double(cam.height);
+  const double cosCorner = 1.0 / std::sqrt(1.0 + tanX * tanX + tanY * tanY);
+  const double nearPlane = std::max(farPlane * 1e-6, 0.9 * nearest * cosCorner);
   const glm::mat4 clip = cam.viewProjection(nearPlane, farPlane);
   auto cpuNow = [] {
     timespec ts{};

@@ -5,6 +5,7 @@
 #include <functional>
 
 #include <gtest/gtest.h>
+#include <glm/gtc/matrix_transform.hpp>
 
 #include "vlfplugin/bake.h"
 #include "vlfplugin/render_cpu.h"
@@ -203,6 +204,91 @@ TEST(VlfGpu, TexturedAlbedoMatchesCpu) {
   EXPECT_GT(blueRight, 500);
   EXPECT_EQ(redRight, 0);
   EXPECT_EQ(blueLeft, 0);
+}
+
+// The direction lookup over the whole sphere of view directions: a closed, emitting mirror box
+// turned off the axes (so no direction of the set lies in a wall's plane, where float and double
+// may disagree about the horizon), its radiance tiles replaced by a colour per PSF that does not
+// depend on the texel: every pixel is then the blend of three PSF colours by the lookup's
+// weights alone, and any wrong base face, triangle or weight shows. Seen from inside through
+// six 90° cameras, GPU (one pass and the paper's passes) against the CPU's double lookup.
+TEST(VlfGpu, DirectionLookupMatchesCpuOverTheWholeSphere) {
+  for (int frequency : {4, 8}) {
+    Scene s;
+    Material m;
+    m.name = "emitting mirror";
+    m.kd = Color3f(0.0f);
+    m.ke = Color3f(1.0f);
+    m.ks = Color3f(0.5f);
+    m.ns = 2 * Material::kMirrorNs;
+    s.materials.push_back(m);
+    const glm::dmat3 R =
+        glm::dmat3(glm::rotate(glm::dmat4(1.0), 0.7, glm::normalize(glm::dvec3(1, 2, 3))));
+    auto at = [&](double x, double y, double z) {
+      return Point3f(glm::vec3(R * glm::dvec3(x, y, z)));
+    };
+    const Point3f v[8] = {at(-1, -1, -1), at(1, -1, -1), at(1, 1, -1), at(-1, 1, -1),
+                          at(-1, -1, 1),  at(1, -1, 1),  at(1, 1, 1),  at(-1, 1, 1)};
+    // Inward quads (counter-clockwise seen from inside).
+    const int faces[6][4] = {{1, 2, 3, 0}, {7, 6, 5, 4}, {4, 5, 1, 0},
+                             {2, 6, 7, 3}, {3, 7, 4, 0}, {5, 6, 2, 1}};
+    for (const auto& f : faces) {
+      s.surfaces.push_back(Surface{"wall" + std::to_string(s.surfaces.size()), 0});
+      const uint32_t id = uint32_t(s.surfaces.size() - 1);
+      s.triangles.push_back(Triangle{{v[f[0]], v[f[1]], v[f[2]]}, id, 0});
+      s.triangles.push_back(Triangle{{v[f[0]], v[f[2]], v[f[3]]}, id, 0});
+    }
+    s.finalize();
+    BakeOptions o;
+    o.frequency = frequency;
+    o.resolution = 32;
+    o.iterations = 2;
+    o.threads = 2;
+    VlfData d = bakeScene(s, o, nullptr);
+    ASSERT_GT(d.tiles.rows(), 0u);
+    for (uint32_t t = 0; t < d.scene.triangles.size(); ++t) ASSERT_TRUE(d.tiles.has(t, 0));
+    const size_t P = d.tiles.psfs;
+    for (size_t i = 0; i < d.tiles.data.size(); ++i) {
+      const uint32_t psf = uint32_t((i / 3) % P), c = uint32_t(i % 3);
+      const uint32_t h = (psf * 2654435761u) ^ (c * 40503u + 0x9e3779b9u);
+      d.tiles.data[i] = float((h >> 8) % 1000u) / 1000.0f;
+    }
+    std::string error;
+    auto gpu = GlVlfRenderer::create(d, &error);
+    ASSERT_TRUE(gpu) << error;
+    const VlfShading shading(d);
+    const RayScene rays(d.scene);
+    const glm::dvec3 looks[6][2] = {{{1, 0, 0}, {0, 1, 0}}, {{-1, 0, 0}, {0, 1, 0}},
+                                    {{0, 1, 0}, {0, 0, 1}}, {{0, -1, 0}, {0, 0, 1}},
+                                    {{0, 0, 1}, {0, 1, 0}}, {{0, 0, -1}, {0, 1, 0}}};
+    double worst = 0.0, worstSeparate = 0.0;
+    size_t pixels = 0;
+    for (const auto& look : looks) {
+      Camera cam;
+      cam.eye = {0.01, -0.02, 0.03};
+      cam.target = cam.eye + look[0];
+      cam.up = look[1];
+      cam.fovDegrees = 90;
+      cam.width = cam.height = 64;
+      RgbImage g, sep;
+      GpuTiming t;
+      gpu->setSeparatePasses(false);
+      ASSERT_TRUE(gpu->render(cam, &g, &t, &error)) << error;
+      gpu->setSeparatePasses(true);
+      ASSERT_TRUE(gpu->render(cam, &sep, &t, &error)) << error;
+      const RgbImage c = renderVlfCpu(shading, rays, cam, 2);
+      for (size_t i = 0; i < g.rgb.size(); ++i) {
+        worst = std::max(worst, double(std::abs(g.rgb[i] - c.rgb[i])));
+      }
+      pixels += g.rgb.size() / 3;
+    }
+    // Le 1 plus a blend of colours in [0, 1): a wrong lookup is off by ~0.1 to 1.
+    std::printf(
+        "f = %d: %zu view directions, worst GPU-CPU difference %.3g, separate passes %.3g\n",
+        frequency, pixels, worst, worstSeparate);
+    EXPECT_LT(worst, 1e-4) << "f = " << frequency;
+    EXPECT_LT(worstSeparate, 1e-6) << "f = " << frequency;
+  }
 }
 
 }  // namespace
