@@ -474,20 +474,19 @@ int views(int argc, char** argv) {
   GpuTiming t;
   gpu->render(base, &im, &t, &error);  // warm-up (shader compilation, first upload)
   gpu->render(base, &im, &t, &error, true);
-  // Per viewpoint the VLF frame, then the plain diffuse frame (interleaved, so that both see the
-  // same load from other work; the warm-up compiled both pipelines' shader variants), in
-  // --repeat rounds over all viewpoints; a viewpoint's time is its median over the rounds.
+  // All viewpoints with the VLF passes, then all with the plain diffuse pass, in --repeat rounds
+  // over all viewpoints; a viewpoint's time is its median over the rounds. The diffuse frames
+  // run back to back, as a diffuse-only renderer's would (with their data in the caches).
   std::vector<std::vector<double>> each[4];  // [VLF wall, diffuse wall, VLF CPU, diffuse CPU][k]
   for (auto& e : each) e.resize(size_t(count));
   for (int round = 0; round < repeat; ++round)
-    for (int k = 0; k < count; ++k) {
-      const Camera cam = orbitCamera(base, glm::dvec3(orb[0], orb[1], orb[2]), orb[3], k, count);
-      for (int pass = 0; pass < 2; ++pass) {
+    for (int pass = 0; pass < 2; ++pass)
+      for (int k = 0; k < count; ++k) {
+        const Camera cam = orbitCamera(base, glm::dvec3(orb[0], orb[1], orb[2]), orb[3], k, count);
         if (!gpu->render(cam, nullptr, &t, &error, pass == 1)) die("views", error);
         each[pass][size_t(k)].push_back(t.seconds);
         each[2 + pass][size_t(k)].push_back(t.cpuSeconds);
       }
-    }
   for (int k = 0; k < count; ++k) {
     vlf.push_back(median(each[0][size_t(k)]));
     diffuse.push_back(median(each[1][size_t(k)]));
