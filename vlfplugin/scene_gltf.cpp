@@ -249,8 +249,51 @@ class Loader {
     return s_.textures.back();
   }
 
-  std::vector<glm::dvec2> texcoords(const tinygltf::Primitive& prim, int set, size_t vertices,
-                                    const std::string& what) {
+  // The texture coordinates a texture reference reads, per vertex: its TEXCOORD_n, with its
+  // KHR_texture_transform applied (offset, rotation, scale as the extension's matrix
+  // T(offset) R(rotation) S(scale), and its texCoord replacing the reference's). The transform
+  // is affine, so applying it to the vertices is exact for the UVs interpolated over the
+  // triangles. `which` names the reference in messages ("material 0 ('m') baseColorTexture").
+  std::vector<glm::dvec2> texcoords(const tinygltf::Primitive& prim,
+                                    const tinygltf::TextureInfo& info, size_t vertices,
+                                    const std::string& what, const std::string& which) {
+    int set = info.texCoord;
+    glm::dmat3 transform(1.0);  // column-major: uv' = transform * (u, v, 1)
+    if (auto e = info.extensions.find("KHR_texture_transform"); e != info.extensions.end()) {
+      const std::string ext = which + " KHR_texture_transform";
+      const tinygltf::Value& x = e->second;
+      if (!x.IsObject()) throw Bad{ext + " is not an object"};
+      auto pair = [&](const char* key, glm::dvec2 fallback) {
+        if (!x.Has(key)) return fallback;
+        const tinygltf::Value& v = x.Get(key);
+        if (!v.IsArray() || v.ArrayLen() != 2 || !v.Get(0).IsNumber() || !v.Get(1).IsNumber())
+          throw Bad{ext + ": " + key + " must be two numbers"};
+        const glm::dvec2 out(v.Get(0).GetNumberAsDouble(), v.Get(1).GetNumberAsDouble());
+        if (!std::isfinite(out.x) || !std::isfinite(out.y))
+          throw Bad{ext + ": " + key + " is not finite"};
+        return out;
+      };
+      const glm::dvec2 offset = pair("offset", glm::dvec2(0.0)),
+                       scale = pair("scale", glm::dvec2(1.0));
+      double rotation = 0.0;
+      if (x.Has("rotation")) {
+        const tinygltf::Value& v = x.Get("rotation");
+        if (!v.IsNumber() || !std::isfinite(v.GetNumberAsDouble()))
+          throw Bad{ext + ": rotation must be a finite number"};
+        rotation = v.GetNumberAsDouble();
+      }
+      if (x.Has("texCoord")) {
+        const tinygltf::Value& v = x.Get("texCoord");
+        if (!v.IsInt() || v.GetNumberAsInt() < 0)
+          throw Bad{ext + ": texCoord must be an integer >= 0"};
+        set = v.GetNumberAsInt();
+      }
+      const double c = std::cos(rotation), sn = std::sin(rotation);
+      // T R S with R = [[cos, sin], [-sin, cos]] (rows), as the extension defines it.
+      transform = glm::dmat3(glm::dvec3(c * scale.x, -sn * scale.x, 0.0),
+                             glm::dvec3(sn * scale.y, c * scale.y, 0.0),
+                             glm::dvec3(offset.x, offset.y, 1.0));
+    }
     const std::string name = "TEXCOORD_" + std::to_string(set);
     auto it = prim.attributes.find(name);
     if (it == prim.attributes.end()) throw Bad{what + ": has a texture but no " + name};
@@ -258,7 +301,7 @@ class Loader {
     if (uv.size() / 2 != vertices) throw Bad{what + ": " + name + " is not one per vertex"};
     std::vector<glm::dvec2> out(vertices);
     for (size_t i = 0; i < vertices; ++i) {
-      out[i] = {uv[2 * i], uv[2 * i + 1]};
+      out[i] = glm::dvec2(transform * glm::dvec3(uv[2 * i], uv[2 * i + 1], 1.0));
       if (!(std::abs(out[i].x) <= 1e6 && std::abs(out[i].y) <= 1e6))
         throw Bad{what + ": " + name + " " + std::to_string(i) + " lies beyond +-1e6"};
     }
@@ -391,7 +434,7 @@ class Loader {
     std::vector<glm::dvec2> albedoUv;
     if (pbr.baseColorTexture.index >= 0) {
       const Texture& tex = texture(pbr.baseColorTexture.index, mw + " baseColorTexture");
-      albedoUv = texcoords(prim, pbr.baseColorTexture.texCoord, wp.size(), what);
+      albedoUv = texcoords(prim, pbr.baseColorTexture, wp.size(), what, mw + " baseColorTexture");
       if (metallic > 0.0) {
         glm::dvec3 sum(0.0);
         double area = 0.0;
@@ -422,7 +465,7 @@ class Loader {
     std::vector<glm::dvec2> emissionUv;
     if (gm.emissiveTexture.index >= 0 && out.emissive()) {
       texture(gm.emissiveTexture.index, mw + " emissiveTexture");
-      emissionUv = texcoords(prim, gm.emissiveTexture.texCoord, wp.size(), what);
+      emissionUv = texcoords(prim, gm.emissiveTexture, wp.size(), what, mw + " emissiveTexture");
     }
     if (out.kd == Color3f(0.0f)) albedoUv.clear();  // a pure metal: no diffuse albedo
     // One VLF material per glTF material, unless Ks was averaged per primitive.

@@ -18,6 +18,7 @@
 #include "vlfplugin/render_cpu.h"
 #include "vlfplugin/scene.h"
 #include "vlfplugin/shading.h"
+#include "vlfplugin/texels.h"
 #include "vlfplugin/vlf_file.h"
 
 namespace glcave::vlf {
@@ -626,6 +627,129 @@ TEST(VlfGltf, MetallicRoughnessMapsToMirrorAndGlossy) {
   const std::string e = loadError(points);
   EXPECT_NE(e.find("mode 0 (points)"), std::string::npos) << e;
   EXPECT_NE(e.find("only triangle primitives"), std::string::npos) << e;
+}
+
+// One triangle (0,0,0) (1,0,0) (0,1,0) with two texture coordinate sets, a base-colour and an
+// emissive texture (`grid.png`, linear, repeat) whose references are `baseRef` and `emissiveRef`.
+std::string uvTriangle(const std::string& name, const glm::dvec2 (&uv0)[3],
+                       const glm::dvec2 (&uv1)[3], const std::string& baseRef,
+                       const std::string& emissiveRef) {
+  std::vector<float> data = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+  for (const auto* uv : {uv0, uv1})
+    for (int k = 0; k < 3; ++k) data.insert(data.end(), {float(uv[k].x), float(uv[k].y)});
+  std::string b64;
+  const unsigned char* p = reinterpret_cast<const unsigned char*>(data.data());
+  static const char* A = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  const size_t bytes = data.size() * 4;  // 84, a multiple of 3
+  for (size_t i = 0; i < bytes; i += 3) {
+    const unsigned v = (p[i] << 16) | (p[i + 1] << 8) | p[i + 2];
+    b64 += {A[(v >> 18) & 63], A[(v >> 12) & 63], A[(v >> 6) & 63], A[v & 63]};
+  }
+  const std::string path = dir() + name;
+  std::ofstream(path)
+      << R"({"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":[0]}],"nodes":[{"mesh":0}],)"
+      << R"("meshes":[{"name":"tri","primitives":[{"attributes":{"POSITION":0,"TEXCOORD_0":1,)"
+      << R"("TEXCOORD_1":2},"material":0}]}],"materials":[{"pbrMetallicRoughness":)"
+      << R"({"metallicFactor":0,"baseColorTexture":)" << baseRef
+      << R"(},"emissiveFactor":[1,1,1],"emissiveTexture":)" << emissiveRef << R"(}],)"
+      << R"("textures":[{"source":0}],"images":[{"uri":"grid.png"}],)"
+      << R"("accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3",)"
+      << R"("min":[0,0,0],"max":[1,1,0]},{"bufferView":1,"componentType":5126,"count":3,)"
+      << R"("type":"VEC2"},{"bufferView":2,"componentType":5126,"count":3,"type":"VEC2"}],)"
+      << R"("bufferViews":[{"buffer":0,"byteLength":36},{"buffer":0,"byteOffset":36,)"
+      << R"("byteLength":24},{"buffer":0,"byteOffset":60,"byteLength":24}],)"
+      << R"("buffers":[{"byteLength":84,"uri":"data:application/octet-stream;base64,)" << b64
+      << R"("}]})";
+  return path;
+}
+
+// KHR_texture_transform (offset, rotation, scale, texCoord) on the base-colour and emissive
+// textures: the same per-texel albedo and emission as the same texture at UVs transformed
+// beforehand (uv' = T(offset) R(rotation) S(scale) uv, R = [[cos, sin], [-sin, cos]]).
+TEST(VlfGltf, TextureTransformEqualsPreTransformedUvs) {
+  RgbImage grid(4, 4);
+  for (int y = 0; y < 4; ++y)
+    for (int x = 0; x < 4; ++x)
+      for (int c = 0; c < 3; ++c) grid.at(x, y)[c] = float((x * 5 + y * 3 + c * 7) % 11) / 10.0f;
+  std::string error;
+  ASSERT_TRUE(writeSrgbPng(dir() + "grid.png", grid, &error)) << error;
+  const glm::dvec2 a[3] = {{0, 0}, {1, 0}, {0, 1}}, b[3] = {{0.1, 0.2}, {0.9, 0.3}, {0.4, 0.8}};
+  auto transform = [](const glm::dvec2(&in)[3], glm::dvec2 offset, double r, glm::dvec2 scale,
+                      glm::dvec2(&out)[3]) {
+    for (int k = 0; k < 3; ++k) {
+      const glm::dvec2 s = in[k] * scale;
+      out[k] = {std::cos(r) * s.x + std::sin(r) * s.y + offset.x,
+                -std::sin(r) * s.x + std::cos(r) * s.y + offset.y};
+    }
+  };
+  // Base colour: TEXCOORD_0 under offset (0.3, -0.2), rotation 0.5, scale (2, 0.7); emissive:
+  // the reference names TEXCOORD_0, the extension's texCoord 1 replaces it, under offset
+  // (-1.5, 0.25), rotation -2, scale (0.5, 3). UVs beyond 0..1 wrap (repeat).
+  glm::dvec2 ta[3], tb[3];
+  transform(a, {0.3, -0.2}, 0.5, {2, 0.7}, ta);
+  transform(b, {-1.5, 0.25}, -2.0, {0.5, 3}, tb);
+  const Scene transformed = load(uvTriangle(
+      "transformed.gltf", a, b,
+      R"({"index":0,"extensions":{"KHR_texture_transform":{"offset":[0.3,-0.2],"rotation":0.5,"scale":[2,0.7]}}})",
+      R"({"index":0,"texCoord":0,"extensions":{"KHR_texture_transform":{"offset":[-1.5,0.25],"rotation":-2,"scale":[0.5,3],"texCoord":1}}})"));
+  const Scene pre = load(
+      uvTriangle("pretransformed.gltf", ta, tb, R"({"index":0})", R"({"index":0,"texCoord":1})"));
+  const Scene plain =
+      load(uvTriangle("untransformed.gltf", a, b, R"({"index":0})", R"({"index":0,"texCoord":1})"));
+  ASSERT_EQ(transformed.triangles.size(), 1u);
+  ASSERT_EQ(pre.triangles.size(), 1u);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_NEAR(transformed.triangles[0].uvAlbedo[k].x, ta[k].x, 1e-6) << k;
+    EXPECT_NEAR(transformed.triangles[0].uvAlbedo[k].y, ta[k].y, 1e-6) << k;
+    EXPECT_NEAR(transformed.triangles[0].uv[k].x, tb[k].x, 1e-6) << k;
+    EXPECT_NEAR(transformed.triangles[0].uv[k].y, tb[k].y, 1e-6) << k;
+  }
+  // Per texel (16 x 16 texels over the triangle): albedo and emission as the bake computes them.
+  const TexelLayout layout = TexelLayout::make(transformed, 1.0f / 16.0f);
+  ASSERT_GT(layout.count, 100u);
+  auto maxDiff = [](const std::vector<float>& x, const std::vector<float>& y) {
+    EXPECT_EQ(x.size(), y.size());
+    double m = 0.0;
+    for (size_t i = 0; i < std::min(x.size(), y.size()); ++i)
+      m = std::max(m, double(std::abs(x[i] - y[i])));
+    return m;
+  };
+  const double albedo = maxDiff(texelAlbedo(transformed, layout), texelAlbedo(pre, layout));
+  const double emission = maxDiff(texelEmission(transformed, layout), texelEmission(pre, layout));
+  // Without the transform the texels differ (the test can fail).
+  const double albedoPlain = maxDiff(texelAlbedo(plain, layout), texelAlbedo(pre, layout));
+  const double emissionPlain = maxDiff(texelEmission(plain, layout), texelEmission(pre, layout));
+  std::printf(
+      "KHR_texture_transform: %u texels, albedo max difference %.3g (untransformed %.3g), "
+      "emission %.3g (untransformed %.3g)\n",
+      layout.count, albedo, albedoPlain, emission, emissionPlain);
+  EXPECT_LT(albedo, 1e-5);
+  EXPECT_LT(emission, 1e-5);
+  EXPECT_GT(albedoPlain, 0.05);
+  EXPECT_GT(emissionPlain, 0.05);
+  // Bad extension values: one line each, naming the material, the texture and the field.
+  const struct {
+    const char* ext;
+    const char* field;
+  } bad[] = {{R"({"offset":[1]})", "offset"},
+             {R"({"scale":[1,"a"]})", "scale"},
+             {R"({"rotation":"x"})", "rotation"},
+             {R"({"texCoord":-1})", "texCoord"},
+             {R"({"texCoord":0.5})", "texCoord"}};
+  for (const auto& [ext, field] : bad) {
+    const std::string e = loadError(
+        uvTriangle("bad_transform.gltf", a, b,
+                   std::string(R"({"index":0,"extensions":{"KHR_texture_transform":)") + ext + "}}",
+                   R"({"index":0})"));
+    EXPECT_NE(e.find("baseColorTexture KHR_texture_transform"), std::string::npos) << e;
+    EXPECT_NE(e.find(field), std::string::npos) << e;
+    std::printf("bad KHR_texture_transform %s: %s\n", ext, e.c_str());
+  }
+  // A transform that carries the UVs beyond +-1e6 is refused like such UVs.
+  const std::string far = loadError(uvTriangle(
+      "far_transform.gltf", a, b,
+      R"({"index":0,"extensions":{"KHR_texture_transform":{"scale":[1e7,1]}}})", R"({"index":0})"));
+  EXPECT_NE(far.find("beyond"), std::string::npos) << far;
 }
 
 TEST(VlfGltf, BadFilesGiveOneLineEach) {
