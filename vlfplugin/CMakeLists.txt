@@ -37,6 +37,11 @@ add_test(NAME vlf.irradiance_cli
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/irradiance_cli_test.sh $<TARGET_FILE:vlf>
                  ${CMAKE_SOURCE_DIR}/scripts/scenes)
 set_tests_properties(vlf.irradiance_cli PROPERTIES LABELS "unit" TIMEOUT 120)
+# vlf views (the frame-time bench of docs/performance.md) end to end and its bad arguments.
+add_test(NAME vlf.views_cli
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/views_cli_test.sh $<TARGET_FILE:vlf>
+                 ${CMAKE_SOURCE_DIR}/scripts/scenes)
+set_tests_properties(vlf.views_cli PROPERTIES LABELS "gl" TIMEOUT 120)
 
 # The glcave-host plugin libglcave_vlf.so, next to glcave-host (which searches its own folder).
 add_library(glcave_vlf_plugin SHARED plugin/vlf_plugin.cpp plugin/vlf_dynamic_plugin.cpp)

@@ -458,7 +458,8 @@ Camera orbitCamera(const Camera& base, const glm::dvec3& c, double radius, int k
 int views(int argc, char** argv) {
   const Args a = parseArgs(argc, argv, with(kCameraOptions, {"--orbit", "--count", "--repeat"}),
                            {"--separate-passes", "--each"});
-  if (a.positional.size() != 1) return usage("views takes one .vlf file");
+  if (a.positional.size() != 1)
+    die("views", "takes one FILE.vlf, got " + std::to_string(a.positional.size()) + " files");
   const Camera base = parseCamera(a);
   if (!a.values.count("--orbit")) die("views", "needs --orbit CX,CY,CZ,R");
   const auto orb = parseList("views", "--orbit", a.values.at("--orbit"), 4);
