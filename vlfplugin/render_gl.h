@@ -1,11 +1,14 @@
 // GPU renderer of a baked VLF: OpenGL 3.3 core on its own headless EGL context (Mesa's
 // surfaceless platform, llvmpipe here; create/render), or in the context current, glcave-host's,
 // through the host's GL loader (createInCurrentContext/draw). Diffuse surfaces are textured from
-// irradiance atlases built from the baked texels; non-diffuse pixels go through the paper's passes
-// (docs/vlf.md): a G-buffer pass (diffuse radiance, world position, face id and texel, stencil =
-// has a radiance tile), a direction pass (indices of the three PSFs at the spherical triangle
-// around the view direction and their barycentric weights) and a final pass that fetches each PSF's
-// radiance for the hit's texel and blends the three, on the stencilled pixels only.
+// irradiance atlases built from the baked texels. By default one geometry pass: the diffuse
+// triangles as a plain textured render, then the triangles with a radiance tile, whose fragments
+// look up the spherical triangle around the view direction (its three PSFs from one fetch, the
+// barycentric weights from arithmetic on the base face) and blend the three tile radiances of the
+// hit's texel. setSeparatePasses runs the paper's passes instead (docs/vlf.md): a G-buffer pass
+// (diffuse radiance, world position, face id and texel, stencil = has a radiance tile), a direction
+// pass (the three PSFs and their weights) and a final pass that fetches and blends the tiles, on
+// the stencilled pixels only; same image.
 #pragma once
 
 #include <memory>
@@ -17,9 +20,10 @@
 namespace glcave::vlf {
 
 struct GpuTiming {
-  double seconds = 0.0;     // one frame, all passes, between glFinish calls (wall clock)
-  double cpuSeconds = 0.0;  // the same frame in process CPU time (llvmpipe's threads included):
-                            // the work, whatever else runs on the machine
+  double seconds = 0.0;      // one frame, all passes, between glFinish calls (wall clock)
+  double cpuSeconds = 0.0;   // the same frame in process CPU time (llvmpipe's threads included):
+                             // the work, whatever else runs on the machine
+  uint64_t tiledPixels = 0;  // with setCountTiledPixels: fragments that looked up the tiles
 };
 
 struct GpuMemory {
@@ -52,9 +56,13 @@ class GlVlfRenderer {
   bool render(const Camera& camera, RgbImage* out, GpuTiming* timing, std::string* error,
               bool diffuseOnly = false);
   const GpuMemory& memory() const { return memory_; }
-  // The paper's separate direction pass (PSF indices and weights into two render targets, read
-  // by the final pass) instead of the default merged final pass that computes them in registers.
+  // The paper's separate passes (G-buffer, direction pass writing PSF indices and weights into
+  // two render targets, final pass reading them) instead of the default one geometry pass.
   void setSeparatePasses(bool on) { separatePasses_ = on; }
+  // render() counts the fragments that look up the radiance tiles (an occlusion query around the
+  // tiled triangles, or the direction pass), into GpuTiming::tiledPixels. Off by default: the
+  // query is not free on llvmpipe.
+  void setCountTiledPixels(bool on) { countTiled_ = on; }
   const std::string& rendererName() const { return renderer_; }
 
  private:
@@ -65,6 +73,7 @@ class GlVlfRenderer {
   GpuMemory memory_;
   std::string renderer_;
   bool separatePasses_ = false;
+  bool countTiled_ = false;
 };
 
 }  // namespace glcave::vlf

@@ -52,7 +52,8 @@ int usage(const char* why) {
       "OUT\n"
       "       vlf compare IMAGE.pfm REFERENCE.pfm [--roi X,Y,W,H] [--diff OUT.png [--diff-scale "
       "S]]\n"
-      "       vlf views FILE.vlf [CAMERA] --orbit CX,CY,CZ,R [--count N] [--separate-passes]\n"
+      "       vlf views FILE.vlf [CAMERA] --orbit CX,CY,CZ,R [--count N] [--repeat R]\n"
+      "                [--separate-passes] [--each]\n"
       "       vlf tradeoff SCENE.obj|.gltf|.glb --reference REF.pfm [CAMERA] [--roi X,Y,W,H]\n"
       "                [--points F:N:K[:d],...] [--threads T] -o OUT_BASENAME\n"
       "       vlf irradiance FILE.vlf [SCENE.obj|.gltf|.glb] [--resolution NX,NY,NZ | --voxel "
@@ -455,13 +456,15 @@ Camera orbitCamera(const Camera& base, const glm::dvec3& c, double radius, int k
 }
 
 int views(int argc, char** argv) {
-  const Args a =
-      parseArgs(argc, argv, with(kCameraOptions, {"--orbit", "--count"}), {"--separate-passes"});
-  if (a.positional.size() != 1) return usage("views takes one .vlf file");
+  const Args a = parseArgs(argc, argv, with(kCameraOptions, {"--orbit", "--count", "--repeat"}),
+                           {"--separate-passes", "--each"});
+  if (a.positional.size() != 1)
+    die("views", "takes one FILE.vlf, got " + std::to_string(a.positional.size()) + " files");
   const Camera base = parseCamera(a);
   if (!a.values.count("--orbit")) die("views", "needs --orbit CX,CY,CZ,R");
   const auto orb = parseList("views", "--orbit", a.values.at("--orbit"), 4);
   const int count = int(intValue(a, "--count", 64, 1, 4096));
+  const int repeat = int(intValue(a, "--repeat", 1, 1, 1000));
   const VlfData d = loadVlfOrDie("views", a.positional[0]);
   std::string error;
   auto gpu = GlVlfRenderer::create(d, &error);
@@ -472,34 +475,66 @@ int views(int argc, char** argv) {
   GpuTiming t;
   gpu->render(base, &im, &t, &error);  // warm-up (shader compilation, first upload)
   gpu->render(base, &im, &t, &error, true);
-  // All viewpoints with the VLF passes, then all with the plain diffuse pass (not interleaved:
-  // llvmpipe keys its compiled shader variants on the pipeline state).
-  for (int pass = 0; pass < 2; ++pass)
-    for (int k = 0; k < count; ++k) {
-      const Camera cam = orbitCamera(base, glm::dvec3(orb[0], orb[1], orb[2]), orb[3], k, count);
-      if (!gpu->render(cam, nullptr, &t, &error, pass == 1)) die("views", error);
-      (pass == 0 ? vlf : diffuse).push_back(t.seconds);
-      (pass == 0 ? vlfCpu : diffuseCpu).push_back(t.cpuSeconds);
-    }
+  // All viewpoints with the VLF passes, then all with the plain diffuse pass, in --repeat rounds
+  // over all viewpoints; a viewpoint's time is its median over the rounds. The diffuse frames
+  // run back to back, as a diffuse-only renderer's would (with their data in the caches).
+  std::vector<std::vector<double>> each[4];  // [VLF wall, diffuse wall, VLF CPU, diffuse CPU][k]
+  for (auto& e : each) e.resize(size_t(count));
+  for (int round = 0; round < repeat; ++round)
+    for (int pass = 0; pass < 2; ++pass)
+      for (int k = 0; k < count; ++k) {
+        const Camera cam = orbitCamera(base, glm::dvec3(orb[0], orb[1], orb[2]), orb[3], k, count);
+        if (!gpu->render(cam, nullptr, &t, &error, pass == 1)) die("views", error);
+        each[pass][size_t(k)].push_back(t.seconds);
+        each[2 + pass][size_t(k)].push_back(t.cpuSeconds);
+      }
+  for (int k = 0; k < count; ++k) {
+    vlf.push_back(median(each[0][size_t(k)]));
+    diffuse.push_back(median(each[1][size_t(k)]));
+    vlfCpu.push_back(median(each[2][size_t(k)]));
+    diffuseCpu.push_back(median(each[3][size_t(k)]));
+  }
+  // The share of the frame's pixels that looked up the tiles, per viewpoint (an occlusion query,
+  // in frames of their own: the query is not free on llvmpipe).
+  std::vector<double> tiledShare;
+  gpu->setCountTiledPixels(true);
+  for (int k = 0; k < count; ++k) {
+    const Camera cam = orbitCamera(base, glm::dvec3(orb[0], orb[1], orb[2]), orb[3], k, count);
+    if (!gpu->render(cam, nullptr, &t, &error)) die("views", error);
+    tiledShare.push_back(double(t.tiledPixels) / (double(base.width) * double(base.height)));
+  }
+  gpu->setCountTiledPixels(false);
+  if (a.flags.count("--each"))
+    for (int k = 0; k < count; ++k)
+      std::printf("view %d: tiled pixels %.1f %%, CPU VLF %.3f ms, plain diffuse %.3f ms\n", k,
+                  100.0 * tiledShare[size_t(k)], 1e3 * vlfCpu[size_t(k)],
+                  1e3 * diffuseCpu[size_t(k)]);
   const double mv = median(vlf), md = median(diffuse);
   const double xv = *std::max_element(vlf.begin(), vlf.end());
   const double cv = median(vlfCpu), cd = median(diffuseCpu);
   const double xc = *std::max_element(vlfCpu.begin(), vlfCpu.end());
+  const double xcd = *std::max_element(diffuseCpu.begin(), diffuseCpu.end());
+  const auto [shareLo, shareHi] = std::minmax_element(tiledShare.begin(), tiledShare.end());
   auto p90 = [](std::vector<double> v) {
     std::sort(v.begin(), v.end());
     return v[std::min(v.size() - 1, size_t(0.9 * double(v.size())))];
   };
-  std::printf("views: %d viewpoints %dx%d on %s; 90th percentile: wall %.3f ms, CPU %.3f ms\n",
-              count, base.width, base.height, gpu->rendererName().c_str(), 1e3 * p90(vlf),
-              1e3 * p90(vlfCpu));
+  std::printf(
+      "views: %d viewpoints %dx%d, %d round(s), on %s; 90th percentile: wall %.3f ms, CPU %.3f "
+      "ms\n",
+      count, base.width, base.height, repeat, gpu->rendererName().c_str(), 1e3 * p90(vlf),
+      1e3 * p90(vlfCpu));
   std::printf(
       "views: wall clock: VLF frame median %.3f ms, max %.3f ms, max/median %.3f; plain diffuse "
       "median %.3f ms; VLF/diffuse %.2f\n",
       1e3 * mv, 1e3 * xv, xv / mv, 1e3 * md, mv / md);
   std::printf(
       "views: CPU time: VLF frame median %.3f ms, max %.3f ms, max/median %.3f; plain diffuse "
-      "median %.3f ms; VLF/diffuse %.2f\n",
-      1e3 * cv, 1e3 * xc, xc / cv, 1e3 * cd, cv / cd);
+      "median %.3f ms (max/median %.3f); VLF/diffuse %.2f\n",
+      1e3 * cv, 1e3 * xc, xc / cv, 1e3 * cd, xcd / cd, cv / cd);
+  std::printf(
+      "views: pixels that look up the tiles: %.1f %% to %.1f %% of the frame (median %.1f %%)\n",
+      100.0 * *shareLo, 100.0 * *shareHi, 100.0 * median(tiledShare));
   return 0;
 }
 
