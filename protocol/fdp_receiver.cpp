@@ -38,15 +38,40 @@ void Receiver::event(Event::Kind k, std::string text) {
   events_.push_back(Event{k, cfg_.name, std::move(text), {}, 0});
 }
 
+namespace {
+uint32_t le32(const uint8_t* p) {
+  return static_cast<uint32_t>(p[0]) | static_cast<uint32_t>(p[1]) << 8 |
+         static_cast<uint32_t>(p[2]) << 16 | static_cast<uint32_t>(p[3]) << 24;
+}
+}  // namespace
+
+bool Receiver::isKnownDuplicate(std::span<const uint8_t> bytes) {
+  // Without a key a DATA datagram of this session's sender whose seq is delivered or held
+  // already is dropped before its CRC is checked (a multicast repair reaches every receiver,
+  // most of which have the seq): it would be dropped whether or not it was intact, and it
+  // changes no state. With a key every datagram is authenticated first (replays count).
+  if (key() || state_ != State::kActive || ring_.empty() ||
+      bytes.size() < kHeaderSize + kDataBodySize + kCrcSize ||
+      bytes[5] != static_cast<uint8_t>(Type::kData) || le32(bytes.data() + 8) != session_ ||
+      le32(bytes.data() + 12) != sender_id_)
+    return false;
+  uint32_t seq = le32(bytes.data() + kHeaderSize);
+  return seqLess(seq, expected_) || (seqLess(seq, limit_) && at(seq).present);
+}
+
 void Receiver::onDatagram(std::span<const uint8_t> bytes, Micros now) {
   last_from_sender_ = false;
+  if (isKnownDuplicate(bytes)) {
+    ++stats_.duplicates;
+    return;
+  }
   ParseError err;
-  auto d = parse(bytes, key(), &err);
-  if (!d) {
+  if (!parseInto(bytes, key(), in_, &err)) {
     ++stats_.rejected;
     if (isAuthFailure(err)) ++stats_.rejected_auth;
     return;
   }
+  const Datagram* d = &in_;  // valid until the next datagram
   const Header& h = d->header;
   if (h.source == cfg_.node_id) return;  // our own datagram looped back
 

@@ -105,6 +105,7 @@ class Receiver {
   const Key* key() const { return cfg_.key ? &*cfg_.key : nullptr; }
   Header header(Type t, uint32_t dest = 0);
   Slot& at(uint32_t seq) { return ring_[seq & (ring_.size() - 1)]; }
+  bool isKnownDuplicate(std::span<const uint8_t> bytes);
   void onWelcome(const Datagram& d, Micros now);
   void startOver(uint32_t new_session, Micros now);
   void onData(const Datagram& d, Micros now);
@@ -155,6 +156,7 @@ class Receiver {
   uint32_t acked_limit_ = 0;
   bool sender_lost_ = false;
   bool last_from_sender_ = false;
+  Datagram in_;  // the datagram being handled (parsed in place: no allocation per datagram)
   std::vector<Event> events_;
   ReceiverStats stats_;
 };

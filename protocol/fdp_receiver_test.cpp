@@ -146,5 +146,40 @@ TEST(FdpReceiver, NacksExactlyTheMissingSeqs) {
   EXPECT_EQ(delivered, 100u);
 }
 
+// Without a key, a DATA datagram of a seq already delivered or held is dropped before its CRC
+// is checked (a multicast repair reaches every receiver): counted as a duplicate, whether or
+// not it is intact. A damaged datagram of a new seq is still rejected.
+TEST(FdpReceiver, KnownDuplicatesAreDroppedBeforeTheCrc) {
+  ReceiverConfig c;
+  c.node_id = kMe;
+  Receiver rx(c);
+  Wire w;
+  rx.onDatagram(w.welcome(10), 0);
+  rx.onDatagram(w.data(10, 0), 10);  // delivered
+  rx.onDatagram(w.data(12, 2), 20);  // held (11 missing)
+  auto delivered = w.data(10, 0);
+  auto held = w.data(12, 2);
+  auto fresh = w.data(13, 3);
+  delivered.back() ^= 0xFF;  // CRC no longer matches
+  held.back() ^= 0xFF;
+  fresh.back() ^= 0xFF;
+  rx.onDatagram(delivered, 30);
+  rx.onDatagram(held, 40);
+  rx.onDatagram(w.data(12, 2), 45);  // an intact copy
+  EXPECT_EQ(rx.stats().duplicates, 3u);
+  EXPECT_EQ(rx.stats().rejected, 0u);
+  rx.onDatagram(fresh, 50);
+  EXPECT_EQ(rx.stats().rejected, 1u);
+  EXPECT_EQ(rx.stats().datagrams, 2u);
+  rx.onDatagram(w.data(11, 1), 60);
+  rx.onDatagram(w.data(13, 3), 70);
+  for (uint8_t m = 0; m < 4; ++m) {
+    auto msg = rx.pop();
+    ASSERT_TRUE(msg.has_value());
+    EXPECT_EQ((*msg)[0], static_cast<uint8_t>(10 + m));
+  }
+  EXPECT_FALSE(rx.pop().has_value());
+}
+
 }  // namespace
 }  // namespace glcave::fdp

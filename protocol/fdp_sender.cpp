@@ -9,7 +9,29 @@ Sender::Sender(SenderConfig config)
       payload_size_(dataPayloadSize(cfg_.datagram_size, cfg_.key ? &*cfg_.key : nullptr)),
       base_seq_(cfg_.initial_seq),
       next_unsent_(cfg_.initial_seq),
-      next_seq_(cfg_.initial_seq) {}
+      next_seq_(cfg_.initial_seq),
+      holdoff_(cfg_.repair_holdoff) {
+  stats_.repair_holdoff = holdoff_;
+}
+
+void Sender::sampleRoundTrip(uint32_t acked_seq, Micros now) {
+  Slot* s = slot(acked_seq);
+  if (!s || !s->sent || s->repaired) return;  // Karn: a repaired seq gives no clean sample
+  Micros rtt = now - s->sent_at;
+  if (rtt < 0) return;
+  if (srtt_ == 0) {
+    srtt_ = std::max<Micros>(rtt, 1);
+    rttvar_ = rtt / 2;
+  } else {
+    Micros err = rtt > srtt_ ? rtt - srtt_ : srtt_ - rtt;
+    rttvar_ = (3 * rttvar_ + err) / 4;
+    srtt_ = std::max<Micros>((7 * srtt_ + rtt) / 8, 1);
+  }
+  holdoff_ = std::clamp(srtt_ + 2 * rttvar_, cfg_.repair_holdoff,
+                        std::max(cfg_.repair_holdoff, cfg_.repair_holdoff_max));
+  stats_.srtt = srtt_;
+  stats_.repair_holdoff = holdoff_;
+}
 
 Header Sender::header(Type t, uint32_t dest) {
   Header h;
@@ -191,7 +213,7 @@ void Sender::onNack(const Datagram& d, Micros now) {
       Slot* s = slot(seq);
       if (!s || !s->sent) continue;  // already retired, or never sent (not a loss)
       ++stats_.nacked_seqs;
-      if (now - s->last_repair < cfg_.repair_holdoff) {
+      if (now - s->last_repair < holdoff_) {
         ++stats_.repairs_suppressed;
         continue;
       }
@@ -208,12 +230,12 @@ void Sender::onDatagram(std::span<const uint8_t> bytes, Micros now) {
       bytes[15] == static_cast<uint8_t>(cfg_.node_id >> 24))
     return;
   ParseError err;
-  auto d = parse(bytes, key(), &err);
-  if (!d) {
+  if (!parseInto(bytes, key(), in_, &err)) {
     ++stats_.rejected;
     if (isAuthFailure(err)) ++stats_.rejected_auth;
     return;
   }
+  const Datagram* d = &in_;  // valid until the next datagram
   const Header& h = d->header;
   if (h.source == cfg_.node_id) return;  // our own multicast looped back
   bool join = h.type == Type::kJoin;
@@ -256,6 +278,7 @@ void Sender::onDatagram(std::span<const uint8_t> bytes, Micros now) {
       m.last_heard = now;
       if (seqLess(m.next_expected, d->ack.next_expected) &&
           seqLessEq(d->ack.next_expected, next_unsent_)) {
+        sampleRoundTrip(d->ack.next_expected - 1, now);
         m.next_expected = d->ack.next_expected;
         m.last_progress = now;
       }
@@ -365,6 +388,7 @@ void Sender::poll(Micros now, const Emit& emit) {
     // the wire stay increasing even when repairs were sent in between.
     restamp(s->bytes, ++packet_, 0, key());
     s->sent = true;
+    s->sent_at = now;
     size_t payload = s->bytes.size() - kHeaderSize - kDataBodySize - trailerSize(key());
     unsent_bytes_ -= payload;
     stats_.bytes_sent += payload;

@@ -28,9 +28,14 @@ struct SenderConfig {
   Micros tail_probe = 500;          // least time between a burst's tail heartbeats
   Micros dead_timeout = 2'000'000;  // a receiver silent this long is dead
   Micros stall_timeout = 10'000'000;  // a receiver making no progress this long is dead
-  Micros repair_holdoff = 5'000;      // NACKs for a seq repaired this recently are ignored
-  double rate_limit = 0;              // bytes per second, 0 = window-limited only
-  size_t max_burst = 256;             // most new datagrams one poll() emits
+  // NACKs for a seq repaired less than one round trip ago are ignored: they were sent before
+  // the repair could have reached their receiver. The round trip is measured (first
+  // transmission to the ACK that covers it, smoothed: srtt + 2 rttvar) and kept within
+  // [repair_holdoff, repair_holdoff_max]; repair_holdoff alone until the first sample.
+  Micros repair_holdoff = 5'000;
+  Micros repair_holdoff_max = 50'000;
+  double rate_limit = 0;   // bytes per second, 0 = window-limited only
+  size_t max_burst = 256;  // most new datagrams one poll() emits
   // Endpoint only (FdpSender): send runs of equal-size datagrams as UDP GSO messages where
   // the kernel supports it (falls back to one datagram per message when it refuses).
   bool gso = true;
@@ -53,6 +58,8 @@ struct SenderStats {
   uint64_t drops_spared = 0;        // dropMember calls refused: the member was still heard
   uint64_t readmitted = 0;          // dropped members back in the window (their ACKs resumed)
   uint64_t heartbeats = 0;
+  Micros srtt = 0;            // smoothed round trip to the receivers (0 = no sample yet)
+  Micros repair_holdoff = 0;  // current hold-off for repeated NACKs of a repaired seq
 };
 
 class Sender {
@@ -104,6 +111,7 @@ class Sender {
   struct Slot {
     std::vector<uint8_t> bytes;          // the sealed datagram
     Micros last_repair = INT64_MIN / 2;  // when it was last retransmitted
+    Micros sent_at = 0;                  // first transmission (round-trip samples)
     bool sent = false;
     bool repaired = false;
   };
@@ -129,6 +137,7 @@ class Sender {
   void onJoin(const Datagram& d, Micros now);
   void onNack(const Datagram& d, Micros now);
   Slot* slot(uint32_t seq);
+  void sampleRoundTrip(uint32_t acked_seq, Micros now);  // an ACK newly covers acked_seq
   void event(Event::Kind k, std::string name, std::string text);
 
   SenderConfig cfg_;
@@ -146,8 +155,11 @@ class Sender {
   std::set<uint32_t> repairs_;          // seqs NACKed and not yet resent
   std::vector<uint32_t> welcome_queue_;
   Micros last_heartbeat_ = -1'000'000'000;
+  Micros srtt_ = 0, rttvar_ = 0;  // ACK round trip of first transmissions (Karn's rule)
+  Micros holdoff_;
   Micros rate_credit_time_ = 0;
   double rate_tokens_ = 0;
+  Datagram in_;  // the datagram being handled (parsed in place: no allocation per datagram)
   std::vector<Event> events_;
   SenderStats stats_;
 };

@@ -352,6 +352,29 @@ TEST(Fdp, OversizeMessageIsRefusedWithAReason) {
   EXPECT_TRUE(tx.queue(std::vector<uint8_t>(1000)));
 }
 
+// The sender measures the round trip (first transmission to the ACK covering it) and ignores
+// repeated NACKs of a seq repaired less than about one round trip ago.
+TEST(Fdp, RepairHoldOffFollowsTheMeasuredRoundTrip) {
+  for (Micros delay : {Micros{200}, Micros{10'000}}) {
+    Scenario s;
+    s.messages = 100;
+    s.link = LinkModel{0.05, 0.0, 0.0, delay, 100};
+    SimNet net = makeNet(s);
+    Outcome o = transfer(net, s);
+    expectClean(net, s, o);
+    const auto& tx = net.sender().stats();
+    const auto& cfg = net.sender().config();
+    EXPECT_GE(tx.srtt, 2 * delay) << "one-way delay " << delay;  // at least there and back
+    EXPECT_LE(tx.srtt, 2 * delay + 20'000) << "one-way delay " << delay;
+    EXPECT_GE(tx.repair_holdoff,
+              std::max(cfg.repair_holdoff, std::min(tx.srtt, cfg.repair_holdoff_max)));
+    EXPECT_LE(tx.repair_holdoff, cfg.repair_holdoff_max);
+    if (delay >= 10'000) {
+      EXPECT_GE(tx.repair_holdoff, 2 * delay);
+    }
+  }
+}
+
 TEST(Fdp, NackSuppressionLimitsDuplicateRepairs) {
   // Eight receivers losing the same datagrams (loss on the shared sender link is modelled
   // per receiver here, so losses differ; suppression still caps repeats).

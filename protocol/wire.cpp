@@ -243,10 +243,17 @@ uint32_t crc32c(std::span<const uint8_t> bytes, uint32_t crc) {
 
 std::optional<Datagram> parse(std::span<const uint8_t> bytes, const Key* key, ParseError* error,
                               size_t* offset) {
-  auto fail = [&](ParseError e, size_t at) -> std::optional<Datagram> {
+  Datagram d;
+  if (!parseInto(bytes, key, d, error, offset)) return std::nullopt;
+  return d;
+}
+
+bool parseInto(std::span<const uint8_t> bytes, const Key* key, Datagram& d, ParseError* error,
+               size_t* offset) {
+  auto fail = [&](ParseError e, size_t at) {
     if (error) *error = e;
     if (offset) *offset = at;
-    return std::nullopt;
+    return false;
   };
   if (bytes.size() < kHeaderSize + kCrcSize) return fail(ParseError::kTooShort, bytes.size());
   ByteReader r(bytes);
@@ -255,7 +262,7 @@ std::optional<Datagram> parse(std::span<const uint8_t> bytes, const Key* key, Pa
   uint8_t type = r.u8();
   if (type < static_cast<uint8_t>(Type::kData) || type > static_cast<uint8_t>(Type::kOob))
     return fail(ParseError::kBadType, 5);
-  Datagram d;
+  d.header = Header{};
   d.header.type = static_cast<Type>(type);
   d.header.flags = r.u16();
   d.header.session = r.u32();
@@ -286,7 +293,7 @@ std::optional<Datagram> parse(std::span<const uint8_t> bytes, const Key* key, Pa
   ByteReader body(bytes.subspan(kHeaderSize, body_len));
   if (!parseBody(d, body) || body.remaining() != 0)
     return fail(ParseError::kBadBody, kHeaderSize + (body.ok() ? body.pos() : body.failedAt()));
-  return d;
+  return true;
 }
 
 void encodeData(Header h, const DataBody& b, const Key* key, std::vector<uint8_t>& out,

@@ -139,6 +139,11 @@ struct Datagram {
 // given) is the byte offset of the bad field.
 std::optional<Datagram> parse(std::span<const uint8_t> bytes, const Key* key, ParseError* error,
                               size_t* offset = nullptr);
+// The same checks, decoding into `out` (reused by the state machines: no Datagram with its
+// strings and vectors is built per datagram). True on success; then out.header and the body
+// of out.header.type are set, the other bodies keep whatever they held. False as parse().
+bool parseInto(std::span<const uint8_t> bytes, const Key* key, Datagram& out, ParseError* error,
+               size_t* offset = nullptr);
 
 // Size of the trailer for the given key setting.
 inline size_t trailerSize(const Key* key) {

@@ -126,6 +126,34 @@ TEST(Wire, EveryTypeRoundTrips) {
   EXPECT_EQ(l->leave.reason, "bye");
 }
 
+// parseInto reuses one Datagram: each parse sets the header and the body of its own type.
+TEST(Wire, ParseIntoReusesOneDatagram) {
+  Header h;
+  h.session = 3;
+  h.source = 4;
+  std::vector<uint8_t> nack3, data, nack1;
+  encodeNack(h, NackBody{{{10, 2}, {20, 1}, {30, 5}}}, nullptr, nack3);
+  std::vector<uint8_t> payload(100, 0xAB);
+  encodeData(h, DataBody{7, 1, 0, 1, payload}, nullptr, data);
+  encodeNack(h, NackBody{{{40, 3}}}, nullptr, nack1);
+  Datagram d;
+  ParseError err = ParseError::kNone;
+  ASSERT_TRUE(parseInto(nack3, nullptr, d, &err));
+  EXPECT_EQ(d.header.type, Type::kNack);
+  ASSERT_EQ(d.nack.ranges.size(), 3u);
+  ASSERT_TRUE(parseInto(data, nullptr, d, &err));
+  EXPECT_EQ(d.header.type, Type::kData);
+  EXPECT_EQ(d.data.seq, 7u);
+  EXPECT_EQ(d.data.payload.size(), 100u);
+  ASSERT_TRUE(parseInto(nack1, nullptr, d, &err));
+  ASSERT_EQ(d.nack.ranges.size(), 1u);
+  EXPECT_EQ(d.nack.ranges[0].first, 40u);
+  EXPECT_EQ(d.nack.ranges[0].count, 3u);
+  data[40] ^= 1;
+  EXPECT_FALSE(parseInto(data, nullptr, d, &err));
+  EXPECT_EQ(err, ParseError::kBadCrc);
+}
+
 TEST(Wire, RejectsMalformed) {
   std::vector<uint8_t> good;
   encodeAck(hdr(Type::kAck), AckBody{1, 2}, nullptr, good);
