@@ -14,10 +14,7 @@ Sender::Sender(SenderConfig config)
   stats_.repair_holdoff = holdoff_;
 }
 
-void Sender::sampleRoundTrip(uint32_t acked_seq, Micros now) {
-  Slot* s = slot(acked_seq);
-  if (!s || !s->sent || s->repaired) return;  // Karn: a repaired seq gives no clean sample
-  Micros rtt = now - s->sent_at;
+void Sender::sampleRoundTrip(Micros rtt) {
   if (rtt < 0) return;
   if (srtt_ == 0) {
     srtt_ = std::max<Micros>(rtt, 1);
@@ -207,12 +204,17 @@ void Sender::onJoin(const Datagram& d, Micros now) {
 
 void Sender::onNack(const Datagram& d, Micros now) {
   ++stats_.nacks_received;
+  // Round-trip sample: the first transmission of the most recently sent seq asked for that
+  // was never repaired, to this NACK (there and back, plus the receiver's NACK delay). Not
+  // from ACKs: an ACK's advance waits for every hole below it to be repaired.
+  Micros newest = INT64_MIN;
   for (const auto& r : d.nack.ranges) {
     for (uint32_t k = 0; k < r.count; ++k) {
       uint32_t seq = r.first + k;
       Slot* s = slot(seq);
       if (!s || !s->sent) continue;  // already retired, or never sent (not a loss)
       ++stats_.nacked_seqs;
+      if (!s->repaired) newest = std::max(newest, s->sent_at);
       if (now - s->last_repair < holdoff_) {
         ++stats_.repairs_suppressed;
         continue;
@@ -220,6 +222,7 @@ void Sender::onNack(const Datagram& d, Micros now) {
       repairs_.insert(seq);
     }
   }
+  if (newest != INT64_MIN) sampleRoundTrip(now - newest);
 }
 
 void Sender::onDatagram(std::span<const uint8_t> bytes, Micros now) {
@@ -278,7 +281,6 @@ void Sender::onDatagram(std::span<const uint8_t> bytes, Micros now) {
       m.last_heard = now;
       if (seqLess(m.next_expected, d->ack.next_expected) &&
           seqLessEq(d->ack.next_expected, next_unsent_)) {
-        sampleRoundTrip(d->ack.next_expected - 1, now);
         m.next_expected = d->ack.next_expected;
         m.last_progress = now;
       }
@@ -361,7 +363,7 @@ void Sender::poll(Micros now, const Emit& emit) {
     ++stats_.retransmits;
     if (s->repaired) ++stats_.repeat_repairs;
     s->repaired = true;
-    emit(Route::kGroup, s->bytes);
+    emit(Route::kGroupRetained, s->bytes);
   }
   repairs_.clear();
 
@@ -393,11 +395,13 @@ void Sender::poll(Micros now, const Emit& emit) {
     unsent_bytes_ -= payload;
     stats_.bytes_sent += payload;
     ++stats_.datagrams_sent;
-    emit(Route::kGroup, s->bytes);
+    emit(Route::kGroupRetained, s->bytes);
     ++next_unsent_;
     ++burst;
   }
-  if (liveMembers() == 0) retire(now);
+  // With nobody listening, what was just sent is retired at the next call (at once: see
+  // nextDeadline), not here: the datagrams emitted stay valid until then (kGroupRetained).
+  retire_due_ = burst > 0 && liveMembers() == 0;
 
   // Heartbeat: liveness, the tail position (so a receiver sees a lost last datagram),
   // and a request for ACKs while anything is outstanding.
@@ -420,7 +424,7 @@ void Sender::poll(Micros now, const Emit& emit) {
 Micros Sender::nextDeadline(Micros now) const {
   Micros period = slots_.empty() ? cfg_.heartbeat_idle : cfg_.heartbeat_busy;
   Micros t = last_heartbeat_ + period;
-  if (!welcome_queue_.empty() || !repairs_.empty()) t = now;
+  if (!welcome_queue_.empty() || !repairs_.empty() || retire_due_) t = now;
   if (seqLess(next_unsent_, next_seq_) && seqLess(next_unsent_, windowLimit())) {
     if (cfg_.rate_limit > 0)
       t = std::min(t, now + 1000);

@@ -30,10 +30,13 @@ struct SenderConfig {
   Micros stall_timeout = 10'000'000;  // a receiver making no progress this long is dead
   // NACKs for a seq repaired less than one round trip ago are ignored: they were sent before
   // the repair could have reached their receiver. The round trip is measured (first
-  // transmission to the ACK that covers it, smoothed: srtt + 2 rttvar) and kept within
-  // [repair_holdoff, repair_holdoff_max]; repair_holdoff alone until the first sample.
+  // transmission of a seq to its first NACK, smoothed: srtt + 2 rttvar) and kept within
+  // [repair_holdoff, repair_holdoff_max]; repair_holdoff alone until the first sample. The
+  // default max equals the min (a fixed 5 ms): letting the hold-off grow with the round trip
+  // cut repeat repairs but lowered goodput at 5 % loss in the namespace benchmark (a repeat
+  // request ignored waits for the receiver's next, backed-off retry; docs/performance.md).
   Micros repair_holdoff = 5'000;
-  Micros repair_holdoff_max = 50'000;
+  Micros repair_holdoff_max = 5'000;
   double rate_limit = 0;   // bytes per second, 0 = window-limited only
   size_t max_burst = 256;  // most new datagrams one poll() emits
   // Endpoint only (FdpSender): send runs of equal-size datagrams as UDP GSO messages where
@@ -137,7 +140,7 @@ class Sender {
   void onJoin(const Datagram& d, Micros now);
   void onNack(const Datagram& d, Micros now);
   Slot* slot(uint32_t seq);
-  void sampleRoundTrip(uint32_t acked_seq, Micros now);  // an ACK newly covers acked_seq
+  void sampleRoundTrip(Micros rtt);
   void event(Event::Kind k, std::string name, std::string text);
 
   SenderConfig cfg_;
@@ -154,8 +157,9 @@ class Sender {
   std::map<uint32_t, Member> members_;  // by node id
   std::set<uint32_t> repairs_;          // seqs NACKed and not yet resent
   std::vector<uint32_t> welcome_queue_;
+  bool retire_due_ = false;  // poll() sent with no live member: retire at the next poll
   Micros last_heartbeat_ = -1'000'000'000;
-  Micros srtt_ = 0, rttvar_ = 0;  // ACK round trip of first transmissions (Karn's rule)
+  Micros srtt_ = 0, rttvar_ = 0;  // first transmission to first NACK (Karn's rule)
   Micros holdoff_;
   Micros rate_credit_time_ = 0;
   double rate_tokens_ = 0;

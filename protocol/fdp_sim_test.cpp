@@ -23,6 +23,7 @@ struct Scenario {
   // Receiver r pops at most one message every slow_pop[r] µs (0 = as fast as it can).
   std::vector<Micros> slow_pop;
   Micros limit = 120'000'000;
+  Micros repair_holdoff_max = SenderConfig{}.repair_holdoff_max;
 };
 
 struct Outcome {
@@ -82,6 +83,7 @@ SimNet makeNet(const Scenario& s) {
   sc.initial_seq = s.initial_seq;
   sc.datagram_size = s.datagram_size;
   sc.key = s.key;
+  sc.repair_holdoff_max = s.repair_holdoff_max;
   net.addSender(sc);
   for (size_t r = 0; r < s.receivers; ++r) {
     ReceiverConfig rc;
@@ -352,13 +354,15 @@ TEST(Fdp, OversizeMessageIsRefusedWithAReason) {
   EXPECT_TRUE(tx.queue(std::vector<uint8_t>(1000)));
 }
 
-// The sender measures the round trip (first transmission to the ACK covering it) and ignores
-// repeated NACKs of a seq repaired less than about one round trip ago.
+// The sender measures the round trip (first transmission of a seq to its first NACK) and,
+// when allowed to (repair_holdoff_max above repair_holdoff), ignores repeated NACKs of a seq
+// repaired less than about one round trip ago.
 TEST(Fdp, RepairHoldOffFollowsTheMeasuredRoundTrip) {
   for (Micros delay : {Micros{200}, Micros{10'000}}) {
     Scenario s;
     s.messages = 100;
     s.link = LinkModel{0.05, 0.0, 0.0, delay, 100};
+    s.repair_holdoff_max = 50'000;
     SimNet net = makeNet(s);
     Outcome o = transfer(net, s);
     expectClean(net, s, o);
