@@ -67,12 +67,6 @@ void EndpointBase::wake() {
 
 void EndpointBase::sendRoute(Route route, std::span<const uint8_t> bytes) {
   auto stage = [&](const Endpoint& to) {
-    // The sender's DATA and repairs stay put until the next call into the core, and every
-    // caller of the core flushes before that: staged by reference, sent without a copy.
-    if (route == Route::kGroupRetained) {
-      pending_.addRetained(to, bytes);
-      return;
-    }
     if (pending_.add(to, bytes)) return;
     flushSends();  // the arena is full: send what it holds, then stage
     if (!pending_.add(to, bytes)) data_.sendTo(to, bytes);  // larger than the arena

@@ -363,7 +363,7 @@ void Sender::poll(Micros now, const Emit& emit) {
     ++stats_.retransmits;
     if (s->repaired) ++stats_.repeat_repairs;
     s->repaired = true;
-    emit(Route::kGroupRetained, s->bytes);
+    emit(Route::kGroup, s->bytes);
   }
   repairs_.clear();
 
@@ -395,13 +395,11 @@ void Sender::poll(Micros now, const Emit& emit) {
     unsent_bytes_ -= payload;
     stats_.bytes_sent += payload;
     ++stats_.datagrams_sent;
-    emit(Route::kGroupRetained, s->bytes);
+    emit(Route::kGroup, s->bytes);
     ++next_unsent_;
     ++burst;
   }
-  // With nobody listening, what was just sent is retired at the next call (at once: see
-  // nextDeadline), not here: the datagrams emitted stay valid until then (kGroupRetained).
-  retire_due_ = burst > 0 && liveMembers() == 0;
+  if (liveMembers() == 0) retire(now);
 
   // Heartbeat: liveness, the tail position (so a receiver sees a lost last datagram),
   // and a request for ACKs while anything is outstanding.
@@ -424,7 +422,7 @@ void Sender::poll(Micros now, const Emit& emit) {
 Micros Sender::nextDeadline(Micros now) const {
   Micros period = slots_.empty() ? cfg_.heartbeat_idle : cfg_.heartbeat_busy;
   Micros t = last_heartbeat_ + period;
-  if (!welcome_queue_.empty() || !repairs_.empty() || retire_due_) t = now;
+  if (!welcome_queue_.empty() || !repairs_.empty()) t = now;
   if (seqLess(next_unsent_, next_seq_) && seqLess(next_unsent_, windowLimit())) {
     if (cfg_.rate_limit > 0)
       t = std::min(t, now + 1000);

@@ -157,7 +157,6 @@ class Sender {
   std::map<uint32_t, Member> members_;  // by node id
   std::set<uint32_t> repairs_;          // seqs NACKed and not yet resent
   std::vector<uint32_t> welcome_queue_;
-  bool retire_due_ = false;  // poll() sent with no live member: retire at the next poll
   Micros last_heartbeat_ = -1'000'000'000;
   Micros srtt_ = 0, rttvar_ = 0;  // first transmission to first NACK (Karn's rule)
   Micros holdoff_;

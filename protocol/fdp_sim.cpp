@@ -67,7 +67,7 @@ void SimNet::send(int from, Route route, std::span<const uint8_t> bytes) {
   }
   if (!alive_[static_cast<size_t>(from)]) return;
   deliverTo(-1, bytes, true);
-  if (route != Route::kSender) {
+  if (route == Route::kGroup) {
     for (size_t r = 0; r < receivers_.size(); ++r)
       if (static_cast<int>(r) != from) deliverTo(static_cast<int>(r), bytes, true);
   }

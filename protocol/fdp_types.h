@@ -16,13 +16,9 @@ using Micros = int64_t;
 
 // Where an outgoing datagram goes. kGroup: the multicast group (or every peer in unicast
 // mode). kSender: back to the session's sender only (the endpoint knows its address).
-// kGroupRetained: to the group, and the bytes outlive the emit call: they stay valid and
-// unchanged until the caller's next call into the state machine (the sender's DATA and
-// repairs, held in its retransmit buffer), so the endpoint may send them without a copy.
-enum class Route : uint8_t { kGroup, kSender, kGroupRetained };
+enum class Route : uint8_t { kGroup, kSender };
 
-// Receives each datagram a state machine emits; the span is valid only during the call
-// (kGroupRetained: until the next call into the state machine).
+// Receives each datagram a state machine emits; the span is valid only during the call.
 using Emit = std::function<void(Route, std::span<const uint8_t>)>;
 
 struct Event {

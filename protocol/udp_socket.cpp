@@ -90,14 +90,9 @@ bool SendBatch::add(const Endpoint& to, std::span<const uint8_t> datagram) {
   if (sent_ == items_.size()) clear();  // everything staged went out: start over
   if (arena_.size() - used_ < datagram.size()) return false;
   std::memcpy(arena_.data() + used_, datagram.data(), datagram.size());
-  items_.push_back(Item{to, arena_.data() + used_, datagram.size()});
+  items_.push_back(Item{to, used_, datagram.size()});
   used_ += datagram.size();
   return true;
-}
-
-void SendBatch::addRetained(const Endpoint& to, std::span<const uint8_t> datagram) {
-  if (sent_ == items_.size()) clear();
-  items_.push_back(Item{to, datagram.data(), datagram.size()});
 }
 
 void SendBatch::clear() {
@@ -401,43 +396,37 @@ bool UdpSocket::enableGro() {
 size_t UdpSocket::sendQueued(SendBatch& b) {
   constexpr size_t kChunk = 64;
   mmsghdr msgs[kChunk];
+  iovec iovs[kChunk];
   sockaddr_in addrs[kChunk];
   alignas(cmsghdr) uint8_t control[kChunk][CMSG_SPACE(sizeof(uint16_t))];
   size_t items[kChunk];  // datagrams carried by each message
-  // One iovec per datagram: a GSO message gathers its datagrams from wherever they are (the
-  // arena, or the sender's retransmit buffer), so nothing is copied to make them adjacent.
-  b.iovs_.resize(kChunk * kMaxGsoSegments);
   size_t done = 0;
   while (b.sent_ < b.items_.size()) {
     // Build up to kChunk messages from the unsent datagrams.
     size_t n = 0, i = b.sent_;
-    iovec* iov = b.iovs_.data();
     while (n < kChunk && i < b.items_.size()) {
       const SendBatch::Item& first = b.items_[i];
       size_t run = 1, total = first.length;
       if (gso_) {
-        // Same destination, same size; the last may be shorter.
+        // Same destination, same size, adjacent in the arena; the last may be shorter.
         while (i + run < b.items_.size() && run < kMaxGsoSegments) {
           const SendBatch::Item& next = b.items_[i + run];
           if (!(next.to == first.to) || next.length > first.length ||
-              total + next.length > fdp::kMaxDatagramSize)
+              next.offset != first.offset + total || total + next.length > fdp::kMaxDatagramSize)
             break;
           total += next.length;
           ++run;
           if (next.length < first.length) break;
         }
       }
-      for (size_t k = 0; k < run; ++k) {
-        iov[k].iov_base = const_cast<uint8_t*>(b.items_[i + k].data);
-        iov[k].iov_len = b.items_[i + k].length;
-      }
       addrs[n] = first.to.toSockaddr();
+      iovs[n].iov_base = b.arena_.data() + first.offset;
+      iovs[n].iov_len = total;
       msgs[n] = mmsghdr{};
       msgs[n].msg_hdr.msg_name = &addrs[n];
       msgs[n].msg_hdr.msg_namelen = sizeof(sockaddr_in);
-      msgs[n].msg_hdr.msg_iov = iov;
-      msgs[n].msg_hdr.msg_iovlen = run;
-      iov += run;
+      msgs[n].msg_hdr.msg_iov = &iovs[n];
+      msgs[n].msg_hdr.msg_iovlen = 1;
       if (run > 1) {
         msgs[n].msg_hdr.msg_control = control[n];
         msgs[n].msg_hdr.msg_controllen = sizeof control[n];

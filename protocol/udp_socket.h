@@ -87,9 +87,6 @@ class SendBatch {
   explicit SendBatch(size_t arena_bytes = size_t{4} << 20);
   // False (nothing staged) when the arena has no room left: send what is queued first.
   bool add(const Endpoint& to, std::span<const uint8_t> datagram);
-  // Stages a datagram by reference, without a copy: its bytes must stay valid and unchanged
-  // until it is sent or the batch is cleared.
-  void addRetained(const Endpoint& to, std::span<const uint8_t> datagram);
   size_t size() const { return items_.size(); }             // staged datagrams
   size_t pending() const { return items_.size() - sent_; }  // not yet sent
   bool empty() const { return pending() == 0; }
@@ -102,14 +99,13 @@ class SendBatch {
   friend class UdpSocket;
   struct Item {
     Endpoint to;
-    const uint8_t* data;  // in the arena, or the caller's (addRetained)
+    size_t offset;
     size_t length;
   };
   std::vector<uint8_t> arena_;
   size_t used_ = 0;
   std::vector<Item> items_;
-  size_t sent_ = 0;          // items_[0, sent_) went out (or were given up)
-  std::vector<iovec> iovs_;  // sendQueued's: one per datagram of a GSO message
+  size_t sent_ = 0;  // items_[0, sent_) went out (or were given up)
 };
 
 // The send system call, replaceable in tests to make the kernel's answers (partial sends,

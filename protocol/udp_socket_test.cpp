@@ -448,28 +448,6 @@ TEST(UdpSocket, GsoRefusedByTheKernelFallsBackToPlainDatagrams) {
   gso::expectArrive(*rx, dgs);
 }
 
-// Datagrams staged by reference (addRetained: the sender's retransmit buffer) and by copy,
-// in separate buffers, still go out as GSO runs and arrive intact, in order.
-TEST(UdpSocket, RetainedDatagramsGoOutWithoutACopyAsGsoRuns) {
-  auto tx = gso::loopbackSocket();
-  auto rx = gso::loopbackSocket();
-  ASSERT_TRUE(tx && rx);
-  if (!tx->enableGso()) GTEST_SKIP() << "kernel without UDP GSO";
-  auto dgs = gso::datagrams();
-  SendBatch b;
-  for (size_t i = 0; i < dgs.size(); ++i) {
-    if (i % 3 == 1)
-      ASSERT_TRUE(b.add(rx->localEndpoint(), dgs[i]));
-    else
-      b.addRetained(rx->localEndpoint(), dgs[i]);  // each in its own vector: not adjacent
-  }
-  EXPECT_EQ(tx->sendQueued(b), dgs.size());
-  EXPECT_TRUE(b.empty());
-  EXPECT_GT(tx->stats().gso_messages, 0u);
-  EXPECT_LT(tx->stats().gso_messages, dgs.size());
-  gso::expectArrive(*rx, dgs);
-}
-
 // A scripted kernel: takes at most `per_call` messages, answers EAGAIN on every call listed
 // in `eagain_calls`, and records the bytes of every message it took, in order.
 struct ScriptedKernel {
@@ -486,13 +464,9 @@ struct ScriptedKernel {
       }
       unsigned n = std::min(count, per_call);
       for (unsigned i = 0; i < n; ++i) {
-        std::vector<uint8_t> bytes;  // the message's datagrams, gathered from their iovecs
-        for (size_t v = 0; v < msgs[i].msg_hdr.msg_iovlen; ++v) {
-          auto* p = static_cast<uint8_t*>(msgs[i].msg_hdr.msg_iov[v].iov_base);
-          bytes.insert(bytes.end(), p, p + msgs[i].msg_hdr.msg_iov[v].iov_len);
-        }
-        msgs[i].msg_len = static_cast<unsigned>(bytes.size());
-        taken.push_back(std::move(bytes));
+        auto* p = static_cast<uint8_t*>(msgs[i].msg_hdr.msg_iov[0].iov_base);
+        taken.emplace_back(p, p + msgs[i].msg_hdr.msg_iov[0].iov_len);
+        msgs[i].msg_len = static_cast<unsigned>(msgs[i].msg_hdr.msg_iov[0].iov_len);
       }
       return static_cast<int>(n);
     };
