@@ -9,7 +9,26 @@ Sender::Sender(SenderConfig config)
       payload_size_(dataPayloadSize(cfg_.datagram_size, cfg_.key ? &*cfg_.key : nullptr)),
       base_seq_(cfg_.initial_seq),
       next_unsent_(cfg_.initial_seq),
-      next_seq_(cfg_.initial_seq) {}
+      next_seq_(cfg_.initial_seq),
+      holdoff_(cfg_.repair_holdoff) {
+  stats_.repair_holdoff = holdoff_;
+}
+
+void Sender::sampleRoundTrip(Micros rtt) {
+  if (rtt < 0) return;
+  if (srtt_ == 0) {
+    srtt_ = std::max<Micros>(rtt, 1);
+    rttvar_ = rtt / 2;
+  } else {
+    Micros err = rtt > srtt_ ? rtt - srtt_ : srtt_ - rtt;
+    rttvar_ = (3 * rttvar_ + err) / 4;
+    srtt_ = std::max<Micros>((7 * srtt_ + rtt) / 8, 1);
+  }
+  holdoff_ = std::clamp(srtt_ + 2 * rttvar_, cfg_.repair_holdoff,
+                        std::max(cfg_.repair_holdoff, cfg_.repair_holdoff_max));
+  stats_.srtt = srtt_;
+  stats_.repair_holdoff = holdoff_;
+}
 
 Header Sender::header(Type t, uint32_t dest) {
   Header h;
@@ -185,19 +204,25 @@ void Sender::onJoin(const Datagram& d, Micros now) {
 
 void Sender::onNack(const Datagram& d, Micros now) {
   ++stats_.nacks_received;
+  // Round-trip sample: the first transmission of the most recently sent seq asked for that
+  // was never repaired, to this NACK (there and back, plus the receiver's NACK delay). Not
+  // from ACKs: an ACK's advance waits for every hole below it to be repaired.
+  Micros newest = INT64_MIN;
   for (const auto& r : d.nack.ranges) {
     for (uint32_t k = 0; k < r.count; ++k) {
       uint32_t seq = r.first + k;
       Slot* s = slot(seq);
       if (!s || !s->sent) continue;  // already retired, or never sent (not a loss)
       ++stats_.nacked_seqs;
-      if (now - s->last_repair < cfg_.repair_holdoff) {
+      if (!s->repaired) newest = std::max(newest, s->sent_at);
+      if (now - s->last_repair < holdoff_) {
         ++stats_.repairs_suppressed;
         continue;
       }
       repairs_.insert(seq);
     }
   }
+  if (newest != INT64_MIN) sampleRoundTrip(now - newest);
 }
 
 void Sender::onDatagram(std::span<const uint8_t> bytes, Micros now) {
@@ -208,12 +233,12 @@ void Sender::onDatagram(std::span<const uint8_t> bytes, Micros now) {
       bytes[15] == static_cast<uint8_t>(cfg_.node_id >> 24))
     return;
   ParseError err;
-  auto d = parse(bytes, key(), &err);
-  if (!d) {
+  if (!parseInto(bytes, key(), in_, &err)) {
     ++stats_.rejected;
     if (isAuthFailure(err)) ++stats_.rejected_auth;
     return;
   }
+  const Datagram* d = &in_;  // valid until the next datagram
   const Header& h = d->header;
   if (h.source == cfg_.node_id) return;  // our own multicast looped back
   bool join = h.type == Type::kJoin;
@@ -365,6 +390,7 @@ void Sender::poll(Micros now, const Emit& emit) {
     // the wire stay increasing even when repairs were sent in between.
     restamp(s->bytes, ++packet_, 0, key());
     s->sent = true;
+    s->sent_at = now;
     size_t payload = s->bytes.size() - kHeaderSize - kDataBodySize - trailerSize(key());
     unsent_bytes_ -= payload;
     stats_.bytes_sent += payload;

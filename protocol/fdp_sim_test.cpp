@@ -23,6 +23,7 @@ struct Scenario {
   // Receiver r pops at most one message every slow_pop[r] µs (0 = as fast as it can).
   std::vector<Micros> slow_pop;
   Micros limit = 120'000'000;
+  Micros repair_holdoff_max = SenderConfig{}.repair_holdoff_max;
 };
 
 struct Outcome {
@@ -82,6 +83,7 @@ SimNet makeNet(const Scenario& s) {
   sc.initial_seq = s.initial_seq;
   sc.datagram_size = s.datagram_size;
   sc.key = s.key;
+  sc.repair_holdoff_max = s.repair_holdoff_max;
   net.addSender(sc);
   for (size_t r = 0; r < s.receivers; ++r) {
     ReceiverConfig rc;
@@ -350,6 +352,31 @@ TEST(Fdp, OversizeMessageIsRefusedWithAReason) {
   EXPECT_FALSE(tx.queue(big, &err));
   EXPECT_NE(err.find("max_message"), std::string::npos) << err;
   EXPECT_TRUE(tx.queue(std::vector<uint8_t>(1000)));
+}
+
+// The sender measures the round trip (first transmission of a seq to its first NACK) and,
+// when allowed to (repair_holdoff_max above repair_holdoff), ignores repeated NACKs of a seq
+// repaired less than about one round trip ago.
+TEST(Fdp, RepairHoldOffFollowsTheMeasuredRoundTrip) {
+  for (Micros delay : {Micros{200}, Micros{10'000}}) {
+    Scenario s;
+    s.messages = 100;
+    s.link = LinkModel{0.05, 0.0, 0.0, delay, 100};
+    s.repair_holdoff_max = 50'000;
+    SimNet net = makeNet(s);
+    Outcome o = transfer(net, s);
+    expectClean(net, s, o);
+    const auto& tx = net.sender().stats();
+    const auto& cfg = net.sender().config();
+    EXPECT_GE(tx.srtt, 2 * delay) << "one-way delay " << delay;  // at least there and back
+    EXPECT_LE(tx.srtt, 2 * delay + 20'000) << "one-way delay " << delay;
+    EXPECT_GE(tx.repair_holdoff,
+              std::max(cfg.repair_holdoff, std::min(tx.srtt, cfg.repair_holdoff_max)));
+    EXPECT_LE(tx.repair_holdoff, cfg.repair_holdoff_max);
+    if (delay >= 10'000) {
+      EXPECT_GE(tx.repair_holdoff, 2 * delay);
+    }
+  }
 }
 
 TEST(Fdp, NackSuppressionLimitsDuplicateRepairs) {
