@@ -37,6 +37,12 @@ add_test(NAME vlf.irradiance_cli
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/irradiance_cli_test.sh $<TARGET_FILE:vlf>
                  ${CMAKE_SOURCE_DIR}/scripts/scenes)
 set_tests_properties(vlf.irradiance_cli PROPERTIES LABELS "unit" TIMEOUT 120)
+# vlf bleed: the colour bleeding from a dynamic object that the VLF does not model, measured by the
+# path tracer (docs/vlf-dynamic.md): >= 0 per path, 0 for a black object, nearer is more, the hue.
+add_test(NAME vlf.bleed_cli
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/bleed_cli_test.sh $<TARGET_FILE:vlf>
+                 ${CMAKE_SOURCE_DIR}/scripts/scenes)
+set_tests_properties(vlf.bleed_cli PROPERTIES LABELS "unit" TIMEOUT 60)
 # vlf views (the frame-time bench of docs/performance.md) end to end and its bad arguments.
 add_test(NAME vlf.views_cli
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/views_cli_test.sh $<TARGET_FILE:vlf>

@@ -1,6 +1,7 @@
 // vlf: Virtual Light Field command line (docs/vlf.md): bake, info, render (GPU, or --cpu),
 // reference (Monte Carlo path tracer), compare, views (frame times over many viewpoints) and
-// tradeoff (the speed/accuracy sweep).
+// tradeoff (the speed/accuracy sweep), irradiance, dynamic-bench and bleed (the colour bleeding
+// from a dynamic object that the VLF leaves out, measured with the path tracer).
 #include <algorithm>
 #include <array>
 #include <chrono>
@@ -11,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <limits>
 #include <map>
 #include <numbers>
 #include <optional>
@@ -64,6 +66,10 @@ int usage(const char* why) {
       "                [--threads T] [--seed S] [--sweep N1,N2,...] [--load IN.irv] [-o OUT.irv]\n"
       "       vlf dynamic-bench FILE.vlf [CAMERA] [--frames N] [--map N] [--object X,Y,Z,HALF]\n"
       "                [-o OUT]\n"
+      "       vlf bleed SCENE.obj|.gltf|.glb [CAMERA] (--box X,Y,Z,HX,HY,HZ --albedo R,G,B |\n"
+      "                --mesh FILE [--yaw DEG] [--at X,Y,Z] [--albedo R,G,B]) [--spp N]\n"
+      "                [--points X,Y,Z,NX,NY,NZ;...] [--point-directions D] [--point-repeats R]\n"
+      "                [--threads T] [--seed S] [--diff-scale K] -o OUT\n"
       "CAMERA: --eye X,Y,Z --target X,Y,Z --up X,Y,Z --fov DEG --size WxH\n"
       "        (default: eye 0,1,3.9 target 0,1,0 up 0,1,0 fov 40 size 256x256)\n"
       "OUT: writes OUT.pfm (linear radiance) and OUT.png (sRGB)\n");
@@ -956,6 +962,328 @@ int dynamicBench(int argc, char** argv) {
   return 0;
 }
 
+// vlf bleed: the colour bleeding the VLF does not model (docs/vlf-dynamic.md, "What is not
+// modelled"): the light that reaches the static scene after a bounce off a dynamic object,
+// measured with the reference path tracer as the difference of two references of the scene with
+// the object in it as geometry, once with its albedo and once black (kd = ks = 0: it still
+// occludes, so its shadow cancels). Both runs use the same seeds: a path takes the same vertices
+// in both until it meets the object, where the black run ends it, so per path the difference is
+// exactly what came back from the object (>= 0 up to rounding) and its noise is the term's own.
+struct BleedObject {
+  std::vector<Triangle> triangles;  // world space; material indices into `materials`
+  std::vector<Material> materials;
+};
+
+void addBox(BleedObject* o, const glm::dvec3& c, const glm::dvec3& h) {
+  const glm::vec3 lo(c - h), hi(c + h);
+  auto corner = [&](int i) {
+    return glm::vec3(i & 1 ? hi.x : lo.x, i & 2 ? hi.y : lo.y, i & 4 ? hi.z : lo.z);
+  };
+  // Faces by corner index (bit 0: x, bit 1: y, bit 2: z), wound outwards.
+  const int faces[6][4] = {{0, 4, 6, 2}, {1, 3, 7, 5}, {0, 1, 5, 4},
+                           {2, 6, 7, 3}, {0, 2, 3, 1}, {4, 5, 7, 6}};
+  for (const auto& f : faces) {
+    const int tris[2][3] = {{f[0], f[1], f[2]}, {f[0], f[2], f[3]}};
+    for (const auto& t : tris) {
+      Triangle tr;
+      for (int k = 0; k < 3; ++k) tr.p[k] = corner(t[k]);
+      o->triangles.push_back(tr);
+    }
+  }
+}
+
+// Closest point on triangle (a, b, c) to p (by the Voronoi regions of vertices, edges, face).
+glm::dvec3 closestOnTriangle(const glm::dvec3& p, const glm::dvec3& a, const glm::dvec3& b,
+                             const glm::dvec3& c) {
+  const glm::dvec3 ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = glm::dot(ab, ap), d2 = glm::dot(ac, ap);
+  if (d1 <= 0.0 && d2 <= 0.0) return a;
+  const glm::dvec3 bp = p - b;
+  const double d3 = glm::dot(ab, bp), d4 = glm::dot(ac, bp);
+  if (d3 >= 0.0 && d4 <= d3) return b;
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0) return a + (d1 / (d1 - d3)) * ab;
+  const glm::dvec3 cp = p - c;
+  const double d5 = glm::dot(ab, cp), d6 = glm::dot(ac, cp);
+  if (d6 >= 0.0 && d5 <= d6) return c;
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0) return a + (d2 / (d2 - d6)) * ac;
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0)
+    return b + ((d4 - d3) / ((d4 - d3) + (d5 - d6))) * (c - b);
+  const double den = 1.0 / (va + vb + vc);
+  return a + ab * (vb * den) + ac * (vc * den);
+}
+
+double distanceToObject(const BleedObject& o, const glm::dvec3& p) {
+  double best = std::numeric_limits<double>::max();
+  for (const Triangle& t : o.triangles)
+    best =
+        std::min(best, glm::length(p - closestOnTriangle(p, glm::dvec3(t.p[0]), glm::dvec3(t.p[1]),
+                                                         glm::dvec3(t.p[2]))));
+  return best;
+}
+
+// Mean of independent samples and its standard error.
+struct Stat3 {
+  glm::dvec3 sum{0.0}, sum2{0.0};
+  double n = 0.0;
+  void add(const glm::dvec3& x) { sum += x, sum2 += x * x, n += 1.0; }
+  glm::dvec3 mean() const { return n > 0.0 ? sum / n : sum; }
+  glm::dvec3 standardError() const {
+    if (n < 2.0) return glm::dvec3(0.0);
+    const glm::dvec3 m = mean();
+    return glm::sqrt(glm::max(glm::dvec3(0.0), (sum2 / n - m * m) / (n - 1.0)));
+  }
+};
+
+int bleed(int argc, char** argv) {
+  const std::string cmd = "bleed";
+  const Args a =
+      parseArgs(argc, argv,
+                with(kCameraOptions, {"--box", "--mesh", "--at", "--yaw", "--albedo", "--spp",
+                                      "--points", "--point-directions", "--point-repeats",
+                                      "--threads", "--seed", "--diff-scale", "-o"}),
+                {});
+  if (a.positional.size() != 1) return usage("bleed takes one scene");
+  const Camera cam = parseCamera(a);
+  const std::string base = outBase(a);
+  Scene scene = loadSceneOrDie(cmd, a.positional[0]);
+  if (a.values.count("--box") == a.values.count("--mesh"))
+    die(cmd, "needs the object: --box X,Y,Z,HX,HY,HZ or --mesh FILE.obj|.gltf|.glb");
+  BleedObject obj;
+  if (auto it = a.values.find("--box"); it != a.values.end()) {
+    const auto v = parseList(cmd, "--box", it->second, 6);
+    if (!(v[3] > 0.0 && v[4] > 0.0 && v[5] > 0.0))
+      die(cmd, "--box '" + it->second + "': half-extents must be > 0");
+    if (!a.values.count("--albedo")) die(cmd, "--box needs --albedo R,G,B");
+    addBox(&obj, {v[0], v[1], v[2]}, {v[3], v[4], v[5]});
+    obj.materials.push_back(Material{});
+  } else {
+    const std::string& path = a.values.at("--mesh");
+    std::string error, warning;
+    auto m = loadScene(path, &error, &warning);
+    if (!m) die(cmd, error);
+    if (!m->textures.empty() && !a.values.count("--albedo"))
+      die(cmd, path + ": a textured mesh is not supported here (give --albedo R,G,B)");
+    glm::vec3 at(0.0f);
+    if (auto atIt = a.values.find("--at"); atIt != a.values.end()) {
+      const auto v = parseList(cmd, "--at", atIt->second, 3);
+      at = glm::vec3(float(v[0]), float(v[1]), float(v[2]));
+    }
+    // --yaw: degrees about +y (as glcave-host's avatar setBody), then --at.
+    const double yaw = glm::radians(doubleValue(a, "--yaw", 0.0, -1e6));
+    const glm::mat3 turn(glm::rotate(glm::mat4(1.0f), float(yaw), glm::vec3(0, 1, 0)));
+    obj.materials = m->materials;
+    for (Triangle t : m->triangles) {
+      for (auto& p : t.p) p = turn * p + at;
+      obj.triangles.push_back(t);
+    }
+  }
+  if (auto it = a.values.find("--albedo"); it != a.values.end()) {
+    const auto v = parseList(cmd, "--albedo", it->second, 3);
+    for (double x : v)
+      if (!(x >= 0.0 && x <= 1.0)) die(cmd, "--albedo '" + it->second + "': each in [0, 1]");
+    for (Material& m : obj.materials) {
+      m = Material{};
+      m.name = "bleed-object";
+      m.kd = Color3f(float(v[0]), float(v[1]), float(v[2]));
+    }
+  }
+  for (const Material& m : obj.materials)
+    if (m.emissive()) die(cmd, "the object must not emit (material '" + m.name + "' has Ke > 0)");
+  const int spp = int(intValue(a, "--spp", 256, 1, 1 << 20));
+  const int threads = int(intValue(a, "--threads", 0, 0, 64));
+  const uint64_t seed = uint64_t(intValue(a, "--seed", 1, 0, 1L << 40));
+  const int pointDirections = int(intValue(a, "--point-directions", 1024, 4, 1 << 20));
+  const int pointRepeats = int(intValue(a, "--point-repeats", 8, 2, 1 << 16));
+  const double scale = doubleValue(a, "--diff-scale", 10.0, 0.0);
+  struct Probe {
+    glm::dvec3 p, n;
+  };
+  std::vector<Probe> probes;
+  if (auto it = a.values.find("--points"); it != a.values.end()) {
+    size_t start = 0;
+    while (start <= it->second.size()) {
+      const size_t e = it->second.find(';', start);
+      const auto v = parseList(cmd, "--points", it->second.substr(start, e - start), 6);
+      const glm::dvec3 n(v[3], v[4], v[5]);
+      if (!(glm::length(n) > 0.0)) die(cmd, "--points: a normal is zero");
+      probes.push_back({{v[0], v[1], v[2]}, glm::normalize(n)});
+      if (e == std::string::npos) break;
+      start = e + 1;
+    }
+  }
+
+  // The scene with the object (its materials and one surface after the static ones), and the
+  // same with the object black.
+  const uint32_t matBase = uint32_t(scene.materials.size());
+  const uint32_t objSurface = uint32_t(scene.surfaces.size());
+  for (const Material& m : obj.materials) scene.materials.push_back(m);
+  scene.surfaces.push_back(Surface{"bleed-object", matBase});
+  const size_t staticTriangles = scene.triangles.size();
+  for (Triangle t : obj.triangles) {
+    t.surface = objSurface;
+    t.material += matBase;
+    scene.triangles.push_back(t);
+  }
+  scene.finalize();
+  if (scene.triangles.size() != staticTriangles + obj.triangles.size())
+    die(cmd, "the object has degenerate triangles or faces that coincide with the scene's");
+  Scene black = scene;
+  for (size_t k = matBase; k < black.materials.size(); ++k) {
+    black.materials[k].kd = black.materials[k].ks = Color3f(0.0f);
+    black.materials[k].albedoTexture = -1;
+  }
+  const RayScene rays(scene), raysBlack(black);
+
+  // Pixels by their first hit: static diffuse surfaces in bands of distance to the object; the
+  // object itself and specular surfaces (which may show the object) are left out.
+  const size_t px = size_t(cam.width) * size_t(cam.height);
+  const double edges[] = {0.0, 0.1, 0.3, 1.0, std::numeric_limits<double>::infinity()};
+  constexpr int kBands = 4;
+  std::vector<int> band(px, -1);
+  for (int y = 0; y < cam.height; ++y)
+    for (int x = 0; x < cam.width; ++x) {
+      RayHit h;
+      if (!rays.intersect(cam.eye, cam.ray(x + 0.5, y + 0.5), 0.0,
+                          std::numeric_limits<double>::max(), &h))
+        continue;
+      const Triangle& t = scene.triangles[h.tri];
+      if (t.surface == objSurface || scene.materialOf(t).specular()) continue;
+      const glm::dvec3 p = glm::dvec3(t.p[0]) * double(1.0f - h.b1 - h.b2) +
+                           glm::dvec3(t.p[1]) * double(h.b1) + glm::dvec3(t.p[2]) * double(h.b2);
+      const double dist = distanceToObject(obj, p);
+      for (int k = 0; k < kBands; ++k)
+        if (dist >= edges[k] && dist < edges[k + 1]) band[size_t(y) * cam.width + x] = k;
+    }
+  // One path per pixel per call, each call its own seed, the same for both scenes: the path
+  // tracer draws a pixel's paths from one generator, so with more paths per call the black
+  // run's shorter paths would shift every later path's numbers.
+  std::vector<double> sumL(3 * px, 0.0), sumL2(3 * px, 0.0), sumT(3 * px, 0.0), sumT2(3 * px, 0.0),
+      sumB(3 * px, 0.0);
+  std::vector<Stat3> bandL(kBands), bandT(kBands);  // per-path band means
+  std::vector<size_t> bandN(kBands, 0);
+  for (size_t i = 0; i < px; ++i)
+    if (band[i] >= 0) ++bandN[size_t(band[i])];
+  double seconds = 0.0, minTerm = 0.0, maxRadiance = 0.0;
+  for (int s = 0; s < spp; ++s) {
+    ReferenceOptions o;
+    o.samples = 1;
+    o.threads = threads;
+    o.seed = seed * 1000003ull + uint64_t(s);
+    const ReferenceResult r = renderReference(scene, rays, cam, o);
+    const ReferenceResult k = renderReference(black, raysBlack, cam, o);
+    seconds += r.seconds + k.seconds;
+    std::vector<glm::dvec3> bl(kBands, glm::dvec3(0.0)), bt(kBands, glm::dvec3(0.0));
+    for (size_t i = 0; i < px; ++i)
+      for (int c = 0; c < 3; ++c) {
+        const double L = r.mean.rgb[3 * i + c], T = L - double(k.mean.rgb[3 * i + c]);
+        sumL[3 * i + c] += L;
+        sumL2[3 * i + c] += L * L;
+        sumT[3 * i + c] += T;
+        sumT2[3 * i + c] += T * T;
+        sumB[3 * i + c] += k.mean.rgb[3 * i + c];
+        if (band[i] >= 0) {
+          bl[size_t(band[i])][c] += L;
+          bt[size_t(band[i])][c] += T;
+          minTerm = std::min(minTerm, T);
+          maxRadiance = std::max(maxRadiance, L);
+        }
+      }
+    for (int b = 0; b < kBands; ++b)
+      if (bandN[size_t(b)]) {
+        bandL[size_t(b)].add(bl[size_t(b)] / double(bandN[size_t(b)]));
+        bandT[size_t(b)].add(bt[size_t(b)] / double(bandN[size_t(b)]));
+      }
+  }
+  RgbImage mean(cam.width, cam.height), meanBlack(cam.width, cam.height),
+      term(cam.width, cam.height), termSe(cam.width, cam.height), refSe(cam.width, cam.height);
+  auto se = [&](double sum, double sum2) {
+    const double n = spp, m = sum / n;
+    return n > 1 ? std::sqrt(std::max(0.0, (sum2 / n - m * m) / (n - 1))) : 0.0;
+  };
+  for (size_t i = 0; i < 3 * px; ++i) {
+    mean.rgb[i] = float(sumL[i] / spp);
+    meanBlack.rgb[i] = float(sumB[i] / spp);
+    term.rgb[i] = float(sumT[i] / spp);
+    refSe.rgb[i] = float(se(sumL[i], sumL2[i]));
+    termSe.rgb[i] = float(se(sumT[i], sumT2[i]));
+  }
+  std::printf(
+      "bleed: %s with %zu object triangle(s), %dx%d, %d paths per pixel, both references "
+      "%.2f s\n",
+      a.positional[0].c_str(), obj.triangles.size(), cam.width, cam.height, spp, seconds);
+  auto rgb = [](const glm::dvec3& v) {
+    char s[96];
+    std::snprintf(s, sizeof s, "%.4g %.4g %.4g", v.x, v.y, v.z);
+    return std::string(s);
+  };
+  // Per band: the term's mean (its standard error), its largest pixel, the radiance there (the
+  // reference's standard error of that mean), and the term relative to the radiance, per channel.
+  for (int k = 0; k < kBands; ++k) {
+    if (bandN[size_t(k)] == 0) {
+      std::printf("bleed: band %g-%g m: no pixels\n", edges[k], edges[k + 1]);
+      continue;
+    }
+    glm::dvec3 maxT(0.0);
+    for (size_t i = 0; i < px; ++i)
+      if (band[i] == k)
+        for (int c = 0; c < 3; ++c) maxT[c] = std::max(maxT[c], double(term.rgb[3 * i + c]));
+    const Stat3 &L = bandL[size_t(k)], &T = bandT[size_t(k)];
+    std::printf(
+        "bleed: band %g-%g m: %zu pixels; term mean %s (SE %s), max pixel %s; radiance %s (SE "
+        "%s); relative %s %%\n",
+        edges[k], edges[k + 1], bandN[size_t(k)], rgb(T.mean()).c_str(),
+        rgb(T.standardError()).c_str(), rgb(maxT).c_str(), rgb(L.mean()).c_str(),
+        rgb(L.standardError()).c_str(),
+        rgb(100.0 * T.mean() / glm::max(L.mean(), glm::dvec3(1e-30))).c_str());
+  }
+  std::printf(
+      "bleed: smallest per-path term on those pixels %.3g (largest radiance %.4g): the two "
+      "references share their paths\n",
+      minTerm, maxRadiance);
+  // Irradiance at the given points: referenceIrradiance with one path per direction (shared
+  // the same way), --point-repeats times with different seeds for the standard errors.
+  const double lift = 1e-4 * std::max(1e-30, double(scene.bounds.diagonal()));
+  for (size_t q = 0; q < probes.size(); ++q) {
+    const glm::dvec3 p = probes[q].p + lift * probes[q].n;
+    Stat3 e, t;
+    for (int b = 0; b < pointRepeats; ++b) {
+      const uint64_t s = seed * 1000003ull + 7777ull * (q + 1) + uint64_t(b);
+      const ReferenceIrradiance r =
+          referenceIrradiance(scene, rays, p, probes[q].n, pointDirections, 1, s, threads);
+      const ReferenceIrradiance k =
+          referenceIrradiance(black, raysBlack, p, probes[q].n, pointDirections, 1, s, threads);
+      e.add(r.e);
+      t.add(r.e - k.e);
+    }
+    const glm::dvec3 E = e.mean(), T = t.mean();
+    std::printf(
+        "bleed: point %zu (%.4g, %.4g, %.4g) normal (%.3g, %.3g, %.3g), %.3f m from the object: "
+        "E %s (SE %s); term %s (SE %s); relative %s %%\n",
+        q + 1, probes[q].p.x, probes[q].p.y, probes[q].p.z, probes[q].n.x, probes[q].n.y,
+        probes[q].n.z, distanceToObject(obj, probes[q].p), rgb(E).c_str(),
+        rgb(e.standardError()).c_str(), rgb(T).c_str(), rgb(t.standardError()).c_str(),
+        rgb(100.0 * T / glm::max(E, glm::dvec3(1e-30))).c_str());
+  }
+  std::string error;
+  RgbImage scaled = term;
+  for (float& v : scaled.rgb) v = float(std::max(0.0, scale * v));
+  if (!writePfm(base + ".pfm", mean, &error) || !writeSrgbPng(base + ".png", mean, &error) ||
+      !writePfm(base + ".black.pfm", meanBlack, &error) ||
+      !writePfm(base + ".bleed.pfm", term, &error) ||
+      !writePfm(base + ".bleed.stderr.pfm", termSe, &error) ||
+      !writePfm(base + ".stderr.pfm", refSe, &error) ||
+      !writeSrgbPng(base + ".bleed.png", scaled, &error))
+    die(cmd, error);
+  std::printf(
+      "bleed: wrote %s.{pfm,png} (with the object), .black.pfm, .bleed.pfm, .bleed.stderr.pfm, "
+      ".stderr.pfm, .bleed.png (term x %g)\n",
+      base.c_str(), scale);
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -971,6 +1299,7 @@ int main(int argc, char** argv) {
     if (cmd == "tradeoff") return tradeoff(argc, argv);
     if (cmd == "irradiance") return irradiance(argc, argv);
     if (cmd == "dynamic-bench") return dynamicBench(argc, argv);
+    if (cmd == "bleed") return bleed(argc, argv);
     if (cmd == "--help" || cmd == "-h") return usage(nullptr);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "vlf %s: %s\n", cmd.c_str(), e.what());
