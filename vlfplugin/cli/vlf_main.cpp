@@ -1240,8 +1240,8 @@ int bleed(int argc, char** argv) {
         rgb(100.0 * T.mean() / glm::max(L.mean(), glm::dvec3(1e-30))).c_str());
   }
   std::printf(
-      "bleed: smallest per-path term on those pixels %.3g (largest radiance %.4g): the two "
-      "references share their paths\n",
+      "bleed: smallest per-path term on those pixels %.3g (largest radiance %.4g; 0: the "
+      "two references share their paths)\n",
       minTerm, maxRadiance);
   // Irradiance at the given points: referenceIrradiance with one path per direction (shared
   // the same way), --point-repeats times with different seeds for the standard errors.
@@ -1259,6 +1259,11 @@ int bleed(int argc, char** argv) {
       t.add(r.e - k.e);
     }
     const glm::dvec3 E = e.mean(), T = t.mean();
+    if (E == glm::dvec3(0.0))
+      std::fprintf(stderr,
+                   "vlf bleed: warning: point %zu receives no light: behind a surface, or the "
+                   "normal facing away?\n",
+                   q + 1);
     std::printf(
         "bleed: point %zu (%.4g, %.4g, %.4g) normal (%.3g, %.3g, %.3g), %.3f m from the object: "
         "E %s (SE %s); term %s (SE %s); relative %s %%\n",
