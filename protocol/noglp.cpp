@@ -26,13 +26,17 @@ void writeHeader(ByteWriter& w, MessageType type) {
   w.u16(0);  // reserved
 }
 
-void writeCmdBatchHeader(ByteWriter& w, uint64_t frame, uint32_t index, Codec codec,
-                         uint32_t raw_length) {
+// The CmdBatch fields before the payload; a chained batch adds chain_index and check.
+void writeCmdBatchHeader(ByteWriter& w, const CmdBatch& b) {
   writeHeader(w, MessageType::kCmdBatch);
-  w.u64(frame);
-  w.u32(index);
-  w.u8(static_cast<uint8_t>(codec));
-  w.u32(raw_length);
+  w.u64(b.frame);
+  w.u32(b.batch_index);
+  w.u8(static_cast<uint8_t>(static_cast<uint8_t>(b.codec) | (b.chained ? kChainedBit : 0)));
+  w.u32(b.raw_length);
+  if (b.chained) {
+    w.u32(b.chain_index);
+    w.u32(b.check);
+  }
 }
 
 struct Encoder {
@@ -84,7 +88,7 @@ struct Encoder {
     w.u8(static_cast<uint8_t>(m.stereo));
   }
   void operator()(const CmdBatch& m) {
-    writeCmdBatchHeader(w, m.frame, m.batch_index, m.codec, m.raw_length);
+    writeCmdBatchHeader(w, m);
     w.bytes(m.payload);
   }
   void operator()(const FrameEnd& m) {
@@ -228,11 +232,18 @@ bool decodeBody(FieldReader& f, CmdBatch& m) {
   if (!(f.u64(m.frame, "frame") && f.u32(m.batch_index, "batch_index"))) return false;
   const size_t at = f.reader().pos();
   if (!f.u8(codec, "codec")) return false;
+  m.chained = (codec & kChainedBit) != 0;
+  codec = static_cast<uint8_t>(codec & ~kChainedBit);
   if (!isKnownCodec(codec)) {
     return f.invalid(at, "codec", "unknown codec id " + std::to_string(codec));
   }
   m.codec = static_cast<Codec>(codec);
+  if (m.chained && !canChain(m.codec)) {
+    return f.invalid(at, "codec",
+                     "codec " + std::string(codecIdName(m.codec)) + " is never chained");
+  }
   if (!f.u32(m.raw_length, "raw_length")) return false;
+  if (m.chained && !(f.u32(m.chain_index, "chain_index") && f.u32(m.check, "check"))) return false;
   const auto rest = f.reader().rest();
   m.payload.assign(rest.begin(), rest.end());
   return true;
@@ -389,7 +400,11 @@ std::optional<Message> decode(std::span<const uint8_t> bytes, std::string* error
 FrameWriter::FrameWriter(CodecSpec codec, Sink sink, Options options)
     : codec_(codec),
       sink_(std::move(sink)),
-      threshold_(std::clamp<size_t>(options.batch_threshold, 1, kHardMaxBatchBytes)) {}
+      threshold_(std::clamp<size_t>(options.batch_threshold, 1, kHardMaxBatchBytes)),
+      options_(options) {
+  if (options.chain_frames > 0 && canChain(codec.codec))
+    chain_ = std::make_unique<ChainCompressor>(codec);
+}
 
 Hello FrameWriter::hello(std::string master_name, uint32_t flags) const {
   Hello h;
@@ -413,6 +428,18 @@ bool FrameWriter::beginFrame(const FrameBegin& begin) {
   in_frame_ = true;
   any_frame_ = true;
   frame_ = begin.frame;
+  if (chain_) {
+    const bool due =
+        restart_chain_ || chain_frame_count_ >= options_.chain_frames ||
+        (options_.chain_us > 0 && begin.master_time_us - chain_start_us_ >= options_.chain_us);
+    if (due) {
+      restart_chain_ = false;
+      fresh_pending_ = true;
+      chain_frame_count_ = 0;
+      chain_start_us_ = begin.master_time_us;
+    }
+    ++chain_frame_count_;
+  }
   batch_index_ = 0;
   commands_ = 0;
   frame_raw_bytes_ = 0;
@@ -451,18 +478,38 @@ bool FrameWriter::endFrame() {
 }
 
 void FrameWriter::cutBatch(std::span<const uint8_t> raw) {
-  std::vector<uint8_t> msg;
-  msg.reserve(kHeaderSize + 17 + raw.size() / 2);
-  ByteWriter w(msg);
-  writeCmdBatchHeader(w, frame_, batch_index_, codec_.codec, static_cast<uint32_t>(raw.size()));
-  const size_t header = msg.size();
-  compress(codec_, raw, msg);
+  CmdBatch b{frame_, batch_index_, codec_.codec, static_cast<uint32_t>(raw.size()), {}};
+  b.chained = chain_ && !raw.empty();
+  if (b.chained) {
+    if (fresh_pending_) {
+      chain_->reset();
+      chain_index_ = 0;
+      fresh_pending_ = false;
+      ++stats_.fresh_contexts;
+    }
+    b.chain_index = chain_index_++;
+  }
+  // One message buffer for every batch: the sinks only read it (a sink that keeps it takes
+  // it, and the next batch allocates again). `none` needs exactly header + raw bytes.
+  msg_.clear();
+  msg_.reserve(kHeaderSize + 25 + (codec_.codec == Codec::kNone ? raw.size() : raw.size() / 2));
+  ByteWriter w(msg_);
+  writeCmdBatchHeader(w, b);
+  const size_t header = msg_.size();
+  if (b.chained) {
+    chain_->compress(raw, msg_);
+    const auto payload = std::span<const uint8_t>(msg_).subspan(header);
+    w.patchU32(header - 4, payloadCheck(payload));
+  } else {
+    compress(codec_, raw, msg_);
+  }
   ++batch_index_;
   frame_raw_bytes_ += raw.size();
   ++stats_.batches;
   stats_.raw_bytes += raw.size();
-  stats_.payload_bytes += msg.size() - header;
-  sink_(std::move(msg));
+  stats_.payload_bytes += msg_.size() - header;
+  sink_(std::move(msg_));
+  msg_.clear();  // moved from, or left to be reused
 }
 
 // ---- FrameReader ----
@@ -481,6 +528,7 @@ bool FrameReader::fail(std::string what, std::string* error) {
 }
 
 void FrameReader::discardFrame() {
+  chain_.lose();  // a batch of it may be missing from the context
   if (!in_frame_) return;
   in_frame_ = false;
   discarding_ = frame_.begin.frame;
@@ -544,10 +592,12 @@ bool FrameReader::onHelloMsg(const Hello& h, std::string* error) {
   if (!why.empty()) {
     return fail("noglp: Hello from \"" + h.master_name + "\" rejected: " + why, error);
   }
-  // A new session: frame numbers start afresh.
+  // A new session: frame numbers and compression contexts start afresh.
   hello_ = h;
   last_frame_.reset();
   discarding_.reset();
+  chain_.lose();
+  waiting_fresh_ = false;
   if (on_hello_) on_hello_(h);
   return ok;
 }
@@ -581,6 +631,7 @@ bool FrameReader::onFrameBegin(FrameBegin&& b, std::string* error) {
 
 bool FrameReader::onCmdBatch(const CmdBatch& b, std::string* error) {
   if (!in_frame_) {
+    chain_.lose();
     if (discarding_ && *discarding_ == b.frame) {
       ++stats_.skipped;
       return true;
@@ -606,9 +657,45 @@ bool FrameReader::onCmdBatch(const CmdBatch& b, std::string* error) {
                          std::to_string(options_.max_frame_bytes) + " raw bytes",
                      error);
   }
+  if (b.chained) return onChainedBatch(b, at, error);
   if (!decompress(b.codec, b.payload, b.raw_length, frame_.commands, &scratch_error_)) {
     return failFrame(at + ": " + scratch_error_, error);
   }
+  ++next_batch_;
+  return true;
+}
+
+bool FrameReader::onChainedBatch(const CmdBatch& b, const std::string& at, std::string* error) {
+  const bool fresh = b.chain_index == 0;
+  if (payloadCheck(b.payload) != b.check) {
+    return failFrame(at + ": payload check " + std::to_string(payloadCheck(b.payload)) +
+                         " is not the " + std::to_string(b.check) + " sent (corrupted)",
+                     error);
+  }
+  if (!fresh && (!chain_.inSync() || b.chain_index != next_chain_)) {
+    // Joined mid-chain, or a batch of the chain was lost: this cannot be decoded, nor can
+    // anything after it until the writer starts a fresh context (docs/noglp.md).
+    const uint64_t f = frame_.begin.frame;
+    const bool had_context = chain_.inSync();
+    discardFrame();
+    ++stats_.frames_unsynced;
+    if (waiting_fresh_) return true;
+    waiting_fresh_ = true;
+    return fail("noglp: frame " + std::to_string(f) + ": " + at +
+                    " continues compression context " +
+                    (had_context ? "batch " + std::to_string(next_chain_) + " as " +
+                                       std::to_string(b.chain_index) + " (a batch was lost)"
+                                 : "that this reader does not have (it joined mid-chain or "
+                                   "lost a frame)") +
+                    "; skipping frames until a batch that starts a fresh context",
+                error);
+  }
+  if (!chain_.decompress(b.codec, fresh, b.payload, b.raw_length, frame_.commands,
+                         &scratch_error_)) {
+    return failFrame(at + ": " + scratch_error_, error);
+  }
+  if (fresh) waiting_fresh_ = false;
+  next_chain_ = b.chain_index + 1;
   ++next_batch_;
   return true;
 }

@@ -7,6 +7,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <span>
 #include <string>
@@ -15,6 +16,7 @@
 #include <vector>
 
 #include "protocol/codec.h"
+#include "protocol/codec_chain.h"
 
 namespace glcave::noglp {
 
@@ -99,12 +101,25 @@ struct FrameBegin {
   friend bool operator==(const FrameBegin&, const FrameBegin&) = default;
 };
 
+// The codec byte of a chained CmdBatch has this bit set (docs/noglp.md "Chained batches").
+inline constexpr uint8_t kChainedBit = 0x80;
+// FrameWriter's default: a fresh compression context at least every 60 frames and every
+// second of master time.
+inline constexpr uint32_t kDefaultChainFrames = 60;
+inline constexpr int64_t kDefaultChainMicros = 1'000'000;
+
 struct CmdBatch {
   uint64_t frame = 0;
   uint32_t batch_index = 0;  // 0, 1, 2, ... within the frame
   Codec codec = Codec::kNone;
   uint32_t raw_length = 0;       // bytes after decompression
   std::vector<uint8_t> payload;  // compressed bytes
+  // Chained (lz4, zlib, zstd only): the payload continues the compression context of the
+  // chain's previous batch, across frames. Unchained batches decode on their own.
+  bool chained = false;
+  uint32_t chain_index =
+      0;               // chained: 0 starts a fresh context, n is the chain's n-th batch after it
+  uint32_t check = 0;  // chained: CRC-32 of the payload (payloadCheck)
   friend bool operator==(const CmdBatch&, const CmdBatch&) = default;
 };
 
@@ -176,10 +191,18 @@ class FrameWriter {
     // A batch carries at most this many raw bytes (clamped to 1..kHardMaxBatchBytes); it is
     // also the max batch announced in Hello.
     size_t batch_threshold = kDefaultBatchThreshold;
+    // Chained batches (docs/noglp.md "Chained batches"): with lz4, zlib or zstd each batch
+    // continues the compression context of the batch before it, across frames. A fresh context
+    // starts at the first batch, and at the first batch of a frame once chain_frames frames or
+    // chain_us of master time (FrameBegin::master_time_us) have passed since the last fresh
+    // one, or restartChain() was called. chain_frames 0: every batch is compressed on its own.
+    uint32_t chain_frames = kDefaultChainFrames;
+    int64_t chain_us = kDefaultChainMicros;
   };
   struct Stats {
     uint64_t frames = 0;
     uint64_t batches = 0;
+    uint64_t fresh_contexts = 0;  // chained batches that started a fresh context
     uint64_t raw_bytes = 0;
     uint64_t payload_bytes = 0;  // compressed CmdBatch payloads
   };
@@ -202,7 +225,12 @@ class FrameWriter {
   // Emits the last batch (if any bytes are pending) and FrameEnd. False outside a frame.
   bool endFrame();
 
+  // The next frame's first batch starts a fresh compression context: a slave that applies a
+  // state snapshot cut at the end of this frame joins the stream at the next one.
+  void restartChain() { restart_chain_ = true; }
+
   bool inFrame() const { return in_frame_; }
+  bool chained() const { return chain_ != nullptr; }
   size_t batchThreshold() const { return threshold_; }
   const Stats& stats() const { return stats_; }
 
@@ -212,6 +240,14 @@ class FrameWriter {
   CodecSpec codec_;
   Sink sink_;
   size_t threshold_;
+  Options options_;
+  std::unique_ptr<ChainCompressor> chain_;  // null: unchained batches
+  bool restart_chain_ = true;               // at the next beginFrame
+  bool fresh_pending_ = false;              // the next batch starts a fresh context
+  uint32_t chain_index_ = 0;                // of the next chained batch
+  uint32_t chain_frame_count_ = 0;          // frames begun since the last fresh context
+  int64_t chain_start_us_ = 0;
+  std::vector<uint8_t> msg_;  // the batch message, reused when the sink leaves it
   bool in_frame_ = false;
   bool any_frame_ = false;
   uint64_t frame_ = 0;
@@ -246,6 +282,9 @@ class FrameReader {
     uint64_t errors = 0;            // violations reported
     uint64_t skipped = 0;           // messages of a discarded frame, dropped silently
     uint64_t ignored = 0;           // Ready messages (they belong to the barrier)
+    // Frames skipped because a batch continued a compression context this reader does not
+    // have (it joined mid-chain or lost a frame), until a batch that starts a fresh one.
+    uint64_t frames_unsynced = 0;
   };
 
   explicit FrameReader(FrameSink on_frame) : FrameReader(std::move(on_frame), Options{}) {}
@@ -272,6 +311,7 @@ class FrameReader {
   bool onHelloMsg(const Hello& h, std::string* error);
   bool onFrameBegin(FrameBegin&& b, std::string* error);
   bool onCmdBatch(const CmdBatch& b, std::string* error);
+  bool onChainedBatch(const CmdBatch& b, const std::string& at, std::string* error);
   bool onFrameEnd(const FrameEnd& e, std::string* error);
 
   FrameSink on_frame_;
@@ -284,6 +324,9 @@ class FrameReader {
   std::optional<uint64_t> discarding_;  // skip this frame's batches/FrameEnd silently
   Frame frame_;
   uint32_t next_batch_ = 0;
+  ChainDecompressor chain_;
+  uint32_t next_chain_ = 0;     // the chain index the next continuing batch must have
+  bool waiting_fresh_ = false;  // out of sync, already reported: skipping quietly
   std::string scratch_error_;
   Stats stats_;
 };

@@ -36,6 +36,8 @@ std::vector<Message> sampleMessages() {
       sampleBegin(2, true),
       CmdBatch{2, 0, Codec::kLz4, 100, Bytes{1, 2, 3, 4, 5}},
       CmdBatch{2, 1, Codec::kNone, 0, Bytes{}},
+      CmdBatch{2, 2, Codec::kZstd, 50, Bytes{9, 8, 7}, true, 4, 0xdeadbeef},
+      CmdBatch{2, 3, Codec::kLz4, 0, Bytes{}, true, 0, 0},
       FrameEnd{2, 2, 57, 100},
       Ready{"wall-front", 99},
       Ready{"", 0},
@@ -117,7 +119,8 @@ TEST(Noglp, EveryTruncationFailsWithTypeFieldAndOffset) {
   for (const Message& m : sampleMessages()) {
     const Bytes full = encode(m);
     // A CmdBatch's payload is "the rest": it can only be truncated before the payload.
-    const size_t min_ok = std::holds_alternative<CmdBatch>(m) ? 25 : full.size();
+    const auto* batch = std::get_if<CmdBatch>(&m);
+    const size_t min_ok = batch ? (batch->chained ? 33 : 25) : full.size();
     for (size_t n = 0; n < min_ok; ++n) {
       const std::string error = decodeError(Bytes(full.begin(), full.begin() + n));
       EXPECT_NE(error.find("truncated at offset"), std::string::npos) << error;
@@ -720,6 +723,268 @@ TEST(FrameReader, RandomStreamsNeverCrashAndRecover) {
     ASSERT_EQ(c.frames.size(), before + 2) << "trial " << trial;
     EXPECT_EQ(c.frames.back().commands.size(), 20u);
   }
+}
+
+// ---- chained batches (docs/noglp.md "Chained batches") ----
+
+TEST(Noglp, ChainedBatchLayout) {
+  const CmdBatch b{0x0102030405060708ull, 5,    Codec::kZlib, 0x11223344,
+                   Bytes{0xAB, 0xCD},     true, 0x01020304,   0xA1B2C3D4};
+  const Bytes bytes = encode(b);
+  ASSERT_EQ(bytes.size(), 33u + 2);
+  EXPECT_EQ(bytes[20], 0x82);  // codec id 2 with the chained bit
+  EXPECT_EQ(bytes[21], 0x44);  // raw_length
+  EXPECT_EQ(bytes[25], 0x04);  // chain_index
+  EXPECT_EQ(bytes[29], 0xD4);  // check
+  EXPECT_EQ(bytes[33], 0xAB);  // payload
+  auto back = decode(bytes, nullptr);
+  ASSERT_TRUE(back.has_value());
+  EXPECT_EQ(std::get<CmdBatch>(*back), b);
+  // An unchained batch is the older message, byte for byte.
+  EXPECT_EQ(encode(CmdBatch{1, 0, Codec::kLz4, 3, Bytes{1}})[20], 0x01);
+}
+
+TEST(Noglp, BadChainedBatchFieldsAreNamed) {
+  Bytes none = encode(CmdBatch{1, 0, Codec::kNone, 1, Bytes{1}, true, 0, 0});
+  EXPECT_EQ(decodeError(none),
+            "noglp: CmdBatch: codec none is never chained at offset 20 (field codec)");
+  Bytes unknown = encode(CmdBatch{1, 0, Codec::kLz4, 1, Bytes{1}, true, 0, 0});
+  unknown[20] = 0x84;
+  EXPECT_EQ(decodeError(unknown), "noglp: CmdBatch: unknown codec id 4 at offset 20 (field codec)");
+  unknown[20] = 0x41;  // bits 4-6 are not flags
+  EXPECT_EQ(decodeError(unknown),
+            "noglp: CmdBatch: unknown codec id 65 at offset 20 (field codec)");
+  const Bytes full = encode(CmdBatch{1, 0, Codec::kLz4, 1, Bytes{1}, true, 0, 0});
+  EXPECT_EQ(decodeError(Bytes(full.begin(), full.begin() + 27)),
+            "noglp: CmdBatch: truncated at offset 25 (field chain_index)");
+  EXPECT_EQ(decodeError(Bytes(full.begin(), full.begin() + 31)),
+            "noglp: CmdBatch: truncated at offset 29 (field check)");
+}
+
+// A writer's stream of `frames` frames whose commands barely change from frame to frame.
+struct ChainStream {
+  Wire wire;
+  std::vector<Bytes> raw;                  // per frame
+  std::vector<std::vector<size_t>> index;  // per frame: its messages in wire.messages
+  FrameWriter w;
+  ChainStream(CodecSpec codec, FrameWriter::Options o) : w(codec, wire.sink(), o) {}
+  void frames(uint64_t first, uint64_t last, int64_t us_per_frame = 1000) {
+    for (uint64_t f = first; f <= last; ++f) {
+      const size_t at = wire.messages.size();
+      FrameBegin b = sampleBegin(f, false);
+      b.master_time_us = static_cast<int64_t>(f) * us_per_frame;
+      w.beginFrame(b);
+      Bytes all;
+      for (int i = 0; i < 6; ++i) {
+        Bytes cmd = commandBytes(700, static_cast<uint32_t>(i));
+        cmd[3] = static_cast<uint8_t>(f);  // what changes per frame
+        w.append(cmd, 1);
+        all.insert(all.end(), cmd.begin(), cmd.end());
+      }
+      w.endFrame();
+      raw.push_back(all);
+      index.emplace_back();
+      for (size_t k = at; k < wire.messages.size(); ++k) index.back().push_back(k);
+    }
+  }
+  // The messages of frames [first, last] (1-based frame numbers as written from 1).
+  std::vector<Bytes> messagesOf(uint64_t first, uint64_t last) const {
+    std::vector<Bytes> out;
+    for (uint64_t f = first; f <= last; ++f)
+      for (size_t k : index[f - 1]) out.push_back(wire.messages[k]);
+    return out;
+  }
+  CmdBatch batch(uint64_t f, size_t k) const {
+    return std::get<CmdBatch>(*decode(wire.messages[index[f - 1][1 + k]], nullptr));
+  }
+};
+
+std::vector<uint64_t> frameNumbers(const Collected& c) {
+  std::vector<uint64_t> got;
+  for (const auto& f : c.frames) got.push_back(f.begin.frame);
+  return got;
+}
+
+std::vector<uint64_t> range(uint64_t a, uint64_t b) {
+  std::vector<uint64_t> v;
+  for (uint64_t f = a; f <= b; ++f) v.push_back(f);
+  return v;
+}
+
+const char* const kChainCodecs[] = {"lz4", "zlib:6", "zstd:3"};
+
+TEST(FrameReader, ChainAcrossFrames) {
+  for (const char* name : kChainCodecs) {
+    SCOPED_TRACE(name);
+    ChainStream s(*parseCodecSpec(name, nullptr), {.batch_threshold = 1500});
+    s.frames(1, 10);
+    EXPECT_TRUE(s.w.chained());
+    EXPECT_EQ(s.w.stats().fresh_contexts, 1u);
+    // One chain: frame 1's first batch starts it, every later batch continues it.
+    EXPECT_EQ(s.batch(1, 0).chain_index, 0u);
+    EXPECT_TRUE(s.batch(1, 0).chained);
+    EXPECT_EQ(s.batch(2, 0).chain_index, s.batch(1, 2).chain_index + 1);
+    // A frame that repeats the last one (but for a byte per command) costs a few bytes.
+    size_t first = 0, later = 0;
+    for (size_t k = 0; k < 3; ++k) {
+      first += s.batch(1, k).payload.size();
+      later += s.batch(9, k).payload.size();
+    }
+    EXPECT_LT(later * 4, first) << later << " vs " << first;
+    Collected c;
+    c.feedAll(s.wire.messages);
+    EXPECT_TRUE(c.errors.empty()) << c.errors.front();
+    ASSERT_EQ(frameNumbers(c), range(1, 10));
+    for (size_t i = 0; i < 10; ++i) EXPECT_EQ(c.frames[i].commands, s.raw[i]);
+  }
+}
+
+TEST(FrameWriter, FreshContextEveryNFramesEverySecondAndOnRequest) {
+  ChainStream s({Codec::kLz4, 0}, {.chain_frames = 4, .chain_us = 1'000'000});
+  s.frames(1, 9);  // 1 ms per frame: fresh at 1, 5, 9
+  EXPECT_EQ(s.batch(1, 0).chain_index, 0u);
+  EXPECT_EQ(s.batch(5, 0).chain_index, 0u);
+  EXPECT_EQ(s.batch(9, 0).chain_index, 0u);
+  EXPECT_NE(s.batch(8, 0).chain_index, 0u);
+  s.w.restartChain();  // a journal was cut at the end of frame 9
+  s.frames(10, 11);
+  EXPECT_EQ(s.batch(10, 0).chain_index, 0u);
+  EXPECT_NE(s.batch(11, 0).chain_index, 0u);
+  EXPECT_EQ(s.w.stats().fresh_contexts, 4u);
+
+  ChainStream slow({Codec::kZstd, 3}, {.chain_frames = 60, .chain_us = 1'000'000});
+  slow.frames(1, 5, 400'000);  // 0.4 s per frame: fresh at 0.4 s, 1.6 s (after 1.2 s)
+  EXPECT_EQ(slow.batch(1, 0).chain_index, 0u);
+  EXPECT_NE(slow.batch(3, 0).chain_index, 0u);
+  EXPECT_EQ(slow.batch(4, 0).chain_index, 0u);
+
+  ChainStream off({Codec::kZlib, 6}, {.chain_frames = 0});
+  off.frames(1, 3);
+  EXPECT_FALSE(off.w.chained());
+  EXPECT_FALSE(off.batch(2, 0).chained);
+  EXPECT_EQ(off.wire.messages[off.index[1][1]][20], 0x02);  // the unchained byte
+  Collected c;
+  c.feedAll(off.wire.messages);
+  EXPECT_TRUE(c.errors.empty());
+  EXPECT_EQ(frameNumbers(c), range(1, 3));
+
+  ChainStream none({Codec::kNone, 0}, {});
+  none.frames(1, 2);
+  EXPECT_FALSE(none.w.chained());
+}
+
+TEST(FrameReader, JoiningMidChainSkipsToTheNextFreshContext) {
+  for (const char* name : kChainCodecs) {
+    SCOPED_TRACE(name);
+    ChainStream s(*parseCodecSpec(name, nullptr), {.batch_threshold = 1500, .chain_frames = 5});
+    s.frames(1, 12);  // fresh at 1, 6, 11
+    Collected c;
+    c.feedAll(s.messagesOf(3, 12));
+    ASSERT_EQ(c.errors.size(), 1u);  // reported once, not once per frame
+    EXPECT_NE(c.errors[0].find("noglp: frame 3: CmdBatch 0 continues compression context"),
+              std::string::npos)
+        << c.errors[0];
+    EXPECT_NE(c.errors[0].find("skipping frames until a batch that starts a fresh context"),
+              std::string::npos);
+    EXPECT_EQ(frameNumbers(c), range(6, 12));
+    EXPECT_EQ(c.reader.stats().frames_unsynced, 3u);
+    for (size_t i = 0; i < c.frames.size(); ++i) EXPECT_EQ(c.frames[i].commands, s.raw[5 + i]);
+  }
+}
+
+TEST(FrameReader, DiscardedFrameMidChainSkipsToTheNextFreshContext) {
+  for (const char* name : kChainCodecs) {
+    SCOPED_TRACE(name);
+    ChainStream s(*parseCodecSpec(name, nullptr), {.batch_threshold = 1500, .chain_frames = 5});
+    s.frames(1, 12);
+    // Frame 3 loses its last batch: its FrameEnd discards it, and frames 4 and 5 continue a
+    // context this reader no longer has.
+    auto msgs = s.messagesOf(1, 12);
+    const size_t last_batch_of_3 = s.index[0].size() + s.index[1].size() + s.index[2].size() - 2;
+    ASSERT_TRUE(std::get<CmdBatch>(*decode(msgs[last_batch_of_3], nullptr)).frame == 3);
+    msgs.erase(msgs.begin() + static_cast<long>(last_batch_of_3));
+    Collected c;
+    c.feedAll(msgs);
+    ASSERT_EQ(c.errors.size(), 2u);
+    EXPECT_NE(c.errors[0].find("noglp: frame 3: FrameEnd says"), std::string::npos) << c.errors[0];
+    EXPECT_NE(c.errors[1].find("noglp: frame 4: CmdBatch 0 continues compression context"),
+              std::string::npos)
+        << c.errors[1];
+    std::vector<uint64_t> expect = {1, 2};
+    for (uint64_t f = 6; f <= 12; ++f) expect.push_back(f);
+    EXPECT_EQ(frameNumbers(c), expect);
+    for (size_t i = 2; i < c.frames.size(); ++i) EXPECT_EQ(c.frames[i].commands, s.raw[3 + i]);
+  }
+}
+
+TEST(FrameReader, LostFrameMidChainIsNoticedByTheChainIndex) {
+  for (const char* name : kChainCodecs) {
+    SCOPED_TRACE(name);
+    ChainStream s(*parseCodecSpec(name, nullptr), {.batch_threshold = 1500, .chain_frames = 5});
+    s.frames(1, 7);
+    // Frame 3 never arrives at all: every message the reader gets is well formed.
+    auto msgs = s.messagesOf(1, 2);
+    for (auto& m : s.messagesOf(4, 7)) msgs.push_back(m);
+    Collected c;
+    c.feedAll(msgs);
+    ASSERT_EQ(c.errors.size(), 1u);
+    EXPECT_NE(c.errors[0].find("(a batch was lost)"), std::string::npos) << c.errors[0];
+    EXPECT_EQ(frameNumbers(c), (std::vector<uint64_t>{1, 2, 6, 7}));
+  }
+}
+
+TEST(FrameReader, CorruptedContinuationIsCaughtByItsCheck) {
+  for (const char* name : kChainCodecs) {
+    SCOPED_TRACE(name);
+    ChainStream s(*parseCodecSpec(name, nullptr), {.batch_threshold = 1500, .chain_frames = 5});
+    s.frames(1, 8);
+    auto msgs = s.messagesOf(1, 8);
+    const size_t k = s.index[0].size() + 2;  // frame 2's second batch
+    ASSERT_EQ(std::get<CmdBatch>(*decode(msgs[k], nullptr)).frame, 2u);
+    msgs[k][msgs[k].size() - 1] ^= 0x20;  // one bit of the payload
+    Collected c;
+    c.feedAll(msgs);
+    ASSERT_EQ(c.errors.size(), 2u);
+    EXPECT_NE(c.errors[0].find("noglp: frame 2: CmdBatch 1: payload check"), std::string::npos)
+        << c.errors[0];
+    EXPECT_NE(c.errors[0].find("(corrupted)"), std::string::npos);
+    EXPECT_NE(c.errors[1].find("noglp: frame 3: CmdBatch 0 continues"), std::string::npos)
+        << c.errors[1];
+    EXPECT_EQ(frameNumbers(c), (std::vector<uint64_t>{1, 6, 7, 8}));
+    for (size_t i = 1; i < c.frames.size(); ++i) EXPECT_EQ(c.frames[i].commands, s.raw[4 + i]);
+  }
+}
+
+TEST(FrameReader, UnchainedAndChainedBatchesMix) {
+  // Old recordings (every batch on its own) decode as before, and in the middle of a chain an
+  // unchained batch neither needs nor breaks the context.
+  ChainStream s({Codec::kLz4, 0}, {.batch_threshold = 1500});
+  s.frames(1, 2);
+  auto msgs = s.messagesOf(1, 2);
+  Stream old;
+  old.good(3);
+  msgs.insert(msgs.end(), old.m.begin(), old.m.end());
+  const size_t before = s.wire.messages.size();
+  s.frames(4, 5);
+  msgs.insert(msgs.end(), s.wire.messages.begin() + static_cast<long>(before),
+              s.wire.messages.end());
+  Collected c;
+  c.feedAll(msgs);
+  EXPECT_TRUE(c.errors.empty()) << c.errors.front();
+  EXPECT_EQ(frameNumbers(c), (std::vector<uint64_t>{1, 2, 3, 4, 5}));
+}
+
+TEST(FrameReader, ANewSessionForgetsTheChain) {
+  ChainStream a({Codec::kZstd, 3}, {.batch_threshold = 1500});
+  a.frames(1, 3);
+  ChainStream b({Codec::kZstd, 3}, {.batch_threshold = 1500});
+  b.w.writeHello("second master");
+  b.frames(1, 2);
+  Collected c;
+  c.feedAll(a.wire.messages);
+  c.feedAll(b.wire.messages);
+  EXPECT_TRUE(c.errors.empty()) << c.errors.front();
+  EXPECT_EQ(frameNumbers(c), (std::vector<uint64_t>{1, 2, 3, 1, 2}));
 }
 
 }  // namespace

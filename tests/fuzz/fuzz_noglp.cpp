@@ -66,7 +66,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
 
 #ifdef GLCAVE_WRITE_CORPUS
 // Writes the seed corpus: c++ -std=c++20 -I. -DGLCAVE_WRITE_CORPUS tests/fuzz/fuzz_noglp.cpp
-// protocol/{noglp,codec,swap_barrier}.cpp -lz -llz4 -lzstd && ./a.out tests/fuzz/corpus/noglp
+// protocol/{noglp,codec,codec_chain,swap_barrier}.cpp -lz -llz4 -lzstd && ./a.out
+// tests/fuzz/corpus/noglp
 int main(int argc, char** argv) {
   if (argc != 2) {
     std::fprintf(stderr, "usage: %s DIR\n", argv[0]);
@@ -99,28 +100,36 @@ int main(int argc, char** argv) {
   // Whole frames for every codec, as the split stream the fuzzer feeds to FrameReader.
   std::vector<uint8_t> commands;
   for (int i = 0; i < 600; ++i) commands.push_back(static_cast<uint8_t>(i * 7 % 13));
-  for (const char* codec : {"none", "lz4", "zlib:6", "zstd:3"}) {
-    std::vector<std::vector<uint8_t>> msgs;
-    FrameWriter w(*parseCodecSpec(codec, nullptr),
-                  [&](std::vector<uint8_t>&& m) { msgs.push_back(std::move(m)); },
-                  {.batch_threshold = 256});
-    w.writeHello("master");
-    for (uint64_t f = 1; f <= 2; ++f) {
-      begin.frame = f;
-      w.beginFrame(begin);
-      w.append(commands, 12);
-      w.endFrame();
+  // stream_*: every batch on its own (chain_frames 0, the format before chained batches);
+  // chain_*: chained batches over 3 frames with a fresh context at frame 3.
+  for (const uint32_t chain : {0u, 2u}) {
+    for (const char* codec : {"none", "lz4", "zlib:6", "zstd:3"}) {
+      if (chain && std::string(codec) == "none") continue;  // none is never chained
+      std::vector<std::vector<uint8_t>> msgs;
+      FrameWriter w(*parseCodecSpec(codec, nullptr),
+                    [&](std::vector<uint8_t>&& m) { msgs.push_back(std::move(m)); },
+                    {.batch_threshold = 256, .chain_frames = chain});
+      w.writeHello("master");
+      for (uint64_t f = 1; f <= (chain ? 3u : 2u); ++f) {
+        begin.frame = f;
+        w.beginFrame(begin);
+        if (chain) commands[5] = static_cast<uint8_t>(f);  // a frame differs a little
+        w.append(commands, 12);
+        w.endFrame();
+      }
+      commands[5] = 5 * 7 % 13;
+      std::vector<uint8_t> stream;
+      ByteWriter bw(stream);
+      for (const auto& m : msgs) {
+        bw.u16(static_cast<uint16_t>(m.size()));
+        bw.bytes(m);
+      }
+      std::string name = std::string(chain ? "chain_" : "stream_") + codec;
+      for (char& c : name) c = (c == ':') ? '_' : c;
+      write(name, stream);
+      if (std::string(codec) == "lz4")
+        write(chain ? "cmd_batch_lz4_chained" : "cmd_batch_lz4", msgs[2]);
     }
-    std::vector<uint8_t> stream;
-    ByteWriter bw(stream);
-    for (const auto& m : msgs) {
-      bw.u16(static_cast<uint16_t>(m.size()));
-      bw.bytes(m);
-    }
-    std::string name = std::string("stream_") + codec;
-    for (char& c : name) c = (c == ':') ? '_' : c;
-    write(name, stream);
-    if (std::string(codec) == "lz4") write("cmd_batch_lz4", msgs[2]);
   }
   return 0;
 }
