@@ -5,6 +5,7 @@
 #include <dlfcn.h>
 
 #include <atomic>
+#include <cerrno>
 #include <chrono>
 #include <condition_variable>
 #include <cstdio>
@@ -166,7 +167,7 @@ class Recorder {
     ByteWriter(buf_).patchU32(enc_.start_ + 4, static_cast<uint32_t>(body));
     ++frame_commands_;
     ++total_commands_;
-    if (buf_.size() >= writer_->batchThreshold()) flushPending();
+    if (buf_.size() - headroom_ >= writer_->batchThreshold()) flushPending();
   }
   void fail() { failed_ = true; }
   // Called with mu_ held: one whole record of an n-byte body (scalar-only commands).
@@ -181,7 +182,7 @@ class Recorder {
     if (n) std::memcpy(p + 8, body, n);
     ++frame_commands_;
     ++total_commands_;
-    if (buf_.size() >= writer_->batchThreshold()) flushPending();
+    if (buf_.size() - headroom_ >= writer_->batchThreshold()) flushPending();
   }
 
   void special(uint16_t id, std::initializer_list<uint32_t> fields, uint16_t flags = 0) {
@@ -361,7 +362,7 @@ class Recorder {
     if (shut_) return;
     shut_ = true;
     if (recording_) {
-      if (frame_started_ || !buf_.empty()) {
+      if (frame_started_ || buf_.size() > headroom_) {
         ensureFrameStarted();
         flushPending();
         writer_->endFrame();
@@ -433,9 +434,34 @@ class Recorder {
     if (journal_log_ && recording_ && !journal_)
       journal_ = std::make_unique<JournalWorker>(journal_log_, journal_log_every_us_);
     writer_ = std::make_unique<noglp::FrameWriter>(
-        *codec, sink ? sink : [](std::vector<uint8_t>&&) {});
+        *codec, sink ? sink : [](std::vector<uint8_t>&&) {}, writerOptions());
     if (recording_) writer_->writeHello(programName());
+    // Without a journal to hand the records to, the batch header goes in front of them and a
+    // bulk batch (codec none) is sent from buf_ itself (FrameWriter::appendReserved).
+    if (!journal_) {
+      headroom_ = noglp::FrameWriter::kReservedHeader;
+      buf_.resize(headroom_);
+    }
     std::atexit([] { Recorder::get().shutdown(); });
+  }
+
+  // GLCAVE_CHAIN_FRAMES=N: chained batches (docs/noglp.md "Chained batches") start a fresh
+  // compression context at least every N frames (default 60, and at least once a second of
+  // the master's clock); 0: every batch is compressed on its own, as before chaining.
+  static noglp::FrameWriter::Options writerOptions() {
+    noglp::FrameWriter::Options o;
+    const char* text = envOr("GLCAVE_CHAIN_FRAMES", "");
+    if (!*text) return o;
+    char* end = nullptr;
+    errno = 0;
+    const unsigned long n = std::strtoul(text, &end, 10);
+    if (*end || errno || n > 1000000 || text[0] == '-' || text[0] == '+') {
+      std::fprintf(stderr, "glcave: GLCAVE_CHAIN_FRAMES=%s: not a number 0..1000000; using %u\n",
+                   text, o.chain_frames);
+      return o;
+    }
+    o.chain_frames = static_cast<uint32_t>(n);
+    return o;
   }
 
   // The head and hands sent in every FrameBegin, so all walls use the same poses per frame
@@ -612,6 +638,9 @@ class Recorder {
     }
     journal_done_ = journal_wanted_;
     jcv_.notify_all();
+    // The joining slave replays the snapshot, then the stream from the next frame: that
+    // frame must not need the compression context of the frames before it.
+    writer_->restartChain();
   }
   // Render-target textures (journal.h) read back from the master's GL and appended as
   // uploads, with the unpack state they need set and restored around them: glGetTexImage on
@@ -1019,7 +1048,12 @@ class Recorder {
   }
 
   void flushPending() {
-    if (buf_.empty()) return;
+    if (buf_.size() == headroom_) return;
+    if (headroom_) {
+      writer_->appendReserved(buf_, frame_commands_);  // buf_ comes back as the headroom
+      frame_commands_ = 0;
+      return;
+    }
     writer_->append(buf_, frame_commands_);
     frame_commands_ = 0;
     if (journal_) journal_->add(buf_);  // hands the bytes over (buf_ comes back empty)
@@ -1074,6 +1108,7 @@ class Recorder {
 
   std::mutex mu_;
   std::vector<uint8_t> buf_;
+  size_t headroom_ = 0;  // bytes kept free at buf_'s front (no journal: appendReserved)
   Encoder enc_;
   bool failed_ = false;
   bool recording_ = false;

@@ -451,6 +451,47 @@ bool FrameWriter::beginFrame(const FrameBegin& begin) {
 bool FrameWriter::append(std::span<const uint8_t> bytes, uint32_t commands) {
   if (!in_frame_) return false;
   commands_ += commands;
+  appendBytes(bytes);
+  return true;
+}
+
+bool FrameWriter::appendReserved(std::vector<uint8_t>& buf, uint32_t commands) {
+  if (buf.size() < kReservedHeader) return false;
+  const auto bytes = std::span<const uint8_t>(buf).subspan(kReservedHeader);
+  const bool ok = in_frame_;
+  if (ok && !chain_ && codec_.codec == Codec::kNone && bytes.size() >= threshold_) {
+    commands_ += commands;
+    if (!raw_.empty()) {  // it goes first (with bytes it would pass the threshold)
+      cutBatch(raw_);
+      raw_.clear();
+    }
+    // What follows the first batch waits in raw_ while buf is sent.
+    raw_.assign(bytes.begin() + static_cast<long>(threshold_), bytes.end());
+    const CmdBatch b{frame_, batch_index_, Codec::kNone, static_cast<uint32_t>(threshold_), {}};
+    std::vector<uint8_t> header;
+    header.reserve(kReservedHeader);
+    ByteWriter w(header);
+    writeCmdBatchHeader(w, b);
+    static_assert(kReservedHeader == kHeaderSize + 17, "the unchained CmdBatch header");
+    std::copy(header.begin(), header.end(), buf.begin());
+    buf.resize(kReservedHeader + threshold_);
+    ++batch_index_;
+    countBatch(threshold_, threshold_);
+    sink_(std::move(buf));
+    if (raw_.size() >= threshold_) {
+      std::vector<uint8_t> rest;
+      rest.swap(raw_);
+      appendBytes(rest);
+    }
+  } else if (ok) {
+    append(bytes, commands);
+  }
+  buf.clear();  // moved from, or left to be reused
+  buf.resize(kReservedHeader);
+  return ok;
+}
+
+void FrameWriter::appendBytes(std::span<const uint8_t> bytes) {
   if (!raw_.empty() && raw_.size() + bytes.size() > threshold_) {
     cutBatch(raw_);
     raw_.clear();
@@ -461,7 +502,6 @@ bool FrameWriter::append(std::span<const uint8_t> bytes, uint32_t commands) {
     bytes = bytes.subspan(threshold_);
   }
   raw_.insert(raw_.end(), bytes.begin(), bytes.end());
-  return true;
 }
 
 bool FrameWriter::endFrame() {
@@ -504,12 +544,16 @@ void FrameWriter::cutBatch(std::span<const uint8_t> raw) {
     compress(codec_, raw, msg_);
   }
   ++batch_index_;
-  frame_raw_bytes_ += raw.size();
-  ++stats_.batches;
-  stats_.raw_bytes += raw.size();
-  stats_.payload_bytes += msg_.size() - header;
+  countBatch(raw.size(), msg_.size() - header);
   sink_(std::move(msg_));
   msg_.clear();  // moved from, or left to be reused
+}
+
+void FrameWriter::countBatch(size_t raw, size_t payload) {
+  frame_raw_bytes_ += raw;
+  ++stats_.batches;
+  stats_.raw_bytes += raw;
+  stats_.payload_bytes += payload;
 }
 
 // ---- FrameReader ----

@@ -222,6 +222,16 @@ class FrameWriter {
   // threshold, so batches end between appends; one append larger than the threshold is
   // split into threshold-sized batches. False outside a frame.
   bool append(std::span<const uint8_t> bytes, uint32_t commands);
+  // The bytes an appendReserved() caller keeps free at the front of its buffer: the header of
+  // an unchained CmdBatch.
+  static constexpr size_t kReservedHeader = 25;
+  // append(span(buf).subspan(kReservedHeader), commands) for a caller that records into
+  // `buf` after kReservedHeader bytes it keeps free. With the codec none, a batch that
+  // starts at the front of buf's bytes goes out from buf's own storage, its header written
+  // into the free bytes, so bulk bytes are not copied a second time. buf comes back holding
+  // kReservedHeader bytes (contents unspecified), in its storage unless the sink kept that.
+  // False outside a frame (the bytes are dropped then too) or if buf is shorter.
+  bool appendReserved(std::vector<uint8_t>& buf, uint32_t commands);
   // Emits the last batch (if any bytes are pending) and FrameEnd. False outside a frame.
   bool endFrame();
 
@@ -235,7 +245,9 @@ class FrameWriter {
   const Stats& stats() const { return stats_; }
 
  private:
+  void appendBytes(std::span<const uint8_t> bytes);
   void cutBatch(std::span<const uint8_t> raw);
+  void countBatch(size_t raw, size_t payload);
 
   CodecSpec codec_;
   Sink sink_;

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -985,6 +986,42 @@ TEST(FrameReader, ANewSessionForgetsTheChain) {
   c.feedAll(b.wire.messages);
   EXPECT_TRUE(c.errors.empty()) << c.errors.front();
   EXPECT_EQ(frameNumbers(c), (std::vector<uint64_t>{1, 2, 3, 1, 2}));
+}
+
+TEST(FrameWriter, AppendReservedSendsWhatAppendSends) {
+  // The same appends through append() and appendReserved(): the same messages, byte for byte,
+  // for none (sent from the caller's buffer) and a chained codec (copied as usual).
+  for (const char* name : {"none", "lz4"}) {
+    SCOPED_TRACE(name);
+    std::mt19937 rng(5);
+    Wire plain, reserved;
+    FrameWriter a(*parseCodecSpec(name, nullptr), plain.sink(), {.batch_threshold = 1000});
+    FrameWriter b(*parseCodecSpec(name, nullptr), reserved.sink(), {.batch_threshold = 1000});
+    Bytes buf(FrameWriter::kReservedHeader, 0xEE);
+    for (uint64_t f = 1; f <= 4; ++f) {
+      a.beginFrame(sampleBegin(f, false));
+      b.beginFrame(sampleBegin(f, false));
+      for (int i = 0; i < 12; ++i) {
+        const size_t n = std::array<size_t, 6>{1, 10, 999, 1000, 1001, 3500}[rng() % 6];
+        const Bytes cmd = commandBytes(n, static_cast<uint32_t>(rng()));
+        ASSERT_TRUE(a.append(cmd, 1));
+        buf.insert(buf.end(), cmd.begin(), cmd.end());
+        ASSERT_TRUE(b.appendReserved(buf, 1));
+        ASSERT_EQ(buf.size(), FrameWriter::kReservedHeader);
+      }
+      a.endFrame();
+      b.endFrame();
+    }
+    EXPECT_EQ(reserved.messages, plain.messages);
+    EXPECT_EQ(b.stats().payload_bytes, a.stats().payload_bytes);
+    EXPECT_EQ(b.stats().batches, a.stats().batches);
+    // Outside a frame the bytes are dropped, as append() drops them.
+    buf.resize(FrameWriter::kReservedHeader + 5);
+    EXPECT_FALSE(b.appendReserved(buf, 1));
+    EXPECT_EQ(buf.size(), FrameWriter::kReservedHeader);
+    Bytes short_buf(3);
+    EXPECT_FALSE(b.appendReserved(short_buf, 1));
+  }
 }
 
 }  // namespace

@@ -22,6 +22,12 @@
 #     GLCAVE_CODEC=none, no slave) and alone; memcpy in the same process.
 # Prints medians and ratios. Needs DISPLAY (or starts Xvfb on SHIM_BENCH_DISPLAY, default
 # :65), glmark2, apitrace. Network: SHIM_BENCH_GROUP (239.255.75.10), SHIM_BENCH_PORT (47510).
+# SHIM_BENCH_PARTS (default "time bytes encoder"): the parts to run; "bytes" without "time"
+# traces each scene with apitrace once for its figures. SHIM_BENCH_BEFORE=OTHER.so: parts 2
+# and 3 also run with that shim (e.g. main's build), side by side in the same run: each bytes
+# run of OTHER.so right before the same run of BUILD_DIR's; the encoder alternates
+# OTHER, BUILD, OTHER, BUILD, ... SHIM_BENCH_ENCODER_ROUNDS times (default 3), with
+# SHIM_BENCH_ENCODER_ENV added (e.g. "GLCAVE_JOURNAL=0").
 set -euo pipefail
 build=${1:?usage: shim_bench.sh BUILD_DIR [REPS] [SCENES...]}
 build=$(cd "$build" && pwd)
@@ -32,13 +38,18 @@ scenes=("$@")
 dur=${SHIM_BENCH_DURATION:-2}
 frames=${SHIM_BENCH_FRAMES:-100}
 codecs=(${SHIM_BENCH_CODECS:-none lz4 zlib:6 zstd:3})
+parts=" ${SHIM_BENCH_PARTS:-time bytes encoder} "
+before=${SHIM_BENCH_BEFORE:-}
+enc_rounds=${SHIM_BENCH_ENCODER_ROUNDS:-3}
+enc_env=(${SHIM_BENCH_ENCODER_ENV:-})
 group=${SHIM_BENCH_GROUP:-239.255.75.10}
 port=${SHIM_BENCH_PORT:-47510}
 size=320x240
 shim=$build/netdriver/libglcave_netdriver.so
 slave=$build/slave/glcave-slave
 encoder=$build/tests/bench/bench_encoder
-for f in "$shim" "$slave" "$encoder"; do [ -e "$f" ] || { echo "shim_bench: $f is not built" >&2; exit 1; }; done
+for f in "$shim" "$slave" "$encoder" ${before:+"$before"}; do [ -e "$f" ] || { echo "shim_bench: $f is not built" >&2; exit 1; }; done
+has() { [[ "$parts" == *" $1 "* ]]; }
 command -v glmark2 >/dev/null || { echo "shim_bench: glmark2 (glmark2-x11) is not installed" >&2; exit 1; }
 command -v apitrace >/dev/null || { echo "shim_bench: apitrace is not installed" >&2; exit 1; }
 
@@ -105,27 +116,34 @@ run_c() {
 }
 
 echo "shim_bench: glmark2 $size, ${dur} s per run, $reps interleaved reps (A alone, B shim -> 4 slaves lz4, C apitrace trace, D as B with GLCAVE_CHEAP=1, R shim recording to a file)"
-echo "host: $(nproc) cores, $(uname -r); slaves and glmark2 share them"
-printf '\n%-10s %8s %8s %8s %8s %8s %7s %7s %7s %7s\n' scene A_ms B_ms C_ms D_ms R_ms B/A C/A D/B R/A
+echo "host: $(nproc) cores, $(uname -r); slaves and glmark2 share them; parts:$parts${before:+; before: $before}"
+has time && printf '\n%-10s %8s %8s %8s %8s %8s %7s %7s %7s %7s\n' scene A_ms B_ms C_ms D_ms R_ms B/A C/A D/B R/A
 declare -A res
 for sc in "${scenes[@]}"; do
   : >"$work/A" && : >"$work/B" && : >"$work/C" && : >"$work/D" && : >"$work/R"
   : >"$work/kept0" && : >"$work/kept1"
+  if ! has time; then
+    has bytes && run_c "$sc" >/dev/null
+  fi
   for r in $(seq "$reps"); do
+    has time || break
     run_a "$sc" >>"$work/A"
     run_b "$sc" >>"$work/B"
     run_c "$sc" >>"$work/C"
     run_b "$sc" 1 >>"$work/D"
     run_r "$sc" >>"$work/R"
   done
-  a=$(median <"$work/A") b=$(median <"$work/B") c=$(median <"$work/C") d=$(median <"$work/D")
-  rr=$(median <"$work/R")
   ratio() { awk -v x="$1" -v y="$2" 'BEGIN{printf "%.3f", x/y}'; }
   all() { tr '\n' ' ' <"$work/$1" | sed 's/ $//'; }
+  if has time; then
+  a=$(median <"$work/A") b=$(median <"$work/B") c=$(median <"$work/C") d=$(median <"$work/D")
+  rr=$(median <"$work/R")
   printf '%-10s %8s %8s %8s %8s %8s %7s %7s %7s %7s   (A: %s; B: %s; C: %s; D: %s; R: %s)\n' \
     "$sc" "$a" "$b" "$c" "$d" "$rr" "$(ratio "$b" "$a")" "$(ratio "$c" "$a")" "$(ratio "$d" "$b")" \
     "$(ratio "$rr" "$a")" "$(all A)" "$(all B)" "$(all C)" "$(all D)" "$(all R)"
   echo "           frames sent / fewest replayed by a slave: B: $(tr '\n' ',' <"$work/kept0" | sed 's/ /\//g; s/,$//'); D: $(tr '\n' ',' <"$work/kept1" | sed 's/ /\//g; s/,$//')"
+  fi
+  has bytes || continue
   # Bytes per frame, the first $frames frames. apitrace: the last run C's trace, trimmed.
   apitrace trim --frames=0-$((frames - 1)) -o "$work/trim.trace" "$work/c.trace" >/dev/null 2>&1
   info=$(apitrace info "$work/trim.trace")
@@ -135,35 +153,64 @@ for sc in "${scenes[@]}"; do
   res[$sc.apitrace]=$(awk -v s="$ts" -v f="$tf" 'BEGIN{printf "%.0f", s/f}')
   res[$sc.apitrace_raw]=$(awk -v s="$td" -v f="$tf" 'BEGIN{printf "%.0f", s/f}')
   res[$sc.frames]=$tf
-  for cd in "${codecs[@]}"; do
+  # One bytes run: LIB CODEC -> res[$sc.CODEC] (or res[$sc.CODEC.before]); slaves checked.
+  bytes_run() {
     start_slaves
-    env "${net[@]}" GLCAVE_CODEC="$cd" GLCAVE_MAX_FRAMES="$frames" LD_PRELOAD="$shim" \
+    env "${net[@]}" GLCAVE_CODEC="$2" GLCAVE_MAX_FRAMES="$frames" LD_PRELOAD="$1" \
       timeout 120 glmark2 -s $size -b "$sc:duration=60" >"$work/k.out" 2>&1 || true
     wait_slaves
-    res[$sc.$cd]=$(sed -n 's/.*bytes on the wire (\([0-9]*\) per frame).*/\1/p' "$work/k.out")
-  done
-done
-
-printf '\nbytes per frame, first %s frames (setup included); apitrace: trace file (snappy) / uncompressed\n' "$frames"
-printf '%-10s' scene
-for cd in "${codecs[@]}"; do printf ' %10s' "$cd"; done
-printf ' %10s %10s %12s\n' apitrace at_raw best/apitrace
-for sc in "${scenes[@]}"; do
-  printf '%-10s' "$sc"
-  best=
+    local low
+    low=$(cat "$work"/s?.out | tr ' ' '\n' | sed -n 's/^frames=//p' | sort -n | head -1)
+    [ "${low:-0}" -ge "$frames" ] || echo "shim_bench: $sc $2 ($1): a slave replayed only ${low:-0} of $frames frames" >&2
+    sed -n 's/.*bytes on the wire (\([0-9]*\) per frame).*/\1/p' "$work/k.out"
+  }
   for cd in "${codecs[@]}"; do
-    v=${res[$sc.$cd]:-nan}
-    printf ' %10s' "$v"
-    [ "$v" != nan ] && [ -n "$v" ] && { [ -z "$best" ] || [ "$v" -lt "$best" ]; } && best=$v
+    [ -n "$before" ] && res[$sc.$cd.before]=$(bytes_run "$before" "$cd")
+    res[$sc.$cd]=$(bytes_run "$shim" "$cd")
   done
-  printf ' %10s %10s %12s  (apitrace frames: %s)\n' "${res[$sc.apitrace]}" "${res[$sc.apitrace_raw]}" \
-    "$(awk -v b="${best:-0}" -v a="${res[$sc.apitrace]}" 'BEGIN{printf "%.3f", b/a}')" "${res[$sc.frames]}"
 done
 
-printf '\nencoder (bench_encoder; under the shim: GLCAVE_STREAM=1 GLCAVE_CODEC=none, no slave)\n'
+if has bytes; then
+for which in ${before:+before} after; do
+  suffix=; [ "$which" = before ] && suffix=.before
+  label=; [ -n "$before" ] && label=" ($which: $([ "$which" = before ] && echo "$before" || echo "$shim"))"
+  printf '\nbytes per frame, first %s frames (setup included); apitrace: trace file (snappy) / uncompressed%s\n' "$frames" "$label"
+  printf '%-10s' scene
+  for cd in "${codecs[@]}"; do printf ' %10s' "$cd"; done
+  printf ' %10s %10s %12s\n' apitrace at_raw best/apitrace
+  for sc in "${scenes[@]}"; do
+    printf '%-10s' "$sc"
+    best=
+    for cd in "${codecs[@]}"; do
+      v=${res[$sc.$cd$suffix]:-nan}
+      [ -n "$v" ] || v=nan
+      printf ' %10s' "$v"
+      [ "$v" != nan ] && { [ -z "$best" ] || [ "$v" -lt "$best" ]; } && best=$v
+    done
+    printf ' %10s %10s %12s  (apitrace frames: %s)\n' "${res[$sc.apitrace]}" "${res[$sc.apitrace_raw]}" \
+      "$(awk -v b="${best:-0}" -v a="${res[$sc.apitrace]}" 'BEGIN{printf "%.3f", b/a}')" "${res[$sc.frames]}"
+  done
+done
+fi
+
+has encoder || exit 0
+printf '\nencoder (bench_encoder; under the shim: GLCAVE_STREAM=1 GLCAVE_CODEC=none %s, no slave)\n' "${enc_env[*]}"
 echo "alone:"
 "$encoder" | sed 's/^/  /'
-echo "under the shim:"
-env GLCAVE_STREAM=1 GLCAVE_GROUP="$group" GLCAVE_PORT="$port" GLCAVE_INTERFACE=127.0.0.1 \
-  GLCAVE_CODEC=none LD_PRELOAD="$shim" "$encoder" 2>"$work/enc.err" | sed 's/^/  /'
-grep '^glcave:' "$work/enc.err" | sed 's/^/  /' || true
+enc_run() { # LIB LABEL
+  echo "under the shim ($2: $1):"
+  env GLCAVE_STREAM=1 GLCAVE_GROUP="$group" GLCAVE_PORT="$port" GLCAVE_INTERFACE=127.0.0.1 \
+    GLCAVE_CODEC=none "${enc_env[@]}" LD_PRELOAD="$1" "$encoder" 2>"$work/enc.err" | tee -a "$work/enc.$2" | sed 's/^/  /'
+  grep '^glcave:' "$work/enc.err" | sed 's/^/  /' || true
+}
+: >"$work/enc.before" && : >"$work/enc.after"
+for r in $(seq "$enc_rounds"); do
+  [ -n "$before" ] && enc_run "$before" before
+  enc_run "$shim" after
+done
+for which in ${before:+before} after; do
+  printf '%s: bulk_vs_memcpy median of %s rounds: %s (rounds: %s); small calls/s median: %s\n' "$which" "$enc_rounds" \
+    "$(sed -n 's/^bulk_vs_memcpy=//p' "$work/enc.$which" | median)" \
+    "$(sed -n 's/^bulk_vs_memcpy=//p' "$work/enc.$which" | tr '\n' ' ' | sed 's/ $//')" \
+    "$(sed -n 's/^small_calls_per_s=\([0-9]*\).*/\1/p' "$work/enc.$which" | median)"
+done
