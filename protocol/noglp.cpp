@@ -725,12 +725,13 @@ bool FrameReader::onChainedBatch(const CmdBatch& b, const std::string& at, std::
     ++stats_.frames_unsynced;
     if (waiting_fresh_) return true;
     waiting_fresh_ = true;
-    return fail("noglp: frame " + std::to_string(f) + ": " + at +
-                    " continues compression context " +
-                    (had_context ? "batch " + std::to_string(next_chain_) + " as " +
-                                       std::to_string(b.chain_index) + " (a batch was lost)"
-                                 : "that this reader does not have (it joined mid-chain or "
-                                   "lost a frame)") +
+    const std::string why =
+        had_context ? " is batch " + std::to_string(b.chain_index) +
+                          " of its compression context, this reader expected batch " +
+                          std::to_string(next_chain_) + " (a batch was lost)"
+                    : " continues a compression context that this reader does not have (it "
+                      "joined mid-chain or lost a frame)";
+    return fail("noglp: frame " + std::to_string(f) + ": " + at + why +
                     "; skipping frames until a batch that starts a fresh context",
                 error);
   }

@@ -882,7 +882,7 @@ TEST(FrameReader, JoiningMidChainSkipsToTheNextFreshContext) {
     Collected c;
     c.feedAll(s.messagesOf(3, 12));
     ASSERT_EQ(c.errors.size(), 1u);  // reported once, not once per frame
-    EXPECT_NE(c.errors[0].find("noglp: frame 3: CmdBatch 0 continues compression context"),
+    EXPECT_NE(c.errors[0].find("noglp: frame 3: CmdBatch 0 continues a compression context"),
               std::string::npos)
         << c.errors[0];
     EXPECT_NE(c.errors[0].find("skipping frames until a batch that starts a fresh context"),
@@ -908,7 +908,7 @@ TEST(FrameReader, DiscardedFrameMidChainSkipsToTheNextFreshContext) {
     c.feedAll(msgs);
     ASSERT_EQ(c.errors.size(), 2u);
     EXPECT_NE(c.errors[0].find("noglp: frame 3: FrameEnd says"), std::string::npos) << c.errors[0];
-    EXPECT_NE(c.errors[1].find("noglp: frame 4: CmdBatch 0 continues compression context"),
+    EXPECT_NE(c.errors[1].find("noglp: frame 4: CmdBatch 0 continues a compression context"),
               std::string::npos)
         << c.errors[1];
     std::vector<uint64_t> expect = {1, 2};
@@ -929,7 +929,10 @@ TEST(FrameReader, LostFrameMidChainIsNoticedByTheChainIndex) {
     Collected c;
     c.feedAll(msgs);
     ASSERT_EQ(c.errors.size(), 1u);
-    EXPECT_NE(c.errors[0].find("(a batch was lost)"), std::string::npos) << c.errors[0];
+    EXPECT_NE(c.errors[0].find("CmdBatch 0 is batch 9 of its compression context, this reader "
+                               "expected batch 6 (a batch was lost)"),
+              std::string::npos)
+        << c.errors[0];
     EXPECT_EQ(frameNumbers(c), (std::vector<uint64_t>{1, 2, 6, 7}));
   }
 }
@@ -949,7 +952,8 @@ TEST(FrameReader, CorruptedContinuationIsCaughtByItsCheck) {
     EXPECT_NE(c.errors[0].find("noglp: frame 2: CmdBatch 1: payload check"), std::string::npos)
         << c.errors[0];
     EXPECT_NE(c.errors[0].find("(corrupted)"), std::string::npos);
-    EXPECT_NE(c.errors[1].find("noglp: frame 3: CmdBatch 0 continues"), std::string::npos)
+    EXPECT_NE(c.errors[1].find("noglp: frame 3: CmdBatch 0 continues a compression context"),
+              std::string::npos)
         << c.errors[1];
     EXPECT_EQ(frameNumbers(c), (std::vector<uint64_t>{1, 6, 7, 8}));
     for (size_t i = 1; i < c.frames.size(); ++i) EXPECT_EQ(c.frames[i].commands, s.raw[4 + i]);

@@ -22,6 +22,9 @@
 #     GLCAVE_CODEC=none, no slave) and alone; memcpy in the same process.
 # Prints medians and ratios. Needs DISPLAY (or starts Xvfb on SHIM_BENCH_DISPLAY, default
 # :65), glmark2, apitrace. Network: SHIM_BENCH_GROUP (239.255.75.10), SHIM_BENCH_PORT (47510).
+#  4. (part "steady", not in the default) after setup: each codec's NOGLP bytes per frame over
+#     frames 3..FRAMES of a recording (GLCAVE_RECORD, no FDP headers), against apitrace's
+#     trace of frames 2..FRAMES-1 (`apitrace trim --frames=2-(FRAMES-1)`, 0-based) per frame.
 # SHIM_BENCH_PARTS (default "time bytes encoder"): the parts to run; "bytes" without "time"
 # traces each scene with apitrace once for its figures. SHIM_BENCH_BEFORE=OTHER.so: parts 2
 # and 3 also run with that shim (e.g. main's build), side by side in the same run: each bytes
@@ -123,7 +126,7 @@ for sc in "${scenes[@]}"; do
   : >"$work/A" && : >"$work/B" && : >"$work/C" && : >"$work/D" && : >"$work/R"
   : >"$work/kept0" && : >"$work/kept1"
   if ! has time; then
-    has bytes && run_c "$sc" >/dev/null
+    { has bytes || has steady; } && run_c "$sc" >/dev/null
   fi
   for r in $(seq "$reps"); do
     has time || break
@@ -142,6 +145,30 @@ for sc in "${scenes[@]}"; do
     "$sc" "$a" "$b" "$c" "$d" "$rr" "$(ratio "$b" "$a")" "$(ratio "$c" "$a")" "$(ratio "$d" "$b")" \
     "$(ratio "$rr" "$a")" "$(all A)" "$(all B)" "$(all C)" "$(all D)" "$(all R)"
   echo "           frames sent / fewest replayed by a slave: B: $(tr '\n' ',' <"$work/kept0" | sed 's/ /\//g; s/,$//'); D: $(tr '\n' ',' <"$work/kept1" | sed 's/ /\//g; s/,$//')"
+  fi
+  if has steady; then
+    apitrace trim --frames=2-$((frames - 1)) -o "$work/steady.trace" "$work/c.trace" >/dev/null 2>&1
+    sf=$(apitrace info "$work/steady.trace" | sed -n 's/.*"FramesCount": \([0-9]*\).*/\1/p')
+    res[$sc.steady.apitrace]=$(awk -v s="$(stat -c %s "$work/steady.trace")" -v f="$sf" 'BEGIN{printf "%.0f", s/f}')
+    for cd in "${codecs[@]}"; do
+      for lib in ${before:+"$before"} "$shim"; do
+        rm -f "$work/s.glcs"
+        GLCAVE_RECORD="$work/s.glcs" GLCAVE_CODEC="$cd" GLCAVE_MAX_FRAMES="$frames" LD_PRELOAD="$lib" \
+          timeout 120 glmark2 -s $size -b "$sc:duration=60" >/dev/null 2>&1 || true
+        # NOGLP bytes (FrameBegin, CmdBatch, FrameEnd) per frame of frames 3.. (.glcs: 16-byte
+        # header, then u32 length + message; the frame number at message offset 8).
+        v=$(python3 -c '
+import struct, sys
+d = open(sys.argv[1], "rb").read(); p = 16; n = 0; t = 0; seen = set()
+while p + 4 <= len(d):
+    k, = struct.unpack_from("<I", d, p); m = d[p + 4:p + 4 + k]; p += 4 + k
+    if len(m) >= 16 and m[5] in (2, 3, 4):
+        f, = struct.unpack_from("<Q", m, 8)
+        if f >= 3: t += k; seen.add(f)
+print(round(t / max(1, len(seen))))' "$work/s.glcs")
+        [ "$lib" = "$shim" ] && res[$sc.steady.$cd]=$v || res[$sc.steady.$cd.before]=$v
+      done
+    done
   fi
   has bytes || continue
   # Bytes per frame, the first $frames frames. apitrace: the last run C's trace, trimmed.
@@ -191,6 +218,20 @@ for which in ${before:+before} after; do
       "$(awk -v b="${best:-0}" -v a="${res[$sc.apitrace]}" 'BEGIN{printf "%.3f", b/a}')" "${res[$sc.frames]}"
   done
 done
+fi
+
+if has steady; then
+  printf '\nafter setup: NOGLP bytes per frame of frames 3..%s (recordings, no FDP headers); apitrace: its trace of the same frames per frame\n' "$frames"
+  printf '%-10s' scene
+  for cd in "${codecs[@]}"; do printf ' %16s' "$cd${before:+ before/after}"; done
+  printf ' %10s\n' apitrace
+  for sc in "${scenes[@]}"; do
+    printf '%-10s' "$sc"
+    for cd in "${codecs[@]}"; do
+      printf ' %16s' "${before:+${res[$sc.steady.$cd.before]}/}${res[$sc.steady.$cd]}"
+    done
+    printf ' %10s\n' "${res[$sc.steady.apitrace]}"
+  done
 fi
 
 has encoder || exit 0
