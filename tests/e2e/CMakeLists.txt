@@ -5,6 +5,12 @@ add_test(NAME e2e.glxgears_record_replay
                  $<TARGET_FILE:glcave-compare>)
 set_tests_properties(e2e.glxgears_record_replay PROPERTIES
                      LABELS "e2e" TIMEOUT 300 SKIP_RETURN_CODE 77)
+# Chained batches in recordings: unchained, chained and a bad GLCAVE_CHAIN_FRAMES each replay
+# to the master's frames.
+add_test(NAME e2e.chain_frames
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/chain_frames.sh $<TARGET_FILE:glcave>
+                 $<TARGET_FILE:glcave-compare>)
+set_tests_properties(e2e.chain_frames PROPERTIES LABELS "e2e" TIMEOUT 200 SKIP_RETURN_CODE 77)
 add_test(NAME e2e.glxgears_stream
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/glxgears_stream.sh $<TARGET_FILE:glcave_netdriver>
                  $<TARGET_FILE:glcave-slave> $<TARGET_FILE:glcave>)
