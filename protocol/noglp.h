@@ -116,10 +116,11 @@ struct CmdBatch {
   std::vector<uint8_t> payload;  // compressed bytes
   // Chained (lz4, zlib, zstd only): the payload continues the compression context of the
   // chain's previous batch, across frames. Unchained batches decode on their own.
+  // chain_index: 0 starts a fresh context, n is the n-th batch after the one that did.
+  // check: CRC-32 of the payload (payloadCheck).
   bool chained = false;
-  uint32_t chain_index =
-      0;               // chained: 0 starts a fresh context, n is the chain's n-th batch after it
-  uint32_t check = 0;  // chained: CRC-32 of the payload (payloadCheck)
+  uint32_t chain_index = 0;
+  uint32_t check = 0;
   friend bool operator==(const CmdBatch&, const CmdBatch&) = default;
 };
 
