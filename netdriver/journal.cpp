@@ -7,6 +7,7 @@
 #include "netdriver/journal.h"
 
 #include <algorithm>
+#include <cstdint>
 #include <cstring>
 #include <unordered_map>
 #include <unordered_set>
@@ -762,6 +763,95 @@ bool unitCap(uint32_t cap) {  // enables that belong to the active texture unit
          (cap >= 0x0C60 && cap <= 0x0C63) || cap == 0x84F5 /* RECTANGLE */;
 }
 
+// The quick path: commands whose analysis, outside display lists and push scopes, is one full
+// write of a piece of context state named by the command and at most its first field (and,
+// for glUniform*, the current program), worked out here without the general analysis: the
+// fixed-size scalar commands of Op::kState, kStateKey1, kEnable, kCurrent*, kUniform.
+// Journal::Impl::quick gives the same accesses analyse would (journal_test checks both ways).
+struct Quick {
+  enum Kind : uint8_t { kNone, kFixed, kKeyed, kEnable, kCurrentAny, kCurrentKeyed, kUniform };
+  Kind kind = kNone;
+  uint32_t group = 0;
+  uint64_t key = 0;
+  uint32_t size = 0;  // the body's size
+};
+const Quick* quickTable() {
+  static const Quick* table = [] {
+    auto* t = new Quick[gl::kCommandCount + 1];
+    const Rules& rs = rules();
+    for (uint16_t id = 1; id <= gl::kCommandCount; ++id) {
+      uint32_t size = 0;
+      bool fixed = true;
+      const char* p = gl::kWire[id].params;
+      for (const char* c = p; *c; ++c) {
+        switch (*c) {
+          case 'b':
+            size += 1;
+            break;
+          case 'h':
+            size += 2;
+            break;
+          case 'i':
+          case 'f':
+          case 'r':
+            size += 4;
+            break;
+          case 'q':
+          case 'd':
+            size += 8;
+            break;
+          default:
+            fixed = false;
+        }
+      }
+      const bool first4 = p[0] == 'i' || p[0] == 'f' || p[0] == 'r';
+      if (!fixed) continue;
+      Quick& q = t[id];
+      q.size = size;
+      const Rule& rule = rs.r[id];
+      const char* n = gl::kCommands[id].name;
+      switch (rule.op) {
+        case Op::kState:
+          if (id == gl::k_glListBase) break;  // (also sets the list base)
+          q.kind = Quick::kFixed;
+          q.group = rule.group ? rule.group : cmdGroup(id);
+          break;
+        case Op::kStateKey1:
+          if (!first4) break;
+          q.kind = Quick::kKeyed;
+          q.group = cmdGroup(id == gl::k_glPixelStoref ? gl::k_glPixelStorei : id);
+          break;
+        case Op::kEnable:
+          if (first4) q.kind = Quick::kEnable;
+          break;
+        case Op::kCurrent:
+          q.kind = Quick::kCurrentAny;
+          q.group = gCurrent;
+          q.key = static_cast<uint32_t>(n[2]) << 16 | static_cast<uint32_t>(n[3]) << 8 |
+                  static_cast<uint32_t>(n[4]);
+          break;
+        case Op::kCurrentTex:
+          q.kind = Quick::kCurrentAny;
+          q.group = gCurrentTex;
+          q.key = kTexture0;
+          break;
+        case Op::kCurrentAttrib:
+          if (!first4) break;
+          q.kind = Quick::kCurrentKeyed;
+          q.group = std::strncmp(n, "glMultiTexCoord", 15) == 0 ? gCurrentTex : gCurrentAttrib;
+          break;
+        case Op::kUniform:
+          if (first4) q.kind = Quick::kUniform;
+          break;
+        default:
+          break;
+      }
+    }
+    return t;
+  }();
+  return table;
+}
+
 }  // namespace
 
 // ---------------------------------------------------------------- the journal
@@ -769,12 +859,220 @@ bool unitCap(uint32_t cap) {  // enables that belong to the active texture unit
 struct Journal::Impl {
   struct Entry {
     uint64_t seq = 0;
-    size_t off = 0, len = 0;  // in arena
+    size_t off = 0, len = 0;  // in arena, or in blocks[block] when block > 0
     uint32_t ctx = 0;
+    uint32_t block = 0;
     enum Kind : uint8_t { kNormal, kUnclassified, kDelete, kCtxDestroy, kPending } kind = kNormal;
     bool keep = false;
+    bool dead = false;  // superseded on arrival (the supersede path below): dropped at compaction
     std::vector<Access> acc;
   };
+  // Bulk records (kBulkBytes and more) live outside the arena, so compaction never moves
+  // them: in a block of their own (copied once, by add) or in the batch buffer addBatch was
+  // handed (not copied at all). A block goes when no entry refers to it any more; a handed
+  // batch's buffer then comes back through takeRecycled.
+  static constexpr size_t kBulkBytes = 16384;
+  struct Block {
+    std::vector<uint8_t> data;
+    uint32_t refs = 0;
+    bool adopted = false;  // a batch handed to addBatch
+  };
+  std::vector<Block> blocks{Block{}};  // block 0: none (the arena)
+  std::vector<uint32_t> free_blocks;
+  size_t block_bytes = 0;  // bytes of the blocks in use
+  std::vector<std::vector<uint8_t>> recycled;
+  std::vector<std::vector<uint8_t>> spare;  // buffers of blocks gone, for copies
+  void releaseBlock(Entry& e) {
+    if (!e.block) return;
+    dropRef(e.block);
+    e.block = 0;
+  }
+  void dropRef(uint32_t index) {
+    Block& b = blocks[index];
+    if (b.refs == 0 || --b.refs == 0) {
+      block_bytes -= b.data.size();
+      if (b.adopted && recycled.size() < 8) {
+        b.data.clear();
+        recycled.push_back(std::move(b.data));
+      } else if (!b.adopted && spare.size() < 8) {
+        b.data.clear();
+        spare.push_back(std::move(b.data));  // for the next copy (no new pages to fault in)
+      }
+      b.data = {};
+      b.adopted = false;
+      free_blocks.push_back(index);
+    }
+  }
+  uint32_t newBlock() {
+    uint32_t b;
+    if (!free_blocks.empty()) {
+      b = free_blocks.back();
+      free_blocks.pop_back();
+    } else {
+      b = static_cast<uint32_t>(blocks.size());
+      blocks.emplace_back();
+    }
+    return b;
+  }
+  std::span<const uint8_t> bytesOf(const Entry& e) const {
+    const std::vector<uint8_t>& v = e.block ? blocks[e.block].data : arena;
+    return std::span<const uint8_t>(v.data() + e.off, e.len);
+  }
+  // Places a record's bytes (`whole`, inside the batch being added; `batch`: its buffer when
+  // handed over) for entry e; *batch_block: the block holding the batch once taken.
+  void place(Entry& e, std::span<const uint8_t> whole, std::vector<uint8_t>* batch,
+             uint32_t* batch_block) {
+    e.len = whole.size();
+    if (whole.size() < kBulkBytes) {
+      e.block = 0;
+      e.off = arena.size();
+      arena.insert(arena.end(), whole.begin(), whole.end());
+      return;
+    }
+    if (batch) {
+      if (!*batch_block) {
+        *batch_block = newBlock();
+        Block& b = blocks[*batch_block];
+        b.data = std::move(*batch);  // the same buffer: `whole` still points into it
+        b.adopted = true;
+        block_bytes += b.data.size();
+      }
+      Block& b = blocks[*batch_block];
+      e.block = *batch_block;
+      e.off = static_cast<size_t>(whole.data() - b.data.data());
+      ++b.refs;
+      return;
+    }
+    e.block = newBlock();
+    Block& b = blocks[e.block];
+    for (size_t i = 0; i < spare.size(); ++i)
+      if (spare[i].capacity() >= whole.size()) {
+        b.data = std::move(spare[i]);
+        spare.erase(spare.begin() + static_cast<std::ptrdiff_t>(i));
+        break;
+      }
+    b.data.assign(whole.begin(), whole.end());
+    b.refs = 1;
+    block_bytes += b.data.size();
+    e.off = 0;
+  }
+
+  // The supersede path. A record whose one effect is a full write of one resource (a piece
+  // of context state, a uniform, a binding, a buffer range...) makes the previous record of
+  // that kind dead when nothing accessed the resource in between: the backward pass would
+  // drop it anyway, as the later write is the last word and nobody read the earlier one. The
+  // earlier record is marked dead at once (its bulk bytes go back now) or, when it is the last
+  // record held, overwritten in place, so a program setting the same state again and again
+  // leaves the journal's size as it was. `supersede` maps a resource to the last record that
+  // wrote it this way; any other access to the resource (a read, a scope, a write by a record
+  // doing more) ends that record's candidacy, and for an object's parts any access to the
+  // object other than a read of the whole object (a binding) does, through `touch`.
+  struct Candidate {
+    size_t index;    // in entries
+    uint32_t stamp;  // touch[object] when it was written (objects only)
+  };
+  std::unordered_map<Res, Candidate, ResHash> supersede;
+  std::vector<uint32_t> touch;  // per identity: bumped by accesses that end candidacies
+  size_t dead_entries = 0;
+  size_t compacted_entries = 0;
+  uint32_t& touchOf(uint32_t id) {
+    if (id >= touch.size()) touch.resize(std::max<size_t>(ids.size(), id + 1), 0);
+    return touch[id];
+  }
+  // The index of a record's only write when the supersede path applies to it, else -1.
+  static int soleWrite(const Entry& e) {
+    if (e.kind != Entry::kNormal) return -1;
+    int w = -1;
+    for (size_t i = 0; i < e.acc.size(); ++i) {
+      Mode m = e.acc[i].mode;
+      if (m == Mode::kRead || m == Mode::kReadSub) continue;
+      if ((m != Mode::kWriteFull && m != Mode::kWriteRegion) || w >= 0) return -1;
+      w = static_cast<int>(i);
+    }
+    return w;
+  }
+  // Whether a record is ever kept: only through a write, a scope or its kind.
+  static bool hasEffect(const Entry& e) {
+    if (e.kind != Entry::kNormal) return true;
+    for (const Access& a : e.acc)
+      if (a.mode != Mode::kRead && a.mode != Mode::kReadSub) return true;
+    return false;
+  }
+  // Ends the candidacy of what record e accesses (but its write `own`).
+  void endCandidacies(const Entry& e, int own) {
+    for (size_t i = 0; i < e.acc.size(); ++i) {
+      if (static_cast<int>(i) == own) continue;
+      const Access& a = e.acc[i];
+      if (!supersede.empty()) supersede.erase(a.res);
+      if (typeOf(a.res) == kObj && (a.mode != Mode::kRead || a.res.b != 0))
+        ++touchOf(ownerOf(a.res));
+    }
+  }
+  void kill(Entry& e) {
+    e.dead = true;
+    releaseBlock(e);
+    ++dead_entries;
+  }
+  // Takes in record e (analysed; `whole`: its bytes in the batch being added).
+  void store(Entry& s, std::span<const uint8_t> whole, std::vector<uint8_t>* batch,
+             uint32_t* batch_block) {
+    ++st.records_added;
+    st.bytes_added += whole.size();
+    if (!hasEffect(s)) return;  // reads only: never kept, so not held either
+    const int w = soleWrite(s);
+    endCandidacies(s, w);
+    if (w >= 0) {
+      const Res r = s.acc[static_cast<size_t>(w)].res;
+      const uint32_t stamp = typeOf(r) == kObj ? touchOf(ownerOf(r)) : 0;
+      auto [it, fresh] = supersede.try_emplace(r, Candidate{entries.size(), stamp});
+      if (!fresh) {
+        Candidate& c = it->second;
+        Entry& old = entries[c.index];
+        const bool valid = !old.dead && c.stamp == stamp;
+        if (valid && c.index + 1 == entries.size()) {
+          // The last record held: overwritten in place (nothing kept comes between).
+          if (!old.block && old.len == whole.size() && whole.size() < kBulkBytes) {
+            std::memcpy(arena.data() + old.off, whole.data(), whole.size());
+          } else {
+            if (old.block)
+              releaseBlock(old);
+            else if (old.off + old.len == arena.size())
+              arena.resize(old.off);
+            place(old, whole, batch, batch_block);
+          }
+          old.seq = s.seq;
+          old.ctx = s.ctx;
+          old.acc.assign(s.acc.begin(), s.acc.end());
+          c.stamp = stamp;
+          return;
+        }
+        std::vector<Access> reuse;
+        if (valid) {
+          kill(old);
+          reuse = std::move(old.acc);  // (a dead record's accesses are not looked at)
+        }
+        c = Candidate{entries.size(), stamp};
+        Entry& n = entries.emplace_back();
+        n.seq = s.seq;
+        n.ctx = s.ctx;
+        n.kind = s.kind;
+        n.acc = std::move(reuse);
+        n.acc.assign(s.acc.begin(), s.acc.end());
+        place(n, whole, batch, batch_block);
+        return;
+      }
+    }
+    Entry& n = entries.emplace_back();
+    n.seq = s.seq;
+    n.ctx = s.ctx;
+    n.kind = s.kind;
+    n.acc = s.acc;
+    place(n, whole, batch, batch_block);
+  }
+  bool add(std::span<const uint8_t> records, std::vector<uint8_t>* batch, std::string* error);
+  Entry incoming;  // the record being added (its accesses vector reused)
+  bool use_quick = true;
+  size_t held() const { return arena.size() + block_bytes; }
   struct Identity {
     uint8_t kind = 0;
     bool alive = true;
@@ -841,15 +1139,24 @@ struct Journal::Impl {
   void callEffects(const ListEffects& fx, Entry& e) {
     for (uint64_t b : fx.writes) writeState(e, Res{kState << 56 | cur, b}, Mode::kWriteFull);
     for (uint64_t b : fx.reads) e.acc.push_back({Res{kState << 56 | cur, b}, Mode::kRead});
-    const uint64_t unit = ctxs[cur].active_unit;
+    const uint64_t unit = curCtx().active_unit;
     for (const auto& [g, k] : fx.unit_writes)
       writeState(e, state(cur, g, (g == gEnable ? unit << 32 : unit << 40) | k), Mode::kWriteFull);
     if (!fx.unit_writes.empty()) e.acc.push_back({state(cur, gActiveUnit, 0), Mode::kRead});
   }
   std::unordered_map<uint32_t, ListEffects> list_effects;
   void noteCompiled(uint16_t id, std::span<const uint8_t> body, const Rule& rule, uint32_t cap);
-  std::unordered_map<uint32_t, Ctx> ctxs;
+  std::unordered_map<uint32_t, Ctx> ctxs;  // (never erased: pointers into it stay valid)
   uint32_t cur = 0;
+  Ctx* cur_ctx = nullptr;  // ctxs[cur_ctx_id]
+  uint32_t cur_ctx_id = 0;
+  Ctx& curCtx() {
+    if (!cur_ctx || cur_ctx_id != cur) {
+      cur_ctx = &ctxs[cur];
+      cur_ctx_id = cur;
+    }
+    return *cur_ctx;
+  }
   uint64_t next_snap = 1;
   size_t compacted_bytes = 0;
   Stats st;
@@ -892,7 +1199,7 @@ struct Journal::Impl {
     return id;
   }
   uint32_t defaultObject(uint8_t kind, uint32_t key) {
-    Ctx& c = ctxs[cur];
+    Ctx& c = curCtx();
     uint32_t k = key * 16 + kind;
     auto it = c.defaults.find(k);
     if (it != c.defaults.end()) return it->second;
@@ -929,7 +1236,7 @@ struct Journal::Impl {
   }
   // The texture bound to `target` on the active unit (the default texture when none).
   uint32_t boundTexture(uint32_t target, Entry& e) {
-    uint32_t unit = ctxs[cur].active_unit;
+    uint32_t unit = curCtx().active_unit;
     Res slot = texSlot(unit, canonTarget(target));
     e.acc.push_back({slot, Mode::kRead});
     e.acc.push_back({state(cur, gActiveUnit, 0), Mode::kRead});
@@ -962,7 +1269,7 @@ struct Journal::Impl {
   }
   void writeState(Entry& e, const Res& r, Mode m) {
     e.acc.push_back({r, m});
-    Ctx& c = ctxs[cur];
+    Ctx& c = curCtx();
     for (Scope& s : c.scopes)
       if (s.attrib && s.written.insert(r).second && isSlot(r)) s.slots[r] = slotValue(r);
   }
@@ -977,7 +1284,7 @@ struct Journal::Impl {
     e.acc.push_back({obj(id, s), full ? Mode::kWriteFull : Mode::kWritePart});
   }
   Res matrixRes() {
-    Ctx& c = ctxs[cur];
+    Ctx& c = curCtx();
     uint32_t unit = c.matrix_mode == kTextureMode ? c.active_unit : 0;
     return state(cur, gMatrix, uint64_t{unit} << 32 | c.matrix_mode);
   }
@@ -988,6 +1295,46 @@ struct Journal::Impl {
   // -------------------------------------------------------- forward analysis
 
   bool analyse(uint16_t id, std::span<const uint8_t> body, Entry& e, std::string* error);
+  // The quick path (Quick above): e's accesses without analyse, or false (analyse then).
+  bool quick(uint16_t id, std::span<const uint8_t> body, Entry& e) {
+    if (id == 0 || id > gl::kCommandCount) return false;
+    const Quick& q = quickTable()[id];
+    if (q.kind == Quick::kNone || body.size() != q.size) return false;
+    Ctx& c = curCtx();
+    if (c.list || !c.scopes.empty() ||
+        (c.in_begin && q.kind != Quick::kCurrentAny && q.kind != Quick::kCurrentKeyed))
+      return false;
+    e.ctx = cur;
+    const uint32_t v0 = q.size >= 4 ? u32At(body, 0) : 0;
+    switch (q.kind) {
+      case Quick::kFixed:
+        e.acc.push_back({state(cur, q.group, 0), Mode::kWriteFull});
+        return true;
+      case Quick::kKeyed:
+        e.acc.push_back({state(cur, q.group, v0), Mode::kWriteFull});
+        return true;
+      case Quick::kEnable:
+        if (unitCap(v0)) return false;  // (the active unit's)
+        e.acc.push_back({state(cur, gEnable, v0), Mode::kWriteFull});
+        return true;
+      case Quick::kCurrentAny:
+        e.acc.push_back({state(cur, q.group, q.key), Mode::kWriteFull});
+        return true;
+      case Quick::kCurrentKeyed:
+        e.acc.push_back({state(cur, q.group, v0), Mode::kWriteFull});
+        return true;
+      case Quick::kUniform: {
+        if (static_cast<int32_t>(v0) < 0) return true;  // GL ignores location -1: no effect
+        const Res slot = state(cur, gProgram, 0);
+        e.acc.push_back({slot, Mode::kRead});
+        if (uint32_t p = slotValue(slot))
+          e.acc.push_back({obj(p, sub(kSubUniform, v0)), Mode::kWriteFull});
+        return true;
+      }
+      default:
+        return false;
+    }
+  }
   void lifeRecord(uint16_t id, Entry& e);
   uint64_t scalarHash(uint16_t id) const {
     uint64_t h = 1469598103934665603ull ^ id;
@@ -1216,7 +1563,7 @@ void Journal::Impl::special(uint16_t id, std::span<const uint8_t> body, Entry& e
 
 void Journal::Impl::noteCompiled(uint16_t id, std::span<const uint8_t> body, const Rule& rule,
                                  uint32_t cap) {
-  Ctx& c = ctxs[cur];
+  Ctx& c = curCtx();
   ListEffects& fx = list_effects[c.list];
   if (id == gl::k_glListBase) {
     fx.opaque = true;  // changes which lists a later glCallLists calls
@@ -1290,7 +1637,7 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
   }
   const Rule& rule = rules().r[id];
   if (rule.op == Op::kSkip) {
-    Ctx& c0 = ctxs[cur];
+    Ctx& c0 = curCtx();
     if (c0.list) writeObj(e, c0.list, sub(kSubListBody, 0), false);  // compiled into the list
     return true;
   }
@@ -1299,7 +1646,7 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
       *error = std::string(gl::kCommands[id].name) + ": record body does not match its fields";
     return false;
   }
-  Ctx& c = ctxs[cur];
+  Ctx& c = curCtx();
   auto v = [&](size_t i) -> uint32_t { return i < f.size() ? static_cast<uint32_t>(f[i].v) : 0; };
   // Inside glBegin/glEnd everything is vertex data of the draw, but the current attributes
   // (colour, normal...) keep the last value given there.
@@ -1989,6 +2336,7 @@ void Journal::Impl::decide(std::vector<uint8_t>* used_out) {
   for (size_t k = entries.size(); k-- > 0;) {
     Entry& e = entries[k];
     e.keep = false;
+    if (e.dead) continue;
     if (e.kind == Entry::kDelete || e.kind == Entry::kCtxDestroy) {
       for (const Access& a : e.acc)
         if (a.mode == Mode::kKill) setNeeded(a.res, false);
@@ -2083,19 +2431,40 @@ void Journal::Impl::compactNow() {
   // a journal in its steady state allocates (and page-faults) nothing new.
   size_t w = 0, at = 0;
   st.unclassified = 0;
+  // Bulk records stay where they are (their blocks); a dropped one gives its block back.
+  std::vector<size_t> moved(entries.size(), SIZE_MAX);
   for (size_t k = 0; k < entries.size(); ++k) {
     Entry& e = entries[k];
-    if (!e.keep) continue;
-    if (e.off != at) std::memmove(arena.data() + at, arena.data() + e.off, e.len);
-    e.off = at;
-    at += e.len;
+    if (!e.keep) {
+      releaseBlock(e);
+      continue;
+    }
+    moved[k] = w;
+    if (!e.block) {
+      if (e.off != at) std::memmove(arena.data() + at, arena.data() + e.off, e.len);
+      e.off = at;
+      at += e.len;
+    }
     if (e.kind == Entry::kUnclassified) ++st.unclassified;
     if (w != k) entries[w] = std::move(e);
     ++w;
   }
   entries.resize(w);
   arena.resize(at);
-  compacted_bytes = arena.size();
+  compacted_bytes = held();
+  compacted_entries = entries.size();
+  dead_entries = 0;
+  // The candidates that stay follow their records (a candidate's record may only go dead by
+  // its successor: were candidacies dropped here, an older write of a dead object could
+  // outlive its successors, which the backward pass drops first).
+  for (auto it = supersede.begin(); it != supersede.end();) {
+    if (moved[it->second.index] == SIZE_MAX) {
+      it = supersede.erase(it);
+    } else {
+      it->second.index = moved[it->second.index];
+      ++it;
+    }
+  }
   ++st.compactions;
   // Deleted objects that no kept record refers to: their identities are reused, so a program
   // that keeps creating and deleting objects does not grow the tables.
@@ -2118,47 +2487,72 @@ Journal::Journal() : impl_(std::make_unique<Impl>()) {
 Journal::~Journal() = default;
 
 bool Journal::add(std::span<const uint8_t> records, std::string* error) {
-  Impl& m = *impl_;
+  return impl_->add(records, nullptr, error);
+}
+
+bool Journal::addBatch(std::vector<uint8_t>& batch, std::string* error) {
+  const std::span<const uint8_t> records(batch);
+  return impl_->add(records, &batch, error);
+}
+
+void Journal::takeRecycled(std::vector<std::vector<uint8_t>>& out) {
+  for (auto& v : impl_->recycled) out.push_back(std::move(v));
+  impl_->recycled.clear();
+}
+
+bool Journal::Impl::add(std::span<const uint8_t> records, std::vector<uint8_t>* batch,
+                        std::string* error) {
   size_t pos = 0;
+  uint32_t batch_block = 0;
+  bool ok = true;
   while (pos < records.size()) {
     if (records.size() - pos < nd::kRecordHeaderSize) {
       if (error) *error = "journal: record header cut short at byte " + std::to_string(pos);
-      return false;
+      ok = false;
+      break;
     }
-    ByteReader h(records.subspan(pos, nd::kRecordHeaderSize));
-    uint16_t id = h.u16();
-    h.u16();
-    uint32_t len = h.u32();
+    const uint8_t* h = records.data() + pos;
+    const uint16_t id = static_cast<uint16_t>(h[0] | h[1] << 8);
+    const uint32_t len = static_cast<uint32_t>(h[4]) | static_cast<uint32_t>(h[5]) << 8 |
+                         static_cast<uint32_t>(h[6]) << 16 | static_cast<uint32_t>(h[7]) << 24;
     if (len > records.size() - pos - nd::kRecordHeaderSize) {
       if (error) *error = "journal: record body past the end at byte " + std::to_string(pos);
-      return false;
+      ok = false;
+      break;
     }
     auto body = records.subspan(pos + nd::kRecordHeaderSize, len);
-    Impl::Entry e;
-    e.seq = m.next_seq++;
+    Entry& e = incoming;
+    e.acc.clear();
+    e.kind = Entry::kNormal;
+    e.seq = next_seq++;
     std::string err;
-    if (!m.analyse(id, body, e, &err)) {
+    if (!(use_quick && quick(id, body, e)) && !analyse(id, body, e, &err)) {
       if (error) *error = "journal: " + err + " (byte " + std::to_string(pos) + ")";
-      return false;
+      ok = false;
+      break;
     }
-    size_t whole = nd::kRecordHeaderSize + len;
-    if (!e.acc.empty() || e.kind != Impl::Entry::kNormal) {
-      e.off = m.arena.size();
-      e.len = whole;
-      m.arena.insert(m.arena.end(), records.begin() + static_cast<std::ptrdiff_t>(pos),
-                     records.begin() + static_cast<std::ptrdiff_t>(pos + whole));
-      ++m.st.records_added;
-      m.st.bytes_added += whole;
-      m.entries.push_back(std::move(e));
-    }
+    const size_t whole = nd::kRecordHeaderSize + len;
+    store(e, records.subspan(pos, whole), batch, &batch_block);
     pos += whole;
   }
-  return true;
+  if (batch_block && blocks[batch_block].refs == 0)  // every bulk record of it superseded
+    dropRef(batch_block);
+  // A program that never ends a frame is compacted here, once the journal has doubled.
+  if (held() > 2 * compacted_bytes + (size_t{64} << 20) ||
+      entries.size() > 2 * compacted_entries + (size_t{1} << 20))
+    compactNow();
+  return ok;
 }
 
 void Journal::endFrame(uint64_t frame) {
   impl_->st.frame = frame;
-  if (impl_->arena.size() > 2 * impl_->compacted_bytes + 65536) impl_->compactNow();
+  Impl& m = *impl_;
+  if (m.held() > 2 * m.compacted_bytes + 65536 || m.entries.size() > 2 * m.compacted_entries + 4096)
+    m.compactNow();
+}
+
+void Journal::setQuickPath(bool on) {
+  impl_->use_quick = on;
 }
 
 void Journal::compact() {
@@ -2169,7 +2563,7 @@ std::vector<uint8_t> Journal::snapshot() {
   Impl& m = *impl_;
   m.compactNow();
   std::vector<uint8_t> out;
-  out.reserve(m.arena.size() + 64);
+  out.reserve(m.held() + 64);
   uint32_t current = 0;
   auto makeCurrent = [&](uint32_t ctx) {
     ByteWriter w(out);
@@ -2181,17 +2575,19 @@ std::vector<uint8_t> Journal::snapshot() {
   };
   // The drawable size first: a slave sizes its display before it makes any state.
   auto isSize = [&](const Impl::Entry& e) {
-    return e.len >= 2 && (m.arena[e.off] | m.arena[e.off + 1] << 8) == nd::kRecDrawableSize;
+    auto b = m.bytesOf(e);
+    return b.size() >= 2 && (b[0] | b[1] << 8) == nd::kRecDrawableSize;
   };
   for (const Impl::Entry& e : m.entries)
-    if (isSize(e))
-      out.insert(out.end(), m.arena.begin() + static_cast<std::ptrdiff_t>(e.off),
-                 m.arena.begin() + static_cast<std::ptrdiff_t>(e.off + e.len));
+    if (isSize(e)) {
+      auto b = m.bytesOf(e);
+      out.insert(out.end(), b.begin(), b.end());
+    }
   for (const Impl::Entry& e : m.entries) {
     if (isSize(e)) continue;
     if (e.ctx && e.ctx != current) makeCurrent(e.ctx);
-    out.insert(out.end(), m.arena.begin() + static_cast<std::ptrdiff_t>(e.off),
-               m.arena.begin() + static_cast<std::ptrdiff_t>(e.off + e.len));
+    auto b = m.bytesOf(e);
+    out.insert(out.end(), b.begin(), b.end());
   }
   if (m.cur != current) makeCurrent(m.cur);
   return out;
@@ -2248,13 +2644,15 @@ bool Journal::transferFormat(uint32_t ifmt, uint32_t* format, uint32_t* type) {
 
 Stats Journal::stats() const {
   Stats s = impl_->st;
-  s.records = impl_->entries.size();
-  s.bytes = impl_->arena.size();
+  s.records = 0;
+  s.bytes = 0;
+  for (const auto& e : impl_->entries)
+    if (!e.dead) ++s.records, s.bytes += e.len;
   size_t live = 0;
   for (size_t i = 1; i < impl_->ids.size(); ++i) live += impl_->ids[i].alive;
   s.live_objects = live;
   size_t unc = 0;
-  for (const auto& e : impl_->entries) unc += e.kind == Impl::Entry::kUnclassified;
+  for (const auto& e : impl_->entries) unc += !e.dead && e.kind == Impl::Entry::kUnclassified;
   s.unclassified = unc;
   return s;
 }

@@ -51,6 +51,12 @@ class Journal {
   // A malformed record (bad header, body shorter than its fields) ends the call: false, and
   // *error says what and where; the journal then keeps what came before it.
   bool add(std::span<const uint8_t> records, std::string* error = nullptr);
+  // add, taking the batch's buffer instead of copying its bulk records (16 KiB and more) when
+  // it has some: `batch` then comes back empty, and the buffer comes back through
+  // takeRecycled once no record held refers to it. Small records are copied either way.
+  bool addBatch(std::vector<uint8_t>& batch, std::string* error = nullptr);
+  // Buffers of addBatch the journal no longer needs (emptied, with their capacity).
+  void takeRecycled(std::vector<std::vector<uint8_t>>& out);
   // Frame `frame` is complete. Compacts when the journal grew past twice its size after the
   // last compaction.
   void endFrame(uint64_t frame);
@@ -59,6 +65,9 @@ class Journal {
   // Compacts and returns the records that rebuild the state at the end of the last frame.
   std::vector<uint8_t> snapshot();
   Stats stats() const;
+  // Off: every record goes through the general analysis, none through the quick path for
+  // fixed state (the same result, slower; for tests and benchmarks).
+  void setQuickPath(bool on);
 
   // Textures and renderbuffers of the current context's share group that a framebuffer has
   // had attached (so draws may have rendered into them): their pixels come from draws, which

@@ -64,6 +64,7 @@ std::string JournalWorker::failure() {
 }
 
 void JournalWorker::run() {
+  std::vector<std::vector<uint8_t>> back;  // buffers for the pool
   for (;;) {
     Item item;
     {
@@ -74,29 +75,36 @@ void JournalWorker::run() {
       queue_.pop_front();
       busy_ = true;
     }
-    process(item);
+    const size_t bytes = item.records.size();
+    back.clear();
+    process(item, back);
+    if (item.records.capacity()) back.push_back(std::move(item.records));  // (not taken)
     {
       std::lock_guard<std::mutex> lock(mu_);
       busy_ = false;
-      queued_bytes_ -= item.records.size();
-      if (item.records.capacity() && pool_.size() < 4) {
-        item.records.clear();
-        pool_.push_back(std::move(item.records));
-      }
+      queued_bytes_ -= bytes;
+      for (auto& v : back)
+        if (pool_.size() < 4) {
+          v.clear();
+          pool_.push_back(std::move(v));
+        }
     }
     idle_.notify_all();
   }
 }
 
-void JournalWorker::process(Item& item) {
+// The journal may keep the batch's buffer (its bulk records, by reference); it gives back the
+// buffers it no longer needs, for the pool.
+void JournalWorker::process(Item& item, std::vector<std::vector<uint8_t>>& back) {
   std::lock_guard<std::mutex> jl(jmu_);
   if (!failure_.empty()) return;
   if (!item.records.empty()) {
     std::string e;
-    if (!journal_.add(item.records, &e)) {
+    if (!journal_.addBatch(item.records, &e)) {
       failure_ = e;
       std::fprintf(stderr, "glcave: %s; the state journal is off from here\n", e.c_str());
     }
+    journal_.takeRecycled(back);
     return;
   }
   journal_.endFrame(item.end_frame);

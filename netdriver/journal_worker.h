@@ -44,7 +44,7 @@ class JournalWorker {
     uint64_t end_frame = 0;  // > 0: a frame end
   };
   void run();
-  void process(Item& item);
+  void process(Item& item, std::vector<std::vector<uint8_t>>& back);
   void log(uint64_t frame);
 
   std::mutex mu_;  // the queue

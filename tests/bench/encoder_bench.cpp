@@ -65,12 +65,17 @@ int main(int argc, char** argv) {
   }
   using Color4f = void (*)(float, float, float, float);
   using BufferSubData = void (*)(unsigned, intptr_t, intptr_t, const void*);
+  using BindBuffer = void (*)(unsigned, unsigned);
   auto color = reinterpret_cast<Color4f>(dlsym(gl, "glColor4f"));
   auto sub = reinterpret_cast<BufferSubData>(dlsym(gl, "glBufferSubData"));
-  if (!color || !sub) {
-    std::fprintf(stderr, "bench_encoder: libGL lacks glColor4f or glBufferSubData\n");
+  auto bind = reinterpret_cast<BindBuffer>(dlsym(gl, "glBindBuffer"));
+  if (!color || !sub || !bind) {
+    std::fprintf(stderr, "bench_encoder: libGL lacks glColor4f, glBufferSubData or glBindBuffer\n");
     return 1;
   }
+  // A buffer bound first, so that under the shim the state journal sees uploads into a live
+  // buffer (each superseding the last), as in a program, not writes into no buffer.
+  bind(0x8892 /* GL_ARRAY_BUFFER */, 1);
 
   std::vector<uint8_t> src(static_cast<size_t>(bulk_bytes)), dst(src.size());
   for (size_t i = 0; i < src.size(); ++i) src[i] = static_cast<uint8_t>(i * 2654435761u >> 24);

@@ -2,7 +2,9 @@
 // fed to a Journal as the shim feeds it (every batch of records, then endFrame), timed side
 // by side with a plain copy of the same bytes (what the shim does with them anyway), plus the
 // snapshot a joining slave costs. Prints medians over --runs runs.
-//   bench_journal FILE.glcs [--runs 7]
+//   bench_journal FILE.glcs [--runs 7] [--check N] [--quick 0|1]
+// --check N: no timing; a snapshot every N frames (and at the end), one line each with its
+// size and an FNV-1a hash of its bytes, to compare two builds of the journal.
 // Benchmark only: never a CTest test (docs/performance.md has its numbers).
 #include <algorithm>
 #include <chrono>
@@ -35,8 +37,13 @@ int main(int argc, char** argv) {
     return 2;
   }
   int runs = 7;
-  for (int i = 2; i + 1 < argc; i += 2)
+  long check = 0;
+  bool quick = true;  // --quick 0: the journal's general analysis for every record
+  for (int i = 2; i + 1 < argc; i += 2) {
     if (std::string(argv[i]) == "--runs") runs = std::max(1, std::atoi(argv[i + 1]));
+    if (std::string(argv[i]) == "--check") check = std::max(1L, std::atol(argv[i + 1]));
+    if (std::string(argv[i]) == "--quick") quick = std::atoi(argv[i + 1]) != 0;
+  }
   glcs::Reader file;
   std::string err;
   if (!file.open(argv[1], &err)) return std::fprintf(stderr, "bench_journal: %s\n", err.c_str()), 1;
@@ -48,6 +55,26 @@ int main(int argc, char** argv) {
   size_t bytes = 0;
   for (auto& f : frames) bytes += f.size();
   if (frames.empty()) return std::fprintf(stderr, "bench_journal: no frames in %s\n", argv[1]), 1;
+  if (check) {
+    auto line = [](uint64_t frame, const std::vector<uint8_t>& snap) {
+      uint64_t h = 1469598103934665603ull;
+      for (uint8_t b : snap) h = (h ^ b) * 1099511628211ull;
+      std::printf("frame %llu: %zu bytes, hash %016llx\n", static_cast<unsigned long long>(frame),
+                  snap.size(), static_cast<unsigned long long>(h));
+    };
+    journal::Journal j;
+    j.setQuickPath(quick);
+    uint64_t n = 0;
+    for (auto& f : frames) {
+      if (!j.add(f, &err)) std::fprintf(stderr, "bench_journal: %s\n", err.c_str());
+      j.endFrame(++n);
+      if (n % static_cast<uint64_t>(check) == 0) line(n, j.snapshot());
+    }
+    auto last = j.snapshot();
+    line(n, last);
+    std::printf("%s\n", journal::summarize(last).c_str());
+    return 0;
+  }
   std::vector<double> journal_ms, copy_ms, snap_ms;
   size_t snap_bytes = 0;
   journal::Stats st;
@@ -59,6 +86,7 @@ int main(int argc, char** argv) {
     }
     copy_ms.push_back(nowMs() - t0);
     journal::Journal j;
+    j.setQuickPath(quick);
     t0 = nowMs();
     uint64_t n = 0;
     for (auto& f : frames) {
