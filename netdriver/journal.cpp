@@ -35,6 +35,101 @@ struct ResHash {
   }
 };
 enum : uint64_t { kObj = 1, kState = 2, kCtx = 3, kSnap = 4 };
+
+// An open-addressing map from Res (never {0, 0}: every resource has a type) to V, for the
+// supersede path's lookups on every record: linear probing in a power-of-two table, erase by
+// shifting the run back (no tombstones), so a lookup is a multiply and a few compares.
+template <class V>
+class ResMap {
+ public:
+  V* find(const Res& r) {
+    if (size_ == 0) return nullptr;
+    for (size_t i = slot(r);; i = (i + 1) & mask_) {
+      if (keys_[i] == r) return &vals_[i];
+      if (empty(i)) return nullptr;
+    }
+  }
+  // The value of r, inserted as `v` when absent; *fresh says which.
+  V& get(const Res& r, const V& v, bool* fresh) {
+    if ((size_ + 1) * 4 > keys_.size() * 3) grow();
+    size_t i = slot(r);
+    for (; !empty(i); i = (i + 1) & mask_)
+      if (keys_[i] == r) return *fresh = false, vals_[i];
+    keys_[i] = r;
+    vals_[i] = v;
+    ++size_;
+    return *fresh = true, vals_[i];
+  }
+  void erase(const Res& r) {
+    if (size_ == 0) return;
+    size_t i = slot(r);
+    for (;; i = (i + 1) & mask_) {
+      if (empty(i)) return;
+      if (keys_[i] == r) break;
+    }
+    // Backward shift: move later members of the run into the hole when their home allows.
+    for (size_t j = (i + 1) & mask_; !empty(j); j = (j + 1) & mask_) {
+      const size_t home = slot(keys_[j]);
+      if (((j - home) & mask_) >= ((j - i) & mask_)) {
+        keys_[i] = keys_[j];
+        vals_[i] = vals_[j];
+        i = j;
+      }
+    }
+    keys_[i] = Res{};
+    --size_;
+  }
+  bool empty() const { return size_ == 0; }
+  void clear() {
+    std::fill(keys_.begin(), keys_.end(), Res{});
+    size_ = 0;
+  }
+  // f(key, value&) -> false to erase the entry (rebuilds the table).
+  template <class F>
+  void filter(F&& f) {
+    std::vector<Res> k;
+    std::vector<V> v;
+    k.swap(keys_);
+    v.swap(vals_);
+    keys_.assign(k.size(), Res{});
+    vals_.resize(k.size());
+    size_ = 0;
+    for (size_t i = 0; i < k.size(); ++i) {
+      if (k[i] == Res{} || !f(k[i], v[i])) continue;
+      bool fresh;
+      get(k[i], v[i], &fresh);
+    }
+  }
+
+ private:
+  bool empty(size_t i) const { return keys_[i].a == 0 && keys_[i].b == 0; }
+  size_t slot(const Res& r) const {
+    uint64_t h = (r.a * 0x9E3779B97F4A7C15ull) ^ (r.b * 0xC2B2AE3D27D4EB4Full);
+    h ^= h >> 32;
+    return static_cast<size_t>(h * 0x9E3779B97F4A7C15ull >> shift_) & mask_;
+  }
+  void grow() {
+    std::vector<Res> k;
+    std::vector<V> v;
+    k.swap(keys_);
+    v.swap(vals_);
+    const size_t n = k.empty() ? 64 : k.size() * 2;
+    keys_.assign(n, Res{});
+    vals_.resize(n);
+    mask_ = n - 1;
+    shift_ = 64 - static_cast<unsigned>(__builtin_ctzll(n));
+    size_ = 0;
+    for (size_t i = 0; i < k.size(); ++i)
+      if (!(k[i] == Res{})) {
+        bool fresh;
+        get(k[i], v[i], &fresh);
+      }
+  }
+  std::vector<Res> keys_;
+  std::vector<V> vals_;
+  size_t size_ = 0, mask_ = 0;
+  unsigned shift_ = 64;
+};
 uint64_t typeOf(const Res& r) {
   return r.a >> 56;
 }
@@ -971,7 +1066,7 @@ struct Journal::Impl {
     size_t index;    // in entries
     uint32_t stamp;  // touch[object] when it was written (objects only)
   };
-  std::unordered_map<Res, Candidate, ResHash> supersede;
+  ResMap<Candidate> supersede;
   std::vector<uint32_t> touch;  // per identity: bumped by accesses that end candidacies
   size_t dead_entries = 0;
   size_t compacted_entries = 0;
@@ -1003,7 +1098,7 @@ struct Journal::Impl {
     for (size_t i = 0; i < e.acc.size(); ++i) {
       if (static_cast<int>(i) == own) continue;
       const Access& a = e.acc[i];
-      if (!supersede.empty()) supersede.erase(a.res);
+      supersede.erase(a.res);
       if (typeOf(a.res) == kObj && (a.mode != Mode::kRead || a.res.b != 0))
         ++touchOf(ownerOf(a.res));
     }
@@ -1019,14 +1114,14 @@ struct Journal::Impl {
     ++st.records_added;
     st.bytes_added += whole.size();
     if (!hasEffect(s)) return;  // reads only: never kept, so not held either
-    const int w = soleWrite(s);
+    const int w = use_fast ? soleWrite(s) : -1;
     endCandidacies(s, w);
     if (w >= 0) {
       const Res r = s.acc[static_cast<size_t>(w)].res;
       const uint32_t stamp = typeOf(r) == kObj ? touchOf(ownerOf(r)) : 0;
-      auto [it, fresh] = supersede.try_emplace(r, Candidate{entries.size(), stamp});
+      bool fresh;
+      Candidate& c = supersede.get(r, Candidate{entries.size(), stamp}, &fresh);
       if (!fresh) {
-        Candidate& c = it->second;
         Entry& old = entries[c.index];
         const bool valid = !old.dead && c.stamp == stamp;
         if (valid && c.index + 1 == entries.size()) {
@@ -1071,7 +1166,7 @@ struct Journal::Impl {
   }
   bool add(std::span<const uint8_t> records, std::vector<uint8_t>* batch, std::string* error);
   Entry incoming;  // the record being added (its accesses vector reused)
-  bool use_quick = true;
+  bool use_fast = true;
   size_t held() const { return arena.size() + block_bytes; }
   struct Identity {
     uint8_t kind = 0;
@@ -1295,6 +1390,14 @@ struct Journal::Impl {
   // -------------------------------------------------------- forward analysis
 
   bool analyse(uint16_t id, std::span<const uint8_t> body, Entry& e, std::string* error);
+  // (Fields stored one by one: a pushed temporary would be read back whole before its
+  // stores retire, a stall on every record of the quick path.)
+  static void put(Entry& e, const Res& r, Mode m) {
+    Access& a = e.acc.emplace_back();
+    a.res.a = r.a;
+    a.res.b = r.b;
+    a.mode = m;
+  }
   // The quick path (Quick above): e's accesses without analyse, or false (analyse then).
   bool quick(uint16_t id, std::span<const uint8_t> body, Entry& e) {
     if (id == 0 || id > gl::kCommandCount) return false;
@@ -1308,27 +1411,26 @@ struct Journal::Impl {
     const uint32_t v0 = q.size >= 4 ? u32At(body, 0) : 0;
     switch (q.kind) {
       case Quick::kFixed:
-        e.acc.push_back({state(cur, q.group, 0), Mode::kWriteFull});
+        put(e, state(cur, q.group, 0), Mode::kWriteFull);
         return true;
       case Quick::kKeyed:
-        e.acc.push_back({state(cur, q.group, v0), Mode::kWriteFull});
+        put(e, state(cur, q.group, v0), Mode::kWriteFull);
         return true;
       case Quick::kEnable:
         if (unitCap(v0)) return false;  // (the active unit's)
-        e.acc.push_back({state(cur, gEnable, v0), Mode::kWriteFull});
+        put(e, state(cur, gEnable, v0), Mode::kWriteFull);
         return true;
       case Quick::kCurrentAny:
-        e.acc.push_back({state(cur, q.group, q.key), Mode::kWriteFull});
+        put(e, state(cur, q.group, q.key), Mode::kWriteFull);
         return true;
       case Quick::kCurrentKeyed:
-        e.acc.push_back({state(cur, q.group, v0), Mode::kWriteFull});
+        put(e, state(cur, q.group, v0), Mode::kWriteFull);
         return true;
       case Quick::kUniform: {
         if (static_cast<int32_t>(v0) < 0) return true;  // GL ignores location -1: no effect
         const Res slot = state(cur, gProgram, 0);
-        e.acc.push_back({slot, Mode::kRead});
-        if (uint32_t p = slotValue(slot))
-          e.acc.push_back({obj(p, sub(kSubUniform, v0)), Mode::kWriteFull});
+        put(e, slot, Mode::kRead);
+        if (uint32_t p = slotValue(slot)) put(e, obj(p, sub(kSubUniform, v0)), Mode::kWriteFull);
         return true;
       }
       default:
@@ -2457,14 +2559,11 @@ void Journal::Impl::compactNow() {
   // The candidates that stay follow their records (a candidate's record may only go dead by
   // its successor: were candidacies dropped here, an older write of a dead object could
   // outlive its successors, which the backward pass drops first).
-  for (auto it = supersede.begin(); it != supersede.end();) {
-    if (moved[it->second.index] == SIZE_MAX) {
-      it = supersede.erase(it);
-    } else {
-      it->second.index = moved[it->second.index];
-      ++it;
-    }
-  }
+  supersede.filter([&](const Res&, Candidate& c) {
+    if (moved[c.index] == SIZE_MAX) return false;
+    c.index = moved[c.index];
+    return true;
+  });
   ++st.compactions;
   // Deleted objects that no kept record refers to: their identities are reused, so a program
   // that keeps creating and deleting objects does not grow the tables.
@@ -2526,7 +2625,7 @@ bool Journal::Impl::add(std::span<const uint8_t> records, std::vector<uint8_t>* 
     e.kind = Entry::kNormal;
     e.seq = next_seq++;
     std::string err;
-    if (!(use_quick && quick(id, body, e)) && !analyse(id, body, e, &err)) {
+    if (!(use_fast && quick(id, body, e)) && !analyse(id, body, e, &err)) {
       if (error) *error = "journal: " + err + " (byte " + std::to_string(pos) + ")";
       ok = false;
       break;
@@ -2551,8 +2650,8 @@ void Journal::endFrame(uint64_t frame) {
     m.compactNow();
 }
 
-void Journal::setQuickPath(bool on) {
-  impl_->use_quick = on;
+void Journal::setFastPaths(bool on) {
+  impl_->use_fast = on;
 }
 
 void Journal::compact() {

@@ -65,9 +65,10 @@ class Journal {
   // Compacts and returns the records that rebuild the state at the end of the last frame.
   std::vector<uint8_t> snapshot();
   Stats stats() const;
-  // Off: every record goes through the general analysis, none through the quick path for
-  // fixed state (the same result, slower; for tests and benchmarks).
-  void setQuickPath(bool on);
+  // Off: every record goes through the general analysis and stays until a compaction drops
+  // it (no quick path, no supersede on arrival): the same snapshots, slower (for tests and
+  // benchmarks).
+  void setFastPaths(bool on);
 
   // Textures and renderbuffers of the current context's share group that a framebuffer has
   // had attached (so draws may have rendered into them): their pixels come from draws, which

@@ -746,3 +746,254 @@ TEST(Journal, ARegionWrittenAgainSupersedesTheOldWriteOfIt) {
   EXPECT_EQ(count(l, "glBufferSubData"), 0u);
   EXPECT_EQ(count(l, "glBufferData"), 1u);
 }
+
+// ---------------------------------------------------------------- the fast paths
+
+namespace {
+// Feeds frames to a journal with its fast paths (quick analysis, supersede on arrival) and to
+// one without, checking after every frame that both would give a joining slave the same
+// records.
+class BothWays {
+ public:
+  BothWays() { slow_.setFastPaths(false); }
+  void frame(std::vector<uint8_t> recs) {
+    std::string e1, e2;
+    ASSERT_TRUE(fast_.add(recs, &e1)) << e1;
+    ASSERT_TRUE(slow_.add(recs, &e2)) << e2;
+    ++n_;
+    fast_.endFrame(n_);
+    slow_.endFrame(n_);
+    ASSERT_EQ(fast_.snapshot(), slow_.snapshot()) << "frame " << n_;
+  }
+  journal::Journal& fast() { return fast_; }
+
+ private:
+  journal::Journal fast_, slow_;
+  uint64_t n_ = 0;
+};
+
+Stream& program(Stream& s, uint32_t prog) {
+  s.cmd("glCreateShader").i(0x8B31).r(prog + 100);
+  s.cmd("glShaderSource").i(prog + 100).i(1).str("void main(){}");
+  s.cmd("glCompileShader").i(prog + 100);
+  s.cmd("glCreateProgram").r(prog);
+  s.cmd("glAttachShader").i(prog).i(prog + 100);
+  s.cmd("glLinkProgram").i(prog);
+  return s;
+}
+}  // namespace
+
+TEST(JournalFastPaths, RepeatedStateLeavesOneRecordAndTheSizeAsItWas) {
+  journal::Journal j;
+  Stream s;
+  start(s);
+  ASSERT_TRUE(j.add(s.take()));
+  size_t bytes = 0;
+  for (int f = 0; f < 200; ++f) {
+    Stream t;
+    for (int i = 0; i < 100; ++i) t.cmd("glColor4f").f(static_cast<float>(i)).f(0).f(0).f(1);
+    t.cmd("glEnable").i(0x0B71);
+    t.cmd("glClearColor").f(static_cast<float>(f)).f(0).f(0).f(1);
+    ASSERT_TRUE(j.add(t.take()));
+    if (f == 0) bytes = j.stats().bytes;
+    EXPECT_EQ(j.stats().bytes, bytes) << "frame " << f;  // without any compaction
+  }
+  EXPECT_EQ(j.stats().compactions, 0u);
+  auto snap = j.snapshot();
+  auto l = listing(snap);
+  EXPECT_EQ(count(l, "glColor4f"), 1u);
+  EXPECT_EQ(count(l, "glClearColor"), 1u);
+  // The last values are the ones kept.
+  Stream want;
+  want.cmd("glClearColor").f(199).f(0).f(0).f(1);
+  auto w = want.take();
+  EXPECT_NE(std::search(snap.begin(), snap.end(), w.begin(), w.end()), snap.end());
+}
+
+TEST(JournalFastPaths, AUniformOverwrittenThenItsProgramDeletedLeavesNothing) {
+  BothWays b;
+  Stream s;
+  start(s);
+  program(s, 1);
+  s.cmd("glUseProgram").i(1);
+  b.frame(s.take());
+  for (int f = 0; f < 20; ++f) {
+    Stream t;
+    for (int i = 0; i < 10; ++i) {
+      t.cmd("glUniform1f").i(0).f(static_cast<float>(f * 10 + i));
+      t.cmd("glUniform4f").i(1).f(1).f(2).f(3).f(static_cast<float>(i));
+    }
+    b.frame(t.take());
+  }
+  auto l = listing(b.fast().snapshot());
+  EXPECT_EQ(count(l, "glUniform1f"), 1u);
+  EXPECT_EQ(count(l, "glUniform4f"), 1u);
+  Stream d;
+  d.cmd("glUniform1f").i(0).f(7);
+  d.cmd("glUseProgram").i(0);
+  d.cmd("glDeleteProgram").i(1);
+  d.cmd("glDeleteShader").i(101);
+  b.frame(d.take());
+  l = listing(b.fast().snapshot());
+  EXPECT_EQ(count(l, "glUniform1f"), 0u);
+  EXPECT_EQ(count(l, "glUniform4f"), 0u);
+  EXPECT_EQ(count(l, "glLinkProgram"), 0u);
+  EXPECT_EQ(b.fast().stats().live_objects, 0u);
+  // A context state slot overwritten, then its context destroyed: gone with it.
+  Stream c;
+  for (int i = 0; i < 5; ++i) c.cmd("glClearColor").f(static_cast<float>(i)).f(0).f(0).f(1);
+  c.special(nd::kRecMakeCurrent, {0});
+  c.special(nd::kRecContextDestroy, {1});
+  b.frame(c.take());
+  l = listing(b.fast().snapshot());
+  EXPECT_EQ(count(l, "glClearColor"), 0u);
+  EXPECT_EQ(count(l, "ContextCreate"), 0u);
+}
+
+TEST(JournalFastPaths, AReadInBetweenKeepsTheEarlierWrite) {
+  BothWays b;
+  Stream s;
+  start(s);
+  s.cmd("glGenTextures").i(1).names({5});
+  s.cmd("glBindTexture").i(kTex2D).i(5);
+  s.cmd("glPixelStorei").i(0x0CF5).i(1);  // unpack alignment 1: read by the upload
+  texImage(s, 0, 1);
+  s.cmd("glPixelStorei").i(0x0CF5).i(4);
+  // A matrix loaded, a light placed with it, the matrix loaded again.
+  s.cmd("glMatrixMode").i(0x1700);
+  s.cmd("glLoadIdentity");
+  s.cmd("glLightfv").i(0x4000).i(0x1203).p(std::vector<uint8_t>(16, 0));
+  s.cmd("glLoadIdentity");
+  // Overlapping state of another key in between: the order stays.
+  s.cmd("glColorMask").b(1).b(1).b(1).b(1);
+  s.cmd("glColorMaski").i(1).b(0).b(0).b(0).b(0);
+  s.cmd("glColorMask").b(1).b(0).b(1).b(1);
+  b.frame(s.take());
+  auto l = listing(b.fast().snapshot());
+  EXPECT_EQ(count(l, "glPixelStorei"), 2u);
+  EXPECT_EQ(count(l, "glLoadIdentity"), 2u);
+  EXPECT_EQ(count(l, "glColorMask"), 1u);
+  auto mi = std::find(l.begin(), l.end(), "glColorMaski");
+  auto m = std::find(l.begin(), l.end(), "glColorMask");
+  ASSERT_NE(mi, l.end());
+  EXPECT_LT(mi - l.begin(), m - l.begin());  // glColorMask after glColorMaski, as it came
+}
+
+TEST(JournalFastPaths, PushScopesListsAndBeginEndGiveTheSameSnapshots) {
+  BothWays b;
+  Stream s;
+  start(s);
+  b.frame(s.take());
+  for (int f = 0; f < 30; ++f) {
+    Stream t;
+    t.cmd("glColor3f").f(1).f(0).f(0);
+    t.cmd("glPushAttrib").i(0x1 | 0x2000);  // CURRENT_BIT | ENABLE_BIT
+    t.cmd("glColor4f").f(0).f(1).f(0).f(1);
+    t.cmd("glEnable").i(0x0B50);
+    t.cmd("glPushMatrix");
+    t.cmd("glLoadIdentity");
+    t.cmd("glPopMatrix");
+    t.cmd("glPopAttrib");
+    t.cmd("glColor4f").f(0).f(0).f(static_cast<float>(f)).f(1);
+    if (f % 5 == 0) {
+      t.cmd("glNewList").i(7).i(0x1300);
+      t.cmd("glColor4f").f(9).f(9).f(9).f(1);
+      t.cmd("glEnable").i(0x0B71);
+      t.cmd("glEndList");
+    }
+    t.cmd("glBegin").i(4);
+    t.cmd("glColor4f").f(static_cast<float>(f)).f(1).f(1).f(1);
+    t.cmd("glVertex3f").f(0).f(0).f(0);
+    t.cmd("glEnd");
+    if (f % 7 == 0) t.cmd("glCallList").i(7);
+    t.cmd("glEnable").i(0x0B71);
+    t.cmd("glDisable").i(0x0B71);
+    b.frame(t.take());
+  }
+}
+
+TEST(JournalFastPaths, BulkDataSurvivesItsSourceBufferBeingReused) {
+  constexpr size_t kBig = 64 * 1024;
+  auto sub = [&](uint8_t fill) {
+    Stream t;
+    t.cmd("glBufferSubData").i(0x8892).q(0).q(kBig).p(std::vector<uint8_t>(kBig, fill));
+    return t.take();
+  };
+  journal::Journal j;
+  Stream s;
+  start(s);
+  s.cmd("glGenBuffers").i(1).names({3});
+  s.cmd("glBindBuffer").i(0x8892).i(3);
+  s.cmd("glBufferData").i(0x8892).q(kBig).p(std::vector<uint8_t>(kBig, 0)).i(0x88E8);
+  auto setup = s.take();
+  ASSERT_TRUE(j.addBatch(setup));
+  EXPECT_TRUE(setup.empty());  // its bulk record is held by reference: the buffer was taken
+  // Copied in (add): the caller's bytes may change at once.
+  auto one = sub(1);
+  ASSERT_TRUE(j.add(one));
+  std::fill(one.begin(), one.end(), 0xEE);
+  j.endFrame(1);
+  auto snap = j.snapshot();
+  auto want = sub(1);
+  EXPECT_NE(std::search(snap.begin(), snap.end(), want.begin(), want.end()), snap.end());
+  // Handed over (addBatch): each supersedes the last, whose buffer comes back for reuse.
+  std::vector<std::vector<uint8_t>> back;
+  for (uint8_t f = 2; f < 10; ++f) {
+    auto b = sub(f);
+    ASSERT_TRUE(j.addBatch(b));
+    EXPECT_TRUE(b.empty());
+    j.takeRecycled(back);
+    for (auto& v : back) v.assign(kBig + 64, 0xEE);  // the program's next batches in them
+    j.endFrame(f);
+  }
+  EXPECT_GE(back.size(), 7u);  // every superseded batch but the first (copied by add)
+  snap = j.snapshot();
+  auto l = listing(snap);
+  EXPECT_EQ(count(l, "glBufferSubData"), 1u);
+  EXPECT_EQ(count(l, "glBufferData"), 1u);
+  want = sub(9);
+  EXPECT_NE(std::search(snap.begin(), snap.end(), want.begin(), want.end()), snap.end());
+  EXPECT_EQ(std::search(snap.begin(), snap.end(), back[0].begin(), back[0].begin() + 64),
+            snap.end());
+}
+
+TEST(JournalFastPaths, WritesOfADeletedBufferDoNotDependOnWhenCompactionsCame) {
+  // A buffer a vertex array still points at when deleted, written every frame: its region
+  // writes, superseded one by one, leave none behind, whether the journal compacted every
+  // frame (a snapshot each) or every fifth (a superseded write must not outlive its
+  // successors across a compaction). (GL keeps such a buffer's data for the
+  // vertex array; the journal does not: docs/gl-stream.md "Not rebuilt".)
+  journal::Journal eager, lazy;
+  auto feed = [&](std::vector<uint8_t> recs, uint64_t frame) {
+    ASSERT_TRUE(eager.add(recs));
+    ASSERT_TRUE(lazy.add(recs));
+    eager.endFrame(frame);
+    lazy.endFrame(frame);
+    eager.snapshot();
+    if (frame % 5 == 0) lazy.compact();
+  };
+  Stream s;
+  start(s);
+  s.cmd("glGenBuffers").i(1).names({3});
+  s.cmd("glBindBuffer").i(0x8892).i(3);
+  s.cmd("glBufferData").i(0x8892).q(1 << 17).p(std::vector<uint8_t>(1 << 17, 0)).i(0x88E8);
+  feed(s.take(), 1);
+  for (uint64_t f = 2; f < 42; ++f) {
+    Stream t;
+    t.cmd("glBindBuffer").i(0x8892).i(3);
+    t.cmd("glVertexAttribPointer").i(0).i(4).i(0x1406).b(0).i(0).p(std::vector<uint8_t>{});
+    t.special(nd::kRecBufferWrite, {3, 0, 0, 1 << 17});
+    std::vector<uint8_t> recs = t.take();
+    recs.resize(recs.size() + (1 << 17), static_cast<uint8_t>(f));
+    ByteWriter(recs).patchU32(recs.size() - (1 << 17) - 16 - 4, 16 + (1 << 17));
+    feed(std::move(recs), f);
+  }
+  Stream d;
+  d.cmd("glBindBuffer").i(0x8892).i(0);
+  d.cmd("glDeleteBuffers").i(1).names({3});
+  feed(d.take(), 42);
+  auto snap = lazy.snapshot();
+  EXPECT_EQ(snap, eager.snapshot());
+  EXPECT_EQ(count(listing(snap), "?65286"), 0u);
+  EXPECT_EQ(count(listing(snap), "glBufferData"), 1u);
+}

@@ -56,3 +56,30 @@ TEST(JournalWorker, AMalformedBatchStopsItWithTheReason) {
       worker.caughtUp([](journal::Journal&) { ADD_FAILURE() << "ran on a failed journal"; }));
   EXPECT_NE(worker.failure().find("past the end"), std::string::npos) << worker.failure();
 }
+
+TEST(JournalWorker, BulkRecordsHandedOverEqualTheCopiedOnes) {
+  // Big uploads (kept by reference to the handed-over batch) into two buffers, each frame
+  // superseding the last; the program reuses the buffers the worker gives back.
+  nd::JournalWorker worker(nullptr, 1000000);
+  journal::Journal direct;
+  for (uint32_t f = 1; f <= 60; ++f) {
+    std::vector<uint8_t> b;
+    ByteWriter w(b);
+    if (f == 1) {
+      w.u16(nd::kRecContextCreate), w.u16(0), w.u32(8), w.u32(1), w.u32(0);
+      w.u16(nd::kRecMakeCurrent), w.u16(0), w.u32(4), w.u32(1);
+    }
+    const uint32_t n = 40000 + f % 3;  // now and then a size of its own: a new region
+    w.u16(nd::kRecBufferWrite), w.u16(0), w.u32(16 + n), w.u32(1 + f % 2), w.u64(0), w.u32(n);
+    b.resize(b.size() + n, static_cast<uint8_t>(f));
+    ASSERT_TRUE(direct.add(b));
+    direct.endFrame(f);
+    worker.add(b);
+    b.assign(100000, 0xEE);  // the program fills what it got back
+    worker.endFrame(f);
+  }
+  std::vector<uint8_t> snap;
+  ASSERT_TRUE(worker.caughtUp([&](journal::Journal& j) { snap = j.snapshot(); }));
+  EXPECT_EQ(snap, direct.snapshot());
+  EXPECT_GT(snap.size(), 80000u);  // both buffers' last data
+}

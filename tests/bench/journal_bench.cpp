@@ -2,7 +2,7 @@
 // fed to a Journal as the shim feeds it (every batch of records, then endFrame), timed side
 // by side with a plain copy of the same bytes (what the shim does with them anyway), plus the
 // snapshot a joining slave costs. Prints medians over --runs runs.
-//   bench_journal FILE.glcs [--runs 7] [--check N] [--quick 0|1]
+//   bench_journal FILE.glcs [--runs 7] [--check N] [--fast 0|1]
 // --check N: no timing; a snapshot every N frames (and at the end), one line each with its
 // size and an FNV-1a hash of its bytes, to compare two builds of the journal.
 // Benchmark only: never a CTest test (docs/performance.md has its numbers).
@@ -38,11 +38,11 @@ int main(int argc, char** argv) {
   }
   int runs = 7;
   long check = 0;
-  bool quick = true;  // --quick 0: the journal's general analysis for every record
+  bool fast = true;  // --fast 0: the journal's general path for every record
   for (int i = 2; i + 1 < argc; i += 2) {
     if (std::string(argv[i]) == "--runs") runs = std::max(1, std::atoi(argv[i + 1]));
     if (std::string(argv[i]) == "--check") check = std::max(1L, std::atol(argv[i + 1]));
-    if (std::string(argv[i]) == "--quick") quick = std::atoi(argv[i + 1]) != 0;
+    if (std::string(argv[i]) == "--fast") fast = std::atoi(argv[i + 1]) != 0;
   }
   glcs::Reader file;
   std::string err;
@@ -63,7 +63,7 @@ int main(int argc, char** argv) {
                   snap.size(), static_cast<unsigned long long>(h));
     };
     journal::Journal j;
-    j.setQuickPath(quick);
+    j.setFastPaths(fast);
     uint64_t n = 0;
     for (auto& f : frames) {
       if (!j.add(f, &err)) std::fprintf(stderr, "bench_journal: %s\n", err.c_str());
@@ -86,7 +86,7 @@ int main(int argc, char** argv) {
     }
     copy_ms.push_back(nowMs() - t0);
     journal::Journal j;
-    j.setQuickPath(quick);
+    j.setFastPaths(fast);
     t0 = nowMs();
     uint64_t n = 0;
     for (auto& f : frames) {
