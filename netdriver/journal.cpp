@@ -1061,7 +1061,8 @@ struct Journal::Impl {
   // leaves the journal's size as it was. `supersede` maps a resource to the last record that
   // wrote it this way; any other access to the resource (a read, a scope, a write by a record
   // doing more) ends that record's candidacy, and for an object's parts any access to the
-  // object other than a read of the whole object (a binding) does, through `touch`.
+  // object other than a read of the whole object (a binding) does, through `touch`; a push
+  // (glPushMatrix, glPushAttrib) ends them all.
   struct Candidate {
     size_t index;    // in entries
     uint32_t stamp;  // touch[object] when it was written (objects only)
@@ -1114,6 +1115,9 @@ struct Journal::Impl {
     ++st.records_added;
     st.bytes_added += whole.size();
     if (!hasEffect(s)) return;  // reads only: never kept, so not held either
+    // A push: its pop will put back what was there before it, so what was written before
+    // must not be superseded by what is written inside.
+    if (s.kind == Entry::kPending) supersede.clear();
     const int w = use_fast ? soleWrite(s) : -1;
     endCandidacies(s, w);
     if (w >= 0) {

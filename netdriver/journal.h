@@ -13,6 +13,13 @@
 // A snapshot is the surviving records in their original order (with the MakeCurrent records
 // their contexts need): replayed into a fresh context they rebuild the state.
 //
+// So that the journal keeps up with a program setting state millions of times a second, the
+// common records take shortcuts with the same outcome (docs/gl-stream.md "Fast paths"): fixed
+// state is analysed by a table instead of the general rules, a record that overwrites what
+// the previous one of its kind wrote makes that one dead on arrival (in place when it is the
+// last record held), and bulk records live outside the small records' arena, by reference to
+// the caller's batch with addBatch, so compaction never moves them.
+//
 // Pixels that draws rendered into textures and renderbuffers are not in the records: the
 // journal lists those render targets (renderTargets) for whoever has the master's GL to read
 // back. What it cannot rebuild is said in docs/gl-stream.md ("Not rebuilt"): calls of lists

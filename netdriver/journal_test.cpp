@@ -910,6 +910,25 @@ TEST(JournalFastPaths, PushScopesListsAndBeginEndGiveTheSameSnapshots) {
     t.cmd("glDisable").i(0x0B71);
     b.frame(t.take());
   }
+  // What a pop restores: the value from before the push, though written again inside.
+  Stream t;
+  t.cmd("glColor4f").f(0.5f).f(0.5f).f(0.5f).f(1);
+  t.cmd("glMatrixMode").i(0x1700);
+  t.cmd("glLoadIdentity");
+  t.cmd("glPushAttrib").i(0x1);  // CURRENT_BIT
+  t.cmd("glPushMatrix");
+  t.cmd("glColor4f").f(1).f(1).f(1).f(1);
+  t.cmd("glLoadIdentity");
+  t.cmd("glPopMatrix");
+  t.cmd("glPopAttrib");
+  b.frame(t.take());
+  auto snap = b.fast().snapshot();
+  Stream want;
+  want.cmd("glColor4f").f(0.5f).f(0.5f).f(0.5f).f(1);
+  auto w = want.take();
+  EXPECT_NE(std::search(snap.begin(), snap.end(), w.begin(), w.end()), snap.end());
+  EXPECT_EQ(count(listing(snap), "glColor4f"), 2u);  // and list 7's
+  EXPECT_EQ(count(listing(snap), "glLoadIdentity"), 1u);
 }
 
 TEST(JournalFastPaths, BulkDataSurvivesItsSourceBufferBeingReused) {
