@@ -1170,6 +1170,21 @@ struct Journal::Impl {
   }
   bool add(std::span<const uint8_t> records, std::vector<uint8_t>* batch, std::string* error);
   Entry incoming;  // the record being added (its accesses vector reused)
+  // The last record held when it came by the quick path (and is its own kind's candidate):
+  // the same command again with the same key field in the same context is the same write.
+  struct Tail {
+    bool valid = false;
+    uint16_t id = 0;
+    uint32_t len = 0, ctx = 0, v0 = 0;
+  } tail;
+  bool repeatsTail(std::span<const uint8_t> body) {
+    const Quick& q = quickTable()[tail.id];
+    if (q.kind == Quick::kKeyed || q.kind == Quick::kEnable || q.kind == Quick::kCurrentKeyed ||
+        q.kind == Quick::kUniform)
+      if (u32At(body, 0) != tail.v0) return false;
+    if (q.kind == Quick::kCurrentAny || q.kind == Quick::kCurrentKeyed) return true;
+    return !curCtx().in_begin;  // (inside glBegin/glEnd anything else is vertex data)
+  }
   bool use_fast = true;
   size_t held() const { return arena.size() + block_bytes; }
   struct Identity {
@@ -2560,6 +2575,7 @@ void Journal::Impl::compactNow() {
   compacted_bytes = held();
   compacted_entries = entries.size();
   dead_entries = 0;
+  tail.valid = false;
   // The candidates that stay follow their records (a candidate's record may only go dead by
   // its successor: were candidacies dropped here, an older write of a dead object could
   // outlive its successors, which the backward pass drops first).
@@ -2624,18 +2640,36 @@ bool Journal::Impl::add(std::span<const uint8_t> records, std::vector<uint8_t>* 
       break;
     }
     auto body = records.subspan(pos + nd::kRecordHeaderSize, len);
+    const size_t whole = nd::kRecordHeaderSize + len;
+    if (tail.valid && id == tail.id && len == tail.len && cur == tail.ctx && repeatsTail(body)) {
+      // The same state as the last record held, again: overwritten in place, no analysis.
+      Entry& last = entries.back();
+      std::memcpy(arena.data() + last.off, records.data() + pos, whole);
+      last.seq = next_seq++;
+      ++st.records_added;
+      st.bytes_added += whole;
+      pos += whole;
+      continue;
+    }
     Entry& e = incoming;
     e.acc.clear();
     e.kind = Entry::kNormal;
     e.seq = next_seq++;
     std::string err;
-    if (!(use_fast && quick(id, body, e)) && !analyse(id, body, e, &err)) {
+    const bool quick_one = use_fast && quick(id, body, e);
+    if (!quick_one && !analyse(id, body, e, &err)) {
       if (error) *error = "journal: " + err + " (byte " + std::to_string(pos) + ")";
       ok = false;
       break;
     }
-    const size_t whole = nd::kRecordHeaderSize + len;
+    tail.valid = false;
     store(e, records.subspan(pos, whole), batch, &batch_block);
+    // A quick record now the last one held, written in place or appended: the next record of
+    // the same command (and key) may overwrite it directly.
+    if (quick_one && !entries.empty() && !entries.back().block && !entries.back().dead &&
+        entries.back().seq == e.seq && soleWrite(e) >= 0) {
+      tail = {true, id, len, cur, len >= 4 ? u32At(body, 0) : 0};
+    }
     pos += whole;
   }
   if (batch_block && blocks[batch_block].refs == 0)  // every bulk record of it superseded

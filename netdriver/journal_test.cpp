@@ -1016,3 +1016,45 @@ TEST(JournalFastPaths, WritesOfADeletedBufferDoNotDependOnWhenCompactionsCame) {
   EXPECT_EQ(count(listing(snap), "?65286"), 0u);
   EXPECT_EQ(count(listing(snap), "glBufferData"), 1u);
 }
+
+TEST(JournalFastPaths, TheSameCommandAgainAcrossContextsProgramsAndBeginEnd) {
+  // The last record held overwritten directly by the same command: not across a context
+  // switch, a program switch, another key or glBegin (where only current attributes count).
+  BothWays b;
+  Stream s;
+  start(s);
+  s.special(nd::kRecContextCreate, {2, 1});
+  program(s, 1);
+  program(s, 2);
+  b.frame(s.take());
+  for (int f = 0; f < 10; ++f) {
+    Stream t;
+    t.special(nd::kRecMakeCurrent, {1});
+    t.cmd("glColor4f").f(1).f(0).f(0).f(1);
+    t.cmd("glColor4f").f(0).f(1).f(0).f(1);
+    t.special(nd::kRecMakeCurrent, {2});
+    t.cmd("glColor4f").f(0).f(0).f(static_cast<float>(f)).f(1);  // context 2's own
+    t.cmd("glEnable").i(0x0B71);
+    t.cmd("glEnable").i(0x0B71);
+    t.cmd("glEnable").i(0x0BE2);  // another key: both stay
+    t.cmd("glBegin").i(4);
+    t.cmd("glEnable").i(0x0B44);  // vertex data inside glBegin: no state
+    t.cmd("glColor4f").f(1).f(1).f(1).f(1);
+    t.cmd("glVertex3f").f(0).f(0).f(0);
+    t.cmd("glColor4f").f(1).f(1).f(0).f(1);
+    t.cmd("glVertex3f").f(0).f(0).f(0);
+    t.cmd("glEnd");
+    t.cmd("glEnable").i(0x0B44);  // now it is
+    t.cmd("glUseProgram").i(1);
+    t.cmd("glUniform1f").i(0).f(1);
+    t.cmd("glUniform1f").i(0).f(2);
+    t.cmd("glUseProgram").i(2);
+    t.cmd("glUniform1f").i(0).f(static_cast<float>(f));  // program 2's
+    t.cmd("glUniform1f").i(1).f(3);
+    b.frame(t.take());
+  }
+  auto l = listing(b.fast().snapshot());
+  EXPECT_EQ(count(l, "glColor4f"), 2u);  // one per context
+  EXPECT_EQ(count(l, "glUniform1f"), 3u);
+  EXPECT_EQ(count(l, "glEnable"), 3u);
+}
