@@ -1,7 +1,9 @@
 // The state journal's cost on the master (netdriver/journal.h): a .glcs recording's frames
 // fed to a Journal as the shim feeds it (every batch of records, then endFrame), timed side
 // by side with a plain copy of the same bytes (what the shim does with them anyway), plus the
-// snapshot a joining slave costs. Prints medians over --runs runs.
+// snapshot a joining slave costs. Prints medians over --runs runs. The journal is timed twice:
+// fed by add (it copies what it keeps) and fed as the shim's journal thread feeds it (each
+// frame's buffer handed over with addBatch, bulk records kept by reference).
 //   bench_journal FILE.glcs [--runs 7] [--check N] [--fast 0|1]
 // --check N: no timing; a snapshot every N frames (and at the end), one line each with its
 // size and an FNV-1a hash of its bytes, to compare two builds of the journal.
@@ -75,7 +77,7 @@ int main(int argc, char** argv) {
     std::printf("%s\n", journal::summarize(last).c_str());
     return 0;
   }
-  std::vector<double> journal_ms, copy_ms, snap_ms;
+  std::vector<double> journal_ms, copy_ms, snap_ms, handed_ms;
   size_t snap_bytes = 0;
   journal::Stats st;
   for (int r = 0; r < runs; ++r) {
@@ -94,6 +96,31 @@ int main(int argc, char** argv) {
       j.endFrame(++n);
     }
     journal_ms.push_back(nowMs() - t0);
+    {
+      // As the shim's journal thread gets them: each frame in a buffer of its own, handed
+      // over (addBatch), the buffers it gives back reused; only the journal's calls timed.
+      journal::Journal h;
+      h.setFastPaths(fast);
+      std::vector<std::vector<uint8_t>> pool;
+      double in = 0;
+      uint64_t k = 0;
+      for (auto& f : frames) {
+        std::vector<uint8_t> batch;
+        if (!pool.empty()) {
+          batch = std::move(pool.back());
+          pool.pop_back();
+        }
+        batch.assign(f.begin(), f.end());
+        const double t1 = nowMs();
+        if (!h.addBatch(batch, &err)) std::fprintf(stderr, "bench_journal: %s\n", err.c_str());
+        h.endFrame(++k);
+        h.takeRecycled(pool);
+        in += nowMs() - t1;
+        if (batch.capacity() && pool.size() < 4) pool.push_back(std::move(batch));
+        if (pool.size() > 4) pool.resize(4);
+      }
+      handed_ms.push_back(in);
+    }
     t0 = nowMs();
     auto snap = j.snapshot();
     snap_ms.push_back(nowMs() - t0);
@@ -112,6 +139,11 @@ int main(int argc, char** argv) {
       "  copy of the same bytes:                          %.1f ms median = %.1f us/frame "
       "(journal/copy %.1fx)\n",
       cm, cm * 1000 / nframes, jm / cm);
+  const double hm = median(handed_ms);
+  std::printf(
+      "  journal, frames handed over (addBatch, as in the shim): %.1f ms median = %.1f us/frame "
+      "(/copy %.1fx)\n",
+      hm, hm * 1000 / nframes, hm / cm);
   std::printf(
       "  snapshot at the end: %.2f ms median, %zu bytes, %zu records, %zu live objects, %llu "
       "compactions\n",
