@@ -2624,6 +2624,21 @@ bool Journal::Impl::add(std::span<const uint8_t> records, std::vector<uint8_t>* 
   size_t pos = 0;
   uint32_t batch_block = 0;
   bool ok = true;
+  // Bulk records by reference only when they make up at least half the batch: a small upload
+  // must not keep a big batch alive (the records' headers, walked once).
+  if (batch) {
+    size_t bulk = 0;
+    for (size_t p = 0; records.size() - p >= nd::kRecordHeaderSize;) {
+      const uint8_t* h = records.data() + p;
+      const size_t n = nd::kRecordHeaderSize +
+                       (static_cast<uint32_t>(h[4]) | static_cast<uint32_t>(h[5]) << 8 |
+                        static_cast<uint32_t>(h[6]) << 16 | static_cast<uint32_t>(h[7]) << 24);
+      if (n > records.size() - p) break;
+      if (n >= kBulkBytes) bulk += n;
+      p += n;
+    }
+    if (bulk * 2 < records.size()) batch = nullptr;
+  }
   while (pos < records.size()) {
     if (records.size() - pos < nd::kRecordHeaderSize) {
       if (error) *error = "journal: record header cut short at byte " + std::to_string(pos);

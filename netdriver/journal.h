@@ -59,8 +59,8 @@ class Journal {
   // *error says what and where; the journal then keeps what came before it.
   bool add(std::span<const uint8_t> records, std::string* error = nullptr);
   // add, taking the batch's buffer instead of copying its bulk records (16 KiB and more) when
-  // it has some: `batch` then comes back empty, and the buffer comes back through
-  // takeRecycled once no record held refers to it. Small records are copied either way.
+  // they make up at least half of it: `batch` then comes back empty, and the buffer comes back
+  // through takeRecycled once no record held refers to it. Other records are copied.
   bool addBatch(std::vector<uint8_t>& batch, std::string* error = nullptr);
   // Buffers of addBatch the journal no longer needs (emptied, with their capacity).
   void takeRecycled(std::vector<std::vector<uint8_t>>& out);

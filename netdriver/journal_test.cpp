@@ -966,11 +966,20 @@ TEST(JournalFastPaths, BulkDataSurvivesItsSourceBufferBeingReused) {
     j.endFrame(f);
   }
   EXPECT_GE(back.size(), 7u);  // every superseded batch but the first (copied by add)
+  // A bulk record that is a small part of its batch is copied: the batch is not held.
+  Stream many;
+  for (int i = 0; i < 20000; ++i) many.cmd("glClearColor").f(static_cast<float>(i)).f(0).f(0).f(1);
+  auto mixed = many.take();
+  auto big = sub(10);
+  mixed.insert(mixed.end(), big.begin(), big.end());
+  ASSERT_TRUE(j.addBatch(mixed));
+  EXPECT_FALSE(mixed.empty());
+  std::fill(mixed.begin(), mixed.end(), 0xEE);
   snap = j.snapshot();
   auto l = listing(snap);
   EXPECT_EQ(count(l, "glBufferSubData"), 1u);
   EXPECT_EQ(count(l, "glBufferData"), 1u);
-  want = sub(9);
+  want = sub(10);
   EXPECT_NE(std::search(snap.begin(), snap.end(), want.begin(), want.end()), snap.end());
   EXPECT_EQ(std::search(snap.begin(), snap.end(), back[0].begin(), back[0].begin() + 64),
             snap.end());
