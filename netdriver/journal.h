@@ -13,6 +13,13 @@
 // A snapshot is the surviving records in their original order (with the MakeCurrent records
 // their contexts need): replayed into a fresh context they rebuild the state.
 //
+// So that the journal keeps up with a program setting state millions of times a second, the
+// common records take shortcuts with the same outcome (docs/gl-stream.md "Fast paths"): fixed
+// state is analysed by a table instead of the general rules, a record that overwrites what
+// the previous one of its kind wrote makes that one dead on arrival (in place when it is the
+// last record held), and bulk records live outside the small records' arena, by reference to
+// the caller's batch with addBatch, so compaction never moves them.
+//
 // Pixels that draws rendered into textures and renderbuffers are not in the records: the
 // journal lists those render targets (renderTargets) for whoever has the master's GL to read
 // back. What it cannot rebuild is said in docs/gl-stream.md ("Not rebuilt"): calls of lists
@@ -51,6 +58,12 @@ class Journal {
   // A malformed record (bad header, body shorter than its fields) ends the call: false, and
   // *error says what and where; the journal then keeps what came before it.
   bool add(std::span<const uint8_t> records, std::string* error = nullptr);
+  // add, taking the batch's buffer instead of copying its bulk records (16 KiB and more) when
+  // they make up at least half of it: `batch` then comes back empty, and the buffer comes back
+  // through takeRecycled once no record held refers to it. Other records are copied.
+  bool addBatch(std::vector<uint8_t>& batch, std::string* error = nullptr);
+  // Buffers of addBatch the journal no longer needs (emptied, with their capacity).
+  void takeRecycled(std::vector<std::vector<uint8_t>>& out);
   // Frame `frame` is complete. Compacts when the journal grew past twice its size after the
   // last compaction.
   void endFrame(uint64_t frame);
@@ -59,6 +72,10 @@ class Journal {
   // Compacts and returns the records that rebuild the state at the end of the last frame.
   std::vector<uint8_t> snapshot();
   Stats stats() const;
+  // Off: every record goes through the general analysis and stays until a compaction drops
+  // it (no quick path, no supersede on arrival): the same snapshots, slower (for tests and
+  // benchmarks).
+  void setFastPaths(bool on);
 
   // Textures and renderbuffers of the current context's share group that a framebuffer has
   // had attached (so draws may have rendered into them): their pixels come from draws, which
