@@ -196,6 +196,11 @@ VlfData bakeScene(const Scene& scene, const BakeOptions& o, BakeStats* stats) {
     albedo = texelAlbedo(scene, layout);
     opt.texelAlbedo = &albedo;
   }
+  std::vector<float> specular;  // per texel, only with specular textures (else Ks per material)
+  if (scene.hasTexturedSpecular()) {
+    specular = texelSpecular(scene, layout);
+    opt.texelSpecular = &specular;
+  }
   const Propagation p = propagate(scene, dirs, layout, lf, opt);
   VlfData d;
   d.info = {uint32_t(o.frequency),
@@ -215,6 +220,7 @@ VlfData bakeScene(const Scene& scene, const BakeOptions& o, BakeStats* stats) {
   d.emitters = std::move(emitters);
   if (scene.hasTexturedEmitters()) d.emission = texelEmission(scene, layout);
   d.albedo = std::move(albedo);
+  d.specular = std::move(specular);
   const double total = std::chrono::duration<double>(Clock::now() - t0).count();
   d.info.bakeSeconds = total;
   if (stats) {

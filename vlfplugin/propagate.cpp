@@ -186,15 +186,27 @@ Propagation run(const Scene& scene, const DirectionSet& dirs, const TexelLayout&
   std::vector<float> ownAlbedo;
   if (!opt.texelAlbedo) ownAlbedo = texelAlbedo(scene, layout);
   const std::vector<float>& kd = opt.texelAlbedo ? *opt.texelAlbedo : ownAlbedo;
+  // Specular reflectance per texel (both sides), only with specular textures: Ks x the texture's
+  // mean over the texel; empty: the material's Ks.
+  std::vector<float> ownSpecular;
+  if (!opt.texelSpecular && scene.hasTexturedSpecular()) ownSpecular = texelSpecular(scene, layout);
+  const std::vector<float>* ksTexel = opt.texelSpecular ? opt.texelSpecular : &ownSpecular;
+  if (ksTexel->empty()) ksTexel = nullptr;
+  const auto ksAt = [&](const Material& m, uint32_t texel) {
+    return ksTexel ? Color3f((*ksTexel)[3 * size_t{texel}], (*ksTexel)[3 * size_t{texel} + 1],
+                             (*ksTexel)[3 * size_t{texel} + 2])
+                   : m.ks;
+  };
   for (uint32_t tri = 0; tri < scene.triangles.size(); ++tri) {
     const Material& m = scene.materialOf(scene.triangles[tri]);
     const uint32_t T2 = layout.res[tri] * layout.res[tri];
     for (uint32_t x = layout.offset[tri]; x < layout.offset[tri] + T2; ++x) {
       area[x] = layout.texelArea[tri];
+      const Color3f ks = ksAt(m, x);
       for (int c = 0; c < 3; ++c) {
         rho[6 * x + c] = rho[6 * x + 3 + c] = kd[3 * x + c];
-        refl[6 * x + c] = refl[6 * x + 3 + c] = kd[3 * x + c] + m.ks[c];  // for the power balance
-        dL[6 * x + c] = static_cast<Acc>(le[3 * x + c]);                  // front side emits
+        refl[6 * x + c] = refl[6 * x + 3 + c] = kd[3 * x + c] + ks[c];  // for the power balance
+        dL[6 * x + c] = static_cast<Acc>(le[3 * x + c]);                // front side emits
         out.emitted += pi * le[3 * x + c] * area[x] / 3.0;
       }
     }
@@ -226,7 +238,7 @@ Propagation run(const Scene& scene, const DirectionSet& dirs, const TexelLayout&
       for (uint32_t x = 0; x < T2; ++x) {
         const size_t e = 2 * (size_t{dl.base[tri]} + x) + side;
         opOf[e] = &it->second;
-        ksOf[e] = scene.materialOf(t).ks;
+        ksOf[e] = ksAt(scene.materialOf(t), layout.offset[tri] + x);
       }
     }
   }

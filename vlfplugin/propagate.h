@@ -90,6 +90,10 @@ struct PropagateOptions {
   // Per-texel diffuse albedo (3 per texel, texelAlbedo) when the caller has it already; else it
   // is computed here.
   const std::vector<float>* texelAlbedo = nullptr;
+  // Per-texel specular reflectance (3 per texel, texelSpecular): the Ks that scales each
+  // non-diffuse texel's reflected radiance and enters the power balance; nullptr: computed here
+  // when the scene has a specular texture, else every texel has its material's Ks.
+  const std::vector<float>* texelSpecular = nullptr;
 };
 
 Propagation propagate(const Scene& scene, const DirectionSet& dirs, const TexelLayout& layout,

@@ -118,7 +118,9 @@ ReferenceResult renderReference(const Scene& scene, const RayScene& rays, const 
           if (countEmission && front && m.emissive())
             L += beta * glm::dvec3(scene.emission(h.tri, h.b1, h.b2));
           const Color3f kd = scene.albedo(h.tri, h.b1, h.b2);  // Kd x the albedo texture
-          const double pd = luminance(kd), ps = luminance(m.ks);
+          // Ks, or Ks x the specular texture (a textured metal) at the hit point.
+          const Color3f ks = scene.specular(h.tri, h.b1, h.b2);
+          const double pd = luminance(kd), ps = luminance(ks);
           if (pd + ps <= 0.0) break;
           const double chooseDiffuse = pd / (pd + ps);
           if (rng.uniform() < chooseDiffuse) {
@@ -154,7 +156,7 @@ ReferenceResult renderReference(const Scene& scene, const RayScene& rays, const 
                                  std::sqrt(std::max(0.0, 1.0 - r * r)) * ns);
             countEmission = !opt.nextEvent;
           } else {
-            beta *= glm::dvec3(m.ks) / (1.0 - chooseDiffuse);
+            beta *= glm::dvec3(ks) / (1.0 - chooseDiffuse);
             const glm::dvec3 refl = 2.0 * glm::dot(ns, wo) * ns - wo;
             if (m.mirror()) {
               dir = refl;

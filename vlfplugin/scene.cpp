@@ -227,10 +227,30 @@ glm::dvec3 Scene::meanAlbedo(uint32_t tri, const glm::dvec2 c[3]) const {
   return texturedMean(*this, m.albedoTexture, m.kd, t.uvAlbedo, c);
 }
 
+bool Scene::hasTexturedSpecular() const {
+  for (const Triangle& t : triangles)
+    if (materialOf(t).specularTexture >= 0) return true;
+  return false;
+}
+
+Color3f Scene::specular(uint32_t tri, double b1, double b2) const {
+  const Triangle& t = triangles[tri];
+  const Material& m = materialOf(t);
+  if (m.specularTexture < 0) return m.ks;
+  return texturedAt(*this, m.specularTexture, m.ksFactor, t.uvAlbedo, b1, b2);
+}
+
+glm::dvec3 Scene::meanSpecular(uint32_t tri, const glm::dvec2 c[3]) const {
+  const Triangle& t = triangles[tri];
+  const Material& m = materialOf(t);
+  if (m.specularTexture < 0) return glm::dvec3(m.ks);
+  return texturedMean(*this, m.specularTexture, m.ksFactor, t.uvAlbedo, c);
+}
+
 Scene Scene::withoutTextures() const {
   Scene s;
   s.materials = materials;
-  for (Material& m : s.materials) m.emissionTexture = m.albedoTexture = -1;
+  for (Material& m : s.materials) m.emissionTexture = m.albedoTexture = m.specularTexture = -1;
   s.surfaces = surfaces;
   s.triangles = triangles;
   s.bounds = bounds;

@@ -54,6 +54,12 @@ struct Material {
   // Diffuse-albedo texture (index into Scene::textures) multiplying kd per point, or -1: the
   // albedo is kd everywhere. Texture values are <= 1 (8/16-bit images), so kd x texel <= kd.
   int32_t albedoTexture = -1;
+  // Specular-reflectance texture (index into Scene::textures; glTF: the base colour of a textured
+  // metallic material) at the triangle's uvAlbedo, or -1: Ks is ks everywhere. With a texture
+  // Ks(point) = ksFactor x texel, and ks holds that product's mean over the glTF primitive (what
+  // per-material users see: the mirror/glossy classification, the dynamic layer's reflections).
+  int32_t specularTexture = -1;
+  Color3f ksFactor{0.0f};
   static constexpr float kMirrorNs = 1000.0f;
   bool specular() const { return ks.x > 0.0f || ks.y > 0.0f || ks.z > 0.0f; }
   bool mirror() const { return specular() && ns >= kMirrorNs; }
@@ -109,6 +115,11 @@ struct Scene {
   // one; meanAlbedo over a sub-triangle (exact for the filtered texture, Texture::meanOver).
   Color3f albedo(uint32_t tri, double b1, double b2) const;
   glm::dvec3 meanAlbedo(uint32_t tri, const glm::dvec2 c[3]) const;
+  bool hasTexturedSpecular() const;
+  // Specular reflectance at a point: ks, or ksFactor x the specular texture at the interpolated
+  // uvAlbedo; meanSpecular over a sub-triangle (exact for the filtered texture).
+  Color3f specular(uint32_t tri, double b1, double b2) const;
+  glm::dvec3 meanSpecular(uint32_t tri, const glm::dvec2 c[3]) const;
   // Recomputes bounds, refuses zero-area triangles (counted in degenerateRefused) and drops
   // exact duplicates of an earlier triangle (same vertex positions in any order; counted in
   // duplicatesDropped): a doubled face would shadow itself and renderers would pick either copy.

@@ -386,9 +386,11 @@ class Loader {
   };
   // The VLF material of a primitive (docs/vlf.md "glTF input"), and the emission and base-colour
   // textures' UVs per vertex where it has them. The base-colour texture is the diffuse albedo per
-  // point (Material::albedoTexture); for a metallic material (m > 0) Ks is the base colour's mean
-  // over the primitive (texture mean per triangle weighted by world area), so a textured
-  // metallic glTF material gives one VLF material per primitive.
+  // point (Material::albedoTexture) and, for a metallic material (m > 0), the specular
+  // reflectance per point (Material::specularTexture, Ks = f m x texel); Material::ks is then the
+  // base colour's mean over the primitive (texture mean per triangle weighted by world area) for
+  // the per-material users, so a textured metallic glTF material gives one VLF material per
+  // primitive.
   PrimitiveMaterial material(const tinygltf::Primitive& prim, const std::vector<glm::dvec3>& wp,
                              const std::vector<uint32_t>& idx, const std::string& what) {
     if (prim.material < 0) {
@@ -428,7 +430,8 @@ class Loader {
     if (!(strength >= 0.0) || !std::isfinite(strength))
       throw Bad{mw + ": emissiveStrength must be >= 0"};
 
-    // Base-colour texture: the albedo per point; its mean over this primitive for Ks.
+    // Base-colour texture: the albedo and (metallic) the specular reflectance per point; its mean
+    // over this primitive for Material::ks.
     bool perPrimitive = false;
     glm::dvec3 meanBase = base;
     std::vector<glm::dvec2> albedoUv;
@@ -467,13 +470,20 @@ class Loader {
       texture(gm.emissiveTexture.index, mw + " emissiveTexture");
       emissionUv = texcoords(prim, gm.emissiveTexture, wp.size(), what, mw + " emissiveTexture");
     }
-    if (out.kd == Color3f(0.0f)) albedoUv.clear();  // a pure metal: no diffuse albedo
+    // The texture's UVs stay for the specular texture of a metal (perPrimitive); a pure metal has
+    // no diffuse albedo texture.
+    const bool albedoTextured = !albedoUv.empty() && out.kd != Color3f(0.0f);
+    if (!albedoTextured && !perPrimitive) albedoUv.clear();
     // One VLF material per glTF material, unless Ks was averaged per primitive.
     if (!perPrimitive)
       if (auto it = materialOf_.find(prim.material); it != materialOf_.end())
         return {it->second, std::move(emissionUv), std::move(albedoUv)};
     if (!emissionUv.empty()) out.emissionTexture = sceneTexture(gm.emissiveTexture.index);
-    if (!albedoUv.empty()) out.albedoTexture = sceneTexture(pbr.baseColorTexture.index);
+    if (albedoTextured) out.albedoTexture = sceneTexture(pbr.baseColorTexture.index);
+    if (perPrimitive && out.specular()) {
+      out.specularTexture = sceneTexture(pbr.baseColorTexture.index);
+      out.ksFactor = Color3f(base * metallic);
+    }
     const uint32_t id = uint32_t(s_.materials.size());
     s_.materials.push_back(out);
     if (!perPrimitive) materialOf_[prim.material] = id;

@@ -590,6 +590,44 @@ TEST(VlfGltf, MetallicRoughnessMapsToMirrorAndGlossy) {
   EXPECT_NEAR(mm.kd.x, 0.4f, 1e-6f);
   EXPECT_NEAR(metal.albedo(0, 0.1, 0.1).x, 0.4f, 1e-6f);
   EXPECT_EQ(metal.albedo(0, 0.8, 0.1), Color3f(0.0f));
+  // ... and Ks per point = 0.8 x 0.5 x texel (Material::specularTexture; issue 6), its exact mean
+  // over the triangle the material's Ks.
+  ASSERT_TRUE(metal.hasTexturedSpecular());
+  EXPECT_GE(mm.specularTexture, 0);
+  EXPECT_NEAR(mm.ksFactor.x, 0.4f, 1e-6f);
+  EXPECT_NEAR(metal.specular(0, 0.1, 0.1).x, 0.4f, 1e-6f);
+  EXPECT_EQ(metal.specular(0, 0.8, 0.1), Color3f(0.0f));
+  EXPECT_NEAR(metal.meanSpecular(0, whole).x, 0.3, 1e-6);
+  // A pure metal (metallic 1, roughness 0) with the texture: no diffuse albedo texture, Ks the
+  // texture per point and per texel (the exact footprint mean: texels left of u = 0.5 are 0.8,
+  // right of it 0, those across it between), area-weighted over the texels the mean 0.6.
+  const Scene pure =
+      load(write("pure.gltf",
+                 R"({"pbrMetallicRoughness":{"baseColorFactor":[0.8,0.8,0.8,1],"metallicFactor":1,)"
+                 R"("roughnessFactor":0,"baseColorTexture":{"index":0}}})",
+                 4, nearest));
+  const Material& pm = pure.materialOf(pure.triangles[0]);
+  EXPECT_TRUE(pm.mirror());
+  EXPECT_EQ(pm.kd, Color3f(0.0f));
+  EXPECT_FALSE(pure.hasTexturedAlbedo());
+  ASSERT_TRUE(pure.hasTexturedSpecular());
+  EXPECT_NEAR(pm.ks.x, 0.6f, 1e-6f);
+  EXPECT_NEAR(pure.specular(0, 0.1, 0.1).x, 0.8f, 1e-6f);
+  EXPECT_EQ(pure.specular(0, 0.8, 0.1), Color3f(0.0f));
+  const TexelLayout layout = TexelLayout::make(pure, 0.1f);
+  const std::vector<float> ks = texelSpecular(pure, layout);
+  ASSERT_EQ(ks.size(), size_t{3} * layout.count);
+  double weighted = 0.0;
+  int white = 0, black = 0;
+  for (uint32_t x = 0; x < layout.count; ++x) {
+    EXPECT_TRUE(ks[3 * x] >= 0.0f && ks[3 * x] <= 0.8f + 1e-6f) << x;
+    weighted += ks[3 * x] / double(layout.count);
+    white += std::abs(ks[3 * x] - 0.8f) < 1e-6f;
+    black += ks[3 * x] == 0.0f;
+  }
+  EXPECT_NEAR(weighted, 0.6, 1e-6);
+  EXPECT_GT(white, 10);
+  EXPECT_GT(black, 10);
   // The same image as emissive texture (factor 1, strength 4): Le per point, mean 4 x 0.75.
   const Scene lit =
       load(write("lit.gltf",

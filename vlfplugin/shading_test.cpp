@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include "vlfplugin/bake.h"
+#include "vlfplugin/propagate.h"
 #include "vlfplugin/render_cpu.h"
 #include "vlfplugin/test_scenes.h"
 
@@ -291,6 +292,125 @@ TEST(VlfShading, Float32MatchesFloat64OverALongAccumulation) {
   EXPECT_LT(worst, 1e-3);
   std::printf("float32 vs float64 over 300 iterations (rho 0.95): worst relative %.2e\n", worst);
   RecordProperty("float_vs_double_300_iterations", std::to_string(worst));
+}
+
+// The halves (x < 0, x > 0) of the metal floor of testing::metalFloorScene seen from above: the
+// mean VLF (CPU render) and reference radiance over the floor pixels away from x = 0.
+struct MetalHalves {
+  glm::dvec3 vlf[2]{}, reference[2]{}, standardError[2]{};
+  int pixels[2] = {0, 0};
+  bool pure = true;  // single-colour texels with none of the other colour, and no green, in the VLF
+};
+MetalHalves metalHalves(const Scene& s, bool textured) {
+  BakeOptions o;
+  o.frequency = 8;
+  o.resolution = 64;
+  o.iterations = 16;
+  o.threads = 2;
+  const VlfData d = bakeScene(s, o, nullptr);
+  EXPECT_EQ(d.specular.size(), textured ? size_t{3} * d.layout.count : 0u);
+  const VlfShading shading(d);
+  const RayScene rays(d.scene);
+  Camera cam;
+  cam.eye = {0.0, 0.8, 1.9};
+  cam.target = {0.0, 0.2, -0.5};
+  cam.fovDegrees = 70;
+  cam.width = cam.height = 64;
+  const RgbImage v = renderVlfCpu(shading, rays, cam, 2);
+  ReferenceOptions ro;
+  ro.samples = 64;
+  ro.threads = 2;
+  const ReferenceResult r = renderReference(s, RayScene(s), cam, ro);
+  MetalHalves m;
+  for (int y = 0; y < cam.height; ++y)
+    for (int x = 0; x < cam.width; ++x) {
+      RayHit h;
+      const glm::dvec3 dir = cam.ray(x + 0.5, y + 0.5);
+      if (!rays.intersect(cam.eye, dir, 0.0, 1e30, &h) || d.scene.triangles[h.tri].surface != 0)
+        continue;
+      const double hx = cam.eye.x + h.t * dir.x;
+      // Texels across x = 0 blend the two colours (the exact footprint mean): the floor's
+      // texels are strips of width 4 / T in x, so |x| < 0.1 + 4 / T is left out (on both scenes).
+      if (std::abs(hx) < 0.1 + 4.0 / d.layout.res[0]) continue;
+      const Color3f k = d.specularOf(h.tri, d.layout.texelOf(h.tri, h.b1, h.b2));
+      if (textured && k.x > 0.0f && k.z > 0.0f) m.pure = false;
+      const int half = hx < 0.0 ? 0 : 1;
+      const float* pv = v.at(x, y);
+      const float* pr = r.mean.at(x, y);
+      const float* ps = r.standardError.at(x, y);
+      m.vlf[half] += glm::dvec3(pv[0], pv[1], pv[2]);
+      m.reference[half] += glm::dvec3(pr[0], pr[1], pr[2]);
+      m.standardError[half] += glm::dvec3(ps[0] * ps[0], ps[1] * ps[1], ps[2] * ps[2]);
+      ++m.pixels[half];
+      if (pv[half == 0 ? 2 : 0] != 0.0f || pv[1] != 0.0f) m.pure = false;
+    }
+  for (int half = 0; half < 2; ++half) {
+    m.vlf[half] /= std::max(m.pixels[half], 1);
+    m.reference[half] /= std::max(m.pixels[half], 1);
+    m.standardError[half] = glm::sqrt(m.standardError[half]) / double(std::max(m.pixels[half], 1));
+    std::printf(
+        "%s metal, %s half (%d floor pixels): VLF %.4f %.4f %.4f, reference %.4f %.4f "
+        "%.4f (standard error %.2g %.2g)\n",
+        textured ? "textured" : "untextured", half ? "right" : "left", m.pixels[half],
+        m.vlf[half].x, m.vlf[half].y, m.vlf[half].z, m.reference[half].x, m.reference[half].y,
+        m.reference[half].z, m.standardError[half].x, m.standardError[half].z);
+  }
+  return m;
+}
+
+// Textured metal (issue 6): a mirror floor whose Ks is 0.9 x a red | blue texture
+// (testing::metalFloorScene) reflects the lit back wall, the ceiling and the lamp red on its left
+// half and blue on its right, in the VLF (each texel's reflection scaled by its own Ks at
+// propagation, so the radiance tiles carry it) and in the path-traced reference. The halves'
+// means agree with the reference within 15 % (the lamp's sharp image near x = 0 left out), and
+// the VLF's error on each half is its error on the untextured metal (Ks 0.45 0 0.45) within 5 %.
+// The
+// untextured metal's per-texel Ks is its material's, and propagating with it explicitly gives
+// bit for bit the per-material result.
+TEST(VlfShading, TexturedMetalReflectsPerTexelAndMatchesTheReference) {
+  const Scene s = testing::metalFloorScene(true);
+  ASSERT_TRUE(s.hasTexturedSpecular());
+  EXPECT_EQ(s.specular(0, 0.2, 0.1), Color3f(0.9f, 0.0f, 0.0f));  // x = -2 + 4 b2 = -1.6
+  EXPECT_EQ(s.specular(0, 0.1, 0.8), Color3f(0.0f, 0.0f, 0.9f));  // x = 1.2
+  const MetalHalves t = metalHalves(s, true);
+  const MetalHalves u = metalHalves(testing::metalFloorScene(false), false);
+  EXPECT_TRUE(t.pure) << "a texel reflected with another texel's Ks";
+  for (int half = 0; half < 2; ++half) {
+    ASSERT_GT(t.pixels[half], 300);
+    const int c = half == 0 ? 0 : 2, other = 2 - c;  // the half's colour channel, the other one
+    const double ratio = t.vlf[half][c] / t.reference[half][c];
+    const double untextured = u.vlf[half][c] / u.reference[half][c];
+    std::printf(
+        "%s half: VLF / reference %.3f textured, %.3f untextured; the other colour: "
+        "VLF %.2g, reference %.2g\n",
+        half ? "right" : "left", ratio, untextured, t.vlf[half][other], t.reference[half][other]);
+    EXPECT_GT(t.vlf[half][c], 0.05);
+    EXPECT_LT(t.reference[half][other], 1e-6);  // the reference: the other colour absent too
+    EXPECT_NEAR(ratio, 1.0, 0.15);              // the reference's standard error is about 4 %
+    EXPECT_NEAR(ratio / untextured, 1.0, 0.05);
+  }
+  // The untextured metal: per-texel Ks is the material's Ks exactly, and propagating with it
+  // given per texel equals the per-material propagation bit for bit (one thread: a deterministic
+  // summation order).
+  const Scene un = testing::metalFloorScene(false);
+  EXPECT_FALSE(un.hasTexturedSpecular());
+  const DirectionSet dirs(4);
+  const TexelLayout layout = TexelLayout::make(un, 0.25f, 256, 0.5f);
+  const std::vector<float> ks = texelSpecular(un, layout);
+  for (uint32_t t = 0; t < un.triangles.size(); ++t)
+    for (uint32_t x = layout.offset[t]; x < layout.offset[t] + layout.res[t] * layout.res[t]; ++x)
+      for (int c = 0; c < 3; ++c) ASSERT_EQ(ks[3 * x + c], un.materialOf(un.triangles[t]).ks[c]);
+  const LightField field = buildLightField(un, dirs, layout, 48, 2);
+  PropagateOptions po;
+  po.iterations = 3;
+  po.threads = 1;  // with more, the order of the per-thread partial sums may differ per run
+  const Propagation a = propagate(un, dirs, layout, field, po);
+  po.texelSpecular = &ks;
+  const Propagation b = propagate(un, dirs, layout, field, po);
+  ASSERT_FALSE(a.directional.empty());
+  EXPECT_EQ(a.irradiance, b.irradiance);
+  EXPECT_EQ(a.directional, b.directional);
+  EXPECT_EQ(a.absorbed, b.absorbed);
 }
 
 }  // namespace

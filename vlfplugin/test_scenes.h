@@ -54,4 +54,41 @@ inline std::string writeTemp(const std::string& name, const std::string& text) {
   return path;
 }
 
+// A 4 x 4 m metallic mirror floor (Kd 0) under a 1 m² down-facing lamp (Ke 5) 1 m above it, a
+// white diffuse back wall (z = -2) and ceiling (y = 1.5). textured: the floor's Ks is 0.9 x a
+// 2 x 1 nearest texture, red for x < 0 and blue beyond (Material::specularTexture, as a textured
+// metallic glTF material loads; ks the mean 0.45 0 0.45); else the untextured Ks 0.45 0 0.45.
+inline Scene metalFloorScene(bool textured) {
+  Scene s;
+  Texture t;
+  t.name = "split";
+  t.width = 2;
+  t.height = 1;
+  t.rgb = {1, 0, 0, 0, 0, 1};
+  t.wrapS = t.wrapT = Texture::Wrap::Clamp;
+  s.textures.push_back(t);
+  Material metal;
+  metal.name = "metal";
+  metal.kd = Color3f(0.0f);
+  metal.ks = Color3f(0.45f, 0.0f, 0.45f);
+  metal.ns = 2 * Material::kMirrorNs;
+  if (textured) {
+    metal.specularTexture = 0;
+    metal.ksFactor = Color3f(0.9f);
+  }
+  s.materials.push_back(metal);
+  const uint32_t floor = addSurface(s, 0);
+  const uint32_t lamp = addSurface(s, addMaterial(s, Color3f(0.0f), Color3f(5.0f)));
+  const uint32_t white = addMaterial(s, Color3f(0.8f));
+  addQuad(s, floor, {-2, 0, -2}, {-2, 0, 2}, {2, 0, 2}, {2, 0, -2});
+  for (Triangle& tri : s.triangles)
+    for (int k = 0; k < 3; ++k)
+      tri.uvAlbedo[k] = {(tri.p[k].x + 2.0f) / 4.0f, (tri.p[k].z + 2.0f) / 4.0f};
+  addQuad(s, lamp, {-0.5f, 1, -0.5f}, {0.5f, 1, -0.5f}, {0.5f, 1, 0.5f}, {-0.5f, 1, 0.5f});
+  addQuad(s, addSurface(s, white), {-2, 0, -2}, {2, 0, -2}, {2, 1.5f, -2}, {-2, 1.5f, -2});
+  addQuad(s, addSurface(s, white), {-2, 1.5f, -2}, {2, 1.5f, -2}, {2, 1.5f, 2}, {-2, 1.5f, 2});
+  s.finalize();
+  return s;
+}
+
 }  // namespace glcave::vlf::testing

@@ -62,6 +62,12 @@ std::vector<float> texelAlbedo(const Scene& scene, const TexelLayout& layout) {
       [&](uint32_t tri, const glm::dvec2 c[3]) { return scene.meanAlbedo(tri, c); });
 }
 
+std::vector<float> texelSpecular(const Scene& scene, const TexelLayout& layout) {
+  return perTexelMean(
+      scene, layout, [](const Material&) { return true; },
+      [&](uint32_t tri, const glm::dvec2 c[3]) { return scene.meanSpecular(tri, c); });
+}
+
 TexelLayout TexelLayout::make(const Scene& scene, float texelEdge, uint32_t maxRes,
                               float specularEdge) {
   if (!(texelEdge > 0.0f)) throw std::invalid_argument("texel edge must be > 0");

@@ -42,5 +42,9 @@ std::vector<float> texelEmission(const Scene& scene, const TexelLayout& layout);
 // the texel's sub-triangle (Scene::meanAlbedo: kd x the albedo texture's exact mean over the
 // texel's UV footprint; kd itself without a texture).
 std::vector<float> texelAlbedo(const Scene& scene, const TexelLayout& layout);
+// Specular reflectance of every texel (3 per texel, both sides): Scene::meanSpecular over the
+// texel's sub-triangle (ksFactor x the specular texture's exact footprint mean; ks itself without
+// a texture).
+std::vector<float> texelSpecular(const Scene& scene, const TexelLayout& layout);
 
 }  // namespace glcave::vlf

@@ -41,6 +41,12 @@ bool writeVlf(const std::string& path, const VlfData& d, std::string* error, uin
                " floats, not 3 per texel (" + std::to_string(d.layout.count) + " texels)";
     return false;
   }
+  if (!d.specular.empty() && d.specular.size() != size_t{3} * d.layout.count) {
+    if (error)
+      *error = path + ": texel specular reflectance has " + std::to_string(d.specular.size()) +
+               " floats, not 3 per texel (" + std::to_string(d.layout.count) + " texels)";
+    return false;
+  }
   std::vector<uint8_t> body;
   ByteWriter w(body);
   w.u32(d.info.frequency);
@@ -96,6 +102,11 @@ bool writeVlf(const std::string& path, const VlfData& d, std::string* error, uin
     w.u32(d.layout.count);
     for (float f : d.albedo) w.f32(f);
   }
+  const bool specular = !d.specular.empty();
+  if (specular) {
+    w.u32(d.layout.count);
+    for (float f : d.specular) w.f32(f);
+  }
 
   uLongf compBytes = compressBound(static_cast<uLong>(body.size()));
   std::vector<uint8_t> comp(compBytes);
@@ -109,7 +120,7 @@ bool writeVlf(const std::string& path, const VlfData& d, std::string* error, uin
   h.bytes({reinterpret_cast<const uint8_t*>(kMagic), 8});
   h.u32(kVlfVersion);
   h.u32((maps ? kFlagEmitterVisibility : 0u) | (emission ? kFlagTexelEmission : 0u) |
-        (albedo ? kFlagTexelAlbedo : 0u));
+        (albedo ? kFlagTexelAlbedo : 0u) | (specular ? kFlagTexelSpecular : 0u));
   h.u64(body.size());
   h.u64(comp.size());
   h.u32(crc(body.data(), body.size()));
@@ -144,7 +155,8 @@ std::optional<VlfData> readVlf(const std::string& path, std::string* error) {
   if (version != kVlfVersion)
     return fail("format version " + std::to_string(version) + ", this build reads version " +
                 std::to_string(kVlfVersion) + ": bake it again");
-  if ((flags & ~(kFlagEmitterVisibility | kFlagTexelEmission | kFlagTexelAlbedo)) != 0)
+  if ((flags &
+       ~(kFlagEmitterVisibility | kFlagTexelEmission | kFlagTexelAlbedo | kFlagTexelSpecular)) != 0)
     return fail("unknown flags");
   if (compBytes != file.size() - kHeaderBytes)
     return fail("truncated or padded: header says " + std::to_string(compBytes) +
@@ -268,6 +280,18 @@ std::optional<VlfData> readVlf(const std::string& path, std::string* error) {
     for (float& f : d.albedo) {
       f = r.f32();
       if (!(f >= 0.0f && f <= 1.0f)) return fail("texel albedo is not in 0..1 (corrupt)");
+    }
+    if (!r.ok()) return fail("payload ends early (corrupt)");
+  }
+  if (flags & kFlagTexelSpecular) {
+    const uint32_t n = r.u32();
+    if (!r.ok() || n != d.layout.count || uint64_t{n} * 12 > r.remaining())
+      return fail("texel specular section does not match the texels (corrupt)");
+    d.specular.resize(size_t{3} * n);
+    for (float& f : d.specular) {
+      f = r.f32();
+      if (!(f >= 0.0f && f <= 1.0f))
+        return fail("texel specular reflectance is not in 0..1 (corrupt)");
     }
     if (!r.ok()) return fail("payload ends early (corrupt)");
   }

@@ -9,7 +9,8 @@
 // byte for byte the version-2 files readers before it wrote): the emitters' static visibility
 // (EmitterVisibility, docs/vlf-dynamic.md), u32 groups, per group u32 surface id, then
 // 2 float32 per texel (front, back). Optional per-texel emission (kFlagTexelEmission) after it,
-// then optional per-texel diffuse albedo (kFlagTexelAlbedo).
+// then optional per-texel diffuse albedo (kFlagTexelAlbedo), then optional per-texel specular
+// reflectance (kFlagTexelSpecular).
 // See docs/vlf.md.
 #pragma once
 
@@ -31,6 +32,10 @@ inline constexpr uint32_t kFlagTexelEmission = 2;
 // Header flag: per-texel diffuse albedo follows (last): u32 texel count, then 3 float32 per texel
 // in 0..1 (both sides). Written only for scenes with an albedo (base-colour, map_Kd) texture.
 inline constexpr uint32_t kFlagTexelAlbedo = 4;
+// Header flag: per-texel specular reflectance follows (last): u32 texel count, then 3 float32 per
+// texel in 0..1 (both sides). Written only for scenes with a specular texture (a textured metallic
+// glTF material); older files lack it and every texel has its material's Ks.
+inline constexpr uint32_t kFlagTexelSpecular = 8;
 
 struct BakeInfo {
   uint32_t frequency = 0, resolution = 0, iterations = 0;
@@ -91,6 +96,15 @@ struct VlfData {
     if (albedo.empty()) return scene.materialOf(scene.triangles[tri]).kd;
     const float* a = albedo.data() + 3 * size_t{texel};
     return Color3f(a[0], a[1], a[2]);
+  }
+  // Specular reflectance per texel (3 floats, both sides), when the scene has specular textures
+  // (the radiance tiles already carry it: the bake scales each texel's reflection by it); empty:
+  // every texel has its material's Ks.
+  std::vector<float> specular;
+  Color3f specularOf(uint32_t tri, uint32_t texel) const {
+    if (specular.empty()) return scene.materialOf(scene.triangles[tri]).ks;
+    const float* k = specular.data() + 3 * size_t{texel};
+    return Color3f(k[0], k[1], k[2]);
   }
 };
 

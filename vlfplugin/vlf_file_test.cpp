@@ -180,5 +180,54 @@ TEST(VlfFile, TexelAlbedoSectionRoundTripsAndIsChecked) {
   EXPECT_NE(error.find("texel albedo has"), std::string::npos) << error;
 }
 
+// Per-texel specular reflectance (textured metals): the section round-trips after the albedo
+// section (flags 4 | 8); a file written without it (as every file before it) reads with every
+// texel's Ks its material's; a value above 1 under a valid checksum, or a truncated section, is
+// one line; an array of the wrong size is not written.
+TEST(VlfFile, TexelSpecularSectionRoundTripsAndIsChecked) {
+  VlfData d = sample();
+  const std::string path = ::testing::TempDir() + "specular.vlf";
+  std::string error;
+  d.albedo.assign(size_t{3} * d.layout.count, 0.25f);
+  d.specular.resize(size_t{3} * d.layout.count);
+  for (size_t i = 0; i < d.specular.size(); ++i) d.specular[i] = float(i % 3) * 0.5f;
+  ASSERT_TRUE(writeVlf(path, d, &error)) << error;
+  EXPECT_EQ(slurp(path)[12], char(kFlagTexelAlbedo | kFlagTexelSpecular));
+  auto back = readVlf(path, &error);
+  ASSERT_TRUE(back) << error;
+  EXPECT_EQ(back->specular, d.specular);
+  EXPECT_EQ(back->albedo, d.albedo);
+  EXPECT_EQ(back->specularOf(0, 1), Color3f(0.0f, 0.5f, 1.0f));
+  // Without the section (an older file): the material's Ks.
+  d.specular.clear();
+  ASSERT_TRUE(writeVlf(path, d, &error)) << error;
+  EXPECT_EQ(slurp(path)[12], char(kFlagTexelAlbedo));
+  back = readVlf(path, &error);
+  ASSERT_TRUE(back) << error;
+  EXPECT_TRUE(back->specular.empty());
+  EXPECT_EQ(back->specularOf(0, 0), back->scene.materials[back->scene.triangles[0].material].ks);
+  // Above 1: one line.
+  d.specular.assign(size_t{3} * d.layout.count, 0.5f);
+  d.specular[4] = 1.5f;
+  ASSERT_TRUE(writeVlf(path, d, &error)) << error;
+  EXPECT_FALSE(readVlf(path, &error));
+  EXPECT_NE(error.find("texel specular reflectance is not in 0..1"), std::string::npos) << error;
+  EXPECT_EQ(error.find('\n'), std::string::npos) << error;
+  // The wrong size is not written.
+  d.specular.pop_back();
+  EXPECT_FALSE(writeVlf(path, d, &error));
+  EXPECT_NE(error.find("texel specular reflectance has"), std::string::npos) << error;
+  // A file cut anywhere is refused with one line, never a crash.
+  d.specular.assign(size_t{3} * d.layout.count, 0.5f);
+  ASSERT_TRUE(writeVlf(path, d, &error)) << error;
+  const std::vector<char> whole = slurp(path);
+  for (size_t cut : {whole.size() - 1, whole.size() / 2, size_t{41}}) {
+    std::ofstream(path, std::ios::binary | std::ios::trunc)
+        .write(whole.data(), std::streamsize(cut));
+    EXPECT_FALSE(readVlf(path, &error)) << cut;
+    EXPECT_EQ(error.find('\n'), std::string::npos) << error;
+  }
+}
+
 }  // namespace
 }  // namespace glcave::vlf

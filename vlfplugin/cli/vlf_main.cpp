@@ -328,6 +328,9 @@ int info(int argc, char** argv) {
   if (!d.albedo.empty())
     std::printf("  albedo: per texel (albedo textures), %u texels x RGB float32, %.1f KiB\n",
                 d.layout.count, double(d.albedo.size()) * 4.0 / 1024.0);
+  if (!d.specular.empty())
+    std::printf("  specular: per texel (textured metals), %u texels x RGB float32, %.1f KiB\n",
+                d.layout.count, double(d.specular.size()) * 4.0 / 1024.0);
   std::printf("  on disk: %.1f KiB (zlib)\n", double(fileBytes) / 1024.0);
   std::string error;
   auto gpu = GlVlfRenderer::create(d, &error);
@@ -688,10 +691,10 @@ int irradiance(int argc, char** argv) {
       die(cmd, a.positional[1] + " has " + std::to_string(given->triangles.size()) +
                    " triangles, " + a.positional[0] + " " +
                    std::to_string(d.scene.triangles.size()) + ": not the scene that was baked");
-  } else if (!d.emission.empty() || !d.albedo.empty()) {
+  } else if (!d.emission.empty() || !d.albedo.empty() || !d.specular.empty()) {
     std::fprintf(stderr,
-                 "vlf %s: warning: %s has textured emitters or albedo; without the scene file "
-                 "the path tracer sees them uniform (Ke, Kd)\n",
+                 "vlf %s: warning: %s has textured emitters, albedo or metals; without the scene "
+                 "file the path tracer sees them uniform (Ke, Kd, Ks)\n",
                  cmd.c_str(), a.positional[0].c_str());
   }
   const Scene& traced = given ? *given : d.scene;
@@ -1133,7 +1136,7 @@ int bleed(int argc, char** argv) {
   Scene black = scene;
   for (size_t k = matBase; k < black.materials.size(); ++k) {
     black.materials[k].kd = black.materials[k].ks = Color3f(0.0f);
-    black.materials[k].albedoTexture = -1;
+    black.materials[k].albedoTexture = black.materials[k].specularTexture = -1;
   }
   const RayScene rays(scene), raysBlack(black);
 

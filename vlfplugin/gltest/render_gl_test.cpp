@@ -10,6 +10,7 @@
 #include "vlfplugin/bake.h"
 #include "vlfplugin/render_cpu.h"
 #include "vlfplugin/render_gl.h"
+#include "vlfplugin/test_scenes.h"
 
 namespace glcave::vlf {
 namespace {
@@ -200,6 +201,30 @@ TEST(VlfGpu, TexturedAlbedoMatchesCpu) {
   const auto [redLeft, redRight, blueLeft, blueRight] = countSplit(
       g, g.height / 2, 3, [](const float* p) { return p[0] > 0.02f && p[2] == 0.0f; },
       [](const float* p) { return p[2] > 0.02f && p[0] == 0.0f; }, "textured albedo");
+  EXPECT_GT(redLeft, 500);
+  EXPECT_GT(blueRight, 500);
+  EXPECT_EQ(redRight, 0);
+  EXPECT_EQ(blueLeft, 0);
+}
+
+// A textured metal (issue 6): the mirror floor's Ks is 0.9 x a red | blue texture per texel
+// (testing::metalFloorScene); the radiance tiles carry each texel's own Ks, so the GPU shows the
+// reflection red on the left half and blue on the right, as the CPU renderer.
+TEST(VlfGpu, TexturedMetalMatchesCpu) {
+  const Scene s = testing::metalFloorScene(true);
+  const VlfData d = bakeSmall(s);
+  ASSERT_FALSE(d.specular.empty());
+  Camera cam;
+  cam.eye = {0.0, 0.8, 1.9};
+  cam.target = {0.0, 0.2, -0.5};
+  cam.fovDegrees = 70;
+  cam.width = cam.height = 96;
+  RgbImage g;
+  expectGpuMatchesCpu(d, cam, "textured metal", &g);
+  // The floor: the lower half of the image.
+  const auto [redLeft, redRight, blueLeft, blueRight] = countSplit(
+      g, g.height / 2, 12, [](const float* p) { return p[0] > 0.01f && p[2] == 0.0f; },
+      [](const float* p) { return p[2] > 0.01f && p[0] == 0.0f; }, "textured metal");
   EXPECT_GT(redLeft, 500);
   EXPECT_GT(blueRight, 500);
   EXPECT_EQ(redRight, 0);
