@@ -397,9 +397,10 @@ TEST(VlfShading, TexturedMetalReflectsPerTexelAndMatchesTheReference) {
   const DirectionSet dirs(4);
   const TexelLayout layout = TexelLayout::make(un, 0.25f, 256, 0.5f);
   const std::vector<float> ks = texelSpecular(un, layout);
-  for (uint32_t t = 0; t < un.triangles.size(); ++t)
-    for (uint32_t x = layout.offset[t]; x < layout.offset[t] + layout.res[t] * layout.res[t]; ++x)
-      for (int c = 0; c < 3; ++c) ASSERT_EQ(ks[3 * x + c], un.materialOf(un.triangles[t]).ks[c]);
+  for (uint32_t tri = 0; tri < un.triangles.size(); ++tri)
+    for (uint32_t x = layout.offset[tri];
+         x < layout.offset[tri] + layout.res[tri] * layout.res[tri]; ++x)
+      for (int c = 0; c < 3; ++c) ASSERT_EQ(ks[3 * x + c], un.materialOf(un.triangles[tri]).ks[c]);
   const LightField field = buildLightField(un, dirs, layout, 48, 2);
   PropagateOptions po;
   po.iterations = 3;
