@@ -37,8 +37,8 @@ struct BakeStats {
   }
 };
 
-// The result's scene is `scene` without its textures (as readVlf gives it): textured emission and
-// albedo are in VlfData::emission / albedo per texel.
+// The result's scene is `scene` without its textures (as readVlf gives it): textured emission,
+// albedo and metals' Ks are in VlfData::emission / albedo / specular per texel.
 VlfData bakeScene(const Scene& scene, const BakeOptions& options, BakeStats* stats);
 
 // Direct irradiance from the emitters per texel side (6 floats per texel), by `samples` stratified
