@@ -1,9 +1,11 @@
 // glcave-fdp: FDP on real sockets from the command line.
 //   glcave-fdp send [net options] --expect a,b,c [--bytes 1G] [--max-size 16M] [--seed N]
-//   glcave-fdp recv [net options] --name NAME [--timeout-ms N]
+//                   [--verify blake2b|crc32c|none]
+//   glcave-fdp recv [net options] --name NAME [--timeout-ms N] [--verify blake2b|crc32c|none]
 // The sender streams deterministic messages of mixed sizes, each prefixed with its index,
-// then an end message carrying the count and a BLAKE2b hash of the whole stream; each
-// receiver hashes what it got and compares. Both print one "key=value" summary line.
+// then an end message carrying the count, the bytes and a check of the whole stream
+// (common/bulk_stream.h: BLAKE2b by default, or CRC32C, or none); each receiver computes the
+// same check over what it got and compares. Both print one "key=value" summary line.
 #include <sodium.h>
 
 #include <unistd.h>
@@ -24,14 +26,24 @@ namespace {
 int usage() {
   std::fprintf(stderr,
                "usage: glcave-fdp send [net options] --expect NAME,... [--bytes N] [--max-size N]"
-               " [--seed N] [--join-timeout-ms N] [--gso 0|1]\n"
-               "       glcave-fdp recv [net options] --name NAME [--timeout-ms N] [--gro 0|1]\n"
+               " [--seed N] [--join-timeout-ms N] [--gso 0|1] [--verify blake2b|crc32c|none]\n"
+               "       glcave-fdp recv [net options] --name NAME [--timeout-ms N] [--gro 0|1]"
+               " [--verify blake2b|crc32c|none]\n"
                "       glcave-fdp forge [net options] [--count N] [--delay-ms N]  (attacker "
                "without the key)\n"
                "       glcave-fdp replay [net options] [--count N]  (re-sends captured datagrams)\n"
                "net options: --config FILE | --mode M --group G --port P --interface ADDR --ttl N"
                " --peers H:P,... --datagram-size N --max-message N --key HEX64\n");
   return 2;
+}
+
+// --verify: blake2b (default), crc32c or none.
+bool verifyFromArgs(Args& args, const char* who, bulk::Verify* v) {
+  std::string s = args.str("verify", "blake2b");
+  if (bulk::parseVerify(s, v)) return true;
+  std::fprintf(stderr, "glcave-fdp %s: --verify '%s': expected blake2b, crc32c or none\n", who,
+               s.c_str());
+  return false;
 }
 
 void printEvents(fdp::EndpointBase& ep) {
@@ -48,6 +60,8 @@ int runSend(Args& args, const NetConfig& net) {
   fdp::SenderConfig sc;
   sc.gso = args.size("gso", 1) != 0;
   if (!args.ok()) return std::fprintf(stderr, "glcave-fdp send: %s\n", args.error().c_str()), 2;
+  bulk::Verify verify;
+  if (!verifyFromArgs(args, "send", &verify)) return 2;
   if (max_size + 8 > net.max_message)
     return std::fprintf(stderr, "glcave-fdp send: --max-size %zu above net.max_message %zu\n",
                         max_size, net.max_message),
@@ -65,7 +79,7 @@ int runSend(Args& args, const NetConfig& net) {
     return 1;
   }
   printEvents(*tx);
-  bulk::Source source(total, max_size, seed);
+  bulk::Source source(total, max_size, seed, verify);
   fdp::Micros t0 = fdp::monotonicMicros();
   std::vector<uint8_t> m;
   while (source.next(m)) {
@@ -100,10 +114,12 @@ int runRecv(Args& args, const NetConfig& net) {
   rc.name = name;
   rc.gro = args.size("gro", 1) != 0;
   if (!args.ok()) return std::fprintf(stderr, "glcave-fdp recv: %s\n", args.error().c_str()), 2;
+  bulk::Verify verify;
+  if (!verifyFromArgs(args, "recv", &verify)) return 2;
   std::string err;
   auto rx = fdp::FdpReceiver::open(net, rc, &err);
   if (!rx) return std::fprintf(stderr, "glcave-fdp recv: %s\n", err.c_str()), 1;
-  bulk::Sink sink;
+  bulk::Sink sink(verify);
   fdp::Micros t0 = 0;
   while (true) {
     auto m = rx->receive(timeout_ms);
@@ -229,7 +245,7 @@ int main(int argc, char** argv) {
   if (cmd == "--help" || cmd == "-h") return usage(), 0;
   std::set<std::string> valued = kNetOptions;
   for (const char* o : {"expect", "bytes", "max-size", "seed", "join-timeout-ms", "name",
-                        "timeout-ms", "count", "delay-ms", "gso", "gro"})
+                        "timeout-ms", "count", "delay-ms", "gso", "gro", "verify"})
     valued.insert(o);
   Args args(argc, argv, 2, valued, {});
   if (!args.ok()) return std::fprintf(stderr, "glcave-fdp: %s\n", args.error().c_str()), 2;

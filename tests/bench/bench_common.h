@@ -1,6 +1,7 @@
 // Shared pieces of the transport benchmarks (tcp_bench, norm_bench, fdp_bench): the payload
 // every sender generates (the same mix glcave-fdp sends: deterministic filler, mixed sizes,
-// a BLAKE2b hash over the stream), command-line flags, clocks, CPU time and percentiles.
+// a check over the stream chosen with --verify blake2b|crc32c|none, common/bulk_stream.h),
+// command-line flags, clocks, CPU time and percentiles.
 // Benchmarks only: nothing here is part of the product.
 #pragma once
 
@@ -23,7 +24,7 @@
 
 namespace bench {
 
-using namespace glcave::bulk;  // kEndIndex, putU64, getU64, Source, Sink
+using namespace glcave::bulk;  // kEndIndex, putU64, getU64, Source, Sink, Verify
 
 inline int64_t nowMicros() {
   // steady_clock is CLOCK_MONOTONIC on Linux: one clock for every network namespace of the
@@ -81,6 +82,13 @@ class Flags {
   double real(const std::string& k, double def) const {
     auto it = values_.find(k);
     return it == values_.end() ? def : std::strtod(it->second.c_str(), nullptr);
+  }
+  // --verify blake2b (default) | crc32c | none: the bulk stream's end-to-end check.
+  Verify verify() const {
+    Verify v = Verify::kBlake2b;
+    std::string s = str("verify", "blake2b");
+    if (!parseVerify(s, &v)) bad("--verify '" + s + "': expected blake2b, crc32c or none");
+    return v;
   }
   [[noreturn]] static void bad(const std::string& what) {
     std::fprintf(stderr, "bench: %s\n", what.c_str());

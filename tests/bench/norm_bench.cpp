@@ -2,6 +2,7 @@
 // same length-prefixed messages the other benches send, to multicast receivers.
 //   norm_bench send --receivers N --group G --port P --interface IFNAME [--segment 1352]
 //                   [--rate-mbps 0 (= NORM congestion control)] [--bytes 64M --max-size 4M]
+//                   [--verify blake2b|crc32c|none (the same on send and recv)]
 //                   [--latency 1 --msg-size 64K --msg-rate 200 --duration 4]
 //   norm_bench recv --node-id K (2..N+1) --group G --port P --interface IFNAME [--latency 1]
 // The sender lists receivers 2..N+1 as acking nodes and ends with a watermark: its time
@@ -111,7 +112,8 @@ int runSend(const bench::Flags& f) {
     frame(m);
     messages = count;
   } else {
-    bench::Source src(f.size("bytes", 64ull << 20), f.size("max-size", 4 << 20), f.size("seed", 1));
+    bench::Source src(f.size("bytes", 64ull << 20), f.size("max-size", 4 << 20), f.size("seed", 1),
+                      f.verify());
     while (src.next(m)) frame(m);
     bytes = src.payloadBytes();
     messages = src.messages();
@@ -150,7 +152,7 @@ int runRecv(const bench::Flags& f) {
   NormSetRxSocketBuffer(c.session, 8u << 20);
   if (!NormStartReceiver(c.session, 32u << 20)) bench::Flags::bad("NormStartReceiver failed");
   bool latency = f.size("latency", 0) != 0;
-  bench::Sink bulk;
+  bench::Sink bulk(f.verify());
   bench::LatencySink lat;
   std::vector<uint8_t> buf;  // unparsed stream bytes
   size_t at = 0;

@@ -1,8 +1,9 @@
 // TCP fan-out baseline for the transport benchmark: one sender writes the same bulk stream
 // (bench_common.h, the payload glcave-fdp sends) to N TCP connections; receivers read,
-// count and hash it, and answer one byte (1 = hash matched) when the stream ends.
+// count and check it, and answer one byte (1 = check matched) when the stream ends.
 //   tcp_bench send --port P --receivers N [--bytes 64M] [--max-size 4M] [--seed 1]
-//   tcp_bench recv --port P --name NAME [--host 127.0.0.1]
+//                  [--verify blake2b|crc32c|none]
+//   tcp_bench recv --port P --name NAME [--host 127.0.0.1] [--verify blake2b|crc32c|none]
 // Both print one key=value line; the sender's includes its CPU time (getrusage).
 #include <arpa/inet.h>
 #include <netinet/in.h>
@@ -61,6 +62,7 @@ void setBuffers(int fd) {
 int runSend(const bench::Flags& f) {
   auto port = static_cast<uint16_t>(f.size("port", 44900));
   size_t n = f.size("receivers", 1);
+  bench::Verify verify = f.verify();
   int ls = ::socket(AF_INET, SOCK_STREAM, 0);
   int one = 1;
   setsockopt(ls, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one);
@@ -80,7 +82,8 @@ int runSend(const bench::Flags& f) {
     setBuffers(c);
     conns.push_back(c);
   }
-  bench::Source src(f.size("bytes", 64ull << 20), f.size("max-size", 4 << 20), f.size("seed", 1));
+  bench::Source src(f.size("bytes", 64ull << 20), f.size("max-size", 4 << 20), f.size("seed", 1),
+                    verify);
   double cpu0 = bench::cpuSeconds();
   int64_t t0 = bench::nowMicros();
   std::vector<uint8_t> m;
@@ -113,6 +116,7 @@ int runSend(const bench::Flags& f) {
 int runRecv(const bench::Flags& f) {
   auto port = static_cast<uint16_t>(f.size("port", 44900));
   std::string name = f.str("name", "r");
+  bench::Sink sink(f.verify());
   sockaddr_in a = address(f.str("host", "127.0.0.1"), port);
   int fd = -1;
   for (int tries = 0; tries < 400; ++tries) {  // the sender may not listen yet
@@ -124,7 +128,6 @@ int runRecv(const bench::Flags& f) {
     usleep(25000);
   }
   if (fd < 0) die("connect");
-  bench::Sink sink;
   std::vector<uint8_t> m;
   uint8_t len[8];
   int64_t t0 = 0;
