@@ -258,7 +258,8 @@ for cs in $all_cases; do
   qo=$(median <<<"${res[$cs,old,rc]:-}") qn=$(median <<<"${res[$cs,new,rc]}")
   ok=yes
   [ -n "${res[$cs,old,bad]:-}${res[$cs,new,bad]:-}" ] && ok=NO
-  echo "| $cs | $go | $gn | $(awk -v a="$gn" -v b="$go" 'BEGIN { printf "%.2f", (b > 0 ? a / b : 0) }') | $co | $cn | $(awk -v a="$cn" -v b="$co" 'BEGIN { printf "%.2f", (b > 0 ? a / b : 0) }') | $qo | $qn | $ro | $rn | $ok |"
+  ratio() { awk -v a="$1" -v b="$2" 'BEGIN { if (b > 0) printf "%.2f", a / b; else printf "-" }'; }
+  echo "| $cs | $go | $gn | $(ratio "$gn" "$go") | $co | $cn | $(ratio "$cn" "$co") | $qo | $qn | $ro | $rn | $ok |"
 done
 echo
 echo "Medians over the rounds of ratios taken within one round (same machine load):"

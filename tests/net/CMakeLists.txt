@@ -5,6 +5,8 @@ add_test(NAME net.auth_forge_replay COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/auth_tes
 set_tests_properties(net.auth_forge_replay PROPERTIES LABELS "net" TIMEOUT 180 RUN_SERIAL TRUE)
 add_test(NAME net.bad_config COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bad_config_test.sh $<TARGET_FILE:glcave-fdp>)
 set_tests_properties(net.bad_config PROPERTIES LABELS "net" TIMEOUT 60)
+add_test(NAME net.verify_modes COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/verify_modes_test.sh $<TARGET_FILE:glcave-fdp>)
+set_tests_properties(net.verify_modes PROPERTIES LABELS "net" TIMEOUT 120 RUN_SERIAL TRUE)
 
 # --- netns: five namespace hosts on a bridge, nftables loss at 1/5/10 % (root; else skipped) ---
 add_test(NAME net.netns_loss

@@ -34,6 +34,7 @@ check "net.key" --key "zz$(printf '0%.0s' {1..62})"
 check "net.interface" --interface not-an-address
 check "--mode" --mode carrier-pigeon
 check "--port" --port lots
+check "--verify" --verify sha1
 
 printf '{ "net": { "group": "239.1.2.3", "port": 99999 } }' >"$dir/bad.json"
 check "net.port" --config "$dir/bad.json"
