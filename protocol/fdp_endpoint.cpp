@@ -302,6 +302,7 @@ std::unique_ptr<FdpReceiver> FdpReceiver::open(const NetConfig& net_in, Receiver
   if (!sock) return nullptr;
   r->data_ = std::move(*sock);
   if (base.gro) r->data_.enableGro();
+  r->data_.setReceiveCoalescing(base.coalesce_wait, base.coalesce_min_buffers);
   // The credit window must fit the kernel's socket buffer, or datagrams the window allows
   // are dropped before they are read. The kernel charges each datagram its buffer's true
   // size (about twice the payload for small datagrams), so a third of the buffer is granted.

@@ -37,6 +37,10 @@ struct ReceiverConfig {
   uint64_t seed = 1;  // back-off randomness
   // Endpoint only (FdpReceiver): take coalesced datagrams from the kernel (UDP_GRO).
   bool gro = true;
+  // Endpoint only: UdpSocket::setReceiveCoalescing (wait once this long when fewer than
+  // coalesce_min_buffers receive buffers are waiting). 0 = off, the default.
+  Micros coalesce_wait = 0;
+  size_t coalesce_min_buffers = 8;
 };
 
 struct ReceiverStats {

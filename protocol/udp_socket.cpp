@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <cstring>
+#include <ctime>
 
 namespace glcave {
 
@@ -488,6 +489,18 @@ size_t UdpSocket::receiveBatch(RecvBatch& b) {
       stats_.last_recv_errno = errno;
     }
     return 0;
+  }
+  if (coalesce_us_ > 0 && static_cast<size_t>(r) < std::min(coalesce_min_, b.capacity_)) {
+    ++stats_.recv_coalesce_waits;
+    timespec ts{static_cast<time_t>(coalesce_us_ / 1'000'000),
+                static_cast<long>(coalesce_us_ % 1'000'000) * 1000};
+    nanosleep(&ts, nullptr);
+    int more;
+    do {
+      more = ::recvmmsg(fd_, b.msgs_.data() + r, static_cast<unsigned>(b.capacity_ - size_t(r)),
+                        MSG_DONTWAIT, nullptr);
+    } while (more < 0 && errno == EINTR);
+    if (more > 0) r += more;
   }
   b.buffers_ = static_cast<size_t>(r);
   ++stats_.recv_calls;

@@ -125,11 +125,12 @@ struct SocketStats {
   uint64_t send_eperm = 0;    // EPERM: dropped by a firewall rule
   uint64_t recv_errors = 0;
   uint64_t recv_truncated = 0;
-  uint64_t send_calls = 0;     // sendto/sendmmsg system calls
-  uint64_t gso_messages = 0;   // GSO messages sent (each carried several datagrams)
-  uint64_t gso_refused = 0;    // the kernel refused a GSO send: GSO turned off, resent plain
-  uint64_t recv_calls = 0;     // recvmmsg calls that returned data
-  uint64_t gro_coalesced = 0;  // receive buffers that held more than one datagram
+  uint64_t send_calls = 0;           // sendto/sendmmsg system calls
+  uint64_t gso_messages = 0;         // GSO messages sent (each carried several datagrams)
+  uint64_t gso_refused = 0;          // the kernel refused a GSO send: GSO turned off, resent plain
+  uint64_t recv_calls = 0;           // recvmmsg calls that returned data
+  uint64_t gro_coalesced = 0;        // receive buffers that held more than one datagram
+  uint64_t recv_coalesce_waits = 0;  // receiveBatch waited for more (setReceiveCoalescing)
   int last_send_errno = 0;
   int last_recv_errno = 0;
 };
@@ -191,6 +192,13 @@ class UdpSocket {
   // Asks the kernel to hand over coalesced datagrams (UDP_GRO); receiveBatch splits them.
   // False if the kernel does not know the option (datagrams then arrive one by one).
   bool enableGro();
+  // When a receiveBatch finds fewer than `min_buffers` receive buffers waiting, it sleeps
+  // `wait_us` once and takes what arrived meanwhile into the same batch: fewer wake-ups and
+  // calls per datagram when datagrams trickle in, at up to wait_us of added latency. 0 = off.
+  void setReceiveCoalescing(int64_t wait_us, size_t min_buffers) {
+    coalesce_us_ = wait_us;
+    coalesce_min_ = min_buffers;
+  }
   // Replaces the send system call (tests only; nullptr restores sendmmsg).
   void setSendFunctionForTest(SendmmsgFunction f) { sendmmsg_ = std::move(f); }
   // Non-blocking: fills `batch` with up to its capacity of waiting receive buffers; returns
@@ -218,6 +226,8 @@ class UdpSocket {
 
   int fd_ = -1;
   bool gso_ = false;
+  int64_t coalesce_us_ = 0;
+  size_t coalesce_min_ = 0;
   std::vector<Endpoint> destinations_;
   SocketStats stats_;
   SendmmsgFunction sendmmsg_;

@@ -8,10 +8,12 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <chrono>
 #include <cstring>
 #include <fstream>
 #include <set>
 #include <string>
+#include <thread>
 
 namespace glcave {
 namespace {
@@ -316,6 +318,45 @@ TEST(UdpSocket, NothingWaitingReturnsZero) {
   EXPECT_EQ(b.size(), 0u);
   EXPECT_EQ(a->stats().recv_errors, 0u);
   EXPECT_TRUE(a->waitWritable(10));
+}
+
+TEST(UdpSocket, ReceiveCoalescingTakesWhatArrivesDuringTheWait) {
+  std::string err;
+  auto tx = UdpSocket::openBound(*Endpoint::parse("127.0.0.1:0"), &err);
+  ASSERT_TRUE(tx.has_value()) << err;
+  auto rx = UdpSocket::openBound(*Endpoint::parse("127.0.0.1:0"), &err);
+  ASSERT_TRUE(rx.has_value()) << err;
+  std::vector<uint8_t> p(100, 7);
+  RecvBatch batch(16);
+
+  // Off (the default): one datagram waiting is taken alone, no wait.
+  ASSERT_TRUE(tx->sendTo(rx->localEndpoint(), p));
+  ASSERT_TRUE(rx->waitReadable(1000));
+  EXPECT_EQ(rx->receiveBatch(batch), 1u);
+  EXPECT_EQ(rx->stats().recv_coalesce_waits, 0u);
+
+  // On: fewer than 4 waiting, so the call waits once and takes the second datagram, sent
+  // while it waits, in the same batch.
+  rx->setReceiveCoalescing(300'000, 4);
+  ASSERT_TRUE(tx->sendTo(rx->localEndpoint(), p));
+  ASSERT_TRUE(rx->waitReadable(1000));
+  std::thread late([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    tx->sendTo(rx->localEndpoint(), p);
+  });
+  size_t got = rx->receiveBatch(batch);
+  late.join();
+  EXPECT_EQ(got, 2u);
+  EXPECT_EQ(rx->stats().recv_coalesce_waits, 1u);
+
+  // At least min_buffers waiting: taken at once, no wait.
+  for (int i = 0; i < 5; ++i) ASSERT_TRUE(tx->sendTo(rx->localEndpoint(), p));
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  EXPECT_EQ(rx->receiveBatch(batch), 5u);
+  EXPECT_EQ(rx->stats().recv_coalesce_waits, 1u);
+  EXPECT_EQ(rx->receiveBatch(batch), 0u);  // nothing waiting: no wait either
+  EXPECT_EQ(rx->stats().recv_coalesce_waits, 1u);
+  EXPECT_EQ(rx->stats().recv_errors, 0u);
 }
 
 }  // namespace

@@ -10,14 +10,20 @@
 #
 #   tests/bench/fdp_link_bench.sh GLCAVE_FDP TCP_BENCH [--rates "200mbit 400mbit"] [--runs 3]
 #       [--bytes 48M] [--prefix hfdpl] [--port 47160] [--group 239.255.71.60]
+#       [--verify blake2b|crc32c|none] [--variant-recv-args "--coalesce-us 200"]
+#
+# --verify: the end-to-end check of both transports (common/bulk_stream.h; blake2b default).
+# --variant-recv-args: adds a case fdpx-4, fdp-4 with these extra options for every
+# glcave-fdp recv, in the same rounds (ratios fdpx-4 / fdp-4 and / tcp-1 printed).
 #
 # Prints one line per run and, per rate, the medians and the per-round ratio fdp-4 / tcp-1.
 # Goodput = payload bytes per receiver / the sender's time to all acknowledged; CPU = user +
 # sys of the whole process (GNU time) per MB, receivers' the mean over the receivers.
 set -u
-[ $# -ge 2 ] || { sed -n 2,16p "$0" >&2; exit 2; }
+[ $# -ge 2 ] || { sed -n 2,21p "$0" >&2; exit 2; }
 fdp=$1 tcp=$2
 shift 2
+verify=blake2b variant_args=""
 rates="200mbit 400mbit" runs=3 bytes=48M prefix=hfdpl port=47160 group=239.255.71.60
 while [ $# -gt 0 ]; do
   case $1 in
@@ -27,6 +33,8 @@ while [ $# -gt 0 ]; do
     --prefix) prefix=$2; shift 2 ;;
     --port) port=$2; shift 2 ;;
     --group) group=$2; shift 2 ;;
+    --verify) verify=$2; shift 2 ;;
+    --variant-recv-args) variant_args=$2; shift 2 ;;
     *) echo "fdp_link_bench: unknown option '$1'" >&2; exit 2 ;;
   esac
 done
@@ -68,13 +76,13 @@ set_rate() {
   done
 }
 
-# one_fdp N PORT GROUP -> "goodput sender_cpu ok rtx receiver_cpu"
+# one_fdp N PORT GROUP [RECV_ARGS] -> "goodput sender_cpu ok rtx receiver_cpu"
 one_fdp() {
-  local n=$1 prt=$2 grp=$3 k ok=1 expect=""
-  local opts="--group $grp --port $prt --datagram-size 1400"
+  local n=$1 prt=$2 grp=$3 extra=${4:-} k ok=1 expect=""
+  local opts="--group $grp --port $prt --datagram-size 1400 --verify $verify"
   pids=()
   for k in $(seq 1 "$n"); do
-    ip netns exec "$P-s$k" timeout 120 $TIME -f "%U %S" -o "$logs/rtime$k" "$fdp" recv $opts \
+    ip netns exec "$P-s$k" timeout 120 $TIME -f "%U %S" -o "$logs/rtime$k" "$fdp" recv $opts $extra \
       --interface 10.77.0.$((k + 1)) --name r$k >"$logs/r$k" 2>&1 &
     pids+=($!)
     expect+="${expect:+,}r$k"
@@ -103,12 +111,12 @@ one_tcp() {
   pids=()
   # The sender listens first; receivers retry their connect until it does.
   ip netns exec "$P-m" timeout 120 $TIME -f "%U %S" -o "$logs/time" "$tcp" send --host 10.77.0.1 \
-    --port "$prt" --receivers "$n" --bytes "$bytes" --max-size 4M >"$logs/ts" 2>&1 &
+    --port "$prt" --receivers "$n" --bytes "$bytes" --max-size 4M --verify "$verify" >"$logs/ts" 2>&1 &
   local spid=$!
   sleep 0.3
   for k in $(seq 1 "$n"); do
     ip netns exec "$P-s$k" timeout 120 $TIME -f "%U %S" -o "$logs/rtime$k" "$tcp" recv \
-      --host 10.77.0.1 --port "$prt" --name t$k >"$logs/t$k" 2>&1 &
+      --host 10.77.0.1 --port "$prt" --name t$k --verify "$verify" >"$logs/t$k" 2>&1 &
     pids+=($!)
   done
   wait "$spid" || ok=0
@@ -131,6 +139,7 @@ median() { tr ' ' '\n' | grep -v '^$' | sort -g | awk '{ v[NR] = $1 } END {
 declare -A res
 start=$(date +%s)
 cases="tcp-1 fdp-1 fdp-4 tcp-4"
+[ -n "$variant_args" ] && cases="tcp-1 fdp-1 fdp-4 fdpx-4 tcp-4"
 for rate in $rates; do
   set_rate "$rate"
   for r in $(seq 1 "$runs"); do
@@ -149,6 +158,7 @@ for rate in $rates; do
       case $cs in
         tcp-*) out=$(one_tcp "$n" "$prt") ;;
         fdp-*) out=$(one_fdp "$n" "$prt" "$grp") ;;
+        fdpx-*) out=$(one_fdp "$n" "$prt" "$grp" "$variant_args") ;;
       esac
       read -r g sc ok rtx rcpu <<<"$out"
       res[$rate,$cs,g]+="$g "
@@ -177,17 +187,21 @@ for rate in $rates; do
   done
 done
 echo
+ratios="fdp-4/tcp-1"
+[ -n "$variant_args" ] && ratios+=" fdpx-4/tcp-1 fdpx-4/fdp-4" && echo "fdpx-4: recv $variant_args"
 for rate in $rates; do
-  line="  $rate: fdp-4/tcp-1 per round:"
-  all=""
-  for r in $(seq 1 "$runs"); do
-    a=${res[$rate,fdp-4,round$r]:-} b=${res[$rate,tcp-1,round$r]:-}
-    [ -n "$a" ] && [ -n "$b" ] || continue
-    x=$(awk -v a="$a" -v b="$b" 'BEGIN { printf "%.3f", (b > 0 ? a / b : 0) }')
-    line+=" $x"
-    all+="$x "
+  for q in $ratios; do
+    line="  $rate: $q per round:"
+    all=""
+    for r in $(seq 1 "$runs"); do
+      a=${res[$rate,${q%/*},round$r]:-} b=${res[$rate,${q#*/},round$r]:-}
+      [ -n "$a" ] && [ -n "$b" ] || continue
+      x=$(awk -v a="$a" -v b="$b" 'BEGIN { printf "%.3f", (b > 0 ? a / b : 0) }')
+      line+=" $x"
+      all+="$x "
+    done
+    echo "$line; median $(median <<<"$all")"
   done
-  echo "$line; median $(median <<<"$all")"
 done
 echo
 echo "total $(($(date +%s) - start)) s"
