@@ -5,6 +5,25 @@
 # The master's eth0 segments UDP GSO runs (gso_max_segs 1), as a NIC without UDP
 # segmentation offload does, so a loss rule on the receivers drops single datagrams.
 
+# bench_workdir NAME: a fresh folder $logs (/tmp/NAME.XXXXXX) for the run's logs, empty
+# arrays pids and ns_list, and traps that on exit kill every pid in pids, delete every
+# namespace in ns_list and remove $logs.
+bench_workdir() {
+  logs=$(mktemp -d "/tmp/$1.XXXXXX")
+  pids=()
+  ns_list=()
+  trap bench_cleanup EXIT
+  trap 'exit 130' INT TERM
+}
+bench_cleanup() {
+  local x
+  for x in "${pids[@]}"; do kill "$x" 2>/dev/null; done
+  for x in "${ns_list[@]}"; do ip netns del "$x" 2>/dev/null; done
+  rm -rf "$logs"
+}
+# field NAME LINE: the VALUE of the first " NAME=VALUE" in LINE.
+field() { sed -n "s/.* $1=\([^ ]*\).*/\1/p" <<<"$2" | head -1; }
+
 # bench_make_hosts PREFIX N: returns non-zero when a namespace cannot be made.
 bench_make_hosts() {
   local P=$1 n=$2 h i=1

@@ -66,25 +66,14 @@ have_ns=1
 { [ "$(id -u)" -eq 0 ] && command -v nft >/dev/null; } || have_ns=0
 
 P="$prefix$$"
-logs=$(mktemp -d /tmp/fdp-compare.XXXXXX)
-pids=()
-ns_list=()
-cleanup() {
-  local x
-  for x in "${pids[@]}"; do kill "$x" 2>/dev/null; done
-  for x in "${ns_list[@]}"; do ip netns del "$x" 2>/dev/null; done
-  rm -rf "$logs"
-}
-trap cleanup EXIT
-trap 'exit 130' INT TERM
-field() { sed -n "s/.* $1=\([^ ]*\).*/\1/p" <<<"$2" | head -1; }
+source "$(dirname "$0")/bench_netns.sh"
+bench_workdir fdp-compare
 run_in() {
   local ns=$1
   shift
   if [ -n "$ns" ]; then ip netns exec "$ns" "$@"; else "$@"; fi
 }
 
-source "$(dirname "$0")/bench_netns.sh"
 make_hosts() { bench_make_hosts "$P" 4; }
 set_loss() { # RATE
   local k

@@ -49,20 +49,9 @@ if [ "$(id -u)" -ne 0 ] || ! command -v tc >/dev/null; then
 fi
 
 P="$prefix$$"
-logs=$(mktemp -d /tmp/fdp-link.XXXXXX)
-pids=()
-ns_list=()
-cleanup() {
-  local x
-  for x in "${pids[@]}"; do kill "$x" 2>/dev/null; done
-  for x in "${ns_list[@]}"; do ip netns del "$x" 2>/dev/null; done
-  rm -rf "$logs"
-}
-trap cleanup EXIT
-trap 'exit 130' INT TERM
-field() { sed -n "s/.* $1=\([^ ]*\).*/\1/p" <<<"$2" | head -1; }
-
 source "$(dirname "$0")/bench_netns.sh"
+bench_workdir fdp-link
+
 bench_make_hosts "$P" 4 || { echo "fdp_link_bench: skipped: cannot make namespaces" >&2; exit 0; }
 
 # set_rate RATE: tbf on both ends of every host's veth. The queue (limit) holds more than

@@ -36,19 +36,8 @@ have_ns=1
 { [ "$(id -u)" -eq 0 ] && command -v nft >/dev/null; } || have_ns=0
 
 p="gcb$$"
-logs=$(mktemp -d /tmp/gcv-bench.XXXXXX)
-pids=()
-ns_list=()
-cleanup() {
-  local x
-  for x in "${pids[@]}"; do kill "$x" 2>/dev/null; done
-  for x in "${ns_list[@]}"; do ip netns del "$x" 2>/dev/null; done
-  rm -rf "$logs"
-}
-trap cleanup EXIT
-trap 'exit 130' INT TERM
-
-field() { sed -n "s/.* $1=\([^ ]*\).*/\1/p" <<<"$2" | head -1; }
+source "$(dirname "$0")/bench_netns.sh"
+bench_workdir gcv-bench
 mb() { # "128M" -> MB (1e6 bytes)
   local v=${1%[KMG]} u=${1: -1}
   case $u in K) v=$((v << 10)) ;; M) v=$((v << 20)) ;; G) v=$((v << 30)) ;; *) v=$1 ;; esac
@@ -149,7 +138,6 @@ norm_case() {
     "$([ $ok = 1 ] && echo yes || echo NO)"
 }
 
-source "$(dirname "$0")/bench_netns.sh"
 make_hosts() { bench_make_hosts "$@"; }
 drop_hosts() { bench_drop_hosts "$@"; }
 set_loss() { # PREFIX N RATE
