@@ -1210,6 +1210,8 @@ struct Journal::Impl {
     std::unordered_map<Res, uint32_t, ResHash> slots;  // attrib: slot values at the push
     uint32_t active_unit = 0, matrix_mode = 0;
     uint32_t list_base = 0;
+    bool in_call = false;  // pushed by a called list (callList): acc_at, its first access
+    size_t acc_at = 0;
   };
   struct Ctx {
     uint32_t share = 0;  // the context whose objects this one shares (itself: its own)
@@ -1231,35 +1233,22 @@ struct Journal::Impl {
   std::unordered_map<Res, uint32_t, ResHash> names;
   std::unordered_map<Res, uint32_t, ResHash> slots;                     // binding slot -> identity
   std::unordered_map<uint32_t, std::unordered_set<uint32_t>> attached;  // program -> shaders
-  // Display lists (identity): the context state their body sets when called, as state keys
-  // (group << 48 | key, context left out); `opaque` when the body does something else to
-  // state (matrices, bindings, a nested call...) the journal cannot replay by a call.
-  struct ListEffects {
-    std::unordered_set<uint64_t> writes;
-    std::unordered_set<uint64_t> reads;  // state read when called (a light's position: the
-                                         // modelview matrix)
-    // State of the texture unit active at the call (its enables, environment and coordinate
-    // generation): (group, key without the unit).
-    std::vector<std::pair<uint32_t, uint64_t>> unit_writes;
-    bool opaque = false;
-    bool sets() const { return !writes.empty() || !unit_writes.empty(); }
-    void merge(const ListEffects& o) {
-      writes.insert(o.writes.begin(), o.writes.end());
-      reads.insert(o.reads.begin(), o.reads.end());
-      unit_writes.insert(unit_writes.end(), o.unit_writes.begin(), o.unit_writes.end());
-    }
-  };
-  // The accesses of calling lists with effects `fx` (glCallList, glCallLists).
-  void callEffects(const ListEffects& fx, Entry& e) {
-    for (uint64_t b : fx.writes) writeState(e, Res{kState << 56 | cur, b}, Mode::kWriteFull);
-    for (uint64_t b : fx.reads) e.acc.push_back({Res{kState << 56 | cur, b}, Mode::kRead});
-    const uint64_t unit = curCtx().active_unit;
-    for (const auto& [g, k] : fx.unit_writes)
-      writeState(e, state(cur, g, (g == gEnable ? unit << 32 : unit << 40) | k), Mode::kWriteFull);
-    if (!fx.unit_writes.empty()) e.acc.push_back({state(cur, gActiveUnit, 0), Mode::kRead});
-  }
-  std::unordered_map<uint32_t, ListEffects> list_effects;
-  void noteCompiled(uint16_t id, std::span<const uint8_t> body, const Rule& rule, uint32_t cap);
+  // Display lists (identity): the records compiled into each body (command id, length,
+  // body), analysed again at each call as if issued there (callList).
+  std::unordered_map<uint32_t, std::vector<uint8_t>> list_bodies;
+  // A call in progress (callList): its depth (GL's nesting limit is 64), its records analysed
+  // so far (bounded: past it the call is not rebuilt), whether it cannot be rebuilt (a push
+  // or pop without its partner inside it, a command without a rule), and what it has fully written
+  // (a later read of that inside the call reads the call's own value, not an earlier record's).
+  static constexpr int kMaxListNesting = 64;
+  static constexpr size_t kMaxCallRecords = 1 << 16;
+  int call_depth = 0;
+  size_t call_records = 0;
+  bool call_failed = false;
+  std::unordered_set<Res, ResHash> call_written;
+  void callList(uint32_t l, Entry& e);
+  void runLists(const std::vector<uint32_t>& lists, bool add_base, Entry& e);
+  void callTop(const std::vector<uint32_t>& lists, bool add_base, Entry& e);
   std::unordered_map<uint32_t, Ctx> ctxs;  // (never erased: pointers into it stay valid)
   uint32_t cur = 0;
   Ctx* cur_ctx = nullptr;  // ctxs[cur_ctx_id]
@@ -1294,6 +1283,7 @@ struct Journal::Impl {
       uint32_t id = free_ids.back();
       free_ids.pop_back();
       ids[id] = Identity{kind, true};
+      list_bodies.erase(id);
       return id;
     }
     ids.push_back(Identity{kind, true});
@@ -1529,6 +1519,7 @@ void Journal::Impl::deleteIdentity(uint32_t identity, Entry& e) {
     }
   if (!d.pending_delete) d.alive = false;
   attached.erase(identity);
+  list_bodies.erase(identity);  // a call of its name now calls nothing
   // The object's own slots (a vertex array's element buffer) go with it.
   for (auto it = slots.begin(); it != slots.end();)
     it = typeOf(it->first) == kObj && ownerOf(it->first) == identity ? slots.erase(it) : ++it;
@@ -1682,67 +1673,86 @@ void Journal::Impl::special(uint16_t id, std::span<const uint8_t> body, Entry& e
   }
 }
 
-void Journal::Impl::noteCompiled(uint16_t id, std::span<const uint8_t> body, const Rule& rule,
-                                 uint32_t cap) {
-  Ctx& c = curCtx();
-  ListEffects& fx = list_effects[c.list];
-  if (id == gl::k_glListBase) {
-    fx.opaque = true;  // changes which lists a later glCallLists calls
-    return;
-  }
-  auto fv = [&](size_t i) { return i < f.size() ? static_cast<uint32_t>(f[i].v) : 0u; };
-  switch (rule.op) {
-    case Op::kBegin:
-    case Op::kEnd:
-    case Op::kSkip:
-      return;              // vertices: no state
-    case Op::kTexUnitKey:  // glTexEnv* (target, pname, ...): the unit active at the call's
-      fx.unit_writes.push_back({gTexEnv, uint64_t{fv(0) & 0xFFFF} << 24 | fv(1)});
-      return;
-    case Op::kTexGen:  // glTexGen* (coord, pname, ...); an eye plane reads the modelview
-      fx.unit_writes.push_back({gTexGen, uint64_t{fv(0) & 0xFFFF} << 24 | fv(1)});
-      if (fv(1) == kEyePlane) fx.reads.insert(state(cur, gMatrix, kModelview).b);
-      return;
-    case Op::kEnable:
-      if (unitCap(cap)) {  // the texture unit's enables: of the unit active at the call
-        fx.unit_writes.push_back({gEnable, cap});
-        return;
-      }
-      [[fallthrough]];
-    case Op::kState:
-    case Op::kStateKey1:
-    case Op::kStencil:
-    case Op::kMaterial:
-    case Op::kCurrent:
-    case Op::kCurrentTex:
-    case Op::kCurrentAttrib:
-    case Op::kLight:
-    case Op::kClipPlane: {
-      // What the command writes, found by analysing it as if it ran now, with the list, the
-      // glBegin and the push scopes set aside (compiling changes none of them).
-      Entry scratch;
-      std::vector<Scope> scopes = std::move(c.scopes);
-      c.scopes.clear();
-      const uint32_t list = c.list;
-      const bool in_begin = c.in_begin;
-      c.list = 0;
-      c.in_begin = false;
-      std::string ignored;
-      const bool ok = analyse(id, body, scratch, &ignored);
-      c.list = list;
-      c.in_begin = in_begin;
-      c.scopes = std::move(scopes);
-      if (!ok) break;
-      for (const Access& a : scratch.acc) {
-        if (typeOf(a.res) == kState && a.mode == Mode::kWriteFull) fx.writes.insert(a.res.b);
-        if (typeOf(a.res) == kState && a.mode == Mode::kRead) fx.reads.insert(a.res.b);
-      }
-      return;
-    }
-    default:
+// Runs list `l`'s body (a nested call): each record analysed as if issued now, its accesses
+// added to the call's record e.
+void Journal::Impl::callList(uint32_t l, Entry& e) {
+  if (call_depth >= kMaxListNesting || call_failed) return;  // GL stops there
+  auto it = l ? list_bodies.find(l) : list_bodies.end();
+  if (it == list_bodies.end()) return;  // not a list (undefined, deleted): no effect
+  // (A read of the body itself: a body compiled later under the same name does not make
+  // this one go while the call is kept.)
+  e.acc.push_back({obj(l, sub(kSubListBody, 0)), Mode::kReadSub});
+  // (A copy: a nested glNewList cannot happen, but the map may rehash as lists are named.)
+  const std::vector<uint8_t> body = it->second;
+  ++call_depth;
+  std::string ignored;
+  for (size_t at = 0; at + 6 <= body.size() && !call_failed;) {
+    uint16_t id;
+    uint32_t len;
+    std::memcpy(&id, body.data() + at, 2);
+    std::memcpy(&len, body.data() + at + 2, 4);
+    at += 6;
+    if (++call_records > kMaxCallRecords) {
+      call_failed = true;
       break;
+    }
+    const size_t from = e.acc.size();
+    analyse(id, std::span<const uint8_t>(body.data() + at, len), e, &ignored);
+    at += len;
+    // Reads of what the call itself wrote in full before are of the call's own value.
+    size_t w = from;
+    for (size_t i = from; i < e.acc.size(); ++i) {
+      const Access& a = e.acc[i];
+      if (a.mode == Mode::kRead && typeOf(a.res) == kState && call_written.count(a.res)) continue;
+      e.acc[w++] = a;
+    }
+    e.acc.resize(w);
+    for (size_t i = from; i < e.acc.size(); ++i)
+      if (e.acc[i].mode == Mode::kWriteFull && typeOf(e.acc[i].res) == kState)
+        call_written.insert(e.acc[i].res);
   }
-  fx.opaque = true;
+  --call_depth;
+}
+
+// Runs the lists named `lists` (glListBase added when `add_base`, one list at a time, as GL
+// does: a list run before may change the base); names that are no list do nothing.
+void Journal::Impl::runLists(const std::vector<uint32_t>& lists, bool add_base, Entry& e) {
+  for (uint32_t n : lists) {
+    if (call_failed) return;
+    uint32_t name = n;
+    if (add_base) {
+      e.acc.push_back({state(cur, cmdGroup(gl::k_glListBase), 0), Mode::kRead});
+      name += curCtx().list_base;
+    }
+    auto nm = names.find(nameKey(kList, name));
+    if (nm != names.end()) callList(nm->second, e);
+  }
+}
+
+// A glCallList or glCallLists at the top (not compiled into a list). When a push or pop in
+// the lists it runs has no partner inside the call, a command in them has no rule, or it
+// runs too many records, the call is not rebuilt: it keeps no accesses and the state is
+// left as before it (docs/gl-stream.md "Not rebuilt").
+void Journal::Impl::callTop(const std::vector<uint32_t>& lists, bool add_base, Entry& e) {
+  Ctx& c = curCtx();
+  const Ctx saved_ctx = c;
+  const auto saved_slots = slots;
+  const size_t acc_from = e.acc.size();
+  const size_t scopes_before = c.scopes.size();
+  call_records = 0;
+  call_failed = false;
+  call_written.clear();
+  runLists(lists, add_base, e);
+  Ctx& c2 = curCtx();
+  if (c2.scopes.size() != scopes_before || e.kind != Entry::kNormal) call_failed = true;
+  if (call_failed) {
+    c2 = saved_ctx;
+    slots = saved_slots;
+    e.acc.resize(acc_from);
+    e.kind = Entry::kNormal;
+  }
+  call_written.clear();
+  call_failed = false;
 }
 
 bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e,
@@ -1780,7 +1790,16 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
   }
   // Inside glNewList/glEndList commands are compiled, not run (life commands run at once).
   if (c.list && rule.op != Op::kEndList && rule.op != Op::kLife) {
-    noteCompiled(id, body, rule, v(0));
+    // (glBegin..glEnd in a body: vertex data, no state; glNewList there: an error in GL.)
+    if (rule.op != Op::kBegin && rule.op != Op::kNewList) {
+      std::vector<uint8_t>& b = list_bodies[c.list];
+      const uint32_t len = static_cast<uint32_t>(body.size());
+      const size_t at = b.size();
+      b.resize(at + 6 + body.size());
+      std::memcpy(b.data() + at, &id, 2);
+      std::memcpy(b.data() + at + 2, &len, 4);
+      if (!body.empty()) std::memcpy(b.data() + at + 6, body.data(), body.size());
+    }
     writeObj(e, c.list, sub(kSubListBody, 0), false);
     const char* nm = gl::kWire[id].names;
     for (size_t i = 0; nm[i]; ++i)
@@ -1799,6 +1818,10 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
       c.in_begin = true;
       return true;
     case Op::kUnclassified: {
+      if (call_depth > 0) {  // in a called list: its effect is unknown
+        call_failed = true;
+        return true;
+      }
       e.kind = Entry::kUnclassified;
       const char* nm = gl::kWire[id].names;
       for (size_t i = 0; nm[i]; ++i)
@@ -1933,7 +1956,12 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
         if (c.matrix_mode == kTextureMode)
           e.acc.push_back({state(cur, gActiveUnit, 0), Mode::kRead});
       }
-      e.kind = Entry::kPending;  // kept until its pop says what it protects
+      if (call_depth > 0) {  // inside a called list: its pop should come in the same call
+        s.in_call = true;
+        s.acc_at = e.acc.size();
+      } else {
+        e.kind = Entry::kPending;  // kept until its pop says what it protects
+      }
       c.scopes.push_back(std::move(s));
       return true;
     }
@@ -1949,8 +1977,43 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
           break;
         }
       if (at < 0) return true;  // a stack underflow on the master too: nothing to keep
+      if (call_depth > 0 && !c.scopes[static_cast<size_t>(at)].in_call) {
+        call_failed = true;  // a called list pops what was pushed before the call
+        return true;
+      }
       Scope s = std::move(c.scopes[static_cast<size_t>(at)]);
       c.scopes.erase(c.scopes.begin() + at);
+      if (s.in_call) {
+        // Push and pop in one call: what the pop restores was not changed by the call, so
+        // the writes of it since the push are not the call's effect.
+        std::vector<Res> restored;
+        if (attrib) {
+          for (const Res& r : s.written)
+            if (restoredByPop(r, s.mask)) restored.push_back(r);
+          for (auto& [slot, val] : s.slots)
+            if (restoredByPop(slot, s.mask)) slots[slot] = val;
+          if (s.mask & (kTransformBit | kEnableBit)) c.matrix_mode = s.matrix_mode;
+          if (s.mask & kTextureBit) c.active_unit = s.active_unit;
+          if (s.mask & kListBit) c.list_base = s.list_base;
+        } else {
+          restored.push_back(s.matrix);
+        }
+        std::unordered_set<Res, ResHash> back(restored.begin(), restored.end());
+        size_t w = s.acc_at;
+        for (size_t i = s.acc_at; i < e.acc.size(); ++i) {
+          const Access& a = e.acc[i];
+          const bool write = a.mode == Mode::kWriteFull || a.mode == Mode::kWritePart;
+          if (write && back.count(a.res)) continue;
+          e.acc[w++] = a;
+        }
+        e.acc.resize(w);
+        for (const Res& r : restored) {
+          call_written.erase(r);
+          for (Scope& o : c.scopes)
+            if (o.attrib && o.written.insert(r).second && isSlot(r)) o.slots[r] = slotValue(r);
+        }
+        return true;
+      }
       auto pushed = std::lower_bound(entries.begin(), entries.end(), s.seq,
                                      [](const Entry& x, uint64_t q) { return x.seq < q; });
       if (pushed == entries.end() || pushed->seq != s.seq) {
@@ -1988,7 +2051,7 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
       uint32_t l = lookup(kList, v(0));
       writeObj(e, l, sub(kSubListBody, 0), true);
       c.list = l;
-      list_effects[l] = {};  // a new body
+      list_bodies[l].clear();  // a new body
       return true;
     }
     case Op::kEndList:
@@ -1996,19 +2059,18 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
       c.list = 0;
       return true;
     case Op::kCallList: {
-      // A call sets the state its list's body sets: kept while one of those is the last word
-      // on it (with the body it runs), so a late joiner's state is the master's.
-      uint32_t l = lookup(kList, v(0));
-      auto it = l ? list_effects.find(l) : list_effects.end();
-      if (it == list_effects.end() || it->second.opaque || !it->second.sets()) return true;
-      e.acc.push_back({obj(l, sub(kSubListBody, 0)), Mode::kRead});
-      callEffects(it->second, e);
+      // A call runs its list's body: analysed as if its records were issued here (the body
+      // compiled last, the state of the moment), so the call is kept while it has the last
+      // word on some state, with the body it runs and what that reads.
+      const std::vector<uint32_t> one{v(0)};
+      if (call_depth > 0)
+        runLists(one, false, e);
+      else
+        callTop(one, false, e);
       return true;
     }
     case Op::kCallLists: {
       // glCallLists(n, type, lists): list k is glListBase + lists[k], read as `type` says.
-      // Analysed as glCallList is: kept (with every list it runs and the list base it
-      // needs) when its lists set context state, unless one of them does more than that.
       const int32_t n = static_cast<int32_t>(v(0));
       const uint32_t type = v(1);
       const size_t per = type >= 0x1400 && type <= 0x1409 ? gl::callListsBytes(1, type) : 0;
@@ -2016,8 +2078,8 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
           f[2].bytes.size() < per * static_cast<size_t>(n))
         return true;
       const uint8_t* b = f[2].bytes.data();
-      std::unordered_set<uint32_t> lists;
-      ListEffects all;
+      std::vector<uint32_t> lists;
+      lists.reserve(static_cast<size_t>(n));
       for (int32_t k = 0; k < n; ++k, b += per) {
         int64_t x = 0;
         switch (type) {
@@ -2053,20 +2115,13 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
             for (size_t i = 0; i < per; ++i) x = x << 8 | b[i];
             break;
         }
-        const uint32_t name = c.list_base + static_cast<uint32_t>(x);
-        auto nm = names.find(nameKey(kList, name));
-        if (nm == names.end()) continue;  // not a list: GL skips it
-        auto it = list_effects.find(nm->second);
-        if (it == list_effects.end()) continue;
-        if (it->second.opaque) return true;
-        if (!it->second.sets()) continue;
-        lists.insert(nm->second);
-        all.merge(it->second);
+        lists.push_back(static_cast<uint32_t>(x));
       }
-      if (!all.sets()) return true;
-      for (uint32_t l : lists) e.acc.push_back({obj(l, sub(kSubListBody, 0)), Mode::kRead});
-      e.acc.push_back({state(cur, cmdGroup(gl::k_glListBase), 0), Mode::kRead});
-      callEffects(all, e);
+      // (f is scratch: the lists' records are parsed into it as they run.)
+      if (call_depth > 0)
+        runLists(lists, true, e);
+      else
+        callTop(lists, true, e);
       return true;
     }
     case Op::kBindTexture: {

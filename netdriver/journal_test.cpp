@@ -3,7 +3,11 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
+#include <cstring>
+#include <map>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "gl_model.h"
@@ -399,7 +403,7 @@ TEST(Journal, ACalledListsListsStateIsRebuiltToo) {
     EXPECT_EQ(count(l, "glCallLists"), 0u);
   }
   {
-    // A list that changes a matrix cannot be called again in a snapshot: the call goes.
+    // A list that changes a matrix: the call stays, its translation is the last word.
     Stream s;
     start(s);
     s.cmd("glNewList").i(20).i(0x1300);
@@ -410,7 +414,7 @@ TEST(Journal, ACalledListsListsStateIsRebuiltToo) {
     journal::Journal j;
     ASSERT_TRUE(j.add(s.take()));
     j.endFrame(1);
-    EXPECT_EQ(count(listing(j.snapshot()), "glCallLists"), 0u);
+    EXPECT_EQ(count(listing(j.snapshot()), "glCallLists"), 1u);
   }
 }
 
@@ -1066,4 +1070,393 @@ TEST(JournalFastPaths, TheSameCommandAgainAcrossContextsProgramsAndBeginEnd) {
   EXPECT_EQ(count(l, "glColor4f"), 2u);  // one per context
   EXPECT_EQ(count(l, "glUniform1f"), 3u);
   EXPECT_EQ(count(l, "glEnable"), 3u);
+}
+
+// ---------------------------------------------------------------- calling lists
+
+namespace {
+
+// A small model of the GL state calling lists touches (matrices and their stacks, the
+// matrix mode, the active unit and texture bindings, enables under glPushAttrib
+// (GL_ENABLE_BIT, GL_TEXTURE_BIT), the shade model, glListBase, the lists' bodies and
+// texture levels' contents), run over records: the state a late joiner gets from a snapshot
+// must be the state the whole stream gives. It is written from GL's rules, apart from the
+// journal, so it checks the journal's analysis rather than repeats it.
+struct Model {
+  using Mat = std::array<float, 16>;
+  static Mat identity() { return {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1}; }
+  std::map<uint64_t, std::vector<Mat>> stacks;  // (unit << 32 | mode) -> stack, top last
+  uint32_t mode = 0x1700, unit = 0, shade = 0x1D01, base = 0;
+  std::map<uint64_t, uint32_t> bound;                // unit << 32 | target -> texture
+  std::map<uint32_t, bool> enabled;                  // cap (texture caps of unit 0 only)
+  std::map<std::pair<uint32_t, uint32_t>, int> tex;  // (texture, level) -> fill byte
+  std::map<uint32_t, std::vector<std::vector<uint8_t>>> lists;
+  struct Attrib {
+    uint32_t mask, unit;
+    std::map<uint32_t, bool> enabled;
+    std::map<uint64_t, uint32_t> bound;
+  };
+  std::vector<Attrib> attribs;
+  uint32_t compiling = 0;
+  bool begun = false;
+
+  std::vector<Mat>& stack() {
+    auto& s = stacks[(mode == 0x1702 ? uint64_t{unit} << 32 : 0) | mode];
+    if (s.empty()) s.push_back(identity());
+    return s;
+  }
+  void mul(const Mat& m) {
+    Mat& t = stack().back();
+    Mat r{};
+    for (int c = 0; c < 4; ++c)
+      for (int rr = 0; rr < 4; ++rr)
+        for (int k = 0; k < 4; ++k) r[c * 4 + rr] += t[k * 4 + rr] * m[c * 4 + k];
+    t = r;
+  }
+  Mat top(uint32_t m, uint32_t u = 0) {
+    auto it = stacks.find((m == 0x1702 ? uint64_t{u} << 32 : 0) | m);
+    return it == stacks.end() || it->second.empty() ? identity() : it->second.back();
+  }
+
+  // The fields of a record by its wire layout: 32-bit ones as numbers, arrays as bytes.
+  static bool fields(uint16_t id, std::span<const uint8_t> b, std::vector<uint32_t>* n,
+                     std::vector<std::vector<uint8_t>>* arr) {
+    size_t at = 0;
+    for (const char* p = gl::kWire[id].params; *p; ++p) {
+      size_t w = *p == 'b' ? 1 : (*p == 'q' || *p == 'd') ? 8 : 4;
+      if (at + w > b.size()) return false;
+      uint32_t v = 0;
+      std::memcpy(&v, b.data() + at, std::min<size_t>(w, 4));
+      at += w;
+      if (*p == 'p' || *p == 's') {
+        if (at + v > b.size()) return false;
+        arr->emplace_back(b.begin() + static_cast<std::ptrdiff_t>(at),
+                          b.begin() + static_cast<std::ptrdiff_t>(at + v));
+        at += v;
+      }
+      n->push_back(v);
+    }
+    return true;
+  }
+  static float fl(uint32_t v) {
+    float x;
+    std::memcpy(&x, &v, 4);
+    return x;
+  }
+  void runAll(const std::vector<uint8_t>& recs) {
+    for (size_t pos = 0; pos + 8 <= recs.size();) {
+      ByteReader h(std::span<const uint8_t>(recs.data() + pos, 8));
+      uint16_t id = h.u16();
+      h.u16();
+      uint32_t len = h.u32();
+      std::vector<uint8_t> rec(recs.begin() + static_cast<std::ptrdiff_t>(pos),
+                               recs.begin() + static_cast<std::ptrdiff_t>(pos + 8 + len));
+      pos += 8 + len;
+      if (id >= 1 && id <= gl::kCommandCount) run(rec, 0);
+    }
+  }
+  void call(uint32_t name, int depth) {
+    if (depth >= 64) return;  // GL's nesting limit
+    auto it = lists.find(name);
+    if (it == lists.end()) return;
+    const auto body = it->second;
+    for (const auto& r : body) run(r, depth + 1);
+  }
+  void run(const std::vector<uint8_t>& rec, int depth) {
+    ByteReader h(std::span<const uint8_t>(rec.data(), 8));
+    uint16_t id = h.u16();
+    h.u16();
+    const std::string name = gl::kCommands[id].name;
+    std::vector<uint32_t> v;
+    std::vector<std::vector<uint8_t>> arr;
+    ASSERT_TRUE(fields(id, std::span<const uint8_t>(rec).subspan(8), &v, &arr)) << name;
+    if (compiling) {
+      if (name == "glEndList") {
+        compiling = 0;
+      } else if (name == "glBegin" || name == "glEnd" || name.rfind("glVertex", 0) == 0) {
+      } else if (name.rfind("glGen", 0) && name.rfind("glDelete", 0)) {
+        lists[compiling].push_back(rec);
+        return;
+      }
+    }
+    if (name == "glNewList") {
+      compiling = v[0];
+      lists[v[0]].clear();
+    } else if (name == "glDeleteLists") {
+      for (uint32_t k = 0; k < v[1]; ++k) lists.erase(v[0] + k);
+    } else if (name == "glCallList") {
+      call(v[0], depth);
+    } else if (name == "glCallLists") {
+      const uint32_t type = v[1];
+      const size_t per = type == 0x1404 ? 4 : 1;  // INT or UNSIGNED_BYTE here
+      for (uint32_t k = 0; k < v[0]; ++k) {
+        int32_t x = 0;
+        if (per == 4)
+          std::memcpy(&x, arr[0].data() + k * 4, 4);
+        else
+          x = arr[0][k];
+        call(base + static_cast<uint32_t>(x), depth);
+      }
+    } else if (name == "glListBase") {
+      base = v[0];
+    } else if (name == "glMatrixMode") {
+      mode = v[0];
+    } else if (name == "glLoadIdentity") {
+      stack().back() = identity();
+    } else if (name == "glTranslatef") {
+      Mat m = identity();
+      m[12] = fl(v[0]), m[13] = fl(v[1]), m[14] = fl(v[2]);
+      mul(m);
+    } else if (name == "glScalef") {
+      Mat m = identity();
+      m[0] = fl(v[0]), m[5] = fl(v[1]), m[10] = fl(v[2]);
+      mul(m);
+    } else if (name == "glPushMatrix") {
+      stack().push_back(stack().back());
+    } else if (name == "glPopMatrix") {
+      if (stack().size() > 1) stack().pop_back();
+    } else if (name == "glPushAttrib") {
+      attribs.push_back({v[0], unit, enabled, bound});
+    } else if (name == "glPopAttrib") {
+      if (attribs.empty()) return;
+      Attrib a = attribs.back();
+      attribs.pop_back();
+      if (a.mask & 0x2000) enabled = a.enabled;              // GL_ENABLE_BIT
+      if (a.mask & 0x40000) bound = a.bound, unit = a.unit;  // GL_TEXTURE_BIT
+    } else if (name == "glActiveTexture") {
+      unit = v[0] - 0x84C0;
+    } else if (name == "glBindTexture") {
+      bound[uint64_t{unit} << 32 | v[0]] = v[1];
+    } else if (name == "glTexImage2D") {
+      tex[{bound[uint64_t{unit} << 32 | v[0]], v[1]}] = arr[0].empty() ? -1 : arr[0][0];
+    } else if (name == "glEnable" || name == "glDisable") {
+      enabled[v[0]] = name == "glEnable";
+    } else if (name == "glShadeModel") {
+      shade = v[0];
+    }
+  }
+  bool operator==(const Model& o) const {
+    auto norm = [](const Model& m) {
+      std::map<uint64_t, Mat> tops;
+      for (const auto& [k, s] : m.stacks)
+        if (!s.empty() && s.back() != identity()) tops[k] = s.back();
+      std::map<uint64_t, uint32_t> b;
+      for (const auto& [k, t] : m.bound)
+        if (t) b[k] = t;
+      std::map<uint32_t, bool> en;
+      for (const auto& [k, on] : m.enabled)
+        if (on) en[k] = true;
+      return std::make_tuple(tops, m.mode, m.unit, m.shade, m.base, b, en);
+    };
+    return norm(*this) == norm(o);
+  }
+};
+
+// Runs `recs` through the model and through a journal (fast paths on and off, compacted
+// after each frame: `frames` splits recs), and checks the snapshot's state is the stream's.
+Model checkLists(const std::vector<std::vector<uint8_t>>& frames) {
+  Model want;
+  for (const auto& r : frames) want.runAll(r);
+  for (bool fast : {true, false}) {
+    journal::Journal j;
+    j.setFastPaths(fast);
+    uint64_t n = 0;
+    for (const auto& r : frames) {
+      std::string err;
+      EXPECT_TRUE(j.add(r, &err)) << err;
+      j.endFrame(++n);
+      j.compact();
+    }
+    Model got;
+    got.runAll(j.snapshot());
+    EXPECT_TRUE(got == want) << (fast ? "fast paths" : "no fast paths") << "\n"
+                             << journal::summarize(j.snapshot());
+    EXPECT_EQ(got.tex, want.tex);
+  }
+  return want;
+}
+std::vector<uint8_t> translateList(uint32_t list, float x) {
+  Stream s;
+  s.cmd("glNewList").i(list).i(0x1300);
+  s.cmd("glTranslatef").f(x).f(0).f(0);
+  s.cmd("glEndList");
+  return s.take();
+}
+std::vector<uint8_t> started() {
+  Stream s;
+  start(s);
+  return s.take();
+}
+
+}  // namespace
+
+TEST(JournalCalls, AListTranslatingCalledTwiceTranslatesTwice) {
+  Stream s;
+  s.cmd("glLoadIdentity");
+  s.cmd("glCallList").i(1);
+  s.cmd("glDrawArrays").i(4).i(0).i(3);
+  s.cmd("glCallList").i(1);
+  Model m = checkLists({started(), translateList(1, 1.5f), s.take()});
+  EXPECT_EQ(m.top(0x1700)[12], 3.0f);
+}
+
+TEST(JournalCalls, ACallAfterLoadIdentityInItsListNeedsNoEarlierMatrix) {
+  // The list loads the identity first: matrices set before the call are overwritten by it.
+  Stream d;
+  d.cmd("glNewList").i(2).i(0x1300);
+  d.cmd("glLoadIdentity");
+  d.cmd("glTranslatef").f(0).f(2).f(0);
+  d.cmd("glEndList");
+  Stream s;
+  for (int k = 0; k < 5; ++k) s.cmd("glTranslatef").f(1).f(0).f(0);
+  s.cmd("glCallList").i(2);
+  checkLists({started(), d.take(), s.take()});
+  journal::Journal j;
+  Stream all;
+  start(all);
+  all.cmd("glNewList").i(2).i(0x1300);
+  all.cmd("glLoadIdentity");
+  all.cmd("glTranslatef").f(0).f(2).f(0);
+  all.cmd("glEndList");
+  for (int k = 0; k < 5; ++k) all.cmd("glTranslatef").f(1).f(0).f(0);
+  all.cmd("glCallList").i(2);
+  ASSERT_TRUE(j.add(all.take()));
+  j.endFrame(1);
+  auto l = listing(j.snapshot());
+  EXPECT_EQ(count(l, "glCallList"), 1u);
+  EXPECT_EQ(count(l, "glTranslatef"), 1u);  // the list's own
+}
+
+TEST(JournalCalls, NestedCallsMatrixModeAndScale) {
+  Stream d;
+  d.cmd("glNewList").i(2).i(0x1300);
+  d.cmd("glCallList").i(1);
+  d.cmd("glScalef").f(2).f(2).f(2);
+  d.cmd("glEndList");
+  d.cmd("glNewList").i(3).i(0x1300);
+  d.cmd("glCallList").i(2);
+  d.cmd("glMatrixMode").i(0x1701);  // projection
+  d.cmd("glTranslatef").f(0).f(4).f(0);
+  d.cmd("glEndList");
+  Stream s;
+  s.cmd("glCallList").i(3);
+  s.cmd("glCallList").i(99);  // no such list: nothing
+  Model m = checkLists({started(), translateList(1, 1), d.take(), s.take()});
+  EXPECT_EQ(m.mode, 0x1701u);
+  EXPECT_EQ(m.top(0x1700)[0], 2.0f);
+  EXPECT_EQ(m.top(0x1700)[12], 1.0f);
+  EXPECT_EQ(m.top(0x1701)[13], 4.0f);
+}
+
+TEST(JournalCalls, CallListsWithABaseAndByteAndIntArrays) {
+  Stream d;
+  d.cmd("glNewList").i(12).i(0x1300);
+  d.cmd("glListBase").i(20);  // the lists after it in the same glCallLists: from 20
+  d.cmd("glEndList");
+  Stream s;
+  s.cmd("glListBase").i(10);
+  s.cmd("glCallLists").i(3).i(0x1401).p({0, 1, 2});  // UNSIGNED_BYTE: 10, 11, 12
+  s.cmd("glCallLists").i(2).i(0x1404).p({1, 0, 0, 0, 0xFF, 0xFF, 0xFF, 0xFF});  // INT: 21, 19
+  Model m = checkLists({started(), translateList(10, 1), translateList(11, 2), translateList(21, 4),
+                        translateList(19, 8), d.take(), s.take()});
+  EXPECT_EQ(m.top(0x1700)[12], 15.0f);
+  EXPECT_EQ(m.base, 20u);
+}
+
+TEST(JournalCalls, AListBindingATextureThenTheProgramUploadsAndDrawsWithIt) {
+  Stream d;
+  d.cmd("glGenTextures").i(2).names({5, 6});
+  d.cmd("glNewList").i(1).i(0x1300);
+  d.cmd("glActiveTexture").i(0x84C1);
+  d.cmd("glBindTexture").i(kTex2D).i(5);
+  d.cmd("glEnable").i(kTex2D);
+  d.cmd("glEndList");
+  Stream s;
+  s.cmd("glBindTexture").i(kTex2D).i(6);  // unit 0
+  s.cmd("glCallList").i(1);
+  texImage(s, 0, 7);  // into texture 5, on unit 1 (the list's)
+  s.cmd("glDrawArrays").i(4).i(0).i(3);
+  Model m = checkLists({started(), d.take(), s.take()});
+  EXPECT_EQ(m.unit, 1u);
+  EXPECT_EQ((m.tex[{5, 0}]), 7);
+}
+
+TEST(JournalCalls, AListRedefinedAfterItsCallKeepsWhatTheCallDid) {
+  auto callOne = [] {
+    Stream s;
+    s.cmd("glCallList").i(1);
+    return s.take();
+  };
+  // Called translating by 1, then redefined to translate by 5 (and called again).
+  Model m = checkLists({started(), translateList(1, 1), callOne(), translateList(1, 5)});
+  EXPECT_EQ(m.top(0x1700)[12], 1.0f);
+  m = checkLists({started(), translateList(1, 1), callOne(), translateList(1, 5), callOne()});
+  EXPECT_EQ(m.top(0x1700)[12], 6.0f);
+}
+
+TEST(JournalCalls, SelfCallsStopAtTheNestingLimitAndDeletedListsDoNothing) {
+  Stream d;
+  d.cmd("glNewList").i(7).i(0x1300);
+  d.cmd("glTranslatef").f(1).f(0).f(0);
+  d.cmd("glCallList").i(7);
+  d.cmd("glEndList");
+  Stream s;
+  s.cmd("glCallList").i(7);
+  s.cmd("glDeleteLists").i(1).i(1);
+  s.cmd("glCallList").i(1);  // deleted: nothing
+  Model m = checkLists({started(), translateList(1, 100), d.take(), s.take()});
+  EXPECT_EQ(m.top(0x1700)[12], 64.0f);
+}
+
+TEST(JournalCalls, PushAndPopInsideAListRestoreWhatTheyProtect) {
+  Stream d;
+  d.cmd("glNewList").i(1).i(0x1300);
+  d.cmd("glPushMatrix");
+  d.cmd("glTranslatef").f(9).f(0).f(0);
+  d.cmd("glPopMatrix");
+  d.cmd("glPushAttrib").i(0x2000);  // GL_ENABLE_BIT
+  d.cmd("glDisable").i(0x0B50);     // lighting: restored by the pop
+  d.cmd("glEnable").i(0x0B71);      // depth test: restored too
+  d.cmd("glPopAttrib");
+  d.cmd("glShadeModel").i(0x1D00);  // lasts
+  d.cmd("glTranslatef").f(1).f(0).f(0);
+  d.cmd("glEndList");
+  Stream s;
+  s.cmd("glEnable").i(0x0B50);  // before the call: must stay
+  s.cmd("glTranslatef").f(2).f(0).f(0);
+  s.cmd("glCallList").i(1);
+  s.cmd("glCallList").i(1);
+  Model m = checkLists({started(), d.take(), s.take()});
+  EXPECT_EQ(m.top(0x1700)[12], 4.0f);
+  EXPECT_TRUE(m.enabled[0x0B50]);
+  EXPECT_FALSE(m.enabled[0x0B71]);
+  EXPECT_EQ(m.shade, 0x1D00u);
+}
+
+TEST(JournalCalls, ACallBindingInsideAPushAttribOfTheProgram) {
+  // Calls superseding earlier ones, and a call inside the program's own push scope.
+  auto defs = [] {
+    Stream d;
+    d.cmd("glNewList").i(1).i(0x1300);
+    d.cmd("glBindTexture").i(kTex2D).i(3);
+    d.cmd("glEndList");
+    d.cmd("glNewList").i(2).i(0x1300);
+    d.cmd("glBindTexture").i(kTex2D).i(4);
+    d.cmd("glEndList");
+    return d.take();
+  };
+  auto calls = [] {
+    Stream s;
+    for (int k = 0; k < 4; ++k) s.cmd("glCallList").i(1 + (k & 1));
+    s.cmd("glPushAttrib").i(0x40000);  // GL_TEXTURE_BIT
+    s.cmd("glCallList").i(1);
+    s.cmd("glPopAttrib");  // back to 4
+    return s.take();
+  };
+  Model m = checkLists({started(), defs(), calls()});
+  EXPECT_EQ((m.bound[kTex2D]), 4u);
+  Stream t;
+  t.cmd("glCallList").i(1);
+  m = checkLists({started(), defs(), calls(), t.take()});
+  EXPECT_EQ((m.bound[kTex2D]), 3u);
 }
