@@ -1218,8 +1218,9 @@ struct Journal::Impl {
     bool alive = true;
     uint32_t active_unit = 0, client_unit = 0, matrix_mode = kModelview;
     std::vector<Scope> scopes;
-    uint32_t list = 0;       // the display list being compiled (identity), 0: none
-    uint32_t list_base = 0;  // glListBase
+    uint32_t list = 0;          // the display list being compiled (identity), 0: none
+    bool list_execute = false;  // compiled with GL_COMPILE_AND_EXECUTE
+    uint32_t list_base = 0;     // glListBase
     bool in_begin = false;
     std::unordered_map<uint32_t, uint32_t> defaults;  // default objects per kind/target
   };
@@ -2051,13 +2052,20 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
       uint32_t l = lookup(kList, v(0));
       writeObj(e, l, sub(kSubListBody, 0), true);
       c.list = l;
-      list_bodies[l].clear();  // a new body
+      c.list_execute = v(1) == 0x1301;  // GL_COMPILE_AND_EXECUTE
+      list_bodies[l].clear();           // a new body
       return true;
     }
-    case Op::kEndList:
+    case Op::kEndList: {
       writeObj(e, c.list, sub(kSubListBody, 0), false);
+      const uint32_t l = c.list;
       c.list = 0;
+      // GL_COMPILE_AND_EXECUTE ran the body as it was compiled: its effect is a call's,
+      // taken here (nothing else ran in between), with the body's records kept by it.
+      if (l && c.list_execute) callTop({ids[l].name}, false, e);
+      c.list_execute = false;
       return true;
+    }
     case Op::kCallList: {
       // A call runs its list's body: analysed as if its records were issued here (the body
       // compiled last, the state of the moment), so the call is kept while it has the last

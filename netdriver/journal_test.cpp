@@ -1098,7 +1098,7 @@ struct Model {
   };
   std::vector<Attrib> attribs;
   uint32_t compiling = 0;
-  bool begun = false;
+  bool execute = false;  // GL_COMPILE_AND_EXECUTE
 
   std::vector<Mat>& stack() {
     auto& s = stacks[(mode == 0x1702 ? uint64_t{unit} << 32 : 0) | mode];
@@ -1176,11 +1176,17 @@ struct Model {
       } else if (name == "glBegin" || name == "glEnd" || name.rfind("glVertex", 0) == 0) {
       } else if (name.rfind("glGen", 0) && name.rfind("glDelete", 0)) {
         lists[compiling].push_back(rec);
+        if (!execute) return;
+        const uint32_t l = compiling;
+        compiling = 0;
+        run(rec, depth + 1);
+        compiling = l;
         return;
       }
     }
     if (name == "glNewList") {
       compiling = v[0];
+      execute = v[1] == 0x1301;
       lists[v[0]].clear();
     } else if (name == "glDeleteLists") {
       for (uint32_t k = 0; k < v[1]; ++k) lists.erase(v[0] + k);
@@ -1459,4 +1465,22 @@ TEST(JournalCalls, ACallBindingInsideAPushAttribOfTheProgram) {
   t.cmd("glCallList").i(1);
   m = checkLists({started(), defs(), calls(), t.take()});
   EXPECT_EQ((m.bound[kTex2D]), 3u);
+}
+
+TEST(JournalCalls, CompileAndExecuteRunsTheBodyAsItIsCompiled) {
+  auto define = [] {
+    Stream d;
+    d.cmd("glNewList").i(1).i(0x1301);  // GL_COMPILE_AND_EXECUTE
+    d.cmd("glTranslatef").f(3).f(0).f(0);
+    d.cmd("glBindTexture").i(kTex2D).i(2);
+    d.cmd("glEndList");
+    return d.take();
+  };
+  Model m = checkLists({started(), define()});
+  EXPECT_EQ(m.top(0x1700)[12], 3.0f);
+  EXPECT_EQ((m.bound[kTex2D]), 2u);
+  Stream s;
+  s.cmd("glCallList").i(1);
+  m = checkLists({started(), define(), s.take()});
+  EXPECT_EQ(m.top(0x1700)[12], 6.0f);
 }
