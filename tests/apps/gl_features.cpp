@@ -8,7 +8,7 @@
 //                                  shared-contexts, fixed-arrays, churn, multidraw,
 //                                  multidraw-elements, indirect-count, indirect-client-arrays,
 //                                  indirect-client-commands, indirect-client-memory,
-//                                  render-targets, render-targets-blit
+//                                  render-targets, render-targets-blit, call-lists
 //   churn: objects come and go all the time (a rolling set of textures and buffers, a
 //   program rebuilt every 100 frames), for the state journal's size over long runs.
 //
@@ -1521,6 +1521,99 @@ struct Churn {
   }
 };
 
+// Display lists whose calls set state later frames draw with (issue 9, late join): lists
+// that translate, scale and switch the matrix mode, bind and enable a texture on unit 1 and
+// make it active, call other lists, and a glListBase for glCallLists with UNSIGNED_BYTE and
+// INT arrays, all called in the first three frames only; list `step` is called (inside a
+// push) every frame and redefined in frame 2. A joiner must get the matrices, the binding
+// and the active unit the calls left.
+struct CallLists {
+  GLuint tex = 0, base = 0;
+  GLuint step = 0;
+  void quad(float s) {
+    glBegin(GL_TRIANGLE_STRIP);
+    glMultiTexCoord2f(GL_TEXTURE1, 0, 0);
+    glVertex2f(-s, -s);
+    glMultiTexCoord2f(GL_TEXTURE1, 1, 0);
+    glVertex2f(s, -s);
+    glMultiTexCoord2f(GL_TEXTURE1, 0, 1);
+    glVertex2f(-s, s);
+    glMultiTexCoord2f(GL_TEXTURE1, 1, 1);
+    glVertex2f(s, s);
+    glEnd();
+  }
+  void setup() {
+    glGenTextures(1, &tex);
+    glActiveTexture(GL_TEXTURE1);
+    glBindTexture(GL_TEXTURE_2D, tex);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    auto p = picture(8, 8, 0, 9);
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, 8, 8, 0, GL_RGBA, GL_UNSIGNED_BYTE, p.data());
+    glBindTexture(GL_TEXTURE_2D, 0);
+    glActiveTexture(GL_TEXTURE0);
+    base = glGenLists(6);
+    glNewList(base, GL_COMPILE);  // +0: a translation
+    glTranslatef(0.1f, 0.05f, 0);
+    glEndList();
+    glNewList(base + 1, GL_COMPILE);  // +1: unit 1's texture, left active
+    glActiveTexture(GL_TEXTURE1);
+    glBindTexture(GL_TEXTURE_2D, tex);
+    glEnable(GL_TEXTURE_2D);
+    glTexEnvi(GL_TEXTURE_ENV, GL_TEXTURE_ENV_MODE, GL_MODULATE);
+    glEndList();
+    glNewList(base + 2, GL_COMPILE);  // +2: the projection, a restored push, modelview again
+    glMatrixMode(GL_PROJECTION);
+    glLoadIdentity();
+    glScalef(0.8f, 0.9f, 1);
+    glMatrixMode(GL_MODELVIEW);
+    glPushMatrix();
+    glTranslatef(5, 5, 0);  // undone by the pop
+    glPopMatrix();
+    glEndList();
+    glNewList(base + 3, GL_COMPILE);  // +3: nested calls
+    glCallList(base);
+    glCallList(base);
+    glRotatef(10, 0, 0, 1);
+    glEndList();
+    glNewList(base + 4, GL_COMPILE);  // +4: a new base for the rest of its glCallLists
+    glListBase(base + 1);
+    glEndList();
+    step = base + 5;
+    glNewList(step, GL_COMPILE);
+    glTranslatef(-0.3f, 0, 0);
+    glEndList();
+  }
+  void frame(int f) {
+    clear(f);
+    if (f == 0) {
+      glListBase(base);
+      const GLubyte ub[] = {1, 3};
+      glCallLists(2, GL_UNSIGNED_BYTE, ub);
+    } else if (f == 1) {
+      const GLint in[] = {2, 4, 2};  // base + 2, then (base + 1) + 2 = base + 3
+      glCallLists(3, GL_INT, in);
+    } else if (f == 2) {
+      glCallList(step);  // the old body, then a new one
+      glNewList(step, GL_COMPILE);
+      glTranslatef(0, -0.2f, 0);
+      glScalef(0.5f, 0.5f, 1);
+      glEndList();
+    }
+    // Unit 1 is active and its texture bound only through the calls of frame 0.
+    glPushMatrix();
+    glTranslatef(0.02f * static_cast<float>(f % 10), 0, 0);
+    glColor4f(1, 1, 1, 1);
+    quad(0.4f);
+    glPopMatrix();
+    glPushMatrix();
+    glCallList(step);
+    glColor4f(0.5f, 1, 0.5f, 1);
+    quad(0.2f);
+    glPopMatrix();
+  }
+};
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -1555,6 +1648,7 @@ int main(int argc, char** argv) {
   IndirectClientCommands icc;
   RenderTargets rt;
   RenderTargetsBlit rb;
+  CallLists cl;
   struct Mode {
     const char* name;
     void (*setup)(void*);
@@ -1584,7 +1678,8 @@ int main(int argc, char** argv) {
                   MODE("indirect-client-arrays", ia),
                   MODE("indirect-client-commands", icc),
                   MODE("render-targets", rt),
-                  MODE("render-targets-blit", rb)};
+                  MODE("render-targets-blit", rb),
+                  MODE("call-lists", cl)};
 #undef MODE
   const Mode* m = nullptr;
   for (const Mode& x : modes)

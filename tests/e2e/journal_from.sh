@@ -6,7 +6,9 @@
 #     change, a new context per scene), joined at several frames spread over the run;
 #   - glxgears (display lists, fixed-function lighting and matrices);
 #   - every mode of tests/apps/gl_features (client arrays, maps, UBOs, instancing, PBO
-#     uploads, texture arrays, DSA, shared contexts...), joined at frame 5.
+#     uploads, texture arrays, DSA, shared contexts, display lists whose calls in frames 1-3
+#     set the matrices, texture binding and active unit later frames draw with...), joined
+#     at frame 5.
 # Threshold: max channel difference 0 (glxgears: RGB only, its visual has no alpha).
 # Usage: journal_from.sh GLCAVE GL_FEATURES [DURATION (0.3)]
 set -euo pipefail
@@ -78,7 +80,7 @@ fi
 
 for mode in client-arrays restart map-range persistent ubo instancing pbo-unpack tex-array dsa \
   readpixels fixed-arrays shared-contexts multidraw multidraw-elements indirect-count \
-  indirect-client-arrays; do
+  indirect-client-arrays call-lists; do
   record "$mode" 12 "$features" "$mode" >/dev/null
   check "$mode" 5
 done
