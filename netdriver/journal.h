@@ -22,8 +22,10 @@
 //
 // Pixels that draws rendered into textures and renderbuffers are not in the records: the
 // journal lists those render targets (renderTargets) for whoever has the master's GL to read
-// back. What it cannot rebuild is said in docs/gl-stream.md ("Not rebuilt"): calls of lists
-// that do more than set context state, some kinds of render targets, and query results.
+// back. A call of display lists is analysed as if the records of the bodies it runs had been
+// issued at the call. What it cannot rebuild is said in docs/gl-stream.md ("Not rebuilt"):
+// calls of lists that pop a push made before them (or leave one open), some kinds of render
+// targets, and query results.
 #pragma once
 
 #include <cstddef>
