@@ -52,20 +52,30 @@ uint32_t crc32cSoftware(const uint8_t* p, size_t n, uint32_t crc) {
 
 #if defined(__x86_64__)
 // The crc32 instruction has a latency of 3 cycles and a throughput of 1: one chain over a
-// buffer runs at a third of its speed. Blocks of 3 x kCrcLane bytes are summed in three
-// independent chains and joined with the shift operator below.
-constexpr size_t kCrcLane = 128;
+// buffer runs at a third of its speed. Blocks of 3 lanes are summed in three independent
+// chains and joined with the shift operator below. Long lanes spread the cost of the join
+// over more bytes (shorter ones than kCrcLane measured no faster than the single chain).
+constexpr size_t kCrcLaneLong = 2048, kCrcLane = 128;
 
-// CRC (raw: no pre/post inversion) of `s` followed by kCrcLane zero bytes. It is linear in
+// CRC (raw: no pre/post inversion) of `s` followed by `zeros` zero bytes. It is linear in
 // s, so four byte-indexed tables give it in four lookups.
 struct CrcShift {
   uint32_t t[4][256];
-  CrcShift() {
+  explicit CrcShift(size_t zeros) {
     static const CrcTables tables;
     for (int k = 0; k < 4; ++k)
       for (uint32_t b = 0; b < 256; ++b) {
         uint32_t c = b << (8 * k);
-        for (size_t i = 0; i < kCrcLane; ++i) c = (c >> 8) ^ tables.t[0][c & 0xFF];
+        for (size_t i = 0; i < zeros; ++i) c = (c >> 8) ^ tables.t[0][c & 0xFF];
+        t[k][b] = c;
+      }
+  }
+  // The shift by `times` x by.zeros bytes, composed from `by` (cheap to build).
+  CrcShift(const CrcShift& by, int times) {
+    for (int k = 0; k < 4; ++k)
+      for (uint32_t b = 0; b < 256; ++b) {
+        uint32_t c = b << (8 * k);
+        for (int i = 0; i < times; ++i) c = by(c);
         t[k][b] = c;
       }
   }
@@ -74,27 +84,41 @@ struct CrcShift {
   }
 };
 
-__attribute__((target("sse4.2"))) uint32_t crc32cHardware(const uint8_t* p, size_t n,
-                                                          uint32_t crc) {
-  static const CrcShift shift;
-  uint64_t c = crc;
-  while (n >= 3 * kCrcLane) {
+// Consumes whole blocks of 3 x Lane bytes from (p, n).
+template <size_t Lane>
+__attribute__((target("sse4.2"))) inline uint64_t crcLanes(uint64_t c, const uint8_t*& pos,
+                                                           size_t& left, const CrcShift& shift) {
+  const uint8_t* p = pos;  // locals: the loop keeps them in registers
+  size_t n = left;
+  while (n >= 3 * Lane) {
     // raw(c, A B C) = shift(shift(raw(c, A)) ^ raw(0, B)) ^ raw(0, C)
     uint64_t c1 = 0, c2 = 0;
-    for (size_t i = 0; i < kCrcLane; i += 8) {
+    for (size_t i = 0; i < Lane; i += 8) {
       uint64_t a, b, d;
       std::memcpy(&a, p + i, 8);
-      std::memcpy(&b, p + kCrcLane + i, 8);
-      std::memcpy(&d, p + 2 * kCrcLane + i, 8);
+      std::memcpy(&b, p + Lane + i, 8);
+      std::memcpy(&d, p + 2 * Lane + i, 8);
       c = _mm_crc32_u64(c, a);
       c1 = _mm_crc32_u64(c1, b);
       c2 = _mm_crc32_u64(c2, d);
     }
     c = shift(shift(static_cast<uint32_t>(c)) ^ static_cast<uint32_t>(c1)) ^
         static_cast<uint32_t>(c2);
-    p += 3 * kCrcLane;
-    n -= 3 * kCrcLane;
+    p += 3 * Lane;
+    n -= 3 * Lane;
   }
+  pos = p;
+  left = n;
+  return c;
+}
+
+__attribute__((target("sse4.2"))) uint32_t crc32cHardware(const uint8_t* p, size_t n,
+                                                          uint32_t crc) {
+  static const CrcShift shift(kCrcLane);
+  static const CrcShift shift_long(shift, kCrcLaneLong / kCrcLane);
+  uint64_t c = crc;
+  c = crcLanes<kCrcLaneLong>(c, p, n, shift_long);
+  c = crcLanes<kCrcLane>(c, p, n, shift);
   while (n >= 8) {
     uint64_t v;
     std::memcpy(&v, p, 8);

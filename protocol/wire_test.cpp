@@ -42,7 +42,8 @@ TEST(Crc32c, AgreesWithBitwiseReferenceAtEveryLengthAndOffset) {
     }
     return ~crc;
   };
-  std::vector<uint8_t> buf(3000);
+  // Long enough for every lane length of the hardware path (3 x 2048 bytes and more).
+  std::vector<uint8_t> buf(16000);
   uint64_t x = 88172645463325252ull;
   for (auto& b : buf) {
     x ^= x << 13, x ^= x >> 7, x ^= x << 17;
