@@ -336,9 +336,12 @@ Micros FdpReceiver::deadline(Micros now) {
 }
 
 void FdpReceiver::onDatagram(std::span<const uint8_t> bytes, const Endpoint& from, Micros now) {
+  size_t before = core_->pendingMessages();
   core_->onDatagram(bytes, now);
   if (core_->lastFromSender()) sender_addr_ = from;
-  if (core_->pendingMessages() > 0) cv_.notify_all();
+  // Wake receive() only when a message was completed: waking it for every datagram while
+  // messages wait cost a futex call per datagram (receive() wakes on its own predicate).
+  if (core_->pendingMessages() > before) cv_.notify_all();
 }
 
 void FdpReceiver::fillStats(EndpointStats& s) {
