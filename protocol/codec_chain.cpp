@@ -94,7 +94,7 @@ struct ChainCompressor::State {
     }
     if (lz4_end + in.size() > lz4_ring.size()) {
       const size_t keep = std::min(kLz4Window, lz4_end);
-      std::memmove(lz4_ring.data(), lz4_ring.data() + lz4_end - keep, keep);
+      if (keep > 0) std::memmove(lz4_ring.data(), lz4_ring.data() + lz4_end - keep, keep);
       if (keep + in.size() > lz4_ring.size()) lz4_ring.resize(std::max(keep + in.size(), kLz4Ring));
       lz4_end = keep;
       LZ4_loadDict(lz4, reinterpret_cast<const char*>(lz4_ring.data()), static_cast<int>(keep));
