@@ -359,6 +359,18 @@ TEST_F(ReplayerTest, SizeRuleMismatchAndHugePointer) {
   g.end();
   EXPECT_FALSE(replayer.replayFrame(4, g.bytes, &err));
   EXPECT_NE(err.find("textures"), std::string::npos) << err;
+
+  // A count whose size rule (count*16 floats) passes 2^31: computed in int it wrapped to 0,
+  // so an empty array passed the check and GL read 2^34 bytes from it (found by the fuzzer).
+  Stream u;
+  u.begin(gl::k_glUniformMatrix4fv);
+  u.w().u32(0);           // location
+  u.w().u32(0x10000000);  // count: 2^28 matrices, 2^32 floats
+  u.w().u8(0);            // transpose
+  u.w().u32(0);           // value: 0 bytes
+  u.end();
+  EXPECT_FALSE(replayer.replayFrame(4, u.bytes, &err));
+  EXPECT_NE(err.find("value: 0 bytes do not match the size rule"), std::string::npos) << err;
   EXPECT_TRUE(calls.log.empty());
 }
 

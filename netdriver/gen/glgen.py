@@ -14,6 +14,18 @@ import sys
 import xml.etree.ElementTree as ET
 import zlib
 
+
+def wide(expr, params):
+    """A size expression of the semantics file (`count*4`, `n`) with each parameter name
+    widened to int64_t: `count*16` of a GLsizei must not overflow int before nonNegative()
+    sees it (a huge count would wrap to a small size and pass the decoder's checks)."""
+    if '(' in expr:  # a size function: it takes the parameters at their own types
+        return expr
+    names = {q.name for q in params}
+    return re.sub(r'(?<![\w:.])([A-Za-z_]\w*)\b(?!\s*\()',
+                  lambda m: 'static_cast<int64_t>(%s)' % m.group(1) if m.group(1) in names else m.group(1),
+                  expr)
+
 # GL scalar types: C type, wire size, ByteWriter/ByteReader method, cast for the writer.
 TYPES = {
     'GLenum': ('unsigned int', 4, 'u32'),
@@ -576,11 +588,11 @@ def wrapper_body(c, n, L, real, missing):
         if rule in ('vec', 'count'):
             if es is None:
                 raise Fail('glgen: %s %s: rule %s needs a typed pointer' % (n, p.name, rule))
-            L.append('    e->data(%s, glcave::gl::nonNegative(%s) * %s);' % (p.name, ' '.join(ra), es))
+            L.append('    e->data(%s, glcave::gl::nonNegative(%s) * %s);' % (p.name, wide(' '.join(ra), c.params), es))
         elif rule == 'bytes':
-            L.append('    e->data(%s, glcave::gl::nonNegative(%s));' % (p.name, ' '.join(ra)))
+            L.append('    e->data(%s, glcave::gl::nonNegative(%s));' % (p.name, wide(' '.join(ra), c.params)))
         elif rule == 'unpack':
-            L.append('    e->unpack(%s, glcave::gl::nonNegative(%s));' % (p.name, ' '.join(ra)))
+            L.append('    e->unpack(%s, glcave::gl::nonNegative(%s));' % (p.name, wide(' '.join(ra), c.params)))
         elif rule == 'pixels':
             L.append('    e->pixels(%s, %s, %s);' % (p.name, ', '.join(ra), 'false' if ra[4] == '1' else 'true'))
         elif rule == 'string':
@@ -710,12 +722,12 @@ def emit_decoder(out, ids, cmds):
             if rule in ('vec', 'count'):
                 # No buffer form: an offset is malformed, and GL would read through a null.
                 checks = [
-                    '      if (!%s_p.bytes && (%s_p.data != nullptr || glcave::gl::nonNegative(%s) > 0)) return bad(rd_, "%s (null or offset where GL reads memory)");' % (p.name, p.name, ' '.join(ra), p.name),
-                    '      if (%s_p.bytes && %s_p.size != glcave::gl::nonNegative(%s) * %s) return badSize(rd_, "%s", %s_p.size);' % (p.name, p.name, ' '.join(ra), es, p.name, p.name)]
+                    '      if (!%s_p.bytes && (%s_p.data != nullptr || glcave::gl::nonNegative(%s) > 0)) return bad(rd_, "%s (null or offset where GL reads memory)");' % (p.name, p.name, wide(' '.join(ra), c.params), p.name),
+                    '      if (%s_p.bytes && %s_p.size != glcave::gl::nonNegative(%s) * %s) return badSize(rd_, "%s", %s_p.size);' % (p.name, p.name, wide(' '.join(ra), c.params), es, p.name, p.name)]
                 (deferred if later(p.name, ' '.join(ra)) else L).extend(checks)
             elif rule == 'bytes':
                 L.append('      if (!%s_p.bytes && %s_p.data != nullptr) return bad(rd_, "%s (an offset where GL reads memory)");' % (p.name, p.name, p.name))
-                L.append('      if (%s_p.bytes && %s_p.size != glcave::gl::nonNegative(%s)) return badSize(rd_, "%s", %s_p.size);' % (p.name, p.name, ' '.join(ra), p.name, p.name))
+                L.append('      if (%s_p.bytes && %s_p.size != glcave::gl::nonNegative(%s)) return badSize(rd_, "%s", %s_p.size);' % (p.name, p.name, wide(' '.join(ra), c.params), p.name, p.name))
             elif rule == 'indices':
                 L.append('      if (%s_p.bytes && %s_p.size != glcave::gl::nonNegative(%s) * glcave::gl::typeBytes(%s)) return badSize(rd_, "%s", %s_p.size);' % (p.name, p.name, ra[0], ra[1], p.name, p.name))
             elif rule == 'string':
