@@ -33,7 +33,12 @@ run() {
     >"$work/$name/slave.out" 2>"$work/$name/slave.err" &
   local sp=$!
   pids+=($sp)
+  # GLCAVE_CHAIN_FRAMES=0: batches compressed on their own. Chained batches start a fresh
+  # context after 1 s of master time too, so on a loaded machine the two runs of a size
+  # would restart at different frames and their per-frame difference would not be the
+  # skinning's bytes alone.
   GLCAVE_STREAM=1 GLCAVE_GROUP="$group" GLCAVE_PORT="$port" GLCAVE_INTERFACE=127.0.0.1 \
+    GLCAVE_CHAIN_FRAMES=0 \
     GLCAVE_EXPECT=front GLCAVE_WAIT_MS=30000 GLCAVE_DUMP_MASTER="$work/$name/master" \
     LD_PRELOAD="$shim" timeout 120 "$host" "$scene" --headless --frames "$n" --strict \
     --plugin-path "$plugins" "$@" >"$work/$name/master.out" 2>"$work/$name/master.err" ||
