@@ -1984,21 +1984,24 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
       }
       Scope s = std::move(c.scopes[static_cast<size_t>(at)]);
       c.scopes.erase(c.scopes.begin() + at);
+      // What the pop restores. Only what the push's mask holds comes back: a texture binding
+      // under GL_TEXTURE_BIT, never a buffer binding or a matrix; the rest written inside
+      // stays.
+      std::vector<Res> restored;
+      if (attrib) {
+        for (const Res& r : s.written)
+          if (restoredByPop(r, s.mask)) restored.push_back(r);
+        for (auto& [slot, val] : s.slots)
+          if (restoredByPop(slot, s.mask)) slots[slot] = val;
+        if (s.mask & (kTransformBit | kEnableBit)) c.matrix_mode = s.matrix_mode;
+        if (s.mask & kTextureBit) c.active_unit = s.active_unit;
+        if (s.mask & kListBit) c.list_base = s.list_base;
+      } else {
+        restored.push_back(s.matrix);
+      }
       if (s.in_call) {
         // Push and pop in one call: what the pop restores was not changed by the call, so
         // the writes of it since the push are not the call's effect.
-        std::vector<Res> restored;
-        if (attrib) {
-          for (const Res& r : s.written)
-            if (restoredByPop(r, s.mask)) restored.push_back(r);
-          for (auto& [slot, val] : s.slots)
-            if (restoredByPop(slot, s.mask)) slots[slot] = val;
-          if (s.mask & (kTransformBit | kEnableBit)) c.matrix_mode = s.matrix_mode;
-          if (s.mask & kTextureBit) c.active_unit = s.active_unit;
-          if (s.mask & kListBit) c.list_base = s.list_base;
-        } else {
-          restored.push_back(s.matrix);
-        }
         std::unordered_set<Res, ResHash> back(restored.begin(), restored.end());
         size_t w = s.acc_at;
         for (size_t i = s.acc_at; i < e.acc.size(); ++i) {
@@ -2025,20 +2028,6 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
       pushed->kind = Entry::kNormal;
       pushed->acc.push_back({snap, Mode::kPush});
       e.acc.push_back({snap, Mode::kPop});
-      std::vector<Res> restored;
-      if (attrib) {
-        // Only what the push's mask holds comes back: a texture binding under
-        // GL_TEXTURE_BIT, never a buffer binding or a matrix; the rest written inside stays.
-        for (const Res& r : s.written)
-          if (restoredByPop(r, s.mask)) restored.push_back(r);
-        for (auto& [slot, val] : s.slots)
-          if (restoredByPop(slot, s.mask)) slots[slot] = val;
-        if (s.mask & (kTransformBit | kEnableBit)) c.matrix_mode = s.matrix_mode;
-        if (s.mask & kTextureBit) c.active_unit = s.active_unit;
-        if (s.mask & kListBit) c.list_base = s.list_base;
-      } else {
-        restored.push_back(s.matrix);
-      }
       for (const Res& r : restored) {
         pushed->acc.push_back({r, Mode::kScopeKey});
         e.acc.push_back({r, Mode::kScopeKey});
