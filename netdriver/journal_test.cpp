@@ -1488,19 +1488,22 @@ TEST(JournalCalls, CompileAndExecuteRunsTheBodyAsItIsCompiled) {
 TEST(JournalCalls, CallsEveryFrameLeaveTheJournalBounded) {
   // Each frame: a call inside the program's push/pop, a call binding a texture, and one
   // loading the projection: the journal after 200 frames is the journal after 10.
-  Stream d;
-  start(d);
-  d.cmd("glNewList").i(1).i(0x1300);
-  d.cmd("glTranslatef").f(1).f(0).f(0);
-  d.cmd("glBindTexture").i(kTex2D).i(3);
-  d.cmd("glEndList");
-  d.cmd("glNewList").i(2).i(0x1300);
-  d.cmd("glMatrixMode").i(0x1701);
-  d.cmd("glLoadIdentity");
-  d.cmd("glScalef").f(2).f(2).f(2);
-  d.cmd("glMatrixMode").i(0x1700);
-  d.cmd("glEndList");
+  auto define = [](Stream& d) {
+    start(d);
+    d.cmd("glNewList").i(1).i(0x1300);
+    d.cmd("glTranslatef").f(1).f(0).f(0);
+    d.cmd("glBindTexture").i(kTex2D).i(3);
+    d.cmd("glEndList");
+    d.cmd("glNewList").i(2).i(0x1300);
+    d.cmd("glMatrixMode").i(0x1701);
+    d.cmd("glLoadIdentity");
+    d.cmd("glScalef").f(2).f(2).f(2);
+    d.cmd("glMatrixMode").i(0x1700);
+    d.cmd("glEndList");
+  };
   for (bool fast : {true, false}) {
+    Stream d;
+    define(d);
     journal::Journal j;
     j.setFastPaths(fast);
     ASSERT_TRUE(j.add(d.take()));
@@ -1523,18 +1526,5 @@ TEST(JournalCalls, CallsEveryFrameLeaveTheJournalBounded) {
     // push: the matrix mode it left is what that push and the translation inside read.
     EXPECT_EQ(count(l, "glCallList"), 3u);
     EXPECT_EQ(count(l, "glPushMatrix"), 1u);
-    Stream again;
-    start(again);
-    again.cmd("glNewList").i(1).i(0x1300);
-    again.cmd("glTranslatef").f(1).f(0).f(0);
-    again.cmd("glBindTexture").i(kTex2D).i(3);
-    again.cmd("glEndList");
-    again.cmd("glNewList").i(2).i(0x1300);
-    again.cmd("glMatrixMode").i(0x1701);
-    again.cmd("glLoadIdentity");
-    again.cmd("glScalef").f(2).f(2).f(2);
-    again.cmd("glMatrixMode").i(0x1700);
-    again.cmd("glEndList");
-    d = std::move(again);
   }
 }
