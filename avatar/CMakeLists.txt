@@ -2,6 +2,7 @@
 # libglcave_avatar.so, and two test binaries: glcave_avatar_test (unit: loading, math, IK, no
 # GL) and glcave_avatar_gl_test (gl: the skinning shaders on headless EGL llvmpipe).
 pkg_check_modules(CAL3D REQUIRED IMPORTED_TARGET cal3d)
+pkg_check_modules(ASSIMP REQUIRED IMPORTED_TARGET assimp)  # libassimp-dev: other skinned formats
 find_package(glm REQUIRED)
 find_package(TinyGLTF REQUIRED)
 
@@ -9,18 +10,21 @@ file(GLOB _srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 list(FILTER _srcs EXCLUDE REGEX "_test\\.cpp$")
 add_library(glcave_avatar STATIC ${_srcs})
 target_include_directories(glcave_avatar PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(glcave_avatar PUBLIC PkgConfig::CAL3D glm::glm TinyGLTF::TinyGLTF)
+target_link_libraries(glcave_avatar PUBLIC PkgConfig::CAL3D glm::glm TinyGLTF::TinyGLTF PkgConfig::ASSIMP)
 if(GLCAVE_SANITIZE OR GLCAVE_FUZZ)
   # Debian's libcal3d exports no typeinfo for its classes, which UBSan's vptr check needs.
   target_compile_options(glcave_avatar PUBLIC -fno-sanitize=vptr)
 endif()
 
 set(_assets ${CMAKE_SOURCE_DIR}/../shared/assets)
+# assimp-testmodels (Debian): the real skinned human of the assimp tests use (BCN_Epileptic.X)
+set(_assimp_models /usr/share/assimp/models)
 file(GLOB _unit CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 list(FILTER _unit EXCLUDE REGEX "_gl_test\\.cpp$")
 add_executable(glcave_avatar_test ${_unit})
 target_link_libraries(glcave_avatar_test PRIVATE glcave_avatar GTest::gtest GTest::gtest_main)
-target_compile_definitions(glcave_avatar_test PRIVATE GLCAVE_ASSETS="${_assets}")
+target_compile_definitions(glcave_avatar_test PRIVATE GLCAVE_ASSETS="${_assets}"
+                                                     GLCAVE_ASSIMP_MODELS="${_assimp_models}")
 set(_lsan "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
 gtest_discover_tests(glcave_avatar_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit" ENVIRONMENT
                      "${_lsan}")
@@ -30,7 +34,8 @@ if(_gl)
   add_executable(glcave_avatar_gl_test ${_gl})
   target_link_libraries(glcave_avatar_gl_test PRIVATE glcave_avatar glcave_display GTest::gtest
                                                       GTest::gtest_main)
-  target_compile_definitions(glcave_avatar_gl_test PRIVATE GLCAVE_ASSETS="${_assets}")
+  target_compile_definitions(glcave_avatar_gl_test PRIVATE GLCAVE_ASSETS="${_assets}"
+                                                          GLCAVE_ASSIMP_MODELS="${_assimp_models}")
   gtest_discover_tests(glcave_avatar_gl_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "gl" ENVIRONMENT
                        "${_lsan}")
 endif()

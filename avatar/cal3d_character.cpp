@@ -248,7 +248,26 @@ bool Cal3dCharacter::finish(const Files& files, std::string* error) {
             return false;
           }
   if (files.scale != 1) core_->scale(files.scale);
+  std::vector<std::string> texture_dirs;
+  for (const auto& m : files.materials) texture_dirs.push_back(fs::path(m).parent_path().string());
+  build(files.meshes, texture_dirs);
+  return true;
+}
 
+std::unique_ptr<Cal3dCharacter> Cal3dCharacter::fromCore(std::unique_ptr<CalCoreModel> core,
+                                                         const InMemory& what) {
+  std::unique_ptr<Cal3dCharacter> c(new Cal3dCharacter());
+  c->core_ = std::move(core);
+  c->animation_names_ = what.animation_names;
+  c->animation_ids_ = what.animation_ids;
+  c->warnings_ = what.warnings;
+  c->build(what.mesh_names, what.texture_dirs);
+  return c;
+}
+
+void Cal3dCharacter::build(const std::vector<std::string>& mesh_names,
+                           const std::vector<std::string>& texture_dirs) {
+  const size_t bones = core_->getCoreSkeleton()->getVectorCoreBone().size();
   model_ = std::make_unique<CalModel>(core_.get());
   for (int mi = 0; mi < core_->getCoreMeshCount(); ++mi) model_->attachMesh(mi);
   if (core_->getCoreMaterialCount() > 0) model_->setMaterialSet(0);
@@ -279,7 +298,8 @@ bool Cal3dCharacter::finish(const Files& files, std::string* error) {
           sv.influences.weight[k] = inf[k].weight;
         }
         if (inf.size() > 4)  // CalPhysique uses all; renormalise the four kept
-          warnings_.push_back(files.meshes[mi] + ": a vertex has " + std::to_string(inf.size()) +
+          warnings_.push_back(mesh_names[static_cast<size_t>(mi)] + ": a vertex has " +
+                              std::to_string(inf.size()) +
                               " influences, the GPU uses the 4 strongest");
         mesh_.vertices.push_back(sv);
         source_.push_back({mi, si, vi});
@@ -292,8 +312,9 @@ bool Cal3dCharacter::finish(const Files& files, std::string* error) {
         auto& d = core_->getCoreMaterial(mat)->getDiffuseColor();
         part.diffuse = {d.red / 255.f, d.green / 255.f, d.blue / 255.f, d.alpha / 255.f};
         CalCoreMaterial* cm = core_->getCoreMaterial(mat);
-        if (cm->getMapCount() > 0) {
-          const fs::path tex = fs::path(files.materials[mat]).parent_path() / cm->getMapFilename(0);
+        if (cm->getMapCount() > 0 && mat < static_cast<int>(texture_dirs.size())) {
+          const fs::path tex =
+              fs::path(texture_dirs[static_cast<size_t>(mat)]) / cm->getMapFilename(0);
           std::error_code ec;
           if (fs::exists(tex, ec)) part.texture = tex.string();
         }
@@ -301,7 +322,6 @@ bool Cal3dCharacter::finish(const Files& files, std::string* error) {
       mesh_.parts.push_back(std::move(part));
     }
   }
-  return true;
 }
 
 int Cal3dCharacter::animationId(const std::string& name) const {

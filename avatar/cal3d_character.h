@@ -30,6 +30,15 @@ class Cal3dCharacter {
   // Every load returns nullptr with one line in *error naming the file and what is wrong.
   static std::unique_ptr<Cal3dCharacter> loadCfg(const std::string& cfg_path, std::string* error);
   static std::unique_ptr<Cal3dCharacter> load(const Files& files, std::string* error);
+  // A core model built in memory (avatar/assimp_character.h): skeleton with bone spaces set,
+  // meshes, animations (ids in the core model, with their names) and materials; mesh_names
+  // name the meshes in warnings, texture_dirs[m] is where material m's maps are looked for.
+  struct InMemory {
+    std::vector<std::string> animation_names, mesh_names, texture_dirs, warnings;
+    std::vector<int> animation_ids;
+  };
+  static std::unique_ptr<Cal3dCharacter> fromCore(std::unique_ptr<CalCoreModel> core,
+                                                  const InMemory& what);
   ~Cal3dCharacter();
 
   // Quirks met while loading (a skeleton header whose bone count disagrees with its bones, a
@@ -77,6 +86,8 @@ class Cal3dCharacter {
  private:
   Cal3dCharacter();
   bool finish(const Files& files, std::string* error);
+  void build(const std::vector<std::string>& mesh_names,
+             const std::vector<std::string>& texture_dirs);
   std::unique_ptr<CalCoreModel> core_;
   std::unique_ptr<CalModel> model_;
   std::vector<std::string> warnings_, animation_names_;
