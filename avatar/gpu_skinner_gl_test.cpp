@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "avatar/assimp_character.h"
 #include "avatar/cal3d_character.h"
 #include "avatar/gltf_skin.h"
 #include "avatar/gpu_skinner.h"
@@ -421,4 +422,62 @@ TEST_F(AvatarGl, TexturedCharacterDrawsItsColourMap) {
   EXPECT_NE(w[0].find("broken.png: cannot decode the texture"), std::string::npos) << w[0];
   EXPECT_GT(plain.r, plain.g);
   EXPECT_GT(plain.r, 100);
+}
+
+// The real human of assimp-testmodels (BCN_Epileptic.X through loadAssimp: 3014 vertices, 54
+// bones), jumping: the GPU's LBS equals CalPhysique and its DQS the CPU reference at six
+// times of the animation, with one palette and with palettes of at most 16 bones.
+TEST_F(AvatarGl, RealHumanFromAssimpSkinsOnTheGpuAsOnTheCpu) {
+  const std::string file = std::string(GLCAVE_ASSIMP_MODELS) + "/X/BCN_Epileptic.X";
+  if (!fs::exists(file)) {
+    GTEST_SKIP() << "missing " << file << " (Debian package assimp-testmodels)";
+  }
+  std::string err;
+  AssimpOptions o;
+  o.ground = true;
+  auto c = loadAssimp(file, o, &err);
+  ASSERT_TRUE(c) << err;
+  ASSERT_TRUE(c->blendCycle("Epileptisch", 1, 0, &err)) << err;
+  c->update(0);
+  for (int max_bones : {0, 16}) {
+    auto s = GpuSkinner::create(proc(), c->skinMesh(), max_bones, &err);
+    ASSERT_TRUE(s) << err;
+    if (max_bones == 16) {
+      EXPECT_GT(s->batches().size(), 3u);
+    }
+    const float size = c->skinMesh().size();
+    float worst_lbs = 0, worst_dqs = 0, lbs_vs_dqs = 0;
+    for (int f = 0; f < 6; ++f) {
+      c->update(0.53f);
+      std::vector<Mat3x4> pal;
+      c->palette(&pal);
+      s->setPalette(pal);
+      std::vector<DualQuat> dq;
+      for (const auto& m : pal) dq.push_back(DualQuat::fromRigid(m));
+      const auto cpu = physique(*c);
+      std::vector<glm::vec3> lbs, dqs;
+      s->setSkinning(Skinning::Lbs);
+      ASSERT_TRUE(s->capture(&lbs, nullptr, &err)) << err;
+      s->setSkinning(Skinning::Dqs);
+      ASSERT_TRUE(s->capture(&dqs, nullptr, &err)) << err;
+      ASSERT_EQ(lbs.size(), dqs.size());
+      size_t k = 0;
+      for (const auto& b : s->batches())
+        for (uint32_t src : b.source) {
+          const auto& v = c->skinMesh().vertices[src];
+          worst_lbs = std::max(worst_lbs, glm::length(lbs[k] - cpu[src]));
+          worst_dqs = std::max(worst_dqs,
+                               glm::length(dqs[k] - skinDqs(dq.data(), v.influences, v.position)));
+          lbs_vs_dqs = std::max(lbs_vs_dqs, glm::length(lbs[k] - dqs[k]));
+          ++k;
+        }
+    }
+    std::printf(
+        "BCN_Epileptic.X, %zu batches: GPU LBS vs CalPhysique %.3g m, GPU DQS vs CPU "
+        "%.3g m, LBS vs DQS %.3g m (size %.3g m)\n",
+        s->batches().size(), worst_lbs, worst_dqs, lbs_vs_dqs, size);
+    EXPECT_LT(worst_lbs, 1e-4f * size);
+    EXPECT_LT(worst_dqs, 1e-4f * size);
+    EXPECT_GT(lbs_vs_dqs, 0);  // the two methods are both there, and differ
+  }
 }
