@@ -62,3 +62,13 @@ if(TARGET glcave_avatar_plugin AND TARGET glcave-slave AND TARGET glcave_netdriv
   set_tests_properties(e2e.avatar_stream PROPERTIES LABELS "e2e" TIMEOUT 300 SKIP_RETURN_CODE 77
                                                     RUN_SERIAL TRUE)
 endif()
+
+# The plugin's assimp route from a script (the real human of assimp-testmodels; logs SKIPPED
+# and passes where the package is not installed).
+if(TARGET glcave_avatar_plugin)
+  add_test(NAME js.avatar_assimp
+           COMMAND glcave-host ${CMAKE_CURRENT_SOURCE_DIR}/plugin/assimp_load_test.js --headless
+                   --frames 6 --strict --plugin-path ${CMAKE_BINARY_DIR}/tests/plugins
+                   --set model=${_assimp_models}/X/BCN_Epileptic.X)
+  set_tests_properties(js.avatar_assimp PROPERTIES LABELS "gl" TIMEOUT 60)
+endif()

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "avatar/assimp_character.h"
 #include "avatar/cal3d_character.h"
 #include "avatar/gltf_skin.h"
 #include "avatar/gpu_skinner.h"
@@ -44,6 +45,7 @@ struct Avatar {
   std::unique_ptr<Cal3dCharacter> cal;
   std::unique_ptr<GltfCharacter> gltf;
   std::unique_ptr<GpuSkinner> skin;
+  std::string format;  // info()'s: "cal3d", "gltf" or "assimp" (a Cal3D character built in memory)
   std::map<int, glm::quat> bone_overrides;  // local rotations from setBoneRotation
   int head = -1;
   bool head_active = false;
@@ -212,11 +214,22 @@ int addAvatar(glcave_js_call* call, std::unique_ptr<Avatar> a, const char* fn) {
 
 // ---- the script API ----
 void jsLoad(glcave_js_call* call, void*) {
-  std::string path, err;
+  std::string path, err, options;
   if (!text(call, 0, "load", &path)) return;
+  if (host->arg_count(call) > 1 && !text(call, 1, "load", &options)) return;
   auto a = std::make_unique<Avatar>();
   const std::string ext = std::filesystem::path(path).extension().string();
-  if (ext == ".gltf" || ext == ".glb") {
+  if (!options.empty() && !isAssimpSkinFormat(path))
+    return fail(
+        call, "load",
+        path + ": options are for the formats read through assimp (" + assimpSkinFormats() + ")");
+  if (isAssimpSkinFormat(path)) {
+    // A skinned mesh through libassimp, built into a Cal3D core model (assimp_character.h).
+    AssimpOptions o;
+    if (!parseAssimpOptions(options, &o, &err)) return fail(call, "load", path + ": " + err);
+    a->cal = loadAssimp(path, o, &err);
+    a->format = "assimp";
+  } else if (ext == ".gltf" || ext == ".glb") {
     a->gltf = GltfCharacter::load(path, &err);
   } else if (ext == ".cfg") {
     a->cal = Cal3dCharacter::loadCfg(path, &err);
@@ -236,7 +249,10 @@ void jsLoad(glcave_js_call* call, void*) {
     add(".xrf", ".crf", &f.materials);
     a->cal = Cal3dCharacter::load(f, &err);
   } else {
-    return fail(call, "load", path + ": expected a Cal3D .cfg, .xsf or .csf, or a glTF .gltf/.glb");
+    return fail(call, "load",
+                path +
+                    ": expected a Cal3D .cfg, .xsf or .csf, or a glTF .gltf/.glb, or a skinned " +
+                    "mesh assimp reads (" + assimpSkinFormats() + ")");
   }
   if (!a->cal && !a->gltf) return fail(call, "load", err);
   if (a->cal) a->warnings = a->cal->warnings();
@@ -283,7 +299,10 @@ void jsInfo(glcave_js_call* call, void*) {
                 "{\"vertices\":%zu,\"triangles\":%zu,\"bones\":%d,\"batches\":%zu,\"maxBones\":%d,"
                 "\"skinning\":\"%s\",\"format\":\"%s\",",
                 a->mesh().vertices.size(), tris, a->boneCount(), a->skin->batches().size(),
-                a->skin->maxBones(), skinningName(a->skin->skinning()), a->cal ? "cal3d" : "gltf");
+                a->skin->maxBones(), skinningName(a->skin->skinning()),
+                !a->format.empty() ? a->format.c_str()
+                : a->cal           ? "cal3d"
+                                   : "gltf");
   host->return_string(call, (std::string(buf) + "\"animations\":" + jsonList(a->animations()) +
                              ",\"warnings\":" + jsonList(a->warnings) + "}")
                                 .c_str());
