@@ -2,7 +2,11 @@
 // Cal3D's mixer and the bone palette (CalMixer update + skeleton + palette), the GPU time of
 // drawing them skinned (LBS and DQS; headless EGL, Mesa llvmpipe: timed to glFinish), and,
 // for comparison, CalPhysique skinning the same vertices on the CPU. Medians of `frames`.
+// With --model, the character is a skinned file read through assimp (assimp_character.h; its
+// first animation cycling, --options as the plugin's load takes them), and the last column
+// adds skinOnCpu (LBS), what the VLF plugin's shadow and reflection passes skin every frame.
 //   avatar_skinning_bench [--frames N] [--rings R] [--around A] [--bones B]
+//                         [--model FILE [--options up=y|z,scale=S,ground]]
 #include <GL/glcorearb.h>
 
 #include <cal3d/cal3d.h>
@@ -15,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "avatar/assimp_character.h"
 #include "avatar/cal3d_character.h"
 #include "avatar/gpu_skinner.h"
 #include "avatar/synthetic_cal3d.h"
@@ -39,10 +44,15 @@ int main(int argc, char** argv) {
   spec.bones = 8;
   spec.around = 32;
   spec.rings = 31;
+  std::string model, options;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
     const int v = std::atoi(argv[i + 1]);
-    if (a == "--frames")
+    if (a == "--model")
+      model = argv[i + 1];
+    else if (a == "--options")
+      options = argv[i + 1];
+    else if (a == "--frames")
       frames = v;
     else if (a == "--rings")
       spec.rings = v;
@@ -51,7 +61,9 @@ int main(int argc, char** argv) {
     else if (a == "--bones")
       spec.bones = v;
     else
-      return std::fprintf(stderr, "usage: %s [--frames N] [--rings R] [--around A] [--bones B]\n",
+      return std::fprintf(stderr,
+                          "usage: %s [--frames N] [--rings R] [--around A] [--bones B] [--model "
+                          "FILE [--options TEXT]]\n",
                           argv[0]),
              2;
   }
@@ -71,24 +83,46 @@ int main(int argc, char** argv) {
   auto disable = reinterpret_cast<PFNGLDISABLEPROC>(proc("glDisable"));
   const glm::mat4 clip = glm::perspective(glm::radians(45.f), 640.f / 480, 0.05f, 100.f) *
                          glm::lookAt(glm::vec3(0, 0.5f, 6), glm::vec3(0), glm::vec3(0, 1, 0));
-  std::printf("character: %d vertices, %d bones (cylinder), %d frames, medians per frame\n",
-              (spec.rings + 1) * spec.around, spec.bones, frames);
+  AssimpOptions aopt;
+  if (!parseAssimpOptions(options, &aopt, &err))
+    return std::fprintf(stderr, "%s\n", err.c_str()), 1;
+  std::string cycle = "c";
+  auto make = [&]() -> std::unique_ptr<Cal3dCharacter> {
+    auto c = model.empty() ? Cal3dCharacter::loadCfg((dir / "c.cfg").string(), &err)
+                           : loadAssimp(model, aopt, &err);
+    if (c && !model.empty()) cycle = c->animationNames().empty() ? "" : c->animationNames()[0];
+    return c;
+  };
+  {
+    auto probe = make();
+    if (!probe) return std::fprintf(stderr, "%s\n", err.c_str()), 1;
+    if (model.empty())
+      std::printf("character: %d vertices, %d bones (cylinder), %d frames, medians per frame\n",
+                  (spec.rings + 1) * spec.around, spec.bones, frames);
+    else
+      std::printf(
+          "character: %zu vertices, %d bones (%s, cycle '%s'), %d frames, medians per "
+          "frame\n",
+          probe->skinMesh().vertices.size(), probe->boneCount(), model.c_str(), cycle.c_str(),
+          frames);
+  }
   std::printf(
       "| characters | mixer + palette (CPU) | draw LBS | draw DQS | vertex stage only LBS | "
-      "vertex stage only DQS | CalPhysique CPU skinning |\n");
-  std::printf("|---|---|---|---|---|---|---|\n");
+      "vertex stage only DQS | CalPhysique CPU skinning | skinOnCpu LBS |\n");
+  std::printf("|---|---|---|---|---|---|---|---|\n");
   for (int n : {1, 10, 50}) {
     std::vector<std::unique_ptr<Cal3dCharacter>> cs;
     std::vector<std::unique_ptr<GpuSkinner>> ss;
     for (int i = 0; i < n; ++i) {
-      cs.push_back(Cal3dCharacter::loadCfg((dir / "c.cfg").string(), &err));
+      cs.push_back(make());
       if (!cs.back()) return std::fprintf(stderr, "%s\n", err.c_str()), 1;
-      cs.back()->blendCycle("c", 1, 0, &err);
+      if (!cycle.empty()) cs.back()->blendCycle(cycle, 1, 0, &err);
       cs.back()->update(0.01f * static_cast<float>(i));
       ss.push_back(GpuSkinner::create(proc, cs.back()->skinMesh(), 0, &err));
       if (!ss.back()) return std::fprintf(stderr, "%s\n", err.c_str()), 1;
     }
-    std::vector<double> mix, gpu[4], phys;
+    std::vector<double> mix, gpu[4], phys, cpu;
+    std::vector<glm::vec3> pos, nrm;
     std::vector<Mat3x4> pal;
     std::vector<float> buf;
     for (int f = 0; f < frames; ++f) {
@@ -123,10 +157,16 @@ int main(int argc, char** argv) {
             cs[static_cast<size_t>(i)]->model()->getPhysique()->calculateVertices(sub, buf.data());
           }
       phys.push_back(ms(p0, Clock::now()));
+      auto c0 = Clock::now();
+      for (int i = 0; i < n; ++i) {
+        cs[static_cast<size_t>(i)]->palette(&pal);
+        skinOnCpu(cs[static_cast<size_t>(i)]->skinMesh(), pal, Skinning::Lbs, &pos, &nrm);
+      }
+      cpu.push_back(ms(c0, Clock::now()));
     }
-    std::printf("| %d | %.3f ms | %.2f ms | %.2f ms | %.2f ms | %.2f ms | %.3f ms |\n", n,
+    std::printf("| %d | %.3f ms | %.2f ms | %.2f ms | %.2f ms | %.2f ms | %.3f ms | %.3f ms |\n", n,
                 median(mix), median(gpu[0]), median(gpu[1]), median(gpu[2]), median(gpu[3]),
-                median(phys));
+                median(phys), median(cpu));
   }
   std::filesystem::remove_all(dir);
   return 0;

@@ -12,7 +12,23 @@
 // F on time stands still and frames F, F+1, F+2 show the character direct, shadow-reflection-only
 // and hidden: what tests/e2e/library_scene.py compares), eye, target (x,y,z), shadow (map size,
 // blocker grid, PCF grid; default 512,6,8 as DynamicShadowOptions), report (print the per-pass
-// times after this many frames too).
+// times after this many frames too), character (box | bcn, below), character_file, cycle, arms.
+//
+// The character (setting character): "box", the default, is library_avatar.gltf (box-built, from
+// library_gen.py; what tests/e2e/library_scene.py and the CAVE tests compare). "bcn" is a real
+// skinned human, assimp-testmodels' BCN_Epileptic.X (Debian; BSD-3-clause, the ASSIMP Development
+// Team; setting character_file loads another), read through the avatar plugin's assimp route
+// with its feet put on the floor (docs/avatar.md). Its only animation is a jump, so by default it
+// glides along the walk line without a cycle (setting cycle=Epileptisch plays the jump). Each
+// character's bone map names its IK chains (left shoulder, elbow, hand, then right); setting
+// arms=LS,LE,LH,RS,RE,RH overrides it.
+var characters = {
+  box: {file: "library_avatar.gltf", options: "", cycle: "walk",
+        arms: ["shoulder_L", "elbow_L", "hand_L", "shoulder_R", "elbow_R", "hand_R"]},
+  bcn: {file: "/usr/share/assimp/models/X/BCN_Epileptic.X", options: "ground", cycle: "",
+        arms: ["B_UpperArm_Left", "B_ForeArm_Left", "B_Hand_Left",
+               "B_UpperArm_Right", "B_ForeArm_Right", "B_Hand_Right"]}
+};
 var vlf, av, ph, who, character;
 var dir = GetSetting("dir", "scripts/scenes");
 var probe = GetSetting("probe", -1);
@@ -45,11 +61,17 @@ function OnInit() {
   var nx = GetSetting("volume", 12);
   log("library:", vlf.volume(nx, Math.max(2, Math.round(nx / 2)), Math.max(2, Math.round(nx * 5 / 6)), 8));
 
-  // The character: a glTF humanoid walking, arms on recorded hand paths.
-  who = av.load(dir + "/library_avatar.gltf");
-  av.blendCycle(who, "walk", 1.0, 0.0);
-  av.setArm(who, "left", "shoulder_L", "elbow_L", "hand_L");
-  av.setArm(who, "right", "shoulder_R", "elbow_R", "hand_R");
+  // The character: walking (or gliding), arms on recorded hand paths.
+  var kind = GetSetting("character", "box"), ch = characters[kind];
+  if (!ch) throw new Error("library: character '" + kind + "' is not box or bcn");
+  var cfile = GetSetting("character_file", kind === "box" ? dir + "/" + ch.file : ch.file);
+  who = ch.options === "" ? av.load(cfile) : av.load(cfile, ch.options);
+  var cycle = GetSetting("cycle", ch.cycle);
+  if (cycle !== "") av.blendCycle(who, cycle, 1.0, 0.0);
+  var arms = GetSetting("arms", "") === "" ? ch.arms : String(GetSetting("arms", "")).split(",");
+  if (arms.length !== 6) throw new Error("library: arms needs six bone names, got " + arms.length);
+  av.setArm(who, "left", arms[0], arms[1], arms[2]);
+  av.setArm(who, "right", arms[3], arms[4], arms[5]);
   av.setHandPath(who, "left", dir + "/library_hand_left.csv");
   av.setHandPath(who, "right", dir + "/library_hand_right.csv");
   placeCharacter();
