@@ -35,6 +35,8 @@ packages=(
   libcal3d12-dev libembree-dev chromium chromium-driver python3-selenium
   # rigid bodies of the library scene (issue 8)
   libbullet-dev
+  # skinned meshes through assimp, and its test models' real human (avatar/assimp_character)
+  libassimp-dev assimp-testmodels
   # real X key and mouse events for the host's window test (scripts/tests/xtest_send.py)
   libxtst6
 )
