@@ -13,6 +13,7 @@
 
 #include <assimp/Importer.hpp>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -27,7 +28,13 @@ using namespace glcave::avatar;
 
 namespace {
 
-const std::string kHuman = std::string(GLCAVE_ASSIMP_MODELS) + "/X/BCN_Epileptic.X";
+// The package's models folder; the environment's GLCAVE_ASSIMP_MODELS replaces it (to check the
+// skip, or to use another copy).
+std::string models() {
+  const char* e = std::getenv("GLCAVE_ASSIMP_MODELS");
+  return e && *e ? e : GLCAVE_ASSIMP_MODELS;
+}
+const std::string kHuman = models() + "/X/BCN_Epileptic.X";
 
 #define NEED_HUMAN()       \
   if (!fs::exists(kHuman)) \

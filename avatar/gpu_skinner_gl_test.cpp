@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 
 #include "avatar/assimp_character.h"
@@ -428,7 +429,9 @@ TEST_F(AvatarGl, TexturedCharacterDrawsItsColourMap) {
 // bones), jumping: the GPU's LBS equals CalPhysique and its DQS the CPU reference at six
 // times of the animation, with one palette and with palettes of at most 16 bones.
 TEST_F(AvatarGl, RealHumanFromAssimpSkinsOnTheGpuAsOnTheCpu) {
-  const std::string file = std::string(GLCAVE_ASSIMP_MODELS) + "/X/BCN_Epileptic.X";
+  const char* env = std::getenv("GLCAVE_ASSIMP_MODELS");  // as in assimp_character_test.cpp
+  const std::string file =
+      std::string(env && *env ? env : GLCAVE_ASSIMP_MODELS) + "/X/BCN_Epileptic.X";
   if (!fs::exists(file)) {
     GTEST_SKIP() << "missing " << file << " (Debian package assimp-testmodels)";
   }
