@@ -389,3 +389,67 @@ TEST(AvatarAssimp, BadFilesAndOptionsGiveOneClearLine) {
   EXPECT_FALSE(isAssimpSkinFormat("model.obj"));  // OBJ carries no skin
   fs::remove_all(d);
 }
+
+// Cal3dCharacter::fromCore, the in-memory route, on a core model built here: a vertex with
+// five influences keeps the four strongest for the GPU, renormalised to sum 1 (so LBS does not
+// pull it toward the origin), with a warning naming the mesh.
+TEST(AvatarAssimp, FromCoreKeepsFourInfluencesRenormalised) {
+  CalCoreSkeletonPtr skel = new CalCoreSkeleton();
+  for (int i = 0; i < 5; ++i) {
+    auto* b = new CalCoreBone("b" + std::to_string(i));
+    b->setParentId(-1);
+    b->setTranslation(CalVector(0, 0, 0));
+    b->setRotation(CalQuaternion(0, 0, 0, 1));
+    b->setTranslationBoneSpace(CalVector(0, 0, 0));
+    b->setRotationBoneSpace(CalQuaternion(0, 0, 0, 1));
+    b->setCoreSkeleton(skel.get());
+    skel->mapCoreBoneName(skel->addCoreBone(b), b->getName());
+  }
+  skel->calculateState();
+  auto* sub = new CalCoreSubmesh();
+  sub->reserve(3, 0, 1, 0);
+  sub->setLodCount(0);
+  for (int i = 0; i < 3; ++i) {
+    CalCoreSubmesh::Vertex v;
+    v.position = CalVector(static_cast<float>(i == 1), static_cast<float>(i == 2), 0);
+    v.normal = CalVector(0, 0, 1);
+    v.collapseId = -1;
+    v.faceCollapseCount = 0;
+    if (i == 0)
+      for (int b = 0; b < 5; ++b)
+        v.vectorInfluence.push_back({b, 0.1f + 0.05f * static_cast<float>(b)});
+    else
+      v.vectorInfluence.push_back({0, 1.f});
+    sub->setVertex(i, v);
+  }
+  sub->setFace(0, {{0, 1, 2}});
+  sub->setCoreMaterialThreadId(-1);
+  CalCoreMeshPtr mesh = new CalCoreMesh();
+  mesh->addCoreSubmesh(sub);
+  auto core = std::make_unique<CalCoreModel>("five");
+  core->setCoreSkeleton(skel.get());
+  core->addCoreMesh(mesh.get());
+  Cal3dCharacter::InMemory what;
+  what.mesh_names = {"five.mesh"};
+  auto c = Cal3dCharacter::fromCore(std::move(core), what);
+  ASSERT_TRUE(c);
+  const Influences& in = c->skinMesh().vertices[0].influences;
+  float sum = 0;
+  for (int k = 0; k < 4; ++k) sum += in.weight[k];
+  EXPECT_NEAR(sum, 1.f, 1e-6f);
+  EXPECT_EQ(in.bone[0], 4);                       // the strongest first; bone 0 (0.1) dropped
+  EXPECT_NEAR(in.weight[0], 0.3f / 0.9f, 1e-6f);  // of 0.15 + 0.2 + 0.25 + 0.3
+  for (int k = 0; k < 4; ++k) EXPECT_NE(in.bone[k], 0);
+  ASSERT_EQ(c->warnings().size(), 1u);
+  EXPECT_NE(c->warnings()[0].find("five.mesh: a vertex has 5 influences, the GPU uses the 4 "
+                                  "strongest, renormalised"),
+            std::string::npos)
+      << c->warnings()[0];
+  // With every bone at identity the LBS of the four kept leaves the vertex where it is.
+  std::vector<Mat3x4> pal;
+  c->update(0);
+  c->palette(&pal);
+  EXPECT_LT(glm::length(skinLbs(pal.data(), in, c->skinMesh().vertices[0].position) -
+                        c->skinMesh().vertices[0].position),
+            1e-6f);
+}

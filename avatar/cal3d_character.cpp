@@ -297,10 +297,15 @@ void Cal3dCharacter::build(const std::vector<std::string>& mesh_names,
           sv.influences.bone[k] = inf[k].boneId;
           sv.influences.weight[k] = inf[k].weight;
         }
-        if (inf.size() > 4)  // CalPhysique uses all; renormalise the four kept
+        if (inf.size() > 4) {  // CalPhysique uses all; renormalise the four kept
+          float kept = 0;
+          for (int k = 0; k < 4; ++k) kept += sv.influences.weight[k];
+          if (kept > 0)
+            for (int k = 0; k < 4; ++k) sv.influences.weight[k] /= kept;
           warnings_.push_back(mesh_names[static_cast<size_t>(mi)] + ": a vertex has " +
                               std::to_string(inf.size()) +
-                              " influences, the GPU uses the 4 strongest");
+                              " influences, the GPU uses the 4 strongest, renormalised");
+        }
         mesh_.vertices.push_back(sv);
         source_.push_back({mi, si, vi});
       }
