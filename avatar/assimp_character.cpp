@@ -238,17 +238,27 @@ std::unique_ptr<Cal3dCharacter> loadAssimp(const std::string& path, const Assimp
     for (unsigned mi : skinned) {
       const aiMesh* m = scene->mMeshes[mi];
       std::vector<glm::vec3> p(m->mNumVertices, glm::vec3(0));
+      std::vector<float> sum(m->mNumVertices, 0.f);
       for (unsigned b = 0; b < m->mNumBones; ++b) {
         const aiBone* bone = m->mBones[b];
         const glm::mat4 skin =
             model * global[scene->mRootNode->FindNode(bone->mName)] * toGlm(bone->mOffsetMatrix);
         for (unsigned w = 0; w < bone->mNumWeights; ++w) {
           const aiVertexWeight& vw = bone->mWeights[w];
+          if (vw.mVertexId >= m->mNumVertices || !(vw.mWeight > 0)) continue;  // reported below
           const aiVector3D& v = m->mVertices[vw.mVertexId];
           p[vw.mVertexId] += vw.mWeight * glm::vec3(skin * glm::vec4(v.x, v.y, v.z, 1));
+          sum[vw.mVertexId] += vw.mWeight;
         }
       }
-      for (const auto& q : p) low = std::min(low, q.y);
+      const glm::mat4 bind = model * global[mesh_nodes[mi][0]];
+      for (unsigned v = 0; v < m->mNumVertices; ++v) {
+        const aiVector3D& a = m->mVertices[v];
+        // Unweighted vertices stay at bind; the others as renormalised below.
+        const glm::vec3 q =
+            sum[v] > 0 ? p[v] / sum[v] : glm::vec3(bind * glm::vec4(a.x, a.y, a.z, 1));
+        low = std::min(low, q.y);
+      }
     }
     model = glm::translate(glm::mat4(1), glm::vec3(0, -low, 0)) * model;
   }
