@@ -39,18 +39,22 @@ CalQuaternion toCal(const glm::quat& g) {  // the inverse of fromCal (cal3d_char
   return CalQuaternion(-g.x, -g.y, -g.z, g.w);
 }
 
-// A rigid transform: rotation and translation. False when the linear part scales (by more
-// than 1 %) or mirrors; *scale gets the column lengths.
+// A rigid transform: rotation and translation (*r, *t always set: the rotation of the
+// normalised columns). False when the linear part scales (by more than 1 %) or mirrors;
+// *scale gets the column lengths.
 bool rigid(const glm::mat4& m, glm::quat* r, glm::vec3* t, glm::vec3* scale) {
   glm::mat3 l(m);
   *scale = {glm::length(l[0]), glm::length(l[1]), glm::length(l[2])};
   *t = glm::vec3(m[3]);
-  for (int k = 0; k < 3; ++k)
-    if (!(std::abs((*scale)[k] - 1) < 1e-2f)) return false;
-  if (glm::determinant(l) <= 0) return false;
-  for (int k = 0; k < 3; ++k) l[k] /= (*scale)[k];
-  *r = glm::normalize(glm::quat_cast(l));
-  return true;
+  bool ok = glm::determinant(l) > 0;
+  for (int k = 0; k < 3; ++k) {
+    if (!(std::abs((*scale)[k] - 1) < 1e-2f)) ok = false;
+    if ((*scale)[k] > 0) l[k] /= (*scale)[k];
+  }
+  const glm::quat q = glm::quat_cast(l);
+  const float n = glm::length(q);
+  *r = n > 0 && std::isfinite(n) ? q / n : glm::quat(1, 0, 0, 0);
+  return ok;
 }
 
 std::string vec3Text(const glm::vec3& v) {
@@ -502,7 +506,7 @@ std::unique_ptr<Cal3dCharacter> loadAssimp(const std::string& path, const Assimp
                           glm::mat4_cast(sampleRotation(ch, t));
         glm::quat r;
         glm::vec3 tr, s;
-        rigid(localOf(n, local), &r, &tr, &s);  // rigid by construction
+        rigid(localOf(n, local), &r, &tr, &s);  // rigid: the node's own rest was checked
         auto* key = new CalCoreKeyframe();
         key->create();
         key->setTime(static_cast<float>(t / tps));

@@ -66,9 +66,10 @@ glm::vec3 v3(const aiVector3D& v) {
 
 // The file's animation evaluated by assimp's own types at `ticks`: every node's global
 // transform.
-void animatedGlobals(const aiScene* s, double ticks, std::map<std::string, aiMatrix4x4>* out) {
+void animatedGlobals(const aiScene* s, double ticks, std::map<std::string, aiMatrix4x4>* out,
+                     unsigned animation = 0) {
   std::map<std::string, const aiNodeAnim*> ch;
-  const aiAnimation* an = s->mAnimations[0];
+  const aiAnimation* an = s->mAnimations[animation];
   for (unsigned i = 0; i < an->mNumChannels; ++i)
     ch[an->mChannels[i]->mNodeName.C_Str()] = an->mChannels[i];
   std::function<void(const aiNode*, const aiMatrix4x4&)> walk = [&](const aiNode* n,
@@ -452,4 +453,57 @@ TEST(AvatarAssimp, FromCoreKeepsFourInfluencesRenormalised) {
   EXPECT_LT(glm::length(skinLbs(pal.data(), in, c->skinMesh().vertices[0].position) -
                         c->skinMesh().vertices[0].position),
             1e-6f);
+}
+
+// A second file of the package, not a human: Testwuson.X, a bison (3205 vertices, 38 bones) with
+// three animations. Its walk through CalMixer against assimp's own evaluation, as above: the
+// loader is not fitted to one file.
+TEST(AvatarAssimp, SecondFileWalksAsAssimpSays) {
+  const std::string file = models() + "/X/Testwuson.X";
+  if (!fs::exists(file))
+    GTEST_SKIP() << "missing " << file << " (Debian package assimp-testmodels)";
+  std::string err;
+  auto c = loadAssimp(file, AssimpOptions{}, &err);
+  ASSERT_TRUE(c) << err;
+  Assimp::Importer imp;
+  const aiScene* s = imp.ReadFile(file, assimpImportFlags());
+  ASSERT_TRUE(s);
+  size_t vertices = 0;
+  for (unsigned mi = 0; mi < s->mNumMeshes; ++mi) vertices += s->mMeshes[mi]->mNumVertices;
+  EXPECT_EQ(c->skinMesh().vertices.size(), vertices);
+  const auto names = c->animationNames();
+  ASSERT_EQ(names.size(), s->mNumAnimations);
+  unsigned walk = 0;
+  for (unsigned a = 0; a < s->mNumAnimations; ++a)
+    if (std::string(s->mAnimations[a]->mName.C_Str()) == "Wuson_Walk") walk = a;
+  ASSERT_EQ(names[walk], "Wuson_Walk");
+  std::printf("Testwuson.X: %zu vertices, %d bones, animations", vertices, c->boneCount());
+  for (const auto& n : names) std::printf(" %s", n.c_str());
+  std::printf("\n");
+  ASSERT_TRUE(c->blendCycle("Wuson_Walk", 1, 0, &err)) << err;
+  c->update(0);
+  const double tps =
+      s->mAnimations[walk]->mTicksPerSecond > 0 ? s->mAnimations[walk]->mTicksPerSecond : 25;
+  const double duration = s->mAnimations[walk]->mDuration / tps;
+  double t = 0;
+  float moved = 0;
+  for (double f : {0.1, 0.3, 0.55, 0.8}) {
+    const double next = f * duration;
+    c->update(static_cast<float>(next - t));
+    t = next;
+    std::map<std::string, aiMatrix4x4> g;
+    animatedGlobals(s, t * tps, &g, walk);
+    const auto want = assimpSkin(s, g);
+    const auto got = physique(*c);
+    ASSERT_EQ(got.size(), want.size());
+    float worst = 0;
+    for (size_t i = 0; i < want.size(); ++i) {
+      worst = std::max(worst, glm::length(got[i] - want[i]));
+      moved = std::max(moved, glm::length(want[i] - c->skinMesh().vertices[i].position));
+    }
+    std::printf("Wuson_Walk t = %.2f s of %.2f: largest difference to assimp %.3g\n", t, duration,
+                worst);
+    EXPECT_LT(worst, 1e-4f * c->skinMesh().size()) << "t = " << t;
+  }
+  EXPECT_GT(moved, 0.01f * c->skinMesh().size());
 }
