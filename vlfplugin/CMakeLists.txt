@@ -43,6 +43,11 @@ add_test(NAME vlf.bleed_cli
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/bleed_cli_test.sh $<TARGET_FILE:vlf>
                  ${CMAKE_SOURCE_DIR}/scripts/scenes)
 set_tests_properties(vlf.bleed_cli PROPERTIES LABELS "unit" TIMEOUT 60)
+# The planar mirror's caustic (the light it throws onto the floor) in the VLF, plain and --direct,
+# against the reference path tracer and the geometry (docs/vlf.md, "Light from the mirror").
+add_test(NAME vlf.caustic_cli
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/caustic_cli_test.sh $<TARGET_FILE:vlf>)
+set_tests_properties(vlf.caustic_cli PROPERTIES LABELS "unit" TIMEOUT 120)
 # vlf views (the frame-time bench of docs/performance.md) end to end and its bad arguments.
 add_test(NAME vlf.views_cli
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/views_cli_test.sh $<TARGET_FILE:vlf>
