@@ -4,9 +4,9 @@ find_package(TinyGLTF REQUIRED)
 find_package(glm REQUIRED)
 add_library(glcave_host STATIC host/script_host.cpp host/gltf_scene.cpp host/gltf_material.cpp
                                host/gl_renderer.cpp
-                               host/scene_graph.cpp host/input.cpp)
+                               host/scene_graph.cpp host/input.cpp host/wall_reference.cpp)
 target_include_directories(glcave_host PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(glcave_host PUBLIC PkgConfig::DUKTAPE glm::glm TinyGLTF::TinyGLTF glcave_common
+target_link_libraries(glcave_host PUBLIC PkgConfig::DUKTAPE glm::glm TinyGLTF::TinyGLTF glcave_common glcave_cave
                                          ${CMAKE_DL_LIBS})
 
 add_executable(glcave-host host/host_main.cpp)

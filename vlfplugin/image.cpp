@@ -76,6 +76,7 @@ glm::dvec3 Camera::ray(double x, double y) const {
 }
 
 glm::mat4 Camera::viewProjection(double nearPlane, double farPlane) const {
+  if (clipOverride) return glm::mat4(*clipOverride);
   const glm::dmat4 view = glm::lookAt(eye, target, up);
   const glm::dmat4 proj = glm::perspective(glm::radians(fovDegrees), double(width) / double(height),
                                            nearPlane, farPlane);

@@ -32,6 +32,10 @@ struct Camera {
   glm::dvec3 eye{0, 1, 3.9}, target{0, 1, 0}, up{0, 1, 0};
   double fovDegrees = 40.0;
   int width = 256, height = 256;
+  // When set, viewProjection returns this clip-from-world matrix instead of the pinhole's
+  // (an off-axis CAVE wall's eye: glcave-host --wall-view); eye must then be its centre of
+  // projection. ray() still follows the pinhole.
+  std::optional<glm::dmat4> clipOverride;
   // Unit direction of the ray through pixel (x, y)'s centre.
   glm::dvec3 ray(double x, double y) const;
   // Right-handed view and perspective matrices (OpenGL clip space) for near/far.

@@ -1153,7 +1153,8 @@ bool GlVlfRenderer::draw(const Camera& in, double nearPlane, double farPlane, st
       glm::radians(cam.fovDegrees), double(cam.width) / double(cam.height), nearPlane, farPlane));
   const glm::mat4 clip = cam.viewProjection(nearPlane, farPlane);
   // The CAVE camera call: under the shim the walls reproject viewProjection with it.
-  if (g.cameraMatrices) g.cameraMatrices(glm::value_ptr(view), glm::value_ptr(proj));
+  if (g.cameraMatrices && !cam.clipOverride)
+    g.cameraMatrices(glm::value_ptr(view), glm::value_ptr(proj));
   bool ok = g.framebuffers(cam.width, cam.height, &memory_, error);
   if (ok) {
     g.Disable(GL_SCISSOR_TEST);

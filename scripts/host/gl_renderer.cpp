@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "scripts/host/wall_reference.h"
+
 namespace glcave::host {
 
 // The GL 3.3 entry points the renderer uses, resolved through the host's display.
@@ -382,6 +384,8 @@ void GlRenderer::render(const Camera& cam, int width, int height, const float cl
   glm::mat4 proj = projectionOf(cam, width, height);
   glm::mat4 view = glm::lookAt(cam.eye, cam.target, cam.up);
   glm::mat4 clip = proj * view;
+  // --wall-view: one CAVE wall's eye instead of the camera's projection (wall_reference.h).
+  if (float wall[16]; glcaveHostWallClip(wall)) clip = glm::make_mat4(wall) * view;
   if (camera_) camera_(glm::value_ptr(view), glm::value_ptr(proj));
   if (draws.empty()) return;
   g.glUseProgram(program_);

@@ -3,6 +3,7 @@
 //   glcave-host SCENE.js [--headless | --window] [--size WxH] [--frames N] [--dump DIR]
 //                        [--set KEY=VALUE ...] [--strict] [--plugin-path DIR ...]
 //                        [--events FILE] [--tracker SPEC ...] [--stats]
+//                        [--wall-view CONFIG:WALL:EYE]
 #include <unistd.h>
 
 #include <algorithm>
@@ -23,6 +24,7 @@
 #include "scripts/host/input.h"
 #include "scripts/host/scene_graph.h"
 #include "scripts/host/script_host.h"
+#include "scripts/host/wall_reference.h"
 #include "slave/display.h"
 
 #ifdef GLCAVE_HOST_GLFW
@@ -40,7 +42,7 @@ int usage() {
                "usage: glcave-host SCENE.js [--headless | --window] [--size WxH] [--frames N]\n"
                "                    [--dump DIR] [--set KEY=VALUE ...] [--strict]\n"
                "                    [--plugin-path DIR ...] [--events FILE] [--tracker SPEC ...]\n"
-               "                    [--stats]\n");
+               "                    [--stats] [--wall-view CONFIG:WALL:EYE]\n");
   return 2;
 }
 
@@ -274,6 +276,8 @@ int main(int argc, char** argv) {
   bool stats = false, window = false;
   std::string events_file;
   std::vector<std::string> tracker_specs;
+  bool wall_view = false;
+  std::string err_wall;
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
     auto value = [&](const char* opt) -> const char* {
@@ -298,6 +302,16 @@ int main(int argc, char** argv) {
     }
     if (a == "--tracker") {
       tracker_specs.push_back(value("--tracker"));
+      continue;
+    }
+    if (a == "--wall-view") {
+      auto clip = host::wallClipFromSpec(value("--wall-view"), &err_wall);
+      if (!clip) {
+        std::fprintf(stderr, "glcave-host: %s\n", err_wall.c_str());
+        return 2;
+      }
+      host::setHostWallClip(*clip);
+      wall_view = true;
       continue;
     }
     if (a == "--stats") {
@@ -418,7 +432,14 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "glcave-host: %s\n", err.c_str());
     return 1;
   }
-  opts.gl_get_proc_address = [&](const char* name) { return display->getProcAddress(name); };
+  opts.gl_get_proc_address = [&](const char* name) -> void* {
+    // --wall-view: the wall's clip matrix for the plugins that draw with their own camera
+    // (none without it: never the GL's own loader, whose stub for an unknown gl* name is no
+    // function of this signature).
+    if (std::strcmp(name, "glcaveHostWallClip") == 0)
+      return wall_view ? reinterpret_cast<void*>(&host::glcaveHostWallClip) : nullptr;
+    return display->getProcAddress(name);
+  };
   auto renderer = host::GlRenderer::create(opts.gl_get_proc_address, &err);
   if (!renderer) {
     std::fprintf(stderr, "glcave-host: %s\n", err.c_str());

@@ -135,6 +135,13 @@ add_test(NAME e2e.library_cave
                  ${CMAKE_BINARY_DIR}/tests/plugins ${CMAKE_SOURCE_DIR}/scripts/scenes
                  ${CMAKE_SOURCE_DIR}/configs/demo-4wall.json)
 set_tests_properties(e2e.library_cave PROPERTIES LABELS "e2e" TIMEOUT 180 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
+# The library scene streamed to the 4-wall cube in stereo at three head poses of the recorded
+# path, every wall's eye against glcave-host --wall-view drawing it directly (docs/vlf-dynamic.md).
+add_test(NAME e2e.library_walls_ref
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/library_walls_ref.sh $<TARGET_FILE:glcave> $<TARGET_FILE:glcave-host>
+                 ${CMAKE_BINARY_DIR}/tests/plugins ${CMAKE_SOURCE_DIR}/scripts/scenes
+                 ${CMAKE_SOURCE_DIR}/configs/demo-4wall.json)
+set_tests_properties(e2e.library_walls_ref PROPERTIES LABELS "e2e" TIMEOUT 240 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
 # A cluster's console (glcave console, not glcave run) pauses, recentres, switches stereo and
 # restarts walls through Control datagrams on the stream's group.
 add_test(NAME e2e.console_cluster_controls

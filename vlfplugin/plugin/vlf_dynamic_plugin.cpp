@@ -326,6 +326,7 @@ void jsDrawDynamic(glcave_js_call* call, void*) {
     return host->raise_error(call,
                              "vlf.drawDynamic: bad camera (fov 0..179, eye != target, up not along "
                              "the view, 0 < near < far)");
+  applyHostWallView(&view.camera);
   std::string error;
   if (!ensureScene(&error)) return host->raise_error(call, ("vlf.drawDynamic: " + error).c_str());
   double t = timingStart();

@@ -15,6 +15,9 @@
 #include <memory>
 #include <string>
 
+#include <glm/gtc/matrix_transform.hpp>
+#include <glm/gtc/type_ptr.hpp>
+
 #include "scripts/host/plugin_abi.h"
 #include "vlfplugin/bake.h"
 #include "vlfplugin/image.h"
@@ -30,6 +33,22 @@ const glcave_host_services* host = nullptr;
 // in eglSwapBuffers when glcave run stops it), and deleting GL objects then crashes; the host
 // calls shutdown() on an orderly exit.
 State& state = *new State;
+
+void applyHostWallView(Camera* cam) {
+  using WallClip = int (*)(float*);
+  static const WallClip wallClip =
+      host && host->gl_get_proc_address
+          ? reinterpret_cast<WallClip>(host->gl_get_proc_address("glcaveHostWallClip"))
+          : nullptr;
+  float m[16];
+  if (!wallClip || !wallClip(m)) return;
+  const glm::dmat4 clip =
+      glm::dmat4(glm::make_mat4(m)) * glm::lookAt(cam->eye, cam->target, cam->up);
+  // The centre of projection: the point clip maps to (0, 0, z, 0).
+  const glm::dvec4 e = glm::inverse(clip) * glm::dvec4(0, 0, 1, 0);
+  cam->clipOverride = clip;
+  cam->eye = glm::dvec3(e) / e.w;
+}
 }  // namespace glcave::vlf::plugin
 
 namespace {
@@ -178,6 +197,7 @@ void draw(glcave_js_call* call, void*) {
         GlVlfRenderer::createInCurrentContext(*state.data, host->gl_get_proc_address, &error);
     if (!state.hostGpu) return host->raise_error(call, ("vlf.draw: " + error).c_str());
   }
+  applyHostWallView(&cam);
   const double t0 = timingStart();
   if (!state.hostGpu->draw(cam, v[10], v[11], &error))
     return host->raise_error(call, ("vlf.draw: " + error).c_str());

@@ -18,6 +18,12 @@ struct State {
 extern const glcave_host_services* host;
 extern State& state;
 
+// glcave-host --wall-view (scripts/host/wall_reference.h): when the host draws one CAVE wall's
+// eye, `cam` (its eye, target, up: the program's camera) gets that wall's clip matrix times
+// its view, and its eye becomes the wall eye's place in the world (the centre of projection),
+// so every pass draws what the slave of that wall draws. Otherwise `cam` is left as it is.
+void applyHostWallView(Camera* cam);
+
 // Drops the dynamic objects, volume and their GL objects (host context current), e.g. on load.
 void resetDynamic();
 
