@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """The planar mirror's caustic scene (docs/vlf.md, "Light from the mirror"): a closed diffuse
 4 x 2.5 x 4 m room (floor Kd 0.5, walls and ceiling 0.7), a 0.5 x 0.5 m ceiling light (Ke 24:
-6 W/m^2 per sr... the same power as vlf_mirror_room's 1 m^2 light of Ke 6) and a 1 x 0.6 m mirror
-on the back wall, low down, so the light it throws lands on the floor in front of it.
+the power of vlf_mirror_room's 1 m^2 light of Ke 6) and a 1 x 0.6 m mirror on the back wall,
+low down, so that the light it throws lands on the floor in front of it.
 
 usage: caustic_scene.py OUT_DIR [KS=0.85]   writes OUT_DIR/caustic.obj and caustic.mtl.
 With KS 0 the mirror is black (Kd 0, Ks 0): the difference of the two bakes (or the two path
