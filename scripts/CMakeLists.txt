@@ -21,7 +21,7 @@ endif()
 
 # Unit tests of the host's C++ parts (events file, tracker specs, scene graph).
 add_executable(glcave_host_test host/input_test.cpp host/scene_graph_test.cpp
-                                host/gltf_material_test.cpp)
+                                host/gltf_material_test.cpp host/wall_reference_test.cpp)
 target_link_libraries(glcave_host_test PRIVATE glcave_host GTest::gtest GTest::gtest_main)
 target_compile_definitions(glcave_host_test PRIVATE GLCAVE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 gtest_discover_tests(glcave_host_test TEST_PREFIX host. DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit")
