@@ -4,7 +4,7 @@
 below), so every pixel is a floor point; the difference of two renders, the mirror with its Ks
 and black, is the radiance the mirror's light adds there, Kd E / pi, so dE = pi dL / Kd.
 
-usage: caustic_patch.py WITH.pfm WITHOUT.pfm [NAME]
+usage: caustic_patch.py WITH.pfm WITHOUT.pfm [NAME] [--json] [--light HALF_SIZE]
 prints one line: NAME: flux onto the floor (W), the patch's centroid (x, z) and spread (sd x, z),
 the share of the flux inside the geometric patch (the mirror seen from the light's image), and
 the same figures of the one-bounce prediction (the light's image through the mirror, integrated
@@ -85,7 +85,7 @@ def predicted(x, z, n=12):
     seen through the mirror's rectangle, times Ks (n x n points on the light)."""
     x0, x1, y0, y1, zm = S.MIRROR
     s, ly = S.LIGHT
-    le = 24.0  # caustic.mtl's Ke
+    le = S.ke()  # caustic.mtl's Ke
     ks = 0.85
     e = 0.0
     da = (2 * s / n) ** 2
@@ -179,8 +179,14 @@ def line(name, m):
 
 if __name__ == "__main__":
     args = [a for a in sys.argv[1:] if a != "--json"]
+    if "--light" in args:  # the scene was made with caustic_scene.py's LIGHT_HALF
+        i = args.index("--light")
+        if i + 1 >= len(args):
+            sys.exit("caustic_patch.py: --light needs the light's half size in metres")
+        S.LIGHT = (float(args[i + 1]), S.LIGHT[1])
+        del args[i:i + 2]
     if len(args) not in (2, 3):
-        sys.exit("usage: caustic_patch.py WITH.pfm WITHOUT.pfm [NAME] [--json]")
+        sys.exit("usage: caustic_patch.py WITH.pfm WITHOUT.pfm [NAME] [--json] [--light HALF_SIZE]")
     m = measure(args[0], args[1])
     if "--json" in sys.argv:
         print(json.dumps(m))

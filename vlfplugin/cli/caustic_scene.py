@@ -4,7 +4,8 @@
 the power of vlf_mirror_room's 1 m^2 light of Ke 6) and a 1 x 0.6 m mirror on the back wall,
 low down, so that the light it throws lands on the floor in front of it.
 
-usage: caustic_scene.py OUT_DIR [KS=0.85]   writes OUT_DIR/caustic.obj and caustic.mtl.
+usage: caustic_scene.py OUT_DIR [KS=0.85 [LIGHT_HALF=0.25]]   writes OUT_DIR/caustic.obj and
+caustic.mtl; LIGHT_HALF, the light's half size in metres (its Ke keeps the power: ke()).
 With KS 0 the mirror is black (Kd 0, Ks 0): the difference of the two bakes (or the two path
 traced images) is the light that left the mirror, the planar mirror's caustic.
 
@@ -15,6 +16,11 @@ import sys
 
 ROOM = (2.0, 2.5, 2.0)  # half width x, height y, half depth z
 LIGHT = (0.25, 2.49)  # half size, height
+
+
+def ke():
+    """The light's emitted radiance: 24 at half size 0.25 m, the same power at any size."""
+    return 1.5 / LIGHT[0] ** 2
 MIRROR = (-0.5, 0.5, 0.3, 0.9, -1.99)  # x0, x1, y0, y1, z (1 cm in front of the back wall)
 
 
@@ -49,10 +55,12 @@ def write(out, ks):
         f.write("newmtl floor\nKd 0.5 0.5 0.5\n")
         f.write("newmtl wall\nKd 0.7 0.7 0.7\n")
         f.write("newmtl mirror\nKd 0 0 0\nKs %g %g %g\nNs 10000\n" % (ks, ks, ks))
-        f.write("newmtl light\nKd 0.7 0.7 0.7\nKe 24 24 24\n")
+        f.write("newmtl light\nKd 0.7 0.7 0.7\nKe %g %g %g\n" % ((ke(),) * 3))
 
 
 if __name__ == "__main__":
-    if len(sys.argv) not in (2, 3):
-        sys.exit("usage: caustic_scene.py OUT_DIR [KS=0.85]")
-    write(sys.argv[1], float(sys.argv[2]) if len(sys.argv) == 3 else 0.85)
+    if len(sys.argv) not in (2, 3, 4):
+        sys.exit("usage: caustic_scene.py OUT_DIR [KS=0.85 [LIGHT_HALF=0.25]]")
+    if len(sys.argv) == 4:
+        LIGHT = (float(sys.argv[3]), LIGHT[1])
+    write(sys.argv[1], float(sys.argv[2]) if len(sys.argv) >= 3 else 0.85)
