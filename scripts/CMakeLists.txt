@@ -4,9 +4,9 @@ find_package(TinyGLTF REQUIRED)
 find_package(glm REQUIRED)
 add_library(glcave_host STATIC host/script_host.cpp host/gltf_scene.cpp host/gltf_material.cpp
                                host/gl_renderer.cpp
-                               host/scene_graph.cpp host/input.cpp)
+                               host/scene_graph.cpp host/input.cpp host/wall_reference.cpp)
 target_include_directories(glcave_host PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(glcave_host PUBLIC PkgConfig::DUKTAPE glm::glm TinyGLTF::TinyGLTF glcave_common
+target_link_libraries(glcave_host PUBLIC PkgConfig::DUKTAPE glm::glm TinyGLTF::TinyGLTF glcave_common glcave_cave
                                          ${CMAKE_DL_LIBS})
 
 add_executable(glcave-host host/host_main.cpp)
@@ -21,7 +21,7 @@ endif()
 
 # Unit tests of the host's C++ parts (events file, tracker specs, scene graph).
 add_executable(glcave_host_test host/input_test.cpp host/scene_graph_test.cpp
-                                host/gltf_material_test.cpp)
+                                host/gltf_material_test.cpp host/wall_reference_test.cpp)
 target_link_libraries(glcave_host_test PRIVATE glcave_host GTest::gtest GTest::gtest_main)
 target_compile_definitions(glcave_host_test PRIVATE GLCAVE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 gtest_discover_tests(glcave_host_test TEST_PREFIX host. DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit")
