@@ -116,6 +116,28 @@ bool parseXyz(const char* text, glm::dvec3* out) {
   return std::sscanf(text, "%lf,%lf,%lf", &out->x, &out->y, &out->z) == 3;
 }
 
+// A fixed pose: "x,y,z" (metres, looking down -z) or "x,y,z,w,qx,qy,qz" (then the orientation,
+// a quaternion in the order w, x, y, z, normalised here). Anything else, a non-finite number or
+// a zero quaternion is refused.
+bool parseFixedPose(const char* text, Pose* out) {
+  double v[7];
+  int n = 0;
+  char tail = 0;
+  int got = std::sscanf(text, "%lf,%lf,%lf,%lf,%lf,%lf,%lf%c", &v[0], &v[1], &v[2], &v[3], &v[4],
+                        &v[5], &v[6], &tail);
+  if (got == 3 || got == 7) n = got;
+  if (n == 0 || !finite(v, n)) return false;
+  out->position = {v[0], v[1], v[2]};
+  out->orientation = glm::dquat(1, 0, 0, 0);
+  if (n == 7) {
+    glm::dquat q(v[3], v[4], v[5], v[6]);
+    double len = glm::length(q);
+    if (!(len > 1e-9)) return false;
+    out->orientation = q / len;
+  }
+  return true;
+}
+
 std::unique_ptr<PoseSource> headFromEnvironment(std::vector<std::string>* errors) {
   auto env = [](const char* n) -> const char* {
     const char* v = std::getenv(n);
@@ -137,9 +159,11 @@ std::unique_ptr<PoseSource> headFromEnvironment(std::vector<std::string>* errors
     if (errors) errors->push_back("GLCAVE_HEAD_LOG: " + err);
   } else if (const char* fixed = env("GLCAVE_HEAD")) {
     Pose p;
-    if (parseXyz(fixed, &p.position)) return fixedSource(p);
+    if (parseFixedPose(fixed, &p)) return fixedSource(p);
     if (errors)
-      errors->push_back(std::string("GLCAVE_HEAD=") + fixed + ": expected x,y,z in metres");
+      errors->push_back(std::string("GLCAVE_HEAD=") + fixed +
+                        ": expected x,y,z in metres, or x,y,z,w,qx,qy,qz with a non-zero "
+                        "quaternion");
   } else if (const char* path = env("GLCAVE_HEAD_PATH")) {
     if (std::strcmp(path, "circle") == 0) return circlePath({0, 1.7, 0}, 0.4, 8.0);
     if (errors)
@@ -168,10 +192,10 @@ EnvironmentSources sourcesFromEnvironment() {
       auto order = parseQuatOrder(o && *o ? o : "xyzw");
       auto poses = loadPoseLog(spec + 4, order ? *order : QuatOrder::kXyzw, &err);
       if (poses) src = logSource(std::move(*poses), false);
-    } else if (parseXyz(spec, &p.position)) {
+    } else if (parseFixedPose(spec, &p)) {
       src = fixedSource(p);
     } else {
-      err = "expected x,y,z in metres, path or log:FILE";
+      err = "expected x,y,z in metres (or x,y,z,w,qx,qy,qz), path or log:FILE";
     }
     if (!src) out.errors.push_back(std::string(var) + "=" + spec + ": " + err);
     (right ? out.right : out.left) = std::move(src);

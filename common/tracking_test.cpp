@@ -239,6 +239,27 @@ TEST(TrackingEnvironment, TheShimsHeadAndHandsFromItsVariables) {
   EXPECT_NEAR(l.position.x, 0.1 - 0.22, 1e-9);
   EXPECT_NEAR(l.position.z, 0.2 - 0.25, 1e-9);
 
+  // A fixed head with its orientation (w, x, y, z), as glcave run passes a config's fixed
+  // tracker: 90 degrees about y, not normalised in the text.
+  setenv("GLCAVE_HEAD", "0.1,1.6,0.2,2,0,2,0", 1);
+  auto turned = sourcesFromEnvironment();
+  ASSERT_TRUE(turned.head);
+  EXPECT_TRUE(turned.errors.empty());
+  Pose t = turned.head->at(0);
+  EXPECT_NEAR(t.position.z, 0.2, 1e-12);
+  glm::dvec3 fwd = t.orientation * glm::dvec3(0, 0, -1);
+  EXPECT_NEAR(fwd.x, -1, 1e-9);
+  EXPECT_NEAR(fwd.z, 0, 1e-9);
+  for (const char* bad_pose : {"0,1,0,0,0,0,0", "0,1,0,1,0", "0,1,0,1,0,0,0,7", "0,1,nan"}) {
+    setenv("GLCAVE_HEAD", bad_pose, 1);
+    auto refused = sourcesFromEnvironment();
+    EXPECT_FALSE(refused.head) << bad_pose;
+    ASSERT_EQ(refused.errors.size(), 1u) << bad_pose;
+    EXPECT_NE(refused.errors[0].find("expected x,y,z in metres, or x,y,z,w,qx,qy,qz"),
+              std::string::npos)
+        << refused.errors[0];
+  }
+
   setenv("GLCAVE_HEAD", "here", 1);
   setenv("GLCAVE_HAND_RIGHT", "log:/nonexistent/hand.csv", 1);
   auto bad = sourcesFromEnvironment();

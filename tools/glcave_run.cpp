@@ -400,10 +400,14 @@ int cmdRun(int argc, char** argv, const std::string& shim, const std::string& se
     if (f.is_relative()) f = std::filesystem::path(config_path).parent_path() / f;
     return f.string();
   };
+  // A fixed pose with its orientation (w, x, y, z: common/tracking.h), so a turned head turns
+  // every wall's eyes; a HID source reads only the position from it.
   auto fixedSpec = [](const cave::Tracker& t) {
-    char pos[96];
-    std::snprintf(pos, sizeof pos, "%.6f,%.6f,%.6f", t.position.x, t.position.y, t.position.z);
-    return std::string(pos);
+    char pose[192];
+    const glm::dquat& q = t.orientation;
+    std::snprintf(pose, sizeof pose, "%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g", t.position.x,
+                  t.position.y, t.position.z, q.w, q.x, q.y, q.z);
+    return std::string(pose);
   };
   const auto& tr = cave->tracker;
   if (tr.source == "log") {

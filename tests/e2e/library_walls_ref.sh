@@ -14,9 +14,10 @@
 # off by more than 8 levels. That it can fail: the same comparison with the eyes swapped (the
 # streamed left eye against the right eye's reference) must find, summed over the walls, at
 # least 20 x as many pixels off, and 500 or more.
-# The streamed runs take the head from a one-pose tracker log: `glcave run` passes a fixed
-# tracker's position to the shim but not its orientation (GLCAVE_HEAD=x,y,z), which this test
-# found (docs/vlf-dynamic.md); the references read the pose from a fixed tracker.
+# The streamed runs at the turned heads 0 and 2 take the head from the same fixed tracker as
+# the references (glcave run passes its position and orientation, GLCAVE_HEAD=x,y,z,w,qx,qy,qz;
+# before, the orientation was dropped, which this test found: docs/vlf-dynamic.md), the run at
+# head 1 from a one-pose tracker log.
 # Usage: library_walls_ref.sh GLCAVE GLCAVE_HOST PLUGIN_DIR SCENES_DIR CONFIG_TEMPLATE
 set -euo pipefail
 glcave=$1
@@ -48,7 +49,8 @@ for k, t in enumerate((0.0, 20.0, 40.0)):
         f.write("t,x,y,z,qw,qx,qy,qz\n")
         for tt in (0, 3600):
             f.write("%d,%.6f,1.6,%.6f,%.9f,0,%.9f,0\n" % (tt, x, z, q[0], q[2]))
-    c["tracker"] = {"source": "log", "file": f"{work}/head{k}.csv", "quaternion_order": "wxyz"}
+    if k == 1:
+        c["tracker"] = {"source": "log", "file": f"{work}/head{k}.csv", "quaternion_order": "wxyz"}
     json.dump(c, open(f"{work}/stream{k}.json", "w"), indent=1)
 PY
 # --wall-view's bad input: one line naming what is wrong, exit status 2, no frame drawn.
@@ -64,7 +66,7 @@ bad_view "front" "expected CONFIG:WALL:EYE"
 bad_view "$work/ref0.json:front:middle" "eye 'middle' is not left, right or centre"
 bad_view "$work/none.json:front:left" "none.json"
 bad_view "$work/ref0.json:ceiling:left" "has no wall 'ceiling'"
-bad_view "$work/stream0.json:front:left" "the tracker source is 'log'"
+bad_view "$work/stream1.json:front:left" "the tracker source is 'log'"
 bad_view "$work/behind.json:front:left" "eye behind the screen"
 common=(--size 128x128 --plugin-path "$plugins" --set dir="$scenes" --set probe=1
         --set eye=0.7,1.6,1.3 --set target=0.7,1.6,-1.5)
