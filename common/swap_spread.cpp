@@ -8,7 +8,12 @@
 
 namespace glcave {
 
-std::optional<SwapSpread> swapSpread(const std::vector<std::string>& logs, std::string* error) {
+std::optional<SwapSpread> swapSpread(const std::vector<std::string>& logs, std::string* error,
+                                     size_t field) {
+  if (field == 0) {
+    if (error) *error = "field 0 is the frame number, not a time";
+    return std::nullopt;
+  }
   if (logs.size() < 2) {
     if (error) *error = "need two or more swap logs";
     return std::nullopt;
@@ -27,8 +32,12 @@ std::optional<SwapSpread> swapSpread(const std::vector<std::string>& logs, std::
       if (in.eof()) break;
       std::istringstream fields(line);
       uint64_t f;
-      int64_t t;
-      if (fields >> f >> t) by_frame[f].push_back(t);
+      int64_t t = 0;
+      std::string skip;
+      if (!(fields >> f)) continue;
+      bool ok = true;
+      for (size_t k = 1; k < field && ok; ++k) ok = static_cast<bool>(fields >> skip);
+      if (ok && fields >> t) by_frame[f].push_back(t);
     }
   }
   std::vector<double> spread;

@@ -44,6 +44,30 @@ TEST(SwapSpread, ACutOffLastLineIsNotCounted) {
   std::remove(b.c_str());
 }
 
+TEST(SwapSpread, AnotherFieldOfTheLongLogs) {
+  // glcave-slave's and the shim's lines: frame release replayed finished ready returned ...
+  auto a =
+      writeLog("long_a", "1 1000 900 950 960 1100 b 1 1 0\n2 2000 1900 1950 1960 2300 - 0 1 0\n");
+  auto b =
+      writeLog("long_b", "1 1010 900 950 960 1600 a 1 1 2\n2 2010 1900 1950 1960 2400 a 2 1 1\n");
+  auto c = writeLog("short_c", "1 1005\n2 2020\n");  // glcave-stream's two fields
+  std::string err;
+  auto release = swapSpread({a, b}, &err);
+  ASSERT_TRUE(release) << err;
+  EXPECT_DOUBLE_EQ(release->max_ms, 0.010);
+  auto returned = swapSpread({a, b}, &err, 5);
+  ASSERT_TRUE(returned) << err;
+  EXPECT_EQ(returned->frames, 2u);
+  EXPECT_DOUBLE_EQ(returned->max_ms, 0.5);
+  EXPECT_DOUBLE_EQ(returned->median_ms, 0.5);  // sorted {0.1, 0.5}
+  // A log without the field has no frame in common.
+  EXPECT_FALSE(swapSpread({a, c}, &err, 5));
+  EXPECT_NE(err.find("no frame was swapped by every node"), std::string::npos) << err;
+  EXPECT_FALSE(swapSpread({a, b}, &err, 0));
+  EXPECT_NE(err.find("field 0"), std::string::npos) << err;
+  for (const auto& p : {a, b, c}) std::remove(p.c_str());
+}
+
 TEST(SwapSpread, MistakesAreNamed) {
   std::string err;
   EXPECT_FALSE(swapSpread({"/nonexistent/swap.log", "/nonexistent/b.log"}, &err));

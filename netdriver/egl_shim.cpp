@@ -172,6 +172,7 @@ GLCAVE_EXPORT EGLBoolean eglSwapBuffers(EGLDisplay dpy, EGLSurface surface) {
     }
   }
   EGLBoolean ok = f ? f(dpy, surface) : EGL_FALSE;
+  swapReturned();
   if (stop) {
     shutdown();
     std::exit(0);

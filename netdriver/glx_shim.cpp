@@ -150,6 +150,7 @@ GLCAVE_EXPORT void glXSwapBuffers(Display* dpy, GLXDrawable drawable) {
     }
   }
   if (f) f(dpy, drawable);
+  swapReturned();
   if (stop) {
     shutdown();
     std::exit(0);

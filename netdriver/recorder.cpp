@@ -233,7 +233,17 @@ class Recorder {
     // Swap lock: the master swaps only when every wall has this frame ready (and the walls
     // wait for the master). Outside the lock: the program's other threads keep recording.
     // (Also once every wall was dropped: their Readys are how they come back.)
+    swap_.frame = frame;
+    swap_.entered = swap_.finished = fdp::monotonicMicros();
+    swap_.trace = {};
     if (barrier_ && frame && (had_members_ || !sender_->members().empty())) {
+      // The frame rendered before the Ready (GLCAVE_SWAP_FINISH=0: not), so that the swap
+      // after the release only presents it (docs/performance.md "Swap barrier").
+      auto finish = reinterpret_cast<void (*)()>(realProc(gl::k_glFinish));
+      if (swap_finish_ && finish) {
+        finish();
+        swap_.finished = fdp::monotonicMicros();
+      }
       if (swap_priority_) swap_priority_->raise();  // until the swap is issued, below
       noglp::waitAtBarrier(
           *barrier_, *sender_, [this](std::span<const uint8_t> m) { sender_->sendOob(m); }, frame,
@@ -243,17 +253,31 @@ class Recorder {
             sender_->dropMember(node, "swap barrier timeout", kBarrierDropUnlessHeardUs);
           },
           [](const std::string& line) { std::fprintf(stderr, "glcave: %s\n", line.c_str()); },
-          [this](const noglp::Control& c, uint32_t source) { onNetControl(c, source); });
+          [this](const noglp::Control& c, uint32_t source) { onNetControl(c, source); },
+          &swap_.trace);
     } else if (sender_) {
       drainNetwork();
     }
-    if (swap_log_)
-      std::fprintf(swap_log_, "%llu %lld\n", (unsigned long long)frame,
-                   (long long)fdp::monotonicMicros());
+    swap_.release = fdp::monotonicMicros();  // the swap log's line: swapReturned()
+    swap_.pending = true;
     if (swap_priority_) swap_priority_->lower();
     if (control_) pollControl();
     holdWhilePaused(frame);
     return max_frames_ > 0 && done >= max_frames_;
+  }
+
+  // After the real swap: the swap log's line of the frame (docs/performance.md "Swap
+  // barrier": frame, release, entered, finished, Ready sent, swap returned, the barrier's
+  // trace), the same columns as glcave-slave's --swap-log.
+  void swapReturned() {
+    if (!swap_log_ || !swap_.pending) return;
+    swap_.pending = false;
+    std::fprintf(swap_log_, "%llu %lld %lld %lld %lld %lld %s %llu %u %u\n",
+                 (unsigned long long)swap_.frame, (long long)swap_.release,
+                 (long long)swap_.entered, (long long)swap_.finished,
+                 (long long)swap_.trace.ready_sent_us, (long long)fdp::monotonicMicros(),
+                 swap_.trace.opened_by.c_str(), (unsigned long long)swap_.trace.opened_by_frame,
+                 swap_.trace.readys_sent, swap_.trace.waits);
   }
 
   // The transport's events when no barrier wait reads them: the operator's Controls (a
@@ -544,6 +568,7 @@ class Recorder {
           [](const std::string& l) { std::fprintf(stderr, "glcave: %s\n", l.c_str()); });
       swap_priority_->addThread(sender_->ioThreadId());
     }
+    swap_finish_ = std::strcmp(envOr("GLCAVE_SWAP_FINISH", "1"), "0") != 0;
     if (const char* log = std::getenv("GLCAVE_SWAP_LOG"); log && *log) {
       swap_log_ = std::fopen(log, "w");
       if (!swap_log_) std::fprintf(stderr, "glcave: GLCAVE_SWAP_LOG=%s: cannot write\n", log);
@@ -1129,6 +1154,13 @@ class Recorder {
   noglp::ControlGate control_gate_;  // which console Controls to act on
   std::unique_ptr<noglp::SwapBarrier> barrier_;  // GLCAVE_BARRIER: swap-locked with the walls
   FILE* swap_log_ = nullptr;
+  bool swap_finish_ = true;  // GLCAVE_SWAP_FINISH: glFinish before the barrier's Ready
+  struct {
+    uint64_t frame = 0;
+    int64_t entered = 0, finished = 0, release = 0;
+    noglp::BarrierTrace trace;
+    bool pending = false;  // endFrame() ran, swapReturned() not yet
+  } swap_;                 // the frame being swapped, for its swap log line
   std::unique_ptr<SwapPriority> swap_priority_;
   int64_t head_t0_ = 0;
   glcs::Writer file_;
@@ -1395,6 +1427,9 @@ void recordContextDestroy(const void* context) {
 
 void noteDrawableSize(uint32_t width, uint32_t height) {
   Recorder::get().setDrawableSize(width, height);
+}
+void swapReturned() {
+  Recorder::get().swapReturned();
 }
 bool endFrame() {
   if (Recorder::get().recording()) syncPersistentMaps();

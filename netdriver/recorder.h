@@ -171,6 +171,8 @@ void noteDrawableSize(uint32_t width, uint32_t height);
 // Closes the current frame (before the real swap). Returns true when GLCAVE_MAX_FRAMES is
 // reached and the program should end.
 bool endFrame();
+// After the real swap returned: writes the frame's GLCAVE_SWAP_LOG line.
+void swapReturned();
 // Where master frames go (GLCAVE_DUMP_MASTER), empty when not dumping.
 const std::string& dumpMasterDir();
 // Whether frame `frame` is dumped: a dump directory is set and frame is a multiple of

@@ -22,14 +22,23 @@ int64_t waitAtBarrier(SwapBarrier& barrier, fdp::EndpointBase& ep,
                       const std::function<void(std::span<const uint8_t>)>& send_oob, uint64_t frame,
                       const std::function<void(const std::string&)>& drop,
                       const std::function<void(const std::string&)>& log,
-                      const ControlSink& on_control) {
+                      const ControlSink& on_control, BarrierTrace* trace) {
   fdp::Micros start = fdp::monotonicMicros();
   barrier.arrive(frame, start);
+  if (trace) *trace = BarrierTrace{.arrived_us = start};
   std::vector<std::vector<uint8_t>> out;
   auto handle = [&](std::vector<fdp::Event> events) {
     for (auto& e : events) {
       if (e.kind == fdp::Event::Kind::kOob) {
+        const bool was_open = barrier.open(frame);
         routeOob(e.payload, e.source, &barrier, on_control, log);
+        if (trace && !was_open && barrier.open(frame)) {
+          trace->opened_us = fdp::monotonicMicros();
+          if (auto m = decode(e.payload, nullptr); m && std::holds_alternative<Ready>(*m)) {
+            trace->opened_by = std::get<Ready>(*m).node;
+            trace->opened_by_frame = std::get<Ready>(*m).frame;
+          }
+        }
       } else {
         log(e.text);
       }
@@ -42,15 +51,27 @@ int64_t waitAtBarrier(SwapBarrier& barrier, fdp::EndpointBase& ep,
     handle(ep.takeEvents());
     fdp::Micros now = fdp::monotonicMicros();
     out.clear();
+    const bool was_open = barrier.open(frame);
     barrier.poll(now, out);
     for (auto& m : out) send_oob(m);
+    if (trace && !out.empty()) {
+      if (!trace->ready_sent_us) trace->ready_sent_us = fdp::monotonicMicros();
+      trace->readys_sent += static_cast<uint32_t>(out.size());
+    }
     for (auto& e : barrier.takeEvents()) {
       log(e.text);
       if (e.kind == SwapBarrier::Event::Kind::kDropped) drop(e.node);
     }
-    if (barrier.open(frame)) break;
+    if (barrier.open(frame)) {
+      if (trace && !trace->opened_us) {
+        trace->opened_us = fdp::monotonicMicros();
+        if (!was_open) trace->opened_by = "timeout";
+      }
+      break;
+    }
     fdp::Micros deadline = std::min(barrier.nextDeadline(now), now + 2000);
     int ms = static_cast<int>(std::max<fdp::Micros>(0, (deadline - now + 999) / 1000));
+    if (trace) ++trace->waits;
     handle(ep.waitEvents(ms));
   }
   return fdp::monotonicMicros() - start;

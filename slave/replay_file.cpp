@@ -292,6 +292,7 @@ void StreamReplay::onFrame(noglp::FrameReader::Frame&& f) {
   }
   if (options_.before_swap) options_.before_swap(f.begin.frame);
   display_->swap();
+  if (options_.after_swap) options_.after_swap(f.begin.frame);
   if (options_.max_frames && rep_.frames >= options_.max_frames) stop_ = true;
 }
 

@@ -35,6 +35,8 @@ struct FileReplayOptions {
   std::optional<tracking::Pose> head;
   // Called after a frame is replayed (and dumped), just before the swap: the swap barrier.
   std::function<void(uint64_t frame)> before_swap;
+  // Called when the display's swap() has returned (the swap log's last column).
+  std::function<void(uint64_t frame)> after_swap;
   // Called after a frame is replayed, before its dump and swap, with its FrameBegin; `read`
   // reads the frame back (a pipeline stall: call it only when the image is needed).
   std::function<void(const noglp::FrameBegin& begin, const std::function<Image()>& read)>

@@ -9,6 +9,8 @@
 // switch comes in the stream instead, FrameBegin's stereo override.)
 // --pass-times times every eye pass to glFinish (a stall per pass, for measurements) and adds
 // passes_timed, pass_ms_median and pass_ms_max to the summary line.
+// With --barrier each frame is rendered to glFinish before its Ready (--no-swap-finish: not;
+// docs/slave-display.md "Swap lock"); --swap-log FILE writes one line per swap.
 // Ends on the master's Bye, after N frames, or when no data came for --timeout-ms (exit 1).
 // A master that restarts (a new FDP session after the old one went silent) is followed: the
 // slave drops the old session's GL state and replays the new one. With --persist (a CAVE
@@ -52,7 +54,7 @@ int usage() {
                "usage: glcave-slave --name NAME [--group G --port P --interface IP | --config "
                "FILE ...] [--dump DIR] [--frames N] [--backend egl|osmesa|glfw] [--fullscreen] "
                "[--timeout-ms N] [--persist] [--journal-port P] [--no-late-join] [--dump-every N]\n"
-               "                    [--pass-times]\n"
+               "                    [--pass-times] [--no-swap-finish]\n"
                "                    [--config CAVE.json --wall NAME [--eye left|right|centre] "
                "[--stereo mono|side-by-side|top-bottom|anaglyph]]\n"
                "  replays the GL stream of a program running under the glcave shim "
@@ -100,7 +102,8 @@ int main(int argc, char** argv) {
        {"name", "dump", "frames", "backend", "timeout-ms", "wall", "eye", "barrier", "swap-log",
         "stereo", "status-to", "status-interval-ms", "thumbnail", "journal-port", "dump-every"})
     valued.insert(o);
-  Args args(argc, argv, 1, valued, {"fullscreen", "persist", "no-late-join", "pass-times"});
+  Args args(argc, argv, 1, valued,
+            {"fullscreen", "persist", "no-late-join", "pass-times", "no-swap-finish"});
   if (!args.ok()) return fail("", args.error(), 2), usage();
   std::string name = args.str("name");
   replay::FileReplayOptions opt;
@@ -231,9 +234,32 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "glcave-slave %s: %s\n", name.c_str(), line.c_str());
   });
   swap_priority.addThread(rx->ioThreadId());
+  // The frame is rendered to the end (glFinish) before this node says Ready, so the swap
+  // after the release only presents it: without that llvmpipe (and a GPU) renders the frame
+  // during or after the swap call, each node as late as its own load makes it, and the
+  // frames appear that far apart however close the releases are. --no-swap-finish: not.
+  // With the finish the swap call is short, so the swap priority is held until it returns.
+  const bool swap_finish = !args.has("no-swap-finish");
+  void (*gl_finish)() = nullptr;
+  const slave::Display* finish_of = nullptr;  // the display gl_finish was looked up on
+  // The swap log's line of a frame (docs/performance.md "Swap barrier"), written once the
+  // swap has returned: frame, release, replayed, finished, Ready sent, swap returned (each
+  // monotonic microseconds), whose Ready opened the barrier, for which frame, the Readys sent
+  // and the sleeps of the wait.
+  noglp::BarrierTrace trace;
+  fdp::Micros replayed_at = 0, finished_at = 0, swap_at = 0;
   opt.before_swap = [&](uint64_t frame) {
-    fdp::Micros wait_start = fdp::monotonicMicros();
-    if (!first_swap) first_swap = wait_start;
+    replayed_at = finished_at = fdp::monotonicMicros();
+    if (barrier && swap_finish) {
+      if (finish_of != display.get()) {
+        gl_finish = reinterpret_cast<void (*)()>(display->getProcAddress("glFinish"));
+        finish_of = display.get();
+      }
+      if (gl_finish) gl_finish();
+      finished_at = fdp::monotonicMicros();
+    }
+    if (!first_swap) first_swap = finished_at;
+    trace = {};
     if (barrier) swap_priority.raise();
     if (barrier)
       noglp::waitAtBarrier(
@@ -242,13 +268,23 @@ int main(int argc, char** argv) {
           [&](const std::string& line) {
             std::fprintf(stderr, "glcave-slave %s: %s\n", name.c_str(), line.c_str());
           },
-          on_control);
+          on_control, &trace);
     last_frame = frame;
-    fdp::Micros swap_at = fdp::monotonicMicros();
-    swap_priority.lower();  // the swap is issued now; it and the next frame run as usual
-    if (swap_log)
-      std::fprintf(swap_log, "%llu %lld\n", (unsigned long long)frame, (long long)swap_at);
-    if (reporter) reporter->onSwap(frame, swap_at - wait_start);
+    swap_at = fdp::monotonicMicros();
+    // The swap is issued now; it (unless it only presents) and the next frame run as usual.
+    if (!swap_finish) swap_priority.lower();
+    if (reporter) reporter->onSwap(frame, swap_at - finished_at);
+  };
+  opt.after_swap = [&](uint64_t frame) {
+    swap_priority.lower();
+    if (!swap_log) return;
+    std::fprintf(swap_log, "%llu %lld %lld %lld %lld %lld %s %llu %u %u\n",
+                 static_cast<unsigned long long>(frame), static_cast<long long>(swap_at),
+                 static_cast<long long>(replayed_at), static_cast<long long>(finished_at),
+                 static_cast<long long>(trace.ready_sent_us),
+                 static_cast<long long>(fdp::monotonicMicros()), trace.opened_by.c_str(),
+                 static_cast<unsigned long long>(trace.opened_by_frame), trace.readys_sent,
+                 trace.waits);
   };
   if (reporter)
     opt.after_frame = [&](const noglp::FrameBegin& b, const std::function<Image()>& read) {

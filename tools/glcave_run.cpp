@@ -356,6 +356,10 @@ int cmdRun(int argc, char** argv, const std::string& shim, const std::string& se
     if (!dump.empty()) args.insert(args.end(), {"--dump", dump + "/" + v.node});
     if (window) args.insert(args.end(), {"--backend", "glfw"});
     if (pass_times) args.push_back("--pass-times");
+    // GLCAVE_SWAP_FINISH=0 (for comparisons): no glFinish before the Ready, in the walls as
+    // in the shim, which reads it from the environment.
+    if (const char* f = std::getenv("GLCAVE_SWAP_FINISH"); f && std::string(f) == "0")
+      args.push_back("--no-swap-finish");
     if (con)
       args.insert(args.end(), {"--status-to", con->statusAddress(), "--status-interval-ms",
                                std::to_string(cave->console.interval_ms), "--thumbnail",
@@ -534,13 +538,21 @@ int cmdRun(int argc, char** argv, const std::string& shim, const std::string& se
   }
   std::vector<std::string> swap_logs = {logs + "/swap-master.log"};
   for (const auto& v : views) swap_logs.push_back(logs + "/swap-" + v.node + ".log");
-  if (auto s = swapSpread(swap_logs, &err))
+  // The release from the barrier (the second field of every line), and when the swap call
+  // returned (the sixth): the frame on screen, llvmpipe's rendering included unless the
+  // nodes finished it before their Ready (docs/performance.md "Swap barrier").
+  if (auto s = swapSpread(swap_logs, &err)) {
     std::fprintf(
         stderr,
         "glcave run: swap lock over %zu frames, %zu nodes: spread median %.3f ms, p99 %.3f "
         "ms, max %.3f ms\n",
         s->frames, s->nodes, s->median_ms, s->p99_ms, s->max_ms);
-  else
+    if (auto d = swapSpread(swap_logs, &err, 5))
+      std::fprintf(stderr,
+                   "glcave run: swap calls returned over %zu frames: spread median %.3f ms, p99 "
+                   "%.3f ms, max %.3f ms\n",
+                   d->frames, d->median_ms, d->p99_ms, d->max_ms);
+  } else
     std::fprintf(stderr, "glcave run: no swap-lock figures: %s\n", err.c_str());
   if (!dump.empty()) {
     // The unfolded picture of the last frame (per eye for stereo walls: cave-left/right.png).

@@ -20,6 +20,10 @@ add_test(NAME e2e.cave_run
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cave_run.sh $<TARGET_FILE:glcave> $<TARGET_FILE:glcave-compare>
                  ${CMAKE_SOURCE_DIR}/configs/demo-4wall.json)
 set_tests_properties(e2e.cave_run PROPERTIES LABELS "e2e" TIMEOUT 300 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
+add_test(NAME e2e.swap_trace
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/swap_trace.sh $<TARGET_FILE:glcave>
+                 ${CMAKE_SOURCE_DIR}/configs/demo-4wall.json)
+set_tests_properties(e2e.swap_trace PROPERTIES LABELS "e2e" TIMEOUT 300 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
 add_test(NAME e2e.es2gears_record_replay
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/es2gears_record_replay.sh $<TARGET_FILE:glcave>
                  $<TARGET_FILE:glcave-compare>)
