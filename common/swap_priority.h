@@ -3,12 +3,15 @@
 // (milliseconds under load) is the swap spread's tail, and so is the wait of the FDP I/O
 // thread that reads that Ready off the socket first. SwapPriority raises the calling thread
 // and the threads added to it (the endpoint's I/O thread) to SCHED_FIFO while the node waits
-// at the barrier, and puts them back once the swap is due (the moment the swap log records,
-// just before the swap call: on llvmpipe that call is a CPU copy of milliseconds, which at
-// SCHED_FIFO would hold off the other nodes' wake-ups on the same cores), so
-// the rest of the frame (replay, llvmpipe's threads, the program) runs at normal priority and
-// cannot starve the node. The raise is refused without CAP_SYS_NICE or an RLIMIT_RTPRIO:
-// then one line says so and the node goes on at normal priority.
+// at the barrier, and puts them back once the swap is due. glcave-slave and the shim render the
+// frame to glFinish before the barrier (docs/slave-display.md "Swap lock"), so the swap call
+// only presents and they lower when it has returned; without that finish (--no-swap-finish,
+// GLCAVE_SWAP_FINISH=0) they lower just before the swap call, which then renders the frame
+// (milliseconds of CPU on llvmpipe, which at SCHED_FIFO would hold off the other nodes'
+// wake-ups on the same cores).
+// Either way the rest of the frame (replay, llvmpipe's threads, the program) runs at normal
+// priority and cannot starve the node. The raise is refused without CAP_SYS_NICE or an
+// RLIMIT_RTPRIO: then one line says so and the node goes on at normal priority.
 #pragma once
 
 #include <functional>

@@ -260,7 +260,9 @@ class Recorder {
     }
     swap_.release = fdp::monotonicMicros();  // the swap log's line: swapReturned()
     swap_.pending = true;
-    if (swap_priority_) swap_priority_->lower();
+    // With the frame finished the real swap only presents: the priority is held through it
+    // (swapReturned() lowers), as on the walls.
+    if (swap_priority_ && !swap_finish_) swap_priority_->lower();
     if (control_) pollControl();
     holdWhilePaused(frame);
     return max_frames_ > 0 && done >= max_frames_;
@@ -270,6 +272,7 @@ class Recorder {
   // barrier": frame, release, entered, finished, Ready sent, swap returned, the barrier's
   // trace), the same columns as glcave-slave's --swap-log.
   void swapReturned() {
+    if (swap_priority_) swap_priority_->lower();
     if (!swap_log_ || !swap_.pending) return;
     swap_.pending = false;
     std::fprintf(swap_log_, "%llu %lld %lld %lld %lld %lld %s %llu %u %u\n",
