@@ -264,6 +264,7 @@ class Recorder {
     // (swapReturned() lowers), as on the walls.
     if (swap_priority_ && !swap_finish_) swap_priority_->lower();
     if (control_) pollControl();
+    if (swap_priority_ && paused()) swap_priority_->lower();  // not held through a pause
     holdWhilePaused(frame);
     return max_frames_ > 0 && done >= max_frames_;
   }
