@@ -547,11 +547,24 @@ int cmdRun(int argc, char** argv, const std::string& shim, const std::string& se
         "glcave run: swap lock over %zu frames, %zu nodes: spread median %.3f ms, p99 %.3f "
         "ms, max %.3f ms\n",
         s->frames, s->nodes, s->median_ms, s->p99_ms, s->max_ms);
-    if (auto d = swapSpread(swap_logs, &err, 5))
+    if (auto d = swapSpread(swap_logs, &err, 5)) {
+      // The walls alone too: the master's own window is not one of them, and its swap into
+      // the X server is the longest (docs/performance.md "Swap barrier").
+      std::string walls;
+      if (swap_logs.size() > 2) {
+        auto w = swapSpread({swap_logs.begin() + 1, swap_logs.end()}, &err, 5);
+        if (w) {
+          char b[128];
+          std::snprintf(b, sizeof b, " (the walls alone: median %.3f ms, p99 %.3f ms, max %.3f ms)",
+                        w->median_ms, w->p99_ms, w->max_ms);
+          walls = b;
+        }
+      }
       std::fprintf(stderr,
                    "glcave run: swap calls returned over %zu frames: spread median %.3f ms, p99 "
-                   "%.3f ms, max %.3f ms\n",
-                   d->frames, d->median_ms, d->p99_ms, d->max_ms);
+                   "%.3f ms, max %.3f ms%s\n",
+                   d->frames, d->median_ms, d->p99_ms, d->max_ms, walls.c_str());
+    }
   } else
     std::fprintf(stderr, "glcave run: no swap-lock figures: %s\n", err.c_str());
   if (!dump.empty()) {

@@ -23,8 +23,8 @@ run() {  # name [env...]: the run's logs in $work/NAME (TMPDIR of glcave run)
     --frames "$frames" -- glxgears >"$work/$1.log" 2>&1 || { cat "$work/$1.log"; fail "$1: glcave run failed"; }
   grep -q "swap lock over $frames frames, 5 nodes" "$work/$1.log" ||
     { cat "$work/$1.log"; fail "$1: not every node swapped every frame"; }
-  grep -q "swap calls returned over $frames frames" "$work/$1.log" ||
-    { cat "$work/$1.log"; fail "$1: no spread of the swap calls' return"; }
+  grep "swap calls returned over $frames frames" "$work/$1.log" | grep -q "the walls alone: median" ||
+    { cat "$work/$1.log"; fail "$1: no spread of the swap calls' return (with the walls alone)"; }
   grep -E "swap lock|swap calls" "$work/$1.log" | sed "s/^/$1: /"
 }
 
