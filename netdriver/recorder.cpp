@@ -3,6 +3,7 @@
 #include "netdriver/recorder.h"
 
 #include <dlfcn.h>
+#include <pthread.h>
 
 #include <atomic>
 #include <cerrno>
@@ -43,7 +44,7 @@ namespace {
 // least the 500 ms barrier timeout) goes.
 constexpr int64_t kBarrierDropUnlessHeardUs = 400'000;
 
-thread_local int t_depth = 0;
+__attribute__((tls_model("initial-exec"))) thread_local int t_depth = 0;
 
 std::atomic<void*> g_real[gl::kCommandCount + 1];
 std::atomic<uint32_t> g_unsupported[gl::kCommandCount + 1];
@@ -135,6 +136,55 @@ void appendRecord(std::vector<uint8_t>& out, uint16_t id, std::initializer_list<
 }
 }  // namespace
 
+// ---------------------------------------------------------------- The small-call path
+//
+// Every GL thread records into a buffer of its own (ThreadRec), with no lock and no atomic
+// read-modify-write: a call's record is appended to the thread's buffer, as the frame's buffer
+// got it under the recorder's mutex before. The thread hands its buffer over ("publishes":
+// mu_ held, one copy into the frame's buffer buf_) when
+//  - it passes kThreadBufferBytes (so a frame over the batch threshold is still sent
+//    mid-frame, at most this much later), except between glBegin and glEnd,
+//  - no frame is open (the first record after a swap opens the frame then, so FrameBegin's
+//    time and head pose are the frame's start as before),
+//  - the thread calls glFlush, glFinish, glFenceSync, glClientWaitSync or glWaitSync: the
+//    points after which GL lets another context see this one's work, so whatever another
+//    thread does next with it comes later in the stream too (glFinish and the sync calls
+//    are not streamed: their generated wrappers call publishThreadRecords). A program
+//    that shares objects between threads without one of these (GL leaves that undefined,
+//    though drivers often show the objects at once) may see another thread's records
+//    replayed before the ones they depend on,
+//  - it takes the lock anyway: MakeCurrent (the records so far belong to the old context;
+//    a context that moves to another thread was released here first, so its records are in
+//    the stream before the new thread's), context create and destroy, a new drawable size,
+//    its own frame end (glXSwapBuffers / eglSwapBuffers) and shutdown, a record with a bulk
+//    field (Encoder::promote: the record is finished in buf_ under mu_, so bulk bytes are
+//    copied once), and at the thread's exit (a pthread key's destructor).
+// Each published run is preceded by a MakeCurrent of the thread's context when the stream's
+// last MakeCurrent named another one (switchContext), so the slave replays every thread's
+// records in that thread's context; with one GL thread the stream is byte for byte what it
+// was (its MakeCurrents are the program's own). The journal is fed from buf_ (flushPending),
+// so it sees exactly the stream's order. A frame end on one thread does not take the other
+// threads' unpublished records: they go into the next frame, which is what a program that
+// does not synchronize its threads with GL can get anyway (a synchronized one publishes at the
+// flush, finish or fence it synchronizes with). Other threads (the transport's, the journal
+// worker, the journal server, the console's events) never touch a ThreadRec.
+struct ThreadRec {
+  std::vector<uint8_t> buf;
+  uint32_t commands = 0;  // whole records in buf
+  uint32_t ctx = 0;       // the stream id of the context current on this thread (0: none known)
+  bool in_begin = false;  // between glBegin and glEnd: not published (mustPublish)
+  Encoder enc{buf};
+  ThreadRec() { buf.reserve(kThreadBufferBytes + 1024); }
+  static constexpr size_t kThreadBufferBytes = 16 * 1024;
+};
+namespace {
+// initial-exec: the shim is loaded at startup (LD_PRELOAD), so its thread-locals are in the
+// static TLS block and read without a __tls_get_addr call.
+__attribute__((tls_model("initial-exec"))) thread_local ThreadRec* t_rec = nullptr;
+pthread_key_t g_rec_key;
+constexpr size_t kThreadBufferBytes = ThreadRec::kThreadBufferBytes;
+}  // namespace
+
 class Recorder {
  public:
   static Recorder& get() {
@@ -144,51 +194,139 @@ class Recorder {
 
   bool recording() const { return recording_; }
   std::mutex& mutex() { return mu_; }
-  Encoder& encoder() { return enc_; }
+  // The fast path's look at whether a frame is open (another thread may close it meanwhile:
+  // then the records are published into the next frame, which that publish opens).
+  bool frameOpen() const { return frame_started_.load(std::memory_order_relaxed); }
 
-  // Called with mu_ held: starts a record.
-  void startRecord(uint16_t id) {
+  // The calling thread's buffer, made at its first record.
+  ThreadRec& threadRec() {
+    if (ThreadRec* t = t_rec) return *t;
+    return makeThreadRec();
+  }
+  ThreadRec& makeThreadRec();
+  // A pthread key's destructor at the thread's exit: its last records are published.
+  void retireThreadRec(ThreadRec* t);
+
+  // Moves the thread's buffered records into the frame (takes mu_).
+  void publish(ThreadRec& t) {
+    std::lock_guard<std::mutex> lock(mu_);
+    publishLocked(t, t.buf.size());
+  }
+  // With mu_ held: the first `upto` bytes of t's buffer (whole records) go into the frame,
+  // after a MakeCurrent of t's context when the stream's current context is another; the
+  // rest moves to the buffer's front.
+  void publishLocked(ThreadRec& t, size_t upto) {
+    if (shut_) {  // after the last frame: nothing goes anywhere
+      t.buf.erase(t.buf.begin(), t.buf.begin() + static_cast<long>(upto));
+      t.commands = 0;
+      return;
+    }
+    if (upto == 0) return;
     ensureFrameStarted();
-    enc_.start_ = buf_.size();
-    enc_.id_ = id;
-    ByteWriter w(buf_);
+    switchContext(t.ctx);
+    buf_.insert(buf_.end(), t.buf.begin(), t.buf.begin() + static_cast<long>(upto));
+    t.buf.erase(t.buf.begin(), t.buf.begin() + static_cast<long>(upto));
+    frame_commands_ += t.commands;
+    total_commands_ += t.commands;
+    t.commands = 0;
+    if (buf_.size() - headroom_ >= writer_->batchThreshold()) flushPending();
+  }
+  // With mu_ held, in a frame: the slave replays the next records in context `ctx`.
+  void switchContext(uint32_t ctx) {
+    if (ctx == 0 || ctx == stream_ctx_) return;
+    specialLocked(kRecMakeCurrent, {ctx});
+  }
+  // Encoder::data with a bulk field: the record so far moves into the frame buffer, after
+  // the thread's records before it, and the encoder goes on there under mu_ until end().
+  void promote(Encoder& e) {
+    ThreadRec& t = threadRec();
+    mu_.lock();
+    try {
+      if (shut_) {  // nothing is recorded any more: drop what came before, stay local
+        publishLocked(t, e.start_);
+        e.start_ = 0;
+        mu_.unlock();
+        return;
+      }
+      ensureFrameStarted();
+      switchContext(t.ctx);
+      publishLocked(t, e.start_);  // (may flush the frame's buffer; buf_ is valid after)
+      e.start_ = buf_.size();
+      buf_.insert(buf_.end(), t.buf.begin(), t.buf.end());
+      t.buf.clear();
+      e.buf_ = &buf_;
+      e.locked_ = true;
+    } catch (...) {
+      e.failed_ = true;
+      mu_.unlock();
+    }
+  }
+  // Finishes e's record: in the thread's buffer (published when it is full, when no frame
+  // is open, or at a synchronization point), or in the frame's (promoted, mu_ held).
+  void finishRecord(Encoder& e, bool ok, ThreadRec& t) {
+    std::vector<uint8_t>& b = *e.buf_;
+    size_t body = b.size() - e.start_ - 8;
+    if (!ok || e.failed_ || body > 0xFFFFFFFFu) {
+      b.resize(e.start_);
+      return;
+    }
+    ByteWriter(b).patchU32(e.start_ + 4, static_cast<uint32_t>(body));
+    if (e.locked_) {
+      ++frame_commands_;
+      ++total_commands_;
+      if (buf_.size() - headroom_ >= writer_->batchThreshold()) flushPending();
+      return;
+    }
+    ++t.commands;
+    if (mustPublish(t, e.id_)) publish(t);
+  }
+  // Starts a record of command `id` in t's buffer.
+  static Encoder& beginRecord(ThreadRec& t, uint16_t id) {
+    Encoder& e = t.enc;
+    e.buf_ = &t.buf;
+    e.start_ = t.buf.size();
+    e.id_ = id;
+    e.failed_ = false;
+    e.locked_ = false;
+    ByteWriter w(t.buf);
     w.u16(id);
     w.u16(0);
     w.u32(0);
-    failed_ = false;
+    return e;
   }
-  // Called with mu_ held: finishes the record started last.
-  void finishRecord(bool ok) {
-    size_t body = buf_.size() - enc_.start_ - 8;
-    if (!ok || failed_ || body > 0xFFFFFFFFu) {
-      buf_.resize(enc_.start_);
-      return;
+  // After a record went into t's buffer: whether to hand the buffer over now.
+  // Never between glBegin and glEnd: the slave replays every context on one thread, and a
+  // context switch there would cut a primitive (and GL calls the slave's display makes at a
+  // switch are errors inside one).
+  bool mustPublish(ThreadRec& t, uint16_t id) const {
+    if (id == gl::k_glBegin) t.in_begin = true;
+    if (t.in_begin) {
+      if (id != gl::k_glEnd) return false;
+      t.in_begin = false;
     }
-    ByteWriter(buf_).patchU32(enc_.start_ + 4, static_cast<uint32_t>(body));
-    ++frame_commands_;
-    ++total_commands_;
-    if (buf_.size() - headroom_ >= writer_->batchThreshold()) flushPending();
+    return t.buf.size() >= kThreadBufferBytes || !frameOpen() || syncPoint(id);
   }
-  void fail() { failed_ = true; }
-  // Called with mu_ held: one whole record of an n-byte body (scalar-only commands).
-  void appendScalarRecord(uint16_t id, const uint8_t* body, uint32_t n) {
-    ensureFrameStarted();
-    size_t at = buf_.size();
-    buf_.resize(at + 8 + n);
-    uint8_t* p = buf_.data() + at;
-    putLe(p, id);
-    putLe(p + 2, uint16_t{0});
-    putLe(p + 4, n);
-    if (n) std::memcpy(p + 8, body, n);
-    ++frame_commands_;
-    ++total_commands_;
-    if (buf_.size() - headroom_ >= writer_->batchThreshold()) flushPending();
-  }
+  // Where another thread may go on from what this one did in GL (GL makes one context's
+  // work visible to another only after a flush, finish or fence): the thread's records
+  // before it are in the stream before whatever the program does next.
+  // (glFlush is the streamed one; the others are master-only, see publishThreadRecords.)
+  static bool syncPoint(uint16_t id) { return id == gl::k_glFlush; }
 
   void special(uint16_t id, std::initializer_list<uint32_t> fields, uint16_t flags = 0) {
     if (!recording_) return;
     std::lock_guard<std::mutex> lock(mu_);
+    if (ThreadRec* t = t_rec) publishLocked(*t, t->buf.size());
     specialLocked(id, fields, flags);
+  }
+  // MakeCurrent on this thread: its records so far belong to the context it had; from now on
+  // to `ctx` (0: none).
+  void makeCurrent(uint32_t ctx) {
+    if (!recording_) return;
+    ThreadRec& t = threadRec();
+    std::lock_guard<std::mutex> lock(mu_);
+    publishLocked(t, t.buf.size());
+    t.ctx = ctx;
+    specialLocked(kRecMakeCurrent, {ctx});
   }
 
   uint32_t contextId(const void* ctx, bool create) {
@@ -211,6 +349,7 @@ class Recorder {
     uint32_t old_w = width_.exchange(w), old_h = height_.exchange(h);
     if (!recording_ || (old_w == w && old_h == h)) return;
     std::lock_guard<std::mutex> lock(mu_);
+    if (ThreadRec* t = t_rec) publishLocked(*t, t->buf.size());
     if (frame_started_) specialLocked(kRecDrawableSize, {w, h});
   }
 
@@ -221,6 +360,7 @@ class Recorder {
       ++frames_;
       done = frames_;
       if (recording_) {
+        if (ThreadRec* t = t_rec) publishLocked(*t, t->buf.size());  // this thread's records
         ensureFrameStarted();
         frame = frame_number_;
         flushPending();
@@ -360,6 +500,8 @@ class Recorder {
     journal_server_.reset();  // (its thread may wait for a frame end: released above)
     std::lock_guard<std::mutex> lock(mu_);
     if (shut_) return;
+    if (recording_)
+      if (ThreadRec* t = t_rec) publishLocked(*t, t->buf.size());
     shut_ = true;
     if (recording_) {
       if (frame_started_ || buf_.size() > headroom_) {
@@ -382,7 +524,9 @@ class Recorder {
   }
 
  private:
-  Recorder() : enc_(buf_) {
+  Recorder() {
+    pthread_key_create(
+        &g_rec_key, [](void* t) { Recorder::get().retireThreadRec(static_cast<ThreadRec*>(t)); });
     max_frames_ = std::strtoull(envOr("GLCAVE_MAX_FRAMES", "0"), nullptr, 10);
     dump_dir_ = envOr("GLCAVE_DUMP_MASTER", "");
     std::string err;
@@ -1006,13 +1150,18 @@ class Recorder {
     return n;
   }
 
+  // With mu_ held: one record of u32 fields straight into the frame.
   void specialLocked(uint16_t id, std::initializer_list<uint32_t> fields, uint16_t flags = 0) {
-    startRecord(id);
-    buf_[enc_.start_ + 2] = static_cast<uint8_t>(flags);  // the header's u16 flags (LE)
-    buf_[enc_.start_ + 3] = static_cast<uint8_t>(flags >> 8);
+    ensureFrameStarted();
     ByteWriter w(buf_);
+    w.u16(id);
+    w.u16(flags);
+    w.u32(static_cast<uint32_t>(4 * fields.size()));
     for (uint32_t f : fields) w.u32(f);
-    finishRecord(true);
+    if (id == kRecMakeCurrent) stream_ctx_ = *fields.begin();
+    ++frame_commands_;
+    ++total_commands_;
+    if (buf_.size() - headroom_ >= writer_->batchThreshold()) flushPending();
   }
 
   void ensureFrameStarted() {
@@ -1106,13 +1255,16 @@ class Recorder {
     }
   }
 
+  // mu_: the frame (buf_, frame_started_ and the counters below), the writer and file or
+  // sender, the journal worker pointer, the run control. Taken by a GL thread to publish its
+  // records or at a frame end, MakeCurrent, context create/destroy, drawable resize; by the
+  // transport's and console's events read at the swap (onNetControl) and the pause loop.
   std::mutex mu_;
   std::vector<uint8_t> buf_;
   size_t headroom_ = 0;  // bytes kept free at buf_'s front (no journal: appendReserved)
-  Encoder enc_;
-  bool failed_ = false;
   bool recording_ = false;
-  bool frame_started_ = false;
+  std::atomic<bool> frame_started_{false};  // written under mu_, read without it by frameOpen
+  uint32_t stream_ctx_ = 0;                 // the context the stream's last MakeCurrent named
   bool shut_ = false;
   bool write_failed_ = false;
   uint64_t frame_number_ = 0;
@@ -1151,6 +1303,22 @@ class Recorder {
   std::map<const void*, uint32_t> contexts_;
   uint32_t next_ctx_ = 1;
 };
+
+ThreadRec& Recorder::makeThreadRec() {
+  auto* t = new ThreadRec();
+  t_rec = t;
+  pthread_setspecific(g_rec_key, t);
+  return *t;
+}
+
+void Recorder::retireThreadRec(ThreadRec* t) {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    publishLocked(*t, t->buf.size());
+  }
+  if (t_rec == t) t_rec = nullptr;
+  delete t;
+}
 
 // ---------------------------------------------------------------- free functions
 
@@ -1225,8 +1393,28 @@ void recordScalars(uint16_t id, const uint8_t* body, uint32_t n) noexcept {
   Recorder& r = Recorder::get();
   if (!r.recording()) return;
   try {
-    std::lock_guard<std::mutex> lock(r.mutex());
-    r.appendScalarRecord(id, body, n);
+    ThreadRec& t = r.threadRec();
+    std::vector<uint8_t>& b = t.buf;
+    size_t at = b.size();
+    b.resize(at + 8 + n);
+    uint8_t* p = b.data() + at;
+    putLe(p, id);
+    putLe(p + 2, uint16_t{0});
+    putLe(p + 4, n);
+    if (n) std::memcpy(p + 8, body, n);
+    ++t.commands;
+    if (r.mustPublish(t, id)) r.publish(t);
+  } catch (...) {
+  }
+}
+
+void publishThreadRecords() noexcept {
+  Recorder& r = Recorder::get();
+  if (!r.recording()) return;
+  ThreadRec* t = t_rec;
+  if (!t || t->buf.empty() || t->in_begin) return;
+  try {
+    r.publish(*t);
   } catch (...) {
   }
 }
@@ -1235,40 +1423,40 @@ Encoder* beginCommand(uint16_t id) {
   Recorder& r = Recorder::get();
   if (!r.recording()) return nullptr;
   try {
-    r.mutex().lock();
-    r.startRecord(id);
+    return &r.beginRecord(r.threadRec(), id);
   } catch (...) {
     return nullptr;
   }
-  return &r.encoder();
 }
 
 void Encoder::u8(uint8_t v) {
-  ByteWriter(buf_).u8(v);
+  ByteWriter(*buf_).u8(v);
 }
 void Encoder::u16(uint16_t v) {
-  ByteWriter(buf_).u16(v);
+  ByteWriter(*buf_).u16(v);
 }
 void Encoder::u32(uint32_t v) {
-  ByteWriter(buf_).u32(v);
+  ByteWriter(*buf_).u32(v);
 }
 void Encoder::u64(uint64_t v) {
-  ByteWriter(buf_).u64(v);
+  ByteWriter(*buf_).u64(v);
 }
 void Encoder::f32(float v) {
-  ByteWriter(buf_).f32(v);
+  ByteWriter(*buf_).f32(v);
 }
 void Encoder::f64(double v) {
-  ByteWriter(buf_).f64(v);
+  ByteWriter(*buf_).f64(v);
 }
 
 void Encoder::data(const void* p, size_t n) {
-  ByteWriter w(buf_);
-  if (!p) return w.u32(kPtrNull);
+  if (!p) return ByteWriter(*buf_).u32(kPtrNull);
   if (n > kPtrMaxBytes) {
-    Recorder::get().fail();
+    failed_ = true;
     return;
   }
+  if (n >= kBulkRecordBytes && !locked_) Recorder::get().promote(*this);
+  if (failed_) return;
+  ByteWriter w(*buf_);
   w.u32(static_cast<uint32_t>(n));
   w.bytes(std::span<const uint8_t>(static_cast<const uint8_t*>(p), n));
 }
@@ -1282,13 +1470,13 @@ void offset(std::vector<uint8_t>& buf, const void* p) {
 }  // namespace
 
 void Encoder::unpack(const void* p, size_t n) {
-  if (realGetInteger(gl::kPixelUnpackBufferBinding) != 0) return offset(buf_, p);
+  if (realGetInteger(gl::kPixelUnpackBufferBinding) != 0) return offset(*buf_, p);
   data(p, n);
 }
 
 void Encoder::pixels(const void* p, uint32_t format, uint32_t type, int64_t w, int64_t h, int64_t d,
                      bool three_d) {
-  if (realGetInteger(gl::kPixelUnpackBufferBinding) != 0) return offset(buf_, p);
+  if (realGetInteger(gl::kPixelUnpackBufferBinding) != 0) return offset(*buf_, p);
   if (!p) return data(nullptr, 0);
   gl::UnpackState s;
   s.alignment = realGetInteger(gl::kUnpackAlignment);
@@ -1308,11 +1496,10 @@ void Encoder::string(const char* s) {
 }
 
 void Encoder::strings(int count, const char* const* s, const int* lengths) {
-  ByteWriter w(buf_);
   for (int i = 0; i < count; ++i) {
     const char* str = s ? s[i] : nullptr;
     if (!str) {
-      w.u32(0);
+      ByteWriter(*buf_).u32(0);  // (data() below may move the record: no writer kept)
       continue;
     }
     size_t n = (lengths && lengths[i] >= 0) ? static_cast<size_t>(lengths[i]) : std::strlen(str);
@@ -1326,12 +1513,12 @@ bool Encoder::attrib(const void* p, uint32_t binding) {
     noteClientArrays();
     return false;
   }
-  offset(buf_, p);
+  offset(*buf_, p);
   return true;
 }
 
 void Encoder::indices(const void* p, int count, uint32_t type) {
-  if (realGetInteger(gl::kElementArrayBufferBinding) != 0) return offset(buf_, p);
+  if (realGetInteger(gl::kElementArrayBufferBinding) != 0) return offset(*buf_, p);
   data(p, gl::nonNegative(count) * gl::typeBytes(type));
 }
 
@@ -1342,7 +1529,7 @@ bool Encoder::multiIndices(const void* const* p, const int* counts, uint32_t typ
     return true;
   }
   if (!p || !counts) return false;  // GL reads through a null pointer
-  ByteWriter w(buf_);
+  ByteWriter w(*buf_);
   if (realGetInteger(gl::kElementArrayBufferBinding) != 0) {
     w.u32(static_cast<uint32_t>(4 + 8 * n));
     w.u32(kMultiIndicesOffsets);
@@ -1367,10 +1554,13 @@ bool Encoder::multiIndices(const void* const* p, const int* counts, uint32_t typ
 void Encoder::end(bool ok) {
   Recorder& r = Recorder::get();
   try {
-    r.finishRecord(ok);
+    r.finishRecord(*this, ok, r.threadRec());
   } catch (...) {
   }
-  r.mutex().unlock();
+  if (locked_) {
+    locked_ = false;
+    r.mutex().unlock();
+  }
 }
 
 uint32_t recordContextCreate(const void* context, const void* share, uint16_t flags) {
@@ -1383,7 +1573,7 @@ uint32_t recordContextCreate(const void* context, const void* share, uint16_t fl
 
 void recordMakeCurrent(const void* context) {
   Recorder& r = Recorder::get();
-  r.special(kRecMakeCurrent, {context ? r.contextId(context, true) : 0});
+  r.makeCurrent(context ? r.contextId(context, true) : 0);
 }
 
 void recordContextDestroy(const void* context) {

@@ -53,8 +53,12 @@ class Guard {
   bool outer_;
 };
 
-// Encodes one command record. Obtained from beginCommand (which takes the recorder's lock)
-// and finished with end(), which releases it.
+struct ThreadRec;
+
+// Encodes one command record. Obtained from beginCommand and finished with end(). The record
+// goes into the calling thread's own buffer (no lock: recorder.cpp, "The small-call path"); a
+// pointer field of kBulkRecordBytes or more moves the record into the shared frame buffer
+// first (taking the recorder's lock until end()), so bulk bytes are copied once.
 class Encoder {
  public:
   void u8(uint8_t v);
@@ -90,12 +94,18 @@ class Encoder {
   // Finishes the record; ok == false drops it.
   void end(bool ok);
 
+  // A pointer field this large goes straight into the shared frame buffer (one copy).
+  static constexpr size_t kBulkRecordBytes = 4096;
+
  private:
   friend class Recorder;
-  explicit Encoder(std::vector<uint8_t>& buf) : buf_(buf) {}
-  std::vector<uint8_t>& buf_;
+  friend struct ThreadRec;
+  explicit Encoder(std::vector<uint8_t>& buf) : buf_(&buf) {}
+  std::vector<uint8_t>* buf_;  // the thread's buffer, or the frame's once promoted
   size_t start_ = 0;
   uint16_t id_ = 0;
+  bool failed_ = false;
+  bool locked_ = false;  // promoted: holds the recorder's lock until end()
 };
 
 // The encoder for GL command `id`, or nullptr when nothing is recorded.
@@ -104,6 +114,9 @@ Encoder* beginCommand(uint16_t id);
 // by the generated wrapper with putLe (what the Encoder's field calls would write, in one
 // copy). Nothing happens when nothing is recorded.
 void recordScalars(uint16_t id, const uint8_t* body, uint32_t n) noexcept;
+// The calling thread's buffered records go into the frame now (the wrappers of glFinish and
+// the sync-object calls, which are not streamed: recorder.cpp, "The small-call path").
+void publishThreadRecords() noexcept;
 // Little-endian stores for those bodies (one plain store on a little-endian machine).
 template <class T>
 inline void putLe(uint8_t* p, T v) {

@@ -15,6 +15,11 @@ import xml.etree.ElementTree as ET
 import zlib
 
 
+# Master-only commands after which GL lets another context see this one's work: their
+# wrappers publish the calling thread's buffered records (netdriver/recorder.cpp).
+SYNC_POINTS = {'glFinish', 'glFenceSync', 'glClientWaitSync', 'glWaitSync'}
+
+
 def wide(expr, params):
     """A size expression of the semantics file (`count*4`, `n`) with each parameter name
     widened to int64_t: `count*16` of a GLsizei must not overflow int before nonNegative()
@@ -492,6 +497,10 @@ def wrapper_body(c, n, L, real, missing):
     L.append('  auto real_fn = reinterpret_cast<%s>(%s);' % (pfn(c), real))
     L.append('  if (!real_fn) { %s; return%s; }' % (missing, '' if isvoid else ' {}'))
     if c.klass == 'local':
+        if c.name in SYNC_POINTS:
+            # Another thread may go on from here with this one's work: the thread's buffered
+            # records go into the stream first (recorder.cpp, "The small-call path").
+            L.append('  publishThreadRecords();')
         L.append('  return real_fn(%s);' % args)
         L.append('}')
         return

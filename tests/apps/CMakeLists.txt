@@ -66,6 +66,16 @@ foreach(mode client-arrays restart map-range persistent ubo instancing pbo-unpac
                    $<TARGET_FILE:gl_features> ${mode})
   set_tests_properties(e2e.gl_features.${mode} PROPERTIES LABELS "e2e" TIMEOUT 120 SKIP_RETURN_CODE 77)
 endforeach()
+# Several GL threads recording at once (two workers with their own contexts, moving between
+# threads every frame, the main thread composing): record -> replay pixel-exact, and the same
+# streamed to a slave that joins late through the state journal (tests/e2e/gl_threads.sh).
+find_package(Threads REQUIRED)
+add_executable(gl_threads gl_threads.cpp)
+target_link_libraries(gl_threads PRIVATE PkgConfig::APPS_GL Threads::Threads)
+add_test(NAME e2e.gl_threads
+         COMMAND ${CMAKE_SOURCE_DIR}/tests/e2e/gl_threads.sh $<TARGET_FILE:glcave>
+                 $<TARGET_FILE:gl_threads>)
+set_tests_properties(e2e.gl_threads PROPERTIES LABELS "e2e" TIMEOUT 180 SKIP_RETURN_CODE 77)
 # What the stream cannot carry (commands of an *IndirectCount draw in client memory) is said once.
 add_test(NAME e2e.gl_features.unstreamed-notice
          COMMAND ${CMAKE_SOURCE_DIR}/tests/apps/gl_features_unstreamed.sh $<TARGET_FILE:glcave>
