@@ -76,6 +76,11 @@ add_test(NAME e2e.gl_threads
          COMMAND ${CMAKE_SOURCE_DIR}/tests/e2e/gl_threads.sh $<TARGET_FILE:glcave>
                  $<TARGET_FILE:gl_threads>)
 set_tests_properties(e2e.gl_threads PROPERTIES LABELS "e2e" TIMEOUT 180 SKIP_RETURN_CODE 77)
+add_test(NAME e2e.gl_threads_stream
+         COMMAND ${CMAKE_SOURCE_DIR}/tests/e2e/gl_threads_stream.sh $<TARGET_FILE:glcave_netdriver>
+                 $<TARGET_FILE:glcave-slave> $<TARGET_FILE:glcave> $<TARGET_FILE:gl_threads>)
+set_tests_properties(e2e.gl_threads_stream PROPERTIES
+                     LABELS "e2e" TIMEOUT 200 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
 # What the stream cannot carry (commands of an *IndirectCount draw in client memory) is said once.
 add_test(NAME e2e.gl_features.unstreamed-notice
          COMMAND ${CMAKE_SOURCE_DIR}/tests/apps/gl_features_unstreamed.sh $<TARGET_FILE:glcave>
