@@ -1389,19 +1389,15 @@ Guard::~Guard() {
   --t_depth;
 }
 
-void recordScalars(uint16_t id, const uint8_t* body, uint32_t n) noexcept {
+void recordScalars(uint16_t id, uint8_t* record, uint32_t n) noexcept {
   Recorder& r = Recorder::get();
   if (!r.recording()) return;
   try {
     ThreadRec& t = r.threadRec();
-    std::vector<uint8_t>& b = t.buf;
-    size_t at = b.size();
-    b.resize(at + 8 + n);
-    uint8_t* p = b.data() + at;
-    putLe(p, id);
-    putLe(p + 2, uint16_t{0});
-    putLe(p + 4, n);
-    if (n) std::memcpy(p + 8, body, n);
+    putLe(record, id);
+    putLe(record + 2, uint16_t{0});
+    putLe(record + 4, n);
+    t.buf.insert(t.buf.end(), record, record + 8 + n);  // (no zero-fill first, one copy)
     ++t.commands;
     if (r.mustPublish(t, id)) r.publish(t);
   } catch (...) {

@@ -110,10 +110,11 @@ class Encoder {
 
 // The encoder for GL command `id`, or nullptr when nothing is recorded.
 Encoder* beginCommand(uint16_t id);
-// One record of a command whose parameters are all scalars: `body` is its n bytes, laid out
-// by the generated wrapper with putLe (what the Encoder's field calls would write, in one
-// copy). Nothing happens when nothing is recorded.
-void recordScalars(uint16_t id, const uint8_t* body, uint32_t n) noexcept;
+// One record of a command whose parameters are all scalars: `record` is 8 bytes for the
+// record header (filled in here) followed by the n-byte body, laid out by the generated
+// wrapper with putLe (what the Encoder's field calls would write), appended in one copy.
+// Nothing happens when nothing is recorded.
+void recordScalars(uint16_t id, uint8_t* record, uint32_t n) noexcept;
 // The calling thread's buffered records go into the frame now (the wrappers of glFinish and
 // the sync-object calls, which are not streamed: recorder.cpp, "The small-call path").
 void publishThreadRecords() noexcept;

@@ -548,11 +548,11 @@ def wrapper_body(c, n, L, real, missing):
     if all(not p.pointer for p in c.params) and not (life and life[0] in ('create', 'createrange')):
         # Scalars only: the body's size is known here, so the wrapper lays it out on the stack
         # and hands it over in one copy (the fields as the Encoder calls below would write them).
+        # The record header's 8 bytes come first, left for recordScalars to fill in.
         L.append('  {')
         total = sum(TYPES[p.base][1] for p in c.params)
-        if total:
-            L.append('    uint8_t b_[%d];' % total)
-        off = 0
+        L.append('    uint8_t b_[%d];' % (8 + total))
+        off = 8
         for p in c.params:
             _, size, w = TYPES[p.base]
             if w in ('f32', 'f64'):
@@ -560,7 +560,7 @@ def wrapper_body(c, n, L, real, missing):
             else:
                 L.append('    putLe(b_ + %d, static_cast<uint%d_t>(%s));' % (off, 8 * size, p.name))
             off += size
-        L.append('    recordScalars(glcave::gl::k_%s, %s, %d);' % (c.name, 'b_' if off else 'nullptr', off))
+        L.append('    recordScalars(glcave::gl::k_%s, b_, %d);' % (c.name, off - 8))
         L.append('  }')
         if not isvoid:
             L.append('  return result;')
