@@ -24,21 +24,30 @@ namespace {
 using DlsymFn = void* (*)(void*, const char*);
 using DlopenFn = void* (*)(const char*, int);
 
+// Cached in plain pointers read and written with the __atomic builtins (expanded in place,
+// so nothing instrumented is called), not in function-local statics: a static's guard
+// (__cxa_guard_acquire) is intercepted by ThreadSanitizer, which calls dlsym while it
+// initialises, before it can serve the guard. Two threads may both look up: same answer.
+DlsymFn g_real_dlsym = nullptr;
+DlopenFn g_real_dlopen = nullptr;
+
 GLCAVE_UNSANITIZED DlsymFn realDlsymFn() {
-  static DlsymFn f = [] {
-    void* p = dlvsym(RTLD_NEXT, "dlsym", "GLIBC_2.34");
-    if (!p) p = dlvsym(RTLD_NEXT, "dlsym", "GLIBC_2.2.5");
-    return reinterpret_cast<DlsymFn>(p);
-  }();
+  DlsymFn f = __atomic_load_n(&g_real_dlsym, __ATOMIC_ACQUIRE);
+  if (f) return f;
+  void* p = dlvsym(RTLD_NEXT, "dlsym", "GLIBC_2.34");
+  if (!p) p = dlvsym(RTLD_NEXT, "dlsym", "GLIBC_2.2.5");
+  f = reinterpret_cast<DlsymFn>(p);
+  __atomic_store_n(&g_real_dlsym, f, __ATOMIC_RELEASE);
   return f;
 }
 
 GLCAVE_UNSANITIZED DlopenFn realDlopenFn() {
-  static DlopenFn f = [] {
-    void* p = dlvsym(RTLD_NEXT, "dlopen", "GLIBC_2.34");
-    if (!p) p = dlvsym(RTLD_NEXT, "dlopen", "GLIBC_2.2.5");
-    return reinterpret_cast<DlopenFn>(p);
-  }();
+  DlopenFn f = __atomic_load_n(&g_real_dlopen, __ATOMIC_ACQUIRE);
+  if (f) return f;
+  void* p = dlvsym(RTLD_NEXT, "dlopen", "GLIBC_2.34");
+  if (!p) p = dlvsym(RTLD_NEXT, "dlopen", "GLIBC_2.2.5");
+  f = reinterpret_cast<DlopenFn>(p);
+  __atomic_store_n(&g_real_dlopen, f, __ATOMIC_RELEASE);
   return f;
 }
 
@@ -132,7 +141,7 @@ GLCAVE_UNSANITIZED bool callerIsSanitizerRuntime(const void* caller) {
   for (const char* p = info.dli_fname; *p; ++p)
     if (*p == '/') base = p + 1;
   return startsWith(base, "libasan.so") || startsWith(base, "libubsan.so") ||
-         startsWith(base, "liblsan.so");
+         startsWith(base, "liblsan.so") || startsWith(base, "libtsan.so");
 }
 
 }  // namespace
