@@ -161,8 +161,9 @@ void appendRecord(std::vector<uint8_t>& out, uint16_t id, std::initializer_list<
 //    copied once), and at the thread's exit (a pthread key's destructor).
 // Each published run is preceded by a MakeCurrent of the thread's context when the stream's
 // last MakeCurrent named another one (switchContext), so the slave replays every thread's
-// records in that thread's context; with one GL thread the stream is byte for byte what it
-// was (its MakeCurrents are the program's own). The journal is fed from buf_ (flushPending),
+// records in that thread's context; with one GL thread the records are byte for byte what
+// they were (its MakeCurrents are the program's own; a mid-frame batch can end up to 16 KiB
+// later). The journal is fed from buf_ (flushPending),
 // so it sees exactly the stream's order. A frame end on one thread does not take the other
 // threads' unpublished records: they go into the next frame, which is what a program that
 // does not synchronize its threads with GL can get anyway (a synchronized one publishes at the
