@@ -15,6 +15,11 @@ import xml.etree.ElementTree as ET
 import zlib
 
 
+# Master-only commands after which GL lets another context see this one's work: their
+# wrappers publish the calling thread's buffered records (netdriver/recorder.cpp).
+SYNC_POINTS = {'glFinish', 'glFenceSync', 'glClientWaitSync', 'glWaitSync'}
+
+
 def wide(expr, params):
     """A size expression of the semantics file (`count*4`, `n`) with each parameter name
     widened to int64_t: `count*16` of a GLsizei must not overflow int before nonNegative()
@@ -492,6 +497,10 @@ def wrapper_body(c, n, L, real, missing):
     L.append('  auto real_fn = reinterpret_cast<%s>(%s);' % (pfn(c), real))
     L.append('  if (!real_fn) { %s; return%s; }' % (missing, '' if isvoid else ' {}'))
     if c.klass == 'local':
+        if c.name in SYNC_POINTS:
+            # Another thread may go on from here with this one's work: the thread's buffered
+            # records go into the stream first (recorder.cpp, "The small-call path").
+            L.append('  publishThreadRecords();')
         L.append('  return real_fn(%s);' % args)
         L.append('}')
         return
@@ -539,11 +548,11 @@ def wrapper_body(c, n, L, real, missing):
     if all(not p.pointer for p in c.params) and not (life and life[0] in ('create', 'createrange')):
         # Scalars only: the body's size is known here, so the wrapper lays it out on the stack
         # and hands it over in one copy (the fields as the Encoder calls below would write them).
+        # The record header's 8 bytes come first, left for recordScalars to fill in.
         L.append('  {')
         total = sum(TYPES[p.base][1] for p in c.params)
-        if total:
-            L.append('    uint8_t b_[%d];' % total)
-        off = 0
+        L.append('    uint8_t b_[%d];' % (8 + total))
+        off = 8
         for p in c.params:
             _, size, w = TYPES[p.base]
             if w in ('f32', 'f64'):
@@ -551,7 +560,7 @@ def wrapper_body(c, n, L, real, missing):
             else:
                 L.append('    putLe(b_ + %d, static_cast<uint%d_t>(%s));' % (off, 8 * size, p.name))
             off += size
-        L.append('    recordScalars(glcave::gl::k_%s, %s, %d);' % (c.name, 'b_' if off else 'nullptr', off))
+        L.append('    recordScalars(glcave::gl::k_%s, b_, %d);' % (c.name, off - 8))
         L.append('  }')
         if not isvoid:
             L.append('  return result;')
