@@ -1200,6 +1200,9 @@ struct Journal::Impl {
     uint32_t levels = 1;     // levels that may hold pixels (storage levels, or the highest + 1)
     uint32_t samples = 0;    // renderbuffers and 2D multisample textures
     uint8_t cube_faces = 0;  // cube maps: the faces whose level 0 glTexImage2D defined
+    // Buffers deleted while a vertex array that is not bound points at them: the name is
+    // gone, the storage lives (alive) until no vertex array refers to it (releaseHeld).
+    bool vao_held = false;
   };
   struct Scope {  // an open glPushMatrix / glPushAttrib
     uint64_t seq;
@@ -1372,6 +1375,26 @@ struct Journal::Impl {
     if (id) e.acc.push_back({obj(id, 0), Mode::kRead});
     slots[slot] = id;
   }
+  // A vertex array's reference to a buffer (an attribute's pointer, a vertex buffer binding,
+  // the element buffer): slot `r` of the vertex array's identity.
+  void setObjSlot(const Res& r, uint32_t b) {
+    uint32_t& v = slots[r];
+    const uint32_t old = v;
+    v = b;
+    if (old && old != b) releaseHeld(old);
+  }
+  // A buffer held only by vertex arrays goes once none refers to it any more.
+  void releaseHeld(uint32_t b) {
+    if (!b || b >= ids.size() || !ids[b].vao_held) return;
+    for (const auto& [slot, v] : slots)
+      if (v == b && typeOf(slot) == kObj && ids[ownerOf(slot)].alive) return;
+    ids[b].vao_held = false;
+    ids[b].alive = false;
+  }
+  void releaseAllHeld() {
+    for (uint32_t i = 1; i < ids.size(); ++i)
+      if (ids[i].vao_held) releaseHeld(i);
+  }
   void writeState(Entry& e, const Res& r, Mode m) {
     e.acc.push_back({r, m});
     Ctx& c = curCtx();
@@ -1510,7 +1533,7 @@ void Journal::Impl::deleteIdentity(uint32_t identity, Entry& e) {
   e.acc.push_back({obj(identity, 0), Mode::kDeleted});
   // GL unbinds a deleted object from the current context's slots.
   for (auto& [slot, v] : slots)
-    if (v == identity && ownerOf(slot) == cur) {
+    if (v == identity && typeOf(slot) == kState && ownerOf(slot) == cur) {
       if (d.kind == kProg && slot.b == state(cur, gProgram, 0).b) {
         d.pending_delete = true;  // a current program lives until it is no longer current
         continue;
@@ -1518,12 +1541,41 @@ void Journal::Impl::deleteIdentity(uint32_t identity, Entry& e) {
       e.acc.push_back({slot, Mode::kKill});
       v = 0;
     }
-  if (!d.pending_delete) d.alive = false;
+  // A buffer: the bound vertex array lets it go (GL detaches it there); another vertex array
+  // pointing at it keeps its storage, so it stays alive without its name.
+  bool held = false;
+  if (d.kind == kBuf) {
+    const uint32_t bound_vao = slotValue(state(cur, gVao, 0));
+    const auto def = curCtx().defaults.find(0 * 16 + kVaoKind);
+    const uint32_t vao_now = bound_vao                        ? bound_vao
+                             : def == curCtx().defaults.end() ? 0
+                                                              : def->second;
+    for (auto& [slot, v] : slots) {
+      if (v != identity || typeOf(slot) != kObj) continue;
+      if (ownerOf(slot) == vao_now) {
+        if ((slot.b >> 48) == kSubElementBuffer) e.acc.push_back({slot, Mode::kKill});
+        v = 0;
+      } else {
+        held = held || ids[ownerOf(slot)].alive;
+      }
+    }
+  }
+  if (!d.pending_delete) d.alive = held;
+  d.vao_held = held;
   attached.erase(identity);
   list_bodies.erase(identity);  // a call of its name now calls nothing
-  // The object's own slots (a vertex array's element buffer) go with it.
-  for (auto it = slots.begin(); it != slots.end();)
-    it = typeOf(it->first) == kObj && ownerOf(it->first) == identity ? slots.erase(it) : ++it;
+  // The object's own slots (a vertex array's element buffer, its attributes' buffers) go
+  // with it, and buffers only it held.
+  std::vector<uint32_t> let_go;
+  for (auto it = slots.begin(); it != slots.end();) {
+    if (typeOf(it->first) == kObj && ownerOf(it->first) == identity) {
+      let_go.push_back(it->second);
+      it = slots.erase(it);
+    } else {
+      ++it;
+    }
+  }
+  for (uint32_t b : let_go) releaseHeld(b);
 }
 
 void Journal::Impl::lifeRecord(uint16_t id, Entry& e) {
@@ -1646,6 +1698,7 @@ void Journal::Impl::special(uint16_t id, std::span<const uint8_t> body, Entry& e
       if (!group_alive)  // programs deleted while current there: gone too
         for (auto& d : ids)
           if (d.pending_delete && d.space == group) d.alive = false;
+      releaseAllHeld();  // buffers held by vertex arrays of this context
       if (cur == ctx) cur = 0;
       return;
     }
@@ -2141,7 +2194,7 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
         Res r = obj(vao, sub(kSubElementBuffer, 0));
         e.acc.push_back({r, Mode::kWriteFull});
         if (b) e.acc.push_back({obj(b, 0), Mode::kRead});
-        slots[r] = b;
+        setObjSlot(r, b);
         return true;
       }
       bind(e, bufSlot(target), b);
@@ -2342,6 +2395,7 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
                          : sub(kSubFixedPtr, id);
       if (id == gl::k_glTexCoordPointer) e.acc.push_back({state(cur, gClientUnit, 0), Mode::kRead});
       writeObj(e, vao, key, true);
+      if (vao) setObjSlot(obj(vao, key), slotValue(slot));  // the buffer it now points into
       return true;
     }
     case Op::kAttrEnable:
@@ -2361,8 +2415,11 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
         key = sub(kSubClientState, (unit ? uint64_t{c.client_unit} << 32 : 0) | v(0));
       } else {
         key = sub(kSubVertexBinding, uint64_t{id} << 32 | v(0));
-        if (id == gl::k_glBindVertexBuffer)
-          if (uint32_t b = lookup(kBuf, v(1))) e.acc.push_back({obj(b, 0), Mode::kRead});
+        if (id == gl::k_glBindVertexBuffer) {
+          uint32_t b = lookup(kBuf, v(1));
+          if (b) e.acc.push_back({obj(b, 0), Mode::kRead});
+          if (vao) setObjSlot(obj(vao, key), b);
+        }
       }
       writeObj(e, vao, key, true);
       return true;
@@ -2451,6 +2508,15 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
         first = false;
       }
       if (first) e.kind = Entry::kUnclassified;  // names only object 0: keep it
+      // DSA references of a vertex array to a buffer (for a buffer deleted while held).
+      if (id == gl::k_glVertexArrayVertexBuffer || id == gl::k_glVertexArrayElementBuffer) {
+        const bool elements = id == gl::k_glVertexArrayElementBuffer;
+        if (uint32_t vao = lookup(kVaoKind, v(0)))
+          setObjSlot(obj(vao, elements ? sub(kSubElementBuffer, 0)
+                                       : sub(kSubVertexBinding,
+                                             uint64_t{gl::k_glBindVertexBuffer} << 32 | v(1))),
+                     lookup(kBuf, v(elements ? 1 : 2)));
+      }
       return true;
     }
   }

@@ -608,6 +608,84 @@ TEST(Journal, VertexArrayStateFollowsTheVaoAndItsBuffers) {
   EXPECT_EQ(count(l, "glBindVertexArray"), 2u);
 }
 
+TEST(Journal, ABufferDeletedWhileAVaoPointsAtItKeepsItsContents) {
+  // glDeleteBuffers drops the name, but a vertex array that is not bound keeps the storage
+  // (GL detaches a deleted buffer only from the current context's bindings and the bound
+  // vertex array): every write of it stays, its data written after the pointer included,
+  // until the vertex array lets it go.
+  constexpr uint32_t kArray = 0x8892, kElement = 0x8893;
+  Stream s;
+  start(s);
+  s.cmd("glGenBuffers").i(3).names({1, 2, 3});
+  s.cmd("glGenVertexArrays").i(1).names({4});
+  s.cmd("glBindVertexArray").i(4);
+  s.cmd("glBindBuffer").i(kArray).i(1);
+  s.cmd("glVertexAttribPointer").i(0).i(3).i(0x1406).b(0).i(12).p({});
+  s.cmd("glBufferData").i(kArray).q(4).p({1, 2, 3, 4}).i(0x88E4);  // after the pointer
+  s.cmd("glBufferSubData").i(kArray).q(0).q(2).p({9, 9});
+  s.cmd("glBindVertexBuffer").i(1).i(3).q(0).i(16);
+  s.cmd("glBindBuffer").i(kArray).i(3);
+  s.cmd("glBufferData").i(kArray).q(4).p({5, 6, 7, 8}).i(0x88E4);
+  s.cmd("glBindBuffer").i(kElement).i(2);
+  s.cmd("glBufferData").i(kElement).q(4).p({0, 1, 2, 0}).i(0x88E4);
+  s.cmd("glBindVertexArray").i(0);
+  s.cmd("glBindBuffer").i(kArray).i(0);
+  s.cmd("glDeleteBuffers").i(3).names({1, 2, 3});
+  const auto recs = s.take();
+  for (bool fast : {true, false}) {
+    journal::Journal j;
+    j.setFastPaths(fast);
+    ASSERT_TRUE(j.add(recs));
+    j.endFrame(1);
+    auto l = listing(j.snapshot());
+    EXPECT_EQ(count(l, "glBufferData"), 3u) << fast;
+    EXPECT_EQ(count(l, "glBufferSubData"), 1u) << fast;
+    EXPECT_EQ(count(l, "glDeleteBuffers"), 1u) << fast;
+    EXPECT_EQ(count(l, "glBindVertexBuffer"), 1u) << fast;
+    EXPECT_EQ(j.stats().live_objects, 4u) << fast;  // the VAO and the three buffers it holds
+    // Re-pointing attribute 0 lets buffer 1 go; deleting the vertex array the others.
+    Stream t;
+    t.cmd("glGenBuffers").i(1).names({1});  // the name again: a new buffer
+    t.cmd("glBindVertexArray").i(4);
+    t.cmd("glBindBuffer").i(kArray).i(1);
+    t.cmd("glBufferData").i(kArray).q(2).p({7, 7}).i(0x88E4);
+    t.cmd("glVertexAttribPointer").i(0).i(3).i(0x1406).b(0).i(12).p({});
+    ASSERT_TRUE(j.add(t.take()));
+    j.endFrame(2);
+    l = listing(j.snapshot());
+    EXPECT_EQ(count(l, "glBufferData"), 3u) << fast;  // buffers 2, 3 and the new 1
+    EXPECT_EQ(count(l, "glBufferSubData"), 0u) << fast;
+    EXPECT_EQ(j.stats().live_objects, 4u) << fast;
+    Stream u;
+    u.cmd("glBindVertexArray").i(0);
+    u.cmd("glDeleteVertexArrays").i(1).names({4});
+    ASSERT_TRUE(j.add(u.take()));
+    j.endFrame(3);
+    l = listing(j.snapshot());
+    EXPECT_EQ(count(l, "glBufferData"), 1u) << fast;  // the new buffer 1 only
+    EXPECT_EQ(count(l, "glDeleteBuffers"), 0u) << fast;
+    EXPECT_EQ(j.stats().live_objects, 1u) << fast;
+  }
+}
+
+TEST(Journal, ABufferDeletedWhileItsVaoIsBoundIsDetachedAndGoes) {
+  // Deleted while the vertex array pointing at it is the bound one: GL detaches it there, so
+  // nothing holds it and its records go.
+  Stream s;
+  start(s);
+  s.cmd("glGenBuffers").i(1).names({1});
+  s.cmd("glGenVertexArrays").i(1).names({4});
+  s.cmd("glBindVertexArray").i(4);
+  s.cmd("glBindBuffer").i(0x8892).i(1);
+  s.cmd("glBufferData").i(0x8892).q(4).p({1, 2, 3, 4}).i(0x88E4);
+  s.cmd("glVertexAttribPointer").i(0).i(3).i(0x1406).b(0).i(12).p({});
+  s.cmd("glDeleteBuffers").i(1).names({1});
+  journal::Journal j;
+  ASSERT_TRUE(j.add(s.take()));
+  j.endFrame(1);
+  EXPECT_EQ(j.stats().live_objects, 1u);  // the VAO
+}
+
 TEST(Journal, SizeStaysBoundedWhileObjectsComeAndGo) {
   journal::Journal j;
   size_t after100 = 0;
