@@ -959,7 +959,12 @@ struct Journal::Impl {
     uint32_t block = 0;
     enum Kind : uint8_t { kNormal, kUnclassified, kDelete, kCtxDestroy, kPending } kind = kNormal;
     bool keep = false;
-    bool dead = false;  // superseded on arrival (the supersede path below): dropped at compaction
+    bool dead = false;   // superseded on arrival (the supersede path below): dropped at compaction
+    bool force = false;  // kept because another part of its record is (decide)
+    // A call of lists that pops a push made before it or leaves one of its own open is held
+    // as several entries (parts before, between and after those scope ends, the bytes on the
+    // last one), `couple` naming the record: kept together or not at all.
+    uint32_t couple = 0;
     std::vector<Access> acc;
   };
   // Bulk records (kBulkBytes and more) live outside the arena, so compaction never moves
@@ -1215,6 +1220,7 @@ struct Journal::Impl {
     uint32_t list_base = 0;
     bool in_call = false;  // pushed by a called list (callList): acc_at, its first access
     size_t acc_at = 0;
+    size_t cut = 0;  // in_call: its entry in call_cuts
   };
   struct Ctx {
     uint32_t share = 0;  // the context whose objects this one shares (itself: its own)
@@ -1250,6 +1256,21 @@ struct Journal::Impl {
   size_t call_records = 0;
   bool call_failed = false;
   std::unordered_set<Res, ResHash> call_written;
+  // Where the call in progress crosses a scope's end: a pop of a push made before the call
+  // (`push_seq`: the push's record, `restored`: what the pop puts back) or a push of its
+  // own (left open when the call ends; `cancelled` when its pop comes in the call), at the
+  // call's access `at`. The record is then stored as parts split there (storeSplit).
+  struct CallCut {
+    size_t at = 0;
+    bool pop = false, cancelled = false;
+    uint64_t push_seq = 0;
+    std::vector<Res> restored;
+  };
+  std::vector<CallCut> call_cuts;
+  uint32_t next_couple = 1;
+  size_t coupled_entries = 0;
+  void storeSplit(Entry& s, std::span<const uint8_t> whole, std::vector<uint8_t>* batch,
+                  uint32_t* batch_block);
   void callList(uint32_t l, Entry& e);
   void runLists(const std::vector<uint32_t>& lists, bool add_base, Entry& e);
   void callTop(const std::vector<uint32_t>& lists, bool add_base, Entry& e);
@@ -1524,6 +1545,7 @@ struct Journal::Impl {
   // -------------------------------------------------------- compaction
 
   void decide(std::vector<uint8_t>* used_out);
+  void decideOnce(std::vector<uint8_t>* used_out);
   void compactNow();
 };
 
@@ -1792,21 +1814,91 @@ void Journal::Impl::callTop(const std::vector<uint32_t>& lists, bool add_base, E
   const Ctx saved_ctx = c;
   const auto saved_slots = slots;
   const size_t acc_from = e.acc.size();
-  const size_t scopes_before = c.scopes.size();
   call_records = 0;
   call_failed = false;
   call_written.clear();
+  call_cuts.clear();
   runLists(lists, add_base, e);
   Ctx& c2 = curCtx();
-  if (c2.scopes.size() != scopes_before || e.kind != Entry::kNormal) call_failed = true;
+  if (e.kind != Entry::kNormal) call_failed = true;
   if (call_failed) {
     c2 = saved_ctx;
     slots = saved_slots;
     e.acc.resize(acc_from);
     e.kind = Entry::kNormal;
+    call_cuts.clear();
+  } else {
+    // Pushes of the call still open are the program's now (their parts: storeSplit).
+    bool split = false;
+    for (const CallCut& k : call_cuts) split = split || !k.cancelled;
+    if (!split) call_cuts.clear();
   }
   call_written.clear();
   call_failed = false;
+}
+
+// Stores a call record that crosses scope ends (call_cuts) as parts: the accesses before
+// the first cut, the cut (a pop paired with its push, or a push left open: pending until
+// its pop), the accesses up to the next cut, ..., and the last part with the record's bytes.
+// The parts are coupled: decide keeps all of them when it keeps one.
+void Journal::Impl::storeSplit(Entry& s, std::span<const uint8_t> whole,
+                               std::vector<uint8_t>* batch, uint32_t* batch_block) {
+  ++st.records_added;
+  st.bytes_added += whole.size();
+  supersede.clear();  // scopes begin or end here: nothing earlier may be superseded across
+  for (const Access& a : s.acc)
+    if (typeOf(a.res) == kObj) ++touchOf(ownerOf(a.res));
+  const uint32_t couple = next_couple++;
+  Ctx& c = curCtx();
+  auto part = [&](uint64_t seq) -> Entry& {
+    Entry& n = entries.emplace_back();
+    n.seq = seq;
+    n.ctx = s.ctx;
+    n.couple = couple;
+    n.off = arena.size();
+    ++coupled_entries;
+    return n;
+  };
+  size_t from = 0;
+  uint64_t seq = s.seq;
+  for (size_t k = 0; k < call_cuts.size(); ++k) {
+    CallCut& cut = call_cuts[k];
+    if (cut.cancelled) continue;
+    part(seq).acc.assign(s.acc.begin() + static_cast<std::ptrdiff_t>(from),
+                         s.acc.begin() + static_cast<std::ptrdiff_t>(cut.at));
+    from = cut.at;
+    const uint64_t cut_seq = next_seq++;
+    if (cut.pop) {
+      auto pushed = std::lower_bound(entries.begin(), entries.end(), cut.push_seq,
+                                     [](const Entry& x, uint64_t q) { return x.seq < q; });
+      Entry& p = part(cut_seq);
+      if (pushed == entries.end() || pushed->seq != cut.push_seq) {
+        p.kind = Entry::kUnclassified;  // its push is gone (cannot happen: pending is kept)
+      } else {
+        const size_t pi = static_cast<size_t>(pushed - entries.begin());
+        Res snap{kSnap << 56 | next_snap++, 0};
+        entries[pi].kind = Entry::kNormal;
+        entries[pi].acc.push_back({snap, Mode::kPush});
+        p.acc.push_back({snap, Mode::kPop});
+        for (const Res& r : cut.restored) {
+          entries[pi].acc.push_back({r, Mode::kScopeKey});
+          p.acc.push_back({r, Mode::kScopeKey});
+        }
+      }
+    } else {
+      part(cut_seq).kind = Entry::kPending;  // kept until its pop says what it protects
+      for (Scope& o : c.scopes)
+        if (o.in_call && o.cut == k) {
+          o.in_call = false;
+          o.seq = cut_seq;
+        }
+    }
+    seq = next_seq++;
+  }
+  Entry& last = part(seq);
+  last.acc.assign(s.acc.begin() + static_cast<std::ptrdiff_t>(from), s.acc.end());
+  place(last, whole, batch, batch_block);
+  call_cuts.clear();
 }
 
 bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e,
@@ -2010,9 +2102,11 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
         if (c.matrix_mode == kTextureMode)
           e.acc.push_back({state(cur, gActiveUnit, 0), Mode::kRead});
       }
-      if (call_depth > 0) {  // inside a called list: its pop should come in the same call
+      if (call_depth > 0) {  // inside a called list: its pop may come in the same call
         s.in_call = true;
         s.acc_at = e.acc.size();
+        s.cut = call_cuts.size();
+        call_cuts.push_back({e.acc.size(), false, false, 0, {}});
       } else {
         e.kind = Entry::kPending;  // kept until its pop says what it protects
       }
@@ -2031,10 +2125,6 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
           break;
         }
       if (at < 0) return true;  // a stack underflow on the master too: nothing to keep
-      if (call_depth > 0 && !c.scopes[static_cast<size_t>(at)].in_call) {
-        call_failed = true;  // a called list pops what was pushed before the call
-        return true;
-      }
       Scope s = std::move(c.scopes[static_cast<size_t>(at)]);
       c.scopes.erase(c.scopes.begin() + at);
       // What the pop restores. Only what the push's mask holds comes back: a texture binding
@@ -2052,9 +2142,23 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
       } else {
         restored.push_back(s.matrix);
       }
+      if (call_depth > 0 && !s.in_call) {
+        // A called list pops a push made before the call: the call's record is split here
+        // (storeSplit), this part pairing with the push as a top-level pop does.
+        call_cuts.push_back({e.acc.size(), true, false, s.seq, restored});
+        for (const Res& r : restored) {
+          call_written.erase(r);  // read from now on: the value from before the push
+          for (Scope& o : c.scopes)
+            if (o.attrib && o.written.insert(r).second && isSlot(r)) o.slots[r] = slotValue(r);
+        }
+        return true;
+      }
       if (s.in_call) {
         // Push and pop in one call: what the pop restores was not changed by the call, so
         // the writes of it since the push are not the call's effect.
+        call_cuts[s.cut].cancelled = true;
+        for (const CallCut& k : call_cuts)  // (a split inside the filtered range: not done)
+          if (!k.cancelled && k.at > s.acc_at) call_failed = true;
         std::unordered_set<Res, ResHash> back(restored.begin(), restored.end());
         size_t w = s.acc_at;
         for (size_t i = s.acc_at; i < e.acc.size(); ++i) {
@@ -2525,8 +2629,26 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
 
 // -------------------------------------------------------- compaction
 
-// The backward liveness pass: sets Entry::keep.
+// The backward liveness pass, again while a record held in parts (a call of lists crossing
+// scope ends) has some parts kept and others not: those are forced and the pass runs again
+// (forcing only adds, so it ends).
 void Journal::Impl::decide(std::vector<uint8_t>* used_out) {
+  for (Entry& e : entries) e.force = false;
+  for (;;) {
+    decideOnce(used_out);
+    if (!coupled_entries) return;
+    std::unordered_set<uint32_t> kept;
+    for (const Entry& e : entries)
+      if (e.couple && e.keep && !e.dead) kept.insert(e.couple);
+    bool more = false;
+    for (Entry& e : entries)
+      if (e.couple && !e.keep && !e.dead && kept.count(e.couple)) more = e.force = true;
+    if (!more) return;
+  }
+}
+
+// The backward liveness pass: sets Entry::keep.
+void Journal::Impl::decideOnce(std::vector<uint8_t>* used_out) {
   std::vector<uint8_t> obj_needed(ids.size(), 0), used(ids.size(), 0);
   for (size_t i = 1; i < ids.size(); ++i) obj_needed[i] = ids[i].alive;
   std::unordered_set<Res, ResHash> killed;              // object subs overwritten later
@@ -2597,7 +2719,7 @@ void Journal::Impl::decide(std::vector<uint8_t>* used_out) {
         }
       continue;  // kept with its push
     }
-    bool keep = e.kind == Entry::kUnclassified || e.kind == Entry::kPending;
+    bool keep = e.kind == Entry::kUnclassified || e.kind == Entry::kPending || e.force;
     if (scope) {  // a push whose pop came later
       auto it = pops.find(scope->res.a);
       std::vector<bool> after = it != pops.end() ? it->second.second : std::vector<bool>{};
@@ -2610,6 +2732,9 @@ void Journal::Impl::decide(std::vector<uint8_t>* used_out) {
           before.push_back({a.res, inside || (i < after.size() && after[i])});
           ++i;
         }
+      if (it != pops.end()) {  // a pop that another part of its record keeps keeps the pair
+        keep = keep || entries[it->second.first].force;
+      }
       for (auto& [r, yes] : before) setNeeded(r, yes);
       if (it != pops.end()) entries[it->second.first].keep = keep;
     }
@@ -2690,6 +2815,8 @@ void Journal::Impl::compactNow() {
   }
   entries.resize(w);
   arena.resize(at);
+  coupled_entries = 0;
+  for (const Entry& e : entries) coupled_entries += e.couple != 0;
   compacted_bytes = held();
   compacted_entries = entries.size();
   dead_entries = 0;
@@ -2796,7 +2923,10 @@ bool Journal::Impl::add(std::span<const uint8_t> records, std::vector<uint8_t>* 
       break;
     }
     tail.valid = false;
-    store(e, records.subspan(pos, whole), batch, &batch_block);
+    if (call_cuts.empty())
+      store(e, records.subspan(pos, whole), batch, &batch_block);
+    else
+      storeSplit(e, records.subspan(pos, whole), batch, &batch_block);
     // A quick record now the last one held, written in place or appended: the next record of
     // the same command (and key) may overwrite it directly.
     if (quick_one && !entries.empty() && !entries.back().block && !entries.back().dead &&
@@ -2916,8 +3046,8 @@ Stats Journal::stats() const {
   Stats s = impl_->st;
   s.records = 0;
   s.bytes = 0;
-  for (const auto& e : impl_->entries)
-    if (!e.dead) ++s.records, s.bytes += e.len;
+  for (const auto& e : impl_->entries)  // (a record held in parts counts once)
+    if (!e.dead && (!e.couple || e.len)) ++s.records, s.bytes += e.len;
   size_t live = 0;
   for (size_t i = 1; i < impl_->ids.size(); ++i) live += impl_->ids[i].alive;
   s.live_objects = live;

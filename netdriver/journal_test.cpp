@@ -1606,3 +1606,138 @@ TEST(JournalCalls, CallsEveryFrameLeaveTheJournalBounded) {
     EXPECT_EQ(count(l, "glPushMatrix"), 1u);
   }
 }
+
+namespace {
+
+// A late joiner's view: the snapshot after `frames`, then `rest`, must give the state the
+// whole stream gives (matrix stacks below their tops included: `rest` pops them), fast paths
+// on and off, compacted after every frame. Returns the snapshot's listing (fast paths on).
+std::vector<std::string> checkJoin(const std::vector<std::vector<uint8_t>>& frames,
+                                   const std::vector<uint8_t>& rest) {
+  Model want;
+  for (const auto& r : frames) want.runAll(r);
+  want.runAll(rest);
+  std::vector<std::string> out;
+  for (bool fast : {false, true}) {
+    journal::Journal j;
+    j.setFastPaths(fast);
+    uint64_t n = 0;
+    for (const auto& r : frames) {
+      std::string err;
+      EXPECT_TRUE(j.add(r, &err)) << err;
+      j.endFrame(++n);
+      j.compact();
+    }
+    const auto snap = j.snapshot();
+    Model got;
+    got.runAll(snap);
+    got.runAll(rest);
+    EXPECT_TRUE(got == want) << (fast ? "fast paths" : "no fast paths") << "\n"
+                             << journal::summarize(snap);
+    auto deep = [](const Model& m) {  // the stacks that hold more than the identity
+      std::map<uint64_t, std::vector<Model::Mat>> d;
+      for (const auto& [k, st] : m.stacks)
+        if (st.size() > 1 || (st.size() == 1 && st[0] != Model::identity())) d[k] = st;
+      return d;
+    };
+    EXPECT_EQ(deep(got), deep(want)) << journal::summarize(snap);
+    EXPECT_EQ(got.attribs.size(), want.attribs.size());
+    out = listing(snap);
+  }
+  return out;
+}
+// Lists 1: glPushMatrix + translate (leaves its push open), 2: glPopMatrix, 3: pop, push and
+// translate again (a "next object" list), 4: translate + glPopAttrib (pops the program's push).
+std::vector<uint8_t> crossingLists() {
+  Stream d;
+  d.cmd("glNewList").i(1).i(0x1300);
+  d.cmd("glPushMatrix");
+  d.cmd("glTranslatef").f(5).f(0).f(0);
+  d.cmd("glEndList");
+  d.cmd("glNewList").i(2).i(0x1300);
+  d.cmd("glPopMatrix");
+  d.cmd("glEndList");
+  d.cmd("glNewList").i(3).i(0x1300);
+  d.cmd("glPopMatrix");
+  d.cmd("glPushMatrix");
+  d.cmd("glTranslatef").f(0).f(7).f(0);
+  d.cmd("glEndList");
+  d.cmd("glNewList").i(4).i(0x1300);
+  d.cmd("glTranslatef").f(0).f(0).f(1);
+  d.cmd("glDisable").i(0x0B71);  // depth test: restored by the pop below
+  d.cmd("glPopAttrib");
+  d.cmd("glShadeModel").i(0x1D00);  // after the pop: lasts
+  d.cmd("glEndList");
+  return d.take();
+}
+
+}  // namespace
+
+TEST(JournalCalls, ACallLeavingAPushOpenIsRebuiltWithItsPush) {
+  // Joined between a list that pushes (and translates) and the list that pops: the joiner
+  // must have the push, so the later pop gives back the matrix from before it.
+  Stream s;
+  s.cmd("glTranslatef").f(1).f(0).f(0);
+  s.cmd("glCallList").i(1);
+  Stream rest;
+  rest.cmd("glTranslatef").f(2).f(0).f(0);
+  rest.cmd("glCallList").i(2);
+  auto l = checkJoin({started(), crossingLists(), s.take()}, rest.take());
+  EXPECT_EQ(count(l, "glCallList"), 1u);
+  Stream t;
+  t.cmd("glCallList").i(1);
+  t.cmd("glTranslatef").f(3).f(0).f(0);
+  Stream pop;
+  pop.cmd("glCallList").i(2);
+  pop.cmd("glCallList").i(2);
+  checkJoin({started(), crossingLists(), t.take(), Stream().cmd("glCallList").i(3).take()},
+            pop.take());
+}
+
+TEST(JournalCalls, ACallPoppingTheProgramsPushRestoresWhatItProtects) {
+  Stream s;
+  s.cmd("glEnable").i(0x0B71);
+  s.cmd("glPushAttrib").i(0x2000);  // GL_ENABLE_BIT
+  s.cmd("glTranslatef").f(1).f(0).f(0);
+  s.cmd("glEnable").i(0x0B50);  // lighting inside the push: restored (off) by the pop
+  s.cmd("glCallList").i(4);     // translates, disables depth, pops, sets the shade model
+  s.cmd("glPushMatrix");
+  s.cmd("glTranslatef").f(4).f(0).f(0);
+  s.cmd("glCallList").i(2);  // pops the program's glPushMatrix
+  Model m;
+  auto defs = crossingLists();
+  m.runAll(started());
+  m.runAll(defs);
+  auto calls = s.take();
+  m.runAll(calls);
+  EXPECT_TRUE(m.enabled[0x0B71]);
+  EXPECT_FALSE(m.enabled[0x0B50]);
+  EXPECT_EQ(m.shade, 0x1D00u);
+  EXPECT_EQ(m.top(0x1700)[12], 1.0f);
+  EXPECT_EQ(m.top(0x1700)[14], 1.0f);
+  checkJoin({started(), defs, calls}, {});
+}
+
+TEST(JournalCalls, PushAndPopByCallsEveryFrameLeaveTheJournalBounded) {
+  // A list pushing and one popping around each frame's drawing: balanced over the frame, so
+  // the pair goes again and the journal does not grow with the frames.
+  journal::Journal j;
+  ASSERT_TRUE(j.add(started()));
+  ASSERT_TRUE(j.add(crossingLists()));
+  size_t after_10 = 0;
+  for (uint64_t f = 1; f <= 200; ++f) {
+    Stream s;
+    s.cmd("glLoadIdentity");
+    s.cmd("glCallList").i(1);
+    s.cmd("glDrawArrays").i(4).i(0).i(3);
+    s.cmd("glCallList").i(3);
+    s.cmd("glDrawArrays").i(4).i(0).i(3);
+    s.cmd("glCallList").i(2);
+    ASSERT_TRUE(j.add(s.take()));
+    j.endFrame(f);
+    if (f == 10) after_10 = j.snapshot().size();
+  }
+  const auto snap = j.snapshot();
+  EXPECT_EQ(snap.size(), after_10);
+  EXPECT_EQ(count(listing(snap), "glCallList"), 0u);  // nothing of them lasts
+}
