@@ -181,7 +181,8 @@ enum : uint64_t {
   kSubSamplerParam,
   kSubListBody,
   kSubNamed,
-  kSubRegion
+  kSubRegion,
+  kSubHeldDelete  // the deletion of a buffer a vertex array holds (deleteIdentity)
 };
 // The region key of a write to `family` at the given coordinates (offset and size, or level
 // and rectangle): equal only for the same region of the same part.
@@ -1584,6 +1585,12 @@ void Journal::Impl::deleteIdentity(uint32_t identity, Entry& e) {
   }
   if (!d.pending_delete) d.alive = held;
   d.vao_held = held;
+  if (held) {
+    // Kept while the buffer lives (needed at the end as long as it is alive), with the
+    // vertex array binding of this moment: bound there, the vertex array would let it go.
+    e.acc.push_back({obj(identity, sub(kSubHeldDelete, 0)), Mode::kWriteFull});
+    e.acc.push_back({state(cur, gVao, 0), Mode::kRead});
+  }
   attached.erase(identity);
   list_bodies.erase(identity);  // a call of its name now calls nothing
   // The object's own slots (a vertex array's element buffer, its attributes' buffers) go
@@ -1871,11 +1878,12 @@ void Journal::Impl::storeSplit(Entry& s, std::span<const uint8_t> whole,
     if (cut.pop) {
       auto pushed = std::lower_bound(entries.begin(), entries.end(), cut.push_seq,
                                      [](const Entry& x, uint64_t q) { return x.seq < q; });
+      const bool found = pushed != entries.end() && pushed->seq == cut.push_seq;
+      const size_t pi = static_cast<size_t>(pushed - entries.begin());  // (before part())
       Entry& p = part(cut_seq);
-      if (pushed == entries.end() || pushed->seq != cut.push_seq) {
+      if (!found) {
         p.kind = Entry::kUnclassified;  // its push is gone (cannot happen: pending is kept)
       } else {
-        const size_t pi = static_cast<size_t>(pushed - entries.begin());
         Res snap{kSnap << 56 | next_snap++, 0};
         entries[pi].kind = Entry::kNormal;
         entries[pi].acc.push_back({snap, Mode::kPush});
@@ -2701,6 +2709,23 @@ void Journal::Impl::decideOnce(std::vector<uint8_t>* used_out) {
     if (e.kind == Entry::kDelete || e.kind == Entry::kCtxDestroy) {
       for (const Access& a : e.acc)
         if (a.mode == Mode::kKill) setNeeded(a.res, false);
+      // The deletion of a buffer a vertex array still holds: kept now while the buffer
+      // lives, and what it reads (the vertex array binding) is needed before it.
+      bool held = false;
+      for (const Access& a : e.acc)
+        if (a.mode == Mode::kWriteFull && needed(a.res)) {
+          held = true;
+          used[ownerOf(a.res)] = 1;
+        }
+      if (held) {
+        e.keep = true;
+        for (const Access& a : e.acc)
+          if (a.mode == Mode::kRead && typeOf(a.res) != kObj) setNeeded(a.res, true);
+        if (e.ctx) {
+          ctx_used.insert(e.ctx);
+          setNeeded(ctxRes(e.ctx), true);
+        }
+      }
       continue;  // decided below, once the uses are known
     }
     // A push/pop pair leaves the state it protects as it was: going backwards, what is needed

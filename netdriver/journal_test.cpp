@@ -655,6 +655,10 @@ TEST(Journal, ABufferDeletedWhileAVaoPointsAtItKeepsItsContents) {
     l = listing(j.snapshot());
     EXPECT_EQ(count(l, "glBufferData"), 3u) << fast;  // buffers 2, 3 and the new 1
     EXPECT_EQ(count(l, "glBufferSubData"), 0u) << fast;
+    // The deletion replays with the vertex array unbound (bound, it would let them go):
+    // bind 4 for its set-up, 0 before the deletion, 4 at the end.
+    EXPECT_EQ(count(l, "glBindVertexArray"), 3u) << fast;
+    EXPECT_EQ(count(l, "glDeleteBuffers"), 1u) << fast;
     EXPECT_EQ(j.stats().live_objects, 4u) << fast;
     Stream u;
     u.cmd("glBindVertexArray").i(0);
@@ -1611,14 +1615,16 @@ namespace {
 
 // A late joiner's view: the snapshot after `frames`, then `rest`, must give the state the
 // whole stream gives (matrix stacks below their tops included: `rest` pops them), fast paths
-// on and off, compacted after every frame. Returns the snapshot's listing (fast paths on).
+// on and off, compacted after every frame or only when the journal has grown. Returns the
+// last snapshot's listing.
 std::vector<std::string> checkJoin(const std::vector<std::vector<uint8_t>>& frames,
                                    const std::vector<uint8_t>& rest) {
   Model want;
   for (const auto& r : frames) want.runAll(r);
   want.runAll(rest);
   std::vector<std::string> out;
-  for (bool fast : {false, true}) {
+  for (int variant = 0; variant < 4; ++variant) {
+    const bool fast = variant & 1, eager = variant & 2;  // eager: compacted after each frame
     journal::Journal j;
     j.setFastPaths(fast);
     uint64_t n = 0;
@@ -1626,7 +1632,7 @@ std::vector<std::string> checkJoin(const std::vector<std::vector<uint8_t>>& fram
       std::string err;
       EXPECT_TRUE(j.add(r, &err)) << err;
       j.endFrame(++n);
-      j.compact();
+      if (eager) j.compact();
     }
     const auto snap = j.snapshot();
     Model got;
@@ -1740,4 +1746,52 @@ TEST(JournalCalls, PushAndPopByCallsEveryFrameLeaveTheJournalBounded) {
   const auto snap = j.snapshot();
   EXPECT_EQ(snap.size(), after_10);
   EXPECT_EQ(count(listing(snap), "glCallList"), 0u);  // nothing of them lasts
+}
+
+TEST(JournalCalls, APushByOneCallPoppedByAnotherInEachFrame) {
+  // As tests/e2e/journal_gaps.cpp list-scopes draws: the program's own push and pop, then a
+  // list pushing and translating, more transforms, and a list popping.
+  Stream d;
+  d.cmd("glNewList").i(1).i(0x1300);
+  d.cmd("glPushMatrix");
+  d.cmd("glTranslatef").f(0.3f).f(0.2f).f(0);
+  d.cmd("glEndList");
+  d.cmd("glNewList").i(2).i(0x1300);
+  d.cmd("glPopMatrix");
+  d.cmd("glEndList");
+  d.cmd("glNewList").i(3).i(0x1300);
+  d.cmd("glBegin").i(7);
+  d.cmd("glNormal3f").f(0).f(0).f(1);
+  d.cmd("glVertex2f").f(0).f(0);
+  d.cmd("glEnd");
+  d.cmd("glEndList");
+  std::vector<std::vector<uint8_t>> frames{started(), d.take()};
+  d.cmd("glNewList").i(4).i(0x1300);
+  d.cmd("glPushMatrix");
+  d.cmd("glScalef").f(0.5f).f(0.5f).f(1);
+  d.cmd("glEndList");
+  frames.push_back(d.take());
+  for (int f = 0; f < 40; ++f) {
+    Stream s;
+    if (f == 1) s.cmd("glCallList").i(4);  // left open
+    if (f == 2) {
+      s.cmd("glPushAttrib").i(0x2000);  // left open
+      s.cmd("glEnable").i(0x0B50);
+    }
+    s.cmd("glPushMatrix");
+    s.cmd("glRotatef").f(static_cast<float>(f)).f(0).f(0).f(1);
+    s.cmd("glCallList").i(3);
+    s.cmd("glPopMatrix");
+    s.cmd("glCallList").i(1);
+    s.cmd("glRotatef").f(static_cast<float>(-f)).f(0).f(0).f(1);
+    s.cmd("glScalef").f(0.3f).f(0.3f).f(1);
+    s.cmd("glCallList").i(3);
+    s.cmd("glCallList").i(2);
+    frames.push_back(s.take());
+  }
+  Stream rest;
+  rest.cmd("glCallList").i(2);
+  rest.cmd("glPopAttrib");
+  auto l = checkJoin(frames, rest.take());
+  EXPECT_EQ(count(l, "glCallList"), 2u);  // the open push, the current normal
 }

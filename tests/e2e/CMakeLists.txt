@@ -156,3 +156,14 @@ add_test(NAME e2e.late_join_blit
                  $<TARGET_FILE:glcave-slave> $<TARGET_FILE:glcave> $<TARGET_FILE:gl_features>
                  render-targets-blit 12 202 47200)
 set_tests_properties(e2e.late_join_blit PROPERTIES LABELS "e2e" TIMEOUT 200 SKIP_RETURN_CODE 77)
+# The state journal's former gaps (issue 9): buffers deleted while a vertex array holds them,
+# display-list calls crossing push/pop scopes; replays from later frames equal the master.
+pkg_check_modules(JOURNAL_GAPS_GL IMPORTED_TARGET gl x11)
+if(JOURNAL_GAPS_GL_FOUND)
+  add_executable(journal_gaps journal_gaps.cpp)
+  target_link_libraries(journal_gaps PRIVATE PkgConfig::JOURNAL_GAPS_GL)
+  add_test(NAME e2e.journal_gaps
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/journal_gaps.sh $<TARGET_FILE:glcave>
+                   $<TARGET_FILE:journal_gaps>)
+  set_tests_properties(e2e.journal_gaps PROPERTIES LABELS "e2e" TIMEOUT 200 SKIP_RETURN_CODE 77)
+endif()
