@@ -1795,3 +1795,51 @@ TEST(JournalCalls, APushByOneCallPoppedByAnotherInEachFrame) {
   auto l = checkJoin(frames, rest.take());
   EXPECT_EQ(count(l, "glCallList"), 2u);  // the open push, the current normal
 }
+
+TEST(Journal, ShareGroupsRebuildSharedObjectsOnceAndEachContextsOwnState) {
+  // Contexts 1 and 2 share objects, 3 does not (its texture 5 is another object). Context 1,
+  // which made the shared texture and buffer, is destroyed; 2 keeps using them.
+  Stream s;
+  start(s);
+  s.cmd("glGenTextures").i(1).names({5});
+  s.cmd("glBindTexture").i(kTex2D).i(5);
+  texImage(s, 0, 1);
+  s.cmd("glGenBuffers").i(1).names({7});
+  s.cmd("glBindBuffer").i(0x8892).i(7);
+  s.cmd("glBufferData").i(0x8892).q(4).p({1, 2, 3, 4}).i(0x88E4);
+  s.special(nd::kRecContextCreate, {2, 1}).special(nd::kRecMakeCurrent, {2});
+  s.cmd("glBindTexture").i(kTex2D).i(5);  // the shared one: no upload of its own
+  s.cmd("glEnable").i(0x0B71);            // context 2's own state
+  s.special(nd::kRecContextCreate, {3, 0}).special(nd::kRecMakeCurrent, {3});
+  s.cmd("glGenTextures").i(1).names({5});
+  s.cmd("glBindTexture").i(kTex2D).i(5);
+  texImage(s, 0, 9);
+  s.special(nd::kRecMakeCurrent, {0});
+  s.special(nd::kRecContextDestroy, {1});
+  s.special(nd::kRecMakeCurrent, {2});
+  s.cmd("glBindBuffer").i(0x8892).i(7);  // still there for context 2
+  s.cmd("glBufferSubData").i(0x8892).q(0).q(2).p({5, 5});
+  journal::Journal j;
+  ASSERT_TRUE(j.add(s.take()));
+  j.endFrame(1);
+  auto l = listing(j.snapshot());
+  EXPECT_EQ(count(l, "ContextCreate"), 3u);
+  EXPECT_EQ(count(l, "glTexImage2D"), 2u);  // the shared texture once, context 3's own
+  EXPECT_EQ(count(l, "glBufferData"), 1u);
+  EXPECT_EQ(count(l, "glBufferSubData"), 1u);
+  EXPECT_EQ(count(l, "glEnable"), 1u);
+  EXPECT_EQ(count(l, "glBindTexture"), 3u);  // 1's for its upload, 2's, 3's
+  EXPECT_EQ(j.stats().live_objects, 3u);
+  // Context 2 goes too: the group's objects with it; context 3's texture stays.
+  Stream t;
+  t.special(nd::kRecMakeCurrent, {0});
+  t.special(nd::kRecContextDestroy, {2});
+  t.special(nd::kRecMakeCurrent, {3});
+  ASSERT_TRUE(j.add(t.take()));
+  j.endFrame(2);
+  l = listing(j.snapshot());
+  EXPECT_EQ(count(l, "ContextCreate"), 1u);
+  EXPECT_EQ(count(l, "glTexImage2D"), 1u);
+  EXPECT_EQ(count(l, "glBufferData"), 0u);
+  EXPECT_EQ(j.stats().live_objects, 1u);
+}

@@ -11,6 +11,9 @@
 //                  it in frame 20; lighting enabled inside a glPushAttrib(GL_ENABLE_BIT) of
 //                  frame 2 until a list pops it in frame 24; every frame a list pushes and
 //                  translates and another pops around the drawing.
+//   share-group    a texture, a buffer and a display list made in context 1; context 2,
+//                  sharing its objects, is made and current, context 1 is destroyed, and
+//                  context 2 draws with them every frame (issue 9 gap b).
 //
 // 64x64 GLX window, the picture changing every frame. Exit 0 after FRAMES swaps, 2 on a bad
 // argument, 1 when GL lacks what the mode needs or glGetError reports an error.
@@ -30,6 +33,7 @@ constexpr int kSize = 64;
 Display* g_dpy = nullptr;
 Window g_win = 0;
 GLXContext g_ctx = nullptr;
+GLXFBConfig g_cfg = nullptr;
 
 [[noreturn]] void die(const char* what) {
   std::fprintf(stderr, "journal_gaps: %s\n", what);
@@ -68,6 +72,7 @@ void openWindow() {
   g_ctx = glXCreateNewContext(g_dpy, cfgs[0], GLX_RGBA_TYPE, nullptr, True);  // compatibility
   if (!g_ctx) die("cannot create a GL context");
   glXMakeCurrent(g_dpy, g_win, g_ctx);
+  g_cfg = cfgs[0];
   XFree(vi);
   XFree(cfgs);
   glViewport(0, 0, kSize, kSize);
@@ -197,11 +202,54 @@ struct ListScopes {
   }
 };
 
+// Objects made in a context that is gone, used by the one sharing them (issue 9 gap b).
+struct ShareGroup {
+  GLuint tex = 0, vbo = 0, list = 0;
+  void setup() {
+    glGenTextures(1, &tex);
+    glBindTexture(GL_TEXTURE_2D, tex);
+    const GLubyte px[] = {255, 40, 40, 255, 40, 255, 40, 255, 40, 40, 255, 255, 250, 250, 40, 255};
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, 2, 2, 0, GL_RGBA, GL_UNSIGNED_BYTE, px);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    glGenBuffers(1, &vbo);
+    glBindBuffer(GL_ARRAY_BUFFER, vbo);
+    const float v[] = {-0.7f, -0.7f, 0, 0, 0.7f, -0.7f, 1, 0, 0.7f, 0.7f, 1, 1, -0.7f, 0.7f, 0, 1};
+    glBufferData(GL_ARRAY_BUFFER, sizeof v, v, GL_STATIC_DRAW);
+    list = glGenLists(1);
+    glNewList(list, GL_COMPILE);
+    glRotatef(15, 0, 0, 1);
+    glEndList();
+    // The second context shares them; the first goes.
+    GLXContext second = glXCreateNewContext(g_dpy, g_cfg, GLX_RGBA_TYPE, g_ctx, True);
+    if (!second) die("cannot create a sharing context");
+    glXMakeCurrent(g_dpy, g_win, second);
+    glXDestroyContext(g_dpy, g_ctx);
+    g_ctx = second;
+    glViewport(0, 0, kSize, kSize);
+    glBindBuffer(GL_ARRAY_BUFFER, vbo);
+    glVertexPointer(2, GL_FLOAT, 16, nullptr);
+    glTexCoordPointer(2, GL_FLOAT, 16, reinterpret_cast<const void*>(8));
+    glEnableClientState(GL_VERTEX_ARRAY);
+    glEnableClientState(GL_TEXTURE_COORD_ARRAY);
+    glBindTexture(GL_TEXTURE_2D, tex);
+    glEnable(GL_TEXTURE_2D);
+  }
+  void frame(int f) {
+    glClearColor(0.1f, 0.02f * static_cast<float>(f % 25), 0.2f, 1);
+    glClear(GL_COLOR_BUFFER_BIT);
+    glLoadIdentity();
+    glCallList(list);
+    glTranslatef(0.01f * static_cast<float>(f % 20), 0, 0);
+    glDrawArrays(GL_TRIANGLE_FAN, 0, 4);
+  }
+};
+
 }  // namespace
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::fprintf(stderr, "usage: journal_gaps orphan-buffer|list-scopes [FRAMES]\n");
+    std::fprintf(stderr, "usage: journal_gaps orphan-buffer|list-scopes|share-group [FRAMES]\n");
     return 2;
   }
   const std::string mode = argv[1];
@@ -210,23 +258,29 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "journal_gaps: FRAMES must be a positive number, not '%s'\n", argv[2]);
     return 2;
   }
-  if (mode != "orphan-buffer" && mode != "list-scopes") {
-    std::fprintf(stderr, "journal_gaps: unknown mode '%s'; modes: orphan-buffer list-scopes\n",
+  if (mode != "orphan-buffer" && mode != "list-scopes" && mode != "share-group") {
+    std::fprintf(stderr,
+                 "journal_gaps: unknown mode '%s'; modes: orphan-buffer list-scopes share-group\n",
                  mode.c_str());
     return 2;
   }
   openWindow();
   OrphanBuffer ob;
   ListScopes ls;
+  ShareGroup sg;
   if (mode == "orphan-buffer")
     ob.setup();
-  else
+  else if (mode == "list-scopes")
     ls.setup();
+  else
+    sg.setup();
   for (int f = 0; f < frames; ++f) {
     if (mode == "orphan-buffer")
       ob.frame(f);
-    else
+    else if (mode == "list-scopes")
       ls.frame(f);
+    else
+      sg.frame(f);
     if (GLenum e = glGetError(); e != GL_NO_ERROR) {
       std::fprintf(stderr, "journal_gaps: GL error 0x%04X in frame %d of %s\n", e, f, mode.c_str());
       return 1;

@@ -8,6 +8,8 @@
 #   list-scopes: a call leaving a glPushMatrix open (frame 1, popped by a call in frame 20),
 #     a glPushAttrib of the program popped by a call (frame 2 to 24), a push and a pop by
 #     two calls every frame; joined inside both scopes (5), inside one (22) and after (30).
+#   share-group: a texture, a buffer and a list made in a context that is then destroyed,
+#     drawn with by the context sharing them; joined at frame 5.
 # Usage: journal_gaps.sh GLCAVE JOURNAL_GAPS
 set -euo pipefail
 glcave=$1
@@ -48,4 +50,6 @@ record orphan-buffer 20
 check orphan-buffer 5
 record list-scopes 36
 for from in 5 22 30; do check list-scopes "$from"; done
+record share-group 12
+check share-group 5
 echo "journal_gaps: every replay from a later frame equals the master"
