@@ -832,9 +832,63 @@ bool transferFormatOf(uint32_t ifmt, uint32_t* format, uint32_t* type) {
       return *format = kDepthStencil, *type = 0x84FA /* UNSIGNED_INT_24_8 */, true;
     case 0x8CAD:  // DEPTH32F_STENCIL8
       return *format = kDepthStencil, *type = 0x8DAD /* FLOAT_32_UNSIGNED_INT_24_8_REV */, true;
+    case 0x8D48:  // STENCIL_INDEX8 (textures only: blitResolvable)
+      return *format = 0x1901 /* STENCIL_INDEX */, *type = kUByte, true;
+    default:
+      break;
+  }
+  // Integer formats: read and uploaded as integers (RED/RG/RGBA_INTEGER).
+  constexpr uint32_t kByte = 0x1400, kShort = 0x1402, kInt = 0x1404, kRedI = 0x8D94, kRgI = 0x8228,
+                     kRgbaI = 0x8D99;
+  switch (ifmt) {
+    case 0x8231:
+      return *format = kRedI, *type = kByte, true;  // R8I
+    case 0x8232:
+      return *format = kRedI, *type = kUByte, true;  // R8UI
+    case 0x8233:
+      return *format = kRedI, *type = kShort, true;  // R16I
+    case 0x8234:
+      return *format = kRedI, *type = kUShort, true;  // R16UI
+    case 0x8235:
+      return *format = kRedI, *type = kInt, true;  // R32I
+    case 0x8236:
+      return *format = kRedI, *type = kUInt, true;  // R32UI
+    case 0x8237:
+      return *format = kRgI, *type = kByte, true;  // RG8I
+    case 0x8238:
+      return *format = kRgI, *type = kUByte, true;  // RG8UI
+    case 0x8239:
+      return *format = kRgI, *type = kShort, true;  // RG16I
+    case 0x823A:
+      return *format = kRgI, *type = kUShort, true;  // RG16UI
+    case 0x823B:
+      return *format = kRgI, *type = kInt, true;  // RG32I
+    case 0x823C:
+      return *format = kRgI, *type = kUInt, true;  // RG32UI
+    case 0x8D8E:
+      return *format = kRgbaI, *type = kByte, true;  // RGBA8I
+    case 0x8D7C:
+      return *format = kRgbaI, *type = kUByte, true;  // RGBA8UI
+    case 0x8D88:
+      return *format = kRgbaI, *type = kShort, true;  // RGBA16I
+    case 0x8D76:
+      return *format = kRgbaI, *type = kUShort, true;  // RGBA16UI
+    case 0x8D82:
+      return *format = kRgbaI, *type = kInt, true;  // RGBA32I
+    case 0x8D70:
+      return *format = kRgbaI, *type = kUInt, true;  // RGBA32UI
     default:
       return false;
   }
+}
+
+// Whether a renderbuffer or multisample texture in `format` can be read back the way the shim
+// does it (through a colour, depth or depth-stencil attachment, a multisample one resolved
+// by a blit): not a stencil-only one, and not a multisampled integer one.
+bool blitResolvable(uint32_t format, uint32_t samples) {
+  if (format == 0x1901) return false;  // STENCIL_INDEX
+  const bool integer = format == 0x8D94 || format == 0x8228 || format == 0x8D99;
+  return !(integer && samples > 1);
 }
 
 bool isProxy(uint32_t t) {
@@ -1506,7 +1560,8 @@ struct Journal::Impl {
                        uint32_t h) {
     Identity& d = ids[t];
     uint32_t fmt = 0, type = 0;
-    d.def_target = target == kTexture2DMultisample && transferFormatOf(ifmt, &fmt, &type)
+    d.def_target = target == kTexture2DMultisample && transferFormatOf(ifmt, &fmt, &type) &&
+                           blitResolvable(fmt, samples)
                        ? kTexture2DMultisample
                        : 0;
     d.samples = samples;
@@ -2585,8 +2640,10 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
         const size_t at = std::strstr(gl::kCommands[id].name, "Multisample") ? 2 : 1;
         Identity& d = ids[rb];
         uint32_t fmt = 0, type = 0;
-        d.def_target = transferFormatOf(v(at), &fmt, &type) ? kRenderbuffer : 0;
         d.samples = at == 2 ? v(1) : 0;
+        d.def_target = transferFormatOf(v(at), &fmt, &type) && blitResolvable(fmt, d.samples)
+                           ? kRenderbuffer
+                           : 0;
         d.ifmt = v(at);
         d.w = v(at + 1);
         d.h = v(at + 2);

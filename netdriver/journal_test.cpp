@@ -1843,3 +1843,60 @@ TEST(Journal, ShareGroupsRebuildSharedObjectsOnceAndEachContextsOwnState) {
   EXPECT_EQ(count(l, "glBufferData"), 0u);
   EXPECT_EQ(j.stats().live_objects, 1u);
 }
+
+TEST(Journal, RenderTargetsInIntegerAndStencilFormats) {
+  // Integer textures and renderbuffers are read back as integers, a stencil-only texture as
+  // stencil indices; a stencil-only renderbuffer and a multisampled integer one are not
+  // listed (the shim reads renderbuffers through a colour, depth or depth-stencil
+  // attachment and resolves multisampled ones with a blit).
+  constexpr uint32_t kFb = 0x8D40, kRb = 0x8D41, kColor0 = 0x8CE0, kStencilAtt = 0x8D20;
+  Stream s;
+  start(s);
+  s.cmd("glGenFramebuffers").i(1).names({1});
+  s.cmd("glBindFramebuffer").i(kFb).i(1);
+  s.cmd("glGenTextures").i(2).names({5, 6});
+  s.cmd("glBindTexture").i(kTex2D).i(5);
+  s.cmd("glTexStorage2D").i(kTex2D).i(1).i(0x8D7C).i(8).i(8);  // RGBA8UI
+  s.cmd("glFramebufferTexture2D").i(kFb).i(kColor0).i(kTex2D).i(5).i(0);
+  s.cmd("glBindTexture").i(kTex2D).i(6);
+  s.cmd("glTexStorage2D").i(kTex2D).i(1).i(0x8D48).i(8).i(8);  // STENCIL_INDEX8
+  s.cmd("glFramebufferTexture2D").i(kFb).i(kStencilAtt).i(kTex2D).i(6).i(0);
+  s.cmd("glGenRenderbuffers").i(3).names({1, 2, 3});
+  s.cmd("glBindRenderbuffer").i(kRb).i(1);
+  s.cmd("glRenderbufferStorage").i(kRb).i(0x8235).i(8).i(8);  // R32I
+  s.cmd("glFramebufferRenderbuffer").i(kFb).i(kColor0 + 1).i(kRb).i(1);
+  s.cmd("glBindRenderbuffer").i(kRb).i(2);
+  s.cmd("glRenderbufferStorage").i(kRb).i(0x8D48).i(8).i(8);  // STENCIL_INDEX8
+  s.cmd("glFramebufferRenderbuffer").i(kFb).i(kStencilAtt).i(kRb).i(2);
+  s.cmd("glBindRenderbuffer").i(kRb).i(3);
+  s.cmd("glRenderbufferStorageMultisample").i(kRb).i(4).i(0x8D7C).i(8).i(8);
+  s.cmd("glFramebufferRenderbuffer").i(kFb).i(kColor0 + 2).i(kRb).i(3);
+  journal::Journal j;
+  ASSERT_TRUE(j.add(s.take()));
+  j.endFrame(1);
+  auto targets = j.renderTargets();
+  auto find = [&](uint32_t target, uint32_t name) -> const journal::Journal::RenderTarget* {
+    for (const auto& t : targets)
+      if (t.target == target && t.name == name) return &t;
+    return nullptr;
+  };
+  EXPECT_EQ(targets.size(), 3u);
+  const auto* ui = find(kTex2D, 5);
+  ASSERT_TRUE(ui);
+  EXPECT_EQ(ui->format, 0x8D99u);  // RGBA_INTEGER
+  EXPECT_EQ(ui->type, kUByte);
+  const auto* st = find(kTex2D, 6);
+  ASSERT_TRUE(st);
+  EXPECT_EQ(st->format, 0x1901u);  // STENCIL_INDEX
+  const auto* ri = find(kRb, 1);
+  ASSERT_TRUE(ri);
+  EXPECT_EQ(ri->format, 0x8D94u);  // RED_INTEGER
+  EXPECT_EQ(ri->type, 0x1404u);    // INT
+  EXPECT_FALSE(find(kRb, 2));
+  EXPECT_FALSE(find(kRb, 3));
+  uint32_t fmt = 0, type = 0;
+  EXPECT_TRUE(journal::Journal::transferFormat(0x823C, &fmt, &type));  // RG32UI
+  EXPECT_EQ(fmt, 0x8228u);
+  EXPECT_EQ(type, 0x1405u);
+  EXPECT_FALSE(journal::Journal::transferFormat(0x8D46, &fmt, &type));  // STENCIL_INDEX1
+}

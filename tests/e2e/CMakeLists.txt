@@ -166,4 +166,11 @@ if(JOURNAL_GAPS_GL_FOUND)
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/journal_gaps.sh $<TARGET_FILE:glcave>
                    $<TARGET_FILE:journal_gaps>)
   set_tests_properties(e2e.journal_gaps PROPERTIES LABELS "e2e" TIMEOUT 200 SKIP_RETURN_CODE 77)
+  # A late slave gets integer and stencil render targets drawn once read back (issue 9).
+  add_test(NAME e2e.late_join_int_targets
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/late_join_targets.sh $<TARGET_FILE:glcave_netdriver>
+                   $<TARGET_FILE:glcave-slave> $<TARGET_FILE:glcave> $<TARGET_FILE:journal_gaps>
+                   int-targets 3 74 47400)
+  set_tests_properties(e2e.late_join_int_targets PROPERTIES
+                       LABELS "e2e" TIMEOUT 200 SKIP_RETURN_CODE 77)
 endif()

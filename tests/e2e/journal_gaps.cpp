@@ -14,6 +14,10 @@
 //   share-group    a texture, a buffer and a display list made in context 1; context 2,
 //                  sharing its objects, is made and current, context 1 is destroyed, and
 //                  context 2 draws with them every frame (issue 9 gap b).
+//   int-targets    frame 0 draws into an RGBA8UI texture (glTexStorage2D), an R32I
+//                  renderbuffer and a STENCIL_INDEX8 texture of one framebuffer; every frame
+//                  copies the renderbuffer into a texture and draws all three onto the window
+//                  (their pixels come from the journal's read-back: issue 9 gap c).
 //
 // 64x64 GLX window, the picture changing every frame. Exit 0 after FRAMES swaps, 2 on a bad
 // argument, 1 when GL lacks what the mode needs or glGetError reports an error.
@@ -245,11 +249,116 @@ struct ShareGroup {
   }
 };
 
+GLuint program(const char* vs, const char* fs) {
+  GLuint p = glCreateProgram();
+  glAttachShader(p, shader(GL_VERTEX_SHADER, vs));
+  glAttachShader(p, shader(GL_FRAGMENT_SHADER, fs));
+  glLinkProgram(p);
+  GLint ok = 0;
+  glGetProgramiv(p, GL_LINK_STATUS, &ok);
+  if (!ok) die("a program does not link");
+  return p;
+}
+
+// Integer and stencil render targets drawn once (issue 9 gap c).
+struct IntTargets {
+  static constexpr int kT = 32;
+  GLuint fb = 0, utex = 0, stex = 0, rb = 0, icopy = 0, show = 0, vao = 0;
+  GLint shift = -1;
+  static void nearest(GLuint t) {
+    glBindTexture(GL_TEXTURE_2D, t);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+  }
+  void setup() {
+    // A triangle strip over the whole target from gl_VertexID: no buffers.
+    const char* vs =
+        "#version 430\n"
+        "out vec2 uv;\n"
+        "void main() { vec2 p = vec2(gl_VertexID & 1, gl_VertexID >> 1);\n"
+        "  uv = p; gl_Position = vec4(p * 2.0 - 1.0, 0.0, 1.0); }\n";
+    const char* draw_fs =
+        "#version 430\n"
+        "in vec2 uv; layout(location = 0) out uvec4 o0; layout(location = 1) out ivec4 o1;\n"
+        "void main() { o0 = uvec4(uv * 250.0, 77u, 200u);\n"
+        "  o1 = ivec4(int(uv.x * 40.0) - int(uv.y * 90.0) - 7, 0, 0, 0); }\n";
+    const char* show_fs =
+        "#version 430\n"
+        "in vec2 uv; out vec4 o; uniform vec2 shift;\n"
+        "layout(binding = 0) uniform usampler2D u; layout(binding = 1) uniform isampler2D i;\n"
+        "layout(binding = 2) uniform usampler2D s;\n"
+        "void main() { ivec2 t = ivec2(fract(uv + shift) * 32.0);\n"
+        "  uvec4 a = texelFetch(u, t, 0); int b = texelFetch(i, t, 0).r;\n"
+        "  uint c = texelFetch(s, t, 0).r;\n"
+        "  o = vec4(vec2(a.rg) / 255.0, float(b + 100) / 200.0, float(c) / 255.0); }\n";
+    GLuint draw = program(vs, draw_fs);
+    show = program(vs, show_fs);
+    shift = glGetUniformLocation(show, "shift");
+    glGenVertexArrays(1, &vao);
+    glBindVertexArray(vao);
+    GLuint t[3];
+    glGenTextures(3, t);
+    utex = t[0];
+    stex = t[1];
+    icopy = t[2];
+    nearest(utex);
+    glTexStorage2D(GL_TEXTURE_2D, 1, GL_RGBA8UI, kT, kT);
+    nearest(stex);
+    glTexStorage2D(GL_TEXTURE_2D, 1, GL_STENCIL_INDEX8, kT, kT);
+    nearest(icopy);
+    glTexStorage2D(GL_TEXTURE_2D, 1, GL_R32I, kT, kT);
+    glGenRenderbuffers(1, &rb);
+    glBindRenderbuffer(GL_RENDERBUFFER, rb);
+    glRenderbufferStorage(GL_RENDERBUFFER, GL_R32I, kT, kT);
+    glGenFramebuffers(1, &fb);
+    glBindFramebuffer(GL_FRAMEBUFFER, fb);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, utex, 0);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT1, GL_RENDERBUFFER, rb);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_STENCIL_ATTACHMENT, GL_TEXTURE_2D, stex, 0);
+    if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+      die("the integer and stencil framebuffer is not complete");
+    const GLenum bufs[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
+    glDrawBuffers(2, bufs);
+    glViewport(0, 0, kT, kT);
+    const GLuint zero[] = {5, 6, 7, 8};
+    const GLint minus[] = {-50, 0, 0, 0};
+    glClearBufferuiv(GL_COLOR, 0, zero);
+    glClearBufferiv(GL_COLOR, 1, minus);
+    glClearStencil(3);
+    glClear(GL_STENCIL_BUFFER_BIT);
+    glEnable(GL_STENCIL_TEST);
+    glStencilFunc(GL_ALWAYS, 0x5A, 0xFF);
+    glStencilOp(GL_REPLACE, GL_REPLACE, GL_REPLACE);
+    glUseProgram(draw);
+    glDrawArrays(GL_TRIANGLES, 0, 3);  // half of it: the other half keeps the clear values
+    glDisable(GL_STENCIL_TEST);
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    glViewport(0, 0, kSize, kSize);
+  }
+  void frame(int f) {
+    glCopyImageSubData(rb, GL_RENDERBUFFER, 0, 0, 0, 0, icopy, GL_TEXTURE_2D, 0, 0, 0, 0, kT, kT,
+                       1);
+    glClearColor(0.2f, 0.1f, 0.02f * static_cast<float>(f % 30), 1);
+    glClear(GL_COLOR_BUFFER_BIT);
+    glUseProgram(show);
+    glUniform2f(shift, 0.03f * static_cast<float>(f % 33), 0);
+    glActiveTexture(GL_TEXTURE0);
+    glBindTexture(GL_TEXTURE_2D, utex);
+    glActiveTexture(GL_TEXTURE1);
+    glBindTexture(GL_TEXTURE_2D, icopy);
+    glActiveTexture(GL_TEXTURE2);
+    glBindTexture(GL_TEXTURE_2D, stex);
+    glActiveTexture(GL_TEXTURE0);
+    glDrawArrays(GL_TRIANGLE_STRIP, 0, 4);
+  }
+};
+
 }  // namespace
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::fprintf(stderr, "usage: journal_gaps orphan-buffer|list-scopes|share-group [FRAMES]\n");
+    std::fprintf(
+        stderr, "usage: journal_gaps orphan-buffer|list-scopes|share-group|int-targets [FRAMES]\n");
     return 2;
   }
   const std::string mode = argv[1];
@@ -258,9 +367,11 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "journal_gaps: FRAMES must be a positive number, not '%s'\n", argv[2]);
     return 2;
   }
-  if (mode != "orphan-buffer" && mode != "list-scopes" && mode != "share-group") {
+  if (mode != "orphan-buffer" && mode != "list-scopes" && mode != "share-group" &&
+      mode != "int-targets") {
     std::fprintf(stderr,
-                 "journal_gaps: unknown mode '%s'; modes: orphan-buffer list-scopes share-group\n",
+                 "journal_gaps: unknown mode '%s'; modes: orphan-buffer list-scopes share-group "
+                 "int-targets\n",
                  mode.c_str());
     return 2;
   }
@@ -268,19 +379,24 @@ int main(int argc, char** argv) {
   OrphanBuffer ob;
   ListScopes ls;
   ShareGroup sg;
+  IntTargets it;
   if (mode == "orphan-buffer")
     ob.setup();
   else if (mode == "list-scopes")
     ls.setup();
-  else
+  else if (mode == "share-group")
     sg.setup();
+  else
+    it.setup();
   for (int f = 0; f < frames; ++f) {
     if (mode == "orphan-buffer")
       ob.frame(f);
     else if (mode == "list-scopes")
       ls.frame(f);
-    else
+    else if (mode == "share-group")
       sg.frame(f);
+    else
+      it.frame(f);
     if (GLenum e = glGetError(); e != GL_NO_ERROR) {
       std::fprintf(stderr, "journal_gaps: GL error 0x%04X in frame %d of %s\n", e, f, mode.c_str());
       return 1;

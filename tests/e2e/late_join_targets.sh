@@ -8,7 +8,9 @@
 # With MODE render-targets-blit (e2e.late_join_blit): renderbuffers (RGBA8, RGB10_A2,
 # R11F_G11F_B10F, depth, depth-stencil, multisampled), a multisample texture, a 3D texture, a
 # cube-map array and a DSA texture's level 1, drawn in frame 1 and blitted onto the window
-# every frame: 12 targets.
+# every frame: 12 targets. With tests/e2e/journal_gaps int-targets as the program
+# (e2e.late_join_int_targets): an RGBA8UI texture, an R32I renderbuffer and a STENCIL_INDEX8
+# texture drawn in frame 1 only, shown every frame: 3 targets.
 # Usage: late_join_targets.sh SHIM_SO GLCAVE_SLAVE GLCAVE GL_FEATURES [MODE TARGETS OCTET PORT]
 set -euo pipefail
 shim=$1
@@ -21,7 +23,7 @@ here=$(dirname "$0")
 source "$here/lib.sh"
 start_xvfb
 group=$(run_group "${7:-62}")
-port=$(run_port "${8:-45800}")
+port=${LATE_JOIN_PORT:-$(run_port "${8:-45800}")}  # (LATE_JOIN_PORT: a fixed port, by hand)
 mkdir -p "$work/master" "$work/late"
 GLCAVE_STREAM=1 GLCAVE_GROUP="$group" GLCAVE_PORT="$port" GLCAVE_INTERFACE=127.0.0.1 \
   GLCAVE_EXPECT=0 GLCAVE_DUMP_MASTER="$work/master" LD_PRELOAD="$shim" \
