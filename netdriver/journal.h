@@ -23,9 +23,9 @@
 // Pixels that draws rendered into textures and renderbuffers are not in the records: the
 // journal lists those render targets (renderTargets) for whoever has the master's GL to read
 // back. A call of display lists is analysed as if the records of the bodies it runs had been
-// issued at the call. What it cannot rebuild is said in docs/gl-stream.md ("Not rebuilt"):
-// calls of lists that pop a push made before them (or leave one open), some kinds of render
-// targets, and query results.
+// issued at the call (a call that pops a push made before it, or leaves one of its own open,
+// is held in parts split at those scope ends). What it cannot rebuild is said in
+// docs/gl-stream.md ("Not rebuilt"): some kinds of render targets, and query results.
 #pragma once
 
 #include <cstddef>
@@ -85,13 +85,14 @@ class Journal {
   // them to a snapshot (the shim does, docs/gl-stream.md "Render targets").
   //  - textures defined by glTexImage2D (2D, rectangle, all six faces of a cube map),
   //    glTexImage3D (2D array, 3D, cube-map array: `depth` layers or layer-faces) or
-  //    glTex(ture)Storage2D/3D (the same targets; common sized formats, read in the matching
-  //    format and type); `levels`: the levels that may hold pixels (the storage's levels, or
+  //    glTex(ture)Storage2D/3D (the same targets; common sized formats, integer and
+  //    STENCIL_INDEX8 ones included, read in the matching format and type); `levels`: the
+  //    levels that may hold pixels (the storage's levels, or
   //    one past the highest level glTexImage defined), the reader asks GL which exist;
   //  - renderbuffers (target GL_RENDERBUFFER) with storage from glRenderbufferStorage* or
   //    glNamedRenderbufferStorage*, and 2D multisample textures (glTex(ture)Storage2D-
-  //    Multisample, glTexImage2DMultisample), in a format transferFormat knows; `samples` as
-  //    given.
+  //    Multisample, glTexImage2DMultisample), in a format transferFormat knows (not
+  //    STENCIL_INDEX8, nor an integer one when multisampled); `samples` as given.
   struct RenderTarget {
     uint32_t name = 0;  // the master's texture or renderbuffer name
     uint32_t target = 0, width = 0, height = 0, internal_format = 0, format = 0, type = 0;
@@ -103,7 +104,8 @@ class Journal {
   // The format and type pixels of internal format `ifmt` are read back and uploaded in
   // (RGBA8, SRGB8_ALPHA8, RGB8, R8, RG8, RGBA16, RGB10_A2, R11F_G11F_B10F, R16F, RG16F,
   // RGBA16F, R32F, RG32F, RGBA32F, DEPTH_COMPONENT16/24/32F, DEPTH24_STENCIL8,
-  // DEPTH32F_STENCIL8, unsized RGBA and RGB); false for others.
+  // DEPTH32F_STENCIL8, STENCIL_INDEX8, R/RG/RGBA 8/16/32 I and UI (as RED/RG/RGBA_INTEGER),
+  // unsized RGBA and RGB); false for others.
   static bool transferFormat(uint32_t ifmt, uint32_t* format, uint32_t* type);
 
  private:

@@ -1072,11 +1072,11 @@ TEST(JournalFastPaths, BulkDataSurvivesItsSourceBufferBeingReused) {
 }
 
 TEST(JournalFastPaths, WritesOfADeletedBufferDoNotDependOnWhenCompactionsCame) {
-  // A buffer a vertex array still points at when deleted, written every frame: its region
+  // A buffer the bound vertex array points at when deleted, written every frame: its region
   // writes, superseded one by one, leave none behind, whether the journal compacted every
   // frame (a snapshot each) or every fifth (a superseded write must not outlive its
-  // successors across a compaction). (GL keeps such a buffer's data for the
-  // vertex array; the journal does not: docs/gl-stream.md "Not rebuilt".)
+  // successors across a compaction). (The vertex array here is the bound one, the default:
+  // GL lets the buffer go there, so nothing of it lasts past its deletion.)
   journal::Journal eager, lazy;
   auto feed = [&](std::vector<uint8_t> recs, uint64_t frame) {
     ASSERT_TRUE(eager.add(recs));

@@ -2,11 +2,12 @@
 # The state journal's former gaps (issue 9), offline: tests/e2e/journal_gaps.cpp's programs
 # recorded under the shim, replayed from later frames (`glcave replay --from F`: the frames
 # before F only feed the journal, as the master's does for a late slave) must give the
-# master's frames from F on, RGBA max difference 0.
-#   orphan-buffer: buffers deleted while an unbound vertex array holds them (frame 0),
+# master's frames from F on, RGBA max difference 0. (Frames of the stream, from 1: the
+# program's frame f is the stream's f + 1.)
+#   orphan-buffer: buffers deleted while an unbound vertex array holds them (frame 1),
 #     drawn with in every frame; joined at frame 5.
-#   list-scopes: a call leaving a glPushMatrix open (frame 1, popped by a call in frame 20),
-#     a glPushAttrib of the program popped by a call (frame 2 to 24), a push and a pop by
+#   list-scopes: a call leaving a glPushMatrix open (frame 2, popped by a call in frame 21),
+#     a glPushAttrib of the program popped by a call (frame 3 to 25), a push and a pop by
 #     two calls every frame; joined inside both scopes (5), inside one (22) and after (30).
 #   share-group: a texture, a buffer and a list made in a context that is then destroyed,
 #     drawn with by the context sharing them; joined at frame 5.
