@@ -2179,6 +2179,11 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
     case Op::kPopMatrix:
     case Op::kPopAttrib: {
       bool attrib = rule.op == Op::kPopAttrib;
+      if (!attrib) {  // which stack it pops: the matrix mode (and unit) of this moment
+        e.acc.push_back({state(cur, gMatrixMode, 0), Mode::kRead});
+        if (c.matrix_mode == kTextureMode)
+          e.acc.push_back({state(cur, gActiveUnit, 0), Mode::kRead});
+      }
       // The innermost open scope of this kind.
       int at = -1;
       for (int i = static_cast<int>(c.scopes.size()) - 1; i >= 0; --i)
@@ -2199,7 +2204,7 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
           if (restoredByPop(r, s.mask)) restored.push_back(r);
         for (auto& [slot, val] : s.slots)
           if (restoredByPop(slot, s.mask)) slots[slot] = val;
-        if (s.mask & (kTransformBit | kEnableBit)) c.matrix_mode = s.matrix_mode;
+        if (s.mask & kTransformBit) c.matrix_mode = s.matrix_mode;  // (GL_TRANSFORM_BIT only)
         if (s.mask & kTextureBit) c.active_unit = s.active_unit;
         if (s.mask & kListBit) c.list_base = s.list_base;
       } else {
@@ -2701,13 +2706,24 @@ void Journal::Impl::decide(std::vector<uint8_t>* used_out) {
   for (Entry& e : entries) e.force = false;
   for (;;) {
     decideOnce(used_out);
-    if (!coupled_entries) return;
     std::unordered_set<uint32_t> kept;
     for (const Entry& e : entries)
       if (e.couple && e.keep && !e.dead) kept.insert(e.couple);
     bool more = false;
-    for (Entry& e : entries)
-      if (e.couple && !e.keep && !e.dead && kept.count(e.couple)) more = e.force = true;
+    for (Entry& e : entries) {
+      if (e.dead || e.force) continue;
+      if (e.couple && !e.keep && kept.count(e.couple)) more = e.force = true;
+      // A kept pop that reads something (the matrix mode) is forced, so the next pass
+      // keeps what it reads.
+      if (e.keep && e.kind == Entry::kNormal) {
+        bool pop = false, reads = false;
+        for (const Access& a : e.acc) {
+          pop = pop || a.mode == Mode::kPop;
+          reads = reads || a.mode == Mode::kRead;
+        }
+        if (pop && reads) more = e.force = true;
+      }
+    }
     if (!more) return;
   }
 }
@@ -2799,7 +2815,28 @@ void Journal::Impl::decideOnce(std::vector<uint8_t>* used_out) {
           saved.second.push_back(needed(a.res));
           setNeeded(a.res, false);
         }
+      // What the pop reads (the matrix mode: which stack it pops) is needed once the pair is
+      // known to be kept, i.e. from the pass after the one that kept it (decide).
+      if (e.force)
+        for (const Access& a : e.acc)
+          if (a.mode == Mode::kRead && typeOf(a.res) != kObj) setNeeded(a.res, true);
       continue;  // kept with its push
+    }
+    if (e.kind == Entry::kPending) {
+      // A push whose pop has not come: that pop will put back what the push protects, so
+      // what was there before the push is needed whatever is written after it.
+      auto c = ctxs.find(e.ctx);
+      if (c != ctxs.end())
+        for (const Scope& sc : c->second.scopes) {
+          if (sc.seq != e.seq) continue;
+          if (!sc.attrib) {
+            setNeeded(sc.matrix, true);
+          } else {
+            for (auto& [r, yes] : state_needed)
+              if (!yes && typeOf(r) == kState && ownerOf(r) == e.ctx && restoredByPop(r, sc.mask))
+                yes = true;
+          }
+        }
     }
     bool keep = e.kind == Entry::kUnclassified || e.kind == Entry::kPending || e.force;
     if (scope) {  // a push whose pop came later

@@ -1900,3 +1900,154 @@ TEST(Journal, RenderTargetsInIntegerAndStencilFormats) {
   EXPECT_EQ(type, 0x1405u);
   EXPECT_FALSE(journal::Journal::transferFormat(0x8D46, &fmt, &type));  // STENCIL_INDEX1
 }
+
+TEST(JournalCalls, RandomPushesPopsAndCallsAcrossJoinPoints) {
+  // Seeded random programs of matrix and attribute pushes and pops, at the top and in lists
+  // (balanced in a list, left open, popping what came before, nested), with translations,
+  // enables and matrix-mode switches in between: joined at several frames, the snapshot and
+  // the rest of the stream must give the whole stream's state, stacks included.
+  Stream d;
+  auto list = [&](uint32_t n, auto&& body) {
+    d.cmd("glNewList").i(n).i(0x1300);
+    body();
+    d.cmd("glEndList");
+  };
+  list(1, [&] {
+    d.cmd("glPushMatrix");
+    d.cmd("glTranslatef").f(1).f(0).f(0);
+  });
+  list(2, [&] { d.cmd("glPopMatrix"); });
+  list(3, [&] {
+    d.cmd("glPopMatrix");
+    d.cmd("glPushMatrix");
+    d.cmd("glScalef").f(0.5f).f(2).f(1);
+  });
+  list(4, [&] {
+    d.cmd("glPushAttrib").i(0x2000);
+    d.cmd("glEnable").i(0x0B50);
+  });
+  list(5, [&] {
+    d.cmd("glDisable").i(0x0B71);
+    d.cmd("glPopAttrib");
+  });
+  list(6, [&] { d.cmd("glTranslatef").f(0).f(1).f(0); });
+  list(7, [&] {
+    d.cmd("glCallList").i(1);
+    d.cmd("glCallList").i(6);
+  });
+  list(8, [&] {
+    d.cmd("glPushMatrix");
+    d.cmd("glTranslatef").f(0).f(0).f(3);
+    d.cmd("glPopMatrix");
+    d.cmd("glShadeModel").i(0x1D00);
+  });
+  const auto defs = d.take();
+  for (uint32_t seed = 1; seed <= 16; ++seed) {
+    uint32_t x = seed * 2654435761u;
+    auto rnd = [&](uint32_t n) {
+      x = x * 1664525u + 1013904223u;
+      return (x >> 16) % n;
+    };
+    std::vector<std::vector<uint8_t>> frames{started(), defs};
+    for (int f = 0; f < 30; ++f) {
+      Stream s;
+      for (int k = 0; k < 8; ++k) {
+        switch (rnd(9)) {
+          case 0:
+            s.cmd("glPushMatrix");
+            break;
+          case 1:
+            s.cmd("glPopMatrix");
+            break;
+          case 2:
+            s.cmd("glTranslatef").f(static_cast<float>(rnd(5))).f(0).f(1);
+            break;
+          case 3:
+            s.cmd("glPushAttrib").i(0x2000);
+            break;
+          case 4:
+            s.cmd("glPopAttrib");
+            break;
+          case 5:
+            s.cmd(rnd(2) ? "glEnable" : "glDisable").i(rnd(2) ? 0x0B71 : 0x0BE2);
+            break;
+          case 6:
+            s.cmd("glMatrixMode").i(rnd(4) ? 0x1700 : 0x1701);
+            break;
+          default:
+            s.cmd("glCallList").i(1 + rnd(8));
+        }
+      }
+      frames.push_back(s.take());
+    }
+    for (size_t join : {4u, 11u, 19u, 31u}) {
+      std::vector<std::vector<uint8_t>> head(frames.begin(),
+                                             frames.begin() + static_cast<std::ptrdiff_t>(join));
+      std::vector<uint8_t> rest;
+      for (size_t k = join; k < frames.size(); ++k)
+        rest.insert(rest.end(), frames[k].begin(), frames[k].end());
+      SCOPED_TRACE("seed " + std::to_string(seed) + ", joined after " + std::to_string(join));
+      checkJoin(head, rest);
+    }
+  }
+}
+
+// Cases the random programs above found (the journal before them got each wrong).
+TEST(JournalCalls, APendingPushKeepsWhatItsPopWillRestoreAcrossCompactions) {
+  // Compacted while the glPushAttrib is open: the enable before it must stay, the pop
+  // that comes later puts it back over the one inside.
+  Stream a, b, c;
+  a.cmd("glEnable").i(0x0BE2);
+  b.cmd("glPushAttrib").i(0x2000);
+  b.cmd("glEnable").i(0x0BE2);
+  c.cmd("glPopAttrib");
+  checkJoin({started(), a.take(), b.take(), c.take()}, {});
+  Stream d;
+  d.cmd("glPushMatrix");  // the same for a matrix: the translation before the push
+  checkJoin({started(), Stream().cmd("glTranslatef").f(1).f(0).f(0).take(), d.take(),
+             Stream().cmd("glLoadIdentity").take()},
+            Stream().cmd("glPopMatrix").take());
+}
+
+TEST(JournalCalls, PopAttribOfTheEnableBitLeavesTheMatrixMode) {
+  // GL_ENABLE_BIT holds no matrix mode (GL_TRANSFORM_BIT does): after the pop the mode is
+  // still the projection, so the list's glPopMatrix pops that (empty) stack, and the
+  // modelview push stays open.
+  Stream d;
+  d.cmd("glNewList").i(1).i(0x1300);
+  d.cmd("glPushMatrix");
+  d.cmd("glTranslatef").f(1).f(0).f(0);
+  d.cmd("glEndList");
+  d.cmd("glNewList").i(2).i(0x1300);
+  d.cmd("glPopMatrix");
+  d.cmd("glEndList");
+  Stream a, b, c;
+  a.cmd("glPushAttrib").i(0x2000);
+  b.cmd("glCallList").i(1);
+  b.cmd("glMatrixMode").i(0x1701);
+  b.cmd("glPopAttrib");
+  c.cmd("glCallList").i(2);
+  checkJoin({started(), d.take(), a.take(), b.take(), c.take()}, {});
+}
+
+TEST(JournalCalls, APopPopsTheStackOfTheMatrixModeAtThePop) {
+  // The modelview push of frame 1 is popped in frame 4 after a projection push; the mode
+  // set to modelview before that pop must stay even though a later glMatrixMode sets the
+  // same (the pair is kept for the list's glShadeModel inside it).
+  Stream d;
+  d.cmd("glNewList").i(8).i(0x1300);
+  d.cmd("glPushMatrix");
+  d.cmd("glTranslatef").f(0).f(0).f(3);
+  d.cmd("glPopMatrix");
+  d.cmd("glShadeModel").i(0x1D00);
+  d.cmd("glEndList");
+  Stream a, b, c, e;
+  a.cmd("glPushMatrix");
+  b.cmd("glCallList").i(8);
+  c.cmd("glMatrixMode").i(0x1701);
+  c.cmd("glPushMatrix");
+  c.cmd("glMatrixMode").i(0x1700);
+  e.cmd("glPopMatrix");
+  e.cmd("glMatrixMode").i(0x1700);
+  checkJoin({started(), d.take(), a.take(), b.take(), c.take(), e.take()}, {});
+}
