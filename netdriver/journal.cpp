@@ -181,7 +181,8 @@ enum : uint64_t {
   kSubSamplerParam,
   kSubListBody,
   kSubNamed,
-  kSubRegion
+  kSubRegion,
+  kSubHeldDelete  // the deletion of a buffer a vertex array holds (deleteIdentity)
 };
 // The region key of a write to `family` at the given coordinates (offset and size, or level
 // and rectangle): equal only for the same region of the same part.
@@ -831,9 +832,63 @@ bool transferFormatOf(uint32_t ifmt, uint32_t* format, uint32_t* type) {
       return *format = kDepthStencil, *type = 0x84FA /* UNSIGNED_INT_24_8 */, true;
     case 0x8CAD:  // DEPTH32F_STENCIL8
       return *format = kDepthStencil, *type = 0x8DAD /* FLOAT_32_UNSIGNED_INT_24_8_REV */, true;
+    case 0x8D48:  // STENCIL_INDEX8 (textures only: blitResolvable)
+      return *format = 0x1901 /* STENCIL_INDEX */, *type = kUByte, true;
+    default:
+      break;
+  }
+  // Integer formats: read and uploaded as integers (RED/RG/RGBA_INTEGER).
+  constexpr uint32_t kByte = 0x1400, kShort = 0x1402, kInt = 0x1404, kRedI = 0x8D94, kRgI = 0x8228,
+                     kRgbaI = 0x8D99;
+  switch (ifmt) {
+    case 0x8231:
+      return *format = kRedI, *type = kByte, true;  // R8I
+    case 0x8232:
+      return *format = kRedI, *type = kUByte, true;  // R8UI
+    case 0x8233:
+      return *format = kRedI, *type = kShort, true;  // R16I
+    case 0x8234:
+      return *format = kRedI, *type = kUShort, true;  // R16UI
+    case 0x8235:
+      return *format = kRedI, *type = kInt, true;  // R32I
+    case 0x8236:
+      return *format = kRedI, *type = kUInt, true;  // R32UI
+    case 0x8237:
+      return *format = kRgI, *type = kByte, true;  // RG8I
+    case 0x8238:
+      return *format = kRgI, *type = kUByte, true;  // RG8UI
+    case 0x8239:
+      return *format = kRgI, *type = kShort, true;  // RG16I
+    case 0x823A:
+      return *format = kRgI, *type = kUShort, true;  // RG16UI
+    case 0x823B:
+      return *format = kRgI, *type = kInt, true;  // RG32I
+    case 0x823C:
+      return *format = kRgI, *type = kUInt, true;  // RG32UI
+    case 0x8D8E:
+      return *format = kRgbaI, *type = kByte, true;  // RGBA8I
+    case 0x8D7C:
+      return *format = kRgbaI, *type = kUByte, true;  // RGBA8UI
+    case 0x8D88:
+      return *format = kRgbaI, *type = kShort, true;  // RGBA16I
+    case 0x8D76:
+      return *format = kRgbaI, *type = kUShort, true;  // RGBA16UI
+    case 0x8D82:
+      return *format = kRgbaI, *type = kInt, true;  // RGBA32I
+    case 0x8D70:
+      return *format = kRgbaI, *type = kUInt, true;  // RGBA32UI
     default:
       return false;
   }
+}
+
+// Whether a renderbuffer or multisample texture in `format` can be read back the way the shim
+// does it (through a colour, depth or depth-stencil attachment, a multisample one resolved
+// by a blit): not a stencil-only one, and not a multisampled integer one.
+bool blitResolvable(uint32_t format, uint32_t samples) {
+  if (format == 0x1901) return false;  // STENCIL_INDEX
+  const bool integer = format == 0x8D94 || format == 0x8228 || format == 0x8D99;
+  return !(integer && samples > 1);
 }
 
 bool isProxy(uint32_t t) {
@@ -959,7 +1014,12 @@ struct Journal::Impl {
     uint32_t block = 0;
     enum Kind : uint8_t { kNormal, kUnclassified, kDelete, kCtxDestroy, kPending } kind = kNormal;
     bool keep = false;
-    bool dead = false;  // superseded on arrival (the supersede path below): dropped at compaction
+    bool dead = false;   // superseded on arrival (the supersede path below): dropped at compaction
+    bool force = false;  // kept because another part of its record is (decide)
+    // A call of lists that pops a push made before it or leaves one of its own open is held
+    // as several entries (parts before, between and after those scope ends, the bytes on the
+    // last one), `couple` naming the record: kept together or not at all.
+    uint32_t couple = 0;
     std::vector<Access> acc;
   };
   // Bulk records (kBulkBytes and more) live outside the arena, so compaction never moves
@@ -1200,6 +1260,9 @@ struct Journal::Impl {
     uint32_t levels = 1;     // levels that may hold pixels (storage levels, or the highest + 1)
     uint32_t samples = 0;    // renderbuffers and 2D multisample textures
     uint8_t cube_faces = 0;  // cube maps: the faces whose level 0 glTexImage2D defined
+    // Buffers deleted while a vertex array that is not bound points at them: the name is
+    // gone, the storage lives (alive) until no vertex array refers to it (releaseHeld).
+    bool vao_held = false;
   };
   struct Scope {  // an open glPushMatrix / glPushAttrib
     uint64_t seq;
@@ -1212,6 +1275,7 @@ struct Journal::Impl {
     uint32_t list_base = 0;
     bool in_call = false;  // pushed by a called list (callList): acc_at, its first access
     size_t acc_at = 0;
+    size_t cut = 0;  // in_call: its entry in call_cuts
   };
   struct Ctx {
     uint32_t share = 0;  // the context whose objects this one shares (itself: its own)
@@ -1247,6 +1311,21 @@ struct Journal::Impl {
   size_t call_records = 0;
   bool call_failed = false;
   std::unordered_set<Res, ResHash> call_written;
+  // Where the call in progress crosses a scope's end: a pop of a push made before the call
+  // (`push_seq`: the push's record, `restored`: what the pop puts back) or a push of its
+  // own (left open when the call ends; `cancelled` when its pop comes in the call), at the
+  // call's access `at`. The record is then stored as parts split there (storeSplit).
+  struct CallCut {
+    size_t at = 0;
+    bool pop = false, cancelled = false;
+    uint64_t push_seq = 0;
+    std::vector<Res> restored;
+  };
+  std::vector<CallCut> call_cuts;
+  uint32_t next_couple = 1;
+  size_t coupled_entries = 0;
+  void storeSplit(Entry& s, std::span<const uint8_t> whole, std::vector<uint8_t>* batch,
+                  uint32_t* batch_block);
   void callList(uint32_t l, Entry& e);
   void runLists(const std::vector<uint32_t>& lists, bool add_base, Entry& e);
   void callTop(const std::vector<uint32_t>& lists, bool add_base, Entry& e);
@@ -1372,6 +1451,26 @@ struct Journal::Impl {
     if (id) e.acc.push_back({obj(id, 0), Mode::kRead});
     slots[slot] = id;
   }
+  // A vertex array's reference to a buffer (an attribute's pointer, a vertex buffer binding,
+  // the element buffer): slot `r` of the vertex array's identity.
+  void setObjSlot(const Res& r, uint32_t b) {
+    uint32_t& v = slots[r];
+    const uint32_t old = v;
+    v = b;
+    if (old && old != b) releaseHeld(old);
+  }
+  // A buffer held only by vertex arrays goes once none refers to it any more.
+  void releaseHeld(uint32_t b) {
+    if (!b || b >= ids.size() || !ids[b].vao_held) return;
+    for (const auto& [slot, v] : slots)
+      if (v == b && typeOf(slot) == kObj && ids[ownerOf(slot)].alive) return;
+    ids[b].vao_held = false;
+    ids[b].alive = false;
+  }
+  void releaseAllHeld() {
+    for (uint32_t i = 1; i < ids.size(); ++i)
+      if (ids[i].vao_held) releaseHeld(i);
+  }
   void writeState(Entry& e, const Res& r, Mode m) {
     e.acc.push_back({r, m});
     Ctx& c = curCtx();
@@ -1461,7 +1560,8 @@ struct Journal::Impl {
                        uint32_t h) {
     Identity& d = ids[t];
     uint32_t fmt = 0, type = 0;
-    d.def_target = target == kTexture2DMultisample && transferFormatOf(ifmt, &fmt, &type)
+    d.def_target = target == kTexture2DMultisample && transferFormatOf(ifmt, &fmt, &type) &&
+                           blitResolvable(fmt, samples)
                        ? kTexture2DMultisample
                        : 0;
     d.samples = samples;
@@ -1501,6 +1601,7 @@ struct Journal::Impl {
   // -------------------------------------------------------- compaction
 
   void decide(std::vector<uint8_t>* used_out);
+  void decideOnce(std::vector<uint8_t>* used_out);
   void compactNow();
 };
 
@@ -1510,7 +1611,7 @@ void Journal::Impl::deleteIdentity(uint32_t identity, Entry& e) {
   e.acc.push_back({obj(identity, 0), Mode::kDeleted});
   // GL unbinds a deleted object from the current context's slots.
   for (auto& [slot, v] : slots)
-    if (v == identity && ownerOf(slot) == cur) {
+    if (v == identity && typeOf(slot) == kState && ownerOf(slot) == cur) {
       if (d.kind == kProg && slot.b == state(cur, gProgram, 0).b) {
         d.pending_delete = true;  // a current program lives until it is no longer current
         continue;
@@ -1518,12 +1619,47 @@ void Journal::Impl::deleteIdentity(uint32_t identity, Entry& e) {
       e.acc.push_back({slot, Mode::kKill});
       v = 0;
     }
-  if (!d.pending_delete) d.alive = false;
+  // A buffer: the bound vertex array lets it go (GL detaches it there); another vertex array
+  // pointing at it keeps its storage, so it stays alive without its name.
+  bool held = false;
+  if (d.kind == kBuf) {
+    const uint32_t bound_vao = slotValue(state(cur, gVao, 0));
+    const auto def = curCtx().defaults.find(0 * 16 + kVaoKind);
+    const uint32_t vao_now = bound_vao                        ? bound_vao
+                             : def == curCtx().defaults.end() ? 0
+                                                              : def->second;
+    for (auto& [slot, v] : slots) {
+      if (v != identity || typeOf(slot) != kObj) continue;
+      if (ownerOf(slot) == vao_now) {
+        if ((slot.b >> 48) == kSubElementBuffer) e.acc.push_back({slot, Mode::kKill});
+        v = 0;
+      } else {
+        held = held || ids[ownerOf(slot)].alive;
+      }
+    }
+  }
+  if (!d.pending_delete) d.alive = held;
+  d.vao_held = held;
+  if (held) {
+    // Kept while the buffer lives (needed at the end as long as it is alive), with the
+    // vertex array binding of this moment: bound there, the vertex array would let it go.
+    e.acc.push_back({obj(identity, sub(kSubHeldDelete, 0)), Mode::kWriteFull});
+    e.acc.push_back({state(cur, gVao, 0), Mode::kRead});
+  }
   attached.erase(identity);
   list_bodies.erase(identity);  // a call of its name now calls nothing
-  // The object's own slots (a vertex array's element buffer) go with it.
-  for (auto it = slots.begin(); it != slots.end();)
-    it = typeOf(it->first) == kObj && ownerOf(it->first) == identity ? slots.erase(it) : ++it;
+  // The object's own slots (a vertex array's element buffer, its attributes' buffers) go
+  // with it, and buffers only it held.
+  std::vector<uint32_t> let_go;
+  for (auto it = slots.begin(); it != slots.end();) {
+    if (typeOf(it->first) == kObj && ownerOf(it->first) == identity) {
+      let_go.push_back(it->second);
+      it = slots.erase(it);
+    } else {
+      ++it;
+    }
+  }
+  for (uint32_t b : let_go) releaseHeld(b);
 }
 
 void Journal::Impl::lifeRecord(uint16_t id, Entry& e) {
@@ -1646,6 +1782,7 @@ void Journal::Impl::special(uint16_t id, std::span<const uint8_t> body, Entry& e
       if (!group_alive)  // programs deleted while current there: gone too
         for (auto& d : ids)
           if (d.pending_delete && d.space == group) d.alive = false;
+      releaseAllHeld();  // buffers held by vertex arrays of this context
       if (cur == ctx) cur = 0;
       return;
     }
@@ -1739,21 +1876,92 @@ void Journal::Impl::callTop(const std::vector<uint32_t>& lists, bool add_base, E
   const Ctx saved_ctx = c;
   const auto saved_slots = slots;
   const size_t acc_from = e.acc.size();
-  const size_t scopes_before = c.scopes.size();
   call_records = 0;
   call_failed = false;
   call_written.clear();
+  call_cuts.clear();
   runLists(lists, add_base, e);
   Ctx& c2 = curCtx();
-  if (c2.scopes.size() != scopes_before || e.kind != Entry::kNormal) call_failed = true;
+  if (e.kind != Entry::kNormal) call_failed = true;
   if (call_failed) {
     c2 = saved_ctx;
     slots = saved_slots;
     e.acc.resize(acc_from);
     e.kind = Entry::kNormal;
+    call_cuts.clear();
+  } else {
+    // Pushes of the call still open are the program's now (their parts: storeSplit).
+    bool split = false;
+    for (const CallCut& k : call_cuts) split = split || !k.cancelled;
+    if (!split) call_cuts.clear();
   }
   call_written.clear();
   call_failed = false;
+}
+
+// Stores a call record that crosses scope ends (call_cuts) as parts: the accesses before
+// the first cut, the cut (a pop paired with its push, or a push left open: pending until
+// its pop), the accesses up to the next cut, ..., and the last part with the record's bytes.
+// The parts are coupled: decide keeps all of them when it keeps one.
+void Journal::Impl::storeSplit(Entry& s, std::span<const uint8_t> whole,
+                               std::vector<uint8_t>* batch, uint32_t* batch_block) {
+  ++st.records_added;
+  st.bytes_added += whole.size();
+  supersede.clear();  // scopes begin or end here: nothing earlier may be superseded across
+  for (const Access& a : s.acc)
+    if (typeOf(a.res) == kObj) ++touchOf(ownerOf(a.res));
+  const uint32_t couple = next_couple++;
+  Ctx& c = curCtx();
+  auto part = [&](uint64_t seq) -> Entry& {
+    Entry& n = entries.emplace_back();
+    n.seq = seq;
+    n.ctx = s.ctx;
+    n.couple = couple;
+    n.off = arena.size();
+    ++coupled_entries;
+    return n;
+  };
+  size_t from = 0;
+  uint64_t seq = s.seq;
+  for (size_t k = 0; k < call_cuts.size(); ++k) {
+    CallCut& cut = call_cuts[k];
+    if (cut.cancelled) continue;
+    part(seq).acc.assign(s.acc.begin() + static_cast<std::ptrdiff_t>(from),
+                         s.acc.begin() + static_cast<std::ptrdiff_t>(cut.at));
+    from = cut.at;
+    const uint64_t cut_seq = next_seq++;
+    if (cut.pop) {
+      auto pushed = std::lower_bound(entries.begin(), entries.end(), cut.push_seq,
+                                     [](const Entry& x, uint64_t q) { return x.seq < q; });
+      const bool found = pushed != entries.end() && pushed->seq == cut.push_seq;
+      const size_t pi = static_cast<size_t>(pushed - entries.begin());  // (before part())
+      Entry& p = part(cut_seq);
+      if (!found) {
+        p.kind = Entry::kUnclassified;  // its push is gone (cannot happen: pending is kept)
+      } else {
+        Res snap{kSnap << 56 | next_snap++, 0};
+        entries[pi].kind = Entry::kNormal;
+        entries[pi].acc.push_back({snap, Mode::kPush});
+        p.acc.push_back({snap, Mode::kPop});
+        for (const Res& r : cut.restored) {
+          entries[pi].acc.push_back({r, Mode::kScopeKey});
+          p.acc.push_back({r, Mode::kScopeKey});
+        }
+      }
+    } else {
+      part(cut_seq).kind = Entry::kPending;  // kept until its pop says what it protects
+      for (Scope& o : c.scopes)
+        if (o.in_call && o.cut == k) {
+          o.in_call = false;
+          o.seq = cut_seq;
+        }
+    }
+    seq = next_seq++;
+  }
+  Entry& last = part(seq);
+  last.acc.assign(s.acc.begin() + static_cast<std::ptrdiff_t>(from), s.acc.end());
+  place(last, whole, batch, batch_block);
+  call_cuts.clear();
 }
 
 bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e,
@@ -1957,9 +2165,11 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
         if (c.matrix_mode == kTextureMode)
           e.acc.push_back({state(cur, gActiveUnit, 0), Mode::kRead});
       }
-      if (call_depth > 0) {  // inside a called list: its pop should come in the same call
+      if (call_depth > 0) {  // inside a called list: its pop may come in the same call
         s.in_call = true;
         s.acc_at = e.acc.size();
+        s.cut = call_cuts.size();
+        call_cuts.push_back({e.acc.size(), false, false, 0, {}});
       } else {
         e.kind = Entry::kPending;  // kept until its pop says what it protects
       }
@@ -1969,6 +2179,11 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
     case Op::kPopMatrix:
     case Op::kPopAttrib: {
       bool attrib = rule.op == Op::kPopAttrib;
+      if (!attrib) {  // which stack it pops: the matrix mode (and unit) of this moment
+        e.acc.push_back({state(cur, gMatrixMode, 0), Mode::kRead});
+        if (c.matrix_mode == kTextureMode)
+          e.acc.push_back({state(cur, gActiveUnit, 0), Mode::kRead});
+      }
       // The innermost open scope of this kind.
       int at = -1;
       for (int i = static_cast<int>(c.scopes.size()) - 1; i >= 0; --i)
@@ -1978,10 +2193,6 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
           break;
         }
       if (at < 0) return true;  // a stack underflow on the master too: nothing to keep
-      if (call_depth > 0 && !c.scopes[static_cast<size_t>(at)].in_call) {
-        call_failed = true;  // a called list pops what was pushed before the call
-        return true;
-      }
       Scope s = std::move(c.scopes[static_cast<size_t>(at)]);
       c.scopes.erase(c.scopes.begin() + at);
       // What the pop restores. Only what the push's mask holds comes back: a texture binding
@@ -1993,15 +2204,29 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
           if (restoredByPop(r, s.mask)) restored.push_back(r);
         for (auto& [slot, val] : s.slots)
           if (restoredByPop(slot, s.mask)) slots[slot] = val;
-        if (s.mask & (kTransformBit | kEnableBit)) c.matrix_mode = s.matrix_mode;
+        if (s.mask & kTransformBit) c.matrix_mode = s.matrix_mode;  // (GL_TRANSFORM_BIT only)
         if (s.mask & kTextureBit) c.active_unit = s.active_unit;
         if (s.mask & kListBit) c.list_base = s.list_base;
       } else {
         restored.push_back(s.matrix);
       }
+      if (call_depth > 0 && !s.in_call) {
+        // A called list pops a push made before the call: the call's record is split here
+        // (storeSplit), this part pairing with the push as a top-level pop does.
+        call_cuts.push_back({e.acc.size(), true, false, s.seq, restored});
+        for (const Res& r : restored) {
+          call_written.erase(r);  // read from now on: the value from before the push
+          for (Scope& o : c.scopes)
+            if (o.attrib && o.written.insert(r).second && isSlot(r)) o.slots[r] = slotValue(r);
+        }
+        return true;
+      }
       if (s.in_call) {
         // Push and pop in one call: what the pop restores was not changed by the call, so
         // the writes of it since the push are not the call's effect.
+        call_cuts[s.cut].cancelled = true;
+        for (const CallCut& k : call_cuts)  // (a split inside the filtered range: not done)
+          if (!k.cancelled && k.at > s.acc_at) call_failed = true;
         std::unordered_set<Res, ResHash> back(restored.begin(), restored.end());
         size_t w = s.acc_at;
         for (size_t i = s.acc_at; i < e.acc.size(); ++i) {
@@ -2141,7 +2366,7 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
         Res r = obj(vao, sub(kSubElementBuffer, 0));
         e.acc.push_back({r, Mode::kWriteFull});
         if (b) e.acc.push_back({obj(b, 0), Mode::kRead});
-        slots[r] = b;
+        setObjSlot(r, b);
         return true;
       }
       bind(e, bufSlot(target), b);
@@ -2342,6 +2567,7 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
                          : sub(kSubFixedPtr, id);
       if (id == gl::k_glTexCoordPointer) e.acc.push_back({state(cur, gClientUnit, 0), Mode::kRead});
       writeObj(e, vao, key, true);
+      if (vao) setObjSlot(obj(vao, key), slotValue(slot));  // the buffer it now points into
       return true;
     }
     case Op::kAttrEnable:
@@ -2361,8 +2587,11 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
         key = sub(kSubClientState, (unit ? uint64_t{c.client_unit} << 32 : 0) | v(0));
       } else {
         key = sub(kSubVertexBinding, uint64_t{id} << 32 | v(0));
-        if (id == gl::k_glBindVertexBuffer)
-          if (uint32_t b = lookup(kBuf, v(1))) e.acc.push_back({obj(b, 0), Mode::kRead});
+        if (id == gl::k_glBindVertexBuffer) {
+          uint32_t b = lookup(kBuf, v(1));
+          if (b) e.acc.push_back({obj(b, 0), Mode::kRead});
+          if (vao) setObjSlot(obj(vao, key), b);
+        }
       }
       writeObj(e, vao, key, true);
       return true;
@@ -2416,8 +2645,10 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
         const size_t at = std::strstr(gl::kCommands[id].name, "Multisample") ? 2 : 1;
         Identity& d = ids[rb];
         uint32_t fmt = 0, type = 0;
-        d.def_target = transferFormatOf(v(at), &fmt, &type) ? kRenderbuffer : 0;
         d.samples = at == 2 ? v(1) : 0;
+        d.def_target = transferFormatOf(v(at), &fmt, &type) && blitResolvable(fmt, d.samples)
+                           ? kRenderbuffer
+                           : 0;
         d.ifmt = v(at);
         d.w = v(at + 1);
         d.h = v(at + 2);
@@ -2451,6 +2682,15 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
         first = false;
       }
       if (first) e.kind = Entry::kUnclassified;  // names only object 0: keep it
+      // DSA references of a vertex array to a buffer (for a buffer deleted while held).
+      if (id == gl::k_glVertexArrayVertexBuffer || id == gl::k_glVertexArrayElementBuffer) {
+        const bool elements = id == gl::k_glVertexArrayElementBuffer;
+        if (uint32_t vao = lookup(kVaoKind, v(0)))
+          setObjSlot(obj(vao, elements ? sub(kSubElementBuffer, 0)
+                                       : sub(kSubVertexBinding,
+                                             uint64_t{gl::k_glBindVertexBuffer} << 32 | v(1))),
+                     lookup(kBuf, v(elements ? 1 : 2)));
+      }
       return true;
     }
   }
@@ -2459,8 +2699,37 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
 
 // -------------------------------------------------------- compaction
 
-// The backward liveness pass: sets Entry::keep.
+// The backward liveness pass, again while a record held in parts (a call of lists crossing
+// scope ends) has some parts kept and others not: those are forced and the pass runs again
+// (forcing only adds, so it ends).
 void Journal::Impl::decide(std::vector<uint8_t>* used_out) {
+  for (Entry& e : entries) e.force = false;
+  for (;;) {
+    decideOnce(used_out);
+    std::unordered_set<uint32_t> kept;
+    for (const Entry& e : entries)
+      if (e.couple && e.keep && !e.dead) kept.insert(e.couple);
+    bool more = false;
+    for (Entry& e : entries) {
+      if (e.dead || e.force) continue;
+      if (e.couple && !e.keep && kept.count(e.couple)) more = e.force = true;
+      // A kept pop that reads something (the matrix mode) is forced, so the next pass
+      // keeps what it reads.
+      if (e.keep && e.kind == Entry::kNormal) {
+        bool pop = false, reads = false;
+        for (const Access& a : e.acc) {
+          pop = pop || a.mode == Mode::kPop;
+          reads = reads || a.mode == Mode::kRead;
+        }
+        if (pop && reads) more = e.force = true;
+      }
+    }
+    if (!more) return;
+  }
+}
+
+// The backward liveness pass: sets Entry::keep.
+void Journal::Impl::decideOnce(std::vector<uint8_t>* used_out) {
   std::vector<uint8_t> obj_needed(ids.size(), 0), used(ids.size(), 0);
   for (size_t i = 1; i < ids.size(); ++i) obj_needed[i] = ids[i].alive;
   std::unordered_set<Res, ResHash> killed;              // object subs overwritten later
@@ -2513,6 +2782,23 @@ void Journal::Impl::decide(std::vector<uint8_t>* used_out) {
     if (e.kind == Entry::kDelete || e.kind == Entry::kCtxDestroy) {
       for (const Access& a : e.acc)
         if (a.mode == Mode::kKill) setNeeded(a.res, false);
+      // The deletion of a buffer a vertex array still holds: kept now while the buffer
+      // lives, and what it reads (the vertex array binding) is needed before it.
+      bool held = false;
+      for (const Access& a : e.acc)
+        if (a.mode == Mode::kWriteFull && needed(a.res)) {
+          held = true;
+          used[ownerOf(a.res)] = 1;
+        }
+      if (held) {
+        e.keep = true;
+        for (const Access& a : e.acc)
+          if (a.mode == Mode::kRead && typeOf(a.res) != kObj) setNeeded(a.res, true);
+        if (e.ctx) {
+          ctx_used.insert(e.ctx);
+          setNeeded(ctxRes(e.ctx), true);
+        }
+      }
       continue;  // decided below, once the uses are known
     }
     // A push/pop pair leaves the state it protects as it was: going backwards, what is needed
@@ -2529,9 +2815,30 @@ void Journal::Impl::decide(std::vector<uint8_t>* used_out) {
           saved.second.push_back(needed(a.res));
           setNeeded(a.res, false);
         }
+      // What the pop reads (the matrix mode: which stack it pops) is needed once the pair is
+      // known to be kept, i.e. from the pass after the one that kept it (decide).
+      if (e.force)
+        for (const Access& a : e.acc)
+          if (a.mode == Mode::kRead && typeOf(a.res) != kObj) setNeeded(a.res, true);
       continue;  // kept with its push
     }
-    bool keep = e.kind == Entry::kUnclassified || e.kind == Entry::kPending;
+    if (e.kind == Entry::kPending) {
+      // A push whose pop has not come: that pop will put back what the push protects, so
+      // what was there before the push is needed whatever is written after it.
+      auto c = ctxs.find(e.ctx);
+      if (c != ctxs.end())
+        for (const Scope& sc : c->second.scopes) {
+          if (sc.seq != e.seq) continue;
+          if (!sc.attrib) {
+            setNeeded(sc.matrix, true);
+          } else {
+            for (auto& [r, yes] : state_needed)
+              if (!yes && typeOf(r) == kState && ownerOf(r) == e.ctx && restoredByPop(r, sc.mask))
+                yes = true;
+          }
+        }
+    }
+    bool keep = e.kind == Entry::kUnclassified || e.kind == Entry::kPending || e.force;
     if (scope) {  // a push whose pop came later
       auto it = pops.find(scope->res.a);
       std::vector<bool> after = it != pops.end() ? it->second.second : std::vector<bool>{};
@@ -2544,6 +2851,9 @@ void Journal::Impl::decide(std::vector<uint8_t>* used_out) {
           before.push_back({a.res, inside || (i < after.size() && after[i])});
           ++i;
         }
+      if (it != pops.end()) {  // a pop that another part of its record keeps keeps the pair
+        keep = keep || entries[it->second.first].force;
+      }
       for (auto& [r, yes] : before) setNeeded(r, yes);
       if (it != pops.end()) entries[it->second.first].keep = keep;
     }
@@ -2624,6 +2934,8 @@ void Journal::Impl::compactNow() {
   }
   entries.resize(w);
   arena.resize(at);
+  coupled_entries = 0;
+  for (const Entry& e : entries) coupled_entries += e.couple != 0;
   compacted_bytes = held();
   compacted_entries = entries.size();
   dead_entries = 0;
@@ -2730,7 +3042,10 @@ bool Journal::Impl::add(std::span<const uint8_t> records, std::vector<uint8_t>* 
       break;
     }
     tail.valid = false;
-    store(e, records.subspan(pos, whole), batch, &batch_block);
+    if (call_cuts.empty())
+      store(e, records.subspan(pos, whole), batch, &batch_block);
+    else
+      storeSplit(e, records.subspan(pos, whole), batch, &batch_block);
     // A quick record now the last one held, written in place or appended: the next record of
     // the same command (and key) may overwrite it directly.
     if (quick_one && !entries.empty() && !entries.back().block && !entries.back().dead &&
@@ -2850,8 +3165,8 @@ Stats Journal::stats() const {
   Stats s = impl_->st;
   s.records = 0;
   s.bytes = 0;
-  for (const auto& e : impl_->entries)
-    if (!e.dead) ++s.records, s.bytes += e.len;
+  for (const auto& e : impl_->entries)  // (a record held in parts counts once)
+    if (!e.dead && (!e.couple || e.len)) ++s.records, s.bytes += e.len;
   size_t live = 0;
   for (size_t i = 1; i < impl_->ids.size(); ++i) live += impl_->ids[i].alive;
   s.live_objects = live;

@@ -608,6 +608,88 @@ TEST(Journal, VertexArrayStateFollowsTheVaoAndItsBuffers) {
   EXPECT_EQ(count(l, "glBindVertexArray"), 2u);
 }
 
+TEST(Journal, ABufferDeletedWhileAVaoPointsAtItKeepsItsContents) {
+  // glDeleteBuffers drops the name, but a vertex array that is not bound keeps the storage
+  // (GL detaches a deleted buffer only from the current context's bindings and the bound
+  // vertex array): every write of it stays, its data written after the pointer included,
+  // until the vertex array lets it go.
+  constexpr uint32_t kArray = 0x8892, kElement = 0x8893;
+  Stream s;
+  start(s);
+  s.cmd("glGenBuffers").i(3).names({1, 2, 3});
+  s.cmd("glGenVertexArrays").i(1).names({4});
+  s.cmd("glBindVertexArray").i(4);
+  s.cmd("glBindBuffer").i(kArray).i(1);
+  s.cmd("glVertexAttribPointer").i(0).i(3).i(0x1406).b(0).i(12).p({});
+  s.cmd("glBufferData").i(kArray).q(4).p({1, 2, 3, 4}).i(0x88E4);  // after the pointer
+  s.cmd("glBufferSubData").i(kArray).q(0).q(2).p({9, 9});
+  s.cmd("glBindVertexBuffer").i(1).i(3).q(0).i(16);
+  s.cmd("glBindBuffer").i(kArray).i(3);
+  s.cmd("glBufferData").i(kArray).q(4).p({5, 6, 7, 8}).i(0x88E4);
+  s.cmd("glBindBuffer").i(kElement).i(2);
+  s.cmd("glBufferData").i(kElement).q(4).p({0, 1, 2, 0}).i(0x88E4);
+  s.cmd("glBindVertexArray").i(0);
+  s.cmd("glBindBuffer").i(kArray).i(0);
+  s.cmd("glDeleteBuffers").i(3).names({1, 2, 3});
+  const auto recs = s.take();
+  for (bool fast : {true, false}) {
+    journal::Journal j;
+    j.setFastPaths(fast);
+    ASSERT_TRUE(j.add(recs));
+    j.endFrame(1);
+    auto l = listing(j.snapshot());
+    EXPECT_EQ(count(l, "glBufferData"), 3u) << fast;
+    EXPECT_EQ(count(l, "glBufferSubData"), 1u) << fast;
+    EXPECT_EQ(count(l, "glDeleteBuffers"), 1u) << fast;
+    EXPECT_EQ(count(l, "glBindVertexBuffer"), 1u) << fast;
+    EXPECT_EQ(j.stats().live_objects, 4u) << fast;  // the VAO and the three buffers it holds
+    // Re-pointing attribute 0 lets buffer 1 go; deleting the vertex array the others.
+    Stream t;
+    t.cmd("glGenBuffers").i(1).names({1});  // the name again: a new buffer
+    t.cmd("glBindVertexArray").i(4);
+    t.cmd("glBindBuffer").i(kArray).i(1);
+    t.cmd("glBufferData").i(kArray).q(2).p({7, 7}).i(0x88E4);
+    t.cmd("glVertexAttribPointer").i(0).i(3).i(0x1406).b(0).i(12).p({});
+    ASSERT_TRUE(j.add(t.take()));
+    j.endFrame(2);
+    l = listing(j.snapshot());
+    EXPECT_EQ(count(l, "glBufferData"), 3u) << fast;  // buffers 2, 3 and the new 1
+    EXPECT_EQ(count(l, "glBufferSubData"), 0u) << fast;
+    // The deletion replays with the vertex array unbound (bound, it would let them go):
+    // bind 4 for its set-up, 0 before the deletion, 4 at the end.
+    EXPECT_EQ(count(l, "glBindVertexArray"), 3u) << fast;
+    EXPECT_EQ(count(l, "glDeleteBuffers"), 1u) << fast;
+    EXPECT_EQ(j.stats().live_objects, 4u) << fast;
+    Stream u;
+    u.cmd("glBindVertexArray").i(0);
+    u.cmd("glDeleteVertexArrays").i(1).names({4});
+    ASSERT_TRUE(j.add(u.take()));
+    j.endFrame(3);
+    l = listing(j.snapshot());
+    EXPECT_EQ(count(l, "glBufferData"), 1u) << fast;  // the new buffer 1 only
+    EXPECT_EQ(count(l, "glDeleteBuffers"), 0u) << fast;
+    EXPECT_EQ(j.stats().live_objects, 1u) << fast;
+  }
+}
+
+TEST(Journal, ABufferDeletedWhileItsVaoIsBoundIsDetachedAndGoes) {
+  // Deleted while the vertex array pointing at it is the bound one: GL detaches it there, so
+  // nothing holds it and its records go.
+  Stream s;
+  start(s);
+  s.cmd("glGenBuffers").i(1).names({1});
+  s.cmd("glGenVertexArrays").i(1).names({4});
+  s.cmd("glBindVertexArray").i(4);
+  s.cmd("glBindBuffer").i(0x8892).i(1);
+  s.cmd("glBufferData").i(0x8892).q(4).p({1, 2, 3, 4}).i(0x88E4);
+  s.cmd("glVertexAttribPointer").i(0).i(3).i(0x1406).b(0).i(12).p({});
+  s.cmd("glDeleteBuffers").i(1).names({1});
+  journal::Journal j;
+  ASSERT_TRUE(j.add(s.take()));
+  j.endFrame(1);
+  EXPECT_EQ(j.stats().live_objects, 1u);  // the VAO
+}
+
 TEST(Journal, SizeStaysBoundedWhileObjectsComeAndGo) {
   journal::Journal j;
   size_t after100 = 0;
@@ -990,11 +1072,11 @@ TEST(JournalFastPaths, BulkDataSurvivesItsSourceBufferBeingReused) {
 }
 
 TEST(JournalFastPaths, WritesOfADeletedBufferDoNotDependOnWhenCompactionsCame) {
-  // A buffer a vertex array still points at when deleted, written every frame: its region
+  // A buffer the bound vertex array points at when deleted, written every frame: its region
   // writes, superseded one by one, leave none behind, whether the journal compacted every
   // frame (a snapshot each) or every fifth (a superseded write must not outlive its
-  // successors across a compaction). (GL keeps such a buffer's data for the
-  // vertex array; the journal does not: docs/gl-stream.md "Not rebuilt".)
+  // successors across a compaction). (The vertex array here is the bound one, the default:
+  // GL lets the buffer go there, so nothing of it lasts past its deletion.)
   journal::Journal eager, lazy;
   auto feed = [&](std::vector<uint8_t> recs, uint64_t frame) {
     ASSERT_TRUE(eager.add(recs));
@@ -1527,4 +1609,445 @@ TEST(JournalCalls, CallsEveryFrameLeaveTheJournalBounded) {
     EXPECT_EQ(count(l, "glCallList"), 3u);
     EXPECT_EQ(count(l, "glPushMatrix"), 1u);
   }
+}
+
+namespace {
+
+// A late joiner's view: the snapshot after `frames`, then `rest`, must give the state the
+// whole stream gives (matrix stacks below their tops included: `rest` pops them), fast paths
+// on and off, compacted after every frame or only when the journal has grown. Returns the
+// last snapshot's listing.
+std::vector<std::string> checkJoin(const std::vector<std::vector<uint8_t>>& frames,
+                                   const std::vector<uint8_t>& rest) {
+  Model want;
+  for (const auto& r : frames) want.runAll(r);
+  want.runAll(rest);
+  std::vector<std::string> out;
+  for (int variant = 0; variant < 4; ++variant) {
+    const bool fast = variant & 1, eager = variant & 2;  // eager: compacted after each frame
+    journal::Journal j;
+    j.setFastPaths(fast);
+    uint64_t n = 0;
+    for (const auto& r : frames) {
+      std::string err;
+      EXPECT_TRUE(j.add(r, &err)) << err;
+      j.endFrame(++n);
+      if (eager) j.compact();
+    }
+    const auto snap = j.snapshot();
+    Model got;
+    got.runAll(snap);
+    got.runAll(rest);
+    EXPECT_TRUE(got == want) << (fast ? "fast paths" : "no fast paths") << "\n"
+                             << journal::summarize(snap);
+    auto deep = [](const Model& m) {  // the stacks that hold more than the identity
+      std::map<uint64_t, std::vector<Model::Mat>> d;
+      for (const auto& [k, st] : m.stacks)
+        if (st.size() > 1 || (st.size() == 1 && st[0] != Model::identity())) d[k] = st;
+      return d;
+    };
+    EXPECT_EQ(deep(got), deep(want)) << journal::summarize(snap);
+    EXPECT_EQ(got.attribs.size(), want.attribs.size());
+    out = listing(snap);
+  }
+  return out;
+}
+// Lists 1: glPushMatrix + translate (leaves its push open), 2: glPopMatrix, 3: pop, push and
+// translate again (a "next object" list), 4: translate + glPopAttrib (pops the program's push).
+std::vector<uint8_t> crossingLists() {
+  Stream d;
+  d.cmd("glNewList").i(1).i(0x1300);
+  d.cmd("glPushMatrix");
+  d.cmd("glTranslatef").f(5).f(0).f(0);
+  d.cmd("glEndList");
+  d.cmd("glNewList").i(2).i(0x1300);
+  d.cmd("glPopMatrix");
+  d.cmd("glEndList");
+  d.cmd("glNewList").i(3).i(0x1300);
+  d.cmd("glPopMatrix");
+  d.cmd("glPushMatrix");
+  d.cmd("glTranslatef").f(0).f(7).f(0);
+  d.cmd("glEndList");
+  d.cmd("glNewList").i(4).i(0x1300);
+  d.cmd("glTranslatef").f(0).f(0).f(1);
+  d.cmd("glDisable").i(0x0B71);  // depth test: restored by the pop below
+  d.cmd("glPopAttrib");
+  d.cmd("glShadeModel").i(0x1D00);  // after the pop: lasts
+  d.cmd("glEndList");
+  return d.take();
+}
+
+}  // namespace
+
+TEST(JournalCalls, ACallLeavingAPushOpenIsRebuiltWithItsPush) {
+  // Joined between a list that pushes (and translates) and the list that pops: the joiner
+  // must have the push, so the later pop gives back the matrix from before it.
+  Stream s;
+  s.cmd("glTranslatef").f(1).f(0).f(0);
+  s.cmd("glCallList").i(1);
+  Stream rest;
+  rest.cmd("glTranslatef").f(2).f(0).f(0);
+  rest.cmd("glCallList").i(2);
+  auto l = checkJoin({started(), crossingLists(), s.take()}, rest.take());
+  EXPECT_EQ(count(l, "glCallList"), 1u);
+  Stream t;
+  t.cmd("glCallList").i(1);
+  t.cmd("glTranslatef").f(3).f(0).f(0);
+  Stream pop;
+  pop.cmd("glCallList").i(2);
+  pop.cmd("glCallList").i(2);
+  checkJoin({started(), crossingLists(), t.take(), Stream().cmd("glCallList").i(3).take()},
+            pop.take());
+}
+
+TEST(JournalCalls, ACallPoppingTheProgramsPushRestoresWhatItProtects) {
+  Stream s;
+  s.cmd("glEnable").i(0x0B71);
+  s.cmd("glPushAttrib").i(0x2000);  // GL_ENABLE_BIT
+  s.cmd("glTranslatef").f(1).f(0).f(0);
+  s.cmd("glEnable").i(0x0B50);  // lighting inside the push: restored (off) by the pop
+  s.cmd("glCallList").i(4);     // translates, disables depth, pops, sets the shade model
+  s.cmd("glPushMatrix");
+  s.cmd("glTranslatef").f(4).f(0).f(0);
+  s.cmd("glCallList").i(2);  // pops the program's glPushMatrix
+  Model m;
+  auto defs = crossingLists();
+  m.runAll(started());
+  m.runAll(defs);
+  auto calls = s.take();
+  m.runAll(calls);
+  EXPECT_TRUE(m.enabled[0x0B71]);
+  EXPECT_FALSE(m.enabled[0x0B50]);
+  EXPECT_EQ(m.shade, 0x1D00u);
+  EXPECT_EQ(m.top(0x1700)[12], 1.0f);
+  EXPECT_EQ(m.top(0x1700)[14], 1.0f);
+  checkJoin({started(), defs, calls}, {});
+}
+
+TEST(JournalCalls, PushAndPopByCallsEveryFrameLeaveTheJournalBounded) {
+  // A list pushing and one popping around each frame's drawing: balanced over the frame, so
+  // the pair goes again and the journal does not grow with the frames.
+  journal::Journal j;
+  ASSERT_TRUE(j.add(started()));
+  ASSERT_TRUE(j.add(crossingLists()));
+  size_t after_10 = 0;
+  for (uint64_t f = 1; f <= 200; ++f) {
+    Stream s;
+    s.cmd("glLoadIdentity");
+    s.cmd("glCallList").i(1);
+    s.cmd("glDrawArrays").i(4).i(0).i(3);
+    s.cmd("glCallList").i(3);
+    s.cmd("glDrawArrays").i(4).i(0).i(3);
+    s.cmd("glCallList").i(2);
+    ASSERT_TRUE(j.add(s.take()));
+    j.endFrame(f);
+    if (f == 10) after_10 = j.snapshot().size();
+  }
+  const auto snap = j.snapshot();
+  EXPECT_EQ(snap.size(), after_10);
+  EXPECT_EQ(count(listing(snap), "glCallList"), 0u);  // nothing of them lasts
+}
+
+TEST(JournalCalls, APushByOneCallPoppedByAnotherInEachFrame) {
+  // As tests/e2e/journal_gaps.cpp list-scopes draws: the program's own push and pop, then a
+  // list pushing and translating, more transforms, and a list popping.
+  Stream d;
+  d.cmd("glNewList").i(1).i(0x1300);
+  d.cmd("glPushMatrix");
+  d.cmd("glTranslatef").f(0.3f).f(0.2f).f(0);
+  d.cmd("glEndList");
+  d.cmd("glNewList").i(2).i(0x1300);
+  d.cmd("glPopMatrix");
+  d.cmd("glEndList");
+  d.cmd("glNewList").i(3).i(0x1300);
+  d.cmd("glBegin").i(7);
+  d.cmd("glNormal3f").f(0).f(0).f(1);
+  d.cmd("glVertex2f").f(0).f(0);
+  d.cmd("glEnd");
+  d.cmd("glEndList");
+  std::vector<std::vector<uint8_t>> frames{started(), d.take()};
+  d.cmd("glNewList").i(4).i(0x1300);
+  d.cmd("glPushMatrix");
+  d.cmd("glScalef").f(0.5f).f(0.5f).f(1);
+  d.cmd("glEndList");
+  frames.push_back(d.take());
+  for (int f = 0; f < 40; ++f) {
+    Stream s;
+    if (f == 1) s.cmd("glCallList").i(4);  // left open
+    if (f == 2) {
+      s.cmd("glPushAttrib").i(0x2000);  // left open
+      s.cmd("glEnable").i(0x0B50);
+    }
+    s.cmd("glPushMatrix");
+    s.cmd("glRotatef").f(static_cast<float>(f)).f(0).f(0).f(1);
+    s.cmd("glCallList").i(3);
+    s.cmd("glPopMatrix");
+    s.cmd("glCallList").i(1);
+    s.cmd("glRotatef").f(static_cast<float>(-f)).f(0).f(0).f(1);
+    s.cmd("glScalef").f(0.3f).f(0.3f).f(1);
+    s.cmd("glCallList").i(3);
+    s.cmd("glCallList").i(2);
+    frames.push_back(s.take());
+  }
+  Stream rest;
+  rest.cmd("glCallList").i(2);
+  rest.cmd("glPopAttrib");
+  auto l = checkJoin(frames, rest.take());
+  EXPECT_EQ(count(l, "glCallList"), 2u);  // the open push, the current normal
+}
+
+TEST(Journal, ShareGroupsRebuildSharedObjectsOnceAndEachContextsOwnState) {
+  // Contexts 1 and 2 share objects, 3 does not (its texture 5 is another object). Context 1,
+  // which made the shared texture and buffer, is destroyed; 2 keeps using them.
+  Stream s;
+  start(s);
+  s.cmd("glGenTextures").i(1).names({5});
+  s.cmd("glBindTexture").i(kTex2D).i(5);
+  texImage(s, 0, 1);
+  s.cmd("glGenBuffers").i(1).names({7});
+  s.cmd("glBindBuffer").i(0x8892).i(7);
+  s.cmd("glBufferData").i(0x8892).q(4).p({1, 2, 3, 4}).i(0x88E4);
+  s.special(nd::kRecContextCreate, {2, 1}).special(nd::kRecMakeCurrent, {2});
+  s.cmd("glBindTexture").i(kTex2D).i(5);  // the shared one: no upload of its own
+  s.cmd("glEnable").i(0x0B71);            // context 2's own state
+  s.special(nd::kRecContextCreate, {3, 0}).special(nd::kRecMakeCurrent, {3});
+  s.cmd("glGenTextures").i(1).names({5});
+  s.cmd("glBindTexture").i(kTex2D).i(5);
+  texImage(s, 0, 9);
+  s.special(nd::kRecMakeCurrent, {0});
+  s.special(nd::kRecContextDestroy, {1});
+  s.special(nd::kRecMakeCurrent, {2});
+  s.cmd("glBindBuffer").i(0x8892).i(7);  // still there for context 2
+  s.cmd("glBufferSubData").i(0x8892).q(0).q(2).p({5, 5});
+  journal::Journal j;
+  ASSERT_TRUE(j.add(s.take()));
+  j.endFrame(1);
+  auto l = listing(j.snapshot());
+  EXPECT_EQ(count(l, "ContextCreate"), 3u);
+  EXPECT_EQ(count(l, "glTexImage2D"), 2u);  // the shared texture once, context 3's own
+  EXPECT_EQ(count(l, "glBufferData"), 1u);
+  EXPECT_EQ(count(l, "glBufferSubData"), 1u);
+  EXPECT_EQ(count(l, "glEnable"), 1u);
+  EXPECT_EQ(count(l, "glBindTexture"), 3u);  // 1's for its upload, 2's, 3's
+  EXPECT_EQ(j.stats().live_objects, 3u);
+  // Context 2 goes too: the group's objects with it; context 3's texture stays.
+  Stream t;
+  t.special(nd::kRecMakeCurrent, {0});
+  t.special(nd::kRecContextDestroy, {2});
+  t.special(nd::kRecMakeCurrent, {3});
+  ASSERT_TRUE(j.add(t.take()));
+  j.endFrame(2);
+  l = listing(j.snapshot());
+  EXPECT_EQ(count(l, "ContextCreate"), 1u);
+  EXPECT_EQ(count(l, "glTexImage2D"), 1u);
+  EXPECT_EQ(count(l, "glBufferData"), 0u);
+  EXPECT_EQ(j.stats().live_objects, 1u);
+}
+
+TEST(Journal, RenderTargetsInIntegerAndStencilFormats) {
+  // Integer textures and renderbuffers are read back as integers, a stencil-only texture as
+  // stencil indices; a stencil-only renderbuffer and a multisampled integer one are not
+  // listed (the shim reads renderbuffers through a colour, depth or depth-stencil
+  // attachment and resolves multisampled ones with a blit).
+  constexpr uint32_t kFb = 0x8D40, kRb = 0x8D41, kColor0 = 0x8CE0, kStencilAtt = 0x8D20;
+  Stream s;
+  start(s);
+  s.cmd("glGenFramebuffers").i(1).names({1});
+  s.cmd("glBindFramebuffer").i(kFb).i(1);
+  s.cmd("glGenTextures").i(2).names({5, 6});
+  s.cmd("glBindTexture").i(kTex2D).i(5);
+  s.cmd("glTexStorage2D").i(kTex2D).i(1).i(0x8D7C).i(8).i(8);  // RGBA8UI
+  s.cmd("glFramebufferTexture2D").i(kFb).i(kColor0).i(kTex2D).i(5).i(0);
+  s.cmd("glBindTexture").i(kTex2D).i(6);
+  s.cmd("glTexStorage2D").i(kTex2D).i(1).i(0x8D48).i(8).i(8);  // STENCIL_INDEX8
+  s.cmd("glFramebufferTexture2D").i(kFb).i(kStencilAtt).i(kTex2D).i(6).i(0);
+  s.cmd("glGenRenderbuffers").i(3).names({1, 2, 3});
+  s.cmd("glBindRenderbuffer").i(kRb).i(1);
+  s.cmd("glRenderbufferStorage").i(kRb).i(0x8235).i(8).i(8);  // R32I
+  s.cmd("glFramebufferRenderbuffer").i(kFb).i(kColor0 + 1).i(kRb).i(1);
+  s.cmd("glBindRenderbuffer").i(kRb).i(2);
+  s.cmd("glRenderbufferStorage").i(kRb).i(0x8D48).i(8).i(8);  // STENCIL_INDEX8
+  s.cmd("glFramebufferRenderbuffer").i(kFb).i(kStencilAtt).i(kRb).i(2);
+  s.cmd("glBindRenderbuffer").i(kRb).i(3);
+  s.cmd("glRenderbufferStorageMultisample").i(kRb).i(4).i(0x8D7C).i(8).i(8);
+  s.cmd("glFramebufferRenderbuffer").i(kFb).i(kColor0 + 2).i(kRb).i(3);
+  journal::Journal j;
+  ASSERT_TRUE(j.add(s.take()));
+  j.endFrame(1);
+  auto targets = j.renderTargets();
+  auto find = [&](uint32_t target, uint32_t name) -> const journal::Journal::RenderTarget* {
+    for (const auto& t : targets)
+      if (t.target == target && t.name == name) return &t;
+    return nullptr;
+  };
+  EXPECT_EQ(targets.size(), 3u);
+  const auto* ui = find(kTex2D, 5);
+  ASSERT_TRUE(ui);
+  EXPECT_EQ(ui->format, 0x8D99u);  // RGBA_INTEGER
+  EXPECT_EQ(ui->type, kUByte);
+  const auto* st = find(kTex2D, 6);
+  ASSERT_TRUE(st);
+  EXPECT_EQ(st->format, 0x1901u);  // STENCIL_INDEX
+  const auto* ri = find(kRb, 1);
+  ASSERT_TRUE(ri);
+  EXPECT_EQ(ri->format, 0x8D94u);  // RED_INTEGER
+  EXPECT_EQ(ri->type, 0x1404u);    // INT
+  EXPECT_FALSE(find(kRb, 2));
+  EXPECT_FALSE(find(kRb, 3));
+  uint32_t fmt = 0, type = 0;
+  EXPECT_TRUE(journal::Journal::transferFormat(0x823C, &fmt, &type));  // RG32UI
+  EXPECT_EQ(fmt, 0x8228u);
+  EXPECT_EQ(type, 0x1405u);
+  EXPECT_FALSE(journal::Journal::transferFormat(0x8D46, &fmt, &type));  // STENCIL_INDEX1
+}
+
+TEST(JournalCalls, RandomPushesPopsAndCallsAcrossJoinPoints) {
+  // Seeded random programs of matrix and attribute pushes and pops, at the top and in lists
+  // (balanced in a list, left open, popping what came before, nested), with translations,
+  // enables and matrix-mode switches in between: joined at several frames, the snapshot and
+  // the rest of the stream must give the whole stream's state, stacks included.
+  Stream d;
+  auto list = [&](uint32_t n, auto&& body) {
+    d.cmd("glNewList").i(n).i(0x1300);
+    body();
+    d.cmd("glEndList");
+  };
+  list(1, [&] {
+    d.cmd("glPushMatrix");
+    d.cmd("glTranslatef").f(1).f(0).f(0);
+  });
+  list(2, [&] { d.cmd("glPopMatrix"); });
+  list(3, [&] {
+    d.cmd("glPopMatrix");
+    d.cmd("glPushMatrix");
+    d.cmd("glScalef").f(0.5f).f(2).f(1);
+  });
+  list(4, [&] {
+    d.cmd("glPushAttrib").i(0x2000);
+    d.cmd("glEnable").i(0x0B50);
+  });
+  list(5, [&] {
+    d.cmd("glDisable").i(0x0B71);
+    d.cmd("glPopAttrib");
+  });
+  list(6, [&] { d.cmd("glTranslatef").f(0).f(1).f(0); });
+  list(7, [&] {
+    d.cmd("glCallList").i(1);
+    d.cmd("glCallList").i(6);
+  });
+  list(8, [&] {
+    d.cmd("glPushMatrix");
+    d.cmd("glTranslatef").f(0).f(0).f(3);
+    d.cmd("glPopMatrix");
+    d.cmd("glShadeModel").i(0x1D00);
+  });
+  const auto defs = d.take();
+  for (uint32_t seed = 1; seed <= 16; ++seed) {
+    uint32_t x = seed * 2654435761u;
+    auto rnd = [&](uint32_t n) {
+      x = x * 1664525u + 1013904223u;
+      return (x >> 16) % n;
+    };
+    std::vector<std::vector<uint8_t>> frames{started(), defs};
+    for (int f = 0; f < 30; ++f) {
+      Stream s;
+      for (int k = 0; k < 8; ++k) {
+        switch (rnd(9)) {
+          case 0:
+            s.cmd("glPushMatrix");
+            break;
+          case 1:
+            s.cmd("glPopMatrix");
+            break;
+          case 2:
+            s.cmd("glTranslatef").f(static_cast<float>(rnd(5))).f(0).f(1);
+            break;
+          case 3:
+            s.cmd("glPushAttrib").i(0x2000);
+            break;
+          case 4:
+            s.cmd("glPopAttrib");
+            break;
+          case 5:
+            s.cmd(rnd(2) ? "glEnable" : "glDisable").i(rnd(2) ? 0x0B71 : 0x0BE2);
+            break;
+          case 6:
+            s.cmd("glMatrixMode").i(rnd(4) ? 0x1700 : 0x1701);
+            break;
+          default:
+            s.cmd("glCallList").i(1 + rnd(8));
+        }
+      }
+      frames.push_back(s.take());
+    }
+    for (size_t join : {4u, 11u, 19u, 31u}) {
+      std::vector<std::vector<uint8_t>> head(frames.begin(),
+                                             frames.begin() + static_cast<std::ptrdiff_t>(join));
+      std::vector<uint8_t> rest;
+      for (size_t k = join; k < frames.size(); ++k)
+        rest.insert(rest.end(), frames[k].begin(), frames[k].end());
+      SCOPED_TRACE("seed " + std::to_string(seed) + ", joined after " + std::to_string(join));
+      checkJoin(head, rest);
+    }
+  }
+}
+
+// Cases the random programs above found (the journal before them got each wrong).
+TEST(JournalCalls, APendingPushKeepsWhatItsPopWillRestoreAcrossCompactions) {
+  // Compacted while the glPushAttrib is open: the enable before it must stay, the pop
+  // that comes later puts it back over the one inside.
+  Stream a, b, c;
+  a.cmd("glEnable").i(0x0BE2);
+  b.cmd("glPushAttrib").i(0x2000);
+  b.cmd("glEnable").i(0x0BE2);
+  c.cmd("glPopAttrib");
+  checkJoin({started(), a.take(), b.take(), c.take()}, {});
+  Stream d;
+  d.cmd("glPushMatrix");  // the same for a matrix: the translation before the push
+  checkJoin({started(), Stream().cmd("glTranslatef").f(1).f(0).f(0).take(), d.take(),
+             Stream().cmd("glLoadIdentity").take()},
+            Stream().cmd("glPopMatrix").take());
+}
+
+TEST(JournalCalls, PopAttribOfTheEnableBitLeavesTheMatrixMode) {
+  // GL_ENABLE_BIT holds no matrix mode (GL_TRANSFORM_BIT does): after the pop the mode is
+  // still the projection, so the list's glPopMatrix pops that (empty) stack, and the
+  // modelview push stays open.
+  Stream d;
+  d.cmd("glNewList").i(1).i(0x1300);
+  d.cmd("glPushMatrix");
+  d.cmd("glTranslatef").f(1).f(0).f(0);
+  d.cmd("glEndList");
+  d.cmd("glNewList").i(2).i(0x1300);
+  d.cmd("glPopMatrix");
+  d.cmd("glEndList");
+  Stream a, b, c;
+  a.cmd("glPushAttrib").i(0x2000);
+  b.cmd("glCallList").i(1);
+  b.cmd("glMatrixMode").i(0x1701);
+  b.cmd("glPopAttrib");
+  c.cmd("glCallList").i(2);
+  checkJoin({started(), d.take(), a.take(), b.take(), c.take()}, {});
+}
+
+TEST(JournalCalls, APopPopsTheStackOfTheMatrixModeAtThePop) {
+  // The modelview push of frame 1 is popped in frame 4 after a projection push; the mode
+  // set to modelview before that pop must stay even though a later glMatrixMode sets the
+  // same (the pair is kept for the list's glShadeModel inside it).
+  Stream d;
+  d.cmd("glNewList").i(8).i(0x1300);
+  d.cmd("glPushMatrix");
+  d.cmd("glTranslatef").f(0).f(0).f(3);
+  d.cmd("glPopMatrix");
+  d.cmd("glShadeModel").i(0x1D00);
+  d.cmd("glEndList");
+  Stream a, b, c, e;
+  a.cmd("glPushMatrix");
+  b.cmd("glCallList").i(8);
+  c.cmd("glMatrixMode").i(0x1701);
+  c.cmd("glPushMatrix");
+  c.cmd("glMatrixMode").i(0x1700);
+  e.cmd("glPopMatrix");
+  e.cmd("glMatrixMode").i(0x1700);
+  checkJoin({started(), d.take(), a.take(), b.take(), c.take(), e.take()}, {});
 }

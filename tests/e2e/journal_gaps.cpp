@@ -1,0 +1,411 @@
+// journal_gaps: programs whose state a late joiner could not rebuild from the state journal
+// before issue 9's gaps were closed; tests/e2e/journal_gaps.sh records each, replays it from
+// a later frame (the frames before only feeding the journal) and compares with the master.
+//
+//   journal_gaps MODE [FRAMES]   MODE:
+//   orphan-buffer  a vertex array whose buffers (vertices given after the pointer, a sub-range
+//                  rewritten, indices) are deleted in frame 0 while it is not bound: GL keeps
+//                  their storage for the vertex array, drawn with every frame.
+//   list-scopes    display lists that leave a glPushMatrix / glPushAttrib open and lists that
+//                  pop them later: a scale pushed by a call in frame 1 lasts until a call pops
+//                  it in frame 20; lighting enabled inside a glPushAttrib(GL_ENABLE_BIT) of
+//                  frame 2 until a list pops it in frame 24; every frame a list pushes and
+//                  translates and another pops around the drawing.
+//   share-group    a texture, a buffer and a display list made in context 1; context 2,
+//                  sharing its objects, is made and current, context 1 is destroyed, and
+//                  context 2 draws with them every frame (issue 9 gap b).
+//   int-targets    frame 0 draws into an RGBA8UI texture (glTexStorage2D), an R32I
+//                  renderbuffer and a STENCIL_INDEX8 texture of one framebuffer; every frame
+//                  copies the renderbuffer into a texture and draws all three onto the window
+//                  (their pixels come from the journal's read-back: issue 9 gap c).
+//
+// 64x64 GLX window, the picture changing every frame. Exit 0 after FRAMES swaps, 2 on a bad
+// argument, 1 when GL lacks what the mode needs or glGetError reports an error.
+#define GL_GLEXT_PROTOTYPES 1
+#include <GL/gl.h>
+#include <GL/glext.h>
+#include <GL/glx.h>
+#include <X11/Xlib.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+
+namespace {
+
+constexpr int kSize = 64;
+Display* g_dpy = nullptr;
+Window g_win = 0;
+GLXContext g_ctx = nullptr;
+GLXFBConfig g_cfg = nullptr;
+
+[[noreturn]] void die(const char* what) {
+  std::fprintf(stderr, "journal_gaps: %s\n", what);
+  std::exit(1);
+}
+
+void openWindow() {
+  g_dpy = XOpenDisplay(nullptr);
+  if (!g_dpy) die("cannot open the X display");
+  int attrs[] = {GLX_RENDER_TYPE,
+                 GLX_RGBA_BIT,
+                 GLX_DRAWABLE_TYPE,
+                 GLX_WINDOW_BIT,
+                 GLX_DOUBLEBUFFER,
+                 True,
+                 GLX_RED_SIZE,
+                 8,
+                 GLX_GREEN_SIZE,
+                 8,
+                 GLX_BLUE_SIZE,
+                 8,
+                 GLX_ALPHA_SIZE,
+                 8,
+                 GLX_DEPTH_SIZE,
+                 24,
+                 None};
+  int n = 0;
+  GLXFBConfig* cfgs = glXChooseFBConfig(g_dpy, DefaultScreen(g_dpy), attrs, &n);
+  if (!cfgs || n == 0) die("no RGBA8 double-buffered GLX config");
+  XVisualInfo* vi = glXGetVisualFromFBConfig(g_dpy, cfgs[0]);
+  XSetWindowAttributes swa{};
+  swa.colormap = XCreateColormap(g_dpy, RootWindow(g_dpy, vi->screen), vi->visual, AllocNone);
+  g_win = XCreateWindow(g_dpy, RootWindow(g_dpy, vi->screen), 0, 0, kSize, kSize, 0, vi->depth,
+                        InputOutput, vi->visual, CWColormap, &swa);
+  XMapWindow(g_dpy, g_win);
+  g_ctx = glXCreateNewContext(g_dpy, cfgs[0], GLX_RGBA_TYPE, nullptr, True);  // compatibility
+  if (!g_ctx) die("cannot create a GL context");
+  glXMakeCurrent(g_dpy, g_win, g_ctx);
+  g_cfg = cfgs[0];
+  XFree(vi);
+  XFree(cfgs);
+  glViewport(0, 0, kSize, kSize);
+}
+
+GLuint shader(GLenum type, const char* src) {
+  GLuint s = glCreateShader(type);
+  glShaderSource(s, 1, &src, nullptr);
+  glCompileShader(s);
+  GLint ok = 0;
+  glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
+  if (!ok) die("a shader does not compile");
+  return s;
+}
+
+// A buffer deleted while a vertex array that is not bound holds it (issue 9 gap f).
+struct OrphanBuffer {
+  GLuint vao = 0, prog = 0;
+  GLint offset = -1;
+  void setup() {
+    const char* vs =
+        "#version 330\n"
+        "layout(location = 0) in vec2 pos; layout(location = 1) in vec3 color;\n"
+        "uniform vec2 offset; out vec3 c;\n"
+        "void main() { c = color; gl_Position = vec4(pos + offset, 0.0, 1.0); }\n";
+    const char* fs =
+        "#version 330\n"
+        "in vec3 c; out vec4 o; void main() { o = vec4(c, 1.0); }\n";
+    prog = glCreateProgram();
+    glAttachShader(prog, shader(GL_VERTEX_SHADER, vs));
+    glAttachShader(prog, shader(GL_FRAGMENT_SHADER, fs));
+    glLinkProgram(prog);
+    offset = glGetUniformLocation(prog, "offset");
+    GLuint bufs[3];
+    glGenBuffers(3, bufs);
+    glGenVertexArrays(1, &vao);
+    glBindVertexArray(vao);
+    // Positions: the pointer first, the data after it, then a sub-range rewritten.
+    glBindBuffer(GL_ARRAY_BUFFER, bufs[0]);
+    glVertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, 0, nullptr);
+    glEnableVertexAttribArray(0);
+    const float pos[] = {-0.6f, -0.6f, 0.6f, -0.6f, 0.6f, 0.6f, -0.6f, 0.6f};
+    glBufferData(GL_ARRAY_BUFFER, sizeof pos, pos, GL_STATIC_DRAW);
+    const float moved[] = {0.9f, 0.9f};
+    glBufferSubData(GL_ARRAY_BUFFER, 4 * sizeof(float), sizeof moved, moved);
+    // Colours through a vertex buffer binding (GL 4.3), their data uploaded after it too.
+    glBindVertexBuffer(1, bufs[1], 0, 3 * sizeof(float));
+    glVertexAttribFormat(1, 3, GL_FLOAT, GL_FALSE, 0);
+    glVertexAttribBinding(1, 1);
+    glEnableVertexAttribArray(1);
+    const float col[] = {1, 0, 0, 0, 1, 0, 0, 0, 1, 1, 1, 0};
+    glBindBuffer(GL_ARRAY_BUFFER, bufs[1]);
+    glBufferData(GL_ARRAY_BUFFER, sizeof col, col, GL_STATIC_DRAW);
+    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, bufs[2]);
+    const GLubyte idx[] = {0, 1, 2, 0, 2, 3};
+    glBufferData(GL_ELEMENT_ARRAY_BUFFER, sizeof idx, idx, GL_STATIC_DRAW);
+    glBindVertexArray(0);
+    glBindBuffer(GL_ARRAY_BUFFER, 0);
+    glDeleteBuffers(3, bufs);  // the vertex array keeps them
+  }
+  void frame(int f) {
+    glClearColor(0.1f, 0.1f, 0.1f + 0.02f * static_cast<float>(f % 20), 1);
+    glClear(GL_COLOR_BUFFER_BIT);
+    glUseProgram(prog);
+    glUniform2f(offset, 0.01f * static_cast<float>(f % 30) - 0.15f, 0);
+    glBindVertexArray(vao);
+    glDrawElements(GL_TRIANGLES, 6, GL_UNSIGNED_BYTE, nullptr);
+    glBindVertexArray(0);
+    glUseProgram(0);
+  }
+};
+
+// Display lists whose calls cross push/pop scopes (issue 9 gap a).
+struct ListScopes {
+  enum : GLuint { kPushScale = 1, kPop, kPushMove, kPopAttrib, kQuad };
+  void setup() {
+    glNewList(kPushScale, GL_COMPILE);
+    glPushMatrix();
+    glScalef(0.5f, 0.5f, 1);
+    glEndList();
+    glNewList(kPop, GL_COMPILE);
+    glPopMatrix();
+    glEndList();
+    glNewList(kPushMove, GL_COMPILE);
+    glPushMatrix();
+    glTranslatef(0.3f, 0.2f, 0);
+    glEndList();
+    glNewList(kPopAttrib, GL_COMPILE);
+    glColor3f(0.2f, 0.9f, 0.4f);
+    glPopAttrib();
+    glEndList();
+    glNewList(kQuad, GL_COMPILE);
+    glBegin(GL_QUADS);
+    glNormal3f(0, 0, 1);
+    glVertex2f(-0.5f, -0.5f);
+    glVertex2f(0.5f, -0.5f);
+    glVertex2f(0.5f, 0.5f);
+    glVertex2f(-0.5f, 0.5f);
+    glEnd();
+    glEndList();
+    const float diffuse[] = {1, 0.6f, 0.2f, 1};
+    glLightfv(GL_LIGHT0, GL_DIFFUSE, diffuse);
+    glEnable(GL_LIGHT0);
+    glMatrixMode(GL_MODELVIEW);
+    glLoadIdentity();
+  }
+  void frame(int f) {
+    if (f == 1) glCallList(kPushScale);  // open until frame 20
+    if (f == 2) {
+      glPushAttrib(GL_ENABLE_BIT);  // popped by a list in frame 24
+      glEnable(GL_LIGHTING);
+    }
+    if (f == 20) glCallList(kPop);
+    if (f == 24) glCallList(kPopAttrib);
+    glClearColor(0.05f * static_cast<float>(f % 10), 0.1f, 0.2f, 1);
+    glClear(GL_COLOR_BUFFER_BIT);
+    glColor3f(0.9f, 0.3f, 0.3f);
+    glPushMatrix();
+    glRotatef(static_cast<float>(f) * 7.0f, 0, 0, 1);
+    glCallList(kQuad);
+    glPopMatrix();
+    glCallList(kPushMove);  // pushed by one list, popped by another
+    glRotatef(static_cast<float>(f) * -5.0f, 0, 0, 1);
+    glScalef(0.3f, 0.3f, 1);
+    glCallList(kQuad);
+    glCallList(kPop);
+  }
+};
+
+// Objects made in a context that is gone, used by the one sharing them (issue 9 gap b).
+struct ShareGroup {
+  GLuint tex = 0, vbo = 0, list = 0;
+  void setup() {
+    glGenTextures(1, &tex);
+    glBindTexture(GL_TEXTURE_2D, tex);
+    const GLubyte px[] = {255, 40, 40, 255, 40, 255, 40, 255, 40, 40, 255, 255, 250, 250, 40, 255};
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, 2, 2, 0, GL_RGBA, GL_UNSIGNED_BYTE, px);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    glGenBuffers(1, &vbo);
+    glBindBuffer(GL_ARRAY_BUFFER, vbo);
+    const float v[] = {-0.7f, -0.7f, 0, 0, 0.7f, -0.7f, 1, 0, 0.7f, 0.7f, 1, 1, -0.7f, 0.7f, 0, 1};
+    glBufferData(GL_ARRAY_BUFFER, sizeof v, v, GL_STATIC_DRAW);
+    list = glGenLists(1);
+    glNewList(list, GL_COMPILE);
+    glRotatef(15, 0, 0, 1);
+    glEndList();
+    // The second context shares them; the first goes.
+    GLXContext second = glXCreateNewContext(g_dpy, g_cfg, GLX_RGBA_TYPE, g_ctx, True);
+    if (!second) die("cannot create a sharing context");
+    glXMakeCurrent(g_dpy, g_win, second);
+    glXDestroyContext(g_dpy, g_ctx);
+    g_ctx = second;
+    glViewport(0, 0, kSize, kSize);
+    glBindBuffer(GL_ARRAY_BUFFER, vbo);
+    glVertexPointer(2, GL_FLOAT, 16, nullptr);
+    glTexCoordPointer(2, GL_FLOAT, 16, reinterpret_cast<const void*>(8));
+    glEnableClientState(GL_VERTEX_ARRAY);
+    glEnableClientState(GL_TEXTURE_COORD_ARRAY);
+    glBindTexture(GL_TEXTURE_2D, tex);
+    glEnable(GL_TEXTURE_2D);
+  }
+  void frame(int f) {
+    glClearColor(0.1f, 0.02f * static_cast<float>(f % 25), 0.2f, 1);
+    glClear(GL_COLOR_BUFFER_BIT);
+    glLoadIdentity();
+    glCallList(list);
+    glTranslatef(0.01f * static_cast<float>(f % 20), 0, 0);
+    glDrawArrays(GL_TRIANGLE_FAN, 0, 4);
+  }
+};
+
+GLuint program(const char* vs, const char* fs) {
+  GLuint p = glCreateProgram();
+  glAttachShader(p, shader(GL_VERTEX_SHADER, vs));
+  glAttachShader(p, shader(GL_FRAGMENT_SHADER, fs));
+  glLinkProgram(p);
+  GLint ok = 0;
+  glGetProgramiv(p, GL_LINK_STATUS, &ok);
+  if (!ok) die("a program does not link");
+  return p;
+}
+
+// Integer and stencil render targets drawn once (issue 9 gap c).
+struct IntTargets {
+  static constexpr int kT = 32;
+  GLuint fb = 0, utex = 0, stex = 0, rb = 0, icopy = 0, show = 0, vao = 0;
+  GLint shift = -1;
+  static void nearest(GLuint t) {
+    glBindTexture(GL_TEXTURE_2D, t);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+  }
+  void setup() {
+    // A triangle strip over the whole target from gl_VertexID: no buffers.
+    const char* vs =
+        "#version 430\n"
+        "out vec2 uv;\n"
+        "void main() { vec2 p = vec2(gl_VertexID & 1, gl_VertexID >> 1);\n"
+        "  uv = p; gl_Position = vec4(p * 2.0 - 1.0, 0.0, 1.0); }\n";
+    const char* draw_fs =
+        "#version 430\n"
+        "in vec2 uv; layout(location = 0) out uvec4 o0; layout(location = 1) out ivec4 o1;\n"
+        "void main() { o0 = uvec4(uv * 250.0, 77u, 200u);\n"
+        "  o1 = ivec4(int(uv.x * 40.0) - int(uv.y * 90.0) - 7, 0, 0, 0); }\n";
+    const char* show_fs =
+        "#version 430\n"
+        "in vec2 uv; out vec4 o; uniform vec2 shift;\n"
+        "layout(binding = 0) uniform usampler2D u; layout(binding = 1) uniform isampler2D i;\n"
+        "layout(binding = 2) uniform usampler2D s;\n"
+        "void main() { ivec2 t = ivec2(fract(uv + shift) * 32.0);\n"
+        "  uvec4 a = texelFetch(u, t, 0); int b = texelFetch(i, t, 0).r;\n"
+        "  uint c = texelFetch(s, t, 0).r;\n"
+        "  o = vec4(vec2(a.rg) / 255.0, float(b + 100) / 200.0, float(c) / 255.0); }\n";
+    GLuint draw = program(vs, draw_fs);
+    show = program(vs, show_fs);
+    shift = glGetUniformLocation(show, "shift");
+    glGenVertexArrays(1, &vao);
+    glBindVertexArray(vao);
+    GLuint t[3];
+    glGenTextures(3, t);
+    utex = t[0];
+    stex = t[1];
+    icopy = t[2];
+    nearest(utex);
+    glTexStorage2D(GL_TEXTURE_2D, 1, GL_RGBA8UI, kT, kT);
+    nearest(stex);
+    glTexStorage2D(GL_TEXTURE_2D, 1, GL_STENCIL_INDEX8, kT, kT);
+    nearest(icopy);
+    glTexStorage2D(GL_TEXTURE_2D, 1, GL_R32I, kT, kT);
+    glGenRenderbuffers(1, &rb);
+    glBindRenderbuffer(GL_RENDERBUFFER, rb);
+    glRenderbufferStorage(GL_RENDERBUFFER, GL_R32I, kT, kT);
+    glGenFramebuffers(1, &fb);
+    glBindFramebuffer(GL_FRAMEBUFFER, fb);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, utex, 0);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT1, GL_RENDERBUFFER, rb);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_STENCIL_ATTACHMENT, GL_TEXTURE_2D, stex, 0);
+    if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+      die("the integer and stencil framebuffer is not complete");
+    const GLenum bufs[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
+    glDrawBuffers(2, bufs);
+    glViewport(0, 0, kT, kT);
+    const GLuint zero[] = {5, 6, 7, 8};
+    const GLint minus[] = {-50, 0, 0, 0};
+    glClearBufferuiv(GL_COLOR, 0, zero);
+    glClearBufferiv(GL_COLOR, 1, minus);
+    glClearStencil(3);
+    glClear(GL_STENCIL_BUFFER_BIT);
+    glEnable(GL_STENCIL_TEST);
+    glStencilFunc(GL_ALWAYS, 0x5A, 0xFF);
+    glStencilOp(GL_REPLACE, GL_REPLACE, GL_REPLACE);
+    glUseProgram(draw);
+    glDrawArrays(GL_TRIANGLES, 0, 3);  // half of it: the other half keeps the clear values
+    glDisable(GL_STENCIL_TEST);
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    glViewport(0, 0, kSize, kSize);
+  }
+  void frame(int f) {
+    glCopyImageSubData(rb, GL_RENDERBUFFER, 0, 0, 0, 0, icopy, GL_TEXTURE_2D, 0, 0, 0, 0, kT, kT,
+                       1);
+    glClearColor(0.2f, 0.1f, 0.02f * static_cast<float>(f % 30), 1);
+    glClear(GL_COLOR_BUFFER_BIT);
+    glUseProgram(show);
+    glUniform2f(shift, 0.03f * static_cast<float>(f % 33), 0);
+    glActiveTexture(GL_TEXTURE0);
+    glBindTexture(GL_TEXTURE_2D, utex);
+    glActiveTexture(GL_TEXTURE1);
+    glBindTexture(GL_TEXTURE_2D, icopy);
+    glActiveTexture(GL_TEXTURE2);
+    glBindTexture(GL_TEXTURE_2D, stex);
+    glActiveTexture(GL_TEXTURE0);
+    glDrawArrays(GL_TRIANGLE_STRIP, 0, 4);
+  }
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    std::fprintf(
+        stderr, "usage: journal_gaps orphan-buffer|list-scopes|share-group|int-targets [FRAMES]\n");
+    return 2;
+  }
+  const std::string mode = argv[1];
+  const int frames = argc > 2 ? std::atoi(argv[2]) : 30;
+  if (frames <= 0) {
+    std::fprintf(stderr, "journal_gaps: FRAMES must be a positive number, not '%s'\n", argv[2]);
+    return 2;
+  }
+  if (mode != "orphan-buffer" && mode != "list-scopes" && mode != "share-group" &&
+      mode != "int-targets") {
+    std::fprintf(stderr,
+                 "journal_gaps: unknown mode '%s'; modes: orphan-buffer list-scopes share-group "
+                 "int-targets\n",
+                 mode.c_str());
+    return 2;
+  }
+  openWindow();
+  OrphanBuffer ob;
+  ListScopes ls;
+  ShareGroup sg;
+  IntTargets it;
+  if (mode == "orphan-buffer")
+    ob.setup();
+  else if (mode == "list-scopes")
+    ls.setup();
+  else if (mode == "share-group")
+    sg.setup();
+  else
+    it.setup();
+  for (int f = 0; f < frames; ++f) {
+    if (mode == "orphan-buffer")
+      ob.frame(f);
+    else if (mode == "list-scopes")
+      ls.frame(f);
+    else if (mode == "share-group")
+      sg.frame(f);
+    else
+      it.frame(f);
+    if (GLenum e = glGetError(); e != GL_NO_ERROR) {
+      std::fprintf(stderr, "journal_gaps: GL error 0x%04X in frame %d of %s\n", e, f, mode.c_str());
+      return 1;
+    }
+    glXSwapBuffers(g_dpy, g_win);
+  }
+  glXMakeCurrent(g_dpy, None, nullptr);
+  glXDestroyContext(g_dpy, g_ctx);
+  XDestroyWindow(g_dpy, g_win);
+  XCloseDisplay(g_dpy);
+  return 0;
+}
