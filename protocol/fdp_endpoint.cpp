@@ -362,6 +362,11 @@ std::optional<std::vector<uint8_t>> FdpReceiver::receive(int timeout_ms, uint32_
   return m;
 }
 
+void FdpReceiver::recycle(std::vector<uint8_t>&& buffer) {
+  std::lock_guard lock(mu_);
+  core_->recycle(std::move(buffer));
+}
+
 void FdpReceiver::sendOob(std::span<const uint8_t> payload) {
   std::lock_guard lock(mu_);
   core_->sendOob(payload, [this](Route r, std::span<const uint8_t> b) { sendRoute(r, b); });

@@ -126,6 +126,9 @@ class FdpReceiver : public EndpointBase {
   // The next message in order; nullopt after timeout_ms (< 0: forever). With `session`, also
   // the session the message belongs to (it changes when a restarted master took over).
   std::optional<std::vector<uint8_t>> receive(int timeout_ms, uint32_t* session = nullptr);
+  // Optional: gives a received message's buffer back for a later message (Receiver::recycle):
+  // no allocation and no page faults per message for a caller that does.
+  void recycle(std::vector<uint8_t>&& buffer);
   void sendOob(std::span<const uint8_t> payload);
   // Says goodbye to the sender (it stops waiting for this receiver at once).
   void leave(std::string_view reason);

@@ -303,8 +303,7 @@ void Receiver::consume(uint32_t msg_id, uint32_t index, uint32_t count,
     asm_id_ = msg_id;
     asm_next_ = 0;
     asm_count_ = count;
-    asm_buf_.clear();
-    asm_buf_.reserve(static_cast<size_t>(count) * payload_size_);
+    startBuffer(static_cast<size_t>(count) * payload_size_);
   }
   asm_buf_.insert(asm_buf_.end(), payload.begin(), payload.end());
   if (++asm_next_ == asm_count_) {
@@ -314,6 +313,47 @@ void Receiver::consume(uint32_t msg_id, uint32_t index, uint32_t count,
     stats_.bytes += asm_buf_.size();
     delivered_.push_back(std::move(asm_buf_));
     asm_buf_ = {};
+  }
+}
+
+void Receiver::startBuffer(size_t need) {
+  asm_buf_.clear();
+  if (asm_buf_.capacity() >= need) return;
+  // The smallest spare that holds the message, if one does.
+  size_t best = spare_.size();
+  for (size_t i = 0; i < spare_.size(); ++i)
+    if (spare_[i].capacity() >= need &&
+        (best == spare_.size() || spare_[i].capacity() < spare_[best].capacity()))
+      best = i;
+  if (best < spare_.size()) {
+    asm_buf_ = std::move(spare_[best]);
+    if (best + 1 != spare_.size()) spare_[best] = std::move(spare_.back());
+    spare_.pop_back();
+    asm_buf_.clear();
+    return;
+  }
+  size_t cap = need;
+  if (recycling_) {
+    cap = 4096;
+    while (cap < need) cap *= 2;
+  }
+  asm_buf_ = {};
+  asm_buf_.reserve(cap);
+}
+
+void Receiver::recycle(std::vector<uint8_t>&& buffer) {
+  recycling_ = true;
+  if (buffer.capacity() == 0) return;
+  std::vector<uint8_t> b = std::move(buffer);
+  buffer = {};
+  b.clear();
+  spare_.push_back(std::move(b));
+  if (spare_.size() > cfg_.spare_buffers) {
+    auto smallest =
+        std::min_element(spare_.begin(), spare_.end(),
+                         [](const auto& x, const auto& y) { return x.capacity() < y.capacity(); });
+    if (smallest + 1 != spare_.end()) *smallest = std::move(spare_.back());
+    spare_.pop_back();
   }
 }
 

@@ -41,6 +41,8 @@ struct ReceiverConfig {
   // coalesce_min_buffers receive buffers are waiting). 0 = off, the default.
   Micros coalesce_wait = 0;
   size_t coalesce_min_buffers = 8;
+  // Most buffers given back with recycle() that are kept for later messages.
+  size_t spare_buffers = 4;
 };
 
 struct ReceiverStats {
@@ -73,8 +75,16 @@ class Receiver {
   void poll(Micros now, const Emit& emit);
   Micros nextDeadline(Micros now) const;
 
-  // The next complete message in order, if any. Popping frees credit.
+  // The next complete message in order, if any. Popping frees credit. The vector is the
+  // caller's: nothing in the receiver refers to it any more.
   std::optional<std::vector<uint8_t>> pop();
+  // Optional: gives a popped message's buffer back once the caller is done with it. A later
+  // message is assembled in it instead of a fresh allocation, whose pages the kernel would
+  // fault in again for every message. Its contents are discarded; at most
+  // config().spare_buffers are kept (the smallest go). Once anything was given back, new
+  // buffers are allocated with a power-of-two capacity, so that later messages fit them.
+  void recycle(std::vector<uint8_t>&& buffer);
+  size_t spareBuffers() const { return spare_.size(); }
   size_t pendingMessages() const { return delivered_.size(); }
 
   // Sends an out-of-band datagram (swap barrier Ready) to the group.
@@ -116,6 +126,7 @@ class Receiver {
   void markMissingUpTo(uint32_t end, Micros now);
   void sampleRepair(Slot& s, Micros now);  // a NACKed seq arrived: update the timeout
   void deliverInOrder();
+  void startBuffer(size_t need);  // asm_buf_ empty with room for `need` bytes
   void consume(uint32_t msg_id, uint32_t index, uint32_t count, std::span<const uint8_t> payload);
   uint32_t computeLimit();
   void sendAck(Micros now, const Emit& emit);
@@ -149,6 +160,8 @@ class Receiver {
   uint32_t asm_id_ = 0, asm_next_ = 0, asm_count_ = 0;
   std::vector<uint8_t> asm_buf_;
   std::deque<std::vector<uint8_t>> delivered_;
+  std::vector<std::vector<uint8_t>> spare_;  // given back by recycle()
+  bool recycling_ = false;                   // recycle() was called at least once
   size_t delivered_bytes_ = 0;
 
   Micros last_join_ = INT64_MIN / 2;

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <random>
 
 namespace glcave::fdp {
 namespace {
@@ -28,6 +29,20 @@ struct Wire {
     std::vector<uint8_t> b;
     encodeWelcome(header(Type::kWelcome, kMe), WelcomeBody{start, 1400, 1 << 20, "r"}, nullptr, b);
     return b;
+  }
+  // Sends `msg` as message `id` from seq `next` on, cut into full fragments.
+  void message(Receiver& rx, uint32_t& next, uint32_t id, const std::vector<uint8_t>& msg,
+               Micros now) {
+    size_t frag = dataPayloadSize(1400, nullptr);
+    uint32_t count = static_cast<uint32_t>(std::max<size_t>(1, (msg.size() + frag - 1) / frag));
+    for (uint32_t i = 0; i < count; ++i) {
+      size_t off = i * frag, len = std::min(frag, msg.size() - off);
+      std::vector<uint8_t> b;
+      encodeData(header(Type::kData),
+                 DataBody{next++, id, i, count, std::span<const uint8_t>(msg).subspan(off, len)},
+                 nullptr, b);
+      rx.onDatagram(b, now);
+    }
   }
   std::vector<uint8_t> data(uint32_t seq, uint32_t msg) {
     std::vector<uint8_t> payload(10, static_cast<uint8_t>(seq));
@@ -179,6 +194,117 @@ TEST(FdpReceiver, KnownDuplicatesAreDroppedBeforeTheCrc) {
     EXPECT_EQ((*msg)[0], static_cast<uint8_t>(10 + m));
   }
   EXPECT_FALSE(rx.pop().has_value());
+}
+
+std::vector<uint8_t> randomBytes(size_t n, uint32_t seed) {
+  std::mt19937 g(seed);
+  std::vector<uint8_t> v(n);
+  for (auto& b : v) b = static_cast<uint8_t>(g());
+  return v;
+}
+
+// A buffer given back with recycle() holds a later message (same memory, exact contents);
+// a message the application still holds is never written to.
+TEST(FdpReceiver, RecycledBuffersAreReusedAndHeldMessagesStayIntact) {
+  ReceiverConfig c;
+  c.node_id = kMe;
+  Receiver rx(c);
+  Wire w;
+  rx.onDatagram(w.welcome(0), 0);
+  uint32_t seq = 0, id = 0;
+  auto m0 = randomBytes(5000, 1);
+  w.message(rx, seq, id++, m0, 10);
+  auto got0 = rx.pop();
+  ASSERT_TRUE(got0);
+  EXPECT_EQ(*got0, m0);
+  const uint8_t* mem0 = got0->data();
+  rx.recycle(std::move(*got0));
+  EXPECT_EQ(rx.spareBuffers(), 1u);
+
+  // Smaller than the recycled buffer: assembled in it.
+  auto m1 = randomBytes(3000, 2);
+  w.message(rx, seq, id++, m1, 20);
+  auto got1 = rx.pop();
+  ASSERT_TRUE(got1);
+  EXPECT_EQ(*got1, m1);
+  EXPECT_EQ(got1->data(), mem0);
+  EXPECT_EQ(rx.spareBuffers(), 0u);
+
+  // got1 is held (not given back): the next messages go elsewhere and leave it alone.
+  const size_t frag = dataPayloadSize(1400, nullptr);
+  auto m2 = randomBytes(2 * frag + 10, 3);  // 3 fragments
+  auto m3 = randomBytes(1, 4);
+  w.message(rx, seq, id++, m2, 30);
+  w.message(rx, seq, id++, m3, 40);
+  auto got2 = rx.pop();
+  auto got3 = rx.pop();
+  ASSERT_TRUE(got2 && got3);
+  EXPECT_EQ(*got2, m2);
+  EXPECT_EQ(*got3, m3);
+  EXPECT_NE(got2->data(), got1->data());
+  EXPECT_NE(got3->data(), got1->data());
+  EXPECT_EQ(*got1, m1);
+
+  // Once recycling, new buffers get power-of-two room: a later, slightly larger message
+  // still fits the one given back.
+  EXPECT_GE(got2->capacity(), 3 * frag);
+  EXPECT_EQ(got2->capacity() & (got2->capacity() - 1), 0u);
+  const uint8_t* mem2 = got2->data();
+  rx.recycle(std::move(*got2));
+  auto m4 = randomBytes(3 * frag - 1, 5);
+  w.message(rx, seq, id++, m4, 50);
+  auto got4 = rx.pop();
+  ASSERT_TRUE(got4);
+  EXPECT_EQ(*got4, m4);
+  EXPECT_EQ(got4->data(), mem2);
+
+  // Larger than every spare: a fresh buffer, and the spare stays for a later small one.
+  rx.recycle(std::move(*got1));
+  auto m5 = randomBytes(100'000, 6);
+  w.message(rx, seq, id++, m5, 60);
+  auto got5 = rx.pop();
+  ASSERT_TRUE(got5);
+  EXPECT_EQ(*got5, m5);
+  EXPECT_NE(got5->data(), mem0);
+  EXPECT_EQ(rx.spareBuffers(), 1u);
+  EXPECT_EQ(*got4, m4);
+}
+
+// Messages queued before the application pops them each have their own buffer, even when
+// they were assembled in recycled ones; the pool keeps the largest spare_buffers buffers.
+TEST(FdpReceiver, RecyclePoolIsBoundedAndQueuedMessagesDoNotShare) {
+  ReceiverConfig c;
+  c.node_id = kMe;
+  c.spare_buffers = 3;
+  Receiver rx(c);
+  Wire w;
+  rx.onDatagram(w.welcome(0), 0);
+  for (size_t k = 1; k <= 5; ++k) {
+    std::vector<uint8_t> b;
+    b.reserve(k * 10'000);
+    rx.recycle(std::move(b));
+  }
+  rx.recycle(std::vector<uint8_t>{});  // nothing to keep
+  EXPECT_EQ(rx.spareBuffers(), 3u);    // 30, 40, 50 kB
+  uint32_t seq = 0, id = 0;
+  std::vector<std::vector<uint8_t>> sent;
+  for (uint32_t k = 0; k < 4; ++k) {  // queued without popping
+    sent.push_back(randomBytes(25'000 + k, 10 + k));
+    w.message(rx, seq, id++, sent.back(), 10 + k);
+  }
+  EXPECT_EQ(rx.spareBuffers(), 0u);
+  std::vector<std::vector<uint8_t>> got;
+  while (auto m = rx.pop()) got.push_back(std::move(*m));
+  ASSERT_EQ(got.size(), 4u);
+  for (size_t k = 0; k < 4; ++k) {
+    EXPECT_EQ(got[k], sent[k]) << k;
+    EXPECT_GE(got[k].capacity(), 25'000u);
+    for (size_t j = 0; j < k; ++j) EXPECT_NE(got[k].data(), got[j].data());
+  }
+  // The three recycled ones held three of the messages.
+  size_t big = 0;
+  for (auto& m : got) big += m.capacity() >= 30'000;
+  EXPECT_GE(big, 3u);
 }
 
 }  // namespace

@@ -132,7 +132,9 @@ int runRecv(Args& args, const NetConfig& net) {
       return 1;
     }
     if (t0 == 0) t0 = fdp::monotonicMicros();
-    if (!sink.add(*m)) continue;
+    bool last = sink.add(*m);
+    rx->recycle(std::move(*m));  // the next message is assembled in it: no page faults
+    if (!last) continue;
     double secs = double(fdp::monotonicMicros() - t0) / 1e6;
     auto st = rx->stats();
     bool ok = sink.match();

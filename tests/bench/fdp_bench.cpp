@@ -75,7 +75,9 @@ int runRecv(const bench::Flags& f) {
   while (true) {
     auto m = rx->receive(20000);
     if (!m) return std::fprintf(stderr, "fdp_bench recv %s: timed out\n", rc.name.c_str()), 1;
-    if (sink.add(*m)) break;
+    bool last = sink.add(*m);
+    rx->recycle(std::move(*m));
+    if (last) break;
   }
   sink.print("fdp_lat_recv", rc.name);
   rx->leave("end of stream");
