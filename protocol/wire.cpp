@@ -8,6 +8,7 @@
 
 #if defined(__x86_64__)
 #include <nmmintrin.h>
+#include <wmmintrin.h>
 #endif
 
 namespace glcave::fdp {
@@ -132,6 +133,90 @@ __attribute__((target("sse4.2"))) uint32_t crc32cHardware(const uint8_t* p, size
 }
 bool haveSse42() {
   static const bool have = __builtin_cpu_supports("sse4.2");
+  return have;
+}
+
+// With a carry-less multiply the lanes can have any length: a 1 400-byte datagram is cut
+// into three lanes of ~456 bytes (instead of three 128-byte blocks and a serial tail of
+// ~250 bytes), and joining costs two independent multiplies instead of chained lookups.
+//
+// In the bit-reflected representation the crc32 instruction applied to a 64-bit v with a
+// zero state gives v(x) * x^32 mod P, and the carry-less product of two 32-bit values a, b
+// read as a 64-bit value is a(x) * b(x) * x. So crc32(0, clmul(c, K)) = c * K * x^33 mod P,
+// which is c shifted over L bytes (c * x^(8L) mod P) when K = x^(8L - 33) mod P.
+constexpr size_t kClmulLongLane = 2048;  // lanes while at least 3 x this remain
+constexpr size_t kClmulMaxWords = 2 * kClmulLongLane / 8;
+
+struct ClmulConstants {
+  uint32_t k[kClmulMaxWords + 1];  // k[i] = x^(64 i - 33) mod P, i >= 1
+  ClmulConstants() {
+    auto timesX = [](uint32_t a) { return (a >> 1) ^ (0x82F63B78u & (0u - (a & 1u))); };
+    uint32_t a = 0x80000000u;  // x^0
+    for (int e = 0; e < 31; ++e) a = timesX(a);
+    k[0] = 0;
+    k[1] = a;
+    for (size_t i = 2; i <= kClmulMaxWords; ++i) {
+      for (int e = 0; e < 64; ++e) a = timesX(a);
+      k[i] = a;
+    }
+  }
+};
+
+__attribute__((target("sse4.2,pclmul"))) inline uint64_t clmulShift(uint64_t c, uint32_t k) {
+  __m128i prod = _mm_clmulepi64_si128(_mm_cvtsi64_si128(static_cast<int64_t>(c & 0xFFFFFFFFu)),
+                                      _mm_cvtsi32_si128(static_cast<int>(k)), 0);
+  return _mm_crc32_u64(0, static_cast<uint64_t>(_mm_cvtsi128_si64(prod)));
+}
+
+// Three chains over lanes of `words` 8-byte words at p, p + lane, p + 2 lane, joined.
+__attribute__((target("sse4.2,pclmul"))) inline uint64_t clmulBlock(uint64_t c, const uint8_t* p,
+                                                                    size_t words,
+                                                                    const ClmulConstants& k) {
+  const size_t lane = 8 * words;
+  uint64_t c1 = 0, c2 = 0;
+  for (size_t i = 0; i < lane; i += 8) {
+    uint64_t a, b, d;
+    std::memcpy(&a, p + i, 8);
+    std::memcpy(&b, p + lane + i, 8);
+    std::memcpy(&d, p + 2 * lane + i, 8);
+    c = _mm_crc32_u64(c, a);
+    c1 = _mm_crc32_u64(c1, b);
+    c2 = _mm_crc32_u64(c2, d);
+  }
+  // raw(c, A B C) = c_A * x^(16 words) + c_B * x^(8 words) + c_C
+  return clmulShift(c, k.k[2 * words]) ^ clmulShift(c1, k.k[words]) ^ c2;
+}
+
+__attribute__((target("sse4.2,pclmul"))) uint32_t crc32cClmul(const uint8_t* p, size_t n,
+                                                              uint32_t crc) {
+  static const ClmulConstants k;
+  uint64_t c = crc;
+  while (n >= 3 * kClmulLongLane) {
+    c = clmulBlock(c, p, kClmulLongLane / 8, k);
+    p += 3 * kClmulLongLane;
+    n -= 3 * kClmulLongLane;
+  }
+  // What is left (< 6 KiB) in one block of three equal lanes; below 3 x 32 bytes the join
+  // costs more than the serial chain.
+  if (n >= 96) {
+    size_t words = n / 24;
+    c = clmulBlock(c, p, words, k);
+    p += 24 * words;
+    n -= 24 * words;
+  }
+  while (n >= 8) {
+    uint64_t v;
+    std::memcpy(&v, p, 8);
+    c = _mm_crc32_u64(c, v);
+    p += 8;
+    n -= 8;
+  }
+  uint32_t c32 = static_cast<uint32_t>(c);
+  while (n--) c32 = _mm_crc32_u8(c32, *p++);
+  return c32;
+}
+bool haveClmul() {
+  static const bool have = __builtin_cpu_supports("sse4.2") && __builtin_cpu_supports("pclmul");
   return have;
 }
 #endif
@@ -260,7 +345,34 @@ const char* parseErrorName(ParseError e) {
 uint32_t crc32c(std::span<const uint8_t> bytes, uint32_t crc) {
   crc = ~crc;
 #if defined(__x86_64__)
+  if (haveClmul()) return ~crc32cClmul(bytes.data(), bytes.size(), crc);
   if (haveSse42()) return ~crc32cHardware(bytes.data(), bytes.size(), crc);
+#endif
+  return ~crc32cSoftware(bytes.data(), bytes.size(), crc);
+}
+
+bool crc32cAvailable(CrcImpl impl) {
+  switch (impl) {
+    case CrcImpl::kPortable:
+      return true;
+#if defined(__x86_64__)
+    case CrcImpl::kSse42:
+      return haveSse42();
+    case CrcImpl::kSse42Clmul:
+      return haveClmul();
+#endif
+    default:
+      return false;
+  }
+}
+
+uint32_t crc32cWith(CrcImpl impl, std::span<const uint8_t> bytes, uint32_t crc) {
+  crc = ~crc;
+#if defined(__x86_64__)
+  if (impl == CrcImpl::kSse42Clmul && haveClmul())
+    return ~crc32cClmul(bytes.data(), bytes.size(), crc);
+  if (impl == CrcImpl::kSse42 && haveSse42())
+    return ~crc32cHardware(bytes.data(), bytes.size(), crc);
 #endif
   return ~crc32cSoftware(bytes.data(), bytes.size(), crc);
 }

@@ -58,6 +58,54 @@ TEST(Crc32c, AgreesWithBitwiseReferenceAtEveryLengthAndOffset) {
   }
 }
 
+// Every implementation the CPU has gives the same CRC as the bitwise reference: known
+// vectors, then random buffers of random lengths (around the lane boundaries and long ones)
+// at random alignments and start values, and incremental use.
+TEST(Crc32c, EveryImplementationAgreesOnKnownVectorsAndRandomBuffers) {
+  auto reference = [](std::span<const uint8_t> b, uint32_t crc) {
+    crc = ~crc;
+    for (uint8_t x : b) {
+      crc ^= x;
+      for (int k = 0; k < 8; ++k) crc = (crc >> 1) ^ (0x82F63B78u & (0u - (crc & 1u)));
+    }
+    return ~crc;
+  };
+  std::vector<CrcImpl> impls;
+  for (CrcImpl i : {CrcImpl::kPortable, CrcImpl::kSse42, CrcImpl::kSse42Clmul})
+    if (crc32cAvailable(i)) impls.push_back(i);
+  ASSERT_FALSE(impls.empty());
+  std::vector<uint8_t> zeros(32, 0), ones(32, 0xFF);
+  for (CrcImpl i : impls) {
+    SCOPED_TRACE(static_cast<int>(i));
+    EXPECT_EQ(crc32cWith(i, bytesOf("123456789")), 0xE3069283u);
+    EXPECT_EQ(crc32cWith(i, zeros), 0x8A9136AAu);  // RFC 3720 B.4
+    EXPECT_EQ(crc32cWith(i, ones), 0x62A8AB43u);
+    EXPECT_EQ(crc32cWith(i, {}), 0u);
+  }
+  std::vector<uint8_t> buf(40'000);
+  uint64_t x = 0x9E3779B97F4A7C15ull;
+  auto next = [&] {
+    x ^= x << 13, x ^= x >> 7, x ^= x << 17;
+    return x;
+  };
+  for (auto& b : buf) b = static_cast<uint8_t>(next());
+  for (int round = 0; round < 3000; ++round) {
+    size_t off = next() % 64;
+    // Mostly datagram-sized lengths, some up to the whole buffer (several long lanes).
+    size_t n = round % 10 == 0 ? next() % (buf.size() - off) : next() % 9000;
+    uint32_t start = round % 3 == 0 ? 0 : static_cast<uint32_t>(next());
+    auto s = std::span<const uint8_t>(buf).subspan(off, n);
+    uint32_t want = reference(s, start);
+    size_t cut = n ? next() % n : 0;
+    for (CrcImpl i : impls) {
+      ASSERT_EQ(crc32cWith(i, s, start), want)
+          << "impl " << static_cast<int>(i) << " offset " << off << " length " << n;
+      ASSERT_EQ(crc32cWith(i, s.subspan(cut), crc32cWith(i, s.first(cut), start)), want)
+          << "impl " << static_cast<int>(i) << " split at " << cut << " of " << n;
+    }
+  }
+}
+
 TEST(Wire, DataRoundTripAndLayout) {
   std::vector<uint8_t> payload{1, 2, 3, 4, 5};
   std::vector<uint8_t> out;

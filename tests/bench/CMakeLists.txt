@@ -45,3 +45,7 @@ target_link_libraries(bench_journal PRIVATE glcave_journal glcave_glcs)
 # --- the run-control file's per-frame cost in the shim (bench_run_control [N] [RUNS]) ---
 add_executable(bench_run_control run_control_bench.cpp)
 target_link_libraries(bench_run_control PRIVATE glcave_common)
+
+# CRC32C implementations side by side (numbers in docs/performance.md, issue 2).
+add_executable(bench_crc crc_bench.cpp)
+target_link_libraries(bench_crc PRIVATE glcave_protocol)
