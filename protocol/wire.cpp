@@ -7,8 +7,7 @@
 #include "protocol/bytes.h"
 
 #if defined(__x86_64__)
-#include <nmmintrin.h>
-#include <wmmintrin.h>
+#include <immintrin.h>
 #endif
 
 namespace glcave::fdp {
@@ -219,6 +218,115 @@ bool haveClmul() {
   static const bool have = __builtin_cpu_supports("sse4.2") && __builtin_cpu_supports("pclmul");
   return have;
 }
+
+// Folding with 512-bit carry-less multiplies (VPCLMULQDQ): the buffer is read as 128-bit
+// chunks; a chunk X = X0 x^64 + X1 (X0 its first 8 bytes) that lies d bytes before another
+// is replaced by X x^(8d) mod P, XORed into that one, which leaves the CRC unchanged. In the
+// reflected representation with 32-bit constants in the low half of a 64-bit lane,
+// clmul(X0, K) = X0 K x^33, so the two constants for a distance d are x^(8d+31) mod P (for
+// X0) and x^(8d-33) mod P (for X1). Four 512-bit accumulators take 256 bytes per step; they
+// are folded into one 128-bit chunk, whose CRC (two crc32 instructions) is the CRC of all
+// that was folded, and the last bytes go through the crc32 chain.
+uint32_t xPowMod(size_t n) {  // x^n mod P, reflected
+  uint32_t a = 0x80000000u;
+  while (n--) a = (a >> 1) ^ (0x82F63B78u & (0u - (a & 1u)));
+  return a;
+}
+
+struct FoldConstants {
+  // For distances of 16, 32, 48, 64, 128, 192 and 256 bytes: {x^(8d+31), x^(8d-33)} mod P.
+  __m128i d16, d32, d48, d64, d128, d192, d256;
+  FoldConstants()
+      : d16(make(16)),
+        d32(make(32)),
+        d48(make(48)),
+        d64(make(64)),
+        d128(make(128)),
+        d192(make(192)),
+        d256(make(256)) {}
+  static __m128i make(size_t d) {
+    return _mm_set_epi64x(static_cast<int64_t>(xPowMod(8 * d - 33)),
+                          static_cast<int64_t>(xPowMod(8 * d + 31)));
+  }
+};
+
+#define GLCAVE_FOLD_TARGET __attribute__((target("avx512f,avx512vl,vpclmulqdq,pclmul,sse4.2")))
+
+// (The masked forms: the plain broadcast and extract leave GCC 12 warning about its own
+// headers' undefined vectors.)
+GLCAVE_FOLD_TARGET inline __m512i wide(__m128i k) {
+  return _mm512_maskz_broadcast_i32x4(0xFFFF, k);
+}
+GLCAVE_FOLD_TARGET inline __m512i fold512(__m512i x, __m512i k, __m512i next) {
+  return _mm512_ternarylogic_epi64(_mm512_clmulepi64_epi128(x, k, 0x00),
+                                   _mm512_clmulepi64_epi128(x, k, 0x11), next, 0x96);
+}
+GLCAVE_FOLD_TARGET inline __m128i fold128(__m128i x, __m128i k, __m128i next) {
+  return _mm_ternarylogic_epi64(_mm_clmulepi64_si128(x, k, 0x00), _mm_clmulepi64_si128(x, k, 0x11),
+                                next, 0x96);
+}
+
+GLCAVE_FOLD_TARGET uint32_t crc32cFold(const uint8_t* p, size_t n, uint32_t crc) {
+  if (n < 256) return crc32cClmul(p, n, crc);
+  static const FoldConstants k;
+  // The start value enters as the first 4 bytes XORed with it.
+  __m512i x0 = _mm512_xor_si512(_mm512_loadu_si512(p),
+                                _mm512_zextsi128_si512(_mm_cvtsi32_si128(static_cast<int>(crc))));
+  __m512i x1 = _mm512_loadu_si512(p + 64);
+  __m512i x2 = _mm512_loadu_si512(p + 128);
+  __m512i x3 = _mm512_loadu_si512(p + 192);
+  p += 256;
+  n -= 256;
+  const __m512i k256 = wide(k.d256);
+  while (n >= 256) {
+    x0 = fold512(x0, k256, _mm512_loadu_si512(p));
+    x1 = fold512(x1, k256, _mm512_loadu_si512(p + 64));
+    x2 = fold512(x2, k256, _mm512_loadu_si512(p + 128));
+    x3 = fold512(x3, k256, _mm512_loadu_si512(p + 192));
+    p += 256;
+    n -= 256;
+  }
+  // Four accumulators into the last one (x0 lies 192 bytes before x3, x1 128, x2 64).
+  x3 = fold512(x0, wide(k.d192), x3);
+  x3 = fold512(x1, wide(k.d128), x3);
+  x3 = fold512(x2, wide(k.d64), x3);
+  const __m512i k64 = wide(k.d64);
+  while (n >= 64) {
+    x3 = fold512(x3, k64, _mm512_loadu_si512(p));
+    p += 64;
+    n -= 64;
+  }
+  // The four 128-bit lanes into the last (48, 32 and 16 bytes before it).
+  __m128i r = _mm512_maskz_extracti32x4_epi32(0xF, x3, 3);
+  r = fold128(_mm512_maskz_extracti32x4_epi32(0xF, x3, 0), k.d48, r);
+  r = fold128(_mm512_maskz_extracti32x4_epi32(0xF, x3, 1), k.d32, r);
+  r = fold128(_mm512_maskz_extracti32x4_epi32(0xF, x3, 2), k.d16, r);
+  while (n >= 16) {
+    r = fold128(r, k.d16, _mm_loadu_si128(reinterpret_cast<const __m128i*>(p)));
+    p += 16;
+    n -= 16;
+  }
+  uint64_t c = _mm_crc32_u64(0, static_cast<uint64_t>(_mm_cvtsi128_si64(r)));
+  c = _mm_crc32_u64(c, static_cast<uint64_t>(_mm_extract_epi64(r, 1)));
+  if (n >= 8) {
+    uint64_t v;
+    std::memcpy(&v, p, 8);
+    c = _mm_crc32_u64(c, v);
+    p += 8;
+    n -= 8;
+  }
+  uint32_t c32 = static_cast<uint32_t>(c);
+  while (n--) c32 = _mm_crc32_u8(c32, *p++);
+  return c32;
+}
+#undef GLCAVE_FOLD_TARGET
+
+bool haveFold() {
+  static const bool have = haveClmul() && __builtin_cpu_supports("avx512f") &&
+                           __builtin_cpu_supports("avx512vl") &&
+                           __builtin_cpu_supports("vpclmulqdq");
+  return have;
+}
 #endif
 
 // ---- sealing ------------------------------------------------------------------------
@@ -345,6 +453,7 @@ const char* parseErrorName(ParseError e) {
 uint32_t crc32c(std::span<const uint8_t> bytes, uint32_t crc) {
   crc = ~crc;
 #if defined(__x86_64__)
+  if (haveFold()) return ~crc32cFold(bytes.data(), bytes.size(), crc);
   if (haveClmul()) return ~crc32cClmul(bytes.data(), bytes.size(), crc);
   if (haveSse42()) return ~crc32cHardware(bytes.data(), bytes.size(), crc);
 #endif
@@ -360,6 +469,8 @@ bool crc32cAvailable(CrcImpl impl) {
       return haveSse42();
     case CrcImpl::kSse42Clmul:
       return haveClmul();
+    case CrcImpl::kAvx512Fold:
+      return haveFold();
 #endif
     default:
       return false;
@@ -369,6 +480,8 @@ bool crc32cAvailable(CrcImpl impl) {
 uint32_t crc32cWith(CrcImpl impl, std::span<const uint8_t> bytes, uint32_t crc) {
   crc = ~crc;
 #if defined(__x86_64__)
+  if (impl == CrcImpl::kAvx512Fold && haveFold())
+    return ~crc32cFold(bytes.data(), bytes.size(), crc);
   if (impl == CrcImpl::kSse42Clmul && haveClmul())
     return ~crc32cClmul(bytes.data(), bytes.size(), crc);
   if (impl == CrcImpl::kSse42 && haveSse42())

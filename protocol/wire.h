@@ -175,13 +175,14 @@ void restamp(std::span<uint8_t> datagram, uint64_t packet, uint16_t add_flags, c
 // Most ranges one NACK carries (fits the smallest datagram size).
 inline constexpr size_t kMaxNackRanges = 10;
 
-// CRC32C (Castagnoli), hardware accelerated where the CPU has SSE4.2 (three interleaved
-// crc32 chains, joined with a carry-less multiply where the CPU has PCLMULQDQ).
+// CRC32C (Castagnoli), hardware accelerated: the fastest implementation the CPU has.
 uint32_t crc32c(std::span<const uint8_t> bytes, uint32_t crc = 0);
-// One implementation by name, for tests and benchmarks: the portable slicing-by-8 tables,
-// SSE4.2 with table-joined fixed lanes, SSE4.2 + PCLMULQDQ with lanes of any length. An
-// implementation the CPU lacks falls back to the portable one.
-enum class CrcImpl { kPortable, kSse42, kSse42Clmul };
+// One implementation by name, for tests and benchmarks: the portable slicing-by-8 tables;
+// SSE4.2 (three crc32 chains over fixed lanes, joined by table lookups); SSE4.2 + PCLMULQDQ
+// (lanes of any length joined by carry-less multiplies); AVX-512 VPCLMULQDQ folding of
+// 256 bytes per step (buffers of 256 bytes or more; shorter ones take the previous one).
+// An implementation the CPU lacks falls back to the portable one.
+enum class CrcImpl { kPortable, kSse42, kSse42Clmul, kAvx512Fold };
 bool crc32cAvailable(CrcImpl impl);
 uint32_t crc32cWith(CrcImpl impl, std::span<const uint8_t> bytes, uint32_t crc = 0);
 

@@ -71,7 +71,8 @@ TEST(Crc32c, EveryImplementationAgreesOnKnownVectorsAndRandomBuffers) {
     return ~crc;
   };
   std::vector<CrcImpl> impls;
-  for (CrcImpl i : {CrcImpl::kPortable, CrcImpl::kSse42, CrcImpl::kSse42Clmul})
+  for (CrcImpl i :
+       {CrcImpl::kPortable, CrcImpl::kSse42, CrcImpl::kSse42Clmul, CrcImpl::kAvx512Fold})
     if (crc32cAvailable(i)) impls.push_back(i);
   ASSERT_FALSE(impls.empty());
   std::vector<uint8_t> zeros(32, 0), ones(32, 0xFF);
@@ -82,6 +83,10 @@ TEST(Crc32c, EveryImplementationAgreesOnKnownVectorsAndRandomBuffers) {
     EXPECT_EQ(crc32cWith(i, ones), 0x62A8AB43u);
     EXPECT_EQ(crc32cWith(i, {}), 0u);
   }
+  // Which ones this CPU ran (the test log says what was covered).
+  std::printf("crc32c implementations tested:");
+  for (CrcImpl i : impls) std::printf(" %d", static_cast<int>(i));
+  std::printf("\n");
   std::vector<uint8_t> buf(40'000);
   uint64_t x = 0x9E3779B97F4A7C15ull;
   auto next = [&] {

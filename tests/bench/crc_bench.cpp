@@ -16,8 +16,10 @@ int main(int argc, char** argv) {
   int rounds = 7;
   for (int i = 1; i + 1 < argc; i += 2)
     if (std::strcmp(argv[i], "--rounds") == 0) rounds = std::stoi(argv[i + 1]);
-  const CrcImpl impls[] = {CrcImpl::kPortable, CrcImpl::kSse42, CrcImpl::kSse42Clmul};
-  const char* names[] = {"portable", "sse42", "sse42+clmul"};
+  const CrcImpl impls[] = {CrcImpl::kPortable, CrcImpl::kSse42, CrcImpl::kSse42Clmul,
+                           CrcImpl::kAvx512Fold};
+  const char* names[] = {"portable", "sse42", "sse42+clmul", "avx512 fold"};
+  constexpr int kImpls = 4;
   const size_t sizes[] = {64, 1396, 8968, 59996, 4u << 20};
   std::vector<uint8_t> buf(4u << 20);
   uint64_t x = 88172645463325252ull;
@@ -25,13 +27,15 @@ int main(int argc, char** argv) {
     x ^= x << 13, x ^= x >> 7, x ^= x << 17;
     b = static_cast<uint8_t>(x);
   }
-  std::printf("| bytes | %s | %s | %s |\n|---|---|---|---|\n", names[0], names[1], names[2]);
+  std::printf("| bytes |");
+  for (const char* name : names) std::printf(" %s |", name);
+  std::printf("\n|---|---|---|---|---|\n");
   for (size_t n : sizes) {
-    double best[3] = {0, 0, 0};
+    double best[kImpls] = {};
     size_t reps = std::max<size_t>(1, (256u << 20) / n);  // ~256 MiB per measurement
     uint32_t sink = 0;
     for (int r = 0; r < rounds; ++r)
-      for (int i = 0; i < 3; ++i) {
+      for (int i = 0; i < kImpls; ++i) {
         if (!glcave::fdp::crc32cAvailable(impls[i])) continue;
         size_t k = impls[i] == CrcImpl::kPortable ? std::max<size_t>(1, reps / 8) : reps;
         auto t0 = std::chrono::steady_clock::now();
@@ -40,8 +44,9 @@ int main(int argc, char** argv) {
         double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         best[i] = std::max(best[i], double(n) * double(k) / s / 1e9);
       }
-    std::printf("| %zu | %.2f GB/s | %.2f GB/s | %.2f GB/s |  (%08x)\n", n, best[0], best[1],
-                best[2], sink);
+    std::printf("| %zu |", n);
+    for (double b : best) std::printf(" %.2f GB/s |", b);
+    std::printf("  (%08x)\n", sink);
   }
   return 0;
 }
