@@ -469,7 +469,13 @@ size_t UdpSocket::sendQueued(SendBatch& b) {
   return done;
 }
 
+size_t RecvBatch::nextCallBuffers() const {
+  if (byte_budget_ == 0 || largest_ == 0) return capacity_;
+  return std::clamp<size_t>(byte_budget_ / largest_, 1, capacity_);
+}
+
 size_t UdpSocket::receiveBatch(RecvBatch& b) {
+  const size_t vlen = b.nextCallBuffers();
   b.segs_.clear();
   b.buffers_ = 0;
   for (size_t i = 0; i < b.capacity_; ++i) {
@@ -481,7 +487,7 @@ size_t UdpSocket::receiveBatch(RecvBatch& b) {
   }
   int r;
   do {
-    r = ::recvmmsg(fd_, b.msgs_.data(), static_cast<unsigned>(b.capacity_), MSG_DONTWAIT, nullptr);
+    r = ::recvmmsg(fd_, b.msgs_.data(), static_cast<unsigned>(vlen), MSG_DONTWAIT, nullptr);
   } while (r < 0 && errno == EINTR);
   if (r < 0) {
     if (errno != EAGAIN && errno != EWOULDBLOCK) {
@@ -490,23 +496,25 @@ size_t UdpSocket::receiveBatch(RecvBatch& b) {
     }
     return 0;
   }
-  if (coalesce_us_ > 0 && static_cast<size_t>(r) < std::min(coalesce_min_, b.capacity_)) {
+  if (coalesce_us_ > 0 && static_cast<size_t>(r) < std::min(coalesce_min_, vlen)) {
     ++stats_.recv_coalesce_waits;
     timespec ts{static_cast<time_t>(coalesce_us_ / 1'000'000),
                 static_cast<long>(coalesce_us_ % 1'000'000) * 1000};
     nanosleep(&ts, nullptr);
     int more;
     do {
-      more = ::recvmmsg(fd_, b.msgs_.data() + r, static_cast<unsigned>(b.capacity_ - size_t(r)),
+      more = ::recvmmsg(fd_, b.msgs_.data() + r, static_cast<unsigned>(vlen - size_t(r)),
                         MSG_DONTWAIT, nullptr);
     } while (more < 0 && errno == EINTR);
     if (more > 0) r += more;
   }
   b.buffers_ = static_cast<size_t>(r);
+  b.largest_ = 0;
   ++stats_.recv_calls;
   for (size_t i = 0; i < b.buffers_; ++i) {
     msghdr& h = b.msgs_[i].msg_hdr;
     size_t len = std::min<size_t>(b.msgs_[i].msg_len, fdp::kMaxDatagramSize);
+    b.largest_ = std::max(b.largest_, len);
     b.truncated_[i] = (h.msg_flags & MSG_TRUNC) != 0;
     b.sources_[i] = Endpoint::fromSockaddr(b.addrs_[i]);
     if (b.truncated_[i]) ++stats_.recv_truncated;

@@ -54,6 +54,13 @@ class RecvBatch {
   bool truncated(size_t i) const { return truncated_[segs_[i].buffer]; }  // larger than the buffer
   // Receive buffers (syscall messages) the last receiveBatch filled.
   size_t buffersFilled() const { return buffers_; }
+  // Most bytes one receiveBatch asks the kernel for, roughly: after a call whose largest
+  // buffer was L bytes (UDP_GRO hands over up to 64 KiB at a time), the next one fills at
+  // most max(1, this / L) buffers, so what it copies is still in the cache when the state
+  // machine checks and reassembles it (64 coalesced buffers are 4 MiB, more than L2).
+  // Datagram-sized buffers still use the whole capacity. 0 = always the whole capacity.
+  void setByteBudget(size_t bytes) { byte_budget_ = bytes; }
+  size_t nextCallBuffers() const;
 
   // Splits `length` bytes received into buffer `buffer` as datagrams of `segment` bytes (the
   // UDP_GRO size; 0 = one datagram). Public for the socket layer and its tests.
@@ -68,6 +75,8 @@ class RecvBatch {
   };
   size_t capacity_;
   size_t buffers_ = 0;
+  size_t byte_budget_ = size_t{512} << 10;
+  size_t largest_ = 0;  // largest buffer the last receiveBatch filled
   std::vector<uint8_t> storage_;
   std::vector<Segment> segs_;
   std::vector<Endpoint> sources_;

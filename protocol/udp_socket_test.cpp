@@ -470,6 +470,59 @@ TEST(UdpSocket, GroReceiverSplitsCoalescedDatagrams) {
   EXPECT_EQ(rx->stats().datagrams_received, dgs.size());
 }
 
+// After coalesced (large) buffers a receiveBatch asks for fewer of them (its byte budget),
+// after datagram-sized ones for its whole capacity; nothing is lost either way.
+TEST(UdpSocket, ReceiveBatchKeepsCoalescedCallsWithinTheByteBudget) {
+  auto tx = gso::loopbackSocket(), rx = gso::loopbackSocket();
+  ASSERT_TRUE(tx && rx);
+  if (!tx->enableGso() || !rx->enableGro()) GTEST_SKIP() << "kernel without UDP GSO/GRO";
+  // GSO runs of 40 x 1400 bytes (56 000 bytes a buffer once coalesced).
+  std::vector<std::vector<uint8_t>> dgs;
+  for (int k = 0; k < 320; ++k) dgs.emplace_back(1400, static_cast<uint8_t>(k));
+  auto sendRuns = [&](size_t from, size_t to) {
+    SendBatch b;
+    for (size_t k = from; k < to; ++k) {
+      ASSERT_TRUE(b.add(rx->localEndpoint(), dgs[k]));
+      if (k % 40 == 39) {
+        ASSERT_EQ(tx->sendQueued(b), 40u);
+      }
+    }
+  };
+  RecvBatch batch(64);
+  batch.setByteBudget(128 << 10);  // two coalesced buffers a call
+  EXPECT_EQ(batch.nextCallBuffers(), 64u);
+  std::vector<std::vector<uint8_t>> got;
+  auto take = [&] {
+    size_t n = rx->receiveBatch(batch);
+    for (size_t i = 0; i < n; ++i) got.emplace_back(batch.data(i).begin(), batch.data(i).end());
+    return n;
+  };
+  sendRuns(0, 40);  // one run first: the budget then applies to the seven after it
+  ASSERT_TRUE(rx->waitReadable(1000));
+  ASSERT_EQ(take(), 40u);
+  ASSERT_EQ(batch.buffersFilled(), 1u);
+  EXPECT_EQ(batch.nextCallBuffers(), 2u);  // 128 KiB / 56 000 bytes
+  sendRuns(40, 320);
+  size_t calls = 0;
+  for (int tries = 0; tries < 100 && got.size() < dgs.size(); ++tries) {
+    size_t at_most = batch.nextCallBuffers();
+    if (take() == 0) {
+      rx->waitReadable(100);
+      continue;
+    }
+    ++calls;
+    EXPECT_LE(batch.buffersFilled(), at_most);
+  }
+  EXPECT_EQ(got, dgs);
+  EXPECT_GE(calls, 4u);  // seven coalesced buffers, at most two a call
+  // Datagram-sized buffers: the whole capacity again.
+  std::vector<uint8_t> one(100, 7);
+  ASSERT_TRUE(tx->sendTo(rx->localEndpoint(), one));
+  ASSERT_TRUE(rx->waitReadable(1000));
+  ASSERT_EQ(take(), 1u);
+  EXPECT_EQ(batch.nextCallBuffers(), 64u);
+}
+
 TEST(UdpSocket, GsoRefusedByTheKernelFallsBackToPlainDatagrams) {
   auto tx = gso::loopbackSocket(), rx = gso::loopbackSocket();
   ASSERT_TRUE(tx && rx);
