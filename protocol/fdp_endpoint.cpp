@@ -160,14 +160,20 @@ void EndpointBase::ioLoop() {
       if (i == 1) continue;
       UdpSocket& sock = (i == 0) ? data_ : *listen_;
       for (int rounds = 0; rounds < 64; ++rounds) {
+        size_t asked = batch.nextCallBuffers();
         size_t got = sock.receiveBatch(batch);
         if (got == 0) break;
         std::lock_guard lock(mu_);
         Micros now = monotonicMicros();
         for (size_t k = 0; k < got; ++k)
           if (!batch.truncated(k)) onDatagram(batch.data(k), batch.source(k), now);
+        if (i == 0) setBacklog(batch.buffersFilled() >= asked);
         pollCore(now);  // ACKs and repairs go out while the batch is fresh
         flushSends();
+      }
+      if (i == 0) {
+        std::lock_guard lock(mu_);
+        setBacklog(false);
       }
     }
   }

@@ -58,6 +58,8 @@ class EndpointBase {
   virtual void onDatagram(std::span<const uint8_t> bytes, const Endpoint& from, Micros now) = 0;
   virtual std::vector<Event> coreEvents() = 0;
   virtual void fillStats(EndpointStats& s) = 0;
+  // The data socket may hold more unread datagrams (the last batch was full), or not.
+  virtual void setBacklog(bool) {}
 
   // Stages a datagram the state machine emitted; flushSends() sends what is staged in one
   // sendmmsg (GSO runs where the kernel allows). Both with mu_ held.
@@ -144,6 +146,7 @@ class FdpReceiver : public EndpointBase {
   void onDatagram(std::span<const uint8_t> bytes, const Endpoint& from, Micros now) override;
   std::vector<Event> coreEvents() override { return core_->takeEvents(); }
   void fillStats(EndpointStats& s) override;
+  void setBacklog(bool backlog) override { core_->setBacklog(backlog); }
 
   std::unique_ptr<Receiver> core_;
 };

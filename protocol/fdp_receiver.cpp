@@ -411,6 +411,10 @@ void Receiver::sendNacks(Micros now, const Emit& emit) {
       next_nack_ = std::min(next_nack_, slot.nack_due);
       continue;
     }
+    if (backlog_ && slot.nacked) {
+      next_nack_ = std::min(next_nack_, slot.nack_due);  // due: asked again once drained
+      continue;
+    }
     Micros retry = repair_timeout_ << std::min<int>(slot.nacks, 5);
     slot.nack_due = now + std::min(retry, std::max(repair_timeout_, cfg_.nack_retry_max));
     if (slot.nacks < UINT8_MAX) ++slot.nacks;

@@ -87,6 +87,11 @@ class Receiver {
   size_t spareBuffers() const { return spare_.size(); }
   size_t pendingMessages() const { return delivered_.size(); }
 
+  // The endpoint says whether more datagrams may wait unread in the socket (its last batch
+  // was full). While they may, a seq already NACKed is not asked for again: its repair may be
+  // among them, and the time it waited there is not the sender's delay.
+  void setBacklog(bool backlog) { backlog_ = backlog; }
+
   // Sends an out-of-band datagram (swap barrier Ready) to the group.
   void sendOob(std::span<const uint8_t> payload, const Emit& emit);
   // Says goodbye to the sender.
@@ -152,6 +157,7 @@ class Receiver {
   size_t held_ = 0;                // present slots in the ring
   std::vector<uint32_t> missing_;  // seqs marked missing, in seq order (some may have arrived)
   Micros next_nack_ = INT64_MAX;
+  bool backlog_ = false;
   Micros srtt_ = 0, rttvar_ = 0;  // NACK-to-repair time estimate (0 = no sample yet)
   Micros repair_timeout_ = 0;
 

@@ -196,6 +196,35 @@ TEST(FdpReceiver, KnownDuplicatesAreDroppedBeforeTheCrc) {
   EXPECT_FALSE(rx.pop().has_value());
 }
 
+// While the endpoint reports unread datagrams (a full batch), a seq already NACKed is not
+// asked for again (its repair may be among them); first requests still go out, and the
+// repeat follows as soon as the backlog is gone.
+TEST(FdpReceiver, NoRepeatNackWhileDatagramsWaitUnread) {
+  ReceiverConfig c;
+  c.node_id = kMe;
+  c.nack_retry = 10'000;
+  c.nack_retry_min = 10'000;
+  c.sender_timeout = 10'000'000;
+  Receiver rx(c);
+  Wire w;
+  rx.onDatagram(w.welcome(100), 0);
+  rx.onDatagram(w.data(100, 0), 10);
+  rx.onDatagram(w.data(102, 2), 20);  // 101 lost
+  rx.setBacklog(true);
+  auto first = nackTimes(rx, 101, 100, 5'000);
+  ASSERT_EQ(first.size(), 1u);           // the first request is not held back
+  rx.onDatagram(w.data(104, 4), 5'000);  // 103 lost too, while the backlog lasts
+  auto held = nackTimes(rx, 101, 5'100, 60'000);
+  EXPECT_TRUE(held.empty());              // due after 10 ms, held while the backlog lasts
+  EXPECT_EQ(rx.stats().nacked_seqs, 2u);  // 103's first request went out meanwhile
+  EXPECT_EQ(rx.stats().renacked_seqs, 0u);
+  rx.setBacklog(false);
+  auto again = nackTimes(rx, 101, 60'100, 60'300);
+  ASSERT_EQ(again.size(), 1u);  // at the first poll once drained
+  EXPECT_EQ(again[0], 60'100);
+  EXPECT_EQ(rx.stats().renacked_seqs, 2u);  // 101 and 103 both asked again at 60.1 ms
+}
+
 std::vector<uint8_t> randomBytes(size_t n, uint32_t seed) {
   std::mt19937 g(seed);
   std::vector<uint8_t> v(n);

@@ -24,16 +24,17 @@ using namespace glcave;
 namespace {
 
 int usage() {
-  std::fprintf(stderr,
-               "usage: glcave-fdp send [net options] --expect NAME,... [--bytes N] [--max-size N]"
-               " [--seed N] [--join-timeout-ms N] [--gso 0|1] [--verify blake2b|crc32c|none]\n"
-               "       glcave-fdp recv [net options] --name NAME [--timeout-ms N] [--gro 0|1]"
-               " [--verify blake2b|crc32c|none] [--coalesce-us N] [--coalesce-min N]\n"
-               "       glcave-fdp forge [net options] [--count N] [--delay-ms N]  (attacker "
-               "without the key)\n"
-               "       glcave-fdp replay [net options] [--count N]  (re-sends captured datagrams)\n"
-               "net options: --config FILE | --mode M --group G --port P --interface ADDR --ttl N"
-               " --peers H:P,... --datagram-size N --max-message N --key HEX64\n");
+  std::fprintf(
+      stderr,
+      "usage: glcave-fdp send [net options] --expect NAME,... [--bytes N] [--max-size N]"
+      " [--seed N] [--join-timeout-ms N] [--gso 0|1] [--verify blake2b|crc32c|none]\n"
+      "       glcave-fdp recv [net options] --name NAME [--timeout-ms N] [--gro 0|1]"
+      " [--verify blake2b|crc32c|none] [--coalesce-us N] [--coalesce-min N]\n"
+      "       glcave-fdp forge [net options] [--count N] [--delay-ms N]  (attacker "
+      "without the key)\n"
+      "       glcave-fdp replay [net options] [--count N]  (re-sends captured datagrams)\n"
+      "net options: --config FILE | --mode M --group G --port P --interface ADDR --ttl N"
+      " --peers H:P,... --datagram-size N --max-message N --key HEX64 --send-buffer BYTES\n");
   return 2;
 }
 
@@ -251,13 +252,21 @@ int main(int argc, char** argv) {
   std::set<std::string> valued = kNetOptions;
   for (const char* o :
        {"expect", "bytes", "max-size", "seed", "join-timeout-ms", "name", "timeout-ms", "count",
-        "delay-ms", "gso", "gro", "verify", "coalesce-us", "coalesce-min"})
+        "delay-ms", "gso", "gro", "verify", "coalesce-us", "coalesce-min", "send-buffer"})
     valued.insert(o);
   Args args(argc, argv, 2, valued, {});
   if (!args.ok()) return std::fprintf(stderr, "glcave-fdp: %s\n", args.error().c_str()), 2;
   std::string err;
   auto net = netConfigFromArgs(args, &err);
   if (!net) return std::fprintf(stderr, "glcave-fdp: %s\n", err.c_str()), 2;
+  // The socket send buffer (SO_SNDBUF request), over net.send_buffer: what it holds queues
+  // in front of every repair (an experiment's knob, docs/performance.md).
+  net->send_buffer = args.size("send-buffer", net->send_buffer);
+  if (!args.ok()) return std::fprintf(stderr, "glcave-fdp: %s\n", args.error().c_str()), 2;
+  if (net->send_buffer < kMinSocketBuffer || net->send_buffer > kMaxSocketBuffer)
+    return std::fprintf(stderr, "glcave-fdp: --send-buffer %zu outside %zu..%zu\n",
+                        net->send_buffer, kMinSocketBuffer, kMaxSocketBuffer),
+           2;
   if (cmd == "send") return runSend(args, *net);
   if (cmd == "recv") return runRecv(args, *net);
   if (cmd == "forge") return runForge(args, *net);

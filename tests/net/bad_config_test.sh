@@ -35,6 +35,8 @@ check "net.interface" --interface not-an-address
 check "--mode" --mode carrier-pigeon
 check "--port" --port lots
 check "--verify" --verify sha1
+check "--send-buffer" --send-buffer 10
+check "--send-buffer" --send-buffer many
 
 printf '{ "net": { "group": "239.1.2.3", "port": 99999 } }' >"$dir/bad.json"
 check "net.port" --config "$dir/bad.json"
