@@ -160,14 +160,20 @@ void EndpointBase::ioLoop() {
       if (i == 1) continue;
       UdpSocket& sock = (i == 0) ? data_ : *listen_;
       for (int rounds = 0; rounds < 64; ++rounds) {
+        size_t asked = batch.nextCallBuffers();
         size_t got = sock.receiveBatch(batch);
         if (got == 0) break;
         std::lock_guard lock(mu_);
         Micros now = monotonicMicros();
         for (size_t k = 0; k < got; ++k)
           if (!batch.truncated(k)) onDatagram(batch.data(k), batch.source(k), now);
+        if (i == 0) setBacklog(batch.buffersFilled() >= asked);
         pollCore(now);  // ACKs and repairs go out while the batch is fresh
         flushSends();
+      }
+      if (i == 0) {
+        std::lock_guard lock(mu_);
+        setBacklog(false);
       }
     }
   }
@@ -360,6 +366,11 @@ std::optional<std::vector<uint8_t>> FdpReceiver::receive(int timeout_ms, uint32_
   lock.unlock();
   wake();  // credit may have reopened: let the I/O thread ACK it
   return m;
+}
+
+void FdpReceiver::recycle(std::vector<uint8_t>&& buffer) {
+  std::lock_guard lock(mu_);
+  core_->recycle(std::move(buffer));
 }
 
 void FdpReceiver::sendOob(std::span<const uint8_t> payload) {

@@ -58,6 +58,8 @@ class EndpointBase {
   virtual void onDatagram(std::span<const uint8_t> bytes, const Endpoint& from, Micros now) = 0;
   virtual std::vector<Event> coreEvents() = 0;
   virtual void fillStats(EndpointStats& s) = 0;
+  // The data socket may hold more unread datagrams (the last batch was full), or not.
+  virtual void setBacklog(bool) {}
 
   // Stages a datagram the state machine emitted; flushSends() sends what is staged in one
   // sendmmsg (GSO runs where the kernel allows). Both with mu_ held.
@@ -126,6 +128,9 @@ class FdpReceiver : public EndpointBase {
   // The next message in order; nullopt after timeout_ms (< 0: forever). With `session`, also
   // the session the message belongs to (it changes when a restarted master took over).
   std::optional<std::vector<uint8_t>> receive(int timeout_ms, uint32_t* session = nullptr);
+  // Optional: gives a received message's buffer back for a later message (Receiver::recycle):
+  // no allocation and no page faults per message for a caller that does.
+  void recycle(std::vector<uint8_t>&& buffer);
   void sendOob(std::span<const uint8_t> payload);
   // Says goodbye to the sender (it stops waiting for this receiver at once).
   void leave(std::string_view reason);
@@ -141,6 +146,7 @@ class FdpReceiver : public EndpointBase {
   void onDatagram(std::span<const uint8_t> bytes, const Endpoint& from, Micros now) override;
   std::vector<Event> coreEvents() override { return core_->takeEvents(); }
   void fillStats(EndpointStats& s) override;
+  void setBacklog(bool backlog) override { core_->setBacklog(backlog); }
 
   std::unique_ptr<Receiver> core_;
 };
