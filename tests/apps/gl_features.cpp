@@ -28,6 +28,8 @@
 #include <tuple>
 #include <vector>
 
+#include "glx_window.h"
+
 namespace {
 
 constexpr int kSize = 64;
@@ -43,34 +45,9 @@ GLXContext g_ctx = nullptr, g_ctx2 = nullptr;
 using CreateAttribs = GLXContext (*)(Display*, GLXFBConfig, GLXContext, Bool, const int*);
 
 void openWindow(bool two_contexts) {
-  g_dpy = XOpenDisplay(nullptr);
-  if (!g_dpy) die("cannot open the X display");
-  int attrs[] = {GLX_RENDER_TYPE,
-                 GLX_RGBA_BIT,
-                 GLX_DRAWABLE_TYPE,
-                 GLX_WINDOW_BIT,
-                 GLX_DOUBLEBUFFER,
-                 True,
-                 GLX_RED_SIZE,
-                 8,
-                 GLX_GREEN_SIZE,
-                 8,
-                 GLX_BLUE_SIZE,
-                 8,
-                 GLX_ALPHA_SIZE,
-                 8,
-                 GLX_DEPTH_SIZE,
-                 24,
-                 None};
-  int n = 0;
-  GLXFBConfig* cfgs = glXChooseFBConfig(g_dpy, DefaultScreen(g_dpy), attrs, &n);
-  if (!cfgs || n == 0) die("no RGBA8 double-buffered GLX config");
-  XVisualInfo* vi = glXGetVisualFromFBConfig(g_dpy, cfgs[0]);
-  XSetWindowAttributes swa{};
-  swa.colormap = XCreateColormap(g_dpy, RootWindow(g_dpy, vi->screen), vi->visual, AllocNone);
-  g_win = XCreateWindow(g_dpy, RootWindow(g_dpy, vi->screen), 0, 0, kSize, kSize, 0, vi->depth,
-                        InputOutput, vi->visual, CWColormap, &swa);
-  XMapWindow(g_dpy, g_win);
+  const glx_window::Opened w = glx_window::open("gl_features", kSize, true, false);
+  g_dpy = w.dpy;
+  g_win = w.win;
   auto create = reinterpret_cast<CreateAttribs>(
       glXGetProcAddressARB(reinterpret_cast<const GLubyte*>("glXCreateContextAttribsARB")));
   int ctx_attrs[] = {GLX_CONTEXT_MAJOR_VERSION_ARB,
@@ -80,17 +57,15 @@ void openWindow(bool two_contexts) {
                      GLX_CONTEXT_PROFILE_MASK_ARB,
                      GLX_CONTEXT_COMPATIBILITY_PROFILE_BIT_ARB,
                      None};
-  if (create) g_ctx = create(g_dpy, cfgs[0], nullptr, True, ctx_attrs);
-  if (!g_ctx) g_ctx = glXCreateNewContext(g_dpy, cfgs[0], GLX_RGBA_TYPE, nullptr, True);
+  if (create) g_ctx = create(g_dpy, w.cfg, nullptr, True, ctx_attrs);
+  if (!g_ctx) g_ctx = glXCreateNewContext(g_dpy, w.cfg, GLX_RGBA_TYPE, nullptr, True);
   if (!g_ctx) die("cannot create a GL context");
   if (two_contexts) {
-    g_ctx2 = create ? create(g_dpy, cfgs[0], g_ctx, True, ctx_attrs)
-                    : glXCreateNewContext(g_dpy, cfgs[0], GLX_RGBA_TYPE, g_ctx, True);
+    g_ctx2 = create ? create(g_dpy, w.cfg, g_ctx, True, ctx_attrs)
+                    : glXCreateNewContext(g_dpy, w.cfg, GLX_RGBA_TYPE, g_ctx, True);
     if (!g_ctx2) die("cannot create a second, sharing context");
   }
   glXMakeCurrent(g_dpy, g_win, g_ctx);
-  XFree(vi);
-  XFree(cfgs);
   glViewport(0, 0, kSize, kSize);
 }
 

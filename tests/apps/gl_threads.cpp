@@ -29,6 +29,8 @@
 #include <thread>
 #include <vector>
 
+#include "glx_window.h"
+
 namespace {
 
 constexpr int kSize = 64;
@@ -139,45 +141,20 @@ int main(int argc, char** argv) {
     return 2;
   }
   if (!XInitThreads()) die("XInitThreads failed");
-  g_dpy = XOpenDisplay(nullptr);
-  if (!g_dpy) die("cannot open the X display");
-  int attrs[] = {GLX_RENDER_TYPE,
-                 GLX_RGBA_BIT,
-                 GLX_DRAWABLE_TYPE,
-                 GLX_WINDOW_BIT | GLX_PBUFFER_BIT,
-                 GLX_DOUBLEBUFFER,
-                 True,
-                 GLX_RED_SIZE,
-                 8,
-                 GLX_GREEN_SIZE,
-                 8,
-                 GLX_BLUE_SIZE,
-                 8,
-                 GLX_ALPHA_SIZE,
-                 8,
-                 None};
-  int n = 0;
-  GLXFBConfig* cfgs = glXChooseFBConfig(g_dpy, DefaultScreen(g_dpy), attrs, &n);
-  if (!cfgs || n == 0) die("no RGBA8 double-buffered GLX config with pbuffers");
-  XVisualInfo* vi = glXGetVisualFromFBConfig(g_dpy, cfgs[0]);
-  XSetWindowAttributes swa{};
-  swa.colormap = XCreateColormap(g_dpy, RootWindow(g_dpy, vi->screen), vi->visual, AllocNone);
-  g_win = XCreateWindow(g_dpy, RootWindow(g_dpy, vi->screen), 0, 0, kSize, kSize, 0, vi->depth,
-                        InputOutput, vi->visual, CWColormap, &swa);
-  XMapWindow(g_dpy, g_win);
-  g_ctx[0] = glXCreateNewContext(g_dpy, cfgs[0], GLX_RGBA_TYPE, nullptr, True);
+  const glx_window::Opened win = glx_window::open("gl_threads", kSize, false, true);
+  g_dpy = win.dpy;
+  g_win = win.win;
+  g_ctx[0] = glXCreateNewContext(g_dpy, win.cfg, GLX_RGBA_TYPE, nullptr, True);
   if (!g_ctx[0]) die("cannot create a GL context");
   for (int i = 1; i <= 2; ++i) {
-    g_ctx[i] = glXCreateNewContext(g_dpy, cfgs[0], GLX_RGBA_TYPE, g_ctx[0], True);
+    g_ctx[i] = glXCreateNewContext(g_dpy, win.cfg, GLX_RGBA_TYPE, g_ctx[0], True);
     if (!g_ctx[i]) die("cannot create a sharing context");
   }
   const int pb_attrs[] = {GLX_PBUFFER_WIDTH, kSize, GLX_PBUFFER_HEIGHT, kSize, None};
   for (auto& p : g_pbuf) {
-    p = glXCreatePbuffer(g_dpy, cfgs[0], pb_attrs);
+    p = glXCreatePbuffer(g_dpy, win.cfg, pb_attrs);
     if (!p) die("cannot create a pbuffer");
   }
-  XFree(vi);
-  XFree(cfgs);
   glXMakeCurrent(g_dpy, g_win, g_ctx[0]);
   glGenTextures(2, g_tex);
   for (GLuint t : g_tex) {

@@ -31,6 +31,8 @@
 #include <cstdlib>
 #include <string>
 
+#include "../apps/glx_window.h"
+
 namespace {
 
 constexpr int kSize = 64;
@@ -45,40 +47,13 @@ GLXFBConfig g_cfg = nullptr;
 }
 
 void openWindow() {
-  g_dpy = XOpenDisplay(nullptr);
-  if (!g_dpy) die("cannot open the X display");
-  int attrs[] = {GLX_RENDER_TYPE,
-                 GLX_RGBA_BIT,
-                 GLX_DRAWABLE_TYPE,
-                 GLX_WINDOW_BIT,
-                 GLX_DOUBLEBUFFER,
-                 True,
-                 GLX_RED_SIZE,
-                 8,
-                 GLX_GREEN_SIZE,
-                 8,
-                 GLX_BLUE_SIZE,
-                 8,
-                 GLX_ALPHA_SIZE,
-                 8,
-                 GLX_DEPTH_SIZE,
-                 24,
-                 None};
-  int n = 0;
-  GLXFBConfig* cfgs = glXChooseFBConfig(g_dpy, DefaultScreen(g_dpy), attrs, &n);
-  if (!cfgs || n == 0) die("no RGBA8 double-buffered GLX config");
-  XVisualInfo* vi = glXGetVisualFromFBConfig(g_dpy, cfgs[0]);
-  XSetWindowAttributes swa{};
-  swa.colormap = XCreateColormap(g_dpy, RootWindow(g_dpy, vi->screen), vi->visual, AllocNone);
-  g_win = XCreateWindow(g_dpy, RootWindow(g_dpy, vi->screen), 0, 0, kSize, kSize, 0, vi->depth,
-                        InputOutput, vi->visual, CWColormap, &swa);
-  XMapWindow(g_dpy, g_win);
-  g_ctx = glXCreateNewContext(g_dpy, cfgs[0], GLX_RGBA_TYPE, nullptr, True);  // compatibility
+  const glx_window::Opened w = glx_window::open("journal_gaps", kSize, true, false);
+  g_dpy = w.dpy;
+  g_win = w.win;
+  g_ctx = glXCreateNewContext(g_dpy, w.cfg, GLX_RGBA_TYPE, nullptr, True);  // compatibility
   if (!g_ctx) die("cannot create a GL context");
   glXMakeCurrent(g_dpy, g_win, g_ctx);
-  g_cfg = cfgs[0];
-  XFree(vi);
-  XFree(cfgs);
+  g_cfg = w.cfg;
   glViewport(0, 0, kSize, kSize);
 }
 
