@@ -112,13 +112,9 @@ __attribute__((target("sse4.2"))) inline uint64_t crcLanes(uint64_t c, const uin
   return c;
 }
 
-__attribute__((target("sse4.2"))) uint32_t crc32cHardware(const uint8_t* p, size_t n,
-                                                          uint32_t crc) {
-  static const CrcShift shift(kCrcLane);
-  static const CrcShift shift_long(shift, kCrcLaneLong / kCrcLane);
-  uint64_t c = crc;
-  c = crcLanes<kCrcLaneLong>(c, p, n, shift_long);
-  c = crcLanes<kCrcLane>(c, p, n, shift);
+// The serial end of every hardware path: 8 bytes per crc32 instruction, then single bytes.
+__attribute__((target("sse4.2"))) inline uint32_t crcSerialTail(uint64_t c, const uint8_t* p,
+                                                                size_t n) {
   while (n >= 8) {
     uint64_t v;
     std::memcpy(&v, p, 8);
@@ -129,6 +125,16 @@ __attribute__((target("sse4.2"))) uint32_t crc32cHardware(const uint8_t* p, size
   uint32_t c32 = static_cast<uint32_t>(c);
   while (n--) c32 = _mm_crc32_u8(c32, *p++);
   return c32;
+}
+
+__attribute__((target("sse4.2"))) uint32_t crc32cHardware(const uint8_t* p, size_t n,
+                                                          uint32_t crc) {
+  static const CrcShift shift(kCrcLane);
+  static const CrcShift shift_long(shift, kCrcLaneLong / kCrcLane);
+  uint64_t c = crc;
+  c = crcLanes<kCrcLaneLong>(c, p, n, shift_long);
+  c = crcLanes<kCrcLane>(c, p, n, shift);
+  return crcSerialTail(c, p, n);
 }
 bool haveSse42() {
   static const bool have = __builtin_cpu_supports("sse4.2");
@@ -203,16 +209,7 @@ __attribute__((target("sse4.2,pclmul"))) uint32_t crc32cClmul(const uint8_t* p, 
     p += 24 * words;
     n -= 24 * words;
   }
-  while (n >= 8) {
-    uint64_t v;
-    std::memcpy(&v, p, 8);
-    c = _mm_crc32_u64(c, v);
-    p += 8;
-    n -= 8;
-  }
-  uint32_t c32 = static_cast<uint32_t>(c);
-  while (n--) c32 = _mm_crc32_u8(c32, *p++);
-  return c32;
+  return crcSerialTail(c, p, n);
 }
 bool haveClmul() {
   static const bool have = __builtin_cpu_supports("sse4.2") && __builtin_cpu_supports("pclmul");
@@ -308,16 +305,7 @@ GLCAVE_FOLD_TARGET uint32_t crc32cFold(const uint8_t* p, size_t n, uint32_t crc)
   }
   uint64_t c = _mm_crc32_u64(0, static_cast<uint64_t>(_mm_cvtsi128_si64(r)));
   c = _mm_crc32_u64(c, static_cast<uint64_t>(_mm_extract_epi64(r, 1)));
-  if (n >= 8) {
-    uint64_t v;
-    std::memcpy(&v, p, 8);
-    c = _mm_crc32_u64(c, v);
-    p += 8;
-    n -= 8;
-  }
-  uint32_t c32 = static_cast<uint32_t>(c);
-  while (n--) c32 = _mm_crc32_u8(c32, *p++);
-  return c32;
+  return crcSerialTail(c, p, n);  // fewer than 16 bytes
 }
 #undef GLCAVE_FOLD_TARGET
 
