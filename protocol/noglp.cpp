@@ -26,17 +26,95 @@ void writeHeader(ByteWriter& w, MessageType type) {
   w.u16(0);  // reserved
 }
 
-// The CmdBatch fields before the payload; a chained batch adds chain_index and check.
-void writeCmdBatchHeader(ByteWriter& w, const CmdBatch& b) {
+// A batch's fields from the codec byte to the payload: codec, raw_length, for a chained
+// batch chain_index and check, for a filtered one the filter table. Returns the offset of the
+// check field (0 when unchained).
+size_t writeBatchFields(ByteWriter& w, const CmdBatch& b) {
+  w.u8(static_cast<uint8_t>(static_cast<uint8_t>(b.codec) | (b.chained ? kChainedBit : 0) |
+                            (b.filters.empty() ? 0 : kFilteredBit)));
+  w.u32(b.raw_length);
+  size_t check_at = 0;
+  if (b.chained) {
+    w.u32(b.chain_index);
+    check_at = w.size();
+    w.u32(b.check);
+  }
+  if (!b.filters.empty()) {
+    const size_t n = std::min(b.filters.size(), kMaxFilterRanges);
+    w.u8(static_cast<uint8_t>(n));
+    for (size_t k = 0; k < n; ++k) {
+      const FilterRange& r = b.filters[k];
+      w.u32(r.offset);
+      w.u32(r.length);
+      w.u8(static_cast<uint8_t>(r.kind));
+      w.u8(r.bpp);
+      w.u32(r.row_bytes);
+    }
+  }
+  return check_at;
+}
+
+// The CmdBatch fields before the payload. Returns the offset of the check (0: unchained).
+size_t writeCmdBatchHeader(ByteWriter& w, const CmdBatch& b) {
   writeHeader(w, MessageType::kCmdBatch);
   w.u64(b.frame);
   w.u32(b.batch_index);
-  w.u8(static_cast<uint8_t>(static_cast<uint8_t>(b.codec) | (b.chained ? kChainedBit : 0)));
-  w.u32(b.raw_length);
-  if (b.chained) {
-    w.u32(b.chain_index);
-    w.u32(b.check);
+  return writeBatchFields(w, b);
+}
+
+// FrameBegin's bytes after master_time_us (offset 24 on): head, has_camera, camera, tracked
+// bodies, stereo override.
+void writeBeginTail(ByteWriter& w, const FrameBegin& m) {
+  for (float v : m.head.position) w.f32(v);
+  for (float v : m.head.orientation) w.f32(v);
+  w.u8(m.camera ? 1 : 0);
+  if (m.camera) {
+    for (float v : m.camera->view) w.f32(v);
+    for (float v : m.camera->projection) w.f32(v);
   }
+  const bool stereo = m.stereo != StereoOverride::kConfigured;
+  if (!m.tracked.empty() || stereo) {
+    size_t n = std::min(m.tracked.size(), kMaxTracked);
+    w.u8(static_cast<uint8_t>(n));
+    for (size_t k = 0; k < n; ++k) {
+      w.u8(m.tracked[k].body);
+      for (float v : m.tracked[k].pose.position) w.f32(v);
+      for (float v : m.tracked[k].pose.orientation) w.f32(v);
+    }
+  }
+  if (stereo) w.u8(static_cast<uint8_t>(m.stereo));
+}
+
+// The tail of a FrameBegin with the default head (origin, identity), no camera, no tracked
+// bodies and no override: a SmallFrame leaves exactly these bytes out.
+const std::vector<uint8_t>& defaultBeginTail() {
+  static const std::vector<uint8_t> tail = [] {
+    std::vector<uint8_t> t;
+    ByteWriter w(t);
+    writeBeginTail(w, FrameBegin{});
+    return t;
+  }();
+  return tail;
+}
+
+// SmallFrame up to its payload. Returns the offset of the check (0: unchained).
+size_t writeSmallFrameHeader(ByteWriter& w, std::vector<uint8_t>& out, const SmallFrame& m) {
+  writeHeader(w, MessageType::kSmallFrame);
+  w.u64(m.begin.frame);
+  w.i64(m.begin.master_time_us);
+  const size_t len_at = w.size();
+  w.u16(0);
+  writeBeginTail(w, m.begin);
+  const size_t tail = w.size() - len_at - 2;
+  const auto& def = defaultBeginTail();
+  if (tail == def.size() &&
+      std::equal(def.begin(), def.end(), out.begin() + static_cast<long>(len_at) + 2)) {
+    out.resize(len_at + 2);
+  } else {
+    w.patchU16(len_at, static_cast<uint16_t>(tail));
+  }
+  w.u32(m.command_count);
+  return writeBatchFields(w, m.batch);
 }
 
 struct Encoder {
@@ -49,28 +127,16 @@ struct Encoder {
     w.u32(m.flags);
     w.str16(clipString(m.master_name));
   }
+  std::vector<uint8_t>& out;
   void operator()(const FrameBegin& m) {
     writeHeader(w, MessageType::kFrameBegin);
     w.u64(m.frame);
     w.i64(m.master_time_us);
-    for (float v : m.head.position) w.f32(v);
-    for (float v : m.head.orientation) w.f32(v);
-    w.u8(m.camera ? 1 : 0);
-    if (m.camera) {
-      for (float v : m.camera->view) w.f32(v);
-      for (float v : m.camera->projection) w.f32(v);
-    }
-    const bool stereo = m.stereo != StereoOverride::kConfigured;
-    if (!m.tracked.empty() || stereo) {
-      size_t n = std::min(m.tracked.size(), kMaxTracked);
-      w.u8(static_cast<uint8_t>(n));
-      for (size_t k = 0; k < n; ++k) {
-        w.u8(m.tracked[k].body);
-        for (float v : m.tracked[k].pose.position) w.f32(v);
-        for (float v : m.tracked[k].pose.orientation) w.f32(v);
-      }
-    }
-    if (stereo) w.u8(static_cast<uint8_t>(m.stereo));
+    writeBeginTail(w, m);
+  }
+  void operator()(const SmallFrame& m) {
+    writeSmallFrameHeader(w, out, m);
+    w.bytes(m.batch.payload);
   }
   void operator()(const Control& m) {
     writeHeader(w, MessageType::kControl);
@@ -134,6 +200,10 @@ class FieldReader {
   bool invalid(size_t at, const char* field, const std::string& what) {
     message_ = "noglp: " + std::string(type_) + ": " + what + " at offset " + std::to_string(at) +
                " (field " + field + ")";
+    return false;
+  }
+  bool fail(std::string what) {
+    message_ = std::move(what);
     return false;
   }
   bool end() {
@@ -227,13 +297,14 @@ std::string bodyName(uint8_t body) {
 
 namespace {
 
-bool decodeBody(FieldReader& f, CmdBatch& m) {
+// The codec byte to the end: codec, raw_length, chain fields, filter table, payload.
+bool decodeBatchFields(FieldReader& f, CmdBatch& m, bool allow_filters) {
   uint8_t codec = 0;
-  if (!(f.u64(m.frame, "frame") && f.u32(m.batch_index, "batch_index"))) return false;
   const size_t at = f.reader().pos();
   if (!f.u8(codec, "codec")) return false;
   m.chained = (codec & kChainedBit) != 0;
-  codec = static_cast<uint8_t>(codec & ~kChainedBit);
+  const bool filtered = (codec & kFilteredBit) != 0;
+  codec = static_cast<uint8_t>(codec & ~(kChainedBit | kFilteredBit));
   if (!isKnownCodec(codec)) {
     return f.invalid(at, "codec", "unknown codec id " + std::to_string(codec));
   }
@@ -242,10 +313,84 @@ bool decodeBody(FieldReader& f, CmdBatch& m) {
     return f.invalid(at, "codec",
                      "codec " + std::string(codecIdName(m.codec)) + " is never chained");
   }
+  if (filtered && !allow_filters) return f.invalid(at, "codec", "a SmallFrame is never filtered");
+  if (filtered && m.codec == Codec::kNone)
+    return f.invalid(at, "codec", "codec none is never filtered");
   if (!f.u32(m.raw_length, "raw_length")) return false;
   if (m.chained && !(f.u32(m.chain_index, "chain_index") && f.u32(m.check, "check"))) return false;
+  if (filtered) {
+    uint8_t n = 0;
+    const size_t count_at = f.reader().pos();
+    if (!f.u8(n, "filter_count")) return false;
+    if (n == 0 || n > kMaxFilterRanges)
+      return f.invalid(
+          count_at, "filter_count",
+          "value " + std::to_string(n) + " is not 1.." + std::to_string(kMaxFilterRanges));
+    m.filters.resize(n);
+    for (auto& r : m.filters) {
+      uint8_t kind = 0;
+      if (!(f.u32(r.offset, "filter.offset") && f.u32(r.length, "filter.length") &&
+            f.u8(kind, "filter.kind") && f.u8(r.bpp, "filter.bpp") &&
+            f.u32(r.row_bytes, "filter.row_bytes")))
+        return false;
+      r.kind = static_cast<FilterKind>(kind);
+    }
+    std::string why;
+    if (!checkFilterRanges(m.filters, m.raw_length, &why))
+      return f.invalid(count_at, "filters", why);
+  }
   const auto rest = f.reader().rest();
   m.payload.assign(rest.begin(), rest.end());
+  return true;
+}
+
+bool decodeBody(FieldReader& f, CmdBatch& m) {
+  if (!(f.u64(m.frame, "frame") && f.u32(m.batch_index, "batch_index"))) return false;
+  return decodeBatchFields(f, m, true);
+}
+
+bool decodeBody(FieldReader& f, SmallFrame& m) {
+  if (!(f.u64(m.begin.frame, "frame") && f.i64(m.begin.master_time_us, "master_time_us")))
+    return false;
+  uint16_t n = 0;
+  const size_t len_at = f.reader().pos();
+  n = f.reader().u16();
+  if (!f.reader().ok())
+    return f.fail("noglp: SmallFrame: truncated at offset " + std::to_string(len_at) +
+                  " (field begin_length)");
+  const auto tail = f.reader().bytes(n);
+  if (!f.reader().ok())
+    return f.invalid(len_at, "begin_length",
+                     std::to_string(n) + " bytes of FrameBegin fields pass the message's end");
+  if (n > 0) {
+    const auto& def = defaultBeginTail();
+    if (n == def.size() && std::equal(def.begin(), def.end(), tail.begin()))
+      return f.invalid(len_at, "begin_length",
+                       "the default head with nothing else is written as length 0");
+    // The FrameBegin decoder checks these bytes, as in a FrameBegin (offsets from 24).
+    std::vector<uint8_t> as_begin;
+    ByteWriter w(as_begin);
+    writeHeader(w, MessageType::kFrameBegin);
+    w.u64(m.begin.frame);
+    w.i64(m.begin.master_time_us);
+    w.bytes(tail);
+    FieldReader fb(as_begin, "SmallFrame");
+    fb.reader().bytes(kHeaderSize);
+    FrameBegin b;
+    if (!decodeBody(fb, b) || !fb.end())
+      return f.fail(fb.message() + " (the FrameBegin fields from offset " +
+                    std::to_string(len_at + 2) + " on; offsets as in a FrameBegin)");
+    m.begin = std::move(b);
+  }
+  if (!f.u32(m.command_count, "command_count")) return false;
+  m.batch.frame = m.begin.frame;
+  m.batch.batch_index = 0;
+  const size_t codec_at = f.reader().pos();
+  if (!decodeBatchFields(f, m.batch, false)) return false;
+  if (m.batch.raw_length == 0 &&
+      (m.batch.codec != Codec::kNone || m.batch.chained || !m.batch.payload.empty()))
+    return f.invalid(codec_at, "raw_length",
+                     "0 (no commands) with a codec or payload (written as codec none, no payload)");
   return true;
 }
 
@@ -323,6 +468,8 @@ std::string_view typeName(MessageType type) {
       return "Bye";
     case MessageType::kControl:
       return "Control";
+    case MessageType::kSmallFrame:
+      return "SmallFrame";
   }
   return "unknown";
 }
@@ -333,7 +480,7 @@ MessageType typeOf(const Message& message) {
 
 void encodeTo(const Message& message, std::vector<uint8_t>& out) {
   ByteWriter w(out);
-  std::visit(Encoder{w}, message);
+  std::visit(Encoder{w, out}, message);
 }
 
 std::vector<uint8_t> encode(const Message& message) {
@@ -390,10 +537,29 @@ std::optional<Message> decode(std::span<const uint8_t> bytes, std::string* error
       return decodeAs<Bye>(body, error);
     case MessageType::kControl:
       return decodeAs<Control>(body, error);
+    case MessageType::kSmallFrame:
+      return decodeAs<SmallFrame>(body, error);
   }
   setError(error, "noglp: unknown message type " + std::to_string(type) + " at offset 5");
   return std::nullopt;
 }
+
+namespace {
+// The check of a chained batch: CRC-32 of what follows the check field (the filter table, if
+// any, and the payload).
+uint32_t batchCheck(const CmdBatch& b) {
+  if (b.filters.empty()) return payloadCheck(b.payload);
+  std::vector<uint8_t> bytes;
+  ByteWriter w(bytes);
+  CmdBatch table = b;
+  table.payload.clear();
+  table.chained = false;  // only the table: codec byte and raw_length come first, dropped below
+  writeBatchFields(w, table);
+  bytes.erase(bytes.begin(), bytes.begin() + 5);
+  w.bytes(b.payload);
+  return payloadCheck(bytes);
+}
+}  // namespace
 
 // ---- FrameWriter ----
 
@@ -444,8 +610,16 @@ bool FrameWriter::beginFrame(const FrameBegin& begin) {
   commands_ = 0;
   frame_raw_bytes_ = 0;
   raw_.clear();
-  sink_(encode(begin));
+  // Sent with the first batch, or with the whole frame as a SmallFrame at endFrame().
+  begin_ = begin;
+  begin_sent_ = false;
   return true;
+}
+
+void FrameWriter::sendBegin() {
+  if (begin_sent_) return;
+  begin_sent_ = true;
+  sink_(encode(begin_));
 }
 
 bool FrameWriter::append(std::span<const uint8_t> bytes, uint32_t commands) {
@@ -477,6 +651,7 @@ bool FrameWriter::appendReserved(std::vector<uint8_t>& buf, uint32_t commands) {
     buf.resize(kReservedHeader + threshold_);
     ++batch_index_;
     countBatch(threshold_, threshold_);
+    sendBegin();
     sink_(std::move(buf));
     if (raw_.size() >= threshold_) {
       std::vector<uint8_t> rest;
@@ -506,6 +681,32 @@ void FrameWriter::appendBytes(std::span<const uint8_t> bytes) {
 
 bool FrameWriter::endFrame() {
   if (!in_frame_) return false;
+  if (!begin_sent_ && options_.small_frame_bytes > 0 && raw_.size() <= options_.small_frame_bytes) {
+    // Nothing went out yet and little is pending: the whole frame in one message.
+    SmallFrame sf;
+    sf.begin = std::move(begin_);
+    sf.command_count = commands_;
+    const auto src = prepareBatch(sf.batch, raw_, false);
+    if (raw_.empty()) sf.batch.codec = Codec::kNone;  // no commands: no codec, no payload
+    msg_.clear();
+    ByteWriter w(msg_);
+    const size_t check_at = writeSmallFrameHeader(w, msg_, sf);
+    const size_t header = msg_.size();
+    if (!raw_.empty()) {
+      finishBatch(sf.batch, src, check_at);
+      ++batch_index_;
+      countBatch(raw_.size(), msg_.size() - header);
+      raw_.clear();
+    }
+    begin_sent_ = true;
+    ++stats_.small_frames;
+    sink_(std::move(msg_));
+    msg_.clear();
+    in_frame_ = false;
+    ++stats_.frames;
+    return true;
+  }
+  sendBegin();
   if (!raw_.empty()) {
     cutBatch(raw_);
     raw_.clear();
@@ -517,8 +718,12 @@ bool FrameWriter::endFrame() {
   return true;
 }
 
-void FrameWriter::cutBatch(std::span<const uint8_t> raw) {
-  CmdBatch b{frame_, batch_index_, codec_.codec, static_cast<uint32_t>(raw.size()), {}};
+std::span<const uint8_t> FrameWriter::prepareBatch(CmdBatch& b, std::span<const uint8_t> raw,
+                                                   bool allow_filters) {
+  b.frame = frame_;
+  b.batch_index = batch_index_;
+  b.codec = codec_.codec;
+  b.raw_length = static_cast<uint32_t>(raw.size());
   b.chained = chain_ && !raw.empty();
   if (b.chained) {
     if (fresh_pending_) {
@@ -529,20 +734,51 @@ void FrameWriter::cutBatch(std::span<const uint8_t> raw) {
     }
     b.chain_index = chain_index_++;
   }
+  b.filters.clear();
+  if (!allow_filters || !options_.plan_filters || b.codec == Codec::kNone) return raw;
+  ranges_.clear();
+  options_.plan_filters(raw, ranges_);
+  if (ranges_.empty() || !checkFilterRanges(ranges_, raw.size(), nullptr)) return raw;
+  // The filtered copy: the bytes between the ranges as they are, each range transformed.
+  filtered_.resize(raw.size());
+  size_t done = 0;
+  for (const auto& r : ranges_) {
+    std::copy(raw.begin() + static_cast<long>(done), raw.begin() + r.offset,
+              filtered_.begin() + static_cast<long>(done));
+    filterRange(r, raw.data() + r.offset, filtered_.data() + r.offset);
+    done = size_t{r.offset} + r.length;
+    stats_.filtered_bytes += r.length;
+  }
+  std::copy(raw.begin() + static_cast<long>(done), raw.end(),
+            filtered_.begin() + static_cast<long>(done));
+  b.filters = ranges_;
+  ++stats_.filtered_batches;
+  return filtered_;
+}
+
+void FrameWriter::finishBatch(const CmdBatch& b, std::span<const uint8_t> src, size_t check_at) {
+  if (b.chained) {
+    chain_->compress(src, msg_);
+    const auto checked = std::span<const uint8_t>(msg_).subspan(check_at + 4);
+    ByteWriter(msg_).patchU32(check_at, payloadCheck(checked));
+  } else {
+    compress(codec_, src, msg_);
+  }
+}
+
+void FrameWriter::cutBatch(std::span<const uint8_t> raw) {
+  sendBegin();
+  CmdBatch b;
+  const auto src = prepareBatch(b, raw, true);
   // One message buffer for every batch: the sinks only read it (a sink that keeps it takes
   // it, and the next batch allocates again). `none` needs exactly header + raw bytes.
   msg_.clear();
-  msg_.reserve(kHeaderSize + 25 + (codec_.codec == Codec::kNone ? raw.size() : raw.size() / 2));
+  msg_.reserve(kHeaderSize + 25 + kFilterRangeBytes * b.filters.size() +
+               (codec_.codec == Codec::kNone ? raw.size() : raw.size() / 2));
   ByteWriter w(msg_);
-  writeCmdBatchHeader(w, b);
+  const size_t check_at = writeCmdBatchHeader(w, b);
   const size_t header = msg_.size();
-  if (b.chained) {
-    chain_->compress(raw, msg_);
-    const auto payload = std::span<const uint8_t>(msg_).subspan(header);
-    w.patchU32(header - 4, payloadCheck(payload));
-  } else {
-    compress(codec_, raw, msg_);
-  }
+  finishBatch(b, src, check_at);
   ++batch_index_;
   countBatch(raw.size(), msg_.size() - header);
   sink_(std::move(msg_));
@@ -604,6 +840,8 @@ bool FrameReader::feed(std::span<const uint8_t> message, std::string* error) {
       return onCmdBatch(std::get<CmdBatch>(*decoded), error);
     case MessageType::kFrameEnd:
       return onFrameEnd(std::get<FrameEnd>(*decoded), error);
+    case MessageType::kSmallFrame:
+      return onSmallFrame(std::move(std::get<SmallFrame>(*decoded)), error);
     case MessageType::kReady:
     case MessageType::kControl:  // out-of-band only: never part of a frame
       ++stats_.ignored;
@@ -701,19 +939,36 @@ bool FrameReader::onCmdBatch(const CmdBatch& b, std::string* error) {
                          std::to_string(options_.max_frame_bytes) + " raw bytes",
                      error);
   }
+  const size_t start = frame_.commands.size();
   if (b.chained) return onChainedBatch(b, at, error);
   if (!decompress(b.codec, b.payload, b.raw_length, frame_.commands, &scratch_error_)) {
     return failFrame(at + ": " + scratch_error_, error);
   }
+  if (!unfilter(b, start, at, error)) return false;
   ++next_batch_;
+  return true;
+}
+
+bool FrameReader::unfilter(const CmdBatch& b, size_t at, const std::string& where,
+                           std::string* error) {
+  if (b.filters.empty()) return true;
+  // decode() checked the ranges against raw_length, and the batch decompressed to exactly
+  // raw_length bytes at `at`; checked again here, as this writes into the frame.
+  if (frame_.commands.size() - at != b.raw_length ||
+      !checkFilterRanges(b.filters, b.raw_length, &scratch_error_)) {
+    return failFrame(where + ": " + scratch_error_, error);
+  }
+  for (const auto& r : b.filters)
+    unfilterRange(r, frame_.commands.data() + at + r.offset, unfilter_scratch_);
   return true;
 }
 
 bool FrameReader::onChainedBatch(const CmdBatch& b, const std::string& at, std::string* error) {
   const bool fresh = b.chain_index == 0;
-  if (payloadCheck(b.payload) != b.check) {
-    return failFrame(at + ": payload check " + std::to_string(payloadCheck(b.payload)) +
-                         " is not the " + std::to_string(b.check) + " sent (corrupted)",
+  const uint32_t check = batchCheck(b);
+  if (check != b.check) {
+    return failFrame(at + ": payload check " + std::to_string(check) + " is not the " +
+                         std::to_string(b.check) + " sent (corrupted)",
                      error);
   }
   if (!fresh && (!chain_.inSync() || b.chain_index != next_chain_)) {
@@ -735,10 +990,12 @@ bool FrameReader::onChainedBatch(const CmdBatch& b, const std::string& at, std::
                     "; skipping frames until a batch that starts a fresh context",
                 error);
   }
+  const size_t start = frame_.commands.size();
   if (!chain_.decompress(b.codec, fresh, b.payload, b.raw_length, frame_.commands,
                          &scratch_error_)) {
     return failFrame(at + ": " + scratch_error_, error);
   }
+  if (!unfilter(b, start, at, error)) return false;
   if (fresh) waiting_fresh_ = false;
   next_chain_ = b.chain_index + 1;
   ++next_batch_;
@@ -777,6 +1034,17 @@ bool FrameReader::onFrameEnd(const FrameEnd& e, std::string* error) {
   if (on_frame_) on_frame_(std::move(frame_));
   frame_.commands.clear();
   return true;
+}
+
+bool FrameReader::onSmallFrame(SmallFrame&& s, std::string* error) {
+  // The three messages it stands for, with their checks and their errors.
+  const uint64_t frame = s.begin.frame;
+  const uint32_t raw = s.batch.raw_length;
+  bool ok = onFrameBegin(std::move(s.begin), error);
+  if (!in_frame_) return ok;  // refused (an old frame number): nothing else of it is taken
+  if (raw > 0 && !onCmdBatch(s.batch, error)) return false;
+  if (!in_frame_) return ok;  // unsynced chain: skipped quietly (reported once)
+  return onFrameEnd(FrameEnd{frame, raw > 0 ? 1u : 0u, s.command_count, raw}, error) && ok;
 }
 
 }  // namespace glcave::noglp

@@ -17,6 +17,7 @@
 
 #include "protocol/codec.h"
 #include "protocol/codec_chain.h"
+#include "protocol/codec_filter.h"
 
 namespace glcave::noglp {
 
@@ -27,6 +28,8 @@ inline constexpr size_t kHeaderSize = 8;         // magic, version, type, reserv
 // No CmdBatch may carry more raw bytes than this, whatever Hello says.
 inline constexpr uint32_t kHardMaxBatchBytes = 64u << 20;
 inline constexpr size_t kDefaultBatchThreshold = size_t{1} << 20;
+// FrameWriter's default limit for a SmallFrame's raw command bytes.
+inline constexpr size_t kDefaultSmallFrameBytes = 16384;
 // Strings (str16) are cut to this many bytes when encoded.
 inline constexpr size_t kMaxStringBytes = 65535;
 
@@ -38,6 +41,7 @@ enum class MessageType : uint8_t {
   kReady = 5,
   kBye = 6,
   kControl = 7,
+  kSmallFrame = 8,
 };
 
 // "Hello", "FrameBegin", ...; "unknown" for other values.
@@ -103,6 +107,8 @@ struct FrameBegin {
 
 // The codec byte of a chained CmdBatch has this bit set (docs/noglp.md "Chained batches").
 inline constexpr uint8_t kChainedBit = 0x80;
+// ... and this bit when it carries filter ranges (docs/noglp.md "Filtered batches").
+inline constexpr uint8_t kFilteredBit = 0x40;
 // FrameWriter's default: a fresh compression context at least every 60 frames and every
 // second of master time.
 inline constexpr uint32_t kDefaultChainFrames = 60;
@@ -118,9 +124,13 @@ struct CmdBatch {
   // chain's previous batch, across frames. Unchained batches decode on their own.
   // chain_index: 0 starts a fresh context, n is the n-th batch after the one that did.
   // check: CRC-32 of the payload (payloadCheck).
+  // A chained batch with filters: the check covers the filter table and the payload.
   bool chained = false;
   uint32_t chain_index = 0;
   uint32_t check = 0;
+  // Filtered (lz4, zlib, zstd only): these ranges of the raw bytes were pre-filtered before
+  // compression and are unfiltered after it (protocol/codec_filter.h). Empty: not filtered.
+  std::vector<FilterRange> filters{};
   friend bool operator==(const CmdBatch&, const CmdBatch&) = default;
 };
 
@@ -167,7 +177,18 @@ struct Control {
   friend bool operator==(const Control&, const Control&) = default;
 };
 
-using Message = std::variant<Hello, FrameBegin, CmdBatch, FrameEnd, Ready, Bye, Control>;
+// A whole small frame in one message (docs/noglp.md "SmallFrame"): its FrameBegin, at most
+// one batch (batch 0, unfiltered) and its FrameEnd's counts, so it costs one FDP datagram.
+// batch.raw_length 0: a frame without commands (then codec none and no payload).
+struct SmallFrame {
+  FrameBegin begin;
+  uint32_t command_count = 0;
+  CmdBatch batch;  // frame = begin.frame, batch_index 0 (neither is on the wire)
+  friend bool operator==(const SmallFrame&, const SmallFrame&) = default;
+};
+
+using Message =
+    std::variant<Hello, FrameBegin, CmdBatch, FrameEnd, Ready, Bye, Control, SmallFrame>;
 
 MessageType typeOf(const Message& message);
 
@@ -199,6 +220,13 @@ class FrameWriter {
     // one, or restartChain() was called. chain_frames 0: every batch is compressed on its own.
     uint32_t chain_frames = kDefaultChainFrames;
     int64_t chain_us = kDefaultChainMicros;
+    // A frame whose commands are at most this many raw bytes and were not cut into a batch
+    // before endFrame() goes out as one SmallFrame message instead of FrameBegin, CmdBatch
+    // and FrameEnd (docs/noglp.md "SmallFrame"). 0: always the three messages.
+    size_t small_frame_bytes = kDefaultSmallFrameBytes;
+    // With lz4, zlib or zstd: picks the ranges of a batch's raw bytes to pre-filter before
+    // compression (e.g. planImageFilters); unset or none picked: the batch is not filtered.
+    std::function<void(std::span<const uint8_t>, std::vector<FilterRange>&)> plan_filters{};
   };
   struct Stats {
     uint64_t frames = 0;
@@ -206,6 +234,9 @@ class FrameWriter {
     uint64_t fresh_contexts = 0;  // chained batches that started a fresh context
     uint64_t raw_bytes = 0;
     uint64_t payload_bytes = 0;  // compressed CmdBatch payloads
+    uint64_t small_frames = 0;   // frames sent as one SmallFrame
+    uint64_t filtered_batches = 0;
+    uint64_t filtered_bytes = 0;  // raw bytes inside filter ranges
   };
 
   FrameWriter(CodecSpec codec, Sink sink) : FrameWriter(codec, std::move(sink), Options{}) {}
@@ -247,6 +278,14 @@ class FrameWriter {
 
  private:
   void appendBytes(std::span<const uint8_t> bytes);
+  void sendBegin();
+  // Fills b's codec, chain and filter fields for `raw`; returns the bytes to compress (raw,
+  // or the filtered copy).
+  std::span<const uint8_t> prepareBatch(CmdBatch& b, std::span<const uint8_t> raw,
+                                        bool allow_filters);
+  // Appends the compressed `src` to msg_ (holding the header) and patches the chained check
+  // (at check_at, over everything after it).
+  void finishBatch(const CmdBatch& b, std::span<const uint8_t> src, size_t check_at);
   void cutBatch(std::span<const uint8_t> raw);
   void countBatch(size_t raw, size_t payload);
 
@@ -261,6 +300,10 @@ class FrameWriter {
   uint32_t chain_frame_count_ = 0;          // frames begun since the last fresh context
   int64_t chain_start_us_ = 0;
   std::vector<uint8_t> msg_;  // the batch message, reused when the sink leaves it
+  FrameBegin begin_;          // the open frame's, sent with its first batch or as SmallFrame
+  bool begin_sent_ = true;
+  std::vector<FilterRange> ranges_;
+  std::vector<uint8_t> filtered_;  // the raw bytes with ranges_ filtered
   bool in_frame_ = false;
   bool any_frame_ = false;
   uint64_t frame_ = 0;
@@ -326,6 +369,8 @@ class FrameReader {
   bool onCmdBatch(const CmdBatch& b, std::string* error);
   bool onChainedBatch(const CmdBatch& b, const std::string& at, std::string* error);
   bool onFrameEnd(const FrameEnd& e, std::string* error);
+  bool onSmallFrame(SmallFrame&& s, std::string* error);
+  bool unfilter(const CmdBatch& b, size_t at, const std::string& where, std::string* error);
 
   FrameSink on_frame_;
   std::function<void(const Hello&)> on_hello_;
@@ -341,6 +386,7 @@ class FrameReader {
   uint32_t next_chain_ = 0;     // the chain index the next continuing batch must have
   bool waiting_fresh_ = false;  // out of sync, already reported: skipping quietly
   std::string scratch_error_;
+  std::vector<uint8_t> unfilter_scratch_;
   Stats stats_;
 };
 

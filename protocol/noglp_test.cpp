@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <random>
 
@@ -375,7 +376,7 @@ struct Collected {
 
 TEST(FrameWriter, SmallFrameIsOneBatch) {
   Wire wire;
-  FrameWriter w({Codec::kZstd, 3}, wire.sink());
+  FrameWriter w({Codec::kZstd, 3}, wire.sink(), {.small_frame_bytes = 0});
   w.writeHello("master");
   ASSERT_TRUE(w.beginFrame(sampleBegin(1, true)));
   const Bytes cmd = commandBytes(100, 1);
@@ -398,7 +399,7 @@ TEST(FrameWriter, SmallFrameIsOneBatch) {
 
 TEST(FrameWriter, EmptyFrameHasNoBatches) {
   Wire wire;
-  FrameWriter w({Codec::kLz4, 0}, wire.sink());
+  FrameWriter w({Codec::kLz4, 0}, wire.sink(), {.small_frame_bytes = 0});
   ASSERT_TRUE(w.beginFrame(sampleBegin(5, false)));
   ASSERT_TRUE(w.endFrame());
   const auto msgs = wire.decoded();
@@ -414,7 +415,7 @@ TEST(FrameWriter, CutsBatchesAtTheThresholdWhileRecording) {
   ASSERT_TRUE(w.append(cmd, 1));
   ASSERT_TRUE(w.append(cmd, 1));
   ASSERT_TRUE(w.append(cmd, 1));
-  EXPECT_EQ(wire.messages.size(), 1u);  // 900 bytes pending
+  EXPECT_EQ(wire.messages.size(), 0u);  // 900 bytes pending, FrameBegin with the first batch
   ASSERT_TRUE(w.append(cmd, 1));        // would pass 1000: the 900 go out first
   EXPECT_EQ(wire.messages.size(), 2u);
   const Bytes upload = commandBytes(3500, 3);
@@ -437,7 +438,7 @@ TEST(FrameWriter, CutsBatchesAtTheThresholdWhileRecording) {
 
 TEST(FrameWriter, MisuseIsRefused) {
   Wire wire;
-  FrameWriter w({Codec::kNone, 0}, wire.sink());
+  FrameWriter w({Codec::kNone, 0}, wire.sink(), {.small_frame_bytes = 0});
   EXPECT_FALSE(w.append(Bytes{1}, 1));
   EXPECT_FALSE(w.endFrame());
   ASSERT_TRUE(w.beginFrame(sampleBegin(3, false)));
@@ -446,7 +447,7 @@ TEST(FrameWriter, MisuseIsRefused) {
   EXPECT_FALSE(w.beginFrame(sampleBegin(3, false)));  // not increasing
   EXPECT_FALSE(w.beginFrame(sampleBegin(2, false)));
   EXPECT_TRUE(w.beginFrame(sampleBegin(4, false)));
-  EXPECT_EQ(wire.messages.size(), 3u);
+  EXPECT_EQ(wire.messages.size(), 2u);  // frame 4's FrameBegin waits for its first batch
 }
 
 TEST(FrameWriter, ThresholdIsClamped) {
@@ -752,9 +753,9 @@ TEST(Noglp, BadChainedBatchFieldsAreNamed) {
   Bytes unknown = encode(CmdBatch{1, 0, Codec::kLz4, 1, Bytes{1}, true, 0, 0});
   unknown[20] = 0x84;
   EXPECT_EQ(decodeError(unknown), "noglp: CmdBatch: unknown codec id 4 at offset 20 (field codec)");
-  unknown[20] = 0x41;  // bits 4-6 are not flags
+  unknown[20] = 0x11;  // bits 4-5 are not flags
   EXPECT_EQ(decodeError(unknown),
-            "noglp: CmdBatch: unknown codec id 65 at offset 20 (field codec)");
+            "noglp: CmdBatch: unknown codec id 17 at offset 20 (field codec)");
   const Bytes full = encode(CmdBatch{1, 0, Codec::kLz4, 1, Bytes{1}, true, 0, 0});
   EXPECT_EQ(decodeError(Bytes(full.begin(), full.begin() + 27)),
             "noglp: CmdBatch: truncated at offset 25 (field chain_index)");
@@ -841,7 +842,8 @@ TEST(FrameReader, ChainAcrossFrames) {
 }
 
 TEST(FrameWriter, FreshContextEveryNFramesEverySecondAndOnRequest) {
-  ChainStream s({Codec::kLz4, 0}, {.chain_frames = 4, .chain_us = 1'000'000});
+  ChainStream s({Codec::kLz4, 0},
+                {.chain_frames = 4, .chain_us = 1'000'000, .small_frame_bytes = 0});
   s.frames(1, 9);  // 1 ms per frame: fresh at 1, 5, 9
   EXPECT_EQ(s.batch(1, 0).chain_index, 0u);
   EXPECT_EQ(s.batch(5, 0).chain_index, 0u);
@@ -853,13 +855,14 @@ TEST(FrameWriter, FreshContextEveryNFramesEverySecondAndOnRequest) {
   EXPECT_NE(s.batch(11, 0).chain_index, 0u);
   EXPECT_EQ(s.w.stats().fresh_contexts, 4u);
 
-  ChainStream slow({Codec::kZstd, 3}, {.chain_frames = 60, .chain_us = 1'000'000});
+  ChainStream slow({Codec::kZstd, 3},
+                   {.chain_frames = 60, .chain_us = 1'000'000, .small_frame_bytes = 0});
   slow.frames(1, 5, 400'000);  // 0.4 s per frame: fresh at 0.4 s, 1.6 s (after 1.2 s)
   EXPECT_EQ(slow.batch(1, 0).chain_index, 0u);
   EXPECT_NE(slow.batch(3, 0).chain_index, 0u);
   EXPECT_EQ(slow.batch(4, 0).chain_index, 0u);
 
-  ChainStream off({Codec::kZlib, 6}, {.chain_frames = 0});
+  ChainStream off({Codec::kZlib, 6}, {.chain_frames = 0, .small_frame_bytes = 0});
   off.frames(1, 3);
   EXPECT_FALSE(off.w.chained());
   EXPECT_FALSE(off.batch(2, 0).chained);
@@ -1028,5 +1031,348 @@ TEST(FrameWriter, AppendReservedSendsWhatAppendSends) {
   }
 }
 
+struct ByteWriterHelper {
+  static void put(Bytes& b, uint64_t v, int n) {
+    for (int i = 0; i < n; ++i) b.push_back(static_cast<uint8_t>(v >> (8 * i)));
+  }
+};
+
+size_t compressedSize(CodecSpec spec, const Bytes& raw) {
+  Bytes out;
+  compress(spec, raw, out);
+  return out.size();
+}
+
+// ---- SmallFrame (docs/noglp.md "SmallFrame") ----
+
+SmallFrame sampleSmall(uint64_t frame, bool default_head, bool chained) {
+  SmallFrame m;
+  m.begin = default_head ? FrameBegin{} : sampleBegin(frame, true);
+  m.begin.frame = frame;
+  m.begin.master_time_us = 77;
+  m.command_count = 3;
+  m.batch = chained ? CmdBatch{frame, 0, Codec::kLz4, 40, Bytes{1, 2, 3}, true, 5, 0x01020304}
+                    : CmdBatch{frame, 0, Codec::kLz4, 40, Bytes{1, 2, 3}};
+  return m;
+}
+
+TEST(Noglp, SmallFrameLayoutAndRoundTrip) {
+  const Bytes b = encode(sampleSmall(9, true, false));
+  // header 8, frame 8, time 8, begin_length 2 (0), command_count 4, codec 1, raw_length 4.
+  ASSERT_EQ(b.size(), 35u + 3);
+  EXPECT_EQ(b[5], static_cast<uint8_t>(MessageType::kSmallFrame));
+  EXPECT_EQ(b[8], 9);
+  EXPECT_EQ(b[24], 0);
+  EXPECT_EQ(b[25], 0);
+  EXPECT_EQ(b[26], 3);     // command_count
+  EXPECT_EQ(b[30], 0x01);  // lz4, unchained
+  EXPECT_EQ(encode(sampleSmall(9, true, true)).size(), 43u + 3);
+  SmallFrame empty;
+  empty.begin.frame = empty.batch.frame = 4;
+  EXPECT_EQ(encode(empty).size(), 35u);
+  for (const SmallFrame& m : {sampleSmall(9, true, false), sampleSmall(9, false, true), empty}) {
+    std::string error;
+    const auto back = decode(encode(m), &error);
+    ASSERT_TRUE(back.has_value()) << error;
+    EXPECT_EQ(std::get<SmallFrame>(*back), m);
+  }
+  // The FrameBegin fields are those of a FrameBegin from its offset 24 on.
+  const Bytes full = encode(sampleSmall(9, false, false));
+  const Bytes begin = encode(sampleSmall(9, false, false).begin);
+  EXPECT_EQ(full[24] | full[25] << 8, static_cast<int>(begin.size() - 24));
+  EXPECT_TRUE(std::equal(begin.begin() + 24, begin.end(), full.begin() + 26));
+}
+
+TEST(Noglp, BadSmallFrameFieldsAreNamed) {
+  const Bytes full = encode(sampleSmall(9, true, true));
+  for (size_t n = kHeaderSize; n < 43; ++n) {
+    const std::string e = decodeError(Bytes(full.begin(), full.begin() + static_cast<long>(n)));
+    EXPECT_NE(e.find("noglp: SmallFrame: truncated at offset"), std::string::npos) << e;
+  }
+  EXPECT_EQ(decodeError(Bytes(full.begin(), full.begin() + 25)),
+            "noglp: SmallFrame: truncated at offset 24 (field begin_length)");
+  Bytes past = full;
+  past[24] = 0xFF;
+  EXPECT_EQ(decodeError(past),
+            "noglp: SmallFrame: 255 bytes of FrameBegin fields pass the message's end at offset "
+            "24 (field begin_length)");
+  // The default head written out is not the one encoding of it.
+  Bytes spelled;
+  {
+    const Bytes begin = encode(FrameBegin{});
+    spelled.assign(full.begin(), full.begin() + 24);
+    spelled.push_back(static_cast<uint8_t>(begin.size() - 24));
+    spelled.push_back(0);
+    spelled.insert(spelled.end(), begin.begin() + 24, begin.end());
+    spelled.insert(spelled.end(), full.begin() + 26, full.end());
+  }
+  EXPECT_EQ(decodeError(spelled),
+            "noglp: SmallFrame: the default head with nothing else is written as length 0 at "
+            "offset 24 (field begin_length)");
+  Bytes camera = spelled;
+  camera[26 + 28] = 2;  // has_camera
+  EXPECT_EQ(decodeError(camera),
+            "noglp: SmallFrame: value 2 is not 0 or 1 at offset 52 (field has_camera) (the "
+            "FrameBegin fields from offset 26 on; offsets as in a FrameBegin)");
+  Bytes filtered = full;
+  filtered[30] |= kFilteredBit;
+  EXPECT_EQ(decodeError(filtered),
+            "noglp: SmallFrame: a SmallFrame is never filtered at offset 30 (field codec)");
+  SmallFrame empty;
+  Bytes codec = encode(empty);
+  codec[30] = 1;
+  EXPECT_EQ(decodeError(codec),
+            "noglp: SmallFrame: 0 (no commands) with a codec or payload (written as codec none, "
+            "no payload) at offset 30 (field raw_length)");
+}
+
+TEST(FrameWriter, SmallFramesAreOneMessageEach) {
+  for (const char* name : {"none", "lz4", "zlib:6", "zstd:3"}) {
+    SCOPED_TRACE(name);
+    Wire wire;
+    FrameWriter w(*parseCodecSpec(name, nullptr), wire.sink(),
+                  {.batch_threshold = 4096, .small_frame_bytes = 2000});
+    std::vector<Bytes> expected;
+    for (uint64_t f = 1; f <= 8; ++f) {
+      FrameBegin b = sampleBegin(f, f == 3);
+      if (f % 2) b.head = HeadPose{};
+      ASSERT_TRUE(w.beginFrame(b));
+      Bytes all;
+      // Frame 5: 3000 bytes (above small_frame_bytes): the three messages. Frame 6: 9000
+      // (cut while recording). Frame 7: no commands.
+      const size_t n = f == 5 ? 3000 : f == 6 ? 9000 : f == 7 ? 0 : 600;
+      if (n) {
+        Bytes cmd = commandBytes(n, static_cast<uint32_t>(f));
+        cmd[0] = static_cast<uint8_t>(f);
+        ASSERT_TRUE(w.append(cmd, 2));
+        all = cmd;
+      }
+      ASSERT_TRUE(w.endFrame());
+      expected.push_back(all);
+    }
+    const auto msgs = wire.decoded();
+    size_t small = 0;
+    for (const auto& m : msgs) small += std::holds_alternative<SmallFrame>(m) ? 1 : 0;
+    EXPECT_EQ(small, 6u);
+    EXPECT_EQ(w.stats().small_frames, 6u);
+    EXPECT_EQ(msgs.size(), 6u + 3 + 5);  // frame 6: FrameBegin, 3 batches, FrameEnd
+    Collected c;
+    c.feedAll(wire.messages);
+    EXPECT_TRUE(c.errors.empty()) << c.errors[0];
+    ASSERT_EQ(frameNumbers(c), range(1, 8));
+    for (size_t i = 0; i < 8; ++i) {
+      EXPECT_EQ(c.frames[i].commands, expected[i]) << i;
+      EXPECT_EQ(c.frames[i].command_count, expected[i].empty() ? 0u : 2u);
+      FrameBegin b = sampleBegin(i + 1, i + 1 == 3);
+      if ((i + 1) % 2) b.head = HeadPose{};
+      EXPECT_EQ(c.frames[i].begin, b);
+    }
+  }
+}
+
+TEST(FrameReader, SmallFramesFollowTheFrameRules) {
+  Wire wire;
+  FrameWriter w({Codec::kZstd, 3}, wire.sink(), {.chain_frames = 4});
+  for (uint64_t f = 1; f <= 10; ++f) {
+    w.beginFrame(sampleBegin(f, false));
+    w.append(commandBytes(500, static_cast<uint32_t>(f % 3)), 1);
+    w.endFrame();
+  }
+  ASSERT_EQ(wire.messages.size(), 10u);
+  // Joining mid-chain (frame 3): skipped quietly after one line until frame 5's fresh context.
+  Collected late;
+  late.feedAll(std::vector<Bytes>(wire.messages.begin() + 2, wire.messages.end()));
+  ASSERT_EQ(late.errors.size(), 1u);
+  EXPECT_NE(late.errors[0].find("noglp: frame 3: CmdBatch 0 continues a compression context"),
+            std::string::npos)
+      << late.errors[0];
+  EXPECT_EQ(frameNumbers(late), range(5, 10));
+  // An old frame number is refused as a FrameBegin's is, and the reader goes on.
+  Collected again;
+  again.feedAll(wire.messages);
+  again.feed(wire.messages[9]);
+  ASSERT_EQ(again.errors.size(), 1u);
+  EXPECT_NE(again.errors[0].find("frame number not greater than the previous frame 10"),
+            std::string::npos);
+  // A SmallFrame inside an open frame reports that frame and is taken as the next one.
+  Collected open;
+  open.feed(encode(sampleBegin(20, false)));
+  SmallFrame sf;
+  sf.begin.frame = 21;
+  open.feed(encode(sf));
+  ASSERT_EQ(open.errors.size(), 1u);
+  EXPECT_NE(open.errors[0].find("noglp: frame 20: FrameBegin of frame 21 before FrameEnd"),
+            std::string::npos);
+  EXPECT_EQ(frameNumbers(open), (std::vector<uint64_t>{21}));
+  // A corrupted payload discards the frame with the CmdBatch's error.
+  SmallFrame bad;
+  bad.begin.frame = 22;
+  bad.batch = CmdBatch{22, 0, Codec::kLz4, 100, Bytes{0xFF, 0xFF}};
+  open.feed(encode(bad));
+  ASSERT_EQ(open.errors.size(), 2u);
+  EXPECT_NE(open.errors[1].find("noglp: frame 22: CmdBatch 0:"), std::string::npos)
+      << open.errors[1];
+  EXPECT_EQ(frameNumbers(open), (std::vector<uint64_t>{21}));
+}
+
+// ---- filtered batches (docs/noglp.md "Filtered batches") ----
+
+constexpr ImageUploadIds kIds{811, 827, 844};
+
+// A record of a glTexImage2D-like upload: 8 u32 params, pointer tag n, n pixel bytes.
+Bytes imageRecord(uint16_t id, uint32_t w, uint32_t h, uint32_t format, uint32_t bpp,
+                  uint32_t seed) {
+  const uint32_t n = w * h * bpp;
+  Bytes r;
+  ByteWriterHelper::put(r, id, 2);
+  ByteWriterHelper::put(r, 0, 2);
+  ByteWriterHelper::put(r, 36 + n, 4);
+  const uint32_t width_at = id == 811 ? 12 : 16;
+  for (uint32_t k = 0; k < 8; ++k) {
+    uint32_t v = k == 6 ? format : k == 7 ? 0x1401 : 0;
+    if (k * 4 == width_at) v = w;
+    if (k * 4 == width_at + 4) v = h;
+    ByteWriterHelper::put(r, v, 4);
+  }
+  ByteWriterHelper::put(r, n, 4);
+  std::mt19937 rng(seed);
+  for (uint32_t y = 0; y < h; ++y)
+    for (uint32_t x = 0; x < w * bpp; ++x)
+      r.push_back(static_cast<uint8_t>(x / bpp * 3 + y * 2 + (x % bpp) * 40 + rng() % 3));
+  return r;
+}
+
+TEST(Noglp, FilteredBatchLayoutAndRoundTrip) {
+  CmdBatch b{1, 0, Codec::kZstd, 5000, Bytes{1, 2, 3}, true, 2, 7};
+  b.filters = {{10, 3000, FilterKind::kImageGreen, 3, 300},
+               {4000, 1000, FilterKind::kImage, 1, 10}};
+  const Bytes bytes = encode(b);
+  EXPECT_EQ(bytes.size(), 33u + 1 + 2 * kFilterRangeBytes + 3);
+  EXPECT_EQ(bytes[20], 0x80 | kFilteredBit | 3);
+  EXPECT_EQ(bytes[33], 2);  // filter_count
+  std::string error;
+  const auto back = decode(bytes, &error);
+  ASSERT_TRUE(back.has_value()) << error;
+  EXPECT_EQ(std::get<CmdBatch>(*back), b);
+  b.chained = false;
+  b.chain_index = b.check = 0;
+  const auto plain = decode(encode(b), &error);
+  ASSERT_TRUE(plain.has_value()) << error;
+  EXPECT_EQ(std::get<CmdBatch>(*plain), b);
+}
+
+TEST(Noglp, BadFilterFieldsAreNamed) {
+  CmdBatch b{1, 0, Codec::kLz4, 5000, Bytes{1}};
+  b.filters = {{10, 3000, FilterKind::kImageGreen, 3, 300}};
+  auto err = [&](const std::function<void(CmdBatch&)>& edit) {
+    CmdBatch c = b;
+    edit(c);
+    return decodeError(encode(c));
+  };
+  EXPECT_EQ(err([](CmdBatch& c) { c.codec = Codec::kNone; }),
+            "noglp: CmdBatch: codec none is never filtered at offset 20 (field codec)");
+  EXPECT_EQ(err([](CmdBatch& c) { c.filters[0].kind = static_cast<FilterKind>(9); }),
+            "noglp: CmdBatch: filter range 0: unknown kind 9 at offset 25 (field filters)");
+  EXPECT_EQ(err([](CmdBatch& c) { c.filters[0].bpp = 2; }),
+            "noglp: CmdBatch: filter range 0: bpp 2 is not 3 or 4 for image-green at offset 25 "
+            "(field filters)");
+  EXPECT_EQ(err([](CmdBatch& c) {
+              c.filters[0] = {0, 90, FilterKind::kImage, 9, 9};
+            }),
+            "noglp: CmdBatch: filter range 0: bpp 9 is not 1..8 for image at offset 25 (field "
+            "filters)");
+  EXPECT_EQ(err([](CmdBatch& c) { c.filters[0].row_bytes = 301; }),
+            "noglp: CmdBatch: filter range 0: row_bytes 301 is not a non-zero multiple of bpp 3 "
+            "at offset 25 (field filters)");
+  EXPECT_EQ(err([](CmdBatch& c) { c.filters[0].row_bytes = 0; }),
+            "noglp: CmdBatch: filter range 0: row_bytes 0 is not a non-zero multiple of bpp 3 at "
+            "offset 25 (field filters)");
+  EXPECT_EQ(err([](CmdBatch& c) { c.filters[0].length = 3001; }),
+            "noglp: CmdBatch: filter range 0: length 3001 is not a non-zero multiple of "
+            "row_bytes 300 at offset 25 (field filters)");
+  EXPECT_EQ(err([](CmdBatch& c) { c.filters[0].offset = 2001; }),
+            "noglp: CmdBatch: filter range 0: bytes 2001..5001 pass the batch's raw length 5000 "
+            "at offset 25 (field filters)");
+  EXPECT_EQ(err([](CmdBatch& c) { c.filters[0].offset = 0xFFFFFFFFu; }),
+            "noglp: CmdBatch: filter range 0: bytes 4294967295..4294970295 pass the batch's raw "
+            "length 5000 at offset 25 (field filters)");
+  EXPECT_EQ(err([](CmdBatch& c) {
+              c.filters.push_back({100, 300, FilterKind::kImage, 3, 300});
+            }),
+            "noglp: CmdBatch: filter range 1: offset 100 overlaps or precedes the range before it "
+            "(ends at 3010) at offset 25 (field filters)");
+  Bytes zero = encode(b);
+  zero[25] = 0;
+  EXPECT_EQ(decodeError(zero),
+            "noglp: CmdBatch: value 0 is not 1..64 at offset 25 (field filter_count)");
+  Bytes many = encode(b);
+  many[25] = 65;
+  EXPECT_EQ(decodeError(many),
+            "noglp: CmdBatch: value 65 is not 1..64 at offset 25 (field filter_count)");
+  const Bytes full = encode(b);
+  EXPECT_EQ(decodeError(Bytes(full.begin(), full.begin() + 30)),
+            "noglp: CmdBatch: truncated at offset 30 (field filter.length)");
+  EXPECT_EQ(decodeError(Bytes(full.begin(), full.begin() + 25)),
+            "noglp: CmdBatch: truncated at offset 25 (field filter_count)");
+}
+
+TEST(FrameReader, FilteredBatchesReplayExactly) {
+  for (const char* name : {"none", "lz4", "zlib:6", "zstd:3"}) {
+    for (uint32_t chain : {0u, 60u}) {
+      SCOPED_TRACE(std::string(name) + " chain " + std::to_string(chain));
+      Wire wire;
+      FrameWriter::Options o{.batch_threshold = 200000, .chain_frames = chain};
+      o.plan_filters = [](std::span<const uint8_t> raw, std::vector<FilterRange>& out) {
+        planImageFilters(raw, kIds, out);
+      };
+      FrameWriter w(*parseCodecSpec(name, nullptr), wire.sink(), o);
+      std::vector<Bytes> expected;
+      size_t plain_payload = 0;
+      for (uint64_t f = 1; f <= 3; ++f) {
+        w.beginFrame(sampleBegin(f, false));
+        Bytes all;  // a record of another command, then the three uploads
+        ByteWriterHelper::put(all, 7, 2);
+        ByteWriterHelper::put(all, 0, 2);
+        ByteWriterHelper::put(all, 100, 4);
+        const Bytes other = commandBytes(100, 1);
+        all.insert(all.end(), other.begin(), other.end());
+        const Bytes rgb = imageRecord(811, 64, 48, 0x1907, 3, static_cast<uint32_t>(f));
+        const Bytes la = imageRecord(827, 80, 40, 0x190A, 2, 9);
+        const Bytes rgba = imageRecord(844, 40, 30, 0x80E1, 4, 10);
+        for (const Bytes* r : {&rgb, &la, &rgba}) all.insert(all.end(), r->begin(), r->end());
+        w.append(all, 4);
+        w.endFrame();
+        expected.push_back(all);
+        plain_payload += compressedSize(*parseCodecSpec(name, nullptr), all);
+      }
+      Collected c;
+      c.feedAll(wire.messages);
+      EXPECT_TRUE(c.errors.empty()) << c.errors[0];
+      ASSERT_EQ(frameNumbers(c), range(1, 3));
+      for (size_t i = 0; i < 3; ++i) EXPECT_EQ(c.frames[i].commands, expected[i]);
+      if (std::string(name) == "none") {
+        EXPECT_EQ(w.stats().filtered_batches, 0u);
+        continue;
+      }
+      EXPECT_EQ(w.stats().filtered_batches, 3u);
+      EXPECT_EQ(w.stats().filtered_bytes, 3u * (64 * 48 * 3 + 80 * 40 * 2 + 40 * 30 * 4));
+      if (chain == 0) {
+        EXPECT_LT(w.stats().payload_bytes, plain_payload);
+      }
+      // The table is under the check of a chained batch.
+      if (chain) {
+        Bytes bad = wire.messages[1];
+        ASSERT_EQ(bad[5], static_cast<uint8_t>(MessageType::kCmdBatch));
+        ASSERT_EQ(bad[34 + 8], static_cast<uint8_t>(FilterKind::kImageGreen));
+        bad[34 + 8] = static_cast<uint8_t>(FilterKind::kImage);  // range 0's kind: still valid
+        Collected k;
+        k.feed(wire.messages[0]);
+        k.feed(bad);
+        ASSERT_FALSE(k.errors.empty());
+        EXPECT_NE(k.errors[0].find("payload check"), std::string::npos) << k.errors[0];
+      }
+    }
+  }
+}
 }  // namespace
 }  // namespace glcave::noglp
