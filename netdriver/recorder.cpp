@@ -623,6 +623,16 @@ class Recorder {
   // the master's clock); 0: every batch is compressed on its own, as before chaining.
   static noglp::FrameWriter::Options writerOptions() {
     noglp::FrameWriter::Options o;
+    // GLCAVE_FILTERS=0: no pre-filter for image uploads; GLCAVE_SMALL_FRAMES=0: every frame as
+    // FrameBegin, CmdBatch, FrameEnd (docs/noglp.md "Filtered batches", "SmallFrame").
+    if (std::strcmp(envOr("GLCAVE_FILTERS", "1"), "0") != 0) {
+      o.plan_filters = [](std::span<const uint8_t> raw, std::vector<noglp::FilterRange>& out) {
+        static constexpr noglp::ImageUploadIds ids{gl::k_glTexImage2D, gl::k_glTexSubImage2D,
+                                                   gl::k_glTextureSubImage2D};
+        noglp::planImageFilters(raw, ids, out);
+      };
+    }
+    if (std::strcmp(envOr("GLCAVE_SMALL_FRAMES", "1"), "0") == 0) o.small_frame_bytes = 0;
     const char* text = envOr("GLCAVE_CHAIN_FRAMES", "");
     if (!*text) return o;
     char* end = nullptr;
@@ -1252,6 +1262,14 @@ class Recorder {
                    s.payload_bytes
                        ? static_cast<double>(s.raw_bytes) / static_cast<double>(s.payload_bytes)
                        : 0.0);
+    if (recording_ && (s.small_frames || s.filtered_batches))
+      std::fprintf(stderr,
+                   "glcave: %llu of %llu frames sent as one SmallFrame message, %llu filtered "
+                   "batches (%llu raw bytes pre-filtered)\n",
+                   static_cast<unsigned long long>(s.small_frames),
+                   static_cast<unsigned long long>(s.frames),
+                   static_cast<unsigned long long>(s.filtered_batches),
+                   static_cast<unsigned long long>(s.filtered_bytes));
     if (sender_) {
       auto st = sender_->stats();
       double secs = static_cast<double>(nowMicros() - stream_start_us_) / 1e6;

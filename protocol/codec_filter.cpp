@@ -2,16 +2,10 @@
 
 #include <cstdlib>
 #include <cstring>
+#include <utility>
 
 namespace glcave::noglp {
 namespace {
-
-inline uint8_t paeth(int a, int b, int c) {
-  const int p = a + b - c;
-  const int pa = std::abs(p - a), pb = std::abs(p - b), pc = std::abs(p - c);
-  if (pa <= pb && pa <= pc) return static_cast<uint8_t>(a);
-  return static_cast<uint8_t>(pb <= pc ? b : c);
-}
 
 uint32_t le32(const uint8_t* p) {
   return static_cast<uint32_t>(p[0]) | static_cast<uint32_t>(p[1]) << 8 |
@@ -91,60 +85,135 @@ bool checkFilterRanges(std::span<const FilterRange> ranges, uint64_t raw_length,
   return true;
 }
 
-void filterRange(const FilterRange& range, const uint8_t* src, uint8_t* dst) {
-  const size_t bpp = range.bpp, row = range.row_bytes, rows = range.length / row;
-  const size_t npix = range.length / bpp, row_pix = row / bpp;
-  const uint8_t* img = src;
-  thread_local std::vector<uint8_t> green;
-  if (range.kind == FilterKind::kImageGreen) {
-    green.assign(src, src + range.length);
-    for (size_t i = 0; i + bpp <= green.size(); i += bpp) {
-      green[i] = static_cast<uint8_t>(green[i] - green[i + 1]);
-      green[i + 2] = static_cast<uint8_t>(green[i + 2] - green[i + 1]);
-    }
-    img = green.data();
-  }
-  for (size_t y = 0; y < rows; ++y) {
-    const uint8_t* cur = img + y * row;
-    const uint8_t* up = y ? cur - row : nullptr;
-    const size_t k0 = y * row_pix;
-    for (size_t px = 0, x = 0; px < row_pix; ++px) {
-      for (size_t ch = 0; ch < bpp; ++ch, ++x) {
-        const int a = px ? cur[x - bpp] : 0;
-        const int b = up ? up[x] : 0;
-        const int c = up && px ? up[x - bpp] : 0;
-        dst[ch * npix + k0 + px] = static_cast<uint8_t>(cur[x] - paeth(a, b, c));
-      }
+namespace {
+
+// PNG's Paeth predictor (p = a + b - c, the nearest of a, b, c), without branches.
+inline int paethPredict(int a, int b, int c) {
+  const int pa = std::abs(b - c), pb = std::abs(a - c), pc = std::abs(a + b - 2 * c);
+  const int ab = pa <= pb ? a : b;
+  const int pab = pa <= pb ? pa : pb;
+  return pab <= pc ? ab : c;
+}
+
+// Row y of the image in the predictor's space (green subtracted when GREEN) into out.
+template <size_t BPP, bool GREEN>
+inline void toPredictorSpace(const uint8_t* row, size_t n, uint8_t* out) {
+  if constexpr (!GREEN) {
+    std::memcpy(out, row, n);
+  } else {
+    for (size_t x = 0; x < n; x += BPP) {
+      out[x] = static_cast<uint8_t>(row[x] - row[x + 1]);
+      out[x + 1] = row[x + 1];
+      out[x + 2] = static_cast<uint8_t>(row[x + 2] - row[x + 1]);
+      if constexpr (BPP == 4) out[x + 3] = row[x + 3];
     }
   }
 }
 
-void unfilterRange(const FilterRange& range, uint8_t* data, std::vector<uint8_t>& scratch) {
-  const size_t bpp = range.bpp, row = range.row_bytes, rows = range.length / row;
-  const size_t npix = range.length / bpp;
-  scratch.resize(range.length);
-  uint8_t* s = scratch.data();
-  for (size_t c = 0; c < bpp; ++c) {
-    const uint8_t* plane = data + c * npix;
-    for (size_t k = 0; k < npix; ++k) s[k * bpp + c] = plane[k];
+template <size_t BPP, bool GREEN>
+void forward(const FilterRange& r, const uint8_t* src, uint8_t* dst, std::vector<uint8_t>& buf) {
+  const size_t row = r.row_bytes, rows = r.length / row, row_pix = row / BPP;
+  const size_t npix = r.length / BPP;
+  buf.resize(2 * row);
+  uint8_t* prev = buf.data();
+  uint8_t* cur = buf.data() + row;
+  for (size_t y = 0; y < rows; ++y) {
+    toPredictorSpace<BPP, GREEN>(src + y * row, row, cur);
+    uint8_t* out = dst + y * row_pix;
+    for (size_t ch = 0; ch < BPP; ++ch) {
+      uint8_t* plane = out + ch * npix;
+      if (y == 0) {
+        plane[0] = cur[ch];
+        for (size_t px = 1; px < row_pix; ++px)
+          plane[px] = static_cast<uint8_t>(cur[px * BPP + ch] - cur[(px - 1) * BPP + ch]);
+      } else {
+        plane[0] = static_cast<uint8_t>(cur[ch] - prev[ch]);
+        for (size_t px = 1; px < row_pix; ++px) {
+          const size_t x = px * BPP + ch;
+          plane[px] =
+              static_cast<uint8_t>(cur[x] - paethPredict(cur[x - BPP], prev[x], prev[x - BPP]));
+        }
+      }
+    }
+    std::swap(prev, cur);
   }
+}
+
+template <size_t BPP, bool GREEN>
+void inverse(const FilterRange& r, const uint8_t* data, uint8_t* s, std::vector<uint8_t>&) {
+  const size_t row = r.row_bytes, rows = r.length / row, row_pix = row / BPP;
+  const size_t npix = r.length / BPP;
   for (size_t y = 0; y < rows; ++y) {
     uint8_t* cur = s + y * row;
-    const uint8_t* up = y ? cur - row : nullptr;
-    for (size_t x = 0; x < row; ++x) {
-      const int a = x >= bpp ? cur[x - bpp] : 0;
-      const int b = up ? up[x] : 0;
-      const int c = up && x >= bpp ? up[x - bpp] : 0;
-      cur[x] = static_cast<uint8_t>(cur[x] + paeth(a, b, c));
+    const uint8_t* prev = cur - row;
+    const uint8_t* in = data + y * row_pix;
+    for (size_t ch = 0; ch < BPP; ++ch) {
+      const uint8_t* plane = in + ch * npix;
+      if (y == 0) {
+        cur[ch] = plane[0];
+        for (size_t px = 1; px < row_pix; ++px)
+          cur[px * BPP + ch] = static_cast<uint8_t>(plane[px] + cur[(px - 1) * BPP + ch]);
+      } else {
+        cur[ch] = static_cast<uint8_t>(plane[0] + prev[ch]);
+        for (size_t px = 1; px < row_pix; ++px) {
+          const size_t x = px * BPP + ch;
+          cur[x] =
+              static_cast<uint8_t>(plane[px] + paethPredict(cur[x - BPP], prev[x], prev[x - BPP]));
+        }
+      }
     }
   }
-  if (range.kind == FilterKind::kImageGreen) {
-    for (size_t i = 0; i + bpp <= range.length; i += bpp) {
+  if constexpr (GREEN) {
+    for (size_t i = 0; i < r.length; i += BPP) {
       s[i] = static_cast<uint8_t>(s[i] + s[i + 1]);
       s[i + 2] = static_cast<uint8_t>(s[i + 2] + s[i + 1]);
     }
   }
-  std::memcpy(data, s, range.length);
+}
+
+template <bool Forward>
+void dispatch(const FilterRange& r, const uint8_t* in, uint8_t* out, std::vector<uint8_t>& buf) {
+  const bool green = r.kind == FilterKind::kImageGreen;
+#define GLCAVE_FILTER_CASE(N)                                \
+  case N:                                                    \
+    if constexpr (Forward) {                                 \
+      if constexpr (N == 3 || N == 4) {                      \
+        if (green) return forward<N, true>(r, in, out, buf); \
+      }                                                      \
+      return forward<N, false>(r, in, out, buf);             \
+    } else {                                                 \
+      if constexpr (N == 3 || N == 4) {                      \
+        if (green) return inverse<N, true>(r, in, out, buf); \
+      }                                                      \
+      return inverse<N, false>(r, in, out, buf);             \
+    }
+  switch (r.bpp) {
+    GLCAVE_FILTER_CASE(1)
+    GLCAVE_FILTER_CASE(2)
+    GLCAVE_FILTER_CASE(3)
+    GLCAVE_FILTER_CASE(4)
+    GLCAVE_FILTER_CASE(5)
+    GLCAVE_FILTER_CASE(6)
+    GLCAVE_FILTER_CASE(7)
+    GLCAVE_FILTER_CASE(8)
+    default:
+      return;  // checkFilterRanges refuses other sizes
+  }
+#undef GLCAVE_FILTER_CASE
+}
+
+}  // namespace
+
+void filterRange(const FilterRange& range, const uint8_t* src, uint8_t* dst,
+                 std::vector<uint8_t>& scratch) {
+  dispatch<true>(range, src, dst, scratch);
+}
+
+void unfilterRange(const FilterRange& range, uint8_t* data, std::vector<uint8_t>& scratch) {
+  scratch.resize(range.length);
+  std::vector<uint8_t> unused;
+  dispatch<false>(range, data, scratch.data(), unused);
+  std::memcpy(data, scratch.data(), range.length);
 }
 
 void planImageFilters(std::span<const uint8_t> raw, const ImageUploadIds& ids,

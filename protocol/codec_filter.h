@@ -47,8 +47,10 @@ const char* filterKindName(uint8_t kind);
 bool checkFilterRanges(std::span<const FilterRange> ranges, uint64_t raw_length,
                        std::string* error);
 
-// Forward transform of one (checked) range: src and dst are range.length bytes, distinct.
-void filterRange(const FilterRange& range, const uint8_t* src, uint8_t* dst);
+// Forward transform of one (checked) range: src and dst are range.length bytes, distinct;
+// `scratch` is reused between calls (two rows).
+void filterRange(const FilterRange& range, const uint8_t* src, uint8_t* dst,
+                 std::vector<uint8_t>& scratch);
 // Inverse, in place on `data` (range.length bytes); `scratch` is reused between calls.
 void unfilterRange(const FilterRange& range, uint8_t* data, std::vector<uint8_t>& scratch);
 

@@ -35,7 +35,7 @@ TEST(CodecFilter, EveryKindAndPixelSizeRoundTrips) {
                             static_cast<uint32_t>(w * bpp)};
         ASSERT_TRUE(checkFilterRanges(std::span(&r, 1), src.size(), nullptr));
         Bytes out(src.size());
-        filterRange(r, src.data(), out.data());
+        filterRange(r, src.data(), out.data(), scratch);
         EXPECT_NE(out, src);
         unfilterRange(r, out.data(), scratch);
         EXPECT_EQ(out, src);
@@ -47,8 +47,8 @@ TEST(CodecFilter, EveryKindAndPixelSizeRoundTrips) {
 TEST(CodecFilter, FilteredImagesCompressSmaller) {
   const Bytes src = image(256, 128, 3, 1);
   const FilterRange r{0, static_cast<uint32_t>(src.size()), FilterKind::kImageGreen, 3, 256 * 3};
-  Bytes filtered(src.size());
-  filterRange(r, src.data(), filtered.data());
+  Bytes filtered(src.size()), scratch;
+  filterRange(r, src.data(), filtered.data(), scratch);
   for (const char* name : {"lz4", "zlib:6", "zstd:3"}) {
     Bytes a, b;
     compress(*parseCodecSpec(name, nullptr), src, a);

@@ -85,16 +85,17 @@ void writeBeginTail(ByteWriter& w, const FrameBegin& m) {
   if (stereo) w.u8(static_cast<uint8_t>(m.stereo));
 }
 
-// The tail of a FrameBegin with the default head (origin, identity), no camera, no tracked
-// bodies and no override: a SmallFrame leaves exactly these bytes out.
-const std::vector<uint8_t>& defaultBeginTail() {
-  static const std::vector<uint8_t> tail = [] {
-    std::vector<uint8_t> t;
-    ByteWriter w(t);
-    writeBeginTail(w, FrameBegin{});
-    return t;
-  }();
-  return tail;
+// The tail of a FrameBegin with the default head (position 0, 0, 0, orientation 0, 0, 0, 1),
+// no camera, no tracked bodies and no override: a SmallFrame leaves exactly these bytes out.
+// A constant without a destructor: the shim's last frame is written from an atexit handler.
+constexpr std::array<uint8_t, 29> kDefaultBeginTail = {
+    0, 0, 0,    0,    0, 0, 0, 0, 0, 0, 0, 0,  // position
+    0, 0, 0,    0,    0, 0, 0, 0, 0, 0, 0, 0,  // orientation x, y, z
+    0, 0, 0x80, 0x3F,                          // orientation w = 1.0f
+    0,                                         // has_camera
+};
+const std::array<uint8_t, 29>& defaultBeginTail() {
+  return kDefaultBeginTail;
 }
 
 // SmallFrame up to its payload. Returns the offset of the check (0: unchained).
@@ -745,7 +746,7 @@ std::span<const uint8_t> FrameWriter::prepareBatch(CmdBatch& b, std::span<const 
   for (const auto& r : ranges_) {
     std::copy(raw.begin() + static_cast<long>(done), raw.begin() + r.offset,
               filtered_.begin() + static_cast<long>(done));
-    filterRange(r, raw.data() + r.offset, filtered_.data() + r.offset);
+    filterRange(r, raw.data() + r.offset, filtered_.data() + r.offset, filter_scratch_);
     done = size_t{r.offset} + r.length;
     stats_.filtered_bytes += r.length;
   }

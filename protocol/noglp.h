@@ -304,6 +304,7 @@ class FrameWriter {
   bool begin_sent_ = true;
   std::vector<FilterRange> ranges_;
   std::vector<uint8_t> filtered_;  // the raw bytes with ranges_ filtered
+  std::vector<uint8_t> filter_scratch_;
   bool in_frame_ = false;
   bool any_frame_ = false;
   uint64_t frame_ = 0;

@@ -15,10 +15,15 @@ uint8_t noglpType(const std::vector<uint8_t>& m) {
 }
 
 uint64_t frameBeginNumber(const std::vector<uint8_t>& m) {
-  if (noglpType(m) != static_cast<uint8_t>(noglp::MessageType::kFrameBegin)) return 0;
+  const uint8_t type = noglpType(m);
+  if (type != static_cast<uint8_t>(noglp::MessageType::kFrameBegin) &&
+      type != static_cast<uint8_t>(noglp::MessageType::kSmallFrame))
+    return 0;
   auto d = noglp::decode(m, nullptr);
-  if (!d || !std::holds_alternative<noglp::FrameBegin>(*d)) return 0;
-  return std::get<noglp::FrameBegin>(*d).frame;
+  if (!d) return 0;
+  if (auto* b = std::get_if<noglp::FrameBegin>(&*d)) return b->frame;
+  if (auto* s = std::get_if<noglp::SmallFrame>(&*d)) return s->begin.frame;  // a whole frame
+  return 0;
 }
 
 LateJoin::~LateJoin() {

@@ -60,8 +60,8 @@ class LateJoin {
   uint64_t dropped_ = 0;
 };
 
-// The message type byte and, for a FrameBegin, its frame number (noglp.h); 0 when the bytes
-// are not a NOGLP message.
+// The message type byte and, for a FrameBegin or a SmallFrame, its frame number (noglp.h); 0
+// when the bytes are not a NOGLP message.
 uint8_t noglpType(const std::vector<uint8_t>& message);
 uint64_t frameBeginNumber(const std::vector<uint8_t>& message);
 

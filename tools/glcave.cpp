@@ -158,6 +158,9 @@ int cmdInfo(int argc, char** argv) {
       if (auto* b = std::get_if<noglp::CmdBatch>(&*m)) {
         payload += b->payload.size();
         raw += b->raw_length;
+      } else if (auto* s = std::get_if<noglp::SmallFrame>(&*m)) {  // a whole frame
+        payload += s->batch.payload.size();
+        raw += s->batch.raw_length;
       }
     }
     if (!reader.feed(msg, &err)) std::fprintf(stderr, "glcave info: %s\n", err.c_str());

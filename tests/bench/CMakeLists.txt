@@ -45,3 +45,7 @@ target_link_libraries(bench_journal PRIVATE glcave_journal glcave_glcs)
 # --- the run-control file's per-frame cost in the shim (bench_run_control [N] [RUNS]) ---
 add_executable(bench_run_control run_control_bench.cpp)
 target_link_libraries(bench_run_control PRIVATE glcave_common)
+
+# --- the batch pre-filters' gain and speed on a recording (bench_filter FILE.glcs) ---
+add_executable(bench_filter filter_bench.cpp)
+target_link_libraries(bench_filter PRIVATE glcave_glcs glcave_glmodel glcave_protocol)

@@ -30,7 +30,10 @@
 # and 3 also run with that shim (e.g. main's build), side by side in the same run: each bytes
 # run of OTHER.so right before the same run of BUILD_DIR's; the encoder alternates
 # OTHER, BUILD, OTHER, BUILD, ... SHIM_BENCH_ENCODER_ROUNDS times (default 3), with
-# SHIM_BENCH_ENCODER_ENV added (e.g. "GLCAVE_JOURNAL=0").
+# SHIM_BENCH_ENCODER_ENV added (e.g. "GLCAVE_JOURNAL=0"). SHIM_BENCH_VARIANTS="ENV ENV ...":
+# part 2 also runs BUILD_DIR's shim with each ENV (e.g. GLCAVE_FILTERS=0 to leave the image
+# pre-filters out, GLCAVE_SMALL_FRAMES=0 for the three-message frames; docs/noglp.md), right
+# after the same run without, and prints a table per variant.
 set -euo pipefail
 build=${1:?usage: shim_bench.sh BUILD_DIR [REPS] [SCENES...]}
 build=$(cd "$build" && pwd)
@@ -45,6 +48,7 @@ parts=" ${SHIM_BENCH_PARTS:-time bytes encoder} "
 before=${SHIM_BENCH_BEFORE:-}
 enc_rounds=${SHIM_BENCH_ENCODER_ROUNDS:-3}
 enc_env=(${SHIM_BENCH_ENCODER_ENV:-})
+variants=(${SHIM_BENCH_VARIANTS:-})
 group=${SHIM_BENCH_GROUP:-239.255.75.10}
 port=${SHIM_BENCH_PORT:-47510}
 size=320x240
@@ -162,7 +166,7 @@ import struct, sys
 d = open(sys.argv[1], "rb").read(); p = 16; n = 0; t = 0; seen = set()
 while p + 4 <= len(d):
     k, = struct.unpack_from("<I", d, p); m = d[p + 4:p + 4 + k]; p += 4 + k
-    if len(m) >= 16 and m[5] in (2, 3, 4):
+    if len(m) >= 16 and m[5] in (2, 3, 4, 8):
         f, = struct.unpack_from("<Q", m, 8)
         if f >= 3: t += k; seen.add(f)
 print(round(t / max(1, len(seen))))' "$work/s.glcs")
@@ -180,10 +184,10 @@ print(round(t / max(1, len(seen))))' "$work/s.glcs")
   res[$sc.apitrace]=$(awk -v s="$ts" -v f="$tf" 'BEGIN{printf "%.0f", s/f}')
   res[$sc.apitrace_raw]=$(awk -v s="$td" -v f="$tf" 'BEGIN{printf "%.0f", s/f}')
   res[$sc.frames]=$tf
-  # One bytes run: LIB CODEC -> res[$sc.CODEC] (or res[$sc.CODEC.before]); slaves checked.
+  # One bytes run: LIB CODEC [ENV] -> res[$sc.CODEC] (or res[$sc.CODEC.before]); slaves checked.
   bytes_run() {
     start_slaves
-    env "${net[@]}" GLCAVE_CODEC="$2" GLCAVE_MAX_FRAMES="$frames" LD_PRELOAD="$1" \
+    env "${net[@]}" GLCAVE_CODEC="$2" GLCAVE_MAX_FRAMES="$frames" ${3:+"$3"} LD_PRELOAD="$1" \
       timeout 120 glmark2 -s $size -b "$sc:duration=60" >"$work/k.out" 2>&1 || true
     wait_slaves
     local low
@@ -194,13 +198,18 @@ print(round(t / max(1, len(seen))))' "$work/s.glcs")
   for cd in "${codecs[@]}"; do
     [ -n "$before" ] && res[$sc.$cd.before]=$(bytes_run "$before" "$cd")
     res[$sc.$cd]=$(bytes_run "$shim" "$cd")
+    for v in "${variants[@]}"; do res[$sc.$cd.$v]=$(bytes_run "$shim" "$cd" "$v"); done
   done
 done
 
 if has bytes; then
-for which in ${before:+before} after; do
-  suffix=; [ "$which" = before ] && suffix=.before
-  label=; [ -n "$before" ] && label=" ($which: $([ "$which" = before ] && echo "$before" || echo "$shim"))"
+for which in ${before:+before} after "${variants[@]}"; do
+  suffix=; label=
+  case $which in
+    before) suffix=.before; label=" (before: $before)" ;;
+    after) [ -n "$before$variants" ] && label=" (after: $shim)" ;;
+    *) suffix=.$which; label=" (after with $which)" ;;
+  esac
   printf '\nbytes per frame, first %s frames (setup included); apitrace: trace file (snappy) / uncompressed%s\n' "$frames" "$label"
   printf '%-10s' scene
   for cd in "${codecs[@]}"; do printf ' %10s' "$cd"; done
