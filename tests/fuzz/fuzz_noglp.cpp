@@ -66,7 +66,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
 
 #ifdef GLCAVE_WRITE_CORPUS
 // Writes the seed corpus: c++ -std=c++20 -I. -DGLCAVE_WRITE_CORPUS tests/fuzz/fuzz_noglp.cpp
-// protocol/{noglp,codec,codec_chain,swap_barrier}.cpp -lz -llz4 -lzstd && ./a.out
+// protocol/{noglp,codec,codec_chain,codec_filter,swap_barrier}.cpp -lz -llz4 -lzstd && ./a.out
 // tests/fuzz/corpus/noglp
 int main(int argc, char** argv) {
   if (argc != 2) {
@@ -130,6 +130,75 @@ int main(int argc, char** argv) {
       if (std::string(codec) == "lz4")
         write(chain ? "cmd_batch_lz4_chained" : "cmd_batch_lz4", msgs[2]);
     }
+  }
+
+  // small_*: frames small enough for one SmallFrame message each (docs/noglp.md), chained,
+  // one with a camera, one without commands. filtered_*: a frame with two image uploads (the
+  // records of glTexImage2D-like commands, ids 811 and 827), pre-filtered (Filtered batches).
+  auto split = [](const std::vector<std::vector<uint8_t>>& msgs) {
+    std::vector<uint8_t> stream;
+    ByteWriter bw(stream);
+    for (const auto& m : msgs) {
+      bw.u16(static_cast<uint16_t>(m.size()));
+      bw.bytes(m);
+    }
+    return stream;
+  };
+  auto upload = [](std::vector<uint8_t>& out, uint16_t id, uint32_t w, uint32_t h, uint32_t format,
+                   uint32_t bpp) {
+    ByteWriter bw(out);
+    const uint32_t n = w * h * bpp;
+    bw.u16(id);
+    bw.u16(0);
+    bw.u32(36 + n);
+    const uint32_t width_at = id == 811 ? 3 : 4;
+    for (uint32_t k = 0; k < 8; ++k)
+      bw.u32(k == width_at ? w : k == width_at + 1 ? h : k == 6 ? format : k == 7 ? 0x1401 : 0);
+    bw.u32(n);
+    for (uint32_t i = 0; i < n; ++i) bw.u8(static_cast<uint8_t>(i / bpp + (i % bpp) * 9));
+  };
+  for (const char* codec : {"none", "lz4", "zstd:3"}) {
+    std::vector<std::vector<uint8_t>> msgs;
+    FrameWriter w(*parseCodecSpec(codec, nullptr),
+                  [&](std::vector<uint8_t>&& m) { msgs.push_back(std::move(m)); },
+                  {.chain_frames = 3});
+    w.writeHello("master");
+    std::vector<uint8_t> small(commands.begin(), commands.begin() + 120);
+    for (uint64_t f = 1; f <= 4; ++f) {
+      FrameBegin b;
+      b.frame = f;
+      b.master_time_us = static_cast<int64_t>(f) * 16000;
+      if (f == 2) b.camera = cam;
+      w.beginFrame(b);
+      small[3] = static_cast<uint8_t>(f);
+      if (f != 3) w.append(small, 3);
+      w.endFrame();
+    }
+    std::string name = std::string("small_") + codec;
+    for (char& c : name) c = (c == ':') ? '_' : c;
+    write(name, split(msgs));
+    if (std::string(codec) == "zstd:3") write("small_frame_zstd_3_chained", msgs[2]);
+  }
+  for (const uint32_t chain : {0u, 60u}) {
+    std::vector<std::vector<uint8_t>> msgs;
+    FrameWriter::Options o{.chain_frames = chain, .small_frame_bytes = 0};
+    o.plan_filters = [](std::span<const uint8_t> raw, std::vector<FilterRange>& out) {
+      planImageFilters(raw, ImageUploadIds{811, 827, 844}, out);
+    };
+    FrameWriter w(
+        *parseCodecSpec("zstd:3", nullptr),
+        [&](std::vector<uint8_t>&& m) { msgs.push_back(std::move(m)); }, o);
+    w.writeHello("master");
+    std::vector<uint8_t> frame;
+    upload(frame, 811, 48, 32, 0x1907, 3);  // RGB: image-green
+    upload(frame, 827, 64, 70, 0x1909, 1);  // LUMINANCE: image
+    begin.frame = 1;
+    begin.camera.reset();
+    w.beginFrame(begin);
+    w.append(frame, 2);
+    w.endFrame();
+    write(chain ? "filtered_zstd_3_chained" : "filtered_zstd_3", split(msgs));
+    if (!chain) write("cmd_batch_filtered", msgs[2]);
   }
   return 0;
 }
