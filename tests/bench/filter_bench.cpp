@@ -63,26 +63,41 @@ int main(int argc, char** argv) {
               static_cast<unsigned long long>(filtered_total));
   if (filtered_total == 0) return 0;
   // Gain: the frames with ranges, each compressed on its own, unfiltered vs filtered.
-  std::printf("| codec | frames with images, compressed | filtered | filtered / plain |\n");
-  std::printf("|---|---:|---:|---:|\n");
+  std::printf(
+      "| codec | frames with images, compressed | filtered | filtered / plain | compress MB/s "
+      "plain / filtered | decompress MB/s plain / filtered |\n");
+  std::printf("|---|---:|---:|---:|---:|---:|\n");
   for (const char* name : {"lz4", "zlib:6", "zstd:3", "zstd:19"}) {
     const auto spec = *noglp::parseCodecSpec(name, nullptr);
-    uint64_t plain = 0, filt = 0;
+    uint64_t plain = 0, filt = 0, bytes = 0;
+    double tc[2] = {0, 0}, td[2] = {0, 0};
     Bytes scratch;
     for (size_t i = 0; i < frames.size(); ++i) {
       if (plans[i].empty()) continue;
-      Bytes out, f(frames[i]);
-      noglp::compress(spec, frames[i], out);
-      plain += out.size();
+      Bytes f(frames[i]);
       for (const auto& r : plans[i])
         noglp::filterRange(r, frames[i].data() + r.offset, f.data() + r.offset, scratch);
-      out.clear();
-      noglp::compress(spec, f, out);
-      filt += out.size();
+      bytes += f.size();
+      for (int k = 0; k < 2; ++k) {
+        const Bytes& in = k ? f : frames[i];
+        Bytes out, back;
+        auto t0 = std::chrono::steady_clock::now();
+        noglp::compress(spec, in, out);
+        tc[k] += seconds(t0);
+        t0 = std::chrono::steady_clock::now();
+        if (!noglp::decompress(spec.codec, out, in.size(), back, nullptr) || back != in) {
+          std::fprintf(stderr, "bench_filter: %s did not decompress\n", name);
+          return 1;
+        }
+        td[k] += seconds(t0);
+        (k ? filt : plain) += out.size();
+      }
     }
-    std::printf("| %s | %llu | %llu | %.3f |\n", name, static_cast<unsigned long long>(plain),
-                static_cast<unsigned long long>(filt),
-                static_cast<double>(filt) / static_cast<double>(plain));
+    const double mb = static_cast<double>(bytes) / 1e6;
+    std::printf("| %s | %llu | %llu | %.3f | %.0f / %.0f | %.0f / %.0f |\n", name,
+                static_cast<unsigned long long>(plain), static_cast<unsigned long long>(filt),
+                static_cast<double>(filt) / static_cast<double>(plain), mb / tc[0], mb / tc[1],
+                mb / td[0], mb / td[1]);
   }
   // Speed over every range, median of `runs`.
   std::vector<double> fw, inv, cp;
