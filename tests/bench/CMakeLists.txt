@@ -49,3 +49,7 @@ target_link_libraries(bench_run_control PRIVATE glcave_common)
 # CRC32C implementations side by side (numbers in docs/performance.md, issue 2).
 add_executable(bench_crc crc_bench.cpp)
 target_link_libraries(bench_crc PRIVATE glcave_protocol)
+
+# --- the batch pre-filters' gain and speed on a recording (bench_filter FILE.glcs) ---
+add_executable(bench_filter filter_bench.cpp)
+target_link_libraries(bench_filter PRIVATE glcave_glcs glcave_glmodel glcave_protocol)
