@@ -124,6 +124,13 @@ add_test(NAME e2e.library_scene
                  ${CMAKE_BINARY_DIR}/tests/plugins ${CMAKE_SOURCE_DIR}/scripts/scenes
                  ${CMAKE_CURRENT_BINARY_DIR}/library_scene 40)
 set_tests_properties(e2e.library_scene PROPERTIES LABELS "gl" TIMEOUT 120)
+# The same checks with the real skinned human (assimp-testmodels' BCN_Epileptic.X, docs/avatar.md).
+add_test(NAME e2e.library_scene_bcn
+         COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/library_scene.py $<TARGET_FILE:glcave-host>
+                 ${CMAKE_BINARY_DIR}/tests/plugins ${CMAKE_SOURCE_DIR}/scripts/scenes
+                 ${CMAKE_CURRENT_BINARY_DIR}/library_scene_bcn 40 character=bcn
+                 character_file=/usr/share/assimp/models/X/BCN_Epileptic.X)
+set_tests_properties(e2e.library_scene_bcn PROPERTIES LABELS "gl" TIMEOUT 120 SKIP_RETURN_CODE 77)
 
 # The library scene's script API and its one-line errors (scripts/scenes/library_api_test.js).
 add_test(NAME js.library_api

@@ -11,7 +11,9 @@ drawn directly, only in its shadow and reflection, and hidden. From the images:
   3. its shadow: F+2 - F+3 darkens floor pixels around its feet (off the mirror);
   4. the books moved: frame 1 and frame F differ in the books' starting place on the top shelf.
 Prints the scene's per-pass frame times. Usage: library_scene.py GLCAVE_HOST PLUGIN_DIR SCENES_DIR
-WORK_DIR [FRAMES_BEFORE_PROBE]
+WORK_DIR [FRAMES_BEFORE_PROBE [KEY=VALUE...]]; each KEY=VALUE goes to the scene as --set KEY=VALUE
+(e.g. character=bcn, the real skinned human; a character_file that does not exist: exit 77,
+skipped).
 """
 import math
 import os
@@ -124,6 +126,12 @@ def centroid(px):
 def main():
     host, plugins, scenes, work = sys.argv[1:5]
     probe = int(sys.argv[5]) if len(sys.argv) > 5 else 40
+    settings = sys.argv[6:]
+    for kv in settings:
+        key, _, value = kv.partition("=")
+        if key == "character_file" and not os.path.exists(value):
+            print(f"library_scene: SKIPPED: {value} is missing (scripts/setup.sh installs it)")
+            sys.exit(77)
     dump = os.path.join(work, "frames")
     os.makedirs(dump, exist_ok=True)
     for f in os.listdir(dump):
@@ -132,6 +140,8 @@ def main():
            "--size", f"{W}x{H}", "--frames", str(probe + 3), "--dump", dump,
            "--plugin-path", plugins, "--set", f"dir={scenes}", "--set", f"probe={probe}",
            "--set", "out=" + os.path.join(work, "library.vlf")]
+    for kv in settings:
+        cmd += ["--set", kv]
     print(" ".join(cmd), flush=True)
     r = subprocess.run(cmd, capture_output=True, text=True, timeout=110)
     sys.stdout.write(r.stdout)
