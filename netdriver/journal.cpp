@@ -457,7 +457,7 @@ struct Rules {
         Op::kTexSubImage);
     set("glTexParameter*", Op::kTexParam);
     set("glTexStorage[123]D glTexStorage[23]DMultisample", Op::kTexStorage);
-    set("glTextureStorage[23]D glTextureStorage2DMultisample", Op::kTextureStorage);
+    set("glTextureStorage[123]D glTextureStorage2DMultisample", Op::kTextureStorage);
     set("glGenerateMipmap", Op::kGenMipmap);
     set("glTexBuffer glTexBufferRange", Op::kTexBuffer);
     set("glBufferData glBufferStorage", Op::kBufData);
@@ -614,6 +614,7 @@ uint32_t u32At(std::span<const uint8_t> b, size_t i) {
 // GL enums the analysis looks at.
 constexpr uint32_t kTexture1D = 0x0DE0, kTexture2D = 0x0DE1, kTexture3D = 0x806F, kCubeMap = 0x8513,
                    kCubeFirst = 0x8515, kCubeLast = 0x851A;
+constexpr uint32_t kTexture1DArray = 0x8C18;
 constexpr uint32_t kTexture0 = 0x84C0, kTexture2DArray = 0x8C1A, kCubeMapArray = 0x9009,
                    kRectangle = 0x84F5, kRenderbuffer = 0x8D41, kTexture2DMultisample = 0x9100;
 // Targets whose level is one glTexImage3D / glTexSubImage3D of `depth` layers (or slices).
@@ -832,7 +833,7 @@ bool transferFormatOf(uint32_t ifmt, uint32_t* format, uint32_t* type) {
       return *format = kDepthStencil, *type = 0x84FA /* UNSIGNED_INT_24_8 */, true;
     case 0x8CAD:  // DEPTH32F_STENCIL8
       return *format = kDepthStencil, *type = 0x8DAD /* FLOAT_32_UNSIGNED_INT_24_8_REV */, true;
-    case 0x8D48:  // STENCIL_INDEX8 (textures only: blitResolvable)
+    case 0x8D48:  // STENCIL_INDEX8
       return *format = 0x1901 /* STENCIL_INDEX */, *type = kUByte, true;
     default:
       break;
@@ -883,12 +884,11 @@ bool transferFormatOf(uint32_t ifmt, uint32_t* format, uint32_t* type) {
 }
 
 // Whether a renderbuffer or multisample texture in `format` can be read back the way the shim
-// does it (through a colour, depth or depth-stencil attachment, a multisample one resolved
-// by a blit): not a stencil-only one, and not a multisampled integer one.
-bool blitResolvable(uint32_t format, uint32_t samples) {
-  if (format == 0x1901) return false;  // STENCIL_INDEX
-  const bool integer = format == 0x8D94 || format == 0x8228 || format == 0x8D99;
-  return !(integer && samples > 1);
+// does it (through a colour, depth, stencil or depth-stencil attachment, a multisample one
+// resolved by a blit, which for integer and stencil values takes one sample of each pixel):
+// all the formats transferFormat knows.
+bool blitResolvable(uint32_t, uint32_t) {
+  return true;
 }
 
 bool isProxy(uint32_t t) {
@@ -1576,11 +1576,14 @@ struct Journal::Impl {
   // Immutable storage (glTex(ture)Storage2D/3D: levels, ifmt, w, h[, d] from field `at`) of
   // texture `t` bound at `target`: read back as a render target when its target and format
   // allow.
-  void noteStorage(uint32_t t, uint32_t target, bool two, bool three, size_t at) {
+  // `one`: glTex(ture)Storage1D (levels, ifmt, w: a 1D texture, height 1).
+  void noteStorage(uint32_t t, uint32_t target, bool one, bool two, bool three, size_t at) {
     uint32_t fmt = 0, type = 0;
     Identity& d = ids[t];
     auto fld = [&](size_t i) { return i < f.size() ? static_cast<uint32_t>(f[i].v) : 0u; };
-    if (((two && (target == kTexture2D || target == kCubeMap || target == kRectangle)) ||
+    if (((one && target == kTexture1D) ||
+         (two && (target == kTexture2D || target == kCubeMap || target == kRectangle ||
+                  target == kTexture1DArray)) ||
          (three && layered3D(target))) &&
         transferFormatOf(fld(at + 1), &fmt, &type)) {
       d.def_target = target;
@@ -1588,7 +1591,7 @@ struct Journal::Impl {
       d.levels = std::clamp(fld(at), 1u, 16u);
       d.ifmt = fld(at + 1);
       d.w = fld(at + 2);
-      d.h = fld(at + 3);
+      d.h = one ? 1 : fld(at + 3);
       d.depth = three ? fld(at + 4) : 1;
       d.fmt = fmt;
       d.type = type;
@@ -2440,6 +2443,17 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
           d.depth = 1;
           d.fmt = v(6);
           d.type = v(7);
+        } else if (t && id == gl::k_glTexImage1D && v(1) == 0 && target == kTexture1D) {
+          // (target, level, ifmt, w, border, format, type)
+          Identity& d = ids[t];
+          d.def_target = target;
+          d.cube_faces = 0;
+          d.ifmt = v(2);
+          d.w = v(3);
+          d.h = 1;
+          d.depth = 1;
+          d.fmt = v(5);
+          d.type = v(6);
         } else if (t && id == gl::k_glTexImage3D && v(1) == 0 && layered3D(target)) {
           Identity& d = ids[t];
           d.def_target = target;
@@ -2456,7 +2470,7 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
           ids[t].def_target = 0;  // defined otherwise: not read back
         }
         if (t && rule.op == Op::kTexImage && v(1) > 0 && v(1) < 16 &&
-            (id == gl::k_glTexImage2D || id == gl::k_glTexImage3D))
+            (id == gl::k_glTexImage1D || id == gl::k_glTexImage2D || id == gl::k_glTexImage3D))
           ids[t].levels = std::max(ids[t].levels, v(1) + 1);  // a mip level (read back too)
         for (uint32_t p : kUnpackPnames)
           e.acc.push_back({state(cur, cmdGroup(gl::k_glPixelStorei), p), Mode::kRead});
@@ -2471,7 +2485,8 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
         if (t && id == gl::k_glTexStorage2DMultisample)
           noteMultisample(t, target, v(1), v(2), v(3), v(4));
         else if (t)
-          noteStorage(t, target, id == gl::k_glTexStorage2D, id == gl::k_glTexStorage3D, 1);
+          noteStorage(t, target, id == gl::k_glTexStorage1D, id == gl::k_glTexStorage2D,
+                      id == gl::k_glTexStorage3D, 1);
       } else if (rule.op == Op::kGenMipmap) {
         writeObj(e, t, sub(kSubTexMips, 0), true);
         if (t) ids[t].levels = 16;  // every level there may now hold pixels: all read back
@@ -2625,8 +2640,8 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
       if (t && id == gl::k_glTextureStorage2DMultisample)
         noteMultisample(t, ids[t].target, v(1), v(2), v(3), v(4));
       else if (t)
-        noteStorage(t, ids[t].target, id == gl::k_glTextureStorage2D,
-                    id == gl::k_glTextureStorage3D, 1);
+        noteStorage(t, ids[t].target, id == gl::k_glTextureStorage1D,
+                    id == gl::k_glTextureStorage2D, id == gl::k_glTextureStorage3D, 1);
       return true;
     }
     case Op::kRbStorage: {

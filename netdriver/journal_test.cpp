@@ -1845,10 +1845,9 @@ TEST(Journal, ShareGroupsRebuildSharedObjectsOnceAndEachContextsOwnState) {
 }
 
 TEST(Journal, RenderTargetsInIntegerAndStencilFormats) {
-  // Integer textures and renderbuffers are read back as integers, a stencil-only texture as
-  // stencil indices; a stencil-only renderbuffer and a multisampled integer one are not
-  // listed (the shim reads renderbuffers through a colour, depth or depth-stencil
-  // attachment and resolves multisampled ones with a blit).
+  // Integer textures and renderbuffers are read back as integers, stencil-only textures and
+  // renderbuffers as stencil indices; a multisampled integer renderbuffer is listed too (the
+  // shim resolves it with a blit, which takes one sample per pixel).
   constexpr uint32_t kFb = 0x8D40, kRb = 0x8D41, kColor0 = 0x8CE0, kStencilAtt = 0x8D20;
   Stream s;
   start(s);
@@ -1880,7 +1879,7 @@ TEST(Journal, RenderTargetsInIntegerAndStencilFormats) {
       if (t.target == target && t.name == name) return &t;
     return nullptr;
   };
-  EXPECT_EQ(targets.size(), 3u);
+  EXPECT_EQ(targets.size(), 5u);
   const auto* ui = find(kTex2D, 5);
   ASSERT_TRUE(ui);
   EXPECT_EQ(ui->format, 0x8D99u);  // RGBA_INTEGER
@@ -1892,13 +1891,81 @@ TEST(Journal, RenderTargetsInIntegerAndStencilFormats) {
   ASSERT_TRUE(ri);
   EXPECT_EQ(ri->format, 0x8D94u);  // RED_INTEGER
   EXPECT_EQ(ri->type, 0x1404u);    // INT
-  EXPECT_FALSE(find(kRb, 2));
-  EXPECT_FALSE(find(kRb, 3));
+  const auto* srb = find(kRb, 2);
+  ASSERT_TRUE(srb);
+  EXPECT_EQ(srb->format, 0x1901u);  // STENCIL_INDEX
+  EXPECT_EQ(srb->type, kUByte);
+  const auto* msi = find(kRb, 3);
+  ASSERT_TRUE(msi);
+  EXPECT_EQ(msi->format, 0x8D99u);  // RGBA_INTEGER
+  EXPECT_EQ(msi->samples, 4u);
   uint32_t fmt = 0, type = 0;
   EXPECT_TRUE(journal::Journal::transferFormat(0x823C, &fmt, &type));  // RG32UI
   EXPECT_EQ(fmt, 0x8228u);
   EXPECT_EQ(type, 0x1405u);
   EXPECT_FALSE(journal::Journal::transferFormat(0x8D46, &fmt, &type));  // STENCIL_INDEX1
+}
+
+TEST(Journal, RenderTargetsIn1DAnd1DArrayTextures) {
+  // 1D textures (glTexImage1D with a mip level, glTexStorage1D, DSA glTextureStorage1D) and
+  // 1D arrays (glTexImage2D, glTexStorage2D at GL_TEXTURE_1D_ARRAY: height is the layer
+  // count) are listed, with height 1 for the 1D ones.
+  constexpr uint32_t kFb = 0x8D40, kColor0 = 0x8CE0, k1D = 0x0DE0, k1DArray = 0x8C18;
+  Stream s;
+  start(s);
+  s.cmd("glGenFramebuffers").i(1).names({1});
+  s.cmd("glBindFramebuffer").i(kFb).i(1);
+  s.cmd("glGenTextures").i(4).names({5, 6, 7, 8});
+  s.cmd("glBindTexture").i(k1D).i(5);
+  s.cmd("glTexImage1D").i(k1D).i(0).i(0x8058).i(16).i(0).i(kRGBA).i(kUByte).p({});
+  s.cmd("glTexImage1D").i(k1D).i(1).i(0x8058).i(8).i(0).i(kRGBA).i(kUByte).p({});
+  s.cmd("glFramebufferTexture1D").i(kFb).i(kColor0).i(k1D).i(5).i(0);
+  s.cmd("glBindTexture").i(k1D).i(6);
+  s.cmd("glTexStorage1D").i(k1D).i(3).i(0x8814).i(32);  // RGBA32F
+  s.cmd("glFramebufferTexture1D").i(kFb).i(kColor0).i(k1D).i(6).i(0);
+  s.cmd("glBindTexture").i(k1DArray).i(7);
+  s.cmd("glTexStorage2D").i(k1DArray).i(1).i(0x8058).i(32).i(4);
+  s.cmd("glFramebufferTextureLayer").i(kFb).i(kColor0).i(7).i(0).i(2);
+  s.cmd("glBindTexture").i(k1DArray).i(8);
+  s.cmd("glTexImage2D").i(k1DArray).i(0).i(0x8058).i(8).i(3).i(0).i(kRGBA).i(kUByte).p({});
+  s.cmd("glFramebufferTextureLayer").i(kFb).i(kColor0).i(8).i(0).i(1);
+  s.cmd("glCreateTextures").i(k1D).i(1).names({9});
+  s.cmd("glTextureStorage1D").i(9).i(2).i(0x8058).i(64);
+  s.cmd("glNamedFramebufferTexture").i(1).i(kColor0).i(9).i(0);
+  journal::Journal j;
+  ASSERT_TRUE(j.add(s.take()));
+  j.endFrame(1);
+  auto targets = j.renderTargets();
+  auto find = [&](uint32_t target, uint32_t name) -> const journal::Journal::RenderTarget* {
+    for (const auto& t : targets)
+      if (t.target == target && t.name == name) return &t;
+    return nullptr;
+  };
+  EXPECT_EQ(targets.size(), 5u);
+  const auto* img = find(k1D, 5);
+  ASSERT_TRUE(img);
+  EXPECT_EQ(img->width, 16u);
+  EXPECT_EQ(img->height, 1u);
+  EXPECT_EQ(img->levels, 2u);
+  EXPECT_EQ(img->format, kRGBA);
+  const auto* st = find(k1D, 6);
+  ASSERT_TRUE(st);
+  EXPECT_EQ(st->height, 1u);
+  EXPECT_EQ(st->levels, 3u);
+  EXPECT_EQ(st->type, 0x1406u);  // FLOAT
+  const auto* arr = find(k1DArray, 7);
+  ASSERT_TRUE(arr);
+  EXPECT_EQ(arr->width, 32u);
+  EXPECT_EQ(arr->height, 4u);
+  EXPECT_EQ(arr->depth, 1u);
+  const auto* arr2 = find(k1DArray, 8);
+  ASSERT_TRUE(arr2);
+  EXPECT_EQ(arr2->height, 3u);
+  const auto* dsa = find(k1D, 9);
+  ASSERT_TRUE(dsa);
+  EXPECT_EQ(dsa->width, 64u);
+  EXPECT_EQ(dsa->height, 1u);
+  EXPECT_EQ(dsa->levels, 2u);
 }
 
 TEST(JournalCalls, RandomPushesPopsAndCallsAcrossJoinPoints) {

@@ -914,6 +914,12 @@ class Recorder {
       case 0x9009:
         binding = 0x900A;
         break;  // CUBE_MAP_ARRAY
+      case 0x0DE0:
+        binding = 0x8068;
+        break;  // 1D
+      case 0x8C18:
+        binding = 0x8C1C;
+        break;  // 1D_ARRAY (its layers are the rows of a 2D image)
       default:
         return 0;
     }
@@ -948,6 +954,8 @@ class Recorder {
         if (layered)
           rec(gl::k_glTexSubImage3D, {image, level, 0, 0, 0, uw, uh, ud, t.format, t.type}, px,
               true);
+        else if (t.target == 0x0DE0)  // 1D (height 1)
+          rec(gl::k_glTexSubImage1D, {image, level, 0, uw, t.format, t.type}, px, true);
         else
           rec(gl::k_glTexSubImage2D, {image, level, 0, 0, uw, uh, t.format, t.type}, px, true);
         ++uploads;
@@ -1013,9 +1021,13 @@ class Recorder {
     }
     constexpr uint32_t kRead = 0x8CA8, kDraw = 0x8CA9, kRenderbuffer = 0x8D41, kTex2D = 0x0DE1,
                        kScissor = 0x0C11, kSrgb = 0x8DB9, kNearest = 0x2600;
-    const bool depth = t.format == 0x1902, depth_stencil = t.format == 0x84F9;
-    const uint32_t attachment = depth ? 0x8D00u : depth_stencil ? 0x821Au : 0x8CE0u;
-    const uint32_t mask = depth ? 0x100u : depth_stencil ? 0x500u : 0x4000u;
+    const bool depth = t.format == 0x1902, depth_stencil = t.format == 0x84F9,
+               stencil = t.format == 0x1901;
+    const uint32_t attachment = depth           ? 0x8D00u
+                                : depth_stencil ? 0x821Au
+                                : stencil       ? 0x8D20u
+                                                : 0x8CE0u;
+    const uint32_t mask = depth ? 0x100u : depth_stencil ? 0x500u : stencil ? 0x400u : 0x4000u;
     const bool ms_texture = t.target == 0x9100;
     // Attaches (name) or detaches (0) the target itself at framebuffer target `fb`.
     auto attachTarget = [&](uint32_t fb, uint32_t name) {
@@ -1037,7 +1049,7 @@ class Recorder {
     if (srgb) disable(kSrgb);
     // The scratch framebuffers serve colour and depth ones in turn: their read and draw
     // buffers are set each time (none for depth and stencil).
-    const uint32_t buffer = depth || depth_stencil ? 0u : 0x8CE0u;
+    const uint32_t buffer = depth || depth_stencil || stencil ? 0u : 0x8CE0u;
     bindFb(kRead, sc.fb[0]);
     attachTarget(kRead, t.name);
     readBuffer(buffer);

@@ -18,6 +18,10 @@
 //                  renderbuffer and a STENCIL_INDEX8 texture of one framebuffer; every frame
 //                  copies the renderbuffer into a texture and draws all three onto the window
 //                  (their pixels come from the journal's read-back: issue 9 gap c).
+//   more-targets   frame 0 draws into a 1D texture, both layers of a 1D array (RGBA8), a
+//                  STENCIL_INDEX8 renderbuffer and a 4-sample RGBA8UI renderbuffer; every
+//                  frame draws through that stencil into a texture, resolves the samples into
+//                  another, and shows all four on the window.
 //
 // 64x64 GLX window, the picture changing every frame. Exit 0 after FRAMES swaps, 2 on a bad
 // argument, 1 when GL lacks what the mode needs or glGetError reports an error.
@@ -328,12 +332,163 @@ struct IntTargets {
   }
 };
 
+// 1D, 1D-array, stencil-only and multisampled integer render targets drawn once (issue 9).
+struct MoreTargets {
+  static constexpr int kT = 32;
+  GLuint tex1d = 0, tex1da = 0, srb = 0, msi = 0, scol = 0, mres = 0;
+  GLuint fb_s = 0, fb_m = 0, fb_r = 0, fill = 0, show = 0, vao = 0;
+  GLint fill_k = -1, show_shift = -1;
+  void setup() {
+    const char* vs =
+        "#version 430\n"
+        "out vec2 uv;\n"
+        "void main() { vec2 p = vec2(gl_VertexID & 1, gl_VertexID >> 1);\n"
+        "  uv = p; gl_Position = vec4(p * 2.0 - 1.0, 0.0, 1.0); }\n";
+    const char* fill_fs =
+        "#version 430\n"
+        "in vec2 uv; out vec4 o; uniform float k;\n"
+        "void main() { o = vec4(uv.x, k, 1.0 - uv.x * k, 0.8); }\n";
+    const char* uint_fs =
+        "#version 430\n"
+        "in vec2 uv; out uvec4 o;\n"
+        "void main() { o = uvec4(uv * 240.0, 33u, 250u); }\n";
+    const char* show_fs =
+        "#version 430\n"
+        "in vec2 uv; out vec4 o; uniform vec2 shift;\n"
+        "layout(binding = 0) uniform sampler1D a; layout(binding = 1) uniform sampler1DArray b;\n"
+        "layout(binding = 2) uniform sampler2D s; layout(binding = 3) uniform usampler2D m;\n"
+        "void main() { vec2 q = fract(uv + shift); ivec2 t = ivec2(q * 32.0);\n"
+        "  vec4 x = texelFetch(a, t.x, 0); vec4 y = texelFetch(b, ivec2(t.x, t.y & 1), 0);\n"
+        "  vec4 z = texelFetch(s, t, 0); uvec4 w = texelFetch(m, t, 0);\n"
+        "  o = q.y < 0.25 ? x : q.y < 0.5 ? y : q.y < 0.75 ? z : vec4(w) / 255.0; }\n";
+    fill = program(vs, fill_fs);
+    fill_k = glGetUniformLocation(fill, "k");
+    GLuint draw_uint = program(vs, uint_fs);
+    show = program(vs, show_fs);
+    show_shift = glGetUniformLocation(show, "shift");
+    glGenVertexArrays(1, &vao);
+    glBindVertexArray(vao);
+    GLuint t[4];
+    glGenTextures(4, t);
+    tex1d = t[0];
+    tex1da = t[1];
+    scol = t[2];
+    mres = t[3];
+    glBindTexture(GL_TEXTURE_1D, tex1d);
+    glTexStorage1D(GL_TEXTURE_1D, 1, GL_RGBA8, kT);
+    glBindTexture(GL_TEXTURE_1D_ARRAY, tex1da);
+    glTexStorage2D(GL_TEXTURE_1D_ARRAY, 1, GL_RGBA8, kT, 2);
+    glBindTexture(GL_TEXTURE_2D, scol);
+    glTexStorage2D(GL_TEXTURE_2D, 1, GL_RGBA8, kT, kT);
+    glBindTexture(GL_TEXTURE_2D, mres);
+    glTexStorage2D(GL_TEXTURE_2D, 1, GL_RGBA8UI, kT, kT);
+    GLuint r[2];
+    glGenRenderbuffers(2, r);
+    srb = r[0];
+    msi = r[1];
+    glBindRenderbuffer(GL_RENDERBUFFER, srb);
+    glRenderbufferStorage(GL_RENDERBUFFER, GL_STENCIL_INDEX8, kT, kT);
+    glBindRenderbuffer(GL_RENDERBUFFER, msi);
+    glRenderbufferStorageMultisample(GL_RENDERBUFFER, 4, GL_RGBA8UI, kT, kT);
+    GLuint fb[5];
+    glGenFramebuffers(5, fb);
+    fb_s = fb[2];
+    fb_m = fb[3];
+    fb_r = fb[4];
+    auto complete = [](const char* what) {
+      if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) die(what);
+    };
+    glUseProgram(fill);
+    // The 1D texture and the two layers of the 1D array: half of each drawn, half cleared.
+    glBindFramebuffer(GL_FRAMEBUFFER, fb[0]);
+    glFramebufferTexture1D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_1D, tex1d, 0);
+    complete("the 1D framebuffer is not complete");
+    glViewport(0, 0, kT, 1);
+    glClearColor(0.9f, 0.1f, 0.4f, 1);
+    glClear(GL_COLOR_BUFFER_BIT);
+    glUniform1f(fill_k, 0.25f);
+    glDrawArrays(GL_TRIANGLES, 0, 3);
+    glBindFramebuffer(GL_FRAMEBUFFER, fb[1]);
+    for (int layer = 0; layer < 2; ++layer) {
+      glFramebufferTextureLayer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, tex1da, 0, layer);
+      complete("the 1D array framebuffer is not complete");
+      glClearColor(0.1f, 0.7f, 0.2f * static_cast<float>(layer + 1), 1);
+      glClear(GL_COLOR_BUFFER_BIT);
+      glUniform1f(fill_k, 0.5f + 0.3f * static_cast<float>(layer));
+      glDrawArrays(layer ? GL_TRIANGLE_STRIP : GL_TRIANGLES, 0, layer ? 4 : 3);
+    }
+    // The stencil-only renderbuffer: 3 cleared, 0x5A where a triangle was drawn.
+    glViewport(0, 0, kT, kT);
+    glBindFramebuffer(GL_FRAMEBUFFER, fb_s);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, scol, 0);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_STENCIL_ATTACHMENT, GL_RENDERBUFFER, srb);
+    complete("the stencil framebuffer is not complete");
+    glClearStencil(3);
+    glClear(GL_STENCIL_BUFFER_BIT);
+    glEnable(GL_STENCIL_TEST);
+    glStencilFunc(GL_ALWAYS, 0x5A, 0xFF);
+    glStencilOp(GL_REPLACE, GL_REPLACE, GL_REPLACE);
+    glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
+    glDrawArrays(GL_TRIANGLES, 1, 3);
+    glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+    glStencilOp(GL_KEEP, GL_KEEP, GL_KEEP);
+    glDisable(GL_STENCIL_TEST);
+    // The multisampled integer renderbuffer, resolved into mres every frame.
+    glBindFramebuffer(GL_FRAMEBUFFER, fb_m);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, msi);
+    complete("the multisampled integer framebuffer is not complete");
+    const GLuint five[] = {5, 60, 70, 255};
+    glClearBufferuiv(GL_COLOR, 0, five);
+    glUseProgram(draw_uint);
+    glDrawArrays(GL_TRIANGLES, 0, 3);
+    glBindFramebuffer(GL_FRAMEBUFFER, fb_r);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, mres, 0);
+    complete("the resolve framebuffer is not complete");
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    glViewport(0, 0, kSize, kSize);
+    glStencilFunc(GL_EQUAL, 0x5A, 0xFF);
+  }
+  void frame(int f) {
+    // Through the frame-1 stencil into scol, and the frame-1 samples resolved into mres.
+    glBindFramebuffer(GL_FRAMEBUFFER, fb_s);
+    glViewport(0, 0, kT, kT);
+    glClearColor(0.05f, 0.02f * static_cast<float>(f % 40), 0.3f, 1);
+    glClear(GL_COLOR_BUFFER_BIT);
+    glEnable(GL_STENCIL_TEST);
+    glUseProgram(fill);
+    glUniform1f(fill_k, 0.02f * static_cast<float>(f % 45));
+    glDrawArrays(GL_TRIANGLE_STRIP, 0, 4);
+    glDisable(GL_STENCIL_TEST);
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, fb_m);
+    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, fb_r);
+    glBlitFramebuffer(0, 0, kT, kT, 0, 0, kT, kT, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    glViewport(0, 0, kSize, kSize);
+    glClearColor(0.2f, 0.1f, 0.02f * static_cast<float>(f % 30), 1);
+    glClear(GL_COLOR_BUFFER_BIT);
+    glUseProgram(show);
+    glUniform2f(show_shift, 0.03f * static_cast<float>(f % 33), 0);
+    glActiveTexture(GL_TEXTURE0);
+    glBindTexture(GL_TEXTURE_1D, tex1d);
+    glActiveTexture(GL_TEXTURE1);
+    glBindTexture(GL_TEXTURE_1D_ARRAY, tex1da);
+    glActiveTexture(GL_TEXTURE2);
+    glBindTexture(GL_TEXTURE_2D, scol);
+    glActiveTexture(GL_TEXTURE3);
+    glBindTexture(GL_TEXTURE_2D, mres);
+    glActiveTexture(GL_TEXTURE0);
+    glDrawArrays(GL_TRIANGLE_STRIP, 0, 4);
+  }
+};
+
 }  // namespace
 
 int main(int argc, char** argv) {
   if (argc < 2) {
     std::fprintf(
-        stderr, "usage: journal_gaps orphan-buffer|list-scopes|share-group|int-targets [FRAMES]\n");
+        stderr,
+        "usage: journal_gaps orphan-buffer|list-scopes|share-group|int-targets|more-targets "
+        "[FRAMES]\n");
     return 2;
   }
   const std::string mode = argv[1];
@@ -343,10 +498,10 @@ int main(int argc, char** argv) {
     return 2;
   }
   if (mode != "orphan-buffer" && mode != "list-scopes" && mode != "share-group" &&
-      mode != "int-targets") {
+      mode != "int-targets" && mode != "more-targets") {
     std::fprintf(stderr,
                  "journal_gaps: unknown mode '%s'; modes: orphan-buffer list-scopes share-group "
-                 "int-targets\n",
+                 "int-targets more-targets\n",
                  mode.c_str());
     return 2;
   }
@@ -355,14 +510,17 @@ int main(int argc, char** argv) {
   ListScopes ls;
   ShareGroup sg;
   IntTargets it;
+  MoreTargets mt;
   if (mode == "orphan-buffer")
     ob.setup();
   else if (mode == "list-scopes")
     ls.setup();
   else if (mode == "share-group")
     sg.setup();
-  else
+  else if (mode == "int-targets")
     it.setup();
+  else
+    mt.setup();
   for (int f = 0; f < frames; ++f) {
     if (mode == "orphan-buffer")
       ob.frame(f);
@@ -370,8 +528,10 @@ int main(int argc, char** argv) {
       ls.frame(f);
     else if (mode == "share-group")
       sg.frame(f);
-    else
+    else if (mode == "int-targets")
       it.frame(f);
+    else
+      mt.frame(f);
     if (GLenum e = glGetError(); e != GL_NO_ERROR) {
       std::fprintf(stderr, "journal_gaps: GL error 0x%04X in frame %d of %s\n", e, f, mode.c_str());
       return 1;
