@@ -457,7 +457,7 @@ struct Rules {
         Op::kTexSubImage);
     set("glTexParameter*", Op::kTexParam);
     set("glTexStorage[123]D glTexStorage[23]DMultisample", Op::kTexStorage);
-    set("glTextureStorage[123]D glTextureStorage2DMultisample", Op::kTextureStorage);
+    set("glTextureStorage[123]D glTextureStorage[23]DMultisample", Op::kTextureStorage);
     set("glGenerateMipmap", Op::kGenMipmap);
     set("glTexBuffer glTexBufferRange", Op::kTexBuffer);
     set("glBufferData glBufferStorage", Op::kBufData);
@@ -617,6 +617,7 @@ constexpr uint32_t kTexture1D = 0x0DE0, kTexture2D = 0x0DE1, kTexture3D = 0x806F
 constexpr uint32_t kTexture1DArray = 0x8C18;
 constexpr uint32_t kTexture0 = 0x84C0, kTexture2DArray = 0x8C1A, kCubeMapArray = 0x9009,
                    kRectangle = 0x84F5, kRenderbuffer = 0x8D41, kTexture2DMultisample = 0x9100;
+constexpr uint32_t kTexture2DMultisampleArray = 0x9102;
 // Targets whose level is one glTexImage3D / glTexSubImage3D of `depth` layers (or slices).
 bool layered3D(uint32_t t) {
   return t == kTexture2DArray || t == kTexture3D || t == kCubeMapArray;
@@ -1555,21 +1556,21 @@ struct Journal::Impl {
     return h;
   }
   void deleteIdentity(uint32_t identity, Entry& e);
-  // A 2D multisample texture's storage or image: read back (resolved) as renderbuffers are.
+  // A 2D multisample (array) texture's storage or image: read back (resolved, layer by layer)
+  // as renderbuffers are.
   void noteMultisample(uint32_t t, uint32_t target, uint32_t samples, uint32_t ifmt, uint32_t w,
-                       uint32_t h) {
+                       uint32_t h, uint32_t layers = 1) {
     Identity& d = ids[t];
     uint32_t fmt = 0, type = 0;
-    d.def_target = target == kTexture2DMultisample && transferFormatOf(ifmt, &fmt, &type) &&
-                           blitResolvable(fmt, samples)
-                       ? kTexture2DMultisample
-                       : 0;
+    const bool ms = target == kTexture2DMultisample || target == kTexture2DMultisampleArray;
+    d.def_target =
+        ms && transferFormatOf(ifmt, &fmt, &type) && blitResolvable(fmt, samples) ? target : 0;
     d.samples = samples;
     d.levels = 1;
     d.ifmt = ifmt;
     d.w = w;
     d.h = h;
-    d.depth = 1;
+    d.depth = target == kTexture2DMultisampleArray ? layers : 1;
     d.fmt = fmt;
     d.type = type;
   }
@@ -2466,6 +2467,9 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
         } else if (t && id == gl::k_glTexImage2DMultisample) {
           // (target, samples, ifmt, w, h, fixed locations)
           noteMultisample(t, target, v(1), v(2), v(3), v(4));
+        } else if (t && id == gl::k_glTexImage3DMultisample) {
+          // (target, samples, ifmt, w, h, layers, fixed locations)
+          noteMultisample(t, target, v(1), v(2), v(3), v(4), v(5));
         } else if (t && v(1) == 0 && rule.op == Op::kTexImage) {
           ids[t].def_target = 0;  // defined otherwise: not read back
         }
@@ -2484,6 +2488,8 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
         writeObj(e, t, sub(kSubTexStorage, 0), true);
         if (t && id == gl::k_glTexStorage2DMultisample)
           noteMultisample(t, target, v(1), v(2), v(3), v(4));
+        else if (t && id == gl::k_glTexStorage3DMultisample)
+          noteMultisample(t, target, v(1), v(2), v(3), v(4), v(5));
         else if (t)
           noteStorage(t, target, id == gl::k_glTexStorage1D, id == gl::k_glTexStorage2D,
                       id == gl::k_glTexStorage3D, 1);
@@ -2639,6 +2645,8 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
       writeObj(e, t, sub(kSubTexStorage, 0), true);
       if (t && id == gl::k_glTextureStorage2DMultisample)
         noteMultisample(t, ids[t].target, v(1), v(2), v(3), v(4));
+      else if (t && id == gl::k_glTextureStorage3DMultisample)
+        noteMultisample(t, ids[t].target, v(1), v(2), v(3), v(4), v(5));
       else if (t)
         noteStorage(t, ids[t].target, id == gl::k_glTextureStorage1D,
                     id == gl::k_glTextureStorage2D, id == gl::k_glTextureStorage3D, 1);

@@ -83,16 +83,17 @@ class Journal {
   // had attached (so draws may have rendered into them): their pixels come from draws, which
   // the journal does not keep, so whoever has the master's GL can read them back and append
   // them to a snapshot (the shim does, docs/gl-stream.md "Render targets").
-  //  - textures defined by glTexImage2D (2D, rectangle, all six faces of a cube map),
-  //    glTexImage3D (2D array, 3D, cube-map array: `depth` layers or layer-faces) or
-  //    glTex(ture)Storage2D/3D (the same targets; common sized formats, integer and
+  //  - textures defined by glTexImage1D (1D: height 1), glTexImage2D (2D, rectangle, 1D
+  //    array: height = layers, all six faces of a cube map), glTexImage3D (2D array, 3D,
+  //    cube-map array: `depth` layers or layer-faces) or glTex(ture)Storage1D/2D/3D (the
+  //    same targets; common sized formats, integer and
   //    STENCIL_INDEX8 ones included, read in the matching format and type); `levels`: the
   //    levels that may hold pixels (the storage's levels, or
   //    one past the highest level glTexImage defined), the reader asks GL which exist;
   //  - renderbuffers (target GL_RENDERBUFFER) with storage from glRenderbufferStorage* or
-  //    glNamedRenderbufferStorage*, and 2D multisample textures (glTex(ture)Storage2D-
-  //    Multisample, glTexImage2DMultisample), in a format transferFormat knows (not
-  //    STENCIL_INDEX8, nor an integer one when multisampled); `samples` as given.
+  //    glNamedRenderbufferStorage*, and 2D multisample (array) textures (glTex(ture)Storage
+  //    2D/3DMultisample, glTexImage2D/3DMultisample; an array's layers in `depth`), in a
+  //    format transferFormat knows; `samples` as given.
   struct RenderTarget {
     uint32_t name = 0;  // the master's texture or renderbuffer name
     uint32_t target = 0, width = 0, height = 0, internal_format = 0, format = 0, type = 0;

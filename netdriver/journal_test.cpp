@@ -1906,10 +1906,11 @@ TEST(Journal, RenderTargetsInIntegerAndStencilFormats) {
   EXPECT_FALSE(journal::Journal::transferFormat(0x8D46, &fmt, &type));  // STENCIL_INDEX1
 }
 
-TEST(Journal, RenderTargetsIn1DAnd1DArrayTextures) {
+TEST(Journal, RenderTargetsIn1D1DArrayAndMultisampleArrayTextures) {
   // 1D textures (glTexImage1D with a mip level, glTexStorage1D, DSA glTextureStorage1D) and
   // 1D arrays (glTexImage2D, glTexStorage2D at GL_TEXTURE_1D_ARRAY: height is the layer
-  // count) are listed, with height 1 for the 1D ones.
+  // count) are listed, with height 1 for the 1D ones; 2D multisample arrays
+  // (glTexStorage3DMultisample) with their layer count as depth and their samples.
   constexpr uint32_t kFb = 0x8D40, kColor0 = 0x8CE0, k1D = 0x0DE0, k1DArray = 0x8C18;
   Stream s;
   start(s);
@@ -1932,6 +1933,10 @@ TEST(Journal, RenderTargetsIn1DAnd1DArrayTextures) {
   s.cmd("glCreateTextures").i(k1D).i(1).names({9});
   s.cmd("glTextureStorage1D").i(9).i(2).i(0x8058).i(64);
   s.cmd("glNamedFramebufferTexture").i(1).i(kColor0).i(9).i(0);
+  s.cmd("glGenTextures").i(1).names({10});
+  s.cmd("glBindTexture").i(0x9102).i(10);
+  s.cmd("glTexStorage3DMultisample").i(0x9102).i(4).i(0x8058).i(16).i(8).i(3).b(1);
+  s.cmd("glFramebufferTextureLayer").i(kFb).i(kColor0).i(10).i(0).i(1);
   journal::Journal j;
   ASSERT_TRUE(j.add(s.take()));
   j.endFrame(1);
@@ -1941,7 +1946,7 @@ TEST(Journal, RenderTargetsIn1DAnd1DArrayTextures) {
       if (t.target == target && t.name == name) return &t;
     return nullptr;
   };
-  EXPECT_EQ(targets.size(), 5u);
+  EXPECT_EQ(targets.size(), 6u);
   const auto* img = find(k1D, 5);
   ASSERT_TRUE(img);
   EXPECT_EQ(img->width, 16u);
@@ -1966,6 +1971,13 @@ TEST(Journal, RenderTargetsIn1DAnd1DArrayTextures) {
   EXPECT_EQ(dsa->width, 64u);
   EXPECT_EQ(dsa->height, 1u);
   EXPECT_EQ(dsa->levels, 2u);
+  const auto* msa = find(0x9102, 10);
+  ASSERT_TRUE(msa);
+  EXPECT_EQ(msa->samples, 4u);
+  EXPECT_EQ(msa->width, 16u);
+  EXPECT_EQ(msa->height, 8u);
+  EXPECT_EQ(msa->depth, 3u);
+  EXPECT_EQ(msa->format, kRGBA);
 }
 
 TEST(JournalCalls, RandomPushesPopsAndCallsAcrossJoinPoints) {

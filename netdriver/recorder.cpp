@@ -868,8 +868,13 @@ class Recorder {
     RbScratch scratch;
     for (const auto& t : targets) {
       if (t.target == 0x8D41 /* RENDERBUFFER */ || t.target == 0x9100 /* 2D_MULTISAMPLE */)
-        n += appendRenderbufferTarget(t, scratch, rec, px);
-      else
+        n += appendRenderbufferTarget(t, 0, scratch, rec, px);
+      else if (t.target == 0x9102) {  // 2D_MULTISAMPLE_ARRAY: layer by layer
+        size_t layers = 0;
+        for (uint32_t l = 0; l < std::min(t.depth, 2048u); ++l)
+          layers += appendRenderbufferTarget(t, static_cast<int>(l), scratch, rec, px);
+        n += layers == t.depth ? 1 : 0;
+      } else
         n += appendTextureTarget(t, rec, px);
     }
     finishRenderbufferTargets(scratch, rec);
@@ -882,7 +887,8 @@ class Recorder {
 
   // One render-target texture (desktop GL): every level that exists on the master (up to
   // t.levels), each cube face, each array layer or 3D slice, read with glGetTexImage and
-  // appended as glTexSubImage2D (2D, rectangle, cube faces) or glTexSubImage3D (2D array,
+  // appended as glTexSubImage1D (1D), glTexSubImage2D (2D, rectangle, cube faces, 1D array)
+  // or glTexSubImage3D (2D array,
   // 3D, cube-map array: every layer of the level at once), bound and unbound around them.
   template <class Rec>
   size_t appendTextureTarget(const journal::Journal::RenderTarget& t, Rec& rec,
@@ -974,7 +980,8 @@ class Recorder {
     unsigned rb = 0;          // the master's single-sample resolve target (multisampled ones)
     bool made = false, failed = false, announced = false;
   };
-  // One renderbuffer or 2D multisample texture: on the master, attached to a framebuffer of
+  // One renderbuffer, 2D multisample texture or layer `layer` of a 2D multisample array
+  // (colour, depth, stencil or depth-stencil): on the master, attached to a framebuffer of
   // the shim's own (a multisampled one resolved first by glBlitFramebuffer into a
   // single-sample renderbuffer of its format) and read with glReadPixels; on the slave,
   // uploaded into a texture of that format and blitted into it through two framebuffers (a
@@ -982,12 +989,13 @@ class Recorder {
   // touched is put back on both sides, scissor test and sRGB writes (which a blit obeys) off
   // around the blits.
   template <class Rec>
-  size_t appendRenderbufferTarget(const journal::Journal::RenderTarget& t, RbScratch& sc, Rec& rec,
-                                  std::vector<uint8_t>& px) {
+  size_t appendRenderbufferTarget(const journal::Journal::RenderTarget& t, int layer, RbScratch& sc,
+                                  Rec& rec, std::vector<uint8_t>& px) {
     using Gen = void (*)(int, unsigned*);
     using Bind = void (*)(unsigned, unsigned);
     using FbRb = void (*)(unsigned, unsigned, unsigned, unsigned);
     using FbTex = void (*)(unsigned, unsigned, unsigned, unsigned, int);
+    using FbLayer = void (*)(unsigned, unsigned, unsigned, int, int);
     using RbStorage = void (*)(unsigned, unsigned, int, int);
     using Blit = void (*)(int, int, int, int, int, int, int, int, unsigned, unsigned);
     using Status = unsigned (*)(unsigned);
@@ -1001,6 +1009,7 @@ class Recorder {
     auto bindRb = reinterpret_cast<Bind>(realProc(gl::k_glBindRenderbuffer));
     auto fbRb = reinterpret_cast<FbRb>(realProc(gl::k_glFramebufferRenderbuffer));
     auto fbTex = reinterpret_cast<FbTex>(realProc(gl::k_glFramebufferTexture2D));
+    auto fbLayer = reinterpret_cast<FbLayer>(realProc(gl::k_glFramebufferTextureLayer));
     auto storage = reinterpret_cast<RbStorage>(realProc(gl::k_glRenderbufferStorage));
     auto blit = reinterpret_cast<Blit>(realProc(gl::k_glBlitFramebuffer));
     auto status = reinterpret_cast<Status>(realProc(gl::k_glCheckFramebufferStatus));
@@ -1010,7 +1019,8 @@ class Recorder {
     auto readBuffer = reinterpret_cast<Buf>(realProc(gl::k_glReadBuffer));
     auto drawBuffer = reinterpret_cast<Buf>(realProc(gl::k_glDrawBuffer));
     if (!genFb || !genTex || !genRb || !bindFb || !bindRb || !fbRb || !fbTex || !storage || !blit ||
-        !status || !read || !enable || !disable || !readBuffer || !drawBuffer || sc.failed)
+        !status || !read || !enable || !disable || !readBuffer || !drawBuffer || !fbLayer ||
+        sc.failed)
       return 0;
     if (!sc.made) {
       genFb(2, sc.fb);
@@ -1028,10 +1038,13 @@ class Recorder {
                                 : stencil       ? 0x8D20u
                                                 : 0x8CE0u;
     const uint32_t mask = depth ? 0x100u : depth_stencil ? 0x500u : stencil ? 0x400u : 0x4000u;
-    const bool ms_texture = t.target == 0x9100;
-    // Attaches (name) or detaches (0) the target itself at framebuffer target `fb`.
+    const bool ms_texture = t.target == 0x9100, ms_array = t.target == 0x9102;
+    // Attaches (name) or detaches (0) the target itself (its layer `layer`) at framebuffer
+    // target `fb`.
     auto attachTarget = [&](uint32_t fb, uint32_t name) {
-      if (ms_texture)
+      if (ms_array)
+        fbLayer(fb, attachment, name, 0, name ? layer : 0);
+      else if (ms_texture)
         fbTex(fb, attachment, t.target, name, 0);
       else
         fbRb(fb, attachment, kRenderbuffer, name);
@@ -1099,7 +1112,9 @@ class Recorder {
     rec(gl::k_glBindFramebuffer, {kRead, sc.fb[0]});
     rec(gl::k_glFramebufferTexture2D, {kRead, attachment, kTex2D, sc.tex, 0});
     rec(gl::k_glBindFramebuffer, {kDraw, sc.fb[1]});
-    if (ms_texture)
+    if (ms_array)
+      rec(gl::k_glFramebufferTextureLayer, {kDraw, attachment, t.name, 0, u(layer)});
+    else if (ms_texture)
       rec(gl::k_glFramebufferTexture2D, {kDraw, attachment, t.target, t.name, 0});
     else
       rec(gl::k_glFramebufferRenderbuffer, {kDraw, attachment, kRenderbuffer, t.name});
@@ -1111,7 +1126,9 @@ class Recorder {
         {0, 0, t.width, t.height, 0, 0, t.width, t.height, mask, kNearest});
     if (scissor) rec(gl::k_glEnable, {kScissor});
     if (srgb) rec(gl::k_glEnable, {kSrgb});
-    if (ms_texture)
+    if (ms_array)
+      rec(gl::k_glFramebufferTextureLayer, {kDraw, attachment, 0, 0, 0});
+    else if (ms_texture)
       rec(gl::k_glFramebufferTexture2D, {kDraw, attachment, t.target, 0, 0});
     else
       rec(gl::k_glFramebufferRenderbuffer, {kDraw, attachment, kRenderbuffer, 0});

@@ -188,7 +188,7 @@ if(JOURNAL_GAPS_GL_FOUND)
   add_test(NAME e2e.late_join_more_targets
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/late_join_targets.sh $<TARGET_FILE:glcave_netdriver>
                    $<TARGET_FILE:glcave-slave> $<TARGET_FILE:glcave> $<TARGET_FILE:journal_gaps>
-                   more-targets 6 74 47450)
+                   more-targets 8 74 47450)
   set_tests_properties(e2e.late_join_more_targets PROPERTIES
                        LABELS "e2e" TIMEOUT 200 SKIP_RETURN_CODE 77)
 endif()

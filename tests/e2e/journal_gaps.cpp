@@ -19,9 +19,10 @@
 //                  copies the renderbuffer into a texture and draws all three onto the window
 //                  (their pixels come from the journal's read-back: issue 9 gap c).
 //   more-targets   frame 0 draws into a 1D texture, both layers of a 1D array (RGBA8), a
-//                  STENCIL_INDEX8 renderbuffer and a 4-sample RGBA8UI renderbuffer; every
-//                  frame draws through that stencil into a texture, resolves the samples into
-//                  another, and shows all four on the window.
+//                  STENCIL_INDEX8 renderbuffer, a 4-sample RGBA8UI renderbuffer and both
+//                  layers of a 4-sample 2D multisample array; every frame draws through that
+//                  stencil into a texture, resolves the samples into two others, and shows
+//                  all five on the window.
 //
 // 64x64 GLX window, the picture changing every frame. Exit 0 after FRAMES swaps, 2 on a bad
 // argument, 1 when GL lacks what the mode needs or glGetError reports an error.
@@ -335,8 +336,8 @@ struct IntTargets {
 // 1D, 1D-array, stencil-only and multisampled integer render targets drawn once (issue 9).
 struct MoreTargets {
   static constexpr int kT = 32;
-  GLuint tex1d = 0, tex1da = 0, srb = 0, msi = 0, scol = 0, mres = 0;
-  GLuint fb_s = 0, fb_m = 0, fb_r = 0, fill = 0, show = 0, vao = 0;
+  GLuint tex1d = 0, tex1da = 0, srb = 0, msi = 0, scol = 0, mres = 0, msa = 0, mares = 0;
+  GLuint fb_s = 0, fb_m = 0, fb_r = 0, fb_a = 0, fb_ar = 0, fill = 0, show = 0, vao = 0;
   GLint fill_k = -1, show_shift = -1;
   void setup() {
     const char* vs =
@@ -357,10 +358,13 @@ struct MoreTargets {
         "in vec2 uv; out vec4 o; uniform vec2 shift;\n"
         "layout(binding = 0) uniform sampler1D a; layout(binding = 1) uniform sampler1DArray b;\n"
         "layout(binding = 2) uniform sampler2D s; layout(binding = 3) uniform usampler2D m;\n"
+        "layout(binding = 4) uniform sampler2D r;\n"
         "void main() { vec2 q = fract(uv + shift); ivec2 t = ivec2(q * 32.0);\n"
         "  vec4 x = texelFetch(a, t.x, 0); vec4 y = texelFetch(b, ivec2(t.x, t.y & 1), 0);\n"
         "  vec4 z = texelFetch(s, t, 0); uvec4 w = texelFetch(m, t, 0);\n"
-        "  o = q.y < 0.25 ? x : q.y < 0.5 ? y : q.y < 0.75 ? z : vec4(w) / 255.0; }\n";
+        "  vec4 v = texelFetch(r, ivec2(q * vec2(64.0, 32.0)), 0);\n"
+        "  o = q.y < 0.2 ? x : q.y < 0.4 ? y : q.y < 0.6 ? z : q.y < 0.8 ? vec4(w) / 255.0 : v; "
+        "}\n";
     fill = program(vs, fill_fs);
     fill_k = glGetUniformLocation(fill, "k");
     GLuint draw_uint = program(vs, uint_fs);
@@ -368,8 +372,14 @@ struct MoreTargets {
     show_shift = glGetUniformLocation(show, "shift");
     glGenVertexArrays(1, &vao);
     glBindVertexArray(vao);
-    GLuint t[4];
-    glGenTextures(4, t);
+    GLuint t[6];
+    glGenTextures(6, t);
+    msa = t[4];
+    mares = t[5];
+    glBindTexture(GL_TEXTURE_2D_MULTISAMPLE_ARRAY, msa);
+    glTexStorage3DMultisample(GL_TEXTURE_2D_MULTISAMPLE_ARRAY, 4, GL_RGBA8, kT, kT, 2, GL_TRUE);
+    glBindTexture(GL_TEXTURE_2D, mares);
+    glTexStorage2D(GL_TEXTURE_2D, 1, GL_RGBA8, 2 * kT, kT);
     tex1d = t[0];
     tex1da = t[1];
     scol = t[2];
@@ -390,8 +400,10 @@ struct MoreTargets {
     glRenderbufferStorage(GL_RENDERBUFFER, GL_STENCIL_INDEX8, kT, kT);
     glBindRenderbuffer(GL_RENDERBUFFER, msi);
     glRenderbufferStorageMultisample(GL_RENDERBUFFER, 4, GL_RGBA8UI, kT, kT);
-    GLuint fb[5];
-    glGenFramebuffers(5, fb);
+    GLuint fb[7];
+    glGenFramebuffers(7, fb);
+    fb_a = fb[5];
+    fb_ar = fb[6];
     fb_s = fb[2];
     fb_m = fb[3];
     fb_r = fb[4];
@@ -417,8 +429,21 @@ struct MoreTargets {
       glUniform1f(fill_k, 0.5f + 0.3f * static_cast<float>(layer));
       glDrawArrays(layer ? GL_TRIANGLE_STRIP : GL_TRIANGLES, 0, layer ? 4 : 3);
     }
-    // The stencil-only renderbuffer: 3 cleared, 0x5A where a triangle was drawn.
+    // The two layers of the 2D multisample array: a triangle's edges hold mixed samples.
     glViewport(0, 0, kT, kT);
+    glBindFramebuffer(GL_FRAMEBUFFER, fb_a);
+    for (int layer = 0; layer < 2; ++layer) {
+      glFramebufferTextureLayer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, msa, 0, layer);
+      complete("the multisample array framebuffer is not complete");
+      glClearColor(0.3f * static_cast<float>(layer), 0.2f, 0.6f, 1);
+      glClear(GL_COLOR_BUFFER_BIT);
+      glUniform1f(fill_k, 0.9f - 0.5f * static_cast<float>(layer));
+      glDrawArrays(GL_TRIANGLES, layer, 3);
+    }
+    glBindFramebuffer(GL_FRAMEBUFFER, fb_ar);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, mares, 0);
+    complete("the multisample array resolve framebuffer is not complete");
+    // The stencil-only renderbuffer: 3 cleared, 0x5A where a triangle was drawn.
     glBindFramebuffer(GL_FRAMEBUFFER, fb_s);
     glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, scol, 0);
     glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_STENCIL_ATTACHMENT, GL_RENDERBUFFER, srb);
@@ -462,6 +487,13 @@ struct MoreTargets {
     glBindFramebuffer(GL_READ_FRAMEBUFFER, fb_m);
     glBindFramebuffer(GL_DRAW_FRAMEBUFFER, fb_r);
     glBlitFramebuffer(0, 0, kT, kT, 0, 0, kT, kT, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, fb_a);
+    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, fb_ar);
+    for (int layer = 0; layer < 2; ++layer) {  // each layer resolved into one half of mares
+      glFramebufferTextureLayer(GL_READ_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, msa, 0, layer);
+      glBlitFramebuffer(0, 0, kT, kT, layer * kT, 0, (layer + 1) * kT, kT, GL_COLOR_BUFFER_BIT,
+                        GL_NEAREST);
+    }
     glBindFramebuffer(GL_FRAMEBUFFER, 0);
     glViewport(0, 0, kSize, kSize);
     glClearColor(0.2f, 0.1f, 0.02f * static_cast<float>(f % 30), 1);
@@ -476,6 +508,8 @@ struct MoreTargets {
     glBindTexture(GL_TEXTURE_2D, scol);
     glActiveTexture(GL_TEXTURE3);
     glBindTexture(GL_TEXTURE_2D, mres);
+    glActiveTexture(GL_TEXTURE4);
+    glBindTexture(GL_TEXTURE_2D, mares);
     glActiveTexture(GL_TEXTURE0);
     glDrawArrays(GL_TRIANGLE_STRIP, 0, 4);
   }

@@ -11,9 +11,9 @@
 # every frame: 12 targets. With tests/e2e/journal_gaps int-targets as the program
 # (e2e.late_join_int_targets): an RGBA8UI texture, an R32I renderbuffer and a STENCIL_INDEX8
 # texture drawn in frame 1 only, shown every frame: 3 targets. With journal_gaps more-targets
-# (e2e.late_join_more_targets): a 1D texture, a 1D array, a STENCIL_INDEX8 renderbuffer and a
-# 4-sample RGBA8UI renderbuffer drawn in frame 1, and the two textures drawn every frame
-# through the stencil and from the resolve: 6 targets.
+# (e2e.late_join_more_targets): a 1D texture, a 1D array, a STENCIL_INDEX8 renderbuffer, a
+# 4-sample RGBA8UI renderbuffer and a 2-layer 2D multisample array drawn in frame 1, and the
+# three textures drawn every frame through the stencil and from the resolves: 8 targets.
 # Usage: late_join_targets.sh SHIM_SO GLCAVE_SLAVE GLCAVE GL_FEATURES [MODE TARGETS OCTET PORT]
 set -euo pipefail
 shim=$1
