@@ -145,4 +145,8 @@ std::optional<Scene> loadGltf(const std::string& path, std::string* error,
 std::optional<Scene> loadScene(const std::string& path, std::string* error,
                                std::string* warning = nullptr);
 
+// The point of triangle (a, b, c) closest to p.
+glm::dvec3 closestOnTriangle(const glm::dvec3& p, const glm::dvec3& a, const glm::dvec3& b,
+                             const glm::dvec3& c);
+
 }  // namespace glcave::vlf

@@ -72,6 +72,17 @@ GLuint shader(GLenum type, const char* src) {
   return s;
 }
 
+GLuint program(const char* vs, const char* fs) {
+  GLuint p = glCreateProgram();
+  glAttachShader(p, shader(GL_VERTEX_SHADER, vs));
+  glAttachShader(p, shader(GL_FRAGMENT_SHADER, fs));
+  glLinkProgram(p);
+  GLint ok = 0;
+  glGetProgramiv(p, GL_LINK_STATUS, &ok);
+  if (!ok) die("a program does not link");
+  return p;
+}
+
 // A buffer deleted while a vertex array that is not bound holds it (issue 9 gap f).
 struct OrphanBuffer {
   GLuint vao = 0, prog = 0;
@@ -85,10 +96,7 @@ struct OrphanBuffer {
     const char* fs =
         "#version 330\n"
         "in vec3 c; out vec4 o; void main() { o = vec4(c, 1.0); }\n";
-    prog = glCreateProgram();
-    glAttachShader(prog, shader(GL_VERTEX_SHADER, vs));
-    glAttachShader(prog, shader(GL_FRAGMENT_SHADER, fs));
-    glLinkProgram(prog);
+    prog = program(vs, fs);
     offset = glGetUniformLocation(prog, "offset");
     GLuint bufs[3];
     glGenBuffers(3, bufs);
@@ -228,17 +236,6 @@ struct ShareGroup {
     glDrawArrays(GL_TRIANGLE_FAN, 0, 4);
   }
 };
-
-GLuint program(const char* vs, const char* fs) {
-  GLuint p = glCreateProgram();
-  glAttachShader(p, shader(GL_VERTEX_SHADER, vs));
-  glAttachShader(p, shader(GL_FRAGMENT_SHADER, fs));
-  glLinkProgram(p);
-  GLint ok = 0;
-  glGetProgramiv(p, GL_LINK_STATUS, &ok);
-  if (!ok) die("a program does not link");
-  return p;
-}
 
 // Integer and stencil render targets drawn once (issue 9 gap c).
 struct IntTargets {
