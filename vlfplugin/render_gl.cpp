@@ -147,6 +147,7 @@ uniform mat4 viewProjection;  // the name CAVE walls reproject (docs/gl-stream.m
 out vec3 worldPos;
 out vec2 vBary;
 flat out uint vTri;
+invariant gl_Position;  // the depth pre-pass's depths are the shading pass's (GL_EQUAL)
 void main() {
   worldPos = position;
   vBary = bary;
@@ -186,6 +187,11 @@ void main() {
 }
 )";
 
+// The depth pre-pass: the scene vertex shader's positions, no colour.
+const char* kDepthFragment = R"(#version 330 core
+void main() {}
+)";
+
 const char* kScreenVertex = R"(#version 330 core
 void main() {
   vec2 p = vec2(float((gl_VertexID << 1) & 2), float(gl_VertexID & 2));
@@ -220,6 +226,7 @@ flat out uint vTri;
 flat out vec3 vNormal;
 flat out uvec2 vRows;
 flat out vec3 vEye;
+invariant gl_Position;  // the depth pre-pass's depths are the shading pass's (GL_EQUAL)
 void main() {
   worldPos = position;
   vBary = bary;
@@ -498,7 +505,8 @@ struct GlVlfRenderer::Impl {
     }
   }
   GLuint gbufferProgram = 0, diffuseProgram = 0, directionProgram = 0, finalProgram = 0,
-         tiledProgram = 0, compositeProgram = 0;
+         tiledProgram = 0, compositeProgram = 0, depthProgram = 0;
+  bool depthPrepass = true;  // GlVlfRenderer::setDepthPrepass
   // Drawing into a context that is not ours (the host's): createInCurrentContext.
   bool hostContext = false;
   void (*cameraMatrices)(const float*, const float*) = nullptr;  // glcaveCameraMatrices
@@ -576,8 +584,8 @@ struct GlVlfRenderer::Impl {
   }
   // In the host's context the objects are ours to delete (our own context takes them along).
   void deleteObjects() {
-    const GLuint programs[] = {gbufferProgram, diffuseProgram, directionProgram,
-                               finalProgram,   tiledProgram,   compositeProgram};
+    const GLuint programs[] = {gbufferProgram, diffuseProgram,   directionProgram, finalProgram,
+                               tiledProgram,   compositeProgram, depthProgram};
     for (GLuint p : programs)
       if (p) DeleteProgram(p);
     const GLuint vaos[] = {vao, emptyVao};
@@ -791,6 +799,19 @@ struct GlVlfRenderer::Impl {
       // G-buffer targets for draw()), then the triangles with a radiance tile, which look up the
       // view direction and blend the tiles in the same shader. Drawn after the diffuse ones, the
       // hidden parts of them fail the depth test before their shader runs.
+      if (g.depthPrepass) {
+        // Depth pre-pass: every triangle's depth, no colour; then the shading passes keep only
+        // the fragments at that depth (GL_EQUAL on the same invariant positions), so each pixel
+        // runs one fragment shader whatever the viewpoint's overdraw (docs/vlf.md).
+        useScene(g.depthProgram);
+        const GLenum none = GL_NONE;
+        g.DrawBuffers(1, &none);
+        g.DrawArrays(GL_TRIANGLES, 0, g.diffuseCount + g.ndCount);
+        g.DrawBuffers(gbuffer ? 3 : 1, all);
+        g.DepthFunc(GL_EQUAL);
+        g.DepthMask(GL_FALSE);
+        mark("depth pre-pass");
+      }
       useScene(gbuffer ? g.gbufferProgram : g.diffuseProgram);
       if (g.diffuseCount) g.DrawArrays(GL_TRIANGLES, g.diffuseFirst, g.diffuseCount);
       mark("diffuse triangles");
@@ -803,6 +824,8 @@ struct GlVlfRenderer::Impl {
         g.endCount();
         mark("tiled triangles");
       }
+      g.DepthFunc(GL_LESS);
+      g.DepthMask(GL_TRUE);
       return;
     }
     // The paper's passes. G-buffer, stencil 1 where the visible surface has a radiance tile.
@@ -925,6 +948,7 @@ bool GlVlfRenderer::upload(GlVlfRenderer& r, const VlfData& d, std::string* erro
 
   const std::string head = "#version 330 core\n";
   if (!(g.gbufferProgram = g.program(kSceneVertex, head + kCommon + kGbufferFragment, error)) ||
+      !(g.depthProgram = g.program(kSceneVertex, kDepthFragment, error)) ||
       !(g.diffuseProgram = g.program(kSceneVertex, head + kCommon + kDiffuseFragment, error)) ||
       !(g.tiledProgram =
             g.program(head + kEye + kTiledVertex,
@@ -1136,6 +1160,7 @@ bool GlVlfRenderer::draw(const Camera& in, double nearPlane, double farPlane, st
   if (ok) {
     g.Disable(GL_SCISSOR_TEST);
     g.Disable(GL_CULL_FACE);  // both sides of every surface are lit
+    g.depthPrepass = depthPrepass_;
     g.passes(clip, cam, false, separatePasses_, true, std::chrono::steady_clock::now());
     g.BindFramebuffer(GL_DRAW_FRAMEBUFFER, GLuint(s.drawFbo));
     g.Viewport(s.viewport[0], s.viewport[1], s.viewport[2], s.viewport[3]);
@@ -1208,6 +1233,7 @@ bool GlVlfRenderer::render(const Camera& cam, RgbImage* out, GpuTiming* timing, 
   };
   g.countTiled = countTiled_;
   g.tiledPixels = 0;
+  g.depthPrepass = depthPrepass_;
   g.Finish();
   const double c0 = cpuNow();
   const auto t0 = std::chrono::steady_clock::now();

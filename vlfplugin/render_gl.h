@@ -59,6 +59,10 @@ class GlVlfRenderer {
   // The paper's separate passes (G-buffer, direction pass writing PSF indices and weights into
   // two render targets, final pass reading them) instead of the default one geometry pass.
   void setSeparatePasses(bool on) { separatePasses_ = on; }
+  // The one-pass render starts with a depth-only pass of all triangles and then shades only the
+  // fragments at the nearest depth, so that each pixel runs one fragment shader whatever the
+  // viewpoint's overdraw (default on; off: the shading passes depth-test against each other).
+  void setDepthPrepass(bool on) { depthPrepass_ = on; }
   // render() counts the fragments that look up the radiance tiles (an occlusion query around the
   // tiled triangles, or the direction pass), into GpuTiming::tiledPixels. Off by default: the
   // query is not free on llvmpipe.
@@ -74,6 +78,7 @@ class GlVlfRenderer {
   std::string renderer_;
   bool separatePasses_ = false;
   bool countTiled_ = false;
+  bool depthPrepass_ = true;
 };
 
 }  // namespace glcave::vlf

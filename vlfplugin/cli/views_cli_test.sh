@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # vlf views end to end on small settings (seconds): the frame-time lines, the per-viewpoint lines
 # and the share of pixels that look up the tiles (none in the all-diffuse Cornell box, some in
-# the mirror room), with both pipelines; every bad argument gives one line (docs/vlf.md).
+# the mirror room) and the least-of-rounds lines, with both pipelines and without the depth
+# pre-pass; every bad argument gives one line (docs/vlf.md).
 # usage: views_cli_test.sh VLF_BINARY SCENES_DIR
 set -u
 VLF=$1
@@ -16,13 +17,20 @@ SMALL=(--directions 4 --resolution 48 --iterations 4 --threads 2)
 "$VLF" bake "$SCENES/vlf_cornell_box.obj" "${SMALL[@]}" -o "$T/cb.vlf" > /dev/null 2>&1 \
   || fail "bake Cornell box"
 MR=(--eye 0,1.3,1.5 --target 0,1.0,-2 --fov 60 --orbit 0,1.3,0.3,1.2 --size 64x64)
-for sep in "" --separate-passes; do
+for sep in "" --separate-passes --no-depth-prepass; do
   "$VLF" views "$T/mr.vlf" "${MR[@]}" --count 6 --repeat 2 --each $sep > "$T/mr.txt" 2>&1 \
     || fail "views $sep: $(cat "$T/mr.txt")"
   [ "$(grep -c '^view [0-5]: tiled pixels' "$T/mr.txt")" -eq 6 ] || fail "six view lines $sep"
   grep -q "^views: 6 viewpoints 64x64, 2 round(s)" "$T/mr.txt" || fail "header $sep"
+  case "$sep" in "") pre=on ;; *) pre=off ;; esac
+  grep -q "^views: 6 viewpoints 64x64, 2 round(s), on .* (LP_NUM_THREADS .*), depth pre-pass $pre;" "$T/mr.txt" \
+    || fail "header names the depth pre-pass ($pre) $sep: $(head -1 "$T/mr.txt")"
   grep -q "^views: CPU time: VLF frame median .* plain diffuse median .* (max/median .*); VLF/diffuse" \
     "$T/mr.txt" || fail "CPU line $sep: $(cat "$T/mr.txt")"
+  grep -q "^views: CPU time, least of the 2 round(s) per viewpoint: VLF frame median .* max/median .*; plain diffuse median .* (max/median .*); VLF/diffuse" \
+    "$T/mr.txt" || fail "least-of-rounds line $sep: $(cat "$T/mr.txt")"
+  [ "$(grep -c '^view [0-5]: .*; least of the rounds: VLF [0-9.]* ms, plain diffuse [0-9.]* ms$' "$T/mr.txt")" -eq 6 ] \
+    || fail "six least-of-rounds view lines $sep"
   # The mirror room's viewpoints see the mirror: a share above 10 % at its largest.
   hi=$(sed -n 's/^views: pixels that look up the tiles: .* to \([0-9.]*\) % of the frame.*/\1/p' "$T/mr.txt")
   [ -n "$hi" ] && awk -v h="$hi" 'BEGIN { exit !(h > 10) }' || fail "mirror room share '$hi' $sep"

@@ -47,15 +47,14 @@ int usage(const char* why) {
       "                [--double] [--direct [--direct-samples S]] [--emitter-visibility]\n"
       "                -o OUT.vlf\n"
       "       vlf info FILE.vlf\n"
-      "       vlf render FILE.vlf [CAMERA] [--cpu] [--diffuse-only] [--separate-passes] [--frames "
-      "N]\n"
-      "                -o OUT\n"
+      "       vlf render FILE.vlf [CAMERA] [--cpu] [--diffuse-only] [--separate-passes]\n"
+      "                [--no-depth-prepass] [--frames N] -o OUT\n"
       "       vlf reference SCENE.obj|.gltf|.glb [CAMERA] [--spp N] [--threads T] [--seed S] -o "
       "OUT\n"
       "       vlf compare IMAGE.pfm REFERENCE.pfm [--roi X,Y,W,H] [--diff OUT.png [--diff-scale "
       "S]]\n"
       "       vlf views FILE.vlf [CAMERA] --orbit CX,CY,CZ,R [--count N] [--repeat R]\n"
-      "                [--separate-passes] [--each]\n"
+      "                [--separate-passes] [--no-depth-prepass] [--each]\n"
       "       vlf tradeoff SCENE.obj|.gltf|.glb --reference REF.pfm [CAMERA] [--roi X,Y,W,H]\n"
       "                [--points F:N:K[:d],...] [--threads T] -o OUT_BASENAME\n"
       "       vlf irradiance FILE.vlf [SCENE.obj|.gltf|.glb] [--resolution NX,NY,NZ | --voxel "
@@ -355,7 +354,7 @@ double median(std::vector<double> v) {
 
 int render(int argc, char** argv) {
   const Args a = parseArgs(argc, argv, with(kCameraOptions, {"-o", "--frames", "--threads"}),
-                           {"--cpu", "--diffuse-only", "--separate-passes"});
+                           {"--cpu", "--diffuse-only", "--separate-passes", "--no-depth-prepass"});
   if (a.positional.size() != 1) return usage("render takes one .vlf file");
   const Camera cam = parseCamera(a);
   const std::string base = outBase(a);
@@ -373,6 +372,7 @@ int render(int argc, char** argv) {
     auto gpu = GlVlfRenderer::create(d, &error);
     if (!gpu) die("render", error);
     gpu->setSeparatePasses(a.flags.count("--separate-passes") > 0);
+    gpu->setDepthPrepass(a.flags.count("--no-depth-prepass") == 0);
     const long frames = intValue(a, "--frames", 1, 1, 10000);
     const bool diffuseOnly = a.flags.count("--diffuse-only") > 0;
     std::vector<double> times;
@@ -466,7 +466,7 @@ Camera orbitCamera(const Camera& base, const glm::dvec3& c, double radius, int k
 
 int views(int argc, char** argv) {
   const Args a = parseArgs(argc, argv, with(kCameraOptions, {"--orbit", "--count", "--repeat"}),
-                           {"--separate-passes", "--each"});
+                           {"--separate-passes", "--no-depth-prepass", "--each"});
   if (a.positional.size() != 1)
     die("views", "takes one FILE.vlf, got " + std::to_string(a.positional.size()) + " files");
   const Camera base = parseCamera(a);
@@ -479,7 +479,8 @@ int views(int argc, char** argv) {
   auto gpu = GlVlfRenderer::create(d, &error);
   if (!gpu) die("views", error);
   gpu->setSeparatePasses(a.flags.count("--separate-passes") > 0);
-  std::vector<double> vlf, diffuse, vlfCpu, diffuseCpu;
+  gpu->setDepthPrepass(a.flags.count("--no-depth-prepass") == 0);
+  std::vector<double> vlf, diffuse, vlfCpu, diffuseCpu, vlfCpuMin, diffuseCpuMin;
   RgbImage im;
   GpuTiming t;
   gpu->render(base, &im, &t, &error);  // warm-up (shader compilation, first upload)
@@ -502,6 +503,12 @@ int views(int argc, char** argv) {
     diffuse.push_back(median(each[1][size_t(k)]));
     vlfCpu.push_back(median(each[2][size_t(k)]));
     diffuseCpu.push_back(median(each[3][size_t(k)]));
+    // The least CPU time over the rounds: other work on the machine (caches, memory bandwidth,
+    // llvmpipe's threads waiting on busy cores) only ever adds to a frame's time, so the
+    // minimum is the nearest to the frame's own work.
+    vlfCpuMin.push_back(*std::min_element(each[2][size_t(k)].begin(), each[2][size_t(k)].end()));
+    diffuseCpuMin.push_back(
+        *std::min_element(each[3][size_t(k)].begin(), each[3][size_t(k)].end()));
   }
   // The share of the frame's pixels that looked up the tiles, per viewpoint (an occlusion query,
   // in frames of their own: the query is not free on llvmpipe).
@@ -515,9 +522,11 @@ int views(int argc, char** argv) {
   gpu->setCountTiledPixels(false);
   if (a.flags.count("--each"))
     for (int k = 0; k < count; ++k)
-      std::printf("view %d: tiled pixels %.1f %%, CPU VLF %.3f ms, plain diffuse %.3f ms\n", k,
-                  100.0 * tiledShare[size_t(k)], 1e3 * vlfCpu[size_t(k)],
-                  1e3 * diffuseCpu[size_t(k)]);
+      std::printf(
+          "view %d: tiled pixels %.1f %%, CPU VLF %.3f ms, plain diffuse %.3f ms; least of the "
+          "rounds: VLF %.3f ms, plain diffuse %.3f ms\n",
+          k, 100.0 * tiledShare[size_t(k)], 1e3 * vlfCpu[size_t(k)], 1e3 * diffuseCpu[size_t(k)],
+          1e3 * vlfCpuMin[size_t(k)], 1e3 * diffuseCpuMin[size_t(k)]);
   const double mv = median(vlf), md = median(diffuse);
   const double xv = *std::max_element(vlf.begin(), vlf.end());
   const double cv = median(vlfCpu), cd = median(diffuseCpu);
@@ -528,11 +537,14 @@ int views(int argc, char** argv) {
     std::sort(v.begin(), v.end());
     return v[std::min(v.size() - 1, size_t(0.9 * double(v.size())))];
   };
+  const char* lpThreads = std::getenv("LP_NUM_THREADS");
   std::printf(
-      "views: %d viewpoints %dx%d, %d round(s), on %s; 90th percentile: wall %.3f ms, CPU %.3f "
-      "ms\n",
-      count, base.width, base.height, repeat, gpu->rendererName().c_str(), 1e3 * p90(vlf),
-      1e3 * p90(vlfCpu));
+      "views: %d viewpoints %dx%d, %d round(s), on %s (LP_NUM_THREADS %s), depth pre-pass %s; "
+      "90th percentile: wall %.3f ms, CPU %.3f ms\n",
+      count, base.width, base.height, repeat, gpu->rendererName().c_str(),
+      lpThreads ? lpThreads : "unset",
+      a.flags.count("--no-depth-prepass") || a.flags.count("--separate-passes") ? "off" : "on",
+      1e3 * p90(vlf), 1e3 * p90(vlfCpu));
   std::printf(
       "views: wall clock: VLF frame median %.3f ms, max %.3f ms, max/median %.3f; plain diffuse "
       "median %.3f ms; VLF/diffuse %.2f\n",
@@ -541,6 +553,16 @@ int views(int argc, char** argv) {
       "views: CPU time: VLF frame median %.3f ms, max %.3f ms, max/median %.3f; plain diffuse "
       "median %.3f ms (max/median %.3f); VLF/diffuse %.2f\n",
       1e3 * cv, 1e3 * xc, xc / cv, 1e3 * cd, xcd / cd, cv / cd);
+  {
+    const double mm = median(vlfCpuMin), mx = *std::max_element(vlfCpuMin.begin(), vlfCpuMin.end());
+    const double dm = median(diffuseCpuMin),
+                 dx = *std::max_element(diffuseCpuMin.begin(), diffuseCpuMin.end());
+    std::printf(
+        "views: CPU time, least of the %d round(s) per viewpoint: VLF frame median %.3f ms, max "
+        "%.3f ms, max/median %.3f; plain diffuse median %.3f ms (max/median %.3f); VLF/diffuse "
+        "%.2f\n",
+        repeat, 1e3 * mm, 1e3 * mx, mx / mm, 1e3 * dm, dx / dm, mm / dm);
+  }
   std::printf(
       "views: pixels that look up the tiles: %.1f %% to %.1f %% of the frame (median %.1f %%)\n",
       100.0 * *shareLo, 100.0 * *shareHi, 100.0 * median(tiledShare));

@@ -31,6 +31,13 @@ void expectGpuMatchesCpu(const VlfData& d, const Camera& cam, const char* what,
   gpu->setSeparatePasses(true);
   ASSERT_TRUE(gpu->render(cam, &sep, &t, &error)) << error;
   EXPECT_LT(compareImages(sep, g).maxError, 1e-6) << what;
+  // The depth pre-pass (the default) keeps the image: the same nearest fragment is shaded, once.
+  RgbImage noPrepass;
+  gpu->setSeparatePasses(false);
+  gpu->setDepthPrepass(false);
+  ASSERT_TRUE(gpu->render(cam, &noPrepass, &t, &error)) << error;
+  gpu->setDepthPrepass(true);
+  EXPECT_LT(compareImages(noPrepass, g).maxError, 1e-6) << what << " (depth pre-pass)";
   const VlfShading shading(d);
   const RayScene rays(d.scene);
   const RgbImage c = renderVlfCpu(shading, rays, cam, 2);
@@ -304,6 +311,7 @@ TEST(VlfGpu, DirectionLookupMatchesCpuOverTheWholeSphere) {
       const RgbImage c = renderVlfCpu(shading, rays, cam, 2);
       for (size_t i = 0; i < g.rgb.size(); ++i) {
         worst = std::max(worst, double(std::abs(g.rgb[i] - c.rgb[i])));
+        worstSeparate = std::max(worstSeparate, double(std::abs(sep.rgb[i] - g.rgb[i])));
       }
       pixels += g.rgb.size() / 3;
     }
