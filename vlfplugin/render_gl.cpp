@@ -797,8 +797,9 @@ struct GlVlfRenderer::Impl {
     if (!separate) {
       // One pass (the default): the diffuse triangles as the plain diffuse render (plus the
       // G-buffer targets for draw()), then the triangles with a radiance tile, which look up the
-      // view direction and blend the tiles in the same shader. Drawn after the diffuse ones, the
-      // hidden parts of them fail the depth test before their shader runs.
+      // view direction and blend the tiles in the same shader. Without the pre-pass they are
+      // drawn after the diffuse ones so that their hidden parts fail the depth test before their
+      // shader runs (hidden diffuse fragments are still shaded, in the order drawn).
       if (g.depthPrepass) {
         // Depth pre-pass: every triangle's depth, no colour; then the shading passes keep only
         // the fragments at that depth (GL_EQUAL on the same invariant positions), so each pixel
