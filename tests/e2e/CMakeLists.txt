@@ -153,6 +153,14 @@ add_test(NAME e2e.library_walls_ref
                  ${CMAKE_BINARY_DIR}/tests/plugins ${CMAKE_SOURCE_DIR}/scripts/scenes
                  ${CMAKE_SOURCE_DIR}/configs/demo-4wall.json)
 set_tests_properties(e2e.library_walls_ref PROPERTIES LABELS "e2e" TIMEOUT 240 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
+# The same with the real skinned human (BCN_Epileptic.X, character=bcn) at one head pose (the
+# unturned one): its skinned mesh, volume lighting, shadow and mirror image on every wall's eye.
+add_test(NAME e2e.library_walls_bcn
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/library_walls_ref.sh $<TARGET_FILE:glcave> $<TARGET_FILE:glcave-host>
+                 ${CMAKE_BINARY_DIR}/tests/plugins ${CMAKE_SOURCE_DIR}/scripts/scenes
+                 ${CMAKE_SOURCE_DIR}/configs/demo-4wall.json --heads 1 --min-own 1000 character=bcn
+                 character_file=/usr/share/assimp/models/X/BCN_Epileptic.X)
+set_tests_properties(e2e.library_walls_bcn PROPERTIES LABELS "e2e" TIMEOUT 120 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
 # A cluster's console (glcave console, not glcave run) pauses, recentres, switches stereo and
 # restarts walls through Control datagrams on the stream's group.
 add_test(NAME e2e.console_cluster_controls

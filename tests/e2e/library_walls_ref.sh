@@ -19,14 +19,34 @@
 # before, the orientation was dropped, which this test found: docs/vlf-dynamic.md), the run at
 # head 1 from a one-pose tracker log.
 # Usage: library_walls_ref.sh GLCAVE GLCAVE_HOST PLUGIN_DIR SCENES_DIR CONFIG_TEMPLATE
+#          [--heads "K ..."] [--min-own N] [KEY=VALUE ...]
+# --heads: which of the three head poses (default "0 1 2"; with fewer, the --wall-view bad-input
+# checks are left to the full run); --min-own N: the character's own pixels (reference frame 2
+# against 3, summed over the walls and eyes) must be at least N, so a character that is not on
+# the walls fails; KEY=VALUE: more library.js settings for every run (e2e.library_walls_bcn:
+# character=bcn, character_file=...; a character file that does not exist skips the test).
 set -euo pipefail
 glcave=$1
 host=$2
 plugins=$3
 scenes=$4
 template=$5
+shift 5
+heads="0 1 2"
+min_own=0
+extra=()
+while [ $# -gt 0 ]; do
+  case $1 in
+    --heads) heads=$2; shift 2 ;;
+    --min-own) min_own=$2; shift 2 ;;
+    *) extra+=(--set "$1"); shift ;;
+  esac
+done
 here=$(dirname "$0")
 source "$here/lib.sh"
+for e in "${extra[@]}"; do
+  case $e in character_file=*) [ -f "${e#*=}" ] || skip "${e#*=} is missing (Debian's assimp-testmodels)" ;; esac
+done
 start_xvfb
 python3 - "$template" "$(run_group 76)" "$(run_port 47600)" "$work" <<'PY'
 import json, math, re, sys
@@ -54,6 +74,7 @@ for k, t in enumerate((0.0, 20.0, 40.0)):
     json.dump(c, open(f"{work}/stream{k}.json", "w"), indent=1)
 PY
 # --wall-view's bad input: one line naming what is wrong, exit status 2, no frame drawn.
+if [ "$heads" = "0 1 2" ]; then
 python3 -c "import json; c = json.load(open('$work/ref0.json')); c['tracker']['position'] = [0, 1.6, -2]; json.dump(c, open('$work/behind.json', 'w'))"
 bad_view() {  # SPEC EXPECTED-TEXT
   local rc=0
@@ -68,10 +89,12 @@ bad_view "$work/none.json:front:left" "none.json"
 bad_view "$work/ref0.json:ceiling:left" "has no wall 'ceiling'"
 bad_view "$work/stream1.json:front:left" "the tracker source is 'log'"
 bad_view "$work/behind.json:front:left" "eye behind the screen"
+fi
 common=(--size 128x128 --plugin-path "$plugins" --set dir="$scenes" --set probe=1
-        --set eye=0.7,1.6,1.3 --set target=0.7,1.6,-1.5)
-for k in 0 1 2; do
-  if [ "$k" = 0 ]; then bake=(--set out="$work/library.vlf"); else bake=(--set vlf="$work/library.vlf"); fi
+        --set eye=0.7,1.6,1.3 --set target=0.7,1.6,-1.5 "${extra[@]}")
+first=${heads%% *}
+for k in $heads; do
+  if [ "$k" = "$first" ]; then bake=(--set out="$work/library.vlf"); else bake=(--set vlf="$work/library.vlf"); fi
   "$glcave" run --config "$work/stream$k.json" --frames 3 --dump "$work/run$k" -- "$host" \
     "$scenes/library.js" --frames 3 "${common[@]}" "${bake[@]}" >"$work/run$k.log" 2>&1 ||
     { cat "$work/run$k.log"; fail "glcave run at head $k failed"; }
@@ -79,7 +102,7 @@ for k in 0 1 2; do
 done
 # The references: 3 heads x 4 walls x 2 eyes, two at a time.
 refs=()
-for k in 0 1 2; do for w in front left right floor; do for e in left right; do refs+=("$k:$w:$e"); done; done; done
+for k in $heads; do for w in front left right floor; do for e in left right; do refs+=("$k:$w:$e"); done; done; done
 reference() {
   local k=${1%%:*} rest=${1#*:}
   local w=${rest%%:*} e=${rest#*:}
@@ -93,11 +116,13 @@ for ((i = 0; i < ${#refs[@]}; i += 2)); do
   wait "$p1" || fail "the reference ${refs[i]} failed"
   wait "$p2" || fail "the reference ${refs[i + 1]} failed"
 done
-python3 - "$here" "$work" <<'PY' || fail "a streamed wall differs from its reference (above)"
+python3 - "$here" "$work" "$heads" "$min_own" <<'PY' || fail "a streamed wall differs from its reference (above)"
 import sys
 sys.path.insert(0, sys.argv[1])
 import library_scene as L
 work = sys.argv[2]
+heads = [int(k) for k in sys.argv[3].split()]
+min_own = int(sys.argv[4])
 bad = []
 def off(img, ref, x0):
     n, top = 0, 0
@@ -107,8 +132,8 @@ def off(img, ref, x0):
             n += d > 8
             top = max(top, d)
     return n, top
-worst = 0
-for k in range(3):
+worst = own = 0
+for k in heads:
     right_total = swapped_total = 0
     for wall in ("front", "left", "right", "floor"):
         for f in (2, 3):
@@ -126,10 +151,16 @@ for k in range(3):
                 if n > 0.002 * half * len(img):
                     bad.append(f"head {k}, {wall} wall, frame {f}, {e} eye: {n} pixels off by > 8 levels")
             print(f"head {k} {wall:5s} frame {f}: " + "; ".join(line))
+        for e in ("left", "right"):  # the character's own pixels: drawn (2) against not (3)
+            a, b = (L.read_png(f"{work}/ref{k}-{wall}-{e}/frame_{f:06d}.png") for f in (2, 3))
+            own += sum(max(abs(p[0] - q[0]), abs(p[1] - q[1]), abs(p[2] - q[2])) > 8
+                       for ra, rb in zip(a, b) for p, q in zip(ra, rb))
     print(f"head {k}: {right_total} pixels off against the references, {swapped_total} with the eyes swapped")
     if swapped_total < max(500, 20 * right_total):
         bad.append(f"head {k}: the eyes swapped are not told apart ({swapped_total} against {right_total})")
-print(f"worst wall eye: {worst} pixels off by > 8 levels")
+print(f"worst wall eye: {worst} pixels off by > 8 levels; the character's own pixels in the references: {own}")
+if own < min_own:
+    bad.append(f"the character covers {own} reference pixels, fewer than {min_own}")
 for b in bad:
     print("FAIL:", b)
 sys.exit(1 if bad else 0)
