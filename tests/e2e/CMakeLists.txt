@@ -161,6 +161,13 @@ add_test(NAME e2e.library_walls_bcn
                  ${CMAKE_SOURCE_DIR}/configs/demo-4wall.json --heads 1 --min-own 1000 character=bcn
                  character_file=/usr/share/assimp/models/X/BCN_Epileptic.X)
 set_tests_properties(e2e.library_walls_bcn PROPERTIES LABELS "e2e" TIMEOUT 120 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
+# A wall larger than the master's frame (256 x 256 from 128 x 128) against direct renders of it
+# at both sizes: the error of the master-sized offscreen passes, measured and bounded.
+add_test(NAME e2e.library_wall_large
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/library_wall_large.sh $<TARGET_FILE:glcave> $<TARGET_FILE:glcave-host>
+                 ${CMAKE_BINARY_DIR}/tests/plugins ${CMAKE_SOURCE_DIR}/scripts/scenes
+                 ${CMAKE_SOURCE_DIR}/configs/demo-4wall.json)
+set_tests_properties(e2e.library_wall_large PROPERTIES LABELS "e2e" TIMEOUT 120 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
 # A cluster's console (glcave console, not glcave run) pauses, recentres, switches stereo and
 # restarts walls through Control datagrams on the stream's group.
 add_test(NAME e2e.console_cluster_controls
