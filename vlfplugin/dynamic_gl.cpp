@@ -19,9 +19,9 @@ uniform usampler2D triInfo;      // per triangle: (first texel, T, material, sur
 uniform sampler2D materials;     // per material 3 texels: Kd, Ke, Ks
 uniform sampler2D irradiance;    // RGB E per texel side, index 2 texel + side, 4096 per row
 uniform sampler2D emitterFactor; // RG (front, back) per (group, texel), 4096 per row
-// Per texel Kd (index 2 texel) and front-side Le (2 texel + 1), 4096 per row, when perTexelColour
-// is 1 (the VLF has textured albedo or emitters, VlfData::albedoOf / emissionOf); else the
-// material's Kd and Ke.
+// Per texel Kd (index 3 texel), front-side Le (3 texel + 1) and Ks (3 texel + 2), 4096 per row,
+// when perTexelColour is 1 (the VLF has textured albedo, emitters or specular reflectance,
+// VlfData::albedoOf / emissionOf / specularOf); else the material's Kd, Ke and Ks.
 uniform sampler2D texelColour;
 uniform int perTexelColour;
 uniform uint texelCount;
@@ -51,10 +51,13 @@ float factorFetch(int group, uint texel, uint side) {
 }
 vec3 texelColourFetch(uvec4 info, uint texel, int k) {
   if (perTexelColour == 0) return materialFetch(info.z, k);
-  uint i = 2u * texel + uint(k);
+  uint i = 3u * texel + uint(k);
   return texelFetch(texelColour, ivec2(int(i % 4096u), int(i / 4096u)), 0).rgb;
 }
 vec3 albedoFetch(uvec4 info, uint texel) { return texelColourFetch(info, texel, 0); }
+// The texel's specular reflectance: a textured metal's own (VlfData::specular), not the
+// material's mean Ks.
+vec3 specularFetch(uvec4 info, uint texel) { return texelColourFetch(info, texel, 2); }
 // The diffuse part of a texel side's radiance, Le (front only) + Kd E / pi, as the VLF atlas.
 vec3 diffuseRadiance(uvec4 info, uint texel, uint side) {
   vec3 r = albedoFetch(info, texel) * irradianceFetch(texel, side) / kPi;
@@ -134,7 +137,8 @@ void main() {
 
 // mode 0: the object's radiance, coded as the caller's framebuffer; 1: linear radiance, alpha 1
 // (environment maps); 2: linear depth along the light's axis (shadow maps); 3: a planar
-// mirror's pixel: its diffuse part (baseRadiance at this pixel) + Ks x the object's radiance.
+// mirror's pixel: its diffuse part (baseRadiance at this pixel) + Ks x the object's radiance, Ks
+// the mirror texel's under this pixel (baseSpecular, written beside baseRadiance).
 const char* kObjectFragment = R"(
 in vec3 worldPos;
 in vec3 worldNormal;
@@ -145,7 +149,7 @@ uniform int mode;
 uniform int srgbCoded;
 uniform mat4 lightView;
 uniform sampler2D baseRadiance;
-uniform vec3 mirrorKs;
+uniform sampler2D baseSpecular;
 layout(location = 0) out vec4 color;
 float enc(float v) {
   v = clamp(v, 0.0, 1.0);
@@ -163,7 +167,8 @@ void main() {
   if (mode == 1) { color = vec4(rad, 1.0); return; }
   if (mode == 3) {
     vec3 base = texelFetch(baseRadiance, ivec2(gl_FragCoord.xy), 0).rgb;
-    color = vec4(base + mirrorKs * rad, 1.0);
+    vec3 ks = texelFetch(baseSpecular, ivec2(gl_FragCoord.xy), 0).rgb;
+    color = vec4(base + ks * rad, 1.0);
     return;
   }
   color = srgbCoded != 0 ? vec4(enc(rad.r), enc(rad.g), enc(rad.b), 1.0)
@@ -454,26 +459,29 @@ bool DynamicScene::upload(std::string* error) {
   std::copy(data_.emitters.factor.begin(), data_.emitters.factor.end(), fac.begin());
   texFactor_ =
       g.texture(GL_RG32F, kDataWidth, int(rowsFor(factorTexels)), GL_RG, GL_FLOAT, fac.data());
-  // Per-texel Kd and Le where the VLF has them (1 x 1 unused otherwise: the sampler must still
-  // have a texture of its own type on its unit).
-  perTexelColour_ = !data_.albedo.empty() || !data_.emission.empty();
+  // Per-texel Kd, Le and Ks where the VLF has any of them (1 x 1 unused otherwise: the sampler
+  // must still have a texture of its own type on its unit).
+  perTexelColour_ = !data_.albedo.empty() || !data_.emission.empty() || !data_.specular.empty();
+  const size_t colTexels = size_t{3} * data_.layout.count;
   if (perTexelColour_) {
-    if (rowsFor(irrTexels) > size_t(maxTex)) {
+    if (rowsFor(colTexels) > size_t(maxTex)) {
       *error = "dynamic: the per-texel colours exceed the largest texture";
       return false;
     }
-    std::vector<float> col(rowsFor(irrTexels) * kDataWidth * 3, 0.0f);
+    std::vector<float> col(rowsFor(colTexels) * kDataWidth * 3, 0.0f);
     for (uint32_t t = 0; t < nt; ++t)
       for (uint32_t x = data_.layout.offset[t];
            x < data_.layout.offset[t] + data_.layout.res[t] * data_.layout.res[t]; ++x) {
-        const Color3f kd = data_.albedoOf(t, x), le = data_.emissionOf(t, x);
+        const Color3f kd = data_.albedoOf(t, x), le = data_.emissionOf(t, x),
+                      ks = data_.specularOf(t, x);
         for (int c = 0; c < 3; ++c) {
-          col[6 * size_t(x) + size_t(c)] = kd[c];
-          col[6 * size_t(x) + 3 + size_t(c)] = le[c];
+          col[9 * size_t(x) + size_t(c)] = kd[c];
+          col[9 * size_t(x) + 3 + size_t(c)] = le[c];
+          col[9 * size_t(x) + 6 + size_t(c)] = ks[c];
         }
       }
     texTexelColour_ =
-        g.texture(GL_RGB32F, kDataWidth, int(rowsFor(irrTexels)), GL_RGB, GL_FLOAT, col.data());
+        g.texture(GL_RGB32F, kDataWidth, int(rowsFor(colTexels)), GL_RGB, GL_FLOAT, col.data());
   } else {
     const float zero[3] = {0.0f, 0.0f, 0.0f};
     texTexelColour_ = g.texture(GL_RGB32F, 1, 1, GL_RGB, GL_FLOAT, zero);

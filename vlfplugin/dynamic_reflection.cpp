@@ -11,16 +11,20 @@
 namespace glcave::vlf {
 namespace {
 
-// (a) the mirror's diffuse part, Le + Kd E / pi, of the texel under each mirror pixel.
+// (a) the mirror's diffuse part, Le + Kd E / pi, and its specular reflectance Ks, of the texel
+// under each mirror pixel (a textured metal's Ks per texel).
 const char* kBaseFragment = R"(
 in vec3 worldPos;
 in vec2 vBary;
 flat in uint vTri;
 layout(location = 0) out vec4 color;
+layout(location = 1) out vec4 specular;
 void main() {
   uvec4 info = triFetch(vTri);
   uint side = gl_FrontFacing ? 0u : 1u;
-  color = vec4(diffuseRadiance(info, texelOf(info, vBary), side), 0.0);
+  uint texel = texelOf(info, vBary);
+  color = vec4(diffuseRadiance(info, texel, side), 0.0);
+  specular = vec4(specularFetch(info, texel), 0.0);
 }
 )";
 
@@ -81,8 +85,9 @@ void main() {
   if (c.a < 0.5) discard;
   uvec4 info = triFetch(vTri);
   uint side = gl_FrontFacing ? 0u : 1u;
-  vec3 base = diffuseRadiance(info, texelOf(info, vBary), side);
-  color = vec4(encodeRadiance(base + materialFetch(info.z, 2) * c.rgb), 1.0);
+  uint texel = texelOf(info, vBary);
+  vec3 base = diffuseRadiance(info, texel, side);
+  color = vec4(encodeRadiance(base + specularFetch(info, texel) * c.rgb), 1.0);
 }
 )";
 
@@ -240,8 +245,8 @@ DynamicReflections::~DynamicReflections() {
       g.DeleteBuffers(1, &m.vbo);
     }
   if (!envMaps_.empty()) g.DeleteTextures(GLsizei(envMaps_.size()), envMaps_.data());
-  const GLuint ts[] = {baseTex_, reflTex_};
-  g.DeleteTextures(2, ts);
+  const GLuint ts[] = {baseTex_, baseKsTex_, reflTex_};
+  g.DeleteTextures(3, ts);
   const GLuint rbs[] = {depthStencil_, envDepth_};
   g.DeleteRenderbuffers(2, rbs);
   const GLuint fbs[] = {baseFbo_, reflFbo_, envFbo_};
@@ -254,14 +259,15 @@ bool DynamicReflections::framebuffers(int w, int h, std::string* error) {
   if (w == fbW_ && h == fbH_) return true;
   DynGl& g = scene_.gl();
   if (baseFbo_) {
-    const GLuint ts[] = {baseTex_, reflTex_};
-    g.DeleteTextures(2, ts);
+    const GLuint ts[] = {baseTex_, baseKsTex_, reflTex_};
+    g.DeleteTextures(3, ts);
     g.DeleteRenderbuffers(1, &depthStencil_);
   } else {
     g.GenFramebuffers(1, &baseFbo_);
     g.GenFramebuffers(1, &reflFbo_);
   }
   baseTex_ = g.texture(GL_RGBA32F, w, h, GL_RGBA, GL_FLOAT, nullptr);
+  baseKsTex_ = g.texture(GL_RGBA32F, w, h, GL_RGBA, GL_FLOAT, nullptr);
   reflTex_ = g.texture(GL_RGBA32F, w, h, GL_RGBA, GL_FLOAT, nullptr);
   g.GenRenderbuffers(1, &depthStencil_);
   g.BindRenderbuffer(GL_RENDERBUFFER, depthStencil_);
@@ -273,6 +279,11 @@ bool DynamicReflections::framebuffers(int w, int h, std::string* error) {
     g.FramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, tex, 0);
     g.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_STENCIL_ATTACHMENT, GL_RENDERBUFFER,
                               depthStencil_);
+    if (fbo == baseFbo_) {  // the mirror texel's Ks beside its diffuse part
+      g.FramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT1, GL_TEXTURE_2D, baseKsTex_, 0);
+      const GLenum both[2] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
+      g.DrawBuffers(2, both);
+    }
     if (g.CheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
       *error = "gl: reflection framebuffer incomplete";
       return false;
@@ -333,6 +344,7 @@ bool DynamicReflections::drawPlane(size_t k, const DynamicView& view, const Came
   g.Viewport(0, 0, cam.width, cam.height);
   const float zero[4] = {0, 0, 0, 0};
   g.ClearBufferfv(GL_COLOR, 0, zero);
+  g.ClearBufferfv(GL_COLOR, 1, zero);
   g.DepthMask(GL_TRUE);
   g.StencilMask(0xFF);
   g.ClearBufferfi(GL_DEPTH_STENCIL, 0, 1.0f, 0);
@@ -369,8 +381,8 @@ bool DynamicReflections::drawPlane(size_t k, const DynamicView& view, const Came
   const GLuint op = scene_.objectProgram();
   common(op, R, clip);
   g.Uniform1i(g.GetUniformLocation(op, "mode"), 3);
-  g.Uniform3fv(g.GetUniformLocation(op, "mirrorKs"), 1, glm::value_ptr(m.ks));
   g.bindTexture(op, "baseRadiance", 4, GL_TEXTURE_2D, baseTex_);
+  g.bindTexture(op, "baseSpecular", 5, GL_TEXTURE_2D, baseKsTex_);
   for (const auto& o : scene_.gpuObjects())
     if (o.desc.reflected) scene_.drawObject(o, op);
   // (c) Into the caller's framebuffer, on the mirror's triangles where they are visible.

@@ -26,6 +26,8 @@ struct MirrorPlane {
   uint32_t surface = 0;
   glm::vec3 normal{0.0f, 0.0f, 1.0f};  // unit; the plane is normal . x = offset
   float offset = 0.0f;
+  // The material's Ks (for a textured metal its mean); the passes take each texel's own
+  // (VlfData::specularOf, specularFetch in kDynStaticCommon).
   glm::vec3 ks{0.0f};
   std::vector<uint32_t> triangles;
   // The reflection about the plane: x' = x - 2 (n.x - d) n (a 4x4 of determinant -1).
@@ -33,7 +35,7 @@ struct MirrorPlane {
 };
 struct CurvedMirror {
   uint32_t surface = 0;
-  glm::vec3 centre{0.0f}, ks{0.0f};
+  glm::vec3 centre{0.0f}, ks{0.0f};  // ks: as MirrorPlane's
   std::vector<uint32_t> triangles;
 };
 // Mirror surfaces of a VLF scene: planar when every triangle of the surface lies in one plane
@@ -75,7 +77,7 @@ class DynamicReflections {
   std::vector<GLuint> envMaps_;
   GLuint envDepth_ = 0, envFbo_ = 0;
   GLuint baseProgram_ = 0, depthProgram_ = 0, compositeProgram_ = 0, curvedProgram_ = 0;
-  GLuint baseFbo_ = 0, reflFbo_ = 0, baseTex_ = 0, reflTex_ = 0, depthStencil_ = 0;
+  GLuint baseFbo_ = 0, reflFbo_ = 0, baseTex_ = 0, baseKsTex_ = 0, reflTex_ = 0, depthStencil_ = 0;
   int fbW_ = 0, fbH_ = 0;
   GLint callerFbo_ = 0;
   bool callerScissor_ = false;

@@ -423,6 +423,107 @@ TEST(VlfDynamicReflection, TexturedMirrorAndLightArePerTexelInTheReflection) {
   EXPECT_GT(right, n / 3);
 }
 
+// A textured metal mirror (a glTF metallic material's specular texture, Material::specularTexture:
+// Ks 0.2 on its left half, 0.9 on its right; Material::ks is their mean 0.55, as scene_gltf sets
+// it): a reflected object's pixels are the mirror texel's Le + Kd E / pi + that texel's own Ks x
+// the object's radiance (VlfData::specularOf), so the object's share on the left is 0.2 / 0.9 of
+// the right's. With the material's mean Ks (what the layer used before) both halves would get
+// 0.55: the left too bright, the right too dark.
+TEST(VlfDynamicReflection, TexturedMetalMirrorTakesEachTexelsKs) {
+  Scene s = mirrorRoom(false);
+  Texture t;
+  t.width = 2;
+  t.height = 1;
+  t.rgb = {0.2f, 0.2f, 0.2f, 0.9f, 0.9f, 0.9f};
+  t.wrapS = t.wrapT = Texture::Wrap::Clamp;
+  s.textures.push_back(t);
+  uint32_t mirrorMat = 0;
+  for (uint32_t m = 0; m < s.materials.size(); ++m)
+    if (s.materials[m].mirror()) mirrorMat = m;
+  Material& mm = s.materials[mirrorMat];
+  mm.kd = Color3f(0.03f);
+  mm.ks = Color3f(0.55f);
+  mm.ksFactor = Color3f(1.0f);
+  mm.specularTexture = 0;
+  for (Triangle& tri : s.triangles)
+    if (tri.material == mirrorMat)
+      for (int k = 0; k < 3; ++k)
+        tri.uvAlbedo[k] = {(tri.p[k].x + kMirrorX) / (2 * kMirrorX), 0.5f};
+  BakeOptions o;
+  o.frequency = 4;
+  o.resolution = 48;
+  o.iterations = 4;
+  o.threads = 2;
+  const VlfData d = bakeScene(s, o, nullptr);
+  ASSERT_FALSE(d.specular.empty());
+  Rig rig;
+  ASSERT_EQ(rig.init(d, 192, 192), "");
+  Camera cam;
+  cam.eye = {0.0, 0.9, 1.5};
+  cam.target = {0.0, 1.0, -2.0};
+  cam.fovDegrees = 60;
+  cam.width = cam.height = 192;
+  const DynamicView view = viewOf(cam);
+  const RgbImage before = rig.frame(view, false, true);
+  DynamicObjectDesc obj =
+      cube({0.0f, 1.0f, -1.2f}, 0.25f, DynamicVisibility::ShadowsAndReflectionsOnly);
+  obj.radiance = {0.4f, 0.4f, 0.4f};
+  rig.dyn->addObject(obj);
+  const RgbImage after = rig.frame(view, false, true);
+  std::vector<uint32_t> mirrorTris;
+  for (uint32_t k = 0; k < d.scene.triangles.size(); ++k)
+    if (d.scene.triangles[k].material == mirrorMat) mirrorTris.push_back(k);
+  int n = 0, close = 0, nLeft = 0, nRight = 0;
+  double worst = 0.0, shareLeft = 0.0, shareRight = 0.0;
+  for (int y = 1; y + 1 < cam.height; ++y)
+    for (int x = 1; x + 1 < cam.width; ++x) {
+      bool inside = true;  // this pixel and its 4 neighbours show the object
+      for (const auto& [dx, dy] : {std::pair{0, 0}, {1, 0}, {-1, 0}, {0, 1}, {0, -1}})
+        inside = inside && differs(after, before, x + dx, y + dy);
+      if (!inside || !onMirror(cam, x, y)) continue;
+      const glm::dvec3 r = cam.ray(x + 0.5, y + 0.5);
+      const glm::dvec3 p = cam.eye + r * ((kMirrorZ - cam.eye.z) / r.z);
+      if (std::abs(p.x) < 0.05) continue;  // the texture's edge
+      for (uint32_t k : mirrorTris) {
+        const Triangle& tri = d.scene.triangles[k];
+        const glm::dvec3 a(tri.p[0]), e1 = glm::dvec3(tri.p[1]) - a, e2 = glm::dvec3(tri.p[2]) - a;
+        const double det = e1.x * e2.y - e2.x * e1.y;
+        const double b1 = ((p.x - a.x) * e2.y - e2.x * (p.y - a.y)) / det;
+        const double b2 = (e1.x * (p.y - a.y) - (p.x - a.x) * e1.y) / det;
+        if (b1 < 0 || b2 < 0 || b1 + b2 > 1) continue;
+        const uint32_t texel = d.layout.texelOf(k, float(b1), float(b2));
+        const float* E = d.irradiance.data() + 6 * size_t(texel);
+        const glm::dvec3 base =
+            glm::dvec3(d.emissionOf(k, texel)) +
+            glm::dvec3(d.albedoOf(k, texel)) * glm::dvec3(E[0], E[1], E[2]) / 3.14159265358979;
+        const glm::dvec3 ks(d.specularOf(k, texel));
+        const glm::dvec3 expect = base + ks * glm::dvec3(obj.radiance);
+        const float* c = after.at(x, y);
+        const glm::dvec3 got(srgbDecode(c[0]), srgbDecode(c[1]), srgbDecode(c[2]));
+        const double err = glm::length(got - expect);
+        worst = std::max(worst, err);
+        ++n;
+        close += err < 0.01;
+        const double share = (got.y - base.y) / double(obj.radiance.y);  // the Ks it shows
+        if (p.x < 0)
+          shareLeft += share, ++nLeft;
+        else
+          shareRight += share, ++nRight;
+        break;
+      }
+    }
+  ASSERT_GT(nLeft, 30);
+  ASSERT_GT(nRight, 30);
+  shareLeft /= nLeft, shareRight /= nRight;
+  std::printf(
+      "object in the textured metal mirror: %d pixels, %d within 0.01 of Le + Kd E / pi + Ks L "
+      "with the texel's Ks (worst %.4f); Ks seen: left %.3f (%d px), right %.3f (%d px)\n",
+      n, close, worst, shareLeft, nLeft, shareRight, nRight);
+  EXPECT_GE(close, n * 95 / 100);
+  EXPECT_NEAR(shareLeft, 0.2, 0.03);
+  EXPECT_NEAR(shareRight, 0.9, 0.03);
+}
+
 // A curved mirror: the environment map of the object at the ball's centre, sampled by the
 // reflected view vector, puts the object's image on the ball's side facing it, at its height.
 TEST(VlfDynamicReflection, CurvedMirrorShowsTheObjectOnTheSideFacingIt) {
