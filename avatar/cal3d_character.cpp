@@ -343,6 +343,23 @@ std::string unknownAnimation(const std::string& name, const std::vector<std::str
 }
 }  // namespace
 
+bool Cal3dCharacter::addAnimation(const std::string& name, CalCoreAnimation* animation,
+                                  std::string* error) {
+  if (animationId(name) >= 0) {
+    freeTracks(animation);
+    CalCoreAnimationPtr drop(animation);  // released here (nobody else holds it)
+    return *error = "an animation '" + name + "' is there already", false;
+  }
+  const int id = core_->addCoreAnimation(animation);
+  animation_names_.push_back(name);
+  animation_ids_.push_back(id);
+  model_ = std::make_unique<CalModel>(core_.get());
+  for (int mi = 0; mi < core_->getCoreMeshCount(); ++mi) model_->attachMesh(mi);
+  if (core_->getCoreMaterialCount() > 0) model_->setMaterialSet(0);
+  model_->getSkeleton()->calculateState();
+  return true;
+}
+
 bool Cal3dCharacter::blendCycle(const std::string& name, float weight, float delay,
                                 std::string* error) {
   const int id = animationId(name);

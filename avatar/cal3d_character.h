@@ -51,6 +51,11 @@ class Cal3dCharacter {
   // Animations by name (the file's stem: walk.caf is "walk").
   std::vector<std::string> animationNames() const { return animation_names_; }
   int animationId(const std::string& name) const;
+  // Adds an animation built in memory (avatar/procedural_walk.h) under `name`; the character
+  // owns it from then on. The CalModel is made again (its mixer is sized by the core model's
+  // animation count), so call this before posing: cycles, actions and bone overrides set before
+  // are dropped. False with one line in *error when the name is taken.
+  bool addAnimation(const std::string& name, CalCoreAnimation* animation, std::string* error);
   bool blendCycle(const std::string& name, float weight, float delay, std::string* error);
   bool clearCycle(const std::string& name, float delay, std::string* error);
   bool executeAction(const std::string& name, float delay_in, float delay_out, float weight,

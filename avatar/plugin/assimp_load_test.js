@@ -31,6 +31,16 @@ function OnInit() {
   var info = JSON.parse(av.info(who));
   assert(info.format === "assimp" && info.vertices === 3014 && info.bones === 54 &&
          info.animations.length === 1 && info.animations[0] === "Epileptisch", "BCN_Epileptic.X: " + av.info(who));
+  // The procedural walk (avatar/procedural_walk.h): added as "walk", its bad calls one line.
+  e = caught(function () { av.walk(who, "B_Hip_Left", "B_Shin_Left", "B_Hip_Right", "B_Knee_Right"); });
+  assert(e.indexOf("avatar.walk: walk: no bone 'B_Shin_Left' in the skeleton") >= 0, e);
+  e = caught(function () { av.walk(who, "B_Hip_Left", "B_Knee_Left", "B_Hip_Right", "B_Knee_Right", 0); });
+  assert(e.indexOf("walk: period 0.000000 s is not in (0.05, 60)") >= 0, e);
+  av.walk(who, "B_Hip_Left", "B_Knee_Left", "B_Hip_Right", "B_Knee_Right", 1.2, 20, 40);
+  info = JSON.parse(av.info(who));
+  assert(info.animations.length === 2 && info.animations[1] === "walk", "walk added: " + av.info(who));
+  e = caught(function () { av.walk(who, "B_Hip_Left", "B_Knee_Left", "B_Hip_Right", "B_Knee_Right"); });
+  assert(e.indexOf("an animation 'walk' is there already") >= 0, e);
   var b = JSON.parse(av.capture(who));  // the grounded rest pose
   assert(near(b.min[1], 0, 1e-4) && b.max[1] > 1.7 && b.max[1] < 1.9, "stands on y = 0: " + av.capture(who));
   av.blendCycle(who, "Epileptisch", 1, 0);

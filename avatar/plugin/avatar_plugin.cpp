@@ -20,6 +20,7 @@
 #include "avatar/gpu_skinner.h"
 #include "avatar/ik.h"
 #include "avatar/plugin/avatar_mesh_export.h"
+#include "avatar/procedural_walk.h"
 #include "avatar/skin_math.h"
 #include "avatar/synthetic_cal3d.h"
 #include "common/tracking.h"
@@ -321,6 +322,28 @@ void jsBlendCycle(glcave_js_call* call, void*) {
   if (!ok) fail(call, "blendCycle", err);
 }
 
+// walk(id, hipL, kneeL, hipR, kneeR [, period, hipDegrees, kneeDegrees]): adds the procedural
+// walk cycle "walk" (avatar/procedural_walk.h) to a Cal3D or assimp character that has none of
+// its own; then blendCycle(id, "walk", ...) plays it. Call it before posing (it remakes the
+// character's CalModel).
+void jsWalk(glcave_js_call* call, void*) {
+  Avatar* a = avatarArg(call, "walk");
+  if (!a) return;
+  if (!a->cal) return fail(call, "walk", "a glTF character plays its own animations");
+  WalkSpec s;
+  if (!text(call, 1, "walk", &s.hip_left) || !text(call, 2, "walk", &s.knee_left) ||
+      !text(call, 3, "walk", &s.hip_right) || !text(call, 4, "walk", &s.knee_right))
+    return;
+  double v[3] = {s.period, s.hip_degrees, s.knee_degrees};
+  for (int i = 0; i < 3 && host->arg_count(call) > 5 + i; ++i)
+    if (!number(call, 5 + i, "walk", &v[i])) return;
+  s.period = static_cast<float>(v[0]);
+  s.hip_degrees = static_cast<float>(v[1]);
+  s.knee_degrees = static_cast<float>(v[2]);
+  std::string err;
+  if (!addProceduralWalk(a->cal.get(), s, &err)) fail(call, "walk", err);
+}
+
 void jsClearCycle(glcave_js_call* call, void*) {
   Avatar* a = avatarArg(call, "clearCycle");
   std::string name, err;
@@ -585,6 +608,7 @@ const glcave_plugin_function functions[] = {{"load", jsLoad},
                                             {"info", jsInfo},
                                             {"unload", jsUnload},
                                             {"blendCycle", jsBlendCycle},
+                                            {"walk", jsWalk},
                                             {"clearCycle", jsClearCycle},
                                             {"executeAction", jsExecuteAction},
                                             {"update", jsUpdate},

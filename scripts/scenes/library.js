@@ -18,14 +18,17 @@
 // library_gen.py; what tests/e2e/library_scene.py and the CAVE tests compare). "bcn" is a real
 // skinned human, assimp-testmodels' BCN_Epileptic.X (Debian; BSD-3-clause, the ASSIMP Development
 // Team; setting character_file loads another), read through the avatar plugin's assimp route
-// with its feet put on the floor (docs/avatar.md). Its only animation is a jump, so by default it
-// glides along the walk line without a cycle (setting cycle=Epileptisch plays the jump). Each
+// with its feet put on the floor (docs/avatar.md). Its only animation is a jump, so it walks by
+// the avatar plugin's procedural walk on its leg bones (av.walk: "walk", a 1.7 s cycle of 15
+// degree hip swings, strides to match the walk line's 0.55 m/s; setting cycle=Epileptisch plays
+// the jump instead, cycle=none glides). Each
 // character's bone map names its IK chains (left shoulder, elbow, hand, then right); setting
 // arms=LS,LE,LH,RS,RE,RH overrides it.
 var characters = {
   box: {file: "library_avatar.gltf", options: "", cycle: "walk",
         arms: ["shoulder_L", "elbow_L", "hand_L", "shoulder_R", "elbow_R", "hand_R"]},
-  bcn: {file: "/usr/share/assimp/models/X/BCN_Epileptic.X", options: "ground", cycle: "",
+  bcn: {file: "/usr/share/assimp/models/X/BCN_Epileptic.X", options: "ground", cycle: "walk",
+        legs: ["B_Hip_Left", "B_Knee_Left", "B_Hip_Right", "B_Knee_Right"],
         arms: ["B_UpperArm_Left", "B_ForeArm_Left", "B_Hand_Left",
                "B_UpperArm_Right", "B_ForeArm_Right", "B_Hand_Right"]}
 };
@@ -67,7 +70,9 @@ function OnInit() {
   var cfile = GetSetting("character_file", kind === "box" ? dir + "/" + ch.file : ch.file);
   who = ch.options === "" ? av.load(cfile) : av.load(cfile, ch.options);
   var cycle = GetSetting("cycle", ch.cycle);
-  if (cycle !== "") av.blendCycle(who, cycle, 1.0, 0.0);
+  if (ch.legs && cycle === "walk")
+    av.walk(who, ch.legs[0], ch.legs[1], ch.legs[2], ch.legs[3], 1.7, 15, 35);
+  if (cycle !== "" && cycle !== "none") av.blendCycle(who, cycle, 1.0, 0.0);
   var arms = GetSetting("arms", "") === "" ? ch.arms : String(GetSetting("arms", "")).split(",");
   if (arms.length !== 6) throw new Error("library: arms needs six bone names, got " + arms.length);
   av.setArm(who, "left", arms[0], arms[1], arms[2]);
