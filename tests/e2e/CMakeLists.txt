@@ -161,6 +161,13 @@ add_test(NAME e2e.library_walls_bcn
                  ${CMAKE_SOURCE_DIR}/configs/demo-4wall.json --heads 1 --min-own 1000 character=bcn
                  character_file=/usr/share/assimp/models/X/BCN_Epileptic.X)
 set_tests_properties(e2e.library_walls_bcn PROPERTIES LABELS "e2e" TIMEOUT 120 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
+# The same with a curved mirror: a mirror ball added to the library (the VLF plugin's cube-map
+# pass on the walls), the character seen in it on head 1's front wall.
+add_test(NAME e2e.library_walls_curved
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/library_walls_ref.sh $<TARGET_FILE:glcave> $<TARGET_FILE:glcave-host>
+                 ${CMAKE_BINARY_DIR}/tests/plugins ${CMAKE_SOURCE_DIR}/scripts/scenes
+                 ${CMAKE_SOURCE_DIR}/configs/demo-4wall.json --heads 1 --ball -0.2,1.9,-0.9,0.3,10)
+set_tests_properties(e2e.library_walls_curved PROPERTIES LABELS "e2e" TIMEOUT 120 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
 # A wall larger than the master's frame (256 x 256 from 128 x 128) against direct renders of it
 # at both sizes: the error of the master-sized offscreen passes, measured and bounded.
 add_test(NAME e2e.library_wall_large
