@@ -562,5 +562,75 @@ TEST(VlfDynamicReflection, CurvedMirrorShowsTheObjectOnTheSideFacingIt) {
   EXPECT_NEAR(sy / double(n), by, 0.25 * rPx);  // at its height
 }
 
+// The same on a curved mirror: the ball (Kd 0, so a reflected pixel is Ks x the object's
+// radiance alone) made a textured metal, Ks 0.9 on its upper hemisphere and 0.2 on its lower
+// (the material's mean 0.55), a tall object beside it: where the object shows, the pixel's green
+// over the object's is the Ks of the hemisphere its ray meets.
+TEST(VlfDynamicReflection, TexturedMetalBallTakesEachTexelsKs) {
+  Scene s = mirrorRoom(true);
+  Texture t;
+  t.width = 2;
+  t.height = 1;
+  t.rgb = {0.2f, 0.2f, 0.2f, 0.9f, 0.9f, 0.9f};
+  t.wrapS = t.wrapT = Texture::Wrap::Clamp;
+  s.textures.push_back(t);
+  const glm::dvec3 c(-1.0, 0.6, 0.0);
+  const double radius = 0.35;
+  for (Triangle& tri : s.triangles) {
+    Material& m = s.materials[tri.material];
+    if (!m.mirror()) continue;
+    m.ks = Color3f(0.55f);
+    m.ksFactor = Color3f(1.0f);
+    m.specularTexture = 0;
+    const float cy = (tri.p[0].y + tri.p[1].y + tri.p[2].y) / 3.0f;
+    for (int k = 0; k < 3; ++k) tri.uvAlbedo[k] = {cy > float(c.y) ? 0.75f : 0.25f, 0.5f};
+  }
+  BakeOptions o;
+  o.frequency = 4;
+  o.resolution = 48;
+  o.iterations = 4;
+  o.threads = 2;
+  const VlfData d = bakeScene(s, o, nullptr);
+  ASSERT_FALSE(d.specular.empty());
+  Rig rig;
+  ASSERT_EQ(rig.init(d, 160, 160), "");
+  ASSERT_EQ(rig.reflections->curved().size(), 1u);
+  Camera cam;
+  cam.eye = {-1.0, 0.6, 1.6};
+  cam.target = {-1.0, 0.6, 0.0};
+  cam.fovDegrees = 40;
+  cam.width = cam.height = 160;
+  const DynamicView view = viewOf(cam);
+  const RgbImage before = rig.frame(view, false, true);
+  DynamicObjectDesc obj =
+      cube({-0.2f, 0.6f, 0.2f}, 0.3f, DynamicVisibility::ShadowsAndReflectionsOnly);
+  rig.dyn->addObject(obj);
+  const RgbImage after = rig.frame(view, false, true);
+  double up = 0, down = 0;
+  int nUp = 0, nDown = 0;
+  for (int y = 0; y < cam.height; ++y)
+    for (int x = 0; x < cam.width; ++x) {
+      if (!differs(after, before, x, y)) continue;
+      // Where the pixel's ray meets the (true) sphere; the faceted ball is within 2 cm of it.
+      const glm::dvec3 r = cam.ray(x + 0.5, y + 0.5), oc = cam.eye - c;
+      const double b = glm::dot(oc, r), q = glm::dot(oc, oc) - radius * radius;
+      if (b * b - q < 0) continue;
+      const glm::dvec3 hit = cam.eye + r * (-b - std::sqrt(b * b - q));
+      if (std::abs(hit.y - c.y) < 0.05) continue;  // near the equator: either hemisphere
+      const double ks = srgbDecode(after.at(x, y)[1]) / double(obj.radiance.y);
+      if (hit.y > c.y)
+        up += ks, ++nUp;
+      else
+        down += ks, ++nDown;
+    }
+  ASSERT_GT(nUp, 10);
+  ASSERT_GT(nDown, 10);
+  up /= nUp, down /= nDown;
+  std::printf("textured metal ball: Ks seen %.3f on %d upper pixels, %.3f on %d lower\n", up, nUp,
+              down, nDown);
+  EXPECT_NEAR(up, 0.9, 0.03);
+  EXPECT_NEAR(down, 0.2, 0.03);
+}
+
 }  // namespace
 }  // namespace glcave::vlf
