@@ -57,7 +57,8 @@ struct Material {
   // Specular-reflectance texture (index into Scene::textures; glTF: the base colour of a textured
   // metallic material) at the triangle's uvAlbedo, or -1: Ks is ks everywhere. With a texture
   // Ks(point) = ksFactor x texel, and ks holds that product's mean over the glTF primitive (what
-  // per-material users see: the mirror/glossy classification, the dynamic layer's reflections).
+  // per-material users see: the mirror/glossy classification; the dynamic layer's reflections
+  // take each texel's Ks, VlfData::specular).
   int32_t specularTexture = -1;
   Color3f ksFactor{0.0f};
   static constexpr float kMirrorNs = 1000.0f;
