@@ -343,7 +343,8 @@ enum class Op : uint8_t {
   kEnd,
   kCallList,
   kCallLists,
-  kTextureStorage
+  kTextureStorage,
+  kCopyImage
 };
 struct Rule {
   Op op = Op::kUnclassified;
@@ -496,6 +497,7 @@ struct Rules {
     set("glSamplerParameter*", Op::kSamplerParam);
     set("glNamedBufferData glNamedBufferStorage", Op::kNamedData);
     set("glNamedBufferSubData", Op::kNamedSub);
+    set("glCopyImageSubData", Op::kCopyImage);
   }
   void set(const char* patterns, Op op, uint8_t arg = 0) {
     std::string all(patterns);
@@ -835,6 +837,9 @@ bool transferFormatOf(uint32_t ifmt, uint32_t* format, uint32_t* type) {
     case 0x8CAD:  // DEPTH32F_STENCIL8
       return *format = kDepthStencil, *type = 0x8DAD /* FLOAT_32_UNSIGNED_INT_24_8_REV */, true;
     case 0x8D48:  // STENCIL_INDEX8
+    case 0x8D46:  // STENCIL_INDEX1, STENCIL_INDEX4, STENCIL_INDEX16 (renderbuffers): their
+    case 0x8D47:  //   values as bytes (8 bits of stencil on Mesa, which stores all four as S8;
+    case 0x8D49:  //   uploaded through a STENCIL_INDEX8 texture)
       return *format = 0x1901 /* STENCIL_INDEX */, *type = kUByte, true;
     default:
       break;
@@ -2470,17 +2475,47 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
         } else if (t && id == gl::k_glTexImage3DMultisample) {
           // (target, samples, ifmt, w, h, layers, fixed locations)
           noteMultisample(t, target, v(1), v(2), v(3), v(4), v(5));
+        } else if (t && v(1) == 0 &&
+                   (id == gl::k_glCopyTexImage2D || id == gl::k_glCopyTexImage1D)) {
+          // Level 0 copied from the read framebuffer (target, level, ifmt, x, y, w[, h],
+          // border): its pixels come from draws, so it is read back as a render target, in
+          // the transfer format of its internal format.
+          const bool one = id == gl::k_glCopyTexImage1D;
+          Identity& d = ids[t];
+          uint32_t fmt = 0, type = 0;
+          const uint32_t w = v(5), h = one ? 1 : v(6);
+          if (transferFormatOf(v(2), &fmt, &type) &&
+              (one ? target == kTexture1D
+                   : face || target == kTexture2D || target == kRectangle ||
+                         target == kTexture1DArray)) {
+            const bool same = d.def_target == kCubeMap && d.w == w && d.h == h && d.ifmt == v(2) &&
+                              d.fmt == fmt && d.type == type;
+            d.def_target = face ? kCubeMap : target;
+            d.cube_faces =
+                static_cast<uint8_t>(face ? ((same ? d.cube_faces : 0) | 1u << (face - 1)) : 0u);
+            d.ifmt = v(2);
+            d.w = w;
+            d.h = h;
+            d.depth = 1;
+            d.fmt = fmt;
+            d.type = type;
+          } else {
+            d.def_target = 0;
+          }
         } else if (t && v(1) == 0 && rule.op == Op::kTexImage) {
           ids[t].def_target = 0;  // defined otherwise: not read back
         }
         if (t && rule.op == Op::kTexImage && v(1) > 0 && v(1) < 16 &&
-            (id == gl::k_glTexImage1D || id == gl::k_glTexImage2D || id == gl::k_glTexImage3D))
+            (id == gl::k_glTexImage1D || id == gl::k_glTexImage2D || id == gl::k_glTexImage3D ||
+             id == gl::k_glCopyTexImage1D || id == gl::k_glCopyTexImage2D))
           ids[t].levels = std::max(ids[t].levels, v(1) + 1);  // a mip level (read back too)
         for (uint32_t p : kUnpackPnames)
           e.acc.push_back({state(cur, cmdGroup(gl::k_glPixelStorei), p), Mode::kRead});
         e.acc.push_back({bufSlot(kUnpackBuffer), Mode::kRead});
         if (std::strstr(gl::kCommands[id].name, "Copy")) {
           e.acc.push_back({state(cur, gReadFb, 0), Mode::kRead});
+          // What it copies was drawn: the texture is read back like a render target.
+          if (t) ids[t].render_target = true;
         }
       } else if (rule.op == Op::kTexParam) {
         writeObj(e, t, sub(kSubTexParam, v(1)), true);
@@ -2684,6 +2719,32 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
     case Op::kSamplerParam:
       writeObj(e, lookup(kindIndex("sampler"), v(0)), sub(kSubSamplerParam, v(1)), true);
       return true;
+    case Op::kCopyImage: {
+      // glCopyImageSubData(src, srcTarget, srcLevel, x, y, z, dst, dstTarget, dstLevel, x, y,
+      // z, w, h, d): a region of the destination's level written from the source's level
+      // (read, with the uploads it holds at this point). Both names are textures, or
+      // renderbuffers where their target is GL_RENDERBUFFER. The destination's pixels may
+      // come from draws (a render-target source): it is read back like a render target.
+      auto named = [&](uint32_t name, uint32_t target) {
+        return lookup(target == kRenderbuffer ? kRb : kTex, name);
+      };
+      const uint32_t src = named(v(0), v(1)), dst = named(v(6), v(7));
+      if (src) {
+        e.acc.push_back({obj(src, 0), Mode::kRead});
+        if (v(1) != kRenderbuffer && v(1) != kCubeMap)
+          e.acc.push_back({obj(src, sub(kSubTexLevel, v(2))), Mode::kReadSub});
+      }
+      if (!dst) {
+        e.kind = Entry::kUnclassified;  // names object 0 (an error in GL): kept as it is
+        return true;
+      }
+      if (v(7) == kRenderbuffer)
+        writeObj(e, dst, sub(kSubNamed, scalarHash(id)), true);
+      else
+        writeRegion(e, dst, sub(kSubTexLevel, v(8)), {id, scalarHash(id)});
+      ids[dst].render_target = true;
+      return true;
+    }
     case Op::kNamedEdit: {
       // The first named object is edited (in part: the journal does not know which part);
       // the others are read.

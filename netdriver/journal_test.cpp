@@ -1903,7 +1903,7 @@ TEST(Journal, RenderTargetsInIntegerAndStencilFormats) {
   EXPECT_TRUE(journal::Journal::transferFormat(0x823C, &fmt, &type));  // RG32UI
   EXPECT_EQ(fmt, 0x8228u);
   EXPECT_EQ(type, 0x1405u);
-  EXPECT_FALSE(journal::Journal::transferFormat(0x8D46, &fmt, &type));  // STENCIL_INDEX1
+  EXPECT_FALSE(journal::Journal::transferFormat(0x8040, &fmt, &type));  // LUMINANCE8
 }
 
 TEST(Journal, RenderTargetsIn1D1DArrayAndMultisampleArrayTextures) {
@@ -2129,4 +2129,160 @@ TEST(JournalCalls, APopPopsTheStackOfTheMatrixModeAtThePop) {
   e.cmd("glPopMatrix");
   e.cmd("glMatrixMode").i(0x1700);
   checkJoin({started(), d.take(), a.take(), b.take(), c.take(), e.take()}, {});
+}
+
+TEST(Journal, StencilIndex1_4_16RenderbuffersAreRenderTargets) {
+  // Mesa stores STENCIL_INDEX1/4/16 renderbuffers as 8-bit stencil: read back as bytes of
+  // STENCIL_INDEX, like STENCIL_INDEX8 (the shim uploads them through a STENCIL_INDEX8
+  // texture and blits them in).
+  constexpr uint32_t kFb = 0x8D40, kRb = 0x8D41, kStencilAtt = 0x8D20;
+  Stream s;
+  start(s);
+  s.cmd("glGenFramebuffers").i(1).names({1});
+  s.cmd("glBindFramebuffer").i(kFb).i(1);
+  s.cmd("glGenRenderbuffers").i(3).names({1, 2, 3});
+  const uint32_t formats[] = {0x8D46, 0x8D47, 0x8D49};  // STENCIL_INDEX1, 4, 16
+  for (uint32_t i = 0; i < 3; ++i) {
+    s.cmd("glBindRenderbuffer").i(kRb).i(i + 1);
+    if (i == 2)
+      s.cmd("glRenderbufferStorageMultisample").i(kRb).i(4).i(formats[i]).i(8).i(4);
+    else
+      s.cmd("glRenderbufferStorage").i(kRb).i(formats[i]).i(8).i(4);
+    s.cmd("glFramebufferRenderbuffer").i(kFb).i(kStencilAtt).i(kRb).i(i + 1);
+  }
+  journal::Journal j;
+  ASSERT_TRUE(j.add(s.take()));
+  j.endFrame(1);
+  auto targets = j.renderTargets();
+  ASSERT_EQ(targets.size(), 3u);
+  for (const auto& t : targets) {
+    ASSERT_GE(t.name, 1u);
+    ASSERT_LE(t.name, 3u);
+    EXPECT_EQ(t.target, kRb);
+    EXPECT_EQ(t.internal_format, formats[t.name - 1]);
+    EXPECT_EQ(t.format, 0x1901u);  // STENCIL_INDEX
+    EXPECT_EQ(t.type, kUByte);
+    EXPECT_EQ(t.width, 8u);
+    EXPECT_EQ(t.height, 4u);
+    EXPECT_EQ(t.samples, t.name == 3 ? 4u : 0u);
+  }
+  uint32_t fmt = 0, type = 0;
+  for (uint32_t f : formats) EXPECT_TRUE(journal::Journal::transferFormat(f, &fmt, &type)) << f;
+}
+
+TEST(Journal, TexturesCopiedFromTheFramebufferAreReadBack) {
+  // glCopyTexImage1D/2D (2D, a cube map's six faces, a mip level) define a texture with
+  // pixels that were drawn; glCopyTexSubImage2D writes drawn pixels into one glTexImage2D
+  // defined: all are listed as render targets (read back), with the transfer format of their
+  // internal format. A copy in a format the read-back does not know (LUMINANCE8) is not.
+  constexpr uint32_t kCube = 0x8513, k1D = 0x0DE0;
+  Stream s;
+  start(s);
+  s.cmd("glGenTextures").i(5).names({1, 2, 3, 4, 5});
+  s.cmd("glBindTexture").i(kTex2D).i(1);
+  s.cmd("glCopyTexImage2D").i(kTex2D).i(0).i(0x8058).i(0).i(0).i(16).i(8).i(0);
+  s.cmd("glCopyTexImage2D").i(kTex2D).i(1).i(0x8058).i(0).i(0).i(8).i(4).i(0);
+  s.cmd("glBindTexture").i(kCube).i(2);
+  for (uint32_t face = 0; face < 6; ++face)
+    s.cmd("glCopyTexImage2D").i(0x8515 + face).i(0).i(kRGBA).i(0).i(0).i(8).i(8).i(0);
+  s.cmd("glBindTexture").i(kTex2D).i(3);
+  texImage(s, 0, 7);
+  s.cmd("glCopyTexSubImage2D").i(kTex2D).i(0).i(0).i(0).i(0).i(0).i(1).i(1);
+  s.cmd("glBindTexture").i(k1D).i(4);
+  s.cmd("glCopyTexImage1D").i(k1D).i(0).i(0x8C3A).i(0).i(0).i(32).i(0);  // R11F_G11F_B10F
+  s.cmd("glBindTexture").i(kTex2D).i(5);
+  s.cmd("glCopyTexImage2D").i(kTex2D).i(0).i(0x8040).i(0).i(0).i(4).i(4).i(0);  // LUMINANCE8
+  journal::Journal j;
+  ASSERT_TRUE(j.add(s.take()));
+  j.endFrame(1);
+  auto targets = j.renderTargets();
+  auto find = [&](uint32_t name) -> const journal::Journal::RenderTarget* {
+    for (const auto& t : targets)
+      if (t.name == name) return &t;
+    return nullptr;
+  };
+  EXPECT_EQ(targets.size(), 4u);
+  const auto* two = find(1);
+  ASSERT_TRUE(two);
+  EXPECT_EQ(two->target, kTex2D);
+  EXPECT_EQ(two->width, 16u);
+  EXPECT_EQ(two->height, 8u);
+  EXPECT_EQ(two->levels, 2u);
+  EXPECT_EQ(two->format, kRGBA);
+  EXPECT_EQ(two->type, kUByte);
+  const auto* cube = find(2);
+  ASSERT_TRUE(cube);
+  EXPECT_EQ(cube->target, kCube);
+  EXPECT_EQ(cube->width, 8u);
+  const auto* sub = find(3);
+  ASSERT_TRUE(sub);
+  EXPECT_EQ(sub->target, kTex2D);
+  EXPECT_EQ(sub->width, 1u);
+  const auto* one = find(4);
+  ASSERT_TRUE(one);
+  EXPECT_EQ(one->target, k1D);
+  EXPECT_EQ(one->height, 1u);
+  EXPECT_EQ(one->type, 0x8C3Bu);  // UNSIGNED_INT_10F_11F_11F_REV
+  EXPECT_FALSE(find(5));
+}
+
+TEST(Journal, CopyImageSubDataWritesItsDestinationFromTheSourceAsItWas) {
+  // glCopyImageSubData writes a region of the destination from the source as it is at the
+  // copy: the source's upload before it stays even though a later upload replaces it, the
+  // same copy made again supersedes the first (bounded), the destination is read back as a
+  // render target, and a destination deleted takes its copies along.
+  Stream s;
+  start(s);
+  s.cmd("glGenTextures").i(2).names({1, 2});
+  s.cmd("glBindTexture").i(kTex2D).i(2);
+  texImage(s, 0, 9);  // the destination: 1x1 RGBA8
+  s.cmd("glBindTexture").i(kTex2D).i(1);
+  texImage(s, 0, 1);  // the source as the copy sees it
+  auto copy = [](Stream& st) {
+    st.cmd("glCopyImageSubData")
+        .i(1)
+        .i(kTex2D)
+        .i(0)
+        .i(0)
+        .i(0)
+        .i(0)
+        .i(2)
+        .i(kTex2D)
+        .i(0)
+        .i(0)
+        .i(0)
+        .i(0)
+        .i(1)
+        .i(1)
+        .i(1);
+  };
+  copy(s);
+  copy(s);
+  texImage(s, 0, 2);  // the source replaced after the copies
+  journal::Journal j;
+  ASSERT_TRUE(j.add(s.take()));
+  j.endFrame(1);
+  auto l = listing(j.snapshot());
+  EXPECT_EQ(count(l, "glTexImage2D"), 3u);  // the destination's, and both of the source's
+  EXPECT_EQ(count(l, "glCopyImageSubData"), 1u);
+  EXPECT_EQ(j.stats().unclassified, 0u);
+  auto targets = j.renderTargets();
+  ASSERT_EQ(targets.size(), 1u);
+  EXPECT_EQ(targets[0].name, 2u);
+  // Many frames of the same copy: one record.
+  for (uint64_t f = 2; f < 50; ++f) {
+    Stream more;
+    copy(more);
+    ASSERT_TRUE(j.add(more.take()));
+    j.endFrame(f);
+  }
+  l = listing(j.snapshot());
+  EXPECT_EQ(count(l, "glCopyImageSubData"), 1u);
+  Stream del;
+  del.cmd("glDeleteTextures").i(1).names({2});
+  ASSERT_TRUE(j.add(del.take()));
+  j.endFrame(50);
+  l = listing(j.snapshot());
+  EXPECT_EQ(count(l, "glCopyImageSubData"), 0u);
+  EXPECT_TRUE(j.renderTargets().empty());
 }

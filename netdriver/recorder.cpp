@@ -1107,7 +1107,9 @@ class Recorder {
       sc.announced = true;
     }
     rec(gl::k_glBindTexture, {kTex2D, sc.tex});
-    rec(gl::k_glTexImage2D, {kTex2D, 0, t.internal_format, t.width, t.height, 0, t.format, t.type},
+    // (Stencil ones of any size through a STENCIL_INDEX8 texture: the only stencil texture.)
+    rec(gl::k_glTexImage2D,
+        {kTex2D, 0, stencil ? 0x8D48u : t.internal_format, t.width, t.height, 0, t.format, t.type},
         px, true);
     rec(gl::k_glBindFramebuffer, {kRead, sc.fb[0]});
     rec(gl::k_glFramebufferTexture2D, {kRead, attachment, kTex2D, sc.tex, 0});
