@@ -184,11 +184,12 @@ if(JOURNAL_GAPS_GL_FOUND)
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/journal_gaps.sh $<TARGET_FILE:glcave>
                    $<TARGET_FILE:journal_gaps>)
   set_tests_properties(e2e.journal_gaps PROPERTIES LABELS "e2e" TIMEOUT 200 SKIP_RETURN_CODE 77)
-  # A late slave gets integer and stencil render targets drawn once read back (issue 9).
+  # A late slave gets integer and stencil render targets drawn once read back, and the
+  # texture glCopyImageSubData copies one into (issue 9).
   add_test(NAME e2e.late_join_int_targets
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/late_join_targets.sh $<TARGET_FILE:glcave_netdriver>
                    $<TARGET_FILE:glcave-slave> $<TARGET_FILE:glcave> $<TARGET_FILE:journal_gaps>
-                   int-targets 3 74 47400)
+                   int-targets 4 74 47400)
   set_tests_properties(e2e.late_join_int_targets PROPERTIES
                        LABELS "e2e" TIMEOUT 200 SKIP_RETURN_CODE 77)
   # ... and 1D, 1D-array, stencil-only and multisampled integer ones (issue 9).
@@ -197,5 +198,13 @@ if(JOURNAL_GAPS_GL_FOUND)
                    $<TARGET_FILE:glcave-slave> $<TARGET_FILE:glcave> $<TARGET_FILE:journal_gaps>
                    more-targets 8 74 47450)
   set_tests_properties(e2e.late_join_more_targets PROPERTIES
+                       LABELS "e2e" TIMEOUT 200 SKIP_RETURN_CODE 77)
+  # ... and textures copied from framebuffers (glCopyTexImage2D, glCopyTexSubImage2D,
+  # glCopyImageSubData) and STENCIL_INDEX1/4/16 renderbuffers (issue 9).
+  add_test(NAME e2e.late_join_copy_targets
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/late_join_targets.sh $<TARGET_FILE:glcave_netdriver>
+                   $<TARGET_FILE:glcave-slave> $<TARGET_FILE:glcave> $<TARGET_FILE:journal_gaps>
+                   copy-targets 10 72 47250)
+  set_tests_properties(e2e.late_join_copy_targets PROPERTIES
                        LABELS "e2e" TIMEOUT 200 SKIP_RETURN_CODE 77)
 endif()

@@ -23,6 +23,12 @@
 //                  layers of a 4-sample 2D multisample array; every frame draws through that
 //                  stencil into a texture, resolves the samples into two others, and shows
 //                  all five on the window.
+//   copy-targets   before frame 0: a picture drawn on the window copied into a texture by
+//                  glCopyTexImage2D and into part of another by glCopyTexSubImage2D, a
+//                  framebuffer texture drawn into and copied by glCopyImageSubData into a
+//                  texture never attached, and STENCIL_INDEX1, STENCIL_INDEX4 and
+//                  STENCIL_INDEX16 renderbuffers drawn into; every frame draws through the
+//                  three stencils into three textures and shows all six on the window.
 //
 // 64x64 GLX window, the picture changing every frame. Exit 0 after FRAMES swaps, 2 on a bad
 // argument, 1 when GL lacks what the mode needs or glGetError reports an error.
@@ -35,6 +41,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <string>
+#include <vector>
 
 #include "../apps/glx_window.h"
 
@@ -512,14 +519,142 @@ struct MoreTargets {
   }
 };
 
+// Textures copied from framebuffers and 1/4/16-bit stencil renderbuffers drawn once
+// (issue 9).
+struct CopyTargets {
+  static constexpr int kT = 32;
+  GLuint copied = 0, part = 0, drawn = 0, copy = 0, fill = 0, show = 0, vao = 0;
+  GLuint sfb[3] = {0, 0, 0}, scol[3] = {0, 0, 0};
+  GLint fill_k = -1, show_shift = -1;
+  void setup() {
+    const char* vs =
+        "#version 430\n"
+        "out vec2 uv;\n"
+        "void main() { vec2 p = vec2(gl_VertexID & 1, gl_VertexID >> 1);\n"
+        "  uv = p; gl_Position = vec4(p * 2.0 - 1.0, 0.0, 1.0); }\n";
+    const char* fill_fs =
+        "#version 430\n"
+        "in vec2 uv; out vec4 o; uniform float k;\n"
+        "void main() { o = vec4(uv.x, k, 1.0 - uv.y * k, 1.0); }\n";
+    const char* show_fs =
+        "#version 430\n"
+        "in vec2 uv; out vec4 o; uniform vec2 shift; layout(binding = 0) uniform sampler2D t[6];\n"
+        "void main() { vec2 q = fract(uv + shift); ivec2 p = ivec2(q * 32.0);\n"
+        "  int band = int(q.y * 6.0);\n"
+        "  o = band == 0 ? texelFetch(t[0], p, 0) : band == 1 ? texelFetch(t[1], p, 0)\n"
+        "    : band == 2 ? texelFetch(t[2], p, 0) : band == 3 ? texelFetch(t[3], p, 0)\n"
+        "    : band == 4 ? texelFetch(t[4], p, 0) : texelFetch(t[5], p, 0); }\n";
+    fill = program(vs, fill_fs);
+    fill_k = glGetUniformLocation(fill, "k");
+    show = program(vs, show_fs);
+    show_shift = glGetUniformLocation(show, "shift");
+    const GLint units[] = {0, 1, 2, 3, 4, 5};
+    glProgramUniform1iv(show, glGetUniformLocation(show, "t"), 6, units);
+    glGenVertexArrays(1, &vao);
+    glBindVertexArray(vao);
+    GLuint t[7];
+    glGenTextures(7, t);
+    copied = t[0];
+    part = t[1];
+    drawn = t[2];
+    copy = t[3];
+    // A picture on the window, copied into a new texture and into part of an uploaded one.
+    glUseProgram(fill);
+    glUniform1f(fill_k, 0.7f);
+    glClearColor(0.3f, 0.2f, 0.9f, 1);
+    glClear(GL_COLOR_BUFFER_BIT);
+    glDrawArrays(GL_TRIANGLES, 0, 3);
+    glBindTexture(GL_TEXTURE_2D, copied);
+    glCopyTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, 8, 4, kT, kT, 0);
+    std::vector<GLubyte> grey(kT * kT * 4, 90);
+    glBindTexture(GL_TEXTURE_2D, part);
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, kT, kT, 0, GL_RGBA, GL_UNSIGNED_BYTE, grey.data());
+    glCopyTexSubImage2D(GL_TEXTURE_2D, 0, 4, 8, 20, 16, 20, 12);
+    // A framebuffer texture drawn into, copied into one never attached.
+    glBindTexture(GL_TEXTURE_2D, drawn);
+    glTexStorage2D(GL_TEXTURE_2D, 1, GL_RGBA8, kT, kT);
+    glBindTexture(GL_TEXTURE_2D, copy);
+    glTexStorage2D(GL_TEXTURE_2D, 1, GL_RGBA8, kT, kT);
+    GLuint fb = 0;
+    glGenFramebuffers(1, &fb);
+    glBindFramebuffer(GL_FRAMEBUFFER, fb);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, drawn, 0);
+    if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+      die("the copy source framebuffer is not complete");
+    glViewport(0, 0, kT, kT);
+    glClearColor(0.8f, 0.5f, 0.1f, 1);
+    glClear(GL_COLOR_BUFFER_BIT);
+    glUniform1f(fill_k, 0.3f);
+    glDrawArrays(GL_TRIANGLES, 1, 3);
+    glCopyImageSubData(drawn, GL_TEXTURE_2D, 0, 0, 0, 0, copy, GL_TEXTURE_2D, 0, 0, 0, 0, kT, kT,
+                       1);
+    // Stencil renderbuffers of 1, 4 and 16 bits: 0 cleared, 1 where a triangle was drawn.
+    const GLenum formats[] = {GL_STENCIL_INDEX1, GL_STENCIL_INDEX4, GL_STENCIL_INDEX16};
+    GLuint rb[3];
+    glGenRenderbuffers(3, rb);
+    glGenFramebuffers(3, sfb);
+    glEnable(GL_STENCIL_TEST);
+    glStencilOp(GL_REPLACE, GL_REPLACE, GL_REPLACE);
+    glStencilFunc(GL_ALWAYS, 1, 1);
+    glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
+    glClearStencil(0);
+    for (int i = 0; i < 3; ++i) {
+      scol[i] = t[4 + i];
+      glBindTexture(GL_TEXTURE_2D, scol[i]);
+      glTexStorage2D(GL_TEXTURE_2D, 1, GL_RGBA8, kT, kT);
+      glBindRenderbuffer(GL_RENDERBUFFER, rb[i]);
+      glRenderbufferStorage(GL_RENDERBUFFER, formats[i], kT, kT);
+      glBindFramebuffer(GL_FRAMEBUFFER, sfb[i]);
+      glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, scol[i], 0);
+      glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_STENCIL_ATTACHMENT, GL_RENDERBUFFER, rb[i]);
+      if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+        die("a stencil-index framebuffer is not complete");
+      glClear(GL_STENCIL_BUFFER_BIT);
+      glDrawArrays(GL_TRIANGLES, i % 2, 3);
+    }
+    glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+    glStencilOp(GL_KEEP, GL_KEEP, GL_KEEP);
+    glStencilFunc(GL_EQUAL, 1, 1);
+    glDisable(GL_STENCIL_TEST);
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    glViewport(0, 0, kSize, kSize);
+  }
+  void frame(int f) {
+    glUseProgram(fill);
+    glViewport(0, 0, kT, kT);
+    glEnable(GL_STENCIL_TEST);
+    for (int i = 0; i < 3; ++i) {  // through each frame-0 stencil
+      glBindFramebuffer(GL_FRAMEBUFFER, sfb[i]);
+      glClearColor(0.1f * static_cast<float>(i), 0.02f * static_cast<float>(f % 40), 0.3f, 1);
+      glClear(GL_COLOR_BUFFER_BIT);
+      glUniform1f(fill_k, 0.02f * static_cast<float>((f + 9 * i) % 45));
+      glDrawArrays(GL_TRIANGLE_STRIP, 0, 4);
+    }
+    glDisable(GL_STENCIL_TEST);
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    glViewport(0, 0, kSize, kSize);
+    glClearColor(0.2f, 0.1f, 0.02f * static_cast<float>(f % 30), 1);
+    glClear(GL_COLOR_BUFFER_BIT);
+    glUseProgram(show);
+    glUniform2f(show_shift, 0.03f * static_cast<float>(f % 33), 0);
+    const GLuint shown[] = {copied, part, copy, scol[0], scol[1], scol[2]};
+    for (int i = 0; i < 6; ++i) {
+      glActiveTexture(GL_TEXTURE0 + static_cast<GLenum>(i));
+      glBindTexture(GL_TEXTURE_2D, shown[i]);
+    }
+    glActiveTexture(GL_TEXTURE0);
+    glDrawArrays(GL_TRIANGLE_STRIP, 0, 4);
+  }
+};
+
 }  // namespace
 
 int main(int argc, char** argv) {
   if (argc < 2) {
     std::fprintf(
         stderr,
-        "usage: journal_gaps orphan-buffer|list-scopes|share-group|int-targets|more-targets "
-        "[FRAMES]\n");
+        "usage: journal_gaps orphan-buffer|list-scopes|share-group|int-targets|more-targets|"
+        "copy-targets [FRAMES]\n");
     return 2;
   }
   const std::string mode = argv[1];
@@ -529,10 +664,10 @@ int main(int argc, char** argv) {
     return 2;
   }
   if (mode != "orphan-buffer" && mode != "list-scopes" && mode != "share-group" &&
-      mode != "int-targets" && mode != "more-targets") {
+      mode != "int-targets" && mode != "more-targets" && mode != "copy-targets") {
     std::fprintf(stderr,
                  "journal_gaps: unknown mode '%s'; modes: orphan-buffer list-scopes share-group "
-                 "int-targets more-targets\n",
+                 "int-targets more-targets copy-targets\n",
                  mode.c_str());
     return 2;
   }
@@ -542,6 +677,7 @@ int main(int argc, char** argv) {
   ShareGroup sg;
   IntTargets it;
   MoreTargets mt;
+  CopyTargets ct;
   if (mode == "orphan-buffer")
     ob.setup();
   else if (mode == "list-scopes")
@@ -550,8 +686,10 @@ int main(int argc, char** argv) {
     sg.setup();
   else if (mode == "int-targets")
     it.setup();
-  else
+  else if (mode == "more-targets")
     mt.setup();
+  else
+    ct.setup();
   for (int f = 0; f < frames; ++f) {
     if (mode == "orphan-buffer")
       ob.frame(f);
@@ -561,8 +699,10 @@ int main(int argc, char** argv) {
       sg.frame(f);
     else if (mode == "int-targets")
       it.frame(f);
-    else
+    else if (mode == "more-targets")
       mt.frame(f);
+    else
+      ct.frame(f);
     if (GLenum e = glGetError(); e != GL_NO_ERROR) {
       std::fprintf(stderr, "journal_gaps: GL error 0x%04X in frame %d of %s\n", e, f, mode.c_str());
       return 1;

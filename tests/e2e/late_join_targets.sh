@@ -10,10 +10,15 @@
 # cube-map array and a DSA texture's level 1, drawn in frame 1 and blitted onto the window
 # every frame: 12 targets. With tests/e2e/journal_gaps int-targets as the program
 # (e2e.late_join_int_targets): an RGBA8UI texture, an R32I renderbuffer and a STENCIL_INDEX8
-# texture drawn in frame 1 only, shown every frame: 3 targets. With journal_gaps more-targets
+# texture drawn in frame 1 only, shown every frame, and the R32I texture glCopyImageSubData
+# copies the renderbuffer into: 4 targets. With journal_gaps more-targets
 # (e2e.late_join_more_targets): a 1D texture, a 1D array, a STENCIL_INDEX8 renderbuffer, a
 # 4-sample RGBA8UI renderbuffer and a 2-layer 2D multisample array drawn in frame 1, and the
 # three textures drawn every frame through the stencil and from the resolves: 8 targets.
+# With journal_gaps copy-targets (e2e.late_join_copy_targets): a texture defined by
+# glCopyTexImage2D from the window, one written in part by glCopyTexSubImage2D, a
+# framebuffer texture and the texture glCopyImageSubData copied it into, STENCIL_INDEX1/4/16
+# renderbuffers and the three textures drawn through them every frame: 10 targets.
 # Usage: late_join_targets.sh SHIM_SO GLCAVE_SLAVE GLCAVE GL_FEATURES [MODE TARGETS OCTET PORT]
 set -euo pipefail
 shim=$1
