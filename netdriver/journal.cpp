@@ -897,6 +897,16 @@ bool blitResolvable(uint32_t, uint32_t) {
   return true;
 }
 
+// Block-compressed internal formats (S3TC and its sRGB forms, RGTC, BPTC, ETC2/EAC, ASTC):
+// a render target in one (a glCopyImageSubData destination) is read back compressed
+// (glGetCompressedTexImage; transfer format and type 0).
+bool compressedFormat(uint32_t ifmt) {
+  return (ifmt >= 0x83F0 && ifmt <= 0x83F3) || (ifmt >= 0x8C4C && ifmt <= 0x8C4F) ||
+         (ifmt >= 0x8DBB && ifmt <= 0x8DBE) || (ifmt >= 0x8E8C && ifmt <= 0x8E8F) ||
+         (ifmt >= 0x9270 && ifmt <= 0x9279) || (ifmt >= 0x93B0 && ifmt <= 0x93BD) ||
+         (ifmt >= 0x93D0 && ifmt <= 0x93DD);
+}
+
 bool isProxy(uint32_t t) {
   switch (t) {
     case 0x8063:
@@ -1591,7 +1601,9 @@ struct Journal::Impl {
          (two && (target == kTexture2D || target == kCubeMap || target == kRectangle ||
                   target == kTexture1DArray)) ||
          (three && layered3D(target))) &&
-        transferFormatOf(fld(at + 1), &fmt, &type)) {
+        (transferFormatOf(fld(at + 1), &fmt, &type) ||
+         (compressedFormat(fld(at + 1)) && target != kTexture1D && target != kTexture1DArray &&
+          target != kRectangle && target != kTexture3D))) {
       d.def_target = target;
       d.cube_faces = target == kCubeMap ? 0x3F : 0;
       d.levels = std::clamp(fld(at), 1u, 16u);
@@ -2502,12 +2514,33 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
           } else {
             d.def_target = 0;
           }
+        } else if (t && v(1) == 0 && compressedFormat(v(2)) &&
+                   ((id == gl::k_glCompressedTexImage2D && (face || target == kTexture2D)) ||
+                    (id == gl::k_glCompressedTexImage3D &&
+                     (target == kTexture2DArray || target == kCubeMapArray)))) {
+          // A compressed level 0 (target, level, ifmt, w, h[, d], border, size, data): read
+          // back compressed when it becomes a render target (a glCopyImageSubData
+          // destination).
+          Identity& d = ids[t];
+          const bool three = id == gl::k_glCompressedTexImage3D;
+          const bool same = d.def_target == kCubeMap && d.w == v(3) && d.h == v(4) &&
+                            d.ifmt == v(2) && d.fmt == 0 && d.type == 0;
+          d.def_target = face ? kCubeMap : target;
+          d.cube_faces =
+              static_cast<uint8_t>(face ? ((same ? d.cube_faces : 0) | 1u << (face - 1)) : 0u);
+          d.ifmt = v(2);
+          d.w = v(3);
+          d.h = v(4);
+          d.depth = three ? v(5) : 1;
+          d.fmt = 0;
+          d.type = 0;
         } else if (t && v(1) == 0 && rule.op == Op::kTexImage) {
           ids[t].def_target = 0;  // defined otherwise: not read back
         }
         if (t && rule.op == Op::kTexImage && v(1) > 0 && v(1) < 16 &&
             (id == gl::k_glTexImage1D || id == gl::k_glTexImage2D || id == gl::k_glTexImage3D ||
-             id == gl::k_glCopyTexImage1D || id == gl::k_glCopyTexImage2D))
+             id == gl::k_glCopyTexImage1D || id == gl::k_glCopyTexImage2D ||
+             id == gl::k_glCompressedTexImage2D || id == gl::k_glCompressedTexImage3D))
           ids[t].levels = std::max(ids[t].levels, v(1) + 1);  // a mip level (read back too)
         for (uint32_t p : kUnpackPnames)
           e.acc.push_back({state(cur, cmdGroup(gl::k_glPixelStorei), p), Mode::kRead});

@@ -80,14 +80,18 @@ class Journal {
   void setFastPaths(bool on);
 
   // Textures and renderbuffers of the current context's share group that a framebuffer has
-  // had attached (so draws may have rendered into them): their pixels come from draws, which
+  // had attached, or that glCopyTex(Sub)Image or glCopyImageSubData wrote into (so draws may
+  // have rendered their pixels): their pixels come from draws, which
   // the journal does not keep, so whoever has the master's GL can read them back and append
   // them to a snapshot (the shim does, docs/gl-stream.md "Render targets").
   //  - textures defined by glTexImage1D (1D: height 1), glTexImage2D (2D, rectangle, 1D
   //    array: height = layers, all six faces of a cube map), glTexImage3D (2D array, 3D,
   //    cube-map array: `depth` layers or layer-faces) or glTex(ture)Storage1D/2D/3D (the
   //    same targets; common sized formats, integer and
-  //    STENCIL_INDEX8 ones included, read in the matching format and type); `levels`: the
+  //    STENCIL_INDEX8 ones included, read in the matching format and type); glCopyTexImage1D/2D
+  //    (the same targets but arrays), and compressed 2D, cube-map and array ones
+  //    (glCompressedTexImage2D/3D, glTex(ture)Storage: S3TC, RGTC, BPTC, ETC2/EAC, ASTC;
+  //    format and type 0: read with glGetCompressedTexImage); `levels`: the
   //    levels that may hold pixels (the storage's levels, or
   //    one past the highest level glTexImage defined), the reader asks GL which exist;
   //  - renderbuffers (target GL_RENDERBUFFER) with storage from glRenderbufferStorage* or
@@ -105,7 +109,8 @@ class Journal {
   // The format and type pixels of internal format `ifmt` are read back and uploaded in
   // (RGBA8, SRGB8_ALPHA8, RGB8, R8, RG8, RGBA16, RGB10_A2, R11F_G11F_B10F, R16F, RG16F,
   // RGBA16F, R32F, RG32F, RGBA32F, DEPTH_COMPONENT16/24/32F, DEPTH24_STENCIL8,
-  // DEPTH32F_STENCIL8, STENCIL_INDEX8, R/RG/RGBA 8/16/32 I and UI (as RED/RG/RGBA_INTEGER),
+  // DEPTH32F_STENCIL8, STENCIL_INDEX1/4/8/16 (bytes of STENCIL_INDEX), R/RG/RGBA 8/16/32 I and
+  // UI (as RED/RG/RGBA_INTEGER),
   // unsized RGBA and RGB); false for others.
   static bool transferFormat(uint32_t ifmt, uint32_t* format, uint32_t* type);
 

@@ -2286,3 +2286,99 @@ TEST(Journal, CopyImageSubDataWritesItsDestinationFromTheSourceAsItWas) {
   EXPECT_EQ(count(l, "glCopyImageSubData"), 0u);
   EXPECT_TRUE(j.renderTargets().empty());
 }
+
+TEST(Journal, CompressedTexturesWrittenByCopiesAreReadBackCompressed) {
+  // A DXT1 texture (glCompressedTexImage2D, with a mip level) and an RGTC2 2D array
+  // (glTexStorage3D) that glCopyImageSubData writes blocks into from an RG32UI texture are
+  // read back compressed (format and type 0); a compressed texture only uploaded is not (its
+  // uploads are in the journal).
+  constexpr uint32_t kArray = 0x8C1A, kDxt1 = 0x83F0, kRgtc2 = 0x8DBD;
+  Stream s;
+  start(s);
+  s.cmd("glGenTextures").i(4).names({1, 2, 3, 4});
+  s.cmd("glBindTexture").i(kTex2D).i(1);
+  s.cmd("glTexStorage2D").i(kTex2D).i(1).i(0x823C).i(2).i(2);  // RG32UI: one block a texel
+  s.cmd("glBindTexture").i(kTex2D).i(2);
+  s.cmd("glCompressedTexImage2D")
+      .i(kTex2D)
+      .i(0)
+      .i(kDxt1)
+      .i(8)
+      .i(8)
+      .i(0)
+      .i(32)
+      .p(std::vector<uint8_t>(32, 7));
+  s.cmd("glCompressedTexImage2D")
+      .i(kTex2D)
+      .i(1)
+      .i(kDxt1)
+      .i(4)
+      .i(4)
+      .i(0)
+      .i(8)
+      .p(std::vector<uint8_t>(8, 7));
+  s.cmd("glBindTexture").i(kArray).i(3);
+  s.cmd("glTexStorage3D").i(kArray).i(1).i(kRgtc2).i(8).i(8).i(2);
+  s.cmd("glBindTexture").i(kTex2D).i(4);
+  s.cmd("glCompressedTexImage2D")
+      .i(kTex2D)
+      .i(0)
+      .i(kDxt1)
+      .i(4)
+      .i(4)
+      .i(0)
+      .i(8)
+      .p(std::vector<uint8_t>(8, 3));
+  s.cmd("glCopyImageSubData")
+      .i(1)
+      .i(kTex2D)
+      .i(0)
+      .i(0)
+      .i(0)
+      .i(0)
+      .i(2)
+      .i(kTex2D)
+      .i(0)
+      .i(0)
+      .i(0)
+      .i(0)
+      .i(2)
+      .i(2)
+      .i(1);
+  s.cmd("glCopyImageSubData")
+      .i(1)
+      .i(kTex2D)
+      .i(0)
+      .i(0)
+      .i(0)
+      .i(0)
+      .i(3)
+      .i(kArray)
+      .i(0)
+      .i(0)
+      .i(0)
+      .i(1)
+      .i(2)
+      .i(2)
+      .i(1);
+  journal::Journal j;
+  ASSERT_TRUE(j.add(s.take()));
+  j.endFrame(1);
+  auto targets = j.renderTargets();
+  ASSERT_EQ(targets.size(), 2u);
+  for (const auto& t : targets) {
+    EXPECT_EQ(t.format, 0u) << t.name;
+    EXPECT_EQ(t.type, 0u) << t.name;
+    EXPECT_EQ(t.width, 8u);
+    if (t.name == 2) {
+      EXPECT_EQ(t.target, kTex2D);
+      EXPECT_EQ(t.internal_format, kDxt1);
+      EXPECT_EQ(t.levels, 2u);
+    } else {
+      EXPECT_EQ(t.name, 3u);
+      EXPECT_EQ(t.target, kArray);
+      EXPECT_EQ(t.internal_format, kRgtc2);
+      EXPECT_EQ(t.depth, 2u);
+    }
+  }
+}

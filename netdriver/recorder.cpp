@@ -886,7 +886,9 @@ class Recorder {
   }
 
   // One render-target texture (desktop GL): every level that exists on the master (up to
-  // t.levels), each cube face, each array layer or 3D slice, read with glGetTexImage and
+  // t.levels), each cube face, each array layer or 3D slice, read with glGetTexImage (a
+  // compressed one, format 0, with glGetCompressedTexImage and appended as
+  // glCompressedTexSubImage2D/3D) and
   // appended as glTexSubImage1D (1D), glTexSubImage2D (2D, rectangle, cube faces, 1D array)
   // or glTexSubImage3D (2D array,
   // 3D, cube-map array: every layer of the level at once), bound and unbound around them.
@@ -949,14 +951,33 @@ class Recorder {
         // A level that is not there, or one in another format than level 0 (t.format and
         // t.type are level 0's): not read back.
         if (w <= 0 || h <= 0 || d <= 0 || ifmt != base_ifmt) continue;
+        const auto uw = static_cast<uint32_t>(w), uh = static_cast<uint32_t>(h),
+                   ud = static_cast<uint32_t>(d);
+        if (t.format == 0 && t.type == 0) {  // compressed: read and uploaded as it is stored
+          using GetCompressed = void (*)(unsigned, int, void*);
+          auto getCompressed =
+              reinterpret_cast<GetCompressed>(realProc(gl::k_glGetCompressedTexImage));
+          int size = 0;
+          levelParam(image, l, 0x86A0 /* TEXTURE_COMPRESSED_IMAGE_SIZE */, &size);
+          if (!getCompressed || size <= 0 || size > (256 << 20)) continue;
+          px.assign(static_cast<size_t>(size), 0);
+          getCompressed(image, l, px.data());
+          const auto fmt = static_cast<uint32_t>(ifmt), bytes = static_cast<uint32_t>(size);
+          if (layered)
+            rec(gl::k_glCompressedTexSubImage3D, {image, level, 0, 0, 0, uw, uh, ud, fmt, bytes},
+                px, true);
+          else
+            rec(gl::k_glCompressedTexSubImage2D, {image, level, 0, 0, uw, uh, fmt, bytes}, px,
+                true);
+          ++uploads;
+          continue;
+        }
         gl::UnpackState s;
         s.alignment = 1;
         size_t bytes = gl::unpackedBytes(s, t.format, t.type, w, h, d, layered);
         if (bytes == 0 || bytes > (size_t{256} << 20)) continue;
         px.assign(bytes, 0);
         getImage(image, l, t.format, t.type, px.data());
-        const auto uw = static_cast<uint32_t>(w), uh = static_cast<uint32_t>(h),
-                   ud = static_cast<uint32_t>(d);
         if (layered)
           rec(gl::k_glTexSubImage3D, {image, level, 0, 0, 0, uw, uh, ud, t.format, t.type}, px,
               true);

@@ -26,9 +26,11 @@
 //   copy-targets   before frame 0: a picture drawn on the window copied into a texture by
 //                  glCopyTexImage2D and into part of another by glCopyTexSubImage2D, a
 //                  framebuffer texture drawn into and copied by glCopyImageSubData into a
-//                  texture never attached, and STENCIL_INDEX1, STENCIL_INDEX4 and
-//                  STENCIL_INDEX16 renderbuffers drawn into; every frame draws through the
-//                  three stencils into three textures and shows all six on the window.
+//                  texture never attached, an RG32UI texture drawn into and copied block
+//                  for texel into a DXT1 texture by glCopyImageSubData, and
+//                  STENCIL_INDEX1, STENCIL_INDEX4 and STENCIL_INDEX16 renderbuffers drawn
+//                  into; every frame draws through the three stencils into three textures
+//                  and shows all seven on the window.
 //
 // 64x64 GLX window, the picture changing every frame. Exit 0 after FRAMES swaps, 2 on a bad
 // argument, 1 when GL lacks what the mode needs or glGetError reports an error.
@@ -523,7 +525,7 @@ struct MoreTargets {
 // (issue 9).
 struct CopyTargets {
   static constexpr int kT = 32;
-  GLuint copied = 0, part = 0, drawn = 0, copy = 0, fill = 0, show = 0, vao = 0;
+  GLuint copied = 0, part = 0, drawn = 0, copy = 0, dxt1 = 0, fill = 0, show = 0, vao = 0;
   GLuint sfb[3] = {0, 0, 0}, scol[3] = {0, 0, 0};
   GLint fill_k = -1, show_shift = -1;
   void setup() {
@@ -538,18 +540,25 @@ struct CopyTargets {
         "void main() { o = vec4(uv.x, k, 1.0 - uv.y * k, 1.0); }\n";
     const char* show_fs =
         "#version 430\n"
-        "in vec2 uv; out vec4 o; uniform vec2 shift; layout(binding = 0) uniform sampler2D t[6];\n"
+        "in vec2 uv; out vec4 o; uniform vec2 shift; layout(binding = 0) uniform sampler2D t[7];\n"
         "void main() { vec2 q = fract(uv + shift); ivec2 p = ivec2(q * 32.0);\n"
-        "  int band = int(q.y * 6.0);\n"
+        "  int band = int(q.y * 7.0);\n"
         "  o = band == 0 ? texelFetch(t[0], p, 0) : band == 1 ? texelFetch(t[1], p, 0)\n"
         "    : band == 2 ? texelFetch(t[2], p, 0) : band == 3 ? texelFetch(t[3], p, 0)\n"
-        "    : band == 4 ? texelFetch(t[4], p, 0) : texelFetch(t[5], p, 0); }\n";
+        "    : band == 4 ? texelFetch(t[4], p, 0) : band == 5 ? texelFetch(t[5], p, 0)\n"
+        "    : texelFetch(t[6], p, 0); }\n";
+    const char* blocks_fs =  // any 64 bits are a DXT1 block: colours from the position
+        "#version 430\n"
+        "out uvec2 o;\n"
+        "void main() { uvec2 p = uvec2(gl_FragCoord.xy);\n"
+        "  o = uvec2((p.x * 0x3A1Fu) ^ (p.y * 0x0451u << 16), 0x1B6C93E4u * (p.x + 3u * p.y + "
+        "1u)); }\n";
     fill = program(vs, fill_fs);
     fill_k = glGetUniformLocation(fill, "k");
     show = program(vs, show_fs);
     show_shift = glGetUniformLocation(show, "shift");
-    const GLint units[] = {0, 1, 2, 3, 4, 5};
-    glProgramUniform1iv(show, glGetUniformLocation(show, "t"), 6, units);
+    const GLint units[] = {0, 1, 2, 3, 4, 5, 6};
+    glProgramUniform1iv(show, glGetUniformLocation(show, "t"), 7, units);
     glGenVertexArrays(1, &vao);
     glBindVertexArray(vao);
     GLuint t[7];
@@ -588,6 +597,26 @@ struct CopyTargets {
     glDrawArrays(GL_TRIANGLES, 1, 3);
     glCopyImageSubData(drawn, GL_TEXTURE_2D, 0, 0, 0, 0, copy, GL_TEXTURE_2D, 0, 0, 0, 0, kT, kT,
                        1);
+    // DXT1 blocks drawn as RG32UI texels (GPU compression's last step), copied in.
+    GLuint blocks = 0, bfb = 0;
+    glGenTextures(1, &blocks);
+    glBindTexture(GL_TEXTURE_2D, blocks);
+    glTexStorage2D(GL_TEXTURE_2D, 1, GL_RG32UI, kT / 4, kT / 4);
+    glGenTextures(1, &dxt1);
+    glBindTexture(GL_TEXTURE_2D, dxt1);
+    glTexStorage2D(GL_TEXTURE_2D, 1, GL_COMPRESSED_RGB_S3TC_DXT1_EXT, kT, kT);
+    glGenFramebuffers(1, &bfb);
+    glBindFramebuffer(GL_FRAMEBUFFER, bfb);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, blocks, 0);
+    if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+      die("the block framebuffer is not complete");
+    glViewport(0, 0, kT / 4, kT / 4);
+    glUseProgram(program(vs, blocks_fs));
+    glDrawArrays(GL_TRIANGLE_STRIP, 0, 4);
+    glCopyImageSubData(blocks, GL_TEXTURE_2D, 0, 0, 0, 0, dxt1, GL_TEXTURE_2D, 0, 0, 0, 0, kT / 4,
+                       kT / 4, 1);
+    glUseProgram(fill);
+    glViewport(0, 0, kT, kT);
     // Stencil renderbuffers of 1, 4 and 16 bits: 0 cleared, 1 where a triangle was drawn.
     const GLenum formats[] = {GL_STENCIL_INDEX1, GL_STENCIL_INDEX4, GL_STENCIL_INDEX16};
     GLuint rb[3];
@@ -637,8 +666,8 @@ struct CopyTargets {
     glClear(GL_COLOR_BUFFER_BIT);
     glUseProgram(show);
     glUniform2f(show_shift, 0.03f * static_cast<float>(f % 33), 0);
-    const GLuint shown[] = {copied, part, copy, scol[0], scol[1], scol[2]};
-    for (int i = 0; i < 6; ++i) {
+    const GLuint shown[] = {copied, part, copy, scol[0], scol[1], scol[2], dxt1};
+    for (int i = 0; i < 7; ++i) {
       glActiveTexture(GL_TEXTURE0 + static_cast<GLenum>(i));
       glBindTexture(GL_TEXTURE_2D, shown[i]);
     }
