@@ -1180,56 +1180,175 @@ class Recorder {
     if (delRb) delRb(1, &sc.rb);
   }
 
+  // GLES (no glGetTexImage): 2D textures and (GLES 3) single-sample renderbuffers attached
+  // to a framebuffer of the shim's own and read with glReadPixels, in their transfer format
+  // where GL reads it: colour ones when it is the implementation's read format and type (or
+  // RGBA8's RGBA/UNSIGNED_BYTE, which GLES always reads), depth, depth-stencil and stencil
+  // ones with GL_NV_read_depth / _depth_stencil / _stencil. A texture is uploaded with
+  // glTexSubImage2D; a renderbuffer through a texture of its format blitted into it (GLES
+  // 3), as on desktop GL. Multisampled renderbuffers are left out (GLES cannot blit into
+  // them).
   size_t appendRenderTargetsGles(journal::Journal& journal, std::vector<uint8_t>& out, int major) {
     using PixelStorei = void (*)(unsigned, int);
     using BindTexture = void (*)(unsigned, unsigned);
     using GenFb = void (*)(int, unsigned*);
     using BindFb = void (*)(unsigned, unsigned);
     using FbTex = void (*)(unsigned, unsigned, unsigned, unsigned, int);
+    using FbRb = void (*)(unsigned, unsigned, unsigned, unsigned);
     using FbStatus = unsigned (*)(unsigned);
     using ReadPixels = void (*)(int, int, int, int, unsigned, unsigned, void*);
+    using GetStringi = const char* (*)(unsigned, unsigned);
+    using GetString = const char* (*)(unsigned);
     auto store = reinterpret_cast<PixelStorei>(realProc(gl::k_glPixelStorei));
     auto bindTex = reinterpret_cast<BindTexture>(realProc(gl::k_glBindTexture));
     auto gen = reinterpret_cast<GenFb>(realProc(gl::k_glGenFramebuffers));
     auto del = reinterpret_cast<GenFb>(realProc(gl::k_glDeleteFramebuffers));
     auto bindFb = reinterpret_cast<BindFb>(realProc(gl::k_glBindFramebuffer));
     auto attach = reinterpret_cast<FbTex>(realProc(gl::k_glFramebufferTexture2D));
+    auto attachRb = reinterpret_cast<FbRb>(realProc(gl::k_glFramebufferRenderbuffer));
     auto status = reinterpret_cast<FbStatus>(realProc(gl::k_glCheckFramebufferStatus));
     auto read = reinterpret_cast<ReadPixels>(realProc(gl::k_glReadPixels));
     auto targets = journal.renderTargets();
-    if (!store || !bindTex || !gen || !del || !bindFb || !attach || !status || !read ||
+    if (!store || !bindTex || !gen || !del || !bindFb || !attach || !attachRb || !status || !read ||
         targets.empty())
       return 0;
     auto geti = realGetInteger;
     if (major >= 3 && (geti(gl::kPixelUnpackBufferBinding) != 0 || geti(0x88ED) != 0)) return 0;
+    // Which of GL_NV_read_depth, _depth_stencil, _stencil the context has.
+    bool read_depth = false, read_depth_stencil = false, read_stencil = false;
+    auto note = [&](const char* e) {
+      if (!e) return;
+      read_depth = read_depth || std::strcmp(e, "GL_NV_read_depth") == 0;
+      read_depth_stencil = read_depth_stencil || std::strcmp(e, "GL_NV_read_depth_stencil") == 0;
+      read_stencil = read_stencil || std::strcmp(e, "GL_NV_read_stencil") == 0;
+    };
+    if (auto stri = reinterpret_cast<GetStringi>(realProc(gl::k_glGetStringi));
+        stri && major >= 3) {
+      const int n = geti(0x821D /* NUM_EXTENSIONS */);
+      for (int i = 0; i < n && i < 4096; ++i) note(stri(0x1F03, static_cast<unsigned>(i)));
+    } else if (auto str = reinterpret_cast<GetString>(realProc(gl::k_glGetString))) {
+      const char* all = str(0x1F03);
+      std::string list = all ? all : "";
+      size_t pos = 0;
+      while (pos < list.size()) {
+        size_t e = list.find(' ', pos);
+        if (e == std::string::npos) e = list.size();
+        note(list.substr(pos, e - pos).c_str());
+        pos = e + 1;
+      }
+    }
     auto rec = [&out](uint16_t id, std::initializer_list<uint32_t> fields,
                       std::span<const uint8_t> data = {},
                       bool with_data = false) { appendRecord(out, id, fields, data, with_data); };
-    // GLES 2 has only the alignment of the pixel store state (and one framebuffer binding).
-    int pack_align = geti(0x0D05), unpack_align = geti(gl::kUnpackAlignment);
+    // GLES 2 has only the alignment of the pixel store state (and one framebuffer binding);
+    // GLES 3 the row length and skips too.
+    const uint32_t pack[] = {0x0D05, 0x0D02, 0x0D04, 0x0D03};  // PACK_ALIGNMENT, ROW_LENGTH...
+    const uint32_t unpack[] = {gl::kUnpackAlignment, gl::kUnpackRowLength, gl::kUnpackSkipPixels,
+                               gl::kUnpackSkipRows};
+    const int stores = major >= 3 ? 4 : 1;
+    int saved_pack[4], saved_unpack[4];
+    for (int i = 0; i < stores; ++i) {
+      saved_pack[i] = geti(pack[i]);
+      saved_unpack[i] = geti(unpack[i]);
+      store(pack[i], i == 0 ? 1 : 0);
+      rec(gl::k_glPixelStorei, {unpack[i], static_cast<uint32_t>(i == 0 ? 1 : 0)});
+    }
     int draw_fb = geti(0x8CA6), read_fb = major >= 3 ? geti(0x8CAA) : draw_fb;
-    store(0x0D05, 1);
-    rec(gl::k_glPixelStorei, {gl::kUnpackAlignment, 1});
     unsigned fb = 0;
     gen(1, &fb);
     bindFb(0x8D40, fb);
     size_t n = 0;
     std::vector<uint8_t> px;
+    // The slave's side of renderbuffers: names made on the master (so the slave's name map
+    // has none of them in use), announced once, deleted on both sides at the end.
+    unsigned rb_fbs[2] = {0, 0}, rb_tex = 0;
+    bool rb_announced = false;
+    constexpr uint32_t kFb = 0x8D40, kTex2D = 0x0DE1, kRb = 0x8D41, kRead = 0x8CA8, kDraw = 0x8CA9,
+                       kScissor = 0x0C11;
     for (const auto& t : targets) {
-      // 2D RGBA8 textures: what glReadPixels can always read back on GLES.
-      if (t.target != 0x0DE1 || t.format != 0x1908 || t.type != 0x1401) continue;
-      attach(0x8D40, 0x8CE0, 0x0DE1, t.name, 0);
-      if (status(0x8D40) != 0x8CD5) continue;
-      px.assign(size_t{t.width} * t.height * 4, 0);
-      read(0, 0, static_cast<int>(t.width), static_cast<int>(t.height), 0x1908, 0x1401, px.data());
-      int was = geti(0x8069);
-      rec(gl::k_glBindTexture, {t.target, t.name});
-      rec(gl::k_glTexSubImage2D, {t.target, 0, 0, 0, t.width, t.height, t.format, t.type}, px,
+      const bool rb = t.target == kRb;
+      if (!(t.target == kTex2D || (rb && major >= 3 && t.samples == 0))) continue;
+      const bool depth = t.format == 0x1902, depth_stencil = t.format == 0x84F9,
+                 stencil = t.format == 0x1901, colour = !depth && !depth_stencil && !stencil;
+      if ((depth && !read_depth) || (depth_stencil && !read_depth_stencil) ||
+          (stencil && !read_stencil) || t.format == 0)
+        continue;
+      const uint32_t attachment = depth           ? 0x8D00u
+                                  : depth_stencil ? 0x821Au
+                                  : stencil       ? 0x8D20u
+                                                  : 0x8CE0u;
+      auto attachTarget = [&](uint32_t name) {
+        if (rb)
+          attachRb(kFb, attachment, kRb, name);
+        else
+          attach(kFb, attachment, kTex2D, name, 0);
+      };
+      attachTarget(t.name);
+      bool ok = status(kFb) == 0x8CD5;
+      // The format and type read and uploaded in: the texture's own upload's, else its
+      // internal format's transfer format (RGBA16F uploaded as FLOAT is read as HALF_FLOAT).
+      uint32_t fmt = t.format, type = t.type;
+      if (ok && colour && !(fmt == 0x1908 && type == 0x1401)) {
+        const auto rf = static_cast<uint32_t>(geti(0x8B9B)),  // IMPLEMENTATION_COLOR_READ_*
+            rt = static_cast<uint32_t>(geti(0x8B9A));
+        ok = major >= 3 && ((rf == fmt && rt == type) ||
+                            (journal::Journal::transferFormat(t.internal_format, &fmt, &type) &&
+                             rf == fmt && rt == type));
+      }
+      gl::UnpackState us;
+      us.alignment = 1;
+      const size_t bytes = gl::unpackedBytes(us, fmt, type, t.width, t.height, 1, false);
+      if (ok && bytes > 0 && bytes <= (size_t{256} << 20)) {
+        px.assign(bytes, 0);
+        read(0, 0, static_cast<int>(t.width), static_cast<int>(t.height), fmt, type, px.data());
+      } else {
+        ok = false;
+      }
+      attachTarget(0);
+      if (!ok) continue;
+      if (!rb) {
+        int was = geti(0x8069);
+        rec(gl::k_glBindTexture, {t.target, t.name});
+        rec(gl::k_glTexSubImage2D, {t.target, 0, 0, 0, t.width, t.height, fmt, type}, px, true);
+        rec(gl::k_glBindTexture, {t.target, static_cast<uint32_t>(was)});
+        ++n;
+        continue;
+      }
+      if (!rb_announced) {
+        gen(2, rb_fbs);
+        using GenTex = void (*)(int, unsigned*);
+        if (auto genTex = reinterpret_cast<GenTex>(realProc(gl::k_glGenTextures)))
+          genTex(1, &rb_tex);
+        if (!rb_fbs[0] || !rb_fbs[1] || !rb_tex) continue;
+        uint8_t fbs[8], tex[4];
+        std::memcpy(fbs, rb_fbs, 8);
+        std::memcpy(tex, &rb_tex, 4);
+        rec(gl::k_glGenFramebuffers, {2}, fbs, true);
+        rec(gl::k_glGenTextures, {1}, tex, true);
+        rb_announced = true;
+      }
+      const uint32_t mask = depth ? 0x100u : depth_stencil ? 0x500u : stencil ? 0x400u : 0x4000u;
+      const int was_tex = geti(0x8069);
+      const bool scissor = geti(kScissor) != 0;
+      rec(gl::k_glBindTexture, {kTex2D, rb_tex});
+      rec(gl::k_glTexImage2D,
+          {kTex2D, 0, stencil ? 0x8D48u : t.internal_format, t.width, t.height, 0, fmt, type}, px,
           true);
-      rec(gl::k_glBindTexture, {t.target, static_cast<uint32_t>(was)});
+      rec(gl::k_glBindFramebuffer, {kRead, rb_fbs[0]});
+      rec(gl::k_glFramebufferTexture2D, {kRead, attachment, kTex2D, rb_tex, 0});
+      rec(gl::k_glBindFramebuffer, {kDraw, rb_fbs[1]});
+      rec(gl::k_glFramebufferRenderbuffer, {kDraw, attachment, kRb, t.name});
+      if (scissor) rec(gl::k_glDisable, {kScissor});
+      rec(gl::k_glBlitFramebuffer,
+          {0, 0, t.width, t.height, 0, 0, t.width, t.height, mask, 0x2600 /* NEAREST */});
+      if (scissor) rec(gl::k_glEnable, {kScissor});
+      rec(gl::k_glFramebufferRenderbuffer, {kDraw, attachment, kRb, 0});
+      rec(gl::k_glFramebufferTexture2D, {kRead, attachment, kTex2D, 0, 0});
+      rec(gl::k_glBindFramebuffer, {kRead, static_cast<uint32_t>(read_fb)});
+      rec(gl::k_glBindFramebuffer, {kDraw, static_cast<uint32_t>(draw_fb)});
+      rec(gl::k_glBindTexture, {kTex2D, static_cast<uint32_t>(was_tex)});
       ++n;
     }
-    attach(0x8D40, 0x8CE0, 0x0DE1, 0, 0);
     if (major >= 3) {
       bindFb(0x8CA9, static_cast<unsigned>(draw_fb));
       bindFb(0x8CA8, static_cast<unsigned>(read_fb));
@@ -1237,8 +1356,21 @@ class Recorder {
       bindFb(0x8D40, static_cast<unsigned>(draw_fb));
     }
     del(1, &fb);
-    store(0x0D05, pack_align);
-    rec(gl::k_glPixelStorei, {gl::kUnpackAlignment, static_cast<uint32_t>(unpack_align)});
+    if (rb_announced) {
+      uint8_t fbs[8], tex[4];
+      std::memcpy(fbs, rb_fbs, 8);
+      std::memcpy(tex, &rb_tex, 4);
+      rec(gl::k_glDeleteFramebuffers, {2}, fbs, true);
+      rec(gl::k_glDeleteTextures, {1}, tex, true);
+    }
+    if (rb_fbs[0] || rb_fbs[1]) del(2, rb_fbs);
+    using DelTex = void (*)(int, const unsigned*);
+    if (auto delTex = reinterpret_cast<DelTex>(realProc(gl::k_glDeleteTextures)); delTex && rb_tex)
+      delTex(1, &rb_tex);
+    for (int i = 0; i < stores; ++i) {
+      store(pack[i], saved_pack[i]);
+      rec(gl::k_glPixelStorei, {unpack[i], static_cast<uint32_t>(saved_unpack[i])});
+    }
     return n;
   }
 

@@ -18,7 +18,12 @@
 # With journal_gaps copy-targets (e2e.late_join_copy_targets): a texture defined by
 # glCopyTexImage2D from the window, one written in part by glCopyTexSubImage2D, a
 # framebuffer texture and the texture glCopyImageSubData copied it into, STENCIL_INDEX1/4/16
-# renderbuffers and the three textures drawn through them every frame: 10 targets.
+# renderbuffers, the three textures drawn through them every frame, an RG32UI texture drawn
+# into and the DXT1 texture glCopyImageSubData copies it into: 12 targets. With
+# tests/e2e/journal_gaps_gles gles-targets (e2e.late_join_gles_targets, GLES 3.2): RG8,
+# RGBA16F, R11F_G11F_B10F and DEPTH24_STENCIL8 textures, RGBA8 and DEPTH24_STENCIL8
+# renderbuffers drawn once, and the three textures drawn through or blitted from them every
+# frame: 9 targets.
 # Usage: late_join_targets.sh SHIM_SO GLCAVE_SLAVE GLCAVE GL_FEATURES [MODE TARGETS OCTET PORT]
 set -euo pipefail
 shim=$1
