@@ -2246,16 +2246,27 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
         // Push and pop in one call: what the pop restores was not changed by the call, so
         // the writes of it since the push are not the call's effect.
         call_cuts[s.cut].cancelled = true;
-        for (const CallCut& k : call_cuts)  // (a split inside the filtered range: not done)
-          if (!k.cancelled && k.at > s.acc_at) call_failed = true;
         std::unordered_set<Res, ResHash> back(restored.begin(), restored.end());
+        // Positions after the filter: where the accesses from s.acc_at on move to, for the
+        // cuts and open scopes of the other kind inside the range (a glPushMatrix left open,
+        // or a pop of an earlier push, between this glPushAttrib and its pop: the call is
+        // still split there).
+        std::vector<size_t> moved_to(e.acc.size() - s.acc_at + 1);
         size_t w = s.acc_at;
         for (size_t i = s.acc_at; i < e.acc.size(); ++i) {
+          moved_to[i - s.acc_at] = w;
           const Access& a = e.acc[i];
           const bool write = a.mode == Mode::kWriteFull || a.mode == Mode::kWritePart;
           if (write && back.count(a.res)) continue;
           e.acc[w++] = a;
         }
+        moved_to.back() = w;
+        auto remap = [&](size_t& pos) {
+          if (pos > s.acc_at && pos - s.acc_at < moved_to.size()) pos = moved_to[pos - s.acc_at];
+        };
+        for (CallCut& k : call_cuts) remap(k.at);
+        for (Scope& o : c.scopes)
+          if (o.in_call) remap(o.acc_at);
         e.acc.resize(w);
         for (const Res& r : restored) {
           call_written.erase(r);

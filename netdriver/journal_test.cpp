@@ -2382,3 +2382,54 @@ TEST(Journal, CompressedTexturesWrittenByCopiesAreReadBackCompressed) {
     }
   }
 }
+
+TEST(JournalCalls, ACallWhosePushesOfBothKindsCrossIsRebuilt) {
+  // One glCallLists whose lists push an attribute scope and then a matrix, and pop the
+  // attribute scope while the matrix push is still open (popped after the join); and one
+  // that pops a matrix pushed before the call while its own attribute push is open.
+  Stream d;
+  d.cmd("glNewList").i(10).i(0x1300);
+  d.cmd("glPushAttrib").i(0x2000);  // GL_ENABLE_BIT
+  d.cmd("glEnable").i(0x0B50);      // lighting: restored (off) by the pop
+  d.cmd("glPushMatrix");
+  d.cmd("glTranslatef").f(5).f(0).f(0);
+  d.cmd("glEndList");
+  d.cmd("glNewList").i(11).i(0x1300);
+  d.cmd("glPopAttrib");
+  d.cmd("glShadeModel").i(0x1D00);  // after the pop: lasts
+  d.cmd("glTranslatef").f(0).f(2).f(0);
+  d.cmd("glEndList");
+  d.cmd("glNewList").i(12).i(0x1300);
+  d.cmd("glPushAttrib").i(0x2000);
+  d.cmd("glEnable").i(0x0B71);  // depth test: restored (off)
+  d.cmd("glTranslatef").f(0).f(0).f(3);
+  d.cmd("glPopMatrix");  // the program's push, made before the call
+  d.cmd("glScalef").f(2).f(2).f(2);
+  d.cmd("glPopAttrib");
+  d.cmd("glEndList");
+  const auto defs = d.take();
+  Stream s;
+  s.cmd("glTranslatef").f(1).f(0).f(0);
+  s.cmd("glCallLists").i(2).i(0x1401).p({10, 11});
+  Stream rest;
+  rest.cmd("glTranslatef").f(0).f(4).f(0);
+  rest.cmd("glPopMatrix");  // the push list 10 left open
+  auto calls = s.take();
+  Model m;
+  m.runAll(started());
+  m.runAll(defs);
+  m.runAll(calls);
+  EXPECT_FALSE(m.enabled[0x0B50]);
+  EXPECT_EQ(m.shade, 0x1D00u);
+  auto l = checkJoin({started(), defs, calls}, rest.take());
+  EXPECT_EQ(count(l, "glCallLists"), 1u);
+  Stream t;
+  t.cmd("glTranslatef").f(1).f(0).f(0);
+  t.cmd("glPushMatrix");
+  t.cmd("glTranslatef").f(7).f(0).f(0);
+  t.cmd("glCallLists").i(1).i(0x1401).p({12});
+  Stream after;
+  after.cmd("glTranslatef").f(0).f(1).f(0);
+  auto l2 = checkJoin({started(), defs, t.take()}, after.take());
+  EXPECT_EQ(count(l2, "glCallLists"), 1u);
+}
