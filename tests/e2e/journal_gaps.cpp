@@ -10,7 +10,9 @@
 //                  pop them later: a scale pushed by a call in frame 1 lasts until a call pops
 //                  it in frame 20; lighting enabled inside a glPushAttrib(GL_ENABLE_BIT) of
 //                  frame 2 until a list pops it in frame 24; every frame a list pushes and
-//                  translates and another pops around the drawing.
+//                  translates and another pops around the drawing; in frame 3 one
+//                  glCallLists pushes an attribute scope and a matrix, pops the attribute
+//                  scope and leaves the matrix pushed (rotated) until frame 27 pops it.
 //   share-group    a texture, a buffer and a display list made in context 1; context 2,
 //                  sharing its objects, is made and current, context 1 is destroyed, and
 //                  context 2 draws with them every frame (issue 9 gap b).
@@ -148,7 +150,7 @@ struct OrphanBuffer {
 
 // Display lists whose calls cross push/pop scopes (issue 9 gap a).
 struct ListScopes {
-  enum : GLuint { kPushScale = 1, kPop, kPushMove, kPopAttrib, kQuad };
+  enum : GLuint { kPushScale = 1, kPop, kPushMove, kPopAttrib, kQuad, kCrossPush, kCrossPop };
   void setup() {
     glNewList(kPushScale, GL_COMPILE);
     glPushMatrix();
@@ -164,6 +166,16 @@ struct ListScopes {
     glNewList(kPopAttrib, GL_COMPILE);
     glColor3f(0.2f, 0.9f, 0.4f);
     glPopAttrib();
+    glEndList();
+    glNewList(kCrossPush, GL_COMPILE);  // scopes of both kinds, crossing within one call
+    glPushAttrib(GL_ENABLE_BIT);
+    glDisable(GL_LIGHT0);
+    glPushMatrix();
+    glRotatef(20, 0, 0, 1);
+    glEndList();
+    glNewList(kCrossPop, GL_COMPILE);
+    glPopAttrib();
+    glTranslatef(0.1f, 0, 0);
     glEndList();
     glNewList(kQuad, GL_COMPILE);
     glBegin(GL_QUADS);
@@ -186,6 +198,11 @@ struct ListScopes {
       glPushAttrib(GL_ENABLE_BIT);  // popped by a list in frame 24
       glEnable(GL_LIGHTING);
     }
+    if (f == 3) {
+      const GLuint cross[] = {kCrossPush, kCrossPop};
+      glCallLists(2, GL_UNSIGNED_INT, cross);
+    }
+    if (f == 27) glPopMatrix();
     if (f == 20) glCallList(kPop);
     if (f == 24) glCallList(kPopAttrib);
     glClearColor(0.05f * static_cast<float>(f % 10), 0.1f, 0.2f, 1);

@@ -8,7 +8,9 @@
 #     drawn with in every frame; joined at frame 5.
 #   list-scopes: a call leaving a glPushMatrix open (frame 2, popped by a call in frame 21),
 #     a glPushAttrib of the program popped by a call (frame 3 to 25), a push and a pop by
-#     two calls every frame; joined inside both scopes (5), inside one (22) and after (30).
+#     two calls every frame, and one glCallLists (frame 4) whose lists push an attribute
+#     scope and a matrix and pop the attribute scope, the matrix popped in frame 28; joined
+#     inside all three scopes (5), inside two (22) and after (30).
 #   share-group: a texture, a buffer and a list made in a context that is then destroyed,
 #     drawn with by the context sharing them; joined at frame 5.
 # Usage: journal_gaps.sh GLCAVE JOURNAL_GAPS
