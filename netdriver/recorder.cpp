@@ -1180,8 +1180,10 @@ class Recorder {
     if (delRb) delRb(1, &sc.rb);
   }
 
-  // GLES (no glGetTexImage): 2D textures and (GLES 3) single-sample renderbuffers attached
-  // to a framebuffer of the shim's own and read with glReadPixels, in their transfer format
+  // GLES (no glGetTexImage): 2D and cube-map textures, (GLES 3) every level of them and 2D
+  // array, 3D and cube-map array textures layer by layer, and (GLES 3) single-sample
+  // renderbuffers attached to a framebuffer of the shim's own and read with glReadPixels, in
+  // their transfer format
   // where GL reads it: colour ones when it is the implementation's read format and type (or
   // RGBA8's RGBA/UNSIGNED_BYTE, which GLES always reads), depth, depth-stencil and stencil
   // ones with GL_NV_read_depth / _depth_stencil / _stencil. A texture is uploaded with
@@ -1206,6 +1208,8 @@ class Recorder {
     auto bindFb = reinterpret_cast<BindFb>(realProc(gl::k_glBindFramebuffer));
     auto attach = reinterpret_cast<FbTex>(realProc(gl::k_glFramebufferTexture2D));
     auto attachRb = reinterpret_cast<FbRb>(realProc(gl::k_glFramebufferRenderbuffer));
+    using FbLayer = void (*)(unsigned, unsigned, unsigned, int, int);
+    auto fbLayer = reinterpret_cast<FbLayer>(realProc(gl::k_glFramebufferTextureLayer));
     auto status = reinterpret_cast<FbStatus>(realProc(gl::k_glCheckFramebufferStatus));
     auto read = reinterpret_cast<ReadPixels>(realProc(gl::k_glReadPixels));
     auto targets = journal.renderTargets();
@@ -1266,8 +1270,12 @@ class Recorder {
     constexpr uint32_t kFb = 0x8D40, kTex2D = 0x0DE1, kRb = 0x8D41, kRead = 0x8CA8, kDraw = 0x8CA9,
                        kScissor = 0x0C11;
     for (const auto& t : targets) {
-      const bool rb = t.target == kRb;
-      if (!(t.target == kTex2D || (rb && major >= 3 && t.samples == 0))) continue;
+      const bool rb = t.target == kRb, cube = t.target == 0x8513,
+                 layered = t.target == 0x8C1A || t.target == 0x806F || t.target == 0x9009;
+      if (!(t.target == kTex2D || cube || (major >= 3 && layered) ||
+            (rb && major >= 3 && t.samples == 0)))
+        continue;
+      if (layered && !fbLayer) continue;
       const bool depth = t.format == 0x1902, depth_stencil = t.format == 0x84F9,
                  stencil = t.format == 0x1901, colour = !depth && !depth_stencil && !stencil;
       if ((depth && !read_depth) || (depth_stencil && !read_depth_stencil) ||
@@ -1277,13 +1285,18 @@ class Recorder {
                                   : depth_stencil ? 0x821Au
                                   : stencil       ? 0x8D20u
                                                   : 0x8CE0u;
-      auto attachTarget = [&](uint32_t name) {
+      // Attaches (name) or detaches (0) image `image` (a cube face or the texture's target)
+      // of level `level`, layer `layer` of an array or 3D texture.
+      auto attachImage = [&](uint32_t name, uint32_t image, uint32_t level, uint32_t layer) {
         if (rb)
           attachRb(kFb, attachment, kRb, name);
+        else if (layered)
+          fbLayer(kFb, attachment, name, static_cast<int>(level), static_cast<int>(layer));
         else
-          attach(kFb, attachment, kTex2D, name, 0);
+          attach(kFb, attachment, image, name, static_cast<int>(level));
       };
-      attachTarget(t.name);
+      const uint32_t first = cube ? 0x8515u : t.target;
+      attachImage(t.name, first, 0, 0);
       bool ok = status(kFb) == 0x8CD5;
       // The format and type read and uploaded in: the texture's own upload's, else its
       // internal format's transfer format (RGBA16F uploaded as FLOAT is read as HALF_FLOAT).
@@ -1297,23 +1310,67 @@ class Recorder {
       }
       gl::UnpackState us;
       us.alignment = 1;
+      // Reads the attached image (w x h) into `into` at byte `at`.
+      auto readImage = [&](uint32_t w, uint32_t h, size_t at) {
+        read(0, 0, static_cast<int>(w), static_cast<int>(h), fmt, type, px.data() + at);
+      };
+      if (!rb) {
+        // Every level that attaches (GLES 3; GLES 2 renders into level 0 only), each face or
+        // layer: glTexSubImage2D per image, one glTexSubImage3D per level of an array or 3D.
+        uint32_t binding = t.target == kTex2D   ? 0x8069u
+                           : cube               ? 0x8514u
+                           : t.target == 0x8C1A ? 0x8C1Du
+                           : t.target == 0x806F ? 0x806Au
+                                                : 0x900Au;
+        const int was = geti(binding);
+        size_t uploads = 0;
+        const uint32_t levels = ok ? (major >= 3 ? std::min(t.levels, 16u) : 1u) : 0u;
+        for (uint32_t level = 0; level < levels; ++level) {
+          const uint32_t w = std::max(1u, t.width >> level), h = std::max(1u, t.height >> level);
+          const uint32_t images = cube                 ? 6u
+                                  : t.target == 0x806F ? std::max(1u, t.depth >> level)
+                                  : layered            ? t.depth
+                                                       : 1u;
+          const size_t one = gl::unpackedBytes(us, fmt, type, w, h, 1, false);
+          if (one == 0 || one * images > (size_t{256} << 20)) continue;
+          px.assign(layered ? one * images : one, 0);
+          bool all = true;
+          for (uint32_t i = 0; i < images && all; ++i) {
+            const uint32_t image = cube ? 0x8515u + i : t.target;
+            attachImage(t.name, image, level, i);
+            if (status(kFb) != 0x8CD5) {
+              all = false;
+              break;
+            }
+            readImage(w, h, layered ? one * i : 0);
+            if (layered) continue;
+            if (uploads == 0) rec(gl::k_glBindTexture, {t.target, t.name});
+            rec(gl::k_glTexSubImage2D, {image, level, 0, 0, w, h, fmt, type}, px, true);
+            ++uploads;
+          }
+          if (layered && all) {
+            if (uploads == 0) rec(gl::k_glBindTexture, {t.target, t.name});
+            rec(gl::k_glTexSubImage3D, {t.target, level, 0, 0, 0, w, h, images, fmt, type}, px,
+                true);
+            ++uploads;
+          }
+        }
+        attachImage(0, first, 0, 0);
+        if (uploads) {
+          rec(gl::k_glBindTexture, {t.target, static_cast<uint32_t>(was)});
+          ++n;
+        }
+        continue;
+      }
       const size_t bytes = gl::unpackedBytes(us, fmt, type, t.width, t.height, 1, false);
       if (ok && bytes > 0 && bytes <= (size_t{256} << 20)) {
         px.assign(bytes, 0);
-        read(0, 0, static_cast<int>(t.width), static_cast<int>(t.height), fmt, type, px.data());
+        readImage(t.width, t.height, 0);
       } else {
         ok = false;
       }
-      attachTarget(0);
+      attachImage(0, first, 0, 0);
       if (!ok) continue;
-      if (!rb) {
-        int was = geti(0x8069);
-        rec(gl::k_glBindTexture, {t.target, t.name});
-        rec(gl::k_glTexSubImage2D, {t.target, 0, 0, 0, t.width, t.height, fmt, type}, px, true);
-        rec(gl::k_glBindTexture, {t.target, static_cast<uint32_t>(was)});
-        ++n;
-        continue;
-      }
       if (!rb_announced) {
         gen(2, rb_fbs);
         using GenTex = void (*)(int, unsigned*);

@@ -209,8 +209,8 @@ if(JOURNAL_GAPS_GL_FOUND)
                        LABELS "e2e" TIMEOUT 200 SKIP_RETURN_CODE 77)
 endif()
 # GLES render targets that are not 2D RGBA8 textures (RG8, RGBA16F, R11F_G11F_B10F,
-# depth-stencil textures, colour and depth-stencil renderbuffers) read back for a late
-# joiner (issue 9).
+# depth-stencil textures, colour and depth-stencil renderbuffers, cube maps, a depth 2D
+# array, a mip level) read back for a late joiner (issue 9).
 pkg_check_modules(JOURNAL_GAPS_GLES IMPORTED_TARGET egl glesv2 x11)
 if(JOURNAL_GAPS_GLES_FOUND)
   add_executable(journal_gaps_gles journal_gaps_gles.cpp)
@@ -218,7 +218,7 @@ if(JOURNAL_GAPS_GLES_FOUND)
   add_test(NAME e2e.late_join_gles_targets
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/late_join_targets.sh $<TARGET_FILE:glcave_netdriver>
                    $<TARGET_FILE:glcave-slave> $<TARGET_FILE:glcave> $<TARGET_FILE:journal_gaps_gles>
-                   gles-targets 9 72 47270)
+                   gles-targets 12 72 47270)
   set_tests_properties(e2e.late_join_gles_targets PROPERTIES
                        LABELS "e2e" TIMEOUT 200 SKIP_RETURN_CODE 77)
 endif()

@@ -8,7 +8,9 @@
 //     and DEPTH24_STENCIL8 renderbuffers, drawn into once (a triangle with varying depth,
 //     stencil 0x5A under it); every frame draws through each depth-stencil attachment into a
 //     texture of its own (depth test against a depth that changes with the frame, stencil
-//     EQUAL), blits the colour renderbuffer into a texture and shows all six on the window.
+//     EQUAL), blits the colour renderbuffer into a texture and shows all six on the window;
+//     and a cube map's faces, both layers of a DEPTH_COMPONENT24 2D array and level 1 of a
+//     2-level RGBA8 texture drawn once, shown every frame too.
 //
 // 64x64 EGL window. Exit 0 after FRAMES swaps, 2 on a bad argument, 1 when GLES lacks what
 // it needs or glGetError reports an error.
@@ -56,6 +58,7 @@ struct GlesTargets {
   GLuint rg8 = 0, half = 0, r11 = 0, ds_tex = 0, col_rb = 0, ds_rb = 0;
   GLuint through_tex = 0, through_rb = 0, blitted = 0;
   GLuint fb_tex = 0, fb_rb = 0, fb_through_tex = 0, fb_through_rb = 0, fb_blit = 0;
+  GLuint cube = 0, depth_array = 0, mips = 0;
   GLuint fill = 0, show = 0, vao = 0;
   GLint fill_z = -1, fill_k = -1, show_shift = -1;
   void setup() {
@@ -75,12 +78,16 @@ struct GlesTargets {
     const char* show_fs =
         "#version 300 es\n"
         "precision highp float; in vec2 uv; out vec4 o; uniform vec2 shift;\n"
-        "uniform sampler2D t0, t1, t2, t3, t4, t5;\n"
+        "uniform sampler2D t0, t1, t2, t3, t4, t5, t8; uniform samplerCube t6;\n"
+        "uniform highp sampler2DArray t7;\n"
         "void main() { vec2 q = fract(uv + shift); ivec2 p = ivec2(q * 32.0);\n"
-        "  int band = int(q.y * 6.0);\n"
+        "  int band = int(q.y * 9.0);\n"
         "  vec4 c = band == 0 ? texelFetch(t0, p, 0) : band == 1 ? texelFetch(t1, p, 0)\n"
         "    : band == 2 ? texelFetch(t2, p, 0) : band == 3 ? texelFetch(t3, p, 0)\n"
-        "    : band == 4 ? texelFetch(t4, p, 0) : texelFetch(t5, p, 0);\n"
+        "    : band == 4 ? texelFetch(t4, p, 0) : band == 5 ? texelFetch(t5, p, 0)\n"
+        "    : band == 6 ? texture(t6, vec3(q * 2.0 - 1.0, q.x > 0.5 ? 1.0 : -1.0).zxy)\n"
+        "    : band == 7 ? vec4(texelFetch(t7, ivec3(p, p.x & 1), 0).r)\n"
+        "    : texelFetch(t8, p / 2, 1);\n"
         "  o = vec4(fract(abs(c.rgb)), 1.0); }\n";
     fill = program(vs, fill_fs);
     fill_z = glGetUniformLocation(fill, "z");
@@ -88,8 +95,8 @@ struct GlesTargets {
     show = program(vs, show_fs);
     show_shift = glGetUniformLocation(show, "shift");
     glUseProgram(show);
-    const char* names[] = {"t0", "t1", "t2", "t3", "t4", "t5"};
-    for (int i = 0; i < 6; ++i) glUniform1i(glGetUniformLocation(show, names[i]), i);
+    const char* names[] = {"t0", "t1", "t2", "t3", "t4", "t5", "t6", "t7", "t8"};
+    for (int i = 0; i < 9; ++i) glUniform1i(glGetUniformLocation(show, names[i]), i);
     glUniform1f(glGetUniformLocation(show, "z"), 0.0f);
     glGenVertexArrays(1, &vao);
     glBindVertexArray(vao);
@@ -163,6 +170,56 @@ struct GlesTargets {
     glBindFramebuffer(GL_FRAMEBUFFER, fb_blit);
     glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, blitted, 0);
     complete("the blit framebuffer");
+    glDisable(GL_STENCIL_TEST);
+    // A cube map's six faces, a depth 2D array's two layers and a texture's level 1.
+    GLuint more[3];
+    glGenTextures(3, more);
+    cube = more[0];
+    depth_array = more[1];
+    mips = more[2];
+    glBindTexture(GL_TEXTURE_CUBE_MAP, cube);
+    glTexStorage2D(GL_TEXTURE_CUBE_MAP, 1, GL_RGBA8, kT, kT);
+    glBindTexture(GL_TEXTURE_2D_ARRAY, depth_array);
+    glTexStorage3D(GL_TEXTURE_2D_ARRAY, 1, GL_DEPTH_COMPONENT24, kT, kT, 2);
+    glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    glBindTexture(GL_TEXTURE_2D, mips);
+    glTexStorage2D(GL_TEXTURE_2D, 2, GL_RGBA8, kT, kT);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST_MIPMAP_NEAREST);
+    GLuint fb_more = 0;
+    glGenFramebuffers(1, &fb_more);
+    glBindFramebuffer(GL_FRAMEBUFFER, fb_more);
+    const GLenum one[] = {GL_COLOR_ATTACHMENT0};
+    glDrawBuffers(1, one);
+    for (int face = 0; face < 6; ++face) {
+      glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0,
+                             GL_TEXTURE_CUBE_MAP_POSITIVE_X + static_cast<GLenum>(face), cube, 0);
+      complete("the cube-map framebuffer");
+      glClearColor(0.15f * static_cast<float>(face), 0.5f, 0.2f, 1);
+      glClear(GL_COLOR_BUFFER_BIT);
+      glUniform1f(fill_k, 0.1f * static_cast<float>(face + 1));
+      glDrawArrays(GL_TRIANGLES, face & 1, 3);
+    }
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, mips, 1);
+    complete("the level-1 framebuffer");
+    glViewport(0, 0, kT / 2, kT / 2);
+    glClearColor(0.7f, 0.2f, 0.5f, 1);
+    glClear(GL_COLOR_BUFFER_BIT);
+    glUniform1f(fill_k, 0.6f);
+    glDrawArrays(GL_TRIANGLES, 1, 3);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, 0, 0);
+    glViewport(0, 0, kT, kT);
+    glDepthFunc(GL_ALWAYS);
+    for (int layer = 0; layer < 2; ++layer) {
+      glFramebufferTextureLayer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, depth_array, 0, layer);
+      complete("the depth array framebuffer");
+      glClearDepthf(0.25f + 0.5f * static_cast<float>(layer));
+      glClear(GL_DEPTH_BUFFER_BIT);
+      glUniform1f(fill_z, -0.6f + 0.5f * static_cast<float>(layer));
+      glDrawArrays(GL_TRIANGLES, layer, 3);
+    }
+    glDepthFunc(GL_LESS);
+    glEnable(GL_STENCIL_TEST);
     glStencilFunc(GL_EQUAL, 0x5A, 0xFF);
     glStencilOp(GL_KEEP, GL_KEEP, GL_KEEP);
     glDepthMask(GL_FALSE);
@@ -201,6 +258,12 @@ struct GlesTargets {
       glActiveTexture(GL_TEXTURE0 + static_cast<GLenum>(i));
       glBindTexture(GL_TEXTURE_2D, shown[i]);
     }
+    glActiveTexture(GL_TEXTURE6);
+    glBindTexture(GL_TEXTURE_CUBE_MAP, cube);
+    glActiveTexture(GL_TEXTURE7);
+    glBindTexture(GL_TEXTURE_2D_ARRAY, depth_array);
+    glActiveTexture(GL_TEXTURE8);
+    glBindTexture(GL_TEXTURE_2D, mips);
     glActiveTexture(GL_TEXTURE0);
     glDrawArrays(GL_TRIANGLE_STRIP, 0, 4);
   }

@@ -22,8 +22,8 @@
 # into and the DXT1 texture glCopyImageSubData copies it into: 12 targets. With
 # tests/e2e/journal_gaps_gles gles-targets (e2e.late_join_gles_targets, GLES 3.2): RG8,
 # RGBA16F, R11F_G11F_B10F and DEPTH24_STENCIL8 textures, RGBA8 and DEPTH24_STENCIL8
-# renderbuffers drawn once, and the three textures drawn through or blitted from them every
-# frame: 9 targets.
+# renderbuffers, a cube map's faces, a depth 2D array's layers and a texture's level 1 drawn
+# once, and the three textures drawn through or blitted from them every frame: 12 targets.
 # Usage: late_join_targets.sh SHIM_SO GLCAVE_SLAVE GLCAVE GL_FEATURES [MODE TARGETS OCTET PORT]
 set -euo pipefail
 shim=$1
