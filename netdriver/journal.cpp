@@ -1279,6 +1279,8 @@ struct Journal::Impl {
     // Buffers deleted while a vertex array that is not bound points at them: the name is
     // gone, the storage lives (alive) until no vertex array refers to it (releaseHeld).
     bool vao_held = false;
+    // A context's default object (texture 0 of a target): `space` is the context.
+    bool is_default = false;
   };
   struct Scope {  // an open glPushMatrix / glPushAttrib
     uint64_t seq;
@@ -1405,6 +1407,8 @@ struct Journal::Impl {
     if (it != c.defaults.end()) return it->second;
     uint32_t id = newIdentity(kind);
     c.defaults[k] = id;
+    ids[id].is_default = true;
+    ids[id].space = cur;
     return id;
   }
   static uint8_t kindIndex(const char* name) {
@@ -3275,8 +3279,10 @@ std::vector<Journal::RenderTarget> Journal::renderTargets() const {
   uint32_t space = c == m.ctxs.end() ? m.cur : c->second.share;
   for (size_t i = 1; i < m.ids.size(); ++i) {
     const Impl::Identity& d = m.ids[i];
+    // (A default texture, name 0, only for its own context: glCopyTexImage2D with no texture
+    // bound.)
     if (!d.alive || (d.kind != m.kTex && d.kind != m.kRb) || !d.render_target || !d.def_target ||
-        !d.name || d.space != space || !d.w || !d.h || !d.depth)
+        (d.is_default ? d.space != m.cur : !d.name || d.space != space) || !d.w || !d.h || !d.depth)
       continue;
     if (d.def_target == kCubeMap && d.cube_faces != 0x3F) continue;  // not every face defined
     out.push_back(

@@ -2433,3 +2433,24 @@ TEST(JournalCalls, ACallWhosePushesOfBothKindsCrossIsRebuilt) {
   auto l2 = checkJoin({started(), defs, t.take()}, after.take());
   EXPECT_EQ(count(l2, "glCallLists"), 1u);
 }
+
+TEST(Journal, ADefaultTextureCopiedIntoIsReadBackInItsOwnContext) {
+  // glCopyTexImage2D with no texture bound defines the context's default 2D texture (name
+  // 0): listed as a render target while that context is current, not for another context.
+  Stream s;
+  start(s);
+  s.cmd("glCopyTexImage2D").i(kTex2D).i(0).i(kRGBA).i(0).i(0).i(16).i(16).i(0);
+  journal::Journal j;
+  ASSERT_TRUE(j.add(s.take()));
+  j.endFrame(1);
+  auto targets = j.renderTargets();
+  ASSERT_EQ(targets.size(), 1u);
+  EXPECT_EQ(targets[0].name, 0u);
+  EXPECT_EQ(targets[0].target, kTex2D);
+  EXPECT_EQ(targets[0].width, 16u);
+  Stream other;
+  other.special(nd::kRecContextCreate, {2, 0}).special(nd::kRecMakeCurrent, {2});
+  ASSERT_TRUE(j.add(other.take()));
+  j.endFrame(2);
+  EXPECT_TRUE(j.renderTargets().empty());
+}

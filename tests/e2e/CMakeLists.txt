@@ -204,7 +204,7 @@ if(JOURNAL_GAPS_GL_FOUND)
   add_test(NAME e2e.late_join_copy_targets
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/late_join_targets.sh $<TARGET_FILE:glcave_netdriver>
                    $<TARGET_FILE:glcave-slave> $<TARGET_FILE:glcave> $<TARGET_FILE:journal_gaps>
-                   copy-targets 12 72 47250)
+                   copy-targets 13 72 47250)
   set_tests_properties(e2e.late_join_copy_targets PROPERTIES
                        LABELS "e2e" TIMEOUT 200 SKIP_RETURN_CODE 77)
 endif()

@@ -26,13 +26,14 @@
 //                  stencil into a texture, resolves the samples into two others, and shows
 //                  all five on the window.
 //   copy-targets   before frame 0: a picture drawn on the window copied into a texture by
-//                  glCopyTexImage2D and into part of another by glCopyTexSubImage2D, a
+//                  glCopyTexImage2D, into part of another by glCopyTexSubImage2D and into
+//                  the default texture (none bound) by glCopyTexImage2D, a
 //                  framebuffer texture drawn into and copied by glCopyImageSubData into a
 //                  texture never attached, an RG32UI texture drawn into and copied block
 //                  for texel into a DXT1 texture by glCopyImageSubData, and
 //                  STENCIL_INDEX1, STENCIL_INDEX4 and STENCIL_INDEX16 renderbuffers drawn
 //                  into; every frame draws through the three stencils into three textures
-//                  and shows all seven on the window.
+//                  and shows all eight on the window.
 //
 // 64x64 GLX window, the picture changing every frame. Exit 0 after FRAMES swaps, 2 on a bad
 // argument, 1 when GL lacks what the mode needs or glGetError reports an error.
@@ -557,13 +558,13 @@ struct CopyTargets {
         "void main() { o = vec4(uv.x, k, 1.0 - uv.y * k, 1.0); }\n";
     const char* show_fs =
         "#version 430\n"
-        "in vec2 uv; out vec4 o; uniform vec2 shift; layout(binding = 0) uniform sampler2D t[7];\n"
+        "in vec2 uv; out vec4 o; uniform vec2 shift; layout(binding = 0) uniform sampler2D t[8];\n"
         "void main() { vec2 q = fract(uv + shift); ivec2 p = ivec2(q * 32.0);\n"
-        "  int band = int(q.y * 7.0);\n"
+        "  int band = int(q.y * 8.0);\n"
         "  o = band == 0 ? texelFetch(t[0], p, 0) : band == 1 ? texelFetch(t[1], p, 0)\n"
         "    : band == 2 ? texelFetch(t[2], p, 0) : band == 3 ? texelFetch(t[3], p, 0)\n"
         "    : band == 4 ? texelFetch(t[4], p, 0) : band == 5 ? texelFetch(t[5], p, 0)\n"
-        "    : texelFetch(t[6], p, 0); }\n";
+        "    : band == 6 ? texelFetch(t[6], p, 0) : texelFetch(t[7], p, 0); }\n";
     const char* blocks_fs =  // any 64 bits are a DXT1 block: colours from the position
         "#version 430\n"
         "out uvec2 o;\n"
@@ -574,8 +575,8 @@ struct CopyTargets {
     fill_k = glGetUniformLocation(fill, "k");
     show = program(vs, show_fs);
     show_shift = glGetUniformLocation(show, "shift");
-    const GLint units[] = {0, 1, 2, 3, 4, 5, 6};
-    glProgramUniform1iv(show, glGetUniformLocation(show, "t"), 7, units);
+    const GLint units[] = {0, 1, 2, 3, 4, 5, 6, 7};
+    glProgramUniform1iv(show, glGetUniformLocation(show, "t"), 8, units);
     glGenVertexArrays(1, &vao);
     glBindVertexArray(vao);
     GLuint t[7];
@@ -596,6 +597,9 @@ struct CopyTargets {
     glBindTexture(GL_TEXTURE_2D, part);
     glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, kT, kT, 0, GL_RGBA, GL_UNSIGNED_BYTE, grey.data());
     glCopyTexSubImage2D(GL_TEXTURE_2D, 0, 4, 8, 20, 16, 20, 12);
+    glBindTexture(GL_TEXTURE_2D, 0);  // and into the default texture (no texture bound)
+    glCopyTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, 24, 20, kT, kT, 0);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
     // A framebuffer texture drawn into, copied into one never attached.
     glBindTexture(GL_TEXTURE_2D, drawn);
     glTexStorage2D(GL_TEXTURE_2D, 1, GL_RGBA8, kT, kT);
@@ -683,8 +687,8 @@ struct CopyTargets {
     glClear(GL_COLOR_BUFFER_BIT);
     glUseProgram(show);
     glUniform2f(show_shift, 0.03f * static_cast<float>(f % 33), 0);
-    const GLuint shown[] = {copied, part, copy, scol[0], scol[1], scol[2], dxt1};
-    for (int i = 0; i < 7; ++i) {
+    const GLuint shown[] = {copied, part, copy, scol[0], scol[1], scol[2], dxt1, 0};
+    for (int i = 0; i < 8; ++i) {
       glActiveTexture(GL_TEXTURE0 + static_cast<GLenum>(i));
       glBindTexture(GL_TEXTURE_2D, shown[i]);
     }

@@ -16,10 +16,11 @@
 # 4-sample RGBA8UI renderbuffer and a 2-layer 2D multisample array drawn in frame 1, and the
 # three textures drawn every frame through the stencil and from the resolves: 8 targets.
 # With journal_gaps copy-targets (e2e.late_join_copy_targets): a texture defined by
-# glCopyTexImage2D from the window, one written in part by glCopyTexSubImage2D, a
+# glCopyTexImage2D from the window, one written in part by glCopyTexSubImage2D, the default
+# texture defined by glCopyTexImage2D, a
 # framebuffer texture and the texture glCopyImageSubData copied it into, STENCIL_INDEX1/4/16
 # renderbuffers, the three textures drawn through them every frame, an RG32UI texture drawn
-# into and the DXT1 texture glCopyImageSubData copies it into: 12 targets. With
+# into and the DXT1 texture glCopyImageSubData copies it into: 13 targets. With
 # tests/e2e/journal_gaps_gles gles-targets (e2e.late_join_gles_targets, GLES 3.2): RG8,
 # RGBA16F, R11F_G11F_B10F and DEPTH24_STENCIL8 textures, RGBA8 and DEPTH24_STENCIL8
 # renderbuffers, a cube map's faces, a depth 2D array's layers and a texture's level 1 drawn
