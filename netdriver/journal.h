@@ -81,9 +81,10 @@ class Journal {
 
   // Textures and renderbuffers of the current context's share group that a framebuffer has
   // had attached, or that glCopyTex(Sub)Image or glCopyImageSubData wrote into (so draws may
-  // have rendered their pixels): their pixels come from draws, which
-  // the journal does not keep, so whoever has the master's GL can read them back and append
-  // them to a snapshot (the shim does, docs/gl-stream.md "Render targets").
+  // have rendered their pixels; the current context's default texture, name 0, too): their
+  // pixels come from draws, which the journal does not keep, so whoever has the master's GL
+  // can read them back and append them to a snapshot (the shim does, docs/gl-stream.md
+  // "Render targets").
   //  - textures defined by glTexImage1D (1D: height 1), glTexImage2D (2D, rectangle, 1D
   //    array: height = layers, all six faces of a cube map), glTexImage3D (2D array, 3D,
   //    cube-map array: `depth` layers or layer-faces) or glTex(ture)Storage1D/2D/3D (the
@@ -99,7 +100,7 @@ class Journal {
   //    2D/3DMultisample, glTexImage2D/3DMultisample; an array's layers in `depth`), in a
   //    format transferFormat knows; `samples` as given.
   struct RenderTarget {
-    uint32_t name = 0;  // the master's texture or renderbuffer name
+    uint32_t name = 0;  // the master's texture or renderbuffer name (0: the default texture)
     uint32_t target = 0, width = 0, height = 0, internal_format = 0, format = 0, type = 0;
     uint32_t depth = 1;
     uint32_t levels = 1;
