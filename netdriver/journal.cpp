@@ -343,7 +343,8 @@ enum class Op : uint8_t {
   kEnd,
   kCallList,
   kCallLists,
-  kTextureStorage
+  kTextureStorage,
+  kCopyImage
 };
 struct Rule {
   Op op = Op::kUnclassified;
@@ -496,6 +497,7 @@ struct Rules {
     set("glSamplerParameter*", Op::kSamplerParam);
     set("glNamedBufferData glNamedBufferStorage", Op::kNamedData);
     set("glNamedBufferSubData", Op::kNamedSub);
+    set("glCopyImageSubData", Op::kCopyImage);
   }
   void set(const char* patterns, Op op, uint8_t arg = 0) {
     std::string all(patterns);
@@ -835,6 +837,9 @@ bool transferFormatOf(uint32_t ifmt, uint32_t* format, uint32_t* type) {
     case 0x8CAD:  // DEPTH32F_STENCIL8
       return *format = kDepthStencil, *type = 0x8DAD /* FLOAT_32_UNSIGNED_INT_24_8_REV */, true;
     case 0x8D48:  // STENCIL_INDEX8
+    case 0x8D46:  // STENCIL_INDEX1, STENCIL_INDEX4, STENCIL_INDEX16 (renderbuffers): their
+    case 0x8D47:  //   values as bytes (8 bits of stencil on Mesa, which stores all four as S8;
+    case 0x8D49:  //   uploaded through a STENCIL_INDEX8 texture)
       return *format = 0x1901 /* STENCIL_INDEX */, *type = kUByte, true;
     default:
       break;
@@ -890,6 +895,16 @@ bool transferFormatOf(uint32_t ifmt, uint32_t* format, uint32_t* type) {
 // all the formats transferFormat knows.
 bool blitResolvable(uint32_t, uint32_t) {
   return true;
+}
+
+// Block-compressed internal formats (S3TC and its sRGB forms, RGTC, BPTC, ETC2/EAC, ASTC):
+// a render target in one (a glCopyImageSubData destination) is read back compressed
+// (glGetCompressedTexImage; transfer format and type 0).
+bool compressedFormat(uint32_t ifmt) {
+  return (ifmt >= 0x83F0 && ifmt <= 0x83F3) || (ifmt >= 0x8C4C && ifmt <= 0x8C4F) ||
+         (ifmt >= 0x8DBB && ifmt <= 0x8DBE) || (ifmt >= 0x8E8C && ifmt <= 0x8E8F) ||
+         (ifmt >= 0x9270 && ifmt <= 0x9279) || (ifmt >= 0x93B0 && ifmt <= 0x93BD) ||
+         (ifmt >= 0x93D0 && ifmt <= 0x93DD);
 }
 
 bool isProxy(uint32_t t) {
@@ -1264,6 +1279,8 @@ struct Journal::Impl {
     // Buffers deleted while a vertex array that is not bound points at them: the name is
     // gone, the storage lives (alive) until no vertex array refers to it (releaseHeld).
     bool vao_held = false;
+    // A context's default object (texture 0 of a target): `space` is the context.
+    bool is_default = false;
   };
   struct Scope {  // an open glPushMatrix / glPushAttrib
     uint64_t seq;
@@ -1390,6 +1407,8 @@ struct Journal::Impl {
     if (it != c.defaults.end()) return it->second;
     uint32_t id = newIdentity(kind);
     c.defaults[k] = id;
+    ids[id].is_default = true;
+    ids[id].space = cur;
     return id;
   }
   static uint8_t kindIndex(const char* name) {
@@ -1586,7 +1605,9 @@ struct Journal::Impl {
          (two && (target == kTexture2D || target == kCubeMap || target == kRectangle ||
                   target == kTexture1DArray)) ||
          (three && layered3D(target))) &&
-        transferFormatOf(fld(at + 1), &fmt, &type)) {
+        (transferFormatOf(fld(at + 1), &fmt, &type) ||
+         (compressedFormat(fld(at + 1)) && target != kTexture1D && target != kTexture1DArray &&
+          target != kRectangle && target != kTexture3D))) {
       d.def_target = target;
       d.cube_faces = target == kCubeMap ? 0x3F : 0;
       d.levels = std::clamp(fld(at), 1u, 16u);
@@ -2229,16 +2250,27 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
         // Push and pop in one call: what the pop restores was not changed by the call, so
         // the writes of it since the push are not the call's effect.
         call_cuts[s.cut].cancelled = true;
-        for (const CallCut& k : call_cuts)  // (a split inside the filtered range: not done)
-          if (!k.cancelled && k.at > s.acc_at) call_failed = true;
         std::unordered_set<Res, ResHash> back(restored.begin(), restored.end());
+        // Positions after the filter: where the accesses from s.acc_at on move to, for the
+        // cuts and open scopes of the other kind inside the range (a glPushMatrix left open,
+        // or a pop of an earlier push, between this glPushAttrib and its pop: the call is
+        // still split there).
+        std::vector<size_t> moved_to(e.acc.size() - s.acc_at + 1);
         size_t w = s.acc_at;
         for (size_t i = s.acc_at; i < e.acc.size(); ++i) {
+          moved_to[i - s.acc_at] = w;
           const Access& a = e.acc[i];
           const bool write = a.mode == Mode::kWriteFull || a.mode == Mode::kWritePart;
           if (write && back.count(a.res)) continue;
           e.acc[w++] = a;
         }
+        moved_to.back() = w;
+        auto remap = [&](size_t& pos) {
+          if (pos > s.acc_at && pos - s.acc_at < moved_to.size()) pos = moved_to[pos - s.acc_at];
+        };
+        for (CallCut& k : call_cuts) remap(k.at);
+        for (Scope& o : c.scopes)
+          if (o.in_call) remap(o.acc_at);
         e.acc.resize(w);
         for (const Res& r : restored) {
           call_written.erase(r);
@@ -2470,17 +2502,68 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
         } else if (t && id == gl::k_glTexImage3DMultisample) {
           // (target, samples, ifmt, w, h, layers, fixed locations)
           noteMultisample(t, target, v(1), v(2), v(3), v(4), v(5));
+        } else if (t && v(1) == 0 &&
+                   (id == gl::k_glCopyTexImage2D || id == gl::k_glCopyTexImage1D)) {
+          // Level 0 copied from the read framebuffer (target, level, ifmt, x, y, w[, h],
+          // border): its pixels come from draws, so it is read back as a render target, in
+          // the transfer format of its internal format.
+          const bool one = id == gl::k_glCopyTexImage1D;
+          Identity& d = ids[t];
+          uint32_t fmt = 0, type = 0;
+          const uint32_t w = v(5), h = one ? 1 : v(6);
+          if (transferFormatOf(v(2), &fmt, &type) &&
+              (one ? target == kTexture1D
+                   : face || target == kTexture2D || target == kRectangle ||
+                         target == kTexture1DArray)) {
+            const bool same = d.def_target == kCubeMap && d.w == w && d.h == h && d.ifmt == v(2) &&
+                              d.fmt == fmt && d.type == type;
+            d.def_target = face ? kCubeMap : target;
+            d.cube_faces =
+                static_cast<uint8_t>(face ? ((same ? d.cube_faces : 0) | 1u << (face - 1)) : 0u);
+            d.ifmt = v(2);
+            d.w = w;
+            d.h = h;
+            d.depth = 1;
+            d.fmt = fmt;
+            d.type = type;
+          } else {
+            d.def_target = 0;
+          }
+        } else if (t && v(1) == 0 && compressedFormat(v(2)) &&
+                   ((id == gl::k_glCompressedTexImage2D && (face || target == kTexture2D)) ||
+                    (id == gl::k_glCompressedTexImage3D &&
+                     (target == kTexture2DArray || target == kCubeMapArray)))) {
+          // A compressed level 0 (target, level, ifmt, w, h[, d], border, size, data): read
+          // back compressed when it becomes a render target (a glCopyImageSubData
+          // destination).
+          Identity& d = ids[t];
+          const bool three = id == gl::k_glCompressedTexImage3D;
+          const bool same = d.def_target == kCubeMap && d.w == v(3) && d.h == v(4) &&
+                            d.ifmt == v(2) && d.fmt == 0 && d.type == 0;
+          d.def_target = face ? kCubeMap : target;
+          d.cube_faces =
+              static_cast<uint8_t>(face ? ((same ? d.cube_faces : 0) | 1u << (face - 1)) : 0u);
+          d.ifmt = v(2);
+          d.w = v(3);
+          d.h = v(4);
+          d.depth = three ? v(5) : 1;
+          d.fmt = 0;
+          d.type = 0;
         } else if (t && v(1) == 0 && rule.op == Op::kTexImage) {
           ids[t].def_target = 0;  // defined otherwise: not read back
         }
         if (t && rule.op == Op::kTexImage && v(1) > 0 && v(1) < 16 &&
-            (id == gl::k_glTexImage1D || id == gl::k_glTexImage2D || id == gl::k_glTexImage3D))
+            (id == gl::k_glTexImage1D || id == gl::k_glTexImage2D || id == gl::k_glTexImage3D ||
+             id == gl::k_glCopyTexImage1D || id == gl::k_glCopyTexImage2D ||
+             id == gl::k_glCompressedTexImage2D || id == gl::k_glCompressedTexImage3D))
           ids[t].levels = std::max(ids[t].levels, v(1) + 1);  // a mip level (read back too)
         for (uint32_t p : kUnpackPnames)
           e.acc.push_back({state(cur, cmdGroup(gl::k_glPixelStorei), p), Mode::kRead});
         e.acc.push_back({bufSlot(kUnpackBuffer), Mode::kRead});
         if (std::strstr(gl::kCommands[id].name, "Copy")) {
           e.acc.push_back({state(cur, gReadFb, 0), Mode::kRead});
+          // What it copies was drawn: the texture is read back like a render target.
+          if (t) ids[t].render_target = true;
         }
       } else if (rule.op == Op::kTexParam) {
         writeObj(e, t, sub(kSubTexParam, v(1)), true);
@@ -2684,6 +2767,32 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
     case Op::kSamplerParam:
       writeObj(e, lookup(kindIndex("sampler"), v(0)), sub(kSubSamplerParam, v(1)), true);
       return true;
+    case Op::kCopyImage: {
+      // glCopyImageSubData(src, srcTarget, srcLevel, x, y, z, dst, dstTarget, dstLevel, x, y,
+      // z, w, h, d): a region of the destination's level written from the source's level
+      // (read, with the uploads it holds at this point). Both names are textures, or
+      // renderbuffers where their target is GL_RENDERBUFFER. The destination's pixels may
+      // come from draws (a render-target source): it is read back like a render target.
+      auto named = [&](uint32_t name, uint32_t target) {
+        return lookup(target == kRenderbuffer ? kRb : kTex, name);
+      };
+      const uint32_t src = named(v(0), v(1)), dst = named(v(6), v(7));
+      if (src) {
+        e.acc.push_back({obj(src, 0), Mode::kRead});
+        if (v(1) != kRenderbuffer && v(1) != kCubeMap)
+          e.acc.push_back({obj(src, sub(kSubTexLevel, v(2))), Mode::kReadSub});
+      }
+      if (!dst) {
+        e.kind = Entry::kUnclassified;  // names object 0 (an error in GL): kept as it is
+        return true;
+      }
+      if (v(7) == kRenderbuffer)
+        writeObj(e, dst, sub(kSubNamed, scalarHash(id)), true);
+      else
+        writeRegion(e, dst, sub(kSubTexLevel, v(8)), {id, scalarHash(id)});
+      ids[dst].render_target = true;
+      return true;
+    }
     case Op::kNamedEdit: {
       // The first named object is edited (in part: the journal does not know which part);
       // the others are read.
@@ -3170,8 +3279,10 @@ std::vector<Journal::RenderTarget> Journal::renderTargets() const {
   uint32_t space = c == m.ctxs.end() ? m.cur : c->second.share;
   for (size_t i = 1; i < m.ids.size(); ++i) {
     const Impl::Identity& d = m.ids[i];
+    // (A default texture, name 0, only for its own context: glCopyTexImage2D with no texture
+    // bound.)
     if (!d.alive || (d.kind != m.kTex && d.kind != m.kRb) || !d.render_target || !d.def_target ||
-        !d.name || d.space != space || !d.w || !d.h || !d.depth)
+        (d.is_default ? d.space != m.cur : !d.name || d.space != space) || !d.w || !d.h || !d.depth)
       continue;
     if (d.def_target == kCubeMap && d.cube_faces != 0x3F) continue;  // not every face defined
     out.push_back(

@@ -1903,7 +1903,7 @@ TEST(Journal, RenderTargetsInIntegerAndStencilFormats) {
   EXPECT_TRUE(journal::Journal::transferFormat(0x823C, &fmt, &type));  // RG32UI
   EXPECT_EQ(fmt, 0x8228u);
   EXPECT_EQ(type, 0x1405u);
-  EXPECT_FALSE(journal::Journal::transferFormat(0x8D46, &fmt, &type));  // STENCIL_INDEX1
+  EXPECT_FALSE(journal::Journal::transferFormat(0x8040, &fmt, &type));  // LUMINANCE8
 }
 
 TEST(Journal, RenderTargetsIn1D1DArrayAndMultisampleArrayTextures) {
@@ -2129,4 +2129,328 @@ TEST(JournalCalls, APopPopsTheStackOfTheMatrixModeAtThePop) {
   e.cmd("glPopMatrix");
   e.cmd("glMatrixMode").i(0x1700);
   checkJoin({started(), d.take(), a.take(), b.take(), c.take(), e.take()}, {});
+}
+
+TEST(Journal, StencilIndex1_4_16RenderbuffersAreRenderTargets) {
+  // Mesa stores STENCIL_INDEX1/4/16 renderbuffers as 8-bit stencil: read back as bytes of
+  // STENCIL_INDEX, like STENCIL_INDEX8 (the shim uploads them through a STENCIL_INDEX8
+  // texture and blits them in).
+  constexpr uint32_t kFb = 0x8D40, kRb = 0x8D41, kStencilAtt = 0x8D20;
+  Stream s;
+  start(s);
+  s.cmd("glGenFramebuffers").i(1).names({1});
+  s.cmd("glBindFramebuffer").i(kFb).i(1);
+  s.cmd("glGenRenderbuffers").i(3).names({1, 2, 3});
+  const uint32_t formats[] = {0x8D46, 0x8D47, 0x8D49};  // STENCIL_INDEX1, 4, 16
+  for (uint32_t i = 0; i < 3; ++i) {
+    s.cmd("glBindRenderbuffer").i(kRb).i(i + 1);
+    if (i == 2)
+      s.cmd("glRenderbufferStorageMultisample").i(kRb).i(4).i(formats[i]).i(8).i(4);
+    else
+      s.cmd("glRenderbufferStorage").i(kRb).i(formats[i]).i(8).i(4);
+    s.cmd("glFramebufferRenderbuffer").i(kFb).i(kStencilAtt).i(kRb).i(i + 1);
+  }
+  journal::Journal j;
+  ASSERT_TRUE(j.add(s.take()));
+  j.endFrame(1);
+  auto targets = j.renderTargets();
+  ASSERT_EQ(targets.size(), 3u);
+  for (const auto& t : targets) {
+    ASSERT_GE(t.name, 1u);
+    ASSERT_LE(t.name, 3u);
+    EXPECT_EQ(t.target, kRb);
+    EXPECT_EQ(t.internal_format, formats[t.name - 1]);
+    EXPECT_EQ(t.format, 0x1901u);  // STENCIL_INDEX
+    EXPECT_EQ(t.type, kUByte);
+    EXPECT_EQ(t.width, 8u);
+    EXPECT_EQ(t.height, 4u);
+    EXPECT_EQ(t.samples, t.name == 3 ? 4u : 0u);
+  }
+  uint32_t fmt = 0, type = 0;
+  for (uint32_t f : formats) EXPECT_TRUE(journal::Journal::transferFormat(f, &fmt, &type)) << f;
+}
+
+TEST(Journal, TexturesCopiedFromTheFramebufferAreReadBack) {
+  // glCopyTexImage1D/2D (2D, a cube map's six faces, a mip level) define a texture with
+  // pixels that were drawn; glCopyTexSubImage2D writes drawn pixels into one glTexImage2D
+  // defined: all are listed as render targets (read back), with the transfer format of their
+  // internal format. A copy in a format the read-back does not know (LUMINANCE8) is not.
+  constexpr uint32_t kCube = 0x8513, k1D = 0x0DE0;
+  Stream s;
+  start(s);
+  s.cmd("glGenTextures").i(5).names({1, 2, 3, 4, 5});
+  s.cmd("glBindTexture").i(kTex2D).i(1);
+  s.cmd("glCopyTexImage2D").i(kTex2D).i(0).i(0x8058).i(0).i(0).i(16).i(8).i(0);
+  s.cmd("glCopyTexImage2D").i(kTex2D).i(1).i(0x8058).i(0).i(0).i(8).i(4).i(0);
+  s.cmd("glBindTexture").i(kCube).i(2);
+  for (uint32_t face = 0; face < 6; ++face)
+    s.cmd("glCopyTexImage2D").i(0x8515 + face).i(0).i(kRGBA).i(0).i(0).i(8).i(8).i(0);
+  s.cmd("glBindTexture").i(kTex2D).i(3);
+  texImage(s, 0, 7);
+  s.cmd("glCopyTexSubImage2D").i(kTex2D).i(0).i(0).i(0).i(0).i(0).i(1).i(1);
+  s.cmd("glBindTexture").i(k1D).i(4);
+  s.cmd("glCopyTexImage1D").i(k1D).i(0).i(0x8C3A).i(0).i(0).i(32).i(0);  // R11F_G11F_B10F
+  s.cmd("glBindTexture").i(kTex2D).i(5);
+  s.cmd("glCopyTexImage2D").i(kTex2D).i(0).i(0x8040).i(0).i(0).i(4).i(4).i(0);  // LUMINANCE8
+  journal::Journal j;
+  ASSERT_TRUE(j.add(s.take()));
+  j.endFrame(1);
+  auto targets = j.renderTargets();
+  auto find = [&](uint32_t name) -> const journal::Journal::RenderTarget* {
+    for (const auto& t : targets)
+      if (t.name == name) return &t;
+    return nullptr;
+  };
+  EXPECT_EQ(targets.size(), 4u);
+  const auto* two = find(1);
+  ASSERT_TRUE(two);
+  EXPECT_EQ(two->target, kTex2D);
+  EXPECT_EQ(two->width, 16u);
+  EXPECT_EQ(two->height, 8u);
+  EXPECT_EQ(two->levels, 2u);
+  EXPECT_EQ(two->format, kRGBA);
+  EXPECT_EQ(two->type, kUByte);
+  const auto* cube = find(2);
+  ASSERT_TRUE(cube);
+  EXPECT_EQ(cube->target, kCube);
+  EXPECT_EQ(cube->width, 8u);
+  const auto* sub = find(3);
+  ASSERT_TRUE(sub);
+  EXPECT_EQ(sub->target, kTex2D);
+  EXPECT_EQ(sub->width, 1u);
+  const auto* one = find(4);
+  ASSERT_TRUE(one);
+  EXPECT_EQ(one->target, k1D);
+  EXPECT_EQ(one->height, 1u);
+  EXPECT_EQ(one->type, 0x8C3Bu);  // UNSIGNED_INT_10F_11F_11F_REV
+  EXPECT_FALSE(find(5));
+}
+
+TEST(Journal, CopyImageSubDataWritesItsDestinationFromTheSourceAsItWas) {
+  // glCopyImageSubData writes a region of the destination from the source as it is at the
+  // copy: the source's upload before it stays even though a later upload replaces it, the
+  // same copy made again supersedes the first (bounded), the destination is read back as a
+  // render target, and a destination deleted takes its copies along.
+  Stream s;
+  start(s);
+  s.cmd("glGenTextures").i(2).names({1, 2});
+  s.cmd("glBindTexture").i(kTex2D).i(2);
+  texImage(s, 0, 9);  // the destination: 1x1 RGBA8
+  s.cmd("glBindTexture").i(kTex2D).i(1);
+  texImage(s, 0, 1);  // the source as the copy sees it
+  auto copy = [](Stream& st) {
+    st.cmd("glCopyImageSubData")
+        .i(1)
+        .i(kTex2D)
+        .i(0)
+        .i(0)
+        .i(0)
+        .i(0)
+        .i(2)
+        .i(kTex2D)
+        .i(0)
+        .i(0)
+        .i(0)
+        .i(0)
+        .i(1)
+        .i(1)
+        .i(1);
+  };
+  copy(s);
+  copy(s);
+  texImage(s, 0, 2);  // the source replaced after the copies
+  journal::Journal j;
+  ASSERT_TRUE(j.add(s.take()));
+  j.endFrame(1);
+  auto l = listing(j.snapshot());
+  EXPECT_EQ(count(l, "glTexImage2D"), 3u);  // the destination's, and both of the source's
+  EXPECT_EQ(count(l, "glCopyImageSubData"), 1u);
+  EXPECT_EQ(j.stats().unclassified, 0u);
+  auto targets = j.renderTargets();
+  ASSERT_EQ(targets.size(), 1u);
+  EXPECT_EQ(targets[0].name, 2u);
+  // Many frames of the same copy: one record.
+  for (uint64_t f = 2; f < 50; ++f) {
+    Stream more;
+    copy(more);
+    ASSERT_TRUE(j.add(more.take()));
+    j.endFrame(f);
+  }
+  l = listing(j.snapshot());
+  EXPECT_EQ(count(l, "glCopyImageSubData"), 1u);
+  Stream del;
+  del.cmd("glDeleteTextures").i(1).names({2});
+  ASSERT_TRUE(j.add(del.take()));
+  j.endFrame(50);
+  l = listing(j.snapshot());
+  EXPECT_EQ(count(l, "glCopyImageSubData"), 0u);
+  EXPECT_TRUE(j.renderTargets().empty());
+}
+
+TEST(Journal, CompressedTexturesWrittenByCopiesAreReadBackCompressed) {
+  // A DXT1 texture (glCompressedTexImage2D, with a mip level) and an RGTC2 2D array
+  // (glTexStorage3D) that glCopyImageSubData writes blocks into from an RG32UI texture are
+  // read back compressed (format and type 0); a compressed texture only uploaded is not (its
+  // uploads are in the journal).
+  constexpr uint32_t kArray = 0x8C1A, kDxt1 = 0x83F0, kRgtc2 = 0x8DBD;
+  Stream s;
+  start(s);
+  s.cmd("glGenTextures").i(4).names({1, 2, 3, 4});
+  s.cmd("glBindTexture").i(kTex2D).i(1);
+  s.cmd("glTexStorage2D").i(kTex2D).i(1).i(0x823C).i(2).i(2);  // RG32UI: one block a texel
+  s.cmd("glBindTexture").i(kTex2D).i(2);
+  s.cmd("glCompressedTexImage2D")
+      .i(kTex2D)
+      .i(0)
+      .i(kDxt1)
+      .i(8)
+      .i(8)
+      .i(0)
+      .i(32)
+      .p(std::vector<uint8_t>(32, 7));
+  s.cmd("glCompressedTexImage2D")
+      .i(kTex2D)
+      .i(1)
+      .i(kDxt1)
+      .i(4)
+      .i(4)
+      .i(0)
+      .i(8)
+      .p(std::vector<uint8_t>(8, 7));
+  s.cmd("glBindTexture").i(kArray).i(3);
+  s.cmd("glTexStorage3D").i(kArray).i(1).i(kRgtc2).i(8).i(8).i(2);
+  s.cmd("glBindTexture").i(kTex2D).i(4);
+  s.cmd("glCompressedTexImage2D")
+      .i(kTex2D)
+      .i(0)
+      .i(kDxt1)
+      .i(4)
+      .i(4)
+      .i(0)
+      .i(8)
+      .p(std::vector<uint8_t>(8, 3));
+  s.cmd("glCopyImageSubData")
+      .i(1)
+      .i(kTex2D)
+      .i(0)
+      .i(0)
+      .i(0)
+      .i(0)
+      .i(2)
+      .i(kTex2D)
+      .i(0)
+      .i(0)
+      .i(0)
+      .i(0)
+      .i(2)
+      .i(2)
+      .i(1);
+  s.cmd("glCopyImageSubData")
+      .i(1)
+      .i(kTex2D)
+      .i(0)
+      .i(0)
+      .i(0)
+      .i(0)
+      .i(3)
+      .i(kArray)
+      .i(0)
+      .i(0)
+      .i(0)
+      .i(1)
+      .i(2)
+      .i(2)
+      .i(1);
+  journal::Journal j;
+  ASSERT_TRUE(j.add(s.take()));
+  j.endFrame(1);
+  auto targets = j.renderTargets();
+  ASSERT_EQ(targets.size(), 2u);
+  for (const auto& t : targets) {
+    EXPECT_EQ(t.format, 0u) << t.name;
+    EXPECT_EQ(t.type, 0u) << t.name;
+    EXPECT_EQ(t.width, 8u);
+    if (t.name == 2) {
+      EXPECT_EQ(t.target, kTex2D);
+      EXPECT_EQ(t.internal_format, kDxt1);
+      EXPECT_EQ(t.levels, 2u);
+    } else {
+      EXPECT_EQ(t.name, 3u);
+      EXPECT_EQ(t.target, kArray);
+      EXPECT_EQ(t.internal_format, kRgtc2);
+      EXPECT_EQ(t.depth, 2u);
+    }
+  }
+}
+
+TEST(JournalCalls, ACallWhosePushesOfBothKindsCrossIsRebuilt) {
+  // One glCallLists whose lists push an attribute scope and then a matrix, and pop the
+  // attribute scope while the matrix push is still open (popped after the join); and one
+  // that pops a matrix pushed before the call while its own attribute push is open.
+  Stream d;
+  d.cmd("glNewList").i(10).i(0x1300);
+  d.cmd("glPushAttrib").i(0x2000);  // GL_ENABLE_BIT
+  d.cmd("glEnable").i(0x0B50);      // lighting: restored (off) by the pop
+  d.cmd("glPushMatrix");
+  d.cmd("glTranslatef").f(5).f(0).f(0);
+  d.cmd("glEndList");
+  d.cmd("glNewList").i(11).i(0x1300);
+  d.cmd("glPopAttrib");
+  d.cmd("glShadeModel").i(0x1D00);  // after the pop: lasts
+  d.cmd("glTranslatef").f(0).f(2).f(0);
+  d.cmd("glEndList");
+  d.cmd("glNewList").i(12).i(0x1300);
+  d.cmd("glPushAttrib").i(0x2000);
+  d.cmd("glEnable").i(0x0B71);  // depth test: restored (off)
+  d.cmd("glTranslatef").f(0).f(0).f(3);
+  d.cmd("glPopMatrix");  // the program's push, made before the call
+  d.cmd("glScalef").f(2).f(2).f(2);
+  d.cmd("glPopAttrib");
+  d.cmd("glEndList");
+  const auto defs = d.take();
+  Stream s;
+  s.cmd("glTranslatef").f(1).f(0).f(0);
+  s.cmd("glCallLists").i(2).i(0x1401).p({10, 11});
+  Stream rest;
+  rest.cmd("glTranslatef").f(0).f(4).f(0);
+  rest.cmd("glPopMatrix");  // the push list 10 left open
+  auto calls = s.take();
+  Model m;
+  m.runAll(started());
+  m.runAll(defs);
+  m.runAll(calls);
+  EXPECT_FALSE(m.enabled[0x0B50]);
+  EXPECT_EQ(m.shade, 0x1D00u);
+  auto l = checkJoin({started(), defs, calls}, rest.take());
+  EXPECT_EQ(count(l, "glCallLists"), 1u);
+  Stream t;
+  t.cmd("glTranslatef").f(1).f(0).f(0);
+  t.cmd("glPushMatrix");
+  t.cmd("glTranslatef").f(7).f(0).f(0);
+  t.cmd("glCallLists").i(1).i(0x1401).p({12});
+  Stream after;
+  after.cmd("glTranslatef").f(0).f(1).f(0);
+  auto l2 = checkJoin({started(), defs, t.take()}, after.take());
+  EXPECT_EQ(count(l2, "glCallLists"), 1u);
+}
+
+TEST(Journal, ADefaultTextureCopiedIntoIsReadBackInItsOwnContext) {
+  // glCopyTexImage2D with no texture bound defines the context's default 2D texture (name
+  // 0): listed as a render target while that context is current, not for another context.
+  Stream s;
+  start(s);
+  s.cmd("glCopyTexImage2D").i(kTex2D).i(0).i(kRGBA).i(0).i(0).i(16).i(16).i(0);
+  journal::Journal j;
+  ASSERT_TRUE(j.add(s.take()));
+  j.endFrame(1);
+  auto targets = j.renderTargets();
+  ASSERT_EQ(targets.size(), 1u);
+  EXPECT_EQ(targets[0].name, 0u);
+  EXPECT_EQ(targets[0].target, kTex2D);
+  EXPECT_EQ(targets[0].width, 16u);
+  Stream other;
+  other.special(nd::kRecContextCreate, {2, 0}).special(nd::kRecMakeCurrent, {2});
+  ASSERT_TRUE(j.add(other.take()));
+  j.endFrame(2);
+  EXPECT_TRUE(j.renderTargets().empty());
 }

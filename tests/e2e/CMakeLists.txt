@@ -206,11 +206,12 @@ if(JOURNAL_GAPS_GL_FOUND)
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/journal_gaps.sh $<TARGET_FILE:glcave>
                    $<TARGET_FILE:journal_gaps>)
   set_tests_properties(e2e.journal_gaps PROPERTIES LABELS "e2e" TIMEOUT 200 SKIP_RETURN_CODE 77)
-  # A late slave gets integer and stencil render targets drawn once read back (issue 9).
+  # A late slave gets integer and stencil render targets drawn once read back, and the
+  # texture glCopyImageSubData copies one into (issue 9).
   add_test(NAME e2e.late_join_int_targets
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/late_join_targets.sh $<TARGET_FILE:glcave_netdriver>
                    $<TARGET_FILE:glcave-slave> $<TARGET_FILE:glcave> $<TARGET_FILE:journal_gaps>
-                   int-targets 3 74 47400)
+                   int-targets 4 74 47400)
   set_tests_properties(e2e.late_join_int_targets PROPERTIES
                        LABELS "e2e" TIMEOUT 200 SKIP_RETURN_CODE 77)
   # ... and 1D, 1D-array, stencil-only and multisampled integer ones (issue 9).
@@ -219,5 +220,27 @@ if(JOURNAL_GAPS_GL_FOUND)
                    $<TARGET_FILE:glcave-slave> $<TARGET_FILE:glcave> $<TARGET_FILE:journal_gaps>
                    more-targets 8 74 47450)
   set_tests_properties(e2e.late_join_more_targets PROPERTIES
+                       LABELS "e2e" TIMEOUT 200 SKIP_RETURN_CODE 77)
+  # ... and textures copied from framebuffers (glCopyTexImage2D, glCopyTexSubImage2D,
+  # glCopyImageSubData) and STENCIL_INDEX1/4/16 renderbuffers (issue 9).
+  add_test(NAME e2e.late_join_copy_targets
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/late_join_targets.sh $<TARGET_FILE:glcave_netdriver>
+                   $<TARGET_FILE:glcave-slave> $<TARGET_FILE:glcave> $<TARGET_FILE:journal_gaps>
+                   copy-targets 13 72 47250)
+  set_tests_properties(e2e.late_join_copy_targets PROPERTIES
+                       LABELS "e2e" TIMEOUT 200 SKIP_RETURN_CODE 77)
+endif()
+# GLES render targets that are not 2D RGBA8 textures (RG8, RGBA16F, R11F_G11F_B10F,
+# depth-stencil textures, colour and depth-stencil renderbuffers, cube maps, a depth 2D
+# array, a mip level) read back for a late joiner (issue 9).
+pkg_check_modules(JOURNAL_GAPS_GLES IMPORTED_TARGET egl glesv2 x11)
+if(JOURNAL_GAPS_GLES_FOUND)
+  add_executable(journal_gaps_gles journal_gaps_gles.cpp)
+  target_link_libraries(journal_gaps_gles PRIVATE PkgConfig::JOURNAL_GAPS_GLES)
+  add_test(NAME e2e.late_join_gles_targets
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/late_join_targets.sh $<TARGET_FILE:glcave_netdriver>
+                   $<TARGET_FILE:glcave-slave> $<TARGET_FILE:glcave> $<TARGET_FILE:journal_gaps_gles>
+                   gles-targets 12 72 47270)
+  set_tests_properties(e2e.late_join_gles_targets PROPERTIES
                        LABELS "e2e" TIMEOUT 200 SKIP_RETURN_CODE 77)
 endif()
