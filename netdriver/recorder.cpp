@@ -626,11 +626,15 @@ class Recorder {
     // GLCAVE_FILTERS=0: no pre-filter for image uploads; GLCAVE_SMALL_FRAMES=0: every frame as
     // FrameBegin, CmdBatch, FrameEnd (docs/noglp.md "Filtered batches", "SmallFrame").
     if (std::strcmp(envOr("GLCAVE_FILTERS", "1"), "0") != 0) {
-      o.plan_filters = [](std::span<const uint8_t> raw, std::vector<noglp::FilterRange>& out) {
-        static constexpr noglp::ImageUploadIds ids{gl::k_glTexImage2D, gl::k_glTexSubImage2D,
-                                                   gl::k_glTextureSubImage2D};
-        noglp::planImageFilters(raw, ids, out);
-      };
+      // One planner for the stream: it follows the unpack state (glPixelStore, per context)
+      // and the records a batch cut, so padded rows, 3D and array images are filtered too.
+      static constexpr noglp::ImageUploadIds ids{
+          gl::k_glTexImage2D,  gl::k_glTexSubImage2D, gl::k_glTextureSubImage2D,
+          gl::k_glTexImage3D,  gl::k_glTexSubImage3D, gl::k_glTextureSubImage3D,
+          gl::k_glPixelStorei, gl::k_glPixelStoref,   kRecMakeCurrent};
+      auto planner = std::make_shared<noglp::ImageFilterPlanner>(ids);
+      o.plan_filters = [planner](std::span<const uint8_t> raw,
+                                 std::vector<noglp::FilterRange>& out) { planner->plan(raw, out); };
     }
     if (std::strcmp(envOr("GLCAVE_SMALL_FRAMES", "1"), "0") == 0) o.small_frame_bytes = 0;
     const char* text = envOr("GLCAVE_CHAIN_FRAMES", "");

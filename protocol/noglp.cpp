@@ -736,10 +736,13 @@ std::span<const uint8_t> FrameWriter::prepareBatch(CmdBatch& b, std::span<const 
     b.chain_index = chain_index_++;
   }
   b.filters.clear();
-  if (!allow_filters || !options_.plan_filters || b.codec == Codec::kNone) return raw;
+  if (!options_.plan_filters || b.codec == Codec::kNone) return raw;
+  // The planner sees every batch, also a SmallFrame's, which is never filtered: it may follow
+  // state across batches (ImageFilterPlanner: records cut by a batch, the unpack state).
   ranges_.clear();
   options_.plan_filters(raw, ranges_);
-  if (ranges_.empty() || !checkFilterRanges(ranges_, raw.size(), nullptr)) return raw;
+  if (!allow_filters || ranges_.empty() || !checkFilterRanges(ranges_, raw.size(), nullptr))
+    return raw;
   // The filtered copy: the bytes between the ranges as they are, each range transformed.
   filtered_.resize(raw.size());
   size_t done = 0;

@@ -225,7 +225,8 @@ class FrameWriter {
     // and FrameEnd (docs/noglp.md "SmallFrame"). 0: always the three messages.
     size_t small_frame_bytes = kDefaultSmallFrameBytes;
     // With lz4, zlib or zstd: picks the ranges of a batch's raw bytes to pre-filter before
-    // compression (e.g. planImageFilters); unset or none picked: the batch is not filtered.
+    // compression (e.g. ImageFilterPlanner); unset or none picked: the batch is not filtered.
+    // Called for every batch in stream order, a SmallFrame's too (its picks are dropped).
     std::function<void(std::span<const uint8_t>, std::vector<FilterRange>&)> plan_filters{};
   };
   struct Stats {

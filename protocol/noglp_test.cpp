@@ -6,6 +6,7 @@
 #include <cmath>
 #include <functional>
 #include <limits>
+#include <memory>
 #include <random>
 
 namespace glcave::noglp {
@@ -1281,12 +1282,21 @@ TEST(Noglp, BadFilterFieldsAreNamed) {
             }),
             "noglp: CmdBatch: filter range 0: bpp 9 is not 1..8 for image at offset 25 (field "
             "filters)");
-  EXPECT_EQ(err([](CmdBatch& c) { c.filters[0].row_bytes = 301; }),
-            "noglp: CmdBatch: filter range 0: row_bytes 301 is not a non-zero multiple of bpp 3 "
-            "at offset 25 (field filters)");
+  EXPECT_EQ(err([](CmdBatch& c) { c.filters[0].row_bytes = 2; }),
+            "noglp: CmdBatch: filter range 0: row_bytes 2 is less than bpp 3 at offset 25 (field "
+            "filters)");
   EXPECT_EQ(err([](CmdBatch& c) { c.filters[0].row_bytes = 0; }),
-            "noglp: CmdBatch: filter range 0: row_bytes 0 is not a non-zero multiple of bpp 3 at "
-            "offset 25 (field filters)");
+            "noglp: CmdBatch: filter range 0: row_bytes 0 is less than bpp 3 at offset 25 (field "
+            "filters)");
+  // Padded rows (row_bytes not a multiple of bpp: the alignment's padding) are valid.
+  {
+    CmdBatch c = b;
+    c.filters[0] = {10, 3010, FilterKind::kImageGreen, 3, 301};
+    std::string e;
+    const auto back = decode(encode(c), &e);
+    ASSERT_TRUE(back.has_value()) << e;
+    EXPECT_EQ(std::get<CmdBatch>(*back), c);
+  }
   EXPECT_EQ(err([](CmdBatch& c) { c.filters[0].length = 3001; }),
             "noglp: CmdBatch: filter range 0: length 3001 is not a non-zero multiple of "
             "row_bytes 300 at offset 25 (field filters)");
@@ -1371,6 +1381,70 @@ TEST(FrameReader, FilteredBatchesReplayExactly) {
         ASSERT_FALSE(k.errors.empty());
         EXPECT_NE(k.errors[0].find("payload check"), std::string::npos) << k.errors[0];
       }
+    }
+  }
+}
+// The shim's planner over a stream: the unpack state set in a SmallFrame, an upload with
+// padded, skipped rows cut into several batches; every frame replays exactly.
+TEST(FrameReader, PaddedUploadsAcrossBatchesReplayExactly) {
+  constexpr ImageUploadIds ids{811, 827, 844, 813, 828, 845, 590, 589, 0xFF02};
+  auto store = [](Bytes& out, uint32_t pname, uint32_t v) {
+    ByteWriterHelper::put(out, 590, 2);
+    ByteWriterHelper::put(out, 0, 2);
+    ByteWriterHelper::put(out, 8, 4);
+    ByteWriterHelper::put(out, pname, 4);
+    ByteWriterHelper::put(out, v, 4);
+  };
+  // glTexImage2D of 150 x 100 RGB, row length 200 (600-byte rows), 2 rows skipped.
+  constexpr uint32_t kPitch = 600, kN = (2 + 99) * kPitch + 150 * 3;
+  Bytes upload;
+  ByteWriterHelper::put(upload, 811, 2);
+  ByteWriterHelper::put(upload, 0, 2);
+  ByteWriterHelper::put(upload, 36 + kN, 4);
+  for (uint32_t k = 0; k < 8; ++k)
+    ByteWriterHelper::put(upload,
+                          k == 3   ? 150
+                          : k == 4 ? 100
+                          : k == 6 ? 0x1907
+                          : k == 7 ? 0x1401
+                                   : 0,
+                          4);
+  ByteWriterHelper::put(upload, kN, 4);
+  std::mt19937 rng(4);
+  for (uint32_t i = 0; i < kN; ++i)
+    upload.push_back(
+        static_cast<uint8_t>(i % kPitch / 3 + i / kPitch * 2 + i % 3 * 40 + rng() % 4));
+  for (const char* name : {"lz4", "zstd:3"}) {
+    for (uint32_t chain : {0u, 60u}) {
+      SCOPED_TRACE(std::string(name) + " chain " + std::to_string(chain));
+      Wire wire;
+      FrameWriter::Options o{.batch_threshold = 20000, .chain_frames = chain};
+      auto planner = std::make_shared<ImageFilterPlanner>(ids);
+      o.plan_filters = [planner](std::span<const uint8_t> raw, std::vector<FilterRange>& out) {
+        planner->plan(raw, out);
+      };
+      FrameWriter w(*parseCodecSpec(name, nullptr), wire.sink(), o);
+      Bytes state;
+      store(state, 0x0CF2, 200);  // GL_UNPACK_ROW_LENGTH
+      store(state, 0x0CF3, 2);    // GL_UNPACK_SKIP_ROWS
+      w.beginFrame(sampleBegin(1, false));
+      w.append(state, 2);
+      w.endFrame();
+      w.beginFrame(sampleBegin(2, false));
+      w.append(upload, 1);
+      w.endFrame();
+      EXPECT_EQ(w.stats().small_frames, 1u);
+      Collected c;
+      c.feedAll(wire.messages);
+      ASSERT_TRUE(c.errors.empty()) << c.errors[0];
+      ASSERT_EQ(frameNumbers(c), range(1, 2));
+      EXPECT_EQ(c.frames[0].commands, state);
+      EXPECT_EQ(c.frames[1].commands, upload);
+      // 3 batches of 20000 bytes and one of 1094 (under kMinFilterBytes); every row but the
+      // three the cuts pass through and the one or two in the last batch.
+      EXPECT_EQ(w.stats().filtered_batches, 3u);
+      EXPECT_GE(w.stats().filtered_bytes, (kN / kPitch - 5) * kPitch);
+      EXPECT_LT(w.stats().filtered_bytes, kN);
     }
   }
 }
