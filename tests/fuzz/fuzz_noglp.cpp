@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <memory>
 #include <span>
 #include <string>
 #include <vector>
@@ -199,6 +200,37 @@ int main(int argc, char** argv) {
     w.endFrame();
     write(chain ? "filtered_zstd_3_chained" : "filtered_zstd_3", split(msgs));
     if (!chain) write("cmd_batch_filtered", msgs[2]);
+  }
+  // filtered_padded_zstd_3: rows with padding (RGB 45 wide at the default alignment 4: 136-byte
+  // rows, 1 byte of padding each), the stream planner (ImageFilterPlanner).
+  {
+    std::vector<std::vector<uint8_t>> msgs;
+    FrameWriter::Options o{.chain_frames = 0, .small_frame_bytes = 0};
+    auto planner = std::make_shared<ImageFilterPlanner>(
+        ImageUploadIds{811, 827, 844, 813, 828, 845, 590, 589, 0xFF02});
+    o.plan_filters = [planner](std::span<const uint8_t> raw, std::vector<FilterRange>& out) {
+      planner->plan(raw, out);
+    };
+    FrameWriter w(
+        *parseCodecSpec("zstd:3", nullptr),
+        [&](std::vector<uint8_t>&& m) { msgs.push_back(std::move(m)); }, o);
+    w.writeHello("master");
+    std::vector<uint8_t> frame;
+    ByteWriter bw(frame);
+    const uint32_t n = 136 * 39 + 135;
+    bw.u16(811);
+    bw.u16(0);
+    bw.u32(36 + n);
+    for (uint32_t k = 0; k < 8; ++k)
+      bw.u32(k == 3 ? 45 : k == 4 ? 40 : k == 6 ? 0x1907 : k == 7 ? 0x1401 : 0);
+    bw.u32(n);
+    for (uint32_t i = 0; i < n; ++i) bw.u8(static_cast<uint8_t>(i % 136 + i / 136 * 3));
+    begin.frame = 1;
+    w.beginFrame(begin);
+    w.append(frame, 1);
+    w.endFrame();
+    write("filtered_padded_zstd_3", split(msgs));
+    write("cmd_batch_filtered_padded", msgs[2]);
   }
   return 0;
 }
