@@ -33,7 +33,9 @@
 # SHIM_BENCH_ENCODER_ENV added (e.g. "GLCAVE_JOURNAL=0"). SHIM_BENCH_VARIANTS="ENV ENV ...":
 # part 2 also runs BUILD_DIR's shim with each ENV (e.g. GLCAVE_FILTERS=0 to leave the image
 # pre-filters out, GLCAVE_SMALL_FRAMES=0 for the three-message frames; docs/noglp.md), right
-# after the same run without, and prints a table per variant.
+# after the same run without, and prints a table per variant. With SHIM_BENCH_BEFORE, part 1
+# also runs M: as B with that shim, right before each B, and prints M, M/A and B/M.
+# SHIM_BENCH_TIME_CODEC: the codec of B, D and M (default lz4).
 set -euo pipefail
 build=${1:?usage: shim_bench.sh BUILD_DIR [REPS] [SCENES...]}
 build=$(cd "$build" && pwd)
@@ -96,9 +98,9 @@ frametime() { sed -n 's/.*FrameTime: \([0-9.]*\) ms.*/\1/p' "$1" | head -1; }
 median() { sort -g | awk '{ v[NR] = $1 } END { if (NR) print v[int((NR + 1) / 2)]; else print "nan" }'; }
 
 run_a() { timeout 120 glmark2 -s $size -b "$1:duration=$dur" >"$work/a.out" 2>&1; frametime "$work/a.out"; }
-run_b() { # SCENE [CHEAP]
+run_b() { # SCENE [CHEAP [LIB]]
   start_slaves
-  env "${net[@]}" GLCAVE_CODEC=lz4 GLCAVE_CHEAP="${2:-0}" LD_PRELOAD="$shim" \
+  env "${net[@]}" GLCAVE_CODEC="${SHIM_BENCH_TIME_CODEC:-lz4}" GLCAVE_CHEAP="${2:-0}" LD_PRELOAD="${3:-$shim}" \
     timeout 120 glmark2 -s $size -b "$1:duration=$dur" >"$work/b.out" 2>&1
   wait_slaves
   grep -q "joined within" "$work/b.out" && echo "shim_bench: a slave did not join" >&2
@@ -128,13 +130,14 @@ has time && printf '\n%-10s %8s %8s %8s %8s %8s %7s %7s %7s %7s\n' scene A_ms B_
 declare -A res
 for sc in "${scenes[@]}"; do
   : >"$work/A" && : >"$work/B" && : >"$work/C" && : >"$work/D" && : >"$work/R"
-  : >"$work/kept0" && : >"$work/kept1"
+  : >"$work/kept0" && : >"$work/kept1" && : >"$work/M"
   if ! has time; then
     { has bytes || has steady; } && run_c "$sc" >/dev/null
   fi
   for r in $(seq "$reps"); do
     has time || break
     run_a "$sc" >>"$work/A"
+    [ -n "$before" ] && run_b "$sc" 0 "$before" >>"$work/M"
     run_b "$sc" >>"$work/B"
     run_c "$sc" >>"$work/C"
     run_b "$sc" 1 >>"$work/D"
@@ -148,7 +151,12 @@ for sc in "${scenes[@]}"; do
   printf '%-10s %8s %8s %8s %8s %8s %7s %7s %7s %7s   (A: %s; B: %s; C: %s; D: %s; R: %s)\n' \
     "$sc" "$a" "$b" "$c" "$d" "$rr" "$(ratio "$b" "$a")" "$(ratio "$c" "$a")" "$(ratio "$d" "$b")" \
     "$(ratio "$rr" "$a")" "$(all A)" "$(all B)" "$(all C)" "$(all D)" "$(all R)"
-  echo "           frames sent / fewest replayed by a slave: B: $(tr '\n' ',' <"$work/kept0" | sed 's/ /\//g; s/,$//'); D: $(tr '\n' ',' <"$work/kept1" | sed 's/ /\//g; s/,$//')"
+  echo "           frames sent / fewest replayed by a slave: B${before:+ and M}: $(tr '\n' ',' <"$work/kept0" | sed 's/ /\//g; s/,$//'); D: $(tr '\n' ',' <"$work/kept1" | sed 's/ /\//g; s/,$//')"
+  if [ -n "$before" ]; then
+    m=$(median <"$work/M")
+    printf '%-10s M (before'"'"'s shim -> 4 slaves) %s ms, M/A %s, B/M %s   (M: %s)\n' "$sc" "$m" \
+      "$(ratio "$m" "$a")" "$(ratio "$b" "$m")" "$(all M)"
+  fi
   fi
   if has steady; then
     apitrace trim --frames=2-$((frames - 1)) -o "$work/steady.trace" "$work/c.trace" >/dev/null 2>&1
