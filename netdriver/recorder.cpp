@@ -632,7 +632,8 @@ class Recorder {
           gl::k_glTexImage2D,  gl::k_glTexSubImage2D, gl::k_glTextureSubImage2D,
           gl::k_glTexImage3D,  gl::k_glTexSubImage3D, gl::k_glTextureSubImage3D,
           gl::k_glPixelStorei, gl::k_glPixelStoref,   kRecMakeCurrent};
-      auto planner = std::make_shared<noglp::ImageFilterPlanner>(ids);
+      // check_gain: an image whose sample compresses worse filtered is left as it is.
+      auto planner = std::make_shared<noglp::ImageFilterPlanner>(ids, true);
       o.plan_filters = [planner](std::span<const uint8_t> raw,
                                  std::vector<noglp::FilterRange>& out) { planner->plan(raw, out); };
     }

@@ -6,6 +6,8 @@
 #include <cstring>
 #include <utility>
 
+#include "protocol/codec.h"
+
 namespace glcave::noglp {
 namespace {
 
@@ -297,9 +299,26 @@ ImageFilterPlanner::Unpack& ImageFilterPlanner::unpack() {
   return unpack_.back().second;
 }
 
-void ImageFilterPlanner::emit(const Block& b, uint64_t base, uint64_t end,
-                              std::vector<FilterRange>& out) const {
+bool ImageFilterPlanner::gains(const FilterRange& r, std::span<const uint8_t> raw) {
+  const uint32_t rows = r.length / r.row_bytes;
+  const uint32_t take = std::clamp<uint32_t>(65536 / r.row_bytes, 2, rows);
+  FilterRange s = r;
+  s.offset = r.offset + (rows - take) / 2 * r.row_bytes;
+  s.length = take * r.row_bytes;
+  const auto src = raw.subspan(s.offset, s.length);
+  sample_.resize(s.length);
+  filterRange(s, src.data(), sample_.data(), scratch_);
+  plain_.clear();
+  packed_.clear();
+  compress(CodecSpec{Codec::kLz4, 0}, src, plain_);
+  compress(CodecSpec{Codec::kLz4, 0}, sample_, packed_);
+  return packed_.size() <= plain_.size();
+}
+
+void ImageFilterPlanner::emit(const Block& b, std::span<const uint8_t> raw, uint64_t base,
+                              std::vector<FilterRange>& out) {
   if (out.size() >= kMaxFilterRanges) return;
+  const uint64_t end = base + raw.size();
   const uint64_t lo = std::max(b.start, base), hi = std::min(b.rows_end, end);
   if (hi <= lo) return;
   // The first row that starts in this batch, and the whole rows from it.
@@ -315,6 +334,10 @@ void ImageFilterPlanner::emit(const Block& b, uint64_t base, uint64_t end,
   r.kind = b.bpp >= 3 ? FilterKind::kImageGreen : FilterKind::kImage;
   r.bpp = b.bpp;
   r.row_bytes = b.pitch;
+  if (check_gain_ && !gains(r, raw)) {
+    ++rejected_;
+    return;
+  }
   out.push_back(r);
 }
 
@@ -398,7 +421,7 @@ void ImageFilterPlanner::plan(std::span<const uint8_t> raw, std::vector<FilterRa
   pos_ = end;
   // The pixels of an upload that began in an earlier batch.
   if (have_block_) {
-    emit(block_, base, end, out);
+    emit(block_, raw, base, out);
     if (block_.rows_end <= end) have_block_ = false;
   }
   uint8_t head[kMaxHead];
@@ -437,7 +460,7 @@ void ImageFilterPlanner::plan(std::span<const uint8_t> raw, std::vector<FilterRa
     const bool upload = record(head, at, len);
     next_record_ = at + kRecordHeader + len;
     if (upload) {
-      emit(block_, base, end, out);
+      emit(block_, raw, base, out);
       if (block_.rows_end <= end) have_block_ = false;
     }
   }

@@ -82,10 +82,17 @@ struct ImageUploadIds {
 // pointer: skipped rows and pixels included, the last, shorter row not) that lie in the batch,
 // at least kMinFilterBytes; 3D and array images are rows too (image after image, image height
 // apart). What it adds is only ever a choice of what to filter: any range is reversible.
+//
+// check_gain: before it adds a range, the planner filters a sample of its rows (about 64 KiB
+// from its middle) and compresses the sample plain and filtered with lz4; it drops the range
+// when the filtered sample is larger (flat images with sparse detail, where the residuals
+// break up runs that LZ finds). rejected() counts the dropped ranges.
 class ImageFilterPlanner {
  public:
-  explicit ImageFilterPlanner(const ImageUploadIds& ids) : ids_(ids) {}
+  explicit ImageFilterPlanner(const ImageUploadIds& ids, bool check_gain = false)
+      : ids_(ids), check_gain_(check_gain) {}
   void plan(std::span<const uint8_t> raw, std::vector<FilterRange>& out);
+  uint64_t rejected() const { return rejected_; }
 
   struct Unpack {
     int64_t alignment = 4, row_length = 0, image_height = 0;
@@ -99,10 +106,15 @@ class ImageFilterPlanner {
     uint8_t bpp = 0;
   };
   bool record(const uint8_t* head, uint64_t at, uint32_t len);
-  void emit(const Block& b, uint64_t base, uint64_t end, std::vector<FilterRange>& out) const;
+  void emit(const Block& b, std::span<const uint8_t> raw, uint64_t base,
+            std::vector<FilterRange>& out);
+  bool gains(const FilterRange& r, std::span<const uint8_t> raw);
   Unpack& unpack();
 
   ImageUploadIds ids_;
+  bool check_gain_ = false;
+  uint64_t rejected_ = 0;
+  std::vector<uint8_t> sample_, plain_, packed_, scratch_;
   uint64_t pos_ = 0;           // stream bytes before this batch
   uint64_t next_record_ = 0;   // stream position of the next record's header
   std::vector<uint8_t> head_;  // the start of that record, when a batch ended inside its head

@@ -418,6 +418,45 @@ TEST(CodecFilter, PlannerInfersThePitchWhenTheStateDisagrees) {
   EXPECT_TRUE(out.empty());
 }
 
+TEST(CodecFilter, PlannerDropsImagesThatCompressWorseFiltered) {
+  // Sparse random dots on a flat background: LZ keeps the runs; the residuals of each dot
+  // (itself, right and below) break them up. A smooth image gains.
+  constexpr uint32_t w = 256, h = 128, pitch = w * 3;
+  std::mt19937 rng(1);
+  Bytes dots(pitch * h, 200);
+  for (uint32_t i = 0; i < w * h; ++i)
+    if (rng() % 100 == 0)
+      for (uint32_t c = 0; c < 3; ++c) dots[i * 3 + c] = static_cast<uint8_t>(rng());
+  const Bytes smooth = image(w, h, 3, 2);
+  for (const Bytes* px : std::vector<const Bytes*>{&dots, &smooth}) {
+    Bytes body;
+    for (uint32_t k = 0; k < 8; ++k)
+      put(body, k == 3 ? w : k == 4 ? h : k == 6 ? 0x1907 : k == 7 ? 0x1401 : 0, 4);
+    put(body, px->size(), 4);
+    body.insert(body.end(), px->begin(), px->end());
+    Bytes raw;
+    record(raw, 811, body);
+    std::vector<FilterRange> plain, checked;
+    ImageFilterPlanner(kAll).plan(raw, plain);
+    ImageFilterPlanner planner(kAll, true);
+    planner.plan(raw, checked);
+    ASSERT_EQ(plain.size(), 1u);
+    Bytes filtered(px->size()), scratch, a, b;
+    filterRange(plain[0], px->data(), filtered.data(), scratch);
+    compress(*parseCodecSpec("lz4", nullptr), *px, a);
+    compress(*parseCodecSpec("lz4", nullptr), filtered, b);
+    if (px == &dots) {
+      EXPECT_GT(b.size(), a.size());  // what the check is for
+      EXPECT_TRUE(checked.empty());
+      EXPECT_EQ(planner.rejected(), 1u);
+    } else {
+      EXPECT_LT(b.size(), a.size());
+      EXPECT_EQ(checked, plain);
+      EXPECT_EQ(planner.rejected(), 0u);
+    }
+  }
+}
+
 TEST(CodecFilter, BadRangesAreNamed) {
   std::string e;
   EXPECT_FALSE(checkFilterRanges({}, 10, &e));

@@ -48,13 +48,18 @@ int main(int argc, char** argv) {
       [&](noglp::FrameReader::Frame&& f) { frames.push_back(std::move(f.commands)); });
   Bytes msg;
   while (file.next(msg, &err) == glcs::Reader::Result::kMessage) reader.feed(msg, &err);
-  const noglp::ImageUploadIds ids{gl::k_glTexImage2D, gl::k_glTexSubImage2D,
-                                  gl::k_glTextureSubImage2D};
+  // The shim's planner (netdriver/recorder.cpp), over the frames in order: it follows the
+  // unpack state from frame to frame.
+  const noglp::ImageUploadIds ids{
+      gl::k_glTexImage2D,  gl::k_glTexSubImage2D, gl::k_glTextureSubImage2D,
+      gl::k_glTexImage3D,  gl::k_glTexSubImage3D, gl::k_glTextureSubImage3D,
+      gl::k_glPixelStorei, gl::k_glPixelStoref,   0xFF02 /* MakeCurrent */};
+  noglp::ImageFilterPlanner planner(ids);
   // The frames with something to filter, and their ranges.
   std::vector<std::vector<noglp::FilterRange>> plans(frames.size());
   uint64_t raw_total = 0, filtered_total = 0;
   for (size_t i = 0; i < frames.size(); ++i) {
-    noglp::planImageFilters(frames[i], ids, plans[i]);
+    planner.plan(frames[i], plans[i]);
     raw_total += frames[i].size();
     for (const auto& r : plans[i]) filtered_total += r.length;
   }
