@@ -40,6 +40,12 @@ add_test(NAME e2e.master_restart
                  $<TARGET_FILE:glcave-slave> $<TARGET_FILE:glcave> $<TARGET_FILE:cave_lines>)
 set_tests_properties(e2e.master_restart PROPERTIES
                      LABELS "e2e" TIMEOUT 300 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
+# glmark2 killed mid-run and started again: three swap-locked --persist slaves follow (issue 9).
+add_test(NAME e2e.master_restart_glmark2
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/master_restart_glmark2.sh $<TARGET_FILE:glcave_netdriver>
+                 $<TARGET_FILE:glcave-slave> $<TARGET_FILE:glcave>)
+set_tests_properties(e2e.master_restart_glmark2 PROPERTIES
+                     LABELS "e2e" TIMEOUT 300 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
 # glmark2's whole default benchmark (issue 3): per scene record -> replay, and one process
 # streaming every scene to a headless slave. Short scenes at 160x120 keep them near a minute.
 add_test(NAME e2e.glmark2_record_replay

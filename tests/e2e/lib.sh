@@ -21,14 +21,21 @@ field() { tr ' ' '\n' <<<"$1" | sed -n "s/^$2=//p"; }
 # A port and a multicast group for this run (as tests/net/lib.sh): two runs on one host must
 # not hear each other.
 run_slot=$(($$ % 200 + 20))
-run_port() { echo $(($1 + run_slot * 7)); }  # run_port BASE
-run_group() { echo "239.255.$1.$run_slot"; } # run_group THIRD-OCTET
+run_port() { echo "${GLCAVE_TEST_PORT:-$(($1 + run_slot * 7))}"; } # run_port BASE
+run_group() { echo "${GLCAVE_TEST_GROUP:-239.255.$1.$run_slot}"; }  # run_group THIRD-OCTET
+# GLCAVE_TEST_PORT, GLCAVE_TEST_GROUP, GLCAVE_TEST_DISPLAY (an X server already running, e.g.
+# :83): fixed values for manual runs beside other users of the host.
 
 work=$(mktemp -d)
 
 # start_xvfb: a private X server on a free display number (no TCP); sets DISPLAY. Skips the
 # test (77) when no Xvfb can start.
 start_xvfb() {
+  if [ -n "${GLCAVE_TEST_DISPLAY:-}" ]; then
+    [ -S "/tmp/.X11-unix/X${GLCAVE_TEST_DISPLAY#:}" ] || skip "no X server on $GLCAVE_TEST_DISPLAY"
+    export DISPLAY=$GLCAVE_TEST_DISPLAY
+    return 0
+  fi
   command -v Xvfb >/dev/null || skip "Xvfb is not installed"
   local n=$((100 + $$ % 400)) tries
   for tries in 1 2 3 4 5; do

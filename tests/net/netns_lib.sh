@@ -71,7 +71,13 @@ EOF
 # start_ns_xvfb: an Xvfb for programs in the namespaces (its Unix socket is reachable from
 # every namespace); sets n (the display number) and xvfb (its pid, for the caller's cleanup).
 # Skips when it cannot start.
+# NETNS_DISPLAY=:N uses the X server already running on display N (started by the caller).
 start_ns_xvfb() {
+  if [ -n "${NETNS_DISPLAY:-}" ]; then
+    n=${NETNS_DISPLAY#:}
+    [ -S "/tmp/.X11-unix/X$n" ] || skip "no X server on NETNS_DISPLAY=$NETNS_DISPLAY"
+    return 0
+  fi
   n=$((600 + $$ % 300))
   while [ -e "/tmp/.X$n-lock" ]; do n=$((n + 1)); done
   Xvfb ":$n" -nolisten tcp -screen 0 640x480x24 >"$logs/xvfb.log" 2>&1 &

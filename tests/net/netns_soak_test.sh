@@ -26,7 +26,7 @@ command -v nft >/dev/null 2>&1 || skip "'nft' (nftables) not found"
 command -v Xvfb >/dev/null 2>&1 || skip "Xvfb not found"
 command -v glmark2 >/dev/null 2>&1 || skip "glmark2 not found"
 
-p="gcs$$"
+p="${NETNS_PREFIX:-gcs}$$"  # NETNS_PREFIX, NETNS_GROUP, NETNS_PORT, NETNS_DISPLAY: manual runs beside others
 hosts="m w1 w2 w3 w4"
 walls="w1 w2 w3 w4"
 logs=$(mktemp -d /tmp/gcv-soak.XXXXXX)
@@ -45,8 +45,8 @@ make_hosts
 
 start_ns_xvfb
 
-group=239.255.79.10
-port=44790
+group=${NETNS_GROUP:-239.255.79.10}
+port=${NETNS_PORT:-44790}
 set_loss 5 $walls
 for w in $walls; do
   mkdir -p "$logs/$w"
