@@ -29,6 +29,7 @@ mkdir -p "$work/master"
 started=
 start_slave() { # start_slave NAME DUMP: sets $started to its pid
   mkdir -p "$work/$2"
+  date +%s%3N >"$work/$2.t0"
   "$slave" --name "$1" --group "$group" --port "$port" --interface 127.0.0.1 \
     --barrier master,a,b,c --dump "$work/$2" --timeout-ms 20000 \
     >"$work/$2.out" 2>"$work/$2.err" &
@@ -102,7 +103,10 @@ for d in a b c0 c1 c2; do
   "$glcave" compare "$work/want-$d" "$work/$d" --max-diff 0 >"$work/$d.compare" ||
     { grep -v ' ok$' "$work/$d.compare" | head -5; fail "$d: frames differ from the master's"; }
   first=$(ls "$work/$d" | grep '^frame_' | sed -n 1p)
-  printf '%-3s %5d frames from %s equal to the master%s\n' "$d" "$n" "$first" \
+  # The killed c1 printed no summary: the time from its start to its first dump's file instead.
+  extra=
+  [ "$d" = c1 ] && extra=": first frame dumped $(($(date -r "$work/$d/$first" +%s%3N) - $(cat "$work/$d.t0"))) ms after its start"
+  printf '%-3s %5d frames from %s equal to the master%s%s\n' "$d" "$n" "$first" "$extra" \
     "$([ -n "$line" ] && echo ": $(echo "$line" | grep -o 'first_frame_ms=[0-9-]*\|joined_at_frame=[0-9]*\|journal_bytes=[0-9]*\|journal_wire_bytes=[0-9]*\|join_ms=[0-9]*' | tr '\n' ' ')")"
 done
 grep -h 'joined the running session' "$work"/b.err "$work"/c1.err "$work"/c2.err
