@@ -8,12 +8,12 @@
 # the first master's, those of session 2 the second master's, every one of them (RGBA max
 # channel difference 0). Prints the time from the second master's start to each slave's
 # first frame of the new session.
-# Usage: master_restart_glmark2.sh SHIM_SO GLCAVE_SLAVE GLCAVE [SCENE_SECONDS (0.6)] [KILL_AT (60)]
+# Usage: master_restart_glmark2.sh SHIM_SO GLCAVE_SLAVE GLCAVE [SCENE_SECONDS (1)] [KILL_AT (60)]
 set -euo pipefail
 shim=$1
 slave=$2
 glcave=$3
-scene_s=${4:-0.6}
+scene_s=${4:-1}
 kill_at=${5:-60}
 here=$(dirname "$0")
 source "$here/lib.sh"
@@ -32,12 +32,12 @@ args=()
 for s in build texture shading:shading=phong buffer ideas desktop; do
   args+=(-b "$s:duration=$scene_s")
 done
-master() { # master K: glmark2 as master K, its frames dumped to $work/mK
+master() { # master K: glmark2 as master K, its frames dumped to $work/mK; $app is its pid
   mkdir -p "$work/m$1"
-  GLCAVE_STREAM=1 GLCAVE_GROUP="$group" GLCAVE_PORT="$port" GLCAVE_INTERFACE=127.0.0.1 \
+  # env execs glmark2 (no timeout in between), so the SIGKILL below hits glmark2 itself.
+  env GLCAVE_STREAM=1 GLCAVE_GROUP="$group" GLCAVE_PORT="$port" GLCAVE_INTERFACE=127.0.0.1 \
     GLCAVE_EXPECT=a,b,c GLCAVE_WAIT_MS=20000 GLCAVE_BARRIER=1 GLCAVE_DUMP_MASTER="$work/m$1" \
-    LD_PRELOAD="$shim" timeout 180 glmark2 -s 160x120 "${args[@]}" \
-    >"$work/m$1.out" 2>"$work/m$1.err" &
+    LD_PRELOAD="$shim" glmark2 -s 160x120 "${args[@]}" >"$work/m$1.out" 2>"$work/m$1.err" &
   app=$!
 }
 master 1
@@ -78,6 +78,8 @@ grep -h '^glcave:' "$work/m2.err" | grep -E 'streamed|frames,' || true
 n1=$(ls "$work/m1" | grep -c '^frame_.*\.png$' || true)
 m2ms=$(($(date -r "$work/m2/frame_000001.png" +%s%3N) - t0))
 echo "master 1: $n1 frames dumped before its SIGKILL; master 2: $n2 frames, its first $m2ms ms after its start"
+[ "$n1" -lt $((n2 * 3 / 4)) ] || fail "the first master was not cut short ($n1 frames, a whole run $n2)"
+! grep -q 'glcave: streamed' "$work/m1.err" || fail "the first master ended by itself, not by the kill"
 for s in $slaves; do
   grep -q "master session [0-9]* replaces [0-9]*: starting over" "$work/$s.err" ||
     { cat "$work/$s.err" >&2; fail "slave $s did not start over in the new session"; }
