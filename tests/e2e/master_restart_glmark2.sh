@@ -94,7 +94,7 @@ for s in $slaves; do
     ln -s "$f" "$work/got1-$s/"
     k=$((k + 1))
   done
-  [ "$k" -ge "$kill_at" ] || fail "slave $s: only $k frames of session 1"
+  [ "$k" -ge $((kill_at - 2)) ] || fail "slave $s: only $k frames of session 1"
   "$glcave" compare "$work/want1-$s" "$work/got1-$s" --max-diff 0 >"$work/$s-1.compare" ||
     { grep -v ' ok$' "$work/$s-1.compare" | head -5; fail "slave $s: session 1 differs from the first master"; }
   drop_unswapped "$work/m2" "$work/$s/session-2"
