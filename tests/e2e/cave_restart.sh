@@ -71,7 +71,8 @@ last=$(printf 'frame_%06d.png' "$frames")
 # The reference is not one of the walls the master waits for, so it may itself join a few
 # frames late (through the journal): compare from its first frame, which must come well
 # before the first kill.
-first_ref=$(ls "$work/ref" | grep -m1 '^frame_.*\.png$' | sed 's/frame_0*\([0-9]*\)\.png/\1/')
+# (sed -n 1p reads the whole listing: with grep -m1, ls could die of SIGPIPE under pipefail.)
+first_ref=$(ls "$work/ref" | grep '^frame_.*\.png$' | sed -n '1s/frame_0*\([0-9]*\)\.png/\1/p')
 [ -n "$first_ref" ] && [ "$first_ref" -le 50 ] ||
   { cat "$work/ref.err"; fail "the reference slave's first frame is ${first_ref:-none}"; }
 [ "$first_ref" -eq 1 ] || echo "the reference joined at frame $first_ref"

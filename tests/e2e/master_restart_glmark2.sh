@@ -100,7 +100,9 @@ for s in $slaves; do
   drop_unswapped "$work/m2" "$work/$s/session-2"
   "$glcave" compare "$work/m2" "$work/$s/session-2" --max-diff 0 >"$work/$s-2.compare" ||
     { grep -v ' ok$' "$work/$s-2.compare" | head -5; fail "slave $s: session 2 differs from the second master"; }
-  first=$(ls "$work/$s/session-2" | grep -m1 '^frame_.*\.png$')
+  # sed reads the whole listing: grep -m1 or head would end the pipe early, and ls, with more
+  # than 4 KB to write, would die of SIGPIPE (set -o pipefail makes that the status).
+  first=$(ls "$work/$s/session-2" | grep '^frame_.*\.png$' | sed -n 1p)
   [ "$first" = frame_000001.png ] || fail "slave $s: session 2 starts at $first, not the first frame"
   ms=$(($(date -r "$work/$s/session-2/$first" +%s%3N) - t0))
   echo "slave $s: session 1 $k frames equal to master 1; session 2 $(ls "$work/$s/session-2" | grep -c '^frame_') frames equal to master 2, its first frame $ms ms after master 2 started"
