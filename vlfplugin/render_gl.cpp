@@ -334,7 +334,7 @@ void lookupView(vec3 v, vec3 n, out uvec3 psfs, out vec3 w) {
 
 // The blend of the three PSFs' radiance in tile row `row` (the hit's texel on its side).
 const char* kTileBlend = R"(
-uniform sampler2D tiles;    // rows of psfCount RGB, 4096 texels per texture row
+uniform sampler2D tiles;    // rows of psfCount RGB(A), 4096 texels per texture row
 uniform uint psfCount;
 vec3 tileBlend(uint row, uvec3 ps, vec3 w) {
   vec3 sum = vec3(0.0);
@@ -1010,10 +1010,13 @@ bool GlVlfRenderer::upload(GlVlfRenderer& r, const VlfData& d, std::string* erro
   const uint64_t tileTexels = d.tiles.rows() * d.tiles.psfs;
   const int tileH = int(std::max<uint64_t>(1, (tileTexels + kTileWidth - 1) / kTileWidth));
   if (tileH > maxTex) return fail("radiance tiles exceed the largest texture");
-  std::vector<float> tiles(size_t(kTileWidth) * size_t(tileH) * 3, 0.0f);
-  std::copy(d.tiles.data.begin(), d.tiles.data.end(), tiles.begin());
-  g.texTiles = g.texture(GL_RGB32F, kTileWidth, tileH, GL_RGB, GL_FLOAT, tiles.data());
-  r.memory_.tiles = d.tiles.data.size() * 4;
+  // RGBA32F, the alpha unused: a third more memory than RGB32F, but llvmpipe fetches the
+  // four-float texel faster, which is most of a tiled pixel's three fetches (docs/vlf.md).
+  std::vector<float> tiles(size_t(kTileWidth) * size_t(tileH) * 4, 0.0f);
+  for (size_t i = 0; i < d.tiles.data.size() / 3; ++i)
+    std::copy_n(d.tiles.data.begin() + ptrdiff_t(3 * i), 3, tiles.begin() + ptrdiff_t(4 * i));
+  g.texTiles = g.texture(GL_RGBA32F, kTileWidth, tileH, GL_RGBA, GL_FLOAT, tiles.data());
+  r.memory_.tiles = tileTexels * 16;
   for (uint32_t t = 0; t < nt; ++t) {
     const bool has = d.tiles.has(t, 0) || d.tiles.has(t, 1);
     info[2 * t].w = has ? 1u : 0u;
