@@ -139,6 +139,7 @@ void Receiver::onDatagram(std::span<const uint8_t> bytes, Micros now) {
               s.nack_due = now + repair_timeout_;
               ++stats_.nacks_suppressed;
             }
+            if (!s.present) setMark(s);
           }
         }
       }
@@ -182,6 +183,9 @@ void Receiver::onWelcome(const Datagram& d, Micros now) {
   payload_size_ = dataPayloadSize(datagram_size_, key());
   max_message_ = w.max_message;
   window_ = std::max<size_t>(4, cfg_.window_bytes / datagram_size_);
+  in_flight_ =
+      cfg_.in_flight_bytes ? std::max<size_t>(4, cfg_.in_flight_bytes / datagram_size_) : 0;
+  ack_span_ = in_flight_ ? std::min(window_, in_flight_) : window_;
   // A power-of-two ring keeps consecutive sequence numbers in consecutive slots across
   // the 2^32 wrap.
   size_t ring = 4;
@@ -189,12 +193,13 @@ void Receiver::onWelcome(const Datagram& d, Micros now) {
   ring_.assign(ring, Slot{});
   missing_.clear();
   held_ = 0;
-  expected_ = highest_ = w.start_seq;
+  expected_ = highest_ = received_end_ = w.start_seq;
   limit_ = expected_;
   computeLimit();  // messages still waiting to be popped (after a rejoin) use credit
   acked_limit_ = 0;
   assembling_ = false;
   next_nack_ = INT64_MAX;
+  marks_ = false;
   last_heard_ = now;
   state_ = State::kActive;
   ack_now_ = true;
@@ -215,6 +220,16 @@ void Receiver::markMissingUpTo(uint32_t end, Micros now) {
     }
   }
   highest_ = end;
+}
+
+void Receiver::setMark(Slot& s) {
+  // Our latest ACK went out before this NACK (poll sends ACKs first), so the sender may have
+  // sent every seq below its limit before the NACK reached it, but a seq at or beyond it only
+  // after a later ACK: after the NACK, and after the repair (repairs go before new data).
+  s.marked = true;
+  s.mark = acked_limit_;
+  if (!marks_ || seqLess(s.mark, mark_min_)) mark_min_ = s.mark;
+  marks_ = true;
 }
 
 void Receiver::onData(const Datagram& d, Micros now) {
@@ -246,11 +261,17 @@ void Receiver::onData(const Datagram& d, Micros now) {
     markMissingUpTo(b.seq, now);  // the gap before it, if any
     highest_ = b.seq + 1;
   }
+  if (!seqLess(b.seq, received_end_)) {
+    received_end_ = b.seq + 1;
+    // Data sent after a NACK reached the sender came before the repair it asked for: that
+    // repair was lost (or never sent). Ask again now, not a repair timeout later.
+    if (marks_ && seqLess(mark_min_, received_end_)) next_nack_ = std::min(next_nack_, now);
+  }
   if (b.seq == expected_) {
     // The common case: in order. Consume straight from the datagram.
     consume(b.msg_id, b.frag_index, b.frag_count, b.payload);
     s.nack_due = 0;
-    s.nacked = s.renacked = false;
+    s.nacked = s.renacked = s.marked = false;
     s.nacks = 0;
     ++expected_;
     deliverInOrder();
@@ -271,7 +292,7 @@ void Receiver::deliverInOrder() {
     if (!s.present) break;
     consume(s.msg_id, s.frag_index, s.frag_count, s.payload);
     s.present = false;
-    s.nacked = s.renacked = false;
+    s.nacked = s.renacked = s.marked = false;
     s.nacks = 0;
     s.nack_due = 0;
     --held_;
@@ -367,10 +388,16 @@ std::optional<std::vector<uint8_t>> Receiver::pop() {
 
 uint32_t Receiver::computeLimit() {
   // The window is the ring's span less what popped-late messages occupy; the advertised
-  // limit never moves back (the sender may already be using it).
+  // limit never moves back (the sender may already be using it). With an in-flight cap the
+  // limit is also at most that far beyond the highest seq received: what was sent and not
+  // yet read must fit the socket buffer, however far back a missing seq holds the window.
   size_t pending = (delivered_bytes_ + payload_size_ - 1) / payload_size_;
   size_t credit = window_ > pending ? window_ - pending : 0;
   uint32_t want = expected_ + static_cast<uint32_t>(credit);
+  if (in_flight_) {
+    uint32_t cap = received_end_ + static_cast<uint32_t>(in_flight_);
+    if (seqLess(cap, want)) want = cap;
+  }
   if (seqLess(limit_, want)) limit_ = want;
   return limit_;
 }
@@ -401,20 +428,32 @@ void Receiver::sendNacks(Micros now, const Emit& emit) {
   // Only the seqs marked missing are visited (not the whole window): they are kept in seq
   // order, and those that arrived or were delivered since are dropped here.
   size_t keep = 0;
+  bool marks = false;
+  uint32_t mark_min = 0;
+  auto keepMark = [&](const Slot& slot) {
+    if (!slot.marked) return;
+    if (!marks || seqLess(slot.mark, mark_min)) mark_min = slot.mark;
+    marks = true;
+  };
   for (size_t i = 0; i < missing_.size(); ++i) {
     uint32_t s = missing_[i];
     if (seqLess(s, expected_) || !seqLess(s, highest_)) continue;
     Slot& slot = at(s);
     if (slot.present) continue;
     missing_[keep++] = s;
-    if (slot.nack_due > now) {
+    // Later data came before the repair asked for (by us or another receiver): it was lost.
+    bool overtaken = slot.marked && seqLess(slot.mark, received_end_);
+    if (slot.nack_due > now && !overtaken) {
       next_nack_ = std::min(next_nack_, slot.nack_due);
+      keepMark(slot);
       continue;
     }
-    if (backlog_ && slot.nacked) {
+    if (backlog_ && slot.nacked && !overtaken) {
       next_nack_ = std::min(next_nack_, slot.nack_due);  // due: asked again once drained
+      keepMark(slot);
       continue;
     }
+    if (overtaken && slot.nacked) ++stats_.renacked_early;
     Micros retry = repair_timeout_ << std::min<int>(slot.nacks, 5);
     slot.nack_due = now + std::min(retry, std::max(repair_timeout_, cfg_.nack_retry_max));
     if (slot.nacks < UINT8_MAX) ++slot.nacks;
@@ -426,6 +465,8 @@ void Receiver::sendNacks(Micros now, const Emit& emit) {
     }
     slot.nacked = true;
     slot.nacked_at = now;
+    setMark(slot);
+    keepMark(slot);
     if (!nack.ranges.empty()) {
       SeqRange& last = nack.ranges.back();
       if (last.first + last.count == s && last.count < UINT16_MAX) {
@@ -438,6 +479,8 @@ void Receiver::sendNacks(Micros now, const Emit& emit) {
   }
   missing_.resize(keep);
   flush();
+  marks_ = marks;
+  mark_min_ = mark_min;
 }
 
 void Receiver::poll(Micros now, const Emit& emit) {
@@ -457,7 +500,7 @@ void Receiver::poll(Micros now, const Emit& emit) {
                                         std::to_string((now - last_heard_) / 1000) + " ms");
   }
   computeLimit();
-  uint32_t window = static_cast<uint32_t>(window_);
+  uint32_t window = static_cast<uint32_t>(ack_span_);
   bool ack = ack_now_ || unacked_ >= std::max<uint32_t>(1, window / 8) ||
              seqDiff(limit_, acked_limit_) >= static_cast<int32_t>(window / 4) ||
              now - last_ack_ >= cfg_.keepalive ||

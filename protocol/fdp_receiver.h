@@ -17,8 +17,17 @@ namespace glcave::fdp {
 
 struct ReceiverConfig {
   std::string name = "receiver";
-  uint32_t node_id = 2;            // random per process (the endpoint picks it)
-  size_t window_bytes = 8u << 20;  // buffer for out-of-order and undelivered data
+  uint32_t node_id = 2;  // random per process (the endpoint picks it)
+  // What the receiver buffers for out-of-order and undelivered data (its ring): the credit
+  // window. A seq still missing (a repair on its way) holds the window's start, so under loss
+  // this must cover the data sent during the slowest repair, not just one round trip.
+  size_t window_bytes = 32u << 20;
+  // Most bytes the sender may have sent beyond the highest seq received, 0 = no such cap.
+  // Unlike the window it does not wait for repairs, so a hole does not shut the sender out
+  // while later data keeps arriving; what it bounds is the data queued ahead of a repair in
+  // the socket buffer (a repair waits behind it), and it must fit that buffer: the endpoint
+  // cuts it to a third of the buffer the kernel granted.
+  size_t in_flight_bytes = 2u << 20;
   std::optional<Key> key;
   Micros join_interval = 50'000;  // JOIN repeated until WELCOME
   Micros ack_interval = 2'000;    // ACK at most this long after new data
@@ -54,6 +63,7 @@ struct ReceiverStats {
   uint64_t nacks_sent = 0;
   uint64_t nacked_seqs = 0;
   uint64_t renacked_seqs = 0;     // of which asked for again (the repair did not come in time)
+  uint64_t renacked_early = 0;    // of those, asked again because later data came first
   Micros repair_timeout = 0;      // current NACK retry timeout (adaptive)
   uint64_t nacks_suppressed = 0;  // seqs not NACKed because another receiver did
   uint64_t acks_sent = 0;
@@ -107,6 +117,11 @@ class Receiver {
   const ReceiverConfig& config() const { return cfg_; }
   // The window in datagrams, once welcomed.
   size_t windowDatagrams() const { return window_; }
+  // The in-flight cap in datagrams (0 = none), once welcomed.
+  size_t inFlightDatagrams() const { return in_flight_; }
+  // The limit advertised in the last ACK (the sender may send every seq before it).
+  uint32_t advertisedLimit() const { return acked_limit_; }
+  uint32_t nextExpected() const { return expected_; }
 
  private:
   enum class State { kJoining, kActive };
@@ -117,6 +132,8 @@ class Receiver {
     bool nacked = false;    // asked for at least once
     bool renacked = false;  // asked for more than once (no RTT sample then)
     uint8_t nacks = 0;      // requests so far: the retry interval doubles with each
+    bool marked = false;    // a NACK for it is out (ours or another receiver's) ...
+    uint32_t mark = 0;      // ... sent when this was our advertised limit
     Micros nacked_at = 0;
     std::vector<uint8_t> payload;
   };
@@ -129,6 +146,7 @@ class Receiver {
   void startOver(uint32_t new_session, Micros now);
   void onData(const Datagram& d, Micros now);
   void markMissingUpTo(uint32_t end, Micros now);
+  void setMark(Slot& s);                   // a NACK for this seq is out now
   void sampleRepair(Slot& s, Micros now);  // a NACKed seq arrived: update the timeout
   void deliverInOrder();
   void startBuffer(size_t need);  // asm_buf_ empty with room for `need` bytes
@@ -153,10 +171,17 @@ class Receiver {
   uint32_t highest_ = 0;           // one past the highest seq known to exist
   uint32_t limit_ = 0;             // advertised: seqs before this are accepted
   size_t window_ = 0;              // credit window in datagrams
+  size_t in_flight_ = 0;           // in-flight cap in datagrams (0 = none)
+  size_t ack_span_ = 0;            // min(window, in-flight cap): paces the ACKs
+  uint32_t received_end_ = 0;      // one past the highest seq received
   std::vector<Slot> ring_;         // power of two >= window_
   size_t held_ = 0;                // present slots in the ring
   std::vector<uint32_t> missing_;  // seqs marked missing, in seq order (some may have arrived)
   Micros next_nack_ = INT64_MAX;
+  // The least `mark` of the missing seqs a NACK is out for (valid while marks_): once DATA
+  // at or beyond it arrives, a repair sent for that NACK would have come before it.
+  bool marks_ = false;
+  uint32_t mark_min_ = 0;
   bool backlog_ = false;
   Micros srtt_ = 0, rttvar_ = 0;  // NACK-to-repair time estimate (0 = no sample yet)
   Micros repair_timeout_ = 0;

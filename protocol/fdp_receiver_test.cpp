@@ -338,3 +338,159 @@ TEST(FdpReceiver, RecyclePoolIsBoundedAndQueuedMessagesDoNotShare) {
 
 }  // namespace
 }  // namespace glcave::fdp
+
+namespace glcave::fdp {
+namespace {
+
+// The last ACK's limit, from the datagrams one poll emits.
+std::optional<uint32_t> pollAckLimit(Receiver& rx, Micros now) {
+  std::optional<uint32_t> limit;
+  rx.poll(now, [&](Route, std::span<const uint8_t> bytes) {
+    ParseError err;
+    auto d = parse(bytes, nullptr, &err);
+    ASSERT_TRUE(d.has_value());
+    if (d->header.type == Type::kAck) limit = d->ack.limit;
+  });
+  return limit;
+}
+
+// A missing seq holds the window's start, but not the in-flight cap: while it is repaired the
+// limit follows the highest seq received (what the socket must hold), up to the window.
+TEST(FdpReceiver, InFlightCapFollowsTheHighestSeqReceivedAndTheWindowBoundsIt) {
+  ReceiverConfig c;
+  c.node_id = kMe;
+  c.window_bytes = 64 * 1400;     // 64 datagrams of the ring
+  c.in_flight_bytes = 16 * 1400;  // 16 beyond the highest received
+  Receiver rx(c);
+  Wire w;
+  rx.onDatagram(w.welcome(100), 0);
+  ASSERT_EQ(rx.windowDatagrams(), 64u);
+  ASSERT_EQ(rx.inFlightDatagrams(), 16u);
+  EXPECT_EQ(pollAckLimit(rx, 1), 116u);  // nothing received: start + 16
+  // 100 lost; 101..110 arrive: the limit follows 111 + 16, not 100 + 64.
+  for (uint32_t s = 101; s <= 110; ++s) rx.onDatagram(w.data(s, s - 100), 10);
+  EXPECT_EQ(pollAckLimit(rx, 3'000), 127u);
+  EXPECT_EQ(rx.nextExpected(), 100u);
+  // The sender uses each limit: 127 + 16, 143 + 16, then the window (from the missing seq)
+  // is the bound: 100 + 64.
+  uint32_t next = 111;
+  Micros now = 3'000;
+  std::vector<uint32_t> limits;
+  for (uint32_t limit = 127; next < limit;) {
+    for (; next < limit; ++next) rx.onDatagram(w.data(next, next - 100), now + 100);
+    now += 3'000;
+    auto l = pollAckLimit(rx, now);
+    ASSERT_TRUE(l.has_value());
+    limits.push_back(*l);
+    limit = *l;
+  }
+  EXPECT_EQ(limits, (std::vector<uint32_t>{143, 159, 164, 164}));
+  EXPECT_EQ(rx.stats().overflow, 0u);
+  // The repair arrives: everything is delivered, and the limit moves on from 164 + 16.
+  rx.onDatagram(w.data(100, 0), now + 100);
+  EXPECT_EQ(rx.nextExpected(), 164u);
+  EXPECT_EQ(pollAckLimit(rx, now + 3'000), 180u);
+  size_t n = 0;
+  while (rx.pop()) ++n;
+  EXPECT_EQ(n, 64u);
+}
+
+// Without a cap (in_flight_bytes 0) the limit is the window from the first missing seq, as
+// before the cap existed.
+TEST(FdpReceiver, WithoutAnInFlightCapTheWindowAloneSetsTheLimit) {
+  ReceiverConfig c;
+  c.node_id = kMe;
+  c.window_bytes = 64 * 1400;
+  c.in_flight_bytes = 0;
+  Receiver rx(c);
+  Wire w;
+  rx.onDatagram(w.welcome(100), 0);
+  EXPECT_EQ(pollAckLimit(rx, 1), 164u);
+  for (uint32_t s = 101; s <= 110; ++s) rx.onDatagram(w.data(s, s - 100), 10);
+  EXPECT_EQ(pollAckLimit(rx, 3'000), 164u);
+}
+
+// A NACKed seq whose repair was overtaken by data the sender could only send after the NACK
+// reached it (a seq at or beyond the limit of the ACK before the NACK) is asked for again at
+// once: not a repair timeout later, and not held back by a socket backlog. Data below that
+// limit proves nothing and changes nothing.
+TEST(FdpReceiver, RepairOvertakenByLaterDataIsAskedAgainAtOnce) {
+  ReceiverConfig c;
+  c.node_id = kMe;
+  c.window_bytes = 256 * 1400;
+  c.in_flight_bytes = 16 * 1400;
+  c.nack_retry = 50'000;
+  c.nack_retry_min = 50'000;
+  c.sender_timeout = 10'000'000;
+  Receiver rx(c);
+  Wire w;
+  rx.onDatagram(w.welcome(100), 0);
+  rx.onDatagram(w.data(100, 0), 10);
+  rx.onDatagram(w.data(102, 2), 20);  // 101 lost
+  auto first = nackTimes(rx, 101, 100, 5'000);
+  ASSERT_EQ(first.size(), 1u);
+  // The ACK before that NACK granted up to 102 + 1 + 16 = 119 (it went out at 100 µs, after
+  // 102 arrived). Data up to 118 could have left the sender before the NACK arrived.
+  for (uint32_t s = 103; s <= 118; ++s) rx.onDatagram(w.data(s, s - 100), 5'000);
+  rx.setBacklog(true);
+  EXPECT_TRUE(nackTimes(rx, 101, 5'100, 6'000).empty());
+  EXPECT_EQ(rx.stats().renacked_early, 0u);
+  // 119 needed a later ACK, sent after the NACK: the repair should have come before it.
+  rx.onDatagram(w.data(119, 19), 6'050);
+  auto again = nackTimes(rx, 101, 6'100, 6'300);
+  ASSERT_EQ(again.size(), 1u);
+  EXPECT_EQ(again[0], 6'100);
+  EXPECT_EQ(rx.stats().renacked_seqs, 1u);
+  EXPECT_EQ(rx.stats().renacked_early, 1u);
+  // Asked again with a new mark: more data below it does not ask a third time.
+  rx.onDatagram(w.data(120, 20), 6'400);
+  EXPECT_TRUE(nackTimes(rx, 101, 6'500, 7'000).empty());
+  rx.setBacklog(false);
+  rx.onDatagram(w.data(101, 1), 7'100);
+  size_t n = 0;
+  while (rx.pop()) ++n;
+  EXPECT_EQ(n, 21u);
+}
+
+// A seq another receiver NACKed (ours postponed: the repair is multicast) whose repair is
+// then overtaken by later data is asked for by us at once, not after the postponement.
+TEST(FdpReceiver, OvertakenRepairOfAnotherReceiversNackIsAskedForAtOnce) {
+  ReceiverConfig c;
+  c.node_id = kMe;
+  c.window_bytes = 256 * 1400;
+  c.in_flight_bytes = 16 * 1400;
+  c.nack_delay = 1'000;
+  c.nack_backoff = 1;
+  c.nack_retry = 50'000;
+  c.nack_retry_min = 50'000;
+  c.sender_timeout = 10'000'000;
+  Receiver rx(c);
+  Wire w;
+  rx.onDatagram(w.welcome(100), 0);
+  rx.onDatagram(w.data(100, 0), 10);
+  rx.onDatagram(w.data(102, 2), 20);  // 101 lost here, due at 1.02 ms
+  EXPECT_EQ(pollAckLimit(rx, 100), 119u);
+  // Another receiver's NACK for 101 arrives first.
+  std::vector<uint8_t> other;
+  Header h;
+  h.type = Type::kNack;
+  h.session = kSession;
+  h.source = 77;
+  h.packet = 1;
+  NackBody nb;
+  nb.ranges.push_back(SeqRange{101, 1});
+  encodeNack(h, nb, nullptr, other);
+  rx.onDatagram(other, 500);
+  EXPECT_EQ(rx.stats().nacks_suppressed, 1u);
+  EXPECT_TRUE(nackTimes(rx, 101, 600, 5'000).empty());  // postponed by a repair timeout
+  for (uint32_t s = 103; s <= 118; ++s) rx.onDatagram(w.data(s, s - 100), 5'000);
+  EXPECT_EQ(pollAckLimit(rx, 5'050), 135u);  // 118 + 1 + 16; 101 still waits
+  rx.onDatagram(w.data(119, 19), 5'080);     // beyond the mark: the repair was lost
+  auto asked = nackTimes(rx, 101, 5'100, 5'300);
+  ASSERT_EQ(asked.size(), 1u);
+  EXPECT_EQ(asked[0], 5'100);
+  EXPECT_EQ(rx.stats().renacked_seqs, 0u);  // our first request of it
+}
+
+}  // namespace
+}  // namespace glcave::fdp
