@@ -131,6 +131,7 @@ EndpointStats EndpointBase::stats() {
 
 void EndpointBase::ioLoop() {
   RecvBatch batch(64);
+  RecvBatch listen_batch(64);
   while (!stop_) {
     Micros wait_us;
     {
@@ -155,26 +156,30 @@ void EndpointBase::ioLoop() {
       uint64_t v;
       [[maybe_unused]] ssize_t r = ::read(wake_fd_, &v, sizeof v);
     }
-    // Drain every socket, a batch at a time, handing datagrams to the state machine.
-    for (int i = 0; i < n; ++i) {
-      if (i == 1) continue;
-      UdpSocket& sock = (i == 0) ? data_ : *listen_;
-      for (int rounds = 0; rounds < 64; ++rounds) {
-        size_t asked = batch.nextCallBuffers();
-        size_t got = sock.receiveBatch(batch);
-        if (got == 0) break;
-        std::lock_guard lock(mu_);
-        Micros now = monotonicMicros();
-        for (size_t k = 0; k < got; ++k)
-          if (!batch.truncated(k)) onDatagram(batch.data(k), batch.source(k), now);
-        if (i == 0) setBacklog(batch.buffersFilled() >= asked);
-        pollCore(now);  // ACKs and repairs go out while the batch is fresh
-        flushSends();
-      }
-      if (i == 0) {
-        std::lock_guard lock(mu_);
-        setBacklog(false);
-      }
+    // Drain the sockets, a batch of each at a time, handing datagrams to the state machine.
+    // The listener's batch (NACKs, JOINs) is read after the data socket's (ACKs) and handled
+    // with it, before the core is polled: a receiver sends its NACK before its next ACK, and
+    // the NACK reached this host first, so its repair goes out before the data that ACK lets
+    // through (the receiver takes data beyond it as proof that the repair was lost).
+    for (int rounds = 0; rounds < 64; ++rounds) {
+      size_t asked = batch.nextCallBuffers();
+      size_t got = data_.receiveBatch(batch);
+      size_t got_listen = listen_ ? listen_->receiveBatch(listen_batch) : 0;
+      if (got == 0 && got_listen == 0) break;
+      std::lock_guard lock(mu_);
+      Micros now = monotonicMicros();
+      for (size_t k = 0; k < got_listen; ++k)
+        if (!listen_batch.truncated(k))
+          onDatagram(listen_batch.data(k), listen_batch.source(k), now);
+      for (size_t k = 0; k < got; ++k)
+        if (!batch.truncated(k)) onDatagram(batch.data(k), batch.source(k), now);
+      setBacklog(got > 0 && batch.buffersFilled() >= asked);
+      pollCore(now);  // ACKs and repairs go out while the batch is fresh
+      flushSends();
+    }
+    {
+      std::lock_guard lock(mu_);
+      setBacklog(false);
     }
   }
 }
@@ -309,18 +314,18 @@ std::unique_ptr<FdpReceiver> FdpReceiver::open(const NetConfig& net_in, Receiver
   r->data_ = std::move(*sock);
   if (base.gro) r->data_.enableGro();
   r->data_.setReceiveCoalescing(base.coalesce_wait, base.coalesce_min_buffers);
-  // The credit window must fit the kernel's socket buffer, or datagrams the window allows
-  // are dropped before they are read. The kernel charges each datagram its buffer's true
-  // size (about twice the payload for small datagrams), so a third of the buffer is granted.
+  // What the sender has beyond the highest seq received must fit the kernel's socket
+  // buffer, or datagrams are dropped before they are read. The kernel charges each datagram
+  // its buffer's true size (about twice the payload for small datagrams), so at most a third
+  // of the buffer is granted. The credit window (the receiver's ring) may be larger: a
+  // missing seq holds its start while later data, read in time, fills it.
   size_t fits = r->data_.recvBufferBytes() / 3;
-  if (base.window_bytes > fits) {
-    if (fits < (1u << 20))
-      std::fprintf(stderr,
-                   "fdp: receive buffer is only %zu bytes: credit window cut to %zu bytes "
-                   "(raise net.core.rmem_max or run with CAP_NET_ADMIN for speed)\n",
-                   r->data_.recvBufferBytes(), fits);
-    base.window_bytes = fits;
-  }
+  if (fits < (1u << 20) && base.in_flight_bytes > fits)
+    std::fprintf(stderr,
+                 "fdp: receive buffer is only %zu bytes: in-flight data cut to %zu bytes "
+                 "(raise net.core.rmem_max or run with CAP_NET_ADMIN for speed)\n",
+                 r->data_.recvBufferBytes(), fits);
+  if (base.in_flight_bytes == 0 || base.in_flight_bytes > fits) base.in_flight_bytes = fits;
   base.node_id = randomId();
   base.seed = randomId();
   base.key = keyOf(net);
