@@ -1,5 +1,7 @@
 #include "protocol/fdp_sim.h"
 
+#include <algorithm>
+
 namespace glcave::fdp {
 
 std::vector<uint8_t> testMessage(uint64_t seed, uint64_t i, size_t max_size) {
@@ -35,21 +37,36 @@ Sender& SimNet::addSender(SenderConfig c) {
 Receiver& SimNet::addReceiver(ReceiverConfig c) {
   receivers_.push_back(std::make_unique<Receiver>(std::move(c)));
   alive_.push_back(true);
+  rx_free_.push_back(0);
+  rx_waiting_.push_back(0);
   return *receivers_.back();
 }
 
-void SimNet::deliverTo(int dest, std::span<const uint8_t> bytes, bool faults) {
+void SimNet::deliverTo(int dest, std::span<const uint8_t> bytes, bool faults, double depart) {
   std::uniform_real_distribution<double> u(0, 1);
   int copies = 1;
   if (faults) {
-    if (u(rng_) < link_.loss) return;
+    if ((dest >= 0 || link_.loss_to_sender) && u(rng_) < link_.loss) return;
     if (u(rng_) < link_.duplicate) copies = 2;
   }
   for (int c = 0; c < copies; ++c) {
     Pending p;
-    p.at =
-        now_ + link_.delay +
-        (link_.jitter > 0 ? static_cast<Micros>(rng_() % static_cast<uint64_t>(link_.jitter)) : 0);
+    double arrive = depart + double(link_.delay) +
+                    (link_.jitter > 0 ? double(rng_() % static_cast<uint64_t>(link_.jitter)) : 0);
+    if (dest >= 0 && link_.receiver_rate > 0) {
+      // The receiver's queue: handled in arrival order, one after another.
+      auto r = static_cast<size_t>(dest);
+      double start = std::max(arrive, rx_free_[r]);
+      double backlog_bytes = (start - arrive) * link_.receiver_rate / 1e6;
+      if (link_.receiver_queue > 0 && backlog_bytes > double(link_.receiver_queue)) {
+        ++queue_drops_;
+        continue;
+      }
+      rx_free_[r] = start + double(bytes.size()) * 1e6 / link_.receiver_rate;
+      arrive = rx_free_[r];
+      ++rx_waiting_[r];
+    }
+    p.at = static_cast<Micros>(arrive + 0.999);
     p.order = order_++;
     p.dest = dest;
     p.bytes.assign(bytes.begin(), bytes.end());
@@ -60,16 +77,22 @@ void SimNet::deliverTo(int dest, std::span<const uint8_t> bytes, bool faults) {
 }
 
 void SimNet::send(int from, Route route, std::span<const uint8_t> bytes) {
+  double depart = double(now_);
   if (from == -1) {
     if (capture_on_) capture_.emplace_back(bytes.begin(), bytes.end());
-    for (size_t r = 0; r < receivers_.size(); ++r) deliverTo(static_cast<int>(r), bytes, true);
+    if (link_.sender_rate > 0) {
+      tx_free_ = std::max(tx_free_, depart) + double(bytes.size()) * 1e6 / link_.sender_rate;
+      depart = tx_free_;
+    }
+    for (size_t r = 0; r < receivers_.size(); ++r)
+      deliverTo(static_cast<int>(r), bytes, true, depart);
     return;
   }
   if (!alive_[static_cast<size_t>(from)]) return;
-  deliverTo(-1, bytes, true);
+  deliverTo(-1, bytes, true, depart);
   if (route == Route::kGroup) {
     for (size_t r = 0; r < receivers_.size(); ++r)
-      if (static_cast<int>(r) != from) deliverTo(static_cast<int>(r), bytes, true);
+      if (static_cast<int>(r) != from) deliverTo(static_cast<int>(r), bytes, true, depart);
   }
 }
 
@@ -78,11 +101,12 @@ Emit SimNet::emitFor(int from) {
 }
 
 void SimNet::injectToReceivers(std::vector<uint8_t> bytes) {
-  for (size_t r = 0; r < receivers_.size(); ++r) deliverTo(static_cast<int>(r), bytes, false);
+  for (size_t r = 0; r < receivers_.size(); ++r)
+    deliverTo(static_cast<int>(r), bytes, false, double(now_));
 }
 
 void SimNet::injectToSender(std::vector<uint8_t> bytes) {
-  deliverTo(-1, bytes, false);
+  deliverTo(-1, bytes, false, double(now_));
 }
 
 bool SimNet::run(Micros until, const std::function<bool()>& done,
@@ -113,8 +137,13 @@ bool SimNet::run(Micros until, const std::function<bool()>& done,
       ++deliveries_;
       if (p.dest == -1) {
         if (sender_) sender_->onDatagram(p.bytes, now_);
-      } else if (alive_[static_cast<size_t>(p.dest)]) {
-        receivers_[static_cast<size_t>(p.dest)]->onDatagram(p.bytes, now_);
+      } else {
+        auto r = static_cast<size_t>(p.dest);
+        if (link_.receiver_rate > 0) {
+          --rx_waiting_[r];
+          receivers_[r]->setBacklog(rx_waiting_[r] >= 64);
+        }
+        if (alive_[r]) receivers_[r]->onDatagram(p.bytes, now_);
       }
     }
   }

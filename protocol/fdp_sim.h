@@ -21,6 +21,16 @@ struct LinkModel {
   double corrupt = 0;    // probability one byte of a delivery is flipped
   Micros delay = 100;    // base one-way delay
   Micros jitter = 0;     // extra uniform delay in [0, jitter): reorders datagrams
+  // Throughput model (0 = unlimited, the default): the sender's link carries its datagrams
+  // one after another at sender_rate bytes per second, and each receiver handles what
+  // reaches it one after another at receiver_rate, in arrival order, from a queue of at most
+  // receiver_queue bytes (the socket buffer; beyond it datagrams are dropped and counted).
+  // A receiver is told it has a backlog (Receiver::setBacklog) while 64 or more datagrams
+  // wait in its queue, as the endpoint does when a receive batch comes back full.
+  double sender_rate = 0;
+  double receiver_rate = 0;
+  size_t receiver_queue = 0;
+  bool loss_to_sender = true;  // false: datagrams to the sender are never lost (nft on receivers)
 };
 
 // Deterministic message i of a test stream: sizes mixed from 0 bytes to `max_size`.
@@ -52,6 +62,8 @@ class SimNet {
            const std::function<void(Micros)>& step);
   Micros now() const { return now_; }
   uint64_t delivered() const { return deliveries_; }
+  // Datagrams dropped because a receiver's queue was full (receiver_queue).
+  uint64_t queueDrops() const { return queue_drops_; }
 
  private:
   struct Pending {
@@ -62,7 +74,7 @@ class SimNet {
     bool operator>(const Pending& o) const { return at != o.at ? at > o.at : order > o.order; }
   };
   void send(int from, Route route, std::span<const uint8_t> bytes);
-  void deliverTo(int dest, std::span<const uint8_t> bytes, bool faults);
+  void deliverTo(int dest, std::span<const uint8_t> bytes, bool faults, double depart);
   Emit emitFor(int from);
 
   std::mt19937_64 rng_;
@@ -70,6 +82,10 @@ class SimNet {
   std::unique_ptr<Sender> sender_;
   std::vector<std::unique_ptr<Receiver>> receivers_;
   std::vector<bool> alive_;
+  double tx_free_ = 0;              // when the sender's link is free (µs)
+  std::vector<double> rx_free_;     // when each receiver is done with its queue (µs)
+  std::vector<size_t> rx_waiting_;  // datagrams waiting for each receiver
+  uint64_t queue_drops_ = 0;
   std::priority_queue<Pending, std::vector<Pending>, std::greater<>> queue_;
   std::vector<std::vector<uint8_t>> capture_;
   bool capture_on_ = false;

@@ -29,7 +29,8 @@ int usage() {
       "usage: glcave-fdp send [net options] --expect NAME,... [--bytes N] [--max-size N]"
       " [--seed N] [--join-timeout-ms N] [--gso 0|1] [--verify blake2b|crc32c|none]\n"
       "       glcave-fdp recv [net options] --name NAME [--timeout-ms N] [--gro 0|1]"
-      " [--verify blake2b|crc32c|none] [--coalesce-us N] [--coalesce-min N]\n"
+      " [--verify blake2b|crc32c|none] [--coalesce-us N] [--coalesce-min N]"
+      " [--window BYTES] [--in-flight BYTES]\n"
       "       glcave-fdp forge [net options] [--count N] [--delay-ms N]  (attacker "
       "without the key)\n"
       "       glcave-fdp replay [net options] [--count N]  (re-sends captured datagrams)\n"
@@ -116,6 +117,8 @@ int runRecv(Args& args, const NetConfig& net) {
   rc.gro = args.size("gro", 1) != 0;
   rc.coalesce_wait = static_cast<fdp::Micros>(args.size("coalesce-us", 0));
   rc.coalesce_min_buffers = args.size("coalesce-min", 8);
+  rc.window_bytes = args.size("window", rc.window_bytes);
+  rc.in_flight_bytes = args.size("in-flight", rc.in_flight_bytes);
   if (!args.ok()) return std::fprintf(stderr, "glcave-fdp recv: %s\n", args.error().c_str()), 2;
   bulk::Verify verify;
   if (!verifyFromArgs(args, "recv", &verify)) return 2;
@@ -141,18 +144,19 @@ int runRecv(Args& args, const NetConfig& net) {
     bool ok = sink.match();
     std::printf(
         "recv name=%s messages=%llu bytes=%llu seconds=%.3f goodput_MBps=%.1f "
-        "duplicates=%llu nacks=%llu nacked_seqs=%llu renacked_seqs=%llu repair_timeout_ms=%.1f "
+        "duplicates=%llu nacks=%llu nacked_seqs=%llu renacked_seqs=%llu renacked_early=%llu "
+        "repair_timeout_ms=%.1f "
         "overflow=%llu rejected=%llu rejected_auth=%llu replays=%llu foreign=%llu lost=%llu "
         "recv_calls=%llu gro_coalesced=%llu coalesce_waits=%llu match=%d hash=%s\n",
         name.c_str(), (unsigned long long)sink.messages(), (unsigned long long)sink.bytes(), secs,
         double(sink.bytes()) / 1e6 / std::max(secs, 1e-9),
         (unsigned long long)st.receiver.duplicates, (unsigned long long)st.receiver.nacks_sent,
         (unsigned long long)st.receiver.nacked_seqs, (unsigned long long)st.receiver.renacked_seqs,
-        double(st.receiver.repair_timeout) / 1000, (unsigned long long)st.receiver.overflow,
-        (unsigned long long)st.receiver.rejected, (unsigned long long)st.receiver.rejected_auth,
-        (unsigned long long)st.receiver.replays, (unsigned long long)st.receiver.foreign,
-        (unsigned long long)st.receiver.lost_messages, (unsigned long long)st.socket.recv_calls,
-        (unsigned long long)st.socket.gro_coalesced,
+        (unsigned long long)st.receiver.renacked_early, double(st.receiver.repair_timeout) / 1000,
+        (unsigned long long)st.receiver.overflow, (unsigned long long)st.receiver.rejected,
+        (unsigned long long)st.receiver.rejected_auth, (unsigned long long)st.receiver.replays,
+        (unsigned long long)st.receiver.foreign, (unsigned long long)st.receiver.lost_messages,
+        (unsigned long long)st.socket.recv_calls, (unsigned long long)st.socket.gro_coalesced,
         (unsigned long long)st.socket.recv_coalesce_waits, ok ? 1 : 0, sink.hash().c_str());
     rx->leave("end of stream");
     return ok ? 0 : 1;
@@ -250,9 +254,9 @@ int main(int argc, char** argv) {
   std::string cmd = argv[1];
   if (cmd == "--help" || cmd == "-h") return usage(), 0;
   std::set<std::string> valued = kNetOptions;
-  for (const char* o :
-       {"expect", "bytes", "max-size", "seed", "join-timeout-ms", "name", "timeout-ms", "count",
-        "delay-ms", "gso", "gro", "verify", "coalesce-us", "coalesce-min", "send-buffer"})
+  for (const char* o : {"expect", "bytes", "max-size", "seed", "join-timeout-ms", "name",
+                        "timeout-ms", "count", "delay-ms", "gso", "gro", "verify", "coalesce-us",
+                        "coalesce-min", "send-buffer", "window", "in-flight"})
     valued.insert(o);
   Args args(argc, argv, 2, valued, {});
   if (!args.ok()) return std::fprintf(stderr, "glcave-fdp: %s\n", args.error().c_str()), 2;

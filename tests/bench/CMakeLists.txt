@@ -53,3 +53,8 @@ target_link_libraries(bench_crc PRIVATE glcave_protocol)
 # --- the batch pre-filters' gain and speed on a recording (bench_filter FILE.glcs) ---
 add_executable(bench_filter filter_bench.cpp)
 target_link_libraries(bench_filter PRIVATE glcave_glcs glcave_glmodel glcave_protocol)
+
+# --- FDP goodput under loss on the simulated network (deterministic; docs/performance.md) ---
+add_executable(fdp_sim_bench fdp_sim_bench.cpp)
+target_include_directories(fdp_sim_bench PRIVATE ${CMAKE_SOURCE_DIR})
+target_link_libraries(fdp_sim_bench PRIVATE glcave_protocol PkgConfig::SODIUM)
