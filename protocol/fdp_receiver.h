@@ -27,7 +27,7 @@ struct ReceiverConfig {
   // while later data keeps arriving; what it bounds is the data queued ahead of a repair in
   // the socket buffer (a repair waits behind it), and it must fit that buffer: the endpoint
   // cuts it to a third of the buffer the kernel granted.
-  size_t in_flight_bytes = 2u << 20;
+  size_t in_flight_bytes = 1u << 20;
   std::optional<Key> key;
   Micros join_interval = 50'000;  // JOIN repeated until WELCOME
   Micros ack_interval = 2'000;    // ACK at most this long after new data

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 
 namespace glcave::fdp {
@@ -590,6 +591,117 @@ TEST(Fdp, RestartedMasterIsFollowedIntoItsNewSession) {
     EXPECT_EQ(net.receivers()[r]->stats().sessions_changed, 1u);
     EXPECT_EQ(net.receivers()[r]->stats().lost_messages, 0u);
   }
+}
+
+}  // namespace
+}  // namespace glcave::fdp
+
+namespace glcave::fdp {
+namespace {
+
+// A bulk transfer on the throughput model (tests/bench/fdp_sim_bench.cpp measures the same
+// over seeds): 4 receivers at 100 MB/s behind a 125 MB/s sender link, 50 µs one way.
+struct BulkRun {
+  Micros micros = 0;
+  uint64_t queue_drops = 0, overflow = 0, retransmits = 0;
+  bool finished = false, intact = true;
+};
+
+BulkRun bulk(uint64_t seed, double loss, size_t bytes, size_t in_flight, size_t queue) {
+  LinkModel link;
+  link.loss = loss;
+  link.delay = 50;
+  link.sender_rate = 125e6;
+  link.receiver_rate = 100e6;
+  link.receiver_queue = queue;
+  link.loss_to_sender = false;
+  SimNet net(seed, link);
+  SenderConfig sc;
+  sc.initial_seq = 0xFFFFF000u;  // wraps during the run
+  net.addSender(sc);
+  for (uint32_t r = 0; r < 4; ++r) {
+    ReceiverConfig rc;
+    rc.name = "wall" + std::to_string(r);
+    rc.node_id = 10 + r;
+    rc.seed = seed * 7 + r;
+    rc.in_flight_bytes = in_flight;
+    net.addReceiver(rc);
+  }
+  BulkRun out;
+  size_t queued = 0, sent_msgs = 0;
+  std::vector<size_t> got(4, 0), bytes_got(4, 0);
+  Micros start = -1;
+  auto done = [&] {
+    if (queued < bytes || !net.sender().idle()) return false;
+    for (size_t g : bytes_got)
+      if (g < queued) return false;
+    return true;
+  };
+  auto step = [&](Micros now) {
+    Sender& tx = net.sender();
+    if (tx.readyMembers() == 4) {
+      if (start < 0) start = now;
+      while (queued < bytes && tx.unsentBytes() < (4u << 20)) {
+        auto m = testMessage(seed, sent_msgs++, 1u << 20);
+        EXPECT_TRUE(tx.queue(m));
+        queued += m.size();
+      }
+    }
+    for (size_t r = 0; r < 4; ++r) {
+      Receiver& rx = *net.receivers()[r];
+      while (auto m = rx.pop()) {
+        if (*m != testMessage(seed, got[r], 1u << 20)) out.intact = false;
+        ++got[r];
+        bytes_got[r] += m->size();
+      }
+      rx.takeEvents();
+    }
+    tx.takeEvents();
+  };
+  out.finished = net.run(60'000'000, done, step);
+  out.micros = net.now() - std::max<Micros>(start, 0);
+  out.queue_drops = net.queueDrops();
+  out.retransmits = net.sender().stats().retransmits;
+  for (auto& rx : net.receivers()) out.overflow += rx->stats().overflow;
+  return out;
+}
+
+// Issue 2's target on the simulated network: at 5 % loss on every receiver the transfer
+// keeps at least 70 % of its lossless goodput (a missing seq no longer shuts the window, and
+// a lost repair is asked for again as soon as later data shows it), everything intact.
+TEST(Fdp, FivePercentLossKeepsSeventyPercentOfLosslessGoodput) {
+  const size_t bytes = 16u << 20;
+  std::vector<double> ratios;
+  for (uint64_t seed = 1; seed <= 3; ++seed) {
+    BulkRun clean = bulk(seed, 0, bytes, ReceiverConfig{}.in_flight_bytes, 16u << 20);
+    BulkRun lossy = bulk(seed, 0.05, bytes, ReceiverConfig{}.in_flight_bytes, 16u << 20);
+    ASSERT_TRUE(clean.finished && lossy.finished);
+    EXPECT_TRUE(clean.intact && lossy.intact);
+    EXPECT_EQ(clean.retransmits, 0u);
+    EXPECT_GT(lossy.retransmits, 0u);
+    EXPECT_EQ(lossy.overflow + clean.overflow, 0u);
+    EXPECT_EQ(lossy.queue_drops + clean.queue_drops, 0u);
+    ratios.push_back(double(clean.micros) / double(lossy.micros));
+    std::printf("seed %llu simulated: lossless %.1f ms, 5%% loss %.1f ms (%llu repairs): %.0f %%\n",
+                (unsigned long long)seed, double(clean.micros) / 1000, double(lossy.micros) / 1000,
+                (unsigned long long)lossy.retransmits, ratios.back() * 100);
+  }
+  std::sort(ratios.begin(), ratios.end());
+  EXPECT_GE(ratios[1], 0.70);  // the median of the three seeds
+}
+
+// The in-flight cap keeps what the sender has beyond the highest seq received within the
+// socket buffer, though the window (32 MiB) is far larger: no datagram is dropped for a full
+// queue. Without the cap the same window overruns a 512 KiB queue.
+TEST(Fdp, InFlightCapKeepsTheSocketQueueFromOverflowing) {
+  const size_t bytes = 4u << 20, queue = 512u << 10;
+  BulkRun capped = bulk(5, 0, bytes, queue / 3, queue);
+  BulkRun uncapped = bulk(5, 0, bytes, 0, queue);
+  ASSERT_TRUE(capped.finished && uncapped.finished);
+  EXPECT_TRUE(capped.intact && uncapped.intact);
+  EXPECT_EQ(capped.queue_drops, 0u);
+  EXPECT_EQ(capped.retransmits, 0u);
+  EXPECT_GT(uncapped.queue_drops, 0u);  // repaired, but lost first
 }
 
 }  // namespace
