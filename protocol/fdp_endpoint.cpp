@@ -325,7 +325,7 @@ std::unique_ptr<FdpReceiver> FdpReceiver::open(const NetConfig& net_in, Receiver
                  "fdp: receive buffer is only %zu bytes: in-flight data cut to %zu bytes "
                  "(raise net.core.rmem_max or run with CAP_NET_ADMIN for speed)\n",
                  r->data_.recvBufferBytes(), fits);
-  if (base.in_flight_bytes == 0 || base.in_flight_bytes > fits) base.in_flight_bytes = fits;
+  base.socket_bytes = fits;
   base.node_id = randomId();
   base.seed = randomId();
   base.key = keyOf(net);

@@ -183,8 +183,14 @@ void Receiver::onWelcome(const Datagram& d, Micros now) {
   payload_size_ = dataPayloadSize(datagram_size_, key());
   max_message_ = w.max_message;
   window_ = std::max<size_t>(4, cfg_.window_bytes / datagram_size_);
-  in_flight_ =
-      cfg_.in_flight_bytes ? std::max<size_t>(4, cfg_.in_flight_bytes / datagram_size_) : 0;
+  in_flight_ = 0;
+  if (cfg_.in_flight_bytes)
+    in_flight_ = std::max(cfg_.in_flight_bytes / datagram_size_, cfg_.in_flight_min_datagrams);
+  if (cfg_.socket_bytes) {
+    size_t fits = cfg_.socket_bytes / datagram_size_;
+    in_flight_ = in_flight_ ? std::min(in_flight_, fits) : fits;
+  }
+  if (cfg_.in_flight_bytes || cfg_.socket_bytes) in_flight_ = std::max<size_t>(in_flight_, 4);
   ack_span_ = in_flight_ ? std::min(window_, in_flight_) : window_;
   // A power-of-two ring keeps consecutive sequence numbers in consecutive slots across
   // the 2^32 wrap.
@@ -281,6 +287,12 @@ void Receiver::onData(const Datagram& d, Micros now) {
   s.msg_id = b.msg_id;
   s.frag_index = b.frag_index;
   s.frag_count = b.frag_count;
+  if (!slot_spare_.empty()) {
+    s.payload = std::move(slot_spare_.back());
+    slot_spare_.pop_back();
+  } else {
+    ++stats_.slot_buffers;
+  }
   s.payload.assign(b.payload.begin(), b.payload.end());
   ++held_;
   stats_.max_held = std::max(stats_.max_held, held_);
@@ -291,6 +303,8 @@ void Receiver::deliverInOrder() {
     Slot& s = at(expected_);
     if (!s.present) break;
     consume(s.msg_id, s.frag_index, s.frag_count, s.payload);
+    slot_spare_.push_back(std::move(s.payload));
+    s.payload = {};
     s.present = false;
     s.nacked = s.renacked = s.marked = false;
     s.nacks = 0;

@@ -28,6 +28,13 @@ struct ReceiverConfig {
   // the socket buffer (a repair waits behind it), and it must fit that buffer: the endpoint
   // cuts it to a third of the buffer the kernel granted.
   size_t in_flight_bytes = 1u << 20;
+  // ... but never fewer datagrams than this (large datagrams: 1 MiB is 17 of 60 000 bytes,
+  // and the sender would wait for an ACK every few datagrams), and never more than
+  // socket_bytes (0 = unknown) holds: the endpoint sets that to a third of the buffer the
+  // kernel granted (it charges a datagram about twice its payload; beyond the buffer
+  // datagrams are lost before they are read).
+  size_t in_flight_min_datagrams = 256;
+  size_t socket_bytes = 0;
   std::optional<Key> key;
   Micros join_interval = 50'000;  // JOIN repeated until WELCOME
   Micros ack_interval = 2'000;    // ACK at most this long after new data
@@ -73,6 +80,7 @@ struct ReceiverStats {
   uint64_t foreign = 0;           // other sessions' datagrams
   uint64_t lost_messages = 0;     // gaps the sender could no longer repair (must stay 0)
   size_t max_held = 0;            // most datagrams buffered at once
+  size_t slot_buffers = 0;        // payload buffers allocated for held seqs (follows max_held)
   uint64_t sessions_changed = 0;  // a restarted master's new session joined
 };
 
@@ -177,6 +185,9 @@ class Receiver {
   std::vector<Slot> ring_;         // power of two >= window_
   size_t held_ = 0;                // present slots in the ring
   std::vector<uint32_t> missing_;  // seqs marked missing, in seq order (some may have arrived)
+  // Payload buffers of ring slots handed back once their seq was delivered: a held seq takes
+  // one, so memory follows the most seqs held at once, not every slot of the (large) ring.
+  std::vector<std::vector<uint8_t>> slot_spare_;
   Micros next_nack_ = INT64_MAX;
   // The least `mark` of the missing seqs a NACK is out for (valid while marks_): once DATA
   // at or beyond it arrives, a repair sent for that NACK would have come before it.

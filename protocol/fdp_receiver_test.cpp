@@ -361,6 +361,7 @@ TEST(FdpReceiver, InFlightCapFollowsTheHighestSeqReceivedAndTheWindowBoundsIt) {
   c.node_id = kMe;
   c.window_bytes = 64 * 1400;     // 64 datagrams of the ring
   c.in_flight_bytes = 16 * 1400;  // 16 beyond the highest received
+  c.in_flight_min_datagrams = 0;
   Receiver rx(c);
   Wire w;
   rx.onDatagram(w.welcome(100), 0);
@@ -396,7 +397,7 @@ TEST(FdpReceiver, InFlightCapFollowsTheHighestSeqReceivedAndTheWindowBoundsIt) {
 }
 
 // Without a cap (in_flight_bytes 0) the limit is the window from the first missing seq, as
-// before the cap existed.
+// before the cap existed. A cap is at least in_flight_min_datagrams and at most socket_bytes.
 TEST(FdpReceiver, WithoutAnInFlightCapTheWindowAloneSetsTheLimit) {
   ReceiverConfig c;
   c.node_id = kMe;
@@ -408,6 +409,21 @@ TEST(FdpReceiver, WithoutAnInFlightCapTheWindowAloneSetsTheLimit) {
   EXPECT_EQ(pollAckLimit(rx, 1), 164u);
   for (uint32_t s = 101; s <= 110; ++s) rx.onDatagram(w.data(s, s - 100), 10);
   EXPECT_EQ(pollAckLimit(rx, 3'000), 164u);
+
+  c.in_flight_bytes = 1400;  // 1 datagram, raised to the minimum of 8
+  c.in_flight_min_datagrams = 8;
+  Receiver small(c);
+  small.onDatagram(w.welcome(100), 0);
+  EXPECT_EQ(small.inFlightDatagrams(), 8u);
+  c.in_flight_bytes = 1u << 20;  // 749 datagrams, cut to what the socket holds: 20
+  c.socket_bytes = 20 * 1400;
+  Receiver cut(c);
+  cut.onDatagram(w.welcome(100), 0);
+  EXPECT_EQ(cut.inFlightDatagrams(), 20u);
+  c.in_flight_bytes = 0;  // no cap asked for: the socket's still applies
+  Receiver socket_only(c);
+  socket_only.onDatagram(w.welcome(100), 0);
+  EXPECT_EQ(socket_only.inFlightDatagrams(), 20u);
 }
 
 // A NACKed seq whose repair was overtaken by data the sender could only send after the NACK
@@ -419,6 +435,7 @@ TEST(FdpReceiver, RepairOvertakenByLaterDataIsAskedAgainAtOnce) {
   c.node_id = kMe;
   c.window_bytes = 256 * 1400;
   c.in_flight_bytes = 16 * 1400;
+  c.in_flight_min_datagrams = 0;
   c.nack_retry = 50'000;
   c.nack_retry_min = 50'000;
   c.sender_timeout = 10'000'000;
@@ -459,6 +476,7 @@ TEST(FdpReceiver, OvertakenRepairOfAnotherReceiversNackIsAskedForAtOnce) {
   c.node_id = kMe;
   c.window_bytes = 256 * 1400;
   c.in_flight_bytes = 16 * 1400;
+  c.in_flight_min_datagrams = 0;
   c.nack_delay = 1'000;
   c.nack_backoff = 1;
   c.nack_retry = 50'000;
@@ -490,6 +508,37 @@ TEST(FdpReceiver, OvertakenRepairOfAnotherReceiversNackIsAskedForAtOnce) {
   ASSERT_EQ(asked.size(), 1u);
   EXPECT_EQ(asked[0], 5'100);
   EXPECT_EQ(rx.stats().renacked_seqs, 0u);  // our first request of it
+}
+
+// Held seqs keep their payload in buffers given back on delivery: however many ring slots the
+// stream passes through, the buffers allocated follow the most seqs held at once (the window
+// is large, so one buffer per slot would be up to 32 MiB for a receiver that loses a little).
+TEST(FdpReceiver, HeldPayloadBuffersFollowTheMostHeldNotTheRingSize) {
+  ReceiverConfig c;
+  c.node_id = kMe;
+  c.window_bytes = 256 * 1400;
+  c.in_flight_bytes = 0;
+  c.sender_timeout = 100'000'000;
+  Receiver rx(c);
+  Wire w;
+  rx.onDatagram(w.welcome(0), 0);
+  Micros now = 10;
+  uint32_t delivered = 0;
+  // 200 rounds of: seq k lost, k+1..k+3 held, k repaired. 800 seqs, the ring 3 times over.
+  for (uint32_t k = 0; k < 800; k += 4) {
+    for (uint32_t s = k + 1; s <= k + 3; ++s) rx.onDatagram(w.data(s, s), now);
+    rx.onDatagram(w.data(k, k), now + 5);
+    now += 10;
+    rx.poll(now, [](Route, std::span<const uint8_t>) {});
+    while (auto m = rx.pop()) {
+      EXPECT_EQ((*m)[0], static_cast<uint8_t>(delivered));
+      ++delivered;
+    }
+  }
+  EXPECT_EQ(delivered, 800u);
+  EXPECT_EQ(rx.stats().max_held, 3u);
+  EXPECT_EQ(rx.stats().slot_buffers, 3u);
+  EXPECT_EQ(rx.stats().overflow, 0u);
 }
 
 }  // namespace

@@ -625,6 +625,7 @@ BulkRun bulk(uint64_t seed, double loss, size_t bytes, size_t in_flight, size_t 
     rc.node_id = 10 + r;
     rc.seed = seed * 7 + r;
     rc.in_flight_bytes = in_flight;
+    rc.socket_bytes = in_flight ? queue / 3 : 0;  // as the endpoint: a third of the buffer
     net.addReceiver(rc);
   }
   BulkRun out;

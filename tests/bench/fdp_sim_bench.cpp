@@ -51,9 +51,9 @@ Result runOnce(const bench::Flags& f, uint64_t seed, double loss) {
     rc.seed = seed * 97 + r;
     rc.window_bytes = f.size("window", rc.window_bytes);
     // The endpoint's default: a third of the socket buffer.
-    // The endpoint cuts the cap to a third of the socket buffer.
-    rc.in_flight_bytes =
-        std::min<uint64_t>(f.size("in-flight", rc.in_flight_bytes), link.receiver_queue / 3);
+    // --in-flight 0: no cap at all (the old receiver); else the endpoint's socket limit too.
+    rc.in_flight_bytes = f.size("in-flight", rc.in_flight_bytes);
+    rc.socket_bytes = rc.in_flight_bytes ? link.receiver_queue / 3 : 0;
     net.addReceiver(rc);
   }
   uint64_t total = f.size("bytes", 32u << 20);
