@@ -1276,6 +1276,22 @@ struct Journal::Impl {
     uint32_t levels = 1;     // levels that may hold pixels (storage levels, or the highest + 1)
     uint32_t samples = 0;    // renderbuffers and 2D multisample textures
     uint8_t cube_faces = 0;  // cube maps: the faces whose level 0 glTexImage2D defined
+    // Level 0 defined on `tgt`, or on cube-map face `face` (1..6; 0: not a face). A cube map
+    // keeps the faces already defined with the same size and format, so it is read back once
+    // all six have one.
+    void defineLevel0(uint32_t tgt, uint32_t face, uint32_t ifmt_, uint32_t w_, uint32_t h_,
+                      uint32_t depth_, uint32_t fmt_, uint32_t type_) {
+      const bool same = def_target == kCubeMap && w == w_ && h == h_ && ifmt == ifmt_ &&
+                        fmt == fmt_ && type == type_;
+      def_target = face ? kCubeMap : tgt;
+      cube_faces = static_cast<uint8_t>(face ? ((same ? cube_faces : 0) | 1u << (face - 1)) : 0u);
+      ifmt = ifmt_;
+      w = w_;
+      h = h_;
+      depth = depth_;
+      fmt = fmt_;
+      type = type_;
+    }
     // Buffers deleted while a vertex array that is not bound points at them: the name is
     // gone, the storage lives (alive) until no vertex array refers to it (releaseHeld).
     bool vao_held = false;
@@ -2464,18 +2480,7 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
         if (t && id == gl::k_glTexImage2D && v(1) == 0) {
           // A 2D texture's level 0, or one face of a cube map's (read back once all six
           // faces have one of the same size and format).
-          Identity& d = ids[t];
-          const bool same = d.def_target == kCubeMap && d.w == v(3) && d.h == v(4) &&
-                            d.ifmt == v(2) && d.fmt == v(6) && d.type == v(7);
-          d.def_target = face ? kCubeMap : target;
-          d.cube_faces =
-              static_cast<uint8_t>(face ? ((same ? d.cube_faces : 0) | 1u << (face - 1)) : 0u);
-          d.ifmt = v(2);
-          d.w = v(3);
-          d.h = v(4);
-          d.depth = 1;
-          d.fmt = v(6);
-          d.type = v(7);
+          ids[t].defineLevel0(target, face, v(2), v(3), v(4), 1, v(6), v(7));
         } else if (t && id == gl::k_glTexImage1D && v(1) == 0 && target == kTexture1D) {
           // (target, level, ifmt, w, border, format, type)
           Identity& d = ids[t];
@@ -2515,17 +2520,7 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
               (one ? target == kTexture1D
                    : face || target == kTexture2D || target == kRectangle ||
                          target == kTexture1DArray)) {
-            const bool same = d.def_target == kCubeMap && d.w == w && d.h == h && d.ifmt == v(2) &&
-                              d.fmt == fmt && d.type == type;
-            d.def_target = face ? kCubeMap : target;
-            d.cube_faces =
-                static_cast<uint8_t>(face ? ((same ? d.cube_faces : 0) | 1u << (face - 1)) : 0u);
-            d.ifmt = v(2);
-            d.w = w;
-            d.h = h;
-            d.depth = 1;
-            d.fmt = fmt;
-            d.type = type;
+            d.defineLevel0(target, face, v(2), w, h, 1, fmt, type);
           } else {
             d.def_target = 0;
           }
@@ -2536,19 +2531,8 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
           // A compressed level 0 (target, level, ifmt, w, h[, d], border, size, data): read
           // back compressed when it becomes a render target (a glCopyImageSubData
           // destination).
-          Identity& d = ids[t];
           const bool three = id == gl::k_glCompressedTexImage3D;
-          const bool same = d.def_target == kCubeMap && d.w == v(3) && d.h == v(4) &&
-                            d.ifmt == v(2) && d.fmt == 0 && d.type == 0;
-          d.def_target = face ? kCubeMap : target;
-          d.cube_faces =
-              static_cast<uint8_t>(face ? ((same ? d.cube_faces : 0) | 1u << (face - 1)) : 0u);
-          d.ifmt = v(2);
-          d.w = v(3);
-          d.h = v(4);
-          d.depth = three ? v(5) : 1;
-          d.fmt = 0;
-          d.type = 0;
+          ids[t].defineLevel0(target, face, v(2), v(3), v(4), three ? v(5) : 1, 0, 0);
         } else if (t && v(1) == 0 && rule.op == Op::kTexImage) {
           ids[t].def_target = 0;  // defined otherwise: not read back
         }
