@@ -424,6 +424,12 @@ struct Rules {
     set("glRasterPos* glWindowPos*", Op::kRasterPos);
     set("glVertex[234]* glArrayElement glEvalCoord* glEvalPoint* glFlush glCallList glCallLists",
         Op::kSkip);
+    // Query brackets and conditional rendering leave no state a late joiner needs (a query's
+    // result lives one frame; the program issues it again): never kept. A query's names are
+    // (its glGen/glCreate/glDeleteQueries life records, kept like any object's).
+    set("glBeginQuery glEndQuery glBeginQueryIndexed glEndQueryIndexed glQueryCounter "
+        "glBeginConditionalRender glEndConditionalRender",
+        Op::kSkip);
     set("glCallList", Op::kCallList);
     set("glCallLists", Op::kCallLists);
     set("glActiveTexture", Op::kActiveTexture);
@@ -1368,7 +1374,8 @@ struct Journal::Impl {
   static bool perContext(uint8_t kind) {
     const char* k = gl::kKindNames[kind];
     return !std::strcmp(k, "framebuffer") || !std::strcmp(k, "vertexarray") ||
-           !std::strcmp(k, "transformfeedback") || !std::strcmp(k, "pipeline");
+           !std::strcmp(k, "transformfeedback") || !std::strcmp(k, "pipeline") ||
+           !std::strcmp(k, "query");
   }
   uint32_t space(uint8_t kind) {
     if (perContext(kind)) return cur;

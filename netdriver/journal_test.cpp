@@ -2454,3 +2454,57 @@ TEST(Journal, ADefaultTextureCopiedIntoIsReadBackInItsOwnContext) {
   j.endFrame(2);
   EXPECT_TRUE(j.renderTargets().empty());
 }
+
+// Query objects are streamed (docs/gl-stream.md "Queries"): a late joiner gets the names the
+// program made (so its glBeginQuery / glBeginConditionalRender find them), not the queries
+// and conditional renders of past frames, which leave no state behind.
+TEST(Journal, QueryNamesAreKeptAndQueryBracketsAreNot) {
+  constexpr uint32_t kSamplesPassed = 0x8914, kQueryWait = 0x8E13, kTimestamp = 0x8E28;
+  Stream s;
+  start(s);
+  s.cmd("glGenQueries").i(3).names({1, 2, 3});
+  s.cmd("glCreateQueries").i(kTimestamp).i(1).names({4});
+  journal::Journal j;
+  ASSERT_TRUE(j.add(s.take()));
+  j.endFrame(1);
+  for (uint32_t frame = 2; frame < 200; ++frame) {
+    Stream f;
+    f.cmd("glBeginQuery").i(kSamplesPassed).i(1);
+    f.cmd("glEndQuery").i(kSamplesPassed);
+    f.cmd("glBeginQueryIndexed").i(kSamplesPassed).i(0).i(2);
+    f.cmd("glEndQueryIndexed").i(kSamplesPassed).i(0);
+    f.cmd("glQueryCounter").i(4).i(kTimestamp);
+    f.cmd("glBeginConditionalRender").i(1).i(kQueryWait);
+    f.cmd("glEndConditionalRender");
+    if (frame == 100) f.cmd("glDeleteQueries").i(1).names({3});
+    std::string err;
+    ASSERT_TRUE(j.add(f.take(), &err)) << err;
+    j.endFrame(frame);
+  }
+  auto l = listing(j.snapshot());
+  EXPECT_EQ(count(l, "glGenQueries"), 1u);     // names 1, 2 (3 is gone, its record stays)
+  EXPECT_EQ(count(l, "glCreateQueries"), 1u);  // name 4
+  EXPECT_EQ(count(l, "glDeleteQueries"), 0u);
+  for (const char* gone : {"glBeginQuery", "glEndQuery", "glBeginQueryIndexed", "glEndQueryIndexed",
+                           "glQueryCounter", "glBeginConditionalRender", "glEndConditionalRender"})
+    EXPECT_EQ(count(l, gone), 0u) << gone;
+  EXPECT_EQ(j.stats().unclassified, 0u);
+  EXPECT_EQ(j.stats().live_objects, 3u);  // queries 1, 2 and 4
+}
+
+// Queries are per-context objects (GL never shares them): two contexts of one share group
+// that both call their query 1 keep two objects, and deleting one keeps the other.
+TEST(Journal, QueriesArePerContext) {
+  Stream s;
+  start(s);
+  s.cmd("glGenQueries").i(1).names({1});
+  s.special(nd::kRecContextCreate, {2, 1}).special(nd::kRecMakeCurrent, {2});
+  s.cmd("glGenQueries").i(1).names({1});
+  s.cmd("glDeleteQueries").i(1).names({1});
+  journal::Journal j;
+  ASSERT_TRUE(j.add(s.take()));
+  j.endFrame(1);
+  auto l = listing(j.snapshot());
+  EXPECT_EQ(count(l, "glGenQueries"), 1u);  // context 1's
+  EXPECT_EQ(j.stats().live_objects, 1u);
+}

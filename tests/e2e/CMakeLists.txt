@@ -244,3 +244,19 @@ if(JOURNAL_GAPS_GLES_FOUND)
   set_tests_properties(e2e.late_join_gles_targets PROPERTIES
                        LABELS "e2e" TIMEOUT 200 SKIP_RETURN_CODE 77)
 endif()
+# Occlusion queries and conditional rendering: the slaves run the streamed queries in their
+# own view; with the master's view their frames equal the master's, from the start and after
+# a late join (tests/e2e/cond_render.sh).
+pkg_check_modules(COND_RENDER_GL IMPORTED_TARGET gl x11)
+if(COND_RENDER_GL_FOUND)
+  add_executable(cond_render cond_render.cpp)
+  target_link_libraries(cond_render PRIVATE PkgConfig::COND_RENDER_GL)
+  foreach(_mode stream late)
+    add_test(NAME e2e.cond_render_${_mode}
+             COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cond_render.sh $<TARGET_FILE:glcave_netdriver>
+                     $<TARGET_FILE:glcave-slave> $<TARGET_FILE:glcave> $<TARGET_FILE:cond_render>
+                     ${_mode})
+    set_tests_properties(e2e.cond_render_${_mode} PROPERTIES
+                         LABELS "e2e" TIMEOUT 200 SKIP_RETURN_CODE 77)
+  endforeach()
+endif()
