@@ -2507,4 +2507,11 @@ TEST(Journal, QueriesArePerContext) {
   auto l = listing(j.snapshot());
   EXPECT_EQ(count(l, "glGenQueries"), 1u);  // context 1's
   EXPECT_EQ(j.stats().live_objects, 1u);
+  Stream t;
+  t.special(nd::kRecMakeCurrent, {1});
+  t.cmd("glDeleteQueries").i(1).names({1});  // context 1's own query 1
+  ASSERT_TRUE(j.add(t.take()));
+  j.endFrame(2);
+  EXPECT_EQ(count(listing(j.snapshot()), "glGenQueries"), 0u);
+  EXPECT_EQ(j.stats().live_objects, 0u);
 }
