@@ -129,6 +129,46 @@ bool onMirror(const Camera& cam, int x, int y) {
   return std::abs(p.x) < kMirrorX && p.y > kMirrorY0 && p.y < kMirrorY1;
 }
 
+// The pixels of the flat mirror (material mirrorMat, the plane z = kMirrorZ) that show the
+// object: the pixel and its 4 neighbours differ between before and after, away from the
+// textured mirrors' texture edge at x = 0. For each, fn(p, base, k, texel, got): p the point on
+// the mirror, base the mirror's own Le + Kd E / pi at its texel (triangle k), got the pixel's
+// linear colour.
+template <class Fn>
+void forObjectOnMirror(const VlfData& d, uint32_t mirrorMat, const Camera& cam,
+                       const RgbImage& before, const RgbImage& after, Fn fn) {
+  std::vector<uint32_t> mirrorTris;
+  for (uint32_t k = 0; k < d.scene.triangles.size(); ++k)
+    if (d.scene.triangles[k].material == mirrorMat) mirrorTris.push_back(k);
+  for (int y = 1; y + 1 < cam.height; ++y)
+    for (int x = 1; x + 1 < cam.width; ++x) {
+      bool inside = true;  // this pixel and its 4 neighbours show the object
+      for (const auto& [dx, dy] : {std::pair{0, 0}, {1, 0}, {-1, 0}, {0, 1}, {0, -1}})
+        inside = inside && differs(after, before, x + dx, y + dy);
+      if (!inside || !onMirror(cam, x, y)) continue;
+      const glm::dvec3 r = cam.ray(x + 0.5, y + 0.5);
+      const glm::dvec3 p = cam.eye + r * ((kMirrorZ - cam.eye.z) / r.z);
+      if (std::abs(p.x) < 0.05) continue;  // the texture's edge
+      for (uint32_t k : mirrorTris) {
+        const Triangle& tri = d.scene.triangles[k];
+        const glm::dvec3 a(tri.p[0]), e1 = glm::dvec3(tri.p[1]) - a, e2 = glm::dvec3(tri.p[2]) - a;
+        // Barycentrics in the mirror's plane (z constant): solve in x, y.
+        const double det = e1.x * e2.y - e2.x * e1.y;
+        const double b1 = ((p.x - a.x) * e2.y - e2.x * (p.y - a.y)) / det;
+        const double b2 = (e1.x * (p.y - a.y) - (p.x - a.x) * e1.y) / det;
+        if (b1 < 0 || b2 < 0 || b1 + b2 > 1) continue;
+        const uint32_t texel = d.layout.texelOf(k, float(b1), float(b2));
+        const float* E = d.irradiance.data() + 6 * size_t(texel);
+        const glm::dvec3 base =
+            glm::dvec3(d.emissionOf(k, texel)) +
+            glm::dvec3(d.albedoOf(k, texel)) * glm::dvec3(E[0], E[1], E[2]) / 3.14159265358979;
+        const float* c = after.at(x, y);
+        fn(p, base, k, texel, glm::dvec3(srgbDecode(c[0]), srgbDecode(c[1]), srgbDecode(c[2])));
+        break;
+      }
+    }
+}
+
 struct Box2 {
   double x0 = 1e9, y0 = 1e9, x1 = -1e9, y1 = -1e9;
   bool contains(int x, int y, double margin) const {
@@ -375,44 +415,18 @@ TEST(VlfDynamicReflection, TexturedMirrorAndLightArePerTexelInTheReflection) {
   obj.radiance = {0.3f, 0.3f, 0.3f};
   rig.dyn->addObject(obj);
   const RgbImage after = rig.frame(view, false, true);
-  std::vector<uint32_t> mirrorTris;
-  for (uint32_t k = 0; k < d.scene.triangles.size(); ++k)
-    if (d.scene.triangles[k].material == mirrorMat) mirrorTris.push_back(k);
   int n = 0, close = 0, left = 0, right = 0;
   double worst = 0.0;
-  for (int y = 1; y + 1 < cam.height; ++y)
-    for (int x = 1; x + 1 < cam.width; ++x) {
-      bool inside = true;  // this pixel and its 4 neighbours show the object
-      for (const auto& [dx, dy] : {std::pair{0, 0}, {1, 0}, {-1, 0}, {0, 1}, {0, -1}})
-        inside = inside && differs(after, before, x + dx, y + dy);
-      if (!inside || !onMirror(cam, x, y)) continue;
-      const glm::dvec3 r = cam.ray(x + 0.5, y + 0.5);
-      const glm::dvec3 p = cam.eye + r * ((kMirrorZ - cam.eye.z) / r.z);
-      if (std::abs(p.x) < 0.05) continue;  // the texture's edge
-      for (uint32_t k : mirrorTris) {
-        const Triangle& tri = d.scene.triangles[k];
-        const glm::dvec3 a(tri.p[0]), e1 = glm::dvec3(tri.p[1]) - a, e2 = glm::dvec3(tri.p[2]) - a;
-        // Barycentrics in the mirror's plane (z constant): solve in x, y.
-        const double det = e1.x * e2.y - e2.x * e1.y;
-        const double b1 = ((p.x - a.x) * e2.y - e2.x * (p.y - a.y)) / det;
-        const double b2 = (e1.x * (p.y - a.y) - (p.x - a.x) * e1.y) / det;
-        if (b1 < 0 || b2 < 0 || b1 + b2 > 1) continue;
-        const uint32_t texel = d.layout.texelOf(k, float(b1), float(b2));
-        const float* E = d.irradiance.data() + 6 * size_t(texel);
-        const glm::dvec3 base =
-            glm::dvec3(d.emissionOf(k, texel)) +
-            glm::dvec3(d.albedoOf(k, texel)) * glm::dvec3(E[0], E[1], E[2]) / 3.14159265358979;
+  forObjectOnMirror(
+      d, mirrorMat, cam, before, after,
+      [&](const glm::dvec3& p, const glm::dvec3& base, uint32_t, uint32_t, const glm::dvec3& got) {
         const glm::dvec3 expect = base + 0.85 * glm::dvec3(obj.radiance);
-        const float* c = after.at(x, y);
-        const glm::dvec3 got(srgbDecode(c[0]), srgbDecode(c[1]), srgbDecode(c[2]));
         const double err = glm::length(got - expect);
         worst = std::max(worst, err);
         ++n;
         close += err < 0.01;
         (p.x < 0 ? left : right) += p.x < 0 ? got.x > got.z + 0.1 : got.z > got.x + 0.1;
-        break;
-      }
-    }
+      });
   std::printf(
       "object in the textured mirror: %d pixels, %d within 0.01 of Le + Kd E / pi + Ks L per "
       "texel (worst %.4f); red-based on the left %d, blue-based on the right %d\n",
@@ -470,48 +484,24 @@ TEST(VlfDynamicReflection, TexturedMetalMirrorTakesEachTexelsKs) {
   obj.radiance = {0.4f, 0.4f, 0.4f};
   rig.dyn->addObject(obj);
   const RgbImage after = rig.frame(view, false, true);
-  std::vector<uint32_t> mirrorTris;
-  for (uint32_t k = 0; k < d.scene.triangles.size(); ++k)
-    if (d.scene.triangles[k].material == mirrorMat) mirrorTris.push_back(k);
   int n = 0, close = 0, nLeft = 0, nRight = 0;
   double worst = 0.0, shareLeft = 0.0, shareRight = 0.0;
-  for (int y = 1; y + 1 < cam.height; ++y)
-    for (int x = 1; x + 1 < cam.width; ++x) {
-      bool inside = true;  // this pixel and its 4 neighbours show the object
-      for (const auto& [dx, dy] : {std::pair{0, 0}, {1, 0}, {-1, 0}, {0, 1}, {0, -1}})
-        inside = inside && differs(after, before, x + dx, y + dy);
-      if (!inside || !onMirror(cam, x, y)) continue;
-      const glm::dvec3 r = cam.ray(x + 0.5, y + 0.5);
-      const glm::dvec3 p = cam.eye + r * ((kMirrorZ - cam.eye.z) / r.z);
-      if (std::abs(p.x) < 0.05) continue;  // the texture's edge
-      for (uint32_t k : mirrorTris) {
-        const Triangle& tri = d.scene.triangles[k];
-        const glm::dvec3 a(tri.p[0]), e1 = glm::dvec3(tri.p[1]) - a, e2 = glm::dvec3(tri.p[2]) - a;
-        const double det = e1.x * e2.y - e2.x * e1.y;
-        const double b1 = ((p.x - a.x) * e2.y - e2.x * (p.y - a.y)) / det;
-        const double b2 = (e1.x * (p.y - a.y) - (p.x - a.x) * e1.y) / det;
-        if (b1 < 0 || b2 < 0 || b1 + b2 > 1) continue;
-        const uint32_t texel = d.layout.texelOf(k, float(b1), float(b2));
-        const float* E = d.irradiance.data() + 6 * size_t(texel);
-        const glm::dvec3 base =
-            glm::dvec3(d.emissionOf(k, texel)) +
-            glm::dvec3(d.albedoOf(k, texel)) * glm::dvec3(E[0], E[1], E[2]) / 3.14159265358979;
-        const glm::dvec3 ks(d.specularOf(k, texel));
-        const glm::dvec3 expect = base + ks * glm::dvec3(obj.radiance);
-        const float* c = after.at(x, y);
-        const glm::dvec3 got(srgbDecode(c[0]), srgbDecode(c[1]), srgbDecode(c[2]));
-        const double err = glm::length(got - expect);
-        worst = std::max(worst, err);
-        ++n;
-        close += err < 0.01;
-        const double share = (got.y - base.y) / double(obj.radiance.y);  // the Ks it shows
-        if (p.x < 0)
-          shareLeft += share, ++nLeft;
-        else
-          shareRight += share, ++nRight;
-        break;
-      }
-    }
+  forObjectOnMirror(d, mirrorMat, cam, before, after,
+                    [&](const glm::dvec3& p, const glm::dvec3& base, uint32_t k, uint32_t texel,
+                        const glm::dvec3& got) {
+                      const glm::dvec3 ks(d.specularOf(k, texel));
+                      const glm::dvec3 expect = base + ks * glm::dvec3(obj.radiance);
+                      const double err = glm::length(got - expect);
+                      worst = std::max(worst, err);
+                      ++n;
+                      close += err < 0.01;
+                      const double share =
+                          (got.y - base.y) / double(obj.radiance.y);  // the Ks it shows
+                      if (p.x < 0)
+                        shareLeft += share, ++nLeft;
+                      else
+                        shareRight += share, ++nRight;
+                    });
   ASSERT_GT(nLeft, 30);
   ASSERT_GT(nRight, 30);
   shareLeft /= nLeft, shareRight /= nRight;
