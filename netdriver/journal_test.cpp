@@ -156,6 +156,14 @@ Stream& texImage(Stream& s, uint32_t level, uint8_t fill) {
       .p({fill, fill, fill, fill});
 }
 
+// The render target of `target` named `name` among `targets`, or null.
+const journal::Journal::RenderTarget* findTarget(
+    const std::vector<journal::Journal::RenderTarget>& targets, uint32_t target, uint32_t name) {
+  for (const auto& t : targets)
+    if (t.target == target && t.name == name) return &t;
+  return nullptr;
+}
+
 }  // namespace
 
 TEST(Journal, KeepsOnlyTheLastUploadAndTheBindingsItNeeds) {
@@ -522,11 +530,7 @@ TEST(Journal, RenderTargetsListRenderbuffers3DArraysLevelsAndDsaStorage) {
   ASSERT_TRUE(j.add(s.take()));
   j.endFrame(1);
   auto targets = j.renderTargets();
-  auto find = [&](uint32_t target, uint32_t name) -> const journal::Journal::RenderTarget* {
-    for (const auto& t : targets)
-      if (t.target == target && t.name == name) return &t;
-    return nullptr;
-  };
+  auto find = [&](uint32_t target, uint32_t name) { return findTarget(targets, target, name); };
   ASSERT_EQ(targets.size(), 6u);
   const auto* mstex = find(0x9100, 8);
   ASSERT_TRUE(mstex);
@@ -1874,11 +1878,7 @@ TEST(Journal, RenderTargetsInIntegerAndStencilFormats) {
   ASSERT_TRUE(j.add(s.take()));
   j.endFrame(1);
   auto targets = j.renderTargets();
-  auto find = [&](uint32_t target, uint32_t name) -> const journal::Journal::RenderTarget* {
-    for (const auto& t : targets)
-      if (t.target == target && t.name == name) return &t;
-    return nullptr;
-  };
+  auto find = [&](uint32_t target, uint32_t name) { return findTarget(targets, target, name); };
   EXPECT_EQ(targets.size(), 5u);
   const auto* ui = find(kTex2D, 5);
   ASSERT_TRUE(ui);
@@ -1941,11 +1941,7 @@ TEST(Journal, RenderTargetsIn1D1DArrayAndMultisampleArrayTextures) {
   ASSERT_TRUE(j.add(s.take()));
   j.endFrame(1);
   auto targets = j.renderTargets();
-  auto find = [&](uint32_t target, uint32_t name) -> const journal::Journal::RenderTarget* {
-    for (const auto& t : targets)
-      if (t.target == target && t.name == name) return &t;
-    return nullptr;
-  };
+  auto find = [&](uint32_t target, uint32_t name) { return findTarget(targets, target, name); };
   EXPECT_EQ(targets.size(), 6u);
   const auto* img = find(k1D, 5);
   ASSERT_TRUE(img);
