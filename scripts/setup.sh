@@ -31,6 +31,7 @@ packages=(
   # GL: headless Mesa (llvmpipe) through EGL and OSMesa, the registry, GL programs, X for GLX
   khronos-api libegl-dev libgl-dev libgles-dev libosmesa6-dev libgl1-mesa-dri libegl-mesa0
   mesa-utils glmark2-x11 glmark2-es2-x11 xvfb xauth libglfw3-dev apitrace
+  libxrandr-dev  # GLFW's glfw3native.h (slave/display_glfw.cpp) includes Xrandr.h
   # avatar (Cal3D), the VLF reference tracer, the console's browser test
   libcal3d12-dev libembree-dev chromium chromium-driver python3-selenium
   # rigid bodies of the library scene (issue 8)
