@@ -542,7 +542,12 @@ class Recorder {
       writer_->writeBye("end of program");
       std::string err;
       if (file_.isOpen() && !file_.close(&err)) std::fprintf(stderr, "glcave: %s\n", err.c_str());
-      if (sender_) sender_->flush(2000);
+      // The walls get the end of the stream before the program exits: a slow wall still
+      // acknowledging is waited for; one silent for 2 s is left (it would be declared dead).
+      if (sender_ && !sender_->flush(2000))
+        std::fprintf(stderr,
+                     "glcave: exiting with datagrams unacknowledged: a wall was silent for 2 s "
+                     "and may miss the end of the stream\n");
     }
     summary();
     journal_.reset();  // its thread finishes what it was given, then ends

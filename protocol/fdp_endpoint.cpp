@@ -266,9 +266,15 @@ bool FdpSender::send(std::span<const uint8_t> message, int timeout_ms, std::stri
   return true;
 }
 
-bool FdpSender::flush(int timeout_ms) {
+bool FdpSender::flush(int stall_ms) {
   std::unique_lock lock(mu_);
-  return cv_.wait_for(lock, std::chrono::milliseconds(timeout_ms), [&] { return core_->idle(); });
+  while (!core_->idle()) {
+    const uint32_t oldest = core_->oldestUnacked();
+    if (!cv_.wait_for(lock, std::chrono::milliseconds(stall_ms),
+                      [&] { return core_->idle() || core_->oldestUnacked() != oldest; }))
+      return false;
+  }
+  return true;
 }
 
 bool FdpSender::waitForMembers(const std::vector<std::string>& names, int timeout_ms) {

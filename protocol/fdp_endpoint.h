@@ -94,8 +94,10 @@ class FdpSender : public EndpointBase {
   // receivers' windows hold the sender back). False with *err on a time-out or a message
   // that is too large. timeout_ms < 0 waits forever.
   bool send(std::span<const uint8_t> message, int timeout_ms = -1, std::string* err = nullptr);
-  // Waits until every queued message is acknowledged by every live member.
-  bool flush(int timeout_ms);
+  // Waits until every queued message is acknowledged by every live member. It gives up
+  // (false) only after `stall_ms` in which no datagram was acknowledged: a slow receiver
+  // that is still catching up is waited for, a silent one is not.
+  bool flush(int stall_ms);
   // Waits until each named receiver has joined and granted credit.
   bool waitForMembers(const std::vector<std::string>& names, int timeout_ms);
   void sendOob(std::span<const uint8_t> payload);

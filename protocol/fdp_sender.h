@@ -100,6 +100,9 @@ class Sender {
   size_t unsentBytes() const { return unsent_bytes_; }
   // True when every queued datagram was sent and acknowledged by every live member.
   bool idle() const { return slots_.empty(); }
+  // Seq of the oldest datagram not yet acknowledged by every live member (it moves on as
+  // acknowledgements come in; the endpoint's flush waits while it does).
+  uint32_t oldestUnacked() const { return base_seq_; }
   size_t liveMembers() const;
   // Live members that have granted credit (they hold the window).
   size_t readyMembers() const;
