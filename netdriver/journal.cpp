@@ -504,6 +504,10 @@ struct Rules {
     set("glNamedBufferData glNamedBufferStorage", Op::kNamedData);
     set("glNamedBufferSubData", Op::kNamedSub);
     set("glCopyImageSubData", Op::kCopyImage);
+    // Query results written into a buffer (glGetQueryObject* into a GL_QUERY_BUFFER,
+    // glGetQueryBufferObject*): a late joiner has not run the query (its brackets are not
+    // kept), so the program's next write is the first that means anything there.
+    set("glGetQueryObject* glGetQueryBufferObject*", Op::kSkip);
   }
   void set(const char* patterns, Op op, uint8_t arg = 0) {
     std::string all(patterns);

@@ -1819,6 +1819,48 @@ bool Encoder::attrib(const void* p, uint32_t binding) {
   return true;
 }
 
+namespace {
+// Whether the current context has query buffers (GL 4.4, ARB_query_buffer_object): only
+// there may GL_QUERY_BUFFER_BINDING be asked without a GL error the program would see.
+// Cached per thread for the context it last asked in.
+bool queryBuffersSupported(uint32_t ctx) {
+  thread_local uint32_t known_ctx = 0;
+  thread_local bool known = false;
+  if (ctx != 0 && ctx == known_ctx) return known;
+  using GetS = const unsigned char* (*)(unsigned);
+  using GetSi = const unsigned char* (*)(unsigned, unsigned);
+  auto str = reinterpret_cast<GetS>(realProc(gl::k_glGetString));
+  const char* v = str ? reinterpret_cast<const char*>(str(0x1F02 /* VERSION */)) : nullptr;
+  bool has = false;
+  if (v && std::strncmp(v, "OpenGL ES", 9) != 0) {
+    int major = 0, minor = 0;
+    if (std::sscanf(v, "%d.%d", &major, &minor) == 2) {
+      has = major > 4 || (major == 4 && minor >= 4);
+      auto stri = reinterpret_cast<GetSi>(realProc(gl::k_glGetStringi));
+      if (!has && major >= 3 && stri) {
+        const int n = realGetInteger(0x821D /* NUM_EXTENSIONS */);
+        for (int i = 0; i < n && !has; ++i) {
+          auto e = reinterpret_cast<const char*>(
+              stri(0x1F03 /* EXTENSIONS */, static_cast<unsigned>(i)));
+          has = e && std::strcmp(e, "GL_ARB_query_buffer_object") == 0;
+        }
+      }
+    }
+  }
+  known_ctx = ctx;
+  known = has;
+  return has;
+}
+}  // namespace
+
+bool Encoder::queryBuffer(const void* p) {
+  if (!queryBuffersSupported(Recorder::get().threadRec().ctx) ||
+      realGetInteger(0x9193 /* QUERY_BUFFER_BINDING */) == 0)
+    return false;  // the program's memory: the master's driver wrote the result there
+  offset(*buf_, p);
+  return true;
+}
+
 void Encoder::indices(const void* p, int count, uint32_t type) {
   if (realGetInteger(gl::kElementArrayBufferBinding) != 0) return offset(*buf_, p);
   data(p, gl::nonNegative(count) * gl::typeBytes(type));

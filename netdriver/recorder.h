@@ -91,6 +91,9 @@ class Encoder {
   // bytes of `drawcount` commands of `cmd_bytes` each, `stride` apart (0: packed); false (the
   // call is not streamed) where GL reads nothing or reads through a null pointer.
   bool indirectCommands(const void* p, uint32_t cmd_bytes, int64_t drawcount, int64_t stride);
+  // glGetQueryObject*'s params (semantics.txt rule querybuffer): an offset when a
+  // GL_QUERY_BUFFER is bound; false (the call stays master-only) for the program's memory.
+  bool queryBuffer(const void* p);
   // Finishes the record; ok == false drops it.
   void end(bool ok);
 

@@ -497,6 +497,17 @@ bool Replayer::attribOffset(ByteReader& r, const Ptr& p, uint32_t binding, const
                     " with no buffer bound (GL would read it as a client address)");
 }
 
+bool Replayer::queryBufferOffset(ByteReader& r, const Ptr& p, const char* what) {
+  if (p.bytes) return bad(r, std::string(what) + ": bytes where a query buffer offset belongs");
+  int bound = 0;
+  if (auto geti = reinterpret_cast<GetIv>(proc(gl::k_glGetIntegerv)))
+    geti(0x9193 /* QUERY_BUFFER_BINDING */, &bound);
+  if (bound != 0) return true;
+  return bad(r, std::string(what) + ": offset " +
+                    std::to_string(reinterpret_cast<uintptr_t>(p.data)) +
+                    " with no query buffer bound (GL would write the result to it as an address)");
+}
+
 bool Replayer::bad(ByteReader& r, const std::string& what) {
   size_t at = record_offset_ + nd::kRecordHeaderSize + (r.ok() ? r.pos() : r.failedAt());
   error_ = where(at) + ": " + what + (r.ok() ? "" : ": truncated");

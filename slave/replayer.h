@@ -184,6 +184,10 @@ class Replayer {
   // with none it would be a client address, and an offset from the stream must never be
   // dereferenced. False, with bad()'s error, for a non-null offset and no buffer bound.
   bool attribOffset(ByteReader& r, const Ptr& p, uint32_t binding, const char* what);
+  // glGetQueryObject*'s params (semantics.txt rule querybuffer): an offset into this slave's
+  // bound GL_QUERY_BUFFER. False, with bad()'s error, for carried bytes or with no query
+  // buffer bound here (GL would write the result to the offset as an address).
+  bool queryBufferOffset(ByteReader& r, const Ptr& p, const char* what);
   bool bad(ByteReader& r, const std::string& what);
   bool badSize(ByteReader& r, const char* what, size_t got);
   bool missing(uint16_t id);

@@ -47,9 +47,22 @@ extern "C" void fakeShaderSource(unsigned shader, int count, const char* const* 
 // The GL_DRAW_INDIRECT_BUFFER and GL_ARRAY_BUFFER bindings the fake reports (0: none bound).
 int g_indirect_bound = 0;
 int g_array_bound = 7;  // the program's buffer 7
+int g_query_bound = 0;  // GL_QUERY_BUFFER_BINDING
 extern "C" void fakeGetIntegerv(unsigned pname, int* v) {
   *v = pname == 0x8894 ? g_array_bound : 0;    // GL_ARRAY_BUFFER_BINDING
   if (pname == 0x8F43) *v = g_indirect_bound;  // GL_DRAW_INDIRECT_BUFFER_BINDING
+  if (pname == 0x9193) *v = g_query_bound;     // GL_QUERY_BUFFER_BINDING
+}
+extern "C" void fakeCopyImageSubData(unsigned src, unsigned src_target, int, int, int, int,
+                                     unsigned dst, unsigned dst_target, int, int, int, int, int,
+                                     int, int) {
+  g_calls->log.push_back("glCopyImageSubData " + std::to_string(src) + " " +
+                         std::to_string(src_target) + " " + std::to_string(dst) + " " +
+                         std::to_string(dst_target));
+}
+extern "C" void fakeGetQueryObjectuiv(unsigned id, unsigned pname, unsigned* params) {
+  g_calls->log.push_back("glGetQueryObjectuiv " + std::to_string(id) + " " + std::to_string(pname) +
+                         " @" + std::to_string(reinterpret_cast<uintptr_t>(params)));
 }
 extern "C" void fakeGenBuffers(int n, unsigned* out) {
   for (int i = 0; i < n; ++i) out[i] = 500 + static_cast<unsigned>(i);
@@ -180,6 +193,8 @@ void* fakeResolve(const char* name) {
   if (n == "glGenVertexArrays") return reinterpret_cast<void*>(&fakeGenVertexArrays);
   if (n == "glBindVertexArray") return reinterpret_cast<void*>(&fakeBindVertexArray);
   if (n == "glGetIntegerv") return reinterpret_cast<void*>(&fakeGetIntegerv);
+  if (n == "glCopyImageSubData") return reinterpret_cast<void*>(&fakeCopyImageSubData);
+  if (n == "glGetQueryObjectuiv") return reinterpret_cast<void*>(&fakeGetQueryObjectuiv);
   if (n == "glGenBuffers") return reinterpret_cast<void*>(&fakeGenBuffers);
   if (n == "glBindBuffer") return reinterpret_cast<void*>(&fakeBindBuffer);
   if (n == "glBufferData") return reinterpret_cast<void*>(&fakeBufferData);
@@ -216,6 +231,7 @@ class ReplayerTest : public ::testing::Test {
     g_calls = &calls;
     g_indirect_bound = 0;
     g_array_bound = 7;
+    g_query_bound = 0;
   }
   void TearDown() override { g_calls = nullptr; }
   Calls calls;
@@ -958,6 +974,69 @@ TEST_F(ReplayerTest, AttribOffsetNeedsABoundBuffer) {
   EXPECT_EQ(calls.log.size(), 1u) << "nothing called for the refused record";
   ASSERT_TRUE(replayer.replayFrame(3, record(0), &err)) << err;
   EXPECT_EQ(calls.log.size(), 2u);
+}
+
+// glCopyImageSubData's names are textures, or renderbuffers where their target is
+// GL_RENDERBUFFER: each maps in its own kind (the master's 7 is texture 100 and renderbuffer
+// 200 on this slave).
+TEST_F(ReplayerTest, CopyImageSubDataMapsEachNameByItsTarget) {
+  constexpr uint32_t kTexture2D = 0x0DE1, kRenderbuffer = 0x8D41;
+  replayer.names().set(NameKind::k_texture, 7, 100);
+  replayer.names().set(NameKind::k_renderbuffer, 7, 200);
+  replayer.names().set(NameKind::k_texture, 8, 101);
+  auto copy = [](uint32_t src, uint32_t src_target, uint32_t dst, uint32_t dst_target) {
+    Stream s;
+    s.begin(gl::k_glCopyImageSubData);
+    s.w().u32(src);
+    s.w().u32(src_target);
+    for (int i = 0; i < 4; ++i) s.w().u32(0);  // level, x, y, z
+    s.w().u32(dst);
+    s.w().u32(dst_target);
+    for (int i = 0; i < 4; ++i) s.w().u32(0);
+    for (int i = 0; i < 3; ++i) s.w().u32(16);  // width, height, depth
+    s.end();
+    return s.bytes;
+  };
+  ASSERT_TRUE(replayer.replayFrame(1, copy(7, kRenderbuffer, 7, kTexture2D), &err)) << err;
+  ASSERT_TRUE(replayer.replayFrame(2, copy(7, kTexture2D, 8, kTexture2D), &err)) << err;
+  ASSERT_TRUE(replayer.replayFrame(3, copy(8, kTexture2D, 7, kRenderbuffer), &err)) << err;
+  ASSERT_EQ(calls.log.size(), 3u);
+  EXPECT_EQ(calls.log[0], "glCopyImageSubData 200 36161 100 3553");
+  EXPECT_EQ(calls.log[1], "glCopyImageSubData 100 3553 101 3553");
+  EXPECT_EQ(calls.log[2], "glCopyImageSubData 101 3553 200 36161");
+}
+
+// glGetQueryObject* into a query buffer: the query's id mapped, the offset passed on into
+// this slave's bound GL_QUERY_BUFFER; refused where none is bound (GL would write to the
+// offset as an address) or where bytes come instead of an offset.
+TEST_F(ReplayerTest, QueryResultsGoIntoTheSlavesQueryBuffer) {
+  constexpr uint32_t kQueryResult = 0x8866;
+  replayer.names().set(NameKind::k_query, 3, 30);
+  auto record = [](bool offset) {
+    Stream s;
+    s.begin(gl::k_glGetQueryObjectuiv);
+    s.w().u32(3);
+    s.w().u32(kQueryResult);
+    if (offset) {
+      s.w().u32(nd::kPtrOffset);
+      s.w().u64(8);
+    } else {
+      s.w().u32(4);
+      s.w().u32(0);
+    }
+    s.end();
+    return s.bytes;
+  };
+  g_query_bound = 5;
+  ASSERT_TRUE(replayer.replayFrame(1, record(true), &err)) << err;
+  ASSERT_EQ(calls.log.size(), 1u);
+  EXPECT_EQ(calls.log[0], "glGetQueryObjectuiv 30 34918 @8");
+  EXPECT_FALSE(replayer.replayFrame(2, record(false), &err));
+  EXPECT_NE(err.find("bytes where a query buffer offset belongs"), std::string::npos) << err;
+  g_query_bound = 0;
+  EXPECT_FALSE(replayer.replayFrame(3, record(true), &err));
+  EXPECT_NE(err.find("params: offset 8 with no query buffer bound"), std::string::npos) << err;
+  EXPECT_EQ(calls.log.size(), 1u) << "nothing called for the refused records";
 }
 
 }  // namespace

@@ -67,7 +67,8 @@ DRAW_KEYS = ('mode', 'first', 'count', 'type', 'indices', 'instances', 'basevert
 KINDS = ['texture', 'buffer', 'program', 'shader', 'list', 'framebuffer', 'renderbuffer',
          'sampler', 'vertexarray', 'transformfeedback', 'pipeline', 'query']
 PTR_RULES = {'vec': 0, 'count': -1, 'bytes': -1, 'unpack': -1, 'pixels': 5, 'string': 0,
-             'strings': 2, 'attrib': 1, 'indices': 2, 'multiindices': 3, 'indirect': 3}
+             'strings': 2, 'attrib': 1, 'indices': 2, 'multiindices': 3, 'indirect': 3,
+             'querybuffer': 0}
 
 
 class Fail(Exception):
@@ -101,6 +102,8 @@ class Command:
         self.reason = ''
         self.rules = {}   # param -> (rule, args)
         self.names = {}   # scalar param -> kind
+        self.imagenames = {}  # scalar param -> its target param (texture, or renderbuffer)
+        self.stream = False  # semantics 'stream': streamed although a 'local' glob matches
         self.life = None  # (op, kind, args)
         alias = el.find('alias')
         self.alias = alias.get('name') if alias is not None else None
@@ -206,6 +209,24 @@ def parse_semantics(path, allc, cmds):
                         hit = True
                 if not hit:
                     raise Fail('%s: no matched command has a GLuint parameter "%s"' % (where, a[1]))
+            elif d == 'imagename':
+                if len(a) < 3:
+                    raise Fail('%s: imagename PARAM TARGET COMMAND...' % where)
+                hit = False
+                for pat in a[2:]:
+                    for n in match(pat, where):
+                        p, t = cmds[n].param(a[0]), cmds[n].param(a[1])
+                        if p and not p.pointer and p.base == 'GLuint' and t and not t.pointer and t.base == 'GLenum':
+                            cmds[n].imagenames[a[0]] = a[1]
+                            hit = True
+                if not hit:
+                    raise Fail('%s: no matched command has a GLuint "%s" and a GLenum "%s"' % (where, a[0], a[1]))
+            elif d == 'stream':
+                if not a:
+                    raise Fail('%s: stream needs commands' % where)
+                for pat in a:
+                    for n in match(pat, where):
+                        cmds[n].stream = True
             elif d in ('gen', 'create', 'createrange', 'delete', 'deleteone', 'deleterange'):
                 want = {'gen': 4, 'create': 2, 'createrange': 3, 'delete': 4, 'deleteone': 3, 'deleterange': 4}[d]
                 if len(a) != want or a[0] not in KINDS:
@@ -321,7 +342,7 @@ def classify(cmds, local, unsup):
             c.klass, c.reason = 'streamed', 'hand-written hook (netdriver/buffer_maps.cpp)'
         elif c.name in unsup:
             c.klass, c.reason = 'unsupported', 'semantics: never streamed'
-        elif c.name in local:
+        elif c.name in local and not c.stream:
             c.klass, c.reason = 'local', 'query or master-only'
         elif c.ret != 'void' and life not in ('create', 'createrange'):
             c.klass, c.reason = 'unsupported', 'returns %s' % c.ret
@@ -610,6 +631,8 @@ def wrapper_body(c, n, L, real, missing):
             L.append('    e->strings(%s, %s, %s);' % (ra[0], p.name, ra[1]))
         elif rule == 'attrib':
             L.append('    ok = ok && e->attrib(%s, %s);' % (p.name, ra[0]))
+        elif rule == 'querybuffer':
+            L.append('    ok = ok && e->queryBuffer(%s);' % p.name)
         elif rule == 'indirect':
             L.append('    ok = ok && e->indirectCommands(%s, %s, %s, %s);' % (p.name, ra[0], ra[1], ra[2]))
         elif rule == 'indices':
@@ -746,6 +769,8 @@ def emit_decoder(out, ids, cmds):
             elif rule == 'attrib':
                 L.append('      if (%s_p.bytes) return bad(rd_, "%s (client memory is not carried yet)");' % (p.name, p.name))
                 L.append('      if (!attribOffset(rd_, %s_p, %s, "%s")) return false;' % (p.name, ra[0], p.name))
+            elif rule == 'querybuffer':
+                L.append('      if (!queryBufferOffset(rd_, %s_p, "%s")) return false;' % (p.name, p.name))
             elif rule == 'indirect':
                 # An indirect draw's commands (docs/gl-stream.md): an offset into the bound
                 # GL_DRAW_INDIRECT_BUFFER, or the commands' bytes, checked against drawcount and
@@ -765,6 +790,9 @@ def emit_decoder(out, ids, cmds):
         if life and life[0] in ('create', 'createrange'):
             L.append('      auto master_name_ = rd_.u32();')
         L.append('      if (!rd_.ok()) return bad(rd_, "parameters");')
+        # imagename: a texture or a renderbuffer name by its target, read after it.
+        for pn, tn in c.imagenames.items():
+            L.append('      %s = names().map(%s == 0x8D41u ? NameKind::k_renderbuffer : NameKind::k_texture, %s);' % (pn, tn, pn))
         L.extend(deferred)
         L.append('      if (rd_.remaining() != 0) return bad(rd_, "bytes left over");')
         L.append('      auto fn_ = reinterpret_cast<%s>(proc(cmd_id_));' % pfn(c))
