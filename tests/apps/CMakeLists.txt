@@ -122,3 +122,10 @@ add_test(NAME e2e.gl_features.render-targets-blit
                  $<TARGET_FILE:gl_features> render-targets-blit)
 set_tests_properties(e2e.gl_features.render-targets-blit PROPERTIES LABELS "e2e" TIMEOUT 120
                      SKIP_RETURN_CODE 77)
+
+# glCopyImageSubData with the slave's names (copy_image) and query results written into a
+# GL_QUERY_BUFFER and drawn with (query_buffer), streamed to a slave by tests/e2e/copy_query.sh.
+add_executable(copy_image copy_image.cpp)
+target_link_libraries(copy_image PRIVATE PkgConfig::APPS_GL)
+add_executable(query_buffer query_buffer.cpp)
+target_link_libraries(query_buffer PRIVATE PkgConfig::APPS_GL)

@@ -266,3 +266,16 @@ if(COND_RENDER_GL_FOUND)
                          LABELS "e2e" TIMEOUT 200 SKIP_RETURN_CODE 77)
   endforeach()
 endif()
+# Names the slave maps by a target (glCopyImageSubData: textures or renderbuffers) and query
+# results the slave writes into its own GL_QUERY_BUFFER (tests/e2e/copy_query.sh, programs
+# in tests/apps).
+foreach(_case copy_image:stream copy_image:late query_buffer:stream query_buffer:late)
+  string(REPLACE ":" ";" _parts ${_case})
+  list(GET _parts 0 _app)
+  list(GET _parts 1 _mode)
+  add_test(NAME e2e.${_app}_${_mode}
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/copy_query.sh $<TARGET_FILE:glcave_netdriver>
+                   $<TARGET_FILE:glcave-slave> $<TARGET_FILE:glcave> $<TARGET_FILE:${_app}>
+                   ${_mode})
+  set_tests_properties(e2e.${_app}_${_mode} PROPERTIES LABELS "e2e" TIMEOUT 200 SKIP_RETURN_CODE 77)
+endforeach()
