@@ -20,13 +20,14 @@ target_link_libraries(glcave_display_test PRIVATE glcave_display GTest::gtest GT
 gtest_discover_tests(glcave_display_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "gl")
 
 # replayer of the GL stream (glcave_replay)
-add_library(glcave_replay STATIC replayer.cpp replay_file.cpp wall_view.cpp eye_passes.cpp ${GLCAVE_GEN_DIR}/replay_decode.cpp)
+add_library(glcave_replay STATIC replayer.cpp replay_file.cpp wall_view.cpp screen_targets.cpp eye_passes.cpp ${GLCAVE_GEN_DIR}/replay_decode.cpp)
 add_dependencies(glcave_replay glcave_glgen)
 target_include_directories(glcave_replay PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(glcave_replay PUBLIC glcave_glmodel glcave_glcs glcave_protocol glcave_journal)
 set_source_files_properties(${GLCAVE_GEN_DIR}/replay_decode.cpp PROPERTIES COMPILE_OPTIONS "-Wno-unused-variable")
 
-add_executable(glcave_replay_test replayer_test.cpp eye_passes_test.cpp wall_view_test.cpp)
+add_executable(glcave_replay_test replayer_test.cpp eye_passes_test.cpp wall_view_test.cpp
+               screen_targets_test.cpp)
 target_link_libraries(glcave_replay_test PRIVATE glcave_replay GTest::gtest GTest::gtest_main)
 gtest_discover_tests(glcave_replay_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit")
 

@@ -305,6 +305,7 @@ FileReplayReport StreamReplay::report() const {
   FileReplayReport r = rep_;
   r.commands = replayer_->stats().commands;
   if (wall_) r.frames_hidden = wall_->framesHidden();
+  if (wall_) r.offscreen_scaled = wall_->offscreenScaled();
   if (pass_names_) {
     r.names_reused = pass_names_->stats().creations_replayed;
     r.deletions_deferred = pass_names_->stats().deletions_deferred;

@@ -51,8 +51,11 @@ struct FileReplayReport {
   uint64_t frames = 0;
   uint64_t frames_failed = 0;
   uint64_t commands = 0;
-  uint64_t raw_bytes = 0;        // command bytes of the replayed frames (after decompression)
-  uint64_t frames_hidden = 0;    // wall views: eye passes that saw nothing (in or behind the wall)
+  uint64_t raw_bytes = 0;      // command bytes of the replayed frames (after decompression)
+  uint64_t frames_hidden = 0;  // wall views: eye passes that saw nothing (in or behind the wall)
+  // Wall views: screen-sized offscreen images allocated at the wall's size
+  // (slave/screen_targets.h).
+  uint64_t offscreen_scaled = 0;
   uint64_t eye_passes = 0;       // replays of a frame's commands (two per frame in stereo)
   uint64_t stereo_switches = 0;  // the operator's stereo switch changed what the wall draws
   // Stereo in one slave (slave/eye_passes.h): later-pass creations answered with the first

@@ -11,6 +11,8 @@
 // passes_timed, pass_ms_median and pass_ms_max to the summary line.
 // With --barrier each frame is rendered to glFinish before its Ready (--no-swap-finish: not;
 // docs/slave-display.md "Swap lock"); --swap-log FILE writes one line per swap.
+// --no-scale-offscreen (or GLCAVE_SCALE_OFFSCREEN=0) keeps screen-sized offscreen images at the
+// master's size on a wall of another resolution (docs/cave-config.md "Offscreen passes").
 // Ends on the master's Bye, after N frames, or when no data came for --timeout-ms (exit 1).
 // A master that restarts (a new FDP session after the old one went silent) is followed: the
 // slave drops the old session's GL state and replays the new one. With --persist (a CAVE
@@ -54,7 +56,7 @@ int usage() {
                "usage: glcave-slave --name NAME [--group G --port P --interface IP | --config "
                "FILE ...] [--dump DIR] [--frames N] [--backend egl|osmesa|glfw] [--fullscreen] "
                "[--timeout-ms N] [--persist] [--journal-port P] [--no-late-join] [--dump-every N]\n"
-               "                    [--pass-times] [--no-swap-finish]\n"
+               "                    [--pass-times] [--no-swap-finish] [--no-scale-offscreen]\n"
                "                    [--config CAVE.json --wall NAME [--eye left|right|centre] "
                "[--stereo mono|side-by-side|top-bottom|anaglyph]]\n"
                "  replays the GL stream of a program running under the glcave shim "
@@ -103,7 +105,8 @@ int main(int argc, char** argv) {
         "stereo", "status-to", "status-interval-ms", "thumbnail", "journal-port", "dump-every"})
     valued.insert(o);
   Args args(argc, argv, 1, valued,
-            {"fullscreen", "persist", "no-late-join", "pass-times", "no-swap-finish"});
+            {"fullscreen", "persist", "no-late-join", "pass-times", "no-swap-finish",
+             "no-scale-offscreen"});
   if (!args.ok()) return fail("", args.error(), 2), usage();
   std::string name = args.str("name");
   replay::FileReplayOptions opt;
@@ -147,6 +150,7 @@ int main(int argc, char** argv) {
         return fail(name, "--stereo with --eye " + args.str("eye") + ": one eye is drawn mono", 2);
       wv.wall.stereo = *mode;
     }
+    if (args.has("no-scale-offscreen")) wv.scale_offscreen = false;
     const cave::Wall* w = &wv.wall;
     if (w->stereo == cave::Stereo::kQuadBuffer && wv.eye == cave::Eye::kCentre)
       std::fprintf(stderr,
@@ -564,7 +568,7 @@ int main(int argc, char** argv) {
       "slave name=%s frames=%llu failed=%llu commands=%llu seconds=%.2f fps=%.1f messages=%llu "
       "message_bytes=%llu bytes_per_frame=%.0f raw_bytes_per_frame=%.0f datagram_bytes=%llu "
       "repairs_asked=%llu decode_errors=%llu frames_hidden=%llu bye=%d first_frame_ms=%.0f "
-      "rejoins=%d%s%s\n",
+      "rejoins=%d offscreen_scaled=%llu%s%s\n",
       name.c_str(), static_cast<unsigned long long>(r.frames),
       static_cast<unsigned long long>(r.frames_failed), static_cast<unsigned long long>(r.commands),
       secs, secs > 0 ? frames / secs : 0.0, static_cast<unsigned long long>(messages),
@@ -576,7 +580,7 @@ int main(int argc, char** argv) {
       static_cast<unsigned long long>(errors), static_cast<unsigned long long>(r.frames_hidden),
       replay_ptr->byeSeen() ? 1 : 0,
       first_swap ? static_cast<double>(first_swap - process_start) / 1000.0 : -1.0, rejoins,
-      join_line.c_str(), pass_line.c_str());
+      static_cast<unsigned long long>(r.offscreen_scaled), join_line.c_str(), pass_line.c_str());
   if (swap_log) std::fclose(swap_log);
   if (code) return code;
   return r.frames_failed || errors ? 1 : 0;

@@ -5,7 +5,9 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
+#include <iterator>
 
 namespace glcave::slave {
 namespace {
@@ -135,6 +137,217 @@ void iProgramUniformMatrix4fv(uint32_t program, int location, int count, uint8_t
   g_view->onUniformMatrix4(program, location, count, transpose != 0, value, true);
 }
 
+// Screen-sized offscreen images (ScreenTargets): the wrapped entry points, by index into
+// kScreenEntries (each calls the display's function of its own name).
+using Kind = ScreenTargets::Kind;
+constexpr uint32_t kTexture2D = 0x0DE1, kTexture2DMultisample = 0x9100;
+constexpr uint32_t kPixelUnpackBuffer = 0x88EC, kPixelUnpackBufferBinding = 0x88EF;
+enum Screen : size_t {
+  sTexImage2D,
+  sTexStorage2D,
+  sTexImage2DMultisample,
+  sTexStorage2DMultisample,
+  sTextureStorage2D,
+  sTextureStorage2DMultisample,
+  sRenderbufferStorage,
+  sRenderbufferStorageEXT,
+  sRenderbufferStorageMultisample,
+  sNamedRenderbufferStorage,
+  sNamedRenderbufferStorageMultisample,
+  sTexSubImage2D,
+  sCopyTexImage2D,
+  sCopyTexSubImage2D,
+  sFramebufferTexture,
+  sFramebufferTexture2D,
+  sFramebufferTexture2DEXT,
+  sFramebufferTextureLayer,
+  sFramebufferRenderbuffer,
+  sFramebufferRenderbufferEXT,
+  sNamedFramebufferTexture,
+  sNamedFramebufferTextureLayer,
+  sNamedFramebufferRenderbuffer,
+  sDeleteTextures,
+  sDeleteRenderbuffers,
+  sDeleteRenderbuffersEXT,
+  sDeleteFramebuffers,
+  sDeleteFramebuffersEXT,
+  sCount
+};
+template <class F>
+F realAt(size_t index) {
+  return reinterpret_cast<F>(g_view->real(index));
+}
+
+void iTexImage2D(uint32_t target, int level, int internal, int w, int h, int border,
+                 uint32_t format, uint32_t type, const void* pixels) {
+  g_view->onTexImage(target, 0, level, &w, &h,
+                     {static_cast<uint32_t>(internal), format, type, false}, pixels == nullptr);
+  realAt<void (*)(uint32_t, int, int, int, int, int, uint32_t, uint32_t, const void*)>(sTexImage2D)(
+      target, level, internal, w, h, border, format, type, pixels);
+}
+void iTexStorage2D(uint32_t target, int levels, uint32_t internal, int w, int h) {
+  g_view->onTexImage(target, 0, 0, &w, &h, {internal, 0, 0, true}, true);
+  realAt<void (*)(uint32_t, int, uint32_t, int, int)>(sTexStorage2D)(target, levels, internal, w,
+                                                                     h);
+}
+template <Screen S>
+void iTexMultisample(uint32_t target, int samples, uint32_t internal, int w, int h, uint8_t fixed) {
+  g_view->onTexImage(target, 0, 0, &w, &h, {internal, 0, 0, true}, true);
+  realAt<void (*)(uint32_t, int, uint32_t, int, int, uint8_t)>(S)(target, samples, internal, w, h,
+                                                                  fixed);
+}
+void iTextureStorage2D(uint32_t texture, int levels, uint32_t internal, int w, int h) {
+  g_view->onTexImage(kTexture2D, texture, 0, &w, &h, {internal, 0, 0, true}, true);
+  realAt<void (*)(uint32_t, int, uint32_t, int, int)>(sTextureStorage2D)(texture, levels, internal,
+                                                                         w, h);
+}
+void iTextureStorage2DMultisample(uint32_t texture, int samples, uint32_t internal, int w, int h,
+                                  uint8_t fixed) {
+  g_view->onTexImage(kTexture2DMultisample, texture, 0, &w, &h, {internal, 0, 0, true}, true);
+  realAt<void (*)(uint32_t, int, uint32_t, int, int, uint8_t)>(sTextureStorage2DMultisample)(
+      texture, samples, internal, w, h, fixed);
+}
+template <Screen S>
+void iRenderbufferStorage(uint32_t target, uint32_t internal, int w, int h) {
+  g_view->onRenderbufferStorage(0, &w, &h);
+  realAt<void (*)(uint32_t, uint32_t, int, int)>(S)(target, internal, w, h);
+}
+void iRenderbufferStorageMultisample(uint32_t target, int samples, uint32_t internal, int w,
+                                     int h) {
+  g_view->onRenderbufferStorage(0, &w, &h);
+  realAt<void (*)(uint32_t, int, uint32_t, int, int)>(sRenderbufferStorageMultisample)(
+      target, samples, internal, w, h);
+}
+void iNamedRenderbufferStorage(uint32_t rb, uint32_t internal, int w, int h) {
+  g_view->onRenderbufferStorage(rb, &w, &h);
+  realAt<void (*)(uint32_t, uint32_t, int, int)>(sNamedRenderbufferStorage)(rb, internal, w, h);
+}
+void iNamedRenderbufferStorageMultisample(uint32_t rb, int samples, uint32_t internal, int w,
+                                          int h) {
+  g_view->onRenderbufferStorage(rb, &w, &h);
+  realAt<void (*)(uint32_t, int, uint32_t, int, int)>(sNamedRenderbufferStorageMultisample)(
+      rb, samples, internal, w, h);
+}
+void iTexSubImage2D(uint32_t target, int level, int x, int y, int w, int h, uint32_t format,
+                    uint32_t type, const void* pixels) {
+  g_view->onTexSubImage(target, level);
+  realAt<void (*)(uint32_t, int, int, int, int, int, uint32_t, uint32_t, const void*)>(
+      sTexSubImage2D)(target, level, x, y, w, h, format, type, pixels);
+}
+void iCopyTexImage2D(uint32_t target, int level, uint32_t internal, int x, int y, int w, int h,
+                     int border) {
+  g_view->onCopyTexImage(target, level, internal, x, y, w, h, border);
+}
+void iCopyTexSubImage2D(uint32_t target, int level, int xoff, int yoff, int x, int y, int w,
+                        int h) {
+  g_view->onCopyTexSubImage(target, level, xoff, yoff, x, y, w, h);
+}
+void iFramebufferTexture(uint32_t target, uint32_t attachment, uint32_t texture, int level) {
+  realAt<void (*)(uint32_t, uint32_t, uint32_t, int)>(sFramebufferTexture)(target, attachment,
+                                                                           texture, level);
+  g_view->onAttach(target, 0, false, attachment, Kind::kTexture, texture);
+}
+template <Screen S>
+void iFramebufferTexture2D(uint32_t target, uint32_t attachment, uint32_t textarget,
+                           uint32_t texture, int level) {
+  realAt<void (*)(uint32_t, uint32_t, uint32_t, uint32_t, int)>(S)(target, attachment, textarget,
+                                                                   texture, level);
+  // A cube map's face or a rectangle texture is never a scaled image; 0 detaches.
+  g_view->onAttach(target, 0, false, attachment, Kind::kTexture, texture);
+}
+void iFramebufferTextureLayer(uint32_t target, uint32_t attachment, uint32_t texture, int level,
+                              int layer) {
+  realAt<void (*)(uint32_t, uint32_t, uint32_t, int, int)>(sFramebufferTextureLayer)(
+      target, attachment, texture, level, layer);
+  g_view->onAttach(target, 0, false, attachment, Kind::kTexture, texture);
+}
+template <Screen S>
+void iFramebufferRenderbuffer(uint32_t target, uint32_t attachment, uint32_t rbtarget,
+                              uint32_t rb) {
+  realAt<void (*)(uint32_t, uint32_t, uint32_t, uint32_t)>(S)(target, attachment, rbtarget, rb);
+  g_view->onAttach(target, 0, false, attachment, Kind::kRenderbuffer, rb);
+}
+void iNamedFramebufferTexture(uint32_t fb, uint32_t attachment, uint32_t texture, int level) {
+  realAt<void (*)(uint32_t, uint32_t, uint32_t, int)>(sNamedFramebufferTexture)(fb, attachment,
+                                                                                texture, level);
+  g_view->onAttach(0, fb, true, attachment, Kind::kTexture, texture);
+}
+void iNamedFramebufferTextureLayer(uint32_t fb, uint32_t attachment, uint32_t texture, int level,
+                                   int layer) {
+  realAt<void (*)(uint32_t, uint32_t, uint32_t, int, int)>(sNamedFramebufferTextureLayer)(
+      fb, attachment, texture, level, layer);
+  g_view->onAttach(0, fb, true, attachment, Kind::kTexture, texture);
+}
+void iNamedFramebufferRenderbuffer(uint32_t fb, uint32_t attachment, uint32_t rbtarget,
+                                   uint32_t rb) {
+  realAt<void (*)(uint32_t, uint32_t, uint32_t, uint32_t)>(sNamedFramebufferRenderbuffer)(
+      fb, attachment, rbtarget, rb);
+  g_view->onAttach(0, fb, true, attachment, Kind::kRenderbuffer, rb);
+}
+template <Screen S, Kind K, bool Framebuffers>
+void iDelete(int n, const uint32_t* names) {
+  realAt<void (*)(int, const uint32_t*)>(S)(n, names);
+  g_view->onDelete(K, n, names, Framebuffers);
+}
+
+struct ScreenEntry {
+  Screen index;
+  const char* name;
+  void* fn;
+};
+template <class F>
+void* fnPtr(F f) {
+  return reinterpret_cast<void*>(f);
+}
+const ScreenEntry kScreenEntries[] = {
+    {sTexImage2D, "glTexImage2D", fnPtr(iTexImage2D)},
+    {sTexStorage2D, "glTexStorage2D", fnPtr(iTexStorage2D)},
+    {sTexImage2DMultisample, "glTexImage2DMultisample",
+     fnPtr(iTexMultisample<sTexImage2DMultisample>)},
+    {sTexStorage2DMultisample, "glTexStorage2DMultisample",
+     fnPtr(iTexMultisample<sTexStorage2DMultisample>)},
+    {sTextureStorage2D, "glTextureStorage2D", fnPtr(iTextureStorage2D)},
+    {sTextureStorage2DMultisample, "glTextureStorage2DMultisample",
+     fnPtr(iTextureStorage2DMultisample)},
+    {sRenderbufferStorage, "glRenderbufferStorage",
+     fnPtr(iRenderbufferStorage<sRenderbufferStorage>)},
+    {sRenderbufferStorageEXT, "glRenderbufferStorageEXT",
+     fnPtr(iRenderbufferStorage<sRenderbufferStorageEXT>)},
+    {sRenderbufferStorageMultisample, "glRenderbufferStorageMultisample",
+     fnPtr(iRenderbufferStorageMultisample)},
+    {sNamedRenderbufferStorage, "glNamedRenderbufferStorage", fnPtr(iNamedRenderbufferStorage)},
+    {sNamedRenderbufferStorageMultisample, "glNamedRenderbufferStorageMultisample",
+     fnPtr(iNamedRenderbufferStorageMultisample)},
+    {sTexSubImage2D, "glTexSubImage2D", fnPtr(iTexSubImage2D)},
+    {sCopyTexImage2D, "glCopyTexImage2D", fnPtr(iCopyTexImage2D)},
+    {sCopyTexSubImage2D, "glCopyTexSubImage2D", fnPtr(iCopyTexSubImage2D)},
+    {sFramebufferTexture, "glFramebufferTexture", fnPtr(iFramebufferTexture)},
+    {sFramebufferTexture2D, "glFramebufferTexture2D",
+     fnPtr(iFramebufferTexture2D<sFramebufferTexture2D>)},
+    {sFramebufferTexture2DEXT, "glFramebufferTexture2DEXT",
+     fnPtr(iFramebufferTexture2D<sFramebufferTexture2DEXT>)},
+    {sFramebufferTextureLayer, "glFramebufferTextureLayer", fnPtr(iFramebufferTextureLayer)},
+    {sFramebufferRenderbuffer, "glFramebufferRenderbuffer",
+     fnPtr(iFramebufferRenderbuffer<sFramebufferRenderbuffer>)},
+    {sFramebufferRenderbufferEXT, "glFramebufferRenderbufferEXT",
+     fnPtr(iFramebufferRenderbuffer<sFramebufferRenderbufferEXT>)},
+    {sNamedFramebufferTexture, "glNamedFramebufferTexture", fnPtr(iNamedFramebufferTexture)},
+    {sNamedFramebufferTextureLayer, "glNamedFramebufferTextureLayer",
+     fnPtr(iNamedFramebufferTextureLayer)},
+    {sNamedFramebufferRenderbuffer, "glNamedFramebufferRenderbuffer",
+     fnPtr(iNamedFramebufferRenderbuffer)},
+    {sDeleteTextures, "glDeleteTextures", fnPtr(iDelete<sDeleteTextures, Kind::kTexture, false>)},
+    {sDeleteRenderbuffers, "glDeleteRenderbuffers",
+     fnPtr(iDelete<sDeleteRenderbuffers, Kind::kRenderbuffer, false>)},
+    {sDeleteRenderbuffersEXT, "glDeleteRenderbuffersEXT",
+     fnPtr(iDelete<sDeleteRenderbuffersEXT, Kind::kRenderbuffer, false>)},
+    {sDeleteFramebuffers, "glDeleteFramebuffers",
+     fnPtr(iDelete<sDeleteFramebuffers, Kind::kTexture, true>)},
+    {sDeleteFramebuffersEXT, "glDeleteFramebuffersEXT",
+     fnPtr(iDelete<sDeleteFramebuffersEXT, Kind::kTexture, true>)},
+};
+static_assert(std::size(kScreenEntries) == sCount);
+
 struct Entry {
   const char* name;
   void* fn;
@@ -207,6 +420,8 @@ std::optional<WallViewConfig> wallViewFromConfig(const cave::CaveConfig& cave,
   wv.world_origin = cave.world_origin;
   wv.world_scale = cave.world_scale;
   wv.program = cave.program;
+  const char* scale = std::getenv("GLCAVE_SCALE_OFFSCREEN");
+  wv.scale_offscreen = !(scale && std::strcmp(scale, "0") == 0);
   return wv;
 }
 
@@ -234,6 +449,15 @@ WallView::WallView(WallViewConfig config, std::function<void*(const char*)> real
   get_active_uniform_ = get<decltype(get_active_uniform_)>(real_, "glGetActiveUniform");
   get_uniform_location_ = get<decltype(get_uniform_location_)>(real_, "glGetUniformLocation");
   is_program_ = get<decltype(is_program_)>(real_, "glIsProgram");
+  get_integerv_ = get<decltype(get_integerv_)>(real_, "glGetIntegerv");
+  bind_buffer_ = get<decltype(bind_buffer_)>(real_, "glBindBuffer");
+  get_texture_parameteriv_ =
+      get<decltype(get_texture_parameteriv_)>(real_, "glGetTextureParameteriv");
+  tex_image_2d_ = get<decltype(tex_image_2d_)>(real_, "glTexImage2D");
+  copy_tex_sub_image_2d_ = get<decltype(copy_tex_sub_image_2d_)>(real_, "glCopyTexSubImage2D");
+  copy_tex_image_2d_ = get<decltype(copy_tex_image_2d_)>(real_, "glCopyTexImage2D");
+  reals_.assign(sCount, nullptr);
+  for (const auto& e : kScreenEntries) reals_[e.index] = real_(e.name);
   g_view = this;
 }
 
@@ -244,6 +468,9 @@ WallView::~WallView() {
 void* WallView::resolve(const char* name) {
   for (const auto& e : kIntercepted)
     if (std::strcmp(e.name, name) == 0) return e.fn;
+  if (cfg_.scale_offscreen && get_integerv_)
+    for (const auto& e : kScreenEntries)
+      if (std::strcmp(e.name, name) == 0) return reals_[e.index] ? e.fn : nullptr;
   return real_(name);
 }
 
@@ -365,8 +592,10 @@ bool WallView::split() const {
 void WallView::applyViewport() {
   if (!viewport_) return;
   if (draw_fb_ != 0) {
-    if (has_viewport_)
-      viewport_(app_viewport_.x, app_viewport_.y, app_viewport_.width, app_viewport_.height);
+    if (!has_viewport_) return;
+    cave::Rect r = app_viewport_;
+    if (auto sc = fbScale(draw_fb_)) r = ScreenTargets::map(r, *sc);
+    viewport_(r.x, r.y, r.width, r.height);
     return;
   }
   cave::Rect full{0, 0, master_w_, master_h_};
@@ -383,6 +612,8 @@ void WallView::applyScissor(bool set_enable) {
       cave::Rect r = (draw_fb_ != 0 || master_w_ <= 0)
                          ? app_scissor_
                          : cave::mapViewport(app_scissor_, master_w_, master_h_, area());
+      if (draw_fb_ != 0)
+        if (auto sc = fbScale(draw_fb_)) r = ScreenTargets::map(app_scissor_, *sc);
       scissor_(r.x, r.y, r.width, r.height);
     }
     if (!set_enable) return;
@@ -455,7 +686,9 @@ void WallView::onViewport(int x, int y, int w, int h, bool scissor) {
   } else {
     app_viewport_ = {x, y, w, h};
     has_viewport_ = true;
-    if (draw_fb_ != 0 || master_w_ <= 0) {  // framebuffer objects keep the program's numbers
+    if (draw_fb_ == 0) window_viewport_ = app_viewport_;
+    // Framebuffer objects keep the program's numbers, but for screen-sized images' scale.
+    if (draw_fb_ == 0 && master_w_ <= 0) {
       if (viewport_) viewport_(x, y, w, h);
       return;
     }
@@ -463,8 +696,43 @@ void WallView::onViewport(int x, int y, int w, int h, bool scissor) {
   }
 }
 
+std::optional<ScreenTargets::Scale> WallView::fbScale(uint32_t fb) const {
+  if (fb == 0 || !cfg_.scale_offscreen) return std::nullopt;
+  return screen_.framebufferScale(fb);
+}
+
+int WallView::drawMapping(uint32_t fb, ScreenTargets::Scale* scale) const {
+  if (fb == 0) return master_w_ > 0 && !(area() == cave::Rect{0, 0, master_w_, master_h_}) ? 1 : 0;
+  if (auto sc = fbScale(fb)) {
+    *scale = *sc;
+    return 2;
+  }
+  return 0;
+}
+
+bool WallView::mapRead(cave::Rect* r) const {
+  if (read_fb_ == 0) {
+    if (master_w_ <= 0) return false;
+    *r = cave::mapViewport(*r, master_w_, master_h_, area());
+    return true;
+  }
+  auto sc = fbScale(read_fb_);
+  if (!sc) return false;
+  *r = ScreenTargets::map(*r, *sc);
+  return true;
+}
+
+uint32_t WallView::boundTexture(uint32_t target) const {
+  constexpr uint32_t kBinding2D = 0x8069, kBinding2DMultisample = 0x9104;
+  int t = 0;
+  if (get_integerv_) get_integerv_(target == kTexture2D ? kBinding2D : kBinding2DMultisample, &t);
+  return static_cast<uint32_t>(t);
+}
+
 void WallView::onBindFramebuffer(uint32_t target, uint32_t fb) {
   uint32_t old_draw = draw_fb_;
+  ScreenTargets::Scale s0, s1;
+  const int m0 = drawMapping(old_draw, &s0);
   if (target == kFramebuffer || target == kDrawFramebuffer) draw_fb_ = fb;
   if (target == kFramebuffer || target == kReadFramebuffer) read_fb_ = fb;
   auto fn = bind_fb_ ? bind_fb_ : bind_fb_ext_;
@@ -476,6 +744,17 @@ void WallView::onBindFramebuffer(uint32_t target, uint32_t fb) {
     applyViewport();
     applyScissor(true);
     applyColorMask();
+    return;
+  }
+  // So must the viewport and scissor between targets that map them differently (the window,
+  // a screen-sized framebuffer object, another one): GL keeps one viewport for all, which
+  // the program set in its own numbers.
+  if (cfg_.scale_offscreen) {
+    const int m1 = drawMapping(draw_fb_, &s1);
+    if (m0 != m1 || (m0 == 2 && !(s0 == s1))) {
+      applyViewport();
+      applyScissor(false);
+    }
   }
 }
 
@@ -495,25 +774,185 @@ void WallView::onColorMask(bool r, bool g, bool b, bool a) {
 void WallView::onBlit(const int src[4], const int dst[4], uint32_t mask, uint32_t filter) {
   if (!blit_) return;
   int s[4] = {src[0], src[1], src[2], src[3]}, d[4] = {dst[0], dst[1], dst[2], dst[3]};
-  if (master_w_ > 0) {
-    // A rectangle on the window (framebuffer 0) maps like a viewport, into the eye's part of
-    // the wall: the destination of a blit onto the window, and the source of a blit from it
-    // (a program copying what it drew, to sample it in a later pass, must get the pixels the
-    // wall drew there, not the wall's lower-left corner at the master's size). Framebuffer
-    // objects keep the program's numbers. A mirrored rectangle stays mirrored.
-    auto map = [&](int r[4]) {
-      int x0 = std::min(r[0], r[2]), x1 = std::max(r[0], r[2]);
-      int y0 = std::min(r[1], r[3]), y1 = std::max(r[1], r[3]);
-      cave::Rect m = cave::mapViewport({x0, y0, x1 - x0, y1 - y0}, master_w_, master_h_, area());
-      const bool flip_x = r[0] > r[2], flip_y = r[1] > r[3];
-      r[0] = m.x, r[1] = m.y, r[2] = m.x + m.width, r[3] = m.y + m.height;
-      if (flip_x) std::swap(r[0], r[2]);
-      if (flip_y) std::swap(r[1], r[3]);
-    };
-    if (read_fb_ == 0) map(s);
-    if (draw_fb_ == 0) map(d);
-  }
+  // A rectangle on the window (framebuffer 0) maps like a viewport, into the eye's part of
+  // the wall: the destination of a blit onto the window, and the source of a blit from it
+  // (a program copying what it drew, to sample it in a later pass, must get the pixels the
+  // wall drew there, not the wall's lower-left corner at the master's size). On a framebuffer
+  // object of screen-sized images it maps by their scale; other framebuffer objects keep the
+  // program's numbers. A mirrored rectangle stays mirrored.
+  auto map = [&](int r[4], uint32_t fb) {
+    std::optional<ScreenTargets::Scale> sc;
+    if (fb == 0 ? master_w_ <= 0 : !(sc = fbScale(fb))) return;
+    int x0 = std::min(r[0], r[2]), x1 = std::max(r[0], r[2]);
+    int y0 = std::min(r[1], r[3]), y1 = std::max(r[1], r[3]);
+    const cave::Rect in{x0, y0, x1 - x0, y1 - y0};
+    cave::Rect m =
+        sc ? ScreenTargets::map(in, *sc) : cave::mapViewport(in, master_w_, master_h_, area());
+    const bool flip_x = r[0] > r[2], flip_y = r[1] > r[3];
+    r[0] = m.x, r[1] = m.y, r[2] = m.x + m.width, r[3] = m.y + m.height;
+    if (flip_x) std::swap(r[0], r[2]);
+    if (flip_y) std::swap(r[1], r[3]);
+  };
+  map(s, read_fb_);
+  map(d, draw_fb_);
   blit_(s[0], s[1], s[2], s[3], d[0], d[1], d[2], d[3], mask, filter);
+}
+
+ScreenTargets::Sizes WallView::screenSizes() const {
+  const cave::Rect a = area();
+  return {master_w_, master_h_, window_viewport_.width, window_viewport_.height, a.width, a.height};
+}
+
+void WallView::onTexImage(uint32_t target, uint32_t texture, int level, int* w, int* h,
+                          const ScreenTargets::Format& format, bool no_data) {
+  if (texture != 0) {  // glTextureStorage2D*: also 1D arrays, rectangles, cube maps
+    constexpr uint32_t kTextureTarget = 0x1006;
+    int t = 0;
+    if (get_texture_parameteriv_) get_texture_parameteriv_(texture, kTextureTarget, &t);
+    target = static_cast<uint32_t>(t);
+  }
+  if (target != kTexture2D && target != kTexture2DMultisample) return;
+  const uint32_t tex = texture ? texture : boundTexture(target);
+  if (no_data && !format.immutable && get_integerv_) {
+    int unpack = 0;  // with a pixel unpack buffer bound, a null pointer is offset 0 in it
+    get_integerv_(kPixelUnpackBufferBinding, &unpack);
+    no_data = unpack == 0;
+  }
+  ScreenTargets::Scale before;
+  const int m0 = drawMapping(draw_fb_, &before);
+  auto [nw, nh] =
+      screen_.allocate({Kind::kTexture, tex, level, *w, *h, no_data, format}, screenSizes());
+  *w = nw, *h = nh;
+  refreshMapping(m0, before);
+}
+
+void WallView::onRenderbufferStorage(uint32_t rb, int* w, int* h) {
+  constexpr uint32_t kRenderbufferBinding = 0x8CA7;
+  if (rb == 0 && get_integerv_) {
+    int b = 0;
+    get_integerv_(kRenderbufferBinding, &b);
+    rb = static_cast<uint32_t>(b);
+  }
+  ScreenTargets::Scale before;
+  const int m0 = drawMapping(draw_fb_, &before);
+  auto [nw, nh] = screen_.allocate({Kind::kRenderbuffer, rb, 0, *w, *h, true, {}}, screenSizes());
+  *w = nw, *h = nh;
+  refreshMapping(m0, before);
+}
+
+void WallView::refreshMapping(int before, const ScreenTargets::Scale& scale) {
+  // The bound framebuffer object's images changed scale: its viewport and scissor follow.
+  ScreenTargets::Scale now;
+  const int m = drawMapping(draw_fb_, &now);
+  if (draw_fb_ != 0 && (m != before || (m == 2 && !(now == scale)))) {
+    applyViewport();
+    applyScissor(false);
+  }
+}
+
+void WallView::onTexSubImage(uint32_t target, int level) {
+  // Pixels uploaded into a scaled texture: it holds data, not a screen-sized pass, and goes
+  // back to the master's size (what the pass rendered into it so far is lost; immutable
+  // textures cannot be re-specified and stay scaled).
+  if (target != kTexture2D || screen_.empty()) return;
+  const uint32_t tex = boundTexture(target);
+  auto fmt = screen_.formatOf(tex);
+  auto sc = screen_.scaleOf(Kind::kTexture, tex);
+  if (!fmt || !sc || fmt->immutable || !tex_image_2d_) return;
+  ScreenTargets::Scale before;
+  const int m0 = drawMapping(draw_fb_, &before);
+  int unpack = 0;
+  if (get_integerv_) get_integerv_(kPixelUnpackBufferBinding, &unpack);
+  if (unpack && bind_buffer_) bind_buffer_(kPixelUnpackBuffer, 0);
+  const int internal = static_cast<int>(fmt->internal);
+  tex_image_2d_(kTexture2D, 0, internal, sc->master_w, sc->master_h, 0, fmt->format, fmt->type,
+                nullptr);
+  if (level > 0 && level < 31)
+    tex_image_2d_(kTexture2D, level, internal, std::max(1, sc->master_w >> level),
+                  std::max(1, sc->master_h >> level), 0, fmt->format, fmt->type, nullptr);
+  if (unpack && bind_buffer_) bind_buffer_(kPixelUnpackBuffer, static_cast<uint32_t>(unpack));
+  screen_.forget(Kind::kTexture, tex);
+  ++offscreen_unscaled_;
+  refreshMapping(m0, before);
+}
+
+void WallView::onAttach(uint32_t target, uint32_t fbo, bool dsa, uint32_t attachment,
+                        ScreenTargets::Kind kind, uint32_t name) {
+  const uint32_t fb = dsa ? fbo : (target == kReadFramebuffer ? read_fb_ : draw_fb_);
+  ScreenTargets::Scale before;
+  const int m0 = drawMapping(draw_fb_, &before);
+  screen_.attach(fb, attachment, kind, name);
+  refreshMapping(m0, before);
+}
+
+void WallView::onDelete(ScreenTargets::Kind kind, int n, const uint32_t* names, bool framebuffers) {
+  if (!names) return;
+  ScreenTargets::Scale before;
+  const int m0 = drawMapping(draw_fb_, &before);
+  for (int i = 0; i < n; ++i) {
+    if (!framebuffers) {
+      screen_.forget(kind, names[i]);
+      continue;
+    }
+    screen_.forgetFramebuffer(names[i]);
+    // Deleting a bound framebuffer object binds the window in its place.
+    if (names[i] != 0 && names[i] == draw_fb_) draw_fb_ = 0;
+    if (names[i] != 0 && names[i] == read_fb_) read_fb_ = 0;
+  }
+  ScreenTargets::Scale now;
+  const int m = drawMapping(draw_fb_, &now);
+  if (m != m0 || (m == 2 && !(now == before))) {
+    applyViewport();
+    applyScissor(true);
+    applyColorMask();
+  }
+}
+
+void WallView::onCopyTexSubImage(uint32_t target, int level, int xoff, int yoff, int x, int y,
+                                 int w, int h) {
+  // Into a scaled texture, from the window or a screen-sized framebuffer object: the wall's
+  // pixels of the program's rectangle, at the texture's scale. Otherwise the program's numbers.
+  if (target == kTexture2D && level == 0 && !screen_.empty()) {
+    if (auto sc = screen_.scaleOf(Kind::kTexture, boundTexture(target))) {
+      cave::Rect src{x, y, w, h};
+      if (mapRead(&src)) {
+        const cave::Rect d = ScreenTargets::map({xoff, yoff, w, h}, *sc);
+        if (copy_tex_sub_image_2d_)
+          copy_tex_sub_image_2d_(target, level, d.x, d.y, src.x, src.y,
+                                 std::min(src.width, d.width), std::min(src.height, d.height));
+        return;
+      }
+    }
+  }
+  if (copy_tex_sub_image_2d_) copy_tex_sub_image_2d_(target, level, xoff, yoff, x, y, w, h);
+}
+
+void WallView::onCopyTexImage(uint32_t target, int level, uint32_t internal, int x, int y, int w,
+                              int h, int border) {
+  // A copy of the frame at the window's size into a new texture: allocated at the wall's, from
+  // the wall's pixels (the source must map: the window or a screen-sized framebuffer object).
+  if (target == kTexture2D) {
+    cave::Rect src{x, y, w, h};
+    const bool maps = mapRead(&src);
+    ScreenTargets::Scale before;
+    const int m0 = drawMapping(draw_fb_, &before);
+    constexpr uint32_t kRgba = 0x1908, kUnsignedByte = 0x1401;
+    auto [nw, nh] = screen_.allocate({Kind::kTexture,
+                                      boundTexture(target),
+                                      level,
+                                      w,
+                                      h,
+                                      maps && level == 0,
+                                      {internal, kRgba, kUnsignedByte, false}},
+                                     screenSizes());
+    refreshMapping(m0, before);
+    if (nw != w || nh != h) {
+      if (copy_tex_image_2d_)
+        copy_tex_image_2d_(target, level, internal, src.x, src.y, nw, nh, border);
+      return;
+    }
+  }
+  if (copy_tex_image_2d_) copy_tex_image_2d_(target, level, internal, x, y, w, h, border);
 }
 
 void WallView::onCamera(const float* view, const float* projection) {

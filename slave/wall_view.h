@@ -9,7 +9,11 @@
 // viewport, scissor, colour mask) as it was when the frame began and puts it back before the
 // second eye's pass, confines the default framebuffer's drawing and clears to the eye's half
 // with the scissor, and masks the colour channels for anaglyph. Framebuffer objects keep the
-// program's own viewport, scissor and mask.
+// program's own viewport, scissor and mask, except those of screen-sized images: on a wall of
+// another size than the master's frame, a texture or renderbuffer the program allocates
+// without pixels at its window's (or viewport's) size is allocated at the size the wall gives
+// that frame, and the viewport, scissor and copy rectangles on a framebuffer object of such
+// images are scaled to it (slave/screen_targets.h; WallViewConfig::scale_offscreen).
 #pragma once
 
 #include <array>
@@ -25,6 +29,7 @@
 #include "common/stereo.h"
 #include "common/tracking.h"
 #include "slave/matrix_tracker.h"
+#include "slave/screen_targets.h"
 
 namespace glcave::slave {
 
@@ -36,10 +41,14 @@ struct WallViewConfig {
   glm::dvec3 world_origin{0, 0, 0};
   double world_scale = 1;
   cave::ProgramCamera program;  // how shader programs' camera uniforms are found
+  // Screen-sized offscreen images at the wall's resolution (ScreenTargets); off with the
+  // slave's --no-scale-offscreen or GLCAVE_SCALE_OFFSCREEN=0 (wallViewFromConfig reads it).
+  bool scale_offscreen = true;
 };
 
 // The view of wall `wall_name` in a CAVE config for `eye` ("left", "right", "centre"); nullopt
-// with a one-line *error naming what is wrong.
+// with a one-line *error naming what is wrong. scale_offscreen is false when the environment
+// has GLCAVE_SCALE_OFFSCREEN=0.
 std::optional<WallViewConfig> wallViewFromConfig(const cave::CaveConfig& cave,
                                                  const std::string& wall_name,
                                                  const std::string& eye, std::string* error);
@@ -86,9 +95,15 @@ class WallView {
   uint64_t uniformsSubstituted() const { return uniforms_substituted_; }
   uint64_t mvpNotReprojected() const { return mvp_unreprojected_; }
   const MatrixTracker& tracker() const { return tracker_; }
+  // Screen-sized offscreen images allocated at the wall's size, and those later put back at
+  // the master's size because the program uploaded pixels into them.
+  uint64_t offscreenScaled() const { return screen_.imagesScaled(); }
+  uint64_t offscreenUnscaled() const { return offscreen_unscaled_; }
   const WallViewConfig& config() const { return cfg_; }
 
   // ---- called by the interceptors (one WallView is current per thread)
+  // The display's entry point for the interceptor table's `index`-th extra entry.
+  void* real(size_t index) const { return index < reals_.size() ? reals_[index] : nullptr; }
   void onMatrixMode(uint32_t mode);
   void onMatrixOp(const std::function<void(MatrixTracker&)>& op);
   void onPush();
@@ -98,6 +113,19 @@ class WallView {
   void onEnable(uint32_t cap, bool on);
   void onColorMask(bool r, bool g, bool b, bool a);
   void onBlit(const int src[4], const int dst[4], uint32_t mask, uint32_t filter);
+  // Screen-sized images (ScreenTargets): allocations, attachments, deletions, copies.
+  // `texture` 0: the one bound to `target` (2D, 2D multisample); `rb` 0: the bound one.
+  void onTexImage(uint32_t target, uint32_t texture, int level, int* w, int* h,
+                  const ScreenTargets::Format& format, bool no_data);
+  void onRenderbufferStorage(uint32_t rb, int* w, int* h);
+  void onTexSubImage(uint32_t target, int level);
+  void onAttach(uint32_t target, uint32_t fbo, bool dsa, uint32_t attachment,
+                ScreenTargets::Kind kind, uint32_t name);
+  void onDelete(ScreenTargets::Kind kind, int n, const uint32_t* names, bool framebuffers);
+  void onCopyTexSubImage(uint32_t target, int level, int xoff, int yoff, int x, int y, int w,
+                         int h);
+  void onCopyTexImage(uint32_t target, int level, uint32_t internal, int x, int y, int w, int h,
+                      int border);
   // glcaveCameraMatrices: the program's own projection, which then reprojects combined
   // matrices before anything the config says.
   void onCamera(const float* view, const float* projection);
@@ -117,6 +145,20 @@ class WallView {
   void applyViewport();
   void applyScissor(bool set_enable);
   void applyColorMask();
+  // The scale of the bound draw / read framebuffer object's screen-sized images (none for
+  // the window and for other framebuffer objects), and a read rectangle mapped onto what the
+  // wall drew: on the window by the eye's area, on such an object by its scale; false when
+  // the read framebuffer keeps the program's numbers.
+  std::optional<ScreenTargets::Scale> fbScale(uint32_t fb) const;
+  bool mapRead(cave::Rect* r) const;
+  // How viewports map on the draw framebuffer: 0 the program's numbers, 1 the window's
+  // mapping, 2 a screen-sized framebuffer object's scale (in *scale).
+  int drawMapping(uint32_t fb, ScreenTargets::Scale* scale) const;
+  uint32_t boundTexture(uint32_t target) const;
+  ScreenTargets::Sizes screenSizes() const;
+  // After an image or attachment changed: re-applies the viewport and scissor when the
+  // bound framebuffer object's mapping is no longer `before` (scale `scale`).
+  void refreshMapping(int before, const ScreenTargets::Scale& scale);
 
   // Shader programs' camera uniforms.
   enum class Role { kNone, kProjection, kMvp, kShape };
@@ -171,6 +213,9 @@ class WallView {
   bool reapply_ = false;  // the mode changed: the next frame sets viewport, scissor, mask anew
   int master_w_ = 0, master_h_ = 0;
   uint32_t draw_fb_ = 0;  // the program's (master) draw framebuffer name; 0 = the window
+  ScreenTargets screen_;
+  cave::Rect window_viewport_;  // the program's last viewport on its window (0 x 0: none)
+  uint64_t offscreen_unscaled_ = 0;
   // Real entry points.
   void (*matrix_mode_)(uint32_t) = nullptr;
   void (*load_matrixd_)(const double*) = nullptr;
@@ -192,6 +237,14 @@ class WallView {
   void (*get_active_uniform_)(uint32_t, uint32_t, int, int*, int*, uint32_t*, char*) = nullptr;
   int (*get_uniform_location_)(uint32_t, const char*) = nullptr;
   uint8_t (*is_program_)(uint32_t) = nullptr;
+  std::vector<void*> reals_;  // the display's functions the screen-sized interceptors wrap
+  void (*get_integerv_)(uint32_t, int*) = nullptr;
+  void (*bind_buffer_)(uint32_t, uint32_t) = nullptr;
+  void (*get_texture_parameteriv_)(uint32_t, uint32_t, int*) = nullptr;
+  void (*tex_image_2d_)(uint32_t, int, int, int, int, int, uint32_t, uint32_t,
+                        const void*) = nullptr;
+  void (*copy_tex_sub_image_2d_)(uint32_t, int, int, int, int, int, int, int) = nullptr;
+  void (*copy_tex_image_2d_)(uint32_t, int, uint32_t, int, int, int, int, int) = nullptr;
 };
 
 }  // namespace glcave::slave

@@ -1,0 +1,269 @@
+#include "slave/screen_targets.h"
+
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "common/cave_config.h"
+#include "slave/wall_view.h"
+
+namespace glcave::slave {
+namespace {
+
+using Kind = ScreenTargets::Kind;
+constexpr uint32_t kColour0 = 0x8CE0, kColour1 = 0x8CE1, kDepthStencil = 0x821A;
+
+ScreenTargets::Request tex(uint32_t name, int w, int h, bool no_data = true, int level = 0) {
+  return {Kind::kTexture, name, level, w, h, no_data, {}};
+}
+
+// A 128 x 128 master on a 256 x 256 wall: render targets of the window's (or the viewport's)
+// size are allocated at twice it; images with pixels, of other sizes, or on a wall of the
+// master's size are not.
+TEST(ScreenTargets, OnlyRenderTargetsOfTheWindowsSizeAreScaled) {
+  ScreenTargets st;
+  const ScreenTargets::Sizes s{128, 128, 0, 0, 256, 256};
+  EXPECT_EQ(st.allocate(tex(1, 128, 128), s), std::make_pair(256, 256));
+  EXPECT_EQ(st.allocate(tex(2, 128, 128, false), s), std::make_pair(128, 128));  // pixels
+  EXPECT_EQ(st.allocate(tex(3, 64, 64), s), std::make_pair(64, 64));
+  EXPECT_EQ(st.allocate(tex(4, 128, 128), {128, 128, 0, 0, 128, 128}), std::make_pair(128, 128));
+  EXPECT_EQ(st.allocate({Kind::kRenderbuffer, 1, 0, 128, 128, true, {}}, s),
+            std::make_pair(256, 256));
+  EXPECT_TRUE(st.scaleOf(Kind::kTexture, 1));
+  EXPECT_TRUE(st.scaleOf(Kind::kRenderbuffer, 1));
+  EXPECT_FALSE(st.scaleOf(Kind::kTexture, 2));
+  EXPECT_FALSE(st.scaleOf(Kind::kTexture, 3));
+  // The program's viewport on its window (a 3D view beside a panel), and a side-by-side eye's
+  // half (the drawable maps onto 320 x 240 of a 640 x 240 wall).
+  const ScreenTargets::Sizes half{200, 100, 100, 80, 320, 240};
+  EXPECT_EQ(st.allocate(tex(5, 100, 80), half), std::make_pair(160, 192));
+  EXPECT_EQ(st.allocate(tex(6, 200, 100), half), std::make_pair(320, 240));
+  // Re-allocated with pixels or at another size: no longer scaled.
+  st.allocate(tex(1, 128, 128, false), s);
+  EXPECT_FALSE(st.scaleOf(Kind::kTexture, 1));
+  // Mipmap levels of a scaled texture at the master's level size follow it.
+  st.allocate(tex(7, 128, 128), s);
+  EXPECT_EQ(st.allocate(tex(7, 64, 64, true, 1), s), std::make_pair(128, 128));
+  EXPECT_EQ(st.allocate(tex(7, 1, 1, true, 7), s), std::make_pair(2, 2));
+  EXPECT_EQ(st.allocate(tex(7, 30, 30, true, 1), s), std::make_pair(30, 30));
+  EXPECT_EQ(st.allocate(tex(3, 32, 32, true, 1), s), std::make_pair(32, 32));
+}
+
+// A framebuffer object is scaled only when every attachment is a scaled image of one scale.
+TEST(ScreenTargets, AFramebufferIsScaledOnlyWhenAllItsImagesAre) {
+  ScreenTargets st;
+  const ScreenTargets::Sizes s{128, 128, 0, 0, 256, 256};
+  st.allocate(tex(1, 128, 128), s);
+  st.allocate(tex(2, 128, 128), s);
+  st.allocate({Kind::kRenderbuffer, 1, 0, 128, 128, true, {}}, s);
+  st.allocate(tex(3, 512, 512), s);  // a shadow map
+  st.attach(10, kColour0, Kind::kTexture, 1);
+  st.attach(10, kColour1, Kind::kTexture, 2);
+  st.attach(10, kDepthStencil, Kind::kRenderbuffer, 1);
+  auto sc = st.framebufferScale(10);
+  ASSERT_TRUE(sc);
+  EXPECT_EQ(*sc, (ScreenTargets::Scale{128, 128, 256, 256}));
+  EXPECT_FALSE(st.framebufferScale(0));  // the window
+  // The shadow map's framebuffer shares the depth renderbuffer: the program's numbers.
+  st.attach(11, kColour0, Kind::kTexture, 3);
+  st.attach(11, kDepthStencil, Kind::kRenderbuffer, 1);
+  EXPECT_FALSE(st.framebufferScale(11));
+  // An attachment deleted (forgotten) or replaced by an unscaled one unscales it.
+  st.attach(10, kColour1, Kind::kTexture, 3);
+  EXPECT_FALSE(st.framebufferScale(10));
+  st.attach(10, kColour1, Kind::kTexture, 0);  // detached
+  EXPECT_TRUE(st.framebufferScale(10));
+  st.forget(Kind::kTexture, 1);
+  EXPECT_FALSE(st.framebufferScale(10));
+  st.forgetFramebuffer(10);
+  EXPECT_FALSE(st.framebufferScale(10));
+  // Images of two scales in one framebuffer: the program's numbers.
+  st.allocate(tex(4, 128, 128), s);
+  st.allocate(tex(5, 100, 100), {128, 128, 100, 100, 256, 512});
+  st.attach(12, kColour0, Kind::kTexture, 4);
+  st.attach(12, kColour1, Kind::kTexture, 5);
+  EXPECT_FALSE(st.framebufferScale(12));
+  // Rectangles map like the window's viewports: edges rounded, neighbours abut.
+  const ScreenTargets::Scale k{128, 128, 256, 384};
+  EXPECT_EQ(ScreenTargets::map({0, 0, 128, 128}, k), (cave::Rect{0, 0, 256, 384}));
+  EXPECT_EQ(ScreenTargets::map({10, 20, 30, 40}, k), (cave::Rect{20, 60, 60, 120}));
+}
+
+// A fake GL: the viewports, scissors and blits the wall view forwards, and the sizes of what
+// it allocates; the bound texture and renderbuffer are what the test sets.
+struct FakeGl {
+  static inline std::vector<std::array<int, 4>> viewports, scissors, sizes;
+  static inline std::vector<std::array<int, 8>> blits;
+  static inline int bound_texture = 0, bound_renderbuffer = 0;
+  static void viewport(int x, int y, int w, int h) { viewports.push_back({x, y, w, h}); }
+  static void scissor(int x, int y, int w, int h) { scissors.push_back({x, y, w, h}); }
+  static void bind(uint32_t, uint32_t) {}
+  static void enable(uint32_t) {}
+  static void getIntegerv(uint32_t pname, int* v) {
+    *v = pname == 0x8069 ? bound_texture : (pname == 0x8CA7 ? bound_renderbuffer : 0);
+  }
+  static void texImage(uint32_t, int level, int, int w, int h, int, uint32_t, uint32_t,
+                       const void*) {
+    sizes.push_back({level, w, h, 0});
+  }
+  static void storage(uint32_t, uint32_t, int w, int h) { sizes.push_back({0, w, h, 1}); }
+  static void attach2d(uint32_t, uint32_t, uint32_t, uint32_t, int) {}
+  static void attachRb(uint32_t, uint32_t, uint32_t, uint32_t) {}
+  static void blit(int a, int b, int c, int d, int e, int f, int g, int h, uint32_t, uint32_t) {
+    blits.push_back({a, b, c, d, e, f, g, h});
+  }
+  static void* resolve(const char* n) {
+    struct {
+      const char* name;
+      void* fn;
+    } const table[] = {
+        {"glViewport", reinterpret_cast<void*>(&viewport)},
+        {"glScissor", reinterpret_cast<void*>(&scissor)},
+        {"glBindFramebuffer", reinterpret_cast<void*>(&bind)},
+        {"glEnable", reinterpret_cast<void*>(&enable)},
+        {"glDisable", reinterpret_cast<void*>(&enable)},
+        {"glGetIntegerv", reinterpret_cast<void*>(&getIntegerv)},
+        {"glTexImage2D", reinterpret_cast<void*>(&texImage)},
+        {"glRenderbufferStorage", reinterpret_cast<void*>(&storage)},
+        {"glFramebufferTexture2D", reinterpret_cast<void*>(&attach2d)},
+        {"glFramebufferRenderbuffer", reinterpret_cast<void*>(&attachRb)},
+        {"glBlitFramebuffer", reinterpret_cast<void*>(&blit)},
+    };
+    for (const auto& e : table)
+      if (!std::strcmp(e.name, n)) return e.fn;
+    return nullptr;
+  }
+  FakeGl() {
+    viewports.clear(), scissors.clear(), sizes.clear(), blits.clear();
+    bound_texture = bound_renderbuffer = 0;
+  }
+};
+
+WallViewConfig wall(const std::string& stereo, int w, int h) {
+  const std::string text = R"({"nodes": [{"name": "n", "walls": ["w"]}],
+    "walls": [{"name": "w", "lower_left": [-1, 0, -1], "lower_right": [1, 0, -1],
+               "upper_left": [-1, 1.5, -1], "resolution": [)" +
+                           std::to_string(w) + ", " + std::to_string(h) + R"(], "stereo": ")" +
+                           stereo + R"("}]})";
+  std::string error;
+  auto cave = cave::parseCaveConfig(text, "test.json", &error);
+  EXPECT_TRUE(cave) << error;
+  auto wv = wallViewFromConfig(*cave, "w", "centre", &error);
+  EXPECT_TRUE(wv) << error;
+  return *wv;
+}
+
+using TexImageFn = void (*)(uint32_t, int, int, int, int, int, uint32_t, uint32_t, const void*);
+using StorageFn = void (*)(uint32_t, uint32_t, int, int);
+using Attach2dFn = void (*)(uint32_t, uint32_t, uint32_t, uint32_t, int);
+using AttachRbFn = void (*)(uint32_t, uint32_t, uint32_t, uint32_t);
+using BindFn = void (*)(uint32_t, uint32_t);
+using RectFn = void (*)(int, int, int, int);
+using BlitFn = void (*)(int, int, int, int, int, int, int, int, uint32_t, uint32_t);
+constexpr uint32_t kTex2D = 0x0DE1, kFb = 0x8D40, kDraw = 0x8CA9, kRead = 0x8CA8, kRb = 0x8D41;
+
+// The plugin's pattern, replayed through the wall view: a G-buffer of the master's size
+// allocated, attached and drawn at (0, 0, 128, 128), then composited onto the window.
+struct Pass {
+  WallView view;
+  explicit Pass(WallViewConfig cfg) : view(std::move(cfg), FakeGl::resolve) {
+    view.masterSize(128, 128);
+  }
+  template <class F>
+  F fn(const char* name) {
+    return reinterpret_cast<F>(view.resolve(name));
+  }
+  void allocate() {
+    FakeGl::bound_texture = 5;
+    fn<TexImageFn>("glTexImage2D")(kTex2D, 0, 0x8814, 128, 128, 0, 0x1908, 0x1406, nullptr);
+    FakeGl::bound_renderbuffer = 6;
+    fn<StorageFn>("glRenderbufferStorage")(kRb, 0x88F0, 128, 128);
+    fn<BindFn>("glBindFramebuffer")(kFb, 7);
+    fn<Attach2dFn>("glFramebufferTexture2D")(kFb, 0x8CE0, kTex2D, 5, 0);
+    fn<AttachRbFn>("glFramebufferRenderbuffer")(kFb, 0x821A, kRb, 6);
+  }
+};
+
+TEST(WallViewScreenTargets, AScreenSizedPassRunsAtTheWallsResolution) {
+  FakeGl gl;
+  Pass p(wall("mono", 256, 256));
+  p.view.beginFrame({});
+  p.allocate();
+  ASSERT_EQ(FakeGl::sizes.size(), 2u);
+  EXPECT_EQ(FakeGl::sizes[0], (std::array<int, 4>{0, 256, 256, 0}));
+  EXPECT_EQ(FakeGl::sizes[1], (std::array<int, 4>{0, 256, 256, 1}));
+  EXPECT_EQ(p.view.offscreenScaled(), 2u);
+  FakeGl::viewports.clear();
+  p.fn<RectFn>("glViewport")(0, 0, 128, 128);
+  p.fn<RectFn>("glScissor")(10, 0, 64, 32);
+  ASSERT_FALSE(FakeGl::viewports.empty());
+  EXPECT_EQ(FakeGl::viewports.back(), (std::array<int, 4>{0, 0, 256, 256}));
+  EXPECT_EQ(FakeGl::scissors.back(), (std::array<int, 4>{20, 0, 128, 64}));
+  // A copy of the window into the scaled image: the wall's pixels, 1:1.
+  p.fn<BindFn>("glBindFramebuffer")(kRead, 0);
+  p.fn<BlitFn>("glBlitFramebuffer")(0, 0, 128, 128, 0, 0, 128, 128, 0x4000, 0x2600);
+  EXPECT_EQ(FakeGl::blits.back(), (std::array<int, 8>{0, 0, 256, 256, 0, 0, 256, 256}));
+  // Back on the window the viewport is the window's mapping again (GL keeps one viewport).
+  p.fn<BindFn>("glBindFramebuffer")(kFb, 0);
+  p.fn<RectFn>("glViewport")(0, 0, 64, 128);
+  EXPECT_EQ(FakeGl::viewports.back(), (std::array<int, 4>{0, 0, 128, 256}));
+  // Binding the scaled framebuffer object re-applies that viewport by its scale.
+  p.fn<BindFn>("glBindFramebuffer")(kDraw, 7);
+  EXPECT_EQ(FakeGl::viewports.back(), (std::array<int, 4>{0, 0, 128, 256}));
+  // An image of another size in it: the program's numbers.
+  FakeGl::bound_texture = 8;
+  p.fn<TexImageFn>("glTexImage2D")(kTex2D, 0, 0x8814, 64, 64, 0, 0x1908, 0x1406, nullptr);
+  p.fn<Attach2dFn>("glFramebufferTexture2D")(kDraw, 0x8CE1, kTex2D, 8, 0);
+  EXPECT_EQ(FakeGl::sizes.back(), (std::array<int, 4>{0, 64, 64, 0}));
+  EXPECT_EQ(FakeGl::viewports.back(), (std::array<int, 4>{0, 0, 64, 128}));
+}
+
+TEST(WallViewScreenTargets, SideBySideEyesGetTheirHalfsSizeAndTheSwitchTurnsItOff) {
+  {
+    FakeGl gl;
+    Pass p(wall("side-by-side", 512, 256));
+    p.view.beginPass({}, cave::Eye::kLeft, 0);
+    p.allocate();
+    EXPECT_EQ(FakeGl::sizes[0], (std::array<int, 4>{0, 256, 256, 0}));
+    p.view.beginPass({}, cave::Eye::kRight, 1);
+    p.allocate();  // uploads run in every pass
+    EXPECT_EQ(FakeGl::sizes[2], (std::array<int, 4>{0, 256, 256, 0}));
+    p.fn<RectFn>("glViewport")(0, 0, 128, 128);
+    EXPECT_EQ(FakeGl::viewports.back(), (std::array<int, 4>{0, 0, 256, 256}));
+    // The right eye's copy of the window comes from its half.
+    p.fn<BindFn>("glBindFramebuffer")(kRead, 0);
+    p.fn<BlitFn>("glBlitFramebuffer")(0, 0, 128, 128, 0, 0, 128, 128, 0x4000, 0x2600);
+    EXPECT_EQ(FakeGl::blits.back(), (std::array<int, 8>{256, 0, 512, 256, 0, 0, 256, 256}));
+  }
+  {
+    FakeGl gl;
+    WallViewConfig cfg = wall("mono", 256, 256);
+    cfg.scale_offscreen = false;
+    Pass p(cfg);
+    p.view.beginFrame({});
+    EXPECT_EQ(p.view.resolve("glTexImage2D"), reinterpret_cast<void*>(&FakeGl::texImage));
+    p.allocate();
+    EXPECT_EQ(FakeGl::sizes[0], (std::array<int, 4>{0, 128, 128, 0}));
+    p.fn<RectFn>("glViewport")(0, 0, 128, 128);
+    EXPECT_EQ(FakeGl::viewports.back(), (std::array<int, 4>{0, 0, 128, 128}));
+    EXPECT_EQ(p.view.offscreenScaled(), 0u);
+  }
+}
+
+// The switch: GLCAVE_SCALE_OFFSCREEN=0 in the slave's environment (glcave-slave
+// --no-scale-offscreen sets the same field).
+TEST(WallViewScreenTargets, TheEnvironmentTurnsItOff) {
+  ::setenv("GLCAVE_SCALE_OFFSCREEN", "0", 1);
+  EXPECT_FALSE(wall("mono", 256, 256).scale_offscreen);
+  ::setenv("GLCAVE_SCALE_OFFSCREEN", "1", 1);
+  EXPECT_TRUE(wall("mono", 256, 256).scale_offscreen);
+  ::unsetenv("GLCAVE_SCALE_OFFSCREEN");
+  EXPECT_TRUE(wall("mono", 256, 256).scale_offscreen);
+}
+
+}  // namespace
+}  // namespace glcave::slave
