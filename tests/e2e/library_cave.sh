@@ -11,7 +11,8 @@
 # The eye separation is 0 and the head is 0.3 m to the right of the program's camera
 # (world.origin, docs/cave-config.md): each eye of "ref" must show what the desktop renderer
 # draws from the scene's camera moved 0.3 m to its right (glcave-host --headless, the same
-# .vlf), scaled 2x. That checks every pass the slaves reproject, at another viewport size, in the
+# .vlf), at the eye's 320 x 240 (the slave draws the screen-sized passes at the wall's size too,
+# docs/cave-config.md "Offscreen passes at the wall's resolution"). That checks every pass the slaves reproject, at another viewport size, in the
 # right eye at another viewport origin, and from another eye than the master's: the VLF (its
 # mirror's view-dependent radiance), the character, its soft shadow, its reflection.
 # Checks: the run exits 0 (the host ends inside eglSwapBuffers there, where the plugins' exit-time
@@ -65,7 +66,7 @@ PY
   --set out="$work/library.vlf" --set probe=1 --set report=3 >"$work/run.log" 2>&1 ||
   { cat "$work/run.log"; fail "glcave run of the library scene failed"; }
 read -r eye target <"$work/camera"
-"$host" "$scenes/library.js" --headless --frames 4 --size 160x120 --plugin-path "$plugins" \
+"$host" "$scenes/library.js" --headless --frames 4 --size 320x240 --plugin-path "$plugins" \
   --set dir="$scenes" --set vlf="$work/library.vlf" --set probe=1 --set eye="$eye" \
   --set target="$target" --dump "$work/desktop" >"$work/desktop.log" 2>&1 ||
   { cat "$work/desktop.log"; fail "the desktop render of the moved camera failed"; }
@@ -128,14 +129,12 @@ else:
     if abs(cd[0] - co[0]) > 20 or abs(cd[1] - feet) > 12:
         bad.append("front wall: the shadow is not at the character's feet")
 
-# 3. Each eye of "ref" against the desktop frame scaled 2x (nearest). The VLF's own image is
-#    drawn at the master's size on the walls too (its G-buffer), so it matches exactly; the
-#    character, its shadow and its reflection are drawn at the wall's size: their edges and the
-#    shadow's jittered penumbra differ pixel by pixel, not in the large.
+# 3. Each eye of "ref" against the desktop frame at the eye's size: every pass, the VLF's
+#    G-buffer included, is drawn at the wall's size.
 for k in (2, 3, 4):
     m = frame("desktop", k)
     L.W, L.H = len(m[0]), len(m)
-    up = [[m[y // 2][x // 2] for x in range(2 * L.W)] for y in range(2 * L.H)]
+    up = m
     for eye, img in zip(("left", "right"), halves(frame("run/ref", k))):
         d = [max(abs(u - v) for u, v in zip(p, q)) for ra, rb in zip(img, up) for p, q in zip(ra, rb)]
         far = sum(1 for v in d if v > 24) / len(d)
@@ -162,10 +161,12 @@ for e, eye in enumerate(("left", "right")):
             lm5, lm6 = lum(m5[y][x]), lum(m6[y][x])
             if abs(lm5 - lm6) < 6:
                 continue
-            # the 2 x 2 wall pixels of this desktop pixel
-            rs = [(r5[e][2 * y + j][2 * x + i], r6[e][2 * y + j][2 * x + i]) for j in (0, 1) for i in (0, 1)]
-            lr5 = sum(lum(p) for p, _ in rs) / 4
-            lr6 = sum(lum(q) for _, q in rs) / 4
+            # the wall pixels of this desktop pixel (the same size: one)
+            sc = len(r5[e][0]) // len(m5[0])
+            rs = [(r5[e][sc * y + j][sc * x + i], r6[e][sc * y + j][sc * x + i])
+                  for j in range(sc) for i in range(sc)]
+            lr5 = sum(lum(p) for p, _ in rs) / len(rs)
+            lr6 = sum(lum(q) for _, q in rs) / len(rs)
             if lm5 < lm6:  # darkened: the shadow (or a dimmer reflection)
                 n_shadow += 1
                 depth_m += lm6 - lm5
