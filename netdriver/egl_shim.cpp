@@ -157,7 +157,9 @@ GLCAVE_EXPORT EGLBoolean eglMakeCurrent(EGLDisplay dpy, EGLSurface draw, EGLSurf
 GLCAVE_EXPORT EGLBoolean eglDestroyContext(EGLDisplay dpy, EGLContext ctx) {
   static auto f = realEgl<EGLBoolean (*)(EGLDisplay, EGLContext)>("eglDestroyContext");
   if (ctx != EGL_NO_CONTEXT) recordContextDestroy(ctx);
-  return f ? f(dpy, ctx) : EGL_FALSE;
+  EGLBoolean ok = f ? f(dpy, ctx) : EGL_FALSE;
+  if (ok) contextDestroyed();
+  return ok;
 }
 
 GLCAVE_EXPORT EGLBoolean eglSwapBuffers(EGLDisplay dpy, EGLSurface surface) {

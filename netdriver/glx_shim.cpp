@@ -136,6 +136,7 @@ GLCAVE_EXPORT void glXDestroyContext(Display* dpy, GLXContext ctx) {
   static auto f = real<void (*)(Display*, GLXContext)>("glXDestroyContext");
   if (ctx) recordContextDestroy(ctx);
   if (f) f(dpy, ctx);
+  if (ctx) contextDestroyed();
 }
 
 GLCAVE_EXPORT void glXSwapBuffers(Display* dpy, GLXDrawable drawable) {

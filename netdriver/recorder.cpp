@@ -3,6 +3,7 @@
 #include "netdriver/recorder.h"
 
 #include <dlfcn.h>
+#include <malloc.h>
 #include <pthread.h>
 
 #include <atomic>
@@ -1883,6 +1884,17 @@ void recordContextDestroy(const void* context) {
   uint32_t id = r.contextId(context, false);
   if (id) r.special(kRecContextDestroy, {id});
   r.forgetContext(context);
+}
+
+void contextDestroyed() {
+  // Why (docs/reliability.md "A context made and destroyed"): the live heap stays flat, but
+  // glibc raises its mmap and trim thresholds each time a large block made by mmap is freed
+  // (the journal's and the stream's buffers of texture and mesh uploads), so later blocks of
+  // those sizes come from the arenas and the freed space stays resident. A context's end
+  // (glmark2: every scene) is where a program lets a lot go at once; a trim there costs
+  // about 0.6 ms (median, 1.6 ms at most in glmark2's scenes).
+  static const bool trim = std::strcmp(envOr("GLCAVE_MALLOC_TRIM", "1"), "0") != 0;
+  if (trim && Recorder::get().recording()) malloc_trim(0);
 }
 
 void noteDrawableSize(uint32_t width, uint32_t height) {

@@ -181,6 +181,11 @@ void syncPersistentMaps();
 uint32_t recordContextCreate(const void* context, const void* share, uint16_t flags = 0);
 void recordMakeCurrent(const void* context);
 void recordContextDestroy(const void* context);
+// After the real glXDestroyContext / eglDestroyContext returned: while recording, hands the
+// heap's free pages back to the system (malloc_trim; GLCAVE_MALLOC_TRIM=0: not), so that the
+// master's RSS does not creep up with every context a program makes and destroys (see
+// docs/reliability.md, "A context made and destroyed").
+void contextDestroyed();
 void noteDrawableSize(uint32_t width, uint32_t height);
 // Closes the current frame (before the real swap). Returns true when GLCAVE_MAX_FRAMES is
 // reached and the program should end.
