@@ -81,6 +81,14 @@ add_test(NAME e2e.gl_threads_stream
                  $<TARGET_FILE:glcave-slave> $<TARGET_FILE:glcave> $<TARGET_FILE:gl_threads>)
 set_tests_properties(e2e.gl_threads_stream PROPERTIES
                      LABELS "e2e" TIMEOUT 200 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
+# Contexts made and destroyed one after another (as glmark2's scenes) while streaming: the
+# master's RSS per context stays bounded (tests/e2e/ctx_churn_rss.sh, docs/reliability.md).
+add_executable(ctx_churn ctx_churn.cpp)
+target_link_libraries(ctx_churn PRIVATE PkgConfig::APPS_GL)
+add_test(NAME e2e.ctx_churn_rss
+         COMMAND ${CMAKE_SOURCE_DIR}/tests/e2e/ctx_churn_rss.sh $<TARGET_FILE:glcave_netdriver>
+                 $<TARGET_FILE:glcave-slave> $<TARGET_FILE:ctx_churn>)
+set_tests_properties(e2e.ctx_churn_rss PROPERTIES LABELS "e2e" TIMEOUT 150 SKIP_RETURN_CODE 77)
 # What the stream cannot carry (commands of an *IndirectCount draw in client memory) is said once.
 add_test(NAME e2e.gl_features.unstreamed-notice
          COMMAND ${CMAKE_SOURCE_DIR}/tests/apps/gl_features_unstreamed.sh $<TARGET_FILE:glcave>
