@@ -2,13 +2,13 @@
 # The streaming master's memory is bounded per GL context made and destroyed (issue 9):
 # tests/apps/ctx_churn makes and destroys CONTEXTS GLX contexts (3 frames each, textures of
 # 16 KiB to 1 MiB) under the shim, streaming with the state journal to one slave, and prints
-# its own RSS after each context. Checks: the slave replayed every frame (failed=0); the lowest
-# RSS after contexts 220..320 is within LIMIT KiB of the lowest after contexts 60..160, i.e.
-# under 10 KiB per context over those 160 (the rise this issue was about was 13 to 29 KiB per
-# glmark2 context). The first some 60 contexts are a warm-up (Mesa's too), and what the
-# journal worker and the FDP sender still hold when a context ends (uploads not yet taken in,
-# messages not yet acknowledged) comes and goes: a leak raises the floor, so the floors are
-# compared.
+# its own RSS after each context. Checks: the slave replayed every frame (failed=0); the highest
+# RSS after contexts 220..320 is within LIMIT KiB of the highest after contexts 60..160, i.e.
+# under 13 KiB per context over those 160 (the rise this issue was about was 13 to 29 KiB per
+# glmark2 context). The first some 60 contexts are a warm-up (Mesa's too). After it the RSS at
+# a context's end sits at one level and now and then drops by 1 to 3 MiB for tens of contexts
+# (a trim handing back more) and comes back: each window's highest value is that level, which a
+# leak moves up, and the drops do not move it.
 # docs/reliability.md, "A context made and destroyed".
 # Usage: ctx_churn_rss.sh SHIM_SO GLCAVE_SLAVE CTX_CHURN [CONTEXTS (320)] [LIMIT_KIB (2048)]
 # Network: loopback, port 47400 + 7 * (20 + PID % 200) and the next one (the journal), group
@@ -43,13 +43,13 @@ frames=$(field "$line" frames)
 [ "$frames" -ge $((contexts * 3)) ] || fail "the slave replayed $frames of $((contexts * 3)) frames"
 n=$(grep -c '^ctx ' "$work/master.out")
 [ "$n" -eq "$contexts" ] || fail "ctx_churn reported $n of $contexts contexts"
-# lowest RSS after contexts FROM..TO
-lowest() { awk -v a="$1" -v b="$2" '$1 == "ctx" && $2 >= a && $2 <= b && (m == "" || $4 < m) {
-  m = $4 } END { print m + 0 }' "$work/master.out"; }
-early=$(lowest 60 160)
-late=$(lowest 220 320)
+# highest RSS after contexts FROM..TO
+highest() { awk -v a="$1" -v b="$2" '$1 == "ctx" && $2 >= a && $2 <= b && $4 > m { m = $4 }
+  END { print m + 0 }' "$work/master.out"; }
+early=$(highest 60 160)
+late=$(highest 220 320)
 rise=$((late - early))
-printf 'master RSS, lowest after contexts 60..160: %d KiB, after 220..320: %d KiB (%+d KiB, %.1f KiB per context); slave: %d frames, failed=0\n' \
+printf 'master RSS, highest after contexts 60..160: %d KiB, after 220..320: %d KiB (%+d KiB, %.1f KiB per context); slave: %d frames, failed=0\n' \
   "$early" "$late" "$rise" "$(echo "$rise / 160" | bc -l)" "$frames"
 [ "$rise" -le "$limit" ] || fail "the master's RSS rose by $rise KiB over 160 contexts (limit $limit)"
 echo "ctx_churn: the streaming master's RSS is bounded per context made and destroyed"
