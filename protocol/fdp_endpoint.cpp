@@ -1,5 +1,6 @@
 #include "protocol/fdp_endpoint.h"
 
+#include <arpa/inet.h>
 #include <poll.h>
 #include <sodium.h>
 #include <sys/eventfd.h>
@@ -75,6 +76,12 @@ void EndpointBase::sendRoute(Route route, std::span<const uint8_t> bytes) {
     if (sender_addr_) stage(*sender_addr_);
     return;
   }
+  if (route == Route::kMember) {
+    if (const Endpoint* to = memberAddress(bytes)) {
+      stage(*to);
+      return;
+    }
+  }
   for (const Endpoint& to : data_.destinations()) stage(to);
 }
 
@@ -134,15 +141,20 @@ void EndpointBase::ioLoop() {
   RecvBatch listen_batch(64);
   while (!stop_) {
     Micros wait_us;
+    bool notify;
     {
       std::lock_guard lock(mu_);
       Micros now = monotonicMicros();
       pollCore(now);
       flushSends();
-      for (auto& e : coreEvents()) events_.push_back(std::move(e));
+      notify = progressed();
+      for (auto& e : coreEvents()) {
+        events_.push_back(std::move(e));
+        notify = true;
+      }
       wait_us = deadline(now) - now;
     }
-    cv_.notify_all();
+    if (notify) cv_.notify_all();
 
     pollfd fds[3];
     int n = 0;
@@ -224,6 +236,7 @@ std::unique_ptr<FdpSender> FdpSender::open(const NetConfig& net_in, SenderConfig
   base.max_message = net.max_message;
   base.key = keyOf(net);
   s->session_ = base.session;
+  if (auto ip = parseIpv4(net.interface_addr)) s->own_addr_be_ = htonl(*ip);
   s->core_ = std::make_unique<Sender>(base);
   if (!s->startIo(err)) return nullptr;
   return s;
@@ -241,8 +254,27 @@ Micros FdpSender::deadline(Micros now) {
   return core_->nextDeadline(now);
 }
 
-void FdpSender::onDatagram(std::span<const uint8_t> bytes, const Endpoint&, Micros now) {
+void FdpSender::onDatagram(std::span<const uint8_t> bytes, const Endpoint& from, Micros now) {
   core_->onDatagram(bytes, now);
+  if (uint32_t id = core_->lastMember()) member_addr_[id] = from;
+}
+
+const Endpoint* FdpSender::memberAddress(std::span<const uint8_t> bytes) const {
+  if (bytes.size() < kHeaderDestOffset + 4) return nullptr;
+  uint32_t dest = 0;
+  for (size_t i = 0; i < 4; ++i)
+    dest |= static_cast<uint32_t>(bytes[kHeaderDestOffset + i]) << (8 * i);
+  auto it = member_addr_.find(dest);
+  if (it == member_addr_.end()) return nullptr;
+  // A receiver on this host may share its port with our group listener, which would get the
+  // datagram instead (and drop it: it drops DATA).
+  if ((ntohl(it->second.addr_be) >> 24) == 127 || it->second.addr_be == own_addr_be_)
+    return nullptr;
+  // Receivers sharing an address (several on one host and port): a unicast datagram would
+  // reach only one of them, maybe not this one.
+  for (const auto& [id, addr] : member_addr_)
+    if (id != dest && addr == it->second) return nullptr;
+  return &it->second;
 }
 
 void FdpSender::fillStats(EndpointStats& s) {

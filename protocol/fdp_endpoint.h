@@ -7,6 +7,7 @@
 #include <atomic>
 #include <condition_variable>
 #include <deque>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -60,6 +61,12 @@ class EndpointBase {
   virtual void fillStats(EndpointStats& s) = 0;
   // The data socket may hold more unread datagrams (the last batch was full), or not.
   virtual void setBacklog(bool) {}
+  // Route::kMember: the address of the receiver a datagram's header names, or null (then it
+  // goes to the group).
+  virtual const Endpoint* memberAddress(std::span<const uint8_t>) const { return nullptr; }
+  // Called with mu_ held after each round of the I/O loop: whether the callers waiting on cv_
+  // may have something new to see (events always wake them).
+  virtual bool progressed() { return true; }
 
   // Stages a datagram the state machine emitted; flushSends() sends what is staged in one
   // sendmmsg (GSO runs where the kernel allows). Both with mu_ held.
@@ -115,8 +122,11 @@ class FdpSender : public EndpointBase {
   void onDatagram(std::span<const uint8_t> bytes, const Endpoint& from, Micros now) override;
   std::vector<Event> coreEvents() override { return core_->takeEvents(); }
   void fillStats(EndpointStats& s) override;
+  const Endpoint* memberAddress(std::span<const uint8_t> bytes) const override;
 
   std::unique_ptr<Sender> core_;
+  std::map<uint32_t, Endpoint> member_addr_;  // where each member's ACKs and NACKs come from
+  uint32_t own_addr_be_ = 0;                  // net.interface_addr
   uint32_t session_ = 0;
   size_t max_unsent_ = 4u << 20;
 };
@@ -149,6 +159,9 @@ class FdpReceiver : public EndpointBase {
   std::vector<Event> coreEvents() override { return core_->takeEvents(); }
   void fillStats(EndpointStats& s) override;
   void setBacklog(bool backlog) override { core_->setBacklog(backlog); }
+  // receive() waits for a complete message, and onDatagram wakes it when one is: a wake-up
+  // per I/O round woke it in vain for every NACK timer and every datagram batch.
+  bool progressed() override { return false; }
 
   std::unique_ptr<Receiver> core_;
 };

@@ -221,6 +221,7 @@ void Receiver::markMissingUpTo(uint32_t end, Micros now) {
     Slot& slot = at(s);
     if (!slot.present) {
       slot.nack_due = now + backoff(rng_);
+      slot.missing_at = now;
       next_nack_ = std::min(next_nack_, slot.nack_due);
       missing_.push_back(s);
     }
@@ -435,7 +436,7 @@ void Receiver::sendNacks(Micros now, const Emit& emit) {
     if (nack.ranges.empty()) return;
     buf.clear();
     encodeNack(header(Type::kNack), nack, key(), buf);
-    emit(Route::kGroup, buf);
+    emit(cfg_.nack_to_group ? Route::kGroup : Route::kSender, buf);
     ++stats_.nacks_sent;
     nack.ranges.clear();
   };
@@ -457,7 +458,10 @@ void Receiver::sendNacks(Micros now, const Emit& emit) {
     missing_[keep++] = s;
     // Later data came before the repair asked for (by us or another receiver): it was lost.
     bool overtaken = slot.marked && seqLess(slot.mark, received_end_);
-    if (slot.nack_due > now && !overtaken) {
+    // Due, or due soon (coalesced into this NACK) and old enough not to be reordering.
+    bool due = slot.nack_due <= now || (slot.nack_due <= now + cfg_.nack_coalesce &&
+                                        (slot.nacked || now - slot.missing_at >= cfg_.nack_delay));
+    if (!due && !overtaken) {
       next_nack_ = std::min(next_nack_, slot.nack_due);
       keepMark(slot);
       continue;

@@ -41,6 +41,17 @@ struct ReceiverConfig {
   Micros keepalive = 200'000;     // ACK at least this often (liveness)
   Micros nack_delay = 1'000;      // a gap younger than this may be mere reordering
   Micros nack_backoff = 2'000;    // first NACK at nack_delay + a random [0, this)
+  // A NACK also asks for every missing seq that would be due within this long (first
+  // requests only once missing for nack_delay): one datagram, and one wake-up of the sender,
+  // for several gaps instead of one each. 0 = each seq exactly when due.
+  Micros nack_coalesce = 2'000;
+  // NACKs go to the sender only (false, the default) or to the group (true). To the group,
+  // every other receiver wakes for each NACK (at 5 % loss on 4 receivers that was 3 NACKs
+  // heard for every one sent, and the receivers' wake-ups quadrupled); in return a receiver
+  // that hears another's NACK for a seq it misses postpones its own (NACK suppression, worth
+  // it only when the receivers lose the same datagrams; the sender's repair hold-off already
+  // answers several requests for one seq with one repair).
+  bool nack_to_group = false;
   // NACK again for a still-missing seq after the repair timeout: srtt + 4 rttvar of the
   // measured NACK-to-repair time (RFC 6298 style, Karn's rule), kept within these bounds,
   // starting from nack_retry; doubled for each further request of the same seq (RFC 6298
@@ -143,6 +154,7 @@ class Receiver {
     bool marked = false;    // a NACK for it is out (ours or another receiver's) ...
     uint32_t mark = 0;      // ... sent when this was our advertised limit
     Micros nacked_at = 0;
+    Micros missing_at = 0;  // when it was found missing
     std::vector<uint8_t> payload;
   };
 

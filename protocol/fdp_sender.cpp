@@ -202,7 +202,8 @@ void Sender::onJoin(const Datagram& d, Micros now) {
   welcome_queue_.push_back(id);  // every JOIN is answered (the WELCOME may have been lost)
 }
 
-void Sender::onNack(const Datagram& d, Micros now) {
+void Sender::onNack(const Datagram& d, Micros now, bool member) {
+  const uint32_t from = member ? d.header.source : 0;
   ++stats_.nacks_received;
   // Round-trip sample: the first transmission of the most recently sent seq asked for that
   // was never repaired, to this NACK (there and back, plus the receiver's NACK delay). Not
@@ -215,11 +216,17 @@ void Sender::onNack(const Datagram& d, Micros now) {
       if (!s || !s->sent) continue;  // already retired, or never sent (not a loss)
       ++stats_.nacked_seqs;
       if (!s->repaired) newest = std::max(newest, s->sent_at);
-      if (now - s->last_repair < holdoff_) {
+      // The hold-off covers a repair that went to the group or to this receiver; one sent to
+      // another receiver only does not reach this one.
+      if (now - s->last_repair < holdoff_ && (s->repaired_for == 0 || s->repaired_for == from)) {
         ++stats_.repairs_suppressed;
         continue;
       }
-      repairs_.insert(seq);
+      // Asked for again by the receiver the last repair went to alone: this one goes to the
+      // group (if that copy was lost on the way, or went astray, the group copy gets there).
+      uint32_t to = s->repaired && s->repaired_for == from ? 0 : from;
+      auto [it, fresh] = repairs_.try_emplace(seq, to);
+      if (!fresh && it->second != to) it->second = 0;  // asked for by several: the group
     }
   }
   if (newest != INT64_MIN) sampleRoundTrip(now - newest);
@@ -232,6 +239,7 @@ void Sender::onDatagram(std::span<const uint8_t> bytes, Micros now) {
       bytes[14] == static_cast<uint8_t>(cfg_.node_id >> 16) &&
       bytes[15] == static_cast<uint8_t>(cfg_.node_id >> 24))
     return;
+  last_member_ = 0;
   ParseError err;
   if (!parseInto(bytes, key(), in_, &err)) {
     ++stats_.rejected;
@@ -279,6 +287,7 @@ void Sender::onDatagram(std::span<const uint8_t> bytes, Micros now) {
               "fdp: receiver '" + m.name + "' is back at seq " + std::to_string(m.next_expected));
       }
       m.last_heard = now;
+      last_member_ = h.source;
       if (seqLess(m.next_expected, d->ack.next_expected) &&
           seqLessEq(d->ack.next_expected, next_unsent_)) {
         m.next_expected = d->ack.next_expected;
@@ -291,10 +300,13 @@ void Sender::onDatagram(std::span<const uint8_t> bytes, Micros now) {
       }
       return;
     }
-    case Type::kNack:
+    case Type::kNack: {
+      bool member = it != members_.end() && it->second.alive;
       if (it != members_.end()) it->second.last_heard = now;
-      onNack(*d, now);
+      if (member) last_member_ = h.source;
+      onNack(*d, now, member);
       return;
+    }
     case Type::kLeave:
       if (it != members_.end() && it->second.alive) {
         it->second.alive = false;
@@ -355,15 +367,26 @@ void Sender::poll(Micros now, const Emit& emit) {
   welcome_queue_.clear();
 
   // Repairs first: they unblock receivers that hold the window.
-  for (uint32_t seq : repairs_) {
+  for (auto [seq, who] : repairs_) {
     Slot* s = slot(seq);
     if (!s) continue;
+    uint32_t to = cfg_.unicast_repairs ? who : 0;
+    if (to) {
+      auto m = members_.find(to);
+      if (m == members_.end() || !m->second.alive) continue;  // nobody else asked for it
+    }
+    // The header's dest names the one receiver a repair is for (0: everyone); it is covered
+    // by the CRC or MAC that restamp computes.
+    for (size_t i = 0; i < 4; ++i)
+      s->bytes[kHeaderDestOffset + i] = static_cast<uint8_t>(to >> (8 * i));
     restamp(s->bytes, ++packet_, kFlagRetransmit, key());
     s->last_repair = now;
+    s->repaired_for = to;
     ++stats_.retransmits;
+    if (to) ++stats_.unicast_repairs;
     if (s->repaired) ++stats_.repeat_repairs;
     s->repaired = true;
-    emit(Route::kGroup, s->bytes);
+    emit(to ? Route::kMember : Route::kGroup, s->bytes);
   }
   repairs_.clear();
 

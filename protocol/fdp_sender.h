@@ -39,6 +39,10 @@ struct SenderConfig {
   Micros repair_holdoff_max = 5'000;
   double rate_limit = 0;   // bytes per second, 0 = window-limited only
   size_t max_burst = 256;  // most new datagrams one poll() emits
+  // A repair asked for by one receiver only goes to that receiver (Route::kMember), not to
+  // the group: the other receivers, which have the seq, do not take (and drop) a copy each.
+  // Asked for by two or more before it went out, or again by the one it went to: to the group.
+  bool unicast_repairs = true;
   // Endpoint only (FdpSender): send runs of equal-size datagrams as UDP GSO messages where
   // the kernel supports it (falls back to one datagram per message when it refuses).
   bool gso = true;
@@ -49,7 +53,8 @@ struct SenderStats {
   uint64_t datagrams_sent = 0;  // first transmissions
   uint64_t bytes_sent = 0;      // payload bytes, first transmissions
   uint64_t retransmits = 0;
-  uint64_t repeat_repairs = 0;  // of which a seq already repaired before
+  uint64_t unicast_repairs = 0;  // of which sent to the one receiver that asked
+  uint64_t repeat_repairs = 0;   // of which a seq already repaired before
   uint64_t nacks_received = 0;
   uint64_t nacked_seqs = 0;         // sequence numbers asked for
   uint64_t repairs_suppressed = 0;  // asked for again within the holdoff
@@ -110,6 +115,9 @@ class Sender {
   // True once each name in `names` is a ready member.
   bool haveMembers(const std::vector<std::string>& names) const;
   const SenderStats& stats() const { return stats_; }
+  // Node id of the member the datagram just handled came from (an ACK or NACK accepted from a
+  // live member), else 0: the endpoint learns from it where a kMember repair goes.
+  uint32_t lastMember() const { return last_member_; }
   const SenderConfig& config() const { return cfg_; }
   size_t payloadSize() const { return payload_size_; }
 
@@ -118,6 +126,7 @@ class Sender {
     std::vector<uint8_t> bytes;          // the sealed datagram
     Micros last_repair = INT64_MIN / 2;  // when it was last retransmitted
     Micros sent_at = 0;                  // first transmission (round-trip samples)
+    uint32_t repaired_for = 0;           // the member the last repair went to, 0 = the group
     bool sent = false;
     bool repaired = false;
   };
@@ -141,7 +150,7 @@ class Sender {
   void retire(Micros now);       // drops slots every live member has acknowledged
   void checkMembers(Micros now);
   void onJoin(const Datagram& d, Micros now);
-  void onNack(const Datagram& d, Micros now);
+  void onNack(const Datagram& d, Micros now, bool member);
   Slot* slot(uint32_t seq);
   void sampleRoundTrip(Micros rtt);
   void event(Event::Kind k, std::string name, std::string text);
@@ -158,7 +167,9 @@ class Sender {
   std::vector<std::vector<uint8_t>> spare_;  // buffers of retired slots, reused by queue()
   size_t unsent_bytes_ = 0;
   std::map<uint32_t, Member> members_;  // by node id
-  std::set<uint32_t> repairs_;          // seqs NACKed and not yet resent
+  // Seqs NACKed and not yet resent, each with the one member that asked for it (0: several).
+  std::map<uint32_t, uint32_t> repairs_;
+  uint32_t last_member_ = 0;
   std::vector<uint32_t> welcome_queue_;
   Micros last_heartbeat_ = -1'000'000'000;
   Micros srtt_ = 0, rttvar_ = 0;  // first transmission to first NACK (Karn's rule)

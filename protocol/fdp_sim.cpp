@@ -84,8 +84,13 @@ void SimNet::send(int from, Route route, std::span<const uint8_t> bytes) {
       tx_free_ = std::max(tx_free_, depart) + double(bytes.size()) * 1e6 / link_.sender_rate;
       depart = tx_free_;
     }
+    uint32_t dest = 0;
+    if (route == Route::kMember && bytes.size() >= kHeaderDestOffset + 4)
+      for (size_t i = 0; i < 4; ++i)
+        dest |= static_cast<uint32_t>(bytes[kHeaderDestOffset + i]) << (8 * i);
     for (size_t r = 0; r < receivers_.size(); ++r)
-      deliverTo(static_cast<int>(r), bytes, true, depart);
+      if (dest == 0 || receivers_[r]->config().node_id == dest)
+        deliverTo(static_cast<int>(r), bytes, true, depart);
     return;
   }
   if (!alive_[static_cast<size_t>(from)]) return;

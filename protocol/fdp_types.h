@@ -16,7 +16,15 @@ using Micros = int64_t;
 
 // Where an outgoing datagram goes. kGroup: the multicast group (or every peer in unicast
 // mode). kSender: back to the session's sender only (the endpoint knows its address).
-enum class Route : uint8_t { kGroup, kSender };
+// kMember (sender only): to the one receiver whose node id is the datagram's header `dest`
+// (a repair only it asked for); the endpoint sends it to the group instead where it does
+// not know that receiver's address or another receiver shares it.
+enum class Route : uint8_t { kGroup, kSender, kMember };
+
+// Byte offsets in a datagram's header (docs/protocol.md, "Datagram header") that the state
+// machines and endpoints read without parsing: the source node id and the destination.
+inline constexpr size_t kHeaderSourceOffset = 12;
+inline constexpr size_t kHeaderDestOffset = 24;
 
 // Receives each datagram a state machine emits; the span is valid only during the call.
 using Emit = std::function<void(Route, std::span<const uint8_t>)>;

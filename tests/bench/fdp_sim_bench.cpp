@@ -9,6 +9,7 @@
 //   fdp_sim_bench [--loss 0.05] [--receivers 4] [--bytes 32M] [--seeds 5]
 //                 [--sender-rate 125000000] [--receiver-rate 100000000] [--queue 16M]
 //                 [--delay 50] [--window BYTES] [--in-flight BYTES]
+//                 [--unicast-repairs 1] [--nack-to-group 0] [--nack-coalesce 2000]
 //
 // Each seed runs the lossless and the lossy transfer of the same stream; printed: simulated
 // seconds to "all acknowledged", goodput, the ratio, retransmissions and queue drops, and
@@ -42,6 +43,7 @@ Result runOnce(const bench::Flags& f, uint64_t seed, double loss) {
   SenderConfig sc;
   sc.session = 0x51b;
   sc.initial_seq = 0xFFFFF000u;
+  sc.unicast_repairs = f.size("unicast-repairs", sc.unicast_repairs) != 0;
   net.addSender(sc);
   size_t receivers = f.size("receivers", 4);
   for (size_t r = 0; r < receivers; ++r) {
@@ -50,6 +52,8 @@ Result runOnce(const bench::Flags& f, uint64_t seed, double loss) {
     rc.node_id = 10 + static_cast<uint32_t>(r);
     rc.seed = seed * 97 + r;
     rc.window_bytes = f.size("window", rc.window_bytes);
+    rc.nack_to_group = f.size("nack-to-group", rc.nack_to_group) != 0;
+    rc.nack_coalesce = static_cast<Micros>(f.size("nack-coalesce", size_t(rc.nack_coalesce)));
     // The endpoint's default: a third of the socket buffer.
     // --in-flight 0: no cap at all (the old receiver); else the endpoint's socket limit too.
     rc.in_flight_bytes = f.size("in-flight", rc.in_flight_bytes);
