@@ -161,6 +161,54 @@ TEST(FdpReceiver, NacksExactlyTheMissingSeqs) {
   EXPECT_EQ(delivered, 100u);
 }
 
+// NACKs go to the sender alone by default, and one NACK carries every missing seq that is due
+// within nack_coalesce and old enough not to be reordering: here ten gaps found at once, each
+// with its own random back-off in [1, 3) ms, are asked for in one datagram, not ten; a gap
+// found just before that NACK (younger than nack_delay) waits for its own due time.
+TEST(FdpReceiver, NacksGoToTheSenderAndCoalesceGapsDueSoon) {
+  for (Micros coalesce : {Micros{2'000}, Micros{0}}) {
+    ReceiverConfig c;
+    c.node_id = kMe;
+    c.nack_coalesce = coalesce;
+    c.seed = 5;
+    Receiver rx(c);
+    Wire w;
+    rx.onDatagram(w.welcome(1000), 0);
+    for (uint32_t k = 0; k <= 20; k += 2) rx.onDatagram(w.data(1000 + k, k), 10);  // odd lost
+    std::vector<std::pair<Micros, std::vector<uint32_t>>> nacks;
+    bool young_sent = false;
+    for (Micros now = 100; now <= 5'000; now += 100) {
+      if (now == 900) rx.onDatagram(w.data(1022, 22), now);  // 1021 found missing at 0.9 ms
+      rx.poll(now, [&](Route route, std::span<const uint8_t> bytes) {
+        ParseError err;
+        auto d = parse(bytes, nullptr, &err);
+        ASSERT_TRUE(d.has_value());
+        if (d->header.type != Type::kNack) return;
+        EXPECT_EQ(route, Route::kSender);
+        std::vector<uint32_t> seqs;
+        for (auto& r : d->nack.ranges)
+          for (uint32_t i = 0; i < r.count; ++i) seqs.push_back(r.first + i);
+        if (std::count(seqs.begin(), seqs.end(), 1021u)) {
+          young_sent = true;
+          EXPECT_GE(now, 900 + c.nack_delay);
+        }
+        nacks.emplace_back(now, seqs);
+      });
+    }
+    ASSERT_FALSE(nacks.empty());
+    EXPECT_TRUE(young_sent);
+    size_t asked = 0;
+    for (auto& [t, seqs] : nacks) asked += seqs.size();
+    EXPECT_EQ(asked, 11u);  // 1001, 1003, ..., 1021: each once
+    if (coalesce > 0) {
+      EXPECT_EQ(nacks[0].second.size(), 10u);  // 1001..1019 in the first NACK
+      EXPECT_EQ(nacks.size(), 2u);
+    } else {
+      EXPECT_GT(nacks.size(), 3u);  // each at its own due time
+    }
+  }
+}
+
 // Without a key, a DATA datagram of a seq already delivered or held is dropped before its CRC
 // is checked (a multicast repair reaches every receiver): counted as a duplicate, whether or
 // not it is intact. A damaged datagram of a new seq is still rejected.

@@ -603,11 +603,13 @@ namespace {
 // over seeds): 4 receivers at 100 MB/s behind a 125 MB/s sender link, 50 µs one way.
 struct BulkRun {
   Micros micros = 0;
-  uint64_t queue_drops = 0, overflow = 0, retransmits = 0;
+  uint64_t queue_drops = 0, overflow = 0, retransmits = 0, unicast_repairs = 0, dead = 0;
+  uint64_t duplicates = 0;  // at the receivers, all together
   bool finished = false, intact = true;
 };
 
-BulkRun bulk(uint64_t seed, double loss, size_t bytes, size_t in_flight, size_t queue) {
+BulkRun bulk(uint64_t seed, double loss, size_t bytes, size_t in_flight, size_t queue,
+             size_t datagram_size = 1400, size_t in_flight_min = 256, bool unicast_repairs = true) {
   LinkModel link;
   link.loss = loss;
   link.delay = 50;
@@ -618,6 +620,8 @@ BulkRun bulk(uint64_t seed, double loss, size_t bytes, size_t in_flight, size_t 
   SimNet net(seed, link);
   SenderConfig sc;
   sc.initial_seq = 0xFFFFF000u;  // wraps during the run
+  sc.datagram_size = datagram_size;
+  sc.unicast_repairs = unicast_repairs;
   net.addSender(sc);
   for (uint32_t r = 0; r < 4; ++r) {
     ReceiverConfig rc;
@@ -625,6 +629,7 @@ BulkRun bulk(uint64_t seed, double loss, size_t bytes, size_t in_flight, size_t 
     rc.node_id = 10 + r;
     rc.seed = seed * 7 + r;
     rc.in_flight_bytes = in_flight;
+    rc.in_flight_min_datagrams = in_flight_min;
     rc.socket_bytes = in_flight ? queue / 3 : 0;  // as the endpoint: a third of the buffer
     net.addReceiver(rc);
   }
@@ -657,13 +662,21 @@ BulkRun bulk(uint64_t seed, double loss, size_t bytes, size_t in_flight, size_t 
       }
       rx.takeEvents();
     }
-    tx.takeEvents();
+    for (auto& e : tx.takeEvents())
+      if (e.kind == Event::Kind::kMemberDead) {
+        ADD_FAILURE() << e.text;
+        ++out.dead;
+      }
   };
   out.finished = net.run(60'000'000, done, step);
   out.micros = net.now() - std::max<Micros>(start, 0);
   out.queue_drops = net.queueDrops();
   out.retransmits = net.sender().stats().retransmits;
-  for (auto& rx : net.receivers()) out.overflow += rx->stats().overflow;
+  out.unicast_repairs = net.sender().stats().unicast_repairs;
+  for (auto& rx : net.receivers()) {
+    out.overflow += rx->stats().overflow;
+    out.duplicates += rx->stats().duplicates;
+  }
   return out;
 }
 
@@ -703,6 +716,39 @@ TEST(Fdp, InFlightCapKeepsTheSocketQueueFromOverflowing) {
   EXPECT_EQ(capped.queue_drops, 0u);
   EXPECT_EQ(capped.retransmits, 0u);
   EXPECT_GT(uncapped.queue_drops, 0u);  // repaired, but lost first
+}
+
+// A repair asked for by one receiver goes to that receiver only: at 5 % independent loss
+// most repairs are unicast, and the other receivers no longer take a copy of each (with
+// repairs to the group every receiver got every other receiver's repairs).
+TEST(Fdp, RepairsAskedForByOneReceiverGoToItAlone) {
+  const size_t bytes = 4u << 20, in_flight = ReceiverConfig{}.in_flight_bytes;
+  BulkRun unicast = bulk(11, 0.05, bytes, in_flight, 16u << 20);
+  BulkRun group = bulk(11, 0.05, bytes, in_flight, 16u << 20, 1400, 256, false);
+  ASSERT_TRUE(unicast.finished && group.finished);
+  EXPECT_TRUE(unicast.intact && group.intact);
+  EXPECT_EQ(unicast.overflow + group.overflow, 0u);
+  EXPECT_GT(unicast.unicast_repairs, unicast.retransmits / 2);
+  EXPECT_EQ(group.unicast_repairs, 0u);
+  // Each group repair is a duplicate at about 3 of the 4 receivers.
+  EXPECT_GT(group.duplicates, 2 * group.retransmits);
+  EXPECT_LT(unicast.duplicates, unicast.retransmits / 2);
+}
+
+// Jumbo and 60 000-byte datagrams with the 1 MiB in-flight cap alone (no 256-datagram
+// minimum: 17 datagrams of 60 000 bytes in flight), at 5 % loss: every receiver stays alive
+// (none is declared dead, nothing is retired that one still needs) and gets everything.
+// Issue 2 saw a receiver declared dead ("silent for 2000 ms") in net.loopback_1GB under load
+// with this cap; the simulated protocol does not do it (docs/performance.md).
+TEST(Fdp, LargeDatagramsWithTheInFlightCapAloneKeepEveryReceiverAlive) {
+  for (size_t dg : {size_t{8972}, size_t{60000}}) {
+    BulkRun r = bulk(3, 0.05, 8u << 20, 1u << 20, 16u << 20, dg, 0);
+    ASSERT_TRUE(r.finished) << dg;
+    EXPECT_TRUE(r.intact) << dg;
+    EXPECT_EQ(r.dead, 0u) << dg;
+    EXPECT_EQ(r.overflow + r.queue_drops, 0u) << dg;
+    EXPECT_GT(r.retransmits, 0u) << dg;
+  }
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 //                 [--sender-rate 125000000] [--receiver-rate 100000000] [--queue 16M]
 //                 [--delay 50] [--window BYTES] [--in-flight BYTES]
 //                 [--unicast-repairs 1] [--nack-to-group 0] [--nack-coalesce 2000]
+//                 [--datagram-size 1400] [--in-flight-min 256]
 //
 // Each seed runs the lossless and the lossy transfer of the same stream; printed: simulated
 // seconds to "all acknowledged", goodput, the ratio, retransmissions and queue drops, and
@@ -27,7 +28,7 @@ namespace {
 
 struct Result {
   double seconds = 0;
-  uint64_t retransmits = 0, queue_drops = 0, stalls = 0;
+  uint64_t retransmits = 0, queue_drops = 0, stalls = 0, dead = 0;
   bool ok = false;
 };
 
@@ -43,6 +44,7 @@ Result runOnce(const bench::Flags& f, uint64_t seed, double loss) {
   SenderConfig sc;
   sc.session = 0x51b;
   sc.initial_seq = 0xFFFFF000u;
+  sc.datagram_size = f.size("datagram-size", sc.datagram_size);
   sc.unicast_repairs = f.size("unicast-repairs", sc.unicast_repairs) != 0;
   net.addSender(sc);
   size_t receivers = f.size("receivers", 4);
@@ -52,6 +54,7 @@ Result runOnce(const bench::Flags& f, uint64_t seed, double loss) {
     rc.node_id = 10 + static_cast<uint32_t>(r);
     rc.seed = seed * 97 + r;
     rc.window_bytes = f.size("window", rc.window_bytes);
+    rc.in_flight_min_datagrams = f.size("in-flight-min", rc.in_flight_min_datagrams);
     rc.nack_to_group = f.size("nack-to-group", rc.nack_to_group) != 0;
     rc.nack_coalesce = static_cast<Micros>(f.size("nack-coalesce", size_t(rc.nack_coalesce)));
     // The endpoint's default: a third of the socket buffer.
@@ -70,6 +73,14 @@ Result runOnce(const bench::Flags& f, uint64_t seed, double loss) {
     for (auto g : got)
       if (g < queued) return false;
     return true;
+  };
+  Result res;
+  auto events = [&] {
+    for (auto& e : net.sender().takeEvents())
+      if (e.kind == Event::Kind::kMemberDead) {
+        if (res.dead++ == 0)
+          std::fprintf(stderr, "seed %llu: %s\n", (unsigned long long)seed, e.text.c_str());
+      }
   };
   auto step = [&](Micros now) {
     Sender& tx = net.sender();
@@ -91,9 +102,8 @@ Result runOnce(const bench::Flags& f, uint64_t seed, double loss) {
       }
       rx.takeEvents();
     }
-    tx.takeEvents();
+    events();
   };
-  Result res;
   res.ok = net.run(600'000'000, done, step);
   res.seconds = double(net.now() - std::max<Micros>(start, 0)) / 1e6;
   res.retransmits = net.sender().stats().retransmits;
@@ -101,6 +111,7 @@ Result runOnce(const bench::Flags& f, uint64_t seed, double loss) {
   res.queue_drops = net.queueDrops();
   for (auto& rx : net.receivers())
     if (rx->stats().overflow || rx->stats().lost_messages) res.ok = false;
+  if (res.dead) res.ok = false;
   return res;
 }
 
@@ -118,10 +129,11 @@ int main(int argc, char** argv) {
     ratios.push_back(gb / ga);
     std::printf(
         "seed %llu lossless %.3f s %.1f MB/s | loss %.0f%% %.3f s %.1f MB/s rtx %llu "
-        "queue_drops %llu window_stalls %llu | ratio %.3f%s\n",
+        "queue_drops %llu window_stalls %llu dead %llu | ratio %.3f%s\n",
         (unsigned long long)seed, a.seconds, ga, loss * 100, b.seconds, gb,
         (unsigned long long)b.retransmits, (unsigned long long)b.queue_drops,
-        (unsigned long long)b.stalls, gb / ga, a.ok && b.ok ? "" : " FAILED");
+        (unsigned long long)b.stalls, (unsigned long long)(a.dead + b.dead), gb / ga,
+        a.ok && b.ok ? "" : " FAILED");
   }
   std::sort(ratios.begin(), ratios.end());
   size_t n = ratios.size();
