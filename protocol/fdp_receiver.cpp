@@ -288,6 +288,12 @@ void Receiver::onData(const Datagram& d, Micros now) {
   s.msg_id = b.msg_id;
   s.frag_index = b.frag_index;
   s.frag_count = b.frag_count;
+  ++held_;
+  stats_.max_held = std::max(stats_.max_held, held_);
+  if (writeAhead(b)) {
+    s.in_message = true;
+    return;
+  }
   if (!slot_spare_.empty()) {
     s.payload = std::move(slot_spare_.back());
     slot_spare_.pop_back();
@@ -295,17 +301,42 @@ void Receiver::onData(const Datagram& d, Micros now) {
     ++stats_.slot_buffers;
   }
   s.payload.assign(b.payload.begin(), b.payload.end());
-  ++held_;
-  stats_.max_held = std::max(stats_.max_held, held_);
+}
+
+bool Receiver::writeAhead(const DataBody& b) {
+  // Only a later fragment of the message being assembled whose seq matches its index (so it
+  // lands exactly where in-order delivery would have put it); anything else is held as is.
+  if (!assembling_ || b.msg_id != asm_id_ || b.frag_count != asm_count_ ||
+      b.frag_index <= asm_next_ || b.frag_index >= asm_count_ ||
+      b.frag_index - asm_next_ != static_cast<uint32_t>(seqDiff(b.seq, expected_)))
+    return false;
+  size_t at = static_cast<size_t>(b.frag_index) * payload_size_;
+  if (asm_buf_.size() < at + b.payload.size()) asm_buf_.resize(at + b.payload.size());
+  std::copy(b.payload.begin(), b.payload.end(), asm_buf_.begin() + static_cast<ptrdiff_t>(at));
+  return true;
 }
 
 void Receiver::deliverInOrder() {
   while (true) {
     Slot& s = at(expected_);
     if (!s.present) break;
-    consume(s.msg_id, s.frag_index, s.frag_count, s.payload);
-    slot_spare_.push_back(std::move(s.payload));
-    s.payload = {};
+    if (s.in_message) {
+      // Written into asm_buf_ on arrival. The message it was written into is still the one
+      // assembled (a fragment in between of another message would have broken it off).
+      if (assembling_ && s.msg_id == asm_id_ && s.frag_index == asm_next_) {
+        finishFragment();
+      } else {
+        event(Event::Kind::kProtocolError, "fdp: fragment " + std::to_string(s.frag_index) +
+                                               " of message " + std::to_string(s.msg_id) +
+                                               " out of place");
+        assembling_ = false;
+      }
+      s.in_message = false;
+    } else {
+      consume(s.msg_id, s.frag_index, s.frag_count, s.payload);
+      slot_spare_.push_back(std::move(s.payload));
+      s.payload = {};
+    }
     s.present = false;
     s.nacked = s.renacked = s.marked = false;
     s.nacks = 0;
@@ -341,7 +372,24 @@ void Receiver::consume(uint32_t msg_id, uint32_t index, uint32_t count,
     asm_count_ = count;
     startBuffer(static_cast<size_t>(count) * payload_size_);
   }
-  asm_buf_.insert(asm_buf_.end(), payload.begin(), payload.end());
+  size_t at = static_cast<size_t>(asm_next_) * payload_size_;
+  if (asm_buf_.size() > at) {
+    // Later fragments were written ahead: this one goes into its place before them (it is
+    // full-size: only the last fragment may be shorter, and it comes after this one).
+    if (payload.size() != payload_size_ || asm_buf_.size() < at + payload.size()) {
+      event(Event::Kind::kProtocolError, "fdp: fragment " + std::to_string(index) + " of message " +
+                                             std::to_string(msg_id) + " does not fit");
+      assembling_ = false;
+      return;
+    }
+    std::copy(payload.begin(), payload.end(), asm_buf_.begin() + static_cast<ptrdiff_t>(at));
+  } else {
+    asm_buf_.insert(asm_buf_.end(), payload.begin(), payload.end());
+  }
+  finishFragment();
+}
+
+void Receiver::finishFragment() {
   if (++asm_next_ == asm_count_) {
     assembling_ = false;
     delivered_bytes_ += asm_buf_.size();

@@ -146,6 +146,7 @@ class Receiver {
   enum class State { kJoining, kActive };
   struct Slot {
     bool present = false;
+    bool in_message = false;  // present, and its payload already written into asm_buf_
     uint32_t msg_id = 0, frag_index = 0, frag_count = 0;
     Micros nack_due = 0;    // when missing: next time to NACK it
     bool nacked = false;    // asked for at least once
@@ -171,6 +172,10 @@ class Receiver {
   void deliverInOrder();
   void startBuffer(size_t need);  // asm_buf_ empty with room for `need` bytes
   void consume(uint32_t msg_id, uint32_t index, uint32_t count, std::span<const uint8_t> payload);
+  // A fragment of the message being assembled that arrived ahead of a missing one: written
+  // into its place in asm_buf_ at once (no copy held in the ring, none again on delivery).
+  bool writeAhead(const DataBody& b);
+  void finishFragment();  // asm_next_ moves on; the message is delivered when complete
   uint32_t computeLimit();
   void sendAck(Micros now, const Emit& emit);
   void sendNacks(Micros now, const Emit& emit);
