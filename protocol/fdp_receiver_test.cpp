@@ -209,6 +209,54 @@ TEST(FdpReceiver, NacksGoToTheSenderAndCoalesceGapsDueSoon) {
   }
 }
 
+// Fragments that arrive ahead of a missing one of the same message are written into the
+// message at once (no ring buffer); a fragment of the next message that comes early is held.
+TEST(FdpReceiver, FragmentsAheadOfAHoleGoStraightIntoTheirMessage) {
+  ReceiverConfig c;
+  c.node_id = kMe;
+  Receiver rx(c);
+  Wire w;
+  rx.onDatagram(w.welcome(500), 0);
+  size_t frag = dataPayloadSize(1400, nullptr);
+  std::mt19937 rng(3);
+  std::vector<uint8_t> a(9 * frag + 123), b(2 * frag);
+  for (auto& x : a) x = static_cast<uint8_t>(rng());
+  for (auto& x : b) x = static_cast<uint8_t>(rng());
+  auto fragment = [&](const std::vector<uint8_t>& msg, uint32_t id, uint32_t first_seq,
+                      uint32_t i) {
+    uint32_t count = static_cast<uint32_t>((msg.size() + frag - 1) / frag);
+    size_t off = i * frag, len = std::min(frag, msg.size() - off);
+    std::vector<uint8_t> d;
+    encodeData(
+        w.header(Type::kData),
+        DataBody{first_seq + i, id, i, count, std::span<const uint8_t>(msg).subspan(off, len)},
+        nullptr, d);
+    return d;
+  };
+  // a: seqs 500..509 (10 fragments, the last short); b: seqs 510..511.
+  rx.onDatagram(fragment(a, 0, 500, 0), 10);
+  rx.onDatagram(fragment(a, 0, 500, 9), 20);  // the short last one first
+  for (uint32_t i = 3; i <= 8; ++i) rx.onDatagram(fragment(a, 0, 500, i), 30);
+  rx.onDatagram(fragment(b, 1, 510, 1), 40);  // the next message's second fragment: held
+  rx.onDatagram(fragment(a, 0, 500, 9), 45);  // a duplicate of one written ahead
+  EXPECT_FALSE(rx.pop());
+  EXPECT_EQ(rx.stats().max_held, 8u);
+  EXPECT_EQ(rx.stats().slot_buffers, 1u);  // b's fragment only
+  EXPECT_EQ(rx.stats().duplicates, 1u);
+  rx.onDatagram(fragment(a, 0, 500, 2), 50);
+  rx.onDatagram(fragment(a, 0, 500, 1), 60);  // the hole filled: a complete
+  auto m = rx.pop();
+  ASSERT_TRUE(m);
+  EXPECT_EQ(*m, a);
+  EXPECT_FALSE(rx.pop());
+  rx.onDatagram(fragment(b, 1, 510, 0), 70);
+  m = rx.pop();
+  ASSERT_TRUE(m);
+  EXPECT_EQ(*m, b);
+  EXPECT_EQ(rx.stats().messages, 2u);
+  for (auto& e : rx.takeEvents()) EXPECT_NE(e.kind, Event::Kind::kProtocolError) << e.text;
+}
+
 // Without a key, a DATA datagram of a seq already delivered or held is dropped before its CRC
 // is checked (a multicast repair reaches every receiver): counted as a duplicate, whether or
 // not it is intact. A damaged datagram of a new seq is still rejected.
