@@ -16,7 +16,9 @@
 # repeat repairs, NACKs received and window stalls; the receivers' NACKed seqs, repeated
 # requests (and how many early), duplicates, repair timeout; and the datagrams the kernel
 # dropped at the receivers' sockets (UdpRcvbufErrors in each namespace, from /proc/net/snmp);
-# the CPU time of the sender and of the 4 receivers together (perf task-clock or GNU time).
+# the CPU time of the sender and of the 4 receivers together (perf task-clock or GNU time);
+# the slowest receiver's time from its first message to its last (r_s; "s" is the sender's,
+# from its first message to all acknowledged).
 # At the end: the load average, medians per case and the median over rounds of
 # loss / lossless goodput. Needs root and nft.
 set -u
@@ -92,7 +94,7 @@ sum_field() { # NAME FILES... -> the sum of NAME=VALUE over the files' recv line
 }
 
 # one BIN PORT -> "goodput seconds rtx repeat nacks stalls r_nacked r_renacked r_early r_dup
-#   r_tmo_max drops sender_cpu_ms receivers_cpu_ms ok"
+#   r_tmo_max drops sender_cpu_ms receivers_cpu_ms slowest_receiver_s ok"
 one() {
   local b=$1 k ok=1 expect="" prt=$2
   local opts="--group $group --port $prt --datagram-size 1400 --verify $verify"
@@ -120,21 +122,23 @@ one() {
   [ -n "$hash" ] || ok=0
   for k in 1 2 3 4; do grep -q "match=1 hash=$hash" "$logs/r$k" || ok=0; done
   grep -h 'declared dead\|can no longer' "$logs"/r? "$logs/s" >&2
-  local tmo
+  local tmo rs
+  # the slowest receiver's time from its first message to its last
+  rs=$(cat "$logs"/r? | sed -n 's/^recv .* seconds=\([0-9.]*\).*/\1/p' | sort -g | tail -1)
   tmo=$(cat "$logs"/r? | sed -n 's/^recv .* repair_timeout_ms=\([0-9.]*\).*/\1/p' | sort -g | tail -1)
   echo "$(field goodput_MBps "$line") $(field seconds "$line") $(field retransmits "$line")" \
     "$(field repeat_repairs "$line") $(field nacks "$line") $(field window_stalls "$line")" \
     "$(sum_field nacked_seqs "$logs"/r?) $(sum_field renacked_seqs "$logs"/r?)" \
     "$(sum_field renacked_early "$logs"/r?) $(sum_field duplicates "$logs"/r?) ${tmo:-0} $d1" \
-    "$(cpu_ms "$logs/cpu.s") $(cpu_ms "$logs"/cpu.r?) $ok"
+    "$(cpu_ms "$logs/cpu.s") $(cpu_ms "$logs"/cpu.r?) ${rs:-0} $ok"
 }
 
 declare -A g c  # g[case,round] = goodput, c[case,round] = CPU ms of all 5 processes
 cases="lossless loss"
 [ -n "$bin2" ] && cases="lossless loss lossless@2 loss@2"
 load0=$(cut -d' ' -f1-3 /proc/loadavg)
-printf '%-11s %5s %8s %7s %6s %6s %6s %6s %8s %8s %6s %6s %7s %5s %6s %6s %3s\n' case round MB/s s rtx \
-  repeat nacks stalls r_nacked r_renack early dups tmo_ms drops s_cpu r_cpu ok
+printf '%-11s %5s %8s %7s %6s %6s %6s %6s %8s %8s %6s %6s %7s %5s %6s %6s %6s %3s\n' case round MB/s s rtx \
+  repeat nacks stalls r_nacked r_renack early dups tmo_ms drops s_cpu r_cpu r_s ok
 for r in $(seq 1 "$runs"); do
   order=$cases
   [ $((r % 2)) = 0 ] && order=$(tr ' ' '\n' <<<"$cases" | tac | tr '\n' ' ')
@@ -144,11 +148,11 @@ for r in $(seq 1 "$runs"); do
     case ${cs%@*} in lossless) set_loss 0 ;; loss) set_loss "$loss" ;; esac
     cur=$cs
     out=$(one "$b" $((port + r % 50)))
-    read -r gp s rtx rep nk st rn rr re du tmo dr sc rc ok <<<"$out"
+    read -r gp s rtx rep nk st rn rr re du tmo dr sc rc rs ok <<<"$out"
     g[$cs,$r]=$gp
     c[$cs,$r]=$((sc + rc))
-    printf '%-11s %5s %8s %7s %6s %6s %6s %6s %8s %8s %6s %6s %7s %5s %6s %6s %3s\n' "$cs" "$r" "$gp" "$s" \
-      "$rtx" "$rep" "$nk" "$st" "$rn" "$rr" "$re" "$du" "$tmo" "$dr" "$sc" "$rc" "$ok"
+    printf '%-11s %5s %8s %7s %6s %6s %6s %6s %8s %8s %6s %6s %7s %5s %6s %6s %6s %3s\n' "$cs" "$r" "$gp" "$s" \
+      "$rtx" "$rep" "$nk" "$st" "$rn" "$rr" "$re" "$du" "$tmo" "$dr" "$sc" "$rc" "$rs" "$ok"
   done
 done
 load1=$(cut -d' ' -f1-3 /proc/loadavg)
