@@ -161,6 +161,102 @@ TEST(FdpReceiver, NacksExactlyTheMissingSeqs) {
   EXPECT_EQ(delivered, 100u);
 }
 
+// NACKs go to the sender alone by default, and one NACK carries every missing seq that is due
+// within nack_coalesce and old enough not to be reordering: here ten gaps found at once, each
+// with its own random back-off in [1, 3) ms, are asked for in one datagram, not ten; a gap
+// found just before that NACK (younger than nack_delay) waits for its own due time.
+TEST(FdpReceiver, NacksGoToTheSenderAndCoalesceGapsDueSoon) {
+  for (Micros coalesce : {Micros{2'000}, Micros{0}}) {
+    ReceiverConfig c;
+    c.node_id = kMe;
+    c.nack_coalesce = coalesce;
+    c.seed = 5;
+    Receiver rx(c);
+    Wire w;
+    rx.onDatagram(w.welcome(1000), 0);
+    for (uint32_t k = 0; k <= 20; k += 2) rx.onDatagram(w.data(1000 + k, k), 10);  // odd lost
+    std::vector<std::pair<Micros, std::vector<uint32_t>>> nacks;
+    bool young_sent = false;
+    for (Micros now = 100; now <= 5'000; now += 100) {
+      if (now == 900) rx.onDatagram(w.data(1022, 22), now);  // 1021 found missing at 0.9 ms
+      rx.poll(now, [&](Route route, std::span<const uint8_t> bytes) {
+        ParseError err;
+        auto d = parse(bytes, nullptr, &err);
+        ASSERT_TRUE(d.has_value());
+        if (d->header.type != Type::kNack) return;
+        EXPECT_EQ(route, Route::kSender);
+        std::vector<uint32_t> seqs;
+        for (auto& r : d->nack.ranges)
+          for (uint32_t i = 0; i < r.count; ++i) seqs.push_back(r.first + i);
+        if (std::count(seqs.begin(), seqs.end(), 1021u)) {
+          young_sent = true;
+          EXPECT_GE(now, 900 + c.nack_delay);
+        }
+        nacks.emplace_back(now, seqs);
+      });
+    }
+    ASSERT_FALSE(nacks.empty());
+    EXPECT_TRUE(young_sent);
+    size_t asked = 0;
+    for (auto& [t, seqs] : nacks) asked += seqs.size();
+    EXPECT_EQ(asked, 11u);  // 1001, 1003, ..., 1021: each once
+    if (coalesce > 0) {
+      EXPECT_EQ(nacks[0].second.size(), 10u);  // 1001..1019 in the first NACK
+      EXPECT_EQ(nacks.size(), 2u);
+    } else {
+      EXPECT_GT(nacks.size(), 3u);  // each at its own due time
+    }
+  }
+}
+
+// Fragments that arrive ahead of a missing one of the same message are written into the
+// message at once (no ring buffer); a fragment of the next message that comes early is held.
+TEST(FdpReceiver, FragmentsAheadOfAHoleGoStraightIntoTheirMessage) {
+  ReceiverConfig c;
+  c.node_id = kMe;
+  Receiver rx(c);
+  Wire w;
+  rx.onDatagram(w.welcome(500), 0);
+  size_t frag = dataPayloadSize(1400, nullptr);
+  std::mt19937 rng(3);
+  std::vector<uint8_t> a(9 * frag + 123), b(2 * frag);
+  for (auto& x : a) x = static_cast<uint8_t>(rng());
+  for (auto& x : b) x = static_cast<uint8_t>(rng());
+  auto fragment = [&](const std::vector<uint8_t>& msg, uint32_t id, uint32_t first_seq,
+                      uint32_t i) {
+    uint32_t count = static_cast<uint32_t>((msg.size() + frag - 1) / frag);
+    size_t off = i * frag, len = std::min(frag, msg.size() - off);
+    std::vector<uint8_t> d;
+    encodeData(
+        w.header(Type::kData),
+        DataBody{first_seq + i, id, i, count, std::span<const uint8_t>(msg).subspan(off, len)},
+        nullptr, d);
+    return d;
+  };
+  // a: seqs 500..509 (10 fragments, the last short); b: seqs 510..511.
+  rx.onDatagram(fragment(a, 0, 500, 0), 10);
+  rx.onDatagram(fragment(a, 0, 500, 9), 20);  // the short last one first
+  for (uint32_t i = 3; i <= 8; ++i) rx.onDatagram(fragment(a, 0, 500, i), 30);
+  rx.onDatagram(fragment(b, 1, 510, 1), 40);  // the next message's second fragment: held
+  rx.onDatagram(fragment(a, 0, 500, 9), 45);  // a duplicate of one written ahead
+  EXPECT_FALSE(rx.pop());
+  EXPECT_EQ(rx.stats().max_held, 8u);
+  EXPECT_EQ(rx.stats().slot_buffers, 1u);  // b's fragment only
+  EXPECT_EQ(rx.stats().duplicates, 1u);
+  rx.onDatagram(fragment(a, 0, 500, 2), 50);
+  rx.onDatagram(fragment(a, 0, 500, 1), 60);  // the hole filled: a complete
+  auto m = rx.pop();
+  ASSERT_TRUE(m);
+  EXPECT_EQ(*m, a);
+  EXPECT_FALSE(rx.pop());
+  rx.onDatagram(fragment(b, 1, 510, 0), 70);
+  m = rx.pop();
+  ASSERT_TRUE(m);
+  EXPECT_EQ(*m, b);
+  EXPECT_EQ(rx.stats().messages, 2u);
+  for (auto& e : rx.takeEvents()) EXPECT_NE(e.kind, Event::Kind::kProtocolError) << e.text;
+}
+
 // Without a key, a DATA datagram of a seq already delivered or held is dropped before its CRC
 // is checked (a multicast repair reaches every receiver): counted as a duplicate, whether or
 // not it is intact. A damaged datagram of a new seq is still rejected.
