@@ -180,6 +180,7 @@ enum : uint64_t {
   kSubRbStorage,
   kSubSamplerParam,
   kSubListBody,
+  kSubTfBuffer,  // a transform feedback object's indexed buffer binding
   kSubNamed,
   kSubRegion,
   kSubHeldDelete  // the deletion of a buffer a vertex array holds (deleteIdentity)
@@ -430,6 +431,14 @@ struct Rules {
     set("glBeginQuery glEndQuery glBeginQueryIndexed glEndQueryIndexed glQueryCounter "
         "glBeginConditionalRender glEndConditionalRender",
         Op::kSkip);
+    // Transform feedback captures: what they leave (the captured vertices and their count)
+    // comes from the draws inside them, which are not kept either; a bracket replayed
+    // without its draws would capture nothing into the object (docs/gl-stream.md "Not
+    // rebuilt"). Kept unanalysed, a program capturing every frame grew the journal by two
+    // records a frame.
+    set("glBeginTransformFeedback glEndTransformFeedback glPauseTransformFeedback "
+        "glResumeTransformFeedback",
+        Op::kSkip);
     set("glCallList", Op::kCallList);
     set("glCallLists", Op::kCallLists);
     set("glActiveTexture", Op::kActiveTexture);
@@ -631,6 +640,7 @@ bool layered3D(uint32_t t) {
   return t == kTexture2DArray || t == kTexture3D || t == kCubeMapArray;
 }
 constexpr uint32_t kArrayBuffer = 0x8892, kElementArrayBuffer = 0x8893, kUnpackBuffer = 0x88EC;
+constexpr uint32_t kTransformFeedbackBuffer = 0x8C8E;
 constexpr uint32_t kFramebuffer = 0x8D40, kReadFramebuffer = 0x8CA8, kDrawFramebuffer = 0x8CA9;
 constexpr uint32_t kModelview = 0x1700, kProjection = 0x1701, kTextureMode = 0x1702;
 constexpr uint32_t kFront = 0x0404, kBack = 0x0405, kFrontAndBack = 0x0408;
@@ -2433,6 +2443,21 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
     }
     case Op::kBindBufferBase: {
       uint32_t target = v(0), b = lookup(kBuf, v(2));
+      if (target == kTransformFeedbackBuffer) {
+        // The indexed transform feedback bindings are the bound transform feedback object's
+        // (GL 4.6 13.2.1): a part of that object while one is bound, so binding another
+        // buffer there under another object (or the default one) does not supersede it.
+        const Res tf_slot = state(cur, gGenericSlot, gl::k_glBindTransformFeedback);
+        e.acc.push_back({tf_slot, Mode::kRead});
+        if (uint32_t tf = slotValue(tf_slot)) {
+          Res r = obj(tf, sub(kSubTfBuffer, v(1) & 0xFFFF));
+          e.acc.push_back({r, Mode::kWriteFull});
+          if (b) e.acc.push_back({obj(b, 0), Mode::kRead});
+          setObjSlot(r, b);
+          bind(e, bufSlot(target), b);  // the generic binding point is the context's
+          return true;
+        }
+      }
       bind(e, state(cur, gBufBase, uint64_t{target} << 16 | (v(1) & 0xFFFF)), b);
       bind(e, bufSlot(target), b);  // also the generic binding point
       return true;

@@ -2511,3 +2511,92 @@ TEST(Journal, QueriesArePerContext) {
   EXPECT_EQ(count(listing(j.snapshot()), "glGenQueries"), 0u);
   EXPECT_EQ(j.stats().live_objects, 0u);
 }
+
+// Query brackets and conditional renders compiled into a display list (glBeginQuery,
+// glEndQuery, glBeginConditionalRender, glEndConditionalRender are compiled, as Mesa's
+// dlist.c and the compatibility profile's list of commands not compiled say; glGenQueries
+// inside glNewList runs at once) are part of the list's body: kept with it, while the same
+// commands outside any list are not.
+TEST(Journal, QueriesCompiledIntoAListStayInItsBody) {
+  constexpr uint32_t kSamplesPassed = 0x8914, kQueryWait = 0x8E13;
+  Stream s;
+  start(s);
+  s.cmd("glGenLists").i(1).r(1);
+  s.cmd("glNewList").i(1).i(0x1300);  // GL_COMPILE
+  s.cmd("glGenQueries").i(1).names({7});
+  s.cmd("glBeginQuery").i(kSamplesPassed).i(7);
+  s.cmd("glBegin").i(7);
+  s.cmd("glVertex3f").f(0).f(0).f(0);
+  s.cmd("glEnd");
+  s.cmd("glEndQuery").i(kSamplesPassed);
+  s.cmd("glBeginConditionalRender").i(7).i(kQueryWait);
+  s.cmd("glEndConditionalRender");
+  s.cmd("glEndList");
+  journal::Journal j;
+  ASSERT_TRUE(j.add(s.take()));
+  j.endFrame(1);
+  for (uint32_t frame = 2; frame < 50; ++frame) {
+    Stream f;
+    f.cmd("glCallList").i(1);
+    f.cmd("glBeginQuery").i(kSamplesPassed).i(7);
+    f.cmd("glEndQuery").i(kSamplesPassed);
+    f.cmd("glBeginConditionalRender").i(7).i(kQueryWait);
+    f.cmd("glEndConditionalRender");
+    std::string err;
+    ASSERT_TRUE(j.add(f.take(), &err)) << err;
+    j.endFrame(frame);
+  }
+  auto l = listing(j.snapshot());
+  EXPECT_EQ(count(l, "glGenQueries"), 1u);
+  EXPECT_EQ(count(l, "glNewList"), 1u);
+  EXPECT_EQ(count(l, "glEndList"), 1u);
+  for (const char* once : {"glBeginQuery", "glEndQuery", "glBeginConditionalRender",
+                           "glEndConditionalRender", "glBegin", "glVertex3f", "glEnd"})
+    EXPECT_EQ(count(l, once), 1u) << once;  // the list's
+  EXPECT_EQ(count(l, "glCallList"), 0u);    // a call of queries and a draw sets no state
+  EXPECT_EQ(j.stats().unclassified, 0u);
+  EXPECT_EQ(j.stats().live_objects, 2u);  // the list and the query
+}
+
+// The indexed GL_TRANSFORM_FEEDBACK_BUFFER bindings are the bound transform feedback
+// object's: binding another buffer at the same index under the default object afterwards
+// does not replace them; the capture brackets (glBegin/Pause/Resume/EndTransformFeedback)
+// are not kept (their results come from draws, which are not kept either).
+TEST(Journal, TransformFeedbackBufferBindingsAreTheObjects) {
+  constexpr uint32_t kTf = 0x8E22, kTfBuffer = 0x8C8E, kTriangles = 4;
+  Stream s;
+  start(s);
+  for (uint32_t n = 1; n <= 3; ++n) s.cmd("glGenTransformFeedbacks").i(1).names({n});
+  s.cmd("glDeleteTransformFeedbacks").i(2).names({1, 2});
+  s.cmd("glGenBuffers").i(2).names({5, 6});
+  s.cmd("glBindTransformFeedback").i(kTf).i(3);
+  s.cmd("glBindBufferBase").i(kTfBuffer).i(0).i(5);  // object 3's index 0
+  s.cmd("glBindTransformFeedback").i(kTf).i(0);
+  s.cmd("glBindBufferBase").i(kTfBuffer).i(0).i(6);  // the default object's index 0
+  journal::Journal j;
+  std::string err;
+  ASSERT_TRUE(j.add(s.take(), &err)) << err;
+  j.endFrame(1);
+  for (uint32_t frame = 2; frame < 50; ++frame) {
+    Stream f;
+    f.cmd("glBindTransformFeedback").i(kTf).i(3);
+    f.cmd("glBeginTransformFeedback").i(kTriangles);
+    f.cmd("glPauseTransformFeedback");
+    f.cmd("glResumeTransformFeedback");
+    f.cmd("glEndTransformFeedback");
+    f.cmd("glBindTransformFeedback").i(kTf).i(0);
+    ASSERT_TRUE(j.add(f.take(), &err)) << err;
+    j.endFrame(frame);
+  }
+  auto l = listing(j.snapshot());
+  EXPECT_EQ(count(l, "glGenTransformFeedbacks"), 1u);  // object 3's (1 and 2 are gone)
+  EXPECT_EQ(count(l, "glDeleteTransformFeedbacks"), 0u);
+  EXPECT_EQ(count(l, "glBindBufferBase"), 2u);  // object 3's and the default object's
+  // 3 for its binding, 0 for the default object's, and the last one (0).
+  EXPECT_EQ(count(l, "glBindTransformFeedback"), 3u);
+  for (const char* gone : {"glBeginTransformFeedback", "glPauseTransformFeedback",
+                           "glResumeTransformFeedback", "glEndTransformFeedback"})
+    EXPECT_EQ(count(l, gone), 0u) << gone;
+  EXPECT_EQ(j.stats().unclassified, 0u);
+  EXPECT_EQ(j.stats().live_objects, 3u);  // object 3, buffers 5 and 6
+}
