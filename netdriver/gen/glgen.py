@@ -607,7 +607,7 @@ def wrapper_body(c, n, L, real, missing):
         elif rule == 'string':
             L.append('    e->string(%s);' % p.name)
         elif rule == 'strings':
-            L.append('    e->strings(%s, %s, %s);' % (ra[0], p.name, ra[1]))
+            L.append('    e->strings(%s, %s, %s);' % (ra[0], p.name, 'nullptr' if ra[1] == '-' else ra[1]))
         elif rule == 'attrib':
             L.append('    ok = ok && e->attrib(%s, %s);' % (p.name, ra[0]))
         elif rule == 'indirect':
@@ -723,6 +723,9 @@ def emit_decoder(out, ids, cmds):
                 L.append('      std::vector<const GLchar*> %s_ptrs;' % p.name)
                 L.append('      std::vector<GLint> %s_lens;' % p.name)
                 L.append('      if (!rd_.ok() || !readStrings(rd_, %s, %s_ptrs, %s_lens)) return bad(rd_, "%s");' % (ra[0], p.name, p.name, p.name))
+                if ra[1] == '-':  # no lengths parameter: GL reads NUL-terminated strings
+                    L.append('      std::vector<std::string> %s_own(%s_ptrs.size());' % (p.name, p.name))
+                    L.append('      for (size_t i_ = 0; i_ < %s_ptrs.size(); ++i_) %s_ptrs[i_] = %s_own[i_].assign(%s_ptrs[i_], static_cast<size_t>(%s_lens[i_])).c_str();' % ((p.name,) * 5))
                 call.append('%s_ptrs.data()' % p.name)
                 continue
             L.append('      Ptr %s_p = readPtr(rd_, "%s");' % (p.name, p.name))
