@@ -1,7 +1,9 @@
 #include "slave/eye_passes.h"
 
+#include <algorithm>
 #include <array>
 #include <cstring>
+#include <string_view>
 #include <utility>
 
 namespace glcave::slave {
@@ -24,6 +26,13 @@ enum class Shape {
   kDelete,       // void (GLsizei n, const GLuint *names)        glDeleteTextures
   kDeleteOne,    // void (GLuint)                                glDeleteShader, glDeleteProgram
   kDeleteLists,  // void (GLuint list, GLsizei range)            glDeleteLists
+  // Queries, per eye: later passes run them on queries of their own (see the header).
+  kQueryTargetId,       // void (GLenum, GLuint id)                   glBeginQuery
+  kQueryTargetIndexId,  // void (GLenum, GLuint index, GLuint id)     glBeginQueryIndexed
+  kQueryIdTarget,       // void (GLuint id, GLenum)                   glQueryCounter
+  kQueryIdMode,         // void (GLuint id, GLenum mode)              glBeginConditionalRender
+  kNewList,             // void (GLuint list, GLenum mode)            glNewList (tracked only)
+  kEndList,             // void (void)                                glEndList (tracked only)
 };
 
 struct Command {
@@ -31,7 +40,8 @@ struct Command {
   Shape shape;
 };
 
-// Every GL command that creates or deletes names the replayer maps (semantics.txt KIND).
+// Every GL command that creates or deletes names the replayer maps (semantics.txt KIND), and
+// the commands that name a query to run (per eye) or compile a display list.
 constexpr Command kCommands[] = {
     {"glGenTextures", Shape::kGen},
     {"glGenBuffers", Shape::kGen},
@@ -77,6 +87,12 @@ constexpr Command kCommands[] = {
     {"glDeleteShader", Shape::kDeleteOne},
     {"glDeleteProgram", Shape::kDeleteOne},
     {"glDeleteLists", Shape::kDeleteLists},
+    {"glBeginQuery", Shape::kQueryTargetId},
+    {"glBeginQueryIndexed", Shape::kQueryTargetIndexId},
+    {"glQueryCounter", Shape::kQueryIdTarget},
+    {"glBeginConditionalRender", Shape::kQueryIdMode},
+    {"glNewList", Shape::kNewList},
+    {"glEndList", Shape::kEndList},
 };
 constexpr int kCount = static_cast<int>(std::size(kCommands));
 
@@ -84,6 +100,13 @@ template <class F>
 F realOf(int i) {
   return reinterpret_cast<F>(g_names->real(i));
 }
+
+constexpr int indexOf(const char* name) {
+  for (int i = 0; i < kCount; ++i)
+    if (std::string_view(kCommands[i].name) == name) return i;
+  return -1;
+}
+constexpr int kGenQueries = indexOf("glGenQueries"), kDeleteQueries = indexOf("glDeleteQueries");
 
 // ---- creations: run and log in the first pass, answered from the log in later ones
 // The array creations share this: `call` runs the real command (false: it is absent).
@@ -156,6 +179,41 @@ void wrapDelete(GLsizei n, const GLuint* names) {
   }
   if (g_names->firstPass()) g_names->deferDeletion(I, std::vector<uint32_t>(names, names + n));
 }
+template <>
+void wrapDelete<kDeleteQueries>(GLsizei n, const GLuint* names) {
+  if (!g_names->intercepting() || n <= 0 || !names) {
+    if (auto fn = realOf<void (*)(GLsizei, const GLuint*)>(kDeleteQueries)) fn(n, names);
+    if (n > 0 && names) g_names->dropEyeQueries(std::vector<uint32_t>(names, names + n));
+    return;
+  }
+  if (g_names->firstPass())
+    g_names->deferDeletion(kDeleteQueries, std::vector<uint32_t>(names, names + n));
+}
+
+// ---- queries: the first pass runs the program's, a later pass its own (eyeQuery)
+template <int I>
+void wrapQueryTargetId(GLenum target, GLuint id) {
+  if (auto fn = realOf<void (*)(GLenum, GLuint)>(I)) fn(target, g_names->eyeQuery(id));
+}
+template <int I>
+void wrapQueryTargetIndexId(GLenum target, GLuint index, GLuint id) {
+  if (auto fn = realOf<void (*)(GLenum, GLuint, GLuint)>(I))
+    fn(target, index, g_names->eyeQuery(id));
+}
+template <int I>
+void wrapQueryIdEnum(GLuint id, GLenum e) {
+  if (auto fn = realOf<void (*)(GLuint, GLenum)>(I)) fn(g_names->eyeQuery(id), e);
+}
+template <int I>
+void wrapNewList(GLuint list, GLenum mode) {
+  g_names->setCompiling(true);
+  if (auto fn = realOf<void (*)(GLuint, GLenum)>(I)) fn(list, mode);
+}
+template <int I>
+void wrapEndList() {
+  g_names->setCompiling(false);
+  if (auto fn = realOf<void (*)()>(I)) fn();
+}
 template <int I>
 void wrapDeleteOne(GLuint name) {
   if (!g_names->intercepting()) {
@@ -194,6 +252,17 @@ void* wrapperOf() {
       return reinterpret_cast<void*>(&wrapDeleteOne<I>);
     case Shape::kDeleteLists:
       return reinterpret_cast<void*>(&wrapDeleteLists<I>);
+    case Shape::kQueryTargetId:
+      return reinterpret_cast<void*>(&wrapQueryTargetId<I>);
+    case Shape::kQueryTargetIndexId:
+      return reinterpret_cast<void*>(&wrapQueryTargetIndexId<I>);
+    case Shape::kQueryIdTarget:
+    case Shape::kQueryIdMode:
+      return reinterpret_cast<void*>(&wrapQueryIdEnum<I>);
+    case Shape::kNewList:
+      return reinterpret_cast<void*>(&wrapNewList<I>);
+    case Shape::kEndList:
+      return reinterpret_cast<void*>(&wrapEndList<I>);
   }
   return nullptr;
 }
@@ -258,7 +327,10 @@ void EyePassNames::endFrame() {
   // Run the deletions with interception off, in the order the program made them.
   std::vector<Deletion> todo;
   todo.swap(deferred_);
-  for (const auto& d : todo) runDeletion(d, real_[d.command]);
+  for (const auto& d : todo) {
+    runDeletion(d, real_[d.command]);
+    if (d.command == kDeleteQueries) dropEyeQueries(d.args);
+  }
   passes_ = 1;
   pass_ = 0;
   log_.clear();
@@ -277,6 +349,30 @@ bool EyePassNames::replayCreation(int command, std::vector<uint32_t>* names) {
   }
   ++stats_.log_misses;
   return false;
+}
+
+uint32_t EyePassNames::eyeQuery(uint32_t id) {
+  if (!intercepting() || firstPass() || compiling_ || id == 0) return id;
+  uint32_t& own = eye_queries_[{pass_, id}];
+  if (own == 0) {
+    auto gen = reinterpret_cast<void (*)(GLsizei, GLuint*)>(real_[kGenQueries]);
+    if (!gen) return id;
+    gen(1, &own);
+    ++stats_.eye_queries;
+  }
+  return own;
+}
+
+void EyePassNames::dropEyeQueries(const std::vector<uint32_t>& ids) {
+  auto del = reinterpret_cast<void (*)(GLsizei, const GLuint*)>(real_[kDeleteQueries]);
+  for (auto it = eye_queries_.begin(); it != eye_queries_.end();) {
+    if (std::find(ids.begin(), ids.end(), it->first.second) == ids.end()) {
+      ++it;
+      continue;
+    }
+    if (del) del(1, &it->second);
+    it = eye_queries_.erase(it);
+  }
 }
 
 void EyePassNames::deferDeletion(int command, std::vector<uint32_t> args) {

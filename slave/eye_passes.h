@@ -11,11 +11,23 @@
 // With one pass per frame (mono, or one eye per slave) every call goes straight through.
 //
 // Uploads (glTexImage*, glBufferData, ...) run in every pass: they leave the same contents,
+// Uploads (glTexImage*, glBufferData, ...) run in every pass: they leave the same contents,
 // and a program that re-uploads one buffer between draws within a frame needs them to.
+//
+// Queries are per eye: occlusion depends on the eye, and a program that renders on the
+// previous frame's query results (glBeginConditionalRender on the query it ended a frame
+// before) must read its own eye's. So glBeginQuery, glBeginQueryIndexed, glQueryCounter and
+// glBeginConditionalRender run on the program's query in the first pass and, in a later
+// pass P, on a query of P's own made for it (glGenQueries) the first time; deleting the
+// program's query deletes those too. (glEndQuery names no query: it ends the pass's own.)
+// Inside glNewList .. glEndList the program's query is used in every pass, as the list keeps
+// the name for every later call.
 #pragma once
 
 #include <cstdint>
 #include <functional>
+#include <map>
+#include <utility>
 #include <vector>
 
 namespace glcave::slave {
@@ -43,6 +55,7 @@ class EyePassNames {
     uint64_t creations_replayed = 0;  // later-pass creations answered from the first pass's log
     uint64_t deletions_deferred = 0;  // deletions run after the last pass
     uint64_t log_misses = 0;          // later-pass creations with no logged answer (ran for real)
+    uint64_t eye_queries = 0;         // queries made for a later pass (one per pass and query)
   };
   const Stats& stats() const { return stats_; }
 
@@ -61,6 +74,11 @@ class EyePassNames {
   // The names logged for `command`'s next creation; false when the log has none.
   bool replayCreation(int command, std::vector<uint32_t>* names);
   void deferDeletion(int command, std::vector<uint32_t> args);
+  // The query the current pass runs for the program's query `id` (see above).
+  uint32_t eyeQuery(uint32_t id);
+  // The program's queries `ids` are deleted: their later passes' queries go too.
+  void dropEyeQueries(const std::vector<uint32_t>& ids);
+  void setCompiling(bool on) { compiling_ = on; }
   void* real(int command) const { return real_[command]; }
 
  private:
@@ -70,6 +88,8 @@ class EyePassNames {
   std::vector<Creation> log_;
   size_t log_pos_ = 0;
   std::vector<Deletion> deferred_;
+  std::map<std::pair<int, uint32_t>, uint32_t> eye_queries_;  // (pass, program's) -> own
+  bool compiling_ = false;                                    // inside glNewList
   Stats stats_;
 };
 

@@ -37,7 +37,33 @@ struct FakeGl {
   static void deleteLists(unsigned list, int range) {
     calls.push_back("glDeleteLists " + std::to_string(list) + " " + std::to_string(range));
   }
+  static void genQueries(int n, unsigned* out) {
+    calls.push_back("glGenQueries " + std::to_string(n));
+    for (int i = 0; i < n; ++i) out[i] = next++;
+  }
+  static void deleteQueries(int n, const unsigned* names) {
+    std::string c = "glDeleteQueries";
+    for (int i = 0; i < n; ++i) c += " " + std::to_string(names[i]);
+    calls.push_back(c);
+  }
+  static void beginQuery(unsigned target, unsigned id) {
+    calls.push_back("glBeginQuery " + std::to_string(target) + " " + std::to_string(id));
+  }
+  static void conditionalRender(unsigned id, unsigned mode) {
+    calls.push_back("glBeginConditionalRender " + std::to_string(id) + " " + std::to_string(mode));
+  }
+  static void newList(unsigned list, unsigned mode) {
+    calls.push_back("glNewList " + std::to_string(list) + " " + std::to_string(mode));
+  }
+  static void endList() { calls.push_back("glEndList"); }
   static void* resolve(const char* name) {
+    if (!std::strcmp(name, "glGenQueries")) return reinterpret_cast<void*>(&genQueries);
+    if (!std::strcmp(name, "glDeleteQueries")) return reinterpret_cast<void*>(&deleteQueries);
+    if (!std::strcmp(name, "glBeginQuery")) return reinterpret_cast<void*>(&beginQuery);
+    if (!std::strcmp(name, "glBeginConditionalRender"))
+      return reinterpret_cast<void*>(&conditionalRender);
+    if (!std::strcmp(name, "glNewList")) return reinterpret_cast<void*>(&newList);
+    if (!std::strcmp(name, "glEndList")) return reinterpret_cast<void*>(&endList);
     if (!std::strcmp(name, "glGenTextures")) return reinterpret_cast<void*>(&genTextures);
     if (!std::strcmp(name, "glDeleteTextures")) return reinterpret_cast<void*>(&deleteTextures);
     if (!std::strcmp(name, "glCreateShader")) return reinterpret_cast<void*>(&createShader);
@@ -143,6 +169,56 @@ TEST(EyePassNames, ALaterPassThatDivergesFallsBackToRealCreationAndCountsIt) {
   EXPECT_EQ(s, 101u);
   EXPECT_EQ(p.stats().log_misses, 1u);
   p.endFrame();
+}
+
+// Each eye runs queries of its own: the second pass's glBeginQuery and
+// glBeginConditionalRender name a query made for it (once), so a conditional render on the
+// previous frame's query reads that eye's result; inside glNewList the program's query is
+// compiled in every pass; deleting the program's query deletes the eye's after the frame.
+TEST(EyePassNames, LaterPassesRunQueriesOfTheirOwn) {
+  FakeGl gl;
+  EyePassNames p(&FakeGl::resolve);
+  auto gen = reinterpret_cast<GenFn>(p.resolve("glGenQueries"));
+  auto del = reinterpret_cast<DelFn>(p.resolve("glDeleteQueries"));
+  auto begin = reinterpret_cast<void (*)(unsigned, unsigned)>(p.resolve("glBeginQuery"));
+  auto cond = reinterpret_cast<void (*)(unsigned, unsigned)>(p.resolve("glBeginConditionalRender"));
+  auto new_list = reinterpret_cast<void (*)(unsigned, unsigned)>(p.resolve("glNewList"));
+  auto end_list = reinterpret_cast<void (*)()>(p.resolve("glEndList"));
+  ASSERT_TRUE(gen && del && begin && cond && new_list && end_list);
+  unsigned q[1];
+  for (int frame = 0; frame < 2; ++frame) {
+    p.beginFrame(2);
+    for (int pass = 0; pass < 2; ++pass) {
+      p.beginPass(pass);
+      if (frame == 0) gen(1, q);
+      cond(q[0], 0x8E13);
+      begin(0x8914, q[0]);
+      if (frame == 1) {
+        new_list(7, 0x1300);
+        begin(0x8914, q[0]);
+        end_list();
+      }
+      if (frame == 1) del(1, q);
+    }
+    p.endFrame();
+  }
+  EXPECT_EQ(gl.calls,
+            (std::vector<std::string>{
+                "glGenQueries 1", "glBeginConditionalRender 100 36371", "glBeginQuery 35092 100",
+                // the second eye: its own query 101, made once
+                "glGenQueries 1", "glBeginConditionalRender 101 36371", "glBeginQuery 35092 101",
+                "glBeginConditionalRender 100 36371", "glBeginQuery 35092 100", "glNewList 7 4864",
+                "glBeginQuery 35092 100", "glEndList", "glBeginConditionalRender 101 36371",
+                "glBeginQuery 35092 101", "glNewList 7 4864", "glBeginQuery 35092 100", "glEndList",
+                "glDeleteQueries 100", "glDeleteQueries 101"}));
+  EXPECT_EQ(p.stats().eye_queries, 1u);
+  // One pass per frame: straight through, and a deleted query's eye queries are gone.
+  gl.calls.clear();
+  p.beginFrame(1);
+  p.beginPass(0);
+  begin(0x8914, 100);
+  p.endFrame();
+  EXPECT_EQ(gl.calls, (std::vector<std::string>{"glBeginQuery 35092 100"}));
 }
 
 }  // namespace
