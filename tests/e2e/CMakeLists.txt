@@ -266,3 +266,51 @@ if(COND_RENDER_GL_FOUND)
                          LABELS "e2e" TIMEOUT 200 SKIP_RETURN_CODE 77)
   endforeach()
 endif()
+# Queries beyond cond_render (issue 3): a GLES 2.0 program's EXT/NV query and conditional
+# render spellings streamed over EGL, from the start and across a late join.
+pkg_check_modules(QUERY_GLES IMPORTED_TARGET egl glesv2 x11)
+if(QUERY_GLES_FOUND)
+  add_executable(query_gles query_gles.cpp)
+  target_link_libraries(query_gles PRIVATE PkgConfig::QUERY_GLES)
+  add_test(NAME e2e.query_gles_stream
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/query_cases.sh $<TARGET_FILE:glcave_netdriver>
+                   $<TARGET_FILE:glcave-slave> $<TARGET_FILE:glcave> $<TARGET_FILE:query_gles>
+                   same-frame stream)
+  add_test(NAME e2e.query_gles_late
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/query_cases.sh $<TARGET_FILE:glcave_netdriver>
+                   $<TARGET_FILE:glcave-slave> $<TARGET_FILE:glcave> $<TARGET_FILE:query_gles>
+                   prev-frame late 1)
+  set_tests_properties(e2e.query_gles_stream e2e.query_gles_late PROPERTIES
+                       LABELS "e2e" TIMEOUT 200 SKIP_RETURN_CODE 77)
+endif()
+# ... queries and conditional renders compiled into display lists (stream, late join),
+# occlusion queries per eye in a stereo wall (same-frame and previous-frame results), and
+# transform feedback objects whose names differ on a late joiner, captured every frame
+# (query_cases tf-once, captured once, is not rebuilt: docs/gl-stream.md "Not rebuilt").
+if(COND_RENDER_GL_FOUND)
+  add_executable(query_cases query_cases.cpp)
+  target_link_libraries(query_cases PRIVATE PkgConfig::COND_RENDER_GL)
+  foreach(_join stream late)
+    add_test(NAME e2e.query_dlist_${_join}
+             COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/query_cases.sh $<TARGET_FILE:glcave_netdriver>
+                     $<TARGET_FILE:glcave-slave> $<TARGET_FILE:glcave> $<TARGET_FILE:query_cases>
+                     dlist ${_join})
+    set_tests_properties(e2e.query_dlist_${_join} PROPERTIES
+                         LABELS "e2e" TIMEOUT 200 SKIP_RETURN_CODE 77)
+  endforeach()
+  foreach(_mode stereo stereo-prev)
+    add_test(NAME e2e.query_${_mode}
+             COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/query_stereo.sh $<TARGET_FILE:glcave>
+                     $<TARGET_FILE:query_cases> $<TARGET_FILE:stereo_check> ${_mode})
+    set_tests_properties(e2e.query_${_mode} PROPERTIES
+                         LABELS "e2e" TIMEOUT 200 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
+  endforeach()
+  foreach(_join stream late)
+    add_test(NAME e2e.query_tf_${_join}
+             COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/query_cases.sh $<TARGET_FILE:glcave_netdriver>
+                     $<TARGET_FILE:glcave-slave> $<TARGET_FILE:glcave> $<TARGET_FILE:query_cases>
+                     tf-every ${_join})
+    set_tests_properties(e2e.query_tf_${_join} PROPERTIES
+                         LABELS "e2e" TIMEOUT 200 SKIP_RETURN_CODE 77)
+  endforeach()
+endif()
