@@ -1286,6 +1286,8 @@ struct Journal::Impl {
     bool pending_delete = false;   // programs deleted while current
     uint32_t space = 0, name = 0;  // its name and where (share group or context)
     bool render_target = false;    // textures and renderbuffers attached to a framebuffer
+    bool tf_captured = false;      // transform feedback objects: a capture into it has ended
+    uint32_t tf_program = 0;       //   and the program's master name it captured with
     uint32_t w = 0, h = 0, ifmt = 0, fmt = 0, type = 0;  // level 0 (or the storage)
     uint32_t depth = 1;  // layers of a 2D array or cube-map array (layer-faces), a 3D's depth
     uint32_t def_target = 0;
@@ -2036,6 +2038,14 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
   const Rule& rule = rules().r[id];
   if (rule.op == Op::kSkip) {
     Ctx& c0 = curCtx();
+    if (id == gl::k_glEndTransformFeedback && !c0.list) {  // what it captured: transformFeedbacks
+      const uint32_t tf = slotValue(state(cur, gGenericSlot, gl::k_glBindTransformFeedback));
+      if (tf && tf < ids.size()) {
+        ids[tf].tf_captured = true;
+        const uint32_t prog = slotValue(state(cur, gProgram, 0));
+        ids[tf].tf_program = prog && prog < ids.size() ? ids[prog].name : 0;
+      }
+    }
     if (c0.list) writeObj(e, c0.list, sub(kSubListBody, 0), false);  // compiled into the list
     return true;
   }
@@ -3284,6 +3294,29 @@ std::string summarize(std::span<const uint8_t> records) {
            : id == nd::kRecDrawableSize       ? "<DrawableSize>"
                                               : "<special " + std::to_string(id) + ">";
     out += " x" + std::to_string(c);
+  }
+  return out;
+}
+
+std::vector<Journal::TransformFeedback> Journal::transformFeedbacks() const {
+  const Impl& m = *impl_;
+  std::vector<TransformFeedback> out;
+  const uint8_t kind = Impl::kindIndex("transformfeedback");
+  for (size_t i = 1; i < m.ids.size(); ++i) {
+    const Impl::Identity& d = m.ids[i];
+    if (!d.alive || d.kind != kind || !d.tf_captured || d.is_default || !d.name || d.space != m.cur)
+      continue;
+    TransformFeedback t;
+    t.name = d.name;
+    t.program = d.tf_program;
+    for (const auto& [slot, b] : m.slots) {
+      if (typeOf(slot) != kObj || ownerOf(slot) != i || (slot.b >> 48) != kSubTfBuffer) continue;
+      const uint32_t index = static_cast<uint32_t>(slot.b & 0xFFFF);
+      if (index >= 64) continue;
+      if (t.buffers.size() <= index) t.buffers.resize(index + 1, 0);
+      t.buffers[index] = b && b < m.ids.size() && m.ids[b].alive ? m.ids[b].name : 0;
+    }
+    out.push_back(std::move(t));
   }
   return out;
 }

@@ -107,6 +107,17 @@ class Journal {
     uint32_t samples = 0;  // renderbuffers and 2D multisample textures (target 0x9100)
   };
   std::vector<RenderTarget> renderTargets() const;
+  // Transform feedback objects of the current context that a capture has ended in
+  // (glEndTransformFeedback while bound): what they captured, and how many vertices
+  // glDrawTransformFeedback draws from them, come from draws, so whoever has the master's GL
+  // can count the vertices and read the buffers back (the shim does: docs/gl-stream.md
+  // "Transform feedback"). `buffers[i]`: the master's buffer bound at index i (0: none);
+  // `program`: the master's program current at the last glEndTransformFeedback.
+  struct TransformFeedback {
+    uint32_t name = 0, program = 0;
+    std::vector<uint32_t> buffers;
+  };
+  std::vector<TransformFeedback> transformFeedbacks() const;
   // The format and type pixels of internal format `ifmt` are read back and uploaded in
   // (RGBA8, SRGB8_ALPHA8, RGB8, R8, RG8, RGBA16, RGB10_A2, R11F_G11F_B10F, R16F, RG16F,
   // RGBA16F, R32F, RG32F, RGBA32F, DEPTH_COMPONENT16/24/32F, DEPTH24_STENCIL8,

@@ -2599,4 +2599,15 @@ TEST(Journal, TransformFeedbackBufferBindingsAreTheObjects) {
     EXPECT_EQ(count(l, gone), 0u) << gone;
   EXPECT_EQ(j.stats().unclassified, 0u);
   EXPECT_EQ(j.stats().live_objects, 3u);  // object 3, buffers 5 and 6
+  // Object 3 has ended captures (with no program current): listed for the shim to rebuild,
+  // with its buffer at index 0; the default object is not.
+  auto tfs = j.transformFeedbacks();
+  ASSERT_EQ(tfs.size(), 1u);
+  EXPECT_EQ(tfs[0].name, 3u);
+  EXPECT_EQ(tfs[0].program, 0u);
+  EXPECT_EQ(tfs[0].buffers, (std::vector<uint32_t>{5}));
+  Stream d;
+  d.cmd("glDeleteTransformFeedbacks").i(1).names({3});
+  ASSERT_TRUE(j.add(d.take(), &err)) << err;
+  EXPECT_TRUE(j.transformFeedbacks().empty());
 }

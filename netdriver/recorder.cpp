@@ -818,6 +818,7 @@ class Recorder {
         const size_t before = journal_reply_.records.size();
         const auto t1 = nowMicros();
         size_t targets = appendRenderTargets(j, journal_reply_.records);
+        appendTransformFeedbacks(j, journal_reply_.records);
         const auto t2 = nowMicros();
         auto st = j.stats();
         std::fprintf(stderr,
@@ -836,6 +837,271 @@ class Recorder {
     // frame must not need the compression context of the frames before it.
     writer_->restartChain();
   }
+  // Transform feedback objects a capture has ended in (journal.h transformFeedbacks), desktop
+  // GL 4.0 and later: the master counts the vertices glDrawTransformFeedback draws from each
+  // (a GL_PRIMITIVES_GENERATED query over glDrawTransformFeedback(GL_POINTS) with a program of
+  // its own, rasterizer discard on), then appends a capture of as many points into the object
+  // by a program of the slave's own writing as many bytes per vertex as the program that
+  // captured (interleaved varyings only; names 0xFFFFFF01-04, deleted after), and the
+  // contents of the object's buffers read back over what that capture wrote. The state
+  // either side changes is set back. Returns how many objects.
+  size_t appendTransformFeedbacks(journal::Journal& journal, std::vector<uint8_t>& out) {
+    auto tfs = journal.transformFeedbacks();
+    if (tfs.empty()) return 0;
+    using GetString = const char* (*)(unsigned);
+    auto str = reinterpret_cast<GetString>(realProc(gl::k_glGetString));
+    const char* version = str ? str(0x1F02) : nullptr;
+    if (!version || std::strncmp(version, "OpenGL ES", 9) == 0 || std::atof(version) < 4.0)
+      return 0;
+    auto fn = [](uint16_t id) { return realProc(id); };
+    auto createShader = reinterpret_cast<unsigned (*)(unsigned)>(fn(gl::k_glCreateShader));
+    auto shaderSource = reinterpret_cast<void (*)(unsigned, int, const char* const*, const int*)>(
+        fn(gl::k_glShaderSource));
+    auto compile = reinterpret_cast<void (*)(unsigned)>(fn(gl::k_glCompileShader));
+    auto createProgram = reinterpret_cast<unsigned (*)()>(fn(gl::k_glCreateProgram));
+    auto attach = reinterpret_cast<void (*)(unsigned, unsigned)>(fn(gl::k_glAttachShader));
+    auto link = reinterpret_cast<void (*)(unsigned)>(fn(gl::k_glLinkProgram));
+    auto use = reinterpret_cast<void (*)(unsigned)>(fn(gl::k_glUseProgram));
+    auto genVao = reinterpret_cast<void (*)(int, unsigned*)>(fn(gl::k_glGenVertexArrays));
+    auto bindVao = reinterpret_cast<void (*)(unsigned)>(fn(gl::k_glBindVertexArray));
+    auto delVao = reinterpret_cast<void (*)(int, const unsigned*)>(fn(gl::k_glDeleteVertexArrays));
+    auto delProgram = reinterpret_cast<void (*)(unsigned)>(fn(gl::k_glDeleteProgram));
+    auto delShader = reinterpret_cast<void (*)(unsigned)>(fn(gl::k_glDeleteShader));
+    auto enable = reinterpret_cast<void (*)(unsigned)>(fn(gl::k_glEnable));
+    auto disable = reinterpret_cast<void (*)(unsigned)>(fn(gl::k_glDisable));
+    auto isEnabled = reinterpret_cast<unsigned char (*)(unsigned)>(fn(gl::k_glIsEnabled));
+    auto genQ = reinterpret_cast<void (*)(int, unsigned*)>(fn(gl::k_glGenQueries));
+    auto delQ = reinterpret_cast<void (*)(int, const unsigned*)>(fn(gl::k_glDeleteQueries));
+    auto beginQ = reinterpret_cast<void (*)(unsigned, unsigned)>(fn(gl::k_glBeginQuery));
+    auto endQ = reinterpret_cast<void (*)(unsigned)>(fn(gl::k_glEndQuery));
+    auto resultQ =
+        reinterpret_cast<void (*)(unsigned, unsigned, unsigned*)>(fn(gl::k_glGetQueryObjectuiv));
+    auto drawTf = reinterpret_cast<void (*)(unsigned, unsigned)>(fn(gl::k_glDrawTransformFeedback));
+    auto bufParam =
+        reinterpret_cast<void (*)(unsigned, unsigned, int*)>(fn(gl::k_glGetNamedBufferParameteriv));
+    auto bufData = reinterpret_cast<void (*)(unsigned, intptr_t, intptr_t, void*)>(
+        fn(gl::k_glGetNamedBufferSubData));
+    if (!createShader || !shaderSource || !compile || !createProgram || !attach || !link || !use ||
+        !genVao || !bindVao || !delVao || !delProgram || !delShader || !enable || !disable ||
+        !isEnabled || !genQ || !delQ || !beginQ || !endQ || !resultQ || !drawTf || !bufParam ||
+        !bufData)
+      return 0;
+    if (realGetInteger(0x8E24 /* TRANSFORM_FEEDBACK_ACTIVE */) != 0) return 0;
+    const char* vs =
+        "#version 330\nlayout(location = 0) in float a;\nout float o;\n"
+        "void main() { o = a; gl_Position = vec4(0.0); }\n";
+    // Each capture's vertex size: its program's interleaved varyings (gallium draws
+    // glDrawTransformFeedback's count as the bytes written over the draw's vertex stride, so
+    // the slave's capture writes as many bytes per vertex as the program's did).
+    auto progiv = reinterpret_cast<void (*)(unsigned, unsigned, int*)>(fn(gl::k_glGetProgramiv));
+    auto varying =
+        reinterpret_cast<void (*)(unsigned, unsigned, int, int*, int*, unsigned*, char*)>(
+            fn(gl::k_glGetTransformFeedbackVarying));
+    auto isProgram = reinterpret_cast<unsigned char (*)(unsigned)>(fn(gl::k_glIsProgram));
+    if (!progiv || !varying || !isProgram) return 0;
+    auto typeBytes = [](unsigned type) -> int {
+      switch (type) {
+        case 0x1406:
+        case 0x1404:
+        case 0x1405:
+          return 4;  // FLOAT, INT, UNSIGNED_INT
+        case 0x8B50:
+        case 0x8B53:
+        case 0x8DC6:
+          return 8;  // VEC2, IVEC2, UVEC2
+        case 0x8B51:
+        case 0x8B54:
+        case 0x8DC7:
+          return 12;  // VEC3
+        case 0x8B52:
+        case 0x8B55:
+        case 0x8DC8:
+          return 16;  // VEC4
+        case 0x8B5A:
+          return 16;
+        case 0x8B5B:
+          return 36;
+        case 0x8B5C:
+          return 64;  // MAT2..4
+        default:
+          return 0;
+      }
+    };
+    std::vector<int> strides;
+    for (const auto& t : tfs) {
+      int mode = 0, count = 0, stride = 0;
+      if (t.program && isProgram(t.program)) {
+        progiv(t.program, 0x8C7F /* TRANSFORM_FEEDBACK_BUFFER_MODE */, &mode);
+        progiv(t.program, 0x8C83 /* TRANSFORM_FEEDBACK_VARYINGS */, &count);
+      }
+      for (int i = 0; mode == 0x8C8C /* INTERLEAVED */ && i < count && i < 64; ++i) {
+        int len = 0, size = 0;
+        unsigned type = 0;
+        char name[64];
+        varying(t.program, static_cast<unsigned>(i), sizeof name, &len, &size, &type, name);
+        const int b = typeBytes(type);
+        if (b == 0 || size <= 0) {
+          stride = 0;
+          break;
+        }
+        stride += b * size;
+      }
+      strides.push_back(stride % 4 == 0 && stride <= 256 ? stride : 0);
+    }
+    const int prog_was = realGetInteger(0x8B8D);  // CURRENT_PROGRAM
+    const int vao_was = realGetInteger(0x85B5);   // VERTEX_ARRAY_BINDING
+    const int tf_was = realGetInteger(0x8E25);    // TRANSFORM_FEEDBACK_BINDING
+    const bool discard_was = isEnabled(0x8C89) != 0;
+    // The master's count: its own program and vertex array (a draw needs both in a core
+    // profile), nothing rasterised.
+    unsigned sh = createShader(0x8B31);
+    shaderSource(sh, 1, &vs, nullptr);
+    compile(sh);
+    unsigned pg = createProgram();
+    attach(pg, sh);
+    link(pg);
+    unsigned vao = 0, q = 0;
+    genVao(1, &vao);
+    genQ(1, &q);
+    use(pg);
+    bindVao(vao);
+    enable(0x8C89);
+    std::vector<uint32_t> counts;
+    for (const auto& t : tfs) {
+      beginQ(0x8C87 /* PRIMITIVES_GENERATED */, q);
+      drawTf(0 /* POINTS */, t.name);
+      endQ(0x8C87);
+      unsigned n = 0;
+      resultQ(q, 0x8866 /* QUERY_RESULT */, &n);
+      counts.push_back(n);
+    }
+    if (!discard_was) disable(0x8C89);
+    bindVao(static_cast<unsigned>(vao_was));
+    use(static_cast<unsigned>(prog_was));
+    delQ(1, &q);
+    delVao(1, &vao);
+    delProgram(pg);
+    delShader(sh);
+    // The slave's capture.
+    auto rec = [&out](uint16_t id, std::initializer_list<uint32_t> fields,
+                      std::span<const uint8_t> data = {},
+                      bool with_data = false) { appendRecord(out, id, fields, data, with_data); };
+    constexpr uint32_t kSh = 0xFFFFFF01u, kPg = 0xFFFFFF02u, kVao = 0xFFFFFF03u;
+    constexpr uint32_t kBuf = 0xFFFFFF04u;  // attribute 0's (a compatibility-profile
+                                            // glDrawArrays without it draws nothing)
+    auto u32 = [](uint32_t v) {
+      std::vector<uint8_t> b(4);
+      std::memcpy(b.data(), &v, 4);
+      return b;
+    };
+    rec(gl::k_glGenVertexArrays, {1}, u32(kVao), true);
+    rec(gl::k_glBindVertexArray, {kVao});
+    uint32_t most = 0;
+    for (uint32_t c : counts) most = std::max(most, c);
+    const int array_was = realGetInteger(0x8894);  // ARRAY_BUFFER_BINDING
+    rec(gl::k_glGenBuffers, {1}, u32(kBuf), true);
+    rec(gl::k_glBindBuffer, {0x8892, kBuf});
+    {  // glBufferData(ARRAY_BUFFER, 4 * most, null, STATIC_DRAW): fields i q p i
+      ByteWriter w(out);
+      const size_t start = out.size();
+      w.u16(gl::k_glBufferData);
+      w.u16(0);
+      w.u32(0);
+      w.u32(0x8892);
+      w.u64(uint64_t{most} * 4);
+      w.u32(nd::kPtrNull);
+      w.u32(0x88E4);
+      w.patchU32(start + 4, static_cast<uint32_t>(out.size() - start - 8));
+    }
+    {  // glVertexAttribPointer(0, 1, FLOAT, false, 0, offset 0): fields i i i b i p
+      ByteWriter w(out);
+      const size_t start = out.size();
+      w.u16(gl::k_glVertexAttribPointer);
+      w.u16(0);
+      w.u32(0);
+      w.u32(0);
+      w.u32(1);
+      w.u32(0x1406);
+      w.u8(0);
+      w.u32(0);
+      w.u32(nd::kPtrOffset);
+      w.u64(0);
+      w.patchU32(start + 4, static_cast<uint32_t>(out.size() - start - 8));
+    }
+    rec(gl::k_glEnableVertexAttribArray, {0});
+    rec(gl::k_glBindBuffer, {0x8892, static_cast<uint32_t>(array_was)});
+    rec(gl::k_glEnable, {0x8C89});
+    size_t n = 0;
+    std::vector<uint8_t> px;
+    for (size_t i = 0; i < tfs.size(); ++i) {
+      if (tfs[i].buffers.empty() || tfs[i].buffers[0] == 0 || counts[i] == 0) continue;
+      if (strides[i] == 0) continue;
+      const std::string vsrc = "#version 330\nlayout(location = 0) in float a;\nout float o[" +
+                               std::to_string(strides[i] / 4) +
+                               "];\nvoid main() { for (int i = 0; i < o.length(); ++i) o[i] = a;\n"
+                               "  gl_Position = vec4(0.0); }\n";
+      rec(gl::k_glCreateShader, {0x8B31, kSh});
+      rec(gl::k_glShaderSource, {kSh, 1},
+          std::span<const uint8_t>(reinterpret_cast<const uint8_t*>(vsrc.data()), vsrc.size()),
+          true);
+      rec(gl::k_glCompileShader, {kSh});
+      rec(gl::k_glCreateProgram, {kPg});
+      rec(gl::k_glAttachShader, {kPg, kSh});
+      {  // glTransformFeedbackVaryings(kPg, 1, {"o"}, GL_INTERLEAVED_ATTRIBS): fields i i s i
+        ByteWriter w(out);
+        const size_t start = out.size();
+        w.u16(gl::k_glTransformFeedbackVaryings);
+        w.u16(0);
+        w.u32(0);
+        w.u32(kPg);
+        w.u32(1);
+        w.u32(1);
+        w.u8('o');
+        w.u32(0x8C8C);
+        w.patchU32(start + 4, static_cast<uint32_t>(out.size() - start - 8));
+      }
+      rec(gl::k_glLinkProgram, {kPg});
+      rec(gl::k_glUseProgram, {kPg});
+      rec(gl::k_glBindTransformFeedback, {0x8E22, tfs[i].name});
+      rec(gl::k_glBeginTransformFeedback, {0 /* POINTS */});
+      rec(gl::k_glDrawArrays, {0, 0, counts[i]});
+      rec(gl::k_glEndTransformFeedback, {});
+      rec(gl::k_glUseProgram, {static_cast<uint32_t>(prog_was)});
+      rec(gl::k_glDeleteProgram, {kPg});
+      rec(gl::k_glDeleteShader, {kSh});
+      ++n;
+    }
+    rec(gl::k_glBindTransformFeedback, {0x8E22, static_cast<uint32_t>(tf_was)});
+    rec(discard_was ? gl::k_glEnable : gl::k_glDisable, {0x8C89});
+    rec(gl::k_glUseProgram, {static_cast<uint32_t>(prog_was)});
+    rec(gl::k_glBindVertexArray, {static_cast<uint32_t>(vao_was)});
+    rec(gl::k_glDeleteVertexArrays, {1}, u32(kVao), true);
+    rec(gl::k_glDeleteBuffers, {1}, u32(kBuf), true);
+    // What the captures left in the buffers, over what the slave's capture wrote.
+    for (const auto& t : tfs) {
+      for (uint32_t b : t.buffers) {
+        if (!b) continue;
+        int size = 0;
+        bufParam(b, 0x8764 /* BUFFER_SIZE */, &size);
+        if (size <= 0) continue;
+        px.resize(static_cast<size_t>(size));
+        bufData(b, 0, size, px.data());
+        ByteWriter w(out);  // glNamedBufferSubData: fields i q q p
+        const size_t start = out.size();
+        w.u16(gl::k_glNamedBufferSubData);
+        w.u16(0);
+        w.u32(0);
+        w.u32(b);
+        w.u64(0);
+        w.u64(static_cast<uint64_t>(size));
+        w.u32(static_cast<uint32_t>(size));
+        w.bytes(px);
+        w.patchU32(start + 4, static_cast<uint32_t>(out.size() - start - 8));
+      }
+    }
+    return n;
+  }
+
   // Render-target textures (journal.h) read back from the master's GL and appended as
   // uploads, with the unpack state they need set and restored around them: glGetTexImage on
   // desktop GL; on GLES (no glGetTexImage) RGBA8 textures through a framebuffer of the shim's
