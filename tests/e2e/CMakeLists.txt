@@ -286,7 +286,8 @@ endif()
 # ... queries and conditional renders compiled into display lists (stream, late join),
 # occlusion queries per eye in a stereo wall (same-frame and previous-frame results), and
 # transform feedback objects whose names differ on a late joiner, captured every frame
-# (query_cases tf-once, captured once, is not rebuilt: docs/gl-stream.md "Not rebuilt").
+# (stream, late join) or once before the first frame (late join: the master counts and reads
+# back what the capture left, docs/gl-stream.md "Transform feedback").
 if(COND_RENDER_GL_FOUND)
   add_executable(query_cases query_cases.cpp)
   target_link_libraries(query_cases PRIVATE PkgConfig::COND_RENDER_GL)
@@ -313,4 +314,10 @@ if(COND_RENDER_GL_FOUND)
     set_tests_properties(e2e.query_tf_${_join} PROPERTIES
                          LABELS "e2e" TIMEOUT 200 SKIP_RETURN_CODE 77)
   endforeach()
+  add_test(NAME e2e.query_tf_once_late
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/query_cases.sh $<TARGET_FILE:glcave_netdriver>
+                   $<TARGET_FILE:glcave-slave> $<TARGET_FILE:glcave> $<TARGET_FILE:query_cases>
+                   tf-once late)
+  set_tests_properties(e2e.query_tf_once_late PROPERTIES
+                       LABELS "e2e" TIMEOUT 200 SKIP_RETURN_CODE 77)
 endif()
