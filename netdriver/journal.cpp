@@ -180,6 +180,7 @@ enum : uint64_t {
   kSubRbStorage,
   kSubSamplerParam,
   kSubListBody,
+  kSubTfBuffer,  // a transform feedback object's indexed buffer binding
   kSubNamed,
   kSubRegion,
   kSubHeldDelete  // the deletion of a buffer a vertex array holds (deleteIdentity)
@@ -430,6 +431,14 @@ struct Rules {
     set("glBeginQuery glEndQuery glBeginQueryIndexed glEndQueryIndexed glQueryCounter "
         "glBeginConditionalRender glEndConditionalRender",
         Op::kSkip);
+    // Transform feedback captures: what they leave (the captured vertices and their count)
+    // comes from the draws inside them, which are not kept either; a bracket replayed
+    // without its draws would capture nothing into the object (docs/gl-stream.md "Not
+    // rebuilt"). Kept unanalysed, a program capturing every frame grew the journal by two
+    // records a frame.
+    set("glBeginTransformFeedback glEndTransformFeedback glPauseTransformFeedback "
+        "glResumeTransformFeedback",
+        Op::kSkip);
     set("glCallList", Op::kCallList);
     set("glCallLists", Op::kCallLists);
     set("glActiveTexture", Op::kActiveTexture);
@@ -635,6 +644,7 @@ bool layered3D(uint32_t t) {
   return t == kTexture2DArray || t == kTexture3D || t == kCubeMapArray;
 }
 constexpr uint32_t kArrayBuffer = 0x8892, kElementArrayBuffer = 0x8893, kUnpackBuffer = 0x88EC;
+constexpr uint32_t kTransformFeedbackBuffer = 0x8C8E;
 constexpr uint32_t kFramebuffer = 0x8D40, kReadFramebuffer = 0x8CA8, kDrawFramebuffer = 0x8CA9;
 constexpr uint32_t kModelview = 0x1700, kProjection = 0x1701, kTextureMode = 0x1702;
 constexpr uint32_t kFront = 0x0404, kBack = 0x0405, kFrontAndBack = 0x0408;
@@ -1280,6 +1290,8 @@ struct Journal::Impl {
     bool pending_delete = false;   // programs deleted while current
     uint32_t space = 0, name = 0;  // its name and where (share group or context)
     bool render_target = false;    // textures and renderbuffers attached to a framebuffer
+    bool tf_captured = false;      // transform feedback objects: a capture into it has ended
+    uint32_t tf_program = 0;       //   and the program's master name it captured with
     uint32_t w = 0, h = 0, ifmt = 0, fmt = 0, type = 0;  // level 0 (or the storage)
     uint32_t depth = 1;  // layers of a 2D array or cube-map array (layer-faces), a 3D's depth
     uint32_t def_target = 0;
@@ -2030,6 +2042,14 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
   const Rule& rule = rules().r[id];
   if (rule.op == Op::kSkip) {
     Ctx& c0 = curCtx();
+    if (id == gl::k_glEndTransformFeedback && !c0.list) {  // what it captured: transformFeedbacks
+      const uint32_t tf = slotValue(state(cur, gGenericSlot, gl::k_glBindTransformFeedback));
+      if (tf && tf < ids.size()) {
+        ids[tf].tf_captured = true;
+        const uint32_t prog = slotValue(state(cur, gProgram, 0));
+        ids[tf].tf_program = prog && prog < ids.size() ? ids[prog].name : 0;
+      }
+    }
     if (c0.list) writeObj(e, c0.list, sub(kSubListBody, 0), false);  // compiled into the list
     return true;
   }
@@ -2437,6 +2457,21 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
     }
     case Op::kBindBufferBase: {
       uint32_t target = v(0), b = lookup(kBuf, v(2));
+      if (target == kTransformFeedbackBuffer) {
+        // The indexed transform feedback bindings are the bound transform feedback object's
+        // (GL 4.6 13.2.1): a part of that object while one is bound, so binding another
+        // buffer there under another object (or the default one) does not supersede it.
+        const Res tf_slot = state(cur, gGenericSlot, gl::k_glBindTransformFeedback);
+        e.acc.push_back({tf_slot, Mode::kRead});
+        if (uint32_t tf = slotValue(tf_slot)) {
+          Res r = obj(tf, sub(kSubTfBuffer, v(1) & 0xFFFF));
+          e.acc.push_back({r, Mode::kWriteFull});
+          if (b) e.acc.push_back({obj(b, 0), Mode::kRead});
+          setObjSlot(r, b);
+          bind(e, bufSlot(target), b);  // the generic binding point is the context's
+          return true;
+        }
+      }
       bind(e, state(cur, gBufBase, uint64_t{target} << 16 | (v(1) & 0xFFFF)), b);
       bind(e, bufSlot(target), b);  // also the generic binding point
       return true;
@@ -3263,6 +3298,29 @@ std::string summarize(std::span<const uint8_t> records) {
            : id == nd::kRecDrawableSize       ? "<DrawableSize>"
                                               : "<special " + std::to_string(id) + ">";
     out += " x" + std::to_string(c);
+  }
+  return out;
+}
+
+std::vector<Journal::TransformFeedback> Journal::transformFeedbacks() const {
+  const Impl& m = *impl_;
+  std::vector<TransformFeedback> out;
+  const uint8_t kind = Impl::kindIndex("transformfeedback");
+  for (size_t i = 1; i < m.ids.size(); ++i) {
+    const Impl::Identity& d = m.ids[i];
+    if (!d.alive || d.kind != kind || !d.tf_captured || d.is_default || !d.name || d.space != m.cur)
+      continue;
+    TransformFeedback t;
+    t.name = d.name;
+    t.program = d.tf_program;
+    for (const auto& [slot, b] : m.slots) {
+      if (typeOf(slot) != kObj || ownerOf(slot) != i || (slot.b >> 48) != kSubTfBuffer) continue;
+      const uint32_t index = static_cast<uint32_t>(slot.b & 0xFFFF);
+      if (index >= 64) continue;
+      if (t.buffers.size() <= index) t.buffers.resize(index + 1, 0);
+      t.buffers[index] = b && b < m.ids.size() && m.ids[b].alive ? m.ids[b].name : 0;
+    }
+    out.push_back(std::move(t));
   }
   return out;
 }
