@@ -74,23 +74,24 @@ TEST(FdpEndpoint, FlushWaitsForASlowReceiverThatKeepsAcknowledging) {
   Pair p = openPair(1);
   ASSERT_TRUE(p.tx && p.rx);
   sendAll(*p.tx);
-  // The application reads one message every 40 ms: 1.6 s in all, each read opening the
-  // window for the next datagrams, so an acknowledgement comes at least every 40 ms.
+  // The application reads one message every 60 ms: 2.4 s in all, each read opening the
+  // window for the next datagrams, so an acknowledgement comes about every 60 ms (a loaded
+  // machine may stretch one gap, hence the stall limit of a second).
   std::atomic<size_t> read{0};
   std::thread reader([&] {
     for (size_t k = 0; k < kMessages; ++k) {
       auto m = p.rx->receive(5000);
       if (!m || m->size() != kMessageBytes || (*m)[0] != static_cast<uint8_t>(k)) return;
       read = k + 1;
-      std::this_thread::sleep_for(std::chrono::milliseconds(40));
+      std::this_thread::sleep_for(std::chrono::milliseconds(60));
     }
   });
   auto t0 = Clock::now();
-  EXPECT_TRUE(p.tx->flush(500));  // far less than the 1.6 s the receiver takes
+  EXPECT_TRUE(p.tx->flush(1000));  // far less than the 2.4 s the receiver takes
   auto waited = std::chrono::duration<double>(Clock::now() - t0).count();
   reader.join();
   EXPECT_EQ(read.load(), kMessages);
-  EXPECT_GT(waited, 0.8) << "flush returned before the receiver could have read the stream";
+  EXPECT_GT(waited, 1.6) << "flush returned before the receiver could have read the stream";
 }
 
 TEST(FdpEndpoint, FlushGivesUpOnAReceiverThatStopsReading) {
