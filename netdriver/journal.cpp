@@ -1385,7 +1385,9 @@ struct Journal::Impl {
   void callList(uint32_t l, Entry& e);
   void runLists(const std::vector<uint32_t>& lists, bool add_base, Entry& e);
   void callTop(const std::vector<uint32_t>& lists, bool add_base, Entry& e);
-  std::unordered_map<uint32_t, Ctx> ctxs;  // (never erased: pointers into it stay valid)
+  // Live contexts. A destroyed one is erased (cur_ctx, which may point at it, is reset), so a
+  // program that makes a context per scene does not grow the map.
+  std::unordered_map<uint32_t, Ctx> ctxs;
   uint32_t cur = 0;
   Ctx* cur_ctx = nullptr;  // ctxs[cur_ctx_id]
   uint32_t cur_ctx_id = 0;
@@ -1848,6 +1850,8 @@ void Journal::Impl::special(uint16_t id, std::span<const uint8_t> body, Entry& e
           if (d.pending_delete && d.space == group) d.alive = false;
       releaseAllHeld();  // buffers held by vertex arrays of this context
       if (cur == ctx) cur = 0;
+      if (cur_ctx_id == ctx) cur_ctx = nullptr;
+      ctxs.erase(it);  // (its share group lives on in the others' `share`)
       return;
     }
     case nd::kRecDrawableSize:
@@ -3357,6 +3361,7 @@ Stats Journal::stats() const {
   size_t live = 0;
   for (size_t i = 1; i < impl_->ids.size(); ++i) live += impl_->ids[i].alive;
   s.live_objects = live;
+  s.contexts = impl_->ctxs.size();
   size_t unc = 0;
   for (const auto& e : impl_->entries) unc += !e.dead && e.kind == Impl::Entry::kUnclassified;
   s.unclassified = unc;

@@ -43,6 +43,7 @@ struct Stats {
   size_t bytes = 0;            // their bytes
   size_t unclassified = 0;     // records of commands the journal keeps without analysis
   size_t live_objects = 0;     // GL objects alive at the master
+  size_t contexts = 0;         // contexts the journal tracks (a destroyed one is forgotten)
   uint64_t records_added = 0;  // state records seen since the start
   uint64_t bytes_added = 0;    //   and their bytes
   uint64_t compactions = 0;

@@ -805,6 +805,42 @@ TEST(Journal, ADestroyedContextTakesItsObjectsAlong) {
   EXPECT_EQ(j.stats().live_objects, 1u);
 }
 
+// A program that makes a context per scene (glmark2) must not grow the journal's
+// bookkeeping: each destroyed context is forgotten, and a context sharing with one destroyed
+// before it still shares that group's objects.
+TEST(Journal, DestroyedContextsAreForgotten) {
+  Stream s;
+  start(s);                                  // context 1, current
+  s.special(nd::kRecContextCreate, {2, 1});  // shares context 1's objects
+  s.cmd("glGenTextures").i(1).names({5});
+  s.cmd("glBindTexture").i(kTex2D).i(5);
+  texImage(s, 0, 1);
+  s.special(nd::kRecMakeCurrent, {0});
+  s.special(nd::kRecContextDestroy, {1});
+  for (uint32_t c = 10; c < 1010; ++c) {  // a thousand scenes of their own
+    s.special(nd::kRecContextCreate, {c, 0}).special(nd::kRecMakeCurrent, {c});
+    s.cmd("glGenVertexArrays").i(1).names({1});
+    s.cmd("glBindVertexArray").i(1);
+    s.special(nd::kRecMakeCurrent, {0});
+    s.special(nd::kRecContextDestroy, {c});
+  }
+  journal::Journal j;
+  ASSERT_TRUE(j.add(s.take()));
+  j.endFrame(1);
+  EXPECT_EQ(j.stats().contexts, 1u);      // context 2
+  EXPECT_EQ(j.stats().live_objects, 1u);  // the texture, kept by context 2
+  auto l = listing(j.snapshot());
+  EXPECT_EQ(count(l, "glTexImage2D"), 1u);
+  EXPECT_EQ(count(l, "glGenVertexArrays"), 0u);
+  // Context 2 gone too: the group's last context, so the texture goes with it.
+  Stream t;
+  t.special(nd::kRecContextDestroy, {2});
+  ASSERT_TRUE(j.add(t.take()));
+  j.endFrame(2);
+  EXPECT_EQ(j.stats().contexts, 0u);
+  EXPECT_EQ(j.stats().live_objects, 0u);
+}
+
 TEST(Journal, ARegionWrittenAgainSupersedesTheOldWriteOfIt) {
   Stream s;
   start(s);
