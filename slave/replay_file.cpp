@@ -179,8 +179,8 @@ void StreamReplay::matchContextApi(std::span<const uint8_t> commands) {
   build();
 }
 
-bool StreamReplay::applyState(std::span<const uint8_t> records, uint64_t frame,
-                              std::string* error) {
+bool StreamReplay::applyState(std::span<const uint8_t> records, uint64_t frame, std::string* error,
+                              bool read_back) {
   if (!api_checked_) matchContextApi(records);
   std::vector<cave::Eye> eyes = wall_ ? wall_->passEyes() : std::vector<cave::Eye>{};
   if (pass_names_) {
@@ -189,7 +189,9 @@ bool StreamReplay::applyState(std::span<const uint8_t> records, uint64_t frame,
   }
   pass_ = 0;
   if (wall_) wall_->beginPass(options_.head.value_or(tracking::Pose{}), eyes[0], 0);
+  if (wall_ && read_back) wall_->restoring(true);
   bool ok = replayer_->replayFrame(frame, records, error);
+  if (wall_ && read_back) wall_->restoring(false);
   if (pass_names_) pass_names_->endFrame();
   ++rep_.states_applied;
   rep_.state_bytes += records.size();
@@ -306,6 +308,7 @@ FileReplayReport StreamReplay::report() const {
   r.commands = replayer_->stats().commands;
   if (wall_) r.frames_hidden = wall_->framesHidden();
   if (wall_) r.offscreen_scaled = wall_->offscreenScaled();
+  if (wall_) r.offscreen_restored = wall_->offscreenRestored();
   if (pass_names_) {
     r.names_reused = pass_names_->stats().creations_replayed;
     r.deletions_deferred = pass_names_->stats().deletions_deferred;

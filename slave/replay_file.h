@@ -56,6 +56,8 @@ struct FileReplayReport {
   // Wall views: screen-sized offscreen images allocated at the wall's size
   // (slave/screen_targets.h).
   uint64_t offscreen_scaled = 0;
+  // Levels of them the master's journal brought pixels for, resampled to the wall's size.
+  uint64_t offscreen_restored = 0;
   uint64_t eye_passes = 0;       // replays of a frame's commands (two per frame in stereo)
   uint64_t stereo_switches = 0;  // the operator's stereo switch changed what the wall draws
   // Stereo in one slave (slave/eye_passes.h): later-pass creations answered with the first
@@ -92,8 +94,12 @@ class StreamReplay {
   bool byeSeen() const { return bye_; }
   // Replays state records once (a journal snapshot taken at the end of frame `frame`): no
   // swap, no dump; the next frame replayed draws on that state. False with *error when a
-  // record is malformed (what came before it stays applied).
-  bool applyState(std::span<const uint8_t> records, uint64_t frame, std::string* error);
+  // record is malformed (what came before it stays applied). `read_back`: the records end
+  // with the master's read-back of its render targets (a late join's journal from the
+  // master, docs/gl-stream.md "Render targets"): a wall then resamples those of screen-sized
+  // images onto its own (WallView::restoring).
+  bool applyState(std::span<const uint8_t> records, uint64_t frame, std::string* error,
+                  bool read_back = false);
   FileReplayReport report() const;
 
  private:

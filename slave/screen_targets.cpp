@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace glcave::slave {
 
@@ -16,6 +17,7 @@ std::pair<int, int> ScreenTargets::allocate(const Request& r, const Sizes& s) {
       return {r.w, r.h};
     return {std::max(1, sc.wall_w >> r.level), std::max(1, sc.wall_h >> r.level)};
   }
+  if (r.kind == Kind::kTexture) forgetRestored(r.name);  // a new image: none of it came yet
   const bool screen = s.screen_w > 0 && s.screen_h > 0 && r.w == s.screen_w && r.h == s.screen_h;
   const bool view = s.view_w > 0 && s.view_h > 0 && r.w == s.view_w && r.h == s.view_h;
   if (!r.no_data || r.name == 0 || !(screen || view) || s.area_w <= 0 || s.area_h <= 0 ||
@@ -39,6 +41,13 @@ std::pair<int, int> ScreenTargets::allocate(const Request& r, const Sizes& s) {
 
 void ScreenTargets::forget(Kind kind, uint32_t name) {
   images_.erase(key(kind, name));
+  if (kind == Kind::kTexture) forgetRestored(name);
+}
+
+void ScreenTargets::forgetRestored(uint32_t texture) {
+  if (restored_.empty()) return;
+  restored_.erase(restored_.lower_bound({texture, 0}),
+                  restored_.upper_bound({texture, std::numeric_limits<int>::max()}));
 }
 
 std::optional<ScreenTargets::Scale> ScreenTargets::scaleOf(Kind kind, uint32_t name) const {
@@ -79,6 +88,30 @@ std::optional<ScreenTargets::Scale> ScreenTargets::framebufferScale(uint32_t fbo
     s = im->second.scale;
   }
   return s;
+}
+
+void ScreenTargets::beginRestore() {
+  restoring_ = true;
+  restored_.clear();
+}
+
+void ScreenTargets::endRestore() {
+  restoring_ = false;
+  restored_.clear();
+}
+
+std::optional<ScreenTargets::Scale> ScreenTargets::restoreUpload(uint32_t texture, int level, int x,
+                                                                 int y, int w, int h) {
+  if (!restoring_ || level < 0 || level > 30 || x != 0 || y != 0) return std::nullopt;
+  auto it = images_.find(key(Kind::kTexture, texture));
+  if (it == images_.end()) return std::nullopt;
+  const Scale& s = it->second.scale;
+  const Scale at{std::max(1, s.master_w >> level), std::max(1, s.master_h >> level),
+                 std::max(1, s.wall_w >> level), std::max(1, s.wall_h >> level)};
+  if (w != at.master_w || h != at.master_h) return std::nullopt;
+  if (!restored_.insert({texture, level}).second && !it->second.format.immutable)
+    return std::nullopt;
+  return at;
 }
 
 cave::Rect ScreenTargets::map(const cave::Rect& r, const Scale& s) {

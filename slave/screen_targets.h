@@ -22,7 +22,9 @@
 #include <cstdint>
 #include <map>
 #include <optional>
+#include <set>
 #include <unordered_map>
+#include <utility>
 
 #include "common/stereo.h"
 
@@ -77,6 +79,23 @@ class ScreenTargets {
   // A rectangle in the master's numbers on an image of scale `s`, on the wall's image.
   static cave::Rect map(const cave::Rect& r, const Scale& s);
 
+  // A late join (or a restart) replays the master's state journal, which defines each render
+  // target as the program did (without pixels, so a screen-sized one is scaled as on every
+  // wall) and then uploads the master's read-back of its pixels into every level at the
+  // master's size (docs/gl-stream.md "Render targets"). Between beginRestore and endRestore,
+  // restoreUpload says whether an upload is such a read-back, to be resampled onto the wall's
+  // image (keeping the image scaled): a whole-level upload (x = y = 0, the master's size of
+  // the level) into a scaled 2D texture. A mutable texture's second whole-level upload of one
+  // level in the same journal means the first was the program's own data (the read-back is
+  // appended after all the program's records): nullopt, and the caller puts the texture back
+  // at the master's size as on the walls that saw the upload live. An immutable one cannot be
+  // put back and has every such upload resampled. Returns the level's scale (master and wall
+  // size of that level) when the upload is to be resampled.
+  void beginRestore();
+  void endRestore();
+  bool restoring() const { return restoring_; }
+  std::optional<Scale> restoreUpload(uint32_t texture, int level, int x, int y, int w, int h);
+
   uint64_t imagesScaled() const { return images_scaled_; }
 
  private:
@@ -84,6 +103,7 @@ class ScreenTargets {
     Scale scale;
     Format format;
   };
+  void forgetRestored(uint32_t texture);
   static uint64_t key(Kind kind, uint32_t name) {
     return (uint64_t(kind == Kind::kRenderbuffer) << 32) | name;
   }
@@ -91,6 +111,8 @@ class ScreenTargets {
   // fbo -> attachment point -> image key
   std::unordered_map<uint32_t, std::map<uint32_t, uint64_t>> attachments_;
   uint64_t images_scaled_ = 0;
+  bool restoring_ = false;
+  std::set<std::pair<uint32_t, int>> restored_;  // (texture, level) resampled in this journal
 };
 
 }  // namespace glcave::slave

@@ -93,12 +93,45 @@ TEST(ScreenTargets, AFramebufferIsScaledOnlyWhenAllItsImagesAre) {
   EXPECT_EQ(ScreenTargets::map({10, 20, 30, 40}, k), (cave::Rect{20, 60, 60, 120}));
 }
 
+// A late join's journal: the read-back of every level of a scaled texture is resampled onto
+// the wall's image, once per level for a mutable texture (a second whole-level upload means the
+// first was the program's data), every time for an immutable one; only while restoring.
+TEST(ScreenTargets, TheJournalsReadBacksOfScaledTexturesAreResampled) {
+  ScreenTargets st;
+  const ScreenTargets::Sizes s{128, 128, 0, 0, 256, 256};
+  st.allocate(tex(1, 128, 128), s);
+  st.allocate(tex(2, 64, 64), s);
+  ScreenTargets::Request immutable = tex(3, 128, 128);
+  immutable.format.immutable = true;
+  st.allocate(immutable, s);
+  EXPECT_FALSE(st.restoreUpload(1, 0, 0, 0, 128, 128));  // the live stream: data
+  st.beginRestore();
+  EXPECT_TRUE(st.restoring());
+  EXPECT_EQ(st.restoreUpload(1, 0, 0, 0, 128, 128), (ScreenTargets::Scale{128, 128, 256, 256}));
+  EXPECT_EQ(st.restoreUpload(1, 1, 0, 0, 64, 64), (ScreenTargets::Scale{64, 64, 128, 128}));
+  EXPECT_EQ(st.restoreUpload(1, 7, 0, 0, 1, 1), (ScreenTargets::Scale{1, 1, 2, 2}));
+  EXPECT_FALSE(st.restoreUpload(1, 0, 0, 0, 128, 128));  // twice: the first was the program's
+  EXPECT_FALSE(st.restoreUpload(1, 2, 0, 0, 16, 16));    // not the whole level
+  EXPECT_FALSE(st.restoreUpload(1, 3, 1, 0, 16, 16));
+  EXPECT_FALSE(st.restoreUpload(2, 0, 0, 0, 64, 64));  // not scaled
+  EXPECT_TRUE(st.restoreUpload(3, 0, 0, 0, 128, 128));
+  EXPECT_TRUE(st.restoreUpload(3, 0, 0, 0, 128, 128));  // immutable: cannot be put back
+  // A new image of that name (deleted and made again, or re-allocated): none of it came yet.
+  st.forget(Kind::kTexture, 1);
+  st.allocate(tex(1, 128, 128), s);
+  EXPECT_TRUE(st.restoreUpload(1, 0, 0, 0, 128, 128));
+  st.endRestore();
+  EXPECT_FALSE(st.restoring());
+  EXPECT_FALSE(st.restoreUpload(3, 0, 0, 0, 128, 128));
+}
+
 // A fake GL: the viewports, scissors and blits the wall view forwards, and the sizes of what
 // it allocates; the bound texture and renderbuffer are what the test sets.
 struct FakeGl {
   static inline std::vector<std::array<int, 4>> viewports, scissors, sizes;
   static inline std::vector<std::array<int, 8>> blits;
-  static inline int bound_texture = 0, bound_renderbuffer = 0;
+  static inline int bound_texture = 0, bound_renderbuffer = 0, sub_images = 0;
+  static inline uint32_t made = 100, deleted = 0;
   static void viewport(int x, int y, int w, int h) { viewports.push_back({x, y, w, h}); }
   static void scissor(int x, int y, int w, int h) { scissors.push_back({x, y, w, h}); }
   static void bind(uint32_t, uint32_t) {}
@@ -116,6 +149,15 @@ struct FakeGl {
   static void blit(int a, int b, int c, int d, int e, int f, int g, int h, uint32_t, uint32_t) {
     blits.push_back({a, b, c, d, e, f, g, h});
   }
+  static void subImage(uint32_t, int, int, int, int, int, uint32_t, uint32_t, const void*) {
+    ++sub_images;
+  }
+  static void gen(int n, uint32_t* names) {
+    for (int i = 0; i < n; ++i) names[i] = made++;
+  }
+  static void del(int n, const uint32_t*) { deleted += static_cast<uint32_t>(n); }
+  static uint32_t status(uint32_t) { return 0x8CD5; }
+  static void buffer(uint32_t) {}
   static void* resolve(const char* n) {
     struct {
       const char* name;
@@ -132,6 +174,15 @@ struct FakeGl {
         {"glFramebufferTexture2D", reinterpret_cast<void*>(&attach2d)},
         {"glFramebufferRenderbuffer", reinterpret_cast<void*>(&attachRb)},
         {"glBlitFramebuffer", reinterpret_cast<void*>(&blit)},
+        {"glTexSubImage2D", reinterpret_cast<void*>(&subImage)},
+        {"glGenTextures", reinterpret_cast<void*>(&gen)},
+        {"glGenFramebuffers", reinterpret_cast<void*>(&gen)},
+        {"glDeleteTextures", reinterpret_cast<void*>(&del)},
+        {"glDeleteFramebuffers", reinterpret_cast<void*>(&del)},
+        {"glBindTexture", reinterpret_cast<void*>(&bind)},
+        {"glCheckFramebufferStatus", reinterpret_cast<void*>(&status)},
+        {"glReadBuffer", reinterpret_cast<void*>(&buffer)},
+        {"glDrawBuffer", reinterpret_cast<void*>(&buffer)},
     };
     for (const auto& e : table)
       if (!std::strcmp(e.name, n)) return e.fn;
@@ -139,7 +190,8 @@ struct FakeGl {
   }
   FakeGl() {
     viewports.clear(), scissors.clear(), sizes.clear(), blits.clear();
-    bound_texture = bound_renderbuffer = 0;
+    bound_texture = bound_renderbuffer = sub_images = 0;
+    deleted = 0;
   }
 };
 
@@ -164,6 +216,7 @@ using AttachRbFn = void (*)(uint32_t, uint32_t, uint32_t, uint32_t);
 using BindFn = void (*)(uint32_t, uint32_t);
 using RectFn = void (*)(int, int, int, int);
 using BlitFn = void (*)(int, int, int, int, int, int, int, int, uint32_t, uint32_t);
+using SubImageFn = void (*)(uint32_t, int, int, int, int, int, uint32_t, uint32_t, const void*);
 constexpr uint32_t kTex2D = 0x0DE1, kFb = 0x8D40, kDraw = 0x8CA9, kRead = 0x8CA8, kRb = 0x8D41;
 
 // The plugin's pattern, replayed through the wall view: a G-buffer of the master's size
@@ -220,6 +273,50 @@ TEST(WallViewScreenTargets, AScreenSizedPassRunsAtTheWallsResolution) {
   p.fn<Attach2dFn>("glFramebufferTexture2D")(kDraw, 0x8CE1, kTex2D, 8, 0);
   EXPECT_EQ(FakeGl::sizes.back(), (std::array<int, 4>{0, 64, 64, 0}));
   EXPECT_EQ(FakeGl::viewports.back(), (std::array<int, 4>{0, 0, 64, 128}));
+}
+
+// A late join: the journal allocates the G-buffer as the program did (scaled), then uploads the
+// master's read-back of its pixels at 128 x 128. The wall uploads them into a texture of that
+// size and blits it onto its 256 x 256 image, which stays scaled; the same upload in the live
+// stream (or a second one in the journal) makes the texture data at the master's size.
+TEST(WallViewScreenTargets, AJournalsReadBackIsResampledOntoTheWallsImage) {
+  FakeGl gl;
+  Pass p(wall("mono", 256, 256));
+  p.view.beginFrame({});
+  p.allocate();
+  const std::vector<float> pixels(128 * 128 * 4, 0.5f);
+  auto upload = p.fn<SubImageFn>("glTexSubImage2D");
+  p.view.restoring(true);
+  FakeGl::bound_texture = 5;
+  upload(kTex2D, 0, 0, 0, 128, 128, 0x1908, 0x1406, pixels.data());
+  EXPECT_EQ(FakeGl::sub_images, 0);  // not into the wall's image as it is
+  EXPECT_EQ(FakeGl::sizes.back(), (std::array<int, 4>{0, 128, 128, 0}));  // the source texture
+  ASSERT_FALSE(FakeGl::blits.empty());
+  EXPECT_EQ(FakeGl::blits.back(), (std::array<int, 8>{0, 0, 128, 128, 0, 0, 256, 256}));
+  EXPECT_EQ(FakeGl::deleted, 3u);  // its texture and two framebuffers
+  EXPECT_EQ(p.view.offscreenRestored(), 1u);
+  EXPECT_EQ(p.view.offscreenUnscaled(), 0u);
+  // Still scaled: the pass draws at the wall's size.
+  p.fn<BindFn>("glBindFramebuffer")(kFb, 7);
+  p.fn<RectFn>("glViewport")(0, 0, 128, 128);
+  EXPECT_EQ(FakeGl::viewports.back(), (std::array<int, 4>{0, 0, 256, 256}));
+  // A second whole-level upload in one journal: the first was the program's data.
+  upload(kTex2D, 0, 0, 0, 128, 128, 0x1908, 0x1406, pixels.data());
+  EXPECT_EQ(FakeGl::sub_images, 1);
+  EXPECT_EQ(FakeGl::sizes.back(), (std::array<int, 4>{0, 128, 128, 0}));
+  EXPECT_EQ(p.view.offscreenRestored(), 1u);
+  EXPECT_EQ(p.view.offscreenUnscaled(), 1u);
+  p.view.restoring(false);
+  // In the live stream an upload into a scaled texture makes it data at the master's size.
+  FakeGl::bound_texture = 9;
+  p.fn<TexImageFn>("glTexImage2D")(kTex2D, 0, 0x8058, 128, 128, 0, 0x1908, 0x1401, nullptr);
+  EXPECT_EQ(FakeGl::sizes.back(), (std::array<int, 4>{0, 256, 256, 0}));
+  const size_t blits = FakeGl::blits.size();
+  upload(kTex2D, 0, 0, 0, 128, 128, 0x1908, 0x1401, pixels.data());
+  EXPECT_EQ(FakeGl::blits.size(), blits);
+  EXPECT_EQ(FakeGl::sizes.back(), (std::array<int, 4>{0, 128, 128, 0}));
+  EXPECT_EQ(FakeGl::sub_images, 2);
+  EXPECT_EQ(p.view.offscreenRestored(), 1u);
 }
 
 TEST(WallViewScreenTargets, SideBySideEyesGetTheirHalfsSizeAndTheSwitchTurnsItOff) {

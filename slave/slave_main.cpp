@@ -401,7 +401,7 @@ int main(int argc, char** argv) {
     double ms = static_cast<double>(fdp::monotonicMicros() - join_started) / 1000.0;
     if (step == slave::LateJoin::Step::kReady) {
       const auto& st = join->state();
-      if (!replay_ptr->applyState(st.records, st.frame, &err)) {
+      if (!replay_ptr->applyState(st.records, st.frame, &err, /*read_back=*/true)) {
         ++errors;
         last_error = err;
         std::fprintf(stderr, "glcave-slave %s: journal: %s\n", name.c_str(), err.c_str());
@@ -568,7 +568,7 @@ int main(int argc, char** argv) {
       "slave name=%s frames=%llu failed=%llu commands=%llu seconds=%.2f fps=%.1f messages=%llu "
       "message_bytes=%llu bytes_per_frame=%.0f raw_bytes_per_frame=%.0f datagram_bytes=%llu "
       "repairs_asked=%llu decode_errors=%llu frames_hidden=%llu bye=%d first_frame_ms=%.0f "
-      "rejoins=%d offscreen_scaled=%llu%s%s\n",
+      "rejoins=%d offscreen_scaled=%llu offscreen_restored=%llu%s%s\n",
       name.c_str(), static_cast<unsigned long long>(r.frames),
       static_cast<unsigned long long>(r.frames_failed), static_cast<unsigned long long>(r.commands),
       secs, secs > 0 ? frames / secs : 0.0, static_cast<unsigned long long>(messages),
@@ -580,7 +580,8 @@ int main(int argc, char** argv) {
       static_cast<unsigned long long>(errors), static_cast<unsigned long long>(r.frames_hidden),
       replay_ptr->byeSeen() ? 1 : 0,
       first_swap ? static_cast<double>(first_swap - process_start) / 1000.0 : -1.0, rejoins,
-      static_cast<unsigned long long>(r.offscreen_scaled), join_line.c_str(), pass_line.c_str());
+      static_cast<unsigned long long>(r.offscreen_scaled),
+      static_cast<unsigned long long>(r.offscreen_restored), join_line.c_str(), pass_line.c_str());
   if (swap_log) std::fclose(swap_log);
   if (code) return code;
   return r.frames_failed || errors ? 1 : 0;

@@ -230,7 +230,7 @@ void iNamedRenderbufferStorageMultisample(uint32_t rb, int samples, uint32_t int
 }
 void iTexSubImage2D(uint32_t target, int level, int x, int y, int w, int h, uint32_t format,
                     uint32_t type, const void* pixels) {
-  g_view->onTexSubImage(target, level);
+  if (g_view->onTexSubImage(target, level, x, y, w, h, format, type, pixels)) return;
   realAt<void (*)(uint32_t, int, int, int, int, int, uint32_t, uint32_t, const void*)>(
       sTexSubImage2D)(target, level, x, y, w, h, format, type, pixels);
 }
@@ -456,6 +456,16 @@ WallView::WallView(WallViewConfig config, std::function<void*(const char*)> real
   tex_image_2d_ = get<decltype(tex_image_2d_)>(real_, "glTexImage2D");
   copy_tex_sub_image_2d_ = get<decltype(copy_tex_sub_image_2d_)>(real_, "glCopyTexSubImage2D");
   copy_tex_image_2d_ = get<decltype(copy_tex_image_2d_)>(real_, "glCopyTexImage2D");
+  gen_textures_ = get<decltype(gen_textures_)>(real_, "glGenTextures");
+  delete_textures_ = get<decltype(delete_textures_)>(real_, "glDeleteTextures");
+  bind_texture_ = get<decltype(bind_texture_)>(real_, "glBindTexture");
+  gen_framebuffers_ = get<decltype(gen_framebuffers_)>(real_, "glGenFramebuffers");
+  delete_framebuffers_ = get<decltype(delete_framebuffers_)>(real_, "glDeleteFramebuffers");
+  framebuffer_texture_2d_ = get<decltype(framebuffer_texture_2d_)>(real_, "glFramebufferTexture2D");
+  check_framebuffer_status_ =
+      get<decltype(check_framebuffer_status_)>(real_, "glCheckFramebufferStatus");
+  read_buffer_ = get<decltype(read_buffer_)>(real_, "glReadBuffer");
+  draw_buffer_ = get<decltype(draw_buffer_)>(real_, "glDrawBuffer");
   reals_.assign(sCount, nullptr);
   for (const auto& e : kScreenEntries) reals_[e.index] = real_(e.name);
   g_view = this;
@@ -850,15 +860,33 @@ void WallView::refreshMapping(int before, const ScreenTargets::Scale& scale) {
   }
 }
 
-void WallView::onTexSubImage(uint32_t target, int level) {
+void WallView::restoring(bool on) {
+  if (on)
+    screen_.beginRestore();
+  else
+    screen_.endRestore();
+}
+
+bool WallView::onTexSubImage(uint32_t target, int level, int x, int y, int w, int h,
+                             uint32_t format, uint32_t type, const void* pixels) {
   // Pixels uploaded into a scaled texture: it holds data, not a screen-sized pass, and goes
   // back to the master's size (what the pass rendered into it so far is lost; immutable
-  // textures cannot be re-specified and stay scaled).
-  if (target != kTexture2D || screen_.empty()) return;
+  // textures cannot be re-specified and stay scaled). While the journal is replayed, the
+  // master's read-back of a render target instead goes onto the wall's image, resampled.
+  if (target != kTexture2D || screen_.empty()) return false;
   const uint32_t tex = boundTexture(target);
   auto fmt = screen_.formatOf(tex);
   auto sc = screen_.scaleOf(Kind::kTexture, tex);
-  if (!fmt || !sc || fmt->immutable || !tex_image_2d_) return;
+  if (!fmt || !sc) return false;
+  if (screen_.restoring() && cfg_.scale_offscreen) {
+    if (auto at = screen_.restoreUpload(tex, level, x, y, w, h)) {
+      if (uploadResampled(tex, level, *at, fmt->internal, format, type, pixels)) {
+        ++offscreen_restored_;
+        return true;
+      }
+    }
+  }
+  if (fmt->immutable || !tex_image_2d_) return false;
   ScreenTargets::Scale before;
   const int m0 = drawMapping(draw_fb_, &before);
   int unpack = 0;
@@ -874,6 +902,83 @@ void WallView::onTexSubImage(uint32_t target, int level) {
   screen_.forget(Kind::kTexture, tex);
   ++offscreen_unscaled_;
   refreshMapping(m0, before);
+  return false;
+}
+
+bool WallView::uploadResampled(uint32_t texture, int level, const ScreenTargets::Scale& at,
+                               uint32_t internal, uint32_t format, uint32_t type,
+                               const void* pixels) {
+  auto bind_fb = bind_fb_ ? bind_fb_ : bind_fb_ext_;
+  if (!gen_textures_ || !delete_textures_ || !bind_texture_ || !gen_framebuffers_ ||
+      !delete_framebuffers_ || !framebuffer_texture_2d_ || !check_framebuffer_status_ ||
+      !tex_image_2d_ || !blit_ || !bind_fb || !get_integerv_ || !enable_ || !disable_)
+    return false;
+  // What the blit copies, by the pixels' transfer format: depth, depth-stencil and stencil
+  // images through their attachment (nearest, as GL requires), integer colour nearest (GL
+  // refuses linear), other colour bilinear.
+  constexpr uint32_t kColor0 = 0x8CE0, kNearest = 0x2600, kLinear = 0x2601, kNone = 0;
+  uint32_t attachment = kColor0, mask = 0x4000, filter = kLinear;
+  switch (format) {
+    case 0x1902:  // DEPTH_COMPONENT
+      attachment = 0x8D00, mask = 0x100, filter = kNearest;
+      break;
+    case 0x84F9:  // DEPTH_STENCIL
+      attachment = 0x821A, mask = 0x500, filter = kNearest;
+      break;
+    case 0x1901:  // STENCIL_INDEX
+      attachment = 0x8D20, mask = 0x400, filter = kNearest;
+      break;
+    case 0x8D94:  // RED_INTEGER, GREEN, BLUE, ALPHA, RGB, RGBA, BGR, BGRA_INTEGER
+    case 0x8D95:
+    case 0x8D96:
+    case 0x8D97:
+    case 0x8D98:
+    case 0x8D99:
+    case 0x8D9A:
+    case 0x8D9B:
+    case 0x8228:  // RG_INTEGER
+      filter = kNearest;
+      break;
+    default:
+      break;
+  }
+  constexpr uint32_t kReadBinding = 0x8CAA, kDrawBinding = 0x8CA6, kSrgb = 0x8DB9,
+                     kComplete = 0x8CD5;
+  int was_read = 0, was_draw = 0, scissor = 0, srgb = 0;
+  get_integerv_(kReadBinding, &was_read);
+  get_integerv_(kDrawBinding, &was_draw);
+  get_integerv_(kScissorTest, &scissor);
+  get_integerv_(kSrgb, &srgb);
+  // The master's pixels into a texture of their own size (the unpack state and any pixel
+  // unpack buffer apply as to the upload they replace), the texture bound again after.
+  uint32_t src = 0, fb[2] = {0, 0};
+  gen_textures_(1, &src);
+  gen_framebuffers_(2, fb);
+  bind_texture_(kTexture2D, src);
+  tex_image_2d_(kTexture2D, 0, static_cast<int>(internal), at.master_w, at.master_h, 0, format,
+                type, pixels);
+  bind_texture_(kTexture2D, texture);
+  const bool colour = attachment == kColor0;
+  bind_fb(kReadFramebuffer, fb[0]);
+  framebuffer_texture_2d_(kReadFramebuffer, attachment, kTexture2D, src, 0);
+  if (read_buffer_) read_buffer_(colour ? kColor0 : kNone);
+  bind_fb(kDrawFramebuffer, fb[1]);
+  framebuffer_texture_2d_(kDrawFramebuffer, attachment, kTexture2D, texture, level);
+  if (draw_buffer_) draw_buffer_(colour ? kColor0 : kNone);
+  const bool ok = check_framebuffer_status_(kReadFramebuffer) == kComplete &&
+                  check_framebuffer_status_(kDrawFramebuffer) == kComplete;
+  if (ok) {
+    if (scissor) disable_(kScissorTest);
+    if (srgb) disable_(kSrgb);
+    blit_(0, 0, at.master_w, at.master_h, 0, 0, at.wall_w, at.wall_h, mask, filter);
+    if (scissor) enable_(kScissorTest);
+    if (srgb) enable_(kSrgb);
+  }
+  bind_fb(kReadFramebuffer, static_cast<uint32_t>(was_read));
+  bind_fb(kDrawFramebuffer, static_cast<uint32_t>(was_draw));
+  delete_framebuffers_(2, fb);
+  delete_textures_(1, &src);
+  return ok;
 }
 
 void WallView::onAttach(uint32_t target, uint32_t fbo, bool dsa, uint32_t attachment,

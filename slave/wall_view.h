@@ -99,6 +99,17 @@ class WallView {
   // the master's size because the program uploaded pixels into them.
   uint64_t offscreenScaled() const { return screen_.imagesScaled(); }
   uint64_t offscreenUnscaled() const { return offscreen_unscaled_; }
+  // The master's state journal is being replayed (a late join or a restart, StreamReplay::
+  // applyState): its read-back of a screen-sized render target's pixels (a whole-level upload
+  // at the master's size, ScreenTargets::restoreUpload) is resampled onto the wall-sized image
+  // (a blit through a texture of the master's size: bilinear for colour, nearest for depth,
+  // stencil and integer images) instead of putting the image back at the master's size, so
+  // a late wall draws the passes at its resolution as the walls that were there from the
+  // start do. Renderbuffers need nothing: the journal blits their pixels into them, and the
+  // blit's destination on a scaled one maps by its scale (nearest).
+  void restoring(bool on);
+  // Read-back levels resampled onto a wall-sized image (counted over the run).
+  uint64_t offscreenRestored() const { return offscreen_restored_; }
   const WallViewConfig& config() const { return cfg_; }
 
   // ---- called by the interceptors (one WallView is current per thread)
@@ -118,7 +129,9 @@ class WallView {
   void onTexImage(uint32_t target, uint32_t texture, int level, int* w, int* h,
                   const ScreenTargets::Format& format, bool no_data);
   void onRenderbufferStorage(uint32_t rb, int* w, int* h);
-  void onTexSubImage(uint32_t target, int level);
+  // True when the upload was done here (resampled onto a scaled image, restoring above).
+  bool onTexSubImage(uint32_t target, int level, int x, int y, int w, int h, uint32_t format,
+                     uint32_t type, const void* pixels);
   void onAttach(uint32_t target, uint32_t fbo, bool dsa, uint32_t attachment,
                 ScreenTargets::Kind kind, uint32_t name);
   void onDelete(ScreenTargets::Kind kind, int n, const uint32_t* names, bool framebuffers);
@@ -159,6 +172,12 @@ class WallView {
   // After an image or attachment changed: re-applies the viewport and scissor when the
   // bound framebuffer object's mapping is no longer `before` (scale `scale`).
   void refreshMapping(int before, const ScreenTargets::Scale& scale);
+  // Uploads w x h pixels (the master's size of the level, `at`) into a texture of the master's
+  // size and blits them onto level `level` of `texture` (the wall's size of the level); every
+  // binding and switch it touches is put back. False when GL lacks a call or a framebuffer is
+  // incomplete (nothing uploaded).
+  bool uploadResampled(uint32_t texture, int level, const ScreenTargets::Scale& at,
+                       uint32_t internal, uint32_t format, uint32_t type, const void* pixels);
 
   // Shader programs' camera uniforms.
   enum class Role { kNone, kProjection, kMvp, kShape };
@@ -216,6 +235,7 @@ class WallView {
   ScreenTargets screen_;
   cave::Rect window_viewport_;  // the program's last viewport on its window (0 x 0: none)
   uint64_t offscreen_unscaled_ = 0;
+  uint64_t offscreen_restored_ = 0;
   // Real entry points.
   void (*matrix_mode_)(uint32_t) = nullptr;
   void (*load_matrixd_)(const double*) = nullptr;
@@ -245,6 +265,15 @@ class WallView {
                         const void*) = nullptr;
   void (*copy_tex_sub_image_2d_)(uint32_t, int, int, int, int, int, int, int) = nullptr;
   void (*copy_tex_image_2d_)(uint32_t, int, uint32_t, int, int, int, int, int) = nullptr;
+  void (*gen_textures_)(int, uint32_t*) = nullptr;
+  void (*delete_textures_)(int, const uint32_t*) = nullptr;
+  void (*bind_texture_)(uint32_t, uint32_t) = nullptr;
+  void (*gen_framebuffers_)(int, uint32_t*) = nullptr;
+  void (*delete_framebuffers_)(int, const uint32_t*) = nullptr;
+  void (*framebuffer_texture_2d_)(uint32_t, uint32_t, uint32_t, uint32_t, int) = nullptr;
+  uint32_t (*check_framebuffer_status_)(uint32_t) = nullptr;
+  void (*read_buffer_)(uint32_t) = nullptr;
+  void (*draw_buffer_)(uint32_t) = nullptr;
 };
 
 }  // namespace glcave::slave

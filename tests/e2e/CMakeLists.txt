@@ -181,6 +181,13 @@ add_test(NAME e2e.library_wall_large
                  ${CMAKE_BINARY_DIR}/tests/plugins ${CMAKE_SOURCE_DIR}/scripts/scenes
                  ${CMAKE_SOURCE_DIR}/configs/demo-4wall.json)
 set_tests_properties(e2e.library_wall_large PROPERTIES LABELS "e2e" TIMEOUT 120 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
+# The same wall joining the running session late (the master's journal brings the screen-sized
+# images with their read-back pixels at the master's size): as close to the wall-sized render.
+add_test(NAME e2e.library_wall_late
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/library_wall_late.sh $<TARGET_FILE:glcave> $<TARGET_FILE:glcave-slave>
+                 $<TARGET_FILE:glcave-host> ${CMAKE_BINARY_DIR}/tests/plugins ${CMAKE_SOURCE_DIR}/scripts/scenes
+                 ${CMAKE_SOURCE_DIR}/configs/demo-4wall.json)
+set_tests_properties(e2e.library_wall_late PROPERTIES LABELS "e2e" TIMEOUT 120 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
 # A cluster's console (glcave console, not glcave run) pauses, recentres, switches stereo and
 # restarts walls through Control datagrams on the stream's group.
 add_test(NAME e2e.console_cluster_controls
