@@ -56,3 +56,76 @@ start_xvfb() {
   cat "$work"/xvfb-*.log >&2 2>/dev/null || true
   skip "Xvfb could not start (tried displays :$((100 + $$ % 400)) .. :$n)"
 }
+
+# stream_compare NAME JOIN SKIP_FIRST APP [ARGS...]: APP ARGS FRAMES under the shim ($shim),
+# streaming to one glcave-slave ($slave) on $group:$port (run_group, run_port); the slave's
+# frames must equal the master's (`$glcave compare --max-diff 0 --ignore-alpha`). JOIN stream:
+# the slave is there from the start, 30 frames. JOIN late: it joins once the master dumped
+# frame 10 and replays 30 frames; its first SKIP_FIRST frames are not compared (e.g. queries of
+# the frame before the join never ran there); at least 20 must be. Needs start_xvfb first.
+# (cond_render.sh, copy_query.sh and query_cases.sh run their programs through it.)
+stream_compare() {
+  local name=$1 join=$2 skip_first=$3
+  shift 3
+  local net=(--group "$group" --port "$port" --interface 127.0.0.1)
+  local env_net=(GLCAVE_STREAM=1 GLCAVE_GROUP="$group" GLCAVE_PORT="$port" GLCAVE_INTERFACE=127.0.0.1)
+  mkdir -p "$work/master" "$work/slave"
+  local line
+  if [ "$join" = stream ]; then
+    local frames=30
+    timeout 120 "$slave" --name wall "${net[@]}" --dump "$work/slave" --timeout-ms 20000 \
+      >"$work/slave.out" 2>"$work/slave.err" &
+    pids+=($!)
+    env "${env_net[@]}" GLCAVE_EXPECT=wall GLCAVE_WAIT_MS=10000 GLCAVE_MAX_FRAMES="$frames" \
+      GLCAVE_DUMP_MASTER="$work/master" LD_PRELOAD="$shim" timeout 120 "$@" 1000 \
+      >"$work/master.out" 2>"$work/master.err" ||
+      { cat "$work/master.err" >&2; fail "$name: the program under the shim failed"; }
+    wait "${pids[0]}" || { cat "$work/slave.err" >&2; fail "$name: the slave failed"; }
+    pids=()
+    line=$(grep '^slave ' "$work/slave.out") || fail "$name: the slave printed no summary"
+    [ "$(field "$line" frames)" -eq "$frames" ] ||
+      fail "$name: the slave replayed $(field "$line" frames) of $frames frames"
+    [ "$(ls "$work/master" | grep -c "^frame_.*\.png$")" -eq "$frames" ] ||
+      fail "$name: the master dumped too few frames"
+    [ "$(field "$line" failed)" -eq 0 ] || { cat "$work/slave.err" >&2; fail "$name: frames failed to replay"; }
+    "$glcave" compare "$work/master" "$work/slave" --max-diff 0 --ignore-alpha >"$work/compare.out" ||
+      { grep -v ' ok$' "$work/compare.out" | head -5; fail "$name: the slave's frames differ from the master's"; }
+    echo "$name: $(tail -1 "$work/compare.out")"
+    return 0
+  fi
+  [ "$join" = late ] || fail "$name: unknown JOIN '$join' (stream or late)"
+  env "${env_net[@]}" GLCAVE_EXPECT=0 GLCAVE_DUMP_MASTER="$work/master" LD_PRELOAD="$shim" \
+    timeout 120 "$@" 20000 >"$work/master.out" 2>"$work/master.err" &
+  local app_pid=$!
+  pids+=("$app_pid")
+  for _ in $(seq 300); do
+    [ -e "$work/master/frame_000010.png" ] && break
+    sleep 0.05
+  done
+  [ -e "$work/master/frame_000010.png" ] ||
+    { cat "$work/master.err" >&2; fail "$name: the master did not get to frame 10"; }
+  "$slave" --name late "${net[@]}" --dump "$work/slave" --frames 30 --timeout-ms 10000 \
+    >"$work/slave.out" 2>"$work/slave.err" ||
+    { cat "$work/slave.err" >&2; fail "$name: the late slave failed"; }
+  kill "$app_pid" 2>/dev/null || true
+  wait "$app_pid" 2>/dev/null || true
+  pids=()
+  grep -q 'joined the running session at frame' "$work/slave.err" ||
+    { cat "$work/slave.err" >&2; fail "$name: the slave did not join late"; }
+  line=$(grep '^slave ' "$work/slave.out") || fail "$name: the slave printed no summary"
+  [ "$(field "$line" failed)" -eq 0 ] || { cat "$work/slave.err" >&2; fail "$name: frames failed to replay"; }
+  mkdir -p "$work/want" "$work/got"
+  local n=0 f
+  for f in $(ls "$work/slave" | grep '^frame_.*\.png$' | sort); do
+    n=$((n + 1))
+    [ "$n" -le "$skip_first" ] && continue
+    [ -e "$work/master/$f" ] || fail "$name: the master has no $f"
+    ln -s "$work/master/$f" "$work/want/"
+    ln -s "$work/slave/$f" "$work/got/"
+  done
+  [ "$(ls "$work/got" | wc -l)" -ge 20 ] || fail "$name: the late slave dumped too few frames"
+  "$glcave" compare "$work/want" "$work/got" --max-diff 0 --ignore-alpha >"$work/compare.out" ||
+    { grep -v ' ok$' "$work/compare.out" | head -5; fail "$name: the late slave's frames differ from the master's"; }
+  grep -h 'joined the running session' "$work/slave.err"
+  echo "$name: $(tail -1 "$work/compare.out") (after the first $skip_first)"
+}
