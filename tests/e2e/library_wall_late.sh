@@ -29,17 +29,7 @@ frames=${7:-40}
 here=$(dirname "$0")
 source "$here/lib.sh"
 start_xvfb
-python3 - "$template" "$(run_group 77)" "$(run_port 47660)" >"$work/wall.json" <<'PY'
-import json, re, sys
-c = json.loads(re.sub(r"^\s*//.*$", "", open(sys.argv[1]).read(), flags=re.M))
-c["net"]["group"], c["net"]["port"] = sys.argv[2], int(sys.argv[3])
-c["world"] = {"origin": [0.2, 1.6, 0.3], "scale": 1}
-c["walls"] = [w for w in c["walls"] if w["name"] == "front"]
-c["walls"][0]["resolution"] = [256, 256]
-c["nodes"] = [{"name": "front-node", "walls": ["front"]}]
-c["tracker"] = {"source": "fixed", "position": [0.2, 1.6, 0.3]}
-json.dump(c, sys.stdout, indent=1)
-PY
+"$here/front_wall_config.py" "$template" "$(run_group 77)" "$(run_port 47660)" >"$work/wall.json"
 common=(--plugin-path "$plugins" --set dir="$scenes" --set probe=1 --set eye=0.7,1.6,1.3
         --set target=0.7,1.6,-1.5)
 "$glcave" run --config "$work/wall.json" --frames "$frames" --dump "$work/run" -- "$host" \
