@@ -130,10 +130,24 @@ TEST(ScreenTargets, TheJournalsReadBacksOfScaledTexturesAreResampled) {
 struct FakeGl {
   static inline std::vector<std::array<int, 4>> viewports, scissors, sizes;
   static inline std::vector<std::array<int, 8>> blits;
+  static inline std::vector<std::array<int, 10>> named_blits;  // read, draw, then the blit's
+  static inline std::vector<std::array<float, 5>> viewports_indexed;
+  static inline std::vector<std::array<int, 5>> scissors_indexed;
   static inline int bound_texture = 0, bound_renderbuffer = 0, sub_images = 0;
   static inline uint32_t made = 100, deleted = 0;
   static void viewport(int x, int y, int w, int h) { viewports.push_back({x, y, w, h}); }
   static void scissor(int x, int y, int w, int h) { scissors.push_back({x, y, w, h}); }
+  static void viewportIndexed(uint32_t i, float x, float y, float w, float h) {
+    viewports_indexed.push_back({float(i), x, y, w, h});
+  }
+  static void scissorIndexed(uint32_t i, int x, int y, int w, int h) {
+    scissors_indexed.push_back({int(i), x, y, w, h});
+  }
+  static void blitNamed(uint32_t r, uint32_t d, int a, int b, int c, int e, int f, int g, int h,
+                        int i, uint32_t, uint32_t) {
+    named_blits.push_back({int(r), int(d), a, b, c, e, f, g, h, i});
+  }
+  static void attachTex(uint32_t, uint32_t, uint32_t, int) {}
   static void bind(uint32_t, uint32_t) {}
   static void enable(uint32_t) {}
   static void getIntegerv(uint32_t pname, int* v) {
@@ -183,6 +197,12 @@ struct FakeGl {
         {"glCheckFramebufferStatus", reinterpret_cast<void*>(&status)},
         {"glReadBuffer", reinterpret_cast<void*>(&buffer)},
         {"glDrawBuffer", reinterpret_cast<void*>(&buffer)},
+        {"glViewportIndexedf", reinterpret_cast<void*>(&viewportIndexed)},
+        {"glScissorIndexed", reinterpret_cast<void*>(&scissorIndexed)},
+        {"glBlitNamedFramebuffer", reinterpret_cast<void*>(&blitNamed)},
+        {"glFramebufferTexture", reinterpret_cast<void*>(&attachTex)},
+        {"glNamedFramebufferTexture", reinterpret_cast<void*>(&attachTex)},
+        {"glNamedFramebufferRenderbuffer", reinterpret_cast<void*>(&attachRb)},
     };
     for (const auto& e : table)
       if (!std::strcmp(e.name, n)) return e.fn;
@@ -190,6 +210,7 @@ struct FakeGl {
   }
   FakeGl() {
     viewports.clear(), scissors.clear(), sizes.clear(), blits.clear();
+    named_blits.clear(), viewports_indexed.clear(), scissors_indexed.clear();
     bound_texture = bound_renderbuffer = sub_images = 0;
     deleted = 0;
   }
@@ -317,6 +338,142 @@ TEST(WallViewScreenTargets, AJournalsReadBackIsResampledOntoTheWallsImage) {
   EXPECT_EQ(FakeGl::sizes.back(), (std::array<int, 4>{0, 128, 128, 0}));
   EXPECT_EQ(FakeGl::sub_images, 2);
   EXPECT_EQ(p.view.offscreenRestored(), 1u);
+}
+
+using ViewportIndexedFn = void (*)(uint32_t, float, float, float, float);
+using ViewportIndexedvFn = void (*)(uint32_t, const float*);
+using ViewportArrayFn = void (*)(uint32_t, int, const float*);
+using ScissorIndexedFn = void (*)(uint32_t, int, int, int, int);
+using ScissorIndexedvFn = void (*)(uint32_t, const int*);
+using ScissorArrayFn = void (*)(uint32_t, int, const int*);
+using BlitNamedFn = void (*)(uint32_t, uint32_t, int, int, int, int, int, int, int, int, uint32_t,
+                             uint32_t);
+using AttachTexFn = void (*)(uint32_t, uint32_t, uint32_t, int);
+using NamedAttachTexFn = void (*)(uint32_t, uint32_t, uint32_t, int);
+using NamedAttachRbFn = void (*)(uint32_t, uint32_t, uint32_t, uint32_t);
+
+// A side-by-side wall's right eye (256 x 256 of 512 x 256) from a 128 x 128 master: the
+// window maps by 2 into x 256..512, a screen-sized framebuffer object by 2 from (0, 0), so the
+// two mappings are told apart.
+void rightEye(Pass& p) {
+  p.view.beginPass({}, cave::Eye::kLeft, 0);
+  p.view.beginPass({}, cave::Eye::kRight, 1);
+}
+
+TEST(WallViewScreenTargets, IndexedViewportsAndScissorsMapLikeGlViewportAndGlScissor) {
+  FakeGl gl;
+  Pass p(wall("side-by-side", 512, 256));
+  rightEye(p);
+  p.allocate();  // framebuffer object 7 of screen-sized images, bound
+  auto vi = p.fn<ViewportIndexedFn>("glViewportIndexedf");
+  auto viv = p.fn<ViewportIndexedvFn>("glViewportIndexedfv");
+  auto va = p.fn<ViewportArrayFn>("glViewportArrayv");
+  auto si = p.fn<ScissorIndexedFn>("glScissorIndexed");
+  auto siv = p.fn<ScissorIndexedvFn>("glScissorIndexedv");
+  auto sa = p.fn<ScissorArrayFn>("glScissorArrayv");
+  ASSERT_NE(reinterpret_cast<void*>(vi), reinterpret_cast<void*>(&FakeGl::viewportIndexed));
+  ASSERT_NE(reinterpret_cast<void*>(si), reinterpret_cast<void*>(&FakeGl::scissorIndexed));
+  using V = std::array<float, 5>;
+  using S = std::array<int, 5>;
+  // On the scaled framebuffer object: by its scale.
+  vi(1, 0, 0, 64, 64);
+  EXPECT_EQ(FakeGl::viewports_indexed.back(), (V{1, 0, 0, 128, 128}));
+  const float v2[4] = {10.5f, 10, 20, 20};
+  viv(2, v2);
+  EXPECT_EQ(FakeGl::viewports_indexed.back(), (V{2, 21, 20, 40, 40}));
+  const float v34[8] = {0, 0, 128, 64, 64, 64, 64, 64};
+  va(3, 2, v34);
+  ASSERT_GE(FakeGl::viewports_indexed.size(), 4u);
+  EXPECT_EQ(FakeGl::viewports_indexed[FakeGl::viewports_indexed.size() - 2],
+            (V{3, 0, 0, 256, 128}));
+  EXPECT_EQ(FakeGl::viewports_indexed.back(), (V{4, 128, 128, 128, 128}));
+  si(1, 10, 0, 64, 32);
+  EXPECT_EQ(FakeGl::scissors_indexed.back(), (S{1, 20, 0, 128, 64}));
+  const int s2[4] = {0, 0, 32, 32};
+  siv(2, s2);
+  EXPECT_EQ(FakeGl::scissors_indexed.back(), (S{2, 0, 0, 64, 64}));
+  const int s34[8] = {0, 0, 8, 8, 64, 0, 64, 128};
+  sa(3, 2, s34);
+  EXPECT_EQ(FakeGl::scissors_indexed.back(), (S{4, 128, 0, 128, 256}));
+  // On the window (the right eye's half): every index again, by the window's mapping; the
+  // scissors within the eye's half (the scissor test is off: the whole half).
+  FakeGl::viewports_indexed.clear(), FakeGl::scissors_indexed.clear();
+  p.fn<BindFn>("glBindFramebuffer")(kFb, 0);
+  ASSERT_EQ(FakeGl::viewports_indexed.size(), 4u);
+  EXPECT_EQ(FakeGl::viewports_indexed[0], (V{1, 256, 0, 128, 128}));
+  EXPECT_EQ(FakeGl::viewports_indexed[1], (V{2, 277, 20, 40, 40}));
+  ASSERT_EQ(FakeGl::scissors_indexed.size(), 4u);
+  EXPECT_EQ(FakeGl::scissors_indexed[0], (S{1, 256, 0, 256, 256}));
+  p.fn<void (*)(uint32_t)>("glEnable")(0x0C11);  // the program's scissor test: within the half
+  FakeGl::scissors_indexed.clear();
+  si(1, 10, 0, 64, 32);
+  ASSERT_EQ(FakeGl::scissors_indexed.size(), 4u);
+  EXPECT_EQ(FakeGl::scissors_indexed[0], (S{1, 276, 0, 128, 64}));
+  // On a framebuffer object of another image: the program's numbers.
+  FakeGl::bound_texture = 8;
+  p.fn<TexImageFn>("glTexImage2D")(kTex2D, 0, 0x8058, 64, 64, 0, 0x1908, 0x1401, nullptr);
+  p.fn<BindFn>("glBindFramebuffer")(kFb, 9);
+  p.fn<Attach2dFn>("glFramebufferTexture2D")(kFb, 0x8CE0, kTex2D, 8, 0);
+  FakeGl::viewports_indexed.clear();
+  vi(1, 0, 0, 64, 64);
+  EXPECT_EQ(FakeGl::viewports_indexed.back(), (V{1, 0, 0, 64, 64}));
+  // glViewport and glScissor set every index: no index is put back after them.
+  p.fn<RectFn>("glViewport")(0, 0, 32, 32);
+  p.fn<RectFn>("glScissor")(0, 0, 32, 32);
+  FakeGl::viewports_indexed.clear(), FakeGl::scissors_indexed.clear();
+  p.fn<BindFn>("glBindFramebuffer")(kFb, 7);
+  EXPECT_TRUE(FakeGl::viewports_indexed.empty());
+  EXPECT_TRUE(FakeGl::scissors_indexed.empty());
+  EXPECT_EQ(FakeGl::viewports.back(), (std::array<int, 4>{0, 0, 64, 64}));
+}
+
+// glBlitNamedFramebuffer names its framebuffers: each rectangle maps by its own one's mapping
+// whatever is bound; DSA attachments (glNamedFramebufferTexture / Renderbuffer) and
+// glFramebufferTexture make a framebuffer object screen-sized as the bound 2D calls do.
+TEST(WallViewScreenTargets, NamedBlitsAndDsaAttachmentsMapByTheirFramebuffers) {
+  FakeGl gl;
+  Pass p(wall("side-by-side", 512, 256));
+  rightEye(p);
+  p.allocate();  // texture 5, renderbuffer 6 (screen-sized), framebuffer object 7
+  p.fn<BindFn>("glBindFramebuffer")(kFb, 0);
+  auto blit = p.fn<BlitNamedFn>("glBlitNamedFramebuffer");
+  ASSERT_NE(reinterpret_cast<void*>(blit), reinterpret_cast<void*>(&FakeGl::blitNamed));
+  // The window's right half into the scaled image, then back mirrored.
+  blit(0, 7, 0, 0, 128, 128, 0, 0, 128, 128, 0x4000, 0x2600);
+  ASSERT_FALSE(FakeGl::named_blits.empty());
+  EXPECT_EQ(FakeGl::named_blits.back(),
+            (std::array<int, 10>{0, 7, 256, 0, 512, 256, 0, 0, 256, 256}));
+  blit(7, 0, 0, 0, 64, 64, 128, 0, 0, 128, 0x4000, 0x2600);
+  EXPECT_EQ(FakeGl::named_blits.back(),
+            (std::array<int, 10>{7, 0, 0, 0, 128, 128, 512, 0, 256, 256}));
+  // A framebuffer object of other images keeps the program's numbers.
+  blit(7, 30, 0, 0, 128, 128, 0, 0, 128, 128, 0x4000, 0x2600);
+  EXPECT_EQ(FakeGl::named_blits.back(),
+            (std::array<int, 10>{7, 30, 0, 0, 256, 256, 0, 0, 128, 128}));
+  // DSA attachments onto framebuffer object 11 while the window is bound: 11 is scaled.
+  p.fn<NamedAttachTexFn>("glNamedFramebufferTexture")(11, 0x8CE0, 5, 0);
+  p.fn<NamedAttachRbFn>("glNamedFramebufferRenderbuffer")(11, 0x821A, kRb, 6);
+  blit(11, 11, 0, 0, 64, 64, 64, 64, 128, 128, 0x4000, 0x2600);
+  EXPECT_EQ(FakeGl::named_blits.back(),
+            (std::array<int, 10>{11, 11, 0, 0, 128, 128, 128, 128, 256, 256}));
+  p.fn<BindFn>("glBindFramebuffer")(kFb, 11);
+  p.fn<RectFn>("glViewport")(0, 0, 128, 128);
+  EXPECT_EQ(FakeGl::viewports.back(), (std::array<int, 4>{0, 0, 256, 256}));
+  // Detaching the colour image by name while it is bound: a framebuffer object of the
+  // renderbuffer alone stays scaled; attaching an image of another size makes it the
+  // program's numbers, and the bound viewport follows at once.
+  p.fn<NamedAttachTexFn>("glNamedFramebufferTexture")(11, 0x8CE0, 0, 0);
+  EXPECT_EQ(FakeGl::viewports.back(), (std::array<int, 4>{0, 0, 256, 256}));
+  FakeGl::bound_texture = 8;
+  p.fn<TexImageFn>("glTexImage2D")(kTex2D, 0, 0x8058, 64, 64, 0, 0x1908, 0x1401, nullptr);
+  p.fn<NamedAttachTexFn>("glNamedFramebufferTexture")(11, 0x8CE1, 8, 0);
+  EXPECT_EQ(FakeGl::viewports.back(), (std::array<int, 4>{0, 0, 128, 128}));
+  // glFramebufferTexture (no 2D) on the bound draw framebuffer: scaled like the 2D call.
+  p.fn<BindFn>("glBindFramebuffer")(kDraw, 12);
+  p.fn<AttachTexFn>("glFramebufferTexture")(kDraw, 0x8CE0, 5, 0);
+  EXPECT_EQ(FakeGl::viewports.back(), (std::array<int, 4>{0, 0, 256, 256}));
+  p.fn<AttachTexFn>("glFramebufferTexture")(kDraw, 0x8CE0, 0, 0);  // detached: no image left
+  EXPECT_EQ(FakeGl::viewports.back(), (std::array<int, 4>{0, 0, 128, 128}));
 }
 
 TEST(WallViewScreenTargets, SideBySideEyesGetTheirHalfsSizeAndTheSwitchTurnsItOff) {

@@ -108,6 +108,29 @@ void iScissor(int x, int y, int w, int h) {
 void iBindFramebuffer(uint32_t target, uint32_t fb) {
   g_view->onBindFramebuffer(target, fb);
 }
+// Viewport arrays (GL 4.1, ARB_viewport_array): one index each, like glViewport / glScissor.
+void iViewportIndexedf(uint32_t index, float x, float y, float w, float h) {
+  g_view->onViewportIndexed(index, x, y, w, h);
+}
+void iViewportIndexedfv(uint32_t index, const float* v) {
+  if (v) g_view->onViewportIndexed(index, v[0], v[1], v[2], v[3]);
+}
+void iViewportArrayv(uint32_t first, int count, const float* v) {
+  for (int i = 0; v && i < count; ++i)
+    g_view->onViewportIndexed(first + static_cast<uint32_t>(i), v[4 * i], v[4 * i + 1],
+                              v[4 * i + 2], v[4 * i + 3]);
+}
+void iScissorIndexed(uint32_t index, int x, int y, int w, int h) {
+  g_view->onScissorIndexed(index, x, y, w, h);
+}
+void iScissorIndexedv(uint32_t index, const int* v) {
+  if (v) g_view->onScissorIndexed(index, v[0], v[1], v[2], v[3]);
+}
+void iScissorArrayv(uint32_t first, int count, const int* v) {
+  for (int i = 0; v && i < count; ++i)
+    g_view->onScissorIndexed(first + static_cast<uint32_t>(i), v[4 * i], v[4 * i + 1], v[4 * i + 2],
+                             v[4 * i + 3]);
+}
 void iEnable(uint32_t cap) {
   g_view->onEnable(cap, true);
 }
@@ -121,6 +144,11 @@ void iBlitFramebuffer(int sx0, int sy0, int sx1, int sy1, int dx0, int dy0, int 
                       uint32_t mask, uint32_t filter) {
   const int src[4] = {sx0, sy0, sx1, sy1}, dst[4] = {dx0, dy0, dx1, dy1};
   g_view->onBlit(src, dst, mask, filter);
+}
+void iBlitNamedFramebuffer(uint32_t read, uint32_t draw, int sx0, int sy0, int sx1, int sy1,
+                           int dx0, int dy0, int dx1, int dy1, uint32_t mask, uint32_t filter) {
+  const int src[4] = {sx0, sy0, sx1, sy1}, dst[4] = {dx0, dy0, dx1, dy1};
+  g_view->onBlitNamed(read, draw, src, dst, mask, filter);
 }
 
 void iUseProgram(uint32_t program) {
@@ -386,6 +414,16 @@ const Entry kIntercepted[] = {
     {"glUniformMatrix4fv", reinterpret_cast<void*>(iUniformMatrix4fv)},
     {"glProgramUniformMatrix4fv", reinterpret_cast<void*>(iProgramUniformMatrix4fv)},
 };
+// Intercepted only where the display has them (each forwards to another entry point).
+const Entry kInterceptedIfReal[] = {
+    {"glViewportIndexedf", reinterpret_cast<void*>(iViewportIndexedf)},
+    {"glViewportIndexedfv", reinterpret_cast<void*>(iViewportIndexedfv)},
+    {"glViewportArrayv", reinterpret_cast<void*>(iViewportArrayv)},
+    {"glScissorIndexed", reinterpret_cast<void*>(iScissorIndexed)},
+    {"glScissorIndexedv", reinterpret_cast<void*>(iScissorIndexedv)},
+    {"glScissorArrayv", reinterpret_cast<void*>(iScissorArrayv)},
+    {"glBlitNamedFramebuffer", reinterpret_cast<void*>(iBlitNamedFramebuffer)},
+};
 
 template <class F>
 F get(const std::function<void*(const char*)>& real, const char* name) {
@@ -441,6 +479,9 @@ WallView::WallView(WallViewConfig config, std::function<void*(const char*)> real
   disable_ = get<decltype(disable_)>(real_, "glDisable");
   color_mask_ = get<decltype(color_mask_)>(real_, "glColorMask");
   blit_ = get<decltype(blit_)>(real_, "glBlitFramebuffer");
+  blit_named_ = get<decltype(blit_named_)>(real_, "glBlitNamedFramebuffer");
+  viewport_indexed_ = get<decltype(viewport_indexed_)>(real_, "glViewportIndexedf");
+  scissor_indexed_ = get<decltype(scissor_indexed_)>(real_, "glScissorIndexed");
   use_program_ = get<decltype(use_program_)>(real_, "glUseProgram");
   link_program_ = get<decltype(link_program_)>(real_, "glLinkProgram");
   uniform_m4_ = get<decltype(uniform_m4_)>(real_, "glUniformMatrix4fv");
@@ -478,6 +519,14 @@ WallView::~WallView() {
 void* WallView::resolve(const char* name) {
   for (const auto& e : kIntercepted)
     if (std::strcmp(e.name, name) == 0) return e.fn;
+  for (const auto& e : kInterceptedIfReal) {
+    if (std::strcmp(e.name, name) != 0) continue;
+    const bool blit = e.fn == reinterpret_cast<void*>(iBlitNamedFramebuffer);
+    const bool scissor = std::strncmp(name, "glScissor", 9) == 0;
+    const bool has = blit ? blit_named_ != nullptr
+                          : (scissor ? scissor_indexed_ != nullptr : viewport_indexed_ != nullptr);
+    return has ? e.fn : real_(name);
+  }
   if (cfg_.scale_offscreen && get_integerv_)
     for (const auto& e : kScreenEntries)
       if (std::strcmp(e.name, name) == 0) return reals_[e.index] ? e.fn : nullptr;
@@ -501,8 +550,9 @@ void WallView::beginPass(const tracking::Pose& head, cave::Eye eye, int index) {
   eye_ = eye;
   pass_ = index;
   if (index == 0) {
-    frame_start_ = {tracker_,      draw_fb_,     read_fb_,        has_viewport_, has_scissor_,
-                    app_viewport_, app_scissor_, app_scissor_on_, app_mask_};
+    frame_start_ = {tracker_,     draw_fb_,       read_fb_,     has_viewport_,
+                    has_scissor_, app_viewport_,  app_scissor_, app_scissor_on_,
+                    app_mask_,    app_viewports_, app_scissors_};
   } else {
     // The second eye starts where the first did: the program's matrices, framebuffer
     // bindings, viewport, scissor and mask as they were when the frame began.
@@ -516,6 +566,8 @@ void WallView::beginPass(const tracking::Pose& head, cave::Eye eye, int index) {
     app_scissor_ = m.scissor;
     app_scissor_on_ = m.scissor_on;
     app_mask_ = m.color_mask;
+    app_viewports_ = m.viewports;
+    app_scissors_ = m.scissors;
     if (matrix_mode_ && load_matrixd_) {
       for (MatrixMode mm : {MatrixMode::kTexture, MatrixMode::kModelView}) {
         matrix_mode_(mm == MatrixMode::kTexture ? kTexture : kModelView);
@@ -601,6 +653,17 @@ bool WallView::split() const {
 
 void WallView::applyViewport() {
   if (!viewport_) return;
+  applyViewport0();
+  // The indices the program set one by one (glViewportIndexedf, glViewportArrayv) after its
+  // last glViewport, mapped as that one is.
+  if (viewport_indexed_)
+    for (const auto& [i, v] : app_viewports_) {
+      auto m = mapViewportF(v);
+      viewport_indexed_(i, m[0], m[1], m[2], m[3]);
+    }
+}
+
+void WallView::applyViewport0() {
   if (draw_fb_ != 0) {
     if (!has_viewport_) return;
     cave::Rect r = app_viewport_;
@@ -614,18 +677,46 @@ void WallView::applyViewport() {
   viewport_(r.x, r.y, r.width, r.height);
 }
 
+std::array<float, 4> WallView::mapViewportF(const std::array<float, 4>& v) const {
+  // As applyViewport0 maps an integer viewport, without rounding: by the scale of a framebuffer
+  // object of screen-sized images, onto the eye's area on the window, else unchanged.
+  double mw = 0, mh = 0;
+  cave::Rect to;
+  if (draw_fb_ != 0) {
+    auto sc = fbScale(draw_fb_);
+    if (!sc) return v;
+    mw = sc->master_w, mh = sc->master_h, to = {0, 0, sc->wall_w, sc->wall_h};
+  } else {
+    if (master_w_ <= 0 || master_h_ <= 0) return v;
+    mw = master_w_, mh = master_h_, to = area();
+  }
+  const double sx = to.width / mw, sy = to.height / mh;
+  return {static_cast<float>(to.x + v[0] * sx), static_cast<float>(to.y + v[1] * sy),
+          static_cast<float>(v[2] * sx), static_cast<float>(v[3] * sy)};
+}
+
+cave::Rect WallView::mapScissor(const cave::Rect& r) const {
+  // The program's scissor rectangle as applyScissor maps it (without the eye's half).
+  if (draw_fb_ != 0) {
+    if (auto sc = fbScale(draw_fb_)) return ScreenTargets::map(r, *sc);
+    return r;
+  }
+  return master_w_ <= 0 ? r : cave::mapViewport(r, master_w_, master_h_, area());
+}
+
 void WallView::applyScissor(bool set_enable) {
   if (!scissor_) return;
   if (draw_fb_ != 0 || !split()) {
     // The program's scissor: its rectangle (mapped on the window) and its enable.
     if (has_scissor_) {
-      cave::Rect r = (draw_fb_ != 0 || master_w_ <= 0)
-                         ? app_scissor_
-                         : cave::mapViewport(app_scissor_, master_w_, master_h_, area());
-      if (draw_fb_ != 0)
-        if (auto sc = fbScale(draw_fb_)) r = ScreenTargets::map(app_scissor_, *sc);
+      cave::Rect r = mapScissor(app_scissor_);
       scissor_(r.x, r.y, r.width, r.height);
     }
+    if (scissor_indexed_)  // indices set one by one after the last glScissor: mapped alike
+      for (const auto& [i, s] : app_scissors_) {
+        cave::Rect r = mapScissor(s);
+        scissor_indexed_(i, r.x, r.y, r.width, r.height);
+      }
     if (!set_enable) return;
     if (auto fn = app_scissor_on_ ? enable_ : disable_) fn(kScissorTest);
     return;
@@ -639,6 +730,18 @@ void WallView::applyScissor(bool set_enable) {
     r = {x0, y0, std::max(0, x1 - x0), std::max(0, y1 - y0)};
   }
   scissor_(r.x, r.y, r.width, r.height);
+  if (scissor_indexed_)  // each index the program set alone: its rectangle within the half
+    for (const auto& [i, s] : app_scissors_) {
+      cave::Rect ri = a;
+      if (app_scissor_on_) {
+        const cave::Rect m = cave::mapViewport(s, master_w_, master_h_, a);
+        int x0 = std::max(a.x, m.x), y0 = std::max(a.y, m.y);
+        int x1 = std::min(a.x + a.width, m.x + m.width),
+            y1 = std::min(a.y + a.height, m.y + m.height);
+        ri = {x0, y0, std::max(0, x1 - x0), std::max(0, y1 - y0)};
+      }
+      scissor_indexed_(i, ri.x, ri.y, ri.width, ri.height);
+    }
   if (enable_) enable_(kScissorTest);
 }
 
@@ -692,10 +795,12 @@ void WallView::onViewport(int x, int y, int w, int h, bool scissor) {
   if (scissor) {
     app_scissor_ = {x, y, w, h};
     has_scissor_ = true;
+    app_scissors_.clear();  // glScissor sets every index's
     applyScissor(false);
   } else {
     app_viewport_ = {x, y, w, h};
     has_viewport_ = true;
+    app_viewports_.clear();  // glViewport sets every index's
     if (draw_fb_ == 0) window_viewport_ = app_viewport_;
     // Framebuffer objects keep the program's numbers, but for screen-sized images' scale.
     if (draw_fb_ == 0 && master_w_ <= 0) {
@@ -704,6 +809,37 @@ void WallView::onViewport(int x, int y, int w, int h, bool scissor) {
     }
     applyViewport();
   }
+}
+
+void WallView::onViewportIndexed(uint32_t index, float x, float y, float w, float h) {
+  if (!viewport_indexed_) return;
+  if (index > 1024) {  // past any GL_MAX_VIEWPORTS: GL's error, unchanged
+    viewport_indexed_(index, x, y, w, h);
+    return;
+  }
+  if (index == 0) {  // index 0 is glViewport's: kept as the program's viewport too
+    app_viewport_ = {static_cast<int>(x), static_cast<int>(y), static_cast<int>(w),
+                     static_cast<int>(h)};
+    has_viewport_ = true;
+    if (draw_fb_ == 0) window_viewport_ = app_viewport_;
+  }
+  app_viewports_[index] = {x, y, w, h};
+  auto m = mapViewportF({x, y, w, h});
+  viewport_indexed_(index, m[0], m[1], m[2], m[3]);
+}
+
+void WallView::onScissorIndexed(uint32_t index, int x, int y, int w, int h) {
+  if (!scissor_indexed_) return;
+  if (index > 1024) {
+    scissor_indexed_(index, x, y, w, h);
+    return;
+  }
+  if (index == 0) {
+    app_scissor_ = {x, y, w, h};
+    has_scissor_ = true;
+  }
+  app_scissors_[index] = {x, y, w, h};
+  applyScissor(false);
 }
 
 std::optional<ScreenTargets::Scale> WallView::fbScale(uint32_t fb) const {
@@ -784,6 +920,21 @@ void WallView::onColorMask(bool r, bool g, bool b, bool a) {
 void WallView::onBlit(const int src[4], const int dst[4], uint32_t mask, uint32_t filter) {
   if (!blit_) return;
   int s[4] = {src[0], src[1], src[2], src[3]}, d[4] = {dst[0], dst[1], dst[2], dst[3]};
+  mapBlit(s, read_fb_, d, draw_fb_);
+  blit_(s[0], s[1], s[2], s[3], d[0], d[1], d[2], d[3], mask, filter);
+}
+
+void WallView::onBlitNamed(uint32_t read, uint32_t draw, const int src[4], const int dst[4],
+                           uint32_t mask, uint32_t filter) {
+  if (!blit_named_) return;
+  // The framebuffers are named, not bound: each rectangle maps by its own framebuffer's
+  // mapping, as glBlitFramebuffer's do by the bound ones'.
+  int s[4] = {src[0], src[1], src[2], src[3]}, d[4] = {dst[0], dst[1], dst[2], dst[3]};
+  mapBlit(s, read, d, draw);
+  blit_named_(read, draw, s[0], s[1], s[2], s[3], d[0], d[1], d[2], d[3], mask, filter);
+}
+
+void WallView::mapBlit(int s[4], uint32_t read, int d[4], uint32_t draw) const {
   // A rectangle on the window (framebuffer 0) maps like a viewport, into the eye's part of
   // the wall: the destination of a blit onto the window, and the source of a blit from it
   // (a program copying what it drew, to sample it in a later pass, must get the pixels the
@@ -803,9 +954,8 @@ void WallView::onBlit(const int src[4], const int dst[4], uint32_t mask, uint32_
     if (flip_x) std::swap(r[0], r[2]);
     if (flip_y) std::swap(r[1], r[3]);
   };
-  map(s, read_fb_);
-  map(d, draw_fb_);
-  blit_(s[0], s[1], s[2], s[3], d[0], d[1], d[2], d[3], mask, filter);
+  map(s, read);
+  map(d, draw);
 }
 
 ScreenTargets::Sizes WallView::screenSizes() const {

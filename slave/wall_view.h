@@ -124,6 +124,15 @@ class WallView {
   void onEnable(uint32_t cap, bool on);
   void onColorMask(bool r, bool g, bool b, bool a);
   void onBlit(const int src[4], const int dst[4], uint32_t mask, uint32_t filter);
+  // glBlitNamedFramebuffer: the rectangles map by the named framebuffers (0: the window).
+  void onBlitNamed(uint32_t read, uint32_t draw, const int src[4], const int dst[4], uint32_t mask,
+                   uint32_t filter);
+  // glViewportIndexedf(v)/glViewportArrayv and glScissorIndexed(v)/glScissorArrayv: each
+  // index is mapped as glViewport / glScissor is on the bound draw framebuffer (the window's
+  // eye area, a screen-sized framebuffer object's scale, else the program's numbers) and kept
+  // until the next glViewport / glScissor, which sets every index.
+  void onViewportIndexed(uint32_t index, float x, float y, float w, float h);
+  void onScissorIndexed(uint32_t index, int x, int y, int w, int h);
   // Screen-sized images (ScreenTargets): allocations, attachments, deletions, copies.
   // `texture` 0: the one bound to `target` (2D, 2D multisample); `rb` 0: the bound one.
   void onTexImage(uint32_t target, uint32_t texture, int level, int* w, int* h,
@@ -156,6 +165,11 @@ class WallView {
   // GL's viewport, scissor (rectangle and enable) and colour mask := what the program set,
   // as the wall and the current eye want it on the bound framebuffer.
   void applyViewport();
+  void applyViewport0();  // glViewport's (every index) only
+  std::array<float, 4> mapViewportF(const std::array<float, 4>& v) const;
+  cave::Rect mapScissor(const cave::Rect& r) const;
+  // A blit's source (on framebuffer `read`) and destination (on `draw`) rectangles mapped.
+  void mapBlit(int s[4], uint32_t read, int d[4], uint32_t draw) const;
   void applyScissor(bool set_enable);
   void applyColorMask();
   // The scale of the bound draw / read framebuffer object's screen-sized images (none for
@@ -211,6 +225,8 @@ class WallView {
     cave::Rect viewport, scissor;
     bool scissor_on = false;
     std::array<bool, 4> color_mask{true, true, true, true};
+    std::map<uint32_t, std::array<float, 4>> viewports;
+    std::map<uint32_t, cave::Rect> scissors;
   };
   Managed frame_start_;
   cave::Eye eye_ = cave::Eye::kCentre;  // of the current pass
@@ -224,6 +240,10 @@ class WallView {
   cave::Rect app_viewport_, app_scissor_;
   bool app_scissor_on_ = false;
   std::array<bool, 4> app_mask_{true, true, true, true};
+  // Viewport / scissor indices the program set one by one since its last glViewport /
+  // glScissor (its numbers).
+  std::map<uint32_t, std::array<float, 4>> app_viewports_;
+  std::map<uint32_t, cave::Rect> app_scissors_;
   glm::dmat4 wall_clip_{1.0};
   bool hidden_ = false;
   uint64_t frames_hidden_ = 0;
@@ -249,6 +269,10 @@ class WallView {
   void (*disable_)(uint32_t) = nullptr;
   void (*color_mask_)(uint8_t, uint8_t, uint8_t, uint8_t) = nullptr;
   void (*blit_)(int, int, int, int, int, int, int, int, uint32_t, uint32_t) = nullptr;
+  void (*blit_named_)(uint32_t, uint32_t, int, int, int, int, int, int, int, int, uint32_t,
+                      uint32_t) = nullptr;
+  void (*viewport_indexed_)(uint32_t, float, float, float, float) = nullptr;
+  void (*scissor_indexed_)(uint32_t, int, int, int, int) = nullptr;
   void (*use_program_)(uint32_t) = nullptr;
   void (*link_program_)(uint32_t) = nullptr;
   void (*uniform_m4_)(int, int, uint8_t, const float*) = nullptr;
