@@ -137,3 +137,9 @@ add_executable(copy_image copy_image.cpp)
 target_link_libraries(copy_image PRIVATE PkgConfig::APPS_GL)
 add_executable(query_buffer query_buffer.cpp)
 target_link_libraries(query_buffer PRIVATE PkgConfig::APPS_GL)
+
+# A window-sized offscreen image drawn once and shown every frame (screen_once), on a wall
+# larger than the master's frame that joins late (tests/e2e/screen_late.sh): the late wall's
+# image comes from the journal's read-back, resampled onto the wall's size.
+add_executable(screen_once screen_once.cpp)
+target_link_libraries(screen_once PRIVATE PkgConfig::APPS_GL)

@@ -188,6 +188,13 @@ add_test(NAME e2e.library_wall_late
                  $<TARGET_FILE:glcave-host> ${CMAKE_BINARY_DIR}/tests/plugins ${CMAKE_SOURCE_DIR}/scripts/scenes
                  ${CMAKE_SOURCE_DIR}/configs/demo-4wall.json)
 set_tests_properties(e2e.library_wall_late PROPERTIES LABELS "e2e" TIMEOUT 120 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
+# A screen-sized image drawn once (tests/apps/screen_once) on a late wall larger than the
+# master's frame: the journal's read-back resampled onto it, against the early wall's frames.
+add_test(NAME e2e.screen_late
+         COMMAND ${CMAKE_SOURCE_DIR}/tests/e2e/screen_late.sh $<TARGET_FILE:glcave>
+                 $<TARGET_FILE:glcave-slave> $<TARGET_FILE:screen_once>
+                 ${CMAKE_SOURCE_DIR}/configs/demo-4wall.json)
+set_tests_properties(e2e.screen_late PROPERTIES LABELS "e2e" TIMEOUT 60 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
 # A cluster's console (glcave console, not glcave run) pauses, recentres, switches stereo and
 # restarts walls through Control datagrams on the stream's group.
 add_test(NAME e2e.console_cluster_controls
