@@ -395,6 +395,9 @@ TEST(WallViewScreenTargets, IndexedViewportsAndScissorsMapLikeGlViewportAndGlSci
   const int s34[8] = {0, 0, 8, 8, 64, 0, 64, 128};
   sa(3, 2, s34);
   EXPECT_EQ(FakeGl::scissors_indexed.back(), (S{4, 128, 0, 128, 256}));
+  // Past GL_MAX_VIEWPORTS (16 when GL does not say): GL's error, passed on as it is, not kept.
+  vi(20, 0, 0, 64, 64);
+  EXPECT_EQ(FakeGl::viewports_indexed.back(), (V{20, 0, 0, 64, 64}));
   // On the window (the right eye's half): every index again, by the window's mapping; the
   // scissors within the eye's half (the scissor test is off: the whole half).
   FakeGl::viewports_indexed.clear(), FakeGl::scissors_indexed.clear();

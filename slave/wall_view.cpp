@@ -813,7 +813,7 @@ void WallView::onViewport(int x, int y, int w, int h, bool scissor) {
 
 void WallView::onViewportIndexed(uint32_t index, float x, float y, float w, float h) {
   if (!viewport_indexed_) return;
-  if (index > 1024) {  // past any GL_MAX_VIEWPORTS: GL's error, unchanged
+  if (index >= maxViewports()) {  // GL's error, unchanged and not kept
     viewport_indexed_(index, x, y, w, h);
     return;
   }
@@ -828,9 +828,19 @@ void WallView::onViewportIndexed(uint32_t index, float x, float y, float w, floa
   viewport_indexed_(index, m[0], m[1], m[2], m[3]);
 }
 
+uint32_t WallView::maxViewports() {
+  if (max_viewports_ == 0) {
+    constexpr uint32_t kMaxViewports = 0x825B;
+    int n = 0;
+    if (get_integerv_) get_integerv_(kMaxViewports, &n);
+    max_viewports_ = n > 0 ? static_cast<uint32_t>(std::min(n, 1024)) : 16;  // 16: GL's minimum
+  }
+  return max_viewports_;
+}
+
 void WallView::onScissorIndexed(uint32_t index, int x, int y, int w, int h) {
   if (!scissor_indexed_) return;
-  if (index > 1024) {
+  if (index >= maxViewports()) {
     scissor_indexed_(index, x, y, w, h);
     return;
   }

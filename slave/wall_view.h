@@ -168,6 +168,7 @@ class WallView {
   void applyViewport0();  // glViewport's (every index) only
   std::array<float, 4> mapViewportF(const std::array<float, 4>& v) const;
   cave::Rect mapScissor(const cave::Rect& r) const;
+  uint32_t maxViewports();  // GL_MAX_VIEWPORTS, asked once (16 when GL does not say)
   // A blit's source (on framebuffer `read`) and destination (on `draw`) rectangles mapped.
   void mapBlit(int s[4], uint32_t read, int d[4], uint32_t draw) const;
   void applyScissor(bool set_enable);
@@ -244,6 +245,7 @@ class WallView {
   // glScissor (its numbers).
   std::map<uint32_t, std::array<float, 4>> app_viewports_;
   std::map<uint32_t, cave::Rect> app_scissors_;
+  uint32_t max_viewports_ = 0;
   glm::dmat4 wall_clip_{1.0};
   bool hidden_ = false;
   uint64_t frames_hidden_ = 0;
