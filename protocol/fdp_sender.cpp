@@ -41,6 +41,7 @@ Header Sender::header(Type t, uint32_t dest) {
 }
 
 void Sender::event(Event::Kind k, std::string name, std::string text) {
+  if (k == Event::Kind::kMemberDead) ++stats_.members_dead;
   events_.push_back(Event{k, std::move(name), std::move(text), {}, 0});
 }
 

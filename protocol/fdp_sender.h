@@ -66,6 +66,7 @@ struct SenderStats {
   uint64_t drops_spared = 0;        // dropMember calls refused: the member was still heard
   uint64_t readmitted = 0;          // dropped members back in the window (their ACKs resumed)
   uint64_t heartbeats = 0;
+  uint64_t members_dead = 0;  // receivers declared dead (silent, stalled, dropped, replaced)
   Micros srtt = 0;            // smoothed round trip to the receivers (0 = no sample yet)
   Micros repair_holdoff = 0;  // current hold-off for repeated NACKs of a repaired seq
 };

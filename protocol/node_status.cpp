@@ -17,11 +17,11 @@ bool printable(const std::string& s) {
   return std::all_of(s.begin(), s.end(), [](char c) { return c >= 0x20 && c < 0x7f; });
 }
 
-void writeOrigin(ByteWriter& w, Type type, const Origin& o) {
+void writeOrigin(ByteWriter& w, Type type, const Origin& o, uint16_t flags = 0) {
   w.u32(kMagic);
   w.u8(kVersion);
   w.u8(static_cast<uint8_t>(type));
-  w.u16(0);  // flags, none defined in version 1
+  w.u16(flags);
   w.str16(o.node.substr(0, kMaxName));
   w.str16(o.wall.substr(0, kMaxName));
   w.u32(o.boot);
@@ -50,7 +50,32 @@ float finite(ByteReader& r, const char* what) {
   return f;
 }
 
-Status readStatus(ByteReader& r, Origin o) {
+SenderFigures readSender(ByteReader& r) {
+  size_t at = r.pos();
+  if (r.remaining() < kSenderBytes)
+    throw Bad{at, "sender figures of " + std::to_string(r.remaining()) + " bytes (need " +
+                      std::to_string(kSenderBytes) + ")"};
+  SenderFigures f;
+  f.retransmits = r.u64();
+  f.unicast_repairs = r.u64();
+  f.nacks_received = r.u64();
+  f.nacked_seqs = r.u64();
+  f.members_dead = r.u64();
+  f.window_stalls = r.u64();
+  f.bytes_sent = r.u64();
+  f.datagrams_sent = r.u64();
+  size_t rat = r.pos();
+  f.receivers = r.u16();
+  f.reserved = r.u16();
+  f.srtt_us = r.u32();
+  if (f.unicast_repairs > f.retransmits)
+    throw Bad{at + 8, "sender figures: " + std::to_string(f.unicast_repairs) +
+                          " unicast repairs of " + std::to_string(f.retransmits) + " retransmits"};
+  if (f.reserved != 0) throw Bad{rat + 2, "sender figures: reserved field is not 0"};
+  return f;
+}
+
+Status readStatus(ByteReader& r, Origin o, uint16_t flags) {
   Status s;
   s.origin = std::move(o);
   size_t at = r.pos();
@@ -95,6 +120,7 @@ Status readStatus(ByteReader& r, Origin o) {
   auto b = r.bytes(len);
   if (!r.ok()) throw Bad{at, "error text runs past the end"};
   s.last_error.assign(b.begin(), b.end());
+  if (flags & kFlagSender) s.sender = readSender(r);
   if (r.remaining() == 0) return s;  // no tracked bodies
   at = r.pos();
   uint8_t t = r.u8();
@@ -170,7 +196,7 @@ const char* stateName(State s) {
 std::vector<uint8_t> encode(const Status& s) {
   std::vector<uint8_t> out;
   ByteWriter w(out);
-  writeOrigin(w, Type::kStatus, s.origin);
+  writeOrigin(w, Type::kStatus, s.origin, s.sender ? kFlagSender : 0);
   w.u8(static_cast<uint8_t>(s.state));
   w.u8(s.eye);
   w.u16(s.interval_ms);
@@ -197,6 +223,20 @@ std::vector<uint8_t> encode(const Status& s) {
     w.i64(s.swaps[k].wall_clock_us);
   }
   w.str16(std::string_view(s.last_error).substr(0, kMaxError));
+  if (s.sender) {
+    const SenderFigures& f = *s.sender;
+    w.u64(f.retransmits);
+    w.u64(std::min(f.unicast_repairs, f.retransmits));
+    w.u64(f.nacks_received);
+    w.u64(f.nacked_seqs);
+    w.u64(f.members_dead);
+    w.u64(f.window_stalls);
+    w.u64(f.bytes_sent);
+    w.u64(f.datagrams_sent);
+    w.u16(f.receivers);
+    w.u16(0);
+    w.u32(f.srtt_us);
+  }
   if (!s.tracked.empty()) {
     size_t t = std::min(s.tracked.size(), kMaxTracked);
     w.u8(static_cast<uint8_t>(t));
@@ -237,8 +277,12 @@ std::optional<Message> decode(std::span<const uint8_t> datagram, std::string* er
       throw Bad{4, "version " + std::to_string(version) + " (this build reads " +
                        std::to_string(kVersion) + ")"};
     uint8_t type = r.u8();
-    r.u16();  // flags: none defined; ignored so version 1 readers accept them
+    // Flags: bit 0 (kFlagSender) is the only one defined; the others are ignored, as version
+    // 1 readers always did.
+    uint16_t flags = r.u16();
     if (!r.ok()) throw Bad{5, "truncated header"};
+    if ((flags & kFlagSender) && type != static_cast<uint8_t>(Type::kStatus))
+      throw Bad{6, "sender figures flag on a message that is not a status"};
     Origin o;
     o.node = name(r, "node", false);
     o.wall = name(r, "wall", true);
@@ -247,7 +291,7 @@ std::optional<Message> decode(std::span<const uint8_t> datagram, std::string* er
     if (!r.ok()) throw Bad{r.failedAt(), "truncated header"};
     Message m;
     if (type == static_cast<uint8_t>(Type::kStatus))
-      m.status = readStatus(r, std::move(o));
+      m.status = readStatus(r, std::move(o), flags);
     else if (type == static_cast<uint8_t>(Type::kThumbPart))
       m.thumb = readThumb(r, std::move(o));
     else

@@ -26,6 +26,11 @@ inline constexpr size_t kMaxThumbPart = 1200;  // pixel bytes per ThumbPart (fit
 inline constexpr size_t kMaxThumbParts = 64;
 inline constexpr size_t kMaxDatagram = 1400;  // every encoded message fits one of these
 
+// Header flags (version 1 readers before them ignored the flags field): bit 0 says a
+// Status carries a SenderFigures section after its error text.
+inline constexpr uint16_t kFlagSender = 1;
+inline constexpr size_t kSenderBytes = 72;  // the section's fixed size on the wire
+
 enum class Type : uint8_t { kStatus = 1, kThumbPart = 2 };
 enum class State : uint8_t { kStarting = 0, kWaiting = 1, kRunning = 2, kEnded = 3, kFailed = 4 };
 const char* stateName(State s);
@@ -55,6 +60,25 @@ struct TrackedBody {
 };
 inline constexpr size_t kMaxTracked = 8;
 
+// The FDP sender's own counters (fdp::SenderStats and its socket's), reported by the master
+// (the shim) about once a second: what the console cannot hear on the group now that repairs
+// asked by one receiver go to it alone and NACKs to the sender alone (docs/protocol.md).
+struct SenderFigures {
+  uint64_t retransmits = 0;      // repairs sent, to one receiver or the group
+  uint64_t unicast_repairs = 0;  // of which to the one receiver that asked (<= retransmits)
+  uint64_t nacks_received = 0;   // NACK datagrams the receivers sent
+  uint64_t nacked_seqs = 0;      // sequence numbers they asked for
+  uint64_t members_dead = 0;     // receivers declared dead (silent, stalled or dropped)
+  uint64_t window_stalls = 0;    // polls that had data but no credit
+  uint64_t bytes_sent = 0;       // every datagram's bytes on the wire (first sends and repairs)
+  uint64_t datagrams_sent = 0;   // every datagram on the wire
+  uint16_t receivers = 0;        // live receivers now
+  uint16_t reserved = 0;         // 0 on the wire
+  uint32_t srtt_us = 0;          // smoothed round trip to the receivers (0: no sample yet)
+  uint64_t groupRepairs() const { return retransmits - unicast_repairs; }
+  friend bool operator==(const SenderFigures&, const SenderFigures&) = default;
+};
+
 struct Status {
   Origin origin;
   State state = State::kStarting;
@@ -83,6 +107,8 @@ struct Status {
   std::string last_error;  // 0..kMaxError bytes, UTF-8 not checked (shown as text)
   // The hands (0..kMaxTracked); on the wire only when there is one.
   std::vector<TrackedBody> tracked;
+  // The master's sender figures (header flag kFlagSender); slaves send none.
+  std::optional<SenderFigures> sender;
   friend bool operator==(const Status&, const Status&) = default;
 };
 

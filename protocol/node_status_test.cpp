@@ -63,6 +63,7 @@ TEST(NodeStatus, LargestStatusFitsOneDatagram) {
   s.last_error.assign(kMaxError, 'e');
   s.swaps.assign(kMaxSwaps, {1, 2});
   s.tracked.assign(kMaxTracked, {3, {1, 2, 3}, {0, 0, 0, 1}});
+  s.sender = SenderFigures{};
   auto b = encode(s);
   EXPECT_LE(b.size(), kMaxDatagram);
   std::string err;
@@ -87,6 +88,85 @@ TEST(NodeStatus, EveryTruncationIsRefusedWithAnOffset) {
     EXPECT_FALSE(decode(std::span(b.data(), n), &err)) << n;
     EXPECT_EQ(err.rfind("node status: byte ", 0), 0u) << err;
   }
+}
+
+Status masterSample() {
+  Status s = sample();
+  s.origin = {"master", "", 0x5e55, 3};
+  s.sender = SenderFigures{120, 100, 40, 130, 1, 7, 5'000'000, 4000, 3, 0, 250};
+  return s;
+}
+
+TEST(NodeStatus, SenderFiguresRoundTripBehindTheirFlag) {
+  Status m = masterSample();
+  auto b = encode(m);
+  auto plain = encode(sample());
+  EXPECT_EQ(b[6], kFlagSender);
+  EXPECT_EQ(plain[6], 0);  // a slave's report is as before
+  std::string err;
+  auto d = decode(b, &err);
+  ASSERT_TRUE(d && d->status) << err;
+  EXPECT_EQ(*d->status, m);
+  ASSERT_TRUE(d->status->sender);
+  EXPECT_EQ(d->status->sender->groupRepairs(), 20u);
+  // With hands after the section too.
+  m.tracked = {{1, {0.1f, 0.2f, 0.3f}, {0, 0, 0, 1}}};
+  d = decode(encode(m), &err);
+  ASSERT_TRUE(d && d->status) << err;
+  EXPECT_EQ(*d->status, m);
+  // A slave's report decodes with no sender figures.
+  d = decode(plain, &err);
+  ASSERT_TRUE(d && d->status) << err;
+  EXPECT_FALSE(d->status->sender);
+}
+
+TEST(NodeStatus, TruncatedOrCorruptSenderFiguresAreRefused) {
+  Status m = masterSample();
+  auto b = encode(m);
+  Status plain = m;
+  plain.sender.reset();
+  const size_t section = encode(plain).size();  // where the figures start
+  ASSERT_EQ(b.size(), section + kSenderBytes);
+  for (size_t n = 0; n < b.size(); ++n) {
+    std::string err;
+    EXPECT_FALSE(decode(std::span(b.data(), n), &err)) << n;
+    EXPECT_EQ(err.rfind("node status: byte ", 0), 0u) << err;
+    if (n < section) continue;
+    EXPECT_NE(err.find("sender figures of " + std::to_string(n - section) + " bytes (need 72)"),
+              std::string::npos)
+        << err;
+  }
+  std::string err;
+  // More unicast repairs than retransmits (the encoder never writes it).
+  auto bad = b;
+  bad[section + 8] = 0xff;  // unicast_repairs' low byte: 255 > 120
+  EXPECT_FALSE(decode(bad, &err));
+  EXPECT_NE(err.find("255 unicast repairs of 120 retransmits"), std::string::npos) << err;
+  bad = b;
+  bad[section + 66] = 1;  // reserved
+  EXPECT_FALSE(decode(bad, &err));
+  EXPECT_NE(err.find("reserved field is not 0"), std::string::npos) << err;
+  EXPECT_EQ(err.rfind("node status: byte " + std::to_string(section + 66) + ":", 0), 0u) << err;
+  // The flag without the section, and the section without its flag (as a reader that does
+  // not know the flag sees it: the figures' first byte read as a hand count).
+  bad = encode(plain);
+  bad[6] = kFlagSender;
+  EXPECT_FALSE(decode(bad, &err));
+  EXPECT_NE(err.find("sender figures of 0 bytes"), std::string::npos) << err;
+  bad = b;
+  bad[6] = 0;
+  EXPECT_FALSE(decode(bad, &err));
+  EXPECT_NE(err.find("tracked bodies"), std::string::npos) << err;
+  // Only a Status may carry them.
+  auto part = splitThumbnail(m.origin, 1, 1, 2, 2, std::vector<uint8_t>(12, 7)).at(0);
+  auto t = encode(part);
+  t[6] = kFlagSender;
+  EXPECT_FALSE(decode(t, &err));
+  EXPECT_NE(err.find("not a status"), std::string::npos) << err;
+  // Flags this build does not know are still ignored.
+  bad = b;
+  bad[7] = 0x80;
+  EXPECT_TRUE(decode(bad, &err)) << err;
 }
 
 TEST(NodeStatus, TrackedBodiesRoundTripAndAreRefusedWhenBad) {

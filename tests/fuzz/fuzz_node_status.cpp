@@ -1,5 +1,5 @@
 // libFuzzer target for node status datagrams (protocol/node_status.h): decode() on the
-// input; whatever decodes must encode back to the same bytes (the flags field aside) and
+// input; whatever decodes must encode back to the same bytes (undefined flags aside) and
 // thumbnail parts go through a ThumbAssembler. Seed corpus: tests/fuzz/corpus/node_status/
 // (written by this file built with -DGLCAVE_WRITE_CORPUS, see main() at the end).
 #include <cstdint>
@@ -24,7 +24,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   }
   std::vector<uint8_t> again = m->status ? encode(*m->status) : encode(*m->thumb);
   std::vector<uint8_t> expect(in.begin(), in.end());
-  expect[6] = expect[7] = 0;
+  expect[6] &= static_cast<uint8_t>(kFlagSender);  // the only flag defined (a Status's)
+  expect[7] = 0;
   if (again != expect) {
     std::fprintf(stderr, "fuzz_node_status: re-encoding differs from the input\n");
     std::abort();
@@ -60,6 +61,10 @@ int main(int argc, char** argv) {
   s.last_error.clear();
   s.origin.wall.clear();
   write("status_minimal", encode(s));
+  s.origin.node = "master";
+  s.sender = SenderFigures{120, 100, 40, 130, 1, 7, 5000000, 4000, 3, 0, 250};
+  write("status_master", encode(s));
+  s.sender.reset();
   std::vector<uint8_t> rgb(20 * 30 * 3, 0x80);
   auto parts = splitThumbnail(s.origin, 1, 101, 20, 30, rgb);
   for (size_t k = 0; k < parts.size(); ++k) write("thumb_" + std::to_string(k), encode(parts[k]));
