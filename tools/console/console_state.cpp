@@ -30,6 +30,19 @@ ConsoleState::ConsoleState(int liveness_ms, std::vector<std::string> expected, s
 
 void ConsoleState::onStatus(const status::Status& s, int64_t now_ms) {
   NodeEntry& e = nodes_[s.origin.node];
+  if (s.sender) {  // the master's own report: kept beside the stream's figures
+    if (e.reported && e.reported->origin.boot == s.origin.boot &&
+        static_cast<int32_t>(s.origin.seq - e.reported->origin.seq) <= 0)
+      return;
+    if (!e.host_state.empty() && s.origin.boot != e.host_boot) {
+      e.host_state.clear();
+      e.host_note.clear();
+    }
+    e.reported = s;
+    e.reported_ms = now_ms;
+    ++e.reports;
+    return;
+  }
   if (e.last && e.boot != s.origin.boot) {
     ++e.restarts;
     e.thumbs = {};
@@ -75,10 +88,21 @@ void ConsoleState::onStreamStatus(const status::Status& s, int64_t now_ms) {
   onStatus(s, now_ms);
 }
 
+const status::Status* ConsoleState::shown(const NodeEntry& e, int64_t now_ms,
+                                          int64_t* seen_ms) const {
+  bool fresh = e.reported && now_ms - e.reported_ms <= liveness_ms_;
+  if (fresh || (e.reported && !e.last)) {
+    *seen_ms = e.reported_ms;
+    return &*e.reported;
+  }
+  *seen_ms = e.last_seen_ms;
+  return e.last ? &*e.last : nullptr;
+}
+
 std::optional<status::Status> ConsoleState::latestWallReport(int64_t now_ms) const {
   const status::Status* best = nullptr;
   for (const auto& [name, e] : nodes_) {
-    if (e.from_stream || !e.last || e.last->last_frame == 0 || !alive(name, now_ms)) continue;
+    if (e.master() || !e.last || e.last->last_frame == 0 || !alive(name, now_ms)) continue;
     if (!best || e.last->last_frame > best->last_frame) best = &*e.last;
   }
   if (!best) return std::nullopt;
@@ -87,7 +111,7 @@ std::optional<status::Status> ConsoleState::latestWallReport(int64_t now_ms) con
 
 std::optional<uint32_t> ConsoleState::liveBoot(const std::string& node, int64_t now_ms) const {
   auto it = nodes_.find(node);
-  if (it == nodes_.end() || it->second.from_stream || !it->second.last || !alive(node, now_ms))
+  if (it == nodes_.end() || it->second.master() || !it->second.last || !alive(node, now_ms))
     return std::nullopt;
   return it->second.boot;
 }
@@ -99,10 +123,12 @@ void ConsoleState::onBadDatagram(const std::string& error) {
 
 bool ConsoleState::alive(const std::string& node, int64_t now_ms) const {
   auto it = nodes_.find(node);
-  if (it == nodes_.end() || !it->second.last || !it->second.host_state.empty()) return false;
-  auto st = it->second.last->state;
-  if (st == status::State::kEnded || st == status::State::kFailed) return false;
-  return now_ms - it->second.last_seen_ms <= liveness_ms_;
+  if (it == nodes_.end() || !it->second.host_state.empty()) return false;
+  int64_t seen = 0;
+  const status::Status* s = shown(it->second, now_ms, &seen);
+  if (!s) return false;
+  if (s->state == status::State::kEnded || s->state == status::State::kFailed) return false;
+  return now_ms - seen <= liveness_ms_;
 }
 
 void ConsoleState::mergeSwaps(const std::string& node, const std::vector<status::Swap>& swaps,
@@ -117,7 +143,7 @@ void ConsoleState::mergeSwaps(const std::string& node, const std::vector<status:
   // few seconds are dropped, complete or not.
   std::vector<std::string> live;
   for (auto& [n, e] : nodes_)
-    if (alive(n, now_ms) && !e.from_stream) live.push_back(n);
+    if (alive(n, now_ms) && !e.master()) live.push_back(n);
   for (auto it = swaps_.begin(); it != swaps_.end();) {
     bool complete = live.size() >= 2 && std::all_of(live.begin(), live.end(), [&](auto& n) {
                       return it->second.count(n) > 0;
@@ -159,11 +185,11 @@ std::map<std::string, double> ConsoleState::frameLags(int64_t now_ms) const {
   // The master's row (from the stream) takes no part: its times are when the console read
   // its Readys, not its swaps.
   for (auto& [n, e] : nodes_)
-    if (e.last && alive(n, now_ms) && !e.from_stream) ref = std::max(ref, e.last->last_swap_us);
+    if (e.last && alive(n, now_ms) && !e.master()) ref = std::max(ref, e.last->last_swap_us);
   std::map<std::string, double> est;
   double lead = 0;
   for (auto& [n, e] : nodes_) {
-    if (!e.last || !alive(n, now_ms) || e.last->last_swap_us == 0 || e.from_stream) continue;
+    if (!e.last || !alive(n, now_ms) || e.last->last_swap_us == 0 || e.master()) continue;
     double f = static_cast<double>(e.last->last_frame) +
                e.last->fps * static_cast<double>(ref - e.last->last_swap_us) / 1e6;
     est[n] = f;
@@ -175,8 +201,11 @@ std::map<std::string, double> ConsoleState::frameLags(int64_t now_ms) const {
 
 json ConsoleState::nodesJson(int64_t now_ms) const {
   uint64_t lead = 0;
-  for (auto& [n, e] : nodes_)
-    if (e.last && alive(n, now_ms)) lead = std::max(lead, e.last->last_frame);
+  for (auto& [n, e] : nodes_) {
+    int64_t seen = 0;
+    const status::Status* s = shown(e, now_ms, &seen);
+    if (s && alive(n, now_ms)) lead = std::max(lead, s->last_frame);
+  }
   auto lags = frameLags(now_ms);
   json arr = json::array();
   for (auto& [n, e] : nodes_) {
@@ -184,23 +213,27 @@ json ConsoleState::nodesJson(int64_t now_ms) const {
     o["node"] = n;
     o["reports"] = e.reports;
     o["restarts"] = e.restarts;
-    if (e.last) o["boot"] = e.boot;
-    o["source"] = e.from_stream ? "stream" : "status";
+    int64_t seen_ms = 0;
+    const status::Status* shown_s = shown(e, now_ms, &seen_ms);
+    if (shown_s) o["boot"] = shown_s->origin.boot;
+    o["source"] = e.master() ? "stream" : "status";
+    if (e.master())  // whose sender figures the row shows: the master's own, or the group's
+      o["figures"] = shown_s && shown_s->sender ? "reported" : "sniffed";
     if (!e.host_state.empty()) o["host_note"] = e.host_note;
-    if (!e.last) {
+    if (!shown_s) {
       o["state"] = e.host_state.empty() ? "not reporting" : e.host_state;
       o["alive"] = false;
       arr.push_back(o);
       continue;
     }
-    const status::Status& s = *e.last;
+    const status::Status& s = *shown_s;
     bool live = alive(n, now_ms);
     o["alive"] = live;
     o["state"] = !e.host_state.empty() ? e.host_state
                  : live || s.state == status::State::kEnded || s.state == status::State::kFailed
                      ? status::stateName(s.state)
                      : "silent";
-    o["silent_ms"] = now_ms - e.last_seen_ms;
+    o["silent_ms"] = now_ms - seen_ms;
     o["wall"] = s.origin.wall;
     o["eye"] = s.eye == 1 ? "left" : s.eye == 2 ? "right" : "centre";
     o["pid"] = s.pid;
@@ -215,6 +248,24 @@ json ConsoleState::nodesJson(int64_t now_ms) const {
     o["nacks_sent"] = s.nacks_sent;
     o["repairs"] = s.repairs;
     o["lost"] = s.lost;
+    if (s.sender) {
+      // The master's NACKs column: those it received; repairs: those it sent (each a
+      // retransmitted datagram, to one receiver or the group).
+      const status::SenderFigures& f = *s.sender;
+      o["nacks_sent"] = f.nacks_received;
+      o["repairs"] = f.retransmits;
+      o["sender"] = {{"retransmits", f.retransmits},
+                     {"unicast_repairs", f.unicast_repairs},
+                     {"group_repairs", f.groupRepairs()},
+                     {"nacks_received", f.nacks_received},
+                     {"nacked_seqs", f.nacked_seqs},
+                     {"members_dead", f.members_dead},
+                     {"window_stalls", f.window_stalls},
+                     {"bytes_sent", f.bytes_sent},
+                     {"datagrams_sent", f.datagrams_sent},
+                     {"receivers", f.receivers},
+                     {"srtt_ms", static_cast<double>(f.srtt_us) / 1000.0}};
+    }
     o["barrier_wait_ms"] = s.barrier_wait_ms;
     o["barrier_max_ms"] = s.barrier_max_ms;
     o["head"] = {{"position", s.head_position}, {"orientation", s.head_orientation}};
@@ -243,9 +294,11 @@ json ConsoleState::sample(int64_t now_ms, double t_s) {
   s["t"] = t_s;
   json fps = json::object(), bps = json::object();
   for (auto& [n, e] : nodes_) {
-    if (!e.last || !alive(n, now_ms)) continue;
-    fps[n] = e.last->fps;
-    bps[n] = e.last->bytes_per_s;
+    int64_t seen = 0;
+    const status::Status* st = shown(e, now_ms, &seen);
+    if (!st || !alive(n, now_ms)) continue;
+    fps[n] = st->fps;
+    bps[n] = st->bytes_per_s;
   }
   s["fps"] = fps;
   s["bytes_per_s"] = bps;

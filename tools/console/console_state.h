@@ -33,6 +33,12 @@ struct NodeEntry {
   // Built by the console from the stream itself (the master's row), not a node's report:
   // it takes no part in the swap spread (its times are barrier arrivals, not swaps).
   bool from_stream = false;
+  // The master's own report (a Status with sender figures, sent by the shim to
+  // GLCAVE_STATUS_TO): while fresh it is the row, its sender figures in place of the ones
+  // sniffed from the group. Such a row is the master's too (not a wall's).
+  std::optional<status::Status> reported;
+  int64_t reported_ms = 0;
+  bool master() const { return from_stream || reported.has_value(); }
 };
 
 class ConsoleState {
@@ -40,6 +46,7 @@ class ConsoleState {
   // `expected`: node names shown (as not yet reporting) before they report.
   ConsoleState(int liveness_ms, std::vector<std::string> expected, size_t history = 300);
 
+  // A node's report; one with sender figures is the master's own (see NodeEntry::reported).
   void onStatus(const status::Status& s, int64_t now_ms);
   // Shows `node` (as not yet reporting) until it reports.
   void expect(const std::string& node) { nodes_[node]; }
@@ -72,6 +79,9 @@ class ConsoleState {
   std::map<std::string, double> frameLags(int64_t now_ms) const;
 
  private:
+  // The status the row shows and when it came: the master's own report while fresh, else
+  // the last one (a wall's, or the master's made from the stream).
+  const status::Status* shown(const NodeEntry& e, int64_t now_ms, int64_t* seen_ms) const;
   void mergeSwaps(const std::string& node, const std::vector<status::Swap>& swaps, int64_t now_ms);
 
   int liveness_ms_;

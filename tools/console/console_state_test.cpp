@@ -168,5 +168,80 @@ TEST(ConsoleState, TheStreamsMasterRowTakesNoPartInTheSwapSpread) {
   EXPECT_EQ(c.nodesJson(0)["nodes"][2]["source"], "stream");  // front, left, master
 }
 
+TEST(ConsoleState, TheMastersOwnReportTakesItsRowWhileFreshElseTheSniffedFigures) {
+  ConsoleState c(1000, {});
+  // The row from the stream: repairs and NACKs as heard on the group.
+  auto sniffed = st("master", 1, 40);
+  sniffed.origin.boot = 77;  // the session
+  sniffed.repairs = 2;
+  sniffed.nacks_sent = 1;
+  sniffed.bytes_per_s = 1000;
+  c.onStreamStatus(sniffed, 0);
+  auto j = c.nodesJson(0)["nodes"][0];
+  EXPECT_EQ(j["figures"], "sniffed");
+  EXPECT_EQ(j["repairs"], 2);
+  EXPECT_FALSE(j.contains("sender"));
+  // The master's own report of the same session.
+  auto own = st("master", 1, 42);
+  own.origin.wall = "";
+  own.origin.boot = 77;
+  own.bytes_per_s = 5000;
+  own.sender = status::SenderFigures{31, 29, 17, 40, 1, 3, 123456, 789, 4, 0, 1500};
+  c.onStatus(own, 100);
+  c.onStreamStatus(st("master", 2, 43), 150);  // the stream's figures go on arriving
+  j = c.nodesJson(200)["nodes"][0];
+  EXPECT_EQ(j["source"], "stream");  // still the master's row
+  EXPECT_EQ(j["figures"], "reported");
+  EXPECT_EQ(j["repairs"], 31);
+  EXPECT_EQ(j["nacks_sent"], 17);
+  EXPECT_EQ(j["frames"], 42);
+  EXPECT_EQ(j["bytes_per_s"], 5000);
+  EXPECT_EQ(j["silent_ms"], 100);
+  EXPECT_EQ(j["sender"]["unicast_repairs"], 29);
+  EXPECT_EQ(j["sender"]["group_repairs"], 2);
+  EXPECT_EQ(j["sender"]["members_dead"], 1);
+  EXPECT_EQ(j["sender"]["window_stalls"], 3);
+  EXPECT_EQ(j["sender"]["bytes_sent"], 123456);
+  EXPECT_EQ(j["sender"]["receivers"], 4);
+  EXPECT_DOUBLE_EQ(j["sender"]["srtt_ms"].get<double>(), 1.5);
+  EXPECT_EQ(c.sample(200, 0.2)["bytes_per_s"]["master"], 5000);
+  // An older report of the same boot does not overwrite the newer one.
+  auto old = own;
+  old.origin.seq = 0;
+  old.sender->retransmits = 5;
+  c.onStatus(old, 300);
+  EXPECT_EQ(c.nodesJson(300)["nodes"][0]["repairs"], 31);
+  // The report goes stale (an older master, or its reports lost): the sniffed ones again.
+  c.onStreamStatus(st("master", 3, 60), 1500);
+  j = c.nodesJson(1500)["nodes"][0];
+  EXPECT_EQ(j["figures"], "sniffed");
+  EXPECT_EQ(j["frames"], 60);
+  EXPECT_FALSE(j.contains("sender"));
+  EXPECT_TRUE(c.alive("master", 1500));
+}
+
+TEST(ConsoleState, AReportingMasterAloneIsTheMastersRowNotAWall) {
+  ConsoleState c(1000, {});
+  auto own = st("master", 1, 10);
+  own.sender = status::SenderFigures{};
+  auto a = st("front", 1, 10), b = st("left", 1, 10);
+  a.swaps = {{8, 1'000'000}};
+  b.swaps = {{8, 1'003'000}};
+  c.onStatus(own, 0);
+  c.onStatus(a, 0);
+  c.onStatus(b, 0);
+  auto spreads = c.takeSpreads();  // the master's report has no swaps and holds none back
+  ASSERT_EQ(spreads.size(), 1u);
+  EXPECT_DOUBLE_EQ(spreads[0], 3.0);
+  auto j = c.nodesJson(0)["nodes"];  // front, left, master
+  EXPECT_EQ(j[2]["source"], "stream");
+  EXPECT_EQ(j[2]["figures"], "reported");
+  EXPECT_TRUE(j[2]["alive"]);
+  EXPECT_TRUE(j[2]["frame_lag"].is_null());
+  EXPECT_FALSE(c.liveBoot("master", 0));
+  EXPECT_FALSE(c.alive("master", 1001));
+  EXPECT_EQ(c.nodesJson(1001)["nodes"][2]["state"], "silent");
+}
+
 }  // namespace
 }  // namespace glcave::console

@@ -176,7 +176,12 @@ function onNodes(s) {
     });
     if (n.source === "stream") {
       tr.classList.add("master");
-      tr.title = "the master: figures from the stream itself (its barrier Readys and DATA on the group)";
+      const f = n.sender;
+      tr.title = f
+        ? `the master's own report: ${f.retransmits} retransmits (${f.unicast_repairs} unicast, ${f.group_repairs} to the group), ` +
+          `${f.nacks_received} NACKs received, ${f.members_dead} receivers declared dead, ${f.window_stalls} window stalls, ` +
+          `${f.bytes_sent} bytes sent, ${f.receivers} receivers, round trip ${fmt(f.srtt_ms, 2)} ms`
+        : "the master: figures from the stream itself (its barrier Readys and DATA on the group; most repairs and NACKs are not heard there)";
     }
     const td = document.createElement("td");
     if (restart && n.source !== "stream") {
