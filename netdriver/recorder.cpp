@@ -2,10 +2,13 @@
 // command encoder and frame cutting into NOGLP messages for a .glcs file or FDP.
 #include "netdriver/recorder.h"
 
+#include <arpa/inet.h>
 #include <dlfcn.h>
 #include <malloc.h>
 #include <pthread.h>
+#include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <chrono>
@@ -16,6 +19,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 
@@ -34,6 +38,7 @@
 #include "protocol/fdp_endpoint.h"
 #include "protocol/journal_channel.h"
 #include "protocol/net_config.h"
+#include "protocol/node_status.h"
 #include "protocol/noglp.h"
 
 namespace glcave::nd {
@@ -401,6 +406,7 @@ class Recorder {
       drainNetwork();
     }
     swap_.release = fdp::monotonicMicros();  // the swap log's line: swapReturned()
+    reportStatus(done, frame, swap_.release);
     swap_.pending = true;
     // With the frame finished the real swap only presents: the priority is held through it
     // (swapReturned() lowers), as on the walls.
@@ -509,6 +515,7 @@ class Recorder {
       }
       if (control_) pollControl();
       if (sender_) drainNetwork();
+      reportStatus(frames(), frame, fdp::monotonicMicros());
     }
     int64_t held = nowMicros() - t0;
     if (head_t0_ != 0) head_t0_ += held;
@@ -744,6 +751,7 @@ class Recorder {
       if (!swap_log_) std::fprintf(stderr, "glcave: GLCAVE_SWAP_LOG=%s: cannot write\n", log);
     }
     openJournal(net);
+    openStatus(net);
     stream_start_us_ = nowMicros();
     sink = [this](std::vector<uint8_t>&& m) {
       // No slave has joined yet: the frame goes nowhere, at once, so the program runs as if
@@ -764,6 +772,82 @@ class Recorder {
         std::fprintf(stderr, "glcave: %s\n", e.c_str());
       }
     };
+  }
+
+  // GLCAVE_STATUS_TO=A.B.C.D:PORT (glcave run: its console's status address): the master's
+  // own figures, a node status report carrying the FDP sender's counters (node_status.h
+  // SenderFigures), about once a second (docs/console.md "The master's row").
+  void openStatus(const NetConfig& net) {
+    const char* to = std::getenv("GLCAVE_STATUS_TO");
+    if (!to || !*to) return;
+    auto ep = Endpoint::parse(to);
+    if (!ep || ep->port == 0) {
+      std::fprintf(stderr, "glcave: GLCAVE_STATUS_TO=%s: not a.b.c.d:port; no status reports\n",
+                   to);
+      return;
+    }
+    uint32_t host = ntohl(ep->addr_be);
+    std::string err;
+    SocketBuffers small{size_t{64} << 10, size_t{256} << 10};
+    if ((host >> 28) == 0xE) {  // a group: sent as the stream is (its interface, TTL)
+      NetConfig n = net;
+      n.group = formatIpv4(host);
+      n.port = ep->port;
+      n.recv_buffer = small.recv;
+      n.send_buffer = small.send;
+      status_sock_ = UdpSocket::openSender(n, &err);
+    } else {
+      auto iface = parseIpv4(net.interface_addr);
+      if ((host >> 24) == 127) iface = 0x7F000001;  // a loopback console hears loopback only
+      status_sock_ = UdpSocket::openBound(Endpoint::fromHost(iface.value_or(0), 0), &err, small);
+    }
+    if (!status_sock_) {
+      std::fprintf(stderr, "glcave: GLCAVE_STATUS_TO=%s: %s; no status reports\n", to, err.c_str());
+      return;
+    }
+    status_to_ = *ep;
+  }
+  // At a frame end after the barrier (or in the pause loop), at most once a second: one
+  // datagram; the sender's counters are copied under its lock, nothing waits on the network.
+  void reportStatus(uint64_t frames, uint64_t last_frame, int64_t now_us) {
+    if (!status_sock_ || !sender_ || now_us < status_next_us_) return;
+    constexpr int64_t kPeriodUs = 1'000'000;
+    status_next_us_ = now_us + kPeriodUs;
+    auto st = sender_->stats();
+    status::Status s;
+    s.origin = {"master", "", sender_->session(), ++status_seq_};
+    s.state = status::State::kRunning;
+    s.interval_ms = static_cast<uint16_t>(kPeriodUs / 1000);
+    s.pid = static_cast<uint32_t>(getpid());
+    s.frames = frames;
+    s.last_frame = last_frame;
+    s.last_swap_us = std::chrono::duration_cast<std::chrono::microseconds>(
+                         std::chrono::system_clock::now().time_since_epoch())
+                         .count();
+    status::SenderFigures f;
+    f.retransmits = st.sender.retransmits;
+    f.unicast_repairs = std::min(st.sender.unicast_repairs, st.sender.retransmits);
+    f.nacks_received = st.sender.nacks_received;
+    f.nacked_seqs = st.sender.nacked_seqs;
+    f.members_dead = st.sender.members_dead;
+    f.window_stalls = st.sender.window_stalls;
+    f.bytes_sent = st.socket.bytes_sent + st.control.bytes_sent;
+    f.datagrams_sent = st.socket.datagrams_sent + st.control.datagrams_sent;
+    f.receivers = static_cast<uint16_t>(std::min<size_t>(sender_->members().size(), 65535));
+    f.srtt_us = static_cast<uint32_t>(std::clamp<int64_t>(st.sender.srtt, 0, UINT32_MAX));
+    if (status_at_us_) {
+      double secs = static_cast<double>(now_us - status_at_us_) / 1e6;
+      if (secs > 0) {
+        s.fps = static_cast<float>(static_cast<double>(frames - status_frames_at_) / secs);
+        s.bytes_per_s =
+            static_cast<float>(static_cast<double>(f.bytes_sent - status_bytes_at_) / secs);
+      }
+    }
+    status_at_us_ = now_us;
+    status_frames_at_ = frames;
+    status_bytes_at_ = f.bytes_sent;
+    s.sender = f;
+    status_sock_->sendTo(status_to_, status::encode(s));
   }
 
   // The state journal and its server (GLCAVE_JOURNAL, default on while streaming): a slave
@@ -1858,6 +1942,12 @@ class Recorder {
   int64_t head_t0_ = 0;
   glcs::Writer file_;
   std::unique_ptr<fdp::FdpSender> sender_;
+  // GLCAVE_STATUS_TO: the master's status reports (openStatus, reportStatus), swap thread only.
+  std::optional<UdpSocket> status_sock_;
+  Endpoint status_to_;
+  int64_t status_next_us_ = 0, status_at_us_ = 0;
+  uint32_t status_seq_ = 0;
+  uint64_t status_frames_at_ = 0, status_bytes_at_ = 0;
   std::unique_ptr<JournalWorker> journal_;  // under mu_
   std::string journal_off_;                 // why no snapshot can be made
   std::unique_ptr<fdp::JournalServer> journal_server_;

@@ -33,11 +33,11 @@ namespace {
 std::string g_preload_before;
 bool g_had_preload = false;
 const char* const kProgramEnv[] = {
-    "GLCAVE_STREAM",     "GLCAVE_GROUP",    "GLCAVE_PORT",         "GLCAVE_INTERFACE",
-    "GLCAVE_EXPECT",     "GLCAVE_WAIT_MS",  "GLCAVE_BARRIER",      "GLCAVE_SWAP_LOG",
-    "GLCAVE_MAX_FRAMES", "GLCAVE_HEAD_LOG", "GLCAVE_HEAD_ORDER",   "GLCAVE_HEAD_PATH",
-    "GLCAVE_HEAD",       "GLCAVE_CONTROL",  "GLCAVE_HAND_LEFT",    "GLCAVE_HAND_RIGHT",
-    "GLCAVE_KEY",        "GLCAVE_HEAD_HID", "GLCAVE_SWAP_PRIORITY"};
+    "GLCAVE_STREAM",     "GLCAVE_GROUP",    "GLCAVE_PORT",          "GLCAVE_INTERFACE",
+    "GLCAVE_EXPECT",     "GLCAVE_WAIT_MS",  "GLCAVE_BARRIER",       "GLCAVE_SWAP_LOG",
+    "GLCAVE_MAX_FRAMES", "GLCAVE_HEAD_LOG", "GLCAVE_HEAD_ORDER",    "GLCAVE_HEAD_PATH",
+    "GLCAVE_HEAD",       "GLCAVE_CONTROL",  "GLCAVE_HAND_LEFT",     "GLCAVE_HAND_RIGHT",
+    "GLCAVE_KEY",        "GLCAVE_HEAD_HID", "GLCAVE_SWAP_PRIORITY", "GLCAVE_STATUS_TO"};
 
 pid_t spawn(const std::vector<std::string>& args, const std::string& out, const std::string& err,
             bool slave_env = false) {
@@ -398,6 +398,9 @@ int cmdRun(int argc, char** argv, const std::string& shim, const std::string& se
   if (cave->net.swap_priority)
     setenv("GLCAVE_SWAP_PRIORITY", std::to_string(cave->net.swap_priority).c_str(), 1);
   if (!frames.empty()) setenv("GLCAVE_MAX_FRAMES", frames.c_str(), 1);
+  // The master's own status reports (its FDP sender's counters) go to the console as the
+  // slaves' do (docs/console.md "The master's row").
+  if (con) setenv("GLCAVE_STATUS_TO", con->statusAddress().c_str(), 1);
   // The head and hands the master sends with every frame, from the config's tracker.
   auto logPath = [&](const std::string& file) {  // relative to the config
     std::filesystem::path f = file;

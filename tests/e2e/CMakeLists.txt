@@ -196,6 +196,13 @@ add_test(NAME e2e.console_cluster_controls
                  $<TARGET_FILE:cave_lines> ${CMAKE_SOURCE_DIR}/configs/demo-4wall.json)
 set_tests_properties(e2e.console_cluster_controls PROPERTIES
                      LABELS "e2e" TIMEOUT 300 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
+# The master's own status report (GLCAVE_STATUS_TO): its FDP sender's figures in its row.
+add_test(NAME e2e.console_master_report
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/console_master_report.sh $<TARGET_FILE:glcave>
+                 $<TARGET_FILE:glcave-slave> $<TARGET_FILE:glcave_netdriver>
+                 $<TARGET_FILE:cave_lines> ${CMAKE_SOURCE_DIR}/configs/demo-4wall.json)
+set_tests_properties(e2e.console_master_report PROPERTIES
+                     LABELS "e2e" TIMEOUT 120 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
 # Late join with a cube map and a 2D array drawn into once: their pixels come from the journal.
 add_test(NAME e2e.late_join_targets
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/late_join_targets.sh $<TARGET_FILE:glcave_netdriver>
