@@ -1,5 +1,6 @@
-// The master's row of the console (docs/console.md "The master's row"): the master sends no
-// status report, so the console listens to the stream itself, as one more passive member of
+// The master's row of the console (docs/console.md "The master's row") when the master sends
+// no status report of its own (GLCAVE_STATUS_TO unset, an older shim) or it went stale: the
+// console listens to the stream itself, as one more passive member of
 // the multicast group (never joining FDP: it sends nothing and nobody waits for it). From
 // the datagrams it hears it makes the master's figures:
 //   - frames, fps, last frame: the frame numbers of the master's swap-barrier Readys (FDP
