@@ -4,7 +4,7 @@
 # status address and two walls. The console's master row takes the master's figures
 # (`figures` reported, its pid, its FDP sender's counters: 2 live receivers, bytes and
 # datagrams on the wire rising, the repairs and NACKs columns equal to its retransmits and
-# NACKs received), and once the master is stopped, the NACKs it says it received are no more
+# NACKs received, a receiver it declared dead counted when a wall stops for 1.5 s), and once the master is stopped, the NACKs it says it received are no more
 # than the walls say they sent; with no report left fresh the row is no longer `reported`.
 # Usage: console_master_report.sh GLCAVE GLCAVE_SLAVE SHIM_SO CAVE_LINES CONFIG_TEMPLATE
 set -euo pipefail
@@ -31,7 +31,8 @@ PY
 
 "$glcave" console --config "$work/cave.json" --listen "127.0.0.1:$hport" 2>"$work/console.log" &
 pids+=($!)
-for _ in $(seq 50); do grep -q "http://" "$work/console.log" && break; sleep 0.1; done
+for _ in $(seq 100); do grep -qs "http://" "$work/console.log" && break; sleep 0.1; done
+grep -qs "http://" "$work/console.log" || fail "the console did not start: $(cat "$work/console.log")"
 # state > FILE: the console's node table
 state() { curl -s --max-time 5 "http://127.0.0.1:$hport/api/state" >"$work/state.json"; }
 # check PYTHON-EXPRESSION: true when it holds of m (the master's row) and walls (the others)
@@ -59,6 +60,7 @@ for w in front left; do
   "$slave" --config "$work/cave.json" --wall "$w" --name "$w" --barrier master,front,left \
     --timeout-ms 30000 --status-to "$group:$sport" >"$work/$w.txt" 2>>"$work/$w.log" &
   pids+=($!)
+  eval "pid_$w=\$!"
 done
 GLCAVE_STREAM=1 GLCAVE_GROUP="$group" GLCAVE_PORT="$port" GLCAVE_INTERFACE=127.0.0.1 \
   GLCAVE_EXPECT=front,left GLCAVE_WAIT_MS=10000 GLCAVE_BARRIER=1 GLCAVE_HEAD=0.5,1.6,0.4 \
@@ -79,6 +81,17 @@ d1=$(field "m['sender']['datagrams_sent']")
 [ "$b1" -gt 0 ] && [ "$d1" -gt 0 ] || fail "no bytes on the wire reported: $b1 bytes, $d1 datagrams"
 wait_for "the master's bytes on the wire to rise" 5 "m['sender']['bytes_sent'] > $b1 and m['bytes_per_s'] > 0"
 echo "ok: the master's row from its report: $(field "m['sender']")"
+
+# A receiver declared dead, which nothing on the group says: left stops for 1.5 s (SIGSTOP),
+# the master drops it from its barrier and its stream (not heard for 400 ms), streams on to
+# front, and takes it back when it goes on.
+dead=$(field "m['sender']['members_dead']")
+kill -STOP "$pid_left"
+sleep 1.5
+kill -CONT "$pid_left"
+wait_for "the master to count left dead and have it back" 15 \
+  "m['sender']['members_dead'] > $dead and m['sender']['receivers'] == 2 and m.get('figures') == 'reported'"
+echo "ok: left stopped and went on: $(field "m['sender']")"
 
 kill "$master"
 wait "$master" 2>/dev/null || true
