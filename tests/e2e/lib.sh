@@ -129,3 +129,39 @@ stream_compare() {
   grep -h 'joined the running session' "$work/slave.err"
   echo "$name: $(tail -1 "$work/compare.out") (after the first $skip_first)"
 }
+
+# late_wall_run TIMEOUT_MS APP [ARGS...]: `$glcave run --config $work/wall.json --frames
+# $frames --dump $work/run -- APP ARGS` in the background; once its wall "front" dumped frame 8,
+# a second glcave-slave of that wall ($slave, --timeout-ms TIMEOUT_MS) joins late, dumping into
+# $work/late. Waits for both, checks the second joined late, and sets `scaled` and `restored`
+# from its summary (offscreen_scaled, offscreen_restored). (library_wall_late.sh, screen_late.sh)
+late_wall_run() {
+  local timeout_ms=$1
+  shift
+  "$glcave" run --config "$work/wall.json" --frames "$frames" --dump "$work/run" -- "$@" \
+    >"$work/run.log" 2>&1 &
+  local run=$!
+  pids+=("$run")
+  for _ in $(seq 600); do
+    [ -e "$work/run/front/frame_000008.png" ] && break
+    kill -0 "$run" 2>/dev/null || break
+    sleep 0.05
+  done
+  [ -e "$work/run/front/frame_000008.png" ] ||
+    { cat "$work/run.log"; fail "the early wall did not get to frame 8"; }
+  "$slave" --name late --config "$work/wall.json" --wall front --dump "$work/late" \
+    --timeout-ms "$timeout_ms" >"$work/late.out" 2>"$work/late.err" &
+  local late=$!
+  pids+=("$late")
+  wait "$run" || { cat "$work/run.log"; fail "glcave run failed"; }
+  wait "$late" || { cat "$work/late.err"; fail "the late slave failed"; }
+  pids=()
+  grep -h 'joined the running session at frame' "$work/late.err" ||
+    { cat "$work/late.err"; fail "the late slave did not join late"; }
+  local summary
+  summary=$(grep -h 'offscreen_scaled=' "$work/late.out" | tail -1)
+  scaled=$(field "$summary" offscreen_scaled)
+  restored=$(field "$summary" offscreen_restored)
+  echo "the late slave allocated ${scaled:-no} screen-sized images at the wall's size and resampled" \
+    "the journal's pixels into ${restored:-none}"
+}

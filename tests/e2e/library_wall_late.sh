@@ -32,31 +32,8 @@ start_xvfb
 "$here/front_wall_config.py" "$template" "$(run_group 77)" "$(run_port 47660)" >"$work/wall.json"
 common=(--plugin-path "$plugins" --set dir="$scenes" --set probe=1 --set eye=0.7,1.6,1.3
         --set target=0.7,1.6,-1.5)
-"$glcave" run --config "$work/wall.json" --frames "$frames" --dump "$work/run" -- "$host" \
-  "$scenes/library.js" --frames "$frames" --size 128x128 "${common[@]}" \
-  --set out="$work/library.vlf" >"$work/run.log" 2>&1 &
-run=$!
-pids+=("$run")
-for _ in $(seq 600); do
-  [ -e "$work/run/front/frame_000008.png" ] && break
-  kill -0 "$run" 2>/dev/null || break
-  sleep 0.05
-done
-[ -e "$work/run/front/frame_000008.png" ] || { cat "$work/run.log"; fail "the early wall did not get to frame 8"; }
-"$slave" --name late --config "$work/wall.json" --wall front --dump "$work/late" \
-  --timeout-ms 20000 >"$work/late.out" 2>"$work/late.err" &
-late=$!
-pids+=("$late")
-wait "$run" || { cat "$work/run.log"; fail "glcave run failed"; }
-wait "$late" || { cat "$work/late.err"; fail "the late slave failed"; }
-pids=()
-grep -h 'joined the running session at frame' "$work/late.err" ||
-  { cat "$work/late.err"; fail "the late slave did not join late"; }
-summary=$(grep -h 'offscreen_scaled=' "$work/late.out" | tail -1)
-scaled=$(field "$summary" offscreen_scaled)
-restored=$(field "$summary" offscreen_restored)
-echo "the late slave allocated ${scaled:-no} screen-sized images at the wall's size and resampled" \
-  "the journal's pixels into ${restored:-none}"
+late_wall_run 20000 "$host" "$scenes/library.js" --frames "$frames" --size 128x128 "${common[@]}" \
+  --set out="$work/library.vlf"
 [ "${scaled:-0}" -gt 0 ] || fail "the late slave allocated no screen-sized image at the wall's size"
 reference() {  # NAME SIZE
   "$host" "$scenes/library.js" --headless --frames 4 --size "$2" "${common[@]}" \

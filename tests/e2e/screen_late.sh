@@ -38,30 +38,7 @@ c["tracker"] = {"source": "fixed", "position": [0, 1.6, 0]}
 json.dump(c, sys.stdout, indent=1)
 PY
 frames=60
-"$glcave" run --config "$work/wall.json" --frames "$frames" --dump "$work/run" -- "$app" \
-  "$frames" 40 >"$work/run.log" 2>&1 &
-run=$!
-pids+=("$run")
-for _ in $(seq 600); do
-  [ -e "$work/run/front/frame_000008.png" ] && break
-  kill -0 "$run" 2>/dev/null || break
-  sleep 0.05
-done
-[ -e "$work/run/front/frame_000008.png" ] || { cat "$work/run.log"; fail "the early wall did not get to frame 8"; }
-"$slave" --name late --config "$work/wall.json" --wall front --dump "$work/late" \
-  --timeout-ms 10000 >"$work/late.out" 2>"$work/late.err" &
-late=$!
-pids+=("$late")
-wait "$run" || { cat "$work/run.log"; fail "glcave run failed"; }
-wait "$late" || { cat "$work/late.err"; fail "the late slave failed"; }
-pids=()
-grep -h 'joined the running session at frame' "$work/late.err" ||
-  { cat "$work/late.err"; fail "the late slave did not join late"; }
-summary=$(grep -h 'offscreen_scaled=' "$work/late.out" | tail -1)
-scaled=$(field "$summary" offscreen_scaled)
-restored=$(field "$summary" offscreen_restored)
-echo "the late slave allocated ${scaled:-no} screen-sized images at the wall's size and resampled" \
-  "the journal's pixels into ${restored:-none}"
+late_wall_run 10000 "$app" "$frames" 40
 [ "${restored:-0}" -gt 0 ] || fail "the late slave resampled no read-back onto a wall-sized image"
 python3 - "$here" "$work" "$max_off" <<'PY' || fail "the late wall's frames differ from the early wall's by more than the tolerance (above)"
 import os, re, sys
