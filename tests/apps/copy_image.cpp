@@ -86,9 +86,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   const glx_window::Opened w = glx_window::open("copy_image", kSize, false, false);
-  GLXContext ctx = glXCreateNewContext(w.dpy, w.cfg, GLX_RGBA_TYPE, nullptr, True);
-  if (!ctx) die("cannot create a GL context");
-  glXMakeCurrent(w.dpy, w.win, ctx);
+  GLXContext ctx = glx_window::makeCurrent("copy_image", w);
   const char* version = reinterpret_cast<const char*>(glGetString(GL_VERSION));
   if (!version || std::atof(version) < 4.3) {
     std::fprintf(stderr, "copy_image: GL %s has no glCopyImageSubData\n", version ? version : "?");

@@ -62,4 +62,16 @@ inline Opened open(const char* program, int size, bool depth, bool pbuffers) {
   return o;
 }
 
+// A new (compatibility) context on the window's config, unshared, made current on the window;
+// failing ends the program with "PROGRAM: cannot create a GL context" and status 1.
+inline GLXContext makeCurrent(const char* program, const Opened& o) {
+  GLXContext ctx = glXCreateNewContext(o.dpy, o.cfg, GLX_RGBA_TYPE, nullptr, True);
+  if (!ctx) {
+    std::fprintf(stderr, "%s: cannot create a GL context\n", program);
+    std::exit(1);
+  }
+  glXMakeCurrent(o.dpy, o.win, ctx);
+  return ctx;
+}
+
 }  // namespace glx_window

@@ -99,9 +99,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   const glx_window::Opened w = glx_window::open("query_buffer", kSize, true, false);
-  GLXContext ctx = glXCreateNewContext(w.dpy, w.cfg, GLX_RGBA_TYPE, nullptr, True);
-  if (!ctx) die("cannot create a GL context");
-  glXMakeCurrent(w.dpy, w.win, ctx);
+  GLXContext ctx = glx_window::makeCurrent("query_buffer", w);
   const char* version = reinterpret_cast<const char*>(glGetString(GL_VERSION));
   if (!version || std::atof(version) < 4.4) {
     std::fprintf(stderr, "query_buffer: GL %s has no query buffers\n", version ? version : "?");

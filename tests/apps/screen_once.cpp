@@ -84,9 +84,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   const glx_window::Opened w = glx_window::open("screen_once", kSize, false, false);
-  GLXContext ctx = glXCreateNewContext(w.dpy, w.cfg, GLX_RGBA_TYPE, nullptr, True);
-  if (!ctx) die("cannot create a GL context");
-  glXMakeCurrent(w.dpy, w.win, ctx);
+  GLXContext ctx = glx_window::makeCurrent("screen_once", w);
   GLuint tex = 0, fb = 0;
   for (int f = 0; f < frames; ++f) {
     if (f == 0) {

@@ -81,9 +81,7 @@ int main(int argc, char** argv) {
   }
   const bool prev = mode == "prev-frame";
   const glx_window::Opened w = glx_window::open("cond_render", kSize, true, false);
-  GLXContext ctx = glXCreateNewContext(w.dpy, w.cfg, GLX_RGBA_TYPE, nullptr, True);
-  if (!ctx) die("cannot create a GL context");
-  glXMakeCurrent(w.dpy, w.win, ctx);
+  GLXContext ctx = glx_window::makeCurrent("cond_render", w);
   glViewport(0, 0, kSize, kSize);
   const char* version = reinterpret_cast<const char*>(glGetString(GL_VERSION));
   const bool dsa = version && std::atof(version) >= 4.5;

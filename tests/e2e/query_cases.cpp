@@ -316,9 +316,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   const glx_window::Opened w = glx_window::open("query_cases", kSize, true, false);
-  GLXContext ctx = glXCreateNewContext(w.dpy, w.cfg, GLX_RGBA_TYPE, nullptr, True);
-  if (!ctx) die("cannot create a GL context");
-  glXMakeCurrent(w.dpy, w.win, ctx);
+  GLXContext ctx = glx_window::makeCurrent("query_cases", w);
   glViewport(0, 0, kSize, kSize);
   int rc = 0;
   if (mode == "dlist")
