@@ -6,8 +6,11 @@
 # equal the master's (RGBA max channel difference 0: no divergent frame). No process may
 # fail or report a decode error. The scenes run in cycles (4 scenes, each cycle SECONDS /
 # CYCLES long, CYCLES = max(2, SECONDS / 20)); the RSS of the master and of each slave is
-# sampled every 2 s, and the peak of the last cycle must be within 10 % (+ 8 MiB) of the
-# first cycle's: memory flat after the warm-up, whatever each scene needs. Printed.
+# sampled every 2 s. Memory must be flat after the warm-up, whatever each scene needs: the
+# median sample of the last cycle within 10 % (+ 8 MiB) of the first cycle's, and no sample
+# above the first cycle's peak by more than a receiver's credit window (32 MiB) + 8 MiB. A wall
+# that falls behind at loss holds up to its window of datagrams ahead of a hole, then lets
+# them go: the peaks come and go, so the growth is judged on the medians. Printed.
 # CTest runs a bounded SECONDS; the 30-minute run is in docs/reliability.md with its command.
 # Usage: netns_soak_test.sh GLCAVE_NETDRIVER_SO GLCAVE_SLAVE GLCAVE_COMPARE [SECONDS (40)] [DUMP_EVERY (25)]
 # Needs root, ip netns, nft, Xvfb and glmark2; exits 77 with one line why where they are missing.
@@ -100,25 +103,42 @@ for w in $walls; do
   for f in "$logs/$w"/frame_*.png; do [ -e "$logs/master/$(basename "$f")" ] || rm "$f"; done
   "$compare" "$logs/master" "$logs/$w" --max-diff 0 >"$logs/cmp-$w.txt" 2>&1 ||
     { grep -v ' ok$' "$logs/cmp-$w.txt" | head -5; fail "wall $w: frames differ from the master's"; }
-  echo "  $w: $(echo "$line" | tr ' ' '\n' | grep -E '^(frames|repairs_asked|decode_errors)=' | paste -sd' '); $(tail -1 "$logs/cmp-$w.txt")"
+  echo "  $w: $(echo "$line" | tr ' ' '\n' | grep -E '^(frames|repairs_asked|held_max|decode_errors)=' | paste -sd' '); $(tail -1 "$logs/cmp-$w.txt")"
 done
 echo "RSS (KiB): seconds master w1 w2 w3 w4"
 awk 'NR % 5 == 1' "$logs/rss.log"
 tail -1 "$logs/rss.log"
-# Peak RSS per cycle (the cycle of a sample: its time over the run's length per cycle).
+# Peak and median RSS per cycle (the cycle of a sample: its time over the run's length per
+# cycle).
 last=$(tail -1 "$logs/rss.log" | cut -d' ' -f1)
 awk -v c="$cycles" -v total="$last" '
-  { k = int($1 * c / (total + 1)); for (i = 2; i <= NF; ++i) if ($i > p[k, i]) p[k, i] = $i; nf = NF }
+  function median(k, i,   n, j, a, t, m) {
+    n = cnt[k]
+    for (j = 1; j <= n; ++j) a[j] = v[k, i, j]
+    for (j = 2; j <= n; ++j) { t = a[j]; m = j - 1; while (m > 0 && a[m] > t) { a[m + 1] = a[m]; --m } a[m + 1] = t }
+    return n ? a[int((n + 1) / 2)] : 0
+  }
+  {
+    k = int($1 * c / (total + 1)); ++cnt[k]
+    for (i = 2; i <= NF; ++i) { v[k, i, cnt[k]] = $i; if ($i > p[k, i]) p[k, i] = $i; if ($i > top[i]) top[i] = $i }
+    nf = NF
+  }
   END {
     for (k = 0; k < c; ++k) {
-      line = "peak RSS of cycle " k + 1 ":"
-      for (i = 2; i <= nf; ++i) line = line " " p[k, i]
+      line = "RSS of cycle " k + 1 " (peak/median):"
+      for (i = 2; i <= nf; ++i) line = line " " p[k, i] "/" median(k, i)
       print line
     }
-    for (i = 2; i <= nf; ++i)
-      if (p[c - 1, i] > p[0, i] * 1.10 + 8192) {
-        printf "netns_soak_test: FAIL: process %d: peak RSS %d KiB in the last cycle, %d in the first\n", i - 1, p[c - 1, i], p[0, i]
+    for (i = 2; i <= nf; ++i) {
+      first = median(0, i); end = median(c - 1, i)
+      if (end > first * 1.10 + 8192) {
+        printf "netns_soak_test: FAIL: process %d: median RSS %d KiB in the last cycle, %d in the first\n", i - 1, end, first
         exit 1
       }
+      if (top[i] > p[0, i] + 32768 + 8192) {
+        printf "netns_soak_test: FAIL: process %d: RSS reached %d KiB, the first cycle peaked at %d\n", i - 1, top[i], p[0, i]
+        exit 1
+      }
+    }
   }' "$logs/rss.log" || exit 1
 echo "netns_soak_test: PASS: $seconds s of glmark2 to 4 walls at 5 % loss: every dumped frame equal, RSS flat after the warm-up"
