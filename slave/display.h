@@ -37,6 +37,14 @@ struct DisplayConfig {
   // then the monitor's size).
   std::string title = "glcave";
   bool fullscreen = false;
+  // GLFW only: quad-buffer stereo. `stereo` asks for a stereo framebuffer (GLFW_STEREO:
+  // GL_BACK_LEFT and GL_BACK_RIGHT); where the display has none the window opens without it
+  // and stereoRefused() says why. `emulate_quad_buffer` (tests without stereo hardware) makes
+  // framebuffer 0 an FBO of the window's size whose colour attachments 0 and 1 stand for the
+  // left and right buffers (defaultFramebuffer() is its name; every context joins context 0's
+  // share group, as on EGL's FBO path); the window itself then shows nothing.
+  bool stereo = false;
+  bool emulate_quad_buffer = false;
 };
 
 // An RGBA8 image, rows top to bottom (the same type the PNG writer takes).
@@ -90,6 +98,19 @@ class Display {
   // survive swap() on every back end here, so it may be called before or after it. An empty
   // image (width 0) when there is no current context.
   virtual Image readFrame() = 0;
+  // Quad-buffer stereo: framebuffer 0 has a left and a right buffer (a stereo window), or an
+  // FBO stands in for one (DisplayConfig::emulate_quad_buffer). readFrame() then reads the
+  // left eye's, readEye(1) the right eye's.
+  virtual bool quadBuffer() const { return false; }
+  // One eye's buffer (0 left, 1 right) as readFrame reads framebuffer 0; readFrame() on a
+  // display without quadBuffer().
+  virtual Image readEye(int eye) {
+    (void)eye;
+    return readFrame();
+  }
+  // Why DisplayConfig::stereo was not granted (one line; empty when it was or was not asked).
+  const std::string& stereoRefused() const { return stereo_refused_; }
+
   // Ends the frame (eglSwapBuffers, a no-op on a pbuffer, then glFlush; glFinish on OSMesa).
   virtual void swap() = 0;
 
@@ -107,6 +128,7 @@ class Display {
 
  protected:
   std::string last_error_;
+  std::string stereo_refused_;
 };
 
 }  // namespace glcave::slave

@@ -41,7 +41,7 @@ GLint getInt(const GlFunctions& gl, GLenum name) {
 }  // namespace
 
 Image readFramebuffer0(const GlFunctions& gl, const GlVersion& v, unsigned framebuffer, int width,
-                       int height) {
+                       int height, unsigned buffer) {
   Image image;
   if (width <= 0 || height <= 0) return image;
   // Which state this context has, so that no query raises an error the program could see.
@@ -74,7 +74,9 @@ Image readFramebuffer0(const GlFunctions& gl, const GlVersion& v, unsigned frame
   // the buffer the program draws into there (GL_BACK on a double-buffered pbuffer, GL_FRONT
   // on OSMesa's single-buffered one, or whatever glDrawBuffer chose).
   GLenum read_buffer = GL_COLOR_ATTACHMENT0;
-  if (framebuffer == 0 && desktop) {
+  if (buffer != 0) {
+    read_buffer = buffer;  // the caller's (an eye of a quad-buffer framebuffer 0)
+  } else if (framebuffer == 0 && desktop) {
     if (has_fbo) gl.glBindFramebuffer(GL_DRAW_FRAMEBUFFER, 0);
     read_buffer = GLenum(getInt(gl, GL_DRAW_BUFFER));
     if (read_buffer == GL_NONE || read_buffer == GL_FRONT_AND_BACK)

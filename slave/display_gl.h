@@ -34,9 +34,11 @@ struct GlVersion {
 GlVersion currentGlVersion(const GlFunctions& gl);
 
 // Reads `framebuffer` (0, or the FBO standing in for it) of the current context as RGBA8,
-// top row first, restoring the program's bindings, read buffer and pack state.
+// top row first, restoring the program's bindings, read buffer and pack state. `buffer`: the
+// buffer to read (GL_BACK_LEFT, GL_COLOR_ATTACHMENT1, ...); 0: the one the program draws
+// into (colour attachment 0 of a stand-in FBO).
 Image readFramebuffer0(const GlFunctions& gl, const GlVersion& version, unsigned framebuffer,
-                       int width, int height);
+                       int width, int height, unsigned buffer = 0);
 
 std::unique_ptr<Display> createEglDisplay(const DisplayConfig& config, std::string* error);
 std::unique_ptr<Display> createOsmesaDisplay(const DisplayConfig& config, std::string* error);

@@ -381,3 +381,308 @@ void EyePassNames::deferDeletion(int command, std::vector<uint32_t> args) {
 }
 
 }  // namespace glcave::slave
+
+// ---- EyeBuffers: quad-buffer stereo's buffer names
+namespace glcave::slave {
+namespace {
+
+using GLint = int;
+
+constexpr uint32_t kFrontLeft = 0x0400, kFrontRight = 0x0401, kBackLeft = 0x0402,
+                   kBackRight = 0x0403, kFront = 0x0404, kBack = 0x0405, kLeft = 0x0406,
+                   kRight = 0x0407, kFrontAndBack = 0x0408, kColor0 = 0x8CE0;
+constexpr uint32_t kDrawBinding = 0x8CA6, kReadBinding = 0x8CAA, kReadFb = 0x8CA8, kDrawFb = 0x8CA9,
+                   kFramebufferTarget = 0x8D40;
+
+thread_local EyeBuffers* g_buffers = nullptr;
+
+enum BufferCommand {
+  bDrawBuffer,
+  bDrawBuffers,
+  bDrawBuffersARB,
+  bReadBuffer,
+  bNamedDrawBuffer,
+  bNamedDrawBuffers,
+  bNamedReadBuffer,
+  bBindFramebuffer,
+  bBindFramebufferEXT,
+  bBlitNamed,
+  bClearNamediv,
+  bClearNameduiv,
+  bClearNamedfv,
+  bClearNamedfi,
+  bCheckNamed,
+  bGetIntegerv,
+  bCount
+};
+constexpr const char* kBufferNames[bCount] = {
+    "glDrawBuffer",
+    "glDrawBuffers",
+    "glDrawBuffersARB",
+    "glReadBuffer",
+    "glNamedFramebufferDrawBuffer",
+    "glNamedFramebufferDrawBuffers",
+    "glNamedFramebufferReadBuffer",
+    "glBindFramebuffer",
+    "glBindFramebufferEXT",
+    "glBlitNamedFramebuffer",
+    "glClearNamedFramebufferiv",
+    "glClearNamedFramebufferuiv",
+    "glClearNamedFramebufferfv",
+    "glClearNamedFramebufferfi",
+    "glCheckNamedFramebufferStatus",
+    "glGetIntegerv",
+};
+
+template <class F>
+F bufReal(int i) {
+  return reinterpret_cast<F>(g_buffers->real(i));
+}
+
+// framebuffer 0 of the program as the display has it (the stand-in FBO, or 0).
+GLuint fb0(GLuint fb) {
+  return fb == 0 ? g_buffers->window() : fb;
+}
+
+void bDrawBufferW(GLenum buf) {
+  auto fn = bufReal<void (*)(GLenum)>(bDrawBuffer);
+  if (!fn) return;
+  if (!g_buffers->drawIsWindow()) return fn(buf);
+  g_buffers->setDraw(&buf, 1, [&](const uint32_t* b, int) { fn(b[0]); });
+}
+template <int I>
+void bDrawBuffersW(GLsizei n, const GLenum* bufs) {
+  auto fn = bufReal<void (*)(GLsizei, const GLenum*)>(I);
+  if (!fn) return;
+  if (n <= 0 || !bufs || !g_buffers->drawIsWindow()) return fn(n, bufs);
+  g_buffers->setDraw(bufs, n, [&](const uint32_t* b, int m) { fn(m, b); });
+}
+void bReadBufferW(GLenum buf) {
+  auto fn = bufReal<void (*)(GLenum)>(bReadBuffer);
+  if (!fn) return;
+  if (!g_buffers->readIsWindow()) return fn(buf);
+  g_buffers->setRead(buf, [&](uint32_t b) { fn(b); });
+}
+void bNamedDrawBufferW(GLuint fb, GLenum buf) {
+  auto fn = bufReal<void (*)(GLuint, GLenum)>(bNamedDrawBuffer);
+  if (!fn) return;
+  if (fb != 0) return fn(fb, buf);
+  g_buffers->setDraw(&buf, 1, [&](const uint32_t* b, int) { fn(g_buffers->window(), b[0]); });
+}
+void bNamedDrawBuffersW(GLuint fb, GLsizei n, const GLenum* bufs) {
+  auto fn = bufReal<void (*)(GLuint, GLsizei, const GLenum*)>(bNamedDrawBuffers);
+  if (!fn) return;
+  if (fb != 0 || n <= 0 || !bufs) return fn(fb0(fb), n, bufs);
+  g_buffers->setDraw(bufs, n, [&](const uint32_t* b, int m) { fn(g_buffers->window(), m, b); });
+}
+void bNamedReadBufferW(GLuint fb, GLenum buf) {
+  auto fn = bufReal<void (*)(GLuint, GLenum)>(bNamedReadBuffer);
+  if (!fn) return;
+  if (fb != 0) return fn(fb, buf);
+  g_buffers->setRead(buf, [&](uint32_t b) { fn(g_buffers->window(), b); });
+}
+template <int I>
+void bBindFramebufferW(GLenum target, GLuint fb) {
+  if (auto fn = bufReal<void (*)(GLenum, GLuint)>(I)) fn(target, fb0(fb));
+}
+void bBlitNamedW(GLuint read, GLuint draw, GLint sx0, GLint sy0, GLint sx1, GLint sy1, GLint dx0,
+                 GLint dy0, GLint dx1, GLint dy1, unsigned mask, GLenum filter) {
+  if (auto fn = bufReal<void (*)(GLuint, GLuint, GLint, GLint, GLint, GLint, GLint, GLint, GLint,
+                                 GLint, unsigned, GLenum)>(bBlitNamed))
+    fn(fb0(read), fb0(draw), sx0, sy0, sx1, sy1, dx0, dy0, dx1, dy1, mask, filter);
+}
+template <int I, class T>
+void bClearNamedW(GLuint fb, GLenum buffer, GLint drawbuffer, const T* value) {
+  if (auto fn = bufReal<void (*)(GLuint, GLenum, GLint, const T*)>(I))
+    fn(fb0(fb), buffer, drawbuffer, value);
+}
+void bClearNamedfiW(GLuint fb, GLenum buffer, GLint drawbuffer, float depth, GLint stencil) {
+  if (auto fn = bufReal<void (*)(GLuint, GLenum, GLint, float, GLint)>(bClearNamedfi))
+    fn(fb0(fb), buffer, drawbuffer, depth, stencil);
+}
+GLenum bCheckNamedW(GLuint fb, GLenum target) {
+  auto fn = bufReal<GLenum (*)(GLuint, GLenum)>(bCheckNamed);
+  return fn ? fn(fb0(fb), target) : 0u;
+}
+
+void* bufferWrapper(int i) {
+  switch (i) {
+    case bDrawBuffer:
+      return reinterpret_cast<void*>(&bDrawBufferW);
+    case bDrawBuffers:
+      return reinterpret_cast<void*>(&bDrawBuffersW<bDrawBuffers>);
+    case bDrawBuffersARB:
+      return reinterpret_cast<void*>(&bDrawBuffersW<bDrawBuffersARB>);
+    case bReadBuffer:
+      return reinterpret_cast<void*>(&bReadBufferW);
+    case bNamedDrawBuffer:
+      return reinterpret_cast<void*>(&bNamedDrawBufferW);
+    case bNamedDrawBuffers:
+      return reinterpret_cast<void*>(&bNamedDrawBuffersW);
+    case bNamedReadBuffer:
+      return reinterpret_cast<void*>(&bNamedReadBufferW);
+    case bBindFramebuffer:
+      return reinterpret_cast<void*>(&bBindFramebufferW<bBindFramebuffer>);
+    case bBindFramebufferEXT:
+      return reinterpret_cast<void*>(&bBindFramebufferW<bBindFramebufferEXT>);
+    case bBlitNamed:
+      return reinterpret_cast<void*>(&bBlitNamedW);
+    case bClearNamediv:
+      return reinterpret_cast<void*>(&bClearNamedW<bClearNamediv, GLint>);
+    case bClearNameduiv:
+      return reinterpret_cast<void*>(&bClearNamedW<bClearNameduiv, GLuint>);
+    case bClearNamedfv:
+      return reinterpret_cast<void*>(&bClearNamedW<bClearNamedfv, float>);
+    case bClearNamedfi:
+      return reinterpret_cast<void*>(&bClearNamedfiW);
+    case bCheckNamed:
+      return reinterpret_cast<void*>(&bCheckNamedW);
+    default:
+      return nullptr;  // glGetIntegerv: used, not wrapped
+  }
+}
+
+}  // namespace
+
+uint32_t EyeBuffers::eyeBuffer(uint32_t buffer, int eye, bool fbo) {
+  const bool right = eye == 1;
+  switch (buffer) {
+    case kFrontRight:
+    case kBackRight:
+    case kRight:
+      return kDrop;  // no such buffer on the master's mono window
+    case kBack:
+    case kBackLeft:
+      return fbo ? kColor0 + (right ? 1u : 0u) : (right ? kBackRight : kBackLeft);
+    case kFront:
+    case kFrontLeft:
+      return fbo ? kColor0 + (right ? 1u : 0u) : (right ? kFrontRight : kFrontLeft);
+    case kLeft:
+    case kFrontAndBack:
+      return fbo ? kColor0 + (right ? 1u : 0u) : (right ? kRight : kLeft);
+    default:
+      return buffer;  // GL_NONE, GL_AUXi: the same in both eyes
+  }
+}
+
+EyeBuffers::EyeBuffers(Resolver real, std::function<unsigned()> default_fb)
+    : real_(bCount, nullptr), default_fb_(std::move(default_fb)) {
+  for (int i = 0; i < bCount; ++i)
+    real_[static_cast<size_t>(i)] = real ? real(kBufferNames[i]) : nullptr;
+  g_buffers = this;
+}
+
+EyeBuffers::~EyeBuffers() {
+  if (g_buffers == this) g_buffers = nullptr;
+}
+
+void* EyeBuffers::resolve(const char* name) {
+  for (int i = 0; i < bCount; ++i)
+    if (std::strcmp(kBufferNames[i], name) == 0)
+      return real_[static_cast<size_t>(i)] ? bufferWrapper(i) : nullptr;
+  return nullptr;
+}
+
+bool EyeBuffers::drawIsWindow() {
+  auto get = reinterpret_cast<void (*)(GLenum, GLint*)>(real_[bGetIntegerv]);
+  if (!get) return true;
+  GLint fb = 0;
+  get(kDrawBinding, &fb);
+  return static_cast<unsigned>(fb) == window();
+}
+
+bool EyeBuffers::readIsWindow() {
+  auto get = reinterpret_cast<void (*)(GLenum, GLint*)>(real_[bGetIntegerv]);
+  if (!get) return true;
+  GLint fb = 0;
+  get(kReadBinding, &fb);
+  return static_cast<unsigned>(fb) == window();
+}
+
+bool EyeBuffers::mapDraw(const uint32_t* buffers, int n, std::vector<uint32_t>* out) const {
+  const bool fbo = default_fb_ && default_fb_() != 0;
+  out->clear();
+  for (int i = 0; i < n; ++i) {
+    uint32_t b = eyeBuffer(buffers[i], eye_, fbo);
+    if (b == kDrop) return false;
+    // Two of the program's buffers may become one attachment (GL_FRONT_LEFT and
+    // GL_BACK_LEFT on the stand-in): GL refuses a buffer named twice.
+    if (b != 0 && std::find(out->begin(), out->end(), b) != out->end()) b = 0;
+    out->push_back(b);
+  }
+  return true;
+}
+
+void EyeBuffers::setDraw(const uint32_t* buffers, int n,
+                         const std::function<void(const uint32_t*, int)>& set) {
+  std::vector<uint32_t> mapped;
+  if (!mapDraw(buffers, n, &mapped)) {
+    ++stats_.dropped;
+    return;
+  }
+  program_[context_].draw.assign(buffers, buffers + n);
+  ++stats_.mapped;
+  set(mapped.data(), n);
+}
+
+void EyeBuffers::setRead(uint32_t buffer, const std::function<void(uint32_t)>& set) {
+  uint32_t b = eyeBuffer(buffer, eye_, default_fb_ && default_fb_() != 0);
+  if (b == kDrop) {
+    ++stats_.dropped;
+    return;
+  }
+  program_[context_].read = buffer;
+  ++stats_.mapped;
+  set(b);
+}
+
+void EyeBuffers::makeCurrent(int context) {
+  g_buffers = this;
+  context_ = context;
+  auto it = applied_.find(context);
+  if (it == applied_.end() || it->second != eye_) apply();
+}
+
+void EyeBuffers::beginPass(int index, int eye) {
+  g_buffers = this;
+  if (index == 0)
+    frame_start_ = program_;
+  else
+    program_ = frame_start_;  // the eye starts from what the frame began with
+  eye_ = eye == 1 ? 1 : 0;
+  applied_.clear();  // every context's buffers are set anew when it is next made current
+  apply();
+}
+
+void EyeBuffers::apply() {
+  const Program& p = program_[context_];
+  std::vector<uint32_t> draw;
+  if (!mapDraw(p.draw.data(), static_cast<int>(p.draw.size()), &draw)) return;
+  const uint32_t read = eyeBuffer(p.read, eye_, default_fb_ && default_fb_() != 0);
+  auto get = reinterpret_cast<void (*)(GLenum, GLint*)>(real_[bGetIntegerv]);
+  auto bind = reinterpret_cast<void (*)(GLenum, GLuint)>(real_[bBindFramebuffer]);
+  auto draw_buffer = reinterpret_cast<void (*)(GLenum)>(real_[bDrawBuffer]);
+  auto draw_buffers = reinterpret_cast<void (*)(GLsizei, const GLenum*)>(real_[bDrawBuffers]);
+  auto read_buffer = reinterpret_cast<void (*)(GLenum)>(real_[bReadBuffer]);
+  // Framebuffer 0's buffers are its own state: bind it for the change, then put back what
+  // the program has bound.
+  GLint was_draw = 0, was_read = 0;
+  const bool rebind = get && bind;
+  if (rebind) {
+    get(kDrawBinding, &was_draw);
+    get(kReadBinding, &was_read);
+    bind(kFramebufferTarget, window());
+  }
+  if (draw.size() == 1 && draw_buffer)
+    draw_buffer(draw[0]);
+  else if (draw_buffers)
+    draw_buffers(static_cast<GLsizei>(draw.size()), draw.data());
+  if (read != kDrop && read_buffer) read_buffer(read);
+  if (rebind) {
+    bind(kDrawFb, static_cast<GLuint>(was_draw));
+    bind(kReadFb, static_cast<GLuint>(was_read));
+  }
+  applied_[context_] = eye_;
+}
+
+}  // namespace glcave::slave

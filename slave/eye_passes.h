@@ -94,3 +94,89 @@ class EyePassNames {
 };
 
 }  // namespace glcave::slave
+
+namespace glcave::slave {
+
+// Quad-buffer stereo in one slave (CAVE issue, "Stereo": GL_BACK_LEFT/RIGHT where the visual
+// has them): the frame is replayed once per eye, and every buffer the program names on its
+// window (framebuffer 0) goes to the current eye's. EyeBuffers sits between the wall view and
+// the display: it wraps glDrawBuffer(s), glReadBuffer and their glNamedFramebuffer* forms,
+// keeps what the program chose for framebuffer 0 (per context, from the state the frame
+// began with in every pass) and sets the eye's buffers before each pass.
+//
+// Two targets, told apart by the display's defaultFramebuffer() at each call:
+//   - a stereo window (framebuffer 0 is 0): GL_BACK/GL_BACK_LEFT -> GL_BACK_LEFT/RIGHT,
+//     GL_FRONT/GL_FRONT_LEFT -> GL_FRONT_LEFT/RIGHT, GL_LEFT and GL_FRONT_AND_BACK ->
+//     GL_LEFT/RIGHT;
+//   - an FBO standing in for such a window (the window back end's --emulate-quad-buffer, for
+//     tests without stereo hardware): the left eye's buffers are colour attachment 0, the
+//     right eye's attachment 1 (the stand-in has no front buffers), and glBindFramebuffer(.., 0)
+//     and the glNamedFramebuffer*/glBlitNamedFramebuffer/glClearNamedFramebuffer* calls
+//     naming 0 are sent to the stand-in.
+// The master's window is mono, so a program naming a right buffer (GL_BACK_RIGHT,
+// GL_FRONT_RIGHT, GL_RIGHT) got GL_INVALID_OPERATION there and its draw buffer stayed as it
+// was: such calls are dropped (counted). Buffers of framebuffer objects pass unchanged.
+class EyeBuffers {
+ public:
+  using Resolver = std::function<void*(const char*)>;
+  static constexpr uint32_t kDrop = 0xFFFFFFFFu;  // eyeBuffer(): the call is dropped
+  // The buffer `buffer` (a glDrawBuffer/glReadBuffer name on framebuffer 0) becomes in eye
+  // `eye` (0 left, 1 right) on a stereo window (fbo false) or on the stand-in FBO.
+  static uint32_t eyeBuffer(uint32_t buffer, int eye, bool fbo);
+
+  // `real` resolves the display's GL; `default_fb` is the display's framebuffer 0 of the
+  // current context (Display::defaultFramebuffer).
+  EyeBuffers(Resolver real, std::function<unsigned()> default_fb);
+  ~EyeBuffers();
+  EyeBuffers(const EyeBuffers&) = delete;
+  EyeBuffers& operator=(const EyeBuffers&) = delete;
+
+  // The wrapper of a command this class maps, or nullptr.
+  void* resolve(const char* name);
+  // The display made `context` current (its buffers are set for the current eye).
+  void makeCurrent(int context);
+  // Pass `index` of a frame begins, for eye `eye` (0 left, 1 right): pass 0 keeps what the
+  // program chose for framebuffer 0, later passes start from it again; the current context's
+  // framebuffer 0 then draws to and reads from the eye's buffers.
+  void beginPass(int index, int eye);
+  int eye() const { return eye_; }
+
+  struct Stats {
+    uint64_t mapped = 0;   // program calls on framebuffer 0 sent to the eye's buffer
+    uint64_t dropped = 0;  // calls naming a right buffer (see above)
+  };
+  const Stats& stats() const { return stats_; }
+
+  // ---- called by the wrappers (one instance is current per thread)
+  struct Program {  // what the program chose for its framebuffer 0 (its own names)
+    std::vector<uint32_t> draw{0x0405};  // GL_BACK: a double-buffered window
+    uint32_t read = 0x0405;
+  };
+  // Whether the bound draw (read) framebuffer is framebuffer 0.
+  bool drawIsWindow();
+  bool readIsWindow();
+  // framebuffer 0 (the program's name) as the display has it.
+  unsigned window() { return default_fb_ ? default_fb_() : 0u; }
+  // The program set framebuffer 0's draw buffers (read buffer): maps them onto the eye's and
+  // sets them through `set` (the real command, with the mapped names), or drops the call.
+  void setDraw(const uint32_t* buffers, int n,
+               const std::function<void(const uint32_t*, int)>& set);
+  void setRead(uint32_t buffer, const std::function<void(uint32_t)>& set);
+  void* real(int command) const { return real_[static_cast<size_t>(command)]; }
+
+ private:
+  // Sets the current context's framebuffer 0 draw and read buffers for the eye.
+  void apply();
+  // Program names -> eye names for glDrawBuffers; false when the call is dropped.
+  bool mapDraw(const uint32_t* buffers, int n, std::vector<uint32_t>* out) const;
+
+  std::vector<void*> real_;
+  std::function<unsigned()> default_fb_;
+  std::map<int, Program> program_, frame_start_;
+  std::map<int, int> applied_;  // context -> the eye its GL state was set for
+  int context_ = 0;
+  int eye_ = 0;
+  Stats stats_;
+};
+
+}  // namespace glcave::slave

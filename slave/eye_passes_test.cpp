@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <cstring>
 #include <string>
 #include <vector>
@@ -219,6 +220,240 @@ TEST(EyePassNames, LaterPassesRunQueriesOfTheirOwn) {
   begin(0x8914, 100);
   p.endFrame();
   EXPECT_EQ(gl.calls, (std::vector<std::string>{"glBeginQuery 35092 100"}));
+}
+
+// ---- EyeBuffers (quad-buffer stereo): which buffer each program call reaches per eye
+
+// A fake GL of the buffer calls: framebuffer bindings are kept (so the wrappers can ask
+// which one is bound) and every call is logged with its enums in hex.
+struct FakeBufferGl {
+  static inline std::vector<std::string> calls;
+  static inline unsigned draw_fb = 0, read_fb = 0;
+  static inline unsigned default_fb = 0;  // 0: a stereo window; else the stand-in FBO
+  static std::string hex(unsigned v) {
+    char b[16];
+    std::snprintf(b, sizeof b, "%x", v);
+    return b;
+  }
+  static void drawBuffer(unsigned b) { calls.push_back("glDrawBuffer " + hex(b)); }
+  static void drawBuffers(int n, const unsigned* b) {
+    std::string c = "glDrawBuffers";
+    for (int i = 0; i < n; ++i) c += " " + hex(b[i]);
+    calls.push_back(c);
+  }
+  static void readBuffer(unsigned b) { calls.push_back("glReadBuffer " + hex(b)); }
+  static void namedDrawBuffer(unsigned fb, unsigned b) {
+    calls.push_back("glNamedFramebufferDrawBuffer " + std::to_string(fb) + " " + hex(b));
+  }
+  static void namedReadBuffer(unsigned fb, unsigned b) {
+    calls.push_back("glNamedFramebufferReadBuffer " + std::to_string(fb) + " " + hex(b));
+  }
+  static void bindFramebuffer(unsigned target, unsigned fb) {
+    calls.push_back("glBindFramebuffer " + hex(target) + " " + std::to_string(fb));
+    if (target != 0x8CA8) draw_fb = fb;  // GL_FRAMEBUFFER and GL_DRAW_FRAMEBUFFER
+    if (target != 0x8CA9) read_fb = fb;  // GL_FRAMEBUFFER and GL_READ_FRAMEBUFFER
+  }
+  static void getIntegerv(unsigned name, int* v) {
+    if (name == 0x8CA6) *v = static_cast<int>(draw_fb);
+    if (name == 0x8CAA) *v = static_cast<int>(read_fb);
+  }
+  static void blitNamed(unsigned read, unsigned draw, int, int, int, int, int, int, int, int,
+                        unsigned, unsigned) {
+    calls.push_back("glBlitNamedFramebuffer " + std::to_string(read) + " " + std::to_string(draw));
+  }
+  static void clearNamedfv(unsigned fb, unsigned buffer, int drawbuffer, const float*) {
+    calls.push_back("glClearNamedFramebufferfv " + std::to_string(fb) + " " + hex(buffer) + " " +
+                    std::to_string(drawbuffer));
+  }
+  static void* resolve(const char* name) {
+    struct Entry {
+      const char* name;
+      void* fn;
+    };
+    const Entry entries[] = {
+        {"glDrawBuffer", reinterpret_cast<void*>(&drawBuffer)},
+        {"glDrawBuffers", reinterpret_cast<void*>(&drawBuffers)},
+        {"glReadBuffer", reinterpret_cast<void*>(&readBuffer)},
+        {"glNamedFramebufferDrawBuffer", reinterpret_cast<void*>(&namedDrawBuffer)},
+        {"glNamedFramebufferReadBuffer", reinterpret_cast<void*>(&namedReadBuffer)},
+        {"glBindFramebuffer", reinterpret_cast<void*>(&bindFramebuffer)},
+        {"glGetIntegerv", reinterpret_cast<void*>(&getIntegerv)},
+        {"glBlitNamedFramebuffer", reinterpret_cast<void*>(&blitNamed)},
+        {"glClearNamedFramebufferfv", reinterpret_cast<void*>(&clearNamedfv)},
+    };
+    for (const auto& e : entries)
+      if (!std::strcmp(e.name, name)) return e.fn;
+    return nullptr;
+  }
+  explicit FakeBufferGl(unsigned fb0) {
+    calls.clear();
+    default_fb = fb0;
+    draw_fb = read_fb = fb0;  // the display binds its framebuffer 0 first
+  }
+};
+
+struct BufferCalls {  // the program's entry points, through EyeBuffers
+  explicit BufferCalls(EyeBuffers& b)
+      : draw(reinterpret_cast<void (*)(unsigned)>(b.resolve("glDrawBuffer"))),
+        draws(reinterpret_cast<void (*)(int, const unsigned*)>(b.resolve("glDrawBuffers"))),
+        read(reinterpret_cast<void (*)(unsigned)>(b.resolve("glReadBuffer"))),
+        named_draw(reinterpret_cast<void (*)(unsigned, unsigned)>(
+            b.resolve("glNamedFramebufferDrawBuffer"))),
+        bind(reinterpret_cast<void (*)(unsigned, unsigned)>(b.resolve("glBindFramebuffer"))),
+        blit(reinterpret_cast<void (*)(unsigned, unsigned, int, int, int, int, int, int, int, int,
+                                       unsigned, unsigned)>(b.resolve("glBlitNamedFramebuffer"))),
+        clear(reinterpret_cast<void (*)(unsigned, unsigned, int, const float*)>(
+            b.resolve("glClearNamedFramebufferfv"))) {}
+  void (*draw)(unsigned);
+  void (*draws)(int, const unsigned*);
+  void (*read)(unsigned);
+  void (*named_draw)(unsigned, unsigned);
+  void (*bind)(unsigned, unsigned);
+  void (*blit)(unsigned, unsigned, int, int, int, int, int, int, int, int, unsigned, unsigned);
+  void (*clear)(unsigned, unsigned, int, const float*);
+};
+
+constexpr unsigned kFrontLeft = 0x0400, kFrontRight = 0x0401, kBackLeft = 0x0402,
+                   kBackRight = 0x0403, kFront = 0x0404, kBack = 0x0405, kLeft = 0x0406,
+                   kRight = 0x0407, kFrontAndBack = 0x0408, kAux0 = 0x0409, kColor0 = 0x8CE0;
+
+TEST(EyeBuffers, EveryBufferNameGoesToTheEyesBuffer) {
+  struct Case {
+    unsigned program, window_left, window_right, fbo_left, fbo_right;
+  };
+  const unsigned drop = EyeBuffers::kDrop;
+  const Case cases[] = {
+      {kBack, kBackLeft, kBackRight, kColor0, kColor0 + 1},
+      {kBackLeft, kBackLeft, kBackRight, kColor0, kColor0 + 1},
+      {kFront, kFrontLeft, kFrontRight, kColor0, kColor0 + 1},
+      {kFrontLeft, kFrontLeft, kFrontRight, kColor0, kColor0 + 1},
+      {kLeft, kLeft, kRight, kColor0, kColor0 + 1},
+      {kFrontAndBack, kLeft, kRight, kColor0, kColor0 + 1},
+      // the master's mono window has no right buffers: dropped, as GL refused them there
+      {kBackRight, drop, drop, drop, drop},
+      {kFrontRight, drop, drop, drop, drop},
+      {kRight, drop, drop, drop, drop},
+      {0, 0, 0, 0, 0},  // GL_NONE
+      {kAux0, kAux0, kAux0, kAux0, kAux0},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.program);
+    EXPECT_EQ(EyeBuffers::eyeBuffer(c.program, 0, false), c.window_left);
+    EXPECT_EQ(EyeBuffers::eyeBuffer(c.program, 1, false), c.window_right);
+    EXPECT_EQ(EyeBuffers::eyeBuffer(c.program, 0, true), c.fbo_left);
+    EXPECT_EQ(EyeBuffers::eyeBuffer(c.program, 1, true), c.fbo_right);
+  }
+}
+
+TEST(EyeBuffers, StereoWindowEachPassDrawsIntoItsEyesBuffers) {
+  FakeBufferGl gl(0);
+  EyeBuffers b(&FakeBufferGl::resolve, [] { return FakeBufferGl::default_fb; });
+  BufferCalls p(b);
+  ASSERT_TRUE(p.draw && p.draws && p.read && p.bind);
+  const std::vector<std::string> set_left = {"glBindFramebuffer 8d40 0", "glDrawBuffer 402",
+                                             "glReadBuffer 402", "glBindFramebuffer 8ca9 0",
+                                             "glBindFramebuffer 8ca8 0"};
+  // Frame 1, left eye: the window's GL_BACK is GL_BACK_LEFT, the program's GL_FRONT the
+  // front left buffer.
+  b.beginPass(0, 0);
+  EXPECT_EQ(gl.calls, set_left);
+  gl.calls.clear();
+  p.draw(kFront);
+  p.read(kBack);
+  EXPECT_EQ(gl.calls, (std::vector<std::string>{"glDrawBuffer 400", "glReadBuffer 402"}));
+  // Right eye: from the state the frame began with (GL_BACK, not the pass's GL_FRONT).
+  gl.calls.clear();
+  b.beginPass(1, 1);
+  EXPECT_EQ(gl.calls, (std::vector<std::string>{"glBindFramebuffer 8d40 0", "glDrawBuffer 403",
+                                                "glReadBuffer 403", "glBindFramebuffer 8ca9 0",
+                                                "glBindFramebuffer 8ca8 0"}));
+  gl.calls.clear();
+  p.draw(kFront);
+  const unsigned two[] = {kBackLeft, kFrontLeft};
+  p.draws(2, two);
+  EXPECT_EQ(gl.calls, (std::vector<std::string>{"glDrawBuffer 401", "glDrawBuffers 403 401"}));
+  // Frame 2 starts from where frame 1 ended (the program's glDrawBuffers).
+  gl.calls.clear();
+  b.beginPass(0, 0);
+  EXPECT_EQ(gl.calls[1], "glDrawBuffers 402 400");
+  EXPECT_EQ(b.stats().mapped, 4u);
+  EXPECT_EQ(b.stats().dropped, 0u);
+}
+
+TEST(EyeBuffers, FramebufferObjectsAndRightBuffersPassOrDrop) {
+  FakeBufferGl gl(0);
+  EyeBuffers b(&FakeBufferGl::resolve, [] { return FakeBufferGl::default_fb; });
+  BufferCalls p(b);
+  b.beginPass(0, 1);
+  gl.calls.clear();
+  // The program's own framebuffer object: its attachments as they are.
+  p.bind(0x8D40, 5);
+  p.draw(kColor0 + 2);
+  p.read(kColor0 + 1);
+  // A right buffer on the master's mono window was an error there: dropped.
+  p.bind(0x8D40, 0);
+  p.draw(kBackRight);
+  const unsigned with_right[] = {kBackLeft, kRight};
+  p.draws(2, with_right);
+  EXPECT_EQ(gl.calls, (std::vector<std::string>{"glBindFramebuffer 8d40 5", "glDrawBuffer 8ce2",
+                                                "glReadBuffer 8ce1", "glBindFramebuffer 8d40 0"}));
+  EXPECT_EQ(b.stats().dropped, 2u);
+  // Framebuffer 0 kept what it had: the right eye's back buffer, and with the FBO bound a
+  // new pass sets framebuffer 0's buffers and binds the FBO back.
+  p.bind(0x8D40, 5);
+  gl.calls.clear();
+  b.beginPass(1, 1);
+  EXPECT_EQ(gl.calls, (std::vector<std::string>{"glBindFramebuffer 8d40 0", "glDrawBuffer 403",
+                                                "glReadBuffer 403", "glBindFramebuffer 8ca9 5",
+                                                "glBindFramebuffer 8ca8 5"}));
+}
+
+TEST(EyeBuffers, StandInFramebufferTakesFramebufferZerosCalls) {
+  FakeBufferGl gl(7);  // --emulate-quad-buffer: FBO 7 stands for framebuffer 0
+  EyeBuffers b(&FakeBufferGl::resolve, [] { return FakeBufferGl::default_fb; });
+  BufferCalls p(b);
+  ASSERT_TRUE(p.named_draw && p.blit && p.clear);
+  b.beginPass(0, 0);
+  EXPECT_EQ(gl.calls, (std::vector<std::string>{"glBindFramebuffer 8d40 7", "glDrawBuffer 8ce0",
+                                                "glReadBuffer 8ce0", "glBindFramebuffer 8ca9 7",
+                                                "glBindFramebuffer 8ca8 7"}));
+  gl.calls.clear();
+  p.bind(0x8D40, 3);
+  p.bind(0x8CA9, 0);                                // the program's window: the stand-in
+  const unsigned both[] = {kFrontLeft, kBackLeft};  // one attachment: named once
+  p.draws(2, both);
+  p.blit(3, 0, 0, 0, 1, 1, 0, 0, 1, 1, 0x4000, 0x2600);
+  p.clear(0, 0x1800, 0, nullptr);
+  EXPECT_EQ(gl.calls,
+            (std::vector<std::string>{"glBindFramebuffer 8d40 3", "glBindFramebuffer 8ca9 7",
+                                      "glDrawBuffers 8ce0 0", "glBlitNamedFramebuffer 3 7",
+                                      "glClearNamedFramebufferfv 7 1800 0"}));
+  b.beginPass(1, 1);
+  gl.calls.clear();
+  p.named_draw(0, kBack);
+  p.named_draw(3, kColor0);
+  EXPECT_EQ(gl.calls, (std::vector<std::string>{"glNamedFramebufferDrawBuffer 7 8ce1",
+                                                "glNamedFramebufferDrawBuffer 3 8ce0"}));
+}
+
+TEST(EyeBuffers, EachContextKeepsItsOwnWindowBuffers) {
+  FakeBufferGl gl(0);
+  EyeBuffers b(&FakeBufferGl::resolve, [] { return FakeBufferGl::default_fb; });
+  BufferCalls p(b);
+  b.beginPass(0, 1);
+  p.draw(kFront);  // context 0 draws to the front buffer
+  gl.calls.clear();
+  b.makeCurrent(1);  // a new context: its framebuffer 0 draws to GL_BACK
+  EXPECT_EQ(gl.calls[1], "glDrawBuffer 403");
+  gl.calls.clear();
+  b.makeCurrent(0);  // set for this eye already: nothing to do
+  b.makeCurrent(1);
+  EXPECT_TRUE(gl.calls.empty());
+  b.beginPass(0, 0);  // the next frame, context 1 current
+  EXPECT_EQ(gl.calls[1], "glDrawBuffer 402");
+  gl.calls.clear();
+  b.makeCurrent(0);
+  EXPECT_EQ(gl.calls[1], "glDrawBuffer 400");
 }
 
 }  // namespace

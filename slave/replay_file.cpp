@@ -57,7 +57,10 @@ void StreamReplay::build() {
     current_ctx_ = ctx;
     if (ctx == 0) return true;  // releasing: the next MakeCurrent says where to go
     auto it = contexts_.find(ctx);
-    return display_->makeCurrent(it == contexts_.end() ? 0 : it->second);
+    int c = it == contexts_.end() ? 0 : it->second;
+    if (!display_->makeCurrent(c)) return false;
+    if (eye_buffers_) eye_buffers_->makeCurrent(c);
+    return true;
   };
   hooks.destroy_context = [this](uint32_t ctx) {
     if (pass_names_ && pass_names_->intercepting()) {  // the other eye still replays with it
@@ -85,12 +88,32 @@ void StreamReplay::build() {
   };
   Replayer::Resolver resolve = [this](const char* name) { return display_->getProcAddress(name); };
   pass_names_.reset();
+  const bool was_quad = quad_;
+  eye_buffers_.reset();
+  quad_ = false;
   if (options_.wall) {
+    // A quad-buffer wall on a display with left and right buffers draws both eyes here, the
+    // program's buffer names on framebuffer 0 sent to the eye's (slave/eye_passes.h).
+    quad_ = display_->quadBuffer() && options_.wall->wall.stereo == cave::Stereo::kQuadBuffer &&
+            options_.wall->eye == cave::Eye::kCentre;
+    if (was_quad && !quad_)
+      std::fprintf(stderr, "replay: wall %s: quad-buffer stereo lost (%s): drawn mono\n",
+                   options_.wall->wall.name.c_str(),
+                   display_->stereoRefused().empty() ? "a display without left and right buffers"
+                                                     : display_->stereoRefused().c_str());
+    if (quad_) {
+      eye_buffers_ = std::make_unique<slave::EyeBuffers>(
+          resolve, [this] { return display_->defaultFramebuffer(); });
+      resolve = [this](const char* name) {
+        void* p = eye_buffers_->resolve(name);
+        return p ? p : display_->getProcAddress(name);
+      };
+    }
     wall_ = std::make_unique<slave::WallView>(*options_.wall, resolve);
     resolve = [this](const char* name) { return wall_->resolve(name); };
     // A wall the operator may switch to stereo keeps the pass-name bookkeeping from the
     // start (with one pass it lets every call through).
-    if (wall_->passEyes().size() > 1 || wall_->switchable()) {
+    if (passEyes().size() > 1 || wall_->switchable()) {
       pass_names_ = std::make_unique<slave::EyePassNames>(resolve);
       resolve = [this](const char* name) {
         void* p = pass_names_->resolve(name);
@@ -99,6 +122,11 @@ void StreamReplay::build() {
     }
   }
   replayer_ = std::make_unique<Replayer>(resolve, hooks);
+}
+
+std::vector<cave::Eye> StreamReplay::passEyes() const {
+  if (quad_) return {cave::Eye::kLeft, cave::Eye::kRight};  // a quad-buffer window keeps its mode
+  return wall_ ? wall_->passEyes() : std::vector<cave::Eye>{};
 }
 
 std::pair<double, double> medianAndMax(std::vector<float> ms) {
@@ -182,12 +210,13 @@ void StreamReplay::matchContextApi(std::span<const uint8_t> commands) {
 bool StreamReplay::applyState(std::span<const uint8_t> records, uint64_t frame, std::string* error,
                               bool read_back) {
   if (!api_checked_) matchContextApi(records);
-  std::vector<cave::Eye> eyes = wall_ ? wall_->passEyes() : std::vector<cave::Eye>{};
+  std::vector<cave::Eye> eyes = passEyes();
   if (pass_names_) {
     pass_names_->beginFrame(1);
     pass_names_->beginPass(0);
   }
   pass_ = 0;
+  if (eye_buffers_) eye_buffers_->beginPass(0, 0);
   if (wall_) wall_->beginPass(options_.head.value_or(tracking::Pose{}), eyes[0], 0);
   if (wall_ && read_back) wall_->restoring(true);
   bool ok = replayer_->replayFrame(frame, records, error);
@@ -242,7 +271,7 @@ void StreamReplay::onFrame(noglp::FrameReader::Frame&& f) {
   }
   // A stereo wall replays the frame once per eye (docs/cave-config.md "Stereo"); anything
   // else once.
-  std::vector<cave::Eye> eyes = wall_ ? wall_->passEyes() : std::vector<cave::Eye>{};
+  std::vector<cave::Eye> eyes = passEyes();
   int passes = eyes.empty() ? 1 : static_cast<int>(eyes.size());
   if (pass_names_) pass_names_->beginFrame(passes);
   uint32_t ctx_at_start = current_ctx_;
@@ -251,9 +280,12 @@ void StreamReplay::onFrame(noglp::FrameReader::Frame&& f) {
     if (pass_ > 0 && ctx_at_start != current_ctx_ && ctx_at_start != 0 &&
         contexts_.count(ctx_at_start)) {
       display_->makeCurrent(contexts_[ctx_at_start]);
+      if (eye_buffers_) eye_buffers_->makeCurrent(contexts_[ctx_at_start]);
       current_ctx_ = ctx_at_start;
     }
     if (pass_names_) pass_names_->beginPass(pass_);
+    if (eye_buffers_)
+      eye_buffers_->beginPass(pass_, eyes[static_cast<size_t>(pass_)] == cave::Eye::kRight);
     if (wall_) wall_->beginPass(head, eyes[static_cast<size_t>(pass_)], pass_);
     ++rep_.eye_passes;
     const auto t0 = std::chrono::steady_clock::now();
@@ -289,8 +321,17 @@ void StreamReplay::onFrame(noglp::FrameReader::Frame&& f) {
       f.begin.frame % std::max<uint64_t>(options_.dump_every, 1) == 0) {
     // read back before the swap, as the master's dump
     std::string e;
-    if (!writePng(dumpPath(options_.dump_dir, f.begin.frame), display_->readFrame(), &e))
+    if (quad_) {  // both eyes: DIR/left, DIR/right
+      for (int eye : {0, 1}) {
+        std::string dir = options_.dump_dir + (eye ? "/right" : "/left");
+        std::error_code ec;
+        std::filesystem::create_directories(dir, ec);
+        if (!writePng(dumpPath(dir, f.begin.frame), display_->readEye(eye), &e))
+          std::fprintf(stderr, "replay: %s\n", e.c_str());
+      }
+    } else if (!writePng(dumpPath(options_.dump_dir, f.begin.frame), display_->readFrame(), &e)) {
       std::fprintf(stderr, "replay: %s\n", e.c_str());
+    }
   }
   if (options_.before_swap) options_.before_swap(f.begin.frame);
   display_->swap();
@@ -309,6 +350,11 @@ FileReplayReport StreamReplay::report() const {
   if (wall_) r.frames_hidden = wall_->framesHidden();
   if (wall_) r.offscreen_scaled = wall_->offscreenScaled();
   if (wall_) r.offscreen_restored = wall_->offscreenRestored();
+  r.quad_buffer = quad_;
+  if (eye_buffers_) {
+    r.eye_buffers_mapped = eye_buffers_->stats().mapped;
+    r.eye_buffers_dropped = eye_buffers_->stats().dropped;
+  }
   if (pass_names_) {
     r.names_reused = pass_names_->stats().creations_replayed;
     r.deletions_deferred = pass_names_->stats().deletions_deferred;

@@ -2,7 +2,8 @@
 // or message by message from the network (glcave-slave). FrameReader reassembles the NOGLP
 // frames, the Replayer executes them, contexts and the drawable size follow the special
 // records. Frames can be dumped as DIR/frame_NNNNNN.png, numbered as the master's dump
-// (GLCAVE_DUMP_MASTER, docs/gl-stream.md "Frame dumps").
+// (GLCAVE_DUMP_MASTER, docs/gl-stream.md "Frame dumps"); a quad-buffer wall drawing both
+// eyes dumps DIR/left/frame_NNNNNN.png and DIR/right/frame_NNNNNN.png.
 #pragma once
 
 #include <cstdint>
@@ -63,6 +64,11 @@ struct FileReplayReport {
   // Stereo in one slave (slave/eye_passes.h): later-pass creations answered with the first
   // pass's names, deletions held back to the frame's end, creations the log could not answer.
   uint64_t names_reused = 0, deletions_deferred = 0, name_log_misses = 0;
+  // Quad-buffer stereo in one slave (a quad-buffer wall on a display with left and right
+  // buffers, slave/eye_passes.h EyeBuffers): whether the wall drew both eyes so, and the
+  // program's buffer calls on framebuffer 0 sent to the eye's buffer or dropped.
+  bool quad_buffer = false;
+  uint64_t eye_buffers_mapped = 0, eye_buffers_dropped = 0;
   // Journal snapshots replayed (from_frame, or a late join) and their bytes.
   uint64_t states_applied = 0, state_bytes = 0;
   // With FileReplayOptions::pass_times: each eye pass's replay to glFinish, milliseconds, in
@@ -117,10 +123,14 @@ class StreamReplay {
   std::map<uint32_t, int> contexts_;  // master context ids -> display contexts
   std::unique_ptr<slave::WallView> wall_;
   std::unique_ptr<slave::EyePassNames> pass_names_;  // stereo walls: one replay per eye
-  int pass_ = 0;                                     // of the frame being replayed
-  uint32_t current_ctx_ = 0;                         // the master context now current
-  std::vector<uint32_t> deferred_destroys_;          // contexts destroyed in a first pass
-  void (*finish_)() = nullptr;                       // glFinish, for pass_times
+  // A quad-buffer wall on a display with left and right buffers: both eyes in this process.
+  std::unique_ptr<slave::EyeBuffers> eye_buffers_;
+  bool quad_ = false;
+  std::vector<cave::Eye> passEyes() const;   // the eyes a frame is replayed for
+  int pass_ = 0;                             // of the frame being replayed
+  uint32_t current_ctx_ = 0;                 // the master context now current
+  std::vector<uint32_t> deferred_destroys_;  // contexts destroyed in a first pass
+  void (*finish_)() = nullptr;               // glFinish, for pass_times
   std::unique_ptr<Replayer> replayer_;
   noglp::FrameReader frames_;
   FileReplayReport rep_;

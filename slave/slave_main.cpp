@@ -11,6 +11,11 @@
 // passes_timed, pass_ms_median and pass_ms_max to the summary line.
 // With --barrier each frame is rendered to glFinish before its Ready (--no-swap-finish: not;
 // docs/slave-display.md "Swap lock"); --swap-log FILE writes one line per swap.
+// A quad-buffer wall (--eye centre) on --backend glfw asks for a stereo window and replays both
+// eyes into GL_BACK_LEFT / GL_BACK_RIGHT, one swap for both; where the display has no stereo
+// visual it says so in one line and draws mono (the centre eye), as the headless back ends do.
+// --emulate-quad-buffer (tests): the window back end draws the eyes into the two colour
+// attachments of an FBO of the window's size instead, dumped as DIR/left and DIR/right.
 // --no-scale-offscreen (or GLCAVE_SCALE_OFFSCREEN=0) keeps screen-sized offscreen images at the
 // master's size on a wall of another resolution (docs/cave-config.md "Offscreen passes").
 // Ends on the master's Bye, after N frames, or when no data came for --timeout-ms (exit 1).
@@ -56,7 +61,8 @@ int usage() {
                "usage: glcave-slave --name NAME [--group G --port P --interface IP | --config "
                "FILE ...] [--dump DIR] [--frames N] [--backend egl|osmesa|glfw] [--fullscreen] "
                "[--timeout-ms N] [--persist] [--journal-port P] [--no-late-join] [--dump-every N]\n"
-               "                    [--pass-times] [--no-swap-finish] [--no-scale-offscreen]\n"
+               "                    [--pass-times] [--no-swap-finish] [--no-scale-offscreen] "
+               "[--emulate-quad-buffer]\n"
                "                    [--config CAVE.json --wall NAME [--eye left|right|centre] "
                "[--stereo mono|side-by-side|top-bottom|anaglyph]]\n"
                "  replays the GL stream of a program running under the glcave shim "
@@ -106,7 +112,7 @@ int main(int argc, char** argv) {
     valued.insert(o);
   Args args(argc, argv, 1, valued,
             {"fullscreen", "persist", "no-late-join", "pass-times", "no-swap-finish",
-             "no-scale-offscreen"});
+             "no-scale-offscreen", "emulate-quad-buffer"});
   if (!args.ok()) return fail("", args.error(), 2), usage();
   std::string name = args.str("name");
   replay::FileReplayOptions opt;
@@ -122,9 +128,15 @@ int main(int argc, char** argv) {
   if (!args.ok()) return fail(name, args.error(), 2);
   if (name.empty())
     return fail(name, "--name is required (the master's GLCAVE_EXPECT names it)", 2);
+  const bool emulate_quad = args.has("emulate-quad-buffer");
+  if (emulate_quad && dc.backend != "glfw")
+    return fail(name, "--emulate-quad-buffer needs --backend glfw (the window back end)", 2);
   std::string err;
   auto net = netConfigFromArgs(args, &err);
   if (!net) return fail(name, err, 2);
+  if (emulate_quad && !args.has("wall"))
+    return fail(name, "--emulate-quad-buffer needs a quad-buffer wall (--config ... --wall)", 2);
+  bool quad_wall = false;  // a quad-buffer wall drawn by this one process
   slave::StatusReporterConfig sc;
   sc.node = name;
   sc.to = args.str("status-to");
@@ -152,11 +164,21 @@ int main(int argc, char** argv) {
     }
     if (args.has("no-scale-offscreen")) wv.scale_offscreen = false;
     const cave::Wall* w = &wv.wall;
-    if (w->stereo == cave::Stereo::kQuadBuffer && wv.eye == cave::Eye::kCentre)
+    quad_wall = w->stereo == cave::Stereo::kQuadBuffer && wv.eye == cave::Eye::kCentre;
+    if (quad_wall && dc.backend != "glfw")
       std::fprintf(stderr,
                    "glcave-slave %s: wall %s is quad-buffer, but the %s back end has no stereo "
                    "buffers: drawn mono (run a slave per eye with --eye left|right)\n",
                    name.c_str(), w->name.c_str(), dc.backend.c_str());
+    if (emulate_quad && !quad_wall)
+      return fail(
+          name,
+          "--emulate-quad-buffer: wall " + w->name +
+              (wv.eye == cave::Eye::kCentre ? " is not quad-buffer" : " is drawn for one eye"),
+          2);
+    // A window asks for left and right buffers (or emulates them: --emulate-quad-buffer).
+    dc.stereo = quad_wall && dc.backend == "glfw";
+    dc.emulate_quad_buffer = emulate_quad;
     sc.wall = w->name;
     sc.eye = static_cast<uint8_t>(wv.eye == cave::Eye::kLeft    ? 1
                                   : wv.eye == cave::Eye::kRight ? 2
@@ -185,6 +207,18 @@ int main(int argc, char** argv) {
 
   auto display = slave::Display::create(dc, &err);
   if (!display) return fail(name, err, 1);
+  if (dc.stereo && display->quadBuffer())
+    std::fprintf(
+        stderr, "glcave-slave %s: wall %s: quad-buffer stereo, both eyes in one %s\n", name.c_str(),
+        opt.wall->wall.name.c_str(),
+        dc.emulate_quad_buffer
+            ? "emulated window (an FBO's colour attachments 0 and 1, --emulate-quad-buffer)"
+            : "stereo window (GL_BACK_LEFT, GL_BACK_RIGHT)");
+  else if (dc.stereo)
+    std::fprintf(stderr,
+                 "glcave-slave %s: wall %s is quad-buffer, but this display has no stereo visual "
+                 "(%s): drawn mono (run a slave per eye with --eye left|right)\n",
+                 name.c_str(), opt.wall->wall.name.c_str(), display->stereoRefused().c_str());
   fdp::ReceiverConfig rc;
   rc.name = name;
   auto rx = fdp::FdpReceiver::open(*net, rc, &err);
@@ -568,7 +602,8 @@ int main(int argc, char** argv) {
       "slave name=%s frames=%llu failed=%llu commands=%llu seconds=%.2f fps=%.1f messages=%llu "
       "message_bytes=%llu bytes_per_frame=%.0f raw_bytes_per_frame=%.0f datagram_bytes=%llu "
       "repairs_asked=%llu decode_errors=%llu frames_hidden=%llu bye=%d first_frame_ms=%.0f "
-      "rejoins=%d offscreen_scaled=%llu offscreen_restored=%llu%s%s\n",
+      "rejoins=%d offscreen_scaled=%llu offscreen_restored=%llu eye_passes=%llu quad_buffer=%d "
+      "eye_buffers_mapped=%llu eye_buffers_dropped=%llu%s%s\n",
       name.c_str(), static_cast<unsigned long long>(r.frames),
       static_cast<unsigned long long>(r.frames_failed), static_cast<unsigned long long>(r.commands),
       secs, secs > 0 ? frames / secs : 0.0, static_cast<unsigned long long>(messages),
@@ -581,7 +616,10 @@ int main(int argc, char** argv) {
       replay_ptr->byeSeen() ? 1 : 0,
       first_swap ? static_cast<double>(first_swap - process_start) / 1000.0 : -1.0, rejoins,
       static_cast<unsigned long long>(r.offscreen_scaled),
-      static_cast<unsigned long long>(r.offscreen_restored), join_line.c_str(), pass_line.c_str());
+      static_cast<unsigned long long>(r.offscreen_restored),
+      static_cast<unsigned long long>(r.eye_passes), r.quad_buffer ? 1 : 0,
+      static_cast<unsigned long long>(r.eye_buffers_mapped),
+      static_cast<unsigned long long>(r.eye_buffers_dropped), join_line.c_str(), pass_line.c_str());
   if (swap_log) std::fclose(swap_log);
   if (code) return code;
   return r.frames_failed || errors ? 1 : 0;

@@ -54,6 +54,14 @@ add_test(NAME e2e.window_backend
                  $<TARGET_FILE:cave_lines> ${CMAKE_SOURCE_DIR}/configs/demo-4wall.json)
 set_tests_properties(e2e.window_backend PROPERTIES LABELS "e2e" TIMEOUT 300 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
 
+# Quad-buffer stereo in one window slave (an FBO standing in for the stereo buffers) against
+# the separate eye images of the same stream, and the fallback on Xvfb's mono window.
+add_test(NAME e2e.quad_buffer
+         COMMAND ${CMAKE_SOURCE_DIR}/tests/e2e/quad_buffer.sh $<TARGET_FILE:glcave-slave>
+                 $<TARGET_FILE:glcave_netdriver> $<TARGET_FILE:cave_lines>
+                 ${CMAKE_SOURCE_DIR}/configs/demo-4wall.json $<TARGET_FILE:glcave-compare>)
+set_tests_properties(e2e.quad_buffer PROPERTIES LABELS "e2e" TIMEOUT 120 SKIP_RETURN_CODE 77)
+
 # Feature programs (gl_features MODE): each recorded under the shim, replayed headless and
 # compared with the master's frames pixel for pixel (tests/e2e/gl_features.sh).
 add_executable(gl_features gl_features.cpp)
