@@ -55,11 +55,15 @@ add_test(NAME e2e.window_backend
 set_tests_properties(e2e.window_backend PROPERTIES LABELS "e2e" TIMEOUT 300 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
 
 # Quad-buffer stereo in one window slave (an FBO standing in for the stereo buffers) against
-# the separate eye images of the same stream, and the fallback on Xvfb's mono window.
+# the separate eye images of the same stream, and the fallback on Xvfb's mono window;
+# window_buffers names its window's buffers (GL_BACK, GL_NONE, GL_BACK_RIGHT, GL_BACK_LEFT).
+add_executable(window_buffers window_buffers.cpp)
+target_link_libraries(window_buffers PRIVATE PkgConfig::APPS_GL)
 add_test(NAME e2e.quad_buffer
          COMMAND ${CMAKE_SOURCE_DIR}/tests/e2e/quad_buffer.sh $<TARGET_FILE:glcave-slave>
                  $<TARGET_FILE:glcave_netdriver> $<TARGET_FILE:cave_lines>
-                 ${CMAKE_SOURCE_DIR}/configs/demo-4wall.json $<TARGET_FILE:glcave-compare>)
+                 ${CMAKE_SOURCE_DIR}/configs/demo-4wall.json $<TARGET_FILE:glcave-compare>
+                 $<TARGET_FILE:gl_features> $<TARGET_FILE:window_buffers>)
 set_tests_properties(e2e.quad_buffer PROPERTIES LABELS "e2e" TIMEOUT 120 SKIP_RETURN_CODE 77)
 
 # Feature programs (gl_features MODE): each recorded under the shim, replayed headless and
