@@ -11,11 +11,10 @@
 #                    one line says so and the wall is drawn mono;
 #   front-mono       --stereo mono: what that fallback must equal.
 # The fallback must equal the mono image exactly: both are drawn into a window's back buffer.
-# The stand-in FBO is not a window's buffer (Mesa flips the viewport in y for window-system
-# buffers, likely why llvmpipe's fill rule then gives a pixel lying exactly on a shared edge
-# or vertex to the neighbouring triangle): cave_lines and window_buffers differ from the
+# The stand-in FBO is not a window's buffer: cave_lines and window_buffers differ from the
 # separate images in one pixel by 1 in a few frames (the same pixels in every run; glxgears
-# and render-targets not at all). So each eye may differ from its separate image in at most
+# and render-targets not at all), as an FBO and a window-system buffer do on llvmpipe
+# (docs/cave-config.md "Quad-buffer": against EGL's FBO stand-in the eye is equal). So each eye may differ from its separate image in at most
 # 8 pixels a frame (PSNR >= 45 dB), while the two eyes differ from each other in over 200
 # pixels a frame (checked; at least 918 here): an eye drawn into the wrong buffer, or not at
 # all, fails.
