@@ -61,8 +61,8 @@ stream() {
   start_slave front-right right --eye right
   start_slave front-plain plain
   start_slave front-mono mono --stereo mono
-  GLCAVE_STREAM=1 GLCAVE_GROUP="$group" GLCAVE_PORT="$port" GLCAVE_INTERFACE=127.0.0.1 \
-    GLCAVE_EXPECT=front,front-left,front-right,front-plain,front-mono GLCAVE_WAIT_MS=15000 \
+  GLCAVE_CONTROL="$control" GLCAVE_STREAM=1 GLCAVE_GROUP="$group" GLCAVE_PORT="$port" \
+    GLCAVE_INTERFACE=127.0.0.1 GLCAVE_EXPECT=front,front-left,front-right,front-plain,front-mono GLCAVE_WAIT_MS=15000 \
     GLCAVE_MAX_FRAMES="$frames" GLCAVE_HEAD="$head" LD_PRELOAD="$shim" \
     timeout 120 "$@" >"$w/master.out" 2>"$w/master.err" ||
     { cat "$w/master.err" >&2; fail "$name: the program under the shim failed"; }
@@ -107,9 +107,18 @@ stream() {
     fail "$name: front-plain: $line"
   n=$(grep -c "has no stereo visual" "$w/front-plain.err" || true)
   [ "$n" -eq 1 ] || { cat "$w/front-plain.err" >&2; fail "$name: front-plain: $n lines about the missing stereo visual (want 1)"; }
+  if [ -n "$control" ]; then  # the console's stereo switch: the quad-buffer walls keep their mode
+    grep -q "replay: wall front: side-by-side from frame" "$w/front-mono.err" ||
+      fail "$name: the stereo switch did not reach the mono wall"
+    ! grep -q "replay: wall front: .* from frame" "$w/front.err" "$w/front-plain.err" ||
+      fail "$name: the stereo switch changed a quad-buffer window"
+    echo "$name: the stereo switch to side-by-side changed the mono wall, not the quad-buffer ones"
+    return 0
+  fi
   echo -n "$name: quad-buffer without a stereo visual against --stereo mono: "
   "$compare" "$w/mono" "$w/plain" --max-diff 0 | tail -1 || fail "$name: the fallback is not the mono image"
 }
+control=  # a run-control file for the shim (GLCAVE_CONTROL), none at first
 
 stream cave_lines 1 6 "$app" 6
 grep "has no stereo visual" "$work/cave_lines/front-plain.err"
@@ -123,6 +132,10 @@ fi
 [ -z "$features" ] || stream render-targets 0 4 "$features" render-targets 4
 # A program naming its window's buffers: per eye pass GL_BACK (draw and read), GL_NONE and
 # GL_BACK_LEFT go to the eye's (4 calls), GL_BACK_RIGHT is dropped (1).
+# The console's stereo switch (docs/console.md): a quad-buffer window keeps its mode, the
+# eye slaves keep their eyes; the --stereo mono wall turns side-by-side.
+printf 'stereo side-by-side\n' >"$work/run-control"
+control=$work/run-control stream stereo-switch 1 4 "$app" 4
 if [ -n "$buffers" ]; then
   stream window_buffers 1 5 "$buffers" 5
   line=$(grep '^slave ' "$work/window_buffers/front.out")
