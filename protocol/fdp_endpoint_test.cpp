@@ -108,5 +108,24 @@ TEST(FdpEndpoint, FlushGivesUpOnAReceiverThatStopsReading) {
   EXPECT_EQ(p.tx->members().size(), 1u);
 }
 
+// The sender's round-trip estimate (the master's status report shows it as srtt) is measured
+// on a lossless loopback transfer, where no NACK ever comes: it read 0 in every run when only
+// NACKs gave samples.
+TEST(FdpEndpoint, SenderMeasuresTheRoundTripWithoutLoss) {
+  Pair p = openPair(3);
+  ASSERT_TRUE(p.tx && p.rx);
+  std::thread reader([&] {
+    for (size_t k = 0; k < kMessages; ++k)
+      if (!p.rx->receive(5000)) return;
+  });
+  sendAll(*p.tx);
+  EXPECT_TRUE(p.tx->flush(5000));
+  reader.join();
+  auto st = p.tx->stats();
+  EXPECT_EQ(st.sender.nacks_received, 0u);
+  EXPECT_GT(st.sender.srtt, 0);
+  EXPECT_LT(st.sender.srtt, 1'000'000) << "a loopback round trip of a second";
+}
+
 }  // namespace
 }  // namespace glcave::fdp

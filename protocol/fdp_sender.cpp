@@ -203,20 +203,32 @@ void Sender::onJoin(const Datagram& d, Micros now) {
   welcome_queue_.push_back(id);  // every JOIN is answered (the WELCOME may have been lost)
 }
 
+void Sender::sampleAck(uint32_t from, uint32_t to, Micros now) {
+  // The newest seq this ACK covers, from its first transmission to now: there and back plus
+  // the receiver's ACK delay. Karn's rule: not if that seq was ever repaired (which copy is
+  // acknowledged?), and not if a seq the ACK covers was repaired after it went out, since
+  // then the ACK's advance waited for that repair, not for the seq.
+  Slot* s = slot(to - 1);
+  if (!s || !s->sent || s->repaired) return;
+  const Micros sent = s->sent_at;
+  if (last_repair_at_ >= sent) {
+    for (uint32_t seq = from; seq != to; ++seq) {
+      const Slot* c = slot(seq);
+      if (c && c->repaired && c->last_repair >= sent) return;
+    }
+  }
+  sampleRoundTrip(now - sent);
+}
+
 void Sender::onNack(const Datagram& d, Micros now, bool member) {
   const uint32_t from = member ? d.header.source : 0;
   ++stats_.nacks_received;
-  // Round-trip sample: the first transmission of the most recently sent seq asked for that
-  // was never repaired, to this NACK (there and back, plus the receiver's NACK delay). Not
-  // from ACKs: an ACK's advance waits for every hole below it to be repaired.
-  Micros newest = INT64_MIN;
   for (const auto& r : d.nack.ranges) {
     for (uint32_t k = 0; k < r.count; ++k) {
       uint32_t seq = r.first + k;
       Slot* s = slot(seq);
       if (!s || !s->sent) continue;  // already retired, or never sent (not a loss)
       ++stats_.nacked_seqs;
-      if (!s->repaired) newest = std::max(newest, s->sent_at);
       // The hold-off covers a repair that went to the group or to this receiver; one sent to
       // another receiver only does not reach this one.
       if (now - s->last_repair < holdoff_ && (s->repaired_for == 0 || s->repaired_for == from)) {
@@ -230,7 +242,6 @@ void Sender::onNack(const Datagram& d, Micros now, bool member) {
       if (!fresh && it->second != to) it->second = 0;  // asked for by several: the group
     }
   }
-  if (newest != INT64_MIN) sampleRoundTrip(now - newest);
 }
 
 void Sender::onDatagram(std::span<const uint8_t> bytes, Micros now) {
@@ -291,6 +302,7 @@ void Sender::onDatagram(std::span<const uint8_t> bytes, Micros now) {
       last_member_ = h.source;
       if (seqLess(m.next_expected, d->ack.next_expected) &&
           seqLessEq(d->ack.next_expected, next_unsent_)) {
+        sampleAck(m.next_expected, d->ack.next_expected, now);
         m.next_expected = d->ack.next_expected;
         m.last_progress = now;
       }
@@ -382,6 +394,7 @@ void Sender::poll(Micros now, const Emit& emit) {
       s->bytes[kHeaderDestOffset + i] = static_cast<uint8_t>(to >> (8 * i));
     restamp(s->bytes, ++packet_, kFlagRetransmit, key());
     s->last_repair = now;
+    last_repair_at_ = now;
     s->repaired_for = to;
     ++stats_.retransmits;
     if (to) ++stats_.unicast_repairs;

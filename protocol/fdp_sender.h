@@ -29,9 +29,10 @@ struct SenderConfig {
   Micros dead_timeout = 2'000'000;  // a receiver silent this long is dead
   Micros stall_timeout = 10'000'000;  // a receiver making no progress this long is dead
   // NACKs for a seq repaired less than one round trip ago are ignored: they were sent before
-  // the repair could have reached their receiver. The round trip is measured (first
-  // transmission of a seq to its first NACK, smoothed: srtt + 2 rttvar) and kept within
-  // [repair_holdoff, repair_holdoff_max]; repair_holdoff alone until the first sample. The
+  // the repair could have reached their receiver. The round trip is measured (a seq's
+  // first transmission to the ACK that first covers it, Karn's rule; smoothed: srtt +
+  // 2 rttvar) and kept within [repair_holdoff, repair_holdoff_max]; repair_holdoff alone
+  // until the first sample. The
   // default max equals the min (a fixed 5 ms): letting the hold-off grow with the round trip
   // cut repeat repairs but lowered goodput at 5 % loss in the namespace benchmark (a repeat
   // request ignored waits for the receiver's next, backed-off retry; docs/performance.md).
@@ -67,7 +68,10 @@ struct SenderStats {
   uint64_t readmitted = 0;          // dropped members back in the window (their ACKs resumed)
   uint64_t heartbeats = 0;
   uint64_t members_dead = 0;  // receivers declared dead (silent, stalled, dropped, replaced)
-  Micros srtt = 0;            // smoothed round trip to the receivers (0 = no sample yet)
+  // Smoothed round trip to the receivers (0 = no sample yet): a seq's first transmission to
+  // the ACK that first covers it, so it includes the receivers' ACK delay (at most their
+  // ack_interval, 2 ms, at a burst's tail; none while ACKs are due by count).
+  Micros srtt = 0;
   Micros repair_holdoff = 0;  // current hold-off for repeated NACKs of a repaired seq
 };
 
@@ -154,6 +158,7 @@ class Sender {
   void onNack(const Datagram& d, Micros now, bool member);
   Slot* slot(uint32_t seq);
   void sampleRoundTrip(Micros rtt);
+  void sampleAck(uint32_t from, uint32_t to, Micros now);  // an ACK moved a member from..to
   void event(Event::Kind k, std::string name, std::string text);
 
   SenderConfig cfg_;
@@ -173,7 +178,8 @@ class Sender {
   uint32_t last_member_ = 0;
   std::vector<uint32_t> welcome_queue_;
   Micros last_heartbeat_ = -1'000'000'000;
-  Micros srtt_ = 0, rttvar_ = 0;  // first transmission to first NACK (Karn's rule)
+  Micros srtt_ = 0, rttvar_ = 0;           // first transmission to first ACK (Karn's rule)
+  Micros last_repair_at_ = INT64_MIN / 2;  // the latest repair of any seq
   Micros holdoff_;
   Micros rate_credit_time_ = 0;
   double rate_tokens_ = 0;

@@ -380,6 +380,49 @@ TEST(Fdp, RepairHoldOffFollowsTheMeasuredRoundTrip) {
   }
 }
 
+// The round trip is measured without any loss too (a seq's first transmission to the ACK
+// that first covers it): the master's status report showed srtt 0 in every run when only
+// NACKs gave samples. It is at least there and back, and at most that plus the receivers'
+// ACK delay (ack_interval at a burst's tail).
+TEST(Fdp, RoundTripIsMeasuredFromAcksWithoutLoss) {
+  for (Micros delay : {Micros{200}, Micros{10'000}}) {
+    Scenario s;
+    s.messages = 100;
+    s.link = LinkModel{0.0, 0.0, 0.0, delay, 0};
+    s.repair_holdoff_max = 50'000;
+    SimNet net = makeNet(s);
+    Outcome o = transfer(net, s);
+    expectClean(net, s, o);
+    const auto& tx = net.sender().stats();
+    const Micros ack_delay = ReceiverConfig{}.ack_interval;
+    EXPECT_EQ(tx.nacks_received, 0u);
+    EXPECT_GE(tx.srtt, 2 * delay) << "one-way delay " << delay;
+    EXPECT_LE(tx.srtt, 2 * delay + ack_delay + 100) << "one-way delay " << delay;
+    // The hold-off follows it (within its bounds) although no NACK ever came.
+    const auto& cfg = net.sender().config();
+    EXPECT_GE(tx.repair_holdoff,
+              std::min(std::max(cfg.repair_holdoff, 2 * delay), cfg.repair_holdoff_max));
+  }
+}
+
+// Karn's rule: an ACK whose advance waited for a repair gives no sample, so at heavy loss
+// with a long repair path the estimate stays near the round trip, not the repair time.
+TEST(Fdp, RoundTripIgnoresAcksThatWaitedForARepair) {
+  Scenario s;
+  s.messages = 100;
+  const Micros delay = 5'000;
+  s.link = LinkModel{0.20, 0.0, 0.0, delay, 0};
+  s.link.loss_to_sender = false;
+  SimNet net = makeNet(s);
+  Outcome o = transfer(net, s);
+  expectClean(net, s, o);
+  const auto& tx = net.sender().stats();
+  EXPECT_GT(tx.retransmits, 0u);
+  EXPECT_GE(tx.srtt, 2 * delay);
+  // A repaired seq's ACK comes at least a NACK delay and another round trip later.
+  EXPECT_LE(tx.srtt, 2 * delay + ReceiverConfig{}.ack_interval + 500);
+}
+
 TEST(Fdp, NackSuppressionLimitsDuplicateRepairs) {
   // Eight receivers losing the same datagrams (loss on the shared sender link is modelled
   // per receiver here, so losses differ; suppression still caps repeats).
