@@ -98,13 +98,15 @@ int runSend(Args& args, const NetConfig& net) {
   std::printf(
       "send messages=%llu bytes=%llu seconds=%.3f goodput_MBps=%.1f datagrams=%llu "
       "retransmits=%llu repeat_repairs=%llu nacks=%llu window_stalls=%llu members=%zu flushed=%d "
-      "send_calls=%llu gso_messages=%llu gso_refused=%llu hash=%s\n",
+      "send_calls=%llu gso_messages=%llu gso_refused=%llu unicast_repairs=%llu nacked_seqs=%llu "
+      "srtt_us=%lld hash=%s\n",
       (unsigned long long)count, (unsigned long long)sent, secs, double(sent) / 1e6 / secs,
       (unsigned long long)st.sender.datagrams_sent, (unsigned long long)st.sender.retransmits,
       (unsigned long long)st.sender.repeat_repairs, (unsigned long long)st.sender.nacks_received,
       (unsigned long long)st.sender.window_stalls, tx->members().size(), flushed ? 1 : 0,
       (unsigned long long)st.socket.send_calls, (unsigned long long)st.socket.gso_messages,
-      (unsigned long long)st.socket.gso_refused, digest.c_str());
+      (unsigned long long)st.socket.gso_refused, (unsigned long long)st.sender.unicast_repairs,
+      (unsigned long long)st.sender.nacked_seqs, (long long)st.sender.srtt, digest.c_str());
   return flushed ? 0 : 1;
 }
 

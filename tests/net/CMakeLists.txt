@@ -48,3 +48,10 @@ add_test(NAME net.console_cluster
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/console_cluster_test.sh $<TARGET_FILE:glcave>
                  $<TARGET_FILE:glcave-slave> ${CMAKE_SOURCE_DIR}/configs/demo-4wall.json)
 set_tests_properties(net.console_cluster PROPERTIES LABELS "net" TIMEOUT 120)
+
+# Loss repair end to end, short: 8 MiB to four namespace slaves at 5 % loss; the sender's
+# printed retransmits, NACKs, unicast repairs and round trip > 0, every stream byte-identical.
+add_test(NAME net.netns_repair
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/netns_repair_test.sh $<TARGET_FILE:glcave-fdp>)
+set_tests_properties(net.netns_repair PROPERTIES
+                     LABELS "net" TIMEOUT 60 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
