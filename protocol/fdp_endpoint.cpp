@@ -67,7 +67,15 @@ void EndpointBase::wake() {
 }
 
 void EndpointBase::sendRoute(Route route, std::span<const uint8_t> bytes) {
+  // The sender's DATA (first sends and repairs) points into its retransmit buffer, unchanged
+  // until its next poll() or queue(), and flushSends() runs before either: staged in place.
+  const bool in_place = stage_data_in_place_ && bytes.size() > kHeaderTypeOffset &&
+                        bytes[kHeaderTypeOffset] == static_cast<uint8_t>(Type::kData);
   auto stage = [&](const Endpoint& to) {
+    if (in_place) {
+      pending_.addRef(to, bytes);
+      return;
+    }
     if (pending_.add(to, bytes)) return;
     flushSends();  // the arena is full: send what it holds, then stage
     if (!pending_.add(to, bytes)) data_.sendTo(to, bytes);  // larger than the arena
@@ -226,6 +234,7 @@ std::unique_ptr<FdpSender> FdpSender::open(const NetConfig& net_in, SenderConfig
     s->listen_ = std::move(*rx);
   }
   if (base.gso) s->data_.enableGso();
+  s->stage_data_in_place_ = true;
   // The group listener takes coalesced datagrams whole: our own looped-back GSO DATA is then
   // dropped by the filter once per message instead of being split first.
   if (base.gso) s->listen_->enableGro();

@@ -80,6 +80,8 @@ class EndpointBase {
   std::optional<Endpoint> sender_addr_;  // receiver only: where kSender datagrams go
   std::deque<Event> events_;
   SendBatch pending_;
+  // Sender only: stage DATA datagrams by reference (SendBatch::addRef), not by copy.
+  bool stage_data_in_place_ = false;
 
  private:
   void ioLoop();

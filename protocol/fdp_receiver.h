@@ -68,8 +68,11 @@ struct ReceiverConfig {
   // coalesce_min_buffers receive buffers are waiting). 0 = off, the default.
   Micros coalesce_wait = 0;
   size_t coalesce_min_buffers = 8;
-  // Most buffers given back with recycle() that are kept for later messages.
-  size_t spare_buffers = 4;
+  // Most buffers given back with recycle() that are kept for later messages. 4 let a mixed
+  // stream (1 B to 4 MiB) allocate fresh buffers again and again: 30 page faults per MB at
+  // each loopback receiver, 9 with 16 (docs/performance.md, "Loopback, issue 2 again").
+  // Only callers of recycle() keep any (the benchmarks; not the slave).
+  size_t spare_buffers = 16;
 };
 
 struct ReceiverStats {

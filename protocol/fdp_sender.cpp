@@ -52,6 +52,7 @@ bool Sender::queue(std::span<const uint8_t> message, std::string* error) {
                std::to_string(cfg_.max_message);
     return false;
   }
+  retired_.clear();
   size_t count = std::max<size_t>(1, (message.size() + payload_size_ - 1) / payload_size_);
   uint32_t id = msg_id_++;
   for (size_t i = 0; i < count; ++i) {
@@ -139,6 +140,8 @@ void Sender::retire(Micros now) {
     // Keep full-size buffers for reuse (bounded: one credit window's worth is plenty).
     if (slots_.front().bytes.capacity() >= cfg_.datagram_size && spare_.size() < kMaxSpare)
       spare_.push_back(std::move(slots_.front().bytes));
+    else  // freed at the next poll() or queue(): it may have been emitted in this poll()
+      retired_.push_back(std::move(slots_.front().bytes));
     slots_.pop_front();
     repairs_.erase(base_seq_);
     ++base_seq_;
@@ -363,6 +366,7 @@ void Sender::sendOob(std::span<const uint8_t> payload, const Emit& emit) {
 }
 
 void Sender::poll(Micros now, const Emit& emit) {
+  retired_.clear();
   checkMembers(now);
   retire(now);
   std::vector<uint8_t> buf;

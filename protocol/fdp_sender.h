@@ -87,7 +87,10 @@ class Sender {
   void onDatagram(std::span<const uint8_t> bytes, Micros now);
 
   // Emits whatever is due at `now`: new data within the window, repairs, heartbeats,
-  // welcomes; declares silent members dead.
+  // welcomes; declares silent members dead. The DATA datagrams it emits (first sends and
+  // repairs) lie in the retransmit buffer and stay valid and unchanged until the next poll()
+  // or queue() call, so the endpoint sends them from there without a copy; every other
+  // datagram's span is valid only during the emit call.
   void poll(Micros now, const Emit& emit);
 
   // Stops waiting for the named receiver (e.g. the swap barrier gave up on it): it is
@@ -170,7 +173,8 @@ class Sender {
   uint32_t next_seq_;     // next seq to assign
   std::deque<Slot> slots_;
   static constexpr size_t kMaxSpare = 4096;
-  std::vector<std::vector<uint8_t>> spare_;  // buffers of retired slots, reused by queue()
+  std::vector<std::vector<uint8_t>> spare_;    // buffers of retired slots, reused by queue()
+  std::vector<std::vector<uint8_t>> retired_;  // retired, not kept: freed by the next poll/queue
   size_t unsent_bytes_ = 0;
   std::map<uint32_t, Member> members_;  // by node id
   // Seqs NACKed and not yet resent, each with the one member that asked for it (0: several).

@@ -22,7 +22,9 @@ using Micros = int64_t;
 enum class Route : uint8_t { kGroup, kSender, kMember };
 
 // Byte offsets in a datagram's header (docs/protocol.md, "Datagram header") that the state
-// machines and endpoints read without parsing: the source node id and the destination.
+// machines and endpoints read without parsing: the type, the source node id and the
+// destination.
+inline constexpr size_t kHeaderTypeOffset = 5;
 inline constexpr size_t kHeaderSourceOffset = 12;
 inline constexpr size_t kHeaderDestOffset = 24;
 

@@ -91,9 +91,14 @@ bool SendBatch::add(const Endpoint& to, std::span<const uint8_t> datagram) {
   if (sent_ == items_.size()) clear();  // everything staged went out: start over
   if (arena_.size() - used_ < datagram.size()) return false;
   std::memcpy(arena_.data() + used_, datagram.data(), datagram.size());
-  items_.push_back(Item{to, used_, datagram.size()});
+  items_.push_back(Item{to, arena_.data() + used_, datagram.size()});
   used_ += datagram.size();
   return true;
+}
+
+void SendBatch::addRef(const Endpoint& to, std::span<const uint8_t> datagram) {
+  if (sent_ == items_.size()) clear();
+  items_.push_back(Item{to, datagram.data(), datagram.size()});
 }
 
 void SendBatch::clear() {
@@ -397,37 +402,49 @@ bool UdpSocket::enableGro() {
 size_t UdpSocket::sendQueued(SendBatch& b) {
   constexpr size_t kChunk = 64;
   mmsghdr msgs[kChunk];
-  iovec iovs[kChunk];
+  // A GSO message's datagrams may lie anywhere (addRef): one iovec each, adjacent ones merged.
+  thread_local std::vector<iovec> iovs(kChunk * kMaxGsoSegments);
   sockaddr_in addrs[kChunk];
   alignas(cmsghdr) uint8_t control[kChunk][CMSG_SPACE(sizeof(uint16_t))];
   size_t items[kChunk];  // datagrams carried by each message
   size_t done = 0;
   while (b.sent_ < b.items_.size()) {
     // Build up to kChunk messages from the unsent datagrams.
-    size_t n = 0, i = b.sent_;
+    size_t n = 0, i = b.sent_, v = 0;
     while (n < kChunk && i < b.items_.size()) {
       const SendBatch::Item& first = b.items_[i];
+      iovec* iov = &iovs[v];
+      size_t niov = 1;
+      iov[0].iov_base = const_cast<uint8_t*>(first.data);
+      iov[0].iov_len = first.length;
       size_t run = 1, total = first.length;
       if (gso_) {
-        // Same destination, same size, adjacent in the arena; the last may be shorter.
+        // Same destination, same size; the last may be shorter.
         while (i + run < b.items_.size() && run < kMaxGsoSegments) {
           const SendBatch::Item& next = b.items_[i + run];
           if (!(next.to == first.to) || next.length > first.length ||
-              next.offset != first.offset + total || total + next.length > fdp::kMaxDatagramSize)
+              total + next.length > fdp::kMaxDatagramSize)
             break;
+          iovec& last = iov[niov - 1];
+          if (static_cast<const uint8_t*>(last.iov_base) + last.iov_len == next.data) {
+            last.iov_len += next.length;
+          } else {
+            iov[niov].iov_base = const_cast<uint8_t*>(next.data);
+            iov[niov].iov_len = next.length;
+            ++niov;
+          }
           total += next.length;
           ++run;
           if (next.length < first.length) break;
         }
       }
+      v += niov;
       addrs[n] = first.to.toSockaddr();
-      iovs[n].iov_base = b.arena_.data() + first.offset;
-      iovs[n].iov_len = total;
       msgs[n] = mmsghdr{};
       msgs[n].msg_hdr.msg_name = &addrs[n];
       msgs[n].msg_hdr.msg_namelen = sizeof(sockaddr_in);
-      msgs[n].msg_hdr.msg_iov = &iovs[n];
-      msgs[n].msg_hdr.msg_iovlen = 1;
+      msgs[n].msg_hdr.msg_iov = iov;
+      msgs[n].msg_hdr.msg_iovlen = niov;
       if (run > 1) {
         msgs[n].msg_hdr.msg_control = control[n];
         msgs[n].msg_hdr.msg_controllen = sizeof control[n];

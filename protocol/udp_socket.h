@@ -87,15 +87,20 @@ class RecvBatch {
   std::vector<uint8_t> control_;  // one cmsg buffer per message (UDP_GRO segment size)
 };
 
-// Datagrams staged for UdpSocket::sendQueued: copied into a preallocated arena (so the
-// caller's buffers may be reused at once), each with its destination, sent later in one
-// sendmmsg. Consecutive datagrams to one destination of one size (the last of a run may be
-// shorter) go out as one UDP GSO message where the socket allows it.
+// Datagrams staged for UdpSocket::sendQueued, each with its destination, sent later in one
+// sendmmsg: copied into a preallocated arena (add: the caller's buffer may be reused at
+// once) or referred to in place (addRef: no copy). Consecutive datagrams to one destination
+// of one size (the last of a run may be shorter) go out as one UDP GSO message where the
+// socket allows it, wherever in memory they lie (one iovec per datagram, adjacent ones
+// merged).
 class SendBatch {
  public:
   explicit SendBatch(size_t arena_bytes = size_t{4} << 20);
   // False (nothing staged) when the arena has no room left: send what is queued first.
   bool add(const Endpoint& to, std::span<const uint8_t> datagram);
+  // Stages `datagram` without copying it: its bytes must stay valid and unchanged until the
+  // batch is sent or cleared (the FDP sender's retransmit buffer: no copy per datagram).
+  void addRef(const Endpoint& to, std::span<const uint8_t> datagram);
   size_t size() const { return items_.size(); }             // staged datagrams
   size_t pending() const { return items_.size() - sent_; }  // not yet sent
   bool empty() const { return pending() == 0; }
@@ -108,7 +113,7 @@ class SendBatch {
   friend class UdpSocket;
   struct Item {
     Endpoint to;
-    size_t offset;
+    const uint8_t* data;  // into arena_ (add) or the caller's buffer (addRef)
     size_t length;
   };
   std::vector<uint8_t> arena_;

@@ -457,6 +457,30 @@ TEST(UdpSocket, GsoRunsArriveAsSeparateDatagrams) {
   gso::expectArrive(*rx, dgs);
 }
 
+// Datagrams staged in place (addRef: the FDP sender's retransmit buffer, one vector per
+// datagram, nowhere adjacent) go out in GSO runs all the same, one iovec per datagram, and
+// mixed with copied ones (add) keep their order and boundaries.
+TEST(UdpSocket, GsoRunsOfDatagramsStagedInPlace) {
+  auto tx = gso::loopbackSocket(), rx = gso::loopbackSocket();
+  ASSERT_TRUE(tx && rx);
+  bool have_gso = tx->enableGso();
+  auto dgs = gso::datagrams();  // separate vectors
+  SendBatch b;
+  for (size_t k = 0; k < dgs.size(); ++k) {
+    if (k == 70)
+      ASSERT_TRUE(b.add(rx->localEndpoint(), dgs[k]));  // a copy in the middle of a run
+    else
+      b.addRef(rx->localEndpoint(), dgs[k]);
+  }
+  EXPECT_EQ(tx->sendQueued(b), dgs.size()) << tx->stats().last_send_errno;
+  EXPECT_TRUE(b.empty());
+  if (have_gso) {
+    EXPECT_EQ(tx->stats().gso_messages, 2u);  // 64 + 37 (the copy joins the second run)
+    EXPECT_EQ(tx->stats().send_calls, 1u);
+  }
+  gso::expectArrive(*rx, dgs);
+}
+
 TEST(UdpSocket, GroReceiverSplitsCoalescedDatagrams) {
   auto tx = gso::loopbackSocket(), rx = gso::loopbackSocket();
   ASSERT_TRUE(tx && rx);

@@ -30,7 +30,7 @@ int usage() {
       " [--seed N] [--join-timeout-ms N] [--gso 0|1] [--verify blake2b|crc32c|none]\n"
       "       glcave-fdp recv [net options] --name NAME [--timeout-ms N] [--gro 0|1]"
       " [--verify blake2b|crc32c|none] [--coalesce-us N] [--coalesce-min N]"
-      " [--window BYTES] [--in-flight BYTES]\n"
+      " [--window BYTES] [--in-flight BYTES] [--spares N]\n"
       "       glcave-fdp forge [net options] [--count N] [--delay-ms N]  (attacker "
       "without the key)\n"
       "       glcave-fdp replay [net options] [--count N]  (re-sends captured datagrams)\n"
@@ -121,6 +121,7 @@ int runRecv(Args& args, const NetConfig& net) {
   rc.coalesce_min_buffers = args.size("coalesce-min", 8);
   rc.window_bytes = args.size("window", rc.window_bytes);
   rc.in_flight_bytes = args.size("in-flight", rc.in_flight_bytes);
+  rc.spare_buffers = args.size("spares", rc.spare_buffers);
   if (!args.ok()) return std::fprintf(stderr, "glcave-fdp recv: %s\n", args.error().c_str()), 2;
   bulk::Verify verify;
   if (!verifyFromArgs(args, "recv", &verify)) return 2;
@@ -258,7 +259,7 @@ int main(int argc, char** argv) {
   std::set<std::string> valued = kNetOptions;
   for (const char* o : {"expect", "bytes", "max-size", "seed", "join-timeout-ms", "name",
                         "timeout-ms", "count", "delay-ms", "gso", "gro", "verify", "coalesce-us",
-                        "coalesce-min", "send-buffer", "window", "in-flight"})
+                        "coalesce-min", "send-buffer", "window", "in-flight", "spares"})
     valued.insert(o);
   Args args(argc, argv, 2, valued, {});
   if (!args.ok()) return std::fprintf(stderr, "glcave-fdp: %s\n", args.error().c_str()), 2;
