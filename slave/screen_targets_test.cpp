@@ -133,6 +133,10 @@ struct FakeGl {
   static inline std::vector<std::array<int, 10>> named_blits;  // read, draw, then the blit's
   static inline std::vector<std::array<float, 5>> viewports_indexed;
   static inline std::vector<std::array<int, 5>> scissors_indexed;
+  // glEnable / glDisable (index -1) and glEnablei / glDisablei of GL_SCISSOR_TEST: {index, on}.
+  static inline std::vector<std::array<int, 2>> scissor_tests;
+  // A GLES driver: the indexed calls only by their OES names (OES_viewport_array).
+  static inline bool gles = false;
   static inline int bound_texture = 0, bound_renderbuffer = 0, sub_images = 0;
   static inline uint32_t made = 100, deleted = 0;
   static void viewport(int x, int y, int w, int h) { viewports.push_back({x, y, w, h}); }
@@ -149,7 +153,18 @@ struct FakeGl {
   }
   static void attachTex(uint32_t, uint32_t, uint32_t, int) {}
   static void bind(uint32_t, uint32_t) {}
-  static void enable(uint32_t) {}
+  static void enable(uint32_t cap) {
+    if (cap == 0x0C11) scissor_tests.push_back({-1, 1});
+  }
+  static void disable(uint32_t cap) {
+    if (cap == 0x0C11) scissor_tests.push_back({-1, 0});
+  }
+  static void enablei(uint32_t cap, uint32_t i) {
+    if (cap == 0x0C11) scissor_tests.push_back({int(i), 1});
+  }
+  static void disablei(uint32_t cap, uint32_t i) {
+    if (cap == 0x0C11) scissor_tests.push_back({int(i), 0});
+  }
   static void getIntegerv(uint32_t pname, int* v) {
     *v = pname == 0x8069 ? bound_texture : (pname == 0x8CA7 ? bound_renderbuffer : 0);
   }
@@ -181,7 +196,7 @@ struct FakeGl {
         {"glScissor", reinterpret_cast<void*>(&scissor)},
         {"glBindFramebuffer", reinterpret_cast<void*>(&bind)},
         {"glEnable", reinterpret_cast<void*>(&enable)},
-        {"glDisable", reinterpret_cast<void*>(&enable)},
+        {"glDisable", reinterpret_cast<void*>(&disable)},
         {"glGetIntegerv", reinterpret_cast<void*>(&getIntegerv)},
         {"glTexImage2D", reinterpret_cast<void*>(&texImage)},
         {"glRenderbufferStorage", reinterpret_cast<void*>(&storage)},
@@ -199,18 +214,29 @@ struct FakeGl {
         {"glDrawBuffer", reinterpret_cast<void*>(&buffer)},
         {"glViewportIndexedf", reinterpret_cast<void*>(&viewportIndexed)},
         {"glScissorIndexed", reinterpret_cast<void*>(&scissorIndexed)},
+        {"glEnablei", reinterpret_cast<void*>(&enablei)},
+        {"glDisablei", reinterpret_cast<void*>(&disablei)},
         {"glBlitNamedFramebuffer", reinterpret_cast<void*>(&blitNamed)},
         {"glFramebufferTexture", reinterpret_cast<void*>(&attachTex)},
         {"glNamedFramebufferTexture", reinterpret_cast<void*>(&attachTex)},
         {"glNamedFramebufferRenderbuffer", reinterpret_cast<void*>(&attachRb)},
     };
+    std::string name = n;
+    if (gles) {
+      for (const char* core : {"glViewportIndexedf", "glScissorIndexed", "glEnablei", "glDisablei"})
+        if (name == core) return nullptr;
+      if (name.size() > 3 && name.compare(name.size() - 3, 3, "OES") == 0)
+        name.resize(name.size() - 3);
+    }
     for (const auto& e : table)
-      if (!std::strcmp(e.name, n)) return e.fn;
+      if (name == e.name) return e.fn;
     return nullptr;
   }
   FakeGl() {
     viewports.clear(), scissors.clear(), sizes.clear(), blits.clear();
     named_blits.clear(), viewports_indexed.clear(), scissors_indexed.clear();
+    scissor_tests.clear();
+    gles = false;
     bound_texture = bound_renderbuffer = sub_images = 0;
     deleted = 0;
   }
@@ -428,6 +454,150 @@ TEST(WallViewScreenTargets, IndexedViewportsAndScissorsMapLikeGlViewportAndGlSci
   EXPECT_TRUE(FakeGl::viewports_indexed.empty());
   EXPECT_TRUE(FakeGl::scissors_indexed.empty());
   EXPECT_EQ(FakeGl::viewports.back(), (std::array<int, 4>{0, 0, 64, 64}));
+}
+
+// Index 0 set by glViewportIndexedf / glScissorIndexed is that index only: the other indices
+// keep the program's last glViewport / glScissor.
+TEST(WallViewScreenTargets, IndexZeroAloneLeavesTheOtherIndicesAlone) {
+  FakeGl gl;
+  Pass p(wall("mono", 256, 256));
+  p.view.beginFrame({});
+  using V = std::array<float, 5>;
+  using S = std::array<int, 5>;
+  p.fn<RectFn>("glViewport")(0, 0, 128, 128);
+  p.fn<RectFn>("glScissor")(8, 8, 16, 16);
+  p.fn<ViewportIndexedFn>("glViewportIndexedf")(0, 0, 0, 64, 64);
+  p.fn<ScissorIndexedFn>("glScissorIndexed")(0, 0, 0, 32, 32);
+  EXPECT_EQ(FakeGl::viewports_indexed.back(), (V{0, 0, 0, 128, 128}));
+  EXPECT_EQ(FakeGl::scissors_indexed.back(), (S{0, 0, 0, 64, 64}));
+  // Re-applied (a framebuffer object of other images and back): every index from glViewport /
+  // glScissor, then index 0 alone.
+  p.allocate();
+  FakeGl::viewports.clear(), FakeGl::scissors.clear();
+  FakeGl::viewports_indexed.clear(), FakeGl::scissors_indexed.clear();
+  p.fn<BindFn>("glBindFramebuffer")(kFb, 0);
+  ASSERT_FALSE(FakeGl::viewports.empty());
+  ASSERT_FALSE(FakeGl::scissors.empty());
+  EXPECT_EQ(FakeGl::viewports.back(), (std::array<int, 4>{0, 0, 256, 256}));
+  EXPECT_EQ(FakeGl::scissors.back(), (std::array<int, 4>{16, 16, 32, 32}));
+  EXPECT_EQ(FakeGl::viewports_indexed, (std::vector<V>{{0, 0, 0, 128, 128}}));
+  EXPECT_EQ(FakeGl::scissors_indexed, (std::vector<S>{{0, 0, 0, 64, 64}}));
+}
+
+// GL_SCISSOR_TEST per index (glEnablei / glDisablei, and their OES / EXT / NV spellings): on
+// the window of a side-by-side wall every index stays scissored to the eye's half, and an
+// index whose test the program enabled alone gets its rectangle within the half; on a
+// framebuffer object (and on the next eye's pass) each index's test is the program's again.
+TEST(WallViewScreenTargets, PerIndexScissorTestsAreTheProgramsWithinTheEyesHalf) {
+  FakeGl gl;
+  Pass p(wall("side-by-side", 512, 256));
+  p.view.beginPass({}, cave::Eye::kLeft, 0);
+  auto enablei = p.fn<void (*)(uint32_t, uint32_t)>("glEnablei");
+  auto disablei = p.fn<void (*)(uint32_t, uint32_t)>("glDisablei");
+  ASSERT_NE(reinterpret_cast<void*>(enablei), reinterpret_cast<void*>(&FakeGl::enablei));
+  ASSERT_NE(reinterpret_cast<void*>(disablei), reinterpret_cast<void*>(&FakeGl::disablei));
+  for (const char* alias : {"glEnableiOES", "glEnableiEXT", "glEnableiNV", "glEnableIndexedEXT"})
+    EXPECT_EQ(p.view.resolve(alias), reinterpret_cast<void*>(enablei)) << alias;
+  for (const char* alias :
+       {"glDisableiOES", "glDisableiEXT", "glDisableiNV", "glDisableIndexedEXT"})
+    EXPECT_EQ(p.view.resolve(alias), reinterpret_cast<void*>(disablei)) << alias;
+  using S = std::array<int, 5>;
+  constexpr uint32_t kScissorTest = 0x0C11;
+  p.fn<RectFn>("glScissor")(10, 0, 64, 32);  // every index; the test is off
+  EXPECT_EQ(FakeGl::scissors.back(), (std::array<int, 4>{0, 0, 256, 256}));
+  FakeGl::scissor_tests.clear(), FakeGl::scissors_indexed.clear();
+  enablei(kScissorTest, 1);
+  EXPECT_EQ(FakeGl::scissors.back(), (std::array<int, 4>{0, 0, 256, 256}));  // index 0: the half
+  ASSERT_FALSE(FakeGl::scissors_indexed.empty());
+  EXPECT_EQ(FakeGl::scissors_indexed.back(), (S{1, 20, 0, 128, 64}));
+  disablei(kScissorTest, 0);  // the half stays scissored
+  for (const auto& t : FakeGl::scissor_tests) EXPECT_EQ(t[1], 1) << "index " << t[0];
+  // On the screen-sized framebuffer object: the program's tests, index by index.
+  p.allocate();  // binds it
+  ASSERT_GE(FakeGl::scissor_tests.size(), 2u);
+  EXPECT_EQ(FakeGl::scissor_tests[FakeGl::scissor_tests.size() - 2], (std::array<int, 2>{-1, 0}));
+  EXPECT_EQ(FakeGl::scissor_tests.back(), (std::array<int, 2>{1, 1}));
+  EXPECT_EQ(FakeGl::scissors.back(), (std::array<int, 4>{20, 0, 128, 64}));
+  FakeGl::scissor_tests.clear();
+  disablei(kScissorTest, 1);
+  enablei(kScissorTest, 2);
+  EXPECT_EQ(FakeGl::scissor_tests, (std::vector<std::array<int, 2>>{{1, 0}, {2, 1}}));
+  // The next frame's right eye starts from the frame's start (the window, index 2's test alone
+  // on), whatever the left eye's pass changed.
+  p.fn<BindFn>("glBindFramebuffer")(kFb, 0);
+  p.view.beginPass({}, cave::Eye::kLeft, 0);
+  p.fn<void (*)(uint32_t)>("glEnable")(kScissorTest);
+  FakeGl::scissor_tests.clear(), FakeGl::scissors_indexed.clear();
+  p.view.beginPass({}, cave::Eye::kRight, 1);
+  EXPECT_EQ(FakeGl::scissors.back(), (std::array<int, 4>{256, 0, 256, 256}));
+  EXPECT_EQ(FakeGl::scissors_indexed,
+            (std::vector<S>{{0, 256, 0, 256, 256}, {1, 256, 0, 256, 256}, {2, 276, 0, 128, 64}}));
+  EXPECT_EQ(FakeGl::scissor_tests, (std::vector<std::array<int, 2>>{{-1, 1}}));
+  // glEnable sets every index: glScissor's rectangle within the half.
+  FakeGl::scissors_indexed.clear();
+  p.fn<void (*)(uint32_t)>("glEnable")(kScissorTest);
+  EXPECT_EQ(FakeGl::scissors.back(), (std::array<int, 4>{276, 0, 128, 64}));
+  EXPECT_TRUE(FakeGl::scissors_indexed.empty());
+  // An index past GL_MAX_VIEWPORTS: GL's error, passed on, not kept.
+  FakeGl::scissor_tests.clear();
+  enablei(kScissorTest, 40);
+  EXPECT_EQ(FakeGl::scissor_tests, (std::vector<std::array<int, 2>>{{40, 1}}));
+}
+
+// A GLES driver has the indexed calls only as OES_viewport_array's (glViewportIndexedfOES ...):
+// the wall view forwards to those, and maps the OES (and NV) spellings as the desktop ones.
+TEST(WallViewScreenTargets, TheGlesSpellingsMapAsTheDesktopOnes) {
+  FakeGl gl;
+  FakeGl::gles = true;
+  Pass p(wall("side-by-side", 512, 256));
+  rightEye(p);
+  using V = std::array<float, 5>;
+  using S = std::array<int, 5>;
+  for (const char* sfx : {"", "OES", "NV"}) {
+    SCOPED_TRACE(sfx);
+    auto name = [&](const char* base) { return std::string(base) + sfx; };
+    auto vi = p.fn<ViewportIndexedFn>(name("glViewportIndexedf").c_str());
+    auto viv = p.fn<ViewportIndexedvFn>(name("glViewportIndexedfv").c_str());
+    auto va = p.fn<ViewportArrayFn>(name("glViewportArrayv").c_str());
+    auto si = p.fn<ScissorIndexedFn>(name("glScissorIndexed").c_str());
+    auto siv = p.fn<ScissorIndexedvFn>(name("glScissorIndexedv").c_str());
+    auto sa = p.fn<ScissorArrayFn>(name("glScissorArrayv").c_str());
+    auto ei = p.fn<void (*)(uint32_t, uint32_t)>(name("glEnablei").c_str());
+    ASSERT_TRUE(vi && viv && va && si && siv && sa && ei);
+    ASSERT_NE(reinterpret_cast<void*>(vi), reinterpret_cast<void*>(&FakeGl::viewportIndexed));
+    // The window: the right eye's half, by 2.
+    p.fn<BindFn>("glBindFramebuffer")(kFb, 0);
+    FakeGl::viewports_indexed.clear(), FakeGl::scissors_indexed.clear();
+    vi(1, 0, 0, 64, 64);
+    const float v2[4] = {8, 8, 16, 16};
+    viv(2, v2);
+    const float v3[4] = {64, 0, 64, 128};
+    va(3, 1, v3);
+    EXPECT_EQ(FakeGl::viewports_indexed,
+              (std::vector<V>{{1, 256, 0, 128, 128}, {2, 272, 16, 32, 32}, {3, 384, 0, 128, 256}}));
+    ei(0x0C11, 1);
+    FakeGl::scissors_indexed.clear();
+    si(1, 0, 0, 32, 32);
+    EXPECT_EQ(FakeGl::scissors_indexed.back(), (S{1, 256, 0, 64, 64}));
+    const int s2[4] = {0, 0, 16, 16};
+    siv(2, s2);  // its test is off: the whole half
+    EXPECT_EQ(FakeGl::scissors_indexed.back(), (S{2, 256, 0, 256, 256}));
+    sa(1, 1, s2);
+    EXPECT_EQ(FakeGl::scissors_indexed.back(), (S{2, 256, 0, 256, 256}));
+    EXPECT_EQ(FakeGl::scissors_indexed[FakeGl::scissors_indexed.size() - 2],
+              (S{1, 256, 0, 32, 32}));
+    // A screen-sized framebuffer object: by its scale from (0, 0).
+    p.allocate();
+    FakeGl::viewports_indexed.clear();
+    vi(1, 0, 0, 64, 64);
+    EXPECT_EQ(FakeGl::viewports_indexed.back(), (V{1, 0, 0, 128, 128}));
+    FakeGl::scissors_indexed.clear();
+    si(1, 0, 0, 32, 32);
+    EXPECT_EQ(FakeGl::scissors_indexed, (std::vector<S>{{1, 0, 0, 64, 64}, {2, 0, 0, 32, 32}}));
+    p.fn<void (*)(uint32_t)>("glDisable")(0x0C11);
+    p.fn<RectFn>("glViewport")(0, 0, 128, 128);
+    p.fn<RectFn>("glScissor")(0, 0, 128, 128);
+  }
 }
 
 // glBlitNamedFramebuffer names its framebuffers: each rectangle maps by its own one's mapping

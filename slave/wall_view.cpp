@@ -7,7 +7,9 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <initializer_list>
 #include <iterator>
+#include <set>
 
 namespace glcave::slave {
 namespace {
@@ -136,6 +138,12 @@ void iEnable(uint32_t cap) {
 }
 void iDisable(uint32_t cap) {
   g_view->onEnable(cap, false);
+}
+void iEnablei(uint32_t cap, uint32_t index) {
+  g_view->onEnableIndexed(cap, index, true);
+}
+void iDisablei(uint32_t cap, uint32_t index) {
+  g_view->onEnableIndexed(cap, index, false);
 }
 void iColorMask(uint8_t r, uint8_t g, uint8_t b, uint8_t a) {
   g_view->onColorMask(r, g, b, a);
@@ -414,20 +422,59 @@ const Entry kIntercepted[] = {
     {"glUniformMatrix4fv", reinterpret_cast<void*>(iUniformMatrix4fv)},
     {"glProgramUniformMatrix4fv", reinterpret_cast<void*>(iProgramUniformMatrix4fv)},
 };
-// Intercepted only where the display has them (each forwards to another entry point).
-const Entry kInterceptedIfReal[] = {
-    {"glViewportIndexedf", reinterpret_cast<void*>(iViewportIndexedf)},
-    {"glViewportIndexedfv", reinterpret_cast<void*>(iViewportIndexedfv)},
-    {"glViewportArrayv", reinterpret_cast<void*>(iViewportArrayv)},
-    {"glScissorIndexed", reinterpret_cast<void*>(iScissorIndexed)},
-    {"glScissorIndexedv", reinterpret_cast<void*>(iScissorIndexedv)},
-    {"glScissorArrayv", reinterpret_cast<void*>(iScissorArrayv)},
-    {"glBlitNamedFramebuffer", reinterpret_cast<void*>(iBlitNamedFramebuffer)},
+// Intercepted only where the display has the entry point they forward to (`needs`): the
+// desktop name or, on a GLES driver, the OES / NV / EXT one (getFirst). The extension
+// spellings are gl.xml aliases of the desktop commands (the stream carries the desktop one).
+enum class Needs { kViewportIndexed, kScissorIndexed, kEnableIndexed, kBlitNamed };
+struct EntryIfReal {
+  const char* name;
+  void* fn;
+  Needs needs;
+};
+const EntryIfReal kInterceptedIfReal[] = {
+    {"glViewportIndexedf", reinterpret_cast<void*>(iViewportIndexedf), Needs::kViewportIndexed},
+    {"glViewportIndexedfv", reinterpret_cast<void*>(iViewportIndexedfv), Needs::kViewportIndexed},
+    {"glViewportArrayv", reinterpret_cast<void*>(iViewportArrayv), Needs::kViewportIndexed},
+    {"glScissorIndexed", reinterpret_cast<void*>(iScissorIndexed), Needs::kScissorIndexed},
+    {"glScissorIndexedv", reinterpret_cast<void*>(iScissorIndexedv), Needs::kScissorIndexed},
+    {"glScissorArrayv", reinterpret_cast<void*>(iScissorArrayv), Needs::kScissorIndexed},
+    {"glViewportIndexedfOES", reinterpret_cast<void*>(iViewportIndexedf), Needs::kViewportIndexed},
+    {"glViewportIndexedfvOES", reinterpret_cast<void*>(iViewportIndexedfv),
+     Needs::kViewportIndexed},
+    {"glViewportArrayvOES", reinterpret_cast<void*>(iViewportArrayv), Needs::kViewportIndexed},
+    {"glScissorIndexedOES", reinterpret_cast<void*>(iScissorIndexed), Needs::kScissorIndexed},
+    {"glScissorIndexedvOES", reinterpret_cast<void*>(iScissorIndexedv), Needs::kScissorIndexed},
+    {"glScissorArrayvOES", reinterpret_cast<void*>(iScissorArrayv), Needs::kScissorIndexed},
+    {"glViewportIndexedfNV", reinterpret_cast<void*>(iViewportIndexedf), Needs::kViewportIndexed},
+    {"glViewportIndexedfvNV", reinterpret_cast<void*>(iViewportIndexedfv), Needs::kViewportIndexed},
+    {"glViewportArrayvNV", reinterpret_cast<void*>(iViewportArrayv), Needs::kViewportIndexed},
+    {"glScissorIndexedNV", reinterpret_cast<void*>(iScissorIndexed), Needs::kScissorIndexed},
+    {"glScissorIndexedvNV", reinterpret_cast<void*>(iScissorIndexedv), Needs::kScissorIndexed},
+    {"glScissorArrayvNV", reinterpret_cast<void*>(iScissorArrayv), Needs::kScissorIndexed},
+    {"glEnablei", reinterpret_cast<void*>(iEnablei), Needs::kEnableIndexed},
+    {"glEnableiOES", reinterpret_cast<void*>(iEnablei), Needs::kEnableIndexed},
+    {"glEnableiEXT", reinterpret_cast<void*>(iEnablei), Needs::kEnableIndexed},
+    {"glEnableiNV", reinterpret_cast<void*>(iEnablei), Needs::kEnableIndexed},
+    {"glEnableIndexedEXT", reinterpret_cast<void*>(iEnablei), Needs::kEnableIndexed},
+    {"glDisablei", reinterpret_cast<void*>(iDisablei), Needs::kEnableIndexed},
+    {"glDisableiOES", reinterpret_cast<void*>(iDisablei), Needs::kEnableIndexed},
+    {"glDisableiEXT", reinterpret_cast<void*>(iDisablei), Needs::kEnableIndexed},
+    {"glDisableiNV", reinterpret_cast<void*>(iDisablei), Needs::kEnableIndexed},
+    {"glDisableIndexedEXT", reinterpret_cast<void*>(iDisablei), Needs::kEnableIndexed},
+    {"glBlitNamedFramebuffer", reinterpret_cast<void*>(iBlitNamedFramebuffer), Needs::kBlitNamed},
 };
 
 template <class F>
 F get(const std::function<void*(const char*)>& real, const char* name) {
   return reinterpret_cast<F>(real(name));
+}
+// The first of `names` the display has (the desktop name first, then its GLES spellings).
+template <class F>
+F getFirst(const std::function<void*(const char*)>& real,
+           std::initializer_list<const char*> names) {
+  for (const char* n : names)
+    if (void* p = real(n)) return reinterpret_cast<F>(p);
+  return nullptr;
 }
 
 }  // namespace
@@ -480,8 +527,14 @@ WallView::WallView(WallViewConfig config, std::function<void*(const char*)> real
   color_mask_ = get<decltype(color_mask_)>(real_, "glColorMask");
   blit_ = get<decltype(blit_)>(real_, "glBlitFramebuffer");
   blit_named_ = get<decltype(blit_named_)>(real_, "glBlitNamedFramebuffer");
-  viewport_indexed_ = get<decltype(viewport_indexed_)>(real_, "glViewportIndexedf");
-  scissor_indexed_ = get<decltype(scissor_indexed_)>(real_, "glScissorIndexed");
+  viewport_indexed_ = getFirst<decltype(viewport_indexed_)>(
+      real_, {"glViewportIndexedf", "glViewportIndexedfOES", "glViewportIndexedfNV"});
+  scissor_indexed_ = getFirst<decltype(scissor_indexed_)>(
+      real_, {"glScissorIndexed", "glScissorIndexedOES", "glScissorIndexedNV"});
+  enablei_ = getFirst<decltype(enablei_)>(
+      real_, {"glEnablei", "glEnableiOES", "glEnableiEXT", "glEnableiNV", "glEnableIndexedEXT"});
+  disablei_ = getFirst<decltype(disablei_)>(real_, {"glDisablei", "glDisableiOES", "glDisableiEXT",
+                                                    "glDisableiNV", "glDisableIndexedEXT"});
   use_program_ = get<decltype(use_program_)>(real_, "glUseProgram");
   link_program_ = get<decltype(link_program_)>(real_, "glLinkProgram");
   uniform_m4_ = get<decltype(uniform_m4_)>(real_, "glUniformMatrix4fv");
@@ -521,10 +574,21 @@ void* WallView::resolve(const char* name) {
     if (std::strcmp(e.name, name) == 0) return e.fn;
   for (const auto& e : kInterceptedIfReal) {
     if (std::strcmp(e.name, name) != 0) continue;
-    const bool blit = e.fn == reinterpret_cast<void*>(iBlitNamedFramebuffer);
-    const bool scissor = std::strncmp(name, "glScissor", 9) == 0;
-    const bool has = blit ? blit_named_ != nullptr
-                          : (scissor ? scissor_indexed_ != nullptr : viewport_indexed_ != nullptr);
+    bool has = false;
+    switch (e.needs) {
+      case Needs::kViewportIndexed:
+        has = viewport_indexed_ != nullptr;
+        break;
+      case Needs::kScissorIndexed:
+        has = scissor_indexed_ != nullptr;
+        break;
+      case Needs::kEnableIndexed:
+        has = enablei_ != nullptr && disablei_ != nullptr;
+        break;
+      case Needs::kBlitNamed:
+        has = blit_named_ != nullptr;
+        break;
+    }
     return has ? e.fn : real_(name);
   }
   if (cfg_.scale_offscreen && get_integerv_)
@@ -550,9 +614,9 @@ void WallView::beginPass(const tracking::Pose& head, cave::Eye eye, int index) {
   eye_ = eye;
   pass_ = index;
   if (index == 0) {
-    frame_start_ = {tracker_,     draw_fb_,       read_fb_,     has_viewport_,
-                    has_scissor_, app_viewport_,  app_scissor_, app_scissor_on_,
-                    app_mask_,    app_viewports_, app_scissors_};
+    frame_start_ = {tracker_,     draw_fb_,       read_fb_,      has_viewport_,
+                    has_scissor_, app_viewport_,  app_scissor_,  app_scissor_on_,
+                    app_mask_,    app_viewports_, app_scissors_, app_scissor_on_indexed_};
   } else {
     // The second eye starts where the first did: the program's matrices, framebuffer
     // bindings, viewport, scissor and mask as they were when the frame began.
@@ -568,6 +632,7 @@ void WallView::beginPass(const tracking::Pose& head, cave::Eye eye, int index) {
     app_mask_ = m.color_mask;
     app_viewports_ = m.viewports;
     app_scissors_ = m.scissors;
+    app_scissor_on_indexed_ = m.scissor_on_indexed;
     if (matrix_mode_ && load_matrixd_) {
       for (MatrixMode mm : {MatrixMode::kTexture, MatrixMode::kModelView}) {
         matrix_mode_(mm == MatrixMode::kTexture ? kTexture : kModelView);
@@ -719,30 +784,44 @@ void WallView::applyScissor(bool set_enable) {
       }
     if (!set_enable) return;
     if (auto fn = app_scissor_on_ ? enable_ : disable_) fn(kScissorTest);
+    // The indices whose test the program set alone, where it differs from glEnable's.
+    for (const auto& [i, on] : app_scissor_on_indexed_)
+      if (on != app_scissor_on_)
+        if (auto fn = on ? enablei_ : disablei_) fn(kScissorTest, i);
     return;
   }
-  // Half a wall: always scissored to the eye's half, intersected with the program's own.
-  cave::Rect a = area(), r = a;
-  if (app_scissor_on_ && has_scissor_) {
-    cave::Rect s = cave::mapViewport(app_scissor_, master_w_, master_h_, a);
-    int x0 = std::max(a.x, s.x), y0 = std::max(a.y, s.y);
-    int x1 = std::min(a.x + a.width, s.x + s.width), y1 = std::min(a.y + a.height, s.y + s.height);
-    r = {x0, y0, std::max(0, x1 - x0), std::max(0, y1 - y0)};
-  }
+  // Half a wall: every index always scissored to the eye's half, intersected with the
+  // program's rectangle of that index where the program's test of it is on.
+  const cave::Rect a = area();
+  auto within = [&](const cave::Rect& s) {
+    const cave::Rect m = cave::mapViewport(s, master_w_, master_h_, a);
+    int x0 = std::max(a.x, m.x), y0 = std::max(a.y, m.y);
+    int x1 = std::min(a.x + a.width, m.x + m.width), y1 = std::min(a.y + a.height, m.y + m.height);
+    return cave::Rect{x0, y0, std::max(0, x1 - x0), std::max(0, y1 - y0)};
+  };
+  const cave::Rect r = app_scissor_on_ && has_scissor_ ? within(app_scissor_) : a;
   scissor_(r.x, r.y, r.width, r.height);
-  if (scissor_indexed_)  // each index the program set alone: its rectangle within the half
-    for (const auto& [i, s] : app_scissors_) {
+  if (scissor_indexed_) {
+    // Each index the program set alone (its rectangle or its test): within the half.
+    std::set<uint32_t> alone;
+    for (const auto& [i, rect] : app_scissors_) alone.insert(i);
+    for (const auto& [i, on] : app_scissor_on_indexed_) alone.insert(i);
+    for (uint32_t i : alone) {
+      auto own = app_scissors_.find(i);
       cave::Rect ri = a;
-      if (app_scissor_on_) {
-        const cave::Rect m = cave::mapViewport(s, master_w_, master_h_, a);
-        int x0 = std::max(a.x, m.x), y0 = std::max(a.y, m.y);
-        int x1 = std::min(a.x + a.width, m.x + m.width),
-            y1 = std::min(a.y + a.height, m.y + m.height);
-        ri = {x0, y0, std::max(0, x1 - x0), std::max(0, y1 - y0)};
-      }
+      if (scissorOn(i) && own != app_scissors_.end())
+        ri = within(own->second);
+      else if (scissorOn(i) && has_scissor_)
+        ri = within(app_scissor_);
       scissor_indexed_(i, ri.x, ri.y, ri.width, ri.height);
     }
+  }
   if (enable_) enable_(kScissorTest);
+}
+
+bool WallView::scissorOn(uint32_t index) const {
+  auto it = app_scissor_on_indexed_.find(index);
+  return it == app_scissor_on_indexed_.end() ? app_scissor_on_ : it->second;
 }
 
 void WallView::applyColorMask() {
@@ -817,12 +896,10 @@ void WallView::onViewportIndexed(uint32_t index, float x, float y, float w, floa
     viewport_indexed_(index, x, y, w, h);
     return;
   }
-  if (index == 0) {  // index 0 is glViewport's: kept as the program's viewport too
-    app_viewport_ = {static_cast<int>(x), static_cast<int>(y), static_cast<int>(w),
-                     static_cast<int>(h)};
-    has_viewport_ = true;
-    if (draw_fb_ == 0) window_viewport_ = app_viewport_;
-  }
+  // Index 0 is GL_VIEWPORT: on the window, the viewport screen-sized images are told by.
+  if (index == 0 && draw_fb_ == 0)
+    window_viewport_ = {static_cast<int>(x), static_cast<int>(y), static_cast<int>(w),
+                        static_cast<int>(h)};
   app_viewports_[index] = {x, y, w, h};
   auto m = mapViewportF({x, y, w, h});
   viewport_indexed_(index, m[0], m[1], m[2], m[3]);
@@ -844,12 +921,21 @@ void WallView::onScissorIndexed(uint32_t index, int x, int y, int w, int h) {
     scissor_indexed_(index, x, y, w, h);
     return;
   }
-  if (index == 0) {
-    app_scissor_ = {x, y, w, h};
-    has_scissor_ = true;
-  }
   app_scissors_[index] = {x, y, w, h};
   applyScissor(false);
+}
+
+void WallView::onEnableIndexed(uint32_t cap, uint32_t index, bool on) {
+  if (cap != kScissorTest || index >= maxViewports()) {  // (past the last index: GL's error)
+    if (auto fn = on ? enablei_ : disablei_) fn(cap, index);
+    return;
+  }
+  app_scissor_on_indexed_[index] = on;
+  if (draw_fb_ == 0 && split()) {
+    applyScissor(false);  // the index's rectangle within the eye's part, still scissored
+    return;
+  }
+  if (auto fn = on ? enablei_ : disablei_) fn(cap, index);
 }
 
 std::optional<ScreenTargets::Scale> WallView::fbScale(uint32_t fb) const {
@@ -917,7 +1003,11 @@ void WallView::onBindFramebuffer(uint32_t target, uint32_t fb) {
 void WallView::onEnable(uint32_t cap, bool on) {
   if (cap == kScissorTest) {
     app_scissor_on_ = on;
-    if (draw_fb_ == 0 && split()) return;  // the eye's half stays scissored
+    app_scissor_on_indexed_.clear();  // every index's
+    if (draw_fb_ == 0 && split()) {
+      applyScissor(false);  // the eye's half stays scissored, within the program's rectangles
+      return;
+    }
   }
   if (auto fn = on ? enable_ : disable_) fn(cap);
 }
@@ -1128,10 +1218,12 @@ bool WallView::uploadResampled(uint32_t texture, int level, const ScreenTargets:
   const bool ok = check_framebuffer_status_(kReadFramebuffer) == kComplete &&
                   check_framebuffer_status_(kDrawFramebuffer) == kComplete;
   if (ok) {
-    if (scissor) disable_(kScissorTest);
+    // A blit is scissored by index 0 alone: its test off and on again (glEnable would turn on
+    // every index's).
+    if (scissor) disablei_ ? disablei_(kScissorTest, 0) : disable_(kScissorTest);
     if (srgb) disable_(kSrgb);
     blit_(0, 0, at.master_w, at.master_h, 0, 0, at.wall_w, at.wall_h, mask, filter);
-    if (scissor) enable_(kScissorTest);
+    if (scissor) enablei_ ? enablei_(kScissorTest, 0) : enable_(kScissorTest);
     if (srgb) enable_(kSrgb);
   }
   bind_fb(kReadFramebuffer, static_cast<uint32_t>(was_read));

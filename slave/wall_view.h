@@ -131,8 +131,17 @@ class WallView {
   // index is mapped as glViewport / glScissor is on the bound draw framebuffer (the window's
   // eye area, a screen-sized framebuffer object's scale, else the program's numbers) and kept
   // until the next glViewport / glScissor, which sets every index.
+  // Index 0 set alone is that index only (GL_VIEWPORT, GL_SCISSOR_BOX of index 0); the
+  // GLES spellings (OES_viewport_array's ...OES, NV_viewport_array's ...NV) map alike, and
+  // forward to the display's OES / NV function where it lacks the desktop one.
   void onViewportIndexed(uint32_t index, float x, float y, float w, float h);
   void onScissorIndexed(uint32_t index, int x, int y, int w, int h);
+  // glEnablei / glDisablei (and glEnableiOES, EXT, NV, glEnableIndexedEXT): GL_SCISSOR_TEST
+  // of one index is kept as glEnable's is (until the next glEnable / glDisable of it, which
+  // sets every index): on the window of a wall split between eyes every index stays
+  // scissored to the eye's part, within the index's own rectangle where its test is on;
+  // elsewhere each index's test is the program's. Other capabilities pass through.
+  void onEnableIndexed(uint32_t cap, uint32_t index, bool on);
   // Screen-sized images (ScreenTargets): allocations, attachments, deletions, copies.
   // `texture` 0: the one bound to `target` (2D, 2D multisample); `rb` 0: the bound one.
   void onTexImage(uint32_t target, uint32_t texture, int level, int* w, int* h,
@@ -172,6 +181,7 @@ class WallView {
   // A blit's source (on framebuffer `read`) and destination (on `draw`) rectangles mapped.
   void mapBlit(int s[4], uint32_t read, int d[4], uint32_t draw) const;
   void applyScissor(bool set_enable);
+  bool scissorOn(uint32_t index) const;  // the program's GL_SCISSOR_TEST of that index
   void applyColorMask();
   // The scale of the bound draw / read framebuffer object's screen-sized images (none for
   // the window and for other framebuffer objects), and a read rectangle mapped onto what the
@@ -228,6 +238,7 @@ class WallView {
     std::array<bool, 4> color_mask{true, true, true, true};
     std::map<uint32_t, std::array<float, 4>> viewports;
     std::map<uint32_t, cave::Rect> scissors;
+    std::map<uint32_t, bool> scissor_on_indexed;
   };
   Managed frame_start_;
   cave::Eye eye_ = cave::Eye::kCentre;  // of the current pass
@@ -245,6 +256,9 @@ class WallView {
   // glScissor (its numbers).
   std::map<uint32_t, std::array<float, 4>> app_viewports_;
   std::map<uint32_t, cave::Rect> app_scissors_;
+  // GL_SCISSOR_TEST of the indices the program enabled or disabled one by one since its last
+  // glEnable / glDisable of it (app_scissor_on_ for the others).
+  std::map<uint32_t, bool> app_scissor_on_indexed_;
   uint32_t max_viewports_ = 0;
   glm::dmat4 wall_clip_{1.0};
   bool hidden_ = false;
@@ -275,6 +289,8 @@ class WallView {
                       uint32_t) = nullptr;
   void (*viewport_indexed_)(uint32_t, float, float, float, float) = nullptr;
   void (*scissor_indexed_)(uint32_t, int, int, int, int) = nullptr;
+  void (*enablei_)(uint32_t, uint32_t) = nullptr;
+  void (*disablei_)(uint32_t, uint32_t) = nullptr;
   void (*use_program_)(uint32_t) = nullptr;
   void (*link_program_)(uint32_t) = nullptr;
   void (*uniform_m4_)(int, int, uint8_t, const float*) = nullptr;
