@@ -143,3 +143,7 @@ target_link_libraries(query_buffer PRIVATE PkgConfig::APPS_GL)
 # image comes from the journal's read-back, resampled onto the wall's size.
 add_executable(screen_once screen_once.cpp)
 target_link_libraries(screen_once PRIVATE PkgConfig::APPS_GL)
+# Viewport arrays and per-index scissor tests (GL 4.1) into a window-sized framebuffer object
+# and onto the window, on walls of another size (tests/e2e/viewport_array.sh).
+add_executable(viewport_array viewport_array.cpp)
+target_link_libraries(viewport_array PRIVATE PkgConfig::APPS_GL)

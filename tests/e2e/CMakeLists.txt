@@ -195,6 +195,14 @@ add_test(NAME e2e.screen_late
                  $<TARGET_FILE:glcave-slave> $<TARGET_FILE:screen_once>
                  ${CMAKE_SOURCE_DIR}/configs/demo-4wall.json)
 set_tests_properties(e2e.screen_late PROPERTIES LABELS "e2e" TIMEOUT 60 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
+# Viewport arrays and per-index scissor tests (tests/apps/viewport_array) streamed from a
+# 128 x 128 master to a 512 x 256 side-by-side wall and a 256 x 256 mono one: each eye and the
+# mono wall equal the program's own 256 x 256 render.
+add_test(NAME e2e.viewport_array
+         COMMAND ${CMAKE_SOURCE_DIR}/tests/e2e/viewport_array.sh $<TARGET_FILE:glcave>
+                 $<TARGET_FILE:glcave_netdriver> $<TARGET_FILE:viewport_array>
+                 ${CMAKE_SOURCE_DIR}/configs/demo-4wall.json)
+set_tests_properties(e2e.viewport_array PROPERTIES LABELS "e2e" TIMEOUT 60 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
 # A cluster's console (glcave console, not glcave run) pauses, recentres, switches stereo and
 # restarts walls through Control datagrams on the stream's group.
 add_test(NAME e2e.console_cluster_controls
