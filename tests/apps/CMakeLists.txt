@@ -114,6 +114,17 @@ if(APPS_GLES2_FOUND)
                    $<TARGET_FILE:gles31_indirect> indirect)
   set_tests_properties(e2e.gl_features.gles31-indirect PROPERTIES LABELS "e2e" TIMEOUT 120
                        SKIP_RETURN_CODE 77)
+  # viewport_array through EGL + GLES 3.2 (OES_viewport_array's calls, glEnableiOES), on the
+  # walls of e2e.viewport_array (tests/e2e/viewport_array.sh).
+  add_executable(viewport_array_gles viewport_array.cpp)
+  target_compile_definitions(viewport_array_gles PRIVATE VIEWPORT_ARRAY_GLES)
+  target_link_libraries(viewport_array_gles PRIVATE PkgConfig::APPS_GLES2 PkgConfig::APPS_GL)
+  add_test(NAME e2e.viewport_array_gles
+           COMMAND ${CMAKE_SOURCE_DIR}/tests/e2e/viewport_array.sh $<TARGET_FILE:glcave>
+                   $<TARGET_FILE:glcave_netdriver> $<TARGET_FILE:viewport_array_gles>
+                   ${CMAKE_SOURCE_DIR}/configs/demo-4wall.json)
+  set_tests_properties(e2e.viewport_array_gles PROPERTIES LABELS "e2e" TIMEOUT 60
+                       SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
 endif()
 
 # The VLF plugin's drawing on a side-by-side stereo wall.

@@ -1,6 +1,6 @@
-// A 64 x 64 X11 window with an EGL surface and a current OpenGL ES context, for the GLES test
-// programs (gles2_client_arrays, gles31_indirect), and their shader helper. Header only: each
-// program is one file, linked against EGL, GLES and X11.
+// A 64 x 64 (or size x size) X11 window with an EGL surface and a current OpenGL ES context, for
+// the GLES test programs (gles2_client_arrays, gles31_indirect), and their shader helper. Header
+// only: each program is one file, linked against EGL, GLES and X11.
 #pragma once
 
 #include <EGL/egl.h>
@@ -27,10 +27,11 @@ struct Window {
 
   // Opens the window with an RGBA8 config and a GLES major.minor context, made current;
   // any failure ends the program with one line.
-  Window(const char* program, int major, int minor) {
+  Window(const char* program, int major, int minor, int size = 64) {
     x = XOpenDisplay(nullptr);
     if (!x) die(program, "cannot open the X display");
-    win = XCreateSimpleWindow(x, DefaultRootWindow(x), 0, 0, 64, 64, 0, 0, 0);
+    win = XCreateSimpleWindow(x, DefaultRootWindow(x), 0, 0, static_cast<unsigned>(size),
+                              static_cast<unsigned>(size), 0, 0, 0);
     XMapWindow(x, win);
     dpy = eglGetDisplay(reinterpret_cast<EGLNativeDisplayType>(x));
     if (!eglInitialize(dpy, nullptr, nullptr)) die(program, "eglInitialize failed");
@@ -61,7 +62,7 @@ struct Window {
       die(program, "cannot create the EGL surface or a GLES " + std::to_string(major) + "." +
                        std::to_string(minor) + " context");
     eglMakeCurrent(dpy, surf, surf, ctx);
-    glViewport(0, 0, 64, 64);
+    glViewport(0, 0, size, size);
   }
   ~Window() {
     eglMakeCurrent(dpy, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);

@@ -12,8 +12,10 @@
 # part, on the framebuffer object allocated at the eye's size from (0, 0)), each index's
 # scissor test the program's (on the side-by-side window also inside the eye's half). The
 # walls must equal it exactly (largest RGB difference 0) in every frame. The test also fails
-# when a vector form was not streamed (the master's "not streamed" line).
-# Usage: viewport_array.sh GLCAVE SHIM VIEWPORT_ARRAY CONFIG_TEMPLATE
+# when a vector form was not streamed (the master's "not streamed" line). e2e.viewport_array
+# runs the GLX / desktop GL 4.1 build, e2e.viewport_array_gles the EGL / GLES 3.2 one (the
+# calls by their OES_viewport_array names, glEnableiOES / glDisableiOES).
+# Usage: viewport_array.sh GLCAVE SHIM VIEWPORT_ARRAY[_GLES] CONFIG_TEMPLATE
 set -euo pipefail
 glcave=$1
 shim=$2
