@@ -404,6 +404,8 @@ struct Rules {
     set("glBlendFunci glBlendFuncSeparatei glBlendEquationi glBlendEquationSeparatei glColorMaski "
         "glViewportIndexedf* glScissorIndexed* glDepthRangeIndexed",
         Op::kStateKey1);
+    // Viewport arrays set indices first .. first + count - 1: the last call per range.
+    set("glViewportArrayv glScissorArrayv glDepthRangeArrayv", Op::kStateKey2);
     set("glEnable glDisable", Op::kEnable);
     set("glEnablei glDisablei", Op::kEnableI);
     set("glTexEnv[fi] glTexEnv[fi]v", Op::kTexUnitKey);

@@ -234,6 +234,28 @@ TEST(Journal, ContextStateKeepsTheLastValuePerKey) {
   EXPECT_EQ(count(l, "glBlendFuncSeparate"), 1u);
 }
 
+// Viewport arrays (glViewportArrayv, glScissorArrayv, glDepthRangeArrayv) set the indices
+// first .. first + count - 1: the last call of each range is kept, so a program setting them
+// every frame leaves the journal as it was.
+TEST(Journal, ViewportArraysKeepTheLastCallPerRangeOfIndices) {
+  Stream s;
+  start(s);
+  const std::vector<uint8_t> four(4 * 4 * 4, 0), one(4 * 4, 0), depth(2 * 8, 0);
+  for (int frame = 0; frame < 10; ++frame) {
+    s.cmd("glViewportArrayv").i(0).i(4).p(four);
+    s.cmd("glViewportArrayv").i(2).i(1).p(one);  // another range: kept beside it
+    s.cmd("glScissorArrayv").i(0).i(4).p(four);
+    s.cmd("glDepthRangeArrayv").i(1).i(1).p(depth);
+  }
+  journal::Journal j;
+  ASSERT_TRUE(j.add(s.take()));
+  j.endFrame(1);
+  auto l = listing(j.snapshot());
+  EXPECT_EQ(count(l, "glViewportArrayv"), 2u);
+  EXPECT_EQ(count(l, "glScissorArrayv"), 1u);
+  EXPECT_EQ(count(l, "glDepthRangeArrayv"), 1u);
+}
+
 TEST(Journal, AShaderDeletedWhileAttachedStaysWithItsProgram) {
   Stream s;
   start(s);
