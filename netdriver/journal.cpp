@@ -3352,6 +3352,124 @@ bool Journal::transferFormat(uint32_t ifmt, uint32_t* format, uint32_t* type) {
   return transferFormatOf(ifmt, format, type);
 }
 
+namespace {
+// Channels of a pixel transfer format (colour ones that a GLES framebuffer can hold); 0 for
+// others.
+int readChannels(uint32_t format) {
+  switch (format) {
+    case 0x1903:  // RED
+    case 0x8D94:  // RED_INTEGER
+      return 1;
+    case 0x8227:  // RG
+    case 0x8228:  // RG_INTEGER
+      return 2;
+    case 0x1907:  // RGB
+    case 0x8D98:  // RGB_INTEGER
+      return 3;
+    case 0x1908:  // RGBA
+    case 0x8D99:  // RGBA_INTEGER
+      return 4;
+    default:
+      return 0;
+  }
+}
+bool integerFormat(uint32_t format) {
+  return format == 0x8D94 || format == 0x8228 || format == 0x8D98 || format == 0x8D99;
+}
+// Bytes of one channel of a non-packed type; 0 for packed ones.
+int channelBytes(uint32_t type) {
+  switch (type) {
+    case 0x1400:  // BYTE
+    case 0x1401:  // UNSIGNED_BYTE
+      return 1;
+    case 0x1402:  // SHORT
+    case 0x1403:  // UNSIGNED_SHORT
+    case 0x140B:  // HALF_FLOAT
+      return 2;
+    case 0x1404:  // INT
+    case 0x1405:  // UNSIGNED_INT
+    case 0x1406:  // FLOAT
+      return 4;
+    default:
+      return 0;
+  }
+}
+bool signedType(uint32_t type) {
+  return type == 0x1400 || type == 0x1402 || type == 0x1404;
+}
+// Whether pixels read in (rformat, rtype) become (format, type) by dropping channels (and
+// narrowing integers).
+bool convertible(uint32_t rformat, uint32_t rtype, uint32_t format, uint32_t type) {
+  const int rc = readChannels(rformat), c = readChannels(format);
+  const int rb = channelBytes(rtype), b = channelBytes(type);
+  if (rc == 0 || c == 0 || rb == 0 || b == 0 || rc < c) return false;
+  if (integerFormat(rformat) != integerFormat(format)) return false;
+  if (!integerFormat(format)) return rtype == type;  // normalized or float: the same type
+  return rb >= b && signedType(rtype) == signedType(type);
+}
+}  // namespace
+
+bool Journal::glesReadFormat(uint32_t format, uint32_t type, uint32_t read_format,
+                             uint32_t read_type, uint32_t* rformat, uint32_t* rtype) {
+  constexpr uint32_t kRgba = 0x1908, kRgbaInt = 0x8D99, kUByte = 0x1401, kFloat = 0x1406,
+                     kInt = 0x1404, kUInt = 0x1405;
+  // Always read: RGBA/UNSIGNED_BYTE (normalized), RGBA/FLOAT (float), RGBA_INTEGER/INT and
+  // UNSIGNED_INT (integer); and the implementation's read format and type.
+  const auto readable = [&](uint32_t f, uint32_t t) {
+    return (f == read_format && t == read_type) || (f == kRgba && (t == kUByte || t == kFloat)) ||
+           (f == kRgbaInt && (t == kInt || t == kUInt));
+  };
+  if (readChannels(format) == 0 && !(format == read_format && type == read_type)) return false;
+  if (readable(format, type)) return *rformat = format, *rtype = type, true;
+  if (convertible(read_format, read_type, format, type))
+    return *rformat = read_format, *rtype = read_type, true;
+  const bool integer = integerFormat(format);
+  const uint32_t f = integer ? kRgbaInt : kRgba;
+  const uint32_t t = integer ? (signedType(type) ? kInt : kUInt) : type;
+  if (readable(f, t) && convertible(f, t, format, type)) return *rformat = f, *rtype = t, true;
+  return false;
+}
+
+bool Journal::convertRead(uint32_t rformat, uint32_t rtype, uint32_t format, uint32_t type,
+                          size_t pixels, std::span<const uint8_t> in, std::span<uint8_t> out) {
+  if (!convertible(rformat, rtype, format, type)) return false;
+  const auto rc = static_cast<size_t>(readChannels(rformat)),
+             c = static_cast<size_t>(readChannels(format));
+  const auto rb = static_cast<size_t>(channelBytes(rtype)),
+             b = static_cast<size_t>(channelBytes(type));
+  if (in.size() < pixels * rc * rb || out.size() < pixels * c * b) return false;
+  const bool sign = signedType(rtype);
+  for (size_t p = 0; p < pixels; ++p) {
+    for (size_t k = 0; k < c; ++k) {
+      const uint8_t* from = in.data() + (p * rc + k) * rb;
+      uint8_t* to = out.data() + (p * c + k) * b;
+      if (rb == b) {
+        std::memcpy(to, from, b);
+        continue;
+      }
+      // A narrower integer: the value, which fits.
+      int64_t v = 0;
+      if (rb == 4) {
+        uint32_t u = 0;
+        std::memcpy(&u, from, 4);
+        v = sign ? static_cast<int64_t>(static_cast<int32_t>(u)) : static_cast<int64_t>(u);
+      } else {
+        uint16_t u = 0;
+        std::memcpy(&u, from, 2);
+        v = sign ? static_cast<int64_t>(static_cast<int16_t>(u)) : static_cast<int64_t>(u);
+      }
+      if (b == 1) {
+        const auto n = static_cast<uint8_t>(static_cast<uint64_t>(v) & 0xFF);
+        std::memcpy(to, &n, 1);
+      } else {
+        const auto n = static_cast<uint16_t>(static_cast<uint64_t>(v) & 0xFFFF);
+        std::memcpy(to, &n, 2);
+      }
+    }
+  }
+  return true;
+}
+
 Stats Journal::stats() const {
   Stats s = impl_->st;
   s.records = 0;

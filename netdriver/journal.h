@@ -126,6 +126,24 @@ class Journal {
   // UI (as RED/RG/RGBA_INTEGER),
   // unsized RGBA and RGB); false for others.
   static bool transferFormat(uint32_t ifmt, uint32_t* format, uint32_t* type);
+  // GLES has no glGetTexImage: colour render targets are read with glReadPixels, which takes
+  // RGBA/UNSIGNED_BYTE (normalized), RGBA/FLOAT (float), RGBA_INTEGER/INT or UNSIGNED_INT
+  // (integer) and the implementation's read format and type (`read_format`, `read_type`:
+  // GL_IMPLEMENTATION_COLOR_READ_FORMAT/TYPE of the framebuffer) only. The format and type to
+  // read pixels of transfer format (format, type) in: (format, type) itself when GL reads it,
+  // else one of those with at least its channels, of the same kind (normalized, float or
+  // integer; integer ones as wide or wider), which convertRead turns into (format, type): RGB8's
+  // RGB/UNSIGNED_BYTE is read as RGBA/UNSIGNED_BYTE (Mesa's read format for it). False when
+  // none (packed types, HALF_FLOAT but in the read format itself).
+  static bool glesReadFormat(uint32_t format, uint32_t type, uint32_t read_format,
+                             uint32_t read_type, uint32_t* rformat, uint32_t* rtype);
+  // Converts `pixels` tightly packed pixels read in (rformat, rtype) into (format, type), as
+  // glesReadFormat picks them: each pixel's first channels kept, the others dropped, integer
+  // values narrowed to `type` (they fit: the surface holds no wider ones). `in` must hold the
+  // pixels, `out` their bytes in (format, type); false (nothing written) otherwise, or when
+  // it is not such a conversion.
+  static bool convertRead(uint32_t rformat, uint32_t rtype, uint32_t format, uint32_t type,
+                          size_t pixels, std::span<const uint8_t> in, std::span<uint8_t> out);
 
  private:
   struct Impl;

@@ -1942,6 +1942,65 @@ TEST(Journal, RenderTargetsInIntegerAndStencilFormats) {
   EXPECT_FALSE(journal::Journal::transferFormat(0x8040, &fmt, &type));  // LUMINANCE8
 }
 
+// GLES reads colour render targets with glReadPixels in the few formats it takes: one whose
+// transfer format is not among them is read in one with more channels of its kind and
+// converted (issue 9: RGB8, whose read format is RGBA, was left out).
+TEST(Journal, GlesReadFormatsAndTheirConversions) {
+  using J = journal::Journal;
+  constexpr uint32_t kRgba = 0x1908, kRgb = 0x1907, kRg = 0x8227, kRedI = 0x8D94, kRgbaI = 0x8D99,
+                     kUByte = 0x1401, kShort = 0x1402, kHalf = 0x140B, kInt = 0x1404,
+                     kUInt = 0x1405, kFloat = 0x1406;
+  const auto in = [](const auto& a) {
+    return std::span<const uint8_t>(reinterpret_cast<const uint8_t*>(a), sizeof a);
+  };
+  const auto out = [](auto& a) {
+    return std::span<uint8_t>(reinterpret_cast<uint8_t*>(a), sizeof a);
+  };
+  uint32_t rf = 0, rt = 0;
+  // RGB8: Mesa's read format is RGBA/UNSIGNED_BYTE; the alpha is dropped.
+  ASSERT_TRUE(J::glesReadFormat(kRgb, kUByte, kRgba, kUByte, &rf, &rt));
+  EXPECT_EQ(rf, kRgba);
+  EXPECT_EQ(rt, kUByte);
+  const uint8_t rgba[] = {1, 2, 3, 4, 5, 6, 7, 8};
+  uint8_t rgb[6] = {};
+  ASSERT_TRUE(J::convertRead(rf, rt, kRgb, kUByte, 2, rgba, rgb));
+  const uint8_t want_rgb[] = {1, 2, 3, 5, 6, 7};
+  EXPECT_TRUE(std::equal(rgb, rgb + 6, want_rgb));
+  // ... and so when the implementation reads something else: RGBA/UNSIGNED_BYTE always works.
+  ASSERT_TRUE(J::glesReadFormat(kRgb, kUByte, kRg, kUByte, &rf, &rt));
+  EXPECT_EQ(rf, kRgba);
+  // A format GL reads is read as it is.
+  ASSERT_TRUE(J::glesReadFormat(kRg, kUByte, kRg, kUByte, &rf, &rt));
+  EXPECT_EQ(rf, kRg);
+  ASSERT_TRUE(J::glesReadFormat(kRgba, kFloat, kRgba, kHalf, &rf, &rt));
+  EXPECT_EQ(rt, kFloat);
+  // Half floats only through the implementation's own format, dropping channels.
+  ASSERT_TRUE(J::glesReadFormat(kRg, kHalf, kRgba, kHalf, &rf, &rt));
+  EXPECT_EQ(rf, kRgba);
+  const uint16_t halves[] = {0x3C00, 0x4000, 0x4200, 0x4400};
+  uint16_t rg_halves[2] = {};
+  ASSERT_TRUE(J::convertRead(kRgba, kHalf, kRg, kHalf, 1, in(halves), out(rg_halves)));
+  EXPECT_EQ(rg_halves[0], 0x3C00);
+  EXPECT_EQ(rg_halves[1], 0x4000);
+  EXPECT_FALSE(J::glesReadFormat(kRg, kHalf, kRgba, kFloat, &rf, &rt));
+  // Integers: the read format if wide enough, else RGBA_INTEGER/INT or UNSIGNED_INT, narrowed.
+  ASSERT_TRUE(J::glesReadFormat(kRedI, kShort, kRgba, kUByte, &rf, &rt));
+  EXPECT_EQ(rf, kRgbaI);
+  EXPECT_EQ(rt, kInt);
+  const int32_t ints[] = {-5, 9, 9, 9, 32767, 0, 0, 1};
+  int16_t reds[2] = {};
+  ASSERT_TRUE(J::convertRead(rf, rt, kRedI, kShort, 2, in(ints), out(reds)));
+  EXPECT_EQ(reds[0], -5);
+  EXPECT_EQ(reds[1], 32767);
+  ASSERT_TRUE(J::glesReadFormat(kRedI, kUByte, kRgbaI, kUInt, &rf, &rt));
+  EXPECT_EQ(rt, kUInt);
+  // Nothing to read them in: packed types, other kinds, too few channels; a short buffer.
+  EXPECT_FALSE(J::glesReadFormat(kRgb, 0x8363 /* 5_6_5 */, kRgba, kUByte, &rf, &rt));
+  EXPECT_FALSE(J::convertRead(kRgbaI, kUInt, kRgb, kUByte, 1, rgba, rgb));
+  EXPECT_FALSE(J::convertRead(kRg, kUByte, kRgb, kUByte, 1, rgba, rgb));
+  EXPECT_FALSE(J::convertRead(kRgba, kUByte, kRgb, kUByte, 3, rgba, rgb));
+}
+
 TEST(Journal, RenderTargetsIn1D1DArrayAndMultisampleArrayTextures) {
   // 1D textures (glTexImage1D with a mip level, glTexStorage1D, DSA glTextureStorage1D) and
   // 1D arrays (glTexImage2D, glTexStorage2D at GL_TEXTURE_1D_ARRAY: height is the layer

@@ -1196,7 +1196,9 @@ class Recorder {
     auto str = reinterpret_cast<GetString>(realProc(gl::k_glGetString));
     const char* version = str ? str(0x1F02) : nullptr;
     if (version && std::strncmp(version, "OpenGL ES ", 10) == 0)
-      return appendRenderTargetsGles(journal, out, std::atoi(version + 10));
+      return appendRenderTargetsGles(
+          journal, out, std::atoi(version + 10),
+          std::strchr(version + 10, '.') ? std::atoi(std::strchr(version + 10, '.') + 1) : 0);
     using GetTexImage = void (*)(unsigned, int, unsigned, unsigned, void*);
     using PixelStorei = void (*)(unsigned, int);
     using BindTexture = void (*)(unsigned, unsigned);
@@ -1541,6 +1543,181 @@ class Recorder {
     if (delRb) delRb(1, &sc.rb);
   }
 
+  // The slave's side of a multisampled renderbuffer or 2D multisample texture on GLES, which
+  // cannot blit into one (GLES 3.1 shaders): its resolved pixels, uploaded into the
+  // read-back texture bound at the active unit, are drawn into it by a full-screen triangle
+  // of texelFetch, which writes every sample of a pixel alike: colour through the fragment
+  // output (float, int or uint), depth through gl_FragDepth (stencil ones are left out: a
+  // bit-a-pass fill through discard gave the joiner no stencil on llvmpipe). Programs
+  // and a vertex array of its own (names the master's GL never gives: the slave maps them),
+  // made once, deleted by finish; every piece of state the draws depend on is set and put
+  // back to the master's value (blend and colour masks as a whole, not per draw buffer).
+  struct GlesMsFill {
+    static constexpr uint32_t kVs = 0xFFFFFF20u, kFs = 0xFFFFFF21u, kProgram = 0xFFFFFF31u,
+                              kVao = 0xFFFFFF2Fu;
+    enum Kind { kFloat, kInt, kUInt, kDepth, kKinds };
+    bool made[kKinds] = {};
+    bool vs_made = false;
+
+    static void boolRecord(std::vector<uint8_t>& out, uint16_t id,
+                           std::initializer_list<int> values) {
+      ByteWriter w(out);
+      const size_t start = out.size();
+      w.u16(id);
+      w.u16(0);
+      w.u32(0);
+      for (int v : values) w.u8(v ? 1 : 0);
+      w.patchU32(start + 4, static_cast<uint32_t>(out.size() - start - 8));
+    }
+    static std::vector<uint8_t> word(uint32_t v) {
+      std::vector<uint8_t> b(4);
+      std::memcpy(b.data(), &v, 4);
+      return b;
+    }
+    template <class Rec>
+    void shader(Rec& rec, uint32_t name, uint32_t type, const std::string& src) {
+      rec(gl::k_glCreateShader, {type, name});
+      rec(gl::k_glShaderSource, {name, 1},
+          std::span<const uint8_t>(reinterpret_cast<const uint8_t*>(src.data()), src.size()), true);
+      rec(gl::k_glCompileShader, {name});
+    }
+    template <class Rec>
+    uint32_t program(Rec& rec, Kind kind, int unit) {
+      const uint32_t pg = kProgram + kind;
+      if (made[kind]) return pg;
+      if (!vs_made) {
+        shader(rec, kVs, 0x8B31,
+               "#version 310 es\n"
+               "void main() { int v = gl_VertexID % 3;\n"
+               "  gl_Position = vec4(v == 1 ? 3.0 : -1.0, v == 2 ? 3.0 : -1.0, 0.0, 1.0); }\n");
+        rec(gl::k_glGenVertexArrays, {1}, word(kVao), true);
+        vs_made = true;
+      }
+      static const char* const sampler[kKinds] = {"sampler2D", "isampler2D", "usampler2D",
+                                                  "sampler2D"};
+      static const char* const body[kKinds] = {
+          "layout(location = 0) out highp vec4 o;\nvoid main() { o = texelFetch(t, p(), 0); }\n",
+          "layout(location = 0) out highp ivec4 o;\nvoid main() { o = texelFetch(t, p(), 0); }\n",
+          "layout(location = 0) out highp uvec4 o;\nvoid main() { o = texelFetch(t, p(), 0); }\n",
+          "void main() { gl_FragDepth = texelFetch(t, p(), 0).r; }\n"};
+      const std::string fs = std::string("#version 310 es\nprecision highp float;\n") +
+                             "layout(binding = " + std::to_string(unit) + ") uniform highp " +
+                             sampler[kind] + " t;\nivec2 p() { return ivec2(gl_FragCoord.xy); }\n" +
+                             body[kind];
+      shader(rec, kFs + kind, 0x8B30, fs);
+      rec(gl::k_glCreateProgram, {pg});
+      rec(gl::k_glAttachShader, {pg, kVs});
+      rec(gl::k_glAttachShader, {pg, kFs + kind});
+      rec(gl::k_glLinkProgram, {pg});
+      made[kind] = true;
+      return pg;
+    }
+    // Draws target t's pixels, uploaded into the texture bound at the active unit's 2D
+    // target, into t at `attachment` of the slave's framebuffer `fb` (bound as the draw
+    // framebuffer; the caller puts the framebuffer and texture bindings back).
+    template <class Rec>
+    void draw(const journal::Journal::RenderTarget& t, uint32_t attachment, uint32_t fb, Rec& rec,
+              std::vector<uint8_t>& out) {
+      using IsEnabled = unsigned char (*)(unsigned);
+      using GetIntegerv = void (*)(unsigned, int*);
+      auto isEnabled = reinterpret_cast<IsEnabled>(realProc(gl::k_glIsEnabled));
+      auto getv = reinterpret_cast<GetIntegerv>(realProc(gl::k_glGetIntegerv));
+      if (!isEnabled || !getv) return;
+      auto geti = realGetInteger;
+      const auto u = [](int x) { return static_cast<uint32_t>(x); };
+      constexpr uint32_t kTex2D = 0x0DE1, kDraw = 0x8CA9, kRb = 0x8D41, kDepthTest = 0x0B71,
+                         kStencilTest = 0x0B90;
+      const int unit = geti(0x84E0 /* ACTIVE_TEXTURE */) - 0x84C0;
+      const bool depth = t.format == 0x1902, depth_stencil = t.format == 0x84F9,
+                 stencil = t.format == 0x1901;
+      const bool integer =
+          t.format == 0x8D94 || t.format == 0x8228 || t.format == 0x8D98 || t.format == 0x8D99;
+      const bool sint = t.type == 0x1400 || t.type == 0x1402 || t.type == 0x1404;
+      // The master's state the draws change.
+      const uint32_t caps[] = {0x0C11, 0x0BE2, 0x0B44, 0x0BD0,     0x809E,      0x80A0,
+                               0x8E51, 0x8C89, 0x8037, kDepthTest, kStencilTest};
+      bool on[std::size(caps)];
+      for (size_t i = 0; i < std::size(caps); ++i) on[i] = isEnabled(caps[i]) != 0;
+      int viewport[4] = {}, colour_mask[4] = {};
+      getv(0x0BA2, viewport);
+      getv(0x0C23, colour_mask);
+      const int depth_mask = geti(0x0B72), depth_func = geti(0x0B74);
+      const int sampler = geti(0x8919), prog = geti(0x8B8D), vao = geti(0x85B5);
+      // Stencil func, ref, value mask, fail, depth fail, pass, write mask: front, back.
+      const uint32_t front[] = {0x0B92, 0x0B97, 0x0B93, 0x0B94, 0x0B95, 0x0B96, 0x0B98},
+                     back[] = {0x8800, 0x8CA3, 0x8CA4, 0x8801, 0x8802, 0x8803, 0x8CA5};
+      int sf[7], sb[7];
+      for (int i = 0; i < 7; ++i) sf[i] = geti(front[i]), sb[i] = geti(back[i]);
+      // The slave: texture, framebuffer, state.
+      rec(gl::k_glTexParameteri, {kTex2D, 0x2801 /* MIN_FILTER */, 0x2600 /* NEAREST */});
+      rec(gl::k_glTexParameteri, {kTex2D, 0x2800 /* MAG_FILTER */, 0x2600});
+      if (sampler) rec(gl::k_glBindSampler, {u(unit), 0});
+      rec(gl::k_glBindFramebuffer, {kDraw, fb});
+      if (t.target == kRb)
+        rec(gl::k_glFramebufferRenderbuffer, {kDraw, attachment, kRb, t.name});
+      else
+        rec(gl::k_glFramebufferTexture2D, {kDraw, attachment, t.target, t.name, 0});
+      for (size_t i = 0; i < std::size(caps); ++i)
+        if (on[i]) rec(gl::k_glDisable, {caps[i]});
+      // (The programs first: the first makes the vertex array too.)
+      const Kind colour_kind = integer ? (sint ? kInt : kUInt) : kFloat;
+      if (!depth && !depth_stencil && !stencil) program(rec, colour_kind, unit);
+      if (depth || depth_stencil) program(rec, kDepth, unit);
+      rec(gl::k_glViewport, {0, 0, t.width, t.height});
+      rec(gl::k_glBindVertexArray, {kVao});
+      if (!depth && !depth_stencil && !stencil) {
+        const uint32_t pg = program(rec, colour_kind, unit);
+        rec(gl::k_glUseProgram, {pg});
+        boolRecord(out, gl::k_glColorMask, {1, 1, 1, 1});
+        rec(gl::k_glDrawArrays, {0x0004 /* TRIANGLES */, 0, 3});
+      } else {
+        boolRecord(out, gl::k_glColorMask, {0, 0, 0, 0});
+      }
+      if (depth || depth_stencil) {
+        rec(gl::k_glUseProgram, {program(rec, kDepth, unit)});
+        rec(gl::k_glEnable, {kDepthTest});
+        rec(gl::k_glDepthFunc, {0x0207 /* ALWAYS */});
+        boolRecord(out, gl::k_glDepthMask, {1});
+        rec(gl::k_glDrawArrays, {0x0004, 0, 3});
+        rec(gl::k_glDisable, {kDepthTest});
+      }
+      // Put back.
+      if (t.target == kRb)
+        rec(gl::k_glFramebufferRenderbuffer, {kDraw, attachment, kRb, 0});
+      else
+        rec(gl::k_glFramebufferTexture2D, {kDraw, attachment, t.target, 0, 0});
+      rec(gl::k_glViewport, {u(viewport[0]), u(viewport[1]), u(viewport[2]), u(viewport[3])});
+      boolRecord(out, gl::k_glColorMask,
+                 {colour_mask[0], colour_mask[1], colour_mask[2], colour_mask[3]});
+      boolRecord(out, gl::k_glDepthMask, {depth_mask});
+      rec(gl::k_glDepthFunc, {u(depth_func)});
+      rec(gl::k_glStencilFuncSeparate, {0x0404 /* FRONT */, u(sf[0]), u(sf[1]), u(sf[2])});
+      rec(gl::k_glStencilOpSeparate, {0x0404, u(sf[3]), u(sf[4]), u(sf[5])});
+      rec(gl::k_glStencilMaskSeparate, {0x0404, u(sf[6])});
+      rec(gl::k_glStencilFuncSeparate, {0x0405 /* BACK */, u(sb[0]), u(sb[1]), u(sb[2])});
+      rec(gl::k_glStencilOpSeparate, {0x0405, u(sb[3]), u(sb[4]), u(sb[5])});
+      rec(gl::k_glStencilMaskSeparate, {0x0405, u(sb[6])});
+      for (size_t i = 0; i < std::size(caps); ++i)
+        if (caps[i] == kDepthTest || caps[i] == kStencilTest || on[i])
+          rec(on[i] ? gl::k_glEnable : gl::k_glDisable, {caps[i]});
+      rec(gl::k_glUseProgram, {u(prog)});
+      rec(gl::k_glBindVertexArray, {u(vao)});
+      if (sampler) rec(gl::k_glBindSampler, {u(unit), u(sampler)});
+    }
+    template <class Rec>
+    void finish(Rec& rec, std::vector<uint8_t>&) {
+      for (int k = 0; k < kKinds; ++k) {
+        if (!made[k]) continue;
+        rec(gl::k_glDeleteProgram, {kProgram + static_cast<uint32_t>(k)});
+        rec(gl::k_glDeleteShader, {kFs + static_cast<uint32_t>(k)});
+      }
+      if (vs_made) {
+        rec(gl::k_glDeleteShader, {kVs});
+        rec(gl::k_glDeleteVertexArrays, {1}, word(kVao), true);
+      }
+    }
+  };
+
   // GLES (no glGetTexImage): 2D and cube-map textures, (GLES 3) every level of them and 2D
   // array, 3D and cube-map array textures layer by layer, and (GLES 3) single-sample
   // renderbuffers attached to a framebuffer of the shim's own and read with glReadPixels, in
@@ -1551,7 +1728,8 @@ class Recorder {
   // glTexSubImage2D; a renderbuffer through a texture of its format blitted into it (GLES
   // 3), as on desktop GL. Multisampled renderbuffers are left out (GLES cannot blit into
   // them).
-  size_t appendRenderTargetsGles(journal::Journal& journal, std::vector<uint8_t>& out, int major) {
+  size_t appendRenderTargetsGles(journal::Journal& journal, std::vector<uint8_t>& out, int major,
+                                 int minor) {
     using PixelStorei = void (*)(unsigned, int);
     using BindTexture = void (*)(unsigned, unsigned);
     using GenFb = void (*)(int, unsigned*);
@@ -1573,16 +1751,30 @@ class Recorder {
     auto fbLayer = reinterpret_cast<FbLayer>(realProc(gl::k_glFramebufferTextureLayer));
     auto status = reinterpret_cast<FbStatus>(realProc(gl::k_glCheckFramebufferStatus));
     auto read = reinterpret_cast<ReadPixels>(realProc(gl::k_glReadPixels));
+    using GenRb = void (*)(int, unsigned*);
+    using BindRb = void (*)(unsigned, unsigned);
+    using RbStorage = void (*)(unsigned, unsigned, int, int);
+    using Blit = void (*)(int, int, int, int, int, int, int, int, unsigned, unsigned);
+    using Cap = void (*)(unsigned);
+    auto genRb = reinterpret_cast<GenRb>(realProc(gl::k_glGenRenderbuffers));
+    auto bindRb = reinterpret_cast<BindRb>(realProc(gl::k_glBindRenderbuffer));
+    auto rbStorage = reinterpret_cast<RbStorage>(realProc(gl::k_glRenderbufferStorage));
+    auto blit = reinterpret_cast<Blit>(realProc(gl::k_glBlitFramebuffer));
+    auto enableCap = reinterpret_cast<Cap>(realProc(gl::k_glEnable));
+    auto disableCap = reinterpret_cast<Cap>(realProc(gl::k_glDisable));
     auto targets = journal.renderTargets();
     if (!store || !bindTex || !gen || !del || !bindFb || !attach || !attachRb || !status || !read ||
-        targets.empty())
+        !enableCap || !disableCap || targets.empty())
       return 0;
     auto geti = realGetInteger;
     if (major >= 3 && (geti(gl::kPixelUnpackBufferBinding) != 0 || geti(0x88ED) != 0)) return 0;
-    // Which of GL_NV_read_depth, _depth_stencil, _stencil the context has.
-    bool read_depth = false, read_depth_stencil = false, read_stencil = false;
+    // Which of GL_NV_read_depth, _depth_stencil, _stencil the context has, and (GLES 2)
+    // GL_OES_fbo_render_mipmap, which attaches levels past 0.
+    bool read_depth = false, read_depth_stencil = false, read_stencil = false,
+         render_mipmap = major >= 3;
     auto note = [&](const char* e) {
       if (!e) return;
+      render_mipmap = render_mipmap || std::strcmp(e, "GL_OES_fbo_render_mipmap") == 0;
       read_depth = read_depth || std::strcmp(e, "GL_NV_read_depth") == 0;
       read_depth_stencil = read_depth_stencil || std::strcmp(e, "GL_NV_read_depth_stencil") == 0;
       read_stencil = read_stencil || std::strcmp(e, "GL_NV_read_stencil") == 0;
@@ -1619,6 +1811,8 @@ class Recorder {
       rec(gl::k_glPixelStorei, {unpack[i], static_cast<uint32_t>(i == 0 ? 1 : 0)});
     }
     int draw_fb = geti(0x8CA6), read_fb = major >= 3 ? geti(0x8CAA) : draw_fb;
+    // (A capture active at the cut would take the draws of multisampled ones in.)
+    const bool tf_active = major >= 3 && geti(0x8E24 /* TRANSFORM_FEEDBACK_ACTIVE */) != 0;
     unsigned fb = 0;
     gen(1, &fb);
     bindFb(0x8D40, fb);
@@ -1630,11 +1824,19 @@ class Recorder {
     bool rb_announced = false;
     constexpr uint32_t kFb = 0x8D40, kTex2D = 0x0DE1, kRb = 0x8D41, kRead = 0x8CA8, kDraw = 0x8CA9,
                        kScissor = 0x0C11;
+    // Multisampled colour and depth renderbuffers and 2D multisample textures (GLES 3.1:
+    // the slave's side draws, GlesMsFill): resolved
+    // into a renderbuffer of the master's own (ms_rb through ms_fb) and read from there.
+    const bool ms_ok = major > 3 || (major == 3 && minor >= 1);
+    unsigned ms_fb = 0, ms_rb = 0;
+    GlesMsFill fill;
+    bool warned_mips = false;
     for (const auto& t : targets) {
-      const bool rb = t.target == kRb, cube = t.target == 0x8513,
+      const bool ms_tex = t.target == 0x9100, rb = t.target == kRb || ms_tex,
+                 ms = rb && t.samples > 0, cube = t.target == 0x8513,
                  layered = t.target == 0x8C1A || t.target == 0x806F || t.target == 0x9009;
       if (!(t.target == kTex2D || cube || (major >= 3 && layered) ||
-            (rb && major >= 3 && t.samples == 0)))
+            (rb && major >= 3 && (!ms || (ms_ok && !tf_active)))))
         continue;
       if (layered && !fbLayer) continue;
       const bool depth = t.format == 0x1902, depth_stencil = t.format == 0x84F9,
@@ -1642,6 +1844,9 @@ class Recorder {
       if ((depth && !read_depth) || (depth_stencil && !read_depth_stencil) ||
           (stencil && !read_stencil) || t.format == 0)
         continue;
+      if (ms && (stencil || depth_stencil)) continue;  // (not rebuilt: docs/gl-stream.md)
+      if (ms && (!blit || !genRb || !bindRb || !rbStorage)) continue;
+      const uint32_t mask = depth ? 0x100u : depth_stencil ? 0x500u : stencil ? 0x400u : 0x4000u;
       const uint32_t attachment = depth           ? 0x8D00u
                                   : depth_stencil ? 0x821Au
                                   : stencil       ? 0x8D20u
@@ -1649,7 +1854,7 @@ class Recorder {
       // Attaches (name) or detaches (0) image `image` (a cube face or the texture's target)
       // of level `level`, layer `layer` of an array or 3D texture.
       auto attachImage = [&](uint32_t name, uint32_t image, uint32_t level, uint32_t layer) {
-        if (rb)
+        if (t.target == kRb)
           attachRb(kFb, attachment, kRb, name);
         else if (layered)
           fbLayer(kFb, attachment, name, static_cast<int>(level), static_cast<int>(layer));
@@ -1659,25 +1864,74 @@ class Recorder {
       const uint32_t first = cube ? 0x8515u : t.target;
       attachImage(t.name, first, 0, 0);
       bool ok = status(kFb) == 0x8CD5;
-      // The format and type read and uploaded in: the texture's own upload's, else its
-      // internal format's transfer format (RGBA16F uploaded as FLOAT is read as HALF_FLOAT).
-      uint32_t fmt = t.format, type = t.type;
-      if (ok && colour && !(fmt == 0x1908 && type == 0x1401)) {
+      if (ok && ms) {
+        // Resolved into ms_rb (one sample of each pixel for depth and stencil, as GL
+        // specifies), which then takes the target's place in the shim's framebuffer.
+        if (!ms_fb) gen(1, &ms_fb);
+        if (!ms_rb) genRb(1, &ms_rb);
+        const int was_rb = geti(0x8CA7);
+        const int w = static_cast<int>(t.width), h = static_cast<int>(t.height);
+        bindRb(kRb, ms_rb);
+        rbStorage(kRb, t.internal_format, w, h);
+        bindRb(kRb, static_cast<unsigned>(was_rb));
+        bindFb(kDraw, ms_fb);
+        attachRb(kDraw, attachment, kRb, ms_rb);
+        ok = ms_fb && ms_rb && status(kDraw) == 0x8CD5;
+        const bool scissor = geti(kScissor) != 0;
+        if (scissor) disableCap(kScissor);
+        if (ok) blit(0, 0, w, h, 0, 0, w, h, mask, 0x2600 /* NEAREST */);
+        if (scissor) enableCap(kScissor);
+        attachRb(kDraw, attachment, kRb, 0);
+        bindFb(kFb, fb);
+        attachImage(0, first, 0, 0);
+        attachRb(kFb, attachment, kRb, ms_rb);
+        ok = ok && status(kFb) == 0x8CD5;
+      }
+      // The format and type uploaded in: the texture's own upload's, else its internal
+      // format's transfer format, else (half floats) FLOAT; read in one GL reads
+      // (Journal::glesReadFormat): the upload's own where it can, else one with more
+      // channels, converted (RGB8 read as RGBA, the alpha dropped).
+      uint32_t fmt = t.format, type = t.type, rfmt = fmt, rtype = type;
+      if (ok && colour) {
         const auto rf = static_cast<uint32_t>(geti(0x8B9B)),  // IMPLEMENTATION_COLOR_READ_*
             rt = static_cast<uint32_t>(geti(0x8B9A));
-        ok = major >= 3 && ((rf == fmt && rt == type) ||
-                            (journal::Journal::transferFormat(t.internal_format, &fmt, &type) &&
-                             rf == fmt && rt == type));
+        uint32_t cand[3][2] = {{t.format, t.type}, {0, 0}, {0, 0}};
+        int cands = 1;
+        if (journal::Journal::transferFormat(t.internal_format, &cand[1][0], &cand[1][1])) {
+          cands = 2;
+          if (cand[1][1] == 0x140B /* HALF_FLOAT */)
+            cand[cands][0] = cand[1][0], cand[cands++][1] = 0x1406 /* FLOAT */;
+        }
+        ok = false;
+        for (int pass = 0; pass < 2 && !ok; ++pass)  // without a conversion first
+          for (int i = 0; i < cands && !ok; ++i) {
+            uint32_t f = 0, ty = 0;
+            if (!journal::Journal::glesReadFormat(cand[i][0], cand[i][1], rf, rt, &f, &ty) ||
+                (pass == 0 && (f != cand[i][0] || ty != cand[i][1])))
+              continue;
+            ok = true;
+            fmt = cand[i][0], type = cand[i][1], rfmt = f, rtype = ty;
+          }
       }
+      const bool convert = rfmt != fmt || rtype != type;
       gl::UnpackState us;
       us.alignment = 1;
-      // Reads the attached image (w x h) into `into` at byte `at`.
+      std::vector<uint8_t> raw;
+      // Reads the attached image (w x h) into `px` at byte `at`, in (fmt, type).
       auto readImage = [&](uint32_t w, uint32_t h, size_t at) {
-        read(0, 0, static_cast<int>(w), static_cast<int>(h), fmt, type, px.data() + at);
+        if (!convert) {
+          read(0, 0, static_cast<int>(w), static_cast<int>(h), fmt, type, px.data() + at);
+          return true;
+        }
+        raw.assign(gl::unpackedBytes(us, rfmt, rtype, w, h, 1, false), 0);
+        read(0, 0, static_cast<int>(w), static_cast<int>(h), rfmt, rtype, raw.data());
+        return journal::Journal::convertRead(rfmt, rtype, fmt, type, size_t{w} * h, raw,
+                                             std::span(px).subspan(at));
       };
       if (!rb) {
-        // Every level that attaches (GLES 3; GLES 2 renders into level 0 only), each face or
-        // layer: glTexSubImage2D per image, one glTexSubImage3D per level of an array or 3D.
+        // Every level that attaches (GLES 3, or GLES 2 with GL_OES_fbo_render_mipmap; else
+        // level 0 only, with a warning when there are more), each face or layer:
+        // glTexSubImage2D per image, one glTexSubImage3D per level of an array or 3D.
         uint32_t binding = t.target == kTex2D   ? 0x8069u
                            : cube               ? 0x8514u
                            : t.target == 0x8C1A ? 0x8C1Du
@@ -1685,7 +1939,17 @@ class Recorder {
                                                 : 0x900Au;
         const int was = geti(binding);
         size_t uploads = 0;
-        const uint32_t levels = ok ? (major >= 3 ? std::min(t.levels, 16u) : 1u) : 0u;
+        // (No more than the size has: GLES 2 refuses a level past log2 of the largest size.)
+        uint32_t chain = 1;
+        while ((std::max(t.width, t.height) >> chain) > 0) ++chain;
+        const uint32_t levels = ok ? (render_mipmap ? std::min({t.levels, 16u, chain}) : 1u) : 0u;
+        if (ok && !render_mipmap && t.levels > 1 && !warned_mips) {
+          std::fprintf(stderr,
+                       "glcave: GLES 2 without GL_OES_fbo_render_mipmap: render targets' mip "
+                       "levels past 0 are not read back for late joiners (texture %u)\n",
+                       t.name);
+          warned_mips = true;
+        }
         for (uint32_t level = 0; level < levels; ++level) {
           const uint32_t w = std::max(1u, t.width >> level), h = std::max(1u, t.height >> level);
           const uint32_t images = cube                 ? 6u
@@ -1703,7 +1967,10 @@ class Recorder {
               all = false;
               break;
             }
-            readImage(w, h, layered ? one * i : 0);
+            if (!readImage(w, h, layered ? one * i : 0)) {
+              all = false;
+              break;
+            }
             if (layered) continue;
             if (uploads == 0) rec(gl::k_glBindTexture, {t.target, t.name});
             rec(gl::k_glTexSubImage2D, {image, level, 0, 0, w, h, fmt, type}, px, true);
@@ -1726,11 +1993,14 @@ class Recorder {
       const size_t bytes = gl::unpackedBytes(us, fmt, type, t.width, t.height, 1, false);
       if (ok && bytes > 0 && bytes <= (size_t{256} << 20)) {
         px.assign(bytes, 0);
-        readImage(t.width, t.height, 0);
+        ok = readImage(t.width, t.height, 0);
       } else {
         ok = false;
       }
-      attachImage(0, first, 0, 0);
+      if (ms)
+        attachRb(kFb, attachment, kRb, 0);
+      else
+        attachImage(0, first, 0, 0);
       if (!ok) continue;
       if (!rb_announced) {
         gen(2, rb_fbs);
@@ -1745,13 +2015,22 @@ class Recorder {
         rec(gl::k_glGenTextures, {1}, tex, true);
         rb_announced = true;
       }
-      const uint32_t mask = depth ? 0x100u : depth_stencil ? 0x500u : stencil ? 0x400u : 0x4000u;
       const int was_tex = geti(0x8069);
       const bool scissor = geti(kScissor) != 0;
       rec(gl::k_glBindTexture, {kTex2D, rb_tex});
       rec(gl::k_glTexImage2D,
           {kTex2D, 0, stencil ? 0x8D48u : t.internal_format, t.width, t.height, 0, fmt, type}, px,
           true);
+      if (ms) {
+        // GLES cannot blit into a multisampled image: drawn into instead, every sample of
+        // each pixel getting its resolved value.
+        fill.draw(t, attachment, rb_fbs[1], rec, out);
+        rec(gl::k_glBindFramebuffer, {kRead, static_cast<uint32_t>(read_fb)});
+        rec(gl::k_glBindFramebuffer, {kDraw, static_cast<uint32_t>(draw_fb)});
+        rec(gl::k_glBindTexture, {kTex2D, static_cast<uint32_t>(was_tex)});
+        ++n;
+        continue;
+      }
       rec(gl::k_glBindFramebuffer, {kRead, rb_fbs[0]});
       rec(gl::k_glFramebufferTexture2D, {kRead, attachment, kTex2D, rb_tex, 0});
       rec(gl::k_glBindFramebuffer, {kDraw, rb_fbs[1]});
@@ -1774,6 +2053,11 @@ class Recorder {
       bindFb(0x8D40, static_cast<unsigned>(draw_fb));
     }
     del(1, &fb);
+    if (ms_fb) del(1, &ms_fb);
+    using DelRb = void (*)(int, const unsigned*);
+    if (auto delRb = reinterpret_cast<DelRb>(realProc(gl::k_glDeleteRenderbuffers)); delRb && ms_rb)
+      delRb(1, &ms_rb);
+    fill.finish(rec, out);
     if (rb_announced) {
       uint8_t fbs[8], tex[4];
       std::memcpy(fbs, rb_fbs, 8);

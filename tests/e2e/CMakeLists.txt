@@ -270,6 +270,22 @@ if(JOURNAL_GAPS_GLES_FOUND)
                    gles-targets 12 72 47270)
   set_tests_properties(e2e.late_join_gles_targets PROPERTIES
                        LABELS "e2e" TIMEOUT 200 SKIP_RETURN_CODE 77)
+  # ... RGB8 and RGB ones (read as RGBA, the alpha dropped) and multisampled colour and depth
+  # renderbuffers (resolved, drawn into on the joiner) (issue 9).
+  add_test(NAME e2e.late_join_gles_more_targets
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/late_join_targets.sh $<TARGET_FILE:glcave_netdriver>
+                   $<TARGET_FILE:glcave-slave> $<TARGET_FILE:glcave> $<TARGET_FILE:journal_gaps_gles>
+                   gles-more-targets 13 76 47230)
+  set_tests_properties(e2e.late_join_gles_more_targets PROPERTIES
+                       LABELS "e2e" TIMEOUT 200 SKIP_RETURN_CODE 77)
+  # ... and on GLES 2 (Mesa told to be one) mip levels past 0 (GL_OES_fbo_render_mipmap) of
+  # an RGB texture (issue 9).
+  add_test(NAME e2e.late_join_gles2_mips
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/late_join_targets.sh $<TARGET_FILE:glcave_netdriver>
+                   $<TARGET_FILE:glcave-slave> $<TARGET_FILE:glcave> $<TARGET_FILE:journal_gaps_gles>
+                   gles2-mips 2 77 47290)
+  set_tests_properties(e2e.late_join_gles2_mips PROPERTIES
+                       LABELS "e2e" TIMEOUT 200 SKIP_RETURN_CODE 77)
 endif()
 # Occlusion queries and conditional rendering: the slaves run the streamed queries in their
 # own view; with the master's view their frames equal the master's, from the start and after

@@ -18,6 +18,7 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -269,11 +270,284 @@ struct GlesTargets {
   }
 };
 
+// gles-more-targets: the GLES render targets the read-back left out before (issue 9, the
+// "GLES limits"): colour ones whose transfer format is not GL's read format (an RGB8 texture
+// from glTexStorage2D, an unsized RGB one from glTexImage2D, an RGB8 renderbuffer) and
+// multisampled renderbuffers (4-sample RGBA8, RGBA16F, DEPTH_COMPONENT24 and RGBA8UI), all
+// drawn into once. Every frame blits the RGB8 renderbuffer into a texture, resolves the
+// colour ones into textures, draws through the depth one (depth test against a depth that
+// changes with the frame) into a 4-sample colour renderbuffer resolved into a texture, and
+// shows them all. The depth drawn once is alike in every sample of a pixel (gl_FragDepth
+// over a pixel-aligned rectangle), since the joiner gets one value a pixel.
+struct GlesMoreTargets {
+  GLuint rgb8 = 0, rgb = 0, rgb8_rb = 0, ms_col = 0, ms_half = 0, ms_ds = 0, ms_through = 0,
+         ms_ui = 0;
+  GLuint shown_rb = 0, shown_col = 0, shown_half = 0, shown_through = 0, shown_ui = 0;
+  GLuint fb_rb = 0, fb_ms = 0, fb_through = 0, fb_ui = 0, fb_out = 0;
+  GLuint fill = 0, fill_ui = 0, depth = 0, show = 0, vao = 0;
+  GLint fill_z = -1, fill_k = -1, show_shift = -1;
+  static GLuint rb(GLsizei samples, GLenum ifmt) {
+    GLuint r = 0;
+    glGenRenderbuffers(1, &r);
+    glBindRenderbuffer(GL_RENDERBUFFER, r);
+    glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples, ifmt, kT, kT);
+    return r;
+  }
+  void setup() {
+    const char* vs =
+        "#version 300 es\n"
+        "uniform float z; out vec2 uv;\n"
+        "void main() { vec2 p = vec2(gl_VertexID & 1, gl_VertexID >> 1);\n"
+        "  uv = p; gl_Position = vec4(p * 2.0 - 1.0, z + p.x * 0.5, 1.0); }\n";
+    const char* fill_fs =
+        "#version 300 es\n"
+        "precision highp float; in vec2 uv; uniform float k;\n"
+        "layout(location = 0) out vec4 o0; layout(location = 1) out vec4 o1;\n"
+        "void main() { o0 = vec4(uv.x, k, 1.0 - uv.y * k, 0.25 + uv.y * 0.5);\n"
+        "  o1 = vec4(uv * 3.5 - 1.0, k * 7.25, 0.5); }\n";
+    const char* fill_ui_fs =
+        "#version 300 es\n"
+        "precision highp float; in vec2 uv; uniform float k;\n"
+        "layout(location = 0) out highp uvec4 o;\n"
+        "void main() { o = uvec4(uv.x * 255.0, k * 200.0, uv.y * 97.0, 7); }\n";
+    const char* depth_fs =
+        "#version 300 es\n"
+        "precision highp float;\n"
+        "void main() { gl_FragDepth = fract(gl_FragCoord.x * 0.0371 + gl_FragCoord.y * 0.0213); "
+        "}\n";
+    const char* show_fs =
+        "#version 300 es\n"
+        "precision highp float; in vec2 uv; out vec4 o; uniform vec2 shift;\n"
+        "uniform sampler2D t0, t1, t2, t3, t4, t5; uniform highp usampler2D t6;\n"
+        "void main() { vec2 q = fract(uv + shift); ivec2 p = ivec2(q * 32.0);\n"
+        "  int band = int(q.y * 7.0);\n"
+        "  vec4 c = band == 0 ? texelFetch(t0, p, 0) : band == 1 ? texelFetch(t1, p, 0)\n"
+        "    : band == 2 ? texelFetch(t2, p, 0) : band == 3 ? texelFetch(t3, p, 0)\n"
+        "    : band == 4 ? texelFetch(t4, p, 0) : band == 5 ? texelFetch(t5, p, 0)\n"
+        "    : vec4(texelFetch(t6, p, 0)) / 255.0;\n"
+        "  o = vec4(fract(abs(c.rgb)) * (band == 3 ? c.a : 1.0), 1.0); }\n";
+    fill = program(vs, fill_fs);
+    fill_z = glGetUniformLocation(fill, "z");
+    fill_k = glGetUniformLocation(fill, "k");
+    fill_ui = program(vs, fill_ui_fs);
+    depth = program(vs, depth_fs);
+    show = program(vs, show_fs);
+    show_shift = glGetUniformLocation(show, "shift");
+    glUseProgram(show);
+    const char* names[] = {"t0", "t1", "t2", "t3", "t4", "t5", "t6"};
+    for (int i = 0; i < 7; ++i) glUniform1i(glGetUniformLocation(show, names[i]), i);
+    glUniform1f(glGetUniformLocation(show, "z"), 0.0f);
+    glUseProgram(depth);
+    glUniform1f(glGetUniformLocation(depth, "z"), 0.0f);
+    glGenVertexArrays(1, &vao);
+    glBindVertexArray(vao);
+    rgb8 = texture(GL_RGB8);
+    glGenTextures(1, &rgb);
+    glBindTexture(GL_TEXTURE_2D, rgb);
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGB, kT, kT, 0, GL_RGB, GL_UNSIGNED_BYTE, nullptr);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    shown_rb = texture(GL_RGBA8);
+    shown_col = texture(GL_RGBA8);
+    shown_half = texture(GL_RGBA16F);
+    shown_through = texture(GL_RGBA8);
+    shown_ui = texture(GL_RGBA8UI);
+    rgb8_rb = rb(0, GL_RGB8);
+    ms_col = rb(4, GL_RGBA8);
+    ms_half = rb(4, GL_RGBA16F);
+    ms_ds = rb(4, GL_DEPTH_COMPONENT24);
+    ms_through = rb(4, GL_RGBA8);
+    ms_ui = rb(4, GL_RGBA8UI);
+    GLuint fbs[6];
+    glGenFramebuffers(6, fbs);
+    GLuint fb_tex = fbs[0];
+    fb_rb = fbs[1];
+    fb_ms = fbs[2];
+    fb_through = fbs[3];
+    fb_ui = fbs[4];
+    fb_out = fbs[5];
+    const GLenum two[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
+    glBindFramebuffer(GL_FRAMEBUFFER, fb_tex);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, rgb8, 0);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT1, GL_TEXTURE_2D, rgb, 0);
+    glDrawBuffers(2, two);
+    complete("the RGB texture framebuffer");
+    glBindFramebuffer(GL_FRAMEBUFFER, fb_rb);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, rgb8_rb);
+    complete("the RGB8 renderbuffer framebuffer");
+    glBindFramebuffer(GL_FRAMEBUFFER, fb_ms);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, ms_col);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT1, GL_RENDERBUFFER, ms_half);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, ms_ds);
+    glDrawBuffers(2, two);
+    complete("the multisampled framebuffer");
+    glBindFramebuffer(GL_FRAMEBUFFER, fb_through);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, ms_through);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, ms_ds);
+    complete("the framebuffer through the multisampled depth-stencil");
+    glBindFramebuffer(GL_FRAMEBUFFER, fb_ui);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, ms_ui);
+    complete("the multisampled integer framebuffer");
+    // Drawn once: colour triangles over a clear (edges partly covering pixels: the joiner
+    // gets their resolved colour); then depth and stencil on the left half, pixel-aligned.
+    glViewport(0, 0, kT, kT);
+    const GLuint colour_fbs[] = {fb_tex, fb_rb, fb_ms};
+    for (int i = 0; i < 3; ++i) {
+      glBindFramebuffer(GL_FRAMEBUFFER, colour_fbs[i]);
+      glClearColor(0.1f, 0.3f * static_cast<float>(i), 0.3f, 0.75f);
+      glClearDepthf(1);
+      glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+      glUseProgram(fill);
+      glUniform1f(fill_z, 0);
+      glUniform1f(fill_k, 0.3f + 0.2f * static_cast<float>(i));
+      glDrawArrays(GL_TRIANGLES, i & 1, 3);
+    }
+    glViewport(0, 0, kT / 2, kT);
+    glUseProgram(depth);
+    glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
+    glEnable(GL_DEPTH_TEST);
+    glDepthFunc(GL_ALWAYS);
+    glDrawArrays(GL_TRIANGLE_STRIP, 0, 4);
+    glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+    glDepthFunc(GL_LESS);
+    glDisable(GL_DEPTH_TEST);
+    glViewport(0, 0, kT, kT);
+    glBindFramebuffer(GL_FRAMEBUFFER, fb_ui);
+    const GLuint zero[] = {3, 40, 5, 9};
+    glClearBufferuiv(GL_COLOR, 0, zero);
+    glUseProgram(fill_ui);
+    glUniform1f(glGetUniformLocation(fill_ui, "k"), 0.7f);
+    glUniform1f(glGetUniformLocation(fill_ui, "z"), 0.0f);
+    glDrawArrays(GL_TRIANGLES, 1, 3);
+    glDepthMask(GL_FALSE);
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    glViewport(0, 0, 64, 64);
+  }
+  void resolve(GLuint from, GLenum buffer, GLuint into) {
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, from);
+    glReadBuffer(buffer);
+    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, fb_out);
+    glFramebufferTexture2D(GL_DRAW_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, into, 0);
+    glBlitFramebuffer(0, 0, kT, kT, 0, 0, kT, kT, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+  }
+  void frame(int f) {
+    glUseProgram(fill);
+    glViewport(0, 0, kT, kT);
+    glBindFramebuffer(GL_FRAMEBUFFER, fb_through);
+    glClearColor(0.05f, 0.02f * static_cast<float>(f % 40), 0.3f, 1);
+    glClear(GL_COLOR_BUFFER_BIT);
+    glEnable(GL_DEPTH_TEST);
+    glUniform1f(fill_z, -0.5f + 0.03f * static_cast<float>(f % 30));
+    glUniform1f(fill_k, 0.02f * static_cast<float>(f % 45));
+    glDrawArrays(GL_TRIANGLE_STRIP, 0, 4);
+    glDisable(GL_DEPTH_TEST);
+    resolve(fb_rb, GL_COLOR_ATTACHMENT0, shown_rb);
+    resolve(fb_ms, GL_COLOR_ATTACHMENT0, shown_col);
+    resolve(fb_ms, GL_COLOR_ATTACHMENT1, shown_half);
+    resolve(fb_through, GL_COLOR_ATTACHMENT0, shown_through);
+    resolve(fb_ui, GL_COLOR_ATTACHMENT0, shown_ui);
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    glViewport(0, 0, 64, 64);
+    glClearColor(0.2f, 0.1f, 0.02f * static_cast<float>(f % 30), 1);
+    glClear(GL_COLOR_BUFFER_BIT);
+    glUseProgram(show);
+    glUniform2f(show_shift, 0.03f * static_cast<float>(f % 33), 0);
+    const GLuint shown[] = {rgb8, rgb, shown_rb, shown_col, shown_half, shown_through, shown_ui};
+    for (int i = 0; i < 7; ++i) {
+      glActiveTexture(GL_TEXTURE0 + static_cast<GLenum>(i));
+      glBindTexture(GL_TEXTURE_2D, shown[i]);
+    }
+    glActiveTexture(GL_TEXTURE0);
+    glDrawArrays(GL_TRIANGLE_STRIP, 0, 4);
+  }
+};
+
+// gles2-mips (GLES 2.0: Mesa told to be one, MESA_GLES_VERSION_OVERRIDE): an RGB texture
+// (glTexImage2D, RGB/UNSIGNED_BYTE) with a mip chain from glGenerateMipmap, level 0 and
+// level 1 drawn into once (GL_OES_fbo_render_mipmap), and an RGBA one's level 1; every frame
+// draws them minified and not (level 1 and level 0) onto the window.
+struct Gles2Mips {
+  GLuint rgb = 0, rgba = 0, fill = 0, show = 0;
+  GLint fill_k = -1, fill_pos = -1, show_pos = -1, show_shift = -1;
+  void setup() {
+    const char* vs =
+        "attribute vec2 pos; varying vec2 uv;\n"
+        "void main() { uv = pos * 0.5 + 0.5; gl_Position = vec4(pos, 0.0, 1.0); }\n";
+    const char* fill_fs =
+        "precision mediump float; varying vec2 uv; uniform float k;\n"
+        "void main() { gl_FragColor = vec4(uv.x, k, 1.0 - uv.y * k, 1.0); }\n";
+    const char* show_fs =
+        "precision mediump float; varying vec2 uv; uniform vec2 shift; uniform sampler2D t;\n"
+        "void main() { gl_FragColor = vec4(texture2D(t, fract(uv + shift)).rgb, 1.0); }\n";
+    fill = program(vs, fill_fs);
+    show = program(vs, show_fs);
+    fill_k = glGetUniformLocation(fill, "k");
+    fill_pos = glGetAttribLocation(fill, "pos");
+    show_pos = glGetAttribLocation(show, "pos");
+    show_shift = glGetUniformLocation(show, "shift");
+    const GLenum formats[] = {GL_RGB, GL_RGBA};
+    GLuint* names[] = {&rgb, &rgba};
+    GLuint fb = 0;
+    glGenFramebuffers(1, &fb);
+    glBindFramebuffer(GL_FRAMEBUFFER, fb);
+    glUseProgram(fill);
+    for (int i = 0; i < 2; ++i) {
+      glGenTextures(1, names[i]);
+      glBindTexture(GL_TEXTURE_2D, *names[i]);
+      glTexImage2D(GL_TEXTURE_2D, 0, static_cast<GLint>(formats[i]), kT, kT, 0, formats[i],
+                   GL_UNSIGNED_BYTE, nullptr);
+      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST_MIPMAP_NEAREST);
+      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+      glGenerateMipmap(GL_TEXTURE_2D);
+      for (int level = i; level < 2; ++level) {
+        glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, *names[i],
+                               level);
+        complete("a mip level's framebuffer");
+        glViewport(0, 0, kT >> level, kT >> level);
+        glClearColor(0.1f + 0.4f * static_cast<float>(level), 0.3f, 0.2f * static_cast<float>(i),
+                     1);
+        glClear(GL_COLOR_BUFFER_BIT);
+        glUniform1f(fill_k, 0.2f + 0.3f * static_cast<float>(level + i));
+        quad(fill_pos, level == 0 ? 0.6f : -0.4f);
+      }
+    }
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    glViewport(0, 0, 64, 64);
+  }
+  // A triangle (x0 tilts it) over part of the viewport.
+  static void quad(GLint pos, float x0) {
+    const float v[] = {-1, -1, x0, 1, 1, -0.5f, -1, -1, 1, -1, 1, 1, -1, 1};
+    glVertexAttribPointer(static_cast<GLuint>(pos), 2, GL_FLOAT, GL_FALSE, 0, v);
+    glEnableVertexAttribArray(static_cast<GLuint>(pos));
+    glDrawArrays(GL_TRIANGLES, 0, 3);
+  }
+  void frame(int f) {
+    glClearColor(0.2f, 0.1f, 0.02f * static_cast<float>(f % 30), 1);
+    glClear(GL_COLOR_BUFFER_BIT);
+    glUseProgram(show);
+    glUniform2f(show_shift, 0.03f * static_cast<float>(f % 33), 0);
+    // Each texture at 32x32 (level 0) and 16x16 (level 1), side by side.
+    const GLuint textures[] = {rgb, rgba};
+    const float all[] = {-1, -1, 1, -1, -1, 1, 1, 1};
+    glVertexAttribPointer(static_cast<GLuint>(show_pos), 2, GL_FLOAT, GL_FALSE, 0, all);
+    glEnableVertexAttribArray(static_cast<GLuint>(show_pos));
+    for (int i = 0; i < 2; ++i) {
+      glBindTexture(GL_TEXTURE_2D, textures[i]);
+      glViewport(32 * i, 0, 32, 32);
+      glDrawArrays(GL_TRIANGLE_STRIP, 0, 4);
+      glViewport(32 * i, 32, 16, 16);
+      glDrawArrays(GL_TRIANGLE_STRIP, 0, 4);
+    }
+    glViewport(0, 0, 64, 64);
+  }
+};
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc < 2 || std::string(argv[1]) != "gles-targets") {
-    std::fprintf(stderr, "usage: journal_gaps_gles gles-targets [FRAMES]\n");
+  const std::string mode = argc > 1 ? argv[1] : "";
+  if (mode != "gles-targets" && mode != "gles-more-targets" && mode != "gles2-mips") {
+    std::fprintf(stderr,
+                 "usage: journal_gaps_gles gles-targets|gles-more-targets|gles2-mips [FRAMES]\n");
     return 2;
   }
   const int frames = argc > 2 ? std::atoi(argv[2]) : 30;
@@ -282,11 +556,29 @@ int main(int argc, char** argv) {
                  argv[2]);
     return 2;
   }
-  gles_app::Window w(kName, 3, 2);
+  // A GLES 2.0 context: Mesa gives 3.2 for a 2.0 request unless told otherwise.
+  if (mode == "gles2-mips") setenv("MESA_GLES_VERSION_OVERRIDE", "2.0", 1);
+  gles_app::Window w(kName, mode == "gles2-mips" ? 2 : 3, mode == "gles2-mips" ? 0 : 2);
   GlesTargets g;
-  g.setup();
+  GlesMoreTargets more;
+  Gles2Mips mips;
+  if (mode == "gles2-mips") {
+    const char* version = reinterpret_cast<const char*>(glGetString(GL_VERSION));
+    if (!version || std::strncmp(version, "OpenGL ES 2.", 12) != 0)
+      gles_app::die(kName, std::string("not a GLES 2 context: ") + (version ? version : "none"));
+    mips.setup();
+  } else if (mode == "gles-more-targets") {
+    more.setup();
+  } else {
+    g.setup();
+  }
   for (int f = 0; f < frames; ++f) {
-    g.frame(f);
+    if (mode == "gles2-mips")
+      mips.frame(f);
+    else if (mode == "gles-more-targets")
+      more.frame(f);
+    else
+      g.frame(f);
     if (GLenum e = glGetError(); e != GL_NO_ERROR) {
       std::fprintf(stderr, "journal_gaps_gles: GL error 0x%04X in frame %d\n", e, f);
       return 1;
