@@ -1718,16 +1718,17 @@ class Recorder {
     }
   };
 
-  // GLES (no glGetTexImage): 2D and cube-map textures, (GLES 3) every level of them and 2D
-  // array, 3D and cube-map array textures layer by layer, and (GLES 3) single-sample
-  // renderbuffers attached to a framebuffer of the shim's own and read with glReadPixels, in
-  // their transfer format
-  // where GL reads it: colour ones when it is the implementation's read format and type (or
-  // RGBA8's RGBA/UNSIGNED_BYTE, which GLES always reads), depth, depth-stencil and stencil
-  // ones with GL_NV_read_depth / _depth_stencil / _stencil. A texture is uploaded with
-  // glTexSubImage2D; a renderbuffer through a texture of its format blitted into it (GLES
-  // 3), as on desktop GL. Multisampled renderbuffers are left out (GLES cannot blit into
-  // them).
+  // GLES (no glGetTexImage): 2D and cube-map textures, (GLES 3, or GLES 2 with
+  // GL_OES_fbo_render_mipmap) every level of them and (GLES 3) 2D array, 3D and cube-map
+  // array textures layer by layer, and (GLES 3) renderbuffers and 2D multisample textures
+  // attached to a framebuffer of the shim's own and read with glReadPixels: colour ones in a
+  // format GL reads, converted into their transfer format when it is not one
+  // (Journal::glesReadFormat: RGB8 read as RGBA), depth, depth-stencil and stencil ones with
+  // GL_NV_read_depth / _depth_stencil / _stencil. A texture is uploaded with
+  // glTexSubImage2D; a single-sample renderbuffer through a texture of its format blitted
+  // into it, as on desktop GL; a multisampled colour or depth one (GLES 3.1) is resolved
+  // into a renderbuffer of the master's own before the read, and drawn into on the slave
+  // (GlesMsFill). Multisampled stencil and depth-stencil ones are left out.
   size_t appendRenderTargetsGles(journal::Journal& journal, std::vector<uint8_t>& out, int major,
                                  int minor) {
     using PixelStorei = void (*)(unsigned, int);
