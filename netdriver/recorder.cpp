@@ -1555,9 +1555,20 @@ class Recorder {
   struct GlesMsFill {
     static constexpr uint32_t kVs = 0xFFFFFF20u, kFs = 0xFFFFFF21u, kProgram = 0xFFFFFF31u,
                               kVao = 0xFFFFFF2Fu;
-    enum Kind { kFloat, kInt, kUInt, kDepth, kKinds };
+    // kStencil + b (b < 8): discards where the texel's stencil bit b is clear; kStencil + 8
+    // discards nothing.
+    enum Kind { kFloat, kInt, kUInt, kDepth, kStencil, kKinds = kStencil + 9 };
     bool made[kKinds] = {};
     bool vs_made = false;
+    // The master's stencil func, ref, value mask, fail, depth fail, pass and write mask, front
+    // and back, taken by captureStencil while a framebuffer with 8 stencil bits is the draw
+    // framebuffer (GL answers the reference clamped to the draw framebuffer's stencil bits).
+    int sf[7] = {}, sb[7] = {};
+    void captureStencil() {
+      const uint32_t front[] = {0x0B92, 0x0B97, 0x0B93, 0x0B94, 0x0B95, 0x0B96, 0x0B98},
+                     back[] = {0x8800, 0x8CA3, 0x8CA4, 0x8801, 0x8802, 0x8803, 0x8CA5};
+      for (int i = 0; i < 7; ++i) sf[i] = realGetInteger(front[i]), sb[i] = realGetInteger(back[i]);
+    }
 
     static void boolRecord(std::vector<uint8_t>& out, uint16_t id,
                            std::initializer_list<int> values) {
@@ -1593,17 +1604,22 @@ class Recorder {
         rec(gl::k_glGenVertexArrays, {1}, word(kVao), true);
         vs_made = true;
       }
-      static const char* const sampler[kKinds] = {"sampler2D", "isampler2D", "usampler2D",
-                                                  "sampler2D"};
-      static const char* const body[kKinds] = {
+      static const char* const sampler[kStencil + 1] = {"sampler2D", "isampler2D", "usampler2D",
+                                                        "sampler2D", "usampler2D"};
+      static const char* const body[kStencil] = {
           "layout(location = 0) out highp vec4 o;\nvoid main() { o = texelFetch(t, p(), 0); }\n",
           "layout(location = 0) out highp ivec4 o;\nvoid main() { o = texelFetch(t, p(), 0); }\n",
           "layout(location = 0) out highp uvec4 o;\nvoid main() { o = texelFetch(t, p(), 0); }\n",
           "void main() { gl_FragDepth = texelFetch(t, p(), 0).r; }\n"};
+      const int bit = kind - kStencil;
       const std::string fs = std::string("#version 310 es\nprecision highp float;\n") +
                              "layout(binding = " + std::to_string(unit) + ") uniform highp " +
-                             sampler[kind] + " t;\nivec2 p() { return ivec2(gl_FragCoord.xy); }\n" +
-                             body[kind];
+                             sampler[std::min<int>(kind, kStencil)] +
+                             " t;\nivec2 p() { return ivec2(gl_FragCoord.xy); }\n" +
+                             (kind < kStencil ? std::string(body[kind])
+                              : bit < 8       ? "void main() { if (((texelFetch(t, p(), 0).r >> " +
+                                              std::to_string(bit) + "u) & 1u) == 0u) discard; }\n"
+                                        : std::string("void main() {}\n"));
       shader(rec, kFs + kind, 0x8B30, fs);
       rec(gl::k_glCreateProgram, {pg});
       rec(gl::k_glAttachShader, {pg, kVs});
@@ -1643,11 +1659,6 @@ class Recorder {
       getv(0x0C23, colour_mask);
       const int depth_mask = geti(0x0B72), depth_func = geti(0x0B74);
       const int sampler = geti(0x8919), prog = geti(0x8B8D), vao = geti(0x85B5);
-      // Stencil func, ref, value mask, fail, depth fail, pass, write mask: front, back.
-      const uint32_t front[] = {0x0B92, 0x0B97, 0x0B93, 0x0B94, 0x0B95, 0x0B96, 0x0B98},
-                     back[] = {0x8800, 0x8CA3, 0x8CA4, 0x8801, 0x8802, 0x8803, 0x8CA5};
-      int sf[7], sb[7];
-      for (int i = 0; i < 7; ++i) sf[i] = geti(front[i]), sb[i] = geti(back[i]);
       // The slave: texture, framebuffer, state.
       rec(gl::k_glTexParameteri, {kTex2D, 0x2801 /* MIN_FILTER */, 0x2600 /* NEAREST */});
       rec(gl::k_glTexParameteri, {kTex2D, 0x2800 /* MAG_FILTER */, 0x2600});
@@ -1663,6 +1674,8 @@ class Recorder {
       const Kind colour_kind = integer ? (sint ? kInt : kUInt) : kFloat;
       if (!depth && !depth_stencil && !stencil) program(rec, colour_kind, unit);
       if (depth || depth_stencil) program(rec, kDepth, unit);
+      if (stencil || depth_stencil)
+        for (int b = 0; b <= 8; ++b) program(rec, static_cast<Kind>(kStencil + b), unit);
       rec(gl::k_glViewport, {0, 0, t.width, t.height});
       rec(gl::k_glBindVertexArray, {kVao});
       if (!depth && !depth_stencil && !stencil) {
@@ -1681,6 +1694,26 @@ class Recorder {
         rec(gl::k_glDrawArrays, {0x0004, 0, 3});
         rec(gl::k_glDisable, {kDepthTest});
       }
+      if (stencil || depth_stencil) {
+        // Cleared (nothing discarded, 0 written), then each bit set where the texel has it.
+        constexpr uint32_t kMode = 0x90EA /* DEPTH_STENCIL_TEXTURE_MODE */, kBoth = 0x0408;
+        if (depth_stencil) rec(gl::k_glTexParameteri, {kTex2D, kMode, 0x1901 /* STENCIL_INDEX */});
+        rec(gl::k_glEnable, {kStencilTest});
+        rec(gl::k_glStencilOpSeparate, {kBoth, 0x1E01, 0x1E01, 0x1E01});  // REPLACE
+        rec(gl::k_glStencilFuncSeparate, {kBoth, 0x0207 /* ALWAYS */, 0, 0xFF});
+        rec(gl::k_glStencilMaskSeparate, {kBoth, 0xFF});
+        rec(gl::k_glUseProgram, {kProgram + kStencil + 8});
+        rec(gl::k_glDrawArrays, {0x0004, 0, 3});
+        rec(gl::k_glStencilFuncSeparate, {kBoth, 0x0207, 0xFF, 0xFF});
+        for (uint32_t b = 0; b < 8; ++b) {
+          rec(gl::k_glStencilMaskSeparate, {kBoth, 1u << b});
+          rec(gl::k_glUseProgram, {kProgram + kStencil + b});
+          rec(gl::k_glDrawArrays, {0x0004, 0, 3});
+        }
+        rec(gl::k_glDisable, {kStencilTest});
+        if (depth_stencil)
+          rec(gl::k_glTexParameteri, {kTex2D, kMode, 0x1902 /* DEPTH_COMPONENT */});
+      }
       // Put back.
       if (t.target == kRb)
         rec(gl::k_glFramebufferRenderbuffer, {kDraw, attachment, kRb, 0});
@@ -1691,12 +1724,14 @@ class Recorder {
                  {colour_mask[0], colour_mask[1], colour_mask[2], colour_mask[3]});
       boolRecord(out, gl::k_glDepthMask, {depth_mask});
       rec(gl::k_glDepthFunc, {u(depth_func)});
-      rec(gl::k_glStencilFuncSeparate, {0x0404 /* FRONT */, u(sf[0]), u(sf[1]), u(sf[2])});
-      rec(gl::k_glStencilOpSeparate, {0x0404, u(sf[3]), u(sf[4]), u(sf[5])});
-      rec(gl::k_glStencilMaskSeparate, {0x0404, u(sf[6])});
-      rec(gl::k_glStencilFuncSeparate, {0x0405 /* BACK */, u(sb[0]), u(sb[1]), u(sb[2])});
-      rec(gl::k_glStencilOpSeparate, {0x0405, u(sb[3]), u(sb[4]), u(sb[5])});
-      rec(gl::k_glStencilMaskSeparate, {0x0405, u(sb[6])});
+      if (stencil || depth_stencil) {  // (the stencil state is touched by stencil ones only)
+        rec(gl::k_glStencilFuncSeparate, {0x0404 /* FRONT */, u(sf[0]), u(sf[1]), u(sf[2])});
+        rec(gl::k_glStencilOpSeparate, {0x0404, u(sf[3]), u(sf[4]), u(sf[5])});
+        rec(gl::k_glStencilMaskSeparate, {0x0404, u(sf[6])});
+        rec(gl::k_glStencilFuncSeparate, {0x0405 /* BACK */, u(sb[0]), u(sb[1]), u(sb[2])});
+        rec(gl::k_glStencilOpSeparate, {0x0405, u(sb[3]), u(sb[4]), u(sb[5])});
+        rec(gl::k_glStencilMaskSeparate, {0x0405, u(sb[6])});
+      }
       for (size_t i = 0; i < std::size(caps); ++i)
         if (caps[i] == kDepthTest || caps[i] == kStencilTest || on[i])
           rec(on[i] ? gl::k_glEnable : gl::k_glDisable, {caps[i]});
@@ -1828,7 +1863,8 @@ class Recorder {
     // Multisampled colour and depth renderbuffers and 2D multisample textures (GLES 3.1:
     // the slave's side draws, GlesMsFill): resolved
     // into a renderbuffer of the master's own (ms_rb through ms_fb) and read from there.
-    const bool ms_ok = major > 3 || (major == 3 && minor >= 1);
+    const bool ms_ok = major > 3 || (major == 3 && minor >= 1),
+               ms_stencil_ok = major > 3 || (major == 3 && minor >= 2);
     unsigned ms_fb = 0, ms_rb = 0;
     GlesMsFill fill;
     bool warned_mips = false;
@@ -1845,7 +1881,7 @@ class Recorder {
       if ((depth && !read_depth) || (depth_stencil && !read_depth_stencil) ||
           (stencil && !read_stencil) || t.format == 0)
         continue;
-      if (ms && (stencil || depth_stencil)) continue;  // (not rebuilt: docs/gl-stream.md)
+      if (ms && (stencil || depth_stencil) && !ms_stencil_ok) continue;
       if (ms && (!blit || !genRb || !bindRb || !rbStorage)) continue;
       const uint32_t mask = depth ? 0x100u : depth_stencil ? 0x500u : stencil ? 0x400u : 0x4000u;
       const uint32_t attachment = depth           ? 0x8D00u
@@ -1998,6 +2034,7 @@ class Recorder {
       } else {
         ok = false;
       }
+      if (ok && ms && (stencil || depth_stencil)) fill.captureStencil();  // (8 stencil bits)
       if (ms)
         attachRb(kFb, attachment, kRb, 0);
       else
