@@ -1547,8 +1547,9 @@ class Recorder {
   // cannot blit into one (GLES 3.1 shaders): its resolved pixels, uploaded into the
   // read-back texture bound at the active unit, are drawn into it by a full-screen triangle
   // of texelFetch, which writes every sample of a pixel alike: colour through the fragment
-  // output (float, int or uint), depth through gl_FragDepth (stencil ones are left out: a
-  // bit-a-pass fill through discard gave the joiner no stencil on llvmpipe). Programs
+  // output (float, int or uint), depth through gl_FragDepth, stencil one bit a pass (cleared,
+  // then each pass setting bit b where the texel has it, its program discarding elsewhere).
+  // Programs
   // and a vertex array of its own (names the master's GL never gives: the slave maps them),
   // made once, deleted by finish; every piece of state the draws depend on is set and put
   // back to the master's value (blend and colour masks as a whole, not per draw buffer).
@@ -1761,9 +1762,9 @@ class Recorder {
   // (Journal::glesReadFormat: RGB8 read as RGBA), depth, depth-stencil and stencil ones with
   // GL_NV_read_depth / _depth_stencil / _stencil. A texture is uploaded with
   // glTexSubImage2D; a single-sample renderbuffer through a texture of its format blitted
-  // into it, as on desktop GL; a multisampled colour or depth one (GLES 3.1) is resolved
-  // into a renderbuffer of the master's own before the read, and drawn into on the slave
-  // (GlesMsFill). Multisampled stencil and depth-stencil ones are left out.
+  // into it, as on desktop GL; a multisampled one (GLES 3.1, 3.2 for stencil ones) is
+  // resolved into a renderbuffer of the master's own before the read, and drawn into on the
+  // slave (GlesMsFill).
   size_t appendRenderTargetsGles(journal::Journal& journal, std::vector<uint8_t>& out, int major,
                                  int minor) {
     using PixelStorei = void (*)(unsigned, int);
@@ -1860,7 +1861,7 @@ class Recorder {
     bool rb_announced = false;
     constexpr uint32_t kFb = 0x8D40, kTex2D = 0x0DE1, kRb = 0x8D41, kRead = 0x8CA8, kDraw = 0x8CA9,
                        kScissor = 0x0C11;
-    // Multisampled colour and depth renderbuffers and 2D multisample textures (GLES 3.1:
+    // Multisampled renderbuffers and 2D multisample textures (GLES 3.1, stencil ones 3.2:
     // the slave's side draws, GlesMsFill): resolved
     // into a renderbuffer of the master's own (ms_rb through ms_fb) and read from there.
     const bool ms_ok = major > 3 || (major == 3 && minor >= 1),

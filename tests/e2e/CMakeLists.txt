@@ -270,8 +270,8 @@ if(JOURNAL_GAPS_GLES_FOUND)
                    gles-targets 12 72 47270)
   set_tests_properties(e2e.late_join_gles_targets PROPERTIES
                        LABELS "e2e" TIMEOUT 200 SKIP_RETURN_CODE 77)
-  # ... RGB8 and RGB ones (read as RGBA, the alpha dropped) and multisampled colour and depth
-  # renderbuffers (resolved, drawn into on the joiner) (issue 9).
+  # ... RGB8 and RGB ones (read as RGBA, the alpha dropped) and multisampled colour and
+  # depth-stencil renderbuffers (resolved, drawn into on the joiner) (issue 9).
   add_test(NAME e2e.late_join_gles_more_targets
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/late_join_targets.sh $<TARGET_FILE:glcave_netdriver>
                    $<TARGET_FILE:glcave-slave> $<TARGET_FILE:glcave> $<TARGET_FILE:journal_gaps_gles>

@@ -1,4 +1,4 @@
-// journal_gaps_gles: a GLES 3.2 program whose render targets a late joiner could not rebuild
+// journal_gaps_gles: GLES programs whose render targets a late joiner could not rebuild
 // before issue 9's GLES gap was closed (the shim read back 2D RGBA8 textures only):
 // tests/e2e/late_join_targets.sh runs it under the shim and joins a slave late.
 //
@@ -11,6 +11,10 @@
 //     EQUAL), blits the colour renderbuffer into a texture and shows all six on the window;
 //     and a cube map's faces, both layers of a DEPTH_COMPONENT24 2D array and level 1 of a
 //     2-level RGBA8 texture drawn once, shown every frame too.
+//   journal_gaps_gles gles-more-targets [FRAMES]: RGB8 and RGB textures, an RGB8
+//     renderbuffer and multisampled renderbuffers (GlesMoreTargets below).
+//   journal_gaps_gles gles2-mips [FRAMES]: a GLES 2.0 context, mip levels past 0 drawn into
+//     (Gles2Mips below).
 //
 // 64x64 EGL window. Exit 0 after FRAMES swaps, 2 on a bad argument, 1 when GLES lacks what
 // it needs or glGetError reports an error.
@@ -273,12 +277,13 @@ struct GlesTargets {
 // gles-more-targets: the GLES render targets the read-back left out before (issue 9, the
 // "GLES limits"): colour ones whose transfer format is not GL's read format (an RGB8 texture
 // from glTexStorage2D, an unsized RGB one from glTexImage2D, an RGB8 renderbuffer) and
-// multisampled renderbuffers (4-sample RGBA8, RGBA16F, DEPTH_COMPONENT24 and RGBA8UI), all
+// multisampled renderbuffers (4-sample RGBA8, RGBA16F, DEPTH24_STENCIL8 and RGBA8UI), all
 // drawn into once. Every frame blits the RGB8 renderbuffer into a texture, resolves the
-// colour ones into textures, draws through the depth one (depth test against a depth that
-// changes with the frame) into a 4-sample colour renderbuffer resolved into a texture, and
-// shows them all. The depth drawn once is alike in every sample of a pixel (gl_FragDepth
-// over a pixel-aligned rectangle), since the joiner gets one value a pixel.
+// colour ones into textures, draws through the depth-stencil one (depth test against a
+// depth that changes with the frame, stencil EQUAL) into a 4-sample colour renderbuffer
+// resolved into a texture, and shows them all. The depth and stencil drawn once are alike
+// in every sample of a pixel (gl_FragDepth over a pixel-aligned rectangle), since the
+// joiner gets one value a pixel.
 struct GlesMoreTargets {
   GLuint rgb8 = 0, rgb = 0, rgb8_rb = 0, ms_col = 0, ms_half = 0, ms_ds = 0, ms_through = 0,
          ms_ui = 0;
