@@ -277,18 +277,18 @@ struct GlesTargets {
 // gles-more-targets: the GLES render targets the read-back left out before (issue 9, the
 // "GLES limits"): colour ones whose transfer format is not GL's read format (an RGB8 texture
 // from glTexStorage2D, an unsized RGB one from glTexImage2D, an RGB8 renderbuffer) and
-// multisampled renderbuffers (4-sample RGBA8, RGBA16F, DEPTH24_STENCIL8 and RGBA8UI), all
-// drawn into once. Every frame blits the RGB8 renderbuffer into a texture, resolves the
-// colour ones into textures, draws through the depth-stencil one (depth test against a
-// depth that changes with the frame, stencil EQUAL) into a 4-sample colour renderbuffer
-// resolved into a texture, and shows them all. The depth and stencil drawn once are alike
-// in every sample of a pixel (gl_FragDepth over a pixel-aligned rectangle), since the
-// joiner gets one value a pixel.
+// multisampled renderbuffers (4-sample RGBA8, RGBA16F, DEPTH24_STENCIL8, RGBA8UI and
+// STENCIL_INDEX8), all drawn into once. Every frame blits the RGB8 renderbuffer into a texture,
+// resolves the colour ones into textures, draws through the depth-stencil one (depth test against a
+// depth that changes with the frame, stencil EQUAL) and the stencil one into 4-sample colour
+// renderbuffers resolved into textures, and shows them all. The depth and stencil drawn once are
+// alike in every sample of a pixel (gl_FragDepth over a pixel-aligned rectangle), since the joiner
+// gets one value a pixel.
 struct GlesMoreTargets {
   GLuint rgb8 = 0, rgb = 0, rgb8_rb = 0, ms_col = 0, ms_half = 0, ms_ds = 0, ms_through = 0,
-         ms_ui = 0;
-  GLuint shown_rb = 0, shown_col = 0, shown_half = 0, shown_through = 0, shown_ui = 0;
-  GLuint fb_rb = 0, fb_ms = 0, fb_through = 0, fb_ui = 0, fb_out = 0;
+         ms_ui = 0, ms_st = 0, ms_st_col = 0;
+  GLuint shown_rb = 0, shown_col = 0, shown_half = 0, shown_through = 0, shown_ui = 0, shown_st = 0;
+  GLuint fb_rb = 0, fb_ms = 0, fb_through = 0, fb_ui = 0, fb_out = 0, fb_st = 0;
   GLuint fill = 0, fill_ui = 0, depth = 0, show = 0, vao = 0;
   GLint fill_z = -1, fill_k = -1, show_shift = -1;
   static GLuint rb(GLsizei samples, GLenum ifmt) {
@@ -323,13 +323,13 @@ struct GlesMoreTargets {
     const char* show_fs =
         "#version 300 es\n"
         "precision highp float; in vec2 uv; out vec4 o; uniform vec2 shift;\n"
-        "uniform sampler2D t0, t1, t2, t3, t4, t5; uniform highp usampler2D t6;\n"
+        "uniform sampler2D t0, t1, t2, t3, t4, t5, t7; uniform highp usampler2D t6;\n"
         "void main() { vec2 q = fract(uv + shift); ivec2 p = ivec2(q * 32.0);\n"
-        "  int band = int(q.y * 7.0);\n"
+        "  int band = int(q.y * 8.0);\n"
         "  vec4 c = band == 0 ? texelFetch(t0, p, 0) : band == 1 ? texelFetch(t1, p, 0)\n"
         "    : band == 2 ? texelFetch(t2, p, 0) : band == 3 ? texelFetch(t3, p, 0)\n"
         "    : band == 4 ? texelFetch(t4, p, 0) : band == 5 ? texelFetch(t5, p, 0)\n"
-        "    : vec4(texelFetch(t6, p, 0)) / 255.0;\n"
+        "    : band == 6 ? vec4(texelFetch(t6, p, 0)) / 255.0 : texelFetch(t7, p, 0);\n"
         "  o = vec4(fract(abs(c.rgb)) * (band == 3 ? c.a : 1.0), 1.0); }\n";
     fill = program(vs, fill_fs);
     fill_z = glGetUniformLocation(fill, "z");
@@ -339,8 +339,8 @@ struct GlesMoreTargets {
     show = program(vs, show_fs);
     show_shift = glGetUniformLocation(show, "shift");
     glUseProgram(show);
-    const char* names[] = {"t0", "t1", "t2", "t3", "t4", "t5", "t6"};
-    for (int i = 0; i < 7; ++i) glUniform1i(glGetUniformLocation(show, names[i]), i);
+    const char* names[] = {"t0", "t1", "t2", "t3", "t4", "t5", "t6", "t7"};
+    for (int i = 0; i < 8; ++i) glUniform1i(glGetUniformLocation(show, names[i]), i);
     glUniform1f(glGetUniformLocation(show, "z"), 0.0f);
     glUseProgram(depth);
     glUniform1f(glGetUniformLocation(depth, "z"), 0.0f);
@@ -356,14 +356,18 @@ struct GlesMoreTargets {
     shown_half = texture(GL_RGBA16F);
     shown_through = texture(GL_RGBA8);
     shown_ui = texture(GL_RGBA8UI);
+    shown_st = texture(GL_RGBA8);
     rgb8_rb = rb(0, GL_RGB8);
     ms_col = rb(4, GL_RGBA8);
     ms_half = rb(4, GL_RGBA16F);
     ms_ds = rb(4, GL_DEPTH24_STENCIL8);
     ms_through = rb(4, GL_RGBA8);
     ms_ui = rb(4, GL_RGBA8UI);
-    GLuint fbs[6];
-    glGenFramebuffers(6, fbs);
+    ms_st = rb(4, GL_STENCIL_INDEX8);
+    ms_st_col = rb(4, GL_RGBA8);
+    GLuint fbs[7];
+    glGenFramebuffers(7, fbs);
+    fb_st = fbs[6];
     GLuint fb_tex = fbs[0];
     fb_rb = fbs[1];
     fb_ms = fbs[2];
@@ -392,6 +396,10 @@ struct GlesMoreTargets {
     glBindFramebuffer(GL_FRAMEBUFFER, fb_ui);
     glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, ms_ui);
     complete("the multisampled integer framebuffer");
+    glBindFramebuffer(GL_FRAMEBUFFER, fb_st);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, ms_st_col);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_STENCIL_ATTACHMENT, GL_RENDERBUFFER, ms_st);
+    complete("the multisampled stencil framebuffer");
     // Drawn once: colour triangles over a clear (edges partly covering pixels: the joiner
     // gets their resolved colour); then depth and stencil on the left half, pixel-aligned.
     glViewport(0, 0, kT, kT);
@@ -415,6 +423,13 @@ struct GlesMoreTargets {
     glEnable(GL_STENCIL_TEST);
     glStencilFunc(GL_ALWAYS, 0x5A, 0xFF);
     glStencilOp(GL_REPLACE, GL_REPLACE, GL_REPLACE);
+    glDrawArrays(GL_TRIANGLE_STRIP, 0, 4);
+    // The stencil-only one: 0x33 in the lower half over a clear to 3.
+    glBindFramebuffer(GL_FRAMEBUFFER, fb_st);
+    glClearStencil(3);
+    glClear(GL_STENCIL_BUFFER_BIT);
+    glViewport(0, 0, kT, kT / 2);
+    glStencilFunc(GL_ALWAYS, 0x33, 0xFF);
     glDrawArrays(GL_TRIANGLE_STRIP, 0, 4);
     glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
     glDepthFunc(GL_LESS);
@@ -449,24 +464,33 @@ struct GlesMoreTargets {
     glClear(GL_COLOR_BUFFER_BIT);
     glEnable(GL_DEPTH_TEST);
     glEnable(GL_STENCIL_TEST);
+    glStencilFunc(GL_EQUAL, 0x5A, 0xFF);
     glUniform1f(fill_z, -0.5f + 0.03f * static_cast<float>(f % 30));
     glUniform1f(fill_k, 0.02f * static_cast<float>(f % 45));
     glDrawArrays(GL_TRIANGLE_STRIP, 0, 4);
     glDisable(GL_DEPTH_TEST);
+    // Through the stencil-only one (the stencil reference it leaves is the one at a cut).
+    glBindFramebuffer(GL_FRAMEBUFFER, fb_st);
+    glClear(GL_COLOR_BUFFER_BIT);
+    glStencilFunc(GL_EQUAL, 0x33, 0xFF);
+    glUniform1f(fill_k, 0.03f * static_cast<float>(f % 31));
+    glDrawArrays(GL_TRIANGLES, f & 1, 3);
     glDisable(GL_STENCIL_TEST);
     resolve(fb_rb, GL_COLOR_ATTACHMENT0, shown_rb);
     resolve(fb_ms, GL_COLOR_ATTACHMENT0, shown_col);
     resolve(fb_ms, GL_COLOR_ATTACHMENT1, shown_half);
     resolve(fb_through, GL_COLOR_ATTACHMENT0, shown_through);
     resolve(fb_ui, GL_COLOR_ATTACHMENT0, shown_ui);
+    resolve(fb_st, GL_COLOR_ATTACHMENT0, shown_st);
     glBindFramebuffer(GL_FRAMEBUFFER, 0);
     glViewport(0, 0, 64, 64);
     glClearColor(0.2f, 0.1f, 0.02f * static_cast<float>(f % 30), 1);
     glClear(GL_COLOR_BUFFER_BIT);
     glUseProgram(show);
     glUniform2f(show_shift, 0.03f * static_cast<float>(f % 33), 0);
-    const GLuint shown[] = {rgb8, rgb, shown_rb, shown_col, shown_half, shown_through, shown_ui};
-    for (int i = 0; i < 7; ++i) {
+    const GLuint shown[] = {rgb8,       rgb,           shown_rb, shown_col,
+                            shown_half, shown_through, shown_ui, shown_st};
+    for (int i = 0; i < 8; ++i) {
       glActiveTexture(GL_TEXTURE0 + static_cast<GLenum>(i));
       glBindTexture(GL_TEXTURE_2D, shown[i]);
     }
