@@ -275,7 +275,7 @@ if(JOURNAL_GAPS_GLES_FOUND)
   add_test(NAME e2e.late_join_gles_more_targets
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/late_join_targets.sh $<TARGET_FILE:glcave_netdriver>
                    $<TARGET_FILE:glcave-slave> $<TARGET_FILE:glcave> $<TARGET_FILE:journal_gaps_gles>
-                   gles-more-targets 16 76 47230)
+                   gles-more-targets 18 76 47230)
   set_tests_properties(e2e.late_join_gles_more_targets PROPERTIES
                        LABELS "e2e" TIMEOUT 200 SKIP_RETURN_CODE 77)
   # ... and on GLES 2 (Mesa told to be one) mip levels past 0 (GL_OES_fbo_render_mipmap) of

@@ -278,7 +278,8 @@ struct GlesTargets {
 // "GLES limits"): colour ones whose transfer format is not GL's read format (an RGB8 texture
 // from glTexStorage2D, an unsized RGB one from glTexImage2D, an RGB8 renderbuffer) and
 // multisampled renderbuffers (4-sample RGBA8, RGBA16F, DEPTH24_STENCIL8, RGBA8UI and
-// STENCIL_INDEX8), all drawn into once. Every frame blits the RGB8 renderbuffer into a texture,
+// STENCIL_INDEX8) and a 4-sample RGBA8 texture (glTexStorage2DMultisample), all drawn into
+// once. Every frame blits the RGB8 renderbuffer into a texture,
 // resolves the colour ones into textures, draws through the depth-stencil one (depth test against a
 // depth that changes with the frame, stencil EQUAL) and the stencil one into 4-sample colour
 // renderbuffers resolved into textures, and shows them all. The depth and stencil drawn once are
@@ -286,9 +287,10 @@ struct GlesTargets {
 // gets one value a pixel.
 struct GlesMoreTargets {
   GLuint rgb8 = 0, rgb = 0, rgb8_rb = 0, ms_col = 0, ms_half = 0, ms_ds = 0, ms_through = 0,
-         ms_ui = 0, ms_st = 0, ms_st_col = 0;
-  GLuint shown_rb = 0, shown_col = 0, shown_half = 0, shown_through = 0, shown_ui = 0, shown_st = 0;
-  GLuint fb_rb = 0, fb_ms = 0, fb_through = 0, fb_ui = 0, fb_out = 0, fb_st = 0;
+         ms_ui = 0, ms_st = 0, ms_st_col = 0, ms_tex = 0;
+  GLuint shown_rb = 0, shown_col = 0, shown_half = 0, shown_through = 0, shown_ui = 0, shown_st = 0,
+         shown_tex = 0;
+  GLuint fb_rb = 0, fb_ms = 0, fb_through = 0, fb_ui = 0, fb_out = 0, fb_st = 0, fb_tex_ms = 0;
   GLuint fill = 0, fill_ui = 0, depth = 0, show = 0, vao = 0;
   GLint fill_z = -1, fill_k = -1, show_shift = -1;
   static GLuint rb(GLsizei samples, GLenum ifmt) {
@@ -323,13 +325,14 @@ struct GlesMoreTargets {
     const char* show_fs =
         "#version 300 es\n"
         "precision highp float; in vec2 uv; out vec4 o; uniform vec2 shift;\n"
-        "uniform sampler2D t0, t1, t2, t3, t4, t5, t7; uniform highp usampler2D t6;\n"
+        "uniform sampler2D t0, t1, t2, t3, t4, t5, t7, t8; uniform highp usampler2D t6;\n"
         "void main() { vec2 q = fract(uv + shift); ivec2 p = ivec2(q * 32.0);\n"
-        "  int band = int(q.y * 8.0);\n"
+        "  int band = int(q.y * 9.0);\n"
         "  vec4 c = band == 0 ? texelFetch(t0, p, 0) : band == 1 ? texelFetch(t1, p, 0)\n"
         "    : band == 2 ? texelFetch(t2, p, 0) : band == 3 ? texelFetch(t3, p, 0)\n"
         "    : band == 4 ? texelFetch(t4, p, 0) : band == 5 ? texelFetch(t5, p, 0)\n"
-        "    : band == 6 ? vec4(texelFetch(t6, p, 0)) / 255.0 : texelFetch(t7, p, 0);\n"
+        "    : band == 6 ? vec4(texelFetch(t6, p, 0)) / 255.0 : band == 7 ? texelFetch(t7, p, 0)\n"
+        "    : texelFetch(t8, p, 0);\n"
         "  o = vec4(fract(abs(c.rgb)) * (band == 3 ? c.a : 1.0), 1.0); }\n";
     fill = program(vs, fill_fs);
     fill_z = glGetUniformLocation(fill, "z");
@@ -339,8 +342,8 @@ struct GlesMoreTargets {
     show = program(vs, show_fs);
     show_shift = glGetUniformLocation(show, "shift");
     glUseProgram(show);
-    const char* names[] = {"t0", "t1", "t2", "t3", "t4", "t5", "t6", "t7"};
-    for (int i = 0; i < 8; ++i) glUniform1i(glGetUniformLocation(show, names[i]), i);
+    const char* names[] = {"t0", "t1", "t2", "t3", "t4", "t5", "t6", "t7", "t8"};
+    for (int i = 0; i < 9; ++i) glUniform1i(glGetUniformLocation(show, names[i]), i);
     glUniform1f(glGetUniformLocation(show, "z"), 0.0f);
     glUseProgram(depth);
     glUniform1f(glGetUniformLocation(depth, "z"), 0.0f);
@@ -357,6 +360,10 @@ struct GlesMoreTargets {
     shown_through = texture(GL_RGBA8);
     shown_ui = texture(GL_RGBA8UI);
     shown_st = texture(GL_RGBA8);
+    shown_tex = texture(GL_RGBA8);
+    glGenTextures(1, &ms_tex);  // a 2D multisample texture (GLES 3.1)
+    glBindTexture(GL_TEXTURE_2D_MULTISAMPLE, ms_tex);
+    glTexStorage2DMultisample(GL_TEXTURE_2D_MULTISAMPLE, 4, GL_RGBA8, kT, kT, GL_TRUE);
     rgb8_rb = rb(0, GL_RGB8);
     ms_col = rb(4, GL_RGBA8);
     ms_half = rb(4, GL_RGBA16F);
@@ -365,9 +372,10 @@ struct GlesMoreTargets {
     ms_ui = rb(4, GL_RGBA8UI);
     ms_st = rb(4, GL_STENCIL_INDEX8);
     ms_st_col = rb(4, GL_RGBA8);
-    GLuint fbs[7];
-    glGenFramebuffers(7, fbs);
+    GLuint fbs[8];
+    glGenFramebuffers(8, fbs);
     fb_st = fbs[6];
+    fb_tex_ms = fbs[7];
     GLuint fb_tex = fbs[0];
     fb_rb = fbs[1];
     fb_ms = fbs[2];
@@ -400,11 +408,15 @@ struct GlesMoreTargets {
     glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, ms_st_col);
     glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_STENCIL_ATTACHMENT, GL_RENDERBUFFER, ms_st);
     complete("the multisampled stencil framebuffer");
+    glBindFramebuffer(GL_FRAMEBUFFER, fb_tex_ms);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D_MULTISAMPLE, ms_tex,
+                           0);
+    complete("the multisample texture framebuffer");
     // Drawn once: colour triangles over a clear (edges partly covering pixels: the joiner
     // gets their resolved colour); then depth and stencil on the left half, pixel-aligned.
     glViewport(0, 0, kT, kT);
-    const GLuint colour_fbs[] = {fb_tex, fb_rb, fb_ms};
-    for (int i = 0; i < 3; ++i) {
+    const GLuint colour_fbs[] = {fb_tex, fb_rb, fb_ms, fb_tex_ms};
+    for (int i = 0; i < 4; ++i) {
       glBindFramebuffer(GL_FRAMEBUFFER, colour_fbs[i]);
       glClearColor(0.1f, 0.3f * static_cast<float>(i), 0.3f, 0.75f);
       glClearDepthf(1);
@@ -482,15 +494,16 @@ struct GlesMoreTargets {
     resolve(fb_through, GL_COLOR_ATTACHMENT0, shown_through);
     resolve(fb_ui, GL_COLOR_ATTACHMENT0, shown_ui);
     resolve(fb_st, GL_COLOR_ATTACHMENT0, shown_st);
+    resolve(fb_tex_ms, GL_COLOR_ATTACHMENT0, shown_tex);
     glBindFramebuffer(GL_FRAMEBUFFER, 0);
     glViewport(0, 0, 64, 64);
     glClearColor(0.2f, 0.1f, 0.02f * static_cast<float>(f % 30), 1);
     glClear(GL_COLOR_BUFFER_BIT);
     glUseProgram(show);
     glUniform2f(show_shift, 0.03f * static_cast<float>(f % 33), 0);
-    const GLuint shown[] = {rgb8,       rgb,           shown_rb, shown_col,
-                            shown_half, shown_through, shown_ui, shown_st};
-    for (int i = 0; i < 8; ++i) {
+    const GLuint shown[] = {rgb8,          rgb,      shown_rb, shown_col, shown_half,
+                            shown_through, shown_ui, shown_st, shown_tex};
+    for (int i = 0; i < 9; ++i) {
       glActiveTexture(GL_TEXTURE0 + static_cast<GLenum>(i));
       glBindTexture(GL_TEXTURE_2D, shown[i]);
     }

@@ -27,7 +27,8 @@
 # once, and the three textures drawn through or blitted from them every frame: 12 targets.
 # With journal_gaps_gles gles-more-targets (e2e.late_join_gles_more_targets): RGB8 and RGB
 # textures, an RGB8 renderbuffer and 4-sample RGBA8, RGBA16F, RGBA8UI, depth-stencil and
-# stencil ones drawn once, resolved, blitted from or drawn through every frame: 16 targets. With
+# stencil ones and a 4-sample texture drawn once, resolved, blitted from or drawn through
+# every frame: 18 targets. With
 # journal_gaps_gles gles2-mips (e2e.late_join_gles2_mips, a GLES 2.0 context): levels 0 and 1
 # of an RGB texture and level 1 of an RGBA one drawn once: 2 targets.
 # Usage: late_join_targets.sh SHIM_SO GLCAVE_SLAVE GLCAVE GL_FEATURES [MODE TARGETS OCTET PORT]
