@@ -1549,10 +1549,10 @@ class Recorder {
   // of texelFetch, which writes every sample of a pixel alike: colour through the fragment
   // output (float, int or uint), depth through gl_FragDepth, stencil one bit a pass (cleared,
   // then each pass setting bit b where the texel has it, its program discarding elsewhere).
-  // Programs
-  // and a vertex array of its own (names the master's GL never gives: the slave maps them),
-  // made once, deleted by finish; every piece of state the draws depend on is set and put
-  // back to the master's value (blend and colour masks as a whole, not per draw buffer).
+  // Programs and a vertex array of its own (names the master's GL never gives: the slave
+  // maps them), made once, deleted by finish; every piece of state the draws depend on is
+  // set and put back to the master's value (blend and colour masks as a whole, not per draw
+  // buffer).
   struct GlesMsFill {
     static constexpr uint32_t kVs = 0xFFFFFF20u, kFs = 0xFFFFFF21u, kProgram = 0xFFFFFF31u,
                               kVao = 0xFFFFFF2Fu;
