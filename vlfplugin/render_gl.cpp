@@ -489,6 +489,13 @@ struct GlVlfRenderer::Impl {
   PFNGLGETQUERYOBJECTUI64VPROC GetQueryObjectui64v = nullptr;
   GLuint query = 0;
   bool countTiled = false;
+  bool passTimes = false;  // GlVlfRenderer::setPassTimes
+  double passCpu[3] = {0, 0, 0};
+  static double cpuSeconds() {
+    timespec ts{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+  }
   uint64_t tiledPixels = 0;
   void beginCount() {
     if (countTiled && BeginQuery) {
@@ -736,7 +743,7 @@ struct GlVlfRenderer::Impl {
   // `gbuffer` (draw(): the composite reads them) the world position and face targets are written
   // too; render() reads the radiance target only.
   void passes(const glm::mat4& clip, const Camera& cam, bool diffuseOnly, bool separate,
-              bool gbuffer, std::chrono::steady_clock::time_point t0) {
+              bool gbuffer) {
     Impl& g = *this;
     if (separate && !diffuseOnly) gbuffer = true;  // the direction pass reads them
     g.BindFramebuffer(GL_FRAMEBUFFER, g.fbo);
@@ -786,13 +793,17 @@ struct GlVlfRenderer::Impl {
       g.DrawArrays(GL_TRIANGLES, 0, g.diffuseCount + g.ndCount);
       return;
     }
-    const bool passTimes = getenv("VLF_PASS_TIMES") != nullptr;
-    auto mark = [&](const char* what) {
+    // setPassTimes: each pass ended by a glFinish, its CPU time into passCpu (the one-pass
+    // render's three passes; the separate passes' stages into the same slots in order).
+    int passIndex = 0;
+    double last = cpuSeconds();
+    auto mark = [&] {
       if (!passTimes) return;
       g.Finish();
-      std::fprintf(
-          stderr, "%s %.3f ms\n", what,
-          1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+      const double now = cpuSeconds();
+      if (passIndex < 3) passCpu[passIndex] = now - last;
+      ++passIndex;
+      last = now;
     };
     if (!separate) {
       // One pass (the default): the diffuse triangles as the plain diffuse render (plus the
@@ -811,11 +822,13 @@ struct GlVlfRenderer::Impl {
         g.DrawBuffers(gbuffer ? 3 : 1, all);
         g.DepthFunc(GL_EQUAL);
         g.DepthMask(GL_FALSE);
-        mark("depth pre-pass");
+        mark();  // depth pre-pass
+      } else {
+        passIndex = 1;
       }
       useScene(gbuffer ? g.gbufferProgram : g.diffuseProgram);
       if (g.diffuseCount) g.DrawArrays(GL_TRIANGLES, g.diffuseFirst, g.diffuseCount);
-      mark("diffuse triangles");
+      mark();  // diffuse triangles
       if (g.ndCount) {
         useScene(g.tiledProgram);
         lookupUniforms(g.tiledProgram, 2);
@@ -823,7 +836,7 @@ struct GlVlfRenderer::Impl {
         g.beginCount();
         g.DrawArrays(GL_TRIANGLES, g.ndFirst, g.ndCount);
         g.endCount();
-        mark("tiled triangles");
+        mark();  // tiled triangles
       }
       g.DepthFunc(GL_LESS);
       g.DepthMask(GL_TRUE);
@@ -838,7 +851,7 @@ struct GlVlfRenderer::Impl {
     if (g.diffuseCount) g.DrawArrays(GL_TRIANGLES, g.diffuseFirst, g.diffuseCount);
     g.StencilFunc(GL_ALWAYS, 1, 0xFF);
     if (g.ndCount) g.DrawArrays(GL_TRIANGLES, g.ndFirst, g.ndCount);
-    mark("gbuffer");
+    mark();  // gbuffer
     if (g.ndCount) {
       g.Disable(GL_DEPTH_TEST);
       g.DepthMask(GL_FALSE);
@@ -857,7 +870,7 @@ struct GlVlfRenderer::Impl {
       g.beginCount();
       g.DrawArrays(GL_TRIANGLES, 0, 3);
       g.endCount();
-      mark("direction");
+      mark();  // direction
       // Final pass on the stencilled pixels: the blended tile radiance added onto the diffuse
       // part in the G-buffer's radiance target (which it does not read).
       const GLuint fp = g.finalProgram;
@@ -873,7 +886,7 @@ struct GlVlfRenderer::Impl {
       tileUniforms(fp, 7);
       g.DrawArrays(GL_TRIANGLES, 0, 3);
       g.Disable(GL_BLEND);
-      mark("final");
+      mark();  // final
     }
     g.Disable(GL_STENCIL_TEST);
   }
@@ -1165,7 +1178,7 @@ bool GlVlfRenderer::draw(const Camera& in, double nearPlane, double farPlane, st
     g.Disable(GL_SCISSOR_TEST);
     g.Disable(GL_CULL_FACE);  // both sides of every surface are lit
     g.depthPrepass = depthPrepass_;
-    g.passes(clip, cam, false, separatePasses_, true, std::chrono::steady_clock::now());
+    g.passes(clip, cam, false, separatePasses_, true);
     g.BindFramebuffer(GL_DRAW_FRAMEBUFFER, GLuint(s.drawFbo));
     g.Viewport(s.viewport[0], s.viewport[1], s.viewport[2], s.viewport[3]);
     if (s.scissor) g.Enable(GL_SCISSOR_TEST);
@@ -1230,18 +1243,16 @@ bool GlVlfRenderer::render(const Camera& cam, RgbImage* out, GpuTiming* timing, 
   const double cosCorner = 1.0 / std::sqrt(1.0 + tanX * tanX + tanY * tanY);
   const double nearPlane = std::max(farPlane * 1e-6, 0.9 * nearest * cosCorner);
   const glm::mat4 clip = cam.viewProjection(nearPlane, farPlane);
-  auto cpuNow = [] {
-    timespec ts{};
-    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-    return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
-  };
+  auto cpuNow = [] { return Impl::cpuSeconds(); };
   g.countTiled = countTiled_;
+  g.passTimes = passTimes_;
+  std::fill(std::begin(g.passCpu), std::end(g.passCpu), 0.0);
   g.tiledPixels = 0;
   g.depthPrepass = depthPrepass_;
   g.Finish();
   const double c0 = cpuNow();
   const auto t0 = std::chrono::steady_clock::now();
-  g.passes(clip, cam, diffuseOnly, separatePasses_, false, t0);
+  g.passes(clip, cam, diffuseOnly, separatePasses_, false);
   const GLuint lastFbo = g.fbo;
   g.Finish();
   const auto t1 = std::chrono::steady_clock::now();
@@ -1249,6 +1260,7 @@ bool GlVlfRenderer::render(const Camera& cam, RgbImage* out, GpuTiming* timing, 
     timing->seconds = std::chrono::duration<double>(t1 - t0).count();
     timing->cpuSeconds = cpuNow() - c0;
     timing->tiledPixels = g.tiledPixels;
+    std::copy(std::begin(g.passCpu), std::end(g.passCpu), std::begin(timing->passCpuSeconds));
   }
   if (out) {
     std::vector<float> px(size_t(cam.width) * size_t(cam.height) * 4);

@@ -24,6 +24,10 @@ struct GpuTiming {
   double cpuSeconds = 0.0;   // the same frame in process CPU time (llvmpipe's threads included):
                              // the work, whatever else runs on the machine
   uint64_t tiledPixels = 0;  // with setCountTiledPixels: fragments that looked up the tiles
+  // With setPassTimes, the one-pass render's process CPU time per pass: [0] the depth pre-pass,
+  // [1] the diffuse triangles, [2] the triangles with a radiance tile (each ended by a glFinish,
+  // which the frame's own time then includes; 0 for a pass not run).
+  double passCpuSeconds[3] = {0.0, 0.0, 0.0};
 };
 
 struct GpuMemory {
@@ -67,6 +71,9 @@ class GlVlfRenderer {
   // tiled triangles, or the direction pass), into GpuTiming::tiledPixels. Off by default: the
   // query is not free on llvmpipe.
   void setCountTiledPixels(bool on) { countTiled_ = on; }
+  // render() ends each pass of the one-pass render with a glFinish and records its CPU time in
+  // GpuTiming::passCpuSeconds (off by default: the extra finishes cost time of their own).
+  void setPassTimes(bool on) { passTimes_ = on; }
   const std::string& rendererName() const { return renderer_; }
 
  private:
@@ -78,6 +85,7 @@ class GlVlfRenderer {
   std::string renderer_;
   bool separatePasses_ = false;
   bool countTiled_ = false;
+  bool passTimes_ = false;
   bool depthPrepass_ = true;
 };
 

@@ -54,7 +54,8 @@ int usage(const char* why) {
       "       vlf compare IMAGE.pfm REFERENCE.pfm [--roi X,Y,W,H] [--diff OUT.png [--diff-scale "
       "S]]\n"
       "       vlf views FILE.vlf [CAMERA] --orbit CX,CY,CZ,R [--count N] [--repeat R]\n"
-      "                [--separate-passes] [--no-depth-prepass] [--each]\n"
+      "                [--noise-view K] [--pass-times] [--separate-passes] [--no-depth-prepass]\n"
+      "                [--each]\n"
       "       vlf tradeoff SCENE.obj|.gltf|.glb --reference REF.pfm [CAMERA] [--roi X,Y,W,H]\n"
       "                [--points F:N:K[:d],...] [--threads T] -o OUT_BASENAME\n"
       "       vlf irradiance FILE.vlf [SCENE.obj|.gltf|.glb] [--resolution NX,NY,NZ | --voxel "
@@ -464,9 +465,35 @@ Camera orbitCamera(const Camera& base, const glm::dvec3& c, double radius, int k
   return cam;
 }
 
+// Least-squares line y = a + b x; r2 its coefficient of determination.
+struct Fit {
+  double a = 0.0, b = 0.0, r2 = 0.0;
+};
+Fit fitLine(const std::vector<double>& x, const std::vector<double>& y) {
+  const double n = double(x.size());
+  double sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0;
+  for (size_t i = 0; i < x.size(); ++i) {
+    sx += x[i], sy += y[i], sxx += x[i] * x[i], sxy += x[i] * y[i], syy += y[i] * y[i];
+  }
+  Fit f;
+  const double vx = sxx - sx * sx / n, vy = syy - sy * sy / n, cxy = sxy - sx * sy / n;
+  f.b = vx > 0.0 ? cxy / vx : 0.0;
+  f.a = (sy - f.b * sx) / n;
+  f.r2 = vx > 0.0 && vy > 0.0 ? cxy * cxy / (vx * vy) : 0.0;
+  return f;
+}
+
+double maxOf(const std::vector<double>& v) {
+  return *std::max_element(v.begin(), v.end());
+}
+double leastOf(const std::vector<double>& v) {
+  return *std::min_element(v.begin(), v.end());
+}
+
 int views(int argc, char** argv) {
-  const Args a = parseArgs(argc, argv, with(kCameraOptions, {"--orbit", "--count", "--repeat"}),
-                           {"--separate-passes", "--no-depth-prepass", "--each"});
+  const Args a = parseArgs(argc, argv,
+                           with(kCameraOptions, {"--orbit", "--count", "--repeat", "--noise-view"}),
+                           {"--separate-passes", "--no-depth-prepass", "--each", "--pass-times"});
   if (a.positional.size() != 1)
     die("views", "takes one FILE.vlf, got " + std::to_string(a.positional.size()) + " files");
   const Camera base = parseCamera(a);
@@ -474,64 +501,99 @@ int views(int argc, char** argv) {
   const auto orb = parseList("views", "--orbit", a.values.at("--orbit"), 4);
   const int count = int(intValue(a, "--count", 64, 1, 4096));
   const int repeat = int(intValue(a, "--repeat", 1, 1, 1000));
+  const int noiseView =
+      a.values.count("--noise-view") ? int(intValue(a, "--noise-view", 0, 0, count - 1)) : -1;
+  const bool passTimes = a.flags.count("--pass-times") > 0;
+  if (passTimes && a.flags.count("--separate-passes"))
+    die("views", "--pass-times times the one-pass render's passes, not --separate-passes");
   const VlfData d = loadVlfOrDie("views", a.positional[0]);
   std::string error;
   auto gpu = GlVlfRenderer::create(d, &error);
   if (!gpu) die("views", error);
   gpu->setSeparatePasses(a.flags.count("--separate-passes") > 0);
   gpu->setDepthPrepass(a.flags.count("--no-depth-prepass") == 0);
-  std::vector<double> vlf, diffuse, vlfCpu, diffuseCpu, vlfCpuMin, diffuseCpuMin;
   RgbImage im;
   GpuTiming t;
   gpu->render(base, &im, &t, &error);  // warm-up (shader compilation, first upload)
   gpu->render(base, &im, &t, &error, true);
-  // All viewpoints with the VLF passes, then all with the plain diffuse pass, in --repeat rounds
-  // over all viewpoints; a viewpoint's time is its median over the rounds. The diffuse frames
-  // run back to back, as a diffuse-only renderer's would (with their data in the caches).
-  std::vector<std::vector<double>> each[4];  // [VLF wall, diffuse wall, VLF CPU, diffuse CPU][k]
+  auto camera = [&](int k) {
+    return orbitCamera(base, glm::dvec3(orb[0], orb[1], orb[2]), orb[3], k, count);
+  };
+  // --repeat rounds; in each, all viewpoints with the VLF passes, then all with the plain diffuse
+  // pass (back to back, as a diffuse-only renderer's frames would run, with their data in the
+  // caches). Round r starts at viewpoint r * count / repeat and wraps around, so that a slow spell
+  // of the machine falls on other viewpoints in each round. With --noise-view K every viewpoint's
+  // frame is followed by one of viewpoint K (slot k of the noise view): the same work 64 times
+  // beside the orbit's frames, whose spread under the same statistic is the measurement's own
+  // noise floor.
+  enum { kVlfWall, kDiffuseWall, kVlfCpu, kDiffuseCpu, kNoiseVlfCpu, kNoiseDiffuseCpu, kSeries };
+  std::vector<std::vector<double>> each[kSeries];
   for (auto& e : each) e.resize(size_t(count));
   for (int round = 0; round < repeat; ++round)
     for (int pass = 0; pass < 2; ++pass)
-      for (int k = 0; k < count; ++k) {
-        const Camera cam = orbitCamera(base, glm::dvec3(orb[0], orb[1], orb[2]), orb[3], k, count);
-        if (!gpu->render(cam, nullptr, &t, &error, pass == 1)) die("views", error);
-        each[pass][size_t(k)].push_back(t.seconds);
-        each[2 + pass][size_t(k)].push_back(t.cpuSeconds);
+      for (int i = 0; i < count; ++i) {
+        const int k = (i + int(int64_t(round) * count / repeat)) % count;
+        if (!gpu->render(camera(k), nullptr, &t, &error, pass == 1)) die("views", error);
+        each[kVlfWall + pass][size_t(k)].push_back(t.seconds);
+        each[kVlfCpu + pass][size_t(k)].push_back(t.cpuSeconds);
+        if (noiseView >= 0) {
+          if (!gpu->render(camera(noiseView), nullptr, &t, &error, pass == 1)) die("views", error);
+          each[kNoiseVlfCpu + pass][size_t(k)].push_back(t.cpuSeconds);
+        }
       }
-  for (int k = 0; k < count; ++k) {
-    vlf.push_back(median(each[0][size_t(k)]));
-    diffuse.push_back(median(each[1][size_t(k)]));
-    vlfCpu.push_back(median(each[2][size_t(k)]));
-    diffuseCpu.push_back(median(each[3][size_t(k)]));
-    // The least CPU time over the rounds: other work on the machine (caches, memory bandwidth,
-    // llvmpipe's threads waiting on busy cores) only ever adds to a frame's time, so the
-    // minimum is the nearest to the frame's own work.
-    vlfCpuMin.push_back(*std::min_element(each[2][size_t(k)].begin(), each[2][size_t(k)].end()));
-    diffuseCpuMin.push_back(
-        *std::min_element(each[3][size_t(k)].begin(), each[3][size_t(k)].end()));
-  }
+  std::vector<double> med[kSeries], least[kSeries];
+  for (int s = 0; s < kSeries; ++s)
+    for (int k = 0; k < count && !each[s][size_t(k)].empty(); ++k) {
+      med[s].push_back(median(each[s][size_t(k)]));
+      // The least CPU time over the rounds: other work on the machine (caches, memory
+      // bandwidth, llvmpipe's threads waiting on busy cores) only ever adds to a frame's time,
+      // so the minimum is the nearest to the frame's own work.
+      least[s].push_back(leastOf(each[s][size_t(k)]));
+    }
   // The share of the frame's pixels that looked up the tiles, per viewpoint (an occlusion query,
   // in frames of their own: the query is not free on llvmpipe).
   std::vector<double> tiledShare;
   gpu->setCountTiledPixels(true);
   for (int k = 0; k < count; ++k) {
-    const Camera cam = orbitCamera(base, glm::dvec3(orb[0], orb[1], orb[2]), orb[3], k, count);
-    if (!gpu->render(cam, nullptr, &t, &error)) die("views", error);
+    if (!gpu->render(camera(k), nullptr, &t, &error)) die("views", error);
     tiledShare.push_back(double(t.tiledPixels) / (double(base.width) * double(base.height)));
   }
   gpu->setCountTiledPixels(false);
+  // --pass-times: as many more rounds of the VLF frames, each pass ended by a glFinish; per
+  // viewpoint and pass the least over the rounds.
+  std::vector<std::array<double, 3>> passLeast(size_t(count), {1e30, 1e30, 1e30});
+  if (passTimes) {
+    gpu->setPassTimes(true);
+    for (int round = 0; round < repeat; ++round)
+      for (int i = 0; i < count; ++i) {
+        const int k = (i + int(int64_t(round) * count / repeat)) % count;
+        if (!gpu->render(camera(k), nullptr, &t, &error)) die("views", error);
+        for (int p = 0; p < 3; ++p)
+          passLeast[size_t(k)][size_t(p)] =
+              std::min(passLeast[size_t(k)][size_t(p)], t.passCpuSeconds[p]);
+      }
+    gpu->setPassTimes(false);
+  }
   if (a.flags.count("--each"))
-    for (int k = 0; k < count; ++k)
+    for (int k = 0; k < count; ++k) {
       std::printf(
           "view %d: tiled pixels %.1f %%, CPU VLF %.3f ms, plain diffuse %.3f ms; least of the "
-          "rounds: VLF %.3f ms, plain diffuse %.3f ms\n",
-          k, 100.0 * tiledShare[size_t(k)], 1e3 * vlfCpu[size_t(k)], 1e3 * diffuseCpu[size_t(k)],
-          1e3 * vlfCpuMin[size_t(k)], 1e3 * diffuseCpuMin[size_t(k)]);
+          "rounds: VLF %.3f ms, plain diffuse %.3f ms",
+          k, 100.0 * tiledShare[size_t(k)], 1e3 * med[kVlfCpu][size_t(k)],
+          1e3 * med[kDiffuseCpu][size_t(k)], 1e3 * least[kVlfCpu][size_t(k)],
+          1e3 * least[kDiffuseCpu][size_t(k)]);
+      if (passTimes)
+        std::printf("; passes (least): pre-pass %.3f ms, diffuse %.3f ms, tiled %.3f ms",
+                    1e3 * passLeast[size_t(k)][0], 1e3 * passLeast[size_t(k)][1],
+                    1e3 * passLeast[size_t(k)][2]);
+      std::printf("\n");
+    }
+  const std::vector<double>&vlf = med[kVlfWall], &diffuse = med[kDiffuseWall],
+        &vlfCpu = med[kVlfCpu], &diffuseCpu = med[kDiffuseCpu];
   const double mv = median(vlf), md = median(diffuse);
-  const double xv = *std::max_element(vlf.begin(), vlf.end());
+  const double xv = maxOf(vlf);
   const double cv = median(vlfCpu), cd = median(diffuseCpu);
-  const double xc = *std::max_element(vlfCpu.begin(), vlfCpu.end());
-  const double xcd = *std::max_element(diffuseCpu.begin(), diffuseCpu.end());
+  const double xc = maxOf(vlfCpu), xcd = maxOf(diffuseCpu);
   const auto [shareLo, shareHi] = std::minmax_element(tiledShare.begin(), tiledShare.end());
   auto p90 = [](std::vector<double> v) {
     std::sort(v.begin(), v.end());
@@ -553,15 +615,60 @@ int views(int argc, char** argv) {
       "views: CPU time: VLF frame median %.3f ms, max %.3f ms, max/median %.3f; plain diffuse "
       "median %.3f ms (max/median %.3f); VLF/diffuse %.2f\n",
       1e3 * cv, 1e3 * xc, xc / cv, 1e3 * cd, xcd / cd, cv / cd);
-  {
-    const double mm = median(vlfCpuMin), mx = *std::max_element(vlfCpuMin.begin(), vlfCpuMin.end());
-    const double dm = median(diffuseCpuMin),
-                 dx = *std::max_element(diffuseCpuMin.begin(), diffuseCpuMin.end());
+  const std::vector<double>&vlfMin = least[kVlfCpu], &diffuseMin = least[kDiffuseCpu];
+  const double mm = median(vlfMin), mx = maxOf(vlfMin);
+  const double dm = median(diffuseMin), dx = maxOf(diffuseMin);
+  std::printf(
+      "views: CPU time, least of the %d round(s) per viewpoint: VLF frame median %.3f ms, max "
+      "%.3f ms, max/median %.3f; plain diffuse median %.3f ms (max/median %.3f); VLF/diffuse "
+      "%.2f\n",
+      repeat, 1e3 * mm, 1e3 * mx, mx / mm, 1e3 * dm, dx / dm, mm / dm);
+  if (noiseView >= 0) {
+    const auto& nm = med[kNoiseVlfCpu];
+    const auto& nl = least[kNoiseVlfCpu];
+    const auto& ndl = least[kNoiseDiffuseCpu];
     std::printf(
-        "views: CPU time, least of the %d round(s) per viewpoint: VLF frame median %.3f ms, max "
-        "%.3f ms, max/median %.3f; plain diffuse median %.3f ms (max/median %.3f); VLF/diffuse "
-        "%.2f\n",
-        repeat, 1e3 * mm, 1e3 * mx, mx / mm, 1e3 * dm, dx / dm, mm / dm);
+        "views: noise floor, viewpoint %d rendered after each of the %d (tiled pixels %.1f %%): "
+        "VLF max/median %.3f (median of rounds), %.3f (least of rounds; median %.3f ms); plain "
+        "diffuse %.3f (least of rounds)\n",
+        noiseView, count, 100.0 * tiledShare[size_t(noiseView)], maxOf(nm) / median(nm),
+        maxOf(nl) / median(nl), 1e3 * median(nl), maxOf(ndl) / median(ndl));
+  }
+  {
+    // What the work alone predicts: the frame's least-of-rounds time against the share of pixels
+    // that look up the tiles, a straight line; its max/median over the viewpoints is what the
+    // viewpoints' different work gives, the measured one above it the noise on top.
+    const Fit f = fitLine(tiledShare, vlfMin);
+    std::vector<double> pred;
+    double worst = 0.0;
+    for (int k = 0; k < count; ++k) {
+      pred.push_back(f.a + f.b * tiledShare[size_t(k)]);
+      worst = std::max(worst, vlfMin[size_t(k)] / pred.back());
+    }
+    std::printf(
+        "views: fit, least of rounds: VLF frame %.3f ms + %.3f ms x tiled share (R^2 %.3f); the "
+        "line's max/median over the viewpoints %.3f; largest frame / line %.3f\n",
+        1e3 * f.a, 1e3 * f.b, f.r2, maxOf(pred) / median(pred), worst);
+  }
+  if (passTimes) {
+    // Per pixel: the tiled pass's time per tiled pixel against the diffuse pass's per diffuse
+    // pixel, as the slope of each pass's time over its pixels.
+    std::vector<double> pre, dif, til, tiledPx, diffusePx;
+    const double px = double(base.width) * double(base.height);
+    for (int k = 0; k < count; ++k) {
+      pre.push_back(passLeast[size_t(k)][0]);
+      dif.push_back(passLeast[size_t(k)][1]);
+      til.push_back(passLeast[size_t(k)][2]);
+      tiledPx.push_back(tiledShare[size_t(k)] * px);
+      diffusePx.push_back((1.0 - tiledShare[size_t(k)]) * px);
+    }
+    const Fit ft = fitLine(tiledPx, til), fd = fitLine(diffusePx, dif);
+    std::printf(
+        "views: passes, least of rounds, median over the viewpoints: depth pre-pass %.3f ms "
+        "(max/median %.3f), diffuse triangles %.3f ms, tiled triangles %.3f ms; per pixel: "
+        "tiled %.1f ns (R^2 %.3f), diffuse %.1f ns (R^2 %.3f), ratio %.2f\n",
+        1e3 * median(pre), median(pre) > 0.0 ? maxOf(pre) / median(pre) : 0.0, 1e3 * median(dif),
+        1e3 * median(til), 1e9 * ft.b, ft.r2, 1e9 * fd.b, fd.r2, fd.b > 0.0 ? ft.b / fd.b : 0.0);
   }
   std::printf(
       "views: pixels that look up the tiles: %.1f %% to %.1f %% of the frame (median %.1f %%)\n",
