@@ -219,12 +219,14 @@ layout(location = 1) in vec2 bary;
 layout(location = 2) in uint tri;
 layout(location = 3) in vec3 normal;
 layout(location = 4) in uvec2 rows;
+layout(location = 5) in uvec3 atlasInfo;
 uniform mat4 viewProjection;  // the name CAVE walls reproject (docs/gl-stream.md)
 out vec3 worldPos;
 out vec2 vBary;
 flat out uint vTri;
 flat out vec3 vNormal;
 flat out uvec2 vRows;
+flat out uvec3 vInfo;
 flat out vec3 vEye;
 invariant gl_Position;  // the depth pre-pass's depths are the shading pass's (GL_EQUAL)
 void main() {
@@ -233,6 +235,7 @@ void main() {
   vTri = tri;
   vNormal = normal;
   vRows = rows;
+  vInfo = atlasInfo;
   vEye = eyeOf(viewProjection);
   gl_Position = viewProjection * vec4(position, 1.0);
 }
@@ -255,16 +258,15 @@ void main() {
 // - the base face is the one with the nearest centre. The icosahedron's vertices are (0, ±1, ±φ)
 //   and their cyclic permutations, so its face centres point along (±1, ±1, ±1) (8 faces) and
 //   (±1, 0, ±φ²), (0, ±φ², ±1), (±φ², ±1, 0) (12): the nearest is the best of four scores of
-//   |v| and the signs of v (faceCode; the table faceOfCode names DirectionSet's face);
+//   |v| and the signs of v (faceCode), and the base-face matrices and the triangle table are
+//   uploaded in face-code order, so the code indexes them directly;
 // - the directions are the normalised grid points g = B (f - i - j, i, j) of the base face B, so
 //   the spherical barycentrics of v are the flat ones in the grid cell times |g| of each corner
-//   (renormalised), and a corner is above the horizon when g . n > 0. Both from the integer
-//   weights k: |g|² = kᵀ G k and g . n = kᵀ G B⁻¹ n, G = Bᵀ B the faces' common Gram matrix
-//   (1 on the diagonal, cos 63.43° = 1/√5 off it).
+//   (renormalised), and a corner counts where it is above the horizon: both per (PSF, surface
+//   side), in the tile texels' alpha (kTileBlend).
 const char* kLookup = R"(
 uniform usampler2D triCorners;  // (psf0, psf1, psf2, reversed bits) per spherical triangle
-uniform mat3 baseInverse[20];
-uniform int faceOfCode[20];
+uniform mat3 baseInverse[20];  // by face code
 uniform int frequency;
 const float kPhi2 = 2.6180339887498949;     // φ²
 const float kOctant = 0.57735026918962576;  // 1 / |(1, 1, 1)|
@@ -284,12 +286,14 @@ int faceCode(vec3 v) {
 }
 // kᵀ G x for the integer corner weights k.
 float gram(vec3 k, vec3 x) { return dot(k, (1.0 - kGram) * x + kGram * (x.x + x.y + x.z)); }
-// v: unit direction towards the eye; n: the side's normal. Weights all 0 when no corner is above
-// the horizon.
-void lookupView(vec3 v, vec3 n, out uvec3 psfs, out vec3 w) {
-  int face = faceOfCode[faceCode(v)];
-  mat3 M = baseInverse[face];
-  vec3 wb = M * v;
+// v: direction towards the eye (any length > 0: the face code and the gnomonic cell do not
+// depend on it). corners: the spherical triangle's three PSFs and, in .w,
+// which corners are the PSF direction reversed; lambda: v's flat barycentrics in the gnomonic
+// grid cell, which times each corner's |g| (from the tile texel's alpha, tileBlend) are its
+// spherical barycentrics.
+void lookupView(vec3 v, out uvec4 corners, out vec3 lambda) {
+  int face = faceCode(v);
+  vec3 wb = baseInverse[face] * v;
   wb /= (wb.x + wb.y + wb.z);
   int f = frequency;
   int ci = clamp(int(floor(wb.y * float(f))), 0, f - 1);
@@ -301,48 +305,43 @@ void lookupView(vec3 v, vec3 n, out uvec3 psfs, out vec3 w) {
   if (ci + cj > f - 1) { if (ci > cj) ci = f - 1 - cj; else cj = f - 1 - ci; }
   float fx = wb.y * float(f) - float(ci), fy = wb.z * float(f) - float(cj);
   int tri = face * f * f + cj * (2 * f - cj) + 2 * ci;
-  bool upper = ci + cj < f - 1 && fx + fy > 1.0;
   // Corners in DirectionSet's order: lower (i, j), (i + 1, j), (i, j + 1); upper (i + 1, j),
   // (i + 1, j + 1), (i, j + 1); flat barycentrics in the cell.
-  vec3 lambda;
-  vec2 c0, c1;
-  float i = float(ci), j = float(cj);
-  if (upper) {
+  if (ci + cj < f - 1 && fx + fy > 1.0) {
     tri += 1;
-    c0 = vec2(i + 1.0, j);
-    c1 = vec2(i + 1.0, j + 1.0);
     lambda = vec3(1.0 - fy, fx + fy - 1.0, 1.0 - fx);
   } else {
-    c0 = vec2(i, j);
-    c1 = vec2(i + 1.0, j);
     lambda = vec3(1.0 - fx - fy, fx, fy);
   }
-  vec2 c2 = vec2(i, j + 1.0);
-  float F = float(f);
-  vec3 k0 = vec3(F - c0.x - c0.y, c0), k1 = vec3(F - c1.x - c1.y, c1),
-       k2 = vec3(F - c2.x - c2.y, c2);
-  vec3 nb = M * n;
-  w = max(lambda, vec3(0.0)) * sqrt(vec3(gram(k0, k0), gram(k1, k1), gram(k2, k2)));
-  w *= vec3(gram(k0, nb) > 0.0 ? 1.0 : 0.0, gram(k1, nb) > 0.0 ? 1.0 : 0.0,
-            gram(k2, nb) > 0.0 ? 1.0 : 0.0);
-  float sum = w.x + w.y + w.z;
-  w = sum > 0.0 ? w / sum : vec3(0.0);
+  lambda = max(lambda, vec3(0.0));
   uint t = uint(tri);
-  psfs = texelFetch(triCorners, ivec2(int(t % 1024u), int(t / 1024u)), 0).xyz;
+  corners = texelFetch(triCorners, ivec2(int(t % 1024u), int(t / 1024u)), 0);
 }
 )";
 
-// The blend of the three PSFs' radiance in tile row `row` (the hit's texel on its side).
+// The blend of the three PSFs' radiance in tile row `row` (the hit's texel on its side). A tile
+// texel holds that texel side's whole radiance leaving along the PSF: its diffuse part (the
+// atlas texel's) plus its directional part, so the blend, whose weights sum to 1, is the
+// pixel's radiance without an atlas fetch. Its alpha is the PSF direction's |g| (the grid point's
+// length before normalising: the factor from flat to spherical barycentrics), signed by the side
+// of the row's surface the PSF direction d lies on (+: d above the horizon, -: -d above, 0: on
+// it), so a corner's weight is lambda x |g| where the corner (d, or -d where reversed) is above
+// the horizon and 0 below, and the weights are renormalised over the corners above it, as
+// blendSlots. wsum 0: no corner above the horizon, and the caller takes the atlas texel alone.
 const char* kTileBlend = R"(
-uniform sampler2D tiles;    // rows of psfCount RGB(A), 4096 texels per texture row
+uniform sampler2D tiles;    // rows of psfCount RGBA, 4096 texels per texture row
 uniform uint psfCount;
-vec3 tileBlend(uint row, uvec3 ps, vec3 w) {
+vec3 tileBlend(uint row, uvec4 corners, vec3 lambda, out float wsum) {
   vec3 sum = vec3(0.0);
+  wsum = 0.0;
   for (int c = 0; c < 3; ++c) {
-    uint idx = row * psfCount + ps[c];
-    sum += w[c] * texelFetch(tiles, ivec2(int(idx % 4096u), int(idx / 4096u)), 0).rgb;
+    uint idx = row * psfCount + corners[c];
+    vec4 r = texelFetch(tiles, ivec2(int(idx % 4096u), int(idx / 4096u)), 0);
+    float w = lambda[c] * max(((corners.w >> uint(c)) & 1u) != 0u ? -r.a : r.a, 0.0);
+    sum += w * r.rgb;
+    wsum += w;
   }
-  return sum;
+  return wsum > 0.0 ? sum / wsum : vec3(0.0);
 }
 )";
 
@@ -354,24 +353,26 @@ in vec2 vBary;
 flat in uint vTri;
 flat in vec3 vNormal;
 flat in uvec2 vRows;
+flat in uvec3 vInfo;  // the triangle's atlas x, y and T (triInfo's first texel, as attributes)
 flat in vec3 vEye;
 layout(location = 0) out vec4 radiance;
 layout(location = 1) out vec4 position;
 layout(location = 2) out uvec4 face;
 void main() {
-  uvec4 info = triFetch(vTri, 0u);
   uint side = gl_FrontFacing ? 0u : 1u;
   uint i, j; bool upper;
-  texelOf(info.z, vBary, i, j, upper);
-  uint local = localTexel(info.z, i, j, upper);
-  vec3 L = atlasRadiance(info, i, j, upper, side);
+  texelOf(vInfo.z, vBary, i, j, upper);
+  uint local = localTexel(vInfo.z, i, j, upper);
   uint row = side == 0u ? vRows.x : vRows.y;
+  vec3 L = vec3(0.0);
+  float wsum = 0.0;
   if (row != 0xFFFFFFFFu) {
-    uvec3 ps;
-    vec3 w;
-    lookupView(normalize(vEye - worldPos), side == 0u ? vNormal : -vNormal, ps, w);
-    L += tileBlend(row + local, ps, w);
+    uvec4 corners;
+    vec3 lambda;
+    lookupView(vEye - worldPos, corners, lambda);
+    L = tileBlend(row + local, corners, lambda, wsum);
   }
+  if (wsum == 0.0) L = atlasRadiance(uvec4(vInfo, 0u), i, j, upper, side);
   radiance = vec4(L, 1.0);
   position = vec4(worldPos, float(side));
   face = uvec4(vTri + 1u, local, side, 0u);
@@ -383,28 +384,23 @@ void main() {
 // their weights into two targets.
 const char* kDirectionFragment = R"(
 uniform sampler2D gPosition;
-uniform usampler2D gFace;
-uniform sampler2D triNormal;
 flat in vec3 vEye;
 layout(location = 0) out uvec4 psfs;
 layout(location = 1) out vec4 weights;
 void main() {
   ivec2 px = ivec2(gl_FragCoord.xy);
   vec3 p = texelFetch(gPosition, px, 0).xyz;
-  uvec4 face = texelFetch(gFace, px, 0);
-  uint tri = face.x - 1u;
-  vec3 n = texelFetch(triNormal, ivec2(int(tri % 2048u), int(tri / 2048u)), 0).xyz;
-  uvec3 ps;
-  vec3 w;
-  lookupView(normalize(vEye - p), face.z == 1u ? -n : n, ps, w);
-  psfs = uvec4(ps, 0u);
-  weights = vec4(w, 0.0);
+  uvec4 corners;
+  vec3 lambda;
+  lookupView(vEye - p, corners, lambda);
+  psfs = corners;
+  weights = vec4(lambda, 0.0);
 }
 )";
 
 // Final pass of the separate passes, on the stencilled pixels: each PSF's radiance for the hit's
-// texel from the radiance tiles, blended with the direction pass's weights; added onto the
-// diffuse part (additive blending).
+// texel from the radiance tiles (which hold the diffuse part too), blended with the direction
+// pass's weights, replacing the G-buffer's diffuse part.
 const char* kFinalFragment = R"(
 uniform usampler2D gFace;
 uniform usampler2D dPsf;
@@ -415,8 +411,11 @@ void main() {
   uvec4 face = texelFetch(gFace, px, 0);
   uvec4 info = triFetch(face.x - 1u, 1u);
   uint row = face.z == 0u ? info.x : info.y;
-  if (row == 0xFFFFFFFFu) { radiance = vec4(0.0); return; }
-  radiance = vec4(tileBlend(row + face.y, texelFetch(dPsf, px, 0).xyz, texelFetch(dWeight, px, 0).xyz), 0.0);
+  if (row == 0xFFFFFFFFu) discard;
+  float wsum;
+  vec3 L = tileBlend(row + face.y, texelFetch(dPsf, px, 0), texelFetch(dWeight, px, 0).xyz, wsum);
+  if (wsum == 0.0) discard;  // no corner above the horizon: the G-buffer's diffuse part stays
+  radiance = vec4(L, 1.0);
 }
 )";
 
@@ -455,7 +454,7 @@ void main() {
 }
 )";
 
-constexpr int kDataWidth = 2048;  // triInfo, triNormal texels per row
+constexpr int kDataWidth = 2048;  // triInfo texels per row
 constexpr int kTileWidth = 4096;  // radiance tile texels per row
 
 }  // namespace
@@ -616,7 +615,6 @@ struct GlVlfRenderer::Impl {
   uint32_t psfCount = 0;
   int frequency = 1;
   std::vector<glm::mat3> baseInverse;
-  GLint faceOfCode[20];  // DirectionSet's base face of each faceCode
   glm::vec3 lo{0}, hi{0};
   std::vector<glm::dvec3> corners3;  // triangle corners, for the near plane
 
@@ -778,7 +776,6 @@ struct GlVlfRenderer::Impl {
       g.bindTex(lp, "triCorners", unit, g.texTriCorners);
       g.UniformMatrix3fv(g.GetUniformLocation(lp, "baseInverse"), 20, GL_FALSE,
                          glm::value_ptr(g.baseInverse[0]));
-      g.Uniform1iv(g.GetUniformLocation(lp, "faceOfCode"), 20, g.faceOfCode);
       g.Uniform1i(g.GetUniformLocation(lp, "frequency"), g.frequency);
       g.UniformMatrix4fv(g.GetUniformLocation(lp, "viewProjection"), 1, GL_FALSE,
                          glm::value_ptr(clip));
@@ -864,20 +861,17 @@ struct GlVlfRenderer::Impl {
       const GLuint dp = g.directionProgram;
       g.UseProgram(dp);
       g.bindTex(dp, "gPosition", 0, g.texPosition);
-      g.bindTex(dp, "gFace", 1, g.texFace);
-      g.bindTex(dp, "triNormal", 2, g.texTriNormal);
       lookupUniforms(dp, 3);
       g.beginCount();
       g.DrawArrays(GL_TRIANGLES, 0, 3);
       g.endCount();
       mark();  // direction
-      // Final pass on the stencilled pixels: the blended tile radiance added onto the diffuse
-      // part in the G-buffer's radiance target (which it does not read).
+      // Final pass on the stencilled pixels: the blended tile radiance (diffuse and directional
+      // parts, kTileBlend) replaces the diffuse part in the G-buffer's radiance target (which it
+      // does not read).
       const GLuint fp = g.finalProgram;
       g.BindFramebuffer(GL_FRAMEBUFFER, g.fbo);
       g.DrawBuffers(1, all);
-      g.Enable(GL_BLEND);
-      g.BlendFunc(GL_ONE, GL_ONE);
       g.UseProgram(fp);
       g.bindTex(fp, "triInfo", 0, g.texTriInfo);
       g.bindTex(fp, "gFace", 2, g.texFace);
@@ -885,7 +879,6 @@ struct GlVlfRenderer::Impl {
       g.bindTex(fp, "dWeight", 4, g.texWeight);
       tileUniforms(fp, 7);
       g.DrawArrays(GL_TRIANGLES, 0, 3);
-      g.Disable(GL_BLEND);
       mark();  // final
     }
     g.Disable(GL_STENCIL_TEST);
@@ -1000,6 +993,7 @@ bool GlVlfRenderer::upload(GlVlfRenderer& r, const VlfData& d, std::string* erro
                 " texels, GL_MAX_TEXTURE_SIZE is " + std::to_string(maxTex));
   std::vector<float> atlas(size_t(atlasW) * size_t(atlasH) * 3, 0.0f);
   const double invPi = 1.0 / 3.14159265358979323846;
+  std::vector<float> diffuseOf(size_t(d.layout.count) * 6, 0.0f);  // the atlas's per texel side
   for (uint32_t t = 0; t < nt; ++t) {
     const uint32_t T = d.layout.res[t];
     for (uint32_t j = 0; j < T; ++j)
@@ -1012,8 +1006,10 @@ bool GlVlfRenderer::upload(GlVlfRenderer& r, const VlfData& d, std::string* erro
             const size_t ax = info[2 * t].x + 2 * i + up, ay = info[2 * t].y + j + side * T;
             float* dst = atlas.data() + (ay * size_t(atlasW) + ax) * 3;
             const float* E = d.irradiance.data() + 6 * size_t(texel) + 3 * side;
-            for (int c = 0; c < 3; ++c)
+            for (int c = 0; c < 3; ++c) {
               dst[c] = float(kd[c] * E[c] * invPi) + (side == 0 ? le[c] : 0.0f);
+              diffuseOf[(2 * size_t(texel) + side) * 3 + size_t(c)] = dst[c];
+            }
           }
         }
   }
@@ -1023,11 +1019,46 @@ bool GlVlfRenderer::upload(GlVlfRenderer& r, const VlfData& d, std::string* erro
   const uint64_t tileTexels = d.tiles.rows() * d.tiles.psfs;
   const int tileH = int(std::max<uint64_t>(1, (tileTexels + kTileWidth - 1) / kTileWidth));
   if (tileH > maxTex) return fail("radiance tiles exceed the largest texture");
-  // RGBA32F, the alpha unused: a third more memory than RGB32F, but llvmpipe fetches the
-  // four-float texel faster, which is most of a tiled pixel's three fetches (docs/vlf.md).
+  // RGBA32F: RGB the radiance leaving the texel side along the PSF, its diffuse part (the atlas
+  // texel's) included, so that a tiled pixel needs no atlas fetch; alpha the weight factor of
+  // kTileBlend: the PSF direction's |g|
+  // (the length of its grid point B k, k summing to f, on a base face containing it: f over the
+  // sum of the face's barycentrics of it), signed by which side of the row's surface the PSF
+  // direction lies on, in double as blendSlots decides it. The fragment shader then needs
+  // neither the normal nor the corners' norms (docs/vlf.md).
+  const DirectionSet dirs(int(std::max(1u, d.info.frequency)));
+  if (d.tiles.rows() && d.tiles.psfs != dirs.psfCount())
+    return fail("radiance tiles: " + std::to_string(d.tiles.psfs) +
+                " PSFs per row, the direction set has " + std::to_string(dirs.psfCount()));
+  std::vector<double> gridLength(dirs.psfCount(), 1.0);
+  for (size_t p = 0; p < dirs.psfCount(); ++p) {
+    double bestMin = -1e30;
+    for (const glm::dmat3& m : dirs.baseInverses()) {
+      const glm::dvec3 wb = m * dirs.psfDirection(p);
+      const double lo = std::min({wb.x, wb.y, wb.z});
+      if (lo > bestMin)
+        bestMin = lo, gridLength[p] = double(dirs.frequency()) / (wb.x + wb.y + wb.z);
+    }
+  }
   std::vector<float> tiles(size_t(kTileWidth) * size_t(tileH) * 4, 0.0f);
   for (size_t i = 0; i < d.tiles.data.size() / 3; ++i)
     std::copy_n(d.tiles.data.begin() + ptrdiff_t(3 * i), 3, tiles.begin() + ptrdiff_t(4 * i));
+  for (uint32_t t = 0; t < nt; ++t)
+    for (uint32_t side = 0; side < 2; ++side) {
+      if (!d.tiles.has(t, side)) continue;
+      const glm::dvec3 n = glm::dvec3(s.triangles[t].normal()) * (side ? -1.0 : 1.0);
+      const size_t rows = size_t(d.layout.res[t]) * d.layout.res[t];
+      for (size_t p = 0; p < dirs.psfCount(); ++p) {
+        const double dn = glm::dot(dirs.psfDirection(p), n);
+        const float a = float(dn > 0.0 ? gridLength[p] : dn < 0.0 ? -gridLength[p] : 0.0);
+        for (size_t k = 0; k < rows; ++k) {
+          float* texel = &tiles[((d.tiles.row[2 * t + side] + k) * d.tiles.psfs + p) * 4];
+          const float* diffuse = &diffuseOf[(2 * (d.layout.offset[t] + k) + side) * 3];
+          for (int c = 0; c < 3; ++c) texel[c] += diffuse[c];
+          texel[3] = a;
+        }
+      }
+    }
   g.texTiles = g.texture(GL_RGBA32F, kTileWidth, tileH, GL_RGBA, GL_FLOAT, tiles.data());
   r.memory_.tiles = tileTexels * 16;
   for (uint32_t t = 0; t < nt; ++t) {
@@ -1041,35 +1072,38 @@ bool GlVlfRenderer::upload(GlVlfRenderer& r, const VlfData& d, std::string* erro
                            GL_UNSIGNED_INT, info.data());
   std::vector<glm::vec3> normals(size_t(kDataWidth) * ((nt + kDataWidth - 1) / kDataWidth));
   for (size_t t = 0; t < nt; ++t) normals[t] = s.triangles[t].normal();
-  g.texTriNormal = g.texture(GL_RGB32F, kDataWidth, int(normals.size() / kDataWidth), GL_RGB,
-                             GL_FLOAT, normals.data());
   // Direction set.
-  const DirectionSet dirs(int(std::max(1u, d.info.frequency)));
   g.frequency = dirs.frequency();
   g.psfCount = uint32_t(dirs.psfCount());
-  // Per spherical triangle its corners' PSFs and reversed bits; the corner directions and the
-  // weights the shaders compute from the base faces (kLookup).
-  const size_t ntri = dirs.triangles().size();
+  // The base faces in the order of the shaders' face code (faceCode: the code of a face's
+  // centre), their inverse matrices and the triangle table following it.
+  int faceOfCode[20];
+  std::fill(std::begin(faceOfCode), std::end(faceOfCode), -1);
+  for (size_t f = 0; f < dirs.baseInverses().size(); ++f) {
+    const glm::dmat3& m = dirs.baseInverses()[f];
+    // Face centre: the direction whose barycentric weights are equal, inverse(M)^-1 (1, 1, 1).
+    const int code = faceCode(glm::inverse(m) * glm::dvec3(1.0));
+    if (code < 0 || code >= 20 || faceOfCode[code] >= 0 || dirs.baseInverses().size() != 20)
+      return fail("direction set: the base faces do not match the icosahedron's face codes");
+    faceOfCode[code] = int(f);
+  }
+  g.baseInverse.clear();
+  for (int code = 0; code < 20; ++code)
+    g.baseInverse.push_back(glm::mat3(dirs.baseInverses()[size_t(faceOfCode[code])]));
+  // Per spherical triangle (f² per base face, the faces in code order) its corners' PSFs and
+  // reversed bits; the weights come from the cell (kLookup) and the tiles' alpha (kTileBlend).
+  const size_t ntri = dirs.triangles().size(), perFace = ntri / 20;
   const size_t rowsDir = (ntri + 1023) / 1024;
   std::vector<glm::uvec4> corners(1024 * rowsDir);
   for (size_t t = 0; t < ntri; ++t) {
-    const auto& tri = dirs.triangles()[t];
+    const auto& tri = dirs.triangles()[size_t(faceOfCode[t / perFace]) * perFace + t % perFace];
     uint32_t rev = 0;
     for (int c = 0; c < 3; ++c) rev |= dirs.isReversed(tri[c]) ? (1u << c) : 0u;
     corners[t] = glm::uvec4(dirs.psfOf(tri[0]), dirs.psfOf(tri[1]), dirs.psfOf(tri[2]), rev);
   }
   g.texTriCorners =
       g.texture(GL_RGBA32UI, 1024, int(rowsDir), GL_RGBA_INTEGER, GL_UNSIGNED_INT, corners.data());
-  r.memory_.directions = corners.size() * 16 + dirs.baseInverses().size() * (36 + 4);
-  std::fill(std::begin(g.faceOfCode), std::end(g.faceOfCode), -1);
-  for (const glm::dmat3& m : dirs.baseInverses()) {
-    // Face centre: the direction whose barycentric weights are equal, inverse(M)^-1 (1, 1, 1).
-    const int code = faceCode(glm::inverse(m) * glm::dvec3(1.0));
-    if (code < 0 || code >= 20 || g.faceOfCode[code] >= 0)
-      return fail("direction set: the base faces do not match the icosahedron's face codes");
-    g.faceOfCode[code] = int(g.baseInverse.size());
-    g.baseInverse.push_back(glm::mat3(m));
-  }
+  r.memory_.directions = corners.size() * 16 + g.baseInverse.size() * 36;
   // Geometry: non-indexed, diffuse triangles first, then those with a radiance tile (which
   // carry their normal and their sides' tile rows for the one-pass render; kTiledVertex).
   struct Vertex {
@@ -1078,6 +1112,7 @@ bool GlVlfRenderer::upload(GlVlfRenderer& r, const VlfData& d, std::string* erro
     uint32_t tri;
     float n[3];
     uint32_t rows[2];
+    uint32_t atlas[3];  // the triangle's atlas x, y and T (kTiledVertex)
   };
   std::vector<Vertex> verts;
   verts.reserve(3 * nt);
@@ -1092,7 +1127,8 @@ bool GlVlfRenderer::upload(GlVlfRenderer& r, const VlfData& d, std::string* erro
                          {bb[k][0], bb[k][1]},
                          t,
                          {normals[t].x, normals[t].y, normals[t].z},
-                         {info[2 * t + 1].x, info[2 * t + 1].y}});
+                         {info[2 * t + 1].x, info[2 * t + 1].y},
+                         {info[2 * t].x, info[2 * t].y, info[2 * t].z}});
     }
   }
   g.diffuseFirst = 0;
@@ -1113,7 +1149,9 @@ bool GlVlfRenderer::upload(GlVlfRenderer& r, const VlfData& d, std::string* erro
                         reinterpret_cast<void*>(offsetof(Vertex, n)));
   g.VertexAttribIPointer(4, 2, GL_UNSIGNED_INT, sizeof(Vertex),
                          reinterpret_cast<void*>(offsetof(Vertex, rows)));
-  for (GLuint a = 0; a < 5; ++a) g.EnableVertexAttribArray(a);
+  g.VertexAttribIPointer(5, 3, GL_UNSIGNED_INT, sizeof(Vertex),
+                         reinterpret_cast<void*>(offsetof(Vertex, atlas)));
+  for (GLuint a = 0; a < 6; ++a) g.EnableVertexAttribArray(a);
   g.GenVertexArrays(1, &g.emptyVao);
   r.memory_.geometry = verts.size() * sizeof(Vertex) + normals.size() * 12 + info.size() * 16;
   for (const Triangle& t : s.triangles)
