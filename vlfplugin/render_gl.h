@@ -4,8 +4,9 @@
 // irradiance atlases built from the baked texels. By default a depth pre-pass, then one geometry
 // pass shading only the nearest fragments: the diffuse triangles as a plain textured render, then
 // the triangles with a radiance tile, whose fragments look up the spherical triangle around the
-// view direction (its three PSFs from one fetch, the barycentric weights from arithmetic on the
-// base face) and blend the three tile radiances of the hit's texel. setSeparatePasses runs the
+// view direction (its three PSFs from one fetch, the barycentric weights from the gnomonic cell
+// of the base face and the tile texels' alpha) and blend the three tile radiances of the hit's
+// texel, which hold its diffuse part too. setSeparatePasses runs the
 // paper's passes instead (docs/vlf.md): a G-buffer pass (diffuse radiance, world position, face id
 // and texel, stencil = has a radiance tile), a direction pass (the three PSFs and their weights)
 // and a final pass that fetches and blends the tiles, on the stencilled pixels only; same image.
