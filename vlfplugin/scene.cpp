@@ -45,6 +45,15 @@ Color3f Texture::texel(long x, long y) const {
   return Color3f(rgb[3 * k], rgb[3 * k + 1], rgb[3 * k + 2]);
 }
 
+Color3f Texture::mipTexel(int level, long x, long y) const {
+  if (level <= 0) return texel(x, y);
+  const long b = 1L << level;
+  glm::dvec3 sum(0.0);
+  for (long j = 0; j < b; ++j)
+    for (long i = 0; i < b; ++i) sum += glm::dvec3(texel(x * b + i, y * b + j));
+  return Color3f(sum / double(b * b));
+}
+
 Color3f Texture::at(const glm::vec2& uv) const {
   const double x = double(uv.x) * width, y = double(uv.y) * height;
   if (filter == Filter::Nearest) return texel(long(std::floor(x)), long(std::floor(y)));
@@ -121,15 +130,29 @@ glm::dvec3 Texture::meanOver(const glm::dvec2 uv[3]) const {
   glm::dvec3 sum(0.0);
   if (double(x1 - x0) * double(y1 - y0) > double(1 << 22)) {
     // A triangle covering millions of texels (a repeated texture): the mean of 128^2 equal-area
-    // sub-triangle centroids instead of the exact integral.
+    // sub-triangle centroids instead of the exact integral; where the sampler asks for mipmaps,
+    // each centroid reads (nearest) the mip level whose texels are about the samples' spacing,
+    // as GL's *_MIPMAP_NEAREST would, so a pattern finer than the samples does not alias.
     const int n = 128;
+    int level = 0;
+    if (mipmaps) {
+      const double spacing = std::sqrt(area / double(n * n));
+      const int top = int(std::floor(std::log2(double(std::max(width, height)))));
+      level = std::clamp(int(std::lround(std::log2(std::max(1.0, spacing)))), 0, top);
+    }
+    const long lw = std::max(1L, long(width) >> level), lh = std::max(1L, long(height) >> level);
     for (int j = 0; j < n; ++j)
       for (int i = 0; i + j < n; ++i)
         for (int up = 0; up < 2; ++up) {
           if (up && i + j >= n - 1) continue;
           const double a = (i + (up ? 2.0 : 1.0) / 3.0) / n, b = (j + (up ? 2.0 : 1.0) / 3.0) / n;
           const glm::dvec2 p = q[0] + a * (q[1] - q[0]) + b * (q[2] - q[0]);
-          sum += glm::dvec3(at(glm::vec2(p / scale)));
+          if (level == 0) {
+            sum += glm::dvec3(at(glm::vec2(p / scale)));
+          } else {
+            const glm::dvec2 t = p / scale * glm::dvec2(double(lw), double(lh));
+            sum += glm::dvec3(mipTexel(level, long(std::floor(t.x)), long(std::floor(t.y))));
+          }
         }
     return sum / double(n * n);
   }

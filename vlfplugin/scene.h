@@ -36,7 +36,13 @@ struct Texture {
   std::vector<float> rgb;  // linear, rows top to bottom, 3 per texel
   Wrap wrapS = Wrap::Repeat, wrapT = Wrap::Repeat;
   Filter filter = Filter::Nearest;
-  Color3f texel(long x, long y) const;    // wrapped indices
+  // The sampler asks for mipmaps (glTF minFilter 9984..9987, or no minFilter: glcave-host's
+  // default 9987): meanOver's sampled fallback for footprints of millions of texels reads the mip
+  // level of its samples' spacing instead of single texels (docs/vlf.md "Texture filtering").
+  bool mipmaps = false;
+  Color3f texel(long x, long y) const;  // wrapped indices
+  // Texel (x, y) of mip level L: the mean of the 2^L x 2^L block of texels it covers (wrapped).
+  Color3f mipTexel(int level, long x, long y) const;
   Color3f at(const glm::vec2& uv) const;  // the filtered function at a point
   // Mean over the triangle with these UV corners (the value at its centroid if it has no UV
   // area).

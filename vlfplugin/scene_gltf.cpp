@@ -237,12 +237,16 @@ class Loader {
                                  im.component, im.bits, name, true, &why);
     if (!tex) throw Bad{what + ": " + why};
     tex->filter = Texture::Filter::Linear;
+    tex->mipmaps = true;  // no sampler or no minFilter: glcave-host's default, LINEAR_MIPMAP_LINEAR
     if (t.sampler >= 0 && t.sampler < int(m_.samplers.size())) {
       const auto& sampler = m_.samplers[size_t(t.sampler)];
       tex->wrapS = wrapOf(sampler.wrapS);
       tex->wrapT = wrapOf(sampler.wrapT);
       if (sampler.magFilter == TINYGLTF_TEXTURE_FILTER_NEAREST)
         tex->filter = Texture::Filter::Nearest;
+      if (sampler.minFilter == TINYGLTF_TEXTURE_FILTER_NEAREST ||
+          sampler.minFilter == TINYGLTF_TEXTURE_FILTER_LINEAR)
+        tex->mipmaps = false;
     }
     textures_[index] = int32_t(s_.textures.size());
     s_.textures.push_back(std::move(*tex));

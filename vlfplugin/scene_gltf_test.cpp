@@ -571,6 +571,21 @@ TEST(VlfGltf, MetallicRoughnessMapsToMirrorAndGlossy) {
   ASSERT_TRUE(textured.hasTexturedAlbedo());
   EXPECT_GE(tm.albedoTexture, 0);
   EXPECT_EQ(textured.textures[size_t(tm.albedoTexture)].filter, Texture::Filter::Nearest);
+  // No minFilter in the sampler: mipmaps, as glcave-host's default LINEAR_MIPMAP_LINEAR.
+  EXPECT_TRUE(textured.textures[size_t(tm.albedoTexture)].mipmaps);
+  for (const auto& [minFilter, mipmaps] : {std::pair{9728, false}, std::pair{9729, false},
+                                           std::pair{9984, true}, std::pair{9987, true}}) {
+    const Scene sampled = load(
+        write("sampled.gltf",
+              R"({"pbrMetallicRoughness":{"baseColorFactor":[0.8,0.8,0.8,1],"metallicFactor":0,)"
+              R"("baseColorTexture":{"index":0}}})",
+              4,
+              R"("samplers":[{"magFilter":9728,"minFilter":)" + std::to_string(minFilter) +
+                  R"(}],"textures":[{"source":0,"sampler":0}],"images":[{"uri":"half.png"}],)"));
+    const Material& sm = sampled.materialOf(sampled.triangles[0]);
+    ASSERT_GE(sm.albedoTexture, 0);
+    EXPECT_EQ(sampled.textures[size_t(sm.albedoTexture)].mipmaps, mipmaps) << minFilter;
+  }
   EXPECT_NEAR(tm.kd.x, 0.8f, 1e-6f);  // the factor; the texture multiplies it per point
   EXPECT_FALSE(tm.specular());
   const glm::dvec2 whole[3] = {{0, 0}, {1, 0}, {0, 1}};

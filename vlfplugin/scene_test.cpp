@@ -136,6 +136,37 @@ TEST(VlfTexture, WrapModesOutsideZeroToOne) {
   EXPECT_NEAR(lm.at({-0.375f, 0.5f}).x, 0.25f, 1e-6f);  // texel -2 -> 1
 }
 
+// A footprint of millions of texels (a 2 x 2 checker of 0.2 and 0.8 repeated 2048 times each
+// way: 16.7 M cells) takes meanOver's sampled fallback. Its 128^2 centroids fall on the
+// checker's period, so texel samples all see one colour (the alias a non-mipmapped minFilter
+// gives); a sampler that asks for mipmaps reads the mip level of the samples' spacing and gets
+// the checker's mean. A small footprint stays the exact integral either way.
+TEST(VlfTexture, MipmappedSamplerKeepsTheSampledFallbackFromAliasing) {
+  for (auto f : {Texture::Filter::Nearest, Texture::Filter::Linear}) {
+    Texture t = grey(2, 2, {0.2f, 0.8f, 0.8f, 0.2f}, f, Texture::Wrap::Repeat);
+    const glm::dvec2 huge[3] = {{0, 0}, {2048, 0}, {0, 2048}};
+    t.mipmaps = false;
+    const double aliased = t.meanOver(huge).x;
+    t.mipmaps = true;
+    const double mipmapped = t.meanOver(huge).x;
+    std::printf("filter %d: single-texel samples %.4f, mipmapped %.6f (checker mean 0.5)\n", int(f),
+                aliased, mipmapped);
+    EXPECT_GT(std::abs(aliased - 0.5), 0.1) << int(f);  // 0.2 (nearest), 0.37 (linear)
+    EXPECT_NEAR(mipmapped, 0.5, 1e-6) << int(f);
+    const glm::dvec2 small[3] = {{0.1, 0.2}, {3.3, 0.4}, {0.7, 2.9}};
+    t.mipmaps = false;
+    const double exact = t.meanOver(small).x;
+    t.mipmaps = true;
+    EXPECT_EQ(t.meanOver(small).x, exact) << int(f);
+  }
+  // A mip texel is the mean of its block: level 1 of the checker is 0.5 everywhere.
+  const Texture c =
+      grey(2, 2, {0.2f, 0.8f, 0.8f, 0.2f}, Texture::Filter::Nearest, Texture::Wrap::Repeat);
+  EXPECT_NEAR(c.mipTexel(1, 0, 0).x, 0.5f, 1e-6f);
+  EXPECT_NEAR(c.mipTexel(1, -3, 7).x, 0.5f, 1e-6f);
+  EXPECT_EQ(c.mipTexel(0, 1, 0).x, 0.8f);
+}
+
 // The footprint mean is the exact integral of the filtered function: against a dense midpoint
 // sum over the same triangle, for both filters and wrap modes, a triangle reaching outside 0..1.
 TEST(VlfTexture, MeanOverATriangleIsTheExactIntegral) {
