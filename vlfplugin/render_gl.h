@@ -4,8 +4,9 @@
 // irradiance atlases built from the baked texels. By default a depth pre-pass, then one geometry
 // pass shading only the nearest fragments: the diffuse triangles as a plain textured render, then
 // the triangles with a radiance tile, whose fragments look up the spherical triangle around the
-// view direction (its three PSFs from one fetch, the barycentric weights from arithmetic on the
-// base face) and blend the three tile radiances of the hit's texel. setSeparatePasses runs the
+// view direction (its three PSFs from one fetch, the barycentric weights from the gnomonic cell
+// of the base face and the tile texels' alpha) and blend the three tile radiances of the hit's
+// texel, which hold its diffuse part too. setSeparatePasses runs the
 // paper's passes instead (docs/vlf.md): a G-buffer pass (diffuse radiance, world position, face id
 // and texel, stencil = has a radiance tile), a direction pass (the three PSFs and their weights)
 // and a final pass that fetches and blends the tiles, on the stencilled pixels only; same image.
@@ -24,6 +25,10 @@ struct GpuTiming {
   double cpuSeconds = 0.0;   // the same frame in process CPU time (llvmpipe's threads included):
                              // the work, whatever else runs on the machine
   uint64_t tiledPixels = 0;  // with setCountTiledPixels: fragments that looked up the tiles
+  // With setPassTimes, the one-pass render's process CPU time per pass: [0] the depth pre-pass,
+  // [1] the diffuse triangles, [2] the triangles with a radiance tile (each ended by a glFinish,
+  // which the frame's own time then includes; 0 for a pass not run).
+  double passCpuSeconds[3] = {0.0, 0.0, 0.0};
 };
 
 struct GpuMemory {
@@ -67,6 +72,9 @@ class GlVlfRenderer {
   // tiled triangles, or the direction pass), into GpuTiming::tiledPixels. Off by default: the
   // query is not free on llvmpipe.
   void setCountTiledPixels(bool on) { countTiled_ = on; }
+  // render() ends each pass of the one-pass render with a glFinish and records its CPU time in
+  // GpuTiming::passCpuSeconds (off by default: the extra finishes cost time of their own).
+  void setPassTimes(bool on) { passTimes_ = on; }
   const std::string& rendererName() const { return renderer_; }
 
  private:
@@ -78,6 +86,7 @@ class GlVlfRenderer {
   std::string renderer_;
   bool separatePasses_ = false;
   bool countTiled_ = false;
+  bool passTimes_ = false;
   bool depthPrepass_ = true;
 };
 
