@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <cstring>
+#include <string_view>
 #include <unordered_map>
 #include <unordered_set>
 
@@ -1283,6 +1284,16 @@ struct Journal::Impl {
   }
   bool use_fast = true;
   size_t held() const { return arena.size() + block_bytes; }
+  // What the capture brackets left in a transform feedback object (transformFeedbacks).
+  struct TfCapture {
+    bool captured = false;     // a capture into it has ended
+    uint32_t program = 0;      //   the program's master name current at that glEnd
+    bool active = false;       // glBeginTransformFeedback without its glEnd yet
+    bool paused = false;       //   and paused
+    uint32_t mode = 0;         //   its primitive mode
+    uint32_t active_prog = 0;  //   the program's master name current at the glBegin
+    bool drawn = false;        //   a draw ran while it was not paused (it may have written)
+  };
   struct Identity {
     uint8_t kind = 0;
     bool alive = true;
@@ -1290,8 +1301,7 @@ struct Journal::Impl {
     bool pending_delete = false;   // programs deleted while current
     uint32_t space = 0, name = 0;  // its name and where (share group or context)
     bool render_target = false;    // textures and renderbuffers attached to a framebuffer
-    bool tf_captured = false;      // transform feedback objects: a capture into it has ended
-    uint32_t tf_program = 0;       //   and the program's master name it captured with
+    TfCapture tf{};                // transform feedback objects: their captures
     uint32_t w = 0, h = 0, ifmt = 0, fmt = 0, type = 0;  // level 0 (or the storage)
     uint32_t depth = 1;  // layers of a 2D array or cube-map array (layer-faces), a 3D's depth
     uint32_t def_target = 0;
@@ -1343,6 +1353,8 @@ struct Journal::Impl {
     uint32_t list_base = 0;     // glListBase
     bool in_begin = false;
     std::unordered_map<uint32_t, uint32_t> defaults;  // default objects per kind/target
+    TfCapture tf0;                 // the default transform feedback object's captures
+    bool capture_running = false;  // the bound transform feedback object's capture runs
   };
 
   std::vector<uint8_t> arena;
@@ -1383,6 +1395,9 @@ struct Journal::Impl {
   void storeSplit(Entry& s, std::span<const uint8_t> whole, std::vector<uint8_t>* batch,
                   uint32_t* batch_block);
   void callList(uint32_t l, Entry& e);
+  // Per entry: the entry a query generation must come before in the snapshot (SIZE_MAX:
+  // where it is), for the query names display lists compiled before it (snapshot).
+  std::vector<size_t> queryGensBeforeLists() const;
   void runLists(const std::vector<uint32_t>& lists, bool add_base, Entry& e);
   void callTop(const std::vector<uint32_t>& lists, bool add_base, Entry& e);
   // Live contexts. A destroyed one is erased (cur_ctx, which may point at it, is reset), so a
@@ -1471,6 +1486,40 @@ struct Journal::Impl {
   uint32_t slotValue(const Res& r) {
     auto it = slots.find(r);
     return it == slots.end() ? 0 : it->second;
+  }
+  // glBegin/Pause/Resume/EndTransformFeedback on the bound transform feedback object (the
+  // context's default one when none is bound): whether a capture is active or paused, its
+  // primitive mode and program, and whether one has ended (transformFeedbacks).
+  void captureBracket(uint16_t id, std::span<const uint8_t> body, Ctx& c) {
+    const uint32_t tf = slotValue(state(cur, gGenericSlot, gl::k_glBindTransformFeedback));
+    TfCapture* t = tf && tf < ids.size() ? &ids[tf].tf : tf ? nullptr : &c.tf0;
+    if (!t) return;
+    const uint32_t prog = slotValue(state(cur, gProgram, 0));
+    const uint32_t prog_name = prog && prog < ids.size() ? ids[prog].name : 0;
+    if (id == gl::k_glBeginTransformFeedback) {
+      if (t->active) return;  // GL_INVALID_OPERATION: the capture goes on as it was
+      uint32_t mode = 0;
+      if (body.size() >= 4) std::memcpy(&mode, body.data(), 4);
+      t->active = true;
+      t->paused = t->drawn = false;
+      t->mode = mode;
+      t->active_prog = prog_name;
+    } else if (id == gl::k_glPauseTransformFeedback) {
+      if (t->active) t->paused = true;
+    } else if (id == gl::k_glResumeTransformFeedback) {
+      if (t->active) t->paused = false;
+    } else if (t->active) {  // glEndTransformFeedback
+      t->active = t->paused = false;
+      t->captured = true;
+      t->program = prog_name;
+    }
+    c.capture_running = t->active && !t->paused;
+  }
+  // A draw (or a call of lists, which may draw) while the bound object's capture runs.
+  void drawWhileCapturing() {
+    const uint32_t tf = slotValue(state(cur, gGenericSlot, gl::k_glBindTransformFeedback));
+    TfCapture* t = tf && tf < ids.size() ? &ids[tf].tf : tf ? nullptr : &curCtx().tf0;
+    if (t && t->active && !t->paused) t->drawn = true;
   }
   uint32_t currentVao() {
     uint32_t v = slotValue(state(cur, gVao, 0));
@@ -2046,14 +2095,12 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
   const Rule& rule = rules().r[id];
   if (rule.op == Op::kSkip) {
     Ctx& c0 = curCtx();
-    if (id == gl::k_glEndTransformFeedback && !c0.list) {  // what it captured: transformFeedbacks
-      const uint32_t tf = slotValue(state(cur, gGenericSlot, gl::k_glBindTransformFeedback));
-      if (tf && tf < ids.size()) {
-        ids[tf].tf_captured = true;
-        const uint32_t prog = slotValue(state(cur, gProgram, 0));
-        ids[tf].tf_program = prog && prog < ids.size() ? ids[prog].name : 0;
-      }
-    }
+    if (!c0.list && (id == gl::k_glBeginTransformFeedback || id == gl::k_glEndTransformFeedback ||
+                     id == gl::k_glPauseTransformFeedback || id == gl::k_glResumeTransformFeedback))
+      captureBracket(id, body, c0);  // what the bound object captured: transformFeedbacks
+    else if (c0.capture_running && !c0.list && gl::kWire[id].raster &&
+             std::strncmp(gl::kCommands[id].name, "glClear", 7) != 0)
+      drawWhileCapturing();
     if (c0.list) writeObj(e, c0.list, sub(kSubListBody, 0), false);  // compiled into the list
     return true;
   }
@@ -2101,6 +2148,7 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
       return true;
     case Op::kBegin:
       c.in_begin = true;
+      if (c.capture_running) drawWhileCapturing();
       return true;
     case Op::kUnclassified: {
       if (call_depth > 0) {  // in a called list: its effect is unknown
@@ -2372,6 +2420,7 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
       // compiled last, the state of the moment), so the call is kept while it has the last
       // word on some state, with the body it runs and what that reads.
       const std::vector<uint32_t> one{v(0)};
+      if (c.capture_running) drawWhileCapturing();
       if (call_depth > 0)
         runLists(one, false, e);
       else
@@ -2380,6 +2429,7 @@ bool Journal::Impl::analyse(uint16_t id, std::span<const uint8_t> body, Entry& e
     }
     case Op::kCallLists: {
       // glCallLists(n, type, lists): list k is glListBase + lists[k], read as `type` says.
+      if (c.capture_running) drawWhileCapturing();
       const int32_t n = static_cast<int32_t>(v(0));
       const uint32_t type = v(1);
       const size_t per = type >= 0x1400 && type <= 0x1409 ? gl::callListsBytes(1, type) : 0;
@@ -3268,14 +3318,102 @@ std::vector<uint8_t> Journal::snapshot() {
       auto b = m.bytesOf(e);
       out.insert(out.end(), b.begin(), b.end());
     }
-  for (const Impl::Entry& e : m.entries) {
-    if (isSize(e)) continue;
+  // A display list stores the query names its compiled brackets give (GL resolves them when
+  // the list runs), but a slave maps a name when it compiles the list: a query deleted and
+  // generated again under the same name after the list was compiled must be generated before
+  // the list in the snapshot, or the joiner's list names no query of the program's
+  // (queryGensBeforeLists).
+  const std::vector<size_t> before = m.queryGensBeforeLists();
+  std::vector<std::vector<size_t>> moved_to(m.entries.size());
+  std::vector<bool> moved(m.entries.size(), false);
+  for (size_t i = 0; i < before.size(); ++i)
+    if (before[i] != SIZE_MAX) {
+      moved_to[before[i]].push_back(i);
+      moved[i] = true;
+    }
+  auto emit = [&](const Impl::Entry& e) {
     if (e.ctx && e.ctx != current) makeCurrent(e.ctx);
     auto b = m.bytesOf(e);
     out.insert(out.end(), b.begin(), b.end());
+  };
+  for (size_t i = 0; i < m.entries.size(); ++i) {
+    const Impl::Entry& e = m.entries[i];
+    for (size_t g : moved_to[i]) emit(m.entries[g]);
+    if (isSize(e) || moved[i]) continue;
+    emit(e);
   }
   if (m.cur != current) makeCurrent(m.cur);
   return out;
+}
+
+std::vector<size_t> Journal::Impl::queryGensBeforeLists() const {
+  std::vector<size_t> to(entries.size(), SIZE_MAX);
+  auto idOf = [&](std::span<const uint8_t> b) -> uint16_t {
+    return b.size() >= nd::kRecordHeaderSize ? static_cast<uint16_t>(b[0] | b[1] << 8) : 0;
+  };
+  auto u32At = [](std::span<const uint8_t> b, size_t at) -> uint32_t {
+    uint32_t v = 0;
+    if (b.size() >= nd::kRecordHeaderSize + at + 4)
+      std::memcpy(&v, b.data() + nd::kRecordHeaderSize + at, 4);
+    return v;
+  };
+  // The names of a glGen/Create/DeleteQueries record (fields: i n, then the names as p).
+  auto namesOf = [&](std::span<const uint8_t> b, std::vector<uint32_t>& out) {
+    out.clear();
+    const uint32_t n = u32At(b, 0), bytes = u32At(b, 4);
+    if (gl::kWire[idOf(b)].params != std::string_view("ip") &&
+        gl::kWire[idOf(b)].params != std::string_view("iip"))
+      return;
+    const size_t at = idOf(b) == gl::k_glCreateQueries ? 4 : 0;  // glCreateQueries(target, n, ids)
+    const uint32_t n2 = at ? u32At(b, 4) : n, bytes2 = at ? u32At(b, 8) : bytes;
+    if (bytes2 != 4ull * n2 || b.size() < nd::kRecordHeaderSize + at + 8 + bytes2) return;
+    for (uint32_t k = 0; k < n2; ++k) out.push_back(u32At(b, at + 8 + 4 * k));
+  };
+  // (context, name) of the query names compiled into lists, with the first glNewList
+  // position naming each; then a later generation of that name moves before it, unless the
+  // name is deleted in between (that generation is another object's, and moving it would
+  // give the deletion the new object).
+  std::unordered_map<uint64_t, size_t> first_list;  // ctx << 32 | name -> glNewList entry
+  std::unordered_map<uint32_t, size_t> open;        // ctx -> its glNewList entry
+  std::vector<uint32_t> ns;
+  for (size_t i = 0; i < entries.size(); ++i) {
+    const Entry& e = entries[i];
+    auto b = bytesOf(e);
+    const uint16_t id = idOf(b);
+    if (id == 0 || id > gl::kCommandCount) continue;
+    const uint64_t ctx = uint64_t{e.ctx} << 32;
+    if (id == gl::k_glNewList) {
+      open[e.ctx] = i;
+      continue;
+    }
+    if (id == gl::k_glEndList) {
+      open.erase(e.ctx);
+      continue;
+    }
+    auto o = open.find(e.ctx);
+    if (o != open.end()) {
+      uint32_t name = 0;
+      if (id == gl::k_glBeginQuery)
+        name = u32At(b, 4);
+      else if (id == gl::k_glBeginQueryIndexed)
+        name = u32At(b, 8);
+      else if (id == gl::k_glQueryCounter || id == gl::k_glBeginConditionalRender)
+        name = u32At(b, 0);
+      if (name) first_list.emplace(ctx | name, o->second);
+      continue;
+    }
+    if (id == gl::k_glDeleteQueries) {
+      namesOf(b, ns);
+      for (uint32_t n : ns) first_list.erase(ctx | n);
+    } else if (id == gl::k_glGenQueries || id == gl::k_glCreateQueries) {
+      namesOf(b, ns);
+      size_t at = SIZE_MAX;
+      for (uint32_t n : ns)
+        if (auto l = first_list.find(ctx | n); l != first_list.end()) at = std::min(at, l->second);
+      if (at != SIZE_MAX) to[i] = at;
+    }
+  }
+  return to;
 }
 
 std::string summarize(std::span<const uint8_t> records) {
@@ -3306,23 +3444,136 @@ std::string summarize(std::span<const uint8_t> records) {
   return out;
 }
 
+std::vector<uint32_t> Journal::feedbackStrides(uint32_t buffer_mode,
+                                               std::span<const FeedbackVarying> varyings) {
+  auto bytes = [](uint32_t type) -> uint32_t {
+    switch (type) {
+      case 0x1406:
+      case 0x1404:
+      case 0x1405:
+        return 4;  // FLOAT, INT, UNSIGNED_INT
+      case 0x8B50:
+      case 0x8B53:
+      case 0x8DC6:
+        return 8;  // VEC2, IVEC2, UVEC2
+      case 0x8B51:
+      case 0x8B54:
+      case 0x8DC7:
+        return 12;  // VEC3
+      case 0x8B52:
+      case 0x8B55:
+      case 0x8DC8:
+        return 16;  // VEC4
+      case 0x8B5A:
+        return 16;  // MAT2
+      case 0x8B65:
+      case 0x8B67:
+        return 24;  // MAT2x3, MAT3x2
+      case 0x8B66:
+      case 0x8B69:
+        return 32;  // MAT2x4, MAT4x2
+      case 0x8B5B:
+        return 36;  // MAT3
+      case 0x8B68:
+      case 0x8B6A:
+        return 48;  // MAT3x4, MAT4x3
+      case 0x8B5C:
+        return 64;  // MAT4
+      case 0x140A:
+        return 8;  // DOUBLE
+      case 0x8FFC:
+        return 16;  // DVEC2
+      case 0x8FFD:
+        return 24;  // DVEC3
+      case 0x8FFE:
+      case 0x8F46:
+        return 32;  // DVEC4, DMAT2
+      case 0x8F49:
+      case 0x8F4B:
+        return 48;  // DMAT2x3, DMAT3x2
+      case 0x8F4A:
+      case 0x8F4D:
+        return 64;  // DMAT2x4, DMAT4x2
+      case 0x8F47:
+        return 72;  // DMAT3
+      case 0x8F4C:
+      case 0x8F4E:
+        return 96;  // DMAT3x4, DMAT4x3
+      case 0x8F48:
+        return 128;  // DMAT4
+      default:
+        return 0;
+    }
+  };
+  constexpr uint32_t kInterleaved = 0x8C8C, kSeparate = 0x8C8D;
+  std::vector<uint32_t> out;
+  if (buffer_mode != kInterleaved && buffer_mode != kSeparate) return out;
+  size_t buffer = 0;
+  for (const FeedbackVarying& v : varyings) {
+    const std::string_view name = v.name;
+    uint32_t b = 0;
+    if (buffer_mode == kInterleaved && name == "gl_NextBuffer") {
+      ++buffer;
+      continue;
+    }
+    if (buffer_mode == kInterleaved && name.size() == 18 && name.starts_with("gl_SkipComponents") &&
+        name[17] >= '1' && name[17] <= '4') {
+      b = 4u * static_cast<uint32_t>(name[17] - '0');
+    } else {
+      const uint32_t each = bytes(v.type);
+      if (each == 0 || v.size <= 0 || v.size > 1024) return {};
+      b = each * static_cast<uint32_t>(v.size);
+    }
+    if (out.size() <= buffer) out.resize(buffer + 1, 0);
+    out[buffer] += b;
+    if (buffer_mode == kSeparate) ++buffer;
+  }
+  return out;
+}
+
 std::vector<Journal::TransformFeedback> Journal::transformFeedbacks() const {
   const Impl& m = *impl_;
   std::vector<TransformFeedback> out;
+  auto fill = [&](const Impl::TfCapture& c, TransformFeedback& t) {
+    t.program = c.program;
+    t.captured = c.captured;
+    t.active = c.active;
+    t.paused = c.paused;
+    t.primitive_mode = c.mode;
+    t.active_program = c.active_prog;
+    t.drawn = c.drawn;
+  };
+  auto setBuffer = [&](TransformFeedback& t, uint32_t index, uint32_t b) {
+    if (index >= 64) return;
+    if (t.buffers.size() <= index) t.buffers.resize(index + 1, 0);
+    t.buffers[index] = b && b < m.ids.size() && m.ids[b].alive ? m.ids[b].name : 0;
+  };
+  // The default object (name 0): its bindings are the context's indexed ones.
+  if (auto c = m.ctxs.find(m.cur);
+      c != m.ctxs.end() && (c->second.tf0.captured || c->second.tf0.active)) {
+    TransformFeedback t;
+    fill(c->second.tf0, t);
+    const Res base = state(m.cur, gBufBase, 0);
+    for (const auto& [slot, b] : m.slots) {
+      if (slot.a != base.a || (slot.b >> 48) != gBufBase ||
+          ((slot.b >> 16) & 0xFFFFFFFFull) != kTransformFeedbackBuffer)
+        continue;
+      setBuffer(t, static_cast<uint32_t>(slot.b & 0xFFFF), b);
+    }
+    out.push_back(std::move(t));
+  }
   const uint8_t kind = Impl::kindIndex("transformfeedback");
   for (size_t i = 1; i < m.ids.size(); ++i) {
     const Impl::Identity& d = m.ids[i];
-    if (!d.alive || d.kind != kind || !d.tf_captured || d.is_default || !d.name || d.space != m.cur)
+    if (!d.alive || d.kind != kind || !(d.tf.captured || d.tf.active) || d.is_default || !d.name ||
+        d.space != m.cur)
       continue;
     TransformFeedback t;
     t.name = d.name;
-    t.program = d.tf_program;
+    fill(d.tf, t);
     for (const auto& [slot, b] : m.slots) {
       if (typeOf(slot) != kObj || ownerOf(slot) != i || (slot.b >> 48) != kSubTfBuffer) continue;
-      const uint32_t index = static_cast<uint32_t>(slot.b & 0xFFFF);
-      if (index >= 64) continue;
-      if (t.buffers.size() <= index) t.buffers.resize(index + 1, 0);
-      t.buffers[index] = b && b < m.ids.size() && m.ids[b].alive ? m.ids[b].name : 0;
+      setBuffer(t, static_cast<uint32_t>(slot.b & 0xFFFF), b);
     }
     out.push_back(std::move(t));
   }

@@ -109,16 +109,37 @@ class Journal {
   };
   std::vector<RenderTarget> renderTargets() const;
   // Transform feedback objects of the current context that a capture has ended in
-  // (glEndTransformFeedback while bound): what they captured, and how many vertices
-  // glDrawTransformFeedback draws from them, come from draws, so whoever has the master's GL
-  // can count the vertices and read the buffers back (the shim does: docs/gl-stream.md
-  // "Transform feedback"). `buffers[i]`: the master's buffer bound at index i (0: none);
-  // `program`: the master's program current at the last glEndTransformFeedback.
+  // (glEndTransformFeedback while bound) or that a capture is active in (glBegin without its
+  // glEnd yet, paused or not), the default object (name 0) included: what they captured, and
+  // how many vertices glDrawTransformFeedback draws from them, come from draws, so whoever
+  // has the master's GL can count the vertices and read the buffers back (the shim does:
+  // docs/gl-stream.md "Transform feedback"). `buffers[i]`: the master's buffer bound at index
+  // i (0: none); `program`: the master's program current at the last glEndTransformFeedback;
+  // an active capture's primitive mode and program (current at its glBegin), and whether a
+  // draw (glDraw*, glBegin, a call of lists) ran while it was not paused: else it has
+  // written nothing yet.
   struct TransformFeedback {
     uint32_t name = 0, program = 0;
     std::vector<uint32_t> buffers;
+    bool captured = false;  // a capture has ended in it
+    bool active = false, paused = false;
+    uint32_t primitive_mode = 0, active_program = 0;
+    bool drawn = false;
   };
   std::vector<TransformFeedback> transformFeedbacks() const;
+  // A varying a program captures (glGetTransformFeedbackVarying): its name, type and size.
+  struct FeedbackVarying {
+    std::string name;
+    uint32_t type = 0;
+    int size = 0;
+  };
+  // The bytes per vertex a program writes into each transform feedback buffer index, from
+  // its buffer mode (GL_INTERLEAVED_ATTRIBS or GL_SEPARATE_ATTRIBS) and varyings, in order:
+  // interleaved ones into buffer 0 until a gl_NextBuffer moves on to the next,
+  // gl_SkipComponents1-4 leaving 4-16 bytes, separate ones one buffer each; doubles 8 bytes a
+  // component. Empty for a type it does not know or a mode that is neither.
+  static std::vector<uint32_t> feedbackStrides(uint32_t buffer_mode,
+                                               std::span<const FeedbackVarying> varyings);
   // The format and type pixels of internal format `ifmt` are read back and uploaded in
   // (RGBA8, SRGB8_ALPHA8, RGB8, R8, RG8, RGBA16, RGB10_A2, R11F_G11F_B10F, R16F, RG16F,
   // RGBA16F, R32F, RG32F, RGBA32F, DEPTH_COMPONENT16/24/32F, DEPTH24_STENCIL8,

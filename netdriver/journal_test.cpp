@@ -2647,3 +2647,251 @@ TEST(Journal, TransformFeedbackBufferBindingsAreTheObjects) {
   ASSERT_TRUE(j.add(d.take(), &err)) << err;
   EXPECT_TRUE(j.transformFeedbacks().empty());
 }
+
+// The capture brackets leave in each object (the default one, name 0, included) whether a
+// capture has ended in it, with which program, and whether one is active or paused now,
+// with its primitive mode and program: what the shim needs to rebuild it for a late joiner.
+TEST(Journal, TransformFeedbackCapturesActiveOrPausedAtTheCut) {
+  constexpr uint32_t kTf = 0x8E22, kTfBuffer = 0x8C8E, kPoints = 0, kLines = 1, kTriangles = 4;
+  Stream s;
+  start(s);
+  s.cmd("glGenTransformFeedbacks").i(1).names({3});
+  s.cmd("glGenBuffers").i(3).names({5, 6, 7});
+  s.cmd("glCreateProgram").r(9);
+  s.cmd("glCreateProgram").r(10);
+  s.cmd("glBindTransformFeedback").i(kTf).i(3);
+  s.cmd("glBindBufferBase").i(kTfBuffer).i(0).i(5);
+  s.cmd("glBindBufferBase").i(kTfBuffer).i(1).i(6);  // a separate-attributes capture's second
+  s.cmd("glUseProgram").i(9);
+  s.cmd("glBeginTransformFeedback").i(kTriangles);
+  s.cmd("glEndTransformFeedback");
+  s.cmd("glBindTransformFeedback").i(kTf).i(0);
+  s.cmd("glBindBufferBase").i(kTfBuffer).i(2).i(7);  // the default object's index 2
+  journal::Journal j;
+  std::string err;
+  ASSERT_TRUE(j.add(s.take(), &err)) << err;
+  j.endFrame(1);
+  auto tfs = j.transformFeedbacks();
+  ASSERT_EQ(tfs.size(), 1u);  // nothing captured into the default object yet
+  EXPECT_EQ(tfs[0].name, 3u);
+  EXPECT_TRUE(tfs[0].captured);
+  EXPECT_FALSE(tfs[0].active);
+  EXPECT_EQ(tfs[0].program, 9u);
+  EXPECT_EQ(tfs[0].buffers, (std::vector<uint32_t>{5, 6}));
+  // Object 3 begun again with program 10 and paused (a second glBegin while active is GL's
+  // error and changes nothing); the default object's capture runs at the cut.
+  Stream f;
+  f.cmd("glBindTransformFeedback").i(kTf).i(3);
+  f.cmd("glUseProgram").i(10);
+  f.cmd("glBeginTransformFeedback").i(kPoints);
+  f.cmd("glBeginTransformFeedback").i(kLines);
+  f.cmd("glDrawArrays").i(kPoints).i(0).i(3);  // captured into object 3
+  f.cmd("glPauseTransformFeedback");
+  f.cmd("glBindTransformFeedback").i(kTf).i(0);
+  f.cmd("glBeginTransformFeedback").i(kLines);
+  f.cmd("glClear").i(0x4000);  // not a draw: the default object's capture wrote nothing
+  ASSERT_TRUE(j.add(f.take(), &err)) << err;
+  j.endFrame(2);
+  tfs = j.transformFeedbacks();
+  ASSERT_EQ(tfs.size(), 2u);
+  EXPECT_EQ(tfs[0].name, 0u);  // the default object first
+  EXPECT_FALSE(tfs[0].captured);
+  EXPECT_TRUE(tfs[0].active);
+  EXPECT_FALSE(tfs[0].paused);
+  EXPECT_EQ(tfs[0].primitive_mode, kLines);
+  EXPECT_EQ(tfs[0].active_program, 10u);
+  EXPECT_EQ(tfs[0].buffers, (std::vector<uint32_t>{0, 0, 7}));
+  EXPECT_FALSE(tfs[0].drawn);
+  EXPECT_EQ(tfs[1].name, 3u);
+  EXPECT_TRUE(tfs[1].drawn);
+  EXPECT_TRUE(tfs[1].captured);
+  EXPECT_EQ(tfs[1].program, 9u);  // the last ended capture's
+  EXPECT_TRUE(tfs[1].active);
+  EXPECT_TRUE(tfs[1].paused);
+  EXPECT_EQ(tfs[1].primitive_mode, kPoints);
+  EXPECT_EQ(tfs[1].active_program, 10u);
+  // The brackets are still not kept in the snapshot (the shim appends what they leave).
+  auto l = listing(j.snapshot());
+  for (const char* gone : {"glBeginTransformFeedback", "glPauseTransformFeedback",
+                           "glResumeTransformFeedback", "glEndTransformFeedback"})
+    EXPECT_EQ(count(l, gone), 0u) << gone;
+  // A draw while object 3 is paused and the default object's capture runs: the default
+  // object's; a draw under no running capture: none.
+  Stream d;
+  d.cmd("glBegin").i(kPoints);
+  d.cmd("glEnd");
+  ASSERT_TRUE(j.add(d.take(), &err)) << err;
+  tfs = j.transformFeedbacks();
+  EXPECT_TRUE(tfs[0].drawn);
+  EXPECT_TRUE(tfs[1].drawn);
+  // Ended: the default object's with program 10; object 3 resumed and ended, then begun
+  // again with program 9 and ended.
+  Stream e;
+  e.cmd("glEndTransformFeedback");
+  e.cmd("glBindTransformFeedback").i(kTf).i(3);
+  e.cmd("glResumeTransformFeedback");
+  e.cmd("glEndTransformFeedback");
+  e.cmd("glEndTransformFeedback");  // not active: GL's error, changes nothing
+  e.cmd("glUseProgram").i(9);
+  e.cmd("glBeginTransformFeedback").i(kTriangles);  // object 3 again: nothing drawn yet
+  e.cmd("glPauseTransformFeedback");
+  e.cmd("glDrawArrays").i(kPoints).i(0).i(3);  // while paused: not captured
+  e.cmd("glResumeTransformFeedback");
+  ASSERT_TRUE(j.add(e.take(), &err)) << err;
+  tfs = j.transformFeedbacks();
+  ASSERT_EQ(tfs.size(), 2u);
+  EXPECT_TRUE(tfs[1].active);
+  EXPECT_FALSE(tfs[1].drawn);
+  EXPECT_EQ(tfs[1].active_program, 9u);
+  Stream e2;
+  e2.cmd("glEndTransformFeedback");
+  e2.cmd("glUseProgram").i(10);
+  ASSERT_TRUE(j.add(e2.take(), &err)) << err;
+  tfs = j.transformFeedbacks();
+  ASSERT_EQ(tfs.size(), 2u);
+  for (const auto& t : tfs) {
+    EXPECT_TRUE(t.captured) << t.name;
+    EXPECT_FALSE(t.active) << t.name;
+    EXPECT_FALSE(t.paused) << t.name;
+    EXPECT_EQ(t.program, t.name == 0 ? 10u : 9u) << t.name;  // current at each glEnd
+  }
+}
+
+// The bytes per vertex a program's capture writes into each buffer index, from its
+// varyings: interleaved, separate, gl_SkipComponents1-4, gl_NextBuffer, doubles, matrices.
+TEST(Journal, FeedbackStridesOfSeparateSkippedNextBufferAndDoubleVaryings) {
+  using V = journal::Journal::FeedbackVarying;
+  constexpr uint32_t kInterleaved = 0x8C8C, kSeparate = 0x8C8D, kNone = 0;
+  constexpr uint32_t kFloat = 0x1406, kVec3 = 0x8B51, kVec4 = 0x8B52, kIvec2 = 0x8B53;
+  constexpr uint32_t kDouble = 0x140A, kDvec2 = 0x8FFC, kDvec3 = 0x8FFD, kDmat4 = 0x8F48;
+  constexpr uint32_t kMat3x4 = 0x8B68;
+  auto strides = [](uint32_t mode, std::vector<V> v) {
+    return journal::Journal::feedbackStrides(mode, v);
+  };
+  using S = std::vector<uint32_t>;
+  EXPECT_EQ(strides(kInterleaved, {{"pos", kVec4, 1}, {"col", kVec4, 1}}), (S{32}));
+  EXPECT_EQ(strides(kSeparate, {{"pos", kVec4, 1}, {"n", kVec3, 1}, {"w", kFloat, 3}}),
+            (S{16, 12, 12}));
+  EXPECT_EQ(strides(kInterleaved, {{"pos", kVec4, 1},
+                                   {"gl_SkipComponents2", kNone, 2},
+                                   {"gl_NextBuffer", kNone, 0},
+                                   {"dc", kDvec2, 1},
+                                   {"gl_SkipComponents1", kNone, 1},
+                                   {"gl_SkipComponents3", kNone, 3},
+                                   {"gl_NextBuffer", kNone, 0},
+                                   {"gl_NextBuffer", kNone, 0},
+                                   {"id", kIvec2, 1}}),
+            (S{24, 32, 0, 8}));
+  EXPECT_EQ(strides(kInterleaved, {{"gl_NextBuffer", kNone, 0}, {"p", kVec4, 1}}), (S{0, 16}));
+  EXPECT_EQ(strides(kInterleaved, {{"gl_SkipComponents4", kNone, 4}}), (S{16}));
+  EXPECT_EQ(strides(kSeparate, {{"d", kDouble, 3}, {"m", kDmat4, 1}, {"v", kDvec3, 2}}),
+            (S{24, 128, 48}));
+  EXPECT_EQ(strides(kInterleaved, {{"m", kMat3x4, 1}, {"d", kDouble, 1}}), (S{56}));
+  // Not known: a type, a skip past 4, special names in separate mode, another mode.
+  EXPECT_TRUE(strides(kInterleaved, {{"pos", kVec4, 1}, {"b", 0x8B56 /* BOOL */, 1}}).empty());
+  EXPECT_TRUE(strides(kInterleaved, {{"gl_SkipComponents5", kNone, 5}}).empty());
+  EXPECT_TRUE(strides(kSeparate, {{"p", kVec4, 1}, {"gl_SkipComponents1", kNone, 1}}).empty());
+  EXPECT_TRUE(strides(kSeparate, {{"p", kVec4, 1}, {"gl_NextBuffer", kNone, 0}}).empty());
+  EXPECT_TRUE(strides(0x1234, {{"p", kVec4, 1}}).empty());
+  EXPECT_TRUE(strides(kInterleaved, {{"p", kVec4, 0}}).empty());
+  EXPECT_TRUE(strides(kInterleaved, {}).empty());
+}
+
+// A display list keeps the query names its brackets give, and GL resolves them when the list
+// runs; a slave maps them when it compiles the list. A query deleted after the list was
+// compiled and generated again under the same name must be generated before the list in the
+// snapshot, or the joiner's list runs a query that is none of the program's. Checked with a
+// model of a joining slave: names mapped at each glGen (a lowest-free allocator, as Mesa's),
+// list bodies mapped when compiled.
+TEST(Journal, AQueryNameReusedAfterAListNamedItIsGeneratedBeforeTheList) {
+  constexpr uint32_t kSamples = 0x8914, kWait = 0x8E13, kCompile = 0x1300;
+  auto gen = [](Stream& s, uint32_t n) { s.cmd("glGenQueries").i(1).names({n}); };
+  auto del = [](Stream& s, uint32_t n) { s.cmd("glDeleteQueries").i(1).names({n}); };
+  Stream s;
+  start(s);
+  for (uint32_t n = 1; n <= 4; ++n) gen(s, n);
+  del(s, 1);
+  del(s, 2);
+  s.cmd("glGenQueries").i(3).names({5, 6, 9});  // 6 named by the list, never deleted
+  s.cmd("glNewList").i(7).i(kCompile);
+  s.cmd("glBeginQuery").i(kSamples).i(3);
+  s.cmd("glEndQuery").i(kSamples);
+  s.cmd("glBeginQueryIndexed").i(kSamples).i(0).i(6);
+  s.cmd("glEndQueryIndexed").i(kSamples).i(0);
+  s.cmd("glBeginConditionalRender").i(4).i(kWait);
+  s.cmd("glEndConditionalRender");
+  s.cmd("glEndList");
+  journal::Journal j;
+  std::string err;
+  ASSERT_TRUE(j.add(s.take(), &err)) << err;
+  j.endFrame(1);
+  // Frame 2: 3 and 4 deleted, the program generates 1..4 again (its GL reuses the lowest
+  // free names) and deletes 1 and 2: 3 and 4 are new queries, which the list now names.
+  Stream f;
+  del(f, 3);
+  del(f, 4);
+  for (uint32_t n = 1; n <= 4; ++n) gen(f, n);
+  del(f, 1);
+  del(f, 2);
+  ASSERT_TRUE(j.add(f.take(), &err)) << err;
+  j.endFrame(2);
+  for (bool compacted : {false, true}) {
+    if (compacted) j.compact();
+    const std::vector<uint8_t> snap = j.snapshot();
+    // The joining slave: its GL hands out the lowest free name.
+    std::map<uint32_t, uint32_t> map;  // master -> slave
+    std::vector<bool> used(16, false);
+    std::vector<uint32_t> compiled;  // the slave names the list's brackets name
+    bool in_list = false;
+    size_t pos = 0;
+    while (pos + 8 <= snap.size()) {
+      ByteReader h(std::span<const uint8_t>(snap.data() + pos, 8));
+      const uint16_t id = h.u16();
+      h.u16();
+      const uint32_t len = h.u32();
+      ByteReader b(std::span<const uint8_t>(snap.data() + pos + 8, len));
+      pos += 8 + len;
+      if (id == 0 || id > gl::kCommandCount) continue;
+      const std::string name = gl::kCommands[id].name;
+      auto mapped = [&](uint32_t m) { return map.count(m) ? map[m] : m; };
+      if (name == "glGenQueries" || name == "glDeleteQueries") {
+        const uint32_t n = b.u32();
+        b.u32();
+        for (uint32_t k = 0; k < n; ++k) {
+          const uint32_t m = b.u32();
+          if (name == "glGenQueries") {
+            uint32_t v = 1;
+            while (used[v]) ++v;
+            used[v] = true;
+            map[m] = v;
+          } else if (map.count(m)) {
+            used[map[m]] = false;
+            map.erase(m);
+          }
+        }
+      } else if (name == "glNewList") {
+        in_list = true;
+      } else if (name == "glEndList") {
+        in_list = false;
+      } else if (in_list && name == "glBeginQuery") {
+        b.u32();
+        compiled.push_back(mapped(b.u32()));
+      } else if (in_list && name == "glBeginQueryIndexed") {
+        b.u32();
+        b.u32();
+        compiled.push_back(mapped(b.u32()));
+      } else if (in_list && name == "glBeginConditionalRender") {
+        compiled.push_back(mapped(b.u32()));
+      }
+    }
+    ASSERT_EQ(compiled.size(), 3u) << compacted;
+    ASSERT_TRUE(map.count(3) && map.count(4) && map.count(6)) << compacted;
+    EXPECT_EQ(compiled[0], map[3]) << compacted;  // the program's query 3 now
+    EXPECT_EQ(compiled[1], map[6]) << compacted;
+    EXPECT_EQ(compiled[2], map[4]) << compacted;
+    EXPECT_EQ(map.size(), 5u) << compacted;  // 3, 4, 5, 6 and 9
+    auto l = listing(snap);
+    EXPECT_EQ(count(l, "glGenQueries"), 3u) << compacted;  // 5, 6 and 9's, the new 3's and 4's
+    EXPECT_EQ(count(l, "glDeleteQueries"), 0u) << compacted;
+  }
+}
