@@ -922,22 +922,61 @@ class Recorder {
     // frame must not need the compression context of the frames before it.
     writer_->restartChain();
   }
-  // Transform feedback objects a capture has ended in (journal.h transformFeedbacks), desktop
-  // GL 4.0 and later: the master counts the vertices glDrawTransformFeedback draws from each
-  // (a GL_PRIMITIVES_GENERATED query over glDrawTransformFeedback(GL_POINTS) with a program of
-  // its own, rasterizer discard on), then appends a capture of as many points into the object
-  // by a program of the slave's own writing as many bytes per vertex as the program that
-  // captured (interleaved varyings only; names 0xFFFFFF01-04, deleted after), and the
-  // contents of the object's buffers read back over what that capture wrote. The state
-  // either side changes is set back. Returns how many objects.
-  size_t appendTransformFeedbacks(journal::Journal& journal, std::vector<uint8_t>& out) {
-    auto tfs = journal.transformFeedbacks();
-    if (tfs.empty()) return 0;
-    using GetString = const char* (*)(unsigned);
-    auto str = reinterpret_cast<GetString>(realProc(gl::k_glGetString));
-    const char* version = str ? str(0x1F02) : nullptr;
-    if (!version || std::strncmp(version, "OpenGL ES", 9) == 0 || std::atof(version) < 4.0)
-      return 0;
+  // The bytes per vertex `program` writes into each transform feedback buffer index: GL 4.4's
+  // GL_TRANSFORM_FEEDBACK_BUFFER resources (their binding and stride: explicit xfb layouts
+  // too), else its varyings (journal::Journal::feedbackStrides). Empty when not known.
+  static std::vector<uint32_t> feedbackStridesOf(unsigned program) {
+    std::vector<uint32_t> s;
+    auto isProgram = reinterpret_cast<unsigned char (*)(unsigned)>(realProc(gl::k_glIsProgram));
+    auto progiv =
+        reinterpret_cast<void (*)(unsigned, unsigned, int*)>(realProc(gl::k_glGetProgramiv));
+    if (!program || !isProgram || !progiv || !isProgram(program)) return s;
+    int linked = 0;
+    progiv(program, 0x8B82 /* LINK_STATUS */, &linked);
+    if (!linked) return s;
+    auto ifaceiv = reinterpret_cast<void (*)(unsigned, unsigned, unsigned, int*)>(
+        realProc(gl::k_glGetProgramInterfaceiv));
+    auto resiv = reinterpret_cast<void (*)(unsigned, unsigned, unsigned, int, const unsigned*, int,
+                                           int*, int*)>(realProc(gl::k_glGetProgramResourceiv));
+    if (ifaceiv && resiv &&
+        realGetInteger(0x821B /* MAJOR */) * 10 + realGetInteger(0x821C) >= 44) {
+      int count = 0;
+      ifaceiv(program, 0x8C8E /* TRANSFORM_FEEDBACK_BUFFER */, 0x92F5 /* ACTIVE_RESOURCES */,
+              &count);
+      for (int i = 0; i < count && i < 64; ++i) {
+        const unsigned props[2] = {0x9302 /* BUFFER_BINDING */,
+                                   0x934C /* TRANSFORM_FEEDBACK_BUFFER_STRIDE */};
+        int vals[2] = {-1, 0};
+        resiv(program, 0x8C8E, static_cast<unsigned>(i), 2, props, 2, nullptr, vals);
+        if (vals[0] < 0 || vals[0] >= 64 || vals[1] < 0) return {};
+        if (s.size() <= static_cast<size_t>(vals[0])) s.resize(static_cast<size_t>(vals[0]) + 1, 0);
+        s[static_cast<size_t>(vals[0])] = static_cast<uint32_t>(vals[1]);
+      }
+      if (count > 0) return s;
+    }
+    auto varying =
+        reinterpret_cast<void (*)(unsigned, unsigned, int, int*, int*, unsigned*, char*)>(
+            realProc(gl::k_glGetTransformFeedbackVarying));
+    if (!varying) return s;
+    int mode = 0, count = 0;
+    progiv(program, 0x8C7F /* TRANSFORM_FEEDBACK_BUFFER_MODE */, &mode);
+    progiv(program, 0x8C83 /* TRANSFORM_FEEDBACK_VARYINGS */, &count);
+    std::vector<journal::Journal::FeedbackVarying> vs;
+    for (int i = 0; i < count && i < 256; ++i) {
+      int len = 0, size = 0;
+      unsigned type = 0;
+      char name[256] = {};
+      varying(program, static_cast<unsigned>(i), sizeof name, &len, &size, &type, name);
+      vs.push_back({std::string(name, static_cast<size_t>(std::clamp(len, 0, 255))), type, size});
+    }
+    return journal::Journal::feedbackStrides(static_cast<uint32_t>(mode), vs);
+  }
+
+  // The master's count of the vertices glDrawTransformFeedback draws from each object an ended
+  // capture left (not one active now), and the capturing program's bytes per vertex per
+  // buffer (appendTransformFeedbacks). The master's capture must not be running.
+  void countFeedbacks(const std::vector<journal::Journal::TransformFeedback>& tfs,
+                      std::vector<uint32_t>& counts, std::vector<std::vector<uint32_t>>& strides) {
     auto fn = [](uint16_t id) { return realProc(id); };
     auto createShader = reinterpret_cast<unsigned (*)(unsigned)>(fn(gl::k_glCreateShader));
     auto shaderSource = reinterpret_cast<void (*)(unsigned, int, const char* const*, const int*)>(
@@ -962,80 +1001,17 @@ class Recorder {
     auto resultQ =
         reinterpret_cast<void (*)(unsigned, unsigned, unsigned*)>(fn(gl::k_glGetQueryObjectuiv));
     auto drawTf = reinterpret_cast<void (*)(unsigned, unsigned)>(fn(gl::k_glDrawTransformFeedback));
-    auto bufParam =
-        reinterpret_cast<void (*)(unsigned, unsigned, int*)>(fn(gl::k_glGetNamedBufferParameteriv));
-    auto bufData = reinterpret_cast<void (*)(unsigned, intptr_t, intptr_t, void*)>(
-        fn(gl::k_glGetNamedBufferSubData));
     if (!createShader || !shaderSource || !compile || !createProgram || !attach || !link || !use ||
         !genVao || !bindVao || !delVao || !delProgram || !delShader || !enable || !disable ||
-        !isEnabled || !genQ || !delQ || !beginQ || !endQ || !resultQ || !drawTf || !bufParam ||
-        !bufData)
-      return 0;
-    if (realGetInteger(0x8E24 /* TRANSFORM_FEEDBACK_ACTIVE */) != 0) return 0;
+        !isEnabled || !genQ || !delQ || !beginQ || !endQ || !resultQ || !drawTf)
+      return;
     const char* vs =
         "#version 330\nlayout(location = 0) in float a;\nout float o;\n"
         "void main() { o = a; gl_Position = vec4(0.0); }\n";
-    // Each capture's vertex size: its program's interleaved varyings (gallium draws
-    // glDrawTransformFeedback's count as the bytes written over the draw's vertex stride, so
-    // the slave's capture writes as many bytes per vertex as the program's did).
-    auto progiv = reinterpret_cast<void (*)(unsigned, unsigned, int*)>(fn(gl::k_glGetProgramiv));
-    auto varying =
-        reinterpret_cast<void (*)(unsigned, unsigned, int, int*, int*, unsigned*, char*)>(
-            fn(gl::k_glGetTransformFeedbackVarying));
-    auto isProgram = reinterpret_cast<unsigned char (*)(unsigned)>(fn(gl::k_glIsProgram));
-    if (!progiv || !varying || !isProgram) return 0;
-    auto typeBytes = [](unsigned type) -> int {
-      switch (type) {
-        case 0x1406:
-        case 0x1404:
-        case 0x1405:
-          return 4;  // FLOAT, INT, UNSIGNED_INT
-        case 0x8B50:
-        case 0x8B53:
-        case 0x8DC6:
-          return 8;  // VEC2, IVEC2, UVEC2
-        case 0x8B51:
-        case 0x8B54:
-        case 0x8DC7:
-          return 12;  // VEC3
-        case 0x8B52:
-        case 0x8B55:
-        case 0x8DC8:
-          return 16;  // VEC4
-        case 0x8B5A:
-          return 16;
-        case 0x8B5B:
-          return 36;
-        case 0x8B5C:
-          return 64;  // MAT2..4
-        default:
-          return 0;
-      }
-    };
-    std::vector<int> strides;
-    for (const auto& t : tfs) {
-      int mode = 0, count = 0, stride = 0;
-      if (t.program && isProgram(t.program)) {
-        progiv(t.program, 0x8C7F /* TRANSFORM_FEEDBACK_BUFFER_MODE */, &mode);
-        progiv(t.program, 0x8C83 /* TRANSFORM_FEEDBACK_VARYINGS */, &count);
-      }
-      for (int i = 0; mode == 0x8C8C /* INTERLEAVED */ && i < count && i < 64; ++i) {
-        int len = 0, size = 0;
-        unsigned type = 0;
-        char name[64];
-        varying(t.program, static_cast<unsigned>(i), sizeof name, &len, &size, &type, name);
-        const int b = typeBytes(type);
-        if (b == 0 || size <= 0) {
-          stride = 0;
-          break;
-        }
-        stride += b * size;
-      }
-      strides.push_back(stride % 4 == 0 && stride <= 256 ? stride : 0);
-    }
+    for (size_t i = 0; i < tfs.size(); ++i)
+      if (tfs[i].captured && !tfs[i].active) strides[i] = feedbackStridesOf(tfs[i].program);
     const int prog_was = realGetInteger(0x8B8D);  // CURRENT_PROGRAM
     const int vao_was = realGetInteger(0x85B5);   // VERTEX_ARRAY_BINDING
-    const int tf_was = realGetInteger(0x8E25);    // TRANSFORM_FEEDBACK_BINDING
     const bool discard_was = isEnabled(0x8C89) != 0;
     // The master's count: its own program and vertex array (a draw needs both in a core
     // profile), nothing rasterised.
@@ -1051,14 +1027,14 @@ class Recorder {
     use(pg);
     bindVao(vao);
     enable(0x8C89);
-    std::vector<uint32_t> counts;
-    for (const auto& t : tfs) {
+    for (size_t i = 0; i < tfs.size(); ++i) {
+      if (!tfs[i].captured || tfs[i].active) continue;
       beginQ(0x8C87 /* PRIMITIVES_GENERATED */, q);
-      drawTf(0 /* POINTS */, t.name);
+      drawTf(0 /* POINTS */, tfs[i].name);
       endQ(0x8C87);
       unsigned n = 0;
       resultQ(q, 0x8866 /* QUERY_RESULT */, &n);
-      counts.push_back(n);
+      counts[i] = n;
     }
     if (!discard_was) disable(0x8C89);
     bindVao(static_cast<unsigned>(vao_was));
@@ -1067,7 +1043,26 @@ class Recorder {
     delVao(1, &vao);
     delProgram(pg);
     delShader(sh);
-    // The slave's capture.
+  }
+
+  // The joiner's captures (appendTransformFeedbacks): into each object with a count, as many
+  // points by a program of its own writing strides[i][k] bytes per vertex into buffer index k
+  // (arrays of vec4 and float, gl_NextBuffer between indices). An object whose program's
+  // strides are unknown, or that lacks a buffer at an index its program writes, is left out
+  // (with a line on stderr). Returns how many objects.
+  size_t appendFeedbackCaptures(const std::vector<journal::Journal::TransformFeedback>& tfs,
+                                const std::vector<uint32_t>& counts,
+                                const std::vector<std::vector<uint32_t>>& strides,
+                                std::vector<uint8_t>& out) {
+    uint32_t most = 0;
+    for (uint32_t c : counts) most = std::max(most, c);
+    if (most == 0) return 0;
+    auto isEnabled = reinterpret_cast<unsigned char (*)(unsigned)>(realProc(gl::k_glIsEnabled));
+    const bool discard_was = isEnabled && isEnabled(0x8C89) != 0;
+    const int prog_was = realGetInteger(0x8B8D);   // CURRENT_PROGRAM
+    const int vao_was = realGetInteger(0x85B5);    // VERTEX_ARRAY_BINDING
+    const int tf_was = realGetInteger(0x8E25);     // TRANSFORM_FEEDBACK_BINDING
+    const int array_was = realGetInteger(0x8894);  // ARRAY_BUFFER_BINDING
     auto rec = [&out](uint16_t id, std::initializer_list<uint32_t> fields,
                       std::span<const uint8_t> data = {},
                       bool with_data = false) { appendRecord(out, id, fields, data, with_data); };
@@ -1081,9 +1076,6 @@ class Recorder {
     };
     rec(gl::k_glGenVertexArrays, {1}, u32(kVao), true);
     rec(gl::k_glBindVertexArray, {kVao});
-    uint32_t most = 0;
-    for (uint32_t c : counts) most = std::max(most, c);
-    const int array_was = realGetInteger(0x8894);  // ARRAY_BUFFER_BINDING
     rec(gl::k_glGenBuffers, {1}, u32(kBuf), true);
     rec(gl::k_glBindBuffer, {0x8892, kBuf});
     {  // glBufferData(ARRAY_BUFFER, 4 * most, null, STATIC_DRAW): fields i q p i
@@ -1117,14 +1109,46 @@ class Recorder {
     rec(gl::k_glBindBuffer, {0x8892, static_cast<uint32_t>(array_was)});
     rec(gl::k_glEnable, {0x8C89});
     size_t n = 0;
-    std::vector<uint8_t> px;
     for (size_t i = 0; i < tfs.size(); ++i) {
-      if (tfs[i].buffers.empty() || tfs[i].buffers[0] == 0 || counts[i] == 0) continue;
-      if (strides[i] == 0) continue;
-      const std::string vsrc = "#version 330\nlayout(location = 0) in float a;\nout float o[" +
-                               std::to_string(strides[i] / 4) +
-                               "];\nvoid main() { for (int i = 0; i < o.length(); ++i) o[i] = a;\n"
-                               "  gl_Position = vec4(0.0); }\n";
+      if (counts[i] == 0) continue;
+      std::vector<uint32_t> s = strides[i];
+      while (!s.empty() && s.back() == 0) s.pop_back();
+      const char* why = s.empty() ? "its program's bytes per vertex are not known" : nullptr;
+      uint32_t total = 0;
+      for (size_t k = 0; k < s.size() && !why; ++k) {
+        if (s[k] % 4) why = "a buffer's bytes per vertex are not whole floats";
+        if (s[k] && (k >= tfs[i].buffers.size() || tfs[i].buffers[k] == 0))
+          why = "it has no buffer at an index its program writes";
+        total += s[k];
+      }
+      if (!why && total > 4 * 128) why = "its program writes more than 128 components";
+      if (why) {
+        std::fprintf(stderr,
+                     "glcave: journal: transform feedback object %u is not rebuilt for the "
+                     "joining wall: %s\n",
+                     tfs[i].name, why);
+        continue;
+      }
+      std::string decl, body;
+      std::vector<std::string> varyings;
+      for (size_t k = 0; k < s.size(); ++k) {
+        if (k) varyings.push_back("gl_NextBuffer");
+        const uint32_t comps = s[k] / 4, v4 = comps / 4, f1 = comps % 4;
+        const std::string ks = std::to_string(k);
+        if (v4) {
+          decl += "out vec4 v" + ks + "[" + std::to_string(v4) + "];\n";
+          body +=
+              "  for (int i = 0; i < " + std::to_string(v4) + "; ++i) v" + ks + "[i] = vec4(a);\n";
+          varyings.push_back("v" + ks);
+        }
+        if (f1) {
+          decl += "out float f" + ks + "[" + std::to_string(f1) + "];\n";
+          body += "  for (int i = 0; i < " + std::to_string(f1) + "; ++i) f" + ks + "[i] = a;\n";
+          varyings.push_back("f" + ks);
+        }
+      }
+      const std::string vsrc = "#version 330\nlayout(location = 0) in float a;\n" + decl +
+                               "void main() {\n" + body + "  gl_Position = vec4(0.0);\n}\n";
       rec(gl::k_glCreateShader, {0x8B31, kSh});
       rec(gl::k_glShaderSource, {kSh, 1},
           std::span<const uint8_t>(reinterpret_cast<const uint8_t*>(vsrc.data()), vsrc.size()),
@@ -1132,16 +1156,18 @@ class Recorder {
       rec(gl::k_glCompileShader, {kSh});
       rec(gl::k_glCreateProgram, {kPg});
       rec(gl::k_glAttachShader, {kPg, kSh});
-      {  // glTransformFeedbackVaryings(kPg, 1, {"o"}, GL_INTERLEAVED_ATTRIBS): fields i i s i
+      {  // glTransformFeedbackVaryings(kPg, count, names, GL_INTERLEAVED_ATTRIBS): fields i i s i
         ByteWriter w(out);
         const size_t start = out.size();
         w.u16(gl::k_glTransformFeedbackVaryings);
         w.u16(0);
         w.u32(0);
         w.u32(kPg);
-        w.u32(1);
-        w.u32(1);
-        w.u8('o');
+        w.u32(static_cast<uint32_t>(varyings.size()));
+        for (const std::string& v : varyings) {
+          w.u32(static_cast<uint32_t>(v.size()));
+          w.bytes(std::span<const uint8_t>(reinterpret_cast<const uint8_t*>(v.data()), v.size()));
+        }
         w.u32(0x8C8C);
         w.patchU32(start + 4, static_cast<uint32_t>(out.size() - start - 8));
       }
@@ -1162,21 +1188,102 @@ class Recorder {
     rec(gl::k_glBindVertexArray, {static_cast<uint32_t>(vao_was)});
     rec(gl::k_glDeleteVertexArrays, {1}, u32(kVao), true);
     rec(gl::k_glDeleteBuffers, {1}, u32(kBuf), true);
-    // What the captures left in the buffers, over what the slave's capture wrote.
+    return n;
+  }
+
+  // Transform feedback objects a capture has ended or is active in (journal.h
+  // transformFeedbacks; docs/gl-stream.md "Transform feedback"), desktop GL 3.0 and later and
+  // GLES 3: the contents of their buffers are read back (glGetNamedBufferSubData; on GLES,
+  // which has no glGetBufferSubData, glMapBufferRange through GL_COPY_READ_BUFFER) and
+  // appended as uploads. On desktop GL 4.0 and later (glDrawTransformFeedback) the master also
+  // counts the vertices glDrawTransformFeedback draws from each object an ended capture left
+  // (a GL_PRIMITIVES_GENERATED query over glDrawTransformFeedback(GL_POINTS) with a program of
+  // its own, rasterizer discard on), and the joiner first captures as many points into the
+  // object by a program of its own writing as many bytes per vertex into each buffer index as
+  // the program that captured did (names 0xFFFFFF01-04, deleted after). A capture active at the
+  // cut is begun again on the joiner, with the program and primitive mode of its
+  // glBeginTransformFeedback (and paused, if it is), after the uploads: GL cannot read or set
+  // where an active capture writes, so the joiner's starts at its buffers' bound offsets,
+  // which is exact when nothing was drawn into it before the cut (else a line on stderr says
+  // so). The state either side changes is set back. Returns how many objects were rebuilt.
+  size_t appendTransformFeedbacks(journal::Journal& journal, std::vector<uint8_t>& out) {
+    auto tfs = journal.transformFeedbacks();
+    if (tfs.empty()) return 0;
+    using GetString = const char* (*)(unsigned);
+    auto str = reinterpret_cast<GetString>(realProc(gl::k_glGetString));
+    const char* version = str ? str(0x1F02) : nullptr;
+    if (!version) return 0;
+    const bool es = std::strncmp(version, "OpenGL ES ", 10) == 0;
+    const double ver = es ? std::atof(version + 10) : std::atof(version);
+    if (ver < 3.0) return 0;  // no transform feedback objects or no capture at all
+    const bool counts_needed = !es && ver >= 4.0;  // glDrawTransformFeedback
+    auto fn = [](uint16_t id) { return realProc(id); };
+    auto use = reinterpret_cast<void (*)(unsigned)>(fn(gl::k_glUseProgram));
+    auto pauseTf = reinterpret_cast<void (*)()>(fn(gl::k_glPauseTransformFeedback));
+    auto resumeTf = reinterpret_cast<void (*)()>(fn(gl::k_glResumeTransformFeedback));
+    if (!use || !pauseTf || !resumeTf) return 0;
+    const int prog_was = realGetInteger(0x8B8D);  // CURRENT_PROGRAM
+    const int tf_was = realGetInteger(0x8E25);    // TRANSFORM_FEEDBACK_BINDING
+    // The master's bound capture, if active and running, is paused while its buffers are read
+    // and the other objects counted (a program change is refused while it runs), and resumed.
+    const bool running =
+        realGetInteger(0x8E24 /* ACTIVE */) && !realGetInteger(0x8E23 /* PAUSED */);
+    if (running) pauseTf();
+    std::vector<uint32_t> counts(tfs.size(), 0);
+    std::vector<std::vector<uint32_t>> strides(tfs.size());
+    const bool ended =
+        std::any_of(tfs.begin(), tfs.end(), [](const auto& t) { return t.captured && !t.active; });
+    if (counts_needed && ended) countFeedbacks(tfs, counts, strides);
+    auto rec = [&out](uint16_t id, std::initializer_list<uint32_t> fields,
+                      std::span<const uint8_t> data = {},
+                      bool with_data = false) { appendRecord(out, id, fields, data, with_data); };
+    size_t n = counts_needed ? appendFeedbackCaptures(tfs, counts, strides, out) : 0;
+    // What the captures left in the buffers (each buffer once), over what the slave's
+    // capture wrote.
+    std::vector<uint32_t> done;
+    std::vector<uint8_t> px;
+    auto bufParam = reinterpret_cast<void (*)(unsigned, unsigned, int*)>(
+        fn(es ? gl::k_glGetBufferParameteriv : gl::k_glGetNamedBufferParameteriv));
+    auto bufData = reinterpret_cast<void (*)(unsigned, intptr_t, intptr_t, void*)>(
+        fn(gl::k_glGetNamedBufferSubData));
+    auto bindBuffer = reinterpret_cast<void (*)(unsigned, unsigned)>(fn(gl::k_glBindBuffer));
+    auto mapRange = reinterpret_cast<void* (*)(unsigned, intptr_t, intptr_t, unsigned)>(
+        fn(gl::k_glMapBufferRange));
+    auto unmap = reinterpret_cast<unsigned char (*)(unsigned)>(fn(gl::k_glUnmapBuffer));
+    const bool can_read = bufParam && (es ? bindBuffer && mapRange && unmap : bufData != nullptr);
+    const int copy_read_was = es ? realGetInteger(0x8F36) : 0;   // COPY_READ_BUFFER_BINDING
+    const int copy_write_was = es ? realGetInteger(0x8F37) : 0;  // COPY_WRITE_BUFFER_BINDING
     for (const auto& t : tfs) {
       for (uint32_t b : t.buffers) {
-        if (!b) continue;
-        int size = 0;
-        bufParam(b, 0x8764 /* BUFFER_SIZE */, &size);
-        if (size <= 0) continue;
+        if (!b || !can_read || std::find(done.begin(), done.end(), b) != done.end()) continue;
+        done.push_back(b);
+        int size = 0, mapped = 0;
+        if (es) {
+          bindBuffer(0x8F36, b);
+          bufParam(0x8F36, 0x8764 /* BUFFER_SIZE */, &size);
+          bufParam(0x8F36, 0x88BC /* BUFFER_MAPPED */, &mapped);
+        } else {
+          bufParam(b, 0x8764, &size);
+        }
+        if (size <= 0 || mapped) continue;
         px.resize(static_cast<size_t>(size));
-        bufData(b, 0, size, px.data());
-        ByteWriter w(out);  // glNamedBufferSubData: fields i q q p
+        if (es) {
+          void* p = mapRange(0x8F36, 0, size, 0x0001 /* MAP_READ_BIT */);
+          if (!p) continue;
+          std::memcpy(px.data(), p, px.size());
+          unmap(0x8F36);
+        } else {
+          bufData(b, 0, size, px.data());
+        }
+        if (es) rec(gl::k_glBindBuffer, {0x8F37 /* COPY_WRITE_BUFFER */, b});
+        // glBufferSubData(COPY_WRITE_BUFFER, ...) on GLES, glNamedBufferSubData(b, ...) on
+        // desktop GL: fields i q q p.
+        ByteWriter w(out);
         const size_t start = out.size();
-        w.u16(gl::k_glNamedBufferSubData);
+        w.u16(es ? gl::k_glBufferSubData : gl::k_glNamedBufferSubData);
         w.u16(0);
         w.u32(0);
-        w.u32(b);
+        w.u32(es ? 0x8F37 : b);
         w.u64(0);
         w.u64(static_cast<uint64_t>(size));
         w.u32(static_cast<uint32_t>(size));
@@ -1184,7 +1291,45 @@ class Recorder {
         w.patchU32(start + 4, static_cast<uint32_t>(out.size() - start - 8));
       }
     }
-    return n;
+    if (es) {
+      bindBuffer(0x8F36, static_cast<unsigned>(copy_read_was));
+      if (!done.empty()) rec(gl::k_glBindBuffer, {0x8F37, static_cast<uint32_t>(copy_write_was)});
+    }
+    // Active captures, begun again on the joiner: the paused ones first (a running one must
+    // be the last, as no binding or program may change while it runs).
+    size_t active = 0, written = 0;
+    const journal::Journal::TransformFeedback* run = nullptr;
+    for (const auto& t : tfs) {
+      if (!t.active) continue;
+      ++active;
+      written += t.drawn;
+      if (!t.paused) {
+        run = &t;
+        continue;
+      }
+      rec(gl::k_glBindTransformFeedback, {0x8E22, t.name});
+      rec(gl::k_glUseProgram, {t.active_program});
+      rec(gl::k_glBeginTransformFeedback, {t.primitive_mode});
+      rec(gl::k_glPauseTransformFeedback, {});
+    }
+    rec(gl::k_glBindTransformFeedback, {0x8E22, static_cast<uint32_t>(tf_was)});
+    rec(gl::k_glUseProgram, {static_cast<uint32_t>(prog_was)});
+    if (run) rec(gl::k_glBeginTransformFeedback, {run->primitive_mode});
+    if (running) {
+      use(static_cast<unsigned>(prog_was));
+      resumeTf();
+    }
+    if (written) {
+      std::fprintf(stderr,
+                   "glcave: journal: %zu transform feedback capture%s drawn into before the "
+                   "cut and still active: the joining wall begins %s again at the buffers' "
+                   "bound offsets (GL cannot set where an active capture writes), so what %s "
+                   "captured before the cut is overwritten there and not counted by "
+                   "glDrawTransformFeedback\n",
+                   written, written == 1 ? " was" : "s were", written == 1 ? "it" : "them",
+                   written == 1 ? "it" : "they");
+    }
+    return n + active;
   }
 
   // Render-target textures (journal.h) read back from the master's GL and appended as
