@@ -333,6 +333,13 @@ if(COND_RENDER_GL_FOUND)
     set_tests_properties(e2e.query_dlist_${_join} PROPERTIES
                          LABELS "e2e" TIMEOUT 200 SKIP_RETURN_CODE 77)
   endforeach()
+  # ... the lists' queries deleted and their names generated again before the join.
+  add_test(NAME e2e.query_dlist_reuse_late
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/query_cases.sh $<TARGET_FILE:glcave_netdriver>
+                   $<TARGET_FILE:glcave-slave> $<TARGET_FILE:glcave> $<TARGET_FILE:query_cases>
+                   dlist-reuse late)
+  set_tests_properties(e2e.query_dlist_reuse_late PROPERTIES
+                       LABELS "e2e" TIMEOUT 200 SKIP_RETURN_CODE 77)
   foreach(_mode stereo stereo-prev)
     add_test(NAME e2e.query_${_mode}
              COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/query_stereo.sh $<TARGET_FILE:glcave>
@@ -354,4 +361,37 @@ if(COND_RENDER_GL_FOUND)
                    tf-once late)
   set_tests_properties(e2e.query_tf_once_late PROPERTIES
                        LABELS "e2e" TIMEOUT 200 SKIP_RETURN_CODE 77)
+  # ... captured before the join with separate attributes, with skipped components, a next
+  # buffer and doubles, and captures paused or running over every frame end (the joiner
+  # begins them again at the cut).
+  foreach(_case separate:late skip:stream skip:late paused:late running:late)
+    string(REPLACE ":" ";" _parts ${_case})
+    list(GET _parts 0 _tf)
+    list(GET _parts 1 _join)
+    add_test(NAME e2e.query_tf_${_tf}_${_join}
+             COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/query_cases.sh $<TARGET_FILE:glcave_netdriver>
+                     $<TARGET_FILE:glcave-slave> $<TARGET_FILE:glcave> $<TARGET_FILE:query_cases>
+                     tf-${_tf} ${_join})
+    set_tests_properties(e2e.query_tf_${_tf}_${_join} PROPERTIES
+                         LABELS "e2e" TIMEOUT 200 SKIP_RETURN_CODE 77)
+  endforeach()
+endif()
+# Transform feedback captures in a GLES 3.0 program (no glGetBufferSubData, no
+# glDrawTransformFeedback): captured once before the join through the default object, and
+# paused over every frame end in an object of separate attributes.
+pkg_check_modules(TF_GLES IMPORTED_TARGET egl glesv2 x11)
+if(TF_GLES_FOUND)
+  add_executable(tf_gles tf_gles.cpp)
+  target_link_libraries(tf_gles PRIVATE PkgConfig::TF_GLES)
+  foreach(_case once:late paused:stream paused:late)
+    string(REPLACE ":" ";" _parts ${_case})
+    list(GET _parts 0 _tf)
+    list(GET _parts 1 _join)
+    add_test(NAME e2e.tf_gles_${_tf}_${_join}
+             COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/query_cases.sh $<TARGET_FILE:glcave_netdriver>
+                     $<TARGET_FILE:glcave-slave> $<TARGET_FILE:glcave> $<TARGET_FILE:tf_gles>
+                     ${_tf} ${_join})
+    set_tests_properties(e2e.tf_gles_${_tf}_${_join} PROPERTIES
+                         LABELS "e2e" TIMEOUT 200 SKIP_RETURN_CODE 77)
+  endforeach()
 endif()
