@@ -167,7 +167,10 @@ int main(int argc, char** argv) {
     glUniform2f(shift, 0.02f * static_cast<float>(f % 10), 0.0f);
     glDrawArrays(GL_TRIANGLES, 0, 6);
     if (paused) {  // the next frame's capture, begun and paused now
-      begin(0.3f + 0.11f * static_cast<float>(f + 1));
+      // (The turn repeats every 24 frames, so a late wall sees the phases a wall streamed
+      // from the start sees: at frame 179's, 0.3 + 0.11 * 179, the master's llvmpipe and a
+      // wall's drew one pixel 1 apart, whichever frame the wall joined at, 156 or 167.)
+      begin(0.3f + 0.11f * static_cast<float>((f + 1) % 24));
       pause();
     }
     checkError(f);
