@@ -1192,7 +1192,7 @@ class Recorder {
   }
 
   // Transform feedback objects a capture has ended or is active in (journal.h
-  // transformFeedbacks; docs/gl-stream.md "Transform feedback"), desktop GL 3.0 and later and
+  // transformFeedbacks; docs/gl-stream.md "Transform feedback"), desktop GL 4.0 and later and
   // GLES 3: the contents of their buffers are read back (glGetNamedBufferSubData; on GLES,
   // which has no glGetBufferSubData, glMapBufferRange through GL_COPY_READ_BUFFER) and
   // appended as uploads. On desktop GL 4.0 and later (glDrawTransformFeedback) the master also
@@ -1215,8 +1215,10 @@ class Recorder {
     if (!version) return 0;
     const bool es = std::strncmp(version, "OpenGL ES ", 10) == 0;
     const double ver = es ? std::atof(version + 10) : std::atof(version);
-    if (ver < 3.0) return 0;  // no transform feedback objects or no capture at all
-    const bool counts_needed = !es && ver >= 4.0;  // glDrawTransformFeedback
+    // Transform feedback objects and their bindings' queries: GLES 3.0, desktop GL 4.0 (which
+    // also has glDrawTransformFeedback); before, asking for them would be the program's error.
+    if (ver < (es ? 3.0 : 4.0)) return 0;
+    const bool counts_needed = !es;
     auto fn = [](uint16_t id) { return realProc(id); };
     auto use = reinterpret_cast<void (*)(unsigned)>(fn(gl::k_glUseProgram));
     auto pauseTf = reinterpret_cast<void (*)()>(fn(gl::k_glPauseTransformFeedback));
@@ -1239,51 +1241,52 @@ class Recorder {
                       bool with_data = false) { appendRecord(out, id, fields, data, with_data); };
     size_t n = counts_needed ? appendFeedbackCaptures(tfs, counts, strides, out) : 0;
     // What the captures left in the buffers (each buffer once), over what the slave's
-    // capture wrote.
+    // capture wrote: GL 4.5's named buffer calls, else through GL_COPY_READ_BUFFER and
+    // GL_COPY_WRITE_BUFFER (glGetBufferSubData; on GLES, which lacks it, glMapBufferRange).
     std::vector<uint32_t> done;
     std::vector<uint8_t> px;
+    const bool named = !es && ver >= 4.5;
     auto bufParam = reinterpret_cast<void (*)(unsigned, unsigned, int*)>(
-        fn(es ? gl::k_glGetBufferParameteriv : gl::k_glGetNamedBufferParameteriv));
+        fn(named ? gl::k_glGetNamedBufferParameteriv : gl::k_glGetBufferParameteriv));
     auto bufData = reinterpret_cast<void (*)(unsigned, intptr_t, intptr_t, void*)>(
-        fn(gl::k_glGetNamedBufferSubData));
+        fn(named ? gl::k_glGetNamedBufferSubData : gl::k_glGetBufferSubData));
     auto bindBuffer = reinterpret_cast<void (*)(unsigned, unsigned)>(fn(gl::k_glBindBuffer));
     auto mapRange = reinterpret_cast<void* (*)(unsigned, intptr_t, intptr_t, unsigned)>(
         fn(gl::k_glMapBufferRange));
     auto unmap = reinterpret_cast<unsigned char (*)(unsigned)>(fn(gl::k_glUnmapBuffer));
-    const bool can_read = bufParam && (es ? bindBuffer && mapRange && unmap : bufData != nullptr);
-    const int copy_read_was = es ? realGetInteger(0x8F36) : 0;   // COPY_READ_BUFFER_BINDING
-    const int copy_write_was = es ? realGetInteger(0x8F37) : 0;  // COPY_WRITE_BUFFER_BINDING
+    const bool can_read =
+        bufParam && (named || bindBuffer) && (es ? mapRange && unmap : bufData != nullptr);
+    constexpr unsigned kCopyRead = 0x8F36, kCopyWrite = 0x8F37;
+    const int copy_read_was = named ? 0 : realGetInteger(kCopyRead);    // its binding
+    const int copy_write_was = named ? 0 : realGetInteger(kCopyWrite);  // its binding
     for (const auto& t : tfs) {
       for (uint32_t b : t.buffers) {
         if (!b || !can_read || std::find(done.begin(), done.end(), b) != done.end()) continue;
         done.push_back(b);
         int size = 0, mapped = 0;
-        if (es) {
-          bindBuffer(0x8F36, b);
-          bufParam(0x8F36, 0x8764 /* BUFFER_SIZE */, &size);
-          bufParam(0x8F36, 0x88BC /* BUFFER_MAPPED */, &mapped);
-        } else {
-          bufParam(b, 0x8764, &size);
-        }
-        if (size <= 0 || mapped) continue;
+        if (!named) bindBuffer(kCopyRead, b);
+        const unsigned at = named ? b : kCopyRead;  // the buffer, or its target
+        bufParam(at, 0x8764 /* BUFFER_SIZE */, &size);
+        bufParam(at, 0x88BC /* BUFFER_MAPPED */, &mapped);
+        if (size <= 0 || mapped) continue;  // (GL refuses to read a mapped buffer)
         px.resize(static_cast<size_t>(size));
         if (es) {
-          void* p = mapRange(0x8F36, 0, size, 0x0001 /* MAP_READ_BIT */);
+          void* p = mapRange(kCopyRead, 0, size, 0x0001 /* MAP_READ_BIT */);
           if (!p) continue;
           std::memcpy(px.data(), p, px.size());
-          unmap(0x8F36);
+          unmap(kCopyRead);
         } else {
-          bufData(b, 0, size, px.data());
+          bufData(at, 0, size, px.data());
         }
-        if (es) rec(gl::k_glBindBuffer, {0x8F37 /* COPY_WRITE_BUFFER */, b});
-        // glBufferSubData(COPY_WRITE_BUFFER, ...) on GLES, glNamedBufferSubData(b, ...) on
-        // desktop GL: fields i q q p.
+        if (!named) rec(gl::k_glBindBuffer, {kCopyWrite, b});
+        // glNamedBufferSubData(b, ...), else glBufferSubData(COPY_WRITE_BUFFER, ...): fields
+        // i q q p.
         ByteWriter w(out);
         const size_t start = out.size();
-        w.u16(es ? gl::k_glBufferSubData : gl::k_glNamedBufferSubData);
+        w.u16(named ? gl::k_glNamedBufferSubData : gl::k_glBufferSubData);
         w.u16(0);
         w.u32(0);
-        w.u32(es ? 0x8F37 : b);
+        w.u32(named ? b : kCopyWrite);
         w.u64(0);
         w.u64(static_cast<uint64_t>(size));
         w.u32(static_cast<uint32_t>(size));
@@ -1291,9 +1294,9 @@ class Recorder {
         w.patchU32(start + 4, static_cast<uint32_t>(out.size() - start - 8));
       }
     }
-    if (es) {
-      bindBuffer(0x8F36, static_cast<unsigned>(copy_read_was));
-      if (!done.empty()) rec(gl::k_glBindBuffer, {0x8F37, static_cast<uint32_t>(copy_write_was)});
+    if (!named && !done.empty()) {
+      bindBuffer(kCopyRead, static_cast<unsigned>(copy_read_was));
+      rec(gl::k_glBindBuffer, {kCopyWrite, static_cast<uint32_t>(copy_write_was)});
     }
     // Active captures, begun again on the joiner: the paused ones first (a running one must
     // be the last, as no binding or program may change while it runs).
