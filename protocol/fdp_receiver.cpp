@@ -393,6 +393,7 @@ void Receiver::finishFragment() {
   if (++asm_next_ == asm_count_) {
     assembling_ = false;
     delivered_bytes_ += asm_buf_.size();
+    stats_.max_queued_bytes = std::max(stats_.max_queued_bytes, delivered_bytes_);
     ++stats_.messages;
     stats_.bytes += asm_buf_.size();
     delivered_.push_back(std::move(asm_buf_));

@@ -94,6 +94,7 @@ struct ReceiverStats {
   uint64_t foreign = 0;           // other sessions' datagrams
   uint64_t lost_messages = 0;     // gaps the sender could no longer repair (must stay 0)
   size_t max_held = 0;            // most datagrams buffered at once
+  size_t max_queued_bytes = 0;    // most bytes of delivered messages not yet taken at once
   size_t slot_buffers = 0;        // payload buffers allocated for held seqs (follows max_held)
   uint64_t sessions_changed = 0;  // a restarted master's new session joined
 };

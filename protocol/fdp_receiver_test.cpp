@@ -639,3 +639,31 @@ TEST(FdpReceiver, HeldPayloadBuffersFollowTheMostHeldNotTheRingSize) {
 
 }  // namespace
 }  // namespace glcave::fdp
+
+namespace glcave::fdp {
+namespace {
+
+// Delivered messages the application has not taken yet are counted by their bytes at the
+// most (they hold credit as held datagrams do); taking them does not lower the figure.
+TEST(FdpReceiver, CountsTheMostBytesOfMessagesWaitingToBeTaken) {
+  ReceiverConfig c;
+  c.node_id = kMe;
+  Receiver rx(c);
+  Wire w;
+  rx.onDatagram(w.welcome(100), 0);
+  ASSERT_TRUE(rx.welcomed());
+  uint32_t next = 100;
+  std::vector<uint8_t> a(3000, 1), b(500, 2), d(2000, 3);
+  w.message(rx, next, 0, a, 10);
+  w.message(rx, next, 1, b, 20);
+  EXPECT_EQ(rx.stats().max_queued_bytes, 3500u);
+  ASSERT_TRUE(rx.pop());
+  ASSERT_TRUE(rx.pop());
+  w.message(rx, next, 2, d, 30);
+  EXPECT_EQ(rx.stats().max_queued_bytes, 3500u);
+  w.message(rx, next, 3, a, 40);
+  EXPECT_EQ(rx.stats().max_queued_bytes, 5000u);
+}
+
+}  // namespace
+}  // namespace glcave::fdp

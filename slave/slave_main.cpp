@@ -601,7 +601,8 @@ int main(int argc, char** argv) {
   std::printf(
       "slave name=%s frames=%llu failed=%llu commands=%llu seconds=%.2f fps=%.1f messages=%llu "
       "message_bytes=%llu bytes_per_frame=%.0f raw_bytes_per_frame=%.0f datagram_bytes=%llu "
-      "repairs_asked=%llu held_max=%zu decode_errors=%llu frames_hidden=%llu bye=%d "
+      "repairs_asked=%llu held_max=%zu queued_max_bytes=%zu decode_errors=%llu frames_hidden=%llu "
+      "bye=%d "
       "first_frame_ms=%.0f rejoins=%d offscreen_scaled=%llu offscreen_restored=%llu "
       "eye_passes=%llu quad_buffer=%d eye_buffers_mapped=%llu eye_buffers_dropped=%llu%s%s\n",
       name.c_str(), static_cast<unsigned long long>(r.frames),
@@ -612,8 +613,8 @@ int main(int argc, char** argv) {
       frames > 0 ? static_cast<double>(r.raw_bytes) / frames : 0.0,
       static_cast<unsigned long long>(st.socket.bytes_received),
       static_cast<unsigned long long>(st.receiver.nacked_seqs), st.receiver.max_held,
-      static_cast<unsigned long long>(errors), static_cast<unsigned long long>(r.frames_hidden),
-      replay_ptr->byeSeen() ? 1 : 0,
+      st.receiver.max_queued_bytes, static_cast<unsigned long long>(errors),
+      static_cast<unsigned long long>(r.frames_hidden), replay_ptr->byeSeen() ? 1 : 0,
       first_swap ? static_cast<double>(first_swap - process_start) / 1000.0 : -1.0, rejoins,
       static_cast<unsigned long long>(r.offscreen_scaled),
       static_cast<unsigned long long>(r.offscreen_restored),

@@ -8,9 +8,11 @@
 # CYCLES long, CYCLES = max(2, SECONDS / 20)); the RSS of the master and of each slave is
 # sampled every 2 s. Memory must be flat after the warm-up, whatever each scene needs: the
 # median sample of the last cycle within 10 % (+ 8 MiB) of the first cycle's, and no sample
-# above the first cycle's peak by more than a receiver's credit window (32 MiB) + 8 MiB. A wall
-# that falls behind at loss holds up to its window of datagrams ahead of a hole, then lets
-# them go: the peaks come and go, so the growth is judged on the medians. Printed.
+# above the first cycle's peak by more than a receiver's credit window (32 MiB) + 8 MiB. A
+# wall's RSS has peaks of up to some 20 MB that come and go (seen in the 30-minute runs; the
+# FDP receiver's held datagrams and queued messages, printed as held_max and
+# queued_max_bytes, account for part of them at most), so growth is judged on the medians,
+# and the peaks by that bound. Printed.
 # CTest runs a bounded SECONDS; the 30-minute run is in docs/reliability.md with its command.
 # Usage: netns_soak_test.sh GLCAVE_NETDRIVER_SO GLCAVE_SLAVE GLCAVE_COMPARE [SECONDS (40)] [DUMP_EVERY (25)]
 # Needs root, ip netns, nft, Xvfb and glmark2; exits 77 with one line why where they are missing.
@@ -103,7 +105,7 @@ for w in $walls; do
   for f in "$logs/$w"/frame_*.png; do [ -e "$logs/master/$(basename "$f")" ] || rm "$f"; done
   "$compare" "$logs/master" "$logs/$w" --max-diff 0 >"$logs/cmp-$w.txt" 2>&1 ||
     { grep -v ' ok$' "$logs/cmp-$w.txt" | head -5; fail "wall $w: frames differ from the master's"; }
-  echo "  $w: $(echo "$line" | tr ' ' '\n' | grep -E '^(frames|repairs_asked|held_max|decode_errors)=' | paste -sd' '); $(tail -1 "$logs/cmp-$w.txt")"
+  echo "  $w: $(echo "$line" | tr ' ' '\n' | grep -E '^(frames|repairs_asked|held_max|queued_max_bytes|decode_errors)=' | paste -sd' '); $(tail -1 "$logs/cmp-$w.txt")"
 done
 echo "RSS (KiB): seconds master w1 w2 w3 w4"
 awk 'NR % 5 == 1' "$logs/rss.log"
