@@ -44,6 +44,13 @@ GLuint program(const char* vs, const char* fs) {
   return p;
 }
 
+// A triangle strip over the whole target from gl_VertexID, its depth from z + x / 2.
+constexpr const char* kStripVs =
+    "#version 300 es\n"
+    "uniform float z; out vec2 uv;\n"
+    "void main() { vec2 p = vec2(gl_VertexID & 1, gl_VertexID >> 1);\n"
+    "  uv = p; gl_Position = vec4(p * 2.0 - 1.0, z + p.x * 0.5, 1.0); }\n";
+
 GLuint texture(GLenum ifmt) {
   GLuint t = 0;
   glGenTextures(1, &t);
@@ -67,12 +74,7 @@ struct GlesTargets {
   GLuint fill = 0, show = 0, vao = 0;
   GLint fill_z = -1, fill_k = -1, show_shift = -1;
   void setup() {
-    // A triangle strip over the whole target from gl_VertexID, its depth from z + x / 2.
-    const char* vs =
-        "#version 300 es\n"
-        "uniform float z; out vec2 uv;\n"
-        "void main() { vec2 p = vec2(gl_VertexID & 1, gl_VertexID >> 1);\n"
-        "  uv = p; gl_Position = vec4(p * 2.0 - 1.0, z + p.x * 0.5, 1.0); }\n";
+    const char* vs = kStripVs;
     const char* fill_fs =
         "#version 300 es\n"
         "precision highp float; in vec2 uv; uniform float k;\n"
@@ -301,11 +303,7 @@ struct GlesMoreTargets {
     return r;
   }
   void setup() {
-    const char* vs =
-        "#version 300 es\n"
-        "uniform float z; out vec2 uv;\n"
-        "void main() { vec2 p = vec2(gl_VertexID & 1, gl_VertexID >> 1);\n"
-        "  uv = p; gl_Position = vec4(p * 2.0 - 1.0, z + p.x * 0.5, 1.0); }\n";
+    const char* vs = kStripVs;
     const char* fill_fs =
         "#version 300 es\n"
         "precision highp float; in vec2 uv; uniform float k;\n"
