@@ -1,7 +1,7 @@
 // query_buffer: query results written into a GL_QUERY_BUFFER and used on the GPU, for
 // tests/e2e/query_buffer.sh (docs/gl-stream.md, "Queries and conditional rendering").
 //
-//   query_buffer [FRAMES]
+//   query_buffer [FRAMES] [print | view L R B T N F EX EY EZ]
 //
 // Every frame draws a grey occluder that covers more of a box each frame (none of it in
 // frames where f % 8 == 0, all of it where f % 8 == 7), runs GL_SAMPLES_PASSED queries on
@@ -17,7 +17,17 @@
 // written shows.
 // The program checks on the master that the buffer holds what glGetQueryObjectuiv into its
 // own memory returns, and that the counts follow the occluder (else exit 1: the test would
-// prove nothing). 64x64 GLX window, compatibility context. Exit 0 after FRAMES swaps, 2 on a
+// prove nothing).
+// `print`: no checks of the counts; every frame prints what glGetQueryObjectuiv into the
+// program's memory returns ("frame F: hidden H visible V any A"), for tests/e2e/
+// cheap_query.sh (a cheap master runs no draws, so its results are not the scene's).
+// `view ...`: the boxes and the occluder through a perspective: projection glFrustum(L, R, B,
+// T, N, F) then glTranslated(-EX, -EY, -EZ), the scene in eye space at z = -2.8 (occluder)
+// and -3.5 (boxes) around y = 1.5, so a CAVE wall replaces the projection with its own and
+// its counts differ from the master's (tests/e2e/query_wall.sh); the strips and the square
+// are drawn by shaders in window space (no matrix), so they show the counts the same on any
+// view. The counts are not checked against the occluder's motion (parallax), only against
+// the buffer. 64x64 GLX window, compatibility context. Exit 0 after FRAMES swaps, 2 on a
 // bad argument, 3 when GL has no query buffers (GL 4.4), 1 on a GL error.
 #define GL_GLEXT_PROTOTYPES 1
 #include <GL/gl.h>
@@ -29,6 +39,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <string>
 #include <vector>
 
 #include "glx_window.h"
@@ -75,6 +86,10 @@ const char* kFs =
     "  gl_FragColor = code(v);\n"
     "}\n";
 
+const char* kRedFs =
+    "#version 150 compatibility\n"
+    "void main() { gl_FragColor = vec4(1.0, 0.0, 0.0, 1.0); }\n";
+
 GLuint shader(GLenum type, const char* src) {
   GLuint s = glCreateShader(type);
   glShaderSource(s, 1, &src, nullptr);
@@ -96,6 +111,26 @@ int main(int argc, char** argv) {
   const int frames = argc > 1 ? std::atoi(argv[1]) : 30;
   if (frames <= 0) {
     std::fprintf(stderr, "query_buffer: FRAMES must be a positive number, not '%s'\n", argv[1]);
+    return 2;
+  }
+  const std::string mode = argc > 2 ? argv[2] : "";
+  const bool print = mode == "print", view = mode == "view";
+  double v[9] = {};
+  if (view) {
+    if (argc != 12) {
+      std::fprintf(stderr, "query_buffer: view takes L R B T N F EX EY EZ\n");
+      return 2;
+    }
+    for (int i = 0; i < 9; ++i) {
+      char* end = nullptr;
+      v[i] = std::strtod(argv[3 + i], &end);
+      if (end == argv[3 + i] || *end) {
+        std::fprintf(stderr, "query_buffer: view: '%s' is not a number\n", argv[3 + i]);
+        return 2;
+      }
+    }
+  } else if (!mode.empty() && (!print || argc != 3)) {
+    std::fprintf(stderr, "query_buffer: unknown mode '%s' (print or view ...)\n", mode.c_str());
     return 2;
   }
   const glx_window::Opened w = glx_window::open("query_buffer", kSize, true, false);
@@ -135,10 +170,24 @@ int main(int argc, char** argv) {
   glGetProgramiv(prog, GL_LINK_STATUS, &linked);
   if (!linked) die("the program does not link");
   glUniformBlockBinding(prog, glGetUniformBlockIndex(prog, "Results"), 0);
+  GLuint red = glCreateProgram();  // view: the square in window space
+  glAttachShader(red, shader(GL_VERTEX_SHADER, kVs));
+  glAttachShader(red, shader(GL_FRAGMENT_SHADER, kRedFs));
+  glLinkProgram(red);
+  glGetProgramiv(red, GL_LINK_STATUS, &linked);
+  if (!linked) die("the square's program does not link");
   glMatrixMode(GL_PROJECTION);
   glLoadIdentity();
+  if (view) {
+    glFrustum(v[0], v[1], v[2], v[3], v[4], v[5]);
+    glTranslated(-v[6], -v[7], -v[8]);
+  }
   glMatrixMode(GL_MODELVIEW);
   glLoadIdentity();
+  if (view) {  // the quads' z -0.2 (occluder) and 0.5 (boxes) to eye z -2.8 and -3.5
+    glTranslatef(0.0f, 1.5f, -3.0f);
+    glScalef(1.5f, 1.5f, -1.0f);
+  }
   glDepthFunc(GL_LESS);
   check("setting up", 0);
 
@@ -190,7 +239,9 @@ int main(int argc, char** argv) {
     glVertexPointer(2, GL_FLOAT, 0, nullptr);
     glEnableClientState(GL_VERTEX_ARRAY);
     glBindBuffer(GL_DRAW_INDIRECT_BUFFER, buf);
+    if (view) glUseProgram(red);
     glDrawArraysIndirect(GL_TRIANGLE_FAN, reinterpret_cast<const void*>(kIndirect));
+    if (view) glUseProgram(0);
     glBindBuffer(GL_DRAW_INDIRECT_BUFFER, 0);
     glDisableClientState(GL_VERTEX_ARRAY);
     glBindBuffer(GL_ARRAY_BUFFER, 0);
@@ -205,6 +256,13 @@ int main(int argc, char** argv) {
     glBindBuffer(GL_COPY_READ_BUFFER, buf);
     glGetBufferSubData(GL_COPY_READ_BUFFER, 0, sizeof got, got);
     glBindBuffer(GL_COPY_READ_BUFFER, 0);
+    if (print) {
+      std::printf("frame %d: hidden %u visible %u any %u\n", f, hidden, visible, any);
+      std::fflush(stdout);
+      check("reading back", f);
+      glXSwapBuffers(w.dpy, w.win);
+      continue;
+    }
     const bool want_dsa = !dsa || got[4] == visible;
     if (got[0] != hidden || got[1] != visible || got[2] != hidden || got[3] != 0 || !want_dsa ||
         got[9] != any) {
@@ -214,8 +272,10 @@ int main(int argc, char** argv) {
                    f, got[0], got[1], got[2], got[3], got[4], got[9], hidden, visible, any);
       return 1;
     }
-    if ((f % 8 == 7) != (hidden == 0) || visible == 0 || (any != 0) != (hidden != 0) ||
-        (f % 8 > 1 && f % 8 < 7 && hidden >= last_hidden)) {
+    if (view) {
+      if (f == 0) std::printf("view: hidden %u visible %u any %u\n", hidden, visible, any);
+    } else if ((f % 8 == 7) != (hidden == 0) || visible == 0 || (any != 0) != (hidden != 0) ||
+               (f % 8 > 1 && f % 8 < 7 && hidden >= last_hidden)) {
       std::fprintf(stderr,
                    "query_buffer: frame %d: hidden box %u samples (before %u), visible %u\n", f,
                    hidden, last_hidden, visible);
