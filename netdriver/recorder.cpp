@@ -2533,10 +2533,17 @@ bool queryBuffersSupported(uint32_t ctx) {
 }
 }  // namespace
 
+uint32_t currentStreamContext() {
+  return Recorder::get().threadRec().ctx;
+}
+
+bool queryBufferBound() {
+  return queryBuffersSupported(Recorder::get().threadRec().ctx) &&
+         realGetInteger(0x9193 /* QUERY_BUFFER_BINDING */) != 0;
+}
+
 bool Encoder::queryBuffer(const void* p) {
-  if (!queryBuffersSupported(Recorder::get().threadRec().ctx) ||
-      realGetInteger(0x9193 /* QUERY_BUFFER_BINDING */) == 0)
-    return false;  // the program's memory: the master's driver wrote the result there
+  if (!queryBufferBound()) return false;  // the program's memory: the master's driver wrote it
   offset(*buf_, p);
   return true;
 }

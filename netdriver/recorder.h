@@ -143,6 +143,19 @@ bool recordingActive();
 // GLCAVE_CHEAP=1 while recording: the wrappers of `raster` commands skip the real call
 // (cheap_master.cpp).
 bool cheapMaster();
+// A cheap master's query results (cheap_master.cpp, docs/gl-stream.md "Cheap master"): the
+// generated wrappers note each query's target and, after the real glGetQueryObject* into
+// the program's memory, let the result be replaced (occlusion queries: "visible"; the first
+// read of any result warns once). A read into a bound GL_QUERY_BUFFER is left alone.
+void cheapQueryTarget(uint32_t target, uint32_t id);
+void cheapQueryResult(uint32_t id, uint32_t pname, int32_t* params);
+void cheapQueryResult(uint32_t id, uint32_t pname, uint32_t* params);
+void cheapQueryResult(uint32_t id, uint32_t pname, int64_t* params);
+void cheapQueryResult(uint32_t id, uint32_t pname, uint64_t* params);
+// The stream id of the context current on this thread (0: none known).
+uint32_t currentStreamContext();
+// Whether a GL_QUERY_BUFFER is bound in the current context (which then has query buffers).
+bool queryBufferBound();
 
 // A draw call's parameters, for what the draw reads outside GL's own objects
 // (client_arrays.cpp). `indexed`: a glDrawElements* (indices, type, count), else arrays

@@ -18,6 +18,12 @@ import zlib
 # Master-only commands after which GL lets another context see this one's work: their
 # wrappers publish the calling thread's buffered records (netdriver/recorder.cpp).
 SYNC_POINTS = {'glFinish', 'glFenceSync', 'glClientWaitSync', 'glWaitSync'}
+# A cheap master (GLCAVE_CHEAP=1) runs no draws, so its query results are not the program's
+# scene: the wrappers tell cheap_master.cpp each query's target (glBeginQuery*,
+# glCreateQueries) and let it answer result reads into the program's memory.
+CHEAP_QUERY_BEGINS = {'glBeginQuery', 'glBeginQueryIndexed'}
+CHEAP_QUERY_READS = {'glGetQueryObjectiv', 'glGetQueryObjectuiv', 'glGetQueryObjecti64v',
+                     'glGetQueryObjectui64v'}
 
 
 def wide(expr, params):
@@ -541,6 +547,13 @@ def wrapper_body(c, n, L, real, missing):
         L.append('  if (!cheapMaster()) real_fn(%s);' % args)
     else:
         L.append('  %sreal_fn(%s);' % ('' if isvoid else 'auto result = ', args))
+    if c.name in CHEAP_QUERY_BEGINS:
+        L.append('  if (cheapMaster()) cheapQueryTarget(target, id);')
+    elif c.name == 'glCreateQueries':
+        L.append('  if (cheapMaster() && ids)')
+        L.append('    for (GLsizei i_ = 0; i_ < n; ++i_) cheapQueryTarget(target, ids[i_]);')
+    elif c.name in CHEAP_QUERY_READS:
+        L.append('  if (cheapMaster()) cheapQueryResult(id, pname, params);')
     if c.draw:
         L.append('  {')
         L.append('    DrawCall d_;')

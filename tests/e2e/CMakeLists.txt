@@ -325,11 +325,15 @@ foreach(_case copy_image:stream copy_image:late query_buffer:stream query_buffer
   set_tests_properties(e2e.${_app}_${_mode} PROPERTIES LABELS "e2e" TIMEOUT 200 SKIP_RETURN_CODE 77)
 endforeach()
 # Query-buffer results on a CAVE wall with its own (off-axis) view: the wall's own counts,
-# against the program rendered with the wall's projection (tests/e2e/query_wall.sh).
+# against the program rendered with the wall's projection (tests/e2e/query_wall.sh); and what
+# a cheap master's program reads back from its queries (tests/e2e/cheap_query.sh).
 add_test(NAME e2e.query_buffer_wall
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/query_wall.sh $<TARGET_FILE:glcave_netdriver>
                  $<TARGET_FILE:glcave> $<TARGET_FILE:query_buffer>)
-set_tests_properties(e2e.query_buffer_wall PROPERTIES
+add_test(NAME e2e.cheap_query
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cheap_query.sh $<TARGET_FILE:glcave_netdriver>
+                 $<TARGET_FILE:query_buffer>)
+set_tests_properties(e2e.query_buffer_wall e2e.cheap_query PROPERTIES
                      LABELS "e2e" TIMEOUT 120 SKIP_RETURN_CODE 77)
 # Queries beyond cond_render (issue 3): a GLES 2.0 program's EXT/NV query and conditional
 # render spellings streamed over EGL, from the start and across a late join.
