@@ -16,6 +16,8 @@
 // visual it says so in one line and draws mono (the centre eye), as the headless back ends do.
 // --emulate-quad-buffer (tests): the window back end draws the eyes into the two colour
 // attachments of an FBO of the window's size instead, dumped as DIR/left and DIR/right.
+// --probe-stereo (glcave run --window): open the wall's window as above, print
+// "probe-stereo granted" or "probe-stereo refused: WHY" and exit 0 or 3, before any network.
 // --no-scale-offscreen (or GLCAVE_SCALE_OFFSCREEN=0) keeps screen-sized offscreen images at the
 // master's size on a wall of another resolution (docs/cave-config.md "Offscreen passes").
 // Ends on the master's Bye, after N frames, or when no data came for --timeout-ms (exit 1).
@@ -62,7 +64,7 @@ int usage() {
                "FILE ...] [--dump DIR] [--frames N] [--backend egl|osmesa|glfw] [--fullscreen] "
                "[--timeout-ms N] [--persist] [--journal-port P] [--no-late-join] [--dump-every N]\n"
                "                    [--pass-times] [--no-swap-finish] [--no-scale-offscreen] "
-               "[--emulate-quad-buffer]\n"
+               "[--emulate-quad-buffer] [--probe-stereo]\n"
                "                    [--config CAVE.json --wall NAME [--eye left|right|centre] "
                "[--stereo mono|side-by-side|top-bottom|anaglyph]]\n"
                "  replays the GL stream of a program running under the glcave shim "
@@ -112,7 +114,7 @@ int main(int argc, char** argv) {
     valued.insert(o);
   Args args(argc, argv, 1, valued,
             {"fullscreen", "persist", "no-late-join", "pass-times", "no-swap-finish",
-             "no-scale-offscreen", "emulate-quad-buffer"});
+             "no-scale-offscreen", "emulate-quad-buffer", "probe-stereo"});
   if (!args.ok()) return fail("", args.error(), 2), usage();
   std::string name = args.str("name");
   replay::FileReplayOptions opt;
@@ -219,6 +221,15 @@ int main(int argc, char** argv) {
                  "glcave-slave %s: wall %s is quad-buffer, but this display has no stereo visual "
                  "(%s): drawn mono (run a slave per eye with --eye left|right)\n",
                  name.c_str(), opt.wall->wall.name.c_str(), display->stereoRefused().c_str());
+  if (args.has("probe-stereo")) {  // glcave run --window: one stereo slave or one per eye
+    const bool granted = dc.stereo && display->quadBuffer();
+    std::printf("probe-stereo %s\n",
+                granted ? "granted"
+                : dc.stereo
+                    ? ("refused: " + display->stereoRefused()).c_str()
+                    : "refused: not a quad-buffer wall drawn for both eyes on --backend glfw");
+    return granted ? 0 : 3;
+  }
   fdp::ReceiverConfig rc;
   rc.name = name;
   auto rx = fdp::FdpReceiver::open(*net, rc, &err);
