@@ -121,6 +121,46 @@ int64_t steadyMs() {
       .count();
 }
 
+// Whether the window back end gives a quad-buffer wall its stereo window on this display,
+// asked of glcave-slave itself (`--probe-stereo`: the slave's own window, hints and GL_STEREO
+// check, then exit 0 granted or 3 refused, before any network). False with the reason in
+// *why when refused, when the probe failed or did not answer within 20 s.
+bool probeStereo(const std::string& slave, const std::string& config, const std::string& wall,
+                 bool emulate, const std::string& logs, std::string* why) {
+  std::vector<std::string> args = {slave,  "--name",        "stereo-probe", "--config",
+                                   config, "--wall",        wall,           "--backend",
+                                   "glfw", "--probe-stereo"};
+  if (emulate) args.push_back("--emulate-quad-buffer");
+  const std::string out = logs + "/stereo-probe.txt", err = logs + "/stereo-probe.log";
+  pid_t pid = spawn(args, out, err);
+  if (pid < 0) return *why = "cannot start glcave-slave for the stereo probe", false;
+  int status = 0, rc = -1;
+  for (int64_t until = steadyMs() + 20000; rc < 0;) {
+    pid_t done = waitpid(pid, &status, WNOHANG);
+    if (done == pid) {
+      rc = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    } else if (done < 0 && errno != EINTR) {
+      return *why = "the stereo probe was lost", false;
+    } else if (steadyMs() > until || g_stopping) {
+      kill(pid, SIGKILL);
+      waitFor(pid);
+      return *why = "the stereo probe did not answer within 20 s (see " + err + ")", false;
+    } else {
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+  }
+  std::ifstream in(out);
+  std::string line, answer;
+  while (std::getline(in, line))
+    if (line.rfind("probe-stereo ", 0) == 0) answer = line.substr(13);
+  if (rc == 0 && answer == "granted") return true;
+  if (rc == 3 && answer.rfind("refused: ", 0) == 0)
+    *why = answer.substr(9);
+  else
+    *why = "the stereo probe failed (exit " + std::to_string(rc) + ", see " + err + ")";
+  return false;
+}
+
 // The slaves glcave run supervises, shared between its supervision loop (main thread) and
 // the console's Restart button (console thread). A restart asked by the operator sends
 // SIGTERM, then SIGKILL after kRestartGraceMs; the loop starts the slave again and does not
@@ -236,6 +276,7 @@ int cmdRun(int argc, char** argv, const std::string& shim, const std::string& se
   std::string console_listen;
   bool window = false;
   bool pass_times = false;
+  bool emulate_quad = false;
   int i = 0;
   for (; i < argc; ++i) {
     std::string a = argv[i];
@@ -257,6 +298,10 @@ int cmdRun(int argc, char** argv, const std::string& shim, const std::string& se
       window = true;  // each slave in a window (GLFW on this X display) instead of headless
     } else if (a == "--pass-times") {
       pass_times = true;  // each slave times its eye passes (glcave-slave --pass-times)
+    } else if (a == "--emulate-quad-buffer") {
+      // Tests only (not in the usage): the stereo probe and every quad-buffer slave use
+      // glcave-slave --emulate-quad-buffer, a stereo window's stand-in on a display without.
+      emulate_quad = true;
     } else {
       std::fprintf(stderr, "glcave run: unknown option %s\n", a.c_str());
       return 2;
@@ -268,6 +313,8 @@ int cmdRun(int argc, char** argv, const std::string& shim, const std::string& se
                  "[--window] [--pass-times] [--console [ADDR:PORT]] -- APP [ARGS...]\n");
     return 2;
   }
+  if (emulate_quad && !window)
+    return std::fprintf(stderr, "glcave run: --emulate-quad-buffer needs --window\n"), 2;
   std::string err;
   auto cave = cave::loadCaveConfig(config_path, &err);
   if (!cave) return std::fprintf(stderr, "glcave run: %s\n", err.c_str()), 2;
@@ -281,27 +328,51 @@ int cmdRun(int argc, char** argv, const std::string& shim, const std::string& se
   std::filesystem::create_directories(logs);
 
   // One slave per wall and eye, all on this host; each waits for the program's stream. A
-  // wall in "separate" stereo gets a slave per eye (NAME-left, NAME-right), and so does
-  // quad-buffer (the headless back ends have no stereo buffers); side-by-side, top-bottom
-  // and anaglyph walls replay each frame once per eye inside one slave.
+  // wall in "separate" stereo gets a slave per eye (NAME-left, NAME-right); side-by-side,
+  // top-bottom and anaglyph walls replay each frame once per eye inside one slave. A
+  // quad-buffer wall gets one slave drawing both eyes into its stereo window (quad) with
+  // --window where the display has a stereo visual (asked once, of glcave-slave
+  // --probe-stereo on the first such wall), else a slave per eye as "separate" (the headless
+  // back ends have no stereo buffers).
   struct View {
     std::string node, wall, eye;
+    bool quad = false;  // one slave, both eyes: its dump has DIR/NODE/left and /right
   };
+  std::string slave = findSlave(self_dir);
+  std::string no_stereo;  // why quad-buffer walls get a slave per eye
+  if (std::any_of(cave->walls.begin(), cave->walls.end(),
+                  [](const cave::Wall& w) { return w.stereo == cave::Stereo::kQuadBuffer; })) {
+    if (!window) {
+      no_stereo = "on headless slaves (no stereo buffers): one slave per eye";
+    } else {
+      auto w = std::find_if(cave->walls.begin(), cave->walls.end(), [](const cave::Wall& x) {
+        return x.stereo == cave::Stereo::kQuadBuffer;
+      });
+      std::string why;
+      if (!probeStereo(slave, config_path, w->name, emulate_quad, logs, &why))
+        no_stereo = ", but this display has no stereo visual for the window (" + why +
+                    "): one window slave per eye";
+    }
+  }
   std::vector<View> views;
   for (const auto& w : cave->walls) {
-    if (w.stereo == cave::Stereo::kSeparate || w.stereo == cave::Stereo::kQuadBuffer) {
+    if (w.stereo == cave::Stereo::kQuadBuffer && no_stereo.empty()) {
+      std::fprintf(
+          stderr, "glcave run: wall %s: quad-buffer stereo in one window slave (%s)\n",
+          w.name.c_str(),
+          emulate_quad ? "emulated: --emulate-quad-buffer" : "GL_BACK_LEFT, GL_BACK_RIGHT");
+      views.push_back({w.name, w.name, "centre", true});
+    } else if (w.stereo == cave::Stereo::kSeparate || w.stereo == cave::Stereo::kQuadBuffer) {
       if (w.stereo == cave::Stereo::kQuadBuffer)
-        std::fprintf(stderr,
-                     "glcave run: wall %s: quad-buffer stereo on headless slaves: one slave "
-                     "per eye (%s-left, %s-right)\n",
-                     w.name.c_str(), w.name.c_str(), w.name.c_str());
+        std::fprintf(stderr, "glcave run: wall %s: quad-buffer stereo%s%s (%s-left, %s-right)\n",
+                     w.name.c_str(), no_stereo[0] == ',' ? "" : " ", no_stereo.c_str(),
+                     w.name.c_str(), w.name.c_str());
       views.push_back({w.name + "-left", w.name, "left"});
       views.push_back({w.name + "-right", w.name, "right"});
     } else {
       views.push_back({w.name, w.name, "centre"});
     }
   }
-  std::string slave = findSlave(self_dir);
   Supervisor sup;
   std::vector<pid_t>& pids = sup.pids;
   struct sigaction sa {};
@@ -355,6 +426,7 @@ int cmdRun(int argc, char** argv, const std::string& shim, const std::string& se
         "60000",  "--barrier", nodes,   "--swap-log", logs + "/swap-" + v.node + ".log"};
     if (!dump.empty()) args.insert(args.end(), {"--dump", dump + "/" + v.node});
     if (window) args.insert(args.end(), {"--backend", "glfw"});
+    if (v.quad && emulate_quad) args.push_back("--emulate-quad-buffer");
     if (pass_times) args.push_back("--pass-times");
     // GLCAVE_SWAP_FINISH=0 (for comparisons): no glFinish before the Ready, in the walls as
     // in the shim, which reads it from the environment.
@@ -523,9 +595,14 @@ int cmdRun(int argc, char** argv, const std::string& shim, const std::string& se
     while (std::getline(in, line))
       if (line.rfind("slave ", 0) == 0) summary = line;
     std::string passes;
+    if (views[k].quad)  // both eyes in one stereo window, or mono if the slave was refused it
+      passes = field(summary, "quad_buffer") == "1"
+                   ? ", quad-buffer: " + field(summary, "eye_passes") + " eye passes"
+                   : ", quad-buffer wall drawn mono (the slave had no stereo window: see " + logs +
+                         "/" + views[k].node + ".log)";
     if (pass_times && field(summary, "passes_timed") != "?")
-      passes = ", eye pass " + field(summary, "pass_ms_median") + " ms median, " +
-               field(summary, "pass_ms_max") + " max (" + field(summary, "passes_timed") + ")";
+      passes += ", eye pass " + field(summary, "pass_ms_median") + " ms median, " +
+                field(summary, "pass_ms_max") + " max (" + field(summary, "passes_timed") + ")";
     std::fprintf(
         stderr, "  wall %-8s frames %s, %s fps, %s bytes/frame, frames hidden %s%s%s\n",
         views[k].node.c_str(), field(summary, "frames").c_str(), field(summary, "fps").c_str(),
@@ -575,23 +652,23 @@ int cmdRun(int argc, char** argv, const std::string& shim, const std::string& se
   } else
     std::fprintf(stderr, "glcave run: no swap-lock figures: %s\n", err.c_str());
   if (!dump.empty()) {
-    // The unfolded picture of the last frame (per eye for stereo walls: cave-left/right.png).
+    // The unfolded picture of the last frame (per eye for stereo walls: cave-left/right.png;
+    // a mono wall is in both). A quad-buffer slave's eyes are in DIR/NODE/left and /right
+    // (its mono image in DIR/NODE if its window was refused stereo).
+    const bool stereo = std::any_of(views.begin(), views.end(),
+                                    [](const View& v) { return v.eye != "centre" || v.quad; });
     for (const char* eye : {"centre", "left", "right"}) {
+      if (stereo == (std::string(eye) == "centre")) continue;
       std::map<std::string, Image> images;
       std::string last;
       for (const auto& v : views) {
         if (v.eye != eye && v.eye != "centre") continue;
-        if (std::string(eye) != "centre" && v.eye == "centre" &&
-            std::none_of(views.begin(), views.end(), [&](const View& o) { return o.eye == eye; }))
-          continue;
-        if (last.empty()) last = lastFrameName(dump + "/" + v.node);
+        std::string dir = dump + "/" + v.node;
+        if (v.quad && std::filesystem::is_directory(dir + "/" + eye)) dir += std::string("/") + eye;
+        if (last.empty()) last = lastFrameName(dir);
         Image img;
-        if (!last.empty() && readPng(dump + "/" + v.node + "/" + last, &img, &err))
-          images[v.wall] = img;
+        if (!last.empty() && readPng(dir + "/" + last, &img, &err)) images[v.wall] = img;
       }
-      bool stereo =
-          std::any_of(views.begin(), views.end(), [](const View& v) { return v.eye != "centre"; });
-      if (stereo == (std::string(eye) == "centre")) continue;
       Image u = cave::unfoldCave(images);
       std::string file = dump + (stereo ? std::string("/cave-") + eye + ".png" : "/cave.png");
       if (!u.rgba.empty() && writePng(file, u, &err))

@@ -379,3 +379,10 @@ if(COND_RENDER_GL_FOUND)
   set_tests_properties(e2e.query_tf_once_late PROPERTIES
                        LABELS "e2e" TIMEOUT 200 SKIP_RETURN_CODE 77)
 endif()
+# glcave run --window on a quad-buffer wall: a window slave per eye where the display has no
+# stereo visual (Xvfb), one stereo window slave where it has (emulated), the same images.
+add_test(NAME e2e.cave_run_quad
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cave_run_quad.sh $<TARGET_FILE:glcave>
+                 $<TARGET_FILE:glcave-compare> $<TARGET_FILE:cave_lines>
+                 ${CMAKE_SOURCE_DIR}/configs/demo-4wall.json)
+set_tests_properties(e2e.cave_run_quad PROPERTIES LABELS "e2e" TIMEOUT 120 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
