@@ -123,28 +123,28 @@ int64_t steadyMs() {
 
 // Whether the window back end gives a quad-buffer wall its stereo window on this display,
 // asked of glcave-slave itself (`--probe-stereo`: the slave's own window, hints and GL_STEREO
-// check, then exit 0 granted or 3 refused, before any network). False with the reason in
-// *why when refused, when the probe failed or did not answer within 20 s.
-bool probeStereo(const std::string& slave, const std::string& config, const std::string& wall,
-                 bool emulate, const std::string& logs, std::string* why) {
+// check, then exit 0 granted or 3 refused, before any network). 0: granted; 3: refused, the
+// slave's reason in *why; anything else: the probe failed or did not answer within 20 s, why.
+int probeStereo(const std::string& slave, const std::string& config, const std::string& wall,
+                bool emulate, const std::string& logs, std::string* why) {
   std::vector<std::string> args = {slave,  "--name",        "stereo-probe", "--config",
                                    config, "--wall",        wall,           "--backend",
                                    "glfw", "--probe-stereo"};
   if (emulate) args.push_back("--emulate-quad-buffer");
   const std::string out = logs + "/stereo-probe.txt", err = logs + "/stereo-probe.log";
   pid_t pid = spawn(args, out, err);
-  if (pid < 0) return *why = "cannot start glcave-slave for the stereo probe", false;
+  if (pid < 0) return *why = "cannot start glcave-slave for the stereo probe", -1;
   int status = 0, rc = -1;
   for (int64_t until = steadyMs() + 20000; rc < 0;) {
     pid_t done = waitpid(pid, &status, WNOHANG);
     if (done == pid) {
       rc = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
     } else if (done < 0 && errno != EINTR) {
-      return *why = "the stereo probe was lost", false;
+      return *why = "the stereo probe was lost", -1;
     } else if (steadyMs() > until || g_stopping) {
       kill(pid, SIGKILL);
       waitFor(pid);
-      return *why = "the stereo probe did not answer within 20 s (see " + err + ")", false;
+      return *why = "the stereo probe did not answer within 20 s (see " + err + ")", -1;
     } else {
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
@@ -153,12 +153,10 @@ bool probeStereo(const std::string& slave, const std::string& config, const std:
   std::string line, answer;
   while (std::getline(in, line))
     if (line.rfind("probe-stereo ", 0) == 0) answer = line.substr(13);
-  if (rc == 0 && answer == "granted") return true;
-  if (rc == 3 && answer.rfind("refused: ", 0) == 0)
-    *why = answer.substr(9);
-  else
-    *why = "the stereo probe failed (exit " + std::to_string(rc) + ", see " + err + ")";
-  return false;
+  if (rc == 0 && answer == "granted") return 0;
+  if (rc == 3 && answer.rfind("refused: ", 0) == 0) return *why = answer.substr(9), 3;
+  *why = "the stereo probe failed (exit " + std::to_string(rc) + ", see " + err + ")";
+  return -1;
 }
 
 // The slaves glcave run supervises, shared between its supervision loop (main thread) and
@@ -349,9 +347,15 @@ int cmdRun(int argc, char** argv, const std::string& shim, const std::string& se
         return x.stereo == cave::Stereo::kQuadBuffer;
       });
       std::string why;
-      if (!probeStereo(slave, config_path, w->name, emulate_quad, logs, &why))
-        no_stereo = ", but this display has no stereo visual for the window (" + why +
-                    "): one window slave per eye";
+      int probe = probeStereo(slave, config_path, w->name, emulate_quad, logs, &why);
+      if (probe == 3) {
+        std::fprintf(stderr, "glcave run: --window: this display has no stereo visual (%s)\n",
+                     why.c_str());
+        no_stereo = ", but the window has no stereo visual: one window slave per eye";
+      } else if (probe != 0) {
+        std::fprintf(stderr, "glcave run: --window: %s\n", why.c_str());
+        no_stereo = ", but the stereo probe failed: one window slave per eye";
+      }
     }
   }
   std::vector<View> views;

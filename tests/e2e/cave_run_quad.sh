@@ -44,15 +44,17 @@ run() {  # run NAME FRAMES OPTIONS...: glcave run into $work/NAME, its log in $w
     cat "$work/$name.log"
     fail "$name: glcave run failed"
   }
-  grep -E "^  wall|swap lock|in one window|slave per eye" "$work/$name.log" | sed "s/^/$name: /"
+  grep -E "^  wall|swap lock|in one window|slave per eye|stereo visual" "$work/$name.log" | sed "s/^/$name: /"
 }
 frames_in() { ls "$1" 2>/dev/null | grep -c '^frame_.*\.png$' || true; }
 wall_line() { grep -E "^  wall $2 " "$work/$1.log" || fail "$1: no figures for wall $2"; }
 
 # 1. --window on Xvfb: no stereo visual, a window slave per eye, and the line says why.
 run pereye "$frames" --window
-grep -q "wall front: quad-buffer stereo, but this display has no stereo visual for the window (.*): one window slave per eye (front-left, front-right)" \
-  "$work/pereye.log" || { cat "$work/pereye.log"; fail "pereye: no line saying the window has no stereo visual"; }
+grep -q "^glcave run: --window: this display has no stereo visual (.*GLXFBConfig.*)$" "$work/pereye.log" &&
+  grep -q "wall front: quad-buffer stereo, but the window has no stereo visual: one window slave per eye (front-left, front-right)" \
+    "$work/pereye.log" || { cat "$work/pereye.log"; fail "pereye: no lines saying the window has no stereo visual"; }
+[ "$(grep -c "no stereo visual" "$work/pereye.log")" -eq 2 ] || fail "pereye: want the reason once and one line for the one quad-buffer wall"
 ! grep -q "headless" "$work/pereye.log" || fail "pereye: a --window run speaks of headless slaves"
 grep -q "^probe-stereo refused: " "$work/pereye/stereo-probe.txt" || fail "pereye: the stereo probe did not answer 'refused'"
 for node in front-left front-right left right floor; do
