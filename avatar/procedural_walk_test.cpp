@@ -281,6 +281,53 @@ TEST(AvatarWalk, BcnWalksWithTheBody) {
   EXPECT_GT(allLowest, -kGroundTolerance);
 }
 
+// The lowest skinned vertex over one cycle (metres; the grounded rest pose's is 0) and at the
+// heel strikes (a quarter and three quarters of the cycle).
+void lowestOverCycle(const WalkSpec& spec, float* all, float* strikes) {
+  auto c = groundedHuman();
+  ASSERT_TRUE(c);
+  std::string err;
+  ASSERT_TRUE(addProceduralWalk(c.get(), spec, &err)) << err;
+  ASSERT_TRUE(c->blendCycle("walk", 1.0f, 0.0f, &err)) << err;
+  c->update(0.0f);
+  std::vector<Mat3x4> pal;
+  std::vector<glm::vec3> pos, nrm;
+  *all = *strikes = 1e9f;
+  const int n = 2 * spec.keys;
+  for (int f = 0; f <= n; ++f) {
+    if (f > 0) c->update(spec.period / float(n));
+    c->palette(&pal);
+    skinOnCpu(c->skinMesh(), pal, Skinning::Lbs, &pos, &nrm);
+    float m = 1e9f;
+    for (const glm::vec3& p : pos) m = std::min(m, p.y);
+    *all = std::min(*all, m);
+    if (f == n / 4 || f == 3 * n / 4) *strikes = std::min(*strikes, m);
+  }
+}
+
+// library.js's BCN walk (1.7 s, 15 degree hips, 35 degree knees, its body items: bob 0.01 m,
+// heel and toe-off 8 degrees): the feet stay on the floor within the tolerance all through the
+// cycle. (The walk does not put the feet on the floor itself: with the defaults' 0.02 m and 15 and
+// 20 degrees on 15 degree hips, the toes at toe-off go 0.034 m below it; docs/avatar.md.)
+TEST(AvatarWalk, LibraryWalkKeepsTheFeetOnTheFloor) {
+  if (!fs::exists(humanPath()))
+    GTEST_SKIP() << "missing " << humanPath() << " (Debian package assimp-testmodels)";
+  WalkSpec s = bcnBodyWalk();
+  s.shoulder_left = s.elbow_left = s.shoulder_right = s.elbow_right = "";
+  s.period = 1.7f;
+  s.hip_degrees = 15.0f;
+  s.knee_degrees = 35.0f;
+  s.bob = 0.01f;
+  s.heel_degrees = s.toe_off_degrees = 8.0f;
+  float all = 1e9f, strikes = 1e9f;
+  lowestOverCycle(s, &all, &strikes);
+  std::printf(
+      "library walk: bob %.3f heel %.1f toeoff %.1f: lowest vertex %.4f m over the cycle, %.4f m "
+      "at heel strikes\n",
+      s.bob, s.heel_degrees, s.toe_off_degrees, all, strikes);
+  EXPECT_GT(all, -kGroundTolerance);
+}
+
 TEST(AvatarWalk, BadSpecsGiveOneLine) {
   if (!fs::exists(humanPath()))
     GTEST_SKIP() << "missing " << humanPath() << " (Debian package assimp-testmodels)";

@@ -41,6 +41,30 @@ function OnInit() {
   assert(info.animations.length === 2 && info.animations[1] === "walk", "walk added: " + av.info(who));
   e = caught(function () { av.walk(who, "B_Hip_Left", "B_Knee_Left", "B_Hip_Right", "B_Knee_Right"); });
   assert(e.indexOf("an animation 'walk' is there already") >= 0, e);
+  // The body walk (the ninth argument, docs/avatar.md): feet, pelvis, spine, arms by bone name,
+  // on a second copy; its bad items one line each.
+  var body = "ankles=B_Ankle_Left,B_Ankle_Right toes=B_Toe_Left,B_Toe_Right pelvis=B_Root_Pelvis_L " +
+             "spine=B_Spine1 arms=B_UpperArm_Left,B_ForeArm_Left,B_UpperArm_Right,B_ForeArm_Right";
+  var body2 = av.load(model, "ground");
+  function walk2(b) { av.walk(body2, "B_Hip_Left", "B_Knee_Left", "B_Hip_Right", "B_Knee_Right", 1.1, 22, 45, b); }
+  e = caught(function () { walk2("ankles=B_Ankle_Left"); });
+  assert(e.indexOf("avatar.walk: body item 'ankles=B_Ankle_Left': expected two bone names L,R") >= 0, e);
+  e = caught(function () { walk2(body + " bob=low"); });
+  assert(e.indexOf("avatar.walk: body item 'bob=low': expected a number") >= 0, e);
+  e = caught(function () { walk2("wings=2"); });
+  assert(e.indexOf("avatar.walk: body item 'wings=2': unknown key") >= 0, e);
+  e = caught(function () { walk2("pelvis=B_Pelvis"); });
+  assert(e.indexOf("avatar.walk: walk: no bone 'B_Pelvis' in the skeleton") >= 0, e);
+  assert(JSON.parse(av.info(body2)).animations.length === 1, "bad walks add nothing: " + av.info(body2));
+  walk2(body + " bob=0.03 arm=15");
+  assert(JSON.parse(av.info(body2)).animations[1] === "walk", "body walk added: " + av.info(body2));
+  var rest2 = JSON.parse(av.capture(body2));
+  av.blendCycle(body2, "walk", 1, 0);
+  av.update(body2, 0);
+  av.update(body2, 1.1 / 4);  // the left heel strike: the pelvis 0.03 m down, the feet on the floor
+  var strike = JSON.parse(av.capture(body2));
+  assert(strike.min[1] > -0.002 && strike.min[1] < 0.05, "feet at the floor: " + av.capture(body2));
+  assert(near(rest2.max[1] - strike.max[1], 0.03, 0.008), "the body 0.03 m down: " + av.capture(body2));
   var b = JSON.parse(av.capture(who));  // the grounded rest pose
   assert(near(b.min[1], 0, 1e-4) && b.max[1] > 1.7 && b.max[1] < 1.9, "stands on y = 0: " + av.capture(who));
   av.blendCycle(who, "Epileptisch", 1, 0);

@@ -6,11 +6,13 @@
 // call it from the scene's OnDraw(). docs/scripting.md lists the API.
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <glm/gtc/matrix_transform.hpp>
 #include <map>
 #include <memory>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -322,10 +324,81 @@ void jsBlendCycle(glcave_js_call* call, void*) {
   if (!ok) fail(call, "blendCycle", err);
 }
 
-// walk(id, hipL, kneeL, hipR, kneeR [, period, hipDegrees, kneeDegrees]): adds the procedural
-// walk cycle "walk" (avatar/procedural_walk.h) to a Cal3D or assimp character that has none of
-// its own; then blendCycle(id, "walk", ...) plays it. Call it before posing (it remakes the
-// character's CalModel).
+// walk(id, hipL, kneeL, hipR, kneeR [, period, hipDegrees, kneeDegrees [, body]]): adds the
+// procedural walk cycle "walk" (avatar/procedural_walk.h) to a Cal3D or assimp character that has
+// none of its own; then blendCycle(id, "walk", ...) plays it. Call it before posing (it remakes
+// the character's CalModel). body: the optional bones and amounts, space-separated key=value
+// items (docs/avatar.md): ankles=L,R toes=L,R pelvis=B spine=B arms=shoulderL,elbowL,shoulderR,
+// elbowR and the numbers heel, toeOff, bob, sway, pelvisYaw, pelvisList, spineDeg, arm, elbow,
+// elbowSwing, armDown (WalkSpec's, degrees and metres).
+bool walkBody(const std::string& body, WalkSpec* s, std::string* error) {
+  std::istringstream in(body);
+  std::string item;
+  auto names = [](const std::string& v, size_t n, std::string** out) {
+    std::vector<std::string> parts;
+    size_t a = 0;
+    for (size_t b; (b = v.find(',', a)) != std::string::npos; a = b + 1)
+      parts.push_back(v.substr(a, b - a));
+    parts.push_back(v.substr(a));
+    if (parts.size() != n) return false;
+    for (size_t i = 0; i < n; ++i) *out[i] = parts[i];
+    return true;
+  };
+  while (in >> item) {
+    const size_t eq = item.find('=');
+    const std::string key = item.substr(0, eq),
+                      v = eq == std::string::npos ? "" : item.substr(eq + 1);
+    std::string* two[][2] = {{&s->ankle_left, &s->ankle_right}, {&s->toe_left, &s->toe_right}};
+    std::string* four[] = {&s->shoulder_left, &s->elbow_left, &s->shoulder_right, &s->elbow_right};
+    const std::pair<const char*, float*> nums[] = {{"heel", &s->heel_degrees},
+                                                   {"toeOff", &s->toe_off_degrees},
+                                                   {"bob", &s->bob},
+                                                   {"sway", &s->sway},
+                                                   {"pelvisYaw", &s->pelvis_yaw_degrees},
+                                                   {"pelvisList", &s->pelvis_list_degrees},
+                                                   {"spineDeg", &s->spine_degrees},
+                                                   {"arm", &s->arm_degrees},
+                                                   {"elbow", &s->elbow_degrees},
+                                                   {"elbowSwing", &s->elbow_swing_degrees},
+                                                   {"armDown", &s->arm_down_degrees}};
+    bool ok = eq != std::string::npos && !v.empty(), known = true;
+    if (key == "ankles")
+      ok = ok && names(v, 2, two[0]);
+    else if (key == "toes")
+      ok = ok && names(v, 2, two[1]);
+    else if (key == "arms")
+      ok = ok && names(v, 4, four);
+    else if (key == "pelvis")
+      s->pelvis = v;
+    else if (key == "spine")
+      s->spine = v;
+    else {
+      known = false;
+      for (const auto& [k, f] : nums)
+        if (key == k) {
+          known = true;
+          char* endp = nullptr;
+          const double d = ok ? std::strtod(v.c_str(), &endp) : 0.0;
+          ok = ok && endp && *endp == '\0' && std::isfinite(d);
+          if (ok) *f = static_cast<float>(d);
+        }
+    }
+    if (!known)
+      return *error = "body item '" + item +
+                      "': unknown key (ankles toes pelvis spine arms heel toeOff bob sway "
+                      "pelvisYaw pelvisList spineDeg arm elbow elbowSwing armDown)",
+             false;
+    if (!ok)
+      return *error = "body item '" + item + "': expected " +
+                      (key == "ankles" || key == "toes"    ? "two bone names L,R"
+                       : key == "arms"                     ? "four bone names SL,EL,SR,ER"
+                       : key == "pelvis" || key == "spine" ? "a bone name"
+                                                           : "a number"),
+             false;
+  }
+  return true;
+}
+
 void jsWalk(glcave_js_call* call, void*) {
   Avatar* a = avatarArg(call, "walk");
   if (!a) return;
@@ -340,7 +413,11 @@ void jsWalk(glcave_js_call* call, void*) {
   s.period = static_cast<float>(v[0]);
   s.hip_degrees = static_cast<float>(v[1]);
   s.knee_degrees = static_cast<float>(v[2]);
-  std::string err;
+  std::string body, err;
+  if (host->arg_count(call) > 8) {
+    if (!text(call, 8, "walk", &body)) return;
+    if (!walkBody(body, &s, &err)) return fail(call, "walk", err);
+  }
   if (!addProceduralWalk(a->cal.get(), s, &err)) fail(call, "walk", err);
 }
 

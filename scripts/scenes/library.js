@@ -19,8 +19,9 @@
 // skinned human, assimp-testmodels' BCN_Epileptic.X (Debian; BSD-3-clause, the ASSIMP Development
 // Team; setting character_file loads another), read through the avatar plugin's assimp route
 // with its feet put on the floor (docs/avatar.md). Its only animation is a jump, so it walks by
-// the avatar plugin's procedural walk on its leg bones (av.walk: "walk", a 1.7 s cycle of 15
-// degree hip swings, strides to match the walk line's 0.55 m/s; setting cycle=Epileptisch plays
+// the avatar plugin's procedural walk on its leg, foot, pelvis and spine bones (av.walk: "walk",
+// a 1.7 s cycle of 15 degree hip swings, strides to match the walk line's 0.55 m/s, the pelvis
+// 1 cm down at each heel strike, the feet within 1 mm of the floor; setting cycle=Epileptisch plays
 // the jump instead, cycle=none glides). Each
 // character's bone map names its IK chains (left shoulder, elbow, hand, then right); setting
 // arms=LS,LE,LH,RS,RE,RH overrides it.
@@ -29,6 +30,12 @@ var characters = {
         arms: ["shoulder_L", "elbow_L", "hand_L", "shoulder_R", "elbow_R", "hand_R"]},
   bcn: {file: "/usr/share/assimp/models/X/BCN_Epileptic.X", options: "ground", cycle: "walk",
         legs: ["B_Hip_Left", "B_Knee_Left", "B_Hip_Right", "B_Knee_Right"],
+        // The rest of the walking body (av.walk's body argument, docs/avatar.md): feet rolling,
+        // pelvis bobbing and swaying, the spine turning against it (amounts that keep the feet
+        // on the floor at these hip swings: AvatarWalk.LibraryWalkKeepsTheFeetOnTheFloor). No
+        // arms: the IK below poses them on the hand paths after the walk.
+        body: "ankles=B_Ankle_Left,B_Ankle_Right toes=B_Toe_Left,B_Toe_Right " +
+              "pelvis=B_Root_Pelvis_L spine=B_Spine1 bob=0.01 heel=8 toeOff=8",
         arms: ["B_UpperArm_Left", "B_ForeArm_Left", "B_Hand_Left",
                "B_UpperArm_Right", "B_ForeArm_Right", "B_Hand_Right"]}
 };
@@ -71,7 +78,7 @@ function OnInit() {
   who = ch.options === "" ? av.load(cfile) : av.load(cfile, ch.options);
   var cycle = GetSetting("cycle", ch.cycle);
   if (ch.legs && cycle === "walk")
-    av.walk(who, ch.legs[0], ch.legs[1], ch.legs[2], ch.legs[3], 1.7, 15, 35);
+    av.walk(who, ch.legs[0], ch.legs[1], ch.legs[2], ch.legs[3], 1.7, 15, 35, ch.body);
   if (cycle !== "" && cycle !== "none") av.blendCycle(who, cycle, 1.0, 0.0);
   var arms = GetSetting("arms", "") === "" ? ch.arms : String(GetSetting("arms", "")).split(",");
   if (arms.length !== 6) throw new Error("library: arms needs six bone names, got " + arms.length);
