@@ -56,15 +56,16 @@ function OnInit() {
   e = caught(function () { walk2("pelvis=B_Pelvis"); });
   assert(e.indexOf("avatar.walk: walk: no bone 'B_Pelvis' in the skeleton") >= 0, e);
   assert(JSON.parse(av.info(body2)).animations.length === 1, "bad walks add nothing: " + av.info(body2));
-  walk2(body + " bob=0.03 arm=15");
+  walk2(body + " bob=0.02 arm=15");
   assert(JSON.parse(av.info(body2)).animations[1] === "walk", "body walk added: " + av.info(body2));
   var rest2 = JSON.parse(av.capture(body2));
   av.blendCycle(body2, "walk", 1, 0);
   av.update(body2, 0);
-  av.update(body2, 1.1 / 4);  // the left heel strike: the pelvis 0.03 m down, the feet on the floor
+  av.update(body2, 1.1 / 4);  // the left heel strike: the pelvis 0.02 m down, the feet on the floor
   var strike = JSON.parse(av.capture(body2));
   assert(strike.min[1] > -0.002 && strike.min[1] < 0.05, "feet at the floor: " + av.capture(body2));
-  assert(near(rest2.max[1] - strike.max[1], 0.03, 0.008), "the body 0.03 m down: " + av.capture(body2));
+  assert(near(rest2.max[1] - strike.max[1], 0.02, 0.006), "the body 0.02 m down: " + av.capture(body2));
+  log("walk body: lowest point " + strike.min[1].toFixed(4) + " m at the left heel strike, the top " + (rest2.max[1] - strike.max[1]).toFixed(4) + " m lower than at rest");
   var b = JSON.parse(av.capture(who));  // the grounded rest pose
   assert(near(b.min[1], 0, 1e-4) && b.max[1] > 1.7 && b.max[1] < 1.9, "stands on y = 0: " + av.capture(who));
   av.blendCycle(who, "Epileptisch", 1, 0);
