@@ -507,11 +507,15 @@ TEST(VlfDynamicReflection, TexturedMetalMirrorTakesEachTexelsKs) {
   shareLeft /= nLeft, shareRight /= nRight;
   std::printf(
       "object in the textured metal mirror: %d pixels, %d within 0.01 of Le + Kd E / pi + Ks L "
-      "with the texel's Ks (worst %.4f); Ks seen: left %.3f (%d px), right %.3f (%d px)\n",
-      n, close, worst, shareLeft, nLeft, shareRight, nRight);
+      "with the texel's Ks (worst %.4f); Ks seen: left %.3f (%d px), right %.3f (%d px), ratio "
+      "%.3f\n",
+      n, close, worst, shareLeft, nLeft, shareRight, nRight, shareRight / shareLeft);
   EXPECT_GE(close, n * 95 / 100);
   EXPECT_NEAR(shareLeft, 0.2, 0.03);
   EXPECT_NEAR(shareRight, 0.9, 0.03);
+  // The high-Ks half shows the object brighter by the Ks ratio 0.9 / 0.2 = 4.5 (within 0.3, about
+  // 7 %); with the mean Ks the ratio would be 1.
+  EXPECT_NEAR(shareRight / shareLeft, 0.9 / 0.2, 0.3);
 }
 
 // A curved mirror: the environment map of the object at the ball's centre, sampled by the
