@@ -16,6 +16,7 @@
 #include <cstring>
 #include <vector>
 
+#include "gl_shader.h"
 #include "glx_window.h"
 
 namespace {
@@ -50,13 +51,7 @@ long rssKib() {
 }
 
 GLuint shader(GLenum type, const char* src) {
-  GLuint s = glCreateShader(type);
-  glShaderSource(s, 1, &src, nullptr);
-  glCompileShader(s);
-  GLint ok = 0;
-  glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
-  if (!ok) die("a shader did not compile");
-  return s;
+  return gl_app::shader("ctx_churn", type, src);
 }
 
 long parse(const char* s, const char* what) {

@@ -28,6 +28,7 @@
 #include <tuple>
 #include <vector>
 
+#include "gl_shader.h"
 #include "glx_window.h"
 
 namespace {
@@ -70,18 +71,7 @@ void openWindow(bool two_contexts) {
 }
 
 GLuint shader(GLenum type, const char* src) {
-  GLuint s = glCreateShader(type);
-  glShaderSource(s, 1, &src, nullptr);
-  glCompileShader(s);
-  GLint ok = 0;
-  glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
-  if (!ok) {
-    char log[1024];
-    glGetShaderInfoLog(s, sizeof log, nullptr, log);
-    std::fprintf(stderr, "gl_features: shader: %s\n", log);
-    std::exit(1);
-  }
-  return s;
+  return gl_app::shader("gl_features", type, src);
 }
 
 GLuint program(const char* vs, const char* fs) {

@@ -11,6 +11,8 @@
 #include <cstdlib>
 #include <string>
 
+#include "gl_shader.h"
+
 namespace gles_app {
 
 [[noreturn]] inline void die(const char* program, const std::string& what) {
@@ -77,15 +79,9 @@ struct Window {
   void swap() { eglSwapBuffers(dpy, surf); }
 };
 
-// A compiled shader of `type`; a compile error ends the program with one line.
+// A compiled shader of `type`; a compile error ends the program with one line (gl_shader.h).
 inline GLuint shader(const char* program, GLenum type, const char* src) {
-  GLuint s = glCreateShader(type);
-  glShaderSource(s, 1, &src, nullptr);
-  glCompileShader(s);
-  GLint ok = 0;
-  glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
-  if (!ok) die(program, "shader does not compile");
-  return s;
+  return gl_app::shader(program, type, src);
 }
 
 }  // namespace gles_app

@@ -42,6 +42,7 @@
 #include <string>
 #include <vector>
 
+#include "gl_shader.h"
 #include "glx_window.h"
 
 namespace {
@@ -91,18 +92,7 @@ const char* kRedFs =
     "void main() { gl_FragColor = vec4(1.0, 0.0, 0.0, 1.0); }\n";
 
 GLuint shader(GLenum type, const char* src) {
-  GLuint s = glCreateShader(type);
-  glShaderSource(s, 1, &src, nullptr);
-  glCompileShader(s);
-  GLint ok = 0;
-  glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
-  if (!ok) {
-    char log[1024] = {};
-    glGetShaderInfoLog(s, sizeof log, nullptr, log);
-    std::fprintf(stderr, "query_buffer: shader: %s\n", log);
-    std::exit(1);
-  }
-  return s;
+  return gl_app::shader("query_buffer", type, src);
 }
 
 }  // namespace

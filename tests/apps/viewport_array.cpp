@@ -44,6 +44,7 @@
 #include <GL/glx.h>
 #include <X11/Xlib.h>
 
+#include "gl_shader.h"
 #include "glx_window.h"
 #define GLSL_HEADER "#version 410\n"
 #define ENTRY(type, name) static_cast<type>(&name)
@@ -73,18 +74,7 @@ void check(const char* where, int f) {
 }
 
 GLuint shader(GLenum type, const char* src) {
-  GLuint s = glCreateShader(type);
-  glShaderSource(s, 1, &src, nullptr);
-  glCompileShader(s);
-  GLint ok = 0;
-  glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
-  if (!ok) {
-    char log[1024] = "";
-    glGetShaderInfoLog(s, sizeof log, nullptr, log);
-    std::fprintf(stderr, "viewport_array: a shader does not compile: %s\n", log);
-    std::exit(1);
-  }
-  return s;
+  return gl_app::shader("viewport_array", type, src);
 }
 
 GLuint program(const char* vs, const char* gs, const char* fs) {

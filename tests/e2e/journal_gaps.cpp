@@ -48,6 +48,7 @@
 #include <string>
 #include <vector>
 
+#include "../apps/gl_shader.h"
 #include "../apps/glx_window.h"
 
 namespace {
@@ -75,13 +76,7 @@ void openWindow() {
 }
 
 GLuint shader(GLenum type, const char* src) {
-  GLuint s = glCreateShader(type);
-  glShaderSource(s, 1, &src, nullptr);
-  glCompileShader(s);
-  GLint ok = 0;
-  glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
-  if (!ok) die("a shader does not compile");
-  return s;
+  return gl_app::shader("journal_gaps", type, src);
 }
 
 GLuint program(const char* vs, const char* fs) {

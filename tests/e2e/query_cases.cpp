@@ -56,6 +56,7 @@
 #include <cstring>
 #include <string>
 
+#include "../apps/gl_shader.h"
 #include "../apps/glx_window.h"
 
 namespace {
@@ -231,13 +232,7 @@ int runStereo(const glx_window::Opened& w, int frames, bool prev) {
 // ---------------------------------------------------------------- transform feedback
 
 GLuint shader(GLenum type, const char* src) {
-  GLuint s = glCreateShader(type);
-  glShaderSource(s, 1, &src, nullptr);
-  glCompileShader(s);
-  GLint ok = 0;
-  glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
-  if (!ok) die("a shader does not compile");
-  return s;
+  return gl_app::shader("query_cases", type, src);
 }
 
 GLuint link(GLuint p) {

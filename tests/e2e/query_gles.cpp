@@ -25,6 +25,8 @@
 #include <cstring>
 #include <string>
 
+#include "../apps/gl_shader.h"
+
 namespace {
 
 constexpr const char* kName = "query_gles";
@@ -59,13 +61,7 @@ bool hasExtension(const char* name) {
 }
 
 GLuint shader(GLenum type, const char* src) {
-  GLuint s = glCreateShader(type);
-  glShaderSource(s, 1, &src, nullptr);
-  glCompileShader(s);
-  GLint ok = 0;
-  glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
-  if (!ok) die("a shader does not compile");
-  return s;
+  return gl_app::shader("query_gles", type, src);
 }
 
 GLint g_color = -1;
