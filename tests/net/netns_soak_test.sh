@@ -9,10 +9,10 @@
 # sampled every 2 s. Memory must be flat after the warm-up, whatever each scene needs: the
 # median sample of the last cycle within 10 % (+ 8 MiB) of the first cycle's, and no sample
 # above the first cycle's peak by more than a receiver's credit window (32 MiB) + 8 MiB. A
-# wall's RSS has peaks of up to some 20 MB that come and go (seen in the 30-minute runs; the
-# FDP receiver's held datagrams and queued messages, printed as held_max and
-# queued_max_bytes, account for part of them at most), so growth is judged on the medians,
-# and the peaks by that bound. Printed.
+# wall's RSS has peaks of up to some 25 MB that come and go (seen in the 30-minute runs of
+# docs/reliability.md; the FDP receiver's held datagrams and queued messages, printed as
+# held_max and queued_max_bytes, were under 1.2 MB there), so growth is judged on the
+# medians, and the peaks by that bound. Printed.
 # CTest runs a bounded SECONDS; the 30-minute run is in docs/reliability.md with its command.
 # Usage: netns_soak_test.sh GLCAVE_NETDRIVER_SO GLCAVE_SLAVE GLCAVE_COMPARE [SECONDS (40)] [DUMP_EVERY (25)]
 # Needs root, ip netns, nft, Xvfb and glmark2; exits 77 with one line why where they are missing.
