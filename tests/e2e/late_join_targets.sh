@@ -56,8 +56,14 @@ for _ in $(seq 300); do
 done
 [ -e "$work/master/frame_000010.png" ] || fail "the master did not get to frame 10"
 "$slave" --name late --group "$group" --port "$port" --interface 127.0.0.1 --dump "$work/late" \
-  --frames 40 --timeout-ms 10000 >"$work/late.out" 2>"$work/late.err" ||
-  { cat "$work/late.err" >&2; fail "the late slave failed"; }
+  --frames 40 --timeout-ms 10000 >"$work/late.out" 2>"$work/late.err" || {
+  # Say whether the master was still running, and what it said last: a slave that hears
+  # nothing for 10 s is most often a master that stopped.
+  cat "$work/late.err" >&2
+  kill -0 "$app_pid" 2>/dev/null || echo "late_join_targets: the master had exited" >&2
+  tail -5 "$work/master.err" >&2
+  fail "the late slave failed"
+}
 kill "$app_pid" 2>/dev/null || true
 wait "$app_pid" 2>/dev/null || true
 pids=()
