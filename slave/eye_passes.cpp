@@ -447,20 +447,20 @@ GLuint fb0(GLuint fb) {
 void bDrawBufferW(GLenum buf) {
   auto fn = bufReal<void (*)(GLenum)>(bDrawBuffer);
   if (!fn) return;
-  if (!g_buffers->drawIsWindow()) return fn(buf);
+  if (!g_buffers->isWindowBound(kDrawBinding)) return fn(buf);
   g_buffers->setDraw(&buf, 1, [&](const uint32_t* b, int) { fn(b[0]); });
 }
 template <int I>
 void bDrawBuffersW(GLsizei n, const GLenum* bufs) {
   auto fn = bufReal<void (*)(GLsizei, const GLenum*)>(I);
   if (!fn) return;
-  if (n <= 0 || !bufs || !g_buffers->drawIsWindow()) return fn(n, bufs);
+  if (n <= 0 || !bufs || !g_buffers->isWindowBound(kDrawBinding)) return fn(n, bufs);
   g_buffers->setDraw(bufs, n, [&](const uint32_t* b, int m) { fn(m, b); });
 }
 void bReadBufferW(GLenum buf) {
   auto fn = bufReal<void (*)(GLenum)>(bReadBuffer);
   if (!fn) return;
-  if (!g_buffers->readIsWindow()) return fn(buf);
+  if (!g_buffers->isWindowBound(kReadBinding)) return fn(buf);
   g_buffers->setRead(buf, [&](uint32_t b) { fn(b); });
 }
 void bNamedDrawBufferW(GLuint fb, GLenum buf) {
@@ -583,24 +583,16 @@ void* EyeBuffers::resolve(const char* name) {
   return nullptr;
 }
 
-bool EyeBuffers::drawIsWindow() {
+bool EyeBuffers::isWindowBound(uint32_t binding) {
   auto get = reinterpret_cast<void (*)(GLenum, GLint*)>(real_[bGetIntegerv]);
   if (!get) return true;
   GLint fb = 0;
-  get(kDrawBinding, &fb);
-  return static_cast<unsigned>(fb) == window();
-}
-
-bool EyeBuffers::readIsWindow() {
-  auto get = reinterpret_cast<void (*)(GLenum, GLint*)>(real_[bGetIntegerv]);
-  if (!get) return true;
-  GLint fb = 0;
-  get(kReadBinding, &fb);
+  get(binding, &fb);
   return static_cast<unsigned>(fb) == window();
 }
 
 bool EyeBuffers::mapDraw(const uint32_t* buffers, int n, std::vector<uint32_t>* out) const {
-  const bool fbo = default_fb_ && default_fb_() != 0;
+  const bool fbo = window() != 0;
   out->clear();
   for (int i = 0; i < n; ++i) {
     uint32_t b = eyeBuffer(buffers[i], eye_, fbo);
@@ -626,7 +618,7 @@ void EyeBuffers::setDraw(const uint32_t* buffers, int n,
 }
 
 void EyeBuffers::setRead(uint32_t buffer, const std::function<void(uint32_t)>& set) {
-  uint32_t b = eyeBuffer(buffer, eye_, default_fb_ && default_fb_() != 0);
+  uint32_t b = eyeBuffer(buffer, eye_, window() != 0);
   if (b == kDrop) {
     ++stats_.dropped;
     return;
@@ -658,7 +650,7 @@ void EyeBuffers::apply() {
   const Program& p = program_[context_];
   std::vector<uint32_t> draw;
   if (!mapDraw(p.draw.data(), static_cast<int>(p.draw.size()), &draw)) return;
-  const uint32_t read = eyeBuffer(p.read, eye_, default_fb_ && default_fb_() != 0);
+  const uint32_t read = eyeBuffer(p.read, eye_, window() != 0);
   auto get = reinterpret_cast<void (*)(GLenum, GLint*)>(real_[bGetIntegerv]);
   auto bind = reinterpret_cast<void (*)(GLenum, GLuint)>(real_[bBindFramebuffer]);
   auto draw_buffer = reinterpret_cast<void (*)(GLenum)>(real_[bDrawBuffer]);

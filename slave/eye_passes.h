@@ -152,11 +152,11 @@ class EyeBuffers {
     std::vector<uint32_t> draw{0x0405};  // GL_BACK: a double-buffered window
     uint32_t read = 0x0405;
   };
-  // Whether the bound draw (read) framebuffer is framebuffer 0.
-  bool drawIsWindow();
-  bool readIsWindow();
+  // Whether the framebuffer bound at `binding` (GL_DRAW_ or GL_READ_FRAMEBUFFER_BINDING) is
+  // framebuffer 0.
+  bool isWindowBound(uint32_t binding);
   // framebuffer 0 (the program's name) as the display has it.
-  unsigned window() { return default_fb_ ? default_fb_() : 0u; }
+  unsigned window() const { return default_fb_ ? default_fb_() : 0u; }
   // The program set framebuffer 0's draw buffers (read buffer): maps them onto the eye's and
   // sets them through `set` (the real command, with the mapped names), or drops the call.
   void setDraw(const uint32_t* buffers, int n,
