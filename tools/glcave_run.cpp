@@ -338,16 +338,15 @@ int cmdRun(int argc, char** argv, const std::string& shim, const std::string& se
   };
   std::string slave = findSlave(self_dir);
   std::string no_stereo;  // why quad-buffer walls get a slave per eye
-  if (std::any_of(cave->walls.begin(), cave->walls.end(),
-                  [](const cave::Wall& w) { return w.stereo == cave::Stereo::kQuadBuffer; })) {
+  const auto first_quad =
+      std::find_if(cave->walls.begin(), cave->walls.end(),
+                   [](const cave::Wall& w) { return w.stereo == cave::Stereo::kQuadBuffer; });
+  if (first_quad != cave->walls.end()) {
     if (!window) {
       no_stereo = "on headless slaves (no stereo buffers): one slave per eye";
     } else {
-      auto w = std::find_if(cave->walls.begin(), cave->walls.end(), [](const cave::Wall& x) {
-        return x.stereo == cave::Stereo::kQuadBuffer;
-      });
       std::string why;
-      int probe = probeStereo(slave, config_path, w->name, emulate_quad, logs, &why);
+      int probe = probeStereo(slave, config_path, first_quad->name, emulate_quad, logs, &why);
       if (probe == 3) {
         std::fprintf(stderr, "glcave run: --window: this display has no stereo visual (%s)\n",
                      why.c_str());
